@@ -1,0 +1,128 @@
+/* mesh.h - actuator cross-section geometry, CGAL meshing and mesh I/O.
+ *
+ * Coordinates (SPEC.md): x across the gap (x = 0 mid-gap), y vertical (y = 0 the
+ * mid-plane between the upper and lower halves), metres. The full device is
+ * mirrored to x < 0 and, with opposite magnetisation and current, to y < 0.
+ * The planar depth (coil.length) is not part of the mesh.
+ *
+ * Two steps: vc_geom_build turns actuator dimensions into a planar straight-line
+ * graph (PSLG) with region and boundary tags; vc_mesh_generate meshes a PSLG with
+ * CGAL (mesh/cgal_mesher.cpp is the only C++ file). Both results are plain structs
+ * owned by the caller and freed with their _free (NULL is fine). */
+#ifndef VC_MESH_H
+#define VC_MESH_H
+
+#include "core/error.h"
+
+typedef enum { VC_SYM_QUARTER = 0, VC_SYM_HALF = 1, VC_SYM_FULL = 2 } vc_symmetry;
+const char *vc_symmetry_str(vc_symmetry s);
+/* Parse "quarter" | "half" | "full"; VC_ERR_INPUT otherwise. */
+vc_status vc_symmetry_parse(const char *s, vc_symmetry *out);
+
+typedef enum {
+    VC_REGION_AIR = 0,    /* free space, including the gap air */
+    VC_REGION_MAGNET = 1, /* linear recoil magnet, magnetised along mag_dir */
+    VC_REGION_IRON = 2,   /* nonlinear B-H material */
+    VC_REGION_COIL = 3    /* coil bundle, current along +z times current_sign */
+} vc_region_kind;
+const char *vc_region_kind_str(vc_region_kind k);
+
+/* Boundary edge tags. Edges inside the domain carry no tag. */
+typedef enum {
+    VC_BND_NONE = 0,
+    VC_BND_SYM_X = 1, /* the line x = 0 (flux-normal plane: natural Neumann) */
+    VC_BND_SYM_Y = 2, /* the line y = 0 (Neumann for PM field, A = 0 for coil field) */
+    VC_BND_FAR = 3    /* the outer boundary (Dirichlet A = 0 or open) */
+} vc_boundary_tag;
+const char *vc_boundary_tag_str(vc_boundary_tag t);
+
+typedef struct {
+    char name[32];           /* "air", "gap", "magnet_upper_right", "iron_right", "coil_upper", ... */
+    vc_region_kind kind;
+    double mag_dir[2];       /* unit magnetisation direction (magnets), else 0 */
+    int current_sign;        /* +1 current along +z, -1 along -z (coils), else 0 */
+    int piece;               /* iron piece / magnet / bundle index within its kind, from 0 */
+    double h_max_m;          /* target edge length inside this region */
+    double label_xy[2];      /* a point strictly inside the region (for tagging) */
+} vc_region;
+
+/* What the geometry builder needs (all metres). Filled from a design by the
+ * caller. position: coil displacement along +y from rest. */
+typedef struct {
+    double coil_thickness, coil_height, coil_window, coil_clearance;
+    double magnet_thickness, magnet_height, magnet_gap;
+    double iron_thickness, iron_height;
+    double position;
+    vc_symmetry symmetry;
+    int outer_circle;        /* 1: the far boundary is a circle (arc) of radius outer_radius
+                                centred at the origin; 0: a rectangle */
+    double outer_radius;     /* circle radius, or the half-size of the box */
+    double h_gap;            /* edge length in the gap and coil (the field that matters) */
+    double h_magnet, h_iron, h_air, h_far; /* edge lengths elsewhere; h_far on the outer boundary */
+    double grading;          /* growth of the edge length with distance from the gap, >= 0 */
+} vc_mesh_geom;
+
+/* A sensible default for the paper's device: 1 mm-scale sizes, quarter model. */
+void vc_mesh_geom_default(vc_mesh_geom *g);
+
+typedef struct {
+    int n_points;
+    double *xy;              /* 2 * n_points */
+    int n_segments;
+    int *seg;                /* 2 * n_segments point indices */
+    int *seg_tag;            /* vc_boundary_tag per segment (VC_BND_NONE for internal interfaces) */
+    int n_regions;
+    vc_region *region;
+} vc_pslg;
+
+vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err);
+void vc_pslg_free(vc_pslg **p);
+
+typedef struct {
+    double min_angle_bound_deg; /* Delaunay refinement bound (CGAL B = 0.125 ~ 20.7 deg) */
+    double size_scale;          /* multiplies every region's h_max (density knob; 1 = as given) */
+    int max_triangles;          /* refuse to produce more (guards runaway refinement) */
+} vc_mesh_opts;
+void vc_mesh_opts_default(vc_mesh_opts *o);
+
+typedef struct {
+    int n_nodes;
+    double *xy;              /* 2 * n_nodes, metres */
+    int n_tri;
+    int *tri;                /* 3 * n_tri node indices, counter-clockwise */
+    int *tri_region;         /* index into region[] per triangle */
+    int n_edges;
+    int *edge;               /* 2 * n_edges: boundary edges (tagged) */
+    int *edge_tag;           /* vc_boundary_tag per edge */
+    int n_regions;
+    vc_region *region;       /* copied from the PSLG */
+    double min_angle_deg;    /* smallest angle over all triangles */
+    double mesh_s;           /* wall time spent meshing */
+} vc_mesh;
+
+vc_status vc_mesh_generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh **out,
+                           vc_error *err);
+void vc_mesh_free(vc_mesh **m);
+
+/* Index of the region with this name, or -1. */
+int vc_mesh_region_find(const vc_mesh *m, const char *name);
+
+/* Gmsh format 2.2 ASCII: physical tags = region index + 1 for triangles,
+ * 100 + boundary tag for boundary lines. Written atomically. */
+vc_status vc_mesh_write_msh(const vc_mesh *m, const char *path, vc_error *err);
+/* Read back what vc_mesh_write_msh wrote (regions get names region_<k>). */
+vc_status vc_mesh_read_msh(const char *path, vc_mesh **out, vc_error *err);
+/* VTK XML unstructured grid; optional per-node and per-cell fields (may be NULL). */
+vc_status vc_mesh_write_vtu(const vc_mesh *m, const char *path,
+                            const char *node_field_name, const double *node_field,
+                            const char *cell_field_name, const double *cell_field,
+                            vc_error *err);
+
+/* Point location: a bucket grid built once per mesh. */
+typedef struct vc_mesh_locator vc_mesh_locator;
+vc_status vc_mesh_locator_new(const vc_mesh *m, vc_mesh_locator **out, vc_error *err);
+/* Triangle containing (x, y) and its barycentric coordinates; -1 if outside. */
+int vc_mesh_locate(const vc_mesh_locator *loc, double x, double y, double bary[3]);
+void vc_mesh_locator_free(vc_mesh_locator **loc);
+
+#endif

@@ -1,0 +1,102 @@
+# vcoil - the real build (called from the top-level Makefile after `deps`).
+# Library sources are globbed per module folder, so adding a file needs no edit here.
+BUILD ?= build
+SAN ?=
+FUZZ ?=
+WERROR ?=
+
+CC = gcc
+CXX = g++
+ifeq ($(FUZZ),1)
+CC = clang
+CXX = clang++
+endif
+
+PKGS = gsl nlopt ipopt inih libcjson plplot gmp mpfr
+PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS))
+PKG_LIBS := $(shell pkg-config --libs $(PKGS))
+CMOCKA_CFLAGS := $(shell pkg-config --cflags cmocka)
+CMOCKA_LIBS := $(shell pkg-config --libs cmocka)
+
+WARN = -Wall -Wextra -Wpedantic -Wshadow -Wundef -Wwrite-strings -Wmissing-prototypes \
+       -Wstrict-prototypes -Wold-style-definition -Wdouble-promotion
+OPT = -O2 -g
+ifeq ($(SAN),1)
+OPT = -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined
+endif
+ifeq ($(FUZZ),1)
+OPT = -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined
+endif
+CPPFLAGS = -Isrc -I. -I/usr/include/suitesparse $(PKG_CFLAGS) -D_POSIX_C_SOURCE=200809L
+CFLAGS = -std=c11 $(OPT) $(WARN) $(WERROR) -MMD -MP
+CXXFLAGS = -std=c++17 $(OPT) -Wall -Wextra $(WERROR) -frounding-math -MMD -MP
+LDLIBS = $(PKG_LIBS) -lcholmod -lsuitesparseconfig -lm -lstdc++
+LDFLAGS = $(filter -fsanitize=%,$(OPT))
+
+LIB_DIRS = src/core src/actuator src/transient src/control src/fit mesh fem optim profiles
+LIB_C = $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.c))
+LIB_CXX = $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.cpp))
+LIB_OBJ = $(patsubst %.c,$(BUILD)/obj/%.o,$(LIB_C)) $(patsubst %.cpp,$(BUILD)/obj/%.o,$(LIB_CXX))
+CLI_OBJ = $(patsubst %.c,$(BUILD)/obj/%.o,$(wildcard src/cli/*.c))
+TEST_SRC = $(wildcard tests/test_*.c)
+TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+TEST_SUPPORT = $(patsubst %.c,$(BUILD)/obj/%.o,$(wildcard tests/support/*.c))
+BENCH_BIN = $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(wildcard tests/bench/bench_*.c))
+FUZZ_BIN = $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(wildcard tests/fuzz/fuzz_*.c))
+
+LIB = $(BUILD)/libvcoil.a
+VCOIL = $(BUILD)/vcoil
+
+.PHONY: all test run bench fuzz valgrind
+all: $(VCOIL)
+
+$(BUILD)/obj/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/%.o: %.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c $< -o $@
+
+$(LIB): $(LIB_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@
+	ar rcs $@ $^
+
+$(VCOIL): $(CLI_OBJ) $(LIB)
+	$(CC) $(LDFLAGS) -o $@ $(CLI_OBJ) $(LIB) $(LDLIBS)
+
+$(BUILD)/tests/%: tests/%.c $(TEST_SUPPORT) $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CMOCKA_CFLAGS) $(CFLAGS) -Itests $(LDFLAGS) -o $@ $< $(TEST_SUPPORT) $(LIB) $(CMOCKA_LIBS) $(LDLIBS)
+
+$(BUILD)/bench/%: tests/bench/%.c $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< $(LIB) $(LDLIBS)
+
+test: $(VCOIL) $(TEST_BIN)
+	@sh tests/run.sh $(BUILD)
+
+valgrind: $(VCOIL) $(TEST_BIN)
+	@VC_VALGRIND=1 sh tests/run.sh $(BUILD)
+
+run: $(VCOIL)
+	$(VCOIL) run data/designs/grand_key.ini -o out
+
+bench: $(VCOIL) $(BENCH_BIN)
+	@for b in $(BENCH_BIN); do echo "== $$b"; $$b || exit 1; done
+
+FUZZ_TIME ?= 20
+$(BUILD)/fuzz/%: tests/fuzz/%.c $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $< $(LIB) $(LDLIBS)
+
+fuzz: $(FUZZ_BIN)
+	@for f in $(FUZZ_BIN); do \
+	  n=$$(basename $$f); mkdir -p $(BUILD)/fuzz/corpus-$$n; \
+	  echo "== $$n for $(FUZZ_TIME) s"; \
+	  $$f -max_total_time=$(FUZZ_TIME) -artifact_prefix=$(BUILD)/fuzz/$$n- \
+	      $(BUILD)/fuzz/corpus-$$n tests/fuzz/seeds/$$n 2>&1 | tail -3 || exit 1; \
+	done
+
+-include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d)

@@ -1,0 +1,3 @@
+/* main.c - placeholder */
+#include <stdio.h>
+int main(void) { puts("vcoil"); return 0; }

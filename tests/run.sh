@@ -1,0 +1,54 @@
+#!/bin/sh
+# Runs every unit-test binary (cmocka, TAP output) and every CLI test script, then
+# prints one closing line `N passed, N failed`. Exit status 1 when anything failed.
+# VC_VALGRIND=1 runs the unit tests under valgrind (leaks and errors fail the run).
+BUILD=${1:-build}
+export VCOIL="$BUILD/vcoil"
+export CMOCKA_MESSAGE_OUTPUT=tap
+pass=0
+fail=0
+log=$(mktemp)
+count() {
+    p=$(grep -c '^ok ' "$log")
+    f=$(grep -c '^not ok ' "$log")
+    pass=$((pass + p))
+    fail=$((fail + f))
+}
+for t in "$BUILD"/tests/test_*; do
+    [ -x "$t" ] || continue
+    name=$(basename "$t")
+    if [ -n "$VC_VALGRIND" ]; then
+        valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite "$t" >"$log" 2>&1
+    else
+        "$t" >"$log" 2>&1
+    fi
+    rc=$?
+    count
+    if [ $rc -ne 0 ] || grep -q '^not ok ' "$log"; then
+        echo "FAIL $name (exit $rc)"
+        grep -v '^ok ' "$log" | head -40
+        # a crash before TAP lines would otherwise count as nothing
+        if ! grep -q '^not ok ' "$log"; then fail=$((fail + 1)); fi
+    else
+        echo "ok   $name ($(grep -c '^ok ' "$log") tests)"
+    fi
+done
+if [ -z "$VC_VALGRIND" ]; then
+    for s in tests/cli/test_*.sh; do
+        [ -f "$s" ] || continue
+        name=$(basename "$s")
+        sh "$s" >"$log" 2>&1
+        rc=$?
+        count
+        if [ $rc -ne 0 ] || grep -q '^not ok ' "$log"; then
+            echo "FAIL $name (exit $rc)"
+            grep -v '^ok ' "$log" | head -40
+            if ! grep -q '^not ok ' "$log"; then fail=$((fail + 1)); fi
+        else
+            echo "ok   $name ($(grep -c '^ok ' "$log") tests)"
+        fi
+    done
+fi
+rm -f "$log"
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
