@@ -1,0 +1,54 @@
+/* csv.h - numeric CSV tables with unit-carrying headers (`t_s,x_m,F_N`).
+ *
+ * Format: `#` lines are comments (anywhere); the first non-comment line is the
+ * header (column names, unique, non-empty); every following non-blank line is a
+ * row of exactly that many finite numbers. Readers reject, with file and line:
+ * empty files, missing header or rows, wrong field counts, non-numbers, NaN/Inf,
+ * duplicate column names. Column checks (required names, increasing time) are
+ * separate calls so each caller states what it needs. */
+#ifndef VC_CORE_CSV_H
+#define VC_CORE_CSV_H
+
+#include "core/error.h"
+
+typedef struct {
+    char path[256];      /* name used in messages */
+    int n_cols;
+    int n_rows;
+    char **names;        /* n_cols column names */
+    double *data;        /* n_rows * n_cols, row-major */
+    int *line;           /* source line number of each row (1-based) */
+    int header_line;
+} vc_csv;
+
+/* Read and validate a file. *out is owned by the caller (vc_csv_free). */
+vc_status vc_csv_read(const char *path, vc_csv **out, vc_error *err);
+/* Same from text in memory; `name` is used in messages. */
+vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_error *err);
+void vc_csv_free(vc_csv **c);
+
+/* Column index by exact name, or -1. */
+int vc_csv_col(const vc_csv *c, const char *name);
+/* Indices of the required columns (order free in the file); VC_ERR_INPUT naming
+ * the first missing column and the header line otherwise. */
+vc_status vc_csv_require(const vc_csv *c, const char *const *names, int n, int *idx,
+                         vc_error *err);
+/* VC_ERR_INPUT unless column `col` strictly increases (names the offending line). */
+vc_status vc_csv_check_increasing(const vc_csv *c, int col, vc_error *err);
+/* VC_ERR_INPUT when there are fewer than n rows. */
+vc_status vc_csv_check_rows(const vc_csv *c, int n, vc_error *err);
+
+static inline double vc_csv_at(const vc_csv *c, int row, int col)
+{
+    return c->data[(long)row * c->n_cols + col];
+}
+
+/* Copy one column into a malloc'd array (caller frees); NULL on allocation failure. */
+double *vc_csv_column(const vc_csv *c, int col);
+
+/* Write atomically with `%.17g` numbers. comment (may be NULL) becomes `#` lines,
+ * one per '\n'-separated line. data is row-major n_rows * n_cols. */
+vc_status vc_csv_write(const char *path, const char *comment, const char *const *names,
+                       int n_cols, const double *data, int n_rows, vc_error *err);
+
+#endif
