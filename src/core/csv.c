@@ -1,0 +1,307 @@
+/* csv.c - strict numeric CSV reader and atomic writer (format in csv.h). */
+#include "core/csv.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/fileio.h"
+
+void vc_csv_free(vc_csv **c)
+{
+    if (!c || !*c)
+        return;
+    vc_csv *t = *c;
+    if (t->names) {
+        for (int i = 0; i < t->n_cols; i++)
+            free(t->names[i]);
+        free(t->names);
+    }
+    free(t->data);
+    free(t->line);
+    free(t);
+    *c = NULL;
+}
+
+/* Trim spaces and a trailing '\r' in place; returns the start. */
+static char *trim(char *s)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    size_t n = strlen(s);
+    while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r'))
+        s[--n] = '\0';
+    return s;
+}
+
+static int is_blank_or_comment(const char *s)
+{
+    while (*s == ' ' || *s == '\t' || *s == '\r')
+        s++;
+    return *s == '\0' || *s == '#';
+}
+
+/* Split `s` at commas in place; at most `cap` fields. Returns the field count
+ * (cap + 1 when there are more). */
+static int split(char *s, char **fields, int cap)
+{
+    int n = 0;
+    for (;;) {
+        char *comma = strchr(s, ',');
+        if (comma)
+            *comma = '\0';
+        if (n == cap)
+            return cap + 1;
+        fields[n++] = trim(s);
+        if (!comma)
+            break;
+        s = comma + 1;
+    }
+    return n;
+}
+
+static int valid_name(const char *s)
+{
+    if (!*s)
+        return 0;
+    for (; *s; s++)
+        if (!(isalnum((unsigned char)*s) || *s == '_' || *s == '.' || *s == '-'))
+            return 0;
+    return 1;
+}
+
+enum { MAX_COLS = 64 };
+
+vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_error *err)
+{
+    *out = NULL;
+    vc_status st = VC_OK;
+    vc_csv *c = calloc(1, sizeof *c);
+    char *buf = strdup(text);
+    int rows_cap = 0;
+    if (!c || !buf) {
+        st = vc_error_set(err, VC_ERR_NOMEM, name, 0, "out of memory");
+        goto done;
+    }
+    snprintf(c->path, sizeof c->path, "%s", name);
+    int lineno = 0;
+    char *save = buf;
+    char *fields[MAX_COLS + 1];
+    while (save) {
+        char *line = save;
+        char *nl = strchr(line, '\n');
+        if (nl) {
+            *nl = '\0';
+            save = nl + 1;
+        } else {
+            save = NULL;
+        }
+        lineno++;
+        if (is_blank_or_comment(line))
+            continue;
+        int nf = split(line, fields, MAX_COLS);
+        if (!c->names) {
+            if (nf > MAX_COLS) {
+                st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                  "header has more than %d columns", MAX_COLS);
+                goto done;
+            }
+            c->names = calloc((size_t)nf, sizeof *c->names);
+            if (!c->names) {
+                st = vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+                goto done;
+            }
+            c->n_cols = nf;
+            c->header_line = lineno;
+            for (int i = 0; i < nf; i++) {
+                if (!valid_name(fields[i])) {
+                    st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                      "header column %d: '%s' is not a column name "
+                                      "(expected names such as t_s, F_N)",
+                                      i + 1, fields[i]);
+                    goto done;
+                }
+                for (int j = 0; j < i; j++) {
+                    if (strcmp(c->names[j], fields[i]) == 0) {
+                        st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                          "duplicate column '%s'", fields[i]);
+                        goto done;
+                    }
+                }
+                c->names[i] = strdup(fields[i]);
+                if (!c->names[i]) {
+                    st = vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+                    goto done;
+                }
+            }
+            continue;
+        }
+        if (nf != c->n_cols) {
+            st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                              "%d fields, expected %d (%s...)", nf > MAX_COLS ? MAX_COLS + 1 : nf,
+                              c->n_cols, c->names[0]);
+            goto done;
+        }
+        if (c->n_rows == rows_cap) {
+            int ncap = rows_cap ? rows_cap * 2 : 256;
+            if (ncap > (1 << 26)) {
+                st = vc_error_set(err, VC_ERR_INPUT, name, lineno, "too many rows");
+                goto done;
+            }
+            double *nd = realloc(c->data, (size_t)ncap * (size_t)c->n_cols * sizeof *nd);
+            if (!nd) {
+                st = vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+                goto done;
+            }
+            c->data = nd;
+            int *nlines = realloc(c->line, (size_t)ncap * sizeof *nlines);
+            if (!nlines) {
+                st = vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+                goto done;
+            }
+            c->line = nlines;
+            rows_cap = ncap;
+        }
+        for (int i = 0; i < nf; i++) {
+            char *end = NULL;
+            errno = 0;
+            double v = strtod(fields[i], &end);
+            if (end == fields[i] || *end != '\0') {
+                st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                  "column '%s': '%s' is not a number", c->names[i], fields[i]);
+                goto done;
+            }
+            if (!isfinite(v) || errno == ERANGE) {
+                if (!isfinite(v) || fabs(v) > 1.0) {
+                    st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                      "column '%s': '%s' is not a finite number", c->names[i],
+                                      fields[i]);
+                    goto done;
+                }
+            }
+            c->data[(size_t)c->n_rows * (size_t)c->n_cols + (size_t)i] = v;
+        }
+        c->line[c->n_rows] = lineno;
+        c->n_rows++;
+    }
+    if (!c->names) {
+        st = vc_error_set(err, VC_ERR_INPUT, name, 0, "empty file (no header line)");
+        goto done;
+    }
+    if (c->n_rows == 0) {
+        st = vc_error_set(err, VC_ERR_INPUT, name, c->header_line, "no data rows after the header");
+        goto done;
+    }
+done:
+    free(buf);
+    if (st != VC_OK) {
+        vc_csv_free(&c);
+        return st;
+    }
+    *out = c;
+    return VC_OK;
+}
+
+vc_status vc_csv_read(const char *path, vc_csv **out, vc_error *err)
+{
+    char *text = NULL;
+    size_t len = 0;
+    *out = NULL;
+    vc_status st = vc_file_read_all(path, &text, &len, err);
+    if (st != VC_OK)
+        return st;
+    if (strlen(text) != len) {
+        free(text);
+        return vc_error_set(err, VC_ERR_INPUT, path, 0, "binary data (NUL byte) in a CSV file");
+    }
+    st = vc_csv_parse(text, path, out, err);
+    free(text);
+    return st;
+}
+
+int vc_csv_col(const vc_csv *c, const char *name)
+{
+    for (int i = 0; i < c->n_cols; i++)
+        if (strcmp(c->names[i], name) == 0)
+            return i;
+    return -1;
+}
+
+vc_status vc_csv_require(const vc_csv *c, const char *const *names, int n, int *idx,
+                         vc_error *err)
+{
+    for (int k = 0; k < n; k++) {
+        idx[k] = vc_csv_col(c, names[k]);
+        if (idx[k] < 0) {
+            char have[256] = "";
+            for (int i = 0; i < c->n_cols; i++) {
+                size_t used = strlen(have);
+                snprintf(have + used, sizeof have - used, "%s%s", i ? "," : "", c->names[i]);
+            }
+            return vc_error_set(err, VC_ERR_INPUT, c->path, c->header_line,
+                                "missing column '%s' (header has: %s)", names[k], have);
+        }
+    }
+    return VC_OK;
+}
+
+vc_status vc_csv_check_increasing(const vc_csv *c, int col, vc_error *err)
+{
+    for (int r = 1; r < c->n_rows; r++) {
+        if (!(vc_csv_at(c, r, col) > vc_csv_at(c, r - 1, col)))
+            return vc_error_set(err, VC_ERR_INPUT, c->path, c->line[r],
+                                "column '%s' must increase strictly (%.17g after %.17g)",
+                                c->names[col], vc_csv_at(c, r, col), vc_csv_at(c, r - 1, col));
+    }
+    return VC_OK;
+}
+
+vc_status vc_csv_check_rows(const vc_csv *c, int n, vc_error *err)
+{
+    if (c->n_rows < n)
+        return vc_error_set(err, VC_ERR_INPUT, c->path, c->header_line,
+                            "%d data rows, at least %d needed", c->n_rows, n);
+    return VC_OK;
+}
+
+double *vc_csv_column(const vc_csv *c, int col)
+{
+    double *v = malloc((size_t)(c->n_rows > 0 ? c->n_rows : 1) * sizeof *v);
+    if (!v)
+        return NULL;
+    for (int r = 0; r < c->n_rows; r++)
+        v[r] = vc_csv_at(c, r, col);
+    return v;
+}
+
+vc_status vc_csv_write(const char *path, const char *comment, const char *const *names,
+                       int n_cols, const double *data, int n_rows, vc_error *err)
+{
+    vc_afile f;
+    vc_status st = vc_afile_open(&f, path, NULL, 0, err);
+    if (st != VC_OK)
+        return st;
+    if (comment) {
+        const char *p = comment;
+        while (*p) {
+            const char *nl = strchr(p, '\n');
+            int len = nl ? (int)(nl - p) : (int)strlen(p);
+            fprintf(f.fp, "# %.*s\n", len, p);
+            p += len;
+            if (*p == '\n')
+                p++;
+        }
+    }
+    for (int i = 0; i < n_cols; i++)
+        fprintf(f.fp, "%s%s", i ? "," : "", names[i]);
+    fputc('\n', f.fp);
+    for (int r = 0; r < n_rows; r++) {
+        for (int i = 0; i < n_cols; i++)
+            fprintf(f.fp, "%s%.17g", i ? "," : "", data[(size_t)r * (size_t)n_cols + (size_t)i]);
+        fputc('\n', f.fp);
+    }
+    return vc_afile_commit(&f, err);
+}
