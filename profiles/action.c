@@ -1,0 +1,614 @@
+/* action.c - reduced grand action: force laws, equations of motion, stiff integration. */
+#include "profiles/action.h"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The model (after seed 001, 3.2 and 4.1.3; seed 000, 2.2.1: planar, rigid bodies,
+ * perfect revolute joints, key kinematically driven).
+ *
+ * Input: the key-front dip X(t) (down-positive) with V, A (vc_keymotion). The key
+ * rotates about its balance pivot by theta_k = X / L_f (small-angle lever: a full
+ * dip is 2.3 degrees), so a point at arm r behind the pivot rises by r X / L_f.
+ *
+ * State y = (theta_w, omega_w, theta_h, omega_h, z_d, v_d):
+ *   theta_w  wippen rotation about its flange, rising positive (rad)
+ *   theta_h  hammer rotation about its flange, rising positive (rad); the hammer is
+ *            horizontal at the string (seed 001, 3.3), so its angle from the
+ *            horizontal is phi = -blow / L_s + (theta_h - theta_h0)
+ *   z_d      damper lift at its key contact (m, up)
+ * theta_w0, theta_h0, z_d0 are the static rest (solved by bisection before t = 0).
+ *
+ * Contacts: Hunt-Crossley laws F = K d^p (1 + 1.5 alpha d') for d > 0, clipped at
+ * F >= 0 (K. H. Hunt, F. R. E. Crossley, J. Appl. Mech. 42 (1975) 440; the 1.5 alpha
+ * form and its restitution e ~ 1 - alpha v_in: D. W. Marhefka, D. E. Orin, IEEE
+ * Trans. SMC-A 29 (1999) 566). Penetrations (arm x angle, small-angle levers):
+ *   capstan/cushion  d_c = r_c X / L_f - r_wc theta_w
+ *   jack/roller      d_j = r_wj theta_w - r_hr theta_h, times the engagement e
+ *   string           d_s = L_s (theta_h - theta_hs), theta_hs = theta_h0 + blow / L_s
+ *   backcheck        d_b = (r_t / L_s) (D - D_c(X)), hammer-string distance
+ *                    D = blow - L_s (theta_h - theta_h0), catch line
+ *                    D_c = check + gain (dip - X); armed only while X > engage dip
+ *   damper lift      d_d = (r_d / L_f)(X - X_d) - z_d;  damper rest d_r = -z_d
+ * Escapement: the jack top trips out over `trip` of jack travel ending where the
+ * hammer stands at the let-off distance (jack felt compressed by the hammer's
+ * weight): u = (r_wj theta_w - y_lo + trip) / trip. While 0 < u < 1 the jack toe
+ * presses on the let-off button, which loads the wippen with esc_friction b(u) F_j,
+ * b = smoothstep(4u) (the harsh point, seed 000 Fig. 23 phase C); the jack top leaves
+ * the roller over the last 15 % of the trip, e = 1 - smoothstep((u - 0.85) / 0.15)
+ * (a fast but continuous release, so no event location is needed). Once u >= 1
+ * the jack is out (e = 0) until the wippen is back below the button (u <= 0) with
+ * the jack top clear of the roller (the double-escapement reset, seed 001 4.1.3).
+ * Repetition lever: massless, its free top level with the jack top plus rep_free,
+ * stopped by the drop screw at the roller height of the hammer at `drop`; it pushes
+ * the roller with min(K_j d^p_j, preload + k (compression)) and loads the wippen
+ * with that or, when resting on the drop screw, the spring force (continuous).
+ * Friction: flange torques -T tanh(omega / omega_eps) (regularised Coulomb).
+ *
+ * Equations of motion:
+ *   I_w omega_w' = F_c r_wc - (F_j + F_esc + F_rw) r_wj - (m d)_w g + T_fw
+ *   I_h omega_h' = (F_j + F_r) r_hr - F_s L_s + F_b r_t - m_h g d_h cos(phi) + T_fh
+ *   m_d v_d'     = F_d + F_dr - m_d g
+ * Outputs: the action's force at the key front by virtual work,
+ *   F_front_action = F_c r_c / L_f + F_b gain r_t / L_s + F_d r_d / L_f,
+ * the coil (arm r_a): x = r_a X / L_f, F = F_front_action L_f / r_a; and the force a
+ * finger feels, F_front = F_front_action + key friction + key bed - key balance g.
+ *
+ * Integration: GSL odeiv2 BDF (msbdf, variable order 1-5, A(alpha)-stable) with a
+ * finite-difference Jacobian. Contact onsets need no events: for p > 1 the laws are
+ * C1 at d = 0 and the step control resolves them. The two discrete states (jack
+ * in/out, backcheck armed) switch only where their force is zero, checked after
+ * every accepted step; the stepper is reset at each switch. */
+
+#define NY 6
+#define G VC_GRAVITY_M_PER_S2
+
+enum { JACK_IN = 0, JACK_OUT = 1 };
+#define U_RELEASE 0.85 /* trip fraction where the jack top starts leaving the roller */
+
+typedef struct {
+    const vc_action_params *p;
+    const vc_keymotion *km;
+    double th_w0, th_h0, z_d0;   /* static rest */
+    double th_hs;                /* hammer angle at string contact */
+    double y_lo;                 /* jack-top height where the jack is out */
+    double y_ds;                 /* roller height where the drop screw stops the lever */
+    int jack;                    /* JACK_IN / JACK_OUT */
+    int releasing;               /* jack past U_RELEASE (let-off recorded) */
+    int bc_armed;
+    int no_gravity_key;          /* rest solve: key fixed at X = 0 */
+} model;
+
+/* All the forces at one state (for the RHS, the outputs and the energy). */
+typedef struct {
+    double X, V, A;
+    double Fc, Fj, Fesc, Fr, Fscrew, Fs, Fb, Fd, Fdr;
+    double Tfw, Tfh;
+    double dc, dj, ds, db, dd, ddr;   /* penetrations */
+    double u, e;
+    double D;                         /* hammer-string distance */
+    double front_action;
+} forces;
+
+static double hc(double d, double dd, double K, double p, double alpha)
+{
+    if (d <= 0.0)
+        return 0.0;
+    double f = K * pow(d, p) * (1.0 + 1.5 * alpha * dd);
+    return f > 0.0 ? f : 0.0;
+}
+
+static double smoothstep(double u)
+{
+    if (u <= 0.0)
+        return 0.0;
+    if (u >= 1.0)
+        return 1.0;
+    return u * u * (3.0 - 2.0 * u);
+}
+
+static void eval_forces(const model *m, double t, const double y[], forces *f)
+{
+    const vc_action_params *p = m->p;
+    double X = 0.0, V = 0.0, A = 0.0;
+    if (!m->no_gravity_key)
+        vc_keymotion_eval(m->km, t, &X, &V, &A);
+    f->X = X;
+    f->V = V;
+    f->A = A;
+    double thw = y[0], ww = y[1], thh = y[2], wh = y[3], zd = y[4], vd = y[5];
+    double Lf = p->key_front_arm_m, Ls = p->h_strike_arm_m;
+
+    /* capstan / wippen cushion */
+    f->dc = p->key_capstan_arm_m * X / Lf - p->w_capstan_arm_m * thw;
+    double dcd = p->key_capstan_arm_m * V / Lf - p->w_capstan_arm_m * ww;
+    f->Fc = hc(f->dc, dcd, p->cap_k, p->cap_p, p->cap_alpha);
+
+    /* jack / roller with escapement */
+    double yj = p->w_jack_arm_m * thw, yr = p->h_roller_arm_m * thh;
+    f->dj = yj - yr;
+    double djd = p->w_jack_arm_m * ww - p->h_roller_arm_m * wh;
+    f->u = (yj - m->y_lo + p->trip_m) / p->trip_m;
+    f->e = m->jack == JACK_OUT ? 0.0 : 1.0 - smoothstep((f->u - U_RELEASE) / (1.0 - U_RELEASE));
+    f->Fj = f->e * hc(f->dj, djd, p->jack_k, p->jack_p, p->jack_alpha);
+    double b = smoothstep(4.0 * f->u);
+    f->Fesc = (f->u > 0.0 && f->u < 1.0 && m->jack == JACK_IN) ? p->esc_friction * b * f->Fj : 0.0;
+
+    /* repetition lever and drop screw (roller-height frame) */
+    double yfree = yj + p->rep_free_m;
+    double ylim = yfree < m->y_ds ? yfree : m->y_ds;
+    double pen = ylim - yr;
+    f->Fr = 0.0;
+    f->Fscrew = 0.0;
+    double comp_r = yfree - yr;
+    if (pen > 0.0) {
+        double pend = (yfree < m->y_ds ? p->w_jack_arm_m * ww : 0.0) - p->h_roller_arm_m * wh;
+        double felt = hc(pen, pend, p->jack_k, p->jack_p, p->jack_alpha);
+        double spring = comp_r > 0.0 ? p->rep_preload_N + p->rep_k * comp_r : 0.0;
+        f->Fr = felt < spring ? felt : spring;
+    }
+    if (yfree > m->y_ds) {
+        double c = yfree - m->y_ds;
+        double felt = hc(c, 0.0, p->jack_k, p->jack_p, 0.0);
+        double spring = p->rep_preload_N + p->rep_k * c;
+        double s = felt < spring ? felt : spring;
+        f->Fscrew = s > f->Fr ? s - f->Fr : 0.0;
+    }
+
+    /* string */
+    f->ds = Ls * (thh - m->th_hs);
+    f->Fs = hc(f->ds, Ls * wh, p->str_k, p->str_p, p->str_alpha);
+    f->D = p->h_blow_m - Ls * (thh - m->th_h0);
+
+    /* backcheck */
+    double Dc = p->bc_check_m + p->bc_gain * (p->key_dip_m - X);
+    double rt = p->h_tail_arm_m / Ls;
+    f->db = rt * (f->D - Dc);
+    double dbd = rt * (-Ls * wh + p->bc_gain * V);
+    f->Fb = m->bc_armed ? hc(f->db, dbd, p->bc_k, p->bc_p, p->bc_alpha) : 0.0;
+
+    /* damper */
+    double rd = p->d_arm_m / Lf;
+    f->dd = rd * (X - p->d_engage_m) - zd;
+    f->Fd = hc(f->dd, rd * V - vd, p->d_k, p->d_p, p->d_alpha);
+    f->ddr = -zd;
+    f->Fdr = hc(f->ddr, -vd, p->d_k, p->d_p, p->d_alpha);
+
+    /* flange friction */
+    f->Tfw = -p->w_friction_Nm * tanh(ww / p->omega_eps);
+    f->Tfh = -p->h_friction_Nm * tanh(wh / p->omega_eps);
+
+    f->front_action = f->Fc * p->key_capstan_arm_m / Lf + f->Fb * p->bc_gain * rt +
+                      f->Fd * rd;
+}
+
+static double hammer_phi(const model *m, double thh)
+{
+    return -m->p->h_blow_m / m->p->h_strike_arm_m + (thh - m->th_h0);
+}
+
+static void accelerations(const model *m, const double y[], const forces *f, double acc[3])
+{
+    const vc_action_params *p = m->p;
+    acc[0] = (f->Fc * p->w_capstan_arm_m - (f->Fj + f->Fesc + f->Fr + f->Fscrew) * p->w_jack_arm_m -
+              p->w_mass_moment * G + f->Tfw) /
+             p->w_inertia;
+    acc[1] = ((f->Fj + f->Fr) * p->h_roller_arm_m - f->Fs * p->h_strike_arm_m +
+              f->Fb * p->h_tail_arm_m - p->h_mass_kg * G * p->h_com_arm_m * cos(hammer_phi(m, y[2])) +
+              f->Tfh) /
+             p->h_inertia;
+    acc[2] = (f->Fd + f->Fdr - p->d_mass_kg * G) / p->d_mass_kg;
+}
+
+static int rhs(double t, const double y[], double dydt[], void *params)
+{
+    const model *m = params;
+    forces f;
+    eval_forces(m, t, y, &f);
+    double acc[3];
+    accelerations(m, y, &f, acc);
+    dydt[0] = y[1];
+    dydt[1] = acc[0];
+    dydt[2] = y[3];
+    dydt[3] = acc[1];
+    dydt[4] = y[5];
+    dydt[5] = acc[2];
+    for (int i = 0; i < NY; i++)
+        if (!isfinite(dydt[i]))
+            return GSL_EBADFUNC;
+    return GSL_SUCCESS;
+}
+
+static const double y_scale[NY] = {1e-3, 1.0, 1e-3, 1.0, 1e-4, 0.1};
+
+/* Forward-difference Jacobian (the force laws are only piecewise smooth, so an
+ * analytic one would not be more exact where it matters). */
+static int jac(double t, const double y[], double *dfdy, double dfdt[], void *params)
+{
+    double f0[NY], f1[NY], yy[NY];
+    int rc = rhs(t, y, f0, params);
+    if (rc != GSL_SUCCESS)
+        return rc;
+    for (int j = 0; j < NY; j++) {
+        memcpy(yy, y, sizeof yy);
+        double h = 1e-7 * (fabs(y[j]) > y_scale[j] ? fabs(y[j]) : y_scale[j]);
+        yy[j] += h;
+        rc = rhs(t, yy, f1, params);
+        if (rc != GSL_SUCCESS)
+            return rc;
+        for (int i = 0; i < NY; i++)
+            dfdy[i * NY + j] = (f1[i] - f0[i]) / h;
+    }
+    double ht = 1e-8;
+    rc = rhs(t + ht, y, f1, params);
+    if (rc != GSL_SUCCESS)
+        return rc;
+    for (int i = 0; i < NY; i++)
+        dfdt[i] = (f1[i] - f0[i]) / ht;
+    return GSL_SUCCESS;
+}
+
+static double energy(const model *m, const double y[], const forces *f)
+{
+    const vc_action_params *p = m->p;
+    double E = 0.5 * p->w_inertia * y[1] * y[1] + 0.5 * p->h_inertia * y[3] * y[3] +
+               0.5 * p->d_mass_kg * y[5] * y[5];
+    E += p->w_mass_moment * G * y[0];
+    E += p->h_mass_kg * G * p->h_com_arm_m * sin(hammer_phi(m, y[2]));
+    E += p->d_mass_kg * G * y[4];
+#define PE(d, K, pp) ((d) > 0.0 ? (K) * pow((d), (pp) + 1.0) / ((pp) + 1.0) : 0.0)
+    E += PE(f->dc, p->cap_k, p->cap_p);
+    if (m->jack == JACK_IN && f->u <= 0.0)
+        E += PE(f->dj, p->jack_k, p->jack_p);
+    E += PE(f->ds, p->str_k, p->str_p);
+    if (m->bc_armed)
+        E += PE(f->db, p->bc_k, p->bc_p);
+    E += PE(f->dd, p->d_k, p->d_p) + PE(f->ddr, p->d_k, p->d_p);
+#undef PE
+    return E;
+}
+
+/* ---- static rest: nested bisection (each equilibrium is monotone in its angle) ---- */
+
+static double hammer_residual(model *m, double thw, double thh)
+{
+    double y[NY] = {thw, 0.0, thh, 0.0, m->z_d0, 0.0};
+    forces f;
+    eval_forces(m, 0.0, y, &f);
+    double acc[3];
+    accelerations(m, y, &f, acc);
+    return acc[1];
+}
+
+static double bisect_hammer(model *m, double thw)
+{
+    /* the roller sits at most 5 mm below the jack top (felt compression) */
+    double lo = (m->p->w_jack_arm_m * thw - 5e-3) / m->p->h_roller_arm_m;
+    double top = m->p->rep_free_m > 0.0 ? m->p->rep_free_m : 0.0;
+    double hi = (m->p->w_jack_arm_m * thw + top + 1e-3) / m->p->h_roller_arm_m;
+    for (int it = 0; it < 200 && hi - lo > 1e-15; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (hammer_residual(m, thw, mid) > 0.0)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+static double wippen_residual(model *m, double thw)
+{
+    double thh = bisect_hammer(m, thw);
+    double y[NY] = {thw, 0.0, thh, 0.0, m->z_d0, 0.0};
+    forces f;
+    eval_forces(m, 0.0, y, &f);
+    double acc[3];
+    accelerations(m, y, &f, acc);
+    return acc[0];
+}
+
+static vc_status solve_rest(model *m, vc_error *err)
+{
+    const vc_action_params *p = m->p;
+    m->no_gravity_key = 1;
+    /* far-away stops during the solve */
+    m->th_h0 = 0.0;
+    m->th_hs = 1.0;
+    m->y_lo = 1.0;
+    m->y_ds = 1.0;
+    m->jack = JACK_IN;
+    m->bc_armed = 0;
+    m->z_d0 = -pow(p->d_mass_kg * G / p->d_k, 1.0 / p->d_p);
+    double lo = -5e-3 / p->w_capstan_arm_m, hi = 0.0;
+    if (wippen_residual(m, lo) < 0.0 || wippen_residual(m, hi) > 0.0)
+        return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                            "action rest position not bracketed (felts too soft?)");
+    for (int it = 0; it < 200 && hi - lo > 1e-15; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (wippen_residual(m, mid) > 0.0)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    m->th_w0 = 0.5 * (lo + hi);
+    m->th_h0 = bisect_hammer(m, m->th_w0);
+    m->no_gravity_key = 0;
+    double Ls = p->h_strike_arm_m;
+    m->th_hs = m->th_h0 + p->h_blow_m / Ls;
+    /* jack felt compression with the whole hammer on it, near horizontal */
+    double w_roller = p->h_mass_kg * G * p->h_com_arm_m / p->h_roller_arm_m;
+    double comp = pow(w_roller / p->jack_k, 1.0 / p->jack_p);
+    m->y_lo = p->h_roller_arm_m * (m->th_h0 + (p->h_blow_m - p->letoff_m) / Ls) + comp +
+              (1.0 - U_RELEASE) * p->trip_m;
+    m->y_ds = p->h_roller_arm_m * (m->th_h0 + (p->h_blow_m - p->rep_drop_m) / Ls);
+    return VC_OK;
+}
+
+/* ---- simulation ---- */
+
+void vc_action_sim_opts_default(vc_action_sim_opts *o)
+{
+    o->dt_s = 1e-4;
+    o->t_end_s = 0.0;
+    o->max_steps = 20000000;
+}
+
+void vc_action_result_free(vc_action_result **r)
+{
+    if (!r || !*r)
+        return;
+    vc_action_result *q = *r;
+    vc_profile_free(&q->profile);
+    free(q->x_front_m);
+    free(q->F_front_N);
+    free(q->F_front_action_N);
+    free(q->hammer_dist_m);
+    free(q->energy_J);
+    free(q);
+    *r = NULL;
+}
+
+static void update_modes(model *m, double t, const double y[], vc_action_result *r, int *changed)
+{
+    const vc_action_params *p = m->p;
+    forces f;
+    eval_forces(m, t, y, &f);
+    *changed = 0;
+    if (m->jack == JACK_IN && !m->releasing && f.u >= U_RELEASE) {
+        /* let-off: the jack top starts to leave the roller */
+        m->releasing = 1;
+        vc_action_events *ev = &r->ev;
+        if (ev->n_letoff < VC_ACTION_MAX_EVENTS) {
+            ev->t_letoff[ev->n_letoff] = t;
+            ev->d_letoff[ev->n_letoff] = f.D;
+        }
+        ev->n_letoff++;
+    }
+    if (m->jack == JACK_IN && m->releasing && f.u < 0.5)
+        m->releasing = 0;
+    if (m->jack == JACK_IN && f.u >= 1.0) {
+        m->jack = JACK_OUT;
+        m->releasing = 0;
+        *changed = 1;
+    } else if (m->jack == JACK_OUT && f.u <= 0.0 && f.dj < -0.02 * p->trip_m) {
+        m->jack = JACK_IN;
+        *changed = 1;
+    }
+    double engage = p->bc_arm_fraction * p->key_dip_m;
+    if (!m->bc_armed && f.X > engage && f.db < 0.0) {
+        m->bc_armed = 1;
+        *changed = 1;
+    } else if (m->bc_armed && f.X < engage && f.db <= 0.0) {
+        m->bc_armed = 0;
+        *changed = 1;
+    }
+}
+
+static void track_events(const model *m, double t, const double y[], const forces *prev,
+                         const forces *f, vc_action_result *r)
+{
+    vc_action_events *ev = &r->ev;
+    (void)prev;
+    if (f->Fs > ev->F_string_peak_N)
+        ev->F_string_peak_N = f->Fs;
+    if (f->D < ev->d_min_m)
+        ev->d_min_m = f->D;
+    if (ev->t_damper < 0.0 && f->Fd > 0.05 * m->p->d_mass_kg * G)
+        ev->t_damper = t;
+    (void)y;
+}
+
+vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion *km,
+                                  const double y0[6], const vc_action_sim_opts *o,
+                                  vc_action_result **out, vc_error *err)
+{
+    *out = NULL;
+    vc_status st = vc_action_validate(p, err);
+    if (st != VC_OK)
+        return st;
+    vc_action_sim_opts def;
+    if (!o) {
+        vc_action_sim_opts_default(&def);
+        o = &def;
+    }
+    model m;
+    memset(&m, 0, sizeof m);
+    m.p = p;
+    m.km = km;
+    st = solve_rest(&m, err);
+    if (st != VC_OK)
+        return st;
+    double y[NY] = {m.th_w0, 0.0, m.th_h0, 0.0, m.z_d0, 0.0};
+    if (y0)
+        for (int i = 0; i < NY; i++)
+            y[i] += y0[i];
+    double t_end = o->t_end_s > 0.0 ? o->t_end_s : vc_keymotion_end(km);
+    double dt = o->dt_s;
+    if (!(dt > 0.0) || !(t_end > 0.0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "simulation step %g s and end %g s must be > 0", dt, t_end);
+    int n = (int)floor(t_end / dt + 1e-9) + 1;
+    if (n < 2 || n > VC_PROFILE_MAX_SAMPLES)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d output samples", n);
+
+    vc_action_result *r = calloc(1, sizeof *r);
+    if (!r)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    r->ev.t_damper = -1.0;
+    r->ev.d_min_m = p->h_blow_m;
+    st = vc_profile_new(n, 0.0, dt, &r->profile, err);
+    if (st != VC_OK)
+        goto fail;
+    size_t sz = (size_t)n * sizeof(double);
+    r->x_front_m = malloc(sz);
+    r->F_front_N = malloc(sz);
+    r->F_front_action_N = malloc(sz);
+    r->hammer_dist_m = malloc(sz);
+    r->energy_J = malloc(sz);
+    if (!r->x_front_m || !r->F_front_N || !r->F_front_action_N || !r->hammer_dist_m ||
+        !r->energy_J) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", n);
+        goto fail;
+    }
+
+    gsl_odeiv2_system sys = {rhs, jac, NY, &m};
+    gsl_odeiv2_driver *d =
+        gsl_odeiv2_driver_alloc_scaled_new(&sys, gsl_odeiv2_step_msbdf, 1e-6, p->atol, p->rtol,
+                                           1.0, 0.0, y_scale);
+    if (!d) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "cannot allocate the ODE driver");
+        goto fail;
+    }
+    gsl_odeiv2_driver_set_hmax(d, dt);
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+
+    const double Lf = p->key_front_arm_m, ra = p->key_actuator_arm_m;
+    double t = 0.0, h = 1e-6;
+    forces fprev;
+    memset(&fprev, 0, sizeof fprev);
+    int in_string = 0;
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        double t_out = i * dt;
+        while (t < t_out) {
+            if (r->steps >= o->max_steps) {
+                st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                                  "action integration hit the cap of %ld steps at t = %.6g s",
+                                  o->max_steps, t);
+                break;
+            }
+            int rc = gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &sys, &t, t_out, &h, y);
+            r->steps++;
+            if (rc != GSL_SUCCESS) {
+                st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                                  "action integration failed at t = %.6g s (step %.3g s): %s", t,
+                                  h, gsl_strerror(rc));
+                break;
+            }
+            int changed = 0;
+            update_modes(&m, t, y, r, &changed);
+            forces fs;
+            eval_forces(&m, t, y, &fs);
+            if (!in_string && fs.ds > 0.0) {
+                in_string = 1;
+                vc_action_events *ev = &r->ev;
+                if (ev->n_strike < VC_ACTION_MAX_EVENTS) {
+                    ev->t_strike[ev->n_strike] = t;
+                    ev->v_strike[ev->n_strike] = p->h_strike_arm_m * y[3];
+                }
+                ev->n_strike++;
+            } else if (in_string && fs.ds <= 0.0) {
+                in_string = 0;
+            }
+            if (m.bc_armed && fs.Fb > 0.0 && fprev.Fb <= 0.0) {
+                vc_action_events *ev = &r->ev;
+                if (ev->n_catch < VC_ACTION_MAX_EVENTS)
+                    ev->t_catch[ev->n_catch] = t;
+                ev->n_catch++;
+            }
+            track_events(&m, t, y, &fprev, &fs, r);
+            fprev = fs;
+            if (changed) {
+                gsl_odeiv2_evolve_reset(d->e);
+                gsl_odeiv2_step_reset(d->s);
+            }
+        }
+        if (st != VC_OK)
+            break;
+        forces f;
+        eval_forces(&m, t_out, y, &f);
+        vc_profile *pr = r->profile;
+        pr->x_m[i] = ra * f.X / Lf;
+        pr->v_m_per_s[i] = ra * f.V / Lf;
+        pr->a_m_per_s2[i] = ra * f.A / Lf;
+        pr->F_N[i] = f.front_action * Lf / ra;
+        r->x_front_m[i] = f.X;
+        r->F_front_action_N[i] = f.front_action;
+        double kb = f.X > p->key_bottom_m ? p->key_bottom_k * pow(f.X - p->key_bottom_m, 1.5) : 0.0;
+        double kf = p->key_friction_N * tanh(f.V / (p->omega_eps * Lf));
+        r->F_front_N[i] = f.front_action + kf + kb - p->key_balance_kg * G;
+        r->hammer_dist_m[i] = f.D;
+        r->energy_J[i] = energy(&m, y, &f);
+    }
+    gsl_set_error_handler(old);
+    gsl_odeiv2_driver_free(d);
+    if (st != VC_OK)
+        goto fail;
+    *out = r;
+    return VC_OK;
+fail:
+    vc_action_result_free(&r);
+    return st;
+}
+
+vc_status vc_action_simulate(const vc_action_params *p, const vc_keymotion *km,
+                             const vc_action_sim_opts *o, vc_action_result **out,
+                             vc_error *err)
+{
+    return vc_action_simulate_from(p, km, NULL, o, out, err);
+}
+
+vc_status vc_action_static_weights(const vc_action_params *p, double lo_m, double hi_m,
+                                   double *down_kg, double *up_kg, vc_error *err)
+{
+    vc_keymotion km;
+    vc_keymotion_init(&km);
+    vc_status st = vc_keymotion_move_to(&km, p->key_dip_m, 0.01, 0.05, 0.05, err);
+    if (st == VC_OK)
+        st = vc_keymotion_add(&km, 0.2, 0.0, err);
+    if (st == VC_OK)
+        st = vc_keymotion_move_to(&km, 0.0, 0.01, 0.05, 0.05, err);
+    if (st != VC_OK)
+        return st;
+    vc_action_sim_opts o;
+    vc_action_sim_opts_default(&o);
+    o.dt_s = 1e-3;
+    vc_action_result *r = NULL;
+    st = vc_action_simulate(p, &km, &o, &r, err);
+    if (st != VC_OK)
+        return st;
+    double sd = 0.0, su = 0.0;
+    int nd = 0, nu = 0;
+    vc_profile *pr = r->profile;
+    for (int i = 0; i < pr->n; i++) {
+        double X = r->x_front_m[i];
+        if (X < lo_m || X > hi_m)
+            continue;
+        if (pr->v_m_per_s[i] > 0.0) {
+            sd += r->F_front_N[i];
+            nd++;
+        } else if (pr->v_m_per_s[i] < 0.0) {
+            su += r->F_front_N[i];
+            nu++;
+        }
+    }
+    vc_action_result_free(&r);
+    if (nd == 0 || nu == 0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "no samples between %g and %g m of dip", lo_m, hi_m);
+    *down_kg = sd / nd / G;
+    *up_kg = su / nu / G;
+    return VC_OK;
+}

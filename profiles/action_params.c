@@ -1,0 +1,224 @@
+/* action_params.c - action model parameters: defaults, INI loading (inih), validation. */
+#include "profiles/action.h"
+
+#include <ini.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "core/units.h"
+
+/* One row per INI key. Dimensions without a vc_dim (felt constants K in N/m^p,
+ * Hunt-Crossley alpha in s/m, mass moments in kg m) are plain SI numbers. */
+typedef struct {
+    const char *section, *key;
+    vc_dim dim;
+    size_t off;
+} param_row;
+
+#define ROW(s, k, d, f) {s, k, d, offsetof(vc_action_params, f)}
+static const param_row rows[] = {
+    ROW("key", "front_arm", VC_DIM_LENGTH, key_front_arm_m),
+    ROW("key", "capstan_arm", VC_DIM_LENGTH, key_capstan_arm_m),
+    ROW("key", "actuator_arm", VC_DIM_LENGTH, key_actuator_arm_m),
+    ROW("key", "dip", VC_DIM_LENGTH, key_dip_m),
+    ROW("key", "bottom", VC_DIM_LENGTH, key_bottom_m),
+    ROW("key", "bottom_stiffness", VC_DIM_NONE, key_bottom_k),
+    ROW("key", "balance", VC_DIM_MASS, key_balance_kg),
+    ROW("key", "friction", VC_DIM_FORCE, key_friction_N),
+    ROW("wippen", "inertia", VC_DIM_INERTIA, w_inertia),
+    ROW("wippen", "mass_moment", VC_DIM_NONE, w_mass_moment),
+    ROW("wippen", "capstan_arm", VC_DIM_LENGTH, w_capstan_arm_m),
+    ROW("wippen", "jack_arm", VC_DIM_LENGTH, w_jack_arm_m),
+    ROW("wippen", "friction", VC_DIM_TORQUE, w_friction_Nm),
+    ROW("wippen", "cushion_k", VC_DIM_NONE, cap_k),
+    ROW("wippen", "cushion_p", VC_DIM_NONE, cap_p),
+    ROW("wippen", "cushion_alpha", VC_DIM_NONE, cap_alpha),
+    ROW("hammer", "mass", VC_DIM_MASS, h_mass_kg),
+    ROW("hammer", "inertia", VC_DIM_INERTIA, h_inertia),
+    ROW("hammer", "com_arm", VC_DIM_LENGTH, h_com_arm_m),
+    ROW("hammer", "strike_arm", VC_DIM_LENGTH, h_strike_arm_m),
+    ROW("hammer", "roller_arm", VC_DIM_LENGTH, h_roller_arm_m),
+    ROW("hammer", "tail_arm", VC_DIM_LENGTH, h_tail_arm_m),
+    ROW("hammer", "blow", VC_DIM_LENGTH, h_blow_m),
+    ROW("hammer", "friction", VC_DIM_TORQUE, h_friction_Nm),
+    ROW("jack", "felt_k", VC_DIM_NONE, jack_k),
+    ROW("jack", "felt_p", VC_DIM_NONE, jack_p),
+    ROW("jack", "felt_alpha", VC_DIM_NONE, jack_alpha),
+    ROW("jack", "letoff", VC_DIM_LENGTH, letoff_m),
+    ROW("jack", "trip", VC_DIM_LENGTH, trip_m),
+    ROW("jack", "escape_friction", VC_DIM_NONE, esc_friction),
+    ROW("repetition", "preload", VC_DIM_FORCE, rep_preload_N),
+    ROW("repetition", "stiffness", VC_DIM_STIFFNESS, rep_k),
+    ROW("repetition", "free_height", VC_DIM_LENGTH, rep_free_m),
+    ROW("repetition", "drop", VC_DIM_LENGTH, rep_drop_m),
+    ROW("string", "k", VC_DIM_NONE, str_k),
+    ROW("string", "p", VC_DIM_NONE, str_p),
+    ROW("string", "alpha", VC_DIM_NONE, str_alpha),
+    ROW("backcheck", "check", VC_DIM_LENGTH, bc_check_m),
+    ROW("backcheck", "gain", VC_DIM_NONE, bc_gain),
+    ROW("backcheck", "engage", VC_DIM_NONE, bc_arm_fraction),
+    ROW("backcheck", "k", VC_DIM_NONE, bc_k),
+    ROW("backcheck", "p", VC_DIM_NONE, bc_p),
+    ROW("backcheck", "alpha", VC_DIM_NONE, bc_alpha),
+    ROW("damper", "mass", VC_DIM_MASS, d_mass_kg),
+    ROW("damper", "arm", VC_DIM_LENGTH, d_arm_m),
+    ROW("damper", "engage", VC_DIM_LENGTH, d_engage_m),
+    ROW("damper", "k", VC_DIM_NONE, d_k),
+    ROW("damper", "p", VC_DIM_NONE, d_p),
+    ROW("damper", "alpha", VC_DIM_NONE, d_alpha),
+    ROW("integration", "friction_regularisation", VC_DIM_NONE, omega_eps),
+    ROW("integration", "rtol", VC_DIM_NONE, rtol),
+    ROW("integration", "atol", VC_DIM_NONE, atol),
+};
+#undef ROW
+enum { N_ROWS = (int)(sizeof rows / sizeof rows[0]) };
+
+void vc_action_params_default(vc_action_params *p)
+{
+    /* Sources for each value are in data/actions/grand.ini. */
+    p->key_front_arm_m = 0.25;
+    p->key_capstan_arm_m = 0.125;
+    p->key_actuator_arm_m = 0.125;
+    p->key_dip_m = 0.010;
+    p->key_bottom_m = 0.0095;
+    p->key_bottom_k = 1e6;
+    p->key_balance_kg = 0.015;
+    p->key_friction_N = 0.05;
+    p->w_inertia = 6.3e-5;
+    p->w_mass_moment = 1.125e-3;
+    p->w_capstan_arm_m = 0.060;
+    p->w_jack_arm_m = 0.084;
+    p->w_friction_Nm = 2.5e-3;
+    p->cap_k = 5e8;
+    p->cap_p = 2.0;
+    p->cap_alpha = 20.0;
+    p->h_mass_kg = 0.010;
+    p->h_inertia = 1.6e-4;
+    p->h_com_arm_m = 0.11;
+    p->h_strike_arm_m = 0.13;
+    p->h_roller_arm_m = 0.0175;
+    p->h_tail_arm_m = 0.115;
+    p->h_blow_m = 0.046;
+    p->h_friction_Nm = 1.5e-3;
+    p->jack_k = 5e8;
+    p->jack_p = 2.0;
+    p->jack_alpha = 20.0;
+    p->letoff_m = 0.0018;
+    p->trip_m = 0.0005;
+    p->esc_friction = 0.5;
+    p->rep_preload_N = 0.65;
+    p->rep_k = 200.0;
+    p->rep_free_m = 0.0001;
+    p->rep_drop_m = 0.0033;
+    p->str_k = 1e9;
+    p->str_p = 2.5;
+    p->str_alpha = 0.15;
+    p->bc_check_m = 0.015;
+    p->bc_gain = 1.0;
+    p->bc_arm_fraction = 0.75;
+    p->bc_k = 2e4;
+    p->bc_p = 1.5;
+    p->bc_alpha = 3.0;
+    p->d_mass_kg = 0.020;
+    p->d_arm_m = 0.20;
+    p->d_engage_m = 0.004;
+    p->d_k = 5e6;
+    p->d_p = 1.5;
+    p->d_alpha = 0.5;
+    p->omega_eps = 2e-3;
+    p->rtol = 1e-6;
+    p->atol = 1e-9;
+}
+
+typedef struct {
+    vc_action_params *p;
+    const char *path;
+    vc_error *err;
+    int failed;
+} load_ctx;
+
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    load_ctx *c = user;
+    for (int i = 0; i < N_ROWS; i++) {
+        if (strcmp(rows[i].section, section) != 0 || strcmp(rows[i].key, name) != 0)
+            continue;
+        double si;
+        vc_error e;
+        vc_error_clear(&e);
+        if (vc_units_parse(value, rows[i].dim, &si, &e) != VC_OK) {
+            vc_error_set(c->err, VC_ERR_INPUT, c->path, 0, "%s.%s: %s", section, name, e.msg);
+            c->failed = 1;
+            return 0;
+        }
+        *(double *)((char *)c->p + rows[i].off) = si;
+        return 1;
+    }
+    int known_section = 0;
+    for (int i = 0; i < N_ROWS; i++)
+        if (strcmp(rows[i].section, section) == 0)
+            known_section = 1;
+    if (known_section)
+        vc_error_set(c->err, VC_ERR_INPUT, c->path, 0, "unknown key %s.%s", section, name);
+    else
+        vc_error_set(c->err, VC_ERR_INPUT, c->path, 0,
+                     "unknown section [%s] (expected key, wippen, hammer, jack, repetition, "
+                     "string, backcheck, damper, integration)",
+                     section);
+    c->failed = 1;
+    return 0;
+}
+
+vc_status vc_action_load(const char *path, vc_action_params *p, vc_error *err)
+{
+    load_ctx c = {p, path, err, 0};
+    int rc = ini_parse(path, handler, &c);
+    if (rc == -1)
+        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open the action file");
+    if (rc == -2)
+        return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory reading the action file");
+    if (rc > 0) {
+        if (!c.failed)
+            vc_error_set(err, VC_ERR_INPUT, path, rc, "INI syntax error");
+        else if (err)
+            err->line = rc;
+        return VC_ERR_INPUT;
+    }
+    return vc_action_validate(p, err);
+}
+
+vc_status vc_action_validate(const vc_action_params *p, vc_error *err)
+{
+    for (int i = 0; i < N_ROWS; i++) {
+        double v = *(const double *)((const char *)p + rows[i].off);
+        if (!isfinite(v))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s is not set or not finite",
+                                rows[i].section, rows[i].key);
+        int may_be_zero = strstr(rows[i].key, "alpha") || strstr(rows[i].key, "friction") ||
+                          !strcmp(rows[i].key, "free_height") || !strcmp(rows[i].key, "balance") ||
+                          !strcmp(rows[i].key, "preload") || !strcmp(rows[i].section, "repetition");
+        if (strcmp(rows[i].key, "friction_regularisation") == 0)
+            may_be_zero = 0;
+        if (v < 0.0 && strcmp(rows[i].key, "balance") != 0 && strcmp(rows[i].key, "free_height") != 0)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s = %g (expected >= 0)",
+                                rows[i].section, rows[i].key, v);
+        if (v == 0.0 && !may_be_zero)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s = 0 (expected > 0)",
+                                rows[i].section, rows[i].key);
+    }
+    if (p->letoff_m >= p->h_blow_m || p->rep_drop_m >= p->h_blow_m)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "jack.letoff %g m and repetition.drop %g m must be below hammer.blow %g m",
+                            p->letoff_m, p->rep_drop_m, p->h_blow_m);
+    if (p->key_bottom_m > p->key_dip_m || p->d_engage_m >= p->key_dip_m)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "key.bottom and damper.engage must lie within key.dip");
+    if (p->bc_arm_fraction >= 1.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "backcheck.engage must be below 1");
+    if (p->cap_p < 1.0 || p->jack_p < 1.0 || p->str_p < 1.0 || p->bc_p < 1.0 || p->d_p < 1.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "contact exponents must be >= 1 (C1 contact onset)");
+    return VC_OK;
+}
