@@ -1,0 +1,75 @@
+/* actuator.h - the analytic voice-coil model (paper 2.5, eqs. 3-7; Tables 1-2):
+ * geometry -> gap, magnet thickness, gap field, turns, R, mass, Kf, L estimate,
+ * with exact derivatives of every output with respect to h_b and l_b.
+ *
+ * Geometry (SPEC.md): two active bundles, each l_b thick (across the gap) and h_b
+ * high, active length l; a magnet of thickness D each side; gap between magnet
+ * faces e = l_b + 2 g; width budget 2 D + e <= w_key. */
+#ifndef VC_ACTUATOR_H
+#define VC_ACTUATOR_H
+
+#include "core/design.h"
+#include "core/error.h"
+
+/* Which analytic gap-field formula. */
+typedef enum {
+    VC_B_CIRCUIT = 0, /* B = Br / (1 + mu_rec e / (2 D)): two magnets in series, ideal iron */
+    VC_B_PAPER = 1    /* B = Br / (1 + e / D): the paper's eq. (6) as printed */
+} vc_b_formula;
+const char *vc_b_formula_str(vc_b_formula f);
+
+/* Everything the model needs besides the two sizing variables (SI). */
+typedef struct {
+    double width_m, clearance_m, length_m, window_m;
+    double fill_factor, wire_d_m;
+    double turns;              /* > 0: fixed N; 0: N = fill h_b l_b / A_wire (continuous) */
+    int turns_floor;           /* with turns = 0, round N down to whole turns (no derivative) */
+    double magnet_thickness_m; /* > 0 fixed D; 0: D = (w_key - e) / 2 */
+    double br_T, mu_rec, flux_factor;
+    vc_b_formula b_formula;
+    double rho20_ohm_m, alpha_per_K, temperature_K, density_kg_per_m3, former_mass_kg;
+    double j_design_A_per_m2;  /* bundle current density for the example current */
+} vc_actuator_params;
+
+/* Parameters from a design; h_b and l_b are returned separately (the variables). */
+void vc_actuator_params_from_design(const vc_design *d, vc_actuator_params *p, double *h_b_m,
+                                    double *l_b_m);
+
+/* The model's outputs. Only doubles, so a derivative has the same layout. */
+typedef struct {
+    double e_m;                /* gap between magnet faces */
+    double D_m;                /* magnet thickness */
+    double width_margin_m;     /* w_key - (2 D + e); >= 0 when feasible */
+    double B_T;                /* gap field (formula per b_formula, times flux_factor) */
+    double N;                  /* turns */
+    double A_bundle_m2;        /* h_b l_b */
+    double A_wire_m2;          /* pi d^2 / 4 */
+    double l_turn_m;           /* mean turn 2 (l + window + h_b) */
+    double wire_length_m;      /* N l_turn */
+    double R_ohm;              /* rho(T) N l_turn / A_wire */
+    double mass_cu_kg;         /* density N A_wire l_turn */
+    double mass_kg;            /* copper + former */
+    double Kf_N_per_A;         /* 2 N l B (eq. 7) */
+    double L_H;                /* ideal-iron estimate mu0 N^2 l (window + 2 h_b / 3) / g_eff */
+    double R_over_Kf2;         /* R / Kf^2: E_j = R/Kf^2 * integral F_act^2 dt */
+    double i_per_N_A;          /* current for 1 N: 1 / Kf */
+    double i_design_A;         /* current at j_design: j h_b l_b / N */
+    double j_wire_design_A_per_m2; /* copper current density at i_design */
+} vc_actuator;
+
+enum { VC_ACTUATOR_NFIELDS = (int)(sizeof(vc_actuator) / sizeof(double)) };
+/* Field k's name ("R_ohm"), in struct order. */
+const char *vc_actuator_field_name(int k);
+static inline double *vc_actuator_fields(vc_actuator *a) { return (double *)a; }
+
+/* Evaluate at (h_b, l_b). d_hb / d_lb (may be NULL) get the partial derivative of
+ * every field. VC_ERR_INPUT when the geometry is impossible (no room for the
+ * magnets, non-positive sizes), with the reason. */
+vc_status vc_actuator_eval(const vc_actuator_params *p, double h_b_m, double l_b_m,
+                           vc_actuator *out, vc_actuator *d_hb, vc_actuator *d_lb, vc_error *err);
+
+/* Bundle and copper current densities at current i (A). */
+void vc_actuator_current_density(const vc_actuator *a, double i_A, double *j_bundle_A_per_m2,
+                                 double *j_wire_A_per_m2);
+
+#endif

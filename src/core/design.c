@@ -1,0 +1,517 @@
+/* design.c - loading design files (inih) over the schema's defaults, --set
+ * overrides, range checks and formatting of the effective design. */
+#include "core/design.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ini.h>
+
+#include "core/fileio.h"
+
+const char *vc_origin_str(vc_origin o)
+{
+    switch (o) {
+    case VC_ORIGIN_DEFAULT: return "default";
+    case VC_ORIGIN_FILE: return "file";
+    case VC_ORIGIN_SET: return "--set";
+    }
+    return "?";
+}
+
+int vc_design_find(const char *section, const char *name)
+{
+    int n = vc_design_n_keys();
+    for (int i = 0; i < n; i++) {
+        const vc_key *k = vc_design_key(i);
+        if (strcmp(k->section, section) == 0 && strcmp(k->name, name) == 0)
+            return i;
+    }
+    return -1;
+}
+
+static int section_known(const char *section)
+{
+    int n = vc_design_n_keys();
+    for (int i = 0; i < n; i++)
+        if (strcmp(vc_design_key(i)->section, section) == 0)
+            return 1;
+    return 0;
+}
+
+const char *vc_design_choice(const vc_key *k, int value, char *buf, int size)
+{
+    const char *p = k->choices ? k->choices : "";
+    for (int i = 0; *p; i++) {
+        const char *bar = strchr(p, '|');
+        int len = bar ? (int)(bar - p) : (int)strlen(p);
+        if (i == value) {
+            snprintf(buf, (size_t)size, "%.*s", len, p);
+            return buf;
+        }
+        p += len + (bar ? 1 : 0);
+    }
+    snprintf(buf, (size_t)size, "?");
+    return buf;
+}
+
+static int choice_index(const vc_key *k, const char *s)
+{
+    const char *p = k->choices;
+    size_t sl = strlen(s);
+    for (int i = 0; *p; i++) {
+        const char *bar = strchr(p, '|');
+        size_t len = bar ? (size_t)(bar - p) : strlen(p);
+        if (len == sl && strncmp(p, s, len) == 0)
+            return i;
+        p += len + (bar ? 1 : 0);
+    }
+    return -1;
+}
+
+static void *field(vc_design *d, const vc_key *k)
+{
+    return (char *)d + k->offset;
+}
+
+static const void *cfield(const vc_design *d, const vc_key *k)
+{
+    return (const char *)d + k->offset;
+}
+
+/* The range as text in the key's display unit, for messages. */
+static void range_text(const vc_key *k, char *buf, int size)
+{
+    char a[64], b[64];
+    const char *u = k->type == VC_KEY_QTY ? vc_dim_display_unit(k->dim) : "";
+    vc_units_format(k->min, u, a, sizeof a);
+    vc_units_format(k->max, u, b, sizeof b);
+    snprintf(buf, (size_t)size, "%s%s .. %s%s", k->min_open ? "> " : "", a, b,
+             k->max_open ? " (exclusive)" : "");
+}
+
+/* Parse `value` for key i into the design; message without location on error. */
+static vc_status assign(vc_design_file *df, int i, const char *value, vc_error *err)
+{
+    const vc_key *k = vc_design_key(i);
+    char v[VC_DESIGN_STR];
+    while (isspace((unsigned char)*value))
+        value++;
+    size_t n = strlen(value);
+    if (n >= sizeof v)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s: value too long", k->section, k->name);
+    memcpy(v, value, n + 1);
+    while (n > 0 && isspace((unsigned char)v[n - 1]))
+        v[--n] = '\0';
+    if (k->type != VC_KEY_STR && n == 0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s: empty value", k->section, k->name);
+    if (k->auto_word && strcmp(v, k->auto_word) == 0) {
+        if (k->type == VC_KEY_INT)
+            *(int *)field(&df->d, k) = 0;
+        else
+            *(double *)field(&df->d, k) = 0.0;
+        snprintf(df->text[i], VC_DESIGN_STR, "%s", v);
+        return VC_OK;
+    }
+    char range[160];
+    switch (k->type) {
+    case VC_KEY_QTY: {
+        double si;
+        vc_error e2;
+        vc_error_clear(&e2);
+        if (vc_units_parse(v, k->dim, &si, &e2) != VC_OK)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s: %s%s%s", k->section, k->name,
+                                e2.msg, k->auto_word ? " or " : "",
+                                k->auto_word ? k->auto_word : "");
+        int lo_bad = k->min_open ? !(si > k->min) : !(si >= k->min);
+        int hi_bad = k->max_open ? !(si < k->max) : !(si <= k->max);
+        /* A hair of tolerance so "1 mm" meets a 1e-3 bound exactly. */
+        if (lo_bad && !k->min_open && fabs(si - k->min) <= 1e-12 * fabs(k->min))
+            lo_bad = 0;
+        if (hi_bad && !k->max_open && fabs(si - k->max) <= 1e-12 * fabs(k->max))
+            hi_bad = 0;
+        if (lo_bad || hi_bad) {
+            range_text(k, range, sizeof range);
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s = %s is out of range (%s)",
+                                k->section, k->name, v, range);
+        }
+        *(double *)field(&df->d, k) = si;
+        break;
+    }
+    case VC_KEY_INT: {
+        char *end;
+        long val = strtol(v, &end, 10);
+        if (end == v || *end != '\0')
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s: '%s' is not an integer%s%s",
+                                k->section, k->name, v, k->auto_word ? " or " : "",
+                                k->auto_word ? k->auto_word : "");
+        if ((double)val < k->min || (double)val > k->max)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "%s.%s = %s is out of range (%.0f .. %.0f)", k->section, k->name, v,
+                                k->min, k->max);
+        *(int *)field(&df->d, k) = (int)val;
+        break;
+    }
+    case VC_KEY_STR:
+        snprintf((char *)field(&df->d, k), VC_DESIGN_STR, "%s", v);
+        break;
+    case VC_KEY_ENUM: {
+        int c = choice_index(k, v);
+        if (c < 0)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s: '%s' is not one of %s", k->section,
+                                k->name, v, k->choices);
+        *(int *)field(&df->d, k) = c;
+        break;
+    }
+    }
+    snprintf(df->text[i], VC_DESIGN_STR, "%s", v);
+    return VC_OK;
+}
+
+void vc_design_free(vc_design_file **df)
+{
+    if (!df || !*df)
+        return;
+    free((*df)->origin);
+    free((*df)->line);
+    free((*df)->text);
+    free(*df);
+    *df = NULL;
+}
+
+vc_status vc_design_new(vc_design_file **out, vc_error *err)
+{
+    *out = NULL;
+    int n = vc_design_n_keys();
+    vc_design_file *df = calloc(1, sizeof *df);
+    if (!df)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    df->origin = calloc((size_t)n, sizeof *df->origin);
+    df->line = calloc((size_t)n, sizeof *df->line);
+    df->text = calloc((size_t)n, sizeof *df->text);
+    if (!df->origin || !df->line || !df->text) {
+        vc_design_free(&df);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    }
+    for (int i = 0; i < n; i++) {
+        const vc_key *k = vc_design_key(i);
+        df->origin[i] = VC_ORIGIN_DEFAULT;
+        if (!k->def)
+            continue;
+        vc_status s = assign(df, i, k->def, err);
+        if (s != VC_OK) { /* a bad default is a programming error; report it all the same */
+            vc_error_prefix(err, "schema default: ");
+            vc_design_free(&df);
+            return s;
+        }
+    }
+    *out = df;
+    return VC_OK;
+}
+
+/* inih does not report line numbers to the handler in Debian's build, so the
+ * reader counts the lines it hands over; the handler runs right after. */
+typedef struct {
+    const char *p;
+    int line;
+    vc_design_file *df;
+    const char *name;
+    vc_error *err;
+    vc_status status;
+    unsigned char *seen;
+} parse_ctx;
+
+static char *reader(char *str, int num, void *stream)
+{
+    parse_ctx *c = stream;
+    if (!*c->p)
+        return NULL;
+    int i = 0;
+    while (i < num - 1 && c->p[0]) {
+        char ch = *c->p++;
+        str[i++] = ch;
+        if (ch == '\n')
+            break;
+    }
+    str[i] = '\0';
+    if (i > 0 && str[i - 1] == '\n')
+        c->line++;
+    else if (!*c->p)
+        c->line++;
+    return str;
+}
+
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    parse_ctx *c = user;
+    if (c->status != VC_OK)
+        return 1; /* keep the first error */
+    int line = c->line;
+    if (!name) /* a section header alone (inih calls with name NULL when compiled so) */
+        return 1;
+    if (!section_known(section)) {
+        c->status = vc_error_set(c->err, VC_ERR_INPUT, c->name, line,
+                                 "unknown section [%s] (see `vcoil design schema`)", section);
+        return 1;
+    }
+    int i = vc_design_find(section, name);
+    if (i < 0) {
+        c->status = vc_error_set(c->err, VC_ERR_INPUT, c->name, line,
+                                 "unknown key '%s' in [%s] (see `vcoil design schema`)", name,
+                                 section);
+        return 1;
+    }
+    if (c->seen[i]) {
+        c->status = vc_error_set(c->err, VC_ERR_INPUT, c->name, line,
+                                 "duplicate key %s.%s (first set on line %d)", section, name,
+                                 c->df->line[i]);
+        return 1;
+    }
+    vc_status s = assign(c->df, i, value, c->err);
+    if (s != VC_OK) {
+        snprintf(c->err->file, sizeof c->err->file, "%s", c->name);
+        c->err->line = line;
+        c->status = s;
+        return 1;
+    }
+    c->seen[i] = 1;
+    c->df->origin[i] = VC_ORIGIN_FILE;
+    c->df->line[i] = line;
+    return 1;
+}
+
+vc_status vc_design_parse_string(vc_design_file *df, const char *text, const char *name,
+                                 vc_error *err)
+{
+    vc_error local;
+    if (!err)
+        err = &local;
+    vc_error_clear(err);
+    parse_ctx c = {text, 0, df, name, err, VC_OK, NULL};
+    c.seen = calloc((size_t)vc_design_n_keys(), 1);
+    if (!c.seen)
+        return vc_error_set(err, VC_ERR_NOMEM, name, 0, "out of memory");
+    /* Sections appear before keys: an empty unknown section is caught by a scan
+     * below, since inih only reports sections through their keys. */
+    int r = ini_parse_stream(reader, &c, handler, &c);
+    free(c.seen);
+    if (c.status != VC_OK)
+        return c.status;
+    if (r > 0)
+        return vc_error_set(err, VC_ERR_INPUT, name, r,
+                            "syntax error (expected [section], key = value, or a ; or # comment)");
+    if (r < 0)
+        return vc_error_set(err, VC_ERR_IO, name, 0, "cannot parse");
+    /* Unknown empty sections. */
+    int line = 0;
+    for (const char *p = text; *p;) {
+        line++;
+        const char *e = strchr(p, '\n');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        const char *q = p;
+        while (q < p + len && isspace((unsigned char)*q))
+            q++;
+        if (q < p + len && *q == '[') {
+            const char *close = memchr(q, ']', (size_t)(p + len - q));
+            if (close) {
+                char sec[64];
+                size_t sl = (size_t)(close - q - 1);
+                if (sl < sizeof sec) {
+                    memcpy(sec, q + 1, sl);
+                    sec[sl] = '\0';
+                    if (!section_known(sec))
+                        return vc_error_set(err, VC_ERR_INPUT, name, line,
+                                            "unknown section [%s] (see `vcoil design schema`)", sec);
+                }
+            }
+        }
+        p += len + (e ? 1 : 0);
+    }
+    return VC_OK;
+}
+
+vc_status vc_design_set(vc_design_file *df, const char *assignment, int index, vc_error *err)
+{
+    char buf[VC_DESIGN_STR * 2];
+    if (snprintf(buf, sizeof buf, "%s", assignment) >= (int)sizeof buf)
+        return vc_error_set(err, VC_ERR_USAGE, "--set", index, "override too long");
+    char *eq = strchr(buf, '=');
+    char *dot = strchr(buf, '.');
+    if (!eq || !dot || dot > eq)
+        return vc_error_set(err, VC_ERR_USAGE, "--set", index,
+                            "'%s' is not section.key=value", assignment);
+    *eq = '\0';
+    *dot = '\0';
+    char *sec = buf, *name = dot + 1, *value = eq + 1;
+    /* trim around the names */
+    while (isspace((unsigned char)*sec))
+        sec++;
+    for (char *t = name + strlen(name); t > name && isspace((unsigned char)t[-1]);)
+        *--t = '\0';
+    int i = vc_design_find(sec, name);
+    if (i < 0)
+        return vc_error_set(err, VC_ERR_INPUT, "--set", index, "unknown key %s.%s", sec, name);
+    vc_status s = assign(df, i, value, err);
+    if (s != VC_OK) {
+        snprintf(err->file, sizeof err->file, "--set");
+        err->line = index;
+        return s;
+    }
+    df->origin[i] = VC_ORIGIN_SET;
+    df->line[i] = index;
+    return VC_OK;
+}
+
+vc_status vc_design_check(const vc_design_file *df, vc_error *err)
+{
+    int n = vc_design_n_keys();
+    for (int i = 0; i < n; i++) {
+        const vc_key *k = vc_design_key(i);
+        if (!k->def && df->origin[i] == VC_ORIGIN_DEFAULT)
+            return vc_error_set(err, VC_ERR_INPUT, df->path, 0, "missing required key %s.%s (%s)",
+                                k->section, k->name, k->meaning);
+    }
+    const vc_design *d = &df->d;
+    /* Cross-key rules that make the geometry impossible, reported on the line of
+     * the key that a user most likely mistyped. */
+    double inner = d->coil.thickness_m + 2 * d->coil.clearance_m;
+    if (inner >= d->key.width_m) {
+        int i = vc_design_find("coil", "thickness");
+        return vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+                            "coil.thickness + 2 coil.clearance = %.6g mm leaves no room for magnets "
+                            "in key.width = %.6g mm",
+                            inner * 1e3, d->key.width_m * 1e3);
+    }
+    if (d->magnet.thickness_m > 0 && 2 * d->magnet.thickness_m + inner > d->key.width_m * (1 + 1e-12)) {
+        int i = vc_design_find("magnet", "thickness");
+        return vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+                            "2 magnet.thickness + coil.thickness + 2 coil.clearance = %.6g mm "
+                            "exceeds key.width = %.6g mm",
+                            (2 * d->magnet.thickness_m + inner) * 1e3, d->key.width_m * 1e3);
+    }
+    if (d->optim.h_b_min_m >= d->optim.h_b_max_m || d->optim.l_b_min_m >= d->optim.l_b_max_m) {
+        int i = vc_design_find("optim", "h_b_max");
+        return vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+                            "optim bounds must have min < max (h_b %g..%g mm, l_b %g..%g mm)",
+                            d->optim.h_b_min_m * 1e3, d->optim.h_b_max_m * 1e3,
+                            d->optim.l_b_min_m * 1e3, d->optim.l_b_max_m * 1e3);
+    }
+    return VC_OK;
+}
+
+vc_status vc_design_load(const char *path, const char *const *sets, int n_sets,
+                         vc_design_file **out, vc_error *err)
+{
+    *out = NULL;
+    vc_design_file *df = NULL;
+    char *text = NULL;
+    vc_status s = vc_design_new(&df, err);
+    if (s != VC_OK)
+        return s;
+    snprintf(df->path, sizeof df->path, "%s", path ? path : "");
+    if (path) {
+        s = vc_file_read_all(path, &text, NULL, err);
+        if (s != VC_OK)
+            goto fail;
+        s = vc_design_parse_string(df, text, path, err);
+        if (s != VC_OK)
+            goto fail;
+    }
+    for (int i = 0; i < n_sets; i++) {
+        s = vc_design_set(df, sets[i], i + 1, err);
+        if (s != VC_OK)
+            goto fail;
+    }
+    s = vc_design_check(df, err);
+    if (s != VC_OK)
+        goto fail;
+    free(text);
+    *out = df;
+    return VC_OK;
+fail:
+    free(text);
+    vc_design_free(&df);
+    return s;
+}
+
+const char *vc_design_format(const vc_design_file *df, int i, char *buf, int size)
+{
+    const vc_key *k = vc_design_key(i);
+    const void *f = cfield(&df->d, k);
+    switch (k->type) {
+    case VC_KEY_QTY: {
+        double v = *(const double *)f;
+        if (k->auto_word && v == 0.0)
+            snprintf(buf, (size_t)size, "%s", k->auto_word);
+        else if (k->dim == VC_DIM_NONE)
+            snprintf(buf, (size_t)size, "%.6g", v);
+        else
+            vc_units_format(v, vc_dim_display_unit(k->dim), buf, size);
+        break;
+    }
+    case VC_KEY_INT: {
+        int v = *(const int *)f;
+        if (k->auto_word && v == 0)
+            snprintf(buf, (size_t)size, "%s", k->auto_word);
+        else
+            snprintf(buf, (size_t)size, "%d", v);
+        break;
+    }
+    case VC_KEY_STR:
+        snprintf(buf, (size_t)size, "%s", (const char *)f);
+        break;
+    case VC_KEY_ENUM:
+        vc_design_choice(k, *(const int *)f, buf, size);
+        break;
+    }
+    return buf;
+}
+
+char *vc_design_to_ini(const vc_design_file *df)
+{
+    size_t cap = 16384, used = 0;
+    char *out = malloc(cap);
+    if (!out)
+        return NULL;
+    out[0] = '\0';
+    const char *cur = "";
+    int n = vc_design_n_keys();
+    for (int i = 0; i < n; i++) {
+        const vc_key *k = vc_design_key(i);
+        char val[VC_DESIGN_STR + 64], line[VC_DESIGN_STR + 256];
+        vc_design_format(df, i, val, sizeof val);
+        int len = 0;
+        if (strcmp(cur, k->section) != 0) {
+            len = snprintf(line, sizeof line, "%s[%s]\n", used ? "\n" : "", k->section);
+            cur = k->section;
+            if (used + (size_t)len + 1 > cap) {
+                char *nb = realloc(out, cap *= 2);
+                if (!nb) {
+                    free(out);
+                    return NULL;
+                }
+                out = nb;
+            }
+            memcpy(out + used, line, (size_t)len + 1);
+            used += (size_t)len;
+        }
+        if (k->type == VC_KEY_STR && val[0] == '\0')
+            len = snprintf(line, sizeof line, "%s =\n", k->name);
+        else
+            len = snprintf(line, sizeof line, "%s = %s\n", k->name, val);
+        while (used + (size_t)len + 1 > cap) {
+            char *nb = realloc(out, cap *= 2);
+            if (!nb) {
+                free(out);
+                return NULL;
+            }
+            out = nb;
+        }
+        memcpy(out + used, line, (size_t)len + 1);
+        used += (size_t)len;
+    }
+    return out;
+}

@@ -1,0 +1,122 @@
+/* design.h - actuator design files: the schema of every key, INI loading with
+ * units, --set overrides, and the effective design with each value's origin.
+ *
+ * One table (design_schema.c) lists every key: section, name, type, dimension,
+ * default, allowed range, meaning, and where it lives in vc_design. Loading
+ * starts from the defaults, applies the file, then the --set overrides, and
+ * checks required keys and ranges. Unknown sections or keys, duplicates, a unit
+ * of the wrong dimension and out-of-range values are errors with file:line. */
+#ifndef VC_CORE_DESIGN_H
+#define VC_CORE_DESIGN_H
+
+#include <stddef.h>
+
+#include "core/error.h"
+#include "core/units.h"
+
+enum { VC_DESIGN_STR = 256 };
+
+/* The effective design, SI throughout. Keys that accept `auto` (or `none` for
+ * limits) hold 0 when so set; their meaning in the schema says what auto does. */
+typedef struct {
+    struct { double width_m; } key;
+    struct {
+        double thickness_m, height_m, window_m, length_m, clearance_m;
+        double fill_factor, wire_diameter_m;
+        int turns;                     /* 0: from fill factor, bundle area and wire */
+        double former_mass_kg, temperature_K, j_design_A_per_m2;
+    } coil;
+    struct {
+        double resistivity_ohm_m, temp_coeff_per_K, density_kg_per_m3;
+        char table[VC_DESIGN_STR];
+    } wire;
+    struct {
+        double br_T, mu_rec, thickness_m, height_m, gap_m, flux_factor;
+        int b_formula;                 /* vc_b_formula (actuator.h) */
+        char grade[VC_DESIGN_STR];
+    } magnet;
+    struct { double thickness_m, height_m; char material[VC_DESIGN_STR]; } iron;
+    struct { double supply_V, current_max_A, pwm_frequency_Hz, dead_time_s; } drive;
+    struct {
+        double mass_max_kg, magnet_min_thickness_m, coil_height_max_m;
+        double j_peak_max_A_per_m2, j_rms_max_A_per_m2, voltage_peak_max_V, current_peak_max_A;
+        double temperature_rise_max_K, force_rms_error_max_N, force_peak_error_max_N;
+    } limits;
+    struct {
+        int symmetry;                  /* vc_symmetry order: quarter, half, full */
+        int outer;                     /* 0 box (A = 0), 1 open boundary */
+        double outer_radius_m;         /* 0: auto */
+        double h_gap_m, h_magnet_m, h_iron_m, h_air_m, h_far_m, grading, size_scale;
+        double min_angle_rad, corner_distance_m, newton_tol;
+        int newton_max_iter;
+    } fem;
+    struct {
+        double h_b_min_m, h_b_max_m, l_b_min_m, l_b_max_m, xtol;
+        int objective, optimizer, global, local, seed, max_eval;
+        char profiles[VC_DESIGN_STR], weights[VC_DESIGN_STR];
+    } optim;
+    struct { double r_th_K_per_W, c_th_J_per_K, ambient_K; } thermal;
+    struct { double sample_rate_Hz, noise_m, range_m; int adc_bits; } sensors;
+    struct {
+        double update_rate_Hz, delay_s, kf_N_per_A, r_ohm, l_H;
+        int filter_window;
+    } control;
+    struct { double kf_N_per_A, r_ohm, l_H, mass_kg; } plant;
+} vc_design;
+
+typedef enum { VC_KEY_QTY, VC_KEY_INT, VC_KEY_STR, VC_KEY_ENUM } vc_key_type;
+typedef enum { VC_ORIGIN_DEFAULT, VC_ORIGIN_FILE, VC_ORIGIN_SET } vc_origin;
+const char *vc_origin_str(vc_origin o);
+
+/* One schema row. Ranges are SI and inclusive unless min_open / max_open. */
+typedef struct {
+    const char *section, *name;
+    vc_key_type type;
+    vc_dim dim;                 /* VC_KEY_QTY */
+    const char *def;            /* default as written in a file; NULL: required */
+    double min, max;
+    int min_open, max_open;
+    const char *choices;        /* VC_KEY_ENUM: "a|b|c" (value = index) */
+    const char *auto_word;      /* "auto" / "none" when 0-as-unset is allowed, else NULL */
+    size_t offset;              /* into vc_design */
+    const char *meaning;
+} vc_key;
+
+int vc_design_n_keys(void);
+const vc_key *vc_design_key(int i);
+/* Index of "section.key" (or section and name), -1 if unknown. */
+int vc_design_find(const char *section, const char *name);
+
+/* A loaded design with provenance. */
+typedef struct {
+    vc_design d;
+    char path[512];             /* the file it came from ("" if none) */
+    vc_origin *origin;          /* per key */
+    int *line;                  /* per key: file line or --set index (1-based) */
+    char (*text)[VC_DESIGN_STR];/* per key: the value as written */
+} vc_design_file;
+
+/* Defaults only (required keys unset: vc_design_check reports them). */
+vc_status vc_design_new(vc_design_file **out, vc_error *err);
+/* Load a file over the defaults and apply the overrides "section.key=value";
+ * then check required keys. *out owned by the caller. */
+vc_status vc_design_load(const char *path, const char *const *sets, int n_sets,
+                         vc_design_file **out, vc_error *err);
+/* Parse INI text (name for messages) over an existing design. */
+vc_status vc_design_parse_string(vc_design_file *df, const char *text, const char *name,
+                                 vc_error *err);
+/* Apply one "section.key=value" override (index: its position on the command line). */
+vc_status vc_design_set(vc_design_file *df, const char *assignment, int index, vc_error *err);
+/* Required keys present and cross-key rules (e.g. the coil fits the width). */
+vc_status vc_design_check(const vc_design_file *df, vc_error *err);
+void vc_design_free(vc_design_file **df);
+
+/* Format key i's effective value in its display unit ("14 mm", "auto", "quarter"). */
+const char *vc_design_format(const vc_design_file *df, int i, char *buf, int size);
+/* Write the effective design as INI text (re-loadable) to `fp`-like buffer
+ * via callback-free string: returns a malloc'd string, NULL on no memory. */
+char *vc_design_to_ini(const vc_design_file *df);
+/* Name of choice k of an enum key ("quarter"), or "?". */
+const char *vc_design_choice(const vc_key *k, int value, char *buf, int size);
+
+#endif

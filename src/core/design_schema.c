@@ -1,0 +1,213 @@
+/* design_schema.c - the one table of every design key (the README's design-file
+ * reference is generated from it by `vcoil design schema --markdown`). */
+#include <math.h>
+#include <stddef.h>
+
+#include "core/design.h"
+
+#define OFF(field) offsetof(vc_design, field)
+#define Q(sec, nm, dim, def, lo, hi, lo_open, field, meaning) \
+    {sec, nm, VC_KEY_QTY, dim, def, lo, hi, lo_open, 0, NULL, NULL, OFF(field), meaning}
+#define QA(sec, nm, dim, def, lo, hi, word, field, meaning) \
+    {sec, nm, VC_KEY_QTY, dim, def, lo, hi, 1, 0, NULL, word, OFF(field), meaning}
+#define I(sec, nm, def, lo, hi, word, field, meaning) \
+    {sec, nm, VC_KEY_INT, VC_DIM_NONE, def, lo, hi, 0, 0, NULL, word, OFF(field), meaning}
+#define S(sec, nm, def, field, meaning) \
+    {sec, nm, VC_KEY_STR, VC_DIM_NONE, def, 0, 0, 0, 0, NULL, NULL, OFF(field), meaning}
+#define E(sec, nm, def, choices, field, meaning) \
+    {sec, nm, VC_KEY_ENUM, VC_DIM_NONE, def, 0, 0, 0, 0, choices, NULL, OFF(field), meaning}
+
+#define MM 1e-3
+#define KEL 273.15
+
+static const vc_key KEYS[] = {
+    Q("key", "width", VC_DIM_LENGTH, NULL, 1 * MM, 200 * MM, 1, key.width_m,
+      "width budget: 2 magnet.thickness + coil.thickness + 2 coil.clearance <= key.width"),
+
+    Q("coil", "thickness", VC_DIM_LENGTH, "2.1 mm", 0.05 * MM, 50 * MM, 1, coil.thickness_m,
+      "l_b: one active bundle's size across the gap"),
+    Q("coil", "height", VC_DIM_LENGTH, "19.8 mm", 0.2 * MM, 300 * MM, 1, coil.height_m,
+      "h_b: one active bundle's vertical size"),
+    Q("coil", "window", VC_DIM_LENGTH, "3 mm", 0, 300 * MM, 0, coil.window_m,
+      "vertical gap between the upper and lower bundles (upper spans window/2 .. window/2 + height)"),
+    Q("coil", "length", VC_DIM_LENGTH, "100 mm", 1 * MM, 2.0, 1, coil.length_m,
+      "active length l along the key (the planar depth of the 2D model)"),
+    Q("coil", "clearance", VC_DIM_LENGTH, "1 mm", 0, 20 * MM, 0, coil.clearance_m,
+      "air between coil and magnet face, per side (g)"),
+    Q("coil", "fill_factor", VC_DIM_NONE, "0.5", 0, 0.95, 1, coil.fill_factor,
+      "copper area / bundle area, used for the turns when coil.turns = auto"),
+    Q("coil", "wire_diameter", VC_DIM_LENGTH, "0.33 mm", 0.01 * MM, 5 * MM, 1, coil.wire_diameter_m,
+      "bare copper diameter of the wire"),
+    I("coil", "turns", "auto", 1, 1e6, "auto", coil.turns,
+      "turns N; auto: floor(fill_factor * height * thickness / (pi d^2 / 4))"),
+    Q("coil", "former_mass", VC_DIM_MASS, "0 g", 0, 10.0, 0, coil.former_mass_kg,
+      "moving mass besides the copper (former, glue, support) added to the coil mass"),
+    Q("coil", "temperature", VC_DIM_TEMPERATURE, "20 degC", KEL - 60, KEL + 250, 0,
+      coil.temperature_K, "copper temperature for the resistance"),
+    Q("coil", "j_design", VC_DIM_CURRENT_DENSITY, "5 A/mm2", 0, 1e9, 1, coil.j_design_A_per_m2,
+      "bundle current density N i / (h_b l_b) for the model's example current and FEM force checks"),
+
+    Q("wire", "resistivity", VC_DIM_RESISTIVITY, "1.7241e-8 ohm m", 1e-9, 1e-6, 1,
+      wire.resistivity_ohm_m, "conductor resistivity at 20 degC (annealed copper, IEC 60028)"),
+    Q("wire", "temp_coeff", VC_DIM_PER_KELVIN, "0.00393 1/K", 0, 0.1, 0, wire.temp_coeff_per_K,
+      "resistivity temperature coefficient at 20 degC (copper, IEC 60028)"),
+    Q("wire", "density", VC_DIM_DENSITY, "8890 kg/m3", 100, 30000, 1, wire.density_kg_per_m3,
+      "conductor density for the coil mass (copper, IEC 60028)"),
+    S("wire", "table", "iec60317_grade1", wire.table,
+      "enamelled-wire table under data/wires/ (name or path) for the wire choice"),
+
+    Q("magnet", "br", VC_DIM_FLUX_DENSITY, "1.3 T", 0.01, 2.0, 1, magnet.br_T,
+      "remanence Br"),
+    Q("magnet", "mu_rec", VC_DIM_NONE, "1.05", 1.0, 10.0, 0, magnet.mu_rec,
+      "relative recoil permeability"),
+    QA("magnet", "thickness", VC_DIM_LENGTH, "auto", 0, 200 * MM, "auto", magnet.thickness_m,
+       "D across the gap; auto: the largest the width budget allows"),
+    Q("magnet", "height", VC_DIM_LENGTH, "20 mm", 0.5 * MM, 300 * MM, 1, magnet.height_m,
+      "each magnet's height (the upper spans gap/2 .. gap/2 + height)"),
+    Q("magnet", "gap", VC_DIM_LENGTH, "3 mm", 0, 300 * MM, 0, magnet.gap_m,
+      "vertical gap between the upper and lower magnets"),
+    E("magnet", "b_formula", "circuit", "circuit|paper", magnet.b_formula,
+      "analytic gap field: circuit Br/(1 + mu_rec e/(2D)) or the paper's eq. (6) Br/(1 + e/D)"),
+    Q("magnet", "flux_factor", VC_DIM_NONE, "1", 0, 1, 1, magnet.flux_factor,
+      "multiplies the analytic gap field (leakage and iron saturation; the FEM can calibrate it)"),
+    S("magnet", "grade", "", magnet.grade,
+      "magnet grade name (N35..N52) for reports; magnet.br and magnet.mu_rec set the values"),
+
+    Q("iron", "thickness", VC_DIM_LENGTH, "12 mm", 0.1 * MM, 500 * MM, 1, iron.thickness_m,
+      "thickness of the wall behind each magnet"),
+    Q("iron", "height", VC_DIM_LENGTH, "43 mm", 1 * MM, 1.0, 1, iron.height_m,
+      "the wall's total height, centred on y = 0"),
+    S("iron", "material", "1010", iron.material,
+      "B-H table: a file name under data/materials/ (without .csv) or a path"),
+
+    Q("drive", "supply_voltage", VC_DIM_VOLTAGE, "15 V", 0.1, 1000, 1, drive.supply_V,
+      "H-bridge supply voltage (the largest |V| it can apply)"),
+    Q("drive", "current_max", VC_DIM_CURRENT, "2 A", 1e-3, 1000, 1, drive.current_max_A,
+      "largest current the drive delivers"),
+    Q("drive", "pwm_frequency", VC_DIM_FREQUENCY, "20 kHz", 100, 10e6, 1, drive.pwm_frequency_Hz,
+      "PWM switching frequency"),
+    Q("drive", "dead_time", VC_DIM_TIME, "0.5 us", 0, 1e-3, 0, drive.dead_time_s,
+      "H-bridge dead time per switching edge"),
+
+    Q("limits", "mass_max", VC_DIM_MASS, "75 g", 1e-4, 10, 1, limits.mass_max_kg,
+      "largest moving coil mass (sizing constraint)"),
+    Q("limits", "magnet_min_thickness", VC_DIM_LENGTH, "1 mm", 0, 100 * MM, 0,
+      limits.magnet_min_thickness_m, "smallest magnet thickness D the sizing may use"),
+    QA("limits", "coil_height_max", VC_DIM_LENGTH, "none", 0, 1.0, "none", limits.coil_height_max_m,
+       "largest bundle height h_b"),
+    QA("limits", "j_peak_max", VC_DIM_CURRENT_DENSITY, "none", 0, 1e10, "none",
+       limits.j_peak_max_A_per_m2, "largest peak bundle current density"),
+    QA("limits", "j_rms_max", VC_DIM_CURRENT_DENSITY, "none", 0, 1e10, "none",
+       limits.j_rms_max_A_per_m2, "largest RMS bundle current density"),
+    QA("limits", "voltage_peak_max", VC_DIM_VOLTAGE, "none", 0, 1e4, "none", limits.voltage_peak_max_V,
+       "largest coil voltage; none: drive.supply_voltage"),
+    QA("limits", "current_peak_max", VC_DIM_CURRENT, "none", 0, 1e4, "none", limits.current_peak_max_A,
+       "largest coil current; none: drive.current_max"),
+    QA("limits", "temperature_rise_max", VC_DIM_TEMPERATURE_DIFF, "none", 0, 1000, "none",
+       limits.temperature_rise_max_K, "largest coil temperature rise"),
+    QA("limits", "force_rms_error_max", VC_DIM_FORCE, "none", 0, 1e5, "none",
+       limits.force_rms_error_max_N, "largest RMS force tracking error"),
+    QA("limits", "force_peak_error_max", VC_DIM_FORCE, "none", 0, 1e5, "none",
+       limits.force_peak_error_max_N, "largest peak force tracking error"),
+
+    E("fem", "symmetry", "quarter", "quarter|half|full", fem.symmetry,
+      "model extent: quarter (x, y >= 0), half (x >= 0) or full"),
+    E("fem", "outer", "box", "box|open", fem.outer,
+      "far boundary: box (A = 0 on a large box) or open (exact open boundary on a circle)"),
+    QA("fem", "outer_radius", VC_DIM_LENGTH, "auto", 0, 10.0, "auto", fem.outer_radius_m,
+       "far-boundary radius or box half-size; auto: 5 times the device extent"),
+    Q("fem", "h_gap", VC_DIM_LENGTH, "0.25 mm", 1e-6, 0.1, 1, fem.h_gap_m,
+      "target edge length in the gap and the coil"),
+    Q("fem", "h_magnet", VC_DIM_LENGTH, "0.5 mm", 1e-6, 0.1, 1, fem.h_magnet_m,
+      "target edge length in the magnets"),
+    Q("fem", "h_iron", VC_DIM_LENGTH, "1 mm", 1e-6, 0.1, 1, fem.h_iron_m,
+      "target edge length in the iron"),
+    Q("fem", "h_air", VC_DIM_LENGTH, "2 mm", 1e-6, 1.0, 1, fem.h_air_m,
+      "target edge length in the air near the device"),
+    Q("fem", "h_far", VC_DIM_LENGTH, "10 mm", 1e-6, 1.0, 1, fem.h_far_m,
+      "target edge length on the far boundary"),
+    Q("fem", "grading", VC_DIM_NONE, "0.3", 0, 10, 0, fem.grading,
+      "growth of the edge length with distance from the gap (h <= h_gap + grading * distance)"),
+    Q("fem", "size_scale", VC_DIM_NONE, "1", 0.01, 100, 1, fem.size_scale,
+      "multiplies every edge length (mesh density knob)"),
+    Q("fem", "min_angle", VC_DIM_ANGLE, "20 deg", 0.1 * 3.14159265358979323846 / 180,
+      30 * 3.14159265358979323846 / 180, 0, fem.min_angle_rad,
+      "Delaunay refinement bound on the smallest triangle angle (at most 30 deg)"),
+    Q("fem", "corner_distance", VC_DIM_LENGTH, "1 mm", 0, 0.1, 0, fem.corner_distance_m,
+      "the mesh-independent iron peak |B| excludes this distance around re-entrant corners"),
+    Q("fem", "newton_tol", VC_DIM_NONE, "1e-10", 1e-15, 1e-2, 1, fem.newton_tol,
+      "Newton stop: residual norm relative to the source norm"),
+    I("fem", "newton_max_iter", "30", 1, 1000, NULL, fem.newton_max_iter,
+      "cap on Newton iterations"),
+
+    Q("optim", "h_b_min", VC_DIM_LENGTH, "2 mm", 0.1 * MM, 1.0, 1, optim.h_b_min_m,
+      "lower bound of the bundle height h_b in the sizing"),
+    Q("optim", "h_b_max", VC_DIM_LENGTH, "60 mm", 0.1 * MM, 1.0, 1, optim.h_b_max_m,
+      "upper bound of h_b"),
+    Q("optim", "l_b_min", VC_DIM_LENGTH, "0.3 mm", 0.01 * MM, 1.0, 1, optim.l_b_min_m,
+      "lower bound of the bundle thickness l_b"),
+    Q("optim", "l_b_max", VC_DIM_LENGTH, "10 mm", 0.01 * MM, 1.0, 1, optim.l_b_max_m,
+      "upper bound of l_b"),
+    E("optim", "objective", "sum", "sum|max|weighted", optim.objective,
+      "how E_j of several profiles combine"),
+    S("optim", "weights", "", optim.weights,
+      "comma-separated weights for objective = weighted, in profile order"),
+    S("optim", "profiles", "soft,double-blow", optim.profiles,
+      "comma-separated profiles for size/run: built-in kinds or CSV paths"),
+    E("optim", "optimizer", "both", "nlopt|ipopt|both", optim.optimizer,
+      "which solver(s) size runs"),
+    E("optim", "global", "crs2", "crs2|isres", optim.global,
+      "NLopt global stage (stand-in for the paper's genetic algorithm)"),
+    E("optim", "local", "slsqp", "slsqp|mma", optim.local, "NLopt local gradient stage"),
+    I("optim", "seed", "1", 0, 2147483647.0, NULL, optim.seed, "seed of the stochastic global stage"),
+    I("optim", "max_eval", "20000", 10, 1e8, NULL, optim.max_eval, "cap on objective evaluations"),
+    Q("optim", "xtol", VC_DIM_NONE, "1e-10", 1e-16, 1e-2, 1, optim.xtol,
+      "relative tolerance on the variables"),
+
+    Q("thermal", "r_th", VC_DIM_THERMAL_RESISTANCE, "15 K/W", 1e-3, 1e5, 1, thermal.r_th_K_per_W,
+      "coil-to-ambient thermal resistance (lumped model)"),
+    Q("thermal", "c_th", VC_DIM_HEAT_CAPACITY, "20 J/K", 1e-3, 1e6, 1, thermal.c_th_J_per_K,
+      "coil heat capacity (lumped model)"),
+    Q("thermal", "ambient", VC_DIM_TEMPERATURE, "20 degC", KEL - 60, KEL + 200, 0, thermal.ambient_K,
+      "ambient temperature"),
+
+    Q("sensors", "sample_rate", VC_DIM_FREQUENCY, "23 kHz", 1, 10e6, 1, sensors.sample_rate_Hz,
+      "position sensor sampling rate"),
+    I("sensors", "adc_bits", "12", 4, 32, NULL, sensors.adc_bits, "ADC resolution"),
+    Q("sensors", "range", VC_DIM_LENGTH, "12 mm", 1e-5, 1.0, 1, sensors.range_m,
+      "position span the ADC full scale covers"),
+    Q("sensors", "noise", VC_DIM_LENGTH, "10 um", 0, 0.01, 0, sensors.noise_m,
+      "RMS position noise"),
+
+    Q("control", "update_rate", VC_DIM_FREQUENCY, "1 kHz", 1, 1e6, 1, control.update_rate_Hz,
+      "control loop update rate"),
+    Q("control", "delay", VC_DIM_TIME, "100 us", 0, 1, 0, control.delay_s,
+      "computation delay between sampling and applying the new voltage"),
+    I("control", "filter_window", "23", 3, 4096, NULL, control.filter_window,
+      "samples in the linear-regression velocity filter"),
+    QA("control", "kf", VC_DIM_FORCE_PER_CURRENT, "auto", 0, 1e4, "auto", control.kf_N_per_A,
+       "Kf the controller uses; auto: the model's"),
+    QA("control", "r", VC_DIM_RESISTANCE, "auto", 0, 1e6, "auto", control.r_ohm,
+       "R the controller uses; auto: the model's"),
+    QA("control", "l", VC_DIM_INDUCTANCE, "auto", 0, 10, "auto", control.l_H,
+       "L the controller uses; auto: the model's"),
+
+    QA("plant", "kf", VC_DIM_FORCE_PER_CURRENT, "auto", 0, 1e4, "auto", plant.kf_N_per_A,
+       "the real actuator's Kf (measured); auto: the model's"),
+    QA("plant", "r", VC_DIM_RESISTANCE, "auto", 0, 1e6, "auto", plant.r_ohm,
+       "the real coil's R at 20 degC (measured); auto: the model's"),
+    QA("plant", "l", VC_DIM_INDUCTANCE, "auto", 0, 10, "auto", plant.l_H,
+       "the real coil's L (measured); auto: the model's"),
+    QA("plant", "mass", VC_DIM_MASS, "auto", 0, 10, "auto", plant.mass_kg,
+       "the real moving mass (measured); auto: the model's"),
+};
+
+int vc_design_n_keys(void)
+{
+    return (int)(sizeof KEYS / sizeof KEYS[0]);
+}
+
+const vc_key *vc_design_key(int i)
+{
+    return (i >= 0 && i < vc_design_n_keys()) ? &KEYS[i] : NULL;
+}
