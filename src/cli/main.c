@@ -1,3 +1,51 @@
-/* main.c - placeholder */
+/* main.c - vcoil: the command table and top-level help. */
 #include <stdio.h>
-int main(void) { puts("vcoil"); return 0; }
+#include <string.h>
+
+#include "cli/cli.h"
+
+typedef struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} command;
+
+static const command COMMANDS[] = {
+    {"design", vc_cli_design, "design show DESIGN | design schema: the effective design, every key"},
+    {"model", vc_cli_model, "model DESIGN: the analytic actuator (D, e, B, N, R, mass, Kf, L)"},
+    {"run", vc_cli_run, "run DESIGN -o DIR: the whole pipeline into DIR"},
+};
+enum { N_COMMANDS = sizeof COMMANDS / sizeof COMMANDS[0] };
+
+static void help(FILE *fp)
+{
+    fputs("vcoil - size and characterise moving-coil (voice-coil) linear actuators\n\n"
+          "usage: vcoil COMMAND [options]   (vcoil COMMAND --help for its options)\n\n"
+          "commands:\n",
+          fp);
+    for (int i = 0; i < N_COMMANDS; i++)
+        fprintf(fp, "  %-9s %s\n", COMMANDS[i].name, COMMANDS[i].summary);
+    fputs("\ncommon options of commands that read a design:\n"
+          "  --set SECTION.KEY=VALUE  override a design value (units allowed, repeatable)\n"
+          "  --json                   machine-readable result on stdout (SI, unit in each key)\n\n"
+          "exit codes: 0 ok, 1 usage, 2 bad input, 3 numerical failure, 4 a check failed\n",
+          fp);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        help(stderr);
+        return VC_EXIT_USAGE;
+    }
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+        strcmp(argv[1], "help") == 0) {
+        help(stdout);
+        return VC_EXIT_OK;
+    }
+    for (int i = 0; i < N_COMMANDS; i++)
+        if (strcmp(argv[1], COMMANDS[i].name) == 0)
+            return COMMANDS[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "vcoil: error: unknown command '%s' (see vcoil --help)\n", argv[1]);
+    return VC_EXIT_USAGE;
+}

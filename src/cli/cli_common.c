@@ -1,0 +1,143 @@
+/* cli_common.c - option parsing, error printing, design loading, JSON output. */
+#include "cli/cli.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int vc_cli_exit_code(vc_status s)
+{
+    switch (s) {
+    case VC_OK: return VC_EXIT_OK;
+    case VC_ERR_USAGE: return VC_EXIT_USAGE;
+    case VC_ERR_INPUT: return VC_EXIT_INPUT;
+    case VC_ERR_IO: return VC_EXIT_INPUT;
+    case VC_ERR_NUMERIC: return VC_EXIT_NUMERIC;
+    case VC_ERR_CHECK: return VC_EXIT_CHECK;
+    case VC_ERR_NOMEM:
+    case VC_ERR_INTERNAL: return VC_EXIT_NUMERIC;
+    }
+    return VC_EXIT_NUMERIC;
+}
+
+int vc_cli_fail(const vc_error *err)
+{
+    char buf[1200];
+    vc_error_format(err, buf, sizeof buf);
+    fprintf(stderr, "vcoil: error: %s\n", buf);
+    return vc_cli_exit_code(err->status);
+}
+
+int vc_cli_usage(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("vcoil: error: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputs(" (see --help)\n", stderr);
+    va_end(ap);
+    return VC_EXIT_USAGE;
+}
+
+void vc_cli_log(int level, const char *msg, void *user)
+{
+    (void)user;
+    fprintf(stderr, "%s%s\n", level > 0 ? "vcoil: warning: " : "", msg);
+}
+
+static int in_list(const char *const *list, const char *s)
+{
+    for (; list && *list; list++)
+        if (strcmp(*list, s) == 0)
+            return 1;
+    return 0;
+}
+
+int vc_cli_parse(int argc, char **argv, const char *const *own, const char *const *flags,
+                 vc_cli_common *c, int (*on_opt)(const char *name, const char *value, void *user),
+                 void *user)
+{
+    memset(c, 0, sizeof *c);
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            c->help = 1;
+            continue;
+        }
+        if (strcmp(a, "--json") == 0) {
+            c->json = 1;
+            continue;
+        }
+        if (strcmp(a, "--set") == 0 || strncmp(a, "--set=", 6) == 0) {
+            const char *v = a[5] == '=' ? a + 6 : (i + 1 < argc ? argv[++i] : NULL);
+            if (!v)
+                return vc_cli_usage("--set needs section.key=value");
+            if (c->n_sets == VC_CLI_MAX_SETS)
+                return vc_cli_usage("too many --set options");
+            c->sets[c->n_sets++] = v;
+            continue;
+        }
+        if (a[0] == '-' && a[1] != '\0' && !(a[1] >= '0' && a[1] <= '9') && a[1] != '.') {
+            char name[64];
+            const char *eq = strchr(a, '=');
+            size_t nl = eq ? (size_t)(eq - a) : strlen(a);
+            if (nl >= sizeof name)
+                return vc_cli_usage("unknown option '%s'", a);
+            memcpy(name, a, nl);
+            name[nl] = '\0';
+            if (in_list(own, name)) {
+                const char *v = eq ? eq + 1 : (i + 1 < argc ? argv[++i] : NULL);
+                if (!v)
+                    return vc_cli_usage("%s needs a value", name);
+                if (on_opt(name, v, user) != 0)
+                    return VC_EXIT_USAGE;
+                continue;
+            }
+            if (!eq && in_list(flags, name)) {
+                if (on_opt(name, NULL, user) != 0)
+                    return VC_EXIT_USAGE;
+                continue;
+            }
+            return vc_cli_usage("unknown option '%s' for %s", a, argv[0]);
+        }
+        if (c->n_pos == VC_CLI_MAX_POS)
+            return vc_cli_usage("too many arguments");
+        c->pos[c->n_pos++] = a;
+    }
+    return VC_EXIT_OK;
+}
+
+int vc_cli_load_design(const char *path, const vc_cli_common *c, vc_design_file **out)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status s = vc_design_load(path, c->sets, c->n_sets, out, &err);
+    if (s != VC_OK)
+        return vc_cli_fail(&err);
+    return VC_EXIT_OK;
+}
+
+int vc_cli_print_json(cJSON *root)
+{
+    char *text = cJSON_Print(root);
+    cJSON_Delete(root);
+    if (!text) {
+        fprintf(stderr, "vcoil: error: out of memory printing JSON\n");
+        return VC_EXIT_NUMERIC;
+    }
+    puts(text);
+    cJSON_free(text);
+    return VC_EXIT_OK;
+}
+
+void vc_cli_json_num(cJSON *obj, const char *key, double v)
+{
+    if (isfinite(v)) {
+        cJSON_AddNumberToObject(obj, key, v);
+    } else {
+        fprintf(stderr, "vcoil: warning: %s is not finite\n", key);
+        cJSON_AddNullToObject(obj, key);
+    }
+}
