@@ -1,0 +1,76 @@
+/* testutil.c - running the binary, temporary files, comparisons. */
+#define _DEFAULT_SOURCE
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "core/fileio.h"
+
+const char *vc_test_vcoil(void)
+{
+    const char *v = getenv("VCOIL");
+    return v && *v ? v : "build/vcoil";
+}
+
+static char *slurp(const char *path)
+{
+    char *text = NULL;
+    vc_error err;
+    if (vc_file_read_all(path, &text, NULL, &err) != VC_OK)
+        return strdup("");
+    return text;
+}
+
+int vc_test_run(const char *cmd, char **out, char **err)
+{
+    char o[] = "/tmp/vctest_outXXXXXX", e[] = "/tmp/vctest_errXXXXXX";
+    int fo = mkstemp(o), fe = mkstemp(e);
+    if (fo < 0 || fe < 0)
+        return -1;
+    close(fo);
+    close(fe);
+    size_t n = strlen(cmd) + strlen(o) + strlen(e) + 32;
+    char *full = malloc(n);
+    snprintf(full, n, "%s >%s 2>%s </dev/null", cmd, o, e);
+    int st = system(full);
+    free(full);
+    if (out)
+        *out = slurp(o);
+    if (err)
+        *err = slurp(e);
+    unlink(o);
+    unlink(e);
+    if (st == -1 || !WIFEXITED(st))
+        return -1;
+    return WEXITSTATUS(st);
+}
+
+char *vc_test_tmpfile(const char *text, const char *suffix)
+{
+    char *path = malloc(64);
+    snprintf(path, 64, "/tmp/vctest_XXXXXX%s", suffix);
+    int fd = mkstemps(path, (int)strlen(suffix));
+    if (fd < 0) {
+        free(path);
+        return NULL;
+    }
+    size_t len = strlen(text);
+    if (write(fd, text, len) != (ssize_t)len) {
+        close(fd);
+        free(path);
+        return NULL;
+    }
+    close(fd);
+    return path;
+}
+
+double vc_test_reldiff(double a, double b)
+{
+    double s = fmax(fmax(fabs(a), fabs(b)), 1e-300);
+    return fabs(a - b) / s;
+}

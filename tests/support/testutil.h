@@ -1,0 +1,16 @@
+/* testutil.h - helpers shared by the unit and CLI tests. */
+#ifndef VC_TESTUTIL_H
+#define VC_TESTUTIL_H
+
+/* Run a shell command; capture stdout and stderr (malloc'd, NUL-terminated,
+ * caller frees; either pointer may be NULL). Returns the exit status, or -1. */
+int vc_test_run(const char *cmd, char **out, char **err);
+/* Path of the vcoil binary under test ($VCOIL, else build/vcoil). */
+const char *vc_test_vcoil(void);
+/* Write text to a fresh temporary file; returns its malloc'd path (caller frees
+ * and unlinks). suffix like ".ini". */
+char *vc_test_tmpfile(const char *text, const char *suffix);
+/* Relative difference |a - b| / max(|a|, |b|, tiny). */
+double vc_test_reldiff(double a, double b);
+
+#endif
