@@ -1,0 +1,154 @@
+/* test_csv.c - CSV reader/writer: parsing, every rejection with its line, and a
+ * bit-exact write/read round trip. */
+#include <dirent.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "core/csv.h"
+#include "testutil.h"
+
+static void test_parse_good(void **state)
+{
+    (void)state;
+    const char *text = "# a profile\r\n"
+                       "t_s, x_m ,F_N\r\n"
+                       "0,0,1.5\r\n"
+                       "\n"
+                       "# mid comment\n"
+                       "0.001,-2.5e-3,  3\n"
+                       "0.002,1e-3,4";
+    vc_csv *c = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_csv_parse(text, "mem", &c, &err), VC_OK);
+    assert_int_equal(c->n_cols, 3);
+    assert_int_equal(c->n_rows, 3);
+    assert_int_equal(c->header_line, 2);
+    assert_string_equal(c->names[1], "x_m");
+    assert_int_equal(vc_csv_col(c, "F_N"), 2);
+    assert_int_equal(vc_csv_col(c, "v_m_per_s"), -1);
+    assert_true(vc_csv_at(c, 1, 1) == -2.5e-3);
+    assert_true(vc_csv_at(c, 2, 2) == 4.0);
+    assert_int_equal(c->line[1], 6);
+    assert_int_equal(c->line[2], 7);
+    int idx[2];
+    const char *need[] = {"F_N", "t_s"};
+    assert_int_equal(vc_csv_require(c, need, 2, idx, &err), VC_OK);
+    assert_int_equal(idx[0], 2);
+    assert_int_equal(idx[1], 0);
+    assert_int_equal(vc_csv_check_increasing(c, 0, &err), VC_OK);
+    assert_int_equal(vc_csv_check_increasing(c, 1, &err), VC_ERR_INPUT);
+    assert_int_equal(err.line, 6); /* x goes down on the second data row */
+    const char *missing[] = {"t_s", "v_m_per_s"};
+    assert_int_equal(vc_csv_require(c, missing, 2, idx, &err), VC_ERR_INPUT);
+    assert_int_equal(err.line, 2);
+    assert_non_null(strstr(err.msg, "v_m_per_s"));
+    assert_int_equal(vc_csv_check_rows(c, 4, &err), VC_ERR_INPUT);
+    vc_csv_free(&c);
+    assert_null(c);
+    vc_csv_free(&c); /* NULL is fine */
+}
+
+/* Every file in tests/data/bad/csv_*.L<line>.csv must be rejected with VC_ERR_INPUT
+ * at that line (0: the whole file) when read as a time series with t_s. */
+static void test_bad_corpus(void **state)
+{
+    (void)state;
+    DIR *d = opendir("tests/data/bad");
+    assert_non_null(d);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        if (strncmp(e->d_name, "csv_", 4) != 0)
+            continue;
+        const char *L = strstr(e->d_name, ".L");
+        assert_non_null(L);
+        int want = atoi(L + 2);
+        char path[512];
+        snprintf(path, sizeof path, "tests/data/bad/%s", e->d_name);
+        vc_csv *c = NULL;
+        vc_error err;
+        vc_error_clear(&err);
+        vc_status s = vc_csv_read(path, &c, &err);
+        if (s == VC_OK) {
+            int t;
+            const char *need[] = {"t_s"};
+            s = vc_csv_require(c, need, 1, &t, &err);
+            if (s == VC_OK)
+                s = vc_csv_check_increasing(c, t, &err);
+            vc_csv_free(&c);
+        }
+        if (s != VC_ERR_INPUT)
+            fail_msg("%s: accepted", path);
+        if (err.line != want)
+            fail_msg("%s: error on line %d, expected %d (%s)", path, err.line, want, err.msg);
+        assert_string_equal(err.file, path);
+        n++;
+    }
+    closedir(d);
+    assert_true(n >= 10);
+}
+
+/* %.17g round-trips every double exactly, including awkward ones. */
+static void test_write_read_round_trip(void **state)
+{
+    (void)state;
+    const char *names[] = {"t_s", "F_N"};
+    enum { R = 50 };
+    double data[2 * R];
+    for (int i = 0; i < R; i++) {
+        data[2 * i] = i * 0.1 + 1e-17 * i;
+        data[2 * i + 1] = sin(i) * 1e3 / 3.0 + (i == 7 ? 5e-324 : 0);
+    }
+    char path[] = "/tmp/vctest_csvXXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    close(fd);
+    vc_error err;
+    assert_int_equal(vc_csv_write(path, "two lines\nof comment", names, 2, data, R, &err), VC_OK);
+    vc_csv *c = NULL;
+    assert_int_equal(vc_csv_read(path, &c, &err), VC_OK);
+    assert_int_equal(c->n_rows, R);
+    assert_int_equal(c->header_line, 3);
+    for (int i = 0; i < R; i++) {
+        assert_true(vc_csv_at(c, i, 0) == data[2 * i]);
+        assert_true(vc_csv_at(c, i, 1) == data[2 * i + 1]);
+    }
+    double *col = vc_csv_column(c, 1);
+    assert_true(col[9] == data[19]);
+    free(col);
+    vc_csv_free(&c);
+    unlink(path);
+}
+
+static void test_write_fails_cleanly(void **state)
+{
+    (void)state;
+    const char *names[] = {"t_s"};
+    double v = 1;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_csv_write("/nonexistent-dir/x.csv", NULL, names, 1, &v, 1, &err), VC_ERR_IO);
+    assert_string_equal(err.file, "/nonexistent-dir/x.csv");
+    assert_int_equal(vc_csv_read("/nonexistent-dir/x.csv", &(vc_csv *){NULL}, &err), VC_ERR_IO);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_parse_good),
+        cmocka_unit_test(test_bad_corpus),
+        cmocka_unit_test(test_write_read_round_trip),
+        cmocka_unit_test(test_write_fails_cleanly),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,183 @@
+/* test_design.c - design files: defaults, units, origins, --set, every kind of
+ * rejection with its line, and the effective design re-loading to itself. */
+#include <dirent.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "core/design.h"
+#include "testutil.h"
+
+static void test_grand_key(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status s = vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err);
+    if (s != VC_OK)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    const vc_design *d = &df->d;
+    assert_true(vc_test_reldiff(d->key.width_m, 0.014) < 1e-15);
+    assert_true(vc_test_reldiff(d->coil.height_m, 0.0198) < 1e-15);
+    assert_true(vc_test_reldiff(d->coil.j_design_A_per_m2, 5e6) < 1e-15);
+    assert_true(vc_test_reldiff(d->coil.temperature_K, 293.15) < 1e-15);
+    assert_int_equal(d->coil.turns, 218);
+    assert_true(d->magnet.thickness_m == 0.0); /* auto */
+    assert_true(vc_test_reldiff(d->sensors.sample_rate_Hz, 23000) < 1e-15);
+    assert_string_equal(d->iron.material, "1010");
+    int i = vc_design_find("key", "width");
+    assert_int_equal(df->origin[i], VC_ORIGIN_FILE);
+    assert_int_equal(df->line[i], 7);
+    i = vc_design_find("fem", "h_gap");
+    assert_int_equal(df->origin[i], VC_ORIGIN_DEFAULT);
+    vc_design_free(&df);
+    assert_null(df);
+}
+
+static void test_set_overrides(void **state)
+{
+    (void)state;
+    const char *sets[] = {"key.width=12 mm", " coil.turns = 150", "fem.symmetry=half",
+                          "coil.temperature=60 degC"};
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, 4, &df, &err), VC_OK);
+    assert_true(vc_test_reldiff(df->d.key.width_m, 0.012) < 1e-15);
+    assert_int_equal(df->d.coil.turns, 150);
+    assert_int_equal(df->d.fem.symmetry, 1);
+    assert_true(vc_test_reldiff(df->d.coil.temperature_K, 333.15) < 1e-15);
+    int i = vc_design_find("coil", "turns");
+    assert_int_equal(df->origin[i], VC_ORIGIN_SET);
+    assert_int_equal(df->line[i], 2);
+    vc_design_free(&df);
+
+    const char *bad[][2] = {
+        {"key.width=14 A", "is a current"},
+        {"coil.nope=3", "unknown key"},
+        {"width=3", "section.key=value"},
+        {"coil.fill_factor=2", "out of range"},
+    };
+    for (int k = 0; k < 4; k++) {
+        vc_error_clear(&err);
+        vc_status s = vc_design_load("data/designs/grand_key.ini", bad[k], 1, &df, &err);
+        assert_true(s != VC_OK);
+        assert_null(df);
+        if (!strstr(err.msg, bad[k][1]))
+            fail_msg("--set %s: '%s' lacks '%s'", bad[k][0], err.msg, bad[k][1]);
+        assert_string_equal(err.file, "--set");
+        assert_int_equal(err.line, 1);
+    }
+}
+
+/* tests/data/bad/design_*.L<line>.ini: VC_ERR_INPUT at that line. */
+static void test_bad_corpus(void **state)
+{
+    (void)state;
+    DIR *dir = opendir("tests/data/bad");
+    assert_non_null(dir);
+    struct dirent *e;
+    int n = 0;
+    while ((e = readdir(dir))) {
+        if (strncmp(e->d_name, "design_", 7) != 0)
+            continue;
+        int want = atoi(strstr(e->d_name, ".L") + 2);
+        char path[512];
+        snprintf(path, sizeof path, "tests/data/bad/%s", e->d_name);
+        vc_design_file *df = NULL;
+        vc_error err;
+        vc_error_clear(&err);
+        vc_status s = vc_design_load(path, NULL, 0, &df, &err);
+        if (s != VC_ERR_INPUT)
+            fail_msg("%s: status %d", path, s);
+        if (err.line != want)
+            fail_msg("%s: line %d, expected %d (%s)", path, err.line, want, err.msg);
+        assert_string_equal(err.file, path);
+        assert_null(df);
+        n++;
+    }
+    closedir(dir);
+    assert_true(n >= 10);
+}
+
+/* The effective design written as INI loads back to identical values. */
+static void test_to_ini_round_trip(void **state)
+{
+    (void)state;
+    const char *sets[] = {"coil.height=17.3 mm", "magnet.thickness=4 mm", "limits.j_rms_max=3 A/mm2"};
+    vc_design_file *a = NULL, *b = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, 3, &a, &err), VC_OK);
+    char *ini = vc_design_to_ini(a);
+    assert_non_null(ini);
+    char *path = vc_test_tmpfile(ini, ".ini");
+    vc_status s = vc_design_load(path, NULL, 0, &b, &err);
+    if (s != VC_OK)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    int n = vc_design_n_keys();
+    for (int i = 0; i < n; i++) {
+        const vc_key *k = vc_design_key(i);
+        const char *fa = (const char *)&a->d + k->offset, *fb = (const char *)&b->d + k->offset;
+        if (k->type == VC_KEY_QTY) {
+            double va = *(const double *)fa, vb = *(const double *)fb;
+            /* %.6g in the display unit: 6 significant digits survive */
+            if (vc_test_reldiff(va, vb) > 5e-6)
+                fail_msg("%s.%s: %.17g vs %.17g", k->section, k->name, va, vb);
+        } else if (k->type == VC_KEY_STR) {
+            assert_string_equal(fa, fb);
+        } else {
+            assert_int_equal(*(const int *)fa, *(const int *)fb);
+        }
+    }
+    assert_true(vc_test_reldiff(b->d.limits.j_rms_max_A_per_m2, 3e6) < 1e-12);
+    unlink(path);
+    free(path);
+    free(ini);
+    vc_design_free(&a);
+    vc_design_free(&b);
+}
+
+/* Every schema default parses, lies in its range, and every key has a meaning. */
+static void test_schema_consistent(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_new(&df, &err), VC_OK);
+    int n = vc_design_n_keys();
+    assert_true(n > 50);
+    for (int i = 0; i < n; i++) {
+        const vc_key *k = vc_design_key(i);
+        assert_true(strlen(k->meaning) > 10);
+        assert_int_equal(vc_design_find(k->section, k->name), i); /* no duplicates */
+        if (k->type == VC_KEY_QTY)
+            assert_true(k->min < k->max);
+    }
+    /* required key missing is reported */
+    assert_int_equal(vc_design_check(df, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "key.width"));
+    vc_design_free(&df);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_grand_key),
+        cmocka_unit_test(test_set_overrides),
+        cmocka_unit_test(test_bad_corpus),
+        cmocka_unit_test(test_to_ini_round_trip),
+        cmocka_unit_test(test_schema_consistent),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
