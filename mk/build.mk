@@ -96,14 +96,20 @@ bench: $(VCOIL) $(BENCH_BIN)
 FUZZ_TIME ?= 20
 $(BUILD)/fuzz/%: tests/fuzz/%.c $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $< $(LIB) $(LDLIBS)
+	@echo "  FUZZ    $@"
+	@$(CC) $(CPPFLAGS) $(CFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $< $(LIB) $(LDLIBS)
 
 fuzz: $(FUZZ_BIN)
 	@for f in $(FUZZ_BIN); do \
 	  n=$$(basename $$f); mkdir -p $(BUILD)/fuzz/corpus-$$n; \
 	  echo "== $$n for $(FUZZ_TIME) s"; \
-	  $$f -max_total_time=$(FUZZ_TIME) -artifact_prefix=$(BUILD)/fuzz/$$n- \
-	      $(BUILD)/fuzz/corpus-$$n tests/fuzz/seeds/$$n 2>&1 | tail -3 || exit 1; \
+	  if ! $$f -max_total_time=$(FUZZ_TIME) -artifact_prefix=$(BUILD)/fuzz/$$n- \
+	      $(BUILD)/fuzz/corpus-$$n tests/fuzz/seeds/$$n >$(BUILD)/fuzz/$$n.log 2>&1; then \
+	    tail -30 $(BUILD)/fuzz/$$n.log; \
+	    echo "$$n found a crash: add $(BUILD)/fuzz/$$n-crash-* to tests/data/bad or tests/fuzz/seeds"; \
+	    exit 1; \
+	  fi; \
+	  grep -E "^Done" $(BUILD)/fuzz/$$n.log; \
 	done
 
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d)
