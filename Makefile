@@ -1,7 +1,7 @@
 # vcoil - public targets. Each runs `deps` first (installs only what pkg-config or
 # dpkg cannot find), then the real build in mk/build.mk, so that compiler flags
 # are read from pkg-config after the packages exist.
-.PHONY: all deps test asan run bench fuzz valgrind clean
+.PHONY: all deps test asan run bench fuzz valgrind readme clean
 
 INNER = $(MAKE) --no-print-directory -f mk/build.mk
 
@@ -25,6 +25,9 @@ bench: deps
 
 fuzz: deps
 	@$(INNER) BUILD=build-fuzz FUZZ=1 fuzz
+
+readme: deps
+	@$(INNER) readme
 
 clean:
 	rm -rf build build-asan build-fuzz out

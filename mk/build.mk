@@ -113,3 +113,11 @@ fuzz: $(FUZZ_BIN)
 	done
 
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d)
+
+# Regenerate the README's design-file reference from the schema table.
+.PHONY: readme
+readme: $(VCOIL)
+	@$(VCOIL) design schema --markdown > $(BUILD)/schema.md
+	@awk -v f=$(BUILD)/schema.md '/<!-- schema:begin -->/{print; while ((getline l < f) > 0) print l; skip=1; next} /<!-- schema:end -->/{skip=0} !skip' README.md > $(BUILD)/README.md.new
+	@mv $(BUILD)/README.md.new README.md
+	@echo "README.md design reference regenerated"

@@ -175,6 +175,21 @@ static void test_design_show_and_schema(void **state)
     free(err);
 }
 
+/* The README's design reference is the schema's own output, verbatim. */
+static void test_readme_schema_current(void **state)
+{
+    (void)state;
+    char *out, *err, *readme = NULL;
+    vc_error e;
+    assert_int_equal(run("design schema --markdown", &out, &err), 0);
+    assert_int_equal(vc_file_read_all("README.md", &readme, NULL, &e), VC_OK);
+    if (!strstr(readme, out))
+        fail_msg("README.md design reference is stale: run `make readme`");
+    free(readme);
+    free(out);
+    free(err);
+}
+
 static void test_run_writes_outputs(void **state)
 {
     (void)state;
@@ -217,6 +232,7 @@ int main(void)
         cmocka_unit_test(test_model_json),
         cmocka_unit_test(test_bad_designs),
         cmocka_unit_test(test_design_show_and_schema),
+        cmocka_unit_test(test_readme_schema_current),
         cmocka_unit_test(test_run_writes_outputs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -27,6 +27,18 @@ static void range_str(const vc_key *k, char *buf, int size)
     }
 }
 
+/* A '|' inside a Markdown table cell must be escaped. */
+static void md_escape(const char *in, char *out, size_t size)
+{
+    size_t j = 0;
+    for (; *in && j + 3 < size; in++) {
+        if (*in == '|')
+            out[j++] = '\\';
+        out[j++] = *in;
+    }
+    out[j] = '\0';
+}
+
 static int schema(int markdown, int json)
 {
     int n = vc_design_n_keys();
@@ -62,8 +74,11 @@ static int schema(int markdown, int json)
         const char *unit = k->type == VC_KEY_QTY ? vc_dim_display_unit(k->dim) : "";
         const char *def = k->def ? k->def : "(required)";
         if (markdown) {
+            char re[320], me[640];
+            md_escape(r, re, sizeof re);
+            md_escape(k->meaning, me, sizeof me);
             printf("| `%s.%s` | %s | %s | %s | %s |\n", k->section, k->name, unit[0] ? unit : "-",
-                   def[0] ? def : "(empty)", r, k->meaning);
+                   def[0] ? def : "(empty)", re, me);
             continue;
         }
         if (strcmp(sec, k->section) != 0) {

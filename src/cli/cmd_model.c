@@ -92,9 +92,10 @@ static void print_human(FILE *fp, const char *path, const vc_actuator *a, const 
             a->mass_kg * 1e3);
     fprintf(fp, "  force constant Kf        %.4g N/A (eq. 7: 2 N l B)\n", a->Kf_N_per_A);
     fprintf(fp, "  current for 1 N          %.4g mA\n", a->i_per_N_A * 1e3);
-    fprintf(fp, "  at j = %.3g A/mm2         i = %.4g A, copper %.4g A/mm2, F = %.4g N\n",
-            p->j_design_A_per_m2 * 1e-6, a->i_design_A, a->j_wire_design_A_per_m2 * 1e-6,
-            a->Kf_N_per_A * a->i_design_A);
+    char label[64];
+    snprintf(label, sizeof label, "at j = %.3g A/mm2", p->j_design_A_per_m2 * 1e-6);
+    fprintf(fp, "  %-24s i = %.4g A, copper %.4g A/mm2, F = %.4g N\n", label, a->i_design_A,
+            a->j_wire_design_A_per_m2 * 1e-6, a->Kf_N_per_A * a->i_design_A);
     fprintf(fp, "  inductance L (estimate)  %.4g mH (ideal-iron window model; FEM gives the real one)\n",
             a->L_H * 1e3);
     fprintf(fp, "  R/Kf^2                   %.4g ohm/(N/A)^2  (E_j = R/Kf^2 * integral F_act^2 dt)\n",
@@ -136,10 +137,12 @@ int vc_cli_model(int argc, char **argv)
     if (o.have_current)
         vc_actuator_current_density(&a, o.current_A, &jb, &jw);
     print_human(c.json ? stderr : stdout, c.pos[0], &a, &p, h_b, l_b);
-    if (o.have_current)
-        fprintf(c.json ? stderr : stdout,
-                "  at i = %.4g A             bundle %.4g A/mm2, copper %.4g A/mm2, F = %.4g N\n",
-                o.current_A, jb * 1e-6, jw * 1e-6, a.Kf_N_per_A * o.current_A);
+    if (o.have_current) {
+        char label[64];
+        snprintf(label, sizeof label, "at i = %.4g A", o.current_A);
+        fprintf(c.json ? stderr : stdout, "  %-24s bundle %.4g A/mm2, copper %.4g A/mm2, F = %.4g N\n",
+                label, jb * 1e-6, jw * 1e-6, a.Kf_N_per_A * o.current_A);
+    }
     if (c.json) {
         cJSON *root = vc_cli_model_json(df, &a, &p);
         if (o.have_current) {
