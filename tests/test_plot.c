@@ -1,0 +1,117 @@
+/* test_plot.c - the PLplot adapter writes real PNGs of the requested size,
+ * atomically, and refuses unknown formats. */
+#define _DEFAULT_SOURCE
+#include <dirent.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "core/fileio.h"
+#include "core/plot.h"
+
+/* Width and height from the PNG IHDR chunk (big-endian at bytes 16..23). */
+static void png_size(const char *path, int *w, int *h)
+{
+    char *data = NULL;
+    size_t len = 0;
+    vc_error err;
+    assert_int_equal(vc_file_read_all(path, &data, &len, &err), VC_OK);
+    assert_true(len > 1000);
+    const unsigned char *u = (const unsigned char *)data;
+    assert_memory_equal(u, "\x89PNG\r\n\x1a\n", 8);
+    *w = (u[16] << 24) | (u[17] << 16) | (u[18] << 8) | u[19];
+    *h = (u[20] << 24) | (u[21] << 16) | (u[22] << 8) | u[23];
+    free(data);
+}
+
+static int count_tmp(const char *dir)
+{
+    DIR *d = opendir(dir);
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        if (strstr(e->d_name, ".tmp"))
+            n++;
+    closedir(d);
+    return n;
+}
+
+static void test_panels_png(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_plotXXXXXX";
+    assert_non_null(mkdtemp(dir));
+    enum { N = 200 };
+    double t[N], a[N], b[N];
+    for (int i = 0; i < N; i++) {
+        t[i] = i * 1e-3;
+        a[i] = sin(40 * t[i]);
+        b[i] = exp(-t[i] * 10) + 0.1;
+    }
+    vc_series s1[2] = {{"sin", t, a, N, VC_LINE_SOLID, 0}, {"dashed", t, b, N, VC_LINE_DASHED, 0}};
+    vc_series s2[1] = {{"log", t, b, N, VC_LINE_SOLID, 3}};
+    vc_panel p[2] = {{"F (N)", s1, 2, 0}, {"x (m)", s2, 1, 1}};
+    vc_figure f = {"test figure", "t (s)", 640, 480, 0};
+    char path[256];
+    snprintf(path, sizeof path, "%s/p.png", dir);
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_plot_panels(path, &f, p, 2, &err), VC_OK);
+    int w, h;
+    png_size(path, &w, &h);
+    assert_int_equal(w, 640);
+    assert_int_equal(h, 480);
+    assert_int_equal(count_tmp(dir), 0);
+    snprintf(path, sizeof path, "%s/p.bmp", dir);
+    assert_int_equal(vc_plot_panels(path, &f, p, 2, &err), VC_ERR_INPUT);
+    assert_int_equal(access(path, F_OK), -1);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static void test_field_png(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_plotXXXXXX";
+    assert_non_null(mkdtemp(dir));
+    enum { NX = 60, NY = 40 };
+    static double v[NX * NY], c[NX * NY];
+    for (int j = 0; j < NY; j++)
+        for (int i = 0; i < NX; i++) {
+            double x = i / (NX - 1.0), y = j / (NY - 1.0);
+            v[j * NX + i] = (x > 0.8 && y > 0.8) ? (double)NAN : x * x + y;
+            c[j * NX + i] = x - y;
+        }
+    double seg[4] = {0, 0, 1, 1};
+    vc_field_plot fp = {NX, NY, 0, 1e-2, 0, 1e-2, v, c, 10, seg, 1, 1e3, "mm", "|B| (T)",
+                        "field", 500, 400};
+    char path[256];
+    snprintf(path, sizeof path, "%s/f.png", dir);
+    vc_error err;
+    assert_int_equal(vc_plot_field(path, &fp, &err), VC_OK);
+    int w, h;
+    png_size(path, &w, &h);
+    assert_int_equal(w, 500);
+    assert_int_equal(h, 400);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_panels_png),
+        cmocka_unit_test(test_field_png),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
