@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "core/consts.h"
+#include "core/dual.h"
 
 const char *vc_b_formula_str(vc_b_formula f)
 {
@@ -62,24 +63,13 @@ void vc_actuator_params_from_design(const vc_design *d, vc_actuator_params *p, d
         *l_b_m = d->coil.thickness_m;
 }
 
-/* A value with its two partial derivatives (h_b, l_b). */
-typedef struct {
-    double v, h, l;
-} dual;
-
-static dual dconst(double v) { return (dual){v, 0, 0}; }
-static dual dadd(dual a, dual b) { return (dual){a.v + b.v, a.h + b.h, a.l + b.l}; }
-static dual dsub(dual a, dual b) { return (dual){a.v - b.v, a.h - b.h, a.l - b.l}; }
-static dual dscale(dual a, double s) { return (dual){a.v * s, a.h * s, a.l * s}; }
-static dual dmul(dual a, dual b)
-{
-    return (dual){a.v * b.v, a.h * b.v + a.v * b.h, a.l * b.v + a.v * b.l};
-}
-static dual ddiv(dual a, dual b)
-{
-    double q = a.v / b.v;
-    return (dual){q, (a.h - q * b.h) / b.v, (a.l - q * b.l) / b.v};
-}
+typedef vc_dual dual;
+#define dconst vc_dual_const
+#define dadd vc_dual_add
+#define dsub vc_dual_sub
+#define dscale vc_dual_scale
+#define dmul vc_dual_mul
+#define ddiv vc_dual_div
 
 static void put(vc_actuator *out, vc_actuator *dh, vc_actuator *dl, size_t off, dual x)
 {

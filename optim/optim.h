@@ -1,0 +1,160 @@
+/* optim.h - the presizing problem of paper 2.5.1 (minimum Joule energy over the
+ * coil bundle height h_b and thickness l_b) and its solvers, plus the turns and
+ * wire choice of paper 2.6.
+ *
+ * E_j = integral R i^2 dt with i = F_act / Kf and F_act = F - m_coil (a + g)
+ * (eq. 8), so for each profile E_j = R/Kf^2 (I_FF - 2 m I_FG + m^2 I_GG) with
+ * I_FF = int F^2, I_FG = int F G, I_GG = int G^2 and G = a + g: three integrals
+ * computed once, and exact gradients from the actuator model's derivatives.
+ * Constraints are written c(x) <= 0, each scaled to order one. */
+#ifndef VC_OPTIM_H
+#define VC_OPTIM_H
+
+#include "actuator/actuator.h"
+#include "core/error.h"
+
+/* A force profile as the sizing needs it (arrays borrowed during vc_sizing_new). */
+typedef struct {
+    const char *name;
+    int n;
+    const double *t_s, *F_N, *a_m_per_s2, *v_m_per_s;
+    double weight;           /* for VC_OBJ_WEIGHTED */
+} vc_sizing_profile;
+
+typedef enum { VC_OBJ_SUM = 0, VC_OBJ_MAX = 1, VC_OBJ_WEIGHTED = 2 } vc_objective_kind;
+const char *vc_objective_kind_str(vc_objective_kind k);
+
+/* Bounds and limits, SI; a limit of 0 is not imposed. */
+typedef struct {
+    double h_b_lo, h_b_hi, l_b_lo, l_b_hi;
+    double mass_max_kg;
+    double magnet_min_m;      /* smallest magnet thickness (width constraint) */
+    double h_b_max_m;         /* coil height limit (tightens the bound) */
+    double j_peak_max_A_per_m2, j_rms_max_A_per_m2; /* bundle densities N i / (h_b l_b) */
+    double V_peak_max_V, I_peak_max_A;              /* with N from the fill factor and wire */
+    double g_m_per_s2;        /* gravity term of eq. 8 (+9.81 for the paper's coil) */
+    vc_objective_kind objective;
+} vc_sizing_limits;
+
+/* From a design: bounds, limits and objective (wire/voltage limits only when set). */
+void vc_sizing_limits_from_design(const vc_design *d, vc_sizing_limits *lim);
+
+typedef struct vc_sizing vc_sizing;
+
+/* Build the problem. The actuator parameters are copied and switched to
+ * continuous turns from the fill factor (N is chosen after the geometry). */
+vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *profiles,
+                        int n_profiles, const vc_sizing_limits *lim, vc_sizing **out,
+                        vc_error *err);
+void vc_sizing_free(vc_sizing **s);
+
+/* Problem size: variables (h_b, l_b in mm; plus t for the max objective) and constraints. */
+int vc_sizing_n_vars(const vc_sizing *s);
+int vc_sizing_n_cons(const vc_sizing *s);
+const char *vc_sizing_con_name(const vc_sizing *s, int i);
+/* Variable bounds and a starting point (the design's coil, clipped). */
+void vc_sizing_bounds(const vc_sizing *s, double *lo, double *hi);
+void vc_sizing_start(const vc_sizing *s, double h_b_m, double l_b_m, double *z);
+
+/* Scaled objective and constraints with gradients (any output may be NULL);
+ * jac is row-major n_cons x n_vars. Counts an evaluation. */
+vc_status vc_sizing_eval(vc_sizing *s, const double *z, double *f, double *grad,
+                         double *c, double *jac, vc_error *err);
+long vc_sizing_evaluations(const vc_sizing *s);
+void vc_sizing_reset_evaluations(vc_sizing *s);
+
+/* Physical figures at a point (h_b, l_b in metres). */
+typedef struct {
+    double h_b_m, l_b_m;
+    vc_actuator act;          /* with continuous N */
+    double E_j_J[8];          /* per profile (at most 8 profiles) */
+    double P_j_mean_W[8];
+    double j_peak_A_per_m2[8], j_rms_A_per_m2[8];
+    double E_total_J;         /* the objective in joules (sum, max or weighted) */
+} vc_sizing_point;
+vc_status vc_sizing_point_eval(const vc_sizing *s, double h_b_m, double l_b_m,
+                               vc_sizing_point *pt, vc_error *err);
+int vc_sizing_n_profiles(const vc_sizing *s);
+const char *vc_sizing_profile_name(const vc_sizing *s, int k);
+double vc_sizing_E_scale(const vc_sizing *s);   /* joules per unit scaled objective */
+
+/* ---- solvers ---- */
+typedef enum { VC_SOLVER_IPOPT = 0, VC_SOLVER_NLOPT = 1 } vc_solver_kind;
+const char *vc_solver_kind_str(vc_solver_kind k);
+typedef enum { VC_GLOBAL_CRS2 = 0, VC_GLOBAL_ISRES = 1 } vc_global_kind;
+typedef enum { VC_LOCAL_SLSQP = 0, VC_LOCAL_MMA = 1 } vc_local_kind;
+
+typedef struct {
+    double xtol_rel;
+    int max_eval;             /* cap per stage */
+    int global_max_eval;      /* NLopt global stage */
+    unsigned seed;
+    vc_global_kind global;
+    vc_local_kind local;
+    int skip_global;          /* NLopt: local stage only, from the start point */
+} vc_solve_opts;
+void vc_solve_opts_default(vc_solve_opts *o);
+
+enum { VC_SIZING_MAX_CONS = 48, VC_SIZING_MAX_HIST = 20000 };
+typedef struct {
+    vc_solver_kind solver;
+    int converged;            /* 1 when the solver reported success and the point is feasible */
+    int status_code;          /* the library's own code */
+    char status_msg[128];
+    double z[3];              /* scaled variables */
+    double f;                 /* scaled objective */
+    double c[VC_SIZING_MAX_CONS];
+    double lambda[VC_SIZING_MAX_CONS]; /* multipliers (least squares on the active set) */
+    double max_violation;     /* largest c_i > 0 (scaled) */
+    double kkt_residual;      /* |grad f + J_A^T lambda| / |grad f| on the active set */
+    long evaluations;         /* total */
+    long global_evaluations;  /* NLopt global stage */
+    double time_s;
+    int n_hist;
+    double *hist_f;           /* best feasible objective (J) after each evaluation; owned */
+} vc_solve_result;
+
+/* Run one solver from z0. The result owns hist_f: vc_solve_result_clear frees it. */
+vc_status vc_sizing_solve(vc_sizing *s, vc_solver_kind k, const vc_solve_opts *o,
+                          const double *z0, vc_solve_result *r, vc_error *err);
+void vc_solve_result_clear(vc_solve_result *r);
+/* Active-set multipliers and KKT residual at z (fills r->c, lambda, kkt_residual,
+ * max_violation). Exposed for tests. */
+vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_error *err);
+
+/* ---- wires and turns (paper 2.6) ---- */
+typedef struct {
+    double d_m;               /* bare copper diameter */
+    double d_overall_m;       /* grade 1 overall diameter */
+} vc_wire;
+
+typedef struct {
+    int n;
+    vc_wire *w;
+    char source[256];
+} vc_wire_table;
+/* CSV `d_mm,d_overall_mm`. */
+vc_status vc_wire_table_load(const char *path, vc_wire_table *t, vc_error *err);
+void vc_wire_table_clear(vc_wire_table *t);
+
+/* Drive figures of one (wire, N) for the sizing profiles at the optimum geometry. */
+typedef struct {
+    double d_m, d_overall_m;
+    int N;
+    double R_ohm, Kf_N_per_A, L_H, mass_kg;
+    double V_peak_V, I_peak_A, j_rms_A_per_m2, j_peak_A_per_m2, P_j_mean_W;
+    double margin;            /* min(1 - V/V_max, 1 - I/I_max); >= 0 feasible */
+    double space_factor;      /* N d_overall^2 / (h_b l_b): <= ~0.9 winds */
+} vc_wire_choice;
+
+/* Figures for a given wire and N at (h_b, l_b); V_max, I_max the drive's. L from
+ * the actuator model scaled, or L_per_turn2 (H per turn^2, e.g. from the FEM) when > 0. */
+vc_status vc_wire_eval(const vc_sizing *s, double h_b_m, double l_b_m, double d_m,
+                       double d_overall_m, int N, double V_max, double I_max,
+                       double L_per_turn2, vc_wire_choice *out, vc_error *err);
+/* The wire and N of the table with the largest margin (N up to what the fill factor
+ * allows). VC_ERR_CHECK when none is feasible (best returned anyway). */
+vc_status vc_wire_choose(const vc_sizing *s, double h_b_m, double l_b_m, const vc_wire_table *t,
+                         double V_max, double I_max, vc_wire_choice *best, vc_error *err);
+
+#endif

@@ -1,0 +1,54 @@
+/* optim_int.h - internals shared by the sizing problem and its solver adapters. */
+#ifndef VC_OPTIM_INT_H
+#define VC_OPTIM_INT_H
+
+#include "optim/optim.h"
+
+enum { VC_SIZING_MAX_PROFILES = 8 };
+
+typedef struct {
+    char name[64];
+    int n;
+    double *buf;              /* owns t, F, G, v, dF, dG */
+    double *t, *F, *G, *v, *dF, *dG; /* G = a + g */
+    double IFF, IFG, IGG, T;  /* integrals of F^2, F G, G^2; duration */
+    double weight;
+} sz_profile;
+
+typedef enum { SZ_WIDTH, SZ_MASS, SZ_JPEAK, SZ_JRMS, SZ_VPEAK, SZ_IPEAK, SZ_EPI } sz_con_kind;
+
+struct vc_sizing {
+    vc_actuator_params p;     /* with continuous turns */
+    vc_sizing_limits lim;
+    int np;
+    sz_profile prof[VC_SIZING_MAX_PROFILES];
+    int nv, nc;
+    int con_kind[VC_SIZING_MAX_CONS], con_prof[VC_SIZING_MAX_CONS];
+    char con_name[VC_SIZING_MAX_CONS][96];
+    double l_hi_eff, h_hi_eff; /* effective upper bounds (m) */
+    double E_scale;
+    long evals;
+};
+
+#endif
+
+/* A solver run's bookkeeping: the last evaluation cached (Ipopt asks for f, grad,
+ * g and the Jacobian at the same point separately), the best feasible objective
+ * history, and the first evaluation error. */
+typedef struct {
+    vc_sizing *s;
+    int nv, nc;
+    double z[3], f, grad[3], c[VC_SIZING_MAX_CONS], jac[VC_SIZING_MAX_CONS * 3];
+    int have;
+    double best;              /* best feasible objective so far (J) */
+    vc_solve_result *r;
+    vc_status status;
+    vc_error *err;
+    double penalty;           /* > 0: NLopt's CRS2 stage minimises f + penalty * sum max(0, c)^2 */
+} sz_run;
+
+/* Evaluate at z (cached); 0 on success, -1 after an evaluation error. */
+int vc_sz_run_eval(sz_run *run, const double *z);
+
+vc_status vc_sz_solve_ipopt(sz_run *run, const vc_solve_opts *o, const double *z0);
+vc_status vc_sz_solve_nlopt(sz_run *run, const vc_solve_opts *o, const double *z0);

@@ -1,0 +1,531 @@
+/* sizing.c - the presizing problem (paper 2.5.1): profile reduction, scaled
+ * objective and constraints with exact gradients, physical figures, KKT check. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_multifit.h>
+
+#include "core/consts.h"
+#include "core/dual.h"
+#include "optim/optim_int.h"
+
+const char *vc_objective_kind_str(vc_objective_kind k)
+{
+    switch (k) {
+    case VC_OBJ_SUM: return "sum";
+    case VC_OBJ_MAX: return "max";
+    case VC_OBJ_WEIGHTED: return "weighted";
+    }
+    return "?";
+}
+
+void vc_sizing_limits_from_design(const vc_design *d, vc_sizing_limits *lim)
+{
+    memset(lim, 0, sizeof *lim);
+    lim->h_b_lo = d->optim.h_b_min_m;
+    lim->h_b_hi = d->optim.h_b_max_m;
+    lim->l_b_lo = d->optim.l_b_min_m;
+    lim->l_b_hi = d->optim.l_b_max_m;
+    lim->mass_max_kg = d->limits.mass_max_kg;
+    lim->magnet_min_m = d->limits.magnet_min_thickness_m;
+    lim->h_b_max_m = d->limits.coil_height_max_m;
+    lim->j_peak_max_A_per_m2 = d->limits.j_peak_max_A_per_m2;
+    lim->j_rms_max_A_per_m2 = d->limits.j_rms_max_A_per_m2;
+    lim->V_peak_max_V = d->limits.voltage_peak_max_V;
+    lim->I_peak_max_A = d->limits.current_peak_max_A;
+    lim->g_m_per_s2 = VC_G0;
+    lim->objective = (vc_objective_kind)d->optim.objective;
+}
+
+void vc_sizing_free(vc_sizing **s)
+{
+    if (!s || !*s)
+        return;
+    for (int k = 0; k < (*s)->np; k++)
+        free((*s)->prof[k].buf);
+    free(*s);
+    *s = NULL;
+}
+
+/* d/dt by central differences (one-sided at the ends) on a non-uniform grid. */
+static void derivative(const double *t, const double *y, int n, double *dy)
+{
+    for (int i = 0; i < n; i++) {
+        int a = i > 0 ? i - 1 : 0, b = i < n - 1 ? i + 1 : n - 1;
+        dy[i] = (y[b] - y[a]) / (t[b] - t[a]);
+    }
+}
+
+static void add_con(vc_sizing *s, int kind, int prof, const char *name)
+{
+    s->con_kind[s->nc] = kind;
+    s->con_prof[s->nc] = prof;
+    snprintf(s->con_name[s->nc], sizeof s->con_name[0], "%s", name);
+    s->nc++;
+}
+
+vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *profiles,
+                        int n_profiles, const vc_sizing_limits *lim, vc_sizing **out,
+                        vc_error *err)
+{
+    *out = NULL;
+    if (n_profiles < 1 || n_profiles > VC_SIZING_MAX_PROFILES)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "sizing needs 1 to %d profiles (got %d)",
+                            VC_SIZING_MAX_PROFILES, n_profiles);
+    if (!(lim->h_b_lo > 0 && lim->h_b_lo < lim->h_b_hi && lim->l_b_lo > 0 && lim->l_b_lo < lim->l_b_hi))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "sizing bounds must satisfy 0 < min < max");
+    if (!(lim->mass_max_kg > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "limits.mass_max must be positive");
+    vc_sizing *s = calloc(1, sizeof *s);
+    if (!s)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    s->p = *p;
+    s->p.turns = 0; /* continuous N = fill h_b l_b / A_wire: N is chosen after the geometry */
+    s->p.turns_floor = 0;
+    s->lim = *lim;
+    s->np = n_profiles;
+    double G0 = lim->g_m_per_s2;
+    for (int k = 0; k < n_profiles; k++) {
+        const vc_sizing_profile *sp = &profiles[k];
+        sz_profile *q = &s->prof[k];
+        int n = sp->n;
+        if (n < 2) {
+            vc_sizing_free(&s);
+            return vc_error_set(err, VC_ERR_INPUT, sp->name, 0, "a profile needs at least 2 samples");
+        }
+        snprintf(q->name, sizeof q->name, "%s", sp->name ? sp->name : "profile");
+        q->weight = sp->weight;
+        q->n = n;
+        q->buf = malloc((size_t)n * 6 * sizeof(double));
+        if (!q->buf) {
+            vc_sizing_free(&s);
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        }
+        q->t = q->buf;
+        q->F = q->buf + n;
+        q->G = q->buf + 2 * n;
+        q->v = q->buf + 3 * n;
+        q->dF = q->buf + 4 * n;
+        q->dG = q->buf + 5 * n;
+        for (int i = 0; i < n; i++) {
+            q->t[i] = sp->t_s[i];
+            q->F[i] = sp->F_N[i];
+            q->G[i] = (sp->a_m_per_s2 ? sp->a_m_per_s2[i] : 0) + G0;
+            q->v[i] = sp->v_m_per_s ? sp->v_m_per_s[i] : 0;
+        }
+        derivative(q->t, q->F, n, q->dF);
+        derivative(q->t, q->G, n, q->dG);
+        /* trapezoidal integrals of F^2, F G and G^2 */
+        for (int i = 0; i + 1 < n; i++) {
+            double h = q->t[i + 1] - q->t[i];
+            q->IFF += 0.5 * h * (q->F[i] * q->F[i] + q->F[i + 1] * q->F[i + 1]);
+            q->IFG += 0.5 * h * (q->F[i] * q->G[i] + q->F[i + 1] * q->G[i + 1]);
+            q->IGG += 0.5 * h * (q->G[i] * q->G[i] + q->G[i + 1] * q->G[i + 1]);
+        }
+        q->T = q->t[n - 1] - q->t[0];
+    }
+    s->nv = (lim->objective == VC_OBJ_MAX && n_profiles > 1) ? 3 : 2;
+    /* The magnets must keep a positive thickness wherever the model is evaluated:
+     * the domain of l_b stops just short of D = 0, the width constraint then
+     * enforces D >= the minimum magnet thickness. */
+    double D_fixed = p->magnet_thickness_m;
+    double l_dom = D_fixed > 0 ? p->width_m - 2 * p->clearance_m - 1e-9
+                               : p->width_m - 2 * p->clearance_m - 2e-6;
+    s->l_hi_eff = fmin(lim->l_b_hi, l_dom);
+    s->h_hi_eff = lim->h_b_max_m > 0 ? fmin(lim->h_b_hi, lim->h_b_max_m) : lim->h_b_hi;
+    if (!(s->l_hi_eff > lim->l_b_lo) || !(s->h_hi_eff > lim->h_b_lo)) {
+        vc_sizing_free(&s);
+        return vc_error_set(err, VC_ERR_CHECK, NULL, 0,
+                            "no room: l_b must stay below %.4g mm (key width) and h_b below %.4g mm, "
+                            "under the lower bounds %.4g mm / %.4g mm",
+                            l_dom * 1e3, (lim->h_b_max_m > 0 ? lim->h_b_max_m : lim->h_b_hi) * 1e3,
+                            lim->l_b_lo * 1e3, lim->h_b_lo * 1e3);
+    }
+    add_con(s, SZ_WIDTH, -1, "width");
+    add_con(s, SZ_MASS, -1, "mass");
+    char nm[96];
+    for (int k = 0; k < n_profiles; k++) {
+        if (lim->j_peak_max_A_per_m2 > 0) {
+            snprintf(nm, sizeof nm, "j_peak[%s]", s->prof[k].name);
+            add_con(s, SZ_JPEAK, k, nm);
+        }
+        if (lim->j_rms_max_A_per_m2 > 0) {
+            snprintf(nm, sizeof nm, "j_rms[%s]", s->prof[k].name);
+            add_con(s, SZ_JRMS, k, nm);
+        }
+        if (lim->V_peak_max_V > 0) {
+            snprintf(nm, sizeof nm, "V_peak[%s]", s->prof[k].name);
+            add_con(s, SZ_VPEAK, k, nm);
+        }
+        if (lim->I_peak_max_A > 0) {
+            snprintf(nm, sizeof nm, "I_peak[%s]", s->prof[k].name);
+            add_con(s, SZ_IPEAK, k, nm);
+        }
+        if (s->nv == 3) {
+            snprintf(nm, sizeof nm, "epigraph[%s]", s->prof[k].name);
+            add_con(s, SZ_EPI, k, nm);
+        }
+    }
+    /* Objective scale: the total energy at the middle of the box. */
+    s->E_scale = 1;
+    vc_sizing_point pt;
+    vc_status st = vc_sizing_point_eval(s, 0.5 * (lim->h_b_lo + s->h_hi_eff),
+                                        0.5 * (lim->l_b_lo + s->l_hi_eff), &pt, err);
+    if (st != VC_OK) {
+        vc_sizing_free(&s);
+        return st;
+    }
+    s->E_scale = pt.E_total_J > 0 ? pt.E_total_J : 1;
+    *out = s;
+    return VC_OK;
+}
+
+int vc_sizing_n_vars(const vc_sizing *s) { return s->nv; }
+int vc_sizing_n_cons(const vc_sizing *s) { return s->nc; }
+const char *vc_sizing_con_name(const vc_sizing *s, int i) { return s->con_name[i]; }
+int vc_sizing_n_profiles(const vc_sizing *s) { return s->np; }
+const char *vc_sizing_profile_name(const vc_sizing *s, int k) { return s->prof[k].name; }
+double vc_sizing_E_scale(const vc_sizing *s) { return s->E_scale; }
+long vc_sizing_evaluations(const vc_sizing *s) { return s->evals; }
+void vc_sizing_reset_evaluations(vc_sizing *s) { s->evals = 0; }
+
+void vc_sizing_bounds(const vc_sizing *s, double *lo, double *hi)
+{
+    lo[0] = s->lim.h_b_lo * 1e3;
+    hi[0] = s->h_hi_eff * 1e3;
+    lo[1] = s->lim.l_b_lo * 1e3;
+    hi[1] = s->l_hi_eff * 1e3;
+    if (s->nv == 3) {
+        lo[2] = 0;
+        hi[2] = 1e6;
+    }
+}
+
+void vc_sizing_start(const vc_sizing *s, double h_b_m, double l_b_m, double *z)
+{
+    double lo[3], hi[3];
+    vc_sizing_bounds(s, lo, hi);
+    z[0] = fmin(fmax(h_b_m * 1e3, lo[0]), hi[0]);
+    z[1] = fmin(fmax(l_b_m * 1e3, lo[1]), hi[1]);
+    if (s->nv == 3) {
+        vc_sizing_point pt;
+        z[2] = 1;
+        if (vc_sizing_point_eval(s, z[0] * 1e-3, z[1] * 1e-3, &pt, NULL) == VC_OK)
+            z[2] = 1.01 * pt.E_total_J / s->E_scale;
+    }
+}
+
+static vc_dual field_dual(const vc_actuator *a, const vc_actuator *dh, const vc_actuator *dl,
+                          size_t off)
+{
+    return (vc_dual){*(const double *)((const char *)a + off),
+                     *(const double *)((const char *)dh + off),
+                     *(const double *)((const char *)dl + off)};
+}
+#define FD(field) field_dual(&a, &dh, &dl, offsetof(vc_actuator, field))
+
+/* Everything one evaluation needs, as duals in (h_b, l_b) metres. */
+typedef struct {
+    vc_dual R, Kf, L, m, RK2, den; /* den = 2 l B A_b: F_act / den is the bundle density */
+} sz_state;
+
+static vc_status state_at(const vc_sizing *s, double hb, double lb, sz_state *st, vc_actuator *act,
+                          vc_error *err)
+{
+    vc_actuator a, dh, dl;
+    vc_status r = vc_actuator_eval(&s->p, hb, lb, &a, &dh, &dl, err);
+    if (r != VC_OK)
+        return r;
+    st->R = FD(R_ohm);
+    st->Kf = FD(Kf_N_per_A);
+    st->L = FD(L_H);
+    st->m = FD(mass_kg);
+    st->RK2 = FD(R_over_Kf2);
+    st->den = vc_dual_mul(vc_dual_scale(FD(B_T), 2 * s->p.length_m), FD(A_bundle_m2));
+    if (act)
+        *act = a;
+    return VC_OK;
+}
+
+/* E_j = R/Kf^2 (I_FF - 2 m I_FG + m^2 I_GG). */
+static vc_dual energy(const sz_state *st, const sz_profile *q)
+{
+    vc_dual m = st->m;
+    vc_dual Q = vc_dual_add(vc_dual_sub(vc_dual_const(q->IFF), vc_dual_scale(m, 2 * q->IFG)),
+                            vc_dual_scale(vc_dual_mul(m, m), q->IGG));
+    return vc_dual_mul(st->RK2, Q);
+}
+
+static vc_dual f_act(const sz_state *st, const sz_profile *q, int i)
+{
+    return vc_dual_sub(vc_dual_const(q->F[i]), vc_dual_scale(st->m, q->G[i]));
+}
+
+/* Largest |F_act| over the samples, as a dual at the arg max (a generalised gradient). */
+static vc_dual fact_peak(const sz_state *st, const sz_profile *q)
+{
+    int best = 0;
+    double bv = -1;
+    for (int i = 0; i < q->n; i++) {
+        double v = fabs(q->F[i] - st->m.v * q->G[i]);
+        if (v > bv) {
+            bv = v;
+            best = i;
+        }
+    }
+    return vc_dual_abs(f_act(st, q, best));
+}
+
+/* V = R i + L di/dt + Kf v with i = F_act / Kf (eq. 4), largest |V| over the samples. */
+static vc_dual voltage(const sz_state *st, const sz_profile *q, int i)
+{
+    vc_dual fa = f_act(st, q, i);
+    vc_dual dfa = vc_dual_sub(vc_dual_const(q->dF[i]), vc_dual_scale(st->m, q->dG[i]));
+    vc_dual Ri = vc_dual_div(vc_dual_mul(st->R, fa), st->Kf);
+    vc_dual Ldi = vc_dual_div(vc_dual_mul(st->L, dfa), st->Kf);
+    return vc_dual_add(vc_dual_add(Ri, Ldi), vc_dual_scale(st->Kf, q->v[i]));
+}
+
+static vc_dual voltage_peak(const sz_state *st, const sz_profile *q)
+{
+    int best = 0;
+    double bv = -1;
+    double rk = st->R.v / st->Kf.v, lk = st->L.v / st->Kf.v, m = st->m.v;
+    for (int i = 0; i < q->n; i++) {
+        double V = rk * (q->F[i] - m * q->G[i]) + lk * (q->dF[i] - m * q->dG[i]) + st->Kf.v * q->v[i];
+        if (fabs(V) > bv) {
+            bv = fabs(V);
+            best = i;
+        }
+    }
+    return vc_dual_abs(voltage(st, q, best));
+}
+
+vc_status vc_sizing_point_eval(const vc_sizing *s, double h_b_m, double l_b_m,
+                               vc_sizing_point *pt, vc_error *err)
+{
+    memset(pt, 0, sizeof *pt);
+    sz_state st;
+    vc_status r = state_at(s, h_b_m, l_b_m, &st, &pt->act, err);
+    if (r != VC_OK)
+        return r;
+    pt->h_b_m = h_b_m;
+    pt->l_b_m = l_b_m;
+    double total = 0;
+    for (int k = 0; k < s->np; k++) {
+        const sz_profile *q = &s->prof[k];
+        double E = energy(&st, q).v;
+        pt->E_j_J[k] = E;
+        pt->P_j_mean_W[k] = q->T > 0 ? E / q->T : 0;
+        pt->j_peak_A_per_m2[k] = fact_peak(&st, q).v / st.den.v;
+        double Q = E / st.RK2.v;
+        pt->j_rms_A_per_m2[k] = q->T > 0 ? sqrt(fmax(Q, 0) / q->T) / st.den.v : 0;
+        if (s->lim.objective == VC_OBJ_MAX)
+            total = fmax(total, E);
+        else
+            total += (s->lim.objective == VC_OBJ_WEIGHTED ? q->weight : 1.0) * E;
+    }
+    pt->E_total_J = total;
+    return VC_OK;
+}
+
+vc_status vc_sizing_eval(vc_sizing *s, const double *z, double *f, double *grad, double *c,
+                         double *jac, vc_error *err)
+{
+    s->evals++;
+    double hb = z[0] * 1e-3, lb = z[1] * 1e-3;
+    sz_state st;
+    vc_status r = state_at(s, hb, lb, &st, NULL, err);
+    if (r != VC_OK)
+        return r;
+    const double mm = 1e-3; /* d/dz = d/dx * 1 mm */
+    const double Es = s->E_scale;
+    int nv = s->nv;
+    vc_dual E[VC_SIZING_MAX_PROFILES];
+    for (int k = 0; k < s->np; k++)
+        E[k] = energy(&st, &s->prof[k]);
+    if (f || grad) {
+        vc_dual obj = vc_dual_const(0);
+        if (nv == 3) {
+            if (f)
+                *f = z[2];
+            if (grad) {
+                grad[0] = grad[1] = 0;
+                grad[2] = 1;
+            }
+        } else {
+            for (int k = 0; k < s->np; k++) {
+                double w = s->lim.objective == VC_OBJ_WEIGHTED ? s->prof[k].weight : 1.0;
+                obj = vc_dual_add(obj, vc_dual_scale(E[k], w));
+            }
+            if (s->lim.objective == VC_OBJ_MAX) { /* one profile: max = the value */
+                obj = E[0];
+            }
+            if (f)
+                *f = obj.v / Es;
+            if (grad) {
+                grad[0] = obj.h * mm / Es;
+                grad[1] = obj.l * mm / Es;
+            }
+        }
+    }
+    if (!c && !jac)
+        return VC_OK;
+    const vc_sizing_limits *lim = &s->lim;
+    for (int i = 0; i < s->nc; i++) {
+        vc_dual g = vc_dual_const(0);
+        double gt = 0; /* d/dt for the epigraph rows */
+        const sz_profile *q = s->con_prof[i] >= 0 ? &s->prof[s->con_prof[i]] : NULL;
+        switch (s->con_kind[i]) {
+        case SZ_WIDTH: {
+            /* 2 D + l_b + 2 g <= w with D >= D_min (auto D) or D fixed, in mm */
+            double D = s->p.magnet_thickness_m > 0 ? s->p.magnet_thickness_m : lim->magnet_min_m;
+            g = (vc_dual){(2 * D + lb + 2 * s->p.clearance_m - s->p.width_m) / mm, 0, 1 / mm};
+            break;
+        }
+        case SZ_MASS:
+            g = vc_dual_sub(vc_dual_scale(st.m, 1 / lim->mass_max_kg), vc_dual_const(1));
+            break;
+        case SZ_JPEAK:
+            g = vc_dual_sub(vc_dual_scale(vc_dual_div(fact_peak(&st, q), st.den),
+                                          1 / lim->j_peak_max_A_per_m2),
+                            vc_dual_const(1));
+            break;
+        case SZ_JRMS: {
+            vc_dual Q = vc_dual_div(E[s->con_prof[i]], st.RK2);
+            vc_dual rms = vc_dual_sqrt(vc_dual_scale(Q, 1 / q->T));
+            g = vc_dual_sub(vc_dual_scale(vc_dual_div(rms, st.den), 1 / lim->j_rms_max_A_per_m2),
+                            vc_dual_const(1));
+            break;
+        }
+        case SZ_VPEAK:
+            g = vc_dual_sub(vc_dual_scale(voltage_peak(&st, q), 1 / lim->V_peak_max_V), vc_dual_const(1));
+            break;
+        case SZ_IPEAK:
+            g = vc_dual_sub(vc_dual_scale(vc_dual_div(fact_peak(&st, q), st.Kf), 1 / lim->I_peak_max_A),
+                            vc_dual_const(1));
+            break;
+        case SZ_EPI:
+            g = vc_dual_sub(vc_dual_scale(E[s->con_prof[i]], 1 / Es), vc_dual_const(z[2]));
+            gt = -1;
+            break;
+        }
+        if (c)
+            c[i] = g.v;
+        if (jac) {
+            jac[i * nv + 0] = g.h * mm;
+            jac[i * nv + 1] = g.l * mm;
+            if (nv == 3)
+                jac[i * nv + 2] = gt;
+        }
+    }
+    return VC_OK;
+}
+
+/* Least-squares multipliers on the active set: minimise |grad f + A^T lambda| where
+ * A holds the active constraint gradients and active bound normals; drop negative
+ * multipliers and repeat (at most as many rounds as rows). */
+vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_error *err)
+{
+    int nv = s->nv, nc = s->nc;
+    double g[3], c[VC_SIZING_MAX_CONS], J[VC_SIZING_MAX_CONS * 3], lo[3], hi[3];
+    vc_status st = vc_sizing_eval(s, z, NULL, g, c, J, err);
+    if (st != VC_OK)
+        return st;
+    s->evals--; /* bookkeeping, not a solver evaluation */
+    vc_sizing_bounds(s, lo, hi);
+    /* rows: constraints then bounds (lower: -e_j, upper: +e_j) */
+    double rows[VC_SIZING_MAX_CONS + 6][3];
+    int idx[VC_SIZING_MAX_CONS + 6], nr = 0;
+    r->max_violation = 0;
+    for (int i = 0; i < nc; i++) {
+        r->c[i] = c[i];
+        r->lambda[i] = 0;
+        if (c[i] > r->max_violation)
+            r->max_violation = c[i];
+        if (c[i] > -1e-6) {
+            for (int j = 0; j < nv; j++)
+                rows[nr][j] = J[i * nv + j];
+            idx[nr++] = i;
+        }
+    }
+    for (int j = 0; j < nv; j++) {
+        double tol = 1e-7 * fmax(1, fabs(hi[j] - lo[j]));
+        if (z[j] - lo[j] < tol || hi[j] - z[j] < tol) {
+            for (int k = 0; k < nv; k++)
+                rows[nr][k] = (k == j) ? (z[j] - lo[j] < tol ? -1.0 : 1.0) : 0.0;
+            idx[nr++] = nc + j;
+        }
+    }
+    double gn = sqrt(g[0] * g[0] + g[1] * g[1] + (nv == 3 ? g[2] * g[2] : 0));
+    double lam[VC_SIZING_MAX_CONS + 6] = {0};
+    int use[VC_SIZING_MAX_CONS + 6];
+    for (int k = 0; k < nr; k++)
+        use[k] = 1;
+    for (int round = 0; round <= nr; round++) {
+        int nu = 0;
+        for (int k = 0; k < nr; k++)
+            nu += use[k];
+        for (int k = 0; k < nr; k++)
+            lam[k] = 0;
+        if (nu > 0) {
+            /* GSL's SVD needs rows >= columns: zero rows pad a degenerate active
+             * set (more active rows than variables) without changing the solution */
+            size_t nrow = (size_t)(nu > nv ? nu : nv);
+            gsl_matrix *X = gsl_matrix_calloc(nrow, (size_t)nu);
+            gsl_vector *y = gsl_vector_calloc(nrow), *b = gsl_vector_alloc((size_t)nu);
+            gsl_matrix *cov = gsl_matrix_alloc((size_t)nu, (size_t)nu);
+            gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc(nrow, (size_t)nu);
+            if (!X || !y || !b || !cov || !w) {
+                gsl_matrix_free(X);
+                gsl_vector_free(y);
+                gsl_vector_free(b);
+                gsl_matrix_free(cov);
+                if (w)
+                    gsl_multifit_linear_free(w);
+                return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+            }
+            for (int j = 0; j < nv; j++) {
+                gsl_vector_set(y, (size_t)j, -g[j]);
+                int col = 0;
+                for (int k = 0; k < nr; k++)
+                    if (use[k])
+                        gsl_matrix_set(X, (size_t)j, (size_t)col++, rows[k][j]);
+            }
+            double chisq;
+            size_t rank;
+            gsl_multifit_linear_tsvd(X, y, 1e-12, b, cov, &chisq, &rank, w);
+            int col = 0;
+            for (int k = 0; k < nr; k++)
+                if (use[k])
+                    lam[k] = gsl_vector_get(b, (size_t)col++);
+            gsl_matrix_free(X);
+            gsl_vector_free(y);
+            gsl_vector_free(b);
+            gsl_matrix_free(cov);
+            gsl_multifit_linear_free(w);
+        }
+        int dropped = 0;
+        for (int k = 0; k < nr; k++)
+            if (use[k] && lam[k] < -1e-12 * (gn + 1)) {
+                use[k] = 0;
+                dropped = 1;
+            }
+        if (!dropped)
+            break;
+    }
+    double res[3] = {g[0], g[1], nv == 3 ? g[2] : 0};
+    for (int k = 0; k < nr; k++) {
+        if (!use[k])
+            continue;
+        for (int j = 0; j < nv; j++)
+            res[j] += lam[k] * rows[k][j];
+        if (idx[k] < nc)
+            r->lambda[idx[k]] = lam[k];
+    }
+    double rn = sqrt(res[0] * res[0] + res[1] * res[1] + res[2] * res[2]);
+    r->kkt_residual = gn > 0 ? rn / gn : rn;
+    return VC_OK;
+}

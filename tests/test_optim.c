@@ -1,0 +1,337 @@
+/* test_optim.c - the presizing problem: exact gradients vs finite differences, a
+ * closed-form optimum, agreement of Ipopt and NLopt, infeasible limits, wires. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "core/consts.h"
+#include "optim/optim.h"
+#include "testutil.h"
+
+static vc_actuator_params params(double width)
+{
+    vc_actuator_params p;
+    memset(&p, 0, sizeof p);
+    p.width_m = width;
+    p.clearance_m = 0.001;
+    p.length_m = 0.1;
+    p.window_m = 0.003;
+    p.fill_factor = 0.5;
+    p.wire_d_m = 0.33e-3;
+    p.br_T = 1.3;
+    p.mu_rec = 1.05;
+    p.flux_factor = 1;
+    p.rho20_ohm_m = 1.7241e-8;
+    p.alpha_per_K = 0.00393;
+    p.temperature_K = 293.15;
+    p.density_kg_per_m3 = 8890;
+    p.j_design_A_per_m2 = 5e6;
+    return p;
+}
+
+static vc_sizing_limits limits(void)
+{
+    vc_sizing_limits l;
+    memset(&l, 0, sizeof l);
+    l.h_b_lo = 2e-3;
+    l.h_b_hi = 60e-3;
+    l.l_b_lo = 0.3e-3;
+    l.l_b_hi = 10e-3;
+    l.mass_max_kg = 0.075;
+    l.magnet_min_m = 1e-3;
+    l.g_m_per_s2 = VC_G0;
+    l.objective = VC_OBJ_SUM;
+    return l;
+}
+
+/* A key stroke with two force bursts: x a smooth 6 mm dip, F a background plus
+ * Gaussian peaks, a and v the exact derivatives of x. */
+enum { NS = 3001 };
+typedef struct {
+    double t[NS], x[NS], v[NS], a[NS], F[NS];
+} synth;
+
+static void make_profile(synth *p, double T, double F_peak, double phase)
+{
+    for (int i = 0; i < NS; i++) {
+        double t = T * i / (NS - 1), w = 2 * VC_PI / T;
+        p->t[i] = t;
+        p->x[i] = 3e-3 * (1 - cos(w * t));
+        p->v[i] = 3e-3 * w * sin(w * t);
+        p->a[i] = 3e-3 * w * w * cos(w * t);
+        double u = (t - (0.3 + phase) * T) / (0.02 * T), u2 = (t - 0.7 * T) / (0.03 * T);
+        p->F[i] = 2 + F_peak * exp(-u * u) + 0.5 * F_peak * exp(-u2 * u2);
+    }
+}
+
+static vc_sizing_profile as_profile(const synth *p, const char *name, double w)
+{
+    vc_sizing_profile sp = {name, NS, p->t, p->F, p->a, p->v, w};
+    return sp;
+}
+
+/* Central differences of the scaled objective and every constraint; step 1e-6 mm
+ * in mm-scaled variables: agreement to 1e-6 relative (smooth branches; the peak
+ * constraints are differentiable away from a change of arg max, which a random
+ * interior point does not hit). */
+static void check_gradients(vc_sizing *s, const double *z)
+{
+    int nv = vc_sizing_n_vars(s), nc = vc_sizing_n_cons(s);
+    double f, g[3], c[64], J[64 * 3];
+    vc_error err;
+    assert_int_equal(vc_sizing_eval(s, z, &f, g, c, J, &err), VC_OK);
+    for (int j = 0; j < nv; j++) {
+        double zp[3], zm[3], fp, fm, cp[64], cm[64];
+        memcpy(zp, z, sizeof zp);
+        memcpy(zm, z, sizeof zm);
+        double h = 1e-6 * fmax(1, fabs(z[j]));
+        zp[j] += h;
+        zm[j] -= h;
+        assert_int_equal(vc_sizing_eval(s, zp, &fp, NULL, cp, NULL, &err), VC_OK);
+        assert_int_equal(vc_sizing_eval(s, zm, &fm, NULL, cm, NULL, &err), VC_OK);
+        double fd = (fp - fm) / (2 * h);
+        if (fabs(fd - g[j]) > 1e-6 * (fabs(g[j]) + fabs(f)))
+            fail_msg("d f / d z%d: exact %.10g, fd %.10g", j, g[j], fd);
+        for (int i = 0; i < nc; i++) {
+            double fdc = (cp[i] - cm[i]) / (2 * h);
+            if (fabs(fdc - J[i * nv + j]) > 1e-6 * (fabs(J[i * nv + j]) + fabs(c[i]) + 1e-3))
+                fail_msg("d %s / d z%d: exact %.10g, fd %.10g", vc_sizing_con_name(s, i), j,
+                         J[i * nv + j], fdc);
+        }
+    }
+}
+
+static void test_gradients(void **state)
+{
+    (void)state;
+    static synth a, b;
+    make_profile(&a, 0.2, 30, 0);
+    make_profile(&b, 0.5, 50, 0.1);
+    vc_sizing_profile sp[2] = {as_profile(&a, "a", 1), as_profile(&b, "b", 2)};
+    vc_actuator_params p = params(0.014);
+    vc_sizing_limits l = limits();
+    l.j_peak_max_A_per_m2 = 8e6;
+    l.j_rms_max_A_per_m2 = 3e6;
+    l.V_peak_max_V = 15;
+    l.I_peak_max_A = 2;
+    for (int obj = 0; obj < 3; obj++) {
+        l.objective = (vc_objective_kind)obj;
+        vc_sizing *s = NULL;
+        vc_error err;
+        assert_int_equal(vc_sizing_new(&p, sp, 2, &l, &s, &err), VC_OK);
+        assert_int_equal(vc_sizing_n_cons(s), 2 + 4 * 2 + (obj == VC_OBJ_MAX ? 2 : 0));
+        double z[3] = {17.3, 2.7, 0.9};
+        check_gradients(s, z);
+        z[0] = 31.0;
+        z[1] = 1.4;
+        check_gradients(s, z);
+        vc_sizing_free(&s);
+    }
+    p.magnet_thickness_m = 3e-3; /* fixed magnet: the width row changes form */
+    l.objective = VC_OBJ_SUM;
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, sp, 2, &l, &s, &err), VC_OK);
+    double z[3] = {22.0, 2.2, 0};
+    check_gradients(s, z);
+    vc_sizing_free(&s);
+}
+
+/* Closed form. Constant force F0 for T seconds, no motion and g = 0, so
+ * F_act = F0 and E_j = R/Kf^2 F0^2 T. With continuous turns N = fill h l / A_w:
+ *   R/Kf^2 = rho l_turn / (A_w N (2 L B)^2) = rho l_turn / (fill h l (2 L B)^2),
+ *   l_turn = 2 (L + win + h),
+ * which falls as h grows at fixed l (l_turn / h decreases), so with l pinned by
+ * its bounds the optimum is where the mass constraint binds:
+ *   m = dens N A_w l_turn = 2 dens fill l h (L + win + h) = m_max
+ *   => h* = (-(L + win) + sqrt((L + win)^2 + 2 m_max / (dens fill l))) / 2.
+ * For l = 2 mm, L = 100 mm, win = 3 mm, dens 8890, fill 0.5, m_max = 40 g:
+ *   2 m_max / (dens fill l) = 0.08 / 8.89 = 8.998875e-3 m^2; (L + win)^2 = 0.010609
+ *   h* = (-0.103 + sqrt(0.019607875)) / 2 = (-0.103 + 0.1400281) / 2 = 18.51405 mm.
+ * B = 1.3 / (1 + 1.05 * 4 / 10) = 0.9154930 T (e = 4 mm, D = 5 mm),
+ *   E* = 1.7241e-8 * 2 (0.103 + h*) F0^2 T / (0.5 * h* * 0.002 * (0.2 B)^2). */
+static void test_closed_form(void **state)
+{
+    (void)state;
+    enum { N = 11 };
+    double t[N], F[N], zero[N];
+    const double F0 = 20, T = 0.2;
+    for (int i = 0; i < N; i++) {
+        t[i] = T * i / (N - 1);
+        F[i] = F0;
+        zero[i] = 0;
+    }
+    vc_sizing_profile sp = {"constant", N, t, F, zero, zero, 1};
+    vc_actuator_params p = params(0.014);
+    vc_sizing_limits l = limits();
+    l.g_m_per_s2 = 0;
+    l.mass_max_kg = 0.040;
+    l.l_b_lo = 2.0e-3;
+    l.l_b_hi = 2.0e-3 * (1 + 1e-9);
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    const double h_star = 18.51405e-3;
+    double B = 1.3 / (1 + 1.05 * 4.0 / 10.0);
+    double E_star = 1.7241e-8 * 2 * (0.103 + h_star) * F0 * F0 * T /
+                    (0.5 * h_star * 0.002 * (0.2 * B) * (0.2 * B));
+    for (int k = 0; k < 2; k++) {
+        vc_solve_opts o;
+        vc_solve_opts_default(&o);
+        double z0[3];
+        vc_sizing_start(s, 0.010, 0.002, z0);
+        vc_solve_result r;
+        assert_int_equal(vc_sizing_solve(s, (vc_solver_kind)k, &o, z0, &r, &err), VC_OK);
+        if (!r.converged)
+            fail_msg("%s did not converge: %s", vc_solver_kind_str((vc_solver_kind)k), r.status_msg);
+        if (vc_test_reldiff(r.z[0] * 1e-3, h_star) > 2e-6)
+            fail_msg("%s: h_b = %.9g mm, closed form %.9g mm", vc_solver_kind_str((vc_solver_kind)k),
+                     r.z[0], h_star * 1e3);
+        vc_sizing_point pt;
+        assert_int_equal(vc_sizing_point_eval(s, r.z[0] * 1e-3, r.z[1] * 1e-3, &pt, &err), VC_OK);
+        if (vc_test_reldiff(pt.E_total_J, E_star) > 1e-5)
+            fail_msg("E_j = %.9g J, closed form %.9g J", pt.E_total_J, E_star);
+        assert_true(vc_test_reldiff(pt.act.mass_kg, 0.040) < 1e-7);
+        /* the mass constraint is active with a positive multiplier */
+        assert_true(r.lambda[1] > 0);
+        assert_true(r.kkt_residual < 1e-5);
+        vc_solve_result_clear(&r);
+    }
+    vc_sizing_free(&s);
+}
+
+/* Ipopt and NLopt (global + local) land on the same optimum, for three key widths
+ * and the sum and max objectives: E_j within 1e-4 relative. */
+static void test_solvers_agree(void **state)
+{
+    (void)state;
+    static synth a, b;
+    make_profile(&a, 0.2, 30, 0);
+    make_profile(&b, 0.5, 50, 0.1);
+    vc_sizing_profile sp[2] = {as_profile(&a, "soft-like", 1), as_profile(&b, "blow-like", 1)};
+    const double widths[3] = {0.014, 0.012, 0.018};
+    for (int wi = 0; wi < 3; wi++) {
+        for (int obj = 0; obj < 2; obj++) {
+            vc_actuator_params p = params(widths[wi]);
+            vc_sizing_limits l = limits();
+            l.objective = (vc_objective_kind)obj;
+            vc_sizing *s = NULL;
+            vc_error err;
+            assert_int_equal(vc_sizing_new(&p, sp, 2, &l, &s, &err), VC_OK);
+            double z0[3], E[2];
+            vc_sizing_start(s, 0.0198, 0.0021, z0);
+            for (int k = 0; k < 2; k++) {
+                vc_solve_opts o;
+                vc_solve_opts_default(&o);
+                vc_solve_result r;
+                assert_int_equal(vc_sizing_solve(s, (vc_solver_kind)k, &o, z0, &r, &err), VC_OK);
+                if (!r.converged)
+                    fail_msg("w %g obj %d %s: %s", widths[wi], obj,
+                             vc_solver_kind_str((vc_solver_kind)k), r.status_msg);
+                vc_sizing_point pt;
+                assert_int_equal(vc_sizing_point_eval(s, r.z[0] * 1e-3, r.z[1] * 1e-3, &pt, &err), VC_OK);
+                E[k] = pt.E_total_J;
+                assert_true(r.kkt_residual < 1e-4);
+                if (k == 1)
+                    assert_true(r.global_evaluations > 0);
+                vc_solve_result_clear(&r);
+            }
+            if (vc_test_reldiff(E[0], E[1]) > 1e-4)
+                fail_msg("width %g mm obj %d: Ipopt %.10g J, NLopt %.10g J", widths[wi] * 1e3, obj,
+                         E[0], E[1]);
+            vc_sizing_free(&s);
+        }
+    }
+}
+
+/* A peak current-density limit below what any feasible coil can reach. */
+static void test_infeasible(void **state)
+{
+    (void)state;
+    static synth a;
+    make_profile(&a, 0.2, 30, 0);
+    vc_sizing_profile sp = as_profile(&a, "a", 1);
+    vc_actuator_params p = params(0.014);
+    vc_sizing_limits l = limits();
+    l.j_peak_max_A_per_m2 = 0.05e6;
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    for (int k = 0; k < 2; k++) {
+        vc_solve_opts o;
+        vc_solve_opts_default(&o);
+        double z0[3];
+        vc_sizing_start(s, 0.0198, 0.0021, z0);
+        vc_solve_result r;
+        vc_sizing_solve(s, (vc_solver_kind)k, &o, z0, &r, &err);
+        assert_false(r.converged);
+        assert_true(r.max_violation > 0.1);
+        int jp = -1;
+        for (int i = 0; i < vc_sizing_n_cons(s); i++)
+            if (strncmp(vc_sizing_con_name(s, i), "j_peak", 6) == 0)
+                jp = i;
+        assert_true(jp >= 0 && r.c[jp] > 0.1);
+        vc_solve_result_clear(&r);
+    }
+    vc_sizing_free(&s);
+}
+
+/* Wire figures follow the circuit equations: at N turns R scales with N, Kf with
+ * N, and the peak current with 1/N; the choice has a non-negative margin. */
+static void test_wire(void **state)
+{
+    (void)state;
+    static synth a;
+    make_profile(&a, 0.5, 40, 0);
+    vc_sizing_profile sp = as_profile(&a, "a", 1);
+    vc_actuator_params p = params(0.014);
+    vc_sizing_limits l = limits();
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    vc_wire_choice w1, w2;
+    assert_int_equal(vc_wire_eval(s, 0.0198, 0.0021, 0.33e-3, 0.368e-3, 100, 15, 2, 0, &w1, &err), VC_OK);
+    assert_int_equal(vc_wire_eval(s, 0.0198, 0.0021, 0.33e-3, 0.368e-3, 200, 15, 2, 0, &w2, &err), VC_OK);
+    assert_true(vc_test_reldiff(w2.R_ohm, 2 * w1.R_ohm) < 1e-12);
+    assert_true(vc_test_reldiff(w2.Kf_N_per_A, 2 * w1.Kf_N_per_A) < 1e-12);
+    assert_true(vc_test_reldiff(w2.L_H, 4 * w1.L_H) < 1e-12);
+    /* current: F_act / Kf with the mass of each coil */
+    assert_true(w2.I_peak_A < w1.I_peak_A && w2.I_peak_A > 0.45 * w1.I_peak_A);
+    vc_wire_table t;
+    assert_int_equal(vc_wire_table_load("data/wires/iec60317_grade1.csv", &t, &err), VC_OK);
+    assert_true(t.n > 10);
+    vc_wire_choice best;
+    assert_int_equal(vc_wire_choose(s, 0.0198, 0.0021, &t, 15, 2, &best, &err), VC_OK);
+    assert_true(best.margin >= 0);
+    assert_true(best.V_peak_V <= 15 && best.I_peak_A <= 2);
+    /* no (wire, N) of the table beats it */
+    for (int w = 0; w < t.n; w++) {
+        int Nmax = (int)floor(0.5 * 0.0198 * 0.0021 / (VC_PI * t.w[w].d_m * t.w[w].d_m / 4));
+        for (int N = 1; N <= Nmax; N += (Nmax / 40 + 1)) {
+            vc_wire_choice c;
+            assert_int_equal(vc_wire_eval(s, 0.0198, 0.0021, t.w[w].d_m, t.w[w].d_overall_m, N, 15, 2, 0, &c, &err), VC_OK);
+            assert_true(c.margin <= best.margin + 1e-12);
+        }
+    }
+    vc_wire_table_clear(&t);
+    vc_sizing_free(&s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_gradients),
+        cmocka_unit_test(test_closed_form),
+        cmocka_unit_test(test_solvers_agree),
+        cmocka_unit_test(test_infeasible),
+        cmocka_unit_test(test_wire),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
