@@ -73,6 +73,15 @@ typedef struct {
     int *seg_tag;            /* vc_boundary_tag per segment (VC_BND_NONE for internal interfaces) */
     int n_regions;
     vc_region *region;
+    /* Added after the first API draft (optional: zero / NULL = no grading, so a
+     * hand-built, zero-initialised PSLG meshes with the region sizes alone).
+     * The local edge bound is also limited to h0 + grading * distance from each
+     * grading source; a source is an axis-aligned box (a point when min == max).
+     * vc_geom_build puts the gap, coil and magnet corners here with h0 = h_gap,
+     * and the device's bounding box with h0 = h_air. */
+    double grading;
+    int n_grade;
+    double *grade;           /* 5 * n_grade: xmin, ymin, xmax, ymax, h0 */
 } vc_pslg;
 
 vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err);

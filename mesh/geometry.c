@@ -1,0 +1,568 @@
+/* geometry.c - the actuator cross-section as a tagged planar straight-line graph. */
+#include "mesh/mesh.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/*
+ * Method. Every piece of the device is an axis-aligned rectangle (coil bundles,
+ * magnets, iron walls, the gap strip), clipped to the half-planes kept by the
+ * symmetry (x >= 0 for half and quarter, y >= 0 for quarter). Their edges, the
+ * symmetry axes and the outer boundary go into one list of segments; then the
+ * list is made planar: every point lying on a segment splits it, and duplicate
+ * segments (shared edges of touching pieces) are merged, keeping the strongest
+ * tag (FAR > SYM_Y > SYM_X > NONE; a piece edge on an axis is an axis segment).
+ * Pieces only touch or nest, never cross, so no intersection points are needed.
+ *
+ * Invariants of the result: point coordinates are unique (closer than eps are
+ * one point), every segment joins two distinct points and contains no other
+ * point, no segment appears twice, every region's label point is strictly
+ * inside that region and in no other.
+ *
+ * Regions, in this order (only those the symmetry keeps): air, gap,
+ * coil_upper, coil_lower, magnet_upper_right, magnet_lower_right,
+ * magnet_upper_left, magnet_lower_left, iron_right, iron_left, then
+ * air_pocket_right / air_pocket_left: the air between the upper and lower
+ * magnet, enclosed by the gap strip, the two magnets and the iron wall, so it
+ * is a connected component of its own and needs its own label point.
+ */
+
+#define MAX_PTS 4096
+#define MAX_SEGS 8192
+#define MAX_REGIONS 16
+#define MAX_GRADE 64
+
+typedef struct {
+    double x[MAX_PTS], y[MAX_PTS];
+    int np;
+    int sa[MAX_SEGS], sb[MAX_SEGS], st[MAX_SEGS];
+    int ns;
+    vc_region reg[MAX_REGIONS];
+    int nr;
+    double grade[5 * MAX_GRADE];
+    int ng;
+    double eps;
+    int overflow;
+} builder;
+
+const char *vc_symmetry_str(vc_symmetry s)
+{
+    switch (s) {
+    case VC_SYM_QUARTER: return "quarter";
+    case VC_SYM_HALF: return "half";
+    case VC_SYM_FULL: return "full";
+    }
+    return "unknown";
+}
+
+vc_status vc_symmetry_parse(const char *s, vc_symmetry *out)
+{
+    static const vc_symmetry all[] = {VC_SYM_QUARTER, VC_SYM_HALF, VC_SYM_FULL};
+    for (int i = 0; s && i < 3; i++) {
+        if (strcmp(s, vc_symmetry_str(all[i])) == 0) {
+            *out = all[i];
+            return VC_OK;
+        }
+    }
+    return VC_ERR_INPUT;
+}
+
+const char *vc_region_kind_str(vc_region_kind k)
+{
+    switch (k) {
+    case VC_REGION_AIR: return "air";
+    case VC_REGION_MAGNET: return "magnet";
+    case VC_REGION_IRON: return "iron";
+    case VC_REGION_COIL: return "coil";
+    }
+    return "unknown";
+}
+
+const char *vc_boundary_tag_str(vc_boundary_tag t)
+{
+    switch (t) {
+    case VC_BND_NONE: return "none";
+    case VC_BND_SYM_X: return "sym_x";
+    case VC_BND_SYM_Y: return "sym_y";
+    case VC_BND_FAR: return "far";
+    }
+    return "unknown";
+}
+
+void vc_mesh_geom_default(vc_mesh_geom *g)
+{
+    memset(g, 0, sizeof *g);
+    /* The paper's device (Table 1, section 2.5): l_b = 2.1 mm, h_b = 19.8 mm. */
+    g->coil_thickness = 2.1e-3;
+    g->coil_height = 19.8e-3;
+    g->coil_window = 3e-3;
+    g->coil_clearance = 1e-3;
+    /* 14 mm key: D = (14 - 2.1 - 2 * 1) / 2 = 4.95 mm. */
+    g->magnet_thickness = 4.95e-3;
+    g->magnet_height = 20e-3;
+    g->magnet_gap = 3e-3;
+    g->iron_thickness = 12e-3;
+    g->iron_height = 43e-3;
+    g->position = 0.0;
+    g->symmetry = VC_SYM_QUARTER;
+    /* The device reaches x = 19 mm and y = 21.5 mm; 0.11 m is about 5x the larger
+     * half-extent. A circle suits an open (Kelvin) boundary. */
+    g->outer_circle = 1;
+    g->outer_radius = 0.11;
+    /* 0.25 mm gives about 4 elements across the 1 mm clearance and 8 across the
+     * bundle; the magnets and iron carry smoother fields, the air less still. */
+    g->h_gap = 0.25e-3;
+    g->h_magnet = 0.5e-3;
+    g->h_iron = 1e-3;
+    g->h_air = 2e-3;
+    g->h_far = 10e-3;
+    /* 0.3: sizes grow by 30 % of the distance, i.e. neighbouring triangles differ
+     * by well under the factor 2 Delaunay refinement handles without extra
+     * slivers, while the far field still coarsens to h_far within ~3 cm. */
+    g->grading = 0.3;
+}
+
+/* ---- builder ---------------------------------------------------------- */
+
+static int add_point(builder *b, double x, double y)
+{
+    for (int i = 0; i < b->np; i++) {
+        if (fabs(b->x[i] - x) <= b->eps && fabs(b->y[i] - y) <= b->eps)
+            return i;
+    }
+    if (b->np >= MAX_PTS) {
+        b->overflow = 1;
+        return 0;
+    }
+    b->x[b->np] = x;
+    b->y[b->np] = y;
+    return b->np++;
+}
+
+static void add_seg(builder *b, double x0, double y0, double x1, double y1, int tag)
+{
+    int i = add_point(b, x0, y0), j = add_point(b, x1, y1);
+    if (i == j)
+        return;
+    if (b->ns >= MAX_SEGS) {
+        b->overflow = 1;
+        return;
+    }
+    b->sa[b->ns] = i;
+    b->sb[b->ns] = j;
+    b->st[b->ns] = tag;
+    b->ns++;
+}
+
+/* Rectangle [x0,x1] x [y0,y1] clipped to the kept half-planes; returns 0 when
+ * nothing is left. Clipped edges land exactly on the axis (coordinate 0.0). */
+static int clip_rect(vc_symmetry s, double *x0, double *y0, double *x1, double *y1)
+{
+    if (s != VC_SYM_FULL && *x0 < 0.0)
+        *x0 = 0.0;
+    if (s == VC_SYM_QUARTER && *y0 < 0.0)
+        *y0 = 0.0;
+    return *x1 > *x0 && *y1 > *y0;
+}
+
+static void add_rect_edges(builder *b, double x0, double y0, double x1, double y1)
+{
+    add_seg(b, x0, y0, x1, y0, VC_BND_NONE);
+    add_seg(b, x1, y0, x1, y1, VC_BND_NONE);
+    add_seg(b, x1, y1, x0, y1, VC_BND_NONE);
+    add_seg(b, x0, y1, x0, y0, VC_BND_NONE);
+}
+
+static void add_grade(builder *b, double x0, double y0, double x1, double y1, double h0)
+{
+    if (b->ng >= MAX_GRADE) {
+        b->overflow = 1;
+        return;
+    }
+    double *q = b->grade + 5 * b->ng++;
+    q[0] = x0;
+    q[1] = y0;
+    q[2] = x1;
+    q[3] = y1;
+    q[4] = h0;
+}
+
+static vc_region *add_region(builder *b, const char *name, vc_region_kind kind, int piece,
+                             double h, double lx, double ly)
+{
+    if (b->nr >= MAX_REGIONS) {
+        b->overflow = 1;
+        return NULL;
+    }
+    vc_region *r = &b->reg[b->nr++];
+    memset(r, 0, sizeof *r);
+    snprintf(r->name, sizeof r->name, "%s", name);
+    r->kind = kind;
+    r->piece = piece;
+    r->h_max_m = h;
+    r->label_xy[0] = lx;
+    r->label_xy[1] = ly;
+    return r;
+}
+
+/* A device piece: edges, optionally its corners as grading sources, a region
+ * labelled at the centre of the clipped rectangle. */
+static vc_region *add_piece(builder *b, vc_symmetry s, const char *name, vc_region_kind kind,
+                            int piece, double h, double x0, double y0, double x1, double y1,
+                            double grade_h0)
+{
+    if (!clip_rect(s, &x0, &y0, &x1, &y1))
+        return NULL;
+    add_rect_edges(b, x0, y0, x1, y1);
+    if (grade_h0 > 0.0) {
+        add_grade(b, x0, y0, x0, y0, grade_h0);
+        add_grade(b, x1, y0, x1, y0, grade_h0);
+        add_grade(b, x1, y1, x1, y1, grade_h0);
+        add_grade(b, x0, y1, x0, y1, grade_h0);
+    }
+    return add_region(b, name, kind, piece, h, 0.5 * (x0 + x1), 0.5 * (y0 + y1));
+}
+
+/* Split every segment at the points lying on it, then merge duplicates. */
+static void planarize(builder *b)
+{
+    int ns0 = b->ns;
+    int sa[MAX_SEGS], sb[MAX_SEGS], st[MAX_SEGS];
+    int ns = 0;
+    for (int s = 0; s < ns0; s++) {
+        double ax = b->x[b->sa[s]], ay = b->y[b->sa[s]];
+        double dx = b->x[b->sb[s]] - ax, dy = b->y[b->sb[s]] - ay;
+        double len2 = dx * dx + dy * dy, len = sqrt(len2);
+        /* parameters of the points strictly inside the segment, insertion-sorted */
+        double tpar[MAX_PTS];
+        int tid[MAX_PTS], nt = 0;
+        for (int p = 0; p < b->np; p++) {
+            if (p == b->sa[s] || p == b->sb[s])
+                continue;
+            double px = b->x[p] - ax, py = b->y[p] - ay;
+            double cross = dx * py - dy * px;
+            if (fabs(cross) > b->eps * len)
+                continue;
+            double t = (px * dx + py * dy) / len2;
+            if (t * len <= b->eps || (1.0 - t) * len <= b->eps)
+                continue;
+            int k = nt++;
+            while (k > 0 && tpar[k - 1] > t) {
+                tpar[k] = tpar[k - 1];
+                tid[k] = tid[k - 1];
+                k--;
+            }
+            tpar[k] = t;
+            tid[k] = p;
+        }
+        int prev = b->sa[s];
+        for (int k = 0; k <= nt; k++) {
+            int next = k < nt ? tid[k] : b->sb[s];
+            if (ns >= MAX_SEGS) {
+                b->overflow = 1;
+                return;
+            }
+            sa[ns] = prev;
+            sb[ns] = next;
+            st[ns] = b->st[s];
+            ns++;
+            prev = next;
+        }
+    }
+    /* merge duplicates (either orientation); quadratic but n is a few hundred */
+    b->ns = 0;
+    for (int s = 0; s < ns; s++) {
+        int dup = -1;
+        for (int q = 0; q < b->ns && dup < 0; q++) {
+            if ((b->sa[q] == sa[s] && b->sb[q] == sb[s]) ||
+                (b->sa[q] == sb[s] && b->sb[q] == sa[s]))
+                dup = q;
+        }
+        if (dup >= 0) {
+            if (st[s] > b->st[dup])
+                b->st[dup] = st[s];
+            continue;
+        }
+        b->sa[b->ns] = sa[s];
+        b->sb[b->ns] = sb[s];
+        b->st[b->ns] = st[s];
+        b->ns++;
+    }
+}
+
+/* Outer boundary and symmetry axes. */
+static void add_outer(builder *b, const vc_mesh_geom *g)
+{
+    double R = g->outer_radius;
+    vc_symmetry s = g->symmetry;
+    if (!g->outer_circle) {
+        double ylo = s == VC_SYM_QUARTER ? 0.0 : -R;
+        double xlo = s == VC_SYM_FULL ? -R : 0.0;
+        add_seg(b, xlo, ylo, R, ylo, s == VC_SYM_QUARTER ? VC_BND_SYM_Y : VC_BND_FAR);
+        add_seg(b, R, ylo, R, R, VC_BND_FAR);
+        add_seg(b, R, R, xlo, R, VC_BND_FAR);
+        add_seg(b, xlo, R, xlo, ylo, s == VC_SYM_FULL ? VC_BND_FAR : VC_BND_SYM_X);
+        return;
+    }
+    /* Quarter-circle arc in nq chords of length about h_far; the full circle
+     * has 4 nq, so the axis points are vertices in every model. */
+    const double pi = 3.14159265358979323846;
+    int nq = (int)ceil(0.5 * pi * R / g->h_far);
+    if (nq < 4)
+        nq = 4;
+    if (nq > 1000)
+        nq = 1000;
+    int k0 = 0, k1 = nq; /* quarter: angles 0 .. pi/2 */
+    if (s == VC_SYM_HALF)
+        k0 = -nq;
+    else if (s == VC_SYM_FULL)
+        k1 = 4 * nq;
+    double px = 0.0, py = 0.0;
+    for (int k = k0; k <= k1; k++) {
+        double x, y;
+        int m = ((k % (4 * nq)) + 4 * nq) % (4 * nq);
+        /* exact coordinates on the axes */
+        if (m == 0) {
+            x = R; y = 0.0;
+        } else if (m == nq) {
+            x = 0.0; y = R;
+        } else if (m == 2 * nq) {
+            x = -R; y = 0.0;
+        } else if (m == 3 * nq) {
+            x = 0.0; y = -R;
+        } else {
+            double a = 0.5 * pi * (double)k / (double)nq;
+            x = R * cos(a);
+            y = R * sin(a);
+        }
+        if (k > k0)
+            add_seg(b, px, py, x, y, VC_BND_FAR);
+        px = x;
+        py = y;
+    }
+    if (s == VC_SYM_QUARTER) {
+        add_seg(b, 0.0, 0.0, R, 0.0, VC_BND_SYM_Y);
+        add_seg(b, 0.0, 0.0, 0.0, R, VC_BND_SYM_X);
+    } else if (s == VC_SYM_HALF) {
+        add_seg(b, 0.0, -R, 0.0, R, VC_BND_SYM_X);
+    }
+}
+
+static vc_status check_inputs(const vc_mesh_geom *g, vc_error *err)
+{
+    struct {
+        const char *name;
+        double v;
+    } pos[] = {
+        {"coil thickness", g->coil_thickness}, {"coil height", g->coil_height},
+        {"coil clearance", g->coil_clearance}, {"magnet thickness", g->magnet_thickness},
+        {"magnet height", g->magnet_height},   {"iron thickness", g->iron_thickness},
+        {"iron height", g->iron_height},       {"outer radius", g->outer_radius},
+        {"h_gap", g->h_gap},                   {"h_magnet", g->h_magnet},
+        {"h_iron", g->h_iron},                 {"h_air", g->h_air},
+        {"h_far", g->h_far},
+    };
+    for (size_t i = 0; i < sizeof pos / sizeof pos[0]; i++) {
+        if (!isfinite(pos[i].v) || pos[i].v <= 0.0)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "geometry: %s must be positive and finite (got %g m)",
+                                pos[i].name, pos[i].v);
+    }
+    if (!isfinite(g->coil_window) || g->coil_window < 0.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: coil window must be >= 0 (got %g m)", g->coil_window);
+    if (!isfinite(g->magnet_gap) || g->magnet_gap < 0.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: magnet gap must be >= 0 (got %g m)", g->magnet_gap);
+    if (!isfinite(g->grading) || g->grading < 0.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: grading must be >= 0 (got %g)", g->grading);
+    if (!isfinite(g->position))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "geometry: position is not finite");
+    if (g->symmetry != VC_SYM_QUARTER && g->symmetry != VC_SYM_HALF &&
+        g->symmetry != VC_SYM_FULL)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "geometry: unknown symmetry %d",
+                            (int)g->symmetry);
+    if (g->symmetry == VC_SYM_QUARTER && g->position != 0.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: a displaced coil (position %g m) breaks the y = 0 "
+                            "symmetry: use the half or full model",
+                            g->position);
+    if (g->iron_height <= g->magnet_gap)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: iron height (%g m) must exceed the magnet gap (%g m) "
+                            "so that the wall backs the magnets",
+                            g->iron_height, g->magnet_gap);
+    return VC_OK;
+}
+
+vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
+{
+    *out = NULL;
+    vc_status st = check_inputs(g, err);
+    if (st != VC_OK)
+        return st;
+
+    const vc_symmetry sym = g->symmetry;
+    const double t = g->coil_thickness, pos = g->position;
+    const double face = 0.5 * t + g->coil_clearance;  /* magnet face */
+    const double xi0 = face + g->magnet_thickness;    /* magnet back = iron face */
+    const double xi1 = xi0 + g->iron_thickness;       /* iron back */
+    const double ym0 = 0.5 * g->magnet_gap, ym1 = ym0 + g->magnet_height;
+    const double yc0 = 0.5 * g->coil_window, yc1 = yc0 + g->coil_height;
+    const double yi = 0.5 * g->iron_height;
+    /* the gap strip covers the magnets and both (displaced) bundles */
+    const double ygt = fmax(ym1, yc1 + pos), ygb = fmin(-ym1, -yc1 + pos);
+    const double ytop = fmax(ygt, yi), ybot = fmin(ygb, -yi);
+    const double R = g->outer_radius;
+
+    int inside;
+    if (g->outer_circle) {
+        double yabs = fmax(ytop, -ybot);
+        inside = hypot(xi1, yabs) < R;
+    } else {
+        inside = xi1 < R && ytop < R && -ybot < R;
+    }
+    if (!inside)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: the device (x up to %g m, y from %g to %g m) does not fit "
+                            "inside the outer boundary (%s of %s %g m)",
+                            xi1, ybot, ytop, g->outer_circle ? "circle" : "box",
+                            g->outer_circle ? "radius" : "half-size", R);
+
+    builder *b = calloc(1, sizeof *b);
+    if (!b)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
+    b->eps = 1e-12 * R;
+
+    const int grade = g->grading > 0.0;
+    const double hg = grade ? g->h_gap : 0.0;
+    vc_region *r;
+
+    /* air: label halfway between the iron back and the outer boundary */
+    double m = R - xi1;
+    add_region(b, "air", VC_REGION_AIR, 0, grade ? g->h_far : g->h_air, xi1 + 0.5 * m,
+               sym == VC_SYM_QUARTER ? 0.25 * m : 0.0);
+    /* gap strip: label between the bundle side and the magnet face */
+    {
+        double x0 = -face, y0 = ygb, x1 = face, y1 = ygt;
+        if (clip_rect(sym, &x0, &y0, &x1, &y1)) {
+            add_rect_edges(b, x0, y0, x1, y1);
+            add_region(b, "gap", VC_REGION_AIR, 1, g->h_gap, 0.5 * (t + g->coil_clearance),
+                       0.5 * (y0 + y1));
+            if (grade) {
+                add_grade(b, x0, y0, x0, y0, hg);
+                add_grade(b, x1, y0, x1, y0, hg);
+                add_grade(b, x1, y1, x1, y1, hg);
+                add_grade(b, x0, y1, x0, y1, hg);
+            }
+        }
+    }
+    r = add_piece(b, sym, "coil_upper", VC_REGION_COIL, 0, g->h_gap, -0.5 * t, yc0 + pos,
+                  0.5 * t, yc1 + pos, hg);
+    if (r) {
+        r->current_sign = 1;
+        r->label_xy[0] = 0.25 * t; /* off the x = 0 axis in every model */
+    }
+    if (sym != VC_SYM_QUARTER) {
+        r = add_piece(b, sym, "coil_lower", VC_REGION_COIL, 1, g->h_gap, -0.5 * t, -yc1 + pos,
+                      0.5 * t, -yc0 + pos, hg);
+        if (r) {
+            r->current_sign = -1;
+            r->label_xy[0] = 0.25 * t;
+        }
+    }
+    static const char *mag_name[4] = {"magnet_upper_right", "magnet_lower_right",
+                                      "magnet_upper_left", "magnet_lower_left"};
+    for (int k = 0; k < 4; k++) {
+        int left = k >= 2, lower = k % 2;
+        if (left && sym != VC_SYM_FULL)
+            continue;
+        if (lower && sym == VC_SYM_QUARTER)
+            continue;
+        double x0 = left ? -xi0 : face, x1 = left ? -face : xi0;
+        double y0 = lower ? -ym1 : ym0, y1 = lower ? -ym0 : ym1;
+        r = add_piece(b, sym, mag_name[k], VC_REGION_MAGNET, k, g->h_magnet, x0, y0, x1, y1,
+                      hg);
+        if (r)
+            r->mag_dir[0] = lower ? -1.0 : 1.0;
+    }
+    add_piece(b, sym, "iron_right", VC_REGION_IRON, 0, g->h_iron, xi0, -yi, xi1, yi, 0.0);
+    if (sym == VC_SYM_FULL)
+        add_piece(b, sym, "iron_left", VC_REGION_IRON, 1, g->h_iron, -xi1, -yi, -xi0, yi, 0.0);
+    /* air pockets between the magnets: bounded by pieces already added */
+    if (g->magnet_gap > 0.0) {
+        double ly = sym == VC_SYM_QUARTER ? 0.5 * ym0 : 0.0;
+        add_region(b, "air_pocket_right", VC_REGION_AIR, 2, g->h_magnet, 0.5 * (face + xi0),
+                   ly);
+        if (sym == VC_SYM_FULL)
+            add_region(b, "air_pocket_left", VC_REGION_AIR, 3, g->h_magnet,
+                       -0.5 * (face + xi0), ly);
+    }
+    if (grade) {
+        double x0 = -xi1, y0 = ybot, x1 = xi1, y1 = ytop;
+        clip_rect(sym, &x0, &y0, &x1, &y1);
+        add_grade(b, x0, y0, x1, y1, g->h_air);
+    }
+    add_outer(b, g);
+    if (!b->overflow)
+        planarize(b);
+    if (b->overflow) {
+        free(b);
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: too many points or segments (h_far %g m too small for "
+                            "outer radius %g m?)",
+                            g->h_far, R);
+    }
+
+    vc_pslg *p = calloc(1, sizeof *p);
+    if (!p) {
+        free(b);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
+    }
+    p->xy = malloc(sizeof(double) * 2 * (size_t)b->np);
+    p->seg = malloc(sizeof(int) * 2 * (size_t)b->ns);
+    p->seg_tag = malloc(sizeof(int) * (size_t)b->ns);
+    p->region = malloc(sizeof(vc_region) * (size_t)b->nr);
+    p->grade = b->ng ? malloc(sizeof(double) * 5 * (size_t)b->ng) : NULL;
+    if (!p->xy || !p->seg || !p->seg_tag || !p->region || (b->ng && !p->grade)) {
+        free(b);
+        vc_pslg_free(&p);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
+    }
+    p->n_points = b->np;
+    for (int i = 0; i < b->np; i++) {
+        p->xy[2 * i] = b->x[i];
+        p->xy[2 * i + 1] = b->y[i];
+    }
+    p->n_segments = b->ns;
+    for (int i = 0; i < b->ns; i++) {
+        p->seg[2 * i] = b->sa[i];
+        p->seg[2 * i + 1] = b->sb[i];
+        p->seg_tag[i] = b->st[i];
+    }
+    p->n_regions = b->nr;
+    memcpy(p->region, b->reg, sizeof(vc_region) * (size_t)b->nr);
+    p->grading = grade ? g->grading : 0.0;
+    p->n_grade = b->ng;
+    if (b->ng)
+        memcpy(p->grade, b->grade, sizeof(double) * 5 * (size_t)b->ng);
+    free(b);
+    *out = p;
+    return VC_OK;
+}
+
+void vc_pslg_free(vc_pslg **p)
+{
+    if (!p || !*p)
+        return;
+    free((*p)->xy);
+    free((*p)->seg);
+    free((*p)->seg_tag);
+    free((*p)->region);
+    free((*p)->grade);
+    free(*p);
+    *p = NULL;
+}

@@ -1,0 +1,583 @@
+/* test_mesh.c - geometry, CGAL meshing, mesh I/O and point location, against known answers. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "mesh/mesh.h"
+
+static const double PI = 3.14159265358979323846;
+
+/* ---- helpers ------------------------------------------------------------ */
+
+static vc_mesh *mesh_of(const vc_mesh_geom *g, double size_scale)
+{
+    vc_pslg *p = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status st = vc_geom_build(g, &p, &err);
+    if (st != VC_OK)
+        fail_msg("vc_geom_build: %s", err.msg);
+    vc_mesh_opts o;
+    vc_mesh_opts_default(&o);
+    o.size_scale = size_scale;
+    vc_mesh *m = NULL;
+    st = vc_mesh_generate(p, &o, &m, &err);
+    vc_pslg_free(&p);
+    if (st != VC_OK)
+        fail_msg("vc_mesh_generate: %s", err.msg);
+    return m;
+}
+
+static double tri_area(const vc_mesh *m, int t)
+{
+    const double *a = m->xy + 2 * m->tri[3 * t], *b = m->xy + 2 * m->tri[3 * t + 1],
+                 *c = m->xy + 2 * m->tri[3 * t + 2];
+    return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+}
+
+static double region_area(const vc_mesh *m, const char *name)
+{
+    int r = vc_mesh_region_find(m, name);
+    if (r < 0)
+        return -1.0;
+    double s = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        if (m->tri_region[t] == r)
+            s += tri_area(m, t);
+    }
+    return s;
+}
+
+static double total_area(const vc_mesh *m)
+{
+    double s = 0.0;
+    for (int t = 0; t < m->n_tri; t++)
+        s += tri_area(m, t);
+    return s;
+}
+
+/* The same chord count as geometry.c: a quarter arc in ceil(pi R / (2 h_far)) >= 4 chords. */
+static int quarter_chords(const vc_mesh_geom *g)
+{
+    int nq = (int)ceil(0.5 * PI * g->outer_radius / g->h_far);
+    return nq < 4 ? 4 : nq;
+}
+
+/* Area inside the outer boundary for the model's symmetry. */
+static double domain_area(const vc_mesh_geom *g)
+{
+    double R = g->outer_radius;
+    double quarter;
+    if (g->outer_circle) {
+        int nq = quarter_chords(g);
+        quarter = nq * 0.5 * R * R * sin(0.5 * PI / nq); /* polyline, exactly */
+    } else {
+        quarter = R * R;
+    }
+    return quarter * (g->symmetry == VC_SYM_QUARTER ? 1 : g->symmetry == VC_SYM_HALF ? 2 : 4);
+}
+
+static void expect_rel(double got, double want, double rel, const char *what)
+{
+    if (!(fabs(got - want) <= rel * fabs(want)))
+        fail_msg("%s: got %.17g, want %.17g (rel err %.3g > %.3g)", what, got, want,
+                 fabs(got - want) / fabs(want), rel);
+}
+
+/* ---- areas -------------------------------------------------------------- */
+
+typedef struct {
+    vc_symmetry sym;
+    int circle;
+} model_case;
+
+static const model_case models[] = {
+    {VC_SYM_QUARTER, 1}, {VC_SYM_QUARTER, 0}, {VC_SYM_HALF, 1},
+    {VC_SYM_HALF, 0},    {VC_SYM_FULL, 1},    {VC_SYM_FULL, 0},
+};
+
+/* Region areas against the analytic rectangles (1e-12 relative: only rounding
+ * in the sum of ~10^4 exact-vertex triangles), air against the domain minus
+ * the pieces. Also: every triangle CCW and tagged. */
+static void test_region_areas(void **state)
+{
+    (void)state;
+    for (size_t c = 0; c < sizeof models / sizeof models[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.symmetry = models[c].sym;
+        g.outer_circle = models[c].circle;
+        vc_mesh *m = mesh_of(&g, 1.5);
+        /* fraction of each piece kept: x >= 0 halves the strip and the bundles */
+        double fx = g.symmetry == VC_SYM_FULL ? 1.0 : 0.5;
+        double fy = g.symmetry == VC_SYM_QUARTER ? 0.5 : 1.0;
+        int nb = g.symmetry == VC_SYM_QUARTER ? 1 : 2;     /* bundles kept */
+        int nm = g.symmetry == VC_SYM_FULL ? 4 : nb;       /* magnets kept */
+        double t = g.coil_thickness, face = 0.5 * t + g.coil_clearance;
+        double ym1 = 0.5 * g.magnet_gap + g.magnet_height;
+        double coil = fx * t * g.coil_height;
+        double gap = fx * fy * 2 * face * 2 * ym1 - nb * coil;
+        double mag = g.magnet_thickness * g.magnet_height;
+        double iron = fy * g.iron_thickness * g.iron_height;
+        double pocket = fy * g.magnet_thickness * g.magnet_gap;
+        int ni = g.symmetry == VC_SYM_FULL ? 2 : 1;
+        double air = domain_area(&g) - gap - nb * coil - nm * mag - ni * (iron + pocket);
+
+        expect_rel(region_area(m, "coil_upper"), coil, 1e-12, "coil_upper");
+        expect_rel(region_area(m, "gap"), gap, 1e-12, "gap");
+        expect_rel(region_area(m, "magnet_upper_right"), mag, 1e-12, "magnet_upper_right");
+        expect_rel(region_area(m, "iron_right"), iron, 1e-12, "iron_right");
+        expect_rel(region_area(m, "air_pocket_right"), pocket, 1e-12, "air_pocket_right");
+        expect_rel(region_area(m, "air"), air, 1e-12, "air");
+        expect_rel(total_area(m), domain_area(&g), 1e-12, "domain");
+        if (nb == 2)
+            expect_rel(region_area(m, "coil_lower"), coil, 1e-12, "coil_lower");
+        else
+            assert_int_equal(vc_mesh_region_find(m, "coil_lower"), -1);
+        if (nm == 4) {
+            expect_rel(region_area(m, "magnet_lower_left"), mag, 1e-12, "magnet_lower_left");
+            expect_rel(region_area(m, "magnet_upper_left"), mag, 1e-12, "magnet_upper_left");
+            expect_rel(region_area(m, "iron_left"), iron, 1e-12, "iron_left");
+        } else {
+            assert_int_equal(vc_mesh_region_find(m, "iron_left"), -1);
+        }
+        for (int k = 0; k < m->n_tri; k++) {
+            if (!(tri_area(m, k) > 0.0))
+                fail_msg("triangle %d is not counter-clockwise", k);
+            if (m->tri_region[k] < 0 || m->tri_region[k] >= m->n_regions)
+                fail_msg("triangle %d has region %d", k, m->tri_region[k]);
+            for (int j = 0; j < 3; j++)
+                assert_true(m->tri[3 * k + j] >= 0 && m->tri[3 * k + j] < m->n_nodes);
+        }
+        vc_mesh_free(&m);
+        assert_null(m);
+    }
+}
+
+/* Region attributes: kinds, magnetisation, current sign. */
+static void test_region_attributes(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_FULL;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    static const struct {
+        const char *name;
+        vc_region_kind kind;
+        double mx;
+        int sign;
+    } want[] = {
+        {"air", VC_REGION_AIR, 0, 0},
+        {"gap", VC_REGION_AIR, 0, 0},
+        {"coil_upper", VC_REGION_COIL, 0, 1},
+        {"coil_lower", VC_REGION_COIL, 0, -1},
+        {"magnet_upper_right", VC_REGION_MAGNET, 1, 0},
+        {"magnet_lower_right", VC_REGION_MAGNET, -1, 0},
+        {"magnet_upper_left", VC_REGION_MAGNET, 1, 0},
+        {"magnet_lower_left", VC_REGION_MAGNET, -1, 0},
+        {"iron_right", VC_REGION_IRON, 0, 0},
+        {"iron_left", VC_REGION_IRON, 0, 0},
+        {"air_pocket_right", VC_REGION_AIR, 0, 0},
+        {"air_pocket_left", VC_REGION_AIR, 0, 0},
+    };
+    assert_int_equal(p->n_regions, (int)(sizeof want / sizeof want[0]));
+    for (int r = 0; r < p->n_regions; r++) {
+        assert_string_equal(p->region[r].name, want[r].name);
+        assert_int_equal(p->region[r].kind, want[r].kind);
+        assert_true(p->region[r].mag_dir[0] == want[r].mx);
+        assert_true(p->region[r].mag_dir[1] == 0.0);
+        assert_int_equal(p->region[r].current_sign, want[r].sign);
+    }
+    vc_pslg_free(&p);
+    vc_pslg_free(&p); /* NULL is fine */
+}
+
+/* The quarter model is a quarter of the full one, region by region. */
+static void test_quarter_is_quarter(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh *q = mesh_of(&g, 1.5);
+    g.symmetry = VC_SYM_FULL;
+    vc_mesh *f = mesh_of(&g, 1.5);
+    expect_rel(4 * total_area(q), total_area(f), 1e-12, "domain");
+    expect_rel(4 * region_area(q, "gap"), region_area(f, "gap"), 1e-12, "gap");
+    expect_rel(4 * region_area(q, "coil_upper"),
+               region_area(f, "coil_upper") + region_area(f, "coil_lower"), 1e-12,
+               "coil");
+    expect_rel(4 * region_area(q, "iron_right"),
+               region_area(f, "iron_right") + region_area(f, "iron_left"), 1e-12, "iron");
+    expect_rel(4 * region_area(q, "air"), region_area(f, "air"), 1e-12, "air");
+    vc_mesh_free(&q);
+    vc_mesh_free(&f);
+}
+
+/* ---- quality and sizes -------------------------------------------------- */
+
+static double max_edge(const vc_mesh *m, int t)
+{
+    double h = 0.0;
+    for (int k = 0; k < 3; k++) {
+        const double *a = m->xy + 2 * m->tri[3 * t + k], *b = m->xy + 2 * m->tri[3 * t + (k + 1) % 3];
+        h = fmax(h, hypot(b[0] - a[0], b[1] - a[1]));
+    }
+    return h;
+}
+
+/* Every input angle of the actuator PSLG is 90 degrees or more (rectangles,
+ * T-junctions, circle chords meeting at ~175 degrees and the axes at > 90), so
+ * CGAL's bound B = 0.125 (20.70 degrees) must hold on every triangle: assert
+ * >= 20.6 (the reported min_angle_deg and a recomputation). Sizes: the longest
+ * edge of every triangle respects its region's h_max times size_scale. */
+static void test_quality_and_size(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_HALF;
+    const double s = 0.8;
+    vc_mesh *m = mesh_of(&g, s);
+    assert_true(m->min_angle_deg >= 20.6);
+    double amin = 180.0, air_max = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        for (int k = 0; k < 3; k++) {
+            const double *u = m->xy + 2 * m->tri[3 * t + k],
+                         *v = m->xy + 2 * m->tri[3 * t + (k + 1) % 3],
+                         *w = m->xy + 2 * m->tri[3 * t + (k + 2) % 3];
+            double ex = v[0] - u[0], ey = v[1] - u[1], fx = w[0] - u[0], fy = w[1] - u[1];
+            amin = fmin(amin, atan2(fabs(ex * fy - ey * fx), ex * fx + ey * fy) * 180.0 / PI);
+        }
+        const vc_region *r = &m->region[m->tri_region[t]];
+        double h = max_edge(m, t);
+        if (h > r->h_max_m * s * (1 + 1e-9))
+            fail_msg("triangle %d in %s: edge %g > %g", t, r->name, h, r->h_max_m * s);
+        if (strcmp(r->name, "air") == 0)
+            air_max = fmax(air_max, h);
+    }
+    assert_true(fabs(amin - m->min_angle_deg) < 1e-9);
+    /* grading: the far air is much coarser than h_air near the device */
+    assert_true(air_max > 2.0 * g.h_air * s);
+    assert_true(air_max <= g.h_far * s * (1 + 1e-9));
+    vc_mesh_free(&m);
+}
+
+/* Triangle count ~ 1 / size_scale^2: halving the scale gives 3.3x to 4.7x the
+ * triangles (boundary layers and fixed input vertices keep it off exactly 4). */
+static void test_refinement_count(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh *a = mesh_of(&g, 1.0);
+    vc_mesh *b = mesh_of(&g, 0.5);
+    double ratio = (double)b->n_tri / (double)a->n_tri;
+    if (!(ratio > 3.3 && ratio < 4.7))
+        fail_msg("triangles %d -> %d: ratio %g, want about 4", a->n_tri, b->n_tri, ratio);
+    vc_mesh_free(&a);
+    vc_mesh_free(&b);
+}
+
+/* ---- boundary edges ----------------------------------------------------- */
+
+static int cmp_ll(const void *a, const void *b)
+{
+    long long x = *(const long long *)a, y = *(const long long *)b;
+    return (x > y) - (x < y);
+}
+
+static double edge_len(const vc_mesh *m, int e)
+{
+    const double *a = m->xy + 2 * m->edge[2 * e], *b = m->xy + 2 * m->edge[2 * e + 1];
+    return hypot(b[0] - a[0], b[1] - a[1]);
+}
+
+/* SYM_X on x = 0, SYM_Y on y = 0, FAR on the outer boundary; tagged lengths add
+ * up to the axis and perimeter lengths (1e-12 relative); every edge is a
+ * directed edge of a triangle (domain on its left); every hull edge is tagged. */
+static void test_boundary_edges(void **state)
+{
+    (void)state;
+    for (size_t c = 0; c < sizeof models / sizeof models[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.symmetry = models[c].sym;
+        g.outer_circle = models[c].circle;
+        vc_mesh *m = mesh_of(&g, 1.5);
+        double R = g.outer_radius;
+        int nq = quarter_chords(&g);
+        double half_chord = 0.5 * PI / nq / 2;
+        double len[4] = {0, 0, 0, 0};
+        for (int e = 0; e < m->n_edges; e++) {
+            const double *a = m->xy + 2 * m->edge[2 * e], *b = m->xy + 2 * m->edge[2 * e + 1];
+            int tag = m->edge_tag[e];
+            assert_true(tag >= VC_BND_SYM_X && tag <= VC_BND_FAR);
+            len[tag] += edge_len(m, e);
+            for (int k = 0; k < 2; k++) {
+                const double *q = k ? b : a;
+                if (tag == VC_BND_SYM_X)
+                    assert_true(q[0] == 0.0);
+                else if (tag == VC_BND_SYM_Y)
+                    assert_true(q[1] == 0.0);
+                else if (g.outer_circle) {
+                    double r = hypot(q[0], q[1]);
+                    assert_true(r <= R * (1 + 1e-12) && r >= R * cos(half_chord) * (1 - 1e-12));
+                } else {
+                    assert_true(fabs(fmax(fabs(q[0]), fabs(q[1])) - R) <= 1e-12 * R);
+                }
+            }
+        }
+        int nquarters = g.symmetry == VC_SYM_QUARTER ? 1 : g.symmetry == VC_SYM_HALF ? 2 : 4;
+        double far = g.outer_circle ? nquarters * nq * 2 * R * sin(half_chord)
+                                    : (g.symmetry == VC_SYM_QUARTER ? 2 * R
+                                       : g.symmetry == VC_SYM_HALF ? 4 * R : 8 * R);
+        expect_rel(len[VC_BND_FAR], far, 1e-12, "far boundary length");
+        if (g.symmetry == VC_SYM_FULL)
+            assert_true(len[VC_BND_SYM_X] == 0.0);
+        else
+            expect_rel(len[VC_BND_SYM_X], g.symmetry == VC_SYM_QUARTER ? R : 2 * R, 1e-12,
+                       "x = 0 length");
+        if (g.symmetry == VC_SYM_QUARTER)
+            expect_rel(len[VC_BND_SYM_Y], R, 1e-12, "y = 0 length");
+        else
+            assert_true(len[VC_BND_SYM_Y] == 0.0);
+
+        /* hull edges (undirected edges of exactly one triangle): all tagged here */
+        long long *key = malloc(sizeof(long long) * 3 * (size_t)m->n_tri);
+        assert_non_null(key);
+        for (int t = 0; t < m->n_tri; t++) {
+            for (int k = 0; k < 3; k++) {
+                long long u = m->tri[3 * t + k], v = m->tri[3 * t + (k + 1) % 3];
+                key[3 * t + k] = u < v ? u * m->n_nodes + v : v * m->n_nodes + u;
+            }
+        }
+        qsort(key, 3 * (size_t)m->n_tri, sizeof *key, cmp_ll);
+        int nhull = 0;
+        for (int i = 0; i < 3 * m->n_tri;) {
+            int j = i;
+            while (j < 3 * m->n_tri && key[j] == key[i])
+                j++;
+            nhull += j - i == 1;
+            i = j;
+        }
+        free(key);
+        assert_int_equal(nhull, m->n_edges);
+        /* each tagged edge must be (a, b) in some triangle, and no triangle may
+         * hold (b, a): brute force over triangles, edges are few */
+        for (int e = 0; e < m->n_edges; e++) {
+            int a = m->edge[2 * e], b = m->edge[2 * e + 1], fwd = 0, rev = 0;
+            for (int t = 0; t < m->n_tri; t++) {
+                for (int k = 0; k < 3; k++) {
+                    int u = m->tri[3 * t + k], v = m->tri[3 * t + (k + 1) % 3];
+                    fwd += u == a && v == b;
+                    rev += u == b && v == a;
+                }
+            }
+            if (fwd != 1 || rev != 0)
+                fail_msg("edge %d (%d, %d): in %d triangles forward, %d reversed", e, a, b, fwd,
+                         rev);
+        }
+        vc_mesh_free(&m);
+    }
+}
+
+/* ---- displacement ------------------------------------------------------- */
+
+static void region_centroid(const vc_mesh *m, const char *name, double c[2])
+{
+    int r = vc_mesh_region_find(m, name);
+    assert_true(r >= 0);
+    double s = 0, sx = 0, sy = 0;
+    for (int t = 0; t < m->n_tri; t++) {
+        if (m->tri_region[t] != r)
+            continue;
+        double a = tri_area(m, t);
+        double cx = 0, cy = 0;
+        for (int k = 0; k < 3; k++) {
+            cx += m->xy[2 * m->tri[3 * t + k]] / 3.0;
+            cy += m->xy[2 * m->tri[3 * t + k] + 1] / 3.0;
+        }
+        s += a;
+        sx += a * cx;
+        sy += a * cy;
+    }
+    c[0] = sx / s;
+    c[1] = sy / s;
+}
+
+/* A displaced coil (half model) moves each bundle's centroid by exactly the
+ * position (1e-12 m: rounding only), keeps its area and leaves the magnets. */
+static void test_displaced_coil(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_HALF;
+    vc_mesh *m0 = mesh_of(&g, 1.5);
+    g.position = 2.5e-3;
+    vc_mesh *m1 = mesh_of(&g, 1.5);
+    static const char *names[] = {"coil_upper", "coil_lower", "magnet_upper_right"};
+    for (int k = 0; k < 3; k++) {
+        double c0[2], c1[2];
+        region_centroid(m0, names[k], c0);
+        region_centroid(m1, names[k], c1);
+        double shift = k < 2 ? g.position : 0.0;
+        if (fabs(c1[1] - c0[1] - shift) > 1e-12 || fabs(c1[0] - c0[0]) > 1e-12)
+            fail_msg("%s centroid moved by (%g, %g), want (0, %g)", names[k], c1[0] - c0[0],
+                     c1[1] - c0[1], shift);
+        expect_rel(region_area(m1, names[k]), region_area(m0, names[k]), 1e-12, names[k]);
+    }
+    vc_mesh_free(&m0);
+    vc_mesh_free(&m1);
+}
+
+/* ---- bad input ---------------------------------------------------------- */
+
+typedef struct {
+    const char *what;
+    size_t off; /* offset of a double field, or (size_t)-1 for special cases */
+    double value;
+} bad_case;
+
+#define FIELD(f) offsetof(vc_mesh_geom, f)
+
+static void test_bad_geometry(void **state)
+{
+    (void)state;
+    static const bad_case cases[] = {
+        {"negative coil thickness", FIELD(coil_thickness), -1e-3},
+        {"zero coil height", FIELD(coil_height), 0.0},
+        {"NaN magnet height", FIELD(magnet_height), NAN},
+        {"zero clearance (coil touches the magnets)", FIELD(coil_clearance), 0.0},
+        {"negative window", FIELD(coil_window), -1e-3},
+        {"negative magnet gap", FIELD(magnet_gap), -1e-3},
+        {"infinite iron", FIELD(iron_thickness), INFINITY},
+        {"iron shorter than the magnet gap", FIELD(iron_height), 2e-3},
+        {"outer radius inside the device", FIELD(outer_radius), 0.025},
+        {"zero h_gap", FIELD(h_gap), 0.0},
+        {"negative grading", FIELD(grading), -0.1},
+        {"displaced coil in the quarter model", FIELD(position), 1e-3},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        memcpy((char *)&g + cases[c].off, &cases[c].value, sizeof(double));
+        vc_pslg *p = (vc_pslg *)&g; /* must be reset to NULL */
+        vc_error err;
+        vc_error_clear(&err);
+        vc_status st = vc_geom_build(&g, &p, &err);
+        if (st != VC_ERR_INPUT || p != NULL || err.msg[0] == '\0')
+            fail_msg("%s: status %d, message '%s'", cases[c].what, (int)st, err.msg);
+    }
+    /* the box is smaller than the circle's corner test: 0.025 box passes x but not y */
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.outer_circle = 0;
+    g.outer_radius = 0.02;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_ERR_INPUT);
+    g.symmetry = (vc_symmetry)7;
+    g.outer_radius = 0.1;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_ERR_INPUT);
+    /* the same displacement is fine in the half model */
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_HALF;
+    g.position = 1e-3;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    vc_pslg_free(&p);
+}
+
+static void test_bad_mesh_input(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    vc_mesh_opts o;
+    vc_mesh *m = NULL;
+
+    vc_mesh_opts_default(&o);
+    o.size_scale = 0.0;
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_ERR_INPUT);
+    vc_mesh_opts_default(&o);
+    o.min_angle_bound_deg = 45.0;
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_ERR_INPUT);
+    vc_mesh_opts_default(&o);
+    o.max_triangles = 1000; /* the default quarter model needs ~8k */
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_ERR_INPUT);
+    assert_null(m);
+    assert_non_null(strstr(err.msg, "max_triangles"));
+
+    vc_mesh_opts_default(&o);
+    int saved = p->seg[1];
+    p->seg[1] = p->n_points; /* out of range */
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_ERR_INPUT);
+    p->seg[1] = saved;
+    /* a label point moved into another region: two labels, one component */
+    double lx = p->region[1].label_xy[0], ly = p->region[1].label_xy[1];
+    p->region[1].label_xy[0] = p->region[0].label_xy[0];
+    p->region[1].label_xy[1] = p->region[0].label_xy[1];
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_ERR_INPUT);
+    /* a label outside the domain */
+    p->region[1].label_xy[0] = -1.0;
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_ERR_INPUT);
+    /* one region fewer: its area has no label */
+    p->region[1].label_xy[0] = lx;
+    p->region[1].label_xy[1] = ly;
+    p->n_regions--;
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "no region"));
+    p->n_regions++;
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_OK);
+    vc_mesh_free(&m);
+    vc_mesh_free(&m);
+    vc_pslg_free(&p);
+}
+
+/* ---- names -------------------------------------------------------------- */
+
+static void test_names(void **state)
+{
+    (void)state;
+    vc_symmetry s;
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(vc_symmetry_parse(vc_symmetry_str((vc_symmetry)k), &s), VC_OK);
+        assert_int_equal(s, k);
+    }
+    assert_int_equal(vc_symmetry_parse("eighth", &s), VC_ERR_INPUT);
+    assert_int_equal(vc_symmetry_parse(NULL, &s), VC_ERR_INPUT);
+    assert_string_equal(vc_region_kind_str(VC_REGION_IRON), "iron");
+    assert_string_equal(vc_boundary_tag_str(VC_BND_FAR), "far");
+    assert_string_equal(vc_boundary_tag_str(VC_BND_SYM_Y), "sym_y");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_region_areas),
+        cmocka_unit_test(test_region_attributes),
+        cmocka_unit_test(test_quarter_is_quarter),
+        cmocka_unit_test(test_quality_and_size),
+        cmocka_unit_test(test_refinement_count),
+        cmocka_unit_test(test_boundary_edges),
+        cmocka_unit_test(test_displaced_coil),
+        cmocka_unit_test(test_bad_geometry),
+        cmocka_unit_test(test_bad_mesh_input),
+        cmocka_unit_test(test_names),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
