@@ -548,6 +548,305 @@ static void test_bad_mesh_input(void **state)
     vc_pslg_free(&p);
 }
 
+/* ---- Gmsh and VTK files ------------------------------------------------- */
+
+static char *tmp_path(char *dir, size_t size, const char *name)
+{
+    static const char tmpl[] = "/tmp/vc_test_mesh_XXXXXX";
+    char d[sizeof tmpl];
+    memcpy(d, tmpl, sizeof tmpl);
+    assert_non_null(mkdtemp(d));
+    snprintf(dir, size, "%s/%s", d, name);
+    return dir;
+}
+
+static void remove_tmp(const char *path)
+{
+    char d[512];
+    snprintf(d, sizeof d, "%s", path);
+    unlink(path);
+    char *slash = strrchr(d, '/');
+    if (slash) {
+        *slash = '\0';
+        rmdir(d);
+    }
+}
+
+/* Write, read back: nodes (bit for bit, %.17g), triangles, regions (names and
+ * kinds from $PhysicalNames), boundary edges and tags identical. */
+static void test_msh_round_trip(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_HALF;
+    g.position = 1e-3;
+    vc_mesh *m = mesh_of(&g, 1.5);
+    char path[512];
+    tmp_path(path, sizeof path, "rt.msh");
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_mesh_write_msh(m, path, &err), VC_OK);
+    vc_mesh *r = NULL;
+    if (vc_mesh_read_msh(path, &r, &err) != VC_OK)
+        fail_msg("read: %s", err.msg);
+    remove_tmp(path);
+    assert_int_equal(r->n_nodes, m->n_nodes);
+    assert_int_equal(r->n_tri, m->n_tri);
+    assert_int_equal(r->n_edges, m->n_edges);
+    assert_int_equal(r->n_regions, m->n_regions);
+    assert_memory_equal(r->xy, m->xy, sizeof(double) * 2 * (size_t)m->n_nodes);
+    assert_memory_equal(r->tri, m->tri, sizeof(int) * 3 * (size_t)m->n_tri);
+    assert_memory_equal(r->tri_region, m->tri_region, sizeof(int) * (size_t)m->n_tri);
+    assert_memory_equal(r->edge, m->edge, sizeof(int) * 2 * (size_t)m->n_edges);
+    assert_memory_equal(r->edge_tag, m->edge_tag, sizeof(int) * (size_t)m->n_edges);
+    for (int k = 0; k < m->n_regions; k++) {
+        assert_string_equal(r->region[k].name, m->region[k].name);
+        assert_int_equal(r->region[k].kind, m->region[k].kind);
+    }
+    assert_true(fabs(r->min_angle_deg - m->min_angle_deg) < 1e-9);
+    vc_mesh_free(&r);
+    vc_mesh_free(&m);
+}
+
+static vc_status read_text(const char *text, vc_mesh **out, vc_error *err)
+{
+    char path[512];
+    tmp_path(path, sizeof path, "in.msh");
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    vc_status st = vc_mesh_read_msh(path, out, err);
+    remove_tmp(path);
+    return st;
+}
+
+/* A foreign file: sparse node ids, a clockwise triangle, a point element, no
+ * names, an unknown section: read, made counter-clockwise, default names. */
+static void test_msh_foreign(void **state)
+{
+    (void)state;
+    const char *text = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n"
+                       "$Comments\nanything $here\n$EndComments\n"
+                       "$Nodes\n4\n10 0 0 0\n20 1 0 0\n30 1 1 0\n40 0 1 0\n$EndNodes\n"
+                       "$Elements\n4\n1 15 2 0 1 10\n2 2 2 1 1 10 30 20\n"
+                       "3 2 2 2 7 10 30 40\n4 1 2 103 1 10 20\n$EndElements\n";
+    vc_mesh *m = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (read_text(text, &m, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    assert_int_equal(m->n_nodes, 4);
+    assert_int_equal(m->n_tri, 2);
+    assert_int_equal(m->n_regions, 2);
+    assert_string_equal(m->region[0].name, "region_0");
+    assert_int_equal(m->n_edges, 1);
+    assert_int_equal(m->edge_tag[0], VC_BND_FAR);
+    assert_int_equal(m->edge[0], 0);
+    assert_int_equal(m->edge[1], 1);
+    for (int t = 0; t < 2; t++)
+        assert_true(tri_area(m, t) > 0);
+    expect_rel(total_area(m), 1.0, 1e-15, "square");
+    assert_true(fabs(m->min_angle_deg - 45.0) < 1e-9);
+    vc_mesh_free(&m);
+}
+
+static void test_msh_bad_files(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *what, *text;
+        int line; /* expected error line, 0: any */
+    } cases[] = {
+        {"empty", "", 0},
+        {"format 4", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n", 2},
+        {"binary", "$MeshFormat\n2.2 1 8\n$EndMeshFormat\n", 0},
+        {"no elements", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n0\n$EndNodes\n", 0},
+        {"bad coordinate",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n2 x 0 0\n$EndNodes\n", 7},
+        {"truncated nodes", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n", 0},
+        {"unknown node",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n"
+         "$EndNodes\n$Elements\n1\n1 2 2 1 1 1 2 9\n$EndElements\n",
+         0},
+        {"degenerate triangle",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 2 0 0\n"
+         "$EndNodes\n$Elements\n1\n1 2 2 1 1 1 2 3\n$EndElements\n",
+         0},
+        {"duplicate node id",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n1 1 0 0\n3 0 1 0\n"
+         "$EndNodes\n$Elements\n0\n$EndElements\n",
+         0},
+        {"untagged triangle",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n"
+         "$EndNodes\n$Elements\n1\n1 2 0 1 2 3\n$EndElements\n",
+         0},
+        {"unterminated section", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Foo\n1 2 3\n", 0},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh *m = NULL;
+        vc_error err;
+        vc_error_clear(&err);
+        vc_status st = read_text(cases[c].text, &m, &err);
+        if (st != VC_ERR_INPUT || m != NULL || !err.msg[0])
+            fail_msg("%s: status %d, '%s'", cases[c].what, (int)st, err.msg);
+        if (cases[c].line && err.line != cases[c].line)
+            fail_msg("%s: error on line %d, want %d (%s)", cases[c].what, err.line,
+                     cases[c].line, err.msg);
+    }
+    vc_mesh *m = NULL;
+    vc_error err;
+    assert_int_equal(vc_mesh_read_msh("/nonexistent/dir/x.msh", &m, &err), VC_ERR_IO);
+}
+
+static int count_of(const char *text, const char *word)
+{
+    int n = 0;
+    for (const char *p = strstr(text, word); p; p = strstr(p + 1, word))
+        n++;
+    return n;
+}
+
+/* The .vtu holds the counts, the region ids, both fields with their escaped
+ * names, one type-5 cell per triangle; nothing is left behind on failure. */
+static void test_vtu(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh *m = mesh_of(&g, 2.0);
+    double *nf = malloc(sizeof(double) * (size_t)m->n_nodes);
+    double *cf = malloc(sizeof(double) * (size_t)m->n_tri);
+    assert_non_null(nf);
+    assert_non_null(cf);
+    for (int i = 0; i < m->n_nodes; i++)
+        nf[i] = m->xy[2 * i] * 1e3;
+    for (int t = 0; t < m->n_tri; t++)
+        cf[t] = 0.1 * t;
+    char path[512];
+    tmp_path(path, sizeof path, "m.vtu");
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_mesh_write_vtu(m, path, "A_z", nf, "|B| <T>", cf, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *text = malloc((size_t)len + 1);
+    assert_non_null(text);
+    assert_int_equal(fread(text, 1, (size_t)len, f), (size_t)len);
+    text[len] = '\0';
+    fclose(f);
+    remove_tmp(path);
+    char want[128];
+    snprintf(want, sizeof want, "NumberOfPoints=\"%d\" NumberOfCells=\"%d\"", m->n_nodes,
+             m->n_tri);
+    assert_non_null(strstr(text, want));
+    assert_non_null(strstr(text, "Name=\"region\""));
+    assert_non_null(strstr(text, "Name=\"A_z\""));
+    assert_non_null(strstr(text, "Name=\"|B| &lt;T&gt;\""));
+    const char *types = strstr(text, "Name=\"types\" format=\"ascii\">\n");
+    assert_non_null(types);
+    types = strchr(types, '\n') + 1;
+    const char *end = strstr(types, "</DataArray>");
+    assert_non_null(end);
+    assert_int_equal((int)(end - types), 2 * m->n_tri); /* "5\n" per triangle */
+    assert_int_equal(count_of(types, "5\n") - count_of(end, "5\n"), m->n_tri);
+    assert_non_null(strstr(text, "</VTKFile>"));
+    free(text);
+    /* no fields at all is fine; a missing directory is an i/o error */
+    tmp_path(path, sizeof path, "plain.vtu");
+    assert_int_equal(vc_mesh_write_vtu(m, path, NULL, NULL, NULL, NULL, &err), VC_OK);
+    remove_tmp(path);
+    assert_int_equal(vc_mesh_write_vtu(m, "/nonexistent/dir/m.vtu", NULL, NULL, NULL, NULL, &err),
+                     VC_ERR_IO);
+    assert_int_equal(vc_mesh_write_msh(m, "/nonexistent/dir/m.msh", &err), VC_ERR_IO);
+    free(nf);
+    free(cf);
+    vc_mesh_free(&m);
+}
+
+/* ---- point location ----------------------------------------------------- */
+
+/* Fixed-seed generator for the random points (no global state). */
+static double rnd(uint64_t *s)
+{
+    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*s >> 11) / 9007199254740992.0;
+}
+
+/* The locator agrees with a brute-force search on 3000 random points over the
+ * bounding box (inside: the brute force finds a triangle containing the point
+ * within 1e-12 in barycentric terms and the locator returns one; outside: both
+ * say so), at every node and edge midpoint; the barycentric coordinates
+ * reproduce the point to 1e-12 of the domain size. */
+static void test_locator(void **state)
+{
+    (void)state;
+    for (int circle = 0; circle < 2; circle++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.symmetry = VC_SYM_HALF;
+        g.outer_circle = circle;
+        vc_mesh *m = mesh_of(&g, 1.5);
+        vc_mesh_locator *loc = NULL;
+        vc_error err;
+        assert_int_equal(vc_mesh_locator_new(m, &loc, &err), VC_OK);
+        double R = g.outer_radius;
+        uint64_t seed = 12345;
+        int n_in = 0;
+        for (int k = 0; k < 3000 + m->n_tri; k++) {
+            double x, y;
+            if (k < 3000) {
+                x = -0.05 * R + 1.1 * R * rnd(&seed);
+                y = -1.05 * R + 2.1 * R * rnd(&seed);
+            } else { /* a node, then an edge midpoint */
+                int t = k - 3000, j = t % 3;
+                const double *a = m->xy + 2 * m->tri[3 * t + j],
+                             *b = m->xy + 2 * m->tri[3 * t + (j + 1) % 3];
+                double w = (t % 2) ? 0.5 : 0.0;
+                x = a[0] + w * (b[0] - a[0]);
+                y = a[1] + w * (b[1] - a[1]);
+            }
+            int brute = -1;
+            for (int t = 0; t < m->n_tri && brute < 0; t++) {
+                const double *a = m->xy + 2 * m->tri[3 * t], *b = m->xy + 2 * m->tri[3 * t + 1],
+                             *c = m->xy + 2 * m->tri[3 * t + 2];
+                double d = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+                double l1 = ((x - a[0]) * (c[1] - a[1]) - (y - a[1]) * (c[0] - a[0])) / d;
+                double l2 = ((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])) / d;
+                if (l1 >= -1e-12 && l2 >= -1e-12 && 1 - l1 - l2 >= -1e-12)
+                    brute = t;
+            }
+            double bc[3];
+            int t = vc_mesh_locate(loc, x, y, bc);
+            if ((brute < 0) != (t < 0))
+                fail_msg("point (%g, %g): brute force %d, locator %d", x, y, brute, t);
+            if (t < 0)
+                continue;
+            n_in++;
+            double px = 0, py = 0;
+            for (int j = 0; j < 3; j++) {
+                assert_true(bc[j] >= -1e-12);
+                px += bc[j] * m->xy[2 * m->tri[3 * t + j]];
+                py += bc[j] * m->xy[2 * m->tri[3 * t + j] + 1];
+            }
+            if (fabs(px - x) > 1e-12 * R || fabs(py - y) > 1e-12 * R)
+                fail_msg("point (%g, %g): barycentric gives (%g, %g)", x, y, px, py);
+        }
+        assert_true(n_in > 1000); /* most random points are inside */
+        assert_int_equal(vc_mesh_locate(loc, -R, 0.0, NULL), -1);
+        assert_int_equal(vc_mesh_locate(loc, NAN, 0.0, NULL), -1);
+        vc_mesh_locator_free(&loc);
+        assert_null(loc);
+        vc_mesh_locator_free(&loc);
+        vc_mesh_free(&m);
+    }
+}
+
 /* ---- names -------------------------------------------------------------- */
 
 static void test_names(void **state)
@@ -577,6 +876,11 @@ int main(void)
         cmocka_unit_test(test_displaced_coil),
         cmocka_unit_test(test_bad_geometry),
         cmocka_unit_test(test_bad_mesh_input),
+        cmocka_unit_test(test_msh_round_trip),
+        cmocka_unit_test(test_msh_foreign),
+        cmocka_unit_test(test_msh_bad_files),
+        cmocka_unit_test(test_vtu),
+        cmocka_unit_test(test_locator),
         cmocka_unit_test(test_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
