@@ -13,6 +13,7 @@ extern "C" {
 #include <CGAL/exceptions.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -470,6 +471,63 @@ int edge_tag_of(const vc_pslg *p, const std::vector<int> &tagged, double tol, do
     return VC_BND_NONE;
 }
 
+/* Index of cell (x, y) along a Hilbert curve over a 2^16 x 2^16 grid: the
+ * quadrant order at each level, with the sub-square rotated / reflected so
+ * consecutive cells stay adjacent. */
+std::uint64_t hilbert_index(std::uint32_t x, std::uint32_t y)
+{
+    std::uint64_t d = 0;
+    for (std::uint32_t s = 1u << 15; s > 0; s >>= 1) {
+        std::uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;
+        d += (std::uint64_t)s * s * ((3 * rx) ^ ry);
+        if (ry == 0) { /* rotate the quadrant */
+            if (rx == 1) {
+                x = s - 1 - (x & (s - 1));
+                y = s - 1 - (y & (s - 1));
+            }
+            std::uint32_t tmp = x;
+            x = y;
+            y = tmp;
+        }
+    }
+    return d;
+}
+
+/* Sort faces along a Hilbert curve through their centroids, so that the
+ * triangles (and the nodes, numbered by first use) that are close in space are
+ * close in memory: cache-friendly assembly and smaller fill in factorisations.
+ * Ties keep the iteration order (stable sort): the result is deterministic. */
+void hilbert_order(std::vector<Face_handle> &faces)
+{
+    std::size_t n = faces.size();
+    if (n < 2)
+        return;
+    std::vector<double> cx(n), cy(n);
+    double xa = HUGE_VAL, xb = -HUGE_VAL, ya = HUGE_VAL, yb = -HUGE_VAL;
+    for (std::size_t i = 0; i < n; i++) {
+        const Point &a = faces[i]->vertex(0)->point(), &b = faces[i]->vertex(1)->point(),
+                    &c = faces[i]->vertex(2)->point();
+        cx[i] = (a.x() + b.x() + c.x()) / 3.0;
+        cy[i] = (a.y() + b.y() + c.y()) / 3.0;
+        xa = std::min(xa, cx[i]);
+        xb = std::max(xb, cx[i]);
+        ya = std::min(ya, cy[i]);
+        yb = std::max(yb, cy[i]);
+    }
+    double span = std::max(std::max(xb - xa, yb - ya), 1e-300);
+    std::vector<std::pair<std::uint64_t, std::size_t>> key(n);
+    for (std::size_t i = 0; i < n; i++) {
+        std::uint32_t ix = (std::uint32_t)std::min(65535.0, (cx[i] - xa) / span * 65536.0);
+        std::uint32_t iy = (std::uint32_t)std::min(65535.0, (cy[i] - ya) / span * 65536.0);
+        key[i] = std::make_pair(hilbert_index(ix, iy), i);
+    }
+    std::sort(key.begin(), key.end());
+    std::vector<Face_handle> sorted(n);
+    for (std::size_t i = 0; i < n; i++)
+        sorted[i] = faces[key[i].second];
+    faces.swap(sorted);
+}
+
 vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arrays &out,
                    vc_error *err)
 {
@@ -512,6 +570,7 @@ vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arra
         if (f->is_in_domain())
             faces.push_back(f);
     }
+    hilbert_order(faces);
     if (faces.size() > (std::size_t)o->max_triangles)
         throw Too_many_triangles();
     int nt = (int)faces.size();

@@ -289,6 +289,26 @@ static void test_refinement_count(void **state)
     vc_mesh_free(&b);
 }
 
+/* Triangles and nodes come in space-filling-curve order: across triangle edges
+ * the node numbers differ by a small fraction of the node count on average
+ * (CGAL's own order is the refinement order, about n / 3 apart). */
+static void test_ordering(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh *m = mesh_of(&g, 0.7);
+    double sum = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        for (int k = 0; k < 3; k++)
+            sum += abs(m->tri[3 * t + k] - m->tri[3 * t + (k + 1) % 3]);
+    }
+    double mean = sum / (3.0 * m->n_tri);
+    if (!(mean < 0.01 * m->n_nodes))
+        fail_msg("mean node-index gap %g for %d nodes", mean, m->n_nodes);
+    vc_mesh_free(&m);
+}
+
 /* ---- boundary edges ----------------------------------------------------- */
 
 static int cmp_ll(const void *a, const void *b)
@@ -872,6 +892,7 @@ int main(void)
         cmocka_unit_test(test_quarter_is_quarter),
         cmocka_unit_test(test_quality_and_size),
         cmocka_unit_test(test_refinement_count),
+        cmocka_unit_test(test_ordering),
         cmocka_unit_test(test_boundary_edges),
         cmocka_unit_test(test_displaced_coil),
         cmocka_unit_test(test_bad_geometry),

@@ -4,8 +4,10 @@
 
 #include "mesh/mesh.h"
 
-/* size_scale values chosen to give about 10k, 70k and 250k triangles */
-static const double scales[] = {1.0, 0.38, 0.2};
+/* size_scale values that give about 10k, 70k and 250k triangles on the default
+ * quarter model (measured: 10020, 69802, 249346); a run with one argument
+ * meshes at that scale only. */
+static const double scales[] = {0.91, 0.343, 0.181};
 
 int main(int argc, char **argv)
 {
@@ -34,6 +36,9 @@ int main(int argc, char **argv)
         }
         printf("%-10.3g %10d %10d %10.2f %10.3f %12.0f\n", o.size_scale, m->n_tri, m->n_nodes,
                m->min_angle_deg, m->mesh_s, (double)m->n_tri / m->mesh_s);
+        if (one <= 0 && i == 1)
+            printf("  (goal: 70k triangles in under 0.5 s: %s)\n",
+                   m->mesh_s < 0.5 ? "met" : "NOT met");
         vc_mesh_free(&m);
     }
     vc_pslg_free(&p);
