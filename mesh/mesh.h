@@ -84,6 +84,21 @@ typedef struct {
     double *grade;           /* 5 * n_grade: xmin, ymin, xmax, ymax, h0 */
 } vc_pslg;
 
+/* Regions, in this order, those the symmetry keeps: air, gap (the air strip
+ * between the magnet faces over the magnets' and bundles' height), coil_upper,
+ * coil_lower, magnet_upper_right, magnet_lower_right, magnet_upper_left,
+ * magnet_lower_left, iron_right, iron_left, then air_pocket_right /
+ * air_pocket_left (kind AIR: the air between the upper and lower magnet, closed
+ * in by the gap strip, the magnets and the iron; absent when magnet_gap = 0).
+ * Upper magnets point along +x, lower along -x; coil_upper has current sign +1,
+ * coil_lower -1. A piece cut by x = 0 keeps its name. Segments on x = 0 are
+ * VC_BND_SYM_X, on y = 0 VC_BND_SYM_Y (quarter), the outer boundary VC_BND_FAR
+ * (a circle is a polyline of chords about h_far long, vertices on the axes).
+ * grading = 0 turns grading off; the air is then meshed at h_air throughout
+ * (with grading it is h_air next to the device, growing to h_far).
+ * VC_ERR_INPUT with a message for bad sizes, a device outside the outer
+ * boundary, iron not taller than the magnet gap, or a displaced coil in the
+ * quarter model. *out is NULL on failure. */
 vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err);
 void vc_pslg_free(vc_pslg **p);
 
@@ -109,6 +124,11 @@ typedef struct {
     double mesh_s;           /* wall time spent meshing */
 } vc_mesh;
 
+/* Boundary edges are the constrained sub-edges lying on a tagged input segment,
+ * oriented with their triangle on the left; nodes and triangles are numbered
+ * along a Hilbert curve (neighbours in space are neighbours in memory).
+ * VC_ERR_INPUT for a malformed PSLG or options, a region without label point
+ * or two labels in one region, and more than max_triangles. */
 vc_status vc_mesh_generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh **out,
                            vc_error *err);
 void vc_mesh_free(vc_mesh **m);
@@ -119,7 +139,12 @@ int vc_mesh_region_find(const vc_mesh *m, const char *name);
 /* Gmsh format 2.2 ASCII: physical tags = region index + 1 for triangles,
  * 100 + boundary tag for boundary lines. Written atomically. */
 vc_status vc_mesh_write_msh(const vc_mesh *m, const char *path, vc_error *err);
-/* Read back what vc_mesh_write_msh wrote (regions get names region_<k>). */
+/* Read back what vc_mesh_write_msh wrote (regions get names region_<k>).
+ * Regions are named from $PhysicalNames when present (else region_<k>), their
+ * kind guessed from the name prefix (magnet*, iron*, coil*, else air); other
+ * region fields are zero. Clockwise triangles are turned counter-clockwise;
+ * lines with a physical tag other than 101..103 and other element types are
+ * skipped. */
 vc_status vc_mesh_read_msh(const char *path, vc_mesh **out, vc_error *err);
 /* VTK XML unstructured grid; optional per-node and per-cell fields (may be NULL). */
 vc_status vc_mesh_write_vtu(const vc_mesh *m, const char *path,
@@ -130,7 +155,10 @@ vc_status vc_mesh_write_vtu(const vc_mesh *m, const char *path,
 /* Point location: a bucket grid built once per mesh. */
 typedef struct vc_mesh_locator vc_mesh_locator;
 vc_status vc_mesh_locator_new(const vc_mesh *m, vc_mesh_locator **out, vc_error *err);
-/* Triangle containing (x, y) and its barycentric coordinates; -1 if outside. */
+/* The locator copies the triangles; the mesh may be freed before it.
+ * Triangle containing (x, y) and its barycentric coordinates; -1 if outside
+ * (points within 1e-12 in barycentric terms of a triangle count as inside;
+ * bary may be NULL). */
 int vc_mesh_locate(const vc_mesh_locator *loc, double x, double y, double bary[3]);
 void vc_mesh_locator_free(vc_mesh_locator **loc);
 

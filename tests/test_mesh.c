@@ -203,6 +203,90 @@ static void test_region_attributes(void **state)
     vc_pslg_free(&p); /* NULL is fine */
 }
 
+/* Area of [x0,x1] x [y0,y1] inside the kept half-planes. */
+static double kept_area(vc_symmetry s, double x0, double y0, double x1, double y1)
+{
+    if (s != VC_SYM_FULL)
+        x0 = fmax(x0, 0.0);
+    if (s == VC_SYM_QUARTER)
+        y0 = fmax(y0, 0.0);
+    return x1 > x0 && y1 > y0 ? (x1 - x0) * (y1 - y0) : 0.0;
+}
+
+/* Corner cases of the layout, each meshed and checked region by region
+ * against rectangle areas computed here independently (1e-12 relative):
+ * touching bundles and magnets (window 0, gap 0), a bundle taller than the
+ * magnets, a coil pushed beyond the magnets, a short and a tall iron wall,
+ * edges that coincide (coil top = magnet top). */
+static void test_geometry_variants(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *what;
+        vc_symmetry sym;
+        double window, mgap, coil_h, mag_h, iron_h, pos;
+    } cases[] = {
+        {"window 0, gap 0", VC_SYM_QUARTER, 0, 0, 19.8e-3, 20e-3, 43e-3, 0},
+        {"window 0, gap 0, half", VC_SYM_HALF, 0, 0, 19.8e-3, 20e-3, 43e-3, 3e-3},
+        {"tall bundle", VC_SYM_QUARTER, 3e-3, 3e-3, 25e-3, 20e-3, 43e-3, 0},
+        {"coil beyond magnets", VC_SYM_HALF, 3e-3, 3e-3, 19.8e-3, 20e-3, 43e-3, 7e-3},
+        {"coil down, full", VC_SYM_FULL, 3e-3, 3e-3, 19.8e-3, 20e-3, 43e-3, -7e-3},
+        {"short iron", VC_SYM_HALF, 3e-3, 3e-3, 19.8e-3, 20e-3, 10e-3, 0},
+        {"tall iron", VC_SYM_QUARTER, 3e-3, 3e-3, 19.8e-3, 20e-3, 60e-3, 0},
+        {"coil top on magnet top", VC_SYM_QUARTER, 3e-3, 3e-3, 20e-3, 20e-3, 43e-3, 0},
+        {"bundle across y = 0", VC_SYM_HALF, 3e-3, 3e-3, 19.8e-3, 20e-3, 43e-3, 2e-3},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.symmetry = cases[c].sym;
+        g.coil_window = cases[c].window;
+        g.magnet_gap = cases[c].mgap;
+        g.coil_height = cases[c].coil_h;
+        g.magnet_height = cases[c].mag_h;
+        g.iron_height = cases[c].iron_h;
+        g.position = cases[c].pos;
+        vc_mesh *m = mesh_of(&g, 2.0);
+        vc_symmetry s = g.symmetry;
+        double t = g.coil_thickness, face = 0.5 * t + g.coil_clearance;
+        double xi0 = face + g.magnet_thickness, xi1 = xi0 + g.iron_thickness;
+        double ym0 = 0.5 * g.magnet_gap, ym1 = ym0 + g.magnet_height;
+        double yc0 = 0.5 * g.coil_window + g.position, yc1 = yc0 + g.coil_height;
+        double yl0 = -0.5 * g.coil_window - g.coil_height + g.position,
+               yl1 = -0.5 * g.coil_window + g.position;
+        double gt = fmax(ym1, yc1), gb = fmin(-ym1, yl0), yi = 0.5 * g.iron_height;
+        double cu = kept_area(s, -0.5 * t, yc0, 0.5 * t, yc1);
+        double cl = s == VC_SYM_QUARTER ? 0.0 : kept_area(s, -0.5 * t, yl0, 0.5 * t, yl1);
+        double gap = kept_area(s, -face, gb, face, gt) - cu - cl;
+        double mag = kept_area(s, face, ym0, xi0, ym1);
+        double iron = kept_area(s, xi0, -yi, xi1, yi);
+        double pocket = kept_area(s, face, -ym0, xi0, ym0);
+        char what[128];
+        snprintf(what, sizeof what, "%s: coil_upper", cases[c].what);
+        expect_rel(region_area(m, "coil_upper"), cu, 1e-12, what);
+        if (cl > 0) {
+            snprintf(what, sizeof what, "%s: coil_lower", cases[c].what);
+            expect_rel(region_area(m, "coil_lower"), cl, 1e-12, what);
+        }
+        snprintf(what, sizeof what, "%s: gap", cases[c].what);
+        expect_rel(region_area(m, "gap"), gap, 1e-12, what);
+        snprintf(what, sizeof what, "%s: magnet", cases[c].what);
+        expect_rel(region_area(m, "magnet_upper_right"), mag, 1e-12, what);
+        snprintf(what, sizeof what, "%s: iron", cases[c].what);
+        expect_rel(region_area(m, "iron_right"), iron, 1e-12, what);
+        if (pocket > 0) {
+            snprintf(what, sizeof what, "%s: pocket", cases[c].what);
+            expect_rel(region_area(m, "air_pocket_right"), pocket, 1e-12, what);
+        } else {
+            assert_int_equal(vc_mesh_region_find(m, "air_pocket_right"), -1);
+        }
+        snprintf(what, sizeof what, "%s: domain", cases[c].what);
+        expect_rel(total_area(m), domain_area(&g), 1e-12, what);
+        assert_true(m->min_angle_deg >= 20.6);
+        vc_mesh_free(&m);
+    }
+}
+
 /* The quarter model is a quarter of the full one, region by region. */
 static void test_quarter_is_quarter(void **state)
 {
@@ -889,6 +973,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_region_areas),
         cmocka_unit_test(test_region_attributes),
+        cmocka_unit_test(test_geometry_variants),
         cmocka_unit_test(test_quarter_is_quarter),
         cmocka_unit_test(test_quality_and_size),
         cmocka_unit_test(test_refinement_count),
