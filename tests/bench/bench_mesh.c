@@ -1,0 +1,46 @@
+/* bench_mesh.c - meshing speed on the default quarter geometry at three densities (prints, never asserts). */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "mesh/mesh.h"
+
+/* size_scale values that give about 10k, 70k and 250k triangles on the default
+ * quarter model (measured: 10020, 69802, 249346); a run with one argument
+ * meshes at that scale only. */
+static const double scales[] = {0.91, 0.343, 0.181};
+
+int main(int argc, char **argv)
+{
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_pslg *p = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_geom_build(&g, &p, &err) != VC_OK) {
+        fprintf(stderr, "bench_mesh: %s\n", err.msg);
+        return 1;
+    }
+    int n = (int)(sizeof scales / sizeof scales[0]);
+    double one = argc > 1 ? atof(argv[1]) : 0.0;
+    printf("%-10s %10s %10s %10s %10s %12s\n", "size_scale", "triangles", "nodes", "min_deg",
+           "mesh_s", "tri_per_s");
+    for (int i = 0; i < (one > 0 ? 1 : n); i++) {
+        vc_mesh_opts o;
+        vc_mesh_opts_default(&o);
+        o.size_scale = one > 0 ? one : scales[i];
+        vc_mesh *m = NULL;
+        if (vc_mesh_generate(p, &o, &m, &err) != VC_OK) {
+            fprintf(stderr, "bench_mesh: %s\n", err.msg);
+            vc_pslg_free(&p);
+            return 1;
+        }
+        printf("%-10.3g %10d %10d %10.2f %10.3f %12.0f\n", o.size_scale, m->n_tri, m->n_nodes,
+               m->min_angle_deg, m->mesh_s, (double)m->n_tri / m->mesh_s);
+        if (one <= 0 && i == 1)
+            printf("  (goal: 70k triangles in under 0.5 s: %s)\n",
+                   m->mesh_s < 0.5 ? "met" : "NOT met");
+        vc_mesh_free(&m);
+    }
+    vc_pslg_free(&p);
+    return 0;
+}
