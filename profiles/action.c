@@ -596,10 +596,10 @@ vc_status vc_action_static_weights(const vc_action_params *p, double lo_m, doubl
         double X = r->x_front_m[i];
         if (X < lo_m || X > hi_m)
             continue;
-        if (pr->v_m_per_s[i] > 0.0) {
+        if (pr->v_m_per_s[i] > 1e-6) {
             sd += r->F_front_N[i];
             nd++;
-        } else if (pr->v_m_per_s[i] < 0.0) {
+        } else if (pr->v_m_per_s[i] < -1e-6) {
             su += r->F_front_N[i];
             nu++;
         }

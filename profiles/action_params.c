@@ -107,8 +107,8 @@ void vc_action_params_default(vc_action_params *p)
     p->jack_alpha = 20.0;
     p->letoff_m = 0.0018;
     p->trip_m = 0.0005;
-    p->esc_friction = 0.5;
-    p->rep_preload_N = 0.65;
+    p->esc_friction = 0.15;
+    p->rep_preload_N = 0.8;
     p->rep_k = 200.0;
     p->rep_free_m = 0.0001;
     p->rep_drop_m = 0.0033;

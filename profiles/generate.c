@@ -13,7 +13,7 @@
 #define KEYBED_STOP_S 0.003    /* key stopping in the key-bed felt */
 #define SOFT_SPEED 0.3        /* soft: struck, key-front speed, m/s */
 #define SOFT_T_END 0.20        /* soft: about 0.2 s (Table 1: E_j / P_j) */
-#define DB_SPEED1 0.3         /* double blow, first strike */
+#define DB_SPEED1 0.33         /* double blow, first strike */
 #define DB_SPEED2 0.33         /* double blow, second strike */
 #define DB_T_END 0.50
 #define STATIC_SPEED 0.01      /* static dip, seed 000 3.4 */

@@ -1,0 +1,512 @@
+/* cmd_profile.c - `vcoil profile gen|check`: built-in force profiles and profile checks. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "actuator/actuator.h"
+#include "cli/cli.h"
+#include "core/plot.h"
+#include "core/units.h"
+#include "profiles/action.h"
+#include "profiles/profiles.h"
+
+static const char USAGE[] =
+    "usage: vcoil profile gen KIND -o FILE.csv [--touch pressed|struck --velocity V]\n"
+    "                         [--action FILE.ini] [--dt S] [--plot F.png] [--json]\n"
+    "       vcoil profile check FILE.csv... [--json] [--plot F.png] [--design D [--set S.K=V]...]\n"
+    "                         [--paper] [--R OHM --Kf N/A] [--m-coil MASS] [--gravity G]\n"
+    "gen: KIND is static-dip (full dip and release at 0.01 m/s), soft (a struck key held at\n"
+    "  full dip, 0.2 s), double-blow (two strikes, 0.5 s), spring-escapement (paper 3.2: a\n"
+    "  virtual spring disconnected at --escape-at, stiffness --spring-k) or custom (one\n"
+    "  strike with --touch and --velocity, the key-front speed). The action model's\n"
+    "  parameters come from --action (default data/actions/grand.ini if present, else the\n"
+    "  built-in copy of it). --plot draws F_mod and F_act against time, or for static-dip the\n"
+    "  force at the key front against the key-front dip (paper Fig. 23).\n"
+    "check: validates (columns t_s,x_m,F_N, optional v_m_per_s,a_m_per_s2) and summarises:\n"
+    "  duration, sample rate, stroke, peak/RMS force, peak force rate, peak v and a, and\n"
+    "  integral F_act^2 dt with F_act = F - m_coil (a + g) (paper eq. 8). The Joule energy\n"
+    "  E_j = R/Kf^2 times it is given for --design D (R, Kf and coil mass of the analytic\n"
+    "  model), --paper (R 10.78 ohm, Kf 32.7 N/A, 70 g: Tables 1-2) or --R/--Kf.\n"
+    "  --m-coil overrides the coil mass (default 70 g), --gravity the g of eq. 8 (9.80665).\n"
+    "  --plot draws F (and F_act), x, v and a against time, one curve per file.\n";
+
+#define PAPER_R_OHM 10.78
+#define PAPER_KF_N_PER_A 32.7
+#define PAPER_M_COIL_KG 0.070
+#define PAPER_EJ_SOFT_J 0.036
+#define PAPER_EJ_DOUBLE_J 0.11
+#define DEFAULT_ACTION "data/actions/grand.ini"
+
+typedef struct {
+    const char *out, *action, *plot, *design, *touch;
+    double velocity, dt, spring_k, escape_at, m_coil, gravity, R, Kf;
+    int have_velocity, have_m_coil, have_R, have_Kf, paper;
+    int bad;
+} prof_opts;
+
+static int parse_qty(const char *opt, const char *value, vc_dim dim, double *out)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_units_parse(value, dim, out, &err) != VC_OK) {
+        fprintf(stderr, "vcoil: error: %s: %s\n", opt, err.msg);
+        return 1;
+    }
+    return 0;
+}
+
+static int on_opt(const char *name, const char *value, void *user)
+{
+    prof_opts *o = user;
+    if (!strcmp(name, "-o"))
+        o->out = value;
+    else if (!strcmp(name, "--action"))
+        o->action = value;
+    else if (!strcmp(name, "--plot"))
+        o->plot = value;
+    else if (!strcmp(name, "--design"))
+        o->design = value;
+    else if (!strcmp(name, "--touch"))
+        o->touch = value;
+    else if (!strcmp(name, "--paper"))
+        o->paper = 1;
+    else if (!strcmp(name, "--velocity")) {
+        o->have_velocity = 1;
+        return parse_qty(name, value, VC_DIM_VELOCITY, &o->velocity);
+    } else if (!strcmp(name, "--dt"))
+        return parse_qty(name, value, VC_DIM_TIME, &o->dt);
+    else if (!strcmp(name, "--spring-k"))
+        return parse_qty(name, value, VC_DIM_STIFFNESS, &o->spring_k);
+    else if (!strcmp(name, "--escape-at"))
+        return parse_qty(name, value, VC_DIM_LENGTH, &o->escape_at);
+    else if (!strcmp(name, "--m-coil")) {
+        o->have_m_coil = 1;
+        return parse_qty(name, value, VC_DIM_MASS, &o->m_coil);
+    } else if (!strcmp(name, "--gravity"))
+        return parse_qty(name, value, VC_DIM_ACCELERATION, &o->gravity);
+    else if (!strcmp(name, "--R")) {
+        o->have_R = 1;
+        return parse_qty(name, value, VC_DIM_RESISTANCE, &o->R);
+    } else if (!strcmp(name, "--Kf")) {
+        o->have_Kf = 1;
+        return parse_qty(name, value, VC_DIM_FORCE_PER_CURRENT, &o->Kf);
+    }
+    return 0;
+}
+
+/* ---- plots ---- */
+
+static int plot_profiles(const char *path, vc_profile *const *p, const char *const *names, int n,
+                         double m_coil, double g)
+{
+    enum { MAXF = 8 };
+    if (n > MAXF)
+        n = MAXF;
+    vc_series sF[2 * MAXF], sx[MAXF], sv[MAXF], sa[MAXF];
+    double *fa[MAXF] = {0}, *xmm[MAXF] = {0};
+    int ns = 0, rc = VC_EXIT_OK;
+    for (int k = 0; k < n; k++) {
+        fa[k] = malloc((size_t)p[k]->n * sizeof(double));
+        xmm[k] = malloc((size_t)p[k]->n * sizeof(double));
+        if (!fa[k] || !xmm[k]) {
+            fprintf(stderr, "vcoil: error: out of memory for the plot\n");
+            rc = VC_EXIT_NUMERIC;
+            goto cleanup;
+        }
+        for (int i = 0; i < p[k]->n; i++) {
+            fa[k][i] = p[k]->F_N[i] - m_coil * (p[k]->a_m_per_s2[i] + g);
+            xmm[k][i] = 1e3 * p[k]->x_m[i];
+        }
+        sF[ns++] = (vc_series){names[k], p[k]->t_s, p[k]->F_N, p[k]->n, VC_LINE_SOLID, 0};
+        sF[ns++] = (vc_series){n == 1 ? "F_act (eq. 8)" : NULL, p[k]->t_s, fa[k], p[k]->n,
+                               VC_LINE_DASHED, 0};
+        sx[k] = (vc_series){NULL, p[k]->t_s, xmm[k], p[k]->n, VC_LINE_SOLID, 0};
+        sv[k] = (vc_series){NULL, p[k]->t_s, p[k]->v_m_per_s, p[k]->n, VC_LINE_SOLID, 0};
+        sa[k] = (vc_series){NULL, p[k]->t_s, p[k]->a_m_per_s2, p[k]->n, VC_LINE_SOLID, 0};
+    }
+    vc_panel panels[4] = {{"F (N)", sF, ns, 0},
+                          {"x (mm)", sx, n, 0},
+                          {"v (m/s)", sv, n, 0},
+                          {"a (m/s2)", sa, n, 0}};
+    vc_figure fig = {"force profile at the actuator (F_mod solid, F_act dashed)", "t (s)", 0, 0, 0};
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_plot_panels(path, &fig, panels, 4, &err) != VC_OK)
+        rc = vc_cli_fail(&err);
+cleanup:
+    for (int k = 0; k < n; k++) {
+        free(fa[k]);
+        free(xmm[k]);
+    }
+    return rc;
+}
+
+/* Fig. 23: force at the key front against the key-front dip, press and release. */
+static int plot_static_dip(const char *path, const vc_action_result *r)
+{
+    const vc_profile *p = r->profile;
+    int n = p->n;
+    double *xd = malloc((size_t)n * sizeof(double)), *xu = malloc((size_t)n * sizeof(double));
+    double *fd = malloc((size_t)n * sizeof(double)), *fu = malloc((size_t)n * sizeof(double));
+    double *xa = malloc((size_t)n * sizeof(double));
+    int nd = 0, nu = 0, rc = VC_EXIT_OK;
+    if (!xd || !xu || !fd || !fu || !xa) {
+        fprintf(stderr, "vcoil: error: out of memory for the plot\n");
+        rc = VC_EXIT_NUMERIC;
+        goto cleanup;
+    }
+    for (int i = 0; i < n; i++) {
+        xa[i] = 1e3 * r->x_front_m[i];
+        if (p->v_m_per_s[i] > 1e-6) {
+            xd[nd] = xa[i];
+            fd[nd++] = r->F_front_N[i];
+        } else if (p->v_m_per_s[i] < -1e-6) {
+            xu[nu] = xa[i];
+            fu[nu++] = r->F_front_N[i];
+        }
+    }
+    vc_series s[3] = {{"press (finger at the key front)", xd, fd, nd, VC_LINE_SOLID, 0},
+                      {"release", xu, fu, nu, VC_LINE_SOLID, 0},
+                      {"action share", xa, r->F_front_action_N, n, VC_LINE_DASHED, 0}};
+    vc_panel panel = {"F at key front (N)", s, 3, 0};
+    vc_figure fig = {"static dip at 0.01 m/s (phases A-D, paper Fig. 23)", "key-front dip (mm)", 0,
+                     0, 0};
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_plot_panels(path, &fig, &panel, 1, &err) != VC_OK)
+        rc = vc_cli_fail(&err);
+cleanup:
+    free(xd);
+    free(xu);
+    free(fd);
+    free(fu);
+    free(xa);
+    return rc;
+}
+
+/* ---- gen ---- */
+
+static void comment_text(char *buf, size_t size, vc_profile_kind kind, const char *action,
+                         const vc_gen_opts *go, const vc_action_result *r)
+{
+    size_t len = (size_t)snprintf(
+        buf, size,
+        "vcoil profile gen %s (action model: %s)\n"
+        "x: coil displacement from rest, positive as the key goes down; F: force of the action on\n"
+        "the key at the coil, positive against the press (profiles/profiles.h)",
+        vc_profile_kind_str(kind), action ? action : "built-in defaults = data/actions/grand.ini");
+    if (kind == VC_PROFILE_CUSTOM && len < size)
+        len += (size_t)snprintf(buf + len, size - len, "\ntouch %s, key-front speed %.6g m/s",
+                                vc_touch_str(go->touch), go->velocity_m_per_s);
+    for (int i = 0; i < r->ev.n_letoff && i < VC_ACTION_MAX_EVENTS && len < size; i++)
+        len += (size_t)snprintf(buf + len, size - len, "\nlet-off at t = %.6g s, hammer-string %.4g mm",
+                                r->ev.t_letoff[i], 1e3 * r->ev.d_letoff[i]);
+    for (int i = 0; i < r->ev.n_strike && i < VC_ACTION_MAX_EVENTS && len < size; i++)
+        len += (size_t)snprintf(buf + len, size - len, "\nstring contact at t = %.6g s, hammer %.4g m/s",
+                                r->ev.t_strike[i], r->ev.v_strike[i]);
+}
+
+static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
+{
+    if (c->n_pos != 1)
+        return vc_cli_usage("profile gen needs one KIND");
+    if (!o->out)
+        return vc_cli_usage("profile gen needs -o FILE.csv");
+    vc_error err;
+    vc_error_clear(&err);
+    vc_profile_kind kind;
+    if (vc_profile_kind_parse(c->pos[0], &kind, &err) != VC_OK)
+        return vc_cli_usage("%s", err.msg);
+    vc_gen_opts go;
+    vc_gen_opts_default(&go);
+    if (o->touch) {
+        if (!strcmp(o->touch, "pressed"))
+            go.touch = VC_TOUCH_PRESSED;
+        else if (!strcmp(o->touch, "struck"))
+            go.touch = VC_TOUCH_STRUCK;
+        else
+            return vc_cli_usage("--touch %s (expected pressed or struck)", o->touch);
+    }
+    if ((o->touch || o->have_velocity) && kind != VC_PROFILE_CUSTOM)
+        return vc_cli_usage("--touch and --velocity go with the custom kind");
+    if (o->have_velocity)
+        go.velocity_m_per_s = o->velocity;
+    if (o->dt > 0.0)
+        go.dt_s = o->dt;
+    if (o->spring_k > 0.0)
+        go.spring_k_N_per_m = o->spring_k;
+    if (o->escape_at > 0.0)
+        go.spring_escape_m = o->escape_at;
+
+    vc_action_params p;
+    vc_action_params_default(&p);
+    const char *action = o->action;
+    if (!action) {
+        FILE *fp = fopen(DEFAULT_ACTION, "r");
+        if (fp) {
+            fclose(fp);
+            action = DEFAULT_ACTION;
+        }
+    }
+    if (action && vc_action_load(action, &p, &err) != VC_OK)
+        return vc_cli_fail(&err);
+
+    vc_action_result *r = NULL;
+    if (vc_profile_generate(kind, &p, &go, &r, &err) != VC_OK)
+        return vc_cli_fail(&err);
+    int rc = VC_EXIT_OK;
+    char comment[4096];
+    comment_text(comment, sizeof comment, kind, action, &go, r);
+    if (vc_profile_write(r->profile, o->out, comment, &err) != VC_OK) {
+        rc = vc_cli_fail(&err);
+        goto done;
+    }
+    if (o->plot) {
+        if (kind == VC_PROFILE_STATIC_DIP) {
+            rc = plot_static_dip(o->plot, r);
+        } else {
+            const char *name = vc_profile_kind_str(kind);
+            rc = plot_profiles(o->plot, &r->profile, &name, 1, PAPER_M_COIL_KG, VC_GRAVITY_M_PER_S2);
+        }
+        if (rc != VC_EXIT_OK)
+            goto done;
+    }
+    vc_profile_summary s;
+    vc_profile_summarize(r->profile, PAPER_M_COIL_KG, VC_GRAVITY_M_PER_S2, &s);
+    FILE *hf = c->json ? stderr : stdout;
+    fprintf(hf, "%s: %s, %d samples at %.6g Hz, %.4g s; F peak %.4g N, rms %.4g N\n", o->out,
+            vc_profile_kind_str(kind), r->profile->n, s.sample_rate_Hz, s.duration_s, s.F_peak_N,
+            s.F_rms_N);
+    for (int i = 0; i < r->ev.n_letoff && i < VC_ACTION_MAX_EVENTS; i++)
+        fprintf(hf, "  let-off at %.4f s, hammer-string %.3g mm\n", r->ev.t_letoff[i],
+                1e3 * r->ev.d_letoff[i]);
+    for (int i = 0; i < r->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
+        fprintf(hf, "  string contact at %.4f s, hammer %.3g m/s\n", r->ev.t_strike[i],
+                r->ev.v_strike[i]);
+    if (kind == VC_PROFILE_STATIC_DIP) {
+        double dw, uw;
+        if (vc_action_static_weights(&p, 0.0015, 0.0035, &dw, &uw, &err) == VC_OK)
+            fprintf(hf, "  static down-weight %.1f g, up-weight %.1f g at the key front\n", 1e3 * dw,
+                    1e3 * uw);
+    }
+    if (c->json) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddStringToObject(j, "kind", vc_profile_kind_str(kind));
+        cJSON_AddStringToObject(j, "file", o->out);
+        cJSON_AddNumberToObject(j, "n_samples", r->profile->n);
+        vc_cli_json_num(j, "duration_s", s.duration_s);
+        vc_cli_json_num(j, "F_peak_N", s.F_peak_N);
+        vc_cli_json_num(j, "F_rms_N", s.F_rms_N);
+        cJSON *lo = cJSON_AddArrayToObject(j, "letoff_hammer_string_m");
+        for (int i = 0; i < r->ev.n_letoff && i < VC_ACTION_MAX_EVENTS; i++)
+            cJSON_AddItemToArray(lo, cJSON_CreateNumber(r->ev.d_letoff[i]));
+        cJSON *hv = cJSON_AddArrayToObject(j, "hammer_strike_m_per_s");
+        for (int i = 0; i < r->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
+            cJSON_AddItemToArray(hv, cJSON_CreateNumber(r->ev.v_strike[i]));
+        rc = vc_cli_print_json(j);
+    }
+done:
+    vc_action_result_free(&r);
+    return rc;
+}
+
+/* ---- check ---- */
+
+static const char *basename_of(const char *path)
+{
+    const char *s = strrchr(path, '/');
+    return s ? s + 1 : path;
+}
+
+static cJSON *summary_json(const char *path, const vc_profile *p, const vc_profile_summary *s,
+                           double m_coil, double g, int have_ej, double R, double Kf)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "file", path);
+    cJSON_AddNumberToObject(j, "n_samples", p->n);
+    cJSON_AddNumberToObject(j, "source_rows", p->src_n);
+    cJSON_AddBoolToObject(j, "resampled", p->resampled);
+    cJSON_AddBoolToObject(j, "derived_v", p->derived_v);
+    cJSON_AddBoolToObject(j, "derived_a", p->derived_a);
+    vc_cli_json_num(j, "duration_s", s->duration_s);
+    vc_cli_json_num(j, "sample_rate_Hz", s->sample_rate_Hz);
+    vc_cli_json_num(j, "stroke_m", s->stroke_m);
+    vc_cli_json_num(j, "F_peak_N", s->F_peak_N);
+    vc_cli_json_num(j, "F_rms_N", s->F_rms_N);
+    vc_cli_json_num(j, "F_mean_N", s->F_mean_N);
+    vc_cli_json_num(j, "dFdt_peak_N_per_s", s->dFdt_peak_N_per_s);
+    vc_cli_json_num(j, "v_peak_m_per_s", s->v_peak_m_per_s);
+    vc_cli_json_num(j, "a_peak_m_per_s2", s->a_peak_m_per_s2);
+    vc_cli_json_num(j, "m_coil_kg", m_coil);
+    vc_cli_json_num(j, "g_m_per_s2", g);
+    vc_cli_json_num(j, "F_act_peak_N", s->F_act_peak_N);
+    vc_cli_json_num(j, "F_act_rms_N", s->F_act_rms_N);
+    vc_cli_json_num(j, "F_act_sq_integral_N2s", s->F_act_sq_integral_N2s);
+    if (have_ej) {
+        double ej = R / (Kf * Kf) * s->F_act_sq_integral_N2s;
+        vc_cli_json_num(j, "R_ohm", R);
+        vc_cli_json_num(j, "Kf_N_per_A", Kf);
+        vc_cli_json_num(j, "E_j_J", ej);
+        vc_cli_json_num(j, "P_j_mean_W", s->duration_s > 0 ? ej / s->duration_s : 0.0);
+    }
+    return j;
+}
+
+static void summary_human(FILE *fp, const char *path, const vc_profile *p,
+                          const vc_profile_summary *s, double m_coil, double g, int have_ej,
+                          double R, double Kf, const char *ej_source)
+{
+    fprintf(fp, "%s: %d samples (%d rows%s%s)\n", path, p->n, p->src_n,
+            p->resampled ? ", resampled" : "",
+            p->derived_v || p->derived_a ? ", v/a derived by the regression filter" : "");
+    fprintf(fp, "  duration              %.6g s at %.6g Hz\n", s->duration_s, s->sample_rate_Hz);
+    fprintf(fp, "  stroke                %.4g mm (max x %.4g mm)\n", 1e3 * s->stroke_m,
+            1e3 * s->x_max_m);
+    fprintf(fp, "  force peak / rms      %.4g N / %.4g N (mean %.4g N)\n", s->F_peak_N, s->F_rms_N,
+            s->F_mean_N);
+    fprintf(fp, "  peak force rate       %.4g N/ms\n", 1e-3 * s->dFdt_peak_N_per_s);
+    fprintf(fp, "  peak v / a            %.4g m/s / %.4g m/s2\n", s->v_peak_m_per_s,
+            s->a_peak_m_per_s2);
+    fprintf(fp, "  F_act = F - m(a + g)  m_coil %.4g g, g %.6g: peak %.4g N, rms %.4g N\n",
+            1e3 * m_coil, g, s->F_act_peak_N, s->F_act_rms_N);
+    fprintf(fp, "  integral F_act^2 dt   %.6g N^2 s  (E_j = R/Kf^2 times this)\n",
+            s->F_act_sq_integral_N2s);
+    if (have_ej) {
+        double ej = R / (Kf * Kf) * s->F_act_sq_integral_N2s;
+        fprintf(fp, "  E_j                   %.4g J, mean Joule power %.4g W (%s: R %.4g ohm, Kf %.4g N/A)\n",
+                ej, s->duration_s > 0 ? ej / s->duration_s : 0.0, ej_source, R, Kf);
+        const char *b = basename_of(path);
+        double ref = 0.0;
+        const char *name = NULL;
+        if (strstr(b, "soft")) {
+            ref = PAPER_EJ_SOFT_J;
+            name = "soft";
+        } else if (strstr(b, "double")) {
+            ref = PAPER_EJ_DOUBLE_J;
+            name = "double blow";
+        }
+        if (name)
+            fprintf(fp, "  paper Table 1 (%s)   %.3g J: this is %+.0f %%\n", name, ref,
+                    100.0 * (ej / ref - 1.0));
+    }
+}
+
+static int cmd_check(const vc_cli_common *c, const prof_opts *o)
+{
+    enum { MAXF = 8 };
+    if (c->n_pos < 1)
+        return vc_cli_usage("profile check needs FILE.csv");
+    if (c->n_pos > MAXF)
+        return vc_cli_usage("profile check takes at most %d files", MAXF);
+    if (o->have_R != o->have_Kf)
+        return vc_cli_usage("--R and --Kf go together");
+    double m_coil = o->have_m_coil ? o->m_coil : PAPER_M_COIL_KG;
+    double g = o->gravity != 0.0 ? o->gravity : VC_GRAVITY_M_PER_S2;
+    double R = 0.0, Kf = 0.0;
+    int have_ej = 0;
+    const char *ej_source = "";
+    vc_error err;
+    vc_error_clear(&err);
+    if (o->design) {
+        vc_design_file *df = NULL;
+        int rc = vc_cli_load_design(o->design, c, &df);
+        if (rc != VC_EXIT_OK)
+            return rc;
+        vc_actuator_params ap;
+        double hb, lb;
+        vc_actuator_params_from_design(&df->d, &ap, &hb, &lb);
+        vc_actuator a;
+        vc_status st = vc_actuator_eval(&ap, hb, lb, &a, NULL, NULL, &err);
+        vc_design_free(&df);
+        if (st != VC_OK)
+            return vc_cli_fail(&err);
+        R = a.R_ohm;
+        Kf = a.Kf_N_per_A;
+        if (!o->have_m_coil)
+            m_coil = a.mass_kg;
+        have_ej = 1;
+        ej_source = o->design;
+    } else if (o->paper) {
+        R = PAPER_R_OHM;
+        Kf = PAPER_KF_N_PER_A;
+        have_ej = 1;
+        ej_source = "paper Tables 1-2";
+    }
+    if (o->have_R) {
+        if (!(o->R > 0.0) || !(o->Kf > 0.0))
+            return vc_cli_usage("--R and --Kf must be > 0");
+        R = o->R;
+        Kf = o->Kf;
+        have_ej = 1;
+        ej_source = "--R/--Kf";
+    }
+    vc_profile *p[MAXF] = {0};
+    int rc = VC_EXIT_OK;
+    int n = c->n_pos;
+    for (int k = 0; k < n; k++) {
+        if (vc_profile_load(c->pos[k], NULL, &p[k], &err) != VC_OK) {
+            rc = vc_cli_fail(&err);
+            goto done;
+        }
+    }
+    FILE *hf = c->json ? stderr : stdout;
+    cJSON *arr = c->json && n > 1 ? cJSON_CreateArray() : NULL;
+    cJSON *one = NULL;
+    for (int k = 0; k < n; k++) {
+        vc_profile_summary s;
+        vc_profile_summarize(p[k], m_coil, g, &s);
+        summary_human(hf, c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf, ej_source);
+        if (c->json) {
+            cJSON *j = summary_json(c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf);
+            if (arr)
+                cJSON_AddItemToArray(arr, j);
+            else
+                one = j;
+        }
+    }
+    if (o->plot) {
+        const char *names[MAXF] = {0};
+        for (int k = 0; k < n; k++)
+            names[k] = basename_of(c->pos[k]);
+        rc = plot_profiles(o->plot, p, names, n, m_coil, g);
+    }
+    if (c->json) {
+        cJSON *root = arr ? arr : one;
+        if (rc == VC_EXIT_OK)
+            rc = vc_cli_print_json(root);
+        else
+            cJSON_Delete(root);
+    }
+done:
+    for (int k = 0; k < n; k++)
+        vc_profile_free(&p[k]);
+    return rc;
+}
+
+int vc_cli_profile(int argc, char **argv)
+{
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        fputs(USAGE, argc < 2 ? stderr : stdout);
+        return argc < 2 ? VC_EXIT_USAGE : VC_EXIT_OK;
+    }
+    static const char *const own[] = {"-o",         "--action", "--plot",    "--design",
+                                      "--touch",    "--velocity", "--dt",    "--spring-k",
+                                      "--escape-at", "--m-coil", "--gravity", "--R",
+                                      "--Kf",       NULL};
+    static const char *const flags[] = {"--paper", NULL};
+    prof_opts o;
+    memset(&o, 0, sizeof o);
+    vc_cli_common c;
+    int rc = vc_cli_parse(argc - 1, argv + 1, own, flags, &c, on_opt, &o);
+    if (rc != VC_EXIT_OK)
+        return rc;
+    if (c.help) {
+        fputs(USAGE, stdout);
+        return VC_EXIT_OK;
+    }
+    if (!strcmp(argv[1], "gen"))
+        return cmd_gen(&c, &o);
+    if (!strcmp(argv[1], "check"))
+        return cmd_check(&c, &o);
+    return vc_cli_usage("unknown profile sub-command '%s' (expected gen or check)", argv[1]);
+}
