@@ -63,10 +63,15 @@ void vc_cli_json_num(cJSON *obj, const char *key, double v);
 cJSON *vc_cli_model_json(const vc_design_file *df, const vc_actuator *a,
                          const vc_actuator_params *p);
 
+#include "profiles/profiles.h"
+/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
+vc_status vc_cli_get_profile(const char *spec, vc_profile **out, vc_error *err);
+
 /* The sub-commands: argv[0] is the command name. Each returns an exit code. */
 int vc_cli_design(int argc, char **argv);
 int vc_cli_model(int argc, char **argv);
 int vc_cli_run(int argc, char **argv);
+int vc_cli_size(int argc, char **argv);
 int vc_cli_profile(int argc, char **argv);
 int vc_cli_mesh(int argc, char **argv);
 int vc_cli_fem(int argc, char **argv);

@@ -116,7 +116,7 @@ vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel 
         xhi = log10(xhi);
     }
     pladv(0);
-    double top = 0.93, bottom = 0.08, gap = 0.03;
+    double top = 0.93, bottom = 0.12, gap = 0.03;
     double ph = (top - bottom - gap * (n_panels - 1)) / n_panels;
     for (int p = 0; p < n_panels; p++) {
         const vc_panel *pn = &panels[p];
@@ -251,7 +251,10 @@ vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err
     pladv(0);
     double xr = (fp->x1 - fp->x0), yr = (fp->y1 - fp->y0);
     /* keep the aspect ratio true: the viewport fits the page */
-    plvpas(0.08, 0.82, 0.08, 0.92, yr / xr);
+    if (fp->free_aspect)
+        plvpor(0.10, 0.80, 0.10, 0.90);
+    else
+        plvpas(0.08, 0.82, 0.08, 0.92, yr / xr);
     plwind(xg[0], xg[nx - 1], yg[0], yg[ny - 1]);
     /* a perceptual-ish blue-to-yellow map in cmap1 */
     PLFLT pos[3] = {0, 0.5, 1}, r[3] = {0.15, 0.1, 1.0}, g[3] = {0.1, 0.6, 0.9}, b[3] = {0.45, 0.55, 0.1};
@@ -293,8 +296,8 @@ vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err
     plschr(0, 0.8);
     plbox("bcnst", 0, 0, "bcnstv", 0, 0);
     char xl[64], yl[64];
-    snprintf(xl, sizeof xl, "x (%s)", fp->axis_unit ? fp->axis_unit : "m");
-    snprintf(yl, sizeof yl, "y (%s)", fp->axis_unit ? fp->axis_unit : "m");
+    snprintf(xl, sizeof xl, "%s (%s)", fp->xlabel ? fp->xlabel : "x", fp->axis_unit ? fp->axis_unit : "m");
+    snprintf(yl, sizeof yl, "%s (%s)", fp->ylabel ? fp->ylabel : "y", fp->axis_unit ? fp->axis_unit : "m");
     plmtex("b", 3.0, 0.5, 0.5, xl);
     plmtex("l", 4.0, 0.5, 0.5, yl);
     if (fp->title)

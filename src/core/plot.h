@@ -55,6 +55,8 @@ typedef struct {
     const char *bar_label;
     const char *title;
     int width_px, height_px;
+    const char *xlabel, *ylabel; /* default "x (unit)", "y (unit)" */
+    int free_aspect;             /* 1: fill the frame (parameter maps); 0: true aspect (geometry) */
 } vc_field_plot;
 
 vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err);
