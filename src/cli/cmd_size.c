@@ -273,8 +273,13 @@ static void violated(const vc_sizing *s, const optimum *o, char *buf, size_t siz
     for (int i = 0; i < vc_sizing_n_cons(s); i++)
         if (o->r.c[i] > 1e-6) {
             size_t u = strlen(buf);
-            snprintf(buf + u, size - u, "%s%s exceeded by %.3g %%", u ? ", " : "",
-                     vc_sizing_con_name(s, i), 100 * o->r.c[i]);
+            /* the width row is in millimetres, the others relative to their limit */
+            if (strcmp(vc_sizing_con_name(s, i), "width") == 0)
+                snprintf(buf + u, size - u, "%swidth budget exceeded by %.3g mm (l_b at its minimum, "
+                         "magnets at limits.magnet_min_thickness)", u ? ", " : "", o->r.c[i]);
+            else
+                snprintf(buf + u, size - u, "%s%s exceeded by %.3g %%", u ? ", " : "",
+                         vc_sizing_con_name(s, i), 100 * o->r.c[i]);
         }
 }
 
