@@ -67,6 +67,11 @@ cJSON *vc_cli_model_json(const vc_design_file *df, const vc_actuator *a,
 /* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
 vc_status vc_cli_get_profile(const char *spec, vc_profile **out, vc_error *err);
 
+#include "mesh/mesh.h"
+/* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
+vc_status vc_cli_mesh_geom(const vc_design *d, double position_m, int symmetry,
+                           vc_mesh_geom *g, vc_error *err);
+
 /* The sub-commands: argv[0] is the command name. Each returns an exit code. */
 int vc_cli_design(int argc, char **argv);
 int vc_cli_model(int argc, char **argv);
