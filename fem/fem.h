@@ -1,0 +1,266 @@
+/* fem.h - planar magnetostatics in A_z: materials, nonlinear solver, post-processing.
+ *
+ * Method (DESIGN.md "FEM"): div(nu grad A) = -J - curl(nu Br) on first-order
+ * triangles (Jin, "The Finite Element Method in Electromagnetics", 3rd ed., ch. 4);
+ * B = curl(A e_z) = (dA/dy, -dA/dx). Iron through a monotone B-H curve, magnets
+ * with linear recoil B = mu0 mu_rec H + Br, Newton-Raphson with the exact
+ * Jacobian and a line search, CHOLMOD for the linear systems.
+ *
+ * Life cycle: vc_fem_new(mesh) -> vc_fem_set_region / vc_fem_set_bc ->
+ * vc_fem_solve -> post-processing -> vc_fem_free. The mesh is borrowed and must
+ * outlive the engine. The sparsity pattern and its CHOLMOD analysis are built at
+ * the first solve and kept while only sources, materials or Dirichlet/Neumann
+ * choices change (essential conditions are eliminated inside a fixed pattern);
+ * switching the open boundary on or off rebuilds them.
+ *
+ * All quantities are SI and per metre of depth unless named otherwise. */
+#ifndef VC_FEM_H
+#define VC_FEM_H
+
+#include "core/error.h"
+#include "mesh/mesh.h"
+
+/* Vacuum permeability, H/m (4 pi 1e-7; the 2019 SI value differs by 5e-10 relative). */
+#define VC_FEM_MU0 1.2566370614359172e-6
+
+/* ---------------------------------------------------------------- B-H curves */
+
+/* A monotone B-H curve: Steffen spline of H(B) through the table (M. Steffen,
+ * A&A 239 (1990) 443), so dH/dB > 0 and the energy density w(B) = int H dB is
+ * convex; above the last point dB/dH decays smoothly to mu0 (never below).
+ * Opaque; vc_fem_bh_free(NULL) is fine. */
+typedef struct vc_fem_bh vc_fem_bh;
+
+/* From arrays (copied): n >= 3 points, (H[0], B[0]) = (0, 0), H and B strictly
+ * increasing, all finite. `name` (may be NULL) is used in messages. VC_ERR_INPUT
+ * naming the offending point otherwise. */
+vc_status vc_fem_bh_new(const double *H_A_per_m, const double *B_T, int n, const char *name,
+                        vc_fem_bh **out, vc_error *err);
+/* From a CSV file `H_A_per_m,B_T` (SPEC.md); errors name the file and line. */
+vc_status vc_fem_bh_read(const char *path, vc_fem_bh **out, vc_error *err);
+void vc_fem_bh_free(vc_fem_bh **c);
+
+/* H(B) for B >= 0, with dH/dB (may be NULL). */
+double vc_fem_bh_H(const vc_fem_bh *c, double B_T, double *dH_dB);
+/* B(H) for H >= 0 (the inverse, by safeguarded Newton; for tests and reports). */
+double vc_fem_bh_B(const vc_fem_bh *c, double H_A_per_m);
+/* Reluctivity nu = H/B as a function of b = B^2, and its derivative d nu / d b
+ * (may be NULL; finite for b > 0). At b = 0, nu is the initial slope dH/dB(0). */
+double vc_fem_bh_nu(const vc_fem_bh *c, double B2_T2, double *dnu_dB2);
+/* Energy density w(B) = int_0^B H dB', J/m^3. */
+double vc_fem_bh_energy(const vc_fem_bh *c, double B_T);
+/* The table's last point and the number of points. */
+void vc_fem_bh_info(const vc_fem_bh *c, int *n_points, double *H_last, double *B_last);
+
+/* Magnet grades table (data/materials/magnets.csv: `grade,Br_T,mu_rec`, grade
+ * the N number: 35 for N35). */
+typedef struct {
+    int grade;     /* 35 for N35 */
+    double Br_T;   /* remanence at 20 degC, typical */
+    double mu_rec; /* relative recoil permeability */
+} vc_fem_magnet_grade;
+/* Look up "N42" (or "42") in the table at `path`. VC_ERR_INPUT if absent. */
+vc_status vc_fem_magnet_lookup(const char *path, const char *grade, vc_fem_magnet_grade *out,
+                               vc_error *err);
+
+/* ---------------------------------------------------------------- the solver */
+
+typedef struct vc_fem vc_fem;
+
+typedef enum {
+    VC_FEM_MAT_LINEAR = 0, /* constant mu_r */
+    VC_FEM_MAT_BH = 1,     /* nonlinear curve (isotropic) */
+    VC_FEM_MAT_MAGNET = 2  /* linear recoil: mu_r = mu_rec, remanence Br_T */
+} vc_fem_material;
+const char *vc_fem_material_str(vc_fem_material m);
+
+/* What one region is made of and carries. */
+typedef struct {
+    vc_fem_material material;
+    double mu_r;               /* LINEAR and MAGNET (recoil permeability) */
+    const vc_fem_bh *bh;       /* BH: borrowed, must outlive the engine */
+    double Br_T[2];            /* MAGNET: remanence vector (Br times the unit direction) */
+    double J_A_per_m2;         /* source current density along +z (any material) */
+} vc_fem_region_props;
+
+typedef enum {
+    VC_FEM_BC_NEUMANN = 0,   /* natural: flux-normal plane, n x H = 0 */
+    VC_FEM_BC_DIRICHLET = 1, /* A = 0: flux-parallel plane, or a far box */
+    VC_FEM_BC_OPEN = 2       /* exact exterior of a circle (Dirichlet-to-Neumann map) */
+} vc_fem_bc;
+const char *vc_fem_bc_str(vc_fem_bc b);
+
+/* Defaults from the region kinds: air and coil mu_r 1, magnets mu_r 1 without
+ * Br, iron mu_r 1000 (set a curve); no currents; SYM_X and SYM_Y Neumann, FAR
+ * Dirichlet. */
+vc_status vc_fem_new(const vc_mesh *m, vc_fem **out, vc_error *err);
+void vc_fem_free(vc_fem **f);
+vc_status vc_fem_set_region(vc_fem *f, int region, const vc_fem_region_props *p, vc_error *err);
+void vc_fem_get_region(const vc_fem *f, int region, vc_fem_region_props *p);
+/* Boundary condition for every edge with this tag. OPEN needs the tagged edges
+ * to lie on a circle centred at the origin (VC_ERR_INPUT otherwise, at solve). */
+vc_status vc_fem_set_bc(vc_fem *f, vc_boundary_tag tag, vc_fem_bc bc, vc_error *err);
+/* Frozen permeability: 1 makes every element keep the secant reluctivity of the
+ * current solution (a linear problem, for superposing the coil's field on the
+ * magnets' operating point); 0 returns to the curves. VC_ERR_INPUT if there is
+ * no solution yet. */
+vc_status vc_fem_set_frozen(vc_fem *f, int frozen, vc_error *err);
+
+typedef enum {
+    VC_FEM_LIN_REFACTOR = 0, /* Cholesky of the exact Jacobian at every Newton step */
+    VC_FEM_LIN_PCG = 1       /* CG on the exact Jacobian preconditioned by the last
+                                factorisation; refactor when CG stalls */
+} vc_fem_linear;
+const char *vc_fem_linear_str(vc_fem_linear l);
+
+typedef struct {
+    double rtol;          /* relative residual |r| / |f| to reach (1e-10) */
+    int max_newton;       /* cap on Newton steps (40) */
+    int max_backtrack;    /* cap on line-search halvings per step (20) */
+    vc_fem_linear linear; /* VC_FEM_LIN_PCG */
+    int max_cg;           /* CG iterations before a refactorisation (40) */
+    int warm_start;       /* 1: start from the previous solution (0: from A = 0) */
+} vc_fem_solve_opts;
+void vc_fem_solve_opts_default(vc_fem_solve_opts *o);
+
+typedef enum {
+    VC_FEM_END_NONE = 0,      /* not solved */
+    VC_FEM_END_CONVERGED = 1, /* residual below rtol */
+    VC_FEM_END_ZERO = 2,      /* no sources: A = 0 */
+    VC_FEM_END_MAX_ITER = -1, /* cap reached */
+    VC_FEM_END_LINE_SEARCH = -2 /* no decrease along the Newton direction */
+} vc_fem_end;
+const char *vc_fem_end_str(vc_fem_end e);
+
+typedef struct {
+    vc_fem_end end;
+    int newton_iterations; /* Newton steps taken (0 for a linear problem solved directly) */
+    double residual;       /* final |r| / |f| (2-norms over free nodes) */
+    double residual_history[64]; /* residual before step k, k < min(64, steps + 1) */
+    int factorizations;    /* numeric Cholesky factorisations */
+    int cg_iterations;     /* total CG iterations */
+    int analyses;          /* symbolic analyses done by this call (0 when reused) */
+    double solve_s;        /* wall time of this call */
+} vc_fem_solve_info;
+
+/* Solve with the current regions and conditions. info may be NULL. Returns
+ * VC_ERR_NUMERIC (with the residual in the message) when the cap is reached or
+ * the line search fails; the last iterate is kept. log may be NULL. */
+vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info *info,
+                       vc_log_fn log, void *user, vc_error *err);
+
+const vc_mesh *vc_fem_mesh(const vc_fem *f);
+/* Nodal A_z (Wb/m), n_nodes values, owned by the engine (NULL before a solve). */
+const double *vc_fem_potential(const vc_fem *f);
+/* Replace the solution (n_nodes values, copied), e.g. to post-process a sum. */
+vc_status vc_fem_set_potential(vc_fem *f, const double *A, vc_error *err);
+
+/* ------------------------------------------------------- post-processing (fem_post.c)
+ * Per metre of depth, over the modelled part of the domain only (symmetric
+ * models are not scaled here; vc_fem_actuator_solve scales them). */
+
+/* Per-element B (2 * n_tri: Bx, By), for the current solution; caller's buffer. */
+void vc_fem_element_B(const vc_fem *f, double *B_T);
+/* Per-element |B| and per-node |B| (area-weighted mean of the adjacent elements). */
+void vc_fem_element_absB(const vc_fem *f, double *absB_T);
+void vc_fem_node_absB(const vc_fem *f, double *absB_T);
+/* B at a point (in the element containing it). VC_ERR_INPUT if outside the mesh. */
+vc_status vc_fem_B_at(vc_fem *f, double x, double y, double B_T[2], vc_error *err);
+/* n >= 2 samples from (x0,y0) to (x1,y1) inclusive: xy (2n, may be NULL) and B
+ * (2n); points outside the mesh get NaN. */
+vc_status vc_fem_B_line(vc_fem *f, double x0, double y0, double x1, double y1, int n,
+                        double *xy, double *B_T, vc_error *err);
+/* Regular grid (row-major, ny rows of nx, x fastest) of |B| and A (either may be
+ * NULL); NaN outside the mesh. */
+vc_status vc_fem_sample_grid(vc_fem *f, double x0, double x1, int nx, double y0, double y1,
+                             int ny, double *absB_T, double *A_Wb_per_m, vc_error *err);
+/* Area-weighted mean of B over a region, and the region's area (may be NULL). */
+void vc_fem_region_mean_B(const vc_fem *f, int region, double B_T[2], double *area_m2);
+/* Integral of A over a region (Wb). */
+double vc_fem_region_integral_A(const vc_fem *f, int region);
+
+/* Peak element |B| in a region and where (element centroid). With
+ * exclude_m > 0 only elements whose centroid is farther than exclude_m from
+ * every corner of the region's outline (symmetry cuts are not outline) count:
+ * the corner peak of a re-entrant corner grows without bound under refinement,
+ * this one converges. Returns VC_ERR_INPUT if no element qualifies. */
+vc_status vc_fem_region_peak_B(const vc_fem *f, int region, double exclude_m, double *Bmax_T,
+                               double xy[2], vc_error *err);
+
+/* Lorentz force per metre, F = int J e_z x B dS (Jin eq. 4.x; FEMM manual 3.3.1),
+ * over the regions with in_body[r] != 0. J_A_per_m2 (n_regions, may be NULL):
+ * current densities to use instead of the engine's (to take the force of a
+ * coil on a field solved without its current). */
+void vc_fem_force_lorentz(const vc_fem *f, const int *in_body, const double *J_A_per_m2,
+                          double F_N_per_m[2]);
+/* Maxwell-stress force per metre on the regions with in_body[r] != 0, as the
+ * weighted stress-tensor volume integral F = -int T grad g dS over an air shell
+ * of width shell_m around the body (g = 1 on it, 0 beyond; Henrotte et al.,
+ * COMPEL 23 (2004); FEMM's "weighted stress tensor"). With A_other != NULL the
+ * interaction force of the field pair is returned instead: 2 int T(B, B_other)
+ * (the force of a coil field on a magnet field when solved separately).
+ * VC_ERR_INPUT if the shell reaches a non-air element. */
+vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_m,
+                              const double *A_other, double F_N_per_m[2], vc_error *err);
+/* Magnetic energy per metre, sum over elements of w(B) area (J/m): int H dB for
+ * curves, (B^2/2 - Br.B) nu for linear and magnet materials (up to a constant). */
+double vc_fem_energy(const vc_fem *f);
+
+/* ---------------------------------------------------- the actuator (fem_actuator.c) */
+
+typedef struct {
+    vc_mesh_geom geom;      /* geometry, symmetry and far boundary (outer_circle) */
+    vc_mesh_opts mesh;      /* mesher options */
+    const vc_fem_bh *iron;  /* iron curve (borrowed), or NULL to read iron_path */
+    const char *iron_path;  /* B-H CSV, used when iron == NULL */
+    double Br_T, mu_rec;    /* magnets */
+    double turns;           /* N */
+    double current_A;       /* I through the N turns; 0: magnets only */
+    double length_m;        /* active length l (the planar depth) */
+    int open_boundary;      /* 1: exact open boundary (needs geom.outer_circle), 0: A = 0 */
+    double corner_exclude_m;/* for B_iron_far_max_T (default 1 mm) */
+    vc_fem_solve_opts solve;
+} vc_fem_actuator_in;
+void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
+
+typedef struct vc_fem_actuator vc_fem_actuator; /* mesh + engines, for plots, VTK, sweeps */
+
+typedef struct {
+    int nodes, triangles;
+    int newton_iterations;  /* of the magnets (or coupled) nonlinear solve */
+    double residual;        /* its final relative residual */
+    double B_gap_mean_T;    /* mean Bx over the upper coil bundle */
+    double B_gap_center_T;  /* Bx at x = 0, mid-height of the upper bundle */
+    double B_iron_max_T;    /* largest element |B| in the iron (mesh-dependent at corners) */
+    double B_iron_max_xy_m[2];
+    double B_iron_far_max_T;/* largest |B| farther than corner_exclude_m from corners (converges) */
+    double B_wall_mid_T;    /* mean |B| across the wall's section at y = 0 (converges) */
+    double force_N;         /* vertical force on the whole coil, full device, Lorentz */
+    double force_stress_N;  /* the same by Maxwell stress (cross-check); NaN if not computed */
+    double Kf_N_per_A;      /* force / current, or 2 N l B_gap_mean_T when current is 0 */
+    double L_H;             /* full device, active length only (frozen permeability, flux linkage) */
+    double L_energy_H;      /* the same from the coil field's energy (cross-check) */
+    double flux_linkage_Wb; /* N-turn flux linkage at the given current (total field) */
+    double mesh_s, solve_s; /* wall times */
+    int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */
+} vc_fem_actuator_out;
+
+/* Mesh the geometry, solve and post-process. In the quarter model the magnets'
+ * field is solved with Neumann on both cuts and the coil's (frozen permeability)
+ * with A = 0 on y = 0; the half and full models solve the coupled problem.
+ * *act (may be NULL) receives the mesh and engines; free with
+ * vc_fem_actuator_free. */
+vc_status vc_fem_actuator_solve(const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
+                                vc_fem_actuator **act, vc_log_fn log, void *user,
+                                vc_error *err);
+/* Solve again on the same mesh with new sources or materials (same geometry;
+ * in->geom and in->mesh are ignored): reuses the mesh and CHOLMOD analysis. */
+vc_status vc_fem_actuator_resolve(vc_fem_actuator *act, const vc_fem_actuator_in *in,
+                                  vc_fem_actuator_out *out, vc_log_fn log, void *user,
+                                  vc_error *err);
+const vc_mesh *vc_fem_actuator_mesh(const vc_fem_actuator *act);
+/* The engine holding the magnets' (quarter) or coupled (half, full) field. */
+vc_fem *vc_fem_actuator_engine(vc_fem_actuator *act);
+void vc_fem_actuator_free(vc_fem_actuator **act);
+
+#endif

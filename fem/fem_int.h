@@ -1,0 +1,89 @@
+/* fem_int.h - internals shared by the fem/ files (not part of the public API). */
+#ifndef VC_FEM_INT_H
+#define VC_FEM_INT_H
+
+#include "fem/fem.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* ------------------------------------------------ sparse SPD adapter (sparse_cholmod.c)
+ * A symmetric matrix given by its upper triangle in compressed columns
+ * (row <= col, rows sorted within each column, diagonal present). The pattern
+ * is fixed at creation and analysed once; the caller writes values into
+ * vc_fem_sparse_values() and calls factorize / solve as often as it likes. */
+typedef struct vc_fem_sparse vc_fem_sparse;
+
+vc_status vc_fem_sparse_new(int n, const int *colptr, const int *rowind, vc_fem_sparse **out,
+                            vc_error *err);
+void vc_fem_sparse_free(vc_fem_sparse **s);
+double *vc_fem_sparse_values(vc_fem_sparse *s);
+/* Numeric factorisation of the current values. VC_ERR_NUMERIC if not SPD. */
+vc_status vc_fem_sparse_factorize(vc_fem_sparse *s, vc_error *err);
+/* x = A_f^-1 b with the last factorisation (b and x may alias). */
+vc_status vc_fem_sparse_solve(vc_fem_sparse *s, const double *b, double *x, vc_error *err);
+/* y = A x with the current values. */
+void vc_fem_sparse_matvec(const vc_fem_sparse *s, const double *x, double *y);
+double vc_fem_sparse_analyse_s(const vc_fem_sparse *s);
+
+/* ---------------------------------------------------------------- the engine */
+struct vc_fem {
+    const vc_mesh *mesh;
+    vc_fem_region_props *props; /* n_regions */
+    vc_fem_bc bc[4];            /* per vc_boundary_tag (index 0 unused) */
+    int frozen;
+    double *nu_frozen;          /* n_tri secant reluctivities when frozen */
+
+    /* geometry per element: area and shape-function gradients */
+    double *area;               /* n_tri */
+    double *gx, *gy;            /* 3 * n_tri */
+
+    /* pattern (upper CSC over all nodes), scatter map and factor */
+    int pattern_open;           /* the open boundary block is in the pattern */
+    int *colptr, *rowind;
+    int *scatter;               /* 9 * n_tri positions (i <= j entries used, else -1) */
+    vc_fem_sparse *sp;
+    int n_open;                 /* open-boundary nodes */
+    int *open_node;             /* n_open node indices */
+    double *open_K;             /* n_open^2 dense DtN block (H/m per node pair) */
+    int *open_pos;              /* n_open^2 positions of (i <= j) entries, else -1 */
+
+    unsigned char *fixed;       /* n_nodes: 1 for A = 0 nodes */
+    int have_factor;            /* the CHOLMOD factor holds an SPD matrix of this set-up */
+
+    double *A;                  /* n_nodes solution (NULL before a solve) */
+    double *f_src;              /* n_nodes source vector of the last solve */
+    double *r;                  /* n_nodes residual */
+    double *work;               /* 6 * n_nodes scratch (Newton, CG) */
+    /* point queries (fem_probe.c): the locator is built on the first query;
+     * loc_free is set with it so that files not using mesh's locator do not
+     * depend on it */
+    vc_mesh_locator *loc;
+    void (*loc_free)(vc_mesh_locator **loc);
+};
+
+void vc_fem_mark_fixed(vc_fem *f);
+/* Pattern (and analysis) if needed, buffers, fixed nodes, source vector. */
+vc_status vc_fem_prepare(vc_fem *f, int *analyses, vc_error *err);
+/* Residual r(A) (n_nodes) and, with want_J, the Jacobian into f->sp's values
+ * (for tests: compare with finite differences through vc_fem_sparse_matvec). */
+vc_status vc_fem_eval(vc_fem *f, const double *A, double *r, int want_J, vc_error *err);
+vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err);
+
+/* Element B from the nodal A (Jin 4.2: B = curl A e_z). */
+static inline void vc_fem_elem_B(const vc_fem *f, const double *A, int e, double B[2])
+{
+    const int *t = f->mesh->tri + 3 * e;
+    const double *gx = f->gx + 3 * e, *gy = f->gy + 3 * e;
+    double ax = gx[0] * A[t[0]] + gx[1] * A[t[1]] + gx[2] * A[t[2]];
+    double ay = gy[0] * A[t[0]] + gy[1] * A[t[1]] + gy[2] * A[t[2]];
+    B[0] = ay;
+    B[1] = -ax;
+}
+
+/* Reluctivity of element e at |B|^2 = b (frozen, linear, magnet or curve) and
+ * d nu / d b (0 for linear). */
+double vc_fem_elem_nu(const vc_fem *f, int e, double b, double *dnu_db);
+
+#endif

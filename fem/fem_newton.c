@@ -1,0 +1,346 @@
+/* fem_newton.c - assembly through the scatter map and the Newton-Raphson solve.
+ *
+ * Weak form (Jin, FEM in Electromagnetics, 3rd ed., eqs. 4.12-4.20, with the
+ * magnet term of Binns, Lawrenson & Trowbridge, ch. 4): find A with A = 0 on the
+ * Dirichlet nodes such that for every test function v
+ *     r(A; v) = int nu(|B|^2) B(A).B(v) dS + b_open(A, v)
+ *               - int J v dS - int nu_m Br.B(v) dS = 0,      B(v) = (dv/dy, -dv/dx).
+ * Newton (exact Jacobian, FEMM's scheme): element Jacobian
+ *     K_ab = area [nu B_a.B_b + 2 nu'(b) (B.B_a)(B.B_b)],
+ * SPD because the curve's energy is convex (bh.c). Each step solves
+ * K d = -r, then backtracks d until |r| decreases by the Armijo factor
+ * (1 - 1e-4 alpha) (Dennis & Schnabel, Numerical Methods for Unconstrained
+ * Optimization, 1983, sec. 6.3), at most max_backtrack halvings. The linear
+ * solve is a Cholesky factorisation of K, or (VC_FEM_LIN_PCG) conjugate
+ * gradients on K preconditioned by the last factorisation, with the forcing
+ * term eta = max(min(0.01, res), 0.5 rtol / res) (Eisenstat & Walker, SIAM J.
+ * Sci. Comput. 17 (1996) 16: superlinear while never over-solving the last step);
+ * a CG that has not reached eta after max_cg iterations is abandoned for a new
+ * factorisation. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fem/fem_int.h"
+
+void vc_fem_solve_opts_default(vc_fem_solve_opts *o)
+{
+    o->rtol = 1e-10;
+    o->max_newton = 40;
+    o->max_backtrack = 20;
+    o->linear = VC_FEM_LIN_PCG;
+    o->max_cg = 40;
+    o->warm_start = 0;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Source vector: currents (int J N_a = J area / 3) and magnets
+ * (int nu_m Br.B(N_a) = area nu_m (Brx gy_a - Bry gx_a)). */
+static void assemble_sources(vc_fem *f)
+{
+    const vc_mesh *m = f->mesh;
+    memset(f->f_src, 0, (size_t)m->n_nodes * sizeof *f->f_src);
+    for (int e = 0; e < m->n_tri; e++) {
+        const vc_fem_region_props *p = &f->props[m->tri_region[e]];
+        const int *t = m->tri + 3 * e;
+        double ar = f->area[e];
+        double jt = p->J_A_per_m2 * ar / 3.0;
+        double brx = 0.0, bry = 0.0;
+        if (p->material == VC_FEM_MAT_MAGNET) {
+            double num = 1.0 / (VC_FEM_MU0 * p->mu_r);
+            brx = num * p->Br_T[0] * ar;
+            bry = num * p->Br_T[1] * ar;
+        }
+        for (int a = 0; a < 3; a++)
+            f->f_src[t[a]] += jt + brx * f->gy[3 * e + a] - bry * f->gx[3 * e + a];
+    }
+    for (int i = 0; i < m->n_nodes; i++)
+        if (f->fixed[i])
+            f->f_src[i] = 0.0;
+}
+
+/* r = K(A) A + K_open A - f (zero on fixed nodes); with want_J the Jacobian's
+ * values are written into the CHOLMOD matrix. */
+static void assemble(vc_fem *f, const double *A, double *r, int want_J)
+{
+    const vc_mesh *m = f->mesh;
+    int n = m->n_nodes;
+    double *v = want_J ? vc_fem_sparse_values(f->sp) : NULL;
+    if (v)
+        memset(v, 0, (size_t)f->colptr[n] * sizeof *v);
+    for (int i = 0; i < n; i++)
+        r[i] = -f->f_src[i];
+    for (int e = 0; e < m->n_tri; e++) {
+        const int *t = m->tri + 3 * e;
+        const double *gx = f->gx + 3 * e, *gy = f->gy + 3 * e;
+        double B[2];
+        vc_fem_elem_B(f, A, e, B);
+        double c2;
+        double nu = vc_fem_elem_nu(f, e, B[0] * B[0] + B[1] * B[1], &c2);
+        double ar = f->area[e];
+        double bb[3];
+        for (int a = 0; a < 3; a++) {
+            bb[a] = B[0] * gy[a] - B[1] * gx[a]; /* B . B(N_a) */
+            r[t[a]] += ar * nu * bb[a];
+        }
+        if (!v)
+            continue;
+        const int *sc = f->scatter + 9 * e;
+        for (int a = 0; a < 3; a++) {
+            if (f->fixed[t[a]])
+                continue;
+            for (int b = a; b < 3; b++) {
+                if (f->fixed[t[b]])
+                    continue;
+                double kab = ar * (nu * (gx[a] * gx[b] + gy[a] * gy[b]) + c2 * bb[a] * bb[b]);
+                /* an edge shared by a and b appears once per element: (a, b) and (b, a)
+                 * are the same upper entry; the diagonal once */
+                v[sc[3 * a + b]] += kab;
+            }
+        }
+    }
+    if (f->n_open) {
+        size_t no = (size_t)f->n_open;
+        for (size_t a = 0; a < no; a++) {
+            int na = f->open_node[a];
+            const double *row = f->open_K + a * no;
+            double acc = 0.0;
+            for (size_t b = 0; b < no; b++)
+                acc += row[b] * A[f->open_node[b]];
+            r[na] += acc;
+            if (!v || f->fixed[na])
+                continue;
+            for (size_t b = 0; b < no; b++) {
+                int pos = f->open_pos[a * no + b];
+                if (pos >= 0 && !f->fixed[f->open_node[b]])
+                    v[pos] += row[b];
+            }
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        if (!f->fixed[i])
+            continue;
+        r[i] = 0.0;
+        if (v)
+            v[f->colptr[i + 1] - 1] = 1.0 / VC_FEM_MU0; /* diagonal: last in its column */
+    }
+}
+
+vc_status vc_fem_prepare(vc_fem *f, int *analyses, vc_error *err)
+{
+    int n = f->mesh->n_nodes;
+    vc_status st;
+    int want_open = f->bc[VC_BND_FAR] == VC_FEM_BC_OPEN;
+    if (analyses)
+        *analyses = 0;
+    if (!f->sp || f->pattern_open != want_open) {
+        if ((st = vc_fem_pattern_build(f, err)) != VC_OK)
+            return st;
+        if (analyses)
+            *analyses = 1;
+    }
+    if (!f->A)
+        f->A = calloc((size_t)n, sizeof *f->A);
+    if (!f->f_src)
+        f->f_src = malloc((size_t)n * sizeof *f->f_src);
+    if (!f->r)
+        f->r = malloc((size_t)n * sizeof *f->r);
+    if (!f->work)
+        f->work = malloc(6 * (size_t)n * sizeof *f->work);
+    if (!f->A || !f->f_src || !f->r || !f->work)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (solve, %d nodes)", n);
+    vc_fem_mark_fixed(f);
+    assemble_sources(f);
+    return VC_OK;
+}
+
+vc_status vc_fem_eval(vc_fem *f, const double *A, double *r, int want_J, vc_error *err)
+{
+    vc_status st = vc_fem_prepare(f, NULL, err);
+    if (st == VC_OK)
+        assemble(f, A, r, want_J);
+    return st;
+}
+
+static double norm2(const double *x, int n)
+{
+    double s = 0.0;
+    for (int i = 0; i < n; i++)
+        s += x[i] * x[i];
+    return sqrt(s);
+}
+
+static double dot(const double *x, const double *y, int n)
+{
+    double s = 0.0;
+    for (int i = 0; i < n; i++)
+        s += x[i] * y[i];
+    return s;
+}
+
+/* Preconditioned CG on the matrix in the value array, preconditioner the last
+ * factorisation. Returns 1 when |b - K x| <= eta |b| within max_cg, else 0. */
+static int pcg(vc_fem *f, const double *b, double *x, double eta, int max_cg, int *iters,
+               vc_error *err)
+{
+    int n = f->mesh->n_nodes;
+    double *r = f->work + n, *z = f->work + 2 * n, *p = f->work + 3 * n, *q = f->work + 4 * n;
+    double bn = norm2(b, n);
+    memset(x, 0, (size_t)n * sizeof *x);
+    if (bn == 0.0)
+        return 1;
+    memcpy(r, b, (size_t)n * sizeof *r);
+    if (vc_fem_sparse_solve(f->sp, r, z, err) != VC_OK)
+        return 0;
+    memcpy(p, z, (size_t)n * sizeof *p);
+    double rz = dot(r, z, n);
+    for (int it = 1; it <= max_cg; it++) {
+        vc_fem_sparse_matvec(f->sp, p, q);
+        double pq = dot(p, q, n);
+        if (!(pq > 0.0))
+            return 0;
+        double al = rz / pq;
+        for (int i = 0; i < n; i++) {
+            x[i] += al * p[i];
+            r[i] -= al * q[i];
+        }
+        (*iters)++;
+        if (norm2(r, n) <= eta * bn)
+            return 1;
+        if (vc_fem_sparse_solve(f->sp, r, z, err) != VC_OK)
+            return 0;
+        double rz1 = dot(r, z, n);
+        double be = rz1 / rz;
+        rz = rz1;
+        for (int i = 0; i < n; i++)
+            p[i] = z[i] + be * p[i];
+    }
+    return 0;
+}
+
+static void logf_(vc_log_fn log, void *user, const char *fmt, double a, double b, int k)
+{
+    if (!log)
+        return;
+    char msg[160];
+    snprintf(msg, sizeof msg, fmt, k, a, b);
+    log(0, msg, user);
+}
+
+vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info *info,
+                       vc_log_fn log, void *user, vc_error *err)
+{
+    vc_fem_solve_opts od;
+    vc_fem_solve_info loc;
+    if (!o) {
+        vc_fem_solve_opts_default(&od);
+        o = &od;
+    }
+    if (!info)
+        info = &loc;
+    memset(info, 0, sizeof *info);
+    double t0 = now_s();
+    const vc_mesh *m = f->mesh;
+    int n = m->n_nodes;
+    vc_status st = VC_OK;
+    if (!(o->rtol > 0.0) || o->max_newton < 1 || o->max_backtrack < 0 || o->max_cg < 1)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "bad solver options");
+    if ((st = vc_fem_prepare(f, &info->analyses, err)) != VC_OK)
+        return st;
+    double *A = f->A, *r = f->r;
+    double *d = f->work, *Atry = f->work + 5 * n;
+    if (!o->warm_start)
+        memset(A, 0, (size_t)n * sizeof *A);
+    for (int i = 0; i < n; i++)
+        if (f->fixed[i])
+            A[i] = 0.0;
+    double fn = norm2(f->f_src, n);
+    if (fn == 0.0) {
+        memset(A, 0, (size_t)n * sizeof *A);
+        info->end = VC_FEM_END_ZERO;
+        info->solve_s = now_s() - t0;
+        return VC_OK;
+    }
+    /* the residual buffer for trial points is the CG's z slot, free between solves */
+    double *rtry = malloc((size_t)n * sizeof *rtry);
+    if (!rtry)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (solve)");
+    assemble(f, A, r, 1);
+    double rn = norm2(r, n), res = rn / fn;
+    for (int k = 0;; k++) {
+        if (k < 64)
+            info->residual_history[k] = res;
+        info->residual = res;
+        info->newton_iterations = k;
+        if (res <= o->rtol) {
+            info->end = VC_FEM_END_CONVERGED;
+            break;
+        }
+        if (k >= o->max_newton) {
+            info->end = VC_FEM_END_MAX_ITER;
+            st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                              "Newton did not converge in %d steps: relative residual %.3g "
+                              "(wanted %.3g)", k, res, o->rtol);
+            break;
+        }
+        for (int i = 0; i < n; i++)
+            r[i] = -r[i];
+        int done = 0;
+        if (o->linear == VC_FEM_LIN_PCG && f->have_factor) {
+            double eta = fmax(fmin(0.01, res), 0.5 * o->rtol / res);
+            if (eta > 0.1)
+                eta = 0.1;
+            done = pcg(f, r, d, eta, o->max_cg, &info->cg_iterations, err);
+        }
+        if (!done) {
+            if ((st = vc_fem_sparse_factorize(f->sp, err)) != VC_OK)
+                break;
+            f->have_factor = 1;
+            info->factorizations++;
+            if ((st = vc_fem_sparse_solve(f->sp, r, d, err)) != VC_OK)
+                break;
+        }
+        for (int i = 0; i < n; i++)
+            r[i] = -r[i];
+        double al = 1.0, rt = HUGE_VAL;
+        int ok = 0;
+        for (int bt = 0; bt <= o->max_backtrack; bt++) {
+            for (int i = 0; i < n; i++)
+                Atry[i] = A[i] + al * d[i];
+            assemble(f, Atry, rtry, 1);
+            rt = norm2(rtry, n);
+            if (rt <= (1.0 - 1e-4 * al) * rn) {
+                ok = 1;
+                break;
+            }
+            al *= 0.5;
+        }
+        if (!ok && rt < rn)
+            ok = 1; /* a decrease, if not Armijo's: accept and carry on */
+        if (!ok) {
+            info->end = VC_FEM_END_LINE_SEARCH;
+            st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                              "Newton line search found no decrease at step %d: relative "
+                              "residual %.3g (wanted %.3g)", k + 1, res, o->rtol);
+            assemble(f, A, r, 1);
+            break;
+        }
+        memcpy(A, Atry, (size_t)n * sizeof *A);
+        memcpy(r, rtry, (size_t)n * sizeof *r);
+        rn = rt;
+        res = rn / fn;
+        logf_(log, user, "newton step %d: relative residual %.3e (step length %g)", res, al,
+              k + 1);
+    }
+    free(rtry);
+    info->solve_s = now_s() - t0;
+    return st;
+}

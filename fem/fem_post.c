@@ -1,0 +1,394 @@
+/* fem_post.c - post-processing of a solution: element and node fields, region
+ * means and integrals, peaks away from corners, Lorentz and Maxwell-stress
+ * forces, energy. Everything per metre of depth over the modelled domain. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fem/fem_int.h"
+
+static const double *sol(const vc_fem *f)
+{
+    return f->A;
+}
+
+void vc_fem_element_B(const vc_fem *f, double *B_T)
+{
+    const double *A = sol(f);
+    for (int e = 0; e < f->mesh->n_tri; e++) {
+        if (A)
+            vc_fem_elem_B(f, A, e, B_T + 2 * e);
+        else
+            B_T[2 * e] = B_T[2 * e + 1] = 0.0;
+    }
+}
+
+void vc_fem_element_absB(const vc_fem *f, double *absB_T)
+{
+    const double *A = sol(f);
+    for (int e = 0; e < f->mesh->n_tri; e++) {
+        double B[2] = {0.0, 0.0};
+        if (A)
+            vc_fem_elem_B(f, A, e, B);
+        absB_T[e] = hypot(B[0], B[1]);
+    }
+}
+
+void vc_fem_node_absB(const vc_fem *f, double *absB_T)
+{
+    const vc_mesh *m = f->mesh;
+    double *w = calloc((size_t)m->n_nodes, sizeof *w);
+    memset(absB_T, 0, (size_t)m->n_nodes * sizeof *absB_T);
+    const double *A = sol(f);
+    for (int e = 0; e < m->n_tri && A && w; e++) {
+        double B[2];
+        vc_fem_elem_B(f, A, e, B);
+        double b = hypot(B[0], B[1]);
+        for (int a = 0; a < 3; a++) {
+            absB_T[m->tri[3 * e + a]] += f->area[e] * b;
+            w[m->tri[3 * e + a]] += f->area[e];
+        }
+    }
+    for (int i = 0; i < m->n_nodes && w; i++)
+        absB_T[i] = w[i] > 0.0 ? absB_T[i] / w[i] : 0.0;
+    free(w);
+}
+
+void vc_fem_region_mean_B(const vc_fem *f, int region, double B_T[2], double *area_m2)
+{
+    double s[2] = {0.0, 0.0}, ar = 0.0;
+    const double *A = sol(f);
+    for (int e = 0; e < f->mesh->n_tri; e++) {
+        if (f->mesh->tri_region[e] != region)
+            continue;
+        double B[2] = {0.0, 0.0};
+        if (A)
+            vc_fem_elem_B(f, A, e, B);
+        s[0] += f->area[e] * B[0];
+        s[1] += f->area[e] * B[1];
+        ar += f->area[e];
+    }
+    B_T[0] = ar > 0.0 ? s[0] / ar : 0.0;
+    B_T[1] = ar > 0.0 ? s[1] / ar : 0.0;
+    if (area_m2)
+        *area_m2 = ar;
+}
+
+double vc_fem_region_integral_A(const vc_fem *f, int region)
+{
+    const double *A = sol(f);
+    if (!A)
+        return 0.0;
+    double s = 0.0;
+    for (int e = 0; e < f->mesh->n_tri; e++) {
+        if (f->mesh->tri_region[e] != region)
+            continue;
+        const int *t = f->mesh->tri + 3 * e;
+        s += f->area[e] * (A[t[0]] + A[t[1]] + A[t[2]]) / 3.0; /* exact for P1 */
+    }
+    return s;
+}
+
+/* ---------------------------------------------------------------- peaks */
+
+typedef struct {
+    int a, b, tri;
+} half_edge;
+
+static int cmp_half(const void *x, const void *y)
+{
+    const half_edge *p = x, *q = y;
+    if (p->a != q->a)
+        return (p->a > q->a) - (p->a < q->a);
+    if (p->b != q->b)
+        return (p->b > q->b) - (p->b < q->b);
+    return (p->tri > q->tri) - (p->tri < q->tri);
+}
+
+static int is_sym_edge(const vc_mesh *m, int a, int b)
+{
+    for (int k = 0; k < m->n_edges; k++) {
+        int p = m->edge[2 * k], q = m->edge[2 * k + 1];
+        if (((p == a && q == b) || (p == b && q == a)) &&
+            (m->edge_tag[k] == VC_BND_SYM_X || m->edge_tag[k] == VC_BND_SYM_Y))
+            return 1;
+    }
+    return 0;
+}
+
+/* Corners of a region's outline (symmetry cuts excluded): outline nodes where
+ * the outline turns by more than 5 degrees or branches. */
+static int region_corners(const vc_mesh *m, int region, double **xy_out, int *n_out)
+{
+    int nh = 0;
+    for (int e = 0; e < m->n_tri; e++)
+        nh += m->tri_region[e] == region ? 3 : 0;
+    half_edge *h = malloc((size_t)(nh > 0 ? nh : 1) * sizeof *h);
+    int *deg = calloc((size_t)m->n_nodes, sizeof *deg);
+    int *nb = malloc(2 * (size_t)m->n_nodes * sizeof *nb);
+    double *xy = NULL;
+    int nc = 0, ok = h && deg && nb;
+    if (ok) {
+        int k = 0;
+        for (int e = 0; e < m->n_tri; e++) {
+            if (m->tri_region[e] != region)
+                continue;
+            for (int a = 0; a < 3; a++) {
+                int p = m->tri[3 * e + a], q = m->tri[3 * e + (a + 1) % 3];
+                h[k].a = p < q ? p : q;
+                h[k].b = p < q ? q : p;
+                h[k++].tri = e;
+            }
+        }
+        qsort(h, (size_t)nh, sizeof *h, cmp_half);
+        for (int i = 0; i < nh;) {
+            int j = i + 1;
+            while (j < nh && h[j].a == h[i].a && h[j].b == h[i].b)
+                j++;
+            if (j - i == 1 && !is_sym_edge(m, h[i].a, h[i].b)) {
+                int p = h[i].a, q = h[i].b;
+                if (deg[p] < 2)
+                    nb[2 * p + deg[p]] = q;
+                if (deg[q] < 2)
+                    nb[2 * q + deg[q]] = p;
+                deg[p]++;
+                deg[q]++;
+            }
+            i = j;
+        }
+        xy = malloc(2 * (size_t)m->n_nodes * sizeof *xy);
+        ok = xy != NULL;
+        for (int i = 0; ok && i < m->n_nodes; i++) {
+            int corner = 0;
+            if (deg[i] > 2) {
+                corner = 1;
+            } else if (deg[i] == 2) {
+                const double *c = m->xy + 2 * i, *p = m->xy + 2 * nb[2 * i],
+                             *q = m->xy + 2 * nb[2 * i + 1];
+                double ux = c[0] - p[0], uy = c[1] - p[1], vx = q[0] - c[0], vy = q[1] - c[1];
+                double cr = ux * vy - uy * vx, dt = ux * vx + uy * vy;
+                corner = fabs(atan2(cr, dt)) > 5.0 * M_PI / 180.0;
+            }
+            if (corner) {
+                xy[2 * nc] = m->xy[2 * i];
+                xy[2 * nc + 1] = m->xy[2 * i + 1];
+                nc++;
+            }
+        }
+    }
+    free(nb);
+    free(deg);
+    free(h);
+    *xy_out = xy;
+    *n_out = nc;
+    return ok;
+}
+
+vc_status vc_fem_region_peak_B(const vc_fem *f, int region, double exclude_m, double *Bmax_T,
+                               double xy[2], vc_error *err)
+{
+    const vc_mesh *m = f->mesh;
+    double *cxy = NULL;
+    int nc = 0;
+    if (exclude_m > 0.0 && !region_corners(m, region, &cxy, &nc)) {
+        free(cxy);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (corners)");
+    }
+    double best = -1.0, bx = 0.0, by = 0.0;
+    const double *A = sol(f);
+    for (int e = 0; e < m->n_tri; e++) {
+        if (m->tri_region[e] != region)
+            continue;
+        const int *t = m->tri + 3 * e;
+        double cx = (m->xy[2 * t[0]] + m->xy[2 * t[1]] + m->xy[2 * t[2]]) / 3.0;
+        double cy = (m->xy[2 * t[0] + 1] + m->xy[2 * t[1] + 1] + m->xy[2 * t[2] + 1]) / 3.0;
+        int near = 0;
+        for (int k = 0; k < nc && !near; k++)
+            near = hypot(cx - cxy[2 * k], cy - cxy[2 * k + 1]) <= exclude_m;
+        if (near)
+            continue;
+        double B[2] = {0.0, 0.0};
+        if (A)
+            vc_fem_elem_B(f, A, e, B);
+        double b = hypot(B[0], B[1]);
+        if (b > best) {
+            best = b;
+            bx = cx;
+            by = cy;
+        }
+    }
+    free(cxy);
+    if (best < 0.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "region %s has no element farther than %g m from its corners",
+                            m->region[region].name, exclude_m);
+    *Bmax_T = best;
+    if (xy) {
+        xy[0] = bx;
+        xy[1] = by;
+    }
+    return VC_OK;
+}
+
+/* ---------------------------------------------------------------- forces */
+
+void vc_fem_force_lorentz(const vc_fem *f, const int *in_body, const double *J_A_per_m2,
+                          double F_N_per_m[2])
+{
+    /* F = int J e_z x B dS = int J (-By, Bx) dS (Jackson, Classical
+     * Electrodynamics, eq. 5.12, per unit length). */
+    const vc_mesh *m = f->mesh;
+    const double *A = sol(f);
+    double F[2] = {0.0, 0.0};
+    for (int e = 0; e < m->n_tri && A; e++) {
+        int rg = m->tri_region[e];
+        if (!in_body[rg])
+            continue;
+        double J = J_A_per_m2 ? J_A_per_m2[rg] : f->props[rg].J_A_per_m2;
+        if (J == 0.0)
+            continue;
+        double B[2];
+        vc_fem_elem_B(f, A, e, B);
+        F[0] -= J * f->area[e] * B[1];
+        F[1] += J * f->area[e] * B[0];
+    }
+    F_N_per_m[0] = F[0];
+    F_N_per_m[1] = F[1];
+}
+
+static int is_air(const vc_fem *f, int region)
+{
+    const vc_fem_region_props *p = &f->props[region];
+    return p->material == VC_FEM_MAT_LINEAR && fabs(p->mu_r - 1.0) < 1e-12 &&
+           p->J_A_per_m2 == 0.0;
+}
+
+vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_m,
+                              const double *A_other, double F_N_per_m[2], vc_error *err)
+{
+    const vc_mesh *m = f->mesh;
+    const double *A = sol(f);
+    vc_status st = VC_OK;
+    F_N_per_m[0] = F_N_per_m[1] = 0.0;
+    if (!A)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "no solution to take a force from");
+    if (!(shell_m > 0.0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stress shell width must be > 0");
+    int n = m->n_nodes;
+    double *g = calloc((size_t)n, sizeof *g);
+    unsigned char *body = calloc((size_t)n, 1);
+    if (!g || !body) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (stress)");
+        goto done;
+    }
+    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    int nbody = 0;
+    for (int e = 0; e < m->n_tri; e++) {
+        if (!in_body[m->tri_region[e]])
+            continue;
+        for (int a = 0; a < 3; a++) {
+            int i = m->tri[3 * e + a];
+            if (!body[i]) {
+                body[i] = 1;
+                nbody++;
+            }
+            for (int c = 0; c < 2; c++) {
+                lo[c] = fmin(lo[c], m->xy[2 * i + c]);
+                hi[c] = fmax(hi[c], m->xy[2 * i + c]);
+            }
+        }
+    }
+    if (!nbody) {
+        st = vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stress force: empty body");
+        goto done;
+    }
+    /* g = 1 on the body, 1 - d / shell beyond (d: distance to the nearest body
+     * node), 0 past the shell: any such g gives the same force for the exact
+     * field (Henrotte et al. 2004); the shell must lie in air. */
+    int *bn = malloc((size_t)nbody * sizeof *bn);
+    if (!bn) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (stress)");
+        goto done;
+    }
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (body[i])
+            bn[k++] = i;
+    for (int i = 0; i < n; i++) {
+        if (body[i]) {
+            g[i] = 1.0;
+            continue;
+        }
+        double x = m->xy[2 * i], y = m->xy[2 * i + 1];
+        if (x < lo[0] - shell_m || x > hi[0] + shell_m || y < lo[1] - shell_m ||
+            y > hi[1] + shell_m)
+            continue;
+        double dmin = HUGE_VAL;
+        for (int j = 0; j < nbody; j++)
+            dmin = fmin(dmin, hypot(x - m->xy[2 * bn[j]], y - m->xy[2 * bn[j] + 1]));
+        g[i] = dmin < shell_m ? 1.0 - dmin / shell_m : 0.0;
+    }
+    free(bn);
+    double F[2] = {0.0, 0.0};
+    for (int e = 0; e < m->n_tri; e++) {
+        const int *t = m->tri + 3 * e;
+        const double *gx = f->gx + 3 * e, *gy = f->gy + 3 * e;
+        double dg[2] = {gx[0] * g[t[0]] + gx[1] * g[t[1]] + gx[2] * g[t[2]],
+                        gy[0] * g[t[0]] + gy[1] * g[t[1]] + gy[2] * g[t[2]]};
+        if (dg[0] == 0.0 && dg[1] == 0.0)
+            continue;
+        if (!is_air(f, m->tri_region[e])) {
+            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                              "stress shell of %g m reaches region %s (not air): use a "
+                              "thinner shell", shell_m, m->region[m->tri_region[e]].name);
+            goto done;
+        }
+        double B[2], C[2];
+        vc_fem_elem_B(f, A, e, B);
+        double s[2];
+        if (A_other) {
+            vc_fem_elem_B(f, A_other, e, C);
+            double bg = B[0] * dg[0] + B[1] * dg[1], cg = C[0] * dg[0] + C[1] * dg[1];
+            double bc = B[0] * C[0] + B[1] * C[1];
+            s[0] = B[0] * cg + C[0] * bg - bc * dg[0];
+            s[1] = B[1] * cg + C[1] * bg - bc * dg[1];
+        } else {
+            double bg = B[0] * dg[0] + B[1] * dg[1], b2 = B[0] * B[0] + B[1] * B[1];
+            s[0] = B[0] * bg - 0.5 * b2 * dg[0];
+            s[1] = B[1] * bg - 0.5 * b2 * dg[1];
+        }
+        F[0] -= f->area[e] * s[0] / VC_FEM_MU0;
+        F[1] -= f->area[e] * s[1] / VC_FEM_MU0;
+    }
+    F_N_per_m[0] = F[0];
+    F_N_per_m[1] = F[1];
+done:
+    free(body);
+    free(g);
+    return st;
+}
+
+double vc_fem_energy(const vc_fem *f)
+{
+    const vc_mesh *m = f->mesh;
+    const double *A = sol(f);
+    double W = 0.0;
+    for (int e = 0; e < m->n_tri && A; e++) {
+        double B[2];
+        vc_fem_elem_B(f, A, e, B);
+        double b2 = B[0] * B[0] + B[1] * B[1], w;
+        const vc_fem_region_props *p = &f->props[m->tri_region[e]];
+        if (f->frozen) {
+            w = 0.5 * f->nu_frozen[e] * b2;
+        } else if (p->material == VC_FEM_MAT_BH) {
+            w = vc_fem_bh_energy(p->bh, sqrt(b2));
+        } else if (p->material == VC_FEM_MAT_MAGNET) {
+            double dx = B[0] - p->Br_T[0], dy = B[1] - p->Br_T[1];
+            w = 0.5 * (dx * dx + dy * dy) / (VC_FEM_MU0 * p->mu_r);
+        } else {
+            w = 0.5 * b2 / (VC_FEM_MU0 * p->mu_r);
+        }
+        W += w * f->area[e];
+    }
+    return W;
+}
