@@ -116,9 +116,10 @@ const char *vc_fem_linear_str(vc_fem_linear l);
 typedef struct {
     double rtol;          /* relative residual |r| / |f| to reach (1e-10) */
     int max_newton;       /* cap on Newton steps (40) */
-    int max_backtrack;    /* cap on line-search halvings per step (20) */
+    int max_backtrack;    /* cap on line-search evaluations per step (20) */
     vc_fem_linear linear; /* VC_FEM_LIN_PCG */
-    int max_cg;           /* CG iterations before a refactorisation (40) */
+    int max_cg;           /* CG iterations before a refactorisation (25) */
+    int cg_refresh;       /* refactor at the next step when CG needed more (6) */
     int warm_start;       /* 1: start from the previous solution (0: from A = 0) */
 } vc_fem_solve_opts;
 void vc_fem_solve_opts_default(vc_fem_solve_opts *o);
@@ -139,6 +140,7 @@ typedef struct {
     double residual_history[64]; /* residual before step k, k < min(64, steps + 1) */
     int factorizations;    /* numeric Cholesky factorisations */
     int cg_iterations;     /* total CG iterations */
+    int evaluations;       /* residual evaluations in line searches */
     int analyses;          /* symbolic analyses done by this call (0 when reused) */
     double solve_s;        /* wall time of this call */
 } vc_fem_solve_info;
@@ -236,8 +238,10 @@ typedef struct {
     double B_iron_far_max_T;/* largest |B| farther than corner_exclude_m from corners (converges) */
     double B_wall_mid_T;    /* mean |B| across the wall's section at y = 0 (converges) */
     double force_N;         /* vertical force on the whole coil, full device, Lorentz */
-    double force_stress_N;  /* the same by Maxwell stress (cross-check); NaN if not computed */
+    double force_stress_N;  /* the same by Maxwell stress (cross-check) */
     double Kf_N_per_A;      /* force / current, or 2 N l B_gap_mean_T when current is 0 */
+    double Kf_lorentz_N_per_A; /* per ampere: Lorentz on the magnets' (quarter) or total field */
+    double Kf_stress_N_per_A;  /* per ampere: Maxwell stress (interaction of magnet and coil fields) */
     double L_H;             /* full device, active length only (frozen permeability, flux linkage) */
     double L_energy_H;      /* the same from the coil field's energy (cross-check) */
     double flux_linkage_Wb; /* N-turn flux linkage at the given current (total field) */

@@ -139,8 +139,7 @@ void vc_fem_free(vc_fem **fp)
         return;
     vc_fem *f = *fp;
     drop_pattern(f);
-    if (f->loc_free)
-        f->loc_free(&f->loc);
+    vc_fem_locator_free(&f->loc);
     free(f->props);
     free(f->area);
     free(f->gx);
@@ -169,11 +168,10 @@ vc_status vc_fem_set_region(vc_fem *f, int region, const vc_fem_region_props *p,
         if (!(p->mu_r >= 1e-3 && p->mu_r < 1e9))
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "region %s: relative permeability %g out of range", nm, p->mu_r);
-        if (p->material == VC_FEM_MAT_MAGNET &&
-            (!isfinite(p->Br_T[0]) || !isfinite(p->Br_T[1]) ||
-             hypot(p->Br_T[0], p->Br_T[1]) > 3.0))
-            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                                "region %s: remanence out of range (|Br| <= 3 T)", nm);
+        /* |Br| is not bounded: equivalent sources (a permeable body in an applied
+         * field, test_fem.c) use values far above any magnet's */
+        if (p->material == VC_FEM_MAT_MAGNET && (!isfinite(p->Br_T[0]) || !isfinite(p->Br_T[1])))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "region %s: remanence not finite", nm);
         break;
     case VC_FEM_MAT_BH:
         if (!p->bh)
@@ -316,8 +314,6 @@ static int find_pos(const vc_fem *f, int i, int j)
     return -1;
 }
 
-/* Build the open-boundary nodes and the dense DtN block (see fem_open.c). */
-vc_status vc_fem_open_build(vc_fem *f, vc_error *err);
 
 /* Pattern: for each column j the rows i <= j of every element and of the open
  * block; sorted and deduplicated through per-column buckets. */

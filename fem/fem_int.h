@@ -48,6 +48,7 @@ struct vc_fem {
     int *open_node;             /* n_open node indices */
     double *open_K;             /* n_open^2 dense DtN block (H/m per node pair) */
     int *open_pos;              /* n_open^2 positions of (i <= j) entries, else -1 */
+    int open_sig;               /* the cut conditions open_K was built for */
 
     unsigned char *fixed;       /* n_nodes: 1 for A = 0 nodes */
     int have_factor;            /* the CHOLMOD factor holds an SPD matrix of this set-up */
@@ -56,12 +57,16 @@ struct vc_fem {
     double *f_src;              /* n_nodes source vector of the last solve */
     double *r;                  /* n_nodes residual */
     double *work;               /* 6 * n_nodes scratch (Newton, CG) */
-    /* point queries (fem_probe.c): the locator is built on the first query;
-     * loc_free is set with it so that files not using mesh's locator do not
-     * depend on it */
-    vc_mesh_locator *loc;
-    void (*loc_free)(vc_mesh_locator **loc);
+    /* point queries (fem_probe.c): the locator is built on the first query */
+    struct vc_fem_locator *loc;
 };
+
+/* Bucket-grid point locator (fem_locate.c). */
+typedef struct vc_fem_locator vc_fem_locator;
+vc_status vc_fem_locator_new(const vc_mesh *m, vc_fem_locator **out, vc_error *err);
+/* Triangle containing (x, y) with barycentric coordinates, or -1. */
+int vc_fem_locate(const vc_fem_locator *L, const vc_mesh *m, double x, double y, double bary[3]);
+void vc_fem_locator_free(vc_fem_locator **L);
 
 void vc_fem_mark_fixed(vc_fem *f);
 /* Pattern (and analysis) if needed, buffers, fixed nodes, source vector. */
@@ -70,6 +75,12 @@ vc_status vc_fem_prepare(vc_fem *f, int *analyses, vc_error *err);
  * (for tests: compare with finite differences through vc_fem_sparse_matvec). */
 vc_status vc_fem_eval(vc_fem *f, const double *A, double *r, int want_J, vc_error *err);
 vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err);
+/* The open boundary's nodes and DtN block for the current cut conditions. */
+vc_status vc_fem_open_build(vc_fem *f, vc_error *err);
+static inline int vc_fem_open_sig(const vc_fem *f)
+{
+    return 3 * (int)f->bc[VC_BND_SYM_X] + (int)f->bc[VC_BND_SYM_Y];
+}
 
 /* Element B from the nodal A (Jin 4.2: B = curl A e_z). */
 static inline void vc_fem_elem_B(const vc_fem *f, const double *A, int e, double B[2])

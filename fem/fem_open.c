@@ -24,13 +24,17 @@
 
 #define MAX_MODES 120
 
-vc_status vc_fem_open_build(vc_fem *f, vc_error *err);
-
 vc_status vc_fem_open_build(vc_fem *f, vc_error *err)
 {
     const vc_mesh *m = f->mesh;
     vc_status st = VC_OK;
     int n = m->n_nodes, ne = 0;
+    free(f->open_node);
+    free(f->open_K);
+    f->open_node = NULL;
+    f->open_K = NULL;
+    f->n_open = 0;
+    f->open_sig = vc_fem_open_sig(f);
     int *adj = NULL, *chain = NULL;
     double *s = NULL, *c = NULL;
     for (int k = 0; k < m->n_edges; k++)

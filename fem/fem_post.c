@@ -335,8 +335,8 @@ vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_
         const double *gx = f->gx + 3 * e, *gy = f->gy + 3 * e;
         double dg[2] = {gx[0] * g[t[0]] + gx[1] * g[t[1]] + gx[2] * g[t[2]],
                         gy[0] * g[t[0]] + gy[1] * g[t[1]] + gy[2] * g[t[2]]};
-        if (dg[0] == 0.0 && dg[1] == 0.0)
-            continue;
+        if (g[t[0]] == g[t[1]] && g[t[1]] == g[t[2]])
+            continue; /* constant g (inside the body or past the shell): no stress term */
         if (!is_air(f, m->tri_region[e])) {
             st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                               "stress shell of %g m reaches region %s (not air): use a "
