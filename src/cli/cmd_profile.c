@@ -117,12 +117,13 @@ static int plot_profiles(const char *path, vc_profile *const *p, const char *con
             fa[k][i] = p[k]->F_N[i] - m_coil * (p[k]->a_m_per_s2[i] + g);
             xmm[k][i] = 1e3 * p[k]->x_m[i];
         }
-        sF[ns++] = (vc_series){names[k], p[k]->t_s, p[k]->F_N, p[k]->n, VC_LINE_SOLID, 0};
+        int col = 2 + k % 7; /* one colour per file in every panel */
+        sF[ns++] = (vc_series){names[k], p[k]->t_s, p[k]->F_N, p[k]->n, VC_LINE_SOLID, col};
         sF[ns++] = (vc_series){n == 1 ? "F_act (eq. 8)" : NULL, p[k]->t_s, fa[k], p[k]->n,
-                               VC_LINE_DASHED, 0};
-        sx[k] = (vc_series){NULL, p[k]->t_s, xmm[k], p[k]->n, VC_LINE_SOLID, 0};
-        sv[k] = (vc_series){NULL, p[k]->t_s, p[k]->v_m_per_s, p[k]->n, VC_LINE_SOLID, 0};
-        sa[k] = (vc_series){NULL, p[k]->t_s, p[k]->a_m_per_s2, p[k]->n, VC_LINE_SOLID, 0};
+                               VC_LINE_DASHED, n == 1 ? 3 : col};
+        sx[k] = (vc_series){NULL, p[k]->t_s, xmm[k], p[k]->n, VC_LINE_SOLID, col};
+        sv[k] = (vc_series){NULL, p[k]->t_s, p[k]->v_m_per_s, p[k]->n, VC_LINE_SOLID, col};
+        sa[k] = (vc_series){NULL, p[k]->t_s, p[k]->a_m_per_s2, p[k]->n, VC_LINE_SOLID, col};
     }
     vc_panel panels[4] = {{"F (N)", sF, ns, 0},
                           {"x (mm)", sx, n, 0},

@@ -1,0 +1,174 @@
+/* test_profiles_cli.c - `vcoil profile gen|check` end to end, run in-process (the
+ * command's source is compiled into this test so it can run before main.c lists it):
+ * exit codes, the CSV written, and the JSON keys SPEC.md promises. Plots are not drawn
+ * here (fontconfig's caches look like leaks to ASan). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "../src/cli/cli_common.c"
+#include "../src/cli/cmd_profile.c"
+
+/* Run the command with stdout and stderr sent to files; returns the exit code and
+ * the captured stdout (malloc'd, caller frees). */
+static int run(char **out, int argc, ...)
+{
+    char *argv[32];
+    va_list ap;
+    va_start(ap, argc);
+    for (int i = 0; i < argc; i++)
+        argv[i] = va_arg(ap, char *);
+    va_end(ap);
+    argv[argc] = NULL;
+    char opath[] = "/tmp/vc_cli_outXXXXXX", epath[] = "/tmp/vc_cli_errXXXXXX";
+    int ofd = mkstemp(opath), efd = mkstemp(epath);
+    assert_true(ofd >= 0 && efd >= 0);
+    fflush(stdout);
+    fflush(stderr);
+    int so = dup(1), se = dup(2);
+    dup2(ofd, 1);
+    dup2(efd, 2);
+    int rc = vc_cli_profile(argc, argv);
+    fflush(stdout);
+    fflush(stderr);
+    dup2(so, 1);
+    dup2(se, 2);
+    close(so);
+    close(se);
+    close(ofd);
+    close(efd);
+    FILE *f = fopen(opath, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *buf = malloc((size_t)n + 1);
+    assert_non_null(buf);
+    size_t got = fread(buf, 1, (size_t)n, f);
+    buf[got] = '\0';
+    fclose(f);
+    unlink(opath);
+    unlink(epath);
+    if (out)
+        *out = buf;
+    else
+        free(buf);
+    return rc;
+}
+
+static void test_gen_and_check(void **state)
+{
+    (void)state;
+    char csv[] = "/tmp/vc_cli_softXXXXXX";
+    int fd = mkstemp(csv);
+    assert_true(fd >= 0);
+    close(fd);
+    assert_int_equal(run(NULL, 4, "profile", "gen", "soft", "-o"), VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 5, "profile", "gen", "soft", "-o", csv), VC_EXIT_OK);
+    vc_profile *p = NULL;
+    assert_int_equal(vc_profile_load(csv, NULL, &p, NULL), VC_OK);
+    assert_int_equal(p->n, 2001);
+    vc_profile_free(&p);
+
+    char *out = NULL;
+    assert_int_equal(run(&out, 5, "profile", "check", csv, "--json", "--paper"), VC_EXIT_OK);
+    cJSON *j = cJSON_Parse(out);
+    free(out);
+    assert_non_null(j);
+    const char *keys[] = {"duration_s", "F_peak_N", "F_rms_N", "dFdt_peak_N_per_s",
+                          "v_peak_m_per_s", "a_peak_m_per_s2", "F_act_sq_integral_N2s", "E_j_J"};
+    for (int k = 0; k < 8; k++)
+        assert_true(cJSON_IsNumber(cJSON_GetObjectItem(j, keys[k])));
+    double ej = cJSON_GetObjectItem(j, "E_j_J")->valuedouble;
+    assert_true(fabs(ej / 0.036 - 1.0) < 0.3);
+    assert_true(fabs(cJSON_GetObjectItem(j, "duration_s")->valuedouble - 0.2) < 1e-9);
+    cJSON_Delete(j);
+
+    /* with the default design: E_j from the analytic model's R and Kf */
+    assert_int_equal(run(&out, 6, "profile", "check", csv, "--json", "--design",
+                         "data/designs/grand_key.ini"),
+                     VC_EXIT_OK);
+    j = cJSON_Parse(out);
+    free(out);
+    assert_non_null(j);
+    assert_true(cJSON_IsNumber(cJSON_GetObjectItem(j, "E_j_J")));
+    assert_true(cJSON_GetObjectItem(j, "E_j_J")->valuedouble > 0.0);
+    cJSON_Delete(j);
+    unlink(csv);
+}
+
+static void test_gen_usage(void **state)
+{
+    (void)state;
+    assert_int_equal(run(NULL, 1, "profile"), VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 2, "profile", "--help"), VC_EXIT_OK);
+    assert_int_equal(run(NULL, 2, "profile", "bogus"), VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 5, "profile", "gen", "loud", "-o", "/tmp/x.csv"), VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 3, "profile", "gen", "soft"), VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 7, "profile", "gen", "soft", "-o", "/tmp/x.csv", "--touch", "struck"),
+                     VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 9, "profile", "gen", "custom", "-o", "/tmp/x.csv", "--touch",
+                         "hit", "--velocity", "0.3 m/s"),
+                     VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 7, "profile", "gen", "custom", "-o", "/tmp/x.csv", "--velocity",
+                         "0.3 m"),
+                     VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 7, "profile", "gen", "soft", "-o", "/tmp/x.csv", "--action",
+                         "/nonexistent.ini"),
+                     VC_EXIT_INPUT);
+    assert_int_equal(run(NULL, 4, "profile", "check", "a.csv", "--R"), VC_EXIT_USAGE);
+}
+
+static void test_custom_pressed(void **state)
+{
+    (void)state;
+    char csv[] = "/tmp/vc_cli_custXXXXXX";
+    int fd = mkstemp(csv);
+    assert_true(fd >= 0);
+    close(fd);
+    char *out = NULL;
+    assert_int_equal(run(&out, 10, "profile", "gen", "custom", "-o", csv, "--touch", "pressed",
+                         "--velocity", "400 mm/s", "--json"),
+                     VC_EXIT_OK);
+    cJSON *j = cJSON_Parse(out);
+    free(out);
+    assert_non_null(j);
+    assert_string_equal(cJSON_GetObjectItem(j, "kind")->valuestring, "custom");
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(j, "hammer_strike_m_per_s")), 1);
+    cJSON_Delete(j);
+    unlink(csv);
+}
+
+static void test_check_rejects(void **state)
+{
+    (void)state;
+    char csv[] = "/tmp/vc_cli_badXXXXXX";
+    int fd = mkstemp(csv);
+    assert_true(fd >= 0);
+    const char *text = "t_s,x_m,F_N\n0,0,0\n1e-3,0,0\n2e-3,nan,0\n3e-3,0,0\n";
+    assert_true(write(fd, text, strlen(text)) == (ssize_t)strlen(text));
+    close(fd);
+    assert_int_equal(run(NULL, 3, "profile", "check", csv), VC_EXIT_INPUT);
+    unlink(csv);
+    assert_int_equal(run(NULL, 3, "profile", "check", "/nonexistent.csv"), VC_EXIT_INPUT);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_gen_and_check),
+        cmocka_unit_test(test_gen_usage),
+        cmocka_unit_test(test_custom_pressed),
+        cmocka_unit_test(test_check_rejects),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
