@@ -31,7 +31,9 @@
  *   string           d_s = L_s (theta_h - theta_hs), theta_hs = theta_h0 + blow / L_s
  *   backcheck        d_b = (r_t / L_s) (D - D_c(X)), hammer-string distance
  *                    D = blow - L_s (theta_h - theta_h0), catch line
- *                    D_c = check + gain (dip - X); armed only while X > engage dip
+ *                    D_c = check + gain (dip - X); armed only while X > engage dip;
+ *                    once the tail rests on it, friction holds it (tension up to
+ *                    `hold`) until the key rises by `release` (seed 001 4.1.2-4.1.3)
  *   damper lift      d_d = (r_d / L_f)(X - X_d) - z_d;  damper rest d_r = -z_d
  * Escapement: the jack top trips out over `trip` of jack travel ending where the
  * hammer stands at the let-off distance (jack felt compressed by the hammer's
@@ -68,6 +70,8 @@
 
 enum { JACK_IN = 0, JACK_OUT = 1 };
 #define U_RELEASE 0.85 /* trip fraction where the jack top starts leaving the roller */
+#define BC_HOLD_K 2e4  /* N/m at the tail: stiffness of the backcheck's friction hold */
+#define BC_HOLD_C 5.0  /* N s/m: its damping */
 
 typedef struct {
     const vc_action_params *p;
@@ -79,6 +83,8 @@ typedef struct {
     int jack;                    /* JACK_IN / JACK_OUT */
     int releasing;               /* jack past U_RELEASE (let-off recorded) */
     int bc_armed;
+    int bc_caught;               /* tail held by the backcheck's friction */
+    double bc_X;                 /* key-front dip when it was caught */
     int no_gravity_key;          /* rest solve: key fixed at X = 0 */
 } model;
 
@@ -145,10 +151,19 @@ static void eval_forces(const model *m, double t, const double y[], forces *f)
     f->Fscrew = 0.0;
     double comp_r = yfree - yr;
     if (pen > 0.0) {
+        /* the lever sits on a stop (its wippen stop or the drop screw) while the elastic
+         * felt force is below the spring's; only then does the felt's damping act on
+         * the relative motion of stop and roller. Otherwise the massless lever follows
+         * the roller and pushes with the spring force. */
         double pend = (yfree < m->y_ds ? p->w_jack_arm_m * ww : 0.0) - p->h_roller_arm_m * wh;
-        double felt = hc(pen, pend, p->jack_k, p->jack_p, p->jack_alpha);
         double spring = comp_r > 0.0 ? p->rep_preload_N + p->rep_k * comp_r : 0.0;
-        f->Fr = felt < spring ? felt : spring;
+        double elastic = hc(pen, 0.0, p->jack_k, p->jack_p, 0.0);
+        if (elastic < spring) {
+            double felt = hc(pen, pend, p->jack_k, p->jack_p, p->jack_alpha);
+            f->Fr = felt < spring ? felt : spring;
+        } else {
+            f->Fr = spring;
+        }
     }
     if (yfree > m->y_ds) {
         double c = yfree - m->y_ds;
@@ -169,6 +184,16 @@ static void eval_forces(const model *m, double t, const double y[], forces *f)
     f->db = rt * (f->D - Dc);
     double dbd = rt * (-Ls * wh + p->bc_gain * V);
     f->Fb = m->bc_armed ? hc(f->db, dbd, p->bc_k, p->bc_p, p->bc_alpha) : 0.0;
+    if (m->bc_caught && f->db < 0.0) {
+        /* held tail: friction resists it leaving, up to the hold force (stiff spring
+         * and damper on the separation, clipped at hold) */
+        double ten = -BC_HOLD_K * f->db - BC_HOLD_C * dbd;
+        if (ten < 0.0)
+            ten = 0.0;
+        if (ten > p->bc_hold_N)
+            ten = p->bc_hold_N;
+        f->Fb = -ten;
+    }
 
     /* damper */
     double rd = p->d_arm_m / Lf;
@@ -401,24 +426,37 @@ static void update_modes(model *m, double t, const double y[], vc_action_result 
     if (!m->bc_armed && f.X > engage && f.db < 0.0) {
         m->bc_armed = 1;
         *changed = 1;
-    } else if (m->bc_armed && f.X < engage && f.db <= 0.0) {
+    } else if (m->bc_armed && !m->bc_caught && f.X < engage && f.db <= 0.0) {
         m->bc_armed = 0;
         *changed = 1;
     }
+    /* caught: the tail has come to rest on the backcheck (pressed, slower than
+     * 1 mm/s); freed when the key rises by bc_release_m (or falls out of the path) */
+    double rt = p->h_tail_arm_m / p->h_strike_arm_m;
+    if (m->bc_armed && !m->bc_caught && f.db > 0.0 && fabs(rt * p->h_strike_arm_m * y[3]) < 1e-3) {
+        m->bc_caught = 1;
+        m->bc_X = f.X;
+        *changed = 1;
+        if (r->ev.n_catch < VC_ACTION_MAX_EVENTS)
+            r->ev.t_catch[r->ev.n_catch] = t;
+        r->ev.n_catch++;
+    } else if (m->bc_caught && (f.X < m->bc_X - p->bc_release_m || f.X < engage)) {
+        m->bc_caught = 0;
+        *changed = 1;
+    } else if (m->bc_caught && f.X > m->bc_X) {
+        m->bc_X = f.X;
+    }
 }
 
-static void track_events(const model *m, double t, const double y[], const forces *prev,
-                         const forces *f, vc_action_result *r)
+static void track_events(const model *m, double t, const forces *f, vc_action_result *r)
 {
     vc_action_events *ev = &r->ev;
-    (void)prev;
     if (f->Fs > ev->F_string_peak_N)
         ev->F_string_peak_N = f->Fs;
     if (f->D < ev->d_min_m)
         ev->d_min_m = f->D;
     if (ev->t_damper < 0.0 && f->Fd > 0.05 * m->p->d_mass_kg * G)
         ev->t_damper = t;
-    (void)y;
 }
 
 vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion *km,
@@ -487,8 +525,6 @@ vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion 
 
     const double Lf = p->key_front_arm_m, ra = p->key_actuator_arm_m;
     double t = 0.0, h = 1e-6;
-    forces fprev;
-    memset(&fprev, 0, sizeof fprev);
     int in_string = 0;
     for (int i = 0; i < n && st == VC_OK; i++) {
         double t_out = i * dt;
@@ -522,14 +558,7 @@ vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion 
             } else if (in_string && fs.ds <= 0.0) {
                 in_string = 0;
             }
-            if (m.bc_armed && fs.Fb > 0.0 && fprev.Fb <= 0.0) {
-                vc_action_events *ev = &r->ev;
-                if (ev->n_catch < VC_ACTION_MAX_EVENTS)
-                    ev->t_catch[ev->n_catch] = t;
-                ev->n_catch++;
-            }
-            track_events(&m, t, y, &fprev, &fs, r);
-            fprev = fs;
+            track_events(&m, t, &fs, r);
             if (changed) {
                 gsl_odeiv2_evolve_reset(d->e);
                 gsl_odeiv2_step_reset(d->s);

@@ -53,6 +53,8 @@ typedef struct {
     double bc_gain;              /* backcheck.gain: catch-line shift per unit of key-front release */
     double bc_arm_fraction;      /* backcheck.engage: key-dip fraction from which it is in the path */
     double bc_k, bc_p, bc_alpha; /* backcheck.*: leather contact at the hammer tail */
+    double bc_hold_N;            /* backcheck.hold: friction hold on a caught tail (tension limit) */
+    double bc_release_m;         /* backcheck.release: key-front rise that frees a caught hammer */
     /* [damper] */
     double d_mass_kg;            /* damper.mass: equivalent mass at the key contact */
     double d_arm_m;              /* damper.arm: key pivot to the damper lift point */

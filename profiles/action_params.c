@@ -62,6 +62,8 @@ static const param_row rows[] = {
     ROW("backcheck", "k", VC_DIM_NONE, bc_k),
     ROW("backcheck", "p", VC_DIM_NONE, bc_p),
     ROW("backcheck", "alpha", VC_DIM_NONE, bc_alpha),
+    ROW("backcheck", "hold", VC_DIM_FORCE, bc_hold_N),
+    ROW("backcheck", "release", VC_DIM_LENGTH, bc_release_m),
     ROW("damper", "mass", VC_DIM_MASS, d_mass_kg),
     ROW("damper", "arm", VC_DIM_LENGTH, d_arm_m),
     ROW("damper", "engage", VC_DIM_LENGTH, d_engage_m),
@@ -121,12 +123,14 @@ void vc_action_params_default(vc_action_params *p)
     p->bc_k = 2e4;
     p->bc_p = 1.5;
     p->bc_alpha = 3.0;
+    p->bc_hold_N = 0.5;
+    p->bc_release_m = 0.0003;
     p->d_mass_kg = 0.020;
     p->d_arm_m = 0.20;
     p->d_engage_m = 0.004;
     p->d_k = 5e6;
     p->d_p = 1.5;
-    p->d_alpha = 0.5;
+    p->d_alpha = 20.0;
     p->omega_eps = 2e-3;
     p->rtol = 1e-6;
     p->atol = 1e-9;
@@ -198,7 +202,8 @@ vc_status vc_action_validate(const vc_action_params *p, vc_error *err)
                                 rows[i].section, rows[i].key);
         int may_be_zero = strstr(rows[i].key, "alpha") || strstr(rows[i].key, "friction") ||
                           !strcmp(rows[i].key, "free_height") || !strcmp(rows[i].key, "balance") ||
-                          !strcmp(rows[i].key, "preload") || !strcmp(rows[i].section, "repetition");
+                          !strcmp(rows[i].key, "preload") || !strcmp(rows[i].section, "repetition") ||
+                          !strcmp(rows[i].key, "hold");
         if (strcmp(rows[i].key, "friction_regularisation") == 0)
             may_be_zero = 0;
         if (v < 0.0 && strcmp(rows[i].key, "balance") != 0 && strcmp(rows[i].key, "free_height") != 0)
