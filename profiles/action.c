@@ -44,15 +44,19 @@
  * (a fast but continuous release, so no event location is needed). Once u >= 1
  * the jack is out (e = 0) until the wippen is back below the button (u <= 0) with
  * the jack top clear of the roller (the double-escapement reset, seed 001 4.1.3).
- * Repetition lever: massless, its free top level with the jack top plus rep_free,
- * stopped by the drop screw at the roller height of the hammer at `drop`; it pushes
- * the roller with min(K_j d^p_j, preload + k (compression)) and loads the wippen
- * with that or, when resting on the drop screw, the spring force (continuous).
+ * Repetition lever: massless, its free top rep_free above the jack top, stopped by
+ * the drop screw at the roller height of the hammer at `drop`. While the roller's
+ * elastic felt force is below the spring force (preload + k compression) the lever
+ * sits on a stop and the felt (with its damping) carries the roller; otherwise the
+ * lever follows the roller and pushes with the spring force. The wippen carries that
+ * force or, when the lever rests on the drop screw, the spring force (continuous).
  * Friction: flange torques -T tanh(omega / omega_eps) (regularised Coulomb).
  *
  * Equations of motion:
  *   I_w omega_w' = F_c r_wc - (F_j + F_esc + F_rw) r_wj - (m d)_w g + T_fw
  *   I_h omega_h' = (F_j + F_r) r_hr - F_s L_s + F_b r_t - m_h g d_h cos(phi) + T_fh
+ *   (F_rw = F_r + F_screw: the repetition spring's reaction on the wippen; F_b < 0
+ *   while a caught tail is held)
  *   m_d v_d'     = F_d + F_dr - m_d g
  * Outputs: the action's force at the key front by virtual work,
  *   F_front_action = F_c r_c / L_f + F_b gain r_t / L_s + F_d r_d / L_f,
@@ -61,9 +65,10 @@
  *
  * Integration: GSL odeiv2 BDF (msbdf, variable order 1-5, A(alpha)-stable) with a
  * finite-difference Jacobian. Contact onsets need no events: for p > 1 the laws are
- * C1 at d = 0 and the step control resolves them. The two discrete states (jack
- * in/out, backcheck armed) switch only where their force is zero, checked after
- * every accepted step; the stepper is reset at each switch. */
+ * C1 at d = 0 and the step control resolves them. The discrete states (jack in/out,
+ * backcheck armed, tail caught) are checked after every accepted step and the
+ * stepper is reset at each switch; all switch where their force is zero except the
+ * release of a caught tail, which drops at most `hold` (a real friction release). */
 
 #define NY 6
 #define G VC_GRAVITY_M_PER_S2

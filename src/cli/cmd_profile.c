@@ -15,6 +15,7 @@ static const char USAGE[] =
     "                         [--action FILE.ini] [--dt S] [--plot F.png] [--json]\n"
     "       vcoil profile check FILE.csv... [--json] [--plot F.png] [--design D [--set S.K=V]...]\n"
     "                         [--paper] [--R OHM --Kf N/A] [--m-coil MASS] [--gravity G]\n"
+    "                         [--window N]\n"
     "gen: KIND is static-dip (full dip and release at 0.01 m/s), soft (a struck key held at\n"
     "  full dip, 0.2 s), double-blow (two strikes, 0.5 s), spring-escapement (paper 3.2: a\n"
     "  virtual spring disconnected at --escape-at, stiffness --spring-k) or custom (one\n"
@@ -28,6 +29,9 @@ static const char USAGE[] =
     "  E_j = R/Kf^2 times it is given for --design D (R, Kf and coil mass of the analytic\n"
     "  model), --paper (R 10.78 ohm, Kf 32.7 N/A, 70 g: Tables 1-2) or --R/--Kf.\n"
     "  --m-coil overrides the coil mass (default 70 g), --gravity the g of eq. 8 (9.80665).\n"
+    "  Non-uniform samples are resampled (Steffen monotone cubic) onto the median step;\n"
+    "  missing v and a come from the centred least-squares parabola over --window samples\n"
+    "  (odd, default: 2 ms worth, at least 5).\n"
     "  --plot draws F (and F_act), x, v and a against time, one curve per file.\n";
 
 #define PAPER_R_OHM 10.78
@@ -41,6 +45,7 @@ typedef struct {
     const char *out, *action, *plot, *design, *touch;
     double velocity, dt, spring_k, escape_at, m_coil, gravity, R, Kf;
     int have_velocity, have_m_coil, have_R, have_Kf, paper;
+    int window;
     int bad;
 } prof_opts;
 
@@ -70,6 +75,16 @@ static int on_opt(const char *name, const char *value, void *user)
         o->touch = value;
     else if (!strcmp(name, "--paper"))
         o->paper = 1;
+    else if (!strcmp(name, "--window")) {
+        char *end = NULL;
+        long w = strtol(value, &end, 10);
+        if (!end || *end || w < 5 || w > VC_LRF_MAX_WINDOW) {
+            fprintf(stderr, "vcoil: error: --window %s (expected 5 to %d samples)\n", value,
+                    VC_LRF_MAX_WINDOW);
+            return 1;
+        }
+        o->window = (int)w;
+    }
     else if (!strcmp(name, "--velocity")) {
         o->have_velocity = 1;
         return parse_qty(name, value, VC_DIM_VELOCITY, &o->velocity);
@@ -444,8 +459,12 @@ static int cmd_check(const vc_cli_common *c, const prof_opts *o)
     vc_profile *p[MAXF] = {0};
     int rc = VC_EXIT_OK;
     int n = c->n_pos;
+    vc_profile_opts po;
+    vc_profile_opts_default(&po);
+    if (o->window > 0)
+        po.deriv_window = o->window;
     for (int k = 0; k < n; k++) {
-        if (vc_profile_load(c->pos[k], NULL, &p[k], &err) != VC_OK) {
+        if (vc_profile_load(c->pos[k], &po, &p[k], &err) != VC_OK) {
             rc = vc_cli_fail(&err);
             goto done;
         }
@@ -493,7 +512,7 @@ int vc_cli_profile(int argc, char **argv)
     static const char *const own[] = {"-o",         "--action", "--plot",    "--design",
                                       "--touch",    "--velocity", "--dt",    "--spring-k",
                                       "--escape-at", "--m-coil", "--gravity", "--R",
-                                      "--Kf",       NULL};
+                                      "--Kf",       "--window", NULL};
     static const char *const flags[] = {"--paper", NULL};
     prof_opts o;
     memset(&o, 0, sizeof o);
