@@ -5,17 +5,24 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Touch parameters (assumed; chosen within the public figures: key speed up to
- * 0.6 m/s, seed 000 2.1.1; struck touches reach their speed within a few ms and
- * pressed ones accelerate over most of the dip, seed 001 4.1.4 / Goebl et al.). */
-#define STRUCK_RAMP_S 0.008    /* finger-key impact to full key speed */
-#define STRUCK_JUMP 0.6       /* fraction of the final speed reached at the impact */
+/* Touch parameters (assumed). Within the public figures (key speed up to 0.6 m/s,
+ * seed 000 2.1.1): a struck touch brings the key to 60 % of its final speed within
+ * 8 ms of the finger's impact and keeps accelerating to the key bed; a pressed one
+ * accelerates over 70 % of the dip (seed 001 4.1.4 after Goebl et al.). The speeds
+ * of soft and double-blow were calibrated so that, with the paper's actuator
+ * (R 10.78 ohm, Kf 32.7 N/A, 70 g), E_j lands on Table 1 (0.036 J, 0.11 J; measured
+ * 0.033 J and 0.104 J). The action model itself carries the mass of a 10 g hammer
+ * through a ratio of 5.2 (about 0.25 kg at the key front), so a key-front speed of
+ * 0.3 m/s already asks for 30 N at the capstan: the paper's profiles are softer
+ * touches than their names suggest, or its action lighter. */
+#define STRUCK_RAMP_S 0.008    /* finger-key impact to STRUCK_JUMP of the final speed */
+#define STRUCK_JUMP 0.6        /* fraction of the final speed reached at the impact */
 #define KEYBED_STOP_S 0.003    /* key stopping in the key-bed felt */
-#define SOFT_SPEED 0.3        /* soft: struck, key-front speed, m/s */
+#define SOFT_SPEED 0.30        /* soft: struck, key-front speed at the key bed, m/s */
 #define SOFT_T_END 0.20        /* soft: about 0.2 s (Table 1: E_j / P_j) */
 #define DB_SPEED1 0.33         /* double blow, first strike */
-#define DB_SPEED2 0.33         /* double blow, second strike */
-#define DB_T_END 0.50
+#define DB_SPEED2 0.33         /* double blow, second strike after a partial release */
+#define DB_T_END 0.50          /* double blow: about 0.5 s (Table 1: E_j / P_j) */
 #define STATIC_SPEED 0.01      /* static dip, seed 000 3.4 */
 
 static const char *const kind_names[VC_PROFILE_KIND_COUNT_] = {

@@ -9,8 +9,9 @@
 
 #include "core/csv.h"
 
-/* Invariants of a vc_profile: n >= 2, dt_s > 0, t_s[i] = t_s[0] + i dt_s exactly
- * as computed here, all five arrays of n finite values. */
+/* Invariants of a vc_profile: n >= 2, dt_s > 0, all five arrays of n finite values,
+ * t_s[i] = t_s[0] + i dt_s: computed so when resampled; kept as read when the input
+ * steps already agree to uniform_rtol (dt_s is then their mean). */
 
 void vc_profile_opts_default(vc_profile_opts *o)
 {

@@ -457,6 +457,30 @@ static void test_shipped_profiles(void **state)
     }
 }
 
+/* The attachment point only converts: a coil at the key front (arm L_f) sees twice
+ * the stroke and half the force of one at the capstan (arm L_f / 2), sample by sample. */
+static void test_actuator_arm(void **state)
+{
+    (void)state;
+    vc_action_params p;
+    vc_action_params_default(&p);
+    vc_action_result *a = NULL, *b = NULL;
+    assert_int_equal(vc_profile_generate(VC_PROFILE_SOFT, &p, NULL, &a, NULL), VC_OK);
+    double ratio = p.key_front_arm_m / p.key_actuator_arm_m;
+    p.key_actuator_arm_m = p.key_front_arm_m;
+    assert_int_equal(vc_profile_generate(VC_PROFILE_SOFT, &p, NULL, &b, NULL), VC_OK);
+    assert_int_equal(a->profile->n, b->profile->n);
+    for (int i = 0; i < a->profile->n; i++) {
+        assert_true(fabs(b->profile->F_N[i] * ratio - a->profile->F_N[i]) <=
+                    1e-12 * (1.0 + fabs(a->profile->F_N[i])));
+        assert_true(fabs(b->profile->x_m[i] - ratio * a->profile->x_m[i]) <= 1e-15);
+        assert_true(fabs(b->profile->a_m_per_s2[i] - ratio * a->profile->a_m_per_s2[i]) <=
+                    1e-12 * (1.0 + fabs(b->profile->a_m_per_s2[i])));
+    }
+    vc_action_result_free(&a);
+    vc_action_result_free(&b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -470,6 +494,7 @@ int main(void)
         cmocka_unit_test(test_ballistic_apex),
         cmocka_unit_test(test_builtin_figures),
         cmocka_unit_test(test_spring_escapement),
+        cmocka_unit_test(test_actuator_arm),
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_shipped_profiles),
     };
