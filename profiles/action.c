@@ -35,6 +35,8 @@
  *                    once the tail rests on it, friction holds it (tension up to
  *                    `hold`) until the key rises by `release` (seed 001 4.1.2-4.1.3)
  *   damper lift      d_d = (r_d / L_f)(X - X_d) - z_d;  damper rest d_r = -z_d
+ *   hammer rest rail d_r = D - blow - rail_gap (on the frame: catches a hammer that
+ *                    falls back faster than the key returns)
  * Escapement: the jack top trips out over `trip` of jack travel ending where the
  * hammer stands at the let-off distance (jack felt compressed by the hammer's
  * weight): u = (r_wj theta_w - y_lo + trip) / trip. While 0 < u < 1 the jack toe
@@ -54,7 +56,7 @@
  *
  * Equations of motion:
  *   I_w omega_w' = F_c r_wc - (F_j + F_esc + F_rw) r_wj - (m d)_w g + T_fw
- *   I_h omega_h' = (F_j + F_r) r_hr - F_s L_s + F_b r_t - m_h g d_h cos(phi) + T_fh
+ *   I_h omega_h' = (F_j + F_r) r_hr + (F_rail - F_s) L_s + F_b r_t - m_h g d_h cos(phi) + T_fh
  *   (F_rw = F_r + F_screw: the repetition spring's reaction on the wippen; F_b < 0
  *   while a caught tail is held)
  *   m_d v_d'     = F_d + F_dr - m_d g
@@ -98,7 +100,8 @@ typedef struct {
     double X, V, A;
     double Fc, Fj, Fesc, Fr, Fscrew, Fs, Fb, Fd, Fdr;
     double Tfw, Tfh;
-    double dc, dj, ds, db, dd, ddr;   /* penetrations */
+    double dc, dj, ds, db, dd, ddr, drail; /* penetrations */
+    double Frail;                     /* hammer rest rail (on the frame) */
     double u, e;
     double D;                         /* hammer-string distance */
     double front_action;
@@ -182,6 +185,8 @@ static void eval_forces(const model *m, double t, const double y[], forces *f)
     f->ds = Ls * (thh - m->th_hs);
     f->Fs = hc(f->ds, Ls * wh, p->str_k, p->str_p, p->str_alpha);
     f->D = p->h_blow_m - Ls * (thh - m->th_h0);
+    f->drail = f->D - p->h_blow_m - p->rail_gap_m;
+    f->Frail = hc(f->drail, -Ls * wh, p->rail_k, p->rail_p, p->rail_alpha);
 
     /* backcheck */
     double Dc = p->bc_check_m + p->bc_gain * (p->key_dip_m - X);
@@ -227,7 +232,8 @@ static void accelerations(const model *m, const double y[], const forces *f, dou
               p->w_mass_moment * G + f->Tfw) /
              p->w_inertia;
     acc[1] = ((f->Fj + f->Fr) * p->h_roller_arm_m - f->Fs * p->h_strike_arm_m +
-              f->Fb * p->h_tail_arm_m - p->h_mass_kg * G * p->h_com_arm_m * cos(hammer_phi(m, y[2])) +
+              (f->Fb * p->h_tail_arm_m + f->Frail * p->h_strike_arm_m) -
+              p->h_mass_kg * G * p->h_com_arm_m * cos(hammer_phi(m, y[2])) +
               f->Tfh) /
              p->h_inertia;
     acc[2] = (f->Fd + f->Fdr - p->d_mass_kg * G) / p->d_mass_kg;
@@ -297,6 +303,7 @@ static double energy(const model *m, const double y[], const forces *f)
     if (m->bc_armed)
         E += PE(f->db, p->bc_k, p->bc_p);
     E += PE(f->dd, p->d_k, p->d_p) + PE(f->ddr, p->d_k, p->d_p);
+    E += PE(f->drail, p->rail_k, p->rail_p);
 #undef PE
     return E;
 }

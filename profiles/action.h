@@ -36,6 +36,8 @@ typedef struct {
     double h_tail_arm_m;         /* hammer.tail_arm: flange to the tail (backcheck contact) */
     double h_blow_m;             /* hammer.blow: hammer-string distance at rest */
     double h_friction_Nm;        /* hammer.friction: flange friction torque */
+    double rail_gap_m;           /* hammer.rail_gap: hammer rest rail below the rest position (at the head) */
+    double rail_k, rail_p, rail_alpha; /* hammer.rail_*: its cushion */
     /* [jack] */
     double jack_k, jack_p, jack_alpha; /* jack.felt_*: roller felt on the jack */
     double letoff_m;             /* jack.letoff: hammer-string distance at escapement */

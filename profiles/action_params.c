@@ -43,6 +43,10 @@ static const param_row rows[] = {
     ROW("hammer", "tail_arm", VC_DIM_LENGTH, h_tail_arm_m),
     ROW("hammer", "blow", VC_DIM_LENGTH, h_blow_m),
     ROW("hammer", "friction", VC_DIM_TORQUE, h_friction_Nm),
+    ROW("hammer", "rail_gap", VC_DIM_LENGTH, rail_gap_m),
+    ROW("hammer", "rail_k", VC_DIM_NONE, rail_k),
+    ROW("hammer", "rail_p", VC_DIM_NONE, rail_p),
+    ROW("hammer", "rail_alpha", VC_DIM_NONE, rail_alpha),
     ROW("jack", "felt_k", VC_DIM_NONE, jack_k),
     ROW("jack", "felt_p", VC_DIM_NONE, jack_p),
     ROW("jack", "felt_alpha", VC_DIM_NONE, jack_alpha),
@@ -104,6 +108,10 @@ void vc_action_params_default(vc_action_params *p)
     p->h_tail_arm_m = 0.115;
     p->h_blow_m = 0.046;
     p->h_friction_Nm = 1.5e-3;
+    p->rail_gap_m = 0.0005;
+    p->rail_k = 5e5;
+    p->rail_p = 1.5;
+    p->rail_alpha = 5.0;
     p->jack_k = 5e8;
     p->jack_p = 2.0;
     p->jack_alpha = 20.0;
@@ -222,7 +230,8 @@ vc_status vc_action_validate(const vc_action_params *p, vc_error *err)
                             "key.bottom and damper.engage must lie within key.dip");
     if (p->bc_arm_fraction >= 1.0)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "backcheck.engage must be below 1");
-    if (p->cap_p < 1.0 || p->jack_p < 1.0 || p->str_p < 1.0 || p->bc_p < 1.0 || p->d_p < 1.0)
+    if (p->cap_p < 1.0 || p->jack_p < 1.0 || p->str_p < 1.0 || p->bc_p < 1.0 || p->d_p < 1.0 ||
+        p->rail_p < 1.0)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "contact exponents must be >= 1 (C1 contact onset)");
     return VC_OK;

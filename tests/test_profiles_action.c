@@ -219,6 +219,7 @@ static void conservative(vc_action_params *p)
 {
     vc_action_params_default(p);
     p->cap_alpha = p->jack_alpha = p->str_alpha = p->bc_alpha = p->d_alpha = 0.0;
+    p->rail_alpha = 0.0;
     p->w_friction_Nm = p->h_friction_Nm = p->key_friction_N = 0.0;
     p->esc_friction = 0.0;
     p->rep_preload_N = p->rep_k = 0.0;
