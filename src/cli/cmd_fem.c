@@ -1,0 +1,301 @@
+/* cmd_fem.c - `vcoil fem DESIGN`: one magnetostatic solve of the actuator (paper
+ * 2.5.2) with its figures: SPEC.md keys, the |B| map with flux lines, VTK. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "actuator/actuator.h"
+#include "cli/cli.h"
+#include "core/plot.h"
+#include "core/units.h"
+#include "fem/fem.h"
+
+static const char USAGE[] =
+    "usage: vcoil fem DESIGN [--symmetry quarter|half|full] [--current A|design] [--position X]\n"
+    "                 [--vtk F.vtu] [--plot F.png] [--set S.K=V]... [--json]\n"
+    "One nonlinear magnetostatic solve (A_z, first-order triangles, Newton with CHOLMOD):\n"
+    "gap field, iron saturation, force on the coil and its Maxwell-stress cross-check, Kf, L.\n"
+    "--current A    current through coil.turns turns (design: the one at coil.j_design)\n"
+    "--position X   coil displacement along +y (half and full models)\n"
+    "--plot F.png   filled |B| map with flux lines over the geometry\n";
+
+typedef struct {
+    int symmetry;
+    double current, position;
+    int current_design;
+    const char *vtk, *plot;
+} fem_opts;
+
+static int on_opt(const char *name, const char *value, void *user)
+{
+    fem_opts *o = user;
+    vc_error err;
+    vc_error_clear(&err);
+    if (strcmp(name, "--symmetry") == 0) {
+        vc_symmetry s;
+        if (vc_symmetry_parse(value, &s) != VC_OK) {
+            fprintf(stderr, "vcoil: error: --symmetry: '%s' is not quarter, half or full\n", value);
+            return 1;
+        }
+        o->symmetry = (int)s;
+    } else if (strcmp(name, "--current") == 0) {
+        if (strcmp(value, "design") == 0) {
+            o->current_design = 1;
+        } else if (vc_units_parse(value, VC_DIM_CURRENT, &o->current, &err) != VC_OK) {
+            fprintf(stderr, "vcoil: error: --current: %s\n", err.msg);
+            return 1;
+        }
+    } else if (strcmp(name, "--position") == 0) {
+        if (vc_units_parse(value, VC_DIM_LENGTH, &o->position, &err) != VC_OK) {
+            fprintf(stderr, "vcoil: error: --position: %s\n", err.msg);
+            return 1;
+        }
+    } else if (strcmp(name, "--vtk") == 0) {
+        o->vtk = value;
+    } else if (strcmp(name, "--plot") == 0) {
+        o->plot = value;
+    }
+    return 0;
+}
+
+/* Region interfaces and the modelled boundary as segments (for the plot outline):
+ * every triangle edge whose neighbour is in another region or absent. */
+typedef struct {
+    int a, b, tri;
+} edge_rec;
+
+static int edge_cmp(const void *x, const void *y)
+{
+    const edge_rec *e = x, *f = y;
+    if (e->a != f->a)
+        return e->a < f->a ? -1 : 1;
+    return (e->b > f->b) - (e->b < f->b);
+}
+
+static double *outline(const vc_mesh *m, int *n_seg)
+{
+    size_t ne = (size_t)m->n_tri * 3;
+    edge_rec *e = malloc(ne * sizeof *e);
+    double *seg = malloc(ne * 4 * sizeof *seg);
+    *n_seg = 0;
+    if (!e || !seg) {
+        free(e);
+        free(seg);
+        return NULL;
+    }
+    for (int t = 0; t < m->n_tri; t++)
+        for (int k = 0; k < 3; k++) {
+            int a = m->tri[3 * t + k], b = m->tri[3 * t + (k + 1) % 3];
+            e[3 * t + k] = (edge_rec){a < b ? a : b, a < b ? b : a, t};
+        }
+    qsort(e, ne, sizeof *e, edge_cmp);
+    for (size_t i = 0; i < ne;) {
+        size_t j = i + 1;
+        while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
+            j++;
+        int boundary = j - i == 1;
+        int interface = j - i == 2 && m->tri_region[e[i].tri] != m->tri_region[e[i + 1].tri];
+        if (boundary || interface) {
+            double *q = &seg[4 * (*n_seg)++];
+            q[0] = m->xy[2 * e[i].a];
+            q[1] = m->xy[2 * e[i].a + 1];
+            q[2] = m->xy[2 * e[i].b];
+            q[3] = m->xy[2 * e[i].b + 1];
+        }
+        i = j;
+    }
+    free(e);
+    return seg;
+}
+
+static vc_status plot_field(const char *path, vc_fem_actuator *act, const vc_mesh_geom *g,
+                            const char *title, vc_error *err)
+{
+    vc_fem *f = vc_fem_actuator_engine(act);
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    /* frame: the device and a margin of air, within the modelled part */
+    double X = 1.35 * (g->coil_thickness / 2 + g->coil_clearance + g->magnet_thickness + g->iron_thickness);
+    double Y = 1.25 * fmax(g->iron_height / 2, fmax(g->magnet_gap / 2 + g->magnet_height,
+                                                    g->coil_window / 2 + g->coil_height + fabs(g->position)));
+    double x0 = g->symmetry == VC_SYM_FULL ? -X : 0, y0 = g->symmetry == VC_SYM_QUARTER ? 0 : -Y;
+    int nx = 300, ny = (int)(300 * (Y - y0) / (X - x0));
+    if (ny < 50)
+        ny = 50;
+    if (ny > 900)
+        ny = 900;
+    double *B = malloc((size_t)nx * (size_t)ny * sizeof *B), *A = malloc((size_t)nx * (size_t)ny * sizeof *A);
+    int ns = 0;
+    double *seg = outline(m, &ns);
+    vc_status st = VC_OK;
+    if (!B || !A || !seg)
+        st = vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
+    if (st == VC_OK)
+        st = vc_fem_sample_grid(f, x0, X, nx, y0, Y, ny, B, A, err);
+    /* keep the outline segments inside the frame */
+    int k = 0;
+    for (int i = 0; seg && i < ns; i++) {
+        double *q = &seg[4 * i];
+        if (fmax(q[0], q[2]) <= X * 1.0001 && fmax(q[1], q[3]) <= Y * 1.0001 &&
+            fmin(q[0], q[2]) >= x0 - 1e-12 && fmin(q[1], q[3]) >= y0 - 1e-12)
+            memmove(&seg[4 * k++], q, 4 * sizeof *q);
+    }
+    if (st == VC_OK) {
+        vc_field_plot fp = {nx, ny, x0, X, y0, Y, B, A, 24, seg, k, 1e3, "mm", "|B| (T)", title,
+                            900, 0, "x", "y", 0};
+        fp.height_px = (int)(900 * (Y - y0) / (X - x0) * 0.9) + 150;
+        if (fp.height_px < 500)
+            fp.height_px = 500;
+        if (fp.height_px > 1600)
+            fp.height_px = 1600;
+        st = vc_plot_field(path, &fp, err);
+    }
+    free(B);
+    free(A);
+    free(seg);
+    return st;
+}
+
+int vc_cli_fem(int argc, char **argv)
+{
+    static const char *const own[] = {"--symmetry", "--current", "--position", "--vtk", "--plot", NULL};
+    vc_cli_common c;
+    fem_opts o = {-1, 0, 0, 0, NULL, NULL};
+    int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &o);
+    if (rc)
+        return rc;
+    if (c.help) {
+        fputs(USAGE, stdout);
+        return VC_EXIT_OK;
+    }
+    if (c.n_pos != 1) {
+        fputs(USAGE, stderr);
+        return VC_EXIT_USAGE;
+    }
+    vc_design_file *df = NULL;
+    rc = vc_cli_load_design(c.pos[0], &c, &df);
+    if (rc)
+        return rc;
+    const vc_design *d = &df->d;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_fem_actuator *act = NULL;
+    vc_fem_actuator_out out;
+    memset(&out, 0, sizeof out);
+    vc_actuator_params p;
+    double hb, lb;
+    vc_actuator_params_from_design(d, &p, &hb, &lb);
+    vc_actuator a;
+    vc_status st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, &err);
+    vc_fem_actuator_in in;
+    vc_fem_actuator_in_default(&in);
+    char iron[600];
+    if (strchr(d->iron.material, '/'))
+        snprintf(iron, sizeof iron, "%s", d->iron.material);
+    else
+        snprintf(iron, sizeof iron, "data/materials/%s.csv", d->iron.material);
+    if (st == VC_OK)
+        st = vc_cli_mesh_geom(d, o.position, o.symmetry, &in.geom, &err);
+    if (st == VC_OK && in.geom.symmetry == VC_SYM_QUARTER && o.position != 0)
+        st = vc_error_set(&err, VC_ERR_USAGE, NULL, 0,
+                          "--position needs --symmetry half or full (the quarter model has the coil at rest)");
+    in.mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / 3.14159265358979323846;
+    in.mesh.size_scale = d->fem.size_scale;
+    in.iron_path = iron;
+    in.Br_T = d->magnet.br_T;
+    in.mu_rec = d->magnet.mu_rec;
+    in.turns = a.N;
+    in.current_A = o.current_design ? a.i_design_A : o.current;
+    in.length_m = d->coil.length_m;
+    in.open_boundary = d->fem.outer == 1;
+    in.corner_exclude_m = d->fem.corner_distance_m;
+    in.solve.rtol = d->fem.newton_tol;
+    in.solve.max_newton = d->fem.newton_max_iter;
+    if (st == VC_OK) {
+        fprintf(stderr, "fem: meshing and solving the %s model (%s iron, %s boundary)...\n",
+                vc_symmetry_str(in.geom.symmetry), d->iron.material, in.open_boundary ? "open" : "box");
+        st = vc_fem_actuator_solve(&in, &out, &act, vc_cli_log, NULL, &err);
+    }
+    if (st == VC_OK && o.vtk) {
+        const vc_mesh *m = vc_fem_actuator_mesh(act);
+        double *nb = malloc((size_t)m->n_nodes * sizeof *nb), *cb = malloc((size_t)m->n_tri * sizeof *cb);
+        if (!nb || !cb) {
+            st = vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        } else {
+            vc_fem_node_absB(vc_fem_actuator_engine(act), nb);
+            vc_fem_element_absB(vc_fem_actuator_engine(act), cb);
+            st = vc_mesh_write_vtu(m, o.vtk, "absB_T", nb, "absB_T", cb, &err);
+        }
+        free(nb);
+        free(cb);
+    }
+    if (st == VC_OK && o.plot) {
+        char title[200];
+        snprintf(title, sizeof title, "|B| and flux lines, %s model, %.4g mm iron%s", vc_symmetry_str(in.geom.symmetry),
+                 d->iron.thickness_m * 1e3, in.current_A != 0 && in.geom.symmetry != VC_SYM_QUARTER ? ", with coil current" : ", magnets");
+        st = plot_field(o.plot, act, &in.geom, title, &err);
+    }
+    if (st != VC_OK) {
+        vc_fem_actuator_free(&act);
+        vc_design_free(&df);
+        return vc_cli_fail(&err);
+    }
+    FILE *hum = c.json ? stderr : stdout;
+    fprintf(hum, "FEM of %s (%s model, %d nodes, %d triangles; mesh %.3f s, solve %.3f s)\n", c.pos[0],
+            vc_symmetry_str(in.geom.symmetry), out.nodes, out.triangles, out.mesh_s, out.solve_s);
+    fprintf(hum, "  Newton                   %d iterations, relative residual %.2e\n", out.newton_iterations,
+            out.residual);
+    fprintf(hum, "  gap field                mean Bx over the upper bundle %.4f T, at its centre %.4f T\n",
+            out.B_gap_mean_T, out.B_gap_center_T);
+    fprintf(hum, "                           analytic (%s, ideal iron) %.4f T: FEM is %.1f %% lower\n",
+            vc_b_formula_str(p.b_formula), a.B_T, 100 * (1 - out.B_gap_mean_T / a.B_T));
+    fprintf(hum, "  iron |B|                 wall section at y = 0: %.3f T (mesh-independent)\n", out.B_wall_mid_T);
+    fprintf(hum, "                           peak %.3f T more than %.3g mm from corners (mesh-independent)\n",
+            out.B_iron_far_max_T, in.corner_exclude_m * 1e3);
+    fprintf(hum, "                           peak element %.3f T at (%.2f, %.2f) mm (grows with refinement at corners)\n",
+            out.B_iron_max_T, out.B_iron_max_xy_m[0] * 1e3, out.B_iron_max_xy_m[1] * 1e3);
+    fprintf(hum, "  force constant Kf        %.4f N/A (N = %.0f, l = %.4g mm)\n", out.Kf_N_per_A, in.turns,
+            in.length_m * 1e3);
+    fprintf(hum, "                           Lorentz %.4f N/A, Maxwell stress %.4f N/A\n", out.Kf_lorentz_N_per_A,
+            out.Kf_stress_N_per_A);
+    if (in.current_A != 0)
+        fprintf(hum, "  force at %.4g A           %.4f N (Lorentz), %.4f N (Maxwell stress)\n", in.current_A,
+                out.force_N, out.force_stress_N);
+    fprintf(hum, "  inductance L             %.4f mH (flux linkage), %.4f mH (energy); analytic estimate %.4f mH\n",
+            out.L_H * 1e3, out.L_energy_H * 1e3, a.L_H * 1e3);
+    if (c.json) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddStringToObject(j, "symmetry", vc_symmetry_str(in.geom.symmetry));
+        cJSON_AddNumberToObject(j, "nodes", out.nodes);
+        cJSON_AddNumberToObject(j, "triangles", out.triangles);
+        cJSON_AddNumberToObject(j, "newton_iterations", out.newton_iterations);
+        vc_cli_json_num(j, "residual", out.residual);
+        vc_cli_json_num(j, "B_gap_mean_T", out.B_gap_mean_T);
+        vc_cli_json_num(j, "B_gap_center_T", out.B_gap_center_T);
+        vc_cli_json_num(j, "B_gap_analytic_T", a.B_T);
+        vc_cli_json_num(j, "B_iron_max_T", out.B_iron_max_T);
+        cJSON *xy = cJSON_AddArrayToObject(j, "B_iron_max_xy_m");
+        cJSON_AddItemToArray(xy, cJSON_CreateNumber(out.B_iron_max_xy_m[0]));
+        cJSON_AddItemToArray(xy, cJSON_CreateNumber(out.B_iron_max_xy_m[1]));
+        vc_cli_json_num(j, "B_iron_far_max_T", out.B_iron_far_max_T);
+        vc_cli_json_num(j, "B_wall_mid_T", out.B_wall_mid_T);
+        vc_cli_json_num(j, "current_A", in.current_A);
+        vc_cli_json_num(j, "force_N", out.force_N);
+        vc_cli_json_num(j, "force_stress_N", out.force_stress_N);
+        vc_cli_json_num(j, "Kf_N_per_A", out.Kf_N_per_A);
+        vc_cli_json_num(j, "Kf_lorentz_N_per_A", out.Kf_lorentz_N_per_A);
+        vc_cli_json_num(j, "Kf_stress_N_per_A", out.Kf_stress_N_per_A);
+        vc_cli_json_num(j, "L_H", out.L_H);
+        vc_cli_json_num(j, "L_energy_H", out.L_energy_H);
+        vc_cli_json_num(j, "flux_linkage_Wb", out.flux_linkage_Wb);
+        vc_cli_json_num(j, "N_turns", in.turns);
+        vc_cli_json_num(j, "mesh_s", out.mesh_s);
+        vc_cli_json_num(j, "solve_s", out.solve_s);
+        vc_fem_actuator_free(&act);
+        vc_design_free(&df);
+        return vc_cli_print_json(j);
+    }
+    vc_fem_actuator_free(&act);
+    vc_design_free(&df);
+    return VC_EXIT_OK;
+}
