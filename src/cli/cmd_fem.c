@@ -258,9 +258,12 @@ int vc_cli_fem(int argc, char **argv)
             in.length_m * 1e3);
     fprintf(hum, "                           Lorentz %.4f N/A, Maxwell stress %.4f N/A\n", out.Kf_lorentz_N_per_A,
             out.Kf_stress_N_per_A);
-    if (in.current_A != 0)
-        fprintf(hum, "  force at %.4g A           %.4f N (Lorentz), %.4f N (Maxwell stress)\n", in.current_A,
-                out.force_N, out.force_stress_N);
+    if (in.current_A != 0) {
+        char label[64];
+        snprintf(label, sizeof label, "force at %.4g A", in.current_A);
+        fprintf(hum, "  %-24s %.4f N (Lorentz), %.4f N (Maxwell stress)\n", label, out.force_N,
+                out.force_stress_N);
+    }
     fprintf(hum, "  inductance L             %.4f mH (flux linkage), %.4f mH (energy); analytic estimate %.4f mH\n",
             out.L_H * 1e3, out.L_energy_H * 1e3, a.L_H * 1e3);
     if (c.json) {
