@@ -14,8 +14,10 @@ test: deps
 asan: deps
 	@$(INNER) BUILD=build-asan SAN=1 test
 
+# Its own build: CGAL's start-up check of the FPU rounding mode fails under
+# valgrind, which does not emulate directed rounding, so it is disabled there.
 valgrind: deps
-	@$(INNER) valgrind
+	@$(INNER) BUILD=build-vg VALGRIND=1 valgrind
 
 run: deps
 	@$(INNER) run
@@ -30,7 +32,7 @@ readme: deps
 	@$(INNER) readme
 
 clean:
-	rm -rf build build-asan build-fuzz out
+	rm -rf build build-asan build-fuzz build-vg out
 
 # pkg-config module:Debian package, then packages without a .pc file checked by
 # dpkg. Everything DESIGN.md lists is installed now so later work never edits this.

@@ -30,6 +30,9 @@ endif
 CPPFLAGS = -Isrc -I. -I/usr/include/suitesparse $(PKG_CFLAGS) -D_POSIX_C_SOURCE=200809L
 CFLAGS = -std=c11 $(OPT) $(WARN) $(WERROR) -MMD -MP
 CXXFLAGS = -std=c++17 $(OPT) -Wall -Wextra $(WERROR) -frounding-math -MMD -MP
+ifeq ($(VALGRIND),1)
+CXXFLAGS += -DCGAL_DISABLE_ROUNDING_MATH_CHECK
+endif
 LDLIBS = $(PKG_LIBS) -lcholmod -lsuitesparseconfig -lm -lstdc++
 LDFLAGS = $(filter -fsanitize=%,$(OPT))
 
