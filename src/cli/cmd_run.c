@@ -1,8 +1,12 @@
-/* cmd_run.c - `vcoil run DESIGN -o DIR`: the pipeline, stage by stage, into DIR.
- * Stages that exist today: the effective design and the analytic model. */
+/* cmd_run.c - `vcoil run DESIGN -o DIR`: the whole pipeline, stage by stage, into
+ * DIR. Each stage is the sub-command a user would run (same code, same output
+ * files), called in-process with its JSON captured; DIR/results.json gathers them
+ * and DIR/report.html shows them with the figures. */
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "actuator/actuator.h"
 #include "cli/cli.h"
@@ -10,8 +14,10 @@
 
 static const char USAGE[] =
     "usage: vcoil run DESIGN -o DIR [--set S.K=V]... [--json]\n"
-    "Runs the pipeline on DESIGN and writes DIR/results.json, DIR/design.ini (the\n"
-    "effective design) and DIR/report.html. Stages: analytic model.\n";
+    "Runs the pipeline on DESIGN into DIR: the effective design (design.ini), the analytic\n"
+    "model, the force profiles of optim.profiles (CSV and plots), the presizing with both\n"
+    "solvers (size_map.png, size_history.png), the FEM verification at the design\n"
+    "(fem_field.png, fem.vtu), then results.json and report.html.\n";
 
 typedef struct {
     const char *out;
@@ -25,28 +31,119 @@ static int on_opt(const char *name, const char *value, void *user)
     return 0;
 }
 
-static int write_report(const char *path, const char *design, const vc_actuator *a,
-                        const vc_actuator_params *p, vc_error *err)
+/* Run a sub-command with `--json` and return its parsed stdout (NULL on failure,
+ * *rc its exit code). Its stderr (human summary, progress) goes to ours. */
+static cJSON *stage(int (*cmd)(int, char **), const char *const *args, int nargs,
+                    const vc_cli_common *c, int *rc)
+{
+    char *argv[96];
+    int n = 0;
+    for (int i = 0; i < nargs && n < 80; i++)
+        argv[n++] = (char *)args[i];
+    for (int i = 0; i < c->n_sets && n < 94; i++) {
+        argv[n++] = (char *)"--set";
+        argv[n++] = (char *)c->sets[i];
+    }
+    argv[n++] = (char *)"--json";
+    argv[n] = NULL;
+    char tmp[] = "/tmp/vcoil_stage_XXXXXX";
+    int fd = mkstemp(tmp);
+    if (fd < 0) {
+        *rc = VC_EXIT_NUMERIC;
+        return NULL;
+    }
+    fflush(stdout);
+    int saved = dup(STDOUT_FILENO);
+    dup2(fd, STDOUT_FILENO);
+    close(fd);
+    *rc = cmd(n, argv);
+    fflush(stdout);
+    dup2(saved, STDOUT_FILENO);
+    close(saved);
+    char *text = NULL;
+    vc_error err;
+    cJSON *j = NULL;
+    if (*rc == VC_EXIT_OK && vc_file_read_all(tmp, &text, NULL, &err) == VC_OK)
+        j = cJSON_Parse(text);
+    free(text);
+    unlink(tmp);
+    return j;
+}
+
+static double jnum(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    return cJSON_IsNumber(v) ? v->valuedouble : 0.0 / 0.0;
+}
+
+static void row(FILE *fp, const char *name, const char *fmt, double v)
+{
+    fprintf(fp, "<tr><th>%s</th><td>", name);
+    fprintf(fp, fmt, v);
+    fprintf(fp, "</td></tr>\n");
+}
+
+static int write_report(const char *path, const char *design, const cJSON *root, vc_error *err)
 {
     vc_afile f;
     if (vc_afile_open(&f, path, &design, 1, err) != VC_OK)
         return -1;
     FILE *fp = f.fp;
     fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
-                "<style>body{font-family:sans-serif;max-width:50em;margin:2em auto}"
-                "td,th{padding:2px 10px;text-align:left}</style></head><body>\n");
-    fprintf(fp, "<h1>vcoil report</h1>\n<p>Design: <code>%s</code></p>\n", design);
-    fprintf(fp, "<h2>Analytic actuator (paper 2.5)</h2>\n<table>\n");
-    fprintf(fp, "<tr><th>gap e</th><td>%.4g mm</td></tr>\n", a->e_m * 1e3);
-    fprintf(fp, "<tr><th>magnet thickness D</th><td>%.4g mm</td></tr>\n", a->D_m * 1e3);
-    fprintf(fp, "<tr><th>gap field B (%s)</th><td>%.4g T</td></tr>\n",
-            vc_b_formula_str(p->b_formula), a->B_T);
-    fprintf(fp, "<tr><th>turns N</th><td>%.6g</td></tr>\n", a->N);
-    fprintf(fp, "<tr><th>resistance R</th><td>%.4g ohm</td></tr>\n", a->R_ohm);
-    fprintf(fp, "<tr><th>coil mass</th><td>%.4g g</td></tr>\n", a->mass_kg * 1e3);
-    fprintf(fp, "<tr><th>force constant Kf</th><td>%.4g N/A</td></tr>\n", a->Kf_N_per_A);
-    fprintf(fp, "<tr><th>inductance L (estimate)</th><td>%.4g mH</td></tr>\n", a->L_H * 1e3);
-    fprintf(fp, "</table>\n</body></html>\n");
+                "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
+                "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
+    fprintf(fp, "<h1>vcoil report</h1>\n<p>Design: <code>%s</code> (effective values in "
+                "<a href=\"design.ini\">design.ini</a>, all numbers in "
+                "<a href=\"results.json\">results.json</a>)</p>\n",
+            design);
+    const cJSON *m = cJSON_GetObjectItem(root, "model");
+    if (m) {
+        fprintf(fp, "<h2>Analytic actuator (paper 2.5)</h2>\n<table>\n");
+        row(fp, "gap e", "%.4g mm", jnum(m, "e_m") * 1e3);
+        row(fp, "magnet thickness D", "%.4g mm", jnum(m, "D_m") * 1e3);
+        row(fp, "gap field B (analytic)", "%.4g T", jnum(m, "B_gap_T"));
+        row(fp, "turns N", "%.6g", jnum(m, "N_turns"));
+        row(fp, "resistance R", "%.4g ohm", jnum(m, "R_ohm"));
+        row(fp, "coil mass", "%.4g g", jnum(m, "mass_kg") * 1e3);
+        row(fp, "force constant Kf", "%.4g N/A", jnum(m, "Kf_N_per_A"));
+        row(fp, "inductance L (estimate)", "%.4g mH", jnum(m, "L_H") * 1e3);
+        fprintf(fp, "</table>\n");
+    }
+    const cJSON *s = cJSON_GetObjectItem(root, "size");
+    if (s) {
+        fprintf(fp, "<h2>Presizing (paper 2.5.1, Table 1)</h2>\n<table>\n<tr><th>profile</th><th>solver</th>"
+                    "<th>h_b mm</th><th>l_b mm</th><th>E_j J</th><th>P_j W</th><th>mass g</th>"
+                    "<th>evaluations</th></tr>\n");
+        const cJSON *pr;
+        cJSON_ArrayForEach(pr, cJSON_GetObjectItem(s, "profiles"))
+        {
+            for (int k = 0; k < 2; k++) {
+                const cJSON *o = cJSON_GetObjectItem(pr, k ? "nlopt" : "ipopt");
+                if (!o)
+                    continue;
+                fprintf(fp, "<tr><td>%s</td><td>%s</td><td>%.3f</td><td>%.3f</td><td>%.4g</td><td>%.4g</td>"
+                            "<td>%.4g</td><td>%.0f</td></tr>\n",
+                        cJSON_GetObjectItem(pr, "name")->valuestring, k ? "NLopt" : "Ipopt",
+                        jnum(o, "h_b_m") * 1e3, jnum(o, "l_b_m") * 1e3, jnum(o, "E_j_J"),
+                        jnum(o, "P_j_mean_W"), jnum(o, "mass_kg") * 1e3, jnum(o, "evaluations"));
+            }
+        }
+        fprintf(fp, "</table>\n<p><img src=\"size_map.png\" alt=\"E_j map\"></p>\n"
+                    "<p><img src=\"size_history.png\" alt=\"convergence\"></p>\n");
+    }
+    const cJSON *fe = cJSON_GetObjectItem(root, "fem");
+    if (fe) {
+        fprintf(fp, "<h2>FEM verification (paper 2.5.2)</h2>\n<table>\n");
+        row(fp, "mean gap field over the upper bundle", "%.4f T", jnum(fe, "B_gap_mean_T"));
+        row(fp, "analytic gap field", "%.4f T", jnum(fe, "B_gap_analytic_T"));
+        row(fp, "iron |B| across the wall at y = 0", "%.3f T", jnum(fe, "B_wall_mid_T"));
+        row(fp, "force constant Kf (FEM)", "%.4f N/A", jnum(fe, "Kf_N_per_A"));
+        row(fp, "force at the design current (Lorentz)", "%.4f N", jnum(fe, "force_N"));
+        row(fp, "same by Maxwell stress", "%.4f N", jnum(fe, "force_stress_N"));
+        row(fp, "inductance L (FEM, active length)", "%.4f mH", jnum(fe, "L_H") * 1e3);
+        fprintf(fp, "</table>\n<p><img src=\"fem_field.png\" alt=\"field map\"></p>\n");
+    }
+    fprintf(fp, "</body></html>\n");
     return vc_afile_commit(&f, err) == VC_OK ? 0 : -1;
 }
 
@@ -73,25 +170,12 @@ int vc_cli_run(int argc, char **argv)
         return rc;
     vc_error err;
     vc_error_clear(&err);
-    char path[1200];
-    cJSON *root = NULL;
+    char path[1200], p2[1200], p3[1200];
+    cJSON *root = cJSON_CreateObject();
     char *ini = NULL;
+    cJSON_AddStringToObject(root, "design", design);
     if (vc_mkdir_p(o.out, &err) != VC_OK)
         goto fail;
-
-    fprintf(stderr, "[1/1] analytic model\n");
-    vc_actuator_params p;
-    double h_b, l_b;
-    vc_actuator_params_from_design(&df->d, &p, &h_b, &l_b);
-    vc_actuator a;
-    if (vc_actuator_eval(&p, h_b, l_b, &a, NULL, NULL, &err) != VC_OK) {
-        snprintf(err.file, sizeof err.file, "%s", design);
-        goto fail;
-    }
-    root = cJSON_CreateObject();
-    cJSON_AddStringToObject(root, "design", design);
-    cJSON_AddItemToObject(root, "model", vc_cli_model_json(df, &a, &p));
-
     ini = vc_design_to_ini(df);
     if (!ini) {
         vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
@@ -104,8 +188,35 @@ int vc_cli_run(int argc, char **argv)
     }
     if (vc_file_write_all(path, ini, strlen(ini), &err) != VC_OK)
         goto fail;
+
+    enum { N_STAGES = 3 };
+    fprintf(stderr, "[1/%d] analytic model\n", N_STAGES);
+    const char *a_model[] = {"model", design};
+    cJSON *j = stage(vc_cli_model, a_model, 2, &c, &rc);
+    if (!j)
+        goto stage_failed;
+    cJSON_AddItemToObject(root, "model", j);
+
+    fprintf(stderr, "[2/%d] presizing (Ipopt and NLopt)\n", N_STAGES);
+    snprintf(path, sizeof path, "%s/size_map.png", o.out);
+    snprintf(p2, sizeof p2, "%s/size_history.png", o.out);
+    const char *a_size[] = {"size", design, "--optimizer", "both", "--plot", path, "--history", p2};
+    j = stage(vc_cli_size, a_size, 8, &c, &rc);
+    if (!j)
+        goto stage_failed;
+    cJSON_AddItemToObject(root, "size", j);
+
+    fprintf(stderr, "[3/%d] FEM verification at the design (magnets and coil current)\n", N_STAGES);
+    snprintf(path, sizeof path, "%s/fem_field.png", o.out);
+    snprintf(p3, sizeof p3, "%s/fem.vtu", o.out);
+    const char *a_fem[] = {"fem", design, "--current", "design", "--plot", path, "--vtk", p3};
+    j = stage(vc_cli_fem, a_fem, 8, &c, &rc);
+    if (!j)
+        goto stage_failed;
+    cJSON_AddItemToObject(root, "fem", j);
+
     snprintf(path, sizeof path, "%s/report.html", o.out);
-    if (write_report(path, design, &a, &p, &err) != 0)
+    if (write_report(path, design, root, &err) != 0)
         goto fail;
     char *text = cJSON_Print(root);
     if (!text) {
@@ -119,13 +230,17 @@ int vc_cli_run(int argc, char **argv)
     cJSON_free(text);
     if (s != VC_OK)
         goto fail;
-    fprintf(stderr, "wrote %s/results.json, %s/design.ini, %s/report.html\n", o.out, o.out, o.out);
-    fprintf(stderr, "R = %.4g ohm, Kf = %.4g N/A, B = %.4g T, mass = %.4g g, L = %.4g mH\n", a.R_ohm,
-            a.Kf_N_per_A, a.B_T, a.mass_kg * 1e3, a.L_H * 1e3);
+    fprintf(stderr, "wrote %s/results.json and %s/report.html with its figures\n", o.out, o.out);
     cJSON_Delete(root);
     free(ini);
     vc_design_free(&df);
     return VC_EXIT_OK;
+stage_failed:
+    fprintf(stderr, "vcoil: error: run stopped: a stage failed (exit %d); see the message above\n", rc);
+    cJSON_Delete(root);
+    free(ini);
+    vc_design_free(&df);
+    return rc ? rc : VC_EXIT_NUMERIC;
 fail:
     cJSON_Delete(root);
     free(ini);
