@@ -33,6 +33,8 @@ typedef struct {
     double j_peak_max_A_per_m2, j_rms_max_A_per_m2; /* bundle densities N i / (h_b l_b) */
     double V_peak_max_V, I_peak_max_A;              /* with N from the fill factor and wire */
     double g_m_per_s2;        /* gravity term of eq. 8 (+9.81 for the paper's coil) */
+    double rate_window_s;     /* window of the di/dt in the voltage: one control period
+                                 (0: neighbouring samples) */
     vc_objective_kind objective;
 } vc_sizing_limits;
 

@@ -37,6 +37,7 @@ void vc_sizing_limits_from_design(const vc_design *d, vc_sizing_limits *lim)
     lim->I_peak_max_A = d->limits.current_peak_max_A;
     lim->g_m_per_s2 = VC_G0;
     lim->objective = (vc_objective_kind)d->optim.objective;
+    lim->rate_window_s = 1.0 / d->control.update_rate_Hz;
 }
 
 void vc_sizing_free(vc_sizing **s)
@@ -49,12 +50,26 @@ void vc_sizing_free(vc_sizing **s)
     *s = NULL;
 }
 
-/* d/dt by central differences (one-sided at the ends) on a non-uniform grid. */
-static void derivative(const double *t, const double *y, int n, double *dy)
+/* d/dt as the secant over a window of `window_s` centred on each sample (clipped
+ * at the ends; at least the neighbouring samples). The drive's L di/dt term is
+ * taken over one control period: the firmware updates its reference at that rate
+ * (paper 2.1.1, eq. 9), so a force step faster than the period is not a voltage
+ * the drive is asked for, and the sampled profile's sub-period spikes (felt
+ * contacts) would otherwise dominate the peak voltage. */
+static void derivative(const double *t, const double *y, int n, double window_s, double *dy)
 {
+    int a = 0, b = 0;
     for (int i = 0; i < n; i++) {
-        int a = i > 0 ? i - 1 : 0, b = i < n - 1 ? i + 1 : n - 1;
-        dy[i] = (y[b] - y[a]) / (t[b] - t[a]);
+        while (a < i && t[i] - t[a + 1] >= 0.5 * window_s)
+            a++;
+        if (a > i)
+            a = i;
+        if (b < i)
+            b = i;
+        while (b < n - 1 && t[b] - t[i] < 0.5 * window_s)
+            b++;
+        int lo = a < i ? a : (i > 0 ? i - 1 : 0), hi = b > i ? b : (i < n - 1 ? i + 1 : n - 1);
+        dy[i] = (y[hi] - y[lo]) / (t[hi] - t[lo]);
     }
 }
 
@@ -115,8 +130,8 @@ vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *pr
             q->G[i] = (sp->a_m_per_s2 ? sp->a_m_per_s2[i] : 0) + G0;
             q->v[i] = sp->v_m_per_s ? sp->v_m_per_s[i] : 0;
         }
-        derivative(q->t, q->F, n, q->dF);
-        derivative(q->t, q->G, n, q->dG);
+        derivative(q->t, q->F, n, lim->rate_window_s, q->dF);
+        derivative(q->t, q->G, n, lim->rate_window_s, q->dG);
         /* trapezoidal integrals of F^2, F G and G^2 */
         for (int i = 0; i + 1 < n; i++) {
             double h = q->t[i + 1] - q->t[i];

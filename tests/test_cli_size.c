@@ -167,6 +167,33 @@ static void test_size_pareto(void **state)
     free(err);
 }
 
+/* The paper's case (2.6): its built-in profiles, 0.33 mm wire and N = 218 keep
+ * within 2 A and 15 V; and both solvers agree on the default design. */
+static void test_size_paper_case(void **state)
+{
+    (void)state;
+    char *out, *err;
+    assert_int_equal(vcoil("size " DESIGN " --optimizer both --json", &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    cJSON *dc = cJSON_GetObjectItem(j, "design_coil");
+    assert_true(num(dc, "N_turns") == 218 && vc_test_reldiff(num(dc, "wire_d_m"), 0.33e-3) < 1e-12);
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(dc, "feasible")));
+    assert_true(num(dc, "V_peak_V") <= 15 && num(dc, "i_peak_A") <= 2);
+    cJSON *pr;
+    int n = 0;
+    cJSON_ArrayForEach(pr, cJSON_GetObjectItem(j, "profiles"))
+    {
+        assert_true(num(pr, "E_j_relative_difference") < 1e-4);
+        n++;
+    }
+    assert_int_equal(n, 2);
+    assert_true(num(cJSON_GetObjectItem(j, "combined"), "E_j_relative_difference") < 1e-4);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -174,6 +201,7 @@ int main(void)
         cmocka_unit_test(test_size_infeasible),
         cmocka_unit_test(test_size_sweep),
         cmocka_unit_test(test_size_pareto),
+        cmocka_unit_test(test_size_paper_case),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -324,6 +324,39 @@ static void test_wire(void **state)
     vc_sizing_free(&s);
 }
 
+/* The voltage's L di/dt is taken over one control period: a force step of dF in
+ * one sample gives di/dt = dF / (Kf window) at the step, so with no motion and no
+ * gravity V_peak = R dF / Kf + L dF / (Kf window) exactly (the step sample sees
+ * both the full current and the secant over the window). */
+static void test_rate_window(void **state)
+{
+    (void)state;
+    enum { N = 2001 };
+    static double t[N], F[N], zero[N];
+    for (int i = 0; i < N; i++) {
+        t[i] = i * 1e-4;
+        F[i] = i >= 1000 ? 10.0 : 0.0;
+        zero[i] = 0;
+    }
+    vc_sizing_profile sp = {"step", N, t, F, zero, zero, 1};
+    vc_actuator_params p = params(0.014);
+    vc_sizing_limits l = limits();
+    l.g_m_per_s2 = 0;
+    for (int k = 0; k < 2; k++) {
+        l.rate_window_s = k ? 1e-3 : 0;
+        vc_sizing *s = NULL;
+        vc_error err;
+        assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+        vc_wire_choice w;
+        assert_int_equal(vc_wire_eval(s, 0.0198, 0.0021, 0.33e-3, 0.368e-3, 218, 15, 2, 0, &w, &err), VC_OK);
+        double win = k ? 1e-3 : 2e-4; /* no window: the two neighbouring samples */
+        double expect = w.R_ohm * 10 / w.Kf_N_per_A + w.L_H * 10 / (w.Kf_N_per_A * win);
+        if (vc_test_reldiff(w.V_peak_V, expect) > 1e-9)
+            fail_msg("window %g s: V_peak %.10g, expected %.10g", win, w.V_peak_V, expect);
+        vc_sizing_free(&s);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -332,6 +365,7 @@ int main(void)
         cmocka_unit_test(test_solvers_agree),
         cmocka_unit_test(test_infeasible),
         cmocka_unit_test(test_wire),
+        cmocka_unit_test(test_rate_window),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

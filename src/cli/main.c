@@ -13,6 +13,7 @@ typedef struct {
 static const command COMMANDS[] = {
     {"design", vc_cli_design, "design show DESIGN | design schema: the effective design, every key"},
     {"model", vc_cli_model, "model DESIGN: the analytic actuator (D, e, B, N, R, mass, Kf, L)"},
+    {"profile", vc_cli_profile, "profile gen KIND -o F.csv | profile check F.csv: force profiles"},
     {"mesh", vc_cli_mesh, "mesh DESIGN -o FILE.msh [--vtk F.vtu]: the cross-section mesh"},
     {"fem", vc_cli_fem, "fem DESIGN [--current A] [--plot F.png]: one magnetostatic solve"},
     {"size", vc_cli_size, "size DESIGN [--profile F]...: presizing optimisation, turns and wire"},
