@@ -109,6 +109,28 @@ static int write_report(const char *path, const char *design, const cJSON *root,
         row(fp, "inductance L (estimate)", "%.4g mH", jnum(m, "L_H") * 1e3);
         fprintf(fp, "</table>\n");
     }
+    const cJSON *pl = cJSON_GetObjectItem(root, "profiles");
+    if (pl && cJSON_GetArraySize(pl) > 0) {
+        fprintf(fp, "<h2>Force profiles (paper Fig. 10)</h2>\n<table>\n<tr><th>profile</th><th>duration s</th>"
+                    "<th>F peak N</th><th>F rms N</th><th>peak dF/dt N/ms</th><th>v peak m/s</th>"
+                    "<th>int F_act^2 dt N^2 s</th><th>E_j at the design J</th></tr>\n");
+        const cJSON *q;
+        cJSON_ArrayForEach(q, pl)
+        {
+            fprintf(fp, "<tr><td>%s</td><td>%.3g</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>%.3g</td>"
+                        "<td>%.4g</td><td>%.4g</td></tr>\n",
+                    cJSON_GetObjectItem(q, "name")->valuestring, jnum(q, "duration_s"), jnum(q, "F_peak_N"),
+                    jnum(q, "F_rms_N"), jnum(q, "dFdt_peak_N_per_s") * 1e-3, jnum(q, "v_peak_m_per_s"),
+                    jnum(q, "F_act_sq_integral_N2s"), jnum(q, "E_j_J"));
+        }
+        fprintf(fp, "</table>\n");
+        cJSON_ArrayForEach(q, pl)
+        {
+            const cJSON *img = cJSON_GetObjectItem(q, "plot");
+            if (cJSON_IsString(img))
+                fprintf(fp, "<p><img src=\"%s\" alt=\"profile\"></p>\n", img->valuestring);
+        }
+    }
     const cJSON *s = cJSON_GetObjectItem(root, "size");
     if (s) {
         fprintf(fp, "<h2>Presizing (paper 2.5.1, Table 1)</h2>\n<table>\n<tr><th>profile</th><th>solver</th>"
@@ -189,7 +211,7 @@ int vc_cli_run(int argc, char **argv)
     if (vc_file_write_all(path, ini, strlen(ini), &err) != VC_OK)
         goto fail;
 
-    enum { N_STAGES = 3 };
+    enum { N_STAGES = 4 };
     fprintf(stderr, "[1/%d] analytic model\n", N_STAGES);
     const char *a_model[] = {"model", design};
     cJSON *j = stage(vc_cli_model, a_model, 2, &c, &rc);
@@ -197,16 +219,60 @@ int vc_cli_run(int argc, char **argv)
         goto stage_failed;
     cJSON_AddItemToObject(root, "model", j);
 
-    fprintf(stderr, "[2/%d] presizing (Ipopt and NLopt)\n", N_STAGES);
+    /* the profiles the sizing uses: built-in kinds are generated into DIR (so the
+     * run is reproducible from its own files), CSVs are checked where they are */
+    fprintf(stderr, "[2/%d] force profiles (%s)\n", N_STAGES, df->d.optim.profiles);
+    cJSON *jp = cJSON_AddArrayToObject(root, "profiles");
+    char list[VC_DESIGN_STR], used[8192] = "";
+    snprintf(list, sizeof list, "%s", df->d.optim.profiles);
+    int np = 0;
+    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        while (*tok == ' ')
+            tok++;
+        char csv[1200], png[1200];
+        const char *src = tok;
+        if (!strchr(tok, '/') && !strstr(tok, ".csv")) {
+            snprintf(csv, sizeof csv, "%s/profile_%s.csv", o.out, tok);
+            const char *a_gen[] = {"profile", "gen", tok, "-o", csv};
+            cJSON *jg = stage(vc_cli_profile, a_gen, 5, &(vc_cli_common){0}, &rc);
+            if (!jg)
+                goto stage_failed;
+            cJSON_Delete(jg);
+            src = csv;
+        }
+        const char *base = strrchr(tok, '/');
+        snprintf(png, sizeof png, "%s/profile_%.200s.png", o.out, base ? base + 1 : tok);
+        const char *a_chk[] = {"profile", "check", src, "--plot", png, "--design", design};
+        cJSON *jc = stage(vc_cli_profile, a_chk, 7, &c, &rc);
+        if (!jc)
+            goto stage_failed;
+        cJSON_AddStringToObject(jc, "name", tok);
+        cJSON_AddStringToObject(jc, "plot", png + strlen(o.out) + 1);
+        cJSON_AddItemToArray(jp, jc);
+        size_t u = strlen(used);
+        if (u + strlen(src) + 2 >= sizeof used) {
+            vc_error_set(&err, VC_ERR_INPUT, design, 0, "optim.profiles: too many or too long names");
+            goto fail;
+        }
+        snprintf(used + u, sizeof used - u, "%s%s", np++ ? "," : "", src);
+    }
+
+    fprintf(stderr, "[3/%d] presizing (Ipopt and NLopt)\n", N_STAGES);
     snprintf(path, sizeof path, "%s/size_map.png", o.out);
     snprintf(p2, sizeof p2, "%s/size_history.png", o.out);
+    /* the sizing reads the profiles just written, as optim.profiles */
+    vc_cli_common cs = c;
+    char set_prof[8192 + 32];
+    snprintf(set_prof, sizeof set_prof, "optim.profiles=%s", used);
+    if (cs.n_sets < VC_CLI_MAX_SETS)
+        cs.sets[cs.n_sets++] = set_prof;
     const char *a_size[] = {"size", design, "--optimizer", "both", "--plot", path, "--history", p2};
-    j = stage(vc_cli_size, a_size, 8, &c, &rc);
+    j = stage(vc_cli_size, a_size, 8, &cs, &rc);
     if (!j)
         goto stage_failed;
     cJSON_AddItemToObject(root, "size", j);
 
-    fprintf(stderr, "[3/%d] FEM verification at the design (magnets and coil current)\n", N_STAGES);
+    fprintf(stderr, "[4/%d] FEM verification at the design (magnets and coil current)\n", N_STAGES);
     snprintf(path, sizeof path, "%s/fem_field.png", o.out);
     snprintf(p3, sizeof p3, "%s/fem.vtu", o.out);
     const char *a_fem[] = {"fem", design, "--current", "design", "--plot", path, "--vtk", p3};
