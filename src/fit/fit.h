@@ -1,0 +1,152 @@
+/* fit.h - bench fits of a built actuator (paper 3.1, Table 2, Figs. 6, 7, 15, 16):
+ * Kf, R, L, joint (R, L, Kf), Kf(x) and the Hall-pair calibration, each with 95 %
+ * intervals, outlier handling, and the write-back of fitted values into a design.
+ *
+ * Every fit reads a record (columns borrowed from a vc_csv or from arrays), checks
+ * that it has enough points and that the regressors are excited, and fills a
+ * vc_fit_result: parameters with standard errors and t intervals, residual RMS,
+ * R^2, points used, outliers rejected (with their source lines), and the series a
+ * plot of data, fit and residuals needs. The library never prints: warnings (a
+ * poorly conditioned dynamic record) go to the options' logger and to flags. */
+#ifndef VC_FIT_FIT_H
+#define VC_FIT_FIT_H
+
+#include "core/csv.h"
+#include "core/error.h"
+
+typedef enum {
+    VC_FIT_KF = 0,   /* i_A,F_N            F = Kf i + F0 (robust) */
+    VC_FIT_R,        /* i_A,V_V [T_degC]   V = R i + V0 (robust), R at 20 degC with T */
+    VC_FIT_L,        /* t_s,V_V,i_A        blocked-coil step, i = (V/R)(1 - exp(-(t-t0)R/L)) */
+    VC_FIT_DYNAMIC,  /* t_s,V_V,i_A,x_m    V = R i + L di/dt + Kf dx/dt (eq. 4) */
+    VC_FIT_KFX,      /* x_m,i_A,F_N        F = i Kf(x) [+ F0], Kf(x) polynomial (BIC order) */
+    VC_FIT_HALL,     /* x_m,U_front_V,U_rear_V  x = k (U_f^2 - U_r^2) + x0 (eq. 2) */
+    VC_FIT_KIND_COUNT_
+} vc_fit_kind;
+const char *vc_fit_kind_str(vc_fit_kind k);
+/* Kind by name ("kf"), -1 when unknown. */
+int vc_fit_kind_parse(const char *name);
+/* Required column names of a kind, NULL-terminated, in vc_fit_data.col order. */
+const char *const *vc_fit_columns(vc_fit_kind k);
+
+enum { VC_FIT_MAX_PARAMS = 10, VC_FIT_MAX_ORDER = 8 };
+
+typedef struct {
+    double confidence;   /* interval level, 0.95 */
+    int robust;          /* 1: bisquare detection of outliers (kf, r, kfx, hall) */
+    double tune;         /* bisquare tuning constant, 4.685 (95 % Gaussian efficiency) */
+    int max_iter;        /* cap of the robust and the nonlinear iterations, 200 */
+    double alpha_per_K;  /* r: temperature coefficient of the wire, copper 0.00393 */
+    double t_ref_K;      /* r: reference temperature, 293.15 K */
+    int filter_window;   /* dynamic: regression-filter window in samples (odd), 0: ~1 ms */
+    double cond_warn;    /* dynamic: warn above this condition number, 30 */
+    int kfx_max_order;   /* kfx: highest polynomial order tried, 6 */
+    double kfx_limit;    /* kfx: stroke limit where Kf falls to this fraction of the centre, 0.82 */
+    int hall_order;      /* hall: order of the higher-order map, 0: BIC over 2..5 */
+    vc_log_fn log;       /* warnings (may be NULL) */
+    void *log_user;
+} vc_fit_options;
+void vc_fit_options_default(vc_fit_options *o);
+
+/* A record: column k holds col[k][j * stride], j = 0..n-1 (borrowed). line[j] is
+ * the source line of row j (NULL: rows are numbered from header_line + 1). temp
+ * (fit r only, may be NULL) is the coil temperature in kelvin. */
+typedef struct {
+    const char *file;
+    int header_line;
+    int n;
+    int stride;
+    const double *col[4];
+    const double *temp;
+    const int *line;
+} vc_fit_data;
+
+/* Borrow the kind's columns from a CSV (order free, extra columns allowed); for
+ * r an optional `T_degC` column becomes temp via tbuf (n values, caller frees). */
+vc_status vc_fit_data_from_csv(vc_fit_kind k, const vc_csv *c, vc_fit_data *d, double **tbuf,
+                               vc_error *err);
+
+/* One fitted quantity. name and unit form the JSON key (`Kf` + `N_per_A`). */
+typedef struct {
+    char name[16];
+    char unit[16];
+    double value, se, lo, hi;
+} vc_fit_param;
+
+typedef struct {
+    vc_fit_kind kind;
+    int n_rows;            /* rows in the record */
+    int n_points;          /* rows used in the final fit */
+    int n_outliers;        /* rows rejected as outliers */
+    int *outlier_line;     /* their source lines (n_outliers) */
+    double r2;             /* coefficient of determination of the final fit */
+    double rms;            /* residual RMS, in resid_unit */
+    double dof;            /* residual degrees of freedom */
+    char resid_unit[16];
+    int n_params;
+    vc_fit_param param[VC_FIT_MAX_PARAMS];
+    struct { int have_temp; double t_mean_K; } r;
+    struct { double v_step_V, tau_s; int iterations; } l;
+    struct {
+        int window;              /* regression-filter window (samples) */
+        double cond;             /* condition number of [E[i], D[i], D[x]], unit-norm columns */
+        int ill_conditioned;     /* cond > cond_warn */
+        double sigma_i_A, sigma_x_m; /* white-noise levels estimated from the record */
+        double noise_ratio;      /* residual RMS / what that noise explains (about 1) */
+    } dyn;
+    struct {
+        int order, offset_fitted;
+        double coef[VC_FIT_MAX_ORDER + 1];   /* Kf(x) = sum coef[j] (x - x_mid)^j */
+        double x_mid, bic[VC_FIT_MAX_ORDER + 1];
+        double x_min, x_max, x_center, i_mean_A;
+        double limit;                         /* fraction of the centre value */
+        int limit_lo_found, limit_hi_found;   /* 0: beyond the measured stroke */
+        double x_limit_lo, x_limit_hi;
+    } kfx;
+    struct {
+        double range_m;             /* x_max - x_min of the reference */
+        double max_dev_pct;         /* linear map, % of range */
+        int order;                  /* higher-order map x = sum coef[j] s^j */
+        double coef[VC_FIT_MAX_ORDER + 1];
+        double max_dev_hi_pct;      /* higher-order map, % of range */
+    } hall;
+    /* Plot series, n_rows each in row order: abscissa, observation, fit (fit2: the
+     * hall higher-order map, else NULL), 1 for rows used. */
+    double *x, *y, *yfit, *yfit2;
+    int *used;
+    const char *xlabel, *ylabel;
+} vc_fit_result;
+
+/* Run a fit. *out owned by the caller (vc_fit_result_free). VC_ERR_INPUT (with the
+ * file and line) for too few points or a regressor that is not excited;
+ * VC_ERR_NUMERIC for a fit that did not converge within max_iter. */
+vc_status vc_fit_run(vc_fit_kind k, const vc_fit_data *d, const vc_fit_options *o,
+                     vc_fit_result **out, vc_error *err);
+void vc_fit_result_free(vc_fit_result **r);
+/* Parameter by name, NULL if absent. */
+const vc_fit_param *vc_fit_param_get(const vc_fit_result *r, const char *name);
+/* kfx: the fitted Kf at position x (N/A). */
+double vc_fit_kfx_eval(const vc_fit_result *r, double x_m);
+
+/* Kf from force (fit kf) against Kf from back-EMF (fit dynamic): 1 N/A = 1 V s/m. */
+typedef struct {
+    double diff, diff_se, lo, hi;   /* force minus back-EMF, N/A, with its interval */
+    double rel_diff;                /* diff / mean of the two */
+    double z, p_value;              /* two-sided test of equality (normal) */
+    int agree;                      /* p_value >= 1 - confidence */
+} vc_fit_comparison;
+void vc_fit_compare(const vc_fit_param *force, const vc_fit_param *emf, double confidence,
+                    vc_fit_comparison *out);
+
+/* Write-back: the design keys a fit sets (plant.kf, plant.r, plant.l); fills up to
+ * 3 "section.key" names and values (SI) and returns their count (0: none). */
+int vc_fit_design_keys(const vc_fit_result *r, const char *keys[3], double values[3]);
+/* Return a malloc'd copy of INI text with each key set to its value (replaced in
+ * place, or added to its section, which is created at the end when missing);
+ * every other line and comment is kept. note becomes the changed lines' comment. */
+char *vc_fit_update_ini(const char *text, int n, const char *const *keys,
+                        const double *values, const char *note);
+/* `dir/name.ini` -> `dir/name.fitted.ini` into buf. */
+void vc_fit_update_path(const char *design, char *buf, int size);
+
+#endif
