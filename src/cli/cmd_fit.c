@@ -183,7 +183,7 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
         break;
     case VC_FIT_KFX:
         fprintf(fp, "  order %d (BIC over 0..%d)%s, current %.4g A, stroke %.4g..%.4g mm\n",
-                r->kfx.order, VC_FIT_MAX_ORDER,
+                r->kfx.order, r->kfx.order_max,
                 r->kfx.offset_fitted ? ", offset F0 fitted" : ", offset F0 = 0 (one current)",
                 r->kfx.i_mean_A, r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
         fprintf(fp, "  centre (maximum Kf) at x = %.4g mm\n", r->kfx.x_center * 1e3);
@@ -277,6 +277,7 @@ static cJSON *result_json(const char *path, const vc_fit_result *r, double conf)
     case VC_FIT_KFX:
         cJSON_AddNumberToObject(o, "order", r->kfx.order);
         cJSON_AddStringToObject(o, "order_criterion", "BIC");
+        cJSON_AddNumberToObject(o, "order_max", r->kfx.order_max);
         cJSON_AddBoolToObject(o, "offset_fitted", r->kfx.offset_fitted);
         vc_cli_json_num(o, "i_mean_A", r->kfx.i_mean_A);
         vc_cli_json_num(o, "x_min_m", r->kfx.x_min);
@@ -326,12 +327,13 @@ static int plot_result(const char *png, const char *path, const vc_fit_result *r
         xs = 1e3;
         xl = "time t (ms)";
     }
-    double *buf = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1) * 8);
+    double *buf = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1) * 10);
     if (!buf)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the plot");
     double *x = buf, *y = buf + n, *f = buf + 2 * n, *res = buf + 3 * n, *ox = buf + 4 * n,
-           *oy = buf + 5 * n, *f2 = buf + 6 * n, *res2 = buf + 7 * n;
-    int no = 0;
+           *oy = buf + 5 * n, *f2 = buf + 6 * n, *res2 = buf + 7 * n, *ux = buf + 8 * n,
+           *ur = buf + 9 * n;
+    int no = 0, nu = 0;
     /* sort-free: fits are drawn in row order, which is monotone for every kind but hall
      * fast records, where the map is drawn as points */
     double range = r->kind == VC_FIT_HALL ? r->hall.range_m : 1.0;
@@ -348,6 +350,10 @@ static int plot_result(const char *png, const char *path, const vc_fit_result *r
             ox[no] = x[j];
             oy[no] = y[j];
             no++;
+        } else {
+            ux[nu] = x[j];
+            ur[nu] = res[j];
+            nu++;
         }
     }
     int dense = n > 400;
@@ -356,13 +362,16 @@ static int plot_result(const char *png, const char *path, const vc_fit_result *r
     int ntop = 0;
     top[ntop++] = (vc_series){"data", x, y, n, dense ? VC_LINE_SOLID : VC_LINE_POINTS, 1};
     top[ntop++] = (vc_series){"fit", x, f, n, fit_style, 3};
+    /* l and dynamic leave rows unfitted (before the step, filter ends), not outliers */
+    if (r->kind == VC_FIT_L || r->kind == VC_FIT_DYNAMIC)
+        no = 0;
     if (no > 0)
         top[ntop++] = (vc_series){"outliers", ox, oy, no, VC_LINE_POINTS, 2};
     if (r->yfit2)
         top[ntop++] = (vc_series){"higher-order map", x, f2, n, VC_LINE_POINTS, 4};
     vc_series bot[2] = {
-        {r->kind == VC_FIT_HALL ? "linear map" : "residual", x, res, n,
-         dense ? VC_LINE_SOLID : VC_LINE_POINTS, 1},
+        {r->kind == VC_FIT_HALL ? "linear map" : "residual (points used)", ux, ur, nu,
+         dense && r->kind != VC_FIT_HALL ? VC_LINE_SOLID : VC_LINE_POINTS, 1},
         {"higher-order map", x, res2, n, VC_LINE_POINTS, 4},
     };
     char rl[64];

@@ -95,7 +95,7 @@ typedef struct {
         double noise_ratio;      /* residual RMS / what that noise explains (about 1) */
     } dyn;
     struct {
-        int order, offset_fitted;
+        int order, order_max, offset_fitted; /* chosen and highest order tried */
         double coef[VC_FIT_MAX_ORDER + 1];   /* Kf(x) = sum coef[j] (x - x_mid)^j */
         double x_mid, bic[VC_FIT_MAX_ORDER + 1];
         double x_min, x_max, x_center, i_mean_A;

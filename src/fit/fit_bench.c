@@ -303,6 +303,9 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
         used[j] = 1;
     }
     fit_finish(r, d, &lf, used, err);
+    /* the samples before the step are data, not fitted: shown, not counted */
+    for (int j = 0; j < first; j++)
+        used[j] = 0;
     r->n_outliers = 0;
     snprintf(r->resid_unit, sizeof r->resid_unit, "A");
     r->xlabel = "time t (s)";

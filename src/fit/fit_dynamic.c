@@ -434,8 +434,9 @@ vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resu
             r->yfit[j] = lf.coef[0] * I[j] + lf.coef[1] * di[j] + lf.coef[2] * v[j];
         }
     }
+    /* rows outside the filter's full windows are not fitted (they are not outliers) */
     for (int j = 0; j < n; j++)
-        r->used[j] = 1;
+        r->used[j] = j - M - 1 >= 0 && j - M - 1 < m;
     r->n_points = lf.n_used;
     r->n_outliers = 0;
     r->r2 = lf.r2;

@@ -205,6 +205,7 @@ vc_status fit_kfx(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result *
     if (offset)
         fit_add_param(r, "F0", "N", lf.coef[order + 1], sqrt(lf.cov[(p - 1) * p + p - 1]), tq);
     r->kfx.order = order;
+    r->kfx.order_max = omax;
     r->kfx.offset_fitted = offset;
     r->kfx.x_mid = xm;
     for (int q = 0; q <= order; q++)
@@ -396,7 +397,7 @@ vc_status fit_hall(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result 
     }
     r->hall.max_dev_hi_pct = 100.0 * dev2 / r->hall.range_m;
     snprintf(r->resid_unit, sizeof r->resid_unit, "m");
-    r->xlabel = "U_front^2 - U_rear^2 (V^2)";
+    r->xlabel = "s = Ufront^2 - Urear^2 (V^2)";
     r->ylabel = "reference position x (m)";
     *out = r;
     r = NULL;
