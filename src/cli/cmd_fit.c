@@ -180,6 +180,9 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
                 r->dyn.window, r->dyn.cond,
                 r->dyn.ill_conditioned ? " (POORLY CONDITIONED: terms not excited independently)"
                                        : "");
+        fprintf(fp, "  sensor noise from the record: i %.3g mA, x %.3g um RMS (corrected for); "
+                    "residual / noise model %.3g\n",
+                r->dyn.sigma_i_A * 1e3, r->dyn.sigma_x_m * 1e6, r->dyn.noise_ratio);
         break;
     case VC_FIT_KFX:
         fprintf(fp, "  order %d (BIC over 0..%d)%s, current %.4g A, stroke %.4g..%.4g mm\n",
@@ -273,6 +276,9 @@ static cJSON *result_json(const char *path, const vc_fit_result *r, double conf)
         cJSON_AddNumberToObject(o, "filter_window", r->dyn.window);
         vc_cli_json_num(o, "condition_number", r->dyn.cond);
         cJSON_AddBoolToObject(o, "ill_conditioned", r->dyn.ill_conditioned);
+        vc_cli_json_num(o, "noise_i_A", r->dyn.sigma_i_A);
+        vc_cli_json_num(o, "noise_x_m", r->dyn.sigma_x_m);
+        vc_cli_json_num(o, "noise_ratio", r->dyn.noise_ratio);
         break;
     case VC_FIT_KFX:
         cJSON_AddNumberToObject(o, "order", r->kfx.order);

@@ -318,13 +318,20 @@ static int gb_sample(int which, gb_record *r, const char **name, const char **co
                    "synthetic: 8 Hz, 5.5 mm, laser lag 3 ms, noise 2 mV and 5 um; seed 1006";
         rc = gb_hall(g, 1000, 1, 2e-3, 5e-6, r);
         break;
+    case 7:
+        *name = "dynamic_free_coil.csv";
+        *comment = "the coil moves with its own current (v = 0.2 m/s per A plus a 0.05 mm "
+                   "wobble), 10 kHz: a poorly conditioned record; synthetic: as dynamic.csv; "
+                   "seed 1007";
+        rc = gb_dynamic(g, t, 1500, 1e4, 10e-3, 0.5e-3, 1e-6, 1, r);
+        break;
     default: break;
     }
     gsl_rng_free(g);
     return rc;
 }
 
-enum { GB_N_SAMPLES = 7 };
+enum { GB_N_SAMPLES = 8 };
 
 #ifdef VC_GEN_BENCH_MAIN
 int main(int argc, char **argv)
