@@ -300,8 +300,9 @@ vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resu
     if ((st = fit_linear(X, y, m, 3, 0, o, used, &lf, err)) != VC_OK)
         goto cleanup;
     /* Errors in variables: the filtered regressors carry the sensors' noise, which
-     * biases least squares towards zero by about var(noise)/var(signal) (1e-3 for
-     * 1 um on x at 10 kHz over 11 samples, 3 % for 10 um at 23 kHz). Corrected least
+     * biases least squares towards zero by about var(noise)/var(signal), more where
+     * the regressors correlate (measured: 6e-4 on Kf for 1 um on x at 10 kHz over 11
+     * samples, 3 standard errors for the sample record). Corrected least
      * squares (Fuller, Measurement Error Models, 1987, 2.2): beta = (X'X - m S_uu)^-1 X'y,
      * S_uu the regressor-noise covariance, diagonal here since E is symmetric and D
      * antisymmetric: (s_i^2 sum s_q^2, s_i^2 sum d_q^2, s_x^2 sum d_q^2), with the
