@@ -496,6 +496,19 @@ static void test_kfx_limit_and_order(void **state)
     assert_true(fabs(r->kfx.x_limit_lo - xl) < 0.1e-3);
     assert_true(fabs(r->kfx.x_limit_hi - xh) < 0.1e-3);
     assert_true(fabs(vc_fit_kfx_eval(r, 0.3e-3) - gb_kfx_truth(&GB_PAPER, 0.3e-3)) < 0.05);
+    assert_false(r->kfx.offset_fitted);
+    vc_fit_result_free(&r);
+    /* at +-0.5 A the weight offset F0 is separable and recovered */
+    for (int j = 0; j < rec.n; j += 2) {
+        rec.d[3 * j + 1] = -0.5;
+        rec.d[3 * j + 2] = -0.5 * gb_kfx_truth(&GB_PAPER, rec.d[3 * j]) + gsl_ran_gaussian(g, 0.01);
+    }
+    for (int j = 0; j < rec.n; j++)
+        rec.d[3 * j + 2] += GB_PAPER.f0_N;
+    r = fit_rec(VC_FIT_KFX, &rec, &o);
+    assert_true(r->kfx.offset_fitted);
+    assert_covers(r, "F0", GB_PAPER.f0_N);
+    assert_covers(r, "Kf_center", gb_kfx_truth(&GB_PAPER, 0.3e-3));
     vc_fit_result_free(&r);
     gb_free(&rec);
     gsl_rng_free(g);
@@ -707,6 +720,11 @@ static void test_cli_bad_inputs(void **state)
         {"r", "V_V,i_A\n1,0\n1,0\n1,0\n1,0\n1,0\n1,0\n", ":1:", "i_A is constant"},
         {"l", "t_s,V_V,i_A\n0,1,0\n1,1,0\n", ":3:", "too few"},
         {"hall", "x_m,U_front_V\n0,1\n", ":1:", "U_rear_V"},
+        {"l", "t_s,V_V,i_A\n0,5,0.01\n1e-5,5,0.02\n2e-5,5.01,0.03\n3e-5,5,0.04\n4e-5,5,0.05\n"
+              "5e-5,5,0.06\n6e-5,5,0.07\n7e-5,5,0.08\n8e-5,5,0.09\n9e-5,5,0.1\n1e-4,5,0.1\n"
+              "1.1e-4,5,0.1\n1.2e-4,5,0.1\n1.3e-4,5,0.1\n1.4e-4,5,0.1\n1.5e-4,5,0.1\n"
+              "1.6e-4,5,0.1\n1.7e-4,5,0.1\n1.8e-4,5,0.1\n1.9e-4,5,0.1\n2e-4,5,0.1\n",
+         ":", "before the voltage step"},
         {"kfx", "x_m,i_A,F_N\n0,0.5,17\n0,0.5,17\n0,0.5,17\n0,0.5,17\n0,0.5,17\n0,0.5,17\n"
                 "0,0.5,17\n0,0.5,17\n",
          ":1:", "x_m is constant"},

@@ -188,6 +188,34 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
     int edge = 0;
     while (edge < n && sgn * (fit_at(d, 1, edge) - half) <= 0.0)
         edge++;
+    /* The model starts from zero current: the record must hold the level before the
+     * step, and the step must stand well clear of the voltage noise. */
+    if (edge < 3)
+        return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, edge < n ? edge : n - 1),
+                            "%d samples before the voltage step (at least 3: record the step "
+                            "from zero current with pre-trigger samples)",
+                            edge);
+    {
+        double post = 0.0, post2 = 0.0;
+        int np = 0;
+        for (int j = edge + 1; j < n; j++, np++) {
+            post += fit_at(d, 1, j);
+            post2 += fit_at(d, 1, j) * fit_at(d, 1, j);
+        }
+        double pre = 0.0;
+        for (int j = 0; j < edge; j++)
+            pre += fit_at(d, 1, j);
+        pre /= edge;
+        if (np > 1) {
+            post /= np;
+            double sd = sqrt(fmax(post2 / np - post * post, 0.0));
+            if (!(fabs(post - pre) > 10.0 * sd))
+                return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, edge),
+                                    "no clear voltage step in V_V (%.4g V to %.4g V with "
+                                    "%.3g V noise)",
+                                    pre, post, sd);
+        }
+    }
     int first = edge + 1, m = n - first;
     if (m < 10)
         return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, edge < n ? edge : n - 1),
