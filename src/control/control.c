@@ -1,0 +1,198 @@
+/* control.c - firmware parameters and simulated plant from a design; header export. */
+#include "control/control.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "actuator/actuator.h"
+#include "core/consts.h"
+#include "profiles/profiles.h"
+
+void vc_ctl_opts_default(vc_ctl_opts *o)
+{
+    o->filter = VC_FW_FILTER_LR;
+    o->lr_degree = 2;
+    o->kalman_q = 1e6;
+    o->law = VC_FW_LAW_ZOH;
+    o->dead_comp = 1;
+    o->adc_fullscale_V = 3.3;
+    o->hall_center_m = 0;
+    o->pwm = VC_TRAN_AVERAGED;
+    o->seed = 1;
+}
+
+vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_params *fw,
+                             vc_tran_params *pl, vc_error *err)
+{
+    vc_actuator_params ap;
+    double h_b, l_b;
+    vc_actuator_params_from_design(d, &ap, &h_b, &l_b);
+    vc_actuator a;
+    vc_status st = vc_actuator_eval(&ap, h_b, l_b, &a, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+
+    /* the plant: the real actuator (bench values when [plant] gives them) */
+    vc_tran_params_default(pl);
+    pl->kf_N_per_A = d->plant.kf_N_per_A > 0 ? d->plant.kf_N_per_A : a.Kf_N_per_A;
+    pl->l_H = d->plant.l_H > 0 ? d->plant.l_H : a.L_H;
+    pl->mass_kg = d->plant.mass_kg > 0 ? d->plant.mass_kg : a.mass_kg;
+    if (d->plant.r_ohm > 0) { /* plant.r is at 20 degC (schema) */
+        pl->r_ref_ohm = d->plant.r_ohm;
+        pl->t_ref_K = VC_T20_K;
+    } else {
+        pl->r_ref_ohm = a.R_ohm;
+        pl->t_ref_K = d->coil.temperature_K;
+    }
+    pl->alpha_per_K = d->wire.temp_coeff_per_K;
+    pl->g_m_per_s2 = VC_GRAVITY_M_PER_S2;
+    pl->supply_V = d->drive.supply_V;
+    pl->pwm_frequency_Hz = d->drive.pwm_frequency_Hz;
+    pl->dead_time_s = d->drive.dead_time_s;
+    pl->pwm = o->pwm;
+    pl->r_th_K_per_W = d->thermal.r_th_K_per_W;
+    pl->c_th_J_per_K = d->thermal.c_th_J_per_K;
+    pl->ambient_K = d->thermal.ambient_K;
+    pl->sample_rate_Hz = d->sensors.sample_rate_Hz;
+    pl->noise_m = d->sensors.noise_m;
+    pl->range_m = d->sensors.range_m;
+    pl->adc_bits = d->sensors.adc_bits;
+    pl->adc_fullscale_V = o->adc_fullscale_V;
+    pl->hall_center_m = o->hall_center_m;
+    pl->seed = o->seed;
+    pl->update_rate_Hz = d->control.update_rate_Hz;
+    pl->delay_s = d->control.delay_s;
+    pl->turns = a.N;
+    pl->bundle_area_m2 = a.A_bundle_m2;
+
+    /* the controller's beliefs (auto: the design's model, as the paper's eq. 9 used) */
+    memset(fw, 0, sizeof *fw);
+    fw->kf_N_per_A = d->control.kf_N_per_A > 0 ? d->control.kf_N_per_A : a.Kf_N_per_A;
+    fw->r_ohm = d->control.r_ohm > 0 ? d->control.r_ohm : a.R_ohm;
+    fw->l_H = d->control.l_H > 0 ? d->control.l_H : a.L_H;
+    fw->mass_kg = a.mass_kg;
+    fw->g_m_per_s2 = VC_GRAVITY_M_PER_S2;
+    fw->supply_V = d->drive.supply_V;
+    fw->current_max_A = d->drive.current_max_A;
+    fw->dead_comp = o->dead_comp ? 2.0 * d->drive.dead_time_s * d->drive.pwm_frequency_Hz : 0.0;
+    fw->sample_period_s = 1.0 / d->sensors.sample_rate_Hz;
+    fw->update_period_s = 1.0 / d->control.update_rate_Hz;
+    /* Hall pair of transient.h: U_f^2 - U_r^2 = 2 Vfs^2 (x - x_c)/range; k = 1/Vfs makes
+     * U span +-Vfs over the range, and x = x_c + range/(2 Vfs) U */
+    double vfs = o->adc_fullscale_V;
+    fw->adc_lsb_V = d->sensors.adc_bits > 0 ? vfs / ldexp(1.0, d->sensors.adc_bits) : 0.0;
+    fw->hall_k_per_V = 1.0 / vfs;
+    fw->hall_x0_m = o->hall_center_m;
+    fw->hall_gain_m_per_V = d->sensors.range_m / (2.0 * vfs);
+    fw->filter = (int)o->filter;
+    fw->window = d->control.filter_window;
+    if (vc_fw_lr_weights(fw->window, o->lr_degree, fw->sample_period_s, fw->lr_wx, fw->lr_wv,
+                         fw->lr_wa) != 0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "control.filter_window = %d with degree %d (expected %d..%d)",
+                            fw->window, o->lr_degree, o->lr_degree + 2, VC_FW_MAX_WINDOW);
+    vc_fw_kalman_matrices(fw->sample_period_s, o->kalman_q, fw->kal_F, fw->kal_Q);
+    double lsb_x = d->sensors.range_m / ldexp(1.0, d->sensors.adc_bits > 0 ? d->sensors.adc_bits : 52);
+    fw->kal_r_m2 = d->sensors.noise_m * d->sensors.noise_m + lsb_x * lsb_x / 12.0;
+    if (!(fw->kal_r_m2 > 0))
+        fw->kal_r_m2 = 1e-18;
+    fw->law = (int)o->law;
+    fw->zoh_E = exp(-fw->update_period_s * fw->r_ohm / fw->l_H);
+    return VC_OK;
+}
+
+void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim)
+{
+    memset(lim, 0, sizeof *lim);
+    lim->voltage_peak_V = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V
+                                                           : d->drive.supply_V;
+    lim->current_peak_A = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A
+                                                           : d->drive.current_max_A;
+    lim->j_peak_A_per_m2 = d->limits.j_peak_max_A_per_m2;
+    lim->j_rms_A_per_m2 = d->limits.j_rms_max_A_per_m2;
+    lim->temperature_rise_K = d->limits.temperature_rise_max_K;
+    lim->force_rms_error_N = d->limits.force_rms_error_max_N;
+    lim->force_peak_error_N = d->limits.force_peak_error_max_N;
+    lim->latency_s = 1.0 / d->control.update_rate_Hz;
+}
+
+static void def(FILE *fp, const char *name, double v, const char *comment)
+{
+    fprintf(fp, "#define %-28s %.17g /* %s */\n", name, v, comment);
+}
+
+static void def_array(FILE *fp, const char *name, const vc_fw_real *w, int n, const char *comment)
+{
+    fprintf(fp, "/* %s */\n#define %s { \\\n", comment, name);
+    for (int j = 0; j < n; j++)
+        fprintf(fp, "    %.17g%s%s", w[j], j + 1 < n ? "," : "", (j % 3 == 2 || j + 1 == n) ? " \\\n" : "");
+    fprintf(fp, "}\n");
+}
+
+static void def_mat3(FILE *fp, const char *name, const vc_fw_real m[3][3], const char *comment)
+{
+    fprintf(fp, "/* %s */\n#define %s { \\\n", comment, name);
+    for (int i = 0; i < 3; i++)
+        fprintf(fp, "    {%.17g, %.17g, %.17g}%s \\\n", m[i][0], m[i][1], m[i][2], i < 2 ? "," : "");
+    fprintf(fp, "}\n");
+}
+
+vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_params *pl,
+                              const char *source)
+{
+    fprintf(fp,
+            "/* actuator_params.h - parameters of the haptic key's firmware loop (src/control/vc_fw.h),\n"
+            " * generated by `vcoil firmware` from %s. Do not edit: regenerate.\n"
+            " * Every value is SI with its unit in the comment; %%.17g so doubles round-trip exactly.\n"
+            " * Use: static const vc_fw_params P = VC_FW_PARAMS_INIT; vc_fw_init(&state, &P); */\n"
+            "#ifndef ACTUATOR_PARAMS_H\n#define ACTUATOR_PARAMS_H\n\n",
+            source ? source : "a design");
+    fprintf(fp, "/* coil model the controller uses (eqs. 5, 8, 9) */\n");
+    def(fp, "VC_FW_KF_N_PER_A", fw->kf_N_per_A, "N/A: force constant Kf");
+    def(fp, "VC_FW_R_OHM", fw->r_ohm, "ohm: coil resistance R");
+    def(fp, "VC_FW_L_H", fw->l_H, "H: coil inductance L");
+    def(fp, "VC_FW_MASS_KG", fw->mass_kg, "kg: moving coil mass m (eq. 8)");
+    def(fp, "VC_FW_G_M_PER_S2", fw->g_m_per_s2, "m/s2: gravity term of eq. 8");
+    fprintf(fp, "\n/* drive: H-bridge, bipolar PWM, duty = (1 + u)/2 */\n");
+    def(fp, "VC_FW_SUPPLY_V", fw->supply_V, "V: H-bridge supply");
+    def(fp, "VC_FW_CURRENT_MAX_A", fw->current_max_A, "A: i_ref clamp (drive rating)");
+    def(fp, "VC_FW_DEAD_COMP", fw->dead_comp, "1: 2 t_dead f_pwm added to |u| (0: off)");
+    def(fp, "VC_FW_PWM_FREQUENCY_HZ", pl->pwm_frequency_Hz, "Hz: PWM frequency (information)");
+    def(fp, "VC_FW_DEAD_TIME_S", pl->dead_time_s, "s: bridge dead time (information)");
+    fprintf(fp, "\n/* rates */\n");
+    def(fp, "VC_FW_SAMPLE_PERIOD_S", fw->sample_period_s, "s: sensor sampling step");
+    def(fp, "VC_FW_UPDATE_PERIOD_S", fw->update_period_s, "s: control update step");
+    def(fp, "VC_FW_DELAY_S", pl->delay_s, "s: computation delay budget (information)");
+    fprintf(fp, "\n/* Hall pair and ADC (eq. 2): U = k (U_front^2 - U_rear^2), x = x0 + gain U */\n");
+    def(fp, "VC_FW_ADC_BITS", pl->adc_bits, "bits (information)");
+    def(fp, "VC_FW_ADC_LSB_V", fw->adc_lsb_V, "V per count: U = lsb (count + 1/2)");
+    def(fp, "VC_FW_HALL_K_PER_V", fw->hall_k_per_V, "1/V: k of eq. 2");
+    def(fp, "VC_FW_HALL_X0_M", fw->hall_x0_m, "m: position at U = 0");
+    def(fp, "VC_FW_HALL_GAIN_M_PER_V", fw->hall_gain_m_per_V, "m/V: position per volt of U");
+    fprintf(fp, "\n/* velocity filter */\n");
+    def(fp, "VC_FW_FILTER", fw->filter, "0 linear regression, 1 Kalman");
+    def(fp, "VC_FW_WINDOW", fw->window, "samples in the regression window");
+    def_array(fp, "VC_FW_LR_WX", fw->lr_wx, fw->window, "regression weights for x, oldest first (1)");
+    def_array(fp, "VC_FW_LR_WV", fw->lr_wv, fw->window, "regression weights for v, oldest first (1/s)");
+    def_array(fp, "VC_FW_LR_WA", fw->lr_wa, fw->window, "regression weights for a, oldest first (1/s2)");
+    def_mat3(fp, "VC_FW_KAL_F", fw->kal_F, "Kalman transition over one sample (x, v, a)");
+    def_mat3(fp, "VC_FW_KAL_Q", fw->kal_Q, "Kalman process noise (m2, m2/s, ...; white jerk)");
+    def(fp, "VC_FW_KAL_R_M2", fw->kal_r_m2, "m2: Kalman position noise variance");
+    fprintf(fp, "\n/* feed-forward law (eq. 9) */\n");
+    def(fp, "VC_FW_LAW", fw->law, "0 ZOH-exact discretisation, 1 eq. 9 with a backward difference");
+    def(fp, "VC_FW_ZOH_E", fw->zoh_E, "1: exp(-T R / L)");
+    fprintf(fp,
+            "\n#define VC_FW_PARAMS_INIT { \\\n"
+            "    .kf_N_per_A = VC_FW_KF_N_PER_A, .r_ohm = VC_FW_R_OHM, .l_H = VC_FW_L_H, \\\n"
+            "    .mass_kg = VC_FW_MASS_KG, .g_m_per_s2 = VC_FW_G_M_PER_S2, \\\n"
+            "    .supply_V = VC_FW_SUPPLY_V, .current_max_A = VC_FW_CURRENT_MAX_A, \\\n"
+            "    .dead_comp = VC_FW_DEAD_COMP, \\\n"
+            "    .sample_period_s = VC_FW_SAMPLE_PERIOD_S, .update_period_s = VC_FW_UPDATE_PERIOD_S, \\\n"
+            "    .adc_lsb_V = VC_FW_ADC_LSB_V, .hall_k_per_V = VC_FW_HALL_K_PER_V, \\\n"
+            "    .hall_x0_m = VC_FW_HALL_X0_M, .hall_gain_m_per_V = VC_FW_HALL_GAIN_M_PER_V, \\\n"
+            "    .filter = VC_FW_FILTER, .window = VC_FW_WINDOW, \\\n"
+            "    .lr_wx = VC_FW_LR_WX, .lr_wv = VC_FW_LR_WV, .lr_wa = VC_FW_LR_WA, \\\n"
+            "    .kal_F = VC_FW_KAL_F, .kal_Q = VC_FW_KAL_Q, .kal_r_m2 = VC_FW_KAL_R_M2, \\\n"
+            "    .law = VC_FW_LAW, .zoh_E = VC_FW_ZOH_E }\n\n#endif\n");
+    return ferror(fp) ? VC_ERR_IO : VC_OK;
+}

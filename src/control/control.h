@@ -1,0 +1,43 @@
+/* control.h - host side of the firmware loop: its parameters from a design, the plant
+ * and sensors the transient check simulates, and the actuator_params.h export. */
+#ifndef VC_CONTROL_H
+#define VC_CONTROL_H
+
+#include <stdio.h>
+
+#include "control/vc_fw.h"
+#include "core/design.h"
+#include "core/error.h"
+#include "transient/transient.h"
+
+/* Choices no design key holds yet (command-line options). */
+typedef struct {
+    vc_fw_filter filter;          /* regression (default) or Kalman */
+    int lr_degree;                /* 1 line, 2 parabola (default: a from the fit) */
+    double kalman_q;              /* white-jerk density, m2/s5; 1e6 */
+    vc_fw_law law;                /* ZOH-exact (default) or eq. 9 as printed */
+    int dead_comp;                /* 1: compensate the dead time (default) */
+    double adc_fullscale_V;       /* 3.3 V */
+    double hall_center_m;         /* sensor pair centred on x = 0 (the key at rest) */
+    vc_tran_pwm pwm;              /* averaged (default) or switch-resolved */
+    unsigned long long seed;      /* sensor noise; 1 */
+} vc_ctl_opts;
+
+void vc_ctl_opts_default(vc_ctl_opts *o);
+
+/* The controller's parameters and the simulated plant from a design: the actuator
+ * model (actuator.h) gives R, Kf, L, mass; [control] and [plant] override them
+ * (auto = the model's), [drive], [sensors], [thermal] the rest. */
+vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_params *fw,
+                             vc_tran_params *plant, vc_error *err);
+
+/* The check limits of a design's [limits] (none -> the drive's voltage and current;
+ * latency -> one update period, the paper's "act within 1 ms" at 1 kHz, 2.1.1). */
+void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim);
+
+/* Write the parameters as a C header (every value %.17g, its unit in a comment).
+ * source names the design in the header's first lines. */
+vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_params *plant,
+                              const char *source);
+
+#endif

@@ -1,0 +1,114 @@
+/* vc_fw.h - the haptic key's firmware loop: Hall-pair position, velocity and
+ * acceleration filter, force target and feed-forward voltage law, as a PWM command.
+ *
+ * Self-contained: this header and vc_fw.c compile on a microcontroller with no other
+ * vcoil file and no libc (not even math.h: every transcendental is precomputed into
+ * the parameters by the host, see `vcoil firmware`). Fixed-size state, no allocation,
+ * no globals. The scalar type is VC_FW_REAL (double unless defined before inclusion).
+ *
+ * The chain, each step with its source (seed 000 = Timmermans et al.):
+ *   1. Hall pair (eq. 2): U = k (U_front^2 - U_rear^2), x = x0 + gain U, from the two
+ *      ADC readings in counts (U_s = lsb (count + 1/2)).
+ *   2. velocity and acceleration of x (2.3, 3.3): the sliding linear-regression
+ *      filter (least-squares line or parabola over the last `window` samples,
+ *      evaluated at the newest one; weights precomputed, vc_fw_lr_weights), or the
+ *      constant-acceleration Kalman filter (the paper's suggested improvement, its
+ *      ref. [27]; Bar-Shalom, Li & Kirubarajan 2001, 6.2.3).
+ *   3. force target (eq. 8): F_act = F_mod - m (a + g), F_mod from a callback (a
+ *      real-time action model, or a profile replay).
+ *   4. feed-forward law (eq. 9): V_ref = R i_ref + L di_ref/dt + Kf v, i_ref = F_act/Kf
+ *      clamped to the drive's current. Two discretisations over the update period T:
+ *      VC_FW_LAW_EQ9 takes di_ref/dt = (i_ref - i_prev)/T (the paper's law as printed);
+ *      VC_FW_LAW_ZOH inverts the exact RL step of a voltage held for T:
+ *      V = Kf v + R (i_ref - E i_prev) / (1 - E), E = exp(-T R / L), which drives the
+ *      model coil from i_prev to i_ref exactly in one period, and tends to eq. 9 when
+ *      T << L/R (expand E = 1 - T R/L).
+ *   5. PWM command u = V_ref / V_supply (bipolar H-bridge, duty (1 + u)/2), with an
+ *      optional dead-time compensation u += sign(i_ref) 2 t_dead f_pwm, saturated to
+ *      [-1, 1]. */
+#ifndef VC_FW_H
+#define VC_FW_H
+
+#ifndef VC_FW_REAL
+#define VC_FW_REAL double
+#endif
+typedef VC_FW_REAL vc_fw_real;
+
+#define VC_FW_MAX_WINDOW 255
+
+typedef enum { VC_FW_FILTER_LR = 0, VC_FW_FILTER_KALMAN = 1 } vc_fw_filter;
+typedef enum { VC_FW_LAW_ZOH = 0, VC_FW_LAW_EQ9 = 1 } vc_fw_law;
+
+/* Everything the loop needs, SI. `vcoil firmware` writes it as actuator_params.h. */
+typedef struct {
+    /* coil model the controller believes (design or bench fit) */
+    vc_fw_real kf_N_per_A, r_ohm, l_H, mass_kg, g_m_per_s2;
+    /* drive */
+    vc_fw_real supply_V, current_max_A;
+    vc_fw_real dead_comp;        /* 2 t_dead f_pwm: dead-time compensation of u; 0: off */
+    /* rates */
+    vc_fw_real sample_period_s;  /* sensor sampling step h */
+    vc_fw_real update_period_s;  /* control update step T */
+    /* Hall pair and ADC (eq. 2) */
+    vc_fw_real adc_lsb_V;        /* volts per count */
+    vc_fw_real hall_k_per_V;     /* k of eq. 2 (1/V: U has volts) */
+    vc_fw_real hall_x0_m, hall_gain_m_per_V; /* x = x0 + gain U */
+    /* filter */
+    int filter;                  /* vc_fw_filter */
+    int window;                  /* regression samples, 3..VC_FW_MAX_WINDOW */
+    vc_fw_real lr_wx[VC_FW_MAX_WINDOW], lr_wv[VC_FW_MAX_WINDOW], lr_wa[VC_FW_MAX_WINDOW];
+                                 /* weights, oldest sample first: x = sum w y, v in 1/s, a in 1/s2 */
+    vc_fw_real kal_F[3][3], kal_Q[3][3], kal_r_m2; /* Kalman transition, process noise, R */
+    /* law */
+    int law;                     /* vc_fw_law */
+    vc_fw_real zoh_E;            /* exp(-T R / L) */
+} vc_fw_params;
+
+/* What one update computed (for logs and tests). */
+typedef struct {
+    vc_fw_real t_s, x_m, v_m_per_s, a_m_per_s2; /* filtered kinematics */
+    vc_fw_real F_mod_N, F_act_N, i_ref_A;
+    vc_fw_real V_ref_V;          /* demanded voltage, before saturation */
+    vc_fw_real u;                /* PWM command in [-1, 1] */
+    int saturated;               /* 1 when |u| was clipped */
+} vc_fw_out;
+
+/* The loop's state. Plain struct (static placement); only vc_fw_* touch it. */
+typedef struct {
+    vc_fw_params p;
+    int count;                   /* samples seen (saturates at window) */
+    int head;                    /* ring index of the next write */
+    vc_fw_real buf[VC_FW_MAX_WINDOW];
+    vc_fw_real kx[3], kP[3][3];  /* Kalman state and covariance */
+    vc_fw_real x_last;           /* newest position sample */
+    vc_fw_real i_prev;           /* model current: the previous i_ref */
+    int have_prev;
+    vc_fw_out last;
+} vc_fw;
+
+/* F_mod from the key kinematics (filtered); user last. */
+typedef vc_fw_real (*vc_fw_fmod_fn)(vc_fw_real t_s, vc_fw_real x_m, vc_fw_real v_m_per_s,
+                                    vc_fw_real a_m_per_s2, void *user);
+
+/* Regression weights for a causal fit of degree 1 or 2 over `window` samples of step
+ * h, oldest first. Returns 0, or -1 for a bad window or degree. */
+int vc_fw_lr_weights(int window, int degree, vc_fw_real h_s, vc_fw_real *wx, vc_fw_real *wv,
+                     vc_fw_real *wa);
+/* Kalman matrices for step h and white-jerk density q (m2/s5). */
+void vc_fw_kalman_matrices(vc_fw_real h_s, vc_fw_real q, vc_fw_real F[3][3], vc_fw_real Q[3][3]);
+
+/* Start the loop (copies p). */
+void vc_fw_init(vc_fw *s, const vc_fw_params *p);
+/* Position from the two Hall ADC counts (eq. 2). */
+vc_fw_real vc_fw_hall_position(const vc_fw_params *p, int count_front, int count_rear);
+/* One sensor sample (call at the sampling rate). Returns the position. */
+vc_fw_real vc_fw_sample(vc_fw *s, int count_front, int count_rear);
+/* Same from a position already computed (tests, other sensors). */
+void vc_fw_sample_position(vc_fw *s, vc_fw_real x_m);
+/* The filter's current estimate (x, v, a). */
+void vc_fw_kinematics(const vc_fw *s, vc_fw_real *x, vc_fw_real *v, vc_fw_real *a);
+/* One control update at time t (call at the update rate): returns the PWM command u
+ * in [-1, 1]; out (may be NULL) gets the details. */
+vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user, vc_fw_out *out);
+
+#endif

@@ -1,0 +1,553 @@
+/* transient.c - exact RL stepping under the H-bridge and the firmware loop (transient.h). */
+#include "transient/transient.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/consts.h"
+
+const char *vc_tran_pwm_str(vc_tran_pwm m)
+{
+    switch (m) {
+    case VC_TRAN_AVERAGED: return "averaged";
+    case VC_TRAN_SWITCHED: return "switched";
+    }
+    return "unknown";
+}
+
+void vc_tran_params_default(vc_tran_params *p)
+{
+    memset(p, 0, sizeof *p);
+    p->t_ref_K = 293.15;
+    p->alpha_per_K = 0.00393;
+    p->g_m_per_s2 = VC_GRAVITY_M_PER_S2;
+    p->supply_V = 15;
+    p->pwm_frequency_Hz = 20e3;
+    p->pwm = VC_TRAN_AVERAGED;
+    p->r_th_K_per_W = 15;
+    p->c_th_J_per_K = 20;
+    p->ambient_K = 293.15;
+    p->sample_rate_Hz = 23e3;
+    p->range_m = 12e-3;
+    p->adc_fullscale_V = 3.3;
+    p->adc_bits = 12;
+    p->seed = 1;
+    p->update_rate_Hz = 1e3;
+    p->turns = 1;
+    p->bundle_area_m2 = 1;
+}
+
+void vc_tran_result_free(vc_tran_result **r)
+{
+    if (!r || !*r)
+        return;
+    vc_tran_result *q = *r;
+    double *arrays[] = {q->t_s, q->i_A, q->F_target_N, q->F_del_N, q->j_A_per_m2, q->T_K,
+                        q->V_V, q->V_R_V, q->V_L_V, q->V_emf_V};
+    for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++)
+        free(arrays[k]);
+    free(q->events);
+    free(q);
+    *r = NULL;
+}
+
+/* psi(x) = (1 - (1 + x) e^-x) / x^2 = int_0^1 u e^{-x u} du: so that
+ * int_0^h t e^{-t/tau} dt = h^2 psi(h/tau) without cancellation for small x
+ * (series sum_k (-x)^k / (k! (k + 2)), 14 terms give 1e-17 for x < 0.1). */
+static double psi(double x)
+{
+    if (x > 0.1)
+        return (1.0 - (1.0 + x) * exp(-x)) / (x * x);
+    double term = 1.0, sum = 0.5;
+    for (int k = 1; k < 14; k++) {
+        term *= -x / k;
+        sum += term / (k + 2);
+    }
+    return sum;
+}
+
+double vc_tran_rl_step(double i0, double h, double V, double R, double L, double kf, double v0,
+                       double s, double ints[3])
+{
+    double tau = L / R, x = h / tau;
+    double alpha = (V - kf * v0) / R, beta = -kf * s / R;
+    double p0 = alpha - beta * tau, c = i0 - p0;
+    double om = -expm1(-x); /* 1 - e^{-h/tau} */
+    double i1 = i0 + beta * h - c * om;
+    if (ints) {
+        double ps = psi(x), h2 = h * h;
+        ints[0] = p0 * h + 0.5 * beta * h2 + c * tau * om;
+        ints[1] = p0 * p0 * h + p0 * beta * h2 + beta * beta * h2 * h / 3.0 +
+                  2.0 * c * (p0 * tau * om + beta * h2 * ps) - 0.5 * c * c * tau * expm1(-2.0 * x);
+        ints[2] = 0.5 * p0 * h2 + beta * h2 * h / 3.0 + c * h2 * ps;
+    }
+    return i1;
+}
+
+/* splitmix64 (Steele, Lea & Flood 2014) and Box-Muller normals. */
+typedef struct {
+    unsigned long long s;
+    double spare;
+    int has_spare;
+} rng;
+
+static unsigned long long rng_next(rng *r)
+{
+    unsigned long long z = (r->s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+
+static double rng_uniform(rng *r) /* (0, 1) */
+{
+    return ((double)(rng_next(r) >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+
+static double rng_normal(rng *r)
+{
+    if (r->has_spare) {
+        r->has_spare = 0;
+        return r->spare;
+    }
+    double u1 = rng_uniform(r), u2 = rng_uniform(r);
+    double m = sqrt(-2.0 * log(u1));
+    r->spare = m * sin(2.0 * VC_PI * u2);
+    r->has_spare = 1;
+    return m * cos(2.0 * VC_PI * u2);
+}
+
+enum { QCAP = 256 };
+
+/* Everything one run carries along. */
+typedef struct {
+    const vc_tran_params *p;
+    const vc_profile *prof;
+    vc_tran_result *r;
+    /* plant */
+    double i, T;
+    int k;                   /* knot cursor: t_k <= t < t_k+1 */
+    double acc_V, acc_Ri, acc_emf; /* integrals over the current knot interval */
+    double int_i2;           /* int i^2 dt over the run */
+    /* queue of commands (apply time, u) */
+    double q_t[QCAP], q_u[QCAP];
+    int q_head, q_n;
+    rng g;
+    int adc_max, n_ev_cap;
+} sim;
+
+static double prof_t(const vc_profile *pr, int k) { return pr->t_s[0] + k * pr->dt_s; }
+
+/* Cubic Hermite of x with the profile's v as slope, on knot interval k. */
+static double prof_x(const vc_profile *pr, double t)
+{
+    double u = (t - pr->t_s[0]) / pr->dt_s;
+    int k = (int)floor(u);
+    if (k < 0)
+        k = 0;
+    if (k > pr->n - 2)
+        k = pr->n - 2;
+    double s = u - k, h = pr->dt_s;
+    double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
+    double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+    return h00 * pr->x_m[k] + h10 * h * pr->v_m_per_s[k] + h01 * pr->x_m[k + 1] +
+           h11 * h * pr->v_m_per_s[k + 1];
+}
+
+static double prof_lin(const vc_profile *pr, const double *y, double t)
+{
+    double u = (t - pr->t_s[0]) / pr->dt_s;
+    int k = (int)floor(u);
+    if (k < 0)
+        k = 0;
+    if (k > pr->n - 2)
+        k = pr->n - 2;
+    double s = u - k;
+    return y[k] + s * (y[k + 1] - y[k]);
+}
+
+static double resistance(const sim *S)
+{
+    return S->p->r_ref_ohm * (1.0 + S->p->alpha_per_K * (S->T - S->p->t_ref_K));
+}
+
+static void record_knot(sim *S, int k)
+{
+    const vc_tran_params *p = S->p;
+    const vc_profile *pr = S->prof;
+    vc_tran_result *r = S->r;
+    r->i_A[k] = S->i;
+    r->F_del_N[k] = p->kf_N_per_A * S->i;
+    r->F_target_N[k] = pr->F_N[k] - p->mass_kg * (pr->a_m_per_s2[k] + p->g_m_per_s2); /* eq. 8 */
+    r->j_A_per_m2[k] = p->turns * S->i / p->bundle_area_m2;
+    r->T_K[k] = S->T;
+}
+
+/* Advance the plant from t_a to t_b under constant V, splitting at profile knots. */
+static void advance(sim *S, double t_a, double t_b, double V)
+{
+    const vc_tran_params *p = S->p;
+    const vc_profile *pr = S->prof;
+    vc_tran_result *r = S->r;
+    double t = t_a;
+    for (int guard = 0; t < t_b && guard < pr->n + 2; guard++) {
+        double tk1 = prof_t(pr, S->k + 1);
+        double te = t_b < tk1 ? t_b : tk1;
+        double h = te - t;
+        if (h > 0) {
+            double s = (pr->v_m_per_s[S->k + 1] - pr->v_m_per_s[S->k]) / pr->dt_s;
+            double v0 = pr->v_m_per_s[S->k] + s * (t - prof_t(pr, S->k));
+            double R = resistance(S), ints[3];
+            double i0 = S->i;
+            double i1 = vc_tran_rl_step(i0, h, V, R, p->l_H, p->kf_N_per_A, v0, s, ints);
+            double ej = R * ints[1];
+            r->E_in_J += V * ints[0];
+            r->E_joule_J += ej;
+            S->int_i2 += ints[1];
+            r->E_mech_J += p->kf_N_per_A * (v0 * ints[0] + s * ints[2]);
+            r->dE_mag_J += 0.5 * p->l_H * (i1 * i1 - i0 * i0);
+            S->acc_V += V * h;
+            S->acc_Ri += R * ints[0];
+            S->acc_emf += p->kf_N_per_A * (v0 + 0.5 * s * h) * h;
+            /* thermal lump, exact for the step's mean power */
+            double tau_th = p->r_th_K_per_W * p->c_th_J_per_K;
+            double T_inf = p->ambient_K + p->r_th_K_per_W * ej / h;
+            S->T = T_inf + (S->T - T_inf) * exp(-h / tau_th);
+            S->i = i1;
+            if (fabs(i1) > r->i_peak_A)
+                r->i_peak_A = fabs(i1);
+            if (S->T - p->ambient_K > r->T_rise_K)
+                r->T_rise_K = S->T - p->ambient_K;
+        }
+        t = te;
+        if (te >= tk1) { /* reached knot k + 1 */
+            int k = S->k;
+            double dt = pr->dt_s;
+            r->V_V[k] = S->acc_V / dt;
+            r->V_R_V[k] = S->acc_Ri / dt;
+            r->V_emf_V[k] = S->acc_emf / dt;
+            r->V_L_V[k] = r->V_V[k] - r->V_R_V[k] - r->V_emf_V[k];
+            S->acc_V = S->acc_Ri = S->acc_emf = 0;
+            record_knot(S, k + 1);
+            if (S->k < pr->n - 2)
+                S->k++;
+            else
+                break;
+        }
+    }
+}
+
+static int sgn(double x) { return (x > 0) - (x < 0); }
+
+/* The positive pulse [on, off) of a period under command u (times from its start),
+ * with the dead time placed by the current's sign (transient.h). */
+static void pwm_pulse(const sim *S, double u, double *on, double *off)
+{
+    const vc_tran_params *p = S->p;
+    double T = 1.0 / p->pwm_frequency_Hz, td = p->dead_time_s;
+    double D = 0.5 * (1.0 + u);
+    int si = sgn(S->i);
+    *on = 0;
+    *off = D * T;
+    if (D > 0 && D < 1 && td > 0) {
+        if (si > 0)
+            *on = td < *off ? td : *off;
+        else if (si < 0)
+            *off = *off + td < T ? *off + td : T;
+    }
+}
+
+static double pwm_mean(const sim *S, double u)
+{
+    double on, off, T = 1.0 / S->p->pwm_frequency_Hz;
+    pwm_pulse(S, u, &on, &off);
+    return S->p->supply_V * (2.0 * (off - on) / T - 1.0);
+}
+
+/* One PWM period [t_a, t_b] under command u (t_b - t_a may be shorter at the end). */
+static double pwm_period(sim *S, double t_a, double t_b, double u)
+{
+    const vc_tran_params *p = S->p;
+    double Vs = p->supply_V, on, off;
+    double V_mean = pwm_mean(S, u);
+    if (p->pwm == VC_TRAN_AVERAGED) {
+        advance(S, t_a, t_b, V_mean);
+        return V_mean;
+    }
+    pwm_pulse(S, u, &on, &off);
+    double e1 = t_a + on, e2 = t_a + off;
+    if (e1 > t_a)
+        advance(S, t_a, e1 < t_b ? e1 : t_b, -Vs);
+    if (e2 > e1 && e1 < t_b)
+        advance(S, e1, e2 < t_b ? e2 : t_b, Vs);
+    if (e2 < t_b)
+        advance(S, e2, t_b, -Vs);
+    return V_mean;
+}
+
+/* The sensor chain for one sample at t: Hall pair, noise, ADC; into the loop. */
+static void do_sample(sim *S, vc_fw *fw, double t)
+{
+    const vc_tran_params *p = S->p;
+    vc_tran_result *r = S->r;
+    double x = prof_x(S->prof, t);
+    double sd = sqrt(2.0) * p->noise_m;
+    double nf = sd > 0 ? sd * rng_normal(&S->g) : 0, nr = sd > 0 ? sd * rng_normal(&S->g) : 0;
+    vc_tran_event ev = {0, 0, 0, 0, 0, 0, 0};
+    if (p->adc_bits > 0) {
+        double vfs = p->adc_fullscale_V, lsb = vfs / (double)(S->adc_max + 1);
+        double uf = vfs * (0.5 + (x + nf - p->hall_center_m) / p->range_m);
+        double ur = vfs * (0.5 - (x + nr - p->hall_center_m) / p->range_m);
+        double cf = floor(uf / lsb), cr = floor(ur / lsb);
+        if (cf < 0 || cf > S->adc_max || cr < 0 || cr > S->adc_max)
+            r->n_adc_clipped++;
+        cf = cf < 0 ? 0 : (cf > S->adc_max ? S->adc_max : cf);
+        cr = cr < 0 ? 0 : (cr > S->adc_max ? S->adc_max : cr);
+        ev.kind = 0;
+        ev.a = (int)cf;
+        ev.b = (int)cr;
+        vc_fw_sample(fw, ev.a, ev.b);
+    } else {
+        ev.kind = 1;
+        ev.x = x + 0.5 * (nf + nr);
+        vc_fw_sample_position(fw, ev.x);
+    }
+    if (r->events && r->n_events < S->n_ev_cap)
+        r->events[r->n_events++] = ev;
+    r->n_samples++;
+}
+
+static double fmod_profile(double t, double x, double v, double a, void *user)
+{
+    (void)x;
+    (void)v;
+    (void)a;
+    const sim *S = user;
+    return prof_lin(S->prof, S->prof->F_N, t);
+}
+
+static vc_status do_update(sim *S, vc_fw *fw, double t, double *u_out, vc_error *err)
+{
+    vc_tran_result *r = S->r;
+    vc_fw_out o;
+    double u = vc_fw_update(fw, t, fmod_profile, S, &o);
+    r->n_updates++;
+    if (o.saturated)
+        r->n_saturated++;
+    if (fabs(o.V_ref_V) > r->V_peak_V)
+        r->V_peak_V = fabs(o.V_ref_V);
+    if (r->events && r->n_events < S->n_ev_cap) {
+        vc_tran_event ev = {2, 0, 0, 0, t, o.F_mod_N, u};
+        r->events[r->n_events++] = ev;
+    }
+    if (u_out) {
+        *u_out = u;
+        return VC_OK;
+    }
+    if (S->q_n == QCAP)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "control delay %g s spans more than %d update periods",
+                            S->p->delay_s, QCAP);
+    int slot = (S->q_head + S->q_n) % QCAP;
+    S->q_t[slot] = t + S->p->delay_s;
+    S->q_u[slot] = u;
+    S->q_n++;
+    return VC_OK;
+}
+
+static vc_status check_params(const vc_tran_params *p, const vc_fw_params *fw,
+                              const vc_profile *prof, vc_error *err)
+{
+    if (!(p->l_H > 0) || !(p->r_ref_ohm > 0) || !(p->kf_N_per_A > 0) || !(p->mass_kg >= 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "plant R %g ohm, L %g H, Kf %g N/A, mass %g kg (expected > 0)",
+                            p->r_ref_ohm, p->l_H, p->kf_N_per_A, p->mass_kg);
+    if (!(p->pwm_frequency_Hz > 0) || !(p->sample_rate_Hz > 0) || !(p->update_rate_Hz > 0) ||
+        !(p->supply_V > 0) || !(p->delay_s >= 0) || !(p->dead_time_s >= 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "PWM %g Hz, sampling %g Hz, update %g Hz, supply %g V, delay %g s, "
+                            "dead time %g s (rates and supply expected > 0)",
+                            p->pwm_frequency_Hz, p->sample_rate_Hz, p->update_rate_Hz,
+                            p->supply_V, p->delay_s, p->dead_time_s);
+    if (p->dead_time_s * p->pwm_frequency_Hz >= 0.5)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "dead time %g s is half the PWM period or more", p->dead_time_s);
+    if (!(p->r_th_K_per_W > 0) || !(p->c_th_J_per_K > 0) || !(p->turns > 0) ||
+        !(p->bundle_area_m2 > 0) || !(p->range_m > 0) || !(p->adc_fullscale_V > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "thermal R %g K/W, C %g J/K, turns %g, bundle %g m2, sensor range "
+                            "%g m, ADC %g V (expected > 0)",
+                            p->r_th_K_per_W, p->c_th_J_per_K, p->turns, p->bundle_area_m2,
+                            p->range_m, p->adc_fullscale_V);
+    if (p->adc_bits < 0 || p->adc_bits > 30)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "ADC of %d bits (0..30)", p->adc_bits);
+    if (!(fw->kf_N_per_A > 0) || !(fw->r_ohm > 0) || !(fw->l_H > 0) || !(fw->supply_V > 0) ||
+        fw->window < 3 || fw->window > VC_FW_MAX_WINDOW)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "controller Kf %g, R %g, L %g, supply %g, window %d (expected > 0, "
+                            "window 3..%d)",
+                            fw->kf_N_per_A, fw->r_ohm, fw->l_H, fw->supply_V, fw->window,
+                            VC_FW_MAX_WINDOW);
+    if (!prof || prof->n < 2 || !(prof->dt_s > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "profile with fewer than 2 samples");
+    return VC_OK;
+}
+
+vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc_profile *prof,
+                      vc_tran_result **out, vc_error *err)
+{
+    *out = NULL;
+    vc_status st = check_params(p, fwp, prof, err);
+    if (st != VC_OK)
+        return st;
+    double t0 = prof->t_s[0], t_end = prof_t(prof, prof->n - 1), dur = t_end - t0;
+    double Tp = 1.0 / p->pwm_frequency_Hz, Ts = 1.0 / p->sample_rate_Hz,
+           Tu = 1.0 / p->update_rate_Hz;
+    double n_per = ceil(dur / Tp - 1e-9);
+    if (n_per > 2e8 || dur / Ts > 2e8)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "%.3g PWM periods or samples: profile too long for these rates",
+                            n_per);
+    vc_tran_result *r = calloc(1, sizeof *r);
+    sim *S = calloc(1, sizeof *S);
+    vc_fw *fw = malloc(sizeof *fw);
+    if (!r || !S || !fw)
+        goto nomem;
+    int n = prof->n;
+    r->n = n;
+    double **arrays[] = {&r->t_s, &r->i_A, &r->F_target_N, &r->F_del_N, &r->j_A_per_m2,
+                         &r->T_K, &r->V_V, &r->V_R_V, &r->V_L_V, &r->V_emf_V};
+    for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++)
+        if (!(*arrays[a] = calloc((size_t)n, sizeof(double))))
+            goto nomem;
+    S->n_ev_cap = 0;
+    if (p->record_trace) {
+        double ne = dur / Ts + dur / Tu + 8;
+        S->n_ev_cap = (int)ne;
+        if (!(r->events = malloc((size_t)S->n_ev_cap * sizeof *r->events)))
+            goto nomem;
+    }
+    for (int k = 0; k < n; k++)
+        r->t_s[k] = prof_t(prof, k);
+    S->p = p;
+    S->prof = prof;
+    S->r = r;
+    S->T = p->ambient_K;
+    S->g.s = p->seed;
+    S->adc_max = p->adc_bits > 0 ? (int)((1L << p->adc_bits) - 1) : 0;
+    r->duration_s = dur;
+    vc_fw_init(fw, fwp);
+
+    /* t0: one sample, the first update, its command held from the start with the
+     * current at its steady state (the loop was running with the key at rest) */
+    long ks = 0, ku = 0;
+    double u_act;
+    do_sample(S, fw, t0);
+    ks = 1;
+    st = do_update(S, fw, t0, &u_act, err);
+    ku = 1;
+    {
+        /* steady state under the first command's mean voltage; the dead time's side
+         * depends on the current's sign, so settle the sign with a second pass */
+        double v0 = prof->v_m_per_s[0];
+        S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
+        S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
+    }
+    record_knot(S, 0);
+    r->i_peak_A = fabs(S->i);
+    for (long per = 0; per < (long)n_per; per++) {
+        double t_a = t0 + per * Tp, t_b = t0 + (per + 1) * Tp;
+        if (t_b > t_end)
+            t_b = t_end;
+        /* the loop's events up to this period's start, in time order (samples first) */
+        for (int guard = 0; guard < 1000000; guard++) {
+            double ts = t0 + ks * Ts, tu = t0 + ku * Tu;
+            double tn = ts <= tu ? ts : tu;
+            if (tn > t_a + 1e-9 * Tp || tn > t_end)
+                break;
+            if (ts <= tu) {
+                do_sample(S, fw, ts);
+                ks++;
+            } else {
+                if ((st = do_update(S, fw, tu, NULL, err)) != VC_OK)
+                    goto fail;
+                ku++;
+            }
+        }
+        while (S->q_n > 0 && S->q_t[S->q_head] <= t_a + 1e-9 * Tp) {
+            u_act = S->q_u[S->q_head];
+            S->q_head = (S->q_head + 1) % QCAP;
+            S->q_n--;
+        }
+        double Vm = pwm_period(S, t_a, t_b, u_act);
+        if (fabs(Vm) > r->V_applied_peak_V)
+            r->V_applied_peak_V = fabs(Vm);
+    }
+    /* the last knot's voltage terms repeat the interval before it */
+    if (n >= 2) {
+        r->V_V[n - 1] = r->V_V[n - 2];
+        r->V_R_V[n - 1] = r->V_R_V[n - 2];
+        r->V_L_V[n - 1] = r->V_L_V[n - 2];
+        r->V_emf_V[n - 1] = r->V_emf_V[n - 2];
+    }
+    /* figures */
+    double se = 0, pe = 0;
+    int kpe = 0;
+    for (int k = 0; k < n; k++) {
+        double e = r->F_del_N[k] - r->F_target_N[k];
+        se += e * e;
+        if (fabs(e) > pe) {
+            pe = fabs(e);
+            kpe = k;
+        }
+        double j = fabs(r->j_A_per_m2[k]);
+        if (j > r->j_peak_A_per_m2)
+            r->j_peak_A_per_m2 = j;
+    }
+    double jp = p->turns * r->i_peak_A / p->bundle_area_m2;
+    if (jp > r->j_peak_A_per_m2)
+        r->j_peak_A_per_m2 = jp;
+    r->force_rms_error_N = sqrt(se / n);
+    r->force_peak_error_N = pe;
+    r->t_force_peak_error_s = r->t_s[kpe];
+    r->E_j_J = r->E_joule_J;
+    r->P_j_mean_W = dur > 0 ? r->E_joule_J / dur : 0;
+    r->j_rms_A_per_m2 = dur > 0 ? p->turns * sqrt(S->int_i2 / dur) / p->bundle_area_m2 : 0;
+    r->T_rise_steady_K = r->P_j_mean_W * p->r_th_K_per_W;
+    r->latency_s = p->delay_s + Tp;
+    free(fw);
+    free(S);
+    *out = r;
+    return VC_OK;
+nomem:
+    st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for a %d-sample transient",
+                      prof->n);
+fail:
+    free(fw);
+    free(S);
+    vc_tran_result_free(&r);
+    return st;
+}
+
+void vc_tran_check(vc_tran_result *r, const vc_tran_limits *lim)
+{
+    struct {
+        const char *name;
+        double value, limit;
+    } c[VC_TRAN_MAX_CHECKS] = {
+        {"voltage_peak", r->V_peak_V, lim->voltage_peak_V},
+        {"current_peak", r->i_peak_A, lim->current_peak_A},
+        {"j_peak", r->j_peak_A_per_m2, lim->j_peak_A_per_m2},
+        {"j_rms", r->j_rms_A_per_m2, lim->j_rms_A_per_m2},
+        {"temperature_rise", r->T_rise_K, lim->temperature_rise_K},
+        {"force_rms_error", r->force_rms_error_N, lim->force_rms_error_N},
+        {"force_peak_error", r->force_peak_error_N, lim->force_peak_error_N},
+        {"latency", r->latency_s, lim->latency_s},
+    };
+    r->n_failed = 0;
+    for (int k = 0; k < VC_TRAN_MAX_CHECKS; k++)
+        if (c[k].limit > 0 && !(c[k].value <= c[k].limit))
+            r->failed[r->n_failed++] = c[k].name;
+    r->pass = r->n_failed == 0;
+}

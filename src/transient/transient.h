@@ -1,0 +1,125 @@
+/* transient.h - the transient check of seed 000, 2.6 and 3.2: the coil circuit driven by
+ * an H-bridge under the firmware loop (control/vc_fw.h), against a profile's motion and
+ * force, with sensors, thermal model and the checks of a design's [limits].
+ *
+ * Plant (eqs. 4-5): L di/dt = V - R(T) i - Kf v, F = Kf i, with v the profile's coil
+ * velocity (the key's motion is imposed by the finger, so the circuit does not feed
+ * back on it). Between PWM edges V is constant and v linear in t (the profile's
+ * samples, linearly interpolated), so every step is the closed form
+ *     i(t) = alpha + beta (t - tau) + (i0 - alpha + beta tau) exp(-t / tau),
+ *     tau = L / R, alpha = (V - Kf v0) / R, beta = -Kf dv/dt / R,
+ * exact whatever the step; the integrals of i, i^2 and t i over the step are taken in
+ * closed form too, so the energy balance  int V i = int R i^2 + int Kf v i + [L i^2/2]
+ * holds to round-off. Steps are split at PWM edges, at profile samples and (switch-
+ * resolved) at every switching and dead-time edge.
+ *
+ * H-bridge: bipolar PWM, duty D = (1 + u)/2, V = +Vs for the first D T of each period and
+ * -Vs after. During the dead time t_d after each edge both switches are off and the
+ * free-wheeling diodes apply -sign(i) Vs: for i > 0 the positive pulse starts t_d
+ * late, for i < 0 it ends t_d late (the current's sign at the start of the period
+ * decides; no dead time when D is 0 or 1). VC_TRAN_AVERAGED holds the period's mean
+ * of that waveform; VC_TRAN_SWITCHED resolves it.
+ *
+ * Sensors: a Hall pair in opposition about hall_center (U_front = Vfs (1/2 + s),
+ * U_rear = Vfs (1/2 - s), s = (x - x_c) / range, so U_front^2 - U_rear^2 is linear in
+ * x as eq. 2 states), each with Gaussian noise of sqrt(2) noise_m in position (the pair
+ * averages it to noise_m) and an ADC of adc_bits over [0, Vfs]; sampled at
+ * sample_rate. Noise from a seeded splitmix64 generator (Steele, Lea & Flood,
+ * OOPSLA 2014) through Box-Muller: runs are reproducible.
+ *
+ * Control: vc_fw_update at update_rate, from the samples up to its time; its command
+ * takes effect at the first PWM period that starts at least `delay` later. At t0 the
+ * loop is taken as settled: the first command holds from t0 and the current starts at
+ * that command's steady state.
+ *
+ * Thermal: one lump, C dT/dt = R i^2 - (T - T_amb) / R_th (exact step with the step's
+ * mean Joule power), R(T) = R_ref (1 + alpha (T - T_ref)) (IEC 60028). */
+#ifndef VC_TRANSIENT_H
+#define VC_TRANSIENT_H
+
+#include "control/vc_fw.h"
+#include "core/error.h"
+#include "profiles/profiles.h"
+
+typedef enum { VC_TRAN_AVERAGED = 0, VC_TRAN_SWITCHED = 1 } vc_tran_pwm;
+const char *vc_tran_pwm_str(vc_tran_pwm m);
+
+/* The real actuator, drive, sensors and timing (the controller's beliefs are the
+ * vc_fw_params). SI. */
+typedef struct {
+    double r_ref_ohm, t_ref_K, alpha_per_K;   /* R(T) = r_ref (1 + alpha (T - t_ref)) */
+    double l_H, kf_N_per_A, mass_kg, g_m_per_s2;
+    double supply_V, pwm_frequency_Hz, dead_time_s;
+    vc_tran_pwm pwm;
+    double r_th_K_per_W, c_th_J_per_K, ambient_K;
+    double sample_rate_Hz, noise_m, range_m, adc_fullscale_V, hall_center_m;
+    int adc_bits;                             /* 0: ideal sensor, no quantisation */
+    unsigned long long seed;
+    double update_rate_Hz, delay_s;
+    double turns, bundle_area_m2;             /* j = N i / (h_b l_b) (Fig. 14) */
+    int record_trace;                         /* keep the loop's inputs and outputs */
+} vc_tran_params;
+
+/* 20 kHz averaged PWM, 23 kHz 12-bit ideal-noise-free sensors... : every field set to a
+ * harmless default; callers fill the actuator. */
+void vc_tran_params_default(vc_tran_params *p);
+
+/* The firmware loop's inputs and outputs in call order, to replay it elsewhere
+ * (tests/firmware). kind: 0 ADC sample (a, b = counts), 1 position sample (x), 2
+ * update at t with F_mod = the callback's answer and u = the command returned. */
+typedef struct {
+    int kind;
+    int a, b;
+    double x, t, F_mod, u;
+} vc_tran_event;
+
+/* Limits of the checks; 0 = none. */
+typedef struct {
+    double voltage_peak_V, current_peak_A, j_peak_A_per_m2, j_rms_A_per_m2;
+    double temperature_rise_K, force_rms_error_N, force_peak_error_N, latency_s;
+} vc_tran_limits;
+
+enum { VC_TRAN_MAX_CHECKS = 8 };
+
+typedef struct {
+    /* series on the profile's samples (n); the voltage terms are means over
+     * [t_k, t_k+1] (the last repeats), and V = Ri + L di/dt + Kf v holds exactly */
+    int n;
+    double *t_s, *i_A, *F_target_N, *F_del_N, *j_A_per_m2, *T_K;
+    double *V_V, *V_R_V, *V_L_V, *V_emf_V;
+    /* figures */
+    double duration_s;
+    double V_peak_V;          /* largest |V_ref| the loop demanded (before saturation) */
+    double V_applied_peak_V;  /* largest |mean bridge voltage| over a PWM period */
+    double i_peak_A, j_peak_A_per_m2, j_rms_A_per_m2;
+    double E_j_J, P_j_mean_W, T_rise_K, T_rise_steady_K;
+    double force_rms_error_N, force_peak_error_N, t_force_peak_error_s;
+    double latency_s;         /* delay + the wait for the PWM period: worst case */
+    int n_updates, n_saturated, n_samples, n_adc_clipped;
+    /* energy balance (J): E_in = E_joule + E_mech + dE_mag to round-off */
+    double E_in_J, E_joule_J, E_mech_J, dE_mag_J;
+    /* checks */
+    int pass, n_failed;
+    const char *failed[VC_TRAN_MAX_CHECKS];
+    /* replay trace (record_trace) */
+    int n_events;
+    vc_tran_event *events;
+} vc_tran_result;
+
+void vc_tran_result_free(vc_tran_result **r);
+
+/* Run the loop `fw` on plant `p` against profile `prof` (F, x, v, a). VC_ERR_INPUT for
+ * inconsistent parameters (non-positive L, rates, a delay beyond the command queue). */
+vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fw, const vc_profile *prof,
+                      vc_tran_result **out, vc_error *err);
+
+/* Fill pass / failed against the limits (names: voltage_peak, current_peak, j_peak,
+ * j_rms, temperature_rise, force_rms_error, force_peak_error, latency). */
+void vc_tran_check(vc_tran_result *r, const vc_tran_limits *lim);
+
+/* One exact RL step of length h with constant V and v = v0 + s t (closed form above);
+ * returns i(h) and, when ints is not NULL, {int i, int i^2, int t i} over [0, h]. */
+double vc_tran_rl_step(double i0, double h, double V, double R, double L, double kf,
+                       double v0, double s, double ints[3]);
+
+#endif
