@@ -27,12 +27,19 @@
  * air_pocket_right / air_pocket_left: the air between the upper and lower
  * magnet, enclosed by the gap strip, the two magnets and the iron wall, so it
  * is a connected component of its own and needs its own label point.
+ *
+ * Several keys (n_keys > 1): the gaps sit at x_k = (k - (N-1)/2) * pitch,
+ * pitch = gap width + D; magnet column j lies between gaps j-1 and j (the two
+ * outer ones against the iron). Shared coordinates are computed once from the
+ * same expressions, so touching pieces meet exactly, and the half-integer
+ * factors make the row exactly mirror-symmetric. With N = 1 the expressions
+ * reduce to the single-actuator ones bit for bit.
  */
 
 #define MAX_PTS 4096
 #define MAX_SEGS 8192
-#define MAX_REGIONS 16
-#define MAX_GRADE 64
+#define MAX_REGIONS 128
+#define MAX_GRADE 512
 
 typedef struct {
     double x[MAX_PTS], y[MAX_PTS];
@@ -390,6 +397,10 @@ static vc_status check_inputs(const vc_mesh_geom *g, vc_error *err)
                             "geometry: a displaced coil (position %g m) breaks the y = 0 "
                             "symmetry: use the half or full model",
                             g->position);
+    if (g->n_keys < 0 || g->n_keys > VC_MESH_MAX_KEYS)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: number of keys %d out of range 0..%d", g->n_keys,
+                            VC_MESH_MAX_KEYS);
     if (g->iron_height <= g->magnet_gap)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "geometry: iron height (%g m) must exceed the magnet gap (%g m) "
@@ -406,10 +417,28 @@ vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
         return st;
 
     const vc_symmetry sym = g->symmetry;
-    const double t = g->coil_thickness, pos = g->position;
-    const double face = 0.5 * t + g->coil_clearance;  /* magnet face */
-    const double xi0 = face + g->magnet_thickness;    /* magnet back = iron face */
-    const double xi1 = xi0 + g->iron_thickness;       /* iron back */
+    const int nk = g->n_keys > 1 ? g->n_keys : 1, multi = nk > 1;
+    const double t = g->coil_thickness, pos = g->position, D = g->magnet_thickness;
+    const double face = 0.5 * t + g->coil_clearance;  /* magnet face from the gap centre */
+    const double pitch = 2.0 * face + D;
+    /* gap centres; (k - (nk - 1) / 2) is a half-integer, so the row is exactly
+     * mirror-symmetric and the single gap sits at x = 0 */
+    double xc[VC_MESH_MAX_KEYS];
+    for (int k = 0; k < nk; k++)
+        xc[k] = ((double)k - 0.5 * (double)(nk - 1)) * pitch;
+    /* magnet column j spans [xm0[j], xm1[j]]: the outer ones backed by iron,
+     * the inner ones shared by the gaps on either side */
+    double xm0[VC_MESH_MAX_KEYS + 1], xm1[VC_MESH_MAX_KEYS + 1];
+    xm0[0] = (xc[0] - face) - D;
+    xm1[0] = xc[0] - face;
+    for (int j = 1; j < nk; j++) {
+        xm0[j] = xc[j - 1] + face;
+        xm1[j] = xc[j] - face;
+    }
+    xm0[nk] = xc[nk - 1] + face;
+    xm1[nk] = xc[nk - 1] + face + D;
+    const double xi0 = xm1[nk];                        /* right iron face */
+    const double xi1 = xi0 + g->iron_thickness;       /* right iron back */
     const double ym0 = 0.5 * g->magnet_gap, ym1 = ym0 + g->magnet_height;
     const double yc0 = 0.5 * g->coil_window, yc1 = yc0 + g->coil_height;
     const double yi = 0.5 * g->iron_height;
@@ -439,67 +468,76 @@ vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
 
     const int grade = g->grading > 0.0;
     const double hg = grade ? g->h_gap : 0.0;
+    char name[32];
     vc_region *r;
 
     /* air: label halfway between the iron back and the outer boundary */
     double m = R - xi1;
     add_region(b, "air", VC_REGION_AIR, 0, grade ? g->h_far : g->h_air, xi1 + 0.5 * m,
                sym == VC_SYM_QUARTER ? 0.25 * m : 0.0);
-    /* gap strip: label between the bundle side and the magnet face */
-    {
-        double x0 = -face, y0 = ygb, x1 = face, y1 = ygt;
-        if (clip_rect(sym, &x0, &y0, &x1, &y1)) {
-            add_rect_edges(b, x0, y0, x1, y1);
-            add_region(b, "gap", VC_REGION_AIR, 1, g->h_gap, 0.5 * (t + g->coil_clearance),
-                       0.5 * (y0 + y1));
-            if (grade) {
-                add_grade(b, x0, y0, x0, y0, hg);
-                add_grade(b, x1, y0, x1, y0, hg);
-                add_grade(b, x1, y1, x1, y1, hg);
-                add_grade(b, x0, y1, x0, y1, hg);
+    /* gap strips: label between the bundle side and the magnet face */
+    for (int k = 0; k < nk; k++) {
+        double x0 = xc[k] - face, y0 = ygb, x1 = xc[k] + face, y1 = ygt;
+        if (!clip_rect(sym, &x0, &y0, &x1, &y1))
+            continue;
+        add_rect_edges(b, x0, y0, x1, y1);
+        if (multi)
+            snprintf(name, sizeof name, "gap_%d", k);
+        add_region(b, multi ? name : "gap", VC_REGION_AIR, 1 + k, g->h_gap,
+                   xc[k] + 0.5 * (t + g->coil_clearance), 0.5 * (y0 + y1));
+        if (grade) {
+            add_grade(b, x0, y0, x0, y0, hg);
+            add_grade(b, x1, y0, x1, y0, hg);
+            add_grade(b, x1, y1, x1, y1, hg);
+            add_grade(b, x0, y1, x0, y1, hg);
+        }
+    }
+    for (int k = 0; k < nk; k++) {
+        for (int lower = 0; lower < 2; lower++) {
+            if (lower && sym == VC_SYM_QUARTER)
+                continue;
+            double y0 = lower ? -yc1 + pos : yc0 + pos, y1 = lower ? -yc0 + pos : yc1 + pos;
+            if (multi)
+                snprintf(name, sizeof name, "coil_%s_%d", lower ? "lower" : "upper", k);
+            else
+                snprintf(name, sizeof name, "coil_%s", lower ? "lower" : "upper");
+            r = add_piece(b, sym, name, VC_REGION_COIL, 2 * k + lower, g->h_gap, xc[k] - 0.5 * t,
+                          y0, xc[k] + 0.5 * t, y1, hg);
+            if (r) {
+                r->current_sign = lower ? -1 : 1;
+                r->label_xy[0] = xc[k] + 0.25 * t; /* off the x = 0 axis in every model */
             }
         }
     }
-    r = add_piece(b, sym, "coil_upper", VC_REGION_COIL, 0, g->h_gap, -0.5 * t, yc0 + pos,
-                  0.5 * t, yc1 + pos, hg);
-    if (r) {
-        r->current_sign = 1;
-        r->label_xy[0] = 0.25 * t; /* off the x = 0 axis in every model */
-    }
-    if (sym != VC_SYM_QUARTER) {
-        r = add_piece(b, sym, "coil_lower", VC_REGION_COIL, 1, g->h_gap, -0.5 * t, -yc1 + pos,
-                      0.5 * t, -yc0 + pos, hg);
-        if (r) {
-            r->current_sign = -1;
-            r->label_xy[0] = 0.25 * t;
-        }
-    }
-    static const char *mag_name[4] = {"magnet_upper_right", "magnet_lower_right",
-                                      "magnet_upper_left", "magnet_lower_left"};
-    for (int k = 0; k < 4; k++) {
-        int left = k >= 2, lower = k % 2;
-        if (left && sym != VC_SYM_FULL)
-            continue;
-        if (lower && sym == VC_SYM_QUARTER)
-            continue;
-        double x0 = left ? -xi0 : face, x1 = left ? -face : xi0;
+    /* one actuator: right column first (the historical order), then left */
+    for (int n = 0; n < 2 * (nk + 1); n++) {
+        int j = multi ? n / 2 : (n < 2 ? 1 : 0), lower = n % 2;
+        if (multi)
+            snprintf(name, sizeof name, "magnet_%s_%d", lower ? "lower" : "upper", j);
+        else
+            snprintf(name, sizeof name, "magnet_%s_%s", lower ? "lower" : "upper",
+                     j ? "right" : "left");
         double y0 = lower ? -ym1 : ym0, y1 = lower ? -ym0 : ym1;
-        r = add_piece(b, sym, mag_name[k], VC_REGION_MAGNET, k, g->h_magnet, x0, y0, x1, y1,
+        r = add_piece(b, sym, name, VC_REGION_MAGNET, n, g->h_magnet, xm0[j], y0, xm1[j], y1,
                       hg);
         if (r)
             r->mag_dir[0] = lower ? -1.0 : 1.0;
     }
     add_piece(b, sym, "iron_right", VC_REGION_IRON, 0, g->h_iron, xi0, -yi, xi1, yi, 0.0);
-    if (sym == VC_SYM_FULL)
-        add_piece(b, sym, "iron_left", VC_REGION_IRON, 1, g->h_iron, -xi1, -yi, -xi0, yi, 0.0);
+    add_piece(b, sym, "iron_left", VC_REGION_IRON, 1, g->h_iron, xm0[0] - g->iron_thickness, -yi,
+              xm0[0], yi, 0.0);
     /* air pockets between the magnets: bounded by pieces already added */
-    if (g->magnet_gap > 0.0) {
-        double ly = sym == VC_SYM_QUARTER ? 0.5 * ym0 : 0.0;
-        add_region(b, "air_pocket_right", VC_REGION_AIR, 2, g->h_magnet, 0.5 * (face + xi0),
-                   ly);
-        if (sym == VC_SYM_FULL)
-            add_region(b, "air_pocket_left", VC_REGION_AIR, 3, g->h_magnet,
-                       -0.5 * (face + xi0), ly);
+    for (int n = 0; g->magnet_gap > 0.0 && n < nk + 1; n++) {
+        int j = multi ? n : 1 - n;
+        double x0 = xm0[j], y0 = -ym0, x1 = xm1[j], y1 = ym0;
+        if (!clip_rect(sym, &x0, &y0, &x1, &y1))
+            continue;
+        if (multi)
+            snprintf(name, sizeof name, "air_pocket_%d", j);
+        else
+            snprintf(name, sizeof name, "air_pocket_%s", j ? "right" : "left");
+        add_region(b, name, VC_REGION_AIR, 1 + nk + n, g->h_magnet, 0.5 * (x0 + x1),
+                   0.5 * (y0 + y1));
     }
     if (grade) {
         double x0 = -xi1, y0 = ybot, x1 = xi1, y1 = ytop;

@@ -60,7 +60,17 @@ typedef struct {
     double h_gap;            /* edge length in the gap and coil (the field that matters) */
     double h_magnet, h_iron, h_air, h_far; /* edge lengths elsewhere; h_far on the outer boundary */
     double grading;          /* growth of the edge length with distance from the gap, >= 0 */
+    /* Added after the first API draft. 0 or 1: one actuator (the names above).
+     * N > 1 (up to VC_MESH_MAX_KEYS): N actuators side by side along x at a
+     * pitch of one gap plus one magnet, neighbours sharing the magnet between
+     * them (iron only behind the two outer magnets), all coils displaced by
+     * `position`; x = 0 is the middle of the row. Regions are then named gap_k,
+     * coil_upper_k, coil_lower_k (k = 0..N-1 from the left), magnet_upper_j,
+     * magnet_lower_j, air_pocket_j (j = 0..N, the magnet columns from the
+     * left), iron_right, iron_left. */
+    int n_keys;
 } vc_mesh_geom;
+#define VC_MESH_MAX_KEYS 16
 
 /* A sensible default for the paper's device: 1 mm-scale sizes, quarter model. */
 void vc_mesh_geom_default(vc_mesh_geom *g);

@@ -287,6 +287,104 @@ static void test_geometry_variants(void **state)
     }
 }
 
+/* Several actuators in a row sharing magnets: every region present exactly
+ * when its rectangle meets the kept half-planes, with the rectangle's kept area
+ * (1e-12 relative), magnetisation by row, current sign by bundle. */
+static void test_multi_key(void **state)
+{
+    (void)state;
+    static const struct {
+        int n;
+        vc_symmetry sym;
+    } cases[] = {{3, VC_SYM_FULL}, {2, VC_SYM_HALF}, {4, VC_SYM_QUARTER}, {3, VC_SYM_HALF}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.n_keys = cases[c].n;
+        g.symmetry = cases[c].sym;
+        if (g.symmetry != VC_SYM_QUARTER)
+            g.position = 1.5e-3;
+        vc_mesh *m = mesh_of(&g, 2.0);
+        vc_symmetry s = g.symmetry;
+        int n = g.n_keys, nreg = 1; /* air */
+        double t = g.coil_thickness, face = 0.5 * t + g.coil_clearance, D = g.magnet_thickness;
+        double pitch = 2 * face + D, x0 = -0.5 * (n - 1) * pitch; /* first gap centre */
+        double ym0 = 0.5 * g.magnet_gap, ym1 = ym0 + g.magnet_height;
+        double yc0 = 0.5 * g.coil_window + g.position, yc1 = yc0 + g.coil_height;
+        double yl0 = -0.5 * g.coil_window - g.coil_height + g.position,
+               yl1 = -0.5 * g.coil_window + g.position;
+        double gt = fmax(ym1, yc1), gb = fmin(-ym1, yl0), yi = 0.5 * g.iron_height;
+        char name[32];
+        for (int k = 0; k < n; k++) {
+            double xc = x0 + k * pitch;
+            double cu = kept_area(s, xc - 0.5 * t, yc0, xc + 0.5 * t, yc1);
+            double cl = s == VC_SYM_QUARTER ? 0 : kept_area(s, xc - 0.5 * t, yl0, xc + 0.5 * t, yl1);
+            double gap = kept_area(s, xc - face, gb, xc + face, gt);
+            snprintf(name, sizeof name, "gap_%d", k);
+            if (gap > 0) {
+                expect_rel(region_area(m, name), gap - cu - cl, 1e-12, name);
+                nreg++;
+            } else {
+                assert_int_equal(vc_mesh_region_find(m, name), -1);
+            }
+            for (int lower = 0; lower < 2; lower++) {
+                double a = lower ? cl : cu;
+                snprintf(name, sizeof name, "coil_%s_%d", lower ? "lower" : "upper", k);
+                int r = vc_mesh_region_find(m, name);
+                if (a > 0) {
+                    assert_true(r >= 0);
+                    expect_rel(region_area(m, name), a, 1e-12, name);
+                    assert_int_equal(m->region[r].current_sign, lower ? -1 : 1);
+                    nreg++;
+                } else {
+                    assert_int_equal(r, -1);
+                }
+            }
+        }
+        for (int j = 0; j <= n; j++) {
+            double xa = x0 - face - D + j * pitch, xb = xa + D;
+            for (int lower = 0; lower < 2; lower++) {
+                double a = kept_area(s, xa, lower ? -ym1 : ym0, xb, lower ? -ym0 : ym1);
+                snprintf(name, sizeof name, "magnet_%s_%d", lower ? "lower" : "upper", j);
+                int r = vc_mesh_region_find(m, name);
+                if (a > 0) {
+                    assert_true(r >= 0);
+                    expect_rel(region_area(m, name), a, 1e-9, name); /* pitch sums round */
+                    assert_true(m->region[r].mag_dir[0] == (lower ? -1.0 : 1.0));
+                    nreg++;
+                } else {
+                    assert_int_equal(r, -1);
+                }
+            }
+            double pa = kept_area(s, xa, -ym0, xb, ym0);
+            snprintf(name, sizeof name, "air_pocket_%d", j);
+            if (pa > 0) {
+                expect_rel(region_area(m, name), pa, 1e-9, name);
+                nreg++;
+            }
+        }
+        double iron = kept_area(s, 0, -yi, g.iron_thickness, yi);
+        expect_rel(region_area(m, "iron_right"), iron, 1e-9, "iron_right");
+        nreg += 1 + (s == VC_SYM_FULL);
+        assert_int_equal(m->n_regions, nreg);
+        expect_rel(total_area(m), domain_area(&g), 1e-12, "domain");
+        assert_true(m->min_angle_deg >= 20.6);
+        vc_mesh_free(&m);
+    }
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.n_keys = VC_MESH_MAX_KEYS + 1;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_ERR_INPUT);
+    g.n_keys = VC_MESH_MAX_KEYS;
+    g.outer_radius = 0.08; /* 16 keys reach x = 87 mm */
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_ERR_INPUT);
+    g.outer_radius = 0.5;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    vc_pslg_free(&p);
+}
+
 /* The quarter model is a quarter of the full one, region by region. */
 static void test_quarter_is_quarter(void **state)
 {
@@ -974,6 +1072,7 @@ int main(void)
         cmocka_unit_test(test_region_areas),
         cmocka_unit_test(test_region_attributes),
         cmocka_unit_test(test_geometry_variants),
+        cmocka_unit_test(test_multi_key),
         cmocka_unit_test(test_quarter_is_quarter),
         cmocka_unit_test(test_quality_and_size),
         cmocka_unit_test(test_refinement_count),
