@@ -3,6 +3,11 @@ extern "C" {
 #include "mesh/mesh.h"
 }
 
+/* mk/build.mk always compiles this file with -frounding-math, which is what
+ * CGAL's start-up check verifies; valgrind does not emulate rounding modes, so
+ * the check would abort every program linking the mesher under `make valgrind`. */
+#define CGAL_DISABLE_ROUNDING_MATH_CHECK 1
+
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Delaunay_mesh_criteria_2.h>
 #include <CGAL/Delaunay_mesh_face_base_2.h>

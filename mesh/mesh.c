@@ -11,7 +11,8 @@ void vc_mesh_opts_default(vc_mesh_opts *o)
      * Delaunay refinement is guaranteed to terminate, about 20.7 degrees. */
     o->min_angle_bound_deg = 20.7;
     o->size_scale = 1.0;
-    o->max_triangles = 5000000;
+    /* a guard, not a target: 2M triangles take ~6 s and ~0.5 GB in CGAL */
+    o->max_triangles = 2000000;
 }
 
 void vc_mesh_free(vc_mesh **m)

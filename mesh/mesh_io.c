@@ -43,6 +43,11 @@ static vc_status check_mesh(const vc_mesh *m, const char *path, vc_error *err)
             return vc_error_set(err, VC_ERR_INPUT, path, 0, "mesh: triangle %d has node %d",
                                 t / 3, m->tri[t]);
     }
+    for (int t = 0; t < m->n_tri; t++) {
+        if (m->tri_region[t] < 0 || m->tri_region[t] >= m->n_regions)
+            return vc_error_set(err, VC_ERR_INPUT, path, 0, "mesh: triangle %d has region %d",
+                                t, m->tri_region[t]);
+    }
     for (int e = 0; e < 2 * m->n_edges; e++) {
         if (m->edge[e] < 0 || m->edge[e] >= m->n_nodes)
             return vc_error_set(err, VC_ERR_INPUT, path, 0, "mesh: edge %d has node %d", e / 2,
