@@ -455,6 +455,53 @@ static void test_quality_and_size(void **state)
     vc_mesh_free(&m);
 }
 
+/* The size criterion exactly: every triangle's longest edge is within the
+ * edge bound at its centroid, min(region h_max, h0 + grading * distance to
+ * each grading source) * size_scale, recomputed here from the PSLG; and the
+ * bound is not loose: the mean ratio edge / bound is above 0.5. */
+static void test_size_field(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_HALF;
+    g.position = 1e-3;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    assert_true(p->n_grade > 10 && p->grading == g.grading);
+    vc_mesh_opts o;
+    vc_mesh_opts_default(&o);
+    o.size_scale = 0.9;
+    vc_mesh *m = NULL;
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_OK);
+    double ratio_sum = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        double cx = 0, cy = 0;
+        for (int k = 0; k < 3; k++) {
+            cx += m->xy[2 * m->tri[3 * t + k]] / 3.0;
+            cy += m->xy[2 * m->tri[3 * t + k] + 1] / 3.0;
+        }
+        double h = m->region[m->tri_region[t]].h_max_m;
+        for (int k = 0; k < p->n_grade; k++) {
+            const double *q = p->grade + 5 * k;
+            double dx = fmax(fmax(q[0] - cx, cx - q[2]), 0.0);
+            double dy = fmax(fmax(q[1] - cy, cy - q[3]), 0.0);
+            h = fmin(h, q[4] + p->grading * hypot(dx, dy));
+        }
+        h *= o.size_scale;
+        double e = max_edge(m, t);
+        if (e > h * (1 + 1e-9))
+            fail_msg("triangle %d at (%g, %g): edge %g > bound %g", t, cx, cy, e, h);
+        ratio_sum += e / h;
+    }
+    double mean = ratio_sum / m->n_tri;
+    if (!(mean > 0.5))
+        fail_msg("mean edge / bound %g: the mesh is much finer than asked", mean);
+    vc_mesh_free(&m);
+    vc_pslg_free(&p);
+}
+
 /* Triangle count ~ 1 / size_scale^2: halving the scale gives 3.3x to 4.7x the
  * triangles (boundary layers and fixed input vertices keep it off exactly 4). */
 static void test_refinement_count(void **state)
@@ -1075,6 +1122,7 @@ int main(void)
         cmocka_unit_test(test_multi_key),
         cmocka_unit_test(test_quarter_is_quarter),
         cmocka_unit_test(test_quality_and_size),
+        cmocka_unit_test(test_size_field),
         cmocka_unit_test(test_refinement_count),
         cmocka_unit_test(test_ordering),
         cmocka_unit_test(test_boundary_edges),
