@@ -3,6 +3,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 void vc_mesh_opts_default(vc_mesh_opts *o)
 {
@@ -38,4 +39,22 @@ int vc_mesh_region_find(const vc_mesh *m, const char *name)
             return i;
     }
     return -1;
+}
+
+vc_status vc_mesh_build(const vc_mesh_geom *g, const vc_mesh_opts *o, vc_mesh **out,
+                        vc_error *err)
+{
+    *out = NULL;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    vc_pslg *p = NULL;
+    vc_status st = vc_geom_build(g, &p, err);
+    if (st == VC_OK)
+        st = vc_mesh_generate(p, o, out, err);
+    vc_pslg_free(&p);
+    if (st == VC_OK) {
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        (*out)->mesh_s = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    }
+    return st;
 }

@@ -143,6 +143,11 @@ vc_status vc_mesh_generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh **ou
                            vc_error *err);
 void vc_mesh_free(vc_mesh **m);
 
+/* Added after the first API draft: vc_geom_build then vc_mesh_generate (the
+ * PSLG is freed inside); mesh_s covers both. */
+vc_status vc_mesh_build(const vc_mesh_geom *g, const vc_mesh_opts *o, vc_mesh **out,
+                        vc_error *err);
+
 /* Index of the region with this name, or -1. */
 int vc_mesh_region_find(const vc_mesh *m, const char *name);
 

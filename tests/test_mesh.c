@@ -1096,6 +1096,33 @@ static void test_locator(void **state)
     }
 }
 
+/* vc_mesh_build = vc_geom_build + vc_mesh_generate, errors passed through. */
+static void test_mesh_build(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh_opts o;
+    vc_mesh_opts_default(&o);
+    o.size_scale = 2.0;
+    vc_mesh *m = NULL;
+    vc_error err;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_OK);
+    vc_mesh *ref = mesh_of(&g, 2.0);
+    assert_int_equal(m->n_tri, ref->n_tri);
+    assert_memory_equal(m->tri, ref->tri, sizeof(int) * 3 * (size_t)m->n_tri);
+    assert_true(m->mesh_s > 0.0);
+    vc_mesh_free(&m);
+    vc_mesh_free(&ref);
+    g.coil_height = -1.0;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_ERR_INPUT);
+    assert_null(m);
+    vc_mesh_geom_default(&g);
+    o.max_triangles = 10;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_ERR_INPUT);
+    assert_null(m);
+}
+
 /* ---- names -------------------------------------------------------------- */
 
 static void test_names(void **state)
@@ -1134,6 +1161,7 @@ int main(void)
         cmocka_unit_test(test_msh_bad_files),
         cmocka_unit_test(test_vtu),
         cmocka_unit_test(test_locator),
+        cmocka_unit_test(test_mesh_build),
         cmocka_unit_test(test_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
