@@ -1,6 +1,7 @@
 /* bench_mesh.c - meshing speed on the default quarter geometry at three densities (prints, never asserts). */
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include "mesh/mesh.h"
 
@@ -22,20 +23,27 @@ int main(int argc, char **argv)
     }
     int n = (int)(sizeof scales / sizeof scales[0]);
     double one = argc > 1 ? atof(argv[1]) : 0.0;
-    printf("%-10s %10s %10s %10s %10s %12s\n", "size_scale", "triangles", "nodes", "min_deg",
-           "mesh_s", "tri_per_s");
+    /* mesh_s is wall time (what the goal is about); cpu_s is this process's CPU
+     * time, which stays meaningful when other jobs share the two cores */
+    printf("%-10s %10s %10s %10s %10s %10s %12s\n", "size_scale", "triangles", "nodes",
+           "min_deg", "mesh_s", "cpu_s", "tri_per_s");
     for (int i = 0; i < (one > 0 ? 1 : n); i++) {
         vc_mesh_opts o;
         vc_mesh_opts_default(&o);
         o.size_scale = one > 0 ? one : scales[i];
         vc_mesh *m = NULL;
-        if (vc_mesh_generate(p, &o, &m, &err) != VC_OK) {
+        struct timespec c0, c1;
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+        vc_status st = vc_mesh_generate(p, &o, &m, &err);
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+        double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+        if (st != VC_OK) {
             fprintf(stderr, "bench_mesh: %s\n", err.msg);
             vc_pslg_free(&p);
             return 1;
         }
-        printf("%-10.3g %10d %10d %10.2f %10.3f %12.0f\n", o.size_scale, m->n_tri, m->n_nodes,
-               m->min_angle_deg, m->mesh_s, (double)m->n_tri / m->mesh_s);
+        printf("%-10.3g %10d %10d %10.2f %10.3f %10.3f %12.0f\n", o.size_scale, m->n_tri,
+               m->n_nodes, m->min_angle_deg, m->mesh_s, cpu, (double)m->n_tri / m->mesh_s);
         if (one <= 0 && i == 1)
             printf("  (goal: 70k triangles in under 0.5 s: %s)\n",
                    m->mesh_s < 0.5 ? "met" : "NOT met");
