@@ -52,6 +52,10 @@ typedef struct {
     int ng;
     double eps;
     int overflow;
+    /* scratch for planarize (kept off the stack) */
+    int ta[MAX_SEGS], tb[MAX_SEGS], tt[MAX_SEGS];
+    double tpar[MAX_PTS];
+    int tid[MAX_PTS];
 } builder;
 
 const char *vc_symmetry_str(vc_symmetry s)
@@ -236,15 +240,16 @@ static vc_region *add_piece(builder *b, vc_symmetry s, const char *name, vc_regi
 static void planarize(builder *b)
 {
     int ns0 = b->ns;
-    int sa[MAX_SEGS], sb[MAX_SEGS], st[MAX_SEGS];
+    int *sa = b->ta, *sb = b->tb, *st = b->tt;
+    double *tpar = b->tpar;
+    int *tid = b->tid;
     int ns = 0;
     for (int s = 0; s < ns0; s++) {
         double ax = b->x[b->sa[s]], ay = b->y[b->sa[s]];
         double dx = b->x[b->sb[s]] - ax, dy = b->y[b->sb[s]] - ay;
         double len2 = dx * dx + dy * dy, len = sqrt(len2);
         /* parameters of the points strictly inside the segment, insertion-sorted */
-        double tpar[MAX_PTS];
-        int tid[MAX_PTS], nt = 0;
+        int nt = 0;
         for (int p = 0; p < b->np; p++) {
             if (p == b->sa[s] || p == b->sb[s])
                 continue;
