@@ -502,6 +502,39 @@ static void test_size_field(void **state)
     vc_pslg_free(&p);
 }
 
+/* grading = 0: no grading sources, the air is meshed at h_air throughout (so
+ * far more triangles than graded), every edge within its region's h_max. */
+static void test_no_grading(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.h_air = 5e-3; /* keep the ungraded far field affordable */
+    vc_mesh *graded = mesh_of(&g, 1.0);
+    g.grading = 0.0;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    assert_int_equal(p->n_grade, 0);
+    assert_true(p->grading == 0.0);
+    assert_true(p->region[0].h_max_m == g.h_air);
+    vc_pslg_free(&p);
+    vc_mesh *m = mesh_of(&g, 1.0);
+    double air_max = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        const vc_region *r = &m->region[m->tri_region[t]];
+        double h = max_edge(m, t);
+        assert_true(h <= r->h_max_m * (1 + 1e-9));
+        if (strcmp(r->name, "air") == 0)
+            air_max = fmax(air_max, h);
+    }
+    assert_true(air_max > 0.5 * g.h_air);
+    if (!(m->n_tri > graded->n_tri))
+        fail_msg("ungraded %d triangles, graded %d", m->n_tri, graded->n_tri);
+    vc_mesh_free(&m);
+    vc_mesh_free(&graded);
+}
+
 /* Triangle count ~ 1 / size_scale^2: halving the scale gives 3.3x to 4.7x the
  * triangles (boundary layers and fixed input vertices keep it off exactly 4). */
 static void test_refinement_count(void **state)
@@ -1150,6 +1183,7 @@ int main(void)
         cmocka_unit_test(test_quarter_is_quarter),
         cmocka_unit_test(test_quality_and_size),
         cmocka_unit_test(test_size_field),
+        cmocka_unit_test(test_no_grading),
         cmocka_unit_test(test_refinement_count),
         cmocka_unit_test(test_ordering),
         cmocka_unit_test(test_boundary_edges),
