@@ -287,6 +287,104 @@ static void test_geometry_variants(void **state)
     }
 }
 
+/* Several actuators in a row sharing magnets: every region present exactly
+ * when its rectangle meets the kept half-planes, with the rectangle's kept area
+ * (1e-12 relative), magnetisation by row, current sign by bundle. */
+static void test_multi_key(void **state)
+{
+    (void)state;
+    static const struct {
+        int n;
+        vc_symmetry sym;
+    } cases[] = {{3, VC_SYM_FULL}, {2, VC_SYM_HALF}, {4, VC_SYM_QUARTER}, {3, VC_SYM_HALF}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.n_keys = cases[c].n;
+        g.symmetry = cases[c].sym;
+        if (g.symmetry != VC_SYM_QUARTER)
+            g.position = 1.5e-3;
+        vc_mesh *m = mesh_of(&g, 2.0);
+        vc_symmetry s = g.symmetry;
+        int n = g.n_keys, nreg = 1; /* air */
+        double t = g.coil_thickness, face = 0.5 * t + g.coil_clearance, D = g.magnet_thickness;
+        double pitch = 2 * face + D, x0 = -0.5 * (n - 1) * pitch; /* first gap centre */
+        double ym0 = 0.5 * g.magnet_gap, ym1 = ym0 + g.magnet_height;
+        double yc0 = 0.5 * g.coil_window + g.position, yc1 = yc0 + g.coil_height;
+        double yl0 = -0.5 * g.coil_window - g.coil_height + g.position,
+               yl1 = -0.5 * g.coil_window + g.position;
+        double gt = fmax(ym1, yc1), gb = fmin(-ym1, yl0), yi = 0.5 * g.iron_height;
+        char name[32];
+        for (int k = 0; k < n; k++) {
+            double xc = x0 + k * pitch;
+            double cu = kept_area(s, xc - 0.5 * t, yc0, xc + 0.5 * t, yc1);
+            double cl = s == VC_SYM_QUARTER ? 0 : kept_area(s, xc - 0.5 * t, yl0, xc + 0.5 * t, yl1);
+            double gap = kept_area(s, xc - face, gb, xc + face, gt);
+            snprintf(name, sizeof name, "gap_%d", k);
+            if (gap > 0) {
+                expect_rel(region_area(m, name), gap - cu - cl, 1e-12, name);
+                nreg++;
+            } else {
+                assert_int_equal(vc_mesh_region_find(m, name), -1);
+            }
+            for (int lower = 0; lower < 2; lower++) {
+                double a = lower ? cl : cu;
+                snprintf(name, sizeof name, "coil_%s_%d", lower ? "lower" : "upper", k);
+                int r = vc_mesh_region_find(m, name);
+                if (a > 0) {
+                    assert_true(r >= 0);
+                    expect_rel(region_area(m, name), a, 1e-12, name);
+                    assert_int_equal(m->region[r].current_sign, lower ? -1 : 1);
+                    nreg++;
+                } else {
+                    assert_int_equal(r, -1);
+                }
+            }
+        }
+        for (int j = 0; j <= n; j++) {
+            double xa = x0 - face - D + j * pitch, xb = xa + D;
+            for (int lower = 0; lower < 2; lower++) {
+                double a = kept_area(s, xa, lower ? -ym1 : ym0, xb, lower ? -ym0 : ym1);
+                snprintf(name, sizeof name, "magnet_%s_%d", lower ? "lower" : "upper", j);
+                int r = vc_mesh_region_find(m, name);
+                if (a > 0) {
+                    assert_true(r >= 0);
+                    expect_rel(region_area(m, name), a, 1e-9, name); /* pitch sums round */
+                    assert_true(m->region[r].mag_dir[0] == (lower ? -1.0 : 1.0));
+                    nreg++;
+                } else {
+                    assert_int_equal(r, -1);
+                }
+            }
+            double pa = kept_area(s, xa, -ym0, xb, ym0);
+            snprintf(name, sizeof name, "air_pocket_%d", j);
+            if (pa > 0) {
+                expect_rel(region_area(m, name), pa, 1e-9, name);
+                nreg++;
+            }
+        }
+        double iron = kept_area(s, 0, -yi, g.iron_thickness, yi);
+        expect_rel(region_area(m, "iron_right"), iron, 1e-9, "iron_right");
+        nreg += 1 + (s == VC_SYM_FULL);
+        assert_int_equal(m->n_regions, nreg);
+        expect_rel(total_area(m), domain_area(&g), 1e-12, "domain");
+        assert_true(m->min_angle_deg >= 20.6);
+        vc_mesh_free(&m);
+    }
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.n_keys = VC_MESH_MAX_KEYS + 1;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_ERR_INPUT);
+    g.n_keys = VC_MESH_MAX_KEYS;
+    g.outer_radius = 0.08; /* 16 keys reach x = 87 mm */
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_ERR_INPUT);
+    g.outer_radius = 0.5;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    vc_pslg_free(&p);
+}
+
 /* The quarter model is a quarter of the full one, region by region. */
 static void test_quarter_is_quarter(void **state)
 {
@@ -355,6 +453,86 @@ static void test_quality_and_size(void **state)
     assert_true(air_max > 2.0 * g.h_air * s);
     assert_true(air_max <= g.h_far * s * (1 + 1e-9));
     vc_mesh_free(&m);
+}
+
+/* The size criterion exactly: every triangle's longest edge is within the
+ * edge bound at its centroid, min(region h_max, h0 + grading * distance to
+ * each grading source) * size_scale, recomputed here from the PSLG; and the
+ * bound is not loose: the mean ratio edge / bound is above 0.5. */
+static void test_size_field(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_HALF;
+    g.position = 1e-3;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    assert_true(p->n_grade > 10 && p->grading == g.grading);
+    vc_mesh_opts o;
+    vc_mesh_opts_default(&o);
+    o.size_scale = 0.9;
+    vc_mesh *m = NULL;
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_OK);
+    double ratio_sum = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        double cx = 0, cy = 0;
+        for (int k = 0; k < 3; k++) {
+            cx += m->xy[2 * m->tri[3 * t + k]] / 3.0;
+            cy += m->xy[2 * m->tri[3 * t + k] + 1] / 3.0;
+        }
+        double h = m->region[m->tri_region[t]].h_max_m;
+        for (int k = 0; k < p->n_grade; k++) {
+            const double *q = p->grade + 5 * k;
+            double dx = fmax(fmax(q[0] - cx, cx - q[2]), 0.0);
+            double dy = fmax(fmax(q[1] - cy, cy - q[3]), 0.0);
+            h = fmin(h, q[4] + p->grading * hypot(dx, dy));
+        }
+        h *= o.size_scale;
+        double e = max_edge(m, t);
+        if (e > h * (1 + 1e-9))
+            fail_msg("triangle %d at (%g, %g): edge %g > bound %g", t, cx, cy, e, h);
+        ratio_sum += e / h;
+    }
+    double mean = ratio_sum / m->n_tri;
+    if (!(mean > 0.5))
+        fail_msg("mean edge / bound %g: the mesh is much finer than asked", mean);
+    vc_mesh_free(&m);
+    vc_pslg_free(&p);
+}
+
+/* grading = 0: no grading sources, the air is meshed at h_air throughout (so
+ * far more triangles than graded), every edge within its region's h_max. */
+static void test_no_grading(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.h_air = 5e-3; /* keep the ungraded far field affordable */
+    vc_mesh *graded = mesh_of(&g, 1.0);
+    g.grading = 0.0;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    assert_int_equal(p->n_grade, 0);
+    assert_true(p->grading == 0.0);
+    assert_true(p->region[0].h_max_m == g.h_air);
+    vc_pslg_free(&p);
+    vc_mesh *m = mesh_of(&g, 1.0);
+    double air_max = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        const vc_region *r = &m->region[m->tri_region[t]];
+        double h = max_edge(m, t);
+        assert_true(h <= r->h_max_m * (1 + 1e-9));
+        if (strcmp(r->name, "air") == 0)
+            air_max = fmax(air_max, h);
+    }
+    assert_true(air_max > 0.5 * g.h_air);
+    if (!(m->n_tri > graded->n_tri))
+        fail_msg("ungraded %d triangles, graded %d", m->n_tri, graded->n_tri);
+    vc_mesh_free(&m);
+    vc_mesh_free(&graded);
 }
 
 /* Triangle count ~ 1 / size_scale^2: halving the scale gives 3.3x to 4.7x the
@@ -951,6 +1129,33 @@ static void test_locator(void **state)
     }
 }
 
+/* vc_mesh_build = vc_geom_build + vc_mesh_generate, errors passed through. */
+static void test_mesh_build(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh_opts o;
+    vc_mesh_opts_default(&o);
+    o.size_scale = 2.0;
+    vc_mesh *m = NULL;
+    vc_error err;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_OK);
+    vc_mesh *ref = mesh_of(&g, 2.0);
+    assert_int_equal(m->n_tri, ref->n_tri);
+    assert_memory_equal(m->tri, ref->tri, sizeof(int) * 3 * (size_t)m->n_tri);
+    assert_true(m->mesh_s > 0.0);
+    vc_mesh_free(&m);
+    vc_mesh_free(&ref);
+    g.coil_height = -1.0;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_ERR_INPUT);
+    assert_null(m);
+    vc_mesh_geom_default(&g);
+    o.max_triangles = 10;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_ERR_INPUT);
+    assert_null(m);
+}
+
 /* ---- names -------------------------------------------------------------- */
 
 static void test_names(void **state)
@@ -974,8 +1179,11 @@ int main(void)
         cmocka_unit_test(test_region_areas),
         cmocka_unit_test(test_region_attributes),
         cmocka_unit_test(test_geometry_variants),
+        cmocka_unit_test(test_multi_key),
         cmocka_unit_test(test_quarter_is_quarter),
         cmocka_unit_test(test_quality_and_size),
+        cmocka_unit_test(test_size_field),
+        cmocka_unit_test(test_no_grading),
         cmocka_unit_test(test_refinement_count),
         cmocka_unit_test(test_ordering),
         cmocka_unit_test(test_boundary_edges),
@@ -987,6 +1195,7 @@ int main(void)
         cmocka_unit_test(test_msh_bad_files),
         cmocka_unit_test(test_vtu),
         cmocka_unit_test(test_locator),
+        cmocka_unit_test(test_mesh_build),
         cmocka_unit_test(test_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
