@@ -117,7 +117,9 @@ static int is_sym_edge(const vc_mesh *m, int a, int b)
 }
 
 /* Corners of a region's outline (symmetry cuts excluded): outline nodes where
- * the outline turns by more than 5 degrees or branches. */
+ * the outline turns by more than 5 degrees or branches, and junctions where two
+ * other regions meet on it (a magnet's corner against an iron face: a
+ * material corner, singular like a geometric one). */
 static int region_corners(const vc_mesh *m, int region, double **xy_out, int *n_out)
 {
     int nh = 0;
@@ -157,10 +159,24 @@ static int region_corners(const vc_mesh *m, int region, double **xy_out, int *n_
             i = j;
         }
         xy = malloc(2 * (size_t)m->n_nodes * sizeof *xy);
-        ok = xy != NULL;
+        int *r1 = malloc(2 * (size_t)m->n_nodes * sizeof *r1);
+        ok = xy != NULL && r1 != NULL;
+        /* regions around each node: first two distinct, -2 once a third appears */
+        for (int i = 0; ok && i < 2 * m->n_nodes; i++)
+            r1[i] = -1;
+        for (int e = 0; ok && e < m->n_tri; e++)
+            for (int a = 0; a < 3; a++) {
+                int *q = r1 + 2 * m->tri[3 * e + a], rg = m->tri_region[e];
+                if (q[0] == -1)
+                    q[0] = rg;
+                else if (q[0] != rg && q[1] == -1)
+                    q[1] = rg;
+                else if (q[0] != rg && q[1] != rg)
+                    q[0] = q[1] = -2;
+            }
         for (int i = 0; ok && i < m->n_nodes; i++) {
             int corner = 0;
-            if (deg[i] > 2) {
+            if (deg[i] > 2 || (deg[i] > 0 && r1[2 * i] == -2)) {
                 corner = 1;
             } else if (deg[i] == 2) {
                 const double *c = m->xy + 2 * i, *p = m->xy + 2 * nb[2 * i],
@@ -175,6 +191,7 @@ static int region_corners(const vc_mesh *m, int region, double **xy_out, int *n_
                 nc++;
             }
         }
+        free(r1);
     }
     free(nb);
     free(deg);

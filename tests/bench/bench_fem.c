@@ -13,8 +13,9 @@
 /* size_scale values giving about 10k, 70k and 250k triangles (bench_mesh.c) */
 static const double scales[] = {1.0, 0.38, 0.2};
 
-int vc_bench_getdp(const vc_mesh *m, const vc_fem_actuator_in *in, const char *dir,
-                   double *B_mean_T, double *solve_s, char *why, int why_size);
+int vc_bench_getdp(const vc_mesh *m, const vc_fem_actuator_in *in, const vc_fem_bh *bh,
+                   const char *dir, double *B_mean_T, double *solve_s, double *cpu_s, char *why,
+                   int why_size);
 
 static double now_s(void)
 {
@@ -86,17 +87,33 @@ int main(int argc, char **argv)
         const vc_mesh *m = vc_fem_actuator_mesh(act);
         char gd[64] = "-", ra[64] = "-";
         if (getdp) {
-            double Bg = 0.0, ts = 0.0;
+            /* the same mesh with A = 0 on the far boundary, ours and GetDP's */
+            vc_fem *f = vc_fem_actuator_engine(act);
+            vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_DIRICHLET, NULL);
+            vc_fem_solve_info id;
+            double Bd = 0.0;
+            in.solve.linear = VC_FEM_LIN_PCG;
+            solve_pm(act, &in, &id, &Bd, &err); /* analysis for the new pattern */
+            if (solve_pm(act, &in, &id, &Bd, &err)) {
+                fprintf(stderr, "bench_fem: %s\n", err.msg);
+                vc_fem_actuator_free(&act);
+                vc_fem_bh_free(&bh);
+                return 1;
+            }
+            double Bg = 0.0, ts = 0.0, tc = 0.0;
             char why[256] = "";
             char dir[256];
             snprintf(dir, sizeof dir, "build/bench/getdp_%d", i);
             double t0 = now_s();
-            if (vc_bench_getdp(m, &in, dir, &Bg, &ts, why, sizeof why) == 0) {
+            if (vc_bench_getdp(m, &in, bh, dir, &Bg, &ts, &tc, why, sizeof why) == 0) {
                 snprintf(gd, sizeof gd, "%.3f", ts);
-                snprintf(ra, sizeof ra, "%.1fx", ts / info.solve_s);
-                printf("  getdp: B_gap_mean %.6f T, ours %.6f T, difference %+.4f %% "
-                       "(GetDP run %.2f s incl. I/O)\n",
-                       Bg, Bm, 100.0 * (Bm - Bg) / Bg, now_s() - t0);
+                snprintf(ra, sizeof ra, "%.1fx", ts / id.solve_s);
+                printf("  getdp (A = 0 box, same mesh): B_gap_mean GetDP %.7f T, ours %.7f T, "
+                       "difference %+.5f %%;\n    GetDP %.3f s wall (whole run; its CPU %.3f s), "
+                       "ours %.3f s (%d Newton): %.1fx wall, %.1fx CPU\n",
+                       Bg, Bd, 100.0 * (Bd - Bg) / Bg, ts, tc, id.solve_s, id.newton_iterations,
+                       ts / id.solve_s, tc / id.solve_s);
+                (void)t0;
             } else {
                 printf("  getdp: %s\n", why);
             }
@@ -118,10 +135,167 @@ int main(int argc, char **argv)
     return 0;
 }
 
-int vc_bench_getdp(const vc_mesh *m, const vc_fem_actuator_in *in, const char *dir,
-                   double *B_mean_T, double *solve_s, char *why, int why_size)
+/* ---------------------------------------------------------------- GetDP
+ * The same mesh (Gmsh 2.2, written here: physical tag region + 1 for
+ * triangles, 100 + boundary tag for lines) and the same constitutive law: the
+ * iron's nu(b^2) sampled from our curve at 400 points up to 5 T (GetDP
+ * interpolates linearly between them), magnets nu0/mu_rec with Br, A = 0 on the
+ * far boundary (GetDP's open boundary needs a shell region this mesh does not
+ * have, so both sides use the Dirichlet box for this comparison), Neumann on
+ * the cuts, Newton with the exact Jacobian (JacNL with 2 dnu/db2 b b^T). */
+static int write_msh(const vc_mesh *m, const char *path)
 {
-    (void)m, (void)in, (void)dir, (void)B_mean_T, (void)solve_s;
-    snprintf(why, (size_t)why_size, "GetDP comparison not written yet");
-    return 1;
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return 1;
+    fprintf(fp, "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n%d\n", m->n_nodes);
+    for (int i = 0; i < m->n_nodes; i++)
+        fprintf(fp, "%d %.17g %.17g 0\n", i + 1, m->xy[2 * i], m->xy[2 * i + 1]);
+    int nl = 0;
+    for (int k = 0; k < m->n_edges; k++)
+        nl += m->edge_tag[k] != 0;
+    fprintf(fp, "$EndNodes\n$Elements\n%d\n", m->n_tri + nl);
+    int id = 1;
+    for (int k = 0; k < m->n_edges; k++)
+        if (m->edge_tag[k])
+            fprintf(fp, "%d 1 2 %d %d %d %d\n", id++, 100 + m->edge_tag[k], 100 + m->edge_tag[k],
+                    m->edge[2 * k] + 1, m->edge[2 * k + 1] + 1);
+    for (int e = 0; e < m->n_tri; e++)
+        fprintf(fp, "%d 2 2 %d %d %d %d %d\n", id++, m->tri_region[e] + 1, m->tri_region[e] + 1,
+                m->tri[3 * e] + 1, m->tri[3 * e + 1] + 1, m->tri[3 * e + 2] + 1);
+    fprintf(fp, "$EndElements\n");
+    return fclose(fp) != 0;
+}
+
+static int write_pro(const vc_mesh *m, const vc_fem_actuator_in *in, const vc_fem_bh *bh,
+                     const char *path)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return 1;
+    int up = vc_mesh_region_find(m, "coil_upper");
+    fprintf(fp, "// written by bench_fem.c: magnets-only field of the vcoil actuator\n");
+    fprintf(fp, "Group {\n  Far = Region[{%d}];\n", 100 + VC_BND_FAR);
+    fprintf(fp, "  CoilUp = Region[{%d}];\n", up + 1);
+    fprintf(fp, "  Iron = Region[{");
+    for (int r = 0, c = 0; r < m->n_regions; r++)
+        if (m->region[r].kind == VC_REGION_IRON)
+            fprintf(fp, "%s%d", c++ ? ", " : "", r + 1);
+    fprintf(fp, "}];\n  Magnet = Region[{");
+    for (int r = 0, c = 0; r < m->n_regions; r++)
+        if (m->region[r].kind == VC_REGION_MAGNET)
+            fprintf(fp, "%s%d", c++ ? ", " : "", r + 1);
+    fprintf(fp, "}];\n  Domain = Region[{");
+    for (int r = 0; r < m->n_regions; r++)
+        fprintf(fp, "%s%d", r ? ", " : "", r + 1);
+    fprintf(fp, "}];\n  DomainL = Region[{Domain, -Iron}];\n  Air = Region[{Domain, -Iron, -Magnet}];\n}\n");
+    fprintf(fp, "Function {\n  mu0 = 4e-7 * Pi;\n  nu[Air] = 1 / mu0;\n");
+    for (int r = 0; r < m->n_regions; r++)
+        if (m->region[r].kind == VC_REGION_MAGNET)
+            fprintf(fp, "  nu[Region[{%d}]] = 1 / (mu0 * %.17g);\n  br[Region[{%d}]] = Vector[%.17g, %.17g, 0];\n",
+                    r + 1, in->mu_rec, r + 1, in->Br_T * m->region[r].mag_dir[0],
+                    in->Br_T * m->region[r].mag_dir[1]);
+    fprintf(fp, "  nub2_table = {");
+    const int NP = 400;
+    for (int k = 0; k < NP; k++) {
+        double B = 5.0 * (double)k / (double)(NP - 1);
+        fprintf(fp, "%s%.17g, %.17g", k ? ",\n    " : "", B * B, vc_fem_bh_nu(bh, B * B, NULL));
+    }
+    fprintf(fp, "};\n");
+    fprintf(fp, "  nu[Iron] = InterpolationLinear[SquNorm[$1]]{ List[nub2_table] };\n");
+    fprintf(fp, "  dnudb2[Iron] = dInterpolationLinear[SquNorm[$1]]{ List[nub2_table] };\n");
+    fprintf(fp, "  dhdb_NL[Iron] = 2 * dnudb2[$1] * SquDyadicProduct[$1];\n}\n");
+    fprintf(fp,
+            "Constraint { { Name Dirichlet_a; Case { { Region Far; Value 0; } } } }\n"
+            "Jacobian { { Name Vol; Case { { Region All; Jacobian Vol; } } } }\n"
+            "Integration { { Name I1; Case { { Type Gauss; Case {\n"
+            "  { GeoElement Triangle; NumberOfPoints 1; } { GeoElement Line; NumberOfPoints 1; } } } } } }\n"
+            "FunctionSpace { { Name Hcurl_a; Type Form1P;\n"
+            "  BasisFunction { { Name se; NameOfCoef ae; Function BF_PerpendicularEdge;\n"
+            "    Support Domain; Entity NodesOf[All]; } }\n"
+            "  Constraint { { NameOfCoef ae; EntityType NodesOf; NameOfConstraint Dirichlet_a; } } } }\n"
+            "Formulation { { Name MagSta_a; Type FemEquation;\n"
+            "  Quantity { { Name a; Type Local; NameOfSpace Hcurl_a; } }\n"
+            "  Equation {\n"
+            "    Galerkin { [ nu[] * Dof{d a}, {d a} ]; In DomainL; Jacobian Vol; Integration I1; }\n"
+            "    Galerkin { [ nu[{d a}] * Dof{d a}, {d a} ]; In Iron; Jacobian Vol; Integration I1; }\n"
+            "    Galerkin { JacNL[ dhdb_NL[{d a}] * Dof{d a}, {d a} ]; In Iron; Jacobian Vol; Integration I1; }\n"
+            "    Galerkin { [ -nu[] * br[], {d a} ]; In Magnet; Jacobian Vol; Integration I1; }\n"
+            "  } } }\n"
+            "Resolution { { Name MagSta_a;\n"
+            "  System { { Name A; NameOfFormulation MagSta_a; } }\n"
+            "  Operation { InitSolution[A];\n"
+            "    IterativeLoop[40, 1e-11, 1] { GenerateJac[A]; SolveJac[A]; }\n"
+            "    SaveSolution[A]; } } }\n"
+            "PostProcessing { { Name MagSta_a; NameOfFormulation MagSta_a;\n"
+            "  Quantity {\n"
+            "    { Name bx; Value { Integral { [ CompX[{d a}] ]; In CoilUp; Jacobian Vol; Integration I1; } } }\n"
+            "    { Name area; Value { Integral { [ 1 ]; In CoilUp; Jacobian Vol; Integration I1; } } }\n"
+            "  } } }\n"
+            "PostOperation { { Name Get; NameOfPostProcessing MagSta_a;\n"
+            "  Operation { Print[ bx[CoilUp], OnGlobal, Format Table, File \"bx.txt\" ];\n"
+            "    Print[ area[CoilUp], OnGlobal, Format Table, File \"area.txt\" ]; } } }\n");
+    return fclose(fp) != 0;
+}
+
+static int read_last_number(const char *path, double *v)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp)
+        return 1;
+    double x;
+    int got = 0;
+    while (fscanf(fp, "%lf", &x) == 1)
+        got = 1, *v = x;
+    fclose(fp);
+    return !got;
+}
+
+int vc_bench_getdp(const vc_mesh *m, const vc_fem_actuator_in *in, const vc_fem_bh *bh,
+                   const char *dir, double *B_mean_T, double *solve_s, double *cpu_s, char *why,
+                   int why_size)
+{
+    char path[512], cmd[1536];
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s'", dir);
+    if (system(cmd) != 0) {
+        snprintf(why, (size_t)why_size, "cannot create %s", dir);
+        return 1;
+    }
+    snprintf(path, sizeof path, "%s/act.msh", dir);
+    if (write_msh(m, path)) {
+        snprintf(why, (size_t)why_size, "cannot write %s", path);
+        return 1;
+    }
+    snprintf(path, sizeof path, "%s/act.pro", dir);
+    if (write_pro(m, in, bh, path)) {
+        snprintf(why, (size_t)why_size, "cannot write %s", path);
+        return 1;
+    }
+    snprintf(cmd, sizeof cmd,
+             "cd '%s' && getdp act.pro -msh act.msh -solve MagSta_a -pos Get -v 3 > getdp.log 2>&1",
+             dir);
+    double t0 = now_s();
+    int rc = system(cmd);
+    *solve_s = now_s() - t0;
+    double bx = 0, area = 0;
+    char p1[600], p2[600];
+    snprintf(p1, sizeof p1, "%s/bx.txt", dir);
+    snprintf(p2, sizeof p2, "%s/area.txt", dir);
+    if (rc != 0 || read_last_number(p1, &bx) || read_last_number(p2, &area) || !(area > 0)) {
+        snprintf(why, (size_t)why_size, "getdp failed (exit %d): see %s/getdp.log", rc, dir);
+        return 1;
+    }
+    *B_mean_T = bx / area;
+    /* GetDP's own CPU time from its last "Stopped (..., CPU = x s" line */
+    snprintf(p1, sizeof p1, "%s/getdp.log", dir);
+    FILE *fp = fopen(p1, "r");
+    char line[1024];
+    while (fp && fgets(line, sizeof line, fp)) {
+        const char *c = strstr(line, "CPU = ");
+        if (strstr(line, "Stopped") && c)
+            *cpu_s = atof(c + 6);
+    }
+    if (fp)
+        fclose(fp);
+    return 0;
 }
