@@ -204,8 +204,9 @@ void vc_fem_force_lorentz(const vc_fem *f, const int *in_body, const double *J_A
  * VC_ERR_INPUT if the shell reaches a non-air element. */
 vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_m,
                               const double *A_other, double F_N_per_m[2], vc_error *err);
-/* Magnetic energy per metre, sum over elements of w(B) area (J/m): int H dB for
- * curves, (B^2/2 - Br.B) nu for linear and magnet materials (up to a constant). */
+/* Magnetic energy per metre (J/m): sum over elements of w(B) area, with
+ * w = int H dB for curves, nu B^2 / 2 for linear materials, nu |B - Br|^2 / 2
+ * for magnets, plus the exterior's (1/2) A.K_open A with the open boundary. */
 double vc_fem_energy(const vc_fem *f);
 
 /* ---------------------------------------------------- the actuator (fem_actuator.c) */
@@ -243,7 +244,8 @@ typedef struct {
     double Kf_lorentz_N_per_A; /* per ampere: Lorentz on the magnets' (quarter) or total field */
     double Kf_stress_N_per_A;  /* per ampere: Maxwell stress (interaction of magnet and coil fields) */
     double L_H;             /* full device, active length only (frozen permeability, flux linkage) */
-    double L_energy_H;      /* the same from the coil field's energy (cross-check) */
+    double L_energy_H;      /* the same from the coil field's energy, 2 W / I^2 (equal to
+                               L_H up to rounding: a consistency check of the post-processing) */
     double flux_linkage_Wb; /* N-turn flux linkage at the given current (total field) */
     double mesh_s, solve_s; /* wall times */
     int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */

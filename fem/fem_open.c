@@ -134,8 +134,9 @@ vc_status vc_fem_open_build(vc_fem *f, vc_error *err)
     }
     /* arc parameter from 0 and its opening */
     double sign = s[n_seg] >= s[0] ? 1.0 : -1.0;
+    double s0 = s[0];
     for (int k = 0; k <= n_seg; k++)
-        s[k] = sign * (s[k] - s[0]);
+        s[k] = sign * (s[k] - s0);
     double Theta = s[n_seg];
     if (!(Theta > 1e-3)) {
         st = vc_error_set(err, VC_ERR_INPUT, NULL, 0, "open boundary: the arc has no opening");

@@ -407,5 +407,13 @@ double vc_fem_energy(const vc_fem *f)
         }
         W += w * f->area[e];
     }
+    /* the exterior of an open boundary: (1/2) A^T K_open A, exact for the
+     * source-free exterior (fem_open.c) */
+    if (A && f->n_open && f->bc[VC_BND_FAR] == VC_FEM_BC_OPEN) {
+        size_t no = (size_t)f->n_open;
+        for (size_t a = 0; a < no; a++)
+            for (size_t b = 0; b < no; b++)
+                W += 0.5 * A[f->open_node[a]] * f->open_K[a * no + b] * A[f->open_node[b]];
+    }
     return W;
 }

@@ -1,0 +1,215 @@
+/* test_fem_actuator.c - materials files and the actuator entry point on CGAL
+ * meshes of the default design (coarse meshes: size_scale 2, a few thousand
+ * triangles, so the whole file runs in about a second). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "fem/fem.h"
+#include "tests/support/testutil.h"
+
+static void test_material_files(void **state)
+{
+    (void)state;
+    static const char *const files[] = {"data/materials/1010.csv", "data/materials/pure_iron.csv",
+                                        "data/materials/m19_silicon.csv"};
+    vc_error err;
+    for (int k = 0; k < 3; k++) {
+        vc_fem_bh *c = NULL;
+        vc_status st = vc_fem_bh_read(files[k], &c, &err);
+        if (st != VC_OK)
+            fail_msg("%s: %s", files[k], err.msg);
+        /* every table saturates: dB/dH at 5 T is within 1 % of mu0 */
+        double dH;
+        vc_fem_bh_H(c, 5.0, &dH);
+        assert_true(fabs(1.0 / (dH * VC_FEM_MU0) - 1.0) < 0.01);
+        vc_fem_bh_free(&c);
+    }
+    vc_fem_magnet_grade g;
+    assert_int_equal(vc_fem_magnet_lookup("data/materials/magnets.csv", "N42", &g, &err), VC_OK);
+    assert_int_equal(g.grade, 42);
+    assert_true(fabs(g.Br_T - 1.30) < 1e-12 && fabs(g.mu_rec - 1.05) < 1e-12);
+    assert_int_equal(vc_fem_magnet_lookup("data/materials/magnets.csv", "N35", &g, &err), VC_OK);
+    assert_int_equal(vc_fem_magnet_lookup("data/materials/magnets.csv", "N52", &g, &err), VC_OK);
+    assert_int_equal(vc_fem_magnet_lookup("data/materials/magnets.csv", "N99", &g, &err),
+                     VC_ERR_INPUT);
+    assert_int_equal(vc_fem_magnet_lookup("data/materials/magnets.csv", "strong", &g, &err),
+                     VC_ERR_INPUT);
+    /* a non-monotone table is rejected naming the file and its line */
+    char *path = vc_test_tmpfile("# test\nH_A_per_m,B_T\n0,0\n100,0.5\n200,0.9\n150,1.1\n", ".csv");
+    vc_fem_bh *c = NULL;
+    assert_int_equal(vc_fem_bh_read(path, &c, &err), VC_ERR_INPUT);
+    assert_null(c);
+    assert_int_equal(err.line, 6);
+    assert_string_equal(err.file, path);
+    unlink(path);
+    free(path);
+    path = vc_test_tmpfile("H_A_per_m,B\n0,0\n100,0.5\n200,0.9\n", ".csv");
+    assert_int_equal(vc_fem_bh_read(path, &c, &err), VC_ERR_INPUT); /* column B_T missing */
+    unlink(path);
+    free(path);
+}
+
+static void coarse(vc_fem_actuator_in *in)
+{
+    vc_fem_actuator_in_default(in);
+    in->mesh.size_scale = 2.0;
+}
+
+static void solve(const vc_fem_actuator_in *in, vc_fem_actuator_out *out, vc_fem_actuator **act)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_fem_actuator_solve(in, out, act, NULL, NULL, &err) != VC_OK)
+        fail_msg("actuator: %s", err.msg);
+    printf("# %s %s: %d tri, %d Newton, B_gap %.5f T (centre %.5f), iron max %.3f T (far %.3f, "
+           "wall %.3f), Kf %.4f N/A (Lorentz %.4f, stress %.4f), force %.4f N, L %.4f mH "
+           "(energy %.4f), psi %.3g Wb\n",
+           vc_symmetry_str(in->geom.symmetry), in->open_boundary ? "open" : "A = 0",
+           out->triangles, out->newton_iterations, out->B_gap_mean_T, out->B_gap_center_T,
+           out->B_iron_max_T, out->B_iron_far_max_T, out->B_wall_mid_T, out->Kf_N_per_A,
+           out->Kf_lorentz_N_per_A, out->Kf_stress_N_per_A, out->force_N, 1e3 * out->L_H,
+           1e3 * out->L_energy_H, out->flux_linkage_Wb);
+}
+
+/* The default design, quarter model: the figures are consistent with each
+ * other. Kf with no current is 2 N l <Bx> by definition; the Lorentz form with
+ * a unit current equals it (same field, same quadrature: 1e-9); the Maxwell
+ * stress agrees within 0.5 % (measured 0.05 %); L from flux linkage and from
+ * energy (interior plus the open boundary's exterior) agree to rounding (1e-6):
+ * for the linear coil problem 2 W = psi I holds exactly, so a missing exterior
+ * term or a wrong mirror factor shows. The gap field lies between the paper's FEM (0.75 T) and the ideal
+ * 1-D circuit (0.92 T). */
+static void test_default_quarter(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    coarse(&in);
+    vc_fem_actuator_out out;
+    vc_fem_actuator *act = NULL;
+    solve(&in, &out, &act);
+    assert_int_equal(out.mirror, 4);
+    assert_true(out.B_gap_mean_T > 0.7 && out.B_gap_mean_T < 0.92);
+    assert_true(fabs(out.Kf_N_per_A - 2 * in.turns * in.length_m * out.B_gap_mean_T) < 1e-12);
+    assert_true(fabs(out.Kf_lorentz_N_per_A / out.Kf_N_per_A - 1) < 1e-9);
+    assert_true(fabs(out.Kf_stress_N_per_A / out.Kf_N_per_A - 1) < 0.005);
+    assert_true(fabs(out.L_energy_H / out.L_H - 1) < 1e-6);
+    assert_true(out.B_iron_far_max_T <= out.B_iron_max_T);
+    assert_true(out.residual <= 1e-10);
+    assert_true(out.force_N == 0.0);
+    /* plots and VTK: the mesh and the field stay available */
+    vc_fem *f = vc_fem_actuator_engine(act);
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    double *nb = malloc((size_t)m->n_nodes * sizeof *nb);
+    vc_fem_node_absB(f, nb);
+    double mx = 0;
+    for (int i = 0; i < m->n_nodes; i++)
+        mx = fmax(mx, nb[i]);
+    assert_true(mx > 1.0 && mx < 3.0);
+    free(nb);
+    double g[6 * 4], a[6 * 4];
+    vc_error err;
+    assert_int_equal(vc_fem_sample_grid(f, 0.0, 0.2, 6, 0.0, 0.02, 4, g, a, &err), VC_OK);
+    assert_true(isnan(g[5]));       /* (0.2, 0) lies outside the r = 0.11 circle */
+    assert_true(g[1] > 0.0 && !isnan(a[1]));
+    /* sweeps: a new current on the same mesh reuses it and the analysis; the
+     * force is linear in the current in the quarter model */
+    in.current_A = 2.0;
+    vc_fem_actuator_out o2;
+    assert_int_equal(vc_fem_actuator_resolve(act, &in, &o2, NULL, NULL, &err), VC_OK);
+    assert_true(fabs(o2.force_N - 2.0 * out.Kf_N_per_A) < 1e-9 * o2.force_N);
+    assert_true(fabs(o2.flux_linkage_Wb - 2.0 * o2.L_H) < 1e-12);
+    vc_fem_actuator_free(&act);
+    assert_null(act);
+    vc_fem_actuator_free(&act);
+}
+
+/* Half model with 2 A through the coil (magnets and coil solved together, the
+ * iron's permeability responds to both): the force per ampere is within 1 %
+ * of the quarter model's superposition (the coil's field shifts the iron's
+ * operating point only slightly), Lorentz and stress agree within 1 %; with no
+ * current the gap field equals the quarter model's within the difference of
+ * the two CGAL meshes (0.3 %). */
+static void test_half_coupled(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    coarse(&in);
+    vc_fem_actuator_out q, h0, h2;
+    solve(&in, &q, NULL);
+    in.geom.symmetry = VC_SYM_HALF;
+    solve(&in, &h0, NULL);
+    assert_int_equal(h0.mirror, 2);
+    assert_true(fabs(h0.B_gap_mean_T / q.B_gap_mean_T - 1) < 0.003);
+    in.current_A = 2.0;
+    solve(&in, &h2, NULL);
+    assert_true(fabs(h2.Kf_N_per_A / q.Kf_N_per_A - 1) < 0.01);
+    assert_true(fabs(h2.force_stress_N / h2.force_N - 1) < 0.01);
+    assert_true(fabs(h2.L_H / q.L_H - 1) < 0.01);
+}
+
+/* The open boundary against a much larger box: the default circle (r = 0.11 m,
+ * 5x the device) with the exact open condition, and a box of half-size 1 m
+ * with A = 0, give the same gap field within 0.05 % and the same inductance
+ * within 1 % (the coil field reaches farthest); A = 0 on the small circle
+ * shifts L by more than the open condition does. */
+static void test_open_vs_large_box(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    coarse(&in);
+    vc_fem_actuator_out op, dsmall, big;
+    solve(&in, &op, NULL);
+    in.open_boundary = 0;
+    solve(&in, &dsmall, NULL);
+    in.geom.outer_circle = 0;
+    in.geom.outer_radius = 1.0;
+    in.geom.h_far = 0.08;
+    solve(&in, &big, NULL);
+    assert_true(fabs(op.B_gap_mean_T / big.B_gap_mean_T - 1) < 5e-4);
+    assert_true(fabs(op.L_H / big.L_H - 1) < 0.01);
+    assert_true(fabs(op.L_H / big.L_H - 1) < fabs(dsmall.L_H / big.L_H - 1));
+}
+
+static void test_actuator_errors(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    coarse(&in);
+    vc_fem_actuator_out out;
+    vc_error err;
+    in.turns = 0;
+    assert_int_equal(vc_fem_actuator_solve(&in, &out, NULL, NULL, NULL, &err), VC_ERR_INPUT);
+    coarse(&in);
+    in.iron_path = "data/materials/no_such.csv";
+    assert_int_equal(vc_fem_actuator_solve(&in, &out, NULL, NULL, NULL, &err), VC_ERR_IO);
+    coarse(&in);
+    in.geom.outer_circle = 0;
+    assert_int_equal(vc_fem_actuator_solve(&in, &out, NULL, NULL, NULL, &err), VC_ERR_INPUT);
+    coarse(&in);
+    in.solve.max_newton = 1;
+    vc_fem_actuator *act = NULL;
+    assert_int_equal(vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err), VC_ERR_NUMERIC);
+    assert_null(act);
+    assert_non_null(strstr(err.msg, "residual"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_material_files),
+        cmocka_unit_test(test_default_quarter),
+        cmocka_unit_test(test_half_coupled),
+        cmocka_unit_test(test_open_vs_large_box),
+        cmocka_unit_test(test_actuator_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
