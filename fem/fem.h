@@ -121,6 +121,8 @@ typedef struct {
     int max_cg;           /* CG iterations before a refactorisation (25) */
     int cg_refresh;       /* refactor at the next step when CG needed more (6) */
     int warm_start;       /* 1: start from the previous solution (0: from A = 0) */
+    double init_B_T;      /* > 0: first step from A = 0 with the curves' secant at this
+                             |B| instead of the Jacobian at B = 0 (1.5 T) */
 } vc_fem_solve_opts;
 void vc_fem_solve_opts_default(vc_fem_solve_opts *o);
 
@@ -143,6 +145,7 @@ typedef struct {
     int evaluations;       /* residual evaluations in line searches */
     int analyses;          /* symbolic analyses done by this call (0 when reused) */
     double solve_s;        /* wall time of this call */
+    double solve_cpu_s;    /* process CPU time of this call (robust on a loaded machine) */
 } vc_fem_solve_info;
 
 /* Solve with the current regions and conditions. info may be NULL. Returns
@@ -152,8 +155,18 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
                        vc_log_fn log, void *user, vc_error *err);
 
 const vc_mesh *vc_fem_mesh(const vc_fem *f);
+/* Forget the numeric factorisation kept for reuse as a preconditioner (the
+ * symbolic analysis stays): the next solve starts with a fresh one. For
+ * benchmarks that time cold solves. */
+void vc_fem_drop_factor(vc_fem *f);
+/* Wall time of the last CHOLMOD symbolic analysis (0 before the first solve). */
+double vc_fem_analyse_s(const vc_fem *f);
 /* Nodal A_z (Wb/m), n_nodes values, owned by the engine (NULL before a solve). */
 const double *vc_fem_potential(const vc_fem *f);
+/* Initial guess from another engine's solution on a mesh of the same geometry
+ * (nested iteration: a coarse solve first), interpolated at this mesh's nodes.
+ * Use with warm_start = 1. */
+vc_status vc_fem_interpolate_from(vc_fem *f, vc_fem *src, vc_error *err);
 /* Replace the solution (n_nodes values, copied), e.g. to post-process a sum. */
 vc_status vc_fem_set_potential(vc_fem *f, const double *A, vc_error *err);
 
@@ -222,6 +235,8 @@ typedef struct {
     double length_m;        /* active length l (the planar depth) */
     int open_boundary;      /* 1: exact open boundary (needs geom.outer_circle), 0: A = 0 */
     double corner_exclude_m;/* for B_iron_far_max_T (default 1 mm) */
+    int nested;             /* 1: start Newton from a coarse mesh's solution (4x the
+                               edge lengths) when the mesh exceeds 20k triangles */
     vc_fem_solve_opts solve;
 } vc_fem_actuator_in;
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
@@ -247,7 +262,8 @@ typedef struct {
     double L_energy_H;      /* the same from the coil field's energy, 2 W / I^2 (equal to
                                L_H up to rounding: a consistency check of the post-processing) */
     double flux_linkage_Wb; /* N-turn flux linkage at the given current (total field) */
-    double mesh_s, solve_s; /* wall times */
+    double mesh_s, solve_s; /* wall times; solve_s includes the coarse mesh and solve of
+                               the nested start */
     int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */
 } vc_fem_actuator_out;
 

@@ -44,6 +44,7 @@ void vc_fem_actuator_in_default(vc_fem_actuator_in *in)
     in->length_m = 0.1;
     in->open_boundary = 1;
     in->corner_exclude_m = 1e-3;
+    in->nested = 1;
     vc_fem_solve_opts_default(&in->solve);
 }
 
@@ -240,7 +241,9 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
         goto restore;
     say(log, user, "fem: coil field (frozen permeability)");
     vc_fem_solve_info ci;
-    if ((st = vc_fem_solve(f, &in->solve, &ci, log, user, err)) != VC_OK) {
+    vc_fem_solve_opts co = in->solve;
+    co.warm_start = 0;
+    if ((st = vc_fem_solve(f, &co, &ci, log, user, err)) != VC_OK) {
         vc_error_prefix(err, "fem, coil field: ");
         goto restore;
     }
@@ -320,8 +323,32 @@ vc_status vc_fem_actuator_solve(const vc_fem_actuator_in *in, vc_fem_actuator_ou
     out->mesh_s = now_s() - t0;
     if (st == VC_OK)
         st = alloc_parts(a, err);
+    double t1 = now_s();
+    vc_fem_actuator_in fine = *in;
+    if (st == VC_OK && in->nested && a->mesh->n_tri > 20000) {
+        /* nested iteration: solve on a mesh with 4x the edge lengths, start the
+         * fine Newton from its solution (Deuflhard, Newton Methods for Nonlinear
+         * Problems, 2004, sec. 8.3: the coarse solution lies in the fine
+         * problem's quadratic basin, so 3-4 steps remain instead of 8) */
+        vc_fem_actuator_in cin = *in;
+        cin.mesh.size_scale = 4.0 * (in->mesh.size_scale > 0 ? in->mesh.size_scale : 1.0);
+        cin.nested = 0;
+        vc_fem_actuator_out cout;
+        vc_fem_actuator *c = NULL;
+        say(log, user, "fem: coarse solve for the starting point");
+        st = vc_fem_actuator_solve(&cin, &cout, &c, log, user, err);
+        if (st == VC_OK && !in->iron && c->own_bh) {
+            a->own_bh = c->own_bh; /* read once */
+            c->own_bh = NULL;
+        }
+        if (st == VC_OK)
+            st = vc_fem_interpolate_from(a->fem, c->fem, err);
+        vc_fem_actuator_free(&c);
+        fine.solve.warm_start = 1;
+    }
     if (st == VC_OK)
-        st = run(a, in, out, log, user, err);
+        st = run(a, &fine, out, log, user, err);
+    out->solve_s = now_s() - t1;
     out->mesh_s = a->mesh ? a->mesh->mesh_s : out->mesh_s;
     if (st != VC_OK || !act)
         vc_fem_actuator_free(&a);
@@ -337,7 +364,9 @@ vc_status vc_fem_actuator_resolve(vc_fem_actuator *act, const vc_fem_actuator_in
     memset(out, 0, sizeof *out);
     if (in->iron_path && !in->iron && act->own_bh)
         vc_fem_bh_free(&act->own_bh); /* the curve may have changed */
-    return run(act, in, out, log, user, err);
+    vc_fem_actuator_in w = *in;
+    w.solve.warm_start = vc_fem_potential(act->fem) != NULL; /* from the last solution */
+    return run(act, &w, out, log, user, err);
 }
 
 const vc_mesh *vc_fem_actuator_mesh(const vc_fem_actuator *act)

@@ -235,6 +235,8 @@ double vc_fem_elem_nu(const vc_fem *f, int e, double b, double *c2)
     const vc_fem_region_props *p = &f->props[f->mesh->tri_region[e]];
     if (p->material != VC_FEM_MAT_BH)
         return 1.0 / (VC_FEM_MU0 * p->mu_r);
+    if (f->b_override > 0.0)
+        return vc_fem_bh_nu(p->bh, f->b_override, NULL);
     double dnu;
     double nu = vc_fem_bh_nu(p->bh, b, &dnu);
     if (c2)
@@ -245,6 +247,16 @@ double vc_fem_elem_nu(const vc_fem *f, int e, double b, double *c2)
 const vc_mesh *vc_fem_mesh(const vc_fem *f)
 {
     return f->mesh;
+}
+
+void vc_fem_drop_factor(vc_fem *f)
+{
+    f->have_factor = 0;
+}
+
+double vc_fem_analyse_s(const vc_fem *f)
+{
+    return f->sp ? vc_fem_sparse_analyse_s(f->sp) : 0.0;
 }
 
 const double *vc_fem_potential(const vc_fem *f)
@@ -284,8 +296,11 @@ void vc_fem_mark_fixed(vc_fem *f)
             any = 1;
         }
     }
-    if (!any)
-        f->fixed[far_node >= 0 ? far_node : 0] = 1;
+    f->pinned = -1;
+    if (!any) {
+        f->pinned = far_node >= 0 ? far_node : 0;
+        f->fixed[f->pinned] = 1;
+    }
 }
 
 static int cmp_int(const void *a, const void *b)

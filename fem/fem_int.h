@@ -33,6 +33,8 @@ struct vc_fem {
     vc_fem_region_props *props; /* n_regions */
     vc_fem_bc bc[4];            /* per vc_boundary_tag (index 0 unused) */
     int frozen;
+    double b_override;          /* > 0: curves evaluated at this B^2, no derivative term
+                                   (the secant first step of vc_fem_solve) */
     double *nu_frozen;          /* n_tri secant reluctivities when frozen */
 
     /* geometry per element: area and shape-function gradients */
@@ -51,6 +53,7 @@ struct vc_fem {
     int open_sig;               /* the cut conditions open_K was built for */
 
     unsigned char *fixed;       /* n_nodes: 1 for A = 0 nodes */
+    int pinned;                 /* the node fixing the constant when no tag is Dirichlet, or -1 */
     int have_factor;            /* the CHOLMOD factor holds an SPD matrix of this set-up */
 
     double *A;                  /* n_nodes solution (NULL before a solve) */

@@ -46,11 +46,12 @@ vc_status vc_fem_locator_new(const vc_mesh *m, vc_fem_locator **out, vc_error *e
         ymin = fmin(ymin, m->xy[2 * i + 1]);
         ymax = fmax(ymax, m->xy[2 * i + 1]);
     }
-    int side = (int)ceil(sqrt((double)m->n_tri / 2.0));
+    /* graded meshes crowd the gap: three buckets per triangle side on average */
+    int side = (int)ceil(3.0 * sqrt((double)m->n_tri));
     if (side < 1)
         side = 1;
-    if (side > 2048)
-        side = 2048;
+    if (side > 4096)
+        side = 4096;
     L->nx = L->ny = side;
     L->x0 = xmin;
     L->y0 = ymin;

@@ -20,9 +20,12 @@
  * needed more than cg_refresh iterations makes the next step refactor (a CG
  * iteration costs about 1/25 of a factorisation at 35k unknowns).
  *
- * Measured on the default design (70k triangles, 1010 steel): 8 Newton steps
- * from A = 0; refactoring every step costs 8 factorisations, the PCG policy 3
- * factorisations and about 50 CG iterations (0.27 s against 0.42 s). */
+ * Measured on the default design (70k triangles, 35k nodes, 1010 steel, one
+ * core): 8 Newton steps from A = 0; a factorisation costs 51 ms, a CG iteration
+ * 2 ms, a residual 1.2 ms. Refactoring every step costs 8 factorisations
+ * (0.42 s); the PCG policy 3 factorisations and about 45 CG iterations; from
+ * a coarse mesh's solution (nested iteration, fem_actuator.c) 4 Newton steps
+ * with 1 factorisation and about 20 CG iterations. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,8 +40,12 @@ void vc_fem_solve_opts_default(vc_fem_solve_opts *o)
     o->max_newton = 40;
     o->max_backtrack = 20;
     o->linear = VC_FEM_LIN_PCG;
-    o->max_cg = 25;
-    o->cg_refresh = 6;
+    o->max_cg = 40;
+    o->cg_refresh = 12;
+    /* soft iron in a magnet circuit works around 1.5 T: the secant there is a
+     * better first operator (and preconditioner) than the initial permeability
+     * (measured: 39 instead of 49 CG iterations on the default design) */
+    o->init_B_T = 1.5;
     o->warm_start = 0;
 }
 
@@ -46,6 +53,13 @@ static double now_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -307,7 +321,7 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
     if (!info)
         info = &loc;
     memset(info, 0, sizeof *info);
-    double t0 = now_s();
+    double t0 = now_s(), c0 = cpu_s();
     const vc_mesh *m = f->mesh;
     int n = m->n_nodes;
     vc_status st = VC_OK;
@@ -319,6 +333,12 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
     double *d = f->work, *Atry = f->work + 5 * n;
     if (!o->warm_start)
         memset(A, 0, (size_t)n * sizeof *A);
+    if (o->warm_start && f->pinned >= 0) {
+        /* only the constant is free: shift the guess so the pinned node is 0 */
+        double c = A[f->pinned];
+        for (int i = 0; i < n; i++)
+            A[i] -= c;
+    }
     for (int i = 0; i < n; i++)
         if (f->fixed[i])
             A[i] = 0.0;
@@ -327,6 +347,7 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
         memset(A, 0, (size_t)n * sizeof *A);
         info->end = VC_FEM_END_ZERO;
         info->solve_s = now_s() - t0;
+        info->solve_cpu_s = cpu_s() - c0;
         return VC_OK;
     }
     /* the residual buffer for trial points is the CG's z slot, free between solves */
@@ -370,6 +391,14 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
         }
         if (!done)
             last_cg = 0;
+        int secant = k == 0 && !o->warm_start && o->init_B_T > 0.0;
+        if (secant) {
+            /* first step from A = 0: the secant operator at init_B_T instead of
+             * the initial-permeability Jacobian */
+            f->b_override = o->init_B_T * o->init_B_T;
+            assemble(f, A, rtry, 1);
+            f->b_override = 0.0;
+        }
         if (!done) {
             if ((st = vc_fem_sparse_factorize(f->sp, err)) != VC_OK)
                 break;
@@ -426,5 +455,6 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
     }
     free(rtry);
     info->solve_s = now_s() - t0;
+    info->solve_cpu_s = cpu_s() - c0;
     return st;
 }

@@ -103,3 +103,38 @@ vc_status vc_fem_sample_grid(vc_fem *f, double x0, double x1, int nx, double y0,
         }
     return VC_OK;
 }
+
+vc_status vc_fem_interpolate_from(vc_fem *f, vc_fem *src, vc_error *err)
+{
+    /* A of another solution (same geometry, another mesh) at this mesh's nodes;
+     * nodes outside src's mesh take the value of the nearest probe inwards or 0 */
+    if (!src->A)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "the source has no solution");
+    vc_status st = ensure_locator(src, err);
+    if (st != VC_OK)
+        return st;
+    const vc_mesh *m = f->mesh;
+    if (!f->A) {
+        f->A = calloc((size_t)m->n_nodes, sizeof *f->A);
+        if (!f->A)
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    }
+    for (int i = 0; i < m->n_nodes; i++) {
+        double x = m->xy[2 * i], y = m->xy[2 * i + 1], bary[3];
+        int e = locate(src, x, y, bary);
+        if (e < 0) {
+            /* on a curved boundary the two polygons differ: pull towards the origin */
+            for (int k = 1; k <= 8 && e < 0; k++) {
+                double s = 1.0 - 1e-3 * k;
+                e = locate(src, s * x, s * y, bary);
+            }
+        }
+        if (e < 0) {
+            f->A[i] = 0.0;
+            continue;
+        }
+        const int *t = src->mesh->tri + 3 * e;
+        f->A[i] = bary[0] * src->A[t[0]] + bary[1] * src->A[t[1]] + bary[2] * src->A[t[2]];
+    }
+    return VC_OK;
+}

@@ -179,6 +179,25 @@ static void test_open_vs_large_box(void **state)
     assert_true(fabs(op.L_H / big.L_H - 1) < fabs(dsmall.L_H / big.L_H - 1));
 }
 
+/* The nested start (coarse solve, interpolation, fine Newton) converges to the
+ * same fine solution as the cold start: gap field and Kf within 1e-8 (both at
+ * rtol 1e-10), in fewer Newton steps. */
+static void test_nested_start(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    vc_fem_actuator_in_default(&in);
+    in.mesh.size_scale = 0.6;
+    vc_fem_actuator_out a, b;
+    solve(&in, &a, NULL);
+    assert_true(a.triangles > 20000);
+    in.nested = 0;
+    solve(&in, &b, NULL);
+    assert_true(fabs(a.B_gap_mean_T / b.B_gap_mean_T - 1) < 1e-8);
+    assert_true(fabs(a.Kf_stress_N_per_A / b.Kf_stress_N_per_A - 1) < 1e-8);
+    assert_true(a.newton_iterations < b.newton_iterations);
+}
+
 static void test_actuator_errors(void **state)
 {
     (void)state;
@@ -209,6 +228,7 @@ int main(void)
         cmocka_unit_test(test_default_quarter),
         cmocka_unit_test(test_half_coupled),
         cmocka_unit_test(test_open_vs_large_box),
+        cmocka_unit_test(test_nested_start),
         cmocka_unit_test(test_actuator_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -10,8 +10,8 @@
 
 #include "fem/fem.h"
 
-/* size_scale values giving about 10k, 70k and 250k triangles (bench_mesh.c) */
-static const double scales[] = {1.0, 0.38, 0.2};
+/* size_scale values giving about 8k, 70k and 250k triangles */
+static const double scales[] = {1.0, 0.34, 0.18};
 
 int vc_bench_getdp(const vc_mesh *m, const vc_fem_actuator_in *in, const vc_fem_bh *bh,
                    const char *dir, double *B_mean_T, double *solve_s, double *cpu_s, char *why,
@@ -32,12 +32,48 @@ static int solve_pm(vc_fem_actuator *act, const vc_fem_actuator_in *in, vc_fem_s
     const vc_mesh *m = vc_fem_actuator_mesh(act);
     int up = vc_mesh_region_find(m, "coil_upper");
     vc_fem_solve_opts o = in->solve;
+    if (!o.warm_start)
+        vc_fem_drop_factor(f); /* a cold solve: no factorisation carried over */
     if (vc_fem_solve(f, &o, info, NULL, NULL, err) != VC_OK)
         return 1;
     double B[2];
     vc_fem_region_mean_B(f, up, B, NULL);
     *Bmean = B[0];
     return 0;
+}
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The nested start as vc_fem_actuator_solve does it: mesh and solve the coarse
+ * model (4x edge lengths), interpolate, Newton on the fine mesh from there.
+ * Times everything after the fine mesh exists. */
+static int solve_nested(vc_fem_actuator *act, const vc_fem_actuator_in *in0,
+                        vc_fem_solve_info *info, double *Bmean, double *wall, double *cpu,
+                        vc_error *err)
+{
+    double t0 = now_s(), c0 = cpu_now();
+    vc_fem_actuator_in in = *in0;
+    in.mesh.size_scale *= 4.0;
+    in.nested = 0;
+    vc_fem_actuator_out out;
+    vc_fem_actuator *c = NULL;
+    if (vc_fem_actuator_solve(&in, &out, &c, NULL, NULL, err) != VC_OK)
+        return 1;
+    vc_fem *f = vc_fem_actuator_engine(act);
+    vc_fem_drop_factor(f);
+    int bad = vc_fem_interpolate_from(f, vc_fem_actuator_engine(c), err) != VC_OK;
+    vc_fem_actuator_free(&c);
+    in = *in0;
+    in.solve.warm_start = 1;
+    bad = bad || solve_pm(act, &in, info, Bmean, err);
+    *wall = now_s() - t0;
+    *cpu = cpu_now() - c0;
+    return bad;
 }
 
 int main(int argc, char **argv)
@@ -51,11 +87,23 @@ int main(int argc, char **argv)
     }
     int getdp = system("command -v gmsh >/dev/null 2>&1 && command -v getdp >/dev/null 2>&1") == 0;
     int n = (int)(sizeof scales / sizeof scales[0]);
-    double one = argc > 1 ? atof(argv[1]) : 0.0;
+    /* arguments: a size_scale to run alone; "--getdp-all" to run GetDP at 250k too
+     * (about two minutes) */
+    double one = 0.0;
+    int getdp_all = 0;
+    for (int a = 1; a < argc; a++) {
+        if (!strcmp(argv[a], "--getdp-all"))
+            getdp_all = 1;
+        else
+            one = atof(argv[a]);
+    }
     printf("default design, quarter model, 1010 steel, Br 1.3 T, mu_rec 1.05, open boundary\n");
-    printf("%-6s %9s %8s %8s %8s %6s %6s %6s %12s %10s %10s %10s\n", "scale", "triangles",
-           "nodes", "mesh_s", "solve_s", "newton", "factor", "cg", "B_gap_mean_T", "refac_s",
-           "getdp_s", "ratio");
+    printf("solve_s: the nonlinear magnets' solve from A = 0 (wall; cpu: process CPU time),\n"
+           "  CHOLMOD analysis reused (analyse_s, once per mesh); refac_s: the same solve\n"
+           "  refactoring at every Newton step; ratio: GetDP wall / ours (same mesh, A = 0 box)\n");
+    printf("%-6s %9s %8s %8s %9s %8s %8s %6s %6s %6s %12s %9s %9s %8s\n", "scale", "triangles",
+           "nodes", "mesh_s", "analyse_s", "solve_s", "cpu_s", "newton", "factor", "cg",
+           "B_gap_mean_T", "refac_s", "getdp_s", "ratio");
     for (int i = 0; i < (one > 0 ? 1 : n); i++) {
         vc_fem_actuator_in in;
         vc_fem_actuator_in_default(&in);
@@ -77,6 +125,14 @@ int main(int argc, char **argv)
             vc_fem_bh_free(&bh);
             return 1;
         }
+        vc_fem_solve_info info3;
+        double Bm3 = 0.0, nw = 0.0, nc = 0.0;
+        if (solve_nested(act, &in, &info3, &Bm3, &nw, &nc, &err)) {
+            fprintf(stderr, "bench_fem: %s\n", err.msg);
+            vc_fem_actuator_free(&act);
+            vc_fem_bh_free(&bh);
+            return 1;
+        }
         in.solve.linear = VC_FEM_LIN_REFACTOR;
         if (solve_pm(act, &in, &info2, &Bm2, &err)) {
             fprintf(stderr, "bench_fem: %s\n", err.msg);
@@ -85,8 +141,9 @@ int main(int argc, char **argv)
             return 1;
         }
         const vc_mesh *m = vc_fem_actuator_mesh(act);
+        double analyse_s = vc_fem_analyse_s(vc_fem_actuator_engine(act));
         char gd[64] = "-", ra[64] = "-";
-        if (getdp) {
+        if (getdp && (i < 2 || getdp_all || one > 0)) {
             /* the same mesh with A = 0 on the far boundary, ours and GetDP's */
             vc_fem *f = vc_fem_actuator_engine(act);
             vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_DIRICHLET, NULL);
@@ -110,18 +167,22 @@ int main(int argc, char **argv)
                 snprintf(ra, sizeof ra, "%.1fx", ts / id.solve_s);
                 printf("  getdp (A = 0 box, same mesh): B_gap_mean GetDP %.7f T, ours %.7f T, "
                        "difference %+.5f %%;\n    GetDP %.3f s wall (whole run; its CPU %.3f s), "
-                       "ours %.3f s (%d Newton): %.1fx wall, %.1fx CPU\n",
-                       Bg, Bd, 100.0 * (Bd - Bg) / Bg, ts, tc, id.solve_s, id.newton_iterations,
-                       ts / id.solve_s, tc / id.solve_s);
+                       "ours %.3f s wall, %.3f s CPU (%d Newton): %.1fx wall, %.1fx CPU\n",
+                       Bg, Bd, 100.0 * (Bd - Bg) / Bg, ts, tc, id.solve_s, id.solve_cpu_s,
+                       id.newton_iterations, ts / id.solve_s, tc / id.solve_cpu_s);
                 (void)t0;
             } else {
                 printf("  getdp: %s\n", why);
             }
         }
-        printf("%-6.3g %9d %8d %8.3f %8.3f %6d %6d %6d %12.6f %10.3f %10s %10s\n",
-               in.mesh.size_scale, m->n_tri, m->n_nodes, out.mesh_s, info.solve_s,
-               info.newton_iterations, info.factorizations, info.cg_iterations, Bm,
-               info2.solve_s, gd, ra);
+        printf("%-6.3g %9d %8d %8.3f %9.3f %8.3f %8.3f %6d %6d %6d %12.6f %9.3f %9s %8s\n",
+               in.mesh.size_scale, m->n_tri, m->n_nodes, out.mesh_s, analyse_s, info.solve_s,
+               info.solve_cpu_s, info.newton_iterations, info.factorizations, info.cg_iterations,
+               Bm, info2.solve_s, gd, ra);
+        printf("  nested start (coarse mesh + solve + interpolation + fine Newton): %.3f s wall, "
+               "%.3f s CPU; fine: %d Newton, %d factorisations, %d CG, B_gap_mean %.7f T "
+               "(cold %.7f)\n",
+               nw, nc, info3.newton_iterations, info3.factorizations, info3.cg_iterations, Bm3, Bm);
         printf("  fem keys: B_gap_center %.4f T, B_iron_max %.3f T (corner), far-from-corner "
                "%.3f T, wall at y=0 %.3f T, Kf %.3f N/A (Lorentz) %.3f N/A (stress), "
                "L %.3f mH (flux) %.3f mH (energy)\n",
