@@ -350,7 +350,7 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
         info->solve_cpu_s = cpu_s() - c0;
         return VC_OK;
     }
-    /* the residual buffer for trial points is the CG's z slot, free between solves */
+    /* residual of the line search's trial points */
     double *rtry = malloc((size_t)n * sizeof *rtry);
     if (!rtry)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (solve)");

@@ -89,7 +89,8 @@ static int in_circles(double x, double y, void *user)
  * 0.8 %, 0.3 % with 60, 90, 120 rings, not monotone as the shape changes:
  * 1.5 % at 90 rings. The same disc with A = 0 on r = 2 d misses by the image
  * currents (24 %) and must be far worse. Lorentz and Maxwell stress must agree
- * within 1 %. */
+ * within 1 %. The line's inductance must match within 1 % (it depends on the
+ * conductors' shape only through a logarithm). */
 static void test_parallel_conductors(void **state)
 {
     (void)state;
@@ -131,6 +132,21 @@ static void test_parallel_conductors(void **state)
                F_exact, 100 * errs[pass], F[1]);
         assert_true(fabs(F[0] - Fs[0]) < 0.01 * F_exact);
         assert_true(fabs(F[1]) < 1e-3 * F_exact);
+        if (pass == 0) {
+            /* the go-and-return line: L = (mu0 / pi) (ln(d / a) + 1/4) per metre for
+             * round wires (Hammond, Electromagnetism for Engineers, sec. 6.5), a the
+             * radius of a circle of the conductors' meshed area; flux linkage
+             * (1/I^2) int J A against energy 2 W / I^2 (with the exterior's share) */
+            double psi = (I / area[1]) * vc_fem_region_integral_A(f, 1) -
+                         (I / area[2]) * vc_fem_region_integral_A(f, 2);
+            double L = psi / (I * I), Lw = 2 * vc_fem_energy(f) / (I * I);
+            double ae = sqrt(area[1] / M_PI);
+            double Lx = MU0 / M_PI * (log(d / ae) + 0.25);
+            printf("# go-and-return line: L %.6g H/m (flux), %.6g H/m (energy), exact %.6g H/m "
+                   "(%.3f %%)\n", L, Lw, Lx, 100 * (L / Lx - 1));
+            assert_true(fabs(L / Lx - 1) < 0.01);
+            assert_true(fabs(Lw / L - 1) < 1e-9);
+        }
     }
     assert_true(errs[0] < 0.015);
     assert_true(errs[0] < 0.2 * errs[1]);

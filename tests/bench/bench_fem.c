@@ -100,7 +100,8 @@ int main(int argc, char **argv)
     printf("default design, quarter model, 1010 steel, Br 1.3 T, mu_rec 1.05, open boundary\n");
     printf("solve_s: the nonlinear magnets' solve from A = 0 (wall; cpu: process CPU time),\n"
            "  CHOLMOD analysis reused (analyse_s, once per mesh); refac_s: the same solve\n"
-           "  refactoring at every Newton step; ratio: GetDP wall / ours (same mesh, A = 0 box)\n");
+           "  refactoring at every Newton step; ratio: GetDP wall / ours (analysis + cold\n"
+           "  solve; same mesh, A = 0 box)\n");
     printf("%-6s %9s %8s %8s %9s %8s %8s %6s %6s %6s %12s %9s %9s %8s\n", "scale", "triangles",
            "nodes", "mesh_s", "analyse_s", "solve_s", "cpu_s", "newton", "factor", "cg",
            "B_gap_mean_T", "refac_s", "getdp_s", "ratio");
@@ -164,12 +165,15 @@ int main(int argc, char **argv)
             double t0 = now_s();
             if (vc_bench_getdp(m, &in, bh, dir, &Bg, &ts, &tc, why, sizeof why) == 0) {
                 snprintf(gd, sizeof gd, "%.3f", ts);
-                snprintf(ra, sizeof ra, "%.1fx", ts / id.solve_s);
+                double ours_w = id.solve_s + vc_fem_analyse_s(f);
+                double ours_c = id.solve_cpu_s + vc_fem_analyse_s(f);
+                snprintf(ra, sizeof ra, "%.1fx", ts / ours_w);
                 printf("  getdp (A = 0 box, same mesh): B_gap_mean GetDP %.7f T, ours %.7f T, "
                        "difference %+.5f %%;\n    GetDP %.3f s wall (whole run; its CPU %.3f s), "
-                       "ours %.3f s wall, %.3f s CPU (%d Newton): %.1fx wall, %.1fx CPU\n",
-                       Bg, Bd, 100.0 * (Bd - Bg) / Bg, ts, tc, id.solve_s, id.solve_cpu_s,
-                       id.newton_iterations, ts / id.solve_s, tc / id.solve_cpu_s);
+                       "ours (CHOLMOD analysis + cold Newton, %d steps) %.3f s wall, %.3f s CPU: "
+                       "%.1fx wall, %.1fx CPU\n",
+                       Bg, Bd, 100.0 * (Bd - Bg) / Bg, ts, tc, id.newton_iterations, ours_w,
+                       ours_c, ts / ours_w, tc / ours_c);
                 (void)t0;
             } else {
                 printf("  getdp: %s\n", why);
