@@ -203,6 +203,188 @@ static void test_region_attributes(void **state)
     vc_pslg_free(&p); /* NULL is fine */
 }
 
+/* Area of [x0,x1] x [y0,y1] inside the kept half-planes. */
+static double kept_area(vc_symmetry s, double x0, double y0, double x1, double y1)
+{
+    if (s != VC_SYM_FULL)
+        x0 = fmax(x0, 0.0);
+    if (s == VC_SYM_QUARTER)
+        y0 = fmax(y0, 0.0);
+    return x1 > x0 && y1 > y0 ? (x1 - x0) * (y1 - y0) : 0.0;
+}
+
+/* Corner cases of the layout, each meshed and checked region by region
+ * against rectangle areas computed here independently (1e-12 relative):
+ * touching bundles and magnets (window 0, gap 0), a bundle taller than the
+ * magnets, a coil pushed beyond the magnets, a short and a tall iron wall,
+ * edges that coincide (coil top = magnet top). */
+static void test_geometry_variants(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *what;
+        vc_symmetry sym;
+        double window, mgap, coil_h, mag_h, iron_h, pos;
+    } cases[] = {
+        {"window 0, gap 0", VC_SYM_QUARTER, 0, 0, 19.8e-3, 20e-3, 43e-3, 0},
+        {"window 0, gap 0, half", VC_SYM_HALF, 0, 0, 19.8e-3, 20e-3, 43e-3, 3e-3},
+        {"tall bundle", VC_SYM_QUARTER, 3e-3, 3e-3, 25e-3, 20e-3, 43e-3, 0},
+        {"coil beyond magnets", VC_SYM_HALF, 3e-3, 3e-3, 19.8e-3, 20e-3, 43e-3, 7e-3},
+        {"coil down, full", VC_SYM_FULL, 3e-3, 3e-3, 19.8e-3, 20e-3, 43e-3, -7e-3},
+        {"short iron", VC_SYM_HALF, 3e-3, 3e-3, 19.8e-3, 20e-3, 10e-3, 0},
+        {"tall iron", VC_SYM_QUARTER, 3e-3, 3e-3, 19.8e-3, 20e-3, 60e-3, 0},
+        {"coil top on magnet top", VC_SYM_QUARTER, 3e-3, 3e-3, 20e-3, 20e-3, 43e-3, 0},
+        {"bundle across y = 0", VC_SYM_HALF, 3e-3, 3e-3, 19.8e-3, 20e-3, 43e-3, 2e-3},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.symmetry = cases[c].sym;
+        g.coil_window = cases[c].window;
+        g.magnet_gap = cases[c].mgap;
+        g.coil_height = cases[c].coil_h;
+        g.magnet_height = cases[c].mag_h;
+        g.iron_height = cases[c].iron_h;
+        g.position = cases[c].pos;
+        vc_mesh *m = mesh_of(&g, 2.0);
+        vc_symmetry s = g.symmetry;
+        double t = g.coil_thickness, face = 0.5 * t + g.coil_clearance;
+        double xi0 = face + g.magnet_thickness, xi1 = xi0 + g.iron_thickness;
+        double ym0 = 0.5 * g.magnet_gap, ym1 = ym0 + g.magnet_height;
+        double yc0 = 0.5 * g.coil_window + g.position, yc1 = yc0 + g.coil_height;
+        double yl0 = -0.5 * g.coil_window - g.coil_height + g.position,
+               yl1 = -0.5 * g.coil_window + g.position;
+        double gt = fmax(ym1, yc1), gb = fmin(-ym1, yl0), yi = 0.5 * g.iron_height;
+        double cu = kept_area(s, -0.5 * t, yc0, 0.5 * t, yc1);
+        double cl = s == VC_SYM_QUARTER ? 0.0 : kept_area(s, -0.5 * t, yl0, 0.5 * t, yl1);
+        double gap = kept_area(s, -face, gb, face, gt) - cu - cl;
+        double mag = kept_area(s, face, ym0, xi0, ym1);
+        double iron = kept_area(s, xi0, -yi, xi1, yi);
+        double pocket = kept_area(s, face, -ym0, xi0, ym0);
+        char what[128];
+        snprintf(what, sizeof what, "%s: coil_upper", cases[c].what);
+        expect_rel(region_area(m, "coil_upper"), cu, 1e-12, what);
+        if (cl > 0) {
+            snprintf(what, sizeof what, "%s: coil_lower", cases[c].what);
+            expect_rel(region_area(m, "coil_lower"), cl, 1e-12, what);
+        }
+        snprintf(what, sizeof what, "%s: gap", cases[c].what);
+        expect_rel(region_area(m, "gap"), gap, 1e-12, what);
+        snprintf(what, sizeof what, "%s: magnet", cases[c].what);
+        expect_rel(region_area(m, "magnet_upper_right"), mag, 1e-12, what);
+        snprintf(what, sizeof what, "%s: iron", cases[c].what);
+        expect_rel(region_area(m, "iron_right"), iron, 1e-12, what);
+        if (pocket > 0) {
+            snprintf(what, sizeof what, "%s: pocket", cases[c].what);
+            expect_rel(region_area(m, "air_pocket_right"), pocket, 1e-12, what);
+        } else {
+            assert_int_equal(vc_mesh_region_find(m, "air_pocket_right"), -1);
+        }
+        snprintf(what, sizeof what, "%s: domain", cases[c].what);
+        expect_rel(total_area(m), domain_area(&g), 1e-12, what);
+        assert_true(m->min_angle_deg >= 20.6);
+        vc_mesh_free(&m);
+    }
+}
+
+/* Several actuators in a row sharing magnets: every region present exactly
+ * when its rectangle meets the kept half-planes, with the rectangle's kept area
+ * (1e-12 relative), magnetisation by row, current sign by bundle. */
+static void test_multi_key(void **state)
+{
+    (void)state;
+    static const struct {
+        int n;
+        vc_symmetry sym;
+    } cases[] = {{3, VC_SYM_FULL}, {2, VC_SYM_HALF}, {4, VC_SYM_QUARTER}, {3, VC_SYM_HALF}};
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.n_keys = cases[c].n;
+        g.symmetry = cases[c].sym;
+        if (g.symmetry != VC_SYM_QUARTER)
+            g.position = 1.5e-3;
+        vc_mesh *m = mesh_of(&g, 2.0);
+        vc_symmetry s = g.symmetry;
+        int n = g.n_keys, nreg = 1; /* air */
+        double t = g.coil_thickness, face = 0.5 * t + g.coil_clearance, D = g.magnet_thickness;
+        double pitch = 2 * face + D, x0 = -0.5 * (n - 1) * pitch; /* first gap centre */
+        double ym0 = 0.5 * g.magnet_gap, ym1 = ym0 + g.magnet_height;
+        double yc0 = 0.5 * g.coil_window + g.position, yc1 = yc0 + g.coil_height;
+        double yl0 = -0.5 * g.coil_window - g.coil_height + g.position,
+               yl1 = -0.5 * g.coil_window + g.position;
+        double gt = fmax(ym1, yc1), gb = fmin(-ym1, yl0), yi = 0.5 * g.iron_height;
+        char name[32];
+        for (int k = 0; k < n; k++) {
+            double xc = x0 + k * pitch;
+            double cu = kept_area(s, xc - 0.5 * t, yc0, xc + 0.5 * t, yc1);
+            double cl = s == VC_SYM_QUARTER ? 0 : kept_area(s, xc - 0.5 * t, yl0, xc + 0.5 * t, yl1);
+            double gap = kept_area(s, xc - face, gb, xc + face, gt);
+            snprintf(name, sizeof name, "gap_%d", k);
+            if (gap > 0) {
+                expect_rel(region_area(m, name), gap - cu - cl, 1e-12, name);
+                nreg++;
+            } else {
+                assert_int_equal(vc_mesh_region_find(m, name), -1);
+            }
+            for (int lower = 0; lower < 2; lower++) {
+                double a = lower ? cl : cu;
+                snprintf(name, sizeof name, "coil_%s_%d", lower ? "lower" : "upper", k);
+                int r = vc_mesh_region_find(m, name);
+                if (a > 0) {
+                    assert_true(r >= 0);
+                    expect_rel(region_area(m, name), a, 1e-12, name);
+                    assert_int_equal(m->region[r].current_sign, lower ? -1 : 1);
+                    nreg++;
+                } else {
+                    assert_int_equal(r, -1);
+                }
+            }
+        }
+        for (int j = 0; j <= n; j++) {
+            double xa = x0 - face - D + j * pitch, xb = xa + D;
+            for (int lower = 0; lower < 2; lower++) {
+                double a = kept_area(s, xa, lower ? -ym1 : ym0, xb, lower ? -ym0 : ym1);
+                snprintf(name, sizeof name, "magnet_%s_%d", lower ? "lower" : "upper", j);
+                int r = vc_mesh_region_find(m, name);
+                if (a > 0) {
+                    assert_true(r >= 0);
+                    expect_rel(region_area(m, name), a, 1e-9, name); /* pitch sums round */
+                    assert_true(m->region[r].mag_dir[0] == (lower ? -1.0 : 1.0));
+                    nreg++;
+                } else {
+                    assert_int_equal(r, -1);
+                }
+            }
+            double pa = kept_area(s, xa, -ym0, xb, ym0);
+            snprintf(name, sizeof name, "air_pocket_%d", j);
+            if (pa > 0) {
+                expect_rel(region_area(m, name), pa, 1e-9, name);
+                nreg++;
+            }
+        }
+        double iron = kept_area(s, 0, -yi, g.iron_thickness, yi);
+        expect_rel(region_area(m, "iron_right"), iron, 1e-9, "iron_right");
+        nreg += 1 + (s == VC_SYM_FULL);
+        assert_int_equal(m->n_regions, nreg);
+        expect_rel(total_area(m), domain_area(&g), 1e-12, "domain");
+        assert_true(m->min_angle_deg >= 20.6);
+        vc_mesh_free(&m);
+    }
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.n_keys = VC_MESH_MAX_KEYS + 1;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_ERR_INPUT);
+    g.n_keys = VC_MESH_MAX_KEYS;
+    g.outer_radius = 0.08; /* 16 keys reach x = 87 mm */
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_ERR_INPUT);
+    g.outer_radius = 0.5;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    vc_pslg_free(&p);
+}
+
 /* The quarter model is a quarter of the full one, region by region. */
 static void test_quarter_is_quarter(void **state)
 {
@@ -273,6 +455,86 @@ static void test_quality_and_size(void **state)
     vc_mesh_free(&m);
 }
 
+/* The size criterion exactly: every triangle's longest edge is within the
+ * edge bound at its centroid, min(region h_max, h0 + grading * distance to
+ * each grading source) * size_scale, recomputed here from the PSLG; and the
+ * bound is not loose: the mean ratio edge / bound is above 0.5. */
+static void test_size_field(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_HALF;
+    g.position = 1e-3;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    assert_true(p->n_grade > 10 && p->grading == g.grading);
+    vc_mesh_opts o;
+    vc_mesh_opts_default(&o);
+    o.size_scale = 0.9;
+    vc_mesh *m = NULL;
+    assert_int_equal(vc_mesh_generate(p, &o, &m, &err), VC_OK);
+    double ratio_sum = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        double cx = 0, cy = 0;
+        for (int k = 0; k < 3; k++) {
+            cx += m->xy[2 * m->tri[3 * t + k]] / 3.0;
+            cy += m->xy[2 * m->tri[3 * t + k] + 1] / 3.0;
+        }
+        double h = m->region[m->tri_region[t]].h_max_m;
+        for (int k = 0; k < p->n_grade; k++) {
+            const double *q = p->grade + 5 * k;
+            double dx = fmax(fmax(q[0] - cx, cx - q[2]), 0.0);
+            double dy = fmax(fmax(q[1] - cy, cy - q[3]), 0.0);
+            h = fmin(h, q[4] + p->grading * hypot(dx, dy));
+        }
+        h *= o.size_scale;
+        double e = max_edge(m, t);
+        if (e > h * (1 + 1e-9))
+            fail_msg("triangle %d at (%g, %g): edge %g > bound %g", t, cx, cy, e, h);
+        ratio_sum += e / h;
+    }
+    double mean = ratio_sum / m->n_tri;
+    if (!(mean > 0.5))
+        fail_msg("mean edge / bound %g: the mesh is much finer than asked", mean);
+    vc_mesh_free(&m);
+    vc_pslg_free(&p);
+}
+
+/* grading = 0: no grading sources, the air is meshed at h_air throughout (so
+ * far more triangles than graded), every edge within its region's h_max. */
+static void test_no_grading(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.h_air = 5e-3; /* keep the ungraded far field affordable */
+    vc_mesh *graded = mesh_of(&g, 1.0);
+    g.grading = 0.0;
+    vc_pslg *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_geom_build(&g, &p, &err), VC_OK);
+    assert_int_equal(p->n_grade, 0);
+    assert_true(p->grading == 0.0);
+    assert_true(p->region[0].h_max_m == g.h_air);
+    vc_pslg_free(&p);
+    vc_mesh *m = mesh_of(&g, 1.0);
+    double air_max = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        const vc_region *r = &m->region[m->tri_region[t]];
+        double h = max_edge(m, t);
+        assert_true(h <= r->h_max_m * (1 + 1e-9));
+        if (strcmp(r->name, "air") == 0)
+            air_max = fmax(air_max, h);
+    }
+    assert_true(air_max > 0.5 * g.h_air);
+    if (!(m->n_tri > graded->n_tri))
+        fail_msg("ungraded %d triangles, graded %d", m->n_tri, graded->n_tri);
+    vc_mesh_free(&m);
+    vc_mesh_free(&graded);
+}
+
 /* Triangle count ~ 1 / size_scale^2: halving the scale gives 3.3x to 4.7x the
  * triangles (boundary layers and fixed input vertices keep it off exactly 4). */
 static void test_refinement_count(void **state)
@@ -287,6 +549,26 @@ static void test_refinement_count(void **state)
         fail_msg("triangles %d -> %d: ratio %g, want about 4", a->n_tri, b->n_tri, ratio);
     vc_mesh_free(&a);
     vc_mesh_free(&b);
+}
+
+/* Triangles and nodes come in space-filling-curve order: across triangle edges
+ * the node numbers differ by a small fraction of the node count on average
+ * (CGAL's own order is the refinement order, about n / 3 apart). */
+static void test_ordering(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh *m = mesh_of(&g, 0.7);
+    double sum = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        for (int k = 0; k < 3; k++)
+            sum += abs(m->tri[3 * t + k] - m->tri[3 * t + (k + 1) % 3]);
+    }
+    double mean = sum / (3.0 * m->n_tri);
+    if (!(mean < 0.01 * m->n_nodes))
+        fail_msg("mean node-index gap %g for %d nodes", mean, m->n_nodes);
+    vc_mesh_free(&m);
 }
 
 /* ---- boundary edges ----------------------------------------------------- */
@@ -548,6 +830,332 @@ static void test_bad_mesh_input(void **state)
     vc_pslg_free(&p);
 }
 
+/* ---- Gmsh and VTK files ------------------------------------------------- */
+
+static char *tmp_path(char *dir, size_t size, const char *name)
+{
+    static const char tmpl[] = "/tmp/vc_test_mesh_XXXXXX";
+    char d[sizeof tmpl];
+    memcpy(d, tmpl, sizeof tmpl);
+    assert_non_null(mkdtemp(d));
+    snprintf(dir, size, "%s/%s", d, name);
+    return dir;
+}
+
+static void remove_tmp(const char *path)
+{
+    char d[512];
+    snprintf(d, sizeof d, "%s", path);
+    unlink(path);
+    char *slash = strrchr(d, '/');
+    if (slash) {
+        *slash = '\0';
+        rmdir(d);
+    }
+}
+
+/* Write, read back: nodes (bit for bit, %.17g), triangles, regions (names and
+ * kinds from $PhysicalNames), boundary edges and tags identical. */
+static void test_msh_round_trip(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.symmetry = VC_SYM_HALF;
+    g.position = 1e-3;
+    vc_mesh *m = mesh_of(&g, 1.5);
+    char path[512];
+    tmp_path(path, sizeof path, "rt.msh");
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_mesh_write_msh(m, path, &err), VC_OK);
+    vc_mesh *r = NULL;
+    if (vc_mesh_read_msh(path, &r, &err) != VC_OK)
+        fail_msg("read: %s", err.msg);
+    remove_tmp(path);
+    assert_int_equal(r->n_nodes, m->n_nodes);
+    assert_int_equal(r->n_tri, m->n_tri);
+    assert_int_equal(r->n_edges, m->n_edges);
+    assert_int_equal(r->n_regions, m->n_regions);
+    assert_memory_equal(r->xy, m->xy, sizeof(double) * 2 * (size_t)m->n_nodes);
+    assert_memory_equal(r->tri, m->tri, sizeof(int) * 3 * (size_t)m->n_tri);
+    assert_memory_equal(r->tri_region, m->tri_region, sizeof(int) * (size_t)m->n_tri);
+    assert_memory_equal(r->edge, m->edge, sizeof(int) * 2 * (size_t)m->n_edges);
+    assert_memory_equal(r->edge_tag, m->edge_tag, sizeof(int) * (size_t)m->n_edges);
+    for (int k = 0; k < m->n_regions; k++) {
+        assert_string_equal(r->region[k].name, m->region[k].name);
+        assert_int_equal(r->region[k].kind, m->region[k].kind);
+    }
+    assert_true(fabs(r->min_angle_deg - m->min_angle_deg) < 1e-9);
+    vc_mesh_free(&r);
+    vc_mesh_free(&m);
+}
+
+static vc_status read_text(const char *text, vc_mesh **out, vc_error *err)
+{
+    char path[512];
+    tmp_path(path, sizeof path, "in.msh");
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    vc_status st = vc_mesh_read_msh(path, out, err);
+    remove_tmp(path);
+    return st;
+}
+
+/* A foreign file: sparse node ids, a clockwise triangle, a point element, no
+ * names, an unknown section: read, made counter-clockwise, default names. */
+static void test_msh_foreign(void **state)
+{
+    (void)state;
+    const char *text = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n"
+                       "$Comments\nanything $here\n$EndComments\n"
+                       "$Nodes\n4\n10 0 0 0\n20 1 0 0\n30 1 1 0\n40 0 1 0\n$EndNodes\n"
+                       "$Elements\n4\n1 15 2 0 1 10\n2 2 2 1 1 10 30 20\n"
+                       "3 2 2 2 7 10 30 40\n4 1 2 103 1 10 20\n$EndElements\n";
+    vc_mesh *m = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (read_text(text, &m, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    assert_int_equal(m->n_nodes, 4);
+    assert_int_equal(m->n_tri, 2);
+    assert_int_equal(m->n_regions, 2);
+    assert_string_equal(m->region[0].name, "region_0");
+    assert_int_equal(m->n_edges, 1);
+    assert_int_equal(m->edge_tag[0], VC_BND_FAR);
+    assert_int_equal(m->edge[0], 0);
+    assert_int_equal(m->edge[1], 1);
+    for (int t = 0; t < 2; t++)
+        assert_true(tri_area(m, t) > 0);
+    expect_rel(total_area(m), 1.0, 1e-15, "square");
+    assert_true(fabs(m->min_angle_deg - 45.0) < 1e-9);
+    vc_mesh_free(&m);
+}
+
+static void test_msh_bad_files(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *what, *text;
+        int line; /* expected error line, 0: any */
+    } cases[] = {
+        {"empty", "", 0},
+        {"format 4", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n", 2},
+        {"binary", "$MeshFormat\n2.2 1 8\n$EndMeshFormat\n", 0},
+        {"no elements", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n0\n$EndNodes\n", 0},
+        {"bad coordinate",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n2\n1 0 0 0\n2 x 0 0\n$EndNodes\n", 7},
+        {"truncated nodes", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n", 0},
+        {"unknown node",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n"
+         "$EndNodes\n$Elements\n1\n1 2 2 1 1 1 2 9\n$EndElements\n",
+         0},
+        {"degenerate triangle",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 2 0 0\n"
+         "$EndNodes\n$Elements\n1\n1 2 2 1 1 1 2 3\n$EndElements\n",
+         0},
+        {"duplicate node id",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n1 1 0 0\n3 0 1 0\n"
+         "$EndNodes\n$Elements\n0\n$EndElements\n",
+         0},
+        {"untagged triangle",
+         "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n"
+         "$EndNodes\n$Elements\n1\n1 2 0 1 2 3\n$EndElements\n",
+         0},
+        {"unterminated section", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Foo\n1 2 3\n", 0},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh *m = NULL;
+        vc_error err;
+        vc_error_clear(&err);
+        vc_status st = read_text(cases[c].text, &m, &err);
+        if (st != VC_ERR_INPUT || m != NULL || !err.msg[0])
+            fail_msg("%s: status %d, '%s'", cases[c].what, (int)st, err.msg);
+        if (cases[c].line && err.line != cases[c].line)
+            fail_msg("%s: error on line %d, want %d (%s)", cases[c].what, err.line,
+                     cases[c].line, err.msg);
+    }
+    vc_mesh *m = NULL;
+    vc_error err;
+    assert_int_equal(vc_mesh_read_msh("/nonexistent/dir/x.msh", &m, &err), VC_ERR_IO);
+}
+
+static int count_of(const char *text, const char *word)
+{
+    int n = 0;
+    for (const char *p = strstr(text, word); p; p = strstr(p + 1, word))
+        n++;
+    return n;
+}
+
+/* The .vtu holds the counts, the region ids, both fields with their escaped
+ * names, one type-5 cell per triangle; nothing is left behind on failure. */
+static void test_vtu(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh *m = mesh_of(&g, 2.0);
+    double *nf = malloc(sizeof(double) * (size_t)m->n_nodes);
+    double *cf = malloc(sizeof(double) * (size_t)m->n_tri);
+    assert_non_null(nf);
+    assert_non_null(cf);
+    for (int i = 0; i < m->n_nodes; i++)
+        nf[i] = m->xy[2 * i] * 1e3;
+    for (int t = 0; t < m->n_tri; t++)
+        cf[t] = 0.1 * t;
+    char path[512];
+    tmp_path(path, sizeof path, "m.vtu");
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_mesh_write_vtu(m, path, "A_z", nf, "|B| <T>", cf, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *text = malloc((size_t)len + 1);
+    assert_non_null(text);
+    assert_int_equal(fread(text, 1, (size_t)len, f), (size_t)len);
+    text[len] = '\0';
+    fclose(f);
+    remove_tmp(path);
+    char want[128];
+    snprintf(want, sizeof want, "NumberOfPoints=\"%d\" NumberOfCells=\"%d\"", m->n_nodes,
+             m->n_tri);
+    assert_non_null(strstr(text, want));
+    assert_non_null(strstr(text, "Name=\"region\""));
+    assert_non_null(strstr(text, "Name=\"A_z\""));
+    assert_non_null(strstr(text, "Name=\"|B| &lt;T&gt;\""));
+    const char *types = strstr(text, "Name=\"types\" format=\"ascii\">\n");
+    assert_non_null(types);
+    types = strchr(types, '\n') + 1;
+    const char *end = strstr(types, "</DataArray>");
+    assert_non_null(end);
+    assert_int_equal((int)(end - types), 2 * m->n_tri); /* "5\n" per triangle */
+    assert_int_equal(count_of(types, "5\n") - count_of(end, "5\n"), m->n_tri);
+    assert_non_null(strstr(text, "</VTKFile>"));
+    free(text);
+    /* no fields at all is fine; a missing directory is an i/o error */
+    tmp_path(path, sizeof path, "plain.vtu");
+    assert_int_equal(vc_mesh_write_vtu(m, path, NULL, NULL, NULL, NULL, &err), VC_OK);
+    remove_tmp(path);
+    assert_int_equal(vc_mesh_write_vtu(m, "/nonexistent/dir/m.vtu", NULL, NULL, NULL, NULL, &err),
+                     VC_ERR_IO);
+    assert_int_equal(vc_mesh_write_msh(m, "/nonexistent/dir/m.msh", &err), VC_ERR_IO);
+    free(nf);
+    free(cf);
+    vc_mesh_free(&m);
+}
+
+/* ---- point location ----------------------------------------------------- */
+
+/* Fixed-seed generator for the random points (no global state). */
+static double rnd(uint64_t *s)
+{
+    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*s >> 11) / 9007199254740992.0;
+}
+
+/* The locator agrees with a brute-force search on 3000 random points over the
+ * bounding box (inside: the brute force finds a triangle containing the point
+ * within 1e-12 in barycentric terms and the locator returns one; outside: both
+ * say so), at every node and edge midpoint; the barycentric coordinates
+ * reproduce the point to 1e-12 of the domain size. */
+static void test_locator(void **state)
+{
+    (void)state;
+    for (int circle = 0; circle < 2; circle++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.symmetry = VC_SYM_HALF;
+        g.outer_circle = circle;
+        vc_mesh *m = mesh_of(&g, 1.5);
+        vc_mesh_locator *loc = NULL;
+        vc_error err;
+        assert_int_equal(vc_mesh_locator_new(m, &loc, &err), VC_OK);
+        double R = g.outer_radius;
+        uint64_t seed = 12345;
+        int n_in = 0;
+        for (int k = 0; k < 3000 + m->n_tri; k++) {
+            double x, y;
+            if (k < 3000) {
+                x = -0.05 * R + 1.1 * R * rnd(&seed);
+                y = -1.05 * R + 2.1 * R * rnd(&seed);
+            } else { /* a node, then an edge midpoint */
+                int t = k - 3000, j = t % 3;
+                const double *a = m->xy + 2 * m->tri[3 * t + j],
+                             *b = m->xy + 2 * m->tri[3 * t + (j + 1) % 3];
+                double w = (t % 2) ? 0.5 : 0.0;
+                x = a[0] + w * (b[0] - a[0]);
+                y = a[1] + w * (b[1] - a[1]);
+            }
+            int brute = -1;
+            for (int t = 0; t < m->n_tri && brute < 0; t++) {
+                const double *a = m->xy + 2 * m->tri[3 * t], *b = m->xy + 2 * m->tri[3 * t + 1],
+                             *c = m->xy + 2 * m->tri[3 * t + 2];
+                double d = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+                double l1 = ((x - a[0]) * (c[1] - a[1]) - (y - a[1]) * (c[0] - a[0])) / d;
+                double l2 = ((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0])) / d;
+                if (l1 >= -1e-12 && l2 >= -1e-12 && 1 - l1 - l2 >= -1e-12)
+                    brute = t;
+            }
+            double bc[3];
+            int t = vc_mesh_locate(loc, x, y, bc);
+            if ((brute < 0) != (t < 0))
+                fail_msg("point (%g, %g): brute force %d, locator %d", x, y, brute, t);
+            if (t < 0)
+                continue;
+            n_in++;
+            double px = 0, py = 0;
+            for (int j = 0; j < 3; j++) {
+                assert_true(bc[j] >= -1e-12);
+                px += bc[j] * m->xy[2 * m->tri[3 * t + j]];
+                py += bc[j] * m->xy[2 * m->tri[3 * t + j] + 1];
+            }
+            if (fabs(px - x) > 1e-12 * R || fabs(py - y) > 1e-12 * R)
+                fail_msg("point (%g, %g): barycentric gives (%g, %g)", x, y, px, py);
+        }
+        assert_true(n_in > 1000); /* most random points are inside */
+        assert_int_equal(vc_mesh_locate(loc, -R, 0.0, NULL), -1);
+        assert_int_equal(vc_mesh_locate(loc, NAN, 0.0, NULL), -1);
+        vc_mesh_locator_free(&loc);
+        assert_null(loc);
+        vc_mesh_locator_free(&loc);
+        vc_mesh_free(&m);
+    }
+}
+
+/* vc_mesh_build = vc_geom_build + vc_mesh_generate, errors passed through. */
+static void test_mesh_build(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh_opts o;
+    vc_mesh_opts_default(&o);
+    o.size_scale = 2.0;
+    vc_mesh *m = NULL;
+    vc_error err;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_OK);
+    vc_mesh *ref = mesh_of(&g, 2.0);
+    assert_int_equal(m->n_tri, ref->n_tri);
+    assert_memory_equal(m->tri, ref->tri, sizeof(int) * 3 * (size_t)m->n_tri);
+    assert_true(m->mesh_s > 0.0);
+    vc_mesh_free(&m);
+    vc_mesh_free(&ref);
+    g.coil_height = -1.0;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_ERR_INPUT);
+    assert_null(m);
+    vc_mesh_geom_default(&g);
+    o.max_triangles = 10;
+    assert_int_equal(vc_mesh_build(&g, &o, &m, &err), VC_ERR_INPUT);
+    assert_null(m);
+}
+
 /* ---- names -------------------------------------------------------------- */
 
 static void test_names(void **state)
@@ -570,13 +1178,24 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_region_areas),
         cmocka_unit_test(test_region_attributes),
+        cmocka_unit_test(test_geometry_variants),
+        cmocka_unit_test(test_multi_key),
         cmocka_unit_test(test_quarter_is_quarter),
         cmocka_unit_test(test_quality_and_size),
+        cmocka_unit_test(test_size_field),
+        cmocka_unit_test(test_no_grading),
         cmocka_unit_test(test_refinement_count),
+        cmocka_unit_test(test_ordering),
         cmocka_unit_test(test_boundary_edges),
         cmocka_unit_test(test_displaced_coil),
         cmocka_unit_test(test_bad_geometry),
         cmocka_unit_test(test_bad_mesh_input),
+        cmocka_unit_test(test_msh_round_trip),
+        cmocka_unit_test(test_msh_foreign),
+        cmocka_unit_test(test_msh_bad_files),
+        cmocka_unit_test(test_vtu),
+        cmocka_unit_test(test_locator),
+        cmocka_unit_test(test_mesh_build),
         cmocka_unit_test(test_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
