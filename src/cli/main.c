@@ -17,6 +17,9 @@ static const command COMMANDS[] = {
     {"mesh", vc_cli_mesh, "mesh DESIGN -o FILE.msh [--vtk F.vtu]: the cross-section mesh"},
     {"fem", vc_cli_fem, "fem DESIGN [--current A] [--plot F.png]: one magnetostatic solve"},
     {"size", vc_cli_size, "size DESIGN [--profile F]...: presizing optimisation, turns and wire"},
+    {"transient", vc_cli_transient, "transient DESIGN --profile F: drive, coil circuit and control loop checks"},
+    {"firmware", vc_cli_firmware, "firmware DESIGN -o FILE.h: the firmware loop's parameter header"},
+    {"fit", vc_cli_fit, "fit kf|r|l|dynamic|kfx|hall|compare FILE.csv: bench fits with uncertainty"},
     {"run", vc_cli_run, "run DESIGN -o DIR: the whole pipeline into DIR"},
 };
 enum { N_COMMANDS = sizeof COMMANDS / sizeof COMMANDS[0] };
