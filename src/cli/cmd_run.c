@@ -32,7 +32,8 @@ static int on_opt(const char *name, const char *value, void *user)
 }
 
 /* Run a sub-command with `--json` and return its parsed stdout (NULL on failure,
- * *rc its exit code). Its stderr (human summary, progress) goes to ours. */
+ * *rc its exit code; a failed check, exit 4, still returns its JSON). Its stderr
+ * (human summary, progress) goes to ours. */
 static cJSON *stage(int (*cmd)(int, char **), const char *const *args, int nargs,
                     const vc_cli_common *c, int *rc)
 {
@@ -63,7 +64,7 @@ static cJSON *stage(int (*cmd)(int, char **), const char *const *args, int nargs
     char *text = NULL;
     vc_error err;
     cJSON *j = NULL;
-    if (*rc == VC_EXIT_OK && vc_file_read_all(tmp, &text, NULL, &err) == VC_OK)
+    if ((*rc == VC_EXIT_OK || *rc == VC_EXIT_CHECK) && vc_file_read_all(tmp, &text, NULL, &err) == VC_OK)
         j = cJSON_Parse(text);
     free(text);
     unlink(tmp);
@@ -165,6 +166,32 @@ static int write_report(const char *path, const char *design, const cJSON *root,
         row(fp, "inductance L (FEM, active length)", "%.4f mH", jnum(fe, "L_H") * 1e3);
         fprintf(fp, "</table>\n<p><img src=\"fem_field.png\" alt=\"field map\"></p>\n");
     }
+    const cJSON *tl = cJSON_GetObjectItem(root, "transient");
+    if (tl && cJSON_GetArraySize(tl) > 0) {
+        fprintf(fp, "<h2>Transient check (paper 2.6, 3.2)</h2>\n<table>\n<tr><th>profile</th><th>V peak V</th>"
+                    "<th>i peak A</th><th>j peak A/mm2</th><th>j rms A/mm2</th><th>P_j mean W</th>"
+                    "<th>force error rms / peak N</th><th>pass</th></tr>\n");
+        const cJSON *q;
+        cJSON_ArrayForEach(q, tl)
+        {
+            fprintf(fp, "<tr><td>%s</td><td>%.4g</td><td>%.4g</td><td>%.3g</td><td>%.3g</td><td>%.3g</td>"
+                        "<td>%.3g / %.3g</td><td>%s</td></tr>\n",
+                    cJSON_GetObjectItem(q, "name")->valuestring, jnum(q, "V_peak_V"), jnum(q, "i_peak_A"),
+                    jnum(q, "j_peak_A_per_mm2"), jnum(q, "j_rms_A_per_mm2"), jnum(q, "P_j_mean_W"),
+                    jnum(q, "force_rms_error_N"), jnum(q, "force_peak_error_N"),
+                    cJSON_IsTrue(cJSON_GetObjectItem(q, "pass")) ? "yes" : "NO");
+        }
+        fprintf(fp, "</table>\n");
+        cJSON_ArrayForEach(q, tl)
+        {
+            const char *nm = cJSON_GetObjectItem(q, "name")->valuestring;
+            fprintf(fp, "<p><img src=\"transient_%s_voltage.png\" alt=\"voltage\"> "
+                        "<img src=\"transient_%s_force.png\" alt=\"force\"> "
+                        "<img src=\"transient_%s_j.png\" alt=\"current density\"></p>\n",
+                    nm, nm, nm);
+        }
+        fprintf(fp, "<p>Firmware parameters: <a href=\"actuator_params.h\">actuator_params.h</a></p>\n");
+    }
     fprintf(fp, "</body></html>\n");
     return vc_afile_commit(&f, err) == VC_OK ? 0 : -1;
 }
@@ -211,7 +238,7 @@ int vc_cli_run(int argc, char **argv)
     if (vc_file_write_all(path, ini, strlen(ini), &err) != VC_OK)
         goto fail;
 
-    enum { N_STAGES = 4 };
+    enum { N_STAGES = 6 };
     fprintf(stderr, "[1/%d] analytic model\n", N_STAGES);
     const char *a_model[] = {"model", design};
     cJSON *j = stage(vc_cli_model, a_model, 2, &c, &rc);
@@ -281,6 +308,38 @@ int vc_cli_run(int argc, char **argv)
         goto stage_failed;
     cJSON_AddItemToObject(root, "fem", j);
 
+    /* the transient check of every profile: a failed check is a result, not a stop */
+    fprintf(stderr, "[5/%d] transient check (drive, coil circuit, firmware loop)\n", N_STAGES);
+    int checks_failed = 0;
+    cJSON *jt = cJSON_AddArrayToObject(root, "transient");
+    for (char *save = NULL, *tok = strtok_r(used, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        const char *base = strrchr(tok, '/');
+        char name[300], prefix[1200];
+        snprintf(name, sizeof name, "%s", base ? base + 1 : tok);
+        char *dot = strstr(name, ".csv");
+        if (dot)
+            *dot = '\0';
+        if (strncmp(name, "profile_", 8) == 0)
+            memmove(name, name + 8, strlen(name + 8) + 1);
+        snprintf(prefix, sizeof prefix, "%s/transient_%s", o.out, name);
+        const char *a_tr[] = {"transient", design, "--profile", tok, "--plot", prefix};
+        cJSON *jr = stage(vc_cli_transient, a_tr, 6, &c, &rc);
+        if (!jr)
+            goto stage_failed;
+        if (rc == VC_EXIT_CHECK)
+            checks_failed = 1;
+        cJSON_AddStringToObject(jr, "name", name);
+        cJSON_AddItemToArray(jt, jr);
+    }
+
+    fprintf(stderr, "[6/%d] firmware parameter header\n", N_STAGES);
+    snprintf(path, sizeof path, "%s/actuator_params.h", o.out);
+    const char *a_fw[] = {"firmware", design, "-o", path};
+    j = stage(vc_cli_firmware, a_fw, 4, &c, &rc);
+    if (!j)
+        goto stage_failed;
+    cJSON_AddItemToObject(root, "firmware", j);
+
     snprintf(path, sizeof path, "%s/report.html", o.out);
     if (write_report(path, design, root, &err) != 0)
         goto fail;
@@ -300,6 +359,10 @@ int vc_cli_run(int argc, char **argv)
     cJSON_Delete(root);
     free(ini);
     vc_design_free(&df);
+    if (checks_failed) {
+        fprintf(stderr, "vcoil: error: a transient check failed (see the report)\n");
+        return VC_EXIT_CHECK;
+    }
     return VC_EXIT_OK;
 stage_failed:
     fprintf(stderr, "vcoil: error: run stopped: a stage failed (exit %d); see the message above\n", rc);
