@@ -144,6 +144,24 @@ void fit_range(const vc_fit_data *d, int k, double *lo, double *hi, double *mean
         *mean = d->n > 0 ? s / d->n : 0.0;
 }
 
+static int cmp_dbl(const void *pa, const void *pb)
+{
+    double a = *(const double *)pa, b = *(const double *)pb;
+    return (a > b) - (a < b);
+}
+
+int fit_distinct(const double *v, int n, double *tmp)
+{
+    if (n <= 0)
+        return 0;
+    memcpy(tmp, v, sizeof(double) * (size_t)n);
+    qsort(tmp, (size_t)n, sizeof(double), cmp_dbl);
+    int k = 1;
+    for (int j = 1; j < n; j++)
+        k += tmp[j] != tmp[j - 1];
+    return k;
+}
+
 double fit_tq(double confidence, double dof)
 {
     if (!(dof >= 1.0))
@@ -256,8 +274,23 @@ vc_status fit_linear(const double *X, const double *y, int n, int p, int robust,
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "%d points for %d parameters (at least %d needed)", m, p, p + 2);
     vc_status st;
-    if (robust && (st = robust_mark(X, y, n, p, o, used, err)) != VC_OK)
-        return st;
+    if (robust) {
+        /* dependent columns first: the robust iteration would only fail on them */
+        double *Xc = malloc(sizeof(double) * (size_t)m * (size_t)p);
+        if (!Xc)
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the fit");
+        for (int j = 0, r = 0; j < n; j++)
+            if (used[j])
+                memcpy(Xc + (long)(r++) * p, X + (long)j * p, sizeof(double) * (size_t)p);
+        double cond = fit_cond(Xc, m, p);
+        free(Xc);
+        if (!(cond < 1e10))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "the regressors are linearly dependent (condition number %.3g)",
+                                cond);
+        if ((st = robust_mark(X, y, n, p, o, used, err)) != VC_OK)
+            return st;
+    }
     m = 0;
     for (int j = 0; j < n; j++)
         m += used[j] != 0;

@@ -36,12 +36,14 @@ vc_fit_result *fit_result_new(vc_fit_kind k, int n, int with_fit2);
 /* Append a parameter with value, standard error and t quantile. */
 void fit_add_param(vc_fit_result *r, const char *name, const char *unit, double v, double se,
                    double tq);
-/* Record the statistics of lf and the outlier lines (rows with used == 0 that
- * were candidates: cand may be NULL for all rows). */
+/* Record the statistics of lf, the used flags and the outlier lines (rows with
+ * used == 0). */
 vc_status fit_finish(vc_fit_result *r, const vc_fit_data *d, const linfit *lf, const int *used,
                      vc_error *err);
-/* Spread of column k (max - min) and its mean. */
+/* Range of column k and its mean (any pointer may be NULL). */
 void fit_range(const vc_fit_data *d, int k, double *lo, double *hi, double *mean);
+/* Number of distinct values in v[0..n-1] (tmp: n doubles of scratch). */
+int fit_distinct(const double *v, int n, double *tmp);
 
 vc_status fit_kf_r(vc_fit_kind k, const vc_fit_data *d, const vc_fit_options *o,
                    vc_fit_result **out, vc_error *err);

@@ -164,6 +164,10 @@ vc_status fit_kfx(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result *
     int omax = o->kfx_max_order < VC_FIT_MAX_ORDER ? o->kfx_max_order : VC_FIT_MAX_ORDER;
     if (omax > n - 4 - offset)
         omax = n - 4 - offset;
+    /* a polynomial through k distinct positions has at most k - 1 useful orders */
+    int nd = fit_distinct(x, n, (double *)X);
+    if (omax > nd - 2)
+        omax = nd - 2;
     if (omax < 0)
         omax = 0;
     linfit lf;
@@ -343,6 +347,9 @@ vc_status fit_hall(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result 
         omax = VC_FIT_MAX_ORDER;
     if (omax > m - 4)
         omax = m - 4;
+    int nd = fit_distinct(s, n, (double *)X);
+    if (omax > nd - 2)
+        omax = nd - 2;
     if (omin > omax)
         omin = omax;
     double bic[VC_FIT_MAX_ORDER + 1];
