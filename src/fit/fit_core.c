@@ -165,7 +165,7 @@ int fit_distinct(const double *v, int n, double *tmp)
 double fit_tq(double confidence, double dof)
 {
     if (!(dof >= 1.0))
-        return NAN;
+        return (double)NAN;
     return gsl_cdf_tdist_Pinv(0.5 + 0.5 * confidence, dof);
 }
 

@@ -340,10 +340,7 @@ vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resu
     }
     for (int a = 0; a < 3; a++)
         beta[a] = Ainv[a * 3] * bvec[0] + Ainv[a * 3 + 1] * bvec[1] + Ainv[a * 3 + 2] * bvec[2];
-    double ssr = 0.0, ymean = 0.0;
-    for (int t = 0; t < m; t++)
-        ymean += y[t];
-    ymean /= m;
+    double ssr = 0.0;
     for (int t = 0; t < m; t++) {
         e[t] = y[t] - (beta[0] * X[3 * t] + beta[1] * X[3 * t + 1] + beta[2] * X[3 * t + 2]);
         ssr += e[t] * e[t];

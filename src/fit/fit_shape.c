@@ -173,7 +173,7 @@ vc_status fit_kfx(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result *
     linfit lf;
     int order = 0;
     for (int q = 0; q <= VC_FIT_MAX_ORDER; q++)
-        r->kfx.bic[q] = NAN;
+        r->kfx.bic[q] = (double)NAN;
     if ((st = fit_poly_bic(u, w, F, n, 0, omax, offset, o->robust, o, used, r->kfx.bic, &order,
                            &lf, X, err)) != VC_OK)
         goto cleanup;
@@ -270,7 +270,7 @@ cleanup:
 double vc_fit_kfx_eval(const vc_fit_result *r, double x_m)
 {
     if (!r || r->kind != VC_FIT_KFX)
-        return NAN;
+        return (double)NAN;
     return poly(r->kfx.coef, r->kfx.order, x_m - r->kfx.x_mid);
 }
 
