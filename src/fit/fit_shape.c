@@ -164,12 +164,16 @@ vc_status fit_kfx(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result *
     int omax = o->kfx_max_order < VC_FIT_MAX_ORDER ? o->kfx_max_order : VC_FIT_MAX_ORDER;
     if (omax > n - 4 - offset)
         omax = n - 4 - offset;
+    /* a polynomial through k distinct positions has at most k - 1 useful orders */
+    int nd = fit_distinct(x, n, (double *)X);
+    if (omax > nd - 2)
+        omax = nd - 2;
     if (omax < 0)
         omax = 0;
     linfit lf;
     int order = 0;
     for (int q = 0; q <= VC_FIT_MAX_ORDER; q++)
-        r->kfx.bic[q] = NAN;
+        r->kfx.bic[q] = (double)NAN;
     if ((st = fit_poly_bic(u, w, F, n, 0, omax, offset, o->robust, o, used, r->kfx.bic, &order,
                            &lf, X, err)) != VC_OK)
         goto cleanup;
@@ -266,7 +270,7 @@ cleanup:
 double vc_fit_kfx_eval(const vc_fit_result *r, double x_m)
 {
     if (!r || r->kind != VC_FIT_KFX)
-        return NAN;
+        return (double)NAN;
     return poly(r->kfx.coef, r->kfx.order, x_m - r->kfx.x_mid);
 }
 
@@ -343,6 +347,9 @@ vc_status fit_hall(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result 
         omax = VC_FIT_MAX_ORDER;
     if (omax > m - 4)
         omax = m - 4;
+    int nd = fit_distinct(s, n, (double *)X);
+    if (omax > nd - 2)
+        omax = nd - 2;
     if (omin > omax)
         omin = omax;
     double bic[VC_FIT_MAX_ORDER + 1];
