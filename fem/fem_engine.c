@@ -139,7 +139,7 @@ void vc_fem_free(vc_fem **fp)
         return;
     vc_fem *f = *fp;
     drop_pattern(f);
-    vc_fem_locator_free(&f->loc);
+    vc_mesh_locator_free(&f->loc);
     free(f->props);
     free(f->area);
     free(f->gx);

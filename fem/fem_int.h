@@ -60,16 +60,9 @@ struct vc_fem {
     double *f_src;              /* n_nodes source vector of the last solve */
     double *r;                  /* n_nodes residual */
     double *work;               /* 6 * n_nodes scratch (Newton, CG) */
-    /* point queries (fem_probe.c): the locator is built on the first query */
-    struct vc_fem_locator *loc;
+    /* point queries (fem_probe.c): mesh's locator, built on the first query */
+    vc_mesh_locator *loc;
 };
-
-/* Bucket-grid point locator (fem_locate.c). */
-typedef struct vc_fem_locator vc_fem_locator;
-vc_status vc_fem_locator_new(const vc_mesh *m, vc_fem_locator **out, vc_error *err);
-/* Triangle containing (x, y) with barycentric coordinates, or -1. */
-int vc_fem_locate(const vc_fem_locator *L, const vc_mesh *m, double x, double y, double bary[3]);
-void vc_fem_locator_free(vc_fem_locator **L);
 
 void vc_fem_mark_fixed(vc_fem *f);
 /* Pattern (and analysis) if needed, buffers, fixed nodes, source vector. */

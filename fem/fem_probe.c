@@ -1,5 +1,5 @@
 /* fem_probe.c - point queries of a solution: B at points, along lines, on grids
- * (through fem_locate.c's bucket grid, built on the first query). */
+ * (through the mesh module's locator, built on the first query). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -9,20 +9,20 @@ static vc_status ensure_locator(vc_fem *f, vc_error *err)
 {
     if (f->loc)
         return VC_OK;
-    return vc_fem_locator_new(f->mesh, &f->loc, err);
+    return vc_mesh_locator_new(f->mesh, &f->loc, err);
 }
 
 /* Element containing (x, y) or -1; a point exactly on a boundary edge is
  * retried nudged by 1e-9 of the mesh size inwards in each direction. */
 static int locate(const vc_fem *f, double x, double y, double bary[3])
 {
-    int e = vc_fem_locate(f->loc, f->mesh, x, y, bary);
+    int e = vc_mesh_locate(f->loc, x, y, bary);
     if (e >= 0)
         return e;
     static const double dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
     double h = 1e-9;
     for (int k = 0; k < 4 && e < 0; k++)
-        e = vc_fem_locate(f->loc, f->mesh, x + h * dx[k], y + h * dy[k], bary);
+        e = vc_mesh_locate(f->loc, x + h * dx[k], y + h * dy[k], bary);
     return e;
 }
 

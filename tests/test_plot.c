@@ -92,8 +92,10 @@ static void test_field_png(void **state)
             c[j * NX + i] = x - y;
         }
     double seg[4] = {0, 0, 1, 1};
-    vc_field_plot fp = {NX, NY, 0, 1e-2, 0, 1e-2, v, c, 10, seg, 1, 1e3, "mm", "|B| (T)",
-                        "field", 500, 400};
+    vc_field_plot fp = {.nx = NX, .ny = NY, .x0 = 0, .x1 = 1e-2, .y0 = 0, .y1 = 1e-2,
+                       .value = v, .contour = c, .n_contours = 10, .seg = seg, .n_seg = 1,
+                       .axis_scale = 1e3, .axis_unit = "mm", .bar_label = "|B| (T)",
+                       .title = "field", .width_px = 500, .height_px = 400};
     char path[256];
     snprintf(path, sizeof path, "%s/f.png", dir);
     vc_error err;

@@ -177,15 +177,9 @@ static vc_status write_trace(const char *path, const vc_tran_result *r, const ch
     vc_status st = vc_afile_open(&f, path, inputs, 1, err);
     if (st != VC_OK)
         return st;
-    fprintf(f.fp, "# vcoil transient trace: S front rear (ADC counts) | P x (m) | U t F_mod u\n");
-    for (int e = 0; e < r->n_events; e++) {
-        const vc_tran_event *ev = &r->events[e];
-        if (ev->kind == 0)
-            fprintf(f.fp, "S %d %d\n", ev->a, ev->b);
-        else if (ev->kind == 1)
-            fprintf(f.fp, "P %a\n", ev->x);
-        else
-            fprintf(f.fp, "U %a %a %a\n", ev->t, ev->F_mod, ev->u);
+    if (vc_tran_trace_write(f.fp, r) != VC_OK) {
+        vc_afile_abort(&f);
+        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot write the trace");
     }
     return vc_afile_commit(&f, err);
 }

@@ -1,5 +1,5 @@
 /* vc_fw.c - the firmware loop (see vc_fw.h): no allocation, no libc, fixed state. */
-#include "control/vc_fw.h"
+#include "vc_fw.h"
 
 /* Invariants: 0 <= head < window; count <= window; buf[(head - count + j) mod window],
  * j = 0..count-1, are the newest `count` positions, oldest first. Once the first sample

@@ -370,6 +370,10 @@ static vc_status check_params(const vc_tran_params *p, const vc_fw_params *fw,
                             "dead time %g s (rates and supply expected > 0)",
                             p->pwm_frequency_Hz, p->sample_rate_Hz, p->update_rate_Hz,
                             p->supply_V, p->delay_s, p->dead_time_s);
+    if (p->delay_s * p->update_rate_Hz > QCAP - 2)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "control delay %g s spans more than %d update periods", p->delay_s,
+                            QCAP - 2);
     if (p->dead_time_s * p->pwm_frequency_Hz >= 0.5)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "dead time %g s is half the PWM period or more", p->dead_time_s);
@@ -453,6 +457,16 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
         double v0 = prof->v_m_per_s[0];
         S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
         S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
+        if (p->pwm == VC_TRAN_SWITCHED) {
+            /* the periodic steady state's value at the period start (the ripple's
+             * trough): one period maps i to E i + b, so i* = b / (1 - E) */
+            double on, off, R = resistance(S), L = p->l_H, kf = p->kf_N_per_A;
+            pwm_pulse(S, u_act, &on, &off);
+            double b = vc_tran_rl_step(0.0, on, -p->supply_V, R, L, kf, v0, 0, NULL);
+            b = vc_tran_rl_step(b, off - on, p->supply_V, R, L, kf, v0, 0, NULL);
+            b = vc_tran_rl_step(b, Tp - off, -p->supply_V, R, L, kf, v0, 0, NULL);
+            S->i = b / -expm1(-Tp * R / L);
+        }
     }
     record_knot(S, 0);
     r->i_peak_A = fabs(S->i);
@@ -550,4 +564,19 @@ void vc_tran_check(vc_tran_result *r, const vc_tran_limits *lim)
         if (c[k].limit > 0 && !(c[k].value <= c[k].limit))
             r->failed[r->n_failed++] = c[k].name;
     r->pass = r->n_failed == 0;
+}
+
+vc_status vc_tran_trace_write(FILE *fp, const vc_tran_result *r)
+{
+    fprintf(fp, "# vcoil transient trace: S front rear (ADC counts) | P x (m) | U t F_mod u\n");
+    for (int e = 0; e < r->n_events; e++) {
+        const vc_tran_event *ev = &r->events[e];
+        if (ev->kind == 0)
+            fprintf(fp, "S %d %d\n", ev->a, ev->b);
+        else if (ev->kind == 1)
+            fprintf(fp, "P %a\n", ev->x);
+        else
+            fprintf(fp, "U %a %a %a\n", ev->t, ev->F_mod, ev->u);
+    }
+    return ferror(fp) ? VC_ERR_IO : VC_OK;
 }

@@ -37,6 +37,8 @@
 #ifndef VC_TRANSIENT_H
 #define VC_TRANSIENT_H
 
+#include <stdio.h>
+
 #include "control/vc_fw.h"
 #include "core/error.h"
 #include "profiles/profiles.h"
@@ -116,6 +118,10 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fw, const vc_
 /* Fill pass / failed against the limits (names: voltage_peak, current_peak, j_peak,
  * j_rms, temperature_rise, force_rms_error, force_peak_error, latency). */
 void vc_tran_check(vc_tran_result *r, const vc_tran_limits *lim);
+
+/* Write the trace as text, one event a line: `S front rear` (ADC counts), `P x` or
+ * `U t F_mod u` (hex floats, %a, so the replay is bit-exact); `#` lines are comments. */
+vc_status vc_tran_trace_write(FILE *fp, const vc_tran_result *r);
 
 /* One exact RL step of length h with constant V and v = v0 + s t (closed form above);
  * returns i(h) and, when ints is not NULL, {int i, int i^2, int t i} over [0, h]. */

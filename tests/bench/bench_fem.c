@@ -10,8 +10,8 @@
 
 #include "fem/fem.h"
 
-/* size_scale values giving about 8k, 70k and 250k triangles */
-static const double scales[] = {1.0, 0.34, 0.18};
+/* size_scale values giving about 10k, 70k and 250k triangles (as bench_mesh.c) */
+static const double scales[] = {0.91, 0.343, 0.181};
 
 int vc_bench_getdp(const vc_mesh *m, const vc_fem_actuator_in *in, const vc_fem_bh *bh,
                    const char *dir, double *B_mean_T, double *solve_s, double *cpu_s, char *why,

@@ -1,0 +1,216 @@
+/* test_control_firmware.c - the firmware header round trip and the host firmware build:
+ * `vcoil firmware` writes actuator_params.h, tests/firmware/fw_host.c is compiled with
+ * `cc` against only that header and src/control/vc_fw.c (no -lm), it reads back every
+ * parameter bit for bit, and it replays a simulator trace (sensor ADC counts with
+ * noise, F_mod per update) giving every PWM command bit for bit. A single-precision
+ * build (VC_FW_REAL=float) stays within 1e-3 of the commands. */
+#define _DEFAULT_SOURCE
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "control/control.h"
+#include "core/fileio.h"
+#include "testutil.h"
+
+/* The command under test, linked from its sources (main.c does not list it yet). */
+#include "cli/cli_common.c"
+#include "cli/cmd_firmware.c"
+
+#define DESIGN "data/designs/grand_key.ini"
+
+static char dir[256];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "/tmp/vctest_fw_XXXXXX");
+    return mkdtemp(dir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+/* What fw_host --dump prints, from the in-memory parameters. */
+static char *expected_dump(const vc_fw_params *P)
+{
+    size_t cap = 1 << 16, len = 0;
+    char *b = malloc(cap);
+    assert_non_null(b);
+#define OUT(...) len += (size_t)snprintf(b + len, cap - len, __VA_ARGS__)
+    OUT("kf %a\nr %a\nl %a\nmass %a\ng %a\nsupply %a\nimax %a\ndead %a\n", P->kf_N_per_A, P->r_ohm,
+        P->l_H, P->mass_kg, P->g_m_per_s2, P->supply_V, P->current_max_A, P->dead_comp);
+    OUT("ts %a\ntu %a\nlsb %a\nhk %a\nhx0 %a\nhg %a\n", P->sample_period_s, P->update_period_s,
+        P->adc_lsb_V, P->hall_k_per_V, P->hall_x0_m, P->hall_gain_m_per_V);
+    OUT("filter %d\nwindow %d\nlaw %d\nE %a\nkr %a\n", P->filter, P->window, P->law, P->zoh_E,
+        P->kal_r_m2);
+    for (int j = 0; j < P->window; j++)
+        OUT("w %d %a %a %a\n", j, P->lr_wx[j], P->lr_wv[j], P->lr_wa[j]);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            OUT("k %d %d %a %a\n", i, j, P->kal_F[i][j], P->kal_Q[i][j]);
+#undef OUT
+    assert_true(len < cap);
+    return b;
+}
+
+static vc_profile *strike_profile(void)
+{
+    vc_profile *p = NULL;
+    vc_error err;
+    int n = 1001;
+    assert_int_equal(vc_profile_new(n, 0.0, 1e-4, &p, &err), VC_OK);
+    for (int k = 0; k < n; k++) {
+        double t = p->t_s[k], w = 2 * 3.14159265358979 / 0.1, u = (t - 0.04) / 0.004;
+        p->x_m[k] = 2.5e-3 * (1 - cos(w * t));
+        p->v_m_per_s[k] = 2.5e-3 * w * sin(w * t);
+        p->a_m_per_s2[k] = 2.5e-3 * w * w * cos(w * t);
+        p->F_N[k] = 3 + 25 * exp(-u * u);
+    }
+    return p;
+}
+
+/* One configuration: header from the CLI, trace from the library, host build. */
+static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, int with_float)
+{
+    char header[512], trace[512], host[512], hostf[512], cmd[4096], *out = NULL, *errs = NULL;
+    snprintf(header, sizeof header, "%s/actuator_params.h", dir);
+    snprintf(trace, sizeof trace, "%s/trace.txt", dir);
+    snprintf(host, sizeof host, "%s/fw_host", dir);
+    snprintf(hostf, sizeof hostf, "%s/fw_host_float", dir);
+    char a0[] = "firmware", a1[] = DESIGN, a2[] = "-o", a4[64];
+    snprintf(a4, sizeof a4, "%s", extra_opt ? extra_opt : "");
+    char *argv[] = {a0, a1, a2, header, a4, NULL};
+    int argc = extra_opt ? 5 : 4;
+    assert_int_equal(vc_cli_firmware(argc, argv), 0);
+
+    vc_design_file *df = NULL;
+    vc_error err;
+    assert_int_equal(vc_design_load(DESIGN, NULL, 0, &df, &err), VC_OK);
+    vc_ctl_opts o;
+    vc_ctl_opts_default(&o);
+    o.filter = filter;
+    o.lr_degree = degree;
+    vc_fw_params *fw = malloc(sizeof *fw);
+    assert_non_null(fw);
+    vc_tran_params pl;
+    assert_int_equal(vc_ctl_from_design(&df->d, &o, fw, &pl, &err), VC_OK);
+    pl.record_trace = 1;
+    vc_profile *prof = strike_profile();
+    vc_tran_result *r = NULL;
+    assert_int_equal(vc_tran_run(&pl, fw, prof, &r, &err), VC_OK);
+    assert_true(r->n_events > 1000);
+    FILE *fp = fopen(trace, "w");
+    assert_non_null(fp);
+    assert_int_equal(vc_tran_trace_write(fp, r), VC_OK);
+    fclose(fp);
+
+    /* the two builds run side by side (each cc start costs a few tenths of a second) */
+    if (with_float)
+        snprintf(cmd, sizeof cmd,
+                 "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror "
+                 "-I'%s' -Isrc/control tests/firmware/fw_host.c src/control/vc_fw.c -o '%s' & "
+                 "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Werror -DVC_FW_REAL=float "
+                 "-I'%s' -Isrc/control tests/firmware/fw_host.c src/control/vc_fw.c -o '%s'; "
+                 "a=$?; wait $! ; b=$?; [ $a -eq 0 ] && [ $b -eq 0 ] && [ -x '%s' ]",
+                 dir, host, dir, hostf, host);
+    else
+        snprintf(cmd, sizeof cmd,
+                 "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror "
+                 "-I'%s' -Isrc/control tests/firmware/fw_host.c src/control/vc_fw.c -o '%s'",
+                 dir, host);
+    int rc = vc_test_run(cmd, &out, &errs);
+    if (rc != 0)
+        print_message("host build failed:\n%s\n", errs ? errs : "");
+    assert_int_equal(rc, 0);
+    free(out);
+    free(errs);
+
+    snprintf(cmd, sizeof cmd, "'%s' --dump", host);
+    assert_int_equal(vc_test_run(cmd, &out, &errs), 0);
+    char *want = expected_dump(fw);
+    assert_string_equal(out, want);
+    free(want);
+    free(out);
+    free(errs);
+
+    snprintf(cmd, sizeof cmd, "'%s' '%s'", host, trace);
+    rc = vc_test_run(cmd, &out, &errs);
+    print_message("%s filter: host replay (double): %s", filter == VC_FW_FILTER_KALMAN ? "Kalman" : "regression", out);
+    assert_int_equal(rc, 0);
+    char expect[64];
+    snprintf(expect, sizeof expect, "updates %d mismatches 0 max_diff 0", r->n_updates);
+    assert_non_null(strstr(out, expect));
+    free(out);
+    free(errs);
+
+    if (with_float) {
+        /* single precision: within 1e-3 of the command (15 mV of 15 V) */
+        snprintf(cmd, sizeof cmd, "'%s' '%s' --tolerance 1e-3", hostf, trace);
+        rc = vc_test_run(cmd, &out, &errs);
+        print_message("host replay (float): %s", out);
+        assert_int_equal(rc, 0);
+        free(out);
+        free(errs);
+    }
+
+    vc_tran_result_free(&r);
+    vc_profile_free(&prof);
+    free(fw);
+    vc_design_free(&df);
+}
+
+static void test_header_round_trip_regression(void **state)
+{
+    (void)state;
+    round_trip(NULL, VC_FW_FILTER_LR, 2, 1);
+}
+
+static void test_header_round_trip_kalman(void **state)
+{
+    (void)state;
+    round_trip("--filter=kalman", VC_FW_FILTER_KALMAN, 2, 0);
+}
+
+/* The header is written atomically and never over the command's input. */
+static void test_firmware_refuses_input(void **state)
+{
+    (void)state;
+    char copy[512], cmd[1024];
+    snprintf(copy, sizeof copy, "%s/design.ini", dir);
+    snprintf(cmd, sizeof cmd, "cp " DESIGN " '%s'", copy);
+    assert_int_equal(system(cmd), 0);
+    struct stat before, after;
+    assert_int_equal(stat(copy, &before), 0);
+    char a0[] = "firmware", a2[] = "-o", a1[] = DESIGN;
+    char *argv[] = {a0, copy, a2, copy, NULL};
+    assert_int_equal(vc_cli_firmware(4, argv), VC_EXIT_INPUT);
+    assert_int_equal(stat(copy, &after), 0);
+    assert_int_equal((long)before.st_size, (long)after.st_size);
+    char *argv2[] = {a0, a1, NULL};
+    assert_int_equal(vc_cli_firmware(2, argv2), VC_EXIT_USAGE);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_header_round_trip_regression),
+        cmocka_unit_test(test_header_round_trip_kalman),
+        cmocka_unit_test(test_firmware_refuses_input),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}

@@ -1,0 +1,386 @@
+/* test_transient.c - the plant and loop of transient.h: the exact RL step against its
+ * closed form and the ODE, the energy balance, exact tracking of a perfect model apart
+ * from the update delay, the steady-state force error of an R / Kf mismatch, the
+ * thermal time constant and R following the copper temperature, and the checks. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "control/vc_fw.h"
+#include "core/consts.h"
+#include "transient/transient.h"
+
+/* A profile on t = 0..T (step dt) with x = x0 + v t and the force F(t). */
+typedef double (*force_fn)(double t);
+
+static vc_profile *linear_profile(double T, double dt, double x0, double v, force_fn F)
+{
+    int n = (int)floor(T / dt + 0.5) + 1;
+    vc_profile *p = NULL;
+    vc_error err;
+    assert_int_equal(vc_profile_new(n, 0.0, dt, &p, &err), VC_OK);
+    for (int k = 0; k < n; k++) {
+        double t = p->t_s[k];
+        p->x_m[k] = x0 + v * t;
+        p->v_m_per_s[k] = v;
+        p->a_m_per_s2[k] = 0;
+        p->F_N[k] = F(t);
+    }
+    return p;
+}
+
+static double F_wavy(double t)
+{
+    double u = (t - 0.05) / 0.004;
+    return 5.0 + 4.0 * sin(2 * VC_PI * 20 * t) + 6.0 * exp(-u * u);
+}
+
+static double F_const(double t)
+{
+    (void)t;
+    return 20.0;
+}
+
+/* A plant and an identical controller: R 10 ohm, L 10 mH, Kf 35 N/A, 50 g; ideal
+ * noiseless sensors, no dead time, copper at constant R (alpha 0). */
+static void perfect(vc_tran_params *p, vc_fw_params *fw)
+{
+    vc_tran_params_default(p);
+    p->r_ref_ohm = 10;
+    p->alpha_per_K = 0;
+    p->l_H = 10e-3;
+    p->kf_N_per_A = 35;
+    p->mass_kg = 0.05;
+    p->dead_time_s = 0;
+    p->adc_bits = 0;
+    p->noise_m = 0;
+    p->delay_s = 100e-6;
+    p->turns = 200;
+    p->bundle_area_m2 = 40e-6;
+    memset(fw, 0, sizeof *fw);
+    fw->kf_N_per_A = 35;
+    fw->r_ohm = 10;
+    fw->l_H = 10e-3;
+    fw->mass_kg = 0.05;
+    fw->g_m_per_s2 = p->g_m_per_s2;
+    fw->supply_V = p->supply_V;
+    fw->current_max_A = 2;
+    fw->sample_period_s = 1.0 / p->sample_rate_Hz;
+    fw->update_period_s = 1.0 / p->update_rate_Hz;
+    fw->window = 23;
+    fw->filter = VC_FW_FILTER_LR;
+    assert_int_equal(vc_fw_lr_weights(23, 2, fw->sample_period_s, fw->lr_wx, fw->lr_wv, fw->lr_wa), 0);
+    fw->law = VC_FW_LAW_ZOH;
+    fw->zoh_E = exp(-fw->update_period_s * fw->r_ohm / fw->l_H);
+}
+
+/* 1. The RL step: constant voltage against i = V/R + (i0 - V/R) e^{-t/tau} over
+ * h/tau from 1e-4 to 10 (1e-13 relative: a few ulps of the exponential); with a
+ * linear back-EMF, (a) two half steps equal one step (semigroup, 1e-13), (b) the
+ * ODE holds at the end point (centred difference, 1e-7 relative: the difference's
+ * truncation), (c) the integrals equal Simpson sums of the closed form (1e-11). */
+static void test_rl_step_closed_form(void **state)
+{
+    (void)state;
+    double R = 10.78, L = 10.64e-3, tau = L / R, V = 7.5, i0 = -0.3;
+    for (double x = 1e-4; x <= 10.0; x *= 3.0) {
+        double h = x * tau;
+        double ref = V / R + (i0 - V / R) * exp(-h / tau);
+        double got = vc_tran_rl_step(i0, h, V, R, L, 0, 0, 0, NULL);
+        assert_true(fabs(got - ref) <= 1e-13 * fabs(ref) + 1e-16);
+    }
+    double kf = 35.72, v0 = 0.3, s = -40.0, h = 2e-4;
+    double one = vc_tran_rl_step(i0, h, V, R, L, kf, v0, s, NULL);
+    double half = vc_tran_rl_step(i0, h / 2, V, R, L, kf, v0, s, NULL);
+    double two = vc_tran_rl_step(half, h / 2, V, R, L, kf, v0 + s * h / 2, s, NULL);
+    assert_true(fabs(one - two) < 1e-13 * fabs(one));
+    double d = 1e-7;
+    double ip = vc_tran_rl_step(i0, h + d, V, R, L, kf, v0, s, NULL);
+    double im = vc_tran_rl_step(i0, h - d, V, R, L, kf, v0, s, NULL);
+    double didt = (ip - im) / (2 * d), rhs = (V - R * one - kf * (v0 + s * h)) / L;
+    assert_true(fabs(didt - rhs) < 1e-7 * fabs(rhs));
+    double ints[3];
+    vc_tran_rl_step(i0, h, V, R, L, kf, v0, s, ints);
+    enum { M = 2000 };
+    double si = 0, si2 = 0, sti = 0;
+    for (int k = 0; k <= M; k++) {
+        double t = h * k / M, w = (k == 0 || k == M) ? 1 : (k % 2 ? 4 : 2);
+        double i = vc_tran_rl_step(i0, t, V, R, L, kf, v0, s, NULL);
+        si += w * i;
+        si2 += w * i * i;
+        sti += w * t * i;
+    }
+    si *= h / (3 * M);
+    si2 *= h / (3 * M);
+    sti *= h / (3 * M);
+    assert_true(fabs(ints[0] - si) < 1e-11 * fabs(si));
+    assert_true(fabs(ints[1] - si2) < 1e-11 * fabs(si2));
+    assert_true(fabs(ints[2] - sti) < 1e-11 * fabs(sti));
+}
+
+/* 2. Energy balance: int V i = int R i^2 + int Kf v i + [L i^2 / 2] over a whole run
+ * with a moving coil, dead time, noise, ADC and a heating coil, averaged and switch-
+ * resolved: every step is closed form, so the residual is round-off (1e-12 of the
+ * energies moved). */
+static double F_strike(double t)
+{
+    double u = (t - 0.03) / 0.003;
+    return 3.0 + 30.0 * exp(-u * u);
+}
+
+static void test_energy_balance(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_profile *prof = NULL;
+    int n = 601;
+    assert_int_equal(vc_profile_new(n, 0.0, 1e-4, &prof, &err), VC_OK);
+    for (int k = 0; k < n; k++) {
+        double t = prof->t_s[k], w = 2 * VC_PI / 0.06;
+        prof->x_m[k] = 2.5e-3 * (1 - cos(w * t));
+        prof->v_m_per_s[k] = 2.5e-3 * w * sin(w * t);
+        prof->a_m_per_s2[k] = 2.5e-3 * w * w * cos(w * t);
+        prof->F_N[k] = F_strike(t);
+    }
+    for (int mode = 0; mode < 2; mode++) {
+        vc_tran_params p;
+        vc_fw_params fw;
+        perfect(&p, &fw);
+        p.pwm = mode ? VC_TRAN_SWITCHED : VC_TRAN_AVERAGED;
+        p.dead_time_s = 1e-6;
+        p.alpha_per_K = 0.00393;
+        p.c_th_J_per_K = 0.05;
+        p.adc_bits = 12;
+        p.noise_m = 10e-6;
+        p.r_ref_ohm = 12.6;
+        vc_tran_result *r = NULL;
+        assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+        double scale = r->E_in_J + r->E_joule_J + fabs(r->E_mech_J);
+        double res = r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J;
+        print_message("%s: E_in %.6g J, Joule %.6g J, mech %.6g J, mag %.3g J, residual %.2g J\n",
+                      vc_tran_pwm_str(p.pwm), r->E_in_J, r->E_joule_J, r->E_mech_J, r->dE_mag_J,
+                      res);
+        assert_true(r->E_joule_J > 0 && fabs(r->E_mech_J) > 1e-4);
+        assert_true(fabs(res) < 1e-12 * scale);
+        vc_tran_result_free(&r);
+        assert_null(r);
+    }
+    vc_profile_free(&prof);
+}
+
+/* 3. Perfect model, noiseless ideal sensors, constant coil speed (so the regression
+ * recovers v exactly and a = 0), update period a multiple of the PWM period and delay
+ * d = 2 PWM periods: the ZOH-exact law takes the coil to i_ref within one held period,
+ * so the delivered force at t_j + d + T equals the target at update time t_j, to
+ * round-off (1e-9 N) - the loop's only error is its delay. Checked once the start
+ * has died out: at t0 the filter knows no velocity (its window is filled with the
+ * first sample), the first commands miss the back-EMF, and the open-loop model
+ * current forgets that error as exp(-t R/L), 1e-13 after 30 ms here. The force error
+ * against the undelayed target is what the delay costs. */
+static void test_perfect_tracking(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_profile *prof = linear_profile(0.1, 1e-4, 1e-3, 0.05, F_wavy);
+    vc_tran_params p;
+    vc_fw_params fw;
+    perfect(&p, &fw);
+    vc_tran_result *r = NULL;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+    double T = fw.update_period_s, lag = p.delay_s + T, worst = 0;
+    int checked = 0;
+    for (int j = 30; j * T + lag <= 0.1 + 1e-12; j++) {
+        int k = (int)floor((j * T + lag) / prof->dt_s + 0.5);
+        double target = F_wavy(j * T) - p.mass_kg * p.g_m_per_s2;
+        double e = fabs(r->F_del_N[k] - target);
+        if (e > worst)
+            worst = e;
+        checked++;
+    }
+    print_message("perfect model: %d updates, |F(t_j + d + T) - F_target(t_j)| <= %.3g N; "
+                  "error against the undelayed target %.3g N RMS\n",
+                  checked, worst, r->force_rms_error_N);
+    assert_true(checked > 60);
+    assert_true(worst < 1e-9);
+    assert_true(r->force_rms_error_N > 0.01); /* the delay is a real error */
+    assert_int_equal(r->n_saturated, 0);
+    vc_tran_result_free(&r);
+    vc_profile_free(&prof);
+}
+
+/* 4. R and Kf mismatch (paper Table 2 and 3.1: controller R 10.78 ohm, Kf 32.7 N/A;
+ * coil R 12.6 ohm, Kf 35.72 N/A) at constant force and speed: in steady state the law
+ * applies V = R_c i_ref + Kf_c v with i_ref = (F - m g)/Kf_c, the coil carries
+ * i = (V - Kf_p v)/R_p, so F_del - F_target = Kf_p i - (F - m g). The run must settle
+ * on that to 1e-9 relative (many L/R after the start). */
+static void test_mismatch_steady_state(void **state)
+{
+    (void)state;
+    vc_error err;
+    for (int moving = 0; moving < 2; moving++) {
+        double v = moving ? 0.05 : 0.0;
+        vc_profile *prof = linear_profile(0.05, 1e-4, 1e-3, v, F_const);
+        vc_tran_params p;
+        vc_fw_params fw;
+        perfect(&p, &fw);
+        p.r_ref_ohm = 12.6;
+        p.kf_N_per_A = 35.72;
+        p.l_H = 10.64e-3;
+        fw.r_ohm = 10.78;
+        fw.kf_N_per_A = 32.7;
+        fw.l_H = 10.32e-3;
+        fw.zoh_E = exp(-fw.update_period_s * fw.r_ohm / fw.l_H);
+        vc_tran_result *r = NULL;
+        assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+        double g = p.g_m_per_s2, Fa = 20.0 - p.mass_kg * g;
+        double i_ref = (20.0 - fw.mass_kg * g) / fw.kf_N_per_A;
+        double V = fw.r_ohm * i_ref + fw.kf_N_per_A * v;
+        double e_pred = p.kf_N_per_A * (V - p.kf_N_per_A * v) / p.r_ref_ohm - Fa;
+        double e_sim = r->F_del_N[r->n - 1] - r->F_target_N[r->n - 1];
+        print_message("mismatch, v = %g m/s: force error %.6g N (%.3g %% of %.4g N), formula %.6g N\n",
+                      v, e_sim, 100 * e_sim / Fa, Fa, e_pred);
+        assert_true(fabs(e_sim - e_pred) < 1e-9 * fabs(Fa));
+        assert_true(fabs(e_pred) > 0.01 * Fa);
+        if (!moving) /* v = 0: the ratio Kf_p R_c / (Kf_c R_p) - 1 = -6.5 % */
+            assert_true(fabs(e_pred / Fa - (35.72 * 10.78 / (32.7 * 12.6) - 1)) < 1e-12);
+        vc_tran_result_free(&r);
+        vc_profile_free(&prof);
+    }
+}
+
+/* 5. Thermal lump at constant current (alpha 0): T - T_amb = P R_th (1 - e^{-t/tau}),
+ * tau = R_th C_th; checked at tau/2 and tau (1e-9 relative: the thermal step is exact
+ * for constant power). With alpha > 0 the coil's R follows T and, the voltage being
+ * fixed by the controller, the current falls as V / R(T) (5e-4: the current lags V/R
+ * by L/R times its relative rate alpha dT/dt, about 2e-4 here). */
+static void test_thermal(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_profile *prof = linear_profile(0.3, 1e-4, 1e-3, 0.0, F_const);
+    vc_tran_params p;
+    vc_fw_params fw;
+    perfect(&p, &fw);
+    p.r_th_K_per_W = 15;
+    p.c_th_J_per_K = 0.02;
+    double tau = p.r_th_K_per_W * p.c_th_J_per_K;
+    vc_tran_result *r = NULL;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+    double i = (20.0 - fw.mass_kg * p.g_m_per_s2) / fw.kf_N_per_A, P = p.r_ref_ohm * i * i;
+    int kh = (int)floor(0.5 * tau / prof->dt_s + 0.5), kt = (int)floor(tau / prof->dt_s + 0.5);
+    double rise_h = r->T_K[kh] - p.ambient_K, rise_t = r->T_K[kt] - p.ambient_K;
+    print_message("thermal: tau %.3g s, rise at tau %.6g K (formula %.6g K)\n", tau, rise_t,
+                  P * p.r_th_K_per_W * (1 - exp(-1.0)));
+    assert_true(fabs(rise_h - P * p.r_th_K_per_W * (1 - exp(-0.5))) < 1e-9 * rise_h);
+    assert_true(fabs(rise_t - P * p.r_th_K_per_W * (1 - exp(-1.0))) < 1e-9 * rise_t);
+    assert_true(fabs(r->T_rise_K - rise_t) < 1e-6 * rise_t);
+    vc_tran_result_free(&r);
+
+    p.alpha_per_K = 0.00393;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+    int k = r->n - 1;
+    double Rk = p.r_ref_ohm * (1 + p.alpha_per_K * (r->T_K[k] - p.t_ref_K));
+    double V = fw.r_ohm * i;
+    assert_true(Rk > 1.05 * p.r_ref_ohm);
+    assert_true(fabs(r->i_A[k] - V / Rk) < 5e-4 * fabs(V / Rk));
+    vc_tran_result_free(&r);
+    vc_profile_free(&prof);
+}
+
+/* 6. Checks: a limit just below a figure fails with its name; none set passes. */
+static void test_checks(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_profile *prof = linear_profile(0.05, 1e-4, 1e-3, 0.05, F_wavy);
+    vc_tran_params p;
+    vc_fw_params fw;
+    perfect(&p, &fw);
+    vc_tran_result *r = NULL;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+    vc_tran_limits lim;
+    memset(&lim, 0, sizeof lim);
+    vc_tran_check(r, &lim);
+    assert_true(r->pass);
+    assert_int_equal(r->n_failed, 0);
+    lim.current_peak_A = 0.999 * r->i_peak_A;
+    lim.j_rms_A_per_m2 = 0.999 * r->j_rms_A_per_m2;
+    lim.latency_s = 1e-3;
+    vc_tran_check(r, &lim);
+    assert_false(r->pass);
+    assert_int_equal(r->n_failed, 2);
+    assert_string_equal(r->failed[0], "current_peak");
+    assert_string_equal(r->failed[1], "j_rms");
+    /* j = N i / A at the peak */
+    assert_true(fabs(r->j_peak_A_per_m2 - p.turns * r->i_peak_A / p.bundle_area_m2) <
+                1e-12 * r->j_peak_A_per_m2);
+    vc_tran_result_free(&r);
+    /* bad inputs are refused with a message */
+    p.l_H = 0;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_ERR_INPUT);
+    assert_null(r);
+    assert_non_null(strstr(err.msg, "plant"));
+    perfect(&p, &fw);
+    p.delay_s = 0.5; /* 500 updates queued: beyond the command queue */
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "delay"));
+    vc_tran_result_free(&r);
+    vc_profile_free(&prof);
+}
+
+/* 7. The switch-resolved bridge has the averaged one's mean: over a run the two
+ * give the same mean current per sample interval (to 1e-3 of the RMS current: the
+ * ripple averages out over each 100 us, two PWM periods), and the
+ * switched current's peak sits above the averaged one by about the ripple
+ * Vs T / (2 L) (1 - u^2) / 2 at most. */
+static void test_switched_vs_averaged(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_profile *prof = linear_profile(0.05, 1e-4, 1e-3, 0.05, F_wavy);
+    vc_tran_params p;
+    vc_fw_params fw;
+    perfect(&p, &fw);
+    vc_tran_result *ra = NULL, *rs = NULL;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &ra, &err), VC_OK);
+    p.pwm = VC_TRAN_SWITCHED;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &rs, &err), VC_OK);
+    /* mean currents over each sample interval (V_R / R): the knots themselves fall on
+     * the ripple's trough, the period start */
+    double se = 0, sf = 0;
+    for (int k = 0; k < ra->n - 1; k++) {
+        double d = (rs->V_R_V[k] - ra->V_R_V[k]) / p.r_ref_ohm;
+        se += d * d;
+        sf += ra->V_R_V[k] * ra->V_R_V[k] / (p.r_ref_ohm * p.r_ref_ohm);
+    }
+    double ripple = p.supply_V / (p.pwm_frequency_Hz * 2 * p.l_H) * 0.5;
+    print_message("switched vs averaged: mean current difference %.3g of RMS; i peak %.4g vs %.4g A "
+                  "(ripple bound %.3g A)\n",
+                  sqrt(se / sf), rs->i_peak_A, ra->i_peak_A, ripple);
+    assert_true(sqrt(se / sf) < 1e-3);
+    assert_true(rs->i_peak_A >= ra->i_peak_A - 1e-9);
+    assert_true(rs->i_peak_A <= ra->i_peak_A + ripple);
+    vc_tran_result_free(&ra);
+    vc_tran_result_free(&rs);
+    vc_profile_free(&prof);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_rl_step_closed_form),
+        cmocka_unit_test(test_energy_balance),
+        cmocka_unit_test(test_perfect_tracking),
+        cmocka_unit_test(test_mismatch_steady_state),
+        cmocka_unit_test(test_thermal),
+        cmocka_unit_test(test_checks),
+        cmocka_unit_test(test_switched_vs_averaged),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
