@@ -252,6 +252,7 @@ typedef struct {
     double B_iron_max_T;    /* largest element |B| in the iron (mesh-dependent at corners) */
     double B_iron_max_xy_m[2];
     double B_iron_far_max_T;/* largest |B| farther than corner_exclude_m from corners (converges) */
+    double B_iron_far_max_xy_m[2]; /* where (element centroid) */
     double B_wall_mid_T;    /* mean |B| across the wall's section at y = 0 (converges) */
     double force_N;         /* vertical force on the whole coil, full device, Lorentz */
     double force_stress_N;  /* the same by Maxwell stress (cross-check) */

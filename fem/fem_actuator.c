@@ -190,8 +190,12 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
             out->B_iron_max_xy_m[0] = xy[0];
             out->B_iron_max_xy_m[1] = xy[1];
         }
-        if (vc_fem_region_peak_B(f, r, in->corner_exclude_m, &b, xy, NULL) == VC_OK)
-            out->B_iron_far_max_T = fmax(out->B_iron_far_max_T, b);
+        if (vc_fem_region_peak_B(f, r, in->corner_exclude_m, &b, xy, NULL) == VC_OK &&
+            b > out->B_iron_far_max_T) {
+            out->B_iron_far_max_T = b;
+            out->B_iron_far_max_xy_m[0] = xy[0];
+            out->B_iron_far_max_xy_m[1] = xy[1];
+        }
     }
     out->B_wall_mid_T = NAN;
     if (iron_right >= 0) {

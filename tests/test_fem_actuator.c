@@ -198,6 +198,47 @@ static void test_nested_start(void **state)
     assert_true(a.newton_iterations < b.newton_iterations);
 }
 
+/* The iron's peak |B| away from singular points is mesh-independent, the
+ * one-element peak is not. The magnets' inner corners touch the iron face at
+ * (x_face, magnet.gap / 2): a T-junction of magnet, air pocket and iron where
+ * the iron's own outline is straight, so |B| ~ r^(alpha - 1) grows without
+ * bound there (Jin, 3rd ed., sec. 4.7 on re-entrant material corners). Halving
+ * every edge length (8k -> 33k triangles) makes the element peak grow by
+ * more than 3 % (measured 4.6 %: 1.995 -> 2.087 T) while the peak more than
+ * 1 mm from every corner and junction moves by less than 1 % (measured
+ * 0.35 %: 1.715 -> 1.709 T). If the junction were not counted as singular the
+ * two peaks would be the same element and the second check would fail. */
+static void test_far_peak_mesh_independent(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    vc_fem_actuator_in_default(&in);
+    vc_fem_actuator_out o[2];
+    const double scale[2] = {1.0, 0.5};
+    const vc_mesh_geom *g = &in.geom;
+    double xj = 0.5 * g->coil_thickness + g->coil_clearance + g->magnet_thickness;
+    double yj = 0.5 * g->magnet_gap;
+    for (int k = 0; k < 2; k++) {
+        in.mesh.size_scale = scale[k];
+        solve(&in, &o[k], NULL);
+        printf("# scale %g: element peak %.4f T at (%.3f, %.3f) mm, far peak %.4f T at "
+               "(%.3f, %.3f) mm\n", scale[k], o[k].B_iron_max_T, 1e3 * o[k].B_iron_max_xy_m[0],
+               1e3 * o[k].B_iron_max_xy_m[1], o[k].B_iron_far_max_T,
+               1e3 * o[k].B_iron_far_max_xy_m[0], 1e3 * o[k].B_iron_far_max_xy_m[1]);
+        /* the element peak sits at the junction, the far one at least 1 mm from it */
+        assert_true(hypot(o[k].B_iron_max_xy_m[0] - xj, o[k].B_iron_max_xy_m[1] - yj) <
+                    0.5 * in.corner_exclude_m);
+        assert_true(hypot(o[k].B_iron_far_max_xy_m[0] - xj, o[k].B_iron_far_max_xy_m[1] - yj) >
+                    in.corner_exclude_m);
+        assert_true(o[k].B_iron_far_max_T < o[k].B_iron_max_T);
+    }
+    assert_true(o[1].triangles > 3 * o[0].triangles);
+    assert_true(o[1].B_iron_max_T / o[0].B_iron_max_T - 1 > 0.03);
+    assert_true(fabs(o[1].B_iron_far_max_T / o[0].B_iron_far_max_T - 1) < 0.01);
+    /* the wall-section mean converges too (measured 1.557 T at both) */
+    assert_true(fabs(o[1].B_wall_mid_T / o[0].B_wall_mid_T - 1) < 0.002);
+}
+
 static void test_actuator_errors(void **state)
 {
     (void)state;
@@ -229,6 +270,7 @@ int main(void)
         cmocka_unit_test(test_half_coupled),
         cmocka_unit_test(test_open_vs_large_box),
         cmocka_unit_test(test_nested_start),
+        cmocka_unit_test(test_far_peak_mesh_independent),
         cmocka_unit_test(test_actuator_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

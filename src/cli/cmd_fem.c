@@ -250,8 +250,9 @@ int vc_cli_fem(int argc, char **argv)
     fprintf(hum, "                           analytic (%s, ideal iron) %.4f T: FEM is %.1f %% lower\n",
             vc_b_formula_str(p.b_formula), a.B_T, 100 * (1 - out.B_gap_mean_T / a.B_T));
     fprintf(hum, "  iron |B|                 wall section at y = 0: %.3f T (mesh-independent)\n", out.B_wall_mid_T);
-    fprintf(hum, "                           peak %.3f T more than %.3g mm from corners (mesh-independent)\n",
-            out.B_iron_far_max_T, in.corner_exclude_m * 1e3);
+    fprintf(hum, "                           peak %.3f T at (%.2f, %.2f) mm, more than %.3g mm from corners and junctions (mesh-independent)\n",
+            out.B_iron_far_max_T, out.B_iron_far_max_xy_m[0] * 1e3, out.B_iron_far_max_xy_m[1] * 1e3,
+            in.corner_exclude_m * 1e3);
     fprintf(hum, "                           peak element %.3f T at (%.2f, %.2f) mm (grows with refinement at corners)\n",
             out.B_iron_max_T, out.B_iron_max_xy_m[0] * 1e3, out.B_iron_max_xy_m[1] * 1e3);
     fprintf(hum, "  force constant Kf        %.4f N/A (N = %.0f, l = %.4g mm)\n", out.Kf_N_per_A, in.turns,
@@ -281,6 +282,9 @@ int vc_cli_fem(int argc, char **argv)
         cJSON_AddItemToArray(xy, cJSON_CreateNumber(out.B_iron_max_xy_m[0]));
         cJSON_AddItemToArray(xy, cJSON_CreateNumber(out.B_iron_max_xy_m[1]));
         vc_cli_json_num(j, "B_iron_far_max_T", out.B_iron_far_max_T);
+        xy = cJSON_AddArrayToObject(j, "B_iron_far_max_xy_m");
+        cJSON_AddItemToArray(xy, cJSON_CreateNumber(out.B_iron_far_max_xy_m[0]));
+        cJSON_AddItemToArray(xy, cJSON_CreateNumber(out.B_iron_far_max_xy_m[1]));
         vc_cli_json_num(j, "B_wall_mid_T", out.B_wall_mid_T);
         vc_cli_json_num(j, "current_A", in.current_A);
         vc_cli_json_num(j, "force_N", out.force_N);
