@@ -239,6 +239,50 @@ static void test_far_peak_mesh_independent(void **state)
     assert_true(fabs(o[1].B_wall_mid_T / o[0].B_wall_mid_T - 1) < 0.002);
 }
 
+/* Newton on the default design (grand_key: 12 mm of 1010 steel, saturated at
+ * the magnet corners), cold from A = 0 on the default mesh (8k triangles):
+ * the relative residual reaches 1e-10 in a handful of steps (measured 8 with
+ * the PCG policy, 7 refactoring every step), and with a factorisation at
+ * every step the tail is quadratic, r_k+1 <= C r_k^2 with C = 1e3 (measured
+ * r: 8.0e-5 -> 5.7e-7 -> 3.4e-11, C about 100 at both steps): an inexact
+ * Jacobian (a dropped dnu/dB^2 term) gives a linear tail, whose second step
+ * (r_k+1 ~ 0.1 r_k, 5.7e-8 against 3.2e-10) fails this. */
+static void test_default_newton(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    vc_fem_actuator_in_default(&in);
+    vc_fem_actuator_out out;
+    vc_fem_actuator *act = NULL;
+    solve(&in, &out, &act);
+    assert_true(out.newton_iterations <= 10 && out.residual <= 1e-10);
+    vc_fem *f = vc_fem_actuator_engine(act);
+    vc_fem_solve_opts o = in.solve;
+    o.linear = VC_FEM_LIN_REFACTOR;
+    o.warm_start = 0;
+    vc_fem_solve_info info;
+    vc_error err;
+    if (vc_fem_solve(f, &o, &info, NULL, NULL, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    printf("# default design, refactor every step: %d Newton steps, residuals:",
+           info.newton_iterations);
+    for (int k = 0; k <= info.newton_iterations && k < 64; k++)
+        printf(" %.1e", info.residual_history[k]);
+    printf("\n");
+    assert_true(info.newton_iterations <= 10 && info.residual <= 1e-10);
+    assert_int_equal(info.factorizations, info.newton_iterations);
+    int checked = 0;
+    for (int k = 0; k < info.newton_iterations; k++) {
+        double a = info.residual_history[k], b = info.residual_history[k + 1];
+        if (a < 1e-4 && b > 1e-14) {
+            assert_true(b <= 1e3 * a * a);
+            checked++;
+        }
+    }
+    assert_true(checked >= 2);
+    vc_fem_actuator_free(&act);
+}
+
 static void test_actuator_errors(void **state)
 {
     (void)state;
@@ -271,6 +315,7 @@ int main(void)
         cmocka_unit_test(test_open_vs_large_box),
         cmocka_unit_test(test_nested_start),
         cmocka_unit_test(test_far_peak_mesh_independent),
+        cmocka_unit_test(test_default_newton),
         cmocka_unit_test(test_actuator_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
