@@ -24,24 +24,6 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The magnets' field only, to time the nonlinear solve alone. */
-static int solve_pm(vc_fem_actuator *act, const vc_fem_actuator_in *in, vc_fem_solve_info *info,
-                    double *Bmean, vc_error *err)
-{
-    vc_fem *f = vc_fem_actuator_engine(act);
-    const vc_mesh *m = vc_fem_actuator_mesh(act);
-    int up = vc_mesh_region_find(m, "coil_upper");
-    vc_fem_solve_opts o = in->solve;
-    if (!o.warm_start)
-        vc_fem_drop_factor(f); /* a cold solve: no factorisation carried over */
-    if (vc_fem_solve(f, &o, info, NULL, NULL, err) != VC_OK)
-        return 1;
-    double B[2];
-    vc_fem_region_mean_B(f, up, B, NULL);
-    *Bmean = B[0];
-    return 0;
-}
-
 static double cpu_now(void)
 {
     struct timespec ts;
@@ -49,31 +31,83 @@ static double cpu_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The nested start as vc_fem_actuator_solve does it: mesh and solve the coarse
- * model (4x edge lengths), interpolate, Newton on the fine mesh from there.
- * Times everything after the fine mesh exists. */
-static int solve_nested(vc_fem_actuator *act, const vc_fem_actuator_in *in0,
-                        vc_fem_solve_info *info, double *Bmean, double *wall, double *cpu,
+/* Runs per timed figure: the machine is shared, the fastest of REPEAT runs is
+ * the least disturbed one (every run computes the same thing). */
+enum { REPEAT = 3 };
+
+typedef struct {
+    double wall, cpu;       /* best of REPEAT */
+    vc_fem_solve_info info; /* of the last run */
+    double B_mean_T;
+} timing;
+
+static void keep_best(timing *t, double wall, double cpu)
+{
+    t->wall = fmin(t->wall, wall);
+    t->cpu = fmin(t->cpu, cpu);
+}
+
+/* The magnets' field from A = 0 on the engine's mesh, analysis reused (it is
+ * per mesh), no factorisation carried over: the cold nonlinear solve. */
+static int solve_cold(vc_fem_actuator *act, const vc_fem_actuator_in *in, vc_fem_linear lin,
+                      timing *t, vc_error *err)
+{
+    vc_fem *f = vc_fem_actuator_engine(act);
+    int up = vc_mesh_region_find(vc_fem_actuator_mesh(act), "coil_upper");
+    vc_fem_solve_opts o = in->solve;
+    o.warm_start = 0;
+    o.linear = lin;
+    t->wall = t->cpu = HUGE_VAL;
+    for (int r = 0; r < REPEAT; r++) {
+        vc_fem_drop_factor(f);
+        if (vc_fem_solve(f, &o, &t->info, NULL, NULL, err) != VC_OK)
+            return 1;
+        keep_best(t, t->info.solve_s, t->info.solve_cpu_s);
+    }
+    double B[2];
+    vc_fem_region_mean_B(f, up, B, NULL);
+    t->B_mean_T = B[0];
+    return 0;
+}
+
+/* The nested start as vc_fem_actuator_solve does it by default above 20k
+ * triangles: mesh and solve the coarse model (4x edge lengths), interpolate,
+ * Newton on the fine mesh from there. Times everything after the fine mesh
+ * and its analysis exist (the coarse mesh and its analysis included). */
+static int solve_nested(vc_fem_actuator *act, const vc_fem_actuator_in *in0, timing *t,
                         vc_error *err)
 {
-    double t0 = now_s(), c0 = cpu_now();
-    vc_fem_actuator_in in = *in0;
-    in.mesh.size_scale *= 4.0;
-    in.nested = 0;
-    vc_fem_actuator_out out;
-    vc_fem_actuator *c = NULL;
-    if (vc_fem_actuator_solve(&in, &out, &c, NULL, NULL, err) != VC_OK)
-        return 1;
     vc_fem *f = vc_fem_actuator_engine(act);
-    vc_fem_drop_factor(f);
-    int bad = vc_fem_interpolate_from(f, vc_fem_actuator_engine(c), err) != VC_OK;
-    vc_fem_actuator_free(&c);
-    in = *in0;
-    in.solve.warm_start = 1;
-    bad = bad || solve_pm(act, &in, info, Bmean, err);
-    *wall = now_s() - t0;
-    *cpu = cpu_now() - c0;
-    return bad;
+    int up = vc_mesh_region_find(vc_fem_actuator_mesh(act), "coil_upper");
+    t->wall = t->cpu = HUGE_VAL;
+    for (int r = 0; r < REPEAT; r++) {
+        double t0 = now_s(), c0 = cpu_now();
+        vc_fem_actuator_in in = *in0;
+        in.mesh.size_scale *= 4.0;
+        in.nested = 0;
+        vc_fem_actuator_out out;
+        vc_fem_actuator *c = NULL;
+        if (vc_fem_actuator_solve(&in, &out, &c, NULL, NULL, err) != VC_OK)
+            return 1;
+        vc_fem_drop_factor(f);
+        int bad = vc_fem_interpolate_from(f, vc_fem_actuator_engine(c), err) != VC_OK;
+        vc_fem_actuator_free(&c);
+        vc_fem_solve_opts o = in0->solve;
+        o.warm_start = 1;
+        bad = bad || vc_fem_solve(f, &o, &t->info, NULL, NULL, err) != VC_OK;
+        if (bad)
+            return 1;
+        keep_best(t, now_s() - t0, cpu_now() - c0);
+    }
+    double B[2];
+    vc_fem_region_mean_B(f, up, B, NULL);
+    t->B_mean_T = B[0];
+    return 0;
+}
+
+static const char *met(int ok)
+{
+    return ok ? "met" : "NOT met";
 }
 
 int main(int argc, char **argv)
@@ -88,7 +122,7 @@ int main(int argc, char **argv)
     int getdp = system("command -v gmsh >/dev/null 2>&1 && command -v getdp >/dev/null 2>&1") == 0;
     int n = (int)(sizeof scales / sizeof scales[0]);
     /* arguments: a size_scale to run alone; "--getdp-all" to run GetDP at 250k too
-     * (about two minutes) */
+     * (about two minutes per run) */
     double one = 0.0;
     int getdp_all = 0;
     for (int a = 1; a < argc; a++) {
@@ -97,14 +131,17 @@ int main(int argc, char **argv)
         else
             one = atof(argv[a]);
     }
-    printf("default design, quarter model, 1010 steel, Br 1.3 T, mu_rec 1.05, open boundary\n");
-    printf("solve_s: the nonlinear magnets' solve from A = 0 (wall; cpu: process CPU time),\n"
-           "  CHOLMOD analysis reused (analyse_s, once per mesh); refac_s: the same solve\n"
-           "  refactoring at every Newton step; ratio: GetDP wall / ours (analysis + cold\n"
-           "  solve; same mesh, A = 0 box)\n");
-    printf("%-6s %9s %8s %8s %9s %8s %8s %6s %6s %6s %12s %9s %9s %8s\n", "scale", "triangles",
-           "nodes", "mesh_s", "analyse_s", "solve_s", "cpu_s", "newton", "factor", "cg",
-           "B_gap_mean_T", "refac_s", "getdp_s", "ratio");
+    printf("default design, quarter model, 1010 steel, Br 1.3 T, mu_rec 1.05, open boundary;\n"
+           "times are the best of %d runs, wall (cpu: this process's CPU time)\n", REPEAT);
+    printf("  cold_s: the magnets' nonlinear solve from A = 0 (CHOLMOD analysis of the mesh\n"
+           "    reused, analyse_s, once per mesh); nested_s: what vc_fem_actuator_solve does\n"
+           "    above 20k triangles (coarse mesh + coarse solve + interpolation + fine Newton);\n"
+           "    refac_s: the cold solve refactoring at every Newton step\n");
+    printf("%-6s %8s %7s %7s %9s %13s %6s %13s %5s %8s %12s\n", "scale", "triangl", "nodes",
+           "mesh_s", "analyse_s", "cold_s(cpu)", "N/F/CG", "nested_s(cpu)", "N/F", "refac_s",
+           "B_gap_mean_T");
+    int g_tri = 0;
+    double g_mesh = NAN, g_cold = NAN, g_nest = NAN, g_rc = NAN, g_rn = NAN, g_dB = NAN;
     for (int i = 0; i < (one > 0 ? 1 : n); i++) {
         vc_fem_actuator_in in;
         vc_fem_actuator_in_default(&in);
@@ -112,89 +149,105 @@ int main(int argc, char **argv)
         in.mesh.size_scale = one > 0 ? one : scales[i];
         vc_fem_actuator_out out;
         vc_fem_actuator *act = NULL;
-        if (vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err) != VC_OK) {
-            fprintf(stderr, "bench_fem: %s\n", err.msg);
-            vc_fem_bh_free(&bh);
-            return 1;
-        }
-        /* time the nonlinear solve alone from A = 0 (analysis reused: it is per mesh) */
-        vc_fem_solve_info info, info2;
-        double Bm = 0.0, Bm2 = 0.0;
-        if (solve_pm(act, &in, &info, &Bm, &err)) {
-            fprintf(stderr, "bench_fem: %s\n", err.msg);
+        double mesh_s = HUGE_VAL;
+        for (int r = 0; r < REPEAT; r++) {
             vc_fem_actuator_free(&act);
-            vc_fem_bh_free(&bh);
-            return 1;
+            if (vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err) != VC_OK) {
+                fprintf(stderr, "bench_fem: %s\n", err.msg);
+                vc_fem_bh_free(&bh);
+                return 1;
+            }
+            mesh_s = fmin(mesh_s, out.mesh_s);
         }
-        vc_fem_solve_info info3;
-        double Bm3 = 0.0, nw = 0.0, nc = 0.0;
-        if (solve_nested(act, &in, &info3, &Bm3, &nw, &nc, &err)) {
-            fprintf(stderr, "bench_fem: %s\n", err.msg);
-            vc_fem_actuator_free(&act);
-            vc_fem_bh_free(&bh);
-            return 1;
-        }
-        in.solve.linear = VC_FEM_LIN_REFACTOR;
-        if (solve_pm(act, &in, &info2, &Bm2, &err)) {
+        timing cold, nest, refac;
+        if (solve_cold(act, &in, VC_FEM_LIN_PCG, &cold, &err) ||
+            solve_nested(act, &in, &nest, &err) ||
+            solve_cold(act, &in, VC_FEM_LIN_REFACTOR, &refac, &err)) {
             fprintf(stderr, "bench_fem: %s\n", err.msg);
             vc_fem_actuator_free(&act);
             vc_fem_bh_free(&bh);
             return 1;
         }
         const vc_mesh *m = vc_fem_actuator_mesh(act);
-        double analyse_s = vc_fem_analyse_s(vc_fem_actuator_engine(act));
-        char gd[64] = "-", ra[64] = "-";
+        vc_fem *f = vc_fem_actuator_engine(act);
+        double analyse_s = vc_fem_analyse_s(f);
+        printf("%-6.3g %8d %7d %7.3f %9.3f %6.3f(%.3f) %2d/%d/%-2d %6.3f(%.3f) %2d/%d %8.3f %12.7f\n",
+               in.mesh.size_scale, m->n_tri, m->n_nodes, mesh_s, analyse_s, cold.wall, cold.cpu,
+               cold.info.newton_iterations, cold.info.factorizations, cold.info.cg_iterations,
+               nest.wall, nest.cpu, nest.info.newton_iterations, nest.info.factorizations,
+               refac.wall, cold.B_mean_T);
+        printf("  nested and cold fields agree: B_gap_mean %.9f vs %.9f T; fem keys: B_gap_center "
+               "%.4f T, B_iron_max %.3f T (corner), far-from-corner %.3f T, wall at y=0 %.3f T, "
+               "Kf %.3f N/A (Lorentz) %.3f N/A (stress), L %.3f mH (flux) %.3f mH (energy)\n",
+               nest.B_mean_T, cold.B_mean_T, out.B_gap_center_T, out.B_iron_max_T,
+               out.B_iron_far_max_T, out.B_wall_mid_T, out.Kf_lorentz_N_per_A,
+               out.Kf_stress_N_per_A, 1e3 * out.L_H, 1e3 * out.L_energy_H);
+        int is70 = one > 0 || i == 1;
+        if (is70) {
+            g_tri = m->n_tri;
+            g_mesh = mesh_s;
+            g_cold = cold.wall;
+            g_nest = nest.wall;
+        }
         if (getdp && (i < 2 || getdp_all || one > 0)) {
             /* the same mesh with A = 0 on the far boundary, ours and GetDP's */
-            vc_fem *f = vc_fem_actuator_engine(act);
             vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_DIRICHLET, NULL);
-            vc_fem_solve_info id;
-            double Bd = 0.0;
-            in.solve.linear = VC_FEM_LIN_PCG;
-            solve_pm(act, &in, &id, &Bd, &err); /* analysis for the new pattern */
-            if (solve_pm(act, &in, &id, &Bd, &err)) {
+            vc_fem_actuator_in ib = in;
+            ib.open_boundary = 0;
+            timing bc, bn;
+            if (solve_cold(act, &ib, VC_FEM_LIN_PCG, &bc, &err) ||
+                solve_nested(act, &ib, &bn, &err)) {
                 fprintf(stderr, "bench_fem: %s\n", err.msg);
                 vc_fem_actuator_free(&act);
                 vc_fem_bh_free(&bh);
                 return 1;
             }
-            double Bg = 0.0, ts = 0.0, tc = 0.0;
+            double an = vc_fem_analyse_s(f); /* the box pattern's analysis */
+            double Bg = 0.0, ts = HUGE_VAL, tc = HUGE_VAL;
             char why[256] = "";
             char dir[256];
             snprintf(dir, sizeof dir, "build/bench/getdp_%d", i);
-            double t0 = now_s();
-            if (vc_bench_getdp(m, &in, bh, dir, &Bg, &ts, &tc, why, sizeof why) == 0) {
-                snprintf(gd, sizeof gd, "%.3f", ts);
-                double ours_w = id.solve_s + vc_fem_analyse_s(f);
-                double ours_c = id.solve_cpu_s + vc_fem_analyse_s(f);
-                snprintf(ra, sizeof ra, "%.1fx", ts / ours_w);
-                printf("  getdp (A = 0 box, same mesh): B_gap_mean GetDP %.7f T, ours %.7f T, "
-                       "difference %+.5f %%;\n    GetDP %.3f s wall (whole run; its CPU %.3f s), "
-                       "ours (CHOLMOD analysis + cold Newton, %d steps) %.3f s wall, %.3f s CPU: "
-                       "%.1fx wall, %.1fx CPU\n",
-                       Bg, Bd, 100.0 * (Bd - Bg) / Bg, ts, tc, id.newton_iterations, ours_w,
-                       ours_c, ts / ours_w, tc / ours_c);
-                (void)t0;
+            int ok = 1;
+            for (int r = 0; r < REPEAT && ok; r++) {
+                double w = 0.0, c = 0.0;
+                ok = vc_bench_getdp(m, &in, bh, dir, &Bg, &w, &c, why, sizeof why) == 0;
+                ts = fmin(ts, w);
+                tc = fmin(tc, c);
+            }
+            if (ok) {
+                double dB = 100.0 * (bc.B_mean_T - Bg) / Bg;
+                double rc = ts / (an + bc.wall), rn = ts / (an + bn.wall);
+                printf("  GetDP, same mesh, A = 0 on the far boundary: B_gap_mean GetDP %.7f T, "
+                       "ours %.7f T, difference %+.5f %%\n", Bg, bc.B_mean_T, dB);
+                printf("    GetDP %.3f s wall for the whole run (its CPU %.3f s); ours with the "
+                       "analysis (%.3f s): cold %.3f s (%d Newton) -> %.1fx, nested %.3f s -> "
+                       "%.1fx\n", ts, tc, an, an + bc.wall, bc.info.newton_iterations, rc,
+                       an + bn.wall, rn);
+                if (is70) {
+                    g_rc = rc;
+                    g_rn = rn;
+                    g_dB = dB;
+                }
             } else {
                 printf("  getdp: %s\n", why);
             }
         }
-        printf("%-6.3g %9d %8d %8.3f %9.3f %8.3f %8.3f %6d %6d %6d %12.6f %9.3f %9s %8s\n",
-               in.mesh.size_scale, m->n_tri, m->n_nodes, out.mesh_s, analyse_s, info.solve_s,
-               info.solve_cpu_s, info.newton_iterations, info.factorizations, info.cg_iterations,
-               Bm, info2.solve_s, gd, ra);
-        printf("  nested start (coarse mesh + solve + interpolation + fine Newton): %.3f s wall, "
-               "%.3f s CPU; fine: %d Newton, %d factorisations, %d CG, B_gap_mean %.7f T "
-               "(cold %.7f)\n",
-               nw, nc, info3.newton_iterations, info3.factorizations, info3.cg_iterations, Bm3, Bm);
-        printf("  fem keys: B_gap_center %.4f T, B_iron_max %.3f T (corner), far-from-corner "
-               "%.3f T, wall at y=0 %.3f T, Kf %.3f N/A (Lorentz) %.3f N/A (stress), "
-               "L %.3f mH (flux) %.3f mH (energy)\n",
-               out.B_gap_center_T, out.B_iron_max_T, out.B_iron_far_max_T, out.B_wall_mid_T,
-               out.Kf_lorentz_N_per_A, out.Kf_stress_N_per_A, 1e3 * out.L_H,
-               1e3 * out.L_energy_H);
         fflush(stdout);
         vc_fem_actuator_free(&act);
+    }
+    if (!isnan(g_mesh)) {
+        printf("goals (set for 70k triangles), at %d triangles:\n", g_tri);
+        printf("  nonlinear solve under 0.25 s: cold %.3f s %s, nested (the default path) %.3f s %s\n",
+               g_cold, met(g_cold < 0.25), g_nest, met(g_nest < 0.25));
+        printf("  meshing under 0.5 s: %.3f s %s\n", g_mesh, met(g_mesh < 0.5));
+        if (!isnan(g_rc)) {
+            printf("  >= 20x faster than GetDP: cold %.1fx %s, nested %.1fx %s\n", g_rc,
+                   met(g_rc >= 20), g_rn, met(g_rn >= 20));
+            printf("  mean bundle field within 0.1 %% of GetDP: %+.5f %% %s\n", g_dB,
+                   met(fabs(g_dB) < 0.1));
+        } else {
+            printf("  GetDP comparison: not run (gmsh and getdp not on PATH)\n");
+        }
     }
     vc_fem_bh_free(&bh);
     return 0;
