@@ -196,9 +196,12 @@ double vc_fem_region_integral_A(const vc_fem *f, int region);
 
 /* Peak element |B| in a region and where (element centroid). With
  * exclude_m > 0 only elements whose centroid is farther than exclude_m from
- * every corner of the region's outline (symmetry cuts are not outline) count:
- * the corner peak of a re-entrant corner grows without bound under refinement,
- * this one converges. Returns VC_ERR_INPUT if no element qualifies. */
+ * every singular point of the region's outline count: nodes where the outline
+ * turns by more than 5 degrees or branches, and nodes where three or more
+ * regions meet (another region's corner on a straight face, e.g. a magnet's
+ * corner on the iron). Symmetry cuts are not outline. The one-element peak at
+ * such a point grows without bound under refinement, this one converges.
+ * Returns VC_ERR_INPUT if no element qualifies. */
 vc_status vc_fem_region_peak_B(const vc_fem *f, int region, double exclude_m, double *Bmax_T,
                                double xy[2], vc_error *err);
 
