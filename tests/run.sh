@@ -5,6 +5,8 @@
 BUILD=${1:-build}
 export VCOIL="$BUILD/vcoil"
 export CMOCKA_MESSAGE_OUTPUT=tap
+# ASan builds: third-party font caches are not our leaks (tests/lsan.supp)
+export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 pass=0
 fail=0
 log=$(mktemp)
