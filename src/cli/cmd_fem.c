@@ -142,7 +142,7 @@ static vc_status plot_field(const char *path, vc_fem_actuator *act, const vc_mes
     }
     if (st == VC_OK) {
         vc_field_plot fp = {nx, ny, x0, X, y0, Y, B, A, 24, seg, k, 1e3, "mm", "|B| (T)", title,
-                            900, 0, "x", "y", 0};
+                            900, 0, "x", "y", 0, 0, 0};
         fp.height_px = (int)(900 * (Y - y0) / (X - x0) * 0.9) + 150;
         if (fp.height_px < 500)
             fp.height_px = 500;

@@ -394,9 +394,13 @@ static vc_status plot_map(const char *path, const vc_sizing *s, const vc_actuato
             memcpy(&seg[4 * ns++], a2, sizeof a2);
         }
     }
-    vc_field_plot fp = {NX, NY, lo[1] * 1e-3, hi[1] * 1e-3, lo[0] * 1e-3, hi[0] * 1e-3, val, val, 16,
-                        seg, ns, 1e3, "mm", "log10 E_j (J)",
-                        "E_j: mass and width limits (grey), x Ipopt, + NLopt", 900, 800, "l_b", "h_b", 1};
+    vc_field_plot fp = {.nx = NX, .ny = NY, .x0 = lo[1] * 1e-3, .x1 = hi[1] * 1e-3,
+                        .y0 = lo[0] * 1e-3, .y1 = hi[0] * 1e-3, .value = val, .contour = val,
+                        .n_contours = 16, .seg = seg, .n_seg = ns, .axis_scale = 1e3,
+                        .axis_unit = "mm", .bar_label = "log10 E_j (J)",
+                        .title = "E_j: mass and width limits (red), x Ipopt, + NLopt",
+                        .width_px = 900, .height_px = 800, .xlabel = "l_b", .ylabel = "h_b",
+                        .free_aspect = 1, .seg_color = 2, .seg_width = 2.0};
     vc_status st = vc_plot_field(path, &fp, err);
     free(val);
     free(seg);
@@ -492,7 +496,9 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
     FILE *hum = c->json ? stderr : stdout;
     fprintf(hum, "sizing sweep of %s from %s to %s in %d steps (Ipopt%s)\n", key, from, to, steps,
             o->optimizer == 2 ? " and NLopt" : "");
-    fprintf(hum, "  %10s %10s %10s %10s %12s %10s %8s\n", unit, "h_b mm", "l_b mm", "D mm", "E_j J",
+    char label[64];
+    snprintf(label, sizeof label, "%s %s", dot ? dot + 1 : key, unit);
+    fprintf(hum, "  %10s %10s %10s %10s %12s %10s %8s\n", label, "h_b mm", "l_b mm", "D mm", "E_j J",
             "mass g", "agree");
     cJSON *arr = cJSON_CreateArray();
     int rc = VC_EXIT_OK;

@@ -84,7 +84,9 @@ static void range(const double *v, int n, double *lo, double *hi, int positive_o
         *lo = positive_only ? 1 : 0;
         *hi = positive_only ? 10 : 1;
     }
-    if (*hi - *lo <= 1e-300 * fmax(1, fabs(*hi))) {
+    /* a series constant to round-off (an active limit) would get an axis of identical
+     * labels; give it +-5 % instead */
+    if (*hi - *lo <= 1e-6 * fmax(fabs(*hi), fabs(*lo))) {
         double pad = fabs(*hi) > 0 ? 0.05 * fabs(*hi) : 1;
         *lo -= pad;
         *hi += pad;
@@ -283,8 +285,8 @@ vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err
         plcont((PLFLT_MATRIX)c, nx, ny, 1, nx, 1, ny, lev, nc, pltr1, &grid);
     }
     if (fp->seg && fp->n_seg > 0) {
-        plcol0(7);
-        plwidth(1.2);
+        plcol0(fp->seg_color > 0 ? fp->seg_color : 7);
+        plwidth(fp->seg_width > 0 ? fp->seg_width : 1.2);
         for (int k = 0; k < fp->n_seg; k++) {
             PLFLT xs[2] = {fp->seg[4 * k] * sc, fp->seg[4 * k + 2] * sc};
             PLFLT ys[2] = {fp->seg[4 * k + 1] * sc, fp->seg[4 * k + 3] * sc};

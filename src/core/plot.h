@@ -57,6 +57,8 @@ typedef struct {
     int width_px, height_px;
     const char *xlabel, *ylabel; /* default "x (unit)", "y (unit)" */
     int free_aspect;             /* 1: fill the frame (parameter maps); 0: true aspect (geometry) */
+    int seg_color;               /* ink of the segments (plot.c palette: 1 black, 2 red, 7 grey); 0: grey */
+    double seg_width;            /* pen width of the segments; 0: 1.2 */
 } vc_field_plot;
 
 vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err);
