@@ -27,7 +27,9 @@ static const char USAGE[] =
     "  duration, sample rate, stroke, peak/RMS force, peak force rate, peak v and a, and\n"
     "  integral F_act^2 dt with F_act = F - m_coil (a + g) (paper eq. 8). The Joule energy\n"
     "  E_j = R/Kf^2 times it is given for --design D (R, Kf and coil mass of the analytic\n"
-    "  model), --paper (R 10.78 ohm, Kf 32.7 N/A, 70 g: Tables 1-2) or --R/--Kf.\n"
+    "  model), --paper (R 10.78 ohm, Kf 32.7 N/A, 70 g: Tables 1-2) or --R/--Kf; each of\n"
+    "  them also prints E_j for the paper's actuator and, for a file named *soft* or\n"
+    "  *double*, the comparison with the paper's Table 1 (0.036 J and 0.11 J).\n"
     "  --m-coil overrides the coil mass (default 70 g), --gravity the g of eq. 8 (9.80665).\n"
     "  Non-uniform samples are resampled (Steffen monotone cubic) onto the median step;\n"
     "  missing v and a come from the centred least-squares parabola over --window samples\n"
@@ -39,6 +41,8 @@ static const char USAGE[] =
 #define PAPER_M_COIL_KG 0.070
 #define PAPER_EJ_SOFT_J 0.036
 #define PAPER_EJ_DOUBLE_J 0.11
+#define PAPER_PJ_SOFT_W 0.18
+#define PAPER_PJ_DOUBLE_W 0.22
 #define DEFAULT_ACTION "data/actions/grand.ini"
 
 typedef struct {
@@ -334,8 +338,40 @@ static const char *basename_of(const char *path)
     return s ? s + 1 : path;
 }
 
+/* The paper's actuator (seed 000 Tables 1-2: R 10.78 ohm, Kf 32.7 N/A, 70 g coil) and
+ * its Table 1 energies. A profile is matched to a Table 1 column by its file name
+ * (soft / double), as the built-in ones are named. */
+typedef struct {
+    const char *name;      /* Table 1 column, NULL when the file is neither */
+    double E_j_J, P_j_W;   /* Table 1 */
+    double sq_N2s;         /* integral F_act^2 dt with the paper's 70 g coil */
+    double ej_J;           /* E_j of this profile with the paper's actuator */
+} paper_cmp;
+
+static void paper_compare(const char *path, const vc_profile *p, double g, paper_cmp *pc)
+{
+    const char *b = basename_of(path);
+    pc->name = NULL;
+    pc->E_j_J = pc->P_j_W = 0.0;
+    if (strstr(b, "soft")) {
+        pc->name = "soft";
+        pc->E_j_J = PAPER_EJ_SOFT_J;
+        pc->P_j_W = PAPER_PJ_SOFT_W;
+    } else if (strstr(b, "double")) {
+        pc->name = "double blow";
+        pc->E_j_J = PAPER_EJ_DOUBLE_J;
+        pc->P_j_W = PAPER_PJ_DOUBLE_W;
+    }
+    vc_profile_summary s;
+    vc_profile_summarize(p, PAPER_M_COIL_KG, g, &s);
+    pc->sq_N2s = s.F_act_sq_integral_N2s;
+    /* E_j = R/Kf^2 integral F_act^2 dt (seed 000 eq. 8 with i = F_act / Kf) */
+    pc->ej_J = PAPER_R_OHM / (PAPER_KF_N_PER_A * PAPER_KF_N_PER_A) * pc->sq_N2s;
+}
+
 static cJSON *summary_json(const char *path, const vc_profile *p, const vc_profile_summary *s,
-                           double m_coil, double g, int have_ej, double R, double Kf)
+                           double m_coil, double g, int have_ej, double R, double Kf,
+                           const paper_cmp *pc)
 {
     cJSON *j = cJSON_CreateObject();
     cJSON_AddStringToObject(j, "file", path);
@@ -364,13 +400,28 @@ static cJSON *summary_json(const char *path, const vc_profile *p, const vc_profi
         vc_cli_json_num(j, "Kf_N_per_A", Kf);
         vc_cli_json_num(j, "E_j_J", ej);
         vc_cli_json_num(j, "P_j_mean_W", s->duration_s > 0 ? ej / s->duration_s : 0.0);
+        cJSON *pa = cJSON_AddObjectToObject(j, "paper_actuator");
+        vc_cli_json_num(pa, "R_ohm", PAPER_R_OHM);
+        vc_cli_json_num(pa, "Kf_N_per_A", PAPER_KF_N_PER_A);
+        vc_cli_json_num(pa, "m_coil_kg", PAPER_M_COIL_KG);
+        vc_cli_json_num(pa, "F_act_sq_integral_N2s", pc->sq_N2s);
+        vc_cli_json_num(pa, "E_j_J", pc->ej_J);
+        vc_cli_json_num(pa, "P_j_mean_W", s->duration_s > 0 ? pc->ej_J / s->duration_s : 0.0);
+        if (pc->name) {
+            cJSON *t1 = cJSON_AddObjectToObject(j, "table1");
+            cJSON_AddStringToObject(t1, "profile", pc->name);
+            vc_cli_json_num(t1, "E_j_J", pc->E_j_J);
+            vc_cli_json_num(t1, "P_j_mean_W", pc->P_j_W);
+            vc_cli_json_num(t1, "paper_actuator_ratio", pc->ej_J / pc->E_j_J);
+            vc_cli_json_num(t1, "ratio", ej / pc->E_j_J);
+        }
     }
     return j;
 }
 
 static void summary_human(FILE *fp, const char *path, const vc_profile *p,
                           const vc_profile_summary *s, double m_coil, double g, int have_ej,
-                          double R, double Kf, const char *ej_source)
+                          double R, double Kf, const char *ej_source, const paper_cmp *pc)
 {
     fprintf(fp, "%s: %d samples (%d rows%s%s)\n", path, p->n, p->src_n,
             p->resampled ? ", resampled" : "",
@@ -387,24 +438,25 @@ static void summary_human(FILE *fp, const char *path, const vc_profile *p,
             1e3 * m_coil, g, s->F_act_peak_N, s->F_act_rms_N);
     fprintf(fp, "  integral F_act^2 dt   %.6g N^2 s  (E_j = R/Kf^2 times this)\n",
             s->F_act_sq_integral_N2s);
-    if (have_ej) {
-        double ej = R / (Kf * Kf) * s->F_act_sq_integral_N2s;
-        fprintf(fp, "  E_j                   %.4g J, mean Joule power %.4g W (%s: R %.4g ohm, Kf %.4g N/A)\n",
-                ej, s->duration_s > 0 ? ej / s->duration_s : 0.0, ej_source, R, Kf);
-        const char *b = basename_of(path);
-        double ref = 0.0;
-        const char *name = NULL;
-        if (strstr(b, "soft")) {
-            ref = PAPER_EJ_SOFT_J;
-            name = "soft";
-        } else if (strstr(b, "double")) {
-            ref = PAPER_EJ_DOUBLE_J;
-            name = "double blow";
-        }
-        if (name)
-            fprintf(fp, "  paper Table 1 (%s)   %.3g J: this is %+.0f %%\n", name, ref,
-                    100.0 * (ej / ref - 1.0));
-    }
+    if (!have_ej)
+        return;
+    double T = s->duration_s > 0 ? s->duration_s : 1.0;
+    double ej = R / (Kf * Kf) * s->F_act_sq_integral_N2s;
+    fprintf(fp, "  E_j                   %.4g J, mean Joule power %.4g W (%s: R %.4g ohm, Kf %.4g N/A, coil %.4g g)\n",
+            ej, ej / T, ej_source, R, Kf, 1e3 * m_coil);
+    /* the same actuator as the line above: no second line, one comparison */
+    int same = R == PAPER_R_OHM && Kf == PAPER_KF_N_PER_A && m_coil == PAPER_M_COIL_KG;
+    if (!same)
+        fprintf(fp, "  E_j paper actuator    %.4g J, mean Joule power %.4g W (R %.4g ohm, Kf %.4g N/A, coil %.4g g; integral %.6g N^2 s)\n",
+                pc->ej_J, pc->ej_J / T, PAPER_R_OHM, PAPER_KF_N_PER_A, 1e3 * PAPER_M_COIL_KG,
+                pc->sq_N2s);
+    if (pc->name && same)
+        fprintf(fp, "  paper Table 1 (%s): E_j %.3g J, P_j %.3g W; this profile %+.0f %%\n",
+                pc->name, pc->E_j_J, pc->P_j_W, 100.0 * (pc->ej_J / pc->E_j_J - 1.0));
+    else if (pc->name)
+        fprintf(fp, "  paper Table 1 (%s): E_j %.3g J, P_j %.3g W; paper actuator %+.0f %%, %s %+.0f %%\n",
+                pc->name, pc->E_j_J, pc->P_j_W, 100.0 * (pc->ej_J / pc->E_j_J - 1.0), ej_source,
+                100.0 * (ej / pc->E_j_J - 1.0));
 }
 
 static int cmd_check(const vc_cli_common *c, const prof_opts *o)
@@ -475,9 +527,11 @@ static int cmd_check(const vc_cli_common *c, const prof_opts *o)
     for (int k = 0; k < n; k++) {
         vc_profile_summary s;
         vc_profile_summarize(p[k], m_coil, g, &s);
-        summary_human(hf, c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf, ej_source);
+        paper_cmp pc;
+        paper_compare(c->pos[k], p[k], g, &pc);
+        summary_human(hf, c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf, ej_source, &pc);
         if (c->json) {
-            cJSON *j = summary_json(c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf);
+            cJSON *j = summary_json(c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf, &pc);
             if (arr)
                 cJSON_AddItemToArray(arr, j);
             else
