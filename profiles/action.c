@@ -89,6 +89,7 @@ typedef struct {
     double y_ds;                 /* roller height where the drop screw stops the lever */
     int jack;                    /* JACK_IN / JACK_OUT */
     int releasing;               /* jack past U_RELEASE (let-off recorded) */
+    int toe_on;                  /* jack in with its toe on the let-off button (0 < u) */
     int bc_armed;
     int bc_caught;               /* tail held by the backcheck's friction */
     double bc_X;                 /* key-front dip when it was caught */
@@ -414,6 +415,15 @@ static void update_modes(model *m, double t, const double y[], vc_action_result 
     forces f;
     eval_forces(m, t, y, &f);
     *changed = 0;
+    if (m->jack == JACK_IN && !m->toe_on && f.u > 0.0) {
+        /* the toe meets the button: the harsh point (phase C) begins */
+        m->toe_on = 1;
+        if (r->ev.n_trip < VC_ACTION_MAX_EVENTS)
+            r->ev.t_trip[r->ev.n_trip] = t;
+        r->ev.n_trip++;
+    } else if (m->toe_on && (f.u <= 0.0 || m->jack == JACK_OUT)) {
+        m->toe_on = 0;
+    }
     if (m->jack == JACK_IN && !m->releasing && f.u >= U_RELEASE) {
         /* let-off: the jack top starts to leave the roller */
         m->releasing = 1;

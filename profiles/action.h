@@ -102,6 +102,8 @@ const char *vc_touch_str(vc_touch t);
 /* Events seen during a simulation (times in s, distances hammer-string in m). */
 #define VC_ACTION_MAX_EVENTS 8
 typedef struct {
+    int n_trip;                   /* jack toe meets the let-off button (harsh point starts) */
+    double t_trip[VC_ACTION_MAX_EVENTS];
     int n_letoff;
     double t_letoff[VC_ACTION_MAX_EVENTS], d_letoff[VC_ACTION_MAX_EVENTS];
     int n_strike;

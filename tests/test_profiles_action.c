@@ -1,6 +1,7 @@
 /* test_profiles_action.c - the reduced grand action: parameters file, static
- * down/up-weight, let-off, static-dip phases, energy conservation and ballistic
- * flight, built-in profiles against the paper's figures, determinism. */
+ * down/up-weight, let-off, static-dip phases, energy conservation (key held) and
+ * power balance (key driven), ballistic flight, the public action figures, built-in
+ * profiles against the paper's figures, determinism. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -162,6 +163,7 @@ static void test_static_dip_phases(void **state)
     assert_int_equal(vc_profile_generate(VC_PROFILE_STATIC_DIP, &p, NULL, &r, NULL), VC_OK);
     const vc_profile *pr = r->profile;
     double sumA = 0, sumB = 0, peakC = 0, after = 0, bottom = 0, x_lo = 0, x_max = 0;
+    double x_c_peak = 0;
     int nA = 0, nB = 0, nAfter = 0;
     for (int i = 0; i < pr->n; i++)
         if (fabs(pr->t_s[i] - r->ev.t_letoff[0]) < 0.6 * pr->dt_s)
@@ -178,6 +180,7 @@ static void test_static_dip_phases(void **state)
             nB++;
         } else if (X > x_lo - 0.0008 && X <= x_lo && F > peakC) {
             peakC = F;
+            x_c_peak = X;
         } else if (X > x_lo + 0.0003 && X < p.key_bottom_m - 0.0002) {
             after += F;
             nAfter++;
@@ -197,6 +200,21 @@ static void test_static_dip_phases(void **state)
     assert_true(peakC > fB + 0.3);        /* harsh point */
     assert_true(fAfter < peakC - 0.3);    /* force falls after the escape */
     assert_true(x_lo > 0.008 && x_lo < p.key_bottom_m);
+    /* C starts where the jack toe meets the button: 0.85 of the trip (action.c,
+     * U_RELEASE) before the let-off in jack-top travel, which is 0.7 of the key-front
+     * dip (capstan 125/250 times wippen 84/60), so 0.61 mm of dip; +-0.1 mm for the
+     * felts' compression under the harsh-point load. The harsh-point peak lies in C. */
+    assert_int_equal(r->ev.n_trip, 1);
+    double x_trip = 0.0;
+    for (int i = 0; i < pr->n; i++)
+        if (fabs(pr->t_s[i] - r->ev.t_trip[0]) < 0.6 * pr->dt_s)
+            x_trip = r->x_front_m[i];
+    double ratio = (p.key_capstan_arm_m / p.key_front_arm_m) * (p.w_jack_arm_m / p.w_capstan_arm_m);
+    double c_len = 0.85 * p.trip_m / ratio;
+    print_message("# phase C from %.3f mm to let-off %.3f mm (expected length %.3f mm)\n",
+                  1e3 * x_trip, 1e3 * x_lo, 1e3 * c_len);
+    assert_true(fabs((x_lo - x_trip) - c_len) < 1e-4);
+    assert_true(x_c_peak > x_trip && x_c_peak <= x_lo);
     /* key bed: 0.5 mm of felt, K 0.5e-3^1.5 = 11 N */
     assert_true(bottom > 8.0);
     /* the damper starts lifting at 4 mm: t = 0.1 s + ramp + (4 mm - ramp distance) / v */
@@ -251,6 +269,55 @@ static void test_energy_conservation(void **state)
     print_message("# energy drift %.3g J of %.3g J kinetic (%d strikes, peak %.1f N)\n", dmax, ke,
                   r->ev.n_strike, r->ev.F_string_peak_N);
     assert_true(dmax < 1e-5 * ke);
+    vc_action_result_free(&r);
+}
+
+/* Power balance with the key moving: no damping, no friction, so the action's
+ * mechanical energy changes only by the work the key does on it,
+ *     E(t) - E(0) = integral F_front_action V dt
+ * (virtual work at the key front, action.c). A fast press to 5 mm (damper lifted
+ * from 4 mm, hammer thrown off the jack when the key stops), a hold and the return;
+ * below the let-off button, where the jack's release factor would add an untracked
+ * potential. The work is integrated by the trapezoidal rule on the 10 us output,
+ * whose error on the felt contacts' force pulses is small: measured 6.5e-6 of the
+ * work's swing, 1e-4 allowed (leaving out the damper's share of the key's work would
+ * miss 1.6e-4 J, 7e-3 of it). */
+static void test_power_balance_driven(void **state)
+{
+    (void)state;
+    vc_action_params p;
+    conservative(&p);
+    p.bc_hold_N = 0.0;
+    vc_keymotion km;
+    vc_keymotion_init(&km);
+    assert_int_equal(vc_keymotion_add(&km, 0.005, 0.0, NULL), VC_OK);
+    assert_int_equal(vc_keymotion_move_to(&km, 0.005, 0.2, 0.005, 0.004, NULL), VC_OK);
+    assert_int_equal(vc_keymotion_add(&km, 0.04, 0.0, NULL), VC_OK);
+    assert_int_equal(vc_keymotion_move_to(&km, 0.0, 0.2, 0.005, 0.005, NULL), VC_OK);
+    assert_int_equal(vc_keymotion_add(&km, 0.04, 0.0, NULL), VC_OK);
+    vc_action_sim_opts o;
+    vc_action_sim_opts_default(&o);
+    o.dt_s = 1e-5;
+    vc_action_result *r = NULL;
+    assert_int_equal(vc_action_simulate(&p, &km, &o, &r, NULL), VC_OK);
+    assert_int_equal(r->ev.n_trip, 0);
+    assert_true(r->ev.t_damper > 0.0);
+    const vc_profile *pr = r->profile;
+    const double Lf = p.key_front_arm_m;
+    double W = 0.0, wmin = 0.0, wmax = 0.0, dmax = 0.0;
+    for (int i = 1; i < pr->n; i++) {
+        /* key-front speed from the coil's: v_front = v L_f / r_a */
+        double v0 = pr->v_m_per_s[i - 1] * Lf / p.key_actuator_arm_m;
+        double v1 = pr->v_m_per_s[i] * Lf / p.key_actuator_arm_m;
+        W += 0.5 * pr->dt_s * (r->F_front_action_N[i - 1] * v0 + r->F_front_action_N[i] * v1);
+        wmin = W < wmin ? W : wmin;
+        wmax = W > wmax ? W : wmax;
+        double d = fabs(r->energy_J[i] - r->energy_J[0] - W);
+        dmax = d > dmax ? d : dmax;
+    }
+    print_message("# driven key: work swing %.4g J, largest |dE - W| %.3g J\n", wmax - wmin, dmax);
+    assert_true(wmax - wmin > 1e-3);
+    assert_true(dmax < 1e-4 * (wmax - wmin));
     vc_action_result_free(&r);
 }
 
@@ -346,6 +413,75 @@ static void test_builtin_figures(void **state)
         }
         vc_action_result_free(&r);
     }
+}
+
+/* The issue's public figures for a grand action, measured on the model (the table
+ * is printed for docs/profiles.md): key dip about 10 mm, static down-weight about
+ * 50 g and up-weight about 25 g at the front (+-5 g), let-off 1.5-2 mm, hammer about
+ * 10 g (its inertia about the flange, referred to the striking point, I / L_s^2,
+ * within 15 % of its mass: a head-heavy hammer), and key speeds up to 0.6 m/s: a
+ * struck and a pressed key at 0.6 m/s reach that speed at the front (to the 0.5 %
+ * that 0.1 ms samples of the 3 ms stop can miss), strike the string once, and a
+ * struck key at 0.6 m/s pushes harder than the soft profile's 0.3 m/s. Let-off is a
+ * static regulation figure; played, the jack escapes at the same wippen position but
+ * with the felts compressed by the push, so the hammer is then up to 0.5 mm further
+ * from the string (measured 2.2 mm struck at 0.6 m/s). */
+static void test_public_figures(void **state)
+{
+    (void)state;
+    vc_action_params p;
+    vc_action_params_default(&p);
+    vc_action_result *r = NULL;
+    assert_int_equal(vc_profile_generate(VC_PROFILE_STATIC_DIP, &p, NULL, &r, NULL), VC_OK);
+    double dip = 0.0;
+    for (int i = 0; i < r->profile->n; i++)
+        dip = r->x_front_m[i] > dip ? r->x_front_m[i] : dip;
+    assert_int_equal(r->ev.n_letoff, 1);
+    double letoff = r->ev.d_letoff[0];
+    vc_action_result_free(&r);
+    double dw, uw;
+    assert_int_equal(vc_action_static_weights(&p, 0.0015, 0.0035, &dw, &uw, NULL), VC_OK);
+    double m_eq = p.h_inertia / (p.h_strike_arm_m * p.h_strike_arm_m);
+    print_message("# figure           target        measured\n");
+    print_message("# key dip          ~10 mm        %.2f mm\n", 1e3 * dip);
+    print_message("# down-weight      ~50 g         %.1f g\n", 1e3 * dw);
+    print_message("# up-weight        ~25 g         %.1f g\n", 1e3 * uw);
+    print_message("# let-off          1.5-2 mm      %.2f mm\n", 1e3 * letoff);
+    print_message("# hammer           ~10 g         %.1f g (I/L_s^2 %.2f g)\n", 1e3 * p.h_mass_kg,
+                  1e3 * m_eq);
+    assert_true(fabs(dip - 0.010) < 1e-9);
+    assert_true(fabs(dw - 0.050) < 0.005 && fabs(uw - 0.025) < 0.005);
+    assert_true(letoff >= 0.0015 && letoff <= 0.0020);
+    assert_true(fabs(p.h_mass_kg - 0.010) < 1e-12);
+    assert_true(fabs(m_eq / p.h_mass_kg - 1.0) < 0.15);
+
+    vc_touch touches[2] = {VC_TOUCH_STRUCK, VC_TOUCH_PRESSED};
+    double F_struck = 0.0;
+    for (int k = 0; k < 2; k++) {
+        vc_gen_opts o;
+        vc_gen_opts_default(&o);
+        o.touch = touches[k];
+        o.velocity_m_per_s = 0.6;
+        assert_int_equal(vc_profile_generate(VC_PROFILE_CUSTOM, &p, &o, &r, NULL), VC_OK);
+        vc_profile_summary s;
+        vc_profile_summarize(r->profile, 0.070, G, &s);
+        double v_front = s.v_peak_m_per_s * p.key_front_arm_m / p.key_actuator_arm_m;
+        print_message("# key speed        0.6 m/s       %.3f m/s %s: let-off %.2f mm, hammer %.2f m/s, F peak %.1f N\n",
+                      v_front, vc_touch_str(touches[k]), 1e3 * r->ev.d_letoff[0],
+                      r->ev.v_strike[0], s.F_peak_N);
+        assert_true(fabs(v_front / 0.6 - 1.0) < 0.005); /* 0.1 ms samples of the stop */
+        assert_int_equal(r->ev.n_letoff, 1);
+        assert_true(fabs(r->ev.d_letoff[0] - letoff) < 0.0005);
+        assert_int_equal(r->ev.n_strike, 1);
+        if (touches[k] == VC_TOUCH_STRUCK)
+            F_struck = s.F_peak_N;
+        vc_action_result_free(&r);
+    }
+    assert_int_equal(vc_profile_generate(VC_PROFILE_SOFT, &p, NULL, &r, NULL), VC_OK);
+    vc_profile_summary s;
+    vc_profile_summarize(r->profile, 0.070, G, &s);
+    assert_true(F_struck > s.F_peak_N);
+    vc_action_result_free(&r);
 }
 
 static void test_spring_escapement(void **state)
@@ -492,8 +628,10 @@ int main(void)
         cmocka_unit_test(test_letoff),
         cmocka_unit_test(test_static_dip_phases),
         cmocka_unit_test(test_energy_conservation),
+        cmocka_unit_test(test_power_balance_driven),
         cmocka_unit_test(test_ballistic_apex),
         cmocka_unit_test(test_builtin_figures),
+        cmocka_unit_test(test_public_figures),
         cmocka_unit_test(test_spring_escapement),
         cmocka_unit_test(test_actuator_arm),
         cmocka_unit_test(test_determinism),

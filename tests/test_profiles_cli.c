@@ -106,6 +106,82 @@ static void test_gen_and_check(void **state)
     unlink(csv);
 }
 
+/* profile check --design on the shipped soft and double-blow profiles: E_j of the
+ * design's own model (E_j_J, R/Kf^2 of the analytic model with its coil mass) and of
+ * the paper's actuator (R 10.78 ohm, Kf 32.7 N/A, 70 g), the latter within 30 % of
+ * Table 1. Recomputed here from the file with the paper's figures, so a check that
+ * fell back on the design's actuator or coil mass would fail (the design's R/Kf^2 is
+ * 0.0069 against the paper's 0.0101). The human summary names Table 1. */
+static void test_check_design_table1(void **state)
+{
+    (void)state;
+    const char *files[2] = {"data/profiles/soft.csv", "data/profiles/double-blow.csv"};
+    const double table1[2] = {0.036, 0.11};
+    for (int k = 0; k < 2; k++) {
+        char *out = NULL;
+        assert_int_equal(run(&out, 6, "profile", "check", files[k], "--json", "--design",
+                             "data/designs/grand_key.ini"),
+                         VC_EXIT_OK);
+        cJSON *j = cJSON_Parse(out);
+        free(out);
+        assert_non_null(j);
+        cJSON *pa = cJSON_GetObjectItem(j, "paper_actuator");
+        cJSON *t1 = cJSON_GetObjectItem(j, "table1");
+        assert_non_null(pa);
+        assert_non_null(t1);
+        vc_profile *p = NULL;
+        assert_int_equal(vc_profile_load(files[k], NULL, &p, NULL), VC_OK);
+        vc_profile_summary s;
+        vc_profile_summarize(p, 0.070, VC_GRAVITY_M_PER_S2, &s);
+        double ej = 10.78 / (32.7 * 32.7) * s.F_act_sq_integral_N2s;
+        vc_profile_free(&p);
+        double ej_paper = cJSON_GetObjectItem(pa, "E_j_J")->valuedouble;
+        double ej_design = cJSON_GetObjectItem(j, "E_j_J")->valuedouble;
+        assert_true(fabs(ej_paper / ej - 1.0) < 1e-12);
+        assert_true(fabs(ej_paper / table1[k] - 1.0) < 0.3);
+        assert_true(fabs(cJSON_GetObjectItem(t1, "E_j_J")->valuedouble - table1[k]) < 1e-15);
+        assert_true(fabs(cJSON_GetObjectItem(t1, "paper_actuator_ratio")->valuedouble -
+                         ej_paper / table1[k]) < 1e-12);
+        assert_true(fabs(ej_design / ej_paper - 1.0) > 0.1); /* a different actuator */
+        cJSON_Delete(j);
+        assert_int_equal(run(&out, 5, "profile", "check", files[k], "--design",
+                             "data/designs/grand_key.ini"),
+                         VC_EXIT_OK);
+        assert_non_null(strstr(out, "E_j paper actuator"));
+        assert_non_null(strstr(out, "paper Table 1 ("));
+        free(out);
+    }
+}
+
+/* Same input, same bytes: `profile gen double-blow` twice writes identical files. */
+static void test_gen_reproducible(void **state)
+{
+    (void)state;
+    char a[] = "/tmp/vc_cli_rep_aXXXXXX", b[] = "/tmp/vc_cli_rep_bXXXXXX";
+    int fa = mkstemp(a), fb = mkstemp(b);
+    assert_true(fa >= 0 && fb >= 0);
+    close(fa);
+    close(fb);
+    assert_int_equal(run(NULL, 5, "profile", "gen", "double-blow", "-o", a), VC_EXIT_OK);
+    assert_int_equal(run(NULL, 5, "profile", "gen", "double-blow", "-o", b), VC_EXIT_OK);
+    FILE *f1 = fopen(a, "rb"), *f2 = fopen(b, "rb");
+    assert_non_null(f1);
+    assert_non_null(f2);
+    long n = 0;
+    for (;;) {
+        int c1 = fgetc(f1), c2 = fgetc(f2);
+        assert_int_equal(c1, c2);
+        if (c1 == EOF)
+            break;
+        n++;
+    }
+    assert_true(n > 100000); /* 5001 rows */
+    fclose(f1);
+    fclose(f2);
+    unlink(a);
+    unlink(b);
+}
+
 static void test_gen_usage(void **state)
 {
     (void)state;
@@ -166,6 +242,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_gen_and_check),
+        cmocka_unit_test(test_check_design_table1),
+        cmocka_unit_test(test_gen_reproducible),
         cmocka_unit_test(test_gen_usage),
         cmocka_unit_test(test_custom_pressed),
         cmocka_unit_test(test_check_rejects),

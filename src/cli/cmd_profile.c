@@ -161,46 +161,107 @@ cleanup:
     return rc;
 }
 
-/* Fig. 23: force at the key front against the key-front dip, press and release. */
-static int plot_static_dip(const char *path, const vc_action_result *r)
+/* Fig. 23: force at the key front against the key-front dip, press and release,
+ * with the phase boundaries of seed 000 3.4 as vertical lines: A setting in motion,
+ * B from the damper contact, C from the jack toe meeting the let-off button to the
+ * jack's escape (the harsh point), D from the key bed. The lower panel repeats
+ * phases A-C (dip below the key bed) at a scale where their 0.5-2 N are legible. */
+static int plot_static_dip(const char *path, const vc_action_params *ap, const vc_action_result *r)
 {
+    enum { NMARK = 4 };
     const vc_profile *p = r->profile;
     int n = p->n;
-    double *xd = malloc((size_t)n * sizeof(double)), *xu = malloc((size_t)n * sizeof(double));
-    double *fd = malloc((size_t)n * sizeof(double)), *fu = malloc((size_t)n * sizeof(double));
-    double *xa = malloc((size_t)n * sizeof(double));
-    int nd = 0, nu = 0, rc = VC_EXIT_OK;
-    if (!xd || !xu || !fd || !fu || !xa) {
+    size_t sz = (size_t)n * sizeof(double);
+    double *xd = malloc(sz), *xu = malloc(sz), *fd = malloc(sz), *fu = malloc(sz);
+    double *fa = malloc(sz);
+    int nd = 0, nu = 0, nd2 = 0, nu2 = 0, rc = VC_EXIT_OK;
+    if (!xd || !xu || !fd || !fu || !fa) {
         fprintf(stderr, "vcoil: error: out of memory for the plot\n");
         rc = VC_EXIT_NUMERIC;
         goto cleanup;
     }
-    for (int i = 0; i < n; i++) {
-        xa[i] = 1e3 * r->x_front_m[i];
+    /* press samples first, in dip order (the press is monotone), then release */
+    for (int i = 0; i < n; i++)
         if (p->v_m_per_s[i] > 1e-6) {
-            xd[nd] = xa[i];
+            xd[nd] = 1e3 * r->x_front_m[i];
+            fa[nd] = r->F_front_action_N[i];
             fd[nd++] = r->F_front_N[i];
         } else if (p->v_m_per_s[i] < -1e-6) {
-            xu[nu] = xa[i];
+            xu[nu] = 1e3 * r->x_front_m[i];
             fu[nu++] = r->F_front_N[i];
         }
+    const double bed_mm = 1e3 * ap->key_bottom_m;
+    while (nd2 < nd && xd[nd2] <= bed_mm)
+        nd2++;
+    for (int i = 0; i < nu; i++) /* release runs from the bottom up: skip the bed part */
+        if (xu[i] > bed_mm)
+            nu2 = i + 1;
+    /* y extent of each panel, for the marker lines */
+    double lo[2] = {0.0, 0.0}, hi[2] = {0.0, 0.0};
+    for (int i = 0; i < nd; i++) {
+        int zoom = i < nd2;
+        for (int k = 0; k < 1 + zoom; k++) {
+            double v[2] = {fd[i], fa[i]};
+            for (int q = 0; q < 2; q++) {
+                lo[k] = v[q] < lo[k] ? v[q] : lo[k];
+                hi[k] = v[q] > hi[k] ? v[q] : hi[k];
+            }
+        }
     }
-    vc_series s[3] = {{"press (finger at the key front)", xd, fd, nd, VC_LINE_SOLID, 0},
-                      {"release", xu, fu, nu, VC_LINE_SOLID, 0},
-                      {"action share", xa, r->F_front_action_N, n, VC_LINE_DASHED, 0}};
-    vc_panel panel = {"F at key front (N)", s, 3, 0};
-    vc_figure fig = {"static dip at 0.01 m/s (phases A-D, paper Fig. 23)", "key-front dip (mm)", 0,
-                     0, 0};
+    for (int i = 0; i < nu; i++)
+        for (int k = 0; k < 1 + (i >= nu2); k++) {
+            lo[k] = fu[i] < lo[k] ? fu[i] : lo[k];
+            hi[k] = fu[i] > hi[k] ? fu[i] : hi[k];
+        }
+    /* phase boundaries on the press: dips at the event times */
+    double mark_mm[NMARK] = {-1.0, -1.0, -1.0, bed_mm};
+    double t_ev[3] = {r->ev.t_damper, r->ev.n_trip > 0 ? r->ev.t_trip[0] : -1.0,
+                      r->ev.n_letoff > 0 ? r->ev.t_letoff[0] : -1.0};
+    for (int k = 0; k < 3; k++)
+        if (t_ev[k] >= 0.0) {
+            int i = (int)(t_ev[k] / p->dt_s + 0.5);
+            if (i >= 0 && i < n)
+                mark_mm[k] = 1e3 * r->x_front_m[i];
+        }
+    static const char *const what[NMARK] = {"B: damper,", "C: button,", "let-off,",
+                                            "D: key bed,"};
+    char lab[NMARK][48];
+    double mx[NMARK][2], my[2][2];
+    for (int k = 0; k < 2; k++) {
+        my[k][0] = lo[k];
+        my[k][1] = hi[k];
+    }
+    vc_series s1[3 + NMARK], s2[3 + NMARK];
+    s1[0] = (vc_series){"press", xd, fd, nd, VC_LINE_SOLID, 2};
+    s1[1] = (vc_series){"release", xu, fu, nu, VC_LINE_SOLID, 3};
+    s1[2] = (vc_series){"action alone (press)", xd, fa, nd, VC_LINE_DASHED, 4};
+    s2[0] = (vc_series){NULL, xd, fd, nd2, VC_LINE_SOLID, 2};
+    s2[1] = (vc_series){NULL, xu + nu2, fu + nu2, nu - nu2, VC_LINE_SOLID, 3};
+    s2[2] = (vc_series){NULL, xd, fa, nd2, VC_LINE_DASHED, 4};
+    int ns = 3;
+    for (int k = 0; k < NMARK; k++) {
+        if (mark_mm[k] < 0.0)
+            continue;
+        snprintf(lab[k], sizeof lab[k], "%s %.1f mm", what[k], mark_mm[k]);
+        mx[k][0] = mx[k][1] = mark_mm[k];
+        s1[ns] = (vc_series){lab[k], mx[k], my[0], 2, VC_LINE_DASHED, k == 2 ? 8 : 1};
+        s2[ns] = (vc_series){NULL, mx[k], my[1], 2, VC_LINE_DASHED, k == 2 ? 8 : 1};
+        ns++;
+    }
+    vc_panel panels[2] = {{"F at key front (N)", s1, ns, 0},
+                          {"F, phases A-C (N)", s2, ns, 0}};
+    vc_figure fig = {"static dip at 0.01 m/s (paper Fig. 23): phase A from 0 mm, B, C, D from the dashed lines",
+                     "key-front dip (mm)", 1300, 900, 0};
     vc_error err;
     vc_error_clear(&err);
-    if (vc_plot_panels(path, &fig, &panel, 1, &err) != VC_OK)
+    if (vc_plot_panels(path, &fig, panels, 2, &err) != VC_OK)
         rc = vc_cli_fail(&err);
 cleanup:
     free(xd);
     free(xu);
     free(fd);
     free(fu);
-    free(xa);
+    free(fa);
     return rc;
 }
 
@@ -283,7 +344,7 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
     }
     if (o->plot) {
         if (kind == VC_PROFILE_STATIC_DIP) {
-            rc = plot_static_dip(o->plot, r);
+            rc = plot_static_dip(o->plot, &p, r);
         } else {
             const char *name = vc_profile_kind_str(kind);
             rc = plot_profiles(o->plot, &r->profile, &name, 1, PAPER_M_COIL_KG, VC_GRAVITY_M_PER_S2);
