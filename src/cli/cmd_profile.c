@@ -144,11 +144,15 @@ static int plot_profiles(const char *path, vc_profile *const *p, const char *con
         sv[k] = (vc_series){NULL, p[k]->t_s, p[k]->v_m_per_s, p[k]->n, VC_LINE_SOLID, col};
         sa[k] = (vc_series){NULL, p[k]->t_s, p[k]->a_m_per_s2, p[k]->n, VC_LINE_SOLID, col};
     }
-    vc_panel panels[4] = {{"F (N)", sF, ns, 0},
-                          {"x (mm)", sx, n, 0},
-                          {"v (m/s)", sv, n, 0},
-                          {"a (m/s2)", sa, n, 0}};
-    vc_figure fig = {"force profile at the actuator (F_mod solid, F_act dashed)", "t (s)", 0, 0, 0};
+    vc_panel panels[4] = {{"F_mod, F_act (N)", sF, ns, 0},
+                          {"coil x (mm)", sx, n, 0},
+                          {"coil v (m/s)", sv, n, 0},
+                          {"coil a (m/s2)", sa, n, 0}};
+    char title[160];
+    snprintf(title, sizeof title,
+             "paper Fig. 10: F_mod solid, F_act (eq. 8, %.3g g coil) dashed",
+             1e3 * m_coil);
+    vc_figure fig = {title, "t (s)", 0, 0, 0};
     vc_error err;
     vc_error_clear(&err);
     if (vc_plot_panels(path, &fig, panels, 4, &err) != VC_OK)
