@@ -49,11 +49,14 @@ static void expect_reject(const char *text, int line, const char *what)
     }
 }
 
+/* SPEC.md's list: empty files, missing columns, non-numbers, NaN/Inf, non-increasing
+ * time (equal and decreasing), too few rows; each message names the file, the line
+ * and the column. */
 static void test_loader_rejects(void **state)
 {
     (void)state;
     char *s;
-    expect_reject("", -1, NULL);
+    expect_reject("", -1, "empty");
     expect_reject("# only a comment\n", -1, NULL);
     expect_reject("t_s,x_m,F_N\n", -1, NULL);
     s = csv_rows("t_s,x_m", 20, 1e-3, -1, NULL);
@@ -64,22 +67,22 @@ static void test_loader_rejects(void **state)
     expect_reject(s, 2, "F_N");
     free(s);
     s = csv_rows("t_s,x_m,F_N", 20, 1e-3, 5, "0.005,nan,2");
-    expect_reject(s, 8, NULL);
+    expect_reject(s, 8, "x_m");
     free(s);
     s = csv_rows("t_s,x_m,F_N", 20, 1e-3, 5, "0.005,0.1,inf");
-    expect_reject(s, 8, NULL);
+    expect_reject(s, 8, "F_N");
     free(s);
     s = csv_rows("t_s,x_m,F_N", 20, 1e-3, 5, "0.004,0.1,1");
-    expect_reject(s, 8, NULL);
+    expect_reject(s, 8, "t_s");
     free(s);
     s = csv_rows("t_s,x_m,F_N", 20, 1e-3, 5, "0.0035,0.1,1");
-    expect_reject(s, 8, NULL);
+    expect_reject(s, 8, "t_s");
     free(s);
     s = csv_rows("t_s,x_m,F_N", 3, 1e-3, -1, NULL);
     expect_reject(s, -1, "rows");
     free(s);
     s = csv_rows("t_s,x_m,F_N", 20, 1e-3, 7, "0.007,abc,1");
-    expect_reject(s, 10, NULL);
+    expect_reject(s, 10, "x_m");
     free(s);
     vc_profile *p = NULL;
     vc_error err;
