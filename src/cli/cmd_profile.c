@@ -27,7 +27,9 @@ static const char USAGE[] =
     "  duration, sample rate, stroke, peak/RMS force, peak force rate, peak v and a, and\n"
     "  integral F_act^2 dt with F_act = F - m_coil (a + g) (paper eq. 8). The Joule energy\n"
     "  E_j = R/Kf^2 times it is given for --design D (R, Kf and coil mass of the analytic\n"
-    "  model), --paper (R 10.78 ohm, Kf 32.7 N/A, 70 g: Tables 1-2) or --R/--Kf.\n"
+    "  model), --paper (R 10.78 ohm, Kf 32.7 N/A, 70 g: Tables 1-2) or --R/--Kf; each of\n"
+    "  them also prints E_j for the paper's actuator and, for a file named *soft* or\n"
+    "  *double*, the comparison with the paper's Table 1 (0.036 J and 0.11 J).\n"
     "  --m-coil overrides the coil mass (default 70 g), --gravity the g of eq. 8 (9.80665).\n"
     "  Non-uniform samples are resampled (Steffen monotone cubic) onto the median step;\n"
     "  missing v and a come from the centred least-squares parabola over --window samples\n"
@@ -39,6 +41,8 @@ static const char USAGE[] =
 #define PAPER_M_COIL_KG 0.070
 #define PAPER_EJ_SOFT_J 0.036
 #define PAPER_EJ_DOUBLE_J 0.11
+#define PAPER_PJ_SOFT_W 0.18
+#define PAPER_PJ_DOUBLE_W 0.22
 #define DEFAULT_ACTION "data/actions/grand.ini"
 
 typedef struct {
@@ -140,11 +144,15 @@ static int plot_profiles(const char *path, vc_profile *const *p, const char *con
         sv[k] = (vc_series){NULL, p[k]->t_s, p[k]->v_m_per_s, p[k]->n, VC_LINE_SOLID, col};
         sa[k] = (vc_series){NULL, p[k]->t_s, p[k]->a_m_per_s2, p[k]->n, VC_LINE_SOLID, col};
     }
-    vc_panel panels[4] = {{"F (N)", sF, ns, 0},
-                          {"x (mm)", sx, n, 0},
-                          {"v (m/s)", sv, n, 0},
-                          {"a (m/s2)", sa, n, 0}};
-    vc_figure fig = {"force profile at the actuator (F_mod solid, F_act dashed)", "t (s)", 0, 0, 0};
+    vc_panel panels[4] = {{"F_mod, F_act (N)", sF, ns, 0},
+                          {"coil x (mm)", sx, n, 0},
+                          {"coil v (m/s)", sv, n, 0},
+                          {"coil a (m/s2)", sa, n, 0}};
+    char title[160];
+    snprintf(title, sizeof title,
+             "paper Fig. 10: F_mod solid, F_act (eq. 8, %.3g g coil) dashed",
+             1e3 * m_coil);
+    vc_figure fig = {title, "t (s)", 0, 0, 0};
     vc_error err;
     vc_error_clear(&err);
     if (vc_plot_panels(path, &fig, panels, 4, &err) != VC_OK)
@@ -157,46 +165,107 @@ cleanup:
     return rc;
 }
 
-/* Fig. 23: force at the key front against the key-front dip, press and release. */
-static int plot_static_dip(const char *path, const vc_action_result *r)
+/* Fig. 23: force at the key front against the key-front dip, press and release,
+ * with the phase boundaries of seed 000 3.4 as vertical lines: A setting in motion,
+ * B from the damper contact, C from the jack toe meeting the let-off button to the
+ * jack's escape (the harsh point), D from the key bed. The lower panel repeats
+ * phases A-C (dip below the key bed) at a scale where their 0.5-2 N are legible. */
+static int plot_static_dip(const char *path, const vc_action_params *ap, const vc_action_result *r)
 {
+    enum { NMARK = 4 };
     const vc_profile *p = r->profile;
     int n = p->n;
-    double *xd = malloc((size_t)n * sizeof(double)), *xu = malloc((size_t)n * sizeof(double));
-    double *fd = malloc((size_t)n * sizeof(double)), *fu = malloc((size_t)n * sizeof(double));
-    double *xa = malloc((size_t)n * sizeof(double));
-    int nd = 0, nu = 0, rc = VC_EXIT_OK;
-    if (!xd || !xu || !fd || !fu || !xa) {
+    size_t sz = (size_t)n * sizeof(double);
+    double *xd = malloc(sz), *xu = malloc(sz), *fd = malloc(sz), *fu = malloc(sz);
+    double *fa = malloc(sz);
+    int nd = 0, nu = 0, nd2 = 0, nu2 = 0, rc = VC_EXIT_OK;
+    if (!xd || !xu || !fd || !fu || !fa) {
         fprintf(stderr, "vcoil: error: out of memory for the plot\n");
         rc = VC_EXIT_NUMERIC;
         goto cleanup;
     }
-    for (int i = 0; i < n; i++) {
-        xa[i] = 1e3 * r->x_front_m[i];
+    /* press samples first, in dip order (the press is monotone), then release */
+    for (int i = 0; i < n; i++)
         if (p->v_m_per_s[i] > 1e-6) {
-            xd[nd] = xa[i];
+            xd[nd] = 1e3 * r->x_front_m[i];
+            fa[nd] = r->F_front_action_N[i];
             fd[nd++] = r->F_front_N[i];
         } else if (p->v_m_per_s[i] < -1e-6) {
-            xu[nu] = xa[i];
+            xu[nu] = 1e3 * r->x_front_m[i];
             fu[nu++] = r->F_front_N[i];
         }
+    const double bed_mm = 1e3 * ap->key_bottom_m;
+    while (nd2 < nd && xd[nd2] <= bed_mm)
+        nd2++;
+    for (int i = 0; i < nu; i++) /* release runs from the bottom up: skip the bed part */
+        if (xu[i] > bed_mm)
+            nu2 = i + 1;
+    /* y extent of each panel, for the marker lines */
+    double lo[2] = {0.0, 0.0}, hi[2] = {0.0, 0.0};
+    for (int i = 0; i < nd; i++) {
+        int zoom = i < nd2;
+        for (int k = 0; k < 1 + zoom; k++) {
+            double v[2] = {fd[i], fa[i]};
+            for (int q = 0; q < 2; q++) {
+                lo[k] = v[q] < lo[k] ? v[q] : lo[k];
+                hi[k] = v[q] > hi[k] ? v[q] : hi[k];
+            }
+        }
     }
-    vc_series s[3] = {{"press (finger at the key front)", xd, fd, nd, VC_LINE_SOLID, 0},
-                      {"release", xu, fu, nu, VC_LINE_SOLID, 0},
-                      {"action share", xa, r->F_front_action_N, n, VC_LINE_DASHED, 0}};
-    vc_panel panel = {"F at key front (N)", s, 3, 0};
-    vc_figure fig = {"static dip at 0.01 m/s (phases A-D, paper Fig. 23)", "key-front dip (mm)", 0,
-                     0, 0};
+    for (int i = 0; i < nu; i++)
+        for (int k = 0; k < 1 + (i >= nu2); k++) {
+            lo[k] = fu[i] < lo[k] ? fu[i] : lo[k];
+            hi[k] = fu[i] > hi[k] ? fu[i] : hi[k];
+        }
+    /* phase boundaries on the press: dips at the event times */
+    double mark_mm[NMARK] = {-1.0, -1.0, -1.0, bed_mm};
+    double t_ev[3] = {r->ev.t_damper, r->ev.n_trip > 0 ? r->ev.t_trip[0] : -1.0,
+                      r->ev.n_letoff > 0 ? r->ev.t_letoff[0] : -1.0};
+    for (int k = 0; k < 3; k++)
+        if (t_ev[k] >= 0.0) {
+            int i = (int)(t_ev[k] / p->dt_s + 0.5);
+            if (i >= 0 && i < n)
+                mark_mm[k] = 1e3 * r->x_front_m[i];
+        }
+    static const char *const what[NMARK] = {"B: damper,", "C: button,", "let-off,",
+                                            "D: key bed,"};
+    char lab[NMARK][48];
+    double mx[NMARK][2], my[2][2];
+    for (int k = 0; k < 2; k++) {
+        my[k][0] = lo[k];
+        my[k][1] = hi[k];
+    }
+    vc_series s1[3 + NMARK], s2[3 + NMARK];
+    s1[0] = (vc_series){"press", xd, fd, nd, VC_LINE_SOLID, 2};
+    s1[1] = (vc_series){"release", xu, fu, nu, VC_LINE_SOLID, 3};
+    s1[2] = (vc_series){"action alone (press)", xd, fa, nd, VC_LINE_DASHED, 4};
+    s2[0] = (vc_series){NULL, xd, fd, nd2, VC_LINE_SOLID, 2};
+    s2[1] = (vc_series){NULL, xu + nu2, fu + nu2, nu - nu2, VC_LINE_SOLID, 3};
+    s2[2] = (vc_series){NULL, xd, fa, nd2, VC_LINE_DASHED, 4};
+    int ns = 3;
+    for (int k = 0; k < NMARK; k++) {
+        if (mark_mm[k] < 0.0)
+            continue;
+        snprintf(lab[k], sizeof lab[k], "%s %.1f mm", what[k], mark_mm[k]);
+        mx[k][0] = mx[k][1] = mark_mm[k];
+        s1[ns] = (vc_series){lab[k], mx[k], my[0], 2, VC_LINE_DASHED, k == 2 ? 8 : 1};
+        s2[ns] = (vc_series){NULL, mx[k], my[1], 2, VC_LINE_DASHED, k == 2 ? 8 : 1};
+        ns++;
+    }
+    vc_panel panels[2] = {{"F at key front (N)", s1, ns, 0},
+                          {"F, phases A-C (N)", s2, ns, 0}};
+    vc_figure fig = {"static dip at 0.01 m/s (paper Fig. 23): phase A from 0 mm, B, C, D from the dashed lines",
+                     "key-front dip (mm)", 1300, 900, 0};
     vc_error err;
     vc_error_clear(&err);
-    if (vc_plot_panels(path, &fig, &panel, 1, &err) != VC_OK)
+    if (vc_plot_panels(path, &fig, panels, 2, &err) != VC_OK)
         rc = vc_cli_fail(&err);
 cleanup:
     free(xd);
     free(xu);
     free(fd);
     free(fu);
-    free(xa);
+    free(fa);
     return rc;
 }
 
@@ -279,7 +348,7 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
     }
     if (o->plot) {
         if (kind == VC_PROFILE_STATIC_DIP) {
-            rc = plot_static_dip(o->plot, r);
+            rc = plot_static_dip(o->plot, &p, r);
         } else {
             const char *name = vc_profile_kind_str(kind);
             rc = plot_profiles(o->plot, &r->profile, &name, 1, PAPER_M_COIL_KG, VC_GRAVITY_M_PER_S2);
@@ -334,8 +403,40 @@ static const char *basename_of(const char *path)
     return s ? s + 1 : path;
 }
 
+/* The paper's actuator (seed 000 Tables 1-2: R 10.78 ohm, Kf 32.7 N/A, 70 g coil) and
+ * its Table 1 energies. A profile is matched to a Table 1 column by its file name
+ * (soft / double), as the built-in ones are named. */
+typedef struct {
+    const char *name;      /* Table 1 column, NULL when the file is neither */
+    double E_j_J, P_j_W;   /* Table 1 */
+    double sq_N2s;         /* integral F_act^2 dt with the paper's 70 g coil */
+    double ej_J;           /* E_j of this profile with the paper's actuator */
+} paper_cmp;
+
+static void paper_compare(const char *path, const vc_profile *p, double g, paper_cmp *pc)
+{
+    const char *b = basename_of(path);
+    pc->name = NULL;
+    pc->E_j_J = pc->P_j_W = 0.0;
+    if (strstr(b, "soft")) {
+        pc->name = "soft";
+        pc->E_j_J = PAPER_EJ_SOFT_J;
+        pc->P_j_W = PAPER_PJ_SOFT_W;
+    } else if (strstr(b, "double")) {
+        pc->name = "double blow";
+        pc->E_j_J = PAPER_EJ_DOUBLE_J;
+        pc->P_j_W = PAPER_PJ_DOUBLE_W;
+    }
+    vc_profile_summary s;
+    vc_profile_summarize(p, PAPER_M_COIL_KG, g, &s);
+    pc->sq_N2s = s.F_act_sq_integral_N2s;
+    /* E_j = R/Kf^2 integral F_act^2 dt (seed 000 eq. 8 with i = F_act / Kf) */
+    pc->ej_J = PAPER_R_OHM / (PAPER_KF_N_PER_A * PAPER_KF_N_PER_A) * pc->sq_N2s;
+}
+
 static cJSON *summary_json(const char *path, const vc_profile *p, const vc_profile_summary *s,
-                           double m_coil, double g, int have_ej, double R, double Kf)
+                           double m_coil, double g, int have_ej, double R, double Kf,
+                           const paper_cmp *pc)
 {
     cJSON *j = cJSON_CreateObject();
     cJSON_AddStringToObject(j, "file", path);
@@ -364,13 +465,28 @@ static cJSON *summary_json(const char *path, const vc_profile *p, const vc_profi
         vc_cli_json_num(j, "Kf_N_per_A", Kf);
         vc_cli_json_num(j, "E_j_J", ej);
         vc_cli_json_num(j, "P_j_mean_W", s->duration_s > 0 ? ej / s->duration_s : 0.0);
+        cJSON *pa = cJSON_AddObjectToObject(j, "paper_actuator");
+        vc_cli_json_num(pa, "R_ohm", PAPER_R_OHM);
+        vc_cli_json_num(pa, "Kf_N_per_A", PAPER_KF_N_PER_A);
+        vc_cli_json_num(pa, "m_coil_kg", PAPER_M_COIL_KG);
+        vc_cli_json_num(pa, "F_act_sq_integral_N2s", pc->sq_N2s);
+        vc_cli_json_num(pa, "E_j_J", pc->ej_J);
+        vc_cli_json_num(pa, "P_j_mean_W", s->duration_s > 0 ? pc->ej_J / s->duration_s : 0.0);
+        if (pc->name) {
+            cJSON *t1 = cJSON_AddObjectToObject(j, "table1");
+            cJSON_AddStringToObject(t1, "profile", pc->name);
+            vc_cli_json_num(t1, "E_j_J", pc->E_j_J);
+            vc_cli_json_num(t1, "P_j_mean_W", pc->P_j_W);
+            vc_cli_json_num(t1, "paper_actuator_ratio", pc->ej_J / pc->E_j_J);
+            vc_cli_json_num(t1, "ratio", ej / pc->E_j_J);
+        }
     }
     return j;
 }
 
 static void summary_human(FILE *fp, const char *path, const vc_profile *p,
                           const vc_profile_summary *s, double m_coil, double g, int have_ej,
-                          double R, double Kf, const char *ej_source)
+                          double R, double Kf, const char *ej_source, const paper_cmp *pc)
 {
     fprintf(fp, "%s: %d samples (%d rows%s%s)\n", path, p->n, p->src_n,
             p->resampled ? ", resampled" : "",
@@ -387,24 +503,25 @@ static void summary_human(FILE *fp, const char *path, const vc_profile *p,
             1e3 * m_coil, g, s->F_act_peak_N, s->F_act_rms_N);
     fprintf(fp, "  integral F_act^2 dt   %.6g N^2 s  (E_j = R/Kf^2 times this)\n",
             s->F_act_sq_integral_N2s);
-    if (have_ej) {
-        double ej = R / (Kf * Kf) * s->F_act_sq_integral_N2s;
-        fprintf(fp, "  E_j                   %.4g J, mean Joule power %.4g W (%s: R %.4g ohm, Kf %.4g N/A)\n",
-                ej, s->duration_s > 0 ? ej / s->duration_s : 0.0, ej_source, R, Kf);
-        const char *b = basename_of(path);
-        double ref = 0.0;
-        const char *name = NULL;
-        if (strstr(b, "soft")) {
-            ref = PAPER_EJ_SOFT_J;
-            name = "soft";
-        } else if (strstr(b, "double")) {
-            ref = PAPER_EJ_DOUBLE_J;
-            name = "double blow";
-        }
-        if (name)
-            fprintf(fp, "  paper Table 1 (%s)   %.3g J: this is %+.0f %%\n", name, ref,
-                    100.0 * (ej / ref - 1.0));
-    }
+    if (!have_ej)
+        return;
+    double T = s->duration_s > 0 ? s->duration_s : 1.0;
+    double ej = R / (Kf * Kf) * s->F_act_sq_integral_N2s;
+    fprintf(fp, "  E_j                   %.4g J, mean Joule power %.4g W (%s: R %.4g ohm, Kf %.4g N/A, coil %.4g g)\n",
+            ej, ej / T, ej_source, R, Kf, 1e3 * m_coil);
+    /* the same actuator as the line above: no second line, one comparison */
+    int same = R == PAPER_R_OHM && Kf == PAPER_KF_N_PER_A && m_coil == PAPER_M_COIL_KG;
+    if (!same)
+        fprintf(fp, "  E_j paper actuator    %.4g J, mean Joule power %.4g W (R %.4g ohm, Kf %.4g N/A, coil %.4g g; integral %.6g N^2 s)\n",
+                pc->ej_J, pc->ej_J / T, PAPER_R_OHM, PAPER_KF_N_PER_A, 1e3 * PAPER_M_COIL_KG,
+                pc->sq_N2s);
+    if (pc->name && same)
+        fprintf(fp, "  paper Table 1 (%s): E_j %.3g J, P_j %.3g W; this profile %+.0f %%\n",
+                pc->name, pc->E_j_J, pc->P_j_W, 100.0 * (pc->ej_J / pc->E_j_J - 1.0));
+    else if (pc->name)
+        fprintf(fp, "  paper Table 1 (%s): E_j %.3g J, P_j %.3g W; paper actuator %+.0f %%, %s %+.0f %%\n",
+                pc->name, pc->E_j_J, pc->P_j_W, 100.0 * (pc->ej_J / pc->E_j_J - 1.0), ej_source,
+                100.0 * (ej / pc->E_j_J - 1.0));
 }
 
 static int cmd_check(const vc_cli_common *c, const prof_opts *o)
@@ -475,9 +592,11 @@ static int cmd_check(const vc_cli_common *c, const prof_opts *o)
     for (int k = 0; k < n; k++) {
         vc_profile_summary s;
         vc_profile_summarize(p[k], m_coil, g, &s);
-        summary_human(hf, c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf, ej_source);
+        paper_cmp pc;
+        paper_compare(c->pos[k], p[k], g, &pc);
+        summary_human(hf, c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf, ej_source, &pc);
         if (c->json) {
-            cJSON *j = summary_json(c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf);
+            cJSON *j = summary_json(c->pos[k], p[k], &s, m_coil, g, have_ej, R, Kf, &pc);
             if (arr)
                 cJSON_AddItemToArray(arr, j);
             else
