@@ -207,6 +207,14 @@ static void test_run_writes_outputs(void **state)
     cJSON *j = cJSON_Parse(text);
     assert_non_null(cJSON_GetObjectItem(j, "model"));
     assert_true(fabs(num(cJSON_GetObjectItem(j, "model"), "R_ohm") - 10.79) < 0.01);
+    /* the firmware header carries the FEM's Kf (the design leaves control.kf at auto),
+     * which differs from the analytic one by the saturation and fringing */
+    double kf_fem = num(cJSON_GetObjectItem(j, "fem"), "Kf_N_per_A");
+    double kf_model = num(cJSON_GetObjectItem(j, "model"), "Kf_N_per_A");
+    double kf_fw = num(cJSON_GetObjectItem(j, "firmware"), "Kf_N_per_A");
+    assert_true(fabs(kf_fw - kf_fem) < 1e-9 * kf_fem);
+    assert_true(fabs(kf_model - kf_fem) > 0.02 * kf_model);
+    assert_true(cJSON_GetArraySize(cJSON_GetObjectItem(j, "transient")) >= 1);
     cJSON_Delete(j);
     free(text);
     /* the effective design it wrote loads back */

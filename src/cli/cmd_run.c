@@ -3,6 +3,7 @@
  * files), called in-process with its JSON captured; DIR/results.json gathers them
  * and DIR/report.html shows them with the figures. */
 #include <fcntl.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,7 +18,10 @@ static const char USAGE[] =
     "Runs the pipeline on DESIGN into DIR: the effective design (design.ini), the analytic\n"
     "model, the force profiles of optim.profiles (CSV and plots), the presizing with both\n"
     "solvers (size_map.png, size_history.png), the FEM verification at the design\n"
-    "(fem_field.png, fem.vtu), then results.json and report.html.\n";
+    "(fem_field.png, fem.vtu), the transient check of every profile with the FEM's Kf\n"
+    "where plant.kf / control.kf are auto (transient_NAME_*.png), the firmware header\n"
+    "(actuator_params.h), then results.json and report.html. Exit 4 when a transient\n"
+    "check fails (everything is still written).\n";
 
 typedef struct {
     const char *out;
@@ -168,7 +172,10 @@ static int write_report(const char *path, const char *design, const cJSON *root,
     }
     const cJSON *tl = cJSON_GetObjectItem(root, "transient");
     if (tl && cJSON_GetArraySize(tl) > 0) {
-        fprintf(fp, "<h2>Transient check (paper 2.6, 3.2)</h2>\n<table>\n<tr><th>profile</th><th>V peak V</th>"
+        const cJSON *ks = cJSON_GetObjectItem(root, "transient_kf_source");
+        fprintf(fp, "<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: %s.</p>\n",
+                cJSON_IsString(ks) ? ks->valuestring : "the design's");
+        fprintf(fp, "<table>\n<tr><th>profile</th><th>V peak V</th>"
                     "<th>i peak A</th><th>j peak A/mm2</th><th>j rms A/mm2</th><th>P_j mean W</th>"
                     "<th>force error rms / peak N</th><th>pass</th></tr>\n");
         const cJSON *q;
@@ -308,6 +315,30 @@ int vc_cli_run(int argc, char **argv)
         goto stage_failed;
     cJSON_AddItemToObject(root, "fem", j);
 
+    /* The transient check and the firmware header use the FEM's Kf where the design
+     * leaves plant.kf / control.kf at auto: the FEM sees the iron's saturation and the
+     * fringing that the circuit formula ignores (paper 2.5.2 verifies the presizing the
+     * same way). L stays the analytic estimate: the 2-D FEM's L leaves out the end turns
+     * (paper Table 2: 10.3 mH FEM 3-D, 10.6 mH measured), so it would understate L di/dt. */
+    vc_cli_common ct = c;
+    char set_pkf[96], set_ckf[96];
+    double kf_fem = jnum(j, "Kf_N_per_A");
+    if (isfinite(kf_fem) && kf_fem > 0) {
+        snprintf(set_pkf, sizeof set_pkf, "plant.kf=%.17g N/A", kf_fem);
+        snprintf(set_ckf, sizeof set_ckf, "control.kf=%.17g N/A", kf_fem);
+        if (df->d.plant.kf_N_per_A == 0 && ct.n_sets < VC_CLI_MAX_SETS)
+            ct.sets[ct.n_sets++] = set_pkf;
+        if (df->d.control.kf_N_per_A == 0 && ct.n_sets < VC_CLI_MAX_SETS)
+            ct.sets[ct.n_sets++] = set_ckf;
+        fprintf(stderr, "  transient and firmware use the FEM's Kf %.4g N/A where the design says auto\n",
+                kf_fem);
+        char src_txt[160];
+        snprintf(src_txt, sizeof src_txt, "%s%s%s",
+                 df->d.plant.kf_N_per_A == 0 ? "plant from the FEM" : "plant from the design",
+                 ", ", df->d.control.kf_N_per_A == 0 ? "controller from the FEM" : "controller from the design");
+        cJSON_AddStringToObject(root, "transient_kf_source", src_txt);
+    }
+
     /* the transient check of every profile: a failed check is a result, not a stop */
     fprintf(stderr, "[5/%d] transient check (drive, coil circuit, firmware loop)\n", N_STAGES);
     int checks_failed = 0;
@@ -323,7 +354,7 @@ int vc_cli_run(int argc, char **argv)
             memmove(name, name + 8, strlen(name + 8) + 1);
         snprintf(prefix, sizeof prefix, "%s/transient_%s", o.out, name);
         const char *a_tr[] = {"transient", design, "--profile", tok, "--plot", prefix};
-        cJSON *jr = stage(vc_cli_transient, a_tr, 6, &c, &rc);
+        cJSON *jr = stage(vc_cli_transient, a_tr, 6, &ct, &rc);
         if (!jr)
             goto stage_failed;
         if (rc == VC_EXIT_CHECK)
@@ -335,7 +366,7 @@ int vc_cli_run(int argc, char **argv)
     fprintf(stderr, "[6/%d] firmware parameter header\n", N_STAGES);
     snprintf(path, sizeof path, "%s/actuator_params.h", o.out);
     const char *a_fw[] = {"firmware", design, "-o", path};
-    j = stage(vc_cli_firmware, a_fw, 4, &c, &rc);
+    j = stage(vc_cli_firmware, a_fw, 4, &ct, &rc);
     if (!j)
         goto stage_failed;
     cJSON_AddItemToObject(root, "firmware", j);
