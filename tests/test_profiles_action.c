@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "profiles/action.h"
+#include "testutil.h"
 
 #define G VC_GRAVITY_M_PER_S2
 
@@ -532,20 +533,8 @@ static void test_determinism(void **state)
     close(fb);
     assert_int_equal(vc_profile_write(a->profile, pa, "det", NULL), VC_OK);
     assert_int_equal(vc_profile_write(b->profile, pb, "det", NULL), VC_OK);
-    FILE *f1 = fopen(pa, "rb"), *f2 = fopen(pb, "rb");
-    assert_non_null(f1);
-    assert_non_null(f2);
-    long n = 0;
-    for (;;) {
-        int c1 = fgetc(f1), c2 = fgetc(f2);
-        assert_int_equal(c1, c2);
-        if (c1 == EOF)
-            break;
-        n++;
-    }
+    long n = vc_test_same_bytes(pa, pb);
     assert_true(n > 1000);
-    fclose(f1);
-    fclose(f2);
     unlink(pa);
     unlink(pb);
     vc_action_result_free(&a);

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "../src/cli/cli_common.c"
+#include "testutil.h"
 #include "../src/cli/cmd_profile.c"
 
 /* Run the command with stdout and stderr sent to files; returns the exit code and
@@ -164,20 +165,8 @@ static void test_gen_reproducible(void **state)
     close(fb);
     assert_int_equal(run(NULL, 5, "profile", "gen", "double-blow", "-o", a), VC_EXIT_OK);
     assert_int_equal(run(NULL, 5, "profile", "gen", "double-blow", "-o", b), VC_EXIT_OK);
-    FILE *f1 = fopen(a, "rb"), *f2 = fopen(b, "rb");
-    assert_non_null(f1);
-    assert_non_null(f2);
-    long n = 0;
-    for (;;) {
-        int c1 = fgetc(f1), c2 = fgetc(f2);
-        assert_int_equal(c1, c2);
-        if (c1 == EOF)
-            break;
-        n++;
-    }
+    long n = vc_test_same_bytes(a, b);
     assert_true(n > 100000); /* 5001 rows */
-    fclose(f1);
-    fclose(f2);
     unlink(a);
     unlink(b);
 }

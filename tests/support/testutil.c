@@ -74,3 +74,25 @@ double vc_test_reldiff(double a, double b)
     double s = fmax(fmax(fabs(a), fabs(b)), 1e-300);
     return fabs(a - b) / s;
 }
+
+long vc_test_same_bytes(const char *a, const char *b)
+{
+    FILE *f1 = fopen(a, "rb"), *f2 = fopen(b, "rb");
+    long n = -1;
+    if (f1 && f2) {
+        for (n = 0;; n++) {
+            int c1 = fgetc(f1), c2 = fgetc(f2);
+            if (c1 != c2) {
+                n = -1;
+                break;
+            }
+            if (c1 == EOF)
+                break;
+        }
+    }
+    if (f1)
+        fclose(f1);
+    if (f2)
+        fclose(f2);
+    return n;
+}

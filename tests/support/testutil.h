@@ -12,5 +12,8 @@ const char *vc_test_vcoil(void);
 char *vc_test_tmpfile(const char *text, const char *suffix);
 /* Relative difference |a - b| / max(|a|, |b|, tiny). */
 double vc_test_reldiff(double a, double b);
+/* Compare two files byte for byte: their common length when identical, -1 when they
+ * differ (or one cannot be read). */
+long vc_test_same_bytes(const char *a, const char *b);
 
 #endif
