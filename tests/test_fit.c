@@ -17,6 +17,7 @@
 
 #include "core/csv.h"
 #include "core/design.h"
+#include "control/control.h"
 #include "core/fileio.h"
 #include "fit/fit.h"
 #include "profiles/lrfilter.h"
@@ -158,28 +159,41 @@ static double jnum(const cJSON *j, const char *key)
 
 /* ---- the sample records ---- */
 
-/* data/bench/ holds exactly what the seeded generator makes (numerically). */
+/* data/bench/ holds exactly the bytes the seeded generator writes. */
 static void test_samples_match_generator(void **state)
 {
     (void)state;
+    char dir[] = "/tmp/vcfit_benchXXXXXX";
+    assert_non_null(mkdtemp(dir));
     for (int k = 0; k < GB_N_SAMPLES; k++) {
         gb_record r = {0};
         const char *name = NULL, *comment = NULL;
         assert_int_equal(gb_sample(k, &r, &name, &comment), 0);
-        char path[256];
-        snprintf(path, sizeof path, "data/bench/%s", name);
-        vc_csv *c = NULL;
-        vc_error err;
-        if (vc_csv_read(path, &c, &err) != VC_OK)
-            fail_msg("%s: %s (regenerate with tests/tools/gen_bench.c)", path, err.msg);
-        assert_int_equal(c->n_rows, r.n);
-        assert_int_equal(c->n_cols, r.ncol);
-        for (long i = 0; i < (long)r.n * r.ncol; i++)
-            if (fabs(c->data[i] - r.d[i]) > 1e-12 * fmax(1.0, fabs(r.d[i])))
-                fail_msg("%s differs from the generator at value %ld", path, i);
-        vc_csv_free(&c);
+        assert_int_equal(gb_write(dir, name, comment, &r), 0);
         gb_free(&r);
+        char path[256], fresh[300];
+        snprintf(path, sizeof path, "data/bench/%s", name);
+        snprintf(fresh, sizeof fresh, "%s/%s", dir, name);
+        char *a = NULL, *b = NULL;
+        size_t na = 0, nb = 0;
+        vc_error err;
+        if (vc_file_read_all(path, &a, &na, &err) != VC_OK)
+            fail_msg("%s: %s (regenerate with tests/tools/gen_bench.c)", path, err.msg);
+        assert_int_equal(vc_file_read_all(fresh, &b, &nb, &err), VC_OK);
+        if (na != nb || memcmp(a, b, na) != 0) {
+            size_t i = 0;
+            int line = 1;
+            while (i < na && i < nb && a[i] == b[i])
+                line += a[i++] == '\n';
+            fail_msg("%s differs from the generator's output from line %d (regenerate with "
+                     "tests/tools/gen_bench.c)",
+                     path, line);
+        }
+        free(a);
+        free(b);
+        unlink(fresh);
     }
+    rmdir(dir);
 }
 
 /* Every sample record's fit covers the truth it was made from. */
@@ -193,7 +207,7 @@ static void test_recover_samples(void **state)
     assert_covers(r, "Kf", t->kf_N_per_A);
     assert_covers(r, "F0", t->f0_N);
     assert_int_equal(r->n_outliers, 2);
-    assert_int_equal(r->outlier_line[0], 2 + 1 + 31 / 3);  /* comment, header, row 10 */
+    assert_int_equal(r->outlier_line[0], 2 + 1 + 1 + 31 / 3); /* 2 comments, header, row 10 */
     assert_int_equal(r->n_points, 29);
     vc_fit_result_free(&r);
 
@@ -364,6 +378,31 @@ static void test_coverage_kfx(void **state)
     for (int k = 0; k < 3; k++)
         if ((double)h[k] / REPS < 0.90 || (double)h[k] / REPS > 0.98)
             fail_msg("%s: coverage %.3f", what[k], (double)h[k] / REPS);
+    gsl_rng_free(g);
+}
+
+/* Hall: with an ideal linear pair eq. 2 holds exactly, so k and x0 have a truth
+ * (gb_hall_linear); the sensor noise enters the regressor s, whose attenuation bias
+ * here is 2e-5 of k against a standard error of 4e-4 (negligible). */
+static void test_coverage_hall(void **state)
+{
+    (void)state;
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(g, 46);
+    vc_fit_options o;
+    vc_fit_options_default(&o);
+    int hk = 0, hx = 0;
+    for (int rep = 0; rep < REPS; rep++) {
+        gb_record rec = {0};
+        gb_hall_linear(g, 121, 0.2e-3, 2e-3, 5e-6, &rec);
+        vc_fit_result *r = fit_rec(VC_FIT_HALL, &rec, &o);
+        hk += covers(r, "k", GB_HALL_K);
+        hx += covers(r, "x0", 0.2e-3);
+        vc_fit_result_free(&r);
+        gb_free(&rec);
+    }
+    check_rate("hall k", hk, REPS);
+    check_rate("hall x0", hx, REPS);
     gsl_rng_free(g);
 }
 
@@ -538,6 +577,19 @@ static void test_hall(void **state)
     vc_fit_result_free(&r);
     /* fast movements: the laser lag makes a hysteresis loop of about 8 % (paper) that no
      * map of s removes */
+    /* an ideal linear pair: k and x0 recovered within their intervals, and the linear
+     * map's deviation is only the noise (5 um of laser noise is 0.04 % of 12 mm) */
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(g, 5);
+    gb_record rec = {0};
+    gb_hall_linear(g, 121, -0.4e-3, 2e-3, 5e-6, &rec);
+    r = fit_rec(VC_FIT_HALL, &rec, &o);
+    assert_covers(r, "k", GB_HALL_K);
+    assert_covers(r, "x0", -0.4e-3);
+    assert_true(r->hall.max_dev_pct < 0.5);
+    vc_fit_result_free(&r);
+    gb_free(&rec);
+    gsl_rng_free(g);
     r = fit_file(VC_FIT_HALL, "data/bench/hall_fast.csv", &o);
     assert_true(r->hall.max_dev_pct > 6.0 && r->hall.max_dev_pct < 10.0);
     assert_true(r->hall.max_dev_hi_pct > 5.0);
@@ -595,10 +647,32 @@ static void test_cli_update(void **state)
     vc_design_file *df = NULL;
     if (vc_design_load(fitted, NULL, 0, &df, &err) != VC_OK)
         fail_msg("%s does not load: %s", fitted, err.msg);
-    /* written with 6 significant digits */
-    assert_true(vc_test_reldiff(df->d.plant.kf_N_per_A, jnum(j, "Kf_N_per_A")) < 1e-5);
-    assert_true(vc_test_reldiff(df->d.plant.r_ohm, jnum(j, "R_ohm")) < 1e-5);
-    assert_true(vc_test_reldiff(df->d.plant.l_H, jnum(j, "L_H")) < 1e-5);
+    /* written with 6 significant digits, to the plant and to the controller */
+    double kf = jnum(j, "Kf_N_per_A"), rr = jnum(j, "R_ohm"), ll = jnum(j, "L_H");
+    assert_true(vc_test_reldiff(df->d.plant.kf_N_per_A, kf) < 1e-5);
+    assert_true(vc_test_reldiff(df->d.plant.r_ohm, rr) < 1e-5);
+    assert_true(vc_test_reldiff(df->d.plant.l_H, ll) < 1e-5);
+    assert_true(vc_test_reldiff(df->d.control.kf_N_per_A, kf) < 1e-5);
+    assert_true(vc_test_reldiff(df->d.control.r_ohm, rr) < 1e-5);
+    assert_true(vc_test_reldiff(df->d.control.l_H, ll) < 1e-5);
+    /* what `transient` simulates and `firmware` writes are now the measured values, not
+     * the model's (Kf 39.5 N/A, R 10.8 ohm, L 7.15 mH for this design) */
+    vc_ctl_opts co;
+    vc_ctl_opts_default(&co);
+    vc_fw_params fw;
+    vc_tran_params pl;
+    assert_int_equal(vc_ctl_from_design(&df->d, &co, &fw, &pl, &err), VC_OK);
+    assert_true(vc_test_reldiff(fw.kf_N_per_A, kf) < 1e-5);
+    assert_true(vc_test_reldiff(fw.r_ohm, rr) < 1e-5);
+    assert_true(vc_test_reldiff(fw.l_H, ll) < 1e-5);
+    assert_true(vc_test_reldiff(pl.kf_N_per_A, kf) < 1e-5);
+    assert_true(vc_test_reldiff(pl.r_ref_ohm, rr) < 1e-5);
+    assert_true(vc_test_reldiff(pl.l_H, ll) < 1e-5);
+    vc_design_free(&df);
+    /* the original design's controller uses the model, far from the measured values */
+    assert_int_equal(vc_design_load(design, NULL, 0, &df, &err), VC_OK);
+    assert_int_equal(vc_ctl_from_design(&df->d, &co, &fw, &pl, &err), VC_OK);
+    assert_true(vc_test_reldiff(fw.kf_N_per_A, kf) > 0.05);
     vc_design_free(&df);
     /* comments of the original survive, the original is untouched */
     char *ft = NULL;
@@ -713,7 +787,25 @@ static void test_cli_bad_inputs(void **state)
     (void)state;
     static const bad_case cases[] = {
         {"kf", "i_A,G_N\n0,1\n1,2\n2,3\n3,4\n4,5\n", ":1:", "F_N"},
-        {"kf", "i_A,F_N\n0,1\n1,2\nnan,3\n3,4\n4,5\n", ":4:", "not a finite number"},
+        {"kf", "i_A,F_N\n0,1\n1,2\nnan,3\n3,4\n4,5\n", ":4:", "column 'i_A': 'nan' is not a finite"},
+        {"r", "i_A,V_V,T_degC\n0,0,20\n1,12,nan\n2,24,21\n3,36,22\n", ":3:", "column 'T_degC'"},
+        {"kf", "# comment\ni_A,F_N\n0,1\n1,abc\n", ":4:", "column 'F_N'"},
+        {"dynamic", "t_s,V_V,i_A\n0,1,0\n", ":1:", "x_m"},
+        {"dynamic", "t_s,V_V,i_A,x_m\n0,1,0,0\n1e-4,1,0,1e-6\n", ":3:", "too few"},
+        {"hall", "x_m,U_front_V,U_rear_V\n0,2.5,2.5\n1e-4,2.5,2.5\n2e-4,2.5,2.5\n"
+                 "3e-4,2.5,2.5\n4e-4,2.5,2.5\n5e-4,2.5,2.5\n6e-4,2.5,2.5\n7e-4,2.5,2.5\n"
+                 "8e-4,2.5,2.5\n9e-4,2.5,2.5\n",
+         ":1:", "is constant"},
+        {"l", "t_s,V_V,i_A\n"
+              "0e-5,0,0\n1e-5,0,0\n2e-5,0,0\n3e-5,0,0\n4e-5,0,0\n5e-5,0,0\n6e-5,0,0\n"
+              "7e-5,0,0\n8e-5,0,0\n9e-5,0,0\n10e-5,0,0\n11e-5,0,0\n12e-5,0,0\n"
+              "13e-5,0,0\n14e-5,0,0\n15e-5,0,0\n16e-5,0,0\n17e-5,0,0\n18e-5,0,0\n"
+              "19e-5,0,0\n20e-5,0,0\n21e-5,0,0\n",
+         ":1:", "V_V is constant"},
+        {"kfx", "x_m,i_A,F_N\n0,0,0\n1e-3,0,0\n2e-3,0,0\n3e-3,0,0\n4e-3,0,0\n5e-3,0,0\n"
+                "6e-3,0,0\n7e-3,0,0\n",
+         ":1:", "i_A is 0 in every row"},
+        {"kf", "", ":", "empty"},
         {"kf", "i_A,F_N\n0,1\n1,36\n2,71\n", ":4:", "too few"},
         {"kf", "i_A,F_N\n0.5,17.8\n0.5,17.9\n0.5,17.7\n0.5,17.8\n0.5,17.9\n0.5,18\n", ":1:",
          "i_A is constant"},
@@ -784,6 +876,7 @@ int main(void)
         cmocka_unit_test(test_coverage_l),
         cmocka_unit_test(test_coverage_dynamic),
         cmocka_unit_test(test_coverage_kfx),
+        cmocka_unit_test(test_coverage_hall),
         cmocka_unit_test(test_outliers_kf),
         cmocka_unit_test(test_dynamic_conditioning),
         cmocka_unit_test(test_filter_identity),

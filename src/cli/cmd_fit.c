@@ -30,7 +30,8 @@ static const char USAGE[] =
     "options:\n"
     "  --json              JSON on stdout (SI, unit in each key), the summary on stderr\n"
     "  --plot F.png        data, fit and residuals (.png, .svg or .pdf)\n"
-    "  --update DESIGN     write DESIGN.fitted.ini with plant.kf / plant.r / plant.l set\n"
+    "  --update DESIGN     write DESIGN.fitted.ini with the measured kf / r / l set in\n"
+    "                      [plant] and [control] (the original is never changed)\n"
     "  --confidence P      interval level (default 0.95)\n"
     "  --no-robust         keep every point (no outlier rejection)\n"
     "  --window N          dynamic: filter window in samples (odd; default about 1 ms)\n"
@@ -123,6 +124,20 @@ static void display(const vc_fit_param *p, double *scale, const char **unit)
     }
 }
 
+/* Residuals in the unit a bench user reads (mm of position, mA of current). */
+static void resid_display(const char *unit, double *scale, const char **shown)
+{
+    *scale = 1.0;
+    *shown = unit;
+    if (strcmp(unit, "m") == 0) {
+        *scale = 1e3;
+        *shown = "mm";
+    } else if (strcmp(unit, "A") == 0) {
+        *scale = 1e3;
+        *shown = "mA";
+    }
+}
+
 static const char *model_str(vc_fit_kind k)
 {
     switch (k) {
@@ -149,10 +164,15 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
         fprintf(fp, "  %-12s %12.6g %-7s %.3g %% interval [%.6g, %.6g]\n", p->name,
                 p->value * s, u, conf * 100.0, p->lo * s, p->hi * s);
     }
-    fprintf(fp, "  residual RMS %.4g %s, R^2 %.6f, %d of %d points used", r->rms, r->resid_unit,
-            r->r2, r->n_points, r->n_rows);
-    if (r->kind == VC_FIT_KF || r->kind == VC_FIT_R || r->kind == VC_FIT_KFX ||
-        r->kind == VC_FIT_HALL) {
+    double rs;
+    const char *ru;
+    resid_display(r->resid_unit, &rs, &ru);
+    fprintf(fp, "  residual RMS %.4g %s, R^2 %.6f, %d of %d points used", r->rms * rs, ru, r->r2,
+            r->n_points, r->n_rows);
+    if (r->kind == VC_FIT_L || r->kind == VC_FIT_DYNAMIC) {
+        /* plain least squares: rows left out are not outliers but outside the model */
+        fprintf(fp, ", 0 outliers rejected (least squares, not screened)");
+    } else {
         fprintf(fp, ", %d outlier%s rejected", r->n_outliers, r->n_outliers == 1 ? "" : "s");
         if (!robust)
             fprintf(fp, " (--no-robust)");
@@ -172,12 +192,14 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
                     r->r.t_mean_K - 273.15);
         break;
     case VC_FIT_L:
-        fprintf(fp, "  step voltage %.5g V, time constant L/R %.5g ms, %d iterations\n",
-                r->l.v_step_V, r->l.tau_s * 1e3, r->l.iterations);
+        fprintf(fp, "  step voltage %.5g V, time constant L/R %.5g ms, %d iterations; the %d rows "
+                    "before the step are not fitted\n",
+                r->l.v_step_V, r->l.tau_s * 1e3, r->l.iterations, r->n_rows - r->n_points);
         break;
     case VC_FIT_DYNAMIC:
-        fprintf(fp, "  regression-filter window %d samples, condition number %.3g%s\n",
-                r->dyn.window, r->dyn.cond,
+        fprintf(fp, "  regression-filter window %d samples (%d rows at the ends not fitted), "
+                    "condition number %.3g%s\n",
+                r->dyn.window, r->n_rows - r->n_points, r->dyn.cond,
                 r->dyn.ill_conditioned ? " (POORLY CONDITIONED: terms not excited independently)"
                                        : "");
         fprintf(fp, "  sensor noise from the record: i %.3g mA, x %.3g um RMS (corrected for); "
@@ -190,15 +212,21 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
                 r->kfx.offset_fitted ? ", offset F0 fitted" : ", offset F0 = 0 (one current)",
                 r->kfx.i_mean_A, r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
         fprintf(fp, "  centre (maximum Kf) at x = %.4g mm\n", r->kfx.x_center * 1e3);
-        fprintf(fp, "  %.0f %% stroke limit:", r->kfx.limit * 100.0);
+        fprintf(fp, "  %.0f %% stroke limit (Kf down to %.0f %% of the centre value):",
+                r->kfx.limit * 100.0, r->kfx.limit * 100.0);
+        if (!r->kfx.limit_lo_found && !r->kfx.limit_hi_found) {
+            fprintf(fp, " not reached within the measured %.4g..%.4g mm (not extrapolated)\n",
+                    r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
+            break;
+        }
         if (r->kfx.limit_lo_found)
-            fprintf(fp, " below at x = %.4g mm,", r->kfx.x_limit_lo * 1e3);
+            fprintf(fp, " x = %.4g mm and", r->kfx.x_limit_lo * 1e3);
         else
-            fprintf(fp, " below beyond the measured stroke (< %.4g mm),", r->kfx.x_min * 1e3);
+            fprintf(fp, " not reached down to %.4g mm and", r->kfx.x_min * 1e3);
         if (r->kfx.limit_hi_found)
-            fprintf(fp, " above at x = %.4g mm\n", r->kfx.x_limit_hi * 1e3);
+            fprintf(fp, " x = %.4g mm\n", r->kfx.x_limit_hi * 1e3);
         else
-            fprintf(fp, " above beyond the measured stroke (> %.4g mm)\n", r->kfx.x_max * 1e3);
+            fprintf(fp, " not reached up to %.4g mm (not extrapolated)\n", r->kfx.x_max * 1e3);
         break;
     case VC_FIT_HALL:
         fprintf(fp, "  maximum deviation from the linear map %.3g %% of the %.4g mm range\n",
@@ -316,7 +344,29 @@ static cJSON *result_json(const char *path, const vc_fit_result *r, double conf)
     return o;
 }
 
-/* Data, fit, outliers; residuals (hall: deviations of both maps in % of range). */
+static int cmp_by_x(const void *a, const void *b, const double *x)
+{
+    double u = x[*(const int *)a], v = x[*(const int *)b];
+    return (u > v) - (u < v);
+}
+
+/* Insertion sort of row indices by abscissa (qsort has no user pointer in C11);
+ * only hall records, whose rows follow the movement back and forth, need it. */
+static void sort_by_x(int *idx, int n, const double *x)
+{
+    for (int i = 1; i < n; i++) {
+        int v = idx[i], j = i - 1;
+        while (j >= 0 && cmp_by_x(&idx[j], &v, x) > 0) {
+            idx[j + 1] = idx[j];
+            j--;
+        }
+        idx[j + 1] = v;
+    }
+}
+
+/* Data, fit, outliers; residuals (hall: deviations of both maps in % of range).
+ * Residuals are drawn in milli-units when they are small, so the axis carries its
+ * unit in the label and not as a PLplot exponent that collides with the panel above. */
 static int plot_result(const char *png, const char *path, const vc_fit_result *r,
                        vc_error *err)
 {
@@ -333,24 +383,43 @@ static int plot_result(const char *png, const char *path, const vc_fit_result *r
         xs = 1e3;
         xl = "time t (ms)";
     }
-    double *buf = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1) * 10);
-    if (!buf)
+    size_t nn = (size_t)(n > 0 ? n : 1);
+    double *buf = malloc(sizeof(double) * nn * 13);
+    int *idx = malloc(sizeof(int) * nn);
+    if (!buf || !idx) {
+        free(buf);
+        free(idx);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the plot");
+    }
     double *x = buf, *y = buf + n, *f = buf + 2 * n, *res = buf + 3 * n, *ox = buf + 4 * n,
            *oy = buf + 5 * n, *f2 = buf + 6 * n, *res2 = buf + 7 * n, *ux = buf + 8 * n,
-           *ur = buf + 9 * n;
+           *ur = buf + 9 * n, *sx = buf + 10 * n, *sf = buf + 11 * n, *sf2 = buf + 12 * n;
     int no = 0, nu = 0;
-    /* sort-free: fits are drawn in row order, which is monotone for every kind but hall
-     * fast records, where the map is drawn as points */
-    double range = r->kind == VC_FIT_HALL ? r->hall.range_m : 1.0;
+    int hall = r->kind == VC_FIT_HALL;
+    double range = hall ? r->hall.range_m : 1.0, rmax = 0.0;
+    for (int j = 0; j < n; j++)
+        if (r->used[j])
+            rmax = fmax(rmax, fabs(r->y[j] - r->yfit[j]));
+    const char *ru = r->kind == VC_FIT_KFX ? "N/A" : r->resid_unit;
+    char rl[64];
+    double rs = 1.0;
+    if (hall) {
+        rs = 100.0 / range;
+        snprintf(rl, sizeof rl, "deviation (%% of range)");
+    } else if (rmax < 0.05 && strcmp(ru, "N/A") != 0) {
+        rs = 1e3;
+        snprintf(rl, sizeof rl, "residual (m%s)", ru);
+    } else {
+        snprintf(rl, sizeof rl, "residual (%s)", ru);
+    }
     for (int j = 0; j < n; j++) {
         x[j] = r->x[j] * xs;
         y[j] = r->y[j] * ys;
         f[j] = r->yfit[j] * ys;
-        res[j] = (r->y[j] - r->yfit[j]) * (r->kind == VC_FIT_HALL ? 100.0 / range : ys);
+        res[j] = (r->y[j] - r->yfit[j]) * rs;
         if (r->yfit2) {
             f2[j] = r->yfit2[j] * ys;
-            res2[j] = (r->y[j] - r->yfit2[j]) * 100.0 / range;
+            res2[j] = (r->y[j] - r->yfit2[j]) * rs;
         }
         if (!r->used[j]) {
             ox[no] = x[j];
@@ -362,34 +431,46 @@ static int plot_result(const char *png, const char *path, const vc_fit_result *r
             nu++;
         }
     }
+    /* the maps of a hall record are functions of s: drawn as lines over sorted s */
+    const double *fx = x, *fy = f, *fy2 = f2;
+    if (hall) {
+        for (int j = 0; j < n; j++)
+            idx[j] = j;
+        sort_by_x(idx, n, x);
+        for (int j = 0; j < n; j++) {
+            sx[j] = x[idx[j]];
+            sf[j] = f[idx[j]];
+            sf2[j] = r->yfit2 ? f2[idx[j]] : 0.0;
+        }
+        fx = sx;
+        fy = sf;
+        fy2 = sf2;
+    }
     int dense = n > 400;
-    vc_line_style fit_style = r->kind == VC_FIT_HALL ? VC_LINE_POINTS : VC_LINE_SOLID;
     vc_series top[4];
     int ntop = 0;
     top[ntop++] = (vc_series){"data", x, y, n, dense ? VC_LINE_SOLID : VC_LINE_POINTS, 1};
-    top[ntop++] = (vc_series){"fit", x, f, n, fit_style, 3};
+    /* on a dense record the fit lies on the data: dashed, so both stay visible */
+    top[ntop++] = (vc_series){"fit", fx, fy, n, dense && !hall ? VC_LINE_DASHED : VC_LINE_SOLID,
+                              3};
     /* l and dynamic leave rows unfitted (before the step, filter ends), not outliers */
     if (r->kind == VC_FIT_L || r->kind == VC_FIT_DYNAMIC)
         no = 0;
     if (no > 0)
         top[ntop++] = (vc_series){"outliers", ox, oy, no, VC_LINE_POINTS, 2};
     if (r->yfit2)
-        top[ntop++] = (vc_series){"higher-order map", x, f2, n, VC_LINE_POINTS, 4};
+        top[ntop++] = (vc_series){"higher-order map", fx, fy2, n, VC_LINE_SOLID, 4};
     vc_series bot[2] = {
-        {r->kind == VC_FIT_HALL ? "linear map" : "residual (points used)", ux, ur, nu,
-         dense && r->kind != VC_FIT_HALL ? VC_LINE_SOLID : VC_LINE_POINTS, 1},
+        {hall ? "linear map" : "residual (points used)", ux, ur, nu,
+         dense && !hall ? VC_LINE_SOLID : VC_LINE_POINTS, 1},
         {"higher-order map", x, res2, n, VC_LINE_POINTS, 4},
     };
-    char rl[64];
-    if (r->kind == VC_FIT_HALL)
-        snprintf(rl, sizeof rl, "deviation (%% of range)");
-    else
-        snprintf(rl, sizeof rl, "residual (%s)", r->kind == VC_FIT_KFX ? "N/A" : r->resid_unit);
     vc_panel panels[2] = {{yl, top, ntop, 0}, {rl, bot, r->yfit2 ? 2 : 1, 0}};
     char title[512];
     snprintf(title, sizeof title, "vcoil fit %s %s", vc_fit_kind_str(r->kind), path);
     vc_figure fig = {title, xl, 0, 0, 0};
     vc_status s = vc_plot_panels(png, &fig, panels, 2, err);
+    free(idx);
     free(buf);
     return s;
 }
@@ -397,8 +478,8 @@ static int plot_result(const char *png, const char *path, const vc_fit_result *r
 static int write_update(const char *design, const char *csv, const vc_fit_result *r,
                         double conf, FILE *info)
 {
-    const char *keys[3];
-    double values[3];
+    const char *keys[VC_FIT_MAX_DESIGN_KEYS];
+    double values[VC_FIT_MAX_DESIGN_KEYS];
     int nk = vc_fit_design_keys(r, keys, values);
     vc_error err;
     vc_error_clear(&err);
@@ -460,15 +541,18 @@ static int write_update(const char *design, const char *csv, const vc_fit_result
     free(text);
     if (st != VC_OK)
         return vc_cli_fail(&err);
+    /* each value went to [plant] and [control] (vc_fit_design_keys): name it once */
     fprintf(info, "wrote %s:", out);
+    int shown = 0;
     for (int k = 0; k < nk; k++) {
-        char buf[64];
+        if (strncmp(keys[k], "plant.", 6) != 0)
+            continue;
         const char *unit = strstr(keys[k], "kf") ? "N/A" : strstr(keys[k], ".l") ? "mH" : "ohm";
         double sc = strcmp(unit, "mH") == 0 ? 1e3 : 1.0;
-        snprintf(buf, sizeof buf, "%.6g %s", values[k] * sc, unit);
-        fprintf(info, "%s %s = %s", k ? "," : "", keys[k], buf);
+        fprintf(info, "%s %s = %.6g %s", shown++ ? "," : "", keys[k] + 6, values[k] * sc, unit);
     }
-    fprintf(info, "\n");
+    fprintf(info, " in [plant] (the actuator `transient` simulates) and [control] (what the "
+                  "controller and `firmware` use)\n");
     return VC_EXIT_OK;
 }
 
@@ -587,7 +671,7 @@ int vc_cli_fit(int argc, char **argv)
     }
     if (o.update && (kind == VC_FIT_KFX || kind == VC_FIT_HALL))
         return vc_cli_usage("--update: the design schema has no key for the %s result "
-                            "(plant.kf, plant.r and plant.l come from kf, r, l and dynamic)",
+                            "(kf, r, l and dynamic set plant.* and control.* kf, r, l)",
                             c.pos[0]);
     const char *path = c.pos[1];
     vc_fit_result *r = NULL;

@@ -138,9 +138,13 @@ typedef struct {
 void vc_fit_compare(const vc_fit_param *force, const vc_fit_param *emf, double confidence,
                     vc_fit_comparison *out);
 
-/* Write-back: the design keys a fit sets (plant.kf, plant.r, plant.l); fills up to
- * 3 "section.key" names and values (SI) and returns their count (0: none). */
-int vc_fit_design_keys(const vc_fit_result *r, const char *keys[3], double values[3]);
+/* Write-back: the design keys a fit sets, each measured value twice: plant.* (the
+ * real actuator the transient check simulates) and control.* (what the controller
+ * and the firmware header use). Fills up to VC_FIT_MAX_DESIGN_KEYS "section.key"
+ * names and values (SI) and returns their count (0: none). */
+enum { VC_FIT_MAX_DESIGN_KEYS = 6 };
+int vc_fit_design_keys(const vc_fit_result *r, const char *keys[VC_FIT_MAX_DESIGN_KEYS],
+                       double values[VC_FIT_MAX_DESIGN_KEYS]);
 /* Return a malloc'd copy of INI text with each key set to its value (replaced in
  * place, or added to its section, which is created at the end when missing);
  * every other line and comment is kept. note becomes the changed lines' comment. */

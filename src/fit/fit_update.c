@@ -16,7 +16,24 @@
 
 #include "core/units.h"
 
-int vc_fit_design_keys(const vc_fit_result *r, const char *keys[3], double values[3])
+/* Both the plant (the actuator as built, what `transient` simulates) and the
+ * controller's beliefs (what `firmware` writes and the eq. 9 law uses) take the
+ * measured value: after characterisation the firmware should use what was measured
+ * (paper 3.1, Table 2), and the transient check then shows the built system. */
+static int add_pair(const char *name, double v, const char *keys[], double values[], int n)
+{
+    static const char *const plant[3] = {"plant.kf", "plant.r", "plant.l"};
+    static const char *const ctl[3] = {"control.kf", "control.r", "control.l"};
+    int k = strcmp(name, "kf") == 0 ? 0 : strcmp(name, "r") == 0 ? 1 : 2;
+    keys[n] = plant[k];
+    values[n++] = v;
+    keys[n] = ctl[k];
+    values[n++] = v;
+    return n;
+}
+
+int vc_fit_design_keys(const vc_fit_result *r, const char *keys[VC_FIT_MAX_DESIGN_KEYS],
+                       double values[VC_FIT_MAX_DESIGN_KEYS])
 {
     int n = 0;
     const vc_fit_param *p;
@@ -24,34 +41,26 @@ int vc_fit_design_keys(const vc_fit_result *r, const char *keys[3], double value
         return 0;
     switch (r->kind) {
     case VC_FIT_KF:
-        if ((p = vc_fit_param_get(r, "Kf"))) {
-            keys[n] = "plant.kf";
-            values[n++] = p->value;
-        }
+        if ((p = vc_fit_param_get(r, "Kf")))
+            n = add_pair("kf", p->value, keys, values, n);
         break;
     case VC_FIT_R:
         p = vc_fit_param_get(r, "R_20degC");
         if (!p)
             p = vc_fit_param_get(r, "R");
-        if (p) {
-            keys[n] = "plant.r";
-            values[n++] = p->value;
-        }
+        if (p)
+            n = add_pair("r", p->value, keys, values, n);
         break;
     case VC_FIT_L:
-        if ((p = vc_fit_param_get(r, "L"))) {
-            keys[n] = "plant.l";
-            values[n++] = p->value;
-        }
+        if ((p = vc_fit_param_get(r, "L")))
+            n = add_pair("l", p->value, keys, values, n);
         break;
     case VC_FIT_DYNAMIC: {
         static const char *const names[3] = {"R", "L", "Kf"};
-        static const char *const dkeys[3] = {"plant.r", "plant.l", "plant.kf"};
+        static const char *const dkeys[3] = {"r", "l", "kf"};
         for (int i = 0; i < 3; i++)
-            if ((p = vc_fit_param_get(r, names[i]))) {
-                keys[n] = dkeys[i];
-                values[n++] = p->value;
-            }
+            if ((p = vc_fit_param_get(r, names[i])))
+                n = add_pair(dkeys[i], p->value, keys, values, n);
         break;
     }
     case VC_FIT_KFX:

@@ -8,10 +8,12 @@
  * closed form i = sum_k A_k/|Z_k| sin(w_k t + phi_k - atan2(w_k L, R)) + C exp(-t R/L).
  *
  * Used two ways: test_fit.c includes this file for the generator functions, and
+ *   make
  *   cc -DVC_GEN_BENCH_MAIN -Isrc -I. tests/tools/gen_bench.c build/libvcoil.a \
  *      $(pkg-config --cflags --libs gsl inih libcjson plplot) -lm -o build/gen_bench
  *   build/gen_bench data/bench
- * rewrites the sample records (test_fit checks that they match this generator). */
+ * rewrites the sample records; test_fit (test_samples_match_generator) writes them
+ * again into a temporary folder and checks that the bytes are the same. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -249,20 +251,45 @@ static int gb_hall(gsl_rng *g, int n, int fast, double sigma_U, double sigma_m, 
     return 0;
 }
 
-#ifdef VC_GEN_BENCH_MAIN
+/* hall_linear: an ideal pair U = 2.5 V +- a (x - x0), a = 100 V/m, for which eq. 2 is
+ * exact: s = U_f^2 - U_r^2 = 10 a (x - x0), so k = 1 / (10 a) = 1e-3 m/V^2 and the
+ * offset is x0; a slow sweep of n points over -6..6 mm. */
+static const double GB_HALL_K = 1e-3;
+static int gb_hall_linear(gsl_rng *g, int n, double x0_m, double sigma_U, double sigma_m,
+                          gb_record *r)
+{
+    if (gb_alloc(r, n, 3))
+        return -1;
+    r->names[0] = "x_m";
+    r->names[1] = "U_front_V";
+    r->names[2] = "U_rear_V";
+    const double a = 0.1 / GB_HALL_K;
+    for (int j = 0; j < n; j++) {
+        double x = -6e-3 + 12e-3 * j / (n - 1);
+        r->d[3 * j] = x + gsl_ran_gaussian(g, sigma_m);
+        r->d[3 * j + 1] = 2.5 + a * (x - x0_m) + gsl_ran_gaussian(g, sigma_U);
+        r->d[3 * j + 2] = 2.5 - a * (x - x0_m) + gsl_ran_gaussian(g, sigma_U);
+    }
+    return 0;
+}
+
+/* One sample file: its description, then how to make it again. */
 static int gb_write(const char *dir, const char *name, const char *comment, const gb_record *r)
 {
-    char path[1024];
+    char path[1024], text[1024];
     snprintf(path, sizeof path, "%s/%s", dir, name);
+    snprintf(text, sizeof text,
+             "%s\nmade by tests/tools/gen_bench.c (see its first comment for the command); "
+             "do not edit",
+             comment);
     vc_error err;
     vc_error_clear(&err);
-    if (vc_csv_write(path, comment, r->names, r->ncol, r->d, r->n, &err) != VC_OK) {
+    if (vc_csv_write(path, text, r->names, r->ncol, r->d, r->n, &err) != VC_OK) {
         fprintf(stderr, "gen_bench: %s: %s\n", path, err.msg);
         return -1;
     }
     return 0;
 }
-#endif
 
 /* The sample records: file name, seed and how each is made. */
 static int gb_sample(int which, gb_record *r, const char **name, const char **comment)
