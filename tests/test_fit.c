@@ -318,7 +318,7 @@ static void test_coverage_l(void **state)
     gsl_rng_free(g);
 }
 
-/* The dynamic fit's intervals (corrected least squares with the HAC sandwich), at the
+/* The dynamic fit's intervals (corrected least squares, sensor-noise covariance), at the
  * sample record's noise and at the design's Hall noise of 10 um (23 kHz). */
 static void test_coverage_dynamic(void **state)
 {
@@ -579,17 +579,11 @@ static void test_hall(void **state)
      * map of s removes */
     /* an ideal linear pair: k and x0 recovered within their intervals, and the linear
      * map's deviation is only the noise (5 um of laser noise is 0.04 % of 12 mm) */
-    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(g, 5);
-    gb_record rec = {0};
-    gb_hall_linear(g, 121, -0.4e-3, 2e-3, 5e-6, &rec);
-    r = fit_rec(VC_FIT_HALL, &rec, &o);
+    r = fit_file(VC_FIT_HALL, "data/bench/hall_ideal.csv", &o);
     assert_covers(r, "k", GB_HALL_K);
-    assert_covers(r, "x0", -0.4e-3);
+    assert_covers(r, "x0", 0.2e-3);
     assert_true(r->hall.max_dev_pct < 0.5);
     vc_fit_result_free(&r);
-    gb_free(&rec);
-    gsl_rng_free(g);
     r = fit_file(VC_FIT_HALL, "data/bench/hall_fast.csv", &o);
     assert_true(r->hall.max_dev_pct > 6.0 && r->hall.max_dev_pct < 10.0);
     assert_true(r->hall.max_dev_hi_pct > 5.0);

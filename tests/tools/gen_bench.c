@@ -352,13 +352,20 @@ static int gb_sample(int which, gb_record *r, const char **name, const char **co
                    "seed 1007";
         rc = gb_dynamic(g, t, 1500, 1e4, 10e-3, 0.5e-3, 1e-6, 1, r);
         break;
+    case 8:
+        *name = "hall_ideal.csv";
+        *comment = "an ideal linear Hall pair against the laser, slow sweep; synthetic: "
+                   "U = 2.5 V +- 100 (x - 0.2 mm), so k = 1 mm/V^2 and x0 = 0.2 mm exactly, "
+                   "noise 2 mV and 5 um; seed 1008";
+        rc = gb_hall_linear(g, 121, 0.2e-3, 2e-3, 5e-6, r);
+        break;
     default: break;
     }
     gsl_rng_free(g);
     return rc;
 }
 
-enum { GB_N_SAMPLES = 8 };
+enum { GB_N_SAMPLES = 9 };
 
 #ifdef VC_GEN_BENCH_MAIN
 int main(int argc, char **argv)
