@@ -344,24 +344,17 @@ static cJSON *result_json(const char *path, const vc_fit_result *r, double conf)
     return o;
 }
 
-static int cmp_by_x(const void *a, const void *b, const double *x)
-{
-    double u = x[*(const int *)a], v = x[*(const int *)b];
-    return (u > v) - (u < v);
-}
+/* A row's abscissa with its index, so qsort (which takes no user pointer) can order
+ * rows by x: hall records follow the movement back and forth. */
+typedef struct {
+    double x;
+    int row;
+} x_row;
 
-/* Insertion sort of row indices by abscissa (qsort has no user pointer in C11);
- * only hall records, whose rows follow the movement back and forth, need it. */
-static void sort_by_x(int *idx, int n, const double *x)
+static int cmp_x_row(const void *a, const void *b)
 {
-    for (int i = 1; i < n; i++) {
-        int v = idx[i], j = i - 1;
-        while (j >= 0 && cmp_by_x(&idx[j], &v, x) > 0) {
-            idx[j + 1] = idx[j];
-            j--;
-        }
-        idx[j + 1] = v;
-    }
+    double u = ((const x_row *)a)->x, v = ((const x_row *)b)->x;
+    return (u > v) - (u < v);
 }
 
 /* Data, fit, outliers; residuals (hall: deviations of both maps in % of range).
@@ -385,7 +378,7 @@ static int plot_result(const char *png, const char *path, const vc_fit_result *r
     }
     size_t nn = (size_t)(n > 0 ? n : 1);
     double *buf = malloc(sizeof(double) * nn * 13);
-    int *idx = malloc(sizeof(int) * nn);
+    x_row *idx = malloc(sizeof(x_row) * nn);
     if (!buf || !idx) {
         free(buf);
         free(idx);
@@ -435,12 +428,12 @@ static int plot_result(const char *png, const char *path, const vc_fit_result *r
     const double *fx = x, *fy = f, *fy2 = f2;
     if (hall) {
         for (int j = 0; j < n; j++)
-            idx[j] = j;
-        sort_by_x(idx, n, x);
+            idx[j] = (x_row){x[j], j};
+        qsort(idx, (size_t)n, sizeof idx[0], cmp_x_row);
         for (int j = 0; j < n; j++) {
-            sx[j] = x[idx[j]];
-            sf[j] = f[idx[j]];
-            sf2[j] = r->yfit2 ? f2[idx[j]] : 0.0;
+            sx[j] = idx[j].x;
+            sf[j] = f[idx[j].row];
+            sf2[j] = r->yfit2 ? f2[idx[j].row] : 0.0;
         }
         fx = sx;
         fy = sf;
