@@ -406,6 +406,36 @@ static void test_coverage_hall(void **state)
     gsl_rng_free(g);
 }
 
+/* fit compare: Kf from force and from back-EMF are the same constant, so the interval
+ * of their difference covers 0 (and the two agree) in about 95 % of repetitions. */
+static void test_coverage_compare(void **state)
+{
+    (void)state;
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(g, 47);
+    vc_fit_options o;
+    vc_fit_options_default(&o);
+    int hit = 0, agree = 0;
+    for (int rep = 0; rep < REPS; rep++) {
+        gb_record rk = {0}, rd = {0};
+        gb_kf(g, &GB_PAPER, 31, 0.15, 1, &rk);
+        gb_dynamic(g, &GB_PAPER, 2000, 1e4, 10e-3, 0.5e-3, 1e-6, 0, &rd);
+        vc_fit_result *a = fit_rec(VC_FIT_KF, &rk, &o), *b = fit_rec(VC_FIT_DYNAMIC, &rd, &o);
+        vc_fit_comparison c;
+        vc_fit_compare(vc_fit_param_get(a, "Kf"), vc_fit_param_get(b, "Kf"), 0.95, &c);
+        hit += c.lo <= 0.0 && 0.0 <= c.hi;
+        agree += c.agree;
+        vc_fit_result_free(&a);
+        vc_fit_result_free(&b);
+        gb_free(&rk);
+        gb_free(&rd);
+    }
+    check_rate("compare diff", hit, REPS);
+    /* the test and the interval are the same statement */
+    assert_int_equal(agree, hit);
+    gsl_rng_free(g);
+}
+
 /* ---- outliers ---- */
 
 static void test_outliers_kf(void **state)
@@ -871,6 +901,7 @@ int main(void)
         cmocka_unit_test(test_coverage_dynamic),
         cmocka_unit_test(test_coverage_kfx),
         cmocka_unit_test(test_coverage_hall),
+        cmocka_unit_test(test_coverage_compare),
         cmocka_unit_test(test_outliers_kf),
         cmocka_unit_test(test_dynamic_conditioning),
         cmocka_unit_test(test_filter_identity),
