@@ -293,14 +293,17 @@ static vc_dual fact_peak(const sz_state *st, const sz_profile *q)
     return vc_dual_abs(f_act(st, q, best));
 }
 
-/* V = R i + L di/dt + Kf v with i = F_act / Kf (eq. 4), largest |V| over the samples. */
+/* V = R i + L di/dt + Kf u with i = F_act / Kf (eq. 4), largest |V| over the samples.
+ * u is the velocity along the force; the profile's v is along the press and F_act
+ * pushes against it (profiles.h), so u = -v: a coil resisting a press brakes
+ * (the paper's 3.2 "braking mode", V and i of opposite sign). */
 static vc_dual voltage(const sz_state *st, const sz_profile *q, int i)
 {
     vc_dual fa = f_act(st, q, i);
     vc_dual dfa = vc_dual_sub(vc_dual_const(q->dF[i]), vc_dual_scale(st->m, q->dG[i]));
     vc_dual Ri = vc_dual_div(vc_dual_mul(st->R, fa), st->Kf);
     vc_dual Ldi = vc_dual_div(vc_dual_mul(st->L, dfa), st->Kf);
-    return vc_dual_add(vc_dual_add(Ri, Ldi), vc_dual_scale(st->Kf, q->v[i]));
+    return vc_dual_sub(vc_dual_add(Ri, Ldi), vc_dual_scale(st->Kf, q->v[i]));
 }
 
 static vc_dual voltage_peak(const sz_state *st, const sz_profile *q)
@@ -309,7 +312,7 @@ static vc_dual voltage_peak(const sz_state *st, const sz_profile *q)
     double bv = -1;
     double rk = st->R.v / st->Kf.v, lk = st->L.v / st->Kf.v, m = st->m.v;
     for (int i = 0; i < q->n; i++) {
-        double V = rk * (q->F[i] - m * q->G[i]) + lk * (q->dF[i] - m * q->dG[i]) + st->Kf.v * q->v[i];
+        double V = rk * (q->F[i] - m * q->G[i]) + lk * (q->dF[i] - m * q->dG[i]) - st->Kf.v * q->v[i];
         if (fabs(V) > bv) {
             bv = fabs(V);
             best = i;

@@ -74,8 +74,9 @@ vc_status vc_wire_eval(const vc_sizing *s, double h_b_m, double l_b_m, double d_
         double Q = q->IFF - 2 * m * q->IFG + m * m * q->IGG; /* integral of F_act^2 */
         for (int i = 0; i < q->n; i++) {
             double fa = q->F[i] - m * q->G[i], dfa = q->dF[i] - m * q->dG[i];
-            /* eq. (4) with i = F_act / Kf (eq. 5) */
-            double V = R * fa / Kf + L * dfa / Kf + Kf * q->v[i];
+            /* eq. (4) with i = F_act / Kf (eq. 5); back-EMF -Kf v because v is along
+             * the press and the force against it (see voltage() in sizing.c) */
+            double V = R * fa / Kf + L * dfa / Kf - Kf * q->v[i];
             Vp = fmax(Vp, fabs(V));
             Ip = fmax(Ip, fabs(fa) / Kf);
             jpk = fmax(jpk, fabs(fa) / den);

@@ -357,6 +357,36 @@ static void test_rate_window(void **state)
     }
 }
 
+/* The back-EMF brakes: a coil pushing up (F > 0) on a key going down (v > 0) sees
+ * V = R F / Kf - Kf v (eq. 4 with the velocity along the force, -v), smaller than
+ * the resistive drop alone; the wrong sign would give R F / Kf + Kf v. */
+static void test_back_emf_brakes(void **state)
+{
+    (void)state;
+    enum { N = 501 };
+    static double t[N], F[N], v[N], zero[N];
+    for (int i = 0; i < N; i++) {
+        t[i] = i * 1e-4;
+        F[i] = 10.0;
+        v[i] = 0.1;
+        zero[i] = 0;
+    }
+    vc_sizing_profile sp = {"press", N, t, F, zero, v, 1};
+    vc_actuator_params p = params(0.014);
+    vc_sizing_limits l = limits();
+    l.g_m_per_s2 = 0;
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    vc_wire_choice w;
+    assert_int_equal(vc_wire_eval(s, 0.0198, 0.0021, 0.33e-3, 0.368e-3, 218, 15, 2, 0, &w, &err), VC_OK);
+    double expect = fabs(w.R_ohm * 10 / w.Kf_N_per_A - w.Kf_N_per_A * 0.1);
+    if (vc_test_reldiff(w.V_peak_V, expect) > 1e-12)
+        fail_msg("V_peak %.10g, expected %.10g (R i %.4g, Kf v %.4g)", w.V_peak_V, expect,
+                 w.R_ohm * 10 / w.Kf_N_per_A, w.Kf_N_per_A * 0.1);
+    vc_sizing_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -366,6 +396,7 @@ int main(void)
         cmocka_unit_test(test_infeasible),
         cmocka_unit_test(test_wire),
         cmocka_unit_test(test_rate_window),
+        cmocka_unit_test(test_back_emf_brakes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
