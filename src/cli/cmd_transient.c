@@ -106,10 +106,13 @@ static int on_opt(const char *name, const char *value, void *user)
     return 0;
 }
 
-/* Worst-case and mean wall time of vc_fw_update on this machine: the recorded trace
- * replayed `reps` times through a fresh loop (CLOCK_MONOTONIC around each update). */
+/* Wall time of vc_fw_update on this machine: the recorded trace replayed `reps` times
+ * through a fresh loop (CLOCK_MONOTONIC around each update). The worst case is the
+ * largest over updates of each update's fastest replay, so a preemption of the host
+ * process (which a microcontroller does not have) does not count as computation; the
+ * raw worst is reported beside it, and the mean is over the same fastest replays. */
 typedef struct {
-    double worst_s, mean_s, sample_mean_s;
+    double worst_s, worst_raw_s, mean_s, sample_mean_s;
 } fw_timing;
 
 static double replay_fmod(double t, double x, double v, double a, void *user)
@@ -132,14 +135,20 @@ static void time_loop(const vc_fw_params *fwp, const vc_tran_result *r, int reps
 {
     memset(tm, 0, sizeof *tm);
     vc_fw *fwm = malloc(sizeof *fwm);
-    if (!fwm)
+    double *best = malloc((size_t)(r->n_updates > 0 ? r->n_updates : 1) * sizeof(double));
+    if (!fwm || !best) {
+        free(fwm);
+        free(best);
         return;
-    double worst = 0, sum = 0, ssum = 0;
-    long nu = 0, ns = 0;
+    }
+    for (int k = 0; k < r->n_updates; k++)
+        best[k] = INFINITY;
+    double raw = 0, sum = 0, ssum = 0;
+    long ns = 0;
     for (int rep = 0; rep < reps; rep++) {
         vc_fw_init(fwm, fwp);
         double t_s0 = now_s();
-        long ns0 = 0;
+        int ku = 0;
         for (int e = 0; e < r->n_events; e++) {
             const vc_tran_event *ev = &r->events[e];
             if (ev->kind == 2) {
@@ -148,24 +157,35 @@ static void time_loop(const vc_fw_params *fwp, const vc_tran_result *r, int reps
                 volatile double u = vc_fw_update(fwm, ev->t, replay_fmod, &F, NULL);
                 double dt = now_s() - t1;
                 (void)u;
-                if (dt > worst)
-                    worst = dt;
+                if (dt > raw)
+                    raw = dt;
+                if (ku < r->n_updates && dt < best[ku])
+                    best[ku] = dt;
+                ku++;
                 sum += dt;
-                nu++;
             } else {
                 if (ev->kind == 0)
                     vc_fw_sample(fwm, ev->a, ev->b);
                 else
                     vc_fw_sample_position(fwm, ev->x);
-                ns0++;
+                ns++;
             }
         }
         ssum += now_s() - t_s0;
-        ns += ns0;
     }
+    double worst = 0, bsum = 0;
+    int nb = 0;
+    for (int k = 0; k < r->n_updates; k++)
+        if (isfinite(best[k])) {
+            worst = best[k] > worst ? best[k] : worst;
+            bsum += best[k];
+            nb++;
+        }
     free(fwm);
+    free(best);
     tm->worst_s = worst;
-    tm->mean_s = nu ? sum / nu : 0;
+    tm->worst_raw_s = raw;
+    tm->mean_s = nb ? bsum / nb : 0;
     tm->sample_mean_s = ns ? (ssum - sum) / ns : 0;
 }
 
@@ -186,9 +206,9 @@ static vc_status write_trace(const char *path, const vc_tran_result *r, const ch
 
 static vc_status write_csv(const char *path, const vc_tran_result *r, vc_error *err)
 {
-    enum { NC = 11 };
-    const char *names[NC] = {"t_s", "i_A", "V_V", "V_R_V", "V_L_V", "V_emf_V", "F_target_N",
-                             "F_delivered_N", "F_error_N", "j_A_per_m2", "T_K"};
+    enum { NC = 12 };
+    const char *names[NC] = {"t_s", "i_A", "V_V", "V_R_V", "V_L_V", "V_emf_V", "F_mod_N",
+                             "F_target_N", "F_delivered_N", "F_error_N", "j_A_per_m2", "T_K"};
     double *rows = malloc((size_t)r->n * NC * sizeof(double));
     if (!rows)
         return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
@@ -200,11 +220,12 @@ static vc_status write_csv(const char *path, const vc_tran_result *r, vc_error *
         w[3] = r->V_R_V[k];
         w[4] = r->V_L_V[k];
         w[5] = r->V_emf_V[k];
-        w[6] = r->F_target_N[k];
-        w[7] = r->F_del_N[k];
-        w[8] = r->F_del_N[k] - r->F_target_N[k];
-        w[9] = r->j_A_per_m2[k];
-        w[10] = r->T_K[k];
+        w[6] = r->F_mod_N[k];
+        w[7] = r->F_target_N[k];
+        w[8] = r->F_del_N[k];
+        w[9] = r->F_del_N[k] - r->F_target_N[k];
+        w[10] = r->j_A_per_m2[k];
+        w[11] = r->T_K[k];
     }
     vc_status st = vc_csv_write(path, "vcoil transient: voltage terms are means over [t_k, t_k+1]",
                                 names, NC, rows, r->n, err);
@@ -229,28 +250,31 @@ static vc_status write_plots(const char *prefix, const vc_tran_result *r, const 
     char path[1024], t2[256];
     vc_status st;
     vc_figure fig = {t2, "t (ms)", 0, 0, 0};
-    /* Fig. 12: voltage decomposition (eq. 4) */
+    /* Fig. 12: voltage decomposition (eq. 4); colours far apart (plot.c's cmap0) */
     vc_series sv[4] = {{"V (bridge mean)", tms, r->V_V, n, VC_LINE_SOLID, 1},
-                       {"R i", tms, r->V_R_V, n, VC_LINE_SOLID, 3},
-                       {"L di/dt", tms, r->V_L_V, n, VC_LINE_SOLID, 9},
+                       {"R i", tms, r->V_R_V, n, VC_LINE_SOLID, 4},
+                       {"L di/dt", tms, r->V_L_V, n, VC_LINE_SOLID, 3},
                        {"Kf v", tms, r->V_emf_V, n, VC_LINE_DASHED, 2}};
     vc_panel pv = {"voltage (V)", sv, 4, 0};
     snprintf(t2, sizeof t2, "%s: voltage terms of eq. 4 (Fig. 12)", title);
     snprintf(path, sizeof path, "%s_voltage.png", prefix);
     if ((st = vc_plot_panels(path, &fig, &pv, 1, err)) != VC_OK)
         goto done;
-    /* Fig. 13: target and delivered force, and the error */
-    vc_series sf[2] = {{"F_act target (eq. 8)", tms, r->F_target_N, n, VC_LINE_SOLID, 1},
-                       {"delivered Kf i", tms, r->F_del_N, n, VC_LINE_DASHED, 9}};
-    vc_series se[1] = {{"delivered - target", tms, err_N, n, VC_LINE_SOLID, 3}};
-    vc_panel pf[2] = {{"force (N)", sf, 2, 0}, {"error (N)", se, 1, 0}};
+    /* Fig. 13: the profile's F_mod (the paper's red curve), the actuator's target
+     * F_act of eq. 8 (its blue one: the gap is the coil's own dynamics) and what the
+     * loop delivered; below, delivered - target */
+    vc_series sf[3] = {{"F_mod (profile)", tms, r->F_mod_N, n, VC_LINE_SOLID, 2},
+                       {"F_act target (eq. 8)", tms, r->F_target_N, n, VC_LINE_SOLID, 1},
+                       {"delivered Kf i", tms, r->F_del_N, n, VC_LINE_DASHED, 3}};
+    vc_series se[1] = {{"delivered - target", tms, err_N, n, VC_LINE_SOLID, 1}};
+    vc_panel pf[2] = {{"force (N)", sf, 3, 0}, {"error (N)", se, 1, 0}};
     snprintf(t2, sizeof t2, "%s: target and delivered force (Fig. 13)", title);
     snprintf(path, sizeof path, "%s_force.png", prefix);
     if ((st = vc_plot_panels(path, &fig, pf, 2, err)) != VC_OK)
         goto done;
     /* Fig. 14: bundle current density and its RMS */
     vc_series sj[2] = {{"j = N i / (h_b l_b)", tms, jmm, n, VC_LINE_SOLID, 1},
-                       {"RMS over the profile", tms, jrms, n, VC_LINE_DASHED, 3}};
+                       {"RMS over the profile", tms, jrms, n, VC_LINE_DASHED, 2}};
     vc_panel pj = {"j (A/mm2)", sj, 2, 0};
     snprintf(t2, sizeof t2, "%s: coil current density (Fig. 14)", title);
     snprintf(path, sizeof path, "%s_j.png", prefix);
@@ -292,6 +316,7 @@ static cJSON *result_json(const vc_tran_result *r, const vc_fw_params *fw, const
     vc_cli_json_num(j, "energy_residual_J", r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J);
     if (tm) {
         vc_cli_json_num(j, "update_time_worst_s", tm->worst_s);
+        vc_cli_json_num(j, "update_time_worst_raw_s", tm->worst_raw_s);
         vc_cli_json_num(j, "update_time_mean_s", tm->mean_s);
         vc_cli_json_num(j, "sample_time_mean_s", tm->sample_mean_s);
     }
@@ -343,8 +368,9 @@ static void print_human(FILE *fp, const char *design, const char *profile, const
             r->E_in_J, r->E_joule_J, r->E_mech_J, r->dE_mag_J,
             r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J);
     if (tm)
-        fprintf(fp, "  loop time   %.3g us worst, %.3g us mean per update; %.3g us per sample (this machine)\n",
-                tm->worst_s * 1e6, tm->mean_s * 1e6, tm->sample_mean_s * 1e6);
+        fprintf(fp, "  loop time   %.3g us worst, %.3g us mean per update, %.3g us per sample (this machine;\n"
+                    "              worst of each update's fastest of 20 replays; %.3g us with preemption)\n",
+                tm->worst_s * 1e6, tm->mean_s * 1e6, tm->sample_mean_s * 1e6, tm->worst_raw_s * 1e6);
     if (r->pass) {
         fprintf(fp, "  checks      pass\n");
     } else {
@@ -424,7 +450,9 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "key", key);
     cJSON *rows = cJSON_AddArrayToObject(root, "rows");
-    int rc = VC_EXIT_OK;
+    cJSON *passing = cJSON_AddArrayToObject(root, "passing");
+    char plist[1024] = "";
+    int n_pass = 0, rc = VC_EXIT_OK;
     for (int s = 0; s < steps; s++) {
         double v = steps == 1 ? from : from + (to - from) * s / (steps - 1);
         if (is_int)
@@ -469,8 +497,17 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
         cJSON *res = result_json(r, &fw, &pl, NULL);
         cJSON_AddItemToObject(row, "result", res);
         cJSON_AddItemToArray(rows, row);
+        if (r->pass) {
+            char one[40];
+            snprintf(one, sizeof one, " %.6g", v);
+            strncat(plist, one, sizeof plist - strlen(plist) - 1);
+            cJSON_AddItemToArray(passing, cJSON_CreateNumber(v));
+            n_pass++;
+        }
         vc_tran_result_free(&r);
     }
+    if (!rc)
+        fprintf(hp, "passing %s (%d of %d):%s\n", sdot + 1, n_pass, steps, n_pass ? plist : " none");
     if (rc) {
         cJSON_Delete(root);
         return rc;

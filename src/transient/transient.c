@@ -43,7 +43,7 @@ void vc_tran_result_free(vc_tran_result **r)
     if (!r || !*r)
         return;
     vc_tran_result *q = *r;
-    double *arrays[] = {q->t_s, q->i_A, q->F_target_N, q->F_del_N, q->j_A_per_m2, q->T_K,
+    double *arrays[] = {q->t_s, q->i_A, q->F_mod_N, q->F_target_N, q->F_del_N, q->j_A_per_m2, q->T_K,
                         q->V_V, q->V_R_V, q->V_L_V, q->V_emf_V};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++)
         free(arrays[k]);
@@ -179,6 +179,7 @@ static void record_knot(sim *S, int k)
     vc_tran_result *r = S->r;
     r->i_A[k] = S->i;
     r->F_del_N[k] = p->kf_N_per_A * S->i;
+    r->F_mod_N[k] = pr->F_N[k];
     r->F_target_N[k] = pr->F_N[k] - p->mass_kg * (pr->a_m_per_s2[k] + p->g_m_per_s2); /* eq. 8 */
     r->j_A_per_m2[k] = p->turns * S->i / p->bundle_area_m2;
     r->T_K[k] = S->T;
@@ -420,7 +421,7 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
         goto nomem;
     int n = prof->n;
     r->n = n;
-    double **arrays[] = {&r->t_s, &r->i_A, &r->F_target_N, &r->F_del_N, &r->j_A_per_m2,
+    double **arrays[] = {&r->t_s, &r->i_A, &r->F_mod_N, &r->F_target_N, &r->F_del_N, &r->j_A_per_m2,
                          &r->T_K, &r->V_V, &r->V_R_V, &r->V_L_V, &r->V_emf_V};
     for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++)
         if (!(*arrays[a] = calloc((size_t)n, sizeof(double))))

@@ -84,10 +84,11 @@ typedef struct {
 enum { VC_TRAN_MAX_CHECKS = 8 };
 
 typedef struct {
-    /* series on the profile's samples (n); the voltage terms are means over
-     * [t_k, t_k+1] (the last repeats), and V = Ri + L di/dt + Kf v holds exactly */
+    /* series on the profile's samples (n); F_mod is the profile's force, F_target
+     * = F_mod - m (a + g) (eq. 8); the voltage terms are means over [t_k, t_k+1]
+     * (the last repeats), and V = Ri + L di/dt + Kf v holds exactly */
     int n;
-    double *t_s, *i_A, *F_target_N, *F_del_N, *j_A_per_m2, *T_K;
+    double *t_s, *i_A, *F_mod_N, *F_target_N, *F_del_N, *j_A_per_m2, *T_K;
     double *V_V, *V_R_V, *V_L_V, *V_emf_V;
     /* figures */
     double duration_s;
