@@ -3,7 +3,9 @@
  * `cc` against only that header and src/control/vc_fw.c (no -lm), it reads back every
  * parameter bit for bit, and it replays a simulator trace (sensor ADC counts with
  * noise, F_mod per update) giving every PWM command bit for bit. A single-precision
- * build (VC_FW_REAL=float) stays within 1e-3 of the commands. */
+ * build (VC_FW_REAL=float) stays within 1e-3 of the commands. The same through the
+ * command line on the shipped double-blow profile, and a one-ulp change of a header
+ * value is caught. */
 #define _DEFAULT_SOURCE
 #include <setjmp.h>
 #include <stdarg.h>
@@ -22,7 +24,7 @@
 #include "core/fileio.h"
 #include "testutil.h"
 
-/* The command under test, linked from its sources (main.c does not list it yet). */
+/* The command under test, compiled in from its sources (libvcoil.a holds no CLI code). */
 #include "cli/cli_common.c"
 #include "cli/cmd_firmware.c"
 
@@ -186,6 +188,102 @@ static void test_header_round_trip_kalman(void **state)
     round_trip("--filter=kalman", VC_FW_FILTER_KALMAN, 2, 0);
 }
 
+/* Copy header `in` to `out` with the value of `name` moved by one ulp (upward). */
+static void mutate_header(const char *in, const char *out, const char *name)
+{
+    FILE *fi = fopen(in, "r"), *fo = fopen(out, "w");
+    assert_non_null(fi);
+    assert_non_null(fo);
+    char line[1024], def[128];
+    snprintf(def, sizeof def, "#define %s ", name);
+    int done = 0;
+    while (fgets(line, sizeof line, fi)) {
+        if (!done && strncmp(line, def, strlen(def)) == 0) {
+            double v = strtod(line + strlen(def), NULL);
+            fprintf(fo, "#define %s %.17g\n", name, nextafter(v, INFINITY));
+            done = 1;
+        } else {
+            fputs(line, fo);
+        }
+    }
+    fclose(fi);
+    fclose(fo);
+    assert_true(done);
+}
+
+/* End to end through the command line on a shipped profile: `vcoil transient
+ * --trace` on the double-blow profile, `vcoil firmware` for the header, the host build
+ * replays the trace with every command equal bit for bit. Then the same replay with one
+ * coefficient moved by one ulp (R, and separately the ZOH factor E) must disagree on
+ * some commands (about half: the others round to the same double), so the comparison
+ * sees the last bit of a parameter. */
+static void test_host_replays_cli_trace(void **state)
+{
+    (void)state;
+    char hdir[300], mdir[2][300], header[400], trace[400], cmd[4096], *out = NULL, *errs = NULL;
+    snprintf(hdir, sizeof hdir, "%s/cli", dir);
+    snprintf(header, sizeof header, "%s/actuator_params.h", hdir);
+    snprintf(trace, sizeof trace, "%s/db_trace.txt", dir);
+    const char *muts[2] = {"VC_FW_R_OHM", "VC_FW_ZOH_E"};
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s' '%s/m0' '%s/m1' && %s firmware " DESIGN " -o '%s' && "
+             "%s transient " DESIGN " --profile data/profiles/double-blow.csv --trace '%s'",
+             hdir, dir, dir, vc_test_vcoil(), header, vc_test_vcoil(), trace);
+    int rc = vc_test_run(cmd, &out, &errs);
+    if (rc != 0)
+        print_message("%s\n", errs ? errs : "");
+    assert_int_equal(rc, 0);
+    free(out);
+    free(errs);
+    char hm[2][700];
+    for (int m = 0; m < 2; m++) {
+        snprintf(mdir[m], sizeof mdir[m], "%s/m%d", dir, m);
+        snprintf(hm[m], sizeof hm[m], "%s/actuator_params.h", mdir[m]);
+        mutate_header(header, hm[m], muts[m]);
+    }
+    /* updates in the trace: its U lines */
+    FILE *fp = fopen(trace, "r");
+    assert_non_null(fp);
+    char line[512];
+    int n_u = 0;
+    while (fgets(line, sizeof line, fp))
+        n_u += line[0] == 'U';
+    fclose(fp);
+    assert_true(n_u >= 500); /* 0.5 s at 1 kHz */
+    const char *cc = "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Werror -Isrc/control "
+                     "tests/firmware/fw_host.c src/control/vc_fw.c";
+    snprintf(cmd, sizeof cmd, "%s -I'%s' -o '%s/fw_host' & %s -I'%s' -o '%s/fw_host' & "
+             "%s -I'%s' -o '%s/fw_host'; a=$?; wait; [ $a -eq 0 ] && [ -x '%s/fw_host' ] && "
+             "[ -x '%s/fw_host' ] && [ -x '%s/fw_host' ]",
+             cc, hdir, hdir, cc, mdir[0], mdir[0], cc, mdir[1], mdir[1], hdir, mdir[0], mdir[1]);
+    rc = vc_test_run(cmd, &out, &errs);
+    if (rc != 0)
+        print_message("host build failed:\n%s\n", errs ? errs : "");
+    assert_int_equal(rc, 0);
+    free(out);
+    free(errs);
+    snprintf(cmd, sizeof cmd, "'%s/fw_host' '%s'", hdir, trace);
+    rc = vc_test_run(cmd, &out, &errs);
+    print_message("double-blow via the CLI: host replay %s", out);
+    assert_int_equal(rc, 0);
+    char expect[64];
+    snprintf(expect, sizeof expect, "updates %d mismatches 0 max_diff 0\n", n_u);
+    assert_string_equal(out, expect);
+    free(out);
+    free(errs);
+    for (int m = 0; m < 2; m++) {
+        snprintf(cmd, sizeof cmd, "'%s/fw_host' '%s'", mdir[m], trace);
+        rc = vc_test_run(cmd, &out, &errs);
+        print_message("%s + 1 ulp: %s", muts[m], out);
+        assert_int_equal(rc, 1);
+        long nu = 0, nm = 0;
+        assert_int_equal(sscanf(out, "updates %ld mismatches %ld", &nu, &nm), 2);
+        assert_int_equal(nu, n_u);
+        assert_true(nm > n_u / 10); /* one ulp moves the rounded command in about half */
+        free(out);
+        free(errs);
+    }
+}
+
 /* The header is written atomically and never over the command's input. */
 static void test_firmware_refuses_input(void **state)
 {
@@ -210,6 +308,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_header_round_trip_regression),
         cmocka_unit_test(test_header_round_trip_kalman),
+        cmocka_unit_test(test_host_replays_cli_trace),
         cmocka_unit_test(test_firmware_refuses_input),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

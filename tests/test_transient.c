@@ -82,7 +82,8 @@ static void perfect(vc_tran_params *p, vc_fw_params *fw)
 
 /* 1. The RL step: constant voltage against i = V/R + (i0 - V/R) e^{-t/tau} over
  * h/tau from 1e-4 to 10 (1e-13 relative: a few ulps of the exponential); with a
- * linear back-EMF, (a) two half steps equal one step (semigroup, 1e-13), (b) the
+ * linear back-EMF, against the convolution integral (1e-12 of the terms' size),
+ * and (a) two half steps equal one step (semigroup, 1e-13), (b) the
  * ODE holds at the end point (centred difference, 1e-7 relative: the difference's
  * truncation), (c) the integrals equal Simpson sums of the closed form (1e-11). */
 static void test_rl_step_closed_form(void **state)
@@ -96,6 +97,15 @@ static void test_rl_step_closed_form(void **state)
         assert_true(fabs(got - ref) <= 1e-13 * fabs(ref) + 1e-16);
     }
     double kf = 35.72, v0 = 0.3, s = -40.0, h = 2e-4;
+    /* with the back-EMF ramp, against the convolution form of the solution (derived
+     * apart from the code's): i(h) = i0 E + (V - Kf v0)(1 - E)/R - Kf s (h - tau (1 - E))/R,
+     * E = e^{-h/tau}, from int_0^h t e^{-(h - t)/tau} dt = tau h - tau^2 (1 - E) */
+    for (double x = 1e-3; x <= 10.0; x *= 3.0) {
+        double hh = x * tau, E = exp(-x);
+        double ref = i0 * E + (V - kf * v0) * (1 - E) / R - kf * s * (hh - tau * (1 - E)) / R;
+        double got = vc_tran_rl_step(i0, hh, V, R, L, kf, v0, s, NULL);
+        assert_true(fabs(got - ref) <= 1e-12 * (fabs(i0) + fabs(V - kf * v0) / R + fabs(kf * s * hh) / R));
+    }
     double one = vc_tran_rl_step(i0, h, V, R, L, kf, v0, s, NULL);
     double half = vc_tran_rl_step(i0, h / 2, V, R, L, kf, v0, s, NULL);
     double two = vc_tran_rl_step(half, h / 2, V, R, L, kf, v0 + s * h / 2, s, NULL);

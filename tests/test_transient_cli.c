@@ -1,0 +1,278 @@
+/* test_transient_cli.c - `vcoil transient` end to end on the default design and the
+ * shipped profiles: the SPEC.md keys, their consistency with the time series it writes
+ * (two ways of the same figure), the figures, a failed check exits 4 naming it, and the
+ * turns sweep agrees with single runs and with the drive's limits. */
+#define _DEFAULT_SOURCE
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+#include <cmocka.h>
+
+#include "core/csv.h"
+#include "testutil.h"
+
+#define DESIGN "data/designs/grand_key.ini"
+
+static char dir[256];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "/tmp/vctest_tran_XXXXXX");
+    return mkdtemp(dir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+static int vcoil(const char *args, char **out, char **err)
+{
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd, "%s %s", vc_test_vcoil(), args);
+    return vc_test_run(cmd, out, err);
+}
+
+static double num(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (!cJSON_IsNumber(v))
+        fail_msg("JSON key %s missing", key);
+    return v->valuedouble;
+}
+
+static int is_png(const char *path)
+{
+    unsigned char m[8] = {0};
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return 0;
+    size_t got = fread(m, 1, 8, fp);
+    fclose(fp);
+    return got == 8 && m[0] == 0x89 && m[1] == 'P' && m[2] == 'N' && m[3] == 'G';
+}
+
+/* The soft profile: every SPEC key; the RMS force error and the peaks against the CSV
+ * series (same numbers, computed again here); j_peak = N i_peak / (h_b l_b) with the
+ * design's 218 turns over 19.8 mm x 2.1 mm; j_rms from the exact integral of i^2 against
+ * the trapezoid over the samples (1 %: 0.1 ms samples of a current with 1 ms steps);
+ * P_j mean x duration = E_j; the energy balance closes; the three figures exist. */
+static void test_transient_soft(void **state)
+{
+    (void)state;
+    char args[1024], csv[512], *out = NULL, *err = NULL;
+    snprintf(csv, sizeof csv, "%s/soft.csv", dir);
+    snprintf(args, sizeof args,
+             "transient " DESIGN " --profile data/profiles/soft.csv --json --csv '%s' --plot '%s/soft'",
+             csv, dir);
+    int rc = vcoil(args, &out, &err);
+    if (rc != 0)
+        print_message("%s\n", err);
+    assert_int_equal(rc, 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    const char *keys[] = {"V_peak_V", "i_peak_A", "j_peak_A_per_mm2", "j_rms_A_per_mm2",
+                          "P_j_mean_W", "T_rise_K", "force_rms_error_N", "force_peak_error_N"};
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
+        assert_true(num(j, keys[k]) >= 0);
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(j, "pass")));
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(j, "failed_checks")), 0);
+    assert_true(num(j, "update_time_worst_s") > 0);
+    /* the human summary names the figures on stderr in --json mode */
+    assert_non_null(strstr(err, "checks      pass"));
+
+    double i_peak = num(j, "i_peak_A"), jp = num(j, "j_peak_A_per_mm2");
+    assert_true(fabs(jp - 218 * i_peak / (19.8 * 2.1)) < 1e-9 * jp);
+    assert_true(fabs(num(j, "P_j_mean_W") * num(j, "duration_s") - num(j, "E_j_J")) <
+                1e-12 * num(j, "E_j_J"));
+    assert_true(fabs(num(j, "energy_residual_J")) < 1e-12 * num(j, "energy_in_J"));
+    assert_true(num(j, "V_peak_V") <= 15.0 && i_peak <= 2.0);
+
+    vc_csv *c = NULL;
+    vc_error e;
+    assert_int_equal(vc_csv_read(csv, &c, &e), VC_OK);
+    int ci = vc_csv_col(c, "i_A"), cerr = vc_csv_col(c, "F_error_N"), ct = vc_csv_col(c, "t_s");
+    int cm = vc_csv_col(c, "F_mod_N"), cg = vc_csv_col(c, "F_target_N");
+    assert_true(ci >= 0 && cerr >= 0 && ct >= 0 && cm >= 0 && cg >= 0);
+    double se = 0, pe = 0, im = 0, si2 = 0;
+    for (int r = 0; r < c->n_rows; r++) {
+        double ev = vc_csv_at(c, r, cerr), i = vc_csv_at(c, r, ci);
+        se += ev * ev;
+        pe = fmax(pe, fabs(ev));
+        im = fmax(im, fabs(i));
+        if (r > 0) {
+            double i0 = vc_csv_at(c, r - 1, ci), h = vc_csv_at(c, r, ct) - vc_csv_at(c, r - 1, ct);
+            si2 += 0.5 * h * (i0 * i0 + i * i);
+        }
+    }
+    double dur = vc_csv_at(c, c->n_rows - 1, ct) - vc_csv_at(c, 0, ct);
+    double rms = sqrt(se / c->n_rows);
+    print_message("soft: force error %.4g N RMS (CSV %.4g), j_rms %.4g A/mm2 (trapezoid %.4g)\n",
+                  num(j, "force_rms_error_N"), rms, num(j, "j_rms_A_per_mm2"),
+                  218 * sqrt(si2 / dur) / (19.8 * 2.1));
+    assert_true(fabs(rms - num(j, "force_rms_error_N")) < 1e-9 * rms);
+    assert_true(fabs(pe - num(j, "force_peak_error_N")) < 1e-9 * pe);
+    assert_true(im <= i_peak * (1 + 1e-12));
+    double jr_trap = 218 * sqrt(si2 / dur) / (19.8 * 2.1);
+    assert_true(fabs(jr_trap - num(j, "j_rms_A_per_mm2")) < 1e-2 * jr_trap);
+    /* at t = 0 the key rests (a = 0): F_mod - F_target is the coil's weight m g */
+    const cJSON *pl = cJSON_GetObjectItem(j, "plant");
+    double mg = num(pl, "mass_kg") * 9.80665;
+    assert_true(fabs(vc_csv_at(c, 0, cm) - vc_csv_at(c, 0, cg) - mg) < 0.05 * mg);
+    vc_csv_free(&c);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+
+    const char *figs[] = {"voltage", "force", "j"};
+    for (int k = 0; k < 3; k++) {
+        char png[512];
+        snprintf(png, sizeof png, "%s/soft_%s.png", dir, figs[k]);
+        assert_true(is_png(png));
+    }
+}
+
+/* A limit just under the run's figure fails that check only: exit 4, the name in
+ * failed_checks and on the summary line. */
+static void test_transient_failed_check(void **state)
+{
+    (void)state;
+    char args[1024], *out = NULL, *err = NULL;
+    assert_int_equal(vcoil("transient " DESIGN " --profile data/profiles/double-blow.csv --json",
+                           &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    double jr = num(j, "j_rms_A_per_mm2");
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    snprintf(args, sizeof args,
+             "transient " DESIGN " --profile data/profiles/double-blow.csv --set 'limits.j_rms_max=%.6g A/mm2' --json",
+             0.99 * jr);
+    assert_int_equal(vcoil(args, &out, &err), 4);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_true(cJSON_IsFalse(cJSON_GetObjectItem(j, "pass")));
+    const cJSON *f = cJSON_GetObjectItem(j, "failed_checks");
+    assert_int_equal(cJSON_GetArraySize(f), 1);
+    assert_string_equal(cJSON_GetArrayItem(f, 0)->valuestring, "j_rms");
+    assert_non_null(strstr(err, "FAIL: j_rms"));
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    /* just above: passes */
+    snprintf(args, sizeof args,
+             "transient " DESIGN " --profile data/profiles/double-blow.csv --set 'limits.j_rms_max=%.6g A/mm2'",
+             1.01 * jr);
+    assert_int_equal(vcoil(args, &out, &err), 0);
+    free(out);
+    free(err);
+}
+
+/* The turns sweep: 16 rows N = 150..300; each row passes exactly when its demanded
+ * voltage and peak current are within the drive's 15 V and 2 A (the design sets no
+ * other limit that binds); the passing list is those rows; N i_peak stays within 10 %
+ * (the same force needs the same ampere-turns, F = Kf i with Kf proportional to N); the
+ * back-EMF share of the voltage makes V_peak grow with N; and the N = 240 row equals
+ * a single `--set coil.turns=240` run to the last digit. */
+static void test_transient_sweep(void **state)
+{
+    (void)state;
+    char *out = NULL, *err = NULL;
+    assert_int_equal(vcoil("transient " DESIGN " --profile data/profiles/double-blow.csv "
+                           "--sweep coil.turns=150:300:16 --json", &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    const cJSON *rows = cJSON_GetObjectItem(j, "rows"), *passing = cJSON_GetObjectItem(j, "passing");
+    assert_int_equal(cJSON_GetArraySize(rows), 16);
+    int np = 0;
+    double ni0 = 0, v_prev = 0, row240[3] = {0};
+    for (int k = 0; k < 16; k++) {
+        const cJSON *row = cJSON_GetArrayItem(rows, k), *res = cJSON_GetObjectItem(row, "result");
+        double N = num(row, "value"), V = num(res, "V_peak_V"), i = num(res, "i_peak_A");
+        assert_true(fabs(N - (150 + 10 * k)) < 1e-9);
+        int pass = cJSON_IsTrue(cJSON_GetObjectItem(res, "pass"));
+        assert_int_equal(pass, V <= 15.0 && i <= 2.0);
+        if (pass) {
+            assert_true(np < cJSON_GetArraySize(passing));
+            assert_true(cJSON_GetArrayItem(passing, np)->valuedouble == N);
+            np++;
+        }
+        if (k == 0)
+            ni0 = N * i;
+        assert_true(fabs(N * i - ni0) < 0.1 * ni0);
+        if (k > 0)
+            assert_true(V > v_prev - 0.05);
+        v_prev = V;
+        if (N == 240) {
+            row240[0] = V;
+            row240[1] = i;
+            row240[2] = num(res, "force_rms_error_N");
+        }
+    }
+    assert_int_equal(np, cJSON_GetArraySize(passing));
+    assert_non_null(strstr(err, "passing turns"));
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    assert_int_equal(vcoil("transient " DESIGN " --profile data/profiles/double-blow.csv "
+                           "--set coil.turns=240 --json", &out, &err) & ~4, 0);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_true(num(j, "V_peak_V") == row240[0]);
+    assert_true(num(j, "i_peak_A") == row240[1]);
+    assert_true(num(j, "force_rms_error_N") == row240[2]);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+}
+
+/* Bad command lines are refused with a message: usage errors exit 1, a bad profile 2. */
+static void test_transient_bad_input(void **state)
+{
+    (void)state;
+    struct {
+        const char *args;
+        int rc;
+        const char *msg;
+    } cases[] = {
+        {"transient " DESIGN, 1, "usage"},
+        {"transient " DESIGN " --profile soft --sweep coil.turns=150:300", 1, "--sweep"},
+        {"transient " DESIGN " --profile soft --sweep nosuch.key=1:2:3", 1, "unknown design key"},
+        {"transient " DESIGN " --profile soft --filter median", 1, "--filter"},
+        {"transient " DESIGN " --profile /nonexistent/p.csv", 2, "p.csv"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char *out = NULL, *err = NULL;
+        int rc = vcoil(cases[k].args, &out, &err);
+        if (rc != cases[k].rc || !strstr(err, cases[k].msg))
+            print_message("%s: exit %d, stderr: %s\n", cases[k].args, rc, err);
+        assert_int_equal(rc, cases[k].rc);
+        assert_non_null(strstr(err, cases[k].msg));
+        free(out);
+        free(err);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_transient_soft),
+        cmocka_unit_test(test_transient_failed_check),
+        cmocka_unit_test(test_transient_sweep),
+        cmocka_unit_test(test_transient_bad_input),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
