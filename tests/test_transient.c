@@ -374,6 +374,12 @@ static void test_switched_vs_averaged(void **state)
                   "(ripple bound %.3g A)\n",
                   sqrt(se / sf), rs->i_peak_A, ra->i_peak_A, ripple);
     assert_true(sqrt(se / sf) < 1e-3);
+    /* the force error sees the period mean, not the ripple's trough at the samples:
+     * the two bridges' force errors agree to 2 % (1.32 vs 1.33 N; taken at the
+     * trough, the switched one read 1.63 N) */
+    print_message("force error RMS: switched %.4g N, averaged %.4g N\n", rs->force_rms_error_N,
+                  ra->force_rms_error_N);
+    assert_true(fabs(rs->force_rms_error_N - ra->force_rms_error_N) < 0.02 * ra->force_rms_error_N);
     assert_true(rs->i_peak_A >= ra->i_peak_A - 1e-9);
     assert_true(rs->i_peak_A <= ra->i_peak_A + ripple);
     vc_tran_result_free(&ra);

@@ -582,7 +582,15 @@ int vc_cli_transient(int argc, char **argv)
         rc = vc_cli_fail(&err);
         goto done;
     }
-    print_human(c.json ? stderr : stdout, c.pos[0], o.profile, r, fw, &pl, &o.co, &lim, &tm);
+    FILE *hp = c.json ? stderr : stdout;
+    print_human(hp, c.pos[0], o.profile, r, fw, &pl, &o.co, &lim, &tm);
+    if (o.plot)
+        fprintf(hp, "wrote %s_voltage.png (Fig. 12), %s_force.png (Fig. 13), %s_j.png (Fig. 14)\n",
+                o.plot, o.plot, o.plot);
+    if (o.csv)
+        fprintf(hp, "wrote %s\n", o.csv);
+    if (o.trace)
+        fprintf(hp, "wrote %s (%d loop events)\n", o.trace, r->n_events);
     rc = r->pass ? VC_EXIT_OK : VC_EXIT_CHECK;
     if (c.json) {
         int jr = vc_cli_print_json(result_json(r, fw, &pl, &tm));

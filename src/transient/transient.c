@@ -129,6 +129,7 @@ typedef struct {
     double i, T;
     int k;                   /* knot cursor: t_k <= t < t_k+1 */
     double acc_V, acc_Ri, acc_emf; /* integrals over the current knot interval */
+    double acc_per_i;        /* int i dt over the current PWM period */
     double int_i2;           /* int i^2 dt over the run */
     /* queue of commands (apply time, u) */
     double q_t[QCAP], q_u[QCAP];
@@ -209,6 +210,7 @@ static void advance(sim *S, double t_a, double t_b, double V)
             r->E_mech_J += p->kf_N_per_A * (v0 * ints[0] + s * ints[2]);
             r->dE_mag_J += 0.5 * p->l_H * (i1 * i1 - i0 * i0);
             S->acc_V += V * h;
+            S->acc_per_i += ints[0];
             S->acc_Ri += R * ints[0];
             S->acc_emf += p->kf_N_per_A * (v0 + 0.5 * s * h) * h;
             /* thermal lump, exact for the step's mean power */
@@ -495,7 +497,19 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
             S->q_head = (S->q_head + 1) % QCAP;
             S->q_n--;
         }
+        S->acc_per_i = 0;
         double Vm = pwm_period(S, t_a, t_b, u_act);
+        if (p->pwm == VC_TRAN_SWITCHED && t_b > t_a) {
+            /* the delivered force at the samples in [t_a, t_b) (and at t_end in the
+             * last period) is the period's mean: the knots fall on the ripple's
+             * trough, and the key's mass does not feel the PWM ripple */
+            double eps = 1e-9 * prof->dt_s;
+            int k_lo = (int)ceil((t_a - t0 - eps) / prof->dt_s);
+            int k_hi = t_b >= t_end ? n - 1 : (int)ceil((t_b - t0 - eps) / prof->dt_s) - 1;
+            double F = p->kf_N_per_A * S->acc_per_i / (t_b - t_a);
+            for (int k = k_lo < 0 ? 0 : k_lo; k <= k_hi && k < n; k++)
+                r->F_del_N[k] = F;
+        }
         if (fabs(Vm) > r->V_applied_peak_V)
             r->V_applied_peak_V = fabs(Vm);
     }

@@ -18,7 +18,8 @@
  * free-wheeling diodes apply -sign(i) Vs: for i > 0 the positive pulse starts t_d
  * late, for i < 0 it ends t_d late (the current's sign at the start of the period
  * decides; no dead time when D is 0 or 1). VC_TRAN_AVERAGED holds the period's mean
- * of that waveform; VC_TRAN_SWITCHED resolves it.
+ * of that waveform; VC_TRAN_SWITCHED resolves it, and then the delivered force at a
+ * sample is the mean over its PWM period (the samples fall on the ripple's trough).
  *
  * Sensors: a Hall pair in opposition about hall_center (U_front = Vfs (1/2 + s),
  * U_rear = Vfs (1/2 - s), s = (x - x_c) / range, so U_front^2 - U_rear^2 is linear in
