@@ -266,15 +266,18 @@ static vc_status write_plots(const char *prefix, const vc_tran_result *r, const 
     vc_series sf[3] = {{"F_mod (profile)", tms, r->F_mod_N, n, VC_LINE_SOLID, 2},
                        {"F_act target (eq. 8)", tms, r->F_target_N, n, VC_LINE_SOLID, 1},
                        {"delivered Kf i", tms, r->F_del_N, n, VC_LINE_DASHED, 3}};
-    vc_series se[1] = {{"delivered - target", tms, err_N, n, VC_LINE_SOLID, 1}};
-    vc_panel pf[2] = {{"force (N)", sf, 3, 0}, {"error (N)", se, 1, 0}};
+    char lab_e[64], lab_j[64];
+    snprintf(lab_e, sizeof lab_e, "RMS %.3g N", r->force_rms_error_N);
+    vc_series se[1] = {{lab_e, tms, err_N, n, VC_LINE_SOLID, 1}};
+    vc_panel pf[2] = {{"force (N)", sf, 3, 0}, {"delivered - target (N)", se, 1, 0}};
     snprintf(t2, sizeof t2, "%s: target and delivered force (Fig. 13)", title);
     snprintf(path, sizeof path, "%s_force.png", prefix);
     if ((st = vc_plot_panels(path, &fig, pf, 2, err)) != VC_OK)
         goto done;
     /* Fig. 14: bundle current density and its RMS */
+    snprintf(lab_j, sizeof lab_j, "RMS %.3g A/mm2", r->j_rms_A_per_m2 * 1e-6);
     vc_series sj[2] = {{"j = N i / (h_b l_b)", tms, jmm, n, VC_LINE_SOLID, 1},
-                       {"RMS over the profile", tms, jrms, n, VC_LINE_DASHED, 2}};
+                       {lab_j, tms, jrms, n, VC_LINE_DASHED, 2}};
     vc_panel pj = {"j (A/mm2)", sj, 2, 0};
     snprintf(t2, sizeof t2, "%s: coil current density (Fig. 14)", title);
     snprintf(path, sizeof path, "%s_j.png", prefix);
