@@ -226,8 +226,9 @@ static void test_perfect_tracking(void **state)
 
 /* 4. R and Kf mismatch (paper Table 2 and 3.1: controller R 10.78 ohm, Kf 32.7 N/A;
  * coil R 12.6 ohm, Kf 35.72 N/A) at constant force and speed: in steady state the law
- * applies V = R_c i_ref + Kf_c v with i_ref = (F - m g)/Kf_c, the coil carries
- * i = (V - Kf_p v)/R_p, so F_del - F_target = Kf_p i - (F - m g). The run must settle
+ * applies V = R_c i_ref - Kf_c v with i_ref = (F - m g)/Kf_c (back-EMF -Kf v: v is along
+ * the press, the force against it), the coil carries i = (V + Kf_p v)/R_p, so
+ * F_del - F_target = Kf_p i - (F - m g). The run must settle
  * on that to 1e-9 relative (many L/R after the start). */
 static void test_mismatch_steady_state(void **state)
 {
@@ -250,8 +251,8 @@ static void test_mismatch_steady_state(void **state)
         assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
         double g = p.g_m_per_s2, Fa = 20.0 - p.mass_kg * g;
         double i_ref = (20.0 - fw.mass_kg * g) / fw.kf_N_per_A;
-        double V = fw.r_ohm * i_ref + fw.kf_N_per_A * v;
-        double e_pred = p.kf_N_per_A * (V - p.kf_N_per_A * v) / p.r_ref_ohm - Fa;
+        double V = fw.r_ohm * i_ref - fw.kf_N_per_A * v;
+        double e_pred = p.kf_N_per_A * (V + p.kf_N_per_A * v) / p.r_ref_ohm - Fa;
         double e_sim = r->F_del_N[r->n - 1] - r->F_target_N[r->n - 1];
         print_message("mismatch, v = %g m/s: force error %.6g N (%.3g %% of %.4g N), formula %.6g N\n",
                       v, e_sim, 100 * e_sim / Fa, Fa, e_pred);

@@ -181,28 +181,30 @@ static void test_transient_failed_check(void **state)
     free(err);
 }
 
-/* The turns sweep: 16 rows N = 150..300; each row passes exactly when its demanded
+/* The turns sweep: 16 rows N = 90..390; each row passes exactly when its demanded
  * voltage and peak current are within the drive's 15 V and 2 A (the design sets no
- * other limit that binds); the passing list is those rows; N i_peak stays within 10 %
- * (the same force needs the same ampere-turns, F = Kf i with Kf proportional to N); the
- * back-EMF share of the voltage makes V_peak grow with N; and the N = 240 row equals
- * a single `--set coil.turns=240` run to the last digit. */
+ * other limit that binds); the passing list is those rows; N i_peak stays within 5 %
+ * where the current is not clamped (the same force needs the same ampere-turns, F =
+ * Kf i with Kf proportional to N); V_peak is convex in N there; both limits bind at
+ * the ends of the range; and the N = 250 row equals a single `--set coil.turns=250`
+ * run to the last digit. */
 static void test_transient_sweep(void **state)
 {
     (void)state;
     char *out = NULL, *err = NULL;
     assert_int_equal(vcoil("transient " DESIGN " --profile data/profiles/double-blow.csv "
-                           "--sweep coil.turns=150:300:16 --json", &out, &err), 0);
+                           "--sweep coil.turns=90:390:16 --json", &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
     const cJSON *rows = cJSON_GetObjectItem(j, "rows"), *passing = cJSON_GetObjectItem(j, "passing");
     assert_int_equal(cJSON_GetArraySize(rows), 16);
     int np = 0;
-    double ni0 = 0, v_prev = 0, row240[3] = {0};
+    double ni0 = 0, Vs[16], Is[16], row250[3] = {0};
+    int pass250 = -1;
     for (int k = 0; k < 16; k++) {
         const cJSON *row = cJSON_GetArrayItem(rows, k), *res = cJSON_GetObjectItem(row, "result");
         double N = num(row, "value"), V = num(res, "V_peak_V"), i = num(res, "i_peak_A");
-        assert_true(fabs(N - (150 + 10 * k)) < 1e-9);
+        assert_true(fabs(N - (90 + 20 * k)) < 1e-9);
         int pass = cJSON_IsTrue(cJSON_GetObjectItem(res, "pass"));
         assert_int_equal(pass, V <= 15.0 && i <= 2.0);
         if (pass) {
@@ -210,30 +212,46 @@ static void test_transient_sweep(void **state)
             assert_true(cJSON_GetArrayItem(passing, np)->valuedouble == N);
             np++;
         }
-        if (k == 0)
+        if (k == 1)
             ni0 = N * i;
-        assert_true(fabs(N * i - ni0) < 0.1 * ni0);
-        if (k > 0)
-            assert_true(V > v_prev - 0.05);
-        v_prev = V;
-        if (N == 240) {
-            row240[0] = V;
-            row240[1] = i;
-            row240[2] = num(res, "force_rms_error_N");
+        if (k >= 1 && i < 2.0) /* not held at the drive's 2 A */
+            assert_true(fabs(N * i - ni0) < 0.05 * ni0);
+        Vs[k] = V;
+        Is[k] = i;
+        if (N == 250) {
+            row250[0] = V;
+            row250[1] = i;
+            row250[2] = num(res, "force_rms_error_N");
+            pass250 = pass;
         }
     }
     assert_int_equal(np, cJSON_GetArraySize(passing));
+    /* V(t; N) = a(t) + N b(t): R i is independent of N (R ~ N, i ~ 1/N), L di/dt and
+     * Kf v grow as N; so V_peak(N) = max_t |a + N b| is convex in N (2 mV: the mass
+     * and dead time are not exactly of that form), and it grows at large N */
+    int fails_i = 0, fails_v = 0;
+    for (int k = 1; k < 15; k++)
+        if (Is[k - 1] < 2.0 && Is[k] < 2.0 && Is[k + 1] < 2.0)
+            assert_true(Vs[k - 1] - 2 * Vs[k] + Vs[k + 1] > -2e-3);
+    for (int k = 0; k < 16; k++) {
+        fails_i += Is[k] > 2.0;
+        fails_v += Vs[k] > 15.0;
+    }
+    assert_true(Vs[15] > Vs[1]);
+    /* the range shows both sides of the trade-off: too few turns need more than 2 A,
+     * too many more than 15 V */
+    assert_true(fails_i > 0 && fails_v > 0 && np > 0);
     assert_non_null(strstr(err, "passing turns"));
     cJSON_Delete(j);
     free(out);
     free(err);
     assert_int_equal(vcoil("transient " DESIGN " --profile data/profiles/double-blow.csv "
-                           "--set coil.turns=240 --json", &out, &err) & ~4, 0);
+                           "--set coil.turns=250 --json", &out, &err), pass250 ? 0 : 4);
     j = cJSON_Parse(out);
     assert_non_null(j);
-    assert_true(num(j, "V_peak_V") == row240[0]);
-    assert_true(num(j, "i_peak_A") == row240[1]);
-    assert_true(num(j, "force_rms_error_N") == row240[2]);
+    assert_true(num(j, "V_peak_V") == row250[0]);
+    assert_true(num(j, "i_peak_A") == row250[1]);
+    assert_true(num(j, "force_rms_error_N") == row250[2]);
     cJSON_Delete(j);
     free(out);
     free(err);

@@ -19,8 +19,8 @@ static const char USAGE[] =
     "                       [--kalman-q Q] [--law zoh|eq9] [--pwm averaged|switched]\n"
     "                       [--no-dead-comp] [--seed N] [--set S.K=V]... [--json]\n"
     "Runs the firmware loop (Hall pair, regression or Kalman velocity filter, F_act = F_mod -\n"
-    "m (a + g), feed-forward V = R i + L di/dt + Kf v; paper eqs. 2, 8, 9) on the coil circuit\n"
-    "L di/dt = V - R(T) i - Kf v behind an H-bridge (supply, PWM, dead time), with sensors at\n"
+    "m (a + g), feed-forward V = R i + L di/dt - Kf v; paper eqs. 2, 8, 9) on the coil circuit\n"
+    "L di/dt = V - R(T) i + Kf v behind an H-bridge (supply, PWM, dead time), with sensors at\n"
     "their rate, noise and ADC, the update rate and delay, [plant] values that may differ\n"
     "from the controller's [control] ones, and a thermal lump. Checks against [limits]\n"
     "(voltage and current default to the drive's); exit 4 when one fails.\n"
@@ -254,7 +254,7 @@ static vc_status write_plots(const char *prefix, const vc_tran_result *r, const 
     vc_series sv[4] = {{"V (bridge mean)", tms, r->V_V, n, VC_LINE_SOLID, 1},
                        {"R i", tms, r->V_R_V, n, VC_LINE_SOLID, 4},
                        {"L di/dt", tms, r->V_L_V, n, VC_LINE_SOLID, 3},
-                       {"Kf v", tms, r->V_emf_V, n, VC_LINE_DASHED, 2}};
+                       {"back-EMF -Kf v", tms, r->V_emf_V, n, VC_LINE_DASHED, 2}};
     vc_panel pv = {"voltage (V)", sv, 4, 0};
     snprintf(t2, sizeof t2, "%s: voltage terms of eq. 4 (Fig. 12)", title);
     snprintf(path, sizeof path, "%s_voltage.png", prefix);
@@ -447,9 +447,10 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
     int is_int = vc_design_key(ki)->type == VC_KEY_INT;
     FILE *hp = c->json ? stderr : stdout;
     fprintf(hp, "%s sweep of %s against %s\n", key, c->pos[0], o->profile);
-    fprintf(hp, "%10s %8s %8s %8s %8s %8s %9s %9s  %s\n", key + (sdot - key) + 1, "V_peak", "i_peak",
-            "j_peak", "j_rms", "P_j", "F_err_rms", "F_err_pk", "checks");
-    fprintf(hp, "%10s %8s %8s %8s %8s %8s %9s %9s\n", unit, "V", "A", "A/mm2", "A/mm2", "W", "N", "N");
+    int kw = (int)strlen(sdot + 1) > 10 ? (int)strlen(sdot + 1) : 10;
+    fprintf(hp, "%*s %8s %8s %8s %8s %8s %9s %9s  %s\n", kw, sdot + 1, "V_peak", "i_peak", "j_peak",
+            "j_rms", "P_j", "F_err_rms", "F_err_pk", "checks");
+    fprintf(hp, "%*s %8s %8s %8s %8s %8s %9s %9s\n", kw, unit, "V", "A", "A/mm2", "A/mm2", "W", "N", "N");
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "key", key);
     cJSON *rows = cJSON_AddArrayToObject(root, "rows");
@@ -484,7 +485,7 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
         if (st != VC_OK) {
             char msg[1200];
             vc_error_format(&err, msg, sizeof msg);
-            fprintf(hp, "%10.6g  %s\n", v, msg);
+            fprintf(hp, "%*.6g  %s\n", kw, v, msg);
             cJSON_AddStringToObject(row, "error", msg);
             cJSON_AddItemToArray(rows, row);
             continue;
@@ -494,7 +495,7 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
             strncat(fails, k ? "," : "", sizeof fails - strlen(fails) - 1);
             strncat(fails, r->failed[k], sizeof fails - strlen(fails) - 1);
         }
-        fprintf(hp, "%10.6g %8.4g %8.4g %8.4g %8.4g %8.4g %9.4g %9.4g  %s\n", v, r->V_peak_V,
+        fprintf(hp, "%*.6g %8.4g %8.4g %8.4g %8.4g %8.4g %9.4g %9.4g  %s\n", kw, v, r->V_peak_V,
                 r->i_peak_A, r->j_peak_A_per_m2 * 1e-6, r->j_rms_A_per_m2 * 1e-6, r->P_j_mean_W,
                 r->force_rms_error_N, r->force_peak_error_N, r->pass ? "pass" : fails);
         cJSON *res = result_json(r, &fw, &pl, NULL);

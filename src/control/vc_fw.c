@@ -199,7 +199,9 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
     o.F_act_N = o.F_mod_N - p->mass_kg * (o.a_m_per_s2 + p->g_m_per_s2);  /* eq. 8 */
     o.i_ref_A = clamp(o.F_act_N / p->kf_N_per_A, -p->current_max_A, p->current_max_A); /* eq. 5 */
     vc_fw_real i0 = s->have_prev ? s->i_prev : o.i_ref_A;
-    vc_fw_real emf = p->kf_N_per_A * o.v_m_per_s;
+    /* back-EMF of eq. 4 along the force: x grows with the press and F_act opposes it
+     * (profiles.h), so the coil's velocity along its force is -v */
+    vc_fw_real emf = -p->kf_N_per_A * o.v_m_per_s;
     if (p->law == VC_FW_LAW_EQ9)                                             /* eq. 9 */
         o.V_ref_V = p->r_ohm * o.i_ref_A + p->l_H * (o.i_ref_A - i0) / p->update_period_s + emf;
     else

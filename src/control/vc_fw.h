@@ -16,11 +16,13 @@
  *      ref. [27]; Bar-Shalom, Li & Kirubarajan 2001, 6.2.3).
  *   3. force target (eq. 8): F_act = F_mod - m (a + g), F_mod from a callback (a
  *      real-time action model, or a profile replay).
- *   4. feed-forward law (eq. 9): V_ref = R i_ref + L di_ref/dt + Kf v, i_ref = F_act/Kf
- *      clamped to the drive's current. Two discretisations over the update period T:
+ *   4. feed-forward law (eq. 9): V_ref = R i_ref + L di_ref/dt - Kf v, i_ref = F_act/Kf
+ *      clamped to the drive's current. The paper's + Kf x' has x along the force; here
+ *      x grows with the press and F_act opposes it, so the back-EMF is -Kf v (resisting
+ *      the press the coil brakes: V and i of opposite signs, paper 2.6). Two discretisations over the update period T:
  *      VC_FW_LAW_EQ9 takes di_ref/dt = (i_ref - i_prev)/T (the paper's law as printed);
  *      VC_FW_LAW_ZOH inverts the exact RL step of a voltage held for T:
- *      V = Kf v + R (i_ref - E i_prev) / (1 - E), E = exp(-T R / L), which drives the
+ *      V = -Kf v + R (i_ref - E i_prev) / (1 - E), E = exp(-T R / L), which drives the
  *      model coil from i_prev to i_ref exactly in one period, and tends to eq. 9 when
  *      T << L/R (expand E = 1 - T R/L).
  *   5. PWM command u = V_ref / V_supply (bipolar H-bridge, duty (1 + u)/2), with an

@@ -198,8 +198,9 @@ static void advance(sim *S, double t_a, double t_b, double V)
         double te = t_b < tk1 ? t_b : tk1;
         double h = te - t;
         if (h > 0) {
-            double s = (pr->v_m_per_s[S->k + 1] - pr->v_m_per_s[S->k]) / pr->dt_s;
-            double v0 = pr->v_m_per_s[S->k] + s * (t - prof_t(pr, S->k));
+            /* the coil's velocity along its force: -v (transient.h) */
+            double s = -(pr->v_m_per_s[S->k + 1] - pr->v_m_per_s[S->k]) / pr->dt_s;
+            double v0 = -pr->v_m_per_s[S->k] + s * (t - prof_t(pr, S->k));
             double R = resistance(S), ints[3];
             double i0 = S->i;
             double i1 = vc_tran_rl_step(i0, h, V, R, p->l_H, p->kf_N_per_A, v0, s, ints);
@@ -457,7 +458,7 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
     {
         /* steady state under the first command's mean voltage; the dead time's side
          * depends on the current's sign, so settle the sign with a second pass */
-        double v0 = prof->v_m_per_s[0];
+        double v0 = -prof->v_m_per_s[0]; /* along the force */
         S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
         S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
         if (p->pwm == VC_TRAN_SWITCHED) {

@@ -2,16 +2,20 @@
  * an H-bridge under the firmware loop (control/vc_fw.h), against a profile's motion and
  * force, with sensors, thermal model and the checks of a design's [limits].
  *
- * Plant (eqs. 4-5): L di/dt = V - R(T) i - Kf v, F = Kf i, with v the profile's coil
- * velocity (the key's motion is imposed by the finger, so the circuit does not feed
- * back on it). Between PWM edges V is constant and v linear in t (the profile's
- * samples, linearly interpolated), so every step is the closed form
+ * Plant (eqs. 4-5): L di/dt = V - R(T) i - Kf w, F = Kf i, with w the coil's velocity
+ * along its force. A profile's x and v are positive with the press and its F opposes
+ * the press (profiles.h), so w = -v: the back-EMF is -Kf v, and V i = R i^2 + (L i^2/2)'
+ * + F w is the energy balance with F w the actuator's mechanical power (negative while
+ * it resists the press: the braking mode of paper 2.6, where V and i have opposite
+ * signs). The key's motion is imposed by the finger, so the circuit does not feed back
+ * on it. Between PWM edges V is constant and w linear in t (the profile's samples,
+ * linearly interpolated), so every step is the closed form
  *     i(t) = alpha + beta (t - tau) + (i0 - alpha + beta tau) exp(-t / tau),
- *     tau = L / R, alpha = (V - Kf v0) / R, beta = -Kf dv/dt / R,
+ *     tau = L / R, alpha = (V - Kf w0) / R, beta = -Kf dw/dt / R,
  * exact whatever the step; the integrals of i, i^2 and t i over the step are taken in
- * closed form too, so the energy balance  int V i = int R i^2 + int Kf v i + [L i^2/2]
- * holds to round-off. Steps are split at PWM edges, at profile samples and (switch-
- * resolved) at every switching and dead-time edge.
+ * closed form too, so the energy balance  int V i = int R i^2 + int Kf w i + [L i^2/2]
+ * holds to round-off (int Kf w i is E_mech below). Steps are split at PWM edges, at
+ * profile samples and (switch-resolved) at every switching and dead-time edge.
  *
  * H-bridge: bipolar PWM, duty D = (1 + u)/2, V = +Vs for the first D T of each period and
  * -Vs after. During the dead time t_d after each edge both switches are off and the
@@ -87,7 +91,7 @@ enum { VC_TRAN_MAX_CHECKS = 8 };
 typedef struct {
     /* series on the profile's samples (n); F_mod is the profile's force, F_target
      * = F_mod - m (a + g) (eq. 8); the voltage terms are means over [t_k, t_k+1]
-     * (the last repeats), and V = Ri + L di/dt + Kf v holds exactly */
+     * (the last repeats), and V = Ri + L di/dt + V_emf holds exactly, V_emf = -Kf v */
     int n;
     double *t_s, *i_A, *F_mod_N, *F_target_N, *F_del_N, *j_A_per_m2, *T_K;
     double *V_V, *V_R_V, *V_L_V, *V_emf_V;
@@ -100,7 +104,8 @@ typedef struct {
     double force_rms_error_N, force_peak_error_N, t_force_peak_error_s;
     double latency_s;         /* delay + the wait for the PWM period: worst case */
     int n_updates, n_saturated, n_samples, n_adc_clipped;
-    /* energy balance (J): E_in = E_joule + E_mech + dE_mag to round-off */
+    /* energy balance (J): E_in = E_joule + E_mech + dE_mag to round-off; E_mech = int F w
+     * is the work the actuator does on the key (negative: it brakes the press) */
     double E_in_J, E_joule_J, E_mech_J, dE_mag_J;
     /* checks */
     int pass, n_failed;
@@ -125,7 +130,8 @@ void vc_tran_check(vc_tran_result *r, const vc_tran_limits *lim);
  * `U t F_mod u` (hex floats, %a, so the replay is bit-exact); `#` lines are comments. */
 vc_status vc_tran_trace_write(FILE *fp, const vc_tran_result *r);
 
-/* One exact RL step of length h with constant V and v = v0 + s t (closed form above);
+/* One exact RL step of length h with constant V and w = v0 + s t, the velocity along
+ * the force (closed form above);
  * returns i(h) and, when ints is not NULL, {int i, int i^2, int t i} over [0, h]. */
 double vc_tran_rl_step(double i0, double h, double V, double R, double L, double kf,
                        double v0, double s, double ints[3]);
