@@ -163,7 +163,9 @@ vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_pa
     def(fp, "VC_FW_SAMPLE_PERIOD_S", fw->sample_period_s, "s: sensor sampling step");
     def(fp, "VC_FW_UPDATE_PERIOD_S", fw->update_period_s, "s: control update step");
     def(fp, "VC_FW_DELAY_S", pl->delay_s, "s: computation delay budget (information)");
-    fprintf(fp, "\n/* Hall pair and ADC (eq. 2): U = k (U_front^2 - U_rear^2), x = x0 + gain U */\n");
+    fprintf(fp, "\n/* Hall pair and ADC (eq. 2): U = k (U_front^2 - U_rear^2), x = x0 + gain U.\n"
+                " * x must grow as the key is pressed (front sensor nearer the magnet): the loop\n"
+                " * takes F_act against the press and its back-EMF term as -Kf v (vc_fw.h). */\n");
     def(fp, "VC_FW_ADC_BITS", pl->adc_bits, "bits (information)");
     def(fp, "VC_FW_ADC_LSB_V", fw->adc_lsb_V, "V per count: U = lsb (count + 1/2)");
     def(fp, "VC_FW_HALL_K_PER_V", fw->hall_k_per_V, "1/V: k of eq. 2");
