@@ -376,8 +376,8 @@ static void test_switched_vs_averaged(void **state)
                   sqrt(se / sf), rs->i_peak_A, ra->i_peak_A, ripple);
     assert_true(sqrt(se / sf) < 1e-3);
     /* the force error sees the period mean, not the ripple's trough at the samples:
-     * the two bridges' force errors agree to 2 % (1.32 vs 1.33 N; taken at the
-     * trough, the switched one read 1.63 N) */
+     * the two bridges' force errors agree to 2 % (1.165 vs 1.178 N; taken at the
+     * trough, the switched one read 1.273 N, 8 % off) */
     print_message("force error RMS: switched %.4g N, averaged %.4g N\n", rs->force_rms_error_N,
                   ra->force_rms_error_N);
     assert_true(fabs(rs->force_rms_error_N - ra->force_rms_error_N) < 0.02 * ra->force_rms_error_N);
