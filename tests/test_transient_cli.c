@@ -68,7 +68,8 @@ static int is_png(const char *path)
  * series (same numbers, computed again here); j_peak = N i_peak / (h_b l_b) with the
  * design's 218 turns over 19.8 mm x 2.1 mm; j_rms from the exact integral of i^2 against
  * the trapezoid over the samples (1 %: 0.1 ms samples of a current with 1 ms steps);
- * P_j mean x duration = E_j; the energy balance closes; the three figures exist. */
+ * P_j mean x duration = E_j; the energy balance closes; eq. 8 between the F_mod and
+ * F_target columns and the profile file; the three figures exist. */
 static void test_transient_soft(void **state)
 {
     (void)state;
@@ -128,10 +129,22 @@ static void test_transient_soft(void **state)
     assert_true(im <= i_peak * (1 + 1e-12));
     double jr_trap = 218 * sqrt(si2 / dur) / (19.8 * 2.1);
     assert_true(fabs(jr_trap - num(j, "j_rms_A_per_mm2")) < 1e-2 * jr_trap);
-    /* at t = 0 the key rests (a = 0): F_mod - F_target is the coil's weight m g */
+    /* eq. 8 against the profile file itself (same 0.1 ms grid): F_mod is its F and
+     * F_mod - F_target = m (a + g) at every sample, m the plant's coil mass */
     const cJSON *pl = cJSON_GetObjectItem(j, "plant");
-    double mg = num(pl, "mass_kg") * 9.80665;
-    assert_true(fabs(vc_csv_at(c, 0, cm) - vc_csv_at(c, 0, cg) - mg) < 0.05 * mg);
+    double m = num(pl, "mass_kg");
+    vc_csv *pf = NULL;
+    assert_int_equal(vc_csv_read("data/profiles/soft.csv", &pf, &e), VC_OK);
+    int pa = vc_csv_col(pf, "a_m_per_s2"), pF = vc_csv_col(pf, "F_N");
+    assert_true(pa >= 0 && pF >= 0);
+    assert_int_equal(pf->n_rows, c->n_rows);
+    for (int r = 0; r < c->n_rows; r++) {
+        double F = vc_csv_at(pf, r, pF), a = vc_csv_at(pf, r, pa);
+        assert_true(fabs(vc_csv_at(c, r, cm) - F) <= 1e-12 * (1 + fabs(F)));
+        double gap = vc_csv_at(c, r, cm) - vc_csv_at(c, r, cg);
+        assert_true(fabs(gap - m * (a + 9.80665)) <= 1e-9 * (1 + fabs(m * a)));
+    }
+    vc_csv_free(&pf);
     vc_csv_free(&c);
     cJSON_Delete(j);
     free(out);
