@@ -154,9 +154,11 @@ typedef struct {
 vc_status vc_wire_eval(const vc_sizing *s, double h_b_m, double l_b_m, double d_m,
                        double d_overall_m, int N, double V_max, double I_max,
                        double L_per_turn2, vc_wire_choice *out, vc_error *err);
-/* The wire and N of the table with the largest margin (N up to what the fill factor
- * allows). VC_ERR_CHECK when none is feasible (best returned anyway). */
+/* The wire and N of the table with the largest margin, N between fill_min times and
+ * all of the turns the fill factor allows (an under-filled bundle raises R/Kf^2, so
+ * E_j, by up to 1/fill_min over the geometry's optimum). VC_ERR_CHECK when none is
+ * feasible (best returned anyway). */
 vc_status vc_wire_choose(const vc_sizing *s, double h_b_m, double l_b_m, const vc_wire_table *t,
-                         double V_max, double I_max, vc_wire_choice *best, vc_error *err);
+                         double V_max, double I_max, double fill_min, vc_wire_choice *best, vc_error *err);
 
 #endif

@@ -104,7 +104,8 @@ vc_status vc_wire_eval(const vc_sizing *s, double h_b_m, double l_b_m, double d_
 }
 
 vc_status vc_wire_choose(const vc_sizing *s, double h_b_m, double l_b_m, const vc_wire_table *t,
-                         double V_max, double I_max, vc_wire_choice *best, vc_error *err)
+                         double V_max, double I_max, double fill_min, vc_wire_choice *best,
+                         vc_error *err)
 {
     memset(best, 0, sizeof *best);
     best->margin = -INFINITY;
@@ -115,10 +116,13 @@ vc_status vc_wire_choose(const vc_sizing *s, double h_b_m, double l_b_m, const v
         int Nmax = (int)floor(s->p.fill_factor * h_b_m * l_b_m / Aw + 1e-9);
         if (Nmax < 1)
             continue;
+        int Nmin = (int)ceil(fill_min * Nmax - 1e-9);
+        if (Nmin < 1)
+            Nmin = 1;
         /* The peak voltage grows with N (L di/dt and Kf v scale with N, R i does
          * not) and the peak current falls as 1/N, so the margin is unimodal in N:
          * a ternary search on integers, capped. */
-        int lo = 1, hi = Nmax;
+        int lo = Nmin, hi = Nmax;
         vc_wire_choice c1, c2;
         for (int it = 0; it < 100 && hi - lo > 2; it++) {
             int m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;

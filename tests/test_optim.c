@@ -308,13 +308,16 @@ static void test_wire(void **state)
     assert_int_equal(vc_wire_table_load("data/wires/iec60317_grade1.csv", &t, &err), VC_OK);
     assert_true(t.n > 10);
     vc_wire_choice best;
-    assert_int_equal(vc_wire_choose(s, 0.0198, 0.0021, &t, 15, 2, &best, &err), VC_OK);
+    assert_int_equal(vc_wire_choose(s, 0.0198, 0.0021, &t, 15, 2, 0.85, &best, &err), VC_OK);
     assert_true(best.margin >= 0);
     assert_true(best.V_peak_V <= 15 && best.I_peak_A <= 2);
-    /* no (wire, N) of the table beats it */
+    /* the winding fills at least 85 % of the turns the fill factor allows */
+    int Nfull = (int)floor(0.5 * 0.0198 * 0.0021 / (VC_PI * best.d_m * best.d_m / 4) + 1e-9);
+    assert_true(best.N >= 0.85 * Nfull && best.N <= Nfull);
+    /* no (wire, N) of the table within that range beats it */
     for (int w = 0; w < t.n; w++) {
-        int Nmax = (int)floor(0.5 * 0.0198 * 0.0021 / (VC_PI * t.w[w].d_m * t.w[w].d_m / 4));
-        for (int N = 1; N <= Nmax; N += (Nmax / 40 + 1)) {
+        int Nmax = (int)floor(0.5 * 0.0198 * 0.0021 / (VC_PI * t.w[w].d_m * t.w[w].d_m / 4) + 1e-9);
+        for (int N = (int)ceil(0.85 * Nmax - 1e-9); N <= Nmax; N++) {
             vc_wire_choice c;
             assert_int_equal(vc_wire_eval(s, 0.0198, 0.0021, t.w[w].d_m, t.w[w].d_overall_m, N, 15, 2, 0, &c, &err), VC_OK);
             assert_true(c.margin <= best.margin + 1e-12);

@@ -825,7 +825,8 @@ int vc_cli_size(int argc, char **argv)
     rc = VC_EXIT_OK;
     st = vc_wire_table_load(wpath, &wt, &err);
     if (st == VC_OK) {
-        st = vc_wire_choose(s_last, best->pt.h_b_m, best->pt.l_b_m, &wt, Vmax, Imax, &wc, &err);
+        st = vc_wire_choose(s_last, best->pt.h_b_m, best->pt.l_b_m, &wt, Vmax, Imax,
+                            d->optim.wire_fill_min, &wc, &err);
         vc_wire_table_clear(&wt);
         if (st == VC_OK || st == VC_ERR_CHECK) {
             fprintf(hum, "wire and turns at the optimum for %.4g V / %.4g A: %.3g mm x %d turns: R %.4g ohm, "

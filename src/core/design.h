@@ -51,7 +51,7 @@ typedef struct {
         int newton_max_iter;
     } fem;
     struct {
-        double h_b_min_m, h_b_max_m, l_b_min_m, l_b_max_m, xtol;
+        double h_b_min_m, h_b_max_m, l_b_min_m, l_b_max_m, xtol, wire_fill_min;
         int objective, optimizer, global, local, seed, max_eval;
         char profiles[VC_DESIGN_STR], weights[VC_DESIGN_STR];
     } optim;

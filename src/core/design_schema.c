@@ -163,6 +163,9 @@ static const vc_key KEYS[] = {
     I("optim", "max_eval", "20000", 10, 1e8, NULL, optim.max_eval, "cap on objective evaluations"),
     Q("optim", "xtol", VC_DIM_NONE, "1e-10", 1e-16, 1e-2, 1, optim.xtol,
       "relative tolerance on the variables"),
+    Q("optim", "wire_fill_min", VC_DIM_NONE, "0.85", 0.01, 1.0, 0, optim.wire_fill_min,
+      "fewest turns the wire choice may wind, as a fraction of what coil.fill_factor allows "
+      "(E_j grows as 1/fraction; the paper's 218 of 243 turns is 0.9)"),
 
     Q("thermal", "r_th", VC_DIM_THERMAL_RESISTANCE, "15 K/W", 1e-3, 1e5, 1, thermal.r_th_K_per_W,
       "coil-to-ambient thermal resistance (lumped model)"),
