@@ -74,8 +74,9 @@ vc_status vc_wire_eval(const vc_sizing *s, double h_b_m, double l_b_m, double d_
         double Q = q->IFF - 2 * m * q->IFG + m * m * q->IGG; /* integral of F_act^2 */
         for (int i = 0; i < q->n; i++) {
             double fa = q->F[i] - m * q->G[i], dfa = q->dF[i] - m * q->dG[i];
-            /* eq. (4) with i = F_act / Kf (eq. 5) */
-            double V = R * fa / Kf + L * dfa / Kf + Kf * q->v[i];
+            /* eq. (4) with i = F_act / Kf (eq. 5); back-EMF -Kf v because v is along
+             * the press and the force against it (see voltage() in sizing.c) */
+            double V = R * fa / Kf + L * dfa / Kf - Kf * q->v[i];
             Vp = fmax(Vp, fabs(V));
             Ip = fmax(Ip, fabs(fa) / Kf);
             jpk = fmax(jpk, fabs(fa) / den);
@@ -103,7 +104,8 @@ vc_status vc_wire_eval(const vc_sizing *s, double h_b_m, double l_b_m, double d_
 }
 
 vc_status vc_wire_choose(const vc_sizing *s, double h_b_m, double l_b_m, const vc_wire_table *t,
-                         double V_max, double I_max, vc_wire_choice *best, vc_error *err)
+                         double V_max, double I_max, double fill_min, vc_wire_choice *best,
+                         vc_error *err)
 {
     memset(best, 0, sizeof *best);
     best->margin = -INFINITY;
@@ -114,10 +116,13 @@ vc_status vc_wire_choose(const vc_sizing *s, double h_b_m, double l_b_m, const v
         int Nmax = (int)floor(s->p.fill_factor * h_b_m * l_b_m / Aw + 1e-9);
         if (Nmax < 1)
             continue;
+        int Nmin = (int)ceil(fill_min * Nmax - 1e-9);
+        if (Nmin < 1)
+            Nmin = 1;
         /* The peak voltage grows with N (L di/dt and Kf v scale with N, R i does
          * not) and the peak current falls as 1/N, so the margin is unimodal in N:
          * a ternary search on integers, capped. */
-        int lo = 1, hi = Nmax;
+        int lo = Nmin, hi = Nmax;
         vc_wire_choice c1, c2;
         for (int it = 0; it < 100 && hi - lo > 2; it++) {
             int m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;

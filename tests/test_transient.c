@@ -82,7 +82,8 @@ static void perfect(vc_tran_params *p, vc_fw_params *fw)
 
 /* 1. The RL step: constant voltage against i = V/R + (i0 - V/R) e^{-t/tau} over
  * h/tau from 1e-4 to 10 (1e-13 relative: a few ulps of the exponential); with a
- * linear back-EMF, (a) two half steps equal one step (semigroup, 1e-13), (b) the
+ * linear back-EMF, against the convolution integral (1e-12 of the terms' size),
+ * and (a) two half steps equal one step (semigroup, 1e-13), (b) the
  * ODE holds at the end point (centred difference, 1e-7 relative: the difference's
  * truncation), (c) the integrals equal Simpson sums of the closed form (1e-11). */
 static void test_rl_step_closed_form(void **state)
@@ -96,6 +97,15 @@ static void test_rl_step_closed_form(void **state)
         assert_true(fabs(got - ref) <= 1e-13 * fabs(ref) + 1e-16);
     }
     double kf = 35.72, v0 = 0.3, s = -40.0, h = 2e-4;
+    /* with the back-EMF ramp, against the convolution form of the solution (derived
+     * apart from the code's): i(h) = i0 E + (V - Kf v0)(1 - E)/R - Kf s (h - tau (1 - E))/R,
+     * E = e^{-h/tau}, from int_0^h t e^{-(h - t)/tau} dt = tau h - tau^2 (1 - E) */
+    for (double x = 1e-3; x <= 10.0; x *= 3.0) {
+        double hh = x * tau, E = exp(-x);
+        double ref = i0 * E + (V - kf * v0) * (1 - E) / R - kf * s * (hh - tau * (1 - E)) / R;
+        double got = vc_tran_rl_step(i0, hh, V, R, L, kf, v0, s, NULL);
+        assert_true(fabs(got - ref) <= 1e-12 * (fabs(i0) + fabs(V - kf * v0) / R + fabs(kf * s * hh) / R));
+    }
     double one = vc_tran_rl_step(i0, h, V, R, L, kf, v0, s, NULL);
     double half = vc_tran_rl_step(i0, h / 2, V, R, L, kf, v0, s, NULL);
     double two = vc_tran_rl_step(half, h / 2, V, R, L, kf, v0 + s * h / 2, s, NULL);
@@ -216,8 +226,9 @@ static void test_perfect_tracking(void **state)
 
 /* 4. R and Kf mismatch (paper Table 2 and 3.1: controller R 10.78 ohm, Kf 32.7 N/A;
  * coil R 12.6 ohm, Kf 35.72 N/A) at constant force and speed: in steady state the law
- * applies V = R_c i_ref + Kf_c v with i_ref = (F - m g)/Kf_c, the coil carries
- * i = (V - Kf_p v)/R_p, so F_del - F_target = Kf_p i - (F - m g). The run must settle
+ * applies V = R_c i_ref - Kf_c v with i_ref = (F - m g)/Kf_c (back-EMF -Kf v: v is along
+ * the press, the force against it), the coil carries i = (V + Kf_p v)/R_p, so
+ * F_del - F_target = Kf_p i - (F - m g). The run must settle
  * on that to 1e-9 relative (many L/R after the start). */
 static void test_mismatch_steady_state(void **state)
 {
@@ -240,8 +251,8 @@ static void test_mismatch_steady_state(void **state)
         assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
         double g = p.g_m_per_s2, Fa = 20.0 - p.mass_kg * g;
         double i_ref = (20.0 - fw.mass_kg * g) / fw.kf_N_per_A;
-        double V = fw.r_ohm * i_ref + fw.kf_N_per_A * v;
-        double e_pred = p.kf_N_per_A * (V - p.kf_N_per_A * v) / p.r_ref_ohm - Fa;
+        double V = fw.r_ohm * i_ref - fw.kf_N_per_A * v;
+        double e_pred = p.kf_N_per_A * (V + p.kf_N_per_A * v) / p.r_ref_ohm - Fa;
         double e_sim = r->F_del_N[r->n - 1] - r->F_target_N[r->n - 1];
         print_message("mismatch, v = %g m/s: force error %.6g N (%.3g %% of %.4g N), formula %.6g N\n",
                       v, e_sim, 100 * e_sim / Fa, Fa, e_pred);
@@ -364,6 +375,12 @@ static void test_switched_vs_averaged(void **state)
                   "(ripple bound %.3g A)\n",
                   sqrt(se / sf), rs->i_peak_A, ra->i_peak_A, ripple);
     assert_true(sqrt(se / sf) < 1e-3);
+    /* the force error sees the period mean, not the ripple's trough at the samples:
+     * the two bridges' force errors agree to 2 % (1.165 vs 1.178 N; taken at the
+     * trough, the switched one read 1.273 N, 8 % off) */
+    print_message("force error RMS: switched %.4g N, averaged %.4g N\n", rs->force_rms_error_N,
+                  ra->force_rms_error_N);
+    assert_true(fabs(rs->force_rms_error_N - ra->force_rms_error_N) < 0.02 * ra->force_rms_error_N);
     assert_true(rs->i_peak_A >= ra->i_peak_A - 1e-9);
     assert_true(rs->i_peak_A <= ra->i_peak_A + ripple);
     vc_tran_result_free(&ra);

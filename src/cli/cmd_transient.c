@@ -19,8 +19,8 @@ static const char USAGE[] =
     "                       [--kalman-q Q] [--law zoh|eq9] [--pwm averaged|switched]\n"
     "                       [--no-dead-comp] [--seed N] [--set S.K=V]... [--json]\n"
     "Runs the firmware loop (Hall pair, regression or Kalman velocity filter, F_act = F_mod -\n"
-    "m (a + g), feed-forward V = R i + L di/dt + Kf v; paper eqs. 2, 8, 9) on the coil circuit\n"
-    "L di/dt = V - R(T) i - Kf v behind an H-bridge (supply, PWM, dead time), with sensors at\n"
+    "m (a + g), feed-forward V = R i + L di/dt - Kf v; paper eqs. 2, 8, 9) on the coil circuit\n"
+    "L di/dt = V - R(T) i + Kf v behind an H-bridge (supply, PWM, dead time), with sensors at\n"
     "their rate, noise and ADC, the update rate and delay, [plant] values that may differ\n"
     "from the controller's [control] ones, and a thermal lump. Checks against [limits]\n"
     "(voltage and current default to the drive's); exit 4 when one fails.\n"
@@ -106,10 +106,13 @@ static int on_opt(const char *name, const char *value, void *user)
     return 0;
 }
 
-/* Worst-case and mean wall time of vc_fw_update on this machine: the recorded trace
- * replayed `reps` times through a fresh loop (CLOCK_MONOTONIC around each update). */
+/* Wall time of vc_fw_update on this machine: the recorded trace replayed `reps` times
+ * through a fresh loop (CLOCK_MONOTONIC around each update). The worst case is the
+ * largest over updates of each update's fastest replay, so a preemption of the host
+ * process (which a microcontroller does not have) does not count as computation; the
+ * raw worst is reported beside it, and the mean is over the same fastest replays. */
 typedef struct {
-    double worst_s, mean_s, sample_mean_s;
+    double worst_s, worst_raw_s, mean_s, sample_mean_s;
 } fw_timing;
 
 static double replay_fmod(double t, double x, double v, double a, void *user)
@@ -132,14 +135,20 @@ static void time_loop(const vc_fw_params *fwp, const vc_tran_result *r, int reps
 {
     memset(tm, 0, sizeof *tm);
     vc_fw *fwm = malloc(sizeof *fwm);
-    if (!fwm)
+    double *best = malloc((size_t)(r->n_updates > 0 ? r->n_updates : 1) * sizeof(double));
+    if (!fwm || !best) {
+        free(fwm);
+        free(best);
         return;
-    double worst = 0, sum = 0, ssum = 0;
-    long nu = 0, ns = 0;
+    }
+    for (int k = 0; k < r->n_updates; k++)
+        best[k] = INFINITY;
+    double raw = 0, sum = 0, ssum = 0;
+    long ns = 0;
     for (int rep = 0; rep < reps; rep++) {
         vc_fw_init(fwm, fwp);
         double t_s0 = now_s();
-        long ns0 = 0;
+        int ku = 0;
         for (int e = 0; e < r->n_events; e++) {
             const vc_tran_event *ev = &r->events[e];
             if (ev->kind == 2) {
@@ -148,24 +157,35 @@ static void time_loop(const vc_fw_params *fwp, const vc_tran_result *r, int reps
                 volatile double u = vc_fw_update(fwm, ev->t, replay_fmod, &F, NULL);
                 double dt = now_s() - t1;
                 (void)u;
-                if (dt > worst)
-                    worst = dt;
+                if (dt > raw)
+                    raw = dt;
+                if (ku < r->n_updates && dt < best[ku])
+                    best[ku] = dt;
+                ku++;
                 sum += dt;
-                nu++;
             } else {
                 if (ev->kind == 0)
                     vc_fw_sample(fwm, ev->a, ev->b);
                 else
                     vc_fw_sample_position(fwm, ev->x);
-                ns0++;
+                ns++;
             }
         }
         ssum += now_s() - t_s0;
-        ns += ns0;
     }
+    double worst = 0, bsum = 0;
+    int nb = 0;
+    for (int k = 0; k < r->n_updates; k++)
+        if (isfinite(best[k])) {
+            worst = best[k] > worst ? best[k] : worst;
+            bsum += best[k];
+            nb++;
+        }
     free(fwm);
+    free(best);
     tm->worst_s = worst;
-    tm->mean_s = nu ? sum / nu : 0;
+    tm->worst_raw_s = raw;
+    tm->mean_s = nb ? bsum / nb : 0;
     tm->sample_mean_s = ns ? (ssum - sum) / ns : 0;
 }
 
@@ -186,9 +206,9 @@ static vc_status write_trace(const char *path, const vc_tran_result *r, const ch
 
 static vc_status write_csv(const char *path, const vc_tran_result *r, vc_error *err)
 {
-    enum { NC = 11 };
-    const char *names[NC] = {"t_s", "i_A", "V_V", "V_R_V", "V_L_V", "V_emf_V", "F_target_N",
-                             "F_delivered_N", "F_error_N", "j_A_per_m2", "T_K"};
+    enum { NC = 12 };
+    const char *names[NC] = {"t_s", "i_A", "V_V", "V_R_V", "V_L_V", "V_emf_V", "F_mod_N",
+                             "F_target_N", "F_delivered_N", "F_error_N", "j_A_per_m2", "T_K"};
     double *rows = malloc((size_t)r->n * NC * sizeof(double));
     if (!rows)
         return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
@@ -200,11 +220,12 @@ static vc_status write_csv(const char *path, const vc_tran_result *r, vc_error *
         w[3] = r->V_R_V[k];
         w[4] = r->V_L_V[k];
         w[5] = r->V_emf_V[k];
-        w[6] = r->F_target_N[k];
-        w[7] = r->F_del_N[k];
-        w[8] = r->F_del_N[k] - r->F_target_N[k];
-        w[9] = r->j_A_per_m2[k];
-        w[10] = r->T_K[k];
+        w[6] = r->F_mod_N[k];
+        w[7] = r->F_target_N[k];
+        w[8] = r->F_del_N[k];
+        w[9] = r->F_del_N[k] - r->F_target_N[k];
+        w[10] = r->j_A_per_m2[k];
+        w[11] = r->T_K[k];
     }
     vc_status st = vc_csv_write(path, "vcoil transient: voltage terms are means over [t_k, t_k+1]",
                                 names, NC, rows, r->n, err);
@@ -229,28 +250,34 @@ static vc_status write_plots(const char *prefix, const vc_tran_result *r, const 
     char path[1024], t2[256];
     vc_status st;
     vc_figure fig = {t2, "t (ms)", 0, 0, 0};
-    /* Fig. 12: voltage decomposition (eq. 4) */
+    /* Fig. 12: voltage decomposition (eq. 4); colours far apart (plot.c's cmap0) */
     vc_series sv[4] = {{"V (bridge mean)", tms, r->V_V, n, VC_LINE_SOLID, 1},
-                       {"R i", tms, r->V_R_V, n, VC_LINE_SOLID, 3},
-                       {"L di/dt", tms, r->V_L_V, n, VC_LINE_SOLID, 9},
-                       {"Kf v", tms, r->V_emf_V, n, VC_LINE_DASHED, 2}};
+                       {"R i", tms, r->V_R_V, n, VC_LINE_SOLID, 4},
+                       {"L di/dt", tms, r->V_L_V, n, VC_LINE_SOLID, 3},
+                       {"back-EMF -Kf v", tms, r->V_emf_V, n, VC_LINE_DASHED, 2}};
     vc_panel pv = {"voltage (V)", sv, 4, 0};
     snprintf(t2, sizeof t2, "%s: voltage terms of eq. 4 (Fig. 12)", title);
     snprintf(path, sizeof path, "%s_voltage.png", prefix);
     if ((st = vc_plot_panels(path, &fig, &pv, 1, err)) != VC_OK)
         goto done;
-    /* Fig. 13: target and delivered force, and the error */
-    vc_series sf[2] = {{"F_act target (eq. 8)", tms, r->F_target_N, n, VC_LINE_SOLID, 1},
-                       {"delivered Kf i", tms, r->F_del_N, n, VC_LINE_DASHED, 9}};
-    vc_series se[1] = {{"delivered - target", tms, err_N, n, VC_LINE_SOLID, 3}};
-    vc_panel pf[2] = {{"force (N)", sf, 2, 0}, {"error (N)", se, 1, 0}};
+    /* Fig. 13: the profile's F_mod (the paper's red curve), the actuator's target
+     * F_act of eq. 8 (its blue one: the gap is the coil's own dynamics) and what the
+     * loop delivered; below, delivered - target */
+    vc_series sf[3] = {{"F_mod (profile)", tms, r->F_mod_N, n, VC_LINE_SOLID, 2},
+                       {"F_act target (eq. 8)", tms, r->F_target_N, n, VC_LINE_SOLID, 1},
+                       {"delivered Kf i", tms, r->F_del_N, n, VC_LINE_DASHED, 3}};
+    char lab_e[64], lab_j[64];
+    snprintf(lab_e, sizeof lab_e, "RMS %.3g N", r->force_rms_error_N);
+    vc_series se[1] = {{lab_e, tms, err_N, n, VC_LINE_SOLID, 1}};
+    vc_panel pf[2] = {{"force (N)", sf, 3, 0}, {"delivered - target (N)", se, 1, 0}};
     snprintf(t2, sizeof t2, "%s: target and delivered force (Fig. 13)", title);
     snprintf(path, sizeof path, "%s_force.png", prefix);
     if ((st = vc_plot_panels(path, &fig, pf, 2, err)) != VC_OK)
         goto done;
     /* Fig. 14: bundle current density and its RMS */
+    snprintf(lab_j, sizeof lab_j, "RMS %.3g A/mm2", r->j_rms_A_per_m2 * 1e-6);
     vc_series sj[2] = {{"j = N i / (h_b l_b)", tms, jmm, n, VC_LINE_SOLID, 1},
-                       {"RMS over the profile", tms, jrms, n, VC_LINE_DASHED, 3}};
+                       {lab_j, tms, jrms, n, VC_LINE_DASHED, 2}};
     vc_panel pj = {"j (A/mm2)", sj, 2, 0};
     snprintf(t2, sizeof t2, "%s: coil current density (Fig. 14)", title);
     snprintf(path, sizeof path, "%s_j.png", prefix);
@@ -292,6 +319,7 @@ static cJSON *result_json(const vc_tran_result *r, const vc_fw_params *fw, const
     vc_cli_json_num(j, "energy_residual_J", r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J);
     if (tm) {
         vc_cli_json_num(j, "update_time_worst_s", tm->worst_s);
+        vc_cli_json_num(j, "update_time_worst_raw_s", tm->worst_raw_s);
         vc_cli_json_num(j, "update_time_mean_s", tm->mean_s);
         vc_cli_json_num(j, "sample_time_mean_s", tm->sample_mean_s);
     }
@@ -343,8 +371,9 @@ static void print_human(FILE *fp, const char *design, const char *profile, const
             r->E_in_J, r->E_joule_J, r->E_mech_J, r->dE_mag_J,
             r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J);
     if (tm)
-        fprintf(fp, "  loop time   %.3g us worst, %.3g us mean per update; %.3g us per sample (this machine)\n",
-                tm->worst_s * 1e6, tm->mean_s * 1e6, tm->sample_mean_s * 1e6);
+        fprintf(fp, "  loop time   %.3g us worst, %.3g us mean per update, %.3g us per sample (this machine;\n"
+                    "              worst of each update's fastest of 20 replays; %.3g us with preemption)\n",
+                tm->worst_s * 1e6, tm->mean_s * 1e6, tm->sample_mean_s * 1e6, tm->worst_raw_s * 1e6);
     if (r->pass) {
         fprintf(fp, "  checks      pass\n");
     } else {
@@ -418,13 +447,16 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
     int is_int = vc_design_key(ki)->type == VC_KEY_INT;
     FILE *hp = c->json ? stderr : stdout;
     fprintf(hp, "%s sweep of %s against %s\n", key, c->pos[0], o->profile);
-    fprintf(hp, "%10s %8s %8s %8s %8s %8s %9s %9s  %s\n", key + (sdot - key) + 1, "V_peak", "i_peak",
-            "j_peak", "j_rms", "P_j", "F_err_rms", "F_err_pk", "checks");
-    fprintf(hp, "%10s %8s %8s %8s %8s %8s %9s %9s\n", unit, "V", "A", "A/mm2", "A/mm2", "W", "N", "N");
+    int kw = (int)strlen(sdot + 1) > 10 ? (int)strlen(sdot + 1) : 10;
+    fprintf(hp, "%*s %8s %8s %8s %8s %8s %9s %9s  %s\n", kw, sdot + 1, "V_peak", "i_peak", "j_peak",
+            "j_rms", "P_j", "F_err_rms", "F_err_pk", "checks");
+    fprintf(hp, "%*s %8s %8s %8s %8s %8s %9s %9s\n", kw, unit, "V", "A", "A/mm2", "A/mm2", "W", "N", "N");
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "key", key);
     cJSON *rows = cJSON_AddArrayToObject(root, "rows");
-    int rc = VC_EXIT_OK;
+    cJSON *passing = cJSON_AddArrayToObject(root, "passing");
+    char plist[1024] = "";
+    int n_pass = 0, rc = VC_EXIT_OK;
     for (int s = 0; s < steps; s++) {
         double v = steps == 1 ? from : from + (to - from) * s / (steps - 1);
         if (is_int)
@@ -453,7 +485,7 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
         if (st != VC_OK) {
             char msg[1200];
             vc_error_format(&err, msg, sizeof msg);
-            fprintf(hp, "%10.6g  %s\n", v, msg);
+            fprintf(hp, "%*.6g  %s\n", kw, v, msg);
             cJSON_AddStringToObject(row, "error", msg);
             cJSON_AddItemToArray(rows, row);
             continue;
@@ -463,14 +495,23 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
             strncat(fails, k ? "," : "", sizeof fails - strlen(fails) - 1);
             strncat(fails, r->failed[k], sizeof fails - strlen(fails) - 1);
         }
-        fprintf(hp, "%10.6g %8.4g %8.4g %8.4g %8.4g %8.4g %9.4g %9.4g  %s\n", v, r->V_peak_V,
+        fprintf(hp, "%*.6g %8.4g %8.4g %8.4g %8.4g %8.4g %9.4g %9.4g  %s\n", kw, v, r->V_peak_V,
                 r->i_peak_A, r->j_peak_A_per_m2 * 1e-6, r->j_rms_A_per_m2 * 1e-6, r->P_j_mean_W,
                 r->force_rms_error_N, r->force_peak_error_N, r->pass ? "pass" : fails);
         cJSON *res = result_json(r, &fw, &pl, NULL);
         cJSON_AddItemToObject(row, "result", res);
         cJSON_AddItemToArray(rows, row);
+        if (r->pass) {
+            char one[40];
+            snprintf(one, sizeof one, " %.6g", v);
+            strncat(plist, one, sizeof plist - strlen(plist) - 1);
+            cJSON_AddItemToArray(passing, cJSON_CreateNumber(v));
+            n_pass++;
+        }
         vc_tran_result_free(&r);
     }
+    if (!rc)
+        fprintf(hp, "passing %s (%d of %d):%s\n", sdot + 1, n_pass, steps, n_pass ? plist : " none");
     if (rc) {
         cJSON_Delete(root);
         return rc;
@@ -545,7 +586,15 @@ int vc_cli_transient(int argc, char **argv)
         rc = vc_cli_fail(&err);
         goto done;
     }
-    print_human(c.json ? stderr : stdout, c.pos[0], o.profile, r, fw, &pl, &o.co, &lim, &tm);
+    FILE *hp = c.json ? stderr : stdout;
+    print_human(hp, c.pos[0], o.profile, r, fw, &pl, &o.co, &lim, &tm);
+    if (o.plot)
+        fprintf(hp, "wrote %s_voltage.png (Fig. 12), %s_force.png (Fig. 13), %s_j.png (Fig. 14)\n",
+                o.plot, o.plot, o.plot);
+    if (o.csv)
+        fprintf(hp, "wrote %s\n", o.csv);
+    if (o.trace)
+        fprintf(hp, "wrote %s (%d loop events)\n", o.trace, r->n_events);
     rc = r->pass ? VC_EXIT_OK : VC_EXIT_CHECK;
     if (c.json) {
         int jr = vc_cli_print_json(result_json(r, fw, &pl, &tm));

@@ -43,7 +43,7 @@ void vc_tran_result_free(vc_tran_result **r)
     if (!r || !*r)
         return;
     vc_tran_result *q = *r;
-    double *arrays[] = {q->t_s, q->i_A, q->F_target_N, q->F_del_N, q->j_A_per_m2, q->T_K,
+    double *arrays[] = {q->t_s, q->i_A, q->F_mod_N, q->F_target_N, q->F_del_N, q->j_A_per_m2, q->T_K,
                         q->V_V, q->V_R_V, q->V_L_V, q->V_emf_V};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; k++)
         free(arrays[k]);
@@ -129,6 +129,7 @@ typedef struct {
     double i, T;
     int k;                   /* knot cursor: t_k <= t < t_k+1 */
     double acc_V, acc_Ri, acc_emf; /* integrals over the current knot interval */
+    double acc_per_i;        /* int i dt over the current PWM period */
     double int_i2;           /* int i^2 dt over the run */
     /* queue of commands (apply time, u) */
     double q_t[QCAP], q_u[QCAP];
@@ -179,6 +180,7 @@ static void record_knot(sim *S, int k)
     vc_tran_result *r = S->r;
     r->i_A[k] = S->i;
     r->F_del_N[k] = p->kf_N_per_A * S->i;
+    r->F_mod_N[k] = pr->F_N[k];
     r->F_target_N[k] = pr->F_N[k] - p->mass_kg * (pr->a_m_per_s2[k] + p->g_m_per_s2); /* eq. 8 */
     r->j_A_per_m2[k] = p->turns * S->i / p->bundle_area_m2;
     r->T_K[k] = S->T;
@@ -196,8 +198,9 @@ static void advance(sim *S, double t_a, double t_b, double V)
         double te = t_b < tk1 ? t_b : tk1;
         double h = te - t;
         if (h > 0) {
-            double s = (pr->v_m_per_s[S->k + 1] - pr->v_m_per_s[S->k]) / pr->dt_s;
-            double v0 = pr->v_m_per_s[S->k] + s * (t - prof_t(pr, S->k));
+            /* the coil's velocity along its force: -v (transient.h) */
+            double s = -(pr->v_m_per_s[S->k + 1] - pr->v_m_per_s[S->k]) / pr->dt_s;
+            double v0 = -pr->v_m_per_s[S->k] + s * (t - prof_t(pr, S->k));
             double R = resistance(S), ints[3];
             double i0 = S->i;
             double i1 = vc_tran_rl_step(i0, h, V, R, p->l_H, p->kf_N_per_A, v0, s, ints);
@@ -208,6 +211,7 @@ static void advance(sim *S, double t_a, double t_b, double V)
             r->E_mech_J += p->kf_N_per_A * (v0 * ints[0] + s * ints[2]);
             r->dE_mag_J += 0.5 * p->l_H * (i1 * i1 - i0 * i0);
             S->acc_V += V * h;
+            S->acc_per_i += ints[0];
             S->acc_Ri += R * ints[0];
             S->acc_emf += p->kf_N_per_A * (v0 + 0.5 * s * h) * h;
             /* thermal lump, exact for the step's mean power */
@@ -420,7 +424,7 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
         goto nomem;
     int n = prof->n;
     r->n = n;
-    double **arrays[] = {&r->t_s, &r->i_A, &r->F_target_N, &r->F_del_N, &r->j_A_per_m2,
+    double **arrays[] = {&r->t_s, &r->i_A, &r->F_mod_N, &r->F_target_N, &r->F_del_N, &r->j_A_per_m2,
                          &r->T_K, &r->V_V, &r->V_R_V, &r->V_L_V, &r->V_emf_V};
     for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++)
         if (!(*arrays[a] = calloc((size_t)n, sizeof(double))))
@@ -454,7 +458,7 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
     {
         /* steady state under the first command's mean voltage; the dead time's side
          * depends on the current's sign, so settle the sign with a second pass */
-        double v0 = prof->v_m_per_s[0];
+        double v0 = -prof->v_m_per_s[0]; /* along the force */
         S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
         S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
         if (p->pwm == VC_TRAN_SWITCHED) {
@@ -494,7 +498,19 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
             S->q_head = (S->q_head + 1) % QCAP;
             S->q_n--;
         }
+        S->acc_per_i = 0;
         double Vm = pwm_period(S, t_a, t_b, u_act);
+        if (p->pwm == VC_TRAN_SWITCHED && t_b > t_a) {
+            /* the delivered force at the samples in [t_a, t_b) (and at t_end in the
+             * last period) is the period's mean: the knots fall on the ripple's
+             * trough, and the key's mass does not feel the PWM ripple */
+            double eps = 1e-9 * prof->dt_s;
+            int k_lo = (int)ceil((t_a - t0 - eps) / prof->dt_s);
+            int k_hi = t_b >= t_end ? n - 1 : (int)ceil((t_b - t0 - eps) / prof->dt_s) - 1;
+            double F = p->kf_N_per_A * S->acc_per_i / (t_b - t_a);
+            for (int k = k_lo < 0 ? 0 : k_lo; k <= k_hi && k < n; k++)
+                r->F_del_N[k] = F;
+        }
         if (fabs(Vm) > r->V_applied_peak_V)
             r->V_applied_peak_V = fabs(Vm);
     }
