@@ -134,7 +134,8 @@ static const vc_key KEYS[] = {
       30 * 3.14159265358979323846 / 180, 0, fem.min_angle_rad,
       "Delaunay refinement bound on the smallest triangle angle (at most 30 deg)"),
     Q("fem", "corner_distance", VC_DIM_LENGTH, "1 mm", 0, 0.1, 0, fem.corner_distance_m,
-      "the mesh-independent iron peak |B| excludes this distance around re-entrant corners"),
+      "the mesh-independent iron peak |B| excludes this distance around the iron's corners "
+      "and every junction of three regions"),
     Q("fem", "newton_tol", VC_DIM_NONE, "1e-10", 1e-15, 1e-2, 1, fem.newton_tol,
       "Newton stop: residual norm relative to the source norm"),
     I("fem", "newton_max_iter", "30", 1, 1000, NULL, fem.newton_max_iter,
