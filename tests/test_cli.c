@@ -23,41 +23,28 @@
 
 #define DESIGN "data/designs/grand_key.ini"
 
-static int run(const char *args, char **out, char **err)
-{
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd, "%s %s", vc_test_vcoil(), args);
-    return vc_test_run(cmd, out, err);
-}
 
-static double num(const cJSON *o, const char *key)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!cJSON_IsNumber(v))
-        fail_msg("JSON key %s missing or not a number", key);
-    return v->valuedouble;
-}
 
 static void test_help_and_usage(void **state)
 {
     (void)state;
     char *out, *err;
-    assert_int_equal(run("--help", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("--help", &out, &err), 0);
     assert_non_null(strstr(out, "model"));
     free(out);
     free(err);
-    assert_int_equal(run("frobnicate", &out, &err), 1);
+    assert_int_equal(vc_test_vcoil_run("frobnicate", &out, &err), 1);
     assert_non_null(strstr(err, "unknown command"));
     free(out);
     free(err);
-    assert_int_equal(run("model " DESIGN " --bogus", &out, &err), 1);
+    assert_int_equal(vc_test_vcoil_run("model " DESIGN " --bogus", &out, &err), 1);
     assert_non_null(strstr(err, "unknown option '--bogus'"));
     free(out);
     free(err);
-    assert_int_equal(run("model", &out, &err), 1);
+    assert_int_equal(vc_test_vcoil_run("model", &out, &err), 1);
     free(out);
     free(err);
-    assert_int_equal(run("model --help", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("model --help", &out, &err), 0);
     assert_non_null(strstr(out, "usage: vcoil model"));
     free(out);
     free(err);
@@ -68,7 +55,7 @@ static void test_model_json(void **state)
 {
     (void)state;
     char *out, *err;
-    assert_int_equal(run("model " DESIGN " --json", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("model " DESIGN " --json", &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
     assert_non_null(strstr(err, "force constant")); /* human summary went to stderr */
@@ -81,35 +68,35 @@ static void test_model_json(void **state)
     vc_actuator_params_from_design(&df->d, &p, &hb, &lb);
     vc_actuator a;
     assert_int_equal(vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, &e), VC_OK);
-    assert_true(vc_test_reldiff(num(j, "R_ohm"), a.R_ohm) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
-    assert_true(vc_test_reldiff(num(j, "Kf_N_per_A"), a.Kf_N_per_A) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
-    assert_true(vc_test_reldiff(num(j, "mass_kg"), a.mass_kg) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
-    assert_true(num(j, "N_turns") == 218);
-    assert_true(vc_test_reldiff(num(j, "B_gap_T"), a.B_T) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
-    assert_true(vc_test_reldiff(num(j, "D_m"), a.D_m) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
-    assert_true(vc_test_reldiff(num(j, "e_m"), a.e_m) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
-    assert_true(vc_test_reldiff(num(j, "L_H"), a.L_H) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "R_ohm"), a.R_ohm) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "Kf_N_per_A"), a.Kf_N_per_A) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "mass_kg"), a.mass_kg) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
+    assert_true(vc_test_json_num(j, "N_turns") == 218);
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "B_gap_T"), a.B_T) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "D_m"), a.D_m) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "e_m"), a.e_m) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "L_H"), a.L_H) < 4e-16); /* cJSON: %.15g unless that fails to round-trip within 1 ulp */
     /* near Table 2 */
-    assert_true(fabs(num(j, "R_ohm") - 10.78) < 0.1);
+    assert_true(fabs(vc_test_json_num(j, "R_ohm") - 10.78) < 0.1);
     cJSON_Delete(j);
     vc_design_free(&df);
     free(out);
     free(err);
 
     /* --set reaches the model: D = (12 - 4.1) / 2 = 3.95 mm */
-    assert_int_equal(run("model " DESIGN " --json --set key.width=\"12 mm\"", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("model " DESIGN " --json --set key.width=\"12 mm\"", &out, &err), 0);
     j = cJSON_Parse(out);
     assert_non_null(j);
-    assert_true(vc_test_reldiff(num(j, "D_m"), 3.95e-3) < 1e-12);
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "D_m"), 3.95e-3) < 1e-12);
     cJSON_Delete(j);
     free(out);
     free(err);
 
     /* --current: bundle density N i / (h_b l_b) = 218 * 1 / 41.58 = 5.242905 A/mm2 */
-    assert_int_equal(run("model " DESIGN " --json --current 1A", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("model " DESIGN " --json --current 1A", &out, &err), 0);
     j = cJSON_Parse(out);
     assert_non_null(j);
-    assert_true(vc_test_reldiff(num(j, "j_bundle_A_per_mm2"), 5.242905) < 1e-6);
+    assert_true(vc_test_reldiff(vc_test_json_num(j, "j_bundle_A_per_mm2"), 5.242905) < 1e-6);
     cJSON_Delete(j);
     free(out);
     free(err);
@@ -129,7 +116,7 @@ static void test_bad_designs(void **state)
         int line = atoi(strstr(ent->d_name, ".L") + 2);
         char args[600], want[600], *out, *err;
         snprintf(args, sizeof args, "model tests/data/bad/%s --json", ent->d_name);
-        int rc = run(args, &out, &err);
+        int rc = vc_test_vcoil_run(args, &out, &err);
         if (line > 0)
             snprintf(want, sizeof want, "vcoil: error: tests/data/bad/%s:%d: ", ent->d_name, line);
         else
@@ -145,11 +132,11 @@ static void test_bad_designs(void **state)
     assert_true(n >= 10);
 
     char *out, *err;
-    assert_int_equal(run("model " DESIGN " --set coil.fill_factor=7", &out, &err), 2);
+    assert_int_equal(vc_test_vcoil_run("model " DESIGN " --set coil.fill_factor=7", &out, &err), 2);
     assert_non_null(strstr(err, "vcoil: error: --set:1: coil.fill_factor = 7 is out of range"));
     free(out);
     free(err);
-    assert_int_equal(run("model /nonexistent/x.ini", &out, &err), 2);
+    assert_int_equal(vc_test_vcoil_run("model /nonexistent/x.ini", &out, &err), 2);
     assert_non_null(strstr(err, "/nonexistent/x.ini: cannot open"));
     free(out);
     free(err);
@@ -159,14 +146,14 @@ static void test_design_show_and_schema(void **state)
 {
     (void)state;
     char *out, *err;
-    assert_int_equal(run("design show " DESIGN " --set coil.turns=150", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("design show " DESIGN " --set coil.turns=150", &out, &err), 0);
     assert_non_null(strstr(out, "width = 14 mm"));
     assert_non_null(strstr(out, DESIGN ":7"));
     assert_non_null(strstr(out, "turns = 150"));
     assert_non_null(strstr(out, "--set #1"));
     free(out);
     free(err);
-    assert_int_equal(run("design schema --json", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("design schema --json", &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_true(cJSON_IsArray(j));
     assert_int_equal(cJSON_GetArraySize(j), vc_design_n_keys());
@@ -181,7 +168,7 @@ static void test_readme_schema_current(void **state)
     (void)state;
     char *out, *err, *readme = NULL;
     vc_error e;
-    assert_int_equal(run("design schema --markdown", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("design schema --markdown", &out, &err), 0);
     assert_int_equal(vc_file_read_all("README.md", &readme, NULL, &e), VC_OK);
     if (!strstr(readme, out))
         fail_msg("README.md design reference is stale: run `make readme`");
@@ -197,7 +184,7 @@ static void test_run_writes_outputs(void **state)
     assert_non_null(mkdtemp(dir));
     char args[600], path[700], *out, *err;
     snprintf(args, sizeof args, "run " DESIGN " -o %s/out", dir);
-    assert_int_equal(run(args, &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
     free(out);
     free(err);
     char *text = NULL;
@@ -206,12 +193,12 @@ static void test_run_writes_outputs(void **state)
     assert_int_equal(vc_file_read_all(path, &text, NULL, &e), VC_OK);
     cJSON *j = cJSON_Parse(text);
     assert_non_null(cJSON_GetObjectItem(j, "model"));
-    assert_true(fabs(num(cJSON_GetObjectItem(j, "model"), "R_ohm") - 10.79) < 0.01);
+    assert_true(fabs(vc_test_json_num(cJSON_GetObjectItem(j, "model"), "R_ohm") - 10.79) < 0.01);
     /* the firmware header carries the FEM's Kf (the design leaves control.kf at auto),
      * which differs from the analytic one by the saturation and fringing */
-    double kf_fem = num(cJSON_GetObjectItem(j, "fem"), "Kf_N_per_A");
-    double kf_model = num(cJSON_GetObjectItem(j, "model"), "Kf_N_per_A");
-    double kf_fw = num(cJSON_GetObjectItem(j, "firmware"), "Kf_N_per_A");
+    double kf_fem = vc_test_json_num(cJSON_GetObjectItem(j, "fem"), "Kf_N_per_A");
+    double kf_model = vc_test_json_num(cJSON_GetObjectItem(j, "model"), "Kf_N_per_A");
+    double kf_fw = vc_test_json_num(cJSON_GetObjectItem(j, "firmware"), "Kf_N_per_A");
     assert_true(fabs(kf_fw - kf_fem) < 1e-9 * kf_fem);
     assert_true(fabs(kf_model - kf_fem) > 0.02 * kf_model);
     assert_true(cJSON_GetArraySize(cJSON_GetObjectItem(j, "transient")) >= 1);
@@ -225,7 +212,7 @@ static void test_run_writes_outputs(void **state)
     vc_design_free(&df);
     /* and a run fed that file may not overwrite it */
     snprintf(args, sizeof args, "run %s/out/design.ini -o %s/out", dir, dir);
-    assert_int_equal(run(args, &out, &err), 2);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 2);
     assert_non_null(strstr(err, "refusing to overwrite"));
     free(out);
     free(err);

@@ -49,48 +49,35 @@ static int teardown(void **state)
     return 0;
 }
 
-static int vcoil(const char *args, char **out, char **err)
-{
-    char cmd[2048];
-    snprintf(cmd, sizeof cmd, "%s %s", vc_test_vcoil(), args);
-    return vc_test_run(cmd, out, err);
-}
 
-static double num(const cJSON *o, const char *key)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!cJSON_IsNumber(v))
-        fail_msg("JSON key %s missing", key);
-    return v->valuedouble;
-}
 
 static void test_size_both(void **state)
 {
     (void)state;
     char args[600], *out, *err;
     snprintf(args, sizeof args, "size " DESIGN " --profile %s --optimizer both --json", profile_path);
-    assert_int_equal(vcoil(args, &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
     cJSON *p0 = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "profiles"), 0);
     cJSON *ip = cJSON_GetObjectItem(p0, "ipopt"), *nl = cJSON_GetObjectItem(p0, "nlopt");
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(ip, "converged")));
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(nl, "converged")));
-    assert_true(num(p0, "E_j_relative_difference") < 1e-4);
-    assert_true(vc_test_reldiff(num(ip, "h_b_m"), num(nl, "h_b_m")) < 1e-3);
+    assert_true(vc_test_json_num(p0, "E_j_relative_difference") < 1e-4);
+    assert_true(vc_test_reldiff(vc_test_json_num(ip, "h_b_m"), vc_test_json_num(nl, "h_b_m")) < 1e-3);
     /* the mass limit binds (75 g) with a positive multiplier */
-    assert_true(fabs(num(ip, "mass_kg") - 0.075) < 1e-6);
+    assert_true(fabs(vc_test_json_num(ip, "mass_kg") - 0.075) < 1e-6);
     cJSON *act = cJSON_GetArrayItem(cJSON_GetObjectItem(ip, "active_constraints"), 0);
     assert_string_equal(cJSON_GetObjectItem(act, "name")->valuestring, "mass");
-    assert_true(num(act, "multiplier") > 0);
+    assert_true(vc_test_json_num(act, "multiplier") > 0);
     /* D from the width budget: (w - l_b - 2 g) / 2 */
-    assert_true(fabs(num(ip, "D_m") - (0.014 - num(ip, "l_b_m") - 0.002) / 2) < 1e-12);
-    assert_true(num(ip, "evaluations") >= 1);
+    assert_true(fabs(vc_test_json_num(ip, "D_m") - (0.014 - vc_test_json_num(ip, "l_b_m") - 0.002) / 2) < 1e-12);
+    assert_true(vc_test_json_num(ip, "evaluations") >= 1);
     cJSON *w = cJSON_GetObjectItem(j, "wire");
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(w, "feasible")));
-    assert_true(num(w, "V_peak_V") <= 15 && num(w, "i_peak_A") <= 2);
+    assert_true(vc_test_json_num(w, "V_peak_V") <= 15 && vc_test_json_num(w, "i_peak_A") <= 2);
     cJSON *dc = cJSON_GetObjectItem(j, "design_coil");
-    assert_true(num(dc, "N_turns") == 218);
+    assert_true(vc_test_json_num(dc, "N_turns") == 218);
     cJSON_Delete(j);
     free(out);
     free(err);
@@ -102,18 +89,18 @@ static void test_size_infeasible(void **state)
     char args[600], *out, *err;
     snprintf(args, sizeof args, "size " DESIGN " --profile %s --set limits.j_peak_max=\"0.05 A/mm2\"",
              profile_path);
-    assert_int_equal(vcoil(args, &out, &err), 4);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 4);
     assert_non_null(strstr(err, "cannot all be met"));
     assert_non_null(strstr(err, "j_peak"));
     free(out);
     free(err);
     /* a key too narrow for any coil within the bounds */
     snprintf(args, sizeof args, "size " DESIGN " --profile %s --set key.width=\"3.5 mm\" --set coil.thickness=\"0.5 mm\"", profile_path);
-    assert_int_equal(vcoil(args, &out, &err), 4);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 4);
     free(out);
     free(err);
     snprintf(args, sizeof args, "size " DESIGN " --profile /nonexistent.csv");
-    assert_int_equal(vcoil(args, &out, &err), 2);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 2);
     free(out);
     free(err);
 }
@@ -127,7 +114,7 @@ static void test_size_sweep(void **state)
     snprintf(args, sizeof args,
              "size " DESIGN " --profile %s --sweep key.width=10mm:18mm:5 --csv %s --optimizer ipopt",
              profile_path, csv);
-    assert_int_equal(vcoil(args, &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
     vc_csv *c = NULL;
     vc_error e;
     assert_int_equal(vc_csv_read(csv, &c, &e), VC_OK);
@@ -141,7 +128,7 @@ static void test_size_sweep(void **state)
     unlink(csv);
     free(out);
     free(err);
-    assert_int_equal(vcoil("size " DESIGN " --sweep key.width=10mm:18mm", &out, &err), 1);
+    assert_int_equal(vc_test_vcoil_run("size " DESIGN " --sweep key.width=10mm:18mm", &out, &err), 1);
     free(out);
     free(err);
 }
@@ -152,15 +139,15 @@ static void test_size_pareto(void **state)
     (void)state;
     char args[600], *out, *err;
     snprintf(args, sizeof args, "size " DESIGN " --profile %s --pareto 5 --json", profile_path);
-    assert_int_equal(vcoil(args, &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     cJSON *arr = cJSON_GetObjectItem(j, "pareto");
     int n = cJSON_GetArraySize(arr);
     assert_true(n >= 4);
     for (int i = 1; i < n; i++) {
         cJSON *a = cJSON_GetArrayItem(arr, i - 1), *b = cJSON_GetArrayItem(arr, i);
-        assert_true(num(b, "mass_kg") > num(a, "mass_kg"));
-        assert_true(num(b, "E_j_J") < num(a, "E_j_J"));
+        assert_true(vc_test_json_num(b, "mass_kg") > vc_test_json_num(a, "mass_kg"));
+        assert_true(vc_test_json_num(b, "E_j_J") < vc_test_json_num(a, "E_j_J"));
     }
     cJSON_Delete(j);
     free(out);
@@ -173,22 +160,22 @@ static void test_size_paper_case(void **state)
 {
     (void)state;
     char *out, *err;
-    assert_int_equal(vcoil("size " DESIGN " --optimizer both --json", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("size " DESIGN " --optimizer both --json", &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
     cJSON *dc = cJSON_GetObjectItem(j, "design_coil");
-    assert_true(num(dc, "N_turns") == 218 && vc_test_reldiff(num(dc, "wire_d_m"), 0.33e-3) < 1e-12);
+    assert_true(vc_test_json_num(dc, "N_turns") == 218 && vc_test_reldiff(vc_test_json_num(dc, "wire_d_m"), 0.33e-3) < 1e-12);
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(dc, "feasible")));
-    assert_true(num(dc, "V_peak_V") <= 15 && num(dc, "i_peak_A") <= 2);
+    assert_true(vc_test_json_num(dc, "V_peak_V") <= 15 && vc_test_json_num(dc, "i_peak_A") <= 2);
     cJSON *pr;
     int n = 0;
     cJSON_ArrayForEach(pr, cJSON_GetObjectItem(j, "profiles"))
     {
-        assert_true(num(pr, "E_j_relative_difference") < 1e-4);
+        assert_true(vc_test_json_num(pr, "E_j_relative_difference") < 1e-4);
         n++;
     }
     assert_int_equal(n, 2);
-    assert_true(num(cJSON_GetObjectItem(j, "combined"), "E_j_relative_difference") < 1e-4);
+    assert_true(vc_test_json_num(cJSON_GetObjectItem(j, "combined"), "E_j_relative_difference") < 1e-4);
     cJSON_Delete(j);
     free(out);
     free(err);

@@ -38,20 +38,7 @@ static int teardown(void **state)
     return system(cmd) == 0 ? 0 : -1;
 }
 
-static int vcoil(const char *args, char **out, char **err)
-{
-    char cmd[4096];
-    snprintf(cmd, sizeof cmd, "%s %s", vc_test_vcoil(), args);
-    return vc_test_run(cmd, out, err);
-}
 
-static double num(const cJSON *o, const char *key)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!cJSON_IsNumber(v))
-        fail_msg("JSON key %s missing", key);
-    return v->valuedouble;
-}
 
 static int is_png(const char *path)
 {
@@ -78,7 +65,7 @@ static void test_transient_soft(void **state)
     snprintf(args, sizeof args,
              "transient " DESIGN " --profile data/profiles/soft.csv --json --csv '%s' --plot '%s/soft'",
              csv, dir);
-    int rc = vcoil(args, &out, &err);
+    int rc = vc_test_vcoil_run(args, &out, &err);
     if (rc != 0)
         print_message("%s\n", err);
     assert_int_equal(rc, 0);
@@ -87,7 +74,7 @@ static void test_transient_soft(void **state)
     const char *keys[] = {"V_peak_V", "i_peak_A", "j_peak_A_per_mm2", "j_rms_A_per_mm2",
                           "P_j_mean_W", "T_rise_K", "force_rms_error_N", "force_peak_error_N"};
     for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
-        assert_true(num(j, keys[k]) >= 0);
+        assert_true(vc_test_json_num(j, keys[k]) >= 0);
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(j, "pass")));
     assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(j, "failed_checks")), 0);
     /* the loop's computation time is reported (its value is this machine's, not tested) */
@@ -95,12 +82,12 @@ static void test_transient_soft(void **state)
     /* the human summary names the figures on stderr in --json mode */
     assert_non_null(strstr(err, "checks      pass"));
 
-    double i_peak = num(j, "i_peak_A"), jp = num(j, "j_peak_A_per_mm2");
+    double i_peak = vc_test_json_num(j, "i_peak_A"), jp = vc_test_json_num(j, "j_peak_A_per_mm2");
     assert_true(fabs(jp - 218 * i_peak / (19.8 * 2.1)) < 1e-9 * jp);
-    assert_true(fabs(num(j, "P_j_mean_W") * num(j, "duration_s") - num(j, "E_j_J")) <
-                1e-12 * num(j, "E_j_J"));
-    assert_true(fabs(num(j, "energy_residual_J")) < 1e-12 * num(j, "energy_in_J"));
-    assert_true(num(j, "V_peak_V") <= 15.0 && i_peak <= 2.0);
+    assert_true(fabs(vc_test_json_num(j, "P_j_mean_W") * vc_test_json_num(j, "duration_s") - vc_test_json_num(j, "E_j_J")) <
+                1e-12 * vc_test_json_num(j, "E_j_J"));
+    assert_true(fabs(vc_test_json_num(j, "energy_residual_J")) < 1e-12 * vc_test_json_num(j, "energy_in_J"));
+    assert_true(vc_test_json_num(j, "V_peak_V") <= 15.0 && i_peak <= 2.0);
 
     vc_csv *c = NULL;
     vc_error e;
@@ -122,17 +109,17 @@ static void test_transient_soft(void **state)
     double dur = vc_csv_at(c, c->n_rows - 1, ct) - vc_csv_at(c, 0, ct);
     double rms = sqrt(se / c->n_rows);
     print_message("soft: force error %.4g N RMS (CSV %.4g), j_rms %.4g A/mm2 (trapezoid %.4g)\n",
-                  num(j, "force_rms_error_N"), rms, num(j, "j_rms_A_per_mm2"),
+                  vc_test_json_num(j, "force_rms_error_N"), rms, vc_test_json_num(j, "j_rms_A_per_mm2"),
                   218 * sqrt(si2 / dur) / (19.8 * 2.1));
-    assert_true(fabs(rms - num(j, "force_rms_error_N")) < 1e-9 * rms);
-    assert_true(fabs(pe - num(j, "force_peak_error_N")) < 1e-9 * pe);
+    assert_true(fabs(rms - vc_test_json_num(j, "force_rms_error_N")) < 1e-9 * rms);
+    assert_true(fabs(pe - vc_test_json_num(j, "force_peak_error_N")) < 1e-9 * pe);
     assert_true(im <= i_peak * (1 + 1e-12));
     double jr_trap = 218 * sqrt(si2 / dur) / (19.8 * 2.1);
-    assert_true(fabs(jr_trap - num(j, "j_rms_A_per_mm2")) < 1e-2 * jr_trap);
+    assert_true(fabs(jr_trap - vc_test_json_num(j, "j_rms_A_per_mm2")) < 1e-2 * jr_trap);
     /* eq. 8 against the profile file itself (same 0.1 ms grid): F_mod is its F and
      * F_mod - F_target = m (a + g) at every sample, m the plant's coil mass */
     const cJSON *pl = cJSON_GetObjectItem(j, "plant");
-    double m = num(pl, "mass_kg");
+    double m = vc_test_json_num(pl, "mass_kg");
     vc_csv *pf = NULL;
     assert_int_equal(vc_csv_read("data/profiles/soft.csv", &pf, &e), VC_OK);
     int pa = vc_csv_col(pf, "a_m_per_s2"), pF = vc_csv_col(pf, "F_N");
@@ -164,18 +151,18 @@ static void test_transient_failed_check(void **state)
 {
     (void)state;
     char args[1024], *out = NULL, *err = NULL;
-    assert_int_equal(vcoil("transient " DESIGN " --profile data/profiles/double-blow.csv --json",
+    assert_int_equal(vc_test_vcoil_run("transient " DESIGN " --profile data/profiles/double-blow.csv --json",
                            &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
-    double jr = num(j, "j_rms_A_per_mm2");
+    double jr = vc_test_json_num(j, "j_rms_A_per_mm2");
     cJSON_Delete(j);
     free(out);
     free(err);
     snprintf(args, sizeof args,
              "transient " DESIGN " --profile data/profiles/double-blow.csv --set 'limits.j_rms_max=%.6g A/mm2' --json",
              0.99 * jr);
-    assert_int_equal(vcoil(args, &out, &err), 4);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 4);
     j = cJSON_Parse(out);
     assert_non_null(j);
     assert_true(cJSON_IsFalse(cJSON_GetObjectItem(j, "pass")));
@@ -190,7 +177,7 @@ static void test_transient_failed_check(void **state)
     snprintf(args, sizeof args,
              "transient " DESIGN " --profile data/profiles/double-blow.csv --set 'limits.j_rms_max=%.6g A/mm2'",
              1.01 * jr);
-    assert_int_equal(vcoil(args, &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
     free(out);
     free(err);
 }
@@ -206,7 +193,7 @@ static void test_transient_sweep(void **state)
 {
     (void)state;
     char *out = NULL, *err = NULL;
-    assert_int_equal(vcoil("transient " DESIGN " --profile data/profiles/double-blow.csv "
+    assert_int_equal(vc_test_vcoil_run("transient " DESIGN " --profile data/profiles/double-blow.csv "
                            "--sweep coil.turns=90:390:16 --json", &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
@@ -217,7 +204,7 @@ static void test_transient_sweep(void **state)
     int pass250 = -1;
     for (int k = 0; k < 16; k++) {
         const cJSON *row = cJSON_GetArrayItem(rows, k), *res = cJSON_GetObjectItem(row, "result");
-        double N = num(row, "value"), V = num(res, "V_peak_V"), i = num(res, "i_peak_A");
+        double N = vc_test_json_num(row, "value"), V = vc_test_json_num(res, "V_peak_V"), i = vc_test_json_num(res, "i_peak_A");
         assert_true(fabs(N - (90 + 20 * k)) < 1e-9);
         int pass = cJSON_IsTrue(cJSON_GetObjectItem(res, "pass"));
         assert_int_equal(pass, V <= 15.0 && i <= 2.0);
@@ -235,7 +222,7 @@ static void test_transient_sweep(void **state)
         if (N == 250) {
             row250[0] = V;
             row250[1] = i;
-            row250[2] = num(res, "force_rms_error_N");
+            row250[2] = vc_test_json_num(res, "force_rms_error_N");
             pass250 = pass;
         }
     }
@@ -259,13 +246,13 @@ static void test_transient_sweep(void **state)
     cJSON_Delete(j);
     free(out);
     free(err);
-    assert_int_equal(vcoil("transient " DESIGN " --profile data/profiles/double-blow.csv "
+    assert_int_equal(vc_test_vcoil_run("transient " DESIGN " --profile data/profiles/double-blow.csv "
                            "--set coil.turns=250 --json", &out, &err), pass250 ? 0 : 4);
     j = cJSON_Parse(out);
     assert_non_null(j);
-    assert_true(num(j, "V_peak_V") == row250[0]);
-    assert_true(num(j, "i_peak_A") == row250[1]);
-    assert_true(num(j, "force_rms_error_N") == row250[2]);
+    assert_true(vc_test_json_num(j, "V_peak_V") == row250[0]);
+    assert_true(vc_test_json_num(j, "i_peak_A") == row250[1]);
+    assert_true(vc_test_json_num(j, "force_rms_error_N") == row250[2]);
     cJSON_Delete(j);
     free(out);
     free(err);
@@ -288,7 +275,7 @@ static void test_transient_bad_input(void **state)
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         char *out = NULL, *err = NULL;
-        int rc = vcoil(cases[k].args, &out, &err);
+        int rc = vc_test_vcoil_run(cases[k].args, &out, &err);
         if (rc != cases[k].rc || !strstr(err, cases[k].msg))
             print_message("%s: exit %d, stderr: %s\n", cases[k].args, rc, err);
         assert_int_equal(rc, cases[k].rc);

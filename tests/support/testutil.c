@@ -3,11 +3,18 @@
 #include "testutil.h"
 
 #include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <cjson/cJSON.h>
+#include <cmocka.h>
 
 #include "core/fileio.h"
 
@@ -95,4 +102,19 @@ long vc_test_same_bytes(const char *a, const char *b)
     if (f2)
         fclose(f2);
     return n;
+}
+
+int vc_test_vcoil_run(const char *args, char **out, char **err)
+{
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "%s %s", vc_test_vcoil(), args);
+    return vc_test_run(cmd, out, err);
+}
+
+double vc_test_json_num(const cJSON *o, const char *key)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (!cJSON_IsNumber(v))
+        fail_msg("JSON key %s missing or not a number", key);
+    return v->valuedouble;
 }

@@ -7,6 +7,8 @@
 int vc_test_run(const char *cmd, char **out, char **err);
 /* Path of the vcoil binary under test ($VCOIL, else build/vcoil). */
 const char *vc_test_vcoil(void);
+/* Run `vcoil ARGS` (a shell word list) as vc_test_run does. */
+int vc_test_vcoil_run(const char *args, char **out, char **err);
 /* Write text to a fresh temporary file; returns its malloc'd path (caller frees
  * and unlinks). suffix like ".ini". */
 char *vc_test_tmpfile(const char *text, const char *suffix);
@@ -15,5 +17,9 @@ double vc_test_reldiff(double a, double b);
 /* Compare two files byte for byte: their common length when identical, -1 when they
  * differ (or one cannot be read). */
 long vc_test_same_bytes(const char *a, const char *b);
+
+struct cJSON;
+/* The number under key in a JSON object; fails the test when missing or not a number. */
+double vc_test_json_num(const struct cJSON *o, const char *key);
 
 #endif
