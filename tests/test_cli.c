@@ -23,8 +23,6 @@
 
 #define DESIGN "data/designs/grand_key.ini"
 
-
-
 static void test_help_and_usage(void **state)
 {
     (void)state;

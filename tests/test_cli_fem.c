@@ -19,8 +19,6 @@
 
 #define DESIGN "data/designs/grand_key.ini"
 
-
-
 static void test_mesh_command(void **state)
 {
     (void)state;

@@ -49,8 +49,6 @@ static int teardown(void **state)
     return 0;
 }
 
-
-
 static void test_size_both(void **state)
 {
     (void)state;

@@ -38,8 +38,6 @@ static int teardown(void **state)
     return system(cmd) == 0 ? 0 : -1;
 }
 
-
-
 static int is_png(const char *path)
 {
     unsigned char m[8] = {0};
