@@ -141,3 +141,79 @@ void vc_cli_json_num(cJSON *obj, const char *key, double v)
         cJSON_AddNullToObject(obj, key);
     }
 }
+
+int vc_cli_sweep_parse(const char *spec, vc_cli_sweep *sw)
+{
+    memset(sw, 0, sizeof *sw);
+    const char *eq = strchr(spec, '=');
+    const char *c1 = eq ? strchr(eq + 1, ':') : NULL;
+    const char *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+    char from[64], to[64], *end;
+    if (!eq || !c1 || !c2 || (size_t)(eq - spec) >= sizeof sw->key || c1 - eq - 1 >= 64 ||
+        c2 - c1 - 1 >= 64)
+        return vc_cli_usage("--sweep: '%s' is not SECTION.KEY=FROM:TO:STEPS", spec);
+    memcpy(sw->key, spec, (size_t)(eq - spec));
+    memcpy(from, eq + 1, (size_t)(c1 - eq - 1));
+    from[c1 - eq - 1] = '\0';
+    memcpy(to, c1 + 1, (size_t)(c2 - c1 - 1));
+    to[c2 - c1 - 1] = '\0';
+    long n = strtol(c2 + 1, &end, 10);
+    if (*end || end == c2 + 1 || n < 1 || n > 1000)
+        return vc_cli_usage("--sweep: '%s' wants 1..1000 steps", spec);
+    sw->steps = (int)n;
+    char *dot = strchr(sw->key, '.');
+    if (!dot)
+        return vc_cli_usage("--sweep: '%s' is not SECTION.KEY", sw->key);
+    *dot = '\0';
+    sw->index = vc_design_find(sw->key, dot + 1);
+    *dot = '.';
+    sw->name = dot + 1;
+    if (sw->index < 0)
+        return vc_cli_usage("--sweep: unknown design key '%s'", sw->key);
+    const vc_key *k = vc_design_key(sw->index);
+    vc_error err;
+    vc_error_clear(&err);
+    if (k->type == VC_KEY_INT) {
+        sw->is_int = 1;
+        sw->unit = "";
+        sw->unit_scale = 1;
+        sw->from = strtod(from, &end);
+        int bad = *end != '\0' || end == from;
+        sw->to = strtod(to, &end);
+        if (bad || *end != '\0' || end == to)
+            return vc_cli_usage("--sweep: %s takes integers, got '%s' and '%s'", sw->key, from, to);
+        return 0;
+    }
+    if (k->type != VC_KEY_QTY)
+        return vc_cli_usage("--sweep: %s is not a numeric design key", sw->key);
+    if (vc_units_parse(from, k->dim, &sw->from, &err) != VC_OK ||
+        vc_units_parse(to, k->dim, &sw->to, &err) != VC_OK)
+        return vc_cli_usage("--sweep: %s: %s", sw->key, err.msg);
+    sw->unit = vc_dim_display_unit(k->dim);
+    sw->unit_scale = 1;
+    sw->unit_offset = 0;
+    if (sw->unit[0])
+        vc_units_lookup(sw->unit, NULL, &sw->unit_scale, &sw->unit_offset);
+    return 0;
+}
+
+double vc_cli_sweep_value(const vc_cli_sweep *sw, int i)
+{
+    double v = sw->steps == 1 ? sw->from : sw->from + (sw->to - sw->from) * i / (sw->steps - 1);
+    return sw->is_int ? floor(v + 0.5) : v;
+}
+
+double vc_cli_sweep_display(const vc_cli_sweep *sw, double v_si)
+{
+    return (v_si - sw->unit_offset) / sw->unit_scale;
+}
+
+int vc_cli_sweep_add_set(const vc_cli_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size)
+{
+    if (c->n_sets >= VC_CLI_MAX_SETS)
+        return vc_cli_usage("too many --set options");
+    /* SI without a unit: a bare number is read in SI (units.h) */
+    snprintf(buf, size, "%s=%.17g", sw->key, vc_cli_sweep_value(sw, i));
+    c->sets[c->n_sets++] = buf;
+    return 0;
+}

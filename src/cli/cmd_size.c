@@ -443,73 +443,39 @@ static vc_status plot_history(const char *path, const optimum opt[2], vc_error *
     return st;
 }
 
-/* Parse SECTION.KEY=FROM:TO:STEPS (values with units). */
-static int parse_sweep(const char *spec, char *key, size_t ksize, char *from, char *to, int *steps)
-{
-    const char *eq = strchr(spec, '=');
-    if (!eq || (size_t)(eq - spec) >= ksize)
-        return -1;
-    memcpy(key, spec, (size_t)(eq - spec));
-    key[eq - spec] = '\0';
-    const char *c1 = strchr(eq + 1, ':');
-    const char *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
-    if (!c1 || !c2 || c1 - eq - 1 >= 64 || c2 - c1 - 1 >= 64)
-        return -1;
-    memcpy(from, eq + 1, (size_t)(c1 - eq - 1));
-    from[c1 - eq - 1] = '\0';
-    memcpy(to, c1 + 1, (size_t)(c2 - c1 - 1));
-    to[c2 - c1 - 1] = '\0';
-    *steps = atoi(c2 + 1);
-    return *steps >= 2 && *steps <= 1000 ? 0 : -1;
-}
-
 static int do_sweep(const char *design, const vc_cli_common *c, const size_opts *o)
 {
-    char key[128], from[64], to[64];
-    int steps;
-    if (parse_sweep(o->sweep, key, sizeof key, from, to, &steps) != 0)
-        return vc_cli_usage("--sweep: '%s' is not SECTION.KEY=FROM:TO:STEPS (2..1000 steps)", o->sweep);
-    char sec[64];
-    const char *dot = strchr(key, '.');
-    if (!dot || (size_t)(dot - key) >= sizeof sec)
-        return vc_cli_usage("--sweep: '%s' is not SECTION.KEY", key);
-    memcpy(sec, key, (size_t)(dot - key));
-    sec[dot - key] = '\0';
-    int ki = vc_design_find(sec, dot + 1);
-    if (ki < 0 || vc_design_key(ki)->type != VC_KEY_QTY)
-        return vc_cli_usage("--sweep: %s is not a numeric design key", key);
+    vc_cli_sweep sw;
+    int prc = vc_cli_sweep_parse(o->sweep, &sw);
+    if (prc)
+        return prc;
+    if (sw.steps < 2)
+        return vc_cli_usage("--sweep: a sizing sweep needs at least 2 steps");
+    const char *key = sw.key;
+    int steps = sw.steps;
     vc_error err;
     vc_error_clear(&err);
-    double a, b;
-    vc_dim dim = vc_design_key(ki)->dim;
-    if (vc_units_parse(from, dim, &a, &err) != VC_OK || vc_units_parse(to, dim, &b, &err) != VC_OK) {
-        fprintf(stderr, "vcoil: error: --sweep: %s\n", err.msg);
-        return VC_EXIT_USAGE;
-    }
     enum { NCOL = 8 };
     double *rows = calloc((size_t)steps * NCOL, sizeof *rows);
     if (!rows)
         return VC_EXIT_NUMERIC;
-    const char *unit = vc_dim_display_unit(dim);
-    double usc, uoff;
-    vc_units_lookup(unit, NULL, &usc, &uoff);
     FILE *hum = c->json ? stderr : stdout;
-    fprintf(hum, "sizing sweep of %s from %s to %s in %d steps (Ipopt%s)\n", key, from, to, steps,
+    fprintf(hum, "sizing sweep of %s from %.6g to %.6g%s%s in %d steps (Ipopt%s)\n", key,
+            vc_cli_sweep_display(&sw, sw.from), vc_cli_sweep_display(&sw, sw.to),
+            sw.unit[0] ? " " : "", sw.unit, steps,
             o->optimizer == 2 ? " and NLopt" : "");
     char label[64];
-    snprintf(label, sizeof label, "%s %s", dot ? dot + 1 : key, unit);
+    snprintf(label, sizeof label, "%s %s", sw.name, sw.unit);
     fprintf(hum, "  %10s %10s %10s %10s %12s %10s %8s\n", label, "h_b mm", "l_b mm", "D mm", "E_j J",
             "mass g", "agree");
     cJSON *arr = cJSON_CreateArray();
     int rc = VC_EXIT_OK;
     for (int i = 0; i < steps; i++) {
-        double v = a + (b - a) * i / (steps - 1);
+        double v = vc_cli_sweep_value(&sw, i);
         vc_cli_common c2 = *c;
         char set[200];
-        snprintf(set, sizeof set, "%s=%.17g", key, v);
-        if (c2.n_sets == VC_CLI_MAX_SETS)
-            return vc_cli_usage("too many --set options");
-        c2.sets[c2.n_sets++] = set;
+        if ((rc = vc_cli_sweep_add_set(&sw, i, &c2, set, sizeof set)) != 0)
+            break;
         session ss;
         memset(&ss, 0, sizeof ss);
         rc = vc_cli_load_design(design, &c2, &ss.df);
@@ -548,7 +514,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
         r[5] = best->pt.act.mass_kg;
         r[6] = agree;
         r[7] = best->r.converged && (!opt[1].ok || opt[1].r.converged);
-        fprintf(hum, "  %10.4g %10.4f %10.4f %10.4f %12.6g %10.4g %8.1e%s\n", (v - uoff) / usc,
+        fprintf(hum, "  %10.4g %10.4f %10.4f %10.4f %12.6g %10.4g %8.1e%s\n", vc_cli_sweep_display(&sw, v),
                 r[1] * 1e3, r[2] * 1e3, r[3] * 1e3, r[4], r[5] * 1e3, agree,
                 r[7] ? "" : "  not converged");
         cJSON *j = cJSON_CreateObject();
@@ -567,7 +533,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
     }
     if (rc == VC_EXIT_OK && o->csv) {
         char colname[200];
-        snprintf(colname, sizeof colname, "%s_%s", key, vc_dim_si_unit(dim));
+        snprintf(colname, sizeof colname, "%s_%s", key, vc_dim_si_unit(vc_design_key(sw.index)->dim));
         for (char *q = colname; *q; q++)
             if (*q == '.' || *q == '/' || *q == ' ')
                 *q = '_';
@@ -582,7 +548,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
         for (int k = 0; k < 4; k++)
             col[k] = malloc((size_t)steps * sizeof(double));
         for (int i = 0; i < steps; i++) {
-            x[i] = (rows[i * NCOL] - uoff) / usc;
+            x[i] = vc_cli_sweep_display(&sw, rows[i * NCOL]);
             col[0][i] = rows[i * NCOL + 4];
             col[1][i] = rows[i * NCOL + 1] * 1e3;
             col[2][i] = rows[i * NCOL + 2] * 1e3;
@@ -595,7 +561,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
         vc_panel pn[4] = {{"E_j (J)", &s0, 1, 0}, {"h_b (mm)", &s1, 1, 0}, {"l_b (mm)", &s2, 1, 0},
                           {"mass (g)", &s3, 1, 0}};
         char xl[160];
-        snprintf(xl, sizeof xl, "%s (%s)", key, unit);
+        snprintf(xl, sizeof xl, "%s (%s)", key, sw.unit);
         vc_figure f = {"Optimum against the swept key", xl, 900, 1000, 0};
         vc_error_clear(&err);
         if (vc_plot_panels(o->plot, &f, pn, 4, &err) != VC_OK)

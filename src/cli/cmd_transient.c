@@ -400,51 +400,14 @@ static vc_status run_one(const vc_design *d, const vc_ctl_opts *co, const vc_pro
     return VC_OK;
 }
 
-static int parse_sweep(const char *spec, char *key, size_t ksize, double *from, double *to,
-                       int *steps, char *unit, size_t usize)
-{
-    const char *eq = strchr(spec, '=');
-    if (!eq || (size_t)(eq - spec) >= ksize)
-        return -1;
-    memcpy(key, spec, (size_t)(eq - spec));
-    key[eq - spec] = '\0';
-    char *end;
-    *from = strtod(eq + 1, &end);
-    const char *u0 = end;
-    const char *c1 = strchr(end, ':');
-    if (!c1 || end == eq + 1)
-        return -1;
-    size_t ul = (size_t)(c1 - u0);
-    if (ul >= usize)
-        return -1;
-    memcpy(unit, u0, ul);
-    unit[ul] = '\0';
-    *to = strtod(c1 + 1, &end);
-    const char *c2 = strchr(end, ':');
-    if (!c2 || end == c1 + 1)
-        return -1;
-    *steps = (int)strtol(c2 + 1, &end, 10);
-    if (*end || *steps < 1 || *steps > 1000)
-        return -1;
-    return 0;
-}
-
 static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile *prof)
 {
-    char key[128], unit[32];
-    double from, to;
-    int steps;
-    if (parse_sweep(o->sweep, key, sizeof key, &from, &to, &steps, unit, sizeof unit) != 0)
-        return vc_cli_usage("--sweep wants SECTION.KEY=FROM:TO:STEPS, got '%s'", o->sweep);
-    char *sdot = strchr(key, '.');
-    if (!sdot)
-        return vc_cli_usage("--sweep: '%s' is not SECTION.KEY", key);
-    *sdot = '\0';
-    int ki = vc_design_find(key, sdot + 1);
-    *sdot = '.';
-    if (ki < 0)
-        return vc_cli_usage("--sweep: unknown design key '%s'", key);
-    int is_int = vc_design_key(ki)->type == VC_KEY_INT;
+    vc_cli_sweep sw;
+    int prc = vc_cli_sweep_parse(o->sweep, &sw);
+    if (prc)
+        return prc;
+    const char *key = sw.key, *unit = sw.unit, *sdot = sw.name - 1;
+    int steps = sw.steps;
     FILE *hp = c->json ? stderr : stdout;
     fprintf(hp, "%s sweep of %s against %s\n", key, c->pos[0], o->profile);
     int kw = (int)strlen(sdot + 1) > 10 ? (int)strlen(sdot + 1) : 10;
@@ -458,17 +421,11 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
     char plist[1024] = "";
     int n_pass = 0, rc = VC_EXIT_OK;
     for (int s = 0; s < steps; s++) {
-        double v = steps == 1 ? from : from + (to - from) * s / (steps - 1);
-        if (is_int)
-            v = floor(v + 0.5);
+        double v_si = vc_cli_sweep_value(&sw, s), v = vc_cli_sweep_display(&sw, v_si);
         char set[256];
-        snprintf(set, sizeof set, "%s=%.12g%s", key, v, unit);
         vc_cli_common c2 = *c;
-        if (c2.n_sets == VC_CLI_MAX_SETS) {
-            rc = vc_cli_usage("too many --set options");
+        if ((rc = vc_cli_sweep_add_set(&sw, s, &c2, set, sizeof set)) != 0)
             break;
-        }
-        c2.sets[c2.n_sets++] = set;
         vc_design_file *df = NULL;
         if ((rc = vc_cli_load_design(c->pos[0], &c2, &df)) != 0)
             break;
@@ -482,6 +439,7 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
         vc_design_free(&df);
         cJSON *row = cJSON_CreateObject();
         vc_cli_json_num(row, "value", v);
+        vc_cli_json_num(row, "value_si", v_si);
         if (st != VC_OK) {
             char msg[1200];
             vc_error_format(&err, msg, sizeof msg);
