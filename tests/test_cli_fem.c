@@ -14,6 +14,7 @@
 #include <cjson/cJSON.h>
 #include <cmocka.h>
 
+#include "core/csv.h"
 #include "mesh/mesh.h"
 #include "testutil.h"
 
@@ -106,11 +107,76 @@ static void test_fem_command(void **state)
     free(err);
 }
 
+/* The iron-thickness sweep: each row is the single solve at that value (two paths to
+ * the same numbers), thicker iron carries the magnet's flux at a lower |B| while the
+ * gap field rises towards its ideal-iron value, and the CSV holds the table. */
+static void test_fem_sweep(void **state)
+{
+    (void)state;
+    char csv[128], args[512], *out, *err;
+    snprintf(csv, sizeof csv, "/tmp/vctest_femsweep_%ld.csv", (long)getpid());
+    snprintf(args, sizeof args,
+             "fem " DESIGN " --set fem.size_scale=2 --sweep iron.thickness=4mm:12mm:3 --csv %s --json", csv);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    const cJSON *pts = cJSON_GetObjectItem(j, "points");
+    assert_int_equal(cJSON_GetArraySize(pts), 3);
+    double prev_gap = 0, prev_wall = INFINITY;
+    for (int i = 0; i < 3; i++) {
+        const cJSON *pt = cJSON_GetArrayItem(pts, i);
+        double t = vc_test_json_num(pt, "value_si");
+        assert_true(fabs(t - (4 + 4 * i) * 1e-3) < 1e-15);
+        double gap = vc_test_json_num(pt, "B_gap_mean_T"), wall = vc_test_json_num(pt, "B_wall_mid_T");
+        assert_true(gap > prev_gap && wall < prev_wall);
+        prev_gap = gap;
+        prev_wall = wall;
+        char one[512], *o1, *e1;
+        snprintf(one, sizeof one, "fem " DESIGN " --set fem.size_scale=2 --set iron.thickness=%.17g --json", t);
+        assert_int_equal(vc_test_vcoil_run(one, &o1, &e1), 0);
+        cJSON *s1 = cJSON_Parse(o1);
+        assert_non_null(s1);
+        assert_true(vc_test_reldiff(vc_test_json_num(s1, "B_gap_mean_T"), gap) < 1e-12);
+        assert_true(vc_test_reldiff(vc_test_json_num(s1, "B_iron_far_max_T"),
+                                    vc_test_json_num(pt, "B_iron_far_max_T")) < 1e-12);
+        assert_true(vc_test_reldiff(vc_test_json_num(s1, "Kf_N_per_A"), vc_test_json_num(pt, "Kf_N_per_A")) < 1e-12);
+        cJSON_Delete(s1);
+        free(o1);
+        free(e1);
+    }
+    double wall12 = vc_test_json_num(cJSON_GetArrayItem(pts, 2), "B_wall_mid_T");
+    /* 4 mm of iron saturates (well above 2 T across the wall); 12 mm does not */
+    assert_true(vc_test_json_num(cJSON_GetArrayItem(pts, 0), "B_wall_mid_T") > 2.0);
+    assert_true(vc_test_json_num(cJSON_GetArrayItem(pts, 2), "B_wall_mid_T") < 1.8);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    vc_csv *tab = NULL;
+    vc_error e;
+    assert_int_equal(vc_csv_read(csv, &tab, &e), VC_OK);
+    assert_int_equal(tab->n_rows, 3);
+    int ct = vc_csv_col(tab, "iron_thickness_m"), cw = vc_csv_col(tab, "B_wall_mid_T");
+    assert_true(ct >= 0 && cw >= 0);
+    assert_true(vc_test_reldiff(vc_csv_at(tab, 2, ct), 12e-3) < 1e-15);
+    assert_true(vc_test_reldiff(vc_csv_at(tab, 2, cw), wall12) < 1e-15);
+    vc_csv_free(&tab);
+    unlink(csv);
+    /* one solve's VTK has no meaning for a sweep; a bad key is named */
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --sweep iron.thickness=4mm:12mm:3 --vtk /tmp/x.vtu", &out, &err), 1);
+    free(out);
+    free(err);
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --sweep iron.nosuch=4mm:12mm:3", &out, &err), 1);
+    assert_non_null(strstr(err, "iron.nosuch"));
+    free(out);
+    free(err);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_mesh_command),
         cmocka_unit_test(test_fem_command),
+        cmocka_unit_test(test_fem_sweep),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

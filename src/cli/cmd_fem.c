@@ -7,24 +7,30 @@
 
 #include "actuator/actuator.h"
 #include "cli/cli.h"
+#include "core/csv.h"
 #include "core/plot.h"
 #include "core/units.h"
 #include "fem/fem.h"
 
 static const char USAGE[] =
     "usage: vcoil fem DESIGN [--symmetry quarter|half|full] [--current A|design] [--position X]\n"
-    "                 [--vtk F.vtu] [--plot F.png] [--set S.K=V]... [--json]\n"
+    "                 [--vtk F.vtu] [--plot F.png] [--sweep S.K=A:B:N [--csv F.csv]]\n"
+    "                 [--set S.K=V]... [--json]\n"
     "One nonlinear magnetostatic solve (A_z, first-order triangles, Newton with CHOLMOD):\n"
     "gap field, iron saturation, force on the coil and its Maxwell-stress cross-check, Kf, L.\n"
     "--current A    current through coil.turns turns (design: the one at coil.j_design)\n"
     "--position X   coil displacement along +y (half and full models)\n"
-    "--plot F.png   filled |B| map with flux lines over the geometry\n";
+    "--plot F.png   filled |B| map with flux lines over the geometry (with --sweep: the\n"
+    "               gap field, iron loading and Kf against the swept key)\n"
+    "--sweep K=A:B:N  one solve per value of a design key, e.g. iron.thickness=4mm:20mm:9\n"
+    "               (the mesh-independent iron figures show where the iron saturates)\n"
+    "--csv F.csv    the sweep table, SI\n";
 
 typedef struct {
     int symmetry;
     double current, position;
     int current_design;
-    const char *vtk, *plot;
+    const char *vtk, *plot, *sweep, *csv;
 } fem_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -55,6 +61,10 @@ static int on_opt(const char *name, const char *value, void *user)
         o->vtk = value;
     } else if (strcmp(name, "--plot") == 0) {
         o->plot = value;
+    } else if (strcmp(name, "--sweep") == 0) {
+        o->sweep = value;
+    } else if (strcmp(name, "--csv") == 0) {
+        o->csv = value;
     }
     return 0;
 }
@@ -156,11 +166,179 @@ static vc_status plot_field(const char *path, vc_fem_actuator *act, const vc_mes
     return st;
 }
 
+/* The solver's inputs for a design: the analytic model (turns, design current, the
+ * analytic field to compare with), the geometry and the fem keys. iron holds the
+ * B-H file's path that in points to. */
+static vc_status fem_inputs(const vc_design *d, const fem_opts *o, vc_actuator_params *p,
+                            vc_actuator *a, vc_fem_actuator_in *in, char *iron, size_t iron_size,
+                            vc_error *err)
+{
+    double hb, lb;
+    vc_actuator_params_from_design(d, p, &hb, &lb);
+    vc_status st = vc_actuator_eval(p, hb, lb, a, NULL, NULL, err);
+    vc_fem_actuator_in_default(in);
+    if (strchr(d->iron.material, '/'))
+        snprintf(iron, iron_size, "%s", d->iron.material);
+    else
+        snprintf(iron, iron_size, "data/materials/%s.csv", d->iron.material);
+    if (st == VC_OK)
+        st = vc_cli_mesh_geom(d, o->position, o->symmetry, &in->geom, err);
+    if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position != 0)
+        st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
+                          "--position needs --symmetry half or full (the quarter model has the coil at rest)");
+    in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / 3.14159265358979323846;
+    in->mesh.size_scale = d->fem.size_scale;
+    in->iron_path = iron;
+    in->Br_T = d->magnet.br_T;
+    in->mu_rec = d->magnet.mu_rec;
+    in->turns = a->N;
+    in->current_A = o->current_design ? a->i_design_A : o->current;
+    in->length_m = d->coil.length_m;
+    in->open_boundary = d->fem.outer == 1;
+    in->corner_exclude_m = d->fem.corner_distance_m;
+    in->solve.rtol = d->fem.newton_tol;
+    in->solve.max_newton = d->fem.newton_max_iter;
+    return st;
+}
+
+/* One solve per value of a design key: the gap field, the iron's mesh-independent
+ * loading and Kf against it (the iron-thickness study of paper 2.5.2). */
+enum { SW_KEY, SW_BMEAN, SW_BCENTER, SW_WALL, SW_FAR, SW_PEAK, SW_KF, SW_L, SW_NEWTON, SW_TRI, SW_NCOL };
+
+static vc_status sweep_plot(const char *path, const vc_cli_sweep *sw, const double *rows, vc_error *err)
+{
+    int n = sw->steps;
+    double *col[SW_NCOL];
+    for (int k = 0; k < SW_NCOL; k++) {
+        col[k] = malloc((size_t)n * sizeof(double));
+        if (!col[k]) {
+            for (int q = 0; q < k; q++)
+                free(col[q]);
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        }
+        for (int i = 0; i < n; i++)
+            col[k][i] = k == SW_KEY ? vc_cli_sweep_display(sw, rows[i * SW_NCOL]) : rows[i * SW_NCOL + k];
+    }
+    double *x = col[SW_KEY];
+    vc_series gap[2] = {{"bundle mean", x, col[SW_BMEAN], n, VC_LINE_SOLID, 3},
+                        {"centre", x, col[SW_BCENTER], n, VC_LINE_DASHED, 3}};
+    vc_series fe[3] = {{"wall, y = 0", x, col[SW_WALL], n, VC_LINE_SOLID, 2},
+                       {"far peak", x, col[SW_FAR], n, VC_LINE_DASHED, 2},
+                       {"corner", x, col[SW_PEAK], n, VC_LINE_POINTS, 7}};
+    vc_series kf[1] = {{"Kf", x, col[SW_KF], n, VC_LINE_SOLID, 4}};
+    vc_panel pn[3] = {{"gap Bx (T)", gap, 2, 0}, {"iron |B| (T)", fe, 3, 0}, {"Kf (N/A)", kf, 1, 0}};
+    char xl[200], title[200];
+    snprintf(xl, sizeof xl, "%s (%s)", sw->key, sw->unit[0] ? sw->unit : "-");
+    snprintf(title, sizeof title, "FEM against %s (corner: element peak, mesh-dependent)", sw->key);
+    vc_figure f = {title, xl, 900, 900, 0};
+    vc_status st = vc_plot_panels(path, &f, pn, 3, err);
+    for (int k = 0; k < SW_NCOL; k++)
+        free(col[k]);
+    return st;
+}
+
+static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *o)
+{
+    vc_cli_sweep sw;
+    int rc = vc_cli_sweep_parse(o->sweep, &sw);
+    if (rc)
+        return rc;
+    if (o->vtk)
+        return vc_cli_usage("--vtk writes one solve's field: not with --sweep");
+    double *rows = calloc((size_t)sw.steps * SW_NCOL, sizeof *rows);
+    if (!rows)
+        return VC_EXIT_NUMERIC;
+    FILE *hum = c->json ? stderr : stdout;
+    fprintf(hum, "FEM sweep of %s over %s from %.6g to %.6g%s%s in %d steps\n", design, sw.key,
+            vc_cli_sweep_display(&sw, sw.from), vc_cli_sweep_display(&sw, sw.to),
+            sw.unit[0] ? " " : "", sw.unit, sw.steps);
+    char label[64];
+    snprintf(label, sizeof label, "%s %s", sw.name, sw.unit);
+    fprintf(hum, "  %14s %9s %9s %9s %9s %9s %9s %8s %6s %8s\n", label, "Bgap_T", "Bctr_T", "wall_T",
+            "far_T", "elem_T", "Kf_N/A", "L_mH", "Newton", "tri");
+    vc_error err;
+    vc_error_clear(&err);
+    for (int i = 0; i < sw.steps && rc == VC_EXIT_OK; i++) {
+        vc_cli_common c2 = *c;
+        char set[200];
+        if ((rc = vc_cli_sweep_add_set(&sw, i, &c2, set, sizeof set)) != 0)
+            break;
+        vc_design_file *df = NULL;
+        if ((rc = vc_cli_load_design(design, &c2, &df)) != 0)
+            break;
+        vc_actuator_params p;
+        vc_actuator a;
+        vc_fem_actuator_in in;
+        char iron[600];
+        vc_fem_actuator_out out;
+        memset(&out, 0, sizeof out);
+        vc_fem_actuator *act = NULL;
+        vc_status st = fem_inputs(&df->d, o, &p, &a, &in, iron, sizeof iron, &err);
+        if (st == VC_OK)
+            st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err);
+        vc_fem_actuator_free(&act);
+        vc_design_free(&df);
+        if (st != VC_OK) {
+            vc_error_prefix(&err, "%s = %.6g %s", sw.key, vc_cli_sweep_display(&sw, vc_cli_sweep_value(&sw, i)),
+                            sw.unit);
+            rc = vc_cli_fail(&err);
+            break;
+        }
+        double *r = &rows[i * SW_NCOL];
+        r[SW_KEY] = vc_cli_sweep_value(&sw, i);
+        r[SW_BMEAN] = out.B_gap_mean_T;
+        r[SW_BCENTER] = out.B_gap_center_T;
+        r[SW_WALL] = out.B_wall_mid_T;
+        r[SW_FAR] = out.B_iron_far_max_T;
+        r[SW_PEAK] = out.B_iron_max_T;
+        r[SW_KF] = out.Kf_N_per_A;
+        r[SW_L] = out.L_H;
+        r[SW_NEWTON] = out.newton_iterations;
+        r[SW_TRI] = out.triangles;
+        fprintf(hum, "  %14.6g %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.4f %6d %8d\n",
+                vc_cli_sweep_display(&sw, r[SW_KEY]), r[SW_BMEAN], r[SW_BCENTER], r[SW_WALL], r[SW_FAR],
+                r[SW_PEAK], r[SW_KF], r[SW_L] * 1e3, out.newton_iterations, out.triangles);
+    }
+    if (rc == VC_EXIT_OK && o->csv) {
+        char key_col[200];
+        snprintf(key_col, sizeof key_col, "%s_%s", sw.key, vc_dim_si_unit(vc_design_key(sw.index)->dim));
+        for (char *q = key_col; *q; q++)
+            if (*q == '.' || *q == '/' || *q == ' ')
+                *q = '_';
+        const char *names[SW_NCOL] = {key_col, "B_gap_mean_T", "B_gap_center_T", "B_wall_mid_T",
+                                      "B_iron_far_max_T", "B_iron_max_T", "Kf_N_per_A", "L_H",
+                                      "newton_iterations", "triangles"};
+        if (vc_csv_write(o->csv, "vcoil fem --sweep", names, SW_NCOL, rows, sw.steps, &err) != VC_OK)
+            rc = vc_cli_fail(&err);
+    }
+    if (rc == VC_EXIT_OK && o->plot && sweep_plot(o->plot, &sw, rows, &err) != VC_OK)
+        rc = vc_cli_fail(&err);
+    if (rc == VC_EXIT_OK && c->json) {
+        cJSON *root = cJSON_CreateObject();
+        cJSON_AddStringToObject(root, "sweep", sw.key);
+        cJSON *arr = cJSON_AddArrayToObject(root, "points");
+        static const char *const keys[SW_NCOL] = {"value_si", "B_gap_mean_T", "B_gap_center_T",
+                                                  "B_wall_mid_T", "B_iron_far_max_T", "B_iron_max_T",
+                                                  "Kf_N_per_A", "L_H", "newton_iterations", "triangles"};
+        for (int i = 0; i < sw.steps; i++) {
+            cJSON *j = cJSON_CreateObject();
+            for (int k = 0; k < SW_NCOL; k++)
+                vc_cli_json_num(j, keys[k], rows[i * SW_NCOL + k]);
+            cJSON_AddItemToArray(arr, j);
+        }
+        free(rows);
+        return vc_cli_print_json(root);
+    }
+    free(rows);
+    return rc;
+}
+
 int vc_cli_fem(int argc, char **argv)
 {
-    static const char *const own[] = {"--symmetry", "--current", "--position", "--vtk", "--plot", NULL};
+    static const char *const own[] = {"--symmetry", "--current", "--position", "--vtk",
+                                      "--plot", "--sweep", "--csv", NULL};
     vc_cli_common c;
-    fem_opts o = {-1, 0, 0, 0, NULL, NULL};
+    fem_opts o = {.symmetry = -1};
     int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &o);
     if (rc)
         return rc;
@@ -172,6 +350,10 @@ int vc_cli_fem(int argc, char **argv)
         fputs(USAGE, stderr);
         return VC_EXIT_USAGE;
     }
+    if (o.sweep)
+        return do_sweep(c.pos[0], &c, &o);
+    if (o.csv)
+        return vc_cli_usage("--csv writes the table of a --sweep");
     vc_design_file *df = NULL;
     rc = vc_cli_load_design(c.pos[0], &c, &df);
     if (rc)
@@ -183,34 +365,10 @@ int vc_cli_fem(int argc, char **argv)
     vc_fem_actuator_out out;
     memset(&out, 0, sizeof out);
     vc_actuator_params p;
-    double hb, lb;
-    vc_actuator_params_from_design(d, &p, &hb, &lb);
     vc_actuator a;
-    vc_status st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, &err);
     vc_fem_actuator_in in;
-    vc_fem_actuator_in_default(&in);
     char iron[600];
-    if (strchr(d->iron.material, '/'))
-        snprintf(iron, sizeof iron, "%s", d->iron.material);
-    else
-        snprintf(iron, sizeof iron, "data/materials/%s.csv", d->iron.material);
-    if (st == VC_OK)
-        st = vc_cli_mesh_geom(d, o.position, o.symmetry, &in.geom, &err);
-    if (st == VC_OK && in.geom.symmetry == VC_SYM_QUARTER && o.position != 0)
-        st = vc_error_set(&err, VC_ERR_USAGE, NULL, 0,
-                          "--position needs --symmetry half or full (the quarter model has the coil at rest)");
-    in.mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / 3.14159265358979323846;
-    in.mesh.size_scale = d->fem.size_scale;
-    in.iron_path = iron;
-    in.Br_T = d->magnet.br_T;
-    in.mu_rec = d->magnet.mu_rec;
-    in.turns = a.N;
-    in.current_A = o.current_design ? a.i_design_A : o.current;
-    in.length_m = d->coil.length_m;
-    in.open_boundary = d->fem.outer == 1;
-    in.corner_exclude_m = d->fem.corner_distance_m;
-    in.solve.rtol = d->fem.newton_tol;
-    in.solve.max_newton = d->fem.newton_max_iter;
+    vc_status st = fem_inputs(d, &o, &p, &a, &in, iron, sizeof iron, &err);
     if (st == VC_OK) {
         fprintf(stderr, "fem: meshing and solving the %s model (%s iron, %s boundary)...\n",
                 vc_symmetry_str(in.geom.symmetry), d->iron.material, in.open_boundary ? "open" : "box");
