@@ -19,7 +19,8 @@
  *   4. feed-forward law (eq. 9): V_ref = R i_ref + L di_ref/dt - Kf v, i_ref = F_act/Kf
  *      clamped to the drive's current. The paper's + Kf x' has x along the force; here
  *      x grows with the press and F_act opposes it, so the back-EMF is -Kf v (resisting
- *      the press the coil brakes: V and i of opposite signs, paper 2.6). Two discretisations over the update period T:
+ *      the press the coil brakes: V and i of opposite signs, paper 2.6). Two
+ *      discretisations over the update period T:
  *      VC_FW_LAW_EQ9 takes di_ref/dt = (i_ref - i_prev)/T (the paper's law as printed);
  *      VC_FW_LAW_ZOH inverts the exact RL step of a voltage held for T:
  *      V = -Kf v + R (i_ref - E i_prev) / (1 - E), E = exp(-T R / L), which drives the
