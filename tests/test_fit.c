@@ -648,6 +648,8 @@ static void test_update_ini(void **state)
     assert_string_equal(p, "data/designs/grand_key.fitted.ini");
     vc_fit_update_path("a.b/design", p, sizeof p);
     assert_string_equal(p, "a.b/design.fitted.ini");
+    vc_fit_update_path("out/key.fitted.ini", p, sizeof p);
+    assert_string_equal(p, "out/key.fitted.ini");
 }
 
 /* `fit dynamic --update` writes a loadable copy with all three plant keys. */
@@ -707,6 +709,25 @@ static void test_cli_update(void **state)
     assert_int_equal(vc_file_read_all(design, &ft, NULL, &err), VC_OK);
     assert_null(strstr(ft, "vcoil fit"));
     free(ft);
+    cJSON_Delete(j);
+    free(out);
+    free(errs);
+    /* a second record updates the fitted copy in place: its Kf replaces the dynamic
+     * one, R and L stay */
+    assert_int_equal(run_fit(&out, &errs, "kf", "data/bench/kf.csv", "--json", "--update", fitted,
+                             NULL),
+                     0);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_string_equal(cJSON_GetObjectItem(j, "fitted_design")->valuestring, fitted);
+    double kf2 = jnum(j, "Kf_N_per_A");
+    assert_true(vc_test_reldiff(kf2, kf) > 1e-4);
+    assert_int_equal(vc_design_load(fitted, NULL, 0, &df, &err), VC_OK);
+    assert_true(vc_test_reldiff(df->d.plant.kf_N_per_A, kf2) < 1e-5);
+    assert_true(vc_test_reldiff(df->d.control.kf_N_per_A, kf2) < 1e-5);
+    assert_true(vc_test_reldiff(df->d.plant.r_ohm, rr) < 1e-5);
+    assert_true(vc_test_reldiff(df->d.plant.l_H, ll) < 1e-5);
+    vc_design_free(&df);
     cJSON_Delete(j);
     free(out);
     free(errs);

@@ -31,7 +31,8 @@ static const char USAGE[] =
     "  --json              JSON on stdout (SI, unit in each key), the summary on stderr\n"
     "  --plot F.png        data, fit and residuals (.png, .svg or .pdf)\n"
     "  --update DESIGN     write DESIGN.fitted.ini with the measured kf / r / l set in\n"
-    "                      [plant] and [control] (the original is never changed)\n"
+    "                      [plant] and [control] (the original is never changed; a\n"
+    "                      .fitted.ini copy is updated in place, so fits combine)\n"
     "  --confidence P      interval level (default 0.95)\n"
     "  --no-robust         keep every point (no outlier rejection)\n"
     "  --window N          dynamic: filter window in samples (odd; default about 1 ms)\n"
@@ -525,8 +526,10 @@ static int write_update(const char *design, const char *csv, const vc_fit_result
         return vc_cli_fail(&err);
     }
     vc_afile f;
-    const char *inputs[2] = {design, csv};
-    st = vc_afile_open(&f, out, inputs, 2, &err);
+    /* the original design is an input the command may not overwrite; a fitted copy
+     * (out == design) is replaced atomically */
+    const char *inputs[2] = {csv, design};
+    st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, &err);
     if (st == VC_OK) {
         fputs(text, f.fp);
         st = vc_afile_commit(&f, &err);

@@ -150,7 +150,8 @@ int vc_fit_design_keys(const vc_fit_result *r, const char *keys[VC_FIT_MAX_DESIG
  * every other line and comment is kept. note becomes the changed lines' comment. */
 char *vc_fit_update_ini(const char *text, int n, const char *const *keys,
                         const double *values, const char *note);
-/* `dir/name.ini` -> `dir/name.fitted.ini` into buf. */
+/* `dir/name.ini` -> `dir/name.fitted.ini` into buf; a `.fitted.ini` copy names
+ * itself (it is updated in place, so kf, r and l records combine into one copy). */
 void vc_fit_update_path(const char *design, char *buf, int size);
 
 #endif

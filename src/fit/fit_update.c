@@ -73,6 +73,11 @@ int vc_fit_design_keys(const vc_fit_result *r, const char *keys[VC_FIT_MAX_DESIG
 void vc_fit_update_path(const char *design, char *buf, int size)
 {
     size_t len = strlen(design);
+    static const char fitted[] = ".fitted.ini";
+    if (len >= sizeof fitted - 1 && strcmp(design + len - (sizeof fitted - 1), fitted) == 0) {
+        snprintf(buf, (size_t)size, "%s", design);
+        return;
+    }
     const char *slash = strrchr(design, '/');
     const char *dot = strrchr(design, '.');
     if (dot && (!slash || dot > slash) && strcmp(dot, ".ini") == 0)
