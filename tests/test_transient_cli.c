@@ -265,7 +265,7 @@ static void test_transient_bad_input(void **state)
         int rc;
         const char *msg;
     } cases[] = {
-        {"transient " DESIGN, 1, "usage"},
+        {"transient " DESIGN, 1, "needs --profile"},
         {"transient " DESIGN " --profile soft --sweep coil.turns=150:300", 1, "--sweep"},
         {"transient " DESIGN " --profile soft --sweep nosuch.key=1:2:3", 1, "unknown design key"},
         {"transient " DESIGN " --profile soft --filter median", 1, "--filter"},

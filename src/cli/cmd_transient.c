@@ -497,10 +497,13 @@ int vc_cli_transient(int argc, char **argv)
         fputs(USAGE, stdout);
         return VC_EXIT_OK;
     }
-    if (c.n_pos != 1 || !o.profile) {
+    if (c.n_pos != 1) {
         fputs(USAGE, stderr);
         return VC_EXIT_USAGE;
     }
+    if (!o.profile)
+        return vc_cli_usage("transient needs --profile F (a CSV profile or a built-in kind: soft, "
+                            "double-blow)");
     vc_error err;
     vc_error_clear(&err);
     vc_profile *prof = NULL;
