@@ -171,12 +171,70 @@ static void test_fem_sweep(void **state)
     free(err);
 }
 
+/* Kf over the stroke: at the centre the coupled half-model Kf equals the magnets-only
+ * quarter model's (a small current hardly changes the iron), the profile is even in x
+ * for the symmetric device and falls away from the centre, Lorentz and Maxwell stress
+ * agree at every position, and the CSV it writes gives `vcoil fit kfx` the same 82 %
+ * stroke limit as the command's own interpolation (two methods). */
+static void test_fem_stroke(void **state)
+{
+    (void)state;
+    char csv[128], args[512], *out, *err;
+    snprintf(csv, sizeof csv, "/tmp/vctest_stroke_%ld.csv", (long)getpid());
+    snprintf(args, sizeof args,
+             "fem " DESIGN " --set fem.size_scale=2 --stroke -6mm:6mm:9 --csv %s --json", csv);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    free(out);
+    free(err);
+    const cJSON *pts = cJSON_GetObjectItem(j, "points");
+    assert_int_equal(cJSON_GetArraySize(pts), 9);
+    double kf[9];
+    for (int i = 0; i < 9; i++) {
+        const cJSON *pt = cJSON_GetArrayItem(pts, i);
+        assert_true(fabs(vc_test_json_num(pt, "x_m") - (-6e-3 + 1.5e-3 * i)) < 1e-12);
+        kf[i] = vc_test_json_num(pt, "Kf_N_per_A");
+        assert_true(vc_test_reldiff(vc_test_json_num(pt, "F_N"), vc_test_json_num(pt, "F_stress_N")) < 5e-3);
+    }
+    for (int i = 0; i < 4; i++) {
+        assert_true(vc_test_reldiff(kf[i], kf[8 - i]) < 2e-3);
+        assert_true(kf[i] < kf[i + 1]);
+    }
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --set fem.size_scale=2 --json", &out, &err), 0);
+    cJSON *q = cJSON_Parse(out);
+    assert_non_null(q);
+    assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_N_per_A"), kf[4]) < 1e-3);
+    cJSON_Delete(q);
+    free(out);
+    free(err);
+    double lim = vc_test_json_num(j, "x_limit_hi_m");
+    cJSON_Delete(j);
+    snprintf(args, sizeof args, "fit kfx %s --json", csv);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_true(fabs(vc_test_json_num(j, "x_limit_hi_m") - lim) < 0.1e-3);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    unlink(csv);
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --stroke -6mm:6mm:9 --symmetry quarter", &out, &err), 1);
+    assert_non_null(strstr(err, "--symmetry half"));
+    free(out);
+    free(err);
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --stroke 6mm:-6mm:9", &out, &err), 1);
+    free(out);
+    free(err);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_mesh_command),
         cmocka_unit_test(test_fem_command),
         cmocka_unit_test(test_fem_sweep),
+        cmocka_unit_test(test_fem_stroke),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -14,7 +14,8 @@
 
 static const char USAGE[] =
     "usage: vcoil fem DESIGN [--symmetry quarter|half|full] [--current A|design] [--position X]\n"
-    "                 [--vtk F.vtu] [--plot F.png] [--sweep S.K=A:B:N [--csv F.csv]]\n"
+    "                 [--vtk F.vtu] [--plot F.png] [--sweep S.K=A:B:N | --stroke A:B:N]\n"
+    "                 [--csv F.csv]\n"
     "                 [--set S.K=V]... [--json]\n"
     "One nonlinear magnetostatic solve (A_z, first-order triangles, Newton with CHOLMOD):\n"
     "gap field, iron saturation, force on the coil and its Maxwell-stress cross-check, Kf, L.\n"
@@ -24,13 +25,17 @@ static const char USAGE[] =
     "               gap field, iron loading and Kf against the swept key)\n"
     "--sweep K=A:B:N  one solve per value of a design key, e.g. iron.thickness=4mm:20mm:9\n"
     "               (the mesh-independent iron figures show where the iron saturates)\n"
-    "--csv F.csv    the sweep table, SI\n";
+    "--stroke A:B:N  Kf(x): N solves with the coil displaced from A to B (half model, the\n"
+    "               design current unless --current): force, Kf, the loss at the ends and\n"
+    "               the 82 %% stroke limit (paper Fig. 16); --csv writes x_m,i_A,F_N for\n"
+    "               `vcoil fit kfx`\n"
+    "--csv F.csv    the sweep or stroke table, SI\n";
 
 typedef struct {
     int symmetry;
     double current, position;
     int current_design;
-    const char *vtk, *plot, *sweep, *csv;
+    const char *vtk, *plot, *sweep, *csv, *stroke;
 } fem_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -65,6 +70,8 @@ static int on_opt(const char *name, const char *value, void *user)
         o->sweep = value;
     } else if (strcmp(name, "--csv") == 0) {
         o->csv = value;
+    } else if (strcmp(name, "--stroke") == 0) {
+        o->stroke = value;
     }
     return 0;
 }
@@ -333,10 +340,197 @@ static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *
     return rc;
 }
 
+/* Kf over the stroke (paper 3.1, Fig. 16): the coil displaced through the gap, one
+ * coupled solve (magnets and coil current, half model) per position. */
+enum { ST_X, ST_I, ST_F, ST_FS, ST_KF, ST_NCOL };
+
+static int parse_stroke(const char *spec, double *a, double *b, int *n)
+{
+    char buf[200];
+    snprintf(buf, sizeof buf, "%s", spec);
+    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL, *end;
+    if (!c1 || !c2)
+        return -1;
+    *c1 = *c2 = '\0';
+    vc_error err;
+    if (vc_units_parse(buf, VC_DIM_LENGTH, a, &err) != VC_OK ||
+        vc_units_parse(c1 + 1, VC_DIM_LENGTH, b, &err) != VC_OK) {
+        fprintf(stderr, "vcoil: error: --stroke: %s\n", err.msg);
+        return -1;
+    }
+    long k = strtol(c2 + 1, &end, 10);
+    if (*end || end == c2 + 1 || k < 2 || k > 200 || !(*b > *a))
+        return -1;
+    *n = (int)k;
+    return 0;
+}
+
+/* Where Kf(x)/Kf_max crosses `frac`, by linear interpolation between samples, walking
+ * out from the maximum towards index `to` (-1: 0, +1: n-1); NAN when it never does. */
+static double stroke_limit(const double *x, const double *kf, int n, int imax, int dir, double frac)
+{
+    double target = frac * kf[imax];
+    for (int i = imax; i + dir >= 0 && i + dir < n; i += dir) {
+        int j = i + dir;
+        if (kf[j] <= target)
+            return x[i] + (x[j] - x[i]) * (kf[i] - target) / (kf[i] - kf[j]);
+    }
+    return NAN;
+}
+
+static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts *o)
+{
+    double xa, xb;
+    int n;
+    if (parse_stroke(o->stroke, &xa, &xb, &n) != 0)
+        return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths, FROM < TO, 2..200 steps)",
+                            o->stroke);
+    if (o->vtk)
+        return vc_cli_usage("--vtk writes one solve's field: not with --stroke");
+    if (o->symmetry == (int)VC_SYM_QUARTER)
+        return vc_cli_usage("--stroke moves the coil: it needs --symmetry half or full");
+    fem_opts o2 = *o;
+    if (o2.symmetry < 0)
+        o2.symmetry = (int)VC_SYM_HALF;
+    if (o2.current == 0)
+        o2.current_design = 1;
+    vc_design_file *df = NULL;
+    int rc = vc_cli_load_design(design, c, &df);
+    if (rc)
+        return rc;
+    double *rows = calloc((size_t)n * ST_NCOL, sizeof *rows);
+    if (!rows) {
+        vc_design_free(&df);
+        return VC_EXIT_NUMERIC;
+    }
+    FILE *hum = c->json ? stderr : stdout;
+    vc_error err;
+    vc_error_clear(&err);
+    for (int i = 0; i < n && rc == VC_EXIT_OK; i++) {
+        o2.position = xa + (xb - xa) * i / (n - 1);
+        vc_actuator_params p;
+        vc_actuator a;
+        vc_fem_actuator_in in;
+        char iron[600];
+        vc_fem_actuator_out out;
+        memset(&out, 0, sizeof out);
+        vc_fem_actuator *act = NULL;
+        vc_status st = fem_inputs(&df->d, &o2, &p, &a, &in, iron, sizeof iron, &err);
+        if (st == VC_OK)
+            st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err);
+        vc_fem_actuator_free(&act);
+        if (st != VC_OK) {
+            vc_error_prefix(&err, "coil at %.4g mm: ", o2.position * 1e3);
+            rc = vc_cli_fail(&err);
+            break;
+        }
+        if (i == 0) {
+            fprintf(hum, "Kf over the stroke of %s (%s model, %.4g A through %.0f turns; paper Fig. 16)\n",
+                    design, vc_symmetry_str(in.geom.symmetry), in.current_A, in.turns);
+            fprintf(hum, "  %8s %10s %10s %10s %8s\n", "x mm", "F_N", "F_stress_N", "Kf_N/A", "Kf/max");
+        }
+        double *r = &rows[i * ST_NCOL];
+        r[ST_X] = o2.position;
+        r[ST_I] = in.current_A;
+        r[ST_F] = out.force_N;
+        r[ST_FS] = out.force_stress_N;
+        r[ST_KF] = out.force_N / in.current_A;
+    }
+    vc_design_free(&df);
+    double *x = malloc((size_t)n * sizeof *x), *kf = malloc((size_t)n * sizeof *kf);
+    int imax = 0;
+    if (rc == VC_EXIT_OK && (!x || !kf))
+        rc = VC_EXIT_NUMERIC;
+    if (rc == VC_EXIT_OK) {
+        for (int i = 0; i < n; i++) {
+            x[i] = rows[i * ST_NCOL + ST_X];
+            kf[i] = rows[i * ST_NCOL + ST_KF];
+            if (kf[i] > kf[imax])
+                imax = i;
+        }
+        for (int i = 0; i < n; i++)
+            fprintf(hum, "  %8.3f %10.4f %10.4f %10.4f %7.2f%%\n", x[i] * 1e3, rows[i * ST_NCOL + ST_F],
+                    rows[i * ST_NCOL + ST_FS], kf[i], 100 * kf[i] / kf[imax]);
+    }
+    double lo = NAN, hi = NAN, loss_lo = NAN, loss_hi = NAN;
+    if (rc == VC_EXIT_OK) {
+        loss_lo = 1 - kf[0] / kf[imax];
+        loss_hi = 1 - kf[n - 1] / kf[imax];
+        lo = stroke_limit(x, kf, n, imax, -1, 0.82);
+        hi = stroke_limit(x, kf, n, imax, +1, 0.82);
+        fprintf(hum, "  maximum Kf %.4f N/A at x = %.3f mm; loss at the ends %.2f %% (%.3g mm) and %.2f %% "
+                     "(%.3g mm)\n",
+                kf[imax], x[imax] * 1e3, 100 * loss_lo, x[0] * 1e3, 100 * loss_hi, x[n - 1] * 1e3);
+        if (isfinite(lo) || isfinite(hi))
+            fprintf(hum, "  82 %% stroke limit (Kf down to 82 %% of its maximum): %s%.3f mm and %s%.3f mm\n",
+                    isfinite(lo) ? "" : "beyond ", (isfinite(lo) ? lo : x[0]) * 1e3,
+                    isfinite(hi) ? "" : "beyond ", (isfinite(hi) ? hi : x[n - 1]) * 1e3);
+        else
+            fprintf(hum, "  82 %% stroke limit: not reached within %.3g..%.3g mm\n", x[0] * 1e3,
+                    x[n - 1] * 1e3);
+    }
+    if (rc == VC_EXIT_OK && o->csv) {
+        const char *names[ST_NCOL] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A"};
+        if (vc_csv_write(o->csv, "vcoil fem --stroke: FEM force over the stroke (fit with vcoil fit kfx)",
+                         names, ST_NCOL, rows, n, &err) != VC_OK)
+            rc = vc_cli_fail(&err);
+    }
+    if (rc == VC_EXIT_OK && o->plot) {
+        double *xm = malloc((size_t)n * sizeof *xm), *lim = malloc((size_t)n * sizeof *lim);
+        if (!xm || !lim) {
+            rc = VC_EXIT_NUMERIC;
+        } else {
+            for (int i = 0; i < n; i++) {
+                xm[i] = x[i] * 1e3;
+                lim[i] = 0.82 * kf[imax];
+            }
+            vc_series sk[2] = {{"Kf (Lorentz)", xm, kf, n, VC_LINE_SOLID, 3},
+                               {"82 % of the maximum", xm, lim, n, VC_LINE_DASHED, 7}};
+            vc_panel pn[1] = {{"Kf (N/A)", sk, 2, 0}};
+            vc_figure f = {"Kf over the stroke (FEM; paper Fig. 16)", "coil position x (mm)", 900, 500, 0};
+            if (vc_plot_panels(o->plot, &f, pn, 1, &err) != VC_OK)
+                rc = vc_cli_fail(&err);
+        }
+        free(xm);
+        free(lim);
+    }
+    if (rc == VC_EXIT_OK && c->json) {
+        cJSON *root = cJSON_CreateObject();
+        cJSON *arr = cJSON_AddArrayToObject(root, "points");
+        static const char *const keys[ST_NCOL] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A"};
+        for (int i = 0; i < n; i++) {
+            cJSON *j = cJSON_CreateObject();
+            for (int k = 0; k < ST_NCOL; k++)
+                vc_cli_json_num(j, keys[k], rows[i * ST_NCOL + k]);
+            cJSON_AddItemToArray(arr, j);
+        }
+        vc_cli_json_num(root, "Kf_max_N_per_A", kf[imax]);
+        vc_cli_json_num(root, "x_max_m", x[imax]);
+        vc_cli_json_num(root, "loss_x_min", loss_lo);
+        vc_cli_json_num(root, "loss_x_max", loss_hi);
+        if (isfinite(lo))
+            vc_cli_json_num(root, "x_limit_lo_m", lo);
+        else
+            cJSON_AddNullToObject(root, "x_limit_lo_m");
+        if (isfinite(hi))
+            vc_cli_json_num(root, "x_limit_hi_m", hi);
+        else
+            cJSON_AddNullToObject(root, "x_limit_hi_m");
+        free(rows);
+        free(x);
+        free(kf);
+        return vc_cli_print_json(root);
+    }
+    free(rows);
+    free(x);
+    free(kf);
+    return rc;
+}
+
 int vc_cli_fem(int argc, char **argv)
 {
     static const char *const own[] = {"--symmetry", "--current", "--position", "--vtk",
-                                      "--plot", "--sweep", "--csv", NULL};
+                                      "--plot", "--sweep", "--csv", "--stroke", NULL};
     vc_cli_common c;
     fem_opts o = {.symmetry = -1};
     int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &o);
@@ -350,10 +544,14 @@ int vc_cli_fem(int argc, char **argv)
         fputs(USAGE, stderr);
         return VC_EXIT_USAGE;
     }
+    if (o.sweep && o.stroke)
+        return vc_cli_usage("--sweep and --stroke: one at a time");
     if (o.sweep)
         return do_sweep(c.pos[0], &c, &o);
+    if (o.stroke)
+        return do_stroke(c.pos[0], &c, &o);
     if (o.csv)
-        return vc_cli_usage("--csv writes the table of a --sweep");
+        return vc_cli_usage("--csv writes the table of a --sweep or --stroke");
     vc_design_file *df = NULL;
     rc = vc_cli_load_design(c.pos[0], &c, &df);
     if (rc)
