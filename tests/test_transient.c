@@ -388,6 +388,64 @@ static void test_switched_vs_averaged(void **state)
     vc_profile_free(&prof);
 }
 
+/* Kf over the stroke in the plant (a `fem --stroke` table, y = -x): held at x = 3 mm,
+ * where the table gives 31.5 N/A against the controller's 35, the loop drives the
+ * current to i_ref exactly (same R and L, v = 0), so the delivered force is 31.5/35 of
+ * the target: error -10 % of F_act to round-off. Moving through the table, the energy
+ * balance still closes (the back-EMF and the force use the same Kf), and differs from
+ * the constant-Kf run. A table whose positions do not increase is rejected. */
+static void test_kf_table(void **state)
+{
+    (void)state;
+    vc_error err;
+    static const double ys[3] = {-6e-3, 0.0, 6e-3}, ks[3] = {28.0, 35.0, 28.0};
+    vc_profile *prof = linear_profile(0.05, 1e-4, 3e-3, 0.0, F_const);
+    vc_tran_params p;
+    vc_fw_params fw;
+    perfect(&p, &fw);
+    p.kfx_n = 3;
+    p.kfx_y_m = ys;
+    p.kfx_N_per_A = ks;
+    vc_tran_result *r = NULL;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+    double Fa = 20.0 - p.mass_kg * p.g_m_per_s2;
+    double e = r->F_del_N[r->n - 1] - r->F_target_N[r->n - 1];
+    print_message("Kf(x) table, held at 3 mm: force error %.9g N of %.6g N (expected -10 %%)\n", e, Fa);
+    assert_true(fabs(e - (31.5 / 35.0 - 1.0) * Fa) < 1e-9 * Fa);
+    vc_tran_result_free(&r);
+    vc_profile_free(&prof);
+
+    int n = 601;
+    assert_int_equal(vc_profile_new(n, 0.0, 1e-4, &prof, &err), VC_OK);
+    for (int k = 0; k < n; k++) {
+        double t = prof->t_s[k], w = 2 * VC_PI / 0.06;
+        prof->x_m[k] = 2.5e-3 * (1 - cos(w * t));
+        prof->v_m_per_s[k] = 2.5e-3 * w * sin(w * t);
+        prof->a_m_per_s2[k] = 2.5e-3 * w * w * cos(w * t);
+        prof->F_N[k] = F_strike(t);
+    }
+    double mech[2];
+    for (int table = 0; table < 2; table++) {
+        perfect(&p, &fw);
+        p.kfx_n = table ? 3 : 0;
+        p.kfx_y_m = ys;
+        p.kfx_N_per_A = ks;
+        assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+        double scale = r->E_in_J + r->E_joule_J + fabs(r->E_mech_J);
+        double res = r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J;
+        assert_true(fabs(res) < 1e-12 * scale);
+        mech[table] = r->E_mech_J;
+        vc_tran_result_free(&r);
+    }
+    assert_true(fabs(mech[1] - mech[0]) > 0.02 * fabs(mech[0]));
+    static const double bad[3] = {-6e-3, 6e-3, 0.0};
+    p.kfx_y_m = bad;
+    p.kfx_n = 3;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "Kf(x) table point 3"));
+    vc_profile_free(&prof);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -398,6 +456,7 @@ int main(void)
         cmocka_unit_test(test_thermal),
         cmocka_unit_test(test_checks),
         cmocka_unit_test(test_switched_vs_averaged),
+        cmocka_unit_test(test_kf_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

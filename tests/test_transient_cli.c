@@ -270,6 +270,7 @@ static void test_transient_bad_input(void **state)
         {"transient " DESIGN " --profile soft --sweep nosuch.key=1:2:3", 1, "unknown design key"},
         {"transient " DESIGN " --profile soft --filter median", 1, "--filter"},
         {"transient " DESIGN " --profile /nonexistent/p.csv", 2, "p.csv"},
+        {"transient " DESIGN " --profile soft --kfx data/bench/r.csv", 2, "needs x_m and Kf_N_per_A"},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         char *out = NULL, *err = NULL;

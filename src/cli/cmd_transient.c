@@ -34,11 +34,18 @@ static const char USAGE[] =
     "--law           zoh: eq. 9 discretised exactly for a held voltage (default); eq9: backward difference\n"
     "--pwm           averaged (default) or switched: each PWM edge and dead time resolved\n"
     "--no-dead-comp  do not compensate the bridge dead time in the command\n"
-    "--seed N        sensor noise seed (default 1)\n";
+    "--seed N        sensor noise seed (default 1)\n"
+    "--kfx F.csv     the plant's Kf over the stroke: columns x_m and Kf_N_per_A, or x_m, i_A\n"
+    "                and F_N (a `vcoil fem --stroke --csv` table or a bench record; x is the\n"
+    "                coil displacement along +y, a press moves it to -x); the controller\n"
+    "                keeps its constant Kf, so the force error shows what that costs\n";
 
 typedef struct {
-    const char *profile, *sweep, *plot, *csv, *trace;
+    const char *profile, *sweep, *plot, *csv, *trace, *kfx;
     vc_ctl_opts co;
+    /* the plant's Kf(x) table of --kfx (owned) */
+    int kfx_n;
+    double *kfx_y, *kfx_k;
 } tran_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -54,6 +61,8 @@ static int on_opt(const char *name, const char *value, void *user)
         o->csv = value;
     else if (strcmp(name, "--trace") == 0)
         o->trace = value;
+    else if (strcmp(name, "--kfx") == 0)
+        o->kfx = value;
     else if (strcmp(name, "--filter") == 0) {
         if (strcmp(value, "lr") == 0) {
             o->co.filter = VC_FW_FILTER_LR;
@@ -346,6 +355,16 @@ static void print_human(FILE *fp, const char *design, const char *profile, const
     fprintf(fp, "  plant       R %.4g ohm at %.4g degC, Kf %.4g N/A, L %.4g mH, m %.4g g, N %.0f\n",
             pl->r_ref_ohm, pl->t_ref_K - 273.15, pl->kf_N_per_A, pl->l_H * 1e3, pl->mass_kg * 1e3,
             pl->turns);
+    if (pl->kfx_n >= 2) {
+        double kmin = INFINITY, kmax = 0;
+        for (int j = 0; j < pl->kfx_n; j++) {
+            kmin = fmin(kmin, pl->kfx_N_per_A[j]);
+            kmax = fmax(kmax, pl->kfx_N_per_A[j]);
+        }
+        fprintf(fp, "              Kf(x) from the table instead: %.4g..%.4g N/A over y = %.4g..%.4g mm "
+                    "(%d points)\n",
+                kmin, kmax, pl->kfx_y_m[0] * 1e3, pl->kfx_y_m[pl->kfx_n - 1] * 1e3, pl->kfx_n);
+    }
     fprintf(fp, "  controller  R %.4g ohm, Kf %.4g N/A, L %.4g mH, m %.4g g; %s filter, %s law\n",
             fw->r_ohm, fw->kf_N_per_A, fw->l_H * 1e3, fw->mass_kg * 1e3,
             co->filter == VC_FW_FILTER_KALMAN ? "Kalman" : (co->lr_degree == 1 ? "line regression" : "parabola regression"),
@@ -385,14 +404,52 @@ static void print_human(FILE *fp, const char *design, const char *profile, const
 }
 
 /* One run of the design (with extra overrides) against the profile. */
-static vc_status run_one(const vc_design *d, const vc_ctl_opts *co, const vc_profile *prof,
+/* Kf over the stroke from a CSV: x_m with Kf_N_per_A, or x_m with i_A and F_N (Kf = F/i);
+ * rows sorted by x. */
+static vc_status load_kfx(const char *path, tran_opts *o, vc_error *err)
+{
+    vc_csv *t = NULL;
+    vc_status st = vc_csv_read(path, &t, err);
+    if (st != VC_OK)
+        return st;
+    int cx = vc_csv_col(t, "x_m"), ck = vc_csv_col(t, "Kf_N_per_A");
+    int ci = vc_csv_col(t, "i_A"), cf = vc_csv_col(t, "F_N");
+    if (cx < 0 || (ck < 0 && (ci < 0 || cf < 0)))
+        st = vc_error_set(err, VC_ERR_INPUT, path, t->header_line,
+                          "a Kf(x) table needs x_m and Kf_N_per_A, or x_m, i_A and F_N");
+    if (st == VC_OK)
+        st = vc_csv_check_rows(t, 2, err);
+    if (st == VC_OK)
+        st = vc_csv_check_increasing(t, cx, err);
+    if (st == VC_OK) {
+        o->kfx_n = t->n_rows;
+        o->kfx_y = malloc((size_t)t->n_rows * sizeof(double));
+        o->kfx_k = malloc((size_t)t->n_rows * sizeof(double));
+        if (!o->kfx_y || !o->kfx_k)
+            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    }
+    for (int j = 0; st == VC_OK && j < t->n_rows; j++) {
+        o->kfx_y[j] = vc_csv_at(t, j, cx);
+        o->kfx_k[j] = ck >= 0 ? vc_csv_at(t, j, ck) : vc_csv_at(t, j, cf) / vc_csv_at(t, j, ci);
+        if (!(o->kfx_k[j] > 0) || !isfinite(o->kfx_k[j]))
+            st = vc_error_set(err, VC_ERR_INPUT, path, t->line[j],
+                              "Kf %g N/A is not positive (a row with zero current?)", o->kfx_k[j]);
+    }
+    vc_csv_free(&t);
+    return st;
+}
+
+static vc_status run_one(const vc_design *d, const tran_opts *o, const vc_profile *prof,
                          int trace, vc_fw_params *fw, vc_tran_params *pl, vc_tran_limits *lim,
                          vc_tran_result **r, vc_error *err)
 {
-    vc_status st = vc_ctl_from_design(d, co, fw, pl, err);
+    vc_status st = vc_ctl_from_design(d, &o->co, fw, pl, err);
     if (st != VC_OK)
         return st;
     pl->record_trace = trace;
+    pl->kfx_n = o->kfx_n;
+    pl->kfx_y_m = o->kfx_y;
+    pl->kfx_N_per_A = o->kfx_k;
     if ((st = vc_tran_run(pl, fw, prof, r, err)) != VC_OK)
         return st;
     vc_ctl_limits_from_design(d, lim);
@@ -435,7 +492,7 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
         vc_tran_result *r = NULL;
         vc_error err;
         vc_error_clear(&err);
-        vc_status st = run_one(&df->d, &o->co, prof, 0, &fw, &pl, &lim, &r, &err);
+        vc_status st = run_one(&df->d, o, prof, 0, &fw, &pl, &lim, &r, &err);
         vc_design_free(&df);
         cJSON *row = cJSON_CreateObject();
         vc_cli_json_num(row, "value", v);
@@ -484,7 +541,8 @@ int vc_cli_transient(int argc, char **argv);
 int vc_cli_transient(int argc, char **argv)
 {
     static const char *const own[] = {"--profile", "--sweep", "--plot", "--csv", "--trace",
-                                      "--filter", "--kalman-q", "--law", "--pwm", "--seed", NULL};
+                                      "--filter", "--kalman-q", "--law", "--pwm", "--seed",
+                                      "--kfx", NULL};
     static const char *const flags[] = {"--no-dead-comp", NULL};
     vc_cli_common c;
     tran_opts o;
@@ -509,9 +567,17 @@ int vc_cli_transient(int argc, char **argv)
     vc_profile *prof = NULL;
     if (vc_cli_get_profile(o.profile, &prof, &err) != VC_OK)
         return vc_cli_fail(&err);
+    if (o.kfx && load_kfx(o.kfx, &o, &err) != VC_OK) {
+        vc_profile_free(&prof);
+        free(o.kfx_y);
+        free(o.kfx_k);
+        return vc_cli_fail(&err);
+    }
     if (o.sweep) {
         rc = do_sweep(&c, &o, prof);
         vc_profile_free(&prof);
+        free(o.kfx_y);
+        free(o.kfx_k);
         return rc;
     }
     vc_design_file *df = NULL;
@@ -523,7 +589,7 @@ int vc_cli_transient(int argc, char **argv)
     vc_tran_params pl;
     vc_tran_limits lim;
     vc_tran_result *r = NULL;
-    vc_status st = fw ? run_one(&df->d, &o.co, prof, 1, fw, &pl, &lim, &r, &err)
+    vc_status st = fw ? run_one(&df->d, &o, prof, 1, fw, &pl, &lim, &r, &err)
                       : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     if (st != VC_OK) {
         if (err.file[0] == '\0')
@@ -567,5 +633,7 @@ done:
     free(fw);
     vc_design_free(&df);
     vc_profile_free(&prof);
+    free(o.kfx_y);
+    free(o.kfx_k);
     return rc;
 }

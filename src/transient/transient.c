@@ -173,13 +173,36 @@ static double resistance(const sim *S)
     return S->p->r_ref_ohm * (1.0 + S->p->alpha_per_K * (S->T - S->p->t_ref_K));
 }
 
+/* The plant's Kf at the profile position x (transient.h: the table is along +y = -x). */
+static double plant_kf(const vc_tran_params *p, double x)
+{
+    if (p->kfx_n < 2)
+        return p->kf_N_per_A;
+    double y = -x;
+    const double *ys = p->kfx_y_m, *k = p->kfx_N_per_A;
+    int n = p->kfx_n;
+    if (y <= ys[0])
+        return k[0];
+    if (y >= ys[n - 1])
+        return k[n - 1];
+    int lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (ys[mid] <= y)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return k[lo] + (k[hi] - k[lo]) * (y - ys[lo]) / (ys[hi] - ys[lo]);
+}
+
 static void record_knot(sim *S, int k)
 {
     const vc_tran_params *p = S->p;
     const vc_profile *pr = S->prof;
     vc_tran_result *r = S->r;
     r->i_A[k] = S->i;
-    r->F_del_N[k] = p->kf_N_per_A * S->i;
+    r->F_del_N[k] = plant_kf(p, pr->x_m[k]) * S->i;
     r->F_mod_N[k] = pr->F_N[k];
     r->F_target_N[k] = pr->F_N[k] - p->mass_kg * (pr->a_m_per_s2[k] + p->g_m_per_s2); /* eq. 8 */
     r->j_A_per_m2[k] = p->turns * S->i / p->bundle_area_m2;
@@ -203,17 +226,20 @@ static void advance(sim *S, double t_a, double t_b, double V)
             double v0 = -pr->v_m_per_s[S->k] + s * (t - prof_t(pr, S->k));
             double R = resistance(S), ints[3];
             double i0 = S->i;
-            double i1 = vc_tran_rl_step(i0, h, V, R, p->l_H, p->kf_N_per_A, v0, s, ints);
+            /* Kf held at the step's mid position: the steps are at most one profile
+             * sample, over which Kf(x) hardly changes; the balance below stays exact */
+            double kf = plant_kf(p, prof_x(pr, t + 0.5 * h));
+            double i1 = vc_tran_rl_step(i0, h, V, R, p->l_H, kf, v0, s, ints);
             double ej = R * ints[1];
             r->E_in_J += V * ints[0];
             r->E_joule_J += ej;
             S->int_i2 += ints[1];
-            r->E_mech_J += p->kf_N_per_A * (v0 * ints[0] + s * ints[2]);
+            r->E_mech_J += kf * (v0 * ints[0] + s * ints[2]);
             r->dE_mag_J += 0.5 * p->l_H * (i1 * i1 - i0 * i0);
             S->acc_V += V * h;
             S->acc_per_i += ints[0];
             S->acc_Ri += R * ints[0];
-            S->acc_emf += p->kf_N_per_A * (v0 + 0.5 * s * h) * h;
+            S->acc_emf += kf * (v0 + 0.5 * s * h) * h;
             /* thermal lump, exact for the step's mean power */
             double tau_th = p->r_th_K_per_W * p->c_th_J_per_K;
             double T_inf = p->ambient_K + p->r_th_K_per_W * ej / h;
@@ -367,6 +393,13 @@ static vc_status check_params(const vc_tran_params *p, const vc_fw_params *fw,
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "plant R %g ohm, L %g H, Kf %g N/A, mass %g kg (expected > 0)",
                             p->r_ref_ohm, p->l_H, p->kf_N_per_A, p->mass_kg);
+    for (int j = 0; j < p->kfx_n; j++)
+        if (!(p->kfx_N_per_A[j] > 0) || !isfinite(p->kfx_y_m[j]) ||
+            (j > 0 && !(p->kfx_y_m[j] > p->kfx_y_m[j - 1])))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "plant Kf(x) table point %d: y %g m, Kf %g N/A (positions must "
+                                "increase, Kf be > 0)",
+                                j + 1, p->kfx_y_m[j], p->kfx_N_per_A[j]);
     if (!(p->pwm_frequency_Hz > 0) || !(p->sample_rate_Hz > 0) || !(p->update_rate_Hz > 0) ||
         !(p->supply_V > 0) || !(p->delay_s >= 0) || !(p->dead_time_s >= 0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
@@ -459,12 +492,13 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
         /* steady state under the first command's mean voltage; the dead time's side
          * depends on the current's sign, so settle the sign with a second pass */
         double v0 = -prof->v_m_per_s[0]; /* along the force */
-        S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
-        S->i = (pwm_mean(S, u_act) - p->kf_N_per_A * v0) / resistance(S);
+        double kf = plant_kf(p, prof->x_m[0]);
+        S->i = (pwm_mean(S, u_act) - kf * v0) / resistance(S);
+        S->i = (pwm_mean(S, u_act) - kf * v0) / resistance(S);
         if (p->pwm == VC_TRAN_SWITCHED) {
             /* the periodic steady state's value at the period start (the ripple's
              * trough): one period maps i to E i + b, so i* = b / (1 - E) */
-            double on, off, R = resistance(S), L = p->l_H, kf = p->kf_N_per_A;
+            double on, off, R = resistance(S), L = p->l_H;
             pwm_pulse(S, u_act, &on, &off);
             double b = vc_tran_rl_step(0.0, on, -p->supply_V, R, L, kf, v0, 0, NULL);
             b = vc_tran_rl_step(b, off - on, p->supply_V, R, L, kf, v0, 0, NULL);
@@ -507,7 +541,7 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
             double eps = 1e-9 * prof->dt_s;
             int k_lo = (int)ceil((t_a - t0 - eps) / prof->dt_s);
             int k_hi = t_b >= t_end ? n - 1 : (int)ceil((t_b - t0 - eps) / prof->dt_s) - 1;
-            double F = p->kf_N_per_A * S->acc_per_i / (t_b - t_a);
+            double F = plant_kf(p, prof_x(prof, 0.5 * (t_a + t_b))) * S->acc_per_i / (t_b - t_a);
             for (int k = k_lo < 0 ? 0 : k_lo; k <= k_hi && k < n; k++)
                 r->F_del_N[k] = F;
         }

@@ -65,6 +65,12 @@ typedef struct {
     double update_rate_Hz, delay_s;
     double turns, bundle_area_m2;             /* j = N i / (h_b l_b) (Fig. 14) */
     int record_trace;                         /* keep the loop's inputs and outputs */
+    /* The plant's Kf over the stroke (0 points: kf_N_per_A throughout): kfx_N_per_A[j]
+     * at the coil displacement kfx_y_m[j] along +y (as `vcoil fem --stroke` and `fit
+     * kfx` tables give it; a press moves the coil down, y = -x), strictly increasing,
+     * interpolated linearly and held beyond the ends. The caller owns the arrays. */
+    int kfx_n;
+    const double *kfx_y_m, *kfx_N_per_A;
 } vc_tran_params;
 
 /* 20 kHz averaged PWM, 23 kHz 12-bit ideal-noise-free sensors... : every field set to a
