@@ -65,6 +65,9 @@ static char *expected_dump(const vc_fw_params *P)
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             OUT("k %d %d %a %a\n", i, j, P->kal_F[i][j], P->kal_Q[i][j]);
+    OUT("kfx %d %a %a\n", P->kfx_n, P->kfx_y0_m, P->kfx_dy_m);
+    for (int j = 0; j < P->kfx_n; j++)
+        OUT("kx %d %a\n", j, P->kfx_N_per_A[j]);
 #undef OUT
     assert_true(len < cap);
     return b;
@@ -87,7 +90,8 @@ static vc_profile *strike_profile(void)
 }
 
 /* One configuration: header from the CLI, trace from the library, host build. */
-static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, int with_float)
+static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, int with_float,
+                       const char *kfx_csv)
 {
     char header[512], trace[512], host[512], hostf[512], cmd[4096], *out = NULL, *errs = NULL;
     snprintf(header, sizeof header, "%s/actuator_params.h", dir);
@@ -107,10 +111,20 @@ static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, i
     vc_ctl_opts_default(&o);
     o.filter = filter;
     o.lr_degree = degree;
+    double *ky = NULL, *kk = NULL;
+    if (kfx_csv) {
+        assert_int_equal(vc_cli_load_kfx(kfx_csv, &o.kfx_n, &ky, &kk, &err), VC_OK);
+        o.kfx_y_m = ky;
+        o.kfx_N_per_A = kk;
+    }
     vc_fw_params *fw = malloc(sizeof *fw);
     assert_non_null(fw);
     vc_tran_params pl;
     assert_int_equal(vc_ctl_from_design(&df->d, &o, fw, &pl, &err), VC_OK);
+    free(ky);
+    free(kk);
+    if (kfx_csv)
+        assert_int_equal(fw->kfx_n, VC_FW_MAX_KFX); /* a non-uniform table is resampled */
     pl.record_trace = 1;
     vc_profile *prof = strike_profile();
     vc_tran_result *r = NULL;
@@ -179,13 +193,59 @@ static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, i
 static void test_header_round_trip_regression(void **state)
 {
     (void)state;
-    round_trip(NULL, VC_FW_FILTER_LR, 2, 1);
+    round_trip(NULL, VC_FW_FILTER_LR, 2, 1, NULL);
 }
 
 static void test_header_round_trip_kalman(void **state)
 {
     (void)state;
-    round_trip("--filter=kalman", VC_FW_FILTER_KALMAN, 2, 0);
+    round_trip("--filter=kalman", VC_FW_FILTER_KALMAN, 2, 0, NULL);
+}
+
+/* A Kf(x) table (non-uniform, so it is resampled onto the firmware's grid) goes
+ * through the header bit for bit, and the host build compensates with it exactly as
+ * the simulator's loop does; the resampled grid reproduces the table's piecewise-
+ * linear curve at every grid point. */
+static void test_header_round_trip_kfx(void **state)
+{
+    (void)state;
+    char csv[512], opt[600];
+    snprintf(csv, sizeof csv, "%s/kfx.csv", dir);
+    FILE *fp = fopen(csv, "w");
+    assert_non_null(fp);
+    fprintf(fp, "x_m,Kf_N_per_A\n-0.008,20\n-0.002,33\n0,35.2\n0.003,32\n0.008,19\n");
+    fclose(fp);
+    snprintf(opt, sizeof opt, "--kfx=%s", csv);
+    round_trip(opt, VC_FW_FILTER_LR, 2, 0, csv);
+    static const double y[5] = {-0.008, -0.002, 0, 0.003, 0.008}, k[5] = {20, 33, 35.2, 32, 19};
+    vc_design_file *df = NULL;
+    vc_error err;
+    assert_int_equal(vc_design_load(DESIGN, NULL, 0, &df, &err), VC_OK);
+    vc_ctl_opts o;
+    vc_ctl_opts_default(&o);
+    o.kfx_n = 5;
+    o.kfx_y_m = y;
+    o.kfx_N_per_A = k;
+    vc_fw_params *fw = malloc(sizeof *fw);
+    assert_non_null(fw);
+    vc_tran_params pl;
+    assert_int_equal(vc_ctl_from_design(&df->d, &o, fw, &pl, &err), VC_OK);
+    for (int j = 0; j < fw->kfx_n; j++) {
+        double yj = fw->kfx_y0_m + j * fw->kfx_dy_m;
+        int s = 0;
+        while (s < 3 && y[s + 1] < yj)
+            s++;
+        double want = k[s] + (k[s + 1] - k[s]) * (yj - y[s]) / (y[s + 1] - y[s]);
+        assert_true(fabs(fw->kfx_N_per_A[j] - want) < 1e-12 * want);
+    }
+    /* a table whose positions do not increase is refused */
+    static const double ybad[3] = {0, -1e-3, 1e-3}, kbad[3] = {30, 31, 32};
+    o.kfx_n = 3;
+    o.kfx_y_m = ybad;
+    o.kfx_N_per_A = kbad;
+    assert_int_equal(vc_ctl_from_design(&df->d, &o, fw, &pl, &err), VC_ERR_INPUT);
+    free(fw);
+    vc_design_free(&df);
 }
 
 /* Copy header `in` to `out` with the value of `name` moved by one ulp (upward). */
@@ -308,6 +368,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_header_round_trip_regression),
         cmocka_unit_test(test_header_round_trip_kalman),
+        cmocka_unit_test(test_header_round_trip_kfx),
         cmocka_unit_test(test_host_replays_cli_trace),
         cmocka_unit_test(test_firmware_refuses_input),
     };

@@ -391,7 +391,8 @@ static void test_switched_vs_averaged(void **state)
 /* Kf over the stroke in the plant (a `fem --stroke` table, y = -x): held at x = 3 mm,
  * where the table gives 31.5 N/A against the controller's 35, the loop drives the
  * current to i_ref exactly (same R and L, v = 0), so the delivered force is 31.5/35 of
- * the target: error -10 % of F_act to round-off. Moving through the table, the energy
+ * the target: error -10 % of F_act to round-off; a controller with the same table
+ * (vc_fw_params.kfx) removes it. Moving through the table, the energy
  * balance still closes (the back-EMF and the force use the same Kf), and differs from
  * the constant-Kf run. A table whose positions do not increase is rejected. */
 static void test_kf_table(void **state)
@@ -412,6 +413,17 @@ static void test_kf_table(void **state)
     double e = r->F_del_N[r->n - 1] - r->F_target_N[r->n - 1];
     print_message("Kf(x) table, held at 3 mm: force error %.9g N of %.6g N (expected -10 %%)\n", e, Fa);
     assert_true(fabs(e - (31.5 / 35.0 - 1.0) * Fa) < 1e-9 * Fa);
+    vc_tran_result_free(&r);
+    /* the controller compensating with the same (uniform) table: no error left */
+    fw.kfx_n = 3;
+    fw.kfx_y0_m = ys[0];
+    fw.kfx_dy_m = ys[1] - ys[0];
+    for (int j = 0; j < 3; j++)
+        fw.kfx_N_per_A[j] = ks[j];
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+    e = r->F_del_N[r->n - 1] - r->F_target_N[r->n - 1];
+    print_message("Kf(x) compensated: force error %.3g N\n", e);
+    assert_true(fabs(e) < 1e-9 * Fa);
     vc_tran_result_free(&r);
     vc_profile_free(&prof);
 

@@ -94,6 +94,11 @@ double vc_cli_sweep_display(const vc_cli_sweep *sw, double v_si);
  * the text and must outlive c. */
 int vc_cli_sweep_add_set(const vc_cli_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size);
 
+/* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
+ * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
+ * *k are malloc'd (caller frees). */
+vc_status vc_cli_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
+
 /* The sub-commands: argv[0] is the command name. Each returns an exit code. */
 int vc_cli_design(int argc, char **argv);
 int vc_cli_model(int argc, char **argv);

@@ -10,15 +10,18 @@
 
 static const char USAGE[] =
     "usage: vcoil firmware DESIGN -o FILE.h [--filter lr|lr1|kalman] [--kalman-q Q]\n"
-    "                      [--law zoh|eq9] [--no-dead-comp] [--set S.K=V]... [--json]\n"
+    "                      [--law zoh|eq9] [--no-dead-comp] [--kfx F.csv] [--set S.K=V]... [--json]\n"
     "Writes the parameters of the firmware loop (src/control/vc_fw.h) as a C header: the\n"
     "controller's Kf, R, L and coil mass ([control], auto = the model's), the Hall pair\n"
     "calibration of eq. 2, the regression weights (or Kalman matrices), loop rates and\n"
     "drive limits, each with its unit. `static const vc_fw_params P = VC_FW_PARAMS_INIT;`\n"
-    "in the firmware; tests/firmware replays a transient trace with only this header.\n";
+    "in the firmware; tests/firmware replays a transient trace with only this header.\n"
+    "--kfx F.csv   Kf over the stroke for the loop to compensate (a `vcoil fem --stroke\n"
+    "              --csv` table or a bench kfx record), put on a uniform grid of at most\n"
+    "              64 points\n";
 
 typedef struct {
-    const char *out;
+    const char *out, *kfx;
     vc_ctl_opts co;
 } fw_opts;
 
@@ -27,6 +30,8 @@ static int on_opt(const char *name, const char *value, void *user)
     fw_opts *o = user;
     if (strcmp(name, "-o") == 0) {
         o->out = value;
+    } else if (strcmp(name, "--kfx") == 0) {
+        o->kfx = value;
     } else if (strcmp(name, "--filter") == 0) {
         if (strcmp(value, "lr") == 0) {
             o->co.filter = VC_FW_FILTER_LR;
@@ -65,7 +70,7 @@ static int on_opt(const char *name, const char *value, void *user)
 int vc_cli_firmware(int argc, char **argv);
 int vc_cli_firmware(int argc, char **argv)
 {
-    static const char *const own[] = {"-o", "--filter", "--kalman-q", "--law", NULL};
+    static const char *const own[] = {"-o", "--filter", "--kalman-q", "--law", "--kfx", NULL};
     static const char *const flags[] = {"--no-dead-comp", NULL};
     vc_cli_common c;
     fw_opts o;
@@ -91,8 +96,17 @@ int vc_cli_firmware(int argc, char **argv)
     vc_tran_params pl;
     vc_afile f;
     int opened = 0;
-    vc_status st = fw ? vc_ctl_from_design(&df->d, &o.co, fw, &pl, &err)
-                      : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    double *ky = NULL, *kk = NULL;
+    vc_status st = fw ? VC_OK : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if (st == VC_OK && o.kfx) {
+        st = vc_cli_load_kfx(o.kfx, &o.co.kfx_n, &ky, &kk, &err);
+        o.co.kfx_y_m = ky;
+        o.co.kfx_N_per_A = kk;
+    }
+    if (st == VC_OK)
+        st = vc_ctl_from_design(&df->d, &o.co, fw, &pl, &err);
+    free(ky);
+    free(kk);
     if (st == VC_OK) {
         const char *inputs[1] = {c.pos[0]};
         st = vc_afile_open(&f, o.out, inputs, 1, &err);
@@ -120,6 +134,9 @@ int vc_cli_firmware(int argc, char **argv)
     fprintf(hp, "  sensors every %.4g us, update every %.4g us; %s filter over %d samples\n",
             fw->sample_period_s * 1e6, fw->update_period_s * 1e6,
             fw->filter == VC_FW_FILTER_KALMAN ? "Kalman" : "regression", fw->window);
+    if (fw->kfx_n > 0)
+        fprintf(hp, "  Kf(x) compensation: %d points from y = %.4g mm every %.4g mm (from %s)\n",
+                fw->kfx_n, fw->kfx_y0_m * 1e3, fw->kfx_dy_m * 1e3, o.kfx);
     if (c.json) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddStringToObject(j, "header", o.out);

@@ -38,13 +38,15 @@ static const char USAGE[] =
     "--kfx F.csv     the plant's Kf over the stroke: columns x_m and Kf_N_per_A, or x_m, i_A\n"
     "                and F_N (a `vcoil fem --stroke --csv` table or a bench record; x is the\n"
     "                coil displacement along +y, a press moves it to -x); the controller\n"
-    "                keeps its constant Kf, so the force error shows what that costs\n";
+    "                keeps its constant Kf, so the force error shows what that costs\n"
+    "--kfx-comp      the controller compensates with the same Kf(x) (as `vcoil firmware\n"
+    "                --kfx` writes it into the header)\n";
 
 typedef struct {
     const char *profile, *sweep, *plot, *csv, *trace, *kfx;
     vc_ctl_opts co;
-    /* the plant's Kf(x) table of --kfx (owned) */
-    int kfx_n;
+    /* the plant's Kf(x) table of --kfx (owned); kfx_comp: the controller's too */
+    int kfx_n, kfx_comp;
     double *kfx_y, *kfx_k;
 } tran_opts;
 
@@ -101,6 +103,8 @@ static int on_opt(const char *name, const char *value, void *user)
             fprintf(stderr, "vcoil: error: --pwm: '%s' is not averaged or switched\n", value);
             return 1;
         }
+    } else if (strcmp(name, "--kfx-comp") == 0) {
+        o->kfx_comp = 1;
     } else if (strcmp(name, "--no-dead-comp") == 0) {
         o->co.dead_comp = 0;
     } else if (strcmp(name, "--seed") == 0) {
@@ -404,46 +408,17 @@ static void print_human(FILE *fp, const char *design, const char *profile, const
 }
 
 /* One run of the design (with extra overrides) against the profile. */
-/* Kf over the stroke from a CSV: x_m with Kf_N_per_A, or x_m with i_A and F_N (Kf = F/i);
- * rows sorted by x. */
-static vc_status load_kfx(const char *path, tran_opts *o, vc_error *err)
-{
-    vc_csv *t = NULL;
-    vc_status st = vc_csv_read(path, &t, err);
-    if (st != VC_OK)
-        return st;
-    int cx = vc_csv_col(t, "x_m"), ck = vc_csv_col(t, "Kf_N_per_A");
-    int ci = vc_csv_col(t, "i_A"), cf = vc_csv_col(t, "F_N");
-    if (cx < 0 || (ck < 0 && (ci < 0 || cf < 0)))
-        st = vc_error_set(err, VC_ERR_INPUT, path, t->header_line,
-                          "a Kf(x) table needs x_m and Kf_N_per_A, or x_m, i_A and F_N");
-    if (st == VC_OK)
-        st = vc_csv_check_rows(t, 2, err);
-    if (st == VC_OK)
-        st = vc_csv_check_increasing(t, cx, err);
-    if (st == VC_OK) {
-        o->kfx_n = t->n_rows;
-        o->kfx_y = malloc((size_t)t->n_rows * sizeof(double));
-        o->kfx_k = malloc((size_t)t->n_rows * sizeof(double));
-        if (!o->kfx_y || !o->kfx_k)
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    }
-    for (int j = 0; st == VC_OK && j < t->n_rows; j++) {
-        o->kfx_y[j] = vc_csv_at(t, j, cx);
-        o->kfx_k[j] = ck >= 0 ? vc_csv_at(t, j, ck) : vc_csv_at(t, j, cf) / vc_csv_at(t, j, ci);
-        if (!(o->kfx_k[j] > 0) || !isfinite(o->kfx_k[j]))
-            st = vc_error_set(err, VC_ERR_INPUT, path, t->line[j],
-                              "Kf %g N/A is not positive (a row with zero current?)", o->kfx_k[j]);
-    }
-    vc_csv_free(&t);
-    return st;
-}
-
 static vc_status run_one(const vc_design *d, const tran_opts *o, const vc_profile *prof,
                          int trace, vc_fw_params *fw, vc_tran_params *pl, vc_tran_limits *lim,
                          vc_tran_result **r, vc_error *err)
 {
-    vc_status st = vc_ctl_from_design(d, &o->co, fw, pl, err);
+    vc_ctl_opts co = o->co;
+    if (o->kfx_comp) {
+        co.kfx_n = o->kfx_n;
+        co.kfx_y_m = o->kfx_y;
+        co.kfx_N_per_A = o->kfx_k;
+    }
+    vc_status st = vc_ctl_from_design(d, &co, fw, pl, err);
     if (st != VC_OK)
         return st;
     pl->record_trace = trace;
@@ -543,7 +518,7 @@ int vc_cli_transient(int argc, char **argv)
     static const char *const own[] = {"--profile", "--sweep", "--plot", "--csv", "--trace",
                                       "--filter", "--kalman-q", "--law", "--pwm", "--seed",
                                       "--kfx", NULL};
-    static const char *const flags[] = {"--no-dead-comp", NULL};
+    static const char *const flags[] = {"--no-dead-comp", "--kfx-comp", NULL};
     vc_cli_common c;
     tran_opts o;
     memset(&o, 0, sizeof o);
@@ -567,7 +542,9 @@ int vc_cli_transient(int argc, char **argv)
     vc_profile *prof = NULL;
     if (vc_cli_get_profile(o.profile, &prof, &err) != VC_OK)
         return vc_cli_fail(&err);
-    if (o.kfx && load_kfx(o.kfx, &o, &err) != VC_OK) {
+    if (o.kfx_comp && !o.kfx)
+        return vc_cli_usage("--kfx-comp needs --kfx F.csv");
+    if (o.kfx && vc_cli_load_kfx(o.kfx, &o.kfx_n, &o.kfx_y, &o.kfx_k, &err) != VC_OK) {
         vc_profile_free(&prof);
         free(o.kfx_y);
         free(o.kfx_k);

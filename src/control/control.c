@@ -10,6 +10,7 @@
 
 void vc_ctl_opts_default(vc_ctl_opts *o)
 {
+    memset(o, 0, sizeof *o); /* no Kf(x) table */
     o->filter = VC_FW_FILTER_LR;
     o->lr_degree = 2;
     o->kalman_q = 1e6;
@@ -19,6 +20,41 @@ void vc_ctl_opts_default(vc_ctl_opts *o)
     o->hall_center_m = 0;
     o->pwm = VC_TRAN_AVERAGED;
     o->seed = 1;
+}
+
+/* The controller's Kf(x) table on the firmware's uniform grid (control.h). */
+static vc_status kfx_grid(const vc_ctl_opts *o, vc_fw_params *fw, vc_error *err)
+{
+    fw->kfx_n = 0;
+    if (o->kfx_n < 2)
+        return VC_OK;
+    const double *y = o->kfx_y_m, *k = o->kfx_N_per_A;
+    int n = o->kfx_n;
+    for (int j = 0; j < n; j++)
+        if (!(k[j] > 0) || !isfinite(y[j]) || (j > 0 && !(y[j] > y[j - 1])))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "controller Kf(x) table point %d: y %g m, Kf %g N/A (positions "
+                                "must increase, Kf be > 0)",
+                                j + 1, y[j], k[j]);
+    double dy = (y[n - 1] - y[0]) / (n - 1);
+    int uniform = n <= VC_FW_MAX_KFX;
+    for (int j = 1; j < n && uniform; j++)
+        uniform = fabs(y[j] - (y[0] + j * dy)) <= 1e-9 * dy;
+    int m = uniform ? n : VC_FW_MAX_KFX;
+    fw->kfx_n = m;
+    fw->kfx_y0_m = y[0];
+    fw->kfx_dy_m = (y[n - 1] - y[0]) / (m - 1);
+    for (int j = 0, seg = 0; j < m; j++) {
+        if (uniform) {
+            fw->kfx_N_per_A[j] = k[j];
+            continue;
+        }
+        double yj = j == m - 1 ? y[n - 1] : y[0] + j * fw->kfx_dy_m;
+        while (seg < n - 2 && y[seg + 1] < yj)
+            seg++;
+        fw->kfx_N_per_A[j] = k[seg] + (k[seg + 1] - k[seg]) * (yj - y[seg]) / (y[seg + 1] - y[seg]);
+    }
+    return VC_OK;
 }
 
 vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_params *fw,
@@ -98,7 +134,7 @@ vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_par
         fw->kal_r_m2 = 1e-18;
     fw->law = (int)o->law;
     fw->zoh_E = exp(-fw->update_period_s * fw->r_ohm / fw->l_H);
-    return VC_OK;
+    return kfx_grid(o, fw, err);
 }
 
 void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim)
@@ -183,6 +219,15 @@ vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_pa
     fprintf(fp, "\n/* feed-forward law (eq. 9) */\n");
     def(fp, "VC_FW_LAW", fw->law, "0 ZOH-exact discretisation, 1 eq. 9 with a backward difference");
     def(fp, "VC_FW_ZOH_E", fw->zoh_E, "1: exp(-T R / L)");
+    fprintf(fp, "\n/* Kf over the stroke: Kf(y0 + j dy), y = -x the coil's displacement along +y;\n"
+                " * 0 points: the constant VC_FW_KF_N_PER_A */\n");
+    def(fp, "VC_FW_KFX_N", fw->kfx_n, "points in the Kf(x) table");
+    def(fp, "VC_FW_KFX_Y0_M", fw->kfx_y0_m, "m: position of the first point");
+    def(fp, "VC_FW_KFX_DY_M", fw->kfx_dy_m, "m: spacing of the points");
+    if (fw->kfx_n > 0)
+        def_array(fp, "VC_FW_KFX", fw->kfx_N_per_A, fw->kfx_n, "Kf at the points (N/A)");
+    else
+        fprintf(fp, "#define VC_FW_KFX {0}\n");
     fprintf(fp,
             "\n#define VC_FW_PARAMS_INIT { \\\n"
             "    .kf_N_per_A = VC_FW_KF_N_PER_A, .r_ohm = VC_FW_R_OHM, .l_H = VC_FW_L_H, \\\n"
@@ -195,6 +240,8 @@ vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_pa
             "    .filter = VC_FW_FILTER, .window = VC_FW_WINDOW, \\\n"
             "    .lr_wx = VC_FW_LR_WX, .lr_wv = VC_FW_LR_WV, .lr_wa = VC_FW_LR_WA, \\\n"
             "    .kal_F = VC_FW_KAL_F, .kal_Q = VC_FW_KAL_Q, .kal_r_m2 = VC_FW_KAL_R_M2, \\\n"
-            "    .law = VC_FW_LAW, .zoh_E = VC_FW_ZOH_E }\n\n#endif\n");
+            "    .law = VC_FW_LAW, .zoh_E = VC_FW_ZOH_E, \\\n"
+            "    .kfx_n = VC_FW_KFX_N, .kfx_y0_m = VC_FW_KFX_Y0_M, .kfx_dy_m = VC_FW_KFX_DY_M, \\\n"
+            "    .kfx_N_per_A = VC_FW_KFX }\n\n#endif\n");
     return ferror(fp) ? VC_ERR_IO : VC_OK;
 }

@@ -21,6 +21,12 @@ typedef struct {
     double hall_center_m;         /* sensor pair centred on x = 0 (the key at rest) */
     vc_tran_pwm pwm;              /* averaged (default) or switch-resolved */
     unsigned long long seed;      /* sensor noise; 1 */
+    /* the controller's Kf over the stroke (compensation), y along +y as in
+     * vc_tran_params; kfx_n = 0: constant Kf. Put onto the firmware's uniform grid:
+     * copied when already uniform with at most VC_FW_MAX_KFX points, else resampled
+     * linearly onto VC_FW_MAX_KFX points. The caller owns the arrays. */
+    int kfx_n;
+    const double *kfx_y_m, *kfx_N_per_A;
 } vc_ctl_opts;
 
 void vc_ctl_opts_default(vc_ctl_opts *o);

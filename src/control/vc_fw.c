@@ -189,6 +189,21 @@ void vc_fw_kinematics(const vc_fw *s, vc_fw_real *x, vc_fw_real *v, vc_fw_real *
     *a = sa;
 }
 
+/* Kf at position x from the uniform table (vc_fw.h), else the constant. */
+static vc_fw_real kf_at(const vc_fw_params *p, vc_fw_real x)
+{
+    if (p->kfx_n < 2)
+        return p->kf_N_per_A;
+    vc_fw_real u = (-x - p->kfx_y0_m) / p->kfx_dy_m;
+    if (!(u > R(0)))
+        return p->kfx_N_per_A[0];
+    if (u >= (vc_fw_real)(p->kfx_n - 1))
+        return p->kfx_N_per_A[p->kfx_n - 1];
+    int j = (int)u; /* u > 0: truncation is the floor */
+    vc_fw_real f = u - (vc_fw_real)j;
+    return p->kfx_N_per_A[j] + f * (p->kfx_N_per_A[j + 1] - p->kfx_N_per_A[j]);
+}
+
 vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user, vc_fw_out *out)
 {
     const vc_fw_params *p = &s->p;
@@ -197,11 +212,12 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
     vc_fw_kinematics(s, &o.x_m, &o.v_m_per_s, &o.a_m_per_s2);
     o.F_mod_N = fmod(t_s, o.x_m, o.v_m_per_s, o.a_m_per_s2, user);
     o.F_act_N = o.F_mod_N - p->mass_kg * (o.a_m_per_s2 + p->g_m_per_s2);  /* eq. 8 */
-    o.i_ref_A = clamp(o.F_act_N / p->kf_N_per_A, -p->current_max_A, p->current_max_A); /* eq. 5 */
+    vc_fw_real kf = kf_at(p, o.x_m);
+    o.i_ref_A = clamp(o.F_act_N / kf, -p->current_max_A, p->current_max_A); /* eq. 5 */
     vc_fw_real i0 = s->have_prev ? s->i_prev : o.i_ref_A;
     /* back-EMF of eq. 4 along the force: x grows with the press and F_act opposes it
      * (profiles.h), so the coil's velocity along its force is -v */
-    vc_fw_real emf = -p->kf_N_per_A * o.v_m_per_s;
+    vc_fw_real emf = -kf * o.v_m_per_s;
     if (p->law == VC_FW_LAW_EQ9)                                             /* eq. 9 */
         o.V_ref_V = p->r_ohm * o.i_ref_A + p->l_H * (o.i_ref_A - i0) / p->update_period_s + emf;
     else

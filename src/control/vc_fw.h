@@ -26,6 +26,7 @@
  *      V = -Kf v + R (i_ref - E i_prev) / (1 - E), E = exp(-T R / L), which drives the
  *      model coil from i_prev to i_ref exactly in one period, and tends to eq. 9 when
  *      T << L/R (expand E = 1 - T R/L).
+ *      With a Kf(x) table (kfx_n >= 2), Kf is taken at the filtered position.
  *   5. PWM command u = V_ref / V_supply (bipolar H-bridge, duty (1 + u)/2), with an
  *      optional dead-time compensation u += sign(i_ref) 2 t_dead f_pwm, saturated to
  *      [-1, 1]. */
@@ -38,6 +39,7 @@
 typedef VC_FW_REAL vc_fw_real;
 
 #define VC_FW_MAX_WINDOW 255
+#define VC_FW_MAX_KFX 64
 
 typedef enum { VC_FW_FILTER_LR = 0, VC_FW_FILTER_KALMAN = 1 } vc_fw_filter;
 typedef enum { VC_FW_LAW_ZOH = 0, VC_FW_LAW_EQ9 = 1 } vc_fw_law;
@@ -65,6 +67,13 @@ typedef struct {
     /* law */
     int law;                     /* vc_fw_law */
     vc_fw_real zoh_E;            /* exp(-T R / L) */
+    /* Kf over the stroke (compensation): kfx_N_per_A[j] at y = kfx_y0_m + j kfx_dy_m, the
+     * coil displacement along +y (a press moves it to y = -x), j < kfx_n <=
+     * VC_FW_MAX_KFX, linear between the points and held beyond; kfx_n < 2: the
+     * constant kf_N_per_A. i_ref and the back-EMF then use Kf at the filtered x. */
+    int kfx_n;
+    vc_fw_real kfx_y0_m, kfx_dy_m;
+    vc_fw_real kfx_N_per_A[VC_FW_MAX_KFX];
 } vc_fw_params;
 
 /* What one update computed (for logs and tests). */

@@ -30,6 +30,9 @@ static void dump(void)
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             printf("k %d %d %a %a\n", i, j, (double)P.kal_F[i][j], (double)P.kal_Q[i][j]);
+    printf("kfx %d %a %a\n", P.kfx_n, (double)P.kfx_y0_m, (double)P.kfx_dy_m);
+    for (int j = 0; j < P.kfx_n; j++)
+        printf("kx %d %a\n", j, (double)P.kfx_N_per_A[j]);
 }
 
 static vc_fw_real replay_fmod(vc_fw_real t, vc_fw_real x, vc_fw_real v, vc_fw_real a, void *user)
