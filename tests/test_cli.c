@@ -200,6 +200,16 @@ static void test_run_writes_outputs(void **state)
     assert_true(fabs(kf_fw - kf_fem) < 1e-9 * kf_fem);
     assert_true(fabs(kf_model - kf_fem) > 0.02 * kf_model);
     assert_true(cJSON_GetArraySize(cJSON_GetObjectItem(j, "transient")) >= 1);
+    /* Kf over the stroke peaks at rest with the value of the separate FEM solve, and the
+     * header carries its table for the compensation */
+    const cJSON *fs = cJSON_GetObjectItem(j, "fem_stroke");
+    assert_true(vc_test_reldiff(vc_test_json_num(fs, "Kf_max_N_per_A"), kf_fem) < 1e-3);
+    assert_true(fabs(vc_test_json_num(fs, "x_max_m")) < 1e-9);
+    char *hdr = NULL;
+    snprintf(path, sizeof path, "%s/out/actuator_params.h", dir);
+    assert_int_equal(vc_file_read_all(path, &hdr, NULL, &e), VC_OK);
+    assert_non_null(strstr(hdr, "#define VC_FW_KFX_N                  17 "));
+    free(hdr);
     cJSON_Delete(j);
     free(text);
     /* the effective design it wrote loads back */

@@ -18,8 +18,9 @@ static const char USAGE[] =
     "Runs the pipeline on DESIGN into DIR: the effective design (design.ini), the analytic\n"
     "model, the force profiles of optim.profiles (CSV and plots), the presizing with both\n"
     "solvers (size_map.png, size_history.png), the FEM verification at the design\n"
-    "(fem_field.png, fem.vtu), the transient check of every profile with the FEM's Kf\n"
-    "where plant.kf / control.kf are auto (transient_NAME_*.png), the firmware header\n"
+    "(fem_field.png, fem.vtu) and Kf over the stroke (fem_stroke.csv/png), the transient\n"
+    "check of every profile with the FEM's Kf(x) where plant.kf / control.kf are auto (the\n"
+    "controller compensating it; transient_NAME_*.png), the firmware header with that table\n"
     "(actuator_params.h), then results.json and report.html. Exit 4 when a transient\n"
     "check fails (everything is still written).\n";
 
@@ -169,6 +170,14 @@ static int write_report(const char *path, const char *design, const cJSON *root,
         row(fp, "same by Maxwell stress", "%.4f N", jnum(fe, "force_stress_N"));
         row(fp, "inductance L (FEM, active length)", "%.4f mH", jnum(fe, "L_H") * 1e3);
         fprintf(fp, "</table>\n<p><img src=\"fem_field.png\" alt=\"field map\"></p>\n");
+        const cJSON *fs = cJSON_GetObjectItem(root, "fem_stroke");
+        if (fs) {
+            fprintf(fp, "<h3>Kf over the stroke (paper Fig. 16)</h3>\n<table>\n");
+            row(fp, "maximum Kf", "%.4f N/A", jnum(fs, "Kf_max_N_per_A"));
+            row(fp, "loss at -8 mm / +8 mm", "%.3g %%", 100 * jnum(fs, "loss_x_min"));
+            row(fp, "82 % stroke limit (upper)", "%.3f mm", jnum(fs, "x_limit_hi_m") * 1e3);
+            fprintf(fp, "</table>\n<p><img src=\"fem_stroke.png\" alt=\"Kf over the stroke\"></p>\n");
+        }
     }
     const cJSON *tl = cJSON_GetObjectItem(root, "transient");
     if (tl && cJSON_GetArraySize(tl) > 0) {
@@ -332,12 +341,27 @@ int vc_cli_run(int argc, char **argv)
             ct.sets[ct.n_sets++] = set_ckf;
         fprintf(stderr, "  transient and firmware use the FEM's Kf %.4g N/A where the design says auto\n",
                 kf_fem);
-        char src_txt[160];
-        snprintf(src_txt, sizeof src_txt, "%s%s%s",
-                 df->d.plant.kf_N_per_A == 0 ? "plant from the FEM" : "plant from the design",
-                 ", ", df->d.control.kf_N_per_A == 0 ? "controller from the FEM" : "controller from the design");
+        char src_txt[256];
+        snprintf(src_txt, sizeof src_txt, "%s, %s",
+                 df->d.plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
+                                             : "plant: the design's plant.kf",
+                 df->d.control.kf_N_per_A == 0
+                     ? "controller: the FEM's Kf at rest, compensating Kf(x) with the same table"
+                     : "controller: the design's control.kf");
         cJSON_AddStringToObject(root, "transient_kf_source", src_txt);
     }
+
+    /* Kf over the stroke (paper Fig. 16): where Kf is the FEM's, the plant gets the
+     * whole Kf(x) and the firmware compensates it */
+    char kfx_csv[1200];
+    snprintf(kfx_csv, sizeof kfx_csv, "%s/fem_stroke.csv", o.out);
+    snprintf(path, sizeof path, "%s/fem_stroke.png", o.out);
+    const char *a_st[] = {"fem", design, "--stroke", "-8mm:8mm:17", "--csv", kfx_csv, "--plot", path};
+    j = stage(vc_cli_fem, a_st, 8, &c, &rc);
+    if (!j)
+        goto stage_failed;
+    cJSON_AddItemToObject(root, "fem_stroke", j);
+    int plant_kfx = df->d.plant.kf_N_per_A == 0, ctl_kfx = df->d.control.kf_N_per_A == 0;
 
     /* the transient check of every profile: a failed check is a result, not a stop */
     fprintf(stderr, "[5/%d] transient check (drive, coil circuit, firmware loop)\n", N_STAGES);
@@ -353,8 +377,9 @@ int vc_cli_run(int argc, char **argv)
         if (strncmp(name, "profile_", 8) == 0)
             memmove(name, name + 8, strlen(name + 8) + 1);
         snprintf(prefix, sizeof prefix, "%s/transient_%s", o.out, name);
-        const char *a_tr[] = {"transient", design, "--profile", tok, "--plot", prefix};
-        cJSON *jr = stage(vc_cli_transient, a_tr, 6, &ct, &rc);
+        const char *a_tr[] = {"transient", design, "--profile", tok, "--plot", prefix,
+                              "--kfx", kfx_csv, "--kfx-comp"};
+        cJSON *jr = stage(vc_cli_transient, a_tr, plant_kfx ? (ctl_kfx ? 9 : 8) : 6, &ct, &rc);
         if (!jr)
             goto stage_failed;
         if (rc == VC_EXIT_CHECK)
@@ -365,8 +390,8 @@ int vc_cli_run(int argc, char **argv)
 
     fprintf(stderr, "[6/%d] firmware parameter header\n", N_STAGES);
     snprintf(path, sizeof path, "%s/actuator_params.h", o.out);
-    const char *a_fw[] = {"firmware", design, "-o", path};
-    j = stage(vc_cli_firmware, a_fw, 4, &ct, &rc);
+    const char *a_fw[] = {"firmware", design, "-o", path, "--kfx", kfx_csv};
+    j = stage(vc_cli_firmware, a_fw, ctl_kfx ? 6 : 4, &ct, &rc);
     if (!j)
         goto stage_failed;
     cJSON_AddItemToObject(root, "firmware", j);
