@@ -242,7 +242,13 @@ vc_status tag_regions(CDT &cdt, const vc_pslg *p, vc_error *err)
         CDT::Locate_type lt;
         int li;
         Face_handle f = cdt.locate(lp, lt, li);
-        if (lt == CDT::VERTEX || (lt == CDT::EDGE && f->is_constrained(li)))
+        /* a refinement (Steiner) vertex may land exactly on a label point: the
+         * circumcentre of a rectangle's half is its centre, where the gap
+         * strips' labels sit when coil.window equals magnet.gap. Off every
+         * constraint, any face around it is inside the region. */
+        int steiner = lt == CDT::VERTEX && f != Face_handle() &&
+                      !cdt.are_there_incident_constraints(f->vertex(li));
+        if ((lt == CDT::VERTEX && !steiner) || (lt == CDT::EDGE && f->is_constrained(li)))
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "mesh: label point (%g, %g) of region '%s' lies on a boundary",
                                 reg->label_xy[0], reg->label_xy[1], reg->name);
