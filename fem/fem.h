@@ -269,6 +269,29 @@ typedef struct {
     double mesh_s, solve_s; /* wall times; solve_s includes the coarse mesh and solve of
                                the nested start */
     int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */
+    /* A row of keys (geom.n_keys > 1; fem.keys): each key's figures, keys numbered
+     * from the left (x < 0) as in the mesh. n_keys is 1 for one actuator, and
+     * key[0] then repeats B_gap_mean_T, B_gap_center_T and Kf_lorentz_N_per_A.
+     * In the half and quarter models a key left of x = 0 is reported from its
+     * mirror image (equal by symmetry). For n_keys > 1 the single-key fields
+     * above mean: B_gap_mean_T, B_gap_center_T and Kf_N_per_A the middle key's
+     * (key n_keys / 2: for even n_keys the right one of the two equal middle
+     * keys); force_N, force_stress_N, Kf_lorentz_N_per_A, Kf_stress_N_per_A,
+     * L_H, L_energy_H and flux_linkage_Wb the whole row with every coil in
+     * series at the same current; the iron figures the two outer walls (the
+     * only iron), B_wall_mid_T the right one's section at y = 0. */
+    int n_keys;
+    struct {
+        double x_center_m;     /* the key's gap centre */
+        double B_gap_mean_T;   /* mean Bx over its upper bundle */
+        double B_gap_center_T; /* Bx at its bundle centre (mid-height of the upper bundle) */
+        double Kf_N_per_A;     /* its coil alone: Lorentz force per ampere with current in
+                                  this key's bundles only, l int J_unit Bx dS on the main
+                                  field (magnets only when current_A = 0 or in the quarter
+                                  model; with current in the half/full models the main field
+                                  includes every coil's current, so the neighbours' fields
+                                  at that current are in it) */
+    } key[VC_MESH_MAX_KEYS];
 } vc_fem_actuator_out;
 
 /* Mesh the geometry, solve and post-process. In the quarter model the magnets'

@@ -15,6 +15,7 @@
  * (Hammond, "Electromagnetism for Engineers", ch. 6; active length only, end
  * turns excluded), and from its energy, L = 2 W / I^2. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -104,6 +105,81 @@ static vc_status set_props(vc_fem_actuator *a, const vc_fem_actuator_in *in, con
     return VC_OK;
 }
 
+/* Gap centre of key k in a row, the expression of mesh/geometry.c (so the
+ * middle key of an odd row sits at exactly x = 0). */
+static double key_x(const vc_mesh_geom *g, int k)
+{
+    const int nk = g->n_keys > 1 ? g->n_keys : 1;
+    double face = 0.5 * g->coil_thickness + g->coil_clearance;
+    double pitch = 2.0 * face + g->magnet_thickness;
+    return ((double)k - 0.5 * (double)(nk - 1)) * pitch;
+}
+
+/* Per-key figures of a row on the main field. The row is mirror-symmetric
+ * about x = 0 with the one-key parity (every upper magnet along +x, every
+ * upper bundle's current +z: Bx even, By odd in x), so a key missing from a
+ * half or quarter model equals its mirror key N-1-k. Kf_k = l int J_k Bx dS
+ * over key k's bundles (Jackson eq. 5.12), scaled by the bundles' full area
+ * over the area present: 1 for a key clear of x = 0 with both bundles, 2 for
+ * a key cut by x = 0 or without its lower bundle (Bx odd and J odd in y, the
+ * product even), 4 for both. Also sets the single-key gap fields to the middle
+ * key's (key nk / 2). */
+static vc_status row_keys(vc_fem_actuator *a, const vc_fem_actuator_in *in, double yc,
+                          vc_fem_actuator_out *out, vc_error *err)
+{
+    const vc_mesh *m = a->mesh;
+    const vc_mesh_geom *g = &a->geom;
+    const int nk = g->n_keys;
+    double S_full = 2.0 * g->coil_thickness * g->coil_height;
+    double *J = calloc((size_t)m->n_regions, sizeof *J);
+    int *in_k = calloc((size_t)m->n_regions, sizeof *in_k);
+    vc_status st = VC_OK;
+    if (!J || !in_k) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        goto done;
+    }
+    for (int k = 0; k < nk && st == VC_OK; k++) {
+        int km = key_x(g, k) < 0.0 && g->symmetry != VC_SYM_FULL ? nk - 1 - k : k;
+        char name[32];
+        snprintf(name, sizeof name, "coil_upper_%d", km);
+        int ru = vc_mesh_region_find(m, name);
+        snprintf(name, sizeof name, "coil_lower_%d", km);
+        int rl = vc_mesh_region_find(m, name);
+        if (ru < 0) {
+            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: the mesh has no coil_upper_%d "
+                              "region", km);
+            break;
+        }
+        double Bm[2], Au = 0.0, Al = 0.0, Bc[2], F[2];
+        vc_fem_region_mean_B(a->fem, ru, Bm, &Au);
+        double x = key_x(g, km);
+        if ((st = vc_fem_B_at(a->fem, x != 0.0 ? x : 1e-9, yc, Bc, err)) != VC_OK)
+            break;
+        memset(in_k, 0, (size_t)m->n_regions * sizeof *in_k);
+        memset(J, 0, (size_t)m->n_regions * sizeof *J);
+        in_k[ru] = 1;
+        J[ru] = a->J_unit[ru];
+        if (rl >= 0) {
+            double Bl[2];
+            vc_fem_region_mean_B(a->fem, rl, Bl, &Al);
+            in_k[rl] = 1;
+            J[rl] = a->J_unit[rl];
+        }
+        vc_fem_force_lorentz(a->fem, in_k, J, F);
+        out->key[k].x_center_m = key_x(g, k);
+        out->key[k].B_gap_mean_T = Bm[0];
+        out->key[k].B_gap_center_T = Bc[0];
+        double fac = nearbyint(S_full / (Au + Al)); /* 1, 2 or 4: the area is exact */
+        out->key[k].Kf_N_per_A = in->length_m * F[1] * fac;
+    }
+    out->B_gap_mean_T = out->key[nk / 2].B_gap_mean_T;
+    out->B_gap_center_T = out->key[nk / 2].B_gap_center_T;
+done:
+    free(J);
+    free(in_k);
+    return st;
+}
+
 static vc_status check_in(const vc_fem_actuator_in *in, vc_error *err)
 {
     if (!(in->turns > 0.0) || !(in->length_m > 0.0) || !isfinite(in->current_A))
@@ -147,8 +223,9 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
     out->triangles = m->n_tri;
     vc_fem *f = a->fem;
     vc_fem_bc far = in->open_boundary ? VC_FEM_BC_OPEN : VC_FEM_BC_DIRICHLET;
-    int upper = vc_mesh_region_find(m, "coil_upper");
-    if (upper < 0)
+    const int nk = g->n_keys > 1 ? g->n_keys : 1;
+    int upper = nk > 1 ? -1 : vc_mesh_region_find(m, "coil_upper");
+    if (nk == 1 && upper < 0)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: the mesh has no coil_upper region");
 
     /* 1. the main field */
@@ -168,13 +245,18 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
         return st;
     }
     /* 2. gap and iron figures */
-    double Bm[2];
-    vc_fem_region_mean_B(f, upper, Bm, NULL);
-    out->B_gap_mean_T = Bm[0];
     double yc = 0.5 * g->coil_window + 0.5 * g->coil_height + g->position, Bc[2];
-    if ((st = vc_fem_B_at(f, 1e-9, yc, Bc, err)) != VC_OK)
+    out->n_keys = nk;
+    if (nk == 1) {
+        double Bm[2];
+        vc_fem_region_mean_B(f, upper, Bm, NULL);
+        out->B_gap_mean_T = Bm[0];
+        if ((st = vc_fem_B_at(f, 1e-9, yc, Bc, err)) != VC_OK)
+            return st;
+        out->B_gap_center_T = Bc[0];
+    } else if ((st = row_keys(a, in, yc, out, err)) != VC_OK) {
         return st;
-    out->B_gap_center_T = Bc[0];
+    }
     out->B_iron_max_T = out->B_iron_far_max_T = 0.0;
     int iron_right = -1;
     for (int r = 0; r < m->n_regions; r++) {
@@ -205,6 +287,9 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
         if (!B)
             return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
         double xi0 = 0.5 * g->coil_thickness + g->coil_clearance + g->magnet_thickness;
+        if (nk > 1) /* the right wall backs the last magnet column (mesh/geometry.c) */
+            xi0 = key_x(g, nk - 1) + (0.5 * g->coil_thickness + g->coil_clearance) +
+                  g->magnet_thickness;
         double xi1 = xi0 + g->iron_thickness, s = 0.0;
         st = vc_fem_B_line(f, xi0 + 1e-9, 1e-9, xi1 - 1e-9, 1e-9, NS, NULL, B, err);
         for (int k = 0; k < NS && st == VC_OK; k++)
@@ -285,6 +370,14 @@ restore:
     out->force_N = I != 0.0 ? out->Kf_lorentz_N_per_A * I : 0.0;
     out->force_stress_N = I != 0.0 ? out->Kf_stress_N_per_A * I : 0.0;
     out->Kf_N_per_A = I != 0.0 ? out->Kf_lorentz_N_per_A : 2.0 * N * l * out->B_gap_mean_T;
+    if (nk == 1) {
+        out->key[0].x_center_m = 0.0;
+        out->key[0].B_gap_mean_T = out->B_gap_mean_T;
+        out->key[0].B_gap_center_T = out->B_gap_center_T;
+        out->key[0].Kf_N_per_A = out->Kf_lorentz_N_per_A;
+    } else {
+        out->Kf_N_per_A = out->key[nk / 2].Kf_N_per_A;
+    }
     out->flux_linkage_Wb = quarter ? out->L_H * I : psi_main;
     out->solve_s = now_s() - t0;
     return VC_OK;

@@ -15,6 +15,9 @@
 #include "core/units.h"
 
 enum { VC_DESIGN_STR = 256 };
+/* fem.keys upper bound: mesh/mesh.h's VC_MESH_MAX_KEYS (core does not include
+ * mesh/; cli_geom.c checks the two agree at compile time). */
+#define VC_MESH_MAX_KEYS_DESIGN 16
 
 /* The effective design, SI throughout. Keys that accept `auto` (or `none` for
  * limits) hold 0 when so set; their meaning in the schema says what auto does. */
@@ -49,6 +52,7 @@ typedef struct {
         double h_gap_m, h_magnet_m, h_iron_m, h_air_m, h_far_m, grading, size_scale;
         double min_angle_rad, corner_distance_m, newton_tol;
         int newton_max_iter;
+        int keys;                      /* actuators in a row (1..VC_MESH_MAX_KEYS_DESIGN) */
     } fem;
     struct {
         double h_b_min_m, h_b_max_m, l_b_min_m, l_b_max_m, xtol, wire_fill_min;

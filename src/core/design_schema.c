@@ -140,6 +140,9 @@ static const vc_key KEYS[] = {
       "Newton stop: residual norm relative to the source norm"),
     I("fem", "newton_max_iter", "30", 1, 1000, NULL, fem.newton_max_iter,
       "cap on Newton iterations"),
+    I("fem", "keys", "1", 1, VC_MESH_MAX_KEYS_DESIGN, NULL, fem.keys,
+      "actuators side by side sharing the magnets between them (iron only behind the outer "
+      "magnets); 1: one actuator"),
 
     Q("optim", "h_b_min", VC_DIM_LENGTH, "2 mm", 0.1 * MM, 1.0, 1, optim.h_b_min_m,
       "lower bound of the bundle height h_b in the sizing"),
