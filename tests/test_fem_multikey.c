@@ -325,6 +325,48 @@ static void test_row_default_design(void **state)
     }
 }
 
+/* Meshing a row where coil.window equals magnet.gap: between a bundle's side
+ * and the magnet face the gap strip holds a rectangle whose centre is the
+ * strip's label point, and Delaunay refinement puts a vertex exactly there
+ * (the circumcentre of the rectangle's half). That vertex touches no
+ * constraint, so the region is still found (it failed with "label point
+ * (0.0106, 0) of region 'gap_2' lies on a boundary" before): every gap strip
+ * gets the area of its rectangle less the two bundles. */
+static void test_label_on_refinement_vertex(void **state)
+{
+    (void)state;
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    g.n_keys = 3;
+    g.symmetry = VC_SYM_HALF;
+    g.magnet_height = g.coil_height = 36e-3;
+    g.magnet_gap = g.coil_window = 1e-3;
+    g.iron_height = 73e-3;
+    g.outer_radius = 0.2;
+    vc_mesh_opts o;
+    vc_mesh_opts_default(&o);
+    o.size_scale = 2.0;
+    vc_mesh *m = NULL;
+    vc_error err;
+    if (vc_mesh_build(&g, &o, &m, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    double face = 0.5 * g.coil_thickness + g.coil_clearance;
+    double strip = 2 * face * 2 * (0.5 * g.magnet_gap + g.magnet_height);
+    double coils = 2 * g.coil_thickness * g.coil_height;
+    int r = vc_mesh_region_find(m, "gap_2");
+    assert_true(r >= 0);
+    double area = 0.0;
+    for (int t = 0; t < m->n_tri; t++) {
+        if (m->tri_region[t] != r)
+            continue;
+        const double *a = &m->xy[2 * m->tri[3 * t]], *b = &m->xy[2 * m->tri[3 * t + 1]],
+                     *c = &m->xy[2 * m->tri[3 * t + 2]];
+        area += 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+    }
+    assert_true(rel(area, strip - coils) < 1e-9);
+    vc_mesh_free(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -333,6 +375,7 @@ int main(void)
         cmocka_unit_test(test_single_key_unchanged),
         cmocka_unit_test(test_design_key),
         cmocka_unit_test(test_row_default_design),
+        cmocka_unit_test(test_label_on_refinement_vertex),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
