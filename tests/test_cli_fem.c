@@ -228,6 +228,34 @@ static void test_fem_stroke(void **state)
     free(err);
 }
 
+/* A row of keys through the CLI: the per-key table holds the keys mirror-symmetric,
+ * the middle key's figures are the headline ones, and the keys' Kf add up to the
+ * row's (all coils in series) - the per-key Lorentz forces partition the whole. */
+static void test_fem_row(void **state)
+{
+    (void)state;
+    char *out, *err;
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --set fem.size_scale=2 --set fem.keys=3 --json", &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_int_equal((int)vc_test_json_num(j, "n_keys"), 3);
+    const cJSON *ks = cJSON_GetObjectItem(j, "keys");
+    assert_int_equal(cJSON_GetArraySize(ks), 3);
+    double sum = 0, kf[3];
+    for (int k = 0; k < 3; k++) {
+        kf[k] = vc_test_json_num(cJSON_GetArrayItem(ks, k), "Kf_N_per_A");
+        sum += kf[k];
+    }
+    assert_true(vc_test_reldiff(kf[0], kf[2]) < 1e-9);
+    assert_true(kf[0] > kf[1]); /* the end keys see more of the walls' flux */
+    assert_true(vc_test_reldiff(kf[1], vc_test_json_num(j, "Kf_N_per_A")) < 1e-12);
+    assert_true(vc_test_reldiff(sum, vc_test_json_num(j, "Kf_lorentz_N_per_A")) < 1e-9);
+    assert_true(strstr(err, "a row of 3 keys") != NULL);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -235,6 +263,7 @@ int main(void)
         cmocka_unit_test(test_fem_command),
         cmocka_unit_test(test_fem_sweep),
         cmocka_unit_test(test_fem_stroke),
+        cmocka_unit_test(test_fem_row),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

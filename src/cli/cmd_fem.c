@@ -597,32 +597,53 @@ int vc_cli_fem(int argc, char **argv)
         return vc_cli_fail(&err);
     }
     FILE *hum = c.json ? stderr : stdout;
-    fprintf(hum, "FEM of %s (%s model, %d nodes, %d triangles; mesh %.3f s, solve %.3f s)\n", c.pos[0],
-            vc_symmetry_str(in.geom.symmetry), out.nodes, out.triangles, out.mesh_s, out.solve_s);
+    int row = out.n_keys > 1;
+    char row_txt[96] = "";
+    if (row)
+        snprintf(row_txt, sizeof row_txt, ", a row of %d keys sharing their magnets", out.n_keys);
+    fprintf(hum, "FEM of %s (%s model%s, %d nodes, %d triangles; mesh %.3f s, solve %.3f s)\n", c.pos[0],
+            vc_symmetry_str(in.geom.symmetry), row_txt, out.nodes, out.triangles, out.mesh_s, out.solve_s);
     fprintf(hum, "  Newton                   %d iterations, relative residual %.2e\n", out.newton_iterations,
             out.residual);
-    fprintf(hum, "  gap field                mean Bx over the upper bundle %.4f T, at its centre %.4f T\n",
-            out.B_gap_mean_T, out.B_gap_center_T);
-    fprintf(hum, "                           analytic (%s, ideal iron) %.4f T: FEM is %.1f %% lower\n",
-            vc_b_formula_str(p.b_formula), a.B_T, 100 * (1 - out.B_gap_mean_T / a.B_T));
+    fprintf(hum, "  gap field                %smean Bx over the upper bundle %.4f T, at its centre %.4f T\n",
+            row ? "middle key: " : "", out.B_gap_mean_T, out.B_gap_center_T);
+    if (row) {
+        /* an endless row, one magnet of thickness D per gap e: zero net H around a period
+         * and flux continuity give B = Br / (1 + mu_rec e / D) (tests/test_fem_multikey.c) */
+        double B_row = d->magnet.br_T / (1 + d->magnet.mu_rec * a.e_m / a.D_m);
+        fprintf(hum, "                           endless-row circuit Br/(1 + mu_rec e/D) %.4f T (one key with "
+                     "iron walls: %.4f T)\n",
+                B_row, a.B_T);
+    } else {
+        fprintf(hum, "                           analytic (%s, ideal iron) %.4f T: FEM is %.1f %% lower\n",
+                vc_b_formula_str(p.b_formula), a.B_T, 100 * (1 - out.B_gap_mean_T / a.B_T));
+    }
     fprintf(hum, "  iron |B|                 wall section at y = 0: %.3f T (mesh-independent)\n", out.B_wall_mid_T);
     fprintf(hum, "                           peak %.3f T at (%.2f, %.2f) mm, more than %.3g mm from corners and junctions (mesh-independent)\n",
             out.B_iron_far_max_T, out.B_iron_far_max_xy_m[0] * 1e3, out.B_iron_far_max_xy_m[1] * 1e3,
             in.corner_exclude_m * 1e3);
     fprintf(hum, "                           peak element %.3f T at (%.2f, %.2f) mm (grows with refinement at corners)\n",
             out.B_iron_max_T, out.B_iron_max_xy_m[0] * 1e3, out.B_iron_max_xy_m[1] * 1e3);
-    fprintf(hum, "  force constant Kf        %.4f N/A (N = %.0f, l = %.4g mm)\n", out.Kf_N_per_A, in.turns,
-            in.length_m * 1e3);
-    fprintf(hum, "                           Lorentz %.4f N/A, Maxwell stress %.4f N/A\n", out.Kf_lorentz_N_per_A,
-            out.Kf_stress_N_per_A);
+    fprintf(hum, "  force constant Kf        %.4f N/A (%sN = %.0f, l = %.4g mm)\n", out.Kf_N_per_A,
+            row ? "middle key's coil; " : "", in.turns, in.length_m * 1e3);
+    fprintf(hum, "                           %sLorentz %.4f N/A, Maxwell stress %.4f N/A\n",
+            row ? "whole row, coils in series: " : "", out.Kf_lorentz_N_per_A, out.Kf_stress_N_per_A);
     if (in.current_A != 0) {
         char label[64];
         snprintf(label, sizeof label, "force at %.4g A", in.current_A);
         fprintf(hum, "  %-24s %.4f N (Lorentz), %.4f N (Maxwell stress)\n", label, out.force_N,
                 out.force_stress_N);
     }
-    fprintf(hum, "  inductance L             %.4f mH (flux linkage), %.4f mH (energy); analytic estimate %.4f mH\n",
-            out.L_H * 1e3, out.L_energy_H * 1e3, a.L_H * 1e3);
+    fprintf(hum, "  inductance L             %s%.4f mH (flux linkage), %.4f mH (energy); analytic estimate %.4f mH\n",
+            row ? "whole row in series: " : "", out.L_H * 1e3, out.L_energy_H * 1e3, a.L_H * 1e3);
+    if (row) {
+        fprintf(hum, "  per key                  %3s %9s %11s %11s %9s\n", "k", "x mm", "<Bx> T", "Bx ctr T",
+                "Kf N/A");
+        for (int k = 0; k < out.n_keys; k++)
+            fprintf(hum, "                           %3d %9.3f %11.4f %11.4f %9.4f\n", k,
+                    out.key[k].x_center_m * 1e3, out.key[k].B_gap_mean_T, out.key[k].B_gap_center_T,
+                    out.key[k].Kf_N_per_A);
+    }
     if (c.json) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddStringToObject(j, "symmetry", vc_symmetry_str(in.geom.symmetry));
@@ -652,6 +673,18 @@ int vc_cli_fem(int argc, char **argv)
         vc_cli_json_num(j, "L_energy_H", out.L_energy_H);
         vc_cli_json_num(j, "flux_linkage_Wb", out.flux_linkage_Wb);
         vc_cli_json_num(j, "N_turns", in.turns);
+        cJSON_AddNumberToObject(j, "n_keys", out.n_keys > 1 ? out.n_keys : 1);
+        if (row) {
+            cJSON *ks = cJSON_AddArrayToObject(j, "keys");
+            for (int k = 0; k < out.n_keys; k++) {
+                cJSON *q = cJSON_CreateObject();
+                vc_cli_json_num(q, "x_center_m", out.key[k].x_center_m);
+                vc_cli_json_num(q, "B_gap_mean_T", out.key[k].B_gap_mean_T);
+                vc_cli_json_num(q, "B_gap_center_T", out.key[k].B_gap_center_T);
+                vc_cli_json_num(q, "Kf_N_per_A", out.key[k].Kf_N_per_A);
+                cJSON_AddItemToArray(ks, q);
+            }
+        }
         vc_cli_json_num(j, "mesh_s", out.mesh_s);
         vc_cli_json_num(j, "solve_s", out.solve_s);
         vc_fem_actuator_free(&act);
