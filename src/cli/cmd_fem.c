@@ -208,6 +208,24 @@ static vc_status fem_inputs(const vc_design *d, const fem_opts *o, vc_actuator_p
     return st;
 }
 
+/* One solve for a design, the actuator freed again (sweeps and strokes keep only the
+ * figures). in is filled as fem_inputs does, without the B-H path. */
+static vc_status fem_solve_once(const vc_design *d, const fem_opts *o, vc_fem_actuator_in *in,
+                                vc_fem_actuator_out *out, vc_error *err)
+{
+    vc_actuator_params p;
+    vc_actuator a;
+    char iron[600];
+    memset(out, 0, sizeof *out);
+    vc_fem_actuator *act = NULL;
+    vc_status st = fem_inputs(d, o, &p, &a, in, iron, sizeof iron, err);
+    if (st == VC_OK)
+        st = vc_fem_actuator_solve(in, out, &act, NULL, NULL, err);
+    vc_fem_actuator_free(&act);
+    in->iron_path = NULL;
+    return st;
+}
+
 /* One solve per value of a design key: the gap field, the iron's mesh-independent
  * loading and Kf against it (the iron-thickness study of paper 2.5.2). */
 enum { SW_KEY, SW_BMEAN, SW_BCENTER, SW_WALL, SW_FAR, SW_PEAK, SW_KF, SW_L, SW_NEWTON, SW_TRI, SW_NCOL };
@@ -273,17 +291,9 @@ static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *
         vc_design_file *df = NULL;
         if ((rc = vc_cli_load_design(design, &c2, &df)) != 0)
             break;
-        vc_actuator_params p;
-        vc_actuator a;
         vc_fem_actuator_in in;
-        char iron[600];
         vc_fem_actuator_out out;
-        memset(&out, 0, sizeof out);
-        vc_fem_actuator *act = NULL;
-        vc_status st = fem_inputs(&df->d, o, &p, &a, &in, iron, sizeof iron, &err);
-        if (st == VC_OK)
-            st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err);
-        vc_fem_actuator_free(&act);
+        vc_status st = fem_solve_once(&df->d, o, &in, &out, &err);
         vc_design_free(&df);
         if (st != VC_OK) {
             vc_error_prefix(&err, "%s = %.6g %s", sw.key, vc_cli_sweep_display(&sw, vc_cli_sweep_value(&sw, i)),
@@ -408,17 +418,9 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
     vc_error_clear(&err);
     for (int i = 0; i < n && rc == VC_EXIT_OK; i++) {
         o2.position = xa + (xb - xa) * i / (n - 1);
-        vc_actuator_params p;
-        vc_actuator a;
         vc_fem_actuator_in in;
-        char iron[600];
         vc_fem_actuator_out out;
-        memset(&out, 0, sizeof out);
-        vc_fem_actuator *act = NULL;
-        vc_status st = fem_inputs(&df->d, &o2, &p, &a, &in, iron, sizeof iron, &err);
-        if (st == VC_OK)
-            st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err);
-        vc_fem_actuator_free(&act);
+        vc_status st = fem_solve_once(&df->d, &o2, &in, &out, &err);
         if (st != VC_OK) {
             vc_error_prefix(&err, "coil at %.4g mm: ", o2.position * 1e3);
             rc = vc_cli_fail(&err);
