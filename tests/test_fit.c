@@ -252,16 +252,29 @@ static void test_recover_samples(void **state)
 
 /* ---- interval coverage ---- */
 
-enum { REPS = 400 };
+/* 400 repetitions; 100 under valgrind (VC_TEST_LIGHT, set by tests/run.sh), where the
+ * point is memory errors, with the band widened by the larger binomial spread. */
+static int n_reps(void)
+{
+    return getenv("VC_TEST_LIGHT") ? 100 : 400;
+}
+#define REPS n_reps()
+
+/* Band around 0.95: 400 Bernoulli(0.95) trials have sd 0.011, so +-0.03 is about
+ * 2.7 sd ([0.92, 0.98]); the half-width scales as 1/sqrt(reps). extra_lo widens the
+ * lower side (post-selection, kfx). */
+static void check_band(const char *what, int hits, int reps, double extra_lo)
+{
+    double rate = (double)hits / reps, w = 0.03 * sqrt(400.0 / reps);
+    printf("# coverage %-16s %.3f of %d\n", what, rate, reps);
+    if (rate < 0.95 - w - extra_lo || rate > 0.95 + w)
+        fail_msg("%s: 95 %% intervals covered the truth in %.3f of %d repetitions", what, rate,
+                 reps);
+}
 
 static void check_rate(const char *what, int hits, int reps)
 {
-    double rate = (double)hits / reps;
-    printf("# coverage %-16s %.3f of %d\n", what, rate, reps);
-    /* 400 Bernoulli(0.95) trials: sd 0.011, so [0.92, 0.98] is about 2.7 sd */
-    if (rate < 0.92 || rate > 0.98)
-        fail_msg("%s: 95 %% intervals covered the truth in %.3f of %d repetitions", what, rate,
-                 reps);
+    check_band(what, hits, reps, 0.0);
 }
 
 static void test_coverage_kf_r(void **state)
@@ -374,10 +387,7 @@ static void test_coverage_kfx(void **state)
     }
     static const char *const what[3] = {"kfx Kf_center", "kfx loss_x_min", "kfx loss_x_max"};
     for (int k = 0; k < 3; k++)
-        printf("# coverage %-16s %.3f of %d\n", what[k], (double)h[k] / REPS, REPS);
-    for (int k = 0; k < 3; k++)
-        if ((double)h[k] / REPS < 0.90 || (double)h[k] / REPS > 0.98)
-            fail_msg("%s: coverage %.3f", what[k], (double)h[k] / REPS);
+        check_band(what[k], h[k], REPS, 0.02 * sqrt(400.0 / REPS));
     gsl_rng_free(g);
 }
 
