@@ -134,21 +134,18 @@ static void test_rl_step_closed_form(void **state)
     assert_true(fabs(ints[2] - sti) < 1e-11 * fabs(sti));
 }
 
-/* 2. Energy balance: int V i = int R i^2 + int Kf v i + [L i^2 / 2] over a whole run
- * with a moving coil, dead time, noise, ADC and a heating coil, averaged and switch-
- * resolved: every step is closed form, so the residual is round-off (1e-12 of the
- * energies moved). */
 static double F_strike(double t)
 {
     double u = (t - 0.03) / 0.003;
     return 3.0 + 30.0 * exp(-u * u);
 }
 
-static void test_energy_balance(void **state)
+/* A 60 ms press-and-release cycle (5 mm) with a strike force: motion and force both
+ * vary, so every energy term is exercised. */
+static vc_profile *cycle_profile(void)
 {
-    (void)state;
-    vc_error err;
     vc_profile *prof = NULL;
+    vc_error err;
     int n = 601;
     assert_int_equal(vc_profile_new(n, 0.0, 1e-4, &prof, &err), VC_OK);
     for (int k = 0; k < n; k++) {
@@ -158,6 +155,18 @@ static void test_energy_balance(void **state)
         prof->a_m_per_s2[k] = 2.5e-3 * w * w * cos(w * t);
         prof->F_N[k] = F_strike(t);
     }
+    return prof;
+}
+
+/* 2. Energy balance: int V i = int R i^2 + int Kf v i + [L i^2 / 2] over a whole run
+ * with a moving coil, dead time, noise, ADC and a heating coil, averaged and switch-
+ * resolved: every step is closed form, so the residual is round-off (1e-12 of the
+ * energies moved). */
+static void test_energy_balance(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_profile *prof = cycle_profile();
     for (int mode = 0; mode < 2; mode++) {
         vc_tran_params p;
         vc_fw_params fw;
@@ -427,15 +436,7 @@ static void test_kf_table(void **state)
     vc_tran_result_free(&r);
     vc_profile_free(&prof);
 
-    int n = 601;
-    assert_int_equal(vc_profile_new(n, 0.0, 1e-4, &prof, &err), VC_OK);
-    for (int k = 0; k < n; k++) {
-        double t = prof->t_s[k], w = 2 * VC_PI / 0.06;
-        prof->x_m[k] = 2.5e-3 * (1 - cos(w * t));
-        prof->v_m_per_s[k] = 2.5e-3 * w * sin(w * t);
-        prof->a_m_per_s2[k] = 2.5e-3 * w * w * cos(w * t);
-        prof->F_N[k] = F_strike(t);
-    }
+    prof = cycle_profile();
     double mech[2];
     for (int table = 0; table < 2; table++) {
         perfect(&p, &fw);
