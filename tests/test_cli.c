@@ -224,8 +224,7 @@ static void test_run_writes_outputs(void **state)
     assert_non_null(strstr(err, "refusing to overwrite"));
     free(out);
     free(err);
-    snprintf(args, sizeof args, "rm -rf %s", dir);
-    assert_int_equal(system(args), 0);
+    assert_int_equal(vc_test_rmtree(dir), 0);
 }
 
 int main(void)

@@ -16,6 +16,7 @@
 
 #include "core/fileio.h"
 #include "core/plot.h"
+#include "testutil.h"
 
 /* Width and height from the PNG IHDR chunk (big-endian at bytes 16..23). */
 static void png_size(const char *path, int *w, int *h)
@@ -73,9 +74,7 @@ static void test_panels_png(void **state)
     snprintf(path, sizeof path, "%s/p.bmp", dir);
     assert_int_equal(vc_plot_panels(path, &f, p, 2, &err), VC_ERR_INPUT);
     assert_int_equal(access(path, F_OK), -1);
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    assert_int_equal(system(cmd), 0);
+    assert_int_equal(vc_test_rmtree(dir), 0);
 }
 
 static void test_field_png(void **state)
@@ -104,9 +103,7 @@ static void test_field_png(void **state)
     png_size(path, &w, &h);
     assert_int_equal(w, 500);
     assert_int_equal(h, 400);
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
-    assert_int_equal(system(cmd), 0);
+    assert_int_equal(vc_test_rmtree(dir), 0);
 }
 
 int main(void)

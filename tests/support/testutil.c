@@ -118,3 +118,10 @@ double vc_test_json_num(const cJSON *o, const char *key)
         fail_msg("JSON key %s missing or not a number", key);
     return v->valuedouble;
 }
+
+int vc_test_rmtree(const char *dir)
+{
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    return system(cmd) == 0 ? 0 : -1;
+}

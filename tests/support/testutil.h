@@ -18,6 +18,9 @@ double vc_test_reldiff(double a, double b);
  * differ (or one cannot be read). */
 long vc_test_same_bytes(const char *a, const char *b);
 
+/* Remove a directory tree the test made (rm -rf); 0 on success. */
+int vc_test_rmtree(const char *dir);
+
 struct cJSON;
 /* The number under key in a JSON object; fails the test when missing or not a number. */
 double vc_test_json_num(const struct cJSON *o, const char *key);
