@@ -351,6 +351,16 @@ static void test_checks(void **state)
     assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "delay"));
     vc_tran_result_free(&r);
+    /* 2.5e6 samples in one 25 ms PWM period: the event loop's cap (1e6 per period) is
+     * reported, not left silently with the samples behind the plant */
+    perfect(&p, &fw);
+    p.pwm_frequency_Hz = 40;
+    p.dead_time_s = 0;
+    p.sample_rate_Hz = 1e8;
+    p.update_rate_Hz = 1e3;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_ERR_INPUT);
+    assert_null(r);
+    assert_non_null(strstr(err.msg, "capped"));
     vc_profile_free(&prof);
 }
 

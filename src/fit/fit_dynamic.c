@@ -209,8 +209,21 @@ static double model_cov(const double *X, int m, int n, int L, const double *sw,
     return cee0;
 }
 
-vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result **out,
-                      vc_error *err)
+/* Working state of one dynamic fit: the record's columns, the filtered rows and the
+ * corrected least-squares solution with its covariance. */
+typedef struct {
+    int n, W, M, m, Ls;
+    double h, S2;
+    double *buf, *X, *y, *e, *wk, *G;
+    int *used;
+    double *V, *I, *x, *di, *v;
+    double sw[VC_LRF_MAX_WINDOW + 4], dw[VC_LRF_MAX_WINDOW + 4];
+    double si, sx, ss2, dd2, suu[3], Ainv[9], beta[3], ssr, ratio, cov[9];
+    linfit lf;
+} dyn_work;
+
+/* Enough rows, time increasing and uniformly sampled, current and position moving. */
+static vc_status dyn_check_record(const vc_fit_data *d, double *h_out, vc_error *err)
 {
     int n = d->n;
     if (n < 50)
@@ -231,52 +244,90 @@ vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resu
                                 "regression filter needs a constant step",
                                 dt, h);
     }
+    *h_out = h;
     vc_status st;
     if ((st = check_col(d, 2, "i_A", "the R and L terms are not excited", err)) != VC_OK)
         return st;
-    if ((st = check_col(d, 3, "x_m",
-                        "v = dx/dt is zero, so the back-EMF term Kf v is not excited (move "
-                        "the key during the record)",
-                        err)) != VC_OK)
-        return st;
+    return check_col(d, 3, "x_m",
+                     "v = dx/dt is zero, so the back-EMF term Kf v is not excited (move "
+                     "the key during the record)",
+                     err);
+}
+
+/* Filter window W (odd, 5..max, default about 1 ms) and the rows it leaves. */
+static vc_status dyn_window(const vc_fit_data *d, const vc_fit_options *o, dyn_work *w,
+                            vc_error *err)
+{
     int W = o->filter_window;
     if (W <= 0)
-        W = (int)lround(1e-3 / h);
+        W = (int)lround(1e-3 / w->h);
     if (W % 2 == 0)
         W++;
     if (W < 5)
         W = 5;
     if (W > VC_LRF_MAX_WINDOW)
         W = VC_LRF_MAX_WINDOW - (VC_LRF_MAX_WINDOW % 2 == 0);
-    int M = (W - 1) / 2;
-    if (n < 3 * W)
-        return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, n - 1),
-                            "%d rows, fewer than 3 filter windows of %d samples", n, W);
-    int m = n - 2 * M - 2;
-    double *buf = malloc(sizeof(double) * (size_t)n * 7);
-    double *X = malloc(sizeof(double) * (size_t)m * 3), *y = malloc(sizeof(double) * (size_t)m);
-    double *e = malloc(sizeof(double) * (size_t)n), *wk = malloc(sizeof(double) * (size_t)W);
-    double sw[VC_LRF_MAX_WINDOW + 4] = {0}, dw[VC_LRF_MAX_WINDOW + 4] = {0};
-    int *used = malloc(sizeof(int) * (size_t)m);
-    double *G = malloc(sizeof(double) * (size_t)n * 3);
-    vc_fit_result *r = fit_result_new(VC_FIT_DYNAMIC, n, 0);
-    if (!buf || !X || !y || !e || !wk || !used || !G || !r) {
-        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
-        goto cleanup;
-    }
-    double *V = buf, *I = buf + n, *x = buf + 2 * n, *di = buf + 3 * n, *v = buf + 4 * n;
+    w->W = W;
+    w->M = (W - 1) / 2;
+    if (w->n < 3 * W)
+        return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, w->n - 1),
+                            "%d rows, fewer than 3 filter windows of %d samples", w->n, W);
+    w->m = w->n - 2 * w->M - 2;
+    w->Ls = W + 2;
+    return VC_OK;
+}
+
+static vc_status dyn_alloc(const vc_fit_data *d, dyn_work *w, vc_error *err)
+{
+    size_t n = (size_t)w->n, m = (size_t)w->m;
+    w->buf = malloc(sizeof(double) * n * 7);
+    w->X = malloc(sizeof(double) * m * 3);
+    w->y = malloc(sizeof(double) * m);
+    w->e = malloc(sizeof(double) * n);
+    w->wk = malloc(sizeof(double) * (size_t)w->W);
+    w->used = malloc(sizeof(int) * m);
+    w->G = malloc(sizeof(double) * n * 3);
+    if (!w->buf || !w->X || !w->y || !w->e || !w->wk || !w->used || !w->G)
+        return vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
+    w->V = w->buf;
+    w->I = w->buf + n;
+    w->x = w->buf + 2 * n;
+    w->di = w->buf + 3 * n;
+    w->v = w->buf + 4 * n;
+    return VC_OK;
+}
+
+static void dyn_work_free(dyn_work *w)
+{
+    free(w->G);
+    free(w->used);
+    free(w->wk);
+    free(w->e);
+    free(w->y);
+    free(w->X);
+    free(w->buf);
+}
+
+/* Rows [E[i], D[i], D[x]] -> E[V] (the header's identity), then plain least squares. */
+static vc_status dyn_regressors(const vc_fit_data *d, const vc_fit_options *o, dyn_work *w,
+                                vc_error *err)
+{
+    int n = w->n, M = w->M;
+    double *V = w->V, *I = w->I, *wk = w->wk;
     for (int j = 0; j < n; j++) {
         V[j] = fit_at(d, 1, j);
         I[j] = fit_at(d, 2, j);
-        x[j] = fit_at(d, 3, j);
+        w->x[j] = fit_at(d, 3, j);
     }
-    if ((st = vc_lrf_centred(I, n, h, W, VC_LRF_LINE, NULL, di, NULL, err)) != VC_OK ||
-        (st = vc_lrf_centred(x, n, h, W, VC_LRF_LINE, NULL, v, NULL, err)) != VC_OK)
-        goto cleanup;
+    vc_status st;
+    if ((st = vc_lrf_centred(I, n, w->h, w->W, VC_LRF_LINE, NULL, w->di, NULL, err)) != VC_OK ||
+        (st = vc_lrf_centred(w->x, n, w->h, w->W, VC_LRF_LINE, NULL, w->v, NULL, err)) != VC_OK)
+        return st;
     /* e_k for k = -M+1..M stored at wk[k + M - 1]. */
     double S2 = 0.0;
     for (int q = -M; q <= M; q++)
         S2 += (double)q * q;
+    w->S2 = S2;
     double acc = 0.0;
     for (int k = -M + 1; k <= M; k++) {
         acc += -(double)(k - 1) / S2;
@@ -290,39 +341,48 @@ vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resu
             ei += wgt * (13.0 * (I[j + k] + I[j + k - 1]) - I[j + k + 1] - I[j + k - 2]);
         }
         int row = j - M - 1;
-        X[3 * row] = ei;
-        X[3 * row + 1] = di[j];
-        X[3 * row + 2] = v[j];
-        y[row] = ev;
-        used[row] = 1;
+        w->X[3 * row] = ei;
+        w->X[3 * row + 1] = w->di[j];
+        w->X[3 * row + 2] = w->v[j];
+        w->y[row] = ev;
+        w->used[row] = 1;
     }
-    linfit lf;
-    if ((st = fit_linear(X, y, m, 3, 0, o, used, &lf, err)) != VC_OK)
-        goto cleanup;
-    /* Errors in variables: the filtered regressors carry the sensors' noise, which
-     * biases least squares towards zero by about var(noise)/var(signal), more where
-     * the regressors correlate (measured: 6e-4 on Kf for 1 um on x at 10 kHz over 11
-     * samples, 3 standard errors for the sample record). Corrected least
-     * squares (Fuller, Measurement Error Models, 1987, 2.2): beta = (X'X - m S_uu)^-1 X'y,
-     * S_uu the regressor-noise covariance, diagonal here since E is symmetric and D
-     * antisymmetric: (s_i^2 sum s_q^2, s_i^2 sum d_q^2, s_x^2 sum d_q^2), with the
-     * white-noise levels s_i, s_x of i and x estimated from their fourth differences. */
-    double si = noise_sigma(I, n, e), sx = noise_sigma(x, n, e);
+    return fit_linear(w->X, w->y, w->m, 3, 0, o, w->used, &w->lf, err);
+}
+
+/* Errors in variables: the filtered regressors carry the sensors' noise, which
+ * biases least squares towards zero by about var(noise)/var(signal), more where
+ * the regressors correlate (measured: 6e-4 on Kf for 1 um on x at 10 kHz over 11
+ * samples, 3 standard errors for the sample record). Corrected least
+ * squares (Fuller, Measurement Error Models, 1987, 2.2): beta = (X'X - m S_uu)^-1 X'y,
+ * S_uu the regressor-noise covariance, diagonal here since E is symmetric and D
+ * antisymmetric: (s_i^2 sum s_q^2, s_i^2 sum d_q^2, s_x^2 sum d_q^2), with the
+ * white-noise levels s_i, s_x of i and x estimated from their fourth differences. */
+static vc_status dyn_corrected_ls(const vc_fit_data *d, dyn_work *w, vc_error *err)
+{
+    int n = w->n, M = w->M, m = w->m, Ls = w->Ls;
+    double h = w->h, S2 = w->S2, *X = w->X, *y = w->y, *sw = w->sw;
+    double si = noise_sigma(w->I, n, w->e), sx = noise_sigma(w->x, n, w->e);
     double ss2 = 0.0, dd2 = 1.0 / (h * h * S2);
-    int Ls = W + 2;
     for (int k = -M + 1; k <= M; k++) {
-        double cw = wk[k + M - 1] / 24.0;
+        double cw = w->wk[k + M - 1] / 24.0;
         sw[k + M + 1] += 13.0 * cw;
         sw[k - 1 + M + 1] += 13.0 * cw;
         sw[k + 1 + M + 1] -= cw;
         sw[k - 2 + M + 1] -= cw;
     }
     for (int q = -M; q <= M; q++)
-        dw[q + M + 1] = q / (h * S2);
+        w->dw[q + M + 1] = q / (h * S2);
     for (int q = 0; q < Ls; q++)
         ss2 += sw[q] * sw[q];
-    double suu[3] = {si * si * ss2, si * si * dd2, sx * sx * dd2};
-    double A[9] = {0}, bvec[3] = {0}, Ainv[9], beta[3];
+    w->si = si;
+    w->sx = sx;
+    w->ss2 = ss2;
+    w->dd2 = dd2;
+    w->suu[0] = si * si * ss2;
+    w->suu[1] = si * si * dd2;
+    w->suu[2] = sx * sx * dd2;
+    double A[9] = {0}, bvec[3] = {0};
     for (int t = 0; t < m; t++)
         for (int a = 0; a < 3; a++) {
             bvec[a] += X[3 * t + a] * y[t];
@@ -330,129 +390,170 @@ vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resu
                 A[a * 3 + b] += X[3 * t + a] * X[3 * t + b];
         }
     for (int a = 0; a < 3; a++)
-        A[a * 4] -= m * suu[a];
-    if (!inverse3(A, Ainv)) {
-        st = vc_error_set(err, VC_ERR_INPUT, d->file, d->header_line,
-                          "the sensor noise (i %.3g A, x %.3g m RMS) swamps the derivative "
-                          "terms: use a longer --window or a cleaner record",
-                          si, sx);
-        goto cleanup;
-    }
+        A[a * 4] -= m * w->suu[a];
+    double *Ainv = w->Ainv, *beta = w->beta;
+    if (!inverse3(A, Ainv))
+        return vc_error_set(err, VC_ERR_INPUT, d->file, d->header_line,
+                            "the sensor noise (i %.3g A, x %.3g m RMS) swamps the derivative "
+                            "terms: use a longer --window or a cleaner record",
+                            si, sx);
     for (int a = 0; a < 3; a++)
         beta[a] = Ainv[a * 3] * bvec[0] + Ainv[a * 3 + 1] * bvec[1] + Ainv[a * 3 + 2] * bvec[2];
     double ssr = 0.0;
     for (int t = 0; t < m; t++) {
-        e[t] = y[t] - (beta[0] * X[3 * t] + beta[1] * X[3 * t + 1] + beta[2] * X[3 * t + 2]);
-        ssr += e[t] * e[t];
+        w->e[t] = y[t] - (beta[0] * X[3 * t] + beta[1] * X[3 * t + 1] + beta[2] * X[3 * t + 2]);
+        ssr += w->e[t] * w->e[t];
     }
-    /* Covariance: the sensor-noise model (exact for white noise on V, i, x, whose
-     * differentiated part telescopes: a sample HAC estimate of it is dominated by
-     * cancelling lags), scaled up by the ratio of the observed to the predicted residual
-     * variance when that exceeds 1.5 (unmodelled dynamics or coloured noise); the HAC
-     * sandwich when the model cannot be formed. */
-    double cov[9], Sm[9], sv = noise_sigma(V, n, e);
+    w->ssr = ssr;
+    return VC_OK;
+}
+
+/* Covariance from the sensor-noise model (scaled by the observed/predicted residual
+ * variance above 1.5), plus the uncertainty of the noise levels themselves. */
+static void dyn_model_covariance(const vc_fit_data *d, const vc_fit_options *o, dyn_work *w,
+                                 const double *Sm)
+{
+    int n = w->n, m = w->m;
+    const double *Ainv = w->Ainv, *beta = w->beta;
+    double *cov = w->cov, ratio = w->ratio;
+    double scale = ratio > 1.5 ? ratio : 1.0, T[9] = {0};
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++)
+            for (int c = 0; c < 3; c++)
+                T[a * 3 + b] += Ainv[a * 3 + c] * Sm[c * 3 + b];
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) {
+            double sum = 0.0;
+            for (int c = 0; c < 3; c++)
+                sum += T[a * 3 + c] * Ainv[c * 3 + b];
+            cov[a * 3 + b] = scale * sum * m / (m - 3.0);
+        }
+    /* The noise levels are estimates too: the correction moves beta by
+     * dbeta/ds_x^2 = m dd2 beta_2 Ainv[:,2] and dbeta/ds_i^2 = m (ss2 beta_0 Ainv[:,0]
+     * + dd2 beta_1 Ainv[:,1]); a MAD of fourth differences gives var(s^2) of about
+     * 14 s^4 / n (5.25 s^4 / n for the mean square of the MA(4) differences, over the
+     * MAD's Gaussian efficiency 0.37). */
+    double gx[3], gi[3], vx = 14.0 * pow(w->sx, 4) / n, vi = 14.0 * pow(w->si, 4) / n;
+    for (int a = 0; a < 3; a++) {
+        gx[a] = m * w->dd2 * beta[2] * Ainv[a * 3 + 2];
+        gi[a] = m * (w->ss2 * beta[0] * Ainv[a * 3] + w->dd2 * beta[1] * Ainv[a * 3 + 1]);
+    }
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++)
+            cov[a * 3 + b] += vx * gx[a] * gx[b] + vi * gi[a] * gi[b];
+    if (ratio > 1.5 && o->log) {
+        char msg[300];
+        snprintf(msg, sizeof msg,
+                 "%s: residual RMS %.3g V is %.2g times what the sensor noise explains: "
+                 "unmodelled dynamics or coloured noise; intervals widened by %.2g",
+                 d->file ? d->file : "record", sqrt(w->ssr / m), sqrt(ratio), sqrt(ratio));
+        o->log(1, msg, o->log_user);
+    }
+}
+
+/* Covariance: the sensor-noise model (exact for white noise on V, i, x, whose
+ * differentiated part telescopes: a sample HAC estimate of it is dominated by
+ * cancelling lags); the HAC sandwich when the model cannot be formed. */
+static void dyn_covariance(const vc_fit_data *d, const vc_fit_options *o, dyn_work *w)
+{
+    int n = w->n, m = w->m;
+    const double *X = w->X, *y = w->y, *beta = w->beta;
+    double Sm[9], sv = noise_sigma(w->V, n, w->e);
     for (int t = 0; t < m; t++)
-        e[t] = y[t] - (beta[0] * X[3 * t] + beta[1] * X[3 * t + 1] + beta[2] * X[3 * t + 2]);
-    double cee0 = model_cov(X, m, n, Ls, sw, dw, beta, sv, si, sx, Sm, G);
-    double ratio = cee0 > 0.0 ? ssr / m / cee0 : HUGE_VAL;
+        w->e[t] = y[t] - (beta[0] * X[3 * t] + beta[1] * X[3 * t + 1] + beta[2] * X[3 * t + 2]);
+    double cee0 = model_cov(X, m, n, w->Ls, w->sw, w->dw, beta, sv, w->si, w->sx, Sm, w->G);
+    w->ratio = cee0 > 0.0 ? w->ssr / m / cee0 : HUGE_VAL;
     if (cee0 > 0.0) {
-        double scale = ratio > 1.5 ? ratio : 1.0, T[9] = {0};
-        for (int a = 0; a < 3; a++)
-            for (int b = 0; b < 3; b++)
-                for (int c = 0; c < 3; c++)
-                    T[a * 3 + b] += Ainv[a * 3 + c] * Sm[c * 3 + b];
-        for (int a = 0; a < 3; a++)
-            for (int b = 0; b < 3; b++) {
-                double sum = 0.0;
-                for (int c = 0; c < 3; c++)
-                    sum += T[a * 3 + c] * Ainv[c * 3 + b];
-                cov[a * 3 + b] = scale * sum * m / (m - 3.0);
-            }
-        /* The noise levels are estimates too: the correction moves beta by
-         * dbeta/ds_x^2 = m dd2 beta_2 Ainv[:,2] and dbeta/ds_i^2 = m (ss2 beta_0 Ainv[:,0]
-         * + dd2 beta_1 Ainv[:,1]); a MAD of fourth differences gives var(s^2) of about
-         * 14 s^4 / n (5.25 s^4 / n for the mean square of the MA(4) differences, over the
-         * MAD's Gaussian efficiency 0.37). */
-        double gx[3], gi[3], vx = 14.0 * pow(sx, 4) / n, vi = 14.0 * pow(si, 4) / n;
-        for (int a = 0; a < 3; a++) {
-            gx[a] = m * dd2 * beta[2] * Ainv[a * 3 + 2];
-            gi[a] = m * (ss2 * beta[0] * Ainv[a * 3] + dd2 * beta[1] * Ainv[a * 3 + 1]);
-        }
-        for (int a = 0; a < 3; a++)
-            for (int b = 0; b < 3; b++)
-                cov[a * 3 + b] += vx * gx[a] * gx[b] + vi * gi[a] * gi[b];
-        if (ratio > 1.5 && o->log) {
-            char msg[300];
-            snprintf(msg, sizeof msg,
-                     "%s: residual RMS %.3g V is %.2g times what the sensor noise explains: "
-                     "unmodelled dynamics or coloured noise; intervals widened by %.2g",
-                     d->file ? d->file : "record", sqrt(ssr / m), sqrt(ratio), sqrt(ratio));
-            o->log(1, msg, o->log_user);
-        }
-    } else {
-        for (int t = 0; t < m; t++)
-            for (int a = 0; a < 3; a++)
-                G[3 * t + a] = X[3 * t + a] * e[t] + suu[a] * beta[a];
-        if (!hac_cov(G, m, 3, Ainv, W + 2, 0, cov) &&
-            !hac_cov(G, m, 3, Ainv, 2 * W + 4, 1, cov))
-            memcpy(cov, lf.cov, sizeof cov);
+        dyn_model_covariance(d, o, w, Sm);
+        return;
     }
-    r->dyn.noise_ratio = sqrt(ratio);
-    lf.coef[0] = beta[0];
-    lf.coef[1] = beta[1];
-    lf.coef[2] = beta[2];
-    lf.ssr = ssr;
-    lf.r2 = lf.sst > 0.0 ? 1.0 - ssr / lf.sst : 1.0;
-    r->dyn.sigma_i_A = si;
-    r->dyn.sigma_x_m = sx;
-    double tq = fit_tq(o->confidence, lf.dof);
-    fit_add_param(r, "R", "ohm", lf.coef[0], sqrt(cov[0]), tq);
-    fit_add_param(r, "L", "H", lf.coef[1], sqrt(cov[4]), tq);
-    fit_add_param(r, "Kf", "N_per_A", lf.coef[2], sqrt(cov[8]), tq);
-    r->dyn.window = W;
-    r->dyn.cond = lf.cond;
-    r->dyn.ill_conditioned = lf.cond > o->cond_warn;
+    for (int t = 0; t < m; t++)
+        for (int a = 0; a < 3; a++)
+            w->G[3 * t + a] = X[3 * t + a] * w->e[t] + w->suu[a] * beta[a];
+    if (!hac_cov(w->G, m, 3, w->Ainv, w->W + 2, 0, w->cov) &&
+        !hac_cov(w->G, m, 3, w->Ainv, 2 * w->W + 4, 1, w->cov))
+        memcpy(w->cov, w->lf.cov, sizeof w->cov);
+}
+
+/* Parameters, the conditioning warning and the plotted series. */
+static void dyn_fill_result(const vc_fit_data *d, const vc_fit_options *o, dyn_work *w,
+                            vc_fit_result *r)
+{
+    int n = w->n, M = w->M, m = w->m;
+    linfit *lf = &w->lf;
+    r->dyn.noise_ratio = sqrt(w->ratio);
+    lf->coef[0] = w->beta[0];
+    lf->coef[1] = w->beta[1];
+    lf->coef[2] = w->beta[2];
+    lf->ssr = w->ssr;
+    lf->r2 = lf->sst > 0.0 ? 1.0 - w->ssr / lf->sst : 1.0;
+    r->dyn.sigma_i_A = w->si;
+    r->dyn.sigma_x_m = w->sx;
+    double tq = fit_tq(o->confidence, lf->dof);
+    fit_add_param(r, "R", "ohm", lf->coef[0], sqrt(w->cov[0]), tq);
+    fit_add_param(r, "L", "H", lf->coef[1], sqrt(w->cov[4]), tq);
+    fit_add_param(r, "Kf", "N_per_A", lf->coef[2], sqrt(w->cov[8]), tq);
+    r->dyn.window = w->W;
+    r->dyn.cond = lf->cond;
+    r->dyn.ill_conditioned = lf->cond > o->cond_warn;
     if (r->dyn.ill_conditioned && o->log) {
         char msg[400];
         snprintf(msg, sizeof msg,
                  "%s: poorly conditioned record: condition number %.3g of [i, di/dt, v] "
                  "(warning above %.3g): current, its rate and the velocity are not excited "
                  "independently, so R, L and Kf trade off (wide intervals)",
-                 d->file ? d->file : "record", lf.cond, o->cond_warn);
+                 d->file ? d->file : "record", lf->cond, o->cond_warn);
         o->log(1, msg, o->log_user);
     }
     for (int j = 0; j < n; j++) {
         r->x[j] = fit_at(d, 0, j);
         int row = j - M - 1;
         if (row >= 0 && row < m) {
-            r->y[j] = y[row];
-            r->yfit[j] = y[row] - e[row];
+            r->y[j] = w->y[row];
+            r->yfit[j] = w->y[row] - w->e[row];
         } else {
-            r->y[j] = V[j];
-            r->yfit[j] = lf.coef[0] * I[j] + lf.coef[1] * di[j] + lf.coef[2] * v[j];
+            r->y[j] = w->V[j];
+            r->yfit[j] = lf->coef[0] * w->I[j] + lf->coef[1] * w->di[j] + lf->coef[2] * w->v[j];
         }
     }
     /* rows outside the filter's full windows are not fitted (they are not outliers) */
     for (int j = 0; j < n; j++)
         r->used[j] = j - M - 1 >= 0 && j - M - 1 < m;
-    r->n_points = lf.n_used;
+    r->n_points = lf->n_used;
     r->n_outliers = 0;
-    r->r2 = lf.r2;
-    r->dof = lf.dof;
-    r->rms = sqrt(lf.ssr / lf.n_used);
+    r->r2 = lf->r2;
+    r->dof = lf->dof;
+    r->rms = sqrt(lf->ssr / lf->n_used);
     snprintf(r->resid_unit, sizeof r->resid_unit, "V");
     r->xlabel = "time t (s)";
     r->ylabel = "smoothed voltage V (V)";
+}
+
+vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result **out,
+                      vc_error *err)
+{
+    dyn_work w = {0};
+    w.n = d->n;
+    vc_status st;
+    if ((st = dyn_check_record(d, &w.h, err)) != VC_OK ||
+        (st = dyn_window(d, o, &w, err)) != VC_OK)
+        return st;
+    vc_fit_result *r = NULL;
+    if ((st = dyn_alloc(d, &w, err)) != VC_OK)
+        goto cleanup;
+    if (!(r = fit_result_new(VC_FIT_DYNAMIC, w.n, 0))) {
+        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
+        goto cleanup;
+    }
+    if ((st = dyn_regressors(d, o, &w, err)) != VC_OK ||
+        (st = dyn_corrected_ls(d, &w, err)) != VC_OK)
+        goto cleanup;
+    dyn_covariance(d, o, &w);
+    dyn_fill_result(d, o, &w, r);
     *out = r;
     r = NULL;
 cleanup:
     vc_fit_result_free(&r);
-    free(G);
-    free(used);
-    free(wk);
-    free(e);
-    free(y);
-    free(X);
-    free(buf);
+    dyn_work_free(&w);
     return st;
 }

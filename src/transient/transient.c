@@ -435,25 +435,25 @@ static vc_status check_params(const vc_tran_params *p, const vc_fw_params *fw,
     return VC_OK;
 }
 
-vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc_profile *prof,
-                      vc_tran_result **out, vc_error *err)
+/* The run's clock: profile span, PWM/sample/update periods and the event cursors. */
+typedef struct {
+    double t0, t_end, dur, Tp, Ts, Tu;
+    long ks, ku; /* next sample and update index */
+    double u_act; /* command applied in the current PWM period */
+} tran_clock;
+
+/* Events (samples and updates) allowed between two PWM period starts. */
+enum { TRAN_EVENTS_PER_PERIOD = 1000000 };
+
+/* Result arrays, the simulation state and the firmware; VC_ERR_NOMEM when any fails
+ * (what was allocated stays on *rp, *Sp, *fwp for the caller to free). */
+static vc_status tran_alloc(const vc_tran_params *p, const vc_profile *prof, const tran_clock *c,
+                            vc_tran_result **rp, sim **Sp, vc_fw **fwp, vc_error *err)
 {
-    *out = NULL;
-    vc_status st = check_params(p, fwp, prof, err);
-    if (st != VC_OK)
-        return st;
-    double t0 = prof->t_s[0], t_end = prof_t(prof, prof->n - 1), dur = t_end - t0;
-    double Tp = 1.0 / p->pwm_frequency_Hz, Ts = 1.0 / p->sample_rate_Hz,
-           Tu = 1.0 / p->update_rate_Hz;
-    double n_per = ceil(dur / Tp - 1e-9);
-    if (n_per > 2e8 || dur / Ts > 2e8)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "%.3g PWM periods or samples: profile too long for these rates",
-                            n_per);
-    vc_tran_result *r = calloc(1, sizeof *r);
-    sim *S = calloc(1, sizeof *S);
-    vc_fw *fw = malloc(sizeof *fw);
-    if (!r || !S || !fw)
+    vc_tran_result *r = *rp = calloc(1, sizeof *r);
+    sim *S = *Sp = calloc(1, sizeof *S);
+    *fwp = malloc(sizeof **fwp);
+    if (!r || !S || !*fwp)
         goto nomem;
     int n = prof->n;
     r->n = n;
@@ -464,90 +464,113 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
             goto nomem;
     S->n_ev_cap = 0;
     if (p->record_trace) {
-        double ne = dur / Ts + dur / Tu + 8;
+        double ne = c->dur / c->Ts + c->dur / c->Tu + 8;
         S->n_ev_cap = (int)ne;
         if (!(r->events = malloc((size_t)S->n_ev_cap * sizeof *r->events)))
             goto nomem;
     }
-    for (int k = 0; k < n; k++)
-        r->t_s[k] = prof_t(prof, k);
-    S->p = p;
-    S->prof = prof;
-    S->r = r;
-    S->T = p->ambient_K;
-    S->g.s = p->seed;
-    S->adc_max = p->adc_bits > 0 ? (int)((1L << p->adc_bits) - 1) : 0;
-    r->duration_s = dur;
-    vc_fw_init(fw, fwp);
+    return VC_OK;
+nomem:
+    return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for a %d-sample transient",
+                        prof->n);
+}
 
-    /* t0: one sample, the first update, its command held from the start with the
-     * current at its steady state (the loop was running with the key at rest) */
-    long ks = 0, ku = 0;
-    double u_act;
-    do_sample(S, fw, t0);
-    ks = 1;
-    st = do_update(S, fw, t0, &u_act, err);
-    ku = 1;
-    {
-        /* steady state under the first command's mean voltage; the dead time's side
-         * depends on the current's sign, so settle the sign with a second pass */
-        double v0 = -prof->v_m_per_s[0]; /* along the force */
-        double kf = plant_kf(p, prof->x_m[0]);
-        S->i = (pwm_mean(S, u_act) - kf * v0) / resistance(S);
-        S->i = (pwm_mean(S, u_act) - kf * v0) / resistance(S);
-        if (p->pwm == VC_TRAN_SWITCHED) {
-            /* the periodic steady state's value at the period start (the ripple's
-             * trough): one period maps i to E i + b, so i* = b / (1 - E) */
-            double on, off, R = resistance(S), L = p->l_H;
-            pwm_pulse(S, u_act, &on, &off);
-            double b = vc_tran_rl_step(0.0, on, -p->supply_V, R, L, kf, v0, 0, NULL);
-            b = vc_tran_rl_step(b, off - on, p->supply_V, R, L, kf, v0, 0, NULL);
-            b = vc_tran_rl_step(b, Tp - off, -p->supply_V, R, L, kf, v0, 0, NULL);
-            S->i = b / -expm1(-Tp * R / L);
-        }
+/* t0: one sample, the first update, its command held from the start with the current
+ * at its steady state (the loop was running with the key at rest). */
+static vc_status tran_start(sim *S, vc_fw *fw, tran_clock *c, vc_error *err)
+{
+    const vc_tran_params *p = S->p;
+    const vc_profile *prof = S->prof;
+    do_sample(S, fw, c->t0);
+    c->ks = 1;
+    vc_status st = do_update(S, fw, c->t0, &c->u_act, err);
+    if (st != VC_OK)
+        return st;
+    c->ku = 1;
+    /* steady state under the first command's mean voltage; the dead time's side
+     * depends on the current's sign, so settle the sign with a second pass */
+    double v0 = -prof->v_m_per_s[0]; /* along the force */
+    double kf = plant_kf(p, prof->x_m[0]);
+    S->i = (pwm_mean(S, c->u_act) - kf * v0) / resistance(S);
+    S->i = (pwm_mean(S, c->u_act) - kf * v0) / resistance(S);
+    if (p->pwm == VC_TRAN_SWITCHED) {
+        /* the periodic steady state's value at the period start (the ripple's
+         * trough): one period maps i to E i + b, so i* = b / (1 - E) */
+        double on, off, R = resistance(S), L = p->l_H;
+        pwm_pulse(S, c->u_act, &on, &off);
+        double b = vc_tran_rl_step(0.0, on, -p->supply_V, R, L, kf, v0, 0, NULL);
+        b = vc_tran_rl_step(b, off - on, p->supply_V, R, L, kf, v0, 0, NULL);
+        b = vc_tran_rl_step(b, c->Tp - off, -p->supply_V, R, L, kf, v0, 0, NULL);
+        S->i = b / -expm1(-c->Tp * R / L);
     }
     record_knot(S, 0);
-    r->i_peak_A = fabs(S->i);
-    for (long per = 0; per < (long)n_per; per++) {
-        double t_a = t0 + per * Tp, t_b = t0 + (per + 1) * Tp;
-        if (t_b > t_end)
-            t_b = t_end;
-        /* the loop's events up to this period's start, in time order (samples first) */
-        for (int guard = 0; guard < 1000000; guard++) {
-            double ts = t0 + ks * Ts, tu = t0 + ku * Tu;
-            double tn = ts <= tu ? ts : tu;
-            if (tn > t_a + 1e-9 * Tp || tn > t_end)
-                break;
-            if (ts <= tu) {
-                do_sample(S, fw, ts);
-                ks++;
-            } else {
-                if ((st = do_update(S, fw, tu, NULL, err)) != VC_OK)
-                    goto fail;
-                ku++;
-            }
+    S->r->i_peak_A = fabs(S->i);
+    return VC_OK;
+}
+
+/* The loop's events up to the period start t_a, in time order (samples first), then
+ * the delayed commands due by then. */
+static vc_status tran_catch_up(sim *S, vc_fw *fw, tran_clock *c, double t_a, vc_error *err)
+{
+    int guard = 0;
+    for (; guard < TRAN_EVENTS_PER_PERIOD; guard++) {
+        double ts = c->t0 + c->ks * c->Ts, tu = c->t0 + c->ku * c->Tu;
+        double tn = ts <= tu ? ts : tu;
+        if (tn > t_a + 1e-9 * c->Tp || tn > c->t_end)
+            break;
+        if (ts <= tu) {
+            do_sample(S, fw, ts);
+            c->ks++;
+        } else {
+            vc_status st = do_update(S, fw, tu, NULL, err);
+            if (st != VC_OK)
+                return st;
+            c->ku++;
         }
-        while (S->q_n > 0 && S->q_t[S->q_head] <= t_a + 1e-9 * Tp) {
-            u_act = S->q_u[S->q_head];
-            S->q_head = (S->q_head + 1) % QCAP;
-            S->q_n--;
-        }
-        S->acc_per_i = 0;
-        double Vm = pwm_period(S, t_a, t_b, u_act);
-        if (p->pwm == VC_TRAN_SWITCHED && t_b > t_a) {
-            /* the delivered force at the samples in [t_a, t_b) (and at t_end in the
-             * last period) is the period's mean: the knots fall on the ripple's
-             * trough, and the key's mass does not feel the PWM ripple */
-            double eps = 1e-9 * prof->dt_s;
-            int k_lo = (int)ceil((t_a - t0 - eps) / prof->dt_s);
-            int k_hi = t_b >= t_end ? n - 1 : (int)ceil((t_b - t0 - eps) / prof->dt_s) - 1;
-            double F = plant_kf(p, prof_x(prof, 0.5 * (t_a + t_b))) * S->acc_per_i / (t_b - t_a);
-            for (int k = k_lo < 0 ? 0 : k_lo; k <= k_hi && k < n; k++)
-                r->F_del_N[k] = F;
-        }
-        if (fabs(Vm) > r->V_applied_peak_V)
-            r->V_applied_peak_V = fabs(Vm);
     }
+    if (guard == TRAN_EVENTS_PER_PERIOD)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "more than %d samples and updates in one PWM period (sampling %g "
+                            "Hz, update %g Hz, PWM %g Hz): the event loop was capped",
+                            TRAN_EVENTS_PER_PERIOD, 1.0 / c->Ts, 1.0 / c->Tu, 1.0 / c->Tp);
+    while (S->q_n > 0 && S->q_t[S->q_head] <= t_a + 1e-9 * c->Tp) {
+        c->u_act = S->q_u[S->q_head];
+        S->q_head = (S->q_head + 1) % QCAP;
+        S->q_n--;
+    }
+    return VC_OK;
+}
+
+/* One PWM period [t_a, t_b): the plant under the period's command. */
+static void tran_period(sim *S, const tran_clock *c, double t_a, double t_b)
+{
+    const vc_tran_params *p = S->p;
+    const vc_profile *prof = S->prof;
+    vc_tran_result *r = S->r;
+    int n = prof->n;
+    S->acc_per_i = 0;
+    double Vm = pwm_period(S, t_a, t_b, c->u_act);
+    if (p->pwm == VC_TRAN_SWITCHED && t_b > t_a) {
+        /* the delivered force at the samples in [t_a, t_b) (and at t_end in the
+         * last period) is the period's mean: the knots fall on the ripple's
+         * trough, and the key's mass does not feel the PWM ripple */
+        double eps = 1e-9 * prof->dt_s;
+        int k_lo = (int)ceil((t_a - c->t0 - eps) / prof->dt_s);
+        int k_hi = t_b >= c->t_end ? n - 1 : (int)ceil((t_b - c->t0 - eps) / prof->dt_s) - 1;
+        double F = plant_kf(p, prof_x(prof, 0.5 * (t_a + t_b))) * S->acc_per_i / (t_b - t_a);
+        for (int k = k_lo < 0 ? 0 : k_lo; k <= k_hi && k < n; k++)
+            r->F_del_N[k] = F;
+    }
+    if (fabs(Vm) > r->V_applied_peak_V)
+        r->V_applied_peak_V = fabs(Vm);
+}
+
+/* Summary figures: force errors, current densities, energy, heating, latency. */
+static void tran_figures(const sim *S, const tran_clock *c)
+{
+    const vc_tran_params *p = S->p;
+    vc_tran_result *r = S->r;
+    int n = r->n;
     /* the last knot's voltage terms repeat the interval before it */
     if (n >= 2) {
         r->V_V[n - 1] = r->V_V[n - 2];
@@ -555,7 +578,6 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
         r->V_L_V[n - 1] = r->V_L_V[n - 2];
         r->V_emf_V[n - 1] = r->V_emf_V[n - 2];
     }
-    /* figures */
     double se = 0, pe = 0;
     int kpe = 0;
     for (int k = 0; k < n; k++) {
@@ -572,6 +594,7 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
     double jp = p->turns * r->i_peak_A / p->bundle_area_m2;
     if (jp > r->j_peak_A_per_m2)
         r->j_peak_A_per_m2 = jp;
+    double dur = c->dur;
     r->force_rms_error_N = sqrt(se / n);
     r->force_peak_error_N = pe;
     r->t_force_peak_error_s = r->t_s[kpe];
@@ -579,14 +602,58 @@ vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc
     r->P_j_mean_W = dur > 0 ? r->E_joule_J / dur : 0;
     r->j_rms_A_per_m2 = dur > 0 ? p->turns * sqrt(S->int_i2 / dur) / p->bundle_area_m2 : 0;
     r->T_rise_steady_K = r->P_j_mean_W * p->r_th_K_per_W;
-    r->latency_s = p->delay_s + Tp;
+    r->latency_s = p->delay_s + c->Tp;
+}
+
+vc_status vc_tran_run(const vc_tran_params *p, const vc_fw_params *fwp, const vc_profile *prof,
+                      vc_tran_result **out, vc_error *err)
+{
+    *out = NULL;
+    vc_status st = check_params(p, fwp, prof, err);
+    if (st != VC_OK)
+        return st;
+    tran_clock c = {0};
+    c.t0 = prof->t_s[0];
+    c.t_end = prof_t(prof, prof->n - 1);
+    c.dur = c.t_end - c.t0;
+    c.Tp = 1.0 / p->pwm_frequency_Hz;
+    c.Ts = 1.0 / p->sample_rate_Hz;
+    c.Tu = 1.0 / p->update_rate_Hz;
+    double n_per = ceil(c.dur / c.Tp - 1e-9);
+    if (n_per > 2e8 || c.dur / c.Ts > 2e8)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "%.3g PWM periods or samples: profile too long for these rates",
+                            n_per);
+    vc_tran_result *r = NULL;
+    sim *S = NULL;
+    vc_fw *fw = NULL;
+    if ((st = tran_alloc(p, prof, &c, &r, &S, &fw, err)) != VC_OK)
+        goto fail;
+    for (int k = 0; k < prof->n; k++)
+        r->t_s[k] = prof_t(prof, k);
+    S->p = p;
+    S->prof = prof;
+    S->r = r;
+    S->T = p->ambient_K;
+    S->g.s = p->seed;
+    S->adc_max = p->adc_bits > 0 ? (int)((1L << p->adc_bits) - 1) : 0;
+    r->duration_s = c.dur;
+    vc_fw_init(fw, fwp);
+    if ((st = tran_start(S, fw, &c, err)) != VC_OK)
+        goto fail;
+    for (long per = 0; per < (long)n_per; per++) {
+        double t_a = c.t0 + per * c.Tp, t_b = c.t0 + (per + 1) * c.Tp;
+        if (t_b > c.t_end)
+            t_b = c.t_end;
+        if ((st = tran_catch_up(S, fw, &c, t_a, err)) != VC_OK)
+            goto fail;
+        tran_period(S, &c, t_a, t_b);
+    }
+    tran_figures(S, &c);
     free(fw);
     free(S);
     *out = r;
     return VC_OK;
-nomem:
-    st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for a %d-sample transient",
-                      prof->n);
 fail:
     free(fw);
     free(S);
