@@ -1,7 +1,7 @@
 # vcoil - public targets. Each runs `deps` first (installs only what pkg-config or
 # dpkg cannot find), then the real build in mk/build.mk, so that compiler flags
 # are read from pkg-config after the packages exist.
-.PHONY: all deps test asan run bench fuzz valgrind readme clean
+.PHONY: all deps test asan run bench fuzz valgrind readme clean oom oom-asan
 
 INNER = $(MAKE) --no-print-directory -f mk/build.mk
 
@@ -18,6 +18,13 @@ asan: deps
 # valgrind, which does not emulate directed rounding, so it is disabled there.
 valgrind: deps
 	@$(INNER) BUILD=build-vg VALGRIND=1 valgrind
+
+# Allocation-failure sweep (tests/oom/run.sh): plain, and under ASan for leaks.
+oom: deps
+	@$(INNER) oom
+
+oom-asan: deps
+	@$(INNER) BUILD=build-asan SAN=1 oom
 
 run: deps
 	@$(INNER) run

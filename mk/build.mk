@@ -124,3 +124,15 @@ readme: $(VCOIL)
 	@awk -v f=$(BUILD)/schema.md '/<!-- schema:begin -->/{print; while ((getline l < f) > 0) print l; skip=1; next} /<!-- schema:end -->/{skip=0} !skip' README.md > $(BUILD)/README.md.new
 	@mv $(BUILD)/README.md.new README.md
 	@echo "README.md design reference regenerated"
+
+# Allocation-failure test build (tests/oom/run.sh): the same objects, every malloc,
+# calloc, realloc and strdup routed through tests/oom/oom_wrap.c.
+OOM_WRAP = -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup
+$(BUILD)/oom/vcoil: $(CLI_OBJ) $(LIB) $(BUILD)/obj/tests/oom/oom_wrap.o
+	@mkdir -p $(dir $@)
+	@echo "  LINK    $@"
+	@$(CC) $(LDFLAGS) $(OOM_WRAP) -o $@ $(CLI_OBJ) $(BUILD)/obj/tests/oom/oom_wrap.o $(LIB) $(LDLIBS)
+
+.PHONY: oom
+oom: $(BUILD)/oom/vcoil
+	@sh tests/oom/run.sh $(BUILD)

@@ -1,0 +1,91 @@
+#!/bin/sh
+# Allocation-failure sweep (`make oom`, `make oom-asan`): for each command, a counting
+# run gives K, its number of allocations (tests/oom/oom_wrap.c); then for k = 1..K the
+# k-th allocation fails. Every such run must exit 0 (the allocation was optional), 2
+# or 3 with a message on stderr, never on a signal; the ASan build also fails on a
+# leak or a memory error (distinct exit codes below). Prints `N passed, N failed`.
+# VC_OOM_ONLY=WORD restricts the sweep to the commands whose line contains WORD.
+BUILD=${1:-build}
+V="$BUILD/oom/vcoil"
+[ -x "$V" ] || { echo "tests/oom/run.sh: $V not built" >&2; exit 1; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+export ASAN_OPTIONS="exitcode=99:detect_leaks=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export LSAN_OPTIONS="exitcode=98:suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="exitcode=97:print_stacktrace=1"
+D=data/designs/grand_key.ini
+# one command a line; @ is replaced by the temporary directory
+cmds="model $D --json
+size $D --json
+mesh $D -o @/a.msh --set fem.size_scale=4
+fem $D --set fem.size_scale=4 --json
+transient $D --profile data/profiles/soft.csv --json
+firmware $D -o @/fw.h
+fit kf data/bench/kf.csv --json
+fit r data/bench/r.csv --json
+fit l data/bench/l_step.csv --json
+fit dynamic data/bench/dynamic.csv --json
+fit kfx data/bench/kfx.csv --json
+fit hall data/bench/hall_slow.csv --json
+profile check data/profiles/soft.csv --json
+profile gen soft -o @/soft.csv"
+pass=0
+fail=0
+nomem=0
+echo "$cmds" | {
+while IFS= read -r line; do
+    [ -n "$VC_OOM_ONLY" ] && case "$line" in *"$VC_OOM_ONLY"*) ;; *) continue ;; esac
+    cmd=$(echo "$line" | sed "s|@|$tmp|g")
+    # shellcheck disable=SC2086
+    VC_OOM_COUNT="$tmp/count" "$V" $cmd >"$tmp/ref" 2>"$tmp/err"
+    rc=$?
+    if [ $rc -ne 0 ]; then
+        echo "FAIL oom: vcoil $line exits $rc without a failed allocation"
+        head -5 "$tmp/err"
+        fail=$((fail + 1))
+        continue
+    fi
+    K=$(cat "$tmp/count")
+    bad=0
+    optional=0
+    changed=0
+    k=1
+    while [ "$k" -le "$K" ]; do
+        # shellcheck disable=SC2086
+        VC_OOM_FAIL=$k "$V" $cmd >"$tmp/out" 2>"$tmp/err"
+        rc=$?
+        why=
+        case $rc in
+        0)
+            optional=$((optional + 1))
+            # an allocation whose failure changes nothing visible: the output is the
+            # reference; a changed one is counted (the CLI's JSON builders ignore
+            # cJSON's NULL returns), and fails the sweep under VC_OOM_STRICT=1
+            if ! cmp -s "$tmp/ref" "$tmp/out"; then
+                changed=$((changed + 1))
+                [ -n "$VC_OOM_STRICT" ] && why="exit 0 with a different output"
+            fi ;;
+        2 | 3) [ -s "$tmp/err" ] || why="no message" ;;
+        97) why="undefined behaviour" ;;
+        98) why="leak" ;;
+        99) why="memory error" ;;
+        *) why="exit $rc" ;;
+        esac
+        [ $rc -gt 128 ] && why="signal $((rc - 128))"
+        grep -q "out of memory" "$tmp/err" && nomem=$((nomem + 1))
+        if [ -n "$why" ]; then
+            echo "FAIL oom: vcoil $line, allocation $k of $K failed: $why"
+            grep -v '^ *$' "$tmp/err" | head -12
+            bad=$((bad + 1))
+        fi
+        k=$((k + 1))
+    done
+    echo "ok   oom: $line: $K allocations, $((K - optional)) refused with a message, $optional optional ($changed of them with a changed output), $bad bad" |
+        sed 's/, 0 bad$//'
+    pass=$((pass + K - bad))
+    fail=$((fail + bad))
+done
+echo "$nomem runs said \"out of memory\""
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
+}

@@ -1,0 +1,173 @@
+/* test_report.c - `vcoil run`'s report.html rendered in headless Chromium: every figure
+ * loads (each <img> complete with a natural width) and the page logs nothing to the
+ * console. Chromium is not a build dependency (too large for `make deps`): where it is
+ * absent the test is skipped with a message; `apt-get install chromium` (Debian) gets it.
+ * The page is loaded from file:// with every host name unresolvable, so nothing can come
+ * from the network. A copy with one figure renamed proves the check sees a broken one. */
+#define _DEFAULT_SOURCE /* mkdtemp */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "testutil.h"
+
+/* Appended before </body>: after the load event, one line the DOM dump carries. */
+static const char *check_js =
+    "<script>\n"
+    "window.addEventListener('load', function () {\n"
+    "  var im = document.images, bad = [];\n"
+    "  for (var i = 0; i < im.length; i++)\n"
+    "    if (!im[i].complete || im[i].naturalWidth == 0) bad.push(im[i].getAttribute('src'));\n"
+    "  var p = document.createElement('pre');\n"
+    "  p.id = 'vc-check';\n"
+    "  p.textContent = 'images=' + im.length + ' broken=' + bad.length + ' ' + bad.join(' ');\n"
+    "  document.body.appendChild(p);\n"
+    "});\n"
+    "</script>\n";
+
+static char *slurp(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return NULL;
+    fseek(fp, 0, SEEK_END);
+    long n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    char *s = malloc((size_t)n + 1);
+    if (s && fread(s, 1, (size_t)n, fp) != (size_t)n) {
+        free(s);
+        s = NULL;
+    }
+    if (s)
+        s[n] = '\0';
+    fclose(fp);
+    return s;
+}
+
+static int count_of(const char *s, const char *what)
+{
+    int n = 0;
+    for (const char *p = strstr(s, what); p; p = strstr(p + 1, what))
+        n++;
+    return n;
+}
+
+/* html with the check script before </body>, and the first occurrence of `from`
+ * replaced by `to` (NULL: no replacement), written to path. */
+static void write_checked(const char *html, const char *from, const char *to, const char *path)
+{
+    const char *body = strstr(html, "</body>");
+    assert_non_null(body);
+    FILE *fp = fopen(path, "w");
+    assert_non_null(fp);
+    const char *hit = from ? strstr(html, from) : NULL;
+    if (from)
+        assert_true(hit && hit < body);
+    const char *p = html;
+    if (hit) {
+        fwrite(p, 1, (size_t)(hit - p), fp);
+        fputs(to, fp);
+        p = hit + strlen(from);
+    }
+    fwrite(p, 1, (size_t)(body - p), fp);
+    fputs(check_js, fp);
+    fputs(body, fp);
+    assert_int_equal(fclose(fp), 0);
+}
+
+/* Renders path; returns the check line's text (malloc'd) and whether the console
+ * logged anything (*console). */
+static char *render(const char *chromium, const char *dir, const char *page, int *console)
+{
+    char cmd[4096];
+    snprintf(cmd, sizeof cmd,
+             "%s --headless --no-sandbox --disable-gpu --no-first-run --disable-extensions "
+             "--user-data-dir=%s/chromium --host-resolver-rules='MAP * ~NOTFOUND' "
+             "--enable-logging=stderr --v=0 --virtual-time-budget=5000 --dump-dom "
+             "file://%s/%s",
+             chromium, dir, dir, page);
+    char *out = NULL, *err = NULL;
+    int rc = vc_test_run(cmd, &out, &err);
+    if (rc != 0)
+        print_message("chromium exit %d: %s\n", rc, err ? err : "");
+    assert_int_equal(rc, 0);
+    /* console messages are logged as `INFO:CONSOLE:LINE] "text", source: ...` */
+    *console = strstr(err, ":CONSOLE") != NULL;
+    if (*console)
+        print_message("console output:\n%s\n", err);
+    const char *tag = "<pre id=\"vc-check\">";
+    char *p = strstr(out, tag);
+    assert_non_null(p);
+    p += strlen(tag);
+    char *end = strstr(p, "</pre>");
+    assert_non_null(end);
+    *end = '\0';
+    char *line = strdup(p);
+    free(out);
+    free(err);
+    return line;
+}
+
+static void test_report_in_chromium(void **state)
+{
+    (void)state;
+    char *path = NULL;
+    if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
+        print_message("chromium not found: report rendering skipped (Debian: apt-get install "
+                      "chromium)\n");
+        free(path);
+        /* not cmocka's skip(): its TAP line `not ok # SKIP` counts as a failure in
+         * tests/run.sh */
+        return;
+    }
+    path[strcspn(path, "\n")] = '\0';
+    char dir[] = "/tmp/vcoil_report_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char args[512], *err = NULL;
+    snprintf(args, sizeof args, "run data/designs/grand_key.ini -o %s", dir);
+    int rc = vc_test_vcoil_run(args, NULL, &err);
+    if (rc != 0)
+        print_message("vcoil run: %s\n", err);
+    assert_int_equal(rc, 0);
+    free(err);
+    char file[600];
+    snprintf(file, sizeof file, "%s/report.html", dir);
+    char *html = slurp(file);
+    assert_non_null(html);
+    int n_img = count_of(html, "<img ");
+    assert_true(n_img >= 1);
+    /* the report as written: every figure there, nothing on the console */
+    snprintf(file, sizeof file, "%s/check.html", dir);
+    write_checked(html, NULL, NULL, file);
+    int console = 0;
+    char *line = render(path, dir, "check.html", &console);
+    print_message("report.html: %s (%d <img> in the file)\n", line, n_img);
+    char want[64];
+    snprintf(want, sizeof want, "images=%d broken=0 ", n_img);
+    assert_string_equal(line, want);
+    assert_false(console);
+    free(line);
+    /* the check itself: one figure pointing at a missing file is reported broken */
+    snprintf(file, sizeof file, "%s/broken.html", dir);
+    write_checked(html, "src=\"size_map.png\"", "src=\"no_such_figure.png\"", file);
+    line = render(path, dir, "broken.html", &console);
+    snprintf(want, sizeof want, "images=%d broken=1 no_such_figure.png", n_img);
+    assert_string_equal(line, want);
+    free(line);
+    free(html);
+    free(path);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_report_in_chromium),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
