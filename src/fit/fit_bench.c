@@ -165,8 +165,11 @@ static int step_df(const gsl_vector *p, void *user, gsl_matrix *J)
     return GSL_SUCCESS;
 }
 
-vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result **out,
-                     vc_error *err)
+/* Time increasing and a voltage step: *edge is the first sample past half-way from the
+ * first voltage to the farthest one. The model starts from zero current: the record
+ * must hold the level before the step, and the step must stand well clear of the
+ * voltage noise. */
+static vc_status step_find_edge(const vc_fit_data *d, int *edge_out, vc_error *err)
 {
     vc_status st;
     if ((st = check_points(d, 20, err)) != VC_OK)
@@ -179,7 +182,6 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
                                 fit_at(d, 0, j - 1));
     if ((st = check_excited(d, 1, "V_V", "a step fit needs a voltage step", err)) != VC_OK)
         return st;
-    /* Edge: first sample past half-way from the first voltage to the farthest one. */
     double v_first = fit_at(d, 1, 0), v_far = v_first;
     for (int j = 0; j < n; j++)
         if (fabs(fit_at(d, 1, j) - v_first) > fabs(v_far - v_first))
@@ -188,47 +190,45 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
     int edge = 0;
     while (edge < n && sgn * (fit_at(d, 1, edge) - half) <= 0.0)
         edge++;
-    /* The model starts from zero current: the record must hold the level before the
-     * step, and the step must stand well clear of the voltage noise. */
+    *edge_out = edge;
     if (edge < 3)
         return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, edge < n ? edge : n - 1),
                             "%d samples before the voltage step (at least 3: record the step "
                             "from zero current with pre-trigger samples)",
                             edge);
-    {
-        double post = 0.0, post2 = 0.0;
-        int np = 0;
-        for (int j = edge + 1; j < n; j++, np++) {
-            post += fit_at(d, 1, j);
-            post2 += fit_at(d, 1, j) * fit_at(d, 1, j);
-        }
-        double pre = 0.0;
-        for (int j = 0; j < edge; j++)
-            pre += fit_at(d, 1, j);
-        pre /= edge;
-        if (np > 1) {
-            post /= np;
-            double sd = sqrt(fmax(post2 / np - post * post, 0.0));
-            if (!(fabs(post - pre) > 10.0 * sd))
-                return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, edge),
-                                    "no clear voltage step in V_V (%.4g V to %.4g V with "
-                                    "%.3g V noise)",
-                                    pre, post, sd);
-        }
+    double post = 0.0, post2 = 0.0;
+    int np = 0;
+    for (int j = edge + 1; j < n; j++, np++) {
+        post += fit_at(d, 1, j);
+        post2 += fit_at(d, 1, j) * fit_at(d, 1, j);
     }
-    int first = edge + 1, m = n - first;
+    double pre = 0.0;
+    for (int j = 0; j < edge; j++)
+        pre += fit_at(d, 1, j);
+    pre /= edge;
+    if (np > 1) {
+        post /= np;
+        double sd = sqrt(fmax(post2 / np - post * post, 0.0));
+        if (!(fabs(post - pre) > 10.0 * sd))
+            return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, edge),
+                                "no clear voltage step in V_V (%.4g V to %.4g V with "
+                                "%.3g V noise)",
+                                pre, post, sd);
+    }
+    int m = n - edge - 1;
     if (m < 10)
         return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, edge < n ? edge : n - 1),
                             "only %d samples after the voltage step (at least 10)", m < 0 ? 0 : m);
-    double *t = malloc(sizeof(double) * (size_t)m), *i = malloc(sizeof(double) * (size_t)m);
-    vc_fit_result *r = fit_result_new(VC_FIT_L, n, 0);
-    gsl_multifit_nlinear_workspace *w = NULL;
-    gsl_matrix *cov = NULL;
-    gsl_vector *p0 = gsl_vector_alloc(3);
-    if (!t || !i || !r || !p0) {
-        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
-        goto cleanup;
-    }
+    return VC_OK;
+}
+
+/* The samples after the step into sd->t, sd->i (m each, caller's arrays), the step
+ * voltage and the variance of its mean, and the scales of the start point: R from
+ * the final current, tau from the 63 % point. */
+static vc_status step_setup(const vc_fit_data *d, int edge, double *t, double *i, step_data *sd,
+                            double *var_vs, vc_error *err)
+{
+    int n = d->n, first = edge + 1, m = n - first;
     double vs = 0.0, vs2 = 0.0;
     for (int j = 0; j < m; j++) {
         t[j] = fit_at(d, 0, first + j);
@@ -238,39 +238,39 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
         vs2 += v * v;
     }
     vs /= m;
-    double var_vs = fmax(vs2 / m - vs * vs, 0.0) * m / (m - 1.0) / m;
+    *var_vs = fmax(vs2 / m - vs * vs, 0.0) * m / (m - 1.0) / m;
     int tail = m / 10 > 3 ? m / 10 : 3;
     double iss = 0.0;
     for (int j = m - tail; j < m; j++)
         iss += i[j];
     iss /= tail;
-    if (!(fabs(iss) > 0.0) || iss * vs <= 0.0) {
-        st = vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, n - 1),
-                          "i_A does not follow the voltage step (final current %g A for %g V)",
-                          iss, vs);
-        goto cleanup;
-    }
-    step_data sd = {.t = t, .i = i, .m = m, .vs = vs};
-    sd.r0 = vs / iss;
-    sd.t00 = 0.5 * (fit_at(d, 0, edge) + fit_at(d, 0, edge > 0 ? edge - 1 : 0));
+    if (!(fabs(iss) > 0.0) || iss * vs <= 0.0)
+        return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, n - 1),
+                            "i_A does not follow the voltage step (final current %g A for %g V)",
+                            iss, vs);
+    *sd = (step_data){.t = t, .i = i, .m = m, .vs = vs};
+    sd->r0 = vs / iss;
+    sd->t00 = 0.5 * (fit_at(d, 0, edge) + fit_at(d, 0, edge > 0 ? edge - 1 : 0));
     int k63 = 0;
     while (k63 < m - 1 && fabs(i[k63]) < 0.632 * fabs(iss))
         k63++;
-    sd.tau0 = fmax(t[k63] - sd.t00, t[1] - t[0]);
-    sd.l0 = sd.r0 * sd.tau0;
+    sd->tau0 = fmax(t[k63] - sd->t00, t[1] - t[0]);
+    sd->l0 = sd->r0 * sd->tau0;
+    return VC_OK;
+}
+
+/* Trust-region least squares from the scaled start (1, 1, 0); the unscaled covariance
+ * factor in cov (times s^2 later), the residual sum of squares and the iterations. */
+static vc_status step_solve(const vc_fit_data *d, const vc_fit_options *o, step_data *sd,
+                            gsl_multifit_nlinear_workspace *w, gsl_vector *p0, gsl_matrix *cov,
+                            double *ssr_out, int *iters_out, vc_error *err)
+{
+    int m = sd->m;
     gsl_vector_set(p0, 0, 1.0);
     gsl_vector_set(p0, 1, 1.0);
     gsl_vector_set(p0, 2, 0.0);
-
     gsl_multifit_nlinear_fdf fdf = {.f = step_f, .df = step_df, .fvv = NULL, .n = (size_t)m,
-                                    .p = 3, .params = &sd};
-    gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
-    w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)m, 3);
-    cov = gsl_matrix_alloc(3, 3);
-    if (!w || !cov) {
-        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
-        goto cleanup;
-    }
+                                    .p = 3, .params = sd};
     gsl_error_handler_t *old = gsl_set_error_handler_off();
     int info = 0;
     int rc = gsl_multifit_nlinear_init(p0, &fdf, w);
@@ -284,22 +284,30 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
     if (rc == GSL_SUCCESS)
         rc = gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
     gsl_set_error_handler(old);
-    if (rc != GSL_SUCCESS) {
-        st = vc_error_set(err, VC_ERR_NUMERIC, d->file, 0,
-                          "step fit did not converge after %d of %d iterations (%s), residual "
-                          "RMS %.3g A",
-                          iters, o->max_iter, gsl_strerror(rc), sqrt(ssr / m));
-        goto cleanup;
-    }
+    *ssr_out = ssr;
+    *iters_out = iters;
+    if (rc != GSL_SUCCESS)
+        return vc_error_set(err, VC_ERR_NUMERIC, d->file, 0,
+                            "step fit did not converge after %d of %d iterations (%s), residual "
+                            "RMS %.3g A",
+                            iters, o->max_iter, gsl_strerror(rc), sqrt(ssr / m));
+    return VC_OK;
+}
+
+/* Parameters with intervals (the fit's and V_s's own error), figures and series. */
+static vc_status step_fill(const vc_fit_data *d, const vc_fit_options *o, const step_data *sd,
+                           const gsl_vector *x, const gsl_matrix *cov, double ssr, int iters,
+                           double var_vs, vc_fit_result *r, vc_error *err)
+{
+    int n = d->n, m = sd->m, first = n - m;
+    double vs = sd->vs;
     double R, L, t0;
-    step_unscale(&sd, w->x, &R, &L, &t0);
-    if (!(R > 0.0) || !(L > 0.0)) {
-        st = vc_error_set(err, VC_ERR_NUMERIC, d->file, 0,
-                          "step fit ended at R = %g ohm, L = %g H (not physical)", R, L);
-        goto cleanup;
-    }
+    step_unscale(sd, x, &R, &L, &t0);
+    if (!(R > 0.0) || !(L > 0.0))
+        return vc_error_set(err, VC_ERR_NUMERIC, d->file, 0,
+                            "step fit ended at R = %g ohm, L = %g H (not physical)", R, L);
     double dof = m - 3.0, s2 = ssr / dof, tq = fit_tq(o->confidence, dof);
-    double sc[3] = {sd.r0, sd.l0, sd.tau0};
+    double sc[3] = {sd->r0, sd->l0, sd->tau0};
     double c[9];
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++)
@@ -316,10 +324,10 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
     r->l.iterations = iters;
     double imean = 0.0, sst = 0.0;
     for (int j = 0; j < m; j++)
-        imean += i[j];
+        imean += sd->i[j];
     imean /= m;
     for (int j = 0; j < m; j++)
-        sst += (i[j] - imean) * (i[j] - imean);
+        sst += (sd->i[j] - imean) * (sd->i[j] - imean);
     linfit lf = {.n_used = m, .ssr = ssr, .sst = sst, .dof = dof};
     lf.r2 = sst > 0.0 ? 1.0 - ssr / sst : 1.0;
     int *used = r->used;
@@ -330,7 +338,9 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
         r->yfit[j] = tj > t0 ? vs / R * (1.0 - exp(-(tj - t0) * R / L)) : 0.0;
         used[j] = 1;
     }
-    fit_finish(r, d, &lf, used, err);
+    vc_status st = fit_finish(r, d, &lf, used, err);
+    if (st != VC_OK)
+        return st;
     /* the samples before the step are data, not fitted: shown, not counted */
     for (int j = 0; j < first; j++)
         used[j] = 0;
@@ -338,6 +348,41 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
     snprintf(r->resid_unit, sizeof r->resid_unit, "A");
     r->xlabel = "time t (s)";
     r->ylabel = "current i (A)";
+    return VC_OK;
+}
+
+vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result **out,
+                     vc_error *err)
+{
+    int edge = 0;
+    vc_status st = step_find_edge(d, &edge, err);
+    if (st != VC_OK)
+        return st;
+    int n = d->n, m = n - edge - 1;
+    double *t = malloc(sizeof(double) * (size_t)m), *i = malloc(sizeof(double) * (size_t)m);
+    vc_fit_result *r = fit_result_new(VC_FIT_L, n, 0);
+    gsl_multifit_nlinear_workspace *w = NULL;
+    gsl_matrix *cov = NULL;
+    gsl_vector *p0 = gsl_vector_alloc(3);
+    if (!t || !i || !r || !p0) {
+        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
+        goto cleanup;
+    }
+    step_data sd;
+    double var_vs = 0.0, ssr = 0.0;
+    int iters = 0;
+    if ((st = step_setup(d, edge, t, i, &sd, &var_vs, err)) != VC_OK)
+        goto cleanup;
+    gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
+    w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, (size_t)m, 3);
+    cov = gsl_matrix_alloc(3, 3);
+    if (!w || !cov) {
+        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
+        goto cleanup;
+    }
+    if ((st = step_solve(d, o, &sd, w, p0, cov, &ssr, &iters, err)) != VC_OK ||
+        (st = step_fill(d, o, &sd, w->x, cov, ssr, iters, var_vs, r, err)) != VC_OK)
+        goto cleanup;
     *out = r;
     r = NULL;
 cleanup:

@@ -113,6 +113,168 @@ static vc_status fit_poly_bic(const double *u, const double *w, const double *y,
     return fit_linear(X, y, n, *order + 1 + offset, 0, o, used, lf, err);
 }
 
+/* Working state of one Kf(x) fit. */
+typedef struct {
+    double *x, *u, *w, *F; /* position, scaled position, current, force (n each) */
+    double xmin, xmax, imin, imax, imean, xm, half;
+    int offset, omax, order, p;
+    double uc, pc; /* centre (scaled) and Kf there */
+    linfit lf;
+} kfx_work;
+
+/* Columns into k's arrays, the checks on them, whether F0 is fitted, the scaled u. */
+static vc_status kfx_load(const vc_fit_data *d, kfx_work *k, vc_error *err)
+{
+    int n = d->n;
+    double *x = k->x, *w = k->w;
+    k->xmin = HUGE_VAL;
+    k->xmax = -HUGE_VAL;
+    k->imin = HUGE_VAL;
+    k->imax = -HUGE_VAL;
+    k->imean = 0.0;
+    for (int j = 0; j < n; j++) {
+        x[j] = fit_at(d, 0, j);
+        w[j] = fit_at(d, 1, j);
+        k->F[j] = fit_at(d, 2, j);
+        k->xmin = fmin(k->xmin, x[j]);
+        k->xmax = fmax(k->xmax, x[j]);
+        k->imin = fmin(k->imin, w[j]);
+        k->imax = fmax(k->imax, w[j]);
+        k->imean += w[j];
+    }
+    k->imean /= n;
+    vc_status st;
+    if ((st = check_var(x, n, "x_m", d, "Kf(x) needs several positions", err)) != VC_OK)
+        return st;
+    double iabs = fmax(fabs(k->imin), fabs(k->imax));
+    if (!(iabs > 0.0))
+        return vc_error_set(err, VC_ERR_INPUT, d->file, d->header_line,
+                            "i_A is 0 in every row: Kf(x) needs a current");
+    for (int j = 0; j < n; j++)
+        if (fabs(w[j]) < 1e-3 * iabs)
+            return vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, j),
+                                "i_A = %g A, too small to divide the force by", w[j]);
+    k->offset = k->imax - k->imin > 0.1 * iabs;
+    k->xm = 0.5 * (k->xmin + k->xmax);
+    k->half = 0.5 * (k->xmax - k->xmin);
+    for (int j = 0; j < n; j++)
+        k->u[j] = (x[j] - k->xm) / k->half;
+    return VC_OK;
+}
+
+/* Highest order tried: as asked, within the rows and the distinct positions. */
+static int kfx_order_max(const vc_fit_options *o, const kfx_work *k, int n, double *tmp)
+{
+    int omax = o->kfx_max_order < VC_FIT_MAX_ORDER ? o->kfx_max_order : VC_FIT_MAX_ORDER;
+    if (omax > n - 4 - k->offset)
+        omax = n - 4 - k->offset;
+    /* a polynomial through k distinct positions has at most k - 1 useful orders */
+    int nd = fit_distinct(k->x, n, tmp);
+    if (omax > nd - 2)
+        omax = nd - 2;
+    if (omax < 0)
+        omax = 0;
+    return omax;
+}
+
+enum { KFX_GRID = 4001 };
+
+/* Centre, Kf there and the losses at both stroke ends with delta-method intervals,
+ * F0 and the polynomial in x. */
+static void kfx_params(const vc_fit_options *o, const kfx_work *k, vc_fit_result *r)
+{
+    const linfit *lf = &k->lf;
+    int order = k->order, p = k->p;
+    double uc = k->uc, pc = k->pc, tq = fit_tq(o->confidence, lf->dof);
+    double gc[FIT_MAXP], g[FIT_MAXP];
+    for (int q = 0; q <= order; q++)
+        gc[q] = pow(uc, q);
+    fit_add_param(r, "Kf_center", "N_per_A", pc, sqrt(quad(lf->cov, p, 0, gc, order + 1)), tq);
+    static const char *const loss_name[2] = {"loss_x_min", "loss_x_max"};
+    for (int side = 0; side < 2; side++) {
+        double ue = side ? 1.0 : -1.0, pe = poly(lf->coef, order, ue);
+        for (int q = 0; q <= order; q++)
+            g[q] = -(pow(ue, q) * pc - pe * gc[q]) / (pc * pc);
+        fit_add_param(r, loss_name[side], "", 1.0 - pe / pc,
+                      sqrt(quad(lf->cov, p, 0, g, order + 1)), tq);
+    }
+    if (k->offset)
+        fit_add_param(r, "F0", "N", lf->coef[order + 1], sqrt(lf->cov[(p - 1) * p + p - 1]), tq);
+    r->kfx.order = order;
+    r->kfx.order_max = k->omax;
+    r->kfx.offset_fitted = k->offset;
+    r->kfx.x_mid = k->xm;
+    for (int q = 0; q <= order; q++)
+        r->kfx.coef[q] = lf->coef[q] / pow(k->half, q);
+    r->kfx.x_min = k->xmin;
+    r->kfx.x_max = k->xmax;
+    r->kfx.x_center = k->xm + uc * k->half;
+    r->kfx.i_mean_A = k->imean;
+    r->kfx.limit = o->kfx_limit;
+}
+
+/* Stroke limit on each side of the centre: where Kf first falls below limit x centre
+ * (linear between grid points), or not found within the measured stroke. */
+static void kfx_stroke_limits(const vc_fit_options *o, const kfx_work *k, vc_fit_result *r)
+{
+    double target = o->kfx_limit * k->pc;
+    for (int side = 0; side < 2; side++) {
+        double step = (side ? 2.0 : -2.0) / (KFX_GRID - 1.0), up = k->uc, pp = k->pc;
+        int found = 0;
+        for (int g2 = 0; g2 < KFX_GRID; g2++) {
+            double un = up + step;
+            if (un < -1.0 - 1e-12 || un > 1.0 + 1e-12)
+                break;
+            double pn = poly(k->lf.coef, k->order, un);
+            if (pn < target) {
+                double frac = (pp - target) / (pp - pn);
+                double ul = up + frac * step;
+                if (side)
+                    r->kfx.x_limit_hi = k->xm + ul * k->half;
+                else
+                    r->kfx.x_limit_lo = k->xm + ul * k->half;
+                found = 1;
+                break;
+            }
+            up = un;
+            pp = pn;
+        }
+        if (side)
+            r->kfx.limit_hi_found = found;
+        else
+            r->kfx.limit_lo_found = found;
+    }
+}
+
+/* Order by BIC, the centre (maximum of the polynomial on a fine grid of the measured
+ * stroke), which must be positive. */
+static vc_status kfx_solve(const vc_fit_data *d, const vc_fit_options *o, kfx_work *k,
+                           int *used, double *X, vc_fit_result *r, vc_error *err)
+{
+    int n = d->n;
+    k->omax = kfx_order_max(o, k, n, X);
+    for (int q = 0; q <= VC_FIT_MAX_ORDER; q++)
+        r->kfx.bic[q] = (double)NAN;
+    vc_status st = fit_poly_bic(k->u, k->w, k->F, n, 0, k->omax, k->offset, o->robust, o, used,
+                                r->kfx.bic, &k->order, &k->lf, X, err);
+    if (st != VC_OK)
+        return st;
+    k->p = k->order + 1 + k->offset;
+    k->uc = -1.0;
+    k->pc = -HUGE_VAL;
+    for (int g = 0; g < KFX_GRID; g++) {
+        double ug = -1.0 + 2.0 * g / (KFX_GRID - 1.0), pg = poly(k->lf.coef, k->order, ug);
+        if (pg > k->pc) {
+            k->pc = pg;
+            k->uc = ug;
+        }
+    }
+    if (!(k->pc > 0.0))
+        return vc_error_set(err, VC_ERR_INPUT, d->file, d->header_line,
+                            "Kf(x) is not positive anywhere (check the sign of i_A and F_N)");
+    return VC_OK;
+}
+
 vc_status fit_kfx(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result **out,
                   vc_error *err)
 {
@@ -130,130 +292,19 @@ vc_status fit_kfx(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result *
         st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
         goto cleanup;
     }
-    double *x = buf, *u = buf + n, *w = buf + 2 * n, *F = buf + 3 * n;
-    double xmin = HUGE_VAL, xmax = -HUGE_VAL, imin = HUGE_VAL, imax = -HUGE_VAL, imean = 0.0;
+    kfx_work k = {.x = buf, .u = buf + n, .w = buf + 2 * n, .F = buf + 3 * n};
+    if ((st = kfx_load(d, &k, err)) != VC_OK || (st = kfx_solve(d, o, &k, used, X, r, err)) != VC_OK)
+        goto cleanup;
+    kfx_params(o, &k, r);
+    kfx_stroke_limits(o, &k, r);
+    double f0 = k.offset ? k.lf.coef[k.order + 1] : 0.0;
     for (int j = 0; j < n; j++) {
-        x[j] = fit_at(d, 0, j);
-        w[j] = fit_at(d, 1, j);
-        F[j] = fit_at(d, 2, j);
-        xmin = fmin(xmin, x[j]);
-        xmax = fmax(xmax, x[j]);
-        imin = fmin(imin, w[j]);
-        imax = fmax(imax, w[j]);
-        imean += w[j];
+        r->x[j] = k.x[j];
+        r->y[j] = (k.F[j] - f0) / k.w[j];
+        r->yfit[j] = poly(k.lf.coef, k.order, k.u[j]);
     }
-    imean /= n;
-    if ((st = check_var(x, n, "x_m", d, "Kf(x) needs several positions", err)) != VC_OK)
+    if ((st = fit_finish(r, d, &k.lf, used, err)) != VC_OK)
         goto cleanup;
-    double iabs = fmax(fabs(imin), fabs(imax));
-    if (!(iabs > 0.0)) {
-        st = vc_error_set(err, VC_ERR_INPUT, d->file, d->header_line,
-                          "i_A is 0 in every row: Kf(x) needs a current");
-        goto cleanup;
-    }
-    for (int j = 0; j < n; j++)
-        if (fabs(w[j]) < 1e-3 * iabs) {
-            st = vc_error_set(err, VC_ERR_INPUT, d->file, fit_line(d, j),
-                              "i_A = %g A, too small to divide the force by", w[j]);
-            goto cleanup;
-        }
-    int offset = imax - imin > 0.1 * iabs;
-    double xm = 0.5 * (xmin + xmax), half = 0.5 * (xmax - xmin);
-    for (int j = 0; j < n; j++)
-        u[j] = (x[j] - xm) / half;
-    int omax = o->kfx_max_order < VC_FIT_MAX_ORDER ? o->kfx_max_order : VC_FIT_MAX_ORDER;
-    if (omax > n - 4 - offset)
-        omax = n - 4 - offset;
-    /* a polynomial through k distinct positions has at most k - 1 useful orders */
-    int nd = fit_distinct(x, n, (double *)X);
-    if (omax > nd - 2)
-        omax = nd - 2;
-    if (omax < 0)
-        omax = 0;
-    linfit lf;
-    int order = 0;
-    for (int q = 0; q <= VC_FIT_MAX_ORDER; q++)
-        r->kfx.bic[q] = (double)NAN;
-    if ((st = fit_poly_bic(u, w, F, n, 0, omax, offset, o->robust, o, used, r->kfx.bic, &order,
-                           &lf, X, err)) != VC_OK)
-        goto cleanup;
-    int p = order + 1 + offset;
-    double tq = fit_tq(o->confidence, lf.dof);
-    /* centre: maximum of the polynomial on a fine grid of the measured stroke */
-    enum { GRID = 4001 };
-    double uc = -1.0, pc = -HUGE_VAL;
-    for (int g = 0; g < GRID; g++) {
-        double ug = -1.0 + 2.0 * g / (GRID - 1.0), pg = poly(lf.coef, order, ug);
-        if (pg > pc) {
-            pc = pg;
-            uc = ug;
-        }
-    }
-    if (!(pc > 0.0)) {
-        st = vc_error_set(err, VC_ERR_INPUT, d->file, d->header_line,
-                          "Kf(x) is not positive anywhere (check the sign of i_A and F_N)");
-        goto cleanup;
-    }
-    double gc[FIT_MAXP], g[FIT_MAXP];
-    for (int q = 0; q <= order; q++)
-        gc[q] = pow(uc, q);
-    fit_add_param(r, "Kf_center", "N_per_A", pc, sqrt(quad(lf.cov, p, 0, gc, order + 1)), tq);
-    static const char *const loss_name[2] = {"loss_x_min", "loss_x_max"};
-    for (int side = 0; side < 2; side++) {
-        double ue = side ? 1.0 : -1.0, pe = poly(lf.coef, order, ue);
-        for (int q = 0; q <= order; q++)
-            g[q] = -(pow(ue, q) * pc - pe * gc[q]) / (pc * pc);
-        fit_add_param(r, loss_name[side], "", 1.0 - pe / pc, sqrt(quad(lf.cov, p, 0, g, order + 1)),
-                      tq);
-    }
-    if (offset)
-        fit_add_param(r, "F0", "N", lf.coef[order + 1], sqrt(lf.cov[(p - 1) * p + p - 1]), tq);
-    r->kfx.order = order;
-    r->kfx.order_max = omax;
-    r->kfx.offset_fitted = offset;
-    r->kfx.x_mid = xm;
-    for (int q = 0; q <= order; q++)
-        r->kfx.coef[q] = lf.coef[q] / pow(half, q);
-    r->kfx.x_min = xmin;
-    r->kfx.x_max = xmax;
-    r->kfx.x_center = xm + uc * half;
-    r->kfx.i_mean_A = imean;
-    r->kfx.limit = o->kfx_limit;
-    /* stroke limit on each side of the centre */
-    double target = o->kfx_limit * pc;
-    for (int side = 0; side < 2; side++) {
-        double step = (side ? 2.0 : -2.0) / (GRID - 1.0), up = uc, pp = pc;
-        int found = 0;
-        for (int g2 = 0; g2 < GRID; g2++) {
-            double un = up + step;
-            if (un < -1.0 - 1e-12 || un > 1.0 + 1e-12)
-                break;
-            double pn = poly(lf.coef, order, un);
-            if (pn < target) {
-                double frac = (pp - target) / (pp - pn);
-                double ul = up + frac * step;
-                if (side)
-                    r->kfx.x_limit_hi = xm + ul * half;
-                else
-                    r->kfx.x_limit_lo = xm + ul * half;
-                found = 1;
-                break;
-            }
-            up = un;
-            pp = pn;
-        }
-        if (side)
-            r->kfx.limit_hi_found = found;
-        else
-            r->kfx.limit_lo_found = found;
-    }
-    double f0 = offset ? lf.coef[order + 1] : 0.0;
-    for (int j = 0; j < n; j++) {
-        r->x[j] = x[j];
-        r->y[j] = (F[j] - f0) / w[j];
-        r->yfit[j] = poly(lf.coef, order, u[j]);
-    }
-    fit_finish(r, d, &lf, used, err);
     snprintf(r->resid_unit, sizeof r->resid_unit, "N");
     r->xlabel = "position x (m)";
     r->ylabel = "Kf = (F - F0)/i (N/A)";
