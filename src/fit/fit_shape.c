@@ -333,48 +333,47 @@ static double binom(int n, int k)
     return b;
 }
 
-vc_status fit_hall(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result **out,
-                   vc_error *err)
+/* Working state of one Hall calibration. */
+typedef struct {
+    double *x, *s, *u; /* reference position, s = Uf^2 - Ur^2, scaled s (n each) */
+    double k, x0;      /* linear map */
+    double sm, sh;     /* centre and half range of s over the used rows */
+    int omin, omax, order;
+    linfit lf, lh; /* linear map, higher-order map */
+} hall_work;
+
+/* x and s from the columns, both must vary; the linear map x = k s + x0 with outlier
+ * detection, its parameters, and the largest deviation in % of the measured range. */
+static vc_status hall_linear(const vc_fit_data *d, const vc_fit_options *o, hall_work *h,
+                             double *X, int *used, vc_fit_result *r, vc_error *err)
 {
     int n = d->n;
-    if (n < 8)
-        return vc_error_set(err, VC_ERR_INPUT, d->file,
-                            n > 0 ? fit_line(d, n - 1) : d->header_line,
-                            "%d data rows, too few for the Hall calibration (at least 8)", n);
-    double *buf = malloc(sizeof(double) * (size_t)n * 4);
-    double *X = malloc(sizeof(double) * (size_t)n * (VC_FIT_MAX_ORDER + 2));
-    int *used = malloc(sizeof(int) * (size_t)n);
-    vc_fit_result *r = fit_result_new(VC_FIT_HALL, n, 1);
-    vc_status st = VC_OK;
-    if (!buf || !X || !used || !r) {
-        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
-        goto cleanup;
-    }
-    double *x = buf, *s = buf + n, *u = buf + 2 * n, *one = buf + 3 * n;
+    double *x = h->x, *s = h->s;
     for (int j = 0; j < n; j++) {
         double uf = fit_at(d, 1, j), ur = fit_at(d, 2, j);
         x[j] = fit_at(d, 0, j);
         s[j] = uf * uf - ur * ur;
-        one[j] = 1.0;
     }
+    vc_status st;
     if ((st = check_var(x, n, "x_m", d, "the calibration needs several positions", err)) != VC_OK ||
         (st = check_var(s, n, "U_front_V^2 - U_rear_V^2", d,
                         "the sensors do not see the motion", err)) != VC_OK)
-        goto cleanup;
-    /* linear map with outlier detection */
+        return st;
     for (int j = 0; j < n; j++) {
         X[2 * j] = s[j];
         X[2 * j + 1] = 1.0;
         used[j] = 1;
     }
-    linfit lf;
-    if ((st = fit_linear(X, x, n, 2, o->robust, o, used, &lf, err)) != VC_OK)
-        goto cleanup;
-    double tq = fit_tq(o->confidence, lf.dof);
-    double k = lf.coef[0], x0 = lf.coef[1];
-    fit_add_param(r, "k", "m_per_V2", k, sqrt(lf.cov[0]), tq);
-    fit_add_param(r, "x0", "m", x0, sqrt(lf.cov[3]), tq);
-    fit_finish(r, d, &lf, used, err);
+    linfit *lf = &h->lf;
+    if ((st = fit_linear(X, x, n, 2, o->robust, o, used, lf, err)) != VC_OK)
+        return st;
+    double tq = fit_tq(o->confidence, lf->dof);
+    h->k = lf->coef[0];
+    h->x0 = lf->coef[1];
+    fit_add_param(r, "k", "m_per_V2", h->k, sqrt(lf->cov[0]), tq);
+    fit_add_param(r, "x0", "m", h->x0, sqrt(lf->cov[3]), tq);
+    if ((st = fit_finish(r, d, lf, used, err)) != VC_OK)
+        return st;
     double xlo = HUGE_VAL, xhi = -HUGE_VAL, slo = HUGE_VAL, shi = -HUGE_VAL, dev = 0.0;
     for (int j = 0; j < n; j++) {
         if (!used[j])
@@ -383,80 +382,123 @@ vc_status fit_hall(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result 
         xhi = fmax(xhi, x[j]);
         slo = fmin(slo, s[j]);
         shi = fmax(shi, s[j]);
-        dev = fmax(dev, fabs(x[j] - (k * s[j] + x0)));
+        dev = fmax(dev, fabs(x[j] - (h->k * s[j] + h->x0)));
     }
     r->hall.range_m = xhi - xlo;
     r->hall.max_dev_pct = 100.0 * dev / r->hall.range_m;
-    /* higher-order map on the same rows, in u = (s - sm)/sh, converted to powers of s */
-    double sm = 0.5 * (slo + shi), sh = 0.5 * (shi - slo);
-    for (int j = 0; j < n; j++)
-        u[j] = (s[j] - sm) / sh;
-    int m = lf.n_used;
+    h->sm = 0.5 * (slo + shi);
+    h->sh = 0.5 * (shi - slo);
+    return VC_OK;
+}
+
+/* Orders tried for the higher-order map: as asked or 2..5, within the used rows and
+ * the distinct values of s. */
+static void hall_orders(const vc_fit_options *o, hall_work *h, int n, double *tmp)
+{
+    int m = h->lf.n_used;
     int omax = o->hall_order > 0 ? o->hall_order : 5;
     int omin = o->hall_order > 0 ? o->hall_order : 2;
     if (omax > VC_FIT_MAX_ORDER)
         omax = VC_FIT_MAX_ORDER;
     if (omax > m - 4)
         omax = m - 4;
-    int nd = fit_distinct(s, n, (double *)X);
+    int nd = fit_distinct(h->s, n, tmp);
     if (omax > nd - 2)
         omax = nd - 2;
     if (omin > omax)
         omin = omax;
+    h->omin = omin;
+    h->omax = omax;
+}
+
+/* Higher-order map on the linear map's used rows, in u = (s - sm)/sh, order by BIC.
+ * fit_poly_bic resets its used array: it gets the used rows copied, so the linear
+ * map's outliers stay out. */
+static vc_status hall_poly(const vc_fit_data *d, const vc_fit_options *o, hall_work *h,
+                           const int *used, double *X, vc_error *err)
+{
+    int n = d->n, m = h->lf.n_used;
+    for (int j = 0; j < n; j++)
+        h->u[j] = (h->s[j] - h->sm) / h->sh;
     double bic[VC_FIT_MAX_ORDER + 1];
-    int order = omin;
-    linfit lh;
+    h->order = h->omin;
     int *used2 = malloc(sizeof(int) * (size_t)n);
-    if (!used2) {
-        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
-        goto cleanup;
-    }
-    /* fit_poly_bic resets used: pass a copy and keep the linear map's outliers out */
     double *xs = malloc(sizeof(double) * (size_t)m), *us = malloc(sizeof(double) * (size_t)m);
     double *os = malloc(sizeof(double) * (size_t)m);
-    if (!xs || !us || !os) {
-        free(xs);
-        free(us);
-        free(os);
-        free(used2);
+    vc_status st;
+    if (!used2 || !xs || !us || !os) {
         st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
-        goto cleanup;
+        goto done;
     }
     for (int j = 0, q = 0; j < n; j++)
         if (used[j]) {
-            xs[q] = x[j];
-            us[q] = u[j];
+            xs[q] = h->x[j];
+            us[q] = h->u[j];
             os[q] = 1.0;
             q++;
         }
-    st = fit_poly_bic(us, os, xs, m, omin, omax, 0, 0, o, used2, bic, &order, &lh, X, err);
+    st = fit_poly_bic(us, os, xs, m, h->omin, h->omax, 0, 0, o, used2, bic, &h->order, &h->lh, X,
+                      err);
+done:
     free(xs);
     free(us);
     free(os);
     free(used2);
-    if (st != VC_OK)
-        goto cleanup;
+    return st;
+}
+
+/* The map in powers of s (binomial expansion of u^q) and the plotted series. */
+static void hall_fill(const hall_work *h, int n, const int *used, vc_fit_result *r)
+{
+    int order = h->order;
+    double sm = h->sm, sh = h->sh;
     r->hall.order = order;
     for (int q = 0; q <= VC_FIT_MAX_ORDER; q++)
         r->hall.coef[q] = 0.0;
     for (int q = 0; q <= order; q++) {
-        double aq = lh.coef[q] / pow(sh, q);
+        double aq = h->lh.coef[q] / pow(sh, q);
         for (int i = 0; i <= q; i++)
             r->hall.coef[i] += aq * binom(q, i) * pow(-sm, q - i);
     }
     double dev2 = 0.0;
     for (int j = 0; j < n; j++) {
-        r->x[j] = s[j];
-        r->y[j] = x[j];
-        r->yfit[j] = k * s[j] + x0;
-        r->yfit2[j] = poly(lh.coef, order, u[j]);
+        r->x[j] = h->s[j];
+        r->y[j] = h->x[j];
+        r->yfit[j] = h->k * h->s[j] + h->x0;
+        r->yfit2[j] = poly(h->lh.coef, order, h->u[j]);
         if (used[j])
-            dev2 = fmax(dev2, fabs(x[j] - r->yfit2[j]));
+            dev2 = fmax(dev2, fabs(h->x[j] - r->yfit2[j]));
     }
     r->hall.max_dev_hi_pct = 100.0 * dev2 / r->hall.range_m;
     snprintf(r->resid_unit, sizeof r->resid_unit, "m");
     r->xlabel = "s = Ufront^2 - Urear^2 (V^2)";
     r->ylabel = "reference position x (m)";
+}
+
+vc_status fit_hall(const vc_fit_data *d, const vc_fit_options *o, vc_fit_result **out,
+                   vc_error *err)
+{
+    int n = d->n;
+    if (n < 8)
+        return vc_error_set(err, VC_ERR_INPUT, d->file,
+                            n > 0 ? fit_line(d, n - 1) : d->header_line,
+                            "%d data rows, too few for the Hall calibration (at least 8)", n);
+    double *buf = malloc(sizeof(double) * (size_t)n * 3);
+    double *X = malloc(sizeof(double) * (size_t)n * (VC_FIT_MAX_ORDER + 2));
+    int *used = malloc(sizeof(int) * (size_t)n);
+    vc_fit_result *r = fit_result_new(VC_FIT_HALL, n, 1);
+    vc_status st = VC_OK;
+    if (!buf || !X || !used || !r) {
+        st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
+        goto cleanup;
+    }
+    hall_work h = {.x = buf, .s = buf + n, .u = buf + 2 * n};
+    if ((st = hall_linear(d, o, &h, X, used, r, err)) != VC_OK)
+        goto cleanup;
+    hall_orders(o, &h, n, X);
+    if ((st = hall_poly(d, o, &h, used, X, err)) != VC_OK)
+        goto cleanup;
+    hall_fill(&h, n, used, r);
     *out = r;
     r = NULL;
 cleanup:
