@@ -481,6 +481,129 @@ static void track_events(const model *m, double t, const forces *f, vc_action_re
         ev->t_damper = t;
 }
 
+/* The result with its profile and series of n samples dt apart. */
+static vc_status action_result_new(const vc_action_params *p, int n, double dt,
+                                   vc_action_result **out, vc_error *err)
+{
+    vc_action_result *r = *out = calloc(1, sizeof *r);
+    if (!r)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    r->ev.t_damper = -1.0;
+    r->ev.d_min_m = p->h_blow_m;
+    vc_status st = vc_profile_new(n, 0.0, dt, &r->profile, err);
+    if (st != VC_OK)
+        return st;
+    size_t sz = (size_t)n * sizeof(double);
+    r->x_front_m = malloc(sz);
+    r->F_front_N = malloc(sz);
+    r->F_front_action_N = malloc(sz);
+    r->hammer_dist_m = malloc(sz);
+    r->energy_J = malloc(sz);
+    if (!r->x_front_m || !r->F_front_N || !r->F_front_action_N || !r->hammer_dist_m ||
+        !r->energy_J)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", n);
+    return VC_OK;
+}
+
+/* The integrator's state between output samples. */
+typedef struct {
+    gsl_odeiv2_system sys;
+    gsl_odeiv2_driver *d;
+    double t, h;
+    int in_string; /* hammer in contact with the string */
+} action_ode;
+
+/* Steps of the stiff integrator up to t_out (at most o->max_steps in all), switching
+ * contact modes and recording strikes and events after each. */
+static vc_status action_step_to(model *m, action_ode *ode, double t_out, double y[],
+                                const vc_action_sim_opts *o, vc_action_result *r, vc_error *err)
+{
+    const vc_action_params *p = m->p;
+    gsl_odeiv2_driver *d = ode->d;
+    while (ode->t < t_out) {
+        if (r->steps >= o->max_steps)
+            return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                                "action integration hit the cap of %ld steps at t = %.6g s",
+                                o->max_steps, ode->t);
+        int rc = gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &ode->sys, &ode->t, t_out, &ode->h, y);
+        r->steps++;
+        if (rc != GSL_SUCCESS)
+            return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                                "action integration failed at t = %.6g s (step %.3g s): %s",
+                                ode->t, ode->h, gsl_strerror(rc));
+        double t = ode->t;
+        int changed = 0;
+        update_modes(m, t, y, r, &changed);
+        forces fs;
+        eval_forces(m, t, y, &fs);
+        if (!ode->in_string && fs.ds > 0.0) {
+            ode->in_string = 1;
+            vc_action_events *ev = &r->ev;
+            if (ev->n_strike < VC_ACTION_MAX_EVENTS) {
+                ev->t_strike[ev->n_strike] = t;
+                ev->v_strike[ev->n_strike] = p->h_strike_arm_m * y[3];
+            }
+            ev->n_strike++;
+        } else if (ode->in_string && fs.ds <= 0.0) {
+            ode->in_string = 0;
+        }
+        track_events(m, t, &fs, r);
+        if (changed) {
+            gsl_odeiv2_evolve_reset(d->e);
+            gsl_odeiv2_step_reset(d->s);
+        }
+    }
+    return VC_OK;
+}
+
+/* Output sample i at t_out: the profile at the actuator (the key-front motion and
+ * action force moved by the lever ratio), the key-front force with friction, key
+ * bottom and balance weight, the hammer distance and the energy. */
+static void action_record(const model *m, int i, double t_out, const double y[],
+                          vc_action_result *r)
+{
+    const vc_action_params *p = m->p;
+    const double Lf = p->key_front_arm_m, ra = p->key_actuator_arm_m;
+    forces f;
+    eval_forces(m, t_out, y, &f);
+    vc_profile *pr = r->profile;
+    pr->x_m[i] = ra * f.X / Lf;
+    pr->v_m_per_s[i] = ra * f.V / Lf;
+    pr->a_m_per_s2[i] = ra * f.A / Lf;
+    pr->F_N[i] = f.front_action * Lf / ra;
+    r->x_front_m[i] = f.X;
+    r->F_front_action_N[i] = f.front_action;
+    double kb = f.X > p->key_bottom_m ? p->key_bottom_k * pow(f.X - p->key_bottom_m, 1.5) : 0.0;
+    double kf = p->key_friction_N * tanh(f.V / (p->omega_eps * Lf));
+    r->F_front_N[i] = f.front_action + kf + kb - p->key_balance_kg * G;
+    r->hammer_dist_m[i] = f.D;
+    r->energy_J[i] = energy(m, y, &f);
+}
+
+/* BDF integration from y over n samples dt apart (step at most dt). */
+static vc_status action_integrate(model *m, double y[], int n, double dt,
+                                  const vc_action_sim_opts *o, vc_action_result *r, vc_error *err)
+{
+    const vc_action_params *p = m->p;
+    action_ode ode = {.sys = {rhs, jac, NY, m}, .t = 0.0, .h = 1e-6, .in_string = 0};
+    ode.d = gsl_odeiv2_driver_alloc_scaled_new(&ode.sys, gsl_odeiv2_step_msbdf, 1e-6, p->atol,
+                                               p->rtol, 1.0, 0.0, y_scale);
+    if (!ode.d)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "cannot allocate the ODE driver");
+    gsl_odeiv2_driver_set_hmax(ode.d, dt);
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    vc_status st = VC_OK;
+    for (int i = 0; i < n; i++) {
+        double t_out = i * dt;
+        if ((st = action_step_to(m, &ode, t_out, y, o, r, err)) != VC_OK)
+            break;
+        action_record(m, i, t_out, y, r);
+    }
+    gsl_set_error_handler(old);
+    gsl_odeiv2_driver_free(ode.d);
+    return st;
+}
+
 vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion *km,
                                   const double y0[6], const vc_action_sim_opts *o,
                                   vc_action_result **out, vc_error *err)
@@ -513,105 +636,14 @@ vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion 
     int n = (int)floor(t_end / dt + 1e-9) + 1;
     if (n < 2 || n > VC_PROFILE_MAX_SAMPLES)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d output samples", n);
-
-    vc_action_result *r = calloc(1, sizeof *r);
-    if (!r)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    r->ev.t_damper = -1.0;
-    r->ev.d_min_m = p->h_blow_m;
-    st = vc_profile_new(n, 0.0, dt, &r->profile, err);
-    if (st != VC_OK)
-        goto fail;
-    size_t sz = (size_t)n * sizeof(double);
-    r->x_front_m = malloc(sz);
-    r->F_front_N = malloc(sz);
-    r->F_front_action_N = malloc(sz);
-    r->hammer_dist_m = malloc(sz);
-    r->energy_J = malloc(sz);
-    if (!r->x_front_m || !r->F_front_N || !r->F_front_action_N || !r->hammer_dist_m ||
-        !r->energy_J) {
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", n);
-        goto fail;
+    vc_action_result *r = NULL;
+    if ((st = action_result_new(p, n, dt, &r, err)) != VC_OK ||
+        (st = action_integrate(&m, y, n, dt, o, r, err)) != VC_OK) {
+        vc_action_result_free(&r);
+        return st;
     }
-
-    gsl_odeiv2_system sys = {rhs, jac, NY, &m};
-    gsl_odeiv2_driver *d =
-        gsl_odeiv2_driver_alloc_scaled_new(&sys, gsl_odeiv2_step_msbdf, 1e-6, p->atol, p->rtol,
-                                           1.0, 0.0, y_scale);
-    if (!d) {
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "cannot allocate the ODE driver");
-        goto fail;
-    }
-    gsl_odeiv2_driver_set_hmax(d, dt);
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
-
-    const double Lf = p->key_front_arm_m, ra = p->key_actuator_arm_m;
-    double t = 0.0, h = 1e-6;
-    int in_string = 0;
-    for (int i = 0; i < n && st == VC_OK; i++) {
-        double t_out = i * dt;
-        while (t < t_out) {
-            if (r->steps >= o->max_steps) {
-                st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                                  "action integration hit the cap of %ld steps at t = %.6g s",
-                                  o->max_steps, t);
-                break;
-            }
-            int rc = gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &sys, &t, t_out, &h, y);
-            r->steps++;
-            if (rc != GSL_SUCCESS) {
-                st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                                  "action integration failed at t = %.6g s (step %.3g s): %s", t,
-                                  h, gsl_strerror(rc));
-                break;
-            }
-            int changed = 0;
-            update_modes(&m, t, y, r, &changed);
-            forces fs;
-            eval_forces(&m, t, y, &fs);
-            if (!in_string && fs.ds > 0.0) {
-                in_string = 1;
-                vc_action_events *ev = &r->ev;
-                if (ev->n_strike < VC_ACTION_MAX_EVENTS) {
-                    ev->t_strike[ev->n_strike] = t;
-                    ev->v_strike[ev->n_strike] = p->h_strike_arm_m * y[3];
-                }
-                ev->n_strike++;
-            } else if (in_string && fs.ds <= 0.0) {
-                in_string = 0;
-            }
-            track_events(&m, t, &fs, r);
-            if (changed) {
-                gsl_odeiv2_evolve_reset(d->e);
-                gsl_odeiv2_step_reset(d->s);
-            }
-        }
-        if (st != VC_OK)
-            break;
-        forces f;
-        eval_forces(&m, t_out, y, &f);
-        vc_profile *pr = r->profile;
-        pr->x_m[i] = ra * f.X / Lf;
-        pr->v_m_per_s[i] = ra * f.V / Lf;
-        pr->a_m_per_s2[i] = ra * f.A / Lf;
-        pr->F_N[i] = f.front_action * Lf / ra;
-        r->x_front_m[i] = f.X;
-        r->F_front_action_N[i] = f.front_action;
-        double kb = f.X > p->key_bottom_m ? p->key_bottom_k * pow(f.X - p->key_bottom_m, 1.5) : 0.0;
-        double kf = p->key_friction_N * tanh(f.V / (p->omega_eps * Lf));
-        r->F_front_N[i] = f.front_action + kf + kb - p->key_balance_kg * G;
-        r->hammer_dist_m[i] = f.D;
-        r->energy_J[i] = energy(&m, y, &f);
-    }
-    gsl_set_error_handler(old);
-    gsl_odeiv2_driver_free(d);
-    if (st != VC_OK)
-        goto fail;
     *out = r;
     return VC_OK;
-fail:
-    vc_action_result_free(&r);
-    return st;
 }
 
 vc_status vc_action_simulate(const vc_action_params *p, const vc_keymotion *km,
