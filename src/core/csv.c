@@ -75,19 +75,89 @@ static int valid_name(const char *s)
 
 enum { MAX_COLS = 64 };
 
-vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_error *err)
+/* The header's nf fields as column names: valid, distinct, at most MAX_COLS. */
+static vc_status csv_header(vc_csv *c, char **fields, int nf, const char *name, int lineno,
+                            vc_error *err)
 {
-    *out = NULL;
-    vc_status st = VC_OK;
-    vc_csv *c = calloc(1, sizeof *c);
-    char *buf = strdup(text);
-    int rows_cap = 0;
-    if (!c || !buf) {
-        st = vc_error_set(err, VC_ERR_NOMEM, name, 0, "out of memory");
-        goto done;
+    if (nf > MAX_COLS)
+        return vc_error_set(err, VC_ERR_INPUT, name, lineno, "header has more than %d columns",
+                            MAX_COLS);
+    c->names = calloc((size_t)nf, sizeof *c->names);
+    if (!c->names)
+        return vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+    c->n_cols = nf;
+    c->header_line = lineno;
+    for (int i = 0; i < nf; i++) {
+        if (!valid_name(fields[i]))
+            return vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                "header column %d: '%s' is not a column name "
+                                "(expected names such as t_s, F_N)",
+                                i + 1, fields[i]);
+        for (int j = 0; j < i; j++)
+            if (strcmp(c->names[j], fields[i]) == 0)
+                return vc_error_set(err, VC_ERR_INPUT, name, lineno, "duplicate column '%s'",
+                                    fields[i]);
+        c->names[i] = strdup(fields[i]);
+        if (!c->names[i])
+            return vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
     }
-    snprintf(c->path, sizeof c->path, "%s", name);
-    int lineno = 0;
+    return VC_OK;
+}
+
+/* Room for one more row: the capacity doubles from 256 rows, up to 2^26. */
+static vc_status csv_reserve(vc_csv *c, int *rows_cap, const char *name, int lineno,
+                             vc_error *err)
+{
+    if (c->n_rows < *rows_cap)
+        return VC_OK;
+    int ncap = *rows_cap ? *rows_cap * 2 : 256;
+    if (ncap > (1 << 26))
+        return vc_error_set(err, VC_ERR_INPUT, name, lineno, "too many rows");
+    double *nd = realloc(c->data, (size_t)ncap * (size_t)c->n_cols * sizeof *nd);
+    if (!nd)
+        return vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+    c->data = nd;
+    int *nlines = realloc(c->line, (size_t)ncap * sizeof *nlines);
+    if (!nlines)
+        return vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+    c->line = nlines;
+    *rows_cap = ncap;
+    return VC_OK;
+}
+
+/* One data row of nf fields, each a finite number (underflow to a tiny value is
+ * accepted), appended with its line number. */
+static vc_status csv_row(vc_csv *c, char **fields, int nf, int *rows_cap, const char *name,
+                         int lineno, vc_error *err)
+{
+    if (nf != c->n_cols)
+        return vc_error_set(err, VC_ERR_INPUT, name, lineno, "%d fields, expected %d (%s...)",
+                            nf > MAX_COLS ? MAX_COLS + 1 : nf, c->n_cols, c->names[0]);
+    vc_status st = csv_reserve(c, rows_cap, name, lineno, err);
+    if (st != VC_OK)
+        return st;
+    for (int i = 0; i < nf; i++) {
+        char *end = NULL;
+        errno = 0;
+        double v = strtod(fields[i], &end);
+        if (end == fields[i] || *end != '\0')
+            return vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                "column '%s': '%s' is not a number", c->names[i], fields[i]);
+        if ((!isfinite(v) || errno == ERANGE) && (!isfinite(v) || fabs(v) > 1.0))
+            return vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                "column '%s': '%s' is not a finite number", c->names[i],
+                                fields[i]);
+        c->data[(size_t)c->n_rows * (size_t)c->n_cols + (size_t)i] = v;
+    }
+    c->line[c->n_rows] = lineno;
+    c->n_rows++;
+    return VC_OK;
+}
+
+/* Line by line: blank and comment lines skipped, the first other line the header. */
+static vc_status csv_lines(vc_csv *c, char *buf, const char *name, vc_error *err)
+{
+    int lineno = 0, rows_cap = 0;
     char *save = buf;
     char *fields[MAX_COLS + 1];
     while (save) {
@@ -103,99 +173,31 @@ vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_erro
         if (is_blank_or_comment(line))
             continue;
         int nf = split(line, fields, MAX_COLS);
-        if (!c->names) {
-            if (nf > MAX_COLS) {
-                st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
-                                  "header has more than %d columns", MAX_COLS);
-                goto done;
-            }
-            c->names = calloc((size_t)nf, sizeof *c->names);
-            if (!c->names) {
-                st = vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
-                goto done;
-            }
-            c->n_cols = nf;
-            c->header_line = lineno;
-            for (int i = 0; i < nf; i++) {
-                if (!valid_name(fields[i])) {
-                    st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
-                                      "header column %d: '%s' is not a column name "
-                                      "(expected names such as t_s, F_N)",
-                                      i + 1, fields[i]);
-                    goto done;
-                }
-                for (int j = 0; j < i; j++) {
-                    if (strcmp(c->names[j], fields[i]) == 0) {
-                        st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
-                                          "duplicate column '%s'", fields[i]);
-                        goto done;
-                    }
-                }
-                c->names[i] = strdup(fields[i]);
-                if (!c->names[i]) {
-                    st = vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
-                    goto done;
-                }
-            }
-            continue;
-        }
-        if (nf != c->n_cols) {
-            st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
-                              "%d fields, expected %d (%s...)", nf > MAX_COLS ? MAX_COLS + 1 : nf,
-                              c->n_cols, c->names[0]);
-            goto done;
-        }
-        if (c->n_rows == rows_cap) {
-            int ncap = rows_cap ? rows_cap * 2 : 256;
-            if (ncap > (1 << 26)) {
-                st = vc_error_set(err, VC_ERR_INPUT, name, lineno, "too many rows");
-                goto done;
-            }
-            double *nd = realloc(c->data, (size_t)ncap * (size_t)c->n_cols * sizeof *nd);
-            if (!nd) {
-                st = vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
-                goto done;
-            }
-            c->data = nd;
-            int *nlines = realloc(c->line, (size_t)ncap * sizeof *nlines);
-            if (!nlines) {
-                st = vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
-                goto done;
-            }
-            c->line = nlines;
-            rows_cap = ncap;
-        }
-        for (int i = 0; i < nf; i++) {
-            char *end = NULL;
-            errno = 0;
-            double v = strtod(fields[i], &end);
-            if (end == fields[i] || *end != '\0') {
-                st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
-                                  "column '%s': '%s' is not a number", c->names[i], fields[i]);
-                goto done;
-            }
-            if (!isfinite(v) || errno == ERANGE) {
-                if (!isfinite(v) || fabs(v) > 1.0) {
-                    st = vc_error_set(err, VC_ERR_INPUT, name, lineno,
-                                      "column '%s': '%s' is not a finite number", c->names[i],
-                                      fields[i]);
-                    goto done;
-                }
-            }
-            c->data[(size_t)c->n_rows * (size_t)c->n_cols + (size_t)i] = v;
-        }
-        c->line[c->n_rows] = lineno;
-        c->n_rows++;
+        vc_status st = c->names ? csv_row(c, fields, nf, &rows_cap, name, lineno, err)
+                                : csv_header(c, fields, nf, name, lineno, err);
+        if (st != VC_OK)
+            return st;
     }
-    if (!c->names) {
-        st = vc_error_set(err, VC_ERR_INPUT, name, 0, "empty file (no header line)");
-        goto done;
+    if (!c->names)
+        return vc_error_set(err, VC_ERR_INPUT, name, 0, "empty file (no header line)");
+    if (c->n_rows == 0)
+        return vc_error_set(err, VC_ERR_INPUT, name, c->header_line,
+                            "no data rows after the header");
+    return VC_OK;
+}
+
+vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_error *err)
+{
+    *out = NULL;
+    vc_status st = VC_OK;
+    vc_csv *c = calloc(1, sizeof *c);
+    char *buf = strdup(text);
+    if (!c || !buf) {
+        st = vc_error_set(err, VC_ERR_NOMEM, name, 0, "out of memory");
+    } else {
+        snprintf(c->path, sizeof c->path, "%s", name);
+        st = csv_lines(c, buf, name, err);
     }
-    if (c->n_rows == 0) {
-        st = vc_error_set(err, VC_ERR_INPUT, name, c->header_line, "no data rows after the header");
-        goto done;
-    }
-done:
     free(buf);
     if (st != VC_OK) {
         vc_csv_free(&c);
