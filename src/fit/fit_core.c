@@ -260,49 +260,45 @@ cleanup:
     return st;
 }
 
-vc_status fit_linear(const double *X, const double *y, int n, int p, int robust,
-                     const vc_fit_options *o, int *used, linfit *lf, vc_error *err)
+static int count_used(const int *used, int n)
 {
-    memset(lf, 0, sizeof *lf);
-    lf->p = p;
-    if (p < 1 || p > FIT_MAXP)
-        return vc_error_set(err, VC_ERR_INTERNAL, NULL, 0, "fit with %d parameters", p);
     int m = 0;
     for (int j = 0; j < n; j++)
         m += used[j] != 0;
-    if (m < p + 2)
+    return m;
+}
+
+/* Robust fits: dependent columns are refused first (the robust iteration would only
+ * fail on them), then the outliers are marked in used. */
+static vc_status lin_robust(const double *X, const double *y, int n, int p, int m,
+                            const vc_fit_options *o, int *used, vc_error *err)
+{
+    double *Xc = malloc(sizeof(double) * (size_t)m * (size_t)p);
+    if (!Xc)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the fit");
+    for (int j = 0, r = 0; j < n; j++)
+        if (used[j])
+            memcpy(Xc + (long)(r++) * p, X + (long)j * p, sizeof(double) * (size_t)p);
+    double cond = fit_cond(Xc, m, p);
+    free(Xc);
+    if (!(cond < 1e10))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "%d points for %d parameters (at least %d needed)", m, p, p + 2);
-    vc_status st;
-    if (robust) {
-        /* dependent columns first: the robust iteration would only fail on them */
-        double *Xc = malloc(sizeof(double) * (size_t)m * (size_t)p);
-        if (!Xc)
-            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the fit");
-        for (int j = 0, r = 0; j < n; j++)
-            if (used[j])
-                memcpy(Xc + (long)(r++) * p, X + (long)j * p, sizeof(double) * (size_t)p);
-        double cond = fit_cond(Xc, m, p);
-        free(Xc);
-        if (!(cond < 1e10))
-            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                                "the regressors are linearly dependent (condition number %.3g)",
-                                cond);
-        if ((st = robust_mark(X, y, n, p, o, used, err)) != VC_OK)
-            return st;
-    }
-    m = 0;
-    for (int j = 0; j < n; j++)
-        m += used[j] != 0;
-    if (m < p + 2)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "%d points left after removing outliers, %d needed", m, p + 2);
+                            "the regressors are linearly dependent (condition number %.3g)",
+                            cond);
+    return robust_mark(X, y, n, p, o, used, err);
+}
+
+/* Ordinary least squares on the m used rows (GSL's SVD-based multifit), with the
+ * coefficient covariance factor, R^2 and the residual scale. */
+static vc_status lin_solve(const double *X, const double *y, int n, int p, int m,
+                           const int *used, linfit *lf, vc_error *err)
+{
     gsl_matrix *A = gsl_matrix_alloc((size_t)m, (size_t)p);
     gsl_vector *b = gsl_vector_alloc((size_t)m), *c = gsl_vector_alloc((size_t)p);
     gsl_matrix *cov = gsl_matrix_alloc((size_t)p, (size_t)p);
     gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc((size_t)m, (size_t)p);
     double *Xu = malloc(sizeof(double) * (size_t)m * (size_t)p);
-    st = VC_OK;
+    vc_status st = VC_OK;
     if (!A || !b || !c || !cov || !w || !Xu) {
         st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the fit");
         goto cleanup;
@@ -359,6 +355,27 @@ cleanup:
     gsl_vector_free(b);
     gsl_matrix_free(A);
     return st;
+}
+
+vc_status fit_linear(const double *X, const double *y, int n, int p, int robust,
+                     const vc_fit_options *o, int *used, linfit *lf, vc_error *err)
+{
+    memset(lf, 0, sizeof *lf);
+    lf->p = p;
+    if (p < 1 || p > FIT_MAXP)
+        return vc_error_set(err, VC_ERR_INTERNAL, NULL, 0, "fit with %d parameters", p);
+    int m = count_used(used, n);
+    if (m < p + 2)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "%d points for %d parameters (at least %d needed)", m, p, p + 2);
+    vc_status st;
+    if (robust && (st = lin_robust(X, y, n, p, m, o, used, err)) != VC_OK)
+        return st;
+    m = count_used(used, n);
+    if (m < p + 2)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "%d points left after removing outliers, %d needed", m, p + 2);
+    return lin_solve(X, y, n, p, m, used, lf, err);
 }
 
 vc_fit_result *fit_result_new(vc_fit_kind k, int n, int with_fit2)

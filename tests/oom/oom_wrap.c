@@ -1,8 +1,9 @@
 /* oom_wrap.c - allocation-failure hook for the test build of vcoil (tests/oom/run.sh).
  *
  * Linked with -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup, so every
- * allocation the project's own objects make (and cJSON's, through its hooks) passes
- * through here; libraries' internal allocations (GSL, CGAL, libstdc++) do not.
+ * allocation the project's own objects make passes through here; libraries' internal
+ * allocations (GSL, CGAL, libstdc++) do not. VC_OOM_CJSON=1 adds cJSON's (through its
+ * hooks): the JSON trees the CLI builds.
  * VC_OOM_FAIL=k makes the k-th call return NULL (k >= 1; only that one, as Lua's
  * allocator tests do); every call is counted, and VC_OOM_COUNT=FILE receives the total
  * at exit, so a driver can try k = 1..total. Test code only: the library never reads
@@ -64,7 +65,10 @@ __attribute__((constructor)) static void oom_init(void)
 {
     const char *k = getenv("VC_OOM_FAIL");
     oom_fail_at = k ? strtoul(k, NULL, 10) : 0;
-    cJSON_Hooks hooks = {oom_cjson_malloc, free};
-    cJSON_InitHooks(&hooks);
+    const char *cj = getenv("VC_OOM_CJSON");
+    if (cj && strcmp(cj, "1") == 0) {
+        cJSON_Hooks hooks = {oom_cjson_malloc, free};
+        cJSON_InitHooks(&hooks);
+    }
     atexit(oom_report);
 }

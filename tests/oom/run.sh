@@ -4,7 +4,8 @@
 # k-th allocation fails. Every such run must exit 0 (the allocation was optional), 2
 # or 3 with a message on stderr, never on a signal; the ASan build also fails on a
 # leak or a memory error (distinct exit codes below). Prints `N passed, N failed`.
-# VC_OOM_ONLY=WORD restricts the sweep to the commands whose line contains WORD.
+# VC_OOM_ONLY=WORD restricts the sweep to the commands whose line contains WORD;
+# VC_OOM_CJSON=1 also fails cJSON's allocations (the CLI's JSON trees).
 BUILD=${1:-build}
 V="$BUILD/oom/vcoil"
 [ -x "$V" ] || { echo "tests/oom/run.sh: $V not built" >&2; exit 1; }
@@ -75,7 +76,13 @@ while IFS= read -r line; do
         grep -q "out of memory" "$tmp/err" && nomem=$((nomem + 1))
         if [ -n "$why" ]; then
             echo "FAIL oom: vcoil $line, allocation $k of $K failed: $why"
-            grep -v '^ *$' "$tmp/err" | head -12
+            if grep -q "Sanitizer" "$tmp/err"; then
+                # the first frames outside the hook and the sanitizer
+                grep -E '^ +#[0-9]+ ' "$tmp/err" | grep -v -E 'oom_wrap|sanitizer|interceptor' |
+                    head -4
+            else
+                grep -v '^ *$' "$tmp/err" | head -12
+            fi
             bad=$((bad + 1))
         fi
         k=$((k + 1))
