@@ -272,8 +272,12 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
             out->B_iron_max_xy_m[0] = xy[0];
             out->B_iron_max_xy_m[1] = xy[1];
         }
-        if (vc_fem_region_peak_B(f, r, in->corner_exclude_m, &b, xy, NULL) == VC_OK &&
-            b > out->B_iron_far_max_T) {
+        /* no element away from the corners: no far peak; out of memory is an error */
+        vc_error far_err;
+        vc_status fst = vc_fem_region_peak_B(f, r, in->corner_exclude_m, &b, xy, &far_err);
+        if (fst == VC_ERR_NOMEM)
+            return vc_error_set(err, fst, NULL, 0, "%s", far_err.msg);
+        if (fst == VC_OK && b > out->B_iron_far_max_T) {
             out->B_iron_far_max_T = b;
             out->B_iron_far_max_xy_m[0] = xy[0];
             out->B_iron_far_max_xy_m[1] = xy[1];

@@ -116,7 +116,8 @@ typedef struct {
     double *hist_f;           /* best feasible objective (J) after each evaluation; owned */
 } vc_solve_result;
 
-/* Run one solver from z0. The result owns hist_f: vc_solve_result_clear frees it. */
+/* Run one solver from z0. The result owns hist_f: vc_solve_result_clear frees it (a
+ * failed solve frees it itself and leaves it NULL). */
 vc_status vc_sizing_solve(vc_sizing *s, vc_solver_kind k, const vc_solve_opts *o,
                           const double *z0, vc_solve_result *r, vc_error *err);
 void vc_solve_result_clear(vc_solve_result *r);

@@ -89,13 +89,17 @@ vc_status vc_sizing_solve(vc_sizing *s, vc_solver_kind k, const vc_solve_opts *o
     vc_status st = k == VC_SOLVER_IPOPT ? vc_sz_solve_ipopt(&run, o, z0) : vc_sz_solve_nlopt(&run, o, z0);
     r->time_s = now_s() - t0;
     r->evaluations = vc_sizing_evaluations(s);
-    if (st != VC_OK)
+    if (st == VC_OK)
+        st = run.status;
+    if (st == VC_OK)
+        st = vc_sizing_kkt(s, r->z, r, err);
+    if (st != VC_OK) {
+        /* a failed solve owns nothing: callers clear only results they use */
+        free(r->hist_f);
+        r->hist_f = NULL;
+        r->n_hist = 0;
         return st;
-    if (run.status != VC_OK)
-        return run.status;
-    st = vc_sizing_kkt(s, r->z, r, err);
-    if (st != VC_OK)
-        return st;
+    }
     vc_sizing_eval(s, r->z, &r->f, NULL, NULL, NULL, err);
     s->evals--;
     /* A reported success must also be feasible. */

@@ -454,7 +454,8 @@ static void dyn_model_covariance(const vc_fit_data *d, const vc_fit_options *o, 
 /* Covariance: the sensor-noise model (exact for white noise on V, i, x, whose
  * differentiated part telescopes: a sample HAC estimate of it is dominated by
  * cancelling lags); the HAC sandwich when the model cannot be formed. */
-static void dyn_covariance(const vc_fit_data *d, const vc_fit_options *o, dyn_work *w)
+static vc_status dyn_covariance(const vc_fit_data *d, const vc_fit_options *o, dyn_work *w,
+                                vc_error *err)
 {
     int n = w->n, m = w->m;
     const double *X = w->X, *y = w->y, *beta = w->beta;
@@ -462,10 +463,12 @@ static void dyn_covariance(const vc_fit_data *d, const vc_fit_options *o, dyn_wo
     for (int t = 0; t < m; t++)
         w->e[t] = y[t] - (beta[0] * X[3 * t] + beta[1] * X[3 * t + 1] + beta[2] * X[3 * t + 2]);
     double cee0 = model_cov(X, m, n, w->Ls, w->sw, w->dw, beta, sv, w->si, w->sx, Sm, w->G);
+    if (cee0 < 0.0) /* its workspace: not a reason to fall back to HAC silently */
+        return vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
     w->ratio = cee0 > 0.0 ? w->ssr / m / cee0 : HUGE_VAL;
     if (cee0 > 0.0) {
         dyn_model_covariance(d, o, w, Sm);
-        return;
+        return VC_OK;
     }
     for (int t = 0; t < m; t++)
         for (int a = 0; a < 3; a++)
@@ -473,6 +476,7 @@ static void dyn_covariance(const vc_fit_data *d, const vc_fit_options *o, dyn_wo
     if (!hac_cov(w->G, m, 3, w->Ainv, w->W + 2, 0, w->cov) &&
         !hac_cov(w->G, m, 3, w->Ainv, 2 * w->W + 4, 1, w->cov))
         memcpy(w->cov, w->lf.cov, sizeof w->cov);
+    return VC_OK;
 }
 
 /* Parameters, the conditioning warning and the plotted series. */
@@ -546,9 +550,9 @@ vc_status fit_dynamic(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resu
         goto cleanup;
     }
     if ((st = dyn_regressors(d, o, &w, err)) != VC_OK ||
-        (st = dyn_corrected_ls(d, &w, err)) != VC_OK)
+        (st = dyn_corrected_ls(d, &w, err)) != VC_OK ||
+        (st = dyn_covariance(d, o, &w, err)) != VC_OK)
         goto cleanup;
-    dyn_covariance(d, o, &w);
     dyn_fill_result(d, o, &w, r);
     *out = r;
     r = NULL;

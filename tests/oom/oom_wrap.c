@@ -7,7 +7,8 @@
  * VC_OOM_FAIL=k makes the k-th call return NULL (k >= 1; only that one, as Lua's
  * allocator tests do); every call is counted, and VC_OOM_COUNT=FILE receives the total
  * at exit, so a driver can try k = 1..total. Test code only: the library never reads
- * the environment. */
+ * the environment. VC_OOM_TRACE=1 prints the failing call's stack to stderr. */
+#include <execinfo.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,12 +26,20 @@ char *__wrap_strdup(const char *s);
 
 /* Process-wide by necessity: malloc has no context argument. Test build only. */
 static unsigned long oom_calls, oom_fail_at;
+static int oom_trace;
 
 /* 1 when this call is the one to fail. */
 static int oom_tick(void)
 {
     oom_calls++;
-    return oom_fail_at != 0 && oom_calls == oom_fail_at;
+    if (oom_fail_at == 0 || oom_calls != oom_fail_at)
+        return 0;
+    if (oom_trace) {
+        void *frames[16];
+        int n = backtrace(frames, 16);
+        backtrace_symbols_fd(frames, n, 2);
+    }
+    return 1;
 }
 
 void *__wrap_malloc(size_t n) { return oom_tick() ? NULL : __real_malloc(n); }
@@ -65,6 +74,8 @@ __attribute__((constructor)) static void oom_init(void)
 {
     const char *k = getenv("VC_OOM_FAIL");
     oom_fail_at = k ? strtoul(k, NULL, 10) : 0;
+    const char *tr = getenv("VC_OOM_TRACE");
+    oom_trace = tr && strcmp(tr, "1") == 0;
     const char *cj = getenv("VC_OOM_CJSON");
     if (cj && strcmp(cj, "1") == 0) {
         cJSON_Hooks hooks = {oom_cjson_malloc, free};

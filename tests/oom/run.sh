@@ -1,9 +1,10 @@
 #!/bin/sh
 # Allocation-failure sweep (`make oom`, `make oom-asan`): for each command, a counting
 # run gives K, its number of allocations (tests/oom/oom_wrap.c); then for k = 1..K the
-# k-th allocation fails. Every such run must exit 0 (the allocation was optional), 2
-# or 3 with a message on stderr, never on a signal; the ASan build also fails on a
-# leak or a memory error (distinct exit codes below). Prints `N passed, N failed`.
+# k-th allocation fails. Every such run must exit 0 with the reference output (the
+# allocation was optional), or 2 or 3 with a message on stderr, never on a signal;
+# the ASan build also fails on a leak or a memory error (distinct exit codes below).
+# Prints `N passed, N failed`.
 # VC_OOM_ONLY=WORD restricts the sweep to the commands whose line contains WORD;
 # VC_OOM_CJSON=1 also fails cJSON's allocations (the CLI's JSON trees).
 BUILD=${1:-build}
@@ -30,6 +31,13 @@ fit kfx data/bench/kfx.csv --json
 fit hall data/bench/hall_slow.csv --json
 profile check data/profiles/soft.csv --json
 profile gen soft -o @/soft.csv"
+# outputs equal but for timings (wall-clock fields and lines)
+same_output() {
+    pat='"[a-z_]*(time|mesh|solve)_s"|update_time|sample_time|loop time|worst of each'
+    grep -v -E "$pat" "$1" >"$tmp/a"
+    grep -v -E "$pat" "$2" >"$tmp/b"
+    cmp -s "$tmp/a" "$tmp/b"
+}
 pass=0
 fail=0
 nomem=0
@@ -59,12 +67,11 @@ while IFS= read -r line; do
         case $rc in
         0)
             optional=$((optional + 1))
-            # an allocation whose failure changes nothing visible: the output is the
-            # reference; a changed one is counted (the CLI's JSON builders ignore
-            # cJSON's NULL returns), and fails the sweep under VC_OOM_STRICT=1
-            if ! cmp -s "$tmp/ref" "$tmp/out"; then
+            # optional only if nothing visible changes: an output that differs from
+            # the reference (timings aside) is a silently wrong result
+            if ! same_output "$tmp/ref" "$tmp/out"; then
                 changed=$((changed + 1))
-                [ -n "$VC_OOM_STRICT" ] && why="exit 0 with a different output"
+                why="exit 0 with a different output"
             fi ;;
         2 | 3) [ -s "$tmp/err" ] || why="no message" ;;
         97) why="undefined behaviour" ;;
@@ -87,8 +94,10 @@ while IFS= read -r line; do
         fi
         k=$((k + 1))
     done
-    echo "ok   oom: $line: $K allocations, $((K - optional)) refused with a message, $optional optional ($changed of them with a changed output), $bad bad" |
-        sed 's/, 0 bad$//'
+    tag="ok  "
+    [ "$bad" -gt 0 ] && tag=FAIL
+    echo "$tag oom: $line: $K allocations, $((K - optional)) refused with a message, $optional optional ($changed with a changed output), $bad bad" |
+        sed 's/, 0 bad$//; s/ (0 with a changed output)//'
     pass=$((pass + K - bad))
     fail=$((fail + bad))
 done
