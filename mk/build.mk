@@ -84,7 +84,7 @@ $(BUILD)/bench/%: tests/bench/%.c $(LIB)
 	@echo "  BENCH   $@"
 	@$(CC) $(CPPFLAGS) $(CFLAGS) $(LDFLAGS) -o $@ $< $(LIB) $(LDLIBS)
 
-test: $(VCOIL) $(TEST_BIN)
+test: $(VCOIL) $(BUILD)/oom/vcoil $(TEST_BIN)
 	@sh tests/run.sh $(BUILD)
 
 valgrind: $(VCOIL) $(TEST_BIN)
@@ -125,8 +125,8 @@ readme: $(VCOIL)
 	@mv $(BUILD)/README.md.new README.md
 	@echo "README.md design reference regenerated"
 
-# Allocation-failure test build (tests/oom/run.sh): the same objects, every malloc,
-# calloc, realloc and strdup routed through tests/oom/oom_wrap.c.
+# Allocation-failure test build (tests/oom/run.sh, run by tests/test_oom.c): the same
+# objects, every malloc, calloc, realloc and strdup routed through tests/oom/oom_wrap.c.
 OOM_WRAP = -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup
 $(BUILD)/oom/vcoil: $(CLI_OBJ) $(LIB) $(BUILD)/obj/tests/oom/oom_wrap.o
 	@mkdir -p $(dir $@)

@@ -295,8 +295,10 @@ static vc_status solve_problem(vc_sizing *s, const vc_design *d, int which, opti
     }
     if (which == 0 || which == 2) {
         vc_status st = run_solver(s, d, VC_SOLVER_NLOPT, &opt[1], err);
-        if (st != VC_OK)
+        if (st != VC_OK) {
+            vc_solve_result_clear(&opt[0].r); /* a failed problem owns nothing */
             return st;
+        }
     }
     return VC_OK;
 }
