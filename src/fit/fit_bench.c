@@ -108,7 +108,8 @@ vc_status fit_kf_r(vc_fit_kind k, const vc_fit_data *d, const vc_fit_options *o,
         r->y[j] = y[j];
         r->yfit[j] = lf.coef[0] * X[2 * j] + lf.coef[1];
     }
-    fit_finish(r, d, &lf, used, err);
+    if ((st = fit_finish(r, d, &lf, used, err)) != VC_OK)
+        goto cleanup;
     *out = r;
     r = NULL;
 cleanup:
