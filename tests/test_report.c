@@ -3,7 +3,8 @@
  * console. Chromium is not a build dependency (too large for `make deps`): where it is
  * absent the test is skipped with a message; `apt-get install chromium` (Debian) gets it.
  * The page is loaded from file:// with every host name unresolvable, so nothing can come
- * from the network. A copy with one figure renamed proves the check sees a broken one. */
+ * from the network. A copy with one figure renamed proves the check sees a broken one.
+ * Skipped under valgrind (VC_TEST_LIGHT): the work is in the child processes. */
 #define _DEFAULT_SOURCE /* mkdtemp */
 #include <stdarg.h>
 #include <stddef.h>
@@ -116,6 +117,10 @@ static char *render(const char *chromium, const char *dir, const char *page, int
 static void test_report_in_chromium(void **state)
 {
     (void)state;
+    if (getenv("VC_TEST_LIGHT")) {
+        print_message("report rendering skipped under valgrind (make test runs it)\n");
+        return;
+    }
     char *path = NULL;
     if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
         print_message("chromium not found: report rendering skipped (Debian: apt-get install "
