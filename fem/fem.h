@@ -17,6 +17,9 @@
 #ifndef VC_FEM_H
 #define VC_FEM_H
 
+#include <stddef.h>
+
+#include "core/design.h"
 #include "core/error.h"
 #include "mesh/mesh.h"
 
@@ -244,6 +247,37 @@ typedef struct {
 } vc_fem_actuator_in;
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
 
+/* What vc_fem_actuator_in_from_design takes besides the design. */
+typedef struct {
+    double position_m;  /* coil displacement along +y (half and full models) */
+    int symmetry;       /* a vc_symmetry, or -1 for the design's fem.symmetry */
+    int current_design; /* 1: the analytic model's design current (i_design at coil.j_design) */
+    double current_A;   /* otherwise: this current (0: magnets only) */
+} vc_fem_design_opts;
+void vc_fem_design_opts_default(vc_fem_design_opts *o);
+/* The solver's inputs for a design: geometry (vc_mesh_geom_from_design), mesher
+ * and Newton options from fem.*, magnets, turns N and design current from the
+ * analytic model (src/actuator), active length, open boundary when fem.outer is
+ * open. The iron's B-H file is data/materials/<iron.material>.csv, or
+ * iron.material itself when it holds a '/'; the path is written into the
+ * caller's iron_path buffer (size iron_size), which in->iron_path points to and
+ * which must outlive *in. VC_ERR_INPUT when the coil cannot be evaluated or the
+ * path does not fit. */
+vc_status vc_fem_actuator_in_from_design(const vc_design *d, const vc_fem_design_opts *o,
+                                         vc_fem_actuator_in *in, char *iron_path,
+                                         size_t iron_size, vc_error *err);
+
+/* ------------------------------------------------- end turns (fem_endturn.c)
+ * Closed forms in air (Grover, "Inductance Calculations", 1946; docs/fem.md). */
+/* Geometric mean distance of an h x t rectangle from itself: 0.2235 (h + t). */
+double vc_fem_rect_gmd(double h_m, double t_m);
+/* One rectangular loop a x b of a conductor with GMD gmd_m, by partial inductances. */
+double vc_fem_loop_L(double a_m, double b_m, double gmd_m);
+/* End-turn inductance of a flat rectangular coil of `turns` turns: active sides
+ * of length length_m, span_m between the bundle centres, bundles h_m x t_m:
+ * turns^2 (loop - length mu0/pi ln(span / GMD)), the loop minus its 2-D part. */
+double vc_fem_end_turn_L(double turns, double length_m, double span_m, double h_m, double t_m);
+
 typedef struct vc_fem_actuator vc_fem_actuator; /* mesh + engines, for plots, VTK, sweeps */
 
 typedef struct {
@@ -266,6 +300,22 @@ typedef struct {
     double L_energy_H;      /* the same from the coil field's energy, 2 W / I^2 (equal to
                                L_H up to rounding: a consistency check of the post-processing) */
     double flux_linkage_Wb; /* N-turn flux linkage at the given current (total field) */
+    /* Added with the end turns (docs/fem.md "Inductance"). JSON keys, when the CLI
+     * prints them: the field names (L_total_H, L_end_H, L_incremental_H,
+     * L_incremental_total_H, flux_linkage_magnet_Wb, flux_linkage_coil_Wb). */
+    double L_end_H;         /* end turns in air (vc_fem_end_turn_L: the two end windings
+                               across the window and their coupling to the active sides) */
+    double L_total_H;       /* L_H + L_end_H: the whole coil, secant (frozen permeability) */
+    double L_incremental_H; /* dpsi/di at the operating point, active length: the coil
+                               field solved with the exact Newton Jacobian (differential
+                               permeability, anisotropic in saturated iron) at the main
+                               field, instead of the frozen secant permeability */
+    double L_incremental_total_H; /* L_incremental_H + L_end_H */
+    double flux_linkage_magnet_Wb; /* the magnets' field's linkage with the coil: 0 by
+                               symmetry, not quite 0 on a mesh that is not mirror-symmetric
+                               in y (half, full); 0 exactly in the quarter model */
+    double flux_linkage_coil_Wb; /* flux_linkage_Wb - flux_linkage_magnet_Wb: the linkage
+                               the current makes (what L = psi / i means) */
     double mesh_s, solve_s; /* wall times; solve_s includes the coarse mesh and solve of
                                the nested start */
     int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */
@@ -308,6 +358,8 @@ vc_status vc_fem_actuator_resolve(vc_fem_actuator *act, const vc_fem_actuator_in
                                   vc_fem_actuator_out *out, vc_log_fn log, void *user,
                                   vc_error *err);
 const vc_mesh *vc_fem_actuator_mesh(const vc_fem_actuator *act);
+/* The layout the mesh was built from (region index, rectangle and role per key). */
+const vc_mesh_layout *vc_fem_actuator_layout(const vc_fem_actuator *act);
 /* The engine holding the magnets' (quarter) or coupled (half, full) field. */
 vc_fem *vc_fem_actuator_engine(vc_fem_actuator *act);
 void vc_fem_actuator_free(vc_fem_actuator **act);

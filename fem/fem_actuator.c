@@ -24,6 +24,7 @@
 
 struct vc_fem_actuator {
     vc_mesh_geom geom;
+    vc_mesh_layout layout; /* the pieces of geom: region index, rectangle, role per key */
     vc_mesh *mesh;
     vc_fem *fem;         /* the main field (magnets, or magnets + coil) */
     vc_fem_bh *own_bh;   /* read from iron_path */
@@ -105,14 +106,28 @@ static vc_status set_props(vc_fem_actuator *a, const vc_fem_actuator_in *in, con
     return VC_OK;
 }
 
-/* Gap centre of key k in a row, the expression of mesh/geometry.c (so the
- * middle key of an odd row sits at exactly x = 0). */
-static double key_x(const vc_mesh_geom *g, int k)
+/* One run's fixed inputs and the model's factors, shared by the steps below. */
+typedef struct {
+    vc_fem_actuator *a;
+    const vc_fem_actuator_in *in;
+    const vc_fem_bh *bh;
+    int quarter, mirror, coupled, nk;
+    double I, I_ref, l, N;
+    vc_fem_bc far;
+    vc_log_fn log;
+    void *user;
+} run_ctx;
+
+/* N-turn flux linkage of the engine's current solution with the coil,
+ * N/S l sum sign int A over the bundles, full device. */
+static double coil_linkage(const run_ctx *c)
 {
-    const int nk = g->n_keys > 1 ? g->n_keys : 1;
-    double face = 0.5 * g->coil_thickness + g->coil_clearance;
-    double pitch = 2.0 * face + g->magnet_thickness;
-    return ((double)k - 0.5 * (double)(nk - 1)) * pitch;
+    const vc_fem_actuator *a = c->a;
+    double psi = 0.0;
+    for (int r = 0; r < a->mesh->n_regions; r++)
+        if (a->in_coil[r])
+            psi += c->mirror * c->l * a->J_unit[r] * vc_fem_region_integral_A(a->fem, r);
+    return psi;
 }
 
 /* Per-key figures of a row on the main field. The row is mirror-symmetric
@@ -124,12 +139,13 @@ static double key_x(const vc_mesh_geom *g, int k)
  * a key cut by x = 0 or without its lower bundle (Bx odd and J odd in y, the
  * product even), 4 for both. Also sets the single-key gap fields to the middle
  * key's (key nk / 2). */
-static vc_status row_keys(vc_fem_actuator *a, const vc_fem_actuator_in *in, double yc,
+static vc_status row_keys(vc_fem_actuator *a, const vc_fem_actuator_in *in,
                           vc_fem_actuator_out *out, vc_error *err)
 {
     const vc_mesh *m = a->mesh;
     const vc_mesh_geom *g = &a->geom;
-    const int nk = g->n_keys;
+    const vc_mesh_layout *lay = &a->layout;
+    const int nk = lay->n_keys;
     double S_full = 2.0 * g->coil_thickness * g->coil_height;
     double *J = calloc((size_t)m->n_regions, sizeof *J);
     int *in_k = calloc((size_t)m->n_regions, sizeof *in_k);
@@ -139,21 +155,18 @@ static vc_status row_keys(vc_fem_actuator *a, const vc_fem_actuator_in *in, doub
         goto done;
     }
     for (int k = 0; k < nk && st == VC_OK; k++) {
-        int km = key_x(g, k) < 0.0 && g->symmetry != VC_SYM_FULL ? nk - 1 - k : k;
-        char name[32];
-        snprintf(name, sizeof name, "coil_upper_%d", km);
-        int ru = vc_mesh_region_find(m, name);
-        snprintf(name, sizeof name, "coil_lower_%d", km);
-        int rl = vc_mesh_region_find(m, name);
+        int km = lay->key_x_m[k] < 0.0 && g->symmetry != VC_SYM_FULL ? nk - 1 - k : k;
+        int ru = vc_mesh_layout_region(lay, VC_ROLE_COIL_UPPER, km);
+        int rl = vc_mesh_layout_region(lay, VC_ROLE_COIL_LOWER, km);
         if (ru < 0) {
-            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: the mesh has no coil_upper_%d "
-                              "region", km);
+            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: the mesh has no upper bundle of "
+                              "key %d", km);
             break;
         }
         double Bm[2], Au = 0.0, Al = 0.0, Bc[2], F[2];
         vc_fem_region_mean_B(a->fem, ru, Bm, &Au);
-        double x = key_x(g, km);
-        if ((st = vc_fem_B_at(a->fem, x != 0.0 ? x : 1e-9, yc, Bc, err)) != VC_OK)
+        double x = lay->key_x_m[km];
+        if ((st = vc_fem_B_at(a->fem, x != 0.0 ? x : 1e-9, lay->bundle_y_m, Bc, err)) != VC_OK)
             break;
         memset(in_k, 0, (size_t)m->n_regions * sizeof *in_k);
         memset(J, 0, (size_t)m->n_regions * sizeof *J);
@@ -166,7 +179,7 @@ static vc_status row_keys(vc_fem_actuator *a, const vc_fem_actuator_in *in, doub
             J[rl] = a->J_unit[rl];
         }
         vc_fem_force_lorentz(a->fem, in_k, J, F);
-        out->key[k].x_center_m = key_x(g, k);
+        out->key[k].x_center_m = lay->key_x_m[k];
         out->key[k].B_gap_mean_T = Bm[0];
         out->key[k].B_gap_center_T = Bc[0];
         double fac = nearbyint(S_full / (Au + Al)); /* 1, 2 or 4: the area is exact */
@@ -194,76 +207,110 @@ static vc_status check_in(const vc_fem_actuator_in *in, vc_error *err)
     return VC_OK;
 }
 
-static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
-                     vc_log_fn log, void *user, vc_error *err)
+/* 0. inputs checked, the iron curve read once, the model's factors. */
+static vc_status setup(run_ctx *c, vc_fem_actuator *a, const vc_fem_actuator_in *in,
+                       vc_fem_actuator_out *out, vc_error *err)
 {
     vc_status st = check_in(in, err);
     if (st != VC_OK)
         return st;
-    const vc_mesh *m = a->mesh;
-    const vc_mesh_geom *g = &a->geom;
-    double t0 = now_s();
-    const vc_fem_bh *bh = in->iron;
-    if (!bh) {
+    memset(c, 0, sizeof *c);
+    c->a = a;
+    c->in = in;
+    c->bh = in->iron;
+    if (!c->bh) {
         if (!a->own_bh) {
             if (!in->iron_path)
                 return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: no iron B-H curve given");
             if ((st = vc_fem_bh_read(in->iron_path, &a->own_bh, err)) != VC_OK)
                 return st;
         }
-        bh = a->own_bh;
+        c->bh = a->own_bh;
     }
-    int quarter = g->symmetry == VC_SYM_QUARTER;
-    int mirror = quarter ? 4 : g->symmetry == VC_SYM_HALF ? 2 : 1;
-    double I = in->current_A, l = in->length_m, N = in->turns;
-    int coupled = !quarter && I != 0.0;
-    double I_ref = I != 0.0 ? I : 1.0;
-    out->mirror = mirror;
-    out->nodes = m->n_nodes;
-    out->triangles = m->n_tri;
-    vc_fem *f = a->fem;
-    vc_fem_bc far = in->open_boundary ? VC_FEM_BC_OPEN : VC_FEM_BC_DIRICHLET;
-    const int nk = g->n_keys > 1 ? g->n_keys : 1;
-    int upper = nk > 1 ? -1 : vc_mesh_region_find(m, "coil_upper");
-    if (nk == 1 && upper < 0)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: the mesh has no coil_upper region");
+    const vc_mesh_geom *g = &a->geom;
+    c->quarter = g->symmetry == VC_SYM_QUARTER;
+    c->mirror = c->quarter ? 4 : g->symmetry == VC_SYM_HALF ? 2 : 1;
+    c->I = in->current_A;
+    c->l = in->length_m;
+    c->N = in->turns;
+    c->coupled = !c->quarter && c->I != 0.0;
+    c->I_ref = c->I != 0.0 ? c->I : 1.0;
+    c->far = in->open_boundary ? VC_FEM_BC_OPEN : VC_FEM_BC_DIRICHLET;
+    c->nk = a->layout.n_keys;
+    out->mirror = c->mirror;
+    out->nodes = a->mesh->n_nodes;
+    out->triangles = a->mesh->n_tri;
+    out->n_keys = c->nk;
+    return VC_OK;
+}
 
-    /* 1. the main field */
+/* 1. the main field: magnets (quarter, or no current), or magnets and coil. */
+static vc_status main_field(const run_ctx *c, vc_fem_actuator_out *out, vc_error *err)
+{
+    vc_fem *f = c->a->fem;
+    vc_status st;
     vc_fem_set_frozen(f, 0, NULL);
-    if ((st = set_props(a, in, bh, 1, coupled ? I : 0.0, err)) != VC_OK ||
+    if ((st = set_props(c->a, c->in, c->bh, 1, c->coupled ? c->I : 0.0, err)) != VC_OK ||
         (st = vc_fem_set_bc(f, VC_BND_SYM_X, VC_FEM_BC_NEUMANN, err)) != VC_OK ||
         (st = vc_fem_set_bc(f, VC_BND_SYM_Y, VC_FEM_BC_NEUMANN, err)) != VC_OK ||
-        (st = vc_fem_set_bc(f, VC_BND_FAR, far, err)) != VC_OK)
+        (st = vc_fem_set_bc(f, VC_BND_FAR, c->far, err)) != VC_OK)
         return st;
-    say(log, user, coupled ? "fem: magnets and coil (nonlinear)" : "fem: magnets (nonlinear)");
+    say(c->log, c->user,
+        c->coupled ? "fem: magnets and coil (nonlinear)" : "fem: magnets (nonlinear)");
     vc_fem_solve_info info;
-    st = vc_fem_solve(f, &in->solve, &info, log, user, err);
+    st = vc_fem_solve(f, &c->in->solve, &info, c->log, c->user, err);
     out->newton_iterations = info.newton_iterations;
     out->residual = info.residual;
-    if (st != VC_OK) {
-        vc_error_prefix(err, "fem, %s field: ", coupled ? "coupled" : "magnets'");
-        return st;
-    }
-    /* 2. gap and iron figures */
-    double yc = 0.5 * g->coil_window + 0.5 * g->coil_height + g->position, Bc[2];
-    out->n_keys = nk;
-    if (nk == 1) {
-        double Bm[2];
-        vc_fem_region_mean_B(f, upper, Bm, NULL);
-        out->B_gap_mean_T = Bm[0];
-        if ((st = vc_fem_B_at(f, 1e-9, yc, Bc, err)) != VC_OK)
-            return st;
-        out->B_gap_center_T = Bc[0];
-    } else if ((st = row_keys(a, in, yc, out, err)) != VC_OK) {
-        return st;
-    }
+    if (st != VC_OK)
+        vc_error_prefix(err, "fem, %s field: ", c->coupled ? "coupled" : "magnets'");
+    return st;
+}
+
+/* 2a. the gap field: the bundle's mean Bx and Bx at its centre (per key in a row). */
+static vc_status gap_figures(const run_ctx *c, vc_fem_actuator_out *out, vc_error *err)
+{
+    const vc_mesh_layout *lay = &c->a->layout;
+    if (c->nk > 1)
+        return row_keys(c->a, c->in, out, err);
+    int upper = vc_mesh_layout_region(lay, VC_ROLE_COIL_UPPER, 0);
+    if (upper < 0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: the mesh has no upper bundle");
+    double Bm[2], Bc[2];
+    vc_fem_region_mean_B(c->a->fem, upper, Bm, NULL);
+    out->B_gap_mean_T = Bm[0];
+    vc_status st = vc_fem_B_at(c->a->fem, 1e-9, lay->bundle_y_m, Bc, err);
+    out->B_gap_center_T = Bc[0];
+    return st;
+}
+
+/* Mean |B| across the right wall at y = 0: the flux it carries over its thickness. */
+static vc_status wall_mid(const run_ctx *c, const vc_layout_piece *wall, vc_fem_actuator_out *out,
+                          vc_error *err)
+{
+    enum { NS = 201 };
+    double *B = malloc(2 * NS * sizeof *B);
+    if (!B)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    double xi0 = wall->rect_m[0], xi1 = wall->rect_m[2], s = 0.0;
+    vc_status st = vc_fem_B_line(c->a->fem, xi0 + 1e-9, 1e-9, xi1 - 1e-9, 1e-9, NS, NULL, B, err);
+    for (int k = 0; k < NS && st == VC_OK; k++)
+        s += (k == 0 || k == NS - 1 ? 0.5 : 1.0) * hypot(B[2 * k], B[2 * k + 1]);
+    free(B);
+    if (st == VC_OK)
+        out->B_wall_mid_T = s / (NS - 1);
+    return st;
+}
+
+/* 2b. the iron's peaks (all elements, and away from corners) and its wall section. */
+static vc_status iron_figures(const run_ctx *c, vc_fem_actuator_out *out, vc_error *err)
+{
+    const vc_mesh *m = c->a->mesh;
+    vc_fem *f = c->a->fem;
+    vc_status st;
     out->B_iron_max_T = out->B_iron_far_max_T = 0.0;
-    int iron_right = -1;
     for (int r = 0; r < m->n_regions; r++) {
         if (m->region[r].kind != VC_REGION_IRON)
             continue;
-        if (!strcmp(m->region[r].name, "iron_right"))
-            iron_right = r;
         double b, xy[2];
         if ((st = vc_fem_region_peak_B(f, r, 0.0, &b, xy, err)) != VC_OK)
             return st;
@@ -272,7 +319,8 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
             out->B_iron_max_xy_m[0] = xy[0];
             out->B_iron_max_xy_m[1] = xy[1];
         }
-        if (vc_fem_region_peak_B(f, r, in->corner_exclude_m, &b, xy, NULL) == VC_OK &&
+        /* no element far enough from the corners: no figure, not an error */
+        if (vc_fem_region_peak_B(f, r, c->in->corner_exclude_m, &b, xy, NULL) == VC_OK &&
             b > out->B_iron_far_max_T) {
             out->B_iron_far_max_T = b;
             out->B_iron_far_max_xy_m[0] = xy[0];
@@ -280,105 +328,201 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
         }
     }
     out->B_wall_mid_T = NAN;
-    if (iron_right >= 0) {
-        /* mean |B| across the wall at y = 0: the flux it carries over its thickness */
-        enum { NS = 201 };
-        double *B = malloc(2 * NS * sizeof *B);
-        if (!B)
-            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-        double xi0 = 0.5 * g->coil_thickness + g->coil_clearance + g->magnet_thickness;
-        if (nk > 1) /* the right wall backs the last magnet column (mesh/geometry.c) */
-            xi0 = key_x(g, nk - 1) + (0.5 * g->coil_thickness + g->coil_clearance) +
-                  g->magnet_thickness;
-        double xi1 = xi0 + g->iron_thickness, s = 0.0;
-        st = vc_fem_B_line(f, xi0 + 1e-9, 1e-9, xi1 - 1e-9, 1e-9, NS, NULL, B, err);
-        for (int k = 0; k < NS && st == VC_OK; k++)
-            s += (k == 0 || k == NS - 1 ? 0.5 : 1.0) * hypot(B[2 * k], B[2 * k + 1]);
-        free(B);
+    const vc_layout_piece *wall = vc_mesh_layout_find(&c->a->layout, VC_ROLE_IRON_RIGHT, -1);
+    return wall && wall->region >= 0 ? wall_mid(c, wall, out, err) : VC_OK;
+}
+
+/* 3. forces on the main field (Lorentz; Maxwell stress when coupled) and its linkage. */
+static vc_status main_forces(const run_ctx *c, vc_fem_actuator_out *out, double *psi_main,
+                             vc_error *err)
+{
+    vc_fem_actuator *a = c->a;
+    double F[2], Fs[2], shell = 0.5 * a->geom.coil_clearance;
+    if (c->coupled) {
+        vc_fem_force_lorentz(a->fem, a->in_coil, NULL, F);
+        vc_status st = vc_fem_force_stress(a->fem, a->in_coil, shell, NULL, Fs, err);
         if (st != VC_OK)
             return st;
-        out->B_wall_mid_T = s / (NS - 1);
-    }
-    /* 3. forces on the main field */
-    double F[2], Fs[2];
-    double shell = 0.5 * g->coil_clearance;
-    if (coupled) {
-        vc_fem_force_lorentz(f, a->in_coil, NULL, F);
-        if ((st = vc_fem_force_stress(f, a->in_coil, shell, NULL, Fs, err)) != VC_OK)
-            return st;
-        out->Kf_lorentz_N_per_A = mirror * l * F[1] / I;
-        out->Kf_stress_N_per_A = mirror * l * Fs[1] / I;
+        out->Kf_lorentz_N_per_A = c->mirror * c->l * F[1] / c->I;
+        out->Kf_stress_N_per_A = c->mirror * c->l * Fs[1] / c->I;
     } else {
-        vc_fem_force_lorentz(f, a->in_coil, a->J_unit, F);
-        out->Kf_lorentz_N_per_A = mirror * l * F[1];
+        vc_fem_force_lorentz(a->fem, a->in_coil, a->J_unit, F);
+        out->Kf_lorentz_N_per_A = c->mirror * c->l * F[1];
     }
-    /* flux linkage of the main field: N/S l sum sign int A (odd part vanishes in
-     * the quarter model by symmetry: the magnets' A is even in y) */
-    double psi_main = 0.0;
-    if (!quarter)
-        for (int r = 0; r < m->n_regions; r++)
-            if (a->in_coil[r])
-                psi_main += mirror * l * a->J_unit[r] * vc_fem_region_integral_A(f, r);
-    /* 4. the coil's own field with frozen permeability, at I_ref */
-    const double *Am = vc_fem_potential(f);
-    double *A_main = malloc((size_t)m->n_nodes * sizeof *A_main);
-    if (!A_main)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    memcpy(A_main, Am, (size_t)m->n_nodes * sizeof *A_main);
-    if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK || (st = set_props(a, in, bh, 0, I_ref, err)) != VC_OK ||
-        (quarter && (st = vc_fem_set_bc(f, VC_BND_SYM_Y, VC_FEM_BC_DIRICHLET, err)) != VC_OK))
-        goto restore;
-    say(log, user, "fem: coil field (frozen permeability)");
-    vc_fem_solve_info ci;
-    vc_fem_solve_opts co = in->solve;
-    co.warm_start = 0;
-    if ((st = vc_fem_solve(f, &co, &ci, log, user, err)) != VC_OK) {
-        vc_error_prefix(err, "fem, coil field: ");
-        goto restore;
-    }
-    memcpy(a->A_coil, vc_fem_potential(f), (size_t)m->n_nodes * sizeof *a->A_coil);
-    double psi_c = 0.0;
-    for (int r = 0; r < m->n_regions; r++)
-        if (a->in_coil[r])
-            psi_c += mirror * l * a->J_unit[r] * vc_fem_region_integral_A(f, r);
-    out->L_H = psi_c / I_ref;
-    out->L_energy_H = 2.0 * mirror * l * vc_fem_energy(f) / (I_ref * I_ref);
-restore:
-    /* back to the main field for post-processing and plots */
+    /* the odd part vanishes in the quarter model by symmetry: the magnets' A is even in y */
+    *psi_main = c->quarter ? 0.0 : coil_linkage(c);
+    return VC_OK;
+}
+
+/* Back to the main field for post-processing and plots; the first failure wins. */
+static vc_status restore_main(const run_ctx *c, const double *A_main, vc_status st, vc_error *err)
+{
+    vc_fem *f = c->a->fem;
+    vc_error e2;
     vc_fem_set_frozen(f, 0, NULL);
-    {
-        vc_error e2;
-        vc_status s2 = set_props(a, in, bh, 1, coupled ? I : 0.0, &e2);
-        if (s2 == VC_OK)
-            s2 = vc_fem_set_bc(f, VC_BND_SYM_Y, VC_FEM_BC_NEUMANN, &e2);
-        if (s2 == VC_OK)
-            s2 = vc_fem_set_potential(f, A_main, &e2);
-        if (st == VC_OK && s2 != VC_OK) {
-            st = s2;
-            if (err)
-                *err = e2;
-        }
+    vc_status s2 = set_props(c->a, c->in, c->bh, 1, c->coupled ? c->I : 0.0, &e2);
+    if (s2 == VC_OK)
+        s2 = vc_fem_set_bc(f, VC_BND_SYM_Y, VC_FEM_BC_NEUMANN, &e2);
+    if (s2 == VC_OK)
+        s2 = vc_fem_set_potential(f, A_main, &e2);
+    if (st == VC_OK && s2 != VC_OK) {
+        st = s2;
+        if (err)
+            *err = e2;
     }
-    free(A_main);
+    return st;
+}
+
+/* The coil alone at current I (magnets off), A = 0 on y = 0 in the quarter model
+ * (the coil's field is odd in y). */
+static vc_status coil_alone(const run_ctx *c, double I, vc_error *err)
+{
+    vc_status st = set_props(c->a, c->in, c->bh, 0, I, err);
+    if (st == VC_OK && c->quarter)
+        st = vc_fem_set_bc(c->a->fem, VC_BND_SYM_Y, VC_FEM_BC_DIRICHLET, err);
+    return st;
+}
+
+/* 4. the coil's own field with the permeability frozen at the main field, at I_ref:
+ * the secant inductance from its linkage and from its energy. */
+static vc_status coil_field(const run_ctx *c, vc_fem_actuator_out *out, vc_error *err)
+{
+    vc_fem *f = c->a->fem;
+    vc_status st;
+    if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK || (st = coil_alone(c, c->I_ref, err)) != VC_OK)
+        return st;
+    say(c->log, c->user, "fem: coil field (frozen permeability)");
+    vc_fem_solve_info ci;
+    vc_fem_solve_opts co = c->in->solve;
+    co.warm_start = 0;
+    if ((st = vc_fem_solve(f, &co, &ci, c->log, c->user, err)) != VC_OK) {
+        vc_error_prefix(err, "fem, coil field: ");
+        return st;
+    }
+    memcpy(c->a->A_coil, vc_fem_potential(f), (size_t)c->a->mesh->n_nodes * sizeof *c->a->A_coil);
+    out->L_H = coil_linkage(c) / c->I_ref;
+    out->L_energy_H = 2.0 * c->mirror * c->l * vc_fem_energy(f) / (c->I_ref * c->I_ref);
+    return VC_OK;
+}
+
+/* 5. the incremental inductance dpsi/di: one linear solve of the exact Newton
+ * Jacobian at the main field (differential permeability, with the anisotropic
+ * dnu/dB^2 term; FEMM's "incremental permeability" problem) for a unit coil
+ * current. The Jacobian does not depend on the sources, so it is assembled with
+ * the coil's sources only; the main field, if converged, is a zero of the full
+ * residual, and the step is the field's response to 1 A more. */
+static vc_status incremental(const run_ctx *c, const double *A_main, vc_fem_actuator_out *out,
+                             vc_error *err)
+{
+    vc_fem *f = c->a->fem;
+    int n = c->a->mesh->n_nodes;
+    vc_status st = coil_alone(c, 1.0, err);
+    double *r = st == VC_OK ? malloc((size_t)n * sizeof *r) : NULL;
+    if (st == VC_OK && !r)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if (st == VC_OK)
+        st = vc_fem_eval(f, A_main, r, 1, err);
+    if (st == VC_OK && (st = vc_fem_sparse_factorize(f->sp, err)) == VC_OK)
+        f->have_factor = 1; /* an SPD matrix of this pattern: a valid preconditioner */
+    if (st == VC_OK)
+        st = vc_fem_sparse_solve(f->sp, f->f_src, r, err);
+    if (st == VC_OK)
+        st = vc_fem_set_potential(f, r, err);
+    if (st == VC_OK)
+        out->L_incremental_H = coil_linkage(c);
+    free(r);
+    if (st != VC_OK)
+        vc_error_prefix(err, "fem, incremental inductance: ");
+    return st;
+}
+
+/* 6. the magnets' own linkage with the coil (half and full models with current:
+ * a magnets-only solve from the main field; without current the main field is
+ * the magnets' own). */
+static vc_status magnet_linkage(const run_ctx *c, double psi_main, vc_fem_actuator_out *out,
+                                vc_error *err)
+{
+    if (c->quarter) {
+        out->flux_linkage_magnet_Wb = 0.0;
+        return VC_OK;
+    }
+    if (!c->coupled) {
+        out->flux_linkage_magnet_Wb = psi_main;
+        return VC_OK;
+    }
+    vc_status st = set_props(c->a, c->in, c->bh, 1, 0.0, err);
     if (st != VC_OK)
         return st;
-    if (!coupled) {
-        if ((st = vc_fem_force_stress(f, a->in_coil, shell, a->A_coil, Fs, err)) != VC_OK)
-            return st;
-        out->Kf_stress_N_per_A = mirror * l * Fs[1] / I_ref;
+    say(c->log, c->user, "fem: magnets alone (nonlinear, for their linkage with the coil)");
+    vc_fem_solve_opts o = c->in->solve;
+    o.warm_start = 1;
+    if ((st = vc_fem_solve(c->a->fem, &o, NULL, c->log, c->user, err)) != VC_OK) {
+        vc_error_prefix(err, "fem, magnets alone: ");
+        return st;
     }
-    out->force_N = I != 0.0 ? out->Kf_lorentz_N_per_A * I : 0.0;
-    out->force_stress_N = I != 0.0 ? out->Kf_stress_N_per_A * I : 0.0;
-    out->Kf_N_per_A = I != 0.0 ? out->Kf_lorentz_N_per_A : 2.0 * N * l * out->B_gap_mean_T;
-    if (nk == 1) {
+    out->flux_linkage_magnet_Wb = coil_linkage(c);
+    return VC_OK;
+}
+
+/* 7. the figures that combine the steps: Kf, forces at I, the whole coil's L. */
+static void finish(const run_ctx *c, double psi_main, vc_fem_actuator_out *out)
+{
+    const vc_mesh_geom *g = &c->a->geom;
+    out->force_N = c->I != 0.0 ? out->Kf_lorentz_N_per_A * c->I : 0.0;
+    out->force_stress_N = c->I != 0.0 ? out->Kf_stress_N_per_A * c->I : 0.0;
+    out->Kf_N_per_A = c->I != 0.0 ? out->Kf_lorentz_N_per_A : 2.0 * c->N * c->l * out->B_gap_mean_T;
+    if (c->nk == 1) {
         out->key[0].x_center_m = 0.0;
         out->key[0].B_gap_mean_T = out->B_gap_mean_T;
         out->key[0].B_gap_center_T = out->B_gap_center_T;
         out->key[0].Kf_N_per_A = out->Kf_lorentz_N_per_A;
     } else {
-        out->Kf_N_per_A = out->key[nk / 2].Kf_N_per_A;
+        out->Kf_N_per_A = out->key[c->nk / 2].Kf_N_per_A;
     }
-    out->flux_linkage_Wb = quarter ? out->L_H * I : psi_main;
+    out->flux_linkage_Wb = c->quarter ? out->L_H * c->I : psi_main;
+    out->flux_linkage_coil_Wb = out->flux_linkage_Wb - out->flux_linkage_magnet_Wb;
+    /* every key's coil has its own end turns; in series they add (their mutual
+     * coupling through the air at the ends is left out) */
+    out->L_end_H = c->nk * vc_fem_end_turn_L(c->N, c->l, g->coil_window + g->coil_height,
+                                             g->coil_height, g->coil_thickness);
+    out->L_total_H = out->L_H + out->L_end_H;
+    out->L_incremental_total_H = out->L_incremental_H + out->L_end_H;
+}
+
+static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
+                     vc_log_fn log, void *user, vc_error *err)
+{
+    run_ctx c;
+    double t0 = now_s(), psi_main = 0.0;
+    vc_status st = setup(&c, a, in, out, err);
+    if (st != VC_OK)
+        return st;
+    c.log = log;
+    c.user = user;
+    if ((st = main_field(&c, out, err)) != VC_OK || (st = gap_figures(&c, out, err)) != VC_OK ||
+        (st = iron_figures(&c, out, err)) != VC_OK ||
+        (st = main_forces(&c, out, &psi_main, err)) != VC_OK)
+        return st;
+    double *A_main = malloc((size_t)a->mesh->n_nodes * sizeof *A_main);
+    if (!A_main)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    memcpy(A_main, vc_fem_potential(a->fem), (size_t)a->mesh->n_nodes * sizeof *A_main);
+    st = restore_main(&c, A_main, coil_field(&c, out, err), err);
+    if (st == VC_OK && !c.coupled) {
+        /* the interaction of the coil's field with the magnets' */
+        double Fs[2];
+        st = vc_fem_force_stress(a->fem, a->in_coil, 0.5 * a->geom.coil_clearance, a->A_coil, Fs,
+                                 err);
+        out->Kf_stress_N_per_A = c.mirror * c.l * Fs[1] / c.I_ref;
+    }
+    if (st == VC_OK)
+        st = restore_main(&c, A_main, incremental(&c, A_main, out, err), err);
+    if (st == VC_OK)
+        st = restore_main(&c, A_main, magnet_linkage(&c, psi_main, out, err), err);
+    free(A_main);
+    if (st != VC_OK)
+        return st;
+    finish(&c, psi_main, out);
     out->solve_s = now_s() - t0;
     return VC_OK;
 }
@@ -417,6 +561,8 @@ vc_status vc_fem_actuator_solve(const vc_fem_actuator_in *in, vc_fem_actuator_ou
     if (st == VC_OK)
         st = vc_mesh_generate(p, &in->mesh, &a->mesh, err);
     vc_pslg_free(&p);
+    if (st == VC_OK && (st = vc_mesh_layout_build(&in->geom, &a->layout, err)) == VC_OK)
+        st = vc_mesh_layout_check(&a->layout, a->mesh, err);
     out->mesh_s = now_s() - t0;
     if (st == VC_OK)
         st = alloc_parts(a, err);
@@ -469,6 +615,11 @@ vc_status vc_fem_actuator_resolve(vc_fem_actuator *act, const vc_fem_actuator_in
 const vc_mesh *vc_fem_actuator_mesh(const vc_fem_actuator *act)
 {
     return act->mesh;
+}
+
+const vc_mesh_layout *vc_fem_actuator_layout(const vc_fem_actuator *act)
+{
+    return &act->layout;
 }
 
 vc_fem *vc_fem_actuator_engine(vc_fem_actuator *act)

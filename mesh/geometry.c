@@ -414,164 +414,293 @@ static vc_status check_inputs(const vc_mesh_geom *g, vc_error *err)
     return VC_OK;
 }
 
-vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
-{
-    *out = NULL;
-    vc_status st = check_inputs(g, err);
-    if (st != VC_OK)
-        return st;
+/* ---- the layout ------------------------------------------------------- */
 
-    const vc_symmetry sym = g->symmetry;
-    const int nk = g->n_keys > 1 ? g->n_keys : 1, multi = nk > 1;
-    const double t = g->coil_thickness, pos = g->position, D = g->magnet_thickness;
-    const double face = 0.5 * t + g->coil_clearance;  /* magnet face from the gap centre */
-    const double pitch = 2.0 * face + D;
-    /* gap centres; (k - (nk - 1) / 2) is a half-integer, so the row is exactly
-     * mirror-symmetric and the single gap sits at x = 0 */
-    double xc[VC_MESH_MAX_KEYS];
-    for (int k = 0; k < nk; k++)
-        xc[k] = ((double)k - 0.5 * (double)(nk - 1)) * pitch;
-    /* magnet column j spans [xm0[j], xm1[j]]: the outer ones backed by iron,
-     * the inner ones shared by the gaps on either side */
-    double xm0[VC_MESH_MAX_KEYS + 1], xm1[VC_MESH_MAX_KEYS + 1];
-    xm0[0] = (xc[0] - face) - D;
-    xm1[0] = xc[0] - face;
-    for (int j = 1; j < nk; j++) {
-        xm0[j] = xc[j - 1] + face;
-        xm1[j] = xc[j] - face;
+const char *vc_region_role_str(vc_region_role r)
+{
+    switch (r) {
+    case VC_ROLE_AIR: return "air";
+    case VC_ROLE_GAP: return "gap";
+    case VC_ROLE_COIL_UPPER: return "coil_upper";
+    case VC_ROLE_COIL_LOWER: return "coil_lower";
+    case VC_ROLE_MAGNET_UPPER: return "magnet_upper";
+    case VC_ROLE_MAGNET_LOWER: return "magnet_lower";
+    case VC_ROLE_IRON_RIGHT: return "iron_right";
+    case VC_ROLE_IRON_LEFT: return "iron_left";
+    case VC_ROLE_AIR_POCKET: return "air_pocket";
     }
-    xm0[nk] = xc[nk - 1] + face;
-    xm1[nk] = xc[nk - 1] + face + D;
-    const double xi0 = xm1[nk];                        /* right iron face */
-    const double xi1 = xi0 + g->iron_thickness;       /* right iron back */
+    return "unknown";
+}
+
+static void add_layout_piece(vc_mesh_layout *l, vc_symmetry s, vc_region_role role, int key,
+                             double x0, double y0, double x1, double y1)
+{
+    vc_layout_piece *p = &l->piece[l->n_pieces++];
+    p->role = role;
+    p->key = key;
+    p->rect_m[0] = x0;
+    p->rect_m[1] = y0;
+    p->rect_m[2] = x1;
+    p->rect_m[3] = y1;
+    p->region = clip_rect(s, &x0, &y0, &x1, &y1) || role == VC_ROLE_AIR ? l->n_regions++ : -1;
+}
+
+/* The pieces in region order (the historical one: air, gaps, bundles, magnets
+ * with the right column first for one actuator, walls, pockets). */
+static void layout_pieces(const vc_mesh_geom *g, vc_mesh_layout *l, const double *xm0,
+                          const double *xm1)
+{
+    const vc_symmetry s = g->symmetry;
+    const int nk = l->n_keys, multi = nk > 1;
+    const double t = g->coil_thickness, pos = g->position, R = g->outer_radius;
+    const double face = 0.5 * t + g->coil_clearance;
     const double ym0 = 0.5 * g->magnet_gap, ym1 = ym0 + g->magnet_height;
     const double yc0 = 0.5 * g->coil_window, yc1 = yc0 + g->coil_height;
     const double yi = 0.5 * g->iron_height;
+    const double ygt = fmax(ym1, yc1 + pos), ygb = fmin(-ym1, -yc1 + pos);
+    add_layout_piece(l, s, VC_ROLE_AIR, -1, -R, -R, R, R);
+    for (int k = 0; k < nk; k++)
+        add_layout_piece(l, s, VC_ROLE_GAP, k, l->key_x_m[k] - face, ygb, l->key_x_m[k] + face,
+                         ygt);
+    for (int k = 0; k < nk; k++) {
+        double xa = l->key_x_m[k] - 0.5 * t, xb = l->key_x_m[k] + 0.5 * t;
+        add_layout_piece(l, s, VC_ROLE_COIL_UPPER, k, xa, yc0 + pos, xb, yc1 + pos);
+        add_layout_piece(l, s, VC_ROLE_COIL_LOWER, k, xa, -yc1 + pos, xb, -yc0 + pos);
+    }
+    for (int n = 0; n < 2 * (nk + 1); n++) {
+        int j = multi ? n / 2 : (n < 2 ? 1 : 0), lower = n % 2;
+        add_layout_piece(l, s, lower ? VC_ROLE_MAGNET_LOWER : VC_ROLE_MAGNET_UPPER, j, xm0[j],
+                         lower ? -ym1 : ym0, xm1[j], lower ? -ym0 : ym1);
+    }
+    add_layout_piece(l, s, VC_ROLE_IRON_RIGHT, -1, xm1[nk], -yi, xm1[nk] + g->iron_thickness, yi);
+    add_layout_piece(l, s, VC_ROLE_IRON_LEFT, -1, xm0[0] - g->iron_thickness, -yi, xm0[0], yi);
+    for (int n = 0; g->magnet_gap > 0.0 && n < nk + 1; n++) {
+        int j = multi ? n : 1 - n;
+        add_layout_piece(l, s, VC_ROLE_AIR_POCKET, j, xm0[j], -ym0, xm1[j], ym0);
+    }
+}
+
+vc_status vc_mesh_layout_build(const vc_mesh_geom *g, vc_mesh_layout *l, vc_error *err)
+{
+    memset(l, 0, sizeof *l);
+    vc_status st = check_inputs(g, err);
+    if (st != VC_OK)
+        return st;
+    const int nk = g->n_keys > 1 ? g->n_keys : 1;
+    const double D = g->magnet_thickness, pos = g->position;
+    const double face = 0.5 * g->coil_thickness + g->coil_clearance; /* magnet face from the gap centre */
+    l->n_keys = nk;
+    l->pitch_m = 2.0 * face + D;
+    /* (k - (nk - 1) / 2) is a half-integer, so the row is exactly mirror-symmetric
+     * and the single gap sits at x = 0 */
+    for (int k = 0; k < nk; k++)
+        l->key_x_m[k] = ((double)k - 0.5 * (double)(nk - 1)) * l->pitch_m;
+    /* magnet column j spans [xm0[j], xm1[j]]: the outer ones backed by iron, the
+     * inner ones shared by the gaps on either side */
+    double xm0[VC_MESH_MAX_KEYS + 1], xm1[VC_MESH_MAX_KEYS + 1];
+    xm0[0] = (l->key_x_m[0] - face) - D;
+    xm1[0] = l->key_x_m[0] - face;
+    for (int j = 1; j < nk; j++) {
+        xm0[j] = l->key_x_m[j - 1] + face;
+        xm1[j] = l->key_x_m[j] - face;
+    }
+    xm0[nk] = l->key_x_m[nk - 1] + face;
+    xm1[nk] = l->key_x_m[nk - 1] + face + D;
+    l->bundle_y_m = 0.5 * g->coil_window + 0.5 * g->coil_height + pos;
+    const double ym1 = 0.5 * g->magnet_gap + g->magnet_height;
+    const double yc1 = 0.5 * g->coil_window + g->coil_height;
+    const double yi = 0.5 * g->iron_height;
     /* the gap strip covers the magnets and both (displaced) bundles */
     const double ygt = fmax(ym1, yc1 + pos), ygb = fmin(-ym1, -yc1 + pos);
-    const double ytop = fmax(ygt, yi), ybot = fmin(ygb, -yi);
-    const double R = g->outer_radius;
+    const double xi1 = xm1[nk] + g->iron_thickness;
+    l->extent_m[0] = -xi1;
+    l->extent_m[1] = fmin(ygb, -yi);
+    l->extent_m[2] = xi1;
+    l->extent_m[3] = fmax(ygt, yi);
+    layout_pieces(g, l, xm0, xm1);
+    return VC_OK;
+}
 
-    int inside;
-    if (g->outer_circle) {
-        double yabs = fmax(ytop, -ybot);
-        inside = hypot(xi1, yabs) < R;
-    } else {
-        inside = xi1 < R && ytop < R && -ybot < R;
+const vc_layout_piece *vc_mesh_layout_find(const vc_mesh_layout *l, vc_region_role role, int key)
+{
+    int any_key = role == VC_ROLE_AIR || role == VC_ROLE_IRON_LEFT || role == VC_ROLE_IRON_RIGHT;
+    for (int i = 0; l && i < l->n_pieces; i++)
+        if (l->piece[i].role == role && (any_key || l->piece[i].key == key))
+            return &l->piece[i];
+    return NULL;
+}
+
+int vc_mesh_layout_region(const vc_mesh_layout *l, vc_region_role role, int key)
+{
+    const vc_layout_piece *p = vc_mesh_layout_find(l, role, key);
+    return p ? p->region : -1;
+}
+
+static vc_region_kind role_kind(vc_region_role r)
+{
+    switch (r) {
+    case VC_ROLE_COIL_UPPER:
+    case VC_ROLE_COIL_LOWER: return VC_REGION_COIL;
+    case VC_ROLE_MAGNET_UPPER:
+    case VC_ROLE_MAGNET_LOWER: return VC_REGION_MAGNET;
+    case VC_ROLE_IRON_RIGHT:
+    case VC_ROLE_IRON_LEFT: return VC_REGION_IRON;
+    default: return VC_REGION_AIR;
     }
+}
+
+vc_status vc_mesh_layout_check(const vc_mesh_layout *l, const vc_mesh *m, vc_error *err)
+{
+    if (m->n_regions != l->n_regions)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "mesh: %d regions where the layout has %d (not this geometry's mesh)",
+                            m->n_regions, l->n_regions);
+    for (int i = 0; i < l->n_pieces; i++) {
+        const vc_layout_piece *p = &l->piece[i];
+        if (p->region >= 0 && m->region[p->region].kind != role_kind(p->role))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "mesh: region %d is %s where the layout has a %s", p->region,
+                                vc_region_kind_str(m->region[p->region].kind),
+                                vc_region_role_str(p->role));
+    }
+    return VC_OK;
+}
+
+/* ---- the PSLG from the layout ------------------------------------------ */
+
+static void piece_name(const vc_mesh_layout *l, const vc_layout_piece *p, char *s, size_t n)
+{
+    const int multi = l->n_keys > 1;
+    const char *ul = p->role == VC_ROLE_COIL_LOWER || p->role == VC_ROLE_MAGNET_LOWER ? "lower"
+                                                                                      : "upper";
+    switch (p->role) {
+    case VC_ROLE_GAP:
+        if (multi)
+            snprintf(s, n, "gap_%d", p->key);
+        else
+            snprintf(s, n, "gap");
+        break;
+    case VC_ROLE_COIL_UPPER:
+    case VC_ROLE_COIL_LOWER:
+        if (multi)
+            snprintf(s, n, "coil_%s_%d", ul, p->key);
+        else
+            snprintf(s, n, "coil_%s", ul);
+        break;
+    case VC_ROLE_MAGNET_UPPER:
+    case VC_ROLE_MAGNET_LOWER:
+        if (multi)
+            snprintf(s, n, "magnet_%s_%d", ul, p->key);
+        else
+            snprintf(s, n, "magnet_%s_%s", ul, p->key ? "right" : "left");
+        break;
+    case VC_ROLE_AIR_POCKET:
+        if (multi)
+            snprintf(s, n, "air_pocket_%d", p->key);
+        else
+            snprintf(s, n, "air_pocket_%s", p->key ? "right" : "left");
+        break;
+    default:
+        snprintf(s, n, "%s", vc_region_role_str(p->role));
+        break;
+    }
+}
+
+static void add_corner_grades(builder *b, double x0, double y0, double x1, double y1, double h0)
+{
+    add_grade(b, x0, y0, x0, y0, h0);
+    add_grade(b, x1, y0, x1, y0, h0);
+    add_grade(b, x1, y1, x1, y1, h0);
+    add_grade(b, x0, y1, x0, y1, h0);
+}
+
+/* One layout piece into the builder: its edges, grading corners and region
+ * (label point, size, attributes). n: its index within its kind. */
+static void add_layout_region(builder *b, const vc_mesh_geom *g, const vc_mesh_layout *l,
+                              const vc_layout_piece *p, int n)
+{
+    const vc_symmetry sym = g->symmetry;
+    const int grade = g->grading > 0.0, nk = l->n_keys;
+    const double hg = grade ? g->h_gap : 0.0, t = g->coil_thickness;
+    double x0 = p->rect_m[0], y0 = p->rect_m[1], x1 = p->rect_m[2], y1 = p->rect_m[3];
+    char name[32];
+    piece_name(l, p, name, sizeof name);
+    vc_region *r;
+    switch (p->role) {
+    case VC_ROLE_AIR: {
+        /* label halfway between the iron back and the outer boundary */
+        double xi1 = l->extent_m[2], m = g->outer_radius - xi1;
+        add_region(b, name, VC_REGION_AIR, 0, grade ? g->h_far : g->h_air, xi1 + 0.5 * m,
+                   sym == VC_SYM_QUARTER ? 0.25 * m : 0.0);
+        break;
+    }
+    case VC_ROLE_GAP: /* label between the bundle side and the magnet face */
+        clip_rect(sym, &x0, &y0, &x1, &y1);
+        add_rect_edges(b, x0, y0, x1, y1);
+        add_region(b, name, VC_REGION_AIR, 1 + n, g->h_gap,
+                   l->key_x_m[p->key] + 0.5 * (t + g->coil_clearance), 0.5 * (y0 + y1));
+        if (grade)
+            add_corner_grades(b, x0, y0, x1, y1, hg);
+        break;
+    case VC_ROLE_COIL_UPPER:
+    case VC_ROLE_COIL_LOWER: {
+        int lower = p->role == VC_ROLE_COIL_LOWER;
+        r = add_piece(b, sym, name, VC_REGION_COIL, 2 * p->key + lower, g->h_gap, x0, y0, x1, y1,
+                      hg);
+        if (r) {
+            r->current_sign = lower ? -1 : 1;
+            r->label_xy[0] = l->key_x_m[p->key] + 0.25 * t; /* off the x = 0 axis in every model */
+        }
+        break;
+    }
+    case VC_ROLE_MAGNET_UPPER:
+    case VC_ROLE_MAGNET_LOWER:
+        r = add_piece(b, sym, name, VC_REGION_MAGNET, n, g->h_magnet, x0, y0, x1, y1, hg);
+        if (r)
+            r->mag_dir[0] = p->role == VC_ROLE_MAGNET_LOWER ? -1.0 : 1.0;
+        break;
+    case VC_ROLE_IRON_RIGHT:
+    case VC_ROLE_IRON_LEFT:
+        add_piece(b, sym, name, VC_REGION_IRON, n, g->h_iron, x0, y0, x1, y1, 0.0);
+        break;
+    case VC_ROLE_AIR_POCKET: /* bounded by pieces already added */
+        clip_rect(sym, &x0, &y0, &x1, &y1);
+        add_region(b, name, VC_REGION_AIR, 1 + nk + n, g->h_magnet, 0.5 * (x0 + x1),
+                   0.5 * (y0 + y1));
+        break;
+    }
+}
+
+static vc_status check_fits(const vc_mesh_geom *g, const vc_mesh_layout *l, vc_error *err)
+{
+    const double xi1 = l->extent_m[2], ybot = l->extent_m[1], ytop = l->extent_m[3];
+    const double R = g->outer_radius;
+    int inside;
+    if (g->outer_circle)
+        inside = hypot(xi1, fmax(ytop, -ybot)) < R;
+    else
+        inside = xi1 < R && ytop < R && -ybot < R;
     if (!inside)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "geometry: the device (x up to %g m, y from %g to %g m) does not fit "
                             "inside the outer boundary (%s of %s %g m)",
                             xi1, ybot, ytop, g->outer_circle ? "circle" : "box",
                             g->outer_circle ? "radius" : "half-size", R);
+    return VC_OK;
+}
 
-    builder *b = calloc(1, sizeof *b);
-    if (!b)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
-    b->eps = 1e-12 * R;
-
-    const int grade = g->grading > 0.0;
-    const double hg = grade ? g->h_gap : 0.0;
-    char name[32];
-    vc_region *r;
-
-    /* air: label halfway between the iron back and the outer boundary */
-    double m = R - xi1;
-    add_region(b, "air", VC_REGION_AIR, 0, grade ? g->h_far : g->h_air, xi1 + 0.5 * m,
-               sym == VC_SYM_QUARTER ? 0.25 * m : 0.0);
-    /* gap strips: label between the bundle side and the magnet face */
-    for (int k = 0; k < nk; k++) {
-        double x0 = xc[k] - face, y0 = ygb, x1 = xc[k] + face, y1 = ygt;
-        if (!clip_rect(sym, &x0, &y0, &x1, &y1))
-            continue;
-        add_rect_edges(b, x0, y0, x1, y1);
-        if (multi)
-            snprintf(name, sizeof name, "gap_%d", k);
-        add_region(b, multi ? name : "gap", VC_REGION_AIR, 1 + k, g->h_gap,
-                   xc[k] + 0.5 * (t + g->coil_clearance), 0.5 * (y0 + y1));
-        if (grade) {
-            add_grade(b, x0, y0, x0, y0, hg);
-            add_grade(b, x1, y0, x1, y0, hg);
-            add_grade(b, x1, y1, x1, y1, hg);
-            add_grade(b, x0, y1, x0, y1, hg);
-        }
-    }
-    for (int k = 0; k < nk; k++) {
-        for (int lower = 0; lower < 2; lower++) {
-            if (lower && sym == VC_SYM_QUARTER)
-                continue;
-            double y0 = lower ? -yc1 + pos : yc0 + pos, y1 = lower ? -yc0 + pos : yc1 + pos;
-            if (multi)
-                snprintf(name, sizeof name, "coil_%s_%d", lower ? "lower" : "upper", k);
-            else
-                snprintf(name, sizeof name, "coil_%s", lower ? "lower" : "upper");
-            r = add_piece(b, sym, name, VC_REGION_COIL, 2 * k + lower, g->h_gap, xc[k] - 0.5 * t,
-                          y0, xc[k] + 0.5 * t, y1, hg);
-            if (r) {
-                r->current_sign = lower ? -1 : 1;
-                r->label_xy[0] = xc[k] + 0.25 * t; /* off the x = 0 axis in every model */
-            }
-        }
-    }
-    /* one actuator: right column first (the historical order), then left */
-    for (int n = 0; n < 2 * (nk + 1); n++) {
-        int j = multi ? n / 2 : (n < 2 ? 1 : 0), lower = n % 2;
-        if (multi)
-            snprintf(name, sizeof name, "magnet_%s_%d", lower ? "lower" : "upper", j);
-        else
-            snprintf(name, sizeof name, "magnet_%s_%s", lower ? "lower" : "upper",
-                     j ? "right" : "left");
-        double y0 = lower ? -ym1 : ym0, y1 = lower ? -ym0 : ym1;
-        r = add_piece(b, sym, name, VC_REGION_MAGNET, n, g->h_magnet, xm0[j], y0, xm1[j], y1,
-                      hg);
-        if (r)
-            r->mag_dir[0] = lower ? -1.0 : 1.0;
-    }
-    add_piece(b, sym, "iron_right", VC_REGION_IRON, 0, g->h_iron, xi0, -yi, xi1, yi, 0.0);
-    add_piece(b, sym, "iron_left", VC_REGION_IRON, 1, g->h_iron, xm0[0] - g->iron_thickness, -yi,
-              xm0[0], yi, 0.0);
-    /* air pockets between the magnets: bounded by pieces already added */
-    for (int n = 0; g->magnet_gap > 0.0 && n < nk + 1; n++) {
-        int j = multi ? n : 1 - n;
-        double x0 = xm0[j], y0 = -ym0, x1 = xm1[j], y1 = ym0;
-        if (!clip_rect(sym, &x0, &y0, &x1, &y1))
-            continue;
-        if (multi)
-            snprintf(name, sizeof name, "air_pocket_%d", j);
-        else
-            snprintf(name, sizeof name, "air_pocket_%s", j ? "right" : "left");
-        add_region(b, name, VC_REGION_AIR, 1 + nk + n, g->h_magnet, 0.5 * (x0 + x1),
-                   0.5 * (y0 + y1));
-    }
-    if (grade) {
-        double x0 = -xi1, y0 = ybot, x1 = xi1, y1 = ytop;
-        clip_rect(sym, &x0, &y0, &x1, &y1);
-        add_grade(b, x0, y0, x1, y1, g->h_air);
-    }
-    add_outer(b, g);
-    if (!b->overflow)
-        planarize(b);
-    if (b->overflow) {
-        free(b);
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "geometry: too many points or segments (h_far %g m too small for "
-                            "outer radius %g m?)",
-                            g->h_far, R);
-    }
-
+/* The builder's lists as a caller-owned PSLG. */
+static vc_status export_pslg(const builder *b, double grading, vc_pslg **out, vc_error *err)
+{
     vc_pslg *p = calloc(1, sizeof *p);
-    if (!p) {
-        free(b);
+    if (!p)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
-    }
     p->xy = malloc(sizeof(double) * 2 * (size_t)b->np);
     p->seg = malloc(sizeof(int) * 2 * (size_t)b->ns);
     p->seg_tag = malloc(sizeof(int) * (size_t)b->ns);
     p->region = malloc(sizeof(vc_region) * (size_t)b->nr);
     p->grade = b->ng ? malloc(sizeof(double) * 5 * (size_t)b->ng) : NULL;
     if (!p->xy || !p->seg || !p->seg_tag || !p->region || (b->ng && !p->grade)) {
-        free(b);
         vc_pslg_free(&p);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
     }
@@ -588,13 +717,60 @@ vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
     }
     p->n_regions = b->nr;
     memcpy(p->region, b->reg, sizeof(vc_region) * (size_t)b->nr);
-    p->grading = grade ? g->grading : 0.0;
+    p->grading = grading;
     p->n_grade = b->ng;
     if (b->ng)
         memcpy(p->grade, b->grade, sizeof(double) * 5 * (size_t)b->ng);
-    free(b);
     *out = p;
     return VC_OK;
+}
+
+vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
+{
+    *out = NULL;
+    vc_mesh_layout *l = malloc(sizeof *l);
+    builder *b = calloc(1, sizeof *b);
+    vc_status st = VC_OK;
+    if (!l || !b) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
+        goto done;
+    }
+    if ((st = vc_mesh_layout_build(g, l, err)) != VC_OK || (st = check_fits(g, l, err)) != VC_OK)
+        goto done;
+    b->eps = 1e-12 * g->outer_radius;
+    int n_magnet = 0, n_pocket = 0; /* pieces so far, kept or not (vc_region.piece) */
+    for (int i = 0; i < l->n_pieces; i++) {
+        const vc_layout_piece *p = &l->piece[i];
+        int n = p->role == VC_ROLE_GAP ? p->key
+                : p->role == VC_ROLE_AIR_POCKET ? n_pocket++
+                : role_kind(p->role) == VC_REGION_MAGNET ? n_magnet++
+                : p->role == VC_ROLE_IRON_LEFT;
+        if (p->region >= 0)
+            add_layout_region(b, g, l, p, n);
+    }
+    if (g->grading > 0.0) {
+        double x0 = l->extent_m[0], y0 = l->extent_m[1], x1 = l->extent_m[2], y1 = l->extent_m[3];
+        clip_rect(g->symmetry, &x0, &y0, &x1, &y1);
+        add_grade(b, x0, y0, x1, y1, g->h_air);
+    }
+    add_outer(b, g);
+    if (!b->overflow)
+        planarize(b);
+    if (b->overflow)
+        st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                          "geometry: too many points or segments (h_far %g m too small for "
+                          "outer radius %g m?)",
+                          g->h_far, g->outer_radius);
+    else if (b->nr != l->n_regions)
+        st = vc_error_set(err, VC_ERR_INTERNAL, NULL, 0,
+                          "geometry: %d regions built where the layout has %d", b->nr,
+                          l->n_regions);
+    else
+        st = export_pslg(b, g->grading > 0.0 ? g->grading : 0.0, out, err);
+done:
+    free(b);
+    free(l);
+    return st;
 }
 
 void vc_pslg_free(vc_pslg **p)

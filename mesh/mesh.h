@@ -12,6 +12,7 @@
 #ifndef VC_MESH_H
 #define VC_MESH_H
 
+#include "core/design.h"
 #include "core/error.h"
 
 typedef enum { VC_SYM_QUARTER = 0, VC_SYM_HALF = 1, VC_SYM_FULL = 2 } vc_symmetry;
@@ -74,6 +75,69 @@ typedef struct {
 
 /* A sensible default for the paper's device: 1 mm-scale sizes, quarter model. */
 void vc_mesh_geom_default(vc_mesh_geom *g);
+
+/* The geometry of a design (core/design.h): the bundle from the design's coil
+ * (h_b, l_b as src/actuator sizes them), the magnet thickness D that fills the
+ * key width, iron, fem.* mesh sizes and keys. position_m: coil displacement
+ * along +y; symmetry: a vc_symmetry, or -1 for the design's fem.symmetry. The
+ * outer radius, when fem.outer_radius is auto, is 5 times the larger half-extent
+ * of the device's layout (vc_mesh_layout_build). VC_ERR_INPUT when the design's
+ * coil cannot be evaluated. */
+vc_status vc_mesh_geom_from_design(const vc_design *d, double position_m, int symmetry,
+                                   vc_mesh_geom *g, vc_error *err);
+
+/* ---- the layout: every piece of the device, its rectangle, role and region.
+ * The one place where positions are computed: vc_geom_build places its pieces
+ * from it, and the FEM and the plots read it instead of re-deriving positions
+ * or matching region names. */
+typedef enum {
+    VC_ROLE_AIR = 0,          /* the free space up to the outer boundary */
+    VC_ROLE_GAP = 1,          /* key k's air strip between the magnet faces */
+    VC_ROLE_COIL_UPPER = 2,   /* key k's upper bundle (current +z) */
+    VC_ROLE_COIL_LOWER = 3,   /* key k's lower bundle (current -z) */
+    VC_ROLE_MAGNET_UPPER = 4, /* column j's upper magnet (along +x) */
+    VC_ROLE_MAGNET_LOWER = 5, /* column j's lower magnet (along -x) */
+    VC_ROLE_IRON_RIGHT = 6,   /* the wall behind the last magnet column */
+    VC_ROLE_IRON_LEFT = 7,    /* the wall behind the first magnet column */
+    VC_ROLE_AIR_POCKET = 8    /* column j's air between its two magnets */
+} vc_region_role;
+const char *vc_region_role_str(vc_region_role r);
+
+typedef struct {
+    vc_region_role role;
+    int key;          /* gap and coils: key k (0..n_keys-1 from the left); magnets and
+                         pockets: magnet column j (0..n_keys; column j lies left of gap j);
+                         air and iron: -1 */
+    double rect_m[4]; /* xmin, ymin, xmax, ymax of the whole piece in the full device,
+                         before the symmetry cut (air: the outer boundary's box) */
+    int region;       /* its index in the PSLG's and the mesh's region[] (vc_geom_build),
+                         -1 where the symmetry leaves nothing of it */
+} vc_layout_piece;
+
+/* air + gaps + 2 bundles per key + 2 magnets per column + 2 walls + pockets */
+#define VC_MESH_MAX_PIECES (1 + 3 * VC_MESH_MAX_KEYS + 3 * (VC_MESH_MAX_KEYS + 1) + 2)
+
+typedef struct {
+    int n_keys;                       /* >= 1 */
+    double pitch_m;                   /* gap centre to gap centre: gap width + D */
+    double key_x_m[VC_MESH_MAX_KEYS]; /* gap centres; the middle of an odd row is exactly 0 */
+    double bundle_y_m;                /* mid-height of the upper bundle, coil displaced */
+    double extent_m[4];               /* the device's bounding box (walls, magnets, both
+                                         displaced bundles), full device */
+    int n_regions;                    /* regions the symmetry keeps (= the PSLG's) */
+    int n_pieces;                     /* pieces in region order, then dropped ones */
+    vc_layout_piece piece[VC_MESH_MAX_PIECES];
+} vc_mesh_layout;
+
+/* The layout of g (its sizes are checked as vc_geom_build checks them).
+ * Pieces are listed in region order: region r of the mesh built from g is
+ * piece r. VC_ERR_INPUT with a message for bad sizes. */
+vc_status vc_mesh_layout_build(const vc_mesh_geom *g, vc_mesh_layout *out, vc_error *err);
+/* The piece with this role and key (key ignored for air and iron), or NULL. */
+const vc_layout_piece *vc_mesh_layout_find(const vc_mesh_layout *l, vc_region_role role,
+                                           int key);
+/* Its region index, or -1 (absent, or cut away by the symmetry). */
+int vc_mesh_layout_region(const vc_mesh_layout *l, vc_region_role role, int key);
 
 typedef struct {
     int n_points;
@@ -150,6 +214,9 @@ vc_status vc_mesh_build(const vc_mesh_geom *g, const vc_mesh_opts *o, vc_mesh **
 
 /* Index of the region with this name, or -1. */
 int vc_mesh_region_find(const vc_mesh *m, const char *name);
+/* VC_ERR_INPUT unless the mesh has the layout's regions (count and kinds): a
+ * mesh read from a file or built from another geometry is refused. */
+vc_status vc_mesh_layout_check(const vc_mesh_layout *l, const vc_mesh *m, vc_error *err);
 
 /* Gmsh format 2.2 ASCII: physical tags = region index + 1 for triangles,
  * 100 + boundary tag for boundary lines. Written atomically. */

@@ -355,6 +355,40 @@ static void test_symmetry_models_agree(void **state)
     vc_fem_bh_free(&bh);
 }
 
+/* The magnets' own flux linkage with the coil vanishes by symmetry: their A is
+ * even in y and the bundles' current odd, so int A over the upper bundle equals
+ * int A over the lower one. The grid's alternating diagonals make the half
+ * model's mesh exactly mirror-symmetric in y, so the two integrals must agree
+ * to rounding (1e-9 of either) with saturating iron; the coil's own field,
+ * odd in y, must give integrals of opposite sign and equal size. (On a CGAL
+ * mesh the magnets' linkage is small but not zero: the actuator subtracts it,
+ * fem_actuator.c step 6.) */
+static void test_magnet_linkage_symmetric(void **state)
+{
+    (void)state;
+    vc_fem_bh *bh = steel();
+    grid_act g = {VC_SYM_HALF, 21, 8, 25};
+    vc_mesh *m = act_mesh(&g, 0.5);
+    vc_fem *f = NULL;
+    vc_error err;
+    assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
+    act_props(f, 1.3, 1.05, 0, bh, 0);
+    vc_fem_solve_info info;
+    solve_ok(f, VC_FEM_LIN_PCG, &info);
+    double up = vc_fem_region_integral_A(f, R_COIL_UP), lo = vc_fem_region_integral_A(f, R_COIL_LO);
+    printf("# magnets' linkage, symmetric half mesh: int A upper %.12g, lower %.12g Wb m\n", up, lo);
+    assert_true(fabs(up) > 1e-12);
+    assert_true(fabs(up - lo) < 1e-9 * fabs(up));
+    act_props(f, 0.0, 1.05, 0, bh, 1e6);
+    solve_ok(f, VC_FEM_LIN_PCG, &info);
+    up = vc_fem_region_integral_A(f, R_COIL_UP);
+    lo = vc_fem_region_integral_A(f, R_COIL_LO);
+    assert_true(fabs(up + lo) < 1e-9 * fabs(up));
+    vc_fem_free(&f);
+    vc_test_mesh_free(&m);
+    vc_fem_bh_free(&bh);
+}
+
 /* The 1-D magnetic circuit: two magnets of thickness D in series with the gap
  * e and ideal iron give B = Br / (1 + mu_rec e / (2 D)) (DESIGN.md; the
  * paper's eq. (6) prints e/D). Iron mu_r = 1e5 (near ideal). Fringing and
@@ -587,6 +621,7 @@ int main(void)
         cmocka_unit_test(test_magnet_cylinder),
         cmocka_unit_test(test_permeable_cylinder),
         cmocka_unit_test(test_symmetry_models_agree),
+        cmocka_unit_test(test_magnet_linkage_symmetric),
         cmocka_unit_test(test_magnetic_circuit),
         cmocka_unit_test(test_mesh_convergence),
         cmocka_unit_test(test_newton_quadratic_and_jacobian),

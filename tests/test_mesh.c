@@ -385,6 +385,141 @@ static void test_multi_key(void **state)
     vc_pslg_free(&p);
 }
 
+/* The layout names every region the mesh has: for rows of 1 to 4 keys in each
+ * symmetry, piece by piece, the region it points at has the name the builder
+ * gives that piece (the historical names, an independent key), the right kind,
+ * and the meshed area of the piece's rectangle cut by the symmetry (the gap
+ * strip less its bundles; 1e-9 relative); a piece the symmetry removes points
+ * nowhere and has no area kept. The gap centres and the device's extent match
+ * the pitch formula (1e-15 m). A mesh of another geometry is refused. */
+static void test_layout(void **state)
+{
+    (void)state;
+    static const struct {
+        int n;
+        vc_symmetry sym;
+    } cases[] = {{1, VC_SYM_QUARTER}, {1, VC_SYM_FULL}, {3, VC_SYM_HALF}, {4, VC_SYM_QUARTER},
+                 {2, VC_SYM_FULL}};
+    vc_error err;
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        vc_mesh_geom g;
+        vc_mesh_geom_default(&g);
+        g.n_keys = cases[c].n;
+        g.symmetry = cases[c].sym;
+        if (g.symmetry != VC_SYM_QUARTER)
+            g.position = -1.0e-3;
+        vc_mesh_layout l;
+        assert_int_equal(vc_mesh_layout_build(&g, &l, &err), VC_OK);
+        vc_mesh *m = mesh_of(&g, 2.0);
+        assert_int_equal(vc_mesh_layout_check(&l, m, &err), VC_OK);
+        assert_int_equal(l.n_regions, m->n_regions);
+        int n = g.n_keys;
+        double face = 0.5 * g.coil_thickness + g.coil_clearance, D = g.magnet_thickness;
+        double pitch = 2 * face + D;
+        for (int k = 0; k < n; k++)
+            assert_true(fabs(l.key_x_m[k] - (k - 0.5 * (n - 1)) * pitch) < 1e-15);
+        double xi1 = 0.5 * (n - 1) * pitch + face + D + g.iron_thickness;
+        assert_true(fabs(l.extent_m[2] - xi1) < 1e-15 && fabs(l.extent_m[0] + xi1) < 1e-15);
+        for (int i = 0; i < l.n_pieces; i++) {
+            const vc_layout_piece *p = &l.piece[i];
+            const double *q = p->rect_m;
+            double a = kept_area(g.symmetry, q[0], q[1], q[2], q[3]);
+            char name[32] = "";
+            int multi = n > 1, lower = p->role == VC_ROLE_COIL_LOWER ||
+                                       p->role == VC_ROLE_MAGNET_LOWER;
+            const char *ul = lower ? "lower" : "upper", *side = p->key ? "right" : "left";
+            switch (p->role) {
+            case VC_ROLE_AIR: snprintf(name, sizeof name, "air"); break;
+            case VC_ROLE_GAP:
+                snprintf(name, sizeof name, multi ? "gap_%d" : "gap", p->key);
+                /* less the bundles inside it */
+                for (int b = 0; b < 2; b++) {
+                    const vc_layout_piece *cb = vc_mesh_layout_find(
+                        &l, b ? VC_ROLE_COIL_LOWER : VC_ROLE_COIL_UPPER, p->key);
+                    a -= kept_area(g.symmetry, cb->rect_m[0], cb->rect_m[1], cb->rect_m[2],
+                                   cb->rect_m[3]);
+                }
+                break;
+            case VC_ROLE_COIL_UPPER:
+            case VC_ROLE_COIL_LOWER:
+                if (multi)
+                    snprintf(name, sizeof name, "coil_%s_%d", ul, p->key);
+                else
+                    snprintf(name, sizeof name, "coil_%s", ul);
+                break;
+            case VC_ROLE_MAGNET_UPPER:
+            case VC_ROLE_MAGNET_LOWER:
+                if (multi)
+                    snprintf(name, sizeof name, "magnet_%s_%d", ul, p->key);
+                else
+                    snprintf(name, sizeof name, "magnet_%s_%s", ul, side);
+                break;
+            case VC_ROLE_IRON_RIGHT: snprintf(name, sizeof name, "iron_right"); break;
+            case VC_ROLE_IRON_LEFT: snprintf(name, sizeof name, "iron_left"); break;
+            case VC_ROLE_AIR_POCKET:
+                if (multi)
+                    snprintf(name, sizeof name, "air_pocket_%d", p->key);
+                else
+                    snprintf(name, sizeof name, "air_pocket_%s", side);
+                break;
+            }
+            assert_int_equal(p->region, vc_mesh_region_find(m, name));
+            assert_true(vc_mesh_layout_region(&l, p->role, p->key) == p->region);
+            if (p->role == VC_ROLE_AIR)
+                continue;
+            if (p->region < 0) {
+                assert_true(kept_area(g.symmetry, q[0], q[1], q[2], q[3]) == 0.0);
+                continue;
+            }
+            expect_rel(region_area(m, name), a, 1e-9, name);
+        }
+        assert_null(vc_mesh_layout_find(&l, VC_ROLE_COIL_UPPER, n));
+        assert_int_equal(vc_mesh_layout_region(&l, VC_ROLE_GAP, -1), -1);
+        /* another geometry's layout does not fit this mesh */
+        g.n_keys = n + 1;
+        assert_int_equal(vc_mesh_layout_build(&g, &l, &err), VC_OK);
+        assert_int_equal(vc_mesh_layout_check(&l, m, &err), VC_ERR_INPUT);
+        vc_mesh_free(&m);
+    }
+    vc_mesh_geom g;
+    vc_mesh_geom_default(&g);
+    vc_mesh_layout l;
+    g.coil_height = -1;
+    assert_int_equal(vc_mesh_layout_build(&g, &l, &err), VC_ERR_INPUT);
+}
+
+/* The geometry of the shipped design: the bundle, window and clearance as the
+ * file gives them, D = (14 - 2.1 - 2) / 2 = 4.95 mm from the key width, and the
+ * auto outer radius 5 times the larger half-extent (21.5 mm: the iron's half
+ * height beats the 19 mm half-width); with fem.keys = 3 the half-width,
+ * 19 + 9.05 mm, wins. An explicit radius is kept; a key too narrow for the
+ * coil is refused. */
+static void test_geom_from_design(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err), VC_OK);
+    vc_mesh_geom g;
+    assert_int_equal(vc_mesh_geom_from_design(&df->d, 0.0, -1, &g, &err), VC_OK);
+    assert_true(fabs(g.coil_height - 19.8e-3) < 1e-15 && fabs(g.coil_thickness - 2.1e-3) < 1e-15);
+    assert_true(fabs(g.magnet_thickness - 4.95e-3) < 1e-12);
+    assert_true(fabs(g.iron_thickness - 12e-3) < 1e-15 && g.symmetry == VC_SYM_QUARTER);
+    assert_true(fabs(g.outer_radius - 5 * 21.5e-3) < 1e-12);
+    assert_int_equal(g.outer_circle, 0); /* fem.outer = box */
+    assert_int_equal(vc_mesh_geom_from_design(&df->d, 1e-3, VC_SYM_HALF, &g, &err), VC_OK);
+    assert_true(g.symmetry == VC_SYM_HALF && g.position == 1e-3);
+    df->d.fem.keys = 3;
+    assert_int_equal(vc_mesh_geom_from_design(&df->d, 0.0, -1, &g, &err), VC_OK);
+    assert_true(fabs(g.outer_radius - 5 * (19e-3 + 9.05e-3)) < 1e-12);
+    df->d.fem.outer_radius_m = 0.2;
+    assert_int_equal(vc_mesh_geom_from_design(&df->d, 0.0, -1, &g, &err), VC_OK);
+    assert_true(g.outer_radius == 0.2);
+    df->d.key.width_m = 4e-3;
+    assert_int_equal(vc_mesh_geom_from_design(&df->d, 0.0, -1, &g, &err), VC_ERR_INPUT);
+    vc_design_free(&df);
+}
+
 /* The quarter model is a quarter of the full one, region by region. */
 static void test_quarter_is_quarter(void **state)
 {
@@ -1180,6 +1315,8 @@ int main(void)
         cmocka_unit_test(test_region_attributes),
         cmocka_unit_test(test_geometry_variants),
         cmocka_unit_test(test_multi_key),
+        cmocka_unit_test(test_layout),
+        cmocka_unit_test(test_geom_from_design),
         cmocka_unit_test(test_quarter_is_quarter),
         cmocka_unit_test(test_quality_and_size),
         cmocka_unit_test(test_size_field),

@@ -1,0 +1,164 @@
+/* test_fem_inductance.c - the end-turn formula, the incremental inductance and
+ * the magnets' linkage of the FEM actuator, and its inputs from a design. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fem/fem.h"
+
+static const double PI = 3.14159265358979323846;
+
+/* A square loop of round wire, side a, radius r (a >> r): Grover, "Inductance
+ * Calculations" (1946), ch. 16 closed form L = (2 mu0 a / pi) (ln(a / r) - 0.524
+ * + r / a) (the -0.524 includes the wire's internal inductance at low frequency).
+ * The partial-inductance loop with the round wire's GMD r e^(-1/4) must agree
+ * within 0.1 % for a / r = 100 and 1000; with the wire's radius as GMD (the
+ * internal inductance forgotten) it misses by more than 2 %. */
+static void test_square_loop(void **state)
+{
+    (void)state;
+    const double ratios[] = {100, 1000};
+    for (int k = 0; k < 2; k++) {
+        double a = 0.1, r = a / ratios[k];
+        double want = 2 * VC_FEM_MU0 * a / PI * (log(a / r) - 0.524 + r / a);
+        double got = vc_fem_loop_L(a, a, r * exp(-0.25)), bad = vc_fem_loop_L(a, a, r);
+        printf("# square loop a/r = %g: %.6g H, Grover %.6g H (%.4f %%)\n", ratios[k], got, want,
+               100 * (got / want - 1));
+        assert_true(fabs(got / want - 1) < 1e-3);
+        assert_true(fabs(bad / want - 1) > 0.02);
+    }
+    /* a rectangle's GMD (Grover ch. 3): a square of side c has 0.44705 c */
+    assert_true(fabs(vc_fem_rect_gmd(1.0, 1.0) / 0.44705 - 1) < 0.001);
+}
+
+/* The end-turn term tends to a constant as the active length grows: for
+ * l >> s, L_end -> N^2 (2 Lp(s) - mu0 / pi (s - R)) (the limit of the
+ * partial-inductance sum, Lp(s) = Mp(s, R)); within 0.5 % at l = 100 s and
+ * converging like s / l. Zero turns, zero term; N^2 scaling exact. */
+static void test_end_turn_limit(void **state)
+{
+    (void)state;
+    double s = 22.8e-3, h = 19.8e-3, t = 2.1e-3, R = vc_fem_rect_gmd(h, t);
+    double q = sqrt(s * s + R * R);
+    double Lp = VC_FEM_MU0 / (2 * PI) * (s * log((s + q) / R) - q + R);
+    double lim = 2 * Lp - VC_FEM_MU0 / PI * (s - R);
+    double e1 = vc_fem_end_turn_L(1, 10 * s, s, h, t), e2 = vc_fem_end_turn_L(1, 100 * s, s, h, t);
+    double e3 = vc_fem_end_turn_L(1, 1000 * s, s, h, t);
+    printf("# end turns per turn^2: %.6g (l = 10 s), %.6g (100 s), %.6g (1000 s), limit %.6g H\n",
+           e1, e2, e3, lim);
+    assert_true(fabs(e2 / lim - 1) < 5e-3);
+    assert_true(fabs(e3 / lim - 1) < 0.2 * fabs(e2 / lim - 1));
+    assert_true(fabs(vc_fem_end_turn_L(218, 0.1, s, h, t) / vc_fem_end_turn_L(1, 0.1, s, h, t) -
+                     218.0 * 218.0) < 1e-6 * 218.0 * 218.0);
+    assert_true(vc_fem_end_turn_L(218, 0.1, s, h, t) > 0);
+}
+
+static void coarse(vc_fem_actuator_in *in)
+{
+    vc_fem_actuator_in_default(in);
+    in->mesh.size_scale = 2.0;
+    in->nested = 0;
+}
+
+static void solve(const vc_fem_actuator_in *in, vc_fem_actuator_out *out)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_fem_actuator_solve(in, out, NULL, NULL, NULL, &err) != VC_OK)
+        fail_msg("actuator: %s", err.msg);
+}
+
+/* dpsi/di at the operating point against a central difference of the flux
+ * linkage of two coupled nonlinear solves at I0 -+ 0.05 A (half model, 4 mm
+ * iron, which saturates): the tangent solve must agree within 0.2 % (the
+ * difference's truncation error is O(dI^2)), while the frozen secant L differs
+ * by more than 1 % there. The quarter model's tangent solve about the magnets'
+ * field (I0 = 0, A = 0 on y = 0) must agree with the half model's difference
+ * about 0 within 0.5 % (another mesh). With ideal-ish thick iron the two
+ * definitions must come together (within 0.5 %). */
+static void test_incremental_vs_difference(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    coarse(&in);
+    in.geom.iron_thickness = 4e-3;
+    in.geom.symmetry = VC_SYM_HALF;
+    const double I0[2] = {1.0, 0.0}, dI = 0.05;
+    double inc_half0 = 0;
+    for (int k = 0; k < 2; k++) {
+        vc_fem_actuator_out o, lo, hi;
+        in.current_A = I0[k];
+        solve(&in, &o);
+        in.current_A = I0[k] - dI;
+        solve(&in, &lo);
+        in.current_A = I0[k] + dI;
+        solve(&in, &hi);
+        double fd = (hi.flux_linkage_Wb - lo.flux_linkage_Wb) / (2 * dI);
+        printf("# I0 %.2f A: L_inc %.6g H, difference %.6g H (%.4f %%), secant %.6g H\n", I0[k],
+               o.L_incremental_H, fd, 100 * (o.L_incremental_H / fd - 1), o.L_H);
+        assert_true(fabs(o.L_incremental_H / fd - 1) < 2e-3);
+        assert_true(fabs(o.L_H / fd - 1) > 0.01);
+        if (k == 1)
+            inc_half0 = fd;
+    }
+    vc_fem_actuator_out q;
+    in.geom.symmetry = VC_SYM_QUARTER;
+    in.current_A = 0;
+    solve(&in, &q);
+    printf("# quarter: L_inc %.6g H against the half model's difference %.6g H\n",
+           q.L_incremental_H, inc_half0);
+    assert_true(fabs(q.L_incremental_H / inc_half0 - 1) < 5e-3);
+    in.geom.iron_thickness = 20e-3;
+    solve(&in, &q);
+    assert_true(fabs(q.L_incremental_H / q.L_H - 1) < 5e-3);
+    /* the totals add the same end-turn term */
+    assert_true(fabs(q.L_total_H - q.L_H - q.L_end_H) < 1e-15);
+    assert_true(fabs(q.L_incremental_total_H - q.L_incremental_H - q.L_end_H) < 1e-15);
+    assert_true(q.L_end_H > 0 && q.L_end_H < 0.2 * q.L_H);
+}
+
+/* The magnets' linkage on the half model's CGAL mesh (not mirror-symmetric):
+ * computed in the coupled run by a magnets-only solve, it must equal the
+ * linkage of a run without current (the same field, solved separately) to the
+ * solver tolerance, be small against the coil's linkage (under 1 %), and be
+ * subtracted: flux_linkage_coil_Wb = flux_linkage_Wb - flux_linkage_magnet_Wb.
+ * The quarter model has none by construction. */
+static void test_magnet_linkage(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    coarse(&in);
+    in.geom.symmetry = VC_SYM_HALF;
+    vc_fem_actuator_out o0, o1;
+    solve(&in, &o0);
+    in.current_A = 1.0;
+    solve(&in, &o1);
+    printf("# magnets' linkage %.6g Wb (no current) %.6g Wb (coupled run), coil's %.6g Wb\n",
+           o0.flux_linkage_magnet_Wb, o1.flux_linkage_magnet_Wb, o1.flux_linkage_coil_Wb);
+    assert_true(o0.flux_linkage_magnet_Wb != 0.0);
+    assert_true(fabs(o1.flux_linkage_magnet_Wb - o0.flux_linkage_magnet_Wb) <
+                1e-6 * fabs(o0.flux_linkage_magnet_Wb));
+    assert_true(fabs(o1.flux_linkage_magnet_Wb) < 0.01 * fabs(o1.flux_linkage_coil_Wb));
+    assert_true(o1.flux_linkage_coil_Wb == o1.flux_linkage_Wb - o1.flux_linkage_magnet_Wb);
+    in.geom.symmetry = VC_SYM_QUARTER;
+    in.current_A = 0;
+    solve(&in, &o0);
+    assert_true(o0.flux_linkage_magnet_Wb == 0.0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_square_loop),
+        cmocka_unit_test(test_end_turn_limit),
+        cmocka_unit_test(test_incremental_vs_difference),
+        cmocka_unit_test(test_magnet_linkage),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
