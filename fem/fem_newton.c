@@ -309,6 +309,198 @@ static int line_search(vc_fem *f, const double *A, const double *d, const double
     return 1;
 }
 
+/* The state of one Newton solve, shared by its steps. */
+typedef struct {
+    vc_fem *f;
+    const vc_fem_solve_opts *o;
+    vc_fem_solve_info *info;
+    double *A, *r, *d, *Atry, *rtry;
+    int n, last_cg;
+    double fn, rn, res, res_prev;
+} newton;
+
+/* 1. pattern, sources and the start: A = 0, or the last solution shifted so a
+ * pinned node is 0; fixed nodes 0. Returns 1 when there are no sources (A = 0). */
+static vc_status newton_start(newton *nw, int *zero, vc_error *err)
+{
+    vc_fem *f = nw->f;
+    const vc_fem_solve_opts *o = nw->o;
+    const int n = f->mesh->n_nodes;
+    *zero = 0;
+    if (!(o->rtol > 0.0) || o->max_newton < 1 || o->max_backtrack < 0 || o->max_cg < 1)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "bad solver options");
+    vc_status st = vc_fem_prepare(f, &nw->info->analyses, err);
+    if (st != VC_OK)
+        return st;
+    nw->n = n;
+    nw->A = f->A;
+    nw->r = f->r;
+    nw->d = f->work;
+    nw->Atry = f->work + 5 * n;
+    double *A = nw->A;
+    if (!o->warm_start)
+        memset(A, 0, (size_t)n * sizeof *A);
+    if (o->warm_start && f->pinned >= 0) {
+        /* only the constant is free: shift the guess so the pinned node is 0 */
+        double c = A[f->pinned];
+        for (int i = 0; i < n; i++)
+            A[i] -= c;
+    }
+    for (int i = 0; i < n; i++)
+        if (f->fixed[i])
+            A[i] = 0.0;
+    nw->fn = norm2(f->f_src, n);
+    if (nw->fn == 0.0) {
+        memset(A, 0, (size_t)n * sizeof *A);
+        nw->info->end = VC_FEM_END_ZERO;
+        *zero = 1;
+    }
+    return VC_OK;
+}
+
+/* 2. the Newton direction d = -J^-1 r (r holds -r on entry): inexact PCG on the
+ * last factor while it keeps up, else a fresh Cholesky factorisation; the first
+ * step from A = 0 may use the curves' secant at init_B_T instead of J. */
+static vc_status newton_direction(newton *nw, int k, vc_error *err)
+{
+    vc_fem *f = nw->f;
+    const vc_fem_solve_opts *o = nw->o;
+    vc_fem_solve_info *info = nw->info;
+    const double ew_gamma = 0.9, eta0 = 0.1, eta_max = 0.1;
+    int done = 0;
+    if (o->linear == VC_FEM_LIN_PCG && f->have_factor && nw->last_cg <= o->cg_refresh) {
+        /* forcing term: Eisenstat-Walker choice 2, never below what the last
+         * step needs (0.5 rtol / res) */
+        double q = nw->res / nw->res_prev;
+        double eta = k > 0 ? ew_gamma * q * q : eta0;
+        eta = fmin(eta, eta_max);
+        eta = fmax(eta, 0.5 * o->rtol / nw->res);
+        eta = fmin(eta, 0.5);
+        int before = info->cg_iterations;
+        done = pcg(f, nw->r, nw->d, eta, o->max_cg, &info->cg_iterations, err);
+        nw->last_cg = info->cg_iterations - before;
+    }
+    if (!done)
+        nw->last_cg = 0;
+    if (k == 0 && !o->warm_start && o->init_B_T > 0.0) {
+        /* first step from A = 0: the secant operator at init_B_T instead of
+         * the initial-permeability Jacobian */
+        f->b_override = o->init_B_T * o->init_B_T;
+        assemble(f, nw->A, nw->rtry, 1);
+        f->b_override = 0.0;
+    }
+    if (done)
+        return VC_OK;
+    vc_status st = vc_fem_sparse_factorize(f->sp, err);
+    if (st != VC_OK)
+        return st;
+    f->have_factor = 1;
+    info->factorizations++;
+    return vc_fem_sparse_solve(f->sp, nw->r, nw->d, err);
+}
+
+/* 3. a step length along d: the energy line search, or backtracking on |r| when
+ * d is not a descent direction (an inexact step). Leaves A + al d in Atry and
+ * its residual in rtry; returns 0 when nothing decreases |r|. */
+static int newton_step(newton *nw, double *al_out, double *rt_out)
+{
+    vc_fem *f = nw->f;
+    const vc_fem_solve_opts *o = nw->o;
+    const int n = nw->n;
+    double al = 1.0, rt = HUGE_VAL;
+    int ok = line_search(f, nw->A, nw->d, nw->r, nw->Atry, nw->rtry, o->max_backtrack, &al,
+                         &nw->info->evaluations);
+    if (ok) {
+        assemble(f, nw->Atry, nw->rtry, 1);
+        rt = norm2(nw->rtry, n);
+    } else {
+        for (int bt = 0; bt <= o->max_backtrack; bt++) {
+            for (int i = 0; i < n; i++)
+                nw->Atry[i] = nw->A[i] + al * nw->d[i];
+            assemble(f, nw->Atry, nw->rtry, 1);
+            nw->info->evaluations++;
+            rt = norm2(nw->rtry, n);
+            if (rt <= (1.0 - 1e-4 * al) * nw->rn) {
+                ok = 1;
+                break;
+            }
+            al *= 0.5;
+        }
+    }
+    if (!ok && rt < nw->rn)
+        ok = 1; /* a decrease, if not Armijo's: accept and carry on */
+    *al_out = al;
+    *rt_out = rt;
+    return ok;
+}
+
+static void log_step(const newton *nw, int k, double al, vc_log_fn log, void *user)
+{
+    if (!log)
+        return;
+    char msg[200];
+    snprintf(msg, sizeof msg,
+             "newton step %d: relative residual %.3e (step length %.3g; %d factorisations, "
+             "%d CG iterations so far)", k + 1, nw->res, al, nw->info->factorizations,
+             nw->info->cg_iterations);
+    log(0, msg, user);
+}
+
+/* 4. Newton iterations to rtol, capped at max_newton steps. */
+static vc_status newton_iterate(newton *nw, vc_log_fn log, void *user, vc_error *err)
+{
+    vc_fem *f = nw->f;
+    const vc_fem_solve_opts *o = nw->o;
+    vc_fem_solve_info *info = nw->info;
+    const int n = nw->n;
+    double *r = nw->r;
+    vc_status st = VC_OK;
+    assemble(f, nw->A, r, 1);
+    nw->rn = norm2(r, n);
+    nw->res = nw->res_prev = nw->rn / nw->fn;
+    nw->last_cg = 0;
+    for (int k = 0;; k++) {
+        if (k < 64)
+            info->residual_history[k] = nw->res;
+        info->residual = nw->res;
+        info->newton_iterations = k;
+        if (nw->res <= o->rtol) {
+            info->end = VC_FEM_END_CONVERGED;
+            break;
+        }
+        if (k >= o->max_newton) {
+            info->end = VC_FEM_END_MAX_ITER;
+            st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                              "Newton did not converge in %d steps: relative residual %.3g "
+                              "(wanted %.3g)", k, nw->res, o->rtol);
+            break;
+        }
+        for (int i = 0; i < n; i++)
+            r[i] = -r[i];
+        st = newton_direction(nw, k, err);
+        if (st != VC_OK)
+            break;
+        for (int i = 0; i < n; i++)
+            r[i] = -r[i];
+        double al, rt;
+        if (!newton_step(nw, &al, &rt)) {
+            info->end = VC_FEM_END_LINE_SEARCH;
+            st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                              "Newton line search found no decrease at step %d: relative "
+                              "residual %.3g (wanted %.3g)", k + 1, nw->res, o->rtol);
+            assemble(f, nw->A, r, 1);
+            break;
+        }
+        memcpy(nw->A, nw->Atry, (size_t)n * sizeof *nw->A);
+        memcpy(r, nw->rtry, (size_t)n * sizeof *r);
+        nw->rn = rt;
+        nw->res_prev = nw->res;
+        nw->res = nw->rn / nw->fn;
+        log_step(nw, k, al, log, user);
+    }
+    return st;
+}
+
 vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info *info,
                        vc_log_fn log, void *user, vc_error *err)
 {
@@ -322,138 +514,23 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
         info = &loc;
     memset(info, 0, sizeof *info);
     double t0 = now_s(), c0 = cpu_s();
-    const vc_mesh *m = f->mesh;
-    int n = m->n_nodes;
-    vc_status st = VC_OK;
-    if (!(o->rtol > 0.0) || o->max_newton < 1 || o->max_backtrack < 0 || o->max_cg < 1)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "bad solver options");
-    if ((st = vc_fem_prepare(f, &info->analyses, err)) != VC_OK)
+    newton nw;
+    memset(&nw, 0, sizeof nw);
+    nw.f = f;
+    nw.o = o;
+    nw.info = info;
+    int zero = 0;
+    vc_status st = newton_start(&nw, &zero, err);
+    if (st != VC_OK)
         return st;
-    double *A = f->A, *r = f->r;
-    double *d = f->work, *Atry = f->work + 5 * n;
-    if (!o->warm_start)
-        memset(A, 0, (size_t)n * sizeof *A);
-    if (o->warm_start && f->pinned >= 0) {
-        /* only the constant is free: shift the guess so the pinned node is 0 */
-        double c = A[f->pinned];
-        for (int i = 0; i < n; i++)
-            A[i] -= c;
+    if (!zero) {
+        /* residual of the line search's trial points */
+        nw.rtry = malloc((size_t)nw.n * sizeof *nw.rtry);
+        if (!nw.rtry)
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (solve)");
+        st = newton_iterate(&nw, log, user, err);
+        free(nw.rtry);
     }
-    for (int i = 0; i < n; i++)
-        if (f->fixed[i])
-            A[i] = 0.0;
-    double fn = norm2(f->f_src, n);
-    if (fn == 0.0) {
-        memset(A, 0, (size_t)n * sizeof *A);
-        info->end = VC_FEM_END_ZERO;
-        info->solve_s = now_s() - t0;
-        info->solve_cpu_s = cpu_s() - c0;
-        return VC_OK;
-    }
-    /* residual of the line search's trial points */
-    double *rtry = malloc((size_t)n * sizeof *rtry);
-    if (!rtry)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (solve)");
-    assemble(f, A, r, 1);
-    double rn = norm2(r, n), res = rn / fn, res_prev = res;
-    int last_cg = 0;
-    const double ew_gamma = 0.9, eta0 = 0.1, eta_max = 0.1;
-    const int cg_refresh = o->cg_refresh;
-    for (int k = 0;; k++) {
-        if (k < 64)
-            info->residual_history[k] = res;
-        info->residual = res;
-        info->newton_iterations = k;
-        if (res <= o->rtol) {
-            info->end = VC_FEM_END_CONVERGED;
-            break;
-        }
-        if (k >= o->max_newton) {
-            info->end = VC_FEM_END_MAX_ITER;
-            st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                              "Newton did not converge in %d steps: relative residual %.3g "
-                              "(wanted %.3g)", k, res, o->rtol);
-            break;
-        }
-        for (int i = 0; i < n; i++)
-            r[i] = -r[i];
-        int done = 0;
-        if (o->linear == VC_FEM_LIN_PCG && f->have_factor && last_cg <= cg_refresh) {
-            /* forcing term: Eisenstat-Walker choice 2, never below what the last
-             * step needs (0.5 rtol / res) */
-            double eta = k > 0 ? ew_gamma * (res / res_prev) * (res / res_prev) : eta0;
-            eta = fmin(eta, eta_max);
-            eta = fmax(eta, 0.5 * o->rtol / res);
-            eta = fmin(eta, 0.5);
-            int before = info->cg_iterations;
-            done = pcg(f, r, d, eta, o->max_cg, &info->cg_iterations, err);
-            last_cg = info->cg_iterations - before;
-        }
-        if (!done)
-            last_cg = 0;
-        int secant = k == 0 && !o->warm_start && o->init_B_T > 0.0;
-        if (secant) {
-            /* first step from A = 0: the secant operator at init_B_T instead of
-             * the initial-permeability Jacobian */
-            f->b_override = o->init_B_T * o->init_B_T;
-            assemble(f, A, rtry, 1);
-            f->b_override = 0.0;
-        }
-        if (!done) {
-            if ((st = vc_fem_sparse_factorize(f->sp, err)) != VC_OK)
-                break;
-            f->have_factor = 1;
-            info->factorizations++;
-            if ((st = vc_fem_sparse_solve(f->sp, r, d, err)) != VC_OK)
-                break;
-        }
-        for (int i = 0; i < n; i++)
-            r[i] = -r[i];
-        double al = 1.0, rt = HUGE_VAL;
-        int ok = line_search(f, A, d, r, Atry, rtry, o->max_backtrack, &al, &info->evaluations);
-        if (ok) {
-            assemble(f, Atry, rtry, 1);
-            rt = norm2(rtry, n);
-        } else {
-            /* not a descent direction for the energy (an inexact step): backtrack on |r| */
-            for (int bt = 0; bt <= o->max_backtrack; bt++) {
-                for (int i = 0; i < n; i++)
-                    Atry[i] = A[i] + al * d[i];
-                assemble(f, Atry, rtry, 1);
-                info->evaluations++;
-                rt = norm2(rtry, n);
-                if (rt <= (1.0 - 1e-4 * al) * rn) {
-                    ok = 1;
-                    break;
-                }
-                al *= 0.5;
-            }
-        }
-        if (!ok && rt < rn)
-            ok = 1; /* a decrease, if not Armijo's: accept and carry on */
-        if (!ok) {
-            info->end = VC_FEM_END_LINE_SEARCH;
-            st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                              "Newton line search found no decrease at step %d: relative "
-                              "residual %.3g (wanted %.3g)", k + 1, res, o->rtol);
-            assemble(f, A, r, 1);
-            break;
-        }
-        memcpy(A, Atry, (size_t)n * sizeof *A);
-        memcpy(r, rtry, (size_t)n * sizeof *r);
-        rn = rt;
-        res_prev = res;
-        res = rn / fn;
-        if (log) {
-            char msg[200];
-            snprintf(msg, sizeof msg,
-                     "newton step %d: relative residual %.3e (step length %.3g; %d factorisations, "
-                     "%d CG iterations so far)", k + 1, res, al, info->factorizations,
-                     info->cg_iterations);
-            log(0, msg, user);
-        }
-    }
-    free(rtry);
     info->solve_s = now_s() - t0;
     info->solve_cpu_s = cpu_s() - c0;
     return st;

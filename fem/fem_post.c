@@ -280,26 +280,13 @@ static int is_air(const vc_fem *f, int region)
            p->J_A_per_m2 == 0.0;
 }
 
-vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_m,
-                              const double *A_other, double F_N_per_m[2], vc_error *err)
+/* 1. the body's nodes (flags) and bounding box; returns their number. */
+static int mark_body(const vc_mesh *m, const int *in_body, unsigned char *body, double lo[2],
+                     double hi[2])
 {
-    const vc_mesh *m = f->mesh;
-    const double *A = sol(f);
-    vc_status st = VC_OK;
-    F_N_per_m[0] = F_N_per_m[1] = 0.0;
-    if (!A)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "no solution to take a force from");
-    if (!(shell_m > 0.0))
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stress shell width must be > 0");
-    int n = m->n_nodes;
-    double *g = calloc((size_t)n, sizeof *g);
-    unsigned char *body = calloc((size_t)n, 1);
-    if (!g || !body) {
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (stress)");
-        goto done;
-    }
-    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
     int nbody = 0;
+    lo[0] = lo[1] = HUGE_VAL;
+    hi[0] = hi[1] = -HUGE_VAL;
     for (int e = 0; e < m->n_tri; e++) {
         if (!in_body[m->tri_region[e]])
             continue;
@@ -315,18 +302,20 @@ vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_
             }
         }
     }
-    if (!nbody) {
-        st = vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stress force: empty body");
-        goto done;
-    }
-    /* g = 1 on the body, 1 - d / shell beyond (d: distance to the nearest body
-     * node), 0 past the shell: any such g gives the same force for the exact
-     * field (Henrotte et al. 2004); the shell must lie in air. */
+    return nbody;
+}
+
+/* 2. g = 1 on the body, 1 - d / shell beyond (d: distance to the nearest body
+ * node), 0 past the shell: any such g gives the same force for the exact field
+ * (Henrotte et al. 2004); the shell must lie in air. */
+static vc_status shell_weight(const vc_mesh *m, const unsigned char *body, int nbody,
+                              const double lo[2], const double hi[2], double shell_m, double *g,
+                              vc_error *err)
+{
+    int n = m->n_nodes;
     int *bn = malloc((size_t)nbody * sizeof *bn);
-    if (!bn) {
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (stress)");
-        goto done;
-    }
+    if (!bn)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (stress)");
     int k = 0;
     for (int i = 0; i < n; i++)
         if (body[i])
@@ -346,7 +335,31 @@ vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_
         g[i] = dmin < shell_m ? 1.0 - dmin / shell_m : 0.0;
     }
     free(bn);
-    double F[2] = {0.0, 0.0};
+    return VC_OK;
+}
+
+/* Element e's stress term T grad g (times mu0): of the field B, or of the pair
+ * (B, C) twice symmetrised (the interaction of two fields). */
+static void stress_term(const double B[2], const double *C, const double dg[2], double s[2])
+{
+    if (C) {
+        double bg = B[0] * dg[0] + B[1] * dg[1], cg = C[0] * dg[0] + C[1] * dg[1];
+        double bc = B[0] * C[0] + B[1] * C[1];
+        s[0] = B[0] * cg + C[0] * bg - bc * dg[0];
+        s[1] = B[1] * cg + C[1] * bg - bc * dg[1];
+    } else {
+        double bg = B[0] * dg[0] + B[1] * dg[1], b2 = B[0] * B[0] + B[1] * B[1];
+        s[0] = B[0] * bg - 0.5 * b2 * dg[0];
+        s[1] = B[1] * bg - 0.5 * b2 * dg[1];
+    }
+}
+
+/* 3. F = -int T grad g dS over the elements where g varies (all in air). */
+static vc_status stress_integral(const vc_fem *f, const double *A, const double *A_other,
+                                 const double *g, double shell_m, double F[2], vc_error *err)
+{
+    const vc_mesh *m = f->mesh;
+    F[0] = F[1] = 0.0;
     for (int e = 0; e < m->n_tri; e++) {
         const int *t = m->tri + 3 * e;
         const double *gx = f->gx + 3 * e, *gy = f->gy + 3 * e;
@@ -354,29 +367,47 @@ vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_
                         gy[0] * g[t[0]] + gy[1] * g[t[1]] + gy[2] * g[t[2]]};
         if (g[t[0]] == g[t[1]] && g[t[1]] == g[t[2]])
             continue; /* constant g (inside the body or past the shell): no stress term */
-        if (!is_air(f, m->tri_region[e])) {
-            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                              "stress shell of %g m reaches region %s (not air): use a "
-                              "thinner shell", shell_m, m->region[m->tri_region[e]].name);
-            goto done;
-        }
-        double B[2], C[2];
+        if (!is_air(f, m->tri_region[e]))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "stress shell of %g m reaches region %s (not air): use a "
+                                "thinner shell", shell_m, m->region[m->tri_region[e]].name);
+        double B[2], C[2], s[2];
         vc_fem_elem_B(f, A, e, B);
-        double s[2];
-        if (A_other) {
+        if (A_other)
             vc_fem_elem_B(f, A_other, e, C);
-            double bg = B[0] * dg[0] + B[1] * dg[1], cg = C[0] * dg[0] + C[1] * dg[1];
-            double bc = B[0] * C[0] + B[1] * C[1];
-            s[0] = B[0] * cg + C[0] * bg - bc * dg[0];
-            s[1] = B[1] * cg + C[1] * bg - bc * dg[1];
-        } else {
-            double bg = B[0] * dg[0] + B[1] * dg[1], b2 = B[0] * B[0] + B[1] * B[1];
-            s[0] = B[0] * bg - 0.5 * b2 * dg[0];
-            s[1] = B[1] * bg - 0.5 * b2 * dg[1];
-        }
+        stress_term(B, A_other ? C : NULL, dg, s);
         F[0] -= f->area[e] * s[0] / VC_FEM_MU0;
         F[1] -= f->area[e] * s[1] / VC_FEM_MU0;
     }
+    return VC_OK;
+}
+
+vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_m,
+                              const double *A_other, double F_N_per_m[2], vc_error *err)
+{
+    const vc_mesh *m = f->mesh;
+    const double *A = sol(f);
+    vc_status st = VC_OK;
+    F_N_per_m[0] = F_N_per_m[1] = 0.0;
+    if (!A)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "no solution to take a force from");
+    if (!(shell_m > 0.0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stress shell width must be > 0");
+    double *g = calloc((size_t)m->n_nodes, sizeof *g);
+    unsigned char *body = calloc((size_t)m->n_nodes, 1);
+    double lo[2], hi[2], F[2];
+    if (!g || !body) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (stress)");
+        goto done;
+    }
+    int nbody = mark_body(m, in_body, body, lo, hi);
+    if (!nbody) {
+        st = vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stress force: empty body");
+        goto done;
+    }
+    if ((st = shell_weight(m, body, nbody, lo, hi, shell_m, g, err)) != VC_OK ||
+        (st = stress_integral(f, A, A_other, g, shell_m, F, err)) != VC_OK)
+        goto done;
     F_N_per_m[0] = F[0];
     F_N_per_m[1] = F[1];
 done:

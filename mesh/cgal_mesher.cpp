@@ -539,10 +539,9 @@ void hilbert_order(std::vector<Face_handle> &faces)
     faces.swap(sorted);
 }
 
-vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arrays &out,
-                   vc_error *err)
+/* 1. the constrained triangulation of the PSLG, its domain and regions. */
+vc_status build_cdt(const vc_pslg *p, CDT &cdt, vc_error *err)
 {
-    CDT cdt;
     std::vector<Vertex_handle> vh(p->n_points);
     for (int i = 0; i < p->n_points; i++) {
         vh[i] = cdt.insert(Point(p->xy[2 * i], p->xy[2 * i + 1]));
@@ -556,22 +555,24 @@ vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arra
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "mesh: PSLG segments cross (each crossing adds a point)");
     mark_domain(cdt);
-    vc_status st = tag_regions(cdt, p, err);
-    if (st != VC_OK)
-        return st;
+    return tag_regions(cdt, p, err);
+}
 
+/* 2. Delaunay refinement to the angle bound and the size field, regions again. */
+vc_status refine(const vc_pslg *p, const vc_mesh_opts *o, CDT &cdt, vc_error *err)
+{
     Size_field sf;
     build_size_field(cdt, p, o, sf);
     const double pi = 3.14159265358979323846;
     double sB = std::sin(o->min_angle_bound_deg * pi / 180.0);
     Graded_criteria crit(sB * sB, &sf);
     CGAL::refine_Delaunay_mesh_2(cdt, crit, true);
+    return tag_regions(cdt, p, err);
+}
 
-    st = tag_regions(cdt, p, err);
-    if (st != VC_OK)
-        return st;
-
-    /* number the vertices and faces of the domain in iteration order */
+/* 3. the domain's faces along a Hilbert curve (vertices unnumbered). */
+std::vector<Face_handle> domain_faces(CDT &cdt, const vc_mesh_opts *o)
+{
     for (CDT::Finite_vertices_iterator v = cdt.finite_vertices_begin();
          v != cdt.finite_vertices_end(); ++v)
         v->info() = -1;
@@ -584,11 +585,34 @@ vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arra
     hilbert_order(faces);
     if (faces.size() > (std::size_t)o->max_triangles)
         throw Too_many_triangles();
+    return faces;
+}
+
+/* Smallest angle of triangle (a, b, c), degrees. */
+double min_angle_of(const double *a, const double *b, const double *c)
+{
+    const double pi = 3.14159265358979323846;
+    const double *P[3] = {a, b, c};
+    double min_angle = 180.0;
+    for (int k = 0; k < 3; k++) {
+        const double *u = P[k], *v = P[(k + 1) % 3], *w = P[(k + 2) % 3];
+        double e1x = v[0] - u[0], e1y = v[1] - u[1], e2x = w[0] - u[0], e2y = w[1] - u[1];
+        double ang = std::atan2(std::fabs(e1x * e2y - e1y * e2x), e1x * e2x + e1y * e2y);
+        min_angle = std::min(min_angle, ang * 180.0 / pi);
+    }
+    return min_angle;
+}
+
+/* 4. triangles and nodes numbered in face order (nodes by first use); each
+ * face's info becomes its triangle index. */
+vc_status number_mesh(std::vector<Face_handle> &faces, std::size_t n_vertices, vc_mesh *m,
+                      Out_arrays &out, vc_error *err)
+{
     int nt = (int)faces.size();
     out.tri = (int *)std::malloc(sizeof(int) * 3 * (std::size_t)nt);
     out.tri_region = (int *)std::malloc(sizeof(int) * (std::size_t)nt);
     std::vector<double> xy;
-    xy.reserve(cdt.number_of_vertices() * 2);
+    xy.reserve(n_vertices * 2);
     if (!out.tri || !out.tri_region)
         throw std::bad_alloc();
     int nn = 0;
@@ -613,20 +637,23 @@ vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arra
             return vc_error_set(err, VC_ERR_INTERNAL, NULL, 0,
                                 "mesh: triangle %d near (%g, %g) is not counter-clockwise", t,
                                 a[0], a[1]);
-        const double *P[3] = {a, b, c};
-        for (int k = 0; k < 3; k++) {
-            const double *u = P[k], *v = P[(k + 1) % 3], *w = P[(k + 2) % 3];
-            double e1x = v[0] - u[0], e1y = v[1] - u[1], e2x = w[0] - u[0], e2y = w[1] - u[1];
-            double ang = std::atan2(std::fabs(e1x * e2y - e1y * e2x), e1x * e2x + e1y * e2y);
-            min_angle = std::min(min_angle, ang * 180.0 / pi);
-        }
+        min_angle = std::min(min_angle, min_angle_of(a, b, c));
     }
     out.xy = (double *)std::malloc(sizeof(double) * xy.size());
     if (!out.xy)
         throw std::bad_alloc();
     std::memcpy(out.xy, xy.data(), sizeof(double) * xy.size());
+    m->n_nodes = nn;
+    m->n_tri = nt;
+    m->min_angle_deg = min_angle;
+    return VC_OK;
+}
 
-    /* boundary edges, oriented with their domain face on the left */
+/* 5. boundary edges: constrained sub-edges on a tagged input segment, oriented
+ * with their domain face on the left. */
+void boundary_edges(const vc_pslg *p, const CDT &cdt, const std::vector<Face_handle> &faces,
+                    vc_mesh *m, Out_arrays &out)
+{
     std::vector<int> tagged;
     for (int s = 0; s < p->n_segments; s++) {
         if (p->seg_tag && p->seg_tag[s] != VC_BND_NONE)
@@ -637,6 +664,7 @@ vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arra
         L = std::max(L, std::fabs(p->xy[i]));
     double tol = 1e-9 * L;
     std::vector<int> edges, etags;
+    int nt = (int)faces.size();
     for (int t = 0; t < nt && !tagged.empty(); t++) {
         Face_handle f = faces[t];
         for (int i = 0; i < 3; i++) {
@@ -659,20 +687,33 @@ vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arra
     int ne = (int)etags.size();
     out.edge = (int *)std::malloc(sizeof(int) * (2 * (std::size_t)ne + 1));
     out.edge_tag = (int *)std::malloc(sizeof(int) * ((std::size_t)ne + 1));
-    out.region = (vc_region *)std::malloc(sizeof(vc_region) * (std::size_t)p->n_regions);
-    if (!out.edge || !out.edge_tag || !out.region)
+    if (!out.edge || !out.edge_tag)
         throw std::bad_alloc();
     if (ne) {
         std::memcpy(out.edge, edges.data(), sizeof(int) * 2 * (std::size_t)ne);
         std::memcpy(out.edge_tag, etags.data(), sizeof(int) * (std::size_t)ne);
     }
-    std::memcpy(out.region, p->region, sizeof(vc_region) * (std::size_t)p->n_regions);
-
-    m->n_nodes = nn;
-    m->n_tri = nt;
     m->n_edges = ne;
+}
+
+vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arrays &out,
+                   vc_error *err)
+{
+    CDT cdt;
+    vc_status st = build_cdt(p, cdt, err);
+    if (st == VC_OK)
+        st = refine(p, o, cdt, err);
+    if (st != VC_OK)
+        return st;
+    std::vector<Face_handle> faces = domain_faces(cdt, o);
+    if ((st = number_mesh(faces, cdt.number_of_vertices(), m, out, err)) != VC_OK)
+        return st;
+    boundary_edges(p, cdt, faces, m, out);
+    out.region = (vc_region *)std::malloc(sizeof(vc_region) * (std::size_t)p->n_regions);
+    if (!out.region)
+        throw std::bad_alloc();
+    std::memcpy(out.region, p->region, sizeof(vc_region) * (std::size_t)p->n_regions);
     m->n_regions = p->n_regions;
-    m->min_angle_deg = min_angle;
     return VC_OK;
 }
 
