@@ -1,19 +1,26 @@
-/* fem_actuator.c - the voice-coil actuator through FEM: mesh, solve, the SPEC.md
- * `fem` figures.
+/* fem_actuator.c - the voice-coil actuator through FEM: mesh, solve, the `fem`
+ * figures (docs/fem.md).
  *
- * Models (DESIGN.md "Symmetry"): the quarter model solves the magnets' field
+ * Models (docs/fem.md "One solve"): the quarter model solves the magnets' field
  * with Neumann on both cuts, then the coil's own field with the permeability
  * frozen at that operating point and A = 0 on y = 0 (the coil current is odd in
  * y); the half and full models solve magnets and coil together. Results are
  * for the full device: integrals of quantities even under the mirrors are
- * multiplied by `mirror` (4, 2, 1).
+ * multiplied by `mirror` (4, 2, 1). Regions are found through the mesh's
+ * layout (vc_mesh_layout), never by name.
  *
  * Force: Lorentz F = N I l (<Bx>_upper - <Bx>_lower) generalised to
  * F = l int J Bx dS (Jackson eq. 5.12), cross-checked by the weighted Maxwell
  * stress (fem_post.c) on the coil bundles. Inductance: flux linkage of the
  * frozen-permeability coil field, psi = (l / I) int J A dS, L = psi / I
- * (Hammond, "Electromagnetism for Engineers", ch. 6; active length only, end
- * turns excluded), and from its energy, L = 2 W / I^2. */
+ * (Hammond, "Electromagnetism for Engineers", ch. 6; active length only), and
+ * from its energy, L = 2 W / I^2; the incremental dpsi/di from the exact
+ * Jacobian at the operating point; the end turns in closed form (fem_endturn.c).
+ *
+ * A run is a list of steps (run() at the end): setup, main_field, gap_figures,
+ * iron_figures, main_forces, coil_field, incremental, magnet_linkage, finish;
+ * the steps that change the engine's sources or conditions end with
+ * restore_main, so plots and later resolves see the main field. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

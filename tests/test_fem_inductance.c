@@ -152,6 +152,47 @@ static void test_magnet_linkage(void **state)
     assert_true(o0.flux_linkage_magnet_Wb == 0.0);
 }
 
+/* The FEM inputs of the shipped design: the geometry is vc_mesh_geom_from_design's
+ * (byte for byte), N = 218 (coil.turns), the design current j_design h_b l_b / N =
+ * 5 A/mm2 x 19.8 x 2.1 mm2 / 218 (the bundle's current density), l = 100 mm, the
+ * box boundary of fem.outer = box, the B-H path from iron.material; a buffer too
+ * short for the path is refused, an explicit current is taken as given. */
+static void test_inputs_from_design(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err), VC_OK);
+    vc_fem_design_opts o;
+    vc_fem_design_opts_default(&o);
+    assert_int_equal(o.symmetry, -1);
+    o.current_design = 1;
+    char iron[64];
+    vc_fem_actuator_in in;
+    assert_int_equal(vc_fem_actuator_in_from_design(&df->d, &o, &in, iron, sizeof iron, &err),
+                     VC_OK);
+    vc_mesh_geom g;
+    assert_int_equal(vc_mesh_geom_from_design(&df->d, 0.0, -1, &g, &err), VC_OK);
+    assert_memory_equal(&in.geom, &g, sizeof g);
+    assert_string_equal(in.iron_path, "data/materials/1010.csv");
+    assert_ptr_equal(in.iron_path, iron);
+    assert_true(in.turns == 218 && in.length_m == 0.1 && in.open_boundary == 0);
+    assert_true(fabs(in.current_A - 5e6 * 19.8e-3 * 2.1e-3 / 218) < 1e-12);
+    assert_true(fabs(in.solve.rtol - 1e-10) < 1e-22);
+    o.current_design = 0;
+    o.current_A = 2.0;
+    o.symmetry = VC_SYM_HALF;
+    o.position_m = 1e-3;
+    assert_int_equal(vc_fem_actuator_in_from_design(&df->d, &o, &in, iron, sizeof iron, &err),
+                     VC_OK);
+    assert_true(in.current_A == 2.0 && in.geom.symmetry == VC_SYM_HALF && in.geom.position == 1e-3);
+    assert_int_equal(vc_fem_actuator_in_from_design(&df->d, &o, &in, iron, 10, &err), VC_ERR_INPUT);
+    df->d.key.width_m = 4e-3; /* no room for the magnets */
+    assert_int_equal(vc_fem_actuator_in_from_design(&df->d, &o, &in, iron, sizeof iron, &err),
+                     VC_ERR_INPUT);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -159,6 +200,7 @@ int main(void)
         cmocka_unit_test(test_end_turn_limit),
         cmocka_unit_test(test_incremental_vs_difference),
         cmocka_unit_test(test_magnet_linkage),
+        cmocka_unit_test(test_inputs_from_design),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
