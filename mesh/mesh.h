@@ -99,7 +99,7 @@ typedef enum {
     VC_ROLE_MAGNET_LOWER = 5, /* column j's lower magnet (along -x) */
     VC_ROLE_IRON_RIGHT = 6,   /* the wall behind the last magnet column */
     VC_ROLE_IRON_LEFT = 7,    /* the wall behind the first magnet column */
-    VC_ROLE_AIR_POCKET = 8    /* column j's air between its two magnets */
+    VC_ROLE_AIR_POCKET = 8    /* column j's air between its two magnets (none when magnet_gap = 0) */
 } vc_region_role;
 const char *vc_region_role_str(vc_region_role r);
 
@@ -125,13 +125,16 @@ typedef struct {
     double extent_m[4];               /* the device's bounding box (walls, magnets, both
                                          displaced bundles), full device */
     int n_regions;                    /* regions the symmetry keeps (= the PSLG's) */
-    int n_pieces;                     /* pieces in region order, then dropped ones */
+    int n_pieces;                     /* every piece of the full device, in region order
+                                         (those the symmetry drops in their place, with
+                                         region -1) */
     vc_layout_piece piece[VC_MESH_MAX_PIECES];
 } vc_mesh_layout;
 
-/* The layout of g (its sizes are checked as vc_geom_build checks them).
- * Pieces are listed in region order: region r of the mesh built from g is
- * piece r. VC_ERR_INPUT with a message for bad sizes. */
+/* The layout of g (its sizes are checked as vc_geom_build checks them; whether
+ * the device fits the outer boundary is not). The kept pieces' regions count
+ * up from 0 in list order, as vc_geom_build adds them, so they index the PSLG's
+ * and the mesh's region[]. VC_ERR_INPUT with a message for bad sizes. */
 vc_status vc_mesh_layout_build(const vc_mesh_geom *g, vc_mesh_layout *out, vc_error *err);
 /* The piece with this role and key (key ignored for air and iron), or NULL. */
 const vc_layout_piece *vc_mesh_layout_find(const vc_mesh_layout *l, vc_region_role role,
