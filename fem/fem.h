@@ -304,7 +304,9 @@ typedef struct {
      * prints them: the field names (L_total_H, L_end_H, L_incremental_H,
      * L_incremental_total_H, flux_linkage_magnet_Wb, flux_linkage_coil_Wb). */
     double L_end_H;         /* end turns in air (vc_fem_end_turn_L: the two end windings
-                               across the window and their coupling to the active sides) */
+                               across the window and their coupling to the active sides);
+                               a row: n_keys times one coil's (in series, the ends'
+                               mutual coupling left out) */
     double L_total_H;       /* L_H + L_end_H: the whole coil, secant (frozen permeability) */
     double L_incremental_H; /* dpsi/di at the operating point, active length: the coil
                                field solved with the exact Newton Jacobian (differential
