@@ -348,7 +348,11 @@ typedef struct {
 
 /* Mesh the geometry, solve and post-process. In the quarter model the magnets'
  * field is solved with Neumann on both cuts and the coil's (frozen permeability)
- * with A = 0 on y = 0; the half and full models solve the coupled problem.
+ * with A = 0 on y = 0; the half and full models solve the coupled problem. Then
+ * one linear solve of the Newton Jacobian at the main field gives the incremental
+ * inductance, and in the half and full models with current a magnets-only solve
+ * (warm-started from the main field) gives the magnets' linkage. The mesh's
+ * regions are taken from the geometry's layout (VC_ERR_INPUT if they differ).
  * *act (may be NULL) receives the mesh and engines; free with
  * vc_fem_actuator_free. */
 vc_status vc_fem_actuator_solve(const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
