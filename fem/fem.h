@@ -273,10 +273,16 @@ vc_status vc_fem_actuator_in_from_design(const vc_design *d, const vc_fem_design
 double vc_fem_rect_gmd(double h_m, double t_m);
 /* One rectangular loop a x b of a conductor with GMD gmd_m, by partial inductances. */
 double vc_fem_loop_L(double a_m, double b_m, double gmd_m);
-/* End-turn inductance of a flat rectangular coil of `turns` turns: active sides
- * of length length_m, span_m between the bundle centres, bundles h_m x t_m:
- * turns^2 (loop - length mu0/pi ln(span / GMD)), the loop minus its 2-D part. */
-double vc_fem_end_turn_L(double turns, double length_m, double span_m, double h_m, double t_m);
+/* End-turn inductance of a flat rectangular coil of `turns` turns (fem_endturn.c):
+ * active sides length_m long (the mean; the turns nest in the coil's plane from
+ * the former outwards), window_m between the bundles, bundles h_m (in the coil's
+ * plane) x t_m: the winding in air as ny x nx filament loops, minus length_m
+ * times its 2-D inductance per metre. ny cells over the height (1..64), nx
+ * about square cells. */
+double vc_fem_end_turn_L_n(double turns, double length_m, double window_m, double h_m,
+                           double t_m, int ny);
+/* The same with ny = 32. */
+double vc_fem_end_turn_L(double turns, double length_m, double window_m, double h_m, double t_m);
 
 typedef struct vc_fem_actuator vc_fem_actuator; /* mesh + engines, for plots, VTK, sweeps */
 

@@ -490,8 +490,8 @@ static void finish(const run_ctx *c, double psi_main, vc_fem_actuator_out *out)
     out->flux_linkage_coil_Wb = out->flux_linkage_Wb - out->flux_linkage_magnet_Wb;
     /* every key's coil has its own end turns; in series they add (their mutual
      * coupling through the air at the ends is left out) */
-    out->L_end_H = c->nk * vc_fem_end_turn_L(c->N, c->l, g->coil_window + g->coil_height,
-                                             g->coil_height, g->coil_thickness);
+    out->L_end_H = c->nk * vc_fem_end_turn_L(c->N, c->l, g->coil_window, g->coil_height,
+                                             g->coil_thickness);
     out->L_total_H = out->L_H + out->L_end_H;
     out->L_incremental_total_H = out->L_incremental_H + out->L_end_H;
 }

@@ -37,26 +37,40 @@ static void test_square_loop(void **state)
     assert_true(fabs(vc_fem_rect_gmd(1.0, 1.0) / 0.44705 - 1) < 0.001);
 }
 
-/* The end-turn term tends to a constant as the active length grows: for
- * l >> s, L_end -> N^2 (2 Lp(s) - mu0 / pi (s - R)) (the limit of the
- * partial-inductance sum, Lp(s) = Mp(s, R)); within 0.5 % at l = 100 s and
- * converging like s / l. Zero turns, zero term; N^2 scaling exact. */
-static void test_end_turn_limit(void **state)
+/* The end-turn term of the nested filament winding, against what it must reduce to:
+ * - a thin bundle (0.5 x 0.5 mm, every turn nearly the same loop): the single
+ *   loop with the bundle's GMD, N^2 [L_loop(l, s, R) - l mu0/pi ln(s / R)] with
+ *   L_loop checked against Grover above: within 1 %;
+ * - filament refinement: 32 against 64 cells over the height, within 0.3 %;
+ * - a long coil: the term tends to a constant (the ends), |e(1000 s) - e(100 s)|
+ *   under 1 % and smaller than |e(100 s) - e(10 s)|;
+ * - N^2 scaling exact; positive; and for the default coil the nesting (outer turns
+ *   longer and wider) adds 15 to 35 % over the single loop. */
+static void test_end_turn(void **state)
 {
     (void)state;
-    double s = 22.8e-3, h = 19.8e-3, t = 2.1e-3, R = vc_fem_rect_gmd(h, t);
-    double q = sqrt(s * s + R * R);
-    double Lp = VC_FEM_MU0 / (2 * PI) * (s * log((s + q) / R) - q + R);
-    double lim = 2 * Lp - VC_FEM_MU0 / PI * (s - R);
-    double e1 = vc_fem_end_turn_L(1, 10 * s, s, h, t), e2 = vc_fem_end_turn_L(1, 100 * s, s, h, t);
-    double e3 = vc_fem_end_turn_L(1, 1000 * s, s, h, t);
-    printf("# end turns per turn^2: %.6g (l = 10 s), %.6g (100 s), %.6g (1000 s), limit %.6g H\n",
-           e1, e2, e3, lim);
-    assert_true(fabs(e2 / lim - 1) < 5e-3);
-    assert_true(fabs(e3 / lim - 1) < 0.2 * fabs(e2 / lim - 1));
-    assert_true(fabs(vc_fem_end_turn_L(218, 0.1, s, h, t) / vc_fem_end_turn_L(1, 0.1, s, h, t) -
-                     218.0 * 218.0) < 1e-6 * 218.0 * 218.0);
-    assert_true(vc_fem_end_turn_L(218, 0.1, s, h, t) > 0);
+    const double w = 3e-3, h = 19.8e-3, t = 2.1e-3, l = 0.1;
+    double th = 0.5e-3, s = w + th, R = vc_fem_rect_gmd(th, th);
+    double single = vc_fem_loop_L(l, s, R) - l * VC_FEM_MU0 / PI * log(s / R);
+    double thin = vc_fem_end_turn_L(1, l, w, th, th);
+    printf("# thin bundle: end term %.6g H, single loop %.6g H (%.3f %%)\n", thin, single,
+           100 * (thin / single - 1));
+    assert_true(fabs(thin / single - 1) < 0.01);
+    double e32 = vc_fem_end_turn_L_n(1, l, w, h, t, 32), e64 = vc_fem_end_turn_L_n(1, l, w, h, t, 64);
+    printf("# default coil per turn^2: %.6g H (32 cells), %.6g H (64)\n", e32, e64);
+    assert_true(fabs(e32 / e64 - 1) < 3e-3);
+    assert_true(vc_fem_end_turn_L(1, l, w, h, t) == e32);
+    double S = w + h, Rb = vc_fem_rect_gmd(h, t);
+    double one = vc_fem_loop_L(l, S, Rb) - l * VC_FEM_MU0 / PI * log(S / Rb);
+    printf("# nesting adds %.1f %% to the single loop's %.6g H\n", 100 * (e32 / one - 1), one);
+    assert_true(e32 / one > 1.15 && e32 / one < 1.35);
+    double e1 = vc_fem_end_turn_L(1, 10 * S, w, h, t), e2 = vc_fem_end_turn_L(1, 100 * S, w, h, t);
+    double e3 = vc_fem_end_turn_L(1, 1000 * S, w, h, t);
+    printf("# per turn^2 at l = 10, 100, 1000 s: %.6g, %.6g, %.6g H\n", e1, e2, e3);
+    assert_true(fabs(e3 / e2 - 1) < 0.01);
+    assert_true(fabs(e3 - e2) < fabs(e2 - e1));
+    double eN = vc_fem_end_turn_L(218, l, w, h, t);
+    assert_true(eN > 0 && fabs(eN / e32 - 218.0 * 218.0) < 1e-9 * 218.0 * 218.0);
 }
 
 static void coarse(vc_fem_actuator_in *in)
@@ -197,7 +211,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_square_loop),
-        cmocka_unit_test(test_end_turn_limit),
+        cmocka_unit_test(test_end_turn),
         cmocka_unit_test(test_incremental_vs_difference),
         cmocka_unit_test(test_magnet_linkage),
         cmocka_unit_test(test_inputs_from_design),
