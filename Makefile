@@ -3,7 +3,10 @@
 # are read from pkg-config after the packages exist.
 .PHONY: all deps test asan run bench fuzz valgrind readme clean
 
-INNER = $(MAKE) --no-print-directory -f mk/build.mk
+# Every core by default: the inner make gets -j<cores> unless the caller chose -j.
+NPROC := $(shell nproc 2>/dev/null || echo 1)
+JOBS = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(NPROC))
+INNER = $(MAKE) $(JOBS) --no-print-directory -f mk/build.mk
 
 all: deps
 	@$(INNER) all
@@ -14,10 +17,10 @@ test: deps
 asan: deps
 	@$(INNER) BUILD=build-asan SAN=1 test
 
-# Its own build: CGAL's start-up check of the FPU rounding mode fails under
-# valgrind, which does not emulate directed rounding, so it is disabled there.
+# The same build as `make test`: mesh/cgal_mesher.cpp disables CGAL's start-up
+# rounding-mode check itself (valgrind does not emulate directed rounding).
 valgrind: deps
-	@$(INNER) BUILD=build-vg VALGRIND=1 valgrind
+	@$(INNER) valgrind
 
 run: deps
 	@$(INNER) run

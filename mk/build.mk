@@ -30,13 +30,10 @@ endif
 CPPFLAGS = -Isrc -I. -I/usr/include/suitesparse $(PKG_CFLAGS) -D_POSIX_C_SOURCE=200809L
 CFLAGS = -std=c11 $(OPT) $(WARN) $(WERROR) -MMD -MP
 CXXFLAGS = -std=c++17 $(OPT) -Wall -Wextra $(WERROR) -frounding-math -MMD -MP
-ifeq ($(VALGRIND),1)
-CXXFLAGS += -DCGAL_DISABLE_ROUNDING_MATH_CHECK
-endif
 LDLIBS = $(PKG_LIBS) -lcholmod -lsuitesparseconfig -lm -lstdc++
 LDFLAGS = $(filter -fsanitize=%,$(OPT))
 
-LIB_DIRS = src/core src/actuator src/transient src/control src/fit mesh fem optim profiles
+LIB_DIRS = src/core src/actuator src/firmware src/transient src/control src/fit mesh fem optim profiles src/app
 LIB_C = $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.c))
 LIB_CXX = $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.cpp))
 LIB_OBJ = $(patsubst %.c,$(BUILD)/obj/%.o,$(LIB_C)) $(patsubst %.cpp,$(BUILD)/obj/%.o,$(LIB_CXX))

@@ -94,6 +94,7 @@ typedef struct {
     vc_global_kind global;
     vc_local_kind local;
     int skip_global;          /* NLopt: local stage only, from the start point */
+    int ipopt_print_level;    /* Ipopt's own log on stdout: 0 silent (default), 5 per iteration */
 } vc_solve_opts;
 void vc_solve_opts_default(vc_solve_opts *o);
 

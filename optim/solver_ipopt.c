@@ -118,7 +118,7 @@ vc_status vc_sz_solve_ipopt(sz_run *run, const vc_solve_opts *o, const double *z
                                           cb_jac, cb_h);
     if (!nlp)
         return vc_error_set(run->err, VC_ERR_INTERNAL, NULL, 0, "Ipopt: cannot create the problem");
-    AddIpoptIntOption(nlp, (char *)"print_level", getenv("VC_IPOPT_PRINT") ? 5 : 0);
+    AddIpoptIntOption(nlp, (char *)"print_level", o->ipopt_print_level);
     AddIpoptStrOption(nlp, (char *)"sb", (char *)"yes");
     AddIpoptStrOption(nlp, (char *)"hessian_approximation", (char *)"limited-memory");
     AddIpoptNumOption(nlp, (char *)"tol", 1e-10);

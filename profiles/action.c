@@ -543,7 +543,6 @@ vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion 
         goto fail;
     }
     gsl_odeiv2_driver_set_hmax(d, dt);
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
 
     const double Lf = p->key_front_arm_m, ra = p->key_actuator_arm_m;
     double t = 0.0, h = 1e-6;
@@ -603,7 +602,6 @@ vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion 
         r->hammer_dist_m[i] = f.D;
         r->energy_J[i] = energy(&m, y, &f);
     }
-    gsl_set_error_handler(old);
     gsl_odeiv2_driver_free(d);
     if (st != VC_OK)
         goto fail;

@@ -80,7 +80,6 @@ vc_status vc_profile_resample(const double *t, const double *y, int n, const dou
         st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the interpolant");
         goto cleanup;
     }
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
     int rc = gsl_interp_init(in, t, y, (size_t)n);
     for (int i = 0; rc == GSL_SUCCESS && i < m; i++) {
         double tt = tq[i];
@@ -90,7 +89,6 @@ vc_status vc_profile_resample(const double *t, const double *y, int n, const dou
             tt = t[n - 1];
         rc = gsl_interp_eval_e(in, t, y, tt, acc, &yq[i]);
     }
-    gsl_set_error_handler(old);
     if (rc != GSL_SUCCESS)
         st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0, "interpolation failed: %s",
                           gsl_strerror(rc));

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Runs every unit-test binary (cmocka, TAP output) and every CLI test script, then
+# Runs every unit-test binary (cmocka, TAP output) and the include-layer check, then
 # prints one closing line `N passed, N failed`. Exit status 1 when anything failed.
 # VC_VALGRIND=1 runs the unit tests under valgrind (leaks and errors fail the run).
 BUILD=${1:-build}
@@ -36,21 +36,16 @@ for t in "$BUILD"/tests/test_*; do
         echo "ok   $name ($(grep -c '^ok ' "$log") tests)"
     fi
 done
+# the include layers (docs/architecture.md)
 if [ -z "$VC_VALGRIND" ]; then
-    for s in tests/cli/test_*.sh; do
-        [ -f "$s" ] || continue
-        name=$(basename "$s")
-        sh "$s" >"$log" 2>&1
-        rc=$?
-        count
-        if [ $rc -ne 0 ] || grep -q '^not ok ' "$log"; then
-            echo "FAIL $name (exit $rc)"
-            grep -v '^ok ' "$log" | head -40
-            if ! grep -q '^not ok ' "$log"; then fail=$((fail + 1)); fi
-        else
-            echo "ok   $name ($(grep -c '^ok ' "$log") tests)"
-        fi
-    done
+    sh tests/check_layers_test.sh >"$log" 2>&1
+    count
+    if grep -q '^not ok ' "$log"; then
+        echo "FAIL check_layers"
+        grep -v '^ok ' "$log" | head -40
+    else
+        echo "ok   check_layers ($(grep -c '^ok ' "$log") tests)"
+    fi
 fi
 rm -f "$log"
 echo "$pass passed, $fail failed"

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "actuator/actuator.h"
 #include "testutil.h"
@@ -200,6 +201,7 @@ static void test_rejects_impossible(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hand_calculation),
         cmocka_unit_test(test_r_over_kf2_independent_of_turns),

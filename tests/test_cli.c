@@ -1,5 +1,4 @@
 /* test_cli.c - end-to-end: run the vcoil binary, check exit codes, stdout JSON
-#define _DEFAULT_SOURCE
  * and stderr messages for good and bad inputs. */
 #include <dirent.h>
 #include <math.h>
@@ -15,6 +14,7 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "actuator/actuator.h"
 #include "core/design.h"
@@ -229,6 +229,7 @@ static void test_run_writes_outputs(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_help_and_usage),
         cmocka_unit_test(test_model_json),

@@ -13,6 +13,7 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/csv.h"
 #include "mesh/mesh.h"
@@ -258,6 +259,7 @@ static void test_fem_row(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_mesh_command),
         cmocka_unit_test(test_fem_command),

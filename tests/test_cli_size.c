@@ -14,6 +14,7 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/consts.h"
 #include "core/csv.h"
@@ -181,6 +182,7 @@ static void test_size_paper_case(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_size_both),
         cmocka_unit_test(test_size_infeasible),

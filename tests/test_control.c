@@ -1,4 +1,4 @@
-/* test_control.c - the firmware loop (control/vc_fw.h) piece by piece: its regression
+/* test_control.c - the firmware loop (firmware/vc_fw.h) piece by piece: its regression
  * and Kalman filters against profiles/lrfilter on the same samples, the Hall pair
  * chain (eq. 2) through the ADC, the force target (eq. 8), both discretisations of
  * eq. 9, the current clamp, saturation and dead-time compensation; and the host
@@ -9,12 +9,13 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "control/control.h"
-#include "control/vc_fw.h"
+#include "firmware/vc_fw.h"
 #include "core/design.h"
 #include "profiles/lrfilter.h"
 
@@ -226,6 +227,7 @@ static void test_zoh_limit(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_filters_match_lrfilter),
         cmocka_unit_test(test_hall_chain),

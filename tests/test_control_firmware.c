@@ -1,6 +1,6 @@
 /* test_control_firmware.c - the firmware header round trip and the host firmware build:
  * `vcoil firmware` writes actuator_params.h, tests/firmware/fw_host.c is compiled with
- * `cc` against only that header and src/control/vc_fw.c (no -lm), it reads back every
+ * `cc` against only that header and src/firmware/vc_fw.c (no -lm), it reads back every
  * parameter bit for bit, and it replays a simulator trace (sensor ADC counts with
  * noise, F_mod per update) giving every PWM command bit for bit. A single-precision
  * build (VC_FW_REAL=float) stays within 1e-3 of the commands. The same through the
@@ -13,6 +13,7 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -137,15 +138,15 @@ static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, i
     if (with_float)
         snprintf(cmd, sizeof cmd,
                  "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror "
-                 "-I'%s' -Isrc/control tests/firmware/fw_host.c src/control/vc_fw.c -o '%s' & "
+                 "-I'%s' -Isrc/firmware tests/firmware/fw_host.c src/firmware/vc_fw.c -o '%s' & "
                  "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Werror -DVC_FW_REAL=float "
-                 "-I'%s' -Isrc/control tests/firmware/fw_host.c src/control/vc_fw.c -o '%s'; "
+                 "-I'%s' -Isrc/firmware tests/firmware/fw_host.c src/firmware/vc_fw.c -o '%s'; "
                  "a=$?; wait $! ; b=$?; [ $a -eq 0 ] && [ $b -eq 0 ] && [ -x '%s' ]",
                  dir, host, dir, hostf, host);
     else
         snprintf(cmd, sizeof cmd,
                  "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror "
-                 "-I'%s' -Isrc/control tests/firmware/fw_host.c src/control/vc_fw.c -o '%s'",
+                 "-I'%s' -Isrc/firmware tests/firmware/fw_host.c src/firmware/vc_fw.c -o '%s'",
                  dir, host);
     int rc = vc_test_run(cmd, &out, &errs);
     if (rc != 0)
@@ -307,8 +308,8 @@ static void test_host_replays_cli_trace(void **state)
         n_u += line[0] == 'U';
     fclose(fp);
     assert_true(n_u >= 500); /* 0.5 s at 1 kHz */
-    const char *cc = "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Werror -Isrc/control "
-                     "tests/firmware/fw_host.c src/control/vc_fw.c";
+    const char *cc = "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Werror -Isrc/firmware "
+                     "tests/firmware/fw_host.c src/firmware/vc_fw.c";
     snprintf(cmd, sizeof cmd, "%s -I'%s' -o '%s/fw_host' & %s -I'%s' -o '%s/fw_host' & "
              "%s -I'%s' -o '%s/fw_host'; a=$?; wait; [ $a -eq 0 ] && [ -x '%s/fw_host' ] && "
              "[ -x '%s/fw_host' ] && [ -x '%s/fw_host' ]",
@@ -363,6 +364,7 @@ static void test_firmware_refuses_input(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_header_round_trip_regression),
         cmocka_unit_test(test_header_round_trip_kalman),

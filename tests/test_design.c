@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/design.h"
 #include "testutil.h"
@@ -172,6 +173,7 @@ static void test_schema_consistent(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_grand_key),
         cmocka_unit_test(test_set_overrides),

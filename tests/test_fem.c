@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -582,6 +583,7 @@ static void test_error_paths(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parallel_conductors),
         cmocka_unit_test(test_magnet_cylinder),

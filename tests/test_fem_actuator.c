@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -308,6 +309,7 @@ static void test_actuator_errors(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_material_files),
         cmocka_unit_test(test_default_quarter),

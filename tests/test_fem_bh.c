@@ -4,6 +4,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include <math.h>
 #include <string.h>
@@ -126,6 +127,7 @@ static void test_derivatives_and_inverse(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_interpolates_table_and_is_monotone),
         cmocka_unit_test(test_rejects_bad_tables),

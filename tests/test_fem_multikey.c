@@ -8,6 +8,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -369,6 +370,7 @@ static void test_label_on_refinement_vertex(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_row_symmetry_models),
         cmocka_unit_test(test_row_circuit),

@@ -14,6 +14,7 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/csv.h"
 #include "core/design.h"
@@ -924,6 +925,7 @@ static void test_cli_bad_inputs(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_samples_match_generator),
         cmocka_unit_test(test_recover_samples),

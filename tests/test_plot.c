@@ -13,9 +13,10 @@
 #include <unistd.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/fileio.h"
-#include "core/plot.h"
+#include "app/plot.h"
 #include "testutil.h"
 
 /* Width and height from the PNG IHDR chunk (big-endian at bytes 16..23). */
@@ -108,6 +109,7 @@ static void test_field_png(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_panels_png),
         cmocka_unit_test(test_field_png),

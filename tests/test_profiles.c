@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -259,6 +260,7 @@ static void test_roundtrip(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_loader_rejects),
         cmocka_unit_test(test_loader_keeps_uniform),

@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 #include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
@@ -229,6 +230,7 @@ static void test_check_rejects(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_gen_and_check),
         cmocka_unit_test(test_check_design_table1),

@@ -8,11 +8,12 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#include "control/vc_fw.h"
+#include "firmware/vc_fw.h"
 #include "core/consts.h"
 #include "transient/transient.h"
 
@@ -461,6 +462,7 @@ static void test_kf_table(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rl_step_closed_form),
         cmocka_unit_test(test_energy_balance),

@@ -15,6 +15,7 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/csv.h"
 #include "testutil.h"
@@ -284,6 +285,7 @@ static void test_transient_bad_input(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_transient_soft),
         cmocka_unit_test(test_transient_failed_check),

@@ -8,7 +8,7 @@
 #include "actuator/actuator.h"
 #include "cli/cli.h"
 #include "core/csv.h"
-#include "core/plot.h"
+#include "app/plot.h"
 #include "core/units.h"
 #include "fem/fem.h"
 

@@ -1,5 +1,5 @@
 /* cmd_firmware.c - `vcoil firmware DESIGN -o actuator_params.h`: the firmware loop's
- * parameter header (src/control/vc_fw.h), written atomically. */
+ * parameter header (src/firmware/vc_fw.h), written atomically. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,7 +11,7 @@
 static const char USAGE[] =
     "usage: vcoil firmware DESIGN -o FILE.h [--filter lr|lr1|kalman] [--kalman-q Q]\n"
     "                      [--law zoh|eq9] [--no-dead-comp] [--kfx F.csv] [--set S.K=V]... [--json]\n"
-    "Writes the parameters of the firmware loop (src/control/vc_fw.h) as a C header: the\n"
+    "Writes the parameters of the firmware loop (src/firmware/vc_fw.h) as a C header: the\n"
     "controller's Kf, R, L and coil mass ([control], auto = the model's), the Hall pair\n"
     "calibration of eq. 2, the regression weights (or Kalman matrices), loop rates and\n"
     "drive limits, each with its unit. `static const vc_fw_params P = VC_FW_PARAMS_INIT;`\n"

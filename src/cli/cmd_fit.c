@@ -7,7 +7,7 @@
 #include "cli/cli.h"
 #include "core/csv.h"
 #include "core/fileio.h"
-#include "core/plot.h"
+#include "app/plot.h"
 #include "fit/fit.h"
 
 int vc_cli_fit(int argc, char **argv);

@@ -5,7 +5,7 @@
 
 #include "actuator/actuator.h"
 #include "cli/cli.h"
-#include "core/plot.h"
+#include "app/plot.h"
 #include "core/units.h"
 #include "profiles/action.h"
 #include "profiles/profiles.h"

@@ -8,7 +8,7 @@
 #include "cli/cli.h"
 #include "core/consts.h"
 #include "core/csv.h"
-#include "core/plot.h"
+#include "app/plot.h"
 #include "core/units.h"
 #include "optim/optim.h"
 
@@ -161,6 +161,7 @@ static void solve_opts_from_design(const vc_design *d, vc_solve_opts *o)
     o->seed = (unsigned)d->optim.seed;
     o->global = d->optim.global == 1 ? VC_GLOBAL_ISRES : VC_GLOBAL_CRS2;
     o->local = d->optim.local == 1 ? VC_LOCAL_MMA : VC_LOCAL_SLSQP;
+    o->ipopt_print_level = getenv("VC_IPOPT_PRINT") ? 5 : 0; /* debugging aid */
 }
 
 static vc_status run_solver(vc_sizing *s, const vc_design *d, vc_solver_kind k, optimum *out,

@@ -11,7 +11,7 @@
 #include "control/control.h"
 #include "core/csv.h"
 #include "core/fileio.h"
-#include "core/plot.h"
+#include "app/plot.h"
 
 static const char USAGE[] =
     "usage: vcoil transient DESIGN --profile F [--sweep SECTION.KEY=FROM:TO:STEPS]\n"

@@ -2,6 +2,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <gsl/gsl_errno.h>
+
 #include "cli/cli.h"
 
 typedef struct {
@@ -41,6 +43,7 @@ static void help(FILE *fp)
 
 int main(int argc, char **argv)
 {
+    gsl_set_error_handler_off(); /* once per process: GSL reports by status, never aborts (docs/architecture.md) */
     if (argc < 2) {
         help(stderr);
         return VC_EXIT_USAGE;

@@ -5,7 +5,7 @@
 
 #include <stdio.h>
 
-#include "control/vc_fw.h"
+#include "firmware/vc_fw.h"
 #include "core/design.h"
 #include "core/error.h"
 #include "transient/transient.h"

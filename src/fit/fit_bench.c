@@ -271,7 +271,6 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
         st = vc_error_set(err, VC_ERR_NOMEM, d->file, 0, "out of memory");
         goto cleanup;
     }
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
     int info = 0;
     int rc = gsl_multifit_nlinear_init(p0, &fdf, w);
     if (rc == GSL_SUCCESS)
@@ -283,7 +282,6 @@ vc_status fit_step_l(const vc_fit_data *d, const vc_fit_options *o, vc_fit_resul
     int iters = (int)gsl_multifit_nlinear_niter(w);
     if (rc == GSL_SUCCESS)
         rc = gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
-    gsl_set_error_handler(old);
     if (rc != GSL_SUCCESS) {
         st = vc_error_set(err, VC_ERR_NUMERIC, d->file, 0,
                           "step fit did not converge after %d of %d iterations (%s), residual "

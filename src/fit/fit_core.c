@@ -187,9 +187,7 @@ double fit_cond(const double *X, int n, int p)
         for (int j = 0; j < n; j++)
             gsl_matrix_set(A, (size_t)j, (size_t)c, X[(long)j * p + c] * nn);
     }
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
     int rc = gsl_linalg_SV_decomp(A, V, S, w);
-    gsl_set_error_handler(old);
     if (rc == GSL_SUCCESS) {
         double smax = gsl_vector_get(S, 0), smin = gsl_vector_get(S, (size_t)p - 1);
         cond = smin > 0.0 ? smax / smin : HUGE_VAL;
@@ -227,11 +225,9 @@ static vc_status robust_mark(const double *X, const double *y, int n, int p,
         gsl_vector_set(b, (size_t)r, y[j]);
         r++;
     }
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
     gsl_multifit_robust_tune(o->tune, w);
     gsl_multifit_robust_maxiter((size_t)o->max_iter, w);
     int rc = gsl_multifit_robust(A, b, c, cov, w);
-    gsl_set_error_handler(old);
     /* GSL_EMAXITER: the reweighting cycles between two nearly equal solutions (a
      * point sitting at the rejection edge); the last weights still separate gross
      * outliers from the rest, which is all they are used for here. */
@@ -328,9 +324,7 @@ vc_status fit_linear(const double *X, const double *y, int n, int p, int robust,
         goto cleanup;
     }
     double chisq = 0.0;
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
     int rc = gsl_multifit_linear(A, b, c, cov, &chisq, w);
-    gsl_set_error_handler(old);
     if (rc != GSL_SUCCESS) {
         st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0, "least squares failed: %s",
                           gsl_strerror(rc));

@@ -1,5 +1,5 @@
 /* transient.h - the transient check of seed 000, 2.6 and 3.2: the coil circuit driven by
- * an H-bridge under the firmware loop (control/vc_fw.h), against a profile's motion and
+ * an H-bridge under the firmware loop (firmware/vc_fw.h), against a profile's motion and
  * force, with sensors, thermal model and the checks of a design's [limits].
  *
  * Plant (eqs. 4-5): L di/dt = V - R(T) i - Kf w, F = Kf i, with w the coil's velocity
@@ -44,7 +44,7 @@
 
 #include <stdio.h>
 
-#include "control/vc_fw.h"
+#include "firmware/vc_fw.h"
 #include "core/error.h"
 #include "profiles/profiles.h"
 

@@ -5,7 +5,7 @@
  * hex floats for the header round-trip test.
  *
  * Build: cc -std=c11 -I DIR_WITH_HEADER -I src/control tests/firmware/fw_host.c
- *        src/control/vc_fw.c -o fw_host      (no -lm: the loop needs no libm) */
+ *        src/firmware/vc_fw.c -o fw_host      (no -lm: the loop needs no libm) */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

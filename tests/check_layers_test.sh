@@ -1,0 +1,28 @@
+#!/bin/sh
+# check_layers_test.sh - the layer check passes on this tree and fails on trees made
+# to break it (an upward, a sideways and a firmware include), so it cannot pass blindly.
+here=$(cd "$(dirname "$0")" && pwd)
+out=$(sh "$here/check_layers.sh" "$here/..")
+rc=$?
+echo "$out" | grep '^#'
+[ $rc -eq 0 ] && echo "ok 1 - the source tree keeps the layer table" || echo "not ok 1 - the source tree breaks the layer table"
+t=$(mktemp -d)
+mkdir -p "$t/src/core" "$t/src/firmware" "$t/fem" "$t/optim"
+# case DIR FILE INCLUDE NAME N
+case_fails() {
+    printf '#include "%s"\n' "$3" > "$t/$1/$2"
+    if sh "$here/check_layers.sh" "$t" >/dev/null; then echo "not ok $5 - $4 passed the check"
+    else echo "ok $5 - $4 is refused"; fi
+    rm -f "$t/$1/$2"
+}
+echo '/* empty */' > "$t/fem/fem.h"
+echo '/* empty */' > "$t/optim/optim.h"
+echo '/* empty */' > "$t/src/core/error.h"
+if sh "$here/check_layers.sh" "$t" >/dev/null; then echo "ok 2 - a tree without includes passes"; else echo "not ok 2 - a tree without includes fails"; fi
+case_fails src/core up.c fem/fem.h "an upward include (core -> fem)" 3
+case_fails fem side.c optim/optim.h "a sideways include (fem -> optim)" 4
+case_fails src/firmware fw.c core/error.h "a firmware include of core" 5
+case_fails fem loose.c nothere.h "an include of a file not in the folder" 6
+printf '#include "%s"\n' core/error.h > "$t/fem/down.c"
+if sh "$here/check_layers.sh" "$t" >/dev/null; then echo "ok 7 - a downward include (fem -> core) passes"; else echo "not ok 7 - a downward include fails"; fi
+rm -rf "$t"
