@@ -1,7 +1,7 @@
 # vcoil - public targets. Each runs `deps` first (installs only what pkg-config or
 # dpkg cannot find), then the real build in mk/build.mk, so that compiler flags
 # are read from pkg-config after the packages exist.
-.PHONY: all deps test asan run bench fuzz valgrind readme clean
+.PHONY: all deps test asan run bench fuzz valgrind readme clean install
 
 # Every core by default: the inner make gets -j<cores> unless the caller chose -j.
 NPROC := $(shell nproc 2>/dev/null || echo 1)
@@ -33,6 +33,12 @@ fuzz: deps
 
 readme: deps
 	@$(INNER) readme
+
+# make install PREFIX=/opt/vcoil: PREFIX/bin/vcoil, the data under PREFIX/share/vcoil
+# (found from the binary's path, docs/architecture.md) and the man page vcoil(1).
+PREFIX ?= /usr/local
+install: deps
+	@$(INNER) PREFIX=$(PREFIX) install
 
 clean:
 	rm -rf build build-asan build-fuzz build-vg out

@@ -112,6 +112,19 @@ fuzz: $(FUZZ_BIN)
 	  grep -E "^Done" $(BUILD)/fuzz/$$n.log; \
 	done
 
+# The binary, the shipped data (PREFIX/share/vcoil, where the binary looks from
+# PREFIX/bin) and the man page generated from --help. DESTDIR for staged installs.
+PREFIX ?= /usr/local
+.PHONY: install
+$(BUILD)/vcoil.1: $(VCOIL) mk/man.sh
+	@sh mk/man.sh $(VCOIL) > $@.tmp && mv $@.tmp $@
+install: $(VCOIL) $(BUILD)/vcoil.1
+	@install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/vcoil $(DESTDIR)$(PREFIX)/share/man/man1
+	@install -m 755 $(VCOIL) $(DESTDIR)$(PREFIX)/bin/vcoil
+	@cp -R data/. $(DESTDIR)$(PREFIX)/share/vcoil/
+	@install -m 644 $(BUILD)/vcoil.1 $(DESTDIR)$(PREFIX)/share/man/man1/vcoil.1
+	@echo "installed $(DESTDIR)$(PREFIX)/bin/vcoil, $(DESTDIR)$(PREFIX)/share/vcoil, $(DESTDIR)$(PREFIX)/share/man/man1/vcoil.1"
+
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d)
 
 # Regenerate the README's design-file reference from the schema table.

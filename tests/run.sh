@@ -1,5 +1,6 @@
 #!/bin/sh
-# Runs every unit-test binary (cmocka, TAP output) and the include-layer check, then
+# Runs every unit-test binary (cmocka, TAP output), the include-layer check and the
+# installed-binary test, then
 # prints one closing line `N passed, N failed`. Exit status 1 when anything failed.
 # VC_VALGRIND=1 runs the unit tests under valgrind (leaks and errors fail the run).
 BUILD=${1:-build}
@@ -36,16 +37,18 @@ for t in "$BUILD"/tests/test_*; do
         echo "ok   $name ($(grep -c '^ok ' "$log") tests)"
     fi
 done
-# the include layers (docs/architecture.md)
+# the include layers (docs/architecture.md) and `make install` run from /
 if [ -z "$VC_VALGRIND" ]; then
-    sh tests/check_layers_test.sh >"$log" 2>&1
-    count
-    if grep -q '^not ok ' "$log"; then
-        echo "FAIL check_layers"
-        grep -v '^ok ' "$log" | head -40
-    else
-        echo "ok   check_layers ($(grep -c '^ok ' "$log") tests)"
-    fi
+    for s in check_layers_test test_install; do
+        sh "tests/$s.sh" "$BUILD" >"$log" 2>&1
+        count
+        if grep -q '^not ok ' "$log"; then
+            echo "FAIL $s"
+            grep -v '^ok ' "$log" | head -40
+        else
+            echo "ok   $s ($(grep -c '^ok ' "$log") tests)"
+        fi
+    done
 fi
 rm -f "$log"
 echo "$pass passed, $fail failed"

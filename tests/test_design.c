@@ -15,6 +15,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "core/design.h"
+#include "core/fileio.h"
 #include "testutil.h"
 
 static void test_grand_key(void **state)
@@ -171,6 +172,111 @@ static void test_schema_consistent(void **state)
     vc_design_free(&df);
 }
 
+/* Path pieces: folder of a path, joining, and a design's data references. */
+static void test_paths(void **state)
+{
+    (void)state;
+    char b[VC_PATH_MAX];
+    vc_path_dir("a/b/c.ini", b, sizeof b);
+    assert_string_equal(b, "a/b");
+    vc_path_dir("c.ini", b, sizeof b);
+    assert_string_equal(b, "");
+    vc_path_dir("/c.ini", b, sizeof b);
+    assert_string_equal(b, "/");
+    assert_int_equal(vc_path_join("a/b", "x.csv", b, sizeof b, NULL), VC_OK);
+    assert_string_equal(b, "a/b/x.csv");
+    assert_int_equal(vc_path_join("a/b/", "x.csv", b, sizeof b, NULL), VC_OK);
+    assert_string_equal(b, "a/b/x.csv");
+    assert_int_equal(vc_path_join("a/b", "/abs/x.csv", b, sizeof b, NULL), VC_OK);
+    assert_string_equal(b, "/abs/x.csv");
+    assert_int_equal(vc_path_join("", "x.csv", b, sizeof b, NULL), VC_OK);
+    assert_string_equal(b, "x.csv");
+    char small[8];
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_path_join("abcd", "efgh", small, sizeof small, &err), VC_ERR_INPUT);
+    assert_int_equal(vc_path_data_ref("/d", "base", "materials", "1010", ".csv", b, sizeof b, NULL),
+                     VC_OK);
+    assert_string_equal(b, "/d/materials/1010.csv");
+    assert_int_equal(vc_path_data_ref("/d", "base", "materials", "m/x.csv", ".csv", b, sizeof b, NULL),
+                     VC_OK);
+    assert_string_equal(b, "base/m/x.csv");
+}
+
+/* The data directory: VCOIL_DATA first (refused when no folder), ./data in the source
+ * tree, else beside the binary (PREFIX/bin -> PREFIX/share/vcoil). */
+static void test_data_dir(void **state)
+{
+    (void)state;
+    char b[VC_PATH_MAX], root[] = "/tmp/vc_datadir_XXXXXX", cwd[VC_PATH_MAX];
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_path_data_dir("/nonexistent/vcoil", NULL, b, sizeof b, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.file, "/nonexistent/vcoil"));
+    assert_int_equal(vc_path_data_dir("tests", "/x/bin/vcoil", b, sizeof b, NULL), VC_OK);
+    assert_string_equal(b, "tests");
+    assert_int_equal(vc_path_data_dir(NULL, "/x/bin/vcoil", b, sizeof b, NULL), VC_OK);
+    assert_string_equal(b, "data"); /* the tests run from the source tree */
+    assert_non_null(mkdtemp(root));
+    char p[VC_PATH_MAX];
+    snprintf(p, sizeof p, "%s/share/vcoil/materials", root);
+    assert_int_equal(vc_mkdir_p(p, NULL), VC_OK);
+    snprintf(p, sizeof p, "%s/bin", root);
+    assert_int_equal(vc_mkdir_p(p, NULL), VC_OK);
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    assert_int_equal(chdir(root), 0);
+    snprintf(p, sizeof p, "%s/bin/vcoil", root);
+    vc_status s = vc_path_data_dir(NULL, p, b, sizeof b, NULL);
+    char want[VC_PATH_MAX];
+    snprintf(want, sizeof want, "%s/bin/../share/vcoil", root);
+    int same = strcmp(b, want) == 0;
+    vc_status s2 = vc_path_data_dir(NULL, "/nowhere/bin/vcoil", p, sizeof p, NULL);
+    assert_int_equal(chdir(cwd), 0);
+    assert_int_equal(vc_test_rmtree(root), 0);
+    assert_int_equal(s, VC_OK);
+    assert_true(same);
+    assert_int_equal(s2, VC_OK);
+    assert_string_equal(p, "data"); /* nothing found: the old working-directory rule */
+}
+
+/* A design's file references resolve at load: relative paths against the design's
+ * folder, bare names under the data directory; --set re-resolves. */
+static void test_design_files(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vc_design_files_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char path[VC_PATH_MAX], want[VC_PATH_MAX];
+    snprintf(path, sizeof path, "%s/key.ini", dir);
+    const char *text = "[key]\nwidth = 14 mm\n[iron]\nmaterial = mats/steel.csv\n"
+                       "[optim]\nprofiles = soft, p/a.csv, b.csv\n";
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_file_write_all(path, text, strlen(text), &err), VC_OK);
+    vc_design_file *df = NULL;
+    assert_int_equal(vc_design_load_data(path, NULL, 0, "/opt/share/vcoil", &df, &err), VC_OK);
+    assert_string_equal(df->d.files.dir, dir);
+    snprintf(want, sizeof want, "%s/mats/steel.csv", dir);
+    assert_string_equal(df->d.files.iron, want);
+    assert_string_equal(df->d.files.wire, "/opt/share/vcoil/wires/iec60317_grade1.csv");
+    assert_string_equal(df->d.files.action, "/opt/share/vcoil/actions/grand.ini");
+    char prof[4][VC_PATH_MAX];
+    assert_int_equal(vc_design_profiles(&df->d, prof, 4, &err), 3);
+    assert_string_equal(prof[0], "soft");
+    snprintf(want, sizeof want, "%s/p/a.csv", dir);
+    assert_string_equal(prof[1], want);
+    snprintf(want, sizeof want, "%s/b.csv", dir);
+    assert_string_equal(prof[2], want);
+    assert_int_equal(vc_design_set(df, "iron.material=1008", 1, &err), VC_OK);
+    assert_string_equal(df->d.files.iron, "/opt/share/vcoil/materials/1008.csv");
+    vc_design_free(&df);
+    /* without a data directory: the working directory's data/, as before */
+    assert_int_equal(vc_design_load(path, NULL, 0, &df, &err), VC_OK);
+    assert_string_equal(df->d.files.wire, "data/wires/iec60317_grade1.csv");
+    vc_design_free(&df);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library\'s precondition (docs/architecture.md) */
@@ -180,6 +286,9 @@ int main(void)
         cmocka_unit_test(test_bad_corpus),
         cmocka_unit_test(test_to_ini_round_trip),
         cmocka_unit_test(test_schema_consistent),
+        cmocka_unit_test(test_paths),
+        cmocka_unit_test(test_data_dir),
+        cmocka_unit_test(test_design_files),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -51,6 +51,9 @@ int vc_cli_usage(const char *fmt, ...)
 void vc_cli_log(int level, const char *msg, void *user);
 
 /* Load a design with the common --set overrides; prints and returns an exit code. */
+/* The shipped data directory: $VCOIL_DATA, else beside the running binary
+ * (PREFIX/share/vcoil, or data/ of the source tree), else ./data (core/paths.h). */
+vc_status vc_cli_data_dir(char *out, size_t size, vc_error *err);
 int vc_cli_load_design(const char *path, const vc_cli_common *c, vc_design_file **out);
 
 /* Print a JSON document on stdout (takes ownership and frees it). */

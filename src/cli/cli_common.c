@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 int vc_cli_exit_code(vc_status s)
 {
@@ -110,11 +111,22 @@ int vc_cli_parse(int argc, char **argv, const char *const *own, const char *cons
     return VC_EXIT_OK;
 }
 
+vc_status vc_cli_data_dir(char *out, size_t size, vc_error *err)
+{
+    char exe[VC_PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    exe[n > 0 ? n : 0] = '\0';
+    return vc_path_data_dir(getenv("VCOIL_DATA"), n > 0 ? exe : NULL, out, size, err);
+}
+
 int vc_cli_load_design(const char *path, const vc_cli_common *c, vc_design_file **out)
 {
     vc_error err;
     vc_error_clear(&err);
-    vc_status s = vc_design_load(path, c->sets, c->n_sets, out, &err);
+    char data[VC_PATH_MAX];
+    vc_status s = vc_cli_data_dir(data, sizeof data, &err);
+    if (s == VC_OK)
+        s = vc_design_load_data(path, c->sets, c->n_sets, data, out, &err);
     if (s != VC_OK)
         return vc_cli_fail(&err);
     return VC_EXIT_OK;

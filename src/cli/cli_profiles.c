@@ -22,7 +22,12 @@ vc_status vc_cli_get_profile(const char *spec, vc_profile **out, vc_error *err)
                             "profile '%s' is neither a file nor a built-in kind (%s)", spec, e2.msg);
     vc_action_params p;
     vc_action_params_default(&p);
-    const char *action = "data/actions/grand.ini";
+    char data[VC_PATH_MAX], action[VC_PATH_MAX];
+    vc_status sd = vc_cli_data_dir(data, sizeof data, err);
+    if (sd == VC_OK)
+        sd = vc_path_join(data, "actions/grand.ini", action, sizeof action, err);
+    if (sd != VC_OK)
+        return sd;
     if (stat(action, &st) == 0) {
         vc_status s = vc_action_load(action, &p, err);
         if (s != VC_OK)

@@ -184,10 +184,7 @@ static vc_status fem_inputs(const vc_design *d, const fem_opts *o, vc_actuator_p
     vc_actuator_params_from_design(d, p, &hb, &lb);
     vc_status st = vc_actuator_eval(p, hb, lb, a, NULL, NULL, err);
     vc_fem_actuator_in_default(in);
-    if (strchr(d->iron.material, '/'))
-        snprintf(iron, iron_size, "%s", d->iron.material);
-    else
-        snprintf(iron, iron_size, "data/materials/%s.csv", d->iron.material);
+    snprintf(iron, iron_size, "%s", d->files.iron); /* resolved at load */
     if (st == VC_OK)
         st = vc_cli_mesh_geom(d, o->position, o->symmetry, &in->geom, err);
     if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position != 0)
@@ -215,7 +212,7 @@ static vc_status fem_solve_once(const vc_design *d, const fem_opts *o, vc_fem_ac
 {
     vc_actuator_params p;
     vc_actuator a;
-    char iron[600];
+    char iron[VC_PATH_MAX];
     memset(out, 0, sizeof *out);
     vc_fem_actuator *act = NULL;
     vc_status st = fem_inputs(d, o, &p, &a, in, iron, sizeof iron, err);
@@ -567,7 +564,7 @@ int vc_cli_fem(int argc, char **argv)
     vc_actuator_params p;
     vc_actuator a;
     vc_fem_actuator_in in;
-    char iron[600];
+    char iron[VC_PATH_MAX];
     vc_status st = fem_inputs(d, &o, &p, &a, &in, iron, sizeof iron, &err);
     if (st == VC_OK) {
         fprintf(stderr, "fem: meshing and solving the %s model (%s iron, %s boundary)...\n",

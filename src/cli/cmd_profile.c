@@ -43,7 +43,7 @@ static const char USAGE[] =
 #define PAPER_EJ_DOUBLE_J 0.11
 #define PAPER_PJ_SOFT_W 0.18
 #define PAPER_PJ_DOUBLE_W 0.22
-#define DEFAULT_ACTION "data/actions/grand.ini"
+#define DEFAULT_ACTION "actions/grand.ini" /* under the data directory */
 
 typedef struct {
     const char *out, *action, *plot, *design, *touch;
@@ -326,11 +326,13 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
     vc_action_params p;
     vc_action_params_default(&p);
     const char *action = o->action;
-    if (!action) {
-        FILE *fp = fopen(DEFAULT_ACTION, "r");
+    char data[VC_PATH_MAX], def_action[VC_PATH_MAX]; /* the data directory's actions/grand.ini */
+    if (!action && vc_cli_data_dir(data, sizeof data, &err) == VC_OK &&
+        vc_path_join(data, DEFAULT_ACTION, def_action, sizeof def_action, &err) == VC_OK) {
+        FILE *fp = fopen(def_action, "r");
         if (fp) {
             fclose(fp);
-            action = DEFAULT_ACTION;
+            action = def_action;
         }
     }
     if (action && vc_action_load(action, &p, &err) != VC_OK)

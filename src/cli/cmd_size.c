@@ -95,17 +95,16 @@ static vc_status load_profiles(session *ss, const size_opts *o, vc_error *err)
 {
     const char *list[MAX_PROF];
     int n = 0;
-    char buf[VC_DESIGN_STR];
+    char buf[MAX_PROF][VC_PATH_MAX];
     if (o->n_profiles > 0) {
         for (int k = 0; k < o->n_profiles; k++)
             list[n++] = o->profiles[k];
     } else {
-        snprintf(buf, sizeof buf, "%s", ss->df->d.optim.profiles);
-        for (char *tok = strtok(buf, ","); tok && n < MAX_PROF; tok = strtok(NULL, ",")) {
-            while (*tok == ' ')
-                tok++;
-            list[n++] = tok;
-        }
+        n = vc_design_profiles(&ss->df->d, buf, MAX_PROF, err); /* against the design's folder */
+        if (n < 0)
+            return err->status;
+        for (int k = 0; k < n; k++)
+            list[k] = buf[k];
     }
     if (n == 0)
         return vc_error_set(err, VC_ERR_INPUT, ss->df->path, 0,
@@ -782,11 +781,8 @@ int vc_cli_size(int argc, char **argv)
     const optimum *best = first_ok(last);
     double Vmax = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V : d->drive.supply_V;
     double Imax = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
-    char wpath[600];
-    if (strchr(d->wire.table, '/'))
-        snprintf(wpath, sizeof wpath, "%s", d->wire.table);
-    else
-        snprintf(wpath, sizeof wpath, "data/wires/%s.csv", d->wire.table);
+    char wpath[VC_PATH_MAX];
+    snprintf(wpath, sizeof wpath, "%s", d->files.wire); /* resolved at load */
     vc_wire_table wt;
     vc_wire_choice wc;
     rc = VC_EXIT_OK;

@@ -208,6 +208,11 @@ vc_status vc_design_new(vc_design_file **out, vc_error *err)
             return s;
         }
     }
+    vc_status s = vc_design_resolve_files(df, err);
+    if (s != VC_OK) {
+        vc_design_free(&df);
+        return s;
+    }
     *out = df;
     return VC_OK;
 }
@@ -362,7 +367,7 @@ vc_status vc_design_set(vc_design_file *df, const char *assignment, int index, v
     }
     df->origin[i] = VC_ORIGIN_SET;
     df->line[i] = index;
-    return VC_OK;
+    return vc_design_resolve_files(df, err); /* a file key may have changed */
 }
 
 vc_status vc_design_check(const vc_design_file *df, vc_error *err)
@@ -402,8 +407,56 @@ vc_status vc_design_check(const vc_design_file *df, vc_error *err)
     return VC_OK;
 }
 
+vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)
+{
+    vc_design *d = &df->d;
+    vc_path_dir(df->path, d->files.dir, sizeof d->files.dir);
+    if (!d->files.data[0])
+        snprintf(d->files.data, sizeof d->files.data, "%s", "data");
+    vc_status s = vc_path_data_ref(d->files.data, d->files.dir, "materials", d->iron.material,
+                                   ".csv", d->files.iron, sizeof d->files.iron, err);
+    if (s == VC_OK)
+        s = vc_path_data_ref(d->files.data, d->files.dir, "wires", d->wire.table, ".csv",
+                             d->files.wire, sizeof d->files.wire, err);
+    if (s == VC_OK)
+        s = vc_path_data_ref(d->files.data, d->files.dir, "actions", "grand", ".ini",
+                             d->files.action, sizeof d->files.action, err);
+    return s;
+}
+
+vc_status vc_design_path(const vc_design *d, const char *rel, char *out, size_t size,
+                         vc_error *err)
+{
+    return vc_path_join(d->files.dir, rel, out, size, err);
+}
+
+int vc_design_profiles(const vc_design *d, char (*out)[VC_PATH_MAX], int max, vc_error *err)
+{
+    char buf[VC_DESIGN_STR];
+    snprintf(buf, sizeof buf, "%s", d->optim.profiles);
+    int n = 0;
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok && n < max;
+         tok = strtok_r(NULL, ",", &save)) {
+        while (*tok == ' ')
+            tok++;
+        vc_status s = strchr(tok, '/') || strstr(tok, ".csv")
+                          ? vc_path_join(d->files.dir, tok, out[n], VC_PATH_MAX, err)
+                          : vc_path_join("", tok, out[n], VC_PATH_MAX, err);
+        if (s != VC_OK)
+            return -1;
+        n++;
+    }
+    return n;
+}
+
 vc_status vc_design_load(const char *path, const char *const *sets, int n_sets,
                          vc_design_file **out, vc_error *err)
+{
+    return vc_design_load_data(path, sets, n_sets, NULL, out, err);
+}
+
+vc_status vc_design_load_data(const char *path, const char *const *sets, int n_sets,
+                              const char *data_dir, vc_design_file **out, vc_error *err)
 {
     *out = NULL;
     vc_design_file *df = NULL;
@@ -412,6 +465,7 @@ vc_status vc_design_load(const char *path, const char *const *sets, int n_sets,
     if (s != VC_OK)
         return s;
     snprintf(df->path, sizeof df->path, "%s", path ? path : "");
+    snprintf(df->d.files.data, sizeof df->d.files.data, "%s", data_dir ? data_dir : "data");
     if (path) {
         s = vc_file_read_all(path, &text, NULL, err);
         if (s != VC_OK)
@@ -425,7 +479,9 @@ vc_status vc_design_load(const char *path, const char *const *sets, int n_sets,
         if (s != VC_OK)
             goto fail;
     }
-    s = vc_design_check(df, err);
+    s = vc_design_resolve_files(df, err);
+    if (s == VC_OK)
+        s = vc_design_check(df, err);
     if (s != VC_OK)
         goto fail;
     free(text);

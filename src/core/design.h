@@ -12,6 +12,7 @@
 #include <stddef.h>
 
 #include "core/error.h"
+#include "core/paths.h"
 #include "core/units.h"
 
 enum { VC_DESIGN_STR = 256 };
@@ -66,6 +67,15 @@ typedef struct {
         int filter_window;
     } control;
     struct { double kf_N_per_A, r_ohm, l_H, mass_kg; } plant;
+    /* The files the design names, resolved at load (not keys; docs/architecture.md,
+     * "Data files"): vc_design_resolve_files fills them. */
+    struct {
+        char dir[VC_PATH_MAX];     /* the design file's folder ("": none, the working dir) */
+        char data[VC_PATH_MAX];    /* the shipped data directory */
+        char iron[VC_PATH_MAX];    /* iron.material's B-H table */
+        char wire[VC_PATH_MAX];    /* wire.table */
+        char action[VC_PATH_MAX];  /* the grand action's parameters (actions/grand.ini) */
+    } files;
 } vc_design;
 
 typedef enum { VC_KEY_QTY, VC_KEY_INT, VC_KEY_STR, VC_KEY_ENUM } vc_key_type;
@@ -106,6 +116,20 @@ vc_status vc_design_new(vc_design_file **out, vc_error *err);
  * then check required keys. *out owned by the caller. */
 vc_status vc_design_load(const char *path, const char *const *sets, int n_sets,
                          vc_design_file **out, vc_error *err);
+/* vc_design_load with the shipped data directory `data_dir` (NULL: "data", the
+ * source tree as working directory; the CLI passes VCOIL_DATA or the install's). */
+vc_status vc_design_load_data(const char *path, const char *const *sets, int n_sets,
+                              const char *data_dir, vc_design_file **out, vc_error *err);
+/* Fill d.files from df->path, d.files.data and the keys naming files (after an edit
+ * in memory; load and vc_design_set call it). */
+vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err);
+/* A path a design names (a profile CSV): against the design's folder. */
+vc_status vc_design_path(const vc_design *d, const char *rel, char *out, size_t size,
+                         vc_error *err);
+/* optim.profiles split at commas: built-in kinds as written, CSV files (a '/' or
+ * ".csv" in the entry) against the design's folder. Returns the count (<= max), or
+ * -1 with err set when an entry does not fit. */
+int vc_design_profiles(const vc_design *d, char (*out)[VC_PATH_MAX], int max, vc_error *err);
 /* Parse INI text (name for messages) over an existing design. */
 vc_status vc_design_parse_string(vc_design_file *df, const char *text, const char *name,
                                  vc_error *err);
