@@ -44,7 +44,7 @@ clean:
 	rm -rf build build-asan build-fuzz build-vg out
 
 # pkg-config module:Debian package, then packages without a .pc file checked by
-# dpkg. Everything DESIGN.md lists is installed now so later work never edits this.
+# dpkg. Every library the project uses is listed, so later work never edits this.
 PC_DEPS = gsl:libgsl-dev nlopt:libnlopt-dev ipopt:coinor-libipopt-dev inih:libinih-dev \
           libcjson:libcjson-dev plplot:libplplot-dev cmocka:libcmocka-dev gmp:libgmp-dev \
           mpfr:libmpfr-dev

@@ -1,6 +1,6 @@
 /* fem.h - planar magnetostatics in A_z: materials, nonlinear solver, post-processing.
  *
- * Method (DESIGN.md "FEM"): div(nu grad A) = -J - curl(nu Br) on first-order
+ * Method (docs/architecture.md, "FEM"): div(nu grad A) = -J - curl(nu Br) on first-order
  * triangles (Jin, "The Finite Element Method in Electromagnetics", 3rd ed., ch. 4);
  * B = curl(A e_z) = (dA/dy, -dA/dx). Iron through a monotone B-H curve, magnets
  * with linear recoil B = mu0 mu_rec H + Br, Newton-Raphson with the exact
@@ -17,11 +17,12 @@
 #ifndef VC_FEM_H
 #define VC_FEM_H
 
+#include "core/consts.h"
 #include "core/error.h"
 #include "mesh/mesh.h"
 
-/* Vacuum permeability, H/m (4 pi 1e-7; the 2019 SI value differs by 5e-10 relative). */
-#define VC_FEM_MU0 1.2566370614359172e-6
+/* Vacuum permeability, H/m: the one value (core/consts.h). */
+#define VC_FEM_MU0 VC_MU0
 
 /* ---------------------------------------------------------------- B-H curves */
 
@@ -36,7 +37,7 @@ typedef struct vc_fem_bh vc_fem_bh;
  * naming the offending point otherwise. */
 vc_status vc_fem_bh_new(const double *H_A_per_m, const double *B_T, int n, const char *name,
                         vc_fem_bh **out, vc_error *err);
-/* From a CSV file `H_A_per_m,B_T` (SPEC.md); errors name the file and line. */
+/* From a CSV file `H_A_per_m,B_T` (docs/architecture.md); errors name the file and line. */
 vc_status vc_fem_bh_read(const char *path, vc_fem_bh **out, vc_error *err);
 void vc_fem_bh_free(vc_fem_bh **c);
 
@@ -118,8 +119,8 @@ typedef struct {
     int max_newton;       /* cap on Newton steps (40) */
     int max_backtrack;    /* cap on line-search evaluations per step (20) */
     vc_fem_linear linear; /* VC_FEM_LIN_PCG */
-    int max_cg;           /* CG iterations before a refactorisation (25) */
-    int cg_refresh;       /* refactor at the next step when CG needed more (6) */
+    int max_cg;           /* CG iterations before a refactorisation (40) */
+    int cg_refresh;       /* refactor at the next step when CG needed more (12) */
     int warm_start;       /* 1: start from the previous solution (0: from A = 0) */
     double init_B_T;      /* > 0: first step from A = 0 with the curves' secant at this
                              |B| instead of the Jacobian at B = 0 (1.5 T) */

@@ -1,7 +1,7 @@
-/* fem_actuator.c - the voice-coil actuator through FEM: mesh, solve, the SPEC.md
+/* fem_actuator.c - the voice-coil actuator through FEM: mesh, solve, the docs/architecture.md
  * `fem` figures.
  *
- * Models (DESIGN.md "Symmetry"): the quarter model solves the magnets' field
+ * Models (docs/architecture.md, "FEM"): the quarter model solves the magnets' field
  * with Neumann on both cuts, then the coil's own field with the permeability
  * frozen at that operating point and A = 0 on y = 0 (the coil current is odd in
  * y); the half and full models solve magnets and coil together. Results are

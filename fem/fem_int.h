@@ -5,7 +5,7 @@
 #include "fem/fem.h"
 
 #ifndef M_PI
-#define M_PI 3.14159265358979323846
+#define M_PI VC_PI /* core/consts.h, through fem.h */
 #endif
 
 /* ------------------------------------------------ sparse SPD adapter (sparse_cholmod.c)

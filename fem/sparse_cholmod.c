@@ -5,7 +5,7 @@
  * lower implied), packed and sorted, whose pattern the caller gives once; its
  * value array is handed out for direct writes through the caller's scatter map.
  * Ordering: AMD (about 25 ms at 35k unknowns, against 170 ms for nested
- * dissection, DESIGN.md performance notes); simplicial LDL' (faster than
+ * dissection, docs/architecture.md "FEM"); simplicial LDL' (faster than
  * supernodal with the reference BLAS installed here). */
 #include <stdlib.h>
 #include <string.h>

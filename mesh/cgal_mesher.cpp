@@ -1,5 +1,6 @@
 /* cgal_mesher.cpp - vc_mesh_generate: CGAL 5.5 constrained Delaunay refinement of a tagged PSLG. */
 extern "C" {
+#include "core/consts.h"
 #include "mesh/mesh.h"
 }
 
@@ -562,7 +563,7 @@ vc_status generate(const vc_pslg *p, const vc_mesh_opts *o, vc_mesh *m, Out_arra
 
     Size_field sf;
     build_size_field(cdt, p, o, sf);
-    const double pi = 3.14159265358979323846;
+    const double pi = VC_PI;
     double sB = std::sin(o->min_angle_bound_deg * pi / 180.0);
     Graded_criteria crit(sB * sB, &sf);
     CGAL::refine_Delaunay_mesh_2(cdt, crit, true);

@@ -1,6 +1,8 @@
 /* geometry.c - the actuator cross-section as a tagged planar straight-line graph. */
 #include "mesh/mesh.h"
 
+#include "core/consts.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -320,7 +322,7 @@ static void add_outer(builder *b, const vc_mesh_geom *g)
     }
     /* Quarter-circle arc in nq chords of length about h_far; the full circle
      * has 4 nq, so the axis points are vertices in every model. */
-    const double pi = 3.14159265358979323846;
+    const double pi = VC_PI;
     int nq = (int)ceil(0.5 * pi * R / g->h_far);
     if (nq < 4)
         nq = 4;

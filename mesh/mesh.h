@@ -1,6 +1,6 @@
 /* mesh.h - actuator cross-section geometry, CGAL meshing and mesh I/O.
  *
- * Coordinates (SPEC.md): x across the gap (x = 0 mid-gap), y vertical (y = 0 the
+ * Coordinates (docs/architecture.md, "Geometry"): x across the gap (x = 0 mid-gap), y vertical (y = 0 the
  * mid-plane between the upper and lower halves), metres. The full device is
  * mirrored to x < 0 and, with opposite magnetisation and current, to y < 0.
  * The planar depth (coil.length) is not part of the mesh.
@@ -12,9 +12,10 @@
 #ifndef VC_MESH_H
 #define VC_MESH_H
 
+#include "core/choices.h"
 #include "core/error.h"
 
-typedef enum { VC_SYM_QUARTER = 0, VC_SYM_HALF = 1, VC_SYM_FULL = 2 } vc_symmetry;
+typedef enum { VC_SYMMETRY_LIST(VC_CHOICE_ENUM) } vc_symmetry; /* core/choices.h */
 const char *vc_symmetry_str(vc_symmetry s);
 /* Parse "quarter" | "half" | "full"; VC_ERR_INPUT otherwise. */
 vc_status vc_symmetry_parse(const char *s, vc_symmetry *out);

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/consts.h"
 #include "core/fileio.h"
 
 /*
@@ -447,7 +448,7 @@ static vc_status to_mesh(cursor *c, msh_data *d, vc_mesh **out)
             snprintf(g->name, sizeof g->name, "region_%d", r);
         infer_kind(g);
     }
-    const double pi = 3.14159265358979323846;
+    const double pi = VC_PI;
     double amin = 180.0;
     for (int t = 0; t < d->n_tri; t++) {
         int *v = d->tri + 3 * t;

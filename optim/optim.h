@@ -21,7 +21,7 @@ typedef struct {
     double weight;           /* for VC_OBJ_WEIGHTED */
 } vc_sizing_profile;
 
-typedef enum { VC_OBJ_SUM = 0, VC_OBJ_MAX = 1, VC_OBJ_WEIGHTED = 2 } vc_objective_kind;
+typedef enum { VC_OBJECTIVE_LIST(VC_CHOICE_ENUM) } vc_objective_kind; /* core/choices.h */
 const char *vc_objective_kind_str(vc_objective_kind k);
 
 /* Bounds and limits, SI; a limit of 0 is not imposed. */
@@ -83,8 +83,8 @@ double vc_sizing_E_scale(const vc_sizing *s);   /* joules per unit scaled object
 /* ---- solvers ---- */
 typedef enum { VC_SOLVER_IPOPT = 0, VC_SOLVER_NLOPT = 1 } vc_solver_kind;
 const char *vc_solver_kind_str(vc_solver_kind k);
-typedef enum { VC_GLOBAL_CRS2 = 0, VC_GLOBAL_ISRES = 1 } vc_global_kind;
-typedef enum { VC_LOCAL_SLSQP = 0, VC_LOCAL_MMA = 1 } vc_local_kind;
+typedef enum { VC_GLOBAL_LIST(VC_CHOICE_ENUM) } vc_global_kind; /* core/choices.h */
+typedef enum { VC_LOCAL_LIST(VC_CHOICE_ENUM) } vc_local_kind; /* core/choices.h */
 
 typedef struct {
     double xtol_rel;

@@ -16,12 +16,13 @@
 #ifndef VC_PROFILES_PROFILES_H
 #define VC_PROFILES_PROFILES_H
 
+#include "core/consts.h"
 #include "core/error.h"
 #include "profiles/lrfilter.h"
 
 #define VC_PROFILE_MIN_SAMPLES 8
 #define VC_PROFILE_MAX_SAMPLES 20000000
-#define VC_GRAVITY_M_PER_S2 9.80665
+#define VC_GRAVITY_M_PER_S2 VC_G0 /* standard gravity, the one value (core/consts.h) */
 
 typedef struct {
     int n;                /* samples */
@@ -78,7 +79,7 @@ vc_status vc_profile_resample(const double *t, const double *y, int n, const dou
  * force of seed 000 eq. (8) with a along x and g the gravity component opposing
  * the press (eq. 8 as printed: the paper's coil behind the balance pivot, which
  * rises as the key is pressed, so g = +9.81; a coil in front of the pivot takes
- * g = -9.81). E_j = (R / Kf^2) F_act_sq_integral (DESIGN.md). Peaks are of
+ * g = -9.81). E_j = (R / Kf^2) F_act_sq_integral (docs/architecture.md). Peaks are of
  * absolute values; the force rate is the largest |F_i+1 - F_i| / dt; integrals
  * by the trapezoidal rule. */
 typedef struct {

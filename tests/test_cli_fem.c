@@ -1,5 +1,5 @@
 /* test_cli_fem.c - `vcoil mesh` and `vcoil fem` end to end: files that read back,
- * SPEC keys, and physics the numbers must obey. */
+ * JSON keys (docs/architecture.md), and physics the numbers must obey. */
 #define _DEFAULT_SOURCE
 #include <math.h>
 #include <setjmp.h>

@@ -15,7 +15,10 @@
 #include <gsl/gsl_errno.h>
 
 #include "core/design.h"
+#include "control/control.h"
 #include "core/fileio.h"
+#include "mesh/mesh.h"
+#include "optim/optim.h"
 #include "testutil.h"
 
 static void test_grand_key(void **state)
@@ -261,7 +264,7 @@ static void test_design_files(void **state)
     assert_string_equal(df->d.files.wire, "/opt/share/vcoil/wires/iec60317_grade1.csv");
     assert_string_equal(df->d.files.action, "/opt/share/vcoil/actions/grand.ini");
     char prof[4][VC_PATH_MAX];
-    assert_int_equal(vc_design_profiles(&df->d, prof, 4, &err), 3);
+    assert_int_equal(vc_design_profiles(df, prof, 4, &err), 3);
     assert_string_equal(prof[0], "soft");
     snprintf(want, sizeof want, "%s/p/a.csv", dir);
     assert_string_equal(prof[1], want);
@@ -269,12 +272,134 @@ static void test_design_files(void **state)
     assert_string_equal(prof[2], want);
     assert_int_equal(vc_design_set(df, "iron.material=1008", 1, &err), VC_OK);
     assert_string_equal(df->d.files.iron, "/opt/share/vcoil/materials/1008.csv");
+    /* a path given by --set is the command line's: from the working directory */
+    assert_int_equal(vc_design_set(df, "iron.material=mats/cli.csv", 2, &err), VC_OK);
+    assert_string_equal(df->d.files.iron, "mats/cli.csv");
+    assert_int_equal(vc_design_set(df, "optim.profiles=q/c.csv", 3, &err), VC_OK);
+    assert_int_equal(vc_design_profiles(df, prof, 4, &err), 1);
+    assert_string_equal(prof[0], "q/c.csv");
     vc_design_free(&df);
     /* without a data directory: the working directory's data/, as before */
     assert_int_equal(vc_design_load(path, NULL, 0, &df, &err), VC_OK);
     assert_string_equal(df->d.files.wire, "data/wires/iec60317_grade1.csv");
     vc_design_free(&df);
     assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
+/* The schema's allowed words for key sec.name, joined from a module's _str. */
+static void check_choice_key(const char *sec, const char *name, const char *(*str)(int), int n)
+{
+    char joined[160] = "";
+    for (int k = 0; k < n; k++) {
+        strcat(joined, k ? "|" : "");
+        strcat(joined, str(k));
+    }
+    const vc_key *key = vc_design_key(vc_design_find(sec, name));
+    assert_non_null(key);
+    if (strcmp(key->choices, joined) != 0)
+        fail_msg("%s.%s: schema '%s', module names '%s'", sec, name, key->choices, joined);
+}
+static const char *b_str(int k) { return vc_b_formula_str((vc_b_formula)k); }
+static const char *outer_str(int k) { return vc_fem_outer_str((vc_fem_outer)k); }
+static const char *opt_str(int k) { return vc_optimizer_str((vc_optimizer)k); }
+static const char *sym_str(int k) { return vc_symmetry_str((vc_symmetry)k); }
+static const char *obj_str(int k) { return vc_objective_kind_str((vc_objective_kind)k); }
+
+/* One encoding per choice: the schema's words are the modules' names in value order,
+ * _parse inverts _str, bad words are refused naming the choices, and a design file's
+ * word lands as the enum value. */
+static void test_choices(void **state)
+{
+    (void)state;
+    check_choice_key("magnet", "b_formula", b_str, 2);
+    check_choice_key("fem", "outer", outer_str, 2);
+    check_choice_key("optim", "optimizer", opt_str, 3);
+    check_choice_key("fem", "symmetry", sym_str, 3);      /* mesh's own _str */
+    check_choice_key("optim", "objective", obj_str, 3);   /* optim's own _str */
+    vc_error err;
+    vc_error_clear(&err);
+    for (int k = 0; k < 3; k++) {
+        vc_optimizer o = VC_OPTIMIZER_BOTH;
+        assert_int_equal(vc_optimizer_parse(vc_optimizer_str((vc_optimizer)k), &o, &err), VC_OK);
+        assert_int_equal(o, k);
+        vc_symmetry sy;
+        assert_int_equal(vc_symmetry_parse(sym_str(k), &sy), VC_OK);
+        assert_int_equal(sy, k);
+    }
+    vc_b_formula b = VC_B_CIRCUIT;
+    assert_int_equal(vc_b_formula_parse("paper", &b, &err), VC_OK);
+    assert_int_equal(b, VC_B_PAPER);
+    assert_int_equal(vc_b_formula_parse("Paper", &b, &err), VC_ERR_INPUT);
+    assert_string_equal(err.msg, "b_formula: 'Paper' is not circuit|paper");
+    assert_int_equal(b, VC_B_PAPER); /* untouched on failure */
+    vc_fem_outer fo;
+    assert_int_equal(vc_fem_outer_parse("circle", &fo, &err), VC_ERR_INPUT);
+    assert_string_equal(vc_optimizer_str((vc_optimizer)7), "?");
+
+    const char *sets[] = {"magnet.b_formula=paper", "fem.outer=open", "optim.optimizer=ipopt",
+                          "fem.symmetry=full", "optim.local=mma"};
+    vc_design_file *df = NULL;
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, 5, &df, &err), VC_OK);
+    assert_int_equal(df->d.magnet.b_formula, VC_B_PAPER);
+    assert_int_equal(df->d.fem.outer, VC_OUTER_OPEN);
+    assert_int_equal(df->d.optim.optimizer, VC_OPTIMIZER_IPOPT);
+    assert_int_equal(df->d.fem.symmetry, VC_SYM_FULL);
+    assert_int_equal(df->d.optim.local, VC_LOCAL_MMA);
+    vc_design_free(&df);
+
+    /* the firmware's filter and law words (control.h) */
+    vc_ctl_opts co;
+    vc_ctl_opts_default(&co);
+    const char *words[] = {"lr1", "kalman", "lr"};
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(vc_ctl_filter_parse(words[k], &co, &err), VC_OK);
+        assert_string_equal(vc_ctl_filter_str(&co), words[k]);
+    }
+    assert_int_equal(co.lr_degree, 2);
+    assert_int_equal(vc_ctl_filter_parse("lr1", &co, &err), VC_OK);
+    assert_int_equal(co.filter, VC_FW_FILTER_LR);
+    assert_int_equal(co.lr_degree, 1);
+    assert_int_equal(vc_ctl_filter_parse("lr2", &co, &err), VC_ERR_USAGE);
+    assert_string_equal(err.msg, "--filter: 'lr2' is not lr, lr1 or kalman");
+    vc_fw_law law = VC_FW_LAW_ZOH;
+    assert_int_equal(vc_ctl_law_parse("eq9", &law, &err), VC_OK);
+    assert_int_equal(law, VC_FW_LAW_EQ9);
+    assert_string_equal(vc_ctl_law_str(law), "eq9");
+    assert_string_equal(vc_ctl_law_str(VC_FW_LAW_ZOH), "zoh");
+    assert_int_equal(vc_ctl_law_parse("eq8", &law, &err), VC_ERR_USAGE);
+    assert_string_equal(err.msg, "--law: 'eq8' is not zoh or eq9");
+}
+
+/* The INI editor: a present key replaced in place (indentation, other lines and
+ * comments kept), a missing key added after its section's last key, a missing section
+ * appended; the result loads with the new values. */
+static void test_edit_ini(void **state)
+{
+    (void)state;
+    const char *text = "; my key\n[key]\nwidth = 14 mm ; budget\n\n[coil]\n  turns = 200 ; old\n"
+                       "height = 19.8 mm\n[drive]\nsupply_voltage = 15 V\n";
+    const char *keys[] = {"coil.turns", "coil.thickness", "plant.r", "coil.clearance"};
+    const char *vals[] = {"218", "2.2 mm", "12.6 ohm", "1 mm"};
+    char *t = vc_design_edit_ini(text, 4, keys, vals, "edited");
+    assert_non_null(t);
+    assert_string_equal(t, "; my key\n[key]\nwidth = 14 mm ; budget\n\n[coil]\n  turns = 218 ; edited\n"
+                           "height = 19.8 mm\nthickness = 2.2 mm ; edited\nclearance = 1 mm ; edited\n"
+                           "[drive]\nsupply_voltage = 15 V\n\n[plant]\nr = 12.6 ohm ; edited\n");
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_new(&df, &err), VC_OK);
+    if (vc_design_parse_string(df, t, "edited", &err) != VC_OK)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    assert_int_equal(df->d.coil.turns, 218);
+    assert_true(fabs(df->d.coil.thickness_m - 2.2e-3) < 1e-15);
+    assert_true(fabs(df->d.plant.r_ohm - 12.6) < 1e-12);
+    vc_design_free(&df);
+    free(t);
+    const char *many[VC_INI_EDIT_MAX + 1];
+    for (int k = 0; k <= VC_INI_EDIT_MAX; k++)
+        many[k] = "coil.turns";
+    assert_null(vc_design_edit_ini(text, VC_INI_EDIT_MAX + 1, many, many, NULL));
 }
 
 int main(void)
@@ -289,6 +414,8 @@ int main(void)
         cmocka_unit_test(test_paths),
         cmocka_unit_test(test_data_dir),
         cmocka_unit_test(test_design_files),
+        cmocka_unit_test(test_choices),
+        cmocka_unit_test(test_edit_ini),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

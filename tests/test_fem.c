@@ -357,7 +357,7 @@ static void test_symmetry_models_agree(void **state)
 }
 
 /* The 1-D magnetic circuit: two magnets of thickness D in series with the gap
- * e and ideal iron give B = Br / (1 + mu_rec e / (2 D)) (DESIGN.md; the
+ * e and ideal iron give B = Br / (1 + mu_rec e / (2 D)) (docs/architecture.md; the
  * paper's eq. (6) prints e/D). Iron mu_r = 1e5 (near ideal). Fringing and
  * leakage around the magnet ends lower the FEM's mid-gap field by a fraction
  * that falls as the magnets get taller (e / height): measured 0.54 % for 20 mm

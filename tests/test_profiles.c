@@ -50,7 +50,7 @@ static void expect_reject(const char *text, int line, const char *what)
     }
 }
 
-/* SPEC.md's list: empty files, missing columns, non-numbers, NaN/Inf, non-increasing
+/* docs/architecture.md's list: empty files, missing columns, non-numbers, NaN/Inf, non-increasing
  * time (equal and decreasing), too few rows; each message names the file, the line
  * and the column. */
 static void test_loader_rejects(void **state)

@@ -1,6 +1,6 @@
 /* test_profiles_cli.c - `vcoil profile gen|check` end to end, run in-process (the
  * command's source is compiled into this test so it can run before main.c lists it):
- * exit codes, the CSV written, and the JSON keys SPEC.md promises. Plots are not drawn
+ * exit codes, the CSV written, and the JSON keys docs/architecture.md promises. Plots are not drawn
  * here (fontconfig's caches look like leaks to ASan). */
 #include <setjmp.h>
 #include <stdarg.h>

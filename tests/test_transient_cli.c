@@ -1,5 +1,5 @@
 /* test_transient_cli.c - `vcoil transient` end to end on the default design and the
- * shipped profiles: the SPEC.md keys, their consistency with the time series it writes
+ * shipped profiles: the JSON keys (docs/architecture.md), their consistency with the time series it writes
  * (two ways of the same figure), the figures, a failed check exits 4 naming it, and the
  * turns sweep agrees with single runs and with the drive's limits. */
 #define _DEFAULT_SOURCE
@@ -48,7 +48,7 @@ static int is_png(const char *path)
     return got == 8 && m[0] == 0x89 && m[1] == 'P' && m[2] == 'N' && m[3] == 'G';
 }
 
-/* The soft profile: every SPEC key; the RMS force error and the peaks against the CSV
+/* The soft profile: every JSON key of docs/architecture.md; the RMS force error and the peaks against the CSV
  * series (same numbers, computed again here); j_peak = N i_peak / (h_b l_b) with the
  * design's 218 turns over 19.8 mm x 2.1 mm; j_rms from the exact integral of i^2 against
  * the trapezoid over the samples (1 %: 0.1 ms samples of a current with 1 ms steps);

@@ -12,15 +12,6 @@
 #include "core/consts.h"
 #include "core/dual.h"
 
-const char *vc_b_formula_str(vc_b_formula f)
-{
-    switch (f) {
-    case VC_B_CIRCUIT: return "circuit";
-    case VC_B_PAPER: return "paper";
-    }
-    return "?";
-}
-
 static const char *const FIELD_NAMES[] = {
     "e_m", "D_m", "width_margin_m", "B_T", "N", "A_bundle_m2", "A_wire_m2", "l_turn_m",
     "wire_length_m", "R_ohm", "mass_cu_kg", "mass_kg", "Kf_N_per_A", "L_H", "R_over_Kf2",
@@ -50,7 +41,7 @@ void vc_actuator_params_from_design(const vc_design *d, vc_actuator_params *p, d
     p->br_T = d->magnet.br_T;
     p->mu_rec = d->magnet.mu_rec;
     p->flux_factor = d->magnet.flux_factor;
-    p->b_formula = (vc_b_formula)d->magnet.b_formula;
+    p->b_formula = d->magnet.b_formula;
     p->rho20_ohm_m = d->wire.resistivity_ohm_m;
     p->alpha_per_K = d->wire.temp_coeff_per_K;
     p->temperature_K = d->coil.temperature_K;

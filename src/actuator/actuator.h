@@ -2,21 +2,17 @@
  * geometry -> gap, magnet thickness, gap field, turns, R, mass, Kf, L estimate,
  * with exact derivatives of every output with respect to h_b and l_b.
  *
- * Geometry (SPEC.md): two active bundles, each l_b thick (across the gap) and h_b
+ * Geometry (docs/architecture.md, "Geometry"): two active bundles, each l_b thick (across the gap) and h_b
  * high, active length l; a magnet of thickness D each side; gap between magnet
  * faces e = l_b + 2 g; width budget 2 D + e <= w_key. */
 #ifndef VC_ACTUATOR_H
 #define VC_ACTUATOR_H
 
+#include "core/choices.h"
 #include "core/design.h"
 #include "core/error.h"
 
-/* Which analytic gap-field formula. */
-typedef enum {
-    VC_B_CIRCUIT = 0, /* B = Br / (1 + mu_rec e / (2 D)): two magnets in series, ideal iron */
-    VC_B_PAPER = 1    /* B = Br / (1 + e / D): the paper's eq. (6) as printed */
-} vc_b_formula;
-const char *vc_b_formula_str(vc_b_formula f);
+/* Which analytic gap-field formula: vc_b_formula (core/choices.h). */
 
 /* Everything the model needs besides the two sizing variables (SI). */
 typedef struct {

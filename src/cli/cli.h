@@ -8,7 +8,7 @@
 #include "core/design.h"
 #include "core/error.h"
 
-/* Exit codes (SPEC.md). */
+/* Exit codes (docs/architecture.md, "Command line"). */
 enum {
     VC_EXIT_OK = 0,
     VC_EXIT_USAGE = 1,

@@ -1,5 +1,5 @@
 /* cmd_fem.c - `vcoil fem DESIGN`: one magnetostatic solve of the actuator (paper
- * 2.5.2) with its figures: SPEC.md keys, the |B| map with flux lines, VTK. */
+ * 2.5.2) with its figures: the JSON keys of docs/architecture.md, the |B| map with flux lines, VTK. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -7,6 +7,7 @@
 
 #include "actuator/actuator.h"
 #include "cli/cli.h"
+#include "core/consts.h"
 #include "core/csv.h"
 #include "app/plot.h"
 #include "core/units.h"
@@ -190,7 +191,7 @@ static vc_status fem_inputs(const vc_design *d, const fem_opts *o, vc_actuator_p
     if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position != 0)
         st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
                           "--position needs --symmetry half or full (the quarter model has the coil at rest)");
-    in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / 3.14159265358979323846;
+    in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / VC_PI;
     in->mesh.size_scale = d->fem.size_scale;
     in->iron_path = iron;
     in->Br_T = d->magnet.br_T;

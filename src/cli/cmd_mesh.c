@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cli/cli.h"
+#include "core/consts.h"
 #include "core/fileio.h"
 #include "core/units.h"
 
@@ -75,7 +76,7 @@ int vc_cli_mesh(int argc, char **argv)
         st = vc_geom_build(&g, &pslg, &err);
     vc_mesh_opts mo;
     vc_mesh_opts_default(&mo);
-    mo.min_angle_bound_deg = df->d.fem.min_angle_rad * 180 / 3.14159265358979323846;
+    mo.min_angle_bound_deg = df->d.fem.min_angle_rad * 180 / VC_PI;
     mo.size_scale = df->d.fem.size_scale;
     if (st == VC_OK)
         st = vc_mesh_generate(pslg, &mo, &m, &err);

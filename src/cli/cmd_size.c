@@ -100,7 +100,7 @@ static vc_status load_profiles(session *ss, const size_opts *o, vc_error *err)
         for (int k = 0; k < o->n_profiles; k++)
             list[n++] = o->profiles[k];
     } else {
-        n = vc_design_profiles(&ss->df->d, buf, MAX_PROF, err); /* against the design's folder */
+        n = vc_design_profiles(ss->df, buf, MAX_PROF, err); /* against the design's folder */
         if (n < 0)
             return err->status;
         for (int k = 0; k < n; k++)
@@ -144,7 +144,7 @@ static vc_status load_profiles(session *ss, const size_opts *o, vc_error *err)
     return VC_OK;
 }
 
-/* One optimum with the figures SPEC.md asks for. */
+/* One optimum with the figures of the size JSON (docs/architecture.md). */
 typedef struct {
     vc_solve_result r;
     vc_sizing_point pt;

@@ -57,6 +57,45 @@ static vc_status kfx_grid(const vc_ctl_opts *o, vc_fw_params *fw, vc_error *err)
     return VC_OK;
 }
 
+/* the words of the filter choice: (filter, regression degree) each */
+static const struct { const char *name; vc_fw_filter filter; int degree; } FILTERS[] = {
+    {"lr", VC_FW_FILTER_LR, 2}, {"lr1", VC_FW_FILTER_LR, 1}, {"kalman", VC_FW_FILTER_KALMAN, 2}};
+static const char *const LAWS[] = {[VC_FW_LAW_ZOH] = "zoh", [VC_FW_LAW_EQ9] = "eq9"};
+
+vc_status vc_ctl_filter_parse(const char *s, vc_ctl_opts *o, vc_error *err)
+{
+    for (size_t i = 0; i < sizeof FILTERS / sizeof FILTERS[0]; i++)
+        if (strcmp(s, FILTERS[i].name) == 0) {
+            o->filter = FILTERS[i].filter;
+            if (FILTERS[i].filter == VC_FW_FILTER_LR)
+                o->lr_degree = FILTERS[i].degree;
+            return VC_OK;
+        }
+    return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--filter: '%s' is not lr, lr1 or kalman", s);
+}
+
+const char *vc_ctl_filter_str(const vc_ctl_opts *o)
+{
+    if (o->filter == VC_FW_FILTER_KALMAN)
+        return "kalman";
+    return o->lr_degree == 1 ? "lr1" : "lr";
+}
+
+vc_status vc_ctl_law_parse(const char *s, vc_fw_law *out, vc_error *err)
+{
+    for (int i = 0; i < (int)(sizeof LAWS / sizeof LAWS[0]); i++)
+        if (strcmp(s, LAWS[i]) == 0) {
+            *out = (vc_fw_law)i;
+            return VC_OK;
+        }
+    return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--law: '%s' is not zoh or eq9", s);
+}
+
+const char *vc_ctl_law_str(vc_fw_law law)
+{
+    return (int)law >= 0 && (int)law < (int)(sizeof LAWS / sizeof LAWS[0]) ? LAWS[law] : "?";
+}
+
 vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_params *fw,
                              vc_tran_params *pl, vc_error *err)
 {

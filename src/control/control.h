@@ -31,6 +31,15 @@ typedef struct {
 
 void vc_ctl_opts_default(vc_ctl_opts *o);
 
+/* The firmware's filter as a word: lr (parabola regression, v and a), lr1 (line
+ * regression, a = 0) or kalman; parse sets o->filter and o->lr_degree. VC_ERR_USAGE
+ * "--filter: 'x' is not lr, lr1 or kalman" otherwise. */
+vc_status vc_ctl_filter_parse(const char *s, vc_ctl_opts *o, vc_error *err);
+const char *vc_ctl_filter_str(const vc_ctl_opts *o);
+/* The feed-forward law as a word: zoh (exact for a held voltage) or eq9 (as printed). */
+vc_status vc_ctl_law_parse(const char *s, vc_fw_law *out, vc_error *err);
+const char *vc_ctl_law_str(vc_fw_law law);
+
 /* The controller's parameters and the simulated plant from a design: the actuator
  * model (actuator.h) gives R, Kf, L, mass; [control] and [plant] override them
  * (auto = the model's), [drive], [sensors], [thermal] the rest. */

@@ -58,6 +58,11 @@ const char *vc_design_choice(const vc_key *k, int value, char *buf, int size)
     return buf;
 }
 
+/* The typed choices of vc_design are written through int like the INT keys. */
+_Static_assert(sizeof(vc_b_formula) == sizeof(int) && sizeof(vc_fem_outer) == sizeof(int) &&
+                   sizeof(vc_optimizer) == sizeof(int),
+               "a design's choices are stored as int");
+
 static int choice_index(const vc_key *k, const char *s)
 {
     const char *p = k->choices;
@@ -407,17 +412,26 @@ vc_status vc_design_check(const vc_design_file *df, vc_error *err)
     return VC_OK;
 }
 
+/* The folder a key's relative path is taken from: the design file's for a value
+ * written there, the working directory ("") for a --set on the command line. */
+static const char *base_of(const vc_design_file *df, const char *section, const char *name)
+{
+    int i = vc_design_find(section, name);
+    return i >= 0 && df->origin[i] == VC_ORIGIN_SET ? "" : df->d.files.dir;
+}
+
 vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)
 {
     vc_design *d = &df->d;
     vc_path_dir(df->path, d->files.dir, sizeof d->files.dir);
     if (!d->files.data[0])
         snprintf(d->files.data, sizeof d->files.data, "%s", "data");
-    vc_status s = vc_path_data_ref(d->files.data, d->files.dir, "materials", d->iron.material,
-                                   ".csv", d->files.iron, sizeof d->files.iron, err);
+    vc_status s = vc_path_data_ref(d->files.data, base_of(df, "iron", "material"), "materials",
+                                   d->iron.material, ".csv", d->files.iron, sizeof d->files.iron,
+                                   err);
     if (s == VC_OK)
-        s = vc_path_data_ref(d->files.data, d->files.dir, "wires", d->wire.table, ".csv",
-                             d->files.wire, sizeof d->files.wire, err);
+        s = vc_path_data_ref(d->files.data, base_of(df, "wire", "table"), "wires", d->wire.table,
+                             ".csv", d->files.wire, sizeof d->files.wire, err);
     if (s == VC_OK)
         s = vc_path_data_ref(d->files.data, d->files.dir, "actions", "grand", ".ini",
                              d->files.action, sizeof d->files.action, err);
@@ -430,8 +444,10 @@ vc_status vc_design_path(const vc_design *d, const char *rel, char *out, size_t 
     return vc_path_join(d->files.dir, rel, out, size, err);
 }
 
-int vc_design_profiles(const vc_design *d, char (*out)[VC_PATH_MAX], int max, vc_error *err)
+int vc_design_profiles(const vc_design_file *df, char (*out)[VC_PATH_MAX], int max, vc_error *err)
 {
+    const vc_design *d = &df->d;
+    const char *base = base_of(df, "optim", "profiles");
     char buf[VC_DESIGN_STR];
     snprintf(buf, sizeof buf, "%s", d->optim.profiles);
     int n = 0;
@@ -440,7 +456,7 @@ int vc_design_profiles(const vc_design *d, char (*out)[VC_PATH_MAX], int max, vc
         while (*tok == ' ')
             tok++;
         vc_status s = strchr(tok, '/') || strstr(tok, ".csv")
-                          ? vc_path_join(d->files.dir, tok, out[n], VC_PATH_MAX, err)
+                          ? vc_path_join(base, tok, out[n], VC_PATH_MAX, err)
                           : vc_path_join("", tok, out[n], VC_PATH_MAX, err);
         if (s != VC_OK)
             return -1;

@@ -11,6 +11,7 @@
 
 #include <stddef.h>
 
+#include "core/choices.h"
 #include "core/error.h"
 #include "core/paths.h"
 #include "core/units.h"
@@ -36,7 +37,7 @@ typedef struct {
     } wire;
     struct {
         double br_T, mu_rec, thickness_m, height_m, gap_m, flux_factor;
-        int b_formula;                 /* vc_b_formula (actuator.h) */
+        vc_b_formula b_formula;
         char grade[VC_DESIGN_STR];
     } magnet;
     struct { double thickness_m, height_m; char material[VC_DESIGN_STR]; } iron;
@@ -47,8 +48,8 @@ typedef struct {
         double temperature_rise_max_K, force_rms_error_max_N, force_peak_error_max_N;
     } limits;
     struct {
-        int symmetry;                  /* vc_symmetry order: quarter, half, full */
-        int outer;                     /* 0 box (A = 0), 1 open boundary */
+        int symmetry;                  /* vc_symmetry (mesh/mesh.h; VC_SYMMETRY_LIST) */
+        vc_fem_outer outer;
         double outer_radius_m;         /* 0: auto */
         double h_gap_m, h_magnet_m, h_iron_m, h_air_m, h_far_m, grading, size_scale;
         double min_angle_rad, corner_distance_m, newton_tol;
@@ -57,7 +58,10 @@ typedef struct {
     } fem;
     struct {
         double h_b_min_m, h_b_max_m, l_b_min_m, l_b_max_m, xtol, wire_fill_min;
-        int objective, optimizer, global, local, seed, max_eval;
+        int objective;                 /* vc_objective_kind (optim/optim.h; VC_OBJECTIVE_LIST) */
+        vc_optimizer optimizer;
+        int global, local;             /* vc_global_kind, vc_local_kind (VC_GLOBAL_LIST, VC_LOCAL_LIST) */
+        int seed, max_eval;
         char profiles[VC_DESIGN_STR], weights[VC_DESIGN_STR];
     } optim;
     struct { double r_th_K_per_W, c_th_J_per_K, ambient_K; } thermal;
@@ -68,7 +72,9 @@ typedef struct {
     } control;
     struct { double kf_N_per_A, r_ohm, l_H, mass_kg; } plant;
     /* The files the design names, resolved at load (not keys; docs/architecture.md,
-     * "Data files"): vc_design_resolve_files fills them. */
+     * "Data files"): vc_design_resolve_files fills them. A relative path written in
+     * the file is taken from the file's folder, one given by --set from the working
+     * directory. */
     struct {
         char dir[VC_PATH_MAX];     /* the design file's folder ("": none, the working dir) */
         char data[VC_PATH_MAX];    /* the shipped data directory */
@@ -90,7 +96,7 @@ typedef struct {
     const char *def;            /* default as written in a file; NULL: required */
     double min, max;
     int min_open, max_open;
-    const char *choices;        /* VC_KEY_ENUM: "a|b|c" (value = index) */
+    const char *choices;        /* VC_KEY_ENUM: "a|b|c" (value = index; VC_CHOICE_NAMES) */
     const char *auto_word;      /* "auto" / "none" when 0-as-unset is allowed, else NULL */
     size_t offset;              /* into vc_design */
     const char *meaning;
@@ -127,9 +133,11 @@ vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err);
 vc_status vc_design_path(const vc_design *d, const char *rel, char *out, size_t size,
                          vc_error *err);
 /* optim.profiles split at commas: built-in kinds as written, CSV files (a '/' or
- * ".csv" in the entry) against the design's folder. Returns the count (<= max), or
- * -1 with err set when an entry does not fit. */
-int vc_design_profiles(const vc_design *d, char (*out)[VC_PATH_MAX], int max, vc_error *err);
+ * ".csv" in the entry) against the design's folder (the working directory when the
+ * value came from --set). Returns the count (<= max), or -1 with err set when an
+ * entry does not fit. */
+int vc_design_profiles(const vc_design_file *df, char (*out)[VC_PATH_MAX], int max,
+                       vc_error *err);
 /* Parse INI text (name for messages) over an existing design. */
 vc_status vc_design_parse_string(vc_design_file *df, const char *text, const char *name,
                                  vc_error *err);
@@ -144,6 +152,14 @@ const char *vc_design_format(const vc_design_file *df, int i, char *buf, int siz
 /* Write the effective design as INI text (re-loadable) to `fp`-like buffer
  * via callback-free string: returns a malloc'd string, NULL on no memory. */
 char *vc_design_to_ini(const vc_design_file *df);
+/* The one INI editor: a malloc'd copy of INI text with each "section.key" set to the
+ * value text values[k] (at most VC_INI_EDIT_MAX keys): replaced in place (indentation
+ * and spelling kept), else added after the last key of its section, else in a section
+ * appended at the end; every other line and comment kept. note (NULL: none) becomes
+ * the changed lines' inline comment. NULL when out of memory or too many keys. */
+enum { VC_INI_EDIT_MAX = 16 };
+char *vc_design_edit_ini(const char *text, int n, const char *const *keys,
+                         const char *const *values, const char *note);
 /* Name of choice k of an enum key ("quarter"), or "?". */
 const char *vc_design_choice(const vc_key *k, int value, char *buf, int size);
 

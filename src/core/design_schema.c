@@ -3,6 +3,7 @@
 #include <math.h>
 #include <stddef.h>
 
+#include "core/consts.h"
 #include "core/design.h"
 
 #define OFF(field) offsetof(vc_design, field)
@@ -54,7 +55,7 @@ static const vc_key KEYS[] = {
     Q("wire", "density", VC_DIM_DENSITY, "8890 kg/m3", 100, 30000, 1, wire.density_kg_per_m3,
       "conductor density for the coil mass (copper, IEC 60028)"),
     S("wire", "table", "iec60317_grade1", wire.table,
-      "enamelled-wire table under data/wires/ (name or path) for the wire choice"),
+      "enamelled-wire table for the wire choice: a name under the data directory's wires/, or a path (relative to the design file)"),
 
     Q("magnet", "br", VC_DIM_FLUX_DENSITY, "1.3 T", 0.01, 2.0, 1, magnet.br_T,
       "remanence Br"),
@@ -66,7 +67,7 @@ static const vc_key KEYS[] = {
       "each magnet's height (the upper spans gap/2 .. gap/2 + height)"),
     Q("magnet", "gap", VC_DIM_LENGTH, "3 mm", 0, 300 * MM, 0, magnet.gap_m,
       "vertical gap between the upper and lower magnets"),
-    E("magnet", "b_formula", "circuit", "circuit|paper", magnet.b_formula,
+    E("magnet", "b_formula", "circuit", VC_CHOICE_NAMES(VC_B_FORMULA_LIST), magnet.b_formula,
       "analytic gap field: circuit Br/(1 + mu_rec e/(2D)) or the paper's eq. (6) Br/(1 + e/D)"),
     Q("magnet", "flux_factor", VC_DIM_NONE, "1", 0, 1, 1, magnet.flux_factor,
       "multiplies the analytic gap field (leakage and iron saturation; the FEM can calibrate it)"),
@@ -78,7 +79,7 @@ static const vc_key KEYS[] = {
     Q("iron", "height", VC_DIM_LENGTH, "43 mm", 1 * MM, 1.0, 1, iron.height_m,
       "the wall's total height, centred on y = 0"),
     S("iron", "material", "1010", iron.material,
-      "B-H table: a file name under data/materials/ (without .csv) or a path"),
+      "B-H table: a file name under the data directory's materials/ (without .csv), or a path (relative to the design file)"),
 
     Q("drive", "supply_voltage", VC_DIM_VOLTAGE, "15 V", 0.1, 1000, 1, drive.supply_V,
       "H-bridge supply voltage (the largest |V| it can apply)"),
@@ -110,9 +111,9 @@ static const vc_key KEYS[] = {
     QA("limits", "force_peak_error_max", VC_DIM_FORCE, "none", 0, 1e5, "none",
        limits.force_peak_error_max_N, "largest peak force tracking error"),
 
-    E("fem", "symmetry", "quarter", "quarter|half|full", fem.symmetry,
+    E("fem", "symmetry", "quarter", VC_CHOICE_NAMES(VC_SYMMETRY_LIST), fem.symmetry,
       "model extent: quarter (x, y >= 0), half (x >= 0) or full"),
-    E("fem", "outer", "box", "box|open", fem.outer,
+    E("fem", "outer", "box", VC_CHOICE_NAMES(VC_FEM_OUTER_LIST), fem.outer,
       "far boundary: box (A = 0 on a large box) or open (exact open boundary on a circle)"),
     QA("fem", "outer_radius", VC_DIM_LENGTH, "auto", 0, 10.0, "auto", fem.outer_radius_m,
        "far-boundary radius or box half-size; auto: 5 times the device extent"),
@@ -130,8 +131,8 @@ static const vc_key KEYS[] = {
       "growth of the edge length with distance from the gap (h <= h_gap + grading * distance)"),
     Q("fem", "size_scale", VC_DIM_NONE, "1", 0.01, 100, 1, fem.size_scale,
       "multiplies every edge length (mesh density knob)"),
-    Q("fem", "min_angle", VC_DIM_ANGLE, "20 deg", 0.1 * 3.14159265358979323846 / 180,
-      30 * 3.14159265358979323846 / 180, 0, fem.min_angle_rad,
+    Q("fem", "min_angle", VC_DIM_ANGLE, "20 deg", 0.1 * VC_PI / 180,
+      30 * VC_PI / 180, 0, fem.min_angle_rad,
       "Delaunay refinement bound on the smallest triangle angle (at most 30 deg)"),
     Q("fem", "corner_distance", VC_DIM_LENGTH, "1 mm", 0, 0.1, 0, fem.corner_distance_m,
       "the mesh-independent iron peak |B| excludes this distance around the iron's corners "
@@ -152,17 +153,17 @@ static const vc_key KEYS[] = {
       "lower bound of the bundle thickness l_b"),
     Q("optim", "l_b_max", VC_DIM_LENGTH, "10 mm", 0.01 * MM, 1.0, 1, optim.l_b_max_m,
       "upper bound of l_b"),
-    E("optim", "objective", "sum", "sum|max|weighted", optim.objective,
+    E("optim", "objective", "sum", VC_CHOICE_NAMES(VC_OBJECTIVE_LIST), optim.objective,
       "how E_j of several profiles combine"),
     S("optim", "weights", "", optim.weights,
       "comma-separated weights for objective = weighted, in profile order"),
     S("optim", "profiles", "soft,double-blow", optim.profiles,
-      "comma-separated profiles for size/run: built-in kinds or CSV paths"),
-    E("optim", "optimizer", "both", "nlopt|ipopt|both", optim.optimizer,
+      "comma-separated profiles for size/run: built-in kinds or CSV paths (relative to the design file)"),
+    E("optim", "optimizer", "both", VC_CHOICE_NAMES(VC_OPTIMIZER_LIST), optim.optimizer,
       "which solver(s) size runs"),
-    E("optim", "global", "crs2", "crs2|isres", optim.global,
+    E("optim", "global", "crs2", VC_CHOICE_NAMES(VC_GLOBAL_LIST), optim.global,
       "NLopt global stage (stand-in for the paper's genetic algorithm)"),
-    E("optim", "local", "slsqp", "slsqp|mma", optim.local, "NLopt local gradient stage"),
+    E("optim", "local", "slsqp", VC_CHOICE_NAMES(VC_LOCAL_LIST), optim.local, "NLopt local gradient stage"),
     I("optim", "seed", "1", 0, 2147483647.0, NULL, optim.seed, "seed of the stochastic global stage"),
     I("optim", "max_eval", "20000", 10, 1e8, NULL, optim.max_eval, "cap on objective evaluations"),
     Q("optim", "xtol", VC_DIM_NONE, "1e-10", 1e-16, 1e-2, 1, optim.xtol,

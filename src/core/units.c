@@ -5,6 +5,8 @@
  * MT); a few spellings are accepted for the same unit (A/mm2, A/mm^2). */
 #include "core/units.h"
 
+#include "core/consts.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -75,7 +77,7 @@ static const unit_row UNITS[] = {
     {"degC", VC_DIM_TEMPERATURE, 1, 273.15},
     {"K", VC_DIM_TEMPERATURE_DIFF, 1, 0},
     {"rad", VC_DIM_ANGLE, 1, 0},
-    {"deg", VC_DIM_ANGLE, 3.14159265358979323846 / 180.0, 0},
+    {"deg", VC_DIM_ANGLE, VC_PI / 180.0, 0},
     {"m/s", VC_DIM_VELOCITY, 1, 0},
     {"mm/s", VC_DIM_VELOCITY, 1e-3, 0},
     {"m/s2", VC_DIM_ACCELERATION, 1, 0},
