@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <gsl/gsl_errno.h>
 
 #include "fem/fem.h"
 
@@ -112,6 +113,7 @@ static const char *met(int ok)
 
 int main(int argc, char **argv)
 {
+    gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     vc_error err;
     vc_error_clear(&err);
     vc_fem_bh *bh = NULL;

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/consts.h"
 #include "core/design.h"
@@ -29,6 +30,7 @@ static void make(int k, double T, double Fp)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     vc_design_file *df = NULL;
     vc_error err;
     if (vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err) != VC_OK) {

@@ -21,6 +21,7 @@
 
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/csv.h"
 
@@ -370,6 +371,7 @@ enum { GB_N_SAMPLES = 9 };
 #ifdef VC_GEN_BENCH_MAIN
 int main(int argc, char **argv)
 {
+    gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     const char *dir = argc > 1 ? argv[1] : "data/bench";
     for (int k = 0; k < GB_N_SAMPLES; k++) {
         gb_record r = {0};
