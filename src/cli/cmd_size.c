@@ -158,8 +158,8 @@ static void solve_opts_from_design(const vc_design *d, vc_solve_opts *o)
     o->xtol_rel = d->optim.xtol;
     o->max_eval = d->optim.max_eval;
     o->seed = (unsigned)d->optim.seed;
-    o->global = d->optim.global == 1 ? VC_GLOBAL_ISRES : VC_GLOBAL_CRS2;
-    o->local = d->optim.local == 1 ? VC_LOCAL_MMA : VC_LOCAL_SLSQP;
+    o->global = (vc_global_kind)d->optim.global; /* one list: core/choices.h */
+    o->local = (vc_local_kind)d->optim.local;
     o->ipopt_print_level = getenv("VC_IPOPT_PRINT") ? 5 : 0; /* debugging aid */
 }
 
