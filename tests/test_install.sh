@@ -58,6 +58,16 @@ rm "$t/proj/mats/steel.csv"
 grep -q "$t/proj/mats/steel.csv" "$t/proj2.err"
 ok $? "a missing design-relative file is named with the design's folder"
 
+# a profile CSV named in the design (optim.profiles) is found beside the design too
+mkdir -p "$t/proj/prof"
+cp "$SRC/data/profiles/soft.csv" "$t/proj/prof/soft.csv"
+cp "$SRC/data/materials/1010.csv" "$t/proj/mats/steel.csv"
+printf '\n[optim]\nprofiles = prof/soft.csv\nmax_eval = 300\n' >> "$t/proj/key.ini"
+(cd / && "$bin" size "$t/proj/key.ini" --optimizer ipopt --json) >"$t/size.json" 2>"$t/size.err"
+rc=$?
+[ $rc -eq 0 ] && grep -q '"E_j_J"' "$t/size.json"
+ok $? "size from / reads optim.profiles = prof/soft.csv beside the design (exit $rc)"
+
 # the man page, generated from --help
 man1="$t/prefix/share/man/man1/vcoil.1"
 grep -q '^\.TH VCOIL 1' "$man1" && grep -q 'VCOIL_DATA' "$man1" \

@@ -269,11 +269,13 @@ int vc_cli_run(int argc, char **argv)
     char list[VC_DESIGN_STR], used[8192] = "";
     snprintf(list, sizeof list, "%s", df->d.optim.profiles);
     int np = 0;
+    char resolved[8][VC_PATH_MAX]; /* CSV entries against the design's folder (core) */
+    int n_res = vc_design_profiles(df, resolved, 8, &err);
     for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         while (*tok == ' ')
             tok++;
         char csv[1200], png[1200];
-        const char *src = tok;
+        const char *src = np < n_res ? resolved[np] : tok;
         if (!strchr(tok, '/') && !strstr(tok, ".csv")) {
             snprintf(csv, sizeof csv, "%s/profile_%s.csv", o.out, tok);
             const char *a_gen[] = {"profile", "gen", tok, "-o", csv};
