@@ -3,7 +3,8 @@
 # goes down the layer table (docs/architecture.md, the README's layout section):
 # a module includes its own folder and lower ranks only, never a module of its own
 # rank (sideways) or above (upward). The firmware loop is freestanding: it includes
-# nothing of the project but its own header. Prints TAP; exit 1 on a violation.
+# nothing of the project but its own header, and no system header (no libc).
+# Prints TAP; exit 1 on a violation.
 # Usage: tests/check_layers.sh [ROOT]   (ROOT: the source tree, default .)
 ROOT=${1:-.}
 cd "$ROOT" || exit 2
@@ -40,6 +41,9 @@ for dir in $(echo "$TABLE" | awk '{ print $3 }'); do
     for f in "$dir"/*.c "$dir"/*.h "$dir"/*.cpp; do
         [ -f "$f" ] || continue
         n=$((n + 1))
+        if [ "$mod" = firmware ] && grep -q '^[[:space:]]*#[[:space:]]*include[[:space:]]*<' "$f"; then
+            echo "# $f: the freestanding firmware includes a system header"; bad=$((bad + 1))
+        fi
         for inc in $(sed -n 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"\([^"]*\)".*/\1/p' "$f"); do
             to=$(module_of_include "$inc")
             if [ "$to" = "." ]; then

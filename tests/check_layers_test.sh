@@ -1,6 +1,7 @@
 #!/bin/sh
 # check_layers_test.sh - the layer check passes on this tree and fails on trees made
-# to break it (an upward, a sideways and a firmware include), so it cannot pass blindly.
+# to break it (upward, sideways, firmware and system-header includes), so it cannot
+# pass blindly.
 here=$(cd "$(dirname "$0")" && pwd)
 out=$(sh "$here/check_layers.sh" "$here/..")
 rc=$?
@@ -23,6 +24,10 @@ case_fails src/core up.c fem/fem.h "an upward include (core -> fem)" 3
 case_fails fem side.c optim/optim.h "a sideways include (fem -> optim)" 4
 case_fails src/firmware fw.c core/error.h "a firmware include of core" 5
 case_fails fem loose.c nothere.h "an include of a file not in the folder" 6
+printf '#include <math.h>\n' > "$t/src/firmware/libm.c"
+if sh "$here/check_layers.sh" "$t" >/dev/null; then echo "not ok 7 - a firmware include of <math.h> passed the check"
+else echo "ok 7 - a firmware include of <math.h> is refused"; fi
+rm -f "$t/src/firmware/libm.c"
 printf '#include "%s"\n' core/error.h > "$t/fem/down.c"
-if sh "$here/check_layers.sh" "$t" >/dev/null; then echo "ok 7 - a downward include (fem -> core) passes"; else echo "not ok 7 - a downward include fails"; fi
+if sh "$here/check_layers.sh" "$t" >/dev/null; then echo "ok 8 - a downward include (fem -> core) passes"; else echo "not ok 8 - a downward include fails"; fi
 rm -rf "$t"

@@ -4,7 +4,7 @@
  * --tolerance when built with another VC_FW_REAL). `--dump` prints the parameters as
  * hex floats for the header round-trip test.
  *
- * Build: cc -std=c11 -I DIR_WITH_HEADER -I src/control tests/firmware/fw_host.c
+ * Build: cc -std=c11 -I DIR_WITH_HEADER -I src/firmware tests/firmware/fw_host.c
  *        src/firmware/vc_fw.c -o fw_host      (no -lm: the loop needs no libm) */
 #include <stdio.h>
 #include <stdlib.h>
