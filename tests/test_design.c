@@ -330,11 +330,14 @@ static void test_choices(void **state)
     assert_int_equal(vc_b_formula_parse("paper", &b, &err), VC_OK);
     assert_int_equal(b, VC_B_PAPER);
     assert_int_equal(vc_b_formula_parse("Paper", &b, &err), VC_ERR_INPUT);
-    assert_string_equal(err.msg, "b_formula: 'Paper' is not circuit|paper");
+    assert_string_equal(err.msg, "magnet.b_formula: 'Paper' is not circuit or paper");
     assert_int_equal(b, VC_B_PAPER); /* untouched on failure */
     vc_fem_outer fo;
     assert_int_equal(vc_fem_outer_parse("circle", &fo, &err), VC_ERR_INPUT);
     assert_string_equal(vc_optimizer_str((vc_optimizer)7), "?");
+    vc_optimizer vo;
+    assert_int_equal(vc_optimizer_parse("all", &vo, &err), VC_ERR_INPUT);
+    assert_string_equal(err.msg, "--optimizer: 'all' is not nlopt, ipopt or both"); /* size's words */
 
     const char *sets[] = {"magnet.b_formula=paper", "fem.outer=open", "optim.optimizer=ipopt",
                           "fem.symmetry=full", "optim.local=mma"};

@@ -19,11 +19,11 @@ vc_status vc_choice_parse(const char *what, const char *const *names, int n, con
         *out = i;
         return VC_OK;
     }
-    char all[160] = "";
+    char all[160] = ""; /* "a, b or c" */
     for (int k = 0; k < n; k++) {
-        size_t len = strlen(all);
-        if (len + strlen(names[k]) + 2 < sizeof all)
-            strcat(strcat(all, k ? "|" : ""), names[k]);
+        const char *sep = k == 0 ? "" : (k == n - 1 ? " or " : ", ");
+        if (strlen(all) + strlen(sep) + strlen(names[k]) < sizeof all)
+            strcat(strcat(all, sep), names[k]);
     }
     return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s: '%s' is not %s", what, word, all);
 }
@@ -44,7 +44,7 @@ const char *vc_b_formula_str(vc_b_formula f)
 vc_status vc_b_formula_parse(const char *s, vc_b_formula *out, vc_error *err)
 {
     int i = 0;
-    vc_status st = vc_choice_parse("b_formula", B_FORMULA, N_OF(B_FORMULA), s, &i, err);
+    vc_status st = vc_choice_parse("magnet.b_formula", B_FORMULA, N_OF(B_FORMULA), s, &i, err);
     if (st == VC_OK)
         *out = (vc_b_formula)i;
     return st;
@@ -58,7 +58,7 @@ const char *vc_fem_outer_str(vc_fem_outer o)
 vc_status vc_fem_outer_parse(const char *s, vc_fem_outer *out, vc_error *err)
 {
     int i = 0;
-    vc_status st = vc_choice_parse("outer", FEM_OUTER, N_OF(FEM_OUTER), s, &i, err);
+    vc_status st = vc_choice_parse("fem.outer", FEM_OUTER, N_OF(FEM_OUTER), s, &i, err);
     if (st == VC_OK)
         *out = (vc_fem_outer)i;
     return st;
@@ -72,7 +72,7 @@ const char *vc_optimizer_str(vc_optimizer o)
 vc_status vc_optimizer_parse(const char *s, vc_optimizer *out, vc_error *err)
 {
     int i = 0;
-    vc_status st = vc_choice_parse("optimizer", OPTIMIZER, N_OF(OPTIMIZER), s, &i, err);
+    vc_status st = vc_choice_parse("--optimizer", OPTIMIZER, N_OF(OPTIMIZER), s, &i, err);
     if (st == VC_OK)
         *out = (vc_optimizer)i;
     return st;

@@ -16,7 +16,7 @@
 
 /* Index of `word` among names[0..n-1], -1 if none. */
 int vc_choice_find(const char *const *names, int n, const char *word);
-/* VC_ERR_INPUT "what: 'word' is not a|b|c" unless word is one of the names. */
+/* VC_ERR_INPUT "what: 'word' is not a, b or c" unless word is one of the names. */
 vc_status vc_choice_parse(const char *what, const char *const *names, int n, const char *word,
                           int *out, vc_error *err);
 
