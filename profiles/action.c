@@ -591,7 +591,6 @@ static vc_status action_integrate(model *m, double y[], int n, double dt,
     if (!ode.d)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "cannot allocate the ODE driver");
     gsl_odeiv2_driver_set_hmax(ode.d, dt);
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
     vc_status st = VC_OK;
     for (int i = 0; i < n; i++) {
         double t_out = i * dt;
@@ -599,7 +598,6 @@ static vc_status action_integrate(model *m, double y[], int n, double dt,
             break;
         action_record(m, i, t_out, y, r);
     }
-    gsl_set_error_handler(old);
     gsl_odeiv2_driver_free(ode.d);
     return st;
 }

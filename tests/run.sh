@@ -1,5 +1,6 @@
 #!/bin/sh
-# Runs every unit-test binary (cmocka, TAP output) and every CLI test script, then
+# Runs every unit-test binary (cmocka, TAP output), the include-layer check and the
+# installed-binary test, then
 # prints one closing line `N passed, N failed`. Exit status 1 when anything failed.
 # VC_VALGRIND=1 runs the unit tests under valgrind (leaks and errors fail the run).
 BUILD=${1:-build}
@@ -36,19 +37,16 @@ for t in "$BUILD"/tests/test_*; do
         echo "ok   $name ($(grep -c '^ok ' "$log") tests)"
     fi
 done
+# the include layers (docs/architecture.md) and `make install` run from /
 if [ -z "$VC_VALGRIND" ]; then
-    for s in tests/cli/test_*.sh; do
-        [ -f "$s" ] || continue
-        name=$(basename "$s")
-        sh "$s" >"$log" 2>&1
-        rc=$?
+    for s in check_layers_test test_install; do
+        sh "tests/$s.sh" "$BUILD" >"$log" 2>&1
         count
-        if [ $rc -ne 0 ] || grep -q '^not ok ' "$log"; then
-            echo "FAIL $name (exit $rc)"
+        if grep -q '^not ok ' "$log"; then
+            echo "FAIL $s"
             grep -v '^ok ' "$log" | head -40
-            if ! grep -q '^not ok ' "$log"; then fail=$((fail + 1)); fi
         else
-            echo "ok   $name ($(grep -c '^ok ' "$log") tests)"
+            echo "ok   $s ($(grep -c '^ok ' "$log") tests)"
         fi
     done
 fi

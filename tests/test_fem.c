@@ -10,6 +10,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -390,7 +391,7 @@ static void test_magnet_linkage_symmetric(void **state)
 }
 
 /* The 1-D magnetic circuit: two magnets of thickness D in series with the gap
- * e and ideal iron give B = Br / (1 + mu_rec e / (2 D)) (DESIGN.md; the
+ * e and ideal iron give B = Br / (1 + mu_rec e / (2 D)) (docs/architecture.md; the
  * paper's eq. (6) prints e/D). Iron mu_r = 1e5 (near ideal). Fringing and
  * leakage around the magnet ends lower the FEM's mid-gap field by a fraction
  * that falls as the magnets get taller (e / height): measured 0.54 % for 20 mm
@@ -616,6 +617,7 @@ static void test_error_paths(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_parallel_conductors),
         cmocka_unit_test(test_magnet_cylinder),

@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -49,7 +50,7 @@ static void expect_reject(const char *text, int line, const char *what)
     }
 }
 
-/* SPEC.md's list: empty files, missing columns, non-numbers, NaN/Inf, non-increasing
+/* docs/architecture.md's list: empty files, missing columns, non-numbers, NaN/Inf, non-increasing
  * time (equal and decreasing), too few rows; each message names the file, the line
  * and the column. */
 static void test_loader_rejects(void **state)
@@ -259,6 +260,7 @@ static void test_roundtrip(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_loader_rejects),
         cmocka_unit_test(test_loader_keeps_uniform),

@@ -1,5 +1,5 @@
 /* cmd_fem.c - `vcoil fem DESIGN`: one magnetostatic solve of the actuator (paper
- * 2.5.2) with its figures: SPEC.md keys, the |B| map with flux lines, VTK. */
+ * 2.5.2) with its figures: the JSON keys of docs/architecture.md, the |B| map with flux lines, VTK. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -7,8 +7,9 @@
 
 #include "actuator/actuator.h"
 #include "cli/cli.h"
+#include "core/consts.h"
 #include "core/csv.h"
-#include "core/plot.h"
+#include "app/plot.h"
 #include "core/units.h"
 #include "fem/fem.h"
 
@@ -184,16 +185,13 @@ static vc_status fem_inputs(const vc_design *d, const fem_opts *o, vc_actuator_p
     vc_actuator_params_from_design(d, p, &hb, &lb);
     vc_status st = vc_actuator_eval(p, hb, lb, a, NULL, NULL, err);
     vc_fem_actuator_in_default(in);
-    if (strchr(d->iron.material, '/'))
-        snprintf(iron, iron_size, "%s", d->iron.material);
-    else
-        snprintf(iron, iron_size, "data/materials/%s.csv", d->iron.material);
+    snprintf(iron, iron_size, "%s", d->files.iron); /* resolved at load */
     if (st == VC_OK)
         st = vc_cli_mesh_geom(d, o->position, o->symmetry, &in->geom, err);
     if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position != 0)
         st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
                           "--position needs --symmetry half or full (the quarter model has the coil at rest)");
-    in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / 3.14159265358979323846;
+    in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / VC_PI;
     in->mesh.size_scale = d->fem.size_scale;
     in->iron_path = iron;
     in->Br_T = d->magnet.br_T;
@@ -215,7 +213,7 @@ static vc_status fem_solve_once(const vc_design *d, const fem_opts *o, vc_fem_ac
 {
     vc_actuator_params p;
     vc_actuator a;
-    char iron[600];
+    char iron[VC_PATH_MAX];
     memset(out, 0, sizeof *out);
     vc_fem_actuator *act = NULL;
     vc_status st = fem_inputs(d, o, &p, &a, in, iron, sizeof iron, err);
@@ -567,7 +565,7 @@ int vc_cli_fem(int argc, char **argv)
     vc_actuator_params p;
     vc_actuator a;
     vc_fem_actuator_in in;
-    char iron[600];
+    char iron[VC_PATH_MAX];
     vc_status st = fem_inputs(d, &o, &p, &a, &in, iron, sizeof iron, &err);
     if (st == VC_OK) {
         fprintf(stderr, "fem: meshing and solving the %s model (%s iron, %s boundary)...\n",

@@ -272,7 +272,6 @@ static vc_status step_solve(const vc_fit_data *d, const vc_fit_options *o, step_
     gsl_vector_set(p0, 2, 0.0);
     gsl_multifit_nlinear_fdf fdf = {.f = step_f, .df = step_df, .fvv = NULL, .n = (size_t)m,
                                     .p = 3, .params = sd};
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
     int info = 0;
     int rc = gsl_multifit_nlinear_init(p0, &fdf, w);
     if (rc == GSL_SUCCESS)
@@ -284,7 +283,6 @@ static vc_status step_solve(const vc_fit_data *d, const vc_fit_options *o, step_
     int iters = (int)gsl_multifit_nlinear_niter(w);
     if (rc == GSL_SUCCESS)
         rc = gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
-    gsl_set_error_handler(old);
     *ssr_out = ssr;
     *iters_out = iters;
     if (rc != GSL_SUCCESS)
