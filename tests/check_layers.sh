@@ -14,14 +14,14 @@ TABLE='0 core src/core
 0 firmware src/firmware
 1 actuator src/actuator
 1 profiles profiles
-1 mesh mesh
+2 mesh mesh
 2 optim optim
-2 fem fem
 2 fit src/fit
-3 transient src/transient
-4 control src/control
-5 app src/app
-6 cli src/cli'
+3 fem fem
+4 transient src/transient
+5 control src/control
+6 app src/app
+7 cli src/cli'
 
 rank_of() { echo "$TABLE" | awk -v m="$1" '$2 == m { print $1 }'; }
 module_of_dir() { echo "$TABLE" | awk -v d="$1" '$3 == d { print $2 }'; }
