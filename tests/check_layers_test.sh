@@ -8,7 +8,7 @@ rc=$?
 echo "$out" | grep '^#'
 [ $rc -eq 0 ] && echo "ok 1 - the source tree keeps the layer table" || echo "not ok 1 - the source tree breaks the layer table"
 t=$(mktemp -d)
-mkdir -p "$t/src/core" "$t/src/firmware" "$t/fem" "$t/optim"
+mkdir -p "$t/src/core" "$t/src/firmware" "$t/fem" "$t/optim" "$t/mesh"
 # case DIR FILE INCLUDE NAME N
 case_fails() {
     printf '#include "%s"\n' "$3" > "$t/$1/$2"
@@ -18,10 +18,11 @@ case_fails() {
 }
 echo '/* empty */' > "$t/fem/fem.h"
 echo '/* empty */' > "$t/optim/optim.h"
+echo '/* empty */' > "$t/mesh/mesh.h"
 echo '/* empty */' > "$t/src/core/error.h"
 if sh "$here/check_layers.sh" "$t" >/dev/null; then echo "ok 2 - a tree without includes passes"; else echo "not ok 2 - a tree without includes fails"; fi
 case_fails src/core up.c fem/fem.h "an upward include (core -> fem)" 3
-case_fails fem side.c optim/optim.h "a sideways include (fem -> optim)" 4
+case_fails optim side.c mesh/mesh.h "a sideways include (optim -> mesh)" 4
 case_fails src/firmware fw.c core/error.h "a firmware include of core" 5
 case_fails fem loose.c nothere.h "an include of a file not in the folder" 6
 printf '#include <math.h>\n' > "$t/src/firmware/libm.c"
