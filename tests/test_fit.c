@@ -25,8 +25,6 @@
 
 /* The generator of the sample records, and the command under test. */
 #include "tests/tools/gen_bench.c"
-#include "src/cli/cli_common.c"
-#include "src/cli/cmd_fit.c"
 
 /* PLplot's cairo driver leaves fontconfig's caches allocated at exit (not ours, not a
  * growing leak): keep them out of the AddressSanitizer build's leak report. */
@@ -109,44 +107,19 @@ static void assert_covers(const vc_fit_result *r, const char *name, double truth
                  vc_fit_kind_str(r->kind), name, p->value, p->lo, p->hi, truth);
 }
 
-/* Run `vcoil fit ARGS...` in-process; stdout and stderr captured (caller frees). */
+/* Run `vcoil fit ARGS...` (the binary); stdout and stderr captured (caller frees). */
 static int run_fit(char **out, char **errs, ...)
 {
-    char *argv[32];
+    const char *argv[32];
     int argc = 0;
-    argv[argc++] = (char *)"fit";
+    argv[argc++] = "fit";
     va_list ap;
     va_start(ap, errs);
     const char *a;
-    while ((a = va_arg(ap, const char *)) != NULL && argc < 31)
-        argv[argc++] = (char *)a;
+    while ((a = va_arg(ap, const char *)) != NULL && argc < 32)
+        argv[argc++] = a;
     va_end(ap);
-    argv[argc] = NULL;
-    char o[] = "/tmp/vcfit_outXXXXXX", e[] = "/tmp/vcfit_errXXXXXX";
-    int fo = mkstemp(o), fe = mkstemp(e);
-    assert_true(fo >= 0 && fe >= 0);
-    fflush(stdout);
-    fflush(stderr);
-    int so = dup(1), se = dup(2);
-    dup2(fo, 1);
-    dup2(fe, 2);
-    int rc = vc_cli_fit(argc, argv);
-    fflush(stdout);
-    fflush(stderr);
-    dup2(so, 1);
-    dup2(se, 2);
-    close(so);
-    close(se);
-    close(fo);
-    close(fe);
-    vc_error err;
-    if (vc_file_read_all(o, out, NULL, &err) != VC_OK)
-        *out = strdup("");
-    if (vc_file_read_all(e, errs, NULL, &err) != VC_OK)
-        *errs = strdup("");
-    unlink(o);
-    unlink(e);
-    return rc;
+    return vc_test_vcoil_argv(argc, argv, out, errs);
 }
 
 static double jnum(const cJSON *j, const char *key)

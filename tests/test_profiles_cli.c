@@ -1,5 +1,4 @@
-/* test_profiles_cli.c - `vcoil profile gen|check` end to end, run in-process (the
- * command's source is compiled into this test so it can run before main.c lists it):
+/* test_profiles_cli.c - `vcoil profile gen|check` end to end, running the binary:
  * exit codes, the CSV written, and the JSON keys SPEC.md promises. Plots are not drawn
  * here (fontconfig's caches look like leaks to ASan). */
 #include <setjmp.h>
@@ -15,54 +14,29 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "../src/cli/cli_common.c"
-#include "testutil.h"
-#include "../src/cli/cmd_profile.c"
+#include <cjson/cJSON.h>
 
-/* Run the command with stdout and stderr sent to files; returns the exit code and
+#include "cli/cli.h" /* the exit codes */
+#include "profiles/profiles.h"
+#include "testutil.h"
+
+/* Run the binary with argc words (the first "profile"); returns the exit code and
  * the captured stdout (malloc'd, caller frees). */
 static int run(char **out, int argc, ...)
 {
-    char *argv[32];
+    const char *argv[32];
     va_list ap;
     va_start(ap, argc);
-    for (int i = 0; i < argc; i++)
-        argv[i] = va_arg(ap, char *);
+    for (int i = 0; i < argc && i < 32; i++)
+        argv[i] = va_arg(ap, const char *);
     va_end(ap);
-    argv[argc] = NULL;
-    char opath[] = "/tmp/vc_cli_outXXXXXX", epath[] = "/tmp/vc_cli_errXXXXXX";
-    int ofd = mkstemp(opath), efd = mkstemp(epath);
-    assert_true(ofd >= 0 && efd >= 0);
-    fflush(stdout);
-    fflush(stderr);
-    int so = dup(1), se = dup(2);
-    dup2(ofd, 1);
-    dup2(efd, 2);
-    int rc = vc_cli_profile(argc, argv);
-    fflush(stdout);
-    fflush(stderr);
-    dup2(so, 1);
-    dup2(se, 2);
-    close(so);
-    close(se);
-    close(ofd);
-    close(efd);
-    FILE *f = fopen(opath, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *buf = malloc((size_t)n + 1);
-    assert_non_null(buf);
-    size_t got = fread(buf, 1, (size_t)n, f);
-    buf[got] = '\0';
-    fclose(f);
-    unlink(opath);
-    unlink(epath);
+    char *o = NULL;
+    int rc = vc_test_vcoil_argv(argc < 32 ? argc : 32, argv, &o, NULL);
+    assert_non_null(o);
     if (out)
-        *out = buf;
+        *out = o;
     else
-        free(buf);
+        free(o);
     return rc;
 }
 

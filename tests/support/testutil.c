@@ -57,6 +57,29 @@ int vc_test_run(const char *cmd, char **out, char **err)
     return WEXITSTATUS(st);
 }
 
+int vc_test_vcoil_argv(int argc, const char *const *argv, char **out, char **err)
+{
+    /* each word single-quoted for the shell, a quote inside as '\'' */
+    size_t n = strlen(vc_test_vcoil()) + 3;
+    for (int i = 0; i < argc; i++)
+        n += 4 * strlen(argv[i]) + 3;
+    char *cmd = malloc(n), *w = cmd;
+    if (!cmd)
+        return -1;
+    w += sprintf(w, "%s", vc_test_vcoil());
+    for (int i = 0; i < argc; i++) {
+        *w++ = ' ';
+        *w++ = '\'';
+        for (const char *c = argv[i]; *c; c++)
+            w += *c == '\'' ? sprintf(w, "'\\''") : sprintf(w, "%c", *c);
+        *w++ = '\'';
+    }
+    *w = '\0';
+    int rc = vc_test_run(cmd, out, err);
+    free(cmd);
+    return rc;
+}
+
 char *vc_test_tmpfile(const char *text, const char *suffix)
 {
     char *path = malloc(64);

@@ -9,6 +9,9 @@ int vc_test_run(const char *cmd, char **out, char **err);
 const char *vc_test_vcoil(void);
 /* Run `vcoil ARGS` (a shell word list) as vc_test_run does. */
 int vc_test_vcoil_run(const char *args, char **out, char **err);
+/* Run `vcoil ARGV[0] ARGV[1]...` (argc words, each passed as one argument whatever
+ * it contains) as vc_test_run does. */
+int vc_test_vcoil_argv(int argc, const char *const *argv, char **out, char **err);
 /* Write text to a fresh temporary file; returns its malloc'd path (caller frees
  * and unlinks). suffix like ".ini". */
 char *vc_test_tmpfile(const char *text, const char *suffix);
