@@ -5,6 +5,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "app/app.h"
 #include "core/design.h"
 #include "core/error.h"
 
@@ -58,20 +59,6 @@ int vc_cli_print_json(cJSON *root);
 /* Add a number that must be finite (NaN/Inf become null with a warning). */
 void vc_cli_json_num(cJSON *obj, const char *key, double v);
 
-/* The model's JSON object (cmd_model.c), shared with `run`. */
-#include "actuator/actuator.h"
-cJSON *vc_cli_model_json(const vc_design_file *df, const vc_actuator *a,
-                         const vc_actuator_params *p);
-
-#include "profiles/profiles.h"
-/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
-vc_status vc_cli_get_profile(const char *spec, vc_profile **out, vc_error *err);
-
-#include "mesh/mesh.h"
-/* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
-vc_status vc_cli_mesh_geom(const vc_design *d, double position_m, int symmetry,
-                           vc_mesh_geom *g, vc_error *err);
-
 /* --sweep SECTION.KEY=FROM:TO:STEPS over a numeric design key (values in the key's
  * units; integer keys are rounded). Shared by size, transient and fem. */
 typedef struct {
@@ -93,11 +80,6 @@ double vc_cli_sweep_display(const vc_cli_sweep *sw, double v_si);
 /* Append the i-th value as a --set to c (VC_EXIT_USAGE when c is full); buf holds
  * the text and must outlive c. */
 int vc_cli_sweep_add_set(const vc_cli_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size);
-
-/* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
- * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
- * *k are malloc'd (caller frees). */
-vc_status vc_cli_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
 
 /* The sub-commands: argv[0] is the command name. Each returns an exit code. */
 int vc_cli_design(int argc, char **argv);

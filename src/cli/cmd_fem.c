@@ -189,7 +189,7 @@ static vc_status fem_inputs(const vc_design *d, const fem_opts *o, vc_actuator_p
     else
         snprintf(iron, iron_size, "data/materials/%s.csv", d->iron.material);
     if (st == VC_OK)
-        st = vc_cli_mesh_geom(d, o->position, o->symmetry, &in->geom, err);
+        st = vc_app_mesh_geom(d, o->position, o->symmetry, &in->geom, err);
     if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position != 0)
         st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
                           "--position needs --symmetry half or full (the quarter model has the coil at rest)");

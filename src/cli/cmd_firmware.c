@@ -99,7 +99,7 @@ int vc_cli_firmware(int argc, char **argv)
     double *ky = NULL, *kk = NULL;
     vc_status st = fw ? VC_OK : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     if (st == VC_OK && o.kfx) {
-        st = vc_cli_load_kfx(o.kfx, &o.co.kfx_n, &ky, &kk, &err);
+        st = vc_app_load_kfx(o.kfx, &o.co.kfx_n, &ky, &kk, &err);
         o.co.kfx_y_m = ky;
         o.co.kfx_N_per_A = kk;
     }

@@ -70,7 +70,7 @@ int vc_cli_mesh(int argc, char **argv)
     vc_mesh_geom g;
     vc_pslg *pslg = NULL;
     vc_mesh *m = NULL;
-    vc_status st = vc_cli_mesh_geom(&df->d, o.position, o.symmetry, &g, &err);
+    vc_status st = vc_app_mesh_geom(&df->d, o.position, o.symmetry, &g, &err);
     if (st == VC_OK)
         st = vc_geom_build(&g, &pslg, &err);
     vc_mesh_opts mo;

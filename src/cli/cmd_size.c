@@ -129,7 +129,7 @@ static vc_status load_profiles(session *ss, const size_opts *o, vc_error *err)
                                 "optim.weights has %d values for %d profiles", k, n);
     }
     for (int k = 0; k < n; k++) {
-        vc_status st = vc_cli_get_profile(list[k], &ss->prof[k], err);
+        vc_status st = vc_app_get_profile(list[k], &ss->prof[k], err);
         if (st != VC_OK)
             return st;
         ss->np = k + 1;

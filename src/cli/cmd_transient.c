@@ -540,11 +540,11 @@ int vc_cli_transient(int argc, char **argv)
     vc_error err;
     vc_error_clear(&err);
     vc_profile *prof = NULL;
-    if (vc_cli_get_profile(o.profile, &prof, &err) != VC_OK)
+    if (vc_app_get_profile(o.profile, &prof, &err) != VC_OK)
         return vc_cli_fail(&err);
     if (o.kfx_comp && !o.kfx)
         return vc_cli_usage("--kfx-comp needs --kfx F.csv");
-    if (o.kfx && vc_cli_load_kfx(o.kfx, &o.kfx_n, &o.kfx_y, &o.kfx_k, &err) != VC_OK) {
+    if (o.kfx && vc_app_load_kfx(o.kfx, &o.kfx_n, &o.kfx_y, &o.kfx_k, &err) != VC_OK) {
         vc_profile_free(&prof);
         free(o.kfx_y);
         free(o.kfx_k);

@@ -1,0 +1,176 @@
+/* app.h - the application layer: one function per vcoil command that takes an
+ * in-memory design and an options struct and returns a result struct, and for each
+ * result `render_text` (the human summary, on a caller's FILE) and `render_json` (the
+ * document `--json` prints). The CLI parses, calls, renders; `vcoil run` is a table of
+ * these calls. Nothing here parses argv or exits; files named in the options (plots,
+ * tables) are written by the call that computes them. */
+#ifndef VC_APP_H
+#define VC_APP_H
+
+#include <stdio.h>
+
+#include <cjson/cJSON.h>
+
+#include "actuator/actuator.h"
+#include "control/control.h"
+#include "core/design.h"
+#include "core/error.h"
+#include "fem/fem.h"
+#include "mesh/mesh.h"
+#include "profiles/profiles.h"
+
+/* ---- shared ---- */
+
+/* Add a number that must be finite (NaN/Inf become null). */
+void vc_app_json_num(cJSON *obj, const char *key, double v);
+
+/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
+vc_status vc_app_get_profile(const char *spec, vc_profile **out, vc_error *err);
+
+/* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
+ * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
+ * *k are malloc'd (caller frees). */
+vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
+
+/* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry.
+ * The one place the application maps a design to mesh geometry. */
+vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
+                           vc_mesh_geom *g, vc_error *err);
+
+/* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
+ * would (set_index: its position among the overrides, for messages), then check the
+ * design's cross-key rules. */
+vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
+                                  vc_error *err);
+
+/* ---- model (paper 2.5) ---- */
+
+typedef struct {
+    int have_current;
+    double current_A; /* also the densities and force at this current */
+} vc_app_model_opts;
+
+typedef struct {
+    vc_actuator_params p;
+    vc_actuator a;
+    double h_b_m, l_b_m;
+    int have_current;
+    double current_A, j_bundle_A_per_m2, j_wire_A_per_m2;
+} vc_app_model_result;
+
+vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_model_result *r,
+                       vc_error *err);
+void vc_app_model_render_text(FILE *fp, const char *design, const vc_app_model_result *r);
+cJSON *vc_app_model_render_json(const vc_app_model_result *r);
+
+/* ---- fem: one magnetostatic solve (paper 2.5.2) ---- */
+
+typedef struct {
+    int symmetry;       /* vc_symmetry, -1: fem.symmetry */
+    double current_A;   /* through the coil's turns */
+    int current_design; /* 1: the current at coil.j_design instead */
+    double position_m;  /* coil displacement along +y (half and full models) */
+    const char *vtk, *plot; /* files to write, NULL: none */
+    vc_log_fn log;      /* progress (may be NULL) */
+    void *log_user;
+} vc_app_fem_opts;
+
+void vc_app_fem_opts_default(vc_app_fem_opts *o);
+
+typedef struct {
+    vc_actuator_params p;
+    vc_actuator a;              /* the analytic model at the design */
+    vc_fem_actuator_in in;      /* the solver's inputs (in.iron_path NULL afterwards) */
+    vc_fem_actuator_out out;
+    double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
+} vc_app_fem_result;
+
+vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
+                     vc_error *err);
+void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
+cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
+
+/* ---- fem --stroke: Kf over the stroke (paper Fig. 16) ---- */
+
+enum { VC_APP_STROKE_MAX = 200 };
+
+typedef struct {
+    vc_app_fem_opts fem; /* symmetry -1: half; current 0: the design current */
+    double x_from_m, x_to_m;
+    int steps;           /* 2..VC_APP_STROKE_MAX */
+    double limit;        /* stroke-limit fraction of the maximum (0.82) */
+    const char *csv, *plot;
+} vc_app_stroke_opts;
+
+typedef struct {
+    int n;
+    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
+    double F_stress_N[VC_APP_STROKE_MAX], Kf_N_per_A[VC_APP_STROKE_MAX];
+    const char *symmetry;  /* of the solves */
+    double turns;
+    int imax;              /* index of the largest Kf */
+    double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
+    double x_limit_lo_m, x_limit_hi_m; /* NAN when not reached */
+    double limit;
+} vc_app_stroke_result;
+
+vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
+                        vc_error *err);
+void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
+cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
+
+/* ---- transient (paper 2.6, 3.2) ---- */
+
+typedef struct {
+    vc_ctl_opts co;
+    const vc_profile *profile;
+    const char *profile_name; /* as given, for the text */
+    /* the plant's Kf(x) table (not owned; kfx_n 0: none); kfx_comp: the controller's too */
+    int kfx_n, kfx_comp;
+    const double *kfx_y, *kfx_k;
+    int timing;               /* replay the loop to time it (20 replays) */
+    const char *plot, *csv, *trace; /* files to write, NULL: none */
+} vc_app_transient_opts;
+
+typedef struct {
+    double worst_s, worst_raw_s, mean_s, sample_mean_s;
+} vc_app_fw_timing;
+
+typedef struct {
+    vc_fw_params *fw;
+    vc_tran_params pl;
+    vc_tran_limits lim;
+    vc_tran_result *r;
+    vc_ctl_opts co;
+    int have_timing;
+    vc_app_fw_timing tm;
+} vc_app_transient_result;
+
+/* Status VC_OK also when a check fails (r->pass 0). */
+vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o,
+                           vc_app_transient_result *res, vc_error *err);
+void vc_app_transient_render_text(FILE *fp, const char *design, const vc_app_transient_opts *o,
+                                  const vc_app_transient_result *res);
+cJSON *vc_app_transient_render_json(const vc_app_transient_result *res);
+void vc_app_transient_free(vc_app_transient_result *res);
+
+/* ---- firmware header ---- */
+
+typedef struct {
+    vc_ctl_opts co;          /* co.kfx_*: the table to compensate (not owned) */
+    const char *out;         /* the header to write */
+    const char *kfx_source;  /* where the table came from, for the text */
+} vc_app_firmware_opts;
+
+typedef struct {
+    vc_fw_params fw;
+    const char *out;
+} vc_app_firmware_result;
+
+vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_firmware_opts *o,
+                          vc_app_firmware_result *r, vc_error *err);
+void vc_app_firmware_render_text(FILE *fp, const char *design, const vc_app_firmware_opts *o,
+                                 const vc_app_firmware_result *r);
+cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r);
+
+#endif
