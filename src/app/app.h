@@ -43,6 +43,24 @@ vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
 vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
                                   vc_error *err);
 
+/* A sweep of a numeric design key: `steps` values equally spaced from..to (SI;
+ * integer keys rounded). */
+typedef struct {
+    char key[128];       /* "section.name" */
+    const char *name;    /* the part after the dot, inside key */
+    int index;           /* schema index */
+    int is_int;
+    double from, to;     /* SI */
+    int steps;           /* 1..1000 */
+    const char *unit;    /* display unit of the key ("" for pure numbers) */
+    double unit_scale, unit_offset;
+} vc_app_sweep;
+
+/* The i-th value, SI. */
+double vc_app_sweep_value(const vc_app_sweep *sw, int i);
+/* An SI value in the key's display unit. */
+double vc_app_sweep_display(const vc_app_sweep *sw, double v_si);
+
 /* ---- model (paper 2.5) ---- */
 
 typedef struct {
@@ -98,7 +116,6 @@ typedef struct {
     vc_app_fem_opts fem; /* symmetry -1: half; current 0: the design current */
     double x_from_m, x_to_m;
     int steps;           /* 2..VC_APP_STROKE_MAX */
-    double limit;        /* stroke-limit fraction of the maximum (0.82) */
     const char *csv, *plot;
 } vc_app_stroke_opts;
 
@@ -110,14 +127,40 @@ typedef struct {
     double turns;
     int imax;              /* index of the largest Kf */
     double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
-    double x_limit_lo_m, x_limit_hi_m; /* NAN when not reached */
-    double limit;
+    double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
 } vc_app_stroke_result;
 
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
                         vc_error *err);
 void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
 cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
+
+/* ---- fem --sweep: one solve per value of a design key ---- */
+
+enum { VC_APP_FEM_SWEEP_COLS = 10 };
+
+typedef struct {
+    vc_app_fem_opts fem;
+    const vc_app_sweep *sw;
+    int set_index;          /* the override's position after the user's --set ones */
+    const char *csv, *plot; /* files to write, NULL: none */
+} vc_app_fem_sweep_opts;
+
+typedef struct {
+    int n;        /* points solved (all of them on success) */
+    double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
+                     B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
+                     newton_iterations, triangles */
+} vc_app_fem_sweep_result;
+
+/* df is varied in memory (the swept key is left at its last value). */
+vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+                           vc_app_fem_sweep_result *r, vc_error *err);
+/* The table's header and the r->n rows solved (also after a failure). */
+void vc_app_fem_sweep_render_text(FILE *fp, const char *design, const vc_app_fem_sweep_opts *o,
+                                  const vc_app_fem_sweep_result *r);
+cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r);
+void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
 
 /* ---- transient (paper 2.6, 3.2) ---- */
 

@@ -20,6 +20,17 @@ void vc_app_json_num(cJSON *obj, const char *key, double v)
         cJSON_AddNullToObject(obj, key);
 }
 
+double vc_app_sweep_value(const vc_app_sweep *sw, int i)
+{
+    double v = sw->steps == 1 ? sw->from : sw->from + (sw->to - sw->from) * i / (sw->steps - 1);
+    return sw->is_int ? floor(v + 0.5) : v;
+}
+
+double vc_app_sweep_display(const vc_app_sweep *sw, double v_si)
+{
+    return (v_si - sw->unit_offset) / sw->unit_scale;
+}
+
 vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
                                   vc_error *err)
 {

@@ -60,26 +60,12 @@ int vc_cli_print_json(cJSON *root);
 void vc_cli_json_num(cJSON *obj, const char *key, double v);
 
 /* --sweep SECTION.KEY=FROM:TO:STEPS over a numeric design key (values in the key's
- * units; integer keys are rounded). Shared by size, transient and fem. */
-typedef struct {
-    char key[128];       /* "section.name" */
-    const char *name;    /* the part after the dot, inside key */
-    int index;           /* schema index */
-    int is_int;
-    double from, to;     /* SI */
-    int steps;           /* 1..1000 */
-    const char *unit;    /* display unit of the key ("" for pure numbers) */
-    double unit_scale, unit_offset;
-} vc_cli_sweep;
-/* 0, or prints the usage error and returns its exit code. */
-int vc_cli_sweep_parse(const char *spec, vc_cli_sweep *sw);
-/* The i-th value, SI (equally spaced from..to, rounded for integer keys). */
-double vc_cli_sweep_value(const vc_cli_sweep *sw, int i);
-/* An SI value in the key's display unit. */
-double vc_cli_sweep_display(const vc_cli_sweep *sw, double v_si);
+ * units; integer keys are rounded). Shared by size, transient and fem: 0, or prints
+ * the usage error and returns its exit code. */
+int vc_cli_sweep_parse(const char *spec, vc_app_sweep *sw);
 /* Append the i-th value as a --set to c (VC_EXIT_USAGE when c is full); buf holds
  * the text and must outlive c. */
-int vc_cli_sweep_add_set(const vc_cli_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size);
+int vc_cli_sweep_add_set(const vc_app_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size);
 
 /* The sub-commands: argv[0] is the command name. Each returns an exit code. */
 int vc_cli_design(int argc, char **argv);

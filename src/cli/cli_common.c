@@ -143,7 +143,7 @@ void vc_cli_json_num(cJSON *obj, const char *key, double v)
     }
 }
 
-int vc_cli_sweep_parse(const char *spec, vc_cli_sweep *sw)
+int vc_cli_sweep_parse(const char *spec, vc_app_sweep *sw)
 {
     memset(sw, 0, sizeof *sw);
     const char *eq = strchr(spec, '=');
@@ -198,23 +198,12 @@ int vc_cli_sweep_parse(const char *spec, vc_cli_sweep *sw)
     return 0;
 }
 
-double vc_cli_sweep_value(const vc_cli_sweep *sw, int i)
-{
-    double v = sw->steps == 1 ? sw->from : sw->from + (sw->to - sw->from) * i / (sw->steps - 1);
-    return sw->is_int ? floor(v + 0.5) : v;
-}
-
-double vc_cli_sweep_display(const vc_cli_sweep *sw, double v_si)
-{
-    return (v_si - sw->unit_offset) / sw->unit_scale;
-}
-
-int vc_cli_sweep_add_set(const vc_cli_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size)
+int vc_cli_sweep_add_set(const vc_app_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size)
 {
     if (c->n_sets >= VC_CLI_MAX_SETS)
         return vc_cli_usage("too many --set options");
     /* SI without a unit: a bare number is read in SI (units.h) */
-    snprintf(buf, size, "%s=%.17g", sw->key, vc_cli_sweep_value(sw, i));
+    snprintf(buf, size, "%s=%.17g", sw->key, vc_app_sweep_value(sw, i));
     c->sets[c->n_sets++] = buf;
     return 0;
 }

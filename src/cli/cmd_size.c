@@ -445,7 +445,7 @@ static vc_status plot_history(const char *path, const optimum opt[2], vc_error *
 
 static int do_sweep(const char *design, const vc_cli_common *c, const size_opts *o)
 {
-    vc_cli_sweep sw;
+    vc_app_sweep sw;
     int prc = vc_cli_sweep_parse(o->sweep, &sw);
     if (prc)
         return prc;
@@ -461,7 +461,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
         return VC_EXIT_NUMERIC;
     FILE *hum = c->json ? stderr : stdout;
     fprintf(hum, "sizing sweep of %s from %.6g to %.6g%s%s in %d steps (Ipopt%s)\n", key,
-            vc_cli_sweep_display(&sw, sw.from), vc_cli_sweep_display(&sw, sw.to),
+            vc_app_sweep_display(&sw, sw.from), vc_app_sweep_display(&sw, sw.to),
             sw.unit[0] ? " " : "", sw.unit, steps,
             o->optimizer == 2 ? " and NLopt" : "");
     char label[64];
@@ -471,7 +471,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
     cJSON *arr = cJSON_CreateArray();
     int rc = VC_EXIT_OK;
     for (int i = 0; i < steps; i++) {
-        double v = vc_cli_sweep_value(&sw, i);
+        double v = vc_app_sweep_value(&sw, i);
         vc_cli_common c2 = *c;
         char set[200];
         if ((rc = vc_cli_sweep_add_set(&sw, i, &c2, set, sizeof set)) != 0)
@@ -514,7 +514,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
         r[5] = best->pt.act.mass_kg;
         r[6] = agree;
         r[7] = best->r.converged && (!opt[1].ok || opt[1].r.converged);
-        fprintf(hum, "  %10.4g %10.4f %10.4f %10.4f %12.6g %10.4g %8.1e%s\n", vc_cli_sweep_display(&sw, v),
+        fprintf(hum, "  %10.4g %10.4f %10.4f %10.4f %12.6g %10.4g %8.1e%s\n", vc_app_sweep_display(&sw, v),
                 r[1] * 1e3, r[2] * 1e3, r[3] * 1e3, r[4], r[5] * 1e3, agree,
                 r[7] ? "" : "  not converged");
         cJSON *j = cJSON_CreateObject();
@@ -548,7 +548,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const size_opts 
         for (int k = 0; k < 4; k++)
             col[k] = malloc((size_t)steps * sizeof(double));
         for (int i = 0; i < steps; i++) {
-            x[i] = vc_cli_sweep_display(&sw, rows[i * NCOL]);
+            x[i] = vc_app_sweep_display(&sw, rows[i * NCOL]);
             col[0][i] = rows[i * NCOL + 4];
             col[1][i] = rows[i * NCOL + 1] * 1e3;
             col[2][i] = rows[i * NCOL + 2] * 1e3;

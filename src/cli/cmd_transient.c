@@ -434,7 +434,7 @@ static vc_status run_one(const vc_design *d, const tran_opts *o, const vc_profil
 
 static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile *prof)
 {
-    vc_cli_sweep sw;
+    vc_app_sweep sw;
     int prc = vc_cli_sweep_parse(o->sweep, &sw);
     if (prc)
         return prc;
@@ -453,7 +453,7 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
     char plist[1024] = "";
     int n_pass = 0, rc = VC_EXIT_OK;
     for (int s = 0; s < steps; s++) {
-        double v_si = vc_cli_sweep_value(&sw, s), v = vc_cli_sweep_display(&sw, v_si);
+        double v_si = vc_app_sweep_value(&sw, s), v = vc_app_sweep_display(&sw, v_si);
         char set[256];
         vc_cli_common c2 = *c;
         if ((rc = vc_cli_sweep_add_set(&sw, s, &c2, set, sizeof set)) != 0)

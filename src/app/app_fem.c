@@ -1,0 +1,583 @@
+/* app_fem.c - the magnetostatic solve of a design (paper 2.5.2) with its figures, Kf
+ * over the stroke (paper Fig. 16) and sweeps of a design key, the design varied in
+ * memory. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/consts.h"
+#include "core/csv.h"
+#include "core/plot.h"
+#include "core/units.h"
+
+void vc_app_fem_opts_default(vc_app_fem_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->symmetry = -1;
+}
+
+/* Region interfaces and the modelled boundary as segments (for the plot outline):
+ * every triangle edge whose neighbour is in another region or absent. */
+typedef struct {
+    int a, b, tri;
+} edge_rec;
+
+static int edge_cmp(const void *x, const void *y)
+{
+    const edge_rec *e = x, *f = y;
+    if (e->a != f->a)
+        return e->a < f->a ? -1 : 1;
+    return (e->b > f->b) - (e->b < f->b);
+}
+
+static double *outline(const vc_mesh *m, int *n_seg)
+{
+    size_t ne = (size_t)m->n_tri * 3;
+    edge_rec *e = malloc(ne * sizeof *e);
+    double *seg = malloc(ne * 4 * sizeof *seg);
+    *n_seg = 0;
+    if (!e || !seg) {
+        free(e);
+        free(seg);
+        return NULL;
+    }
+    for (int t = 0; t < m->n_tri; t++)
+        for (int k = 0; k < 3; k++) {
+            int a = m->tri[3 * t + k], b = m->tri[3 * t + (k + 1) % 3];
+            e[3 * t + k] = (edge_rec){a < b ? a : b, a < b ? b : a, t};
+        }
+    qsort(e, ne, sizeof *e, edge_cmp);
+    for (size_t i = 0; i < ne;) {
+        size_t j = i + 1;
+        while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
+            j++;
+        int boundary = j - i == 1;
+        int interface = j - i == 2 && m->tri_region[e[i].tri] != m->tri_region[e[i + 1].tri];
+        if (boundary || interface) {
+            double *q = &seg[4 * (*n_seg)++];
+            q[0] = m->xy[2 * e[i].a];
+            q[1] = m->xy[2 * e[i].a + 1];
+            q[2] = m->xy[2 * e[i].b];
+            q[3] = m->xy[2 * e[i].b + 1];
+        }
+        i = j;
+    }
+    free(e);
+    return seg;
+}
+
+static vc_status plot_field(const char *path, vc_fem_actuator *act, const vc_mesh_geom *g,
+                            const char *title, vc_error *err)
+{
+    vc_fem *f = vc_fem_actuator_engine(act);
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    /* frame: the device and a margin of air, within the modelled part */
+    double X = 1.35 * (g->coil_thickness / 2 + g->coil_clearance + g->magnet_thickness + g->iron_thickness);
+    double Y = 1.25 * fmax(g->iron_height / 2, fmax(g->magnet_gap / 2 + g->magnet_height,
+                                                    g->coil_window / 2 + g->coil_height + fabs(g->position)));
+    double x0 = g->symmetry == VC_SYM_FULL ? -X : 0, y0 = g->symmetry == VC_SYM_QUARTER ? 0 : -Y;
+    int nx = 300, ny = (int)(300 * (Y - y0) / (X - x0));
+    if (ny < 50)
+        ny = 50;
+    if (ny > 900)
+        ny = 900;
+    double *B = malloc((size_t)nx * (size_t)ny * sizeof *B), *A = malloc((size_t)nx * (size_t)ny * sizeof *A);
+    int ns = 0;
+    double *seg = outline(m, &ns);
+    vc_status st = VC_OK;
+    if (!B || !A || !seg)
+        st = vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
+    if (st == VC_OK)
+        st = vc_fem_sample_grid(f, x0, X, nx, y0, Y, ny, B, A, err);
+    /* keep the outline segments inside the frame */
+    int k = 0;
+    for (int i = 0; seg && i < ns; i++) {
+        double *q = &seg[4 * i];
+        if (fmax(q[0], q[2]) <= X * 1.0001 && fmax(q[1], q[3]) <= Y * 1.0001 &&
+            fmin(q[0], q[2]) >= x0 - 1e-12 && fmin(q[1], q[3]) >= y0 - 1e-12)
+            memmove(&seg[4 * k++], q, 4 * sizeof *q);
+    }
+    if (st == VC_OK) {
+        vc_field_plot fp = {nx, ny, x0, X, y0, Y, B, A, 24, seg, k, 1e3, "mm", "|B| (T)", title,
+                            900, 0, "x", "y", 0, 0, 0};
+        fp.height_px = (int)(900 * (Y - y0) / (X - x0) * 0.9) + 150;
+        if (fp.height_px < 500)
+            fp.height_px = 500;
+        if (fp.height_px > 1600)
+            fp.height_px = 1600;
+        st = vc_plot_field(path, &fp, err);
+    }
+    free(B);
+    free(A);
+    free(seg);
+    return st;
+}
+
+/* The solver's inputs for a design: the analytic model (turns, design current, the
+ * analytic field to compare with), the geometry and the fem keys. iron holds the
+ * B-H file's path that in points to. */
+static vc_status fem_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_actuator_params *p,
+                            vc_actuator *a, vc_fem_actuator_in *in, char *iron, size_t iron_size,
+                            vc_error *err)
+{
+    double hb, lb;
+    vc_actuator_params_from_design(d, p, &hb, &lb);
+    vc_status st = vc_actuator_eval(p, hb, lb, a, NULL, NULL, err);
+    vc_fem_actuator_in_default(in);
+    if (strchr(d->iron.material, '/'))
+        snprintf(iron, iron_size, "%s", d->iron.material);
+    else
+        snprintf(iron, iron_size, "data/materials/%s.csv", d->iron.material);
+    if (st == VC_OK)
+        st = vc_app_mesh_geom(d, o->position_m, o->symmetry, &in->geom, err);
+    if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position_m != 0)
+        st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
+                          "--position needs --symmetry half or full (the quarter model has the coil at rest)");
+    in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / VC_PI;
+    in->mesh.size_scale = d->fem.size_scale;
+    in->iron_path = iron;
+    in->Br_T = d->magnet.br_T;
+    in->mu_rec = d->magnet.mu_rec;
+    in->turns = a->N;
+    in->current_A = o->current_design ? a->i_design_A : o->current_A;
+    in->length_m = d->coil.length_m;
+    in->open_boundary = d->fem.outer == 1;
+    in->corner_exclude_m = d->fem.corner_distance_m;
+    in->solve.rtol = d->fem.newton_tol;
+    in->solve.max_newton = d->fem.newton_max_iter;
+    return st;
+}
+
+/* One solve for a design, the actuator freed again (sweeps and strokes keep only the
+ * figures). in is filled as fem_inputs does, without the B-H path. */
+static vc_status fem_solve_once(const vc_design *d, const vc_app_fem_opts *o, vc_fem_actuator_in *in,
+                                vc_fem_actuator_out *out, vc_error *err)
+{
+    vc_actuator_params p;
+    vc_actuator a;
+    char iron[600];
+    memset(out, 0, sizeof *out);
+    vc_fem_actuator *act = NULL;
+    vc_status st = fem_inputs(d, o, &p, &a, in, iron, sizeof iron, err);
+    if (st == VC_OK)
+        st = vc_fem_actuator_solve(in, out, &act, NULL, NULL, err);
+    vc_fem_actuator_free(&act);
+    in->iron_path = NULL;
+    return st;
+}
+
+static vc_status write_vtk(vc_fem_actuator *act, const char *path, vc_error *err)
+{
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    double *nb = malloc((size_t)m->n_nodes * sizeof *nb), *cb = malloc((size_t)m->n_tri * sizeof *cb);
+    vc_status st;
+    if (!nb || !cb) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    } else {
+        vc_fem_node_absB(vc_fem_actuator_engine(act), nb);
+        vc_fem_element_absB(vc_fem_actuator_engine(act), cb);
+        st = vc_mesh_write_vtu(m, path, "absB_T", nb, "absB_T", cb, err);
+    }
+    free(nb);
+    free(cb);
+    return st;
+}
+
+vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
+                     vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    vc_fem_actuator *act = NULL;
+    char iron[600];
+    vc_status st = fem_inputs(d, o, &r->p, &r->a, &r->in, iron, sizeof iron, err);
+    if (st == VC_OK) {
+        if (o->log) {
+            char msg[VC_DESIGN_STR + 100];
+            snprintf(msg, sizeof msg, "fem: meshing and solving the %s model (%s iron, %s boundary)...",
+                     vc_symmetry_str(r->in.geom.symmetry), d->iron.material,
+                     r->in.open_boundary ? "open" : "box");
+            o->log(0, msg, o->log_user);
+        }
+        st = vc_fem_actuator_solve(&r->in, &r->out, &act, o->log, o->log_user, err);
+    }
+    if (st == VC_OK && o->vtk)
+        st = write_vtk(act, o->vtk, err);
+    if (st == VC_OK && o->plot) {
+        char title[200];
+        snprintf(title, sizeof title, "|B| and flux lines, %s model, %.4g mm iron%s",
+                 vc_symmetry_str(r->in.geom.symmetry), d->iron.thickness_m * 1e3,
+                 r->in.current_A != 0 && r->in.geom.symmetry != VC_SYM_QUARTER ? ", with coil current"
+                                                                              : ", magnets");
+        st = plot_field(o->plot, act, &r->in.geom, title, err);
+    }
+    /* an endless row, one magnet of thickness D per gap e: zero net H around a period
+     * and flux continuity give B = Br / (1 + mu_rec e / D) (tests/test_fem_multikey.c) */
+    r->B_row_T = d->magnet.br_T / (1 + d->magnet.mu_rec * r->a.e_m / r->a.D_m);
+    r->in.iron_path = NULL;
+    vc_fem_actuator_free(&act);
+    return st;
+}
+
+static void render_row(FILE *fp, const vc_app_fem_result *r)
+{
+    const vc_fem_actuator_out *out = &r->out;
+    fprintf(fp, "  per key                  %3s %9s %11s %11s %9s\n", "k", "x mm", "<Bx> T", "Bx ctr T",
+            "Kf N/A");
+    for (int k = 0; k < out->n_keys; k++)
+        fprintf(fp, "                           %3d %9.3f %11.4f %11.4f %9.4f\n", k,
+                out->key[k].x_center_m * 1e3, out->key[k].B_gap_mean_T, out->key[k].B_gap_center_T,
+                out->key[k].Kf_N_per_A);
+}
+
+void vc_app_fem_render_text(FILE *hum, const char *design, const vc_app_fem_result *r)
+{
+    const vc_fem_actuator_out *o = &r->out;
+    const vc_fem_actuator_in *in = &r->in;
+    int row = o->n_keys > 1;
+    char row_txt[96] = "";
+    if (row)
+        snprintf(row_txt, sizeof row_txt, ", a row of %d keys sharing their magnets", o->n_keys);
+    fprintf(hum, "FEM of %s (%s model%s, %d nodes, %d triangles; mesh %.3f s, solve %.3f s)\n", design,
+            vc_symmetry_str(in->geom.symmetry), row_txt, o->nodes, o->triangles, o->mesh_s, o->solve_s);
+    fprintf(hum, "  Newton                   %d iterations, relative residual %.2e\n", o->newton_iterations,
+            o->residual);
+    fprintf(hum, "  gap field                %smean Bx over the upper bundle %.4f T, at its centre %.4f T\n",
+            row ? "middle key: " : "", o->B_gap_mean_T, o->B_gap_center_T);
+    if (row)
+        fprintf(hum, "                           endless-row circuit Br/(1 + mu_rec e/D) %.4f T (one key with "
+                     "iron walls: %.4f T)\n",
+                r->B_row_T, r->a.B_T);
+    else
+        fprintf(hum, "                           analytic (%s, ideal iron) %.4f T: FEM is %.1f %% lower\n",
+                vc_b_formula_str(r->p.b_formula), r->a.B_T, 100 * (1 - o->B_gap_mean_T / r->a.B_T));
+    fprintf(hum, "  iron |B|                 wall section at y = 0: %.3f T (mesh-independent)\n", o->B_wall_mid_T);
+    fprintf(hum, "                           peak %.3f T at (%.2f, %.2f) mm, more than %.3g mm from corners and junctions (mesh-independent)\n",
+            o->B_iron_far_max_T, o->B_iron_far_max_xy_m[0] * 1e3, o->B_iron_far_max_xy_m[1] * 1e3,
+            in->corner_exclude_m * 1e3);
+    fprintf(hum, "                           peak element %.3f T at (%.2f, %.2f) mm (grows with refinement at corners)\n",
+            o->B_iron_max_T, o->B_iron_max_xy_m[0] * 1e3, o->B_iron_max_xy_m[1] * 1e3);
+    fprintf(hum, "  force constant Kf        %.4f N/A (%sN = %.0f, l = %.4g mm)\n", o->Kf_N_per_A,
+            row ? "middle key's coil; " : "", in->turns, in->length_m * 1e3);
+    fprintf(hum, "                           %sLorentz %.4f N/A, Maxwell stress %.4f N/A\n",
+            row ? "whole row, coils in series: " : "", o->Kf_lorentz_N_per_A, o->Kf_stress_N_per_A);
+    if (in->current_A != 0) {
+        char label[64];
+        snprintf(label, sizeof label, "force at %.4g A", in->current_A);
+        fprintf(hum, "  %-24s %.4f N (Lorentz), %.4f N (Maxwell stress)\n", label, o->force_N,
+                o->force_stress_N);
+    }
+    fprintf(hum, "  inductance L             %s%.4f mH (flux linkage), %.4f mH (energy); analytic estimate %.4f mH\n",
+            row ? "whole row in series: " : "", o->L_H * 1e3, o->L_energy_H * 1e3, r->a.L_H * 1e3);
+    if (row)
+        render_row(hum, r);
+}
+
+static void add_xy(cJSON *j, const char *key, const double xy[2])
+{
+    cJSON *a = cJSON_AddArrayToObject(j, key);
+    cJSON_AddItemToArray(a, cJSON_CreateNumber(xy[0]));
+    cJSON_AddItemToArray(a, cJSON_CreateNumber(xy[1]));
+}
+
+cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
+{
+    const vc_fem_actuator_out *o = &r->out;
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "symmetry", vc_symmetry_str(r->in.geom.symmetry));
+    cJSON_AddNumberToObject(j, "nodes", o->nodes);
+    cJSON_AddNumberToObject(j, "triangles", o->triangles);
+    cJSON_AddNumberToObject(j, "newton_iterations", o->newton_iterations);
+    vc_app_json_num(j, "residual", o->residual);
+    vc_app_json_num(j, "B_gap_mean_T", o->B_gap_mean_T);
+    vc_app_json_num(j, "B_gap_center_T", o->B_gap_center_T);
+    vc_app_json_num(j, "B_gap_analytic_T", r->a.B_T);
+    vc_app_json_num(j, "B_iron_max_T", o->B_iron_max_T);
+    add_xy(j, "B_iron_max_xy_m", o->B_iron_max_xy_m);
+    vc_app_json_num(j, "B_iron_far_max_T", o->B_iron_far_max_T);
+    add_xy(j, "B_iron_far_max_xy_m", o->B_iron_far_max_xy_m);
+    vc_app_json_num(j, "B_wall_mid_T", o->B_wall_mid_T);
+    vc_app_json_num(j, "current_A", r->in.current_A);
+    vc_app_json_num(j, "force_N", o->force_N);
+    vc_app_json_num(j, "force_stress_N", o->force_stress_N);
+    vc_app_json_num(j, "Kf_N_per_A", o->Kf_N_per_A);
+    vc_app_json_num(j, "Kf_lorentz_N_per_A", o->Kf_lorentz_N_per_A);
+    vc_app_json_num(j, "Kf_stress_N_per_A", o->Kf_stress_N_per_A);
+    vc_app_json_num(j, "L_H", o->L_H);
+    vc_app_json_num(j, "L_energy_H", o->L_energy_H);
+    vc_app_json_num(j, "flux_linkage_Wb", o->flux_linkage_Wb);
+    vc_app_json_num(j, "N_turns", r->in.turns);
+    cJSON_AddNumberToObject(j, "n_keys", o->n_keys > 1 ? o->n_keys : 1);
+    if (o->n_keys > 1) {
+        cJSON *ks = cJSON_AddArrayToObject(j, "keys");
+        for (int k = 0; k < o->n_keys; k++) {
+            cJSON *q = cJSON_CreateObject();
+            vc_app_json_num(q, "x_center_m", o->key[k].x_center_m);
+            vc_app_json_num(q, "B_gap_mean_T", o->key[k].B_gap_mean_T);
+            vc_app_json_num(q, "B_gap_center_T", o->key[k].B_gap_center_T);
+            vc_app_json_num(q, "Kf_N_per_A", o->key[k].Kf_N_per_A);
+            cJSON_AddItemToArray(ks, q);
+        }
+    }
+    vc_app_json_num(j, "mesh_s", o->mesh_s);
+    vc_app_json_num(j, "solve_s", o->solve_s);
+    return j;
+}
+
+/* Where Kf(x)/Kf_max crosses `frac`, by linear interpolation between samples, walking
+ * out from the maximum towards index `to` (-1: 0, +1: n-1); NAN when it never does. */
+static double stroke_limit(const double *x, const double *kf, int n, int imax, int dir, double frac)
+{
+    double target = frac * kf[imax];
+    for (int i = imax; i + dir >= 0 && i + dir < n; i += dir) {
+        int j = i + dir;
+        if (kf[j] <= target)
+            return x[i] + (x[j] - x[i]) * (kf[i] - target) / (kf[i] - kf[j]);
+    }
+    return NAN;
+}
+
+static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc_error *err)
+{
+    int n = r->n;
+    double xm[VC_APP_STROKE_MAX], lim[VC_APP_STROKE_MAX];
+    for (int i = 0; i < n; i++) {
+        xm[i] = r->x_m[i] * 1e3;
+        lim[i] = 0.82 * r->Kf_N_per_A[r->imax];
+    }
+    vc_series sk[2] = {{"Kf (Lorentz)", xm, r->Kf_N_per_A, n, VC_LINE_SOLID, 3},
+                       {"82 % of the maximum", xm, lim, n, VC_LINE_DASHED, 7}};
+    vc_panel pn[1] = {{"Kf (N/A)", sk, 2, 0}};
+    vc_figure f = {"Kf over the stroke (FEM; paper Fig. 16)", "coil position x (mm)", 900, 500, 0};
+    return vc_plot_panels(path, &f, pn, 1, err);
+}
+
+static vc_status stroke_csv(const char *path, const vc_app_stroke_result *r, vc_error *err)
+{
+    enum { NC = 5 };
+    double rows[VC_APP_STROKE_MAX * NC];
+    for (int i = 0; i < r->n; i++) {
+        double v[NC] = {r->x_m[i], r->i_A[i], r->F_N[i], r->F_stress_N[i], r->Kf_N_per_A[i]};
+        memcpy(&rows[i * NC], v, sizeof v);
+    }
+    const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A"};
+    return vc_csv_write(path, "vcoil fem --stroke: FEM force over the stroke (fit with vcoil fit kfx)",
+                        names, NC, rows, r->n, err);
+}
+
+vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
+                        vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (o->steps < 2 || o->steps > VC_APP_STROKE_MAX || !(o->x_to_m > o->x_from_m))
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "stroke: 2..%d steps from < to",
+                            VC_APP_STROKE_MAX);
+    vc_app_fem_opts o2 = o->fem;
+    if (o2.symmetry < 0)
+        o2.symmetry = (int)VC_SYM_HALF;
+    if (o2.current_A == 0)
+        o2.current_design = 1;
+    int n = o->steps;
+    for (int i = 0; i < n; i++) {
+        o2.position_m = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
+        vc_fem_actuator_in in;
+        vc_fem_actuator_out out;
+        vc_status st = fem_solve_once(d, &o2, &in, &out, err);
+        if (st != VC_OK) {
+            vc_error_prefix(err, "coil at %.4g mm: ", o2.position_m * 1e3);
+            return st;
+        }
+        r->symmetry = vc_symmetry_str(in.geom.symmetry);
+        r->turns = in.turns;
+        r->x_m[i] = o2.position_m;
+        r->i_A[i] = in.current_A;
+        r->F_N[i] = out.force_N;
+        r->F_stress_N[i] = out.force_stress_N;
+        r->Kf_N_per_A[i] = out.force_N / in.current_A;
+        if (r->Kf_N_per_A[i] > r->Kf_N_per_A[r->imax])
+            r->imax = i;
+        r->n = i + 1;
+    }
+    const double *kf = r->Kf_N_per_A;
+    r->loss_lo = 1 - kf[0] / kf[r->imax];
+    r->loss_hi = 1 - kf[n - 1] / kf[r->imax];
+    r->x_limit_lo_m = stroke_limit(r->x_m, kf, n, r->imax, -1, 0.82);
+    r->x_limit_hi_m = stroke_limit(r->x_m, kf, n, r->imax, +1, 0.82);
+    vc_status st = o->csv ? stroke_csv(o->csv, r, err) : VC_OK;
+    if (st == VC_OK && o->plot)
+        st = stroke_plot(o->plot, r, err);
+    return st;
+}
+
+void vc_app_stroke_render_text(FILE *hum, const char *design, const vc_app_stroke_result *r)
+{
+    int n = r->n, imax = r->imax;
+    const double *x = r->x_m, *kf = r->Kf_N_per_A;
+    fprintf(hum, "Kf over the stroke of %s (%s model, %.4g A through %.0f turns; paper Fig. 16)\n",
+            design, r->symmetry, r->i_A[0], r->turns);
+    fprintf(hum, "  %8s %10s %10s %10s %8s\n", "x mm", "F_N", "F_stress_N", "Kf_N/A", "Kf/max");
+    for (int i = 0; i < n; i++)
+        fprintf(hum, "  %8.3f %10.4f %10.4f %10.4f %7.2f%%\n", x[i] * 1e3, r->F_N[i], r->F_stress_N[i],
+                kf[i], 100 * kf[i] / kf[imax]);
+    double lo = r->x_limit_lo_m, hi = r->x_limit_hi_m;
+    fprintf(hum, "  maximum Kf %.4f N/A at x = %.3f mm; loss at the ends %.2f %% (%.3g mm) and %.2f %% "
+                 "(%.3g mm)\n",
+            kf[imax], x[imax] * 1e3, 100 * r->loss_lo, x[0] * 1e3, 100 * r->loss_hi, x[n - 1] * 1e3);
+    if (isfinite(lo) || isfinite(hi))
+        fprintf(hum, "  82 %% stroke limit (Kf down to 82 %% of its maximum): %s%.3f mm and %s%.3f mm\n",
+                isfinite(lo) ? "" : "beyond ", (isfinite(lo) ? lo : x[0]) * 1e3,
+                isfinite(hi) ? "" : "beyond ", (isfinite(hi) ? hi : x[n - 1]) * 1e3);
+    else
+        fprintf(hum, "  82 %% stroke limit: not reached within %.3g..%.3g mm\n", x[0] * 1e3,
+                x[n - 1] * 1e3);
+}
+
+cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON *arr = cJSON_AddArrayToObject(root, "points");
+    for (int i = 0; i < r->n; i++) {
+        cJSON *j = cJSON_CreateObject();
+        vc_app_json_num(j, "x_m", r->x_m[i]);
+        vc_app_json_num(j, "i_A", r->i_A[i]);
+        vc_app_json_num(j, "F_N", r->F_N[i]);
+        vc_app_json_num(j, "F_stress_N", r->F_stress_N[i]);
+        vc_app_json_num(j, "Kf_N_per_A", r->Kf_N_per_A[i]);
+        cJSON_AddItemToArray(arr, j);
+    }
+    vc_app_json_num(root, "Kf_max_N_per_A", r->Kf_N_per_A[r->imax]);
+    vc_app_json_num(root, "x_max_m", r->x_m[r->imax]);
+    vc_app_json_num(root, "loss_x_min", r->loss_lo);
+    vc_app_json_num(root, "loss_x_max", r->loss_hi);
+    vc_app_json_num(root, "x_limit_lo_m", r->x_limit_lo_m); /* null when not reached */
+    vc_app_json_num(root, "x_limit_hi_m", r->x_limit_hi_m);
+    return root;
+}
+
+
+/* One solve per value of a design key: the gap field, the iron's mesh-independent
+ * loading and Kf against it (the iron-thickness study of paper 2.5.2). */
+enum { SW_KEY, SW_BMEAN, SW_BCENTER, SW_WALL, SW_FAR, SW_PEAK, SW_KF, SW_L, SW_NEWTON, SW_TRI, SW_NCOL };
+_Static_assert((int)SW_NCOL == (int)VC_APP_FEM_SWEEP_COLS, "fem sweep columns");
+
+static vc_status sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows, vc_error *err)
+{
+    int n = sw->steps;
+    double *col[SW_NCOL];
+    for (int k = 0; k < SW_NCOL; k++) {
+        col[k] = malloc((size_t)n * sizeof(double));
+        if (!col[k]) {
+            for (int q = 0; q < k; q++)
+                free(col[q]);
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        }
+        for (int i = 0; i < n; i++)
+            col[k][i] = k == SW_KEY ? vc_app_sweep_display(sw, rows[i * SW_NCOL]) : rows[i * SW_NCOL + k];
+    }
+    double *x = col[SW_KEY];
+    vc_series gap[2] = {{"bundle mean", x, col[SW_BMEAN], n, VC_LINE_SOLID, 3},
+                        {"centre", x, col[SW_BCENTER], n, VC_LINE_DASHED, 3}};
+    vc_series fe[3] = {{"wall, y = 0", x, col[SW_WALL], n, VC_LINE_SOLID, 2},
+                       {"far peak", x, col[SW_FAR], n, VC_LINE_DASHED, 2},
+                       {"corner", x, col[SW_PEAK], n, VC_LINE_POINTS, 7}};
+    vc_series kf[1] = {{"Kf", x, col[SW_KF], n, VC_LINE_SOLID, 4}};
+    vc_panel pn[3] = {{"gap Bx (T)", gap, 2, 0}, {"iron |B| (T)", fe, 3, 0}, {"Kf (N/A)", kf, 1, 0}};
+    char xl[200], title[200];
+    snprintf(xl, sizeof xl, "%s (%s)", sw->key, sw->unit[0] ? sw->unit : "-");
+    snprintf(title, sizeof title, "FEM against %s (corner: element peak, mesh-dependent)", sw->key);
+    vc_figure f = {title, xl, 900, 900, 0};
+    vc_status st = vc_plot_panels(path, &f, pn, 3, err);
+    for (int k = 0; k < SW_NCOL; k++)
+        free(col[k]);
+    return st;
+}
+
+static vc_status sweep_csv(const char *path, const vc_app_sweep *sw, const double *rows, int n,
+                           vc_error *err)
+{
+    char key_col[200];
+    snprintf(key_col, sizeof key_col, "%s_%s", sw->key, vc_dim_si_unit(vc_design_key(sw->index)->dim));
+    for (char *q = key_col; *q; q++)
+        if (*q == '.' || *q == '/' || *q == ' ')
+            *q = '_';
+    const char *names[SW_NCOL] = {key_col, "B_gap_mean_T", "B_gap_center_T", "B_wall_mid_T",
+                                  "B_iron_far_max_T", "B_iron_max_T", "Kf_N_per_A", "L_H",
+                                  "newton_iterations", "triangles"};
+    return vc_csv_write(path, "vcoil fem --sweep", names, SW_NCOL, rows, n, err);
+}
+
+vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+                           vc_app_fem_sweep_result *r, vc_error *err)
+{
+    const vc_app_sweep *sw = o->sw;
+    r->n = 0;
+    r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
+    if (!r->rows)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < sw->steps; i++) {
+        double v = vc_app_sweep_value(sw, i);
+        vc_status st = vc_app_design_set_value(df, sw->index, v, o->set_index, err);
+        if (st != VC_OK)
+            return st;
+        vc_fem_actuator_in in;
+        vc_fem_actuator_out out;
+        st = fem_solve_once(&df->d, &o->fem, &in, &out, err);
+        if (st != VC_OK) {
+            vc_error_prefix(err, "%s = %.6g %s", sw->key, vc_app_sweep_display(sw, v), sw->unit);
+            return st;
+        }
+        double row[SW_NCOL] = {v, out.B_gap_mean_T, out.B_gap_center_T, out.B_wall_mid_T,
+                               out.B_iron_far_max_T, out.B_iron_max_T, out.Kf_N_per_A, out.L_H,
+                               out.newton_iterations, out.triangles};
+        memcpy(&r->rows[i * SW_NCOL], row, sizeof row);
+        r->n = i + 1;
+    }
+    vc_status st = o->csv ? sweep_csv(o->csv, sw, r->rows, r->n, err) : VC_OK;
+    if (st == VC_OK && o->plot)
+        st = sweep_plot(o->plot, sw, r->rows, err);
+    return st;
+}
+
+void vc_app_fem_sweep_render_text(FILE *hum, const char *design, const vc_app_fem_sweep_opts *o,
+                                  const vc_app_fem_sweep_result *r)
+{
+    const vc_app_sweep *sw = o->sw;
+    fprintf(hum, "FEM sweep of %s over %s from %.6g to %.6g%s%s in %d steps\n", design, sw->key,
+            vc_app_sweep_display(sw, sw->from), vc_app_sweep_display(sw, sw->to),
+            sw->unit[0] ? " " : "", sw->unit, sw->steps);
+    char label[64];
+    snprintf(label, sizeof label, "%s %s", sw->name, sw->unit);
+    fprintf(hum, "  %14s %9s %9s %9s %9s %9s %9s %8s %6s %8s\n", label, "Bgap_T", "Bctr_T", "wall_T",
+            "far_T", "elem_T", "Kf_N/A", "L_mH", "Newton", "tri");
+    for (int i = 0; i < r->n; i++) {
+        const double *q = &r->rows[i * SW_NCOL];
+        fprintf(hum, "  %14.6g %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.4f %6d %8d\n",
+                vc_app_sweep_display(sw, q[SW_KEY]), q[SW_BMEAN], q[SW_BCENTER], q[SW_WALL], q[SW_FAR],
+                q[SW_PEAK], q[SW_KF], q[SW_L] * 1e3, (int)q[SW_NEWTON], (int)q[SW_TRI]);
+    }
+}
+
+cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "sweep", o->sw->key);
+    cJSON *arr = cJSON_AddArrayToObject(root, "points");
+    static const char *const keys[SW_NCOL] = {"value_si", "B_gap_mean_T", "B_gap_center_T",
+                                              "B_wall_mid_T", "B_iron_far_max_T", "B_iron_max_T",
+                                              "Kf_N_per_A", "L_H", "newton_iterations", "triangles"};
+    for (int i = 0; i < r->n; i++) {
+        cJSON *j = cJSON_CreateObject();
+        for (int k = 0; k < SW_NCOL; k++)
+            vc_app_json_num(j, keys[k], r->rows[i * SW_NCOL + k]);
+        cJSON_AddItemToArray(arr, j);
+    }
+    return root;
+}
+
+void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r)
+{
+    free(r->rows);
+    r->rows = NULL;
+    r->n = 0;
+}
