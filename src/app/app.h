@@ -197,6 +197,31 @@ void vc_app_transient_render_text(FILE *fp, const char *design, const vc_app_tra
 cJSON *vc_app_transient_render_json(const vc_app_transient_result *res);
 void vc_app_transient_free(vc_app_transient_result *res);
 
+/* A sweep of a design key against the profile: one row per value, a point that
+ * cannot run keeps its message. */
+typedef struct {
+    double value_si;
+    int failed;
+    char msg[1200];
+    vc_app_transient_result res;
+} vc_app_transient_point;
+
+typedef struct {
+    int n; /* points run */
+    vc_app_transient_point *pt;
+} vc_app_transient_sweep_result;
+
+/* df is varied in memory; fails only when the design rejects a value. */
+vc_status vc_app_transient_sweep(vc_design_file *df, const vc_app_transient_opts *o,
+                                 const vc_app_sweep *sw, int set_index,
+                                 vc_app_transient_sweep_result *r, vc_error *err);
+/* complete 0: the sweep stopped, the summary line is left out. */
+void vc_app_transient_sweep_render_text(FILE *fp, const char *design, const char *profile,
+                                        const vc_app_sweep *sw, const vc_app_transient_sweep_result *r,
+                                        int complete);
+cJSON *vc_app_transient_sweep_render_json(const vc_app_sweep *sw, const vc_app_transient_sweep_result *r);
+void vc_app_transient_sweep_free(vc_app_transient_sweep_result *r);
+
 /* ---- firmware header ---- */
 
 typedef struct {

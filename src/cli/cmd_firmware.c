@@ -92,65 +92,26 @@ int vc_cli_firmware(int argc, char **argv)
         return rc;
     vc_error err;
     vc_error_clear(&err);
-    vc_fw_params *fw = malloc(sizeof *fw);
-    vc_tran_params pl;
-    vc_afile f;
-    int opened = 0;
     double *ky = NULL, *kk = NULL;
-    vc_status st = fw ? VC_OK : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    if (st == VC_OK && o.kfx) {
-        st = vc_app_load_kfx(o.kfx, &o.co.kfx_n, &ky, &kk, &err);
-        o.co.kfx_y_m = ky;
-        o.co.kfx_N_per_A = kk;
+    vc_app_firmware_opts ao = {o.co, o.out, o.kfx};
+    vc_app_firmware_result r;
+    vc_status st = VC_OK;
+    if (o.kfx) {
+        st = vc_app_load_kfx(o.kfx, &ao.co.kfx_n, &ky, &kk, &err);
+        ao.co.kfx_y_m = ky;
+        ao.co.kfx_N_per_A = kk;
     }
     if (st == VC_OK)
-        st = vc_ctl_from_design(&df->d, &o.co, fw, &pl, &err);
+        st = vc_app_firmware(&df->d, c.pos[0], &ao, &r, &err);
     free(ky);
     free(kk);
-    if (st == VC_OK) {
-        const char *inputs[1] = {c.pos[0]};
-        st = vc_afile_open(&f, o.out, inputs, 1, &err);
-        opened = st == VC_OK;
-    }
-    if (st == VC_OK && vc_ctl_header_write(f.fp, fw, &pl, c.pos[0]) != VC_OK)
-        st = vc_error_set(&err, VC_ERR_IO, o.out, 0, "cannot write the header");
-    if (st == VC_OK) {
-        st = vc_afile_commit(&f, &err);
-        opened = 0;
-    }
-    if (opened)
-        vc_afile_abort(&f);
     if (st != VC_OK) {
         if (err.file[0] == '\0')
             snprintf(err.file, sizeof err.file, "%s", c.pos[0]);
-        rc = vc_cli_fail(&err);
-        goto done;
+        vc_design_free(&df);
+        return vc_cli_fail(&err);
     }
-    FILE *hp = c.json ? stderr : stdout;
-    fprintf(hp, "firmware parameters of %s -> %s\n", c.pos[0], o.out);
-    fprintf(hp, "  Kf %.6g N/A, R %.6g ohm, L %.6g mH, m %.4g g; supply %.4g V, i max %.4g A\n",
-            fw->kf_N_per_A, fw->r_ohm, fw->l_H * 1e3, fw->mass_kg * 1e3, fw->supply_V,
-            fw->current_max_A);
-    fprintf(hp, "  sensors every %.4g us, update every %.4g us; %s filter over %d samples\n",
-            fw->sample_period_s * 1e6, fw->update_period_s * 1e6,
-            fw->filter == VC_FW_FILTER_KALMAN ? "Kalman" : "regression", fw->window);
-    if (fw->kfx_n > 0)
-        fprintf(hp, "  Kf(x) compensation: %d points from y = %.4g mm every %.4g mm (from %s)\n",
-                fw->kfx_n, fw->kfx_y0_m * 1e3, fw->kfx_dy_m * 1e3, o.kfx);
-    if (c.json) {
-        cJSON *j = cJSON_CreateObject();
-        cJSON_AddStringToObject(j, "header", o.out);
-        vc_cli_json_num(j, "Kf_N_per_A", fw->kf_N_per_A);
-        vc_cli_json_num(j, "R_ohm", fw->r_ohm);
-        vc_cli_json_num(j, "L_H", fw->l_H);
-        vc_cli_json_num(j, "mass_kg", fw->mass_kg);
-        vc_cli_json_num(j, "sample_period_s", fw->sample_period_s);
-        vc_cli_json_num(j, "update_period_s", fw->update_period_s);
-        cJSON_AddNumberToObject(j, "filter_window", fw->window);
-        rc = vc_cli_print_json(j);
-    }
-done:
-    free(fw);
+    vc_app_firmware_render_text(c.json ? stderr : stdout, c.pos[0], &ao, &r);
     vc_design_free(&df);
-    return rc;
+    return c.json ? vc_cli_print_json(vc_app_firmware_render_json(&r)) : VC_EXIT_OK;
 }

@@ -1,0 +1,59 @@
+/* app_firmware.c - the firmware loop's parameter header of a design (the controller's
+ * Kf, R, L and mass, the Hall calibration of paper eq. 2, filter, rates, limits). */
+#include <stdio.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/fileio.h"
+
+vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_firmware_opts *o,
+                          vc_app_firmware_result *r, vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    r->out = o->out;
+    vc_ctl_opts co = o->co;
+    vc_tran_params pl;
+    vc_status st = vc_ctl_from_design(d, &co, &r->fw, &pl, err);
+    if (st != VC_OK)
+        return st;
+    vc_afile f;
+    const char *inputs[1] = {design};
+    if ((st = vc_afile_open(&f, o->out, inputs, 1, err)) != VC_OK)
+        return st;
+    if (vc_ctl_header_write(f.fp, &r->fw, &pl, design) != VC_OK) {
+        vc_afile_abort(&f);
+        return vc_error_set(err, VC_ERR_IO, o->out, 0, "cannot write the header");
+    }
+    return vc_afile_commit(&f, err);
+}
+
+void vc_app_firmware_render_text(FILE *hp, const char *design, const vc_app_firmware_opts *o,
+                                 const vc_app_firmware_result *r)
+{
+    const vc_fw_params *fw = &r->fw;
+    fprintf(hp, "firmware parameters of %s -> %s\n", design, r->out);
+    fprintf(hp, "  Kf %.6g N/A, R %.6g ohm, L %.6g mH, m %.4g g; supply %.4g V, i max %.4g A\n",
+            fw->kf_N_per_A, fw->r_ohm, fw->l_H * 1e3, fw->mass_kg * 1e3, fw->supply_V,
+            fw->current_max_A);
+    fprintf(hp, "  sensors every %.4g us, update every %.4g us; %s filter over %d samples\n",
+            fw->sample_period_s * 1e6, fw->update_period_s * 1e6,
+            fw->filter == VC_FW_FILTER_KALMAN ? "Kalman" : "regression", fw->window);
+    if (fw->kfx_n > 0)
+        fprintf(hp, "  Kf(x) compensation: %d points from y = %.4g mm every %.4g mm (from %s)\n",
+                fw->kfx_n, fw->kfx_y0_m * 1e3, fw->kfx_dy_m * 1e3, o->kfx_source);
+}
+
+cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r)
+{
+    const vc_fw_params *fw = &r->fw;
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "header", r->out);
+    vc_app_json_num(j, "Kf_N_per_A", fw->kf_N_per_A);
+    vc_app_json_num(j, "R_ohm", fw->r_ohm);
+    vc_app_json_num(j, "L_H", fw->l_H);
+    vc_app_json_num(j, "mass_kg", fw->mass_kg);
+    vc_app_json_num(j, "sample_period_s", fw->sample_period_s);
+    vc_app_json_num(j, "update_period_s", fw->update_period_s);
+    cJSON_AddNumberToObject(j, "filter_window", fw->window);
+    return j;
+}
