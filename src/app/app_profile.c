@@ -1,0 +1,467 @@
+/* app_profile.c - built-in force profiles (the reduced grand action, profiles/action.h)
+ * and profile checks: the summary, integral F_act^2 dt of paper eq. 8 and E_j. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/consts.h"
+#include "core/plot.h"
+
+#define PAPER_R_OHM 10.78
+#define PAPER_KF_N_PER_A 32.7
+#define PAPER_M_COIL_KG 0.070
+#define PAPER_EJ_SOFT_J 0.036
+#define PAPER_EJ_DOUBLE_J 0.11
+#define PAPER_PJ_SOFT_W 0.18
+#define PAPER_PJ_DOUBLE_W 0.22
+#define DEFAULT_ACTION "data/actions/grand.ini"
+
+static vc_status plot_profiles(const char *path, vc_profile *const *p, const char *const *names, int n,
+                               double m_coil, double g, vc_error *err)
+{
+    enum { MAXF = 8 };
+    if (n > MAXF)
+        n = MAXF;
+    vc_series sF[2 * MAXF], sx[MAXF], sv[MAXF], sa[MAXF];
+    double *fa[MAXF] = {0}, *xmm[MAXF] = {0};
+    int ns = 0;
+    vc_status rc = VC_OK;
+    for (int k = 0; k < n; k++) {
+        fa[k] = malloc((size_t)p[k]->n * sizeof(double));
+        xmm[k] = malloc((size_t)p[k]->n * sizeof(double));
+        if (!fa[k] || !xmm[k]) {
+            rc = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the plot");
+            goto cleanup;
+        }
+        for (int i = 0; i < p[k]->n; i++) {
+            fa[k][i] = p[k]->F_N[i] - m_coil * (p[k]->a_m_per_s2[i] + g);
+            xmm[k][i] = 1e3 * p[k]->x_m[i];
+        }
+        int col = 2 + k % 7; /* one colour per file in every panel */
+        sF[ns++] = (vc_series){names[k], p[k]->t_s, p[k]->F_N, p[k]->n, VC_LINE_SOLID, col};
+        sF[ns++] = (vc_series){n == 1 ? "F_act (eq. 8)" : NULL, p[k]->t_s, fa[k], p[k]->n,
+                               VC_LINE_DASHED, n == 1 ? 3 : col};
+        sx[k] = (vc_series){NULL, p[k]->t_s, xmm[k], p[k]->n, VC_LINE_SOLID, col};
+        sv[k] = (vc_series){NULL, p[k]->t_s, p[k]->v_m_per_s, p[k]->n, VC_LINE_SOLID, col};
+        sa[k] = (vc_series){NULL, p[k]->t_s, p[k]->a_m_per_s2, p[k]->n, VC_LINE_SOLID, col};
+    }
+    vc_panel panels[4] = {{"F_mod, F_act (N)", sF, ns, 0},
+                          {"coil x (mm)", sx, n, 0},
+                          {"coil v (m/s)", sv, n, 0},
+                          {"coil a (m/s2)", sa, n, 0}};
+    char title[160];
+    snprintf(title, sizeof title,
+             "paper Fig. 10: F_mod solid, F_act (eq. 8, %.3g g coil) dashed",
+             1e3 * m_coil);
+    vc_figure fig = {title, "t (s)", 0, 0, 0};
+    rc = vc_plot_panels(path, &fig, panels, 4, err);
+cleanup:
+    for (int k = 0; k < n; k++) {
+        free(fa[k]);
+        free(xmm[k]);
+    }
+    return rc;
+}
+
+/* Fig. 23: force at the key front against the key-front dip, press and release,
+ * with the phase boundaries of seed 000 3.4 as vertical lines: A setting in motion,
+ * B from the damper contact, C from the jack toe meeting the let-off button to the
+ * jack's escape (the harsh point), D from the key bed. The lower panel repeats
+ * phases A-C (dip below the key bed) at a scale where their 0.5-2 N are legible. */
+static vc_status plot_static_dip(const char *path, const vc_action_params *ap, const vc_action_result *r,
+                                 vc_error *err)
+{
+    enum { NMARK = 4 };
+    const vc_profile *p = r->profile;
+    int n = p->n;
+    size_t sz = (size_t)n * sizeof(double);
+    double *xd = malloc(sz), *xu = malloc(sz), *fd = malloc(sz), *fu = malloc(sz);
+    double *fa = malloc(sz);
+    int nd = 0, nu = 0, nd2 = 0, nu2 = 0;
+    vc_status rc = VC_OK;
+    if (!xd || !xu || !fd || !fu || !fa) {
+        rc = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the plot");
+        goto cleanup;
+    }
+    /* press samples first, in dip order (the press is monotone), then release */
+    for (int i = 0; i < n; i++)
+        if (p->v_m_per_s[i] > 1e-6) {
+            xd[nd] = 1e3 * r->x_front_m[i];
+            fa[nd] = r->F_front_action_N[i];
+            fd[nd++] = r->F_front_N[i];
+        } else if (p->v_m_per_s[i] < -1e-6) {
+            xu[nu] = 1e3 * r->x_front_m[i];
+            fu[nu++] = r->F_front_N[i];
+        }
+    const double bed_mm = 1e3 * ap->key_bottom_m;
+    while (nd2 < nd && xd[nd2] <= bed_mm)
+        nd2++;
+    for (int i = 0; i < nu; i++) /* release runs from the bottom up: skip the bed part */
+        if (xu[i] > bed_mm)
+            nu2 = i + 1;
+    /* y extent of each panel, for the marker lines */
+    double lo[2] = {0.0, 0.0}, hi[2] = {0.0, 0.0};
+    for (int i = 0; i < nd; i++) {
+        int zoom = i < nd2;
+        for (int k = 0; k < 1 + zoom; k++) {
+            double v[2] = {fd[i], fa[i]};
+            for (int q = 0; q < 2; q++) {
+                lo[k] = v[q] < lo[k] ? v[q] : lo[k];
+                hi[k] = v[q] > hi[k] ? v[q] : hi[k];
+            }
+        }
+    }
+    for (int i = 0; i < nu; i++)
+        for (int k = 0; k < 1 + (i >= nu2); k++) {
+            lo[k] = fu[i] < lo[k] ? fu[i] : lo[k];
+            hi[k] = fu[i] > hi[k] ? fu[i] : hi[k];
+        }
+    /* phase boundaries on the press: dips at the event times */
+    double mark_mm[NMARK] = {-1.0, -1.0, -1.0, bed_mm};
+    double t_ev[3] = {r->ev.t_damper, r->ev.n_trip > 0 ? r->ev.t_trip[0] : -1.0,
+                      r->ev.n_letoff > 0 ? r->ev.t_letoff[0] : -1.0};
+    for (int k = 0; k < 3; k++)
+        if (t_ev[k] >= 0.0) {
+            int i = (int)(t_ev[k] / p->dt_s + 0.5);
+            if (i >= 0 && i < n)
+                mark_mm[k] = 1e3 * r->x_front_m[i];
+        }
+    static const char *const what[NMARK] = {"B: damper,", "C: button,", "let-off,",
+                                            "D: key bed,"};
+    char lab[NMARK][48];
+    double mx[NMARK][2], my[2][2];
+    for (int k = 0; k < 2; k++) {
+        my[k][0] = lo[k];
+        my[k][1] = hi[k];
+    }
+    vc_series s1[3 + NMARK], s2[3 + NMARK];
+    s1[0] = (vc_series){"press", xd, fd, nd, VC_LINE_SOLID, 2};
+    s1[1] = (vc_series){"release", xu, fu, nu, VC_LINE_SOLID, 3};
+    s1[2] = (vc_series){"action alone (press)", xd, fa, nd, VC_LINE_DASHED, 4};
+    s2[0] = (vc_series){NULL, xd, fd, nd2, VC_LINE_SOLID, 2};
+    s2[1] = (vc_series){NULL, xu + nu2, fu + nu2, nu - nu2, VC_LINE_SOLID, 3};
+    s2[2] = (vc_series){NULL, xd, fa, nd2, VC_LINE_DASHED, 4};
+    int ns = 3;
+    for (int k = 0; k < NMARK; k++) {
+        if (mark_mm[k] < 0.0)
+            continue;
+        snprintf(lab[k], sizeof lab[k], "%s %.1f mm", what[k], mark_mm[k]);
+        mx[k][0] = mx[k][1] = mark_mm[k];
+        s1[ns] = (vc_series){lab[k], mx[k], my[0], 2, VC_LINE_DASHED, k == 2 ? 8 : 1};
+        s2[ns] = (vc_series){NULL, mx[k], my[1], 2, VC_LINE_DASHED, k == 2 ? 8 : 1};
+        ns++;
+    }
+    vc_panel panels[2] = {{"F at key front (N)", s1, ns, 0},
+                          {"F, phases A-C (N)", s2, ns, 0}};
+    vc_figure fig = {"static dip at 0.01 m/s (paper Fig. 23): phase A from 0 mm, B, C, D from the dashed lines",
+                     "key-front dip (mm)", 1300, 900, 0};
+    rc = vc_plot_panels(path, &fig, panels, 2, err);
+cleanup:
+    free(xd);
+    free(xu);
+    free(fd);
+    free(fu);
+    free(fa);
+    return rc;
+}
+
+/* ---- gen ---- */
+
+static void comment_text(char *buf, size_t size, vc_profile_kind kind, const char *action,
+                         const vc_gen_opts *go, const vc_action_result *r)
+{
+    size_t len = (size_t)snprintf(
+        buf, size,
+        "vcoil profile gen %s (action model: %s)\n"
+        "x: coil displacement from rest, positive as the key goes down; F: force of the action on\n"
+        "the key at the coil, positive against the press (profiles/profiles.h)",
+        vc_profile_kind_str(kind), action ? action : "built-in defaults = data/actions/grand.ini");
+    if (kind == VC_PROFILE_CUSTOM && len < size)
+        len += (size_t)snprintf(buf + len, size - len, "\ntouch %s, key-front speed %.6g m/s",
+                                vc_touch_str(go->touch), go->velocity_m_per_s);
+    for (int i = 0; i < r->ev.n_letoff && i < VC_ACTION_MAX_EVENTS && len < size; i++)
+        len += (size_t)snprintf(buf + len, size - len, "\nlet-off at t = %.6g s, hammer-string %.4g mm",
+                                r->ev.t_letoff[i], 1e3 * r->ev.d_letoff[i]);
+    for (int i = 0; i < r->ev.n_strike && i < VC_ACTION_MAX_EVENTS && len < size; i++)
+        len += (size_t)snprintf(buf + len, size - len, "\nstring contact at t = %.6g s, hammer %.4g m/s",
+                                r->ev.t_strike[i], r->ev.v_strike[i]);
+}
+
+vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_gen_result *r,
+                             vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    r->kind = o->kind;
+    r->out = o->out;
+    vc_action_params_default(&r->ap);
+    const char *action = o->action;
+    if (!action) {
+        FILE *fp = fopen(DEFAULT_ACTION, "r");
+        if (fp) {
+            fclose(fp);
+            action = DEFAULT_ACTION;
+        }
+    }
+    vc_status st = action ? vc_action_load(action, &r->ap, err) : VC_OK;
+    if (st == VC_OK)
+        st = vc_profile_generate(o->kind, &r->ap, &o->go, &r->r, err);
+    if (st != VC_OK)
+        return st;
+    char comment[4096];
+    comment_text(comment, sizeof comment, o->kind, action, &o->go, r->r);
+    if ((st = vc_profile_write(r->r->profile, o->out, comment, err)) != VC_OK)
+        return st;
+    if (o->plot && o->kind == VC_PROFILE_STATIC_DIP) {
+        st = plot_static_dip(o->plot, &r->ap, r->r, err);
+    } else if (o->plot) {
+        const char *name = vc_profile_kind_str(o->kind);
+        st = plot_profiles(o->plot, &r->r->profile, &name, 1, PAPER_M_COIL_KG, VC_GRAVITY_M_PER_S2, err);
+    }
+    if (st != VC_OK)
+        return st;
+    vc_profile_summarize(r->r->profile, PAPER_M_COIL_KG, VC_GRAVITY_M_PER_S2, &r->s);
+    vc_error e2;
+    if (o->kind == VC_PROFILE_STATIC_DIP &&
+        vc_action_static_weights(&r->ap, 0.0015, 0.0035, &r->down_kg, &r->up_kg, &e2) == VC_OK)
+        r->have_weights = 1;
+    return VC_OK;
+}
+
+void vc_app_profile_gen_render_text(FILE *hf, const vc_app_profile_gen_result *r)
+{
+    const vc_action_result *a = r->r;
+    const vc_profile_summary *s = &r->s;
+    fprintf(hf, "%s: %s, %d samples at %.6g Hz, %.4g s; F peak %.4g N, rms %.4g N\n", r->out,
+            vc_profile_kind_str(r->kind), a->profile->n, s->sample_rate_Hz, s->duration_s, s->F_peak_N,
+            s->F_rms_N);
+    for (int i = 0; i < a->ev.n_letoff && i < VC_ACTION_MAX_EVENTS; i++)
+        fprintf(hf, "  let-off at %.4f s, hammer-string %.3g mm\n", a->ev.t_letoff[i],
+                1e3 * a->ev.d_letoff[i]);
+    for (int i = 0; i < a->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
+        fprintf(hf, "  string contact at %.4f s, hammer %.3g m/s\n", a->ev.t_strike[i],
+                a->ev.v_strike[i]);
+    if (r->have_weights)
+        fprintf(hf, "  static down-weight %.1f g, up-weight %.1f g at the key front\n", 1e3 * r->down_kg,
+                1e3 * r->up_kg);
+}
+
+cJSON *vc_app_profile_gen_render_json(const vc_app_profile_gen_result *r)
+{
+    const vc_action_result *a = r->r;
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "kind", vc_profile_kind_str(r->kind));
+    cJSON_AddStringToObject(j, "file", r->out);
+    cJSON_AddNumberToObject(j, "n_samples", a->profile->n);
+    vc_app_json_num(j, "duration_s", r->s.duration_s);
+    vc_app_json_num(j, "F_peak_N", r->s.F_peak_N);
+    vc_app_json_num(j, "F_rms_N", r->s.F_rms_N);
+    cJSON *lo = cJSON_AddArrayToObject(j, "letoff_hammer_string_m");
+    for (int i = 0; i < a->ev.n_letoff && i < VC_ACTION_MAX_EVENTS; i++)
+        cJSON_AddItemToArray(lo, cJSON_CreateNumber(a->ev.d_letoff[i]));
+    cJSON *hv = cJSON_AddArrayToObject(j, "hammer_strike_m_per_s");
+    for (int i = 0; i < a->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
+        cJSON_AddItemToArray(hv, cJSON_CreateNumber(a->ev.v_strike[i]));
+    return j;
+}
+
+void vc_app_profile_gen_free(vc_app_profile_gen_result *r)
+{
+    vc_action_result_free(&r->r);
+}
+
+/* ---- check ---- */
+
+static const char *basename_of(const char *path)
+{
+    const char *s = strrchr(path, '/');
+    return s ? s + 1 : path;
+}
+
+/* The paper's actuator (seed 000 Tables 1-2: R 10.78 ohm, Kf 32.7 N/A, 70 g coil) and
+ * its Table 1 energies. A profile is matched to a Table 1 column by its file name
+ * (soft / double), as the built-in ones are named. */
+typedef vc_app_paper_cmp paper_cmp;
+
+static void paper_compare(const char *path, const vc_profile *p, double g, paper_cmp *pc)
+{
+    const char *b = basename_of(path);
+    pc->name = NULL;
+    pc->E_j_J = pc->P_j_W = 0.0;
+    if (strstr(b, "soft")) {
+        pc->name = "soft";
+        pc->E_j_J = PAPER_EJ_SOFT_J;
+        pc->P_j_W = PAPER_PJ_SOFT_W;
+    } else if (strstr(b, "double")) {
+        pc->name = "double blow";
+        pc->E_j_J = PAPER_EJ_DOUBLE_J;
+        pc->P_j_W = PAPER_PJ_DOUBLE_W;
+    }
+    vc_profile_summary s;
+    vc_profile_summarize(p, PAPER_M_COIL_KG, g, &s);
+    pc->sq_N2s = s.F_act_sq_integral_N2s;
+    /* E_j = R/Kf^2 integral F_act^2 dt (seed 000 eq. 8 with i = F_act / Kf) */
+    pc->ej_J = PAPER_R_OHM / (PAPER_KF_N_PER_A * PAPER_KF_N_PER_A) * pc->sq_N2s;
+}
+
+static cJSON *summary_json(const char *path, const vc_profile *p, const vc_profile_summary *s,
+                           double m_coil, double g, int have_ej, double R, double Kf,
+                           const paper_cmp *pc)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "file", path);
+    cJSON_AddNumberToObject(j, "n_samples", p->n);
+    cJSON_AddNumberToObject(j, "source_rows", p->src_n);
+    cJSON_AddBoolToObject(j, "resampled", p->resampled);
+    cJSON_AddBoolToObject(j, "derived_v", p->derived_v);
+    cJSON_AddBoolToObject(j, "derived_a", p->derived_a);
+    vc_app_json_num(j, "duration_s", s->duration_s);
+    vc_app_json_num(j, "sample_rate_Hz", s->sample_rate_Hz);
+    vc_app_json_num(j, "stroke_m", s->stroke_m);
+    vc_app_json_num(j, "F_peak_N", s->F_peak_N);
+    vc_app_json_num(j, "F_rms_N", s->F_rms_N);
+    vc_app_json_num(j, "F_mean_N", s->F_mean_N);
+    vc_app_json_num(j, "dFdt_peak_N_per_s", s->dFdt_peak_N_per_s);
+    vc_app_json_num(j, "v_peak_m_per_s", s->v_peak_m_per_s);
+    vc_app_json_num(j, "a_peak_m_per_s2", s->a_peak_m_per_s2);
+    vc_app_json_num(j, "m_coil_kg", m_coil);
+    vc_app_json_num(j, "g_m_per_s2", g);
+    vc_app_json_num(j, "F_act_peak_N", s->F_act_peak_N);
+    vc_app_json_num(j, "F_act_rms_N", s->F_act_rms_N);
+    vc_app_json_num(j, "F_act_sq_integral_N2s", s->F_act_sq_integral_N2s);
+    if (have_ej) {
+        double ej = R / (Kf * Kf) * s->F_act_sq_integral_N2s;
+        vc_app_json_num(j, "R_ohm", R);
+        vc_app_json_num(j, "Kf_N_per_A", Kf);
+        vc_app_json_num(j, "E_j_J", ej);
+        vc_app_json_num(j, "P_j_mean_W", s->duration_s > 0 ? ej / s->duration_s : 0.0);
+        cJSON *pa = cJSON_AddObjectToObject(j, "paper_actuator");
+        vc_app_json_num(pa, "R_ohm", PAPER_R_OHM);
+        vc_app_json_num(pa, "Kf_N_per_A", PAPER_KF_N_PER_A);
+        vc_app_json_num(pa, "m_coil_kg", PAPER_M_COIL_KG);
+        vc_app_json_num(pa, "F_act_sq_integral_N2s", pc->sq_N2s);
+        vc_app_json_num(pa, "E_j_J", pc->ej_J);
+        vc_app_json_num(pa, "P_j_mean_W", s->duration_s > 0 ? pc->ej_J / s->duration_s : 0.0);
+        if (pc->name) {
+            cJSON *t1 = cJSON_AddObjectToObject(j, "table1");
+            cJSON_AddStringToObject(t1, "profile", pc->name);
+            vc_app_json_num(t1, "E_j_J", pc->E_j_J);
+            vc_app_json_num(t1, "P_j_mean_W", pc->P_j_W);
+            vc_app_json_num(t1, "paper_actuator_ratio", pc->ej_J / pc->E_j_J);
+            vc_app_json_num(t1, "ratio", ej / pc->E_j_J);
+        }
+    }
+    return j;
+}
+
+static void summary_human(FILE *fp, const char *path, const vc_profile *p,
+                          const vc_profile_summary *s, double m_coil, double g, int have_ej,
+                          double R, double Kf, const char *ej_source, const paper_cmp *pc)
+{
+    fprintf(fp, "%s: %d samples (%d rows%s%s)\n", path, p->n, p->src_n,
+            p->resampled ? ", resampled" : "",
+            p->derived_v || p->derived_a ? ", v/a derived by the regression filter" : "");
+    fprintf(fp, "  duration              %.6g s at %.6g Hz\n", s->duration_s, s->sample_rate_Hz);
+    fprintf(fp, "  stroke                %.4g mm (max x %.4g mm)\n", 1e3 * s->stroke_m,
+            1e3 * s->x_max_m);
+    fprintf(fp, "  force peak / rms      %.4g N / %.4g N (mean %.4g N)\n", s->F_peak_N, s->F_rms_N,
+            s->F_mean_N);
+    fprintf(fp, "  peak force rate       %.4g N/ms\n", 1e-3 * s->dFdt_peak_N_per_s);
+    fprintf(fp, "  peak v / a            %.4g m/s / %.4g m/s2\n", s->v_peak_m_per_s,
+            s->a_peak_m_per_s2);
+    fprintf(fp, "  F_act = F - m(a + g)  m_coil %.4g g, g %.6g: peak %.4g N, rms %.4g N\n",
+            1e3 * m_coil, g, s->F_act_peak_N, s->F_act_rms_N);
+    fprintf(fp, "  integral F_act^2 dt   %.6g N^2 s  (E_j = R/Kf^2 times this)\n",
+            s->F_act_sq_integral_N2s);
+    if (!have_ej)
+        return;
+    double T = s->duration_s > 0 ? s->duration_s : 1.0;
+    double ej = R / (Kf * Kf) * s->F_act_sq_integral_N2s;
+    fprintf(fp, "  E_j                   %.4g J, mean Joule power %.4g W (%s: R %.4g ohm, Kf %.4g N/A, coil %.4g g)\n",
+            ej, ej / T, ej_source, R, Kf, 1e3 * m_coil);
+    /* the same actuator as the line above: no second line, one comparison */
+    int same = R == PAPER_R_OHM && Kf == PAPER_KF_N_PER_A && m_coil == PAPER_M_COIL_KG;
+    if (!same)
+        fprintf(fp, "  E_j paper actuator    %.4g J, mean Joule power %.4g W (R %.4g ohm, Kf %.4g N/A, coil %.4g g; integral %.6g N^2 s)\n",
+                pc->ej_J, pc->ej_J / T, PAPER_R_OHM, PAPER_KF_N_PER_A, 1e3 * PAPER_M_COIL_KG,
+                pc->sq_N2s);
+    if (pc->name && same)
+        fprintf(fp, "  paper Table 1 (%s): E_j %.3g J, P_j %.3g W; this profile %+.0f %%\n",
+                pc->name, pc->E_j_J, pc->P_j_W, 100.0 * (pc->ej_J / pc->E_j_J - 1.0));
+    else if (pc->name)
+        fprintf(fp, "  paper Table 1 (%s): E_j %.3g J, P_j %.3g W; paper actuator %+.0f %%, %s %+.0f %%\n",
+                pc->name, pc->E_j_J, pc->P_j_W, 100.0 * (pc->ej_J / pc->E_j_J - 1.0), ej_source,
+                100.0 * (ej / pc->E_j_J - 1.0));
+}
+
+void vc_app_profile_check_opts_default(vc_app_profile_check_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->m_coil_kg = PAPER_M_COIL_KG;
+    o->g_m_per_s2 = VC_GRAVITY_M_PER_S2;
+    o->ej_source = "";
+}
+
+void vc_app_paper_actuator(double *R_ohm, double *Kf_N_per_A)
+{
+    *R_ohm = PAPER_R_OHM;
+    *Kf_N_per_A = PAPER_KF_N_PER_A;
+}
+
+vc_status vc_app_profile_check(const vc_app_profile_check_opts *o, vc_app_profile_check_result *r,
+                               vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    vc_profile_opts po;
+    vc_profile_opts_default(&po);
+    if (o->window > 0)
+        po.deriv_window = o->window;
+    for (int k = 0; k < o->n && k < VC_APP_PROFILE_MAX_FILES; k++) {
+        vc_status st = vc_profile_load(o->files[k], &po, &r->p[k], err);
+        if (st != VC_OK)
+            return st;
+        r->n = k + 1;
+    }
+    for (int k = 0; k < r->n; k++) {
+        vc_profile_summarize(r->p[k], o->m_coil_kg, o->g_m_per_s2, &r->s[k]);
+        paper_compare(o->files[k], r->p[k], o->g_m_per_s2, &r->pc[k]);
+        if (o->have_ej)
+            r->E_j_J[k] = o->R_ohm / (o->Kf_N_per_A * o->Kf_N_per_A) * r->s[k].F_act_sq_integral_N2s;
+    }
+    if (o->plot) {
+        const char *names[VC_APP_PROFILE_MAX_FILES] = {0};
+        for (int k = 0; k < r->n; k++)
+            names[k] = basename_of(o->files[k]);
+        return plot_profiles(o->plot, r->p, names, r->n, o->m_coil_kg, o->g_m_per_s2, err);
+    }
+    return VC_OK;
+}
+
+void vc_app_profile_check_render_text(FILE *fp, const vc_app_profile_check_opts *o,
+                                      const vc_app_profile_check_result *r)
+{
+    for (int k = 0; k < r->n; k++)
+        summary_human(fp, o->files[k], r->p[k], &r->s[k], o->m_coil_kg, o->g_m_per_s2, o->have_ej,
+                      o->R_ohm, o->Kf_N_per_A, o->ej_source, &r->pc[k]);
+}
+
+cJSON *vc_app_profile_check_render_json(const vc_app_profile_check_opts *o,
+                                        const vc_app_profile_check_result *r)
+{
+    cJSON *arr = r->n > 1 ? cJSON_CreateArray() : NULL;
+    for (int k = 0; k < r->n; k++) {
+        cJSON *j = summary_json(o->files[k], r->p[k], &r->s[k], o->m_coil_kg, o->g_m_per_s2,
+                                o->have_ej, o->R_ohm, o->Kf_N_per_A, &r->pc[k]);
+        if (!arr)
+            return j;
+        cJSON_AddItemToArray(arr, j);
+    }
+    return arr;
+}
+
+void vc_app_profile_check_free(vc_app_profile_check_result *r)
+{
+    for (int k = 0; k < r->n; k++)
+        vc_profile_free(&r->p[k]);
+    r->n = 0;
+}
