@@ -233,6 +233,106 @@ void vc_app_fem_sweep_render_text(FILE *fp, const char *design, const vc_app_fem
 cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r);
 void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
 
+/* ---- size: the presizing of paper 2.5.1 (Table 1), turns and wire of 2.6 ---- */
+
+#include "optim/optim.h"
+
+enum { VC_APP_SIZE_MAX_PROFILES = 8, VC_APP_SIZE_MAX_RUNS = VC_APP_SIZE_MAX_PROFILES + 1 };
+
+typedef struct {
+    const char *profiles[VC_APP_SIZE_MAX_PROFILES]; /* paths or kinds; none: optim.profiles */
+    int n_profiles;
+    int optimizer;              /* 0 nlopt, 1 ipopt, 2 both */
+    const char *plot, *history; /* the E_j map and the convergence plot (NULL: none) */
+} vc_app_size_opts;
+
+/* The profiles of one sizing. */
+typedef struct {
+    vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    char names[VC_APP_SIZE_MAX_PROFILES][128];
+    int np;
+    vc_sizing_profile sp[VC_APP_SIZE_MAX_PROFILES];
+} vc_app_size_session;
+
+/* One optimum: the solver's result, the point, and the actuator with the design's wire
+ * and whole turns. */
+typedef struct {
+    vc_solve_result r;
+    vc_sizing_point pt;
+    vc_actuator act_n;
+    int ok; /* this solver ran */
+} vc_app_size_optimum;
+
+/* One problem: a profile alone, or all of them together (combined). */
+typedef struct {
+    vc_sizing *s;
+    int combined;
+    const char *name;           /* the profile's name, or "all" */
+    vc_app_size_optimum opt[2]; /* [0] Ipopt, [1] NLopt */
+} vc_app_size_run;
+
+typedef struct {
+    vc_app_size_session ss;
+    vc_actuator_params p;
+    vc_sizing_limits lim;
+    double width_m;
+    int n_runs;                 /* problems solved */
+    vc_app_size_run run[VC_APP_SIZE_MAX_RUNS];
+    int infeasible;             /* the limits cannot all be met: why */
+    char why[1024];
+    int complete;               /* every problem solved and the wire chosen */
+    const vc_app_size_optimum *best; /* the final problem's optimum (Ipopt's if it ran) */
+    double V_max_V, I_max_A;    /* the drive limits the wire choice keeps */
+    int have_wire;
+    vc_wire_choice wire;        /* turns and wire at the optimum */
+    char wire_warning[800];     /* no wire keeps the limits: the closest ("" if fine) */
+    int have_design_coil;       /* coil.turns set: the design's own coil checked */
+    vc_wire_choice design_coil;
+    double coil_h_m, coil_l_m, coil_wire_d_m;
+    int coil_turns;
+} vc_app_size_result;
+
+/* VC_OK also when infeasible (r->infeasible); a failure leaves the problems solved
+ * so far in r for the text. */
+vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
+                      vc_error *err);
+/* warn: where the wire warning goes (the CLI's stderr). */
+void vc_app_size_render_text(FILE *fp, FILE *warn, const vc_app_size_result *r);
+cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r);
+void vc_app_size_free(vc_app_size_result *r);
+
+/* The epsilon-constraint front of E_j against coil mass (Ipopt) after a sizing r. */
+typedef struct {
+    double mass_max_kg, mass_kg, h_b_m, l_b_m, E_j_J;
+    int ok;              /* 0: infeasible, status says why */
+    char status[128];
+} vc_app_pareto_point;
+
+typedef struct {
+    int n;               /* points tried */
+    vc_app_pareto_point *pt;
+} vc_app_pareto_result;
+
+vc_status vc_app_size_pareto(const vc_design *d, const vc_app_size_result *r, int n, const char *csv,
+                             const char *plot, vc_app_pareto_result *pr, vc_error *err);
+void vc_app_pareto_render_text(FILE *fp, const vc_app_pareto_result *pr);
+cJSON *vc_app_pareto_render_json(const vc_app_pareto_result *pr);
+void vc_app_pareto_free(vc_app_pareto_result *pr);
+
+/* Re-size for each value of a design key (df varied in memory). */
+typedef struct {
+    int n;        /* points sized */
+    double *rows; /* n x 8: value_si, h_b_m, l_b_m, D_m, E_j_J, mass_kg,
+                     solver_relative_difference, converged */
+} vc_app_size_sweep_result;
+
+vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const vc_app_sweep *sw,
+                            int set_index, const char *csv, vc_app_size_sweep_result *r, vc_error *err);
+void vc_app_size_sweep_render_text(FILE *fp, const vc_app_size_opts *o, const vc_app_sweep *sw,
+                                   const vc_app_size_sweep_result *r);
+cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_sweep_result *r);
+void vc_app_size_sweep_free(vc_app_size_sweep_result *r);
+
 /* ---- transient (paper 2.6, 3.2) ---- */
 
 typedef struct {

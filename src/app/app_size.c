@@ -1,0 +1,844 @@
+/* app_size.c - the presizing of paper 2.5.1 (Table 1) with Ipopt and NLopt, the turns
+ * and wire choice of 2.6, sweeps (the design varied in memory) and the Pareto front. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/consts.h"
+#include "core/csv.h"
+#include "core/plot.h"
+#include "core/units.h"
+
+/* Everything loaded for one sizing session. */
+typedef vc_app_size_session session;
+
+static void session_free(session *ss)
+{
+    for (int k = 0; k < ss->np; k++)
+        vc_profile_free(&ss->prof[k]);
+    ss->np = 0;
+}
+
+static vc_status load_profiles(session *ss, const vc_design_file *df, const vc_app_size_opts *o,
+                               vc_error *err)
+{
+    const char *list[VC_APP_SIZE_MAX_PROFILES];
+    int n = 0;
+    char buf[VC_DESIGN_STR];
+    if (o->n_profiles > 0) {
+        for (int k = 0; k < o->n_profiles; k++)
+            list[n++] = o->profiles[k];
+    } else {
+        snprintf(buf, sizeof buf, "%s", df->d.optim.profiles);
+        for (char *tok = strtok(buf, ","); tok && n < VC_APP_SIZE_MAX_PROFILES; tok = strtok(NULL, ",")) {
+            while (*tok == ' ')
+                tok++;
+            list[n++] = tok;
+        }
+    }
+    if (n == 0)
+        return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
+                            "no profiles: give --profile or set optim.profiles");
+    double weights[VC_APP_SIZE_MAX_PROFILES];
+    for (int k = 0; k < VC_APP_SIZE_MAX_PROFILES; k++)
+        weights[k] = 1;
+    if (df->d.optim.objective == VC_OBJ_WEIGHTED) {
+        char wb[VC_DESIGN_STR];
+        snprintf(wb, sizeof wb, "%s", df->d.optim.weights);
+        int k = 0;
+        for (char *tok = strtok(wb, ","); tok && k < VC_APP_SIZE_MAX_PROFILES; tok = strtok(NULL, ","), k++) {
+            char *end;
+            weights[k] = strtod(tok, &end);
+            if (end == tok || !(weights[k] >= 0))
+                return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
+                                    "optim.weights: '%s' is not a non-negative number", tok);
+        }
+        if (k != n)
+            return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
+                                "optim.weights has %d values for %d profiles", k, n);
+    }
+    for (int k = 0; k < n; k++) {
+        vc_status st = vc_app_get_profile(list[k], &ss->prof[k], err);
+        if (st != VC_OK)
+            return st;
+        ss->np = k + 1;
+        const char *base = strrchr(list[k], '/');
+        snprintf(ss->names[k], sizeof ss->names[k], "%s", base ? base + 1 : list[k]);
+        char *dot = strstr(ss->names[k], ".csv");
+        if (dot)
+            *dot = '\0';
+        vc_profile *p = ss->prof[k];
+        ss->sp[k] = (vc_sizing_profile){ss->names[k], p->n, p->t_s, p->F_N, p->a_m_per_s2,
+                                        p->v_m_per_s, weights[k]};
+    }
+    return VC_OK;
+}
+
+/* One optimum with the figures SPEC.md asks for. */
+typedef vc_app_size_optimum optimum;
+
+static void solve_opts_from_design(const vc_design *d, vc_solve_opts *o)
+{
+    vc_solve_opts_default(o);
+    o->xtol_rel = d->optim.xtol;
+    o->max_eval = d->optim.max_eval;
+    o->seed = (unsigned)d->optim.seed;
+    o->global = d->optim.global == 1 ? VC_GLOBAL_ISRES : VC_GLOBAL_CRS2;
+    o->local = d->optim.local == 1 ? VC_LOCAL_MMA : VC_LOCAL_SLSQP;
+}
+
+static vc_status run_solver(vc_sizing *s, const vc_design *d, vc_solver_kind k, optimum *out,
+                            vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    vc_solve_opts o;
+    solve_opts_from_design(d, &o);
+    double z0[3];
+    vc_sizing_start(s, d->coil.height_m, d->coil.thickness_m, z0);
+    vc_status st = vc_sizing_solve(s, k, &o, z0, &out->r, err);
+    if (st != VC_OK)
+        return st;
+    st = vc_sizing_point_eval(s, out->r.z[0] * 1e-3, out->r.z[1] * 1e-3, &out->pt, err);
+    if (st != VC_OK)
+        return st;
+    vc_actuator_params p;
+    vc_actuator_params_from_design(d, &p, NULL, NULL);
+    p.turns = 0;
+    p.turns_floor = 1;
+    if (vc_actuator_eval(&p, out->pt.h_b_m, out->pt.l_b_m, &out->act_n, NULL, NULL, err) != VC_OK)
+        memset(&out->act_n, 0, sizeof out->act_n);
+    out->ok = 1;
+    return VC_OK;
+}
+
+static cJSON *optimum_json(const vc_sizing *s, const optimum *o, int profile)
+{
+    cJSON *j = cJSON_CreateObject();
+    const vc_sizing_point *pt = &o->pt;
+    vc_app_json_num(j, "h_b_m", pt->h_b_m);
+    vc_app_json_num(j, "l_b_m", pt->l_b_m);
+    vc_app_json_num(j, "D_m", pt->act.D_m);
+    if (profile >= 0) {
+        vc_app_json_num(j, "E_j_J", pt->E_j_J[profile]);
+        vc_app_json_num(j, "P_j_mean_W", pt->P_j_mean_W[profile]);
+        vc_app_json_num(j, "j_rms_A_per_mm2", pt->j_rms_A_per_m2[profile] * 1e-6);
+        vc_app_json_num(j, "j_peak_A_per_mm2", pt->j_peak_A_per_m2[profile] * 1e-6);
+    } else {
+        vc_app_json_num(j, "E_j_J", pt->E_total_J);
+        cJSON *per = cJSON_AddObjectToObject(j, "E_j_per_profile_J");
+        for (int k = 0; k < vc_sizing_n_profiles(s); k++)
+            vc_app_json_num(per, vc_sizing_profile_name(s, k), pt->E_j_J[k]);
+    }
+    vc_app_json_num(j, "mass_kg", pt->act.mass_kg);
+    vc_app_json_num(j, "R_ohm", o->act_n.R_ohm);
+    vc_app_json_num(j, "Kf_N_per_A", o->act_n.Kf_N_per_A);
+    vc_app_json_num(j, "B_gap_T", pt->act.B_T);
+    vc_app_json_num(j, "N_turns", o->act_n.N);
+    vc_app_json_num(j, "wire_d_m", o->act_n.A_wire_m2 > 0 ? sqrt(4 * o->act_n.A_wire_m2 / VC_PI) : 0);
+    cJSON *act = cJSON_AddArrayToObject(j, "active_constraints");
+    for (int i = 0; i < vc_sizing_n_cons(s); i++) {
+        if (o->r.c[i] > -1e-6) {
+            cJSON *a = cJSON_CreateObject();
+            cJSON_AddStringToObject(a, "name", vc_sizing_con_name(s, i));
+            vc_app_json_num(a, "value", o->r.c[i]);
+            vc_app_json_num(a, "multiplier", o->r.lambda[i]);
+            cJSON_AddItemToArray(act, a);
+        }
+    }
+    double lo[3], hi[3];
+    vc_sizing_bounds(s, lo, hi);
+    cJSON *bnd = cJSON_AddArrayToObject(j, "active_bounds");
+    const char *vn[2] = {"h_b", "l_b"};
+    for (int v = 0; v < 2; v++) {
+        double tol = 1e-7 * (hi[v] - lo[v]);
+        if (o->r.z[v] - lo[v] < tol)
+            cJSON_AddItemToArray(bnd, cJSON_CreateString(v == 0 ? "h_b >= optim.h_b_min" : "l_b >= optim.l_b_min"));
+        else if (hi[v] - o->r.z[v] < tol)
+            cJSON_AddItemToArray(bnd, cJSON_CreateString(vn[v]));
+    }
+    cJSON_AddNumberToObject(j, "evaluations", (double)o->r.evaluations);
+    if (o->r.solver == VC_SOLVER_NLOPT)
+        cJSON_AddNumberToObject(j, "global_evaluations", (double)o->r.global_evaluations);
+    cJSON_AddBoolToObject(j, "converged", o->r.converged);
+    cJSON_AddStringToObject(j, "status", o->r.status_msg);
+    vc_app_json_num(j, "kkt_residual", o->r.kkt_residual);
+    vc_app_json_num(j, "max_violation", o->r.max_violation);
+    vc_app_json_num(j, "time_s", o->r.time_s);
+    return j;
+}
+
+static void print_optimum(FILE *fp, const char *label, const vc_sizing *s, const optimum *o,
+                          int profile)
+{
+    const vc_sizing_point *pt = &o->pt;
+    double E = profile >= 0 ? pt->E_j_J[profile] : pt->E_total_J;
+    double P = profile >= 0 ? pt->P_j_mean_W[profile] : (double)NAN;
+    fprintf(fp, "  %-22s %-6s h_b %7.3f mm  l_b %6.3f mm  D %5.3f mm  E_j %.5g J", label,
+            vc_solver_kind_str(o->r.solver), pt->h_b_m * 1e3, pt->l_b_m * 1e3, pt->act.D_m * 1e3, E);
+    if (profile >= 0)
+        fprintf(fp, "  P_j %.4g W", P);
+    fprintf(fp, "  m %.4g g  %ld evals%s\n", pt->act.mass_kg * 1e3, o->r.evaluations,
+            o->r.converged ? "" : "  NOT CONVERGED");
+    char act[512] = "";
+    for (int i = 0; i < vc_sizing_n_cons(s); i++)
+        if (o->r.c[i] > -1e-6) {
+            size_t u = strlen(act);
+            snprintf(act + u, sizeof act - u, "%s%s (lambda %.3g)", u ? ", " : "",
+                     vc_sizing_con_name(s, i), o->r.lambda[i]);
+        }
+    fprintf(fp, "  %-22s        active: %s; KKT residual %.2g; %s\n", "", act[0] ? act : "none",
+            o->r.kkt_residual, o->r.status_msg);
+}
+
+/* The violated limits of an infeasible result, named for the message. */
+static void violated(const vc_sizing *s, const optimum *o, char *buf, size_t size)
+{
+    buf[0] = '\0';
+    for (int i = 0; i < vc_sizing_n_cons(s); i++)
+        if (o->r.c[i] > 1e-6) {
+            size_t u = strlen(buf);
+            /* the width row is in millimetres, the others relative to their limit */
+            if (strcmp(vc_sizing_con_name(s, i), "width") == 0)
+                snprintf(buf + u, size - u, "%swidth budget exceeded by %.3g mm (l_b at its minimum, "
+                         "magnets at limits.magnet_min_thickness)", u ? ", " : "", o->r.c[i]);
+            else
+                snprintf(buf + u, size - u, "%s%s exceeded by %.3g %%", u ? ", " : "",
+                         vc_sizing_con_name(s, i), 100 * o->r.c[i]);
+        }
+}
+
+/* Solve one problem with the chosen solvers; fills opt[0] (ipopt) / opt[1] (nlopt). */
+static vc_status solve_problem(vc_sizing *s, const vc_design *d, int which, optimum opt[2],
+                               vc_error *err)
+{
+    memset(opt, 0, 2 * sizeof *opt);
+    if (which == 1 || which == 2) {
+        vc_status st = run_solver(s, d, VC_SOLVER_IPOPT, &opt[0], err);
+        if (st != VC_OK)
+            return st;
+    }
+    if (which == 0 || which == 2) {
+        vc_status st = run_solver(s, d, VC_SOLVER_NLOPT, &opt[1], err);
+        if (st != VC_OK)
+            return st;
+    }
+    return VC_OK;
+}
+
+static void clear_opts(optimum opt[2])
+{
+    vc_solve_result_clear(&opt[0].r);
+    vc_solve_result_clear(&opt[1].r);
+}
+
+static const optimum *first_ok(const optimum opt[2])
+{
+    return opt[0].ok ? &opt[0] : &opt[1];
+}
+
+/* E_j over the (h_b, l_b) box, the width and mass boundaries, both optima. */
+static vc_status plot_map(const char *path, const vc_sizing *s, const vc_actuator_params *p,
+                          const vc_sizing_limits *lim, const optimum opt[2], vc_error *err)
+{
+    enum { NX = 90, NY = 90 };
+    double lo[3], hi[3];
+    vc_sizing_bounds(s, lo, hi);
+    double *val = malloc(NX * NY * sizeof *val);
+    double *seg = malloc(2000 * 4 * sizeof *seg);
+    if (!val || !seg) {
+        free(val);
+        free(seg);
+        return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
+    }
+    /* x: l_b (mm), y: h_b (mm); the field is log10 E_j so the valley shows */
+    for (int j = 0; j < NY; j++)
+        for (int i = 0; i < NX; i++) {
+            double l = (lo[1] + (hi[1] - lo[1]) * i / (NX - 1)) * 1e-3;
+            double h = (lo[0] + (hi[0] - lo[0]) * j / (NY - 1)) * 1e-3;
+            vc_sizing_point pt;
+            val[j * NX + i] = vc_sizing_point_eval(s, h, l, &pt, NULL) == VC_OK && pt.E_total_J > 0
+                                  ? log10(pt.E_total_J)
+                                  : (double)NAN;
+        }
+    int ns = 0;
+    /* mass boundary: for each l_b, the h_b where m = m_max (bisection) */
+    double prev_l = NAN, prev_h = NAN;
+    for (int i = 0; i < 200; i++) {
+        double l = (lo[1] + (hi[1] - lo[1]) * i / 199.0) * 1e-3;
+        double a = lo[0] * 1e-3, b = hi[0] * 1e-3;
+        vc_sizing_point pa, pb;
+        if (vc_sizing_point_eval(s, a, l, &pa, NULL) != VC_OK || vc_sizing_point_eval(s, b, l, &pb, NULL) != VC_OK)
+            continue;
+        double h = NAN;
+        if ((pa.act.mass_kg - lim->mass_max_kg) * (pb.act.mass_kg - lim->mass_max_kg) < 0) {
+            for (int it = 0; it < 60; it++) {
+                double mid = 0.5 * (a + b);
+                vc_sizing_point pm;
+                vc_sizing_point_eval(s, mid, l, &pm, NULL);
+                if ((pm.act.mass_kg - lim->mass_max_kg) * (pa.act.mass_kg - lim->mass_max_kg) > 0)
+                    a = mid;
+                else
+                    b = mid;
+            }
+            h = 0.5 * (a + b);
+        }
+        if (isfinite(h) && isfinite(prev_h)) {
+            double *q = &seg[4 * ns++];
+            q[0] = prev_l;
+            q[1] = prev_h;
+            q[2] = l;
+            q[3] = h;
+        }
+        prev_l = l;
+        prev_h = h;
+    }
+    /* width boundary: 2 D + l_b + 2 g = w with D at its minimum (or fixed) */
+    double D = p->magnet_thickness_m > 0 ? p->magnet_thickness_m : lim->magnet_min_m;
+    double lw = p->width_m - 2 * p->clearance_m - 2 * D;
+    if (lw > lo[1] * 1e-3 && lw < hi[1] * 1e-3) {
+        double *q = &seg[4 * ns++];
+        q[0] = lw;
+        q[1] = lo[0] * 1e-3;
+        q[2] = lw;
+        q[3] = hi[0] * 1e-3;
+    }
+    /* optima: crosses */
+    for (int k = 0; k < 2; k++) {
+        if (!opt[k].ok)
+            continue;
+        double l = opt[k].pt.l_b_m, h = opt[k].pt.h_b_m, dl = 0.02 * (hi[1] - lo[1]) * 1e-3,
+               dh = 0.02 * (hi[0] - lo[0]) * 1e-3;
+        if (k == 1) { /* NLopt: a plus, Ipopt: a cross */
+            double a1[4] = {l - dl, h, l + dl, h}, a2[4] = {l, h - dh, l, h + dh};
+            memcpy(&seg[4 * ns++], a1, sizeof a1);
+            memcpy(&seg[4 * ns++], a2, sizeof a2);
+        } else {
+            double a1[4] = {l - dl, h - dh, l + dl, h + dh}, a2[4] = {l - dl, h + dh, l + dl, h - dh};
+            memcpy(&seg[4 * ns++], a1, sizeof a1);
+            memcpy(&seg[4 * ns++], a2, sizeof a2);
+        }
+    }
+    vc_field_plot fp = {.nx = NX, .ny = NY, .x0 = lo[1] * 1e-3, .x1 = hi[1] * 1e-3,
+                        .y0 = lo[0] * 1e-3, .y1 = hi[0] * 1e-3, .value = val, .contour = val,
+                        .n_contours = 16, .seg = seg, .n_seg = ns, .axis_scale = 1e3,
+                        .axis_unit = "mm", .bar_label = "log10 E_j (J)",
+                        .title = "E_j: mass and width limits (red), x Ipopt, + NLopt",
+                        .width_px = 900, .height_px = 800, .xlabel = "l_b", .ylabel = "h_b",
+                        .free_aspect = 1, .seg_color = 2, .seg_width = 2.0};
+    vc_status st = vc_plot_field(path, &fp, err);
+    free(val);
+    free(seg);
+    return st;
+}
+
+/* Convergence: the best feasible E_j's relative gap to the better final optimum. */
+static vc_status plot_history(const char *path, const optimum opt[2], vc_error *err)
+{
+    vc_series sr[2];
+    int n = 0;
+    double *xs[2] = {NULL, NULL}, *ys[2] = {NULL, NULL};
+    double Estar = INFINITY;
+    for (int k = 0; k < 2; k++)
+        if (opt[k].ok)
+            Estar = fmin(Estar, opt[k].pt.E_total_J);
+    for (int k = 0; k < 2; k++) {
+        int m = opt[k].r.n_hist;
+        if (!opt[k].ok || m < 1)
+            continue;
+        xs[k] = malloc((size_t)m * sizeof(double));
+        ys[k] = malloc((size_t)m * sizeof(double));
+        if (!xs[k] || !ys[k])
+            continue;
+        for (int i = 0; i < m; i++) {
+            xs[k][i] = i + 1;
+            ys[k][i] = (opt[k].r.hist_f[i] - Estar) / Estar; /* <= 0 values are skipped on a log axis */
+        }
+        sr[n++] = (vc_series){k == 0 ? "Ipopt" : "NLopt (global, then local)", xs[k], ys[k], m,
+                              VC_LINE_SOLID, 2 + k};
+    }
+    vc_panel p = {"(E_j - E_j*) / E_j*", sr, n, 1};
+    vc_figure f = {"Convergence of the sizing: best feasible point so far", "objective evaluations",
+                   1000, 500, 1};
+    vc_status st = n > 0 ? vc_plot_panels(path, &f, &p, 1, err) : VC_OK;
+    for (int k = 0; k < 2; k++) {
+        free(xs[k]);
+        free(ys[k]);
+    }
+    return st;
+}
+
+/* Each profile alone (Table 1), then all together; stops at an infeasible problem. */
+static vc_status solve_runs(const vc_design *d, const vc_app_size_opts *o, vc_app_size_result *r,
+                            vc_error *err)
+{
+    int np = r->ss.np, n_runs = np > 1 ? np + 1 : 1;
+    for (int k = 0; k < n_runs; k++) {
+        vc_app_size_run *run = &r->run[k];
+        run->combined = k == np;
+        run->name = run->combined ? "all" : r->ss.names[k];
+        vc_status st = vc_sizing_new(&r->p, run->combined ? r->ss.sp : &r->ss.sp[k],
+                                     run->combined ? np : 1, &r->lim, &run->s, err);
+        if (st == VC_ERR_CHECK) {
+            r->infeasible = 1;
+            snprintf(r->why, sizeof r->why, "%s", err->msg);
+            return VC_OK;
+        }
+        if (st == VC_OK)
+            st = solve_problem(run->s, d, o->optimizer, run->opt, err);
+        if (st != VC_OK) {
+            clear_opts(run->opt);
+            vc_sizing_free(&run->s);
+            return st;
+        }
+        r->n_runs = k + 1;
+        for (int q = 0; q < 2; q++)
+            if (run->opt[q].ok && !run->opt[q].r.converged && run->opt[q].r.max_violation > 1e-6) {
+                r->infeasible = 1;
+                violated(run->s, &run->opt[q], r->why, sizeof r->why);
+            }
+    }
+    return VC_OK;
+}
+
+/* Turns and wire at the final optimum against all profiles (paper 2.6), and the
+ * design's own coil when it sets coil.turns (the paper's case: 0.33 mm, 218). */
+static vc_status choose_wire(const vc_design *d, vc_app_size_result *r, vc_error *err)
+{
+    vc_sizing *s = r->run[r->n_runs - 1].s;
+    r->V_max_V = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V : d->drive.supply_V;
+    r->I_max_A = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
+    char wpath[600];
+    if (strchr(d->wire.table, '/'))
+        snprintf(wpath, sizeof wpath, "%s", d->wire.table);
+    else
+        snprintf(wpath, sizeof wpath, "data/wires/%s.csv", d->wire.table);
+    vc_wire_table wt;
+    vc_status st = vc_wire_table_load(wpath, &wt, err);
+    if (st != VC_OK)
+        return st;
+    st = vc_wire_choose(s, r->best->pt.h_b_m, r->best->pt.l_b_m, &wt, r->V_max_V, r->I_max_A,
+                        d->optim.wire_fill_min, &r->wire, err);
+    vc_wire_table_clear(&wt);
+    if (st != VC_OK && st != VC_ERR_CHECK)
+        return st;
+    r->have_wire = 1;
+    if (st == VC_ERR_CHECK)
+        snprintf(r->wire_warning, sizeof r->wire_warning, "%s", err->msg);
+    if (d->coil.turns <= 0)
+        return VC_OK;
+    r->coil_h_m = d->coil.height_m;
+    r->coil_l_m = d->coil.thickness_m;
+    r->coil_wire_d_m = d->coil.wire_diameter_m;
+    r->coil_turns = d->coil.turns;
+    st = vc_wire_eval(s, d->coil.height_m, d->coil.thickness_m, d->coil.wire_diameter_m,
+                      d->coil.wire_diameter_m, d->coil.turns, r->V_max_V, r->I_max_A, 0,
+                      &r->design_coil, err);
+    r->have_design_coil = st == VC_OK;
+    return st;
+}
+
+vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
+                      vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    const vc_design *d = &df->d;
+    vc_status st = load_profiles(&r->ss, df, o, err);
+    if (st != VC_OK)
+        return st;
+    vc_actuator_params_from_design(d, &r->p, NULL, NULL);
+    vc_sizing_limits_from_design(d, &r->lim);
+    r->width_m = d->key.width_m;
+    if ((st = solve_runs(d, o, r, err)) != VC_OK || r->infeasible)
+        return st;
+    vc_app_size_run *last = &r->run[r->n_runs - 1];
+    r->best = first_ok(last->opt);
+    if ((st = choose_wire(d, r, err)) != VC_OK)
+        return st;
+    r->complete = 1;
+    if (o->plot)
+        st = plot_map(o->plot, last->s, &r->p, &r->lim, last->opt, err);
+    if (st == VC_OK && o->history)
+        st = plot_history(o->history, last->opt, err);
+    return st;
+}
+
+static void render_wire(FILE *hum, FILE *warn, const vc_app_size_result *r)
+{
+    const vc_wire_choice *wc = &r->wire;
+    fprintf(hum, "wire and turns at the optimum for %.4g V / %.4g A: %.3g mm x %d turns: R %.4g ohm, "
+                 "Kf %.4g N/A, L %.4g mH (estimate), V_peak %.4g V, I_peak %.4g A, j_rms %.3g A/mm2, "
+                 "P_j %.3g W, margin %.1f %%, space factor %.2f\n",
+            r->V_max_V, r->I_max_A, wc->d_m * 1e3, wc->N, wc->R_ohm, wc->Kf_N_per_A, wc->L_H * 1e3,
+            wc->V_peak_V, wc->I_peak_A, wc->j_rms_A_per_m2 * 1e-6, wc->P_j_mean_W, 100 * wc->margin,
+            wc->space_factor);
+    if (r->wire_warning[0] && warn)
+        fprintf(warn, "vcoil: warning: %s\n", r->wire_warning);
+    if (!r->have_design_coil)
+        return;
+    const vc_wire_choice *pc = &r->design_coil;
+    fprintf(hum, "the design's coil (h_b %.4g mm, l_b %.4g mm, %.3g mm x %d turns): V_peak %.4g V, "
+                 "I_peak %.4g A -> %s for %.4g V / %.4g A\n",
+            r->coil_h_m * 1e3, r->coil_l_m * 1e3, r->coil_wire_d_m * 1e3, r->coil_turns, pc->V_peak_V,
+            pc->I_peak_A, pc->margin >= 0 ? "feasible" : "NOT feasible", r->V_max_V, r->I_max_A);
+}
+
+static double solver_difference(const vc_app_size_run *run)
+{
+    return fabs(run->opt[0].pt.E_total_J - run->opt[1].pt.E_total_J) /
+           fmax(run->opt[0].pt.E_total_J, 1e-300);
+}
+
+void vc_app_size_render_text(FILE *hum, FILE *warn, const vc_app_size_result *r)
+{
+    fprintf(hum, "presizing (paper 2.5.1): minimum E_j over h_b, l_b; width %.4g mm, mass <= %.4g g\n",
+            r->width_m * 1e3, r->lim.mass_max_kg * 1e3);
+    for (int k = 0; k < r->n_runs; k++) {
+        const vc_app_size_run *run = &r->run[k];
+        const char *label = run->combined ? "all profiles" : run->name;
+        for (int q = 0; q < 2; q++)
+            if (run->opt[q].ok)
+                print_optimum(hum, label, run->s, &run->opt[q], run->combined ? -1 : 0);
+        if (run->opt[0].ok && run->opt[1].ok) {
+            double rd = solver_difference(run);
+            fprintf(hum, "  %-22s        Ipopt and NLopt E_j differ by %.2e (relative)%s\n", "", rd,
+                    rd > 1e-4 ? "  MORE THAN 1e-4" : "");
+        }
+    }
+    if (r->have_wire)
+        render_wire(hum, warn, r);
+}
+
+static void wire_json(cJSON *root, const vc_app_size_result *r)
+{
+    const vc_wire_choice *wc = &r->wire;
+    cJSON *jw = cJSON_AddObjectToObject(root, "wire");
+    vc_app_json_num(jw, "wire_d_m", wc->d_m);
+    vc_app_json_num(jw, "wire_d_overall_m", wc->d_overall_m);
+    vc_app_json_num(jw, "N_turns", wc->N);
+    vc_app_json_num(jw, "R_ohm", wc->R_ohm);
+    vc_app_json_num(jw, "Kf_N_per_A", wc->Kf_N_per_A);
+    vc_app_json_num(jw, "L_H", wc->L_H);
+    vc_app_json_num(jw, "V_peak_V", wc->V_peak_V);
+    vc_app_json_num(jw, "i_peak_A", wc->I_peak_A);
+    vc_app_json_num(jw, "j_rms_A_per_mm2", wc->j_rms_A_per_m2 * 1e-6);
+    vc_app_json_num(jw, "P_j_mean_W", wc->P_j_mean_W);
+    vc_app_json_num(jw, "margin", wc->margin);
+    cJSON_AddBoolToObject(jw, "feasible", wc->margin >= 0);
+    if (!r->have_design_coil)
+        return;
+    const vc_wire_choice *pc = &r->design_coil;
+    cJSON *jd = cJSON_AddObjectToObject(root, "design_coil");
+    vc_app_json_num(jd, "N_turns", pc->N);
+    vc_app_json_num(jd, "wire_d_m", pc->d_m);
+    vc_app_json_num(jd, "V_peak_V", pc->V_peak_V);
+    vc_app_json_num(jd, "i_peak_A", pc->I_peak_A);
+    vc_app_json_num(jd, "margin", pc->margin);
+    cJSON_AddBoolToObject(jd, "feasible", pc->margin >= 0);
+}
+
+cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "design", design);
+    cJSON_AddStringToObject(root, "objective", vc_objective_kind_str(r->lim.objective));
+    cJSON *jprof = cJSON_AddArrayToObject(root, "profiles");
+    for (int k = 0; k < r->n_runs; k++) {
+        const vc_app_size_run *run = &r->run[k];
+        cJSON *jr = cJSON_CreateObject();
+        cJSON_AddStringToObject(jr, "name", run->name);
+        for (int q = 0; q < 2; q++)
+            if (run->opt[q].ok)
+                cJSON_AddItemToObject(jr, q == 0 ? "ipopt" : "nlopt",
+                                      optimum_json(run->s, &run->opt[q], run->combined ? -1 : 0));
+        if (run->opt[0].ok && run->opt[1].ok)
+            vc_app_json_num(jr, "E_j_relative_difference", solver_difference(run));
+        if (run->combined)
+            cJSON_AddItemToObject(root, "combined", jr);
+        else
+            cJSON_AddItemToArray(jprof, jr);
+    }
+    if (r->have_wire)
+        wire_json(root, r);
+    return root;
+}
+
+void vc_app_size_free(vc_app_size_result *r)
+{
+    for (int k = 0; k < VC_APP_SIZE_MAX_RUNS; k++) {
+        clear_opts(r->run[k].opt);
+        vc_sizing_free(&r->run[k].s);
+    }
+    session_free(&r->ss);
+}
+
+/* ---- sweep ---- */
+
+enum { SW_NCOL = 8 };
+
+static vc_status size_sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows, int n,
+                                 vc_error *err)
+{
+    double *x = malloc((size_t)n * sizeof *x), *col[4];
+    int bad = !x;
+    for (int k = 0; k < 4; k++)
+        bad |= !(col[k] = malloc((size_t)n * sizeof(double)));
+    vc_status st = VC_OK;
+    if (bad) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    } else {
+        for (int i = 0; i < n; i++) {
+            x[i] = vc_app_sweep_display(sw, rows[i * SW_NCOL]);
+            col[0][i] = rows[i * SW_NCOL + 4];
+            col[1][i] = rows[i * SW_NCOL + 1] * 1e3;
+            col[2][i] = rows[i * SW_NCOL + 2] * 1e3;
+            col[3][i] = rows[i * SW_NCOL + 5] * 1e3;
+        }
+        vc_series s0 = {"E_j", x, col[0], n, VC_LINE_SOLID, 2};
+        vc_series s1 = {"h_b", x, col[1], n, VC_LINE_SOLID, 3};
+        vc_series s2 = {"l_b", x, col[2], n, VC_LINE_SOLID, 4};
+        vc_series s3 = {"mass", x, col[3], n, VC_LINE_SOLID, 5};
+        vc_panel pn[4] = {{"E_j (J)", &s0, 1, 0}, {"h_b (mm)", &s1, 1, 0}, {"l_b (mm)", &s2, 1, 0},
+                          {"mass (g)", &s3, 1, 0}};
+        char xl[160];
+        snprintf(xl, sizeof xl, "%s (%s)", sw->key, sw->unit);
+        vc_figure f = {"Optimum against the swept key", xl, 900, 1000, 0};
+        st = vc_plot_panels(path, &f, pn, 4, err);
+    }
+    free(x);
+    for (int k = 0; k < 4; k++)
+        free(col[k]);
+    return st;
+}
+
+static vc_status size_sweep_csv(const char *path, const vc_app_sweep *sw, const double *rows, int n,
+                                vc_error *err)
+{
+    char colname[200];
+    snprintf(colname, sizeof colname, "%s_%s", sw->key, vc_dim_si_unit(vc_design_key(sw->index)->dim));
+    for (char *q = colname; *q; q++)
+        if (*q == '.' || *q == '/' || *q == ' ')
+            *q = '_';
+    const char *names[SW_NCOL] = {colname, "h_b_m", "l_b_m", "D_m", "E_j_J", "mass_kg",
+                                  "solver_relative_difference", "converged"};
+    return vc_csv_write(path, "vcoil size --sweep", names, SW_NCOL, rows, n, err);
+}
+
+/* The combined optimum at one value of the key: its row of the table. */
+static vc_status size_point(const vc_design *d, const session *ss, int optimizer, double v,
+                            double *row, vc_error *err)
+{
+    vc_actuator_params p;
+    vc_sizing_limits lim;
+    vc_sizing *s = NULL;
+    optimum opt[2];
+    memset(opt, 0, sizeof opt);
+    vc_actuator_params_from_design(d, &p, NULL, NULL);
+    vc_sizing_limits_from_design(d, &lim);
+    vc_status st = vc_sizing_new(&p, ss->sp, ss->np, &lim, &s, err);
+    if (st == VC_OK)
+        st = solve_problem(s, d, optimizer, opt, err);
+    if (st == VC_OK) {
+        const optimum *best = first_ok(opt);
+        double agree = (opt[0].ok && opt[1].ok)
+                           ? fabs(opt[0].pt.E_total_J - opt[1].pt.E_total_J) / opt[0].pt.E_total_J
+                           : 0;
+        double r[SW_NCOL] = {v, best->pt.h_b_m, best->pt.l_b_m, best->pt.act.D_m, best->pt.E_total_J,
+                             best->pt.act.mass_kg, agree,
+                             best->r.converged && (!opt[1].ok || opt[1].r.converged)};
+        memcpy(row, r, sizeof r);
+    }
+    clear_opts(opt);
+    vc_sizing_free(&s);
+    return st;
+}
+
+vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const vc_app_sweep *sw,
+                            int set_index, const char *csv, vc_app_size_sweep_result *r, vc_error *err)
+{
+    r->n = 0;
+    r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
+    if (!r->rows)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    session ss;
+    memset(&ss, 0, sizeof ss);
+    vc_status st = VC_OK;
+    for (int i = 0; i < sw->steps && st == VC_OK; i++) {
+        double v = vc_app_sweep_value(sw, i);
+        st = vc_app_design_set_value(df, sw->index, v, set_index, err);
+        if (st == VC_OK && ss.np == 0) /* the profiles are not numeric keys: load them once */
+            st = load_profiles(&ss, df, o, err);
+        if (st == VC_OK)
+            st = size_point(&df->d, &ss, o->optimizer, v, &r->rows[i * SW_NCOL], err);
+        if (st == VC_OK)
+            r->n = i + 1;
+    }
+    session_free(&ss);
+    if (st == VC_OK && csv)
+        st = size_sweep_csv(csv, sw, r->rows, r->n, err);
+    if (st == VC_OK && o->plot)
+        st = size_sweep_plot(o->plot, sw, r->rows, r->n, err);
+    return st;
+}
+
+void vc_app_size_sweep_render_text(FILE *hum, const vc_app_size_opts *o, const vc_app_sweep *sw,
+                                   const vc_app_size_sweep_result *r)
+{
+    fprintf(hum, "sizing sweep of %s from %.6g to %.6g%s%s in %d steps (Ipopt%s)\n", sw->key,
+            vc_app_sweep_display(sw, sw->from), vc_app_sweep_display(sw, sw->to),
+            sw->unit[0] ? " " : "", sw->unit, sw->steps, o->optimizer == 2 ? " and NLopt" : "");
+    char label[64];
+    snprintf(label, sizeof label, "%s %s", sw->name, sw->unit);
+    fprintf(hum, "  %10s %10s %10s %10s %12s %10s %8s\n", label, "h_b mm", "l_b mm", "D mm", "E_j J",
+            "mass g", "agree");
+    for (int i = 0; i < r->n; i++) {
+        const double *q = &r->rows[i * SW_NCOL];
+        fprintf(hum, "  %10.4g %10.4f %10.4f %10.4f %12.6g %10.4g %8.1e%s\n",
+                vc_app_sweep_display(sw, q[0]), q[1] * 1e3, q[2] * 1e3, q[3] * 1e3, q[4], q[5] * 1e3,
+                q[6], q[7] ? "" : "  not converged");
+    }
+}
+
+cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_sweep_result *r)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "sweep", sw->key);
+    cJSON *arr = cJSON_AddArrayToObject(root, "points");
+    static const char *const keys[SW_NCOL - 1] = {"value_si", "h_b_m", "l_b_m", "D_m", "E_j_J",
+                                                  "mass_kg", "solver_relative_difference"};
+    for (int i = 0; i < r->n; i++) {
+        cJSON *j = cJSON_CreateObject();
+        for (int k = 0; k < SW_NCOL - 1; k++)
+            vc_app_json_num(j, keys[k], r->rows[i * SW_NCOL + k]);
+        cJSON_AddBoolToObject(j, "converged", (int)r->rows[i * SW_NCOL + 7]);
+        cJSON_AddItemToArray(arr, j);
+    }
+    return root;
+}
+
+void vc_app_size_sweep_free(vc_app_size_sweep_result *r)
+{
+    free(r->rows);
+    r->rows = NULL;
+    r->n = 0;
+}
+
+/* ---- Pareto front ---- */
+
+static vc_status pareto_outputs(const vc_app_pareto_result *pr, const char *csv, const char *plot,
+                                vc_error *err)
+{
+    enum { NC = 5 };
+    int nok = 0;
+    double *rows = malloc((size_t)(pr->n > 0 ? pr->n : 1) * NC * sizeof *rows);
+    double *x = malloc((size_t)(pr->n > 0 ? pr->n : 1) * sizeof *x);
+    double *y = malloc((size_t)(pr->n > 0 ? pr->n : 1) * sizeof *y);
+    vc_status st = rows && x && y ? VC_OK : vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; st == VC_OK && i < pr->n; i++) {
+        const vc_app_pareto_point *p = &pr->pt[i];
+        if (!p->ok)
+            continue;
+        double r[NC] = {p->mass_max_kg, p->mass_kg, p->h_b_m, p->l_b_m, p->E_j_J};
+        memcpy(&rows[nok * NC], r, sizeof r);
+        x[nok] = p->mass_kg * 1e3;
+        y[nok++] = p->E_j_J;
+    }
+    const char *names[NC] = {"mass_max_kg", "mass_kg", "h_b_m", "l_b_m", "E_j_J"};
+    if (st == VC_OK && csv)
+        st = vc_csv_write(csv, "vcoil size --pareto: minimum E_j for each coil-mass limit", names, NC,
+                          rows, nok, err);
+    if (st == VC_OK && plot && nok > 1) {
+        vc_series sr = {"Pareto front", x, y, nok, VC_LINE_SOLID, 2};
+        vc_panel pn = {"E_j (J)", &sr, 1, 1};
+        vc_figure f = {"Joule energy against coil mass", "coil mass (g)", 900, 600, 0};
+        st = vc_plot_panels(plot, &f, &pn, 1, err);
+    }
+    free(rows);
+    free(x);
+    free(y);
+    return st;
+}
+
+vc_status vc_app_size_pareto(const vc_design *d, const vc_app_size_result *r, int n, const char *csv,
+                             const char *plot, vc_app_pareto_result *pr, vc_error *err)
+{
+    pr->n = 0;
+    pr->pt = calloc((size_t)(n > 0 ? n : 1), sizeof *pr->pt);
+    if (!pr->pt || n < 2 || !r->best)
+        return vc_error_set(err, pr->pt ? VC_ERR_USAGE : VC_ERR_NOMEM, NULL, 0,
+                            pr->pt ? "pareto: needs 2 or more points after a sizing" : "out of memory");
+    double m_free = fmax(r->best->pt.act.mass_kg, 1e-6);
+    for (int i = 0; i < n; i++) {
+        vc_app_pareto_point *p = &pr->pt[i];
+        vc_sizing_limits l2 = r->lim;
+        l2.mass_max_kg = m_free * (0.15 + 0.85 * i / (n - 1));
+        p->mass_max_kg = l2.mass_max_kg;
+        vc_sizing *s = NULL;
+        optimum opt[2];
+        memset(opt, 0, sizeof opt);
+        vc_status st = vc_sizing_new(&r->p, r->ss.sp, r->ss.np, &l2, &s, err);
+        if (st == VC_OK)
+            st = solve_problem(s, d, 1, opt, err);
+        if (st == VC_OK) {
+            p->ok = opt[0].r.converged;
+            p->mass_kg = opt[0].pt.act.mass_kg;
+            p->h_b_m = opt[0].pt.h_b_m;
+            p->l_b_m = opt[0].pt.l_b_m;
+            p->E_j_J = opt[0].pt.E_total_J;
+            snprintf(p->status, sizeof p->status, "%s", opt[0].r.status_msg);
+        }
+        /* a mass limit that cannot be met is skipped without a row (VC_ERR_CHECK) */
+        if (st == VC_OK)
+            pr->n = i + 1;
+        clear_opts(opt);
+        vc_sizing_free(&s);
+        if (st == VC_ERR_CHECK) {
+            p->status[0] = '\0';
+            pr->n = i + 1;
+            p->mass_max_kg = -1; /* no row */
+        } else if (st != VC_OK) {
+            return st;
+        }
+    }
+    return pareto_outputs(pr, csv, plot, err);
+}
+
+void vc_app_pareto_render_text(FILE *hum, const vc_app_pareto_result *pr)
+{
+    fprintf(hum, "Pareto front E_j / mass (epsilon constraint on the mass, Ipopt)\n");
+    fprintf(hum, "  %10s %10s %10s %12s\n", "mass g", "h_b mm", "l_b mm", "E_j J");
+    for (int i = 0; i < pr->n; i++) {
+        const vc_app_pareto_point *p = &pr->pt[i];
+        if (p->ok)
+            fprintf(hum, "  %10.4g %10.4f %10.4f %12.6g\n", p->mass_kg * 1e3, p->h_b_m * 1e3,
+                    p->l_b_m * 1e3, p->E_j_J);
+        else if (p->mass_max_kg >= 0)
+            fprintf(hum, "  %10.4g   infeasible (%s)\n", p->mass_max_kg * 1e3, p->status);
+    }
+}
+
+cJSON *vc_app_pareto_render_json(const vc_app_pareto_result *pr)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON *arr = cJSON_AddArrayToObject(root, "pareto");
+    for (int i = 0; i < pr->n; i++) {
+        const vc_app_pareto_point *p = &pr->pt[i];
+        if (!p->ok)
+            continue;
+        cJSON *j = cJSON_CreateObject();
+        vc_app_json_num(j, "mass_kg", p->mass_kg);
+        vc_app_json_num(j, "h_b_m", p->h_b_m);
+        vc_app_json_num(j, "l_b_m", p->l_b_m);
+        vc_app_json_num(j, "E_j_J", p->E_j_J);
+        cJSON_AddItemToArray(arr, j);
+    }
+    return root;
+}
+
+void vc_app_pareto_free(vc_app_pareto_result *pr)
+{
+    free(pr->pt);
+    pr->pt = NULL;
+    pr->n = 0;
+}
