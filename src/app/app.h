@@ -412,4 +412,63 @@ void vc_app_firmware_render_text(FILE *fp, const char *design, const vc_app_firm
                                  const vc_app_firmware_result *r);
 cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r);
 
+/* ---- run: the whole pipeline into a folder ---- */
+
+typedef struct {
+    const char *design;  /* the design's path, for messages, the report and results.json */
+    const char *out;     /* the folder to write */
+    FILE *text;          /* progress and each stage's summary (NULL: none) */
+    vc_log_fn log;       /* the solvers' progress (may be NULL) */
+    void *log_user;
+} vc_app_run_opts;
+
+/* One profile of optim.profiles through the pipeline. */
+typedef struct {
+    char name[300];      /* as optim.profiles names it */
+    char src[1200];      /* the CSV the later stages read (generated into the folder
+                            for a built-in kind) */
+    char plot[1200];
+    vc_app_profile_check_opts check_opts;
+    vc_app_profile_check_result check;
+    char tran_name[300]; /* the file's base name: transient_NAME_*.png */
+    char tran_prefix[1200];
+    vc_app_transient_opts tran_opts;
+    vc_app_transient_result tran;
+    int have_tran;
+} vc_app_run_profile;
+
+typedef struct {
+    int stages_done;     /* of VC_APP_RUN_STAGES */
+    int failed_stage;    /* 1-based: the stage whose failure stopped the run; 0: none, or
+                            the failure was outside a stage (folder, report) */
+    vc_app_model_result model;
+    int n_profiles;
+    vc_app_run_profile prof[VC_APP_SIZE_MAX_PROFILES];
+    vc_app_size_result *size;
+    vc_app_fem_result fem;
+    vc_app_stroke_result *stroke;
+    vc_design dt;        /* the design the transient and firmware use: the FEM's Kf where
+                            plant.kf / control.kf are auto */
+    int have_kf_fem;
+    char kf_source[256];
+    int plant_kfx, ctl_kfx; /* the FEM's Kf(x) table goes to the plant / the controller */
+    char kfx_csv[1200];
+    vc_app_firmware_opts fw_opts;
+    vc_app_firmware_result fw;
+    char fw_path[1200];
+    int checks_failed;   /* a transient check failed: a result, not a stop */
+} vc_app_run_result;
+
+enum { VC_APP_RUN_STAGES = 6 };
+
+/* Runs every stage into o->out, then writes results.json and report.html. */
+vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                     vc_error *err);
+/* report.html: the stages' figures and tables (the numbers read from r). */
+vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc_app_run_result *r,
+                            vc_error *err);
+/* results.json: each stage's document as its command's --json prints it. */
+cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r);
+void vc_app_run_free(vc_app_run_result *r);
+
 #endif

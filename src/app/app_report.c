@@ -1,0 +1,143 @@
+/* app_report.c - report.html of `vcoil run`: one section per stage, its numbers read
+ * from the run's result structs, its figures from the run's folder. */
+#include <stdio.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/fileio.h"
+
+static void row(FILE *fp, const char *name, const char *fmt, double v)
+{
+    fprintf(fp, "<tr><th>%s</th><td>", name);
+    fprintf(fp, fmt, v);
+    fprintf(fp, "</td></tr>\n");
+}
+
+static void model_section(FILE *fp, const vc_actuator *a)
+{
+    fprintf(fp, "<h2>Analytic actuator (paper 2.5)</h2>\n<table>\n");
+    row(fp, "gap e", "%.4g mm", a->e_m * 1e3);
+    row(fp, "magnet thickness D", "%.4g mm", a->D_m * 1e3);
+    row(fp, "gap field B (analytic)", "%.4g T", a->B_T);
+    row(fp, "turns N", "%.6g", a->N);
+    row(fp, "resistance R", "%.4g ohm", a->R_ohm);
+    row(fp, "coil mass", "%.4g g", a->mass_kg * 1e3);
+    row(fp, "force constant Kf", "%.4g N/A", a->Kf_N_per_A);
+    row(fp, "inductance L (estimate)", "%.4g mH", a->L_H * 1e3);
+    fprintf(fp, "</table>\n");
+}
+
+static void profiles_section(FILE *fp, const vc_app_run_opts *o, const vc_app_run_result *r)
+{
+    if (r->n_profiles == 0)
+        return;
+    fprintf(fp, "<h2>Force profiles (paper Fig. 10)</h2>\n<table>\n<tr><th>profile</th><th>duration s</th>"
+                "<th>F peak N</th><th>F rms N</th><th>peak dF/dt N/ms</th><th>v peak m/s</th>"
+                "<th>int F_act^2 dt N^2 s</th><th>E_j at the design J</th></tr>\n");
+    for (int k = 0; k < r->n_profiles; k++) {
+        const vc_profile_summary *s = &r->prof[k].check.s[0];
+        fprintf(fp, "<tr><td>%s</td><td>%.3g</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>%.3g</td>"
+                    "<td>%.4g</td><td>%.4g</td></tr>\n",
+                r->prof[k].name, s->duration_s, s->F_peak_N, s->F_rms_N, s->dFdt_peak_N_per_s * 1e-3,
+                s->v_peak_m_per_s, s->F_act_sq_integral_N2s, r->prof[k].check.E_j_J[0]);
+    }
+    fprintf(fp, "</table>\n");
+    for (int k = 0; k < r->n_profiles; k++)
+        fprintf(fp, "<p><img src=\"%s\" alt=\"profile\"></p>\n", r->prof[k].plot + strlen(o->out) + 1);
+}
+
+static void size_section(FILE *fp, const vc_app_size_result *s)
+{
+    fprintf(fp, "<h2>Presizing (paper 2.5.1, Table 1)</h2>\n<table>\n<tr><th>profile</th><th>solver</th>"
+                "<th>h_b mm</th><th>l_b mm</th><th>E_j J</th><th>P_j W</th><th>mass g</th>"
+                "<th>evaluations</th></tr>\n");
+    for (int i = 0; i < s->n_runs; i++) {
+        const vc_app_size_run *run = &s->run[i];
+        if (run->combined)
+            continue;
+        for (int k = 0; k < 2; k++) {
+            const vc_app_size_optimum *q = &run->opt[k == 0 ? 0 : 1];
+            if (!q->ok)
+                continue;
+            fprintf(fp, "<tr><td>%s</td><td>%s</td><td>%.3f</td><td>%.3f</td><td>%.4g</td><td>%.4g</td>"
+                        "<td>%.4g</td><td>%.0f</td></tr>\n",
+                    run->name, k ? "NLopt" : "Ipopt", q->pt.h_b_m * 1e3, q->pt.l_b_m * 1e3,
+                    q->pt.E_j_J[0], q->pt.P_j_mean_W[0], q->pt.act.mass_kg * 1e3, (double)q->r.evaluations);
+        }
+    }
+    fprintf(fp, "</table>\n<p><img src=\"size_map.png\" alt=\"E_j map\"></p>\n"
+                "<p><img src=\"size_history.png\" alt=\"convergence\"></p>\n");
+}
+
+static void fem_section(FILE *fp, const vc_app_run_result *r)
+{
+    const vc_fem_actuator_out *f = &r->fem.out;
+    fprintf(fp, "<h2>FEM verification (paper 2.5.2)</h2>\n<table>\n");
+    row(fp, "mean gap field over the upper bundle", "%.4f T", f->B_gap_mean_T);
+    row(fp, "analytic gap field", "%.4f T", r->fem.a.B_T);
+    row(fp, "iron |B| across the wall at y = 0", "%.3f T", f->B_wall_mid_T);
+    row(fp, "force constant Kf (FEM)", "%.4f N/A", f->Kf_N_per_A);
+    row(fp, "force at the design current (Lorentz)", "%.4f N", f->force_N);
+    row(fp, "same by Maxwell stress", "%.4f N", f->force_stress_N);
+    row(fp, "inductance L (FEM, active length)", "%.4f mH", f->L_H * 1e3);
+    fprintf(fp, "</table>\n<p><img src=\"fem_field.png\" alt=\"field map\"></p>\n");
+    const vc_app_stroke_result *s = r->stroke;
+    fprintf(fp, "<h3>Kf over the stroke (paper Fig. 16)</h3>\n<table>\n");
+    row(fp, "maximum Kf", "%.4f N/A", s->Kf_N_per_A[s->imax]);
+    row(fp, "loss at -8 mm / +8 mm", "%.3g %%", 100 * s->loss_lo);
+    row(fp, "82 % stroke limit (upper)", "%.3f mm", s->x_limit_hi_m * 1e3);
+    fprintf(fp, "</table>\n<p><img src=\"fem_stroke.png\" alt=\"Kf over the stroke\"></p>\n");
+}
+
+static void transient_section(FILE *fp, const vc_app_run_result *r)
+{
+    if (r->n_profiles == 0)
+        return;
+    fprintf(fp, "<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: %s.</p>\n",
+            r->have_kf_fem ? r->kf_source : "the design's");
+    fprintf(fp, "<table>\n<tr><th>profile</th><th>V peak V</th>"
+                "<th>i peak A</th><th>j peak A/mm2</th><th>j rms A/mm2</th><th>P_j mean W</th>"
+                "<th>force error rms / peak N</th><th>pass</th></tr>\n");
+    for (int k = 0; k < r->n_profiles; k++) {
+        const vc_tran_result *t = r->prof[k].tran.r;
+        fprintf(fp, "<tr><td>%s</td><td>%.4g</td><td>%.4g</td><td>%.3g</td><td>%.3g</td><td>%.3g</td>"
+                    "<td>%.3g / %.3g</td><td>%s</td></tr>\n",
+                r->prof[k].tran_name, t->V_peak_V, t->i_peak_A, t->j_peak_A_per_m2 * 1e-6,
+                t->j_rms_A_per_m2 * 1e-6, t->P_j_mean_W, t->force_rms_error_N, t->force_peak_error_N,
+                t->pass ? "yes" : "NO");
+    }
+    fprintf(fp, "</table>\n");
+    for (int k = 0; k < r->n_profiles; k++) {
+        const char *nm = r->prof[k].tran_name;
+        fprintf(fp, "<p><img src=\"transient_%s_voltage.png\" alt=\"voltage\"> "
+                    "<img src=\"transient_%s_force.png\" alt=\"force\"> "
+                    "<img src=\"transient_%s_j.png\" alt=\"current density\"></p>\n",
+                nm, nm, nm);
+    }
+    fprintf(fp, "<p>Firmware parameters: <a href=\"actuator_params.h\">actuator_params.h</a></p>\n");
+}
+
+vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc_app_run_result *r,
+                            vc_error *err)
+{
+    vc_afile f;
+    const char *inputs[1] = {o->design};
+    vc_status st = vc_afile_open(&f, path, inputs, 1, err);
+    if (st != VC_OK)
+        return st;
+    FILE *fp = f.fp;
+    fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
+                "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
+                "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
+    fprintf(fp, "<h1>vcoil report</h1>\n<p>Design: <code>%s</code> (effective values in "
+                "<a href=\"design.ini\">design.ini</a>, all numbers in "
+                "<a href=\"results.json\">results.json</a>)</p>\n",
+            o->design);
+    model_section(fp, &r->model.a);
+    profiles_section(fp, o, r);
+    size_section(fp, r->size);
+    fem_section(fp, r);
+    transient_section(fp, r);
+    fprintf(fp, "</body></html>\n");
+    return vc_afile_commit(&f, err);
+}

@@ -1,0 +1,371 @@
+/* app_run.c - `vcoil run`: the whole pipeline as a table of app calls into a folder:
+ * the effective design, the analytic model, the force profiles, the presizing, the FEM
+ * at the design and over the stroke, the transient check of every profile and the
+ * firmware header; then results.json (each stage's document) and report.html. Each
+ * stage reads the results of the ones before it as structs. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/fileio.h"
+
+#define TEXT(o, ...) ((o)->text ? fprintf((o)->text, __VA_ARGS__) : 0)
+
+typedef vc_status (*stage_fn)(const vc_design_file *df, const vc_app_run_opts *o,
+                              vc_app_run_result *r, vc_error *err);
+
+static vc_status st_model(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                          vc_error *err)
+{
+    vc_status st = vc_app_model(&df->d, NULL, &r->model, err);
+    if (st != VC_OK) {
+        snprintf(err->file, sizeof err->file, "%s", o->design);
+        return st;
+    }
+    if (o->text)
+        vc_app_model_render_text(o->text, o->design, &r->model);
+    return VC_OK;
+}
+
+/* A built-in kind is generated into the folder (so the run is reproducible from its
+ * own files); a CSV is checked where it is. */
+static vc_status gen_profile(const vc_app_run_opts *o, vc_app_run_profile *p, vc_error *err)
+{
+    vc_app_profile_gen_opts go = {.out = p->src};
+    char name[sizeof p->name];
+    memcpy(name, p->name, sizeof name);
+    snprintf(p->src, sizeof p->src, "%s/profile_%s.csv", o->out, name);
+    vc_error e;
+    vc_error_clear(&e);
+    if (vc_profile_kind_parse(name, &go.kind, &e) != VC_OK)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "%s", e.msg);
+    vc_gen_opts_default(&go.go);
+    vc_app_profile_gen_result g;
+    vc_status st = vc_app_profile_gen(&go, &g, err);
+    if (st == VC_OK && o->text)
+        vc_app_profile_gen_render_text(o->text, &g);
+    vc_app_profile_gen_free(&g);
+    return st;
+}
+
+static vc_status run_profile(const vc_app_run_opts *o, const vc_app_run_result *r, vc_app_run_profile *p,
+                             vc_error *err)
+{
+    char tok[sizeof p->name];
+    memcpy(tok, p->name, sizeof tok);
+    snprintf(p->src, sizeof p->src, "%s", tok);
+    if (!strchr(tok, '/') && !strstr(tok, ".csv")) {
+        vc_status st = gen_profile(o, p, err);
+        if (st != VC_OK)
+            return st;
+    }
+    const char *base = strrchr(tok, '/');
+    snprintf(p->plot, sizeof p->plot, "%s/profile_%.200s.png", o->out, base ? base + 1 : tok);
+    /* E_j with the analytic model's R, Kf and coil mass, as `profile check --design` */
+    vc_app_profile_check_opts *co = &p->check_opts;
+    vc_app_profile_check_opts_default(co);
+    co->files[0] = p->src;
+    co->n = 1;
+    co->R_ohm = r->model.a.R_ohm;
+    co->Kf_N_per_A = r->model.a.Kf_N_per_A;
+    co->m_coil_kg = r->model.a.mass_kg;
+    co->have_ej = 1;
+    co->ej_source = o->design;
+    co->plot = p->plot;
+    vc_status st = vc_app_profile_check(co, &p->check, err);
+    if (st == VC_OK && o->text)
+        vc_app_profile_check_render_text(o->text, co, &p->check);
+    return st;
+}
+
+static vc_status st_profiles(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                             vc_error *err)
+{
+    char list[VC_DESIGN_STR];
+    snprintf(list, sizeof list, "%s", df->d.optim.profiles);
+    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        while (*tok == ' ')
+            tok++;
+        if (r->n_profiles == VC_APP_SIZE_MAX_PROFILES) {
+            r->failed_stage = 0; /* a design error, not a stage's */
+            return vc_error_set(err, VC_ERR_INPUT, o->design, 0, "optim.profiles: too many or too long names");
+        }
+        vc_app_run_profile *p = &r->prof[r->n_profiles++];
+        snprintf(p->name, sizeof p->name, "%s", tok);
+        vc_status st = run_profile(o, r, p, err);
+        if (st != VC_OK)
+            return st;
+    }
+    return VC_OK;
+}
+
+/* The sizing reads the profiles just written (as optim.profiles would name them). */
+static vc_status st_size(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                         vc_error *err)
+{
+    char map[1200], hist[1200];
+    snprintf(map, sizeof map, "%s/size_map.png", o->out);
+    snprintf(hist, sizeof hist, "%s/size_history.png", o->out);
+    vc_app_size_opts so = {.n_profiles = r->n_profiles, .optimizer = 2, .plot = map, .history = hist};
+    for (int k = 0; k < r->n_profiles; k++)
+        so.profiles[k] = r->prof[k].src;
+    if (!(r->size = malloc(sizeof *r->size)))
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = vc_app_size(df, &so, r->size, err);
+    if ((st == VC_OK || r->size->n_runs > 0) && o->text)
+        vc_app_size_render_text(o->text, o->text, r->size);
+    if (st == VC_OK && r->size->infeasible)
+        st = vc_error_set(err, VC_ERR_CHECK, o->design, 0, "the limits cannot all be met: %s",
+                          r->size->why);
+    return st;
+}
+
+/* The transient check and the firmware header use the FEM's Kf where the design leaves
+ * plant.kf / control.kf at auto: the FEM sees the iron's saturation and the fringing
+ * that the circuit formula ignores (paper 2.5.2 verifies the presizing the same way). L
+ * stays the analytic estimate: the 2-D FEM's L leaves out the end turns (paper Table 2:
+ * 10.3 mH FEM 3-D, 10.6 mH measured), so it would understate L di/dt. */
+static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r)
+{
+    r->dt = *d;
+    double kf_fem = r->fem.out.Kf_N_per_A;
+    if (!(isfinite(kf_fem) && kf_fem > 0))
+        return;
+    r->have_kf_fem = 1;
+    if (d->plant.kf_N_per_A == 0)
+        r->dt.plant.kf_N_per_A = kf_fem;
+    if (d->control.kf_N_per_A == 0)
+        r->dt.control.kf_N_per_A = kf_fem;
+    TEXT(o, "  transient and firmware use the FEM's Kf %.4g N/A where the design says auto\n", kf_fem);
+    snprintf(r->kf_source, sizeof r->kf_source, "%s, %s",
+             d->plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
+                                      : "plant: the design's plant.kf",
+             d->control.kf_N_per_A == 0
+                 ? "controller: the FEM's Kf at rest, compensating Kf(x) with the same table"
+                 : "controller: the design's control.kf");
+}
+
+static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                        vc_error *err)
+{
+    char plot[1200], vtk[1200], splot[1200];
+    snprintf(plot, sizeof plot, "%s/fem_field.png", o->out);
+    snprintf(vtk, sizeof vtk, "%s/fem.vtu", o->out);
+    vc_app_fem_opts fo;
+    vc_app_fem_opts_default(&fo);
+    fo.current_design = 1;
+    fo.plot = plot;
+    fo.vtk = vtk;
+    fo.log = o->log;
+    fo.log_user = o->log_user;
+    vc_status st = vc_app_fem(&df->d, &fo, &r->fem, err);
+    if (st != VC_OK)
+        return st;
+    if (o->text)
+        vc_app_fem_render_text(o->text, o->design, &r->fem);
+    use_fem_kf(&df->d, o, r);
+    /* Kf over the stroke (paper Fig. 16): where Kf is the FEM's, the plant gets the
+     * whole Kf(x) and the firmware compensates it */
+    snprintf(r->kfx_csv, sizeof r->kfx_csv, "%s/fem_stroke.csv", o->out);
+    snprintf(splot, sizeof splot, "%s/fem_stroke.png", o->out);
+    vc_app_stroke_opts so = {.x_from_m = -8e-3, .x_to_m = 8e-3, .steps = 17, .csv = r->kfx_csv, .plot = splot};
+    vc_app_fem_opts_default(&so.fem);
+    if (!(r->stroke = malloc(sizeof *r->stroke)))
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if ((st = vc_app_stroke(&df->d, &so, r->stroke, err)) != VC_OK)
+        return st;
+    if (o->text)
+        vc_app_stroke_render_text(o->text, o->design, r->stroke);
+    r->plant_kfx = df->d.plant.kf_N_per_A == 0;
+    r->ctl_kfx = df->d.control.kf_N_per_A == 0;
+    return VC_OK;
+}
+
+/* A failed check is a result, not a stop. */
+static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                              vc_error *err)
+{
+    (void)df;
+    for (int k = 0; k < r->n_profiles; k++) {
+        vc_app_run_profile *p = &r->prof[k];
+        const char *base = strrchr(p->src, '/');
+        snprintf(p->tran_name, sizeof p->tran_name, "%s", base ? base + 1 : p->src);
+        char *dot = strstr(p->tran_name, ".csv");
+        if (dot)
+            *dot = '\0';
+        if (strncmp(p->tran_name, "profile_", 8) == 0)
+            memmove(p->tran_name, p->tran_name + 8, strlen(p->tran_name + 8) + 1);
+        snprintf(p->tran_prefix, sizeof p->tran_prefix, "%s/transient_%s", o->out, p->tran_name);
+        vc_profile *prof = NULL;
+        vc_status st = vc_app_get_profile(p->src, &prof, err);
+        vc_app_transient_opts *to = &p->tran_opts;
+        memset(to, 0, sizeof *to);
+        vc_ctl_opts_default(&to->co);
+        to->profile = prof;
+        to->profile_name = p->src;
+        to->timing = 1;
+        to->plot = p->tran_prefix;
+        if (r->plant_kfx) { /* the stroke's own table, the same numbers fem_stroke.csv holds */
+            to->kfx_n = r->stroke->n;
+            to->kfx_y = r->stroke->x_m;
+            to->kfx_k = r->stroke->Kf_N_per_A;
+            to->kfx_comp = r->ctl_kfx;
+        }
+        if (st == VC_OK)
+            st = vc_app_transient(&r->dt, o->design, to, &p->tran, err);
+        p->have_tran = st == VC_OK;
+        if (st != VC_OK && err->file[0] == '\0')
+            snprintf(err->file, sizeof err->file, "%s", o->design);
+        if (st == VC_OK && o->text)
+            vc_app_transient_render_text(o->text, o->design, to, &p->tran);
+        vc_profile_free(&prof);
+        to->profile = NULL;
+        if (st != VC_OK)
+            return st;
+        if (!p->tran.r->pass)
+            r->checks_failed = 1;
+    }
+    return VC_OK;
+}
+
+static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                             vc_error *err)
+{
+    (void)df;
+    snprintf(r->fw_path, sizeof r->fw_path, "%s/actuator_params.h", o->out);
+    vc_app_firmware_opts *fo = &r->fw_opts;
+    vc_ctl_opts_default(&fo->co);
+    fo->out = r->fw_path;
+    fo->kfx_source = r->kfx_csv;
+    if (r->ctl_kfx) {
+        fo->co.kfx_n = r->stroke->n;
+        fo->co.kfx_y_m = r->stroke->x_m;
+        fo->co.kfx_N_per_A = r->stroke->Kf_N_per_A;
+    }
+    vc_status st = vc_app_firmware(&r->dt, o->design, fo, &r->fw, err);
+    if (st != VC_OK && err->file[0] == '\0')
+        snprintf(err->file, sizeof err->file, "%s", o->design);
+    if (st == VC_OK && o->text)
+        vc_app_firmware_render_text(o->text, o->design, fo, &r->fw);
+    return st;
+}
+
+static const struct {
+    const char *title;
+    stage_fn run;
+} STAGES[VC_APP_RUN_STAGES] = {
+    {"analytic model", st_model},
+    {"force profiles", st_profiles},
+    {"presizing (Ipopt and NLopt)", st_size},
+    {"FEM verification at the design (magnets and coil current)", st_fem},
+    {"transient check (drive, coil circuit, firmware loop)", st_transient},
+    {"firmware parameter header", st_firmware},
+};
+
+/* DIR and DIR/design.ini, the effective design the run used. */
+static vc_status write_design(const vc_design_file *df, const vc_app_run_opts *o, vc_error *err)
+{
+    vc_status st = vc_mkdir_p(o->out, err);
+    if (st != VC_OK)
+        return st;
+    char *ini = vc_design_to_ini(df), path[1200];
+    if (!ini)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    snprintf(path, sizeof path, "%s/design.ini", o->out);
+    if (vc_file_same(path, o->design))
+        st = vc_error_set(err, VC_ERR_INPUT, path, 0, "refusing to overwrite the input design");
+    else
+        st = vc_file_write_all(path, ini, strlen(ini), err);
+    free(ini);
+    return st;
+}
+
+static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result *r, vc_error *err)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/report.html", o->out);
+    vc_status st = vc_app_run_report(path, o, r, err);
+    if (st != VC_OK)
+        return st;
+    cJSON *root = vc_app_run_render_json(o, r);
+    char *text = root ? cJSON_Print(root) : NULL;
+    cJSON_Delete(root);
+    if (!text)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    snprintf(path, sizeof path, "%s/results.json", o->out);
+    st = vc_file_write_all(path, text, strlen(text), err);
+    cJSON_free(text);
+    return st;
+}
+
+vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                     vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    vc_status st = write_design(df, o, err);
+    for (int k = 0; st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
+        if (STAGES[k].run == st_profiles)
+            TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title, df->d.optim.profiles);
+        else
+            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title);
+        r->failed_stage = k + 1;
+        st = STAGES[k].run(df, o, r, err);
+        if (st == VC_OK)
+            r->stages_done = k + 1;
+    }
+    if (st != VC_OK)
+        return st;
+    r->failed_stage = 0;
+    return write_results(o, r, err);
+}
+
+static cJSON *profiles_json(const vc_app_run_opts *o, const vc_app_run_result *r)
+{
+    cJSON *jp = cJSON_CreateArray();
+    for (int k = 0; k < r->n_profiles; k++) {
+        const vc_app_run_profile *p = &r->prof[k];
+        cJSON *jc = vc_app_profile_check_render_json(&p->check_opts, &p->check);
+        cJSON_AddStringToObject(jc, "name", p->name);
+        cJSON_AddStringToObject(jc, "plot", p->plot + strlen(o->out) + 1);
+        cJSON_AddItemToArray(jp, jc);
+    }
+    return jp;
+}
+
+cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "design", o->design);
+    cJSON_AddItemToObject(root, "model", vc_app_model_render_json(&r->model));
+    cJSON_AddItemToObject(root, "profiles", profiles_json(o, r));
+    cJSON_AddItemToObject(root, "size", vc_app_size_render_json(o->design, r->size));
+    cJSON_AddItemToObject(root, "fem", vc_app_fem_render_json(&r->fem));
+    if (r->have_kf_fem)
+        cJSON_AddStringToObject(root, "transient_kf_source", r->kf_source);
+    cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));
+    cJSON *jt = cJSON_AddArrayToObject(root, "transient");
+    for (int k = 0; k < r->n_profiles; k++) {
+        cJSON *j = vc_app_transient_render_json(&r->prof[k].tran);
+        cJSON_AddStringToObject(j, "name", r->prof[k].tran_name);
+        cJSON_AddItemToArray(jt, j);
+    }
+    cJSON_AddItemToObject(root, "firmware", vc_app_firmware_render_json(&r->fw));
+    return root;
+}
+
+void vc_app_run_free(vc_app_run_result *r)
+{
+    for (int k = 0; k < r->n_profiles; k++) {
+        vc_app_profile_check_free(&r->prof[k].check);
+        vc_app_transient_free(&r->prof[k].tran);
+    }
+    if (r->size)
+        vc_app_size_free(r->size);
+    free(r->size);
+    free(r->stroke);
+    r->size = NULL;
+    r->stroke = NULL;
+    r->n_profiles = 0;
+}
