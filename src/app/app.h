@@ -412,6 +412,52 @@ void vc_app_firmware_render_text(FILE *fp, const char *design, const vc_app_firm
                                  const vc_app_firmware_result *r);
 cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r);
 
+/* ---- fit: bench fits of a built actuator (paper 3.1) ---- */
+
+#include "fit/fit.h"
+
+typedef struct {
+    vc_fit_kind kind;
+    const char *path;      /* the record (CSV) */
+    vc_fit_options fo;
+    const char *plot;      /* NULL: none */
+    const char *update;    /* a design to write DESIGN.fitted.ini for (NULL: none) */
+} vc_app_fit_opts;
+
+typedef struct {
+    vc_fit_result *r;
+    int plotted, updated;
+    char fitted[1100];     /* the .fitted.ini written */
+    int n_keys;            /* the design keys it set */
+    const char *keys[VC_FIT_MAX_DESIGN_KEYS];
+    double values[VC_FIT_MAX_DESIGN_KEYS];
+} vc_app_fit_result;
+
+/* A failure after the fit (plot, update) leaves r->r for the text. */
+vc_status vc_app_fit(const vc_app_fit_opts *o, vc_app_fit_result *r, vc_error *err);
+void vc_app_fit_render_text(FILE *fp, const vc_app_fit_opts *o, const vc_app_fit_result *r);
+cJSON *vc_app_fit_render_json(const vc_app_fit_opts *o, const vc_app_fit_result *r);
+void vc_app_fit_free(vc_app_fit_result *r);
+
+/* Kf from force (a kf record) against Kf from back-EMF (a dynamic record). */
+typedef struct {
+    const char *force_path, *emf_path;
+    vc_fit_options fo;
+} vc_app_fit_compare_opts;
+
+typedef struct {
+    vc_fit_result *a, *b; /* the kf and dynamic fits */
+    vc_fit_comparison cmp;
+} vc_app_fit_compare_result;
+
+vc_status vc_app_fit_compare(const vc_app_fit_compare_opts *o, vc_app_fit_compare_result *r,
+                             vc_error *err);
+void vc_app_fit_compare_render_text(FILE *fp, const vc_app_fit_compare_opts *o,
+                                    const vc_app_fit_compare_result *r);
+cJSON *vc_app_fit_compare_render_json(const vc_app_fit_compare_opts *o,
+                                      const vc_app_fit_compare_result *r);
+void vc_app_fit_compare_free(vc_app_fit_compare_result *r);
+
 /* ---- run: the whole pipeline into a folder ---- */
 
 typedef struct {

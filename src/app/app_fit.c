@@ -1,0 +1,594 @@
+/* app_fit.c - bench fits of a built actuator (paper 3.1) with their summary, JSON,
+ * plot and the .fitted.ini update, and the force / back-EMF Kf comparison. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/csv.h"
+#include "core/fileio.h"
+#include "core/plot.h"
+
+static void display(const vc_fit_param *p, double *scale, const char **unit)
+{
+    *scale = 1.0;
+    *unit = p->unit;
+    if (strcmp(p->unit, "N_per_A") == 0)
+        *unit = "N/A";
+    else if (strcmp(p->unit, "H") == 0) {
+        *scale = 1e3;
+        *unit = "mH";
+    } else if (strcmp(p->unit, "m") == 0) {
+        *scale = 1e3;
+        *unit = "mm";
+    } else if (strcmp(p->unit, "s") == 0) {
+        *scale = 1e6;
+        *unit = "us";
+    } else if (strcmp(p->unit, "m_per_V2") == 0) {
+        *scale = 1e3;
+        *unit = "mm/V^2";
+    } else if (p->unit[0] == '\0') {
+        *scale = 100.0;
+        *unit = "%";
+    }
+}
+
+/* Residuals in the unit a bench user reads (mm of position, mA of current). */
+static void resid_display(const char *unit, double *scale, const char **shown)
+{
+    *scale = 1.0;
+    *shown = unit;
+    if (strcmp(unit, "m") == 0) {
+        *scale = 1e3;
+        *shown = "mm";
+    } else if (strcmp(unit, "A") == 0) {
+        *scale = 1e3;
+        *shown = "mA";
+    }
+}
+
+static const char *model_str(vc_fit_kind k)
+{
+    switch (k) {
+    case VC_FIT_KF: return "F = Kf i + F0";
+    case VC_FIT_R: return "V = R i + V0";
+    case VC_FIT_L: return "i = (V/R)(1 - exp(-(t - t0) R/L)), blocked coil";
+    case VC_FIT_DYNAMIC: return "V = R i + L di/dt + Kf v (eq. 4)";
+    case VC_FIT_KFX: return "F = i Kf(x) [+ F0], Kf(x) polynomial";
+    case VC_FIT_HALL: return "x = k (U_front^2 - U_rear^2) + x0 (eq. 2)";
+    case VC_FIT_KIND_COUNT_: break;
+    }
+    return "";
+}
+
+static void print_human(FILE *fp, const char *path, const vc_fit_result *r, double conf,
+                        int robust)
+{
+    fprintf(fp, "fit %s %s: %s\n", vc_fit_kind_str(r->kind), path, model_str(r->kind));
+    for (int i = 0; i < r->n_params; i++) {
+        const vc_fit_param *p = &r->param[i];
+        double s;
+        const char *u;
+        display(p, &s, &u);
+        fprintf(fp, "  %-12s %12.6g %-7s %.3g %% interval [%.6g, %.6g]\n", p->name,
+                p->value * s, u, conf * 100.0, p->lo * s, p->hi * s);
+    }
+    double rs;
+    const char *ru;
+    resid_display(r->resid_unit, &rs, &ru);
+    fprintf(fp, "  residual RMS %.4g %s, R^2 %.6f, %d of %d points used", r->rms * rs, ru, r->r2,
+            r->n_points, r->n_rows);
+    if (r->kind == VC_FIT_L || r->kind == VC_FIT_DYNAMIC) {
+        /* plain least squares: rows left out are not outliers but outside the model */
+        fprintf(fp, ", 0 outliers rejected (least squares, not screened)");
+    } else {
+        fprintf(fp, ", %d outlier%s rejected", r->n_outliers, r->n_outliers == 1 ? "" : "s");
+        if (!robust)
+            fprintf(fp, " (--no-robust)");
+        for (int i = 0; i < r->n_outliers && i < 10; i++)
+            fprintf(fp, "%s%d", i ? ", " : " (lines ", r->outlier_line[i]);
+        if (r->n_outliers > 10)
+            fprintf(fp, ", ...");
+        if (r->n_outliers > 0)
+            fprintf(fp, ")");
+    }
+    fprintf(fp, "\n");
+    switch (r->kind) {
+    case VC_FIT_R:
+        if (r->r.have_temp)
+            fprintf(fp, "  R is at the mean coil temperature %.4g degC; R_20degC from the "
+                        "linear copper law\n",
+                    r->r.t_mean_K - 273.15);
+        break;
+    case VC_FIT_L:
+        fprintf(fp, "  step voltage %.5g V, time constant L/R %.5g ms, %d iterations; the %d rows "
+                    "before the step are not fitted\n",
+                r->l.v_step_V, r->l.tau_s * 1e3, r->l.iterations, r->n_rows - r->n_points);
+        break;
+    case VC_FIT_DYNAMIC:
+        fprintf(fp, "  regression-filter window %d samples (%d rows at the ends not fitted), "
+                    "condition number %.3g%s\n",
+                r->dyn.window, r->n_rows - r->n_points, r->dyn.cond,
+                r->dyn.ill_conditioned ? " (POORLY CONDITIONED: terms not excited independently)"
+                                       : "");
+        fprintf(fp, "  sensor noise from the record: i %.3g mA, x %.3g um RMS (corrected for); "
+                    "residual / noise model %.3g\n",
+                r->dyn.sigma_i_A * 1e3, r->dyn.sigma_x_m * 1e6, r->dyn.noise_ratio);
+        break;
+    case VC_FIT_KFX:
+        fprintf(fp, "  order %d (BIC over 0..%d)%s, current %.4g A, stroke %.4g..%.4g mm\n",
+                r->kfx.order, r->kfx.order_max,
+                r->kfx.offset_fitted ? ", offset F0 fitted" : ", offset F0 = 0 (one current)",
+                r->kfx.i_mean_A, r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
+        fprintf(fp, "  centre (maximum Kf) at x = %.4g mm\n", r->kfx.x_center * 1e3);
+        fprintf(fp, "  %.0f %% stroke limit (Kf down to %.0f %% of the centre value):",
+                r->kfx.limit * 100.0, r->kfx.limit * 100.0);
+        if (!r->kfx.limit_lo_found && !r->kfx.limit_hi_found) {
+            fprintf(fp, " not reached within the measured %.4g..%.4g mm (not extrapolated)\n",
+                    r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
+            break;
+        }
+        if (r->kfx.limit_lo_found)
+            fprintf(fp, " x = %.4g mm and", r->kfx.x_limit_lo * 1e3);
+        else
+            fprintf(fp, " not reached down to %.4g mm and", r->kfx.x_min * 1e3);
+        if (r->kfx.limit_hi_found)
+            fprintf(fp, " x = %.4g mm\n", r->kfx.x_limit_hi * 1e3);
+        else
+            fprintf(fp, " not reached up to %.4g mm (not extrapolated)\n", r->kfx.x_max * 1e3);
+        break;
+    case VC_FIT_HALL:
+        fprintf(fp, "  maximum deviation from the linear map %.3g %% of the %.4g mm range\n",
+                r->hall.max_dev_pct, r->hall.range_m * 1e3);
+        fprintf(fp, "  order-%d map x = sum c_j s^j: maximum deviation %.3g %%; c =", r->hall.order,
+                r->hall.max_dev_hi_pct);
+        for (int j = 0; j <= r->hall.order; j++)
+            fprintf(fp, " %.6g", r->hall.coef[j]);
+        fprintf(fp, " (m/V^2j)\n");
+        break;
+    default: break;
+    }
+}
+
+static void add_interval(cJSON *o, const char *key, double lo, double hi)
+{
+    char k[64];
+    snprintf(k, sizeof k, "%s_ci95", key);
+    cJSON *a = cJSON_CreateArray();
+    cJSON_AddItemToArray(a, cJSON_CreateNumber(isfinite(lo) ? lo : 0.0));
+    cJSON_AddItemToArray(a, cJSON_CreateNumber(isfinite(hi) ? hi : 0.0));
+    cJSON_AddItemToObject(o, k, a);
+}
+
+static void add_param(cJSON *o, const vc_fit_param *p, const char *prefix)
+{
+    char key[64];
+    if (p->unit[0])
+        snprintf(key, sizeof key, "%s%s_%s", prefix, p->name, p->unit);
+    else
+        snprintf(key, sizeof key, "%s%s", prefix, p->name);
+    vc_app_json_num(o, key, p->value);
+    add_interval(o, key, p->lo, p->hi);
+}
+
+static void add_array(cJSON *o, const char *key, const double *v, int n)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (int i = 0; i < n; i++)
+        cJSON_AddItemToArray(a, isfinite(v[i]) ? cJSON_CreateNumber(v[i]) : cJSON_CreateNull());
+    cJSON_AddItemToObject(o, key, a);
+}
+
+static cJSON *result_json(const char *path, const vc_fit_result *r, double conf)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "kind", vc_fit_kind_str(r->kind));
+    cJSON_AddStringToObject(o, "file", path);
+    vc_app_json_num(o, "confidence", conf);
+    for (int i = 0; i < r->n_params; i++)
+        add_param(o, &r->param[i], "");
+    vc_app_json_num(o, "r2", r->r2);
+    cJSON_AddNumberToObject(o, "n_points", r->n_points);
+    cJSON_AddNumberToObject(o, "n_outliers", r->n_outliers);
+    cJSON_AddNumberToObject(o, "n_rows", r->n_rows);
+    cJSON *ol = cJSON_CreateArray();
+    for (int i = 0; i < r->n_outliers; i++)
+        cJSON_AddItemToArray(ol, cJSON_CreateNumber(r->outlier_line[i]));
+    cJSON_AddItemToObject(o, "outlier_lines", ol);
+    char key[48];
+    snprintf(key, sizeof key, "residual_rms_%s", r->resid_unit);
+    vc_app_json_num(o, key, r->rms);
+    vc_app_json_num(o, "dof", r->dof);
+    switch (r->kind) {
+    case VC_FIT_R:
+        if (r->r.have_temp)
+            vc_app_json_num(o, "T_mean_K", r->r.t_mean_K);
+        break;
+    case VC_FIT_L:
+        vc_app_json_num(o, "V_step_V", r->l.v_step_V);
+        vc_app_json_num(o, "tau_s", r->l.tau_s);
+        cJSON_AddNumberToObject(o, "iterations", r->l.iterations);
+        break;
+    case VC_FIT_DYNAMIC:
+        cJSON_AddNumberToObject(o, "filter_window", r->dyn.window);
+        vc_app_json_num(o, "condition_number", r->dyn.cond);
+        cJSON_AddBoolToObject(o, "ill_conditioned", r->dyn.ill_conditioned);
+        vc_app_json_num(o, "noise_i_A", r->dyn.sigma_i_A);
+        vc_app_json_num(o, "noise_x_m", r->dyn.sigma_x_m);
+        vc_app_json_num(o, "noise_ratio", r->dyn.noise_ratio);
+        break;
+    case VC_FIT_KFX:
+        cJSON_AddNumberToObject(o, "order", r->kfx.order);
+        cJSON_AddStringToObject(o, "order_criterion", "BIC");
+        cJSON_AddNumberToObject(o, "order_max", r->kfx.order_max);
+        cJSON_AddBoolToObject(o, "offset_fitted", r->kfx.offset_fitted);
+        vc_app_json_num(o, "i_mean_A", r->kfx.i_mean_A);
+        vc_app_json_num(o, "x_min_m", r->kfx.x_min);
+        vc_app_json_num(o, "x_max_m", r->kfx.x_max);
+        vc_app_json_num(o, "x_center_m", r->kfx.x_center);
+        vc_app_json_num(o, "limit_fraction", r->kfx.limit);
+        if (r->kfx.limit_lo_found)
+            vc_app_json_num(o, "x_limit_lo_m", r->kfx.x_limit_lo);
+        else
+            cJSON_AddNullToObject(o, "x_limit_lo_m");
+        if (r->kfx.limit_hi_found)
+            vc_app_json_num(o, "x_limit_hi_m", r->kfx.x_limit_hi);
+        else
+            cJSON_AddNullToObject(o, "x_limit_hi_m");
+        cJSON_AddBoolToObject(o, "limit_within_stroke",
+                              r->kfx.limit_lo_found || r->kfx.limit_hi_found);
+        vc_app_json_num(o, "x_mid_m", r->kfx.x_mid);
+        add_array(o, "coef_N_per_A_per_m_pow_j", r->kfx.coef, r->kfx.order + 1);
+        add_array(o, "bic", r->kfx.bic, VC_FIT_MAX_ORDER + 1);
+        break;
+    case VC_FIT_HALL:
+        vc_app_json_num(o, "range_m", r->hall.range_m);
+        vc_app_json_num(o, "max_deviation_pct", r->hall.max_dev_pct);
+        cJSON_AddNumberToObject(o, "map_order", r->hall.order);
+        add_array(o, "map_coef_m_per_V2_pow_j", r->hall.coef, r->hall.order + 1);
+        vc_app_json_num(o, "map_max_deviation_pct", r->hall.max_dev_hi_pct);
+        break;
+    default: break;
+    }
+    return o;
+}
+
+/* A row's abscissa with its index, so qsort (which takes no user pointer) can order
+ * rows by x: hall records follow the movement back and forth. */
+typedef struct {
+    double x;
+    int row;
+} x_row;
+
+static int cmp_x_row(const void *a, const void *b)
+{
+    double u = ((const x_row *)a)->x, v = ((const x_row *)b)->x;
+    return (u > v) - (u < v);
+}
+
+/* The residual panel's scale and label: milli-units when small (hall: % of range). */
+static double resid_label(const vc_fit_result *r, int hall, double range, double rmax, char *rl,
+                          size_t size)
+{
+    const char *ru = r->kind == VC_FIT_KFX ? "N/A" : r->resid_unit;
+    if (hall) {
+        snprintf(rl, size, "deviation (%% of range)");
+        return 100.0 / range;
+    }
+    if (rmax < 0.05 && strcmp(ru, "N/A") != 0) {
+        snprintf(rl, size, "residual (m%s)", ru);
+        return 1e3;
+    }
+    snprintf(rl, size, "residual (%s)", ru);
+    return 1.0;
+}
+
+/* Data, fit, outliers; residuals (hall: deviations of both maps in % of range).
+ * Residuals are drawn in milli-units when they are small, so the axis carries its
+ * unit in the label and not as a PLplot exponent that collides with the panel above. */
+static vc_status plot_result(const char *png, const char *path, const vc_fit_result *r,
+                             vc_error *err)
+{
+    int n = r->n_rows;
+    double xs = 1.0, ys = 1.0;
+    const char *xl = r->xlabel, *yl = r->ylabel;
+    if (r->kind == VC_FIT_KFX) {
+        xs = 1e3;
+        xl = "position x (mm)";
+    } else if (r->kind == VC_FIT_HALL) {
+        ys = 1e3;
+        yl = "reference position x (mm)";
+    } else if (r->kind == VC_FIT_L) {
+        xs = 1e3;
+        xl = "time t (ms)";
+    }
+    size_t nn = (size_t)(n > 0 ? n : 1);
+    double *buf = malloc(sizeof(double) * nn * 13);
+    x_row *idx = malloc(sizeof(x_row) * nn);
+    if (!buf || !idx) {
+        free(buf);
+        free(idx);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the plot");
+    }
+    double *x = buf, *y = buf + n, *f = buf + 2 * n, *res = buf + 3 * n, *ox = buf + 4 * n,
+           *oy = buf + 5 * n, *f2 = buf + 6 * n, *res2 = buf + 7 * n, *ux = buf + 8 * n,
+           *ur = buf + 9 * n, *sx = buf + 10 * n, *sf = buf + 11 * n, *sf2 = buf + 12 * n;
+    int no = 0, nu = 0;
+    int hall = r->kind == VC_FIT_HALL;
+    double range = hall ? r->hall.range_m : 1.0, rmax = 0.0;
+    for (int j = 0; j < n; j++)
+        if (r->used[j])
+            rmax = fmax(rmax, fabs(r->y[j] - r->yfit[j]));
+    char rl[64];
+    double rs = resid_label(r, hall, range, rmax, rl, sizeof rl);
+    for (int j = 0; j < n; j++) {
+        x[j] = r->x[j] * xs;
+        y[j] = r->y[j] * ys;
+        f[j] = r->yfit[j] * ys;
+        res[j] = (r->y[j] - r->yfit[j]) * rs;
+        if (r->yfit2) {
+            f2[j] = r->yfit2[j] * ys;
+            res2[j] = (r->y[j] - r->yfit2[j]) * rs;
+        }
+        if (!r->used[j]) {
+            ox[no] = x[j];
+            oy[no] = y[j];
+            no++;
+        } else {
+            ux[nu] = x[j];
+            ur[nu] = res[j];
+            nu++;
+        }
+    }
+    /* the maps of a hall record are functions of s: drawn as lines over sorted s */
+    const double *fx = x, *fy = f, *fy2 = f2;
+    if (hall) {
+        for (int j = 0; j < n; j++)
+            idx[j] = (x_row){x[j], j};
+        qsort(idx, (size_t)n, sizeof idx[0], cmp_x_row);
+        for (int j = 0; j < n; j++) {
+            sx[j] = idx[j].x;
+            sf[j] = f[idx[j].row];
+            sf2[j] = r->yfit2 ? f2[idx[j].row] : 0.0;
+        }
+        fx = sx;
+        fy = sf;
+        fy2 = sf2;
+    }
+    int dense = n > 400;
+    vc_series top[4];
+    int ntop = 0;
+    top[ntop++] = (vc_series){"data", x, y, n, dense ? VC_LINE_SOLID : VC_LINE_POINTS, 1};
+    /* on a dense record the fit lies on the data: dashed, so both stay visible */
+    top[ntop++] = (vc_series){"fit", fx, fy, n, dense && !hall ? VC_LINE_DASHED : VC_LINE_SOLID,
+                              3};
+    /* l and dynamic leave rows unfitted (before the step, filter ends), not outliers */
+    if (r->kind == VC_FIT_L || r->kind == VC_FIT_DYNAMIC)
+        no = 0;
+    if (no > 0)
+        top[ntop++] = (vc_series){"outliers", ox, oy, no, VC_LINE_POINTS, 2};
+    if (r->yfit2)
+        top[ntop++] = (vc_series){"higher-order map", fx, fy2, n, VC_LINE_SOLID, 4};
+    vc_series bot[2] = {
+        {hall ? "linear map" : "residual (points used)", ux, ur, nu,
+         dense && !hall ? VC_LINE_SOLID : VC_LINE_POINTS, 1},
+        {"higher-order map", x, res2, n, VC_LINE_POINTS, 4},
+    };
+    vc_panel panels[2] = {{yl, top, ntop, 0}, {rl, bot, r->yfit2 ? 2 : 1, 0}};
+    char title[512];
+    snprintf(title, sizeof title, "vcoil fit %s %s", vc_fit_kind_str(r->kind), path);
+    vc_figure fig = {title, xl, 0, 0, 0};
+    vc_status s = vc_plot_panels(png, &fig, panels, 2, err);
+    free(idx);
+    free(buf);
+    return s;
+}
+
+/* DESIGN.fitted.ini with the measured values in [plant] and [control]. */
+static vc_status write_update(const char *design, const char *csv, const vc_fit_result *r,
+                              double conf, vc_app_fit_result *res, vc_error *err)
+{
+    const char *keys[VC_FIT_MAX_DESIGN_KEYS];
+    double values[VC_FIT_MAX_DESIGN_KEYS];
+    int nk = vc_fit_design_keys(r, keys, values);
+    res->n_keys = nk;
+    for (int k = 0; k < nk; k++) {
+        res->keys[k] = keys[k];
+        res->values[k] = values[k];
+    }
+    vc_design_file *df = NULL;
+    vc_status st = vc_design_load(design, NULL, 0, &df, err);
+    vc_design_free(&df);
+    if (st != VC_OK)
+        return st;
+    char *text = NULL;
+    if ((st = vc_file_read_all(design, &text, NULL, err)) != VC_OK)
+        return st;
+    for (int k = 0; k < nk; k++) {
+        const char *name = strchr(keys[k], '.') + 1;
+        const vc_fit_param *p = NULL;
+        for (int i = 0; i < r->n_params && !p; i++) {
+            const char *pn = r->param[i].name;
+            if ((strcmp(name, "kf") == 0 && strcmp(pn, "Kf") == 0) ||
+                (strcmp(name, "l") == 0 && strcmp(pn, "L") == 0) ||
+                (strcmp(name, "r") == 0 && strcmp(pn, r->r.have_temp ? "R_20degC" : "R") == 0))
+                p = &r->param[i];
+        }
+        char note[600];
+        double s = 1.0;
+        const char *u = "";
+        if (p)
+            display(p, &s, &u);
+        snprintf(note, sizeof note, "vcoil fit %s %s: %.3g %% interval [%.6g, %.6g] %s",
+                 vc_fit_kind_str(r->kind), csv, conf * 100.0, p ? p->lo * s : 0.0,
+                 p ? p->hi * s : 0.0, u);
+        char *next = vc_fit_update_ini(text, 1, &keys[k], &values[k], note);
+        free(text);
+        text = next;
+        if (!text)
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory updating %s", design);
+    }
+    char *out = res->fitted;
+    vc_fit_update_path(design, out, sizeof res->fitted);
+    /* the result must load as a design before it is written */
+    vc_design_file *chk = NULL;
+    st = vc_design_new(&chk, err);
+    if (st == VC_OK)
+        st = vc_design_parse_string(chk, text, out, err);
+    if (st == VC_OK)
+        st = vc_design_check(chk, err);
+    vc_design_free(&chk);
+    if (st != VC_OK) {
+        free(text);
+        vc_error_prefix(err, "updated design does not load: ");
+        return st;
+    }
+    vc_afile f;
+    /* the original design is an input the command may not overwrite; a fitted copy
+     * (out == design) is replaced atomically */
+    const char *inputs[2] = {csv, design};
+    st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, err);
+    if (st == VC_OK) {
+        fputs(text, f.fp);
+        st = vc_afile_commit(&f, err);
+    }
+    free(text);
+    return st;
+}
+
+static void render_update(FILE *info, const vc_app_fit_result *res)
+{
+    const char *const *keys = res->keys;
+    const double *values = res->values;
+    int nk = res->n_keys;
+    const char *out = res->fitted;
+    /* each value went to [plant] and [control] (vc_fit_design_keys): name it once */
+    fprintf(info, "wrote %s:", out);
+    int shown = 0;
+    for (int k = 0; k < nk; k++) {
+        if (strncmp(keys[k], "plant.", 6) != 0)
+            continue;
+        const char *unit = strstr(keys[k], "kf") ? "N/A" : strstr(keys[k], ".l") ? "mH" : "ohm";
+        double sc = strcmp(unit, "mH") == 0 ? 1e3 : 1.0;
+        fprintf(info, "%s %s = %.6g %s", shown++ ? "," : "", keys[k] + 6, values[k] * sc, unit);
+    }
+    fprintf(info, " in [plant] (the actuator `transient` simulates) and [control] (what the "
+                  "controller and `firmware` use)\n");
+}
+
+/* Read and fit one file. */
+static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_options *fo,
+                         vc_fit_result **out, vc_error *err)
+{
+    vc_csv *csv = NULL;
+    double *tbuf = NULL;
+    vc_fit_data d;
+    vc_status st = vc_csv_read(path, &csv, err);
+    if (st == VC_OK)
+        st = vc_fit_data_from_csv(kind, csv, &d, &tbuf, err);
+    if (st == VC_OK)
+        st = vc_fit_run(kind, &d, fo, out, err);
+    free(tbuf);
+    vc_csv_free(&csv);
+    return st;
+}
+
+vc_status vc_app_fit(const vc_app_fit_opts *o, vc_app_fit_result *r, vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    vc_status st = run_one(o->kind, o->path, &o->fo, &r->r, err);
+    if (st == VC_OK && o->plot && (st = plot_result(o->plot, o->path, r->r, err)) == VC_OK)
+        r->plotted = 1;
+    if (st == VC_OK && o->update &&
+        (st = write_update(o->update, o->path, r->r, o->fo.confidence, r, err)) == VC_OK)
+        r->updated = 1;
+    return st;
+}
+
+void vc_app_fit_render_text(FILE *fp, const vc_app_fit_opts *o, const vc_app_fit_result *r)
+{
+    print_human(fp, o->path, r->r, o->fo.confidence, o->fo.robust);
+    if (r->plotted)
+        fprintf(fp, "wrote %s\n", o->plot);
+    if (r->updated)
+        render_update(fp, r);
+}
+
+cJSON *vc_app_fit_render_json(const vc_app_fit_opts *o, const vc_app_fit_result *r)
+{
+    cJSON *j = result_json(o->path, r->r, o->fo.confidence);
+    if (r->updated)
+        cJSON_AddStringToObject(j, "fitted_design", r->fitted);
+    return j;
+}
+
+void vc_app_fit_free(vc_app_fit_result *r)
+{
+    vc_fit_result_free(&r->r);
+}
+
+vc_status vc_app_fit_compare(const vc_app_fit_compare_opts *o, vc_app_fit_compare_result *r,
+                             vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    vc_status st = run_one(VC_FIT_KF, o->force_path, &o->fo, &r->a, err);
+    if (st == VC_OK)
+        st = run_one(VC_FIT_DYNAMIC, o->emf_path, &o->fo, &r->b, err);
+    if (st != VC_OK)
+        return st;
+    vc_fit_compare(vc_fit_param_get(r->a, "Kf"), vc_fit_param_get(r->b, "Kf"), o->fo.confidence, &r->cmp);
+    return VC_OK;
+}
+
+void vc_app_fit_compare_render_text(FILE *fp, const vc_app_fit_compare_opts *o,
+                                    const vc_app_fit_compare_result *r)
+{
+    const vc_fit_param *pf = vc_fit_param_get(r->a, "Kf"), *pe = vc_fit_param_get(r->b, "Kf");
+    const vc_fit_comparison *cmp = &r->cmp;
+    double pc = o->fo.confidence * 100.0;
+    fprintf(fp, "Kf from force (%s) against Kf from back-EMF (%s); 1 N/A = 1 V s/m\n",
+            o->force_path, o->emf_path);
+    fprintf(fp, "  force     %10.6g N/A  %.3g %% interval [%.6g, %.6g]\n", pf->value, pc, pf->lo,
+            pf->hi);
+    fprintf(fp, "  back-EMF  %10.6g N/A  %.3g %% interval [%.6g, %.6g]%s\n", pe->value, pc,
+            pe->lo, pe->hi, r->b->dyn.ill_conditioned ? " (poorly conditioned record)" : "");
+    fprintf(fp, "  difference %+.4g N/A (%+.3g %%), %.3g %% interval [%.4g, %.4g], z = %.3g, "
+                "p = %.3g: %s\n",
+            cmp->diff, cmp->rel_diff * 100.0, pc, cmp->lo, cmp->hi, cmp->z, cmp->p_value,
+            cmp->agree ? "they agree" : "they DISAGREE (check the force sensor, the current "
+                                        "sensor, or the position calibration)");
+}
+
+cJSON *vc_app_fit_compare_render_json(const vc_app_fit_compare_opts *o,
+                                      const vc_app_fit_compare_result *r)
+{
+    const vc_fit_comparison *cmp = &r->cmp;
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "kind", "compare");
+    cJSON_AddStringToObject(j, "force_file", o->force_path);
+    cJSON_AddStringToObject(j, "emf_file", o->emf_path);
+    vc_fit_param p = *vc_fit_param_get(r->a, "Kf");
+    snprintf(p.name, sizeof p.name, "Kf_force");
+    add_param(j, &p, "");
+    p = *vc_fit_param_get(r->b, "Kf");
+    snprintf(p.name, sizeof p.name, "Kf_emf");
+    add_param(j, &p, "");
+    vc_app_json_num(j, "difference_N_per_A", cmp->diff);
+    add_interval(j, "difference_N_per_A", cmp->lo, cmp->hi);
+    vc_app_json_num(j, "relative_difference", cmp->rel_diff);
+    vc_app_json_num(j, "z", cmp->z);
+    vc_app_json_num(j, "p_value", cmp->p_value);
+    cJSON_AddBoolToObject(j, "agree", cmp->agree);
+    cJSON_AddBoolToObject(j, "emf_ill_conditioned", r->b->dyn.ill_conditioned);
+    cJSON_AddNumberToObject(j, "r2", r->b->r2);
+    cJSON_AddNumberToObject(j, "n_points", r->a->n_points + r->b->n_points);
+    cJSON_AddNumberToObject(j, "n_outliers", r->a->n_outliers + r->b->n_outliers);
+    return j;
+}
+
+void vc_app_fit_compare_free(vc_app_fit_compare_result *r)
+{
+    vc_fit_result_free(&r->a);
+    vc_fit_result_free(&r->b);
+}
