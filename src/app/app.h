@@ -37,6 +37,10 @@ vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_e
 vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
                            vc_mesh_geom *g, vc_error *err);
 
+/* The mesher's options of a design (fem.min_angle, fem.size_scale): with
+ * vc_app_mesh_geom the one place the design reaches the mesh. */
+void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo);
+
 /* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
  * would (set_index: its position among the overrides, for messages), then check the
  * design's cross-key rules. */
@@ -151,6 +155,28 @@ void vc_app_profile_check_render_text(FILE *fp, const vc_app_profile_check_opts 
 cJSON *vc_app_profile_check_render_json(const vc_app_profile_check_opts *o,
                                         const vc_app_profile_check_result *r);
 void vc_app_profile_check_free(vc_app_profile_check_result *r);
+
+/* ---- mesh: the cross-section mesh ---- */
+
+typedef struct {
+    const char *out, *vtk; /* Gmsh file to write; VTK too (NULL: none) */
+    int symmetry;          /* vc_symmetry, -1: fem.symmetry */
+    double position_m;     /* coil displacement along +y */
+} vc_app_mesh_opts;
+
+typedef struct {
+    vc_mesh_geom g;
+    vc_pslg *pslg;
+    vc_mesh *m;
+} vc_app_mesh_result;
+
+/* design: the design's path, which the mesh may not overwrite. */
+vc_status vc_app_mesh(const vc_design *d, const char *design, const vc_app_mesh_opts *o,
+                      vc_app_mesh_result *r, vc_error *err);
+void vc_app_mesh_render_text(FILE *fp, const char *design, const vc_app_mesh_opts *o,
+                             const vc_app_mesh_result *r);
+cJSON *vc_app_mesh_render_json(const vc_app_mesh_result *r);
+void vc_app_mesh_free(vc_app_mesh_result *r);
 
 /* ---- fem: one magnetostatic solve (paper 2.5.2) ---- */
 

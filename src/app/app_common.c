@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "app/app.h"
+#include "core/consts.h"
 #include "core/csv.h"
 #include "profiles/action.h"
 
@@ -114,6 +115,13 @@ vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
     g->h_far = d->fem.h_far_m;
     g->grading = d->fem.grading;
     return VC_OK;
+}
+
+void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo)
+{
+    vc_mesh_opts_default(mo);
+    mo->min_angle_bound_deg = d->fem.min_angle_rad * 180 / VC_PI;
+    mo->size_scale = d->fem.size_scale;
 }
 
 vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err)

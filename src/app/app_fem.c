@@ -135,8 +135,7 @@ static vc_status fem_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_act
     if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position_m != 0)
         st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
                           "--position needs --symmetry half or full (the quarter model has the coil at rest)");
-    in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / VC_PI;
-    in->mesh.size_scale = d->fem.size_scale;
+    vc_app_mesh_opts_from_design(d, &in->mesh);
     in->iron_path = iron;
     in->Br_T = d->magnet.br_T;
     in->mu_rec = d->magnet.mu_rec;

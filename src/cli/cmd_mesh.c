@@ -1,10 +1,8 @@
 /* cmd_mesh.c - `vcoil mesh DESIGN -o FILE.msh`: the cross-section mesh. */
-#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "cli/cli.h"
-#include "core/fileio.h"
 #include "core/units.h"
 
 static const char USAGE[] =
@@ -65,63 +63,18 @@ int vc_cli_mesh(int argc, char **argv)
     rc = vc_cli_load_design(c.pos[0], &c, &df);
     if (rc)
         return rc;
+    vc_app_mesh_opts mo = {o.out, o.vtk, o.symmetry, o.position};
+    vc_app_mesh_result r;
     vc_error err;
     vc_error_clear(&err);
-    vc_mesh_geom g;
-    vc_pslg *pslg = NULL;
-    vc_mesh *m = NULL;
-    vc_status st = vc_app_mesh_geom(&df->d, o.position, o.symmetry, &g, &err);
-    if (st == VC_OK)
-        st = vc_geom_build(&g, &pslg, &err);
-    vc_mesh_opts mo;
-    vc_mesh_opts_default(&mo);
-    mo.min_angle_bound_deg = df->d.fem.min_angle_rad * 180 / 3.14159265358979323846;
-    mo.size_scale = df->d.fem.size_scale;
-    if (st == VC_OK)
-        st = vc_mesh_generate(pslg, &mo, &m, &err);
-    if (st == VC_OK && vc_file_same(o.out, c.pos[0]))
-        st = vc_error_set(&err, VC_ERR_INPUT, o.out, 0, "refusing to overwrite the design");
-    if (st == VC_OK)
-        st = vc_mesh_write_msh(m, o.out, &err);
-    if (st == VC_OK && o.vtk)
-        st = vc_mesh_write_vtu(m, o.vtk, NULL, NULL, NULL, NULL, &err);
+    vc_status st = vc_app_mesh(&df->d, c.pos[0], &mo, &r, &err);
+    vc_design_free(&df);
     if (st != VC_OK) {
-        vc_mesh_free(&m);
-        vc_pslg_free(&pslg);
-        vc_design_free(&df);
+        vc_app_mesh_free(&r);
         return vc_cli_fail(&err);
     }
-    FILE *hum = c.json ? stderr : stdout;
-    fprintf(hum, "%s model of %s: %d nodes, %d triangles, %d boundary edges, min angle %.2f deg, "
-                 "%.3f s (%.0f triangles/s)\n",
-            vc_symmetry_str(g.symmetry), c.pos[0], m->n_nodes, m->n_tri, m->n_edges,
-            m->min_angle_deg, m->mesh_s, m->n_tri / fmax(m->mesh_s, 1e-9));
-    for (int r = 0; r < m->n_regions; r++) {
-        int nt = 0;
-        for (int t = 0; t < m->n_tri; t++)
-            nt += m->tri_region[t] == r;
-        fprintf(hum, "  region %-20s %-7s %7d triangles\n", m->region[r].name,
-                vc_region_kind_str(m->region[r].kind), nt);
-    }
-    fprintf(hum, "wrote %s%s%s\n", o.out, o.vtk ? " and " : "", o.vtk ? o.vtk : "");
-    if (c.json) {
-        cJSON *j = cJSON_CreateObject();
-        cJSON_AddStringToObject(j, "symmetry", vc_symmetry_str(g.symmetry));
-        cJSON_AddNumberToObject(j, "nodes", m->n_nodes);
-        cJSON_AddNumberToObject(j, "triangles", m->n_tri);
-        cJSON_AddNumberToObject(j, "boundary_edges", m->n_edges);
-        vc_cli_json_num(j, "min_angle_deg", m->min_angle_deg);
-        vc_cli_json_num(j, "mesh_s", m->mesh_s);
-        cJSON *regs = cJSON_AddArrayToObject(j, "regions");
-        for (int r = 0; r < m->n_regions; r++)
-            cJSON_AddItemToArray(regs, cJSON_CreateString(m->region[r].name));
-        vc_mesh_free(&m);
-        vc_pslg_free(&pslg);
-        vc_design_free(&df);
-        return vc_cli_print_json(j);
-    }
-    vc_mesh_free(&m);
-    vc_pslg_free(&pslg);
-    vc_design_free(&df);
-    return VC_EXIT_OK;
+    vc_app_mesh_render_text(c.json ? stderr : stdout, c.pos[0], &mo, &r);
+    rc = c.json ? vc_cli_print_json(vc_app_mesh_render_json(&r)) : VC_EXIT_OK;
+    vc_app_mesh_free(&r);
+    return rc;
 }
