@@ -63,10 +63,6 @@ void vc_cli_json_num(cJSON *obj, const char *key, double v);
  * units; integer keys are rounded). Shared by size, transient and fem: 0, or prints
  * the usage error and returns its exit code. */
 int vc_cli_sweep_parse(const char *spec, vc_app_sweep *sw);
-/* Append the i-th value as a --set to c (VC_EXIT_USAGE when c is full); buf holds
- * the text and must outlive c. */
-int vc_cli_sweep_add_set(const vc_app_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size);
-
 /* The sub-commands: argv[0] is the command name. Each returns an exit code. */
 int vc_cli_design(int argc, char **argv);
 int vc_cli_model(int argc, char **argv);

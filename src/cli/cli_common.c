@@ -197,13 +197,3 @@ int vc_cli_sweep_parse(const char *spec, vc_app_sweep *sw)
         vc_units_lookup(sw->unit, NULL, &sw->unit_scale, &sw->unit_offset);
     return 0;
 }
-
-int vc_cli_sweep_add_set(const vc_app_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size)
-{
-    if (c->n_sets >= VC_CLI_MAX_SETS)
-        return vc_cli_usage("too many --set options");
-    /* SI without a unit: a bare number is read in SI (units.h) */
-    snprintf(buf, size, "%s=%.17g", sw->key, vc_app_sweep_value(sw, i));
-    c->sets[c->n_sets++] = buf;
-    return 0;
-}
