@@ -65,7 +65,7 @@ cleanup:
 }
 
 /* Fig. 23: force at the key front against the key-front dip, press and release,
- * with the phase boundaries of seed 000 3.4 as vertical lines: A setting in motion,
+ * with the phase boundaries of the paper's 3.4 as vertical lines: A setting in motion,
  * B from the damper contact, C from the jack toe meeting the let-off button to the
  * jack's escape (the harsh point), D from the key bed. The lower panel repeats
  * phases A-C (dip below the key bed) at a scale where their 0.5-2 N are legible. */
@@ -278,7 +278,7 @@ static const char *basename_of(const char *path)
     return s ? s + 1 : path;
 }
 
-/* The paper's actuator (seed 000 Tables 1-2: R 10.78 ohm, Kf 32.7 N/A, 70 g coil) and
+/* The paper's actuator (paper Tables 1-2: R 10.78 ohm, Kf 32.7 N/A, 70 g coil) and
  * its Table 1 energies. A profile is matched to a Table 1 column by its file name
  * (soft / double), as the built-in ones are named. */
 typedef vc_app_paper_cmp paper_cmp;
@@ -300,7 +300,7 @@ static void paper_compare(const char *path, const vc_profile *p, double g, paper
     vc_profile_summary s;
     vc_profile_summarize(p, PAPER_M_COIL_KG, g, &s);
     pc->sq_N2s = s.F_act_sq_integral_N2s;
-    /* E_j = R/Kf^2 integral F_act^2 dt (seed 000 eq. 8 with i = F_act / Kf) */
+    /* E_j = R/Kf^2 integral F_act^2 dt (paper eq. 8 with i = F_act / Kf) */
     pc->ej_J = PAPER_R_OHM / (PAPER_KF_N_PER_A * PAPER_KF_N_PER_A) * pc->sq_N2s;
 }
 

@@ -76,7 +76,7 @@ static vc_status load_profiles(session *ss, const vc_design_file *df, const vc_a
     return VC_OK;
 }
 
-/* One optimum with the figures SPEC.md asks for. */
+/* One optimum with the figures the size JSON reports. */
 typedef vc_app_size_optimum optimum;
 
 static void solve_opts_from_design(const vc_design *d, vc_solve_opts *o)
