@@ -119,12 +119,43 @@ static void test_stroke_centre(void **state)
     vc_design_free(&df);
 }
 
+/* The sized design carries the optimum and the wire choice: its analytic model has the
+ * chosen turns and the wire choice's R and Kf (computed there from the same geometry). */
+static void test_size_design(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(NULL);
+    vc_app_size_opts so = {.profiles = {"soft"}, .n_profiles = 1, .optimizer = 1};
+    vc_app_size_result *r = malloc(sizeof *r);
+    assert_non_null(r);
+    vc_error err;
+    assert_int_equal(vc_app_size(df, &so, r, &err), VC_OK);
+    assert_true(r->complete && !r->infeasible);
+    assert_int_equal(r->n_runs, 1);
+    vc_design sized;
+    assert_int_equal(vc_app_size_design(&df->d, r, &sized, &err), VC_OK);
+    assert_true(sized.coil.height_m == r->best->pt.h_b_m);
+    assert_int_equal(sized.coil.turns, r->wire.N);
+    vc_app_model_result m;
+    assert_int_equal(vc_app_model(&sized, NULL, &m, &err), VC_OK);
+    assert_true(m.a.N == r->wire.N);
+    assert_true(vc_test_reldiff(m.a.R_ohm, r->wire.R_ohm) < 1e-9);
+    assert_true(vc_test_reldiff(m.a.Kf_N_per_A, r->wire.Kf_N_per_A) < 1e-9);
+    /* an incomplete sizing has no design */
+    r->complete = 0;
+    assert_int_equal(vc_app_size_design(&df->d, r, &sized, &err), VC_ERR_CHECK);
+    vc_app_size_free(r);
+    free(r);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_set_value_is_set),
         cmocka_unit_test(test_fem_sweep_in_memory),
         cmocka_unit_test(test_stroke_centre),
+        cmocka_unit_test(test_size_design),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

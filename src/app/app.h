@@ -322,6 +322,10 @@ typedef struct {
  * so far in r for the text. */
 vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
                       vc_error *err);
+/* The design it sized: d with coil.height and coil.thickness at the final optimum and
+ * coil.turns and coil.wire_diameter of the wire choice (r complete, else VC_ERR_CHECK). */
+vc_status vc_app_size_design(const vc_design *d, const vc_app_size_result *r, vc_design *out,
+                             vc_error *err);
 /* warn: where the wire warning goes (the CLI's stderr). */
 void vc_app_size_render_text(FILE *fp, FILE *warn, const vc_app_size_result *r);
 cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r);

@@ -464,6 +464,19 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_ap
     return st;
 }
 
+vc_status vc_app_size_design(const vc_design *d, const vc_app_size_result *r, vc_design *out,
+                             vc_error *err)
+{
+    if (!r->complete || !r->best || r->wire.N <= 0)
+        return vc_error_set(err, VC_ERR_CHECK, NULL, 0, "the sizing has no complete result");
+    *out = *d;
+    out->coil.height_m = r->best->pt.h_b_m;
+    out->coil.thickness_m = r->best->pt.l_b_m;
+    out->coil.turns = r->wire.N;
+    out->coil.wire_diameter_m = r->wire.d_m;
+    return VC_OK;
+}
+
 static void render_wire(FILE *hum, FILE *warn, const vc_app_size_result *r)
 {
     const vc_wire_choice *wc = &r->wire;
