@@ -65,6 +65,16 @@ double vc_app_sweep_value(const vc_app_sweep *sw, int i);
 /* An SI value in the key's display unit. */
 double vc_app_sweep_display(const vc_app_sweep *sw, double v_si);
 
+/* ---- design show / schema ---- */
+
+/* The effective design: every key's value, unit and origin (path:line, --set #N,
+ * default). */
+void vc_app_design_render_text(FILE *fp, const char *path, const vc_design_file *df);
+cJSON *vc_app_design_render_json(const char *path, const vc_design_file *df);
+/* Every key with its unit, default, range and meaning; markdown: a table. */
+void vc_app_schema_render_text(FILE *fp, int markdown);
+cJSON *vc_app_schema_render_json(void);
+
 /* ---- model (paper 2.5) ---- */
 
 typedef struct {
