@@ -32,14 +32,22 @@ vc_status vc_app_get_profile(const char *spec, vc_profile **out, vc_error *err);
  * *k are malloc'd (caller frees). */
 vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
 
-/* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry.
- * The one place the application maps a design to mesh geometry. */
+/* The design -> mesh/FEM mapping, in this one place (app_common.c) so that library
+ * functions doing it replace these three bodies and nothing else. */
+
+/* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
 vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
                            vc_mesh_geom *g, vc_error *err);
 
 /* The mesher's options of a design (fem.min_angle, fem.size_scale): with
  * vc_app_mesh_geom the one place the design reaches the mesh. */
 void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo);
+
+/* The magnetostatic solver's inputs of a design with its analytic model a (turns),
+ * everything but in->geom and in->current_A; iron receives the B-H file's path that
+ * in->iron_path points to. */
+void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
+                       size_t iron_size);
 
 /* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
  * would (set_index: its position among the overrides, for messages), then check the

@@ -124,6 +124,26 @@ void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo)
     mo->size_scale = d->fem.size_scale;
 }
 
+void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
+                       size_t iron_size)
+{
+    vc_fem_actuator_in_default(in);
+    if (strchr(d->iron.material, '/'))
+        snprintf(iron, iron_size, "%s", d->iron.material);
+    else
+        snprintf(iron, iron_size, "data/materials/%s.csv", d->iron.material);
+    vc_app_mesh_opts_from_design(d, &in->mesh);
+    in->iron_path = iron;
+    in->Br_T = d->magnet.br_T;
+    in->mu_rec = d->magnet.mu_rec;
+    in->turns = a->N;
+    in->length_m = d->coil.length_m;
+    in->open_boundary = d->fem.outer == 1;
+    in->corner_exclude_m = d->fem.corner_distance_m;
+    in->solve.rtol = d->fem.newton_tol;
+    in->solve.max_newton = d->fem.newton_max_iter;
+}
+
 vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err)
 {
     *n = 0;

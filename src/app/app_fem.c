@@ -125,27 +125,13 @@ static vc_status fem_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_act
     double hb, lb;
     vc_actuator_params_from_design(d, p, &hb, &lb);
     vc_status st = vc_actuator_eval(p, hb, lb, a, NULL, NULL, err);
-    vc_fem_actuator_in_default(in);
-    if (strchr(d->iron.material, '/'))
-        snprintf(iron, iron_size, "%s", d->iron.material);
-    else
-        snprintf(iron, iron_size, "data/materials/%s.csv", d->iron.material);
+    vc_app_fem_inputs(d, a, in, iron, iron_size);
     if (st == VC_OK)
         st = vc_app_mesh_geom(d, o->position_m, o->symmetry, &in->geom, err);
     if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position_m != 0)
         st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
                           "--position needs --symmetry half or full (the quarter model has the coil at rest)");
-    vc_app_mesh_opts_from_design(d, &in->mesh);
-    in->iron_path = iron;
-    in->Br_T = d->magnet.br_T;
-    in->mu_rec = d->magnet.mu_rec;
-    in->turns = a->N;
     in->current_A = o->current_design ? a->i_design_A : o->current_A;
-    in->length_m = d->coil.length_m;
-    in->open_boundary = d->fem.outer == 1;
-    in->corner_exclude_m = d->fem.corner_distance_m;
-    in->solve.rtol = d->fem.newton_tol;
-    in->solve.max_newton = d->fem.newton_max_iter;
     return st;
 }
 

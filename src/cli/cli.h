@@ -56,8 +56,6 @@ int vc_cli_load_design(const char *path, const vc_cli_common *c, vc_design_file 
 
 /* Print a JSON document on stdout (takes ownership and frees it). */
 int vc_cli_print_json(cJSON *root);
-/* Add a number that must be finite (NaN/Inf become null with a warning). */
-void vc_cli_json_num(cJSON *obj, const char *key, double v);
 
 /* --sweep SECTION.KEY=FROM:TO:STEPS over a numeric design key (values in the key's
  * units; integer keys are rounded). Shared by size, transient and fem: 0, or prints

@@ -133,16 +133,6 @@ int vc_cli_print_json(cJSON *root)
     return VC_EXIT_OK;
 }
 
-void vc_cli_json_num(cJSON *obj, const char *key, double v)
-{
-    if (isfinite(v)) {
-        cJSON_AddNumberToObject(obj, key, v);
-    } else {
-        fprintf(stderr, "vcoil: warning: %s is not finite\n", key);
-        cJSON_AddNullToObject(obj, key);
-    }
-}
-
 int vc_cli_sweep_parse(const char *spec, vc_app_sweep *sw)
 {
     memset(sw, 0, sizeof *sw);
