@@ -127,6 +127,20 @@ cp $D "$OUT/files/upd.ini" 2>/dev/null
 both fit_update fit kf $B/kf.csv --update "$OUT/files/upd.ini"
 case_ fit_badkind fit frob $B/kf.csv
 
+# error paths: what is printed before the error, and the exit code
+both size_jpeak size $D --set limits.j_peak_max=0.5A/mm2
+case_ fem_quarter_position fem $D --position 2mm
+case_ fem_stroke_quarter fem $D --stroke -8mm:8mm:5 --symmetry quarter
+case_ fem_sweep_bad fem $D --sweep key.width=14mm:1mm:2
+case_ transient_sweep_bad transient $D --profile soft --sweep key.width=14mm:1mm:2
+case_ size_sweep_bad size $D --sweep key.width=14mm:1mm:2
+case_ fit_plot_bad fit kf $B/kf.csv --plot /nonexistent/dir/kf.png
+case_ profile_plot_bad profile check data/profiles/soft.csv --plot /nonexistent/dir/p.png
+case_ firmware_bad firmware $D -o /nonexistent/dir/p.h
+case_ run_infeasible run $D -o @F/run --set limits.j_peak_max=0.5A/mm2
+case_ run_fem_fails run $D -o @F/run --set iron.material=nosuch
+both transient_fail_sweep transient $D --profile double-blow --sweep drive.supply_voltage=3V:15V:3
+
 both run run $D -o @F/run
 case_ run_set run $D -o @F/run --set coil.turns=200 --json
 case_ run_usage run $D
