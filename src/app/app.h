@@ -1,0 +1,569 @@
+/* app.h - the application layer: one function per vcoil command that takes an
+ * in-memory design and an options struct and returns a result struct, and for each
+ * result `render_text` (the human summary, on a caller's FILE) and `render_json` (the
+ * document `--json` prints). The CLI parses, calls, renders; `vcoil run` is a table of
+ * these calls. Nothing here parses argv or exits; files named in the options (plots,
+ * tables) are written by the call that computes them. */
+#ifndef VC_APP_H
+#define VC_APP_H
+
+#include <stdio.h>
+
+#include <cjson/cJSON.h>
+
+#include "actuator/actuator.h"
+#include "control/control.h"
+#include "core/design.h"
+#include "core/error.h"
+#include "fem/fem.h"
+#include "mesh/mesh.h"
+#include "profiles/profiles.h"
+
+/* ---- shared ---- */
+
+/* Add a number that must be finite (NaN/Inf become null). */
+void vc_app_json_num(cJSON *obj, const char *key, double v);
+
+/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
+vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err);
+
+/* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
+ * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
+ * *k are malloc'd (caller frees). */
+vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
+
+/* The design -> mesh/FEM mapping, in this one place (app_common.c) so that library
+ * functions doing it replace these three bodies and nothing else. */
+
+/* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
+vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
+                           vc_mesh_geom *g, vc_error *err);
+
+/* The mesher's options of a design (fem.min_angle, fem.size_scale): with
+ * vc_app_mesh_geom the one place the design reaches the mesh. */
+void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo);
+
+/* The magnetostatic solver's inputs of a design with its analytic model a (turns),
+ * everything but in->geom and in->current_A; iron receives the B-H file's path that
+ * in->iron_path points to. */
+void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
+                       size_t iron_size);
+
+/* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
+ * would (set_index: its position among the overrides, for messages), then check the
+ * design's cross-key rules. */
+vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
+                                  vc_error *err);
+
+/* A sweep of a numeric design key: `steps` values equally spaced from..to (SI;
+ * integer keys rounded). */
+typedef struct {
+    char key[128];       /* "section.name" */
+    const char *name;    /* the part after the dot, inside key */
+    int index;           /* schema index */
+    int is_int;
+    double from, to;     /* SI */
+    int steps;           /* 1..1000 */
+    const char *unit;    /* display unit of the key ("" for pure numbers) */
+    double unit_scale, unit_offset;
+} vc_app_sweep;
+
+/* The i-th value, SI. */
+double vc_app_sweep_value(const vc_app_sweep *sw, int i);
+/* An SI value in the key's display unit. */
+double vc_app_sweep_display(const vc_app_sweep *sw, double v_si);
+
+/* ---- design show / schema ---- */
+
+/* The effective design: every key's value, unit and origin (path:line, --set #N,
+ * default). */
+void vc_app_design_render_text(FILE *fp, const char *path, const vc_design_file *df);
+cJSON *vc_app_design_render_json(const char *path, const vc_design_file *df);
+/* Every key with its unit, default, range and meaning; markdown: a table. */
+void vc_app_schema_render_text(FILE *fp, int markdown);
+cJSON *vc_app_schema_render_json(void);
+
+/* ---- model (paper 2.5) ---- */
+
+typedef struct {
+    int have_current;
+    double current_A; /* also the densities and force at this current */
+} vc_app_model_opts;
+
+typedef struct {
+    vc_actuator_params p;
+    vc_actuator a;
+    double h_b_m, l_b_m;
+    int have_current;
+    double current_A, j_bundle_A_per_m2, j_wire_A_per_m2;
+} vc_app_model_result;
+
+vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_model_result *r,
+                       vc_error *err);
+void vc_app_model_render_text(FILE *fp, const char *design, const vc_app_model_result *r);
+cJSON *vc_app_model_render_json(const vc_app_model_result *r);
+
+/* ---- profile gen / check ---- */
+
+#include "profiles/action.h"
+
+typedef struct {
+    vc_profile_kind kind;
+    vc_gen_opts go;
+    const char *action;     /* action model file; NULL: DATA/actions/grand.ini if present,
+                               else the built-in copy of it */
+    const char *data_dir;   /* the shipped data directory DATA (NULL: "data") */
+    const char *out, *plot; /* the CSV to write; the plot (NULL: none) */
+} vc_app_profile_gen_opts;
+
+typedef struct {
+    vc_profile_kind kind;
+    const char *out;
+    vc_action_params ap;
+    vc_action_result *r;    /* r->profile: the profile written */
+    vc_profile_summary s;   /* with the paper's 70 g coil */
+    int have_weights;       /* static-dip: the key-front down- and up-weights */
+    double down_kg, up_kg;
+} vc_app_profile_gen_result;
+
+vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_gen_result *r,
+                             vc_error *err);
+void vc_app_profile_gen_render_text(FILE *fp, const vc_app_profile_gen_result *r);
+cJSON *vc_app_profile_gen_render_json(const vc_app_profile_gen_result *r);
+void vc_app_profile_gen_free(vc_app_profile_gen_result *r);
+
+enum { VC_APP_PROFILE_MAX_FILES = 8 };
+
+/* The paper's actuator (Tables 1-2) against a profile, and its Table 1 column. */
+typedef struct {
+    const char *name;      /* Table 1 column, NULL when the file is neither */
+    double E_j_J, P_j_W;   /* Table 1 */
+    double sq_N2s;         /* integral F_act^2 dt with the paper's 70 g coil */
+    double ej_J;           /* E_j of this profile with the paper's actuator */
+} vc_app_paper_cmp;
+
+typedef struct {
+    const char *files[VC_APP_PROFILE_MAX_FILES];
+    int n;
+    double m_coil_kg, g_m_per_s2; /* of eq. 8 */
+    int have_ej;                  /* E_j = R/Kf^2 int F_act^2 dt with these: */
+    double R_ohm, Kf_N_per_A;
+    const char *ej_source;        /* where R and Kf come from, for the text */
+    int window;                   /* derivative window in samples (0: default) */
+    const char *plot;             /* NULL: none */
+} vc_app_profile_check_opts;
+
+/* m_coil the paper's 70 g, g 9.80665, no E_j. */
+void vc_app_profile_check_opts_default(vc_app_profile_check_opts *o);
+/* The paper's actuator (Tables 1-2: R 10.78 ohm, Kf 32.7 N/A). */
+void vc_app_paper_actuator(double *R_ohm, double *Kf_N_per_A);
+
+typedef struct {
+    int n;
+    vc_profile *p[VC_APP_PROFILE_MAX_FILES];
+    vc_profile_summary s[VC_APP_PROFILE_MAX_FILES];
+    vc_app_paper_cmp pc[VC_APP_PROFILE_MAX_FILES];
+    double E_j_J[VC_APP_PROFILE_MAX_FILES]; /* have_ej: at R and Kf */
+} vc_app_profile_check_result;
+
+vc_status vc_app_profile_check(const vc_app_profile_check_opts *o, vc_app_profile_check_result *r,
+                               vc_error *err);
+void vc_app_profile_check_render_text(FILE *fp, const vc_app_profile_check_opts *o,
+                                      const vc_app_profile_check_result *r);
+/* One object, or an array for several files. */
+cJSON *vc_app_profile_check_render_json(const vc_app_profile_check_opts *o,
+                                        const vc_app_profile_check_result *r);
+void vc_app_profile_check_free(vc_app_profile_check_result *r);
+
+/* ---- mesh: the cross-section mesh ---- */
+
+typedef struct {
+    const char *out, *vtk; /* Gmsh file to write; VTK too (NULL: none) */
+    int symmetry;          /* vc_symmetry, -1: fem.symmetry */
+    double position_m;     /* coil displacement along +y */
+} vc_app_mesh_opts;
+
+typedef struct {
+    vc_mesh_geom g;
+    vc_pslg *pslg;
+    vc_mesh *m;
+} vc_app_mesh_result;
+
+/* design: the design's path, which the mesh may not overwrite. */
+vc_status vc_app_mesh(const vc_design *d, const char *design, const vc_app_mesh_opts *o,
+                      vc_app_mesh_result *r, vc_error *err);
+void vc_app_mesh_render_text(FILE *fp, const char *design, const vc_app_mesh_opts *o,
+                             const vc_app_mesh_result *r);
+cJSON *vc_app_mesh_render_json(const vc_app_mesh_result *r);
+void vc_app_mesh_free(vc_app_mesh_result *r);
+
+/* ---- fem: one magnetostatic solve (paper 2.5.2) ---- */
+
+typedef struct {
+    int symmetry;       /* vc_symmetry, -1: fem.symmetry */
+    double current_A;   /* through the coil's turns */
+    int current_design; /* 1: the current at coil.j_design instead */
+    double position_m;  /* coil displacement along +y (half and full models) */
+    const char *vtk, *plot; /* files to write, NULL: none */
+    vc_log_fn log;      /* progress (may be NULL) */
+    void *log_user;
+} vc_app_fem_opts;
+
+void vc_app_fem_opts_default(vc_app_fem_opts *o);
+
+typedef struct {
+    vc_actuator_params p;
+    vc_actuator a;              /* the analytic model at the design */
+    vc_fem_actuator_in in;      /* the solver's inputs (in.iron_path NULL afterwards) */
+    vc_fem_actuator_out out;
+    double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
+} vc_app_fem_result;
+
+vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
+                     vc_error *err);
+void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
+cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
+
+/* ---- fem --stroke: Kf over the stroke (paper Fig. 16) ---- */
+
+enum { VC_APP_STROKE_MAX = 200 };
+
+typedef struct {
+    vc_app_fem_opts fem; /* symmetry -1: half; current 0: the design current */
+    double x_from_m, x_to_m;
+    int steps;           /* 2..VC_APP_STROKE_MAX */
+    const char *csv, *plot;
+} vc_app_stroke_opts;
+
+typedef struct {
+    int n;
+    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
+    double F_stress_N[VC_APP_STROKE_MAX], Kf_N_per_A[VC_APP_STROKE_MAX];
+    const char *symmetry;  /* of the solves */
+    double turns;
+    int imax;              /* index of the largest Kf */
+    double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
+    double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
+} vc_app_stroke_result;
+
+vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
+                        vc_error *err);
+void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
+cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
+
+/* ---- fem --sweep: one solve per value of a design key ---- */
+
+enum { VC_APP_FEM_SWEEP_COLS = 10 };
+
+typedef struct {
+    vc_app_fem_opts fem;
+    const vc_app_sweep *sw;
+    int set_index;          /* the override's position after the user's --set ones */
+    const char *csv, *plot; /* files to write, NULL: none */
+} vc_app_fem_sweep_opts;
+
+typedef struct {
+    int n;        /* points solved (all of them on success) */
+    double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
+                     B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
+                     newton_iterations, triangles */
+} vc_app_fem_sweep_result;
+
+/* df is varied in memory (the swept key is left at its last value). */
+vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+                           vc_app_fem_sweep_result *r, vc_error *err);
+/* The table's header and the r->n rows solved (also after a failure). */
+void vc_app_fem_sweep_render_text(FILE *fp, const char *design, const vc_app_fem_sweep_opts *o,
+                                  const vc_app_fem_sweep_result *r);
+cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r);
+void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
+
+/* ---- size: the presizing of paper 2.5.1 (Table 1), turns and wire of 2.6 ---- */
+
+#include "optim/optim.h"
+
+enum { VC_APP_SIZE_MAX_PROFILES = 8, VC_APP_SIZE_MAX_RUNS = VC_APP_SIZE_MAX_PROFILES + 1 };
+
+typedef struct {
+    const char *profiles[VC_APP_SIZE_MAX_PROFILES]; /* paths or kinds; none: optim.profiles */
+    int n_profiles;
+    int optimizer;              /* 0 nlopt, 1 ipopt, 2 both */
+    const char *plot, *history; /* the E_j map and the convergence plot (NULL: none) */
+} vc_app_size_opts;
+
+/* The profiles of one sizing. */
+typedef struct {
+    vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    char names[VC_APP_SIZE_MAX_PROFILES][128];
+    int np;
+    vc_sizing_profile sp[VC_APP_SIZE_MAX_PROFILES];
+} vc_app_size_session;
+
+/* One optimum: the solver's result, the point, and the actuator with the design's wire
+ * and whole turns. */
+typedef struct {
+    vc_solve_result r;
+    vc_sizing_point pt;
+    vc_actuator act_n;
+    int ok; /* this solver ran */
+} vc_app_size_optimum;
+
+/* One problem: a profile alone, or all of them together (combined). */
+typedef struct {
+    vc_sizing *s;
+    int combined;
+    const char *name;           /* the profile's name, or "all" */
+    vc_app_size_optimum opt[2]; /* [0] Ipopt, [1] NLopt */
+} vc_app_size_run;
+
+typedef struct {
+    vc_app_size_session ss;
+    vc_actuator_params p;
+    vc_sizing_limits lim;
+    double width_m;
+    int n_runs;                 /* problems solved */
+    vc_app_size_run run[VC_APP_SIZE_MAX_RUNS];
+    int infeasible;             /* the limits cannot all be met: why */
+    char why[1024];
+    int complete;               /* every problem solved and the wire chosen */
+    const vc_app_size_optimum *best; /* the final problem's optimum (Ipopt's if it ran) */
+    double V_max_V, I_max_A;    /* the drive limits the wire choice keeps */
+    int have_wire;
+    vc_wire_choice wire;        /* turns and wire at the optimum */
+    char wire_warning[800];     /* no wire keeps the limits: the closest ("" if fine) */
+    int have_design_coil;       /* coil.turns set: the design's own coil checked */
+    vc_wire_choice design_coil;
+    double coil_h_m, coil_l_m, coil_wire_d_m;
+    int coil_turns;
+} vc_app_size_result;
+
+/* VC_OK also when infeasible (r->infeasible); a failure leaves the problems solved
+ * so far in r for the text. */
+vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
+                      vc_error *err);
+/* The design it sized: d with coil.height and coil.thickness at the final optimum and
+ * coil.turns and coil.wire_diameter of the wire choice (r complete, else VC_ERR_CHECK). */
+vc_status vc_app_size_design(const vc_design *d, const vc_app_size_result *r, vc_design *out,
+                             vc_error *err);
+/* warn: where the wire warning goes (the CLI's stderr). */
+void vc_app_size_render_text(FILE *fp, FILE *warn, const vc_app_size_result *r);
+cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r);
+void vc_app_size_free(vc_app_size_result *r);
+
+/* The epsilon-constraint front of E_j against coil mass (Ipopt) after a sizing r. */
+typedef struct {
+    double mass_max_kg, mass_kg, h_b_m, l_b_m, E_j_J;
+    int ok;              /* 0: infeasible, status says why */
+    char status[128];
+} vc_app_pareto_point;
+
+typedef struct {
+    int n;               /* points tried */
+    vc_app_pareto_point *pt;
+} vc_app_pareto_result;
+
+vc_status vc_app_size_pareto(const vc_design *d, const vc_app_size_result *r, int n, const char *csv,
+                             const char *plot, vc_app_pareto_result *pr, vc_error *err);
+void vc_app_pareto_render_text(FILE *fp, const vc_app_pareto_result *pr);
+cJSON *vc_app_pareto_render_json(const vc_app_pareto_result *pr);
+void vc_app_pareto_free(vc_app_pareto_result *pr);
+
+/* Re-size for each value of a design key (df varied in memory). */
+typedef struct {
+    int n;        /* points sized */
+    double *rows; /* n x 8: value_si, h_b_m, l_b_m, D_m, E_j_J, mass_kg,
+                     solver_relative_difference, converged */
+} vc_app_size_sweep_result;
+
+vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const vc_app_sweep *sw,
+                            int set_index, const char *csv, vc_app_size_sweep_result *r, vc_error *err);
+void vc_app_size_sweep_render_text(FILE *fp, const vc_app_size_opts *o, const vc_app_sweep *sw,
+                                   const vc_app_size_sweep_result *r);
+cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_sweep_result *r);
+void vc_app_size_sweep_free(vc_app_size_sweep_result *r);
+
+/* ---- transient (paper 2.6, 3.2) ---- */
+
+typedef struct {
+    vc_ctl_opts co;
+    const vc_profile *profile;
+    const char *profile_name; /* as given, for the text */
+    /* the plant's Kf(x) table (not owned; kfx_n 0: none); kfx_comp: the controller's too */
+    int kfx_n, kfx_comp;
+    const double *kfx_y, *kfx_k;
+    int timing;               /* replay the loop to time it (20 replays) */
+    const char *plot, *csv, *trace; /* files to write, NULL: none */
+} vc_app_transient_opts;
+
+typedef struct {
+    double worst_s, worst_raw_s, mean_s, sample_mean_s;
+} vc_app_fw_timing;
+
+typedef struct {
+    vc_fw_params *fw;
+    vc_tran_params pl;
+    vc_tran_limits lim;
+    vc_tran_result *r;
+    vc_ctl_opts co;
+    int have_timing;
+    vc_app_fw_timing tm;
+} vc_app_transient_result;
+
+/* Status VC_OK also when a check fails (r->pass 0). */
+vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o,
+                           vc_app_transient_result *res, vc_error *err);
+void vc_app_transient_render_text(FILE *fp, const char *design, const vc_app_transient_opts *o,
+                                  const vc_app_transient_result *res);
+cJSON *vc_app_transient_render_json(const vc_app_transient_result *res);
+void vc_app_transient_free(vc_app_transient_result *res);
+
+/* A sweep of a design key against the profile: one row per value, a point that
+ * cannot run keeps its message. */
+typedef struct {
+    double value_si;
+    int failed;
+    char msg[1200];
+    vc_app_transient_result res;
+} vc_app_transient_point;
+
+typedef struct {
+    int n; /* points run */
+    vc_app_transient_point *pt;
+} vc_app_transient_sweep_result;
+
+/* df is varied in memory; fails only when the design rejects a value. */
+vc_status vc_app_transient_sweep(vc_design_file *df, const vc_app_transient_opts *o,
+                                 const vc_app_sweep *sw, int set_index,
+                                 vc_app_transient_sweep_result *r, vc_error *err);
+/* complete 0: the sweep stopped, the summary line is left out. */
+void vc_app_transient_sweep_render_text(FILE *fp, const char *design, const char *profile,
+                                        const vc_app_sweep *sw, const vc_app_transient_sweep_result *r,
+                                        int complete);
+cJSON *vc_app_transient_sweep_render_json(const vc_app_sweep *sw, const vc_app_transient_sweep_result *r);
+void vc_app_transient_sweep_free(vc_app_transient_sweep_result *r);
+
+/* ---- firmware header ---- */
+
+typedef struct {
+    vc_ctl_opts co;          /* co.kfx_*: the table to compensate (not owned) */
+    const char *out;         /* the header to write */
+    const char *kfx_source;  /* where the table came from, for the text */
+} vc_app_firmware_opts;
+
+typedef struct {
+    vc_fw_params fw;
+    const char *out;
+} vc_app_firmware_result;
+
+vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_firmware_opts *o,
+                          vc_app_firmware_result *r, vc_error *err);
+void vc_app_firmware_render_text(FILE *fp, const char *design, const vc_app_firmware_opts *o,
+                                 const vc_app_firmware_result *r);
+cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r);
+
+/* ---- fit: bench fits of a built actuator (paper 3.1) ---- */
+
+#include "fit/fit.h"
+
+typedef struct {
+    vc_fit_kind kind;
+    const char *path;      /* the record (CSV) */
+    vc_fit_options fo;
+    const char *plot;      /* NULL: none */
+    const char *update;    /* a design to write DESIGN.fitted.ini for (NULL: none) */
+} vc_app_fit_opts;
+
+typedef struct {
+    vc_fit_result *r;
+    int plotted, updated;
+    char fitted[1100];     /* the .fitted.ini written */
+    int n_keys;            /* the design keys it set */
+    const char *keys[VC_FIT_MAX_DESIGN_KEYS];
+    double values[VC_FIT_MAX_DESIGN_KEYS];
+} vc_app_fit_result;
+
+/* A failure after the fit (plot, update) leaves r->r for the text. */
+vc_status vc_app_fit(const vc_app_fit_opts *o, vc_app_fit_result *r, vc_error *err);
+void vc_app_fit_render_text(FILE *fp, const vc_app_fit_opts *o, const vc_app_fit_result *r);
+cJSON *vc_app_fit_render_json(const vc_app_fit_opts *o, const vc_app_fit_result *r);
+void vc_app_fit_free(vc_app_fit_result *r);
+
+/* Kf from force (a kf record) against Kf from back-EMF (a dynamic record). */
+typedef struct {
+    const char *force_path, *emf_path;
+    vc_fit_options fo;
+} vc_app_fit_compare_opts;
+
+typedef struct {
+    vc_fit_result *a, *b; /* the kf and dynamic fits */
+    vc_fit_comparison cmp;
+} vc_app_fit_compare_result;
+
+vc_status vc_app_fit_compare(const vc_app_fit_compare_opts *o, vc_app_fit_compare_result *r,
+                             vc_error *err);
+void vc_app_fit_compare_render_text(FILE *fp, const vc_app_fit_compare_opts *o,
+                                    const vc_app_fit_compare_result *r);
+cJSON *vc_app_fit_compare_render_json(const vc_app_fit_compare_opts *o,
+                                      const vc_app_fit_compare_result *r);
+void vc_app_fit_compare_free(vc_app_fit_compare_result *r);
+
+/* ---- run: the whole pipeline into a folder ---- */
+
+typedef struct {
+    const char *design;  /* the design's path, for messages, the report and results.json */
+    const char *out;     /* the folder to write */
+    FILE *text;          /* progress and each stage's summary (NULL: none) */
+    vc_log_fn log;       /* the solvers' progress (may be NULL) */
+    void *log_user;
+} vc_app_run_opts;
+
+/* One profile of optim.profiles through the pipeline. */
+typedef struct {
+    char name[300];      /* as optim.profiles names it */
+    char src[1200];      /* the CSV the later stages read (generated into the folder
+                            for a built-in kind) */
+    char plot[1200];
+    vc_app_profile_check_opts check_opts;
+    vc_app_profile_check_result check;
+    char tran_name[300]; /* the file's base name: transient_NAME_*.png */
+    char tran_prefix[1200];
+    vc_app_transient_opts tran_opts;
+    vc_app_transient_result tran;
+    int have_tran;
+} vc_app_run_profile;
+
+typedef struct {
+    int stages_done;     /* of VC_APP_RUN_STAGES */
+    int failed_stage;    /* 1-based: the stage whose failure stopped the run; 0: none, or
+                            the failure was outside a stage (folder, report) */
+    vc_app_model_result model;
+    int n_profiles;
+    vc_app_run_profile prof[VC_APP_SIZE_MAX_PROFILES];
+    vc_app_size_result *size;
+    vc_app_fem_result fem;
+    vc_app_stroke_result *stroke;
+    vc_design dt;        /* the design the transient and firmware use: the FEM's Kf where
+                            plant.kf / control.kf are auto */
+    int have_kf_fem;
+    char kf_source[256];
+    int plant_kfx, ctl_kfx; /* the FEM's Kf(x) table goes to the plant / the controller */
+    char kfx_csv[1200];
+    vc_app_firmware_opts fw_opts;
+    vc_app_firmware_result fw;
+    char fw_path[1200];
+    int checks_failed;   /* a transient check failed: a result, not a stop */
+} vc_app_run_result;
+
+enum { VC_APP_RUN_STAGES = 6 };
+
+/* Runs every stage into o->out, then writes results.json and report.html. */
+vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                     vc_error *err);
+/* report.html: the stages' figures and tables (the numbers read from r). */
+vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc_app_run_result *r,
+                            vc_error *err);
+/* results.json: each stage's document as its command's --json prints it. */
+cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r);
+void vc_app_run_free(vc_app_run_result *r);
+
+#endif
