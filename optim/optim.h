@@ -36,6 +36,14 @@ typedef struct {
     double rate_window_s;     /* window of the di/dt in the voltage: one control period
                                  (0: neighbouring samples) */
     vc_objective_kind objective;
+    /* Underhung coil (magnet.overhang set or magnet.height = auto): each bundle
+     * centred on its magnet and h_b + 2 stroke + 2 overhang <= h_m (a constraint
+     * with fixed magnets, the magnet height itself when auto). */
+    int underhung;
+    double overhang_m;
+    double stroke_m;          /* the coil's largest |x| over the profiles (the caller's:
+                                 the profiles here carry no positions) */
+    double magnet_mass_max_kg; /* four magnets, 4 D h_m l density (0: none) */
 } vc_sizing_limits;
 
 /* From a design: bounds, limits and objective (wire/voltage limits only when set). */
@@ -49,6 +57,27 @@ vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *pr
                         int n_profiles, const vc_sizing_limits *lim, vc_sizing **out,
                         vc_error *err);
 void vc_sizing_free(vc_sizing **s);
+
+/* The stroke the sizing uses (m): lim->stroke_m. */
+double vc_sizing_stroke(const vc_sizing *s);
+/* The actuator parameters the sizing evaluates (continuous turns, the underhung
+ * layout): the FEM composition builds its geometry from the same values. */
+const vc_actuator_params *vc_sizing_params(const vc_sizing *s);
+
+/* A Kf correction model: Kf(x) = Kf_eq7(x) (c0 + g . (x - x0)) with x = (h_b, l_b)
+ * in metres, applied to Kf and the gap field everywhere (E_j, current, voltage
+ * and current-density constraints, the physical figures). With c0 and g the
+ * value and gradient of a better model's Kf / Kf_eq7 at x0 (e.g. the FEM's),
+ * the problem is a first-order consistent surrogate of that model at x0
+ * (Alexandrov, Dennis, Lewis, Torczon, Struct. Optim. 15 (1998) 16-23). */
+typedef struct {
+    double c0, dc_dh_per_m, dc_dl_per_m, h0_m, l0_m;
+} vc_kf_correction;
+/* Set (copied) or clear (NULL) the correction. */
+void vc_sizing_set_kf_correction(vc_sizing *s, const vc_kf_correction *c);
+/* Restrict the variables (scaled units: mm) to [lo, hi] intersected with the
+ * bounds, e.g. a trust region; NULL lo clears it. */
+void vc_sizing_set_box(vc_sizing *s, const double *lo, const double *hi);
 
 /* Problem size: variables (h_b, l_b in mm; plus t for the max objective) and constraints. */
 int vc_sizing_n_vars(const vc_sizing *s);

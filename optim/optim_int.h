@@ -15,7 +15,9 @@ typedef struct {
     double weight;
 } sz_profile;
 
-typedef enum { SZ_WIDTH, SZ_MASS, SZ_JPEAK, SZ_JRMS, SZ_VPEAK, SZ_IPEAK, SZ_EPI } sz_con_kind;
+typedef enum {
+    SZ_WIDTH, SZ_MASS, SZ_JPEAK, SZ_JRMS, SZ_VPEAK, SZ_IPEAK, SZ_EPI, SZ_UNDERHANG, SZ_MAGNET_MASS
+} sz_con_kind;
 
 struct vc_sizing {
     vc_actuator_params p;     /* with continuous turns */
@@ -28,6 +30,11 @@ struct vc_sizing {
     double l_hi_eff, h_hi_eff; /* effective upper bounds (m) */
     double E_scale;
     long evals;
+    double stroke_m;          /* the stroke the underhung layout uses */
+    int have_corr;
+    vc_kf_correction corr;
+    int have_box;
+    double box_lo[3], box_hi[3]; /* trust region (mm), intersected with the bounds */
 };
 
 #endif

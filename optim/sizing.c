@@ -38,6 +38,9 @@ void vc_sizing_limits_from_design(const vc_design *d, vc_sizing_limits *lim)
     lim->g_m_per_s2 = VC_G0;
     lim->objective = (vc_objective_kind)d->optim.objective;
     lim->rate_window_s = 1.0 / d->control.update_rate_Hz;
+    lim->underhung = d->magnet.overhang_m > 0 || d->magnet.height_m == 0;
+    lim->overhang_m = d->magnet.overhang_m;
+    lim->magnet_mass_max_kg = d->limits.magnet_mass_max_kg;
 }
 
 void vc_sizing_free(vc_sizing **s)
@@ -81,87 +84,76 @@ static void add_con(vc_sizing *s, int kind, int prof, const char *name)
     s->nc++;
 }
 
-vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *profiles,
-                        int n_profiles, const vc_sizing_limits *lim, vc_sizing **out,
-                        vc_error *err)
+/* Copy profile k, derive F and G = a + g rates over the control window, and
+ * reduce it to the three integrals of E_j (trapezoidal rule). */
+static vc_status load_profile(vc_sizing *s, const vc_sizing_profile *sp, int k, vc_error *err)
 {
-    *out = NULL;
-    if (n_profiles < 1 || n_profiles > VC_SIZING_MAX_PROFILES)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "sizing needs 1 to %d profiles (got %d)",
-                            VC_SIZING_MAX_PROFILES, n_profiles);
-    if (!(lim->h_b_lo > 0 && lim->h_b_lo < lim->h_b_hi && lim->l_b_lo > 0 && lim->l_b_lo < lim->l_b_hi))
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "sizing bounds must satisfy 0 < min < max");
-    if (!(lim->mass_max_kg > 0))
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "limits.mass_max must be positive");
-    vc_sizing *s = calloc(1, sizeof *s);
-    if (!s)
+    sz_profile *q = &s->prof[k];
+    const vc_sizing_limits *lim = &s->lim;
+    int n = sp->n;
+    if (n < 2)
+        return vc_error_set(err, VC_ERR_INPUT, sp->name, 0, "a profile needs at least 2 samples");
+    snprintf(q->name, sizeof q->name, "%s", sp->name ? sp->name : "profile");
+    q->weight = sp->weight;
+    q->n = n;
+    q->buf = malloc((size_t)n * 6 * sizeof(double));
+    if (!q->buf)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    s->p = *p;
-    s->p.turns = 0; /* continuous N = fill h_b l_b / A_wire: N is chosen after the geometry */
-    s->p.turns_floor = 0;
-    s->lim = *lim;
-    s->np = n_profiles;
-    double G0 = lim->g_m_per_s2;
-    for (int k = 0; k < n_profiles; k++) {
-        const vc_sizing_profile *sp = &profiles[k];
-        sz_profile *q = &s->prof[k];
-        int n = sp->n;
-        if (n < 2) {
-            vc_sizing_free(&s);
-            return vc_error_set(err, VC_ERR_INPUT, sp->name, 0, "a profile needs at least 2 samples");
-        }
-        snprintf(q->name, sizeof q->name, "%s", sp->name ? sp->name : "profile");
-        q->weight = sp->weight;
-        q->n = n;
-        q->buf = malloc((size_t)n * 6 * sizeof(double));
-        if (!q->buf) {
-            vc_sizing_free(&s);
-            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-        }
-        q->t = q->buf;
-        q->F = q->buf + n;
-        q->G = q->buf + 2 * n;
-        q->v = q->buf + 3 * n;
-        q->dF = q->buf + 4 * n;
-        q->dG = q->buf + 5 * n;
-        for (int i = 0; i < n; i++) {
-            q->t[i] = sp->t_s[i];
-            q->F[i] = sp->F_N[i];
-            q->G[i] = (sp->a_m_per_s2 ? sp->a_m_per_s2[i] : 0) + G0;
-            q->v[i] = sp->v_m_per_s ? sp->v_m_per_s[i] : 0;
-        }
-        derivative(q->t, q->F, n, lim->rate_window_s, q->dF);
-        derivative(q->t, q->G, n, lim->rate_window_s, q->dG);
-        /* trapezoidal integrals of F^2, F G and G^2 */
-        for (int i = 0; i + 1 < n; i++) {
-            double h = q->t[i + 1] - q->t[i];
-            q->IFF += 0.5 * h * (q->F[i] * q->F[i] + q->F[i + 1] * q->F[i + 1]);
-            q->IFG += 0.5 * h * (q->F[i] * q->G[i] + q->F[i + 1] * q->G[i + 1]);
-            q->IGG += 0.5 * h * (q->G[i] * q->G[i] + q->G[i + 1] * q->G[i + 1]);
-        }
-        q->T = q->t[n - 1] - q->t[0];
+    q->t = q->buf;
+    q->F = q->buf + n;
+    q->G = q->buf + 2 * n;
+    q->v = q->buf + 3 * n;
+    q->dF = q->buf + 4 * n;
+    q->dG = q->buf + 5 * n;
+    for (int i = 0; i < n; i++) {
+        q->t[i] = sp->t_s[i];
+        q->F[i] = sp->F_N[i];
+        q->G[i] = (sp->a_m_per_s2 ? sp->a_m_per_s2[i] : 0) + lim->g_m_per_s2;
+        q->v[i] = sp->v_m_per_s ? sp->v_m_per_s[i] : 0;
     }
-    s->nv = (lim->objective == VC_OBJ_MAX && n_profiles > 1) ? 3 : 2;
-    /* The magnets must keep a positive thickness wherever the model is evaluated:
-     * the domain of l_b stops just short of D = 0, the width constraint then
-     * enforces D >= the minimum magnet thickness. */
-    double D_fixed = p->magnet_thickness_m;
-    double l_dom = D_fixed > 0 ? p->width_m - 2 * p->clearance_m - 1e-9
-                               : p->width_m - 2 * p->clearance_m - 2e-6;
+    derivative(q->t, q->F, n, lim->rate_window_s, q->dF);
+    derivative(q->t, q->G, n, lim->rate_window_s, q->dG);
+    for (int i = 0; i + 1 < n; i++) {
+        double h = q->t[i + 1] - q->t[i];
+        q->IFF += 0.5 * h * (q->F[i] * q->F[i] + q->F[i + 1] * q->F[i + 1]);
+        q->IFG += 0.5 * h * (q->F[i] * q->G[i] + q->F[i + 1] * q->G[i + 1]);
+        q->IGG += 0.5 * h * (q->G[i] * q->G[i] + q->G[i + 1] * q->G[i + 1]);
+    }
+    q->T = q->t[n - 1] - q->t[0];
+    return VC_OK;
+}
+
+/* Effective upper bounds. The magnets must keep a positive thickness wherever
+ * the model is evaluated: the domain of l_b stops just short of D = 0, the width
+ * constraint then enforces D >= the minimum magnet thickness. */
+static vc_status set_bounds(vc_sizing *s, vc_error *err)
+{
+    const vc_sizing_limits *lim = &s->lim;
+    const vc_actuator_params *p = &s->p;
+    double l_dom = p->magnet_thickness_m > 0 ? p->width_m - 2 * p->clearance_m - 1e-9
+                                             : p->width_m - 2 * p->clearance_m - 2e-6;
     s->l_hi_eff = fmin(lim->l_b_hi, l_dom);
     s->h_hi_eff = lim->h_b_max_m > 0 ? fmin(lim->h_b_hi, lim->h_b_max_m) : lim->h_b_hi;
-    if (!(s->l_hi_eff > lim->l_b_lo) || !(s->h_hi_eff > lim->h_b_lo)) {
-        vc_sizing_free(&s);
+    if (!(s->l_hi_eff > lim->l_b_lo) || !(s->h_hi_eff > lim->h_b_lo))
         return vc_error_set(err, VC_ERR_CHECK, NULL, 0,
                             "no room: l_b must stay below %.4g mm (key width) and h_b below %.4g mm, "
                             "under the lower bounds %.4g mm / %.4g mm",
                             l_dom * 1e3, (lim->h_b_max_m > 0 ? lim->h_b_max_m : lim->h_b_hi) * 1e3,
                             lim->l_b_lo * 1e3, lim->h_b_lo * 1e3);
-    }
+    return VC_OK;
+}
+
+static void add_constraints(vc_sizing *s)
+{
+    const vc_sizing_limits *lim = &s->lim;
     add_con(s, SZ_WIDTH, -1, "width");
     add_con(s, SZ_MASS, -1, "mass");
+    if (lim->underhung && s->p.magnet_height_m > 0)
+        add_con(s, SZ_UNDERHANG, -1, "underhang");
+    if (lim->magnet_mass_max_kg > 0)
+        add_con(s, SZ_MAGNET_MASS, -1, "magnet_mass");
     char nm[96];
-    for (int k = 0; k < n_profiles; k++) {
+    for (int k = 0; k < s->np; k++) {
         if (lim->j_peak_max_A_per_m2 > 0) {
             snprintf(nm, sizeof nm, "j_peak[%s]", s->prof[k].name);
             add_con(s, SZ_JPEAK, k, nm);
@@ -183,11 +175,53 @@ vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *pr
             add_con(s, SZ_EPI, k, nm);
         }
     }
+}
+
+vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *profiles,
+                        int n_profiles, const vc_sizing_limits *lim, vc_sizing **out,
+                        vc_error *err)
+{
+    *out = NULL;
+    if (n_profiles < 1 || n_profiles > VC_SIZING_MAX_PROFILES)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "sizing needs 1 to %d profiles (got %d)",
+                            VC_SIZING_MAX_PROFILES, n_profiles);
+    if (!(lim->h_b_lo > 0 && lim->h_b_lo < lim->h_b_hi && lim->l_b_lo > 0 && lim->l_b_lo < lim->l_b_hi))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "sizing bounds must satisfy 0 < min < max");
+    if (!(lim->mass_max_kg > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "limits.mass_max must be positive");
+    vc_sizing *s = calloc(1, sizeof *s);
+    if (!s)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    s->p = *p;
+    s->p.turns = 0; /* continuous N = fill h_b l_b / A_wire: N is chosen after the geometry */
+    s->p.turns_floor = 0;
+    s->lim = *lim;
+    s->stroke_m = fmax(lim->stroke_m, 0);
+    vc_status st = VC_OK;
+    for (int k = 0; k < n_profiles && st == VC_OK; k++) {
+        st = load_profile(s, &profiles[k], k, err);
+        s->np = k + 1; /* what vc_sizing_free must release */
+    }
+    if (lim->underhung) { /* the layout follows the magnets (actuator.h) */
+        s->p.centred = 1;
+        s->p.stroke_m = s->stroke_m;
+        s->p.overhang_m = lim->overhang_m;
+    } else {
+        s->p.stroke_m = 0;
+    }
+    s->nv = (lim->objective == VC_OBJ_MAX && n_profiles > 1) ? 3 : 2;
+    if (st == VC_OK)
+        st = set_bounds(s, err);
+    if (st != VC_OK) {
+        vc_sizing_free(&s);
+        return st;
+    }
+    add_constraints(s);
     /* Objective scale: the total energy at the middle of the box. */
     s->E_scale = 1;
     vc_sizing_point pt;
-    vc_status st = vc_sizing_point_eval(s, 0.5 * (lim->h_b_lo + s->h_hi_eff),
-                                        0.5 * (lim->l_b_lo + s->l_hi_eff), &pt, err);
+    st = vc_sizing_point_eval(s, 0.5 * (lim->h_b_lo + s->h_hi_eff), 0.5 * (lim->l_b_lo + s->l_hi_eff),
+                              &pt, err);
     if (st != VC_OK) {
         vc_sizing_free(&s);
         return st;
@@ -195,6 +229,25 @@ vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *pr
     s->E_scale = pt.E_total_J > 0 ? pt.E_total_J : 1;
     *out = s;
     return VC_OK;
+}
+
+double vc_sizing_stroke(const vc_sizing *s) { return s->stroke_m; }
+const vc_actuator_params *vc_sizing_params(const vc_sizing *s) { return &s->p; }
+
+void vc_sizing_set_kf_correction(vc_sizing *s, const vc_kf_correction *c)
+{
+    s->have_corr = c != NULL;
+    if (c)
+        s->corr = *c;
+}
+
+void vc_sizing_set_box(vc_sizing *s, const double *lo, const double *hi)
+{
+    s->have_box = lo != NULL && hi != NULL;
+    for (int j = 0; s->have_box && j < 3; j++) {
+        s->box_lo[j] = lo[j];
+        s->box_hi[j] = hi[j];
+    }
 }
 
 int vc_sizing_n_vars(const vc_sizing *s) { return s->nv; }
@@ -215,6 +268,12 @@ void vc_sizing_bounds(const vc_sizing *s, double *lo, double *hi)
     if (s->nv == 3) {
         lo[2] = 0;
         hi[2] = 1e6;
+    }
+    for (int j = 0; s->have_box && j < 2; j++) {
+        lo[j] = fmax(lo[j], s->box_lo[j]);
+        hi[j] = fmin(hi[j], s->box_hi[j]);
+        if (hi[j] < lo[j]) /* a box outside the bounds: the nearest bound */
+            hi[j] = lo[j];
     }
 }
 
@@ -244,6 +303,7 @@ static vc_dual field_dual(const vc_actuator *a, const vc_actuator *dh, const vc_
 /* Everything one evaluation needs, as duals in (h_b, l_b) metres. */
 typedef struct {
     vc_dual R, Kf, L, m, RK2, den; /* den = 2 l B A_b: F_act / den is the bundle density */
+    vc_dual hm, mmag;              /* magnet height and the four magnets' mass */
 } sz_state;
 
 static vc_status state_at(const vc_sizing *s, double hb, double lb, sz_state *st, vc_actuator *act,
@@ -259,6 +319,24 @@ static vc_status state_at(const vc_sizing *s, double hb, double lb, sz_state *st
     st->m = FD(mass_kg);
     st->RK2 = FD(R_over_Kf2);
     st->den = vc_dual_mul(vc_dual_scale(FD(B_T), 2 * s->p.length_m), FD(A_bundle_m2));
+    st->hm = FD(magnet_height_m);
+    st->mmag = FD(magnet_mass_kg);
+    if (s->have_corr) { /* Kf and B times c0 + g . (x - x0) */
+        const vc_kf_correction *c = &s->corr;
+        vc_dual k = {c->c0 + c->dc_dh_per_m * (hb - c->h0_m) + c->dc_dl_per_m * (lb - c->l0_m),
+                     c->dc_dh_per_m, c->dc_dl_per_m};
+        if (!(k.v > 0))
+            return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                                "Kf correction %g <= 0 at h_b = %g mm, l_b = %g mm", k.v, hb * 1e3,
+                                lb * 1e3);
+        st->Kf = vc_dual_mul(st->Kf, k);
+        st->den = vc_dual_mul(st->den, k);
+        st->RK2 = vc_dual_div(st->RK2, vc_dual_mul(k, k));
+        a.Kf_N_per_A = st->Kf.v;
+        a.B_T *= k.v;
+        a.R_over_Kf2 = st->RK2.v;
+        a.i_per_N_A = 1 / st->Kf.v;
+    }
     if (act)
         *act = a;
     return VC_OK;
@@ -349,87 +427,95 @@ vc_status vc_sizing_point_eval(const vc_sizing *s, double h_b_m, double l_b_m,
     return VC_OK;
 }
 
+/* The scaled objective and its gradient (mm). */
+static void objective(const vc_sizing *s, const vc_dual *E, const double *z, double *f, double *grad)
+{
+    const double mm = 1e-3, Es = s->E_scale;
+    if (s->nv == 3) { /* epigraph: minimise t */
+        if (f)
+            *f = z[2];
+        if (grad) {
+            grad[0] = grad[1] = 0;
+            grad[2] = 1;
+        }
+        return;
+    }
+    vc_dual obj = vc_dual_const(0);
+    for (int k = 0; k < s->np; k++) {
+        double w = s->lim.objective == VC_OBJ_WEIGHTED ? s->prof[k].weight : 1.0;
+        obj = vc_dual_add(obj, vc_dual_scale(E[k], w));
+    }
+    if (s->lim.objective == VC_OBJ_MAX) /* one profile: max = the value */
+        obj = E[0];
+    if (f)
+        *f = obj.v / Es;
+    if (grad) {
+        grad[0] = obj.h * mm / Es;
+        grad[1] = obj.l * mm / Es;
+    }
+}
+
+/* Constraint i, scaled to order one, as a dual in (h_b, l_b) metres; *gt its
+ * derivative in the epigraph variable. */
+static vc_dual constraint(const vc_sizing *s, const sz_state *st, const vc_dual *E, const double *z,
+                          int i, double *gt)
+{
+    const double mm = 1e-3;
+    const vc_sizing_limits *lim = &s->lim;
+    const sz_profile *q = s->con_prof[i] >= 0 ? &s->prof[s->con_prof[i]] : NULL;
+    double hb = z[0] * mm, lb = z[1] * mm;
+    vc_dual one = vc_dual_const(1);
+    *gt = 0;
+    switch ((sz_con_kind)s->con_kind[i]) {
+    case SZ_WIDTH: {
+        /* 2 D + l_b + 2 g <= w with D >= D_min (auto D) or D fixed, in mm */
+        double D = s->p.magnet_thickness_m > 0 ? s->p.magnet_thickness_m : lim->magnet_min_m;
+        return (vc_dual){(2 * D + lb + 2 * s->p.clearance_m - s->p.width_m) / mm, 0, 1 / mm};
+    }
+    case SZ_MASS:
+        return vc_dual_sub(vc_dual_scale(st->m, 1 / lim->mass_max_kg), one);
+    case SZ_JPEAK:
+        return vc_dual_sub(vc_dual_scale(vc_dual_div(fact_peak(st, q), st->den),
+                                         1 / lim->j_peak_max_A_per_m2), one);
+    case SZ_JRMS: {
+        vc_dual Q = vc_dual_div(E[s->con_prof[i]], st->RK2);
+        vc_dual rms = vc_dual_sqrt(vc_dual_scale(Q, 1 / q->T));
+        return vc_dual_sub(vc_dual_scale(vc_dual_div(rms, st->den), 1 / lim->j_rms_max_A_per_m2), one);
+    }
+    case SZ_VPEAK:
+        return vc_dual_sub(vc_dual_scale(voltage_peak(st, q), 1 / lim->V_peak_max_V), one);
+    case SZ_IPEAK:
+        return vc_dual_sub(vc_dual_scale(vc_dual_div(fact_peak(st, q), st->Kf), 1 / lim->I_peak_max_A),
+                           one);
+    case SZ_EPI:
+        *gt = -1;
+        return vc_dual_sub(vc_dual_scale(E[s->con_prof[i]], 1 / s->E_scale), vc_dual_const(z[2]));
+    case SZ_UNDERHANG: /* h_b + 2 stroke + 2 overhang <= h_m (fixed), in mm */
+        return (vc_dual){(hb + 2 * (s->stroke_m + lim->overhang_m) - st->hm.v) / mm, 1 / mm, 0};
+    case SZ_MAGNET_MASS:
+        return vc_dual_sub(vc_dual_scale(st->mmag, 1 / lim->magnet_mass_max_kg), one);
+    }
+    return vc_dual_const(0);
+}
+
 vc_status vc_sizing_eval(vc_sizing *s, const double *z, double *f, double *grad, double *c,
                          double *jac, vc_error *err)
 {
     s->evals++;
-    double hb = z[0] * 1e-3, lb = z[1] * 1e-3;
     sz_state st;
-    vc_status r = state_at(s, hb, lb, &st, NULL, err);
+    vc_status r = state_at(s, z[0] * 1e-3, z[1] * 1e-3, &st, NULL, err);
     if (r != VC_OK)
         return r;
     const double mm = 1e-3; /* d/dz = d/dx * 1 mm */
-    const double Es = s->E_scale;
     int nv = s->nv;
     vc_dual E[VC_SIZING_MAX_PROFILES];
     for (int k = 0; k < s->np; k++)
         E[k] = energy(&st, &s->prof[k]);
-    if (f || grad) {
-        vc_dual obj = vc_dual_const(0);
-        if (nv == 3) {
-            if (f)
-                *f = z[2];
-            if (grad) {
-                grad[0] = grad[1] = 0;
-                grad[2] = 1;
-            }
-        } else {
-            for (int k = 0; k < s->np; k++) {
-                double w = s->lim.objective == VC_OBJ_WEIGHTED ? s->prof[k].weight : 1.0;
-                obj = vc_dual_add(obj, vc_dual_scale(E[k], w));
-            }
-            if (s->lim.objective == VC_OBJ_MAX) { /* one profile: max = the value */
-                obj = E[0];
-            }
-            if (f)
-                *f = obj.v / Es;
-            if (grad) {
-                grad[0] = obj.h * mm / Es;
-                grad[1] = obj.l * mm / Es;
-            }
-        }
-    }
-    if (!c && !jac)
-        return VC_OK;
-    const vc_sizing_limits *lim = &s->lim;
-    for (int i = 0; i < s->nc; i++) {
-        vc_dual g = vc_dual_const(0);
-        double gt = 0; /* d/dt for the epigraph rows */
-        const sz_profile *q = s->con_prof[i] >= 0 ? &s->prof[s->con_prof[i]] : NULL;
-        switch (s->con_kind[i]) {
-        case SZ_WIDTH: {
-            /* 2 D + l_b + 2 g <= w with D >= D_min (auto D) or D fixed, in mm */
-            double D = s->p.magnet_thickness_m > 0 ? s->p.magnet_thickness_m : lim->magnet_min_m;
-            g = (vc_dual){(2 * D + lb + 2 * s->p.clearance_m - s->p.width_m) / mm, 0, 1 / mm};
-            break;
-        }
-        case SZ_MASS:
-            g = vc_dual_sub(vc_dual_scale(st.m, 1 / lim->mass_max_kg), vc_dual_const(1));
-            break;
-        case SZ_JPEAK:
-            g = vc_dual_sub(vc_dual_scale(vc_dual_div(fact_peak(&st, q), st.den),
-                                          1 / lim->j_peak_max_A_per_m2),
-                            vc_dual_const(1));
-            break;
-        case SZ_JRMS: {
-            vc_dual Q = vc_dual_div(E[s->con_prof[i]], st.RK2);
-            vc_dual rms = vc_dual_sqrt(vc_dual_scale(Q, 1 / q->T));
-            g = vc_dual_sub(vc_dual_scale(vc_dual_div(rms, st.den), 1 / lim->j_rms_max_A_per_m2),
-                            vc_dual_const(1));
-            break;
-        }
-        case SZ_VPEAK:
-            g = vc_dual_sub(vc_dual_scale(voltage_peak(&st, q), 1 / lim->V_peak_max_V), vc_dual_const(1));
-            break;
-        case SZ_IPEAK:
-            g = vc_dual_sub(vc_dual_scale(vc_dual_div(fact_peak(&st, q), st.Kf), 1 / lim->I_peak_max_A),
-                            vc_dual_const(1));
-            break;
-        case SZ_EPI:
-            g = vc_dual_sub(vc_dual_scale(E[s->con_prof[i]], 1 / Es), vc_dual_const(z[2]));
-            gt = -1;
-            break;
-        }
+    if (f || grad)
+        objective(s, E, z, f, grad);
+    for (int i = 0; (c || jac) && i < s->nc; i++) {
+        double gt;
+        vc_dual g = constraint(s, &st, E, z, i, &gt);
         if (c)
             c[i] = g.v;
         if (jac) {
@@ -442,21 +528,23 @@ vc_status vc_sizing_eval(vc_sizing *s, const double *z, double *f, double *grad,
     return VC_OK;
 }
 
-/* Least-squares multipliers on the active set: minimise |grad f + A^T lambda| where
- * A holds the active constraint gradients and active bound normals; drop negative
- * multipliers and repeat (at most as many rounds as rows). */
-vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_error *err)
+/* The KKT check's rows: active constraint gradients, then active bound normals
+ * (lower: -e_j, upper: +e_j); idx[k] is the constraint (or nc + variable). */
+typedef struct {
+    int nr, nv;
+    double rows[VC_SIZING_MAX_CONS + 6][3];
+    int idx[VC_SIZING_MAX_CONS + 6], use[VC_SIZING_MAX_CONS + 6];
+    double lam[VC_SIZING_MAX_CONS + 6];
+} kkt_rows;
+
+static void active_rows(const vc_sizing *s, const double *z, const double *c, const double *J,
+                        vc_solve_result *r, kkt_rows *A)
 {
     int nv = s->nv, nc = s->nc;
-    double g[3], c[VC_SIZING_MAX_CONS], J[VC_SIZING_MAX_CONS * 3], lo[3], hi[3];
-    vc_status st = vc_sizing_eval(s, z, NULL, g, c, J, err);
-    if (st != VC_OK)
-        return st;
-    s->evals--; /* bookkeeping, not a solver evaluation */
+    double lo[3], hi[3];
     vc_sizing_bounds(s, lo, hi);
-    /* rows: constraints then bounds (lower: -e_j, upper: +e_j) */
-    double rows[VC_SIZING_MAX_CONS + 6][3];
-    int idx[VC_SIZING_MAX_CONS + 6], nr = 0;
+    A->nr = 0;
+    A->nv = nv;
     r->max_violation = 0;
     for (int i = 0; i < nc; i++) {
         r->c[i] = c[i];
@@ -465,83 +553,103 @@ vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_er
             r->max_violation = c[i];
         if (c[i] > -1e-6) {
             for (int j = 0; j < nv; j++)
-                rows[nr][j] = J[i * nv + j];
-            idx[nr++] = i;
+                A->rows[A->nr][j] = J[i * nv + j];
+            A->idx[A->nr++] = i;
         }
     }
     for (int j = 0; j < nv; j++) {
         double tol = 1e-7 * fmax(1, fabs(hi[j] - lo[j]));
         if (z[j] - lo[j] < tol || hi[j] - z[j] < tol) {
             for (int k = 0; k < nv; k++)
-                rows[nr][k] = (k == j) ? (z[j] - lo[j] < tol ? -1.0 : 1.0) : 0.0;
-            idx[nr++] = nc + j;
+                A->rows[A->nr][k] = (k == j) ? (z[j] - lo[j] < tol ? -1.0 : 1.0) : 0.0;
+            A->idx[A->nr++] = nc + j;
         }
     }
+    for (int k = 0; k < A->nr; k++)
+        A->use[k] = 1;
+}
+
+/* Least squares min |g + A_used^T lambda| (truncated SVD; GSL's needs rows >=
+ * columns, so zero rows pad a degenerate active set without changing the
+ * solution). */
+static vc_status lsq_multipliers(const double *g, kkt_rows *A, vc_error *err)
+{
+    int nu = 0, nv = A->nv;
+    for (int k = 0; k < A->nr; k++) {
+        nu += A->use[k];
+        A->lam[k] = 0;
+    }
+    if (nu == 0)
+        return VC_OK;
+    size_t nrow = (size_t)(nu > nv ? nu : nv);
+    gsl_matrix *X = gsl_matrix_calloc(nrow, (size_t)nu);
+    gsl_vector *y = gsl_vector_calloc(nrow), *b = gsl_vector_alloc((size_t)nu);
+    gsl_matrix *cov = gsl_matrix_alloc((size_t)nu, (size_t)nu);
+    gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc(nrow, (size_t)nu);
+    vc_status st = VC_OK;
+    if (!X || !y || !b || !cov || !w) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        goto done;
+    }
+    for (int j = 0; j < nv; j++) {
+        gsl_vector_set(y, (size_t)j, -g[j]);
+        int col = 0;
+        for (int k = 0; k < A->nr; k++)
+            if (A->use[k])
+                gsl_matrix_set(X, (size_t)j, (size_t)col++, A->rows[k][j]);
+    }
+    double chisq;
+    size_t rank;
+    gsl_multifit_linear_tsvd(X, y, 1e-12, b, cov, &chisq, &rank, w);
+    int col = 0;
+    for (int k = 0; k < A->nr; k++)
+        if (A->use[k])
+            A->lam[k] = gsl_vector_get(b, (size_t)col++);
+done:
+    gsl_matrix_free(X);
+    gsl_vector_free(y);
+    gsl_vector_free(b);
+    gsl_matrix_free(cov);
+    if (w)
+        gsl_multifit_linear_free(w);
+    return st;
+}
+
+/* Least-squares multipliers on the active set: minimise |grad f + A^T lambda| where
+ * A holds the active constraint gradients and active bound normals; drop negative
+ * multipliers and repeat (at most as many rounds as rows). */
+vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_error *err)
+{
+    int nv = s->nv, nc = s->nc;
+    double g[3], c[VC_SIZING_MAX_CONS], J[VC_SIZING_MAX_CONS * 3];
+    vc_status st = vc_sizing_eval(s, z, NULL, g, c, J, err);
+    if (st != VC_OK)
+        return st;
+    s->evals--; /* bookkeeping, not a solver evaluation */
+    kkt_rows A;
+    active_rows(s, z, c, J, r, &A);
     double gn = sqrt(g[0] * g[0] + g[1] * g[1] + (nv == 3 ? g[2] * g[2] : 0));
-    double lam[VC_SIZING_MAX_CONS + 6] = {0};
-    int use[VC_SIZING_MAX_CONS + 6];
-    for (int k = 0; k < nr; k++)
-        use[k] = 1;
-    for (int round = 0; round <= nr; round++) {
-        int nu = 0;
-        for (int k = 0; k < nr; k++)
-            nu += use[k];
-        for (int k = 0; k < nr; k++)
-            lam[k] = 0;
-        if (nu > 0) {
-            /* GSL's SVD needs rows >= columns: zero rows pad a degenerate active
-             * set (more active rows than variables) without changing the solution */
-            size_t nrow = (size_t)(nu > nv ? nu : nv);
-            gsl_matrix *X = gsl_matrix_calloc(nrow, (size_t)nu);
-            gsl_vector *y = gsl_vector_calloc(nrow), *b = gsl_vector_alloc((size_t)nu);
-            gsl_matrix *cov = gsl_matrix_alloc((size_t)nu, (size_t)nu);
-            gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc(nrow, (size_t)nu);
-            if (!X || !y || !b || !cov || !w) {
-                gsl_matrix_free(X);
-                gsl_vector_free(y);
-                gsl_vector_free(b);
-                gsl_matrix_free(cov);
-                if (w)
-                    gsl_multifit_linear_free(w);
-                return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-            }
-            for (int j = 0; j < nv; j++) {
-                gsl_vector_set(y, (size_t)j, -g[j]);
-                int col = 0;
-                for (int k = 0; k < nr; k++)
-                    if (use[k])
-                        gsl_matrix_set(X, (size_t)j, (size_t)col++, rows[k][j]);
-            }
-            double chisq;
-            size_t rank;
-            gsl_multifit_linear_tsvd(X, y, 1e-12, b, cov, &chisq, &rank, w);
-            int col = 0;
-            for (int k = 0; k < nr; k++)
-                if (use[k])
-                    lam[k] = gsl_vector_get(b, (size_t)col++);
-            gsl_matrix_free(X);
-            gsl_vector_free(y);
-            gsl_vector_free(b);
-            gsl_matrix_free(cov);
-            gsl_multifit_linear_free(w);
-        }
+    for (int round = 0; round <= A.nr; round++) {
+        st = lsq_multipliers(g, &A, err);
+        if (st != VC_OK)
+            return st;
         int dropped = 0;
-        for (int k = 0; k < nr; k++)
-            if (use[k] && lam[k] < -1e-12 * (gn + 1)) {
-                use[k] = 0;
+        for (int k = 0; k < A.nr; k++)
+            if (A.use[k] && A.lam[k] < -1e-12 * (gn + 1)) {
+                A.use[k] = 0;
                 dropped = 1;
             }
         if (!dropped)
             break;
     }
     double res[3] = {g[0], g[1], nv == 3 ? g[2] : 0};
-    for (int k = 0; k < nr; k++) {
-        if (!use[k])
+    for (int k = 0; k < A.nr; k++) {
+        if (!A.use[k])
             continue;
         for (int j = 0; j < nv; j++)
-            res[j] += lam[k] * rows[k][j];
-        if (idx[k] < nc)
-            r->lambda[idx[k]] = lam[k];
+            res[j] += A.lam[k] * A.rows[k][j];
+        if (A.idx[k] < nc)
+            r->lambda[A.idx[k]] = A.lam[k];
     }
     double rn = sqrt(res[0] * res[0] + res[1] * res[1] + res[2] * res[2]);
     r->kkt_residual = gn > 0 ? rn / gn : rn;

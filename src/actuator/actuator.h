@@ -4,7 +4,9 @@
  *
  * Geometry (SPEC.md): two active bundles, each l_b thick (across the gap) and h_b
  * high, active length l; a magnet of thickness D each side; gap between magnet
- * faces e = l_b + 2 g; width budget 2 D + e <= w_key. */
+ * faces e = l_b + 2 g; width budget 2 D + e <= w_key. Moving mass: copper, a
+ * fixed former and a support scaling with the winding volume; the magnets'
+ * mass from their height (fixed, or following the coil when underhung). */
 #ifndef VC_ACTUATOR_H
 #define VC_ACTUATOR_H
 
@@ -29,6 +31,15 @@ typedef struct {
     vc_b_formula b_formula;
     double rho20_ohm_m, alpha_per_K, temperature_K, density_kg_per_m3, former_mass_kg;
     double j_design_A_per_m2;  /* bundle current density for the example current */
+    /* Support and magnets (the coil mass and the magnet mass; none enter B or Kf:
+     * the analytic field assumes magnets that cover the bundle). */
+    double support_density_kg_per_m3; /* support mass per winding volume h_b l_b l_turn */
+    double magnet_height_m;    /* > 0 fixed h_m; 0: h_m = h_b + 2 (stroke + overhang) */
+    double magnet_gap_m;       /* vertical gap between the upper and lower magnets */
+    double stroke_m, overhang_m; /* largest |x| of the coil, magnet beyond it at that x */
+    int centred;               /* 1: each bundle centred on its magnet, window = gap + h_m - h_b
+                                  (replaces window_m); 0: window_m as given */
+    double magnet_density_kg_per_m3;
 } vc_actuator_params;
 
 /* Parameters from a design; h_b and l_b are returned separately (the variables). */
@@ -48,13 +59,19 @@ typedef struct {
     double wire_length_m;      /* N l_turn */
     double R_ohm;              /* rho(T) N l_turn / A_wire */
     double mass_cu_kg;         /* density N A_wire l_turn */
-    double mass_kg;            /* copper + former */
+    double mass_kg;            /* copper + former + support */
     double Kf_N_per_A;         /* 2 N l B (eq. 7) */
     double L_H;                /* ideal-iron estimate mu0 N^2 l (window + 2 h_b / 3) / g_eff */
     double R_over_Kf2;         /* R / Kf^2: E_j = R/Kf^2 * integral F_act^2 dt */
     double i_per_N_A;          /* current for 1 N: 1 / Kf */
     double i_design_A;         /* current at j_design: j h_b l_b / N */
     double j_wire_design_A_per_m2; /* copper current density at i_design */
+    double window_m;           /* vertical gap between the bundles (centred: gap + h_m - h_b) */
+    double magnet_height_m;    /* h_m, given or h_b + 2 (stroke + overhang) */
+    double underhang_m;        /* h_m - h_b - 2 stroke - 2 overhang: >= 0 keeps the bundle
+                                  inside its magnet through the stroke */
+    double support_mass_kg;    /* support_density h_b l_b l_turn (former_mass apart) */
+    double magnet_mass_kg;     /* four magnets: 4 D h_m l density */
 } vc_actuator;
 
 enum { VC_ACTUATOR_NFIELDS = (int)(sizeof(vc_actuator) / sizeof(double)) };

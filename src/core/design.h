@@ -28,6 +28,7 @@ typedef struct {
         double fill_factor, wire_diameter_m;
         int turns;                     /* 0: from fill factor, bundle area and wire */
         double former_mass_kg, temperature_K, j_design_A_per_m2;
+        double support_density_kg_per_m3; /* support mass per winding volume (h_b l_b l_turn) */
     } coil;
     struct {
         double resistivity_ohm_m, temp_coeff_per_K, density_kg_per_m3;
@@ -37,13 +38,21 @@ typedef struct {
         double br_T, mu_rec, thickness_m, height_m, gap_m, flux_factor;
         int b_formula;                 /* vc_b_formula (actuator.h) */
         char grade[VC_DESIGN_STR];
+        double overhang_m;             /* 0 (none): the sizing ignores the magnet height */
+        double density_kg_per_m3;
     } magnet;
-    struct { double thickness_m, height_m; char material[VC_DESIGN_STR]; } iron;
+    struct {
+        double thickness_m, height_m;
+        char material[VC_DESIGN_STR];
+        double density_kg_per_m3;
+    } iron;
     struct { double supply_V, current_max_A, pwm_frequency_Hz, dead_time_s; } drive;
     struct {
         double mass_max_kg, magnet_min_thickness_m, coil_height_max_m;
         double j_peak_max_A_per_m2, j_rms_max_A_per_m2, voltage_peak_max_V, current_peak_max_A;
         double temperature_rise_max_K, force_rms_error_max_N, force_peak_error_max_N;
+        double magnet_mass_max_kg;     /* 0 (none): no limit on the four magnets' mass */
+        double iron_field_loss_max;    /* 0 (none): iron.thickness as given */
     } limits;
     struct {
         int symmetry;                  /* vc_symmetry order: quarter, half, full */

@@ -46,6 +46,9 @@ static const vc_key KEYS[] = {
       coil.temperature_K, "copper temperature for the resistance"),
     Q("coil", "j_design", VC_DIM_CURRENT_DENSITY, "5 A/mm2", 0, 1e9, 1, coil.j_design_A_per_m2,
       "bundle current density N i / (h_b l_b) for the model's example current and FEM force checks"),
+    Q("coil", "support_density", VC_DIM_DENSITY, "0 kg/m3", 0, 30000, 0, coil.support_density_kg_per_m3,
+      "moving support mass per unit winding volume (h_b l_b times the mean turn: resin, former "
+      "shell), added to the coil mass besides coil.former_mass"),
 
     Q("wire", "resistivity", VC_DIM_RESISTIVITY, "1.7241e-8 ohm m", 1e-9, 1e-6, 1,
       wire.resistivity_ohm_m, "conductor resistivity at 20 degC (annealed copper, IEC 60028)"),
@@ -62,8 +65,9 @@ static const vc_key KEYS[] = {
       "relative recoil permeability"),
     QA("magnet", "thickness", VC_DIM_LENGTH, "auto", 0, 200 * MM, "auto", magnet.thickness_m,
        "D across the gap; auto: the largest the width budget allows"),
-    Q("magnet", "height", VC_DIM_LENGTH, "20 mm", 0.5 * MM, 300 * MM, 1, magnet.height_m,
-      "each magnet's height (the upper spans gap/2 .. gap/2 + height)"),
+    QA("magnet", "height", VC_DIM_LENGTH, "20 mm", 0, 300 * MM, "auto", magnet.height_m,
+       "each magnet's height (the upper spans gap/2 .. gap/2 + height); auto (sizing only): "
+       "coil.height + 2 stroke + 2 magnet.overhang, the stroke from the profiles"),
     Q("magnet", "gap", VC_DIM_LENGTH, "3 mm", 0, 300 * MM, 0, magnet.gap_m,
       "vertical gap between the upper and lower magnets"),
     E("magnet", "b_formula", "circuit", "circuit|paper", magnet.b_formula,
@@ -72,6 +76,13 @@ static const vc_key KEYS[] = {
       "multiplies the analytic gap field (leakage and iron saturation; the FEM can calibrate it)"),
     S("magnet", "grade", "", magnet.grade,
       "magnet grade name (N35..N52) for reports; magnet.br and magnet.mu_rec set the values"),
+    QA("magnet", "overhang", VC_DIM_LENGTH, "none", 0, 100 * MM, "none", magnet.overhang_m,
+       "underhung coil: the sizing keeps each bundle this far inside its magnet at the stroke's "
+       "ends (coil centred, window = magnet.gap + magnet.height - coil.height, "
+       "coil.height + 2 stroke + 2 overhang <= magnet.height); none: the magnet height is ignored "
+       "(paper 2.5.1)"),
+    Q("magnet", "density", VC_DIM_DENSITY, "7500 kg/m3", 100, 30000, 1, magnet.density_kg_per_m3,
+      "magnet density for the magnet mass (sintered NdFeB 7.4-7.6 g/cm3)"),
 
     Q("iron", "thickness", VC_DIM_LENGTH, "12 mm", 0.1 * MM, 500 * MM, 1, iron.thickness_m,
       "thickness of the wall behind each magnet"),
@@ -79,6 +90,8 @@ static const vc_key KEYS[] = {
       "the wall's total height, centred on y = 0"),
     S("iron", "material", "1010", iron.material,
       "B-H table: a file name under data/materials/ (without .csv) or a path"),
+    Q("iron", "density", VC_DIM_DENSITY, "7870 kg/m3", 100, 30000, 1, iron.density_kg_per_m3,
+      "iron density for the iron mass per key (low-carbon steel)"),
 
     Q("drive", "supply_voltage", VC_DIM_VOLTAGE, "15 V", 0.1, 1000, 1, drive.supply_V,
       "H-bridge supply voltage (the largest |V| it can apply)"),
@@ -109,6 +122,12 @@ static const vc_key KEYS[] = {
        limits.force_rms_error_max_N, "largest RMS force tracking error"),
     QA("limits", "force_peak_error_max", VC_DIM_FORCE, "none", 0, 1e5, "none",
        limits.force_peak_error_max_N, "largest peak force tracking error"),
+    QA("limits", "magnet_mass_max", VC_DIM_MASS, "none", 0, 100, "none", limits.magnet_mass_max_kg,
+       "largest mass of the four magnets (4 D magnet.height coil.length magnet.density; a sizing "
+       "constraint, binding where magnet.height = auto grows the magnets with the coil)"),
+    QA("limits", "iron_field_loss_max", VC_DIM_NONE, "none", 0, 0.9, "none", limits.iron_field_loss_max,
+       "FEM sizing: the thinnest iron.thickness whose gap field is at most this fraction below "
+       "ideal iron's at the same geometry (e.g. 0.02); none: iron.thickness as given"),
 
     E("fem", "symmetry", "quarter", "quarter|half|full", fem.symmetry,
       "model extent: quarter (x, y >= 0), half (x >= 0) or full"),
