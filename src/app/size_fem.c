@@ -1,0 +1,663 @@
+/* size_fem.c - presizing with the FEM in the loop: the trust-region model
+ * management of size_fem.h, composed from optim (the corrected sizing problem)
+ * and fem (Kf at each iterate); optim knows nothing of the FEM.
+ *
+ * Invariants: every FEM figure at (h_b, l_b) is taken on the geometry the
+ * sizing's own actuator model gives there (D from the width budget, the magnet
+ * height and window of the underhung layout), so c = Kf_fem / Kf_eq7 compares
+ * the two models on one device; the trust region's box never enters the KKT
+ * check (that is done on the problem's own bounds). */
+#include "app/size_fem.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "actuator/actuator.h"
+#include "core/consts.h"
+#include "fem/fem.h"
+#include "mesh/mesh.h"
+
+enum { MAX_PROF = 8 };
+
+struct vc_size_fem {
+    vc_design d;
+    vc_size_fem_opts o;
+    vc_sizing *s;
+    vc_fem_bh *iron, *ideal;
+    int use_ideal;             /* this solve with ideal iron */
+    double iron_t;             /* the iron thickness in use */
+    int np;
+    const vc_profile *prof[MAX_PROF];
+    double x_min, x_max;       /* the profiles' range of x */
+    long solves;
+    double fem_s;
+};
+
+void vc_size_fem_opts_default(vc_size_fem_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->solver = VC_SOLVER_IPOPT;
+    o->size_scale = 1;
+    o->max_iter = 30;
+    o->kkt_tol = 2e-3;
+    o->fd_step = 1e-2;
+    o->noise_rel = 3e-5;
+    o->delta0 = 0.1;
+    o->stroke_points = 7;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void say(const vc_size_fem *sf, const char *fmt, ...)
+{
+    if (!sf->o.log)
+        return;
+    char buf[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    sf->o.log(1, buf, sf->o.log_user);
+}
+
+/* Iron that stays linear (mu_r 1e5 up to 10 T): the circuit model's ideal iron. */
+static vc_status ideal_iron(vc_fem_bh **out, vc_error *err)
+{
+    double H[11], B[11];
+    for (int i = 0; i < 11; i++) {
+        B[i] = i;
+        H[i] = B[i] / (VC_FEM_MU0 * 1e5);
+    }
+    return vc_fem_bh_new(H, B, 11, "ideal iron", out, err);
+}
+
+/* The design's iron curve: a name under data/materials/ or a path. */
+static vc_status load_iron(vc_size_fem *sf, vc_error *err)
+{
+    char path[600];
+    if (sf->o.iron_path)
+        snprintf(path, sizeof path, "%s", sf->o.iron_path);
+    else if (strchr(sf->d.iron.material, '/'))
+        snprintf(path, sizeof path, "%s", sf->d.iron.material);
+    else
+        snprintf(path, sizeof path, "data/materials/%s.csv", sf->d.iron.material);
+    vc_status st = ideal_iron(&sf->ideal, err);
+    if (st == VC_OK && !sf->o.ideal_iron)
+        st = vc_fem_bh_read(path, &sf->iron, err);
+    return st;
+}
+
+/* The sizing problem from the design, with the profiles' stroke. */
+static vc_status build_sizing(vc_size_fem *sf, const char *const *names, vc_error *err)
+{
+    vc_sizing_profile sp[MAX_PROF];
+    double w[MAX_PROF];
+    const char *wt = sf->d.optim.weights;
+    for (int k = 0; k < sf->np; k++) {
+        char *end = NULL;
+        w[k] = 1;
+        if (sf->d.optim.objective == VC_OBJ_WEIGHTED && *wt) {
+            w[k] = strtod(wt, &end);
+            wt = (end && *end == ',') ? end + 1 : end ? end : wt;
+        }
+        const vc_profile *p = sf->prof[k];
+        sp[k] = (vc_sizing_profile){names ? names[k] : "profile", p->n, p->t_s, p->F_N,
+                                    p->a_m_per_s2, p->v_m_per_s, w[k]};
+        for (int i = 0; i < p->n; i++) {
+            sf->x_min = fmin(sf->x_min, p->x_m[i]);
+            sf->x_max = fmax(sf->x_max, p->x_m[i]);
+        }
+    }
+    vc_actuator_params par;
+    vc_actuator_params_from_design(&sf->d, &par, NULL, NULL);
+    vc_sizing_limits lim;
+    vc_sizing_limits_from_design(&sf->d, &lim);
+    lim.stroke_m = fmax(fabs(sf->x_min), fabs(sf->x_max));
+    return vc_sizing_new(&par, sp, sf->np, &lim, &sf->s, err);
+}
+
+vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
+                          const char *const *names, int n_profiles, const vc_size_fem_opts *o,
+                          vc_size_fem **out, vc_error *err)
+{
+    *out = NULL;
+    if (n_profiles < 1 || n_profiles > MAX_PROF)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "FEM sizing needs 1 to %d profiles (got %d)",
+                            MAX_PROF, n_profiles);
+    vc_size_fem *sf = calloc(1, sizeof *sf);
+    if (!sf)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    sf->d = *d;
+    if (o)
+        sf->o = *o;
+    else
+        vc_size_fem_opts_default(&sf->o);
+    sf->np = n_profiles;
+    for (int k = 0; k < n_profiles; k++)
+        sf->prof[k] = profiles[k];
+    sf->iron_t = d->iron.thickness_m;
+    sf->use_ideal = sf->o.ideal_iron;
+    vc_status st = load_iron(sf, err);
+    if (st == VC_OK)
+        st = build_sizing(sf, names, err);
+    if (st != VC_OK) {
+        vc_size_fem_free(&sf);
+        return st;
+    }
+    *out = sf;
+    return VC_OK;
+}
+
+void vc_size_fem_free(vc_size_fem **sf)
+{
+    if (!sf || !*sf)
+        return;
+    vc_sizing_free(&(*sf)->s);
+    vc_fem_bh_free(&(*sf)->iron);
+    vc_fem_bh_free(&(*sf)->ideal);
+    free(*sf);
+    *sf = NULL;
+}
+
+vc_sizing *vc_size_fem_sizing(vc_size_fem *sf) { return sf->s; }
+long vc_size_fem_solves(const vc_size_fem *sf) { return sf->solves; }
+
+/* The FEM inputs for the device the sizing model describes at (h_b, l_b). The
+ * one place that maps a design to FEM inputs here (today's CLI does the same in
+ * vc_cli_mesh_geom and cmd_fem.c; swap for the library's mapping when it lands). */
+static void fem_in(const vc_size_fem *sf, const vc_actuator *a, double hb, double lb,
+                   vc_symmetry sym, double position_m, double current_A, vc_fem_actuator_in *in)
+{
+    const vc_design *d = &sf->d;
+    vc_fem_actuator_in_default(in);
+    vc_mesh_geom *g = &in->geom;
+    g->coil_thickness = lb;
+    g->coil_height = hb;
+    g->coil_window = a->window_m;
+    g->coil_clearance = d->coil.clearance_m;
+    g->magnet_thickness = a->D_m;
+    g->magnet_height = a->magnet_height_m;
+    g->magnet_gap = d->magnet.gap_m;
+    g->iron_thickness = sf->iron_t;
+    /* magnets that grow with the coil take the iron with them (the design's
+     * 43 mm = 2 x 20 mm + 3 mm covers both magnets the same way) */
+    g->iron_height = d->magnet.height_m == 0 ? 2 * a->magnet_height_m + d->magnet.gap_m
+                                             : d->iron.height_m;
+    g->position = position_m;
+    g->symmetry = sym;
+    g->outer_circle = d->fem.outer == 1;
+    g->n_keys = d->fem.keys;
+    double half_w = lb / 2 + d->coil.clearance_m + a->D_m + sf->iron_t;
+    if (d->fem.keys > 1)
+        half_w += 0.5 * (d->fem.keys - 1) * (lb + 2 * d->coil.clearance_m + a->D_m);
+    double half_h = fmax(fmax(g->iron_height / 2, d->magnet.gap_m / 2 + a->magnet_height_m),
+                         a->window_m / 2 + hb + fabs(position_m));
+    g->outer_radius = d->fem.outer_radius_m > 0 ? d->fem.outer_radius_m : 5 * fmax(half_w, half_h);
+    g->h_gap = d->fem.h_gap_m;
+    g->h_magnet = d->fem.h_magnet_m;
+    g->h_iron = d->fem.h_iron_m;
+    g->h_air = d->fem.h_air_m;
+    g->h_far = d->fem.h_far_m;
+    g->grading = d->fem.grading;
+    in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / VC_PI;
+    in->mesh.size_scale = d->fem.size_scale * sf->o.size_scale;
+    in->iron = sf->use_ideal ? sf->ideal : sf->iron;
+    in->Br_T = d->magnet.br_T;
+    in->mu_rec = d->magnet.mu_rec;
+    in->turns = a->N;
+    in->current_A = current_A;
+    in->length_m = d->coil.length_m;
+    in->open_boundary = d->fem.outer == 1;
+    in->corner_exclude_m = d->fem.corner_distance_m;
+    in->solve.rtol = d->fem.newton_tol;
+    in->solve.max_newton = d->fem.newton_max_iter;
+}
+
+static vc_status solve(vc_size_fem *sf, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
+                       vc_error *err)
+{
+    double t0 = now_s();
+    vc_status st = vc_fem_actuator_solve(in, out, NULL, NULL, NULL, err);
+    sf->fem_s += now_s() - t0;
+    sf->solves++;
+    return st;
+}
+
+/* c = Kf_fem / Kf_eq7 at (h_b, l_b): the magnets-only quarter model's mean Bx
+ * over the upper bundle against the analytic gap field (Kf = 2 N l B for both). */
+static vc_status kf_ratio(vc_size_fem *sf, double hb, double lb, double *c, double *B_fem,
+                          vc_error *err)
+{
+    vc_actuator a;
+    vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), hb, lb, &a, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    vc_fem_actuator_in in;
+    fem_in(sf, &a, hb, lb, VC_SYM_QUARTER, 0, 0, &in);
+    vc_fem_actuator_out out;
+    st = solve(sf, &in, &out, err);
+    if (st != VC_OK)
+        return st;
+    *c = out.B_gap_mean_T / a.B_T;
+    if (B_fem)
+        *B_fem = out.B_gap_mean_T;
+    return VC_OK;
+}
+
+/* The FEM model's objective (J) and largest scaled constraint at z with the
+ * FEM's c there (a constant correction: the value, not the surrogate). */
+static vc_status fem_objective(vc_size_fem *sf, const double *z, double c, vc_sizing_point *pt,
+                               double *viol, vc_error *err)
+{
+    vc_kf_correction k = {c, 0, 0, z[0] * 1e-3, z[1] * 1e-3};
+    vc_sizing_set_kf_correction(sf->s, &k);
+    vc_status st = vc_sizing_point_eval(sf->s, z[0] * 1e-3, z[1] * 1e-3, pt, err);
+    double cons[VC_SIZING_MAX_CONS], zz[3];
+    vc_sizing_start(sf->s, z[0] * 1e-3, z[1] * 1e-3, zz);
+    if (st == VC_OK)
+        st = vc_sizing_eval(sf->s, zz, NULL, NULL, cons, NULL, err);
+    *viol = 0;
+    for (int i = 0; st == VC_OK && i < vc_sizing_n_cons(sf->s); i++)
+        *viol = fmax(*viol, cons[i]); /* epigraph rows: t starts 1 % above, so < 0 */
+    return st;
+}
+
+vc_status vc_size_fem_eval(vc_size_fem *sf, double h_b_m, double l_b_m, vc_size_fem_point *pt,
+                           vc_error *err)
+{
+    memset(pt, 0, sizeof *pt);
+    pt->h_b_m = h_b_m;
+    pt->l_b_m = l_b_m;
+    vc_status st = kf_ratio(sf, h_b_m, l_b_m, &pt->kf_ratio, &pt->B_gap_mean_T, err);
+    double z[2] = {h_b_m * 1e3, l_b_m * 1e3};
+    if (st == VC_OK)
+        st = fem_objective(sf, z, pt->kf_ratio, &pt->pt, &pt->max_violation, err);
+    return st;
+}
+
+/* c and its gradient (per metre) at z by central differences, each point
+ * re-meshed: the mesh noise measured on the default design is below 1e-5 of B
+ * for 0.05 mm steps, far under the O(h^2) truncation at a 0.5 % step. */
+static vc_status fem_gradient(vc_size_fem *sf, const double *z, double *c, double g[2],
+                              vc_error *err)
+{
+    double hb = z[0] * 1e-3, lb = z[1] * 1e-3;
+    vc_status st = kf_ratio(sf, hb, lb, c, NULL, err);
+    double x[2] = {hb, lb};
+    for (int j = 0; j < 2 && st == VC_OK; j++) {
+        double h = sf->o.fd_step * x[j], cp = 0, cm = 0;
+        double xp[2] = {x[0], x[1]}, xm[2] = {x[0], x[1]};
+        xp[j] += h;
+        xm[j] -= h;
+        st = kf_ratio(sf, xp[0], xp[1], &cp, NULL, err);
+        if (st == VC_OK)
+            st = kf_ratio(sf, xm[0], xm[1], &cm, NULL, err);
+        g[j] = (cp - cm) / (2 * h);
+    }
+    return st;
+}
+
+/* The iterate's state: the point, the FEM's c and gradient, the FEM objective. */
+typedef struct {
+    double z[3], c, g[2], E;
+    vc_sizing_point pt;
+    double viol;
+} tr_iterate;
+
+static void set_surrogate(vc_size_fem *sf, const tr_iterate *it)
+{
+    vc_kf_correction k = {it->c, it->g[0], it->g[1], it->z[0] * 1e-3, it->z[1] * 1e-3};
+    vc_sizing_set_kf_correction(sf->s, &k);
+}
+
+/* Minimise the surrogate at `it` inside the box z +- delta z (relative radius). */
+static vc_status surrogate_step(vc_size_fem *sf, const tr_iterate *it, double delta, double *z_new,
+                                double *E_pred, vc_error *err)
+{
+    vc_sizing *s = sf->s;
+    set_surrogate(sf, it);
+    double lo[3] = {0}, hi[3] = {0}, z0[3];
+    for (int j = 0; j < 2; j++) {
+        lo[j] = it->z[j] * (1 - delta);
+        hi[j] = it->z[j] * (1 + delta);
+    }
+    vc_sizing_set_box(s, lo, hi);
+    vc_sizing_start(s, it->z[0] * 1e-3, it->z[1] * 1e-3, z0);
+    vc_solve_opts so;
+    vc_solve_opts_default(&so);
+    so.xtol_rel = sf->d.optim.xtol;
+    so.skip_global = 1; /* NLopt: its local stage from the iterate */
+    vc_solve_result r;
+    vc_status st = vc_sizing_solve(s, sf->o.solver, &so, z0, &r, err);
+    vc_sizing_set_box(s, NULL, NULL);
+    if (st == VC_OK) {
+        memcpy(z_new, r.z, sizeof r.z);
+        vc_sizing_point pt;
+        st = vc_sizing_point_eval(s, r.z[0] * 1e-3, r.z[1] * 1e-3, &pt, err);
+        *E_pred = pt.E_total_J;
+    }
+    vc_solve_result_clear(&r);
+    return st;
+}
+
+/* KKT residual of the surrogate at the iterate on the problem's own bounds: with
+ * c and g from the FEM the surrogate's gradients there are the FEM model's. */
+static vc_status fem_kkt(vc_size_fem *sf, const tr_iterate *it, vc_solve_result *r, vc_error *err)
+{
+    set_surrogate(sf, it);
+    double z[3];
+    vc_sizing_start(sf->s, it->z[0] * 1e-3, it->z[1] * 1e-3, z);
+    memset(r, 0, sizeof *r);
+    return vc_sizing_kkt(sf->s, z, r, err);
+}
+
+static vc_status new_iterate(vc_size_fem *sf, const double *z, tr_iterate *it, vc_error *err)
+{
+    memset(it, 0, sizeof *it);
+    it->z[0] = z[0];
+    it->z[1] = z[1];
+    vc_status st = fem_gradient(sf, it->z, &it->c, it->g, err);
+    if (st == VC_OK)
+        st = fem_objective(sf, it->z, it->c, &it->pt, &it->viol, err);
+    it->E = it->pt.E_total_J;
+    return st;
+}
+
+/* One trust-region step from *it: returns 1 accepted (it updated), 0 rejected. */
+static vc_status tr_step(vc_size_fem *sf, tr_iterate *it, double *delta, int *accepted,
+                         double *pred_out, vc_error *err)
+{
+    double zn[3], E_pred;
+    *accepted = 0;
+    vc_status st = surrogate_step(sf, it, *delta, zn, &E_pred, err);
+    if (st != VC_OK)
+        return st;
+    double pred = it->E - E_pred;
+    *pred_out = pred;
+    double c_new, viol;
+    vc_sizing_point pt;
+    st = kf_ratio(sf, zn[0] * 1e-3, zn[1] * 1e-3, &c_new, NULL, err);
+    if (st == VC_OK)
+        st = fem_objective(sf, zn, c_new, &pt, &viol, err);
+    if (st != VC_OK)
+        return st;
+    double actual = it->E - pt.E_total_J;
+    double rho = pred > 0 ? actual / pred : -1;
+    int at_edge = fabs(zn[0] - it->z[0]) > 0.99 * *delta * it->z[0] ||
+                  fabs(zn[1] - it->z[1]) > 0.99 * *delta * it->z[1];
+    say(sf, "  trust region: h_b %.4f l_b %.4f mm, E_j %.6g J, predicted %.3g, actual %.3g, rho %.3f",
+        zn[0], zn[1], pt.E_total_J, pred, actual, rho);
+    if (rho >= 0.1 && viol <= 1e-6) {
+        *accepted = 1;
+        st = new_iterate(sf, zn, it, err);
+        if (rho > 0.75 && at_edge)
+            *delta = fmin(2 * *delta, 0.5);
+        else if (rho < 0.25)
+            *delta *= 0.5;
+    } else {
+        *delta *= 0.25;
+    }
+    return st;
+}
+
+/* The loop: from z0 until the FEM-gradient KKT residual is small. */
+static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, vc_size_fem_result *r,
+                              vc_error *err)
+{
+    vc_status st = VC_OK;
+    double delta = sf->o.delta0;
+    int resolved = 0;
+    vc_solve_result kr;
+    memset(&kr, 0, sizeof kr);
+    snprintf(r->status, sizeof r->status, "iteration cap %d reached", sf->o.max_iter);
+    for (int k = 0; st == VC_OK && k < sf->o.max_iter; k++) {
+        st = fem_kkt(sf, it, &kr, err);
+        if (st != VC_OK)
+            break;
+        say(sf, "FEM sizing %d: h_b %.4f mm l_b %.4f mm, c %.5f, E_j %.6g J, KKT %.2g, radius %.3g",
+            k, it->z[0], it->z[1], it->c, it->E, kr.kkt_residual, delta);
+        r->kkt_residual = kr.kkt_residual;
+        if (kr.kkt_residual < sf->o.kkt_tol && kr.max_violation <= 1e-6) {
+            r->converged = 1;
+            snprintf(r->status, sizeof r->status, "KKT residual %.2g < %.2g after %d iterations",
+                     kr.kkt_residual, sf->o.kkt_tol, k);
+            break;
+        }
+        if (delta < 1e-7 || resolved) {
+            snprintf(r->status, sizeof r->status,
+                     "%s (KKT residual %.2g after %d iterations)",
+                     resolved ? "predicted decrease below the FEM's resolution" : "trust radius below 1e-7",
+                     kr.kkt_residual, k);
+            r->converged = kr.max_violation <= 1e-6 && kr.kkt_residual < 10 * sf->o.kkt_tol;
+            break;
+        }
+        int acc = 0;
+        double pred = 0;
+        st = tr_step(sf, it, &delta, &acc, &pred, err);
+        /* a rejected step whose predicted gain is within the mesh noise of E_j
+         * cannot be told from the noise: the iterate is optimal to that resolution */
+        resolved = !acc && pred < sf->o.noise_rel * it->E;
+        r->iterations = k + 1;
+        r->accepted += acc;
+    }
+    memcpy(r->lambda, kr.lambda, sizeof r->lambda);
+    r->dc_dh_per_m = it->g[0];
+    r->dc_dl_per_m = it->g[1];
+    return st;
+}
+
+vc_status vc_size_fem_stroke(vc_size_fem *sf, double h_b_m, double l_b_m, const double *x_m, int n,
+                             double *ratio, vc_error *err)
+{
+    vc_actuator a;
+    vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), h_b_m, l_b_m, &a, NULL, NULL, err);
+    double kf0 = 0;
+    for (int i = -1; i < n && st == VC_OK; i++) {
+        if (i >= 0 && x_m[i] == 0) {
+            ratio[i] = 1;
+            continue;
+        }
+        vc_fem_actuator_in in;
+        /* a press moves the coil down: y = -x (transient.h) */
+        fem_in(sf, &a, h_b_m, l_b_m, VC_SYM_HALF, i < 0 ? 0 : -x_m[i], a.i_design_A, &in);
+        vc_fem_actuator_out out;
+        st = solve(sf, &in, &out, err);
+        if (st != VC_OK)
+            break;
+        if (i < 0)
+            kf0 = out.Kf_N_per_A;
+        else
+            ratio[i] = out.Kf_N_per_A / kf0;
+    }
+    return st;
+}
+
+/* Linear interpolation in an increasing table, held at the ends. */
+static double interp(const double *x, const double *y, int n, double v)
+{
+    if (v <= x[0])
+        return y[0];
+    for (int i = 1; i < n; i++)
+        if (v <= x[i])
+            return y[i - 1] + (y[i] - y[i - 1]) * (v - x[i - 1]) / (x[i] - x[i - 1]);
+    return y[n - 1];
+}
+
+/* E_j = int R (F_act / Kf(x(t)))^2 dt per profile (trapezoidal, as the sizing's
+ * integrals), Kf(x) = the centre Kf times the stroke table's ratio. */
+static vc_status stroke_energy(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
+{
+    int n = sf->o.stroke_points;
+    if (n < 2 || sf->x_max - sf->x_min <= 0)
+        return VC_OK;
+    if (n > VC_SIZE_FEM_MAX_STROKE)
+        n = VC_SIZE_FEM_MAX_STROKE;
+    for (int i = 0; i < n; i++)
+        r->stroke_x_m[i] = sf->x_min + (sf->x_max - sf->x_min) * i / (n - 1);
+    vc_status st = vc_size_fem_stroke(sf, r->fem.h_b_m, r->fem.l_b_m, r->stroke_x_m, n,
+                                      r->stroke_kf_ratio, err);
+    if (st != VC_OK)
+        return st;
+    r->n_stroke = n;
+    r->kf_stroke_min_ratio = 1;
+    for (int i = 0; i < n; i++)
+        r->kf_stroke_min_ratio = fmin(r->kf_stroke_min_ratio, r->stroke_kf_ratio[i]);
+    const vc_actuator *a = &r->fem.pt.act;
+    double g0 = VC_G0;
+    r->E_stroke_total_J = 0;
+    for (int k = 0; k < sf->np; k++) {
+        const vc_profile *p = sf->prof[k];
+        double E = 0, prev = 0;
+        for (int i = 0; i < p->n; i++) {
+            double fa = p->F_N[i] - a->mass_kg * (p->a_m_per_s2[i] + g0);
+            double kf = a->Kf_N_per_A * interp(r->stroke_x_m, r->stroke_kf_ratio, n, p->x_m[i]);
+            double q = a->R_ohm * (fa / kf) * (fa / kf);
+            if (i > 0)
+                E += 0.5 * (p->t_s[i] - p->t_s[i - 1]) * (q + prev);
+            prev = q;
+        }
+        r->E_j_stroke_J[k] = E;
+        r->E_stroke_total_J += E;
+    }
+    return VC_OK;
+}
+
+/* The thinnest iron whose gap field is within limits.iron_field_loss_max of
+ * ideal iron's at the same geometry, by bracketing and bisection (to 0.02 mm). */
+static vc_status choose_iron(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r,
+                             vc_error *err)
+{
+    double hb = it->z[0] * 1e-3, lb = it->z[1] * 1e-3, c_ideal = 0, c = 0;
+    sf->use_ideal = 1;
+    vc_status st = kf_ratio(sf, hb, lb, &c_ideal, NULL, err);
+    sf->use_ideal = 0;
+    double target = (1 - sf->d.limits.iron_field_loss_max) * c_ideal;
+    double hi = sf->iron_t, lo = 0;
+    for (int k = 0; st == VC_OK && k < 10; k++) { /* grow until it meets the limit */
+        sf->iron_t = hi;
+        st = kf_ratio(sf, hb, lb, &c, NULL, err);
+        if (st != VC_OK || c >= target)
+            break;
+        lo = hi;
+        hi *= 2;
+    }
+    if (st == VC_OK && c < target)
+        st = vc_error_set(err, VC_ERR_CHECK, NULL, 0,
+                          "no iron up to %g mm keeps the gap field within %g %% of ideal iron's",
+                          hi * 1e3, 100 * sf->d.limits.iron_field_loss_max);
+    if (lo == 0)
+        lo = 0.1e-3;
+    for (int k = 0; st == VC_OK && k < 40 && hi - lo > 0.02e-3; k++) {
+        double mid = 0.5 * (lo + hi);
+        sf->iron_t = mid;
+        st = kf_ratio(sf, hb, lb, &c, NULL, err);
+        if (c >= target)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    sf->iron_t = hi;
+    if (st == VC_OK)
+        st = kf_ratio(sf, hb, lb, &c, NULL, err);
+    r->iron_chosen = 1;
+    r->iron_field_ratio = c / c_ideal;
+    say(sf, "iron: %.3f mm keeps %.2f %% of ideal iron's field", hi * 1e3, 100 * c / c_ideal);
+    return st;
+}
+
+/* The analytic optimum (eq. 7 Kf) from the design's coil. */
+static vc_status analytic_optimum(vc_size_fem *sf, double *z, vc_size_fem_result *r, vc_error *err)
+{
+    vc_sizing *s = sf->s;
+    vc_sizing_set_kf_correction(s, NULL);
+    double z0[3];
+    vc_sizing_start(s, sf->d.coil.height_m, sf->d.coil.thickness_m, z0);
+    vc_solve_opts so;
+    vc_solve_opts_default(&so);
+    so.xtol_rel = sf->d.optim.xtol;
+    so.seed = (unsigned)sf->d.optim.seed;
+    vc_solve_result sr;
+    vc_status st = vc_sizing_solve(s, sf->o.solver, &so, z0, &sr, err);
+    if (st == VC_OK && !sr.converged)
+        st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0, "the analytic sizing did not converge: %s",
+                          sr.status_msg);
+    if (st == VC_OK) {
+        memcpy(z, sr.z, sizeof sr.z);
+        st = vc_sizing_point_eval(s, z[0] * 1e-3, z[1] * 1e-3, &r->analytic, err);
+    }
+    vc_solve_result_clear(&sr);
+    return st;
+}
+
+/* The figures of the final iterate. */
+static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r, vc_error *err)
+{
+    vc_size_fem_point *p = &r->fem;
+    p->h_b_m = it->z[0] * 1e-3;
+    p->l_b_m = it->z[1] * 1e-3;
+    p->kf_ratio = it->c;
+    p->pt = it->pt;
+    p->max_violation = it->viol;
+    vc_actuator a;
+    vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), p->h_b_m, p->l_b_m, &a, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    p->B_gap_mean_T = it->c * a.B_T;
+    r->D_m = a.D_m;
+    r->magnet_height_m = a.magnet_height_m;
+    r->window_m = a.window_m;
+    r->magnet_mass_kg = a.magnet_mass_kg;
+    r->iron_thickness_m = sf->iron_t;
+    r->iron_height_m = sf->d.magnet.height_m == 0 ? 2 * a.magnet_height_m + sf->d.magnet.gap_m
+                                                  : sf->d.iron.height_m;
+    r->iron_mass_kg = 2 * sf->iron_t * r->iron_height_m * sf->d.coil.length_m *
+                      sf->d.iron.density_kg_per_m3;
+    r->stroke_m = vc_sizing_stroke(sf->s);
+    r->moved_h_b_rel = p->h_b_m / r->analytic.h_b_m - 1;
+    r->moved_l_b_rel = p->l_b_m / r->analytic.l_b_m - 1;
+    return stroke_energy(sf, r, err);
+}
+
+vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    double t0 = now_s();
+    sf->solves = 0;
+    sf->fem_s = 0;
+    double z[3];
+    tr_iterate it;
+    vc_status st = analytic_optimum(sf, z, r, err);
+    if (st == VC_OK)
+        st = new_iterate(sf, z, &it, err);
+    r->E_fem_at_analytic_J = it.E;
+    r->kf_ratio_analytic = it.c;
+    if (st == VC_OK)
+        st = trust_region(sf, &it, r, err);
+    /* Iron and geometry depend on each other: alternate until the iron settles. */
+    for (int round = 0; st == VC_OK && sf->d.limits.iron_field_loss_max > 0 && round < 4; round++) {
+        double t_old = sf->iron_t;
+        st = choose_iron(sf, &it, r, err);
+        if (st != VC_OK || (round > 0 && fabs(sf->iron_t - t_old) < 0.05e-3))
+            break;
+        if (st == VC_OK)
+            st = new_iterate(sf, it.z, &it, err);
+        if (st == VC_OK)
+            st = trust_region(sf, &it, r, err);
+    }
+    if (st == VC_OK)
+        st = finish(sf, &it, r, err);
+    vc_sizing_set_kf_correction(sf->s, NULL);
+    r->fem_solves = sf->solves;
+    r->fem_s = sf->fem_s;
+    r->time_s = now_s() - t0;
+    return st;
+}

@@ -1,0 +1,115 @@
+/* size_fem.h - presizing with the FEM in the loop (issue 11): E_j minimised over
+ * (h_b, l_b) with Kf from the FEM instead of eq. 6-7, the iron thickness chosen
+ * against a field-loss limit, and the figures that show the optimum holds.
+ *
+ * Method (docs/sizing.md): a trust-region model-management loop on the analytic
+ * sizing problem (optim.h). At each iterate x_k the FEM gives the ratio
+ * c = Kf_fem / Kf_eq7 and its gradient (central differences, each point re-meshed
+ * and re-solved); the sizing problem with Kf_eq7 (c_k + g_k . (x - x_k)) is then a
+ * first-order consistent surrogate of the FEM model, minimised with the exact-
+ * gradient solver inside a box of radius Delta around x_k; the step is accepted
+ * by the ratio of the FEM's actual to the surrogate's predicted decrease, and
+ * Delta adapts (Alexandrov, Dennis, Lewis, Torczon, Struct. Optim. 15 (1998)
+ * 16-23; Conn, Gould, Toint, Trust-Region Methods, SIAM 2000, ch. 6). It stops
+ * when the KKT residual with the FEM gradients is below the tolerance, so the
+ * result is first-order optimal for the FEM model, not a fixed point of a
+ * constant correction factor.
+ *
+ * Kf at the centre is the magnets-only quarter model, 2 N l <Bx> over the upper
+ * bundle (the paper's E_j uses one Kf); Kf over each profile's stroke is the
+ * half model with the coil displaced, at the design current density.
+ *
+ * Life cycle: vc_size_fem_new (design, profiles) -> vc_size_fem_run -> result;
+ * vc_size_fem_eval re-solves any (h_b, l_b) by the FEM; vc_size_fem_free. */
+#ifndef VC_APP_SIZE_FEM_H
+#define VC_APP_SIZE_FEM_H
+
+#include "core/design.h"
+#include "core/error.h"
+#include "optim/optim.h"
+#include "profiles/profiles.h"
+
+typedef struct {
+    vc_solver_kind solver;   /* the surrogate's solver (Ipopt by default; NLopt's local stage) */
+    double size_scale;       /* multiplies the design's fem.size_scale (tests: 2, a reduced mesh) */
+    int max_iter;            /* cap on trust-region iterations (30) */
+    double kkt_tol;          /* stop at this FEM-gradient KKT residual (2e-3) */
+    double fd_step;          /* central-difference step relative to each variable (1e-2) */
+    double noise_rel;        /* E_j's re-meshing noise, relative (3e-5): a rejected step
+                                predicting less than this ends the loop */
+    double delta0;           /* initial trust radius relative to each variable (0.1) */
+    int stroke_points;       /* positions for Kf(x) over the profiles' range (7; 0: none) */
+    int ideal_iron;          /* 1: iron linear with mu_r 1e5 (the circuit's ideal iron) */
+    const char *iron_path;   /* B-H CSV; NULL: data/materials/<iron.material>.csv or the path */
+    vc_log_fn log;           /* progress (may be NULL) */
+    void *log_user;
+} vc_size_fem_opts;
+void vc_size_fem_opts_default(vc_size_fem_opts *o);
+
+enum { VC_SIZE_FEM_MAX_STROKE = 33 };
+
+/* One point re-solved by the FEM. */
+typedef struct {
+    double h_b_m, l_b_m;
+    double kf_ratio;           /* c = Kf_fem / Kf_eq7 at the centre */
+    double B_gap_mean_T;       /* FEM, mean Bx over the upper bundle */
+    vc_sizing_point pt;        /* figures with the FEM's centre Kf (pt.act.Kf_N_per_A) */
+    double max_violation;      /* largest scaled constraint (> 0: infeasible) */
+} vc_size_fem_point;
+
+typedef struct {
+    /* the FEM optimum */
+    vc_size_fem_point fem;
+    double dc_dh_per_m, dc_dl_per_m; /* FEM gradient of c there */
+    double kkt_residual;       /* with the FEM gradients, scaled as vc_sizing_kkt */
+    double lambda[VC_SIZING_MAX_CONS]; /* multipliers of the surrogate at the optimum */
+    int converged;             /* 1: KKT residual below the tolerance and feasible */
+    int iterations, accepted;  /* trust-region iterations, accepted steps */
+    long fem_solves;           /* every FEM solve (gradients, candidates, stroke, iron) */
+    double fem_s, time_s;      /* FEM wall time, whole run wall time */
+    char status[160];          /* how the loop ended */
+    /* the analytic optimum and how far the FEM one moved */
+    vc_sizing_point analytic;  /* eq. 7 Kf */
+    double E_fem_at_analytic_J;/* the FEM's E_j at the analytic optimum */
+    double kf_ratio_analytic;
+    double moved_h_b_rel, moved_l_b_rel; /* (FEM - analytic) / analytic */
+    /* geometry that follows the variables */
+    double D_m, magnet_height_m, window_m, iron_thickness_m, iron_height_m;
+    double stroke_m;           /* the profiles' largest |x| */
+    /* E_j with Kf(x) over each profile's stroke */
+    double E_j_stroke_J[8], E_stroke_total_J;
+    int n_stroke;
+    double stroke_x_m[VC_SIZE_FEM_MAX_STROKE], stroke_kf_ratio[VC_SIZE_FEM_MAX_STROKE];
+    double kf_stroke_min_ratio;/* smallest Kf(x) / Kf(0) over the profiles' range */
+    /* iron as a decision (limits.iron_field_loss_max) */
+    int iron_chosen;
+    double iron_field_ratio;   /* B_gap_mean / ideal iron's at the same geometry */
+    double iron_mass_kg;       /* the two walls of one actuator */
+    double magnet_mass_kg;
+} vc_size_fem_result;
+
+typedef struct vc_size_fem vc_size_fem;
+
+/* The profiles are borrowed until vc_size_fem_free; names label them. Weights
+ * from optim.weights when optim.objective = weighted (else 1). */
+vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
+                          const char *const *names, int n_profiles, const vc_size_fem_opts *o,
+                          vc_size_fem **out, vc_error *err);
+void vc_size_fem_free(vc_size_fem **sf);
+
+/* The analytic optimum, then the trust-region loop from it, the iron choice when
+ * limits.iron_field_loss_max is set, and the stroke figures. */
+vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err);
+
+/* One FEM solve at (h_b, l_b) with the current iron: c, E_j and feasibility. */
+vc_status vc_size_fem_eval(vc_size_fem *sf, double h_b_m, double l_b_m, vc_size_fem_point *pt,
+                           vc_error *err);
+/* Kf(x) / Kf(0) at coil displacements x_m[0..n) (profile convention, down
+ * positive; half model, design current density). */
+vc_status vc_size_fem_stroke(vc_size_fem *sf, double h_b_m, double l_b_m, const double *x_m, int n,
+                             double *ratio, vc_error *err);
+/* The sizing problem it corrects (constraint names, bounds, the analytic model). */
+vc_sizing *vc_size_fem_sizing(vc_size_fem *sf);
+long vc_size_fem_solves(const vc_size_fem *sf);
+
+#endif
