@@ -134,6 +134,10 @@ static vc_status set_bounds(vc_sizing *s, vc_error *err)
                                              : p->width_m - 2 * p->clearance_m - 2e-6;
     s->l_hi_eff = fmin(lim->l_b_hi, l_dom);
     s->h_hi_eff = lim->h_b_max_m > 0 ? fmin(lim->h_b_hi, lim->h_b_max_m) : lim->h_b_hi;
+    /* a coil centred on fixed magnets needs a window >= 0: h_b <= gap + h_m (the
+     * model's domain; the underhang row then keeps it inside the magnets) */
+    if (p->centred && p->magnet_height_m > 0)
+        s->h_hi_eff = fmin(s->h_hi_eff, p->magnet_gap_m + p->magnet_height_m - 1e-9);
     if (!(s->l_hi_eff > lim->l_b_lo) || !(s->h_hi_eff > lim->h_b_lo))
         return vc_error_set(err, VC_ERR_CHECK, NULL, 0,
                             "no room: l_b must stay below %.4g mm (key width) and h_b below %.4g mm, "

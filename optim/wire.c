@@ -66,8 +66,13 @@ vc_status vc_wire_eval(const vc_sizing *s, double h_b_m, double l_b_m, double d_
     vc_status st = vc_actuator_eval(&p, h_b_m, l_b_m, &a, NULL, NULL, err);
     if (st != VC_OK)
         return st;
-    double R = a.R_ohm, Kf = a.Kf_N_per_A, L = L_per_turn2 > 0 ? L_per_turn2 * N * (double)N : a.L_H;
-    double m = a.mass_kg, den = 2 * p.length_m * a.B_T * a.A_bundle_m2;
+    /* the sizing's Kf correction (optim.h; e.g. the FEM's) applies to the chosen wire too */
+    double kc = 1;
+    if (s->have_corr)
+        kc = s->corr.c0 + s->corr.dc_dh_per_m * (h_b_m - s->corr.h0_m) +
+            s->corr.dc_dl_per_m * (l_b_m - s->corr.l0_m);
+    double R = a.R_ohm, Kf = kc * a.Kf_N_per_A, L = L_per_turn2 > 0 ? L_per_turn2 * N * (double)N : a.L_H;
+    double m = a.mass_kg, den = 2 * p.length_m * kc * a.B_T * a.A_bundle_m2;
     double Vp = 0, Ip = 0, jrms = 0, jpk = 0, P = 0;
     for (int k = 0; k < s->np; k++) {
         const sz_profile *q = &s->prof[k];

@@ -179,6 +179,77 @@ static void test_derivatives(void **state)
     p.former_mass_kg = 0.01;
     p.flux_factor = 0.8;
     check_fd(&p, 0.0250, 0.0040);
+    /* the underhung layout: support mass, magnets following the coil, centred window */
+    p.magnet_thickness_m = 0;
+    p.support_density_kg_per_m3 = 600;
+    p.magnet_density_kg_per_m3 = 7500;
+    p.magnet_gap_m = 0.003;
+    p.stroke_m = 0.005;
+    p.overhang_m = 0.001;
+    p.centred = 1;
+    check_fd(&p, 0.0200, 0.0030);         /* auto magnet height */
+    p.magnet_height_m = 0.040;
+    check_fd(&p, 0.0220, 0.0025);         /* fixed magnets, window = gap + h_m - h_b */
+}
+
+/* The underhung layout and the masses by hand, at h_b = 20 mm, l_b = 3 mm,
+ * w = 14 mm, stroke 5 mm, overhang 1 mm, gap 3 mm, centred:
+ *   h_m = 20 + 2 * 5 + 2 * 1 = 32 mm; window = 3 + 32 - 20 = 15 mm (the bundle
+ *   clears each magnet end by (32 - 20) / 2 = 6 mm = stroke + overhang)
+ *   l_turn = 2 (100 + 15 + 20) = 270 mm
+ *   support = 600 kg/m3 * 20 * 3 mm2 * 270 mm = 600 * 6e-5 * 0.27 = 9.72 g
+ *   D = (14 - 5) / 2 = 4.5 mm; magnets = 4 * 4.5 * 32 * 100 mm3 * 7500 kg/m3
+ *     = 4 * 1.44e-5 m3 * 7500 = 0.432 kg
+ * With fixed 30 mm magnets: window = 3 + 30 - 20 = 13 mm, underhang
+ *   30 - 20 - 12 = -2 mm (the coil leaves the magnets' flat field). */
+static void test_underhung_layout(void **state)
+{
+    (void)state;
+    vc_actuator_params p = paper_params();
+    p.support_density_kg_per_m3 = 600;
+    p.magnet_density_kg_per_m3 = 7500;
+    p.magnet_gap_m = 0.003;
+    p.stroke_m = 0.005;
+    p.overhang_m = 0.001;
+    p.centred = 1;
+    p.former_mass_kg = 0.005;
+    vc_actuator a;
+    vc_error err;
+    assert_int_equal(vc_actuator_eval(&p, 0.020, 0.003, &a, NULL, NULL, &err), VC_OK);
+    CLOSE(a.magnet_height_m, 0.032, 1e-12);
+    CLOSE(a.window_m, 0.015, 1e-12);
+    CLOSE(a.l_turn_m, 0.270, 1e-12);
+    CLOSE(a.support_mass_kg, 9.72e-3, 1e-12);
+    CLOSE(a.magnet_mass_kg, 0.432, 1e-12);
+    CLOSE(a.mass_kg, a.mass_cu_kg + 9.72e-3 + 0.005, 1e-12);
+    assert_true(fabs(a.underhang_m) < 1e-15);
+    p.magnet_height_m = 0.030;
+    assert_int_equal(vc_actuator_eval(&p, 0.020, 0.003, &a, NULL, NULL, &err), VC_OK);
+    CLOSE(a.window_m, 0.013, 1e-12);
+    CLOSE(a.underhang_m, -0.002, 1e-9);
+    /* a centred coil taller than gap + h_m has no window left */
+    assert_int_equal(vc_actuator_eval(&p, 0.034, 0.003, &a, NULL, NULL, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "does not fit"));
+}
+
+/* The shipped design reproduces Table 2's presizing mass, 70 g at 19.8 x 2.1 mm
+ * (copper 40.71 g by hand above, plus the support and the former). */
+static void test_table2_mass(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err), VC_OK);
+    vc_actuator_params p;
+    double hb, lb;
+    vc_actuator_params_from_design(&df->d, &p, &hb, &lb);
+    vc_actuator a;
+    assert_int_equal(vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, &err), VC_OK);
+    CLOSE(a.mass_cu_kg, 0.04071031, 1e-6);
+    if (fabs(a.mass_kg - 0.070) > 0.005e-3)
+        fail_msg("grand_key.ini coil mass %.5f g, Table 2: 70 g", a.mass_kg * 1e3);
+    assert_true(a.support_mass_kg > 0 && df->d.coil.former_mass_kg > 0);
+    vc_design_free(&df);
 }
 
 static void test_rejects_impossible(void **state)
@@ -205,6 +276,8 @@ int main(void)
         cmocka_unit_test(test_r_over_kf2_independent_of_turns),
         cmocka_unit_test(test_derivatives),
         cmocka_unit_test(test_rejects_impossible),
+        cmocka_unit_test(test_underhung_layout),
+        cmocka_unit_test(test_table2_mass),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -390,6 +390,174 @@ static void test_back_emf_brakes(void **state)
     vc_sizing_free(&s);
 }
 
+/* A Kf correction c: constant c0 scales Kf by c0, so E_j = R/Kf^2 Q by 1/c0^2
+ * exactly; with a gradient the exact derivatives still match central
+ * differences (every constraint, the underhang and magnet-mass rows included). */
+static void test_kf_correction(void **state)
+{
+    (void)state;
+    static synth a, b;
+    make_profile(&a, 0.2, 30, 0);
+    make_profile(&b, 0.5, 50, 0.1);
+    vc_sizing_profile sp[2] = {as_profile(&a, "a", 1), as_profile(&b, "b", 1)};
+    vc_actuator_params p = params(0.014);
+    p.magnet_height_m = 0.030;
+    p.magnet_gap_m = 0.003;
+    p.magnet_density_kg_per_m3 = 7500;
+    p.support_density_kg_per_m3 = 600;
+    vc_sizing_limits l = limits();
+    l.underhung = 1;
+    l.stroke_m = 0.005;
+    l.overhang_m = 0.001;
+    l.magnet_mass_max_kg = 0.3;
+    l.j_peak_max_A_per_m2 = 8e6;
+    l.V_peak_max_V = 15;
+    l.I_peak_max_A = 2;
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, sp, 2, &l, &s, &err), VC_OK);
+    assert_true(vc_sizing_stroke(s) == 0.005);
+    vc_sizing_point p0, p1;
+    assert_int_equal(vc_sizing_point_eval(s, 0.015, 0.003, &p0, &err), VC_OK);
+    vc_kf_correction k = {0.8, 0, 0, 0.015, 0.003};
+    vc_sizing_set_kf_correction(s, &k);
+    assert_int_equal(vc_sizing_point_eval(s, 0.015, 0.003, &p1, &err), VC_OK);
+    for (int q = 0; q < 2; q++)
+        assert_true(vc_test_reldiff(p1.E_j_J[q], p0.E_j_J[q] / 0.64) < 1e-13);
+    assert_true(vc_test_reldiff(p1.act.Kf_N_per_A, 0.8 * p0.act.Kf_N_per_A) < 1e-14);
+    assert_true(vc_test_reldiff(p1.j_peak_A_per_m2[1], p0.j_peak_A_per_m2[1] / 0.8) < 1e-12);
+    k = (vc_kf_correction){0.9, -4.0, 25.0, 0.016, 0.0025};
+    vc_sizing_set_kf_correction(s, &k);
+    double z[3] = {14.0, 3.1, 0};
+    check_gradients(s, z);
+    z[0] = 17.5;
+    z[1] = 2.2;
+    check_gradients(s, z);
+    /* at the expansion point the value is c0 */
+    assert_int_equal(vc_sizing_point_eval(s, 0.016, 0.0025, &p1, &err), VC_OK);
+    vc_sizing_set_kf_correction(s, NULL);
+    assert_int_equal(vc_sizing_point_eval(s, 0.016, 0.0025, &p0, &err), VC_OK);
+    assert_true(vc_test_reldiff(p1.act.Kf_N_per_A, 0.9 * p0.act.Kf_N_per_A) < 1e-14);
+    vc_sizing_free(&s);
+}
+
+static int con_index(const vc_sizing *s, const char *name)
+{
+    for (int i = 0; i < vc_sizing_n_cons(s); i++)
+        if (strcmp(vc_sizing_con_name(s, i), name) == 0)
+            return i;
+    return -1;
+}
+
+/* Solve with both solvers; E_j must agree to 1e-6 relative. */
+static void solve_both(vc_sizing *s, vc_solve_result r[2])
+{
+    vc_error err;
+    double z0[3];
+    vc_sizing_start(s, 0.0198, 0.0021, z0);
+    double E[2];
+    for (int k = 0; k < 2; k++) {
+        vc_solve_opts o;
+        vc_solve_opts_default(&o);
+        assert_int_equal(vc_sizing_solve(s, (vc_solver_kind)k, &o, z0, &r[k], &err), VC_OK);
+        if (!r[k].converged)
+            fail_msg("%s: %s", vc_solver_kind_str((vc_solver_kind)k), r[k].status_msg);
+        assert_true(r[k].kkt_residual < 1e-5);
+        vc_sizing_point pt;
+        assert_int_equal(vc_sizing_point_eval(s, r[k].z[0] * 1e-3, r[k].z[1] * 1e-3, &pt, &err), VC_OK);
+        E[k] = pt.E_total_J;
+    }
+    if (vc_test_reldiff(E[0], E[1]) > 1e-6)
+        fail_msg("Ipopt %.10g J, NLopt %.10g J", E[0], E[1]);
+}
+
+/* The underhung coil. Fixed 20 mm magnets, 5 mm stroke, 1 mm overhang: the coil
+ * may be at most 20 - 2 (5 + 1) = 8 mm tall, and the copper-limited optimum
+ * (about 30 mm, test_solvers_agree) is pushed onto that row. Magnets that follow
+ * the coil (auto) with a 0.3 kg limit: 4 D (h_b + 12 mm) l 7500 kg/m3 = 0.3 kg at
+ * the optimum. Both solvers, exact gradients. */
+static void test_underhung_sizing(void **state)
+{
+    (void)state;
+    static synth a;
+    make_profile(&a, 0.5, 50, 0.1);
+    vc_sizing_profile sp = as_profile(&a, "a", 1);
+    vc_actuator_params p = params(0.014);
+    p.magnet_height_m = 0.020;
+    p.magnet_gap_m = 0.003;
+    p.magnet_density_kg_per_m3 = 7500;
+    vc_sizing_limits l = limits();
+    l.underhung = 1;
+    l.stroke_m = 0.005;
+    l.overhang_m = 0.001;
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    int iu = con_index(s, "underhang");
+    assert_true(iu >= 0 && con_index(s, "magnet_mass") < 0);
+    vc_solve_result r[2];
+    solve_both(s, r);
+    for (int k = 0; k < 2; k++) {
+        if (fabs(r[k].z[0] - 8.0) > 1e-6)
+            fail_msg("%s: h_b %.9g mm, the underhang allows 8 mm", vc_solver_kind_str((vc_solver_kind)k),
+                     r[k].z[0]);
+        assert_true(r[k].lambda[iu] > 0);
+        vc_sizing_point pt;
+        assert_int_equal(vc_sizing_point_eval(s, r[k].z[0] * 1e-3, r[k].z[1] * 1e-3, &pt, &err), VC_OK);
+        assert_true(fabs(pt.act.window_m - (0.003 + 0.020 - 0.008)) < 1e-9); /* centred */
+        vc_solve_result_clear(&r[k]);
+    }
+    vc_sizing_free(&s);
+
+    p.magnet_height_m = 0; /* auto */
+    l.magnet_mass_max_kg = 0.3;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    int im = con_index(s, "magnet_mass");
+    assert_true(im >= 0 && con_index(s, "underhang") < 0);
+    solve_both(s, r);
+    for (int k = 0; k < 2; k++) {
+        double hb = r[k].z[0] * 1e-3, lb = r[k].z[1] * 1e-3, D = (0.014 - lb - 0.002) / 2;
+        double mm = 4 * D * (hb + 0.012) * 0.1 * 7500;
+        if (fabs(mm - 0.3) > 1e-7)
+            fail_msg("%s: magnets %.9g kg at h_b %.6g mm, l_b %.6g mm; limit 0.3 kg",
+                     vc_solver_kind_str((vc_solver_kind)k), mm, hb * 1e3, lb * 1e3);
+        assert_true(r[k].lambda[im] > 0);
+        vc_solve_result_clear(&r[k]);
+    }
+    vc_sizing_free(&s);
+}
+
+/* A box (a trust region) restricts the variables and clearing it restores the
+ * bounds: from inside the box, the optimum is on its upper h_b edge. */
+static void test_trust_box(void **state)
+{
+    (void)state;
+    static synth a;
+    make_profile(&a, 0.5, 50, 0.1);
+    vc_sizing_profile sp = as_profile(&a, "a", 1);
+    vc_actuator_params p = params(0.014);
+    vc_sizing_limits l = limits();
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    double lo0[3], hi0[3], lo[3] = {10, 2.0, 0}, hi[3] = {12, 2.5, 0}, blo[3], bhi[3];
+    vc_sizing_bounds(s, lo0, hi0);
+    vc_sizing_set_box(s, lo, hi);
+    vc_sizing_bounds(s, blo, bhi);
+    assert_true(blo[0] == 10 && bhi[0] == 12 && blo[1] == 2.0 && bhi[1] == 2.5);
+    vc_solve_result r[2];
+    solve_both(s, r);
+    for (int k = 0; k < 2; k++) {
+        assert_true(fabs(r[k].z[0] - 12) < 1e-6);
+        assert_true(r[k].z[1] >= 2.0 - 1e-9 && r[k].z[1] <= 2.5 + 1e-9);
+        vc_solve_result_clear(&r[k]);
+    }
+    vc_sizing_set_box(s, NULL, NULL);
+    vc_sizing_bounds(s, blo, bhi);
+    assert_true(memcmp(blo, lo0, 2 * sizeof *lo0) == 0 && memcmp(bhi, hi0, 2 * sizeof *hi0) == 0);
+    vc_sizing_free(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -400,6 +568,9 @@ int main(void)
         cmocka_unit_test(test_wire),
         cmocka_unit_test(test_rate_window),
         cmocka_unit_test(test_back_emf_brakes),
+        cmocka_unit_test(test_kf_correction),
+        cmocka_unit_test(test_underhung_sizing),
+        cmocka_unit_test(test_trust_box),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -217,7 +217,10 @@ static void store(const vc_actuator_params *p, double Aw, const act_state *s, vc
     PUT(j_wire_design_A_per_m2, dscale(idesign, 1 / Aw));
     PUT(window_m, s->window);
     PUT(magnet_height_m, s->hm);
-    PUT(underhang_m, dsub(dsub(s->hm, s->hb), dconst(2 * (p->stroke_m + p->overhang_m))));
+    /* zero by construction with an auto magnet height (rounding aside) */
+    PUT(underhang_m, p->magnet_height_m > 0
+                         ? dsub(dsub(s->hm, s->hb), dconst(2 * (p->stroke_m + p->overhang_m)))
+                         : dconst(0));
     PUT(support_mass_kg, s->msup);
     PUT(magnet_mass_kg,
         dscale(dmul(s->D, s->hm), 4 * p->length_m * p->magnet_density_kg_per_m3));

@@ -362,9 +362,10 @@ static vc_status fem_kkt(vc_size_fem *sf, const tr_iterate *it, vc_solve_result 
 
 static vc_status new_iterate(vc_size_fem *sf, const double *z, tr_iterate *it, vc_error *err)
 {
+    double z0 = z[0], z1 = z[1]; /* z may point into *it */
     memset(it, 0, sizeof *it);
-    it->z[0] = z[0];
-    it->z[1] = z[1];
+    it->z[0] = z0;
+    it->z[1] = z1;
     vc_status st = fem_gradient(sf, it->z, &it->c, it->g, err);
     if (st == VC_OK)
         st = fem_objective(sf, it->z, it->c, &it->pt, &it->viol, err);
@@ -410,11 +411,10 @@ static vc_status tr_step(vc_size_fem *sf, tr_iterate *it, double *delta, int *ac
 }
 
 /* The loop: from z0 until the FEM-gradient KKT residual is small. */
-static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, vc_size_fem_result *r,
-                              vc_error *err)
+static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
+                              vc_size_fem_result *r, vc_error *err)
 {
     vc_status st = VC_OK;
-    double delta = sf->o.delta0;
     int resolved = 0;
     vc_solve_result kr;
     memset(&kr, 0, sizeof kr);
@@ -531,6 +531,20 @@ static vc_status stroke_energy(vc_size_fem *sf, vc_size_fem_result *r, vc_error 
     return VC_OK;
 }
 
+/* The gap field with the iron in use against ideal iron's, same geometry. */
+static vc_status iron_ratio(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r,
+                            vc_error *err)
+{
+    double hb = it->z[0] * 1e-3, lb = it->z[1] * 1e-3, c_ideal = 0, c = 0;
+    sf->use_ideal = 1;
+    vc_status st = kf_ratio(sf, hb, lb, &c_ideal, NULL, err);
+    sf->use_ideal = 0;
+    if (st == VC_OK)
+        st = kf_ratio(sf, hb, lb, &c, NULL, err);
+    r->iron_field_ratio = c / c_ideal;
+    return st;
+}
+
 /* The thinnest iron whose gap field is within limits.iron_field_loss_max of
  * ideal iron's at the same geometry, by bracketing and bisection (to 0.02 mm). */
 static vc_status choose_iron(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r,
@@ -641,17 +655,21 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
     r->E_fem_at_analytic_J = it.E;
     r->kf_ratio_analytic = it.c;
     if (st == VC_OK)
-        st = trust_region(sf, &it, r, err);
+        st = trust_region(sf, &it, sf->o.delta0, r, err);
     /* Iron and geometry depend on each other: alternate until the iron settles. */
     for (int round = 0; st == VC_OK && sf->d.limits.iron_field_loss_max > 0 && round < 4; round++) {
         double t_old = sf->iron_t;
         st = choose_iron(sf, &it, r, err);
-        if (st != VC_OK || (round > 0 && fabs(sf->iron_t - t_old) < 0.05e-3))
+        if (st == VC_OK && round > 0 && fabs(sf->iron_t - t_old) < 0.05e-3) {
+            /* settled: keep the (thicker) iron the optimum was found with */
+            sf->iron_t = fmax(sf->iron_t, t_old);
+            st = iron_ratio(sf, &it, r, err);
             break;
+        }
         if (st == VC_OK)
             st = new_iterate(sf, it.z, &it, err);
         if (st == VC_OK)
-            st = trust_region(sf, &it, r, err);
+            st = trust_region(sf, &it, 0.25 * sf->o.delta0, r, err);
     }
     if (st == VC_OK)
         st = finish(sf, &it, r, err);

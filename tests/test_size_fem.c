@@ -1,0 +1,210 @@
+/* test_size_fem.c - sizing with the FEM in the loop (src/app/size_fem.h) on the
+ * shipped design's geometry and profiles, with a reduced mesh (size_scale 2:
+ * about 2.5k triangles, 30 ms a solve):
+ *  - an underhung coil keeps Kf within the stated loss over the stroke (FEM);
+ *  - the result is first-order optimal for the FEM model: a small KKT residual
+ *    with FEM gradients, and no feasible +-2 % change of h_b or l_b, each
+ *    re-solved by the FEM, lowers E_j by more than 0.3 %;
+ *  - with ideal iron and tall magnets the FEM optimum tends to the analytic one;
+ *  - the iron choice is the thinnest within limits.iron_field_loss_max. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "app/size_fem.h"
+#include "testutil.h"
+
+typedef struct {
+    vc_design_file *df;
+    vc_profile *prof[2];
+    vc_size_fem *sf;
+    vc_size_fem_result r;
+} fixture;
+
+static const char *const NAMES[2] = {"soft", "double-blow"};
+
+/* Size grand_key.ini with the overrides, reduced mesh. */
+static void run(fixture *fx, const char *const *sets, int n_sets, int ideal)
+{
+    vc_error err;
+    memset(fx, 0, sizeof *fx);
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, n_sets, &fx->df, &err), VC_OK);
+    assert_int_equal(vc_profile_load("data/profiles/soft.csv", NULL, &fx->prof[0], &err), VC_OK);
+    assert_int_equal(vc_profile_load("data/profiles/double-blow.csv", NULL, &fx->prof[1], &err), VC_OK);
+    vc_size_fem_opts o;
+    vc_size_fem_opts_default(&o);
+    o.size_scale = 2;
+    o.ideal_iron = ideal;
+    assert_int_equal(vc_size_fem_new(&fx->df->d, (const vc_profile *const *)fx->prof, NAMES, 2, &o,
+                                     &fx->sf, &err),
+                     VC_OK);
+    if (vc_size_fem_run(fx->sf, &fx->r, &err) != VC_OK)
+        fail_msg("FEM sizing: %s", err.msg);
+    const vc_size_fem_result *r = &fx->r;
+    printf("# analytic h_b %.4f l_b %.4f mm E_j %.6g J (FEM there %.6g J, c %.4f); FEM h_b %.4f "
+           "l_b %.4f mm E_j %.6g J c %.4f, KKT %.2g, %d iterations, %ld solves in %.2f s: %s\n",
+           r->analytic.h_b_m * 1e3, r->analytic.l_b_m * 1e3, r->analytic.E_total_J,
+           r->E_fem_at_analytic_J, r->kf_ratio_analytic, r->fem.h_b_m * 1e3, r->fem.l_b_m * 1e3,
+           r->fem.pt.E_total_J, r->fem.kf_ratio, r->kkt_residual, r->iterations, r->fem_solves,
+           r->fem_s, r->status);
+}
+
+static void done(fixture *fx)
+{
+    vc_size_fem_free(&fx->sf);
+    vc_profile_free(&fx->prof[0]);
+    vc_profile_free(&fx->prof[1]);
+    vc_design_free(&fx->df);
+}
+
+/* +-2 % of h_b and of l_b, each re-solved by the FEM: a feasible one must not
+ * lower E_j by more than 0.3 %. */
+static void check_perturbations(fixture *fx)
+{
+    const vc_size_fem_result *r = &fx->r;
+    double E0 = r->fem.pt.E_total_J;
+    int feasible = 0;
+    for (int j = 0; j < 4; j++) {
+        double h = r->fem.h_b_m * (j == 0 ? 1.02 : j == 1 ? 0.98 : 1);
+        double l = r->fem.l_b_m * (j == 2 ? 1.02 : j == 3 ? 0.98 : 1);
+        vc_size_fem_point pt;
+        vc_error err;
+        assert_int_equal(vc_size_fem_eval(fx->sf, h, l, &pt, &err), VC_OK);
+        printf("#   h_b %.4f l_b %.4f mm: E_j %+.3f %%, violation %.3g\n", h * 1e3, l * 1e3,
+               100 * (pt.pt.E_total_J / E0 - 1), pt.max_violation);
+        if (pt.max_violation > 0)
+            continue;
+        feasible++;
+        if (pt.pt.E_total_J < E0 * (1 - 0.003))
+            fail_msg("h_b %.4f l_b %.4f mm lowers E_j by %.3f %%", h * 1e3, l * 1e3,
+                     100 * (1 - pt.pt.E_total_J / E0));
+    }
+    assert_true(feasible >= 2); /* the mass limit binds: at least the shrinking ones */
+}
+
+/* Underhung (magnets auto, 1 mm overhang) on the shipped design: magnets of
+ * h_b + 2 x 5 mm + 2 x 1 mm. Stated loss (docs/sizing.md): with a 1 mm overhang
+ * Kf(x) stays within 4 % of its centre value over the profiles' 0..5 mm
+ * (measured 3.2 % here; the field falls off over about one gap width e = 4-5 mm
+ * from a magnet's end, so 1 mm of overhang leaves the bundle's end in the
+ * fringe at the stroke's end; the paper's FEM finds 1.5 % at 7 mm for its
+ * geometry, its bench 6 %). The FEM-gradient KKT residual is
+ * below 2e-3 (central differences at a 1 % step; re-meshing noise of E_j about
+ * 3e-5 relative, docs/sizing.md), and the optimum moved from the analytic one
+ * (Kf there is more than 10 % below eq. 7: the tall thin bundle's ends fringe;
+ * the FEM's optimum is shorter and thicker, with Kf 5 points closer to eq. 7). */
+static void test_underhung(void **state)
+{
+    (void)state;
+    const char *sets[] = {"magnet.height=auto", "magnet.overhang=1mm"};
+    fixture fx;
+    run(&fx, sets, 2, 0);
+    const vc_size_fem_result *r = &fx.r;
+    assert_true(r->converged);
+    assert_true(r->kkt_residual < 2e-3);
+    assert_true(fabs(r->stroke_m - 5e-3) < 1e-9);
+    /* the geometry follows the coil */
+    assert_true(fabs(r->magnet_height_m - (r->fem.h_b_m + 12e-3)) < 1e-12);
+    assert_true(fabs(r->window_m - 15e-3) < 1e-12);
+    assert_true(r->n_stroke >= 5 && r->stroke_x_m[r->n_stroke - 1] > 4.99e-3);
+    for (int i = 0; i < r->n_stroke; i++)
+        printf("#   x %.3f mm: Kf/Kf(0) %.5f\n", r->stroke_x_m[i] * 1e3, r->stroke_kf_ratio[i]);
+    if (r->kf_stroke_min_ratio < 0.96)
+        fail_msg("underhung coil loses %.2f %% of Kf over the stroke (stated: 4 %%)",
+                 100 * (1 - r->kf_stroke_min_ratio));
+    /* E_j with Kf(x) is above the centre-Kf figure by less than the loss allows */
+    assert_true(r->E_stroke_total_J > r->fem.pt.E_total_J);
+    assert_true(r->E_stroke_total_J < r->fem.pt.E_total_J / (0.96 * 0.96));
+    /* the FEM model's E_j improved on the analytic optimum's */
+    assert_true(r->fem.pt.E_total_J < r->E_fem_at_analytic_J * 0.9);
+    assert_true(r->kf_ratio_analytic < 0.9 && r->fem.kf_ratio > r->kf_ratio_analytic + 0.05);
+    assert_true(r->fem_solves < 120);
+    check_perturbations(&fx);
+    done(&fx);
+}
+
+/* Ideal iron (mu_r 1e5) and tall magnets (15 mm overhang, magnets following the
+ * coil): the bundle sits deep in a uniform field, Kf_fem / Kf_eq7 tends to a
+ * constant close to 1 with a small gradient, so the FEM optimum tends to the
+ * analytic one: h_b and l_b within 2 %, E_j within 2 %. */
+static void test_ideal_tends_to_analytic(void **state)
+{
+    (void)state;
+    const char *sets[] = {"magnet.height=auto", "magnet.overhang=15mm"};
+    fixture fx;
+    run(&fx, sets, 2, 1);
+    const vc_size_fem_result *r = &fx.r;
+    assert_true(r->converged);
+    assert_true(r->fem.kf_ratio > 0.97 && r->fem.kf_ratio < 1.01);
+    if (fabs(r->moved_h_b_rel) > 0.02 || fabs(r->moved_l_b_rel) > 0.02)
+        fail_msg("FEM optimum moved %.2f %% (h_b), %.2f %% (l_b) from the analytic one",
+                 100 * r->moved_h_b_rel, 100 * r->moved_l_b_rel);
+    assert_true(vc_test_reldiff(r->fem.pt.E_total_J, r->analytic.E_total_J) < 0.02);
+    done(&fx);
+}
+
+/* The iron choice on the shipped design (12 mm iron, 20 mm magnets): the
+ * thinnest wall within 2 % of ideal iron's gap field at the same geometry.
+ * Checked independently: a fresh engine with ideal iron and one with the
+ * chosen wall 3 % thinner re-solve the optimum; the thinner wall falls below
+ * 98 %, the chosen one meets it. */
+static void test_iron_choice(void **state)
+{
+    (void)state;
+    const char *sets[] = {"limits.iron_field_loss_max=0.02"};
+    fixture fx;
+    run(&fx, sets, 1, 0);
+    const vc_size_fem_result *r = &fx.r;
+    printf("#   iron %.3f mm, %.3f %% of ideal, %.1f g per key\n", r->iron_thickness_m * 1e3,
+           100 * r->iron_field_ratio, r->iron_mass_kg * 1e3);
+    assert_true(r->iron_chosen);
+    assert_true(r->iron_field_ratio >= 0.98 - 1e-9);
+    assert_true(r->iron_thickness_m < 12e-3); /* 12 mm is more than 2 % needs */
+    /* mass: two walls of t x iron.height x l at 7870 kg/m3 */
+    assert_true(vc_test_reldiff(r->iron_mass_kg, 2 * r->iron_thickness_m * 0.043 * 0.1 * 7870) < 1e-12);
+    double h = r->fem.h_b_m, l = r->fem.l_b_m, c[3];
+    for (int k = 0; k < 3; k++) {
+        char t[64];
+        snprintf(t, sizeof t, "iron.thickness=%.9gmm", r->iron_thickness_m * 1e3 * (k == 2 ? 0.97 : 1));
+        const char *s2[] = {t};
+        vc_design_file *df = NULL;
+        vc_error err;
+        assert_int_equal(vc_design_load("data/designs/grand_key.ini", s2, 1, &df, &err), VC_OK);
+        vc_size_fem_opts o;
+        vc_size_fem_opts_default(&o);
+        o.size_scale = 2;
+        o.ideal_iron = k == 0;
+        vc_size_fem *sf = NULL;
+        assert_int_equal(vc_size_fem_new(&df->d, (const vc_profile *const *)fx.prof, NAMES, 2, &o, &sf,
+                                         &err),
+                         VC_OK);
+        vc_size_fem_point pt;
+        assert_int_equal(vc_size_fem_eval(sf, h, l, &pt, &err), VC_OK);
+        c[k] = pt.kf_ratio;
+        vc_size_fem_free(&sf);
+        vc_design_free(&df);
+    }
+    printf("#   ratio to ideal: chosen %.5f, 3 %% thinner %.5f\n", c[1] / c[0], c[2] / c[0]);
+    /* the same mesh up to the wall written to 9 digits */
+    if (vc_test_reldiff(c[1] / c[0], r->iron_field_ratio) > 1e-6)
+        fail_msg("chosen iron re-solved: %.9f of ideal, the sizing reported %.9f", c[1] / c[0],
+                 r->iron_field_ratio);
+    assert_true(c[2] / c[0] < 0.98);
+    done(&fx);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_underhung),
+        cmocka_unit_test(test_ideal_tends_to_analytic),
+        cmocka_unit_test(test_iron_choice),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
