@@ -191,8 +191,11 @@ static void test_iron_choice(void **state)
         vc_design_free(&df);
     }
     printf("#   ratio to ideal: chosen %.5f, 3 %% thinner %.5f\n", c[1] / c[0], c[2] / c[0]);
-    /* the same mesh up to the wall written to 9 digits */
-    if (vc_test_reldiff(c[1] / c[0], r->iron_field_ratio) > 1e-6)
+    /* the sizing takes ideal iron's field once, at the design's 12 mm wall (ideal
+     * iron does not saturate: its field depends on the wall's thickness only
+     * through the leakage around it, measured 1.6e-5 here), and the meshes
+     * differ with the wall; 1e-4 covers both */
+    if (vc_test_reldiff(c[1] / c[0], r->iron_field_ratio) > 1e-4)
         fail_msg("chosen iron re-solved: %.9f of ideal, the sizing reported %.9f", c[1] / c[0],
                  r->iron_field_ratio);
     assert_true(c[2] / c[0] < 0.98);

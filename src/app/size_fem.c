@@ -29,6 +29,7 @@ struct vc_size_fem {
     vc_sizing *s;
     vc_fem_bh *iron, *ideal;
     int use_ideal;             /* this solve with ideal iron */
+    double c_scale;            /* c of ideal iron times this (1 - iron loss; else 1) */
     double iron_t;             /* the iron thickness in use */
     int np;
     const vc_profile *prof[MAX_PROF];
@@ -146,6 +147,7 @@ vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
         sf->prof[k] = profiles[k];
     sf->iron_t = d->iron.thickness_m;
     sf->use_ideal = sf->o.ideal_iron;
+    sf->c_scale = 1;
     vc_status st = load_iron(sf, err);
     if (st == VC_OK)
         st = build_sizing(sf, names, err);
@@ -247,7 +249,7 @@ static vc_status kf_ratio(vc_size_fem *sf, double hb, double lb, double *c, doub
     st = solve(sf, &in, &out, err);
     if (st != VC_OK)
         return st;
-    *c = out.B_gap_mean_T / a.B_T;
+    *c = out.B_gap_mean_T / a.B_T * (sf->use_ideal ? sf->c_scale : 1);
     if (B_fem)
         *B_fem = out.B_gap_mean_T;
     return VC_OK;
@@ -531,24 +533,10 @@ static vc_status stroke_energy(vc_size_fem *sf, vc_size_fem_result *r, vc_error 
     return VC_OK;
 }
 
-/* The gap field with the iron in use against ideal iron's, same geometry. */
-static vc_status iron_ratio(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r,
-                            vc_error *err)
-{
-    double hb = it->z[0] * 1e-3, lb = it->z[1] * 1e-3, c_ideal = 0, c = 0;
-    sf->use_ideal = 1;
-    vc_status st = kf_ratio(sf, hb, lb, &c_ideal, NULL, err);
-    sf->use_ideal = 0;
-    if (st == VC_OK)
-        st = kf_ratio(sf, hb, lb, &c, NULL, err);
-    r->iron_field_ratio = c / c_ideal;
-    return st;
-}
-
 /* The thinnest iron whose gap field is within limits.iron_field_loss_max of
  * ideal iron's at the same geometry, by bracketing and bisection (to 0.02 mm). */
 static vc_status choose_iron(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r,
-                             vc_error *err)
+                             double *c_out, vc_error *err)
 {
     double hb = it->z[0] * 1e-3, lb = it->z[1] * 1e-3, c_ideal = 0, c = 0;
     sf->use_ideal = 1;
@@ -584,7 +572,23 @@ static vc_status choose_iron(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_
         st = kf_ratio(sf, hb, lb, &c, NULL, err);
     r->iron_chosen = 1;
     r->iron_field_ratio = c / c_ideal;
+    *c_out = c;
     say(sf, "iron: %.3f mm keeps %.2f %% of ideal iron's field", hi * 1e3, 100 * c / c_ideal);
+    return st;
+}
+
+/* The iron at the optimum of the (1 - loss) x ideal-iron model, and the
+ * optimum's figures with that iron (its c is at or just above the model's). */
+static vc_status settle_iron(vc_size_fem *sf, tr_iterate *it, vc_size_fem_result *r, vc_error *err)
+{
+    sf->c_scale = 1;
+    double c = 0;
+    vc_status st = choose_iron(sf, it, r, &c, err);
+    if (st != VC_OK)
+        return st;
+    it->c = c;
+    st = fem_objective(sf, it->z, it->c, &it->pt, &it->viol, err);
+    it->E = it->pt.E_total_J;
     return st;
 }
 
@@ -650,27 +654,23 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
     double z[3];
     tr_iterate it;
     vc_status st = analytic_optimum(sf, z, r, err);
+    /* With an iron limit the iron is the thinnest within (1 - loss) of ideal
+     * iron's field at each geometry, so the FEM model's Kf is (1 - loss) times
+     * ideal iron's (to the bisection's 0.02 mm): optimise that, then choose the
+     * iron once at the optimum (no alternation between iron and coil). */
+    int iron_limit = sf->d.limits.iron_field_loss_max > 0 && !sf->o.ideal_iron;
+    if (iron_limit) {
+        sf->use_ideal = 1;
+        sf->c_scale = 1 - sf->d.limits.iron_field_loss_max;
+    }
     if (st == VC_OK)
         st = new_iterate(sf, z, &it, err);
     r->E_fem_at_analytic_J = it.E;
     r->kf_ratio_analytic = it.c;
     if (st == VC_OK)
         st = trust_region(sf, &it, sf->o.delta0, r, err);
-    /* Iron and geometry depend on each other: alternate until the iron settles. */
-    for (int round = 0; st == VC_OK && sf->d.limits.iron_field_loss_max > 0 && round < 4; round++) {
-        double t_old = sf->iron_t;
-        st = choose_iron(sf, &it, r, err);
-        if (st == VC_OK && round > 0 && fabs(sf->iron_t - t_old) < 0.05e-3) {
-            /* settled: keep the (thicker) iron the optimum was found with */
-            sf->iron_t = fmax(sf->iron_t, t_old);
-            st = iron_ratio(sf, &it, r, err);
-            break;
-        }
-        if (st == VC_OK)
-            st = new_iterate(sf, it.z, &it, err);
-        if (st == VC_OK)
-            st = trust_region(sf, &it, 0.25 * sf->o.delta0, r, err);
-    }
+    if (st == VC_OK && iron_limit)
+        st = settle_iron(sf, &it, r, err);
     if (st == VC_OK)
         st = finish(sf, &it, r, err);
     vc_sizing_set_kf_correction(sf->s, NULL);
