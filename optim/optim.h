@@ -41,8 +41,9 @@ typedef struct {
      * with fixed magnets, the magnet height itself when auto). */
     int underhung;
     double overhang_m;
-    double stroke_m;          /* the coil's largest |x| over the profiles (the caller's:
-                                 the profiles here carry no positions) */
+    double stroke_m;          /* the coil's largest |x| over the profiles; 0: the largest
+                                 |int v dt| from each profile's first sample (profiles
+                                 start at rest; callers with positions pass them) */
     double magnet_mass_max_kg; /* four magnets, 4 D h_m l density (0: none) */
 } vc_sizing_limits;
 
@@ -58,7 +59,7 @@ vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *pr
                         vc_error *err);
 void vc_sizing_free(vc_sizing **s);
 
-/* The stroke the sizing uses (m): lim->stroke_m. */
+/* The stroke the sizing uses (m): lim->stroke_m, or from the velocities. */
 double vc_sizing_stroke(const vc_sizing *s);
 /* The actuator parameters the sizing evaluates (continuous turns, the underhung
  * layout): the FEM composition builds its geometry from the same values. */

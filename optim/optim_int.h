@@ -31,6 +31,7 @@ struct vc_sizing {
     double E_scale;
     long evals;
     double stroke_m;          /* the stroke the underhung layout uses */
+    double stroke_v_m;        /* the profiles' largest |int v dt| (without lim.stroke_m) */
     int have_corr;
     vc_kf_correction corr;
     int have_box;

@@ -111,6 +111,13 @@ static vc_status load_profile(vc_sizing *s, const vc_sizing_profile *sp, int k, 
         q->G[i] = (sp->a_m_per_s2 ? sp->a_m_per_s2[i] : 0) + lim->g_m_per_s2;
         q->v[i] = sp->v_m_per_s ? sp->v_m_per_s[i] : 0;
     }
+    /* without a stroke from the caller: the displacement from the first sample,
+     * x(t) - x(0) = int v dt (trapezoidal; profiles start at rest, x(0) = 0) */
+    double x = 0;
+    for (int i = 0; lim->stroke_m <= 0 && i + 1 < n; i++) {
+        x += 0.5 * (q->t[i + 1] - q->t[i]) * (q->v[i] + q->v[i + 1]);
+        s->stroke_v_m = fmax(s->stroke_v_m, fabs(x));
+    }
     derivative(q->t, q->F, n, lim->rate_window_s, q->dF);
     derivative(q->t, q->G, n, lim->rate_window_s, q->dG);
     for (int i = 0; i + 1 < n; i++) {
@@ -206,6 +213,8 @@ vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *pr
         st = load_profile(s, &profiles[k], k, err);
         s->np = k + 1; /* what vc_sizing_free must release */
     }
+    if (lim->stroke_m <= 0)
+        s->stroke_m = s->stroke_v_m;
     if (lim->underhung) { /* the layout follows the magnets (actuator.h) */
         s->p.centred = 1;
         s->p.stroke_m = s->stroke_m;

@@ -509,6 +509,16 @@ static void test_underhung_sizing(void **state)
     }
     vc_sizing_free(&s);
 
+    /* without a stroke from the caller it comes from the velocities: the
+     * profile's x = 3 mm (1 - cos) peaks at 6 mm, and int v dt recovers it
+     * (trapezoidal error (T/n)^2 x''/12 ~ 1e-8 relative at 3001 samples) */
+    l.stroke_m = 0;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    if (vc_test_reldiff(vc_sizing_stroke(s), 6e-3) > 1e-6)
+        fail_msg("stroke from the velocities %.9g mm, x peaks at 6 mm", vc_sizing_stroke(s) * 1e3);
+    vc_sizing_free(&s);
+    l.stroke_m = 0.005;
+
     p.magnet_height_m = 0; /* auto */
     l.magnet_mass_max_kg = 0.3;
     assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);

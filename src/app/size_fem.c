@@ -616,6 +616,33 @@ static vc_status analytic_optimum(vc_size_fem *sf, double *z, vc_size_fem_result
     return st;
 }
 
+/* Turns and wire at the optimum for the drive, with the FEM's centre Kf. */
+static vc_status choose_wire(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r,
+                             vc_error *err)
+{
+    const vc_design *d = &sf->d;
+    char path[600];
+    if (sf->o.wire_path)
+        snprintf(path, sizeof path, "%s", sf->o.wire_path);
+    else if (strchr(d->wire.table, '/'))
+        snprintf(path, sizeof path, "%s", d->wire.table);
+    else
+        snprintf(path, sizeof path, "data/wires/%s.csv", d->wire.table);
+    double V = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V : d->drive.supply_V;
+    double I = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
+    vc_wire_table t;
+    vc_status st = vc_wire_table_load(path, &t, err);
+    if (st != VC_OK)
+        return st;
+    vc_kf_correction k = {it->c, 0, 0, it->z[0] * 1e-3, it->z[1] * 1e-3};
+    vc_sizing_set_kf_correction(sf->s, &k);
+    st = vc_wire_choose(sf->s, it->z[0] * 1e-3, it->z[1] * 1e-3, &t, V, I, d->optim.wire_fill_min,
+                        &r->wire, err);
+    vc_wire_table_clear(&t);
+    r->wire_ok = st == VC_OK;
+    return st == VC_ERR_CHECK ? VC_OK : st; /* none within the drive: reported, not an error */
+}
+
 /* The figures of the final iterate. */
 static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r, vc_error *err)
 {
@@ -673,6 +700,8 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
         st = settle_iron(sf, &it, r, err);
     if (st == VC_OK)
         st = finish(sf, &it, r, err);
+    if (st == VC_OK)
+        st = choose_wire(sf, &it, r, err);
     vc_sizing_set_kf_correction(sf->s, NULL);
     r->fem_solves = sf->solves;
     r->fem_s = sf->fem_s;

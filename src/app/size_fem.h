@@ -41,6 +41,7 @@ typedef struct {
     int stroke_points;       /* positions for Kf(x) over the profiles' range (7; 0: none) */
     int ideal_iron;          /* 1: iron linear with mu_r 1e5 (the circuit's ideal iron) */
     const char *iron_path;   /* B-H CSV; NULL: data/materials/<iron.material>.csv or the path */
+    const char *wire_path;   /* wire table; NULL: data/wires/<wire.table>.csv or the path */
     vc_log_fn log;           /* progress (may be NULL) */
     void *log_user;
 } vc_size_fem_opts;
@@ -86,6 +87,9 @@ typedef struct {
     double iron_field_ratio;   /* B_gap_mean / ideal iron's at the same geometry */
     double iron_mass_kg;       /* the two walls of one actuator */
     double magnet_mass_kg;
+    /* turns and wire at the FEM optimum with the FEM's Kf (paper 2.6; optim.h) */
+    int wire_ok;               /* 1: a wire and N within the drive; 0: best found (see margin) */
+    vc_wire_choice wire;
 } vc_size_fem_result;
 
 typedef struct vc_size_fem vc_size_fem;
