@@ -676,6 +676,7 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
     double t0 = now_s();
+    clock_t c0 = clock();
     sf->solves = 0;
     sf->fem_s = 0;
     double z[3];
@@ -706,5 +707,6 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
     r->fem_solves = sf->solves;
     r->fem_s = sf->fem_s;
     r->time_s = now_s() - t0;
+    r->cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
     return st;
 }

@@ -68,6 +68,7 @@ typedef struct {
     int iterations, accepted;  /* trust-region iterations, accepted steps */
     long fem_solves;           /* every FEM solve (gradients, candidates, stroke, iron) */
     double fem_s, time_s;      /* FEM wall time, whole run wall time */
+    double cpu_s;              /* whole run, process CPU time (robust on a shared machine) */
     char status[160];          /* how the loop ended */
     /* the analytic optimum and how far the FEM one moved */
     vc_sizing_point analytic;  /* eq. 7 Kf */
