@@ -30,7 +30,7 @@ typedef struct {
 static const char *const NAMES[2] = {"soft", "double-blow"};
 
 /* Size grand_key.ini with the overrides, reduced mesh. */
-static void run(fixture *fx, const char *const *sets, int n_sets, int ideal)
+static void run_with(fixture *fx, const char *const *sets, int n_sets, int ideal, vc_solver_kind solver)
 {
     vc_error err;
     memset(fx, 0, sizeof *fx);
@@ -41,6 +41,7 @@ static void run(fixture *fx, const char *const *sets, int n_sets, int ideal)
     vc_size_fem_opts_default(&o);
     o.size_scale = 2;
     o.ideal_iron = ideal;
+    o.solver = solver;
     assert_int_equal(vc_size_fem_new(&fx->df->d, (const vc_profile *const *)fx->prof, NAMES, 2, &o,
                                      &fx->sf, &err),
                      VC_OK);
@@ -53,6 +54,11 @@ static void run(fixture *fx, const char *const *sets, int n_sets, int ideal)
            r->E_fem_at_analytic_J, r->kf_ratio_analytic, r->fem.h_b_m * 1e3, r->fem.l_b_m * 1e3,
            r->fem.pt.E_total_J, r->fem.kf_ratio, r->kkt_residual, r->iterations, r->fem_solves,
            r->fem_s, r->status);
+}
+
+static void run(fixture *fx, const char *const *sets, int n_sets, int ideal)
+{
+    run_with(fx, sets, n_sets, ideal, VC_SOLVER_IPOPT);
 }
 
 static void done(fixture *fx)
@@ -86,6 +92,46 @@ static void check_perturbations(fixture *fx)
                      100 * (1 - pt.pt.E_total_J / E0));
     }
     assert_true(feasible >= 2); /* the mass limit binds: at least the shrinking ones */
+}
+
+/* The KKT residual again, independently of the surrogate: the FEM model's E_j
+ * differentiated directly (central differences of re-solved E_j at a 1 % step;
+ * E_j's re-meshing noise of ~3e-5 over a 1 % step bounds the error near 3e-3
+ * of |grad E|), against the coil-mass limit's exact gradient (the only active
+ * constraint, copper and support only: no Kf in it). */
+static void check_kkt_direct(fixture *fx)
+{
+    const vc_size_fem_result *r = &fx->r;
+    double x[2] = {r->fem.h_b_m, r->fem.l_b_m}, gE[2];
+    vc_error err;
+    for (int j = 0; j < 2; j++) {
+        double Ep, Em, xp[2] = {x[0], x[1]}, xm[2] = {x[0], x[1]}, h = 0.01 * x[j];
+        xp[j] += h;
+        xm[j] -= h;
+        vc_size_fem_point pt;
+        assert_int_equal(vc_size_fem_eval(fx->sf, xp[0], xp[1], &pt, &err), VC_OK);
+        Ep = pt.pt.E_total_J;
+        assert_int_equal(vc_size_fem_eval(fx->sf, xm[0], xm[1], &pt, &err), VC_OK);
+        Em = pt.pt.E_total_J;
+        gE[j] = (Ep - Em) / (2 * h);
+    }
+    /* the mass gradient from the sizing problem's Jacobian (mm-scaled rows) */
+    vc_sizing *s = vc_size_fem_sizing(fx->sf);
+    int im = -1, nc = vc_sizing_n_cons(s);
+    for (int i = 0; i < nc; i++)
+        if (strcmp(vc_sizing_con_name(s, i), "mass") == 0)
+            im = i;
+    assert_true(im >= 0);
+    double z[3] = {x[0] * 1e3, x[1] * 1e3, 0}, c[64], J[64 * 3];
+    assert_int_equal(vc_sizing_eval(s, z, NULL, NULL, c, J, &err), VC_OK);
+    double gm[2] = {J[im * vc_sizing_n_vars(s)] * 1e3, J[im * vc_sizing_n_vars(s) + 1] * 1e3};
+    assert_true(fabs(c[im]) < 1e-6); /* on the limit */
+    /* min over lambda >= 0 of |gE + lambda gm| */
+    double lam = -(gE[0] * gm[0] + gE[1] * gm[1]) / (gm[0] * gm[0] + gm[1] * gm[1]);
+    assert_true(lam > 0);
+    double res = hypot(gE[0] + lam * gm[0], gE[1] + lam * gm[1]) / hypot(gE[0], gE[1]);
+    printf("#   direct KKT residual %.2g (surrogate's %.2g)\n", res, r->kkt_residual);
+    assert_true(res < 1e-2);
 }
 
 /* Underhung (magnets auto, 1 mm overhang) on the shipped design: magnets of
@@ -126,6 +172,19 @@ static void test_underhung(void **state)
     assert_true(r->kf_ratio_analytic < 0.9 && r->fem.kf_ratio > r->kf_ratio_analytic + 0.05);
     assert_true(r->fem_solves < 120);
     check_perturbations(&fx);
+    check_kkt_direct(&fx);
+    /* NLopt (SLSQP) on the same surrogates lands on the same FEM optimum, to
+     * the loop's resolution (KKT 2e-3 on a flat valley along the mass limit) */
+    fixture fn;
+    run_with(&fn, sets, 2, 0, VC_SOLVER_NLOPT);
+    assert_true(fn.r.converged);
+    printf("#   NLopt: h_b %+.3f %%, l_b %+.3f %%, E_j %+.2e relative to Ipopt's\n",
+           100 * (fn.r.fem.h_b_m / r->fem.h_b_m - 1), 100 * (fn.r.fem.l_b_m / r->fem.l_b_m - 1),
+           fn.r.fem.pt.E_total_J / r->fem.pt.E_total_J - 1);
+    assert_true(vc_test_reldiff(fn.r.fem.h_b_m, r->fem.h_b_m) < 0.01);
+    assert_true(vc_test_reldiff(fn.r.fem.l_b_m, r->fem.l_b_m) < 0.01);
+    assert_true(vc_test_reldiff(fn.r.fem.pt.E_total_J, r->fem.pt.E_total_J) < 1e-4);
+    done(&fn);
     done(&fx);
 }
 
