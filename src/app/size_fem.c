@@ -287,13 +287,18 @@ vc_status vc_size_fem_eval(vc_size_fem *sf, double h_b_m, double l_b_m, vc_size_
 }
 
 /* c and its gradient (per metre) at z by central differences, each point
- * re-meshed: the mesh noise measured on the default design is below 1e-5 of B
- * for 0.05 mm steps, far under the O(h^2) truncation at a 0.5 % step. */
-static vc_status fem_gradient(vc_size_fem *sf, const double *z, double *c, double g[2],
-                              vc_error *err)
+ * re-meshed: the re-meshing noise measured on the default design is about 1e-5
+ * of B between nearby geometries, so a 1 % step keeps the gradient error near
+ * 1e-3 (the O(h^2) truncation is smaller). c_known >= 0: c at z already solved. */
+static vc_status fem_gradient(vc_size_fem *sf, const double *z, double c_known, double *c,
+                              double g[2], vc_error *err)
 {
     double hb = z[0] * 1e-3, lb = z[1] * 1e-3;
-    vc_status st = kf_ratio(sf, hb, lb, c, NULL, err);
+    vc_status st = VC_OK;
+    if (c_known >= 0)
+        *c = c_known;
+    else
+        st = kf_ratio(sf, hb, lb, c, NULL, err);
     double x[2] = {hb, lb};
     for (int j = 0; j < 2 && st == VC_OK; j++) {
         double h = sf->o.fd_step * x[j], cp = 0, cm = 0;
@@ -362,13 +367,15 @@ static vc_status fem_kkt(vc_size_fem *sf, const tr_iterate *it, vc_solve_result 
     return vc_sizing_kkt(sf->s, z, r, err);
 }
 
-static vc_status new_iterate(vc_size_fem *sf, const double *z, tr_iterate *it, vc_error *err)
+/* The iterate at z (c_known >= 0: its c, already solved). */
+static vc_status new_iterate(vc_size_fem *sf, const double *z, double c_known, tr_iterate *it,
+                             vc_error *err)
 {
     double z0 = z[0], z1 = z[1]; /* z may point into *it */
     memset(it, 0, sizeof *it);
     it->z[0] = z0;
     it->z[1] = z1;
-    vc_status st = fem_gradient(sf, it->z, &it->c, it->g, err);
+    vc_status st = fem_gradient(sf, it->z, c_known, &it->c, it->g, err);
     if (st == VC_OK)
         st = fem_objective(sf, it->z, it->c, &it->pt, &it->viol, err);
     it->E = it->pt.E_total_J;
@@ -401,7 +408,7 @@ static vc_status tr_step(vc_size_fem *sf, tr_iterate *it, double *delta, int *ac
         zn[0], zn[1], pt.E_total_J, pred, actual, rho);
     if (rho >= 0.1 && viol <= 1e-6) {
         *accepted = 1;
-        st = new_iterate(sf, zn, it, err);
+        st = new_iterate(sf, zn, c_new, it, err);
         if (rho > 0.75 && at_edge)
             *delta = fmin(2 * *delta, 0.5);
         else if (rho < 0.25)
@@ -692,7 +699,7 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
         sf->c_scale = 1 - sf->d.limits.iron_field_loss_max;
     }
     if (st == VC_OK)
-        st = new_iterate(sf, z, &it, err);
+        st = new_iterate(sf, z, -1, &it, err);
     r->E_fem_at_analytic_J = it.E;
     r->kf_ratio_analytic = it.c;
     if (st == VC_OK)
