@@ -261,12 +261,68 @@ static void test_iron_choice(void **state)
     done(&fx);
 }
 
+/* The shipped sized designs: each bundle centred on its magnet and underhung by
+ * exactly stroke + overhang (the written values are rounded to 0.01 mm), the
+ * iron covering both magnets, and sizing the written file again lands on its
+ * own h_b and l_b (the underhang and mass limits meet there, neither depends on
+ * Kf, so the analytic and the FEM sizing share the vertex). Tolerances: h_b is
+ * written to 0.01 mm (0.005); the magnet height's rounding (0.005 mm) moves the
+ * mass limit's vertex along l_b by up to 0.002 mm (measured 0.0014 mm). */
+static void test_shipped_designs(void **state)
+{
+    (void)state;
+    const char *files[2] = {"data/designs/narrow_key.ini", "data/designs/n48_key.ini"};
+    for (int f = 0; f < 2; f++) {
+        vc_design_file *df = NULL;
+        vc_error err;
+        assert_int_equal(vc_design_load(files[f], NULL, 0, &df, &err), VC_OK);
+        const vc_design *d = &df->d;
+        assert_true(d->magnet.overhang_m > 0 && d->magnet.height_m > 0);
+        assert_true(fabs(d->coil.window_m - (d->magnet.gap_m + d->magnet.height_m - d->coil.height_m)) < 1e-9);
+        assert_true(fabs(d->magnet.height_m - d->coil.height_m - 2 * (5e-3 + d->magnet.overhang_m)) < 1e-5);
+        assert_true(fabs(d->iron.height_m - (2 * d->magnet.height_m + d->magnet.gap_m)) < 1e-5);
+        char list[VC_DESIGN_STR];
+        snprintf(list, sizeof list, "%s", d->optim.profiles);
+        vc_profile *prof[2] = {NULL, NULL};
+        const char *names[2];
+        int n = 0;
+        for (char *tok = strtok(list, ","); tok && n < 2; tok = strtok(NULL, ","), n++) {
+            char path[300];
+            snprintf(path, sizeof path, "data/profiles/%s.csv", tok);
+            assert_int_equal(vc_profile_load(path, NULL, &prof[n], &err), VC_OK);
+            names[n] = tok;
+        }
+        vc_size_fem *sf = NULL;
+        assert_int_equal(vc_size_fem_new(d, (const vc_profile *const *)prof, names, n, NULL, &sf, &err),
+                         VC_OK);
+        vc_sizing *s = vc_size_fem_sizing(sf);
+        assert_true(fabs(vc_sizing_stroke(s) - 5e-3) < 1e-9);
+        double z0[3];
+        vc_sizing_start(s, 0.0198, 0.0021, z0);
+        vc_solve_opts o;
+        vc_solve_opts_default(&o);
+        vc_solve_result r;
+        assert_int_equal(vc_sizing_solve(s, VC_SOLVER_IPOPT, &o, z0, &r, &err), VC_OK);
+        assert_true(r.converged);
+        printf("# %s: sized again h_b %.4f (written %.4f), l_b %.5f (written %.5f) mm\n", files[f],
+               r.z[0], d->coil.height_m * 1e3, r.z[1], d->coil.thickness_m * 1e3);
+        assert_true(fabs(r.z[0] - d->coil.height_m * 1e3) < 0.005);
+        assert_true(fabs(r.z[1] - d->coil.thickness_m * 1e3) < 0.002);
+        vc_solve_result_clear(&r);
+        vc_size_fem_free(&sf);
+        for (int k = 0; k < n; k++)
+            vc_profile_free(&prof[k]);
+        vc_design_free(&df);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_underhung),
         cmocka_unit_test(test_ideal_tends_to_analytic),
         cmocka_unit_test(test_iron_choice),
+        cmocka_unit_test(test_shipped_designs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
