@@ -17,6 +17,7 @@
 
 #include <cmocka.h>
 
+#include "actuator/actuator.h"
 #include "app/size_fem.h"
 #include "testutil.h"
 
@@ -134,6 +135,49 @@ static void check_kkt_direct(fixture *fx)
     assert_true(res < 1e-2);
 }
 
+/* The sized values written into the design (vc_size_fem_apply): that design's
+ * own model (whole turns of the chosen wire, R, mass) and its own FEM Kf, solved
+ * afresh on the written geometry, reproduce the E_j the sizing reported for it
+ * within 0.5 % (issue 11's criterion; measured to the re-meshing noise). E_j is
+ * integrated here independently (trapezoidal R (F_act / Kf)^2). */
+static void check_written(fixture *fx)
+{
+    const vc_size_fem_result *r = &fx->r;
+    vc_design d2 = fx->df->d;
+    vc_size_fem_apply(r, &d2);
+    assert_true(d2.coil.turns == r->wire.N && d2.magnet.height_m == r->magnet_height_m);
+    vc_size_fem_opts o;
+    vc_size_fem_opts_default(&o);
+    o.size_scale = 2;
+    vc_size_fem *sf = NULL;
+    vc_error err;
+    assert_int_equal(vc_size_fem_new(&d2, (const vc_profile *const *)fx->prof, NAMES, 2, &o, &sf, &err),
+                     VC_OK);
+    vc_size_fem_point pt;
+    assert_int_equal(vc_size_fem_eval(sf, d2.coil.height_m, d2.coil.thickness_m, &pt, &err), VC_OK);
+    vc_actuator_params p;
+    vc_actuator_params_from_design(&d2, &p, NULL, NULL);
+    vc_actuator a;
+    assert_int_equal(vc_actuator_eval(&p, d2.coil.height_m, d2.coil.thickness_m, &a, NULL, NULL, &err),
+                     VC_OK);
+    assert_true(a.N == r->wire.N && fabs(a.window_m - r->window_m) < 1e-12);
+    double Kf = pt.kf_ratio * a.Kf_N_per_A;
+    for (int k = 0; k < 2; k++) {
+        const vc_profile *q = fx->prof[k];
+        double E = 0;
+        for (int i = 1; i < q->n; i++) {
+            double f0 = q->F_N[i - 1] - a.mass_kg * (q->a_m_per_s2[i - 1] + 9.80665);
+            double f1 = q->F_N[i] - a.mass_kg * (q->a_m_per_s2[i] + 9.80665);
+            E += 0.5 * (q->t_s[i] - q->t_s[i - 1]) * a.R_ohm * (f0 * f0 + f1 * f1) / (Kf * Kf);
+        }
+        printf("#   written design, %s: E_j %.6g J, the sizing reported %.6g J (%d turns of %.3g mm)\n",
+               NAMES[k], E, r->E_j_wire_J[k], r->wire.N, r->wire.d_m * 1e3);
+        if (vc_test_reldiff(E, r->E_j_wire_J[k]) > 0.005)
+            fail_msg("written design's E_j %.6g J, sizing %.6g J", E, r->E_j_wire_J[k]);
+    }
+    vc_size_fem_free(&sf);
+}
+
 /* Underhung (magnets auto, 1 mm overhang) on the shipped design: magnets of
  * h_b + 2 x 5 mm + 2 x 1 mm. Stated loss (docs/sizing.md): with a 1 mm overhang
  * Kf(x) stays within 4 % of its centre value over the profiles' 0..5 mm
@@ -173,6 +217,7 @@ static void test_underhung(void **state)
     assert_true(r->fem_solves < 120);
     check_perturbations(&fx);
     check_kkt_direct(&fx);
+    check_written(&fx);
     /* NLopt (SLSQP) on the same surrogates lands on the same FEM optimum, to
      * the loop's resolution (KKT 2e-3 on a flat valley along the mass limit) */
     fixture fn;

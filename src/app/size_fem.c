@@ -647,7 +647,35 @@ static vc_status choose_wire(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_
                         &r->wire, err);
     vc_wire_table_clear(&t);
     r->wire_ok = st == VC_OK;
-    return st == VC_ERR_CHECK ? VC_OK : st; /* none within the drive: reported, not an error */
+    if (st == VC_ERR_CHECK)
+        st = VC_OK; /* none within the drive: reported, not an error */
+    /* E_j = R/Kf^2 int F_act^2 dt with that wire's R, Kf (FEM-corrected) and mass */
+    const vc_wire_choice *w = &r->wire;
+    for (int j = 0; st == VC_OK && j < sf->np; j++) {
+        const vc_profile *p = sf->prof[j];
+        double Q = 0, prev = 0;
+        for (int i = 0; i < p->n; i++) {
+            double fa = p->F_N[i] - w->mass_kg * (p->a_m_per_s2[i] + VC_G0), q = fa * fa;
+            if (i > 0)
+                Q += 0.5 * (p->t_s[i] - p->t_s[i - 1]) * (q + prev);
+            prev = q;
+        }
+        r->E_j_wire_J[j] = w->R_ohm / (w->Kf_N_per_A * w->Kf_N_per_A) * Q;
+    }
+    return st;
+}
+
+void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d)
+{
+    d->coil.height_m = r->fem.h_b_m;
+    d->coil.thickness_m = r->fem.l_b_m;
+    d->coil.window_m = r->window_m;
+    d->coil.wire_diameter_m = r->wire.d_m;
+    d->coil.turns = r->wire.N;
+    d->magnet.thickness_m = r->D_m;
+    d->magnet.height_m = r->magnet_height_m;
+    d->iron.thickness_m = r->iron_thickness_m;
+    d->iron.height_m = r->iron_height_m;
 }
 
 /* The figures of the final iterate. */

@@ -91,6 +91,8 @@ typedef struct {
     /* turns and wire at the FEM optimum with the FEM's Kf (paper 2.6; optim.h) */
     int wire_ok;               /* 1: a wire and N within the drive; 0: best found (see margin) */
     vc_wire_choice wire;
+    double E_j_wire_J[8];      /* per profile with that wire and N (whole turns) and the FEM's
+                                  centre Kf: what the written design gives */
 } vc_size_fem_result;
 
 typedef struct vc_size_fem vc_size_fem;
@@ -113,6 +115,11 @@ vc_status vc_size_fem_eval(vc_size_fem *sf, double h_b_m, double l_b_m, vc_size_
  * positive; half model, design current density). */
 vc_status vc_size_fem_stroke(vc_size_fem *sf, double h_b_m, double l_b_m, const double *x_m, int n,
                              double *ratio, vc_error *err);
+/* Write the sized values into d (in memory, every one explicit): coil.height,
+ * coil.thickness, coil.window, coil.wire_diameter, coil.turns, magnet.thickness,
+ * magnet.height, iron.thickness, iron.height. The rest of d is left as it is. */
+void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d);
+
 /* The sizing problem it corrects (constraint names, bounds, the analytic model). */
 vc_sizing *vc_size_fem_sizing(vc_size_fem *sf);
 long vc_size_fem_solves(const vc_size_fem *sf);
