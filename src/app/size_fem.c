@@ -326,9 +326,21 @@ static void set_surrogate(vc_size_fem *sf, const tr_iterate *it)
     vc_sizing_set_kf_correction(sf->s, &k);
 }
 
-/* Minimise the surrogate at `it` inside the box z +- delta z (relative radius). */
+/* The step's merit: E_j over its scale plus an exact penalty on the largest
+ * violation (Conn, Gould, Toint 2000, ch. 14-15), so a start that the FEM's
+ * lower Kf makes infeasible (a current or voltage limit) is walked back into
+ * the feasible set by the same ratio test. MU exceeds the scaled multipliers
+ * met here (0.03 to 2). */
+#define MU 10.0
+static double merit(const vc_size_fem *sf, double E, double viol)
+{
+    return E / vc_sizing_E_scale(sf->s) + MU * fmax(viol, 0);
+}
+
+/* Minimise the surrogate at `it` inside the box z +- delta z (relative radius);
+ * *m_pred: the surrogate's merit there. */
 static vc_status surrogate_step(vc_size_fem *sf, const tr_iterate *it, double delta, double *z_new,
-                                double *E_pred, vc_error *err)
+                                double *m_pred, vc_error *err)
 {
     vc_sizing *s = sf->s;
     set_surrogate(sf, it);
@@ -350,7 +362,11 @@ static vc_status surrogate_step(vc_size_fem *sf, const tr_iterate *it, double de
         memcpy(z_new, r.z, sizeof r.z);
         vc_sizing_point pt;
         st = vc_sizing_point_eval(s, r.z[0] * 1e-3, r.z[1] * 1e-3, &pt, err);
-        *E_pred = pt.E_total_J;
+        double viol = 0;
+        for (int i = 0; i < vc_sizing_n_cons(s); i++)
+            if (strncmp(vc_sizing_con_name(s, i), "epigraph", 8) != 0)
+                viol = fmax(viol, r.c[i]);
+        *m_pred = merit(sf, pt.E_total_J, viol);
     }
     vc_solve_result_clear(&r);
     return st;
@@ -382,16 +398,18 @@ static vc_status new_iterate(vc_size_fem *sf, const double *z, double c_known, t
     return st;
 }
 
-/* One trust-region step from *it: returns 1 accepted (it updated), 0 rejected. */
+/* One trust-region step from *it: *accepted 1 (it updated) or 0; *pred_out the
+ * surrogate's predicted decrease of the merit. */
 static vc_status tr_step(vc_size_fem *sf, tr_iterate *it, double *delta, int *accepted,
                          double *pred_out, vc_error *err)
 {
-    double zn[3], E_pred;
+    double zn[3], m_pred;
     *accepted = 0;
-    vc_status st = surrogate_step(sf, it, *delta, zn, &E_pred, err);
+    vc_status st = surrogate_step(sf, it, *delta, zn, &m_pred, err);
     if (st != VC_OK)
         return st;
-    double pred = it->E - E_pred;
+    double m0 = merit(sf, it->E, it->viol);
+    double pred = m0 - m_pred;
     *pred_out = pred;
     double c_new, viol;
     vc_sizing_point pt;
@@ -400,13 +418,14 @@ static vc_status tr_step(vc_size_fem *sf, tr_iterate *it, double *delta, int *ac
         st = fem_objective(sf, zn, c_new, &pt, &viol, err);
     if (st != VC_OK)
         return st;
-    double actual = it->E - pt.E_total_J;
+    double actual = m0 - merit(sf, pt.E_total_J, viol);
     double rho = pred > 0 ? actual / pred : -1;
     int at_edge = fabs(zn[0] - it->z[0]) > 0.99 * *delta * it->z[0] ||
                   fabs(zn[1] - it->z[1]) > 0.99 * *delta * it->z[1];
-    say(sf, "  trust region: h_b %.4f l_b %.4f mm, E_j %.6g J, predicted %.3g, actual %.3g, rho %.3f",
-        zn[0], zn[1], pt.E_total_J, pred, actual, rho);
-    if (rho >= 0.1 && viol <= 1e-6) {
+    say(sf, "  trust region: h_b %.4f l_b %.4f mm, E_j %.6g J, violation %.3g, predicted %.3g, "
+            "actual %.3g, rho %.3f",
+        zn[0], zn[1], pt.E_total_J, viol, pred, actual, rho);
+    if (rho >= 0.1) {
         *accepted = 1;
         st = new_iterate(sf, zn, c_new, it, err);
         if (rho > 0.75 && at_edge)
@@ -454,13 +473,23 @@ static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
         st = tr_step(sf, it, &delta, &acc, &pred, err);
         /* a rejected step whose predicted gain is within the mesh noise of E_j
          * cannot be told from the noise: the iterate is optimal to that resolution */
-        resolved = !acc && pred < sf->o.noise_rel * it->E;
+        resolved = !acc && pred < sf->o.noise_rel * it->E / vc_sizing_E_scale(sf->s);
         r->iterations = k + 1;
         r->accepted += acc;
     }
     memcpy(r->lambda, kr.lambda, sizeof r->lambda);
     r->dc_dh_per_m = it->g[0];
     r->dc_dl_per_m = it->g[1];
+    if (st == VC_OK && kr.max_violation > 1e-6) { /* say which limit the FEM's Kf breaks */
+        int worst = 0;
+        for (int i = 1; i < vc_sizing_n_cons(sf->s); i++)
+            if (kr.c[i] > kr.c[worst])
+                worst = i;
+        r->converged = 0;
+        snprintf(r->status, sizeof r->status,
+                 "no feasible point found with the FEM's Kf: %s exceeded by %.3g %% (scaled %.3g)",
+                 vc_sizing_con_name(sf->s, worst), 100 * kr.c[worst], kr.c[worst]);
+    }
     return st;
 }
 

@@ -8,7 +8,8 @@
  * and re-solved); the sizing problem with Kf_eq7 (c_k + g_k . (x - x_k)) is then a
  * first-order consistent surrogate of the FEM model, minimised with the exact-
  * gradient solver inside a box of radius Delta around x_k; the step is accepted
- * by the ratio of the FEM's actual to the surrogate's predicted decrease, and
+ * by the ratio of the FEM's actual to the surrogate's predicted decrease of a
+ * merit (E_j plus an exact penalty on the largest violation), and
  * Delta adapts (Alexandrov, Dennis, Lewis, Torczon, Struct. Optim. 15 (1998)
  * 16-23; Conn, Gould, Toint, Trust-Region Methods, SIAM 2000, ch. 6). It stops
  * when the KKT residual with the FEM gradients is below the tolerance, so the
@@ -108,7 +109,8 @@ void vc_size_fem_free(vc_size_fem **sf);
  * limits.iron_field_loss_max is set, and the stroke figures. */
 vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err);
 
-/* One FEM solve at (h_b, l_b) with the current iron: c, E_j and feasibility. */
+/* One FEM solve at (h_b, l_b) with the current iron: c, E_j and feasibility
+ * (leaves the sizing problem corrected by that point's constant c). */
 vc_status vc_size_fem_eval(vc_size_fem *sf, double h_b_m, double l_b_m, vc_size_fem_point *pt,
                            vc_error *err);
 /* Kf(x) / Kf(0) at coil displacements x_m[0..n) (profile convention, down
