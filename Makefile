@@ -1,7 +1,7 @@
 # vcoil - public targets. Each runs `deps` first (installs only what pkg-config or
 # dpkg cannot find), then the real build in mk/build.mk, so that compiler flags
 # are read from pkg-config after the packages exist.
-.PHONY: all deps test asan run bench fuzz valgrind readme clean oom oom-asan install
+.PHONY: all deps test asan run bench fuzz valgrind readme clean oom oom-asan install target deps-target
 
 # Every core by default: the inner make gets -j<cores> unless the caller chose -j.
 NPROC := $(shell nproc 2>/dev/null || echo 1)
@@ -46,6 +46,27 @@ readme: deps
 PREFIX ?= /usr/local
 install: deps
 	@$(INNER) PREFIX=$(PREFIX) install
+
+# The firmware loop cross-compiled for a Cortex-M4F and replayed under QEMU
+# (mk/target.mk, docs/firmware.md): its own packages, so `make test` stays as it is.
+target: deps deps-target
+	@$(INNER) all
+	@$(MAKE) --no-print-directory -f mk/target.mk target
+
+TARGET_DEPS = gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+
+deps-target:
+	@missing=""; \
+	for p in $(TARGET_DEPS); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps-target: installing missing packages:$$missing"; \
+	  if [ "$$(id -u)" != 0 ]; then SUDO=sudo; else SUDO=; fi; \
+	  $$SUDO apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing || \
+	  { echo "make deps-target: apt-get install failed for:$$missing" >&2; exit 1; }; \
+	fi
 
 clean:
 	rm -rf build build-asan build-fuzz build-vg out

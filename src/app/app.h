@@ -460,6 +460,9 @@ vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_f
 void vc_app_firmware_render_text(FILE *fp, const char *design, const vc_app_firmware_opts *o,
                                  const vc_app_firmware_result *r);
 cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r);
+/* The Cortex-M4F figures `make target` wrote to `figures` (docs/firmware.md), if it
+ * exists: its text lines as they are (nothing when the target build has not run). */
+void vc_app_firmware_render_target(FILE *fp, const char *figures);
 
 /* ---- fit: bench fits of a built actuator (paper 3.1) ---- */
 

@@ -57,3 +57,26 @@ cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r)
     cJSON_AddNumberToObject(j, "filter_window", fw->window);
     return j;
 }
+
+/* Lines starting with '#' are the file's own comments; at most 40 lines are shown, each
+ * cut at 300 characters, so a stray file cannot flood the output. */
+void vc_app_firmware_render_target(FILE *hp, const char *figures)
+{
+    FILE *fp = figures ? fopen(figures, "r") : NULL;
+    if (!fp)
+        return;
+    char line[300];
+    int shown = 0, at_start = 1;
+    while (shown < 40 && fgets(line, sizeof line, fp)) {
+        size_t n = strlen(line);
+        int whole = n > 0 && line[n - 1] == '\n';
+        if (at_start && line[0] != '#') {
+            fputs(line, hp);
+            if (!whole)
+                fputc('\n', hp);
+            shown++;
+        }
+        at_start = whole;
+    }
+    fclose(fp);
+}

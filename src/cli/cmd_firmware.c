@@ -18,7 +18,10 @@ static const char USAGE[] =
     "in the firmware; tests/firmware replays a transient trace with only this header.\n"
     "--kfx F.csv   Kf over the stroke for the loop to compensate (a `vcoil fem --stroke\n"
     "              --csv` table or a bench kfx record), put on a uniform grid of at most\n"
-    "              64 points\n";
+    "              64 points\n"
+    "After `make target`, also prints the loop's Cortex-M4F figures (size, stack, instructions\n"
+    "per update and per sample against the budgets) from build/target/figures.txt\n"
+    "(VC_TARGET_FIGURES=FILE: another file; empty: none).\n";
 
 typedef struct {
     const char *out, *kfx;
@@ -112,6 +115,9 @@ int vc_cli_firmware(int argc, char **argv)
         return vc_cli_fail(&err);
     }
     vc_app_firmware_render_text(c.json ? stderr : stdout, c.pos[0], &ao, &r);
+    /* the target build's figures (make target), beside the header they were made from */
+    const char *fig = getenv("VC_TARGET_FIGURES");
+    vc_app_firmware_render_target(c.json ? stderr : stdout, fig ? fig : "build/target/figures.txt");
     vc_design_free(&df);
     return c.json ? vc_cli_print_json(vc_app_firmware_render_json(&r)) : VC_EXIT_OK;
 }

@@ -1,0 +1,93 @@
+# vcoil - `make target`: the firmware loop (src/firmware) cross-compiled for a Cortex-M4F
+# and replayed under QEMU (mps2-an386) against the host float build and the double
+# simulation; sizes, stack and instruction counts (docs/firmware.md). Called from the
+# top-level Makefile after `deps` (the host build) and `deps-target` (the cross tools).
+TB ?= build/target
+VCOIL ?= build/vcoil
+DESIGN ?= data/designs/grand_key.ini
+TRACES = soft double-blow
+
+ARMCC = arm-none-eabi-gcc
+ARCH = -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+# -ffp-contract=off on both sides: no fused multiply-add, so float + - * / round alike
+TWARN = -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror
+TCFLAGS = -std=c11 -O2 -g $(ARCH) -ffp-contract=off -ffunction-sections -fdata-sections \
+          -fstack-usage -fcallgraph-info=su
+TLDFLAGS = $(ARCH) -nostartfiles -T tests/target/mps2_an386.ld -Wl,--gc-sections
+HOSTCC = gcc
+HCFLAGS = -std=c11 -O2 -ffp-contract=off $(TWARN)
+
+HARNESS = startup target_main replay
+# variants: f float (the target build), d double (soft-float, for the comparison of
+# cost), m float with VC_FW_R_OHM one float ulp up (must mismatch)
+REAL_f = -DVC_FW_REAL=float
+REAL_d =
+REAL_m = -DVC_FW_REAL=float
+WARN_f = $(TWARN)
+WARN_d = $(filter-out -Wdouble-promotion,$(TWARN))
+WARN_m = $(TWARN)
+HDR_f = $(TB)/gen
+HDR_d = $(TB)/gen
+HDR_m = $(TB)/gen_m
+
+.PHONY: target
+target: $(TB)/figures.txt
+
+$(TB)/gen/actuator_params.h: $(VCOIL) $(DESIGN)
+	@mkdir -p $(dir $@)
+	@echo "  GEN     $@"
+	@$(VCOIL) firmware $(DESIGN) -o $@ > /dev/null
+
+$(TB)/fwt_bump: tests/target/bump.c
+	@mkdir -p $(dir $@)
+	@$(HOSTCC) $(HCFLAGS) $< -lm -o $@
+
+$(TB)/gen_m/actuator_params.h: $(TB)/gen/actuator_params.h $(TB)/fwt_bump
+	@mkdir -p $(dir $@)
+	@$(TB)/fwt_bump $< $@ VC_FW_R_OHM
+
+$(TB)/%.trace: $(VCOIL) $(DESIGN) data/profiles/%.csv
+	@mkdir -p $(dir $@)
+	@echo "  TRACE   $@"
+	@$(VCOIL) transient $(DESIGN) --profile data/profiles/$*.csv --trace $@ > /dev/null
+
+# the header contract: compiles clean with -Wdouble-promotion, and that flag does
+# catch a float promoted to double (the same file with one such line must fail)
+$(TB)/header_check.ok: tests/target/header_check.c $(TB)/gen/actuator_params.h src/firmware/vc_fw.h
+	@echo "  CHECK   actuator_params.h for the Cortex-M4F (-Wdouble-promotion -Werror)"
+	@$(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -Wall -Wextra -Werror -Wdouble-promotion \
+	  -I$(TB)/gen -Isrc/firmware -c $< -o $(TB)/header_check.o
+	@if $(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -DFWT_SILENT_DOUBLE -Wall -Wextra -Werror \
+	  -Wdouble-promotion -I$(TB)/gen -Isrc/firmware -c $< -o $(TB)/header_check_bad.o 2>/dev/null; \
+	  then echo "header_check: a silent double promotion compiled" >&2; exit 1; fi
+	@touch $@
+
+define variant
+$(TB)/$(1)/%.o: tests/target/%.c tests/target/replay.h $(HDR_$(1))/actuator_params.h src/firmware/vc_fw.h
+	@mkdir -p $$(dir $$@)
+	@echo "  ARMCC   $$< ($(1))"
+	@cd $(TB)/$(1) && $(ARMCC) $(TCFLAGS) $(WARN_$(1)) $(REAL_$(1)) -I$(CURDIR)/$(HDR_$(1)) \
+	  -I$(CURDIR)/src/firmware -I$(CURDIR)/tests/target -c $(CURDIR)/$$< -o $(CURDIR)/$$@
+$(TB)/$(1)/vc_fw.o: src/firmware/vc_fw.c src/firmware/vc_fw.h
+	@mkdir -p $$(dir $$@)
+	@echo "  ARMCC   $$< ($(1))"
+	@cd $(TB)/$(1) && $(ARMCC) $(TCFLAGS) $(WARN_$(1)) $(REAL_$(1)) -I$(CURDIR)/src/firmware \
+	  -c $(CURDIR)/$$< -o $(CURDIR)/$$@
+$(TB)/fw_$(1).elf: $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) vc_fw) tests/target/mps2_an386.ld
+	@echo "  LINK    $$@"
+	@$(ARMCC) $(TLDFLAGS) $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) vc_fw) -lc -lgcc \
+	  -Wl,-Map=$(TB)/fw_$(1).map -o $$@
+endef
+$(foreach v,f d m,$(eval $(call variant,$(v))))
+
+# the host twin: the same replay and loop, host compiler, float, no fused multiply-add
+$(TB)/host_f: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
+              src/firmware/vc_fw.c src/firmware/vc_fw.h $(TB)/gen/actuator_params.h
+	@echo "  CC      $@ (host float)"
+	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -I$(TB)/gen -Isrc/firmware -Itests/target \
+	  tests/target/host_main.c tests/target/replay.c src/firmware/vc_fw.c -o $@
+
+$(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk $(TB)/header_check.ok \
+                   $(TB)/fw_f.elf $(TB)/fw_d.elf $(TB)/fw_m.elf $(TB)/host_f \
+                   $(patsubst %,$(TB)/%.trace,$(TRACES))
+	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN)

@@ -1,0 +1,126 @@
+#!/bin/sh
+# run.sh TB "TRACES" DESIGN - the QEMU replays and the figures of `make target` (mk/target.mk,
+# docs/firmware.md). For each trace: the host float build, the Cortex-M4F float build
+# (every command bit for bit with the host's), the double build on the target (bit for
+# bit with the double simulation that wrote the trace), and the float build with R one
+# float ulp up (must differ from the host somewhere). Then sizes, stack and the
+# instruction counts against the budgets, written to TB/figures.txt for `vcoil firmware`.
+set -eu
+TB=$1
+TRACES=$2
+DESIGN=$3
+TOL=0x1.0624dd2f1a9fcp-10  # 1e-3 of the command (15 mV of 15 V): float against double
+CLOCK_MHZ=120              # a common Cortex-M4F clock (docs/firmware.md)
+CPI_LO=1.0                 # every M4 instruction takes at least one cycle
+CPI_HI=3.0                 # assumed worst: loads, branches and flash wait states (docs/firmware.md)
+UPDATE_US=1000             # control update period
+SAMPLE_US=43.5             # sensor sample period at 23 kHz
+fail() { echo "make target: $*" >&2; exit 1; }
+
+qemu() { # ELF TRACE OUT TOL -> statistics on stdout; QEMU exits 1 when the harness fails
+    rm -f "$3.log"
+    rc=0
+    timeout 300 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
+        -icount shift=0 -chardev file,id=semi,path="$3.log" \
+        -semihosting-config enable=on,target=native,chardev=semi,arg="$1",arg="$2",arg="$3",arg="$4" \
+        -kernel "$1" || rc=$?
+    tr '\n' ' ' < "$3.log"
+    return $rc
+}
+field() { # LINE KEY [N]: the N-th (default 1) value after KEY
+    echo "$1" | awk -v k="$2" -v n="${3:-1}" '{ for (i = 1; i < NF; i++) if ($i == k) { print $(i + n); exit } }'
+}
+
+LOG=$TB/replay.log
+: > "$LOG"
+for tr in $TRACES; do
+    T=$TB/$tr.trace
+    H=$("$TB/host_f" "$T" "$TB/$tr.host_f.u" $TOL) || fail "$tr: host float build off the simulation: $H"
+    F=$(qemu "$TB/fw_f.elf" "$T" "$TB/$tr.f.u" $TOL) || fail "$tr: target float run failed: $F"
+    D=$(qemu "$TB/fw_d.elf" "$T" "$TB/$tr.d.u" 0x0p+0) || fail "$tr: target double build differs from the simulation: $D"
+    M=$(qemu "$TB/fw_m.elf" "$T" "$TB/$tr.m.u" $TOL) || fail "$tr: target run (R + 1 ulp) failed: $M"
+    printf '%s host_f  %s\n%s fw_f    %s\n%s fw_d    %s\n%s fw_m    %s\n' "$tr" "$H" "$tr" "$F" "$tr" "$D" "$tr" "$M" >> "$LOG"
+    # same inputs decoded, same number of commands, same command bits
+    hs=$(echo "$H" | awk '{ for (i = 1; i <= 14; i++) printf "%s ", $i }')
+    fs=$(echo "$F" | awk '{ for (i = 1; i <= 14; i++) printf "%s ", $i }')
+    [ "$hs" = "$fs" ] || fail "$tr: target and host float differ: $fs / $hs"
+    cmp -s "$TB/$tr.host_f.u" "$TB/$tr.f.u" || fail "$tr: target commands differ from the host float build"
+    n=$(field "$H" updates)
+    [ "$n" -gt 0 ] && [ "$(wc -l < "$TB/$tr.f.u")" -eq "$n" ] || fail "$tr: no commands compared"
+    nm=$(paste -d' ' "$TB/$tr.host_f.u" "$TB/$tr.m.u" | awk '$1 != $2' | wc -l)
+    [ "$nm" -gt 0 ] || fail "$tr: R + 1 float ulp changed no command: the comparison is blind"
+    eval "N_$(echo $tr | tr - _)=$n; NM_$(echo $tr | tr - _)=$nm"
+    echo "$tr: $n commands, target float = host float bit for bit; target double = simulation bit for bit; R + 1 ulp: $nm differ" >> "$LOG"
+done
+
+# cost: the instruction counts of all traces pooled, worst single call; ticks -> insns
+pool() { # VARIANT -> "insn_per_tick upd_mean upd_worst smp_mean smp_worst stack"
+    grep " $1 " "$LOG" | sed 's/^[^ ]* [^ ]* *//' | awk '
+        { for (i = 1; i < NF; i++) {
+            if ($i == "updates") nu += $(i + 1); if ($i == "samples") ns += $(i + 1)
+            if ($i == "upd_ticks") { su += $(i + 1); if ($(i + 2) > mu) mu = $(i + 2) }
+            if ($i == "smp_ticks") { ss += $(i + 1); if ($(i + 2) > ms) ms = $(i + 2) }
+            if ($i == "cal_ticks_per_1e6_insn") cal = $(i + 1)
+            if ($i == "stack_bytes" && $(i + 1) > st) st = $(i + 1) } }
+        END { k = 1e6 / cal
+              # a call of N instructions reads floor or ceil of N/k ticks: worst <= (ticks + 1) k
+              printf "%g %.0f %.0f %.1f %.0f %d\n", k, su * k / nu, (mu + 1) * k, ss * k / ns, (ms + 1) * k, st }'
+}
+set -- $(pool fw_f); KF=$1 UF=$2 UFW=$3 SF=$4 SFW=$5 STF=$6
+set -- $(pool fw_d); UD=$2 UDW=$3 SD=$4 SDW=$5 STD=$6
+[ "$KF" = 40 ] || fail "SysTick calibration: $KF instructions per tick, expected 40 (25 MHz at 1 ns per instruction)"
+
+# stack: the call graph of the float build (the loop's F_mod callback is the replay's)
+awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update:replay_fmod fwt_replay:now" \
+    -f tests/target/stack.awk "$TB"/f/*.ci > "$TB/stack.txt"
+SU=$(awk '$2 == "vc_fw_update" { print $3 }' "$TB/stack.txt")
+SS=$(awk '$2 == "vc_fw_sample" { print $3 }' "$TB/stack.txt")
+SA=$(awk '$2 == "Reset_Handler" { print $3 }' "$TB/stack.txt")
+[ "$STF" -le "$SA" ] || fail "measured stack $STF B above the call-graph bound $SA B"
+
+# sizes: the loop alone (vc_fw.o) and its constant parameters and state
+sz() { arm-none-eabi-size "$1" | awk 'NR == 2 { print $1, $2, $3 }'; }
+set -- $(sz "$TB/f/vc_fw.o"); CODE_F=$1
+set -- $(sz "$TB/d/vc_fw.o"); CODE_D=$1
+set -- $(sz "$TB/fw_f.elf"); ELF_TEXT=$1 ELF_DATA=$2
+PSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_f.elf" | awk '$4 == "P" { print $2 + 0 }')
+SSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_f.elf" | awk '$4 ~ /^s\.[0-9]+$/ { print $2 + 0 }')
+# the float build's largest |u - u_double| over the traces, from the bits of a double
+MD=$(grep " fw_f " "$LOG" | awk '
+    function hexv(h,    i, v) { v = 0; for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1; return v }
+    { for (i = 1; i < NF; i++) if ($i == "max_diff_bits") {
+        b = $(i + 1); e = hexv(substr(b, 1, 3)) % 2048; m = hexv(substr(b, 4))
+        v = e ? (1 + m / 2^52) * 2^(e - 1023) : 0; if (v > md) md = v } }
+    END { printf "%.2e\n", md }')
+
+awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE_US \
+    -v uf=$UF -v ufw=$UFW -v sf=$SF -v sfw=$SFW -v ud=$UD -v udw=$UDW -v sd=$SD -v sdw=$SDW \
+    -v su=$SU -v ss=$SS -v sa=$SA -v stf=$STF -v std=$STD -v cf=$CODE_F -v cd=$CODE_D \
+    -v et=$ELF_TEXT -v psz=${PSZ:-0} -v ssz=${SSZ:-0} -v traces="$TRACES" -v design="$DESIGN" \
+    -v ns="${N_soft:-0}" -v nd="${N_double_blow:-0}" -v md_u=$MD -v ms="${NM_soft:-0}" -v md="${NM_double_blow:-0}" '
+function us(insn, cpi) { return insn * cpi / clk }
+function line(name, mean, worst, budget) {
+    printf "  %-16s %6.0f insn mean, <= %5.0f worst: %.2f-%.2f us at CPI %.1f-%.1f; budget %g us, margin x%.1f\n",
+        name, mean, worst, us(worst, lo), us(worst, hi), lo, hi, budget, budget / us(worst, hi)
+}
+BEGIN {
+    print "# vcoil target figures (make target): printed by `vcoil firmware`"
+    printf "Cortex-M4F target (make target on %s: gcc -O2 float, QEMU mps2-an386 -icount, %d MHz assumed):\n", design, clk
+    printf "  replays          %s: %d and %d commands, 0 differ from the host float build (bit for bit)\n",
+        traces, ns, nd
+    printf "                   float within %s of the double simulation (tolerance %.0e); double build bit for bit with it; R + 1 float ulp changes %d and %d\n",
+        md_u, 1e-3, ms, md
+    printf "  size             loop %d B code (double build %d B), parameters %d B const, state %d B RAM; harness image %d B\n",
+        cf, cd, psz, ssz, et
+    printf "  stack            update %d B, sample %d B (call graph); whole harness %d B bound, %d B measured (double build %d B)\n",
+        su, ss, sa, stf, std
+    line("update (float)", uf, ufw, bu)
+    line("sample (float)", sf, sfw, bs)
+    load = (bu / bs * sf + uf) * hi / clk / bu
+    printf "  CPU load         %.1f%% at CPI %.1f (%.0f samples and one update per ms)\n", 100 * load, hi, bu / bs
+    line("update (double)", ud, udw, bu)
+    line("sample (double)", sd, sdw, bs)
+    printf "  double / float   x%.1f per update, x%.1f per sample (no double FPU on the M4: soft-float)\n", ud / uf, sd / sf
+}' > "$TB/figures.txt.tmp"
+mv "$TB/figures.txt.tmp" "$TB/figures.txt"
+grep -v '^#' "$TB/figures.txt"
