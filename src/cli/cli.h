@@ -48,6 +48,9 @@ int vc_cli_usage(const char *fmt, ...)
     __attribute__((format(printf, 1, 2)))
 #endif
     ;
+/* An option's word parsed by a library _parse (st, e): 0, or prints
+ * "vcoil: error: <e.msg>" and returns 1 (the usage exit for vc_cli_parse's on_opt). */
+int vc_cli_choice(vc_status st, const vc_error *e);
 /* Warnings and progress on stderr. */
 void vc_cli_log(int level, const char *msg, void *user);
 

@@ -119,6 +119,14 @@ vc_status vc_cli_data_dir(char *out, size_t size, vc_error *err)
     return vc_path_data_dir(getenv("VCOIL_DATA"), n > 0 ? exe : NULL, out, size, err);
 }
 
+int vc_cli_choice(vc_status st, const vc_error *e)
+{
+    if (st == VC_OK)
+        return 0;
+    fprintf(stderr, "vcoil: error: %s\n", e->msg);
+    return 1;
+}
+
 const char *vc_cli_default_action(char *buf, size_t size)
 {
     char data[VC_PATH_MAX];

@@ -28,23 +28,14 @@ typedef struct {
 static int on_opt(const char *name, const char *value, void *user)
 {
     fw_opts *o = user;
+    vc_error e;
+    vc_error_clear(&e);
     if (strcmp(name, "-o") == 0) {
         o->out = value;
     } else if (strcmp(name, "--kfx") == 0) {
         o->kfx = value;
     } else if (strcmp(name, "--filter") == 0) {
-        if (strcmp(value, "lr") == 0) {
-            o->co.filter = VC_FW_FILTER_LR;
-            o->co.lr_degree = 2;
-        } else if (strcmp(value, "lr1") == 0) {
-            o->co.filter = VC_FW_FILTER_LR;
-            o->co.lr_degree = 1;
-        } else if (strcmp(value, "kalman") == 0) {
-            o->co.filter = VC_FW_FILTER_KALMAN;
-        } else {
-            fprintf(stderr, "vcoil: error: --filter: '%s' is not lr, lr1 or kalman\n", value);
-            return 1;
-        }
+        return vc_cli_choice(vc_ctl_filter_parse(value, &o->co, &e), &e);
     } else if (strcmp(name, "--kalman-q") == 0) {
         char *end;
         o->co.kalman_q = strtod(value, &end);
@@ -53,14 +44,7 @@ static int on_opt(const char *name, const char *value, void *user)
             return 1;
         }
     } else if (strcmp(name, "--law") == 0) {
-        if (strcmp(value, "zoh") == 0)
-            o->co.law = VC_FW_LAW_ZOH;
-        else if (strcmp(value, "eq9") == 0)
-            o->co.law = VC_FW_LAW_EQ9;
-        else {
-            fprintf(stderr, "vcoil: error: --law: '%s' is not zoh or eq9\n", value);
-            return 1;
-        }
+        return vc_cli_choice(vc_ctl_law_parse(value, &o->co.law, &e), &e);
     } else if (strcmp(name, "--no-dead-comp") == 0) {
         o->co.dead_comp = 0;
     }

@@ -35,6 +35,8 @@ typedef struct {
 static int on_opt(const char *name, const char *value, void *user)
 {
     size_opts *o = user;
+    vc_error e;
+    vc_error_clear(&e);
     if (strcmp(name, "--profile") == 0) {
         if (o->n_profiles == MAX_PROF) {
             fprintf(stderr, "vcoil: error: at most %d profiles\n", MAX_PROF);
@@ -42,16 +44,10 @@ static int on_opt(const char *name, const char *value, void *user)
         }
         o->profiles[o->n_profiles++] = value;
     } else if (strcmp(name, "--optimizer") == 0) {
-        if (strcmp(value, "nlopt") == 0)
-            o->optimizer = 0;
-        else if (strcmp(value, "ipopt") == 0)
-            o->optimizer = 1;
-        else if (strcmp(value, "both") == 0)
-            o->optimizer = 2;
-        else {
-            fprintf(stderr, "vcoil: error: --optimizer: '%s' is not nlopt, ipopt or both\n", value);
+        vc_optimizer which;
+        if (vc_cli_choice(vc_optimizer_parse(value, &which, &e), &e))
             return 1;
-        }
+        o->optimizer = (int)which; /* the choice's value: 0 nlopt, 1 ipopt, 2 both */
     } else if (strcmp(name, "--plot") == 0) {
         o->plot = value;
     } else if (strcmp(name, "--history") == 0) {
