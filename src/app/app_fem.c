@@ -73,10 +73,11 @@ static vc_status plot_field(const char *path, vc_fem_actuator *act, const vc_mes
 {
     vc_fem *f = vc_fem_actuator_engine(act);
     const vc_mesh *m = vc_fem_actuator_mesh(act);
-    /* frame: the device and a margin of air, within the modelled part */
-    double X = 1.35 * (g->coil_thickness / 2 + g->coil_clearance + g->magnet_thickness + g->iron_thickness);
-    double Y = 1.25 * fmax(g->iron_height / 2, fmax(g->magnet_gap / 2 + g->magnet_height,
-                                                    g->coil_window / 2 + g->coil_height + fabs(g->position)));
+    /* frame: the device (the layout's bounding box, the whole row for fem.keys > 1) and a
+     * margin of air, within the modelled part */
+    const double *ext = vc_fem_actuator_layout(act)->extent_m;
+    double X = 1.35 * ext[2];
+    double Y = 1.25 * fmax(ext[3], -ext[1]);
     double x0 = g->symmetry == VC_SYM_FULL ? -X : 0, y0 = g->symmetry == VC_SYM_QUARTER ? 0 : -Y;
     int nx = 300, ny = (int)(300 * (Y - y0) / (X - x0));
     if (ny < 50)
