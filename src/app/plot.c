@@ -93,6 +93,89 @@ static void range(const double *v, int n, double *lo, double *hi, int positive_o
     }
 }
 
+/* One series in the current viewport (non-finite points, and non-positive ones on a
+ * log axis, skipped); its label in the right margin, row k. */
+static vc_status draw_series(const vc_figure *fig, const vc_panel *pn, int k)
+{
+    const vc_series *sr = &pn->series[k];
+    if (sr->n < 1)
+        return VC_OK;
+    PLFLT *xs = malloc((size_t)sr->n * sizeof *xs), *ys = malloc((size_t)sr->n * sizeof *ys);
+    if (!xs || !ys) {
+        free(xs);
+        free(ys);
+        return VC_ERR_NOMEM;
+    }
+    int m = 0;
+    for (int i = 0; i < sr->n; i++) {
+        double xv = sr->x[i], yv = sr->y[i];
+        if (!isfinite(xv) || !isfinite(yv))
+            continue;
+        if ((fig->log_x && !(xv > 0)) || (pn->log_y && !(yv > 0)))
+            continue;
+        xs[m] = fig->log_x ? log10(xv) : xv;
+        ys[m] = pn->log_y ? log10(yv) : yv;
+        m++;
+    }
+    plcol0(sr->color > 0 ? sr->color : 2 + k % 7);
+    plwidth(2.0);
+    if (sr->style == VC_LINE_DASHED)
+        pllsty(2);
+    if (sr->style == VC_LINE_POINTS)
+        plpoin(m, xs, ys, 17);
+    else
+        plline(m, xs, ys);
+    pllsty(1);
+    plwidth(1.0);
+    if (sr->label) {
+        plschr(0, 0.7);
+        plmtex("rv", 1.0, 0.95 - 0.09 * k, 0.0, sr->label);
+        plschr(0, 0.8);
+    }
+    free(xs);
+    free(ys);
+    return VC_OK;
+}
+
+/* Panel p of n: its viewport under the ones before it, its y range from its series,
+ * the shared x range [xlo, xhi]; x labels on the last panel only. */
+static vc_status draw_panel(const vc_figure *fig, const vc_panel *pn, int p, int n_panels, double xlo,
+                            double xhi)
+{
+    double top = 0.93, bottom = 0.12, gap = 0.03;
+    double ph = (top - bottom - gap * (n_panels - 1)) / n_panels;
+    double ylo = INFINITY, yhi = -INFINITY;
+    for (int k = 0; k < pn->n_series; k++) {
+        double lo, hi;
+        range(pn->series[k].y, pn->series[k].n, &lo, &hi, pn->log_y);
+        ylo = fmin(ylo, lo);
+        yhi = fmax(yhi, hi);
+    }
+    if (pn->log_y) {
+        ylo = log10(ylo);
+        yhi = log10(yhi);
+    }
+    double pad = 0.05 * (yhi - ylo);
+    double vtop = top - p * (ph + gap);
+    plvpor(0.10, 0.80, vtop - ph, vtop);
+    plwind(xlo, xhi, ylo - pad, yhi + pad);
+    plcol0(1);
+    plschr(0, 0.8);
+    const char *xopt = fig->log_x ? "bcgstl" : "bcgst";
+    char xo[16];
+    snprintf(xo, sizeof xo, "%s%s", xopt, p == n_panels - 1 ? "n" : "");
+    plbox(xo, 0, 0, pn->log_y ? "bcgnstvl" : "bcgnstv", 0, 0);
+    plmtex("l", 5.0, 0.5, 0.5, pn->ylabel ? pn->ylabel : "");
+    if (p == 0 && fig->title)
+        plmtex("t", 1.5, 0.5, 0.5, fig->title);
+    if (p == n_panels - 1 && fig->xlabel)
+        plmtex("b", 3.0, 0.5, 0.5, fig->xlabel);
+    for (int k = 0; k < pn->n_series; k++)
+        if (draw_series(fig, pn, k) != VC_OK)
+            return VC_ERR_NOMEM;
+    return VC_OK;
+}
+
 vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel *panels,
                          int n_panels, vc_error *err)
 {
@@ -118,172 +201,72 @@ vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel 
         xhi = log10(xhi);
     }
     pladv(0);
-    double top = 0.93, bottom = 0.12, gap = 0.03;
-    double ph = (top - bottom - gap * (n_panels - 1)) / n_panels;
-    for (int p = 0; p < n_panels; p++) {
-        const vc_panel *pn = &panels[p];
-        double ylo = INFINITY, yhi = -INFINITY;
-        for (int k = 0; k < pn->n_series; k++) {
-            double lo, hi;
-            range(pn->series[k].y, pn->series[k].n, &lo, &hi, pn->log_y);
-            ylo = fmin(ylo, lo);
-            yhi = fmax(yhi, hi);
+    for (int p = 0; p < n_panels; p++)
+        if (draw_panel(fig, &panels[p], p, n_panels, xlo, xhi) != VC_OK) {
+            finish(path, tmp, old, err);
+            unlink(path);
+            return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
         }
-        if (pn->log_y) {
-            ylo = log10(ylo);
-            yhi = log10(yhi);
-        }
-        double pad = 0.05 * (yhi - ylo);
-        double vtop = top - p * (ph + gap);
-        plvpor(0.10, 0.80, vtop - ph, vtop);
-        plwind(xlo, xhi, ylo - pad, yhi + pad);
-        plcol0(1);
-        plschr(0, 0.8);
-        const char *xopt = fig->log_x ? "bcgstl" : "bcgst";
-        char xo[16];
-        snprintf(xo, sizeof xo, "%s%s", xopt, p == n_panels - 1 ? "n" : "");
-        plbox(xo, 0, 0, pn->log_y ? "bcgnstvl" : "bcgnstv", 0, 0);
-        plmtex("l", 5.0, 0.5, 0.5, pn->ylabel ? pn->ylabel : "");
-        if (p == 0 && fig->title)
-            plmtex("t", 1.5, 0.5, 0.5, fig->title);
-        if (p == n_panels - 1 && fig->xlabel)
-            plmtex("b", 3.0, 0.5, 0.5, fig->xlabel);
-        for (int k = 0; k < pn->n_series; k++) {
-            const vc_series *sr = &pn->series[k];
-            if (sr->n < 1)
-                continue;
-            PLFLT *xs = malloc((size_t)sr->n * sizeof *xs), *ys = malloc((size_t)sr->n * sizeof *ys);
-            if (!xs || !ys) {
-                free(xs);
-                free(ys);
-                finish(path, tmp, old, err);
-                unlink(path);
-                return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
-            }
-            int m = 0;
-            for (int i = 0; i < sr->n; i++) {
-                double xv = sr->x[i], yv = sr->y[i];
-                if (!isfinite(xv) || !isfinite(yv))
-                    continue;
-                if ((fig->log_x && !(xv > 0)) || (pn->log_y && !(yv > 0)))
-                    continue;
-                xs[m] = fig->log_x ? log10(xv) : xv;
-                ys[m] = pn->log_y ? log10(yv) : yv;
-                m++;
-            }
-            int color = sr->color > 0 ? sr->color : 2 + k % 7;
-            plcol0(color);
-            plwidth(2.0);
-            if (sr->style == VC_LINE_DASHED)
-                pllsty(2);
-            if (sr->style == VC_LINE_POINTS)
-                plpoin(m, xs, ys, 17);
-            else
-                plline(m, xs, ys);
-            pllsty(1);
-            plwidth(1.0);
-            if (sr->label) {
-                plschr(0, 0.7);
-                plmtex("rv", 1.0, 0.95 - 0.09 * k, 0.0, sr->label);
-                plschr(0, 0.8);
-            }
-            free(xs);
-            free(ys);
-        }
-    }
     return finish(path, tmp, old, err);
 }
 
-vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err)
+/* The shaded values z (NaN cells set below the lowest shade) and the contour field c
+ * (may be NULL), PLplot's [i][j] layout, with the finite range of z in *lo, *hi. */
+static void field_grids(const vc_field_plot *fp, int nx, int ny, PLFLT **z, PLFLT **c, double *lo,
+                        double *hi)
 {
-    int nx = fp->nx, ny = fp->ny;
-    if (nx < 2 || ny < 2)
-        return vc_error_set(err, VC_ERR_INTERNAL, path, 0, "field grid too small");
-    double sc = fp->axis_scale > 0 ? fp->axis_scale : 1;
-    PLFLT **z = NULL, **c = NULL;
-    plAlloc2dGrid(&z, nx, ny);
-    if (fp->contour)
-        plAlloc2dGrid(&c, nx, ny);
-    double lo = INFINITY, hi = -INFINITY;
+    *lo = INFINITY;
+    *hi = -INFINITY;
     for (int i = 0; i < nx; i++)
         for (int j = 0; j < ny; j++) {
             double v = fp->value[j * nx + i];
             z[i][j] = v;
             if (isfinite(v)) {
-                lo = fmin(lo, v);
-                hi = fmax(hi, v);
+                *lo = fmin(*lo, v);
+                *hi = fmax(*hi, v);
             }
             if (c)
                 c[i][j] = isfinite(fp->contour[j * nx + i]) ? fp->contour[j * nx + i] : (double)NAN;
         }
-    if (!isfinite(lo)) {
-        lo = 0;
-        hi = 1;
+    if (!isfinite(*lo)) {
+        *lo = 0;
+        *hi = 1;
     }
-    if (hi <= lo)
-        hi = lo + 1;
+    if (*hi <= *lo)
+        *hi = *lo + 1;
     /* Blank cells below the lowest shade: mark NaN as lo - 1 and start the shades at lo. */
     for (int i = 0; i < nx; i++)
         for (int j = 0; j < ny; j++)
             if (!isfinite(z[i][j]))
-                z[i][j] = lo - (hi - lo);
-    int w = fp->width_px > 0 ? fp->width_px : 900;
-    int h = fp->height_px > 0 ? fp->height_px : 800;
-    char tmp[1200];
-    PLINT old;
-    vc_status s = begin(path, tmp, sizeof tmp, w, h, &old, err);
-    if (s != VC_OK) {
-        plFree2dGrid(z, nx, ny);
-        if (c)
-            plFree2dGrid(c, nx, ny);
-        return s;
-    }
-    enum { NS = 24 };
-    PLFLT shade[NS + 1];
-    for (int k = 0; k <= NS; k++)
-        shade[k] = lo + (hi - lo) * k / NS;
-    PLFLT xg[4096], yg[4096];
-    if (nx > 4096 || ny > 4096)
-        nx = ny = 4096;
+                z[i][j] = *lo - (*hi - *lo);
+}
+
+/* n_contours equally spaced lines of c (flux lines when c is A_z). */
+static void draw_contours(const vc_field_plot *fp, PLFLT **c, int nx, int ny, PLcGrid *grid)
+{
+    double clo = INFINITY, chi = -INFINITY;
     for (int i = 0; i < nx; i++)
-        xg[i] = (fp->x0 + (fp->x1 - fp->x0) * i / (nx - 1)) * sc;
-    for (int j = 0; j < ny; j++)
-        yg[j] = (fp->y0 + (fp->y1 - fp->y0) * j / (ny - 1)) * sc;
-    PLcGrid grid = {xg, yg, NULL, nx, ny, 0};
-    pladv(0);
-    double xr = (fp->x1 - fp->x0), yr = (fp->y1 - fp->y0);
-    /* keep the aspect ratio true: the viewport fits the page */
-    if (fp->free_aspect)
-        plvpor(0.10, 0.80, 0.10, 0.90);
-    else
-        plvpas(0.08, 0.82, 0.08, 0.92, yr / xr);
-    plwind(xg[0], xg[nx - 1], yg[0], yg[ny - 1]);
-    /* a perceptual-ish blue-to-yellow map in cmap1 */
-    PLFLT pos[3] = {0, 0.5, 1}, r[3] = {0.15, 0.1, 1.0}, g[3] = {0.1, 0.6, 0.9}, b[3] = {0.45, 0.55, 0.1};
-    plscmap1n(256);
-    plscmap1l(1, 3, pos, r, g, b, NULL);
-    plshades((PLFLT_MATRIX)z, nx, ny, NULL, xg[0], xg[nx - 1], yg[0], yg[ny - 1], shade, NS + 1, 0,
-             0, 0, plfill, 1, pltr1, &grid);
-    if (c && fp->n_contours > 0) {
-        double clo = INFINITY, chi = -INFINITY;
-        for (int i = 0; i < nx; i++)
-            for (int j = 0; j < ny; j++)
-                if (isfinite(c[i][j])) {
-                    clo = fmin(clo, c[i][j]);
-                    chi = fmax(chi, c[i][j]);
-                }
-        for (int i = 0; i < nx; i++)
-            for (int j = 0; j < ny; j++)
-                if (!isfinite(c[i][j]))
-                    c[i][j] = clo - (chi - clo); /* outside: below every level */
-        int nc = fp->n_contours > 200 ? 200 : fp->n_contours;
-        PLFLT lev[200];
-        for (int k = 0; k < nc; k++)
-            lev[k] = clo + (chi - clo) * (k + 0.5) / nc;
-        plcol0(1);
-        plwidth(0.8);
-        plcont((PLFLT_MATRIX)c, nx, ny, 1, nx, 1, ny, lev, nc, pltr1, &grid);
-    }
+        for (int j = 0; j < ny; j++)
+            if (isfinite(c[i][j])) {
+                clo = fmin(clo, c[i][j]);
+                chi = fmax(chi, c[i][j]);
+            }
+    for (int i = 0; i < nx; i++)
+        for (int j = 0; j < ny; j++)
+            if (!isfinite(c[i][j]))
+                c[i][j] = clo - (chi - clo); /* outside: below every level */
+    int nc = fp->n_contours > 200 ? 200 : fp->n_contours;
+    PLFLT lev[200];
+    for (int k = 0; k < nc; k++)
+        lev[k] = clo + (chi - clo) * (k + 0.5) / nc;
+    plcol0(1);
+    plwidth(0.8);
+    plcont((PLFLT_MATRIX)c, nx, ny, 1, nx, 1, ny, lev, nc, pltr1, grid);
+}
+
+/* The region outlines, the axes and labels, and the colour bar of the shades. */
+static void draw_frame(const vc_field_plot *fp, double sc, const PLFLT *shade, int n_shade)
+{
     if (fp->seg && fp->n_seg > 0) {
         plcol0(fp->seg_color > 0 ? fp->seg_color : 7);
         plwidth(fp->seg_width > 0 ? fp->seg_width : 1.2);
@@ -304,9 +287,8 @@ vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err
     plmtex("l", 4.0, 0.5, 0.5, yl);
     if (fp->title)
         plmtex("t", 1.5, 0.5, 0.5, fp->title);
-    /* colour bar */
     const char *axis_opts[] = {"bcvtm"};
-    PLINT n_values[1] = {NS + 1};
+    PLINT n_values[1] = {n_shade};
     const PLFLT *values[1] = {shade};
     const char *labels[1] = {fp->bar_label ? fp->bar_label : ""};
     PLINT label_opts[1] = {PL_COLORBAR_LABEL_TOP};
@@ -314,8 +296,55 @@ vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err
     plcolorbar(&cw, &ch, PL_COLORBAR_SHADE, PL_POSITION_RIGHT, 0.04, 0,
                0.04, 0.8, 0, 1, 1, 0, 0, 0, 0, 1, label_opts, labels, 1, axis_opts,
                (PLFLT[]){0}, (PLINT[]){0}, n_values, (PLFLT_MATRIX)values);
+}
+
+vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err)
+{
+    enum { NS = 24, MAXN = 4096 };
+    int nx = fp->nx, ny = fp->ny;
+    if (nx < 2 || ny < 2 || nx > MAXN || ny > MAXN)
+        return vc_error_set(err, VC_ERR_INTERNAL, path, 0, "field grid %d x %d outside 2..%d", nx, ny,
+                            MAXN);
+    double sc = fp->axis_scale > 0 ? fp->axis_scale : 1;
+    PLFLT **z = NULL, **c = NULL;
+    plAlloc2dGrid(&z, nx, ny);
+    if (fp->contour)
+        plAlloc2dGrid(&c, nx, ny);
+    double lo, hi;
+    field_grids(fp, nx, ny, z, c, &lo, &hi);
+    int w = fp->width_px > 0 ? fp->width_px : 900;
+    int h = fp->height_px > 0 ? fp->height_px : 800;
+    char tmp[1200];
+    PLINT old;
+    vc_status s = begin(path, tmp, sizeof tmp, w, h, &old, err);
+    if (s == VC_OK) {
+        PLFLT shade[NS + 1], xg[MAXN], yg[MAXN];
+        for (int k = 0; k <= NS; k++)
+            shade[k] = lo + (hi - lo) * k / NS;
+        for (int i = 0; i < nx; i++)
+            xg[i] = (fp->x0 + (fp->x1 - fp->x0) * i / (nx - 1)) * sc;
+        for (int j = 0; j < ny; j++)
+            yg[j] = (fp->y0 + (fp->y1 - fp->y0) * j / (ny - 1)) * sc;
+        PLcGrid grid = {xg, yg, NULL, nx, ny, 0};
+        pladv(0);
+        /* keep the aspect ratio true: the viewport fits the page */
+        if (fp->free_aspect)
+            plvpor(0.10, 0.80, 0.10, 0.90);
+        else
+            plvpas(0.08, 0.82, 0.08, 0.92, (fp->y1 - fp->y0) / (fp->x1 - fp->x0));
+        plwind(xg[0], xg[nx - 1], yg[0], yg[ny - 1]);
+        /* a perceptual-ish blue-to-yellow map in cmap1 */
+        PLFLT pos[3] = {0, 0.5, 1}, r[3] = {0.15, 0.1, 1.0}, g[3] = {0.1, 0.6, 0.9}, b[3] = {0.45, 0.55, 0.1};
+        plscmap1n(256);
+        plscmap1l(1, 3, pos, r, g, b, NULL);
+        plshades((PLFLT_MATRIX)z, nx, ny, NULL, xg[0], xg[nx - 1], yg[0], yg[ny - 1], shade, NS + 1, 0,
+                 0, 0, plfill, 1, pltr1, &grid);
+        if (c && fp->n_contours > 0)
+            draw_contours(fp, c, nx, ny, &grid);
+        draw_frame(fp, sc, shade, NS + 1);
+    }
     plFree2dGrid(z, nx, ny);
     if (c)
         plFree2dGrid(c, nx, ny);
-    return finish(path, tmp, old, err);
+    return s == VC_OK ? finish(path, tmp, old, err) : s;
 }
