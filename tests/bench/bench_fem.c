@@ -111,6 +111,118 @@ static const char *met(int ok)
     return ok ? "met" : "NOT met";
 }
 
+/* The figures the goals are judged on (the 70k-triangle run). */
+typedef struct {
+    int tri;
+    double mesh, cold, nest, rc, rn, dB;
+} goals;
+
+/* The same mesh with A = 0 on the far boundary, ours and GetDP's (run i). */
+static int compare_getdp(vc_fem_actuator *act, const vc_fem_actuator_in *in, const vc_fem_bh *bh,
+                         int i, int is70, goals *g, vc_error *err)
+{
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    vc_fem *f = vc_fem_actuator_engine(act);
+    vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_DIRICHLET, NULL);
+    vc_fem_actuator_in ib = *in;
+    ib.open_boundary = 0;
+    timing bc, bn;
+    if (solve_cold(act, &ib, VC_FEM_LIN_PCG, &bc, err) || solve_nested(act, &ib, &bn, err))
+        return 1;
+    double an = vc_fem_analyse_s(f); /* the box pattern's analysis */
+    double Bg = 0.0, ts = HUGE_VAL, tc = HUGE_VAL;
+    char why[256] = "";
+    char dir[256];
+    snprintf(dir, sizeof dir, "build/bench/getdp_%d", i);
+    int ok = 1;
+    for (int r = 0; r < REPEAT && ok; r++) {
+        double w = 0.0, c = 0.0;
+        ok = vc_bench_getdp(m, in, bh, dir, &Bg, &w, &c, why, sizeof why) == 0;
+        ts = fmin(ts, w);
+        tc = fmin(tc, c);
+    }
+    if (!ok) {
+        printf("  getdp: %s\n", why);
+        return 0;
+    }
+    double dB = 100.0 * (bc.B_mean_T - Bg) / Bg;
+    double rc = ts / (an + bc.wall), rn = ts / (an + bn.wall);
+    printf("  GetDP, same mesh, A = 0 on the far boundary: B_gap_mean GetDP %.7f T, "
+           "ours %.7f T, difference %+.5f %%\n", Bg, bc.B_mean_T, dB);
+    printf("    GetDP %.3f s wall for the whole run (its CPU %.3f s); ours with the "
+           "analysis (%.3f s): cold %.3f s (%d Newton) -> %.1fx, nested %.3f s -> "
+           "%.1fx\n", ts, tc, an, an + bc.wall, bc.info.newton_iterations, rc, an + bn.wall, rn);
+    if (is70) {
+        g->rc = rc;
+        g->rn = rn;
+        g->dB = dB;
+    }
+    return 0;
+}
+
+/* One mesh scale: best-of-REPEAT meshing, the three solve paths, their figures. */
+static int run_scale(const vc_fem_bh *bh, double scale, int i, int is70, int with_getdp, goals *g,
+                     vc_error *err)
+{
+    vc_fem_actuator_in in;
+    vc_fem_actuator_in_default(&in);
+    in.iron = bh;
+    in.mesh.size_scale = scale;
+    vc_fem_actuator_out out;
+    vc_fem_actuator *act = NULL;
+    double mesh_s = HUGE_VAL;
+    for (int r = 0; r < REPEAT; r++) {
+        vc_fem_actuator_free(&act);
+        if (vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, err) != VC_OK)
+            return 1;
+        mesh_s = fmin(mesh_s, out.mesh_s);
+    }
+    timing cold, nest, refac;
+    if (solve_cold(act, &in, VC_FEM_LIN_PCG, &cold, err) || solve_nested(act, &in, &nest, err) ||
+        solve_cold(act, &in, VC_FEM_LIN_REFACTOR, &refac, err)) {
+        vc_fem_actuator_free(&act);
+        return 1;
+    }
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    printf("%-6.3g %8d %7d %7.3f %9.3f %6.3f(%.3f) %2d/%d/%-2d %6.3f(%.3f) %2d/%d %8.3f %12.7f\n",
+           in.mesh.size_scale, m->n_tri, m->n_nodes, mesh_s, vc_fem_analyse_s(vc_fem_actuator_engine(act)),
+           cold.wall, cold.cpu, cold.info.newton_iterations, cold.info.factorizations,
+           cold.info.cg_iterations, nest.wall, nest.cpu, nest.info.newton_iterations,
+           nest.info.factorizations, refac.wall, cold.B_mean_T);
+    printf("  nested and cold fields agree: B_gap_mean %.9f vs %.9f T; fem keys: B_gap_center "
+           "%.4f T, B_iron_max %.3f T (corner), far-from-corner %.3f T, wall at y=0 %.3f T, "
+           "Kf %.3f N/A (Lorentz) %.3f N/A (stress), L %.3f mH (flux) %.3f mH (energy)\n",
+           nest.B_mean_T, cold.B_mean_T, out.B_gap_center_T, out.B_iron_max_T,
+           out.B_iron_far_max_T, out.B_wall_mid_T, out.Kf_lorentz_N_per_A,
+           out.Kf_stress_N_per_A, 1e3 * out.L_H, 1e3 * out.L_energy_H);
+    if (is70) {
+        g->tri = m->n_tri;
+        g->mesh = mesh_s;
+        g->cold = cold.wall;
+        g->nest = nest.wall;
+    }
+    int rc = with_getdp ? compare_getdp(act, &in, bh, i, is70, g, err) : 0;
+    fflush(stdout);
+    vc_fem_actuator_free(&act);
+    return rc;
+}
+
+static void print_goals(const goals *g)
+{
+    printf("goals (set for 70k triangles), at %d triangles:\n", g->tri);
+    printf("  nonlinear solve under 0.25 s: cold %.3f s %s, nested (the default path) %.3f s %s\n",
+           g->cold, met(g->cold < 0.25), g->nest, met(g->nest < 0.25));
+    printf("  meshing under 0.5 s: %.3f s %s\n", g->mesh, met(g->mesh < 0.5));
+    if (!isnan(g->rc)) {
+        printf("  >= 20x faster than GetDP: cold %.1fx %s, nested %.1fx %s\n", g->rc,
+               met(g->rc >= 20), g->rn, met(g->rn >= 20));
+        printf("  mean bundle field within 0.1 %% of GetDP: %+.5f %% %s\n", g->dB,
+               met(fabs(g->dB) < 0.1));
+    } else {
+        printf("  GetDP comparison: not run (gmsh and getdp not on PATH)\n");
+    }
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -142,115 +254,17 @@ int main(int argc, char **argv)
     printf("%-6s %8s %7s %7s %9s %13s %6s %13s %5s %8s %12s\n", "scale", "triangl", "nodes",
            "mesh_s", "analyse_s", "cold_s(cpu)", "N/F/CG", "nested_s(cpu)", "N/F", "refac_s",
            "B_gap_mean_T");
-    int g_tri = 0;
-    double g_mesh = NAN, g_cold = NAN, g_nest = NAN, g_rc = NAN, g_rn = NAN, g_dB = NAN;
+    goals g = {0, NAN, NAN, NAN, NAN, NAN, NAN};
     for (int i = 0; i < (one > 0 ? 1 : n); i++) {
-        vc_fem_actuator_in in;
-        vc_fem_actuator_in_default(&in);
-        in.iron = bh;
-        in.mesh.size_scale = one > 0 ? one : scales[i];
-        vc_fem_actuator_out out;
-        vc_fem_actuator *act = NULL;
-        double mesh_s = HUGE_VAL;
-        for (int r = 0; r < REPEAT; r++) {
-            vc_fem_actuator_free(&act);
-            if (vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err) != VC_OK) {
-                fprintf(stderr, "bench_fem: %s\n", err.msg);
-                vc_fem_bh_free(&bh);
-                return 1;
-            }
-            mesh_s = fmin(mesh_s, out.mesh_s);
-        }
-        timing cold, nest, refac;
-        if (solve_cold(act, &in, VC_FEM_LIN_PCG, &cold, &err) ||
-            solve_nested(act, &in, &nest, &err) ||
-            solve_cold(act, &in, VC_FEM_LIN_REFACTOR, &refac, &err)) {
+        int with_getdp = getdp && (i < 2 || getdp_all || one > 0);
+        if (run_scale(bh, one > 0 ? one : scales[i], i, one > 0 || i == 1, with_getdp, &g, &err)) {
             fprintf(stderr, "bench_fem: %s\n", err.msg);
-            vc_fem_actuator_free(&act);
             vc_fem_bh_free(&bh);
             return 1;
         }
-        const vc_mesh *m = vc_fem_actuator_mesh(act);
-        vc_fem *f = vc_fem_actuator_engine(act);
-        double analyse_s = vc_fem_analyse_s(f);
-        printf("%-6.3g %8d %7d %7.3f %9.3f %6.3f(%.3f) %2d/%d/%-2d %6.3f(%.3f) %2d/%d %8.3f %12.7f\n",
-               in.mesh.size_scale, m->n_tri, m->n_nodes, mesh_s, analyse_s, cold.wall, cold.cpu,
-               cold.info.newton_iterations, cold.info.factorizations, cold.info.cg_iterations,
-               nest.wall, nest.cpu, nest.info.newton_iterations, nest.info.factorizations,
-               refac.wall, cold.B_mean_T);
-        printf("  nested and cold fields agree: B_gap_mean %.9f vs %.9f T; fem keys: B_gap_center "
-               "%.4f T, B_iron_max %.3f T (corner), far-from-corner %.3f T, wall at y=0 %.3f T, "
-               "Kf %.3f N/A (Lorentz) %.3f N/A (stress), L %.3f mH (flux) %.3f mH (energy)\n",
-               nest.B_mean_T, cold.B_mean_T, out.B_gap_center_T, out.B_iron_max_T,
-               out.B_iron_far_max_T, out.B_wall_mid_T, out.Kf_lorentz_N_per_A,
-               out.Kf_stress_N_per_A, 1e3 * out.L_H, 1e3 * out.L_energy_H);
-        int is70 = one > 0 || i == 1;
-        if (is70) {
-            g_tri = m->n_tri;
-            g_mesh = mesh_s;
-            g_cold = cold.wall;
-            g_nest = nest.wall;
-        }
-        if (getdp && (i < 2 || getdp_all || one > 0)) {
-            /* the same mesh with A = 0 on the far boundary, ours and GetDP's */
-            vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_DIRICHLET, NULL);
-            vc_fem_actuator_in ib = in;
-            ib.open_boundary = 0;
-            timing bc, bn;
-            if (solve_cold(act, &ib, VC_FEM_LIN_PCG, &bc, &err) ||
-                solve_nested(act, &ib, &bn, &err)) {
-                fprintf(stderr, "bench_fem: %s\n", err.msg);
-                vc_fem_actuator_free(&act);
-                vc_fem_bh_free(&bh);
-                return 1;
-            }
-            double an = vc_fem_analyse_s(f); /* the box pattern's analysis */
-            double Bg = 0.0, ts = HUGE_VAL, tc = HUGE_VAL;
-            char why[256] = "";
-            char dir[256];
-            snprintf(dir, sizeof dir, "build/bench/getdp_%d", i);
-            int ok = 1;
-            for (int r = 0; r < REPEAT && ok; r++) {
-                double w = 0.0, c = 0.0;
-                ok = vc_bench_getdp(m, &in, bh, dir, &Bg, &w, &c, why, sizeof why) == 0;
-                ts = fmin(ts, w);
-                tc = fmin(tc, c);
-            }
-            if (ok) {
-                double dB = 100.0 * (bc.B_mean_T - Bg) / Bg;
-                double rc = ts / (an + bc.wall), rn = ts / (an + bn.wall);
-                printf("  GetDP, same mesh, A = 0 on the far boundary: B_gap_mean GetDP %.7f T, "
-                       "ours %.7f T, difference %+.5f %%\n", Bg, bc.B_mean_T, dB);
-                printf("    GetDP %.3f s wall for the whole run (its CPU %.3f s); ours with the "
-                       "analysis (%.3f s): cold %.3f s (%d Newton) -> %.1fx, nested %.3f s -> "
-                       "%.1fx\n", ts, tc, an, an + bc.wall, bc.info.newton_iterations, rc,
-                       an + bn.wall, rn);
-                if (is70) {
-                    g_rc = rc;
-                    g_rn = rn;
-                    g_dB = dB;
-                }
-            } else {
-                printf("  getdp: %s\n", why);
-            }
-        }
-        fflush(stdout);
-        vc_fem_actuator_free(&act);
     }
-    if (!isnan(g_mesh)) {
-        printf("goals (set for 70k triangles), at %d triangles:\n", g_tri);
-        printf("  nonlinear solve under 0.25 s: cold %.3f s %s, nested (the default path) %.3f s %s\n",
-               g_cold, met(g_cold < 0.25), g_nest, met(g_nest < 0.25));
-        printf("  meshing under 0.5 s: %.3f s %s\n", g_mesh, met(g_mesh < 0.5));
-        if (!isnan(g_rc)) {
-            printf("  >= 20x faster than GetDP: cold %.1fx %s, nested %.1fx %s\n", g_rc,
-                   met(g_rc >= 20), g_rn, met(g_rn >= 20));
-            printf("  mean bundle field within 0.1 %% of GetDP: %+.5f %% %s\n", g_dB,
-                   met(fabs(g_dB) < 0.1));
-        } else {
-            printf("  GetDP comparison: not run (gmsh and getdp not on PATH)\n");
-        }
-    }
+    if (!isnan(g.mesh))
+        print_goals(&g);
     vc_fem_bh_free(&bh);
     return 0;
 }
