@@ -19,8 +19,12 @@ HCFLAGS = -std=c11 -O2 -ffp-contract=off $(TWARN)
 
 HARNESS = startup target_main replay
 # variants: f float (the target build), d double (soft-float, for the comparison of
-# cost), m float with VC_FW_R_OHM one float ulp up (must mismatch)
+# cost), m float with VC_FW_R_OHM one float ulp up (must mismatch), k float with the
+# Kalman filter (`vcoil firmware --filter kalman`)
 REAL_f = -DVC_FW_REAL=float
+REAL_k = -DVC_FW_REAL=float
+WARN_k = $(TWARN)
+HDR_k = $(TB)/gen_k
 REAL_d =
 REAL_m = -DVC_FW_REAL=float
 WARN_f = $(TWARN)
@@ -38,6 +42,11 @@ $(TB)/gen/actuator_params.h: $(VCOIL) $(DESIGN)
 	@echo "  GEN     $@"
 	@$(VCOIL) firmware $(DESIGN) -o $@ > /dev/null
 
+$(TB)/gen_k/actuator_params.h: $(VCOIL) $(DESIGN)
+	@mkdir -p $(dir $@)
+	@echo "  GEN     $@"
+	@$(VCOIL) firmware $(DESIGN) -o $@ --filter kalman > /dev/null
+
 $(TB)/fwt_bump: tests/target/bump.c
 	@mkdir -p $(dir $@)
 	@$(HOSTCC) $(HCFLAGS) $< -lm -o $@
@@ -46,17 +55,25 @@ $(TB)/gen_m/actuator_params.h: $(TB)/gen/actuator_params.h $(TB)/fwt_bump
 	@mkdir -p $(dir $@)
 	@$(TB)/fwt_bump $< $@ VC_FW_R_OHM
 
-$(TB)/%.trace: $(VCOIL) $(DESIGN) data/profiles/%.csv
+$(TB)/%.lr.trace: $(VCOIL) $(DESIGN) data/profiles/%.csv
 	@mkdir -p $(dir $@)
 	@echo "  TRACE   $@"
 	@$(VCOIL) transient $(DESIGN) --profile data/profiles/$*.csv --trace $@ > /dev/null
 
+$(TB)/%.kalman.trace: $(VCOIL) $(DESIGN) data/profiles/%.csv
+	@mkdir -p $(dir $@)
+	@echo "  TRACE   $@"
+	@$(VCOIL) transient $(DESIGN) --profile data/profiles/$*.csv --filter kalman --trace $@ > /dev/null
+
 # the header contract: compiles clean with -Wdouble-promotion, and that flag does
 # catch a float promoted to double (the same file with one such line must fail)
-$(TB)/header_check.ok: tests/target/header_check.c $(TB)/gen/actuator_params.h src/firmware/vc_fw.h
+$(TB)/header_check.ok: tests/target/header_check.c $(TB)/gen/actuator_params.h \
+                       $(TB)/gen_k/actuator_params.h src/firmware/vc_fw.h
 	@echo "  CHECK   actuator_params.h for the Cortex-M4F (-Wdouble-promotion -Werror)"
 	@$(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -Wall -Wextra -Werror -Wdouble-promotion \
 	  -I$(TB)/gen -Isrc/firmware -c $< -o $(TB)/header_check.o
+	@$(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -Wall -Wextra -Werror -Wdouble-promotion \
+	  -I$(TB)/gen_k -Isrc/firmware -c $< -o $(TB)/header_check_k.o
 	@if $(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -DFWT_SILENT_DOUBLE -Wall -Wextra -Werror \
 	  -Wdouble-promotion -I$(TB)/gen -Isrc/firmware -c $< -o $(TB)/header_check_bad.o 2>/dev/null; \
 	  then echo "header_check: a silent double promotion compiled" >&2; exit 1; fi
@@ -78,7 +95,7 @@ $(TB)/fw_$(1).elf: $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) vc_fw) tests/target/mp
 	@$(ARMCC) $(TLDFLAGS) $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) vc_fw) -lc -lgcc \
 	  -Wl,-Map=$(TB)/fw_$(1).map -o $$@
 endef
-$(foreach v,f d m,$(eval $(call variant,$(v))))
+$(foreach v,f d m k,$(eval $(call variant,$(v))))
 
 # the host twin: the same replay and loop, host compiler, float, no fused multiply-add
 $(TB)/host_f: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
@@ -87,7 +104,13 @@ $(TB)/host_f: tests/target/host_main.c tests/target/replay.c tests/target/replay
 	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -I$(TB)/gen -Isrc/firmware -Itests/target \
 	  tests/target/host_main.c tests/target/replay.c src/firmware/vc_fw.c -o $@
 
+$(TB)/host_k: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
+              src/firmware/vc_fw.c src/firmware/vc_fw.h $(TB)/gen_k/actuator_params.h
+	@echo "  CC      $@ (host float, Kalman)"
+	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -I$(TB)/gen_k -Isrc/firmware -Itests/target \
+	  tests/target/host_main.c tests/target/replay.c src/firmware/vc_fw.c -o $@
+
 $(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk $(TB)/header_check.ok \
-                   $(TB)/fw_f.elf $(TB)/fw_d.elf $(TB)/fw_m.elf $(TB)/host_f \
-                   $(patsubst %,$(TB)/%.trace,$(TRACES))
+                   $(patsubst %,$(TB)/fw_%.elf,f d m k) $(TB)/host_f $(TB)/host_k \
+                   $(patsubst %,$(TB)/%.lr.trace,$(TRACES)) $(patsubst %,$(TB)/%.kalman.trace,$(TRACES))
 	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN)

@@ -34,7 +34,7 @@ field() { # LINE KEY [N]: the N-th (default 1) value after KEY
 LOG=$TB/replay.log
 : > "$LOG"
 for tr in $TRACES; do
-    T=$TB/$tr.trace
+    T=$TB/$tr.lr.trace
     H=$("$TB/host_f" "$T" "$TB/$tr.host_f.u" $TOL) || fail "$tr: host float build off the simulation: $H"
     F=$(qemu "$TB/fw_f.elf" "$T" "$TB/$tr.f.u" $TOL) || fail "$tr: target float run failed: $F"
     D=$(qemu "$TB/fw_d.elf" "$T" "$TB/$tr.d.u" 0x0p+0) || fail "$tr: target double build differs from the simulation: $D"
@@ -51,6 +51,22 @@ for tr in $TRACES; do
     [ "$nm" -gt 0 ] || fail "$tr: R + 1 float ulp changed no command: the comparison is blind"
     eval "N_$(echo $tr | tr - _)=$n; NM_$(echo $tr | tr - _)=$nm"
     echo "$tr: $n commands, target float = host float bit for bit; target double = simulation bit for bit; R + 1 ulp: $nm differ" >> "$LOG"
+    # the Kalman filter's header and trace: float on the target = host float
+    T=$TB/$tr.kalman.trace
+    # (float Kalman is not held to 1e-3 of the double one: it is not, docs/firmware.md;
+    # the count beyond is reported, and the target must match the host bit for bit)
+    rc=0
+    H=$("$TB/host_k" "$T" "$TB/$tr.host_k.u" $TOL) || rc=$?
+    [ $rc -le 1 ] || fail "$tr: host float (Kalman) failed: $H"
+    eval "NKT_$(echo $tr | tr - _)=$(field "$H" mismatches)"
+    K=$(qemu "$TB/fw_k.elf" "$T" "$TB/$tr.k.u" 0x1p+0) || fail "$tr: target float run (Kalman) failed: $K"
+    printf '%s host_k  %s\n%s fw_k    %s\n' "$tr" "$H" "$tr" "$K" >> "$LOG"
+    hs=$(echo "$H" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    ks=$(echo "$K" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    [ "$hs" = "$ks" ] || fail "$tr: target and host float (Kalman) differ: $ks / $hs"
+    cmp -s "$TB/$tr.host_k.u" "$TB/$tr.k.u" || fail "$tr: target commands (Kalman) differ from the host float build"
+    eval "NK_$(echo $tr | tr - _)=$(field "$K" updates)"
+    echo "$tr (Kalman): target float = host float bit for bit" >> "$LOG"
 done
 
 # cost: the instruction counts of all traces pooled, worst single call; ticks -> insns
@@ -68,6 +84,7 @@ pool() { # VARIANT -> "insn_per_tick upd_mean upd_worst smp_mean smp_worst stack
 }
 set -- $(pool fw_f); KF=$1 UF=$2 UFW=$3 SF=$4 SFW=$5 STF=$6
 set -- $(pool fw_d); UD=$2 UDW=$3 SD=$4 SDW=$5 STD=$6
+set -- $(pool fw_k); UK=$2 UKW=$3 SK=$4 SKW=$5 STK=$6
 [ "$KF" = 40 ] || fail "SysTick calibration: $KF instructions per tick, expected 40 (25 MHz at 1 ns per instruction)"
 
 # stack: the call graph of the float build (the loop's F_mod callback is the replay's)
@@ -76,6 +93,12 @@ awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update
 SU=$(awk '$2 == "vc_fw_update" { print $3 }' "$TB/stack.txt")
 SS=$(awk '$2 == "vc_fw_sample" { print $3 }' "$TB/stack.txt")
 SA=$(awk '$2 == "Reset_Handler" { print $3 }' "$TB/stack.txt")
+awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update:replay_fmod fwt_replay:now" \
+    -f tests/target/stack.awk "$TB"/k/*.ci > "$TB/stack_k.txt"
+SUK=$(awk '$2 == "vc_fw_update" { print $3 }' "$TB/stack_k.txt")
+SSK=$(awk '$2 == "vc_fw_sample" { print $3 }' "$TB/stack_k.txt")
+SAK=$(awk '$2 == "Reset_Handler" { print $3 }' "$TB/stack_k.txt")
+[ "$STK" -le "$SAK" ] || fail "measured stack (Kalman) $STK B above the call-graph bound $SAK B"
 [ "$STF" -le "$SA" ] || fail "measured stack $STF B above the call-graph bound $SA B"
 
 # sizes: the loop alone (vc_fw.o) and its constant parameters and state
@@ -86,18 +109,21 @@ set -- $(sz "$TB/fw_f.elf"); ELF_TEXT=$1 ELF_DATA=$2
 PSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_f.elf" | awk '$4 == "P" { print $2 + 0 }')
 SSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_f.elf" | awk '$4 ~ /^s\.[0-9]+$/ { print $2 + 0 }')
 # the float build's largest |u - u_double| over the traces, from the bits of a double
-MD=$(grep " fw_f " "$LOG" | awk '
+maxdiff() { grep " $1 " "$LOG" | awk '
     function hexv(h,    i, v) { v = 0; for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1; return v }
     { for (i = 1; i < NF; i++) if ($i == "max_diff_bits") {
         b = $(i + 1); e = hexv(substr(b, 1, 3)) % 2048; m = hexv(substr(b, 4))
         v = e ? (1 + m / 2^52) * 2^(e - 1023) : 0; if (v > md) md = v } }
-    END { printf "%.2e\n", md }')
+    END { printf "%.2e\n", md }'; }
+MD=$(maxdiff fw_f)
+MDK=$(maxdiff fw_k)
 
 awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE_US \
     -v uf=$UF -v ufw=$UFW -v sf=$SF -v sfw=$SFW -v ud=$UD -v udw=$UDW -v sd=$SD -v sdw=$SDW \
     -v su=$SU -v ss=$SS -v sa=$SA -v stf=$STF -v std=$STD -v cf=$CODE_F -v cd=$CODE_D \
     -v et=$ELF_TEXT -v psz=${PSZ:-0} -v ssz=${SSZ:-0} -v traces="$TRACES" -v design="$DESIGN" \
-    -v ns="${N_soft:-0}" -v nd="${N_double_blow:-0}" -v md_u=$MD -v ms="${NM_soft:-0}" -v md="${NM_double_blow:-0}" '
+    -v ns="${N_soft:-0}" -v nd="${N_double_blow:-0}" -v md_u=$MD -v md_k=$MDK -v uk=$UK -v ukw=$UKW -v sk=$SK -v skw=$SKW -v suk=$SUK -v ssk=$SSK \
+    -v nks="${NK_soft:-0}" -v nkd="${NK_double_blow:-0}" -v nkt=$((${NKT_soft:-0} + ${NKT_double_blow:-0})) -v ms="${NM_soft:-0}" -v md="${NM_double_blow:-0}" '
 function us(insn, cpi) { return insn * cpi / clk }
 function line(name, mean, worst, budget) {
     printf "  %-16s %6.0f insn mean, <= %5.0f worst: %.2f-%.2f us at CPI %.1f-%.1f; budget %g us, margin x%.1f\n",
@@ -118,6 +144,11 @@ BEGIN {
     line("sample (float)", sf, sfw, bs)
     load = (bu / bs * sf + uf) * hi / clk / bu
     printf "  CPU load         %.1f%% at CPI %.1f (%.0f samples and one update per ms)\n", 100 * load, hi, bu / bs
+    printf "  Kalman filter    %d and %d commands bit for bit with the host float build; float within %s of the double simulation (%d beyond 1e-03); stack update %d B, sample %d B\n",
+        nks, nkd, md_k, nkt, suk, ssk
+    line("update (Kalman)", uk, ukw, bu)
+    line("sample (Kalman)", sk, skw, bs)
+    printf "  CPU load         %.1f%% at CPI %.1f with the Kalman filter\n", 100 * (bu / bs * sk + uk) * hi / clk / bu, hi
     line("update (double)", ud, udw, bu)
     line("sample (double)", sd, sdw, bs)
     printf "  double / float   x%.1f per update, x%.1f per sample (no double FPU on the M4: soft-float)\n", ud / uf, sd / sf
