@@ -69,6 +69,48 @@ for tr in $TRACES; do
     echo "$tr (Kalman): target float = host float bit for bit" >> "$LOG"
 done
 
+# instruction mix: every executed instruction of the loop's functions, one per block
+# (-singlestep -d exec,nochain, only their address ranges), streamed through a FIFO
+# into mix.awk with the M4's cycle timings -> "insns cyc_lo cyc_hi" per group
+UPD_FN="vc_fw_update vc_fw_kinematics replay_fmod __aeabi_d2f"
+SMP_FN="vc_fw_sample vc_fw_hall_position vc_fw_sample_position"
+mix() { # VARIANT TRACE -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
+    elf=$TB/fw_$1.elf
+    ranges=$(arm-none-eabi-nm -S "$elf" | awk -v fns="$UPD_FN $SMP_FN" '
+        BEGIN { n = split(fns, f, " "); for (i = 1; i <= n; i++) want[f[i]] = 1 }
+        ($4 in want) { printf "%s0x%s+0x%s", c, $1, $2; c = "," }')
+    arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$TB/fw_$1.dis"
+    fifo=$TB/exec_$1.fifo
+    rm -f "$fifo"; mkfifo "$fifo"
+    awk -v groups="update:$(echo $UPD_FN | tr ' ' ,) sample:$(echo $SMP_FN | tr ' ' ,)" \
+        -f tests/target/mix.awk "$TB/fw_$1.dis" "$fifo" > "$TB/mix_$1.txt" &
+    mpid=$!
+    timeout 600 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none -singlestep \
+        -d exec,nochain -dfilter "$ranges" -D "$fifo" -chardev file,id=semi,path="$TB/mix_$1.log" \
+        -semihosting-config enable=on,target=native,chardev=semi,arg="$elf",arg="$2",arg="$TB/mix_$1.u",arg=0x1p+0 \
+        -kernel "$elf" || fail "instruction-mix run of fw_$1 failed"
+    wait $mpid || fail "mix.awk failed on fw_$1"
+    rm -f "$fifo"
+    cmp -s "$TB/mix_$1.u" "$TB/soft.$1.u" || fail "the logged run of fw_$1 computed other commands"
+    awk '$1 == "mix" && $2 == "update" { u = $3 " " $4 " " $5 } $1 == "mix" && $2 == "sample" { s = $3 " " $4 " " $5 }
+         $1 == "unknown" { bad = 1 } END { if (bad || u == "" || s == "") exit 1; print u, s }' "$TB/mix_$1.txt" ||
+        fail "mix.awk: instructions outside the disassembly (fw_$1)"
+}
+NU=$(field "$(grep '^soft fw_f ' "$LOG")" updates)
+NS=$(field "$(grep '^soft fw_f ' "$LOG")" samples)
+set -- $(mix f "$TB/soft.lr.trace"); XUF=$1 XUF_LO=$2 XUF_HI=$3 XSF=$4 XSF_LO=$5 XSF_HI=$6
+set -- $(mix k "$TB/soft.kalman.trace"); XUK=$1 XUK_LO=$2 XUK_HI=$3 XSK=$4 XSK_LO=$5 XSK_HI=$6
+# the two counts agree: SysTick brackets also hold the clock reads (about a dozen instructions)
+agree() { # NAME EXEC_TOTAL CALLS SYSTICK_TICKS
+    awk -v x="$2" -v n="$3" -v t="$4" -v name="$1" 'BEGIN { d = t * 40 / n - x / n
+        if (d < -2 || d > 24) { printf "%s: exec log %.1f and SysTick %.1f instructions per call disagree\n", name, x / n, t * 40 / n; exit 1 } }' ||
+        fail "instruction counts disagree ($1)"
+}
+agree "update (float)" $XUF $NU "$(field "$(grep '^soft fw_f ' "$LOG")" upd_ticks)"
+agree "sample (float)" $XSF $NS "$(field "$(grep '^soft fw_f ' "$LOG")" smp_ticks)"
+agree "update (Kalman)" $XUK $NU "$(field "$(grep '^soft fw_k ' "$LOG")" upd_ticks)"
+agree "sample (Kalman)" $XSK $NS "$(field "$(grep '^soft fw_k ' "$LOG")" smp_ticks)"
+
 # cost: the instruction counts of all traces pooled, worst single call; ticks -> insns
 pool() { # VARIANT -> "insn_per_tick upd_mean upd_worst smp_mean smp_worst stack"
     grep " $1 " "$LOG" | sed 's/^[^ ]* [^ ]* *//' | awk '
@@ -120,18 +162,31 @@ MDK=$(maxdiff fw_k)
 
 awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE_US \
     -v uf=$UF -v ufw=$UFW -v sf=$SF -v sfw=$SFW -v ud=$UD -v udw=$UDW -v sd=$SD -v sdw=$SDW \
+    -v uk=$UK -v ukw=$UKW -v sk=$SK -v skw=$SKW -v nu=$NU -v nsmp=$NS \
+    -v xuf="$XUF $XUF_LO $XUF_HI" -v xsf="$XSF $XSF_LO $XSF_HI" -v xuk="$XUK $XUK_LO $XUK_HI" -v xsk="$XSK $XSK_LO $XSK_HI" \
     -v su=$SU -v ss=$SS -v sa=$SA -v stf=$STF -v std=$STD -v cf=$CODE_F -v cd=$CODE_D \
     -v et=$ELF_TEXT -v psz=${PSZ:-0} -v ssz=${SSZ:-0} -v traces="$TRACES" -v design="$DESIGN" \
-    -v ns="${N_soft:-0}" -v nd="${N_double_blow:-0}" -v md_u=$MD -v md_k=$MDK -v uk=$UK -v ukw=$UKW -v sk=$SK -v skw=$SKW -v suk=$SUK -v ssk=$SSK \
-    -v nks="${NK_soft:-0}" -v nkd="${NK_double_blow:-0}" -v nkt=$((${NKT_soft:-0} + ${NKT_double_blow:-0})) -v ms="${NM_soft:-0}" -v md="${NM_double_blow:-0}" '
+    -v ns="${N_soft:-0}" -v nd="${N_double_blow:-0}" -v md_u=$MD -v md_k=$MDK -v suk=$SUK -v ssk=$SSK \
+    -v nks="${NK_soft:-0}" -v nkd="${NK_double_blow:-0}" -v nkt=$((${NKT_soft:-0} + ${NKT_double_blow:-0})) \
+    -v ms="${NM_soft:-0}" -v md="${NM_double_blow:-0}" '
 function us(insn, cpi) { return insn * cpi / clk }
-function line(name, mean, worst, budget) {
-    printf "  %-16s %6.0f insn mean, <= %5.0f worst: %.2f-%.2f us at CPI %.1f-%.1f; budget %g us, margin x%.1f\n",
-        name, mean, worst, us(worst, lo), us(worst, hi), lo, hi, budget, budget / us(worst, hi)
+# NAME, mean (SysTick), worst (SysTick bound), "insns cyc_lo cyc_hi" from the mix of
+# CALLS calls (or "" for none: CPI lo..hi assumed), budget
+function line(name, mean, worst, x, calls, budget,    f, c1, c2, xm) {
+    if (x != "") { split(x, f, " "); xm = f[1] / calls; c1 = f[2] / f[1]; c2 = f[3] / f[1]
+        printf "  %-16s %6.1f insn mean (SysTick %6.0f), <= %5.0f worst; CPI %.2f-%.2f (mix): <= %5.2f us; budget %g us, margin x%.1f (x%.1f at CPI %.0f)\n",
+            name, xm, mean, worst, c1, c2, us(worst, c2), budget, budget / us(worst, c2), budget / us(worst, hi), hi
+    } else
+        printf "  %-16s %6.0f insn mean (SysTick), <= %5.0f worst; CPI %.0f-%.0f (assumed): <= %5.1f us; budget %g us, margin x%.1f\n",
+            name, mean, worst, lo, hi, us(worst, hi), budget, budget / us(worst, hi)
+}
+function load(xu, xs,    a, b) { # one update and bu/bs samples per update period, at the upper CPI of the mix
+    split(xu, a, " "); split(xs, b, " ")
+    return 100 * (a[3] / nu + bu / bs * b[3] / nsmp) / clk / bu
 }
 BEGIN {
     print "# vcoil target figures (make target): printed by `vcoil firmware`"
-    printf "Cortex-M4F target (make target on %s: gcc -O2 float, QEMU mps2-an386 -icount, %d MHz assumed):\n", design, clk
+    printf "Cortex-M4F target (make target on %s: gcc -O2, QEMU mps2-an386, %d MHz assumed):\n", design, clk
     printf "  replays          %s: %d and %d commands, 0 differ from the host float build (bit for bit)\n",
         traces, ns, nd
     printf "                   float within %s of the double simulation (tolerance %.0e); double build bit for bit with it; R + 1 float ulp changes %d and %d\n",
@@ -140,17 +195,16 @@ BEGIN {
         cf, cd, psz, ssz, et
     printf "  stack            update %d B, sample %d B (call graph); whole harness %d B bound, %d B measured (double build %d B)\n",
         su, ss, sa, stf, std
-    line("update (float)", uf, ufw, bu)
-    line("sample (float)", sf, sfw, bs)
-    load = (bu / bs * sf + uf) * hi / clk / bu
-    printf "  CPU load         %.1f%% at CPI %.1f (%.0f samples and one update per ms)\n", 100 * load, hi, bu / bs
+    line("update (float)", uf, ufw, xuf, nu, bu)
+    line("sample (float)", sf, sfw, xsf, nsmp, bs)
+    printf "  CPU load         %.1f%% (%.0f samples and one update per ms, upper CPI)\n", load(xuf, xsf), bu / bs
     printf "  Kalman filter    %d and %d commands bit for bit with the host float build; float within %s of the double simulation (%d beyond 1e-03); stack update %d B, sample %d B\n",
         nks, nkd, md_k, nkt, suk, ssk
-    line("update (Kalman)", uk, ukw, bu)
-    line("sample (Kalman)", sk, skw, bs)
-    printf "  CPU load         %.1f%% at CPI %.1f with the Kalman filter\n", 100 * (bu / bs * sk + uk) * hi / clk / bu, hi
-    line("update (double)", ud, udw, bu)
-    line("sample (double)", sd, sdw, bs)
+    line("update (Kalman)", uk, ukw, xuk, nu, bu)
+    line("sample (Kalman)", sk, skw, xsk, nsmp, bs)
+    printf "  CPU load         %.1f%% with the Kalman filter\n", load(xuk, xsk)
+    line("update (double)", ud, udw, "", 0, bu)
+    line("sample (double)", sd, sdw, "", 0, bs)
     printf "  double / float   x%.1f per update, x%.1f per sample (no double FPU on the M4: soft-float)\n", ud / uf, sd / sf
 }' > "$TB/figures.txt.tmp"
 mv "$TB/figures.txt.tmp" "$TB/figures.txt"
