@@ -173,7 +173,7 @@ long fwt_replay(const char *text, size_t len, double tol, fwt_now_fn now, uint32
             }
             double du = (double)u, d = du > u_sim ? du - u_sim : u_sim - du;
             st->max_diff = d > st->max_diff ? d : st->max_diff;
-            if (tol == 0.0 ? du != u_sim : d > tol)
+            if (tol == 0.0 ? du != u_sim : !(d <= tol)) /* a NaN command is a mismatch */
                 st->mismatches++;
             uint64_t b = 0; /* the command's bits (little-endian on both machines) */
             __builtin_memcpy(&b, &u, sizeof u);
