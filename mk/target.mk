@@ -18,6 +18,8 @@ HOSTCC = gcc
 HCFLAGS = -std=c11 -O2 -ffp-contract=off $(TWARN)
 
 HARNESS = startup target_main replay
+# every freestanding firmware source (the loop; the action model when it lands there)
+FW = $(notdir $(basename $(wildcard src/firmware/*.c)))
 # variants: f float (the target build), d double (soft-float, for the comparison of
 # cost), m float with VC_FW_R_OHM one float ulp up (must mismatch), k float with the
 # Kalman filter (`vcoil firmware --filter kalman`)
@@ -85,30 +87,30 @@ $(TB)/$(1)/%.o: tests/target/%.c tests/target/replay.h $(HDR_$(1))/actuator_para
 	@echo "  ARMCC   $$< ($(1))"
 	@cd $(TB)/$(1) && $(ARMCC) $(TCFLAGS) $(WARN_$(1)) $(REAL_$(1)) -I$(CURDIR)/$(HDR_$(1)) \
 	  -I$(CURDIR)/src/firmware -I$(CURDIR)/tests/target -c $(CURDIR)/$$< -o $(CURDIR)/$$@
-$(TB)/$(1)/vc_fw.o: src/firmware/vc_fw.c src/firmware/vc_fw.h
+$(TB)/$(1)/%.o: src/firmware/%.c $(wildcard src/firmware/*.h)
 	@mkdir -p $$(dir $$@)
 	@echo "  ARMCC   $$< ($(1))"
 	@cd $(TB)/$(1) && $(ARMCC) $(TCFLAGS) $(WARN_$(1)) $(REAL_$(1)) -I$(CURDIR)/src/firmware \
 	  -c $(CURDIR)/$$< -o $(CURDIR)/$$@
-$(TB)/fw_$(1).elf: $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) vc_fw) tests/target/mps2_an386.ld
+$(TB)/fw_$(1).elf: $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) tests/target/mps2_an386.ld
 	@echo "  LINK    $$@"
-	@$(ARMCC) $(TLDFLAGS) $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) vc_fw) -lc -lgcc \
+	@$(ARMCC) $(TLDFLAGS) $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) -lc -lgcc \
 	  -Wl,-Map=$(TB)/fw_$(1).map -o $$@
 endef
 $(foreach v,f d m k,$(eval $(call variant,$(v))))
 
 # the host twin: the same replay and loop, host compiler, float, no fused multiply-add
 $(TB)/host_f: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
-              src/firmware/vc_fw.c src/firmware/vc_fw.h $(TB)/gen/actuator_params.h
+              $(wildcard src/firmware/*.[ch]) $(TB)/gen/actuator_params.h
 	@echo "  CC      $@ (host float)"
 	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -I$(TB)/gen -Isrc/firmware -Itests/target \
-	  tests/target/host_main.c tests/target/replay.c src/firmware/vc_fw.c -o $@
+	  tests/target/host_main.c tests/target/replay.c $(wildcard src/firmware/*.c) -o $@
 
 $(TB)/host_k: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
-              src/firmware/vc_fw.c src/firmware/vc_fw.h $(TB)/gen_k/actuator_params.h
+              $(wildcard src/firmware/*.[ch]) $(TB)/gen_k/actuator_params.h
 	@echo "  CC      $@ (host float, Kalman)"
 	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -I$(TB)/gen_k -Isrc/firmware -Itests/target \
-	  tests/target/host_main.c tests/target/replay.c src/firmware/vc_fw.c -o $@
+	  tests/target/host_main.c tests/target/replay.c $(wildcard src/firmware/*.c) -o $@
 
 $(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk $(TB)/header_check.ok \
                    $(patsubst %,$(TB)/fw_%.elf,f d m k) $(TB)/host_f $(TB)/host_k \
