@@ -1,11 +1,10 @@
 /* action.c - reduced grand action: force laws, equations of motion, stiff integration. */
-#include "profiles/action.h"
-
 #include <gsl/gsl_errno.h>
-#include <gsl/gsl_odeiv2.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "profiles/action_int.h"
 
 /* The model (after seed 001, 3.2 and 4.1.3; seed 000, 2.2.1: planar, rigid bodies,
  * perfect revolute joints, key kinematically driven).
@@ -23,9 +22,8 @@
  * theta_w0, theta_h0, z_d0 are the static rest (solved by bisection before t = 0).
  *
  * Contacts: Hunt-Crossley laws F = K d^p (1 + 1.5 alpha d') for d > 0, clipped at
- * F >= 0 (K. H. Hunt, F. R. E. Crossley, J. Appl. Mech. 42 (1975) 440; the 1.5 alpha
- * form and its restitution e ~ 1 - alpha v_in: D. W. Marhefka, D. E. Orin, IEEE
- * Trans. SMC-A 29 (1999) 566). Penetrations (arm x angle, small-angle levers):
+ * F >= 0 (action_int.h; restitution e ~ 1 - alpha v_in, Marhefka and Orin 1999).
+ * Penetrations (arm x angle, small-angle levers):
  *   capstan/cushion  d_c = r_c X / L_f - r_wc theta_w
  *   jack/roller      d_j = r_wj theta_w - r_hr theta_h, times the engagement e
  *   string           d_s = L_s (theta_h - theta_hs), theta_hs = theta_h0 + blow / L_s
@@ -73,7 +71,9 @@
  * release of a caught tail, which drops at most `hold` (a real friction release). */
 
 #define NY 6
-#define G VC_GRAVITY_M_PER_S2
+#define G ACT_G
+#define hc act_hc
+#define smoothstep act_smoothstep
 
 enum { JACK_IN = 0, JACK_OUT = 1 };
 #define U_RELEASE 0.85 /* trip fraction where the jack top starts leaving the roller */
@@ -82,7 +82,6 @@ enum { JACK_IN = 0, JACK_OUT = 1 };
 
 typedef struct {
     const vc_action_params *p;
-    const vc_keymotion *km;
     double th_w0, th_h0, z_d0;   /* static rest */
     double th_hs;                /* hammer angle at string contact */
     double y_lo;                 /* jack-top height where the jack is out */
@@ -93,7 +92,8 @@ typedef struct {
     int bc_armed;
     int bc_caught;               /* tail held by the backcheck's friction */
     double bc_X;                 /* key-front dip when it was caught */
-    int no_gravity_key;          /* rest solve: key fixed at X = 0 */
+    int in_string;               /* hammer in contact with the string */
+    act_peak impact;             /* peak head deceleration in the first string contact */
 } model;
 
 /* All the forces at one state (for the RHS, the outputs and the energy). */
@@ -108,29 +108,10 @@ typedef struct {
     double front_action;
 } forces;
 
-static double hc(double d, double dd, double K, double p, double alpha)
-{
-    if (d <= 0.0)
-        return 0.0;
-    double f = K * pow(d, p) * (1.0 + 1.5 * alpha * dd);
-    return f > 0.0 ? f : 0.0;
-}
-
-static double smoothstep(double u)
-{
-    if (u <= 0.0)
-        return 0.0;
-    if (u >= 1.0)
-        return 1.0;
-    return u * u * (3.0 - 2.0 * u);
-}
-
-static void eval_forces(const model *m, double t, const double y[], forces *f)
+static void eval_forces(const model *m, double X, double V, double A, const double y[],
+                        forces *f)
 {
     const vc_action_params *p = m->p;
-    double X = 0.0, V = 0.0, A = 0.0;
-    if (!m->no_gravity_key)
-        vc_keymotion_eval(m->km, t, &X, &V, &A);
     f->X = X;
     f->V = V;
     f->A = A;
@@ -240,11 +221,13 @@ static void accelerations(const model *m, const double y[], const forces *f, dou
     acc[2] = (f->Fd + f->Fdr - p->d_mass_kg * G) / p->d_mass_kg;
 }
 
-static int rhs(double t, const double y[], double dydt[], void *params)
+static int grand_rhs(void *mv, double t, const double y[], double X, double V, double A,
+                     double dydt[], double *F_front)
 {
-    const model *m = params;
+    (void)t;
+    const model *m = mv;
     forces f;
-    eval_forces(m, t, y, &f);
+    eval_forces(m, X, V, A, y, &f);
     double acc[3];
     accelerations(m, y, &f, acc);
     dydt[0] = y[1];
@@ -253,40 +236,11 @@ static int rhs(double t, const double y[], double dydt[], void *params)
     dydt[3] = acc[1];
     dydt[4] = y[5];
     dydt[5] = acc[2];
-    for (int i = 0; i < NY; i++)
-        if (!isfinite(dydt[i]))
-            return GSL_EBADFUNC;
+    *F_front = f.front_action;
     return GSL_SUCCESS;
 }
 
 static const double y_scale[NY] = {1e-3, 1.0, 1e-3, 1.0, 1e-4, 0.1};
-
-/* Forward-difference Jacobian (the force laws are only piecewise smooth, so an
- * analytic one would not be more exact where it matters). */
-static int jac(double t, const double y[], double *dfdy, double dfdt[], void *params)
-{
-    double f0[NY], f1[NY], yy[NY];
-    int rc = rhs(t, y, f0, params);
-    if (rc != GSL_SUCCESS)
-        return rc;
-    for (int j = 0; j < NY; j++) {
-        memcpy(yy, y, sizeof yy);
-        double h = 1e-7 * (fabs(y[j]) > y_scale[j] ? fabs(y[j]) : y_scale[j]);
-        yy[j] += h;
-        rc = rhs(t, yy, f1, params);
-        if (rc != GSL_SUCCESS)
-            return rc;
-        for (int i = 0; i < NY; i++)
-            dfdy[i * NY + j] = (f1[i] - f0[i]) / h;
-    }
-    double ht = 1e-8;
-    rc = rhs(t + ht, y, f1, params);
-    if (rc != GSL_SUCCESS)
-        return rc;
-    for (int i = 0; i < NY; i++)
-        dfdt[i] = (f1[i] - f0[i]) / ht;
-    return GSL_SUCCESS;
-}
 
 static double energy(const model *m, const double y[], const forces *f)
 {
@@ -315,7 +269,7 @@ static double hammer_residual(model *m, double thw, double thh)
 {
     double y[NY] = {thw, 0.0, thh, 0.0, m->z_d0, 0.0};
     forces f;
-    eval_forces(m, 0.0, y, &f);
+    eval_forces(m, 0.0, 0.0, 0.0, y, &f);
     double acc[3];
     accelerations(m, y, &f, acc);
     return acc[1];
@@ -342,7 +296,7 @@ static double wippen_residual(model *m, double thw)
     double thh = bisect_hammer(m, thw);
     double y[NY] = {thw, 0.0, thh, 0.0, m->z_d0, 0.0};
     forces f;
-    eval_forces(m, 0.0, y, &f);
+    eval_forces(m, 0.0, 0.0, 0.0, y, &f);
     double acc[3];
     accelerations(m, y, &f, acc);
     return acc[0];
@@ -351,8 +305,7 @@ static double wippen_residual(model *m, double thw)
 static vc_status solve_rest(model *m, vc_error *err)
 {
     const vc_action_params *p = m->p;
-    m->no_gravity_key = 1;
-    /* far-away stops during the solve */
+    /* key fixed at X = 0, far-away stops during the solve */
     m->th_h0 = 0.0;
     m->th_hs = 1.0;
     m->y_lo = 1.0;
@@ -373,7 +326,6 @@ static vc_status solve_rest(model *m, vc_error *err)
     }
     m->th_w0 = 0.5 * (lo + hi);
     m->th_h0 = bisect_hammer(m, m->th_w0);
-    m->no_gravity_key = 0;
     double Ls = p->h_strike_arm_m;
     m->th_hs = m->th_h0 + p->h_blow_m / Ls;
     /* jack felt compression with the whole hammer on it, near horizontal */
@@ -392,28 +344,16 @@ void vc_action_sim_opts_default(vc_action_sim_opts *o)
     o->dt_s = 1e-4;
     o->t_end_s = 0.0;
     o->max_steps = 20000000;
+    o->mass_kg = 0.0;
+    o->mass_t_s = 0.0;
 }
 
-void vc_action_result_free(vc_action_result **r)
-{
-    if (!r || !*r)
-        return;
-    vc_action_result *q = *r;
-    vc_profile_free(&q->profile);
-    free(q->x_front_m);
-    free(q->F_front_N);
-    free(q->F_front_action_N);
-    free(q->hammer_dist_m);
-    free(q->energy_J);
-    free(q);
-    *r = NULL;
-}
-
-static void update_modes(model *m, double t, const double y[], vc_action_result *r, int *changed)
+static void update_modes(model *m, double t, const double y[], double X, double V, double A,
+                         vc_action_result *r, int *changed)
 {
     const vc_action_params *p = m->p;
     forces f;
-    eval_forces(m, t, y, &f);
+    eval_forces(m, X, V, A, y, &f);
     *changed = 0;
     if (m->jack == JACK_IN && !m->toe_on && f.u > 0.0) {
         /* the toe meets the button: the harsh point (phase C) begins */
@@ -481,127 +421,63 @@ static void track_events(const model *m, double t, const forces *f, vc_action_re
         ev->t_damper = t;
 }
 
-/* The result with its profile and series of n samples dt apart. */
-static vc_status action_result_new(const vc_action_params *p, int n, double dt,
-                                   vc_action_result **out, vc_error *err)
-{
-    vc_action_result *r = *out = calloc(1, sizeof *r);
-    if (!r)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    r->ev.t_damper = -1.0;
-    r->ev.d_min_m = p->h_blow_m;
-    vc_status st = vc_profile_new(n, 0.0, dt, &r->profile, err);
-    if (st != VC_OK)
-        return st;
-    size_t sz = (size_t)n * sizeof(double);
-    r->x_front_m = malloc(sz);
-    r->F_front_N = malloc(sz);
-    r->F_front_action_N = malloc(sz);
-    r->hammer_dist_m = malloc(sz);
-    r->energy_J = malloc(sz);
-    if (!r->x_front_m || !r->F_front_N || !r->F_front_action_N || !r->hammer_dist_m ||
-        !r->energy_J)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", n);
-    return VC_OK;
-}
+/* Contacts of the time-event diagram (seed 001 Fig. 9). */
+enum {
+    C_CAPSTAN, C_JACK, C_DOLLY, C_REP, C_STRING, C_CATCH, C_RAIL, C_DAMPER, C_FREE, N_CONTACTS
+};
+static const char *const contact_names[N_CONTACTS] = {
+    "key-wippen", "jack-roller", "jack-dolly",  "repetition-roller", "hammer-string",
+    "hammer-catch", "hammer-rail", "key-damper", "hammer-free"};
 
-/* The integrator's state between output samples. */
-typedef struct {
-    gsl_odeiv2_system sys;
-    gsl_odeiv2_driver *d;
-    double t, h;
-    int in_string; /* hammer in contact with the string */
-} action_ode;
-
-/* Steps of the stiff integrator up to t_out (at most o->max_steps in all), switching
- * contact modes and recording strikes and events after each. */
-static vc_status action_step_to(model *m, action_ode *ode, double t_out, double y[],
-                                const vc_action_sim_opts *o, vc_action_result *r, vc_error *err)
+/* After each accepted step: contact modes, strikes, events and contact intervals. */
+static int grand_after_step(void *mv, double t, const double y[], double X, double V, double A,
+                            vc_action_result *r)
 {
+    model *m = mv;
     const vc_action_params *p = m->p;
-    gsl_odeiv2_driver *d = ode->d;
-    while (ode->t < t_out) {
-        if (r->steps >= o->max_steps)
-            return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                                "action integration hit the cap of %ld steps at t = %.6g s",
-                                o->max_steps, ode->t);
-        int rc = gsl_odeiv2_evolve_apply(d->e, d->c, d->s, &ode->sys, &ode->t, t_out, &ode->h, y);
-        r->steps++;
-        if (rc != GSL_SUCCESS)
-            return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                                "action integration failed at t = %.6g s (step %.3g s): %s",
-                                ode->t, ode->h, gsl_strerror(rc));
-        double t = ode->t;
-        int changed = 0;
-        update_modes(m, t, y, r, &changed);
-        forces fs;
-        eval_forces(m, t, y, &fs);
-        if (!ode->in_string && fs.ds > 0.0) {
-            ode->in_string = 1;
-            vc_action_events *ev = &r->ev;
-            if (ev->n_strike < VC_ACTION_MAX_EVENTS) {
-                ev->t_strike[ev->n_strike] = t;
-                ev->v_strike[ev->n_strike] = p->h_strike_arm_m * y[3];
-            }
-            ev->n_strike++;
-        } else if (ode->in_string && fs.ds <= 0.0) {
-            ode->in_string = 0;
+    int changed = 0;
+    update_modes(m, t, y, X, V, A, r, &changed);
+    forces fs;
+    eval_forces(m, X, V, A, y, &fs);
+    if (!m->in_string && fs.ds > 0.0) {
+        m->in_string = 1;
+        vc_action_events *ev = &r->ev;
+        if (ev->n_strike < VC_ACTION_MAX_EVENTS) {
+            ev->t_strike[ev->n_strike] = t;
+            ev->v_strike[ev->n_strike] = p->h_strike_arm_m * y[3];
         }
-        track_events(m, t, &fs, r);
-        if (changed) {
-            gsl_odeiv2_evolve_reset(d->e);
-            gsl_odeiv2_step_reset(d->s);
-        }
+        ev->n_strike++;
+    } else if (m->in_string && fs.ds <= 0.0) {
+        m->in_string = 0;
     }
-    return VC_OK;
+    track_events(m, t, &fs, r);
+    double acc[3];
+    accelerations(m, y, &fs, acc);
+    act_peak_update(&m->impact, fs.Fs > 0.0, t, p->h_strike_arm_m * acc[1], &r->ev.t_impact);
+    int on[N_CONTACTS];
+    on[C_CAPSTAN] = fs.Fc > 0.0;
+    on[C_JACK] = fs.Fj > 0.0;
+    on[C_DOLLY] = m->toe_on;
+    on[C_REP] = fs.Fr > 0.0;
+    on[C_STRING] = fs.Fs > 0.0;
+    on[C_CATCH] = fs.Fb != 0.0;
+    on[C_RAIL] = fs.Frail > 0.0;
+    on[C_DAMPER] = fs.Fd > 0.0;
+    on[C_FREE] = !(on[C_JACK] || on[C_REP] || on[C_STRING] || on[C_CATCH] || on[C_RAIL]);
+    act_contacts_update(r, t, on);
+    return changed;
 }
 
-/* Output sample i at t_out: the profile at the actuator (the key-front motion and
- * action force moved by the lever ratio), the key-front force with friction, key
- * bottom and balance weight, the hammer distance and the energy. */
-static void action_record(const model *m, int i, double t_out, const double y[],
-                          vc_action_result *r)
+static void grand_record(void *mv, int i, double t, const double y[], double X, double V,
+                         double A, vc_action_result *r)
 {
-    const vc_action_params *p = m->p;
-    const double Lf = p->key_front_arm_m, ra = p->key_actuator_arm_m;
+    (void)t;
+    const model *m = mv;
     forces f;
-    eval_forces(m, t_out, y, &f);
-    vc_profile *pr = r->profile;
-    pr->x_m[i] = ra * f.X / Lf;
-    pr->v_m_per_s[i] = ra * f.V / Lf;
-    pr->a_m_per_s2[i] = ra * f.A / Lf;
-    pr->F_N[i] = f.front_action * Lf / ra;
-    r->x_front_m[i] = f.X;
-    r->F_front_action_N[i] = f.front_action;
-    double kb = f.X > p->key_bottom_m ? p->key_bottom_k * pow(f.X - p->key_bottom_m, 1.5) : 0.0;
-    double kf = p->key_friction_N * tanh(f.V / (p->omega_eps * Lf));
-    r->F_front_N[i] = f.front_action + kf + kb - p->key_balance_kg * G;
+    eval_forces(m, X, V, A, y, &f);
     r->hammer_dist_m[i] = f.D;
     r->energy_J[i] = energy(m, y, &f);
-}
-
-/* BDF integration from y over n samples dt apart (step at most dt). */
-static vc_status action_integrate(model *m, double y[], int n, double dt,
-                                  const vc_action_sim_opts *o, vc_action_result *r, vc_error *err)
-{
-    const vc_action_params *p = m->p;
-    action_ode ode = {.sys = {rhs, jac, NY, m}, .t = 0.0, .h = 1e-6, .in_string = 0};
-    ode.d = gsl_odeiv2_driver_alloc_scaled_new(&ode.sys, gsl_odeiv2_step_msbdf, 1e-6, p->atol,
-                                               p->rtol, 1.0, 0.0, y_scale);
-    if (!ode.d)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "cannot allocate the ODE driver");
-    gsl_odeiv2_driver_set_hmax(ode.d, dt);
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
-    vc_status st = VC_OK;
-    for (int i = 0; i < n; i++) {
-        double t_out = i * dt;
-        if ((st = action_step_to(m, &ode, t_out, y, o, r, err)) != VC_OK)
-            break;
-        action_record(m, i, t_out, y, r);
-    }
-    gsl_set_error_handler(old);
-    gsl_odeiv2_driver_free(ode.d);
-    return st;
+    r->v_hammer_m_per_s[i] = m->p->h_strike_arm_m * y[3];
 }
 
 vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion *km,
@@ -617,28 +493,29 @@ vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion 
         vc_action_sim_opts_default(&def);
         o = &def;
     }
+    if (p->kind == VC_ACTION_PZM)
+        return act_pzm_simulate(p, km, y0, o, out, err);
     model m;
     memset(&m, 0, sizeof m);
     m.p = p;
-    m.km = km;
     st = solve_rest(&m, err);
     if (st != VC_OK)
         return st;
-    double y[NY] = {m.th_w0, 0.0, m.th_h0, 0.0, m.z_d0, 0.0};
+    double y[ACT_MAX_NY] = {m.th_w0, 0.0, m.th_h0, 0.0, m.z_d0, 0.0};
     if (y0)
         for (int i = 0; i < NY; i++)
             y[i] += y0[i];
     double t_end = o->t_end_s > 0.0 ? o->t_end_s : vc_keymotion_end(km);
-    double dt = o->dt_s;
-    if (!(dt > 0.0) || !(t_end > 0.0))
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "simulation step %g s and end %g s must be > 0", dt, t_end);
-    int n = (int)floor(t_end / dt + 1e-9) + 1;
-    if (n < 2 || n > VC_PROFILE_MAX_SAMPLES)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d output samples", n);
+    int n = 0;
+    if ((st = act_samples(o->dt_s, t_end, &n, err)) != VC_OK)
+        return st;
+    act_model am = {NY, y_scale, 0, grand_rhs, grand_after_step, grand_record, &m};
     vc_action_result *r = NULL;
-    if ((st = action_result_new(p, n, dt, &r, err)) != VC_OK ||
-        (st = action_integrate(&m, y, n, dt, o, r, err)) != VC_OK) {
+    if ((st = act_result_new(p, n, o->dt_s, &r, err)) == VC_OK) {
+        act_contacts_init(r, contact_names, N_CONTACTS);
+        st = act_run(&am, p, km, y, n, o->dt_s, o, r, err);
+    }
+    if (st != VC_OK) {
         vc_action_result_free(&r);
         return st;
     }

@@ -1,15 +1,38 @@
-/* action.h - a reduced grand-piano action driven by an imposed key motion, giving the
- * force it puts on the key (seed 000, 2.2; seed 001, 3.2 and 4.1). The state, the
- * force laws and their sources are documented in action.c; every parameter's value
- * and source is in data/actions/grand.ini. */
+/* action.h - reduced piano actions driven by an imposed key motion or a falling mass,
+ * giving the force they put on the key (seed 000, 2.2; seed 001, 3.2 and 4.1-4.2):
+ * the grand double escapement (action.c, data/actions/grand.ini) and Stein's
+ * Prellzungenmechanik (action_pzm.c, data/actions/stein.ini). Both share the contact
+ * laws, the key dynamics and the stiff integrator (action_engine.c). Every
+ * parameter's value and source is in the INI files. */
 #ifndef VC_PROFILES_ACTION_H
 #define VC_PROFILES_ACTION_H
 
 #include "core/error.h"
 #include "profiles/profiles.h"
 
+typedef enum { VC_ACTION_GRAND = 0, VC_ACTION_PZM = 1 } vc_action_kind;
+const char *vc_action_kind_str(vc_action_kind k);
+
+/* The Prellzungenmechanik's own parameters (action_pzm.c); its key, hammer, string
+ * and integration use the shared fields of vc_action_params. */
+typedef struct {
+    double kapsel_arm_m;   /* key.kapsel_arm: balance pivot to the Kapsel (hammer hinge, behind) */
+    double beak_arm_m;     /* hammer.beak_arm: Kapsel axis to the beak tip (behind) */
+    double loop_arm_m;     /* loop.arm: Kapsel axis to the felt loop under the shank */
+    double loop_k, loop_p, loop_alpha; /* loop.*: the felt loop that carries the hammer at rest */
+    double gap_m;          /* pawl.gap: beak-to-lip clearance at rest */
+    double overlap_m;      /* pawl.overlap: lip overhang over the beak tip at rest */
+    double stop_shift_m;   /* pawl.stop_shift: regulation, + toward the hammer (more overhang) */
+    double escape_arm_m;   /* pawl.escape_arm: beak travel along the lip per rad of hammer rise */
+    double edge_m;         /* pawl.edge: width of the lip's rounded corner */
+    double lip_k, lip_p, lip_alpha; /* pawl.lip_*: leather of the beak on the pawl */
+    double lip_mu;         /* pawl.friction: beak-pawl friction coefficient */
+    double spring_preload_N, spring_k; /* pawl.spring_*: the pawl's spring, at its face */
+} vc_pzm_params;
+
 /* Parameters, SI. Arms are distances from the named pivot; "front" is the key's
- * front (finger) end. One entry per INI key (section.key in the comment). */
+ * front (finger) end. One entry per INI key (section.key in the comment). The grand's
+ * fields come first (a test reads them as an array of doubles). */
 typedef struct {
     /* [key] */
     double key_front_arm_m;      /* key.front_arm: balance pivot to finger point */
@@ -20,6 +43,7 @@ typedef struct {
     double key_bottom_k;         /* key.bottom_stiffness: N/m^1.5 at the front */
     double key_balance_kg;       /* key.balance: the key's own front weight (leads), kg at the front */
     double key_friction_N;       /* key.friction: balance/front pin friction at the front */
+    double key_inertia;          /* key.inertia: kg m^2 about the balance pivot (falling-mass touch) */
     /* [wippen] */
     double w_inertia;            /* wippen.inertia: kg m^2 about its flange */
     double w_mass_moment;        /* wippen.mass_moment: m d, kg m */
@@ -65,12 +89,17 @@ typedef struct {
     /* [integration] */
     double omega_eps;            /* integration.friction_regularisation: rad/s of tanh friction */
     double rtol, atol;           /* integration.rtol / atol */
+    vc_pzm_params pzm;           /* the PZM's own (kind VC_ACTION_PZM) */
+    vc_action_kind kind;         /* action.kind: grand (default) or pzm */
 } vc_action_params;
 
 /* The values of data/actions/grand.ini (a test checks they agree). */
 void vc_action_params_default(vc_action_params *p);
-/* Overlay an INI file on *p. Unknown sections or keys, bad numbers or units are
- * VC_ERR_INPUT with the file and line. */
+/* The values of data/actions/stein.ini (kind VC_ACTION_PZM). */
+void vc_action_params_default_pzm(vc_action_params *p);
+/* Overlay an INI file on *p. `[action] kind = pzm` (first in the file) starts from the
+ * PZM's defaults. Unknown sections or keys, bad numbers or units are VC_ERR_INPUT
+ * with the file and line. */
 vc_status vc_action_load(const char *path, vc_action_params *p, vc_error *err);
 /* Range checks (positive masses, let-off < blow, ...). */
 vc_status vc_action_validate(const vc_action_params *p, vc_error *err);
@@ -96,8 +125,12 @@ double vc_keymotion_end(const vc_keymotion *k);
 /* Dip (m, down-positive), velocity and acceleration at t (held after the end). */
 void vc_keymotion_eval(const vc_keymotion *k, double t, double *x, double *v, double *a);
 
-typedef enum { VC_TOUCH_PRESSED = 0, VC_TOUCH_STRUCK = 1 } vc_touch;
+/* pressed and struck: imposed key motions (generate.c); mass: a mass set on the key
+ * front and let go (seed 001 4.2.2), the key then moves under its own dynamics. */
+typedef enum { VC_TOUCH_PRESSED = 0, VC_TOUCH_STRUCK = 1, VC_TOUCH_MASS = 2 } vc_touch;
 const char *vc_touch_str(vc_touch t);
+/* VC_ERR_USAGE for an unknown name. */
+vc_status vc_touch_parse(const char *s, vc_touch *t, vc_error *err);
 
 /* Events seen during a simulation (times in s, distances hammer-string in m). */
 #define VC_ACTION_MAX_EVENTS 8
@@ -113,12 +146,40 @@ typedef struct {
     double t_catch[VC_ACTION_MAX_EVENTS];
     double t_damper;              /* first damper lift, -1 if none */
     double d_min_m;               /* closest hammer-string distance (negative: felt compressed) */
+    double t_impact;              /* string impact: peak hammer-head deceleration during the
+                                     first string contact (seed 001 4.1.4), -1 if none */
+    double t_keybottom;           /* key bottom: peak key deceleration on the key-bed felt during
+                                     its first contact (seed 001 4.2.2), -1 if none */
+    double t_escape;              /* PZM: first time the beak leaves the lip, -1 if none */
+    double d_escape_m;            /* PZM: hammer-string distance then (escapement height) */
 } vc_action_events;
+
+/* Contact intervals for the time-event diagrams (seed 001 Figs. 9, 11): every
+ * contact pair's on and off times. A contact still closed at the end gets the end
+ * time as its off time. */
+#define VC_ACTION_MAX_CONTACTS 12
+#define VC_ACTION_MAX_INTERVALS 4096
+typedef struct {
+    int contact;     /* index into names */
+    double t_on_s, t_off_s;
+} vc_action_interval;
+typedef struct {
+    int n_contacts;
+    const char *names[VC_ACTION_MAX_CONTACTS]; /* static strings */
+    int n;                                     /* intervals kept */
+    long dropped;                              /* intervals beyond VC_ACTION_MAX_INTERVALS */
+    vc_action_interval *iv;                    /* n, owned by the result */
+    double open_t[VC_ACTION_MAX_CONTACTS];     /* internal: start of an open contact, -1 */
+} vc_action_contacts;
 
 typedef struct {
     double dt_s;       /* output step; 1e-4 */
     double t_end_s;    /* 0: the end of the key motion */
     long max_steps;    /* integrator step cap; 20 000 000 */
+    double mass_kg;    /* > 0: falling-mass touch, this mass set on the key front at
+                          mass_t_s and left there; the key motion is then not used
+                          (t_end_s must be given) */
+    double mass_t_s;   /* when the mass is let go (key at rest before) */
 } vc_action_sim_opts;
 void vc_action_sim_opts_default(vc_action_sim_opts *o);
 
@@ -131,7 +192,10 @@ typedef struct {
     double *hammer_dist_m;    /* n: hammer-string distance */
     double *energy_J;         /* n: kinetic + gravity + felt potentials of the action
                                  (the repetition spring's potential is not included) */
+    double *v_front_m_per_s;  /* n: key-front speed (down positive) */
+    double *v_hammer_m_per_s; /* n: hammer-head speed toward the string */
     vc_action_events ev;
+    vc_action_contacts contacts;
     long steps;               /* integrator steps taken */
 } vc_action_result;
 
@@ -143,8 +207,9 @@ vc_status vc_action_simulate(const vc_action_params *p, const vc_keymotion *km,
                              const vc_action_sim_opts *o, vc_action_result **out,
                              vc_error *err);
 
-/* Simulate from a given initial state (tests): y = (theta_w, omega_w, theta_h,
- * omega_h, z_damper, v_damper), angles from the rest geometry (rad, rising). */
+/* Simulate from a given initial state (tests), added to the static rest. Grand:
+ * y = (theta_w, omega_w, theta_h, omega_h, z_damper, v_damper), angles from the rest
+ * geometry (rad, rising); PZM: y = (theta_h, omega_h) and the rest zero. */
 vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion *km,
                                   const double y0[6], const vc_action_sim_opts *o,
                                   vc_action_result **out, vc_error *err);
@@ -169,8 +234,10 @@ const char *vc_profile_kind_str(vc_profile_kind k);
 vc_status vc_profile_kind_parse(const char *s, vc_profile_kind *k, vc_error *err);
 
 typedef struct {
-    vc_touch touch;           /* custom */
-    double velocity_m_per_s;  /* custom: key-front speed */
+    vc_touch touch;           /* custom (pressed, struck or mass) */
+    double velocity_m_per_s;  /* custom: key-front speed (for a grand's 10 mm dip; scaled
+                                 to the action's dip, seed 001 4.2.2) */
+    double mass_kg;           /* custom, touch mass: the falling mass; 0.4 */
     double dt_s;              /* output step; 0: 1e-4 (1e-3 for the slow kinds) */
     double spring_k_N_per_m;  /* spring-escapement: virtual spring at the coil */
     double spring_escape_m;   /* spring-escapement: coil displacement where it lets go */
@@ -183,5 +250,10 @@ vc_status vc_profile_kind_motion(vc_profile_kind kind, const vc_action_params *p
 /* Generate a kind. spring-escapement does not run the action (a virtual spring). */
 vc_status vc_profile_generate(vc_profile_kind kind, const vc_action_params *p,
                               const vc_gen_opts *o, vc_action_result **out, vc_error *err);
+
+/* The time-event table as CSV: contact,t_on_s,t_off_s,t_on_ms,t_off_ms, the last two
+ * relative to the string impact (ev.t_impact; absolute times when there is none),
+ * then one row per event (letoff, escape, impact, keybottom) with t_off empty. */
+vc_status vc_action_events_write(const vc_action_result *r, const char *path, vc_error *err);
 
 #endif

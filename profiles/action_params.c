@@ -27,6 +27,7 @@ static const param_row rows[] = {
     ROW("key", "bottom_stiffness", VC_DIM_NONE, key_bottom_k),
     ROW("key", "balance", VC_DIM_MASS, key_balance_kg),
     ROW("key", "friction", VC_DIM_FORCE, key_friction_N),
+    ROW("key", "inertia", VC_DIM_INERTIA, key_inertia),
     ROW("wippen", "inertia", VC_DIM_INERTIA, w_inertia),
     ROW("wippen", "mass_moment", VC_DIM_NONE, w_mass_moment),
     ROW("wippen", "capstan_arm", VC_DIM_LENGTH, w_capstan_arm_m),
@@ -78,10 +79,73 @@ static const param_row rows[] = {
     ROW("integration", "rtol", VC_DIM_NONE, rtol),
     ROW("integration", "atol", VC_DIM_NONE, atol),
 };
+#define PZ(s, k, d, f) {s, k, d, offsetof(vc_action_params, pzm) + offsetof(vc_pzm_params, f)}
+static const param_row rows_pzm[] = {
+    ROW("key", "front_arm", VC_DIM_LENGTH, key_front_arm_m),
+    PZ("key", "kapsel_arm", VC_DIM_LENGTH, kapsel_arm_m),
+    ROW("key", "actuator_arm", VC_DIM_LENGTH, key_actuator_arm_m),
+    ROW("key", "dip", VC_DIM_LENGTH, key_dip_m),
+    ROW("key", "bottom", VC_DIM_LENGTH, key_bottom_m),
+    ROW("key", "bottom_stiffness", VC_DIM_NONE, key_bottom_k),
+    ROW("key", "balance", VC_DIM_MASS, key_balance_kg),
+    ROW("key", "friction", VC_DIM_FORCE, key_friction_N),
+    ROW("key", "inertia", VC_DIM_INERTIA, key_inertia),
+    ROW("hammer", "mass", VC_DIM_MASS, h_mass_kg),
+    ROW("hammer", "inertia", VC_DIM_INERTIA, h_inertia),
+    ROW("hammer", "com_arm", VC_DIM_LENGTH, h_com_arm_m),
+    ROW("hammer", "strike_arm", VC_DIM_LENGTH, h_strike_arm_m),
+    PZ("hammer", "beak_arm", VC_DIM_LENGTH, beak_arm_m),
+    ROW("hammer", "blow", VC_DIM_LENGTH, h_blow_m),
+    ROW("hammer", "friction", VC_DIM_TORQUE, h_friction_Nm),
+    PZ("loop", "arm", VC_DIM_LENGTH, loop_arm_m),
+    PZ("loop", "k", VC_DIM_NONE, loop_k),
+    PZ("loop", "p", VC_DIM_NONE, loop_p),
+    PZ("loop", "alpha", VC_DIM_NONE, loop_alpha),
+    PZ("pawl", "gap", VC_DIM_LENGTH, gap_m),
+    PZ("pawl", "overlap", VC_DIM_LENGTH, overlap_m),
+    PZ("pawl", "stop_shift", VC_DIM_LENGTH, stop_shift_m),
+    PZ("pawl", "escape_arm", VC_DIM_LENGTH, escape_arm_m),
+    PZ("pawl", "edge", VC_DIM_LENGTH, edge_m),
+    PZ("pawl", "lip_k", VC_DIM_NONE, lip_k),
+    PZ("pawl", "lip_p", VC_DIM_NONE, lip_p),
+    PZ("pawl", "lip_alpha", VC_DIM_NONE, lip_alpha),
+    PZ("pawl", "friction", VC_DIM_NONE, lip_mu),
+    PZ("pawl", "spring_preload", VC_DIM_FORCE, spring_preload_N),
+    PZ("pawl", "spring_k", VC_DIM_STIFFNESS, spring_k),
+    ROW("string", "k", VC_DIM_NONE, str_k),
+    ROW("string", "p", VC_DIM_NONE, str_p),
+    ROW("string", "alpha", VC_DIM_NONE, str_alpha),
+    ROW("integration", "friction_regularisation", VC_DIM_NONE, omega_eps),
+    ROW("integration", "rtol", VC_DIM_NONE, rtol),
+    ROW("integration", "atol", VC_DIM_NONE, atol),
+};
+#undef PZ
 #undef ROW
 enum { N_ROWS = (int)(sizeof rows / sizeof rows[0]) };
+enum { N_ROWS_PZM = (int)(sizeof rows_pzm / sizeof rows_pzm[0]) };
 
-void vc_action_params_default(vc_action_params *p)
+static const param_row *kind_rows(vc_action_kind k, int *n)
+{
+    if (k == VC_ACTION_PZM) {
+        *n = N_ROWS_PZM;
+        return rows_pzm;
+    }
+    *n = N_ROWS;
+    return rows;
+}
+
+const char *vc_action_kind_str(vc_action_kind k)
+{
+    switch (k) {
+    case VC_ACTION_GRAND: return "grand";
+    case VC_ACTION_PZM: return "pzm";
+    }
+    return "unknown";
+}
+
+static void pzm_values(vc_pzm_params *q);
+
+static void grand_values(vc_action_params *p)
 {
     /* Sources for each value are in data/actions/grand.ini. */
     p->key_front_arm_m = 0.25;
@@ -92,6 +156,7 @@ void vc_action_params_default(vc_action_params *p)
     p->key_bottom_k = 1e6;
     p->key_balance_kg = 0.015;
     p->key_friction_N = 0.05;
+    p->key_inertia = 2.5e-3;
     p->w_inertia = 6.3e-5;
     p->w_mass_moment = 1.125e-3;
     p->w_capstan_arm_m = 0.060;
@@ -144,40 +209,131 @@ void vc_action_params_default(vc_action_params *p)
     p->atol = 1e-9;
 }
 
+void vc_action_params_default(vc_action_params *p)
+{
+    memset(p, 0, sizeof *p);
+    grand_values(p);
+    pzm_values(&p->pzm); /* unused by the grand */
+    p->kind = VC_ACTION_GRAND;
+}
+
+void vc_action_params_default_pzm(vc_action_params *p)
+{
+    /* Sources for each value are in data/actions/stein.ini. Fields the PZM does not
+     * use keep the grand's values (unused). */
+    memset(p, 0, sizeof *p);
+    grand_values(p);
+    p->key_front_arm_m = 0.24;
+    p->key_actuator_arm_m = 0.125;
+    p->key_dip_m = 0.0047;
+    p->key_bottom_m = 0.0045;
+    p->key_bottom_k = 1e6;
+    p->key_balance_kg = 0.0;
+    p->key_friction_N = 0.03;
+    p->key_inertia = 5.8e-4;
+    p->h_mass_kg = 0.006;
+    p->h_inertia = 6.1e-5;
+    p->h_com_arm_m = 0.097;
+    p->h_strike_arm_m = 0.110;
+    p->h_blow_m = 0.027;
+    p->h_friction_Nm = 5e-4;
+    p->str_k = 1e9;
+    p->str_p = 2.5;
+    p->str_alpha = 0.15;
+    p->omega_eps = 2e-3;
+    p->rtol = 1e-6;
+    p->atol = 1e-9;
+    pzm_values(&p->pzm);
+    p->kind = VC_ACTION_PZM;
+}
+
+static void pzm_values(vc_pzm_params *q)
+{
+    q->kapsel_arm_m = 0.150;
+    q->beak_arm_m = 0.008;
+    q->loop_arm_m = 0.100;
+    q->loop_k = 5e5;
+    q->loop_p = 1.5;
+    q->loop_alpha = 5.0;
+    q->gap_m = 0.0012;
+    q->overlap_m = 0.00116;
+    q->stop_shift_m = 0.0;
+    q->escape_arm_m = 0.0059;
+    q->edge_m = 0.0001;
+    q->lip_k = 5e8;
+    q->lip_p = 2.0;
+    q->lip_alpha = 1.0;
+    q->lip_mu = 0.3;
+    q->spring_preload_N = 0.3;
+    q->spring_k = 200.0;
+}
+
 typedef struct {
     vc_action_params *p;
     const char *path;
     vc_error *err;
     int failed;
+    int seen; /* entries read so far (action.kind must come first) */
 } load_ctx;
 
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     load_ctx *c = user;
-    for (int i = 0; i < N_ROWS; i++) {
-        if (strcmp(rows[i].section, section) != 0 || strcmp(rows[i].key, name) != 0)
+    if (!strcmp(section, "action") && !strcmp(name, "kind")) {
+        if (c->seen) {
+            vc_error_set(c->err, VC_ERR_INPUT, c->path, 0, "action.kind must come first");
+            c->failed = 1;
+            return 0;
+        }
+        c->seen++;
+        /* another kind starts from that kind's defaults; the same kind overlays */
+        if (!strcmp(value, "pzm")) {
+            if (c->p->kind != VC_ACTION_PZM)
+                vc_action_params_default_pzm(c->p);
+        } else if (!strcmp(value, "grand")) {
+            if (c->p->kind != VC_ACTION_GRAND)
+                vc_action_params_default(c->p);
+        } else {
+            vc_error_set(c->err, VC_ERR_INPUT, c->path, 0,
+                         "action.kind '%s' (expected grand or pzm)", value);
+            c->failed = 1;
+            return 0;
+        }
+        return 1;
+    }
+    c->seen++;
+    int n_rows;
+    const param_row *tab = kind_rows(c->p->kind, &n_rows);
+    for (int i = 0; i < n_rows; i++) {
+        if (strcmp(tab[i].section, section) != 0 || strcmp(tab[i].key, name) != 0)
             continue;
         double si;
         vc_error e;
         vc_error_clear(&e);
-        if (vc_units_parse(value, rows[i].dim, &si, &e) != VC_OK) {
+        if (vc_units_parse(value, tab[i].dim, &si, &e) != VC_OK) {
             vc_error_set(c->err, VC_ERR_INPUT, c->path, 0, "%s.%s: %s", section, name, e.msg);
             c->failed = 1;
             return 0;
         }
-        *(double *)((char *)c->p + rows[i].off) = si;
+        *(double *)((char *)c->p + tab[i].off) = si;
         return 1;
     }
     int known_section = 0;
-    for (int i = 0; i < N_ROWS; i++)
-        if (strcmp(rows[i].section, section) == 0)
+    for (int i = 0; i < n_rows; i++)
+        if (strcmp(tab[i].section, section) == 0)
             known_section = 1;
     if (known_section)
-        vc_error_set(c->err, VC_ERR_INPUT, c->path, 0, "unknown key %s.%s", section, name);
+        vc_error_set(c->err, VC_ERR_INPUT, c->path, 0, "unknown key %s.%s (%s action)", section,
+                     name, vc_action_kind_str(c->p->kind));
+    else if (c->p->kind == VC_ACTION_PZM)
+        vc_error_set(c->err, VC_ERR_INPUT, c->path, 0,
+                     "unknown section [%s] (expected action, key, hammer, loop, pawl, string, "
+                     "integration)",
+                     section);
     else
         vc_error_set(c->err, VC_ERR_INPUT, c->path, 0,
-                     "unknown section [%s] (expected key, wippen, hammer, jack, repetition, "
-                     "string, backcheck, damper, integration)",
+                     "unknown section [%s] (expected action, key, wippen, hammer, jack, "
+                     "repetition, string, backcheck, damper, integration)",
                      section);
     c->failed = 1;
     return 0;
@@ -185,7 +341,7 @@ static int handler(void *user, const char *section, const char *name, const char
 
 vc_status vc_action_load(const char *path, vc_action_params *p, vc_error *err)
 {
-    load_ctx c = {p, path, err, 0};
+    load_ctx c = {p, path, err, 0, 0};
     int rc = ini_parse(path, handler, &c);
     if (rc == -1)
         return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open the action file");
@@ -201,8 +357,44 @@ vc_status vc_action_load(const char *path, vc_action_params *p, vc_error *err)
     return vc_action_validate(p, err);
 }
 
+static vc_status validate_pzm(const vc_action_params *p, vc_error *err)
+{
+    for (int i = 0; i < N_ROWS_PZM; i++) {
+        const param_row *r = &rows_pzm[i];
+        double v = *(const double *)((const char *)p + r->off);
+        if (!isfinite(v))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s is not set or not finite",
+                                r->section, r->key);
+        int signed_ok = !strcmp(r->key, "stop_shift") || !strcmp(r->key, "balance");
+        int may_be_zero = signed_ok || strstr(r->key, "alpha") || strstr(r->key, "friction") ||
+                          !strcmp(r->key, "spring_preload");
+        if (!strcmp(r->key, "friction_regularisation"))
+            may_be_zero = 0;
+        if (v < 0.0 && !signed_ok)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s = %g (expected >= 0)",
+                                r->section, r->key, v);
+        if (v == 0.0 && !may_be_zero)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s.%s = 0 (expected > 0)",
+                                r->section, r->key);
+    }
+    const vc_pzm_params *q = &p->pzm;
+    if (p->key_bottom_m > p->key_dip_m)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "key.bottom must lie within key.dip");
+    if (q->lip_p < 1.0 || q->loop_p < 1.0 || p->str_p < 1.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "contact exponents must be >= 1 (C1 contact onset)");
+    if (q->loop_arm_m > p->h_strike_arm_m || p->h_com_arm_m > p->h_strike_arm_m)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "loop.arm and hammer.com_arm must lie within hammer.strike_arm");
+    return VC_OK;
+}
+
 vc_status vc_action_validate(const vc_action_params *p, vc_error *err)
 {
+    if (p->kind == VC_ACTION_PZM)
+        return validate_pzm(p, err);
+    if (p->kind != VC_ACTION_GRAND)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "unknown action kind %d", (int)p->kind);
     for (int i = 0; i < N_ROWS; i++) {
         double v = *(const double *)((const char *)p + rows[i].off);
         if (!isfinite(v))

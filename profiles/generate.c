@@ -1,5 +1,5 @@
 /* generate.c - the built-in profiles: key motions for each kind, and the virtual spring. */
-#include "profiles/action.h"
+#include "profiles/action_int.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -24,6 +24,10 @@
 #define DB_SPEED2 0.33         /* double blow, second strike after a partial release */
 #define DB_T_END 0.50          /* double blow: about 0.5 s (Table 1: E_j / P_j) */
 #define STATIC_SPEED 0.01      /* static dip, seed 000 3.4 */
+#define GRAND_DIP_M 0.010      /* the dip these speeds are for; another action's speeds
+                                  scale with its dip, keeping the timing (seed 001 4.2.2) */
+#define MASS_T_RELEASE 0.005   /* falling mass: let go after 5 ms at rest */
+#define MASS_T_END 0.20        /* falling mass: 0.2 s, the mass left on the key */
 
 static const char *const kind_names[VC_PROFILE_KIND_COUNT_] = {
     "static-dip", "soft", "double-blow", "spring-escapement", "custom"};
@@ -52,6 +56,7 @@ void vc_gen_opts_default(vc_gen_opts *o)
 {
     o->touch = VC_TOUCH_STRUCK;
     o->velocity_m_per_s = 0.4;
+    o->mass_kg = 0.4;
     o->dt_s = 0.0;
     o->spring_k_N_per_m = 1500.0;
     o->spring_escape_m = 0.0035;
@@ -94,11 +99,12 @@ vc_status vc_profile_kind_motion(vc_profile_kind kind, const vc_action_params *p
 {
     vc_keymotion_init(km);
     double dip = p->key_dip_m;
+    double sc = dip / GRAND_DIP_M; /* exactly 1 for the grand */
     vc_status st = VC_OK;
     switch (kind) {
     case VC_PROFILE_STATIC_DIP:
     case VC_PROFILE_SPRING_ESCAPEMENT: {
-        double v = kind == VC_PROFILE_STATIC_DIP ? STATIC_SPEED : 0.02;
+        double v = sc * (kind == VC_PROFILE_STATIC_DIP ? STATIC_SPEED : 0.02);
         int presses = kind == VC_PROFILE_STATIC_DIP ? 1 : 2;
         st = vc_keymotion_add(km, 0.1, 0.0, err);
         for (int i = 0; i < presses && st == VC_OK; i++) {
@@ -115,27 +121,27 @@ vc_status vc_profile_kind_motion(vc_profile_kind kind, const vc_action_params *p
     case VC_PROFILE_SOFT:
         st = vc_keymotion_add(km, 0.005, 0.0, err);
         if (st == VC_OK)
-            st = strike(km, dip, SOFT_SPEED, VC_TOUCH_STRUCK, err);
+            st = strike(km, dip, sc * SOFT_SPEED, VC_TOUCH_STRUCK, err);
         if (st == VC_OK)
             st = hold_until(km, SOFT_T_END, err);
         break;
     case VC_PROFILE_DOUBLE_BLOW:
         st = vc_keymotion_add(km, 0.005, 0.0, err);
         if (st == VC_OK)
-            st = strike(km, dip, DB_SPEED1, VC_TOUCH_STRUCK, err);
+            st = strike(km, dip, sc * DB_SPEED1, VC_TOUCH_STRUCK, err);
         if (st == VC_OK)
             st = vc_keymotion_add(km, 0.08, 0.0, err);
         /* partial release: the repetition lever re-sets the jack (seed 001 4.1.3) */
         if (st == VC_OK)
-            st = vc_keymotion_move_to(km, 0.7 * dip, 0.15, 0.005, 0.005, err);
+            st = vc_keymotion_move_to(km, 0.7 * dip, sc * 0.15, 0.005, 0.005, err);
         if (st == VC_OK)
             st = vc_keymotion_add(km, 0.06, 0.0, err);
         if (st == VC_OK)
-            st = strike(km, dip, DB_SPEED2, VC_TOUCH_STRUCK, err);
+            st = strike(km, dip, sc * DB_SPEED2, VC_TOUCH_STRUCK, err);
         if (st == VC_OK)
             st = vc_keymotion_add(km, 0.15, 0.0, err);
         if (st == VC_OK)
-            st = vc_keymotion_move_to(km, 0.0, 0.2, 0.005, 0.005, err);
+            st = vc_keymotion_move_to(km, 0.0, sc * 0.2, 0.005, 0.005, err);
         if (st == VC_OK)
             st = hold_until(km, DB_T_END, err);
         break;
@@ -143,13 +149,20 @@ vc_status vc_profile_kind_motion(vc_profile_kind kind, const vc_action_params *p
         if (!(o->velocity_m_per_s > 0.0) || o->velocity_m_per_s > 2.0)
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "key velocity %g m/s (expected 0 to 2 m/s)", o->velocity_m_per_s);
+        if (o->touch == VC_TOUCH_MASS) {
+            /* the key at rest; the mass moves it (vc_profile_generate) */
+            if (!(o->mass_kg > 0.0) || o->mass_kg > 10.0)
+                return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                    "falling mass %g kg (expected 0 to 10 kg)", o->mass_kg);
+            return vc_keymotion_add(km, MASS_T_END, 0.0, err);
+        }
         st = vc_keymotion_add(km, 0.005, 0.0, err);
         if (st == VC_OK)
-            st = strike(km, dip, o->velocity_m_per_s, o->touch, err);
+            st = strike(km, dip, sc * o->velocity_m_per_s, o->touch, err);
         if (st == VC_OK)
             st = vc_keymotion_add(km, 0.15, 0.0, err);
         if (st == VC_OK)
-            st = vc_keymotion_move_to(km, 0.0, 0.1, 0.01, 0.01, err);
+            st = vc_keymotion_move_to(km, 0.0, sc * 0.1, 0.01, 0.01, err);
         if (st == VC_OK)
             st = vc_keymotion_add(km, 0.1, 0.0, err);
         break;
@@ -173,28 +186,16 @@ static vc_status virtual_spring(const vc_action_params *p, const vc_gen_opts *o,
                             o->spring_k_N_per_m, o->spring_escape_m);
     double t_end = vc_keymotion_end(km);
     int n = (int)floor(t_end / dt + 1e-9) + 1;
-    vc_action_result *r = calloc(1, sizeof *r);
-    if (!r)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_profile_new(n, 0.0, dt, &r->profile, err);
-    size_t sz = (size_t)n * sizeof(double);
-    if (st == VC_OK) {
-        r->x_front_m = calloc(1, sz);
-        r->F_front_N = calloc(1, sz);
-        r->F_front_action_N = calloc(1, sz);
-        r->hammer_dist_m = calloc(1, sz);
-        r->energy_J = calloc(1, sz);
-        if (!r->x_front_m || !r->F_front_N || !r->F_front_action_N || !r->hammer_dist_m ||
-            !r->energy_J)
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    }
+    vc_action_result *r = NULL;
+    vc_status st = act_result_new(p, n, dt, &r, err);
+    if (r)
+        r->ev.d_min_m = 0.0;
     if (st != VC_OK) {
         vc_action_result_free(&r);
         return st;
     }
     double ra = p->key_actuator_arm_m, Lf = p->key_front_arm_m;
     int connected = 1;
-    r->ev.t_damper = -1.0;
     for (int i = 0; i < n; i++) {
         double X, V, A;
         vc_keymotion_eval(km, i * dt, &X, &V, &A);
@@ -215,6 +216,7 @@ static vc_status virtual_spring(const vc_action_params *p, const vc_gen_opts *o,
         r->profile->a_m_per_s2[i] = ra * A / Lf;
         r->profile->F_N[i] = F;
         r->x_front_m[i] = X;
+        r->v_front_m_per_s[i] = V;
         r->F_front_action_N[i] = F * ra / Lf;
         r->F_front_N[i] = F * ra / Lf;
     }
@@ -243,5 +245,9 @@ vc_status vc_profile_generate(vc_profile_kind kind, const vc_action_params *p,
     vc_action_sim_opts so;
     vc_action_sim_opts_default(&so);
     so.dt_s = dt;
+    if (kind == VC_PROFILE_CUSTOM && o->touch == VC_TOUCH_MASS) {
+        so.mass_kg = o->mass_kg;
+        so.mass_t_s = MASS_T_RELEASE;
+    }
     return vc_action_simulate(p, &km, &so, out, err);
 }

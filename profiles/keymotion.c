@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 /* Segment i covers [t0, t0 + dur]; with u = (t - t0) / dur and s(u) = 3u^2 - 2u^3:
  *   v = v0 + (v1 - v0) s(u)
@@ -15,8 +16,20 @@ const char *vc_touch_str(vc_touch t)
     switch (t) {
     case VC_TOUCH_PRESSED: return "pressed";
     case VC_TOUCH_STRUCK: return "struck";
+    case VC_TOUCH_MASS: return "mass";
     }
     return "unknown";
+}
+
+vc_status vc_touch_parse(const char *s, vc_touch *t, vc_error *err)
+{
+    for (int i = VC_TOUCH_PRESSED; i <= VC_TOUCH_MASS; i++)
+        if (!strcmp(s, vc_touch_str((vc_touch)i))) {
+            *t = (vc_touch)i;
+            return VC_OK;
+        }
+    return vc_error_set(err, VC_ERR_USAGE, NULL, 0,
+                        "unknown touch '%s' (expected pressed, struck or mass)", s);
 }
 
 void vc_keymotion_init(vc_keymotion *k)

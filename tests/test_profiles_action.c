@@ -25,8 +25,11 @@ static void test_ini_matches_defaults(void **state)
     (void)state;
     vc_action_params def, p;
     vc_action_params_default(&def);
+    vc_action_params_default(&p);
+    /* the grand's fields (before the PZM's) must all come from the file */
+    const size_t n_grand = offsetof(vc_action_params, pzm) / sizeof(double);
     double *d = (double *)&p;
-    for (size_t i = 0; i < sizeof p / sizeof(double); i++)
+    for (size_t i = 0; i < n_grand; i++)
         d[i] = NAN;
     vc_error err;
     vc_error_clear(&err);
@@ -34,8 +37,9 @@ static void test_ini_matches_defaults(void **state)
     if (st != VC_OK)
         print_message("%s:%d: %s\n", err.file, err.line, err.msg);
     assert_int_equal(st, VC_OK);
+    assert_int_equal(p.kind, VC_ACTION_GRAND);
     const double *a = (const double *)&def, *b = (const double *)&p;
-    for (size_t i = 0; i < sizeof p / sizeof(double); i++) {
+    for (size_t i = 0; i < n_grand; i++) {
         if (!(fabs(a[i] - b[i]) <= 1e-12 * fabs(a[i]))) {
             print_message("field %zu: default %.17g, file %.17g\n", i, a[i], b[i]);
             fail();
