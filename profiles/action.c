@@ -481,7 +481,7 @@ static void grand_record(void *mv, int i, double t, const double y[], double X, 
 }
 
 vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion *km,
-                                  const double y0[6], const vc_action_sim_opts *o,
+                                  const double *y0, const vc_action_sim_opts *o,
                                   vc_action_result **out, vc_error *err)
 {
     *out = NULL;

@@ -211,7 +211,7 @@ vc_status vc_action_simulate(const vc_action_params *p, const vc_keymotion *km,
  * y = (theta_w, omega_w, theta_h, omega_h, z_damper, v_damper), angles from the rest
  * geometry (rad, rising); PZM: y = (theta_h, omega_h) and the rest zero. */
 vc_status vc_action_simulate_from(const vc_action_params *p, const vc_keymotion *km,
-                                  const double y0[6], const vc_action_sim_opts *o,
+                                  const double *y0, const vc_action_sim_opts *o,
                                   vc_action_result **out, vc_error *err);
 
 /* Static down-weight and up-weight at the key front (kg): a static dip at
@@ -250,6 +250,22 @@ vc_status vc_profile_kind_motion(vc_profile_kind kind, const vc_action_params *p
 /* Generate a kind. spring-escapement does not run the action (a virtual spring). */
 vc_status vc_profile_generate(vc_profile_kind kind, const vc_action_params *p,
                               const vc_gen_opts *o, vc_action_result **out, vc_error *err);
+
+/* The PZM's regulation study (seed 001 4.2.1): for each pawl-stop shift (added to
+ * p's), the falling mass `mass_kg` on the key; the escapement height (hammer-string
+ * distance when the beak last leaves the lip before the strike), the head speed at
+ * the string, and whether the action works: the hammer escaped before reaching the
+ * string, struck it and left it again within 5 ms. VC_ERR_INPUT for a grand. */
+typedef struct {
+    double shift_m;
+    double d_escape_m;        /* 0 when it did not escape */
+    double v_strike_m_per_s;  /* 0 when it did not strike */
+    double t_escape_s;        /* relative to the impact; 0 when either is missing */
+    int works;
+} vc_pzm_regulation_row;
+vc_status vc_action_pzm_regulation(const vc_action_params *p, double mass_kg,
+                                   const double *shift_m, int n, vc_pzm_regulation_row *rows,
+                                   vc_error *err);
 
 /* The time-event table as CSV: contact,t_on_s,t_off_s,t_on_ms,t_off_ms, the last two
  * relative to the string impact (ev.t_impact; absolute times when there is none),

@@ -231,9 +231,9 @@ void vc_action_params_default_pzm(vc_action_params *p)
     p->key_balance_kg = 0.0;
     p->key_friction_N = 0.03;
     p->key_inertia = 5.8e-4;
-    p->h_mass_kg = 0.006;
-    p->h_inertia = 6.1e-5;
-    p->h_com_arm_m = 0.097;
+    p->h_mass_kg = 0.004;
+    p->h_inertia = 4.0e-5;
+    p->h_com_arm_m = 0.096;
     p->h_strike_arm_m = 0.110;
     p->h_blow_m = 0.027;
     p->h_friction_Nm = 5e-4;
@@ -262,7 +262,7 @@ static void pzm_values(vc_pzm_params *q)
     q->edge_m = 0.0001;
     q->lip_k = 5e8;
     q->lip_p = 2.0;
-    q->lip_alpha = 1.0;
+    q->lip_alpha = 20.0;
     q->lip_mu = 0.3;
     q->spring_preload_N = 0.3;
     q->spring_k = 200.0;

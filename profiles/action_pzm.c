@@ -268,3 +268,54 @@ vc_status act_pzm_simulate(const vc_action_params *p, const vc_keymotion *km, co
     *out = r;
     return VC_OK;
 }
+
+vc_status vc_action_pzm_regulation(const vc_action_params *p, double mass_kg,
+                                   const double *shift_m, int n, vc_pzm_regulation_row *rows,
+                                   vc_error *err)
+{
+    if (p->kind != VC_ACTION_PZM)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "the regulation study needs a pzm action (this one is %s)",
+                            vc_action_kind_str(p->kind));
+    if (!(mass_kg > 0.0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "falling mass %g kg (expected > 0)",
+                            mass_kg);
+    vc_keymotion km;
+    vc_keymotion_init(&km);
+    vc_status st = vc_keymotion_add(&km, 0.1, 0.0, err);
+    if (st != VC_OK)
+        return st;
+    for (int i = 0; i < n; i++) {
+        vc_action_params q = *p;
+        q.pzm.stop_shift_m += shift_m[i];
+        vc_action_sim_opts o;
+        vc_action_sim_opts_default(&o);
+        o.mass_kg = mass_kg;
+        o.mass_t_s = 0.005;
+        vc_action_result *r = NULL;
+        if ((st = vc_action_simulate(&q, &km, &o, &r, err)) != VC_OK)
+            return st;
+        vc_pzm_regulation_row *w = &rows[i];
+        memset(w, 0, sizeof *w);
+        w->shift_m = shift_m[i];
+        const vc_action_events *ev = &r->ev;
+        int struck = ev->n_strike > 0, escaped = ev->t_escape >= 0.0;
+        if (escaped)
+            w->d_escape_m = ev->d_escape_m;
+        if (struck)
+            w->v_strike_m_per_s = ev->v_strike[0];
+        if (struck && escaped && ev->t_impact >= 0.0)
+            w->t_escape_s = ev->t_escape - ev->t_impact;
+        /* the first string contact must end within 5 ms (not blocked on the string) */
+        double contact = -1.0;
+        for (int k = 0; k < r->contacts.n; k++)
+            if (r->contacts.iv[k].contact == C_STRING) {
+                contact = r->contacts.iv[k].t_off_s - r->contacts.iv[k].t_on_s;
+                break;
+            }
+        w->works = struck && escaped && ev->t_escape < ev->t_strike[0] && contact >= 0.0 &&
+                   contact < 5e-3;
+        vc_action_result_free(&r);
+    }
+    return VC_OK;
+}

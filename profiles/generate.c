@@ -146,9 +146,6 @@ vc_status vc_profile_kind_motion(vc_profile_kind kind, const vc_action_params *p
             st = hold_until(km, DB_T_END, err);
         break;
     case VC_PROFILE_CUSTOM:
-        if (!(o->velocity_m_per_s > 0.0) || o->velocity_m_per_s > 2.0)
-            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                                "key velocity %g m/s (expected 0 to 2 m/s)", o->velocity_m_per_s);
         if (o->touch == VC_TOUCH_MASS) {
             /* the key at rest; the mass moves it (vc_profile_generate) */
             if (!(o->mass_kg > 0.0) || o->mass_kg > 10.0)
@@ -156,6 +153,9 @@ vc_status vc_profile_kind_motion(vc_profile_kind kind, const vc_action_params *p
                                     "falling mass %g kg (expected 0 to 10 kg)", o->mass_kg);
             return vc_keymotion_add(km, MASS_T_END, 0.0, err);
         }
+        if (!(o->velocity_m_per_s > 0.0) || o->velocity_m_per_s > 2.0)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "key velocity %g m/s (expected 0 to 2 m/s)", o->velocity_m_per_s);
         st = vc_keymotion_add(km, 0.005, 0.0, err);
         if (st == VC_OK)
             st = strike(km, dip, sc * o->velocity_m_per_s, o->touch, err);
