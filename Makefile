@@ -1,9 +1,12 @@
 # vcoil - public targets. Each runs `deps` first (installs only what pkg-config or
 # dpkg cannot find), then the real build in mk/build.mk, so that compiler flags
 # are read from pkg-config after the packages exist.
-.PHONY: all deps test asan run bench fuzz valgrind readme clean oom oom-asan
+.PHONY: all deps test asan run bench fuzz valgrind readme clean oom oom-asan install
 
-INNER = $(MAKE) --no-print-directory -f mk/build.mk
+# Every core by default: the inner make gets -j<cores> unless the caller chose -j.
+NPROC := $(shell nproc 2>/dev/null || echo 1)
+JOBS = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(NPROC))
+INNER = $(MAKE) $(JOBS) --no-print-directory -f mk/build.mk
 
 all: deps
 	@$(INNER) all
@@ -14,10 +17,10 @@ test: deps
 asan: deps
 	@$(INNER) BUILD=build-asan SAN=1 test
 
-# Its own build: CGAL's start-up check of the FPU rounding mode fails under
-# valgrind, which does not emulate directed rounding, so it is disabled there.
+# The same build as `make test`: mesh/cgal_mesher.cpp disables CGAL's start-up
+# rounding-mode check itself (valgrind does not emulate directed rounding).
 valgrind: deps
-	@$(INNER) BUILD=build-vg VALGRIND=1 valgrind
+	@$(INNER) valgrind
 
 # Allocation-failure sweep (tests/oom/run.sh): plain, and under ASan for leaks.
 oom: deps
@@ -38,11 +41,17 @@ fuzz: deps
 readme: deps
 	@$(INNER) readme
 
+# make install PREFIX=/opt/vcoil: PREFIX/bin/vcoil, the data under PREFIX/share/vcoil
+# (found from the binary's path, docs/architecture.md) and the man page vcoil(1).
+PREFIX ?= /usr/local
+install: deps
+	@$(INNER) PREFIX=$(PREFIX) install
+
 clean:
 	rm -rf build build-asan build-fuzz build-vg out
 
 # pkg-config module:Debian package, then packages without a .pc file checked by
-# dpkg. Everything DESIGN.md lists is installed now so later work never edits this.
+# dpkg. Every library the project uses is listed, so later work never edits this.
 PC_DEPS = gsl:libgsl-dev nlopt:libnlopt-dev ipopt:coinor-libipopt-dev inih:libinih-dev \
           libcjson:libcjson-dev plplot:libplplot-dev cmocka:libcmocka-dev gmp:libgmp-dev \
           mpfr:libmpfr-dev

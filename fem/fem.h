@@ -1,6 +1,6 @@
 /* fem.h - planar magnetostatics in A_z: materials, nonlinear solver, post-processing.
  *
- * Method (DESIGN.md "FEM"): div(nu grad A) = -J - curl(nu Br) on first-order
+ * Method (docs/architecture.md, "FEM"): div(nu grad A) = -J - curl(nu Br) on first-order
  * triangles (Jin, "The Finite Element Method in Electromagnetics", 3rd ed., ch. 4);
  * B = curl(A e_z) = (dA/dy, -dA/dx). Iron through a monotone B-H curve, magnets
  * with linear recoil B = mu0 mu_rec H + Br, Newton-Raphson with the exact
@@ -17,11 +17,15 @@
 #ifndef VC_FEM_H
 #define VC_FEM_H
 
+#include <stddef.h>
+
+#include "core/consts.h"
+#include "core/design.h"
 #include "core/error.h"
 #include "mesh/mesh.h"
 
-/* Vacuum permeability, H/m (4 pi 1e-7; the 2019 SI value differs by 5e-10 relative). */
-#define VC_FEM_MU0 1.2566370614359172e-6
+/* Vacuum permeability, H/m: the one value (core/consts.h). */
+#define VC_FEM_MU0 VC_MU0
 
 /* ---------------------------------------------------------------- B-H curves */
 
@@ -36,7 +40,7 @@ typedef struct vc_fem_bh vc_fem_bh;
  * naming the offending point otherwise. */
 vc_status vc_fem_bh_new(const double *H_A_per_m, const double *B_T, int n, const char *name,
                         vc_fem_bh **out, vc_error *err);
-/* From a CSV file `H_A_per_m,B_T` (SPEC.md); errors name the file and line. */
+/* From a CSV file `H_A_per_m,B_T` (docs/architecture.md); errors name the file and line. */
 vc_status vc_fem_bh_read(const char *path, vc_fem_bh **out, vc_error *err);
 void vc_fem_bh_free(vc_fem_bh **c);
 
@@ -118,8 +122,8 @@ typedef struct {
     int max_newton;       /* cap on Newton steps (40) */
     int max_backtrack;    /* cap on line-search evaluations per step (20) */
     vc_fem_linear linear; /* VC_FEM_LIN_PCG */
-    int max_cg;           /* CG iterations before a refactorisation (25) */
-    int cg_refresh;       /* refactor at the next step when CG needed more (6) */
+    int max_cg;           /* CG iterations before a refactorisation (40) */
+    int cg_refresh;       /* refactor at the next step when CG needed more (12) */
     int warm_start;       /* 1: start from the previous solution (0: from A = 0) */
     double init_B_T;      /* > 0: first step from A = 0 with the curves' secant at this
                              |B| instead of the Jacobian at B = 0 (1.5 T) */
@@ -244,6 +248,43 @@ typedef struct {
 } vc_fem_actuator_in;
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
 
+/* What vc_fem_actuator_in_from_design takes besides the design. */
+typedef struct {
+    double position_m;  /* coil displacement along +y (half and full models) */
+    int symmetry;       /* a vc_symmetry, or -1 for the design's fem.symmetry */
+    int current_design; /* 1: the analytic model's design current (i_design at coil.j_design) */
+    double current_A;   /* otherwise: this current (0: magnets only) */
+} vc_fem_design_opts;
+void vc_fem_design_opts_default(vc_fem_design_opts *o);
+/* The solver's inputs for a design: geometry (vc_mesh_geom_from_design), mesher
+ * and Newton options from fem.*, magnets, turns N and design current from the
+ * analytic model (src/actuator), active length, open boundary when fem.outer is
+ * open. The iron's B-H file is data/materials/<iron.material>.csv, or
+ * iron.material itself when it holds a '/'; the path is written into the
+ * caller's iron_path buffer (size iron_size), which in->iron_path points to and
+ * which must outlive *in. VC_ERR_INPUT when the coil cannot be evaluated or the
+ * path does not fit. */
+vc_status vc_fem_actuator_in_from_design(const vc_design *d, const vc_fem_design_opts *o,
+                                         vc_fem_actuator_in *in, char *iron_path,
+                                         size_t iron_size, vc_error *err);
+
+/* ------------------------------------------------- end turns (fem_endturn.c)
+ * Closed forms in air (Grover, "Inductance Calculations", 1946; docs/fem.md). */
+/* Geometric mean distance of an h x t rectangle from itself: 0.2235 (h + t). */
+double vc_fem_rect_gmd(double h_m, double t_m);
+/* One rectangular loop a x b of a conductor with GMD gmd_m, by partial inductances. */
+double vc_fem_loop_L(double a_m, double b_m, double gmd_m);
+/* End-turn inductance of a flat rectangular coil of `turns` turns (fem_endturn.c):
+ * active sides length_m long (the mean; the turns nest in the coil's plane from
+ * the former outwards), window_m between the bundles, bundles h_m (in the coil's
+ * plane) x t_m: the winding in air as ny x nx filament loops, minus length_m
+ * times its 2-D inductance per metre. ny cells over the height (1..64), nx
+ * about square cells. */
+double vc_fem_end_turn_L_n(double turns, double length_m, double window_m, double h_m,
+                           double t_m, int ny);
+/* The same with ny = 32. */
+double vc_fem_end_turn_L(double turns, double length_m, double window_m, double h_m, double t_m);
+
 typedef struct vc_fem_actuator vc_fem_actuator; /* mesh + engines, for plots, VTK, sweeps */
 
 typedef struct {
@@ -266,6 +307,24 @@ typedef struct {
     double L_energy_H;      /* the same from the coil field's energy, 2 W / I^2 (equal to
                                L_H up to rounding: a consistency check of the post-processing) */
     double flux_linkage_Wb; /* N-turn flux linkage at the given current (total field) */
+    /* Added with the end turns (docs/fem.md "Inductance"). JSON keys, when the CLI
+     * prints them: the field names (L_total_H, L_end_H, L_incremental_H,
+     * L_incremental_total_H, flux_linkage_magnet_Wb, flux_linkage_coil_Wb). */
+    double L_end_H;         /* end turns in air (vc_fem_end_turn_L: the two end windings
+                               across the window and their coupling to the active sides);
+                               a row: n_keys times one coil's (in series, the ends'
+                               mutual coupling left out) */
+    double L_total_H;       /* L_H + L_end_H: the whole coil, secant (frozen permeability) */
+    double L_incremental_H; /* dpsi/di at the operating point, active length: the coil
+                               field solved with the exact Newton Jacobian (differential
+                               permeability, anisotropic in saturated iron) at the main
+                               field, instead of the frozen secant permeability */
+    double L_incremental_total_H; /* L_incremental_H + L_end_H */
+    double flux_linkage_magnet_Wb; /* the magnets' field's linkage with the coil: 0 by
+                               symmetry, not quite 0 on a mesh that is not mirror-symmetric
+                               in y (half, full); 0 exactly in the quarter model */
+    double flux_linkage_coil_Wb; /* flux_linkage_Wb - flux_linkage_magnet_Wb: the linkage
+                               the current makes (what L = psi / i means) */
     double mesh_s, solve_s; /* wall times; solve_s includes the coarse mesh and solve of
                                the nested start */
     int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */
@@ -296,7 +355,11 @@ typedef struct {
 
 /* Mesh the geometry, solve and post-process. In the quarter model the magnets'
  * field is solved with Neumann on both cuts and the coil's (frozen permeability)
- * with A = 0 on y = 0; the half and full models solve the coupled problem.
+ * with A = 0 on y = 0; the half and full models solve the coupled problem. Then
+ * one linear solve of the Newton Jacobian at the main field gives the incremental
+ * inductance, and in the half and full models with current a magnets-only solve
+ * (warm-started from the main field) gives the magnets' linkage. The mesh's
+ * regions are taken from the geometry's layout (VC_ERR_INPUT if they differ).
  * *act (may be NULL) receives the mesh and engines; free with
  * vc_fem_actuator_free. */
 vc_status vc_fem_actuator_solve(const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
@@ -308,6 +371,8 @@ vc_status vc_fem_actuator_resolve(vc_fem_actuator *act, const vc_fem_actuator_in
                                   vc_fem_actuator_out *out, vc_log_fn log, void *user,
                                   vc_error *err);
 const vc_mesh *vc_fem_actuator_mesh(const vc_fem_actuator *act);
+/* The layout the mesh was built from (region index, rectangle and role per key). */
+const vc_mesh_layout *vc_fem_actuator_layout(const vc_fem_actuator *act);
 /* The engine holding the magnets' (quarter) or coupled (half, full) field. */
 vc_fem *vc_fem_actuator_engine(vc_fem_actuator *act);
 void vc_fem_actuator_free(vc_fem_actuator **act);

@@ -30,13 +30,10 @@ endif
 CPPFLAGS = -Isrc -I. -I/usr/include/suitesparse $(PKG_CFLAGS) -D_POSIX_C_SOURCE=200809L
 CFLAGS = -std=c11 $(OPT) $(WARN) $(WERROR) -MMD -MP
 CXXFLAGS = -std=c++17 $(OPT) -Wall -Wextra $(WERROR) -frounding-math -MMD -MP
-ifeq ($(VALGRIND),1)
-CXXFLAGS += -DCGAL_DISABLE_ROUNDING_MATH_CHECK
-endif
 LDLIBS = $(PKG_LIBS) -lcholmod -lsuitesparseconfig -lm -lstdc++
 LDFLAGS = $(filter -fsanitize=%,$(OPT))
 
-LIB_DIRS = src/core src/actuator src/transient src/control src/fit mesh fem optim profiles
+LIB_DIRS = src/core src/actuator src/firmware src/transient src/control src/fit mesh fem optim profiles src/app
 LIB_C = $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.c))
 LIB_CXX = $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.cpp))
 LIB_OBJ = $(patsubst %.c,$(BUILD)/obj/%.o,$(LIB_C)) $(patsubst %.cpp,$(BUILD)/obj/%.o,$(LIB_CXX))
@@ -114,6 +111,19 @@ fuzz: $(FUZZ_BIN)
 	  fi; \
 	  grep -E "^Done" $(BUILD)/fuzz/$$n.log; \
 	done
+
+# The binary, the shipped data (PREFIX/share/vcoil, where the binary looks from
+# PREFIX/bin) and the man page generated from --help. DESTDIR for staged installs.
+PREFIX ?= /usr/local
+.PHONY: install
+$(BUILD)/vcoil.1: $(VCOIL) mk/man.sh
+	@sh mk/man.sh $(VCOIL) > $@.tmp && mv $@.tmp $@
+install: $(VCOIL) $(BUILD)/vcoil.1
+	@install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/vcoil $(DESTDIR)$(PREFIX)/share/man/man1
+	@install -m 755 $(VCOIL) $(DESTDIR)$(PREFIX)/bin/vcoil
+	@cp -R data/. $(DESTDIR)$(PREFIX)/share/vcoil/
+	@install -m 644 $(BUILD)/vcoil.1 $(DESTDIR)$(PREFIX)/share/man/man1/vcoil.1
+	@echo "installed $(DESTDIR)$(PREFIX)/bin/vcoil, $(DESTDIR)$(PREFIX)/share/vcoil, $(DESTDIR)$(PREFIX)/share/man/man1/vcoil.1"
 
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d)
 

@@ -341,7 +341,6 @@ vc_status act_run(const act_model *am, const vc_action_params *p, const vc_keymo
     if (!d)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "cannot allocate the ODE driver");
     gsl_odeiv2_driver_set_hmax(d, dt);
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
     vc_status st = VC_OK;
     double t = 0.0, h = 1e-6;
     act_peak kb_peak = {0, 0.0};
@@ -358,7 +357,6 @@ vc_status act_run(const act_model *am, const vc_action_params *p, const vc_keymo
             break;
         engine_record(&e, i, t_out, y, r);
     }
-    gsl_set_error_handler(old);
     gsl_odeiv2_driver_free(d);
     if (st == VC_OK)
         act_contacts_close(r, (n - 1) * dt);

@@ -1,5 +1,5 @@
 /* test_cli_fem.c - `vcoil mesh` and `vcoil fem` end to end: files that read back,
- * SPEC keys, and physics the numbers must obey. */
+ * JSON keys (docs/architecture.md), and physics the numbers must obey. */
 #define _DEFAULT_SOURCE
 #include <math.h>
 #include <setjmp.h>
@@ -13,6 +13,7 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "core/csv.h"
 #include "mesh/mesh.h"
@@ -258,6 +259,7 @@ static void test_fem_row(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_mesh_command),
         cmocka_unit_test(test_fem_command),

@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -469,6 +470,7 @@ static void test_events_csv(void **state)
 
 int main(void)
 {
+    gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ini_matches_defaults),
         cmocka_unit_test(test_kind_rejects),
