@@ -90,12 +90,17 @@ vc_status act_result_new(const vc_action_params *p, int n, double dt, vc_action_
 void act_contacts_init(vc_action_result *r, const char *const *names, int n)
 {
     vc_action_contacts *c = &r->contacts;
-    c->n_contacts = n < VC_ACTION_MAX_CONTACTS ? n : VC_ACTION_MAX_CONTACTS;
-    for (int k = 0; k < c->n_contacts; k++) {
+    /* the model's contacts, then the engine's key bottom */
+    c->n_contacts = n < VC_ACTION_MAX_CONTACTS - 1 ? n + 1 : VC_ACTION_MAX_CONTACTS;
+    for (int k = 0; k < c->n_contacts - 1; k++) {
         c->names[k] = names[k];
         c->open_t[k] = -1.0;
     }
+    c->names[c->n_contacts - 1] = "key-bottom";
+    c->open_t[c->n_contacts - 1] = -1.0;
 }
+
+static void contact_one(vc_action_contacts *c, int k, double t, int on);
 
 static void push_interval(vc_action_contacts *c, int k, double t_off)
 {
@@ -110,15 +115,19 @@ static void push_interval(vc_action_contacts *c, int k, double t_off)
     c->open_t[k] = -1.0;
 }
 
+static void contact_one(vc_action_contacts *c, int k, double t, int on)
+{
+    if (on && c->open_t[k] < 0.0)
+        c->open_t[k] = t;
+    else if (!on && c->open_t[k] >= 0.0)
+        push_interval(c, k, t);
+}
+
 void act_contacts_update(vc_action_result *r, double t, const int *on)
 {
     vc_action_contacts *c = &r->contacts;
-    for (int k = 0; k < c->n_contacts; k++) {
-        if (on[k] && c->open_t[k] < 0.0)
-            c->open_t[k] = t;
-        else if (!on[k] && c->open_t[k] >= 0.0)
-            push_interval(c, k, t);
-    }
+    for (int k = 0; k < c->n_contacts - 1; k++)
+        contact_one(c, k, t, on[k]);
 }
 
 void act_contacts_close(vc_action_result *r, double t)
@@ -297,6 +306,8 @@ static vc_status step_to(const engine *e, gsl_odeiv2_system *sys, gsl_odeiv2_dri
             vc_keymotion_eval(e->km, *t, &X, &V, &A);
         }
         act_peak_update(kb_peak, X > e->p->key_bottom_m, *t, A, &r->ev.t_keybottom);
+        if (r->contacts.n_contacts > 0)
+            contact_one(&r->contacts, r->contacts.n_contacts - 1, *t, X > e->p->key_bottom_m);
         if (e->am->after_step(e->am->m, *t, y, X, V, A, r)) {
             gsl_odeiv2_evolve_reset(d->e);
             gsl_odeiv2_step_reset(d->s);
@@ -365,6 +376,14 @@ vc_status act_run(const act_model *am, const vc_action_params *p, const vc_keymo
 
 /* ---- the time-event table ---- */
 
+static int by_onset(const void *a, const void *b)
+{
+    const vc_action_interval *x = a, *y = b;
+    if (x->t_on_s != y->t_on_s)
+        return x->t_on_s < y->t_on_s ? -1 : 1;
+    return x->contact - y->contact;
+}
+
 vc_status vc_action_events_write(const vc_action_result *r, const char *path, vc_error *err)
 {
     vc_afile f;
@@ -380,11 +399,21 @@ vc_status vc_action_events_write(const vc_action_result *r, const char *path, vc
                 VC_ACTION_MAX_INTERVALS);
     fprintf(f.fp, "contact,t_on_s,t_off_s,t_on_ms,t_off_ms\n");
     const vc_action_contacts *c = &r->contacts;
+    /* in order of onset (they are stored as they close) */
+    vc_action_interval *sorted = malloc((size_t)(c->n > 0 ? c->n : 1) * sizeof *sorted);
+    if (!sorted) {
+        vc_afile_abort(&f);
+        return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
+    }
+    if (c->n > 0)
+        memcpy(sorted, c->iv, (size_t)c->n * sizeof *sorted);
+    qsort(sorted, (size_t)c->n, sizeof *sorted, by_onset);
     for (int i = 0; i < c->n; i++) {
-        const vc_action_interval *iv = &c->iv[i];
+        const vc_action_interval *iv = &sorted[i];
         fprintf(f.fp, "%s,%.7f,%.7f,%.4f,%.4f\n", c->names[iv->contact], iv->t_on_s, iv->t_off_s,
                 1e3 * (iv->t_on_s - t0), 1e3 * (iv->t_off_s - t0));
     }
+    free(sorted);
     const char *en[4] = {"event:letoff", "event:escape", "event:impact", "event:keybottom"};
     double et[4] = {r->ev.n_letoff > 0 ? r->ev.t_letoff[0] : -1.0, r->ev.t_escape,
                     r->ev.t_impact, r->ev.t_keybottom};

@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "../src/cli/cli_common.c"
+#include "core/fileio.h"
 #include "testutil.h"
 #include "../src/cli/cmd_profile.c"
 
@@ -214,6 +215,52 @@ static void test_custom_pressed(void **state)
     unlink(csv);
 }
 
+/* The PZM under the falling mass: the JSON names the action and touch, the escape
+ * is 2.47 mm from the string (the regulation), and --events writes the table with
+ * the impact at 0 ms; --mass needs --touch mass, --velocity does not go with it. */
+static void test_pzm_mass_events(void **state)
+{
+    (void)state;
+    char csv[] = "/tmp/vc_cli_pzmXXXXXX", ev[] = "/tmp/vc_cli_evXXXXXX";
+    int fa = mkstemp(csv), fb = mkstemp(ev);
+    assert_true(fa >= 0 && fb >= 0);
+    close(fa);
+    close(fb);
+    char *out = NULL;
+    assert_int_equal(run(&out, 14, "profile", "gen", "custom", "-o", csv, "--action",
+                         "data/actions/stein.ini", "--touch", "mass", "--mass", "400 g",
+                         "--events", ev, "--json"),
+                     VC_EXIT_OK);
+    cJSON *j = cJSON_Parse(out);
+    free(out);
+    assert_non_null(j);
+    assert_string_equal(cJSON_GetObjectItem(j, "action")->valuestring, "pzm");
+    assert_string_equal(cJSON_GetObjectItem(j, "touch")->valuestring, "mass");
+    double d = cJSON_GetObjectItem(j, "escape_hammer_string_m")->valuedouble;
+    assert_true(fabs(d - 2.5e-3) < 3e-4);
+    cJSON_Delete(j);
+    char *text = NULL;
+    size_t len = 0;
+    assert_int_equal(vc_file_read_all(ev, &text, &len, NULL), VC_OK);
+    assert_non_null(strstr(text, "contact,t_on_s,t_off_s,t_on_ms,t_off_ms\n"));
+    assert_non_null(strstr(text, "beak-pawl lip,"));
+    assert_non_null(strstr(text, "event:impact,"));
+    assert_non_null(strstr(text, ",0.0000,\n"));
+    free(text);
+    unlink(csv);
+    unlink(ev);
+    assert_int_equal(run(NULL, 7, "profile", "gen", "custom", "-o", "/tmp/x.csv", "--mass", "400 g"),
+                     VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 9, "profile", "gen", "custom", "-o", "/tmp/x.csv", "--touch",
+                         "mass", "--velocity", "0.3"),
+                     VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 7, "profile", "gen", "custom", "-o", "/tmp/x.csv", "--touch", "hit"),
+                     VC_EXIT_USAGE);
+    /* regulate refuses the grand */
+    assert_int_equal(run(NULL, 4, "profile", "regulate", "--action", "data/actions/grand.ini"),
+                     VC_EXIT_INPUT);
+}
+
 static void test_check_rejects(void **state)
 {
     (void)state;
@@ -238,6 +285,7 @@ int main(void)
         cmocka_unit_test(test_gen_usage),
         cmocka_unit_test(test_custom_pressed),
         cmocka_unit_test(test_check_rejects),
+        cmocka_unit_test(test_pzm_mass_events),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

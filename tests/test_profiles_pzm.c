@@ -468,6 +468,42 @@ static void test_events_csv(void **state)
     vc_action_result_free(&r);
 }
 
+/* The shipped PZM profiles (data/profiles/stein-*.csv, named by
+ * data/designs/viennese_key.ini) are what the generator makes now: kinematics to
+ * 1e-12 m (closed forms for soft; the falling-mass key is integrated, 1e-9 m),
+ * figures within 2 % (integral of F_act^2, RMS) and 3 % (peak), as the grand's. */
+static void test_shipped_profiles(void **state)
+{
+    (void)state;
+    vc_action_params p;
+    load_stein(&p);
+    const char *files[2] = {"data/profiles/stein-soft.csv", "data/profiles/stein-mass.csv"};
+    for (int k = 0; k < 2; k++) {
+        vc_profile *f = NULL;
+        assert_int_equal(vc_profile_load(files[k], NULL, &f, NULL), VC_OK);
+        vc_action_result *r = NULL;
+        if (k == 0) {
+            assert_int_equal(vc_profile_generate(VC_PROFILE_SOFT, &p, NULL, &r, NULL), VC_OK);
+        } else {
+            r = gen(&p, VC_TOUCH_MASS, 0.6);
+        }
+        assert_int_equal(f->n, r->profile->n);
+        double tol = k == 0 ? 1e-12 : 1e-9;
+        for (int i = 0; i < f->n; i++)
+            assert_true(fabs(f->x_m[i] - r->profile->x_m[i]) <= tol);
+        vc_profile_summary a, b;
+        vc_profile_summarize(f, 0.070, G, &a);
+        vc_profile_summarize(r->profile, 0.070, G, &b);
+        print_message("# %s: integral %.6g / %.6g N2s, peak %.4g / %.4g N\n", files[k],
+                      a.F_act_sq_integral_N2s, b.F_act_sq_integral_N2s, a.F_peak_N, b.F_peak_N);
+        assert_true(fabs(a.F_act_sq_integral_N2s / b.F_act_sq_integral_N2s - 1.0) < 0.02);
+        assert_true(fabs(a.F_rms_N / b.F_rms_N - 1.0) < 0.02);
+        assert_true(fabs(a.F_peak_N / b.F_peak_N - 1.0) < 0.03);
+        vc_profile_free(&f);
+        vc_action_result_free(&r);
+    }
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -482,6 +518,7 @@ int main(void)
         cmocka_unit_test(test_regulation_slope),
         cmocka_unit_test(test_grand_forte_timing),
         cmocka_unit_test(test_events_csv),
+        cmocka_unit_test(test_shipped_profiles),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,4 +1,5 @@
 /* cmd_profile.c - `vcoil profile gen|check`: built-in force profiles and profile checks. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,7 +13,9 @@
 
 static const char USAGE[] =
     "usage: vcoil profile gen KIND -o FILE.csv [--touch pressed|struck --velocity V]\n"
-    "                         [--action FILE.ini] [--dt S] [--plot F.png] [--json]\n"
+    "                         [--touch mass --mass M] [--action FILE.ini] [--dt S]\n"
+    "                         [--events E.csv] [--plot F.png] [--json]\n"
+    "       vcoil profile regulate [--action FILE.ini] [--mass M] [--json]\n"
     "       vcoil profile check FILE.csv... [--json] [--plot F.png] [--design D [--set S.K=V]...]\n"
     "                         [--paper] [--R OHM --Kf N/A] [--m-coil MASS] [--gravity G]\n"
     "                         [--window N]\n"
@@ -21,8 +24,16 @@ static const char USAGE[] =
     "  virtual spring disconnected at --escape-at, stiffness --spring-k) or custom (one\n"
     "  strike with --touch and --velocity, the key-front speed). The action model's\n"
     "  parameters come from --action (default data/actions/grand.ini if present, else the\n"
-    "  built-in copy of it). --plot draws F_mod and F_act against time, or for static-dip the\n"
-    "  force at the key front against the key-front dip (paper Fig. 23).\n"
+    "  built-in copy of it; data/actions/stein.ini is Stein's Prellzungenmechanik). Speeds\n"
+    "  are for the grand's 10 mm dip and scale with the action's. --touch mass lets a mass\n"
+    "  (--mass, default 400 g) fall on the key front (seed 001 4.2.2). --events writes\n"
+    "  every contact's on and off times (CSV, also relative to the string impact, the peak\n"
+    "  hammer deceleration). --plot draws F_mod and F_act against time, for static-dip the\n"
+    "  force at the key front against the key-front dip (paper Fig. 23), and with --events\n"
+    "  the time-event diagram under the hammer and key velocities (seed 001 Figs. 9, 11).\n"
+    "regulate: the PZM's regulation study (seed 001 4.2.1): the pawl stop moved from -1.4\n"
+    "  to +0.25 mm, the escapement height, the hammer speed at the string and whether the\n"
+    "  action works, under the falling mass.\n"
     "check: validates (columns t_s,x_m,F_N, optional v_m_per_s,a_m_per_s2) and summarises:\n"
     "  duration, sample rate, stroke, peak/RMS force, peak force rate, peak v and a, and\n"
     "  integral F_act^2 dt with F_act = F - m_coil (a + g) (paper eq. 8). The Joule energy\n"
@@ -46,9 +57,9 @@ static const char USAGE[] =
 #define DEFAULT_ACTION "actions/grand.ini" /* under the data directory */
 
 typedef struct {
-    const char *out, *action, *plot, *design, *touch;
-    double velocity, dt, spring_k, escape_at, m_coil, gravity, R, Kf;
-    int have_velocity, have_m_coil, have_R, have_Kf, paper;
+    const char *out, *action, *plot, *design, *touch, *events;
+    double velocity, dt, spring_k, escape_at, m_coil, gravity, R, Kf, mass;
+    int have_velocity, have_m_coil, have_R, have_Kf, have_mass, paper;
     int window;
     int bad;
 } prof_opts;
@@ -77,6 +88,12 @@ static int on_opt(const char *name, const char *value, void *user)
         o->design = value;
     else if (!strcmp(name, "--touch"))
         o->touch = value;
+    else if (!strcmp(name, "--events"))
+        o->events = value;
+    else if (!strcmp(name, "--mass")) {
+        o->have_mass = 1;
+        return parse_qty(name, value, VC_DIM_MASS, &o->mass);
+    }
     else if (!strcmp(name, "--paper"))
         o->paper = 1;
     else if (!strcmp(name, "--window")) {
@@ -269,6 +286,74 @@ cleanup:
     return rc;
 }
 
+/* Time-event diagram (seed 001 Figs. 9, 11): hammer and key-front speeds above, each
+ * contact's intervals as a row of dots below (row k, named in the legend), times in ms
+ * from the string impact, from 40 ms before it to 20 ms after. */
+static int plot_events(const char *path, const char *title, const vc_action_result *r)
+{
+    const vc_profile *pr = r->profile;
+    double t0 = r->ev.t_impact >= 0.0 ? r->ev.t_impact : 0.0;
+    double lo = t0 - 0.040, hi = t0 + 0.020;
+    int i0 = (int)ceil(lo / pr->dt_s), i1 = (int)floor(hi / pr->dt_s);
+    i0 = i0 < 0 ? 0 : i0;
+    i1 = i1 > pr->n - 1 ? pr->n - 1 : i1;
+    int n = i1 - i0 + 1;
+    if (n < 2) {
+        fprintf(stderr, "vcoil: error: no samples to plot around the impact\n");
+        return VC_EXIT_INPUT;
+    }
+    const vc_action_contacts *c = &r->contacts;
+    int nc = c->n_contacts;
+    /* dots every 20 us over the window */
+    int nd = (int)((hi - lo) / 2e-5) + 1;
+    double *t = malloc((size_t)n * sizeof *t), *vk = malloc((size_t)n * sizeof *vk);
+    double *td = malloc((size_t)nc * nd * sizeof *td), *yd = malloc((size_t)nc * nd * sizeof *yd);
+    vc_series *sv = calloc((size_t)nc + 2, sizeof *sv);
+    char(*labels)[48] = calloc((size_t)nc, sizeof *labels);
+    int rc = VC_EXIT_OK;
+    if (!t || !vk || !td || !yd || !sv || !labels) {
+        fprintf(stderr, "vcoil: error: out of memory for the plot\n");
+        rc = VC_EXIT_NUMERIC;
+        goto done;
+    }
+    for (int i = 0; i < n; i++) {
+        t[i] = 1e3 * ((i0 + i) * pr->dt_s - t0);
+        vk[i] = 10.0 * r->v_front_m_per_s[i0 + i];
+    }
+    sv[0] = (vc_series){"hammer head", t, r->v_hammer_m_per_s + i0, n, VC_LINE_SOLID, 1};
+    sv[1] = (vc_series){"key front x 10", t, vk, n, VC_LINE_DASHED, 2};
+    for (int k = 0; k < nc; k++) {
+        int m = 0;
+        double *tk = td + (size_t)k * nd, *yk = yd + (size_t)k * nd;
+        for (int j = 0; j < nd; j++) {
+            double tt = lo + j * 2e-5;
+            for (int q = 0; q < c->n; q++)
+                if (c->iv[q].contact == k && c->iv[q].t_on_s <= tt && tt <= c->iv[q].t_off_s) {
+                    tk[m] = 1e3 * (tt - t0);
+                    yk[m] = nc - k;
+                    m++;
+                    break;
+                }
+        }
+        snprintf(labels[k], sizeof labels[k], "%d %s", nc - k, c->names[k]);
+        sv[2 + k] = (vc_series){labels[k], tk, yk, m, VC_LINE_POINTS, 1 + (k % 14) + (k >= 14)};
+    }
+    vc_panel panels[2] = {{"speed (m/s)", sv, 2, 0}, {"contacts (row)", sv + 2, nc, 0}};
+    vc_figure fig = {title, "time from the string impact (ms)", 1100, 800, 0};
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_plot_panels(path, &fig, panels, 2, &err) != VC_OK)
+        rc = vc_cli_fail(&err);
+done:
+    free(t);
+    free(vk);
+    free(td);
+    free(yd);
+    free(sv);
+    free(labels);
+    return rc;
+}
+
 /* ---- gen ---- */
 
 static void comment_text(char *buf, size_t size, vc_profile_kind kind, const char *action,
@@ -280,7 +365,10 @@ static void comment_text(char *buf, size_t size, vc_profile_kind kind, const cha
         "x: coil displacement from rest, positive as the key goes down; F: force of the action on\n"
         "the key at the coil, positive against the press (profiles/profiles.h)",
         vc_profile_kind_str(kind), action ? action : "built-in defaults = data/actions/grand.ini");
-    if (kind == VC_PROFILE_CUSTOM && len < size)
+    if (kind == VC_PROFILE_CUSTOM && go->touch == VC_TOUCH_MASS && len < size)
+        len += (size_t)snprintf(buf + len, size - len, "\ntouch mass, %.6g kg let go on the key front",
+                                go->mass_kg);
+    else if (kind == VC_PROFILE_CUSTOM && len < size)
         len += (size_t)snprintf(buf + len, size - len, "\ntouch %s, key-front speed %.6g m/s",
                                 vc_touch_str(go->touch), go->velocity_m_per_s);
     for (int i = 0; i < r->ev.n_letoff && i < VC_ACTION_MAX_EVENTS && len < size; i++)
@@ -304,18 +392,18 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
         return vc_cli_usage("%s", err.msg);
     vc_gen_opts go;
     vc_gen_opts_default(&go);
-    if (o->touch) {
-        if (!strcmp(o->touch, "pressed"))
-            go.touch = VC_TOUCH_PRESSED;
-        else if (!strcmp(o->touch, "struck"))
-            go.touch = VC_TOUCH_STRUCK;
-        else
-            return vc_cli_usage("--touch %s (expected pressed or struck)", o->touch);
-    }
-    if ((o->touch || o->have_velocity) && kind != VC_PROFILE_CUSTOM)
-        return vc_cli_usage("--touch and --velocity go with the custom kind");
+    if (o->touch && vc_touch_parse(o->touch, &go.touch, &err) != VC_OK)
+        return vc_cli_usage("--touch %s (expected pressed, struck or mass)", o->touch);
+    if ((o->touch || o->have_velocity || o->have_mass) && kind != VC_PROFILE_CUSTOM)
+        return vc_cli_usage("--touch, --velocity and --mass go with the custom kind");
+    if (o->have_mass && go.touch != VC_TOUCH_MASS)
+        return vc_cli_usage("--mass goes with --touch mass");
+    if (o->have_velocity && go.touch == VC_TOUCH_MASS)
+        return vc_cli_usage("--velocity does not go with --touch mass (the mass sets the speed)");
     if (o->have_velocity)
         go.velocity_m_per_s = o->velocity;
+    if (o->have_mass)
+        go.mass_kg = o->mass;
     if (o->dt > 0.0)
         go.dt_s = o->dt;
     if (o->spring_k > 0.0)
@@ -348,8 +436,17 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
         rc = vc_cli_fail(&err);
         goto done;
     }
+    if (o->events && vc_action_events_write(r, o->events, &err) != VC_OK) {
+        rc = vc_cli_fail(&err);
+        goto done;
+    }
     if (o->plot) {
-        if (kind == VC_PROFILE_STATIC_DIP) {
+        if (o->events) {
+            char title[160];
+            snprintf(title, sizeof title, "%s action, %s, %s touch", vc_action_kind_str(p.kind),
+                     vc_profile_kind_str(kind), vc_touch_str(go.touch));
+            rc = plot_events(o->plot, title, r);
+        } else if (kind == VC_PROFILE_STATIC_DIP) {
             rc = plot_static_dip(o->plot, &p, r);
         } else {
             const char *name = vc_profile_kind_str(kind);
@@ -370,6 +467,15 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
     for (int i = 0; i < r->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
         fprintf(hf, "  string contact at %.4f s, hammer %.3g m/s\n", r->ev.t_strike[i],
                 r->ev.v_strike[i]);
+    if (r->ev.t_impact >= 0.0) {
+        fprintf(hf, "  string impact (peak hammer deceleration) at %.4f s", r->ev.t_impact);
+        if (r->ev.t_escape >= 0.0)
+            fprintf(hf, "; escape %.2f ms before, %.3g mm from the string",
+                    1e3 * (r->ev.t_impact - r->ev.t_escape), 1e3 * r->ev.d_escape_m);
+        if (r->ev.t_keybottom >= 0.0)
+            fprintf(hf, "; key bottom %+.2f ms", 1e3 * (r->ev.t_keybottom - r->ev.t_impact));
+        fputc('\n', hf);
+    }
     if (kind == VC_PROFILE_STATIC_DIP) {
         double dw, uw;
         if (vc_action_static_weights(&p, 0.0015, 0.0035, &dw, &uw, &err) == VC_OK)
@@ -390,11 +496,82 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
         cJSON *hv = cJSON_AddArrayToObject(j, "hammer_strike_m_per_s");
         for (int i = 0; i < r->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
             cJSON_AddItemToArray(hv, cJSON_CreateNumber(r->ev.v_strike[i]));
+        cJSON_AddStringToObject(j, "action", vc_action_kind_str(p.kind));
+        cJSON_AddStringToObject(j, "touch", vc_touch_str(go.touch));
+        if (r->ev.t_impact >= 0.0)
+            vc_cli_json_num(j, "t_impact_s", r->ev.t_impact);
+        if (r->ev.t_escape >= 0.0) {
+            vc_cli_json_num(j, "t_escape_s", r->ev.t_escape);
+            vc_cli_json_num(j, "escape_hammer_string_m", r->ev.d_escape_m);
+        }
+        if (r->ev.t_keybottom >= 0.0)
+            vc_cli_json_num(j, "t_keybottom_s", r->ev.t_keybottom);
         rc = vc_cli_print_json(j);
     }
 done:
     vc_action_result_free(&r);
     return rc;
+}
+
+/* ---- regulate ---- */
+
+static int cmd_regulate(const vc_cli_common *c, const prof_opts *o)
+{
+    if (c->n_pos != 0)
+        return vc_cli_usage("profile regulate takes no positional argument");
+    vc_error err;
+    vc_error_clear(&err);
+    vc_action_params p;
+    vc_action_params_default_pzm(&p);
+    if (o->action && vc_action_load(o->action, &p, &err) != VC_OK)
+        return vc_cli_fail(&err);
+    enum { N = 34 };
+    double sh[N];
+    for (int i = 0; i < N; i++)
+        sh[i] = -1.4e-3 + 5e-5 * i;
+    vc_pzm_regulation_row rows[N];
+    double mass = o->have_mass ? o->mass : 0.4;
+    if (vc_action_pzm_regulation(&p, mass, sh, N, rows, &err) != VC_OK)
+        return vc_cli_fail(&err);
+    /* least squares over the working range */
+    double sx = 0, sy = 0, sxx = 0, sxy = 0, lo = 1, hi = -1;
+    int m = 0;
+    FILE *hf = c->json ? stderr : stdout;
+    fprintf(hf, "pawl stop (mm)  escapement (mm)  hammer at string (m/s)  works\n");
+    for (int i = 0; i < N; i++) {
+        fprintf(hf, "%+14.2f  %15.2f  %22.2f  %s\n", 1e3 * rows[i].shift_m, 1e3 * rows[i].d_escape_m,
+                rows[i].v_strike_m_per_s, rows[i].works ? "yes" : "no");
+        if (!rows[i].works)
+            continue;
+        lo = m == 0 ? rows[i].shift_m : lo;
+        hi = rows[i].shift_m;
+        sx += rows[i].shift_m;
+        sy += rows[i].d_escape_m;
+        sxx += rows[i].shift_m * rows[i].shift_m;
+        sxy += rows[i].shift_m * rows[i].d_escape_m;
+        m++;
+    }
+    double slope = m > 1 ? (m * sxy - sx * sy) / (m * sxx - sx * sx) : 0.0;
+    if (m > 1)
+        fprintf(hf, "works from %+.2f to %+.2f mm; escapement height %.2f mm per mm of stop "
+                    "(seed 001 4.2.1: about 20)\n",
+                1e3 * lo, 1e3 * hi, -slope);
+    if (c->json) {
+        cJSON *j = cJSON_CreateObject();
+        vc_cli_json_num(j, "mass_kg", mass);
+        vc_cli_json_num(j, "slope", -slope);
+        cJSON *a = cJSON_AddArrayToObject(j, "rows");
+        for (int i = 0; i < N; i++) {
+            cJSON *e = cJSON_CreateObject();
+            vc_cli_json_num(e, "stop_shift_m", rows[i].shift_m);
+            vc_cli_json_num(e, "escape_hammer_string_m", rows[i].d_escape_m);
+            vc_cli_json_num(e, "hammer_strike_m_per_s", rows[i].v_strike_m_per_s);
+            cJSON_AddBoolToObject(e, "works", rows[i].works);
+            cJSON_AddItemToArray(a, e);
+        }
+        return vc_cli_print_json(j);
+    }
+    return VC_EXIT_OK;
 }
 
 /* ---- check ---- */
@@ -633,7 +810,7 @@ int vc_cli_profile(int argc, char **argv)
     static const char *const own[] = {"-o",         "--action", "--plot",    "--design",
                                       "--touch",    "--velocity", "--dt",    "--spring-k",
                                       "--escape-at", "--m-coil", "--gravity", "--R",
-                                      "--Kf",       "--window", NULL};
+                                      "--Kf",       "--window", "--mass",  "--events", NULL};
     static const char *const flags[] = {"--paper", NULL};
     prof_opts o;
     memset(&o, 0, sizeof o);
@@ -649,5 +826,8 @@ int vc_cli_profile(int argc, char **argv)
         return cmd_gen(&c, &o);
     if (!strcmp(argv[1], "check"))
         return cmd_check(&c, &o);
-    return vc_cli_usage("unknown profile sub-command '%s' (expected gen or check)", argv[1]);
+    if (!strcmp(argv[1], "regulate"))
+        return cmd_regulate(&c, &o);
+    return vc_cli_usage("unknown profile sub-command '%s' (expected gen, check or regulate)",
+                        argv[1]);
 }
