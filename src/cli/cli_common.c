@@ -119,6 +119,17 @@ vc_status vc_cli_data_dir(char *out, size_t size, vc_error *err)
     return vc_path_data_dir(getenv("VCOIL_DATA"), n > 0 ? exe : NULL, out, size, err);
 }
 
+const char *vc_cli_default_action(char *buf, size_t size)
+{
+    char data[VC_PATH_MAX];
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_cli_data_dir(data, sizeof data, &err) != VC_OK ||
+        vc_path_join(data, "actions/grand.ini", buf, size, &err) != VC_OK)
+        return NULL;
+    return buf;
+}
+
 int vc_cli_load_design(const char *path, const vc_cli_common *c, vc_design_file **out)
 {
     vc_error err;
@@ -145,17 +156,7 @@ int vc_cli_print_json(cJSON *root)
     return VC_EXIT_OK;
 }
 
-void vc_cli_json_num(cJSON *obj, const char *key, double v)
-{
-    if (isfinite(v)) {
-        cJSON_AddNumberToObject(obj, key, v);
-    } else {
-        fprintf(stderr, "vcoil: warning: %s is not finite\n", key);
-        cJSON_AddNullToObject(obj, key);
-    }
-}
-
-int vc_cli_sweep_parse(const char *spec, vc_cli_sweep *sw)
+int vc_cli_sweep_parse(const char *spec, vc_app_sweep *sw)
 {
     memset(sw, 0, sizeof *sw);
     const char *eq = strchr(spec, '=');
@@ -208,66 +209,4 @@ int vc_cli_sweep_parse(const char *spec, vc_cli_sweep *sw)
     if (sw->unit[0])
         vc_units_lookup(sw->unit, NULL, &sw->unit_scale, &sw->unit_offset);
     return 0;
-}
-
-double vc_cli_sweep_value(const vc_cli_sweep *sw, int i)
-{
-    double v = sw->steps == 1 ? sw->from : sw->from + (sw->to - sw->from) * i / (sw->steps - 1);
-    return sw->is_int ? floor(v + 0.5) : v;
-}
-
-double vc_cli_sweep_display(const vc_cli_sweep *sw, double v_si)
-{
-    return (v_si - sw->unit_offset) / sw->unit_scale;
-}
-
-int vc_cli_sweep_add_set(const vc_cli_sweep *sw, int i, vc_cli_common *c, char *buf, size_t size)
-{
-    if (c->n_sets >= VC_CLI_MAX_SETS)
-        return vc_cli_usage("too many --set options");
-    /* SI without a unit: a bare number is read in SI (units.h) */
-    snprintf(buf, size, "%s=%.17g", sw->key, vc_cli_sweep_value(sw, i));
-    c->sets[c->n_sets++] = buf;
-    return 0;
-}
-
-vc_status vc_cli_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err)
-{
-    *n = 0;
-    *y = *k = NULL;
-    vc_csv *t = NULL;
-    vc_status st = vc_csv_read(path, &t, err);
-    if (st != VC_OK)
-        return st;
-    int cx = vc_csv_col(t, "x_m"), ck = vc_csv_col(t, "Kf_N_per_A");
-    int ci = vc_csv_col(t, "i_A"), cf = vc_csv_col(t, "F_N");
-    if (cx < 0 || (ck < 0 && (ci < 0 || cf < 0)))
-        st = vc_error_set(err, VC_ERR_INPUT, path, t->header_line,
-                          "a Kf(x) table needs x_m and Kf_N_per_A, or x_m, i_A and F_N");
-    if (st == VC_OK)
-        st = vc_csv_check_rows(t, 2, err);
-    if (st == VC_OK)
-        st = vc_csv_check_increasing(t, cx, err);
-    if (st == VC_OK) {
-        *y = malloc((size_t)t->n_rows * sizeof(double));
-        *k = malloc((size_t)t->n_rows * sizeof(double));
-        if (!*y || !*k)
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    }
-    for (int j = 0; st == VC_OK && j < t->n_rows; j++) {
-        (*y)[j] = vc_csv_at(t, j, cx);
-        (*k)[j] = ck >= 0 ? vc_csv_at(t, j, ck) : vc_csv_at(t, j, cf) / vc_csv_at(t, j, ci);
-        if (!((*k)[j] > 0) || !isfinite((*k)[j]))
-            st = vc_error_set(err, VC_ERR_INPUT, path, t->line[j],
-                              "Kf %g N/A is not positive (a row with zero current?)", (*k)[j]);
-    }
-    if (st == VC_OK)
-        *n = t->n_rows;
-    else {
-        free(*y);
-        free(*k);
-        *y = *k = NULL;
-    }
-    vc_csv_free(&t);
-    return st;
 }
