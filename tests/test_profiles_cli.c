@@ -234,6 +234,41 @@ static void test_pzm_mass_events(void **state)
                      VC_EXIT_INPUT);
 }
 
+/* data/designs/viennese_key.ini, the grand key's hardware with the PZM's profiles, runs
+ * through the pipeline: both profiles sized and rendered by the firmware loop within
+ * the drive's 15 V and 2 A (the transient checks pass), their E_j positive and the
+ * falling mass's peak force (the beak's shock) above the soft touch's. */
+static void test_viennese_run(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vc_vienneseXXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char *out = NULL;
+    assert_int_equal(run(&out, 5, "run", "data/designs/viennese_key.ini", "-o", dir, "--json"),
+                     VC_EXIT_OK);
+    cJSON *j = cJSON_Parse(out);
+    free(out);
+    assert_non_null(j);
+    cJSON *pr = cJSON_GetObjectItem(j, "profiles"), *tr = cJSON_GetObjectItem(j, "transient");
+    assert_int_equal(cJSON_GetArraySize(pr), 2);
+    assert_int_equal(cJSON_GetArraySize(tr), 2);
+    double Fpk[2];
+    for (int k = 0; k < 2; k++) {
+        cJSON *p = cJSON_GetArrayItem(pr, k), *t = cJSON_GetArrayItem(tr, k);
+        assert_non_null(strstr(cJSON_GetObjectItem(p, "name")->valuestring, "stein-"));
+        Fpk[k] = cJSON_GetObjectItem(p, "F_peak_N")->valuedouble;
+        assert_true(cJSON_GetObjectItem(p, "E_j_J")->valuedouble > 0.0);
+        assert_true(cJSON_IsTrue(cJSON_GetObjectItem(t, "pass")));
+        assert_true(cJSON_GetObjectItem(t, "V_peak_V")->valuedouble < 15.0);
+        assert_true(cJSON_GetObjectItem(t, "i_peak_A")->valuedouble < 2.0);
+    }
+    assert_true(Fpk[1] > Fpk[0]);
+    cJSON_Delete(j);
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 static void test_check_rejects(void **state)
 {
     (void)state;
@@ -258,6 +293,7 @@ int main(void)
         cmocka_unit_test(test_custom_pressed),
         cmocka_unit_test(test_check_rejects),
         cmocka_unit_test(test_pzm_mass_events),
+        cmocka_unit_test(test_viennese_run),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -248,6 +248,37 @@ static vc_action_result *gen(const vc_action_params *p, vc_touch touch, double v
     return r;
 }
 
+/* The falling mass on the grand (the touch is the engine's, for either action): the
+ * 400 g mass lets off and strikes, the key-bed felt stops the key within 1 mm past the
+ * full dip (measured 10.79 mm: 1.3 mm of felt, 46 N at the front), and just after the
+ * release, while the key-rest felt still carries the rest load it was preloaded with,
+ * the key accelerates at (m g - f tanh(V / (omega_eps L_f))) / (m + I / L_f^2), f the
+ * key's pin friction, the grand's action being independent of the key's acceleration
+ * (within 0.5 %, 0.1 ms after the release). */
+static void test_grand_mass(void **state)
+{
+    (void)state;
+    vc_action_params p;
+    vc_action_params_default(&p);
+    vc_action_result *r = gen(&p, VC_TOUCH_MASS, 0.6);
+    assert_true(r->ev.n_letoff >= 1 && r->ev.n_strike >= 1);
+    assert_true(r->ev.t_keybottom > 0.0);
+    double xmax = 0.0;
+    for (int i = 0; i < r->profile->n; i++)
+        xmax = r->x_front_m[i] > xmax ? r->x_front_m[i] : xmax;
+    assert_true(xmax > p.key_bottom_m && xmax < p.key_dip_m + 1e-3);
+    double M = 0.4 + p.key_inertia / (p.key_front_arm_m * p.key_front_arm_m);
+    int i = (int)((0.005 + 1e-4) / r->profile->dt_s + 0.5);
+    double A = r->profile->a_m_per_s2[i] * p.key_front_arm_m / p.key_actuator_arm_m;
+    double V = r->v_front_m_per_s[i];
+    double Ap = (0.4 * G - p.key_friction_N * tanh(V / (p.omega_eps * p.key_front_arm_m))) / M;
+    print_message("# grand, 400 g: key acceleration %.4f m/s2 after 0.1 ms (predicted %.4f), "
+                  "bottom %.2f mm, %d strikes\n",
+                  A, Ap, 1e3 * xmax, r->ev.n_strike);
+    assert_true(fabs(A / Ap - 1.0) < 5e-3);
+    vc_action_result_free(&r);
+}
+
 /* The same call twice gives the same samples, bit for bit (mass and struck). */
 static void test_reproducible(void **state)
 {
@@ -514,6 +545,7 @@ int main(void)
         cmocka_unit_test(test_power_balance_driven),
         cmocka_unit_test(test_mass_key_energy),
         cmocka_unit_test(test_reproducible),
+        cmocka_unit_test(test_grand_mass),
         cmocka_unit_test(test_mass_events),
         cmocka_unit_test(test_regulation_slope),
         cmocka_unit_test(test_grand_forte_timing),
