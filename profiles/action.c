@@ -72,8 +72,6 @@
 
 #define NY 6
 #define G ACT_G
-#define hc act_hc
-#define smoothstep act_smoothstep
 
 enum { JACK_IN = 0, JACK_OUT = 1 };
 #define U_RELEASE 0.85 /* trip fraction where the jack top starts leaving the roller */
@@ -121,16 +119,16 @@ static void eval_forces(const model *m, double X, double V, double A, const doub
     /* capstan / wippen cushion */
     f->dc = p->key_capstan_arm_m * X / Lf - p->w_capstan_arm_m * thw;
     double dcd = p->key_capstan_arm_m * V / Lf - p->w_capstan_arm_m * ww;
-    f->Fc = hc(f->dc, dcd, p->cap_k, p->cap_p, p->cap_alpha);
+    f->Fc = act_hc(f->dc, dcd, p->cap_k, p->cap_p, p->cap_alpha);
 
     /* jack / roller with escapement */
     double yj = p->w_jack_arm_m * thw, yr = p->h_roller_arm_m * thh;
     f->dj = yj - yr;
     double djd = p->w_jack_arm_m * ww - p->h_roller_arm_m * wh;
     f->u = (yj - m->y_lo + p->trip_m) / p->trip_m;
-    f->e = m->jack == JACK_OUT ? 0.0 : 1.0 - smoothstep((f->u - U_RELEASE) / (1.0 - U_RELEASE));
-    f->Fj = f->e * hc(f->dj, djd, p->jack_k, p->jack_p, p->jack_alpha);
-    double b = smoothstep(4.0 * f->u);
+    f->e = m->jack == JACK_OUT ? 0.0 : 1.0 - act_smoothstep((f->u - U_RELEASE) / (1.0 - U_RELEASE));
+    f->Fj = f->e * act_hc(f->dj, djd, p->jack_k, p->jack_p, p->jack_alpha);
+    double b = act_smoothstep(4.0 * f->u);
     f->Fesc = (f->u > 0.0 && f->u < 1.0 && m->jack == JACK_IN) ? p->esc_friction * b * f->Fj : 0.0;
 
     /* repetition lever and drop screw (roller-height frame) */
@@ -147,9 +145,9 @@ static void eval_forces(const model *m, double X, double V, double A, const doub
          * the roller and pushes with the spring force. */
         double pend = (yfree < m->y_ds ? p->w_jack_arm_m * ww : 0.0) - p->h_roller_arm_m * wh;
         double spring = comp_r > 0.0 ? p->rep_preload_N + p->rep_k * comp_r : 0.0;
-        double elastic = hc(pen, 0.0, p->jack_k, p->jack_p, 0.0);
+        double elastic = act_hc(pen, 0.0, p->jack_k, p->jack_p, 0.0);
         if (elastic < spring) {
-            double felt = hc(pen, pend, p->jack_k, p->jack_p, p->jack_alpha);
+            double felt = act_hc(pen, pend, p->jack_k, p->jack_p, p->jack_alpha);
             f->Fr = felt < spring ? felt : spring;
         } else {
             f->Fr = spring;
@@ -157,7 +155,7 @@ static void eval_forces(const model *m, double X, double V, double A, const doub
     }
     if (yfree > m->y_ds) {
         double c = yfree - m->y_ds;
-        double felt = hc(c, 0.0, p->jack_k, p->jack_p, 0.0);
+        double felt = act_hc(c, 0.0, p->jack_k, p->jack_p, 0.0);
         double spring = p->rep_preload_N + p->rep_k * c;
         double s = felt < spring ? felt : spring;
         f->Fscrew = s > f->Fr ? s - f->Fr : 0.0;
@@ -165,17 +163,17 @@ static void eval_forces(const model *m, double X, double V, double A, const doub
 
     /* string */
     f->ds = Ls * (thh - m->th_hs);
-    f->Fs = hc(f->ds, Ls * wh, p->str_k, p->str_p, p->str_alpha);
+    f->Fs = act_hc(f->ds, Ls * wh, p->str_k, p->str_p, p->str_alpha);
     f->D = p->h_blow_m - Ls * (thh - m->th_h0);
     f->drail = f->D - p->h_blow_m - p->rail_gap_m;
-    f->Frail = hc(f->drail, -Ls * wh, p->rail_k, p->rail_p, p->rail_alpha);
+    f->Frail = act_hc(f->drail, -Ls * wh, p->rail_k, p->rail_p, p->rail_alpha);
 
     /* backcheck */
     double Dc = p->bc_check_m + p->bc_gain * (p->key_dip_m - X);
     double rt = p->h_tail_arm_m / Ls;
     f->db = rt * (f->D - Dc);
     double dbd = rt * (-Ls * wh + p->bc_gain * V);
-    f->Fb = m->bc_armed ? hc(f->db, dbd, p->bc_k, p->bc_p, p->bc_alpha) : 0.0;
+    f->Fb = m->bc_armed ? act_hc(f->db, dbd, p->bc_k, p->bc_p, p->bc_alpha) : 0.0;
     if (m->bc_caught && f->db < 0.0) {
         /* held tail: friction resists it leaving, up to the hold force (stiff spring
          * and damper on the separation, clipped at hold) */
@@ -190,9 +188,9 @@ static void eval_forces(const model *m, double X, double V, double A, const doub
     /* damper */
     double rd = p->d_arm_m / Lf;
     f->dd = rd * (X - p->d_engage_m) - zd;
-    f->Fd = hc(f->dd, rd * V - vd, p->d_k, p->d_p, p->d_alpha);
+    f->Fd = act_hc(f->dd, rd * V - vd, p->d_k, p->d_p, p->d_alpha);
     f->ddr = -zd;
-    f->Fdr = hc(f->ddr, -vd, p->d_k, p->d_p, p->d_alpha);
+    f->Fdr = act_hc(f->ddr, -vd, p->d_k, p->d_p, p->d_alpha);
 
     /* flange friction */
     f->Tfw = -p->w_friction_Nm * tanh(ww / p->omega_eps);
