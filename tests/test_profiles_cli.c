@@ -17,6 +17,7 @@
 #include <cjson/cJSON.h>
 
 #include "cli/cli.h" /* the exit codes */
+#include "core/fileio.h"
 #include "profiles/profiles.h"
 #include "testutil.h"
 
@@ -187,6 +188,87 @@ static void test_custom_pressed(void **state)
     unlink(csv);
 }
 
+/* The PZM under the falling mass: the JSON names the action and touch, the escape
+ * is 2.47 mm from the string (the regulation), and --events writes the table with
+ * the impact at 0 ms; --mass needs --touch mass, --velocity does not go with it. */
+static void test_pzm_mass_events(void **state)
+{
+    (void)state;
+    char csv[] = "/tmp/vc_cli_pzmXXXXXX", ev[] = "/tmp/vc_cli_evXXXXXX";
+    int fa = mkstemp(csv), fb = mkstemp(ev);
+    assert_true(fa >= 0 && fb >= 0);
+    close(fa);
+    close(fb);
+    char *out = NULL;
+    assert_int_equal(run(&out, 14, "profile", "gen", "custom", "-o", csv, "--action",
+                         "data/actions/stein.ini", "--touch", "mass", "--mass", "400 g",
+                         "--events", ev, "--json"),
+                     VC_EXIT_OK);
+    cJSON *j = cJSON_Parse(out);
+    free(out);
+    assert_non_null(j);
+    assert_string_equal(cJSON_GetObjectItem(j, "action")->valuestring, "pzm");
+    assert_string_equal(cJSON_GetObjectItem(j, "touch")->valuestring, "mass");
+    double d = cJSON_GetObjectItem(j, "escape_hammer_string_m")->valuedouble;
+    assert_true(fabs(d - 2.5e-3) < 3e-4);
+    cJSON_Delete(j);
+    char *text = NULL;
+    size_t len = 0;
+    assert_int_equal(vc_file_read_all(ev, &text, &len, NULL), VC_OK);
+    assert_non_null(strstr(text, "contact,t_on_s,t_off_s,t_on_ms,t_off_ms\n"));
+    assert_non_null(strstr(text, "beak-pawl lip,"));
+    assert_non_null(strstr(text, "event:impact,"));
+    assert_non_null(strstr(text, ",0.0000,\n"));
+    free(text);
+    unlink(csv);
+    unlink(ev);
+    assert_int_equal(run(NULL, 7, "profile", "gen", "custom", "-o", "/tmp/x.csv", "--mass", "400 g"),
+                     VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 9, "profile", "gen", "custom", "-o", "/tmp/x.csv", "--touch",
+                         "mass", "--velocity", "0.3"),
+                     VC_EXIT_USAGE);
+    assert_int_equal(run(NULL, 7, "profile", "gen", "custom", "-o", "/tmp/x.csv", "--touch", "hit"),
+                     VC_EXIT_USAGE);
+    /* regulate refuses the grand */
+    assert_int_equal(run(NULL, 4, "profile", "regulate", "--action", "data/actions/grand.ini"),
+                     VC_EXIT_INPUT);
+}
+
+/* data/designs/viennese_key.ini, the grand key's hardware with the PZM's profiles, runs
+ * through the pipeline: both profiles sized and rendered by the firmware loop within
+ * the drive's 15 V and 2 A (the transient checks pass), their E_j positive and the
+ * falling mass's peak force (the beak's shock) above the soft touch's. */
+static void test_viennese_run(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vc_vienneseXXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char *out = NULL;
+    assert_int_equal(run(&out, 5, "run", "data/designs/viennese_key.ini", "-o", dir, "--json"),
+                     VC_EXIT_OK);
+    cJSON *j = cJSON_Parse(out);
+    free(out);
+    assert_non_null(j);
+    cJSON *pr = cJSON_GetObjectItem(j, "profiles"), *tr = cJSON_GetObjectItem(j, "transient");
+    assert_int_equal(cJSON_GetArraySize(pr), 2);
+    assert_int_equal(cJSON_GetArraySize(tr), 2);
+    double Fpk[2];
+    for (int k = 0; k < 2; k++) {
+        cJSON *p = cJSON_GetArrayItem(pr, k), *t = cJSON_GetArrayItem(tr, k);
+        assert_non_null(strstr(cJSON_GetObjectItem(p, "name")->valuestring, "stein-"));
+        Fpk[k] = cJSON_GetObjectItem(p, "F_peak_N")->valuedouble;
+        assert_true(cJSON_GetObjectItem(p, "E_j_J")->valuedouble > 0.0);
+        assert_true(cJSON_IsTrue(cJSON_GetObjectItem(t, "pass")));
+        assert_true(cJSON_GetObjectItem(t, "V_peak_V")->valuedouble < 15.0);
+        assert_true(cJSON_GetObjectItem(t, "i_peak_A")->valuedouble < 2.0);
+    }
+    assert_true(Fpk[1] > Fpk[0]);
+    cJSON_Delete(j);
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
 static void test_check_rejects(void **state)
 {
     (void)state;
@@ -210,6 +292,8 @@ int main(void)
         cmocka_unit_test(test_gen_usage),
         cmocka_unit_test(test_custom_pressed),
         cmocka_unit_test(test_check_rejects),
+        cmocka_unit_test(test_pzm_mass_events),
+        cmocka_unit_test(test_viennese_run),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,5 +1,7 @@
-/* app_profile.c - built-in force profiles (the reduced grand action, profiles/action.h)
+/* app_profile.c - built-in force profiles (the reduced actions, profiles/action.h), the
+ * time-event diagrams and the PZM's regulation study,
  * and profile checks: the summary, integral F_act^2 dt of paper eq. 8 and E_j. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -166,6 +168,69 @@ cleanup:
     return rc;
 }
 
+/* Time-event diagram (seed 001 Figs. 9, 11): hammer and key-front speeds above, each
+ * contact's intervals as a row of dots below (row k, named in the legend), times in ms
+ * from the string impact, from 40 ms before it to 20 ms after. */
+static vc_status plot_events(const char *path, const char *title, const vc_action_result *r,
+                             vc_error *err)
+{
+    const vc_profile *pr = r->profile;
+    double t0 = r->ev.t_impact >= 0.0 ? r->ev.t_impact : 0.0;
+    double lo = t0 - 0.040, hi = t0 + 0.020;
+    int i0 = (int)ceil(lo / pr->dt_s), i1 = (int)floor(hi / pr->dt_s);
+    i0 = i0 < 0 ? 0 : i0;
+    i1 = i1 > pr->n - 1 ? pr->n - 1 : i1;
+    int n = i1 - i0 + 1;
+    if (n < 2)
+        return vc_error_set(err, VC_ERR_INPUT, path, 0, "no samples to plot around the impact");
+    const vc_action_contacts *c = &r->contacts;
+    int nc = c->n_contacts;
+    int nd = (int)((hi - lo) / 2e-5) + 1; /* dots every 20 us over the window */
+    double *t = malloc((size_t)n * sizeof *t), *vk = malloc((size_t)n * sizeof *vk);
+    double *td = malloc((size_t)(nc > 0 ? nc : 1) * nd * sizeof *td);
+    double *yd = malloc((size_t)(nc > 0 ? nc : 1) * nd * sizeof *yd);
+    vc_series *sv = calloc((size_t)nc + 2, sizeof *sv);
+    char(*labels)[48] = calloc((size_t)(nc > 0 ? nc : 1), sizeof *labels);
+    vc_status st = VC_OK;
+    if (!t || !vk || !td || !yd || !sv || !labels) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the plot");
+        goto done;
+    }
+    for (int i = 0; i < n; i++) {
+        t[i] = 1e3 * ((i0 + i) * pr->dt_s - t0);
+        vk[i] = 10.0 * r->v_front_m_per_s[i0 + i];
+    }
+    sv[0] = (vc_series){"hammer head", t, r->v_hammer_m_per_s + i0, n, VC_LINE_SOLID, 1};
+    sv[1] = (vc_series){"key front x 10", t, vk, n, VC_LINE_DASHED, 2};
+    for (int k = 0; k < nc; k++) {
+        int m = 0;
+        double *tk = td + (size_t)k * nd, *yk = yd + (size_t)k * nd;
+        for (int j = 0; j < nd; j++) {
+            double tt = lo + j * 2e-5;
+            for (int q = 0; q < c->n; q++)
+                if (c->iv[q].contact == k && c->iv[q].t_on_s <= tt && tt <= c->iv[q].t_off_s) {
+                    tk[m] = 1e3 * (tt - t0);
+                    yk[m] = nc - k;
+                    m++;
+                    break;
+                }
+        }
+        snprintf(labels[k], sizeof labels[k], "%d %s", nc - k, c->names[k]);
+        sv[2 + k] = (vc_series){labels[k], tk, yk, m, VC_LINE_POINTS, 1 + k % 15};
+    }
+    vc_panel panels[2] = {{"speed (m/s)", sv, 2, 0}, {"contacts (row)", sv + 2, nc, 0}};
+    vc_figure fig = {title, "time from the string impact (ms)", 1100, 800, 0};
+    st = vc_plot_panels(path, &fig, panels, 2, err);
+done:
+    free(t);
+    free(vk);
+    free(td);
+    free(yd);
+    free(sv);
+    free(labels);
+    return st;
+}
+
 /* ---- gen ---- */
 
 static void comment_text(char *buf, size_t size, vc_profile_kind kind, const char *action,
@@ -177,7 +242,10 @@ static void comment_text(char *buf, size_t size, vc_profile_kind kind, const cha
         "x: coil displacement from rest, positive as the key goes down; F: force of the action on\n"
         "the key at the coil, positive against the press (profiles/profiles.h)",
         vc_profile_kind_str(kind), action ? action : "built-in defaults = data/actions/grand.ini");
-    if (kind == VC_PROFILE_CUSTOM && len < size)
+    if (kind == VC_PROFILE_CUSTOM && go->touch == VC_TOUCH_MASS && len < size)
+        len += (size_t)snprintf(buf + len, size - len, "\ntouch mass, %.6g kg let go on the key front",
+                                go->mass_kg);
+    else if (kind == VC_PROFILE_CUSTOM && len < size)
         len += (size_t)snprintf(buf + len, size - len, "\ntouch %s, key-front speed %.6g m/s",
                                 vc_touch_str(go->touch), go->velocity_m_per_s);
     for (int i = 0; i < r->ev.n_letoff && i < VC_ACTION_MAX_EVENTS && len < size; i++)
@@ -193,6 +261,7 @@ vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_ge
 {
     memset(r, 0, sizeof *r);
     r->kind = o->kind;
+    r->touch = o->go.touch;
     r->out = o->out;
     vc_action_params_default(&r->ap);
     const char *action = o->action;
@@ -214,7 +283,14 @@ vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_ge
     comment_text(comment, sizeof comment, o->kind, action, &o->go, r->r);
     if ((st = vc_profile_write(r->r->profile, o->out, comment, err)) != VC_OK)
         return st;
-    if (o->plot && o->kind == VC_PROFILE_STATIC_DIP) {
+    if (o->events && (st = vc_action_events_write(r->r, o->events, err)) != VC_OK)
+        return st;
+    if (o->plot && o->events) {
+        char title[160];
+        snprintf(title, sizeof title, "%s action, %s, %s touch", vc_action_kind_str(r->ap.kind),
+                 vc_profile_kind_str(o->kind), vc_touch_str(o->go.touch));
+        st = plot_events(o->plot, title, r->r, err);
+    } else if (o->plot && o->kind == VC_PROFILE_STATIC_DIP) {
         st = plot_static_dip(o->plot, &r->ap, r->r, err);
     } else if (o->plot) {
         const char *name = vc_profile_kind_str(o->kind);
@@ -243,6 +319,15 @@ void vc_app_profile_gen_render_text(FILE *hf, const vc_app_profile_gen_result *r
     for (int i = 0; i < a->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
         fprintf(hf, "  string contact at %.4f s, hammer %.3g m/s\n", a->ev.t_strike[i],
                 a->ev.v_strike[i]);
+    if (a->ev.t_impact >= 0.0) {
+        fprintf(hf, "  string impact (peak hammer deceleration) at %.4f s", a->ev.t_impact);
+        if (a->ev.t_escape >= 0.0)
+            fprintf(hf, "; escape %.2f ms before, %.3g mm from the string",
+                    1e3 * (a->ev.t_impact - a->ev.t_escape), 1e3 * a->ev.d_escape_m);
+        if (a->ev.t_keybottom >= 0.0)
+            fprintf(hf, "; key bottom %+.2f ms", 1e3 * (a->ev.t_keybottom - a->ev.t_impact));
+        fputc('\n', hf);
+    }
     if (r->have_weights)
         fprintf(hf, "  static down-weight %.1f g, up-weight %.1f g at the key front\n", 1e3 * r->down_kg,
                 1e3 * r->up_kg);
@@ -264,12 +349,96 @@ cJSON *vc_app_profile_gen_render_json(const vc_app_profile_gen_result *r)
     cJSON *hv = cJSON_AddArrayToObject(j, "hammer_strike_m_per_s");
     for (int i = 0; i < a->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
         cJSON_AddItemToArray(hv, cJSON_CreateNumber(a->ev.v_strike[i]));
+    cJSON_AddStringToObject(j, "action", vc_action_kind_str(r->ap.kind));
+    if (r->kind == VC_PROFILE_CUSTOM)
+        cJSON_AddStringToObject(j, "touch", vc_touch_str(r->touch));
+    if (a->ev.t_impact >= 0.0)
+        vc_app_json_num(j, "t_impact_s", a->ev.t_impact);
+    if (a->ev.t_escape >= 0.0) {
+        vc_app_json_num(j, "t_escape_s", a->ev.t_escape);
+        vc_app_json_num(j, "escape_hammer_string_m", a->ev.d_escape_m);
+    }
+    if (a->ev.t_keybottom >= 0.0)
+        vc_app_json_num(j, "t_keybottom_s", a->ev.t_keybottom);
     return j;
 }
 
 void vc_app_profile_gen_free(vc_app_profile_gen_result *r)
 {
     vc_action_result_free(&r->r);
+}
+
+/* ---- regulate ---- */
+
+vc_status vc_app_profile_regulate(const vc_app_profile_regulate_opts *o,
+                                  vc_app_profile_regulate_result *r, vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    vc_action_params p;
+    vc_action_params_default_pzm(&p);
+    vc_status st = o->action ? vc_action_load(o->action, &p, err) : VC_OK;
+    if (st != VC_OK)
+        return st;
+    r->mass_kg = o->mass_kg > 0.0 ? o->mass_kg : 0.4;
+    double sh[VC_APP_REGULATE_N];
+    for (int i = 0; i < VC_APP_REGULATE_N; i++)
+        sh[i] = -1.4e-3 + 5e-5 * i;
+    if ((st = vc_action_pzm_regulation(&p, r->mass_kg, sh, VC_APP_REGULATE_N, r->rows, err)) !=
+        VC_OK)
+        return st;
+    /* least squares over the working range */
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int i = 0; i < VC_APP_REGULATE_N; i++) {
+        const vc_pzm_regulation_row *w = &r->rows[i];
+        if (!w->works)
+            continue;
+        if (r->n_works == 0)
+            r->lo_m = w->shift_m;
+        r->hi_m = w->shift_m;
+        sx += w->shift_m;
+        sy += w->d_escape_m;
+        sxx += w->shift_m * w->shift_m;
+        sxy += w->shift_m * w->d_escape_m;
+        r->n_works++;
+    }
+    int m = r->n_works;
+    if (m > 1)
+        r->slope = -(m * sxy - sx * sy) / (m * sxx - sx * sx);
+    return VC_OK;
+}
+
+void vc_app_profile_regulate_render_text(FILE *hf, const vc_app_profile_regulate_result *r)
+{
+    fprintf(hf, "falling mass %.3g g; pawl stop (mm), escapement height (mm), hammer at the "
+                "string (m/s), works\n",
+            1e3 * r->mass_kg);
+    for (int i = 0; i < VC_APP_REGULATE_N; i++)
+        fprintf(hf, "%+8.2f %8.2f %8.2f  %s\n", 1e3 * r->rows[i].shift_m,
+                1e3 * r->rows[i].d_escape_m, r->rows[i].v_strike_m_per_s,
+                r->rows[i].works ? "yes" : "no");
+    if (r->n_works > 1)
+        fprintf(hf, "works from %+.2f to %+.2f mm; escapement height %.2f mm per mm of stop "
+                    "(seed 001 4.2.1: about 20)\n",
+                1e3 * r->lo_m, 1e3 * r->hi_m, r->slope);
+}
+
+cJSON *vc_app_profile_regulate_render_json(const vc_app_profile_regulate_result *r)
+{
+    cJSON *j = cJSON_CreateObject();
+    vc_app_json_num(j, "mass_kg", r->mass_kg);
+    vc_app_json_num(j, "slope", r->slope);
+    vc_app_json_num(j, "works_from_m", r->lo_m);
+    vc_app_json_num(j, "works_to_m", r->hi_m);
+    cJSON *a = cJSON_AddArrayToObject(j, "rows");
+    for (int i = 0; i < VC_APP_REGULATE_N; i++) {
+        cJSON *e = cJSON_CreateObject();
+        vc_app_json_num(e, "stop_shift_m", r->rows[i].shift_m);
+        vc_app_json_num(e, "escape_hammer_string_m", r->rows[i].d_escape_m);
+        vc_app_json_num(e, "hammer_strike_m_per_s", r->rows[i].v_strike_m_per_s);
+        cJSON_AddBoolToObject(e, "works", r->rows[i].works);
+        cJSON_AddItemToArray(a, e);
+    }
+    return j;
 }
 
 /* ---- check ---- */
