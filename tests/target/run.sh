@@ -129,18 +129,25 @@ set -- $(pool fw_d); UD=$2 UDW=$3 SD=$4 SDW=$5 STD=$6
 set -- $(pool fw_k); UK=$2 UKW=$3 SK=$4 SKW=$5 STK=$6
 [ "$KF" = 40 ] || fail "SysTick calibration: $KF instructions per tick, expected 40 (25 MHz at 1 ns per instruction)"
 
-# stack: the call graph of the float build (the loop's F_mod callback is the replay's)
-awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update:replay_fmod fwt_replay:now" \
-    -f tests/target/stack.awk "$TB"/f/*.ci > "$TB/stack.txt"
-SU=$(awk '$2 == "vc_fw_update" { print $3 }' "$TB/stack.txt")
-SS=$(awk '$2 == "vc_fw_sample" { print $3 }' "$TB/stack.txt")
-SA=$(awk '$2 == "Reset_Handler" { print $3 }' "$TB/stack.txt")
-awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update:replay_fmod fwt_replay:now" \
-    -f tests/target/stack.awk "$TB"/k/*.ci > "$TB/stack_k.txt"
-SUK=$(awk '$2 == "vc_fw_update" { print $3 }' "$TB/stack_k.txt")
-SSK=$(awk '$2 == "vc_fw_sample" { print $3 }' "$TB/stack_k.txt")
-SAK=$(awk '$2 == "Reset_Handler" { print $3 }' "$TB/stack_k.txt")
+# stack: GCC's call graphs of each build (the loop's F_mod callback is the replay's),
+# with libc and libgcc frames read from the disassembly (asmgraph.awk)
+stack_of() { # VARIANT -> TB/stack_V.txt, "update sample whole"
+    [ -f "$TB/fw_$1.dis" ] || arm-none-eabi-objdump -d --no-show-raw-insn "$TB/fw_$1.elf" > "$TB/fw_$1.dis"
+    known=$(cat "$TB"/$1/*.ci | awk '/^node:/ && /bytes/ { t = $0; sub(/.*title: "/, "", t); sub(/".*/, "", t); sub(/.*:/, "", t); printf "%s ", t }')
+    arm-none-eabi-nm "$TB/fw_$1.elf" > "$TB/fw_$1.nm"
+    awk -v skip="$known" -f tests/target/asmgraph.awk "$TB/fw_$1.nm" "$TB/fw_$1.dis" > "$TB/asm_$1.ci"
+    awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update:replay_fmod fwt_replay:now" \
+        -f tests/target/stack.awk "$TB/asm_$1.ci" "$TB"/$1/*.ci > "$TB/stack_$1.txt"
+    grep -q '^unsized$' "$TB/stack_$1.txt" || fail "stack of fw_$1: functions without a frame size: $(grep '^unsized' "$TB/stack_$1.txt")"
+    ! grep -q '^recursion' "$TB/stack_$1.txt" || fail "stack of fw_$1: $(grep '^recursion' "$TB/stack_$1.txt")"
+    awk '$2 == "vc_fw_update" { u = $3 } $2 == "vc_fw_sample" { s = $3 } $2 == "Reset_Handler" { w = $3 } END { print u, s, w }' "$TB/stack_$1.txt"
+}
+set -- $(stack_of f); SU=$1 SS=$2 SA=$3
+set -- $(stack_of k); SUK=$1 SSK=$2 SAK=$3
+set -- $(stack_of d); SUD=$1 SSD=$2 SAD=$3
+[ "$STF" -le "$SA" ] || fail "measured stack $STF B above the call-graph bound $SA B"
 [ "$STK" -le "$SAK" ] || fail "measured stack (Kalman) $STK B above the call-graph bound $SAK B"
+[ "$STD" -le "$SAD" ] || fail "measured stack (double) $STD B above the call-graph bound $SAD B"
 [ "$STF" -le "$SA" ] || fail "measured stack $STF B above the call-graph bound $SA B"
 
 # sizes: the loop alone (vc_fw.o) and its constant parameters and state
@@ -164,7 +171,7 @@ awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE
     -v uf=$UF -v ufw=$UFW -v sf=$SF -v sfw=$SFW -v ud=$UD -v udw=$UDW -v sd=$SD -v sdw=$SDW \
     -v uk=$UK -v ukw=$UKW -v sk=$SK -v skw=$SKW -v nu=$NU -v nsmp=$NS \
     -v xuf="$XUF $XUF_LO $XUF_HI" -v xsf="$XSF $XSF_LO $XSF_HI" -v xuk="$XUK $XUK_LO $XUK_HI" -v xsk="$XSK $XSK_LO $XSK_HI" \
-    -v su=$SU -v ss=$SS -v sa=$SA -v stf=$STF -v std=$STD -v cf=$CODE_F -v cd=$CODE_D \
+    -v su=$SU -v ss=$SS -v sa=$SA -v stf=$STF -v std=$STD -v sud=$SUD -v ssd=$SSD -v sad=$SAD -v cf=$CODE_F -v cd=$CODE_D \
     -v et=$ELF_TEXT -v psz=${PSZ:-0} -v ssz=${SSZ:-0} -v traces="$TRACES" -v design="$DESIGN" \
     -v ns="${N_soft:-0}" -v nd="${N_double_blow:-0}" -v md_u=$MD -v md_k=$MDK -v suk=$SUK -v ssk=$SSK \
     -v nks="${NK_soft:-0}" -v nkd="${NK_double_blow:-0}" -v nkt=$((${NKT_soft:-0} + ${NKT_double_blow:-0})) \
@@ -193,8 +200,10 @@ BEGIN {
         md_u, 1e-3, ms, md
     printf "  size             loop %d B code (double build %d B), parameters %d B const, state %d B RAM; harness image %d B\n",
         cf, cd, psz, ssz, et
-    printf "  stack            update %d B, sample %d B (call graph); whole harness %d B bound, %d B measured (double build %d B)\n",
-        su, ss, sa, stf, std
+    printf "  stack            update %d B, sample %d B (call graph); whole harness %d B bound, %d B measured\n",
+        su, ss, sa, stf
+    printf "                   double build: update %d B, sample %d B; whole harness %d B bound, %d B measured\n",
+        sud, ssd, sad, std
     line("update (float)", uf, ufw, xuf, nu, bu)
     line("sample (float)", sf, sfw, xsf, nsmp, bs)
     printf "  CPU load         %.1f%% (%.0f samples and one update per ms, upper CPI)\n", load(xuf, xsf), bu / bs
