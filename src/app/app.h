@@ -453,6 +453,8 @@ typedef struct {
 typedef struct {
     vc_fw_params fw;
     const char *out;
+    char kfx_from[VC_PATH_MAX]; /* the design's plant.kfx table, when it was used */
+    int hall_fitted;            /* the Hall map came from sensors.hall_k / hall_x0 */
 } vc_app_firmware_result;
 
 vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_firmware_opts *o,
@@ -471,15 +473,21 @@ typedef struct {
     vc_fit_options fo;
     const char *plot;      /* NULL: none */
     const char *update;    /* a design to write DESIGN.fitted.ini for (NULL: none) */
+    vc_fit_record_opts rec; /* how the record is read (--sep, --columns) */
+    const char *date;      /* the update's date stamp (NULL: now, UTC) */
 } vc_app_fit_opts;
 
 typedef struct {
     vc_fit_result *r;
     int plotted, updated;
     char fitted[1100];     /* the .fitted.ini written */
+    int merged;            /* 1: merged into an existing .fitted.ini */
     int n_keys;            /* the design keys it set */
     const char *keys[VC_FIT_MAX_DESIGN_KEYS];
     double values[VC_FIT_MAX_DESIGN_KEYS];
+    int n_replaced;        /* keys that held a value before, with it and its source */
+    char replaced[VC_FIT_MAX_DESIGN_KEYS][400];
+    char kfx_table[1100];  /* kfx: the Kf(x) table written, plant.kfx names it */
 } vc_app_fit_result;
 
 /* A failure after the fit (plot, update) leaves r->r for the text. */
@@ -492,6 +500,7 @@ void vc_app_fit_free(vc_app_fit_result *r);
 typedef struct {
     const char *force_path, *emf_path;
     vc_fit_options fo;
+    vc_fit_record_opts rec;
 } vc_app_fit_compare_opts;
 
 typedef struct {

@@ -1,6 +1,7 @@
 /* app_firmware.c - the firmware loop's parameter header of a design (the controller's
  * Kf, R, L and mass, the Hall calibration of paper eq. 2, filter, rates, limits). */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "app/app.h"
@@ -13,7 +14,28 @@ vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_f
     r->out = o->out;
     vc_ctl_opts co = o->co;
     vc_tran_params pl;
-    vc_status st = vc_ctl_from_design(d, &co, &r->fw, &pl, err);
+    vc_status st = VC_OK;
+    double *ky = NULL, *kk = NULL;
+    /* the design's measured Kf(x) (plant.kfx, written by fit kfx --update) unless the
+     * caller gave a table; relative to the design's folder (docs/fit.md) */
+    if (co.kfx_n == 0 && d->plant.kfx[0]) {
+        int n = d->plant.kfx[0] == '/' || d->files.dir[0] == '\0'
+                    ? snprintf(r->kfx_from, sizeof r->kfx_from, "%s", d->plant.kfx)
+                    : snprintf(r->kfx_from, sizeof r->kfx_from, "%s/%s", d->files.dir,
+                               d->plant.kfx);
+        if (n < 0 || (size_t)n >= sizeof r->kfx_from)
+            return vc_error_set(err, VC_ERR_INPUT, design, 0, "plant.kfx: path too long");
+        st = vc_app_load_kfx(r->kfx_from, &co.kfx_n, &ky, &kk, err);
+        if (st != VC_OK)
+            vc_error_prefix(err, "plant.kfx: ");
+        co.kfx_y_m = ky;
+        co.kfx_N_per_A = kk;
+    }
+    r->hall_fitted = d->sensors.hall_k_m_per_V2 > 0;
+    if (st == VC_OK)
+        st = vc_ctl_from_design(d, &co, &r->fw, &pl, err);
+    free(ky);
+    free(kk);
     if (st != VC_OK)
         return st;
     vc_afile f;
@@ -40,7 +62,11 @@ void vc_app_firmware_render_text(FILE *hp, const char *design, const vc_app_firm
             fw->filter == VC_FW_FILTER_KALMAN ? "Kalman" : "regression", fw->window);
     if (fw->kfx_n > 0)
         fprintf(hp, "  Kf(x) compensation: %d points from y = %.4g mm every %.4g mm (from %s)\n",
-                fw->kfx_n, fw->kfx_y0_m * 1e3, fw->kfx_dy_m * 1e3, o->kfx_source);
+                fw->kfx_n, fw->kfx_y0_m * 1e3, fw->kfx_dy_m * 1e3,
+                r->kfx_from[0] ? r->kfx_from : o->kfx_source ? o->kfx_source : "--kfx");
+    if (r->hall_fitted)
+        fprintf(hp, "  Hall map from [sensors] (measured): k %.6g 1/V, x0 %.4g mm\n",
+                fw->hall_k_per_V, fw->hall_x0_m * 1e3);
 }
 
 cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r)

@@ -1,6 +1,13 @@
 /* app_fit.c - bench fits of a built actuator (paper 3.1) with their summary, JSON,
  * plot and the .fitted.ini update, and the force / back-EMF Kf comparison. */
+#define _DEFAULT_SOURCE /* flock(2) */
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -100,6 +107,9 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
             fprintf(fp, "  R is at the mean coil temperature %.4g degC; R_20degC from the "
                         "linear copper law\n",
                     r->r.t_mean_K - 273.15);
+        else
+            fprintf(fp, "  no T_degC column: the coil is assumed at 20 degC (R is taken as "
+                        "R at 20 degC)\n");
         break;
     case VC_FIT_L:
         fprintf(fp, "  step voltage %.5g V, time constant L/R %.5g ms, %d iterations; the %d rows "
@@ -385,75 +395,200 @@ static vc_status plot_result(const char *png, const char *path, const vc_fit_res
     return s;
 }
 
-/* DESIGN.fitted.ini with the measured values in [plant] and [control]. */
-static vc_status write_update(const char *design, const char *csv, const vc_fit_result *r,
-                              double conf, vc_app_fit_result *res, vc_error *err)
+/* Serialise read-modify-write of a .fitted.ini: an exclusive flock(2) on its
+ * folder (the file itself is replaced by rename, so a lock on it would be lost
+ * with the old inode). Returns the descriptor to close, -1 with err set. */
+static int lock_folder(const char *path, vc_error *err)
 {
-    const char *keys[VC_FIT_MAX_DESIGN_KEYS];
-    double values[VC_FIT_MAX_DESIGN_KEYS];
+    char dir[1100];
+    const char *slash = strrchr(path, '/');
+    if (slash)
+        snprintf(dir, sizeof dir, "%.*s", (int)(slash - path) > 0 ? (int)(slash - path) : 1, path);
+    else
+        snprintf(dir, sizeof dir, ".");
+    int fd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) {
+        vc_error_set(err, VC_ERR_IO, dir, 0, "cannot open the folder to lock it: %s",
+                     strerror(errno));
+        return -1;
+    }
+    int rc;
+    do
+        rc = flock(fd, LOCK_EX);
+    while (rc != 0 && errno == EINTR);
+    if (rc != 0) {
+        vc_error_set(err, VC_ERR_IO, dir, 0, "cannot lock the folder: %s", strerror(errno));
+        close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+/* `dir/name.fitted.ini` -> `dir/name.kfx.csv` (and the name alone for the key). */
+static void kfx_table_path(const char *fitted, char *buf, size_t size, const char **base)
+{
+    size_t n = strlen(fitted);
+    static const char suf[] = ".fitted.ini";
+    if (n >= sizeof suf - 1 && strcmp(fitted + n - (sizeof suf - 1), suf) == 0)
+        n -= sizeof suf - 1;
+    snprintf(buf, size, "%.*s.kfx.csv", (int)n, fitted);
+    const char *slash = strrchr(buf, '/');
+    *base = slash ? slash + 1 : buf;
+}
+
+/* The fitted Kf(x) on 33 points over the measured stroke (the firmware puts it on
+ * its own grid, control.h). */
+static vc_status write_kfx_table(const char *path, const char *csv, const char *date,
+                                 const vc_fit_result *r, vc_error *err)
+{
+    enum { NP = 33 };
+    double data[NP * 2];
+    for (int j = 0; j < NP; j++) {
+        double x = r->kfx.x_min + (r->kfx.x_max - r->kfx.x_min) * j / (NP - 1);
+        data[2 * j] = x;
+        data[2 * j + 1] = vc_fit_kfx_eval(r, x);
+        if (!(data[2 * j + 1] > 0) || !isfinite(data[2 * j + 1]))
+            return vc_error_set(err, VC_ERR_NUMERIC, csv, 0,
+                                "fitted Kf(x) is %g N/A at x = %g mm: no table written",
+                                data[2 * j + 1], x * 1e3);
+    }
+    char comment[1400];
+    snprintf(comment, sizeof comment,
+             "vcoil fit kfx %s %s: Kf(x) polynomial of order %d (BIC) over the measured "
+             "stroke %.4g..%.4g mm",
+             csv, date, r->kfx.order, r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
+    static const char *const names[2] = {"x_m", "Kf_N_per_A"};
+    return vc_csv_write(path, comment, names, 2, data, NP, err);
+}
+
+/* The note of an updated key: the record, the date, the interval. */
+static void key_note(const vc_fit_result *r, const char *key, const char *csv, const char *date,
+                     double conf, char *note, size_t size)
+{
+    const char *name = strchr(key, '.') + 1;
+    const vc_fit_param *p = NULL;
+    for (int i = 0; i < r->n_params && !p; i++) {
+        const char *pn = r->param[i].name;
+        if ((strcmp(name, "kf") == 0 && strcmp(pn, "Kf") == 0) ||
+            (strcmp(name, "l") == 0 && strcmp(pn, "L") == 0) ||
+            (strcmp(name, "r") == 0 && strcmp(pn, r->r.have_temp ? "R_20degC" : "R") == 0) ||
+            (strcmp(name, "hall_k") == 0 && strcmp(pn, "k") == 0) ||
+            (strcmp(name, "hall_x0") == 0 && strcmp(pn, "x0") == 0))
+            p = &r->param[i];
+    }
+    double s = 1.0;
+    const char *u = "";
+    if (p)
+        display(p, &s, &u);
+    int n = snprintf(note, size, "vcoil fit %s %s %s", vc_fit_kind_str(r->kind), csv, date);
+    if (p && n > 0 && (size_t)n < size)
+        n += snprintf(note + n, size - (size_t)n, ": %.3g %% interval [%.6g, %.6g] %s",
+                      conf * 100.0, p->lo * s, p->hi * s, u);
+    if (r->kind == VC_FIT_R && !r->r.have_temp && n > 0 && (size_t)n < size)
+        snprintf(note + n, size - (size_t)n, "; no T_degC in the record: taken at 20 degC");
+}
+
+/* DESIGN.fitted.ini with the measured values in [plant] and [control] ([sensors]
+ * for hall, a Kf(x) table named by plant.kfx for kfx), merged into the fitted copy
+ * when it exists, so fits accumulate; under the folder's lock. */
+static vc_status write_update(const vc_app_fit_opts *o, const vc_fit_result *r,
+                              vc_app_fit_result *res, vc_error *err)
+{
+    const char *design = o->update, *csv = o->path;
+    const char *keys[VC_FIT_MAX_DESIGN_KEYS + 1];
+    double values[VC_FIT_MAX_DESIGN_KEYS + 1];
     int nk = vc_fit_design_keys(r, keys, values);
     res->n_keys = nk;
     for (int k = 0; k < nk; k++) {
         res->keys[k] = keys[k];
         res->values[k] = values[k];
     }
-    vc_design_file *df = NULL;
-    vc_status st = vc_design_load(design, NULL, 0, &df, err);
-    vc_design_free(&df);
-    if (st != VC_OK)
-        return st;
-    char *text = NULL;
-    if ((st = vc_file_read_all(design, &text, NULL, err)) != VC_OK)
-        return st;
-    for (int k = 0; k < nk; k++) {
-        const char *name = strchr(keys[k], '.') + 1;
-        const vc_fit_param *p = NULL;
-        for (int i = 0; i < r->n_params && !p; i++) {
-            const char *pn = r->param[i].name;
-            if ((strcmp(name, "kf") == 0 && strcmp(pn, "Kf") == 0) ||
-                (strcmp(name, "l") == 0 && strcmp(pn, "L") == 0) ||
-                (strcmp(name, "r") == 0 && strcmp(pn, r->r.have_temp ? "R_20degC" : "R") == 0))
-                p = &r->param[i];
-        }
-        char note[600];
-        double s = 1.0;
-        const char *u = "";
-        if (p)
-            display(p, &s, &u);
-        snprintf(note, sizeof note, "vcoil fit %s %s: %.3g %% interval [%.6g, %.6g] %s",
-                 vc_fit_kind_str(r->kind), csv, conf * 100.0, p ? p->lo * s : 0.0,
-                 p ? p->hi * s : 0.0, u);
-        char *next = vc_fit_update_ini(text, 1, &keys[k], &values[k], note);
-        free(text);
-        text = next;
-        if (!text)
-            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory updating %s", design);
+    char date[40];
+    if (o->date) {
+        snprintf(date, sizeof date, "%s", o->date);
+    } else {
+        time_t now = time(NULL);
+        struct tm tm;
+        if (!gmtime_r(&now, &tm) || !strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm))
+            snprintf(date, sizeof date, "(no date)");
     }
     char *out = res->fitted;
     vc_fit_update_path(design, out, sizeof res->fitted);
-    /* the result must load as a design before it is written */
-    vc_design_file *chk = NULL;
-    st = vc_design_new(&chk, err);
-    if (st == VC_OK)
-        st = vc_design_parse_string(chk, text, out, err);
-    if (st == VC_OK)
-        st = vc_design_check(chk, err);
-    vc_design_free(&chk);
-    if (st != VC_OK) {
-        free(text);
-        vc_error_prefix(err, "updated design does not load: ");
-        return st;
+    int lfd = lock_folder(out, err);
+    if (lfd < 0)
+        return VC_ERR_IO;
+    /* an existing fitted copy is the base: its other fitted keys stay */
+    const char *base = design;
+    struct stat sb;
+    if (strcmp(out, design) != 0 && stat(out, &sb) == 0) {
+        base = out;
+        res->merged = 1;
     }
-    vc_afile f;
-    /* the original design is an input the command may not overwrite; a fitted copy
-     * (out == design) is replaced atomically */
-    const char *inputs[2] = {csv, design};
-    st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, err);
+    char *text = NULL;
+    vc_design_file *df = NULL;
+    vc_status st = vc_design_load(base, NULL, 0, &df, err);
+    vc_design_free(&df);
+    if (st == VC_OK)
+        st = vc_file_read_all(base, &text, NULL, err);
+    const char *kfx_base = NULL;
+    if (st == VC_OK && r->kind == VC_FIT_KFX) {
+        kfx_table_path(out, res->kfx_table, sizeof res->kfx_table, &kfx_base);
+        st = write_kfx_table(res->kfx_table, csv, date, r, err);
+    }
+    int total = nk + (kfx_base ? 1 : 0);
+    char old_plant[200] = "";
+    for (int k = 0; st == VC_OK && k < total; k++) {
+        const char *key = k < nk ? keys[k] : "plant.kfx";
+        char old[200] = "", old_note[300], note[600], val[1100];
+        int had = vc_fit_ini_lookup(text, key, old, sizeof old, old_note, sizeof old_note);
+        /* control.X repeats plant.X: listed only when it held another value */
+        int again = strncmp(key, "control.", 8) == 0 && strcmp(old_plant, old) == 0;
+        if (strncmp(key, "plant.", 6) == 0)
+            snprintf(old_plant, sizeof old_plant, "%s", had ? old : "");
+        if (had && old[0] && strcmp(old, "auto") != 0 && !again &&
+            res->n_replaced < VC_FIT_MAX_DESIGN_KEYS)
+            snprintf(res->replaced[res->n_replaced++], sizeof res->replaced[0],
+                     "%.20s = %.120s%s%.240s%s",
+                     key, old, old_note[0] ? " (" : "", old_note, old_note[0] ? ")" : "");
+        key_note(r, key, csv, date, o->fo.confidence, note, sizeof note);
+        char *next;
+        if (k < nk) {
+            next = vc_fit_update_ini(text, 1, &key, &values[k], note);
+        } else {
+            snprintf(val, sizeof val, "%s", kfx_base);
+            const char *vp = val;
+            next = vc_design_edit_ini(text, 1, &key, &vp, note);
+        }
+        free(text);
+        text = next;
+        if (!text)
+            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory updating %s", design);
+    }
+    /* the result must load as a design before it is written */
     if (st == VC_OK) {
-        fputs(text, f.fp);
-        st = vc_afile_commit(&f, err);
+        vc_design_file *chk = NULL;
+        st = vc_design_new(&chk, err);
+        if (st == VC_OK)
+            st = vc_design_parse_string(chk, text, out, err);
+        if (st == VC_OK)
+            st = vc_design_check(chk, err);
+        vc_design_free(&chk);
+        if (st != VC_OK)
+            vc_error_prefix(err, "updated design does not load: ");
+    }
+    if (st == VC_OK) {
+        vc_afile f;
+        /* the original design is an input the command may not overwrite; a fitted copy
+         * (out == design) is replaced atomically */
+        const char *inputs[2] = {csv, design};
+        st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, err);
+        if (st == VC_OK) {
+            fputs(text, f.fp);
+            st = vc_afile_commit(&f, err);
+        }
     }
     free(text);
+    close(lfd);
     return st;
 }
 
@@ -462,29 +597,40 @@ static void render_update(FILE *info, const vc_app_fit_result *res)
     const char *const *keys = res->keys;
     const double *values = res->values;
     int nk = res->n_keys;
-    const char *out = res->fitted;
-    /* each value went to [plant] and [control] (vc_fit_design_keys): name it once */
-    fprintf(info, "wrote %s:", out);
+    fprintf(info, "%s %s:", res->merged ? "updated" : "wrote", res->fitted);
     int shown = 0;
     for (int k = 0; k < nk; k++) {
-        if (strncmp(keys[k], "plant.", 6) != 0)
+        /* each kf/r/l value went to [plant] and [control] (vc_fit_design_keys): once */
+        if (strncmp(keys[k], "control.", 8) == 0)
             continue;
-        const char *unit = strstr(keys[k], "kf") ? "N/A" : strstr(keys[k], ".l") ? "mH" : "ohm";
-        double sc = strcmp(unit, "mH") == 0 ? 1e3 : 1.0;
-        fprintf(info, "%s %s = %.6g %s", shown++ ? "," : "", keys[k] + 6, values[k] * sc, unit);
+        const char *name = strchr(keys[k], '.') + 1;
+        const char *unit = strcmp(name, "kf") == 0 ? "N/A" : strcmp(name, "l") == 0 ? "mH"
+                           : strcmp(name, "r") == 0 ? "ohm" : strcmp(name, "hall_x0") == 0 ? "mm"
+                                                                                           : "m/V^2";
+        double sc = strcmp(unit, "mH") == 0 || strcmp(unit, "mm") == 0 ? 1e3 : 1.0;
+        fprintf(info, "%s %s = %.6g %s", shown++ ? "," : "", keys[k], values[k] * sc, unit);
     }
-    fprintf(info, " in [plant] (the actuator `transient` simulates) and [control] (what the "
-                  "controller and `firmware` use)\n");
+    if (res->kfx_table[0])
+        fprintf(info, "%s plant.kfx = %s (the fitted Kf(x), which `firmware` compensates)",
+                shown++ ? "," : "", res->kfx_table);
+    if (nk > 0 && strncmp(keys[0], "plant.", 6) == 0)
+        fprintf(info, "; kf/r/l in [plant] (the actuator `transient` simulates) and [control] "
+                      "(what the controller and `firmware` use)");
+    else if (nk > 0)
+        fprintf(info, "; the firmware header's Hall map");
+    fprintf(info, "\n");
+    for (int k = 0; k < res->n_replaced; k++)
+        fprintf(info, "  replaced %s\n", res->replaced[k]);
 }
 
 /* Read and fit one file. */
-static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_options *fo,
-                         vc_fit_result **out, vc_error *err)
+static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_record_opts *rec,
+                         const vc_fit_options *fo, vc_fit_result **out, vc_error *err)
 {
     vc_csv *csv = NULL;
     double *tbuf = NULL;
     vc_fit_data d;
-    vc_status st = vc_csv_read(path, &csv, err);
+    vc_status st = vc_fit_record_read(kind, path, rec, &csv, err);
     if (st == VC_OK)
         st = vc_fit_data_from_csv(kind, csv, &d, &tbuf, err);
     if (st == VC_OK)
@@ -497,11 +643,11 @@ static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_option
 vc_status vc_app_fit(const vc_app_fit_opts *o, vc_app_fit_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    vc_status st = run_one(o->kind, o->path, &o->fo, &r->r, err);
+    vc_status st = run_one(o->kind, o->path, &o->rec, &o->fo, &r->r, err);
     if (st == VC_OK && o->plot && (st = plot_result(o->plot, o->path, r->r, err)) == VC_OK)
         r->plotted = 1;
     if (st == VC_OK && o->update &&
-        (st = write_update(o->update, o->path, r->r, o->fo.confidence, r, err)) == VC_OK)
+        (st = write_update(o, r->r, r, err)) == VC_OK)
         r->updated = 1;
     return st;
 }
@@ -532,9 +678,9 @@ vc_status vc_app_fit_compare(const vc_app_fit_compare_opts *o, vc_app_fit_compar
                              vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    vc_status st = run_one(VC_FIT_KF, o->force_path, &o->fo, &r->a, err);
+    vc_status st = run_one(VC_FIT_KF, o->force_path, &o->rec, &o->fo, &r->a, err);
     if (st == VC_OK)
-        st = run_one(VC_FIT_DYNAMIC, o->emf_path, &o->fo, &r->b, err);
+        st = run_one(VC_FIT_DYNAMIC, o->emf_path, &o->rec, &o->fo, &r->b, err);
     if (st != VC_OK)
         return st;
     vc_fit_compare(vc_fit_param_get(r->a, "Kf"), vc_fit_param_get(r->b, "Kf"), o->fo.confidence, &r->cmp);

@@ -21,14 +21,21 @@ static const char USAGE[] =
     "  kfx      x_m,i_A,F_N        Kf(x) polynomial, order by BIC: centre, loss at the stroke\n"
     "                              ends, the stroke limit where Kf falls to --limit of the centre\n"
     "  hall     x_m,U_front_V,U_rear_V  x = k (U_front^2 - U_rear^2) + x0 (eq. 2), deviation\n"
-    "                              from linearity in %% of range, and a higher-order map\n"
+    "                              from linearity in % of range, and a higher-order map\n"
     "  compare  Kf from force (kf) against Kf from back-EMF (dynamic), 1 N/A = 1 V s/m\n"
     "options:\n"
     "  --json              JSON on stdout (SI, unit in each key), the summary on stderr\n"
     "  --plot F.png        data, fit and residuals (.png, .svg or .pdf)\n"
     "  --update DESIGN     write DESIGN.fitted.ini with the measured kf / r / l set in\n"
-    "                      [plant] and [control] (the original is never changed; a\n"
-    "                      .fitted.ini copy is updated in place, so fits combine)\n"
+    "                      [plant] and [control], hall's k and x0 in [sensors], kfx's\n"
+    "                      Kf(x) as a table DESIGN.kfx.csv that plant.kfx names. The\n"
+    "                      original is never changed; an existing DESIGN.fitted.ini is\n"
+    "                      merged into (other fitted keys kept, replaced ones listed),\n"
+    "                      each value commented with its record and date\n"
+    "  --sep S             the record's separator: ',', ';' or 'tab' (default: detected)\n"
+    "  --columns MAP       map the record's columns: i_A=Current,F_N=Force; a unit in\n"
+    "                      the key (i_mA=Current) or in the name (\"Current (mA)\") scales\n"
+    "                      it. Without it, i_mA or \"i (mA)\" are also found\n"
     "  --confidence P      interval level (default 0.95)\n"
     "  --no-robust         keep every point (no outlier rejection)\n"
     "  --window N          dynamic: filter window in samples (odd; default about 1 ms)\n"
@@ -37,12 +44,16 @@ static const char USAGE[] =
     "  --limit F           kfx: stroke-limit fraction of the centre Kf (default 0.82)\n"
     "  --order N           hall: order of the higher-order map (default: BIC over 2..5)\n"
     "  --alpha A           r: temperature coefficient in 1/K (default copper, 0.00393)\n"
+    "Records are read as instruments write them: a UTF-8 BOM, quoted fields, ';' with\n"
+    "decimal commas, tabs, a units row under the header, trailing separators, and #, %\n"
+    "or // comments (docs/fit.md, \"Bench files\").\n"
     "exit codes: 0 ok, 1 usage, 2 bad input (file:line), 3 the fit did not converge\n";
 
 typedef struct {
     vc_fit_options fo;
     const char *plot;
     const char *update;
+    vc_fit_record_opts rec;
 } fit_cli;
 
 static int parse_num(const char *name, const char *value, double lo, double hi, double *out)
@@ -66,7 +77,18 @@ static int on_opt(const char *name, const char *value, void *user)
         o->plot = value;
     else if (strcmp(name, "--update") == 0)
         o->update = value;
-    else if (strcmp(name, "--no-robust") == 0)
+    else if (strcmp(name, "--columns") == 0)
+        o->rec.columns = value;
+    else if (strcmp(name, "--sep") == 0) {
+        if (strcmp(value, ",") == 0 || strcmp(value, ";") == 0)
+            o->rec.sep = value[0];
+        else if (strcmp(value, "tab") == 0 || strcmp(value, "\t") == 0 || strcmp(value, "\\t") == 0)
+            o->rec.sep = '\t';
+        else {
+            fprintf(stderr, "vcoil: error: --sep '%s' (expected ',', ';' or tab)\n", value);
+            return 1;
+        }
+    } else if (strcmp(name, "--no-robust") == 0)
         o->fo.robust = 0;
     else if (strcmp(name, "--confidence") == 0) {
         if (parse_num(name, value, 0.5, 0.9999, &o->fo.confidence))
@@ -105,7 +127,7 @@ static int cmd_compare(const vc_cli_common *c, const fit_cli *o)
     }
     if (o->plot || o->update)
         return vc_cli_usage("fit compare takes no --plot or --update");
-    vc_app_fit_compare_opts co = {c->pos[1], c->pos[2], o->fo};
+    vc_app_fit_compare_opts co = {c->pos[1], c->pos[2], o->fo, o->rec};
     vc_app_fit_compare_result r;
     vc_error err;
     vc_error_clear(&err);
@@ -123,7 +145,7 @@ static int cmd_compare(const vc_cli_common *c, const fit_cli *o)
 
 static int cmd_fit(const vc_cli_common *c, const fit_cli *o, vc_fit_kind kind)
 {
-    vc_app_fit_opts fo = {kind, c->pos[1], o->fo, o->plot, o->update};
+    vc_app_fit_opts fo = {kind, c->pos[1], o->fo, o->plot, o->update, o->rec, NULL};
     vc_app_fit_result r;
     vc_error err;
     vc_error_clear(&err);
@@ -143,7 +165,7 @@ int vc_cli_fit(int argc, char **argv)
 {
     static const char *const own[] = {"--plot", "--update", "--confidence", "--window",
                                       "--cond-warn", "--max-order", "--limit", "--order",
-                                      "--alpha", NULL};
+                                      "--alpha", "--sep", "--columns", NULL};
     static const char *const flags[] = {"--no-robust", NULL};
     vc_cli_common c;
     fit_cli o;
@@ -173,9 +195,5 @@ int vc_cli_fit(int argc, char **argv)
         fputs(USAGE, stderr);
         return VC_EXIT_USAGE;
     }
-    if (o.update && (kind == VC_FIT_KFX || kind == VC_FIT_HALL))
-        return vc_cli_usage("--update: the design schema has no key for the %s result "
-                            "(kf, r, l and dynamic set plant.* and control.* kf, r, l)",
-                            c.pos[0]);
     return cmd_fit(&c, &o, (vc_fit_kind)kind);
 }

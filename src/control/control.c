@@ -159,6 +159,12 @@ vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_par
     fw->hall_k_per_V = 1.0 / vfs;
     fw->hall_x0_m = o->hall_center_m;
     fw->hall_gain_m_per_V = d->sensors.range_m / (2.0 * vfs);
+    /* a measured map x = k_m (U_f^2 - U_r^2) + x0 (fit hall, eq. 2; k_m in m/V^2): the
+     * header's k = k_m / gain keeps x = x0 + gain k (U_f^2 - U_r^2) equal to it */
+    if (d->sensors.hall_k_m_per_V2 > 0) {
+        fw->hall_k_per_V = d->sensors.hall_k_m_per_V2 / fw->hall_gain_m_per_V;
+        fw->hall_x0_m = d->sensors.hall_x0_m;
+    }
     fw->filter = (int)o->filter;
     fw->window = d->control.filter_window;
     if (vc_fw_lr_weights(fw->window, o->lr_degree, fw->sample_period_s, fw->lr_wx, fw->lr_wv,

@@ -1,4 +1,5 @@
-/* csv.c - strict numeric CSV reader and atomic writer (format in csv.h). */
+/* csv.c - numeric CSV reader (strict, or lenient for bench records) and atomic
+ * writer (formats in csv.h). */
 #include "core/csv.h"
 
 #include <ctype.h>
@@ -20,6 +21,11 @@ void vc_csv_free(vc_csv **c)
             free(t->names[i]);
         free(t->names);
     }
+    if (t->units) {
+        for (int i = 0; i < t->n_cols; i++)
+            free(t->units[i]);
+        free(t->units);
+    }
     free(t->data);
     free(t->line);
     free(t);
@@ -37,11 +43,78 @@ static char *trim(char *s)
     return s;
 }
 
-static int is_blank_or_comment(const char *s)
+static int is_blank_or_comment(const char *s, int lenient)
 {
     while (*s == ' ' || *s == '\t' || *s == '\r')
         s++;
+    if (lenient && (*s == '%' || (s[0] == '/' && s[1] == '/')))
+        return 1;
     return *s == '\0' || *s == '#';
+}
+
+/* The separator of a lenient header: a tab or a ';' outside quotes wins over ','
+ * (spreadsheets in decimal-comma locales write ';', many loggers tabs). */
+static char detect_sep(const char *s)
+{
+    int tab = 0, semi = 0, inq = 0;
+    for (; *s; s++) {
+        if (*s == '"')
+            inq = !inq;
+        else if (!inq && *s == '\t')
+            tab++;
+        else if (!inq && *s == ';')
+            semi++;
+    }
+    return tab ? '\t' : semi ? ';' : ',';
+}
+
+/* Lenient split at sep in place, RFC 4180 quoting ("" inside quotes is one quote);
+ * fields are trimmed, *quoted[i] says whether field i was quoted. Trailing empty
+ * unquoted fields (a separator at the end of each line) are dropped. Returns the
+ * field count (cap + 1 when there are more). */
+static int split_lenient(char *s, char sep, char **fields, int *quoted, int cap)
+{
+    int n = 0;
+    char *r = s;
+    for (;;) {
+        while (*r == ' ' || (*r == '\t' && sep != '\t'))
+            r++;
+        if (n == cap)
+            return cap + 1;
+        char *w = r, *start = r;
+        int q = 0;
+        if (*r == '"') {
+            q = 1;
+            r++;
+            while (*r) {
+                if (*r == '"' && r[1] == '"') {
+                    *w++ = '"';
+                    r += 2;
+                } else if (*r == '"') {
+                    r++;
+                    break;
+                } else {
+                    *w++ = *r++;
+                }
+            }
+            /* text between the closing quote and the separator is ignored */
+            while (*r && *r != sep)
+                r++;
+        } else {
+            while (*r && *r != sep)
+                *w++ = *r++;
+        }
+        int more = *r == sep;
+        *w = '\0';
+        fields[n] = q ? start : trim(start);
+        quoted[n++] = q;
+        if (!more)
+            break;
+        r++;
+    }
+    while (n > 1 && !quoted[n - 1] && fields[n - 1][0] == '\0')
+        n--;
+    return n;
 }
 
 /* Split `s` at commas in place; at most `cap` fields. Returns the field count
@@ -76,8 +149,8 @@ static int valid_name(const char *s)
 enum { MAX_COLS = 64 };
 
 /* The header's nf fields as column names: valid, distinct, at most MAX_COLS. */
-static vc_status csv_header(vc_csv *c, char **fields, int nf, const char *name, int lineno,
-                            vc_error *err)
+static vc_status csv_header(vc_csv *c, char **fields, int nf, int lenient, const char *name,
+                            int lineno, vc_error *err)
 {
     if (nf > MAX_COLS)
         return vc_error_set(err, VC_ERR_INPUT, name, lineno, "header has more than %d columns",
@@ -88,7 +161,10 @@ static vc_status csv_header(vc_csv *c, char **fields, int nf, const char *name, 
     c->n_cols = nf;
     c->header_line = lineno;
     for (int i = 0; i < nf; i++) {
-        if (!valid_name(fields[i]))
+        if (lenient && fields[i][0] == '\0')
+            return vc_error_set(err, VC_ERR_INPUT, name, lineno, "header column %d is empty",
+                                i + 1);
+        if (!lenient && !valid_name(fields[i]))
             return vc_error_set(err, VC_ERR_INPUT, name, lineno,
                                 "header column %d: '%s' is not a column name "
                                 "(expected names such as t_s, F_N)",
@@ -130,6 +206,11 @@ static vc_status csv_reserve(vc_csv *c, int *rows_cap, const char *name, int lin
 static vc_status csv_row(vc_csv *c, char **fields, int nf, int *rows_cap, const char *name,
                          int lineno, vc_error *err)
 {
+    if (c->sep != '\0' && c->sep != ',') /* lenient with ';' or tab: decimal commas */
+        for (int i = 0; i < nf; i++)
+            for (char *p = fields[i]; *p; p++)
+                if (*p == ',')
+                    *p = '.';
     if (nf != c->n_cols)
         return vc_error_set(err, VC_ERR_INPUT, name, lineno, "%d fields, expected %d (%s...)",
                             nf > MAX_COLS ? MAX_COLS + 1 : nf, c->n_cols, c->names[0]);
@@ -154,12 +235,57 @@ static vc_status csv_row(vc_csv *c, char **fields, int nf, int *rows_cap, const 
     return VC_OK;
 }
 
+/* A lenient units row: no field of it is a number ("mA", "(N)", "[V]", ""), and at
+ * least one is not empty. Kept without brackets. */
+static int is_units_row(char **fields, int nf)
+{
+    int text = 0;
+    for (int i = 0; i < nf; i++) {
+        if (fields[i][0] == '\0')
+            continue;
+        char *end = NULL;
+        strtod(fields[i], &end);
+        if (end != fields[i])
+            return 0;
+        text = 1;
+    }
+    return text;
+}
+
+static vc_status csv_units(vc_csv *c, char **fields, int nf, const char *name, int lineno,
+                           vc_error *err)
+{
+    c->units = calloc((size_t)c->n_cols, sizeof *c->units);
+    if (!c->units)
+        return vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+    c->units_line = lineno;
+    for (int i = 0; i < nf && i < c->n_cols; i++) {
+        char *u = fields[i];
+        size_t n = strlen(u);
+        if (n >= 2 && ((u[0] == '(' && u[n - 1] == ')') || (u[0] == '[' && u[n - 1] == ']'))) {
+            u[n - 1] = '\0';
+            u++;
+        }
+        u = trim(u);
+        if (*u && !(c->units[i] = strdup(u)))
+            return vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+    }
+    return VC_OK;
+}
+
 /* Line by line: blank and comment lines skipped, the first other line the header. */
-static vc_status csv_lines(vc_csv *c, char *buf, const char *name, vc_error *err)
+static vc_status csv_lines(vc_csv *c, char *buf, const vc_csv_opts *o, const char *name,
+                           vc_error *err)
 {
     int lineno = 0, rows_cap = 0;
+    int lenient = o && o->lenient;
     char *save = buf;
     char *fields[MAX_COLS + 1];
+    int quoted[MAX_COLS + 1];
+    /* a UTF-8 byte-order mark, as spreadsheets write it */
+    if (lenient && (unsigned char)save[0] == 0xEF && (unsigned char)save[1] == 0xBB &&
+        (unsigned char)save[2] == 0xBF)
+        save += 3;
     while (save) {
         char *line = save;
         char *nl = strchr(line, '\n');
@@ -170,11 +296,25 @@ static vc_status csv_lines(vc_csv *c, char *buf, const char *name, vc_error *err
             save = NULL;
         }
         lineno++;
-        if (is_blank_or_comment(line))
+        if (is_blank_or_comment(line, lenient))
             continue;
-        int nf = split(line, fields, MAX_COLS);
-        vc_status st = c->names ? csv_row(c, fields, nf, &rows_cap, name, lineno, err)
-                                : csv_header(c, fields, nf, name, lineno, err);
+        int nf;
+        if (lenient) {
+            if (!c->names)
+                c->sep = o->sep ? o->sep : detect_sep(line);
+            nf = split_lenient(line, c->sep, fields, quoted, MAX_COLS);
+        } else {
+            c->sep = ',';
+            nf = split(line, fields, MAX_COLS);
+        }
+        vc_status st;
+        if (!c->names)
+            st = csv_header(c, fields, nf, lenient, name, lineno, err);
+        else if (lenient && c->n_rows == 0 && !c->units && nf <= c->n_cols &&
+                 is_units_row(fields, nf))
+            st = csv_units(c, fields, nf, name, lineno, err);
+        else
+            st = csv_row(c, fields, nf, &rows_cap, name, lineno, err);
         if (st != VC_OK)
             return st;
     }
@@ -188,6 +328,12 @@ static vc_status csv_lines(vc_csv *c, char *buf, const char *name, vc_error *err
 
 vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_error *err)
 {
+    return vc_csv_parse_opts(text, name, NULL, out, err);
+}
+
+vc_status vc_csv_parse_opts(const char *text, const char *name, const vc_csv_opts *o,
+                            vc_csv **out, vc_error *err)
+{
     *out = NULL;
     vc_status st = VC_OK;
     vc_csv *c = calloc(1, sizeof *c);
@@ -196,7 +342,7 @@ vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_erro
         st = vc_error_set(err, VC_ERR_NOMEM, name, 0, "out of memory");
     } else {
         snprintf(c->path, sizeof c->path, "%s", name);
-        st = csv_lines(c, buf, name, err);
+        st = csv_lines(c, buf, o, name, err);
     }
     free(buf);
     if (st != VC_OK) {
@@ -209,6 +355,11 @@ vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_erro
 
 vc_status vc_csv_read(const char *path, vc_csv **out, vc_error *err)
 {
+    return vc_csv_read_opts(path, NULL, out, err);
+}
+
+vc_status vc_csv_read_opts(const char *path, const vc_csv_opts *o, vc_csv **out, vc_error *err)
+{
     char *text = NULL;
     size_t len = 0;
     *out = NULL;
@@ -219,7 +370,7 @@ vc_status vc_csv_read(const char *path, vc_csv **out, vc_error *err)
         free(text);
         return vc_error_set(err, VC_ERR_INPUT, path, 0, "binary data (NUL byte) in a CSV file");
     }
-    st = vc_csv_parse(text, path, out, err);
+    st = vc_csv_parse_opts(text, path, o, out, err);
     free(text);
     return st;
 }

@@ -5,7 +5,15 @@
  * row of exactly that many finite numbers. Readers reject, with file and line:
  * empty files, missing header or rows, wrong field counts, non-numbers, NaN/Inf,
  * duplicate column names. Column checks (required names, increasing time) are
- * separate calls so each caller states what it needs. */
+ * separate calls so each caller states what it needs.
+ *
+ * Bench records (vcoil fit) are read leniently, as instruments write them, only
+ * when the caller asks (vc_csv_opts.lenient; docs/fit.md, "Bench files"): a UTF-8
+ * BOM; `#`, `%` and `//` comments; `,`, `;` or tab separators (detected from the
+ * header or given); double-quoted fields; any non-empty column name ("Current
+ * (mA)"); decimal commas when the separator is not a comma; one units row under
+ * the header (a row with no number in it, kept in vc_csv.units); trailing empty
+ * fields. Everything else stays as strict. */
 #ifndef VC_CORE_CSV_H
 #define VC_CORE_CSV_H
 
@@ -19,12 +27,25 @@ typedef struct {
     double *data;        /* n_rows * n_cols, row-major */
     int *line;           /* source line number of each row (1-based) */
     int header_line;
+    char **units;        /* lenient: n_cols units from the units row (NULL: none) */
+    int units_line;      /* its line, 0: none */
+    char sep;            /* the separator used */
 } vc_csv;
+
+/* How to read. Zero-initialised: the strict contract above. */
+typedef struct {
+    int lenient;         /* 1: bench records as instruments write them */
+    char sep;            /* lenient: ',', ';' or '\t'; 0: detected from the header */
+} vc_csv_opts;
 
 /* Read and validate a file. *out is owned by the caller (vc_csv_free). */
 vc_status vc_csv_read(const char *path, vc_csv **out, vc_error *err);
 /* Same from text in memory; `name` is used in messages. */
 vc_status vc_csv_parse(const char *text, const char *name, vc_csv **out, vc_error *err);
+/* Either, with options (NULL: strict). */
+vc_status vc_csv_read_opts(const char *path, const vc_csv_opts *o, vc_csv **out, vc_error *err);
+vc_status vc_csv_parse_opts(const char *text, const char *name, const vc_csv_opts *o,
+                            vc_csv **out, vc_error *err);
 void vc_csv_free(vc_csv **c);
 
 /* Column index by exact name, or -1. */

@@ -74,12 +74,19 @@ typedef struct {
         char profiles[VC_DESIGN_STR], weights[VC_DESIGN_STR];
     } optim;
     struct { double r_th_K_per_W, c_th_J_per_K, ambient_K; } thermal;
-    struct { double sample_rate_Hz, noise_m, range_m; int adc_bits; } sensors;
+    struct {
+        double sample_rate_Hz, noise_m, range_m;
+        int adc_bits;
+        double hall_k_m_per_V2, hall_x0_m; /* a fitted Hall map (fit hall); k 0: none */
+    } sensors;
     struct {
         double update_rate_Hz, delay_s, kf_N_per_A, r_ohm, l_H;
         int filter_window;
     } control;
-    struct { double kf_N_per_A, r_ohm, l_H, mass_kg; } plant;
+    struct {
+        double kf_N_per_A, r_ohm, l_H, mass_kg;
+        char kfx[VC_DESIGN_STR];       /* a Kf(x) table file ("": constant Kf) */
+    } plant;
     /* The files the design names, resolved at load (not keys; docs/architecture.md,
      * "Data files"): vc_design_resolve_files fills them. A relative path written in
      * the file is taken from the file's folder, one given by --set from the working

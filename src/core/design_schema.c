@@ -205,6 +205,12 @@ static const vc_key KEYS[] = {
       "position span the ADC full scale covers"),
     Q("sensors", "noise", VC_DIM_LENGTH, "10 um", 0, 0.01, 0, sensors.noise_m,
       "RMS position noise"),
+    QA("sensors", "hall_k", VC_DIM_NONE, "auto", 0, 1, "auto", sensors.hall_k_m_per_V2,
+       "measured Hall-pair map x = k (U_front^2 - U_rear^2) + x0 (eq. 2): k in m/V^2, a "
+       "bare number (`vcoil fit hall --update` sets it); the firmware header uses it; auto: "
+       "range over the ADC full scale"),
+    Q("sensors", "hall_x0", VC_DIM_LENGTH, "0 mm", -0.1, 0.1, 0, sensors.hall_x0_m,
+      "x0 of the measured Hall-pair map (with hall_k; `vcoil fit hall --update` sets it)"),
 
     Q("control", "update_rate", VC_DIM_FREQUENCY, "1 kHz", 1, 1e6, 1, control.update_rate_Hz,
       "control loop update rate"),
@@ -227,6 +233,10 @@ static const vc_key KEYS[] = {
        "the real coil's L (measured); auto: the model's"),
     QA("plant", "mass", VC_DIM_MASS, "auto", 0, 10, "auto", plant.mass_kg,
        "the real moving mass (measured); auto: the model's"),
+    S("plant", "kfx", "", plant.kfx,
+      "the real actuator's Kf over the stroke: a CSV table x_m,Kf_N_per_A (or x_m,i_A,F_N), "
+      "relative to the design's folder (`vcoil fit kfx --update` writes one); `firmware` "
+      "compensates with it; empty: constant Kf"),
 };
 
 int vc_design_n_keys(void)

@@ -66,6 +66,20 @@ typedef struct {
 vc_status vc_fit_data_from_csv(vc_fit_kind k, const vc_csv *c, vc_fit_data *d, double **tbuf,
                                vc_error *err);
 
+/* Reading a bench record as instruments write it (docs/fit.md, "Bench files"). */
+typedef struct {
+    char sep;              /* ',', ';' or '\t'; 0: detected from the header */
+    const char *columns;   /* "i_A=Current,F_N=Force" (NULL: none); a key with another
+                            * unit ("i_mA=Current") or a name with one in brackets
+                            * ("Current (mA)") scales the column */
+} vc_fit_record_opts;
+/* Read `path` leniently (core/csv vc_csv_opts) and return a table with exactly the
+ * kind's columns under their canonical names, in canonical units (optional ones,
+ * T_degC for r, when found), source lines kept. A record without a column names
+ * the columns the kind needs and the ones the header has. o may be NULL. */
+vc_status vc_fit_record_read(vc_fit_kind k, const char *path, const vc_fit_record_opts *o,
+                             vc_csv **out, vc_error *err);
+
 /* One fitted quantity. name and unit form the JSON key (`Kf` + `N_per_A`). */
 typedef struct {
     char name[16];
@@ -150,6 +164,11 @@ int vc_fit_design_keys(const vc_fit_result *r, const char *keys[VC_FIT_MAX_DESIG
  * every other line and comment is kept. note becomes the changed lines' comment. */
 char *vc_fit_update_ini(const char *text, int n, const char *const *keys,
                         const double *values, const char *note);
+/* The value text and inline comment of "section.key" in INI text (the last
+ * assignment wins in a design, this finds the first; fitted copies have one). 1 when
+ * found, else 0. */
+int vc_fit_ini_lookup(const char *text, const char *key, char *value, int vsize, char *note,
+                      int nsize);
 /* `dir/name.ini` -> `dir/name.fitted.ini` into buf; a `.fitted.ini` copy names
  * itself (it is updated in place, so kf, r and l records combine into one copy). */
 void vc_fit_update_path(const char *design, char *buf, int size);

@@ -58,8 +58,18 @@ int vc_fit_design_keys(const vc_fit_result *r, const char *keys[VC_FIT_MAX_DESIG
                 n = add_pair(dkeys[i], p->value, keys, values, n);
         break;
     }
-    case VC_FIT_KFX:
     case VC_FIT_HALL:
+        /* the measured map of eq. 2 (fit_shape.c): what the firmware header uses */
+        if ((p = vc_fit_param_get(r, "k")) && p->value > 0) {
+            keys[n] = "sensors.hall_k";
+            values[n++] = p->value;
+            if ((p = vc_fit_param_get(r, "x0"))) {
+                keys[n] = "sensors.hall_x0";
+                values[n++] = p->value;
+            }
+        }
+        break;
+    case VC_FIT_KFX: /* a table, not a number: plant.kfx names a file (app_fit.c) */
     case VC_FIT_KIND_COUNT_: break;
     }
     return n;
@@ -102,6 +112,8 @@ static void format_value(const char *key, double v, char *buf, int size)
         unit = "ohm";
     else if (same_word(name, nn, "l", 1))
         unit = "mH";
+    else if (same_word(name, nn, "hall_x0", 7))
+        unit = "mm";
     if (unit)
         vc_units_format(v, unit, buf, size);
     else
@@ -121,4 +133,58 @@ char *vc_fit_update_ini(const char *text, int n, const char *const *keys, const 
         vals[k] = val[k];
     }
     return vc_design_edit_ini(text, n, keys, vals, note);
+}
+
+/* Trim [a, b) of spaces. */
+static void span_trim(const char **a, const char **b)
+{
+    while (*a < *b && (**a == ' ' || **a == '\t'))
+        (*a)++;
+    while (*b > *a && ((*b)[-1] == ' ' || (*b)[-1] == '\t' || (*b)[-1] == '\r'))
+        (*b)--;
+}
+
+int vc_fit_ini_lookup(const char *text, const char *key, char *value, int vsize, char *note,
+                      int nsize)
+{
+    const char *dot = strchr(key, '.');
+    if (!text || !dot)
+        return 0;
+    size_t ns = (size_t)(dot - key), nk = strlen(dot + 1);
+    int in = 0, found = 0;
+    for (const char *p = text; *p && !found;) {
+        const char *e = strchr(p, '\n');
+        if (!e)
+            e = p + strlen(p);
+        const char *a = p, *b = e;
+        span_trim(&a, &b);
+        if (a < b && *a == '[') {
+            const char *c = memchr(a, ']', (size_t)(b - a));
+            const char *s0 = a + 1, *s1 = c ? c : b;
+            span_trim(&s0, &s1);
+            in = same_word(s0, (size_t)(s1 - s0), key, ns);
+        } else if (in && a < b && *a != ';' && *a != '#') {
+            const char *eq = memchr(a, '=', (size_t)(b - a));
+            const char *k1 = eq ? eq : a;
+            span_trim(&a, &k1);
+            if (eq && same_word(a, (size_t)(k1 - a), dot + 1, nk)) {
+                const char *v0 = eq + 1, *v1 = b, *c0 = NULL;
+                for (const char *q = v0; q < b; q++)
+                    if ((*q == ';' || *q == '#') && (q == v0 || q[-1] == ' ' || q[-1] == '\t')) {
+                        c0 = q;
+                        break;
+                    }
+                if (c0)
+                    v1 = c0;
+                span_trim(&v0, &v1);
+                snprintf(value, (size_t)vsize, "%.*s", (int)(v1 - v0), v0);
+                const char *n0 = c0 ? c0 + 1 : b, *n1 = b;
+                span_trim(&n0, &n1);
+                snprintf(note, (size_t)nsize, "%.*s", (int)(n1 - n0), n0);
+                found = 1;
+            }
+        }
+        p = *e ? e + 1 : e;
+    }
+    return found;
 }
