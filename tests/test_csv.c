@@ -143,6 +143,81 @@ static void test_write_fails_cleanly(void **state)
     assert_int_equal(vc_csv_read("/nonexistent-dir/x.csv", &(vc_csv *){NULL}, &err), VC_ERR_IO);
 }
 
+/* Lenient (bench records): every instrument habit at once, read to the same numbers
+ * as the strict file. */
+static void test_lenient_layouts(void **state)
+{
+    (void)state;
+    vc_csv_opts lo = {1, 0};
+    vc_error err;
+    vc_csv *c = NULL;
+    const char *text = "\xEF\xBB\xBF% MATLAB comment\r\n// logger comment\r\n"
+                       "\"Time; s\";\"say \"\"hi\"\"\";F;\r\n"
+                       "[s];;(N);\r\n"
+                       "0,5;1;-2,25e-3;\r\n"
+                       "# mid\r\n"
+                       "1,5;2;3;\r\n";
+    if (vc_csv_parse_opts(text, "mem", &lo, &c, &err) != VC_OK)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    assert_int_equal(c->sep, ';');
+    assert_int_equal(c->n_cols, 3);
+    assert_int_equal(c->n_rows, 2);
+    assert_int_equal(c->header_line, 3);
+    assert_int_equal(c->units_line, 4);
+    assert_string_equal(c->names[0], "Time; s");
+    assert_string_equal(c->names[1], "say \"hi\"");
+    assert_string_equal(c->units[0], "s");
+    assert_null(c->units[1]);
+    assert_string_equal(c->units[2], "N");
+    assert_true(vc_csv_at(c, 0, 0) == 0.5);
+    assert_true(vc_csv_at(c, 0, 2) == -2.25e-3);
+    assert_true(vc_csv_at(c, 1, 0) == 1.5);
+    assert_int_equal(c->line[1], 7);
+    vc_csv_free(&c);
+    /* tabs detected; commas then decimal commas too */
+    assert_int_equal(vc_csv_parse_opts("a\tb\n1,5\t2\n", "mem", &lo, &c, &err), VC_OK);
+    assert_int_equal(c->sep, '\t');
+    assert_true(vc_csv_at(c, 0, 0) == 1.5);
+    vc_csv_free(&c);
+    /* with ',' the comma separates: "1,5" is two fields, one too many */
+    assert_int_equal(vc_csv_parse_opts("a\n1,5\n", "mem", &lo, &c, &err), VC_ERR_INPUT);
+    assert_int_equal(err.line, 2);
+    /* --sep given wins over detection */
+    vc_csv_opts semi = {1, ';'};
+    assert_int_equal(vc_csv_parse_opts("a,b;c\n1;2\n", "mem", &semi, &c, &err), VC_OK);
+    assert_string_equal(c->names[0], "a,b");
+    vc_csv_free(&c);
+    /* still refused leniently: an empty value, a number after the units row that is
+     * not one, an empty header column, a non-finite value */
+    const char *bad[] = {"a,b\n1,\n2,3\n", "a,b\nV,A\n1,x\n", "a,,b\n1,2,3\n",
+                         "a,b\n1,inf\n"};
+    const int line[] = {2, 3, 1, 2};
+    for (int k = 0; k < 4; k++) {
+        vc_error_clear(&err);
+        if (vc_csv_parse_opts(bad[k], "mem", &lo, &c, &err) != VC_ERR_INPUT)
+            fail_msg("lenient case %d accepted", k);
+        assert_int_equal(err.line, line[k]);
+    }
+}
+
+/* The design-file contract is unchanged: none of the bench habits pass strictly. */
+static void test_strict_unchanged(void **state)
+{
+    (void)state;
+    const char *bad[] = {"\xEF\xBB\xBFt_s,x_m\n0,1\n", "\"t_s\",x_m\n0,1\n",
+                         "t_s;x_m\n0;1\n",         "% c\nt_s,x_m\n0,1\n",
+                         "t_s,x_m\ns,m\n0,1\n",     "t_s,x_m,\n0,1,\n",
+                         "Current (A),x_m\n0,1\n"};
+    for (int k = 0; k < 7; k++) {
+        vc_csv *c = NULL;
+        vc_error err;
+        if (vc_csv_parse(bad[k], "mem", &c, &err) != VC_ERR_INPUT)
+            fail_msg("strict case %d accepted", k);
+        vc_csv_opts strict = {0, 0};
+        assert_int_equal(vc_csv_parse_opts(bad[k], "mem", &strict, &c, &err), VC_ERR_INPUT);
+    }
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -151,6 +226,8 @@ int main(void)
         cmocka_unit_test(test_bad_corpus),
         cmocka_unit_test(test_write_read_round_trip),
         cmocka_unit_test(test_write_fails_cleanly),
+        cmocka_unit_test(test_lenient_layouts),
+        cmocka_unit_test(test_strict_unchanged),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -715,11 +715,16 @@ static void test_cli_update(void **state)
     cJSON_Delete(j);
     free(out);
     free(errs);
-    /* kfx has no design key */
+    /* kfx writes its table next to the fitted copy (test_fit_update.c checks its use) */
     assert_int_equal(run_fit(&out, &errs, "kfx", "data/bench/kfx.csv", "--update", design, NULL),
-                     1);
+                     0);
+    assert_non_null(strstr(out, "plant.kfx = "));
     free(out);
     free(errs);
+    char table[320];
+    snprintf(table, sizeof table, "%.*s.kfx.csv", (int)(strlen(fitted) - strlen(".fitted.ini")),
+             fitted);
+    assert_int_equal(unlink(table), 0);
     unlink(fitted);
     unlink(design);
     free(design);
