@@ -79,6 +79,9 @@ typedef struct {
  * the columns the kind needs and the ones the header has. o may be NULL. */
 vc_status vc_fit_record_read(vc_fit_kind k, const char *path, const vc_fit_record_opts *o,
                              vc_csv **out, vc_error *err);
+/* The same from text in memory (NULL: read path); path names it in messages. */
+vc_status vc_fit_record_parse(vc_fit_kind k, const char *text, const char *path,
+                              const vc_fit_record_opts *o, vc_csv **out, vc_error *err);
 
 /* One fitted quantity. name and unit form the JSON key (`Kf` + `N_per_A`). */
 typedef struct {
@@ -164,9 +167,8 @@ int vc_fit_design_keys(const vc_fit_result *r, const char *keys[VC_FIT_MAX_DESIG
  * every other line and comment is kept. note becomes the changed lines' comment. */
 char *vc_fit_update_ini(const char *text, int n, const char *const *keys,
                         const double *values, const char *note);
-/* The value text and inline comment of "section.key" in INI text (the last
- * assignment wins in a design, this finds the first; fitted copies have one). 1 when
- * found, else 0. */
+/* The value text and inline comment of "section.key" in INI text (the first
+ * assignment; the design reader refuses duplicates). 1 when found, else 0. */
 int vc_fit_ini_lookup(const char *text, const char *key, char *value, int vsize, char *note,
                       int nsize);
 /* `dir/name.ini` -> `dir/name.fitted.ini` into buf; a `.fitted.ini` copy names

@@ -244,6 +244,12 @@ static vc_status resolve(vc_fit_kind k, const vc_csv *c, const char *canon, cons
 vc_status vc_fit_record_read(vc_fit_kind k, const char *path, const vc_fit_record_opts *o,
                              vc_csv **out, vc_error *err)
 {
+    return vc_fit_record_parse(k, NULL, path, o, out, err);
+}
+
+vc_status vc_fit_record_parse(vc_fit_kind k, const char *text, const char *path,
+                              const vc_fit_record_opts *o, vc_csv **out, vc_error *err)
+{
     *out = NULL;
     const char *const *need = vc_fit_columns(k);
     if (!need)
@@ -255,7 +261,9 @@ vc_status vc_fit_record_read(vc_fit_kind k, const char *path, const vc_fit_recor
         return st;
     vc_csv_opts co = {.lenient = 1, .sep = o ? o->sep : 0};
     vc_csv *src = NULL;
-    if ((st = vc_csv_read_opts(path, &co, &src, err)) != VC_OK)
+    st = text ? vc_csv_parse_opts(text, path, &co, &src, err)
+              : vc_csv_read_opts(path, &co, &src, err);
+    if (st != VC_OK)
         return st;
     const char *const *opt = optional_columns(k);
     const char *names[8];
