@@ -107,7 +107,7 @@ static void test_fits_accumulate(void **state)
     assert_int_equal(fit_update("r", "data/bench/r.csv", design, &out), 0);
     double r20 = json_param(out, "R_20degC_ohm");
     assert_non_null(strstr(out, "updated "));
-    assert_null(strstr(out, "replaced")); /* r was auto: nothing replaced */
+    assert_null(strstr(out, "replaced plant")); /* r was auto: nothing replaced */
     free(out);
     vc_design_file *df = NULL;
     vc_error err;
@@ -133,6 +133,11 @@ static void test_fits_accumulate(void **state)
     assert_non_null(strstr(out, "replaced plant.r = "));
     assert_null(strstr(out, "replaced plant.l")); /* l was auto */
     assert_null(strstr(out, "replaced control.kf")); /* same as plant.kf: said once */
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(j, "merged")));
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(j, "replaced")), 2);
+    cJSON_Delete(j);
     free(out);
     assert_int_equal(vc_design_load(fitted, NULL, 0, &df, &err), VC_OK);
     assert_true(vc_test_reldiff(df->d.plant.kf_N_per_A, kfd) < 1e-5);
@@ -262,6 +267,24 @@ static void test_hall_reaches_firmware(void **state)
     assert_int_equal(vc_test_rmtree(dir), 0);
 }
 
+/* Swapped sensors give a negative k: refused, nothing written. */
+static void test_hall_swapped_refused(void **state)
+{
+    (void)state;
+    char dir[64], design[128], fitted[160];
+    fresh_design(dir, design, sizeof design);
+    vc_fit_update_path(design, fitted, sizeof fitted);
+    const char *argv[] = {"fit", "hall", "data/bench/hall_slow.csv", "--columns",
+                          "U_front_V=U_rear_V,U_rear_V=U_front_V", "--update", design};
+    char *out = NULL, *errs = NULL;
+    assert_int_equal(vc_test_vcoil_argv(7, argv, &out, &errs), 2);
+    assert_non_null(strstr(errs, "sensors swapped"));
+    assert_int_not_equal(access(fitted, F_OK), 0);
+    free(out);
+    free(errs);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 /* fit kfx --update: a table the fitted copy names (relative to its folder), which
  * `firmware` compensates with: its points are the fitted polynomial. */
 static void test_kfx_reaches_firmware(void **state)
@@ -340,6 +363,7 @@ int main(void)
         cmocka_unit_test(test_r_assumes_20degC),
         cmocka_unit_test(test_concurrent_updates),
         cmocka_unit_test(test_hall_reaches_firmware),
+        cmocka_unit_test(test_hall_swapped_refused),
         cmocka_unit_test(test_kfx_reaches_firmware),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

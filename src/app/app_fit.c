@@ -498,6 +498,10 @@ static vc_status write_update(const vc_app_fit_opts *o, const vc_fit_result *r,
     const char *keys[VC_FIT_MAX_DESIGN_KEYS + 1];
     double values[VC_FIT_MAX_DESIGN_KEYS + 1];
     int nk = vc_fit_design_keys(r, keys, values);
+    if (nk == 0 && r->kind == VC_FIT_HALL)
+        return vc_error_set(err, VC_ERR_INPUT, csv, 0,
+                            "--update: the fitted Hall k is not positive (x must grow with "
+                            "U_front^2 - U_rear^2: are the front and rear sensors swapped?)");
     res->n_keys = nk;
     for (int k = 0; k < nk; k++) {
         res->keys[k] = keys[k];
@@ -664,8 +668,16 @@ void vc_app_fit_render_text(FILE *fp, const vc_app_fit_opts *o, const vc_app_fit
 cJSON *vc_app_fit_render_json(const vc_app_fit_opts *o, const vc_app_fit_result *r)
 {
     cJSON *j = result_json(o->path, r->r, o->fo.confidence);
-    if (r->updated)
+    if (r->updated) {
         cJSON_AddStringToObject(j, "fitted_design", r->fitted);
+        cJSON_AddBoolToObject(j, "merged", r->merged);
+        cJSON *rep = cJSON_CreateArray();
+        for (int k = 0; k < r->n_replaced; k++)
+            cJSON_AddItemToArray(rep, cJSON_CreateString(r->replaced[k]));
+        cJSON_AddItemToObject(j, "replaced", rep);
+        if (r->kfx_table[0])
+            cJSON_AddStringToObject(j, "kfx_table", r->kfx_table);
+    }
     return j;
 }
 
