@@ -200,6 +200,23 @@ static void test_lenient_layouts(void **state)
     }
 }
 
+/* A lenient row of more fields than a header may have is refused by its count
+ * before the decimal commas are read (fuzz_bench found the read past the fields). */
+static void test_lenient_too_many_fields(void **state)
+{
+    (void)state;
+    char text[400] = "a;b\n";
+    for (int i = 0; i < 90; i++)
+        strcat(text, i ? ";1,5" : "1,5");
+    strcat(text, "\n");
+    vc_csv_opts lo = {1, 0};
+    vc_csv *c = NULL;
+    vc_error err;
+    assert_int_equal(vc_csv_parse_opts(text, "mem", &lo, &c, &err), VC_ERR_INPUT);
+    assert_int_equal(err.line, 2);
+    assert_non_null(strstr(err.msg, "65 fields, expected 2"));
+}
+
 /* The design-file contract is unchanged: none of the bench habits pass strictly. */
 static void test_strict_unchanged(void **state)
 {
@@ -228,6 +245,7 @@ int main(void)
         cmocka_unit_test(test_write_fails_cleanly),
         cmocka_unit_test(test_lenient_layouts),
         cmocka_unit_test(test_strict_unchanged),
+        cmocka_unit_test(test_lenient_too_many_fields),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

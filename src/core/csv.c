@@ -206,14 +206,15 @@ static vc_status csv_reserve(vc_csv *c, int *rows_cap, const char *name, int lin
 static vc_status csv_row(vc_csv *c, char **fields, int nf, int *rows_cap, const char *name,
                          int lineno, vc_error *err)
 {
-    if (c->sep != '\0' && c->sep != ',') /* lenient with ';' or tab: decimal commas */
+    if (nf != c->n_cols)
+        return vc_error_set(err, VC_ERR_INPUT, name, lineno, "%d fields, expected %d (%s...)",
+                            nf > MAX_COLS ? MAX_COLS + 1 : nf, c->n_cols, c->names[0]);
+    /* lenient with ';' or tab: decimal commas (only nf fields exist, checked above) */
+    if (c->sep != '\0' && c->sep != ',')
         for (int i = 0; i < nf; i++)
             for (char *p = fields[i]; *p; p++)
                 if (*p == ',')
                     *p = '.';
-    if (nf != c->n_cols)
-        return vc_error_set(err, VC_ERR_INPUT, name, lineno, "%d fields, expected %d (%s...)",
-                            nf > MAX_COLS ? MAX_COLS + 1 : nf, c->n_cols, c->names[0]);
     vc_status st = csv_reserve(c, rows_cap, name, lineno, err);
     if (st != VC_OK)
         return st;
