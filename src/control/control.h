@@ -55,4 +55,22 @@ void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim);
 vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_params *plant,
                               const char *source);
 
+/* ---- the real-time action model's parameters (firmware/vc_fw.h vc_fw_action) ---- */
+
+#include "profiles/action.h"
+
+/* The firmware action model's parameters from profiles' action (control_action.c):
+ * h_max_s 0 picks the sub-step from the stability bound (vc_ctl_action_substep).
+ * VC_ERR_INPUT when a felt exponent is not a multiple of 1/2 (the firmware has no pow). */
+vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
+                               vc_fw_action_params *out, vc_error *err);
+
+/* The largest stable sub-step of semi-implicit Euler for the action's stiffest
+ * contact, damping and friction slope at a contact force F_N (docs/haptic.md):
+ * min over contacts of 2 / (c/m + sqrt(k/m)) with k = p F / d, c = 1.5 alpha F. */
+double vc_ctl_action_substep(const vc_action_params *ap, double F_N);
+/* The contact force the default sub-step is stable for (N): above the string and
+ * capstan peaks of the shipped fast profiles (double-blow: 60 N at the string). */
+#define VC_CTL_ACTION_F_MAX_N 100.0
+
 #endif

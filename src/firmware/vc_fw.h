@@ -123,4 +123,90 @@ void vc_fw_kinematics(const vc_fw *s, vc_fw_real *x, vc_fw_real *v, vc_fw_real *
  * in [-1, 1]; out (may be NULL) gets the details. */
 vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user, vc_fw_out *out);
 
+/* ---- the real-time action model (seed 000, 2.2.1 and 3.3: F_mod computed in the loop)
+ *
+ * The reduced grand action of profiles/action.c (wippen, hammer, damper; felt contacts
+ * F = K d^p (1 + 1.5 alpha d'), escapement, repetition lever, backcheck), advanced by
+ * fixed sub-steps of semi-implicit (symplectic) Euler: v += h acc(x, v), x += h v
+ * (Hairer, Lubich & Wanner, Geometric Numerical Integration, 2006, I.1.2). Key motion
+ * over an update interval: the quadratic through the newest filtered sample,
+ * X(t) = X_k + V_k (t - t_k) + A_k (t - t_k)^2 / 2, so the state ends where the sensor
+ * says the key is (causal: nothing is extrapolated past t_k).
+ * Stability (docs/haptic.md): a contact of stiffness k and damping c on an inertia m
+ * needs h < 2 / (c/m + sqrt(k/m)) roughly; the host picks substeps so that
+ * h is below that for the stiffest felt at its largest expected force, and the
+ * regularised flange friction's slope T / omega_eps / I also counts.
+ * Freestanding: no libm. Felt exponents must be multiples of 1/2 (d^p = d^n sqrt(d),
+ * sqrt by Newton iteration); tanh through a scaled Taylor exp; cos/sin of the hammer
+ * angle by Taylor series (|phi| < 1 rad). Fixed-size state, no allocation. */
+
+#define VC_FW_ACT_MAX_SUB 1024
+#define VC_FW_ACT_MAX_EVENTS 8
+
+typedef struct {
+    /* key levers (front arm L_f, capstan arm, actuator arm), front travel */
+    vc_fw_real Lf, r_cap, r_act, dip;
+    /* wippen */
+    vc_fw_real w_I, w_md, w_rc, w_rj, w_Tf;
+    /* hammer */
+    vc_fw_real h_m, h_I, h_rcom, h_Ls, h_rr, h_rt, h_blow, h_Tf, rail_gap;
+    /* jack */
+    vc_fw_real letoff, trip, esc_friction;
+    /* repetition */
+    vc_fw_real rep_preload, rep_k, rep_free, rep_drop;
+    /* backcheck */
+    vc_fw_real bc_check, bc_gain, bc_engage_frac, bc_hold, bc_release;
+    /* damper */
+    vc_fw_real d_m, d_arm, d_engage;
+    /* contacts: K, 2p (an integer: p a multiple of 1/2), alpha, in the order of
+     * VC_FW_C_* below */
+    vc_fw_real cK[6], calpha[6];
+    int cp2[6];
+    vc_fw_real omega_eps, g;
+    vc_fw_real h_max_s;          /* largest sub-step */
+} vc_fw_action_params;
+
+enum { VC_FW_C_CAP = 0, VC_FW_C_JACK, VC_FW_C_RAIL, VC_FW_C_STRING, VC_FW_C_BC, VC_FW_C_DAMPER };
+
+/* Events of the rendered action (times in s; distances hammer-string in m). */
+typedef struct {
+    int n_trip, n_letoff, n_strike, n_catch;
+    vc_fw_real t_trip[VC_FW_ACT_MAX_EVENTS], t_letoff[VC_FW_ACT_MAX_EVENTS];
+    vc_fw_real d_letoff[VC_FW_ACT_MAX_EVENTS], v_letoff[VC_FW_ACT_MAX_EVENTS];
+    vc_fw_real t_strike[VC_FW_ACT_MAX_EVENTS], v_strike[VC_FW_ACT_MAX_EVENTS];
+    vc_fw_real t_catch[VC_FW_ACT_MAX_EVENTS];
+    vc_fw_real t_damper;         /* first damper lift, -1 if none */
+} vc_fw_action_events;
+
+typedef struct {
+    vc_fw_action_params p;
+    vc_fw_real y[6];             /* theta_w, omega_w, theta_h, omega_h, z_d, v_d */
+    vc_fw_real th_w0, th_h0, z_d0, th_hs, y_lo, y_ds; /* rest and stop geometry */
+    int jack_out, releasing, toe_on, bc_armed, bc_caught, in_string;
+    vc_fw_real bc_X;
+    vc_fw_real t;                /* time of the state */
+    int started;
+    vc_fw_real X, V;             /* key-front dip and speed of the last sub-step */
+    vc_fw_real F_front;          /* the action's force at the key front, last sub-step */
+    long substeps;               /* sub-steps taken (cost accounting) */
+    vc_fw_action_events ev;
+} vc_fw_action;
+
+/* Solve the static rest (bisection, capped) and start at t = 0 with the key at rest.
+ * Returns 0, or -1 when the rest is not bracketed or a parameter is out of range. */
+int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p);
+/* One sub-step of length h with the key front at dip X, speed V at its end: returns
+ * the action's force at the key front (N, resisting the press). */
+vc_fw_real vc_fw_action_step(vc_fw_action *s, vc_fw_real h, vc_fw_real X, vc_fw_real V);
+/* Advance to time t with the key-front kinematics X, V, A measured at t (sub-steps of
+ * at most h_max_s, at most VC_FW_ACT_MAX_SUB); returns the force at the key front. */
+vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, vc_fw_real V,
+                                vc_fw_real A);
+/* The F_mod callback of vc_fw_update (user: a vc_fw_action): the coil's kinematics
+ * (x = r_act X / L_f) to the key front, advance, and the force back at the coil. */
+vc_fw_real vc_fw_action_fmod(vc_fw_real t_s, vc_fw_real x_m, vc_fw_real v_m_per_s,
+                             vc_fw_real a_m_per_s2, void *user);
+/* Hammer-string distance of the current state (m). */
+vc_fw_real vc_fw_action_hammer_distance(const vc_fw_action *s);
+
 #endif
