@@ -74,6 +74,7 @@ int vc_cli_run(int argc, char **argv);
 int vc_cli_size(int argc, char **argv);
 int vc_cli_transient(int argc, char **argv);
 int vc_cli_firmware(int argc, char **argv);
+int vc_cli_haptic(int argc, char **argv);
 int vc_cli_fit(int argc, char **argv);
 int vc_cli_profile(int argc, char **argv);
 int vc_cli_mesh(int argc, char **argv);

@@ -21,6 +21,7 @@ static const command COMMANDS[] = {
     {"size", vc_cli_size, "size DESIGN [--profile F]...: presizing optimisation, turns and wire"},
     {"transient", vc_cli_transient, "transient DESIGN --profile F: drive, coil circuit and control loop checks"},
     {"firmware", vc_cli_firmware, "firmware DESIGN -o FILE.h: the firmware loop's parameter header"},
+    {"haptic", vc_cli_haptic, "haptic DESIGN --drive dip|press|finger: the closed haptic loop against the acoustic action"},
     {"fit", vc_cli_fit, "fit kf|r|l|dynamic|kfx|hall|compare FILE.csv: bench fits with uncertainty"},
     {"run", vc_cli_run, "run DESIGN -o DIR: the whole pipeline into DIR"},
 };

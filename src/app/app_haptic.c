@@ -1,0 +1,973 @@
+/* app_haptic.c - `vcoil haptic`: the key, Hall pair, filter, real-time action model,
+ * eq. 8, drive and coil in closed loop against the acoustic action (seed 000, 3.3-3.4,
+ * Figs. 19-23), and the loop's passivity. Model, conventions and figures:
+ * docs/haptic.md. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "app/app.h"
+#include "app/haptic.h"
+#include "app/plot.h"
+#include "core/csv.h"
+
+#define G VC_GRAVITY_M_PER_S2
+#define FINGER_RAMP_S 0.005  /* finger force rise */
+#define FINGER_LIFT_N 0.5    /* the finger's pull after the hold (lifts off the key) */
+#define FINGER_REST_M 0.02   /* the finger stops 20 mm above the key's rest */
+#define QCAP 16              /* pending commands (delay / update period < QCAP) */
+
+static const char *const drive_names[] = {"dip", "press", "finger"};
+
+vc_status vc_haptic_drive_parse(const char *s, vc_haptic_drive *out, vc_error *err)
+{
+    for (int i = 0; i < 3; i++)
+        if (strcmp(s, drive_names[i]) == 0) {
+            *out = (vc_haptic_drive)i;
+            return VC_OK;
+        }
+    return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--drive: '%s' is not dip, press or finger", s);
+}
+
+const char *vc_haptic_drive_str(vc_haptic_drive d)
+{
+    return (int)d >= 0 && (int)d < 3 ? drive_names[d] : "unknown";
+}
+
+void vc_app_haptic_opts_default(vc_app_haptic_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->drive = VC_HAPTIC_DIP;
+    o->speed_m_per_s = 0.01;
+    o->velocity_m_per_s = 0.3;
+    o->hold_s = 0.2;
+    o->force_N = 5.0;
+    /* assumed finger: fingertip pulp about 5 kN/m with 5 N s/m, 20 g effective
+     * fingertip/hand mass behind it (docs/haptic.md) */
+    o->finger_k_N_per_m = 5e3;
+    o->finger_c_N_s_per_m = 5.0;
+    o->finger_mass_kg = 0.02;
+    o->finger_hold_s = 0.3;
+    /* assumed: a 120 g grand key about its balance pivot (~1/12 m L^2 over 0.45 m) */
+    o->key_inertia_kg_m2 = 2e-3;
+    o->delay_s = -1.0;
+    o->felt_scale = 1.0;
+    o->wall_at_m = 0.005;
+    vc_ctl_opts_default(&o->co);
+    /* the simulated bridge is averaged without dead time: no compensation */
+    o->co.dead_comp = 0;
+}
+
+void vc_app_haptic_free(vc_app_haptic_result *r)
+{
+    double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
+                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m};
+    for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) {
+        free(*a[k]);
+        *a[k] = NULL;
+    }
+    r->n = 0;
+}
+
+/* ---- set-up ---- */
+
+typedef struct {
+    const vc_app_haptic_opts *o;
+    vc_app_haptic_result *r;
+    vc_tran_params pl;
+    vc_keymotion km;
+    int positional;          /* dip / press: key motion imposed */
+    double t_end, h, Lf, ra, m_key, m_c;
+    int nsub;                /* simulation steps per sensor sample */
+} hctx;
+
+static vc_status load_action(const vc_design *d, const vc_app_haptic_opts *o, vc_action_params *ap,
+                             vc_error *err)
+{
+    vc_action_params_default(ap);
+    const char *path = o->action;
+    if (!path && d->files.action[0]) {
+        FILE *fp = fopen(d->files.action, "r");
+        if (fp) {
+            fclose(fp);
+            path = d->files.action;
+        }
+    }
+    return path ? vc_action_load(path, ap, err) : VC_OK;
+}
+
+/* A dip to the key's full travel at speed v and back (ramps 0.2 s at 0.01 m/s, shorter
+ * for faster touches so the cruise covers most of the travel). */
+static vc_status dip_motion(const vc_action_params *ap, double v, double hold, vc_keymotion *km,
+                            vc_error *err)
+{
+    vc_keymotion_init(km);
+    double ramp = fmin(0.2, 0.2 * ap->key_dip_m / v);
+    vc_status st = vc_keymotion_add(km, 0.05, 0.0, err);
+    if (st == VC_OK)
+        st = vc_keymotion_move_to(km, ap->key_dip_m, v, ramp, 0.5 * ramp, err);
+    if (st == VC_OK)
+        st = vc_keymotion_add(km, hold, 0.0, err);
+    if (st == VC_OK)
+        st = vc_keymotion_move_to(km, 0.0, v, ramp, 0.5 * ramp, err);
+    if (st == VC_OK)
+        st = vc_keymotion_add(km, 0.2, 0.0, err);
+    return st;
+}
+
+/* A pressed touch (accelerating over 70 % of the travel, seed 001 4.1.4) reaching v at
+ * the key bed, held, then released at 0.2 m/s. */
+static vc_status press_motion(const vc_action_params *ap, double v, vc_keymotion *km, vc_error *err)
+{
+    vc_keymotion_init(km);
+    double dip = ap->key_dip_m;
+    vc_status st = vc_keymotion_add(km, 0.005, 0.0, err);
+    if (st == VC_OK)
+        st = vc_keymotion_move_to(km, dip, v, 1.4 * dip / v, 0.003, err);
+    if (st == VC_OK)
+        st = vc_keymotion_add(km, 0.15, 0.0, err);
+    if (st == VC_OK)
+        st = vc_keymotion_move_to(km, 0.0, 0.2, 0.005, 0.005, err);
+    if (st == VC_OK)
+        st = vc_keymotion_add(km, 0.1, 0.0, err);
+    return st;
+}
+
+static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c, vc_error *err)
+{
+    vc_app_haptic_result *r = c->r;
+    vc_status st = load_action(d, o, &r->ap, err);
+    if (st != VC_OK)
+        return st;
+    const vc_action_params *ap = &r->ap;
+    if (!(o->key_inertia_kg_m2 > 0) || !(o->felt_scale > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "key inertia %g kg m2 and felt scale %g must be > 0",
+                            o->key_inertia_kg_m2, o->felt_scale);
+    vc_ctl_opts co = o->co;
+    if ((st = vc_ctl_from_design(d, &co, &r->fw, &c->pl, err)) != VC_OK)
+        return st;
+    vc_fw_params *fw = &r->fw;
+    if (o->update_rate_Hz > 0) {
+        fw->update_period_s = 1.0 / o->update_rate_Hz;
+        c->pl.update_rate_Hz = o->update_rate_Hz;
+    }
+    if (o->delay_s >= 0)
+        c->pl.delay_s = o->delay_s;
+    if (o->filter_window > 0) {
+        fw->window = o->filter_window;
+        if (vc_fw_lr_weights(fw->window, co.lr_degree, fw->sample_period_s, fw->lr_wx, fw->lr_wv,
+                             fw->lr_wa) != 0)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "filter window %d (3..%d)",
+                                o->filter_window, VC_FW_MAX_WINDOW);
+    }
+    if (c->pl.delay_s * c->pl.update_rate_Hz > QCAP - 2)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "delay %g s spans too many updates",
+                            c->pl.delay_s);
+    if (o->ideal) {
+        /* perfect plant and sensors: the plant is what the controller believes */
+        c->pl.noise_m = 0;
+        c->pl.adc_bits = 0;
+        c->pl.r_ref_ohm = fw->r_ohm;
+        c->pl.alpha_per_K = 0;
+        c->pl.l_H = fw->l_H;
+        c->pl.kf_N_per_A = fw->kf_N_per_A;
+        c->pl.mass_kg = fw->mass_kg;
+        fw->kfx_n = 0;
+    }
+    fw->zoh_E = exp(-fw->update_period_s * fw->r_ohm / fw->l_H);
+    if ((st = vc_ctl_action_params(ap, 0.0, &r->fap, err)) != VC_OK)
+        return st;
+    for (int k = 0; k < 6; k++)
+        r->fap.cK[k] *= o->felt_scale;
+    r->kf_plant = c->pl.kf_N_per_A;
+    r->r_plant = c->pl.r_ref_ohm * (1.0 + c->pl.alpha_per_K * (c->pl.ambient_K - c->pl.t_ref_K));
+    r->l_plant = c->pl.l_H;
+    r->m_coil = c->pl.mass_kg;
+    c->Lf = ap->key_front_arm_m;
+    c->ra = ap->key_actuator_arm_m;
+    c->m_key = o->key_inertia_kg_m2 / (c->Lf * c->Lf);
+    c->m_c = r->m_coil;
+    c->nsub = (int)ceil(fw->sample_period_s / r->fap.h_max_s - 1e-9);
+    if (c->nsub < 1)
+        c->nsub = 1;
+    c->h = fw->sample_period_s / c->nsub;
+    c->positional = o->drive != VC_HAPTIC_FINGER;
+    if (o->drive == VC_HAPTIC_DIP) {
+        if (!(o->speed_m_per_s > 0) || !(o->hold_s >= 0))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "dip speed %g m/s must be > 0",
+                                o->speed_m_per_s);
+        st = dip_motion(ap, o->speed_m_per_s, o->hold_s, &c->km, err);
+    } else if (o->drive == VC_HAPTIC_PRESS) {
+        if (!(o->velocity_m_per_s > 0))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "press velocity %g m/s must be > 0",
+                                o->velocity_m_per_s);
+        st = press_motion(ap, o->velocity_m_per_s, &c->km, err);
+    } else {
+        if (!(o->force_N > 0) || !(o->finger_k_N_per_m > 0) || !(o->finger_c_N_s_per_m >= 0) ||
+            !(o->finger_mass_kg > 0) || !(o->finger_hold_s > 0))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "finger force %g N, k %g N/m, c %g N s/m, mass %g kg, hold %g s",
+                                o->force_N, o->finger_k_N_per_m, o->finger_c_N_s_per_m,
+                                o->finger_mass_kg, o->finger_hold_s);
+    }
+    if (st != VC_OK)
+        return st;
+    c->t_end = c->positional ? vc_keymotion_end(&c->km) : FINGER_RAMP_S + o->finger_hold_s + 0.25;
+    r->dt_s = o->drive == VC_HAPTIC_DIP ? 1e-3 : 1e-4;
+    r->n = (int)floor(c->t_end / r->dt_s + 1e-9) + 1;
+    size_t sz = (size_t)r->n * sizeof(double);
+    double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
+                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m};
+    for (size_t k = 0; k < sizeof a / sizeof a[0]; k++)
+        if (!(*a[k] = calloc(1, sz)))
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", r->n);
+    for (int i = 0; i < r->n; i++)
+        r->t_s[i] = i * r->dt_s;
+    r->latency_s = fw->update_period_s + c->pl.delay_s;
+    return VC_OK;
+}
+
+/* ---- the key's own forces (profiles/action.c action_record: key bed, bushings, leads)
+ * plus its rest on the back rail (same felt as the key bed) ---- */
+
+static double key_force(const vc_action_params *ap, double X, double V)
+{
+    double kb = X > ap->key_bottom_m ? ap->key_bottom_k * pow(X - ap->key_bottom_m, 1.5) : 0.0;
+    double rest = X < 0.0 ? -ap->key_bottom_k * pow(-X, 1.5) : 0.0;
+    double kf = ap->key_friction_N * tanh(V / (ap->omega_eps * ap->key_front_arm_m));
+    return kb + rest + kf - ap->key_balance_kg * G;
+}
+
+static double finger_source(const vc_app_haptic_opts *o, double t)
+{
+    if (t < FINGER_RAMP_S)
+        return o->force_N * t / FINGER_RAMP_S;
+    if (t < FINGER_RAMP_S + o->finger_hold_s)
+        return o->force_N;
+    return -FINGER_LIFT_N;
+}
+
+/* Finger contact force (compressive only) and one semi-implicit step of the finger. */
+static double finger_contact(const vc_app_haptic_opts *o, double z, double zv, double X, double V)
+{
+    double f = o->finger_k_N_per_m * (z - X) + o->finger_c_N_s_per_m * (zv - V);
+    return z > X && f > 0 ? f : 0.0;
+}
+
+static void finger_step(const vc_app_haptic_opts *o, double t, double h, double Fc, double *z,
+                        double *zv)
+{
+    *zv += h * (finger_source(o, t) - Fc) / o->finger_mass_kg;
+    *z += h * *zv;
+    if (*z < -FINGER_REST_M) {
+        *z = -FINGER_REST_M;
+        *zv = 0.0;
+    }
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* A virtual wall instead of the action (Z-width): K (X - at) at the front, as F_mod at
+ * the coil. */
+typedef struct {
+    double K, at, k; /* k: L_f / r_a */
+} wall;
+
+static double wall_fmod(double t, double x, double v, double a, void *user)
+{
+    (void)t;
+    (void)v;
+    (void)a;
+    const wall *w = user;
+    double X = x * w->k;
+    return X > w->at ? w->K * (X - w->at) * w->k : 0.0;
+}
+
+/* Hall pair, noise, ADC (transient/transient.h's sensor model) into the loop. */
+typedef struct {
+    unsigned long long s;
+} rng;
+
+static double rng_u01(rng *g)
+{
+    /* splitmix64 (Steele, Lea & Flood, OOPSLA 2014) */
+    unsigned long long z = (g->s += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return ((double)(z >> 11) + 0.5) / 9007199254740992.0;
+}
+
+static double rng_normal(rng *g)
+{
+    /* Box-Muller */
+    double u1 = rng_u01(g), u2 = rng_u01(g);
+    return sqrt(-2.0 * log(u1)) * cos(2.0 * VC_PI * u2);
+}
+
+static void sample(const vc_tran_params *p, vc_fw *fw, rng *g, double x)
+{
+    double sd = sqrt(2.0) * p->noise_m;
+    double nf = sd > 0 ? sd * rng_normal(g) : 0, nr = sd > 0 ? sd * rng_normal(g) : 0;
+    if (p->adc_bits > 0) {
+        double adc_max = ldexp(1.0, p->adc_bits) - 1.0;
+        double vfs = p->adc_fullscale_V, lsb = vfs / (adc_max + 1.0);
+        double uf = vfs * (0.5 + (x + nf - p->hall_center_m) / p->range_m);
+        double ur = vfs * (0.5 - (x + nr - p->hall_center_m) / p->range_m);
+        double cf = fmin(fmax(floor(uf / lsb), 0.0), adc_max);
+        double cr = fmin(fmax(floor(ur / lsb), 0.0), adc_max);
+        vc_fw_sample(fw, (int)cf, (int)cr);
+    } else {
+        vc_fw_sample_position(fw, x + 0.5 * (nf + nr));
+    }
+}
+
+/* Linear interpolation of a recorded series at t. */
+static double at_time(const vc_app_haptic_result *r, const double *y, double t)
+{
+    double u = t / r->dt_s;
+    if (u <= 0)
+        return y[0];
+    int i = (int)u;
+    if (i >= r->n - 1)
+        return y[r->n - 1];
+    return y[i] + (u - i) * (y[i + 1] - y[i]);
+}
+
+/* ---- the device in closed loop ---- */
+
+static vc_status run_device(hctx *c, vc_error *err)
+{
+    const vc_app_haptic_opts *o = c->o;
+    vc_app_haptic_result *r = c->r;
+    const vc_action_params *ap = &r->ap;
+    const vc_tran_params *pl = &c->pl;
+    vc_fw *fw = malloc(sizeof *fw);
+    vc_fw_action *act = malloc(sizeof *act);
+    if (!fw || !act) {
+        free(fw);
+        free(act);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    }
+    vc_status st = VC_OK;
+    if (vc_fw_action_init(act, &r->fap) != 0) {
+        st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                          "real-time action model: rest not found (felts too soft?)");
+        goto done;
+    }
+    vc_fw_init(fw, &r->fw);
+    wall wl = {o->wall_k_N_per_m, o->wall_at_m, c->Lf / c->ra};
+    if (o->wall_k_N_per_m > 0 && o->wall_at_m < 0) {
+        /* auto: the wall where the full dip asks for half the drive's force, so the
+         * current limit does not clip it (a clipped wall is a constant force) */
+        double F_lim = r->fw.kf_N_per_A * r->fw.current_max_A * c->ra / c->Lf;
+        wl.at = ap->key_dip_m - 0.5 * F_lim / o->wall_k_N_per_m;
+    }
+    vc_fw_fmod_fn fmod = o->wall_k_N_per_m > 0 ? wall_fmod : vc_fw_action_fmod;
+    void *fuser = o->wall_k_N_per_m > 0 ? (void *)&wl : (void *)act;
+    rng g = {pl->seed};
+    double k_cf = c->ra / c->Lf; /* front -> coil */
+    double m_eq = c->m_key + c->m_c * k_cf * k_cf;
+    double R = r->r_plant, L = r->l_plant, Kf = r->kf_plant, Vs = pl->supply_V;
+    /* settled start: the filter full of the rest position, the first command held
+     * from t = 0 and the current at its steady state */
+    for (int k = 0; k < r->fw.window + 1; k++)
+        sample(pl, fw, &g, 0.0);
+    vc_fw_out out;
+    double u = vc_fw_update(fw, 0.0, fmod, fuser, &out);
+    r->updates = 1;
+    double V_app = u * Vs, i = V_app / R;
+    double q_t[QCAP], q_u[QCAP];
+    int q_head = 0, q_n = 0;
+    double T = r->fw.update_period_s, next_upd = T;
+    double X = 0, V = 0, A = 0, z = 0, zv = 0;
+    double last_Fmod = out.F_mod_N, last_Fact = out.F_act_N;
+    double F_dev = Kf * i, F_contact = 0;
+    double i0 = i;
+    long nstep = (long)ceil(c->t_end / c->h - 1e-9);
+    int rec = 0;
+    double worst = 0;
+    double W_mass = 0;
+    double xc0 = 0, vc0 = 0;
+    for (long k = 0; k < nstep; k++) {
+        double t0 = k * c->h, t1 = (k + 1) * c->h;
+        /* the command that is due */
+        while (q_n > 0 && q_t[q_head] <= t0 + 1e-12) {
+            V_app = q_u[q_head] * Vs;
+            q_head = (q_head + 1) % QCAP;
+            q_n--;
+        }
+        /* coil over [t0, t1]: exact RL step, w = -v_coil (the force resists the press) */
+        double vcoil = k_cf * V, acoil = k_cf * A;
+        double ints[3];
+        double i1 = vc_tran_rl_step(i, c->h, V_app, R, L, Kf, -vcoil, -acoil, ints);
+        r->E_in_J += V_app * ints[0];
+        r->E_joule_J += R * ints[1];
+        r->E_mech_J += Kf * (-vcoil * ints[0] - acoil * ints[2]);
+        F_dev = Kf * ints[0] / c->h;
+        i = i1;
+        /* key */
+        if (c->positional) {
+            vc_keymotion_eval(&c->km, t1, &X, &V, &A);
+        } else {
+            F_contact = finger_contact(o, z, zv, X, V);
+            double F = F_contact - key_force(ap, X, V) - k_cf * (F_dev + c->m_c * G);
+            double A1 = F / m_eq;
+            finger_step(o, t0, c->h, F_contact, &z, &zv);
+            V += c->h * A1;
+            X += c->h * V;
+            A = A1;
+        }
+        /* the key bushings' work (their own dissipation, < 0) */
+        r->W_key_J -= ap->key_friction_N * tanh(V / (ap->omega_eps * c->Lf)) * V * c->h;
+        /* sensors, then the update that is due */
+        if ((k + 1) % c->nsub == 0)
+            sample(pl, fw, &g, k_cf * X);
+        if (t1 >= next_upd - 1e-12) {
+            double w0 = now_s();
+            double uu = vc_fw_update(fw, t1, fmod, fuser, &out);
+            double dt = now_s() - w0;
+            worst = dt > worst ? dt : worst;
+            r->updates++;
+            if (out.saturated)
+                r->n_saturated++;
+            last_Fmod = out.F_mod_N;
+            last_Fact = out.F_act_N;
+            if (q_n < QCAP) {
+                int slot = (q_head + q_n) % QCAP;
+                q_t[slot] = t1 + pl->delay_s;
+                q_u[slot] = uu;
+                q_n++;
+            }
+            next_upd += T;
+        }
+        /* output */
+        while (rec < r->n && r->t_s[rec] <= t1 + 1e-12) {
+            double xc = k_cf * X, ac = k_cf * A;
+            r->X_m[rec] = X;
+            r->F_mod_N[rec] = last_Fmod;
+            r->F_act_calc_N[rec] = last_Fact;
+            r->F_act_N[rec] = Kf * i;
+            r->i_A[rec] = i;
+            r->D_m[rec] = vc_fw_action_hammer_distance(act);
+            if (c->positional)
+                r->F_hap_N[rec] = c->m_key * A + key_force(ap, X, V) +
+                                  k_cf * (Kf * i + c->m_c * (ac + G));
+            else
+                r->F_hap_N[rec] = F_contact;
+            (void)xc;
+            rec++;
+        }
+    }
+    /* the coil mass's work on the key over the run: -(kinetic + potential change) */
+    double xc1 = k_cf * X, vc1 = k_cf * V;
+    W_mass = -(0.5 * c->m_c * (vc1 * vc1 - vc0 * vc0) + c->m_c * G * (xc1 - xc0));
+    r->W_dev_J = r->E_mech_J + W_mass;
+    r->dE_mag_J = 0.5 * L * (i * i - i0 * i0);
+    for (; rec < r->n; rec++) { /* the grid's last point beyond the final step */
+        r->X_m[rec] = X;
+        r->F_hap_N[rec] = r->F_hap_N[rec - 1];
+        r->F_mod_N[rec] = last_Fmod;
+        r->F_act_calc_N[rec] = last_Fact;
+        r->F_act_N[rec] = Kf * i;
+        r->i_A[rec] = i;
+        r->D_m[rec] = vc_fw_action_hammer_distance(act);
+    }
+    r->worst_update_s = worst;
+    r->action_substeps = act->substeps;
+    /* events of the rendered action */
+    const vc_fw_action_events *ev = &act->ev;
+    r->ph_dev_m[VC_HAPTIC_PH_B] = ev->t_damper >= 0 ? at_time(r, r->X_m, ev->t_damper) : -1;
+    r->ph_dev_m[VC_HAPTIC_PH_C] = ev->n_trip > 0 ? at_time(r, r->X_m, ev->t_trip[0]) : -1;
+    r->t_letoff_s = ev->n_letoff > 0 ? ev->t_letoff[0] : -1;
+    r->v_letoff = ev->n_letoff > 0 ? ev->v_letoff[0] : 0;
+    r->t_strike_s = ev->n_strike > 0 ? ev->t_strike[0] : -1;
+    r->v_strike = ev->n_strike > 0 ? ev->v_strike[0] : 0;
+done:
+    free(fw);
+    free(act);
+    return st;
+}
+
+/* ---- the acoustic reference ---- */
+
+/* Dip and press: the adaptive model under the same key motion. */
+static vc_status run_reference_adaptive(hctx *c, vc_error *err)
+{
+    vc_app_haptic_result *r = c->r;
+    vc_action_sim_opts so;
+    vc_action_sim_opts_default(&so);
+    so.dt_s = r->dt_s;
+    so.t_end_s = (r->n - 1) * r->dt_s;
+    vc_action_result *ar = NULL;
+    vc_status st = vc_action_simulate(&r->ap, &c->km, &so, &ar, err);
+    if (st != VC_OK)
+        return st;
+    int n = ar->profile->n < r->n ? ar->profile->n : r->n;
+    double W = 0;
+    for (int k = 0; k < n; k++) {
+        double X, V, A;
+        vc_keymotion_eval(&c->km, r->t_s[k], &X, &V, &A);
+        r->X_ref_m[k] = ar->x_front_m[k];
+        /* F_front_N = action + key bushings + key bed - leads (action.c) */
+        r->F_hap_ref_N[k] = c->m_key * A + ar->F_front_N[k] +
+                            (X < 0.0 ? -r->ap.key_bottom_k * pow(-X, 1.5) : 0.0);
+        r->D_ref_m[k] = ar->hammer_dist_m[k];
+        if (k > 0) {
+            double dX = ar->x_front_m[k] - ar->x_front_m[k - 1];
+            W -= 0.5 * (ar->F_front_action_N[k] + ar->F_front_action_N[k - 1]) * dX;
+        }
+    }
+    for (int k = n; k < r->n; k++) {
+        r->X_ref_m[k] = r->X_ref_m[n - 1];
+        r->F_hap_ref_N[k] = r->F_hap_ref_N[n - 1];
+        r->D_ref_m[k] = r->D_ref_m[n - 1];
+    }
+    r->W_ref_J = W;
+    const vc_action_events *ev = &ar->ev;
+    r->ph_ref_m[VC_HAPTIC_PH_B] = ev->t_damper >= 0 ? at_time(r, r->X_ref_m, ev->t_damper) : -1;
+    r->ph_ref_m[VC_HAPTIC_PH_C] = ev->n_trip > 0 ? at_time(r, r->X_ref_m, ev->t_trip[0]) : -1;
+    r->t_letoff_ref_s = ev->n_letoff > 0 ? ev->t_letoff[0] : -1;
+    r->v_letoff_ref = 0;
+    r->t_strike_ref_s = ev->n_strike > 0 ? ev->t_strike[0] : -1;
+    r->v_strike_ref = ev->n_strike > 0 ? ev->v_strike[0] : 0;
+    vc_action_result_free(&ar);
+    return VC_OK;
+}
+
+/* Finger: the same finger on the acoustic key, the action equations (vc_fw_action, the
+ * design's felts) coupled to the key at the simulation step, no device. */
+static vc_status run_reference_finger(hctx *c, vc_error *err)
+{
+    const vc_app_haptic_opts *o = c->o;
+    vc_app_haptic_result *r = c->r;
+    vc_fw_action_params fap;
+    vc_status st = vc_ctl_action_params(&r->ap, 0.0, &fap, err);
+    if (st != VC_OK)
+        return st;
+    if (fap.h_max_s < c->h)
+        fap.h_max_s = c->h;
+    vc_fw_action *act = malloc(sizeof *act);
+    if (!act)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if (vc_fw_action_init(act, &fap) != 0) {
+        free(act);
+        return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0, "action rest not found");
+    }
+    double X = 0, V = 0, z = 0, zv = 0, W = 0, Fc = 0;
+    double Fa = act->F_front;
+    long nstep = (long)ceil(c->t_end / c->h - 1e-9);
+    int rec = 0;
+    for (long k = 0; k < nstep; k++) {
+        double t0 = k * c->h, t1 = (k + 1) * c->h;
+        Fc = finger_contact(o, z, zv, X, V);
+        double A = (Fc - key_force(&r->ap, X, V) - Fa) / c->m_key;
+        finger_step(o, t0, c->h, Fc, &z, &zv);
+        double Xo = X;
+        V += c->h * A;
+        X += c->h * V;
+        Fa = vc_fw_action_step(act, c->h, X, V);
+        W -= Fa * (X - Xo);
+        while (rec < r->n && r->t_s[rec] <= t1 + 1e-12) {
+            r->X_ref_m[rec] = X;
+            r->F_hap_ref_N[rec] = Fc;
+            r->D_ref_m[rec] = vc_fw_action_hammer_distance(act);
+            rec++;
+        }
+    }
+    for (; rec < r->n; rec++) {
+        r->X_ref_m[rec] = X;
+        r->F_hap_ref_N[rec] = Fc;
+        r->D_ref_m[rec] = vc_fw_action_hammer_distance(act);
+    }
+    r->W_ref_J = W;
+    const vc_fw_action_events *ev = &act->ev;
+    r->ph_ref_m[VC_HAPTIC_PH_B] = ev->t_damper >= 0 ? at_time(r, r->X_ref_m, ev->t_damper) : -1;
+    r->ph_ref_m[VC_HAPTIC_PH_C] = ev->n_trip > 0 ? at_time(r, r->X_ref_m, ev->t_trip[0]) : -1;
+    r->t_letoff_ref_s = ev->n_letoff > 0 ? ev->t_letoff[0] : -1;
+    r->v_letoff_ref = ev->n_letoff > 0 ? ev->v_letoff[0] : 0;
+    r->t_strike_ref_s = ev->n_strike > 0 ? ev->t_strike[0] : -1;
+    r->v_strike_ref = ev->n_strike > 0 ? ev->v_strike[0] : 0;
+    free(act);
+    return VC_OK;
+}
+
+/* ---- figures ---- */
+
+static double first_time_beyond(const vc_app_haptic_result *r, const double *X, double x)
+{
+    for (int k = 0; k < r->n; k++)
+        if (X[k] > x)
+            return r->t_s[k];
+    return -1;
+}
+
+static void figures(hctx *c)
+{
+    vc_app_haptic_result *r = c->r;
+    const vc_action_params *ap = &r->ap;
+    double se = 0, pk = 0, sx = 0;
+    for (int k = 0; k < r->n; k++) {
+        double e = r->F_hap_N[k] - r->F_hap_ref_N[k];
+        se += e * e;
+        pk = fabs(e) > pk ? fabs(e) : pk;
+        double dx = r->X_m[k] - r->X_ref_m[k];
+        sx += dx * dx;
+    }
+    r->rms_diff_N = sqrt(se / r->n);
+    r->peak_diff_N = pk;
+    r->traj_rms_m = sqrt(sx / r->n);
+    r->t_bed_s = first_time_beyond(r, r->X_m, ap->key_bottom_m);
+    r->t_bed_ref_s = first_time_beyond(r, r->X_ref_m, ap->key_bottom_m);
+    r->ph_dev_m[VC_HAPTIC_PH_D] = r->t_bed_s >= 0 ? ap->key_bottom_m : -1;
+    r->ph_ref_m[VC_HAPTIC_PH_D] = r->t_bed_ref_s >= 0 ? ap->key_bottom_m : -1;
+    /* the static down-weight: the reference's mean front force over 1.5-3.5 mm going
+     * down (vc_action_static_weights' window) */
+    double s = 0;
+    int ns = 0;
+    for (int k = 1; k < r->n; k++)
+        if (r->X_ref_m[k] > 0.0015 && r->X_ref_m[k] < 0.0035 && r->X_ref_m[k] > r->X_ref_m[k - 1]) {
+            s += r->F_hap_ref_N[k];
+            ns++;
+        }
+    r->down_weight_N = ns ? s / ns : 0;
+}
+
+static vc_status write_csv(const char *path, const vc_app_haptic_result *r, vc_error *err)
+{
+    enum { NC = 11 };
+    const char *names[NC] = {"t_s",      "X_m",        "X_ref_m",  "F_haptic_N",
+                             "F_haptic_ref_N", "F_mod_N", "F_act_calc_N", "F_act_N",
+                             "i_A",      "D_m",        "D_ref_m"};
+    double *rows = malloc((size_t)r->n * NC * sizeof(double));
+    if (!rows)
+        return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
+    for (int k = 0; k < r->n; k++) {
+        double *w = rows + (size_t)k * NC;
+        const double v[NC] = {r->t_s[k],   r->X_m[k],    r->X_ref_m[k],     r->F_hap_N[k],
+                              r->F_hap_ref_N[k], r->F_mod_N[k], r->F_act_calc_N[k], r->F_act_N[k],
+                              r->i_A[k],   r->D_m[k],    r->D_ref_m[k]};
+        memcpy(w, v, sizeof v);
+    }
+    vc_status st = vc_csv_write(path,
+                                "vcoil haptic: X key-front dip (down +); F_haptic the force at the "
+                                "key front the driver needs (device, acoustic reference); F_mod, "
+                                "F_act at the coil (calculated by the firmware, rendered Kf i); D "
+                                "hammer-string distance",
+                                names, NC, rows, r->n, err);
+    free(rows);
+    return st;
+}
+
+static vc_status plot23(const char *path, const vc_app_haptic_result *r, vc_error *err)
+{
+    double *xd = malloc((size_t)r->n * sizeof(double) * 2);
+    if (!xd)
+        return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
+    double *xr = xd + r->n;
+    for (int k = 0; k < r->n; k++) {
+        xd[k] = 1e3 * r->X_m[k];
+        xr[k] = 1e3 * r->X_ref_m[k];
+    }
+    double px[2 * VC_HAPTIC_NPH], py[2 * VC_HAPTIC_NPH];
+    int np = 0;
+    for (int p = 0; p < VC_HAPTIC_NPH; p++)
+        for (int s = 0; s < 2; s++) {
+            double x = s ? r->ph_dev_m[p] : r->ph_ref_m[p];
+            if (x < 0)
+                continue;
+            px[np] = 1e3 * x;
+            py[np] = 0.0;
+            np++;
+        }
+    vc_series s[3] = {{"acoustic (reference)", xr, r->F_hap_ref_N, r->n, VC_LINE_SOLID, 1},
+                      {"prototype (closed loop)", xd, r->F_hap_N, r->n, VC_LINE_DASHED, 2},
+                      {"phase starts B, C, D", px, py, np, VC_LINE_POINTS, 4}};
+    vc_panel pn = {"F haptic (N)", s, np > 0 ? 3 : 2, 0};
+    vc_figure f = {"F haptic against key-tip position (seed 000 Fig. 23)", "key-tip dip (mm)", 0, 0,
+                   0};
+    vc_status st = vc_plot_panels(path, &f, &pn, 1, err);
+    free(xd);
+    return st;
+}
+
+static vc_status plot21(const char *path, const vc_app_haptic_result *r, vc_error *err)
+{
+    vc_series s1[2] = {{"F act calculated (eq. 8)", r->t_s, r->F_act_calc_N, r->n, VC_LINE_SOLID, 1},
+                       {"F act rendered (Kf i)", r->t_s, r->F_act_N, r->n, VC_LINE_DASHED, 2}};
+    vc_series s2[1] = {{"F mod (real-time action)", r->t_s, r->F_mod_N, r->n, VC_LINE_SOLID, 4}};
+    vc_panel pn[2] = {{"F act at the coil (N)", s1, 2, 0}, {"F mod at the coil (N)", s2, 1, 0}};
+    vc_figure f = {"Actuator force calculated and rendered, action force (seed 000 Fig. 21)",
+                   "t (s)", 0, 0, 0};
+    return vc_plot_panels(path, &f, pn, 2, err);
+}
+
+vc_status vc_app_haptic(const vc_design *d, const vc_app_haptic_opts *o, vc_app_haptic_result *r,
+                        vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    r->drive = o->drive;
+    hctx c;
+    memset(&c, 0, sizeof c);
+    c.o = o;
+    c.r = r;
+    vc_status st = setup(d, o, &c, err);
+    if (st == VC_OK)
+        st = run_device(&c, err);
+    if (st == VC_OK)
+        st = c.positional ? run_reference_adaptive(&c, err) : run_reference_finger(&c, err);
+    if (st == VC_OK)
+        figures(&c);
+    if (st == VC_OK && o->csv)
+        st = write_csv(o->csv, r, err);
+    if (st == VC_OK && o->plot23)
+        st = plot23(o->plot23, r, err);
+    if (st == VC_OK && o->plot21)
+        st = plot21(o->plot21, r, err);
+    if (st != VC_OK)
+        vc_app_haptic_free(r);
+    return st;
+}
+
+/* ---- rendering ---- */
+
+static const char *const ph_names[VC_HAPTIC_NPH] = {"B damper", "C harsh point", "D key bed"};
+static const char *const ph_keys[VC_HAPTIC_NPH] = {"B_damper", "C_harsh_point", "D_key_bed"};
+
+void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic_opts *o,
+                               const vc_app_haptic_result *r)
+{
+    fprintf(fp, "haptic loop of %s: drive %s", design, vc_haptic_drive_str(r->drive));
+    if (r->drive == VC_HAPTIC_DIP)
+        fprintf(fp, " at %g m/s", o->speed_m_per_s);
+    else if (r->drive == VC_HAPTIC_PRESS)
+        fprintf(fp, " to %g m/s", o->velocity_m_per_s);
+    else
+        fprintf(fp, " with %g N", o->force_N);
+    fprintf(fp, "%s\n", o->ideal ? " (perfect plant and sensors)" : "");
+    fprintf(fp, "  loop: update %g ms, delay %g us (stated delay %g ms), filter window %d, "
+                "action sub-step %.3g us\n",
+            1e3 * r->fw.update_period_s, 1e6 * (r->latency_s - r->fw.update_period_s),
+            1e3 * r->latency_s, r->fw.window, 1e6 * r->fap.h_max_s);
+    fprintf(fp, "  F_haptic vs acoustic: RMS %.4g N, peak %.4g N", r->rms_diff_N, r->peak_diff_N);
+    if (r->down_weight_N > 0)
+        fprintf(fp, " (static down-weight %.4g N = %.1f g: RMS %.2f %%)", r->down_weight_N,
+                1e3 * r->down_weight_N / G, 100.0 * r->rms_diff_N / r->down_weight_N);
+    fprintf(fp, "\n  phase starts (key-tip dip, mm): acoustic / prototype / shift\n");
+    for (int p = 0; p < VC_HAPTIC_NPH; p++) {
+        if (r->ph_ref_m[p] < 0 || r->ph_dev_m[p] < 0) {
+            fprintf(fp, "    %-14s not reached (%g / %g)\n", ph_names[p], 1e3 * r->ph_ref_m[p],
+                    1e3 * r->ph_dev_m[p]);
+            continue;
+        }
+        fprintf(fp, "    %-14s %.3f / %.3f / %+.3f\n", ph_names[p], 1e3 * r->ph_ref_m[p],
+                1e3 * r->ph_dev_m[p], 1e3 * (r->ph_dev_m[p] - r->ph_ref_m[p]));
+    }
+    if (r->t_letoff_s >= 0 || r->t_letoff_ref_s >= 0)
+        fprintf(fp, "  let-off at %.4f s (acoustic %.4f s)\n", r->t_letoff_s, r->t_letoff_ref_s);
+    if (r->t_strike_s >= 0 || r->t_strike_ref_s >= 0)
+        fprintf(fp, "  string contact at %.4f s, hammer %.4g m/s (acoustic %.4f s, %.4g m/s)\n",
+                r->t_strike_s, r->v_strike, r->t_strike_ref_s, r->v_strike_ref);
+    if (r->drive == VC_HAPTIC_FINGER) {
+        fprintf(fp, "  key-tip trajectory difference RMS %.4g mm; key bed at %.4f s (acoustic %.4f s)\n",
+                1e3 * r->traj_rms_m, r->t_bed_s, r->t_bed_ref_s);
+        if (r->v_letoff_ref != 0)
+            fprintf(fp, "  hammer at let-off %.4g m/s (acoustic %.4g m/s: %+.2f %%)\n", r->v_letoff,
+                    r->v_letoff_ref, 100.0 * (r->v_letoff / r->v_letoff_ref - 1.0));
+    }
+    fprintf(fp, "  energy: device into the key %.4g mJ (%s), acoustic action %.4g mJ\n",
+            1e3 * r->W_dev_J, r->W_dev_J <= 0 ? "passive" : "ACTIVE", 1e3 * r->W_ref_J);
+    fprintf(fp, "  coil balance: in %.6g mJ = Joule %.6g + mechanical %.6g + magnetic %.6g "
+                "(residual %.2g mJ)\n",
+            1e3 * r->E_in_J, 1e3 * r->E_joule_J, 1e3 * r->E_mech_J, 1e3 * r->dE_mag_J,
+            1e3 * (r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J));
+    fprintf(fp, "  %ld updates (%d saturated), %ld action sub-steps (%.0f per update), slowest "
+                "update %.3g us of the %.3g ms budget\n",
+            r->updates, r->n_saturated, r->action_substeps,
+            r->updates > 1 ? (double)r->action_substeps / (double)(r->updates - 1) : 0.0,
+            1e6 * r->worst_update_s, 1e3 * r->fw.update_period_s);
+    if (o->csv)
+        fprintf(fp, "  wrote %s\n", o->csv);
+    if (o->plot23)
+        fprintf(fp, "  wrote %s\n", o->plot23);
+    if (o->plot21)
+        fprintf(fp, "  wrote %s\n", o->plot21);
+}
+
+cJSON *vc_app_haptic_render_json(const vc_app_haptic_result *r)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "drive", vc_haptic_drive_str(r->drive));
+    vc_app_json_num(j, "update_period_s", r->fw.update_period_s);
+    vc_app_json_num(j, "stated_delay_s", r->latency_s);
+    vc_app_json_num(j, "action_substep_s", r->fap.h_max_s);
+    vc_app_json_num(j, "F_haptic_rms_diff_N", r->rms_diff_N);
+    vc_app_json_num(j, "F_haptic_peak_diff_N", r->peak_diff_N);
+    vc_app_json_num(j, "down_weight_N", r->down_weight_N);
+    cJSON *ph = cJSON_AddObjectToObject(j, "phase_start_m");
+    for (int p = 0; p < VC_HAPTIC_NPH; p++) {
+        cJSON *e = cJSON_AddObjectToObject(ph, ph_keys[p]);
+        vc_app_json_num(e, "acoustic_m", r->ph_ref_m[p]);
+        vc_app_json_num(e, "prototype_m", r->ph_dev_m[p]);
+        vc_app_json_num(e, "shift_m", r->ph_ref_m[p] >= 0 && r->ph_dev_m[p] >= 0
+                                           ? r->ph_dev_m[p] - r->ph_ref_m[p]
+                                           : (double)NAN);
+    }
+    vc_app_json_num(j, "t_letoff_s", r->t_letoff_s);
+    vc_app_json_num(j, "t_letoff_ref_s", r->t_letoff_ref_s);
+    vc_app_json_num(j, "t_strike_s", r->t_strike_s);
+    vc_app_json_num(j, "t_strike_ref_s", r->t_strike_ref_s);
+    vc_app_json_num(j, "v_strike_m_per_s", r->v_strike);
+    vc_app_json_num(j, "v_strike_ref_m_per_s", r->v_strike_ref);
+    vc_app_json_num(j, "v_letoff_m_per_s", r->v_letoff);
+    vc_app_json_num(j, "v_letoff_ref_m_per_s", r->v_letoff_ref);
+    vc_app_json_num(j, "trajectory_rms_diff_m", r->traj_rms_m);
+    vc_app_json_num(j, "t_key_bed_s", r->t_bed_s);
+    vc_app_json_num(j, "t_key_bed_ref_s", r->t_bed_ref_s);
+    vc_app_json_num(j, "W_device_J", r->W_dev_J);
+    vc_app_json_num(j, "W_acoustic_J", r->W_ref_J);
+    cJSON_AddBoolToObject(j, "passive", r->W_dev_J <= 0);
+    vc_app_json_num(j, "E_in_J", r->E_in_J);
+    vc_app_json_num(j, "E_joule_J", r->E_joule_J);
+    vc_app_json_num(j, "E_mech_J", r->E_mech_J);
+    vc_app_json_num(j, "dE_mag_J", r->dE_mag_J);
+    cJSON_AddNumberToObject(j, "updates", (double)r->updates);
+    cJSON_AddNumberToObject(j, "saturated", r->n_saturated);
+    cJSON_AddNumberToObject(j, "action_substeps", (double)r->action_substeps);
+    vc_app_json_num(j, "worst_update_s", r->worst_update_s);
+    return j;
+}
+
+/* ---- passivity ---- */
+
+static vc_status energy_at(const vc_design *d, const vc_app_haptic_opts *base, double v, double wall_k,
+                           vc_app_haptic_result *r, vc_error *err)
+{
+    vc_app_haptic_opts o = *base;
+    o.drive = VC_HAPTIC_DIP;
+    o.speed_m_per_s = v;
+    o.hold_s = 0.05;
+    o.wall_k_N_per_m = wall_k;
+    o.wall_at_m = 0.005;
+    o.csv = o.plot21 = o.plot23 = NULL;
+    return vc_app_haptic(d, &o, r, err);
+}
+
+vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_opts *o,
+                                      const double *speeds, int n, const char *plot,
+                                      vc_app_haptic_passivity *r, vc_error *err)
+{
+    static const double def[] = {0.01, 0.05, 0.1, 0.2, 0.4, 0.6};
+    memset(r, 0, sizeof *r);
+    if (!speeds) {
+        speeds = def;
+        n = (int)(sizeof def / sizeof def[0]);
+    }
+    if (n < 1 || n > VC_HAPTIC_MAX_SPEEDS)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d speeds (1..%d)", n, VC_HAPTIC_MAX_SPEEDS);
+    r->passive = 1;
+    for (int k = 0; k < n; k++) {
+        vc_app_haptic_result hr;
+        vc_status st = energy_at(d, o, speeds[k], 0.0, &hr, err);
+        if (st != VC_OK)
+            return st;
+        r->speed_m_per_s[k] = speeds[k];
+        r->W_dev_J[k] = hr.W_dev_J;
+        r->W_ref_J[k] = hr.W_ref_J;
+        r->rms_diff_N[k] = hr.rms_diff_N;
+        if (hr.W_dev_J > 0)
+            r->passive = 0;
+        vc_app_haptic_free(&hr);
+        r->n = k + 1;
+    }
+    /* Z-width: the stiffest virtual wall at the front (5 mm in, 5 mm of penetration)
+     * that a dip and release at 0.1 m/s leaves passive; bisection in log K over
+     * 10..1e5 N/m (capped); a wall that saturates the drive counts as too stiff */
+    double lo = 10, hi = 1e5, v = 0.1;
+    r->zwidth_speed_m_per_s = v;
+    for (int it = 0; it < 14 && hi / lo > 1.05; it++) {
+        double mid = sqrt(lo * hi);
+        vc_app_haptic_result hr;
+        vc_status st = energy_at(d, o, v, mid, &hr, err);
+        if (st != VC_OK)
+            return st;
+        if (it == 0) {
+            /* the energy estimate: a spring K delayed by tau generates K tau v^2 over
+             * the 2 dx / v in contact; the bushings dissipate 2 F_f dip */
+            double dx = hr.ap.key_dip_m - 0.005;
+            r->zwidth_estimate_N_per_m =
+                hr.ap.key_friction_N * hr.ap.key_dip_m / (hr.latency_s * v * dx);
+        }
+        if (hr.n_saturated > 0) {
+            vc_app_haptic_free(&hr);
+            hi = mid;
+            continue;
+        }
+        /* a lossless wall through a delay is never passive alone (Colgate & Schenkel,
+         * J. Robotic Syst. 14 (1997) 37): what the key's own bushings dissipate is
+         * the physical damping it may spend */
+        int passive = hr.W_dev_J + hr.W_key_J <= 0;
+        vc_app_haptic_free(&hr);
+        if (passive)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    r->zwidth_N_per_m = lo;
+    if (plot) {
+        double ew[VC_HAPTIC_MAX_SPEEDS], er[VC_HAPTIC_MAX_SPEEDS];
+        for (int k = 0; k < r->n; k++) {
+            ew[k] = 1e3 * r->W_dev_J[k];
+            er[k] = 1e3 * r->W_ref_J[k];
+        }
+        vc_series s[2] = {{"device into the key (> 0: active)", r->speed_m_per_s, ew, r->n,
+                           VC_LINE_SOLID, 2},
+                          {"acoustic action", r->speed_m_per_s, er, r->n, VC_LINE_DASHED, 1}};
+        vc_panel pn = {"net energy over dip and release (mJ)", s, 2, 0};
+        vc_figure f = {"Passivity of the rendered action", "key-tip speed (m/s)", 0, 0, 0};
+        vc_status st = vc_plot_panels(plot, &f, &pn, 1, err);
+        if (st != VC_OK)
+            return st;
+    }
+    return VC_OK;
+}
+
+void vc_app_haptic_passivity_render_text(FILE *fp, const vc_app_haptic_passivity *r)
+{
+    fprintf(fp, "passivity over dip and release (device's net work on the key; <= 0 passive):\n");
+    for (int k = 0; k < r->n; k++)
+        fprintf(fp, "  %5.3f m/s: device %+.4g mJ (%s), acoustic %+.4g mJ, F_haptic RMS diff %.4g N\n",
+                r->speed_m_per_s[k], 1e3 * r->W_dev_J[k], r->W_dev_J[k] <= 0 ? "passive" : "ACTIVE",
+                1e3 * r->W_ref_J[k], r->rms_diff_N[k]);
+    fprintf(fp, "  %s at every speed; Z-width: a virtual wall up to %.3g N/m at the key tip is "
+                "passive (dip at %g m/s; delay estimate %.3g N/m)\n",
+            r->passive ? "passive" : "NOT passive", r->zwidth_N_per_m, r->zwidth_speed_m_per_s,
+            r->zwidth_estimate_N_per_m);
+}
+
+cJSON *vc_app_haptic_passivity_render_json(const vc_app_haptic_passivity *r)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON *a = cJSON_AddArrayToObject(j, "speeds");
+    for (int k = 0; k < r->n; k++) {
+        cJSON *e = cJSON_CreateObject();
+        vc_app_json_num(e, "speed_m_per_s", r->speed_m_per_s[k]);
+        vc_app_json_num(e, "W_device_J", r->W_dev_J[k]);
+        vc_app_json_num(e, "W_acoustic_J", r->W_ref_J[k]);
+        vc_app_json_num(e, "F_haptic_rms_diff_N", r->rms_diff_N[k]);
+        cJSON_AddBoolToObject(e, "passive", r->W_dev_J[k] <= 0);
+        cJSON_AddItemToArray(a, e);
+    }
+    cJSON_AddBoolToObject(j, "passive", r->passive);
+    vc_app_json_num(j, "zwidth_N_per_m", r->zwidth_N_per_m);
+    vc_app_json_num(j, "zwidth_speed_m_per_s", r->zwidth_speed_m_per_s);
+    vc_app_json_num(j, "zwidth_estimate_N_per_m", r->zwidth_estimate_N_per_m);
+    return j;
+}

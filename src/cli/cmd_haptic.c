@@ -1,0 +1,184 @@
+/* cmd_haptic.c - `vcoil haptic DESIGN --drive dip|press|finger`: the prototype in closed
+ * loop against the acoustic action (src/app/app_haptic.c; docs/haptic.md). Parses,
+ * calls, renders. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/haptic.h"
+#include "cli/cli.h"
+#include "core/units.h"
+
+static const char USAGE[] =
+    "usage: vcoil haptic DESIGN [--drive dip|press|finger] [--speed V] [--velocity V]\n"
+    "                    [--force F] [--finger-k K] [--finger-c C] [--finger-mass M]\n"
+    "                    [--key-inertia I] [--update-rate F] [--window N] [--delay T]\n"
+    "                    [--filter lr|lr1|kalman]\n"
+    "                    [--felt-scale S] [--ideal] [--passivity] [--csv F.csv]\n"
+    "                    [--plot23 F.png] [--plot21 F.png] [--plot-passivity F.png]\n"
+    "                    [--set S.K=V]... [--json]\n"
+    "The key, Hall pair (noise, ADC), filter, real-time action model (F_mod), eq. 8, drive\n"
+    "and coil (RL, back-EMF) in closed loop, against the acoustic action driven alike\n"
+    "(seed 000 3.3-3.4, Figs. 21 and 23).\n"
+    "--drive dip     position-driven full dip and release at --speed (0.01 m/s, the LM1247)\n"
+    "--drive press   a pressed touch reaching --velocity (0.3 m/s) at the key bed\n"
+    "--drive finger  a finger (mass --finger-mass 20 g behind --finger-k 5 kN/m and\n"
+    "                --finger-c 5 N s/m) pushed by --force (5 N) for 0.3 s\n"
+    "--key-inertia   the key about its pivot without the coil (2e-3 kg m2, assumed)\n"
+    "--update-rate, --window, --delay, --filter  override the design's loop settings\n"
+    "--felt-scale S  the rendered action's felt stiffness times S (contact softening)\n"
+    "--ideal         perfect plant and sensors (plant = the controller's model, no noise/ADC)\n"
+    "--passivity     also the net energy over dip and release at 0.01-0.6 m/s and the\n"
+    "                Z-width (stiffest passive virtual wall)\n"
+    "Exit 4 when the loop puts energy into the key (active).\n";
+
+typedef struct {
+    vc_app_haptic_opts o;
+    int passivity;
+    const char *plot_pass;
+    int bad;
+} hap_cli;
+
+static int num(const char *name, const char *value, vc_dim dim, double *out)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_units_parse(value, dim, out, &err) != VC_OK) {
+        fprintf(stderr, "vcoil: error: %s: %s\n", name, err.msg);
+        return 1;
+    }
+    return 0;
+}
+
+static int on_opt(const char *name, const char *value, void *user)
+{
+    hap_cli *h = user;
+    vc_app_haptic_opts *o = &h->o;
+    if (strcmp(name, "--drive") == 0) {
+        vc_error err;
+        vc_error_clear(&err);
+        if (vc_haptic_drive_parse(value, &o->drive, &err) != VC_OK) {
+            fprintf(stderr, "vcoil: error: %s\n", err.msg);
+            return 1;
+        }
+        return 0;
+    }
+    if (strcmp(name, "--filter") == 0) {
+        vc_error err;
+        vc_error_clear(&err);
+        if (vc_ctl_filter_parse(value, &o->co, &err) != VC_OK) {
+            fprintf(stderr, "vcoil: error: %s\n", err.msg);
+            return 1;
+        }
+        return 0;
+    }
+    if (strcmp(name, "--speed") == 0)
+        return num(name, value, VC_DIM_VELOCITY, &o->speed_m_per_s);
+    if (strcmp(name, "--velocity") == 0)
+        return num(name, value, VC_DIM_VELOCITY, &o->velocity_m_per_s);
+    if (strcmp(name, "--force") == 0)
+        return num(name, value, VC_DIM_FORCE, &o->force_N);
+    if (strcmp(name, "--finger-k") == 0)
+        return num(name, value, VC_DIM_STIFFNESS, &o->finger_k_N_per_m);
+    if (strcmp(name, "--finger-c") == 0)
+        return num(name, value, VC_DIM_DAMPING, &o->finger_c_N_s_per_m);
+    if (strcmp(name, "--finger-mass") == 0)
+        return num(name, value, VC_DIM_MASS, &o->finger_mass_kg);
+    if (strcmp(name, "--key-inertia") == 0)
+        return num(name, value, VC_DIM_INERTIA, &o->key_inertia_kg_m2);
+    if (strcmp(name, "--update-rate") == 0)
+        return num(name, value, VC_DIM_FREQUENCY, &o->update_rate_Hz);
+    if (strcmp(name, "--delay") == 0)
+        return num(name, value, VC_DIM_TIME, &o->delay_s);
+    if (strcmp(name, "--felt-scale") == 0)
+        return num(name, value, VC_DIM_NONE, &o->felt_scale);
+    if (strcmp(name, "--window") == 0) {
+        char *end;
+        long w = strtol(value, &end, 10);
+        if (*end || w < 3 || w > VC_FW_MAX_WINDOW) {
+            fprintf(stderr, "vcoil: error: --window: '%s' is not 3..%d\n", value, VC_FW_MAX_WINDOW);
+            return 1;
+        }
+        o->filter_window = (int)w;
+        return 0;
+    }
+    if (strcmp(name, "--ideal") == 0)
+        o->ideal = 1;
+    else if (strcmp(name, "--passivity") == 0)
+        h->passivity = 1;
+    else if (strcmp(name, "--csv") == 0)
+        o->csv = value;
+    else if (strcmp(name, "--plot23") == 0)
+        o->plot23 = value;
+    else if (strcmp(name, "--plot21") == 0)
+        o->plot21 = value;
+    else if (strcmp(name, "--plot-passivity") == 0)
+        h->plot_pass = value;
+    return 0;
+}
+
+int vc_cli_haptic(int argc, char **argv)
+{
+    static const char *const own[] = {"--drive", "--speed", "--velocity", "--force",
+                                      "--finger-k", "--finger-c", "--finger-mass",
+                                      "--key-inertia", "--update-rate", "--delay", "--filter",
+                                      "--felt-scale", "--window", "--csv", "--plot23",
+                                      "--plot21", "--plot-passivity", NULL};
+    static const char *const flags[] = {"--ideal", "--passivity", NULL};
+    vc_cli_common c;
+    hap_cli h;
+    memset(&h, 0, sizeof h);
+    vc_app_haptic_opts_default(&h.o);
+    int rc = vc_cli_parse(argc, argv, own, flags, &c, on_opt, &h);
+    if (rc)
+        return rc;
+    if (c.help) {
+        fputs(USAGE, stdout);
+        return VC_EXIT_OK;
+    }
+    if (c.n_pos != 1) {
+        fputs(USAGE, stderr);
+        return VC_EXIT_USAGE;
+    }
+    vc_design_file *df = NULL;
+    if ((rc = vc_cli_load_design(c.pos[0], &c, &df)) != 0)
+        return rc;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_app_haptic_result r;
+    vc_app_haptic_passivity pr;
+    memset(&pr, 0, sizeof pr);
+    vc_status st = vc_app_haptic(&df->d, &h.o, &r, &err);
+    if (st == VC_OK && (h.passivity || h.plot_pass)) {
+        st = vc_app_haptic_passivity_run(&df->d, &h.o, NULL, 0, h.plot_pass, &pr, &err);
+        if (st != VC_OK)
+            vc_app_haptic_free(&r);
+    }
+    if (st != VC_OK) {
+        if (err.file[0] == '\0')
+            snprintf(err.file, sizeof err.file, "%s", c.pos[0]);
+        vc_design_free(&df);
+        return vc_cli_fail(&err);
+    }
+    FILE *fp = c.json ? stderr : stdout;
+    vc_app_haptic_render_text(fp, c.pos[0], &h.o, &r);
+    int active = r.W_dev_J > 0;
+    if (h.passivity || h.plot_pass) {
+        vc_app_haptic_passivity_render_text(fp, &pr);
+        if (h.plot_pass)
+            fprintf(fp, "  wrote %s\n", h.plot_pass);
+        active = active || !pr.passive;
+    }
+    int code = active ? VC_EXIT_CHECK : VC_EXIT_OK;
+    if (c.json) {
+        cJSON *j = vc_app_haptic_render_json(&r);
+        if (h.passivity || h.plot_pass)
+            cJSON_AddItemToObject(j, "passivity", vc_app_haptic_passivity_render_json(&pr));
+        int jc = vc_cli_print_json(j);
+        if (jc)
+            code = jc;
+    }
+    vc_app_haptic_free(&r);
+    vc_design_free(&df);
+    return code;
+}
