@@ -552,9 +552,10 @@ typedef struct {
     vc_app_firmware_result fw;
     char fw_path[1200];
     int checks_failed;   /* a transient check failed: a result, not a stop */
+    struct vc_app_run_haptic *haptic; /* the haptic loop (app/haptic.h) */
 } vc_app_run_result;
 
-enum { VC_APP_RUN_STAGES = 6 };
+enum { VC_APP_RUN_STAGES = 7 };
 
 /* Runs every stage into o->out, then writes results.json and report.html. */
 vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,

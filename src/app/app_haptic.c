@@ -230,12 +230,17 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
 }
 
 /* ---- the key's own forces (profiles/action.c action_record: key bed, bushings, leads)
- * plus its rest on the back rail (same felt as the key bed) ---- */
+ * plus its rest on the back rail (same felt as the key bed). alpha: the felts'
+ * Hunt-Crossley damping (s/m) where the key moves freely (finger drive: the cushion's,
+ * assumed, so a released key does not bounce on a lossless felt); 0 for the imposed
+ * motions, as action.c's front force. ---- */
 
-static double key_force(const vc_action_params *ap, double X, double V)
+static double key_force(const vc_action_params *ap, double X, double V, double alpha)
 {
     double kb = X > ap->key_bottom_m ? ap->key_bottom_k * pow(X - ap->key_bottom_m, 1.5) : 0.0;
     double rest = X < 0.0 ? -ap->key_bottom_k * pow(-X, 1.5) : 0.0;
+    kb = fmax(kb * (1.0 + 1.5 * alpha * V), 0.0);
+    rest = fmin(rest * (1.0 - 1.5 * alpha * V), 0.0);
     double kf = ap->key_friction_N * tanh(V / (ap->omega_eps * ap->key_front_arm_m));
     return kb + rest + kf - ap->key_balance_kg * G;
 }
@@ -418,7 +423,7 @@ static vc_status run_device(hctx *c, vc_error *err)
             vc_keymotion_eval(&c->km, t1, &X, &V, &A);
         } else {
             F_contact = finger_contact(o, z, zv, X, V);
-            double F = F_contact - key_force(ap, X, V) - k_cf * (F_dev + c->m_c * G);
+            double F = F_contact - key_force(ap, X, V, ap->cap_alpha) - k_cf * (F_dev + c->m_c * G);
             double A1 = F / m_eq;
             finger_step(o, t0, c->h, F_contact, &z, &zv);
             V += c->h * A1;
@@ -458,7 +463,7 @@ static vc_status run_device(hctx *c, vc_error *err)
             r->i_A[rec] = i;
             r->D_m[rec] = vc_fw_action_hammer_distance(act);
             if (c->positional)
-                r->F_hap_N[rec] = c->m_key * A + key_force(ap, X, V) +
+                r->F_hap_N[rec] = c->m_key * A + key_force(ap, X, V, 0.0) +
                                   k_cf * (Kf * i + c->m_c * (ac + G));
             else
                 r->F_hap_N[rec] = F_contact;
@@ -568,7 +573,7 @@ static vc_status run_reference_finger(hctx *c, vc_error *err)
     for (long k = 0; k < nstep; k++) {
         double t0 = k * c->h, t1 = (k + 1) * c->h;
         Fc = finger_contact(o, z, zv, X, V);
-        double A = (Fc - key_force(&r->ap, X, V) - Fa) / c->m_key;
+        double A = (Fc - key_force(&r->ap, X, V, r->ap.cap_alpha) - Fa) / c->m_key;
         finger_step(o, t0, c->h, Fc, &z, &zv);
         double Xo = X;
         V += c->h * A;
@@ -637,7 +642,7 @@ static void figures(hctx *c)
             s += r->F_hap_ref_N[k];
             ns++;
         }
-    r->down_weight_N = ns ? s / ns : 0;
+    r->down_weight_N = ns && r->drive == VC_HAPTIC_DIP ? s / ns : 0;
 }
 
 static vc_status write_csv(const char *path, const vc_app_haptic_result *r, vc_error *err)
@@ -757,7 +762,7 @@ void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic
             1e3 * r->fw.update_period_s, 1e6 * (r->latency_s - r->fw.update_period_s),
             1e3 * r->latency_s, r->fw.window, 1e6 * r->fap.h_max_s);
     fprintf(fp, "  F_haptic vs acoustic: RMS %.4g N, peak %.4g N", r->rms_diff_N, r->peak_diff_N);
-    if (r->down_weight_N > 0)
+    if (r->drive == VC_HAPTIC_DIP && r->down_weight_N > 0)
         fprintf(fp, " (static down-weight %.4g N = %.1f g: RMS %.2f %%)", r->down_weight_N,
                 1e3 * r->down_weight_N / G, 100.0 * r->rms_diff_N / r->down_weight_N);
     fprintf(fp, "\n  phase starts (key-tip dip, mm): acoustic / prototype / shift\n");
@@ -789,7 +794,7 @@ void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic
             1e3 * r->E_in_J, 1e3 * r->E_joule_J, 1e3 * r->E_mech_J, 1e3 * r->dE_mag_J,
             1e3 * (r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J));
     fprintf(fp, "  %ld updates (%d saturated), %ld action sub-steps (%.0f per update), slowest "
-                "update %.3g us of the %.3g ms budget\n",
+                "update %.3g us wall clock of the %.3g ms budget (preemption included; bench_haptic)\n",
             r->updates, r->n_saturated, r->action_substeps,
             r->updates > 1 ? (double)r->action_substeps / (double)(r->updates - 1) : 0.0,
             1e6 * r->worst_update_s, 1e3 * r->fw.update_period_s);
@@ -970,4 +975,93 @@ cJSON *vc_app_haptic_passivity_render_json(const vc_app_haptic_passivity *r)
     vc_app_json_num(j, "zwidth_speed_m_per_s", r->zwidth_speed_m_per_s);
     vc_app_json_num(j, "zwidth_estimate_N_per_m", r->zwidth_estimate_N_per_m);
     return j;
+}
+
+/* ---- vcoil run's haptic stage ---- */
+
+vc_status vc_app_run_haptic_stage(const vc_design *d, const char *design, const char *dir,
+                                  FILE *text, vc_app_run_haptic *h, vc_error *err)
+{
+    snprintf(h->fig23, sizeof h->fig23, "%s/haptic_fig23.png", dir);
+    snprintf(h->fig21, sizeof h->fig21, "%s/haptic_fig21.png", dir);
+    snprintf(h->fig23f, sizeof h->fig23f, "%s/haptic_finger_fig23.png", dir);
+    snprintf(h->figpass, sizeof h->figpass, "%s/haptic_passivity.png", dir);
+    snprintf(h->csv, sizeof h->csv, "%s/haptic_dip.csv", dir);
+    vc_app_haptic_opts_default(&h->dip_o);
+    h->dip_o.plot23 = h->fig23;
+    h->dip_o.plot21 = h->fig21;
+    h->dip_o.csv = h->csv;
+    vc_status st = vc_app_haptic(d, &h->dip_o, &h->dip, err);
+    if (st != VC_OK)
+        return st;
+    if (text)
+        vc_app_haptic_render_text(text, design, &h->dip_o, &h->dip);
+    vc_app_haptic_opts_default(&h->finger_o);
+    h->finger_o.drive = VC_HAPTIC_FINGER;
+    h->finger_o.plot23 = h->fig23f;
+    if ((st = vc_app_haptic(d, &h->finger_o, &h->finger, err)) != VC_OK)
+        return st;
+    if (text)
+        vc_app_haptic_render_text(text, design, &h->finger_o, &h->finger);
+    vc_app_haptic_opts po;
+    vc_app_haptic_opts_default(&po);
+    if ((st = vc_app_haptic_passivity_run(d, &po, NULL, 0, h->figpass, &h->pass, err)) != VC_OK)
+        return st;
+    if (text)
+        vc_app_haptic_passivity_render_text(text, &h->pass);
+    return VC_OK;
+}
+
+cJSON *vc_app_run_haptic_render_json(const vc_app_run_haptic *h)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddItemToObject(j, "dip", vc_app_haptic_render_json(&h->dip));
+    cJSON_AddItemToObject(j, "finger", vc_app_haptic_render_json(&h->finger));
+    cJSON_AddItemToObject(j, "passivity", vc_app_haptic_passivity_render_json(&h->pass));
+    return j;
+}
+
+static const char *base_name(const char *p)
+{
+    const char *s = strrchr(p, '/');
+    return s ? s + 1 : p;
+}
+
+void vc_app_run_haptic_report(FILE *fp, const vc_app_run_haptic *h)
+{
+    const vc_app_haptic_result *r = &h->dip;
+    fprintf(fp, "<h2>Haptic loop (paper 3.3-3.4, Figs. 21-23)</h2>\n<table>\n");
+    fprintf(fp, "<tr><th>dip at 0.01 m/s: F_haptic RMS / peak difference</th><td>%.3g / %.3g N "
+                "(%.1f %% of the %.1f g down-weight)</td></tr>\n",
+            r->rms_diff_N, r->peak_diff_N,
+            r->down_weight_N > 0 ? 100.0 * r->rms_diff_N / r->down_weight_N : 0.0,
+            1e3 * r->down_weight_N / G);
+    for (int p = 0; p < VC_HAPTIC_NPH; p++)
+        fprintf(fp, "<tr><th>phase %s starts (acoustic / prototype)</th><td>%.3f / %.3f mm</td></tr>\n",
+                ph_names[p], 1e3 * r->ph_ref_m[p], 1e3 * r->ph_dev_m[p]);
+    const vc_app_haptic_result *f = &h->finger;
+    fprintf(fp, "<tr><th>finger %.3g N: hammer at let-off (prototype / acoustic)</th><td>%.4g / %.4g "
+                "m/s</td></tr>\n",
+            h->finger_o.force_N, f->v_letoff, f->v_letoff_ref);
+    fprintf(fp, "<tr><th>finger: key bed reached (prototype / acoustic)</th><td>%.4f / %.4f s</td></tr>\n",
+            f->t_bed_s, f->t_bed_ref_s);
+    fprintf(fp, "<tr><th>energy into the key over the dip (device / acoustic action)</th><td>%.3g / "
+                "%.3g mJ</td></tr>\n",
+            1e3 * r->W_dev_J, 1e3 * r->W_ref_J);
+    fprintf(fp, "<tr><th>passive over 0.01-0.6 m/s</th><td>%s</td></tr>\n",
+            h->pass.passive ? "yes" : "NO");
+    fprintf(fp, "<tr><th>Z-width: stiffest passive virtual wall</th><td>%.3g N/m (estimate %.3g)"
+                "</td></tr>\n</table>\n",
+            h->pass.zwidth_N_per_m, h->pass.zwidth_estimate_N_per_m);
+    fprintf(fp, "<p><img src=\"%s\" alt=\"Fig. 23\"> <img src=\"%s\" alt=\"Fig. 21\"></p>\n"
+                "<p><img src=\"%s\" alt=\"finger\"> <img src=\"%s\" alt=\"passivity\"></p>\n"
+                "<p>Time series: <a href=\"%s\">%s</a></p>\n",
+            base_name(h->fig23), base_name(h->fig21), base_name(h->fig23f), base_name(h->figpass),
+            base_name(h->csv), base_name(h->csv));
+}
+
+void vc_app_run_haptic_free(vc_app_run_haptic *h)
+{
+    vc_app_haptic_free(&h->dip);
+    vc_app_haptic_free(&h->finger);
 }

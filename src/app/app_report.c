@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "app/app.h"
+#include "app/haptic.h"
 #include "core/fileio.h"
 
 static void row(FILE *fp, const char *name, const char *fmt, double v)
@@ -138,6 +139,8 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
     size_section(fp, r->size);
     fem_section(fp, r);
     transient_section(fp, r);
+    if (r->haptic)
+        vc_app_run_haptic_report(fp, r->haptic);
     fprintf(fp, "</body></html>\n");
     return vc_afile_commit(&f, err);
 }

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "app/app.h"
+#include "app/haptic.h"
 #include "core/fileio.h"
 
 #define TEXT(o, ...) ((o)->text ? fprintf((o)->text, __VA_ARGS__) : 0)
@@ -261,6 +262,20 @@ static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o,
     return st;
 }
 
+/* The haptic loop on the design the firmware got (app_haptic.c): a result, not a stop,
+ * when it is active. */
+static vc_status st_haptic(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                           vc_error *err)
+{
+    (void)df;
+    if (!(r->haptic = calloc(1, sizeof *r->haptic)))
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = vc_app_run_haptic_stage(&r->dt, o->design, o->out, o->text, r->haptic, err);
+    if (st != VC_OK && err->file[0] == '\0')
+        snprintf(err->file, sizeof err->file, "%s", o->design);
+    return st;
+}
+
 static const struct {
     const char *title;
     stage_fn run;
@@ -271,6 +286,7 @@ static const struct {
     {"FEM verification at the design (magnets and coil current)", st_fem},
     {"transient check (drive, coil circuit, firmware loop)", st_transient},
     {"firmware parameter header", st_firmware},
+    {"haptic loop (dip at 0.01 m/s, finger press, passivity)", st_haptic},
 };
 
 /* DIR and DIR/design.ini, the effective design the run used. */
@@ -361,6 +377,8 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
         cJSON_AddItemToArray(jt, j);
     }
     cJSON_AddItemToObject(root, "firmware", vc_app_firmware_render_json(&r->fw));
+    if (r->haptic)
+        cJSON_AddItemToObject(root, "haptic", vc_app_run_haptic_render_json(r->haptic));
     return root;
 }
 
@@ -374,6 +392,10 @@ void vc_app_run_free(vc_app_run_result *r)
         vc_app_size_free(r->size);
     free(r->size);
     free(r->stroke);
+    if (r->haptic)
+        vc_app_run_haptic_free(r->haptic);
+    free(r->haptic);
+    r->haptic = NULL;
     r->size = NULL;
     r->stroke = NULL;
     r->n_profiles = 0;

@@ -113,4 +113,23 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
 void vc_app_haptic_passivity_render_text(FILE *fp, const vc_app_haptic_passivity *r);
 cJSON *vc_app_haptic_passivity_render_json(const vc_app_haptic_passivity *r);
 
+/* `vcoil run`'s haptic stage (after the firmware header): the dip at 0.01 m/s, one
+ * finger press, the passivity sweep; figures haptic_fig23.png, haptic_fig21.png,
+ * haptic_passivity.png and haptic_dip.csv in the run's folder. */
+struct vc_app_run_haptic {
+    vc_app_haptic_opts dip_o, finger_o;
+    vc_app_haptic_result dip, finger;
+    vc_app_haptic_passivity pass;
+    char fig23[1200], fig21[1200], figpass[1200], csv[1200], fig23f[1200];
+};
+typedef struct vc_app_run_haptic vc_app_run_haptic;
+
+/* Runs the three into dir (plots and CSV there); text: the summaries (may be NULL). */
+vc_status vc_app_run_haptic_stage(const vc_design *d, const char *design, const char *dir,
+                                  FILE *text, vc_app_run_haptic *h, vc_error *err);
+cJSON *vc_app_run_haptic_render_json(const vc_app_run_haptic *h);
+/* The report's section (the figures by their names in the folder). */
+void vc_app_run_haptic_report(FILE *fp, const vc_app_run_haptic *h);
+void vc_app_run_haptic_free(vc_app_run_haptic *h);
+
 #endif

@@ -1,0 +1,351 @@
+/* test_haptic.c - the real-time action model against the adaptive one, and the haptic
+ * loop: perfect plant renders the target one update late to round-off, energy balances,
+ * passivity of the shipped loop and a too-stiff wall detected as active, the dip's
+ * phases against the acoustic action, the command line. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <cjson/cJSON.h>
+#include <gsl/gsl_errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/haptic.h"
+#include "control/control.h"
+#include "core/design.h"
+#include "profiles/action.h"
+#include "testutil.h"
+
+/* The stepper fed the exact key motion at update period T against the adaptive BDF
+ * model's front force on the same grid. */
+typedef struct {
+    double rms, F_rms, max;
+    double t_letoff_ad, t_letoff_fw, t_strike_ad, t_strike_fw, v_strike_ad, v_strike_fw;
+    int n_letoff_ad, n_letoff_fw, n_strike_ad, n_strike_fw;
+    double F0_ad, F0_fw;
+} cmp;
+
+static void compare(vc_profile_kind kind, double h_max, double T, cmp *c)
+{
+    vc_action_params ap;
+    vc_action_params_default(&ap);
+    vc_error err;
+    vc_error_clear(&err);
+    vc_fw_action_params fp;
+    assert_int_equal(vc_ctl_action_params(&ap, h_max, &fp, &err), VC_OK);
+    vc_gen_opts go;
+    vc_gen_opts_default(&go);
+    vc_keymotion km;
+    assert_int_equal(vc_profile_kind_motion(kind, &ap, &go, &km, &err), VC_OK);
+    vc_action_sim_opts so;
+    vc_action_sim_opts_default(&so);
+    so.dt_s = T;
+    vc_action_result *r = NULL;
+    assert_int_equal(vc_action_simulate(&ap, &km, &so, &r, &err), VC_OK);
+    vc_fw_action *s = malloc(sizeof *s);
+    assert_non_null(s);
+    assert_int_equal(vc_fw_action_init(s, &fp), 0);
+    double se = 0, sr = 0, mx = 0;
+    for (int i = 0; i < r->profile->n; i++) {
+        double t = i * T, X, V, A;
+        vc_keymotion_eval(&km, t, &X, &V, &A);
+        double F = vc_fw_action_advance(s, t, X, V, A);
+        if (i == 0)
+            c->F0_fw = F;
+        double d = F - r->F_front_action_N[i];
+        se += d * d;
+        sr += r->F_front_action_N[i] * r->F_front_action_N[i];
+        mx = fabs(d) > mx ? fabs(d) : mx;
+    }
+    c->F0_ad = r->F_front_action_N[0];
+    c->rms = sqrt(se / r->profile->n);
+    c->F_rms = sqrt(sr / r->profile->n);
+    c->max = mx;
+    c->n_letoff_ad = r->ev.n_letoff;
+    c->n_letoff_fw = s->ev.n_letoff;
+    c->n_strike_ad = r->ev.n_strike;
+    c->n_strike_fw = s->ev.n_strike;
+    c->t_letoff_ad = r->ev.n_letoff ? r->ev.t_letoff[0] : -1;
+    c->t_letoff_fw = s->ev.n_letoff ? s->ev.t_letoff[0] : -1;
+    c->t_strike_ad = r->ev.n_strike ? r->ev.t_strike[0] : -1;
+    c->t_strike_fw = s->ev.n_strike ? s->ev.t_strike[0] : -1;
+    c->v_strike_ad = r->ev.n_strike ? r->ev.v_strike[0] : 0;
+    c->v_strike_fw = s->ev.n_strike ? s->ev.v_strike[0] : 0;
+    free(s);
+    vc_action_result_free(&r);
+}
+
+/* The shipped profiles at 1 kHz: the static dip to 1e-3 N RMS, the struck touches
+ * within 5 % of their RMS (the key motion is only known at the updates), the same
+ * let-offs and string contacts within 0.1 ms and the hammer speed within 1 %. The
+ * static weight at rest (no step yet) is the adaptive model's rest to 1e-9. */
+static void test_stepper_vs_adaptive(void **state)
+{
+    (void)state;
+    const vc_profile_kind kinds[3] = {VC_PROFILE_STATIC_DIP, VC_PROFILE_SOFT, VC_PROFILE_DOUBLE_BLOW};
+    for (int k = 0; k < 3; k++) {
+        cmp c;
+        compare(kinds[k], 0.0, 1e-3, &c);
+        print_message("%s: F RMS diff %.4g N of %.4g N (max %.3g); let-off %.5f/%.5f s; strike "
+                      "%.5f/%.5f s at %.4f/%.4f m/s\n",
+                      vc_profile_kind_str(kinds[k]), c.rms, c.F_rms, c.max, c.t_letoff_ad,
+                      c.t_letoff_fw, c.t_strike_ad, c.t_strike_fw, c.v_strike_ad, c.v_strike_fw);
+        assert_true(fabs(c.F0_fw - c.F0_ad) < 1e-9 * fabs(c.F0_ad));
+        if (kinds[k] == VC_PROFILE_STATIC_DIP)
+            assert_true(c.rms < 1e-3);
+        else
+            assert_true(c.rms < 0.05 * c.F_rms);
+        assert_int_equal(c.n_letoff_fw, c.n_letoff_ad);
+        assert_int_equal(c.n_strike_fw, c.n_strike_ad);
+        assert_true(c.n_letoff_ad >= 1);
+        assert_true(fabs(c.t_letoff_fw - c.t_letoff_ad) < 1e-4);
+        if (c.n_strike_ad > 0) {
+            assert_true(fabs(c.t_strike_fw - c.t_strike_ad) < 1e-4);
+            assert_true(fabs(c.v_strike_fw / c.v_strike_ad - 1.0) < 0.01);
+        }
+    }
+}
+
+/* The documented stability limit: at the bound the double blow agrees; at four times
+ * the bound the explicit step loses it (contacts ring and re-strike). */
+static void test_substep_limit(void **state)
+{
+    (void)state;
+    vc_action_params ap;
+    vc_action_params_default(&ap);
+    double hb = vc_ctl_action_substep(&ap, VC_CTL_ACTION_F_MAX_N);
+    print_message("sub-step bound %.4g us\n", 1e6 * hb);
+    assert_true(hb > 1e-6 && hb < 2e-5);
+    cmp ok, bad;
+    compare(VC_PROFILE_DOUBLE_BLOW, hb, 1e-3, &ok);
+    compare(VC_PROFILE_DOUBLE_BLOW, 4.0 * hb, 1e-3, &bad);
+    print_message("double blow at h %.3g us: %.4g N; at 4 h: %.4g N\n", 1e6 * hb, ok.rms, bad.rms);
+    assert_true(ok.rms < 0.05 * ok.F_rms);
+    assert_true(bad.rms > 5.0 * ok.rms);
+}
+
+/* Felt exponents the firmware cannot raise to (no pow) are refused. */
+static void test_rejects_exponent(void **state)
+{
+    (void)state;
+    vc_action_params ap;
+    vc_action_params_default(&ap);
+    ap.cap_p = 2.2;
+    vc_fw_action_params fp;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "wippen.cushion_p"));
+}
+
+static vc_design_file *load(void)
+{
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err), VC_OK);
+    return df;
+}
+
+/* Perfect plant, ideal sensors, no delay, the sampling a multiple of the update: the
+ * current the ZOH law asks for at update k is the one the coil carries at update k+1,
+ * so the rendered F_act equals the calculated one a period later to round-off while the
+ * key cruises (the law is exact for a constant speed). The coil's energy balance
+ * closes to round-off. */
+static void test_perfect_plant(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    df->d.sensors.sample_rate_Hz = 20e3;
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    o.ideal = 1;
+    o.delay_s = 0.0;
+    o.speed_m_per_s = 0.05;
+    vc_app_haptic_result r;
+    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    double worst = 0, scale = 0;
+    int n = 0;
+    for (int k = 1; k < r.n; k++) {
+        double X = r.X_m[k];
+        /* cruise: the speed constant and the ramp's transient decayed (by exp(-T R/L)
+         * each update: 1e-14 N from 2 mm on) */
+        if (X < 2e-3 || X > 4e-3)
+            continue;
+        double e = fabs(r.F_act_N[k] - r.F_act_calc_N[k - 1]);
+        worst = e > worst ? e : worst;
+        scale = fabs(r.F_act_N[k]) > scale ? fabs(r.F_act_N[k]) : scale;
+        n++;
+    }
+    print_message("perfect plant: %d cruise samples, |F_act(t_k+1) - F_act_calc(t_k)| <= %.3g N "
+                  "(of %.3g N); stated delay %.3g ms\n",
+                  n, worst, scale, 1e3 * r.latency_s);
+    assert_true(n > 50);
+    assert_true(worst < 1e-12 * scale);
+    assert_true(fabs(r.latency_s - 1e-3) < 1e-12);
+    /* and not trivially: one update late is not zero updates late */
+    double lag0 = 0;
+    for (int k = 1; k < r.n; k++)
+        if (r.X_m[k] > 2e-3 && r.X_m[k] < 4e-3)
+            lag0 = fmax(lag0, fabs(r.F_act_N[k] - r.F_act_calc_N[k]));
+    assert_true(lag0 > 1e3 * worst);
+    double res = r.E_in_J - r.E_joule_J - r.E_mech_J - r.dE_mag_J;
+    assert_true(fabs(res) < 1e-12 * r.E_joule_J);
+    vc_app_haptic_free(&r);
+    vc_design_free(&df);
+}
+
+/* The shipped loop on the dip at 0.01 m/s (the issue's criteria): phases B-D within
+ * 0.3 mm of the acoustic action, let-off within 1 ms; the device's work on the key
+ * (exact, from the RL steps) agrees with the work of the recorded rendered force (a
+ * second, sampled method) and is negative (passive) like the action's own; the press
+ * too. */
+static void test_dip(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    vc_app_haptic_result r;
+    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    print_message("dip: RMS %.4g N of down-weight %.4g N; phases %.3f/%.3f %.3f/%.3f %.3f/%.3f mm; "
+                  "W %.4g / %.4g mJ\n",
+                  r.rms_diff_N, r.down_weight_N, 1e3 * r.ph_ref_m[0], 1e3 * r.ph_dev_m[0],
+                  1e3 * r.ph_ref_m[1], 1e3 * r.ph_dev_m[1], 1e3 * r.ph_ref_m[2], 1e3 * r.ph_dev_m[2],
+                  1e3 * r.W_dev_J, 1e3 * r.W_ref_J);
+    for (int p = 0; p < VC_HAPTIC_NPH; p++) {
+        assert_true(r.ph_ref_m[p] > 0 && r.ph_dev_m[p] > 0);
+        assert_true(fabs(r.ph_dev_m[p] - r.ph_ref_m[p]) < 3e-4);
+    }
+    /* the damper between 3 and 4.5 mm, the key bed at 9.5 mm (Fig. 23) */
+    assert_true(r.ph_ref_m[VC_HAPTIC_PH_B] > 3e-3 && r.ph_ref_m[VC_HAPTIC_PH_B] < 4.5e-3);
+    assert_true(fabs(r.ph_ref_m[VC_HAPTIC_PH_D] - 9.5e-3) < 1e-9);
+    /* 50 g down-weight (the action file's calibration) */
+    assert_true(fabs(r.down_weight_N / VC_GRAVITY_M_PER_S2 - 0.050) < 0.005);
+    assert_true(fabs(r.t_letoff_s - r.t_letoff_ref_s) < 1e-3);
+    assert_true(r.W_dev_J < 0 && r.W_ref_J < 0);
+    vc_app_haptic_free(&r);
+
+    o.drive = VC_HAPTIC_PRESS;
+    o.velocity_m_per_s = 0.3;
+    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    /* the device's work from the recorded rendered force (Kf i) and the coil's speed
+     * (the key motion is smooth between the 0.1 ms samples) */
+    vc_action_params *ap = &r.ap;
+    double k = ap->key_actuator_arm_m / ap->key_front_arm_m, W = 0;
+    for (int i = 1; i < r.n; i++)
+        W -= 0.5 * (r.F_act_N[i] + r.F_act_N[i - 1]) * k * (r.X_m[i] - r.X_m[i - 1]);
+    print_message("press: W exact %.5g mJ, sampled %.5g mJ; strike %.4f/%.4f s\n", 1e3 * r.E_mech_J,
+                  1e3 * W, r.t_strike_s, r.t_strike_ref_s);
+    assert_true(fabs(W - r.E_mech_J) < 0.02 * fabs(r.E_mech_J));
+    assert_true(r.W_dev_J < 0);
+    assert_true(fabs(r.t_strike_s - r.t_strike_ref_s) < 1e-3);
+    vc_app_haptic_free(&r);
+    vc_design_free(&df);
+}
+
+/* A lossless virtual wall through the loop's delay: a soft one is paid for by the key's
+ * bushings, a too-stiff one puts net energy into the key (active), and the bisection's
+ * Z-width sits between them and near the delay estimate. */
+static void test_too_stiff_is_active(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    o.speed_m_per_s = 0.1;
+    o.hold_s = 0.05;
+    o.wall_at_m = 0.005;
+    double K[2] = {200.0, 5000.0};
+    double net[2];
+    for (int i = 0; i < 2; i++) {
+        o.wall_k_N_per_m = K[i];
+        vc_app_haptic_result r;
+        assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+        assert_int_equal(r.n_saturated, 0);
+        net[i] = r.W_dev_J + r.W_key_J;
+        print_message("wall %g N/m: device %.4g mJ, bushings %.4g mJ\n", K[i], 1e3 * r.W_dev_J,
+                      1e3 * r.W_key_J);
+        vc_app_haptic_free(&r);
+    }
+    assert_true(net[0] <= 0);
+    assert_true(net[1] > 0);
+    vc_design_free(&df);
+}
+
+/* The shipped settings are passive over 0.01-0.6 m/s; the Z-width lies within a factor
+ * 1.5 of the delay estimate F_f dip / (tau v dx). */
+static void test_passivity(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    vc_app_haptic_passivity p;
+    assert_int_equal(vc_app_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
+    assert_int_equal(p.n, 6);
+    for (int k = 0; k < p.n; k++) {
+        print_message("%.3f m/s: device %.4g mJ, acoustic %.4g mJ\n", p.speed_m_per_s[k],
+                      1e3 * p.W_dev_J[k], 1e3 * p.W_ref_J[k]);
+        assert_true(p.W_dev_J[k] <= 0);
+        assert_true(p.W_ref_J[k] < 0);
+    }
+    assert_true(p.passive);
+    print_message("Z-width %.4g N/m, estimate %.4g N/m\n", p.zwidth_N_per_m, p.zwidth_estimate_N_per_m);
+    assert_true(p.zwidth_N_per_m > p.zwidth_estimate_N_per_m / 1.5);
+    assert_true(p.zwidth_N_per_m < p.zwidth_estimate_N_per_m * 1.5);
+    vc_design_free(&df);
+}
+
+/* The command: JSON of the finger press, a bad drive word. */
+static void test_cli(void **state)
+{
+    (void)state;
+    char *out = NULL, *er = NULL;
+    int rc = vc_test_vcoil_run("haptic data/designs/grand_key.ini --drive finger --json", &out, &er);
+    assert_int_equal(rc, 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    double v = vc_test_json_num(j, "v_letoff_m_per_s"), vr = vc_test_json_num(j, "v_letoff_ref_m_per_s");
+    print_message("finger: hammer at let-off %.4g m/s, acoustic %.4g m/s\n", v, vr);
+    assert_true(v > 0.5 && vr > 0.5);
+    assert_true(fabs(v / vr - 1.0) < 0.15);
+    assert_true(vc_test_json_num(j, "t_key_bed_s") > 0);
+    cJSON_Delete(j);
+    free(out);
+    free(er);
+    rc = vc_test_vcoil_run("haptic data/designs/grand_key.ini --drive slap", &out, &er);
+    assert_int_equal(rc, 1);
+    assert_non_null(strstr(er, "not dip, press or finger"));
+    free(out);
+    free(er);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_stepper_vs_adaptive),
+        cmocka_unit_test(test_substep_limit),
+        cmocka_unit_test(test_rejects_exponent),
+        cmocka_unit_test(test_perfect_plant),
+        cmocka_unit_test(test_dip),
+        cmocka_unit_test(test_too_stiff_is_active),
+        cmocka_unit_test(test_passivity),
+        cmocka_unit_test(test_cli),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
