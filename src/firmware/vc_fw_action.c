@@ -54,9 +54,13 @@ static R fw_exp_pos(R y)
         y *= (R)0.5;
         k++;
     }
+    /* 1/n! as products of the reciprocals 1/n (no division on the target) */
+    static const R inv_n[15] = {0,     1,          1.0 / 2,  1.0 / 3,  1.0 / 4,
+                                1.0 / 5, 1.0 / 6,  1.0 / 7,  1.0 / 8,  1.0 / 9,
+                                1.0 / 10, 1.0 / 11, 1.0 / 12, 1.0 / 13, 1.0 / 14};
     R term = 1, sum = 1;
     for (int n = 1; n <= 14; n++) {
-        term *= y / (R)n;
+        term *= y * inv_n[n];
         sum += term;
     }
     for (int i = 0; i < k; i++)
@@ -76,10 +80,13 @@ static R fw_tanh(R x)
  * stays within 0.5 rad, error < 1e-16). */
 static void fw_cossin(R x, R *c, R *s)
 {
+    /* term ratios -1/((2n-1) 2n) and -1/(2n (2n+1)), precomputed (no division) */
+    static const R rc[6] = {-1.0 / 2, -1.0 / 12, -1.0 / 30, -1.0 / 56, -1.0 / 90, -1.0 / 132};
+    static const R rs[6] = {-1.0 / 6, -1.0 / 20, -1.0 / 42, -1.0 / 72, -1.0 / 110, -1.0 / 156};
     R x2 = x * x, tc = 1, ts = x, sc = 1, ss = x;
-    for (int n = 1; n <= 6; n++) {
-        tc *= -x2 / (R)((2 * n - 1) * (2 * n));
-        ts *= -x2 / (R)((2 * n) * (2 * n + 1));
+    for (int n = 0; n < 6; n++) {
+        tc *= x2 * rc[n];
+        ts *= x2 * rs[n];
         sc += tc;
         ss += ts;
     }
