@@ -846,7 +846,7 @@ cJSON *vc_app_haptic_render_json(const vc_app_haptic_result *r)
     cJSON_AddNumberToObject(j, "updates", (double)r->updates);
     cJSON_AddNumberToObject(j, "saturated", r->n_saturated);
     cJSON_AddNumberToObject(j, "action_substeps", (double)r->action_substeps);
-    vc_app_json_num(j, "worst_update_s", r->worst_update_s);
+    vc_app_json_num(j, "update_time_worst_raw_s", r->worst_update_s); /* wall clock, preemption included */
     return j;
 }
 
