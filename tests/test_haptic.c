@@ -284,8 +284,10 @@ static void test_too_stiff_is_active(void **state)
     vc_design_free(&df);
 }
 
-/* The shipped settings are passive over 0.01-0.6 m/s; the Z-width lies within a factor
- * 1.5 of the delay estimate F_f dip / (tau v dx). */
+/* The shipped settings are passive on every dip over 0.01-0.6 m/s (the acoustic action
+ * too) and the Z-width lies within a factor 1.5 of the delay estimate F_f dip / (tau v
+ * dx); with the rendered felts softened ten times, every dip and every finger press
+ * (1-20 N) is passive (docs/haptic.md: the shipped loop is not on the 1 N press). */
 static void test_passivity(void **state)
 {
     (void)state;
@@ -297,16 +299,24 @@ static void test_passivity(void **state)
     vc_app_haptic_passivity p;
     assert_int_equal(vc_app_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
     assert_int_equal(p.n, 6);
+    assert_int_equal(p.n_finger, 5);
     for (int k = 0; k < p.n; k++) {
         print_message("%.3f m/s: device %.4g mJ, acoustic %.4g mJ\n", p.speed_m_per_s[k],
                       1e3 * p.W_dev_J[k], 1e3 * p.W_ref_J[k]);
         assert_true(p.W_dev_J[k] <= 0);
         assert_true(p.W_ref_J[k] < 0);
     }
-    assert_true(p.passive);
+    for (int k = 0; k < p.n_finger; k++)
+        assert_true(p.W_fref_J[k] < 0);
     print_message("Z-width %.4g N/m, estimate %.4g N/m\n", p.zwidth_N_per_m, p.zwidth_estimate_N_per_m);
     assert_true(p.zwidth_N_per_m > p.zwidth_estimate_N_per_m / 1.5);
     assert_true(p.zwidth_N_per_m < p.zwidth_estimate_N_per_m * 1.5);
+    o.felt_scale = 0.1;
+    assert_int_equal(vc_app_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
+    for (int k = 0; k < p.n_finger; k++)
+        print_message("softened felts, finger %g N: device %.4g mJ, acoustic %.4g mJ\n",
+                      p.finger_N[k], 1e3 * p.W_fdev_J[k], 1e3 * p.W_fref_J[k]);
+    assert_true(p.passive);
     vc_design_free(&df);
 }
 

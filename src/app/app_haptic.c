@@ -793,11 +793,12 @@ void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic
                 "(residual %.2g mJ)\n",
             1e3 * r->E_in_J, 1e3 * r->E_joule_J, 1e3 * r->E_mech_J, 1e3 * r->dE_mag_J,
             1e3 * (r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J));
-    fprintf(fp, "  %ld updates (%d saturated), %ld action sub-steps (%.0f per update), slowest "
-                "update %.3g us wall clock of the %.3g ms budget (preemption included; bench_haptic)\n",
+    /* the wall clock of one update is left to tests/bench/bench_haptic (fastest of
+     * replays): inside a simulation it mostly measures the host's preemption */
+    fprintf(fp, "  %ld updates (%d saturated), %ld action sub-steps (%.0f per update of %.3g ms)\n",
             r->updates, r->n_saturated, r->action_substeps,
             r->updates > 1 ? (double)r->action_substeps / (double)(r->updates - 1) : 0.0,
-            1e6 * r->worst_update_s, 1e3 * r->fw.update_period_s);
+            1e3 * r->fw.update_period_s);
     if (o->csv)
         fprintf(fp, "  wrote %s\n", o->csv);
     if (o->plot23)
@@ -892,6 +893,26 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
         vc_app_haptic_free(&hr);
         r->n = k + 1;
     }
+    static const double forces[] = {1.0, 2.0, 5.0, 10.0, 20.0};
+    for (int k = 0; k < (int)(sizeof forces / sizeof forces[0]); k++) {
+        vc_app_haptic_opts fo = *o;
+        fo.drive = VC_HAPTIC_FINGER;
+        fo.force_N = forces[k];
+        fo.csv = fo.plot21 = fo.plot23 = NULL;
+        fo.wall_k_N_per_m = 0;
+        vc_app_haptic_result hr;
+        vc_status st = vc_app_haptic(d, &fo, &hr, err);
+        if (st != VC_OK)
+            return st;
+        r->finger_N[k] = forces[k];
+        r->W_fdev_J[k] = hr.W_dev_J;
+        r->W_fref_J[k] = hr.W_ref_J;
+        r->v_letoff_rel[k] = hr.v_letoff_ref > 0 ? hr.v_letoff / hr.v_letoff_ref - 1.0 : (double)NAN;
+        if (hr.W_dev_J > 0)
+            r->passive = 0;
+        vc_app_haptic_free(&hr);
+        r->n_finger = k + 1;
+    }
     /* Z-width: the stiffest virtual wall at the front (5 mm in, 5 mm of penetration)
      * that a dip and release at 0.1 m/s leaves passive; bisection in log K over
      * 10..1e5 N/m (capped); a wall that saturates the drive counts as too stiff */
@@ -951,7 +972,11 @@ void vc_app_haptic_passivity_render_text(FILE *fp, const vc_app_haptic_passivity
         fprintf(fp, "  %5.3f m/s: device %+.4g mJ (%s), acoustic %+.4g mJ, F_haptic RMS diff %.4g N\n",
                 r->speed_m_per_s[k], 1e3 * r->W_dev_J[k], r->W_dev_J[k] <= 0 ? "passive" : "ACTIVE",
                 1e3 * r->W_ref_J[k], r->rms_diff_N[k]);
-    fprintf(fp, "  %s at every speed; Z-width: a virtual wall up to %.3g N/m at the key tip is "
+    for (int k = 0; k < r->n_finger; k++)
+        fprintf(fp, "  finger %4.3g N: device %+.4g mJ (%s), acoustic %+.4g mJ, hammer at let-off %+.2f %%\n",
+                r->finger_N[k], 1e3 * r->W_fdev_J[k], r->W_fdev_J[k] <= 0 ? "passive" : "ACTIVE",
+                1e3 * r->W_fref_J[k], 100.0 * r->v_letoff_rel[k]);
+    fprintf(fp, "  %s at every speed and press; Z-width: a virtual wall up to %.3g N/m at the key tip is "
                 "passive (dip at %g m/s; delay estimate %.3g N/m)\n",
             r->passive ? "passive" : "NOT passive", r->zwidth_N_per_m, r->zwidth_speed_m_per_s,
             r->zwidth_estimate_N_per_m);
@@ -969,6 +994,16 @@ cJSON *vc_app_haptic_passivity_render_json(const vc_app_haptic_passivity *r)
         vc_app_json_num(e, "F_haptic_rms_diff_N", r->rms_diff_N[k]);
         cJSON_AddBoolToObject(e, "passive", r->W_dev_J[k] <= 0);
         cJSON_AddItemToArray(a, e);
+    }
+    cJSON *fa = cJSON_AddArrayToObject(j, "finger");
+    for (int k = 0; k < r->n_finger; k++) {
+        cJSON *e = cJSON_CreateObject();
+        vc_app_json_num(e, "force_N", r->finger_N[k]);
+        vc_app_json_num(e, "W_device_J", r->W_fdev_J[k]);
+        vc_app_json_num(e, "W_acoustic_J", r->W_fref_J[k]);
+        vc_app_json_num(e, "v_letoff_rel", r->v_letoff_rel[k]);
+        cJSON_AddBoolToObject(e, "passive", r->W_fdev_J[k] <= 0);
+        cJSON_AddItemToArray(fa, e);
     }
     cJSON_AddBoolToObject(j, "passive", r->passive);
     vc_app_json_num(j, "zwidth_N_per_m", r->zwidth_N_per_m);

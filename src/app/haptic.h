@@ -99,14 +99,21 @@ typedef struct {
     double speed_m_per_s[VC_HAPTIC_MAX_SPEEDS];
     double W_dev_J[VC_HAPTIC_MAX_SPEEDS], W_ref_J[VC_HAPTIC_MAX_SPEEDS];
     double rms_diff_N[VC_HAPTIC_MAX_SPEEDS];
-    int passive;              /* every W_dev <= 0 */
+    /* finger presses (the key free under the finger and the rendered action, then
+     * released onto its rest): force, the device's and the acoustic work, hammer speed
+     * at let-off against the acoustic (relative) */
+    int n_finger;
+    double finger_N[VC_HAPTIC_MAX_SPEEDS], W_fdev_J[VC_HAPTIC_MAX_SPEEDS];
+    double W_fref_J[VC_HAPTIC_MAX_SPEEDS], v_letoff_rel[VC_HAPTIC_MAX_SPEEDS];
+    int passive;              /* every W_dev <= 0, dips and finger presses */
     double zwidth_N_per_m;    /* largest passive wall stiffness at the front */
     double zwidth_speed_m_per_s;
     double zwidth_estimate_N_per_m; /* F_f dip / (tau v dx): delay tau against the bushings */
 } vc_app_haptic_passivity;
 
-/* o: the settings (drive ignored: dip and release at each speed); speeds NULL: the
- * default 0.01, 0.05, 0.1, 0.2, 0.4, 0.6 m/s. plot: the passivity figure (NULL none). */
+/* o: the settings (drive ignored: dip and release at each speed, then finger presses
+ * of 1, 2, 5, 10, 20 N); speeds NULL: the default 0.01, 0.05, 0.1, 0.2, 0.4, 0.6 m/s.
+ * plot: the passivity figure (NULL none). */
 vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_opts *o,
                                       const double *speeds, int n, const char *plot,
                                       vc_app_haptic_passivity *r, vc_error *err);
