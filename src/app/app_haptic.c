@@ -953,12 +953,24 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
             ew[k] = 1e3 * r->W_dev_J[k];
             er[k] = 1e3 * r->W_ref_J[k];
         }
-        vc_series s[2] = {{"device into the key (> 0: active)", r->speed_m_per_s, ew, r->n,
+        double fw[VC_HAPTIC_MAX_SPEEDS], fr[VC_HAPTIC_MAX_SPEEDS], fx[VC_HAPTIC_MAX_SPEEDS];
+        for (int k = 0; k < r->n_finger; k++) {
+            fw[k] = 1e3 * r->W_fdev_J[k];
+            fr[k] = 1e3 * r->W_fref_J[k];
+            /* the panels share one x axis: a press of F newtons sits at F / 33.3
+             * (1-20 N onto 0.03-0.6), as the axis label says */
+            fx[k] = r->finger_N[k] / 33.3;
+        }
+        vc_series s[2] = {{"device (> 0: active)", r->speed_m_per_s, ew, r->n,
                            VC_LINE_SOLID, 2},
                           {"acoustic action", r->speed_m_per_s, er, r->n, VC_LINE_DASHED, 1}};
-        vc_panel pn = {"net energy over dip and release (mJ)", s, 2, 0};
-        vc_figure f = {"Passivity of the rendered action", "key-tip speed (m/s)", 0, 0, 0};
-        vc_status st = vc_plot_panels(plot, &f, &pn, 1, err);
+        vc_series sf[2] = {{"device, finger press", fx, fw, r->n_finger, VC_LINE_SOLID, 2},
+                           {"acoustic, finger press", fx, fr, r->n_finger, VC_LINE_DASHED, 1}};
+        vc_panel pn[2] = {{"dips: W (mJ)", s, 2, 0},
+                          {"finger: W (mJ)", sf, 2, 0}};
+        vc_figure f = {"Passivity of the rendered action (device work on the key > 0: active)",
+                       "key-tip speed (m/s); finger presses 1-20 N at F / 33.3", 0, 0, 0};
+        vc_status st = vc_plot_panels(plot, &f, pn, r->n_finger > 0 ? 2 : 1, err);
         if (st != VC_OK)
             return st;
     }
