@@ -23,6 +23,7 @@ mesh $D -o @/a.msh --set fem.size_scale=4
 fem $D --set fem.size_scale=4 --json
 transient $D --profile data/profiles/soft.csv --json
 firmware $D -o @/fw.h
+haptic $D --drive press --velocity 0.5 --json
 fit kf data/bench/kf.csv --json
 fit r data/bench/r.csv --json
 fit l data/bench/l_step.csv --json
