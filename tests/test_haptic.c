@@ -287,7 +287,8 @@ static void test_too_stiff_is_active(void **state)
 /* The shipped settings are passive on every dip over 0.01-0.6 m/s (the acoustic action
  * too) and the Z-width lies within a factor 1.5 of the delay estimate F_f dip / (tau v
  * dx); with the rendered felts softened ten times, every dip and every finger press
- * (1-20 N) is passive (docs/haptic.md: the shipped loop is not on the 1 N press). */
+ * (1-20 N) is passive (docs/haptic.md: the shipped loop is not on the 1 N press); that
+ * second sweep is left out under valgrind (VC_TEST_LIGHT). */
 static void test_passivity(void **state)
 {
     (void)state;
@@ -311,6 +312,12 @@ static void test_passivity(void **state)
     print_message("Z-width %.4g N/m, estimate %.4g N/m\n", p.zwidth_N_per_m, p.zwidth_estimate_N_per_m);
     assert_true(p.zwidth_N_per_m > p.zwidth_estimate_N_per_m / 1.5);
     assert_true(p.zwidth_N_per_m < p.zwidth_estimate_N_per_m * 1.5);
+    if (getenv("VC_TEST_LIGHT")) {
+        /* under valgrind (tests/run.sh): the second sweep runs the same code again */
+        print_message("softened-felt sweep skipped under valgrind (make test runs it)\n");
+        vc_design_free(&df);
+        return;
+    }
     o.felt_scale = 0.1;
     assert_int_equal(vc_app_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
     for (int k = 0; k < p.n_finger; k++)
