@@ -8,7 +8,9 @@
 
 static const char USAGE[] =
     "usage: vcoil profile gen KIND -o FILE.csv [--touch pressed|struck --velocity V]\n"
-    "                         [--action FILE.ini] [--dt S] [--plot F.png] [--json]\n"
+    "                         [--touch mass --mass M] [--action FILE.ini] [--dt S]\n"
+    "                         [--events E.csv] [--plot F.png] [--json]\n"
+    "       vcoil profile regulate [--action FILE.ini] [--mass M] [--json]\n"
     "       vcoil profile check FILE.csv... [--json] [--plot F.png] [--design D [--set S.K=V]...]\n"
     "                         [--paper] [--R OHM --Kf N/A] [--m-coil MASS] [--gravity G]\n"
     "                         [--window N]\n"
@@ -17,8 +19,16 @@ static const char USAGE[] =
     "  virtual spring disconnected at --escape-at, stiffness --spring-k) or custom (one\n"
     "  strike with --touch and --velocity, the key-front speed). The action model's\n"
     "  parameters come from --action (default data/actions/grand.ini if present, else the\n"
-    "  built-in copy of it). --plot draws F_mod and F_act against time, or for static-dip the\n"
-    "  force at the key front against the key-front dip (paper Fig. 23).\n"
+    "  built-in copy of it; data/actions/stein.ini is Stein's Prellzungenmechanik). Speeds\n"
+    "  are for the grand's 10 mm dip and scale with the action's. --touch mass lets a mass\n"
+    "  (--mass, default 400 g) fall on the key front (seed 001 4.2.2). --events writes\n"
+    "  every contact's on and off times (CSV, also relative to the string impact, the peak\n"
+    "  hammer deceleration). --plot draws F_mod and F_act against time, for static-dip the\n"
+    "  force at the key front against the key-front dip (paper Fig. 23), and with --events\n"
+    "  the time-event diagram under the hammer and key velocities (seed 001 Figs. 9, 11).\n"
+    "regulate: the PZM's regulation study (seed 001 4.2.1): the pawl stop moved from -1.4\n"
+    "  to +0.25 mm, the escapement height, the hammer speed at the string and whether the\n"
+    "  action works, under the falling mass.\n"
     "check: validates (columns t_s,x_m,F_N, optional v_m_per_s,a_m_per_s2) and summarises:\n"
     "  duration, sample rate, stroke, peak/RMS force, peak force rate, peak v and a, and\n"
     "  integral F_act^2 dt with F_act = F - m_coil (a + g) (paper eq. 8). The Joule energy\n"
@@ -33,9 +43,9 @@ static const char USAGE[] =
     "  --plot draws F (and F_act), x, v and a against time, one curve per file.\n";
 
 typedef struct {
-    const char *out, *action, *plot, *design, *touch;
-    double velocity, dt, spring_k, escape_at, m_coil, gravity, R, Kf;
-    int have_velocity, have_m_coil, have_R, have_Kf, paper;
+    const char *out, *action, *plot, *design, *touch, *events;
+    double velocity, dt, spring_k, escape_at, m_coil, gravity, R, Kf, mass;
+    int have_velocity, have_m_coil, have_R, have_Kf, have_mass, paper;
     int window;
     int bad;
 } prof_opts;
@@ -64,6 +74,12 @@ static int on_opt(const char *name, const char *value, void *user)
         o->design = value;
     else if (!strcmp(name, "--touch"))
         o->touch = value;
+    else if (!strcmp(name, "--events"))
+        o->events = value;
+    else if (!strcmp(name, "--mass")) {
+        o->have_mass = 1;
+        return parse_qty(name, value, VC_DIM_MASS, &o->mass);
+    }
     else if (!strcmp(name, "--paper"))
         o->paper = 1;
     else if (!strcmp(name, "--window")) {
@@ -111,24 +127,25 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
     vc_error err;
     vc_error_clear(&err);
     char data[VC_PATH_MAX];
-    vc_app_profile_gen_opts go = {.action = o->action, .out = o->out, .plot = o->plot};
+    vc_app_profile_gen_opts go = {
+        .action = o->action, .out = o->out, .plot = o->plot, .events = o->events};
     if (vc_cli_data_dir(data, sizeof data, &err) == VC_OK)
         go.data_dir = data;
     if (vc_profile_kind_parse(c->pos[0], &go.kind, &err) != VC_OK)
         return vc_cli_usage("%s", err.msg);
     vc_gen_opts_default(&go.go);
-    if (o->touch) {
-        if (!strcmp(o->touch, "pressed"))
-            go.go.touch = VC_TOUCH_PRESSED;
-        else if (!strcmp(o->touch, "struck"))
-            go.go.touch = VC_TOUCH_STRUCK;
-        else
-            return vc_cli_usage("--touch %s (expected pressed or struck)", o->touch);
-    }
-    if ((o->touch || o->have_velocity) && go.kind != VC_PROFILE_CUSTOM)
-        return vc_cli_usage("--touch and --velocity go with the custom kind");
+    if (o->touch && vc_touch_parse(o->touch, &go.go.touch, &err) != VC_OK)
+        return vc_cli_usage("--touch %s (expected pressed, struck or mass)", o->touch);
+    if ((o->touch || o->have_velocity || o->have_mass) && go.kind != VC_PROFILE_CUSTOM)
+        return vc_cli_usage("--touch, --velocity and --mass go with the custom kind");
+    if (o->have_mass && go.go.touch != VC_TOUCH_MASS)
+        return vc_cli_usage("--mass goes with --touch mass");
+    if (o->have_velocity && go.go.touch == VC_TOUCH_MASS)
+        return vc_cli_usage("--velocity does not go with --touch mass (the mass sets the speed)");
     if (o->have_velocity)
         go.go.velocity_m_per_s = o->velocity;
+    if (o->have_mass)
+        go.go.mass_kg = o->mass;
     if (o->dt > 0.0)
         go.go.dt_s = o->dt;
     if (o->spring_k > 0.0)
@@ -146,6 +163,22 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
     }
     vc_app_profile_gen_free(&r);
     return rc;
+}
+
+static int cmd_regulate(const vc_cli_common *c, const prof_opts *o)
+{
+    if (c->n_pos != 0)
+        return vc_cli_usage("profile regulate takes no positional argument");
+    vc_app_profile_regulate_opts ro = {.action = o->action, .mass_kg = o->have_mass ? o->mass : 0.0};
+    vc_app_profile_regulate_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_profile_regulate(&ro, &r, &err) != VC_OK)
+        return vc_cli_fail(&err);
+    vc_app_profile_regulate_render_text(c->json ? stderr : stdout, &r);
+    if (c->json)
+        return vc_cli_print_json(vc_app_profile_regulate_render_json(&r));
+    return VC_EXIT_OK;
 }
 
 /* R, Kf and the coil mass for E_j: --design (the analytic model), --paper or --R/--Kf. */
@@ -230,7 +263,7 @@ int vc_cli_profile(int argc, char **argv)
     static const char *const own[] = {"-o",         "--action", "--plot",    "--design",
                                       "--touch",    "--velocity", "--dt",    "--spring-k",
                                       "--escape-at", "--m-coil", "--gravity", "--R",
-                                      "--Kf",       "--window", NULL};
+                                      "--Kf",       "--window", "--mass",  "--events", NULL};
     static const char *const flags[] = {"--paper", NULL};
     prof_opts o;
     memset(&o, 0, sizeof o);
@@ -246,5 +279,8 @@ int vc_cli_profile(int argc, char **argv)
         return cmd_gen(&c, &o);
     if (!strcmp(argv[1], "check"))
         return cmd_check(&c, &o);
-    return vc_cli_usage("unknown profile sub-command '%s' (expected gen or check)", argv[1]);
+    if (!strcmp(argv[1], "regulate"))
+        return cmd_regulate(&c, &o);
+    return vc_cli_usage("unknown profile sub-command '%s' (expected gen, check or regulate)",
+                        argv[1]);
 }
