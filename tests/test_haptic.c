@@ -129,7 +129,7 @@ static void test_substep_limit(void **state)
     assert_true(bad.rms > 5.0 * ok.rms);
 }
 
-/* Felt exponents the firmware cannot raise to (no pow) are refused. */
+/* Felt exponents the firmware cannot raise to (no pow), and the PZM, are refused. */
 static void test_rejects_exponent(void **state)
 {
     (void)state;
@@ -141,6 +141,12 @@ static void test_rejects_exponent(void **state)
     vc_error_clear(&err);
     assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "wippen.cushion_p"));
+    /* Stein's action is not in the firmware */
+    vc_action_params_default(&ap);
+    ap.kind = VC_ACTION_PZM;
+    vc_error_clear(&err);
+    assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "pzm"));
 }
 
 static vc_design_file *load(void)

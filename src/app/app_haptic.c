@@ -49,8 +49,7 @@ void vc_app_haptic_opts_default(vc_app_haptic_opts *o)
     o->finger_c_N_s_per_m = 5.0;
     o->finger_mass_kg = 0.02;
     o->finger_hold_s = 0.3;
-    /* assumed: a 120 g grand key about its balance pivot (~1/12 m L^2 over 0.45 m) */
-    o->key_inertia_kg_m2 = 2e-3;
+    o->key_inertia_kg_m2 = 0.0; /* the action file's key.inertia */
     o->delay_s = -1.0;
     o->felt_scale = 1.0;
     o->wall_at_m = 0.005;
@@ -141,10 +140,15 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     if (st != VC_OK)
         return st;
     const vc_action_params *ap = &r->ap;
-    if (!(o->key_inertia_kg_m2 > 0) || !(o->felt_scale > 0))
+    if (ap->kind != VC_ACTION_GRAND)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "key inertia %g kg m2 and felt scale %g must be > 0",
-                            o->key_inertia_kg_m2, o->felt_scale);
+                            "the real-time action model is the grand's (action.kind = %s)",
+                            vc_action_kind_str(ap->kind));
+    double I_key = o->key_inertia_kg_m2 > 0 ? o->key_inertia_kg_m2 : ap->key_inertia;
+    if (!(I_key > 0) || !(o->felt_scale > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "key inertia %g kg m2 and felt scale %g must be > 0", I_key,
+                            o->felt_scale);
     vc_ctl_opts co = o->co;
     if ((st = vc_ctl_from_design(d, &co, &r->fw, &c->pl, err)) != VC_OK)
         return st;
@@ -187,7 +191,7 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     r->m_coil = c->pl.mass_kg;
     c->Lf = ap->key_front_arm_m;
     c->ra = ap->key_actuator_arm_m;
-    c->m_key = o->key_inertia_kg_m2 / (c->Lf * c->Lf);
+    c->m_key = I_key / (c->Lf * c->Lf);
     c->m_c = r->m_coil;
     c->nsub = (int)ceil(fw->sample_period_s / r->fap.h_max_s - 1e-9);
     if (c->nsub < 1)

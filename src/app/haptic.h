@@ -31,7 +31,8 @@ typedef struct {
     /* finger: a mass m behind a spring k and damper c on the key front, pushed by a
      * force F(t) that ramps to force_N over 5 ms, holds hold_s, then lifts (-0.5 N) */
     double force_N, finger_k_N_per_m, finger_c_N_s_per_m, finger_mass_kg, finger_hold_s;
-    double key_inertia_kg_m2; /* the key about its balance pivot without the coil (2e-3) */
+    double key_inertia_kg_m2; /* the key about its balance pivot without the coil; 0: the
+                                 action file's key.inertia (2.5e-3 kg m2 for the grand) */
     int ideal;                /* perfect plant and sensors: no noise, no ADC, plant = model */
     double update_rate_Hz;    /* 0: the design's */
     int filter_window;        /* 0: the design's */

@@ -51,6 +51,11 @@ vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
     vc_status st = vc_action_validate(ap, err);
     if (st != VC_OK)
         return st;
+    if (ap->kind != VC_ACTION_GRAND)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "the real-time action model is the grand double escapement; "
+                            "action.kind = %s is not implemented in the firmware",
+                            vc_action_kind_str(ap->kind));
     struct {
         double K, p, alpha;
         const char *name;
