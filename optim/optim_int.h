@@ -53,6 +53,7 @@ typedef struct {
     vc_status status;
     vc_error *err;
     double penalty;           /* > 0: NLopt's CRS2 stage minimises f + penalty * sum max(0, c)^2 */
+    long eval_start, eval_cap; /* Ipopt: stop after eval_cap evaluations (as NLopt's maxeval) */
 } sz_run;
 
 /* Evaluate at z (cached); 0 on success, -1 after an evaluation error. */

@@ -91,7 +91,7 @@ static const char *status_text(int s)
     case 2: return "infeasible problem detected";
     case 3: return "search direction becomes too small";
     case 4: return "diverging iterates";
-    case 5: return "user requested stop";
+    case 5: return "evaluation cap (optim.max_eval) reached";
     case 6: return "feasible point found";
     case -1: return "maximum iterations exceeded";
     case -2: return "restoration failed";
@@ -103,6 +103,18 @@ static const char *status_text(int s)
     case -13: return "invalid number detected";
     default: return "internal error";
     }
+}
+
+/* Ipopt's max_iter counts iterations, each of which may take many evaluations (line
+ * search, restoration): stop after as many evaluations as NLopt's maxeval allows. */
+static Bool cb_iter(Index alg_mod, Index iter_count, Number obj_value, Number inf_pr, Number inf_du,
+                    Number mu, Number d_norm, Number regularization_size, Number alpha_du,
+                    Number alpha_pr, Index ls_trials, UserDataPtr ud)
+{
+    (void)alg_mod, (void)iter_count, (void)obj_value, (void)inf_pr, (void)inf_du, (void)mu;
+    (void)d_norm, (void)regularization_size, (void)alpha_du, (void)alpha_pr, (void)ls_trials;
+    const sz_run *run = ud;
+    return run->eval_cap <= 0 || vc_sizing_evaluations(run->s) - run->eval_start < run->eval_cap;
 }
 
 vc_status vc_sz_solve_ipopt(sz_run *run, const vc_solve_opts *o, const double *z0)
@@ -126,6 +138,9 @@ vc_status vc_sz_solve_ipopt(sz_run *run, const vc_solve_opts *o, const double *z
     AddIpoptNumOption(nlp, (char *)"acceptable_tol", 1e-8);
     AddIpoptIntOption(nlp, (char *)"max_iter", o->max_eval > 0 ? o->max_eval : 3000);
     AddIpoptStrOption(nlp, (char *)"mu_strategy", (char *)"adaptive");
+    run->eval_start = vc_sizing_evaluations(run->s);
+    run->eval_cap = o->max_eval > 0 ? o->max_eval : 5000;
+    SetIntermediateCallback(nlp, cb_iter);
     double x[3], obj = 0, mult_g[VC_SIZING_MAX_CONS], g[VC_SIZING_MAX_CONS];
     memcpy(x, z0, (size_t)n * sizeof *x);
     int status = IpoptSolve(nlp, x, g, &obj, mult_g, NULL, NULL, run);

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "app/app.h"
+#include "core/guard.h"
 #include "core/csv.h"
 #include "core/fileio.h"
 #include "app/plot.h"
@@ -448,6 +449,8 @@ static vc_status write_update(const char *design, const char *csv, const vc_fit_
     /* the original design is an input the command may not overwrite; a fitted copy
      * (out == design) is replaced atomically */
     const char *inputs[2] = {csv, design};
+    if (strcmp(out, design) == 0)
+        vc_guard_release(design); /* updated in place on purpose (core/guard.h) */
     st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, err);
     if (st == VC_OK) {
         fputs(text, f.fp);

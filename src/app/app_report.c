@@ -6,6 +6,36 @@
 #include "app/app.h"
 #include "core/fileio.h"
 
+/* Text that came from outside (paths, profile names) is escaped for HTML text and
+ * attribute values (the five characters of the HTML5 spec, 13.1.2.6); in a link
+ * it is percent-encoded first (RFC 3986 2.1), keeping only unreserved bytes and
+ * '/'. Nothing the user names can open a tag or end an attribute. */
+static void put_text(FILE *fp, const char *s)
+{
+    for (; *s; s++) {
+        switch (*s) {
+        case '&': fputs("&amp;", fp); break;
+        case '<': fputs("&lt;", fp); break;
+        case '>': fputs("&gt;", fp); break;
+        case '"': fputs("&quot;", fp); break;
+        case '\'': fputs("&#39;", fp); break;
+        default: fputc(*s, fp);
+        }
+    }
+}
+
+static void put_url(FILE *fp, const char *s)
+{
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        unsigned c = *p;
+        if ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+            c == '-' || c == '_' || c == '.' || c == '~' || c == '/')
+            fputc((int)c, fp);
+        else
+            fprintf(fp, "%%%02X", c);
+    }
+}
+
 static void row(FILE *fp, const char *name, const char *fmt, double v)
 {
     fprintf(fp, "<tr><th>%s</th><td>", name);
@@ -36,14 +66,19 @@ static void profiles_section(FILE *fp, const vc_app_run_opts *o, const vc_app_ru
                 "<th>int F_act^2 dt N^2 s</th><th>E_j at the design J</th></tr>\n");
     for (int k = 0; k < r->n_profiles; k++) {
         const vc_profile_summary *s = &r->prof[k].check.s[0];
-        fprintf(fp, "<tr><td>%s</td><td>%.3g</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>%.3g</td>"
+        fputs("<tr><td>", fp);
+        put_text(fp, r->prof[k].name);
+        fprintf(fp, "</td><td>%.3g</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>%.3g</td>"
                     "<td>%.4g</td><td>%.4g</td></tr>\n",
-                r->prof[k].name, s->duration_s, s->F_peak_N, s->F_rms_N, s->dFdt_peak_N_per_s * 1e-3,
+                s->duration_s, s->F_peak_N, s->F_rms_N, s->dFdt_peak_N_per_s * 1e-3,
                 s->v_peak_m_per_s, s->F_act_sq_integral_N2s, r->prof[k].check.E_j_J[0]);
     }
     fprintf(fp, "</table>\n");
-    for (int k = 0; k < r->n_profiles; k++)
-        fprintf(fp, "<p><img src=\"%s\" alt=\"profile\"></p>\n", r->prof[k].plot + strlen(o->out) + 1);
+    for (int k = 0; k < r->n_profiles; k++) {
+        fputs("<p><img src=\"", fp);
+        put_url(fp, r->prof[k].plot + strlen(o->out) + 1);
+        fputs("\" alt=\"profile\"></p>\n", fp);
+    }
 }
 
 static void size_section(FILE *fp, const vc_app_size_result *s)
@@ -59,9 +94,11 @@ static void size_section(FILE *fp, const vc_app_size_result *s)
             const vc_app_size_optimum *q = &run->opt[k == 0 ? 0 : 1];
             if (!q->ok)
                 continue;
-            fprintf(fp, "<tr><td>%s</td><td>%s</td><td>%.3f</td><td>%.3f</td><td>%.4g</td><td>%.4g</td>"
+            fputs("<tr><td>", fp);
+            put_text(fp, run->name);
+            fprintf(fp, "</td><td>%s</td><td>%.3f</td><td>%.3f</td><td>%.4g</td><td>%.4g</td>"
                         "<td>%.4g</td><td>%.0f</td></tr>\n",
-                    run->name, k ? "NLopt" : "Ipopt", q->pt.h_b_m * 1e3, q->pt.l_b_m * 1e3,
+                    k ? "NLopt" : "Ipopt", q->pt.h_b_m * 1e3, q->pt.l_b_m * 1e3,
                     q->pt.E_j_J[0], q->pt.P_j_mean_W[0], q->pt.act.mass_kg * 1e3, (double)q->r.evaluations);
         }
     }
@@ -93,26 +130,33 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
 {
     if (r->n_profiles == 0)
         return;
-    fprintf(fp, "<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: %s.</p>\n",
-            r->have_kf_fem ? r->kf_source : "the design's");
+    fputs("<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: ", fp);
+    put_text(fp, r->have_kf_fem ? r->kf_source : "the design's");
+    fputs(".</p>\n", fp);
     fprintf(fp, "<table>\n<tr><th>profile</th><th>V peak V</th>"
                 "<th>i peak A</th><th>j peak A/mm2</th><th>j rms A/mm2</th><th>P_j mean W</th>"
                 "<th>force error rms / peak N</th><th>pass</th></tr>\n");
     for (int k = 0; k < r->n_profiles; k++) {
         const vc_tran_result *t = r->prof[k].tran.r;
-        fprintf(fp, "<tr><td>%s</td><td>%.4g</td><td>%.4g</td><td>%.3g</td><td>%.3g</td><td>%.3g</td>"
+        fputs("<tr><td>", fp);
+        put_text(fp, r->prof[k].tran_name);
+        fprintf(fp, "</td><td>%.4g</td><td>%.4g</td><td>%.3g</td><td>%.3g</td><td>%.3g</td>"
                     "<td>%.3g / %.3g</td><td>%s</td></tr>\n",
-                r->prof[k].tran_name, t->V_peak_V, t->i_peak_A, t->j_peak_A_per_m2 * 1e-6,
+                t->V_peak_V, t->i_peak_A, t->j_peak_A_per_m2 * 1e-6,
                 t->j_rms_A_per_m2 * 1e-6, t->P_j_mean_W, t->force_rms_error_N, t->force_peak_error_N,
                 t->pass ? "yes" : "NO");
     }
     fprintf(fp, "</table>\n");
     for (int k = 0; k < r->n_profiles; k++) {
-        const char *nm = r->prof[k].tran_name;
-        fprintf(fp, "<p><img src=\"transient_%s_voltage.png\" alt=\"voltage\"> "
-                    "<img src=\"transient_%s_force.png\" alt=\"force\"> "
-                    "<img src=\"transient_%s_j.png\" alt=\"current density\"></p>\n",
-                nm, nm, nm);
+        static const char *const fig[3][2] = {
+            {"voltage", "voltage"}, {"force", "force"}, {"j", "current density"}};
+        fputs("<p>", fp);
+        for (int q = 0; q < 3; q++) {
+            fputs(q ? " <img src=\"transient_" : "<img src=\"transient_", fp);
+            put_url(fp, r->prof[k].tran_name);
+            fprintf(fp, "_%s.png\" alt=\"%s\">", fig[q][0], fig[q][1]);
+        }
+        fputs("</p>\n", fp);
     }
     fprintf(fp, "<p>Firmware parameters: <a href=\"actuator_params.h\">actuator_params.h</a></p>\n");
 }
@@ -129,10 +173,12 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
     fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
                 "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
                 "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
-    fprintf(fp, "<h1>vcoil report</h1>\n<p>Design: <code>%s</code> (effective values in "
-                "<a href=\"design.ini\">design.ini</a>, all numbers in "
-                "<a href=\"results.json\">results.json</a>)</p>\n",
-            o->design);
+    fputs("<h1>vcoil report</h1>\n<p>Design: <code>", fp);
+    put_text(fp, o->design);
+    fputs("</code> (effective values in "
+          "<a href=\"design.ini\">design.ini</a>, all numbers in "
+          "<a href=\"results.json\">results.json</a>)</p>\n",
+          fp);
     model_section(fp, &r->model.a);
     profiles_section(fp, o, r);
     size_section(fp, r->size);

@@ -29,6 +29,28 @@ static vc_status st_model(const vc_design_file *df, const vc_app_run_opts *o, vc
     return VC_OK;
 }
 
+/* A file name no earlier profile of this run has (two profiles called soft.csv in
+ * different folders): name, else name_2, name_3, ... */
+static void unique_name(char *name, size_t size, const vc_app_run_result *r, int k, int tran)
+{
+    char base[1280];
+    snprintf(base, sizeof base, "%s", name);
+    for (int n = 2; n < 100; n++) {
+        int clash = 0;
+        for (int j = 0; j < k && !clash; j++)
+            clash = strcmp(tran ? r->prof[j].tran_name : r->prof[j].plot, name) == 0;
+        if (!clash)
+            return;
+        if (tran)
+            snprintf(name, size, "%.*s_%d", (int)size - 8, base, n);
+        else {
+            const char *dot = strrchr(base, '.');
+            int stem = dot ? (int)(dot - base) : (int)strlen(base);
+            snprintf(name, size, "%.*s_%d%s", stem, base, n, dot ? dot : "");
+        }
+    }
+}
+
 /* A built-in kind is generated into the folder (so the run is reproducible from its
  * own files); a CSV is checked where it is. */
 static vc_status gen_profile(const vc_design *d, const vc_app_run_opts *o, vc_app_run_profile *p,
@@ -65,6 +87,7 @@ static vc_status run_profile(const vc_design *d, const vc_app_run_opts *o, const
     }
     const char *base = strrchr(tok, '/');
     snprintf(p->plot, sizeof p->plot, "%s/profile_%.200s.png", o->out, base ? base + 1 : tok);
+    unique_name(p->plot, sizeof p->plot, r, (int)(p - r->prof), 0);
     /* E_j with the analytic model's R, Kf and coil mass, as `profile check --design` */
     vc_app_profile_check_opts *co = &p->check_opts;
     vc_app_profile_check_opts_default(co);
@@ -206,6 +229,7 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
             *dot = '\0';
         if (strncmp(p->tran_name, "profile_", 8) == 0)
             memmove(p->tran_name, p->tran_name + 8, strlen(p->tran_name + 8) + 1);
+        unique_name(p->tran_name, sizeof p->tran_name, r, k, 1);
         snprintf(p->tran_prefix, sizeof p->tran_prefix, "%s/transient_%s", o->out, p->tran_name);
         vc_profile *prof = NULL;
         vc_status st = vc_app_get_profile(p->src, df->d.files.action, &prof, err);
@@ -276,9 +300,7 @@ static const struct {
 /* DIR and DIR/design.ini, the effective design the run used. */
 static vc_status write_design(const vc_design_file *df, const vc_app_run_opts *o, vc_error *err)
 {
-    vc_status st = vc_mkdir_p(o->out, err);
-    if (st != VC_OK)
-        return st;
+    vc_status st;
     char *ini = vc_design_to_ini(df), path[1200];
     if (!ini)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
@@ -313,7 +335,14 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
                      vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    vc_status st = write_design(df, o, err);
+    /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */
+    vc_outdir od;
+    vc_status st = vc_outdir_begin(&od, o->out, err);
+    if (st != VC_OK) {
+        vc_outdir_free(&od);
+        return st;
+    }
+    st = write_design(df, o, err);
     for (int k = 0; st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
         if (STAGES[k].run == st_profiles)
             TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title, df->d.optim.profiles);
@@ -324,11 +353,17 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
         if (st == VC_OK)
             r->stages_done = k + 1;
     }
-    if (st != VC_OK)
-        return st;
-    r->failed_stage = 0;
-    return write_results(o, r, err);
+    if (st == VC_OK) {
+        r->failed_stage = 0;
+        st = write_results(o, r, err);
+    }
+    vc_error e2;
+    vc_error_clear(&e2);
+    vc_status se = vc_outdir_end(&od, st == VC_OK, st == VC_OK ? err : &e2);
+    vc_outdir_free(&od);
+    return st != VC_OK ? st : se;
 }
+
 
 static cJSON *profiles_json(const vc_app_run_opts *o, const vc_app_run_result *r)
 {

@@ -6,9 +6,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include <plplot.h>
+
+#include "core/fileio.h"
 
 static const char *driver_for(const char *path)
 {
@@ -24,24 +25,49 @@ static const char *driver_for(const char *path)
     return NULL;
 }
 
-/* Start a private PLplot stream writing `tmp` (white background, black ink). */
-static vc_status begin(const char *path, char *tmp, size_t tmp_size, int w, int h, PLINT *old,
-                       vc_error *err)
+/* 1 if the finished file ends as its format must (PNG: the IEND chunk; PDF: %%EOF;
+ * SVG: the closing tag): PLplot and cairo do not report a short write (a full
+ * disk), a truncated file fails this. */
+static int complete(const char *tmp)
+{
+    FILE *fp = fopen(tmp, "rb");
+    if (!fp)
+        return 0;
+    unsigned char tail[64];
+    size_t n = 0;
+    if (fseek(fp, -(long)sizeof tail, SEEK_END) != 0)
+        rewind(fp);
+    n = fread(tail, 1, sizeof tail, fp);
+    fclose(fp);
+    const char *dot = strrchr(tmp, '.');
+    if (dot && strcmp(dot, ".png") == 0) {
+        static const unsigned char iend[8] = {'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+        return n >= 8 && memcmp(tail + n - 8, iend, 8) == 0;
+    }
+    const char *want = dot && strcmp(dot, ".pdf") == 0 ? "%%EOF" : "</svg>";
+    size_t wl = strlen(want);
+    for (size_t i = 0; i + wl <= n; i++)
+        if (memcmp(tail + i, want, wl) == 0)
+            return 1;
+    return 0;
+}
+
+/* Start a private PLplot stream writing t->tmp (white background, black ink). */
+static vc_status begin(const char *path, vc_tmpout *t, int w, int h, PLINT *old, vc_error *err)
 {
     const char *dev = driver_for(path);
     if (!dev)
         return vc_error_set(err, VC_ERR_INPUT, path, 0,
                             "plot file must end in .png, .svg or .pdf");
-    snprintf(tmp, tmp_size, "%s.tmp%ld%s", path, (long)getpid(), strrchr(path, '.'));
-    FILE *probe = fopen(tmp, "w");
-    if (!probe)
-        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot create the plot file");
-    fclose(probe);
+    /* the output guard and a registered temporary (core/fileio.h) */
+    vc_status s = vc_tmp_begin(t, path, strrchr(path, '.'), err);
+    if (s != VC_OK)
+        return s;
     PLINT strm;
     plgstrm(old);
     plmkstrm(&strm);
     plsdev(dev);
-    plsfnam(tmp);
+    plsfnam(t->tmp);
     plspage(0, 0, w, h, 0, 0);
     plscolbg(255, 255, 255);
     plscol0(1, 0, 0, 0);       /* black ink */
@@ -57,15 +83,11 @@ static vc_status begin(const char *path, char *tmp, size_t tmp_size, int w, int 
     return VC_OK;
 }
 
-static vc_status finish(const char *path, const char *tmp, PLINT old, vc_error *err)
+static vc_status finish(vc_tmpout *t, PLINT old, vc_error *err)
 {
     plend1();
     plsstrm(old);
-    if (rename(tmp, path) != 0) {
-        unlink(tmp);
-        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot rename the plot into place");
-    }
-    return VC_OK;
+    return vc_tmp_commit(t, complete, err);
 }
 
 static void range(const double *v, int n, double *lo, double *hi, int positive_only)
@@ -100,9 +122,9 @@ vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel 
         return vc_error_set(err, VC_ERR_INTERNAL, path, 0, "a figure needs at least one panel");
     int w = fig->width_px > 0 ? fig->width_px : 1000;
     int h = fig->height_px > 0 ? fig->height_px : (n_panels * 300 < 600 ? 600 : n_panels * 300);
-    char tmp[1200];
+    vc_tmpout tmp;
     PLINT old;
-    vc_status s = begin(path, tmp, sizeof tmp, w, h, &old, err);
+    vc_status s = begin(path, &tmp, w, h, &old, err);
     if (s != VC_OK)
         return s;
     double xlo = INFINITY, xhi = -INFINITY;
@@ -156,8 +178,9 @@ vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel 
             if (!xs || !ys) {
                 free(xs);
                 free(ys);
-                finish(path, tmp, old, err);
-                unlink(path);
+                plend1();
+                plsstrm(old);
+                vc_tmp_abort(&tmp); /* the old file stays */
                 return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
             }
             int m = 0;
@@ -191,7 +214,7 @@ vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel 
             free(ys);
         }
     }
-    return finish(path, tmp, old, err);
+    return finish(&tmp, old, err);
 }
 
 vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err)
@@ -229,9 +252,9 @@ vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err
                 z[i][j] = lo - (hi - lo);
     int w = fp->width_px > 0 ? fp->width_px : 900;
     int h = fp->height_px > 0 ? fp->height_px : 800;
-    char tmp[1200];
+    vc_tmpout tmp;
     PLINT old;
-    vc_status s = begin(path, tmp, sizeof tmp, w, h, &old, err);
+    vc_status s = begin(path, &tmp, w, h, &old, err);
     if (s != VC_OK) {
         plFree2dGrid(z, nx, ny);
         if (c)
@@ -317,5 +340,5 @@ vc_status vc_plot_field(const char *path, const vc_field_plot *fp, vc_error *err
     plFree2dGrid(z, nx, ny);
     if (c)
         plFree2dGrid(c, nx, ny);
-    return finish(path, tmp, old, err);
+    return finish(&tmp, old, err);
 }

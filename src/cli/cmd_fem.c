@@ -23,7 +23,7 @@ static const char USAGE[] =
     "               (the mesh-independent iron figures show where the iron saturates)\n"
     "--stroke A:B:N  Kf(x): N solves with the coil displaced from A to B (half model, the\n"
     "               design current unless --current): force, Kf, the loss at the ends and\n"
-    "               the 82 %% stroke limit (paper Fig. 16); --csv writes x_m,i_A,F_N for\n"
+    "               the 82 % stroke limit (paper Fig. 16); --csv writes x_m,i_A,F_N for\n"
     "               `vcoil fit kfx`\n"
     "--csv F.csv    the sweep or stroke table, SI\n";
 

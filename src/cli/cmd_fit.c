@@ -21,7 +21,7 @@ static const char USAGE[] =
     "  kfx      x_m,i_A,F_N        Kf(x) polynomial, order by BIC: centre, loss at the stroke\n"
     "                              ends, the stroke limit where Kf falls to --limit of the centre\n"
     "  hall     x_m,U_front_V,U_rear_V  x = k (U_front^2 - U_rear^2) + x0 (eq. 2), deviation\n"
-    "                              from linearity in %% of range, and a higher-order map\n"
+    "                              from linearity in % of range, and a higher-order map\n"
     "  compare  Kf from force (kf) against Kf from back-EMF (dynamic), 1 N/A = 1 V s/m\n"
     "options:\n"
     "  --json              JSON on stdout (SI, unit in each key), the summary on stderr\n"

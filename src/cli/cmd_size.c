@@ -121,6 +121,34 @@ static int do_pareto(const vc_design *d, const vc_cli_common *c, const size_opts
     return rc;
 }
 
+/* A sizing that printed a result may still have failed: a solver that stopped before
+ * converging is a numerical failure (exit 3, with its residual), a wire choice that
+ * breaks the drive's limits a failed check (exit 4, naming the limit). */
+static int size_verdict(const char *design, const vc_app_size_result *r)
+{
+    for (int i = 0; i < r->n_runs; i++)
+        for (int q = 0; q < 2; q++) {
+            const vc_app_size_optimum *p = &r->run[i].opt[q];
+            if (p->ok && !p->r.converged) {
+                fprintf(stderr,
+                        "vcoil: error: %s: the sizing did not converge (%s: %s; KKT residual "
+                        "%.3g, constraint violation %.3g after %ld evaluations; optim.max_eval "
+                        "caps them)\n",
+                        design, r->run[i].name, p->r.status_msg,
+                        p->r.kkt_residual, p->r.max_violation, p->r.evaluations);
+                return VC_EXIT_NUMERIC;
+            }
+        }
+    if (r->have_wire && r->wire_warning[0]) {
+        fprintf(stderr, "vcoil: error: %s: no wire keeps the drive limits (%.4g V / %.4g A: "
+                        "limits.voltage_peak_max or drive.supply, limits.current_peak_max or "
+                        "drive.current_max): %s\n",
+                design, r->V_max_V, r->I_max_A, r->wire_warning);
+        return VC_EXIT_CHECK;
+    }
+    return VC_EXIT_OK;
+}
+
 static int do_size(vc_design_file *df, const vc_cli_common *c, const size_opts *o)
 {
     vc_app_size_opts ao = app_opts(o);
@@ -143,6 +171,8 @@ static int do_size(vc_design_file *df, const vc_cli_common *c, const size_opts *
     } else if (c->json) {
         rc = vc_cli_print_json(vc_app_size_render_json(c->pos[0], r));
     }
+    if (rc == VC_EXIT_OK && st == VC_OK && !r->infeasible)
+        rc = size_verdict(c->pos[0], r);
     vc_app_size_free(r);
     free(r);
     return rc;

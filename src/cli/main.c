@@ -5,6 +5,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "cli/cli.h"
+#include "core/guard.h"
 
 typedef struct {
     const char *name;
@@ -41,9 +42,21 @@ static void help(FILE *fp)
           fp);
 }
 
+/* stdout is an output too: a result that did not reach it (a full disk, a closed
+ * pipe) is a failed command, not exit 0. */
+static int finish(int rc)
+{
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "vcoil: error: cannot write the output to stdout\n");
+        return rc ? rc : VC_EXIT_INPUT;
+    }
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off(); /* once per process: GSL reports by status, never aborts (docs/architecture.md) */
+    vc_guard_install_signals();  /* temporaries removed on SIGINT/SIGTERM (core/guard.h) */
     if (argc < 2) {
         help(stderr);
         return VC_EXIT_USAGE;
@@ -51,11 +64,11 @@ int main(int argc, char **argv)
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
         strcmp(argv[1], "help") == 0) {
         help(stdout);
-        return VC_EXIT_OK;
+        return finish(VC_EXIT_OK);
     }
     for (int i = 0; i < N_COMMANDS; i++)
         if (strcmp(argv[1], COMMANDS[i].name) == 0)
-            return COMMANDS[i].run(argc - 1, argv + 1);
+            return finish(COMMANDS[i].run(argc - 1, argv + 1));
     fprintf(stderr, "vcoil: error: unknown command '%s' (see vcoil --help)\n", argv[1]);
     return VC_EXIT_USAGE;
 }

@@ -1,7 +1,9 @@
 /* fileio.c - atomic output files (temp + fsync + rename) and whole-file helpers. */
 #define _POSIX_C_SOURCE 200809L
 #include "core/fileio.h"
+#include "core/guard.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdlib.h>
@@ -21,8 +23,12 @@ vc_status vc_afile_open(vc_afile *f, const char *path, const char *const *inputs
                         int n_inputs, vc_error *err)
 {
     memset(f, 0, sizeof *f);
+    f->slot = -1;
     if (strlen(path) >= sizeof f->path)
         return vc_error_set(err, VC_ERR_INPUT, path, 0, "output path too long");
+    vc_status g = vc_guard_output(path, err);
+    if (g != VC_OK)
+        return g;
     for (int i = 0; i < n_inputs; i++) {
         if (inputs[i] && vc_file_same(path, inputs[i]))
             return vc_error_set(err, VC_ERR_INPUT, path, 0,
@@ -43,11 +49,14 @@ vc_status vc_afile_open(vc_afile *f, const char *path, const char *const *inputs
         f->tmp[0] = '\0';
         return s;
     }
+    f->slot = vc_guard_tmp_add(f->tmp);
     f->fp = fdopen(fd, "w");
     if (!f->fp) {
         close(fd);
         unlink(f->tmp);
         f->tmp[0] = '\0';
+        vc_guard_tmp_done(f->slot);
+        f->slot = -1;
         return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open output stream");
     }
     return VC_OK;
@@ -57,26 +66,30 @@ vc_status vc_afile_commit(vc_afile *f, vc_error *err)
 {
     if (!f->fp)
         return vc_error_set(err, VC_ERR_IO, f->path, 0, "output file is not open");
+    errno = 0;
     int bad = ferror(f->fp);
     bad |= fflush(f->fp) != 0;
     bad |= fsync(fileno(f->fp)) != 0;
+    int e = errno;
     bad |= fclose(f->fp) != 0;
+    if (!e)
+        e = errno;
     f->fp = NULL;
+    vc_status s = VC_OK;
     if (bad) {
-        int e = errno;
         unlink(f->tmp);
-        f->tmp[0] = '\0';
-        return vc_error_set(err, VC_ERR_IO, f->path, 0, "write failed: %s", strerror(e));
-    }
-    if (rename(f->tmp, f->path) != 0) {
-        int e = errno;
+        s = vc_error_set(err, VC_ERR_IO, f->path, 0, "write failed (the old file is kept): %s",
+                         e ? strerror(e) : "stream error");
+    } else if (rename(f->tmp, f->path) != 0) {
+        e = errno;
         unlink(f->tmp);
-        f->tmp[0] = '\0';
-        return vc_error_set(err, VC_ERR_IO, f->path, 0, "cannot rename into place: %s",
-                            strerror(e));
+        s = vc_error_set(err, VC_ERR_IO, f->path, 0, "cannot rename into place: %s",
+                         strerror(e));
     }
     f->tmp[0] = '\0';
-    return VC_OK;
+    vc_guard_tmp_done(f->slot);
+    f->slot = -1;
+    return s;
 }
 
 void vc_afile_abort(vc_afile *f)
@@ -89,6 +102,97 @@ void vc_afile_abort(vc_afile *f)
         unlink(f->tmp);
         f->tmp[0] = '\0';
     }
+    vc_guard_tmp_done(f->slot);
+    f->slot = -1;
+}
+
+vc_status vc_tmp_begin(vc_tmpout *t, const char *path, const char *suffix, vc_error *err)
+{
+    memset(t, 0, sizeof *t);
+    t->slot = -1;
+    if (strlen(path) >= sizeof t->path)
+        return vc_error_set(err, VC_ERR_INPUT, path, 0, "output path too long");
+    vc_status g = vc_guard_output(path, err);
+    if (g != VC_OK)
+        return g;
+    snprintf(t->path, sizeof t->path, "%s", path);
+    snprintf(t->tmp, sizeof t->tmp, "%s.tmp%ld%s", path, (long)getpid(), suffix ? suffix : "");
+    int fd = open(t->tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) {
+        int e = errno;
+        t->tmp[0] = '\0';
+        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot create output file: %s", strerror(e));
+    }
+    close(fd);
+    t->slot = vc_guard_tmp_add(t->tmp);
+    return VC_OK;
+}
+
+vc_status vc_tmp_commit(vc_tmpout *t, int (*check)(const char *tmp), vc_error *err)
+{
+    vc_status s = VC_OK;
+    if (!t->tmp[0])
+        return vc_error_set(err, VC_ERR_IO, t->path, 0, "output file is not open");
+    /* the library closed the file without telling us about write errors: fsync
+     * reports a delayed one, `check` a truncated file */
+    int fd = open(t->tmp, O_RDONLY);
+    int bad = fd < 0 || fsync(fd) != 0;
+    int e = errno;
+    if (fd >= 0)
+        close(fd);
+    if (bad)
+        s = vc_error_set(err, VC_ERR_IO, t->path, 0, "write failed (the old file is kept): %s",
+                         strerror(e));
+    else if (check && !check(t->tmp))
+        s = vc_error_set(err, VC_ERR_IO, t->path, 0,
+                         "write failed: the file came out incomplete (the old file is kept)");
+    else if (rename(t->tmp, t->path) != 0)
+        s = vc_error_set(err, VC_ERR_IO, t->path, 0, "cannot rename into place: %s",
+                         strerror(errno));
+    if (s != VC_OK)
+        unlink(t->tmp);
+    t->tmp[0] = '\0';
+    vc_guard_tmp_done(t->slot);
+    t->slot = -1;
+    return s;
+}
+
+void vc_tmp_abort(vc_tmpout *t)
+{
+    if (t->tmp[0])
+        unlink(t->tmp);
+    t->tmp[0] = '\0';
+    vc_guard_tmp_done(t->slot);
+    t->slot = -1;
+}
+
+static vc_status open_regular(const char *path, FILE **out, int guard, vc_error *err)
+{
+    *out = NULL;
+    /* O_NONBLOCK: opening a FIFO with no writer would wait; fstat then refuses it
+     * before any read */
+    int fd = open(path, O_RDONLY | O_NONBLOCK);
+    if (fd < 0)
+        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
+    struct stat st;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        int dir = S_ISDIR(st.st_mode);
+        close(fd);
+        return vc_error_set(err, VC_ERR_INPUT, path, 0, "not a regular file (%s)",
+                            dir ? "a directory" : "a FIFO, socket or device");
+    }
+    int fl = fcntl(fd, F_GETFL);
+    if (fl != -1)
+        fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
+    if (guard)
+        vc_guard_input_fd(fd);
+    FILE *fp = fdopen(fd, "rb");
+    if (!fp) {
+        close(fd);
+        return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
+    }
+    *out = fp;
+    return VC_OK;
 }
 
 vc_status vc_file_write_all(const char *path, const char *data, size_t len, vc_error *err)
@@ -104,12 +208,18 @@ vc_status vc_file_write_all(const char *path, const char *data, size_t len, vc_e
     return vc_afile_commit(&f, err);
 }
 
-vc_status vc_file_read_all(const char *path, char **out, size_t *len, vc_error *err)
+vc_status vc_file_open_input(const char *path, FILE **out, vc_error *err)
+{
+    return open_regular(path, out, 1, err);
+}
+
+static vc_status read_all(const char *path, char **out, size_t *len, int guard, vc_error *err)
 {
     *out = NULL;
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
+    FILE *fp;
+    vc_status os = open_regular(path, &fp, guard, err);
+    if (os != VC_OK)
+        return os;
     size_t cap = 4096, n = 0;
     char *buf = malloc(cap);
     if (!buf) {
@@ -150,6 +260,11 @@ vc_status vc_file_read_all(const char *path, char **out, size_t *len, vc_error *
     return VC_OK;
 }
 
+vc_status vc_file_read_all(const char *path, char **out, size_t *len, vc_error *err)
+{
+    return read_all(path, out, len, 1, err);
+}
+
 vc_status vc_mkdir_p(const char *path, vc_error *err)
 {
     char buf[1024];
@@ -168,4 +283,129 @@ vc_status vc_mkdir_p(const char *path, vc_error *err)
         return vc_error_set(err, VC_ERR_IO, buf, 0, "cannot create directory: %s",
                             strerror(errno));
     return VC_OK;
+}
+
+static int listed(const char *list, const char *name)
+{
+    size_t n = strlen(name);
+    for (const char *p = list; p && *p;) {
+        const char *e = strchr(p, '\n');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        if (len == n && memcmp(p, name, n) == 0)
+            return 1;
+        p += len + (e ? 1 : 0);
+    }
+    return 0;
+}
+
+static int newer(const struct stat *st, const vc_outdir *od)
+{
+    return (long long)st->st_mtim.tv_sec > od->t0_sec ||
+           ((long long)st->st_mtim.tv_sec == od->t0_sec && (long long)st->st_mtim.tv_nsec >= od->t0_nsec);
+}
+
+vc_status vc_outdir_begin(vc_outdir *od, const char *dir, vc_error *err)
+{
+    memset(od, 0, sizeof *od);
+    if (snprintf(od->dir, sizeof od->dir, "%s", dir) >= (int)sizeof od->dir)
+        return vc_error_set(err, VC_ERR_INPUT, dir, 0, "path too long");
+    char marker[1100];
+    snprintf(marker, sizeof marker, "%s/%s", dir, VC_OUTDIR_MARKER);
+    struct stat st;
+    if (stat(dir, &st) == 0) {
+        if (!S_ISDIR(st.st_mode))
+            return vc_error_set(err, VC_ERR_INPUT, dir, 0, "not a folder");
+        if (stat(marker, &st) == 0) {
+            vc_status s = read_all(marker, &od->old, NULL, 0, err); /* ours, not an input */
+            if (s != VC_OK)
+                return s;
+        } else {
+            DIR *d = opendir(dir);
+            if (!d)
+                return vc_error_set(err, VC_ERR_IO, dir, 0, "cannot read the folder: %s",
+                                    strerror(errno));
+            int used = 0;
+            for (struct dirent *e; !used && (e = readdir(d));)
+                used = strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
+            closedir(d);
+            if (used)
+                return vc_error_set(err, VC_ERR_INPUT, dir, 0,
+                                    "the folder holds files of something else than a vcoil run "
+                                    "(no %s): choose a new or empty folder", VC_OUTDIR_MARKER);
+        }
+    } else {
+        vc_status s = vc_mkdir_p(dir, err);
+        if (s != VC_OK)
+            return s;
+    }
+    /* the marker's new mtime is the filesystem's clock at the start */
+    const char *old = od->old ? od->old : "";
+    vc_status s = vc_file_write_all(marker, old, strlen(old), err);
+    if (s != VC_OK)
+        return s;
+    if (stat(marker, &st) != 0)
+        return vc_error_set(err, VC_ERR_IO, marker, 0, "cannot stat: %s", strerror(errno));
+    od->t0_sec = (long long)st.st_mtim.tv_sec;
+    od->t0_nsec = (long long)st.st_mtim.tv_nsec;
+    return VC_OK;
+}
+
+vc_status vc_outdir_end(vc_outdir *od, int complete, vc_error *err)
+{
+    DIR *d = opendir(od->dir);
+    if (!d)
+        return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot read the folder: %s",
+                            strerror(errno));
+    size_t cap = 1024, n = 0;
+    char *list = malloc(cap);
+    if (!list) {
+        closedir(d);
+        return vc_error_set(err, VC_ERR_NOMEM, od->dir, 0, "out of memory");
+    }
+    list[0] = '\0';
+    vc_status s = VC_OK;
+    for (struct dirent *e; s == VC_OK && (e = readdir(d));) {
+        const char *nm = e->d_name;
+        if (nm[0] == '.' && (!nm[1] || strcmp(nm, "..") == 0 || strcmp(nm, VC_OUTDIR_MARKER) == 0))
+            continue;
+        char path[2200];
+        snprintf(path, sizeof path, "%s/%s", od->dir, nm);
+        struct stat st;
+        if (lstat(path, &st) != 0 || !S_ISREG(st.st_mode))
+            continue;
+        int ours = newer(&st, od), before = listed(od->old, nm);
+        if (!ours && before && complete) {
+            unlink(path); /* the earlier run's, not rewritten: stale */
+            continue;
+        }
+        if (!ours && !before)
+            continue; /* not a run's file: left alone, not listed */
+        size_t len = strlen(nm);
+        if (n + len + 2 > cap) {
+            char *nb = realloc(list, cap = 2 * (n + len + 2));
+            if (!nb) {
+                s = vc_error_set(err, VC_ERR_NOMEM, od->dir, 0, "out of memory");
+                break;
+            }
+            list = nb;
+        }
+        memcpy(list + n, nm, len);
+        n += len;
+        list[n++] = '\n';
+        list[n] = '\0';
+    }
+    closedir(d);
+    if (s == VC_OK) {
+        char marker[1100];
+        snprintf(marker, sizeof marker, "%s/%s", od->dir, VC_OUTDIR_MARKER);
+        s = vc_file_write_all(marker, list, n, err);
+    }
+    free(list);
+    return s;
+}
+
+void vc_outdir_free(vc_outdir *od)
+{
+    free(od->old);
+    od->old = NULL;
 }
