@@ -5,8 +5,10 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "core/fileio.h"
 #include "core/units.h"
 
 /* One row per INI key. Dimensions without a vc_dim (felt constants K in N/m^p,
@@ -186,7 +188,14 @@ static int handler(void *user, const char *section, const char *name, const char
 vc_status vc_action_load(const char *path, vc_action_params *p, vc_error *err)
 {
     load_ctx c = {p, path, err, 0};
-    int rc = ini_parse(path, handler, &c);
+    /* read through core/fileio: a regular file only, recorded as an input that no
+     * output of the command may replace (core/guard.h) */
+    char *text = NULL;
+    vc_status rs = vc_file_read_all(path, &text, NULL, err);
+    if (rs != VC_OK)
+        return rs;
+    int rc = ini_parse_string(text, handler, &c);
+    free(text);
     if (rc == -1)
         return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open the action file");
     if (rc == -2)

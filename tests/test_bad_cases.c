@@ -1,0 +1,159 @@
+/* test_bad_cases.c - the command-level corpus of tests/data/bad/cases.txt (issue 12):
+ * each case runs in a fresh folder and must exit with its code, print its message
+ * fragment, leave its `keep` files byte for byte as they were and leave no temporary
+ * behind. The format is described at the top of cases.txt. */
+#define _GNU_SOURCE
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <limits.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "support/testutil.h"
+
+enum { MAX_LINES = 8, MAX_KEEP = 4, LINE = 1024 };
+
+typedef struct {
+    char name[LINE];
+    char setup[MAX_LINES][LINE];
+    int n_setup;
+    char run[LINE];
+    int exit_code;
+    char expect[LINE];
+    char keep[MAX_KEEP][LINE];
+    int n_keep;
+} bad_case;
+
+/* The checksum line `cksum FILE` prints ("" when the file cannot be read). */
+static void checksum(const char *dir, const char *file, char *out, size_t size)
+{
+    char cmd[3 * LINE], *o = NULL;
+    snprintf(cmd, sizeof cmd, "cd '%s' && cksum < '%s'", dir, file);
+    out[0] = '\0';
+    if (vc_test_run(cmd, &o, NULL) == 0 && o)
+        snprintf(out, size, "%s", o);
+    free(o);
+}
+
+static int run_case(const bad_case *c, const char *vcoil, const char *root)
+{
+    char dir[] = "/tmp/vc_badXXXXXX";
+    if (!mkdtemp(dir))
+        fail_msg("mkdtemp");
+    char cmd[4 * LINE + 2 * PATH_MAX], *out = NULL, *err = NULL;
+    int bad = 0;
+    snprintf(cmd, sizeof cmd, "cp '%s/data/designs/grand_key.ini' '%s/d.ini'", root, dir);
+    assert_int_equal(vc_test_run(cmd, NULL, NULL), 0);
+    for (int i = 0; i < c->n_setup; i++) {
+        snprintf(cmd, sizeof cmd, "cd '%s' && V='%s' R='%s' && %s", dir, vcoil, root, c->setup[i]);
+        if (vc_test_run(cmd, NULL, NULL) != 0) {
+            print_message("%s: setup failed: %s\n", c->name, c->setup[i]);
+            bad = 1;
+        }
+    }
+    char before[MAX_KEEP][128];
+    for (int k = 0; k < c->n_keep; k++) {
+        checksum(dir, c->keep[k], before[k], sizeof before[k]);
+        if (!before[k][0]) {
+            print_message("%s: keep file %s missing before the run\n", c->name, c->keep[k]);
+            bad = 1;
+        }
+    }
+    snprintf(cmd, sizeof cmd, "cd '%s' && V='%s' R='%s' && %s", dir, vcoil, root, c->run);
+    int rc = vc_test_run(cmd, &out, &err);
+    if (rc != c->exit_code) {
+        print_message("%s: exit %d, expected %d; stderr: %s\n", c->name, rc, c->exit_code, err);
+        bad = 1;
+    }
+    if (!err || !strstr(err, c->expect)) {
+        print_message("%s: stderr lacks '%s': %s\n", c->name, c->expect, err ? err : "");
+        bad = 1;
+    }
+    for (int k = 0; k < c->n_keep; k++) {
+        char after[128];
+        checksum(dir, c->keep[k], after, sizeof after);
+        if (strcmp(before[k], after) != 0) {
+            print_message("%s: %s changed (%s -> %s)\n", c->name, c->keep[k], before[k], after);
+            bad = 1;
+        }
+    }
+    /* no temporary left: NAME.tmpPID[.ext], anywhere in the folder */
+    char *left = NULL;
+    snprintf(cmd, sizeof cmd, "find '%s' -name '*.tmp[0-9]*'", dir);
+    vc_test_run(cmd, &left, NULL);
+    if (left && left[0]) {
+        print_message("%s: temporaries left: %s\n", c->name, left);
+        bad = 1;
+    }
+    free(left);
+    free(out);
+    free(err);
+    vc_test_rmtree(dir);
+    return bad;
+}
+
+static void test_corpus(void **state)
+{
+    (void)state;
+    FILE *fp = fopen("tests/data/bad/cases.txt", "r");
+    assert_non_null(fp);
+    char root[PATH_MAX], vcoil[PATH_MAX];
+    assert_non_null(realpath(".", root));
+    assert_non_null(realpath(vc_test_vcoil(), vcoil));
+    bad_case c;
+    int have = 0, n = 0, failed = 0;
+    char line[LINE - 16];
+    for (int eof = 0; !eof;) {
+        eof = !fgets(line, sizeof line, fp);
+        if (!eof) {
+            line[strcspn(line, "\n")] = '\0';
+            if (line[0] == '#' || line[0] == '\0')
+                continue;
+        }
+        if (eof || strncmp(line, "case ", 5) == 0) {
+            if (have) {
+                if (!c.run[0] || !c.expect[0])
+                    fail_msg("%s: a case needs run and expect", c.name);
+                failed += run_case(&c, vcoil, root);
+                n++;
+            }
+            if (eof)
+                break;
+            memset(&c, 0, sizeof c);
+            c.exit_code = -100;
+            snprintf(c.name, sizeof c.name, "%s", line + 5);
+            have = 1;
+            continue;
+        }
+        if (!have)
+            fail_msg("cases.txt: '%s' before the first case", line);
+        if (strncmp(line, "setup ", 6) == 0 && c.n_setup < MAX_LINES)
+            snprintf(c.setup[c.n_setup++], LINE, "%s", line + 6);
+        else if (strncmp(line, "run ", 4) == 0)
+            snprintf(c.run, sizeof c.run, "%s", line + 4);
+        else if (strncmp(line, "exit ", 5) == 0)
+            c.exit_code = atoi(line + 5);
+        else if (strncmp(line, "expect ", 7) == 0)
+            snprintf(c.expect, sizeof c.expect, "%s", line + 7);
+        else if (strncmp(line, "keep ", 5) == 0 && c.n_keep < MAX_KEEP)
+            snprintf(c.keep[c.n_keep++], sizeof c.keep[0], "%s", line + 5);
+        else
+            fail_msg("cases.txt: cannot read '%s'", line);
+    }
+    fclose(fp);
+    print_message("# %d cases, %d failed\n", n, failed);
+    assert_true(n >= 20);
+    assert_int_equal(failed, 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_corpus),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
