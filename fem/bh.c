@@ -66,6 +66,19 @@ vc_status vc_fem_bh_check(const double *H, const double *B, int n, const char *n
                                 "B must strictly increase: %g T after %g T (point %d; "
                                 "the curve is used as given, not smoothed)",
                                 B[k], B[k - 1], k + 1);
+        /* no soft iron exceeds about 2.4 T (Fe-Co alloys, Bozorth, Ferromagnetism,
+         * ch. 5): a larger value is a table in gauss (1 T = 10^4 G) or kG */
+        if (B[k] > 3.0)
+            return vc_error_set(err, VC_ERR_INPUT, nm, ln,
+                                "B = %g T at point %d is above 3 T, more than any iron carries "
+                                "(B in tesla: a table in gauss divides by 10^4)", B[k], k + 1);
+        /* iron is ferromagnetic: B/(mu0 H) >= 1 at every point (a curve below the
+         * vacuum line has H in the wrong unit, e.g. Oe or A/cm) */
+        if (k > 0 && B[k] < VC_FEM_MU0 * H[k])
+            return vc_error_set(err, VC_ERR_INPUT, nm, ln,
+                                "relative permeability B/(mu0 H) = %.3g below 1 at point %d "
+                                "(%g A/m, %g T): H in A/m, B in T", B[k] / (VC_FEM_MU0 * H[k]),
+                                k + 1, H[k], B[k]);
     }
     return VC_OK;
 }

@@ -49,7 +49,7 @@ static int run_case(const bad_case *c, const char *vcoil, const char *root)
     snprintf(cmd, sizeof cmd, "cp '%s/data/designs/grand_key.ini' '%s/d.ini'", root, dir);
     assert_int_equal(vc_test_run(cmd, NULL, NULL), 0);
     for (int i = 0; i < c->n_setup; i++) {
-        snprintf(cmd, sizeof cmd, "cd '%s' && V='%s' R='%s' && %s", dir, vcoil, root, c->setup[i]);
+        snprintf(cmd, sizeof cmd, "cd '%s' && V='%s' R='%s' && ( %s )", dir, vcoil, root, c->setup[i]);
         if (vc_test_run(cmd, NULL, NULL) != 0) {
             print_message("%s: setup failed: %s\n", c->name, c->setup[i]);
             bad = 1;
@@ -63,7 +63,7 @@ static int run_case(const bad_case *c, const char *vcoil, const char *root)
             bad = 1;
         }
     }
-    snprintf(cmd, sizeof cmd, "cd '%s' && V='%s' R='%s' && %s", dir, vcoil, root, c->run);
+    snprintf(cmd, sizeof cmd, "cd '%s' && V='%s' R='%s' && ( %s )", dir, vcoil, root, c->run);
     int rc = vc_test_run(cmd, &out, &err);
     if (rc != c->exit_code) {
         print_message("%s: exit %d, expected %d; stderr: %s\n", c->name, rc, c->exit_code, err);

@@ -143,6 +143,32 @@ int vc_cli_load_design(const char *path, const vc_cli_common *c, vc_design_file 
     return VC_EXIT_OK;
 }
 
+/* JSON is UTF-8 (RFC 8259, 8.1): a byte that is not part of a valid sequence (a
+ * Latin-1 file name, a --set value) is printed as U+FFFD, never passed through. */
+static void put_utf8(const char *text, FILE *fp)
+{
+    const unsigned char *p = (const unsigned char *)text;
+    while (*p) {
+        unsigned c = *p;
+        int n = c < 0x80 ? 0 : c >= 0xc2 && c <= 0xdf ? 1 : (c & 0xf0) == 0xe0 ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : -1;
+        int ok = n >= 0;
+        for (int k = 1; ok && k <= n; k++)
+            ok = (p[k] & 0xc0) == 0x80;
+        if (ok && n == 2)
+            ok = !(c == 0xe0 && p[1] < 0xa0) && !(c == 0xed && p[1] >= 0xa0);
+        if (ok && n == 3)
+            ok = !(c == 0xf0 && p[1] < 0x90) && !(c == 0xf4 && p[1] >= 0x90);
+        if (!ok) {
+            fputs("\xef\xbf\xbd", fp);
+            p++;
+            continue;
+        }
+        fwrite(p, 1, (size_t)n + 1, fp);
+        p += n + 1;
+    }
+    fputc('\n', fp);
+}
+
 int vc_cli_print_json(cJSON *root)
 {
     char *text = cJSON_Print(root);
@@ -151,7 +177,7 @@ int vc_cli_print_json(cJSON *root)
         fprintf(stderr, "vcoil: error: out of memory printing JSON\n");
         return VC_EXIT_NUMERIC;
     }
-    puts(text);
+    put_utf8(text, stdout);
     cJSON_free(text);
     return VC_EXIT_OK;
 }

@@ -10,6 +10,8 @@
 
 #include <ini.h>
 
+#include "core/consts.h"
+#include "core/csv.h"
 #include "core/fileio.h"
 
 const char *vc_origin_str(vc_origin o)
@@ -437,6 +439,19 @@ vc_status vc_design_set(vc_design_file *df, const char *assignment, int index, v
     return vc_design_resolve_files(df, err); /* a file key may have changed */
 }
 
+/* Point an error at where key i got its value: the design file's line, the --set
+ * (its position among the overrides) or, for a default, the design file. */
+static vc_status locate(const vc_design_file *df, int i, vc_status s, vc_error *err)
+{
+    if (err && i >= 0 && df->origin[i] == VC_ORIGIN_SET) {
+        snprintf(err->file, sizeof err->file, "--set");
+        err->line = df->line[i];
+    } else if (err && i >= 0 && df->origin[i] == VC_ORIGIN_DEFAULT) {
+        err->line = 0;
+    }
+    return s;
+}
+
 vc_status vc_design_check(const vc_design_file *df, vc_error *err)
 {
     int n = vc_design_n_keys();
@@ -452,24 +467,68 @@ vc_status vc_design_check(const vc_design_file *df, vc_error *err)
     double inner = d->coil.thickness_m + 2 * d->coil.clearance_m;
     if (inner >= d->key.width_m) {
         int i = vc_design_find("coil", "thickness");
-        return vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+        return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
                             "coil.thickness + 2 coil.clearance = %.6g mm leaves no room for magnets "
                             "in key.width = %.6g mm",
-                            inner * 1e3, d->key.width_m * 1e3);
+                            inner * 1e3, d->key.width_m * 1e3), err);
     }
     if (d->magnet.thickness_m > 0 && 2 * d->magnet.thickness_m + inner > d->key.width_m * (1 + 1e-12)) {
         int i = vc_design_find("magnet", "thickness");
-        return vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+        return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
                             "2 magnet.thickness + coil.thickness + 2 coil.clearance = %.6g mm "
                             "exceeds key.width = %.6g mm",
-                            (2 * d->magnet.thickness_m + inner) * 1e3, d->key.width_m * 1e3);
+                            (2 * d->magnet.thickness_m + inner) * 1e3, d->key.width_m * 1e3), err);
     }
     if (d->optim.h_b_min_m >= d->optim.h_b_max_m || d->optim.l_b_min_m >= d->optim.l_b_max_m) {
-        int i = vc_design_find("optim", "h_b_max");
-        return vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+        /* the bound of the violated pair that an override or the file set */
+        const char *pair[2] = {"h_b_max", "h_b_min"};
+        if (!(d->optim.h_b_min_m >= d->optim.h_b_max_m)) {
+            pair[0] = "l_b_max";
+            pair[1] = "l_b_min";
+        }
+        int i = vc_design_find("optim", pair[0]), j = vc_design_find("optim", pair[1]);
+        if (df->origin[j] > df->origin[i] || (df->origin[j] == df->origin[i] && df->line[j] > df->line[i]))
+            i = j;
+        return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
                             "optim bounds must have min < max (h_b %g..%g mm, l_b %g..%g mm)",
                             d->optim.h_b_min_m * 1e3, d->optim.h_b_max_m * 1e3,
-                            d->optim.l_b_min_m * 1e3, d->optim.l_b_max_m * 1e3);
+                            d->optim.l_b_min_m * 1e3, d->optim.l_b_max_m * 1e3), err);
+    }
+    /* Copper cannot fill more than the window: N pi d^2/4 <= h_b l_b (a 103 %
+     * fill is a typo in coil.turns, not a coil). */
+    if (d->coil.turns > 0) {
+        double cu = d->coil.turns * VC_PI / 4 * d->coil.wire_diameter_m * d->coil.wire_diameter_m;
+        double fill = cu / (d->coil.height_m * d->coil.thickness_m);
+        if (fill > 1) {
+            int i = vc_design_find("coil", "turns");
+            return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+                                "coil.turns = %d of %.4g mm wire need %.4g mm2 of copper: %.0f %% of "
+                                "the %.4g x %.4g mm window (at most 100 %%; about 78 %% is the "
+                                "densest winding)", d->coil.turns, d->coil.wire_diameter_m * 1e3,
+                                cu * 1e6, 100 * fill, d->coil.height_m * 1e3,
+                                d->coil.thickness_m * 1e3), err);
+        }
+    }
+    /* Weights of objective = weighted: finite, non-negative, not all zero (the
+     * objective would vanish and any point be optimal). */
+    if (d->optim.weights[0]) {
+        int i = vc_design_find("optim", "weights"), any = 0;
+        char buf[VC_DESIGN_STR];
+        snprintf(buf, sizeof buf, "%s", d->optim.weights);
+        for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+            char *end;
+            double w = strtod(tok, &end);
+            while (isspace((unsigned char)*end))
+                end++;
+            if (end == tok || *end || !isfinite(w) || w < 0)
+                return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+                                    "optim.weights: '%s' is not a non-negative number", tok), err);
+            any |= w > 0;
+        }
+        if (!any)
+            return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+                                "optim.weights are all zero: the weighted objective would be 0 "
+                                "everywhere (give at least one profile a positive weight)"), err);
     }
     return VC_OK;
 }
@@ -480,6 +539,67 @@ static const char *base_of(const vc_design_file *df, const char *section, const 
 {
     int i = vc_design_find(section, name);
     return i >= 0 && df->origin[i] == VC_ORIGIN_SET ? "" : df->d.files.dir;
+}
+
+/* magnet.grade (N35..N52) is a row of DATA/materials/magnets.csv: it sets magnet.br
+ * and magnet.mu_rec where the design leaves them at their defaults, and a value the
+ * design gives must agree with it within 3 % (the grade bands of IEC 60404-8-1 are
+ * about that wide). An unknown grade is refused, never ignored. */
+static vc_status apply_grade(vc_design_file *df, vc_error *err)
+{
+    vc_design *d = &df->d;
+    if (!d->magnet.grade[0])
+        return VC_OK;
+    int ig = vc_design_find("magnet", "grade"), ib = vc_design_find("magnet", "br"),
+        im = vc_design_find("magnet", "mu_rec");
+    const char *g = d->magnet.grade;
+    if (g[0] == 'N' || g[0] == 'n')
+        g++;
+    char *end;
+    long want = strtol(g, &end, 10);
+    if (end == g || *end)
+        return locate(df, ig, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[ig],
+                                           "magnet.grade '%s' is not a grade name such as N42",
+                                           d->magnet.grade), err);
+    char path[VC_PATH_MAX];
+    vc_csv *t = NULL;
+    vc_error e2;
+    vc_error_clear(&e2);
+    static const char *const cols[3] = {"grade", "Br_T", "mu_rec"};
+    int idx[3];
+    if (vc_path_join(d->files.data, "materials/magnets.csv", path, sizeof path, &e2) != VC_OK ||
+        vc_csv_read(path, &t, &e2) != VC_OK || vc_csv_require(t, cols, 3, idx, &e2) != VC_OK) {
+        vc_csv_free(&t);
+        return locate(df, ig, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[ig],
+                                           "magnet.grade %s needs the grade table: %s",
+                                           d->magnet.grade, e2.msg), err);
+    }
+    int row = -1;
+    char known[256] = "";
+    for (int r = 0; r < t->n_rows; r++) {
+        double gr = vc_csv_at(t, r, idx[0]);
+        size_t u = strlen(known);
+        snprintf(known + u, sizeof known - u, "%sN%.0f", r ? ", " : "", gr);
+        if (gr == (double)want)
+            row = r;
+    }
+    double br = row >= 0 ? vc_csv_at(t, row, idx[1]) : 0, mu = row >= 0 ? vc_csv_at(t, row, idx[2]) : 0;
+    vc_csv_free(&t);
+    if (row < 0)
+        return locate(df, ig, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[ig],
+                                           "magnet.grade %s is not in %s (grades: %s; or leave "
+                                           "grade empty and give magnet.br)",
+                                           d->magnet.grade, path, known), err);
+    if (df->origin[ib] == VC_ORIGIN_DEFAULT)
+        d->magnet.br_T = br;
+    else if (fabs(d->magnet.br_T - br) > 0.03 * br)
+        return locate(df, ib, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[ib],
+                                           "magnet.br = %.4g T contradicts magnet.grade %s (Br %.4g T "
+                                           "in %s): change or remove one of them",
+                                           d->magnet.br_T, d->magnet.grade, br, path), err);
+    if (df->origin[im] == VC_ORIGIN_DEFAULT)
+        d->magnet.mu_rec = mu;
+    return VC_OK;
 }
 
 vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)
@@ -497,6 +617,8 @@ vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)
     if (s == VC_OK)
         s = vc_path_data_ref(d->files.data, d->files.dir, "actions", "grand", ".ini",
                              d->files.action, sizeof d->files.action, err);
+    if (s == VC_OK)
+        s = apply_grade(df, err);
     return s;
 }
 

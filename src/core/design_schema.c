@@ -76,7 +76,7 @@ static const vc_key KEYS[] = {
     Q("magnet", "flux_factor", VC_DIM_NONE, "1", 0, 1, 1, magnet.flux_factor,
       "multiplies the analytic gap field (leakage and iron saturation; the FEM can calibrate it)"),
     S("magnet", "grade", "", magnet.grade,
-      "magnet grade name (N35..N52) for reports; magnet.br and magnet.mu_rec set the values"),
+      "magnet grade (N35..N52), a row of the data directory's materials/magnets.csv: sets magnet.br and magnet.mu_rec where they are not given (a given br must agree within 3 %); empty: none"),
     QA("magnet", "overhang", VC_DIM_LENGTH, "none", 0, 100 * MM, "none", magnet.overhang_m,
        "underhung coil: the sizing keeps each bundle this far inside its magnet at the stroke's "
        "ends (coil centred, window = magnet.gap + magnet.height - coil.height, "
