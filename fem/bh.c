@@ -66,6 +66,21 @@ vc_status vc_fem_bh_check(const double *H, const double *B, int n, const char *n
                                 "B must strictly increase: %g T after %g T (point %d; "
                                 "the curve is used as given, not smoothed)",
                                 B[k], B[k - 1], k + 1);
+    }
+    return VC_OK;
+}
+
+/* A measured table (a file) must also be physical, which built-in curves (the ideal
+ * iron of the sizing, far above saturation) need not be. */
+vc_status vc_fem_bh_check_measured(const double *H, const double *B, int n, const char *name,
+                                   const int *line, vc_error *err);
+
+vc_status vc_fem_bh_check_measured(const double *H, const double *B, int n, const char *name,
+                                   const int *line, vc_error *err)
+{
+    const char *nm = name ? name : "B-H curve";
+    for (int k = 0; k < n; k++) {
+        int ln = line ? line[k] : 0;
         /* no soft iron exceeds about 2.4 T (Fe-Co alloys, Bozorth, Ferromagnetism,
          * ch. 5): a larger value is a table in gauss (1 T = 10^4 G) or kG */
         if (B[k] > 3.0)

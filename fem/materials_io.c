@@ -8,6 +8,8 @@
 
 vc_status vc_fem_bh_check(const double *H, const double *B, int n, const char *name,
                           const int *line, vc_error *err);
+vc_status vc_fem_bh_check_measured(const double *H, const double *B, int n, const char *name,
+                                   const int *line, vc_error *err);
 
 vc_status vc_fem_bh_read(const char *path, vc_fem_bh **out, vc_error *err)
 {
@@ -27,7 +29,8 @@ vc_status vc_fem_bh_read(const char *path, vc_fem_bh **out, vc_error *err)
         st = vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
         goto done;
     }
-    if ((st = vc_fem_bh_check(H, B, t->n_rows, path, t->line, err)) != VC_OK)
+    if ((st = vc_fem_bh_check(H, B, t->n_rows, path, t->line, err)) != VC_OK ||
+        (st = vc_fem_bh_check_measured(H, B, t->n_rows, path, t->line, err)) != VC_OK)
         goto done;
     st = vc_fem_bh_new(H, B, t->n_rows, path, out, err);
 done:

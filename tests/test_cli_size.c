@@ -94,7 +94,7 @@ static void test_size_infeasible(void **state)
     free(out);
     free(err);
     /* a key too narrow for any coil within the bounds */
-    snprintf(args, sizeof args, "size " DESIGN " --profile %s --set key.width=\"3.5 mm\" --set coil.thickness=\"0.5 mm\"", profile_path);
+    snprintf(args, sizeof args, "size " DESIGN " --profile %s --set key.width=\"3.5 mm\" --set coil.thickness=\"0.5 mm\" --set coil.turns=auto", profile_path);
     assert_int_equal(vc_test_vcoil_run(args, &out, &err), 4);
     free(out);
     free(err);

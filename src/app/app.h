@@ -233,6 +233,7 @@ typedef struct {
     double x_from_m, x_to_m;
     int steps;           /* 2..VC_APP_STROKE_MAX */
     const char *csv, *plot;
+    int zero_current;    /* 1: current 0 means 0 A (the cogging force; Kf NaN) */
 } vc_app_stroke_opts;
 
 typedef struct {

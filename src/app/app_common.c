@@ -81,7 +81,44 @@ vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **
 vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
                            vc_mesh_geom *g, vc_error *err)
 {
-    return vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
+    /* the coil moves inside the iron: a displacement beyond the iron's height (or
+     * not finite) has no model, and would reach the mesher as raw coordinates */
+    double reach = d->iron.height_m > 0 ? d->iron.height_m : 1.0;
+    if (!isfinite(position_m) || fabs(position_m) >= reach)
+        return vc_error_set(err, VC_ERR_INPUT, "--position", 0,
+                            "%g m moves the coil out of the model (|x| must be below iron.height, "
+                            "%.4g mm)", position_m, reach * 1e3);
+    vc_status st = vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
+    if (st != VC_OK)
+        return st;
+    /* Refuse a runaway mesh before meshing: a lower bound of the triangle count
+     * from the solid regions alone, area / (sqrt(3)/4 h^2) each (equilateral
+     * triangles of the region's edge length h times fem.size_scale), against the
+     * mesher's cap; the message names the key of the largest share. */
+    vc_mesh_opts mo;
+    vc_app_mesh_opts_from_design(d, &mo);
+    double part = g->symmetry == VC_SYM_QUARTER ? 0.25 : g->symmetry == VC_SYM_HALF ? 0.5 : 1.0;
+    double keys = g->n_keys > 1 ? g->n_keys : 1, sc = mo.size_scale;
+    struct { const char *key; double area, h; } cls[3] = {
+        {"fem.h_gap", 2 * g->coil_height * g->coil_thickness * keys, g->h_gap},
+        {"fem.h_magnet", 4 * g->magnet_thickness * g->magnet_height * (keys + 1) / 2, g->h_magnet},
+        {"fem.h_iron", 2 * g->iron_thickness * g->iron_height, g->h_iron}};
+    double total = 0, worst = 0;
+    int wi = 0;
+    for (int k = 0; k < 3; k++) {
+        double n = part * cls[k].area / (0.4330127 * cls[k].h * sc * cls[k].h * sc);
+        total += n;
+        if (n > worst) {
+            worst = n;
+            wi = k;
+        }
+    }
+    if (total > mo.max_triangles)
+        return vc_error_set(err, VC_ERR_INPUT, cls[wi].key, 0,
+                            "the mesh would need at least %.3g triangles (the mesher stops at %d): "
+                            "%s = %g mm is too fine for this geometry (or raise fem.size_scale)",
+                            total, mo.max_triangles, cls[wi].key, cls[wi].h * 1e3);
+    return VC_OK;
 }
 
 void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo)

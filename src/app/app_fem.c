@@ -132,6 +132,27 @@ static vc_status fem_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_act
         st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
                           "--position needs --symmetry half or full (the quarter model has the coil at rest)");
     in->current_A = o->current_design ? a->i_design_A : o->current_A;
+    /* the quarter model solves the magnets nonlinearly and adds the coil with the
+     * permeability frozen (docs/architecture.md): valid near the drive's current,
+     * not far above it, where the half model solves magnets and coil together */
+    double i_drive = d->drive.current_max_A;
+    if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && i_drive > 0 &&
+        fabs(in->current_A) > i_drive) {
+        char msg[300];
+        if (o->symmetry < 0) {
+            st = vc_app_mesh_geom(d, o->position_m, (int)VC_SYM_HALF, &in->geom, err);
+            snprintf(msg, sizeof msg, "fem: %.4g A is above the drive's %.4g A (drive.current_max): "
+                     "the half model, solved with the coil current (not the quarter model's "
+                     "frozen permeability)", in->current_A, i_drive);
+        } else {
+            snprintf(msg, sizeof msg, "the quarter model freezes the iron's permeability at the "
+                     "magnets' field: at %.4g A (%.3g x drive.current_max) its force is not "
+                     "trustworthy; --symmetry half solves the coil current nonlinearly",
+                     in->current_A, fabs(in->current_A) / i_drive);
+        }
+        if (o->log)
+            o->log(o->symmetry < 0 ? 0 : 1, msg, o->log_user);
+    }
     return st;
 }
 
@@ -361,7 +382,7 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
     vc_app_fem_opts o2 = o->fem;
     if (o2.symmetry < 0)
         o2.symmetry = (int)VC_SYM_HALF;
-    if (o2.current_A == 0)
+    if (o2.current_A == 0 && !o->zero_current)
         o2.current_design = 1;
     int n = o->steps;
     for (int i = 0; i < n; i++) {
@@ -379,7 +400,8 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
         r->i_A[i] = in.current_A;
         r->F_N[i] = out.force_N;
         r->F_stress_N[i] = out.force_stress_N;
-        r->Kf_N_per_A[i] = out.force_N / in.current_A;
+        /* at zero current the force is the cogging force and Kf is undefined */
+        r->Kf_N_per_A[i] = in.current_A != 0 ? out.force_N / in.current_A : NAN;
         if (r->Kf_N_per_A[i] > r->Kf_N_per_A[r->imax])
             r->imax = i;
         r->n = i + 1;

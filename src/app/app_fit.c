@@ -492,6 +492,20 @@ static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_option
         st = vc_fit_data_from_csv(kind, csv, &d, &tbuf, err);
     if (st == VC_OK)
         st = vc_fit_run(kind, &d, fo, out, err);
+    /* a record that does not determine the fit (one current, a constant column) can
+     * leave overflowed values, infinite intervals or a NaN R^2: a numerical failure,
+     * never a result (exit 3) */
+    for (int i = 0; st == VC_OK && i < (*out)->n_params; i++) {
+        const vc_fit_param *p = &(*out)->param[i];
+        if (!isfinite(p->value) || !isfinite(p->lo) || !isfinite(p->hi) || !isfinite((*out)->r2) ||
+            fabs(p->value) > 1e100)
+            st = vc_error_set(err, VC_ERR_NUMERIC, path, 0,
+                              "the record does not determine %s (%g, interval [%g, %g], R^2 %g): "
+                              "vary the excitation (more than one current or position)",
+                              p->name, p->value, p->lo, p->hi, (*out)->r2);
+    }
+    if (st != VC_OK && *out)
+        vc_fit_result_free(out);
     free(tbuf);
     vc_csv_free(&csv);
     return st;

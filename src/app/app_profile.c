@@ -1,5 +1,6 @@
 /* app_profile.c - built-in force profiles (the reduced grand action, profiles/action.h)
  * and profile checks: the summary, integral F_act^2 dt of paper eq. 8 and E_j. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -429,6 +430,12 @@ vc_status vc_app_profile_check(const vc_app_profile_check_opts *o, vc_app_profil
         paper_compare(o->files[k], r->p[k], o->g_m_per_s2, &r->pc[k]);
         if (o->have_ej)
             r->E_j_J[k] = o->R_ohm / (o->Kf_N_per_A * o->Kf_N_per_A) * r->s[k].F_act_sq_integral_N2s;
+        /* an overflow (a Kf near zero, forces near DBL_MAX) is a failure, not "inf J" */
+        if (!isfinite(r->s[k].F_act_sq_integral_N2s) || (o->have_ej && !isfinite(r->E_j_J[k])))
+            return vc_error_set(err, VC_ERR_NUMERIC, o->files[k], 0,
+                                "E_j = R/Kf^2 int F_act^2 dt is not finite (R %g ohm, Kf %g N/A, "
+                                "integral %g N^2 s)", o->R_ohm, o->Kf_N_per_A,
+                                r->s[k].F_act_sq_integral_N2s);
     }
     if (o->plot) {
         const char *names[VC_APP_PROFILE_MAX_FILES] = {0};

@@ -337,7 +337,7 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
     memset(r, 0, sizeof *r);
     /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */
     vc_outdir od;
-    vc_status st = vc_outdir_begin(&od, o->out, err);
+    vc_status st = vc_outdir_begin(&od, o->out, "results.json", err);
     if (st != VC_OK) {
         vc_outdir_free(&od);
         return st;

@@ -30,6 +30,7 @@ static const char USAGE[] =
 typedef struct {
     vc_app_fem_opts fem;
     const char *sweep, *csv, *stroke;
+    int have_current; /* --current given (0 A then means 0 A) */
 } fem_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -45,6 +46,7 @@ static int on_opt(const char *name, const char *value, void *user)
         }
         o->fem.symmetry = (int)s;
     } else if (strcmp(name, "--current") == 0) {
+        o->have_current = 1;
         if (strcmp(value, "design") == 0) {
             o->fem.current_design = 1;
         } else if (vc_units_parse(value, VC_DIM_CURRENT, &o->fem.current_A, &err) != VC_OK) {
@@ -120,8 +122,9 @@ static int parse_stroke(const char *spec, double *a, double *b, int *n)
 
 static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts *o)
 {
-    vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot};
+    vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot, 0};
     so.fem.plot = NULL;
+    so.zero_current = o->have_current && !o->fem.current_design && o->fem.current_A == 0;
     if (parse_stroke(o->stroke, &so.x_from_m, &so.x_to_m, &so.steps) != 0)
         return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths, FROM < TO, 2..200 steps)",
                             o->stroke);

@@ -494,21 +494,6 @@ vc_status vc_design_check(const vc_design_file *df, vc_error *err)
                             d->optim.h_b_min_m * 1e3, d->optim.h_b_max_m * 1e3,
                             d->optim.l_b_min_m * 1e3, d->optim.l_b_max_m * 1e3), err);
     }
-    /* Copper cannot fill more than the window: N pi d^2/4 <= h_b l_b (a 103 %
-     * fill is a typo in coil.turns, not a coil). */
-    if (d->coil.turns > 0) {
-        double cu = d->coil.turns * VC_PI / 4 * d->coil.wire_diameter_m * d->coil.wire_diameter_m;
-        double fill = cu / (d->coil.height_m * d->coil.thickness_m);
-        if (fill > 1) {
-            int i = vc_design_find("coil", "turns");
-            return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
-                                "coil.turns = %d of %.4g mm wire need %.4g mm2 of copper: %.0f %% of "
-                                "the %.4g x %.4g mm window (at most 100 %%; about 78 %% is the "
-                                "densest winding)", d->coil.turns, d->coil.wire_diameter_m * 1e3,
-                                cu * 1e6, 100 * fill, d->coil.height_m * 1e3,
-                                d->coil.thickness_m * 1e3), err);
-        }
-    }
     /* Weights of objective = weighted: finite, non-negative, not all zero (the
      * objective would vanish and any point be optimal). */
     if (d->optim.weights[0]) {
@@ -570,8 +555,12 @@ static vc_status apply_grade(vc_design_file *df, vc_error *err)
     if (vc_path_join(d->files.data, "materials/magnets.csv", path, sizeof path, &e2) != VC_OK ||
         vc_csv_read(path, &t, &e2) != VC_OK || vc_csv_require(t, cols, 3, idx, &e2) != VC_OK) {
         vc_csv_free(&t);
+        /* without the table a grade can only stand beside the values it names */
+        if (df->origin[ib] != VC_ORIGIN_DEFAULT && df->origin[im] != VC_ORIGIN_DEFAULT)
+            return VC_OK;
         return locate(df, ig, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[ig],
-                                           "magnet.grade %s needs the grade table: %s",
+                                           "magnet.grade %s needs the grade table (or magnet.br "
+                                           "and magnet.mu_rec given): %s",
                                            d->magnet.grade, e2.msg), err);
     }
     int row = -1;
@@ -655,6 +644,29 @@ vc_status vc_design_load(const char *path, const char *const *sets, int n_sets,
     return vc_design_load_data(path, sets, n_sets, NULL, out, err);
 }
 
+/* Rules on the design as the user wrote it (file and --set), not on the in-memory
+ * variants a sizing or sweep explores (those change the coil and choose turns). */
+static vc_status check_as_given(const vc_design_file *df, vc_error *err)
+{
+    const vc_design *d = &df->d;
+    /* Copper cannot fill more than the window: N pi d^2/4 <= h_b l_b (a 103 %
+     * fill is a typo in coil.turns, not a coil). */
+    if (d->coil.turns > 0) {
+        double cu = d->coil.turns * VC_PI / 4 * d->coil.wire_diameter_m * d->coil.wire_diameter_m;
+        double fill = cu / (d->coil.height_m * d->coil.thickness_m);
+        if (fill > 1) {
+            int i = vc_design_find("coil", "turns");
+            return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+                                "coil.turns = %d of %.4g mm wire need %.4g mm2 of copper: %.0f %% of "
+                                "the %.4g x %.4g mm window (at most 100 %%; about 78 %% is the "
+                                "densest winding)", d->coil.turns, d->coil.wire_diameter_m * 1e3,
+                                cu * 1e6, 100 * fill, d->coil.height_m * 1e3,
+                                d->coil.thickness_m * 1e3), err);
+        }
+    }
+    return VC_OK;
+}
+
 vc_status vc_design_load_data(const char *path, const char *const *sets, int n_sets,
                               const char *data_dir, vc_design_file **out, vc_error *err)
 {
@@ -685,6 +697,8 @@ vc_status vc_design_load_data(const char *path, const char *const *sets, int n_s
     s = vc_design_resolve_files(df, err);
     if (s == VC_OK)
         s = vc_design_check(df, err);
+    if (s == VC_OK)
+        s = check_as_given(df, err);
     if (s != VC_OK)
         goto fail;
     free(text);

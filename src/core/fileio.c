@@ -304,7 +304,7 @@ static int newer(const struct stat *st, const vc_outdir *od)
            ((long long)st->st_mtim.tv_sec == od->t0_sec && (long long)st->st_mtim.tv_nsec >= od->t0_nsec);
 }
 
-vc_status vc_outdir_begin(vc_outdir *od, const char *dir, vc_error *err)
+vc_status vc_outdir_begin(vc_outdir *od, const char *dir, const char *legacy, vc_error *err)
 {
     memset(od, 0, sizeof *od);
     if (snprintf(od->dir, sizeof od->dir, "%s", dir) >= (int)sizeof od->dir)
@@ -320,14 +320,19 @@ vc_status vc_outdir_begin(vc_outdir *od, const char *dir, vc_error *err)
             if (s != VC_OK)
                 return s;
         } else {
-            DIR *d = opendir(dir);
-            if (!d)
+            char lg[1100];
+            snprintf(lg, sizeof lg, "%s/%s", dir, legacy ? legacy : "");
+            /* a run from before the marker existed: kept, nothing known to clean */
+            int earlier_run = legacy && stat(lg, &st) == 0;
+            DIR *d = earlier_run ? NULL : opendir(dir);
+            if (!earlier_run && !d)
                 return vc_error_set(err, VC_ERR_IO, dir, 0, "cannot read the folder: %s",
                                     strerror(errno));
             int used = 0;
-            for (struct dirent *e; !used && (e = readdir(d));)
+            for (struct dirent *e; d && !used && (e = readdir(d));)
                 used = strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
-            closedir(d);
+            if (d)
+                closedir(d);
             if (used)
                 return vc_error_set(err, VC_ERR_INPUT, dir, 0,
                                     "the folder holds files of something else than a vcoil run "

@@ -54,7 +54,8 @@ vc_status vc_file_read_all(const char *path, char **out, size_t *len, vc_error *
 int vc_file_same(const char *a, const char *b);
 
 /* An output folder owned by vcoil (vcoil run -o DIR): usable when it does not exist
- * (created), is empty, or holds the marker file VC_OUTDIR_MARKER of an earlier run;
+ * (created), is empty, or holds the marker file VC_OUTDIR_MARKER of an earlier run
+ * (or the file `legacy` (may be NULL) of a run from before the marker);
  * any other folder is refused (VC_ERR_INPUT), so a run never mixes its files into a
  * user's. vc_outdir_end (complete 1) removes the files the earlier run wrote that
  * this one did not rewrite and lists this run's files in the marker; after a failed
@@ -65,7 +66,7 @@ typedef struct {
     long long t0_sec, t0_nsec; /* the marker's mtime at the start: newer files are ours */
     char *old;                 /* the earlier run's list, one name a line (malloc'd) */
 } vc_outdir;
-vc_status vc_outdir_begin(vc_outdir *od, const char *dir, vc_error *err);
+vc_status vc_outdir_begin(vc_outdir *od, const char *dir, const char *legacy, vc_error *err);
 vc_status vc_outdir_end(vc_outdir *od, int complete, vc_error *err);
 /* Frees od->old; safe after vc_outdir_end and on a zeroed struct. */
 void vc_outdir_free(vc_outdir *od);

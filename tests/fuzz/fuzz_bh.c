@@ -14,6 +14,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 vc_status vc_fem_bh_check(const double *H, const double *B, int n, const char *name,
                           const int *line, vc_error *err);
+vc_status vc_fem_bh_check_measured(const double *H, const double *B, int n, const char *name,
+                                   const int *line, vc_error *err);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -31,6 +33,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         double *H = vc_csv_column(t, idx[0]), *B = vc_csv_column(t, idx[1]);
         vc_fem_bh *c = NULL;
         if (H && B && vc_fem_bh_check(H, B, t->n_rows, "fuzz.csv", t->line, &err) == VC_OK &&
+            vc_fem_bh_check_measured(H, B, t->n_rows, "fuzz.csv", t->line, &err) == VC_OK &&
             vc_fem_bh_new(H, B, t->n_rows, "fuzz.csv", &c, &err) == VC_OK) {
             double prev_h = -INFINITY, prev_b = -INFINITY;
             for (int k = 0; k <= 40; k++) {
