@@ -555,6 +555,10 @@ static vc_status apply_grade(vc_design_file *df, vc_error *err)
     if (vc_path_join(d->files.data, "materials/magnets.csv", path, sizeof path, &e2) != VC_OK ||
         vc_csv_read(path, &t, &e2) != VC_OK || vc_csv_require(t, cols, 3, idx, &e2) != VC_OK) {
         vc_csv_free(&t);
+        if (e2.status == VC_ERR_NOMEM) {
+            *err = e2;
+            return VC_ERR_NOMEM;
+        }
         /* without the table a grade can only stand beside the values it names */
         if (df->origin[ib] != VC_ORIGIN_DEFAULT && df->origin[im] != VC_ORIGIN_DEFAULT)
             return VC_OK;
