@@ -32,7 +32,8 @@ typedef struct {
 static void checksum(const char *dir, const char *file, char *out, size_t size)
 {
     char cmd[3 * LINE], *o = NULL;
-    snprintf(cmd, sizeof cmd, "cd '%s' && cksum < '%s'", dir, file);
+    /* in a subshell: vc_test_run appends its own </dev/null, which would win */
+    snprintf(cmd, sizeof cmd, "cd '%s' && ( cksum < '%s' )", dir, file);
     out[0] = '\0';
     if (vc_test_run(cmd, &o, NULL) == 0 && o)
         snprintf(out, size, "%s", o);
