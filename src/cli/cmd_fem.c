@@ -23,13 +23,14 @@ static const char USAGE[] =
     "               (the mesh-independent iron figures show where the iron saturates)\n"
     "--stroke A:B:N  Kf(x): N solves with the coil displaced from A to B (half model, the\n"
     "               design current unless --current): force, Kf, the loss at the ends and\n"
-    "               the 82 %% stroke limit (paper Fig. 16); --csv writes x_m,i_A,F_N for\n"
+    "               the 82 % stroke limit (paper Fig. 16); --csv writes x_m,i_A,F_N for\n"
     "               `vcoil fit kfx`\n"
     "--csv F.csv    the sweep or stroke table, SI\n";
 
 typedef struct {
     vc_app_fem_opts fem;
     const char *sweep, *csv, *stroke;
+    int have_current; /* --current given (0 A then means 0 A) */
 } fem_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -45,6 +46,7 @@ static int on_opt(const char *name, const char *value, void *user)
         }
         o->fem.symmetry = (int)s;
     } else if (strcmp(name, "--current") == 0) {
+        o->have_current = 1;
         if (strcmp(value, "design") == 0) {
             o->fem.current_design = 1;
         } else if (vc_units_parse(value, VC_DIM_CURRENT, &o->fem.current_A, &err) != VC_OK) {
@@ -120,8 +122,9 @@ static int parse_stroke(const char *spec, double *a, double *b, int *n)
 
 static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts *o)
 {
-    vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot};
+    vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot, 0};
     so.fem.plot = NULL;
+    so.zero_current = o->have_current && !o->fem.current_design && o->fem.current_A == 0;
     if (parse_stroke(o->stroke, &so.x_from_m, &so.x_to_m, &so.steps) != 0)
         return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths, FROM < TO, 2..200 steps)",
                             o->stroke);
