@@ -284,11 +284,18 @@ void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
 
 enum { VC_APP_SIZE_MAX_PROFILES = 8, VC_APP_SIZE_MAX_RUNS = VC_APP_SIZE_MAX_PROFILES + 1 };
 
+#include "app/size_fem.h"
+
 typedef struct {
     const char *profiles[VC_APP_SIZE_MAX_PROFILES]; /* paths or kinds; none: optim.profiles */
     int n_profiles;
     int optimizer;              /* 0 nlopt, 1 ipopt, 2 both */
     const char *plot, *history; /* the E_j map and the convergence plot (NULL: none) */
+    int field_set;              /* 1: field below; 0: the design's optim.field */
+    vc_field field;             /* fem: the FEM in the loop after the analytic sizing */
+    const char *write;          /* the sized design to write (NULL: none; vc_app_size_write) */
+    vc_log_fn log;              /* the FEM loop's progress (may be NULL) */
+    void *log_user;
 } vc_app_size_opts;
 
 /* The profiles of one sizing. */
@@ -335,6 +342,12 @@ typedef struct {
     vc_wire_choice design_coil;
     double coil_h_m, coil_l_m, coil_wire_d_m;
     int coil_turns;
+    vc_field field;             /* the sizing's Kf */
+    vc_size_fem_result *fem;    /* field fem: the FEM optimum (malloc'd; NULL otherwise) */
+    int fem_failed;             /* the FEM loop ended infeasible or unconverged: fem->status */
+    char written[1100];         /* the sized design written ("" none) */
+    vc_design sized;            /* complete: the design it sized (vc_app_size_sized) */
+    int have_sized;
 } vc_app_size_result;
 
 /* VC_OK also when infeasible (r->infeasible); a failure leaves the problems solved
@@ -345,6 +358,16 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_ap
  * coil.turns and coil.wire_diameter of the wire choice (r complete, else VC_ERR_CHECK). */
 vc_status vc_app_size_design(const vc_design *d, const vc_app_size_result *r, vc_design *out,
                              vc_error *err);
+/* The design a sizing produced with every sized value explicit: the FEM optimum's
+ * (vc_size_fem_apply) when field fem ran, else the analytic one's h_b, l_b, wire,
+ * turns, magnet thickness, magnet height, window and iron height. */
+vc_status vc_app_size_sized(const vc_design *d, const vc_app_size_result *r, vc_design *out,
+                            vc_error *err);
+/* Write `path`: df's file with each sized key (and each --set override) edited in
+ * place by vc_design_edit_ini, a comment on every changed line naming its origin and
+ * the old value; atomic, and never df's own file (VC_ERR_INPUT). */
+vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, const char *path,
+                            vc_error *err);
 /* warn: where the wire warning goes (the CLI's stderr). */
 void vc_app_size_render_text(FILE *fp, FILE *warn, const vc_app_size_result *r);
 cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r);

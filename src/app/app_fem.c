@@ -255,6 +255,13 @@ void vc_app_fem_render_text(FILE *hum, const char *design, const vc_app_fem_resu
     }
     fprintf(hum, "  inductance L             %s%.4f mH (flux linkage), %.4f mH (energy); analytic estimate %.4f mH\n",
             row ? "whole row in series: " : "", o->L_H * 1e3, o->L_energy_H * 1e3, r->a.L_H * 1e3);
+    /* the end turns and dpsi/di (docs/fem.md, "Inductance"); Table 2 measured 10.64 mH */
+    fprintf(hum, "                           with the end turns (+%.4f mH): %.4f mH secant, %.4f mH "
+                 "incremental dpsi/di (active length %.4f mH); Table 2 measured 10.64 mH\n",
+            o->L_end_H * 1e3, o->L_total_H * 1e3, o->L_incremental_total_H * 1e3,
+            o->L_incremental_H * 1e3);
+    fprintf(hum, "                           flux linkage: coil %.5g Wb, magnets' part %.3g Wb (removed)\n",
+            o->flux_linkage_coil_Wb, o->flux_linkage_magnet_Wb);
     if (row)
         render_row(hum, r);
 }
@@ -292,6 +299,12 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
     vc_app_json_num(j, "L_H", o->L_H);
     vc_app_json_num(j, "L_energy_H", o->L_energy_H);
     vc_app_json_num(j, "flux_linkage_Wb", o->flux_linkage_Wb);
+    vc_app_json_num(j, "L_end_H", o->L_end_H);
+    vc_app_json_num(j, "L_total_H", o->L_total_H);
+    vc_app_json_num(j, "L_incremental_H", o->L_incremental_H);
+    vc_app_json_num(j, "L_incremental_total_H", o->L_incremental_total_H);
+    vc_app_json_num(j, "flux_linkage_magnet_Wb", o->flux_linkage_magnet_Wb);
+    vc_app_json_num(j, "flux_linkage_coil_Wb", o->flux_linkage_coil_Wb);
     vc_app_json_num(j, "N_turns", r->in.turns);
     cJSON_AddNumberToObject(j, "n_keys", o->n_keys > 1 ? o->n_keys : 1);
     if (o->n_keys > 1) {

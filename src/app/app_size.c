@@ -8,6 +8,7 @@
 #include "app/app.h"
 #include "core/consts.h"
 #include "core/csv.h"
+#include "core/fileio.h"
 #include "app/plot.h"
 #include "core/units.h"
 
@@ -435,6 +436,148 @@ static vc_status choose_wire(const vc_design *d, vc_app_size_result *r, vc_error
     return st;
 }
 
+/* The FEM in the loop (size_fem.h) from the same profiles, after the analytic sizing. */
+static vc_status size_fem(const vc_design *d, const vc_app_size_opts *o, vc_app_size_result *r,
+                          vc_error *err)
+{
+    vc_size_fem_opts fo;
+    vc_size_fem_opts_default(&fo);
+    fo.log = o->log;
+    fo.log_user = o->log_user;
+    const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    const char *names[VC_APP_SIZE_MAX_PROFILES];
+    for (int k = 0; k < r->ss.np; k++) {
+        prof[k] = r->ss.prof[k];
+        names[k] = r->ss.names[k];
+    }
+    r->fem = calloc(1, sizeof *r->fem);
+    if (!r->fem)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_size_fem *sf = NULL;
+    vc_status st = vc_size_fem_new(d, prof, names, r->ss.np, &fo, &sf, err);
+    if (st == VC_OK)
+        st = vc_size_fem_run(sf, r->fem, err);
+    vc_size_fem_free(&sf);
+    if (st != VC_OK) {
+        free(r->fem);
+        r->fem = NULL;
+        return st;
+    }
+    r->fem_failed = !r->fem->converged;
+    return VC_OK;
+}
+
+/* ---- size --write ---- */
+
+enum { SIZED_KEYS = 9 };
+static const char *const SIZED_KEY[SIZED_KEYS] = {
+    "coil.height", "coil.thickness", "coil.window", "coil.wire_diameter", "coil.turns",
+    "magnet.thickness", "magnet.height", "iron.thickness", "iron.height"};
+
+/* Why key k has its written value. */
+static const char *sized_origin(const vc_design *d, const vc_app_size_result *r, int k)
+{
+    int fem = r->fem != NULL;
+    switch (k) {
+    case 0: return fem ? "h_b, FEM optimum" : "h_b, analytic optimum";
+    case 1: return fem ? "l_b, FEM optimum" : "l_b, analytic optimum";
+    case 2: return "centres the bundles on the magnets: magnet.gap + magnet.height - h_b";
+    case 3: return "wire choice at the optimum for the drive";
+    case 4: return "turns of the wire choice";
+    case 5: return "D = (key.width - l_b - 2 clearance) / 2";
+    case 6: return d->magnet.overhang_m > 0 ? "h_b + 2 stroke + 2 magnet.overhang" : "sized";
+    case 7: return fem && r->fem->iron_chosen ? "thinnest within limits.iron_field_loss_max" : "sized";
+    default: return "covers both magnets: 2 magnet.height + magnet.gap";
+    }
+}
+
+/* Value text of key `name` from design d (display unit, round-trip digits). */
+static void sized_text(const vc_design *d, int k, char *buf, size_t size)
+{
+    double v[SIZED_KEYS] = {d->coil.height_m, d->coil.thickness_m, d->coil.window_m,
+                            d->coil.wire_diameter_m, 0, d->magnet.thickness_m, d->magnet.height_m,
+                            d->iron.thickness_m, d->iron.height_m};
+    if (k == 4) {
+        snprintf(buf, size, "%d", d->coil.turns);
+        return;
+    }
+    /* 1 nm (round_sized), trailing zeros dropped */
+    snprintf(buf, size, "%.6f", v[k] * 1e3);
+    char *e = buf + strlen(buf);
+    while (e > buf && e[-1] == '0')
+        *--e = '\0';
+    if (e > buf && e[-1] == '.')
+        *--e = '\0';
+    snprintf(e, size - (size_t)(e - buf), " mm");
+}
+
+/* Edit one key of text (freed), note "ORIGIN (was OLD)". */
+static char *edit_one(char *text, const char *key, const char *value, const char *origin,
+                      const char *old)
+{
+    char note[400];
+    snprintf(note, sizeof note, "vcoil size: %s (was %s)", origin, old);
+    const char *keys[1] = {key}, *values[1] = {value};
+    char *t = vc_design_edit_ini(text, 1, keys, values, note);
+    free(text);
+    return t;
+}
+
+vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, const char *path,
+                            vc_error *err)
+{
+    if (!r->have_sized)
+        return vc_error_set(err, VC_ERR_CHECK, NULL, 0, "%s: the sizing has no complete result", path);
+    if (!df->path[0])
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s: the design has no file to edit", path);
+    const char *inputs[1] = {df->path};
+    if (vc_file_same(path, df->path))
+        return vc_error_set(err, VC_ERR_INPUT, path, 0, "refusing to overwrite the input design");
+    char *text = NULL;
+    size_t len = 0;
+    vc_status st = vc_file_read_all(df->path, &text, &len, err);
+    if (st != VC_OK)
+        return st;
+    const vc_design *sd = &r->sized;
+    /* the --set overrides first, so the file is the design that was sized */
+    for (int i = 0; i < vc_design_n_keys() && text; i++) {
+        if (df->origin[i] != VC_ORIGIN_SET)
+            continue;
+        const vc_key *k = vc_design_key(i);
+        char key[128], origin[64];
+        snprintf(key, sizeof key, "%s.%s", k->section, k->name);
+        snprintf(origin, sizeof origin, "--set #%d", df->line[i]);
+        text = edit_one(text, key, df->text[i], origin, "the file's value");
+    }
+    for (int k = 0; k < SIZED_KEYS && text; k++) {
+        const char *dot = strchr(SIZED_KEY[k], '.');
+        char sec[32];
+        snprintf(sec, sizeof sec, "%.*s", (int)(dot - SIZED_KEY[k]), SIZED_KEY[k]);
+        int i = vc_design_find(sec, dot + 1);
+        char now[64], old[VC_DESIGN_STR];
+        sized_text(sd, k, now, sizeof now);
+        vc_design_format(df, i, old, sizeof old);
+        char oldv[64];
+        sized_text(&df->d, k, oldv, sizeof oldv);
+        /* an explicit value the sizing kept stays as written */
+        if (strcmp(old, "auto") != 0 && strcmp(now, oldv) == 0)
+            continue;
+        text = edit_one(text, SIZED_KEY[k], now, sized_origin(&df->d, r, k), old);
+    }
+    if (!text)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_afile f;
+    st = vc_afile_open(&f, path, inputs, 1, err);
+    if (st == VC_OK) {
+        fputs(text, f.fp);
+        st = vc_afile_commit(&f, err);
+    }
+    free(text);
+    if (st == VC_OK)
+        snprintf(r->written, sizeof r->written, "%s", path);
+    return st;
+}
+
 vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
                       vc_error *err)
 {
@@ -452,12 +595,87 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_ap
     r->best = first_ok(last->opt);
     if ((st = choose_wire(d, r, err)) != VC_OK)
         return st;
+    r->field = o->field_set ? o->field : d->optim.field;
+    if (r->field == VC_FIELD_FEM && (st = size_fem(d, o, r, err)) != VC_OK)
+        return st;
+    if (r->fem_failed && r->fem->fem.max_violation > 1e-6) {
+        r->infeasible = 1;
+        snprintf(r->why, sizeof r->why, "with the FEM's Kf: %s", r->fem->status);
+        return VC_OK;
+    }
     r->complete = 1;
+    if ((st = vc_app_size_sized(d, r, &r->sized, err)) != VC_OK)
+        return st;
+    r->have_sized = 1;
     if (o->plot)
         st = plot_map(o->plot, last->s, &r->p, &r->lim, last->opt, err);
     if (st == VC_OK && o->history)
         st = plot_history(o->history, last->opt, err);
+    if (st == VC_OK && o->write)
+        st = vc_app_size_write(df, r, o->write, err);
     return st;
+}
+
+/* The written file holds lengths to 1 nm: h_b and l_b rounded down (inside the mass
+ * and underhang limits), D down from the rounded l_b (inside the width budget, which
+ * vc_design_check holds to 1e-12), the magnet height up from the rounded h_b, the
+ * window from the rounded values, so the file is feasible as read back. */
+static double nm_down(double v)
+{
+    return floor(v * 1e9 + 1e-6) * 1e-9;
+}
+
+static double nm_up(double v)
+{
+    return ceil(v * 1e9 - 1e-6) * 1e-9;
+}
+
+static void round_sized(const vc_design *d, vc_design *out)
+{
+    out->coil.height_m = nm_down(out->coil.height_m);
+    out->coil.thickness_m = nm_down(out->coil.thickness_m);
+    out->coil.wire_diameter_m = round(out->coil.wire_diameter_m * 1e9) * 1e-9;
+    out->magnet.thickness_m =
+        nm_down((d->key.width_m - out->coil.thickness_m - 2 * d->coil.clearance_m) / 2);
+    if (d->magnet.height_m == 0 && d->magnet.overhang_m > 0) {
+        double stroke = (out->magnet.height_m - out->coil.height_m) / 2 - d->magnet.overhang_m;
+        out->magnet.height_m = nm_up(out->coil.height_m + 2 * (nm_up(stroke) + d->magnet.overhang_m));
+        out->iron.height_m = nm_up(2 * out->magnet.height_m + d->magnet.gap_m);
+        out->coil.window_m = d->magnet.gap_m + out->magnet.height_m - out->coil.height_m;
+    } else {
+        out->magnet.height_m = nm_up(out->magnet.height_m);
+        out->iron.height_m = nm_up(out->iron.height_m);
+        out->coil.window_m = round(out->coil.window_m * 1e9) * 1e-9;
+    }
+    out->iron.thickness_m = round(out->iron.thickness_m * 1e9) * 1e-9;
+}
+
+vc_status vc_app_size_sized(const vc_design *d, const vc_app_size_result *r, vc_design *out,
+                            vc_error *err)
+{
+    if (r->fem) {
+        *out = *d;
+        vc_size_fem_apply(r->fem, out);
+        round_sized(d, out);
+        return VC_OK;
+    }
+    vc_status st = vc_app_size_design(d, r, out, err);
+    if (st != VC_OK)
+        return st;
+    /* the rest of the layout at the optimum, as the model placed it */
+    vc_actuator a;
+    st = vc_actuator_eval(vc_sizing_params(r->run[r->n_runs - 1].s), out->coil.height_m,
+                          out->coil.thickness_m, &a, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    out->magnet.thickness_m = a.D_m;
+    if (d->magnet.height_m == 0) { /* underhung: magnets and iron follow the coil */
+        out->magnet.height_m = a.magnet_height_m;
+        out->iron.height_m = 2 * a.magnet_height_m + d->magnet.gap_m;
+    }
+    out->coil.window_m = a.window_m;
+    round_sized(d, out);
+    return VC_OK;
 }
 
 vc_status vc_app_size_design(const vc_design *d, const vc_app_size_result *r, vc_design *out,
@@ -493,6 +711,103 @@ static void render_wire(FILE *hum, FILE *warn, const vc_app_size_result *r)
             pc->I_peak_A, pc->margin >= 0 ? "feasible" : "NOT feasible", r->V_max_V, r->I_max_A);
 }
 
+/* The FEM in the loop (size --field fem): the analytic and the FEM optimum, E_j with
+ * the centre Kf and with Kf(x), KKT, solves, the layout, iron and wire. */
+static void render_fem(FILE *hum, const vc_app_size_result *r)
+{
+    const vc_size_fem_result *f = r->fem;
+    const vc_app_size_session *ss = &r->ss;
+    fprintf(hum, "FEM in the loop (docs/sizing.md): Kf from the FEM instead of eq. 7\n");
+    fprintf(hum, "  analytic optimum  h_b %.4g mm, l_b %.4g mm: E_j %.4g J (eq. 7), %.4g J with the "
+                 "FEM's Kf (%+.1f %% Kf)\n",
+            f->analytic.h_b_m * 1e3, f->analytic.l_b_m * 1e3, f->analytic.E_total_J,
+            f->E_fem_at_analytic_J, 100 * (f->kf_ratio_analytic - 1));
+    fprintf(hum, "  FEM optimum       h_b %.4g mm, l_b %.4g mm: E_j %.4g J (%+.1f %% Kf against eq. 7); "
+                 "moved %+.1f %% / %+.1f %% from the analytic optimum\n",
+            f->fem.h_b_m * 1e3, f->fem.l_b_m * 1e3, f->fem.pt.E_total_J, 100 * (f->fem.kf_ratio - 1),
+            100 * f->moved_h_b_rel, 100 * f->moved_l_b_rel);
+    for (int k = 0; k < ss->np; k++)
+        fprintf(hum, "    %-20s E_j %.4g J centre Kf, %.4g J Kf(x) over the stroke, %.4g J with the "
+                     "wire's turns\n",
+                ss->names[k], f->fem.pt.E_j_J[k], f->E_j_stroke_J[k], f->E_j_wire_J[k]);
+    fprintf(hum, "  KKT residual (FEM gradients) %.2g, %s; %d iterations (%d accepted), %ld FEM "
+                 "solves, %.2f s CPU\n",
+            f->kkt_residual, f->status, f->iterations, f->accepted, f->fem_solves, f->cpu_s);
+    fprintf(hum, "  coil mass %.4g g; magnets D %.4g mm x %.4g mm (%.4g g); window %.4g mm; iron %.4g x "
+                 "%.4g mm (%.4g g per key%s)\n",
+            f->fem.pt.act.mass_kg * 1e3, f->D_m * 1e3, f->magnet_height_m * 1e3,
+            f->magnet_mass_kg * 1e3, f->window_m * 1e3, f->iron_thickness_m * 1e3,
+            f->iron_height_m * 1e3, f->iron_mass_kg * 1e3, f->iron_chosen ? ", chosen" : "");
+    if (f->iron_chosen)
+        fprintf(hum, "  iron field %.2f %% of ideal iron's at the same geometry\n",
+                100 * f->iron_field_ratio);
+    if (f->n_stroke > 0)
+        fprintf(hum, "  stroke +/-%.3g mm: Kf(x)/Kf(0) >= %.4f\n", f->stroke_m * 1e3,
+                f->kf_stroke_min_ratio);
+    fprintf(hum, "  wire %.3g mm x %d turns%s: R %.4g ohm, Kf %.4g N/A (FEM), V_peak %.4g V, "
+                 "I_peak %.4g A\n",
+            f->wire.d_m * 1e3, f->wire.N, f->wire_ok ? "" : " (outside the drive)", f->wire.R_ohm,
+            f->wire.Kf_N_per_A, f->wire.V_peak_V, f->wire.I_peak_A);
+}
+
+static cJSON *fem_json(const vc_app_size_result *r)
+{
+    const vc_size_fem_result *f = r->fem;
+    cJSON *j = cJSON_CreateObject();
+    cJSON *ja = cJSON_AddObjectToObject(j, "analytic");
+    vc_app_json_num(ja, "h_b_m", f->analytic.h_b_m);
+    vc_app_json_num(ja, "l_b_m", f->analytic.l_b_m);
+    vc_app_json_num(ja, "E_j_J", f->analytic.E_total_J);
+    vc_app_json_num(ja, "E_j_fem_J", f->E_fem_at_analytic_J);
+    vc_app_json_num(ja, "kf_ratio", f->kf_ratio_analytic);
+    vc_app_json_num(j, "h_b_m", f->fem.h_b_m);
+    vc_app_json_num(j, "l_b_m", f->fem.l_b_m);
+    vc_app_json_num(j, "E_j_J", f->fem.pt.E_total_J);
+    vc_app_json_num(j, "E_j_stroke_J", f->E_stroke_total_J);
+    vc_app_json_num(j, "kf_ratio", f->fem.kf_ratio);
+    vc_app_json_num(j, "B_gap_mean_T", f->fem.B_gap_mean_T);
+    vc_app_json_num(j, "Kf_N_per_A", f->wire.Kf_N_per_A);
+    vc_app_json_num(j, "mass_kg", f->fem.pt.act.mass_kg);
+    vc_app_json_num(j, "max_violation", f->fem.max_violation);
+    cJSON *jp = cJSON_AddArrayToObject(j, "profiles");
+    for (int k = 0; k < r->ss.np; k++) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "name", r->ss.names[k]);
+        vc_app_json_num(o, "E_j_J", f->fem.pt.E_j_J[k]);
+        vc_app_json_num(o, "E_j_stroke_J", f->E_j_stroke_J[k]);
+        vc_app_json_num(o, "E_j_wire_J", f->E_j_wire_J[k]);
+        cJSON_AddItemToArray(jp, o);
+    }
+    vc_app_json_num(j, "kkt_residual", f->kkt_residual);
+    cJSON_AddBoolToObject(j, "converged", f->converged);
+    cJSON_AddStringToObject(j, "status", f->status);
+    vc_app_json_num(j, "iterations", f->iterations);
+    vc_app_json_num(j, "fem_solves", (double)f->fem_solves);
+    vc_app_json_num(j, "cpu_s", f->cpu_s);
+    vc_app_json_num(j, "moved_h_b_rel", f->moved_h_b_rel);
+    vc_app_json_num(j, "moved_l_b_rel", f->moved_l_b_rel);
+    vc_app_json_num(j, "D_m", f->D_m);
+    vc_app_json_num(j, "magnet_height_m", f->magnet_height_m);
+    vc_app_json_num(j, "magnet_mass_kg", f->magnet_mass_kg);
+    vc_app_json_num(j, "window_m", f->window_m);
+    vc_app_json_num(j, "iron_thickness_m", f->iron_thickness_m);
+    vc_app_json_num(j, "iron_height_m", f->iron_height_m);
+    vc_app_json_num(j, "iron_mass_kg", f->iron_mass_kg);
+    cJSON_AddBoolToObject(j, "iron_chosen", f->iron_chosen);
+    if (f->iron_chosen)
+        vc_app_json_num(j, "iron_field_ratio", f->iron_field_ratio);
+    vc_app_json_num(j, "stroke_m", f->stroke_m);
+    vc_app_json_num(j, "kf_stroke_min_ratio", f->kf_stroke_min_ratio);
+    cJSON *jw = cJSON_AddObjectToObject(j, "wire");
+    vc_app_json_num(jw, "wire_d_m", f->wire.d_m);
+    vc_app_json_num(jw, "N_turns", f->wire.N);
+    vc_app_json_num(jw, "R_ohm", f->wire.R_ohm);
+    vc_app_json_num(jw, "V_peak_V", f->wire.V_peak_V);
+    vc_app_json_num(jw, "i_peak_A", f->wire.I_peak_A);
+    cJSON_AddBoolToObject(jw, "feasible", f->wire_ok);
+    return j;
+}
+
 static double solver_difference(const vc_app_size_run *run)
 {
     return fabs(run->opt[0].pt.E_total_J - run->opt[1].pt.E_total_J) /
@@ -517,6 +832,10 @@ void vc_app_size_render_text(FILE *hum, FILE *warn, const vc_app_size_result *r)
     }
     if (r->have_wire)
         render_wire(hum, warn, r);
+    if (r->fem)
+        render_fem(hum, r);
+    if (r->written[0])
+        fprintf(hum, "sized design written to %s\n", r->written);
 }
 
 static void wire_json(cJSON *root, const vc_app_size_result *r)
@@ -570,11 +889,20 @@ cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r)
     }
     if (r->have_wire)
         wire_json(root, r);
+    /* new keys only: the analytic keys above keep their meaning */
+    if (r->fem) {
+        cJSON_AddStringToObject(root, "field", vc_field_str(r->field));
+        cJSON_AddItemToObject(root, "fem_sizing", fem_json(r));
+    }
+    if (r->written[0])
+        cJSON_AddStringToObject(root, "written", r->written);
     return root;
 }
 
 void vc_app_size_free(vc_app_size_result *r)
 {
+    free(r->fem);
+    r->fem = NULL;
     for (int k = 0; k < VC_APP_SIZE_MAX_RUNS; k++) {
         clear_opts(r->run[k].opt);
         vc_sizing_free(&r->run[k].s);

@@ -84,9 +84,11 @@ static vc_status ideal_iron(vc_fem_bh **out, vc_error *err)
 /* The design's iron curve: a name under data/materials/ or a path. */
 static vc_status load_iron(vc_size_fem *sf, vc_error *err)
 {
-    char path[600];
+    char path[VC_PATH_MAX + 32];
     if (sf->o.iron_path)
         snprintf(path, sizeof path, "%s", sf->o.iron_path);
+    else if (sf->d.files.iron[0]) /* resolved at load (docs/architecture.md, "Data files") */
+        snprintf(path, sizeof path, "%s", sf->d.files.iron);
     else if (strchr(sf->d.iron.material, '/'))
         snprintf(path, sizeof path, "%s", sf->d.iron.material);
     else
@@ -657,9 +659,11 @@ static vc_status choose_wire(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_
                              vc_error *err)
 {
     const vc_design *d = &sf->d;
-    char path[600];
+    char path[VC_PATH_MAX + 32];
     if (sf->o.wire_path)
         snprintf(path, sizeof path, "%s", sf->o.wire_path);
+    else if (d->files.wire[0])
+        snprintf(path, sizeof path, "%s", d->files.wire);
     else if (strchr(d->wire.table, '/'))
         snprintf(path, sizeof path, "%s", d->wire.table);
     else

@@ -10,7 +10,7 @@
 static const char USAGE[] =
     "usage: vcoil size DESIGN [--profile F]... [--optimizer nlopt|ipopt|both] [--plot MAP.png]\n"
     "                  [--history H.png] [--sweep SECTION.KEY=FROM:TO:STEPS] [--pareto N]\n"
-    "                  [--csv F.csv] [--set S.K=V]... [--json]\n"
+    "                  [--csv F.csv] [--field analytic|fem] [--write SIZED.ini] [--set S.K=V]... [--json]\n"
     "Minimises the Joule energy E_j = int R i^2 dt over the bundle height h_b and thickness\n"
     "l_b (paper 2.5.1) for each profile alone and for all together (optim.objective), under\n"
     "the width and mass constraints and the [limits] a design sets; then picks the wire and\n"
@@ -20,7 +20,11 @@ static const char USAGE[] =
     "--history F   the convergence history of both solvers\n"
     "--sweep K=A:B:N  re-size for N values of a design key (e.g. key.width=10mm:18mm:9)\n"
     "--pareto N    N points of the Joule energy / coil mass front (epsilon constraint)\n"
-    "--csv F       the sweep or Pareto table as CSV\n";
+    "--csv F       the sweep or Pareto table as CSV\n"
+    "--field W     Kf from eq. 7 (analytic) or from the FEM in the loop (fem; default optim.field):\n"
+    "              E_j with the centre Kf and with Kf(x), the KKT residual, FEM solves\n"
+    "--write F     the input design with the sized geometry, magnets, iron, wire and turns,\n"
+    "              each changed line commented with its origin and old value (never the input)\n";
 
 enum { MAX_PROF = VC_APP_SIZE_MAX_PROFILES };
 
@@ -28,8 +32,10 @@ typedef struct {
     const char *profiles[MAX_PROF];
     int n_profiles;
     int optimizer; /* 0 nlopt, 1 ipopt, 2 both; -1: the design's */
-    const char *plot, *history, *sweep, *csv;
+    const char *plot, *history, *sweep, *csv, *write;
     int pareto;
+    int field_set;
+    vc_field field;
 } size_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -58,6 +64,15 @@ static int on_opt(const char *name, const char *value, void *user)
         o->history = value;
     } else if (strcmp(name, "--sweep") == 0) {
         o->sweep = value;
+    } else if (strcmp(name, "--field") == 0) {
+        vc_error err;
+        if (vc_field_parse(value, &o->field, &err) != VC_OK) {
+            fprintf(stderr, "vcoil: error: %s\n", err.msg);
+            return 1;
+        }
+        o->field_set = 1;
+    } else if (strcmp(name, "--write") == 0) {
+        o->write = value;
     } else if (strcmp(name, "--csv") == 0) {
         o->csv = value;
     } else if (strcmp(name, "--pareto") == 0) {
@@ -73,7 +88,8 @@ static int on_opt(const char *name, const char *value, void *user)
 static vc_app_size_opts app_opts(const size_opts *o)
 {
     vc_app_size_opts a = {.n_profiles = o->n_profiles, .optimizer = o->optimizer,
-                          .plot = o->pareto ? NULL : o->plot, .history = o->history};
+                          .plot = o->pareto ? NULL : o->plot, .history = o->history,
+                          .field_set = o->field_set, .field = o->field, .write = o->write};
     for (int k = 0; k < o->n_profiles; k++)
         a.profiles[k] = o->profiles[k];
     return a;
@@ -151,7 +167,7 @@ static int do_size(vc_design_file *df, const vc_cli_common *c, const size_opts *
 int vc_cli_size(int argc, char **argv)
 {
     static const char *const own[] = {"--profile", "--optimizer", "--plot", "--history", "--sweep",
-                                      "--csv", "--pareto", NULL};
+                                      "--csv", "--pareto", "--field", "--write", NULL};
     vc_cli_common c;
     size_opts o;
     memset(&o, 0, sizeof o);

@@ -35,6 +35,7 @@ vc_status vc_choice_parse(const char *what, const char *const *names, int n, con
 static const char *const B_FORMULA[] = {VC_B_FORMULA_LIST(VC_CHOICE_STR)};
 static const char *const FEM_OUTER[] = {VC_FEM_OUTER_LIST(VC_CHOICE_STR)};
 static const char *const OPTIMIZER[] = {VC_OPTIMIZER_LIST(VC_CHOICE_STR)};
+static const char *const FIELD[] = {VC_FIELD_LIST(VC_CHOICE_STR)};
 
 const char *vc_b_formula_str(vc_b_formula f)
 {
@@ -75,5 +76,19 @@ vc_status vc_optimizer_parse(const char *s, vc_optimizer *out, vc_error *err)
     vc_status st = vc_choice_parse("--optimizer", OPTIMIZER, N_OF(OPTIMIZER), s, &i, err);
     if (st == VC_OK)
         *out = (vc_optimizer)i;
+    return st;
+}
+
+const char *vc_field_str(vc_field f)
+{
+    return NAME_OF(FIELD, f);
+}
+
+vc_status vc_field_parse(const char *s, vc_field *out, vc_error *err)
+{
+    int i = 0;
+    vc_status st = vc_choice_parse("--field", FIELD, N_OF(FIELD), s, &i, err);
+    if (st == VC_OK)
+        *out = (vc_field)i;
     return st;
 }

@@ -41,6 +41,13 @@ typedef enum { VC_OPTIMIZER_LIST(VC_CHOICE_ENUM) } vc_optimizer;
 const char *vc_optimizer_str(vc_optimizer o);
 vc_status vc_optimizer_parse(const char *s, vc_optimizer *out, vc_error *err);
 
+/* optim.field and size --field: the sizing's Kf from eq. 6-7 (analytic) or from the
+ * FEM in the loop (fem; docs/sizing.md). */
+#define VC_FIELD_LIST(X) X(VC_FIELD_ANALYTIC, "analytic") X(VC_FIELD_FEM, "fem")
+typedef enum { VC_FIELD_LIST(VC_CHOICE_ENUM) } vc_field;
+const char *vc_field_str(vc_field f);
+vc_status vc_field_parse(const char *s, vc_field *out, vc_error *err);
+
 /* Choices whose enum lives in the module that uses it (mesh/mesh.h vc_symmetry,
  * optim/optim.h vc_objective_kind, vc_global_kind, vc_local_kind): the lists are
  * here so that the schema below those modules names them in the same order. */

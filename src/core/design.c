@@ -60,7 +60,7 @@ const char *vc_design_choice(const vc_key *k, int value, char *buf, int size)
 
 /* The typed choices of vc_design are written through int like the INT keys. */
 _Static_assert(sizeof(vc_b_formula) == sizeof(int) && sizeof(vc_fem_outer) == sizeof(int) &&
-                   sizeof(vc_optimizer) == sizeof(int),
+                   sizeof(vc_optimizer) == sizeof(int) && sizeof(vc_field) == sizeof(int),
                "a design's choices are stored as int");
 
 static int choice_index(const vc_key *k, const char *s)

@@ -69,6 +69,7 @@ typedef struct {
         double h_b_min_m, h_b_max_m, l_b_min_m, l_b_max_m, xtol, wire_fill_min;
         int objective;                 /* vc_objective_kind (optim/optim.h; VC_OBJECTIVE_LIST) */
         vc_optimizer optimizer;
+        vc_field field;                /* the sizing's Kf: eq. 6-7 or the FEM in the loop */
         int global, local;             /* vc_global_kind, vc_local_kind (VC_GLOBAL_LIST, VC_LOCAL_LIST) */
         int seed, max_eval;
         char profiles[VC_DESIGN_STR], weights[VC_DESIGN_STR];

@@ -180,6 +180,8 @@ static const vc_key KEYS[] = {
       "comma-separated profiles for size/run: built-in kinds or CSV paths (relative to the design file)"),
     E("optim", "optimizer", "both", VC_CHOICE_NAMES(VC_OPTIMIZER_LIST), optim.optimizer,
       "which solver(s) size runs"),
+    E("optim", "field", "analytic", VC_CHOICE_NAMES(VC_FIELD_LIST), optim.field,
+      "Kf of the sizing: analytic (eq. 6-7) or fem (the FEM in the loop, docs/sizing.md)"),
     E("optim", "global", "crs2", VC_CHOICE_NAMES(VC_GLOBAL_LIST), optim.global,
       "NLopt global stage (stand-in for the paper's genetic algorithm)"),
     E("optim", "local", "slsqp", VC_CHOICE_NAMES(VC_LOCAL_LIST), optim.local, "NLopt local gradient stage"),
