@@ -24,10 +24,13 @@ vc_status vc_mesh_geom_from_design(const vc_design *d, double position_m, int sy
     g->coil_window = d->coil.window_m;
     g->coil_clearance = d->coil.clearance_m;
     g->magnet_thickness = a.D_m; /* the magnets fill the key width (src/actuator) */
-    g->magnet_height = d->magnet.height_m;
+    /* auto: the model's h_b + 2 overhang (no stroke here: the app layer sets the
+     * profiles' one, src/app/app_common.c), the iron at least covering both */
+    g->magnet_height = d->magnet.height_m > 0 ? d->magnet.height_m : a.magnet_height_m;
     g->magnet_gap = d->magnet.gap_m;
     g->iron_thickness = d->iron.thickness_m;
-    g->iron_height = d->iron.height_m;
+    g->iron_height = d->magnet.height_m > 0 ? d->iron.height_m
+                                            : fmax(d->iron.height_m, 2 * a.magnet_height_m + d->magnet.gap_m);
     g->position = position_m;
     g->symmetry = (vc_symmetry)(symmetry >= 0 ? symmetry : d->fem.symmetry);
     g->outer_circle = d->fem.outer == 1;

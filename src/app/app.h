@@ -538,6 +538,9 @@ typedef struct {
     FILE *text;          /* progress and each stage's summary (NULL: none) */
     vc_log_fn log;       /* the solvers' progress (may be NULL) */
     void *log_user;
+    int as_is;           /* 1: verify the input design as it is (the sizing only reports);
+                            0: size with the FEM in the loop, write DIR/design.sized.ini and
+                            run the FEM, stroke, transient and firmware stages on that file */
 } vc_app_run_opts;
 
 /* One profile of optim.profiles through the pipeline. */
@@ -575,6 +578,10 @@ typedef struct {
     vc_app_firmware_result fw;
     char fw_path[1200];
     int checks_failed;   /* a transient check failed: a result, not a stop */
+    vc_design_file *sized; /* !as_is: DIR/design.sized.ini as read back (the later stages' design) */
+    char sized_path[1200];
+    char advice[2048];   /* each failed check: the limit, the value and what to change */
+    vc_design input;     /* the design as given (the report's first column) */
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 6 };

@@ -78,10 +78,56 @@ vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **
     return VC_OK;
 }
 
+/* The largest |x| of the design's optim.profiles (the sizing's stroke, optim.h). */
+static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err)
+{
+    char list[VC_DESIGN_STR];
+    snprintf(list, sizeof list, "%s", d->optim.profiles);
+    *stroke = 0;
+    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        while (*tok == ' ')
+            tok++;
+        char path[VC_PATH_MAX];
+        const char *spec = tok;
+        if (strchr(tok, '/') || strstr(tok, ".csv")) {
+            vc_status st = vc_design_path(d, tok, path, sizeof path, err);
+            if (st != VC_OK)
+                return st;
+            spec = path;
+        }
+        vc_profile *p = NULL;
+        vc_status st = vc_app_get_profile(spec, d->files.action, &p, err);
+        if (st != VC_OK)
+            return st;
+        for (int i = 0; i < p->n; i++)
+            *stroke = fmax(*stroke, fabs(p->x_m[i]));
+        vc_profile_free(&p);
+    }
+    return VC_OK;
+}
+
 vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
                            vc_mesh_geom *g, vc_error *err)
 {
-    return vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
+    if (d->magnet.height_m > 0)
+        return vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
+    /* magnet.height = auto: the layout the sizing gives it (docs/sizing.md) - magnets
+     * h_b + 2 (stroke + overhang) with the profiles' stroke, the bundles centred on
+     * them, the iron covering both */
+    double stroke;
+    vc_status st = design_stroke(d, &stroke, err);
+    if (st != VC_OK)
+        return st;
+    vc_design *d2 = malloc(sizeof *d2);
+    if (!d2)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    *d2 = *d;
+    d2->magnet.height_m = d->coil.height_m + 2 * (stroke + d->magnet.overhang_m);
+    d2->coil.window_m = d->magnet.gap_m + d2->magnet.height_m - d->coil.height_m;
+    d2->iron.height_m = fmax(d->iron.height_m, 2 * d2->magnet.height_m + d->magnet.gap_m);
+    st = vc_mesh_geom_from_design(d2, position_m, symmetry, g, err);
+    free(d2);
+    return st;
 }
 
 void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo)

@@ -69,6 +69,80 @@ static void size_section(FILE *fp, const vc_app_size_result *s)
                 "<p><img src=\"size_history.png\" alt=\"convergence\"></p>\n");
 }
 
+/* Table 1 / Table 2 side by side (issue 11): the input design, the analytic optimum,
+ * the FEM optimum and what the run wrote and verified. */
+static void cell(FILE *fp, const char *fmt, double v)
+{
+    fprintf(fp, "<td>");
+    if (v == v)
+        fprintf(fp, fmt, v);
+    else
+        fprintf(fp, "-");
+    fprintf(fp, "</td>");
+}
+
+static void cmp_row(FILE *fp, const char *name, const char *fmt, double a, double b, double c, double d)
+{
+    fprintf(fp, "<tr><th>%s</th>", name);
+    cell(fp, fmt, a);
+    cell(fp, fmt, b);
+    cell(fp, fmt, c);
+    cell(fp, fmt, d);
+    fprintf(fp, "</tr>\n");
+}
+
+static void sized_section(FILE *fp, const vc_app_run_result *r)
+{
+    const vc_app_size_result *s = r->size;
+    if (!s || !s->fem || !r->sized)
+        return;
+    const vc_size_fem_result *f = s->fem;
+    const vc_actuator *in = &r->model.a;
+    const vc_design *w = &r->sized->d;
+    const double nan = 0.0 / 0.0;
+    fprintf(fp, "<h2>Sized and verified (Table 1 / Table 2)</h2>\n<p>The run wrote "
+                "<a href=\"design.sized.ini\">design.sized.ini</a>; the FEM, the stroke study, the "
+                "transient check and the firmware header below are of that file.</p>\n");
+    fprintf(fp, "<table>\n<tr><th></th><th>input design</th><th>analytic optimum</th>"
+                "<th>FEM optimum</th><th>written, FEM and transient</th></tr>\n");
+    cmp_row(fp, "h_b mm", "%.3f", r->model.h_b_m * 1e3, f->analytic.h_b_m * 1e3, f->fem.h_b_m * 1e3,
+            w->coil.height_m * 1e3);
+    cmp_row(fp, "l_b mm", "%.3f", r->model.l_b_m * 1e3, f->analytic.l_b_m * 1e3, f->fem.l_b_m * 1e3,
+            w->coil.thickness_m * 1e3);
+    cmp_row(fp, "magnet D mm", "%.3f", in->D_m * 1e3, f->analytic.act.D_m * 1e3, f->D_m * 1e3,
+            w->magnet.thickness_m * 1e3);
+    cmp_row(fp, "magnet height mm", "%.3f", in->magnet_height_m * 1e3,
+            f->analytic.act.magnet_height_m * 1e3, f->magnet_height_m * 1e3, w->magnet.height_m * 1e3);
+    cmp_row(fp, "iron thickness mm", "%.2f", r->input.iron.thickness_m * 1e3, nan,
+            f->iron_thickness_m * 1e3, w->iron.thickness_m * 1e3);
+    cmp_row(fp, "turns N", "%.0f", in->N, nan, f->wire.N, w->coil.turns);
+    cmp_row(fp, "wire mm", "%.3f", r->input.coil.wire_diameter_m * 1e3, nan, f->wire.d_m * 1e3,
+            w->coil.wire_diameter_m * 1e3);
+    cmp_row(fp, "R ohm", "%.4g", in->R_ohm, nan, f->wire.R_ohm, r->fem.a.R_ohm);
+    cmp_row(fp, "Kf N/A", "%.4g", in->Kf_N_per_A, f->analytic.act.Kf_N_per_A * f->kf_ratio_analytic,
+            f->wire.Kf_N_per_A, r->fem.out.Kf_N_per_A);
+    cmp_row(fp, "Kf / eq. 7", "%.3f", nan, f->kf_ratio_analytic, f->fem.kf_ratio,
+            r->fem.out.Kf_N_per_A / r->fem.a.Kf_N_per_A);
+    cmp_row(fp, "coil mass g", "%.4g", in->mass_kg * 1e3, f->analytic.act.mass_kg * 1e3,
+            f->fem.pt.act.mass_kg * 1e3, r->fem.a.mass_kg * 1e3);
+    cmp_row(fp, "E_j all profiles J (FEM centre Kf)", "%.4g", nan, f->E_fem_at_analytic_J,
+            f->fem.pt.E_total_J, nan);
+    cmp_row(fp, "E_j with Kf(x) over the stroke J", "%.4g", nan, nan, f->E_stroke_total_J, nan);
+    for (int k = 0; k < r->n_profiles && k < s->ss.np; k++) {
+        char name[200];
+        snprintf(name, sizeof name, "E_j %s J (wire's turns; transient)", s->ss.names[k]);
+        cmp_row(fp, name, "%.4g", nan, f->analytic.E_j_J[k], f->E_j_wire_J[k],
+                r->prof[k].have_tran ? r->prof[k].tran.r->E_j_J : nan);
+    }
+    cmp_row(fp, "L mH (end turns; Table 2: 10.64)", "%.4g", in->L_H * 1e3, nan, nan,
+            r->fem.out.L_incremental_total_H * 1e3);
+    fprintf(fp, "</table>\n<p>KKT residual with the FEM gradients %.2g (%s), %ld FEM solves. The "
+                "analytic column's E_j is eq. 7's Kf corrected by the FEM at that point.</p>\n",
+            f->kkt_residual, f->status, f->fem_solves);
+    if (r->advice[0])
+        fprintf(fp, "<p><b>Failed checks:</b> %s</p>\n", r->advice);
+}
+
 static void fem_section(FILE *fp, const vc_app_run_result *r)
 {
     const vc_fem_actuator_out *f = &r->fem.out;
@@ -80,6 +154,10 @@ static void fem_section(FILE *fp, const vc_app_run_result *r)
     row(fp, "force at the design current (Lorentz)", "%.4f N", f->force_N);
     row(fp, "same by Maxwell stress", "%.4f N", f->force_stress_N);
     row(fp, "inductance L (FEM, active length)", "%.4f mH", f->L_H * 1e3);
+    row(fp, "end turns (in air)", "%.4f mH", f->L_end_H * 1e3);
+    row(fp, "L with the end turns, secant", "%.4f mH", f->L_total_H * 1e3);
+    row(fp, "L with the end turns, incremental dpsi/di (Table 2: 10.64 mH)", "%.4f mH",
+        f->L_incremental_total_H * 1e3);
     fprintf(fp, "</table>\n<p><img src=\"fem_field.png\" alt=\"field map\"></p>\n");
     const vc_app_stroke_result *s = r->stroke;
     fprintf(fp, "<h3>Kf over the stroke (paper Fig. 16)</h3>\n<table>\n");
@@ -136,6 +214,7 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
     model_section(fp, &r->model.a);
     profiles_section(fp, o, r);
     size_section(fp, r->size);
+    sized_section(fp, r);
     fem_section(fp, r);
     transient_section(fp, r);
     fprintf(fp, "</body></html>\n");

@@ -120,6 +120,14 @@ static vc_status st_size(const vc_design_file *df, const vc_app_run_opts *o, vc_
     vc_app_size_opts so = {.n_profiles = r->n_profiles, .optimizer = 2, .plot = map, .history = hist};
     for (int k = 0; k < r->n_profiles; k++)
         so.profiles[k] = r->prof[k].src;
+    if (!o->as_is) { /* issue 11: verify what was sized, with the FEM in the loop */
+        so.field_set = 1;
+        so.field = VC_FIELD_FEM;
+        snprintf(r->sized_path, sizeof r->sized_path, "%s/design.sized.ini", o->out);
+        so.write = r->sized_path;
+        so.log = o->log;
+        so.log_user = o->log_user;
+    }
     if (!(r->size = malloc(sizeof *r->size)))
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     vc_status st = vc_app_size(df, &so, r->size, err);
@@ -128,6 +136,12 @@ static vc_status st_size(const vc_design_file *df, const vc_app_run_opts *o, vc_
     if (st == VC_OK && r->size->infeasible)
         st = vc_error_set(err, VC_ERR_CHECK, o->design, 0, "the limits cannot all be met: %s",
                           r->size->why);
+    if (st != VC_OK || o->as_is)
+        return st;
+    /* the later stages read the file back, as any other tool would */
+    st = vc_design_load_data(r->sized_path, NULL, 0, df->d.files.data, &r->sized, err);
+    if (st == VC_OK)
+        TEXT(o, "  the FEM, stroke, transient and firmware stages run on %s\n", r->sized_path);
     return st;
 }
 
@@ -148,6 +162,13 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
     if (d->control.kf_N_per_A == 0)
         r->dt.control.kf_N_per_A = kf_fem;
     TEXT(o, "  transient and firmware use the FEM's Kf %.4g N/A where the design says auto\n", kf_fem);
+    /* L di/dt: the FEM's incremental dpsi/di with the end turns (docs/fem.md,
+     * "Inductance") where plant.l is auto; the controller keeps its own control.l */
+    double l_fem = r->fem.out.L_incremental_total_H;
+    if (d->plant.l_H == 0 && isfinite(l_fem) && l_fem > 0) {
+        r->dt.plant.l_H = l_fem;
+        TEXT(o, "  the plant's L is the FEM's incremental L with the end turns, %.4g mH\n", l_fem * 1e3);
+    }
     snprintf(r->kf_source, sizeof r->kf_source, "%s, %s",
              d->plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
                                       : "plant: the design's plant.kf",
@@ -192,6 +213,44 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
     return VC_OK;
 }
 
+/* What to change for a failed transient check: the limit, the value, the remedy
+ * (paper 2.6: N trades voltage against current; R/Kf^2 sets the heat). */
+static void advise(const char *profile, const vc_tran_result *t, const vc_tran_limits *lim, char *buf,
+                   size_t size)
+{
+    for (int k = 0; k < t->n_failed; k++) {
+        const char *n = t->failed[k];
+        char line[400];
+        if (strcmp(n, "voltage_peak") == 0)
+            snprintf(line, sizeof line, "%s: voltage_peak %.4g V > %.4g V: fewer turns of a thicker "
+                     "wire, or a higher drive.supply_voltage", profile, t->V_peak_V, lim->voltage_peak_V);
+        else if (strcmp(n, "current_peak") == 0)
+            snprintf(line, sizeof line, "%s: current_peak %.4g A > %.4g A: more turns of a thinner "
+                     "wire (coil.turns, coil.wire_diameter), or a larger drive.current_max", profile,
+                     t->i_peak_A, lim->current_peak_A);
+        else if (strcmp(n, "j_peak") == 0 || strcmp(n, "j_rms") == 0)
+            snprintf(line, sizeof line, "%s: %s %.3g A/mm2 > %.3g A/mm2: a larger bundle (coil.height, "
+                     "coil.thickness) or a higher limits.%s_max", profile, n,
+                     (n[2] == 'p' ? t->j_peak_A_per_m2 : t->j_rms_A_per_m2) * 1e-6,
+                     (n[2] == 'p' ? lim->j_peak_A_per_m2 : lim->j_rms_A_per_m2) * 1e-6, n);
+        else if (strcmp(n, "temperature_rise") == 0)
+            snprintf(line, sizeof line, "%s: temperature_rise %.3g K > %.3g K: a lower R/Kf^2 (more "
+                     "copper or magnet) or a lower thermal.r_th", profile, t->T_rise_K,
+                     lim->temperature_rise_K);
+        else if (strcmp(n, "force_rms_error") == 0 || strcmp(n, "force_peak_error") == 0)
+            snprintf(line, sizeof line, "%s: %s %.3g N > %.3g N: more voltage headroom (fewer turns) or "
+                     "a faster control.update_rate", profile, n,
+                     n[6] == 'r' ? t->force_rms_error_N : t->force_peak_error_N,
+                     n[6] == 'r' ? lim->force_rms_error_N : lim->force_peak_error_N);
+        else
+            snprintf(line, sizeof line, "%s: %s %.3g s > %.3g s: a shorter control.delay", profile, n,
+                     t->latency_s, lim->latency_s);
+        size_t len = strlen(buf);
+        if (len + strlen(line) + 2 < size)
+            snprintf(buf + len, size - len, "%s%s", len ? "; " : "", line);
+    }
+}
+
 /* A failed check is a result, not a stop. */
 static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
                               vc_error *err)
@@ -233,8 +292,10 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         to->profile = NULL;
         if (st != VC_OK)
             return st;
-        if (!p->tran.r->pass)
+        if (!p->tran.r->pass) {
             r->checks_failed = 1;
+            advise(p->tran_name, p->tran.r, &p->tran.lim, r->advice, sizeof r->advice);
+        }
     }
     return VC_OK;
 }
@@ -313,6 +374,7 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
                      vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    r->input = df->d;
     vc_status st = write_design(df, o, err);
     for (int k = 0; st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
         if (STAGES[k].run == st_profiles)
@@ -320,7 +382,9 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
         else
             TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title);
         r->failed_stage = k + 1;
-        st = STAGES[k].run(df, o, r, err);
+        /* after the sizing, the stages verify the design it wrote (unless --as-is) */
+        const vc_design_file *use = STAGES[k].run != st_size && r->stages_done >= 3 && r->sized ? r->sized : df;
+        st = STAGES[k].run(use, o, r, err);
         if (st == VC_OK)
             r->stages_done = k + 1;
     }
@@ -353,6 +417,10 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
     cJSON_AddItemToObject(root, "fem", vc_app_fem_render_json(&r->fem));
     if (r->have_kf_fem)
         cJSON_AddStringToObject(root, "transient_kf_source", r->kf_source);
+    if (r->sized)
+        cJSON_AddStringToObject(root, "sized_design", "design.sized.ini");
+    if (r->advice[0])
+        cJSON_AddStringToObject(root, "failed_checks", r->advice);
     cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));
     cJSON *jt = cJSON_AddArrayToObject(root, "transient");
     for (int k = 0; k < r->n_profiles; k++) {
@@ -374,6 +442,7 @@ void vc_app_run_free(vc_app_run_result *r)
         vc_app_size_free(r->size);
     free(r->size);
     free(r->stroke);
+    vc_design_free(&r->sized);
     r->size = NULL;
     r->stroke = NULL;
     r->n_profiles = 0;

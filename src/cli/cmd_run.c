@@ -8,7 +8,7 @@
 #include "cli/cli.h"
 
 static const char USAGE[] =
-    "usage: vcoil run DESIGN -o DIR [--set S.K=V]... [--json]\n"
+    "usage: vcoil run DESIGN -o DIR [--as-is] [--set S.K=V]... [--json]\n"
     "Runs the pipeline on DESIGN into DIR: the effective design (design.ini), the analytic\n"
     "model, the force profiles of optim.profiles (CSV and plots), the presizing with both\n"
     "solvers (size_map.png, size_history.png), the FEM verification at the design\n"
@@ -16,10 +16,14 @@ static const char USAGE[] =
     "check of every profile with the FEM's Kf(x) where plant.kf / control.kf are auto (the\n"
     "controller compensating it; transient_NAME_*.png), the firmware header with that table\n"
     "(actuator_params.h), then results.json and report.html. Exit 4 when a transient\n"
-    "check fails (everything is still written).\n";
+    "check fails (everything is still written), naming the limit, the value and what to change.\n"
+    "By default the presizing runs with the FEM in the loop (size --field fem), writes\n"
+    "DIR/design.sized.ini and the FEM, stroke, transient and firmware stages verify that\n"
+    "file; --as-is verifies DESIGN as it is (the sizing only reports).\n";
 
 typedef struct {
     const char *out;
+    int as_is;
 } run_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -27,15 +31,17 @@ static int on_opt(const char *name, const char *value, void *user)
     run_opts *o = user;
     if (strcmp(name, "-o") == 0)
         o->out = value;
+    else if (strcmp(name, "--as-is") == 0)
+        o->as_is = 1;
     return 0;
 }
 
 int vc_cli_run(int argc, char **argv)
 {
-    static const char *const own[] = {"-o", NULL};
+    static const char *const own[] = {"-o", NULL}, *const flags[] = {"--as-is", NULL};
     vc_cli_common c;
     run_opts o = {0};
-    int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &o);
+    int rc = vc_cli_parse(argc, argv, own, flags, &c, on_opt, &o);
     if (rc)
         return rc;
     if (c.help) {
@@ -49,7 +55,7 @@ int vc_cli_run(int argc, char **argv)
     vc_design_file *df = NULL;
     if ((rc = vc_cli_load_design(c.pos[0], &c, &df)) != 0)
         return rc;
-    vc_app_run_opts ro = {c.pos[0], o.out, stderr, vc_cli_log, NULL};
+    vc_app_run_opts ro = {c.pos[0], o.out, stderr, vc_cli_log, NULL, o.as_is};
     vc_app_run_result *r = malloc(sizeof *r);
     vc_error err;
     vc_error_clear(&err);
@@ -63,7 +69,7 @@ int vc_cli_run(int argc, char **argv)
         rc = c.json ? vc_cli_print_json(vc_app_run_render_json(&ro, r)) : VC_EXIT_OK;
         fprintf(stderr, "wrote %s/results.json and %s/report.html with its figures\n", o.out, o.out);
         if (r->checks_failed) {
-            fprintf(stderr, "vcoil: error: a transient check failed (see the report)\n");
+            fprintf(stderr, "vcoil: error: a transient check failed: %s\n", r->advice);
             rc = VC_EXIT_CHECK;
         }
     }
