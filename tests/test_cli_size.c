@@ -180,6 +180,125 @@ static void test_size_paper_case(void **state)
     free(err);
 }
 
+
+/* The h_b and l_b Ipopt found for the first problem of a size --json document. */
+static void first_optimum(const char *json, double *h, double *l)
+{
+    cJSON *j = cJSON_Parse(json);
+    assert_non_null(j);
+    cJSON *ip = cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(j, "profiles"), 0), "ipopt");
+    *h = vc_test_json_num(ip, "h_b_m");
+    *l = vc_test_json_num(ip, "l_b_m");
+    cJSON_Delete(j);
+}
+
+static char *read_text(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    assert_non_null(fp);
+    static char buf[65536];
+    size_t n = fread(buf, 1, sizeof buf - 1, fp);
+    fclose(fp);
+    buf[n] = '\0';
+    return buf;
+}
+
+/* size --write: the input with the sized values, each changed line commented with
+ * its origin and old value, --set overrides carried into the file, magnet
+ * thickness explicit; read back and sized again it lands on the same optimum (the
+ * fixed D makes the width budget an active limit at that very point); it never
+ * overwrites its input. */
+static void test_size_write(void **state)
+{
+    (void)state;
+    char args[900], sized[256], *out, *err;
+    snprintf(sized, sizeof sized, "/tmp/vctest_sized_%ld.ini", (long)getpid());
+    snprintf(args, sizeof args,
+             "size " DESIGN " --profile %s --field analytic --set key.width=12mm --write %s --json",
+             profile_path, sized);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    double h0, l0;
+    first_optimum(out, &h0, &l0);
+    cJSON *j = cJSON_Parse(out);
+    assert_string_equal(cJSON_GetObjectItem(j, "written")->valuestring, sized);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    const char *t = read_text(sized);
+    assert_non_null(strstr(t, "; vcoil size: h_b, analytic optimum (was 19.8 mm)"));
+    assert_non_null(strstr(t, "; vcoil size: l_b, analytic optimum (was 2.1 mm)"));
+    assert_non_null(strstr(t, "width = 12mm ; vcoil size: --set #1 (was 14 mm)"));
+    assert_non_null(strstr(t, "(was auto)"));      /* magnet.thickness made explicit */
+    assert_null(strstr(t, "thickness = auto"));
+    /* comments of untouched lines survive */
+    assert_non_null(strstr(t, "paper 2.5.1: m < 0.075 kg"));
+    snprintf(args, sizeof args, "size %s --profile %s --field analytic --json", sized, profile_path);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    double h1, l1;
+    first_optimum(out, &h1, &l1);
+    printf("# written %.6f x %.6f mm, sized again %.6f x %.6f mm\n", h0 * 1e3, l0 * 1e3, h1 * 1e3, l1 * 1e3);
+    /* the file holds 1 nm, rounded inward; Ipopt stops at xtol 1e-10 relative (3 nm) */
+    assert_true(fabs(h1 - h0) < 1e-8 && fabs(l1 - l0) < 1e-8);
+    free(out);
+    free(err);
+    /* never the input, nothing written */
+    snprintf(args, sizeof args, "size %s --profile %s --write %s", sized, profile_path, sized);
+    const char *before = strdup(read_text(sized));
+    assert_int_not_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    assert_non_null(strstr(err, "refusing to overwrite"));
+    assert_string_equal(read_text(sized), before);
+    free((void *)before);
+    free(out);
+    free(err);
+    unlink(sized);
+}
+
+/* size --field fem (reduced mesh): the FEM optimum with its KKT residual and solves,
+ * written and sized again by the FEM lands on itself (first-order optimal for the
+ * FEM model: the loop stops at once). */
+static void test_size_field_fem(void **state)
+{
+    (void)state;
+    char args[900], sized[256], *out, *err;
+    snprintf(sized, sizeof sized, "/tmp/vctest_fsized_%ld.ini", (long)getpid());
+    snprintf(args, sizeof args, "size " DESIGN " --field fem --set fem.size_scale=2 --write %s --json", sized);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_string_equal(cJSON_GetObjectItem(j, "field")->valuestring, "fem");
+    cJSON *f = cJSON_GetObjectItem(j, "fem_sizing");
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(f, "converged")));
+    assert_true(vc_test_json_num(f, "kkt_residual") < 2e-3);
+    assert_true(vc_test_json_num(f, "fem_solves") > 4);
+    double h0 = vc_test_json_num(f, "h_b_m"), l0 = vc_test_json_num(f, "l_b_m");
+    /* the FEM's Kf is below eq. 7's (saturation, fringing): so is E_j's optimum worse */
+    assert_true(vc_test_json_num(f, "kf_ratio") < 1);
+    cJSON *comb = cJSON_GetObjectItem(cJSON_GetObjectItem(j, "combined"), "ipopt");
+    assert_true(vc_test_json_num(f, "E_j_J") > vc_test_json_num(comb, "E_j_J"));
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    const char *t = read_text(sized);
+    assert_non_null(strstr(t, "h_b, FEM optimum (was 19.8 mm)"));
+    snprintf(args, sizeof args, "size %s --field fem --json", sized);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    j = cJSON_Parse(out);
+    f = cJSON_GetObjectItem(j, "fem_sizing");
+    double h1 = vc_test_json_num(f, "h_b_m"), l1 = vc_test_json_num(f, "l_b_m");
+    printf("# FEM optimum %.5f x %.5f mm, sized again from the file %.5f x %.5f mm (%g solves)\n",
+           h0 * 1e3, l0 * 1e3, h1 * 1e3, l1 * 1e3, vc_test_json_num(f, "fem_solves"));
+    assert_true(vc_test_reldiff(h0, h1) < 1e-3 && vc_test_reldiff(l0, l1) < 1e-3);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    /* a word that is not a field */
+    assert_int_equal(vc_test_vcoil_run("size " DESIGN " --field magic", &out, &err), 1);
+    assert_non_null(strstr(err, "analytic or fem"));
+    free(out);
+    free(err);
+    unlink(sized);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -189,6 +308,8 @@ int main(void)
         cmocka_unit_test(test_size_sweep),
         cmocka_unit_test(test_size_pareto),
         cmocka_unit_test(test_size_paper_case),
+        cmocka_unit_test(test_size_write),
+        cmocka_unit_test(test_size_field_fem),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

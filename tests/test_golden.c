@@ -54,7 +54,7 @@ static const struct {
     const char *key;
     tol t;
 } KEY_TOL[] = {
-    {"mesh_s", {SKIP, 0}}, {"solve_s", {SKIP, 0}}, {"time_s", {SKIP, 0}},
+    {"mesh_s", {SKIP, 0}}, {"solve_s", {SKIP, 0}}, {"time_s", {SKIP, 0}}, {"cpu_s", {SKIP, 0}},
     {"update_time_worst_s", {SKIP, 0}}, {"update_time_worst_raw_s", {SKIP, 0}},
     {"update_time_mean_s", {SKIP, 0}}, {"sample_time_mean_s", {SKIP, 0}},
     /* solver bookkeeping: how the answer was reached, not the answer */
@@ -219,9 +219,13 @@ static cJSON *run_case(const golden_case *gc, char *out_dir)
 /* VC_GOLDEN_WRITE=1: write the golden file from this binary, with @OUT for the folder. */
 static void write_golden(const char *path, const char *out_dir, cJSON *j)
 {
-    char *text = cJSON_Print(j);
+    char *printed = cJSON_Print(j);
+    assert_non_null(printed);
+    size_t n = strlen(printed), ol = strlen(out_dir);
+    char *text = malloc(n + 2); /* room for the final newline */
     assert_non_null(text);
-    size_t n = strlen(text), ol = strlen(out_dir);
+    memcpy(text, printed, n + 1);
+    cJSON_free(printed);
     char *w = text, *r = text;
     while (*r) { /* out_dir is longer than "@OUT": rewrite in place */
         if (strncmp(r, out_dir, ol) == 0) {
@@ -236,8 +240,7 @@ static void write_golden(const char *path, const char *out_dir, cJSON *j)
     *w = '\0';
     vc_error err;
     assert_int_equal(vc_file_write_all(path, text, strlen(text), &err), VC_OK);
-    (void)n;
-    cJSON_free(text);
+    free(text);
 }
 
 static void test_golden(void **state)

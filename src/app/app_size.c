@@ -538,16 +538,24 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
     vc_status st = vc_file_read_all(df->path, &text, &len, err);
     if (st != VC_OK)
         return st;
+    /* the old values are the file's, without the overrides */
+    vc_design_file *orig = NULL;
+    st = vc_design_load_data(df->path, NULL, 0, df->d.files.data, &orig, err);
+    if (st != VC_OK) {
+        free(text);
+        return st;
+    }
     const vc_design *sd = &r->sized;
     /* the --set overrides first, so the file is the design that was sized */
     for (int i = 0; i < vc_design_n_keys() && text; i++) {
         if (df->origin[i] != VC_ORIGIN_SET)
             continue;
         const vc_key *k = vc_design_key(i);
-        char key[128], origin[64];
+        char key[128], origin[64], old[VC_DESIGN_STR];
         snprintf(key, sizeof key, "%s.%s", k->section, k->name);
         snprintf(origin, sizeof origin, "--set #%d", df->line[i]);
-        text = edit_one(text, key, df->text[i], origin, "the file's value");
+        vc_design_format(orig, i, old, sizeof old);
+        text = edit_one(text, key, df->text[i], origin, old);
     }
     for (int k = 0; k < SIZED_KEYS && text; k++) {
         const char *dot = strchr(SIZED_KEY[k], '.');
@@ -556,14 +564,15 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
         int i = vc_design_find(sec, dot + 1);
         char now[64], old[VC_DESIGN_STR];
         sized_text(sd, k, now, sizeof now);
-        vc_design_format(df, i, old, sizeof old);
+        vc_design_format(orig, i, old, sizeof old);
         char oldv[64];
-        sized_text(&df->d, k, oldv, sizeof oldv);
+        sized_text(&orig->d, k, oldv, sizeof oldv);
         /* an explicit value the sizing kept stays as written */
         if (strcmp(old, "auto") != 0 && strcmp(now, oldv) == 0)
             continue;
         text = edit_one(text, SIZED_KEY[k], now, sized_origin(&df->d, r, k), old);
     }
+    vc_design_free(&orig);
     if (!text)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     vc_afile f;
