@@ -267,6 +267,12 @@ typedef struct {
     double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
                      B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
                      newton_iterations, triangles */
+    /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
+     * ideal iron at the thickest wall: ideal iron's field hardly depends on it) */
+    int have_ideal;
+    double B_ideal_T;
+    double t_ratio_m[3];  /* the thinnest wall reaching 90 / 95 / 98 % of it (linear
+                             between the points; NAN: not within the sweep) */
 } vc_app_fem_sweep_result;
 
 /* df is varied in memory (the swept key is left at its last value). */
@@ -396,6 +402,8 @@ typedef struct {
     int n;        /* points sized */
     double *rows; /* n x 8: value_si, h_b_m, l_b_m, D_m, E_j_J, mass_kg,
                      solver_relative_difference, converged */
+    double *fem;  /* field fem (else NULL): n x 8: h_b_m, l_b_m, E_j_J (centre Kf),
+                     E_j_stroke_J (Kf(x)), kf_ratio, kkt_residual, fem_solves, converged */
 } vc_app_size_sweep_result;
 
 vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const vc_app_sweep *sw,

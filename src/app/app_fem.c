@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "app/app.h"
+#include "app/size_fem.h"
 #include "core/consts.h"
 #include "core/csv.h"
 #include "app/plot.h"
@@ -505,11 +506,72 @@ static vc_status sweep_csv(const char *path, const vc_app_sweep *sw, const doubl
     return vc_csv_write(path, "vcoil fem --sweep", names, SW_NCOL, rows, n, err);
 }
 
+static const double RATIO_TARGET[3] = {0.90, 0.95, 0.98};
+
+/* The iron study as a decision (issue 11): the field against ideal iron's at the
+ * same geometry, and the thinnest wall for each target (docs/sizing.md). The design
+ * is at the sweep's last value. */
+static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+                             vc_app_fem_sweep_result *r, vc_error *err)
+{
+    int n = r->n, thick = 0;
+    for (int i = 1; i < n; i++)
+        if (r->rows[i * SW_NCOL] > r->rows[thick * SW_NCOL])
+            thick = i;
+    vc_status st = vc_app_design_set_value(df, o->sw->index, r->rows[thick * SW_NCOL], o->set_index, err);
+    vc_fem_bh *ideal = NULL;
+    if (st == VC_OK)
+        st = vc_size_fem_ideal_iron(&ideal, err);
+    vc_fem_actuator_in in;
+    vc_fem_actuator_out out;
+    vc_actuator_params p;
+    vc_actuator a;
+    char iron[600];
+    vc_fem_actuator *act = NULL;
+    if (st == VC_OK)
+        st = fem_inputs(&df->d, &o->fem, &p, &a, &in, iron, sizeof iron, err);
+    if (st == VC_OK) {
+        in.iron = ideal;
+        in.iron_path = NULL;
+        st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, err);
+    }
+    vc_fem_actuator_free(&act);
+    vc_fem_bh_free(&ideal);
+    if (st != VC_OK) {
+        vc_error_prefix(err, "ideal iron: ");
+        return st;
+    }
+    r->have_ideal = 1;
+    r->B_ideal_T = out.B_gap_mean_T;
+    for (int q = 0; q < 3; q++) {
+        double want = RATIO_TARGET[q] * r->B_ideal_T;
+        r->t_ratio_m[q] = NAN;
+        /* thinnest crossing: the sweep's points are monotone, walk them thin to thick */
+        double best = INFINITY;
+        int up = r->rows[(n - 1) * SW_NCOL] >= r->rows[0];
+        for (int j = 0; j < n && !isfinite(best); j++) {
+            const double *q1 = &r->rows[(up ? j : n - 1 - j) * SW_NCOL];
+            if (q1[SW_BMEAN] < want)
+                continue;
+            best = q1[SW_KEY];
+            if (j > 0) { /* linear between this point and the thinner one */
+                const double *q0 = &r->rows[(up ? j - 1 : n - j) * SW_NCOL];
+                best = q0[SW_KEY] + (want - q0[SW_BMEAN]) / (q1[SW_BMEAN] - q0[SW_BMEAN]) *
+                                        (q1[SW_KEY] - q0[SW_KEY]);
+            }
+        }
+        if (isfinite(best))
+            r->t_ratio_m[q] = best;
+    }
+    return VC_OK;
+}
+
 vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
                            vc_app_fem_sweep_result *r, vc_error *err)
 {
     const vc_app_sweep *sw = o->sw;
     r->n = 0;
+    r->have_ideal = 0;
     r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
     if (!r->rows)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
@@ -531,7 +593,9 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
         memcpy(&r->rows[i * SW_NCOL], row, sizeof row);
         r->n = i + 1;
     }
-    vc_status st = o->csv ? sweep_csv(o->csv, sw, r->rows, r->n, err) : VC_OK;
+    vc_status st = strcmp(sw->key, "iron.thickness") == 0 ? ideal_ratio(df, o, r, err) : VC_OK;
+    if (st == VC_OK && o->csv)
+        st = sweep_csv(o->csv, sw, r->rows, r->n, err);
     if (st == VC_OK && o->plot)
         st = sweep_plot(o->plot, sw, r->rows, err);
     return st;
@@ -554,6 +618,19 @@ void vc_app_fem_sweep_render_text(FILE *hum, const char *design, const vc_app_fe
                 vc_app_sweep_display(sw, q[SW_KEY]), q[SW_BMEAN], q[SW_BCENTER], q[SW_WALL], q[SW_FAR],
                 q[SW_PEAK], q[SW_KF], q[SW_L] * 1e3, (int)q[SW_NEWTON], (int)q[SW_TRI]);
     }
+    if (!r->have_ideal)
+        return;
+    fprintf(hum, "  against ideal iron (Bgap %.4f T, solved at the thickest wall): ratio", r->B_ideal_T);
+    for (int i = 0; i < r->n; i++)
+        fprintf(hum, " %.4f", r->rows[i * SW_NCOL + SW_BMEAN] / r->B_ideal_T);
+    fprintf(hum, "\n  thinnest wall for 90 / 95 / 98 %% of it:");
+    for (int q = 0; q < 3; q++) {
+        if (isfinite(r->t_ratio_m[q]))
+            fprintf(hum, " %.3g mm", r->t_ratio_m[q] * 1e3);
+        else
+            fprintf(hum, " (not in the sweep)");
+        fprintf(hum, q < 2 ? " /" : "\n");
+    }
 }
 
 cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r)
@@ -568,7 +645,15 @@ cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app
         cJSON *j = cJSON_CreateObject();
         for (int k = 0; k < SW_NCOL; k++)
             vc_app_json_num(j, keys[k], r->rows[i * SW_NCOL + k]);
+        if (r->have_ideal)
+            vc_app_json_num(j, "ratio_to_ideal", r->rows[i * SW_NCOL + SW_BMEAN] / r->B_ideal_T);
         cJSON_AddItemToArray(arr, j);
+    }
+    if (r->have_ideal) { /* new keys only */
+        vc_app_json_num(root, "B_gap_mean_ideal_T", r->B_ideal_T);
+        vc_app_json_num(root, "thickness_90_m", r->t_ratio_m[0]);
+        vc_app_json_num(root, "thickness_95_m", r->t_ratio_m[1]);
+        vc_app_json_num(root, "thickness_98_m", r->t_ratio_m[2]);
     }
     return root;
 }

@@ -641,14 +641,17 @@ static double nm_up(double v)
 
 static void round_sized(const vc_design *d, vc_design *out)
 {
+    /* the stroke to 1 um: the mesher needs the magnet's and the displaced coil's ends
+     * either coincident or well apart (1 nm apart at a 6 mm stroke sample it refines
+     * without end) */
+    double stroke = round(((out->magnet.height_m - out->coil.height_m) / 2 - d->magnet.overhang_m) * 1e6) * 1e-6;
     out->coil.height_m = nm_down(out->coil.height_m);
     out->coil.thickness_m = nm_down(out->coil.thickness_m);
     out->coil.wire_diameter_m = round(out->coil.wire_diameter_m * 1e9) * 1e-9;
     out->magnet.thickness_m =
         nm_down((d->key.width_m - out->coil.thickness_m - 2 * d->coil.clearance_m) / 2);
     if (d->magnet.height_m == 0 && d->magnet.overhang_m > 0) {
-        double stroke = (out->magnet.height_m - out->coil.height_m) / 2 - d->magnet.overhang_m;
-        out->magnet.height_m = nm_up(out->coil.height_m + 2 * (nm_up(stroke) + d->magnet.overhang_m));
+        out->magnet.height_m = nm_up(out->coil.height_m + 2 * (stroke + d->magnet.overhang_m));
         out->iron.height_m = nm_up(2 * out->magnet.height_m + d->magnet.gap_m);
         out->coil.window_m = d->magnet.gap_m + out->magnet.height_m - out->coil.height_m;
     } else {
@@ -921,14 +924,15 @@ void vc_app_size_free(vc_app_size_result *r)
 
 /* ---- sweep ---- */
 
-enum { SW_NCOL = 8 };
+enum { SW_NCOL = 8, SW_FEM = 8 };
 
-static vc_status size_sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows, int n,
-                                 vc_error *err)
+static vc_status size_sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows,
+                                 const double *fem, int n, vc_error *err)
 {
-    double *x = malloc((size_t)n * sizeof *x), *col[4];
+    enum { NC = 8 }; /* analytic E_j, h_b, l_b, mass; FEM E_j, E_j with Kf(x), h_b, l_b */
+    double *x = malloc((size_t)n * sizeof *x), *col[NC];
     int bad = !x;
-    for (int k = 0; k < 4; k++)
+    for (int k = 0; k < NC; k++)
         bad |= !(col[k] = malloc((size_t)n * sizeof(double)));
     vc_status st = VC_OK;
     if (bad) {
@@ -940,35 +944,55 @@ static vc_status size_sweep_plot(const char *path, const vc_app_sweep *sw, const
             col[1][i] = rows[i * SW_NCOL + 1] * 1e3;
             col[2][i] = rows[i * SW_NCOL + 2] * 1e3;
             col[3][i] = rows[i * SW_NCOL + 5] * 1e3;
+            for (int k = 0; k < 4 && fem; k++)
+                col[4 + k][i] = fem[i * SW_FEM + (k < 2 ? 2 + k : k - 2)] * (k < 2 ? 1 : 1e3);
         }
-        vc_series s0 = {"E_j", x, col[0], n, VC_LINE_SOLID, 2};
-        vc_series s1 = {"h_b", x, col[1], n, VC_LINE_SOLID, 3};
-        vc_series s2 = {"l_b", x, col[2], n, VC_LINE_SOLID, 4};
+        int nf = fem ? 2 : 1;
+        vc_series s0[3] = {{"E_j analytic", x, col[0], n, VC_LINE_SOLID, 2},
+                           {"E_j FEM, centre Kf", x, col[4], n, VC_LINE_SOLID, 9},
+                           {"E_j FEM, Kf(x)", x, col[5], n, VC_LINE_DASHED, 9}};
+        vc_series s1[2] = {{"analytic", x, col[1], n, VC_LINE_SOLID, 3}, {"FEM", x, col[6], n, VC_LINE_SOLID, 9}};
+        vc_series s2[2] = {{"analytic", x, col[2], n, VC_LINE_SOLID, 4}, {"FEM", x, col[7], n, VC_LINE_SOLID, 9}};
         vc_series s3 = {"mass", x, col[3], n, VC_LINE_SOLID, 5};
-        vc_panel pn[4] = {{"E_j (J)", &s0, 1, 0}, {"h_b (mm)", &s1, 1, 0}, {"l_b (mm)", &s2, 1, 0},
+        vc_panel pn[4] = {{"E_j (J)", s0, fem ? 3 : 1, 0}, {"h_b (mm)", s1, nf, 0}, {"l_b (mm)", s2, nf, 0},
                           {"mass (g)", &s3, 1, 0}};
         char xl[160];
         snprintf(xl, sizeof xl, "%s (%s)", sw->key, sw->unit);
-        vc_figure f = {"Optimum against the swept key", xl, 900, 1000, 0};
+        vc_figure f = {fem ? "Optimum against the swept key, analytic and FEM-confirmed"
+                           : "Optimum against the swept key", xl, 900, 1000, 0};
         st = vc_plot_panels(path, &f, pn, 4, err);
     }
     free(x);
-    for (int k = 0; k < 4; k++)
+    for (int k = 0; k < NC; k++)
         free(col[k]);
     return st;
 }
 
-static vc_status size_sweep_csv(const char *path, const vc_app_sweep *sw, const double *rows, int n,
-                                vc_error *err)
+static vc_status size_sweep_csv(const char *path, const vc_app_sweep *sw, const double *rows,
+                                const double *fem, int n, vc_error *err)
 {
     char colname[200];
     snprintf(colname, sizeof colname, "%s_%s", sw->key, vc_dim_si_unit(vc_design_key(sw->index)->dim));
     for (char *q = colname; *q; q++)
         if (*q == '.' || *q == '/' || *q == ' ')
             *q = '_';
-    const char *names[SW_NCOL] = {colname, "h_b_m", "l_b_m", "D_m", "E_j_J", "mass_kg",
-                                  "solver_relative_difference", "converged"};
-    return vc_csv_write(path, "vcoil size --sweep", names, SW_NCOL, rows, n, err);
+    const char *names[SW_NCOL + SW_FEM] = {colname, "h_b_m", "l_b_m", "D_m", "E_j_J", "mass_kg",
+                                           "solver_relative_difference", "converged",
+                                           "fem_h_b_m", "fem_l_b_m", "fem_E_j_J", "fem_E_j_stroke_J",
+                                           "fem_kf_ratio", "fem_kkt_residual", "fem_solves",
+                                           "fem_converged"};
+    if (!fem)
+        return vc_csv_write(path, "vcoil size --sweep", names, SW_NCOL, rows, n, err);
+    double *all = malloc((size_t)n * (SW_NCOL + SW_FEM) * sizeof *all);
+    if (!all)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < n; i++) {
+        memcpy(&all[i * (SW_NCOL + SW_FEM)], &rows[i * SW_NCOL], SW_NCOL * sizeof *all);
+        memcpy(&all[i * (SW_NCOL + SW_FEM) + SW_NCOL], &fem[i * SW_FEM], SW_FEM * sizeof *all);
+    }
+    vc_status st = vc_csv_write(path, "vcoil size --sweep --field fem", names, SW_NCOL + SW_FEM, all, n, err);
+    free(all);
+    return st;
 }
 
 /* The combined optimum at one value of the key: its row of the table. */
@@ -1000,12 +1024,47 @@ static vc_status size_point(const vc_design *d, const session *ss, int optimizer
     return st;
 }
 
+/* The FEM in the loop at one sweep point (size_fem.h), from the analytic optimum. */
+static vc_status size_point_fem(const vc_design *d, const session *ss, const vc_app_size_opts *o,
+                                double *row, vc_error *err)
+{
+    vc_size_fem_opts fo;
+    vc_size_fem_opts_default(&fo);
+    fo.log = o->log;
+    fo.log_user = o->log_user;
+    const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    const char *names[VC_APP_SIZE_MAX_PROFILES];
+    for (int k = 0; k < ss->np; k++) {
+        prof[k] = ss->prof[k];
+        names[k] = ss->names[k];
+    }
+    vc_size_fem_result *fr = malloc(sizeof *fr);
+    if (!fr)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_size_fem *sf = NULL;
+    vc_status st = vc_size_fem_new(d, prof, names, ss->np, &fo, &sf, err);
+    if (st == VC_OK)
+        st = vc_size_fem_run(sf, fr, err);
+    if (st == VC_OK) {
+        double q[SW_FEM] = {fr->fem.h_b_m, fr->fem.l_b_m, fr->fem.pt.E_total_J, fr->E_stroke_total_J,
+                            fr->fem.kf_ratio, fr->kkt_residual, (double)fr->fem_solves, fr->converged};
+        memcpy(row, q, sizeof q);
+    }
+    vc_size_fem_free(&sf);
+    free(fr);
+    return st;
+}
+
 vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const vc_app_sweep *sw,
                             int set_index, const char *csv, vc_app_size_sweep_result *r, vc_error *err)
 {
     r->n = 0;
     r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
+    r->fem = NULL;
     if (!r->rows)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    int fem = (o->field_set ? o->field : df->d.optim.field) == VC_FIELD_FEM;
+    if (fem && !(r->fem = calloc((size_t)sw->steps * SW_FEM, sizeof *r->fem)))
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     session ss;
     memset(&ss, 0, sizeof ss);
@@ -1017,14 +1076,16 @@ vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const
             st = load_profiles(&ss, df, o, err);
         if (st == VC_OK)
             st = size_point(&df->d, &ss, o->optimizer, v, &r->rows[i * SW_NCOL], err);
+        if (st == VC_OK && fem)
+            st = size_point_fem(&df->d, &ss, o, &r->fem[i * SW_FEM], err);
         if (st == VC_OK)
             r->n = i + 1;
     }
     session_free(&ss);
     if (st == VC_OK && csv)
-        st = size_sweep_csv(csv, sw, r->rows, r->n, err);
+        st = size_sweep_csv(csv, sw, r->rows, r->fem, r->n, err);
     if (st == VC_OK && o->plot)
-        st = size_sweep_plot(o->plot, sw, r->rows, r->n, err);
+        st = size_sweep_plot(o->plot, sw, r->rows, r->fem, r->n, err);
     return st;
 }
 
@@ -1044,6 +1105,17 @@ void vc_app_size_sweep_render_text(FILE *hum, const vc_app_size_opts *o, const v
                 vc_app_sweep_display(sw, q[0]), q[1] * 1e3, q[2] * 1e3, q[3] * 1e3, q[4], q[5] * 1e3,
                 q[6], q[7] ? "" : "  not converged");
     }
+    if (!r->fem)
+        return;
+    fprintf(hum, "FEM-confirmed optimum (Kf from the FEM in the loop, docs/sizing.md)\n");
+    fprintf(hum, "  %10s %10s %10s %12s %12s %8s %8s %6s\n", label, "h_b mm", "l_b mm", "E_j J",
+            "E_j Kf(x) J", "Kf/eq.7", "KKT", "solves");
+    for (int i = 0; i < r->n; i++) {
+        const double *q = &r->rows[i * SW_NCOL], *f = &r->fem[i * SW_FEM];
+        fprintf(hum, "  %10.4g %10.4f %10.4f %12.6g %12.6g %8.4f %8.1e %6.0f%s\n",
+                vc_app_sweep_display(sw, q[0]), f[0] * 1e3, f[1] * 1e3, f[2], f[3], f[4], f[5], f[6],
+                f[7] ? "" : "  not converged");
+    }
 }
 
 cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_sweep_result *r)
@@ -1058,6 +1130,15 @@ cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_s
         for (int k = 0; k < SW_NCOL - 1; k++)
             vc_app_json_num(j, keys[k], r->rows[i * SW_NCOL + k]);
         cJSON_AddBoolToObject(j, "converged", (int)r->rows[i * SW_NCOL + 7]);
+        if (r->fem) { /* new keys only */
+            const double *f = &r->fem[i * SW_FEM];
+            cJSON *jf = cJSON_AddObjectToObject(j, "fem");
+            static const char *const fk[SW_FEM - 1] = {"h_b_m", "l_b_m", "E_j_J", "E_j_stroke_J",
+                                                       "kf_ratio", "kkt_residual", "fem_solves"};
+            for (int k = 0; k < SW_FEM - 1; k++)
+                vc_app_json_num(jf, fk[k], f[k]);
+            cJSON_AddBoolToObject(jf, "converged", (int)f[7]);
+        }
         cJSON_AddItemToArray(arr, j);
     }
     return root;
@@ -1066,6 +1147,8 @@ cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_s
 void vc_app_size_sweep_free(vc_app_size_sweep_result *r)
 {
     free(r->rows);
+    free(r->fem);
+    r->fem = NULL;
     r->rows = NULL;
     r->n = 0;
 }

@@ -67,11 +67,11 @@ static void say(const vc_size_fem *sf, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    sf->o.log(1, buf, sf->o.log_user);
+    sf->o.log(0, buf, sf->o.log_user); /* progress, not a warning */
 }
 
 /* Iron that stays linear (mu_r 1e5 up to 10 T): the circuit model's ideal iron. */
-static vc_status ideal_iron(vc_fem_bh **out, vc_error *err)
+vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err)
 {
     double H[11], B[11];
     for (int i = 0; i < 11; i++) {
@@ -93,7 +93,7 @@ static vc_status load_iron(vc_size_fem *sf, vc_error *err)
         snprintf(path, sizeof path, "%s", sf->d.iron.material);
     else
         snprintf(path, sizeof path, "data/materials/%s.csv", sf->d.iron.material);
-    vc_status st = ideal_iron(&sf->ideal, err);
+    vc_status st = vc_size_fem_ideal_iron(&sf->ideal, err);
     if (st == VC_OK && !sf->o.ideal_iron)
         st = vc_fem_bh_read(path, &sf->iron, err);
     return st;

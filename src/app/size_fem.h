@@ -27,6 +27,7 @@
 
 #include "core/design.h"
 #include "core/error.h"
+#include "fem/fem.h"
 #include "optim/optim.h"
 #include "profiles/profiles.h"
 
@@ -121,6 +122,10 @@ vc_status vc_size_fem_stroke(vc_size_fem *sf, double h_b_m, double l_b_m, const 
  * coil.thickness, coil.window, coil.wire_diameter, coil.turns, magnet.thickness,
  * magnet.height, iron.thickness, iron.height. The rest of d is left as it is. */
 void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d);
+
+/* The ideal iron the iron limit compares with: linear, mu_r 1e5 up to 10 T (the
+ * circuit model's iron). *out owned by the caller (vc_fem_bh_free). */
+vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err);
 
 /* The sizing problem it corrects (constraint names, bounds, the analytic model). */
 vc_sizing *vc_size_fem_sizing(vc_size_fem *sf);
