@@ -61,11 +61,8 @@ static int on_opt(const char *name, const char *value, void *user)
     } else if (strcmp(name, "--sweep") == 0) {
         o->sweep = value;
     } else if (strcmp(name, "--field") == 0) {
-        vc_error err;
-        if (vc_field_parse(value, &o->field, &err) != VC_OK) {
-            fprintf(stderr, "vcoil: error: %s\n", err.msg);
+        if (vc_cli_choice(vc_field_parse(value, &o->field, &e), &e))
             return 1;
-        }
         o->field_set = 1;
     } else if (strcmp(name, "--write") == 0) {
         o->write = value;
