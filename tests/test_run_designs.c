@@ -107,17 +107,21 @@ static void test_n48_key(void **state)
     run_design("data/designs/n48_key.ini");
 }
 
-/* --as-is: the input verified as it is; no sized design written. */
+/* --as-is: the input verified as it is; no sized design written. A force-error limit
+ * below what the loop achieves (19 N peak on soft) fails the check, named with its
+ * value, its limit key and a remedy. */
 static void test_as_is(void **state)
 {
     (void)state;
     char dir[] = "/tmp/vctest_runa_XXXXXX";
     assert_non_null(mkdtemp(dir));
     const char *argv[] = {"run", "data/designs/narrow_key.ini", "-o", dir, "--as-is", "--set",
-                          "fem.size_scale=2", "--json"};
+                          "fem.size_scale=2", "--set", "limits.force_peak_error_max=10N", "--json"};
     char *out = NULL, *err = NULL;
-    int rc = vc_test_vcoil_argv(8, argv, &out, &err);
-    assert_true(rc == 0 || rc == 4);
+    int rc = vc_test_vcoil_argv(10, argv, &out, &err);
+    assert_int_equal(rc, 4);
+    assert_non_null(strstr(err, "soft: force_peak_error "));
+    assert_non_null(strstr(err, "> limits.force_peak_error_max 10 N: "));
     char path[300];
     snprintf(path, sizeof path, "%s/design.sized.ini", dir);
     assert_int_equal(access(path, F_OK), -1);

@@ -222,25 +222,25 @@ static void advise(const char *profile, const vc_tran_result *t, const vc_tran_l
         const char *n = t->failed[k];
         char line[400];
         if (strcmp(n, "voltage_peak") == 0)
-            snprintf(line, sizeof line, "%s: voltage_peak %.4g V > %.4g V: fewer turns of a thicker "
+            snprintf(line, sizeof line, "%s: voltage_peak %.4g V > %.4g V (limits.voltage_peak_max, else drive.supply_voltage): fewer turns of a thicker "
                      "wire, or a higher drive.supply_voltage", profile, t->V_peak_V, lim->voltage_peak_V);
         else if (strcmp(n, "current_peak") == 0)
-            snprintf(line, sizeof line, "%s: current_peak %.4g A > %.4g A: more turns of a thinner "
+            snprintf(line, sizeof line, "%s: current_peak %.4g A > %.4g A (limits.current_peak_max, else drive.current_max): more turns of a thinner "
                      "wire (coil.turns, coil.wire_diameter), or a larger drive.current_max", profile,
                      t->i_peak_A, lim->current_peak_A);
         else if (strcmp(n, "j_peak") == 0 || strcmp(n, "j_rms") == 0)
-            snprintf(line, sizeof line, "%s: %s %.3g A/mm2 > %.3g A/mm2: a larger bundle (coil.height, "
-                     "coil.thickness) or a higher limits.%s_max", profile, n,
-                     (n[2] == 'p' ? t->j_peak_A_per_m2 : t->j_rms_A_per_m2) * 1e-6,
-                     (n[2] == 'p' ? lim->j_peak_A_per_m2 : lim->j_rms_A_per_m2) * 1e-6, n);
+            snprintf(line, sizeof line, "%s: %s %.3g A/mm2 > limits.%s_max %.3g A/mm2: a larger bundle (coil.height, "
+                     "coil.thickness) or a higher limit", profile, n,
+                     (n[2] == 'p' ? t->j_peak_A_per_m2 : t->j_rms_A_per_m2) * 1e-6, n,
+                     (n[2] == 'p' ? lim->j_peak_A_per_m2 : lim->j_rms_A_per_m2) * 1e-6);
         else if (strcmp(n, "temperature_rise") == 0)
-            snprintf(line, sizeof line, "%s: temperature_rise %.3g K > %.3g K: a lower R/Kf^2 (more "
+            snprintf(line, sizeof line, "%s: temperature_rise %.3g K > limits.temperature_rise_max %.3g K: a lower R/Kf^2 (more "
                      "copper or magnet) or a lower thermal.r_th", profile, t->T_rise_K,
                      lim->temperature_rise_K);
         else if (strcmp(n, "force_rms_error") == 0 || strcmp(n, "force_peak_error") == 0)
-            snprintf(line, sizeof line, "%s: %s %.3g N > %.3g N: more voltage headroom (fewer turns) or "
+            snprintf(line, sizeof line, "%s: %s %.3g N > limits.%s_max %.3g N: more voltage headroom (fewer turns) or "
                      "a faster control.update_rate", profile, n,
-                     n[6] == 'r' ? t->force_rms_error_N : t->force_peak_error_N,
+                     n[6] == 'r' ? t->force_rms_error_N : t->force_peak_error_N, n,
                      n[6] == 'r' ? lim->force_rms_error_N : lim->force_peak_error_N);
         else
             snprintf(line, sizeof line, "%s: %s %.3g s > %.3g s: a shorter control.delay", profile, n,
