@@ -114,10 +114,13 @@ typedef struct {
                                else the built-in copy of it */
     const char *data_dir;   /* the shipped data directory DATA (NULL: "data") */
     const char *out, *plot; /* the CSV to write; the plot (NULL: none) */
+    const char *events;     /* the contact intervals' CSV (NULL: none); with plot, the
+                               plot is the time-event diagram */
 } vc_app_profile_gen_opts;
 
 typedef struct {
     vc_profile_kind kind;
+    vc_touch touch;         /* custom: the touch */
     const char *out;
     vc_action_params ap;
     vc_action_result *r;    /* r->profile: the profile written */
@@ -131,6 +134,24 @@ vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_ge
 void vc_app_profile_gen_render_text(FILE *fp, const vc_app_profile_gen_result *r);
 cJSON *vc_app_profile_gen_render_json(const vc_app_profile_gen_result *r);
 void vc_app_profile_gen_free(vc_app_profile_gen_result *r);
+
+/* profile regulate: the PZM's pawl-stop sweep (seed 001 4.2.1) under a falling mass. */
+enum { VC_APP_REGULATE_N = 34 };
+typedef struct {
+    const char *action;     /* a pzm action file; NULL: the built-in PZM */
+    double mass_kg;         /* 0: 0.4 */
+} vc_app_profile_regulate_opts;
+typedef struct {
+    double mass_kg;
+    vc_pzm_regulation_row rows[VC_APP_REGULATE_N]; /* stops -1.40 to +0.25 mm, 0.05 mm apart */
+    int n_works;
+    double lo_m, hi_m;      /* the working range */
+    double slope;           /* escapement height per stop shift over it (least squares) */
+} vc_app_profile_regulate_result;
+vc_status vc_app_profile_regulate(const vc_app_profile_regulate_opts *o,
+                                  vc_app_profile_regulate_result *r, vc_error *err);
+void vc_app_profile_regulate_render_text(FILE *fp, const vc_app_profile_regulate_result *r);
+cJSON *vc_app_profile_regulate_render_json(const vc_app_profile_regulate_result *r);
 
 enum { VC_APP_PROFILE_MAX_FILES = 8 };
 
