@@ -289,6 +289,12 @@ typedef struct {
     double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
                      B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
                      newton_iterations, triangles */
+    /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
+     * ideal iron at the thickest wall: ideal iron's field hardly depends on it) */
+    int have_ideal;
+    double B_ideal_T;
+    double t_ratio_m[3];  /* the thinnest wall reaching 90 / 95 / 98 % of it (linear
+                             between the points; NAN: not within the sweep) */
 } vc_app_fem_sweep_result;
 
 /* df is varied in memory (the swept key is left at its last value). */
@@ -306,11 +312,18 @@ void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
 
 enum { VC_APP_SIZE_MAX_PROFILES = 8, VC_APP_SIZE_MAX_RUNS = VC_APP_SIZE_MAX_PROFILES + 1 };
 
+#include "app/size_fem.h"
+
 typedef struct {
     const char *profiles[VC_APP_SIZE_MAX_PROFILES]; /* paths or kinds; none: optim.profiles */
     int n_profiles;
     int optimizer;              /* 0 nlopt, 1 ipopt, 2 both */
     const char *plot, *history; /* the E_j map and the convergence plot (NULL: none) */
+    int field_set;              /* 1: field below; 0: the design's optim.field */
+    vc_field field;             /* fem: the FEM in the loop after the analytic sizing */
+    const char *write;          /* the sized design to write (NULL: none; vc_app_size_write) */
+    vc_log_fn log;              /* the FEM loop's progress (may be NULL) */
+    void *log_user;
 } vc_app_size_opts;
 
 /* The profiles of one sizing. */
@@ -357,6 +370,12 @@ typedef struct {
     vc_wire_choice design_coil;
     double coil_h_m, coil_l_m, coil_wire_d_m;
     int coil_turns;
+    vc_field field;             /* the sizing's Kf */
+    vc_size_fem_result *fem;    /* field fem: the FEM optimum (malloc'd; NULL otherwise) */
+    int fem_failed;             /* the FEM loop ended infeasible or unconverged: fem->status */
+    char written[1100];         /* the sized design written ("" none) */
+    vc_design sized;            /* complete: the design it sized (vc_app_size_sized) */
+    int have_sized;
 } vc_app_size_result;
 
 /* VC_OK also when infeasible (r->infeasible); a failure leaves the problems solved
@@ -367,6 +386,16 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_ap
  * coil.turns and coil.wire_diameter of the wire choice (r complete, else VC_ERR_CHECK). */
 vc_status vc_app_size_design(const vc_design *d, const vc_app_size_result *r, vc_design *out,
                              vc_error *err);
+/* The design a sizing produced with every sized value explicit: the FEM optimum's
+ * (vc_size_fem_apply) when field fem ran, else the analytic one's h_b, l_b, wire,
+ * turns, magnet thickness, magnet height, window and iron height. */
+vc_status vc_app_size_sized(const vc_design *d, const vc_app_size_result *r, vc_design *out,
+                            vc_error *err);
+/* Write `path`: df's file with each sized key (and each --set override) edited in
+ * place by vc_design_edit_ini, a comment on every changed line naming its origin and
+ * the old value; atomic, and never df's own file (VC_ERR_INPUT). */
+vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, const char *path,
+                            vc_error *err);
 /* warn: where the wire warning goes (the CLI's stderr). */
 void vc_app_size_render_text(FILE *fp, FILE *warn, const vc_app_size_result *r);
 cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r);
@@ -395,6 +424,8 @@ typedef struct {
     int n;        /* points sized */
     double *rows; /* n x 8: value_si, h_b_m, l_b_m, D_m, E_j_J, mass_kg,
                      solver_relative_difference, converged */
+    double *fem;  /* field fem (else NULL): n x 8: h_b_m, l_b_m, E_j_J (centre Kf),
+                     E_j_stroke_J (Kf(x)), kf_ratio, kkt_residual, fem_solves, converged */
 } vc_app_size_sweep_result;
 
 vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const vc_app_sweep *sw,
@@ -549,6 +580,9 @@ typedef struct {
     FILE *text;          /* progress and each stage's summary (NULL: none) */
     vc_log_fn log;       /* the solvers' progress (may be NULL) */
     void *log_user;
+    int as_is;           /* 1: verify the input design as it is (the sizing only reports);
+                            0: size with the FEM in the loop, write DIR/design.sized.ini and
+                            run the FEM, stroke, transient and firmware stages on that file */
 } vc_app_run_opts;
 
 /* One profile of optim.profiles through the pipeline. */
@@ -587,6 +621,10 @@ typedef struct {
     char fw_path[1200];
     int checks_failed;   /* a transient check failed: a result, not a stop */
     struct vc_app_run_haptic *haptic; /* the haptic loop (app/haptic.h) */
+    vc_design_file *sized; /* !as_is: DIR/design.sized.ini as read back (the later stages' design) */
+    char sized_path[1200];
+    char advice[2048];   /* each failed check: the limit, the value and what to change */
+    vc_design input;     /* the design as given (the report's first column) */
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 7 };

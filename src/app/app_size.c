@@ -8,6 +8,7 @@
 #include "app/app.h"
 #include "core/consts.h"
 #include "core/csv.h"
+#include "core/fileio.h"
 #include "app/plot.h"
 #include "core/units.h"
 
@@ -435,6 +436,157 @@ static vc_status choose_wire(const vc_design *d, vc_app_size_result *r, vc_error
     return st;
 }
 
+/* The FEM in the loop (size_fem.h) from the same profiles, after the analytic sizing. */
+static vc_status size_fem(const vc_design *d, const vc_app_size_opts *o, vc_app_size_result *r,
+                          vc_error *err)
+{
+    vc_size_fem_opts fo;
+    vc_size_fem_opts_default(&fo);
+    fo.log = o->log;
+    fo.log_user = o->log_user;
+    const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    const char *names[VC_APP_SIZE_MAX_PROFILES];
+    for (int k = 0; k < r->ss.np; k++) {
+        prof[k] = r->ss.prof[k];
+        names[k] = r->ss.names[k];
+    }
+    r->fem = calloc(1, sizeof *r->fem);
+    if (!r->fem)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_size_fem *sf = NULL;
+    vc_status st = vc_size_fem_new(d, prof, names, r->ss.np, &fo, &sf, err);
+    if (st == VC_OK)
+        st = vc_size_fem_run(sf, r->fem, err);
+    vc_size_fem_free(&sf);
+    if (st != VC_OK) {
+        free(r->fem);
+        r->fem = NULL;
+        return st;
+    }
+    r->fem_failed = !r->fem->converged;
+    return VC_OK;
+}
+
+/* ---- size --write ---- */
+
+enum { SIZED_KEYS = 9 };
+static const char *const SIZED_KEY[SIZED_KEYS] = {
+    "coil.height", "coil.thickness", "coil.window", "coil.wire_diameter", "coil.turns",
+    "magnet.thickness", "magnet.height", "iron.thickness", "iron.height"};
+
+/* Why key k has its written value. */
+static const char *sized_origin(const vc_design *d, const vc_app_size_result *r, int k)
+{
+    int fem = r->fem != NULL;
+    switch (k) {
+    case 0: return fem ? "h_b, FEM optimum" : "h_b, analytic optimum";
+    case 1: return fem ? "l_b, FEM optimum" : "l_b, analytic optimum";
+    case 2: return "centres the bundles on the magnets: magnet.gap + magnet.height - h_b";
+    case 3: return "wire choice at the optimum for the drive";
+    case 4: return "turns of the wire choice";
+    case 5: return "D = (key.width - l_b - 2 clearance) / 2";
+    case 6: return d->magnet.overhang_m > 0 ? "h_b + 2 stroke + 2 magnet.overhang" : "sized";
+    case 7: return fem && r->fem->iron_chosen ? "thinnest within limits.iron_field_loss_max" : "sized";
+    default: return "covers both magnets: 2 magnet.height + magnet.gap";
+    }
+}
+
+/* Value text of key `name` from design d (display unit, round-trip digits). */
+static void sized_text(const vc_design *d, int k, char *buf, size_t size)
+{
+    double v[SIZED_KEYS] = {d->coil.height_m, d->coil.thickness_m, d->coil.window_m,
+                            d->coil.wire_diameter_m, 0, d->magnet.thickness_m, d->magnet.height_m,
+                            d->iron.thickness_m, d->iron.height_m};
+    if (k == 4) {
+        snprintf(buf, size, "%d", d->coil.turns);
+        return;
+    }
+    /* 1 nm (round_sized), trailing zeros dropped */
+    snprintf(buf, size, "%.6f", v[k] * 1e3);
+    char *e = buf + strlen(buf);
+    while (e > buf && e[-1] == '0')
+        *--e = '\0';
+    if (e > buf && e[-1] == '.')
+        *--e = '\0';
+    snprintf(e, size - (size_t)(e - buf), " mm");
+}
+
+/* Edit one key of text (freed), note "ORIGIN (was OLD)". */
+static char *edit_one(char *text, const char *key, const char *value, const char *origin,
+                      const char *old)
+{
+    char note[400];
+    snprintf(note, sizeof note, "vcoil size: %s (was %s)", origin, old);
+    const char *keys[1] = {key}, *values[1] = {value};
+    char *t = vc_design_edit_ini(text, 1, keys, values, note);
+    free(text);
+    return t;
+}
+
+vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, const char *path,
+                            vc_error *err)
+{
+    if (!r->have_sized)
+        return vc_error_set(err, VC_ERR_CHECK, NULL, 0, "%s: the sizing has no complete result", path);
+    if (!df->path[0])
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s: the design has no file to edit", path);
+    const char *inputs[1] = {df->path};
+    if (vc_file_same(path, df->path))
+        return vc_error_set(err, VC_ERR_INPUT, path, 0, "refusing to overwrite the input design");
+    char *text = NULL;
+    size_t len = 0;
+    vc_status st = vc_file_read_all(df->path, &text, &len, err);
+    if (st != VC_OK)
+        return st;
+    /* the old values are the file's, without the overrides */
+    vc_design_file *orig = NULL;
+    st = vc_design_load_data(df->path, NULL, 0, df->d.files.data, &orig, err);
+    if (st != VC_OK) {
+        free(text);
+        return st;
+    }
+    const vc_design *sd = &r->sized;
+    /* the --set overrides first, so the file is the design that was sized */
+    for (int i = 0; i < vc_design_n_keys() && text; i++) {
+        if (df->origin[i] != VC_ORIGIN_SET)
+            continue;
+        const vc_key *k = vc_design_key(i);
+        char key[128], origin[64], old[VC_DESIGN_STR];
+        snprintf(key, sizeof key, "%s.%s", k->section, k->name);
+        snprintf(origin, sizeof origin, "--set #%d", df->line[i]);
+        vc_design_format(orig, i, old, sizeof old);
+        text = edit_one(text, key, df->text[i], origin, old);
+    }
+    for (int k = 0; k < SIZED_KEYS && text; k++) {
+        const char *dot = strchr(SIZED_KEY[k], '.');
+        char sec[32];
+        snprintf(sec, sizeof sec, "%.*s", (int)(dot - SIZED_KEY[k]), SIZED_KEY[k]);
+        int i = vc_design_find(sec, dot + 1);
+        char now[64], old[VC_DESIGN_STR];
+        sized_text(sd, k, now, sizeof now);
+        vc_design_format(orig, i, old, sizeof old);
+        char oldv[64];
+        sized_text(&orig->d, k, oldv, sizeof oldv);
+        /* an explicit value the sizing kept stays as written */
+        if (strcmp(old, "auto") != 0 && strcmp(now, oldv) == 0)
+            continue;
+        text = edit_one(text, SIZED_KEY[k], now, sized_origin(&df->d, r, k), old);
+    }
+    vc_design_free(&orig);
+    if (!text)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_afile f;
+    st = vc_afile_open(&f, path, inputs, 1, err);
+    if (st == VC_OK) {
+        fputs(text, f.fp);
+        st = vc_afile_commit(&f, err);
+    }
+    free(text);
+    if (st == VC_OK)
+        snprintf(r->written, sizeof r->written, "%s", path);
+    return st;
+}
+
 vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
                       vc_error *err)
 {
@@ -452,12 +604,90 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_ap
     r->best = first_ok(last->opt);
     if ((st = choose_wire(d, r, err)) != VC_OK)
         return st;
+    r->field = o->field_set ? o->field : d->optim.field;
+    if (r->field == VC_FIELD_FEM && (st = size_fem(d, o, r, err)) != VC_OK)
+        return st;
+    if (r->fem_failed && r->fem->fem.max_violation > 1e-6) {
+        r->infeasible = 1;
+        snprintf(r->why, sizeof r->why, "with the FEM's Kf: %s", r->fem->status);
+        return VC_OK;
+    }
     r->complete = 1;
+    if ((st = vc_app_size_sized(d, r, &r->sized, err)) != VC_OK)
+        return st;
+    r->have_sized = 1;
     if (o->plot)
         st = plot_map(o->plot, last->s, &r->p, &r->lim, last->opt, err);
     if (st == VC_OK && o->history)
         st = plot_history(o->history, last->opt, err);
+    if (st == VC_OK && o->write)
+        st = vc_app_size_write(df, r, o->write, err);
     return st;
+}
+
+/* The written file holds lengths to 1 nm: h_b and l_b rounded down (inside the mass
+ * and underhang limits), D down from the rounded l_b (inside the width budget, which
+ * vc_design_check holds to 1e-12), the magnet height up from the rounded h_b, the
+ * window from the rounded values, so the file is feasible as read back. */
+static double nm_down(double v)
+{
+    return floor(v * 1e9 + 1e-6) * 1e-9;
+}
+
+static double nm_up(double v)
+{
+    return ceil(v * 1e9 - 1e-6) * 1e-9;
+}
+
+static void round_sized(const vc_design *d, vc_design *out)
+{
+    /* the stroke to 1 um: the mesher needs the magnet's and the displaced coil's ends
+     * either coincident or well apart (1 nm apart at a 6 mm stroke sample it refines
+     * without end) */
+    double stroke = round(((out->magnet.height_m - out->coil.height_m) / 2 - d->magnet.overhang_m) * 1e6) * 1e-6;
+    out->coil.height_m = nm_down(out->coil.height_m);
+    out->coil.thickness_m = nm_down(out->coil.thickness_m);
+    out->coil.wire_diameter_m = round(out->coil.wire_diameter_m * 1e9) * 1e-9;
+    out->magnet.thickness_m =
+        nm_down((d->key.width_m - out->coil.thickness_m - 2 * d->coil.clearance_m) / 2);
+    if (d->magnet.height_m == 0 && d->magnet.overhang_m > 0) {
+        out->magnet.height_m = nm_up(out->coil.height_m + 2 * (stroke + d->magnet.overhang_m));
+        out->iron.height_m = nm_up(2 * out->magnet.height_m + d->magnet.gap_m);
+        out->coil.window_m = d->magnet.gap_m + out->magnet.height_m - out->coil.height_m;
+    } else {
+        out->magnet.height_m = nm_up(out->magnet.height_m);
+        out->iron.height_m = nm_up(out->iron.height_m);
+        out->coil.window_m = round(out->coil.window_m * 1e9) * 1e-9;
+    }
+    out->iron.thickness_m = round(out->iron.thickness_m * 1e9) * 1e-9;
+}
+
+vc_status vc_app_size_sized(const vc_design *d, const vc_app_size_result *r, vc_design *out,
+                            vc_error *err)
+{
+    if (r->fem) {
+        *out = *d;
+        vc_size_fem_apply(r->fem, out);
+        round_sized(d, out);
+        return VC_OK;
+    }
+    vc_status st = vc_app_size_design(d, r, out, err);
+    if (st != VC_OK)
+        return st;
+    /* the rest of the layout at the optimum, as the model placed it */
+    vc_actuator a;
+    st = vc_actuator_eval(vc_sizing_params(r->run[r->n_runs - 1].s), out->coil.height_m,
+                          out->coil.thickness_m, &a, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    out->magnet.thickness_m = a.D_m;
+    if (d->magnet.height_m == 0) { /* underhung: magnets and iron follow the coil */
+        out->magnet.height_m = a.magnet_height_m;
+        out->iron.height_m = 2 * a.magnet_height_m + d->magnet.gap_m;
+    }
+    out->coil.window_m = a.window_m;
+    round_sized(d, out);
+    return VC_OK;
 }
 
 vc_status vc_app_size_design(const vc_design *d, const vc_app_size_result *r, vc_design *out,
@@ -493,6 +723,103 @@ static void render_wire(FILE *hum, FILE *warn, const vc_app_size_result *r)
             pc->I_peak_A, pc->margin >= 0 ? "feasible" : "NOT feasible", r->V_max_V, r->I_max_A);
 }
 
+/* The FEM in the loop (size --field fem): the analytic and the FEM optimum, E_j with
+ * the centre Kf and with Kf(x), KKT, solves, the layout, iron and wire. */
+static void render_fem(FILE *hum, const vc_app_size_result *r)
+{
+    const vc_size_fem_result *f = r->fem;
+    const vc_app_size_session *ss = &r->ss;
+    fprintf(hum, "FEM in the loop (docs/sizing.md): Kf from the FEM instead of eq. 7\n");
+    fprintf(hum, "  analytic optimum  h_b %.4g mm, l_b %.4g mm: E_j %.4g J (eq. 7), %.4g J with the "
+                 "FEM's Kf (%+.1f %% Kf)\n",
+            f->analytic.h_b_m * 1e3, f->analytic.l_b_m * 1e3, f->analytic.E_total_J,
+            f->E_fem_at_analytic_J, 100 * (f->kf_ratio_analytic - 1));
+    fprintf(hum, "  FEM optimum       h_b %.4g mm, l_b %.4g mm: E_j %.4g J (%+.1f %% Kf against eq. 7); "
+                 "moved %+.1f %% / %+.1f %% from the analytic optimum\n",
+            f->fem.h_b_m * 1e3, f->fem.l_b_m * 1e3, f->fem.pt.E_total_J, 100 * (f->fem.kf_ratio - 1),
+            100 * f->moved_h_b_rel, 100 * f->moved_l_b_rel);
+    for (int k = 0; k < ss->np; k++)
+        fprintf(hum, "    %-20s E_j %.4g J centre Kf, %.4g J Kf(x) over the stroke, %.4g J with the "
+                     "wire's turns\n",
+                ss->names[k], f->fem.pt.E_j_J[k], f->E_j_stroke_J[k], f->E_j_wire_J[k]);
+    fprintf(hum, "  KKT residual (FEM gradients) %.2g, %s; %d iterations (%d accepted), %ld FEM "
+                 "solves, %.2f s CPU\n",
+            f->kkt_residual, f->status, f->iterations, f->accepted, f->fem_solves, f->cpu_s);
+    fprintf(hum, "  coil mass %.4g g; magnets D %.4g mm x %.4g mm (%.4g g); window %.4g mm; iron %.4g x "
+                 "%.4g mm (%.4g g per key%s)\n",
+            f->fem.pt.act.mass_kg * 1e3, f->D_m * 1e3, f->magnet_height_m * 1e3,
+            f->magnet_mass_kg * 1e3, f->window_m * 1e3, f->iron_thickness_m * 1e3,
+            f->iron_height_m * 1e3, f->iron_mass_kg * 1e3, f->iron_chosen ? ", chosen" : "");
+    if (f->iron_chosen)
+        fprintf(hum, "  iron field %.2f %% of ideal iron's at the same geometry\n",
+                100 * f->iron_field_ratio);
+    if (f->n_stroke > 0)
+        fprintf(hum, "  stroke +/-%.3g mm: Kf(x)/Kf(0) >= %.4f\n", f->stroke_m * 1e3,
+                f->kf_stroke_min_ratio);
+    fprintf(hum, "  wire %.3g mm x %d turns%s: R %.4g ohm, Kf %.4g N/A (FEM), V_peak %.4g V, "
+                 "I_peak %.4g A\n",
+            f->wire.d_m * 1e3, f->wire.N, f->wire_ok ? "" : " (outside the drive)", f->wire.R_ohm,
+            f->wire.Kf_N_per_A, f->wire.V_peak_V, f->wire.I_peak_A);
+}
+
+static cJSON *fem_json(const vc_app_size_result *r)
+{
+    const vc_size_fem_result *f = r->fem;
+    cJSON *j = cJSON_CreateObject();
+    cJSON *ja = cJSON_AddObjectToObject(j, "analytic");
+    vc_app_json_num(ja, "h_b_m", f->analytic.h_b_m);
+    vc_app_json_num(ja, "l_b_m", f->analytic.l_b_m);
+    vc_app_json_num(ja, "E_j_J", f->analytic.E_total_J);
+    vc_app_json_num(ja, "E_j_fem_J", f->E_fem_at_analytic_J);
+    vc_app_json_num(ja, "kf_ratio", f->kf_ratio_analytic);
+    vc_app_json_num(j, "h_b_m", f->fem.h_b_m);
+    vc_app_json_num(j, "l_b_m", f->fem.l_b_m);
+    vc_app_json_num(j, "E_j_J", f->fem.pt.E_total_J);
+    vc_app_json_num(j, "E_j_stroke_J", f->E_stroke_total_J);
+    vc_app_json_num(j, "kf_ratio", f->fem.kf_ratio);
+    vc_app_json_num(j, "B_gap_mean_T", f->fem.B_gap_mean_T);
+    vc_app_json_num(j, "Kf_N_per_A", f->wire.Kf_N_per_A);
+    vc_app_json_num(j, "mass_kg", f->fem.pt.act.mass_kg);
+    vc_app_json_num(j, "max_violation", f->fem.max_violation);
+    cJSON *jp = cJSON_AddArrayToObject(j, "profiles");
+    for (int k = 0; k < r->ss.np; k++) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "name", r->ss.names[k]);
+        vc_app_json_num(o, "E_j_J", f->fem.pt.E_j_J[k]);
+        vc_app_json_num(o, "E_j_stroke_J", f->E_j_stroke_J[k]);
+        vc_app_json_num(o, "E_j_wire_J", f->E_j_wire_J[k]);
+        cJSON_AddItemToArray(jp, o);
+    }
+    vc_app_json_num(j, "kkt_residual", f->kkt_residual);
+    cJSON_AddBoolToObject(j, "converged", f->converged);
+    cJSON_AddStringToObject(j, "status", f->status);
+    vc_app_json_num(j, "iterations", f->iterations);
+    vc_app_json_num(j, "fem_solves", (double)f->fem_solves);
+    vc_app_json_num(j, "cpu_s", f->cpu_s);
+    vc_app_json_num(j, "moved_h_b_rel", f->moved_h_b_rel);
+    vc_app_json_num(j, "moved_l_b_rel", f->moved_l_b_rel);
+    vc_app_json_num(j, "D_m", f->D_m);
+    vc_app_json_num(j, "magnet_height_m", f->magnet_height_m);
+    vc_app_json_num(j, "magnet_mass_kg", f->magnet_mass_kg);
+    vc_app_json_num(j, "window_m", f->window_m);
+    vc_app_json_num(j, "iron_thickness_m", f->iron_thickness_m);
+    vc_app_json_num(j, "iron_height_m", f->iron_height_m);
+    vc_app_json_num(j, "iron_mass_kg", f->iron_mass_kg);
+    cJSON_AddBoolToObject(j, "iron_chosen", f->iron_chosen);
+    if (f->iron_chosen)
+        vc_app_json_num(j, "iron_field_ratio", f->iron_field_ratio);
+    vc_app_json_num(j, "stroke_m", f->stroke_m);
+    vc_app_json_num(j, "kf_stroke_min_ratio", f->kf_stroke_min_ratio);
+    cJSON *jw = cJSON_AddObjectToObject(j, "wire");
+    vc_app_json_num(jw, "wire_d_m", f->wire.d_m);
+    vc_app_json_num(jw, "N_turns", f->wire.N);
+    vc_app_json_num(jw, "R_ohm", f->wire.R_ohm);
+    vc_app_json_num(jw, "V_peak_V", f->wire.V_peak_V);
+    vc_app_json_num(jw, "i_peak_A", f->wire.I_peak_A);
+    cJSON_AddBoolToObject(jw, "feasible", f->wire_ok);
+    return j;
+}
+
 static double solver_difference(const vc_app_size_run *run)
 {
     return fabs(run->opt[0].pt.E_total_J - run->opt[1].pt.E_total_J) /
@@ -517,6 +844,10 @@ void vc_app_size_render_text(FILE *hum, FILE *warn, const vc_app_size_result *r)
     }
     if (r->have_wire)
         render_wire(hum, warn, r);
+    if (r->fem)
+        render_fem(hum, r);
+    if (r->written[0])
+        fprintf(hum, "sized design written to %s\n", r->written);
 }
 
 static void wire_json(cJSON *root, const vc_app_size_result *r)
@@ -570,11 +901,20 @@ cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r)
     }
     if (r->have_wire)
         wire_json(root, r);
+    /* new keys only: the analytic keys above keep their meaning */
+    if (r->fem) {
+        cJSON_AddStringToObject(root, "field", vc_field_str(r->field));
+        cJSON_AddItemToObject(root, "fem_sizing", fem_json(r));
+    }
+    if (r->written[0])
+        cJSON_AddStringToObject(root, "written", r->written);
     return root;
 }
 
 void vc_app_size_free(vc_app_size_result *r)
 {
+    free(r->fem);
+    r->fem = NULL;
     for (int k = 0; k < VC_APP_SIZE_MAX_RUNS; k++) {
         clear_opts(r->run[k].opt);
         vc_sizing_free(&r->run[k].s);
@@ -584,14 +924,15 @@ void vc_app_size_free(vc_app_size_result *r)
 
 /* ---- sweep ---- */
 
-enum { SW_NCOL = 8 };
+enum { SW_NCOL = 8, SW_FEM = 8 };
 
-static vc_status size_sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows, int n,
-                                 vc_error *err)
+static vc_status size_sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows,
+                                 const double *fem, int n, vc_error *err)
 {
-    double *x = malloc((size_t)n * sizeof *x), *col[4];
+    enum { NC = 8 }; /* analytic E_j, h_b, l_b, mass; FEM E_j, E_j with Kf(x), h_b, l_b */
+    double *x = malloc((size_t)n * sizeof *x), *col[NC];
     int bad = !x;
-    for (int k = 0; k < 4; k++)
+    for (int k = 0; k < NC; k++)
         bad |= !(col[k] = malloc((size_t)n * sizeof(double)));
     vc_status st = VC_OK;
     if (bad) {
@@ -603,35 +944,55 @@ static vc_status size_sweep_plot(const char *path, const vc_app_sweep *sw, const
             col[1][i] = rows[i * SW_NCOL + 1] * 1e3;
             col[2][i] = rows[i * SW_NCOL + 2] * 1e3;
             col[3][i] = rows[i * SW_NCOL + 5] * 1e3;
+            for (int k = 0; k < 4 && fem; k++)
+                col[4 + k][i] = fem[i * SW_FEM + (k < 2 ? 2 + k : k - 2)] * (k < 2 ? 1 : 1e3);
         }
-        vc_series s0 = {"E_j", x, col[0], n, VC_LINE_SOLID, 2};
-        vc_series s1 = {"h_b", x, col[1], n, VC_LINE_SOLID, 3};
-        vc_series s2 = {"l_b", x, col[2], n, VC_LINE_SOLID, 4};
+        int nf = fem ? 2 : 1;
+        vc_series s0[3] = {{"E_j analytic", x, col[0], n, VC_LINE_SOLID, 2},
+                           {"E_j FEM, centre Kf", x, col[4], n, VC_LINE_SOLID, 9},
+                           {"E_j FEM, Kf(x)", x, col[5], n, VC_LINE_DASHED, 9}};
+        vc_series s1[2] = {{"analytic", x, col[1], n, VC_LINE_SOLID, 3}, {"FEM", x, col[6], n, VC_LINE_SOLID, 9}};
+        vc_series s2[2] = {{"analytic", x, col[2], n, VC_LINE_SOLID, 4}, {"FEM", x, col[7], n, VC_LINE_SOLID, 9}};
         vc_series s3 = {"mass", x, col[3], n, VC_LINE_SOLID, 5};
-        vc_panel pn[4] = {{"E_j (J)", &s0, 1, 0}, {"h_b (mm)", &s1, 1, 0}, {"l_b (mm)", &s2, 1, 0},
+        vc_panel pn[4] = {{"E_j (J)", s0, fem ? 3 : 1, 0}, {"h_b (mm)", s1, nf, 0}, {"l_b (mm)", s2, nf, 0},
                           {"mass (g)", &s3, 1, 0}};
         char xl[160];
         snprintf(xl, sizeof xl, "%s (%s)", sw->key, sw->unit);
-        vc_figure f = {"Optimum against the swept key", xl, 900, 1000, 0};
+        vc_figure f = {fem ? "Optimum against the swept key, analytic and FEM-confirmed"
+                           : "Optimum against the swept key", xl, 900, 1000, 0};
         st = vc_plot_panels(path, &f, pn, 4, err);
     }
     free(x);
-    for (int k = 0; k < 4; k++)
+    for (int k = 0; k < NC; k++)
         free(col[k]);
     return st;
 }
 
-static vc_status size_sweep_csv(const char *path, const vc_app_sweep *sw, const double *rows, int n,
-                                vc_error *err)
+static vc_status size_sweep_csv(const char *path, const vc_app_sweep *sw, const double *rows,
+                                const double *fem, int n, vc_error *err)
 {
     char colname[200];
     snprintf(colname, sizeof colname, "%s_%s", sw->key, vc_dim_si_unit(vc_design_key(sw->index)->dim));
     for (char *q = colname; *q; q++)
         if (*q == '.' || *q == '/' || *q == ' ')
             *q = '_';
-    const char *names[SW_NCOL] = {colname, "h_b_m", "l_b_m", "D_m", "E_j_J", "mass_kg",
-                                  "solver_relative_difference", "converged"};
-    return vc_csv_write(path, "vcoil size --sweep", names, SW_NCOL, rows, n, err);
+    const char *names[SW_NCOL + SW_FEM] = {colname, "h_b_m", "l_b_m", "D_m", "E_j_J", "mass_kg",
+                                           "solver_relative_difference", "converged",
+                                           "fem_h_b_m", "fem_l_b_m", "fem_E_j_J", "fem_E_j_stroke_J",
+                                           "fem_kf_ratio", "fem_kkt_residual", "fem_solves",
+                                           "fem_converged"};
+    if (!fem)
+        return vc_csv_write(path, "vcoil size --sweep", names, SW_NCOL, rows, n, err);
+    double *all = malloc((size_t)n * (SW_NCOL + SW_FEM) * sizeof *all);
+    if (!all)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < n; i++) {
+        memcpy(&all[i * (SW_NCOL + SW_FEM)], &rows[i * SW_NCOL], SW_NCOL * sizeof *all);
+        memcpy(&all[i * (SW_NCOL + SW_FEM) + SW_NCOL], &fem[i * SW_FEM], SW_FEM * sizeof *all);
+    }
+    vc_status st = vc_csv_write(path, "vcoil size --sweep --field fem", names, SW_NCOL + SW_FEM, all, n, err);
+    free(all);
+    return st;
 }
 
 /* The combined optimum at one value of the key: its row of the table. */
@@ -663,12 +1024,47 @@ static vc_status size_point(const vc_design *d, const session *ss, int optimizer
     return st;
 }
 
+/* The FEM in the loop at one sweep point (size_fem.h), from the analytic optimum. */
+static vc_status size_point_fem(const vc_design *d, const session *ss, const vc_app_size_opts *o,
+                                double *row, vc_error *err)
+{
+    vc_size_fem_opts fo;
+    vc_size_fem_opts_default(&fo);
+    fo.log = o->log;
+    fo.log_user = o->log_user;
+    const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    const char *names[VC_APP_SIZE_MAX_PROFILES];
+    for (int k = 0; k < ss->np; k++) {
+        prof[k] = ss->prof[k];
+        names[k] = ss->names[k];
+    }
+    vc_size_fem_result *fr = malloc(sizeof *fr);
+    if (!fr)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_size_fem *sf = NULL;
+    vc_status st = vc_size_fem_new(d, prof, names, ss->np, &fo, &sf, err);
+    if (st == VC_OK)
+        st = vc_size_fem_run(sf, fr, err);
+    if (st == VC_OK) {
+        double q[SW_FEM] = {fr->fem.h_b_m, fr->fem.l_b_m, fr->fem.pt.E_total_J, fr->E_stroke_total_J,
+                            fr->fem.kf_ratio, fr->kkt_residual, (double)fr->fem_solves, fr->converged};
+        memcpy(row, q, sizeof q);
+    }
+    vc_size_fem_free(&sf);
+    free(fr);
+    return st;
+}
+
 vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const vc_app_sweep *sw,
                             int set_index, const char *csv, vc_app_size_sweep_result *r, vc_error *err)
 {
     r->n = 0;
     r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
+    r->fem = NULL;
     if (!r->rows)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    int fem = (o->field_set ? o->field : df->d.optim.field) == VC_FIELD_FEM;
+    if (fem && !(r->fem = calloc((size_t)sw->steps * SW_FEM, sizeof *r->fem)))
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     session ss;
     memset(&ss, 0, sizeof ss);
@@ -680,14 +1076,16 @@ vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const
             st = load_profiles(&ss, df, o, err);
         if (st == VC_OK)
             st = size_point(&df->d, &ss, o->optimizer, v, &r->rows[i * SW_NCOL], err);
+        if (st == VC_OK && fem)
+            st = size_point_fem(&df->d, &ss, o, &r->fem[i * SW_FEM], err);
         if (st == VC_OK)
             r->n = i + 1;
     }
     session_free(&ss);
     if (st == VC_OK && csv)
-        st = size_sweep_csv(csv, sw, r->rows, r->n, err);
+        st = size_sweep_csv(csv, sw, r->rows, r->fem, r->n, err);
     if (st == VC_OK && o->plot)
-        st = size_sweep_plot(o->plot, sw, r->rows, r->n, err);
+        st = size_sweep_plot(o->plot, sw, r->rows, r->fem, r->n, err);
     return st;
 }
 
@@ -707,6 +1105,17 @@ void vc_app_size_sweep_render_text(FILE *hum, const vc_app_size_opts *o, const v
                 vc_app_sweep_display(sw, q[0]), q[1] * 1e3, q[2] * 1e3, q[3] * 1e3, q[4], q[5] * 1e3,
                 q[6], q[7] ? "" : "  not converged");
     }
+    if (!r->fem)
+        return;
+    fprintf(hum, "FEM-confirmed optimum (Kf from the FEM in the loop, docs/sizing.md)\n");
+    fprintf(hum, "  %10s %10s %10s %12s %12s %8s %8s %6s\n", label, "h_b mm", "l_b mm", "E_j J",
+            "E_j Kf(x) J", "Kf/eq.7", "KKT", "solves");
+    for (int i = 0; i < r->n; i++) {
+        const double *q = &r->rows[i * SW_NCOL], *f = &r->fem[i * SW_FEM];
+        fprintf(hum, "  %10.4g %10.4f %10.4f %12.6g %12.6g %8.4f %8.1e %6.0f%s\n",
+                vc_app_sweep_display(sw, q[0]), f[0] * 1e3, f[1] * 1e3, f[2], f[3], f[4], f[5], f[6],
+                f[7] ? "" : "  not converged");
+    }
 }
 
 cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_sweep_result *r)
@@ -721,6 +1130,15 @@ cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_s
         for (int k = 0; k < SW_NCOL - 1; k++)
             vc_app_json_num(j, keys[k], r->rows[i * SW_NCOL + k]);
         cJSON_AddBoolToObject(j, "converged", (int)r->rows[i * SW_NCOL + 7]);
+        if (r->fem) { /* new keys only */
+            const double *f = &r->fem[i * SW_FEM];
+            cJSON *jf = cJSON_AddObjectToObject(j, "fem");
+            static const char *const fk[SW_FEM - 1] = {"h_b_m", "l_b_m", "E_j_J", "E_j_stroke_J",
+                                                       "kf_ratio", "kkt_residual", "fem_solves"};
+            for (int k = 0; k < SW_FEM - 1; k++)
+                vc_app_json_num(jf, fk[k], f[k]);
+            cJSON_AddBoolToObject(jf, "converged", (int)f[7]);
+        }
         cJSON_AddItemToArray(arr, j);
     }
     return root;
@@ -729,6 +1147,8 @@ cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_s
 void vc_app_size_sweep_free(vc_app_size_sweep_result *r)
 {
     free(r->rows);
+    free(r->fem);
+    r->fem = NULL;
     r->rows = NULL;
     r->n = 0;
 }

@@ -67,11 +67,11 @@ static void say(const vc_size_fem *sf, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    sf->o.log(1, buf, sf->o.log_user);
+    sf->o.log(0, buf, sf->o.log_user); /* progress, not a warning */
 }
 
 /* Iron that stays linear (mu_r 1e5 up to 10 T): the circuit model's ideal iron. */
-static vc_status ideal_iron(vc_fem_bh **out, vc_error *err)
+vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err)
 {
     double H[11], B[11];
     for (int i = 0; i < 11; i++) {
@@ -84,14 +84,16 @@ static vc_status ideal_iron(vc_fem_bh **out, vc_error *err)
 /* The design's iron curve: a name under data/materials/ or a path. */
 static vc_status load_iron(vc_size_fem *sf, vc_error *err)
 {
-    char path[600];
+    char path[VC_PATH_MAX + 32];
     if (sf->o.iron_path)
         snprintf(path, sizeof path, "%s", sf->o.iron_path);
+    else if (sf->d.files.iron[0]) /* resolved at load (docs/architecture.md, "Data files") */
+        snprintf(path, sizeof path, "%s", sf->d.files.iron);
     else if (strchr(sf->d.iron.material, '/'))
         snprintf(path, sizeof path, "%s", sf->d.iron.material);
     else
         snprintf(path, sizeof path, "data/materials/%s.csv", sf->d.iron.material);
-    vc_status st = ideal_iron(&sf->ideal, err);
+    vc_status st = vc_size_fem_ideal_iron(&sf->ideal, err);
     if (st == VC_OK && !sf->o.ideal_iron)
         st = vc_fem_bh_read(path, &sf->iron, err);
     return st;
@@ -657,9 +659,11 @@ static vc_status choose_wire(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_
                              vc_error *err)
 {
     const vc_design *d = &sf->d;
-    char path[600];
+    char path[VC_PATH_MAX + 32];
     if (sf->o.wire_path)
         snprintf(path, sizeof path, "%s", sf->o.wire_path);
+    else if (d->files.wire[0])
+        snprintf(path, sizeof path, "%s", d->files.wire);
     else if (strchr(d->wire.table, '/'))
         snprintf(path, sizeof path, "%s", d->wire.table);
     else
