@@ -99,6 +99,16 @@ const char *vc_fem_bc_str(vc_fem_bc b);
  * Dirichlet. */
 vc_status vc_fem_new(const vc_mesh *m, vc_fem **out, vc_error *err);
 void vc_fem_free(vc_fem **f);
+/* Added for round actuators (fem_axi.c, docs/round.md): a mesh with
+ * axisymmetric = 1 is solved in the (r, z) half-plane for -A_phi (a region's
+ * current along +z is along -phi). Everything below then holds per device
+ * instead of per metre (areas are volumes 2 pi r dS, forces in N, energy in J,
+ * region_integral_A in Wb m^2 = the flux linkage integral int a dV), x and y
+ * read r and z, and the radial force component of a whole ring is 0 by
+ * symmetry (ignore F[0]). The axis (SYM_X) is always Dirichlet and the open
+ * boundary is refused (VC_ERR_INPUT from vc_fem_set_bc). Returns 1 for such
+ * an engine. */
+int vc_fem_axisymmetric(const vc_fem *f);
 vc_status vc_fem_set_region(vc_fem *f, int region, const vc_fem_region_props *p, vc_error *err);
 void vc_fem_get_region(const vc_fem *f, int region, vc_fem_region_props *p);
 /* Boundary condition for every edge with this tag. OPEN needs the tagged edges

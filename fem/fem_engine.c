@@ -114,6 +114,11 @@ vc_status vc_fem_new(const vc_mesh *m, vc_fem **out, vc_error *err)
         }
         f->area[e] = 0.5 * twoA;
     }
+    vc_status st = m->axisymmetric ? vc_fem_axi_init(f, err) : VC_OK;
+    if (st != VC_OK) {
+        vc_fem_free(&f);
+        return st;
+    }
     *out = f;
     return VC_OK;
 }
@@ -144,6 +149,7 @@ void vc_fem_free(vc_fem **fp)
     free(f->area);
     free(f->gx);
     free(f->gy);
+    free(f->gc);
     free(f->fixed);
     free(f->nu_frozen);
     free(f->A);
@@ -196,6 +202,12 @@ vc_status vc_fem_set_bc(vc_fem *f, vc_boundary_tag tag, vc_fem_bc bc, vc_error *
     if (bc == VC_FEM_BC_OPEN && tag != VC_BND_FAR)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "the open boundary applies to the far boundary only");
+    if (f->gc && tag == VC_BND_SYM_X && bc != VC_FEM_BC_DIRICHLET)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "axisymmetric model: the axis (x = 0) is A_phi = 0 (Dirichlet)");
+    if (f->gc && bc == VC_FEM_BC_OPEN)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "axisymmetric model: no open boundary (use a far box, A = 0)");
     if (bc != f->bc[tag])
         f->have_factor = 0;
     f->bc[tag] = bc;

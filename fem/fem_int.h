@@ -40,6 +40,10 @@ struct vc_fem {
     /* geometry per element: area and shape-function gradients */
     double *area;               /* n_tri */
     double *gx, *gy;            /* 3 * n_tri */
+    /* axisymmetric meshes (fem_axi.c): area is the element's volume 2 pi r_c area,
+     * gx holds d/dr + 1/(3 r_c) (the A/r term of B_z at the centroid), and gc
+     * the 1/(3 r_c) added, per element (NULL for planar meshes) */
+    double *gc;
 
     /* pattern (upper CSC over all nodes), scatter map and factor */
     int pattern_open;           /* the open boundary block is in the pattern */
@@ -77,6 +81,9 @@ static inline int vc_fem_open_sig(const vc_fem *f)
 {
     return 3 * (int)f->bc[VC_BND_SYM_X] + (int)f->bc[VC_BND_SYM_Y];
 }
+
+/* Axisymmetric set-up of a new engine (fem_axi.c): weights and the axis. */
+vc_status vc_fem_axi_init(vc_fem *f, vc_error *err);
 
 /* Element B from the nodal A (Jin 4.2: B = curl A e_z). */
 static inline void vc_fem_elem_B(const vc_fem *f, const double *A, int e, double B[2])

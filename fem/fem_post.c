@@ -365,6 +365,8 @@ static vc_status stress_integral(const vc_fem *f, const double *A, const double 
         const double *gx = f->gx + 3 * e, *gy = f->gy + 3 * e;
         double dg[2] = {gx[0] * g[t[0]] + gx[1] * g[t[1]] + gx[2] * g[t[2]],
                         gy[0] * g[t[0]] + gy[1] * g[t[1]] + gy[2] * g[t[2]]};
+        if (f->gc) /* axisymmetric: gx carries the A/r term, grad g does not */
+            dg[0] -= f->gc[e] * (g[t[0]] + g[t[1]] + g[t[2]]);
         if (g[t[0]] == g[t[1]] && g[t[1]] == g[t[2]])
             continue; /* constant g (inside the body or past the shell): no stress term */
         if (!is_air(f, m->tri_region[e]))

@@ -761,6 +761,7 @@ extern "C" vc_status vc_mesh_generate(const vc_pslg *p, const vc_mesh_opts *o, v
     m->edge = arr.edge;
     m->edge_tag = arr.edge_tag;
     m->region = arr.region;
+    m->axisymmetric = p->axisymmetric;
     m->mesh_s = now_s() - t0;
     *out = m;
     return VC_OK;

@@ -160,6 +160,10 @@ typedef struct {
     double grading;
     int n_grade;
     double *grade;           /* 5 * n_grade: xmin, ymin, xmax, ymax, h0 */
+    /* Added for round actuators (docs/round.md): 1 when x is the radius r >= 0
+     * and y the axial z of an axisymmetric device (the axis x = 0 tagged
+     * VC_BND_SYM_X); copied into the mesh. 0: planar. */
+    int axisymmetric;
 } vc_pslg;
 
 /* Regions, in this order, those the symmetry keeps: air, gap (the air strip
@@ -179,6 +183,32 @@ typedef struct {
  * quarter model. *out is NULL on failure. */
 vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err);
 void vc_pslg_free(vc_pslg **p);
+
+/* ---- axisymmetric (r, z) geometry (mesh/geometry_round.c, docs/round.md).
+ * The half-plane x = r >= 0, y = z, boxed by [0, r_far] x [-z_far, z_far]:
+ * the axis r = 0 is tagged VC_BND_SYM_X, the other three sides VC_BND_FAR.
+ * Pieces are rectangles or discs centred on the axis (half-discs in the
+ * half-plane, a polyline of chords about h long with vertices on the axis);
+ * they may touch one another and the axis but not overlap. */
+typedef enum { VC_AXI_RECT = 0, VC_AXI_DISC = 1 } vc_axi_shape;
+#define VC_AXI_MAX_PIECES 24
+typedef struct {
+    vc_axi_shape shape;
+    double rect_m[4];  /* RECT: rmin, zmin, rmax, zmax; DISC: centre z in [1], radius in [2] */
+    vc_region region;  /* name, kind, mag_dir, current_sign, piece, h_max_m (label is set here) */
+} vc_axi_piece;
+typedef struct {
+    int n_pieces;
+    vc_axi_piece piece[VC_AXI_MAX_PIECES];
+    double r_far, z_far; /* the box */
+    double h_air;        /* air next to the pieces */
+    double h_far;        /* air at the box */
+    double grading;      /* as vc_mesh_geom.grading (0: none) */
+} vc_axi_geom;
+/* PSLG with axisymmetric = 1: region 0 "air", then the pieces in order.
+ * VC_ERR_INPUT for a piece outside the box or with r < 0, a bad size, or a
+ * piece covering the box's corner (r_far, z_far) (the air's label point). */
+vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err);
 
 typedef struct {
     double min_angle_bound_deg; /* Delaunay refinement bound (CGAL B = 0.125 ~ 20.7 deg) */
@@ -200,6 +230,7 @@ typedef struct {
     vc_region *region;       /* copied from the PSLG */
     double min_angle_deg;    /* smallest angle over all triangles */
     double mesh_s;           /* wall time spent meshing */
+    int axisymmetric;        /* from the PSLG: x = r, y = z (fem/fem.h solves for A_phi) */
 } vc_mesh;
 
 /* Boundary edges are the constrained sub-edges lying on a tagged input segment,

@@ -1,0 +1,297 @@
+/* geometry_round.c - the (r, z) half-plane PSLG of an axisymmetric device.
+ *
+ * Pieces (rectangles, discs on the axis) become closed outlines; the box
+ * [0, r_far] x [-z_far, z_far] closes the domain with the axis r = 0 as a
+ * tagged boundary (docs/round.md, "Geometry"). Outlines that touch share
+ * points: every segment is split at the points lying on it and duplicates are
+ * merged, so the mesher sees a planar graph. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/consts.h"
+#include "mesh/mesh.h"
+
+#define AXI_MAX_PTS 4096
+
+typedef struct {
+    int np, ns, nr, ng, overflow;
+    double eps;
+    double xy[2 * AXI_MAX_PTS];
+    int sa[2 * AXI_MAX_PTS], sb[2 * AXI_MAX_PTS], st[2 * AXI_MAX_PTS];
+    vc_region reg[VC_AXI_MAX_PIECES + 1];
+    double grade[5 * (4 * VC_AXI_MAX_PIECES + 1)];
+} axi_builder;
+
+static int pt(axi_builder *b, double x, double y)
+{
+    for (int i = 0; i < b->np; i++)
+        if (fabs(b->xy[2 * i] - x) <= b->eps && fabs(b->xy[2 * i + 1] - y) <= b->eps)
+            return i;
+    if (b->np >= AXI_MAX_PTS) {
+        b->overflow = 1;
+        return 0;
+    }
+    b->xy[2 * b->np] = x;
+    b->xy[2 * b->np + 1] = y;
+    return b->np++;
+}
+
+static void seg(axi_builder *b, double x0, double y0, double x1, double y1, int tag)
+{
+    int i = pt(b, x0, y0), j = pt(b, x1, y1);
+    if (i == j)
+        return;
+    if (b->ns >= 2 * AXI_MAX_PTS) {
+        b->overflow = 1;
+        return;
+    }
+    b->sa[b->ns] = i;
+    b->sb[b->ns] = j;
+    b->st[b->ns++] = tag;
+}
+
+static void grade(axi_builder *b, double x0, double y0, double x1, double y1, double h0)
+{
+    if (b->ng >= 4 * VC_AXI_MAX_PIECES + 1) {
+        b->overflow = 1;
+        return;
+    }
+    double *q = b->grade + 5 * b->ng++;
+    q[0] = x0;
+    q[1] = y0;
+    q[2] = x1;
+    q[3] = y1;
+    q[4] = h0;
+}
+
+/* Tag of an outline segment: on the axis it is the axis boundary. */
+static int axis_tag(const axi_builder *b, double x0, double x1)
+{
+    return fabs(x0) <= b->eps && fabs(x1) <= b->eps ? VC_BND_SYM_X : VC_BND_NONE;
+}
+
+static double dmin(double a, double b)
+{
+    return a < b ? a : b;
+}
+
+typedef struct {
+    double t;
+    int p;
+} split_pt;
+
+static int cmp_split(const void *a, const void *b)
+{
+    double x = ((const split_pt *)a)->t, y = ((const split_pt *)b)->t;
+    return (x > y) - (x < y);
+}
+
+/* Split every segment at the points on it (outlines touching along an edge),
+ * then drop duplicates, keeping a boundary tag over none. */
+static void planarize(axi_builder *b)
+{
+    static const int cap = 2 * AXI_MAX_PTS;
+    int ns0 = b->ns;
+    int *sa = malloc((size_t)cap * sizeof *sa), *sb = malloc((size_t)cap * sizeof *sb);
+    int *stg = malloc((size_t)cap * sizeof *stg);
+    split_pt *sp = malloc((size_t)b->np * sizeof *sp);
+    if (!sa || !sb || !stg || !sp) {
+        b->overflow = 2;
+        goto done;
+    }
+    int n = 0;
+    for (int s = 0; s < ns0; s++) {
+        const double *p0 = b->xy + 2 * b->sa[s], *p1 = b->xy + 2 * b->sb[s];
+        double dx = p1[0] - p0[0], dy = p1[1] - p0[1], L2 = dx * dx + dy * dy;
+        int k = 0;
+        sp[k++] = (split_pt){0.0, b->sa[s]};
+        sp[k++] = (split_pt){1.0, b->sb[s]};
+        for (int i = 0; i < b->np; i++) {
+            if (i == b->sa[s] || i == b->sb[s])
+                continue;
+            double qx = b->xy[2 * i] - p0[0], qy = b->xy[2 * i + 1] - p0[1];
+            double t = (qx * dx + qy * dy) / L2;
+            double cross = fabs(qx * dy - qy * dx) / sqrt(L2);
+            if (t > 0.0 && t < 1.0 && cross <= b->eps)
+                sp[k++] = (split_pt){t, i};
+        }
+        qsort(sp, (size_t)k, sizeof *sp, cmp_split);
+        for (int j = 0; j + 1 < k; j++) {
+            if (n >= cap) {
+                b->overflow = 1;
+                goto done;
+            }
+            int a = sp[j].p, c = sp[j + 1].p;
+            int dup = -1;
+            for (int q = 0; q < n && dup < 0; q++)
+                if ((sa[q] == a && sb[q] == c) || (sa[q] == c && sb[q] == a))
+                    dup = q;
+            if (dup >= 0) {
+                if (b->st[s] != VC_BND_NONE)
+                    stg[dup] = b->st[s];
+                continue;
+            }
+            sa[n] = a;
+            sb[n] = c;
+            stg[n++] = b->st[s];
+        }
+    }
+    memcpy(b->sa, sa, (size_t)n * sizeof *sa);
+    memcpy(b->sb, sb, (size_t)n * sizeof *sb);
+    memcpy(b->st, stg, (size_t)n * sizeof *stg);
+    b->ns = n;
+done:
+    free(sa);
+    free(sb);
+    free(stg);
+    free(sp);
+}
+
+static vc_status add_pieces(axi_builder *b, const vc_axi_geom *g, vc_error *err)
+{
+    for (int k = 0; k < g->n_pieces; k++) {
+        const vc_axi_piece *p = &g->piece[k];
+        const double *q = p->rect_m;
+        double h = p->region.h_max_m;
+        if (!(h > 0.0) || !isfinite(h))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "round geometry: piece %s: h %g",
+                                p->region.name, h);
+        vc_region *r = &b->reg[b->nr++];
+        *r = p->region;
+        if (p->shape == VC_AXI_RECT) {
+            if (!(q[0] >= 0.0 && q[2] > q[0] && q[3] > q[1] && q[2] <= g->r_far &&
+                  q[1] >= -g->z_far && q[3] <= g->z_far))
+                return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                    "round geometry: piece %s [%g, %g] x [%g, %g] m is empty, "
+                                    "at r < 0 or outside the box",
+                                    p->region.name, q[0], q[2], q[1], q[3]);
+            seg(b, q[0], q[1], q[2], q[1], VC_BND_NONE);
+            seg(b, q[2], q[1], q[2], q[3], VC_BND_NONE);
+            seg(b, q[2], q[3], q[0], q[3], VC_BND_NONE);
+            seg(b, q[0], q[3], q[0], q[1], axis_tag(b, q[0], q[0]));
+            double cr[4][2] = {{q[0], q[1]}, {q[2], q[1]}, {q[2], q[3]}, {q[0], q[3]}};
+            for (int c = 0; c < 4; c++)
+                grade(b, cr[c][0], cr[c][1], cr[c][0], cr[c][1], h);
+            r->label_xy[0] = 0.5 * (q[0] + q[2]);
+            r->label_xy[1] = 0.5 * (q[1] + q[3]);
+        } else if (p->shape == VC_AXI_DISC) {
+            double zc = q[1], R = q[2];
+            if (!(R > 0.0 && R <= g->r_far && zc - R >= -g->z_far && zc + R <= g->z_far))
+                return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                    "round geometry: disc %s (radius %g m at z = %g m) is "
+                                    "empty or outside the box",
+                                    p->region.name, R, zc);
+            int nc = (int)ceil(VC_PI * R / h);
+            if (nc < 4)
+                nc = 4;
+            if (nc > 1000)
+                return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                    "round geometry: disc %s needs %d chords (h too small)",
+                                    p->region.name, nc);
+            for (int c = 0; c < nc; c++) {
+                double t0 = -0.5 * VC_PI + VC_PI * c / nc, t1 = -0.5 * VC_PI + VC_PI * (c + 1) / nc;
+                double x0 = c == 0 ? 0.0 : R * cos(t0), x1 = c + 1 == nc ? 0.0 : R * cos(t1);
+                seg(b, x0, zc + R * sin(t0), x1, zc + R * sin(t1), VC_BND_NONE);
+            }
+            seg(b, 0.0, zc + R, 0.0, zc - R, VC_BND_SYM_X);
+            grade(b, 0.0, zc - R, R, zc + R, h);
+            r->label_xy[0] = 0.5 * R;
+            r->label_xy[1] = zc;
+        } else {
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "round geometry: piece %s: shape %d",
+                                p->region.name, (int)p->shape);
+        }
+    }
+    return VC_OK;
+}
+
+vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
+{
+    *out = NULL;
+    if (!(g->r_far > 0.0 && g->z_far > 0.0 && g->h_air > 0.0 && g->h_far > 0.0 &&
+          g->grading >= 0.0 && isfinite(g->r_far + g->z_far + g->h_air + g->h_far + g->grading)))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "round geometry: box %g x %g m, h_air %g, h_far %g, grading %g "
+                            "(need > 0)",
+                            g->r_far, g->z_far, g->h_air, g->h_far, g->grading);
+    if (g->n_pieces < 0 || g->n_pieces > VC_AXI_MAX_PIECES)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "round geometry: %d pieces (at most %d)",
+                            g->n_pieces, VC_AXI_MAX_PIECES);
+    axi_builder *b = calloc(1, sizeof *b);
+    if (!b)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory");
+    b->eps = 1e-9 * fmax(g->r_far, g->z_far);
+    vc_region *air = &b->reg[b->nr++];
+    snprintf(air->name, sizeof air->name, "air");
+    air->kind = VC_REGION_AIR;
+    air->h_max_m = g->h_far;
+    /* the box: axis, then far sides; the axis is split where pieces touch it */
+    seg(b, 0.0, -g->z_far, g->r_far, -g->z_far, VC_BND_FAR);
+    seg(b, g->r_far, -g->z_far, g->r_far, g->z_far, VC_BND_FAR);
+    seg(b, g->r_far, g->z_far, 0.0, g->z_far, VC_BND_FAR);
+    seg(b, 0.0, g->z_far, 0.0, -g->z_far, VC_BND_SYM_X);
+    vc_status st = add_pieces(b, g, err);
+    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    for (int k = 0; st == VC_OK && k < g->n_pieces; k++) {
+        const double *q = g->piece[k].rect_m;
+        double x0 = g->piece[k].shape == VC_AXI_RECT ? q[0] : 0.0;
+        double x1 = g->piece[k].shape == VC_AXI_RECT ? q[2] : q[2];
+        double y0 = g->piece[k].shape == VC_AXI_RECT ? q[1] : q[1] - q[2];
+        double y1 = g->piece[k].shape == VC_AXI_RECT ? q[3] : q[1] + q[2];
+        lo[0] = dmin(lo[0], x0);
+        lo[1] = dmin(lo[1], y0);
+        hi[0] = fmax(hi[0], x1);
+        hi[1] = fmax(hi[1], y1);
+        if (x1 >= g->r_far - b->eps && y1 >= g->z_far - b->eps)
+            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                              "round geometry: piece %s covers the box corner",
+                              g->piece[k].region.name);
+    }
+    if (st == VC_OK && g->n_pieces > 0)
+        grade(b, lo[0], lo[1], hi[0], hi[1], g->h_air);
+    /* the air label: just inside the box's outer corner */
+    air->label_xy[0] = g->r_far * (1.0 - 1e-3);
+    air->label_xy[1] = g->z_far * (1.0 - 1e-3);
+    if (st == VC_OK)
+        planarize(b);
+    if (st == VC_OK && b->overflow)
+        st = b->overflow == 2
+                 ? vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory")
+                 : vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "round geometry: too many points (at most %d)", AXI_MAX_PTS);
+    vc_pslg *p = NULL;
+    if (st == VC_OK && !(p = calloc(1, sizeof *p)))
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory");
+    if (st == VC_OK) {
+        p->xy = malloc(2 * (size_t)b->np * sizeof *p->xy);
+        p->seg = malloc(2 * (size_t)b->ns * sizeof *p->seg);
+        p->seg_tag = malloc((size_t)b->ns * sizeof *p->seg_tag);
+        p->region = malloc((size_t)b->nr * sizeof *p->region);
+        p->grade = malloc(5 * (size_t)(b->ng ? b->ng : 1) * sizeof *p->grade);
+        if (!p->xy || !p->seg || !p->seg_tag || !p->region || !p->grade) {
+            vc_pslg_free(&p);
+            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory");
+        }
+    }
+    if (st == VC_OK) {
+        p->n_points = b->np;
+        memcpy(p->xy, b->xy, 2 * (size_t)b->np * sizeof *p->xy);
+        p->n_segments = b->ns;
+        for (int s = 0; s < b->ns; s++) {
+            p->seg[2 * s] = b->sa[s];
+            p->seg[2 * s + 1] = b->sb[s];
+            p->seg_tag[s] = b->st[s];
+        }
+        p->n_regions = b->nr;
+        memcpy(p->region, b->reg, (size_t)b->nr * sizeof *p->region);
+        p->grading = g->grading;
+        p->n_grade = b->ng;
+        memcpy(p->grade, b->grade, 5 * (size_t)b->ng * sizeof *p->grade);
+        p->axisymmetric = 1;
+        *out = p;
+    }
+    free(b);
+    return st;
+}
