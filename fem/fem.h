@@ -278,6 +278,37 @@ vc_status vc_fem_actuator_in_from_design(const vc_design *d, const vc_fem_design
                                          vc_fem_actuator_in *in, char *iron_path,
                                          size_t iron_size, vc_error *err);
 
+/* ------------------------------------------ round actuators (fem_axi_actuator.c)
+ * A round design (actuator.kind = round, docs/round.md) solved on its (r, z)
+ * half-plane (mesh/mesh.h vc_mesh_axi_geom_from_design). Same key names as the
+ * planar solve where the meaning carries over; values for the whole device. */
+typedef struct {
+    int nodes, triangles, newton_iterations;
+    double residual;
+    double turns, current_A;  /* N and the coupled solve's current */
+    double B_gap_mean_T;      /* magnets only: mean B_r over the coil's section */
+    double B_gap_center_T;    /* magnets only: B_r at the coil section's centre */
+    double B_iron_max_T;      /* magnets only: the iron's peak |B| away from corners and
+                                 junctions (fem.corner_distance; vc_fem_region_peak_B) */
+    double Kf_N_per_A;        /* Bl: the magnets' force on the coil per ampere (Lorentz) */
+    double psi_magnet_Wb;     /* the magnets' flux linkage with the N turns */
+    double L_H;               /* coil alone, permeability frozen at the magnets' operating
+                                 point: 2 W / I^2 */
+    double L_flux_H;          /* the same from the flux linkage */
+    double force_N;           /* coupled (magnets + current_A): Lorentz F_z on the coil */
+    double force_stress_N;    /* the same by the weighted Maxwell stress (0 at zero current) */
+    double mesh_s, solve_s;
+} vc_fem_round_out;
+
+/* One position (coil displaced by position_m along +z) and one current
+ * (use_design_current: coil.j_design over the winding section). VC_ERR_INPUT
+ * for a design that is not round or does not fit, VC_ERR_NUMERIC when Newton
+ * fails. */
+vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_design_current,
+                             double current_A, vc_fem_round_out *out, vc_error *err);
+/* Turns of a round design: coil.turns, or floor(fill_factor * depth * height / wire area). */
+double vc_fem_round_turns(const vc_design *d);
+
 /* ------------------------------------------------- end turns (fem_endturn.c)
  * Closed forms in air (Grover, "Inductance Calculations", 1946; docs/fem.md). */
 /* Geometric mean distance of an h x t rectangle from itself: 0.2235 (h + t). */

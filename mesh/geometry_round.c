@@ -249,6 +249,17 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
                               "round geometry: piece %s covers the box corner",
                               g->piece[k].region.name);
     }
+    for (int k = 0; st == VC_OK && k < g->n_pieces; k++)
+        for (int j = 0; j < k && st == VC_OK; j++) {
+            const double *p = g->piece[k].rect_m, *q = g->piece[j].rect_m;
+            if (g->piece[k].shape != VC_AXI_RECT || g->piece[j].shape != VC_AXI_RECT)
+                continue;
+            double ox = fmin(p[2], q[2]) - fmax(p[0], q[0]), oy = fmin(p[3], q[3]) - fmax(p[1], q[1]);
+            if (ox > b->eps && oy > b->eps)
+                st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                  "round geometry: pieces %s and %s overlap",
+                                  g->piece[j].region.name, g->piece[k].region.name);
+        }
     if (st == VC_OK && g->n_pieces > 0)
         grade(b, lo[0], lo[1], hi[0], hi[1], g->h_air);
     /* the air label: just inside the box's outer corner */
@@ -294,4 +305,102 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
     }
     free(b);
     return st;
+}
+
+static vc_axi_piece axi_rect(const char *name, vc_region_kind kind, double h, double r0,
+                             double z0, double r1, double z1)
+{
+    vc_axi_piece p;
+    memset(&p, 0, sizeof p);
+    p.shape = VC_AXI_RECT;
+    p.rect_m[0] = r0;
+    p.rect_m[1] = z0;
+    p.rect_m[2] = r1;
+    p.rect_m[3] = z1;
+    snprintf(p.region.name, sizeof p.region.name, "%s", name);
+    p.region.kind = kind;
+    p.region.h_max_m = h;
+    return p;
+}
+
+vc_status vc_mesh_axi_geom_from_design(const vc_design *d, double position_m, vc_axi_geom *g,
+                                       double *gap_z_m, double gap_r_m[2], vc_error *err)
+{
+    memset(g, 0, sizeof *g);
+    if (d->actuator.kind != VC_KIND_ROUND)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "round geometry: actuator.kind is not round");
+    const double Rc = d->round.cup_radius_m, w = d->round.cup_wall_m, tb = d->round.cup_bottom_m;
+    const double tm = d->round.magnet_thickness_m, Rp = d->round.pole_radius_m;
+    const double cl = d->coil.clearance_m, tpl = d->round.plate_thickness_m;
+    const int ring = d->round.magnet == VC_ROUND_RING;
+    double H, zg, face; /* the top, the gap's mid-height, the gap's outer face */
+    double hg = d->fem.h_gap_m, hm = d->fem.h_magnet_m, hi = d->fem.h_iron_m;
+    double ri = d->round.coil_inner_radius_m > 0.0 ? d->round.coil_inner_radius_m
+                                                   : Rp + d->round.former_thickness_m + cl;
+    double ro = ri + d->round.coil_depth_m, hc = d->round.coil_height_m;
+    if (ring) {
+        H = tb + d->round.magnet_height_m + d->round.pole_thickness_m;
+        zg = H - 0.5 * d->round.magnet_height_m;
+        face = Rc - w - tm;
+    } else {
+        H = tb + tm + d->round.pole_thickness_m;
+        zg = H - 0.5 * d->round.pole_thickness_m;
+        face = tpl > 0.0 ? ro + cl : Rc - w;
+    }
+    if (!(ri >= Rp + cl - 1e-12 && ro + cl <= face + 1e-12 && face < Rc - w + 1e-12 &&
+          Rp < face))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "round geometry: the coil (r %g .. %g mm) does not fit the gap "
+                            "between the pole (%g mm) and the outer face (%g mm) with "
+                            "coil.clearance %g mm",
+                            ri * 1e3, ro * 1e3, Rp * 1e3, face * 1e3, cl * 1e3);
+    int n = 0;
+    double z0 = zg - 0.5 * hc + position_m, z1 = zg + 0.5 * hc + position_m;
+    g->piece[n] = axi_rect("coil", VC_REGION_COIL, hg, ri, z0, ro, z1);
+    g->piece[n++].region.current_sign = 1;
+    if (ring) {
+        /* magnetised along +r: the gap field points outwards */
+        g->piece[n] = axi_rect("magnet", VC_REGION_MAGNET, hm, face, H - d->round.magnet_height_m,
+                               Rc - w, H);
+        g->piece[n++].region.mag_dir[0] = 1.0;
+        g->piece[n++] = axi_rect("pole", VC_REGION_IRON, hi, 0.0, tb, Rp, H);
+    } else {
+        double Rm = d->round.magnet_radius_m;
+        if (!(Rm < Rc - w))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "round geometry: the disc magnet (radius %g mm) must lie "
+                                "inside the wall (%g mm)",
+                                Rm * 1e3, (Rc - w) * 1e3);
+        /* magnetised along +z: up through the pole, out across the gap */
+        g->piece[n] = axi_rect("magnet", VC_REGION_MAGNET, hm, 0.0, tb, Rm, tb + tm);
+        g->piece[n++].region.mag_dir[1] = 1.0;
+        g->piece[n++] = axi_rect("pole", VC_REGION_IRON, hi, 0.0, tb + tm, Rp, H);
+    }
+    g->piece[n++] = axi_rect("cup_bottom", VC_REGION_IRON, hi, 0.0, 0.0, Rc, tb);
+    g->piece[n++] = axi_rect("cup_wall", VC_REGION_IRON, hi, Rc - w, tb, Rc, H);
+    if (!ring && tpl > 0.0)
+        g->piece[n++] = axi_rect("plate", VC_REGION_IRON, hi, face, H - tpl, Rc - w, H);
+    for (int k = 0; k < n; k++)
+        g->piece[k].region.piece = k;
+    g->n_pieces = n;
+    double ext = fmax(Rc, fmax(H, z1) - fmin(0.0, z0));
+    double far = d->fem.outer_radius_m > 0.0 ? d->fem.outer_radius_m : 5.0 * ext;
+    g->r_far = far;
+    g->z_far = far;
+    g->h_air = d->fem.h_air_m;
+    g->h_far = d->fem.h_far_m;
+    g->grading = d->fem.grading;
+    /* the device centred on z = 0 of the box: shift every piece down by the gap height */
+    for (int k = 0; k < n; k++) {
+        g->piece[k].rect_m[1] -= zg;
+        g->piece[k].rect_m[3] -= zg;
+    }
+    if (gap_z_m)
+        *gap_z_m = 0.0;
+    if (gap_r_m) {
+        gap_r_m[0] = Rp;
+        gap_r_m[1] = face;
+    }
+    return VC_OK;
 }

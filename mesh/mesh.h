@@ -205,9 +205,26 @@ typedef struct {
     double h_far;        /* air at the box */
     double grading;      /* as vc_mesh_geom.grading (0: none) */
 } vc_axi_geom;
+/* The round pieces of a design (round.*, docs/round.md), in this order and
+ * so at regions 1.. of the PSLG: coil, magnet, pole (pole piece or core),
+ * cup_bottom, cup_wall, then plate when round.plate_thickness > 0. */
+enum {
+    VC_AXI_COIL = 0, VC_AXI_MAGNET = 1, VC_AXI_POLE = 2, VC_AXI_CUP_BOTTOM = 3,
+    VC_AXI_CUP_WALL = 4, VC_AXI_PLATE = 5
+};
+/* The (r, z) geometry of a round design with the coil displaced by position_m
+ * along +z from rest (its centre on the gap's mid-height, *gap_z_m), the box
+ * 5 times the device's larger extent, sizes from fem.* (h_gap in the coil).
+ * gap_r_m (may be NULL): the gap's inner and outer radius. VC_ERR_INPUT when
+ * the pieces do not fit (the coil must clear the pole and the outer face by
+ * coil.clearance) or the design is not round. */
+vc_status vc_mesh_axi_geom_from_design(const vc_design *d, double position_m, vc_axi_geom *g,
+                                       double *gap_z_m, double gap_r_m[2], vc_error *err);
+
 /* PSLG with axisymmetric = 1: region 0 "air", then the pieces in order.
  * VC_ERR_INPUT for a piece outside the box or with r < 0, a bad size, or a
- * piece covering the box's corner (r_far, z_far) (the air's label point). */
+ * piece covering the box's corner (r_far, z_far) (the air's label point), or
+ * two rectangles that overlap. */
 vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err);
 
 typedef struct {

@@ -49,4 +49,13 @@ vc_status vc_optimizer_parse(const char *s, vc_optimizer *out, vc_error *err);
 #define VC_GLOBAL_LIST(X) X(VC_GLOBAL_CRS2, "crs2") X(VC_GLOBAL_ISRES, "isres")
 #define VC_LOCAL_LIST(X) X(VC_LOCAL_SLSQP, "slsqp") X(VC_LOCAL_MMA, "mma")
 
+/* actuator.kind: the paper's flat coil between magnet walls, or a round voice
+ * coil in an annular gap (docs/round.md); round.magnet: an axially magnetised
+ * disc under a pole piece in a cup, or a radially magnetised ring on the cup's
+ * wall facing a core. A design stores them as int. */
+#define VC_ACTUATOR_KIND_LIST(X) X(VC_KIND_FLAT, "flat") X(VC_KIND_ROUND, "round")
+#define VC_ROUND_MAGNET_LIST(X) X(VC_ROUND_DISC, "disc") X(VC_ROUND_RING, "ring")
+typedef enum { VC_ACTUATOR_KIND_LIST(VC_CHOICE_ENUM) } vc_actuator_kind;
+typedef enum { VC_ROUND_MAGNET_LIST(VC_CHOICE_ENUM) } vc_round_magnet;
+
 #endif

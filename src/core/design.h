@@ -80,6 +80,16 @@ typedef struct {
         int filter_window;
     } control;
     struct { double kf_N_per_A, r_ohm, l_H, mass_kg; } plant;
+    /* Added for round actuators (docs/round.md). kind: VC_ACTUATOR_KIND_LIST. */
+    struct { int kind; } actuator;
+    struct {
+        int magnet;                    /* VC_ROUND_MAGNET_LIST */
+        double cup_radius_m, cup_wall_m, cup_bottom_m;
+        double magnet_radius_m, magnet_thickness_m, magnet_height_m;
+        double pole_radius_m, pole_thickness_m, plate_thickness_m;
+        double coil_inner_radius_m, coil_depth_m, coil_height_m, former_thickness_m;
+        double stroke_m;               /* the Bl(x), Le(x) sweep's half range */
+    } round;
     /* The files the design names, resolved at load (not keys; docs/architecture.md,
      * "Data files"): vc_design_resolve_files fills them. A relative path written in
      * the file is taken from the file's folder, one given by --set from the working

@@ -227,6 +227,45 @@ static const vc_key KEYS[] = {
        "the real coil's L (measured); auto: the model's"),
     QA("plant", "mass", VC_DIM_MASS, "auto", 0, 10, "auto", plant.mass_kg,
        "the real moving mass (measured); auto: the model's"),
+
+    /* round actuators (docs/round.md): the (r, z) half-plane, z = 0 the cup's outer bottom */
+    E("actuator", "kind", "flat", VC_CHOICE_NAMES(VC_ACTUATOR_KIND_LIST), actuator.kind,
+      "flat: the paper's planar coil between magnet walls; round: a cylindrical voice coil in "
+      "an annular gap (the round.* keys)"),
+    E("round", "magnet", "disc", VC_CHOICE_NAMES(VC_ROUND_MAGNET_LIST), round.magnet,
+      "disc: an axially magnetised disc on the cup's bottom under a pole piece; ring: a "
+      "radially magnetised ring on the cup's wall facing a core (the pole to the top)"),
+    Q("round", "cup_radius", VC_DIM_LENGTH, "15 mm", 1 * MM, 0.5, 1, round.cup_radius_m,
+      "outer radius of the cup (the device's outer diameter / 2)"),
+    Q("round", "cup_wall", VC_DIM_LENGTH, "2.5 mm", 0.1 * MM, 0.2, 1, round.cup_wall_m,
+      "radial thickness of the cup's wall"),
+    Q("round", "cup_bottom", VC_DIM_LENGTH, "3 mm", 0.1 * MM, 0.2, 1, round.cup_bottom_m,
+      "axial thickness of the cup's bottom (back iron)"),
+    Q("round", "magnet_radius", VC_DIM_LENGTH, "9 mm", 0.5 * MM, 0.5, 1, round.magnet_radius_m,
+      "disc: the magnet's radius (ring: unused)"),
+    Q("round", "magnet_thickness", VC_DIM_LENGTH, "5 mm", 0.1 * MM, 0.2, 1,
+      round.magnet_thickness_m,
+      "along the magnetisation: disc axial thickness, ring radial thickness"),
+    Q("round", "magnet_height", VC_DIM_LENGTH, "6 mm", 0.1 * MM, 0.2, 1, round.magnet_height_m,
+      "ring: axial height at the top of the wall (disc: unused)"),
+    Q("round", "pole_radius", VC_DIM_LENGTH, "9 mm", 0.5 * MM, 0.5, 1, round.pole_radius_m,
+      "radius of the pole piece (disc) or core (ring): the gap's inner face"),
+    Q("round", "pole_thickness", VC_DIM_LENGTH, "4 mm", 0.1 * MM, 0.2, 1, round.pole_thickness_m,
+      "disc: axial thickness of the pole piece on the magnet; its top is the wall's top"),
+    Q("round", "plate_thickness", VC_DIM_LENGTH, "0 mm", 0, 0.2, 0, round.plate_thickness_m,
+      "top plate: an iron washer this thick at the top of the wall reaching in to "
+      "pole_radius + (cup gap - former - coil clearances) (0: none, the wall's face is the gap)"),
+    QA("round", "coil_inner_radius", VC_DIM_LENGTH, "auto", 0, 0.5, "auto",
+       round.coil_inner_radius_m,
+       "inner radius of the winding; auto: pole_radius + former_thickness + coil.clearance"),
+    Q("round", "coil_depth", VC_DIM_LENGTH, "2 mm", 0.05 * MM, 0.1, 1, round.coil_depth_m,
+      "radial winding depth"),
+    Q("round", "coil_height", VC_DIM_LENGTH, "8 mm", 0.2 * MM, 0.3, 1, round.coil_height_m,
+      "axial winding height (centred on the gap's mid-height at rest)"),
+    Q("round", "former_thickness", VC_DIM_LENGTH, "0.2 mm", 0, 5 * MM, 0, round.former_thickness_m,
+      "radial thickness of the coil former inside the winding (its mass is coil.former_mass)"),
+    Q("round", "stroke", VC_DIM_LENGTH, "3 mm", 0, 0.1, 0, round.stroke_m,
+      "half range of the Bl(x), Le(x) and force-stroke sweep"),
 };
 
 int vc_design_n_keys(void)

@@ -1,0 +1,190 @@
+/* fem_axi_actuator.c - a round actuator's field, Bl, L and force from its design.
+ *
+ * Three solves on one mesh (docs/round.md, "FEM"): the magnets alone (B in the
+ * gap, the iron's loading, Bl as the Lorentz force of 1 A on that field and the
+ * magnets' linkage); the coil alone with the permeability frozen at the
+ * magnets' operating point (L from the energy 2 W / I^2 and from the linkage,
+ * the incremental inductance a loudspeaker engineer calls Le); and the coupled
+ * problem at the requested current (the force by Lorentz and by the weighted
+ * Maxwell stress, which includes the reluctance force the iron exerts). The
+ * solver is the axisymmetric engine of fem_axi.c; signs follow its convention
+ * (a region's current along +z is along -phi, so F_z = int J B_r dV). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fem/fem_int.h"
+
+static double wall_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+double vc_fem_round_turns(const vc_design *d)
+{
+    if (d->coil.turns > 0)
+        return (double)d->coil.turns;
+    double aw = 0.25 * VC_PI * d->coil.wire_diameter_m * d->coil.wire_diameter_m;
+    double n = floor(d->coil.fill_factor * d->round.coil_depth_m * d->round.coil_height_m / aw);
+    return n >= 1.0 ? n : 1.0;
+}
+
+/* Materials: iron on the curve, magnets along their direction, coil current density J. */
+static vc_status set_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,
+                               double J, vc_error *err)
+{
+    const vc_mesh *m = vc_fem_mesh(f);
+    vc_status st = VC_OK;
+    for (int r = 0; r < m->n_regions && st == VC_OK; r++) {
+        vc_fem_region_props p;
+        memset(&p, 0, sizeof p);
+        p.material = VC_FEM_MAT_LINEAR;
+        p.mu_r = 1.0;
+        switch (m->region[r].kind) {
+        case VC_REGION_IRON:
+            p.material = VC_FEM_MAT_BH;
+            p.bh = bh;
+            break;
+        case VC_REGION_MAGNET:
+            p.material = VC_FEM_MAT_MAGNET;
+            p.mu_r = d->magnet.mu_rec;
+            p.Br_T[0] = br * m->region[r].mag_dir[0];
+            p.Br_T[1] = br * m->region[r].mag_dir[1];
+            break;
+        case VC_REGION_COIL:
+            p.J_A_per_m2 = J * m->region[r].current_sign;
+            break;
+        default:
+            break;
+        }
+        st = vc_fem_set_region(f, r, &p, err);
+    }
+    return st;
+}
+
+static vc_status solve(vc_fem *f, const vc_design *d, int warm, vc_fem_round_out *out,
+                       vc_error *err)
+{
+    vc_fem_solve_opts o;
+    vc_fem_solve_opts_default(&o);
+    o.rtol = d->fem.newton_tol;
+    o.max_newton = d->fem.newton_max_iter;
+    o.warm_start = warm;
+    vc_fem_solve_info info;
+    vc_status st = vc_fem_solve(f, &o, &info, NULL, NULL, err);
+    out->newton_iterations += info.newton_iterations;
+    out->residual = fmax(out->residual, info.end == VC_FEM_END_ZERO ? 0.0 : info.residual);
+    return st;
+}
+
+vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_design_current,
+                             double current_A, vc_fem_round_out *out, vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    vc_axi_geom g;
+    double gap_z, gap_r[2];
+    vc_status st = vc_mesh_axi_geom_from_design(d, position_m, &g, &gap_z, gap_r, err);
+    if (st != VC_OK)
+        return st;
+    double t0 = wall_s();
+    vc_pslg *p = NULL;
+    vc_mesh *m = NULL;
+    vc_fem *f = NULL;
+    vc_fem_bh *bh = NULL;
+    if ((st = vc_geom_axi_build(&g, &p, err)) != VC_OK)
+        return st;
+    vc_mesh_opts mo;
+    vc_mesh_opts_default(&mo);
+    mo.min_angle_bound_deg = d->fem.min_angle_rad * 180 / M_PI;
+    mo.size_scale = d->fem.size_scale;
+    st = vc_mesh_generate(p, &mo, &m, err);
+    vc_pslg_free(&p);
+    if (st != VC_OK)
+        return st;
+    out->mesh_s = wall_s() - t0;
+    t0 = wall_s();
+    char path[VC_PATH_MAX + 64];
+    if (d->files.iron[0])
+        snprintf(path, sizeof path, "%s", d->files.iron);
+    else if (strchr(d->iron.material, '/'))
+        snprintf(path, sizeof path, "%s", d->iron.material);
+    else
+        snprintf(path, sizeof path, "data/materials/%s.csv", d->iron.material);
+    if ((st = vc_fem_bh_read(path, &bh, err)) != VC_OK || (st = vc_fem_new(m, &f, err)) != VC_OK)
+        goto done;
+    out->nodes = m->n_nodes;
+    out->triangles = m->n_tri;
+    const int coil = 1 + VC_AXI_COIL;
+    const vc_axi_piece *cp = &g.piece[VC_AXI_COIL];
+    double S = (cp->rect_m[2] - cp->rect_m[0]) * (cp->rect_m[3] - cp->rect_m[1]);
+    double N = vc_fem_round_turns(d), I1 = 1.0;
+    out->turns = N;
+    out->current_A = use_design_current ? d->coil.j_design_A_per_m2 * S / N : current_A;
+    /* 1. magnets alone */
+    if ((st = set_materials(f, d, bh, d->magnet.br_T, 0.0, err)) != VC_OK ||
+        (st = solve(f, d, 0, out, err)) != VC_OK)
+        goto done;
+    double B[2], F[2];
+    vc_fem_region_mean_B(f, coil, B, NULL);
+    out->B_gap_mean_T = B[0];
+    if ((st = vc_fem_B_at(f, 0.5 * (cp->rect_m[0] + cp->rect_m[2]),
+                          0.5 * (cp->rect_m[1] + cp->rect_m[3]), B, err)) != VC_OK)
+        goto done;
+    out->B_gap_center_T = B[0];
+    for (int r = 0; r < m->n_regions; r++) {
+        if (m->region[r].kind != VC_REGION_IRON)
+            continue;
+        double b, xy[2];
+        vc_error e2;
+        vc_error_clear(&e2);
+        if (vc_fem_region_peak_B(f, r, d->fem.corner_distance_m, &b, xy, &e2) == VC_OK)
+            out->B_iron_max_T = fmax(out->B_iron_max_T, b);
+    }
+    int *body = calloc((size_t)m->n_regions, sizeof *body);
+    double *Jr = calloc((size_t)m->n_regions, sizeof *Jr);
+    if (!body || !Jr) {
+        free(body);
+        free(Jr);
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (round fem)");
+        goto done;
+    }
+    body[coil] = 1;
+    Jr[coil] = N * I1 / S;
+    vc_fem_force_lorentz(f, body, Jr, F);
+    out->Kf_N_per_A = F[1] / I1;
+    out->psi_magnet_Wb = N / S * vc_fem_region_integral_A(f, coil);
+    /* 2. coil alone, frozen permeability: the incremental L at the magnets' point */
+    if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK ||
+        (st = set_materials(f, d, bh, 0.0, N * I1 / S, err)) != VC_OK ||
+        (st = solve(f, d, 0, out, err)) != VC_OK)
+        goto done_body;
+    out->L_H = 2.0 * vc_fem_energy(f) / (I1 * I1);
+    out->L_flux_H = N / S * vc_fem_region_integral_A(f, coil) / I1;
+    /* 3. coupled at the current */
+    if ((st = vc_fem_set_frozen(f, 0, err)) != VC_OK ||
+        (st = set_materials(f, d, bh, d->magnet.br_T, N * out->current_A / S, err)) != VC_OK ||
+        (st = solve(f, d, 0, out, err)) != VC_OK)
+        goto done_body;
+    if (out->current_A != 0.0) {
+        vc_fem_force_lorentz(f, body, NULL, F);
+        out->force_N = F[1];
+        /* the shell stays in the air around the coil: within the clearances */
+        double shell = 0.8 * fmin(d->coil.clearance_m, 0.5 * (cp->rect_m[3] - cp->rect_m[1]));
+        if ((st = vc_fem_force_stress(f, body, shell, NULL, F, err)) != VC_OK)
+            goto done_body;
+        out->force_stress_N = F[1];
+    }
+done_body:
+    free(body);
+    free(Jr);
+done:
+    out->solve_s = wall_s() - t0;
+    vc_fem_free(&f);
+    vc_fem_bh_free(&bh);
+    vc_mesh_free(&m);
+    return st;
+}
