@@ -251,6 +251,46 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
 void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
 cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
 
+/* ---- round actuators (app_round.c, docs/round.md): `vcoil fem` and
+ * `vcoil fem --stroke` on a design with actuator.kind = round ---- */
+
+typedef struct {
+    vc_fem_round_out out;
+    double position_m;
+} vc_app_round_result;
+
+/* One axisymmetric solve (o->position_m along +z; o->current_A, or the design
+ * current with o->current_design; symmetry, vtk and plot are not used). */
+vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_round_result *r,
+                           vc_error *err);
+void vc_app_round_fem_render_text(FILE *fp, const char *design, const vc_app_round_result *r);
+/* The planar keys where their meaning carries over (B_gap_mean_T, force_N,
+ * force_stress_N, Kf_N_per_A, L_H), plus kind "round", L_flux_H, psi_magnet_Wb. */
+cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r);
+
+typedef struct {
+    int n;
+    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
+    double F_stress_N[VC_APP_STROKE_MAX];
+    double Bl_N_per_A[VC_APP_STROKE_MAX]; /* the magnets' Bl(x) (Lorentz of 1 A) */
+    double Le_H[VC_APP_STROKE_MAX];       /* frozen incremental L(x) */
+    double F_rel_N[VC_APP_STROKE_MAX];    /* (1/2) i^2 dLe/dx (centred differences) */
+    double turns;
+    int i0;                               /* the sample nearest the rest position */
+    double X_Bl_lo_m, X_Bl_hi_m;          /* Bl down to 82 % of Bl(rest); NAN: not reached */
+    double X_L_lo_m, X_L_hi_m;            /* Le changed by 10 % from Le(rest); NAN: not reached */
+} vc_app_round_stroke_result;
+
+/* Bl(x), Le(x), the force at the current (design current when 0) and the
+ * reluctance force over o->x_from_m .. o->x_to_m; Klippel's X_Bl (82 %) and
+ * X_L (10 %) displacement limits. The CSV (x_m, i_A, F_N, F_stress_N,
+ * Kf_N_per_A = Bl, Le_H, F_reluctance_N) is one `vcoil fit kfx` reads. */
+vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
+                              vc_app_round_stroke_result *r, vc_error *err);
+void vc_app_round_stroke_render_text(FILE *fp, const char *design,
+                                     const vc_app_round_stroke_result *r);
+cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r);
+
 /* ---- fem --sweep: one solve per value of a design key ---- */
 
 enum { VC_APP_FEM_SWEEP_COLS = 10 };

@@ -25,7 +25,10 @@ static const char USAGE[] =
     "               design current unless --current): force, Kf, the loss at the ends and\n"
     "               the 82 %% stroke limit (paper Fig. 16); --csv writes x_m,i_A,F_N for\n"
     "               `vcoil fit kfx`\n"
-    "--csv F.csv    the sweep or stroke table, SI\n";
+    "--csv F.csv    the sweep or stroke table, SI\n"
+    "A round design (actuator.kind = round) is solved axisymmetric in (r, z): --position\n"
+    "moves the coil along z, --stroke gives Bl(x), Le(x), the reluctance force and X_Bl\n"
+    "(82 %%), X_L (10 %%) (docs/round.md).\n";
 
 typedef struct {
     vc_app_fem_opts fem;
@@ -118,6 +121,26 @@ static int parse_stroke(const char *spec, double *a, double *b, int *n)
     return 0;
 }
 
+/* Round actuators (src/app/app_round.c): Bl(x), Le(x), X_Bl, X_L. */
+static int round_stroke(const char *design, const vc_cli_common *c, const vc_app_stroke_opts *so,
+                        const vc_design_file *df)
+{
+    vc_app_round_stroke_result *r = malloc(sizeof *r);
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status st = r ? vc_app_round_stroke(&df->d, so, r, &err)
+                     : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    int rc = VC_EXIT_OK;
+    if (st != VC_OK)
+        rc = vc_cli_fail(&err);
+    else
+        vc_app_round_stroke_render_text(c->json ? stderr : stdout, design, r);
+    if (st == VC_OK && c->json)
+        rc = vc_cli_print_json(vc_app_round_stroke_render_json(r));
+    free(r);
+    return rc;
+}
+
 static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts *o)
 {
     vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot};
@@ -133,6 +156,11 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
+    if (df->d.actuator.kind == VC_KIND_ROUND) {
+        rc = round_stroke(design, c, &so, df);
+        vc_design_free(&df);
+        return rc;
+    }
     vc_app_stroke_result *r = malloc(sizeof *r);
     vc_error err;
     vc_error_clear(&err);
@@ -182,6 +210,15 @@ int vc_cli_fem(int argc, char **argv)
     vc_error err;
     vc_error_clear(&err);
     o.fem.log = vc_cli_log;
+    if (df->d.actuator.kind == VC_KIND_ROUND) {
+        vc_app_round_result rr;
+        vc_status rst = vc_app_round_fem(&df->d, &o.fem, &rr, &err);
+        vc_design_free(&df);
+        if (rst != VC_OK)
+            return vc_cli_fail(&err);
+        vc_app_round_fem_render_text(c.json ? stderr : stdout, c.pos[0], &rr);
+        return c.json ? vc_cli_print_json(vc_app_round_fem_render_json(&rr)) : VC_EXIT_OK;
+    }
     vc_app_fem_result r;
     vc_status st = vc_app_fem(&df->d, &o.fem, &r, &err);
     vc_design_free(&df);

@@ -1,0 +1,197 @@
+/* app_round.c - `vcoil fem` and `vcoil fem --stroke` for round actuators
+ * (docs/round.md): one axisymmetric solve, and Bl(x), Le(x) and the reluctance
+ * force over the stroke with Klippel's displacement limits X_Bl (Bl down to
+ * 82 % of its rest value) and X_L (Le changed by 10 %) (W. Klippel, "Assessment
+ * of voice-coil peak displacement X_max", J. Audio Eng. Soc. 51 (2003) 307). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/csv.h"
+
+vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_round_result *r,
+                           vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    r->position_m = o->position_m;
+    return vc_fem_round_solve(d, o->position_m, o->current_design, o->current_A, &r->out, err);
+}
+
+void vc_app_round_fem_render_text(FILE *hum, const char *design, const vc_app_round_result *r)
+{
+    const vc_fem_round_out *o = &r->out;
+    fprintf(hum, "FEM of %s (round, axisymmetric (r, z), %d nodes, %d triangles; mesh %.3f s, "
+                 "solve %.3f s)\n",
+            design, o->nodes, o->triangles, o->mesh_s, o->solve_s);
+    fprintf(hum, "  Newton                   %d iterations, relative residual %.2e\n",
+            o->newton_iterations, o->residual);
+    fprintf(hum, "  gap field                mean B_r over the coil %.4f T, at its centre %.4f T\n",
+            o->B_gap_mean_T, o->B_gap_center_T);
+    fprintf(hum, "  iron                     peak |B| away from corners %.3f T\n", o->B_iron_max_T);
+    fprintf(hum, "  Bl (Kf)                  %.4f N/A with %.0f turns, coil at %.3g mm\n",
+            o->Kf_N_per_A, o->turns, r->position_m * 1e3);
+    fprintf(hum, "  inductance Le            %.4g mH (energy), %.4g mH (flux linkage)\n",
+            o->L_H * 1e3, o->L_flux_H * 1e3);
+    if (o->current_A != 0.0)
+        fprintf(hum, "  force at %-8.4g A       %.4f N (Lorentz), %.4f N (Maxwell stress, %+.2f %%)\n",
+                o->current_A, o->force_N, o->force_stress_N,
+                100 * (o->force_stress_N / o->force_N - 1));
+}
+
+cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r)
+{
+    const vc_fem_round_out *o = &r->out;
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "kind", "round");
+    vc_app_json_num(j, "nodes", o->nodes);
+    vc_app_json_num(j, "triangles", o->triangles);
+    vc_app_json_num(j, "newton_iterations", o->newton_iterations);
+    vc_app_json_num(j, "residual", o->residual);
+    vc_app_json_num(j, "position_m", r->position_m);
+    vc_app_json_num(j, "turns", o->turns);
+    vc_app_json_num(j, "current_A", o->current_A);
+    vc_app_json_num(j, "B_gap_mean_T", o->B_gap_mean_T);
+    vc_app_json_num(j, "B_gap_center_T", o->B_gap_center_T);
+    vc_app_json_num(j, "B_iron_max_T", o->B_iron_max_T);
+    vc_app_json_num(j, "force_N", o->force_N);
+    vc_app_json_num(j, "force_stress_N", o->force_stress_N);
+    vc_app_json_num(j, "Kf_N_per_A", o->Kf_N_per_A);
+    vc_app_json_num(j, "L_H", o->L_H);
+    vc_app_json_num(j, "L_flux_H", o->L_flux_H);
+    vc_app_json_num(j, "psi_magnet_Wb", o->psi_magnet_Wb);
+    vc_app_json_num(j, "mesh_s", o->mesh_s);
+    vc_app_json_num(j, "solve_s", o->solve_s);
+    return j;
+}
+
+/* Where y crosses `target` walking from i0 in direction dir (linear
+ * interpolation), NAN when it does not within the samples. */
+static double crossing(const double *x, const double *y, int n, int i0, int dir, double target)
+{
+    for (int i = i0; i + dir >= 0 && i + dir < n; i += dir) {
+        int j = i + dir;
+        if ((y[i] - target) * (y[j] - target) <= 0.0 && y[i] != y[j])
+            return x[i] + (x[j] - x[i]) * (target - y[i]) / (y[j] - y[i]);
+    }
+    return NAN;
+}
+
+static vc_status round_csv(const char *path, const vc_app_round_stroke_result *r, vc_error *err)
+{
+    enum { NC = 7 };
+    double *rows = malloc((size_t)r->n * NC * sizeof *rows);
+    if (!rows)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < r->n; i++) {
+        double v[NC] = {r->x_m[i],        r->i_A[i], r->F_N[i],    r->F_stress_N[i],
+                        r->Bl_N_per_A[i], r->Le_H[i], r->F_rel_N[i]};
+        memcpy(&rows[i * NC], v, sizeof v);
+    }
+    const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A", "Le_H",
+                             "F_reluctance_N"};
+    vc_status st = vc_csv_write(path,
+                                "vcoil fem --stroke (round): Bl(x) = Kf_N_per_A, Le(x), force "
+                                "and reluctance force (fit with vcoil fit kfx)",
+                                names, NC, rows, r->n, err);
+    free(rows);
+    return st;
+}
+
+vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
+                              vc_app_round_stroke_result *r, vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (o->steps < 3 || o->steps > VC_APP_STROKE_MAX || !(o->x_to_m > o->x_from_m))
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "stroke: 3..%d steps from < to",
+                            VC_APP_STROKE_MAX);
+    int n = o->steps, design_i = o->fem.current_A == 0.0 || o->fem.current_design;
+    for (int i = 0; i < n; i++) {
+        double x = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
+        vc_fem_round_out out;
+        vc_status st = vc_fem_round_solve(d, x, design_i, o->fem.current_A, &out, err);
+        if (st != VC_OK) {
+            vc_error_prefix(err, "coil at %.4g mm: ", x * 1e3);
+            return st;
+        }
+        r->x_m[i] = x;
+        r->i_A[i] = out.current_A;
+        r->F_N[i] = out.force_N;
+        r->F_stress_N[i] = out.force_stress_N;
+        r->Bl_N_per_A[i] = out.Kf_N_per_A;
+        r->Le_H[i] = out.L_H;
+        r->turns = out.turns;
+        if (fabs(x) < fabs(r->x_m[r->i0]))
+            r->i0 = i;
+        r->n = i + 1;
+    }
+    /* reluctance force by virtual work at constant current (Woodson & Melcher,
+     * Electromechanical Dynamics, 3.1): (1/2) i^2 dL/dx */
+    for (int i = 0; i < n; i++) {
+        int a = i > 0 ? i - 1 : i, b = i < n - 1 ? i + 1 : i;
+        double dLdx = (r->Le_H[b] - r->Le_H[a]) / (r->x_m[b] - r->x_m[a]);
+        r->F_rel_N[i] = 0.5 * r->i_A[i] * r->i_A[i] * dLdx;
+    }
+    double bl0 = r->Bl_N_per_A[r->i0], le0 = r->Le_H[r->i0];
+    r->X_Bl_lo_m = crossing(r->x_m, r->Bl_N_per_A, n, r->i0, -1, 0.82 * bl0);
+    r->X_Bl_hi_m = crossing(r->x_m, r->Bl_N_per_A, n, r->i0, +1, 0.82 * bl0);
+    /* X_L: the first side change of 10 % either way */
+    double rel[VC_APP_STROKE_MAX];
+    for (int i = 0; i < n; i++)
+        rel[i] = fabs(r->Le_H[i] / le0 - 1);
+    r->X_L_lo_m = crossing(r->x_m, rel, n, r->i0, -1, 0.10);
+    r->X_L_hi_m = crossing(r->x_m, rel, n, r->i0, +1, 0.10);
+    return o->csv ? round_csv(o->csv, r, err) : VC_OK;
+}
+
+static void mm_or_none(char *buf, size_t size, double x)
+{
+    if (isnan(x))
+        snprintf(buf, size, "beyond the sweep");
+    else
+        snprintf(buf, size, "%+.3f mm", x * 1e3);
+}
+
+void vc_app_round_stroke_render_text(FILE *hum, const char *design,
+                                     const vc_app_round_stroke_result *r)
+{
+    fprintf(hum, "Bl(x), Le(x) of %s (round, %.0f turns, %d positions)\n", design, r->turns, r->n);
+    fprintf(hum, "  %9s %9s %10s %10s %10s %10s %12s\n", "x (mm)", "i (A)", "F (N)", "F_st (N)",
+            "Bl (N/A)", "Le (mH)", "F_rel (N)");
+    for (int i = 0; i < r->n; i++)
+        fprintf(hum, "  %9.3f %9.4f %10.4f %10.4f %10.4f %10.4f %12.5f\n", r->x_m[i] * 1e3,
+                r->i_A[i], r->F_N[i], r->F_stress_N[i], r->Bl_N_per_A[i], r->Le_H[i] * 1e3,
+                r->F_rel_N[i]);
+    char a[32], b[32], c[32], e[32];
+    mm_or_none(a, sizeof a, r->X_Bl_lo_m);
+    mm_or_none(b, sizeof b, r->X_Bl_hi_m);
+    mm_or_none(c, sizeof c, r->X_L_lo_m);
+    mm_or_none(e, sizeof e, r->X_L_hi_m);
+    fprintf(hum, "  X_Bl (Bl at 82 %% of %.4f N/A)   %s and %s\n", r->Bl_N_per_A[r->i0], a, b);
+    fprintf(hum, "  X_L  (Le changed by 10 %%)        %s and %s\n", c, e);
+}
+
+cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "kind", "round");
+    vc_app_json_num(j, "turns", r->turns);
+    vc_app_json_num(j, "X_Bl_lo_m", r->X_Bl_lo_m);
+    vc_app_json_num(j, "X_Bl_hi_m", r->X_Bl_hi_m);
+    vc_app_json_num(j, "X_L_lo_m", r->X_L_lo_m);
+    vc_app_json_num(j, "X_L_hi_m", r->X_L_hi_m);
+    cJSON *pts = cJSON_AddArrayToObject(j, "points");
+    for (int i = 0; i < r->n; i++) {
+        cJSON *p = cJSON_CreateObject();
+        vc_app_json_num(p, "x_m", r->x_m[i]);
+        vc_app_json_num(p, "i_A", r->i_A[i]);
+        vc_app_json_num(p, "force_N", r->F_N[i]);
+        vc_app_json_num(p, "force_stress_N", r->F_stress_N[i]);
+        vc_app_json_num(p, "Kf_N_per_A", r->Bl_N_per_A[i]);
+        vc_app_json_num(p, "L_H", r->Le_H[i]);
+        vc_app_json_num(p, "F_reluctance_N", r->F_rel_N[i]);
+        cJSON_AddItemToArray(pts, p);
+    }
+    return j;
+}
