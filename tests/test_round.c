@@ -10,8 +10,11 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "app/app.h"
 #include "fem/fem.h"
 
 static vc_design_file *load(const char *const *sets, int n)
@@ -106,12 +109,72 @@ static void test_round_geometry_errors(void **state)
     vc_design_free(&df);
 }
 
+/* The stroke: 5 positions over +-2 mm at 2 A. Bl is largest near the rest
+ * position and falls both ways (the coil leaves the pole face); Le at the
+ * reported X_L limits, interpolated, is 10 % off Le(rest); the reluctance force
+ * is (1/2) i^2 dLe/dx by construction, checked against the solves' own
+ * even part at rest (test_round_vca_fem) - here its sign: Le falls with x, so
+ * the force pulls the coil down; and the CSV reads back through the fit's
+ * Kf(x) loader with the same Bl. */
+static void test_round_stroke(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(NULL, 0);
+    vc_app_stroke_opts so;
+    memset(&so, 0, sizeof so);
+    so.fem.current_A = 2.0;
+    so.x_from_m = -2e-3;
+    so.x_to_m = 2e-3;
+    so.steps = 5;
+    char csv[64];
+    snprintf(csv, sizeof csv, "/tmp/vctest_round_%ld.csv", (long)getpid());
+    so.csv = csv;
+    vc_app_round_stroke_result *r = calloc(1, sizeof *r);
+    vc_error err;
+    if (vc_app_round_stroke(&df->d, &so, r, &err) != VC_OK)
+        fail_msg("stroke: %s", err.msg);
+    assert_int_equal(r->n, 5);
+    assert_int_equal(r->i0, 2);
+    assert_true(r->Bl_N_per_A[2] > r->Bl_N_per_A[0] && r->Bl_N_per_A[2] > r->Bl_N_per_A[4]);
+    assert_true(r->Le_H[0] > r->Le_H[4]);
+    for (int i = 0; i < 5; i++)
+        assert_true(r->F_rel_N[i] < 0);
+    for (int side = 0; side < 2; side++) {
+        double x = side ? r->X_L_hi_m : r->X_L_lo_m;
+        assert_false(isnan(x));
+        int k = side ? 2 : 1; /* the interval holding it (spacing 1 mm) */
+        if (side && x > r->x_m[3])
+            k = 3;
+        if (!side && x < r->x_m[1])
+            k = 0;
+        double t = (x - r->x_m[k]) / (r->x_m[k + 1] - r->x_m[k]);
+        double le = r->Le_H[k] + t * (r->Le_H[k + 1] - r->Le_H[k]);
+        printf("# X_L %s %+.3f mm: Le %.4g mH, rest %.4g mH (%.2f %%)\n", side ? "hi" : "lo",
+               x * 1e3, le * 1e3, r->Le_H[2] * 1e3, 100 * (le / r->Le_H[2] - 1));
+        assert_true(fabs(fabs(le / r->Le_H[2] - 1) - 0.10) < 1e-9);
+    }
+    int n = 0;
+    double *y = NULL, *k = NULL;
+    assert_int_equal(vc_app_load_kfx(so.csv, &n, &y, &k, &err), VC_OK);
+    assert_int_equal(n, 5);
+    for (int i = 0; i < 5; i++) {
+        assert_true(fabs(y[i] - r->x_m[i]) < 1e-12);
+        assert_true(fabs(k[i] / r->Bl_N_per_A[i] - 1) < 1e-6);
+    }
+    free(y);
+    free(k);
+    free(r);
+    remove(csv);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_vca_fem),
         cmocka_unit_test(test_round_geometry_errors),
+        cmocka_unit_test(test_round_stroke),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

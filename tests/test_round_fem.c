@@ -411,6 +411,64 @@ static void test_force_on_ring(void **state)
     vc_mesh_free(&m);
 }
 
+/* Speed: the same mesh (the long solenoid's coil plus a magnetised sphere and
+ * an iron ring on a B-H curve, so Newton runs) solved planar and axisymmetric.
+ * The axisymmetric engine is the planar assembly with other weights, so the
+ * CPU time must be within 1.5x (best of three each; measured about 1.0x). */
+static double timed_solve(vc_mesh *m, int axi, const vc_fem_bh *bh, int *steps)
+{
+    m->axisymmetric = axi;
+    double best = HUGE_VAL;
+    for (int rep = 0; rep < 3; rep++) {
+        vc_fem *f = NULL;
+        vc_error err;
+        assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
+        vc_fem_region_props c = linear(1, 2e6), mg = linear(1.05, 0), fe = linear(1, 0);
+        mg.material = VC_FEM_MAT_MAGNET;
+        mg.Br_T[1] = 1.2;
+        fe.material = VC_FEM_MAT_BH;
+        fe.bh = bh;
+        assert_int_equal(vc_fem_set_region(f, 1, &c, &err), VC_OK);
+        assert_int_equal(vc_fem_set_region(f, 2, &mg, &err), VC_OK);
+        assert_int_equal(vc_fem_set_region(f, 3, &fe, &err), VC_OK);
+        vc_fem_solve_opts o;
+        vc_fem_solve_opts_default(&o);
+        vc_fem_solve_info info;
+        if (vc_fem_solve(f, &o, &info, NULL, NULL, &err) != VC_OK)
+            fail_msg("solve: %s", err.msg);
+        best = fmin(best, info.solve_cpu_s);
+        *steps = info.newton_iterations;
+        vc_fem_free(&f);
+    }
+    return best;
+}
+
+static void test_speed_vs_planar(void **state)
+{
+    (void)state;
+    vc_axi_geom g;
+    memset(&g, 0, sizeof g);
+    box(&g, 0.2, 0.5 * MM, 10 * MM);
+    g.n_pieces = 3;
+    g.piece[0] = rect("coil", VC_REGION_COIL, 0.2 * MM, 10 * MM, -5 * MM, 12 * MM, 5 * MM);
+    g.piece[1] = disc("magnet", VC_REGION_MAGNET, 0.3 * MM, 0.0, 6 * MM);
+    g.piece[2] = rect("iron", VC_REGION_IRON, 0.3 * MM, 14 * MM, -8 * MM, 17 * MM, 8 * MM);
+    vc_mesh *m = mesh_of(&g, 1.0);
+    vc_fem_bh *bh = NULL;
+    vc_error err;
+    const double H[] = {0, 100, 300, 1000, 3000, 10000, 100000};
+    const double B[] = {0, 0.5, 1.0, 1.4, 1.6, 1.8, 2.2};
+    assert_int_equal(vc_fem_bh_new(H, B, 7, "test steel", &bh, &err), VC_OK);
+    int sp, sa;
+    double tp = timed_solve(m, 0, bh, &sp), ta = timed_solve(m, 1, bh, &sa);
+    printf("# speed at %d triangles: planar %.4f s CPU (%d Newton steps), axisymmetric %.4f s "
+           "(%d steps): %.2fx\n",
+           m->n_tri, tp, sp, ta, sa, ta / tp);
+    assert_true(ta < 1.5 * tp);
+    vc_fem_bh_free(&bh);
+    vc_mesh_free(&m);
+}
+
 /* Refused: a Neumann or open condition on an axisymmetric model, a node at
  * r < 0, pieces outside the box, a piece on the air's label corner. */
 static void test_round_errors(void **state)
@@ -454,6 +512,7 @@ int main(void)
         cmocka_unit_test(test_solenoid_inductance),
         cmocka_unit_test(test_magnetised_sphere),
         cmocka_unit_test(test_force_on_ring),
+        cmocka_unit_test(test_speed_vs_planar),
         cmocka_unit_test(test_round_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
