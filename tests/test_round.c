@@ -168,6 +168,35 @@ static void test_round_stroke(void **state)
     vc_design_free(&df);
 }
 
+/* F(i) at +1 mm over -4..4 A: the odd part (F(i) - F(-i)) / (2 i) is the
+ * magnets' Bl within 1 % (the armature reaction of a few amperes is small in
+ * a 4 mm pole), the even part (F(i) + F(-i)) / 2 is the reluctance force and
+ * grows as i^2: 4 A against 2 A gives 4 within 10 %; F(0) = 0. */
+static void test_round_current_sweep(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(NULL, 0);
+    vc_app_fem_opts o;
+    vc_app_fem_opts_default(&o);
+    o.position_m = 1e-3;
+    vc_app_round_current_result *r = calloc(1, sizeof *r);
+    vc_error err;
+    if (vc_app_round_current(&df->d, &o, -4.0, 4.0, 5, NULL, r, &err) != VC_OK)
+        fail_msg("current sweep: %s", err.msg);
+    assert_int_equal(r->n, 5);
+    assert_true(r->F_N[2] == 0.0);
+    double e2 = 0.5 * (r->F_N[3] + r->F_N[1]), e4 = 0.5 * (r->F_N[4] + r->F_N[0]);
+    for (int k = 3; k < 5; k++) {
+        double odd = 0.5 * (r->F_N[k] - r->F_N[4 - k]) / r->i_A[k];
+        printf("# %g A: odd part / i %.4f N/A, Bl %.4f N/A\n", r->i_A[k], odd, r->Bl0_N_per_A);
+        assert_true(fabs(odd / r->Bl0_N_per_A - 1) < 0.01);
+    }
+    printf("# even part %.4f N at 2 A, %.4f N at 4 A (ratio %.3f)\n", e2, e4, e4 / e2);
+    assert_true(fabs(e4 / e2 / 4.0 - 1) < 0.1);
+    free(r);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -175,6 +204,7 @@ int main(void)
         cmocka_unit_test(test_round_vca_fem),
         cmocka_unit_test(test_round_geometry_errors),
         cmocka_unit_test(test_round_stroke),
+        cmocka_unit_test(test_round_current_sweep),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -312,6 +312,25 @@ void vc_app_round_stroke_render_text(FILE *fp, const char *design,
                                      const vc_app_round_stroke_result *r);
 cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r);
 
+typedef struct {
+    int n;
+    double position_m;
+    double i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX], F_stress_N[VC_APP_STROKE_MAX];
+    double Bl_eff_N_per_A[VC_APP_STROKE_MAX]; /* F(i) / i (NAN at i = 0) */
+    double Bl0_N_per_A;                       /* the magnets' Bl at this position */
+} vc_app_round_current_result;
+
+/* F(i) at one position (o->fem.position_m) for steps currents from i_from to
+ * i_to: the coupled force by Lorentz and stress and F / i against the magnets'
+ * Bl, which shows the armature reaction and the reluctance force. o->csv
+ * (may be NULL): i_A, F_N, F_stress_N, Bl_eff_N_per_A. */
+vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
+                               double i_to_A, int steps, const char *csv,
+                               vc_app_round_current_result *r, vc_error *err);
+void vc_app_round_current_render_text(FILE *fp, const char *design,
+                                      const vc_app_round_current_result *r);
+cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
+
 /* ---- fem --sweep: one solve per value of a design key ---- */
 
 enum { VC_APP_FEM_SWEEP_COLS = 10 };

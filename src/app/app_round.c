@@ -195,3 +195,69 @@ cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r)
     }
     return j;
 }
+
+vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
+                               double i_to_A, int steps, const char *csv,
+                               vc_app_round_current_result *r, vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (steps < 2 || steps > VC_APP_STROKE_MAX || !(i_to_A > i_from_A))
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "current sweep: 2..%d steps from < to",
+                            VC_APP_STROKE_MAX);
+    r->position_m = o->position_m;
+    for (int k = 0; k < steps; k++) {
+        double i = i_from_A + (i_to_A - i_from_A) * k / (steps - 1);
+        vc_fem_round_out out;
+        vc_status st = vc_fem_round_solve(d, o->position_m, 0, i, &out, err);
+        if (st != VC_OK) {
+            vc_error_prefix(err, "at %.4g A: ", i);
+            return st;
+        }
+        r->i_A[k] = i;
+        r->F_N[k] = out.force_N;
+        r->F_stress_N[k] = out.force_stress_N;
+        r->Bl_eff_N_per_A[k] = i != 0.0 ? out.force_N / i : (double)NAN;
+        r->Bl0_N_per_A = out.Kf_N_per_A;
+        r->n = k + 1;
+    }
+    if (!csv)
+        return VC_OK;
+    enum { NC = 4 };
+    double rows[VC_APP_STROKE_MAX * NC];
+    for (int k = 0; k < r->n; k++) {
+        double v[NC] = {r->i_A[k], r->F_N[k], r->F_stress_N[k], r->Bl_eff_N_per_A[k]};
+        memcpy(&rows[k * NC], v, sizeof v);
+    }
+    const char *names[NC] = {"i_A", "F_N", "F_stress_N", "Bl_eff_N_per_A"};
+    return vc_csv_write(csv, "vcoil fem --current-sweep (round): F(i) at one position", names,
+                        NC, rows, r->n, err);
+}
+
+void vc_app_round_current_render_text(FILE *hum, const char *design,
+                                      const vc_app_round_current_result *r)
+{
+    fprintf(hum, "F(i) of %s (round, coil at %.3g mm; magnets' Bl %.4f N/A)\n", design,
+            r->position_m * 1e3, r->Bl0_N_per_A);
+    fprintf(hum, "  %9s %10s %10s %12s\n", "i (A)", "F (N)", "F_st (N)", "F/i (N/A)");
+    for (int k = 0; k < r->n; k++)
+        fprintf(hum, "  %9.4f %10.4f %10.4f %12.4f\n", r->i_A[k], r->F_N[k], r->F_stress_N[k],
+                r->Bl_eff_N_per_A[k]);
+}
+
+cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "kind", "round");
+    vc_app_json_num(j, "position_m", r->position_m);
+    vc_app_json_num(j, "Kf_N_per_A", r->Bl0_N_per_A);
+    cJSON *pts = cJSON_AddArrayToObject(j, "points");
+    for (int k = 0; k < r->n; k++) {
+        cJSON *p = cJSON_CreateObject();
+        vc_app_json_num(p, "i_A", r->i_A[k]);
+        vc_app_json_num(p, "force_N", r->F_N[k]);
+        vc_app_json_num(p, "force_stress_N", r->F_stress_N[k]);
+        vc_app_json_num(p, "Bl_eff_N_per_A", r->Bl_eff_N_per_A[k]);
+        cJSON_AddItemToArray(pts, p);
+    }
+    return j;
+}

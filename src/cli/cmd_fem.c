@@ -28,11 +28,12 @@ static const char USAGE[] =
     "--csv F.csv    the sweep or stroke table, SI\n"
     "A round design (actuator.kind = round) is solved axisymmetric in (r, z): --position\n"
     "moves the coil along z, --stroke gives Bl(x), Le(x), the reluctance force and X_Bl\n"
-    "(82 %%), X_L (10 %%) (docs/round.md).\n";
+    "(82 %%), X_L (10 %%), --current-sweep A:B:N the force F(i) at --position\n"
+    "(docs/round.md).\n";
 
 typedef struct {
     vc_app_fem_opts fem;
-    const char *sweep, *csv, *stroke;
+    const char *sweep, *csv, *stroke, *isweep;
 } fem_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -69,6 +70,8 @@ static int on_opt(const char *name, const char *value, void *user)
         o->csv = value;
     } else if (strcmp(name, "--stroke") == 0) {
         o->stroke = value;
+    } else if (strcmp(name, "--current-sweep") == 0) {
+        o->isweep = value;
     }
     return 0;
 }
@@ -141,6 +144,46 @@ static int round_stroke(const char *design, const vc_cli_common *c, const vc_app
     return rc;
 }
 
+/* --current-sweep A:B:N on a round design: F(i) at one position. */
+static int round_current(const char *design, const vc_cli_common *c, const fem_opts *o)
+{
+    char buf[200];
+    snprintf(buf, sizeof buf, "%s", o->isweep);
+    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL, *end;
+    double a, b;
+    vc_error err;
+    vc_error_clear(&err);
+    if (!c1 || !c2)
+        return vc_cli_usage("--current-sweep: '%s' is not FROM:TO:STEPS", o->isweep);
+    *c1 = *c2 = '\0';
+    long k = strtol(c2 + 1, &end, 10);
+    if (vc_units_parse(buf, VC_DIM_CURRENT, &a, &err) != VC_OK ||
+        vc_units_parse(c1 + 1, VC_DIM_CURRENT, &b, &err) != VC_OK || *end || k < 2 || k > 200 ||
+        !(b > a))
+        return vc_cli_usage("--current-sweep: '%s' is not FROM:TO:STEPS (currents, FROM < TO, "
+                            "2..200 steps)", o->isweep);
+    vc_design_file *df = NULL;
+    int rc = vc_cli_load_design(design, c, &df);
+    if (rc)
+        return rc;
+    if (df->d.actuator.kind != VC_KIND_ROUND) {
+        vc_design_free(&df);
+        return vc_cli_usage("--current-sweep: for round designs (actuator.kind = round)");
+    }
+    vc_app_round_current_result *r = malloc(sizeof *r);
+    vc_status st = r ? vc_app_round_current(&df->d, &o->fem, a, b, (int)k, o->csv, r, &err)
+                     : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_design_free(&df);
+    if (st != VC_OK)
+        rc = vc_cli_fail(&err);
+    else
+        vc_app_round_current_render_text(c->json ? stderr : stdout, design, r);
+    if (st == VC_OK && c->json)
+        rc = vc_cli_print_json(vc_app_round_current_render_json(r));
+    free(r);
+    return rc;
+}
+
 static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts *o)
 {
     vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot};
@@ -180,7 +223,8 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
 int vc_cli_fem(int argc, char **argv)
 {
     static const char *const own[] = {"--symmetry", "--current", "--position", "--vtk",
-                                      "--plot", "--sweep", "--csv", "--stroke", NULL};
+                                      "--plot", "--sweep", "--csv", "--stroke",
+                                      "--current-sweep", NULL};
     vc_cli_common c;
     fem_opts o = {.sweep = NULL};
     vc_app_fem_opts_default(&o.fem);
@@ -197,6 +241,8 @@ int vc_cli_fem(int argc, char **argv)
     }
     if (o.sweep && o.stroke)
         return vc_cli_usage("--sweep and --stroke: one at a time");
+    if (o.isweep)
+        return round_current(c.pos[0], &c, &o);
     if (o.sweep)
         return do_sweep(c.pos[0], &c, &o);
     if (o.stroke)
