@@ -16,6 +16,8 @@
 
 #include "app/app.h"
 #include "fem/fem.h"
+#include "testutil.h"
+#include <cjson/cJSON.h>
 
 static vc_design_file *load(const char *const *sets, int n)
 {
@@ -197,6 +199,35 @@ static void test_round_current_sweep(void **state)
     vc_design_free(&df);
 }
 
+/* The command line: `vcoil fem --json` on the round design prints the planar
+ * key names with the library's values (the same solve), and the flat-only
+ * --current-sweep is refused on a flat design (exit 1). */
+static void test_round_cli(void **state)
+{
+    (void)state;
+    char *out = NULL, *er = NULL;
+    assert_int_equal(vc_test_vcoil_run("fem data/designs/round_vca.ini --current 2A --json", &out,
+                                       &er), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    vc_design_file *df = load(NULL, 0);
+    vc_fem_round_out o;
+    vc_error err;
+    assert_int_equal(vc_fem_round_solve(&df->d, 0.0, 0, 2.0, &o, &err), VC_OK);
+    const char *keys[] = {"B_gap_mean_T", "force_N", "force_stress_N", "Kf_N_per_A", "L_H"};
+    const double want[] = {o.B_gap_mean_T, o.force_N, o.force_stress_N, o.Kf_N_per_A, o.L_H};
+    for (int k = 0; k < 5; k++)
+        assert_true(vc_test_reldiff(vc_test_json_num(j, keys[k]), want[k]) < 1e-6);
+    cJSON_Delete(j);
+    free(out);
+    free(er);
+    assert_int_equal(vc_test_vcoil_run("fem data/designs/grand_key.ini --current-sweep -1A:1A:3",
+                                       &out, &er), 1);
+    free(out);
+    free(er);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -205,6 +236,7 @@ int main(void)
         cmocka_unit_test(test_round_geometry_errors),
         cmocka_unit_test(test_round_stroke),
         cmocka_unit_test(test_round_current_sweep),
+        cmocka_unit_test(test_round_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
