@@ -28,7 +28,7 @@ static const char USAGE[] =
     "--csv F.csv    the sweep or stroke table, SI\n"
     "A round design (actuator.kind = round) is solved axisymmetric in (r, z): --position\n"
     "moves the coil along z, --stroke gives Bl(x), Le(x), the reluctance force and X_Bl\n"
-    "(82 %%), X_L (10 %%), --current-sweep A:B:N the force F(i) at --position\n"
+    "(82 %), X_L (10 %), --current-sweep A:B:N the force F(i) at --position\n"
     "(docs/round.md).\n";
 
 typedef struct {
