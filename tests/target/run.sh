@@ -1,0 +1,220 @@
+#!/bin/sh
+# run.sh TB "TRACES" DESIGN - the QEMU replays and the figures of `make target` (mk/target.mk,
+# docs/firmware.md). For each trace: the host float build, the Cortex-M4F float build
+# (every command bit for bit with the host's), the double build on the target (bit for
+# bit with the double simulation that wrote the trace), and the float build with R one
+# float ulp up (must differ from the host somewhere). Then sizes, stack and the
+# instruction counts against the budgets, written to TB/figures.txt for `vcoil firmware`.
+set -eu
+TB=$1
+TRACES=$2
+DESIGN=$3
+TOL=0x1.0624dd2f1a9fcp-10  # 1e-3 of the command (15 mV of 15 V): float against double
+CLOCK_MHZ=120              # a common Cortex-M4F clock (docs/firmware.md)
+CPI_LO=1.0                 # every M4 instruction takes at least one cycle
+CPI_HI=3.0                 # assumed worst: loads, branches and flash wait states (docs/firmware.md)
+UPDATE_US=1000             # control update period
+SAMPLE_US=43.5             # sensor sample period at 23 kHz
+fail() { echo "make target: $*" >&2; exit 1; }
+
+qemu() { # ELF TRACE OUT TOL -> statistics on stdout; QEMU exits 1 when the harness fails
+    rm -f "$3.log"
+    rc=0
+    timeout 300 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
+        -icount shift=0 -chardev file,id=semi,path="$3.log" \
+        -semihosting-config enable=on,target=native,chardev=semi,arg="$1",arg="$2",arg="$3",arg="$4" \
+        -kernel "$1" || rc=$?
+    tr '\n' ' ' < "$3.log"
+    return $rc
+}
+field() { # LINE KEY [N]: the N-th (default 1) value after KEY
+    echo "$1" | awk -v k="$2" -v n="${3:-1}" '{ for (i = 1; i < NF; i++) if ($i == k) { print $(i + n); exit } }'
+}
+
+LOG=$TB/replay.log
+: > "$LOG"
+for tr in $TRACES; do
+    T=$TB/$tr.lr.trace
+    H=$("$TB/host_f" "$T" "$TB/$tr.host_f.u" $TOL) || fail "$tr: host float build off the simulation: $H"
+    F=$(qemu "$TB/fw_f.elf" "$T" "$TB/$tr.f.u" $TOL) || fail "$tr: target float run failed: $F"
+    D=$(qemu "$TB/fw_d.elf" "$T" "$TB/$tr.d.u" 0x0p+0) || fail "$tr: target double build differs from the simulation: $D"
+    M=$(qemu "$TB/fw_m.elf" "$T" "$TB/$tr.m.u" $TOL) || fail "$tr: target run (R + 1 ulp) failed: $M"
+    printf '%s host_f  %s\n%s fw_f    %s\n%s fw_d    %s\n%s fw_m    %s\n' "$tr" "$H" "$tr" "$F" "$tr" "$D" "$tr" "$M" >> "$LOG"
+    # same inputs decoded, same number of commands, same command bits
+    hs=$(echo "$H" | awk '{ for (i = 1; i <= 14; i++) printf "%s ", $i }')
+    fs=$(echo "$F" | awk '{ for (i = 1; i <= 14; i++) printf "%s ", $i }')
+    [ "$hs" = "$fs" ] || fail "$tr: target and host float differ: $fs / $hs"
+    cmp -s "$TB/$tr.host_f.u" "$TB/$tr.f.u" || fail "$tr: target commands differ from the host float build"
+    n=$(field "$H" updates)
+    [ "$n" -gt 0 ] && [ "$(wc -l < "$TB/$tr.f.u")" -eq "$n" ] || fail "$tr: no commands compared"
+    nm=$(paste -d' ' "$TB/$tr.host_f.u" "$TB/$tr.m.u" | awk '$1 != $2' | wc -l)
+    [ "$nm" -gt 0 ] || fail "$tr: R + 1 float ulp changed no command: the comparison is blind"
+    eval "N_$(echo $tr | tr - _)=$n; NM_$(echo $tr | tr - _)=$nm"
+    echo "$tr: $n commands, target float = host float bit for bit; target double = simulation bit for bit; R + 1 ulp: $nm differ" >> "$LOG"
+    # the Kalman filter's header and trace: float on the target = host float
+    T=$TB/$tr.kalman.trace
+    # (float Kalman is not held to 1e-3 of the double one: it is not, docs/firmware.md;
+    # the count beyond is reported, and the target must match the host bit for bit)
+    rc=0
+    H=$("$TB/host_k" "$T" "$TB/$tr.host_k.u" $TOL) || rc=$?
+    [ $rc -le 1 ] || fail "$tr: host float (Kalman) failed: $H"
+    eval "NKT_$(echo $tr | tr - _)=$(field "$H" mismatches)"
+    K=$(qemu "$TB/fw_k.elf" "$T" "$TB/$tr.k.u" 0x1p+0) || fail "$tr: target float run (Kalman) failed: $K"
+    printf '%s host_k  %s\n%s fw_k    %s\n' "$tr" "$H" "$tr" "$K" >> "$LOG"
+    hs=$(echo "$H" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    ks=$(echo "$K" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    [ "$hs" = "$ks" ] || fail "$tr: target and host float (Kalman) differ: $ks / $hs"
+    cmp -s "$TB/$tr.host_k.u" "$TB/$tr.k.u" || fail "$tr: target commands (Kalman) differ from the host float build"
+    eval "NK_$(echo $tr | tr - _)=$(field "$K" updates)"
+    echo "$tr (Kalman): target float = host float bit for bit" >> "$LOG"
+done
+
+# instruction mix: every executed instruction of the loop's functions, one per block
+# (-singlestep -d exec,nochain, only their address ranges), streamed through a FIFO
+# into mix.awk with the M4's cycle timings -> "insns cyc_lo cyc_hi" per group
+UPD_FN="vc_fw_update vc_fw_kinematics replay_fmod __aeabi_d2f"
+SMP_FN="vc_fw_sample vc_fw_hall_position vc_fw_sample_position"
+mix() { # VARIANT TRACE -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
+    elf=$TB/fw_$1.elf
+    ranges=$(arm-none-eabi-nm -S "$elf" | awk -v fns="$UPD_FN $SMP_FN" '
+        BEGIN { n = split(fns, f, " "); for (i = 1; i <= n; i++) want[f[i]] = 1 }
+        ($4 in want) { printf "%s0x%s+0x%s", c, $1, $2; c = "," }')
+    arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$TB/fw_$1.dis"
+    fifo=$TB/exec_$1.fifo
+    rm -f "$fifo"; mkfifo "$fifo"
+    awk -v groups="update:$(echo $UPD_FN | tr ' ' ,) sample:$(echo $SMP_FN | tr ' ' ,)" \
+        -f tests/target/mix.awk "$TB/fw_$1.dis" "$fifo" > "$TB/mix_$1.txt" &
+    mpid=$!
+    timeout 600 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none -singlestep \
+        -d exec,nochain -dfilter "$ranges" -D "$fifo" -chardev file,id=semi,path="$TB/mix_$1.log" \
+        -semihosting-config enable=on,target=native,chardev=semi,arg="$elf",arg="$2",arg="$TB/mix_$1.u",arg=0x1p+0 \
+        -kernel "$elf" || fail "instruction-mix run of fw_$1 failed"
+    wait $mpid || fail "mix.awk failed on fw_$1"
+    rm -f "$fifo"
+    cmp -s "$TB/mix_$1.u" "$TB/soft.$1.u" || fail "the logged run of fw_$1 computed other commands"
+    awk '$1 == "mix" && $2 == "update" { u = $3 " " $4 " " $5 } $1 == "mix" && $2 == "sample" { s = $3 " " $4 " " $5 }
+         $1 == "unknown" { bad = 1 } END { if (bad || u == "" || s == "") exit 1; print u, s }' "$TB/mix_$1.txt" ||
+        fail "mix.awk: instructions outside the disassembly (fw_$1)"
+}
+NU=$(field "$(grep '^soft fw_f ' "$LOG")" updates)
+NS=$(field "$(grep '^soft fw_f ' "$LOG")" samples)
+set -- $(mix f "$TB/soft.lr.trace"); XUF=$1 XUF_LO=$2 XUF_HI=$3 XSF=$4 XSF_LO=$5 XSF_HI=$6
+set -- $(mix k "$TB/soft.kalman.trace"); XUK=$1 XUK_LO=$2 XUK_HI=$3 XSK=$4 XSK_LO=$5 XSK_HI=$6
+# the two counts agree: SysTick brackets also hold the clock reads (about a dozen instructions)
+agree() { # NAME EXEC_TOTAL CALLS SYSTICK_TICKS
+    awk -v x="$2" -v n="$3" -v t="$4" -v name="$1" 'BEGIN { d = t * 40 / n - x / n
+        if (d < -2 || d > 24) { printf "%s: exec log %.1f and SysTick %.1f instructions per call disagree\n", name, x / n, t * 40 / n; exit 1 } }' ||
+        fail "instruction counts disagree ($1)"
+}
+agree "update (float)" $XUF $NU "$(field "$(grep '^soft fw_f ' "$LOG")" upd_ticks)"
+agree "sample (float)" $XSF $NS "$(field "$(grep '^soft fw_f ' "$LOG")" smp_ticks)"
+agree "update (Kalman)" $XUK $NU "$(field "$(grep '^soft fw_k ' "$LOG")" upd_ticks)"
+agree "sample (Kalman)" $XSK $NS "$(field "$(grep '^soft fw_k ' "$LOG")" smp_ticks)"
+
+# cost: the instruction counts of all traces pooled, worst single call; ticks -> insns
+pool() { # VARIANT -> "insn_per_tick upd_mean upd_worst smp_mean smp_worst stack"
+    grep " $1 " "$LOG" | sed 's/^[^ ]* [^ ]* *//' | awk '
+        { for (i = 1; i < NF; i++) {
+            if ($i == "updates") nu += $(i + 1); if ($i == "samples") ns += $(i + 1)
+            if ($i == "upd_ticks") { su += $(i + 1); if ($(i + 2) > mu) mu = $(i + 2) }
+            if ($i == "smp_ticks") { ss += $(i + 1); if ($(i + 2) > ms) ms = $(i + 2) }
+            if ($i == "cal_ticks_per_1e6_insn") cal = $(i + 1)
+            if ($i == "stack_bytes" && $(i + 1) > st) st = $(i + 1) } }
+        END { k = 1e6 / cal
+              # a call of N instructions reads floor or ceil of N/k ticks: worst <= (ticks + 1) k
+              printf "%g %.0f %.0f %.1f %.0f %d\n", k, su * k / nu, (mu + 1) * k, ss * k / ns, (ms + 1) * k, st }'
+}
+set -- $(pool fw_f); KF=$1 UF=$2 UFW=$3 SF=$4 SFW=$5 STF=$6
+set -- $(pool fw_d); UD=$2 UDW=$3 SD=$4 SDW=$5 STD=$6
+set -- $(pool fw_k); UK=$2 UKW=$3 SK=$4 SKW=$5 STK=$6
+[ "$KF" = 40 ] || fail "SysTick calibration: $KF instructions per tick, expected 40 (25 MHz at 1 ns per instruction)"
+
+# stack: GCC's call graphs of each build (the loop's F_mod callback is the replay's),
+# with libc and libgcc frames read from the disassembly (asmgraph.awk)
+stack_of() { # VARIANT -> TB/stack_V.txt, "update sample whole"
+    [ -f "$TB/fw_$1.dis" ] || arm-none-eabi-objdump -d --no-show-raw-insn "$TB/fw_$1.elf" > "$TB/fw_$1.dis"
+    known=$(cat "$TB"/$1/*.ci | awk '/^node:/ && /bytes/ { t = $0; sub(/.*title: "/, "", t); sub(/".*/, "", t); sub(/.*:/, "", t); printf "%s ", t }')
+    arm-none-eabi-nm "$TB/fw_$1.elf" > "$TB/fw_$1.nm"
+    awk -v skip="$known" -f tests/target/asmgraph.awk "$TB/fw_$1.nm" "$TB/fw_$1.dis" > "$TB/asm_$1.ci"
+    awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update:replay_fmod fwt_replay:now" \
+        -f tests/target/stack.awk "$TB/asm_$1.ci" "$TB"/$1/*.ci > "$TB/stack_$1.txt"
+    grep -q '^unsized$' "$TB/stack_$1.txt" || fail "stack of fw_$1: functions without a frame size: $(grep '^unsized' "$TB/stack_$1.txt")"
+    ! grep -q '^recursion' "$TB/stack_$1.txt" || fail "stack of fw_$1: $(grep '^recursion' "$TB/stack_$1.txt")"
+    awk '$2 == "vc_fw_update" { u = $3 } $2 == "vc_fw_sample" { s = $3 } $2 == "Reset_Handler" { w = $3 } END { print u, s, w }' "$TB/stack_$1.txt"
+}
+set -- $(stack_of f); SU=$1 SS=$2 SA=$3
+set -- $(stack_of k); SUK=$1 SSK=$2 SAK=$3
+set -- $(stack_of d); SUD=$1 SSD=$2 SAD=$3
+[ "$STF" -le "$SA" ] || fail "measured stack $STF B above the call-graph bound $SA B"
+[ "$STK" -le "$SAK" ] || fail "measured stack (Kalman) $STK B above the call-graph bound $SAK B"
+[ "$STD" -le "$SAD" ] || fail "measured stack (double) $STD B above the call-graph bound $SAD B"
+[ "$STF" -le "$SA" ] || fail "measured stack $STF B above the call-graph bound $SA B"
+
+# sizes: the loop alone (vc_fw.o) and its constant parameters and state
+sz() { arm-none-eabi-size "$1" | awk 'NR == 2 { print $1, $2, $3 }'; }
+set -- $(sz "$TB/f/vc_fw.o"); CODE_F=$1
+set -- $(sz "$TB/d/vc_fw.o"); CODE_D=$1
+set -- $(sz "$TB/fw_f.elf"); ELF_TEXT=$1 ELF_DATA=$2
+PSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_f.elf" | awk '$4 == "P" { print $2 + 0 }')
+SSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_f.elf" | awk '$4 ~ /^s\.[0-9]+$/ { print $2 + 0 }')
+# the float build's largest |u - u_double| over the traces, from the bits of a double
+maxdiff() { grep " $1 " "$LOG" | awk '
+    function hexv(h,    i, v) { v = 0; for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1; return v }
+    { for (i = 1; i < NF; i++) if ($i == "max_diff_bits") {
+        b = $(i + 1); e = hexv(substr(b, 1, 3)) % 2048; m = hexv(substr(b, 4))
+        v = e ? (1 + m / 2^52) * 2^(e - 1023) : 0; if (v > md) md = v } }
+    END { printf "%.2e\n", md }'; }
+MD=$(maxdiff fw_f)
+MDK=$(maxdiff fw_k)
+
+awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE_US \
+    -v uf=$UF -v ufw=$UFW -v sf=$SF -v sfw=$SFW -v ud=$UD -v udw=$UDW -v sd=$SD -v sdw=$SDW \
+    -v uk=$UK -v ukw=$UKW -v sk=$SK -v skw=$SKW -v nu=$NU -v nsmp=$NS \
+    -v xuf="$XUF $XUF_LO $XUF_HI" -v xsf="$XSF $XSF_LO $XSF_HI" -v xuk="$XUK $XUK_LO $XUK_HI" -v xsk="$XSK $XSK_LO $XSK_HI" \
+    -v su=$SU -v ss=$SS -v sa=$SA -v stf=$STF -v std=$STD -v sud=$SUD -v ssd=$SSD -v sad=$SAD -v cf=$CODE_F -v cd=$CODE_D \
+    -v et=$ELF_TEXT -v psz=${PSZ:-0} -v ssz=${SSZ:-0} -v traces="$TRACES" -v design="$DESIGN" \
+    -v ns="${N_soft:-0}" -v nd="${N_double_blow:-0}" -v md_u=$MD -v md_k=$MDK -v suk=$SUK -v ssk=$SSK \
+    -v nks="${NK_soft:-0}" -v nkd="${NK_double_blow:-0}" -v nkt=$((${NKT_soft:-0} + ${NKT_double_blow:-0})) \
+    -v ms="${NM_soft:-0}" -v md="${NM_double_blow:-0}" '
+function us(insn, cpi) { return insn * cpi / clk }
+# NAME, mean (SysTick), worst (SysTick bound), "insns cyc_lo cyc_hi" from the mix of
+# CALLS calls (or "" for none: CPI lo..hi assumed), budget
+function line(name, mean, worst, x, calls, budget,    f, c1, c2, xm) {
+    if (x != "") { split(x, f, " "); xm = f[1] / calls; c1 = f[2] / f[1]; c2 = f[3] / f[1]
+        printf "  %-16s %6.1f insn mean (SysTick %6.0f), <= %5.0f worst; CPI %.2f-%.2f (mix): <= %5.2f us; budget %g us, margin x%.1f (x%.1f at CPI %.0f)\n",
+            name, xm, mean, worst, c1, c2, us(worst, c2), budget, budget / us(worst, c2), budget / us(worst, hi), hi
+    } else
+        printf "  %-16s %6.0f insn mean (SysTick), <= %5.0f worst; CPI %.0f-%.0f (assumed): <= %5.1f us; budget %g us, margin x%.1f\n",
+            name, mean, worst, lo, hi, us(worst, hi), budget, budget / us(worst, hi)
+}
+function load(xu, xs,    a, b) { # one update and bu/bs samples per update period, at the upper CPI of the mix
+    split(xu, a, " "); split(xs, b, " ")
+    return 100 * (a[3] / nu + bu / bs * b[3] / nsmp) / clk / bu
+}
+BEGIN {
+    print "# vcoil target figures (make target): printed by `vcoil firmware`"
+    printf "Cortex-M4F target (make target on %s: gcc -O2, QEMU mps2-an386, %d MHz assumed):\n", design, clk
+    printf "  replays          %s: %d and %d commands, 0 differ from the host float build (bit for bit)\n",
+        traces, ns, nd
+    printf "                   float within %s of the double simulation (tolerance %.0e); double build bit for bit with it; R + 1 float ulp changes %d and %d\n",
+        md_u, 1e-3, ms, md
+    printf "  size             loop %d B code (double build %d B), parameters %d B const, state %d B RAM; harness image %d B\n",
+        cf, cd, psz, ssz, et
+    printf "  stack            update %d B, sample %d B (call graph); whole harness %d B bound, %d B measured\n",
+        su, ss, sa, stf
+    printf "                   double build: update %d B, sample %d B; whole harness %d B bound, %d B measured\n",
+        sud, ssd, sad, std
+    line("update (float)", uf, ufw, xuf, nu, bu)
+    line("sample (float)", sf, sfw, xsf, nsmp, bs)
+    printf "  CPU load         %.1f%% (%.0f samples and one update per ms, upper CPI)\n", load(xuf, xsf), bu / bs
+    printf "  Kalman filter    %d and %d commands bit for bit with the host float build; float within %s of the double simulation (%d beyond 1e-03); stack update %d B, sample %d B\n",
+        nks, nkd, md_k, nkt, suk, ssk
+    line("update (Kalman)", uk, ukw, xuk, nu, bu)
+    line("sample (Kalman)", sk, skw, xsk, nsmp, bs)
+    printf "  CPU load         %.1f%% with the Kalman filter\n", load(xuk, xsk)
+    line("update (double)", ud, udw, "", 0, bu)
+    line("sample (double)", sd, sdw, "", 0, bs)
+    printf "  double / float   x%.1f per update, x%.1f per sample (no double FPU on the M4: soft-float)\n", ud / uf, sd / sf
+}' > "$TB/figures.txt.tmp"
+mv "$TB/figures.txt.tmp" "$TB/figures.txt"
+grep -v '^#' "$TB/figures.txt"
