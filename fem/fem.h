@@ -99,6 +99,16 @@ const char *vc_fem_bc_str(vc_fem_bc b);
  * Dirichlet. */
 vc_status vc_fem_new(const vc_mesh *m, vc_fem **out, vc_error *err);
 void vc_fem_free(vc_fem **f);
+/* Added for round actuators (fem_axi.c, docs/round.md): a mesh with
+ * axisymmetric = 1 is solved in the (r, z) half-plane for -A_phi (a region's
+ * current along +z is along -phi). Everything below then holds per device
+ * instead of per metre (areas are volumes 2 pi r dS, forces in N, energy in J,
+ * region_integral_A in Wb m^2 = the flux linkage integral int a dV), x and y
+ * read r and z, and the radial force component of a whole ring is 0 by
+ * symmetry (ignore F[0]). The axis (SYM_X) is always Dirichlet and the open
+ * boundary is refused (VC_ERR_INPUT from vc_fem_set_bc). Returns 1 for such
+ * an engine. */
+int vc_fem_axisymmetric(const vc_fem *f);
 vc_status vc_fem_set_region(vc_fem *f, int region, const vc_fem_region_props *p, vc_error *err);
 void vc_fem_get_region(const vc_fem *f, int region, vc_fem_region_props *p);
 /* Boundary condition for every edge with this tag. OPEN needs the tagged edges
@@ -267,6 +277,37 @@ void vc_fem_design_opts_default(vc_fem_design_opts *o);
 vc_status vc_fem_actuator_in_from_design(const vc_design *d, const vc_fem_design_opts *o,
                                          vc_fem_actuator_in *in, char *iron_path,
                                          size_t iron_size, vc_error *err);
+
+/* ------------------------------------------ round actuators (fem_axi_actuator.c)
+ * A round design (actuator.kind = round, docs/round.md) solved on its (r, z)
+ * half-plane (mesh/mesh.h vc_mesh_axi_geom_from_design). Same key names as the
+ * planar solve where the meaning carries over; values for the whole device. */
+typedef struct {
+    int nodes, triangles, newton_iterations;
+    double residual;
+    double turns, current_A;  /* N and the coupled solve's current */
+    double B_gap_mean_T;      /* magnets only: mean B_r over the coil's section */
+    double B_gap_center_T;    /* magnets only: B_r at the coil section's centre */
+    double B_iron_max_T;      /* magnets only: the iron's peak |B| away from corners and
+                                 junctions (fem.corner_distance; vc_fem_region_peak_B) */
+    double Kf_N_per_A;        /* Bl: the magnets' force on the coil per ampere (Lorentz) */
+    double psi_magnet_Wb;     /* the magnets' flux linkage with the N turns */
+    double L_H;               /* coil alone, permeability frozen at the magnets' operating
+                                 point: 2 W / I^2 */
+    double L_flux_H;          /* the same from the flux linkage */
+    double force_N;           /* coupled (magnets + current_A): Lorentz F_z on the coil */
+    double force_stress_N;    /* the same by the weighted Maxwell stress (0 at zero current) */
+    double mesh_s, solve_s;
+} vc_fem_round_out;
+
+/* One position (coil displaced by position_m along +z) and one current
+ * (use_design_current: coil.j_design over the winding section). VC_ERR_INPUT
+ * for a design that is not round or does not fit, VC_ERR_NUMERIC when Newton
+ * fails. */
+vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_design_current,
+                             double current_A, vc_fem_round_out *out, vc_error *err);
+/* Turns of a round design: coil.turns, or floor(fill_factor * depth * height / wire area). */
+double vc_fem_round_turns(const vc_design *d);
 
 /* ------------------------------------------------- end turns (fem_endturn.c)
  * Closed forms in air (Grover, "Inductance Calculations", 1946; docs/fem.md). */
