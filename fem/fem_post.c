@@ -307,20 +307,114 @@ static int mark_body(const vc_mesh *m, const int *in_body, unsigned char *body, 
 
 /* 2. g = 1 on the body, 1 - d / shell beyond (d: distance to the nearest body
  * node), 0 past the shell: any such g gives the same force for the exact field
- * (Henrotte et al. 2004); the shell must lie in air. */
+ * (Henrotte et al. 2004); the shell must lie in air.
+ * The nearest body node comes from a bucket grid over the body's box (about two
+ * body nodes a cell), searched in square rings around the node's cell until the
+ * ring is farther than the best distance so far or than the shell: the same
+ * minimum as comparing with every body node (exact, not an approximation), in
+ * time linear in the mesh instead of (nodes x body nodes). */
+typedef struct {
+    double x0, y0, cell;
+    int nx, ny;
+    int *start, *item; /* CSR: the body nodes of cell c are item[start[c] .. start[c+1]) */
+} body_grid;
+
+static int grid_clamp(int v, int n)
+{
+    return v < 0 ? 0 : v >= n ? n - 1 : v;
+}
+
+static vc_status grid_build(const vc_mesh *m, const unsigned char *body, int nbody,
+                            const double lo[2], const double hi[2], body_grid *bg, vc_error *err)
+{
+    double w = fmax(hi[0] - lo[0], 1e-12), h = fmax(hi[1] - lo[1], 1e-12);
+    bg->cell = sqrt(2.0 * w * h / nbody);
+    if (!(bg->cell > 0))
+        bg->cell = fmax(w, h);
+    bg->cell = fmax(bg->cell, fmax(w, h) / 4096); /* caps the cell count of thin bodies */
+    bg->nx = (int)(w / bg->cell) + 1;
+    bg->ny = (int)(h / bg->cell) + 1;
+    bg->x0 = lo[0];
+    bg->y0 = lo[1];
+    size_t nc = (size_t)bg->nx * (size_t)bg->ny;
+    bg->start = calloc(nc + 1, sizeof *bg->start);
+    bg->item = malloc((size_t)nbody * sizeof *bg->item);
+    if (!bg->start || !bg->item) {
+        free(bg->start);
+        free(bg->item);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (stress)");
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        for (int i = 0; i < m->n_nodes; i++) {
+            if (!body[i])
+                continue;
+            int cx = grid_clamp((int)((m->xy[2 * i] - bg->x0) / bg->cell), bg->nx);
+            int cy = grid_clamp((int)((m->xy[2 * i + 1] - bg->y0) / bg->cell), bg->ny);
+            size_t c = (size_t)cy * (size_t)bg->nx + (size_t)cx;
+            if (pass == 0)
+                bg->start[c + 1]++;
+            else
+                bg->item[bg->start[c]++] = i;
+        }
+        if (pass == 0)
+            for (size_t c = 0; c < nc; c++)
+                bg->start[c + 1] += bg->start[c];
+        else /* the fill advanced every start by its count: shift back */
+            for (size_t c = nc; c > 0; c--)
+                bg->start[c] = bg->start[c - 1];
+        if (pass == 1)
+            bg->start[0] = 0;
+    }
+    return VC_OK;
+}
+
+/* Distance from (x, y) to the nearest body node when one is closer than shell_m
+ * (otherwise a value >= shell_m, or HUGE_VAL). Ring r: the cells at Chebyshev index
+ * distance r from the point's (clamped) cell; every node in ring r or beyond is at
+ * least (r - 1) cells and at least the point's distance to the grid box away, so the
+ * search stops once that bound exceeds the best distance found or the shell. */
+static double grid_nearest(const vc_mesh *m, const body_grid *bg, double x, double y,
+                           double shell_m)
+{
+    /* the point's distance to the grid box: every body node is at least this far */
+    double gx1 = bg->x0 + bg->nx * bg->cell, gy1 = bg->y0 + bg->ny * bg->cell;
+    double ox = x < bg->x0 ? bg->x0 - x : x > gx1 ? x - gx1 : 0;
+    double oy = y < bg->y0 ? bg->y0 - y : y > gy1 ? y - gy1 : 0;
+    int cx = grid_clamp((int)floor((x - bg->x0) / bg->cell), bg->nx);
+    int cy = grid_clamp((int)floor((y - bg->y0) / bg->cell), bg->ny);
+    int rmax = bg->nx > bg->ny ? bg->nx : bg->ny;
+    double dmin = HUGE_VAL;
+    for (int r = 0; r <= rmax; r++) {
+        double bound = fmax(fmax((r - 1) * bg->cell, 0.0), fmax(ox, oy));
+        if (bound > dmin || bound > shell_m)
+            break;
+        for (int jy = cy - r; jy <= cy + r; jy++) {
+            if (jy < 0 || jy >= bg->ny)
+                continue;
+            int step = (jy == cy - r || jy == cy + r) ? 1 : 2 * r;
+            for (int jx = cx - r; jx <= cx + r; jx += step > 0 ? step : 1) {
+                if (jx < 0 || jx >= bg->nx)
+                    continue;
+                size_t c = (size_t)jy * (size_t)bg->nx + (size_t)jx;
+                for (int k = bg->start[c]; k < bg->start[c + 1]; k++) {
+                    int b = bg->item[k];
+                    dmin = fmin(dmin, hypot(x - m->xy[2 * b], y - m->xy[2 * b + 1]));
+                }
+            }
+        }
+    }
+    return dmin;
+}
+
 static vc_status shell_weight(const vc_mesh *m, const unsigned char *body, int nbody,
                               const double lo[2], const double hi[2], double shell_m, double *g,
                               vc_error *err)
 {
-    int n = m->n_nodes;
-    int *bn = malloc((size_t)nbody * sizeof *bn);
-    if (!bn)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (stress)");
-    int k = 0;
-    for (int i = 0; i < n; i++)
-        if (body[i])
-            bn[k++] = i;
-    for (int i = 0; i < n; i++) {
+    body_grid bg;
+    vc_status st = grid_build(m, body, nbody, lo, hi, &bg, err);
+    if (st != VC_OK)
+        return st;
+    for (int i = 0; i < m->n_nodes; i++) {
         if (body[i]) {
             g[i] = 1.0;
             continue;
@@ -329,12 +423,11 @@ static vc_status shell_weight(const vc_mesh *m, const unsigned char *body, int n
         if (x < lo[0] - shell_m || x > hi[0] + shell_m || y < lo[1] - shell_m ||
             y > hi[1] + shell_m)
             continue;
-        double dmin = HUGE_VAL;
-        for (int j = 0; j < nbody; j++)
-            dmin = fmin(dmin, hypot(x - m->xy[2 * bn[j]], y - m->xy[2 * bn[j] + 1]));
+        double dmin = grid_nearest(m, &bg, x, y, shell_m);
         g[i] = dmin < shell_m ? 1.0 - dmin / shell_m : 0.0;
     }
-    free(bn);
+    free(bg.start);
+    free(bg.item);
     return VC_OK;
 }
 
