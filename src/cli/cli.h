@@ -78,5 +78,6 @@ int vc_cli_fit(int argc, char **argv);
 int vc_cli_profile(int argc, char **argv);
 int vc_cli_mesh(int argc, char **argv);
 int vc_cli_fem(int argc, char **argv);
+int vc_cli_study(int argc, char **argv);
 
 #endif

@@ -22,6 +22,7 @@ static const command COMMANDS[] = {
     {"transient", vc_cli_transient, "transient DESIGN --profile F: drive, coil circuit and control loop checks"},
     {"firmware", vc_cli_firmware, "firmware DESIGN -o FILE.h: the firmware loop's parameter header"},
     {"fit", vc_cli_fit, "fit kf|r|l|dynamic|kfx|hall|compare FILE.csv: bench fits with uncertainty"},
+    {"study", vc_cli_study, "study DESIGN --vary K=normal(M,SD) -o DIR: tolerance and design studies"},
     {"run", vc_cli_run, "run DESIGN -o DIR: the whole pipeline into DIR"},
 };
 enum { N_COMMANDS = sizeof COMMANDS / sizeof COMMANDS[0] };

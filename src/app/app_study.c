@@ -1,0 +1,690 @@
+/* app_study.c - many-point studies of a design (docs/study.md): Monte-Carlo tolerance
+ * studies, full-factorial grids and Latin hypercubes, on threads and in shards.
+ *
+ * Determinism: point i's values depend only on (seed, i) (a counter-based generator,
+ * SplitMix64 of seed, point, variable), each point is evaluated from the same start
+ * whatever thread runs it (a fresh mesh, or the nominal mesh with the nominal solution
+ * as the Newton start), and rows are kept in point order, so the files are the same
+ * bytes for every --jobs and every sharding. */
+#include <errno.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include <gsl/gsl_cdf.h>
+
+#include "app/app.h"
+#include "app/study_int.h"
+#include "core/units.h"
+#include "fit/fit.h"
+
+void vc_app_study_opts_default(vc_app_study_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->samples = 100;
+    o->seed = 1;
+    o->jobs = 1;
+    o->shard_n = 1;
+    o->stroke_m = 8e-3;
+}
+
+/* ---- the draw ---- */
+
+/* SplitMix64 (Steele, Lea, Flood, "Fast splittable pseudorandom number generators",
+ * OOPSLA 2014): a bijective mix, so (seed, point, stream) -> u is a pure function. */
+static uint64_t mix64(uint64_t z)
+{
+    z += 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+/* u in (0, 1), 53 bits. */
+double vc_study_u01(uint64_t seed, uint64_t point, uint64_t stream)
+{
+    uint64_t h = mix64(mix64(mix64(seed) ^ point) ^ (stream * 0x632be59bd9b4e019ULL));
+    return ((double)(h >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+}
+
+static double quantile(const vc_app_study_var *v, double u)
+{
+    switch (v->dist) {
+    case VC_STUDY_NORMAL:
+        return v->a + v->b * gsl_cdf_ugaussian_Pinv(u);
+    case VC_STUDY_UNIFORM:
+        return v->a + (v->b - v->a) * u;
+    case VC_STUDY_LIST: {
+        int k = (int)(u * v->n);
+        return v->list[k < v->n ? k : v->n - 1];
+    }
+    default:
+        return v->a;
+    }
+}
+
+/* The Latin hypercube's stratum of point i for variable j: a permutation of 0..n-1
+ * drawn from (seed, j) alone (Fisher-Yates with the counter generator). */
+static vc_status lhs_perms(const vc_app_study_opts *o, int n, int **perm, vc_error *err)
+{
+    *perm = malloc((size_t)n * (size_t)o->n_vars * sizeof **perm);
+    if (!*perm)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (Latin hypercube)");
+    for (int j = 0; j < o->n_vars; j++) {
+        int *p = *perm + (size_t)j * (size_t)n;
+        for (int i = 0; i < n; i++)
+            p[i] = i;
+        for (int i = n - 1; i > 0; i--) {
+            int k = (int)(vc_study_u01(o->seed, (uint64_t)i, 1000 + (uint64_t)j) * (i + 1));
+            if (k > i)
+                k = i;
+            int t = p[i];
+            p[i] = p[k];
+            p[k] = t;
+        }
+    }
+    return VC_OK;
+}
+
+/* Number of points: the grid's product, else samples. */
+static int n_points(const vc_app_study_opts *o)
+{
+    long long n = 1;
+    int grid = 0;
+    for (int j = 0; j < o->n_vars; j++)
+        if (o->var[j].dist == VC_STUDY_GRID) {
+            n *= o->var[j].n;
+            grid = 1;
+            if (n > VC_APP_STUDY_MAX_POINTS)
+                return -1;
+        }
+    return grid ? (int)n : o->samples;
+}
+
+void vc_study_point_values(const vc_app_study_opts *o, const int *perm, int np, int i, double *v)
+{
+    int rest = i;
+    for (int j = 0; j < o->n_vars; j++) {
+        const vc_app_study_var *x = &o->var[j];
+        if (x->dist == VC_STUDY_GRID) { /* mixed radix, the first grid variable fastest */
+            int k = rest % x->n;
+            rest /= x->n;
+            v[j] = x->n == 1 ? x->a : x->a + (x->b - x->a) * k / (x->n - 1);
+            continue;
+        }
+        double u = vc_study_u01(o->seed, (uint64_t)i, (uint64_t)j);
+        if (perm) /* stratum perm[i] of np, jittered inside it */
+            u = (perm[(size_t)j * (size_t)np + (size_t)i] + u) / np;
+        v[j] = quantile(x, u);
+    }
+}
+
+/* ---- parsing the variables ---- */
+
+static vc_status parse_num(const char *txt, const vc_key *k, double *v, const char *spec,
+                           vc_error *err)
+{
+    while (*txt == ' ')
+        txt++;
+    vc_status st = vc_units_parse(txt, k->type == VC_KEY_QTY ? k->dim : VC_DIM_NONE, v, err);
+    if (st != VC_OK)
+        vc_error_prefix(err, "%s: ", spec);
+    return st;
+}
+
+vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v, vc_error *err)
+{
+    memset(v, 0, sizeof *v);
+    const char *eq = strchr(spec, '=');
+    if (!eq || eq == spec || (size_t)(eq - spec) >= sizeof v->key)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': expected KEY=%s", spec,
+                            grid ? "A:B:N" : "normal(MEAN,SD), uniform(A,B) or list(V,...)");
+    memcpy(v->key, spec, (size_t)(eq - spec));
+    char *sp = strchr(v->key, ' ');
+    if (sp)
+        *sp = '\0';
+    char sec[128];
+    snprintf(sec, sizeof sec, "%s", v->key);
+    char *dot = strchr(sec, '.');
+    if (dot)
+        *dot = '\0';
+    v->index = dot ? vc_design_find(sec, dot + 1) : -1;
+    if (v->index < 0)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': unknown design key '%s'", spec, v->key);
+    const vc_key *k = vc_design_key(v->index);
+    if (k->type != VC_KEY_QTY && k->type != VC_KEY_INT)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': %s is not numeric", spec, v->key);
+    const char *body = eq + 1;
+    while (*body == ' ')
+        body++;
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", body);
+    if (grid) {
+        char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+        if (!c2)
+            return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': expected KEY=A:B:N", spec);
+        *c1 = *c2 = '\0';
+        char *end;
+        long n = strtol(c2 + 1, &end, 10);
+        if (*end != '\0' || n < 1 || n > 1000)
+            return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': N must be 1..1000", spec);
+        v->dist = VC_STUDY_GRID;
+        v->n = (int)n;
+        vc_status st = parse_num(buf, k, &v->a, spec, err);
+        return st == VC_OK ? parse_num(c1 + 1, k, &v->b, spec, err) : st;
+    }
+    char *open = strchr(buf, '('), *close = strrchr(buf, ')');
+    if (!open || !close || close < open)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0,
+                            "'%s': expected normal(MEAN,SD), uniform(A,B) or list(V,...)", spec);
+    *open = *close = '\0';
+    if (strcmp(buf, "normal") == 0)
+        v->dist = VC_STUDY_NORMAL;
+    else if (strcmp(buf, "uniform") == 0)
+        v->dist = VC_STUDY_UNIFORM;
+    else if (strcmp(buf, "list") == 0)
+        v->dist = VC_STUDY_LIST;
+    else
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': unknown distribution '%s'", spec, buf);
+    double val[VC_APP_STUDY_MAX_LIST];
+    int n = 0;
+    for (char *tok = strtok(open + 1, ","); tok; tok = strtok(NULL, ",")) {
+        if (n == VC_APP_STUDY_MAX_LIST)
+            return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': at most %d values", spec,
+                                VC_APP_STUDY_MAX_LIST);
+        vc_status st = parse_num(tok, k, &val[n++], spec, err);
+        if (st != VC_OK)
+            return st;
+    }
+    if (v->dist != VC_STUDY_LIST && n != 2)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': %s takes two values", spec, buf);
+    if (v->dist == VC_STUDY_LIST && n < 1)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': an empty list", spec);
+    if (v->dist == VC_STUDY_NORMAL && !(val[1] >= 0))
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': SD must be >= 0", spec);
+    if (v->dist == VC_STUDY_UNIFORM && !(val[1] >= val[0]))
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': uniform(A,B) needs A <= B", spec);
+    v->n = n;
+    memcpy(v->list, val, (size_t)n * sizeof *val);
+    v->a = val[0];
+    v->b = n > 1 ? val[1] : val[0];
+    return VC_OK;
+}
+
+vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars, int *n, int max,
+                                       vc_error *err)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp)
+        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
+    char line[1200];
+    int ln = 0;
+    vc_status st = VC_OK;
+    while (st == VC_OK && fgets(line, sizeof line, fp)) {
+        ln++;
+        char *hash = strchr(line, '#');
+        if (hash)
+            *hash = '\0';
+        char *s = line;
+        while (*s == ' ' || *s == '\t')
+            s++;
+        size_t L = strlen(s);
+        while (L && (s[L - 1] == '\n' || s[L - 1] == '\r' || s[L - 1] == ' ' || s[L - 1] == '\t'))
+            s[--L] = '\0';
+        if (!*s || *s == '[' || *s == ';')
+            continue;
+        if (*n == max) {
+            st = vc_error_set(err, VC_ERR_INPUT, path, ln, "more than %d tolerances", max);
+            break;
+        }
+        st = vc_app_study_parse_var(s, 0, &vars[*n], err);
+        if (st != VC_OK) {
+            err->status = VC_ERR_INPUT;
+            snprintf(err->file, sizeof err->file, "%s", path);
+            err->line = ln;
+        } else
+            (*n)++;
+    }
+    fclose(fp);
+    return st;
+}
+
+/* ---- evaluating points ---- */
+
+/* A deep copy of a design file (the per-key provenance arrays too). */
+static vc_status design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err)
+{
+    vc_status st = vc_design_new(out, err);
+    if (st != VC_OK)
+        return st;
+    vc_design_file *d = *out;
+    size_t n = (size_t)vc_design_n_keys();
+    d->d = src->d;
+    memcpy(d->path, src->path, sizeof d->path);
+    memcpy(d->origin, src->origin, n * sizeof *d->origin);
+    memcpy(d->line, src->line, n * sizeof *d->line);
+    memcpy(d->text, src->text, n * sizeof *d->text);
+    return VC_OK;
+}
+
+static void design_reset(vc_design_file *d, const vc_design_file *src)
+{
+    size_t n = (size_t)vc_design_n_keys();
+    d->d = src->d;
+    memcpy(d->origin, src->origin, n * sizeof *d->origin);
+    memcpy(d->line, src->line, n * sizeof *d->line);
+    memcpy(d->text, src->text, n * sizeof *d->text);
+}
+
+/* Same cross-section and mesher settings: the mesh, its CHOLMOD analysis and the
+ * nominal solution can be reused (only materials and sources differ). */
+static int same_mesh(const vc_fem_actuator_in *a, const vc_fem_actuator_in *b)
+{
+    const vc_mesh_geom *g = &a->geom, *h = &b->geom;
+    return g->coil_thickness == h->coil_thickness && g->coil_height == h->coil_height &&
+           g->coil_window == h->coil_window && g->coil_clearance == h->coil_clearance &&
+           g->magnet_thickness == h->magnet_thickness && g->magnet_height == h->magnet_height &&
+           g->magnet_gap == h->magnet_gap && g->iron_thickness == h->iron_thickness &&
+           g->iron_height == h->iron_height && g->position == h->position &&
+           g->symmetry == h->symmetry && g->outer_circle == h->outer_circle &&
+           g->outer_radius == h->outer_radius && g->h_gap == h->h_gap && g->h_magnet == h->h_magnet &&
+           g->h_iron == h->h_iron && g->h_air == h->h_air && g->h_far == h->h_far &&
+           g->grading == h->grading && g->n_keys == h->n_keys &&
+           a->mesh.min_angle_bound_deg == b->mesh.min_angle_bound_deg &&
+           a->mesh.size_scale == b->mesh.size_scale && a->open_boundary == b->open_boundary &&
+           strcmp(a->iron_path, b->iron_path) == 0;
+}
+
+/* One model (centre or stroke end) of a worker: the nominal mesh with its solution. */
+typedef struct {
+    vc_fem_actuator_in in;
+    char iron[600];
+    vc_fem_actuator *act;
+    double *A0;
+    double kf;           /* its Kf */
+} nominal_model;
+
+typedef struct study_ctx study_ctx;
+
+typedef struct {
+    study_ctx *ctx;
+    vc_design_file *df;
+    nominal_model nm[2]; /* 0: centre (design's symmetry), 1: stroke end (half model) */
+    vc_error err;
+    int failed_point;    /* lowest failing point index, or -1 */
+    int solves, reused;
+} worker;
+
+struct study_ctx {
+    const vc_design_file *base;
+    const vc_app_study_opts *o;
+    int np, n_cols;
+    const int *perm;
+    double *rows;       /* np x n_cols */
+    double kf_nominal;  /* the controller's single Kf: the nominal design's FEM Kf */
+    int n_prof;
+    vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    pthread_mutex_t lock;
+    int next, done, stop;
+    double t0;
+};
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The FEM inputs of model k (0 centre, 1 at +stroke in the half model; magnets only:
+ * Kf as l int J_unit Bx, which the coil's own field does not change in linear iron). */
+static vc_status model_inputs(const vc_design *d, const vc_actuator *a, int k, double stroke,
+                              vc_fem_actuator_in *in, char *iron, size_t iron_size, vc_error *err)
+{
+    vc_app_fem_inputs(d, a, in, iron, iron_size);
+    in->current_A = 0;
+    return vc_app_mesh_geom(d, k ? stroke : 0, k ? (int)VC_SYM_HALF : -1, &in->geom, err);
+}
+
+static vc_status nominal_init(worker *w, vc_error *err)
+{
+    const vc_design *d = &w->ctx->base->d;
+    vc_actuator_params p;
+    vc_actuator a;
+    double hb, lb;
+    vc_actuator_params_from_design(d, &p, &hb, &lb);
+    vc_status st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err);
+    for (int k = 0; st == VC_OK && k < 2; k++) {
+        nominal_model *m = &w->nm[k];
+        vc_fem_actuator_out out;
+        st = model_inputs(d, &a, k, w->ctx->o->stroke_m, &m->in, m->iron, sizeof m->iron, err);
+        if (st == VC_OK)
+            st = vc_fem_actuator_solve(&m->in, &out, &m->act, NULL, NULL, err);
+        if (st == VC_OK) {
+            m->kf = out.Kf_N_per_A;
+            const vc_mesh *mesh = vc_fem_actuator_mesh(m->act);
+            m->A0 = malloc((size_t)mesh->n_nodes * sizeof *m->A0);
+            if (!m->A0)
+                return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+            memcpy(m->A0, vc_fem_potential(vc_fem_actuator_engine(m->act)),
+                   (size_t)mesh->n_nodes * sizeof *m->A0);
+        }
+    }
+    return st;
+}
+
+static vc_status solve_model(worker *w, int k, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
+                             int *reused, vc_error *err)
+{
+    nominal_model *m = &w->nm[k];
+    w->solves++;
+    if (same_mesh(in, &m->in)) {
+        vc_status st = vc_fem_set_potential(vc_fem_actuator_engine(m->act), m->A0, err);
+        *reused += 1;
+        w->reused++;
+        return st == VC_OK ? vc_fem_actuator_resolve(m->act, in, out, NULL, NULL, err) : st;
+    }
+    return vc_fem_actuator_solve(in, out, NULL, NULL, NULL, err);
+}
+
+/* The worst relative margin (limit - value) / limit over the checks with a limit. */
+static double worst_margin(const vc_tran_result *r, const vc_tran_limits *l)
+{
+    double v[] = {r->V_peak_V, r->i_peak_A, r->j_peak_A_per_m2, r->j_rms_A_per_m2,
+                  r->T_rise_K, r->force_rms_error_N, r->force_peak_error_N, r->latency_s};
+    double lim[] = {l->voltage_peak_V, l->current_peak_A, l->j_peak_A_per_m2, l->j_rms_A_per_m2,
+                    l->temperature_rise_K, l->force_rms_error_N, l->force_peak_error_N, l->latency_s};
+    double m = HUGE_VAL;
+    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
+        if (lim[k] > 0)
+            m = fmin(m, (lim[k] - v[k]) / lim[k]);
+    return m;
+}
+
+/* A simulated bench record of the key (11 currents over +-the design current, force
+ * noise 0.2 % of the peak force, drawn from (seed, point)) fitted as `vcoil fit kf`
+ * does: the per-key calibration's Kf. */
+static vc_status bench_kf(const study_ctx *c, int i, double kf, double i_max, double *kf_fit,
+                          vc_error *err)
+{
+    enum { NB = 11 };
+    double rec[NB * 2];
+    for (int k = 0; k < NB; k++) {
+        double cur = i_max * (2.0 * k / (NB - 1) - 1);
+        double u = vc_study_u01(c->o->seed, (uint64_t)i, 5000 + (uint64_t)k);
+        rec[2 * k] = cur;
+        rec[2 * k + 1] = kf * cur + 0.002 * kf * i_max * gsl_cdf_ugaussian_Pinv(u);
+    }
+    vc_fit_data fd = {"bench", 1, NB, 2, {rec, rec + 1, NULL, NULL}, NULL, NULL};
+    vc_fit_options fo;
+    vc_fit_options_default(&fo);
+    vc_fit_result *fr = NULL;
+    vc_status st = vc_fit_run(VC_FIT_KF, &fd, &fo, &fr, err);
+    const vc_fit_param *p = st == VC_OK ? vc_fit_param_get(fr, "Kf") : NULL;
+    *kf_fit = p ? p->value : (double)NAN;
+    vc_fit_result_free(&fr);
+    return st;
+}
+
+static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
+{
+    study_ctx *c = w->ctx;
+    const vc_app_study_opts *o = c->o;
+    double val[VC_APP_STUDY_MAX_VARS];
+    vc_study_point_values(o, c->perm, c->np, i, val);
+    design_reset(w->df, c->base);
+    row[0] = i;
+    vc_status st = VC_OK;
+    for (int j = 0; st == VC_OK && j < o->n_vars; j++) {
+        st = vc_app_design_set_value(w->df, o->var[j].index, val[j], j + 1, err);
+        const vc_key *k = vc_design_key(o->var[j].index);
+        /* the value as the design holds it (integer keys rounded) */
+        row[1 + j] = k->type == VC_KEY_INT ? (double)*(const int *)((const char *)&w->df->d + k->offset)
+                                           : *(const double *)((const char *)&w->df->d + k->offset);
+    }
+    if (st != VC_OK)
+        return st;
+    const vc_design *d = &w->df->d;
+    vc_actuator_params p;
+    vc_actuator a;
+    double hb, lb;
+    vc_actuator_params_from_design(d, &p, &hb, &lb);
+    if ((st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err)) != VC_OK)
+        return st;
+    vc_fem_actuator_out out[2];
+    int reused = 0;
+    for (int k = 0; k < 2 && st == VC_OK; k++) {
+        vc_fem_actuator_in in;
+        char iron[600];
+        st = model_inputs(d, &a, k, o->stroke_m, &in, iron, sizeof iron, err);
+        if (st == VC_OK)
+            st = solve_model(w, k, &in, &out[k], &reused, err);
+    }
+    if (st != VC_OK)
+        return st;
+    double kf = out[0].Kf_N_per_A, kf_end = out[1].key[0].Kf_N_per_A;
+    /* the transient: the plant is this key (Kf(x) through the centre and the two
+     * ends, equal by the y mirror of the magnets' field), the firmware the nominal
+     * key's single Kf */
+    vc_design dt = *d;
+    dt.plant.kf_N_per_A = kf;
+    dt.control.kf_N_per_A = c->kf_nominal;
+    double ky[3] = {-o->stroke_m, 0, o->stroke_m}, kk[3] = {kf_end, kf, kf_end};
+    int pass = 1;
+    double margin = HUGE_VAL;
+    for (int k = 0; k < c->n_prof && st == VC_OK; k++) {
+        vc_app_transient_opts to;
+        memset(&to, 0, sizeof to);
+        vc_ctl_opts_default(&to.co);
+        to.profile = c->prof[k];
+        to.profile_name = "study";
+        to.kfx_n = 3;
+        to.kfx_y = ky;
+        to.kfx_k = kk;
+        vc_app_transient_result tr;
+        st = vc_app_transient(&dt, "study", &to, &tr, err);
+        if (st == VC_OK) {
+            pass = pass && tr.r->pass;
+            margin = fmin(margin, worst_margin(tr.r, &tr.lim));
+        }
+        vc_app_transient_free(&tr);
+    }
+    double kf_fit = NAN;
+    if (st == VC_OK)
+        st = bench_kf(c, i, kf, a.i_design_A > 0 ? a.i_design_A : 1.0, &kf_fit, err);
+    if (st != VC_OK)
+        return st;
+    double *q = row + 1 + o->n_vars;
+    double v[] = {out[0].B_gap_mean_T, kf, kf_end, out[0].L_H, a.R_ohm, a.mass_kg, pass,
+                  margin, kf_fit, kf / c->kf_nominal - 1, kf / kf_fit - 1, reused == 2};
+    memcpy(q, v, sizeof v);
+    return VC_OK;
+}
+
+static void *work(void *arg)
+{
+    worker *w = arg;
+    study_ctx *c = w->ctx;
+    const vc_app_study_opts *o = c->o;
+    int n_mine = 0;
+    for (;;) {
+        pthread_mutex_lock(&c->lock);
+        int i = c->stop ? c->np : c->next;
+        /* the shard's points: i = k (mod n) */
+        while (i < c->np && i % o->shard_n != o->shard_k)
+            i++;
+        c->next = i + 1;
+        pthread_mutex_unlock(&c->lock);
+        if (i >= c->np)
+            break;
+        vc_error e;
+        vc_error_clear(&e);
+        vc_status st = eval_point(w, i, c->rows + (size_t)i * (size_t)c->n_cols, &e);
+        pthread_mutex_lock(&c->lock);
+        if (st != VC_OK && (w->failed_point < 0 || i < w->failed_point)) {
+            w->failed_point = i;
+            w->err = e;
+            c->stop = 1;
+        }
+        c->done++;
+        n_mine++;
+        if (o->progress)
+            o->progress(c->done, (c->np - o->shard_k + o->shard_n - 1) / o->shard_n, now_s() - c->t0,
+                        o->progress_user);
+        pthread_mutex_unlock(&c->lock);
+    }
+    (void)n_mine;
+    return NULL;
+}
+
+static const char *const OUT_NAMES[] = {
+#define X(n) #n,
+    VC_APP_STUDY_OUTPUTS(X)
+#undef X
+};
+enum { N_OUT = sizeof OUT_NAMES / sizeof OUT_NAMES[0] };
+
+static void free_workers(worker *w, int n)
+{
+    for (int t = 0; t < n; t++) {
+        for (int k = 0; k < 2; k++) {
+            vc_fem_actuator_free(&w[t].nm[k].act);
+            free(w[t].nm[k].A0);
+        }
+        vc_design_free(&w[t].df);
+    }
+    free(w);
+}
+
+vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_app_study_result *r,
+                       vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (o->n_vars < 1 || o->n_vars > VC_APP_STUDY_MAX_VARS)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study needs 1..%d variables (--vary, --grid)",
+                            VC_APP_STUDY_MAX_VARS);
+    if (o->jobs < 1 || o->jobs > 256)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--jobs must be 1..256");
+    if (o->shard_n < 1 || o->shard_k < 0 || o->shard_k >= o->shard_n)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--shard K/N needs 0 <= K < N");
+    int np = n_points(o);
+    if (np < 1 || np > VC_APP_STUDY_MAX_POINTS)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study has 1..%d points (%d asked)",
+                            VC_APP_STUDY_MAX_POINTS, np);
+    if (!o->out)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study needs an output folder (-o DIR)");
+    study_ctx c;
+    memset(&c, 0, sizeof c);
+    c.base = df;
+    c.o = o;
+    c.np = np;
+    c.n_cols = 1 + o->n_vars + N_OUT;
+    r->n_points = np;
+    r->n_vars = o->n_vars;
+    r->n_cols = c.n_cols;
+    snprintf(r->names[0], sizeof r->names[0], "point");
+    for (int j = 0; j < o->n_vars; j++)
+        snprintf(r->names[1 + j], sizeof r->names[0], "%s", o->var[j].key);
+    for (int k = 0; k < N_OUT; k++)
+        snprintf(r->names[1 + o->n_vars + k], sizeof r->names[0], "%s", OUT_NAMES[k]);
+    snprintf(r->meta, sizeof r->meta, "vcoil study: points=%d seed=%llu%s", np, o->seed,
+             o->lhs ? " lhs" : "");
+    int *perm = NULL;
+    vc_status st = VC_OK;
+    int lhs = o->lhs && n_points(o) == o->samples;
+    if (lhs)
+        st = lhs_perms(o, np, &perm, err);
+    c.perm = perm;
+    c.rows = st == VC_OK ? calloc((size_t)np * (size_t)c.n_cols, sizeof *c.rows) : NULL;
+    if (st == VC_OK && !c.rows)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (%d points)", np);
+    /* the profiles (read-only, shared) */
+    char list[VC_DESIGN_STR];
+    snprintf(list, sizeof list, "%s", df->d.optim.profiles);
+    char resolved[VC_APP_SIZE_MAX_PROFILES][VC_PATH_MAX];
+    int n_res = st == VC_OK ? vc_design_profiles(df, resolved, VC_APP_SIZE_MAX_PROFILES, err) : 0;
+    if (n_res < 0)
+        st = err->status;
+    for (int k = 0; st == VC_OK && k < n_res; k++)
+        if ((st = vc_app_get_profile(resolved[k], df->d.files.action, &c.prof[k], err)) == VC_OK)
+            c.n_prof = k + 1;
+    int nw = o->jobs;
+    worker *w = st == VC_OK ? calloc((size_t)nw, sizeof *w) : NULL;
+    if (st == VC_OK && !w)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int t = 0; st == VC_OK && t < nw; t++) {
+        w[t].ctx = &c;
+        w[t].failed_point = -1;
+        if ((st = design_copy(df, &w[t].df, err)) == VC_OK)
+            st = nominal_init(&w[t], err);
+    }
+    if (st == VC_OK)
+        c.kf_nominal = w[0].nm[0].kf;
+    c.t0 = now_s();
+    if (st == VC_OK) {
+        pthread_mutex_init(&c.lock, NULL);
+        pthread_t *th = calloc((size_t)nw, sizeof *th);
+        int started = 0;
+        if (!th)
+            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        for (int t = 1; th && t < nw; t++)
+            if (pthread_create(&th[t], NULL, work, &w[t]) == 0)
+                started = t;
+            else
+                break;
+        if (th)
+            work(&w[0]);
+        for (int t = 1; t <= started; t++)
+            pthread_join(th[t], NULL);
+        free(th);
+        pthread_mutex_destroy(&c.lock);
+        int worst = -1;
+        for (int t = 0; th && t < nw; t++) {
+            r->solves += w[t].solves;
+            r->reused += w[t].reused;
+            if (w[t].failed_point >= 0 && (worst < 0 || w[t].failed_point < w[worst].failed_point))
+                worst = t;
+        }
+        if (worst >= 0) {
+            *err = w[worst].err;
+            vc_error_prefix(err, "study point %d: ", w[worst].failed_point);
+            st = err->status ? err->status : VC_ERR_NUMERIC;
+        }
+    }
+    r->elapsed_s = now_s() - c.t0;
+    if (w)
+        free_workers(w, nw);
+    for (int k = 0; k < c.n_prof; k++)
+        vc_profile_free(&c.prof[k]);
+    free(perm);
+    if (st != VC_OK) {
+        free(c.rows);
+        return st;
+    }
+    /* keep the shard's rows only, in point order */
+    int nr = 0;
+    for (int i = 0; i < np; i++)
+        if (i % o->shard_n == o->shard_k)
+            memmove(c.rows + (size_t)nr++ * (size_t)c.n_cols, c.rows + (size_t)i * (size_t)c.n_cols,
+                    (size_t)c.n_cols * sizeof *c.rows);
+    r->rows = c.rows;
+    r->n_rows = nr;
+    r->complete = o->shard_n == 1;
+    if (o->shard_n > 1) {
+        size_t L = strlen(r->meta);
+        snprintf(r->meta + L, sizeof r->meta - L, " shard=%d/%d", o->shard_k, o->shard_n);
+    }
+    return vc_study_write(o->out, r, err);
+}
+
+void vc_app_study_free(vc_app_study_result *r)
+{
+    free(r->rows);
+    cJSON_Delete(r->summary);
+    memset(r, 0, sizeof *r);
+}

@@ -1,0 +1,17 @@
+/* study_int.h - what app_study.c and study_out.c share (docs/study.md). */
+#ifndef VC_APP_STUDY_INT_H
+#define VC_APP_STUDY_INT_H
+
+#include <stdint.h>
+
+#include "app/app.h"
+
+/* u in (0, 1) from (seed, point, stream) alone. */
+double vc_study_u01(uint64_t seed, uint64_t point, uint64_t stream);
+/* Point i's variable values (SI); perm: the Latin hypercube's strata (NULL: none). */
+void vc_study_point_values(const vc_app_study_opts *o, const int *perm, int np, int i, double *v);
+/* Write out/study.csv and, for a complete result, the summary (r->summary),
+ * out/study.json and the plots. */
+vc_status vc_study_write(const char *out, vc_app_study_result *r, vc_error *err);
+
+#endif

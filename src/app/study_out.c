@@ -1,0 +1,515 @@
+/* study_out.c - a study's files (docs/study.md): the point table (study.csv, %.17g so
+ * that reading it back gives the same doubles), the summary computed from that table
+ * alone (study.json: mean, SD, percentiles, pass fraction, force errors, standardised
+ * regression coefficients), the plots, and the merge of shard folders, which builds
+ * the same table and so the same bytes. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "app/plot.h"
+#include "app/study_int.h"
+
+static const char *const OUTS[] = {
+#define X(n) #n,
+    VC_APP_STUDY_OUTPUTS(X)
+#undef X
+};
+enum { N_OUTS = sizeof OUTS / sizeof OUTS[0] };
+
+static int col_of(const vc_app_study_result *r, const char *name)
+{
+    for (int k = 0; k < r->n_cols; k++)
+        if (strcmp(r->names[k], name) == 0)
+            return k;
+    return -1;
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Percentile by linear interpolation between order statistics (Hyndman and Fan's
+ * type 7, R's default) of the sorted s[0..n-1]. */
+static double pct(const double *s, int n, double p)
+{
+    double h = (n - 1) * p;
+    int lo = (int)floor(h);
+    if (lo >= n - 1)
+        return s[n - 1];
+    return s[lo] + (h - lo) * (s[lo + 1] - s[lo]);
+}
+
+static void stats(const vc_app_study_result *r, int col, cJSON *obj)
+{
+    int n = r->n_rows;
+    double *s = malloc((size_t)n * sizeof *s);
+    if (!s)
+        return;
+    double sum = 0;
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        double v = r->rows[(size_t)i * (size_t)r->n_cols + (size_t)col];
+        if (isfinite(v)) {
+            s[m++] = v;
+            sum += v;
+        }
+    }
+    cJSON *j = cJSON_AddObjectToObject(obj, r->names[col]);
+    if (m > 0) {
+        double mean = sum / m, ss = 0;
+        for (int i = 0; i < m; i++)
+            ss += (s[i] - mean) * (s[i] - mean);
+        qsort(s, (size_t)m, sizeof *s, cmp_dbl);
+        vc_app_json_num(j, "mean", mean);
+        vc_app_json_num(j, "sd", m > 1 ? sqrt(ss / (m - 1)) : 0);
+        vc_app_json_num(j, "min", s[0]);
+        vc_app_json_num(j, "p05", pct(s, m, 0.05));
+        vc_app_json_num(j, "p50", pct(s, m, 0.50));
+        vc_app_json_num(j, "p95", pct(s, m, 0.95));
+        vc_app_json_num(j, "max", s[m - 1]);
+    }
+    cJSON_AddNumberToObject(j, "n", m);
+    free(s);
+}
+
+/* Standardised regression coefficients (Saltelli et al., "Global Sensitivity
+ * Analysis: The Primer", 2008, sec. 1.2.5): the least-squares fit of the
+ * standardised output on the standardised inputs; for a model close to linear
+ * (R^2 near 1) SRC_j^2 is the share of the output's variance due to input j. The
+ * normal equations (the inputs' correlation matrix, at most 16 x 16) by Gaussian
+ * elimination with partial pivoting; an input that does not vary gets 0. */
+static void src(const vc_app_study_result *r, int ycol, double *b, double *r2)
+{
+    int k = r->n_vars, n = r->n_rows, nc = r->n_cols;
+    double mu[VC_APP_STUDY_MAX_VARS + 1], sd[VC_APP_STUDY_MAX_VARS + 1];
+    int cols[VC_APP_STUDY_MAX_VARS + 1];
+    for (int j = 0; j < k; j++)
+        cols[j] = 1 + j;
+    cols[k] = ycol;
+    for (int j = 0; j <= k; j++) {
+        double s = 0, ss = 0;
+        for (int i = 0; i < n; i++)
+            s += r->rows[(size_t)i * nc + cols[j]];
+        mu[j] = s / n;
+        for (int i = 0; i < n; i++) {
+            double d = r->rows[(size_t)i * nc + cols[j]] - mu[j];
+            ss += d * d;
+        }
+        sd[j] = n > 1 ? sqrt(ss / (n - 1)) : 0;
+    }
+    double M[VC_APP_STUDY_MAX_VARS][VC_APP_STUDY_MAX_VARS + 1], ry[VC_APP_STUDY_MAX_VARS];
+    for (int a = 0; a < k; a++) {
+        for (int c = 0; c <= k; c++) {
+            double s = 0;
+            if (sd[a] > 0 && sd[c] > 0)
+                for (int i = 0; i < n; i++)
+                    s += (r->rows[(size_t)i * nc + cols[a]] - mu[a]) * (r->rows[(size_t)i * nc + cols[c]] - mu[c]);
+            M[a][c] = sd[a] > 0 && sd[c] > 0 ? s / ((n - 1) * sd[a] * sd[c]) : (a == c ? 1.0 : 0.0);
+        }
+        ry[a] = M[a][k];
+    }
+    for (int p = 0; p < k; p++) { /* elimination */
+        int piv = p;
+        for (int a = p + 1; a < k; a++)
+            if (fabs(M[a][p]) > fabs(M[piv][p]))
+                piv = a;
+        for (int c = 0; c <= k; c++) {
+            double t = M[p][c];
+            M[p][c] = M[piv][c];
+            M[piv][c] = t;
+        }
+        if (fabs(M[p][p]) < 1e-300)
+            continue;
+        for (int a = p + 1; a < k; a++) {
+            double f = M[a][p] / M[p][p];
+            for (int c = p; c <= k; c++)
+                M[a][c] -= f * M[p][c];
+        }
+    }
+    for (int p = k - 1; p >= 0; p--) {
+        double s = M[p][k];
+        for (int c = p + 1; c < k; c++)
+            s -= M[p][c] * b[c];
+        b[p] = fabs(M[p][p]) < 1e-300 ? 0 : s / M[p][p];
+    }
+    *r2 = 0;
+    for (int j = 0; j < k; j++)
+        *r2 += b[j] * ry[j];
+    if (!(sd[k] > 0)) {
+        for (int j = 0; j < k; j++)
+            b[j] = 0;
+        *r2 = 0;
+    }
+}
+
+static void rank_order(const double *b, int k, int *ord)
+{
+    for (int j = 0; j < k; j++)
+        ord[j] = j;
+    for (int a = 1; a < k; a++) /* insertion sort by |b| descending, stable */
+        for (int c = a; c > 0 && fabs(b[ord[c]]) > fabs(b[ord[c - 1]]); c--) {
+            int t = ord[c];
+            ord[c] = ord[c - 1];
+            ord[c - 1] = t;
+        }
+}
+
+static void sensitivity(const vc_app_study_result *r, const char *name, cJSON *obj)
+{
+    int col = col_of(r, name), k = r->n_vars;
+    double b[VC_APP_STUDY_MAX_VARS], r2;
+    int ord[VC_APP_STUDY_MAX_VARS];
+    src(r, col, b, &r2);
+    rank_order(b, k, ord);
+    cJSON *j = cJSON_AddObjectToObject(obj, name);
+    vc_app_json_num(j, "r2", r2);
+    cJSON *a = cJSON_AddArrayToObject(j, "ranking");
+    for (int q = 0; q < k; q++) {
+        cJSON *e = cJSON_CreateObject();
+        cJSON_AddStringToObject(e, "key", r->names[1 + ord[q]]);
+        vc_app_json_num(e, "src", b[ord[q]]);
+        cJSON_AddItemToArray(a, e);
+    }
+}
+
+static void force_error(const vc_app_study_result *r, const char *name, const char *label, cJSON *obj)
+{
+    int col = col_of(r, name);
+    double ss = 0, mx = 0;
+    int m = 0;
+    for (int i = 0; i < r->n_rows; i++) {
+        double v = r->rows[(size_t)i * (size_t)r->n_cols + (size_t)col];
+        if (isfinite(v)) {
+            ss += v * v;
+            mx = fmax(mx, fabs(v));
+            m++;
+        }
+    }
+    cJSON *j = cJSON_AddObjectToObject(obj, label);
+    vc_app_json_num(j, "rms", m ? sqrt(ss / m) : (double)NAN);
+    vc_app_json_num(j, "max_abs", mx);
+}
+
+static cJSON *summary(const vc_app_study_result *r)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "study", r->meta);
+    cJSON_AddNumberToObject(root, "points", r->n_points);
+    cJSON *vars = cJSON_AddArrayToObject(root, "variables");
+    for (int j = 0; j < r->n_vars; j++)
+        cJSON_AddItemToArray(vars, cJSON_CreateString(r->names[1 + j]));
+    cJSON *outs = cJSON_AddObjectToObject(root, "outputs");
+    for (int k = 1 + r->n_vars; k < r->n_cols; k++)
+        if (strcmp(r->names[k], "pass") != 0 && strcmp(r->names[k], "mesh_reused") != 0)
+            stats(r, k, outs);
+    int cp = col_of(r, "pass"), npass = 0;
+    for (int i = 0; i < r->n_rows; i++)
+        npass += r->rows[(size_t)i * (size_t)r->n_cols + (size_t)cp] != 0;
+    vc_app_json_num(root, "pass_fraction", r->n_rows ? (double)npass / r->n_rows : (double)NAN);
+    cJSON *fe = cJSON_AddObjectToObject(root, "force_error");
+    force_error(r, "force_err_nominal", "nominal_kf", fe);
+    force_error(r, "force_err_calibrated", "per_key_fit_kf", fe);
+    cJSON *se = cJSON_AddObjectToObject(root, "sensitivity");
+    sensitivity(r, "Kf_N_per_A", se);
+    sensitivity(r, "margin", se);
+    return root;
+}
+
+static vc_status write_csv(const char *path, const vc_app_study_result *r, vc_error *err)
+{
+    char tmp[1310];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *fp = fopen(tmp, "w");
+    if (!fp)
+        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot write: %s", strerror(errno));
+    fprintf(fp, "# %s\n", r->meta);
+    for (int k = 0; k < r->n_cols; k++)
+        fprintf(fp, "%s%s", k ? "," : "", r->names[k]);
+    fputc('\n', fp);
+    for (int i = 0; i < r->n_rows; i++)
+        for (int k = 0; k < r->n_cols; k++)
+            fprintf(fp, "%.17g%c", r->rows[(size_t)i * (size_t)r->n_cols + (size_t)k],
+                    k + 1 < r->n_cols ? ',' : '\n');
+    int bad = ferror(fp);
+    bad |= fclose(fp) != 0;
+    if (bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot write: %s", strerror(errno));
+    }
+    return VC_OK;
+}
+
+static vc_status write_text(const char *path, const char *text, vc_error *err)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot write: %s", strerror(errno));
+    fputs(text, fp);
+    fputc('\n', fp);
+    int bad = ferror(fp);
+    bad |= fclose(fp) != 0;
+    return bad ? vc_error_set(err, VC_ERR_IO, path, 0, "cannot write") : VC_OK;
+}
+
+static vc_status plots(const char *out, const vc_app_study_result *r, vc_error *err)
+{
+    enum { NB = 20 };
+    int col = col_of(r, "Kf_N_per_A"), n = r->n_rows;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int i = 0; i < n; i++) {
+        double v = r->rows[(size_t)i * (size_t)r->n_cols + (size_t)col];
+        lo = fmin(lo, v);
+        hi = fmax(hi, v);
+    }
+    if (!(hi > lo)) {
+        lo -= 0.5;
+        hi += 0.5;
+    }
+    double cnt[NB] = {0}, hx[2 * NB + 2], hy[2 * NB + 2];
+    for (int i = 0; i < n; i++) {
+        int b = (int)((r->rows[(size_t)i * (size_t)r->n_cols + (size_t)col] - lo) / (hi - lo) * NB);
+        cnt[b < 0 ? 0 : b >= NB ? NB - 1 : b]++;
+    }
+    /* a step outline: each bin's top from its left to its right edge */
+    hx[0] = lo;
+    hy[0] = 0;
+    for (int b = 0; b < NB; b++) {
+        hx[1 + 2 * b] = lo + (hi - lo) * b / NB;
+        hx[2 + 2 * b] = lo + (hi - lo) * (b + 1) / NB;
+        hy[1 + 2 * b] = hy[2 + 2 * b] = cnt[b];
+    }
+    hx[2 * NB + 1] = hi;
+    hy[2 * NB + 1] = 0;
+    char path[1300];
+    snprintf(path, sizeof path, "%s/study_hist.png", out);
+    vc_series sh = {"points per bin", hx, hy, 2 * NB + 2, VC_LINE_SOLID, 3};
+    vc_panel ph = {"points", &sh, 1, 0};
+    vc_figure fh = {"Kf over the study's points", "Kf (N/A)", 900, 500, 0};
+    vc_status st = vc_plot_panels(path, &fh, &ph, 1, err);
+    if (st != VC_OK)
+        return st;
+    /* tornado: one bar per input, |SRC| of Kf, the largest on top */
+    int k = r->n_vars;
+    double b[VC_APP_STUDY_MAX_VARS], r2;
+    int ord[VC_APP_STUDY_MAX_VARS];
+    src(r, col, b, &r2);
+    rank_order(b, k, ord);
+    double bx[VC_APP_STUDY_MAX_VARS][2], by[VC_APP_STUDY_MAX_VARS][2];
+    vc_series s[VC_APP_STUDY_MAX_VARS];
+    char lab[VC_APP_STUDY_MAX_VARS][160];
+    for (int q = 0; q < k; q++) {
+        int j = ord[q];
+        bx[q][0] = 0;
+        bx[q][1] = b[j];
+        by[q][0] = by[q][1] = k - q;
+        snprintf(lab[q], sizeof lab[q], "%s (%.3f)", r->names[1 + j], b[j]);
+        s[q] = (vc_series){lab[q], bx[q], by[q], 2, VC_LINE_SOLID, 1 + q % 14};
+    }
+    snprintf(path, sizeof path, "%s/study_tornado.png", out);
+    vc_panel pt = {"rank (top: largest)", s, k, 0};
+    vc_figure ft = {"Sensitivity of Kf: standardised regression coefficients",
+                    "SRC (change of Kf in SDs per SD of the input)", 900, 500, 0};
+    return vc_plot_panels(path, &ft, &pt, 1, err);
+}
+
+vc_status vc_study_write(const char *out, vc_app_study_result *r, vc_error *err)
+{
+    if (mkdir(out, 0777) != 0 && errno != EEXIST)
+        return vc_error_set(err, VC_ERR_IO, out, 0, "cannot create the folder: %s", strerror(errno));
+    char path[1300];
+    snprintf(path, sizeof path, "%s/study.csv", out);
+    vc_status st = write_csv(path, r, err);
+    if (st != VC_OK || !r->complete)
+        return st;
+    cJSON_Delete(r->summary);
+    r->summary = summary(r);
+    char *txt = r->summary ? cJSON_Print(r->summary) : NULL;
+    if (!txt)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (study.json)");
+    snprintf(path, sizeof path, "%s/study.json", out);
+    st = write_text(path, txt, err);
+    free(txt);
+    return st == VC_OK ? plots(out, r, err) : st;
+}
+
+/* ---- merge ---- */
+
+static char *read_all(const char *path, vc_error *err)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) {
+        vc_error_set(err, VC_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
+        return NULL;
+    }
+    fseek(fp, 0, SEEK_END);
+    long n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    char *s = n >= 0 ? malloc((size_t)n + 1) : NULL;
+    if (s && fread(s, 1, (size_t)n, fp) != (size_t)n) {
+        free(s);
+        s = NULL;
+    }
+    fclose(fp);
+    if (!s)
+        vc_error_set(err, VC_ERR_IO, path, 0, "cannot read");
+    else
+        s[n] = '\0';
+    return s;
+}
+
+vc_status vc_app_study_merge(const char *const *dirs, int n_dirs, const char *out,
+                             vc_app_study_result *r, vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    char *have = NULL, header[8192] = "";
+    vc_status st = VC_OK;
+    int seen = 0;
+    for (int d = 0; st == VC_OK && d < n_dirs; d++) {
+        char path[1300];
+        snprintf(path, sizeof path, "%s/study.csv", dirs[d]);
+        char *txt = read_all(path, err);
+        if (!txt) {
+            st = err->status;
+            break;
+        }
+        char *save = NULL, *line = strtok_r(txt, "\n", &save);
+        char meta[256] = "";
+        if (line && strncmp(line, "# ", 2) == 0) {
+            snprintf(meta, sizeof meta, "%s", line + 2);
+            char *sh = strstr(meta, " shard=");
+            if (sh)
+                *sh = '\0';
+        }
+        char *hdr = line ? strtok_r(NULL, "\n", &save) : NULL;
+        int np = 0;
+        const char *pp = strstr(meta, "points=");
+        if (!hdr || !pp || sscanf(pp, "points=%d", &np) != 1 || np < 1 || np > VC_APP_STUDY_MAX_POINTS) {
+            st = vc_error_set(err, VC_ERR_INPUT, path, 1, "not a vcoil study table");
+        } else if (d == 0) {
+            snprintf(r->meta, sizeof r->meta, "%s", meta);
+            snprintf(header, sizeof header, "%s", hdr);
+            r->n_points = np;
+            r->n_cols = 0;
+            char hb[8192];
+            snprintf(hb, sizeof hb, "%s", hdr);
+            char *s2 = NULL;
+            for (char *t = strtok_r(hb, ",", &s2); t && r->n_cols < (int)(sizeof r->names / sizeof r->names[0]);
+                 t = strtok_r(NULL, ",", &s2))
+                snprintf(r->names[r->n_cols++], sizeof r->names[0], "%s", t);
+            r->n_vars = r->n_cols - 1 - N_OUTS;
+            r->rows = calloc((size_t)np * (size_t)r->n_cols, sizeof *r->rows);
+            have = calloc((size_t)np, 1);
+            if (!r->rows || !have)
+                st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+            if (st == VC_OK && r->n_vars < 1)
+                st = vc_error_set(err, VC_ERR_INPUT, path, 2, "unexpected columns");
+        } else if (strcmp(meta, r->meta) != 0 || strcmp(hdr, header) != 0) {
+            st = vc_error_set(err, VC_ERR_INPUT, path, 1, "a shard of another study ('%s', not '%s')",
+                              meta, r->meta);
+        }
+        int ln = 2;
+        for (char *row = st == VC_OK ? strtok_r(NULL, "\n", &save) : NULL; st == VC_OK && row;
+             row = strtok_r(NULL, "\n", &save)) {
+            ln++;
+            double v[VC_APP_STUDY_MAX_VARS + 16];
+            char *p = row, *end;
+            int k = 0;
+            for (; k < r->n_cols; k++) {
+                v[k] = strtod(p, &end);
+                if (end == p)
+                    break;
+                p = *end == ',' ? end + 1 : end;
+            }
+            int i = (int)v[0];
+            if (k != r->n_cols || *end != '\0' || i < 0 || i >= r->n_points || v[0] != i)
+                st = vc_error_set(err, VC_ERR_INPUT, path, ln, "bad row");
+            else if (have[i])
+                st = vc_error_set(err, VC_ERR_INPUT, path, ln, "point %d appears twice", i);
+            else {
+                have[i] = 1;
+                seen++;
+                memcpy(r->rows + (size_t)i * (size_t)r->n_cols, v, (size_t)r->n_cols * sizeof *v);
+            }
+        }
+        free(txt);
+    }
+    if (st == VC_OK && seen != r->n_points) {
+        int miss = 0;
+        while (miss < r->n_points && have[miss])
+            miss++;
+        st = vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d of %d points missing (first: point %d)",
+                          r->n_points - seen, r->n_points, miss);
+    }
+    free(have);
+    if (st != VC_OK)
+        return st;
+    r->n_rows = r->n_points;
+    r->complete = 1;
+    return vc_study_write(out, r, err);
+}
+
+/* ---- rendering ---- */
+
+static const cJSON *get(const cJSON *j, const char *a, const char *b)
+{
+    const cJSON *x = cJSON_GetObjectItemCaseSensitive(j, a);
+    return b ? cJSON_GetObjectItemCaseSensitive(x, b) : x;
+}
+
+static double num(const cJSON *j, const char *k)
+{
+    const cJSON *x = cJSON_GetObjectItemCaseSensitive(j, k);
+    return cJSON_IsNumber(x) ? x->valuedouble : (double)NAN;
+}
+
+void vc_app_study_render_text(FILE *fp, const char *design, const vc_app_study_result *r)
+{
+    fprintf(fp, "study of %s: %d of %d points (%s)\n", design ? design : "(merged shards)", r->n_rows,
+            r->n_points, r->meta);
+    if (r->solves)
+        fprintf(fp, "  FEM solves          %d (%d on the nominal mesh, reused), %.1f s: %.1f solves/s\n",
+                r->solves, r->reused, r->elapsed_s, r->solves / fmax(r->elapsed_s, 1e-9));
+    if (!r->summary)
+        return;
+    const cJSON *kf = get(r->summary, "outputs", "Kf_N_per_A");
+    double m = num(kf, "mean"), sd = num(kf, "sd");
+    fprintf(fp, "  Kf                  mean %.4f N/A, SD %.4f N/A (%.2f %%), 5..95 %% %.4f..%.4f, "
+                "range %.4f..%.4f\n",
+            m, sd, 100 * sd / m, num(kf, "p05"), num(kf, "p95"), num(kf, "min"), num(kf, "max"));
+    const cJSON *ke = get(r->summary, "outputs", "Kf_end_N_per_A");
+    fprintf(fp, "  Kf at the stroke end mean %.4f N/A, SD %.4f N/A\n", num(ke, "mean"), num(ke, "sd"));
+    const cJSON *mg = get(r->summary, "outputs", "margin");
+    fprintf(fp, "  transient check     %.1f %% pass; worst margin mean %.3f, 5 %% %.3f\n",
+            100 * num(r->summary, "pass_fraction"), num(mg, "mean"), num(mg, "p05"));
+    const cJSON *fn = get(r->summary, "force_error", "nominal_kf");
+    const cJSON *fc = get(r->summary, "force_error", "per_key_fit_kf");
+    fprintf(fp, "  force error         one nominal Kf: RMS %.2f %%, worst %.2f %%; per-key fit kf: "
+                "RMS %.3f %%, worst %.3f %%\n",
+            100 * num(fn, "rms"), 100 * num(fn, "max_abs"), 100 * num(fc, "rms"), 100 * num(fc, "max_abs"));
+    const cJSON *sk = get(r->summary, "sensitivity", "Kf_N_per_A");
+    fprintf(fp, "  sensitivity of Kf   (standardised regression coefficients, R^2 %.3f)\n",
+            num(sk, "r2"));
+    const cJSON *e;
+    int q = 0;
+    cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(sk, "ranking"))
+    {
+        fprintf(fp, "    %d. %-28s %+.3f\n", ++q, cJSON_GetObjectItemCaseSensitive(e, "key")->valuestring,
+                num(e, "src"));
+    }
+}
+
+cJSON *vc_app_study_render_json(const vc_app_study_result *r)
+{
+    cJSON *j = r->summary ? cJSON_Duplicate(r->summary, 1) : cJSON_CreateObject();
+    cJSON_AddNumberToObject(j, "rows", r->n_rows);
+    cJSON_AddNumberToObject(j, "fem_solves", r->solves);
+    cJSON_AddNumberToObject(j, "fem_solves_mesh_reused", r->reused);
+    vc_app_json_num(j, "elapsed_s", r->elapsed_s);
+    return j;
+}

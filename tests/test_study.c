@@ -1,0 +1,302 @@
+/* test_study.c - vcoil study (src/app/app_study.c, docs/study.md):
+ * - Br alone varying with linear iron: the magnets-only field is linear in Br, so every
+ *   point's Kf is Kf_nominal Br / Br_nominal and the summary's mean and SD are the
+ *   closed forms Kf0 mean(Br) / Br0 and Kf0 SD(Br) / Br0 of the drawn Br; the drawn
+ *   Br itself has the asked mean and SD within their sampling error; every point
+ *   reuses the nominal mesh.
+ * - the sensitivity ranking on Kf = c Br l (the planar depth l does not change the
+ *   cross-section): SRC_j = (dKf/dx_j) s_j / s_Kf from the drawn inputs' SDs, and the
+ *   coil temperature (R only) ranks last with SRC ~ 0;
+ * - --jobs 1, --jobs 2 and 4 merged shards write the same bytes (a geometry key
+ *   varies, so points re-mesh);
+ * - bad specs and incomplete merges are refused. */
+#define _DEFAULT_SOURCE
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+#include <gsl/gsl_errno.h>
+
+#include "app/app.h"
+
+static char g_iron[600], g_tmp[400];
+
+/* A linear "B-H curve" (mu_r 1000 up to 1e4 T): the linear-iron limit. */
+static void write_linear_iron(void)
+{
+    snprintf(g_tmp, sizeof g_tmp, "/tmp/vc_test_study_%d", (int)getpid());
+    char cmd[700];
+    snprintf(cmd, sizeof cmd, "mkdir -p %s", g_tmp);
+    assert_int_equal(system(cmd), 0);
+    snprintf(g_iron, sizeof g_iron, "%s/linear_iron.csv", g_tmp);
+    FILE *fp = fopen(g_iron, "w");
+    assert_non_null(fp);
+    fprintf(fp, "H_A_per_m,B_T\n");
+    for (int k = 0; k <= 8; k++) {
+        double H = k * 1e6;
+        fprintf(fp, "%.17g,%.17g\n", H, 1000 * 1.25663706212e-6 * H);
+    }
+    fclose(fp);
+}
+
+static vc_design_file *load(int linear)
+{
+    char set1[700];
+    snprintf(set1, sizeof set1, "iron.material=%s", g_iron);
+    const char *sets[] = {"fem.size_scale=2", set1};
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status st = vc_design_load("data/designs/grand_key.ini", sets, linear ? 2 : 1, &df, &err);
+    if (st != VC_OK)
+        fail_msg("%s", err.msg);
+    return df;
+}
+
+static void add_var(vc_app_study_opts *o, const char *spec, int grid)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_study_parse_var(spec, grid, &o->var[o->n_vars], &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    o->n_vars++;
+}
+
+static double col(const vc_app_study_result *r, int i, const char *name)
+{
+    for (int k = 0; k < r->n_cols; k++)
+        if (strcmp(r->names[k], name) == 0)
+            return r->rows[(size_t)i * r->n_cols + k];
+    fail_msg("no column %s", name);
+    return NAN;
+}
+
+static double jnum(const cJSON *j, const char *a, const char *b, const char *c)
+{
+    const cJSON *x = cJSON_GetObjectItem(j, a);
+    if (b)
+        x = cJSON_GetObjectItem(x, b);
+    if (c)
+        x = cJSON_GetObjectItem(x, c);
+    assert_true(cJSON_IsNumber(x));
+    return x->valuedouble;
+}
+
+static void mean_sd(const vc_app_study_result *r, const char *name, double *m, double *s)
+{
+    double a = 0, q = 0;
+    for (int i = 0; i < r->n_rows; i++)
+        a += col(r, i, name);
+    *m = a / r->n_rows;
+    for (int i = 0; i < r->n_rows; i++)
+        q += (col(r, i, name) - *m) * (col(r, i, name) - *m);
+    *s = sqrt(q / (r->n_rows - 1));
+}
+
+static void test_br_alone(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(1);
+    vc_app_study_opts o;
+    vc_app_study_opts_default(&o);
+    add_var(&o, "magnet.br=normal(1.3 T, 0.013 T)", 0);
+    o.samples = 40;
+    o.seed = 7;
+    char out[700];
+    snprintf(out, sizeof out, "%s/br", g_tmp);
+    o.out = out;
+    vc_app_study_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_study(df, &o, &r, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    assert_int_equal(r.n_rows, 40);
+    /* the nominal: the same design at Br0 */
+    vc_app_fem_opts fo;
+    vc_app_fem_opts_default(&fo);
+    vc_app_fem_result fr;
+    assert_int_equal(vc_app_fem(&df->d, &fo, &fr, &err), VC_OK);
+    double kf0 = fr.out.Kf_N_per_A, br0 = 1.3;
+    for (int i = 0; i < r.n_rows; i++) {
+        assert_true(col(&r, i, "mesh_reused") == 1);
+        double want = kf0 * col(&r, i, "magnet.br") / br0;
+        assert_true(fabs(col(&r, i, "Kf_N_per_A") - want) < 1e-7 * want);
+    }
+    double mb, sb;
+    mean_sd(&r, "magnet.br", &mb, &sb);
+    double mk = jnum(r.summary, "outputs", "Kf_N_per_A", "mean");
+    double sk = jnum(r.summary, "outputs", "Kf_N_per_A", "sd");
+    assert_true(fabs(mk - kf0 * mb / br0) < 1e-7 * mk);
+    assert_true(fabs(sk - kf0 * sb / br0) < 1e-6 * sk);
+    /* the draw: mean within 4 standard errors, SD within 4 of its (sd / sqrt(2 (n-1))) */
+    assert_true(fabs(mb - 1.3) < 4 * 0.013 / sqrt(40));
+    assert_true(fabs(sb - 0.013) < 4 * 0.013 / sqrt(78));
+    /* Kf alone varies with Br: its SRC is 1 and the force error of one nominal Kf is
+     * Br / Br0 - 1 */
+    assert_true(fabs(jnum(r.summary, "sensitivity", "Kf_N_per_A", "r2") - 1) < 1e-9);
+    for (int i = 0; i < r.n_rows; i++)
+        assert_true(fabs(col(&r, i, "force_err_nominal") - (col(&r, i, "magnet.br") / br0 - 1)) < 1e-7);
+    vc_app_study_free(&r);
+    vc_design_free(&df);
+}
+
+static void test_ranking(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(1);
+    vc_app_study_opts o;
+    vc_app_study_opts_default(&o);
+    add_var(&o, "coil.temperature=normal(20 degC, 5 K)", 0);
+    add_var(&o, "coil.length=normal(100 mm, 1 mm)", 0);
+    add_var(&o, "magnet.br=normal(1.3 T, 0.026 T)", 0);
+    o.samples = 60;
+    o.lhs = 1;
+    char out[700];
+    snprintf(out, sizeof out, "%s/rank", g_tmp);
+    o.out = out;
+    vc_app_study_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_study(df, &o, &r, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    const cJSON *rk = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(r.summary, "sensitivity"),
+                                                              "Kf_N_per_A"),
+                                          "ranking");
+    assert_int_equal(cJSON_GetArraySize(rk), 3);
+    assert_string_equal(cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 0), "key")->valuestring, "magnet.br");
+    assert_string_equal(cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 1), "key")->valuestring, "coil.length");
+    assert_string_equal(cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 2), "key")->valuestring,
+                        "coil.temperature");
+    /* Kf = c Br l: SRC_j = (Kf / x_j) s_j / s_Kf at the means, to first order */
+    double mb, sb, ml, sl, mk, sk;
+    mean_sd(&r, "magnet.br", &mb, &sb);
+    mean_sd(&r, "coil.length", &ml, &sl);
+    mean_sd(&r, "Kf_N_per_A", &mk, &sk);
+    double src_b = cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 0), "src")->valuedouble;
+    double src_l = cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 1), "src")->valuedouble;
+    double src_t = cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 2), "src")->valuedouble;
+    assert_true(fabs(src_b - mk / mb * sb / sk) < 0.01);
+    assert_true(fabs(src_l - mk / ml * sl / sk) < 0.01);
+    assert_true(fabs(src_t) < 0.01);
+    assert_true(src_b > 0.8 && src_l > 0.35); /* about 0.894 and 0.447 for 2 % and 1 % */
+    vc_app_study_free(&r);
+    vc_design_free(&df);
+}
+
+static char *slurp(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    assert_non_null(fp);
+    fseek(fp, 0, SEEK_END);
+    long n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    char *s = calloc((size_t)n + 1, 1);
+    assert_int_equal(fread(s, 1, (size_t)n, fp), (size_t)n);
+    fclose(fp);
+    return s;
+}
+
+static void run_into(vc_design_file *df, int jobs, int k, int n, const char *dir)
+{
+    vc_app_study_opts o;
+    vc_app_study_opts_default(&o);
+    add_var(&o, "magnet.br=normal(1.3 T, 0.013 T)", 0);
+    add_var(&o, "coil.clearance=uniform(0.95 mm, 1.05 mm)", 0);
+    o.samples = 8;
+    o.seed = 3;
+    o.jobs = jobs;
+    o.shard_k = k;
+    o.shard_n = n;
+    o.out = dir;
+    vc_app_study_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_study(df, &o, &r, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    assert_int_equal(r.n_rows, (8 - k + n - 1) / n);
+    vc_app_study_free(&r);
+}
+
+static void test_bytes(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(0);
+    char d1[700], d2[700], sh[4][700], m[700];
+    snprintf(d1, sizeof d1, "%s/j1", g_tmp);
+    snprintf(d2, sizeof d2, "%s/j2", g_tmp);
+    snprintf(m, sizeof m, "%s/merged", g_tmp);
+    run_into(df, 1, 0, 1, d1);
+    run_into(df, 2, 0, 1, d2);
+    const char *dirs[4];
+    for (int k = 0; k < 4; k++) {
+        snprintf(sh[k], sizeof sh[k], "%s/shard%d", g_tmp, k);
+        run_into(df, 1, k, 4, sh[k]);
+        dirs[k] = sh[k];
+    }
+    vc_app_study_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    /* three shards are not the study */
+    assert_int_equal(vc_app_study_merge(dirs, 3, m, &r, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "missing"));
+    vc_app_study_free(&r);
+    if (vc_app_study_merge(dirs, 4, m, &r, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    vc_app_study_free(&r);
+    const char *files[] = {"study.csv", "study.json"};
+    for (int f = 0; f < 2; f++) {
+        char p1[800], p2[800], p3[800];
+        snprintf(p1, sizeof p1, "%s/%s", d1, files[f]);
+        snprintf(p2, sizeof p2, "%s/%s", d2, files[f]);
+        snprintf(p3, sizeof p3, "%s/%s", m, files[f]);
+        char *a = slurp(p1), *b = slurp(p2), *c = slurp(p3);
+        assert_string_equal(a, b);
+        assert_string_equal(a, c);
+        free(a);
+        free(b);
+        free(c);
+    }
+    vc_design_free(&df);
+}
+
+static void test_bad(void **state)
+{
+    (void)state;
+    vc_app_study_var v;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_app_study_parse_var("magnet.br=normal(1.3 T)", 0, &v, &err), VC_ERR_USAGE);
+    assert_int_equal(vc_app_study_parse_var("magnet.nope=normal(1,2)", 0, &v, &err), VC_ERR_USAGE);
+    assert_int_equal(vc_app_study_parse_var("magnet.br=normal(1.3 T, -1 T)", 0, &v, &err), VC_ERR_USAGE);
+    assert_int_equal(vc_app_study_parse_var("magnet.br=1:2", 1, &v, &err), VC_ERR_USAGE);
+    assert_int_equal(vc_app_study_parse_var("coil.clearance=0.9 mm:1.1 mm:3", 1, &v, &err), VC_OK);
+    assert_true(fabs(v.a - 0.9e-3) < 1e-15 && fabs(v.b - 1.1e-3) < 1e-15 && v.n == 3);
+    assert_int_equal(vc_app_study_parse_var("magnet.br=list(1.28 T, 1.3 T, 1.32 T)", 0, &v, &err), VC_OK);
+    assert_int_equal(v.n, 3);
+    assert_true(fabs(v.list[2] - 1.32) < 1e-15);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    write_linear_iron();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_bad),
+        cmocka_unit_test(test_br_alone),
+        cmocka_unit_test(test_ranking),
+        cmocka_unit_test(test_bytes),
+    };
+    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    char cmd[700];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", g_tmp);
+    if (system(cmd) != 0)
+        rc = 1;
+    return rc;
+}
