@@ -1,0 +1,67 @@
+/* bench_study.c - the study's rate on threads (docs/study.md): the same 24-point
+ * tolerance study (Br and the clearance varying, so every point re-meshes) with
+ * --jobs 1 and --jobs 2, wall time each, and the speed-up (the issue asks >= 1.7x on
+ * two cores); the files must be the same bytes. Run from the source tree (make bench). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "app/app.h"
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int run(vc_design_file *df, int jobs, const char *dir, double *wall, int *solves)
+{
+    vc_app_study_opts o;
+    vc_app_study_opts_default(&o);
+    vc_error err;
+    vc_error_clear(&err);
+    const char *v[] = {"magnet.br=normal(1.3 T, 0.0065 T)", "coil.clearance=normal(1 mm, 0.033 mm)"};
+    for (int k = 0; k < 2; k++)
+        if (vc_app_study_parse_var(v[k], 0, &o.var[o.n_vars++], &err) != VC_OK)
+            return 1;
+    o.samples = 24;
+    o.jobs = jobs;
+    o.out = dir;
+    vc_app_study_result r;
+    double t0 = now_s();
+    vc_status st = vc_app_study(df, &o, &r, &err);
+    *wall = now_s() - t0;
+    *solves = r.solves;
+    vc_app_study_free(&r);
+    if (st != VC_OK)
+        fprintf(stderr, "bench_study: %s\n", err.msg);
+    return st != VC_OK;
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err) != VC_OK) {
+        fprintf(stderr, "bench_study: %s\n", err.msg);
+        return 1;
+    }
+    double w1, w2;
+    int s1, s2;
+    if (run(df, 1, "build/bench/study_j1", &w1, &s1) || run(df, 2, "build/bench/study_j2", &w2, &s2))
+        return 1;
+    printf("study, 24 points of the default design (default mesh, every point re-meshed):\n");
+    printf("  --jobs 1  %6.2f s  %5.1f FEM solves/s\n", w1, s1 / w1);
+    printf("  --jobs 2  %6.2f s  %5.1f FEM solves/s  speed-up %.2fx\n", w2, s2 / w2, w1 / w2);
+    int same = system("cmp -s build/bench/study_j1/study.csv build/bench/study_j2/study.csv && "
+                      "cmp -s build/bench/study_j1/study.json build/bench/study_j2/study.json") == 0;
+    printf("  files identical: %s\n", same ? "yes" : "NO");
+    vc_design_free(&df);
+    return same ? 0 : 1;
+}
