@@ -56,7 +56,7 @@ PC_DEPS = gsl:libgsl-dev nlopt:libnlopt-dev ipopt:coinor-libipopt-dev inih:libin
           libcjson:libcjson-dev plplot:libplplot-dev cmocka:libcmocka-dev gmp:libgmp-dev \
           mpfr:libmpfr-dev
 DPKG_DEPS = libcgal-dev libsuitesparse-dev plplot-driver-cairo g++ clang libclang-rt-14-dev \
-            valgrind pkg-config
+            valgrind pkg-config parallel
 
 deps:
 	@missing=""; \

@@ -39,7 +39,7 @@ for t in "$BUILD"/tests/test_*; do
 done
 # the include layers (docs/architecture.md) and `make install` run from /
 if [ -z "$VC_VALGRIND" ]; then
-    for s in check_layers_test test_install; do
+    for s in check_layers_test test_install test_study_shards; do
         sh "tests/$s.sh" "$BUILD" >"$log" 2>&1
         count
         if grep -q '^not ok ' "$log"; then
