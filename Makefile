@@ -1,7 +1,7 @@
 # vcoil - public targets. Each runs `deps` first (installs only what pkg-config or
 # dpkg cannot find), then the real build in mk/build.mk, so that compiler flags
 # are read from pkg-config after the packages exist.
-.PHONY: all deps test asan run bench fuzz valgrind readme clean oom oom-asan install
+.PHONY: all deps test asan run bench fuzz valgrind readme clean oom oom-asan install study-slurm
 
 # Every core by default: the inner make gets -j<cores> unless the caller chose -j.
 NPROC := $(shell nproc 2>/dev/null || echo 1)
@@ -34,6 +34,14 @@ run: deps
 
 bench: deps
 	@$(INNER) bench
+
+# The Slurm array script on a one-node cluster the test starts itself (about 20 s;
+# tests/study/slurm_test.sh); installs Debian's slurm-wlm and munge when absent.
+study-slurm: deps
+	@for p in slurm-wlm munge; do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "ok installed" || \
+	  { if [ "$$(id -u)" != 0 ]; then SUDO=sudo; else SUDO=; fi; \
+	    DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$p; }; done
+	@$(INNER) study-slurm
 
 fuzz: deps
 	@$(INNER) BUILD=build-fuzz FUZZ=1 fuzz

@@ -47,7 +47,7 @@ FUZZ_BIN = $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(wildcard tests/fuzz/fuzz_
 LIB = $(BUILD)/libvcoil.a
 VCOIL = $(BUILD)/vcoil
 
-.PHONY: all test run bench fuzz valgrind
+.PHONY: all test run bench fuzz valgrind study-slurm
 .SECONDARY:
 all: $(VCOIL)
 
@@ -89,6 +89,9 @@ valgrind: $(VCOIL) $(TEST_BIN)
 
 run: $(VCOIL)
 	$(VCOIL) run data/designs/grand_key.ini -o out
+
+study-slurm: $(VCOIL)
+	@sh tests/study/slurm_test.sh $(BUILD)
 
 bench: $(VCOIL) $(BENCH_BIN)
 	@for b in $(BENCH_BIN); do echo "== $$b"; $$b || exit 1; done

@@ -1,6 +1,7 @@
 #!/bin/sh
 # study_slurm.sbatch - one shard of a study per Slurm array task (docs/study.md):
-#   sbatch --array=0-$((N-1)) --export=ALL,VCOIL=vcoil,N=N,OUT=DIR,DESIGN=D,ARGS="..." study_slurm.sbatch
+#   VCOIL=vcoil N=4 OUT=DIR DESIGN=D ARGS="..." sbatch --array=0-3 --export=ALL study_slurm.sbatch
+# (the settings through the environment: --export=A=x,B=y would split ARGS on its commas)
 # then, when the array has finished (sbatch --dependency=afterok:JOBID, or by hand):
 #   vcoil study merge DIR/shard0 ... DIR/shard$((N-1)) -o DIR
 # ARGS is split on blanks, so write the distributions without spaces:
