@@ -552,6 +552,7 @@ typedef struct {
     vc_app_firmware_result fw;
     char fw_path[1200];
     int checks_failed;   /* a transient check failed: a result, not a stop */
+    struct vc_app_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 6 };
@@ -595,6 +596,10 @@ vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v
 vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars, int *n, int max,
                                        vc_error *err);
 
+/* The file a design's study.tolerances names: a path with a '/' (relative: to the
+ * design's folder), else DATA/studies/NAME.ini. */
+vc_status vc_app_study_tolerance_path(const vc_design *d, char *buf, size_t size, vc_error *err);
+
 typedef void (*vc_app_study_progress_fn)(int done, int total, double elapsed_s, void *user);
 
 typedef struct {
@@ -612,12 +617,14 @@ typedef struct {
 } vc_app_study_opts;
 void vc_app_study_opts_default(vc_app_study_opts *o);
 
-/* The per-point columns after the index and the variables. */
+/* The per-point columns after the index and the variables (worst_check: the check
+ * with the worst margin, 0..7 in vc_tran_check's order: voltage_peak, current_peak,
+ * j_peak, j_rms, temperature_rise, force_rms_error, force_peak_error, latency). */
 #define VC_APP_STUDY_OUTPUTS(X)                                                            \
     X(B_gap_mean_T) X(Kf_N_per_A) X(Kf_end_N_per_A) X(L_H) X(R_ohm) X(mass_kg) X(pass)    \
-    X(margin) X(Kf_fit_N_per_A) X(force_err_nominal) X(force_err_calibrated) X(mesh_reused)
+    X(margin) X(worst_check) X(Kf_fit_N_per_A) X(force_err_nominal) X(force_err_calibrated) X(mesh_reused)
 
-typedef struct {
+typedef struct vc_app_study_result_s {
     int n_points, n_cols, n_vars;
     char names[VC_APP_STUDY_MAX_VARS + 16][128]; /* column names */
     double *rows;       /* n_points x n_cols, point order (a shard: its points only) */

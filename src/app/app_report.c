@@ -1,6 +1,7 @@
 /* app_report.c - report.html of `vcoil run`: one section per stage, its numbers read
  * from the run's result structs, its figures from the run's folder. */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "app/app.h"
@@ -117,6 +118,33 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
     fprintf(fp, "<p>Firmware parameters: <a href=\"actuator_params.h\">actuator_params.h</a></p>\n");
 }
 
+/* The tolerance study (docs/study.md): the summary as vcoil study prints it, the plots. */
+static void study_section(FILE *fp, const vc_app_run_opts *o, const vc_app_run_result *r)
+{
+    fprintf(fp, "<h2>Tolerance study (study.tolerances)</h2>\n<p>Points in "
+                "<a href=\"study/study.csv\">study/study.csv</a>, statistics in "
+                "<a href=\"study/study.json\">study/study.json</a>.</p>\n<pre>");
+    char *txt = NULL;
+    size_t n = 0;
+    FILE *m = open_memstream(&txt, &n);
+    if (m) {
+        vc_app_study_render_text(m, o->design, r->study);
+        fclose(m);
+        for (const char *c = txt; c && *c; c++) /* HTML-escape */
+            if (*c == '<')
+                fputs("&lt;", fp);
+            else if (*c == '>')
+                fputs("&gt;", fp);
+            else if (*c == '&')
+                fputs("&amp;", fp);
+            else
+                fputc(*c, fp);
+        free(txt);
+    }
+    fprintf(fp, "</pre>\n<p><img src=\"study/study_hist.png\" alt=\"Kf histogram\"> "
+                "<img src=\"study/study_tornado.png\" alt=\"sensitivity of Kf\"></p>\n");
+}
+
 vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc_app_run_result *r,
                             vc_error *err)
 {
@@ -138,6 +166,8 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
     size_section(fp, r->size);
     fem_section(fp, r);
     transient_section(fp, r);
+    if (r->study && r->study->summary)
+        study_section(fp, o, r);
     fprintf(fp, "</body></html>\n");
     return vc_afile_commit(&f, err);
 }

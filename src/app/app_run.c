@@ -273,6 +273,33 @@ static const struct {
     {"firmware parameter header", st_firmware},
 };
 
+/* The tolerance study a design names (study.tolerances; docs/study.md): not a
+ * numbered stage, so a run of a design without one is unchanged. Its points into
+ * DIR/study, its summary into the report and results.json. */
+static vc_status st_study(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                          vc_error *err)
+{
+    char tol[VC_PATH_MAX + 64], dir[1200];
+    vc_status st = vc_app_study_tolerance_path(&df->d, tol, sizeof tol, err);
+    if (st != VC_OK)
+        return st;
+    TEXT(o, "[+] tolerance study (%s, %d points)\n", tol, df->d.study.samples);
+    vc_app_study_opts so;
+    vc_app_study_opts_default(&so);
+    if ((st = vc_app_study_read_tolerances(tol, so.var, &so.n_vars, VC_APP_STUDY_MAX_VARS, err)) != VC_OK)
+        return st;
+    so.samples = df->d.study.samples;
+    so.jobs = 2; /* the files do not depend on it */
+    snprintf(dir, sizeof dir, "%s/study", o->out);
+    so.out = dir;
+    if (!(r->study = calloc(1, sizeof *r->study)))
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    st = vc_app_study(df, &so, r->study, err);
+    if (st == VC_OK && o->text)
+        vc_app_study_render_text(o->text, o->design, r->study);
+    return st;
+}
+
 /* DIR and DIR/design.ini, the effective design the run used. */
 static vc_status write_design(const vc_design_file *df, const vc_app_run_opts *o, vc_error *err)
 {
@@ -324,6 +351,8 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
         if (st == VC_OK)
             r->stages_done = k + 1;
     }
+    if (st == VC_OK && df->d.study.tolerances[0])
+        st = st_study(df, o, r, err);
     if (st != VC_OK)
         return st;
     r->failed_stage = 0;
@@ -361,6 +390,8 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
         cJSON_AddItemToArray(jt, j);
     }
     cJSON_AddItemToObject(root, "firmware", vc_app_firmware_render_json(&r->fw));
+    if (r->study && r->study->summary)
+        cJSON_AddItemToObject(root, "study", cJSON_Duplicate(r->study->summary, 1));
     return root;
 }
 
@@ -374,6 +405,10 @@ void vc_app_run_free(vc_app_run_result *r)
         vc_app_size_free(r->size);
     free(r->size);
     free(r->stroke);
+    if (r->study)
+        vc_app_study_free(r->study);
+    free(r->study);
+    r->study = NULL;
     r->size = NULL;
     r->stroke = NULL;
     r->n_profiles = 0;

@@ -254,6 +254,20 @@ vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars,
     return st;
 }
 
+vc_status vc_app_study_tolerance_path(const vc_design *d, char *buf, size_t size, vc_error *err)
+{
+    const char *t = d->study.tolerances;
+    int n;
+    if (strchr(t, '/'))
+        n = t[0] == '/' || !d->files.dir[0] ? snprintf(buf, size, "%s", t)
+                                            : snprintf(buf, size, "%s/%s", d->files.dir, t);
+    else
+        n = snprintf(buf, size, "%s/studies/%s.ini", d->files.data[0] ? d->files.data : "data", t);
+    if (n < 0 || (size_t)n >= size)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "study.tolerances: the path is too long");
+    return VC_OK;
+}
+
 /* ---- evaluating points ---- */
 
 /* A deep copy of a design file (the per-key provenance arrays too). */
@@ -393,7 +407,7 @@ static vc_status solve_model(worker *w, int k, const vc_fem_actuator_in *in, vc_
 }
 
 /* The worst relative margin (limit - value) / limit over the checks with a limit. */
-static double worst_margin(const vc_tran_result *r, const vc_tran_limits *l)
+static double worst_margin(const vc_tran_result *r, const vc_tran_limits *l, int *which)
 {
     double v[] = {r->V_peak_V, r->i_peak_A, r->j_peak_A_per_m2, r->j_rms_A_per_m2,
                   r->T_rise_K, r->force_rms_error_N, r->force_peak_error_N, r->latency_s};
@@ -401,8 +415,10 @@ static double worst_margin(const vc_tran_result *r, const vc_tran_limits *l)
                     l->temperature_rise_K, l->force_rms_error_N, l->force_peak_error_N, l->latency_s};
     double m = HUGE_VAL;
     for (size_t k = 0; k < sizeof v / sizeof v[0]; k++)
-        if (lim[k] > 0)
-            m = fmin(m, (lim[k] - v[k]) / lim[k]);
+        if (lim[k] > 0 && (lim[k] - v[k]) / lim[k] < m) {
+            m = (lim[k] - v[k]) / lim[k];
+            *which = (int)k;
+        }
     return m;
 }
 
@@ -475,7 +491,7 @@ static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
     dt.plant.kf_N_per_A = kf;
     dt.control.kf_N_per_A = c->kf_nominal;
     double ky[3] = {-o->stroke_m, 0, o->stroke_m}, kk[3] = {kf_end, kf, kf_end};
-    int pass = 1;
+    int pass = 1, worst = -1;
     double margin = HUGE_VAL;
     for (int k = 0; k < c->n_prof && st == VC_OK; k++) {
         vc_app_transient_opts to;
@@ -490,7 +506,12 @@ static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
         st = vc_app_transient(&dt, "study", &to, &tr, err);
         if (st == VC_OK) {
             pass = pass && tr.r->pass;
-            margin = fmin(margin, worst_margin(tr.r, &tr.lim));
+            int w_k = -1;
+            double m_k = worst_margin(tr.r, &tr.lim, &w_k);
+            if (m_k < margin) {
+                margin = m_k;
+                worst = w_k;
+            }
         }
         vc_app_transient_free(&tr);
     }
@@ -501,7 +522,7 @@ static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
         return st;
     double *q = row + 1 + o->n_vars;
     double v[] = {out[0].B_gap_mean_T, kf, kf_end, out[0].L_H, a.R_ohm, a.mass_kg, pass,
-                  margin, kf_fit, kf / c->kf_nominal - 1, kf / kf_fit - 1, reused == 2};
+                  margin, worst, kf_fit, kf / c->kf_nominal - 1, kf / kf_fit - 1, reused == 2};
     memcpy(q, v, sizeof v);
     return VC_OK;
 }

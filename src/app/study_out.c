@@ -206,8 +206,23 @@ static cJSON *summary(const vc_app_study_result *r)
         cJSON_AddItemToArray(vars, cJSON_CreateString(r->names[1 + j]));
     cJSON *outs = cJSON_AddObjectToObject(root, "outputs");
     for (int k = 1 + r->n_vars; k < r->n_cols; k++)
-        if (strcmp(r->names[k], "pass") != 0 && strcmp(r->names[k], "mesh_reused") != 0)
+        if (strcmp(r->names[k], "pass") != 0 && strcmp(r->names[k], "mesh_reused") != 0 &&
+            strcmp(r->names[k], "worst_check") != 0)
             stats(r, k, outs);
+    /* how often each check is the one closest to its limit */
+    static const char *const CHECK[] = {"voltage_peak", "current_peak", "j_peak", "j_rms",
+                                        "temperature_rise", "force_rms_error", "force_peak_error",
+                                        "latency"};
+    int cw = col_of(r, "worst_check"), nw[8] = {0};
+    for (int i = 0; i < r->n_rows; i++) {
+        int w = (int)r->rows[(size_t)i * (size_t)r->n_cols + (size_t)cw];
+        if (w >= 0 && w < 8)
+            nw[w]++;
+    }
+    cJSON *wc = cJSON_AddObjectToObject(root, "worst_check_points");
+    for (int k = 0; k < 8; k++)
+        if (nw[k])
+            cJSON_AddNumberToObject(wc, CHECK[k], nw[k]);
     int cp = col_of(r, "pass"), npass = 0;
     for (int i = 0; i < r->n_rows; i++)
         npass += r->rows[(size_t)i * (size_t)r->n_cols + (size_t)cp] != 0;
@@ -485,8 +500,14 @@ void vc_app_study_render_text(FILE *fp, const char *design, const vc_app_study_r
     const cJSON *ke = get(r->summary, "outputs", "Kf_end_N_per_A");
     fprintf(fp, "  Kf at the stroke end mean %.4f N/A, SD %.4f N/A\n", num(ke, "mean"), num(ke, "sd"));
     const cJSON *mg = get(r->summary, "outputs", "margin");
-    fprintf(fp, "  transient check     %.1f %% pass; worst margin mean %.3f, 5 %% %.3f\n",
+    fprintf(fp, "  transient check     %.1f %% pass; worst margin mean %.3f, 5 %% %.3f (closest to its limit:",
             100 * num(r->summary, "pass_fraction"), num(mg, "mean"), num(mg, "p05"));
+    const cJSON *e;
+    cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(r->summary, "worst_check_points"))
+    {
+        fprintf(fp, " %s %d", e->string, e->valueint);
+    }
+    fprintf(fp, ")\n");
     const cJSON *fn = get(r->summary, "force_error", "nominal_kf");
     const cJSON *fc = get(r->summary, "force_error", "per_key_fit_kf");
     fprintf(fp, "  force error         one nominal Kf: RMS %.2f %%, worst %.2f %%; per-key fit kf: "
@@ -495,7 +516,6 @@ void vc_app_study_render_text(FILE *fp, const char *design, const vc_app_study_r
     const cJSON *sk = get(r->summary, "sensitivity", "Kf_N_per_A");
     fprintf(fp, "  sensitivity of Kf   (standardised regression coefficients, R^2 %.3f)\n",
             num(sk, "r2"));
-    const cJSON *e;
     int q = 0;
     cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(sk, "ranking"))
     {

@@ -80,6 +80,11 @@ typedef struct {
         int filter_window;
     } control;
     struct { double kf_N_per_A, r_ohm, l_H, mass_kg; } plant;
+    /* run's tolerance study (docs/study.md): the tolerance file and its points */
+    struct {
+        char tolerances[VC_DESIGN_STR];
+        int samples;
+    } study;
     /* The files the design names, resolved at load (not keys; docs/architecture.md,
      * "Data files"): vc_design_resolve_files fills them. A relative path written in
      * the file is taken from the file's folder, one given by --set from the working

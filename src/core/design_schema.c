@@ -227,6 +227,11 @@ static const vc_key KEYS[] = {
        "the real coil's L (measured); auto: the model's"),
     QA("plant", "mass", VC_DIM_MASS, "auto", 0, 10, "auto", plant.mass_kg,
        "the real moving mass (measured); auto: the model's"),
+
+    S("study", "tolerances", "", study.tolerances,
+      "tolerance file (`KEY = normal(MEAN, SD)` lines): run adds a tolerance study of this many points to its report; a name under the data directory's studies/ (without .ini), or a path (relative to the design file); empty: none"),
+    I("study", "samples", "200", 2, 100000, NULL, study.samples,
+      "points of run's tolerance study (vcoil study --tolerances FILE --samples N)"),
 };
 
 int vc_design_n_keys(void)
