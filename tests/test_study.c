@@ -283,12 +283,41 @@ static void test_bad(void **state)
     assert_true(fabs(v.list[2] - 1.32) < 1e-15);
 }
 
+/* The shipped tolerance file parses to its five variables; a bad line is named. */
+static void test_tolerance_file(void **state)
+{
+    (void)state;
+    vc_app_study_var v[VC_APP_STUDY_MAX_VARS];
+    int n = 0;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_study_read_tolerances("data/studies/keyboard_tolerances.ini", v, &n, VC_APP_STUDY_MAX_VARS,
+                                     &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    assert_int_equal(n, 5);
+    assert_string_equal(v[0].key, "magnet.br");
+    assert_true(v[0].dist == VC_STUDY_NORMAL && fabs(v[0].a - 1.3) < 1e-15 && fabs(v[0].b - 0.0065) < 1e-15);
+    assert_string_equal(v[2].key, "coil.clearance");
+    assert_true(fabs(v[2].b - 0.033e-3) < 1e-18);
+    char bad[600];
+    snprintf(bad, sizeof bad, "%s/bad.ini", g_tmp);
+    FILE *fp = fopen(bad, "w");
+    assert_non_null(fp);
+    fprintf(fp, "# ok\nmagnet.br = normal(1.3 T, 0.01 T)\nmagnet.br = gauss(1, 2)\n");
+    fclose(fp);
+    n = 0;
+    assert_int_equal(vc_app_study_read_tolerances(bad, v, &n, VC_APP_STUDY_MAX_VARS, &err), VC_ERR_INPUT);
+    assert_int_equal(err.line, 3);
+    assert_int_equal(n, 1);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     write_linear_iron();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bad),
+        cmocka_unit_test(test_tolerance_file),
         cmocka_unit_test(test_br_alone),
         cmocka_unit_test(test_ranking),
         cmocka_unit_test(test_bytes),

@@ -243,8 +243,8 @@ vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars,
             break;
         }
         st = vc_app_study_parse_var(s, 0, &vars[*n], err);
-        if (st != VC_OK) {
-            err->status = VC_ERR_INPUT;
+        if (st != VC_OK) { /* a bad file, not a bad command line */
+            st = err->status = VC_ERR_INPUT;
             snprintf(err->file, sizeof err->file, "%s", path);
             err->line = ln;
         } else

@@ -1,7 +1,8 @@
 /* bench_study.c - the study's rate on threads (docs/study.md): the same 24-point
  * tolerance study (Br and the clearance varying, so every point re-meshes) with
  * --jobs 1 and --jobs 2, wall time each, and the speed-up (the issue asks >= 1.7x on
- * two cores); the files must be the same bytes. Run from the source tree (make bench). */
+ * two cores); the files must be the same bytes. Then Br and mu_rec alone (material
+ * changes: every point on the nominal mesh) with --jobs 1. Run from the source tree (make bench). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,13 +19,14 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int run(vc_design_file *df, int jobs, const char *dir, double *wall, int *solves)
+static int run(vc_design_file *df, int jobs, int reuse, const char *dir, double *wall, int *solves)
 {
     vc_app_study_opts o;
     vc_app_study_opts_default(&o);
     vc_error err;
     vc_error_clear(&err);
-    const char *v[] = {"magnet.br=normal(1.3 T, 0.0065 T)", "coil.clearance=normal(1 mm, 0.033 mm)"};
+    const char *v[] = {"magnet.br=normal(1.3 T, 0.0065 T)",
+                       reuse ? "magnet.mu_rec=normal(1.05, 0.0067)" : "coil.clearance=normal(1 mm, 0.033 mm)"};
     for (int k = 0; k < 2; k++)
         if (vc_app_study_parse_var(v[k], 0, &o.var[o.n_vars++], &err) != VC_OK)
             return 1;
@@ -54,7 +56,10 @@ int main(void)
     }
     double w1, w2;
     int s1, s2;
-    if (run(df, 1, "build/bench/study_j1", &w1, &s1) || run(df, 2, "build/bench/study_j2", &w2, &s2))
+    double w3;
+    int s3;
+    if (run(df, 1, 0, "build/bench/study_j1", &w1, &s1) || run(df, 2, 0, "build/bench/study_j2", &w2, &s2) ||
+        run(df, 1, 1, "build/bench/study_reuse", &w3, &s3))
         return 1;
     printf("study, 24 points of the default design (default mesh, every point re-meshed):\n");
     printf("  --jobs 1  %6.2f s  %5.1f FEM solves/s\n", w1, s1 / w1);
@@ -62,6 +67,8 @@ int main(void)
     int same = system("cmp -s build/bench/study_j1/study.csv build/bench/study_j2/study.csv && "
                       "cmp -s build/bench/study_j1/study.json build/bench/study_j2/study.json") == 0;
     printf("  files identical: %s\n", same ? "yes" : "NO");
+    printf("  Br and mu_rec only (the nominal mesh, analysis and solution reused), --jobs 1: %.2f s, "
+           "%.1f FEM solves/s\n", w3, s3 / w3);
     vc_design_free(&df);
     return same ? 0 : 1;
 }
