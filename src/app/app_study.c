@@ -365,6 +365,8 @@ static vc_status model_inputs(const vc_design *d, const vc_actuator *a, int k, d
     return vc_app_mesh_geom(d, k ? stroke : 0, k ? (int)VC_SYM_HALF : -1, &in->geom, err);
 }
 
+/* The nominal inputs of both models; their meshes and solutions are made when a point
+ * first needs them (a study of geometry alone never does), the same whichever point. */
 static vc_status nominal_init(worker *w, vc_error *err)
 {
     const vc_design *d = &w->ctx->base->d;
@@ -373,36 +375,44 @@ static vc_status nominal_init(worker *w, vc_error *err)
     double hb, lb;
     vc_actuator_params_from_design(d, &p, &hb, &lb);
     vc_status st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err);
-    for (int k = 0; st == VC_OK && k < 2; k++) {
-        nominal_model *m = &w->nm[k];
-        vc_fem_actuator_out out;
-        st = model_inputs(d, &a, k, w->ctx->o->stroke_m, &m->in, m->iron, sizeof m->iron, err);
-        if (st == VC_OK)
-            st = vc_fem_actuator_solve(&m->in, &out, &m->act, NULL, NULL, err);
-        if (st == VC_OK) {
-            m->kf = out.Kf_N_per_A;
-            const vc_mesh *mesh = vc_fem_actuator_mesh(m->act);
-            m->A0 = malloc((size_t)mesh->n_nodes * sizeof *m->A0);
-            if (!m->A0)
-                return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-            memcpy(m->A0, vc_fem_potential(vc_fem_actuator_engine(m->act)),
-                   (size_t)mesh->n_nodes * sizeof *m->A0);
-        }
-    }
+    for (int k = 0; st == VC_OK && k < 2; k++)
+        st = model_inputs(d, &a, k, w->ctx->o->stroke_m, &w->nm[k].in, w->nm[k].iron,
+                          sizeof w->nm[k].iron, err);
     return st;
+}
+
+static vc_status nominal_solve(worker *w, int k, vc_error *err)
+{
+    nominal_model *m = &w->nm[k];
+    vc_fem_actuator_out out;
+    w->solves++;
+    vc_status st = vc_fem_actuator_solve(&m->in, &out, &m->act, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    m->kf = out.Kf_N_per_A;
+    const vc_mesh *mesh = vc_fem_actuator_mesh(m->act);
+    m->A0 = malloc((size_t)mesh->n_nodes * sizeof *m->A0);
+    if (!m->A0)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    memcpy(m->A0, vc_fem_potential(vc_fem_actuator_engine(m->act)), (size_t)mesh->n_nodes * sizeof *m->A0);
+    return VC_OK;
 }
 
 static vc_status solve_model(worker *w, int k, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
                              int *reused, vc_error *err)
 {
     nominal_model *m = &w->nm[k];
-    w->solves++;
     if (same_mesh(in, &m->in)) {
-        vc_status st = vc_fem_set_potential(vc_fem_actuator_engine(m->act), m->A0, err);
+        vc_status st = m->act ? VC_OK : nominal_solve(w, k, err);
+        if (st != VC_OK)
+            return st;
+        w->solves++;
+        st = vc_fem_set_potential(vc_fem_actuator_engine(m->act), m->A0, err);
         *reused += 1;
         w->reused++;
         return st == VC_OK ? vc_fem_actuator_resolve(m->act, in, out, NULL, NULL, err) : st;
     }
+    w->solves++;
     return vc_fem_actuator_solve(in, out, NULL, NULL, NULL, err);
 }
 
@@ -644,7 +654,7 @@ vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_
         if ((st = design_copy(df, &w[t].df, err)) == VC_OK)
             st = nominal_init(&w[t], err);
     }
-    if (st == VC_OK)
+    if (st == VC_OK && (st = nominal_solve(&w[0], 0, err)) == VC_OK)
         c.kf_nominal = w[0].nm[0].kf;
     c.t0 = now_s();
     if (st == VC_OK) {

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <gsl/gsl_errno.h>
 
@@ -18,6 +19,8 @@ static double now_s(void)
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
+
+static double g_cpu; /* process CPU seconds of the last run */
 
 static int run(vc_design_file *df, int jobs, int reuse, const char *dir, double *wall, int *solves)
 {
@@ -35,8 +38,10 @@ static int run(vc_design_file *df, int jobs, int reuse, const char *dir, double 
     o.out = dir;
     vc_app_study_result r;
     double t0 = now_s();
+    clock_t c0 = clock();
     vc_status st = vc_app_study(df, &o, &r, &err);
     *wall = now_s() - t0;
+    g_cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
     *solves = r.solves;
     vc_app_study_free(&r);
     if (st != VC_OK)
@@ -58,17 +63,27 @@ int main(void)
     int s1, s2;
     double w3;
     int s3;
-    if (run(df, 1, 0, "build/bench/study_j1", &w1, &s1) || run(df, 2, 0, "build/bench/study_j2", &w2, &s2) ||
-        run(df, 1, 1, "build/bench/study_reuse", &w3, &s3))
+    double c1, c2, load[3] = {0, 0, 0};
+    if (run(df, 1, 0, "build/bench/study_j1", &w1, &s1))
         return 1;
-    printf("study, 24 points of the default design (default mesh, every point re-meshed):\n");
-    printf("  --jobs 1  %6.2f s  %5.1f FEM solves/s\n", w1, s1 / w1);
-    printf("  --jobs 2  %6.2f s  %5.1f FEM solves/s  speed-up %.2fx\n", w2, s2 / w2, w1 / w2);
+    c1 = g_cpu;
+    if (run(df, 2, 0, "build/bench/study_j2", &w2, &s2))
+        return 1;
+    c2 = g_cpu;
+    if (run(df, 1, 1, "build/bench/study_reuse", &w3, &s3))
+        return 1;
+    if (getloadavg(load, 3) < 0)
+        load[0] = -1;
+    printf("study, 24 points of the default design (default mesh, every point re-meshed; "
+           "load average %.1f on %ld cores):\n", load[0], sysconf(_SC_NPROCESSORS_ONLN));
+    printf("  --jobs 1  %6.2f s wall, %6.2f s CPU  %5.1f FEM solves/s\n", w1, c1, s1 / w1);
+    printf("  --jobs 2  %6.2f s wall, %6.2f s CPU  %5.1f FEM solves/s  speed-up %.2fx (wall), "
+           "CPU per point %.2fx the serial's\n", w2, c2, s2 / w2, w1 / w2, c2 / c1);
     int same = system("cmp -s build/bench/study_j1/study.csv build/bench/study_j2/study.csv && "
                       "cmp -s build/bench/study_j1/study.json build/bench/study_j2/study.json") == 0;
     printf("  files identical: %s\n", same ? "yes" : "NO");
-    printf("  Br and mu_rec only (the nominal mesh, analysis and solution reused), --jobs 1: %.2f s, "
-           "%.1f FEM solves/s\n", w3, s3 / w3);
+    printf("  Br and mu_rec only (the nominal mesh, analysis and solution reused), --jobs 1: %.2f s wall, "
+           "%.2f s CPU, %.1f FEM solves/s\n", w3, g_cpu, s3 / w3);
     vc_design_free(&df);
     return same ? 0 : 1;
 }
