@@ -3,6 +3,7 @@
  * --jobs 1 and --jobs 2, wall time each, and the speed-up (the issue asks >= 1.7x on
  * two cores); the files must be the same bytes. Then Br and mu_rec alone (material
  * changes: every point on the nominal mesh) with --jobs 1. Run from the source tree (make bench). */
+#define _DEFAULT_SOURCE
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
