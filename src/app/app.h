@@ -563,6 +563,7 @@ typedef struct {
     vc_app_size_result *size;
     vc_app_fem_result fem;
     vc_app_stroke_result *stroke;
+    struct vc_app_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
     vc_design dt;        /* the design the transient and firmware use: the FEM's Kf where
                             plant.kf / control.kf are auto */
     int have_kf_fem;
@@ -573,7 +574,6 @@ typedef struct {
     vc_app_firmware_result fw;
     char fw_path[1200];
     int checks_failed;   /* a transient check failed: a result, not a stop */
-    struct vc_app_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 6 };
