@@ -24,6 +24,7 @@ static const command COMMANDS[] = {
     {"firmware", vc_cli_firmware, "firmware DESIGN -o FILE.h: the firmware loop's parameter header"},
     {"haptic", vc_cli_haptic, "haptic DESIGN --drive dip|press|finger: the closed haptic loop against the acoustic action"},
     {"fit", vc_cli_fit, "fit kf|r|l|dynamic|kfx|hall|compare FILE.csv: bench fits with uncertainty"},
+    {"study", vc_cli_study, "study DESIGN --vary K=normal(M,SD) -o DIR: tolerance and design studies"},
     {"run", vc_cli_run, "run DESIGN -o DIR: the whole pipeline into DIR"},
 };
 enum { N_COMMANDS = sizeof COMMANDS / sizeof COMMANDS[0] };

@@ -98,6 +98,11 @@ typedef struct {
         double coil_inner_radius_m, coil_depth_m, coil_height_m, former_thickness_m;
         double stroke_m;               /* the Bl(x), Le(x) sweep's half range */
     } round;
+    /* run's tolerance study (docs/study.md): the tolerance file and its points */
+    struct {
+        char tolerances[VC_DESIGN_STR];
+        int samples;
+    } study;
     /* The files the design names, resolved at load (not keys; docs/architecture.md,
      * "Data files"): vc_design_resolve_files fills them. A relative path written in
      * the file is taken from the file's folder, one given by --set from the working

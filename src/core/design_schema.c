@@ -278,6 +278,10 @@ static const vc_key KEYS[] = {
       "radial thickness of the coil former inside the winding (its mass is coil.former_mass)"),
     Q("round", "stroke", VC_DIM_LENGTH, "3 mm", 0, 0.1, 0, round.stroke_m,
       "half range of the Bl(x), Le(x) and force-stroke sweep"),
+    S("study", "tolerances", "", study.tolerances,
+      "tolerance file (`KEY = normal(MEAN, SD)` lines): run adds a tolerance study of this many points to its report; a name under the data directory's studies/ (without .ini), or a path (relative to the design file); empty: none"),
+    I("study", "samples", "200", 2, 100000, NULL, study.samples,
+      "points of run's tolerance study (vcoil study --tolerances FILE --samples N)"),
 };
 
 int vc_design_n_keys(void)
