@@ -25,6 +25,10 @@
 void vc_app_json_num(cJSON *obj, const char *key, double v);
 
 /* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
+/* VC_ERR_INPUT naming actuator.kind when d is not the flat (planar) actuator: the
+ * commands whose models are planar only (model, size, transient, firmware, haptic,
+ * run) refuse a round design instead of giving it flat numbers (docs/round.md). */
+vc_status vc_app_require_flat(const vc_design *d, const char *what, vc_error *err);
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err);
 
 /* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns

@@ -47,6 +47,16 @@ vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, in
  * model (profiles/action.h) with the parameters of `action` (a design's
  * d.files.action, DATA/actions/grand.ini), or the built-in copy of them when that
  * file is NULL or absent. */
+vc_status vc_app_require_flat(const vc_design *d, const char *what, vc_error *err)
+{
+    if (d->actuator.kind == VC_KIND_FLAT)
+        return VC_OK;
+    return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                        "actuator.kind: %s models the flat (planar) actuator only; this design is "
+                        "'%s' (round designs run through vcoil fem: docs/round.md)",
+                        what, d->actuator.kind == VC_KIND_ROUND ? "round" : "unknown");
+}
+
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err)
 {
     struct stat st;

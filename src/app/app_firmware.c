@@ -11,6 +11,8 @@ vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_f
                           vc_app_firmware_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    if (vc_app_require_flat(d, "firmware", err) != VC_OK)
+        return err->status;
     r->out = o->out;
     vc_ctl_opts co = o->co;
     vc_tran_params pl;

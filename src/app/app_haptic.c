@@ -722,6 +722,8 @@ vc_status vc_app_haptic(const vc_design *d, const vc_app_haptic_opts *o, vc_app_
                         vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    if (vc_app_require_flat(d, "haptic", err) != VC_OK)
+        return err->status;
     r->drive = o->drive;
     hctx c;
     memset(&c, 0, sizeof c);

@@ -8,6 +8,8 @@ vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_mo
                        vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    if (vc_app_require_flat(d, "model", err) != VC_OK)
+        return err->status;
     vc_actuator_params_from_design(d, &r->p, &r->h_b_m, &r->l_b_m);
     vc_status st = vc_actuator_eval(&r->p, r->h_b_m, r->l_b_m, &r->a, NULL, NULL, err);
     if (st != VC_OK)

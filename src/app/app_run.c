@@ -290,7 +290,9 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         if (strncmp(p->tran_name, "profile_", 8) == 0)
             memmove(p->tran_name, p->tran_name + 8, strlen(p->tran_name + 8) + 1);
         unique_name(p->tran_name, sizeof p->tran_name, r, k, 1);
-        snprintf(p->tran_prefix, sizeof p->tran_prefix, "%s/transient_%s", o->out, p->tran_name);
+        char name[sizeof p->tran_name]; /* a copy: GCC's -Wrestrict cannot tell the members apart */
+        memcpy(name, p->tran_name, sizeof name);
+        snprintf(p->tran_prefix, sizeof p->tran_prefix, "%s/transient_%s", o->out, name);
         vc_profile *prof = NULL;
         vc_status st = vc_app_get_profile(p->src, df->d.files.action, &prof, err);
         vc_app_transient_opts *to = &p->tran_opts;
@@ -439,6 +441,8 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
                      vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    if (vc_app_require_flat(&df->d, "run", err) != VC_OK)
+        return err->status;
     /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */
     vc_outdir od;
     vc_status st = vc_outdir_begin(&od, o->out, "results.json", err);

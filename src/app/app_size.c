@@ -592,6 +592,8 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_ap
 {
     memset(r, 0, sizeof *r);
     const vc_design *d = &df->d;
+    if (vc_app_require_flat(d, "size", err) != VC_OK)
+        return err->status;
     vc_status st = load_profiles(&r->ss, df, o, err);
     if (st != VC_OK)
         return st;
