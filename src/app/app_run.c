@@ -283,7 +283,8 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
     for (int k = 0; k < r->n_profiles; k++) {
         vc_app_run_profile *p = &r->prof[k];
         const char *base = strrchr(p->src, '/');
-        snprintf(p->tran_name, sizeof p->tran_name, "%s", base ? base + 1 : p->src);
+        snprintf(p->tran_name, sizeof p->tran_name, "%.*s", (int)sizeof p->tran_name - 1,
+                 base ? base + 1 : p->src); /* the precision bounds it for -Wformat-truncation */
         char *dot = strstr(p->tran_name, ".csv");
         if (dot)
             *dot = '\0';
