@@ -1,7 +1,7 @@
 /* vc_fw_action.c - the real-time action model: profiles/action.c's reduced grand action
  * (same state, force laws, discrete modes and rest) in fixed sub-steps, freestanding.
  * Method, step and stability limit: vc_fw.h and docs/haptic.md. */
-#include "firmware/vc_fw.h"
+#include "vc_fw.h"
 
 typedef vc_fw_real R;
 
