@@ -6,6 +6,8 @@ TB ?= build/target
 VCOIL ?= build/vcoil
 DESIGN ?= data/designs/grand_key.ini
 TRACES = soft double-blow
+# the loop with the real-time action model: vcoil haptic's position drives
+HTRACES = dip press
 
 ARMCC = arm-none-eabi-gcc
 ARCH = -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
@@ -35,6 +37,24 @@ WARN_m = $(TWARN)
 HDR_f = $(TB)/gen
 HDR_d = $(TB)/gen
 HDR_m = $(TB)/gen_m
+# with the real-time action model (F_mod from vc_fw_action_fmod, FWT_ACTION): a float
+# (the target build), b double (soft-float, the cost), n float with the capstan felt's
+# stiffness one float ulp up (must mismatch); all with the loop's header gen/
+REAL_a = -DVC_FW_REAL=float
+REAL_b =
+REAL_n = -DVC_FW_REAL=float
+WARN_a = $(TWARN)
+WARN_b = $(WARN_d)
+WARN_n = $(TWARN)
+HDR_a = $(TB)/gen
+HDR_b = $(TB)/gen
+HDR_n = $(TB)/gen
+ACT_a = -DFWT_ACTION -I$(CURDIR)/$(TB)/gen_a
+ACT_b = -DFWT_ACTION -I$(CURDIR)/$(TB)/gen_a
+ACT_n = -DFWT_ACTION -I$(CURDIR)/$(TB)/gen_n
+AHDR_a = $(TB)/gen_a/fw_action_params.h
+AHDR_b = $(TB)/gen_a/fw_action_params.h
+AHDR_n = $(TB)/gen_n/fw_action_params.h
 
 .PHONY: target
 target: $(TB)/figures.txt
@@ -57,6 +77,24 @@ $(TB)/gen_m/actuator_params.h: $(TB)/gen/actuator_params.h $(TB)/fwt_bump
 	@mkdir -p $(dir $@)
 	@$(TB)/fwt_bump $< $@ VC_FW_R_OHM
 
+# the host tool linking the library (tests/target/haptic_trace.c): the action model's
+# header and the haptic traces with the double simulation's commands
+$(TB)/fwt_haptic: tests/target/haptic_trace.c $(TB)/gen/actuator_params.h build/libvcoil.a
+	@$(MAKE) --no-print-directory -f mk/build.mk -f mk/target_host.mk TB=$(TB) $@
+
+$(TB)/gen_a/fw_action_params.h: $(TB)/fwt_haptic $(DESIGN)
+	@mkdir -p $(dir $@)
+	@echo "  GEN     $@"
+	@$(TB)/fwt_haptic header $(DESIGN) $@
+
+$(TB)/gen_n/fw_action_params.h: $(TB)/gen_a/fw_action_params.h $(TB)/fwt_bump
+	@mkdir -p $(dir $@)
+	@$(TB)/fwt_bump $< $@ VC_FWA_CK_CAP
+
+$(TB)/%.haptic.trace: $(TB)/fwt_haptic $(DESIGN)
+	@echo "  TRACE   $@"
+	@$(TB)/fwt_haptic trace $(DESIGN) $* $@ > /dev/null
+
 $(TB)/%.lr.trace: $(VCOIL) $(DESIGN) data/profiles/%.csv
 	@mkdir -p $(dir $@)
 	@echo "  TRACE   $@"
@@ -70,22 +108,28 @@ $(TB)/%.kalman.trace: $(VCOIL) $(DESIGN) data/profiles/%.csv
 # the header contract: compiles clean with -Wdouble-promotion, and that flag does
 # catch a float promoted to double (the same file with one such line must fail)
 $(TB)/header_check.ok: tests/target/header_check.c $(TB)/gen/actuator_params.h \
-                       $(TB)/gen_k/actuator_params.h src/firmware/vc_fw.h
-	@echo "  CHECK   actuator_params.h for the Cortex-M4F (-Wdouble-promotion -Werror)"
+                       $(TB)/gen_k/actuator_params.h $(TB)/gen_a/fw_action_params.h src/firmware/vc_fw.h
+	@echo "  CHECK   actuator_params.h and fw_action_params.h for the Cortex-M4F (-Wdouble-promotion -Werror)"
 	@$(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -Wall -Wextra -Werror -Wdouble-promotion \
 	  -I$(TB)/gen -Isrc/firmware -c $< -o $(TB)/header_check.o
 	@$(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -Wall -Wextra -Werror -Wdouble-promotion \
 	  -I$(TB)/gen_k -Isrc/firmware -c $< -o $(TB)/header_check_k.o
+	@$(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -DFWT_ACTION_HEADER -Wall -Wextra -Werror \
+	  -Wdouble-promotion -I$(TB)/gen -I$(TB)/gen_a -Isrc/firmware -c $< -o $(TB)/header_check_a.o
+	@if $(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -DFWT_ACTION_HEADER -DFWT_SILENT_DOUBLE -Wall \
+	  -Wextra -Werror -Wdouble-promotion -I$(TB)/gen -I$(TB)/gen_a -Isrc/firmware -c $< \
+	  -o $(TB)/header_check_bad.o 2>/dev/null; \
+	  then echo "header_check: a silent double promotion compiled (action header)" >&2; exit 1; fi
 	@if $(ARMCC) -std=c11 $(ARCH) -DVC_FW_REAL=float -DFWT_SILENT_DOUBLE -Wall -Wextra -Werror \
 	  -Wdouble-promotion -I$(TB)/gen -Isrc/firmware -c $< -o $(TB)/header_check_bad.o 2>/dev/null; \
 	  then echo "header_check: a silent double promotion compiled" >&2; exit 1; fi
 	@touch $@
 
 define variant
-$(TB)/$(1)/%.o: tests/target/%.c tests/target/replay.h $(HDR_$(1))/actuator_params.h src/firmware/vc_fw.h
+$(TB)/$(1)/%.o: tests/target/%.c tests/target/replay.h $(HDR_$(1))/actuator_params.h src/firmware/vc_fw.h $(AHDR_$(1))
 	@mkdir -p $$(dir $$@)
 	@echo "  ARMCC   $$< ($(1))"
-	@cd $(TB)/$(1) && $(ARMCC) $(TCFLAGS) $(WARN_$(1)) $(REAL_$(1)) -I$(CURDIR)/$(HDR_$(1)) \
+	@cd $(TB)/$(1) && $(ARMCC) $(TCFLAGS) $(WARN_$(1)) $(REAL_$(1)) $(ACT_$(1)) -I$(CURDIR)/$(HDR_$(1)) \
 	  -I$(CURDIR)/src/firmware -I$(CURDIR)/tests/target -c $(CURDIR)/$$< -o $(CURDIR)/$$@
 $(TB)/$(1)/%.o: src/firmware/%.c $(wildcard src/firmware/*.h)
 	@mkdir -p $$(dir $$@)
@@ -97,7 +141,7 @@ $(TB)/fw_$(1).elf: $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) tests/target/mp
 	@$(ARMCC) $(TLDFLAGS) $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) -lc -lgcc \
 	  -Wl,-Map=$(TB)/fw_$(1).map -o $$@
 endef
-$(foreach v,f d m k,$(eval $(call variant,$(v))))
+$(foreach v,f d m k a b n,$(eval $(call variant,$(v))))
 
 # the host twin: the same replay and loop, host compiler, float, no fused multiply-add
 $(TB)/host_f: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
@@ -112,7 +156,15 @@ $(TB)/host_k: tests/target/host_main.c tests/target/replay.c tests/target/replay
 	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -I$(TB)/gen_k -Isrc/firmware -Itests/target \
 	  tests/target/host_main.c tests/target/replay.c $(wildcard src/firmware/*.c) -o $@
 
-$(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk $(TB)/header_check.ok \
-                   $(patsubst %,$(TB)/fw_%.elf,f d m k) $(TB)/host_f $(TB)/host_k \
+$(TB)/host_a: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
+              $(wildcard src/firmware/*.[ch]) $(TB)/gen/actuator_params.h $(TB)/gen_a/fw_action_params.h
+	@echo "  CC      $@ (host float, action model)"
+	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -DFWT_ACTION -I$(TB)/gen -I$(TB)/gen_a -Isrc/firmware \
+	  -Itests/target tests/target/host_main.c tests/target/replay.c $(wildcard src/firmware/*.c) -o $@
+
+$(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk tests/target/mix.awk \
+                   tests/target/asmgraph.awk $(TB)/header_check.ok \
+                   $(patsubst %,$(TB)/fw_%.elf,f d m k a b n) $(TB)/host_f $(TB)/host_k $(TB)/host_a \
+                   $(patsubst %,$(TB)/%.haptic.trace,$(HTRACES)) \
                    $(patsubst %,$(TB)/%.lr.trace,$(TRACES)) $(patsubst %,$(TB)/%.kalman.trace,$(TRACES))
-	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN)
+	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN) "$(HTRACES)"

@@ -236,6 +236,10 @@ static R bisect_hammer(vc_fw_action *s, R thw)
     R hi = (p->w_rj * thw + top + (R)1e-3) / p->h_rr;
     for (int it = 0; it < 200 && hi - lo > (R)1e-15; it++) {
         R mid = (R)0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi))
+            break; /* lo, hi adjacent: the loop could only repeat mid, which 0.5 (lo + hi)
+                      returns anyway; in float the 1e-15 width is never reached, and the
+                      caps (200 x 200 nested) cost 33 M instructions at init on the M4F */
         if (hammer_residual(s, thw, mid) > 0)
             lo = mid;
         else
@@ -260,6 +264,8 @@ static R felt_compression(const vc_fw_action_params *p, int c, R F)
     R lo = 0, hi = 1;
     for (int it = 0; it < 300 && hi - lo > (R)1e-16 * hi; it++) {
         R mid = (R)0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi))
+            break; /* one ulp wide: as in bisect_hammer */
         if (hc_elastic(p, c, mid) < F)
             lo = mid;
         else
@@ -290,6 +296,8 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
         return -1;
     for (int it = 0; it < 200 && hi - lo > (R)1e-15; it++) {
         R mid = (R)0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi))
+            break; /* one ulp wide: as in bisect_hammer */
         if (wippen_residual(s, mid) > 0)
             lo = mid;
         else

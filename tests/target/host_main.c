@@ -31,7 +31,10 @@ int main(int argc, char **argv)
     fwt_stats st;
     long w = fwt_replay(text, n, tol, NULL, 0, out, sizeof out, &st);
     if (w < 0) {
-        fprintf(stderr, "%s:%ld: malformed line\n", argv[1], st.bad_line);
+        if (st.bad_line)
+            fprintf(stderr, "%s:%ld: malformed line\n", argv[1], st.bad_line);
+        else
+            fprintf(stderr, "%s: the action model's rest was not found\n", argv[1]);
         return 2;
     }
     FILE *fo = fopen(argv[2], "wb");

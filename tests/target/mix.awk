@@ -1,9 +1,17 @@
 # mix.awk - cycles of the executed instructions, from their mix, with the Cortex-M4's
 # timings (ARM Cortex-M4 Technical Reference Manual r0p1, Table 3-1 "Cortex-M4
 # instruction set summary" and Table 7-1 for the FPU). Two inputs: the disassembly
-# (arm-none-eabi-objdump -d --no-show-raw-insn ELF), then QEMU's one-instruction-per-
-# block execution log (-singlestep -d exec,nochain), read from a file or a FIFO.
-# Usage: awk -v groups="update:f1,f2 sample:f3" -f mix.awk DISASM LOG
+# (arm-none-eabi-objdump -d --no-show-raw-insn ELF), then QEMU's execution log of
+# translation blocks (-d exec,nochain: one line per block executed, its start address),
+# read from a file or a FIFO. A block is rebuilt from the disassembly as QEMU's Thumb
+# translator (QEMU 7.2) cuts it: up to and including the first instruction
+# that may write the pc, or before the 1 kB page boundary (the M-profile's page; a 32-bit
+# instruction 2 bytes before it also stops), at most 512 instructions (not for a log of
+# -singlestep: its blocks are single instructions). Checked: the same counts as a
+# -singlestep log, and within the SysTick brackets' own instructions of the SysTick count.
+# Usage: awk -v groups="update:f1,f2 sample:f3" [-v start=f] -f mix.awk DISASM LOG
+# start: count nothing before the first block of function f (an initialisation sharing
+# the measured functions).
 # Each instruction gets a least and a most cycle count: loads and stores 1-2 (1 when
 # pipelined behind another), taken branches 2-4 (refill P = 1..3), push/pop/ldm/stm 1+N,
 # VLDR/VSTR 1-2, VLDM/VSTM 1+N, multiply-accumulate 2 (FPU 3), VDIV/VSQRT 14, integer
@@ -35,9 +43,30 @@ FNR == NR {
     a = $1; sub(/:$/, "", a); addr = strtoaddr(a)
     split($0, t, "\t"); m = t[2]; ops = t[3]
     if (m == "" || m ~ /^\./) next
-    order[++na] = addr
+    order[++na] = addr; at[addr] = na
     mn[addr] = m; op[addr] = ops
     next
+}
+# may this instruction write the pc (so QEMU ends the block after it)?
+function ends_block(addr,    m, ops) {
+    m = mn[addr]; ops = op[addr]
+    if (m ~ /^(b|bl|blx|bx)(eq|ne|cs|cc|hs|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le)?(\.n|\.w)?$/ || m ~ /^cbn?z/) return 1
+    if (m ~ /^tb[bh]/ || m ~ /^(bkpt|svc|udf|wfi|wfe|isb)/) return 1
+    if (m ~ /^(pop|ldm)/ && ops ~ /pc/) return 1
+    if (m ~ /^(ldr|mov|add|sub)/ && ops ~ /^pc[ ,]/) return 1
+    return 0
+}
+# the block starting at pc: instructions, cycles lo/hi, its last instruction (cached)
+function build(pc,    i, a, nx, page, n, l, h) {
+    i = at[pc]; page = pc - pc % 1024; n = 0; l = 0; h = 0
+    while (1) {
+        a = order[i]; classify(a); n++; l += lo; h += hi
+        if (ends_block(a) || n >= 512 || i >= na) break
+        nx = order[i + 1]
+        if (nx - page >= 1024 || (nx - page >= 1021 && i + 2 <= na && order[i + 2] - nx == 4)) break
+        i++
+    }
+    bn[pc] = n; blo[pc] = l; bhi[pc] = h; blast[pc] = a
 }
 function strtoaddr(h,    i, v) { v = 0; h = tolower(h)
     for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1
@@ -69,19 +98,22 @@ function classify(addr,    m, ops, base, cond, n) { # sets lo, hi, isbr (may be 
 FNR != NR && /^Trace / {
     s = $0; sub(/^[^[]*\[[^\/]*\//, "", s); sub(/\/.*/, "", s); pc = strtoaddr(s)
     sym = $NF
+    if (start != "" && !started) { if (sym != start) next; started = 1 }
     if (have_prev) account(ppc, psym, pc)
     ppc = pc; psym = sym; have_prev = 1
     next
 }
-function account(pc, sym, next_pc,    gname_) {
+function account(pc, sym, next_pc,    gname_, a, l, h) {
     if (!(pc in mn)) { unknown++; return }
-    classify(pc)
+    if (!(pc in bn)) build(pc)
+    a = blast[pc]; l = blo[pc]; h = bhi[pc]
+    classify(a)
     if (isbr) {
-        # not taken when the next executed instruction follows it (sizes from the listing)
-        if (next_pc > pc && next_pc <= pc + 4 && !(mn[pc] ~ /^bl/)) { lo = 1; hi = 1 }
+        # not taken when the next executed block follows it (sizes from the listing)
+        if (next_pc > a && next_pc <= a + 4 && !(mn[a] ~ /^bl/)) { l += 1 - lo; h += 1 - hi }
     }
     gname_ = (sym in grp) ? grp[sym] : "other"
-    ins[gname_]++; clo[gname_] += lo; chi[gname_] += hi
+    ins[gname_] += bn[pc]; clo[gname_] += l; chi[gname_] += h
 }
 END {
     if (have_prev) account(ppc, psym, -1)

@@ -1,9 +1,15 @@
 /* replay.c - see replay.h. The loop's parameters come from the generated header only
- * (actuator_params.h), as on the key's controller. */
+ * (actuator_params.h), as on the key's controller; with FWT_ACTION also the action
+ * model's (fw_action_params.h, tests/target/haptic_trace.c), and F_mod is then the
+ * real-time action model's (vc_fw_action_fmod) instead of the trace's. */
 #include "replay.h"
 
 #include "actuator_params.h"
 #include "vc_fw.h"
+#ifdef FWT_ACTION
+#include "fw_action_params.h"
+static const vc_fw_action_params AP = VC_FW_ACTION_PARAMS_INIT;
+#endif
 
 static const vc_fw_params P = VC_FW_PARAMS_INIT;
 
@@ -102,6 +108,7 @@ static const char *dec_int(const char *s, int *v)
     return s;
 }
 
+#ifndef FWT_ACTION
 static vc_fw_real replay_fmod(vc_fw_real t, vc_fw_real x, vc_fw_real v, vc_fw_real a, void *user)
 {
     (void)t;
@@ -110,14 +117,15 @@ static vc_fw_real replay_fmod(vc_fw_real t, vc_fw_real x, vc_fw_real v, vc_fw_re
     (void)a;
     return (vc_fw_real) * (const double *)user;
 }
+#endif
 
-static size_t put_hex(char *out, size_t pos, size_t cap, uint64_t bits, int nibbles)
+static size_t put_hex(char *out, size_t pos, size_t cap, uint64_t bits, int nibbles, char end)
 {
     if (!out || pos + (size_t)nibbles + 1 > cap)
         return pos;
     for (int k = nibbles - 1; k >= 0; k--)
         out[pos++] = "0123456789abcdef"[(bits >> (4 * k)) & 15];
-    out[pos++] = '\n';
+    out[pos++] = end;
     return pos;
 }
 
@@ -129,6 +137,12 @@ long fwt_replay(const char *text, size_t len, double tol, fwt_now_fn now, uint32
     *st = z;
     st->input_hash = st->output_hash = 2166136261u;
     vc_fw_init(&s, &P);
+#ifdef FWT_ACTION
+    static vc_fw_action act; /* 0.5 kB, static as well */
+    if (vc_fw_action_init(&act, &AP) != 0)
+        return -1; /* the rest is not bracketed (bad_line 0) */
+    long sub0 = 0;
+#endif
     size_t pos = 0, i = 0;
     long line = 0;
     while (i < len) {
@@ -165,7 +179,12 @@ long fwt_replay(const char *text, size_t len, double tol, fwt_now_fn now, uint32
                 goto bad;
             st->input_hash = fnv(fnv(fnv(st->input_hash, &t, 8), &F, 8), &u_sim, 8);
             uint32_t t0 = now ? now() : 0;
+#ifdef FWT_ACTION
+            vc_fw_out o;
+            vc_fw_real u = vc_fw_update(&s, (vc_fw_real)t, vc_fw_action_fmod, &act, &o);
+#else
             vc_fw_real u = vc_fw_update(&s, (vc_fw_real)t, replay_fmod, &F, NULL);
+#endif
             if (now) {
                 uint32_t d = (now() - t0) & mask;
                 st->upd_sum += d;
@@ -178,7 +197,25 @@ long fwt_replay(const char *text, size_t len, double tol, fwt_now_fn now, uint32
             uint64_t b = 0; /* the command's bits (little-endian on both machines) */
             __builtin_memcpy(&b, &u, sizeof u);
             st->output_hash = fnv(st->output_hash, &b, sizeof u);
-            pos = put_hex(out, pos, out_cap, b, 2 * (int)sizeof u);
+#ifdef FWT_ACTION
+            /* the rendered force beside the command: F_mod's bits and its distance from
+             * the double simulation's */
+            double dF = (double)o.F_mod_N - F;
+            dF = dF < 0 ? -dF : dF;
+            st->max_fdiff = dF > st->max_fdiff || dF != dF ? dF : st->max_fdiff;
+            st->sum_fdiff2 += dF * dF;
+            uint64_t bf = 0;
+            __builtin_memcpy(&bf, &o.F_mod_N, sizeof o.F_mod_N);
+            st->output_hash = fnv(st->output_hash, &bf, sizeof o.F_mod_N);
+            pos = put_hex(out, pos, out_cap, b, 2 * (int)sizeof u, ' ');
+            pos = put_hex(out, pos, out_cap, bf, 2 * (int)sizeof u, '\n');
+            long ds = act.substeps - sub0;
+            sub0 = act.substeps;
+            st->substeps += ds;
+            st->substep_max = ds > st->substep_max ? ds : st->substep_max;
+#else
+            pos = put_hex(out, pos, out_cap, b, 2 * (int)sizeof u, '\n');
+#endif
             st->updates++;
         } else if (*l != '#' && *l != '\n' && *l != '\r' && l < text + len) {
             goto bad;
@@ -241,6 +278,16 @@ size_t fwt_format(const fwt_stats *st, char *b, size_t cap)
     p = put_num(b, p, cap, st->smp_sum, 10, 1);
     p = put_str(b, p, cap, " ");
     p = put_num(b, p, cap, st->smp_max, 10, 1);
+    __builtin_memcpy(&md, &st->max_fdiff, 8);
+    p = put_str(b, p, cap, " max_fdiff_bits ");
+    p = put_num(b, p, cap, md, 16, 16);
+    __builtin_memcpy(&md, &st->sum_fdiff2, 8);
+    p = put_str(b, p, cap, " sum_fdiff2_bits ");
+    p = put_num(b, p, cap, md, 16, 16);
+    p = put_str(b, p, cap, " substeps ");
+    p = put_num(b, p, cap, (uint64_t)st->substeps, 10, 1);
+    p = put_str(b, p, cap, " ");
+    p = put_num(b, p, cap, (uint64_t)st->substep_max, 10, 1);
     p = put_str(b, p, cap, "\n");
     if (cap)
         b[p < cap ? p : cap - 1] = '\0';

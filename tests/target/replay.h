@@ -19,6 +19,10 @@ typedef struct {
     uint32_t output_hash;               /* FNV-1a of every command's bits */
     /* ticks, when timed: sums and worst single call */
     uint32_t upd_sum, upd_max, smp_sum, smp_max;
+    /* with the action model (FWT_ACTION): largest |F_mod - F_mod_sim| (N), the action's
+     * sub-steps in all and in the largest update; 0 without */
+    double max_fdiff, sum_fdiff2;        /* and the sum of its squares */
+    long substeps, substep_max;
     long bad_line;                      /* 0, or the first malformed line (1-based) */
 } fwt_stats;
 
@@ -29,7 +33,9 @@ const char *fwt_hex_double(const char *s, double *v);
 /* Replay the trace text[0..len) (vcoil transient --trace) through the loop built
  * with the generated header. Each command's bits go to out as "%08x\n" (float) or
  * "%016x\n" (double) when out is not NULL (out_cap bytes; stops when full).
- * Returns the bytes written to out, or -1 for a malformed trace (st->bad_line). */
+ * With FWT_ACTION each line also holds the rendered F_mod's bits after a space.
+ * Returns the bytes written to out, or -1 for a malformed trace (st->bad_line; 0: the
+ * action model's rest was not found). */
 long fwt_replay(const char *text, size_t len, double tol, fwt_now_fn now, uint32_t mask,
                 char *out, size_t out_cap, fwt_stats *st);
 

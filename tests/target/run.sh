@@ -1,14 +1,20 @@
 #!/bin/sh
-# run.sh TB "TRACES" DESIGN - the QEMU replays and the figures of `make target` (mk/target.mk,
-# docs/firmware.md). For each trace: the host float build, the Cortex-M4F float build
-# (every command bit for bit with the host's), the double build on the target (bit for
-# bit with the double simulation that wrote the trace), and the float build with R one
-# float ulp up (must differ from the host somewhere). Then sizes, stack and the
-# instruction counts against the budgets, written to TB/figures.txt for `vcoil firmware`.
+# run.sh TB "TRACES" DESIGN "HTRACES" - the QEMU replays and the figures of `make target`
+# (mk/target.mk, docs/firmware.md). For each trace: the host float build, the Cortex-M4F
+# float build (every command bit for bit with the host's), the double build on the target
+# (bit for bit with the double simulation that wrote the trace), and the float build with
+# R one float ulp up (must differ from the host somewhere). The same with the real-time
+# action model on the haptic traces HTRACES (the last one also for the double build and
+# the one-ulp change). Then sizes, stack and the instruction counts against the budgets,
+# written to TB/figures.txt for `vcoil firmware`.
 set -eu
 TB=$1
 TRACES=$2
 DESIGN=$3
+HTRACES=$4
+HSHORT=$(echo $HTRACES | awk '{ print $NF }') # the double build, the ulp and the mix
+HMIX=65                   # updates of HSHORT in the action's mix: through let-off and
+                          # string contact (57 and 58 ms on the press)
 TOL=0x1.0624dd2f1a9fcp-10  # 1e-3 of the command (15 mV of 15 V): float against double
 CLOCK_MHZ=120              # a common Cortex-M4F clock (docs/firmware.md)
 CPI_LO=1.0                 # every M4 instruction takes at least one cycle
@@ -69,12 +75,45 @@ for tr in $TRACES; do
     echo "$tr (Kalman): target float = host float bit for bit" >> "$LOG"
 done
 
-# instruction mix: every executed instruction of the loop's functions, one per block
-# (-singlestep -d exec,nochain, only their address ranges), streamed through a FIFO
-# into mix.awk with the M4's cycle timings -> "insns cyc_lo cyc_hi" per group
-UPD_FN="vc_fw_update vc_fw_kinematics replay_fmod __aeabi_d2f"
+# with the real-time action model: F_mod is the stepper's (vc_fw_action_fmod) in both
+# builds; each output line holds the command's and F_mod's bits. Float against the double
+# simulation is reported, not held to TOL: the stepper's 175 sub-steps per update in
+# float do not reproduce double to 1e-3 (docs/firmware.md)
+for tr in $HTRACES; do
+    T=$TB/$tr.haptic.trace
+    rc=0
+    H=$("$TB/host_a" "$T" "$TB/$tr.host_a.u" $TOL) || rc=$?
+    [ $rc -le 1 ] || fail "$tr: host float (action model) failed: $H"
+    A=$(qemu "$TB/fw_a.elf" "$T" "$TB/$tr.a.u" 0x1p+0) || fail "$tr: target float run (action model) failed: $A"
+    printf '%s host_a  %s\n%s fw_a    %s\n' "$tr" "$H" "$tr" "$A" >> "$LOG"
+    hs=$(echo "$H" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    as=$(echo "$A" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    [ "$hs" = "$as" ] || fail "$tr: target and host float (action model) differ: $as / $hs"
+    cmp -s "$TB/$tr.host_a.u" "$TB/$tr.a.u" || fail "$tr: target commands or F_mod (action model) differ from the host float build"
+    n=$(field "$H" updates)
+    [ "$n" -gt 0 ] && [ "$(wc -l < "$TB/$tr.a.u")" -eq "$n" ] || fail "$tr: no commands compared (action model)"
+    [ "$(field "$A" substeps)" -gt 0 ] || fail "$tr: the action model took no sub-step"
+    echo "$tr (action model): $n commands and F_mod, target float = host float bit for bit" >> "$LOG"
+done
+T=$TB/$HSHORT.haptic.trace
+B=$(qemu "$TB/fw_b.elf" "$T" "$TB/$HSHORT.b.u" 0x0p+0) || fail "$HSHORT: target double build (action model) differs from the double simulation: $B"
+N=$(qemu "$TB/fw_n.elf" "$T" "$TB/$HSHORT.n.u" 0x1p+0) || fail "$HSHORT: target run (capstan felt + 1 ulp) failed: $N"
+printf '%s fw_b    %s\n%s fw_n    %s\n' "$HSHORT" "$B" "$HSHORT" "$N" >> "$LOG"
+NMA=$(paste -d' ' "$TB/$HSHORT.host_a.u" "$TB/$HSHORT.n.u" | awk '$1 != $3 || $2 != $4' | wc -l)
+[ "$NMA" -gt 0 ] || fail "$HSHORT: the capstan felt's stiffness + 1 float ulp changed nothing: the comparison is blind"
+echo "$HSHORT (action model): target double = double simulation bit for bit; capstan felt K + 1 ulp: $NMA differ" >> "$LOG"
+# the prefix for the mix (the action's whole press would log 50 M instructions)
+awk -v n=$HMIX '{ print } /^U/ && ++u >= n { exit }' "$T" > "$TB/$HSHORT.mix.trace"
+head -n $HMIX "$TB/$HSHORT.a.u" > "$TB/$HSHORT.mix.a.u"
+AP=$(qemu "$TB/fw_a.elf" "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mixq.a.u" 0x1p+0) || fail "$HSHORT prefix: target float run (action model) failed"
+cmp -s "$TB/$HSHORT.mixq.a.u" "$TB/$HSHORT.mix.a.u" || fail "$HSHORT prefix: other commands than the whole run's"
+
+# instruction mix: every executed block of the loop's functions (-d exec,nochain, only
+# their address ranges), streamed through a FIFO into mix.awk, which rebuilds each block
+# from the disassembly and applies the M4's cycle timings -> "insns cyc_lo cyc_hi" per group
+UPD_FN="vc_fw_update vc_fw_kinematics replay_fmod __aeabi_d2f __truncdfsf2" # (two names of one routine)
 SMP_FN="vc_fw_sample vc_fw_hall_position vc_fw_sample_position"
-mix() { # VARIANT TRACE -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
+mix() { # VARIANT TRACE REF_U [START] -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
     elf=$TB/fw_$1.elf
     ranges=$(arm-none-eabi-nm -S "$elf" | awk -v fns="$UPD_FN $SMP_FN" '
         BEGIN { n = split(fns, f, " "); for (i = 1; i <= n; i++) want[f[i]] = 1 }
@@ -82,30 +121,35 @@ mix() { # VARIANT TRACE -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
     arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$TB/fw_$1.dis"
     fifo=$TB/exec_$1.fifo
     rm -f "$fifo"; mkfifo "$fifo"
-    awk -v groups="update:$(echo $UPD_FN | tr ' ' ,) sample:$(echo $SMP_FN | tr ' ' ,)" \
+    awk -v groups="update:$(echo $UPD_FN | tr ' ' ,) sample:$(echo $SMP_FN | tr ' ' ,)" -v start="${4:-}" \
         -f tests/target/mix.awk "$TB/fw_$1.dis" "$fifo" > "$TB/mix_$1.txt" &
     mpid=$!
-    timeout 600 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none -singlestep \
+    timeout 600 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
         -d exec,nochain -dfilter "$ranges" -D "$fifo" -chardev file,id=semi,path="$TB/mix_$1.log" \
         -semihosting-config enable=on,target=native,chardev=semi,arg="$elf",arg="$2",arg="$TB/mix_$1.u",arg=0x1p+0 \
         -kernel "$elf" || fail "instruction-mix run of fw_$1 failed"
     wait $mpid || fail "mix.awk failed on fw_$1"
     rm -f "$fifo"
-    cmp -s "$TB/mix_$1.u" "$TB/soft.$1.u" || fail "the logged run of fw_$1 computed other commands"
+    cmp -s "$TB/mix_$1.u" "$3" || fail "the logged run of fw_$1 computed other commands"
     awk '$1 == "mix" && $2 == "update" { u = $3 " " $4 " " $5 } $1 == "mix" && $2 == "sample" { s = $3 " " $4 " " $5 }
          $1 == "unknown" { bad = 1 } END { if (bad || u == "" || s == "") exit 1; print u, s }' "$TB/mix_$1.txt" ||
         fail "mix.awk: instructions outside the disassembly (fw_$1)"
 }
 NU=$(field "$(grep '^soft fw_f ' "$LOG")" updates)
 NS=$(field "$(grep '^soft fw_f ' "$LOG")" samples)
-set -- $(mix f "$TB/soft.lr.trace"); XUF=$1 XUF_LO=$2 XUF_HI=$3 XSF=$4 XSF_LO=$5 XSF_HI=$6
-set -- $(mix k "$TB/soft.kalman.trace"); XUK=$1 XUK_LO=$2 XUK_HI=$3 XSK=$4 XSK_LO=$5 XSK_HI=$6
+set -- $(mix f "$TB/soft.lr.trace" "$TB/soft.f.u"); XUF=$1 XUF_LO=$2 XUF_HI=$3 XSF=$4 XSF_LO=$5 XSF_HI=$6
+set -- $(mix k "$TB/soft.kalman.trace" "$TB/soft.k.u"); XUK=$1 XUK_LO=$2 XUK_HI=$3 XSK=$4 XSK_LO=$5 XSK_HI=$6
 # the two counts agree: SysTick brackets also hold the clock reads (about a dozen instructions)
 agree() { # NAME EXEC_TOTAL CALLS SYSTICK_TICKS
     awk -v x="$2" -v n="$3" -v t="$4" -v name="$1" 'BEGIN { d = t * 40 / n - x / n
         if (d < -2 || d > 24) { printf "%s: exec log %.1f and SysTick %.1f instructions per call disagree\n", name, x / n, t * 40 / n; exit 1 } }' ||
         fail "instruction counts disagree ($1)"
 }
+# the action model's functions (every one of vc_fw_action.o) join the update; its
+# initialisation shares them, so nothing counts before the first vc_fw_update
+UPD_FN="vc_fw_update vc_fw_kinematics __aeabi_d2f __truncdfsf2 $(arm-none-eabi-nm "$TB/a/vc_fw_action.o" | awk '$2 ~ /^[tT]$/ { printf "%s ", $3 }')"
+set -- $(mix a "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.a.u" vc_fw_update); XUA=$1 XUA_LO=$2 XUA_HI=$3
+agree "update (action)" $XUA $HMIX "$(field "$AP" upd_ticks)"
 agree "update (float)" $XUF $NU "$(field "$(grep '^soft fw_f ' "$LOG")" upd_ticks)"
 agree "sample (float)" $XSF $NS "$(field "$(grep '^soft fw_f ' "$LOG")" smp_ticks)"
 agree "update (Kalman)" $XUK $NU "$(field "$(grep '^soft fw_k ' "$LOG")" upd_ticks)"
@@ -127,16 +171,21 @@ pool() { # VARIANT -> "insn_per_tick upd_mean upd_worst smp_mean smp_worst stack
 set -- $(pool fw_f); KF=$1 UF=$2 UFW=$3 SF=$4 SFW=$5 STF=$6
 set -- $(pool fw_d); UD=$2 UDW=$3 SD=$4 SDW=$5 STD=$6
 set -- $(pool fw_k); UK=$2 UKW=$3 SK=$4 SKW=$5 STK=$6
+set -- $(pool fw_a); UA=$2 UAW=$3 SA_=$4 SAW=$5 STA=$6
+set -- $(pool fw_b); UB=$2 UBW=$3 STB=$6
+# the action's sub-steps per update (all the haptic traces) and in the largest update
+SUBS=$(grep ' fw_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) { if ($i == "updates") nu += $(i + 1)
+    if ($i == "substeps") { n += $(i + 1); if ($(i + 2) > mx) mx = $(i + 2) } } } END { printf "%.1f %d\n", n / nu, mx }')
 [ "$KF" = 40 ] || fail "SysTick calibration: $KF instructions per tick, expected 40 (25 MHz at 1 ns per instruction)"
 
 # stack: GCC's call graphs of each build (the loop's F_mod callback is the replay's),
 # with libc and libgcc frames read from the disassembly (asmgraph.awk)
-stack_of() { # VARIANT -> TB/stack_V.txt, "update sample whole"
-    [ -f "$TB/fw_$1.dis" ] || arm-none-eabi-objdump -d --no-show-raw-insn "$TB/fw_$1.elf" > "$TB/fw_$1.dis"
+stack_of() { # VARIANT [CALLBACK] -> TB/stack_V.txt, "update sample whole"
+    [ "$TB/fw_$1.dis" -nt "$TB/fw_$1.elf" ] || arm-none-eabi-objdump -d --no-show-raw-insn "$TB/fw_$1.elf" > "$TB/fw_$1.dis"
     known=$(cat "$TB"/$1/*.ci | awk '/^node:/ && /bytes/ { t = $0; sub(/.*title: "/, "", t); sub(/".*/, "", t); sub(/.*:/, "", t); printf "%s ", t }')
     arm-none-eabi-nm "$TB/fw_$1.elf" > "$TB/fw_$1.nm"
     awk -v skip="$known" -f tests/target/asmgraph.awk "$TB/fw_$1.nm" "$TB/fw_$1.dis" > "$TB/asm_$1.ci"
-    awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update:replay_fmod fwt_replay:now" \
+    awk -v roots="vc_fw_update vc_fw_sample Reset_Handler" -v indirect="vc_fw_update:${2:-replay_fmod} fwt_replay:now" \
         -f tests/target/stack.awk "$TB/asm_$1.ci" "$TB"/$1/*.ci > "$TB/stack_$1.txt"
     grep -q '^unsized$' "$TB/stack_$1.txt" || fail "stack of fw_$1: functions without a frame size: $(grep '^unsized' "$TB/stack_$1.txt")"
     ! grep -q '^recursion' "$TB/stack_$1.txt" || fail "stack of fw_$1: $(grep '^recursion' "$TB/stack_$1.txt")"
@@ -145,6 +194,10 @@ stack_of() { # VARIANT -> TB/stack_V.txt, "update sample whole"
 set -- $(stack_of f); SU=$1 SS=$2 SA=$3
 set -- $(stack_of k); SUK=$1 SSK=$2 SAK=$3
 set -- $(stack_of d); SUD=$1 SSD=$2 SAD=$3
+set -- $(stack_of a vc_fw_action_fmod); SUA=$1 SAA=$3
+set -- $(stack_of b vc_fw_action_fmod); SUB=$1 SAB=$3
+[ "$STA" -le "$SAA" ] || fail "measured stack (action model) $STA B above the call-graph bound $SAA B"
+[ "$STB" -le "$SAB" ] || fail "measured stack (action model, double) $STB B above the call-graph bound $SAB B"
 [ "$STF" -le "$SA" ] || fail "measured stack $STF B above the call-graph bound $SA B"
 [ "$STK" -le "$SAK" ] || fail "measured stack (Kalman) $STK B above the call-graph bound $SAK B"
 [ "$STD" -le "$SAD" ] || fail "measured stack (double) $STD B above the call-graph bound $SAD B"
@@ -154,6 +207,12 @@ set -- $(stack_of d); SUD=$1 SSD=$2 SAD=$3
 sz() { arm-none-eabi-size "$1" | awk 'NR == 2 { print $1, $2, $3 }'; }
 set -- $(sz "$TB/f/vc_fw.o"); CODE_F=$1
 set -- $(sz "$TB/d/vc_fw.o"); CODE_D=$1
+# the action model (vc_fw_action.o), its parameters (AP) and state (fwt_replay's act)
+set -- $(sz "$TB/a/vc_fw_action.o"); CODE_A=$1
+set -- $(sz "$TB/b/vc_fw_action.o"); CODE_B=$1
+set -- $(sz "$TB/fw_a.elf"); ELF_TEXT_A=$1
+APSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_a.elf" | awk '$4 == "AP" { print $2 + 0 }')
+ASSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_a.elf" | awk '$4 ~ /^act\.[0-9]+$/ { print $2 + 0 }')
 set -- $(sz "$TB/fw_f.elf"); ELF_TEXT=$1 ELF_DATA=$2
 PSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_f.elf" | awk '$4 == "P" { print $2 + 0 }')
 SSZ=$(arm-none-eabi-nm -S -t d "$TB/fw_f.elf" | awk '$4 ~ /^s\.[0-9]+$/ { print $2 + 0 }')
@@ -166,6 +225,19 @@ maxdiff() { grep " $1 " "$LOG" | awk '
     END { printf "%.2e\n", md }'; }
 MD=$(maxdiff fw_f)
 MDK=$(maxdiff fw_k)
+# the same for any KEY of the statistics line: largest, or the sum over the lines
+hexstat() { grep " $1 " "$LOG" | awk -v key="$2" -v op="$3" '
+    function hexv(h,    i, v) { v = 0; for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1; return v }
+    { for (i = 1; i < NF; i++) if ($i == key) {
+        b = $(i + 1); e = hexv(substr(b, 1, 3)) % 2048; m = hexv(substr(b, 4))
+        v = e ? (1 + m / 2^52) * 2^(e - 1023) : 0; if (op == "sum") r += v; else if (v > r) r = v } }
+    END { printf "%.6g\n", r }'; }
+MDA=$(hexstat host_a max_diff_bits max)
+MFA=$(hexstat host_a max_fdiff_bits max)
+SFA=$(hexstat host_a sum_fdiff2_bits sum)
+NBA=$(grep ' host_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) if ($i == "mismatches") n += $(i + 1) } END { print n + 0 }')
+NUA=$(grep ' host_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) if ($i == "updates") { printf "%s%s", c, $(i + 1); c = " and " } }')
+HMAX=$(awk '$2 == "VC_FWA_H_MAX" { print $3 }' "$TB/gen_a/fw_action_params.h")
 
 awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE_US \
     -v uf=$UF -v ufw=$UFW -v sf=$SF -v sfw=$SFW -v ud=$UD -v udw=$UDW -v sd=$SD -v sdw=$SDW \
@@ -216,5 +288,48 @@ BEGIN {
     line("sample (double)", sd, sdw, "", 0, bs)
     printf "  double / float   x%.1f per update, x%.1f per sample (no double FPU on the M4: soft-float)\n", ud / uf, sd / sf
 }' > "$TB/figures.txt.tmp"
+
+# with the real-time action model
+awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE_US \
+    -v htraces="$HTRACES" -v hshort=$HSHORT -v nua="$NUA" -v mda=$MDA -v mfa=$MFA -v sfa=$SFA -v nba=$NBA \
+    -v nma=$NMA -v nshort="$(field "$B" updates)" -v hmix=$HMIX -v ca=$CODE_A -v cb=$CODE_B -v cf=$CODE_F \
+    -v apsz=${APSZ:-0} -v assz=${ASSZ:-0} -v eta=$ELF_TEXT_A -v sua=$SUA -v saa=$SAA -v sta=$STA \
+    -v sub_=$SUB -v sab=$SAB -v stb=$STB -v subs="$SUBS" -v hmax=$HMAX \
+    -v ua=$UA -v uaw=$UAW -v ub=$UB -v ubw=$UBW -v xua="$XUA $XUA_LO $XUA_HI" \
+    -v sf=$SF -v xsf="$XSF $XSF_LO $XSF_HI" -v nsmp=$NS -v ufw=$UFW -v xuf="$XUF $XUF_LO $XUF_HI" '
+function us(insn, cpi) { return insn * cpi / clk }
+function verdict(t, budget) { # "margin xN" when t fits budget, else "OVER budget xN"
+    return t <= budget ? sprintf("margin x%.1f", budget / t) : sprintf("OVER budget x%.2f", t / budget) }
+BEGIN {
+    split(xua, x, " "); c1 = x[2] / x[1]; c2 = x[3] / x[1]
+    split(xsf, y, " "); cs = y[3] / y[1]
+    split(xuf, z, " "); cl = z[3] / z[1]
+    split(subs, sb, " "); na = ua + 0
+    nu_all = 0; n = split(nua, q, " and "); for (i = 1; i <= n; i++) nu_all += q[i]
+    printf "With the real-time action model (F_mod from vc_fw_action_fmod; vcoil haptic'"'"'s dip at 0.01 m/s and press at 0.3 m/s):\n"
+    printf "  replays          %s: %s commands with their F_mod, 0 differ from the host float build (bit for bit)\n", htraces, nua
+    printf "                   float against the double simulation: u within %.2e (%d of %d beyond 1e-03), F_mod within %.3g N (RMS %.2g N); double build bit for bit with it (%s)\n",
+        mda, nba, nu_all, mfa, sqrt(sfa / nu_all), hshort
+    printf "                   capstan felt stiffness + 1 float ulp changes %d of %d commands or F_mod (%s)\n", nma, nshort, hshort
+    printf "  size             action model %d B code (double build %d B), parameters %d B const, state %d B RAM; loop + action %d B; harness image %d B\n",
+        ca, cb, apsz, assz, ca + cf, eta
+    printf "  stack            update %d B (call graph); whole harness %d B bound, %d B measured; double build: update %d B, whole %d B bound, %d B measured\n",
+        sua, saa, sta, sub_, sab, stb
+    printf "  sub-steps        %.1f per update (largest update %d) of h <= %.3f us (the stability bound, docs/haptic.md)\n",
+        sb[1], sb[2], 1e6 * hmax
+    t2 = us(uaw, c2); t1 = us(uaw, c1)
+    printf "  update (float)   %6.0f insn mean (SysTick), <= %6.0f worst, %.0f per sub-step; CPI %.2f-%.2f (mix of %s to string contact, %d updates): %4.0f-%4.0f us; budget %g us, %s\n",
+        ua, uaw, uaw / sb[2], c1, c2, hshort, hmix, t1, t2, bu, verdict(t2, bu)
+    # what fits: the clock for the worst update at the upper CPI; or the sub-steps at this clock
+    loopc = ufw * cl; per = (uaw * c2 - loopc) / sb[2]
+    nfit = int((bu * clk - loopc) / per)
+    printf "  fits 1 ms        at >= %.0f MHz (worst update, upper CPI; %.0f MHz at the lower), or at %d MHz with <= %d sub-steps per update (h >= %.1f us: %.1fx the stability bound)\n",
+        uaw * c2 / bu, uaw * c1 / bu, clk, nfit, 1e3 * bu / 1e3 / (nfit > 0 ? nfit : 1), (bu / (nfit > 0 ? nfit : 1)) / (1e6 * hmax)
+    printf "  CPU load         %.0f%% at %d MHz (one update and %.0f samples per ms, mean, upper CPI)\n",
+        100 * (ua * c2 + bu / bs * sf * cs) / clk / bu, clk, bu / bs
+    printf "  update (double)  %6.0f insn mean (SysTick), <= %6.0f worst; CPI %.0f-%.0f (assumed): <= %6.0f us; budget %g us, %s\n",
+        ub, ubw, lo, hi, us(ubw, hi), bu, verdict(us(ubw, hi), bu)
+    printf "  double / float   x%.1f per update with the action model (soft-float)\n", ub / ua
+}' >> "$TB/figures.txt.tmp"
 mv "$TB/figures.txt.tmp" "$TB/figures.txt"
 grep -v '^#' "$TB/figures.txt"

@@ -90,7 +90,7 @@ static char *put_u(char *p, uint32_t v)
 extern uint32_t __stack_limit[], __stack_top[];
 #define PAINT 0xdeadbeefu
 
-static char trace[1 << 20], out[1 << 17];
+static char trace[1 << 21], out[1 << 17];
 
 static int open_file(const char *name, int mode)
 {
@@ -156,7 +156,7 @@ int main(void)
     fwt_stats st;
     long w = fwt_replay(trace, (size_t)flen, tol, now, TICK_MASK, out, sizeof out, &st);
     if (w < 0) {
-        say("fw_target: malformed trace\n");
+        say(st.bad_line ? "fw_target: malformed trace\n" : "fw_target: action model: no rest\n");
         fwt_exit(0);
     }
     int fo = open_file(arg[2], 5); /* "wb" */

@@ -1,0 +1,276 @@
+/* haptic_trace.c - host tool of `make target` (docs/firmware.md, "With the action model"):
+ * the inputs of the firmware loop WITH the real-time action model, and the double
+ * simulation's outputs, for the Cortex-M4F replay.
+ *   fwt_haptic header DESIGN OUT.h
+ *       the action model's parameters (vc_ctl_action_params of the design's action
+ *       file, firmware/vc_fw.h vc_fw_action_params) as one #define each and
+ *       VC_FW_ACTION_PARAMS_INIT, in the style of `vcoil firmware`'s actuator_params.h
+ *   fwt_haptic trace DESIGN dip|press OUT.trace
+ *       the key motion of `vcoil haptic --drive dip` (0.01 m/s, hold 0.2 s) or
+ *       `--drive press` (0.3 m/s at the key bed) at the key front, as the Hall pair's
+ *       ADC counts at the sensor rate with the design's noise (the transient's sensor
+ *       model, transient/transient.h), and at each update the double simulation of the
+ *       same loop and stepper: `U t F_mod u` (the format of `vcoil transient --trace`).
+ * The loop's parameters are the generated actuator_params.h (compiled in), so the double
+ * simulation runs exactly what the target's header holds. The key motion is imposed
+ * (dip and press are position drives), so the loop's outputs do not feed back into its
+ * inputs and an open-loop replay of the trace reproduces the closed loop's commands. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "actuator_params.h"
+#include "control/control.h"
+#include "core/design.h"
+#include "profiles/action.h"
+
+static const vc_fw_params P = VC_FW_PARAMS_INIT;
+
+static int load(const char *path, vc_design_file **df, vc_action_params *ap,
+                vc_fw_action_params *fap, vc_tran_params *pl)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    vc_action_params_default(ap);
+    vc_ctl_opts co;
+    vc_ctl_opts_default(&co);
+    vc_fw_params fw;
+    if (vc_design_load(path, NULL, 0, df, &err) != VC_OK ||
+        ((*df)->d.files.action[0] && vc_action_load((*df)->d.files.action, ap, &err) != VC_OK) ||
+        vc_ctl_from_design(&(*df)->d, &co, &fw, pl, &err) != VC_OK ||
+        vc_ctl_action_params(ap, 0.0, fap, &err) != VC_OK) {
+        fprintf(stderr, "fwt_haptic: %s: %s\n", path, err.msg);
+        return -1;
+    }
+    return 0;
+}
+
+/* ---- the parameter header ---- */
+
+typedef struct {
+    const char *name, *field, *unit;
+    double v;
+} def;
+
+static int write_header(const char *out, const char *design, const vc_fw_action_params *a)
+{
+    static const char *const cname[6] = {"CAP", "JACK", "RAIL", "STRING", "BC", "DAMPER"};
+    const def d[] = {
+        {"LF", "Lf", "m", a->Lf}, {"R_CAP", "r_cap", "m", a->r_cap},
+        {"R_ACT", "r_act", "m", a->r_act}, {"DIP", "dip", "m", a->dip},
+        {"W_I", "w_I", "kg m2", a->w_I}, {"W_MD", "w_md", "kg m", a->w_md},
+        {"W_RC", "w_rc", "m", a->w_rc}, {"W_RJ", "w_rj", "m", a->w_rj},
+        {"W_TF", "w_Tf", "N m", a->w_Tf}, {"H_M", "h_m", "kg", a->h_m},
+        {"H_I", "h_I", "kg m2", a->h_I}, {"H_RCOM", "h_rcom", "m", a->h_rcom},
+        {"H_LS", "h_Ls", "m", a->h_Ls}, {"H_RR", "h_rr", "m", a->h_rr},
+        {"H_RT", "h_rt", "m", a->h_rt}, {"H_BLOW", "h_blow", "m", a->h_blow},
+        {"H_TF", "h_Tf", "N m", a->h_Tf}, {"RAIL_GAP", "rail_gap", "m", a->rail_gap},
+        {"LETOFF", "letoff", "m", a->letoff}, {"TRIP", "trip", "m", a->trip},
+        {"ESC_FRICTION", "esc_friction", "1", a->esc_friction},
+        {"REP_PRELOAD", "rep_preload", "N", a->rep_preload}, {"REP_K", "rep_k", "N/m", a->rep_k},
+        {"REP_FREE", "rep_free", "m", a->rep_free}, {"REP_DROP", "rep_drop", "m", a->rep_drop},
+        {"BC_CHECK", "bc_check", "m", a->bc_check}, {"BC_GAIN", "bc_gain", "1", a->bc_gain},
+        {"BC_ENGAGE_FRAC", "bc_engage_frac", "1", a->bc_engage_frac},
+        {"BC_HOLD", "bc_hold", "N", a->bc_hold}, {"BC_RELEASE", "bc_release", "m", a->bc_release},
+        {"D_M", "d_m", "kg", a->d_m}, {"D_ARM", "d_arm", "m", a->d_arm},
+        {"D_ENGAGE", "d_engage", "m", a->d_engage}, {"OMEGA_EPS", "omega_eps", "rad/s", a->omega_eps},
+        {"G", "g", "m/s2", a->g}, {"H_MAX", "h_max_s", "s", a->h_max_s},
+    };
+    FILE *fp = fopen(out, "w");
+    if (!fp) {
+        perror(out);
+        return -1;
+    }
+    fprintf(fp, "/* fw_action_params.h - the real-time action model's parameters (vc_fw.h\n"
+                " * vc_fw_action_params) of %s, written by tests/target/haptic_trace.c.\n"
+                " * Use: static const vc_fw_action_params A = VC_FW_ACTION_PARAMS_INIT; */\n"
+                "#ifndef FW_ACTION_PARAMS_H\n#define FW_ACTION_PARAMS_H\n\n",
+            design);
+    size_t n = sizeof d / sizeof d[0];
+    for (size_t k = 0; k < n; k++)
+        fprintf(fp, "#define VC_FWA_%-16s %.17g /* %s */\n", d[k].name, d[k].v, d[k].unit);
+    for (int c = 0; c < 6; c++) {
+        char nm[32];
+        snprintf(nm, sizeof nm, "CK_%s", cname[c]);
+        fprintf(fp, "#define VC_FWA_%-16s %.17g /* N/m^p */\n", nm, a->cK[c]);
+        snprintf(nm, sizeof nm, "CALPHA_%s", cname[c]);
+        fprintf(fp, "#define VC_FWA_%-16s %.17g /* s/m */\n", nm, a->calpha[c]);
+        snprintf(nm, sizeof nm, "CP2_%s", cname[c]);
+        fprintf(fp, "#define VC_FWA_%-16s %d /* 2 p */\n", nm, a->cp2[c]);
+    }
+    fprintf(fp, "\n#define VC_FW_ACTION_PARAMS_INIT { \\\n");
+    for (size_t k = 0; k < n; k++)
+        fprintf(fp, "    .%s = (vc_fw_real)VC_FWA_%s, \\\n", d[k].field, d[k].name);
+    const char *arr[3] = {"cK", "calpha", "cp2"}, *pre[3] = {"CK", "CALPHA", "CP2"};
+    for (int j = 0; j < 3; j++) {
+        fprintf(fp, "    .%s = {", arr[j]);
+        for (int c = 0; c < 6; c++)
+            fprintf(fp, "%sVC_FWA_%s_%s", c ? ", " : "", pre[j], cname[c]);
+        fprintf(fp, "}%s \\\n", j < 2 ? "," : "");
+    }
+    fprintf(fp, "}\n\n#endif\n");
+    if (fclose(fp) != 0) {
+        perror(out);
+        return -1;
+    }
+    return 0;
+}
+
+/* ---- the trace ---- */
+
+/* splitmix64 (Steele, Lea & Flood, OOPSLA 2014) and Box-Muller: the sensor noise. */
+static double u01(unsigned long long *s)
+{
+    unsigned long long z = (*s += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return ((double)(z >> 11) + 0.5) / 9007199254740992.0;
+}
+
+static double gauss(unsigned long long *s)
+{
+    double a = u01(s), b = u01(s);
+    return sqrt(-2.0 * log(a)) * cos(2.0 * 3.14159265358979323846 * b);
+}
+
+/* The Hall pair's two ADC counts at coil position x (transient/transient.h: each sensor
+ * with Gaussian noise of sqrt(2) noise_m, an ADC of adc_bits over [0, Vfs]). */
+static void counts(const vc_tran_params *pl, unsigned long long *s, double x, int *cf, int *cr)
+{
+    double sd = sqrt(2.0) * pl->noise_m;
+    double nf = sd > 0 ? sd * gauss(s) : 0, nr = sd > 0 ? sd * gauss(s) : 0;
+    double top = ldexp(1.0, pl->adc_bits) - 1.0, vfs = pl->adc_fullscale_V;
+    double lsb = vfs / (top + 1.0);
+    double uf = vfs * (0.5 + (x + nf - pl->hall_center_m) / pl->range_m);
+    double ur = vfs * (0.5 - (x + nr - pl->hall_center_m) / pl->range_m);
+    *cf = (int)fmin(fmax(floor(uf / lsb), 0.0), top);
+    *cr = (int)fmin(fmax(floor(ur / lsb), 0.0), top);
+}
+
+/* vcoil haptic's position drives (src/app/app_haptic.c, docs/haptic.md): the full dip
+ * at v and back with 0.2 s ramps at 0.01 m/s and a 0.2 s hold; the pressed touch
+ * accelerating over 1.4 dip / v to v at the key bed, held 0.15 s, released at 0.2 m/s. */
+static int motion(const vc_action_params *ap, const char *drive, vc_keymotion *km)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    vc_keymotion_init(km);
+    double dip = ap->key_dip_m;
+    vc_status st;
+    if (strcmp(drive, "dip") == 0) {
+        double v = 0.01, ramp = fmin(0.2, 0.2 * dip / v);
+        st = vc_keymotion_add(km, 0.05, 0.0, &err);
+        if (st == VC_OK)
+            st = vc_keymotion_move_to(km, dip, v, ramp, 0.5 * ramp, &err);
+        if (st == VC_OK)
+            st = vc_keymotion_add(km, 0.2, 0.0, &err);
+        if (st == VC_OK)
+            st = vc_keymotion_move_to(km, 0.0, v, ramp, 0.5 * ramp, &err);
+        if (st == VC_OK)
+            st = vc_keymotion_add(km, 0.2, 0.0, &err);
+    } else if (strcmp(drive, "press") == 0) {
+        double v = 0.3;
+        st = vc_keymotion_add(km, 0.005, 0.0, &err);
+        if (st == VC_OK)
+            st = vc_keymotion_move_to(km, dip, v, 1.4 * dip / v, 0.003, &err);
+        if (st == VC_OK)
+            st = vc_keymotion_add(km, 0.15, 0.0, &err);
+        if (st == VC_OK)
+            st = vc_keymotion_move_to(km, 0.0, 0.2, 0.005, 0.005, &err);
+        if (st == VC_OK)
+            st = vc_keymotion_add(km, 0.1, 0.0, &err);
+    } else {
+        fprintf(stderr, "fwt_haptic: drive '%s' is not dip or press\n", drive);
+        return -1;
+    }
+    if (st != VC_OK) {
+        fprintf(stderr, "fwt_haptic: %s\n", err.msg);
+        return -1;
+    }
+    return 0;
+}
+
+static int write_trace(const char *out, const vc_action_params *ap, const vc_fw_action_params *fap,
+                       const vc_tran_params *pl, const char *drive)
+{
+    vc_keymotion km;
+    if (motion(ap, drive, &km) != 0)
+        return -1;
+    vc_fw *fw = malloc(sizeof *fw);
+    vc_fw_action *act = malloc(sizeof *act);
+    FILE *fp = fopen(out, "w");
+    int rc = -1;
+    if (!fw || !act || !fp) {
+        perror(out);
+        goto done;
+    }
+    if (vc_fw_action_init(act, fap) != 0) {
+        fprintf(stderr, "fwt_haptic: the action model's rest was not found\n");
+        goto done;
+    }
+    vc_fw_init(fw, &P);
+    fprintf(fp, "# fwt_haptic trace (%s): S front rear (ADC counts) | U t F_mod u; the loop with "
+                "the real-time action model, double\n",
+            drive);
+    unsigned long long seed = pl->seed;
+    double k_cf = ap->key_actuator_arm_m / ap->key_front_arm_m; /* front -> coil */
+    double h = P.sample_period_s, T = P.update_period_s, t_end = vc_keymotion_end(&km);
+    /* vcoil haptic's settled start: the filter full of the rest position first */
+    for (int k = 0; k < P.window + 1; k++) {
+        int a, b;
+        counts(pl, &seed, 0.0, &a, &b);
+        vc_fw_sample(fw, a, b);
+        fprintf(fp, "S %d %d\n", a, b);
+    }
+    long js = 1;
+    int nu = (int)floor(t_end / T + 1e-9);
+    for (int u = 0; u <= nu; u++) {
+        double t = u * T;
+        for (; js * h <= t + 1e-12; js++) {
+            double X, V, A;
+            int a, b;
+            vc_keymotion_eval(&km, js * h, &X, &V, &A);
+            counts(pl, &seed, k_cf * X, &a, &b);
+            vc_fw_sample(fw, a, b);
+            fprintf(fp, "S %d %d\n", a, b);
+        }
+        vc_fw_out o;
+        double cmd = vc_fw_update(fw, t, vc_fw_action_fmod, act, &o);
+        fprintf(fp, "U %a %a %a\n", t, o.F_mod_N, cmd);
+    }
+    if (fclose(fp) == 0)
+        rc = 0;
+    fp = NULL;
+    printf("%s: %d updates, %ld sub-steps (%.1f per update), sub-step <= %.4g us\n", out, nu + 1,
+           act->substeps, (double)act->substeps / nu, 1e6 * fap->h_max_s);
+done:
+    if (fp)
+        fclose(fp);
+    free(fw);
+    free(act);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    gsl_set_error_handler_off();
+    int hdr = argc == 4 && strcmp(argv[1], "header") == 0;
+    int trc = argc == 5 && strcmp(argv[1], "trace") == 0;
+    if (!hdr && !trc) {
+        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h | trace DESIGN dip|press OUT\n");
+        return 2;
+    }
+    vc_design_file *df = NULL;
+    vc_action_params ap;
+    vc_fw_action_params fap;
+    vc_tran_params pl;
+    int rc = load(argv[2], &df, &ap, &fap, &pl);
+    if (rc == 0)
+        rc = hdr ? write_header(argv[3], argv[2], &fap) : write_trace(argv[4], &ap, &fap, &pl, argv[3]);
+    vc_design_free(&df);
+    return rc == 0 ? 0 : 1;
+}
