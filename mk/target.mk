@@ -55,6 +55,13 @@ ACT_n = -DFWT_ACTION -I$(CURDIR)/$(TB)/gen_n
 AHDR_a = $(TB)/gen_a/fw_action_params.h
 AHDR_b = $(TB)/gen_a/fw_action_params.h
 AHDR_n = $(TB)/gen_n/fw_action_params.h
+# s: as a, with the FPU's square root (vsqrt.f32) for the stepper's Newton iteration
+SQRT = -DVC_FW_SQRT=__builtin_sqrtf -fno-math-errno
+REAL_s = -DVC_FW_REAL=float $(SQRT)
+WARN_s = $(TWARN)
+HDR_s = $(TB)/gen
+ACT_s = $(ACT_a)
+AHDR_s = $(AHDR_a)
 
 .PHONY: target
 target: $(TB)/figures.txt
@@ -141,7 +148,7 @@ $(TB)/fw_$(1).elf: $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) tests/target/mp
 	@$(ARMCC) $(TLDFLAGS) $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) -lc -lgcc \
 	  -Wl,-Map=$(TB)/fw_$(1).map -o $$@
 endef
-$(foreach v,f d m k a b n,$(eval $(call variant,$(v))))
+$(foreach v,f d m k a b n s,$(eval $(call variant,$(v))))
 
 # the host twin: the same replay and loop, host compiler, float, no fused multiply-add
 $(TB)/host_f: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
@@ -162,9 +169,15 @@ $(TB)/host_a: tests/target/host_main.c tests/target/replay.c tests/target/replay
 	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -DFWT_ACTION -I$(TB)/gen -I$(TB)/gen_a -Isrc/firmware \
 	  -Itests/target tests/target/host_main.c tests/target/replay.c $(wildcard src/firmware/*.c) -o $@
 
+$(TB)/host_s: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
+              $(wildcard src/firmware/*.[ch]) $(TB)/gen/actuator_params.h $(TB)/gen_a/fw_action_params.h
+	@echo "  CC      $@ (host float, action model, hardware sqrt)"
+	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float $(SQRT) -DFWT_ACTION -I$(TB)/gen -I$(TB)/gen_a -Isrc/firmware \
+	  -Itests/target tests/target/host_main.c tests/target/replay.c $(wildcard src/firmware/*.c) -o $@
+
 $(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk tests/target/mix.awk \
                    tests/target/asmgraph.awk $(TB)/header_check.ok \
-                   $(patsubst %,$(TB)/fw_%.elf,f d m k a b n) $(TB)/host_f $(TB)/host_k $(TB)/host_a \
+                   $(patsubst %,$(TB)/fw_%.elf,f d m k a b n s) $(TB)/host_f $(TB)/host_k $(TB)/host_a $(TB)/host_s \
                    $(patsubst %,$(TB)/%.haptic.trace,$(HTRACES)) \
                    $(patsubst %,$(TB)/%.lr.trace,$(TRACES)) $(patsubst %,$(TB)/%.kalman.trace,$(TRACES))
 	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN) "$(HTRACES)"

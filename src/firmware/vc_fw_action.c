@@ -13,6 +13,16 @@ typedef vc_fw_real R;
 
 static R fw_abs(R x) { return x < 0 ? -x : x; }
 
+/* VC_FW_SQRT (not the default, so every existing build is unchanged): a correctly
+ * rounded square root of the target instead of the Newton iteration below, e.g.
+ * -DVC_FW_SQRT=__builtin_sqrtf -fno-math-errno, the M4F's vsqrt.f32 (14 cycles for what
+ * the iteration's six divisions take each; docs/firmware.md, "With the action model"). */
+#ifdef VC_FW_SQRT
+static R fw_sqrt(R x)
+{
+    return x > 0 ? VC_FW_SQRT(x) : 0;
+}
+#else
 /* sqrt by scaling into [1/4, 4] and six Newton steps (quadratic convergence from
  * (1 + x)/2: relative error 0.25 -> 1e-16; Press et al., Numerical Recipes 9.4). */
 static R fw_sqrt(R x)
@@ -33,6 +43,7 @@ static R fw_sqrt(R x)
         g = (R)0.5 * (g + x / g);
     return g * s;
 }
+#endif
 
 /* d^(p2/2) for d > 0: integer power times sqrt for the half. */
 static R fw_powh(R d, int p2)

@@ -102,11 +102,27 @@ printf '%s fw_b    %s\n%s fw_n    %s\n' "$HSHORT" "$B" "$HSHORT" "$N" >> "$LOG"
 NMA=$(paste -d' ' "$TB/$HSHORT.host_a.u" "$TB/$HSHORT.n.u" | awk '$1 != $3 || $2 != $4' | wc -l)
 [ "$NMA" -gt 0 ] || fail "$HSHORT: the capstan felt's stiffness + 1 float ulp changed nothing: the comparison is blind"
 echo "$HSHORT (action model): target double = double simulation bit for bit; capstan felt K + 1 ulp: $NMA differ" >> "$LOG"
+# the FPU's square root (vsqrt.f32; the host's sqrtss) for the stepper's Newton iteration:
+# IEEE sqrt is correctly rounded on both, so bit for bit again
+rc=0
+HS=$("$TB/host_s" "$T" "$TB/$HSHORT.host_s.u" $TOL) || rc=$?
+[ $rc -le 1 ] || fail "$HSHORT: host float (action model, hardware sqrt) failed: $HS"
+FS=$(qemu "$TB/fw_s.elf" "$T" "$TB/$HSHORT.s.u" 0x1p+0) || fail "$HSHORT: target float run (hardware sqrt) failed: $FS"
+printf '%s host_s  %s\n%s fw_s    %s\n' "$HSHORT" "$HS" "$HSHORT" "$FS" >> "$LOG"
+hs=$(echo "$HS" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+ss=$(echo "$FS" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+[ "$hs" = "$ss" ] || fail "$HSHORT: target and host float (hardware sqrt) differ: $ss / $hs"
+cmp -s "$TB/$HSHORT.host_s.u" "$TB/$HSHORT.s.u" || fail "$HSHORT: target commands or F_mod (hardware sqrt) differ from the host float build"
+! cmp -s "$TB/$HSHORT.s.u" "$TB/$HSHORT.a.u" || fail "$HSHORT: the hardware sqrt build computed what the Newton one did (not built with it?)"
+echo "$HSHORT (action model, vsqrt.f32): target float = host float (sqrtss) bit for bit" >> "$LOG"
 # the prefix for the mix (the action's whole press would log 50 M instructions)
 awk -v n=$HMIX '{ print } /^U/ && ++u >= n { exit }' "$T" > "$TB/$HSHORT.mix.trace"
 head -n $HMIX "$TB/$HSHORT.a.u" > "$TB/$HSHORT.mix.a.u"
 AP=$(qemu "$TB/fw_a.elf" "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mixq.a.u" 0x1p+0) || fail "$HSHORT prefix: target float run (action model) failed"
 cmp -s "$TB/$HSHORT.mixq.a.u" "$TB/$HSHORT.mix.a.u" || fail "$HSHORT prefix: other commands than the whole run's"
+head -n $HMIX "$TB/$HSHORT.s.u" > "$TB/$HSHORT.mix.s.u"
+APS=$(qemu "$TB/fw_s.elf" "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mixq.s.u" 0x1p+0) || fail "$HSHORT prefix: target float run (hardware sqrt) failed"
+cmp -s "$TB/$HSHORT.mixq.s.u" "$TB/$HSHORT.mix.s.u" || fail "$HSHORT prefix: other commands than the whole run's (hardware sqrt)"
 
 # instruction mix: every executed block of the loop's functions (-d exec,nochain, only
 # their address ranges), streamed through a FIFO into mix.awk, which rebuilds each block
@@ -150,6 +166,8 @@ agree() { # NAME EXEC_TOTAL CALLS SYSTICK_TICKS
 UPD_FN="vc_fw_update vc_fw_kinematics __aeabi_d2f __truncdfsf2 $(arm-none-eabi-nm "$TB/a/vc_fw_action.o" | awk '$2 ~ /^[tT]$/ { printf "%s ", $3 }')"
 set -- $(mix a "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.a.u" vc_fw_update); XUA=$1 XUA_LO=$2 XUA_HI=$3
 agree "update (action)" $XUA $HMIX "$(field "$AP" upd_ticks)"
+set -- $(mix s "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.s.u" vc_fw_update); XUS=$1 XUS_LO=$2 XUS_HI=$3
+agree "update (action, vsqrt)" $XUS $HMIX "$(field "$APS" upd_ticks)"
 agree "update (float)" $XUF $NU "$(field "$(grep '^soft fw_f ' "$LOG")" upd_ticks)"
 agree "sample (float)" $XSF $NS "$(field "$(grep '^soft fw_f ' "$LOG")" smp_ticks)"
 agree "update (Kalman)" $XUK $NU "$(field "$(grep '^soft fw_k ' "$LOG")" upd_ticks)"
@@ -173,6 +191,7 @@ set -- $(pool fw_d); UD=$2 UDW=$3 SD=$4 SDW=$5 STD=$6
 set -- $(pool fw_k); UK=$2 UKW=$3 SK=$4 SKW=$5 STK=$6
 set -- $(pool fw_a); UA=$2 UAW=$3 SA_=$4 SAW=$5 STA=$6
 set -- $(pool fw_b); UB=$2 UBW=$3 STB=$6
+set -- $(pool fw_s); US=$2 USW=$3
 # the action's sub-steps per update (all the haptic traces) and in the largest update
 SUBS=$(grep ' fw_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) { if ($i == "updates") nu += $(i + 1)
     if ($i == "substeps") { n += $(i + 1); if ($(i + 2) > mx) mx = $(i + 2) } } } END { printf "%.1f %d\n", n / nu, mx }')
@@ -296,7 +315,10 @@ awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE
     -v apsz=${APSZ:-0} -v assz=${ASSZ:-0} -v eta=$ELF_TEXT_A -v sua=$SUA -v saa=$SAA -v sta=$STA \
     -v sub_=$SUB -v sab=$SAB -v stb=$STB -v subs="$SUBS" -v hmax=$HMAX \
     -v ua=$UA -v uaw=$UAW -v ub=$UB -v ubw=$UBW -v xua="$XUA $XUA_LO $XUA_HI" \
-    -v sf=$SF -v xsf="$XSF $XSF_LO $XSF_HI" -v nsmp=$NS -v ufw=$UFW -v xuf="$XUF $XUF_LO $XUF_HI" '
+    -v sf=$SF -v xsf="$XSF $XSF_LO $XSF_HI" -v nsmp=$NS -v ufw=$UFW -v xuf="$XUF $XUF_LO $XUF_HI" \
+    -v us_=$US -v usw=$USW -v xus="$XUS $XUS_LO $XUS_HI" -v mds=$(hexstat host_s max_diff_bits max) \
+    -v mfs=$(hexstat host_s max_fdiff_bits max) \
+    -v uap=$(grep "^$HSHORT fw_a " "$LOG" | awk '{ for (i = 1; i < NF; i++) { if ($i == "updates") n = $(i + 1); if ($i == "upd_ticks") t = $(i + 1) } } END { printf "%.0f", t * 40 / n }') '
 function us(insn, cpi) { return insn * cpi / clk }
 function verdict(t, budget) { # "margin xN" when t fits budget, else "OVER budget xN"
     return t <= budget ? sprintf("margin x%.1f", budget / t) : sprintf("OVER budget x%.2f", t / budget) }
@@ -327,6 +349,11 @@ BEGIN {
         uaw * c2 / bu, uaw * c1 / bu, clk, nfit, 1e3 * bu / 1e3 / (nfit > 0 ? nfit : 1), (bu / (nfit > 0 ? nfit : 1)) / (1e6 * hmax)
     printf "  CPU load         %.0f%% at %d MHz (one update and %.0f samples per ms, mean, upper CPI)\n",
         100 * (ua * c2 + bu / bs * sf * cs) / clk / bu, clk, bu / bs
+    split(xus, w, " "); d1 = w[2] / w[1]; d2 = w[3] / w[1]
+    printf "  with vsqrt.f32   %6.0f insn mean (SysTick, %s; Newton %.0f), <= %6.0f worst; CPI %.2f-%.2f (mix): %4.0f-%4.0f us; budget %g us, %s; fits at >= %.0f MHz\n",
+        us_, hshort, uap, usw, d1, d2, us(usw, d1), us(usw, d2), bu, verdict(us(usw, d2), bu), usw * d2 / bu
+    printf "                   (the FPU'"'"'s square root for the Newton iteration: bit for bit with the host float build'"'"'s sqrtss; u within %.2e, F_mod within %.3g N of double)\n",
+        mds, mfs
     printf "  update (double)  %6.0f insn mean (SysTick), <= %6.0f worst; CPI %.0f-%.0f (assumed): <= %6.0f us; budget %g us, %s\n",
         ub, ubw, lo, hi, us(ubw, hi), bu, verdict(us(ubw, hi), bu)
     printf "  double / float   x%.1f per update with the action model (soft-float)\n", ub / ua
