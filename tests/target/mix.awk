@@ -67,6 +67,8 @@ function build(pc,    i, a, nx, page, n, l, h) {
         i++
     }
     bn[pc] = n; blo[pc] = l; bhi[pc] = h; blast[pc] = a
+    # the last instruction's cycles when it is a branch that may fall through (not bl)
+    bbr[pc] = isbr && !(mn[a] ~ /^bl/); bblo[pc] = lo; bbhi[pc] = hi
 }
 function strtoaddr(h,    i, v) { v = 0; h = tolower(h)
     for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1
@@ -96,7 +98,9 @@ function classify(addr,    m, ops, base, cond, n) { # sets lo, hi, isbr (may be 
     lo = 1; hi = 1
 }
 FNR != NR && /^Trace / {
-    s = $0; sub(/^[^[]*\[[^\/]*\//, "", s); sub(/\/.*/, "", s); pc = strtoaddr(s)
+    # "Trace 0: HOSTPTR [CSBASE/PC/FLAGS/CFLAGS] SYMBOL": PC's value, once per address
+    split($4, tb, "/"); s = tb[2]
+    if (s in hexpc) pc = hexpc[s]; else pc = hexpc[s] = strtoaddr(s)
     sym = $NF
     if (start != "" && !started) { if (sym != start) next; started = 1 }
     if (have_prev) account(ppc, psym, pc)
@@ -107,11 +111,8 @@ function account(pc, sym, next_pc,    gname_, a, l, h) {
     if (!(pc in mn)) { unknown++; return }
     if (!(pc in bn)) build(pc)
     a = blast[pc]; l = blo[pc]; h = bhi[pc]
-    classify(a)
-    if (isbr) {
-        # not taken when the next executed block follows it (sizes from the listing)
-        if (next_pc > a && next_pc <= a + 4 && !(mn[a] ~ /^bl/)) { l += 1 - lo; h += 1 - hi }
-    }
+    # a branch not taken when the next executed block follows it (sizes from the listing)
+    if (bbr[pc] && next_pc > a && next_pc <= a + 4) { l += 1 - bblo[pc]; h += 1 - bbhi[pc] }
     gname_ = (sym in grp) ? grp[sym] : "other"
     ins[gname_] += bn[pc]; clo[gname_] += l; chi[gname_] += h
 }
