@@ -81,6 +81,99 @@ static vc_status solve(vc_fem *f, const vc_design *d, int warm, vc_fem_round_out
     return st;
 }
 
+/* Meshes the cross-section of g at the design's quality and size settings. */
+static vc_status mesh_geom(const vc_design *d, const vc_axi_geom *g, vc_mesh **m, vc_error *err)
+{
+    vc_pslg *p = NULL;
+    vc_status st = vc_geom_axi_build(g, &p, err);
+    if (st != VC_OK)
+        return st;
+    vc_mesh_opts mo;
+    vc_mesh_opts_default(&mo);
+    mo.min_angle_bound_deg = d->fem.min_angle_rad * 180 / M_PI;
+    mo.size_scale = d->fem.size_scale;
+    st = vc_mesh_generate(p, &mo, m, err);
+    vc_pslg_free(&p);
+    return st;
+}
+
+/* The coil as the force body, and N I1 / S in it (I1 = 1 A): what steps 1-3 share. */
+typedef struct {
+    const vc_design *d;
+    const vc_fem_bh *bh;
+    const vc_axi_piece *cp;
+    int coil;
+    double N, S;
+    int *body;
+    double *Jr;
+} round_ctx;
+
+/* 1. magnets alone: the gap field, the iron's peak, Bl from the Lorentz force of 1 A
+ * on that field, and the magnets' linkage with the coil. */
+static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *out,
+                               vc_error *err)
+{
+    const vc_mesh *m = vc_fem_mesh(f);
+    const vc_axi_piece *cp = c->cp;
+    vc_status st;
+    if ((st = set_materials(f, c->d, c->bh, c->d->magnet.br_T, 0.0, err)) != VC_OK ||
+        (st = solve(f, c->d, 0, out, err)) != VC_OK)
+        return st;
+    double B[2], F[2];
+    vc_fem_region_mean_B(f, c->coil, B, NULL);
+    out->B_gap_mean_T = B[0];
+    if ((st = vc_fem_B_at(f, 0.5 * (cp->rect_m[0] + cp->rect_m[2]),
+                          0.5 * (cp->rect_m[1] + cp->rect_m[3]), B, err)) != VC_OK)
+        return st;
+    out->B_gap_center_T = B[0];
+    for (int r = 0; r < m->n_regions; r++) {
+        if (m->region[r].kind != VC_REGION_IRON)
+            continue;
+        double b, xy[2];
+        vc_error e2;
+        vc_error_clear(&e2);
+        if (vc_fem_region_peak_B(f, r, c->d->fem.corner_distance_m, &b, xy, &e2) == VC_OK)
+            out->B_iron_max_T = fmax(out->B_iron_max_T, b);
+    }
+    vc_fem_force_lorentz(f, c->body, c->Jr, F);
+    out->Kf_N_per_A = F[1];
+    out->psi_magnet_Wb = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
+    return VC_OK;
+}
+
+/* 2. coil alone, frozen permeability: the incremental L at the magnets' point;
+ * 3. coupled at the current: the force by Lorentz and by the Maxwell stress. */
+static vc_status coil_and_coupled(vc_fem *f, const round_ctx *c, vc_fem_round_out *out,
+                                  vc_error *err)
+{
+    const vc_design *d = c->d;
+    const double I1 = 1.0;
+    vc_status st;
+    if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK ||
+        (st = set_materials(f, d, c->bh, 0.0, c->N * I1 / c->S, err)) != VC_OK ||
+        (st = solve(f, d, 0, out, err)) != VC_OK)
+        return st;
+    out->L_H = 2.0 * vc_fem_energy(f) / (I1 * I1);
+    out->L_flux_H = c->N / c->S * vc_fem_region_integral_A(f, c->coil) / I1;
+    if ((st = vc_fem_set_frozen(f, 0, err)) != VC_OK ||
+        (st = set_materials(f, d, c->bh, d->magnet.br_T, c->N * out->current_A / c->S, err)) !=
+            VC_OK ||
+        (st = solve(f, d, 0, out, err)) != VC_OK)
+        return st;
+    if (out->current_A == 0.0)
+        return VC_OK;
+    double F[2];
+    vc_fem_force_lorentz(f, c->body, NULL, F);
+    out->force_N = F[1];
+    /* the shell stays in the air around the coil: within the clearances */
+    const vc_axi_piece *cp = c->cp;
+    double shell = 0.8 * fmin(d->coil.clearance_m, 0.5 * (cp->rect_m[3] - cp->rect_m[1]));
+    if ((st = vc_fem_force_stress(f, c->body, shell, NULL, F, err)) != VC_OK)
+        return st;
+    out->force_stress_N = F[1];
+    return VC_OK;
+}
+
 vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_design_current,
                              double current_A, vc_fem_round_out *out, vc_error *err)
 {
@@ -91,19 +184,10 @@ vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_desi
     if (st != VC_OK)
         return st;
     double t0 = wall_s();
-    vc_pslg *p = NULL;
     vc_mesh *m = NULL;
     vc_fem *f = NULL;
     vc_fem_bh *bh = NULL;
-    if ((st = vc_geom_axi_build(&g, &p, err)) != VC_OK)
-        return st;
-    vc_mesh_opts mo;
-    vc_mesh_opts_default(&mo);
-    mo.min_angle_bound_deg = d->fem.min_angle_rad * 180 / M_PI;
-    mo.size_scale = d->fem.size_scale;
-    st = vc_mesh_generate(p, &mo, &m, err);
-    vc_pslg_free(&p);
-    if (st != VC_OK)
+    if ((st = mesh_geom(d, &g, &m, err)) != VC_OK)
         return st;
     out->mesh_s = wall_s() - t0;
     t0 = wall_s();
@@ -114,74 +198,29 @@ vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_desi
         snprintf(path, sizeof path, "%s", d->iron.material);
     else
         snprintf(path, sizeof path, "data/materials/%s.csv", d->iron.material);
+    round_ctx c = {.d = d, .cp = &g.piece[VC_AXI_COIL], .coil = 1 + VC_AXI_COIL};
     if ((st = vc_fem_bh_read(path, &bh, err)) != VC_OK || (st = vc_fem_new(m, &f, err)) != VC_OK)
         goto done;
+    c.bh = bh;
     out->nodes = m->n_nodes;
     out->triangles = m->n_tri;
-    const int coil = 1 + VC_AXI_COIL;
-    const vc_axi_piece *cp = &g.piece[VC_AXI_COIL];
-    double S = (cp->rect_m[2] - cp->rect_m[0]) * (cp->rect_m[3] - cp->rect_m[1]);
-    double N = vc_fem_round_turns(d), I1 = 1.0;
-    out->turns = N;
-    out->current_A = use_design_current ? d->coil.j_design_A_per_m2 * S / N : current_A;
-    /* 1. magnets alone */
-    if ((st = set_materials(f, d, bh, d->magnet.br_T, 0.0, err)) != VC_OK ||
-        (st = solve(f, d, 0, out, err)) != VC_OK)
-        goto done;
-    double B[2], F[2];
-    vc_fem_region_mean_B(f, coil, B, NULL);
-    out->B_gap_mean_T = B[0];
-    if ((st = vc_fem_B_at(f, 0.5 * (cp->rect_m[0] + cp->rect_m[2]),
-                          0.5 * (cp->rect_m[1] + cp->rect_m[3]), B, err)) != VC_OK)
-        goto done;
-    out->B_gap_center_T = B[0];
-    for (int r = 0; r < m->n_regions; r++) {
-        if (m->region[r].kind != VC_REGION_IRON)
-            continue;
-        double b, xy[2];
-        vc_error e2;
-        vc_error_clear(&e2);
-        if (vc_fem_region_peak_B(f, r, d->fem.corner_distance_m, &b, xy, &e2) == VC_OK)
-            out->B_iron_max_T = fmax(out->B_iron_max_T, b);
-    }
-    int *body = calloc((size_t)m->n_regions, sizeof *body);
-    double *Jr = calloc((size_t)m->n_regions, sizeof *Jr);
-    if (!body || !Jr) {
-        free(body);
-        free(Jr);
+    c.S = (c.cp->rect_m[2] - c.cp->rect_m[0]) * (c.cp->rect_m[3] - c.cp->rect_m[1]);
+    c.N = vc_fem_round_turns(d);
+    out->turns = c.N;
+    out->current_A = use_design_current ? d->coil.j_design_A_per_m2 * c.S / c.N : current_A;
+    c.body = calloc((size_t)m->n_regions, sizeof *c.body);
+    c.Jr = calloc((size_t)m->n_regions, sizeof *c.Jr);
+    if (!c.body || !c.Jr) {
         st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (round fem)");
         goto done;
     }
-    body[coil] = 1;
-    Jr[coil] = N * I1 / S;
-    vc_fem_force_lorentz(f, body, Jr, F);
-    out->Kf_N_per_A = F[1] / I1;
-    out->psi_magnet_Wb = N / S * vc_fem_region_integral_A(f, coil);
-    /* 2. coil alone, frozen permeability: the incremental L at the magnets' point */
-    if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK ||
-        (st = set_materials(f, d, bh, 0.0, N * I1 / S, err)) != VC_OK ||
-        (st = solve(f, d, 0, out, err)) != VC_OK)
-        goto done_body;
-    out->L_H = 2.0 * vc_fem_energy(f) / (I1 * I1);
-    out->L_flux_H = N / S * vc_fem_region_integral_A(f, coil) / I1;
-    /* 3. coupled at the current */
-    if ((st = vc_fem_set_frozen(f, 0, err)) != VC_OK ||
-        (st = set_materials(f, d, bh, d->magnet.br_T, N * out->current_A / S, err)) != VC_OK ||
-        (st = solve(f, d, 0, out, err)) != VC_OK)
-        goto done_body;
-    if (out->current_A != 0.0) {
-        vc_fem_force_lorentz(f, body, NULL, F);
-        out->force_N = F[1];
-        /* the shell stays in the air around the coil: within the clearances */
-        double shell = 0.8 * fmin(d->coil.clearance_m, 0.5 * (cp->rect_m[3] - cp->rect_m[1]));
-        if ((st = vc_fem_force_stress(f, body, shell, NULL, F, err)) != VC_OK)
-            goto done_body;
-        out->force_stress_N = F[1];
-    }
-done_body:
-    free(body);
-    free(Jr);
+    c.body[c.coil] = 1;
+    c.Jr[c.coil] = c.N / c.S; /* N I1 / S with I1 = 1 A */
+    if ((st = magnets_alone(f, &c, out, err)) == VC_OK)
+        st = coil_and_coupled(f, &c, out, err);
 done:
+    free(c.body);
+    free(c.Jr);
     out->solve_s = wall_s() - t0;
     vc_fem_free(&f);
     vc_fem_bh_free(&bh);
