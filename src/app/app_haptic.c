@@ -133,6 +133,32 @@ static vc_status press_motion(const vc_action_params *ap, double v, vc_keymotion
     return st;
 }
 
+/* The drive: the imposed key motion (dip, press) or the finger's checked parameters. */
+static vc_status drive_motion(const vc_app_haptic_opts *o, const vc_action_params *ap, hctx *c,
+                              vc_error *err)
+{
+    c->positional = o->drive != VC_HAPTIC_FINGER;
+    if (o->drive == VC_HAPTIC_DIP) {
+        if (!(o->speed_m_per_s > 0) || !(o->hold_s >= 0))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "dip speed %g m/s must be > 0",
+                                o->speed_m_per_s);
+        return dip_motion(ap, o->speed_m_per_s, o->hold_s, &c->km, err);
+    }
+    if (o->drive == VC_HAPTIC_PRESS) {
+        if (!(o->velocity_m_per_s > 0))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "press velocity %g m/s must be > 0",
+                                o->velocity_m_per_s);
+        return press_motion(ap, o->velocity_m_per_s, &c->km, err);
+    }
+    if (!(o->force_N > 0) || !(o->finger_k_N_per_m > 0) || !(o->finger_c_N_s_per_m >= 0) ||
+        !(o->finger_mass_kg > 0) || !(o->finger_hold_s > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "finger force %g N, k %g N/m, c %g N s/m, mass %g kg, hold %g s",
+                            o->force_N, o->finger_k_N_per_m, o->finger_c_N_s_per_m,
+                            o->finger_mass_kg, o->finger_hold_s);
+    return VC_OK;
+}
+
 static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c, vc_error *err)
 {
     vc_app_haptic_result *r = c->r;
@@ -197,26 +223,7 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     if (c->nsub < 1)
         c->nsub = 1;
     c->h = fw->sample_period_s / c->nsub;
-    c->positional = o->drive != VC_HAPTIC_FINGER;
-    if (o->drive == VC_HAPTIC_DIP) {
-        if (!(o->speed_m_per_s > 0) || !(o->hold_s >= 0))
-            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "dip speed %g m/s must be > 0",
-                                o->speed_m_per_s);
-        st = dip_motion(ap, o->speed_m_per_s, o->hold_s, &c->km, err);
-    } else if (o->drive == VC_HAPTIC_PRESS) {
-        if (!(o->velocity_m_per_s > 0))
-            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "press velocity %g m/s must be > 0",
-                                o->velocity_m_per_s);
-        st = press_motion(ap, o->velocity_m_per_s, &c->km, err);
-    } else {
-        if (!(o->force_N > 0) || !(o->finger_k_N_per_m > 0) || !(o->finger_c_N_s_per_m >= 0) ||
-            !(o->finger_mass_kg > 0) || !(o->finger_hold_s > 0))
-            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                                "finger force %g N, k %g N/m, c %g N s/m, mass %g kg, hold %g s",
-                                o->force_N, o->finger_k_N_per_m, o->finger_c_N_s_per_m,
-                                o->finger_mass_kg, o->finger_hold_s);
-    }
-    if (st != VC_OK)
+    if ((st = drive_motion(o, ap, c, err)) != VC_OK)
         return st;
     c->t_end = c->positional ? vc_keymotion_end(&c->km) : FINGER_RAMP_S + o->finger_hold_s + 0.25;
     r->dt_s = o->drive == VC_HAPTIC_DIP ? 1e-3 : 1e-4;
@@ -352,156 +359,219 @@ static double at_time(const vc_app_haptic_result *r, const double *y, double t)
 
 /* ---- the device in closed loop ---- */
 
-static vc_status run_device(hctx *c, vc_error *err)
+/* The loop's state between its steps: the firmware and the force it renders (the
+ * real-time action or a virtual wall), the commands on their way to the bridge, the
+ * coil current, the key (and finger), the energies and the record cursor. */
+typedef struct {
+    vc_fw *fw;
+    vc_fw_action *act;
+    wall wl;
+    vc_fw_fmod_fn fmod;
+    void *fuser;
+    rng g;
+    vc_fw_out out;
+    double k_cf, m_eq, R, L, Kf, Vs;   /* k_cf: front -> coil */
+    double q_t[QCAP], q_u[QCAP];       /* pending commands: due time, duty */
+    int q_head, q_n;
+    double T, next_upd;                /* update period, next update's time */
+    double V_app, i, i0;               /* bridge voltage, current, current at t = 0 */
+    double X, V, A, z, zv;             /* key front, finger */
+    double last_Fmod, last_Fact, F_dev, F_contact;
+    int rec;                           /* next sample of the record */
+    double worst;                      /* the slowest update's wall time */
+} dev;
+
+/* The firmware and the action model, the rendered force, and a settled start: the
+ * filter full of the rest position, the first command held from t = 0 and the current
+ * at its steady state. */
+static vc_status dev_start(hctx *c, dev *s, vc_error *err)
 {
     const vc_app_haptic_opts *o = c->o;
     vc_app_haptic_result *r = c->r;
-    const vc_action_params *ap = &r->ap;
     const vc_tran_params *pl = &c->pl;
-    vc_fw *fw = malloc(sizeof *fw);
-    vc_fw_action *act = malloc(sizeof *act);
-    if (!fw || !act) {
-        free(fw);
-        free(act);
+    memset(s, 0, sizeof *s);
+    s->fw = malloc(sizeof *s->fw);
+    s->act = malloc(sizeof *s->act);
+    if (!s->fw || !s->act)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    }
-    vc_status st = VC_OK;
-    if (vc_fw_action_init(act, &r->fap) != 0) {
-        st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                          "real-time action model: rest not found (felts too soft?)");
-        goto done;
-    }
-    vc_fw_init(fw, &r->fw);
-    wall wl = {o->wall_k_N_per_m, o->wall_at_m, c->Lf / c->ra};
+    if (vc_fw_action_init(s->act, &r->fap) != 0)
+        return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                            "real-time action model: rest not found (felts too soft?)");
+    vc_fw_init(s->fw, &r->fw);
+    s->wl = (wall){o->wall_k_N_per_m, o->wall_at_m, c->Lf / c->ra};
     if (o->wall_k_N_per_m > 0 && o->wall_at_m < 0) {
         /* auto: the wall where the full dip asks for half the drive's force, so the
          * current limit does not clip it (a clipped wall is a constant force) */
         double F_lim = r->fw.kf_N_per_A * r->fw.current_max_A * c->ra / c->Lf;
-        wl.at = ap->key_dip_m - 0.5 * F_lim / o->wall_k_N_per_m;
+        s->wl.at = r->ap.key_dip_m - 0.5 * F_lim / o->wall_k_N_per_m;
     }
-    vc_fw_fmod_fn fmod = o->wall_k_N_per_m > 0 ? wall_fmod : vc_fw_action_fmod;
-    void *fuser = o->wall_k_N_per_m > 0 ? (void *)&wl : (void *)act;
-    rng g = {pl->seed};
-    double k_cf = c->ra / c->Lf; /* front -> coil */
-    double m_eq = c->m_key + c->m_c * k_cf * k_cf;
-    double R = r->r_plant, L = r->l_plant, Kf = r->kf_plant, Vs = pl->supply_V;
-    /* settled start: the filter full of the rest position, the first command held
-     * from t = 0 and the current at its steady state */
+    s->fmod = o->wall_k_N_per_m > 0 ? wall_fmod : vc_fw_action_fmod;
+    s->fuser = o->wall_k_N_per_m > 0 ? (void *)&s->wl : (void *)s->act;
+    s->g = (rng){pl->seed};
+    s->k_cf = c->ra / c->Lf;
+    s->m_eq = c->m_key + c->m_c * s->k_cf * s->k_cf;
+    s->R = r->r_plant;
+    s->L = r->l_plant;
+    s->Kf = r->kf_plant;
+    s->Vs = pl->supply_V;
     for (int k = 0; k < r->fw.window + 1; k++)
-        sample(pl, fw, &g, 0.0);
-    vc_fw_out out;
-    double u = vc_fw_update(fw, 0.0, fmod, fuser, &out);
+        sample(pl, s->fw, &s->g, 0.0);
+    double u = vc_fw_update(s->fw, 0.0, s->fmod, s->fuser, &s->out);
     r->updates = 1;
-    double V_app = u * Vs, i = V_app / R;
-    double q_t[QCAP], q_u[QCAP];
-    int q_head = 0, q_n = 0;
-    double T = r->fw.update_period_s, next_upd = T;
-    double X = 0, V = 0, A = 0, z = 0, zv = 0;
-    double last_Fmod = out.F_mod_N, last_Fact = out.F_act_N;
-    double F_dev = Kf * i, F_contact = 0;
-    double i0 = i;
-    long nstep = (long)ceil(c->t_end / c->h - 1e-9);
-    int rec = 0;
-    double worst = 0;
-    double W_mass = 0;
-    double xc0 = 0, vc0 = 0;
-    for (long k = 0; k < nstep; k++) {
-        double t0 = k * c->h, t1 = (k + 1) * c->h;
-        /* the command that is due */
-        while (q_n > 0 && q_t[q_head] <= t0 + 1e-12) {
-            V_app = q_u[q_head] * Vs;
-            q_head = (q_head + 1) % QCAP;
-            q_n--;
-        }
-        /* coil over [t0, t1]: exact RL step, w = -v_coil (the force resists the press) */
-        double vcoil = k_cf * V, acoil = k_cf * A;
-        double ints[3];
-        double i1 = vc_tran_rl_step(i, c->h, V_app, R, L, Kf, -vcoil, -acoil, ints);
-        r->E_in_J += V_app * ints[0];
-        r->E_joule_J += R * ints[1];
-        r->E_mech_J += Kf * (-vcoil * ints[0] - acoil * ints[2]);
-        F_dev = Kf * ints[0] / c->h;
-        i = i1;
-        /* key */
-        if (c->positional) {
-            vc_keymotion_eval(&c->km, t1, &X, &V, &A);
-        } else {
-            F_contact = finger_contact(o, z, zv, X, V);
-            double F = F_contact - key_force(ap, X, V, ap->cap_alpha) - k_cf * (F_dev + c->m_c * G);
-            double A1 = F / m_eq;
-            finger_step(o, t0, c->h, F_contact, &z, &zv);
-            V += c->h * A1;
-            X += c->h * V;
-            A = A1;
-        }
-        /* the key bushings' work (their own dissipation, < 0) */
-        r->W_key_J -= ap->key_friction_N * tanh(V / (ap->omega_eps * c->Lf)) * V * c->h;
-        /* sensors, then the update that is due */
-        if ((k + 1) % c->nsub == 0)
-            sample(pl, fw, &g, k_cf * X);
-        if (t1 >= next_upd - 1e-12) {
-            double w0 = now_s();
-            double uu = vc_fw_update(fw, t1, fmod, fuser, &out);
-            double dt = now_s() - w0;
-            worst = dt > worst ? dt : worst;
-            r->updates++;
-            if (out.saturated)
-                r->n_saturated++;
-            last_Fmod = out.F_mod_N;
-            last_Fact = out.F_act_N;
-            if (q_n < QCAP) {
-                int slot = (q_head + q_n) % QCAP;
-                q_t[slot] = t1 + pl->delay_s;
-                q_u[slot] = uu;
-                q_n++;
-            }
-            next_upd += T;
-        }
-        /* output */
-        while (rec < r->n && r->t_s[rec] <= t1 + 1e-12) {
-            double xc = k_cf * X, ac = k_cf * A;
-            r->X_m[rec] = X;
-            r->F_mod_N[rec] = last_Fmod;
-            r->F_act_calc_N[rec] = last_Fact;
-            r->F_act_N[rec] = Kf * i;
-            r->i_A[rec] = i;
-            r->D_m[rec] = vc_fw_action_hammer_distance(act);
-            if (c->positional)
-                r->F_hap_N[rec] = c->m_key * A + key_force(ap, X, V, 0.0) +
-                                  k_cf * (Kf * i + c->m_c * (ac + G));
-            else
-                r->F_hap_N[rec] = F_contact;
-            (void)xc;
-            rec++;
-        }
+    s->V_app = u * s->Vs;
+    s->i = s->V_app / s->R;
+    s->T = r->fw.update_period_s;
+    s->next_upd = s->T;
+    s->last_Fmod = s->out.F_mod_N;
+    s->last_Fact = s->out.F_act_N;
+    s->F_dev = s->Kf * s->i;
+    s->i0 = s->i;
+    return VC_OK;
+}
+
+/* The command that is due, then the coil over [t0, t0 + h]: the exact RL step with
+ * w = -v_coil (the force resists the press) and the energies it moves. */
+static void dev_coil(hctx *c, dev *s, double t0)
+{
+    vc_app_haptic_result *r = c->r;
+    while (s->q_n > 0 && s->q_t[s->q_head] <= t0 + 1e-12) {
+        s->V_app = s->q_u[s->q_head] * s->Vs;
+        s->q_head = (s->q_head + 1) % QCAP;
+        s->q_n--;
     }
+    double vcoil = s->k_cf * s->V, acoil = s->k_cf * s->A;
+    double ints[3];
+    double i1 = vc_tran_rl_step(s->i, c->h, s->V_app, s->R, s->L, s->Kf, -vcoil, -acoil, ints);
+    r->E_in_J += s->V_app * ints[0];
+    r->E_joule_J += s->R * ints[1];
+    r->E_mech_J += s->Kf * (-vcoil * ints[0] - acoil * ints[2]);
+    s->F_dev = s->Kf * ints[0] / c->h;
+    s->i = i1;
+}
+
+/* The key at t1: imposed (dip, press) or moved by the finger, the device and its own
+ * forces (semi-implicit Euler); then the key bushings' work (their dissipation, < 0). */
+static void dev_key(hctx *c, dev *s, double t0, double t1)
+{
+    const vc_app_haptic_opts *o = c->o;
+    vc_app_haptic_result *r = c->r;
+    const vc_action_params *ap = &r->ap;
+    if (c->positional) {
+        vc_keymotion_eval(&c->km, t1, &s->X, &s->V, &s->A);
+    } else {
+        s->F_contact = finger_contact(o, s->z, s->zv, s->X, s->V);
+        double F = s->F_contact - key_force(ap, s->X, s->V, ap->cap_alpha) -
+                   s->k_cf * (s->F_dev + c->m_c * G);
+        double A1 = F / s->m_eq;
+        finger_step(o, t0, c->h, s->F_contact, &s->z, &s->zv);
+        s->V += c->h * A1;
+        s->X += c->h * s->V;
+        s->A = A1;
+    }
+    r->W_key_J -= ap->key_friction_N * tanh(s->V / (ap->omega_eps * c->Lf)) * s->V * c->h;
+}
+
+/* Step k's sensor sample (every nsub steps), then the update that is due at t1, its
+ * command queued for t1 + delay. */
+static void dev_update(hctx *c, dev *s, long k, double t1)
+{
+    vc_app_haptic_result *r = c->r;
+    if ((k + 1) % c->nsub == 0)
+        sample(&c->pl, s->fw, &s->g, s->k_cf * s->X);
+    if (t1 < s->next_upd - 1e-12)
+        return;
+    double w0 = now_s();
+    double uu = vc_fw_update(s->fw, t1, s->fmod, s->fuser, &s->out);
+    double dt = now_s() - w0;
+    s->worst = dt > s->worst ? dt : s->worst;
+    r->updates++;
+    if (s->out.saturated)
+        r->n_saturated++;
+    s->last_Fmod = s->out.F_mod_N;
+    s->last_Fact = s->out.F_act_N;
+    if (s->q_n < QCAP) {
+        int slot = (s->q_head + s->q_n) % QCAP;
+        s->q_t[slot] = t1 + c->pl.delay_s;
+        s->q_u[slot] = uu;
+        s->q_n++;
+    }
+    s->next_upd += s->T;
+}
+
+/* Record sample s->rec from the state (all but F_haptic). */
+static void dev_row(hctx *c, dev *s)
+{
+    vc_app_haptic_result *r = c->r;
+    int k = s->rec;
+    r->X_m[k] = s->X;
+    r->F_mod_N[k] = s->last_Fmod;
+    r->F_act_calc_N[k] = s->last_Fact;
+    r->F_act_N[k] = s->Kf * s->i;
+    r->i_A[k] = s->i;
+    r->D_m[k] = vc_fw_action_hammer_distance(s->act);
+}
+
+/* The record's samples up to t1; F_haptic is the force the driver needs: the finger's
+ * contact, or for an imposed motion the key's inertia, own forces and the coil's. */
+static void dev_record(hctx *c, dev *s, double t1)
+{
+    vc_app_haptic_result *r = c->r;
+    for (; s->rec < r->n && r->t_s[s->rec] <= t1 + 1e-12; s->rec++) {
+        dev_row(c, s);
+        if (c->positional)
+            r->F_hap_N[s->rec] = c->m_key * s->A + key_force(&r->ap, s->X, s->V, 0.0) +
+                                 s->k_cf * (s->Kf * s->i + c->m_c * (s->k_cf * s->A + G));
+        else
+            r->F_hap_N[s->rec] = s->F_contact;
+    }
+}
+
+/* After the last step: the device's work, the record's tail, the rendered action's
+ * events. */
+static void dev_finish(hctx *c, dev *s)
+{
+    vc_app_haptic_result *r = c->r;
     /* the coil mass's work on the key over the run: -(kinetic + potential change) */
-    double xc1 = k_cf * X, vc1 = k_cf * V;
-    W_mass = -(0.5 * c->m_c * (vc1 * vc1 - vc0 * vc0) + c->m_c * G * (xc1 - xc0));
+    double xc0 = 0, vc0 = 0, xc1 = s->k_cf * s->X, vc1 = s->k_cf * s->V;
+    double W_mass = -(0.5 * c->m_c * (vc1 * vc1 - vc0 * vc0) + c->m_c * G * (xc1 - xc0));
     r->W_dev_J = r->E_mech_J + W_mass;
-    r->dE_mag_J = 0.5 * L * (i * i - i0 * i0);
-    for (; rec < r->n; rec++) { /* the grid's last point beyond the final step */
-        r->X_m[rec] = X;
-        r->F_hap_N[rec] = r->F_hap_N[rec - 1];
-        r->F_mod_N[rec] = last_Fmod;
-        r->F_act_calc_N[rec] = last_Fact;
-        r->F_act_N[rec] = Kf * i;
-        r->i_A[rec] = i;
-        r->D_m[rec] = vc_fw_action_hammer_distance(act);
+    r->dE_mag_J = 0.5 * s->L * (s->i * s->i - s->i0 * s->i0);
+    for (; s->rec < r->n; s->rec++) { /* the grid's last point beyond the final step */
+        dev_row(c, s);
+        r->F_hap_N[s->rec] = r->F_hap_N[s->rec - 1];
     }
-    r->worst_update_s = worst;
-    r->action_substeps = act->substeps;
-    /* events of the rendered action */
-    const vc_fw_action_events *ev = &act->ev;
+    r->worst_update_s = s->worst;
+    r->action_substeps = s->act->substeps;
+    const vc_fw_action_events *ev = &s->act->ev;
     r->ph_dev_m[VC_HAPTIC_PH_B] = ev->t_damper >= 0 ? at_time(r, r->X_m, ev->t_damper) : -1;
     r->ph_dev_m[VC_HAPTIC_PH_C] = ev->n_trip > 0 ? at_time(r, r->X_m, ev->t_trip[0]) : -1;
     r->t_letoff_s = ev->n_letoff > 0 ? ev->t_letoff[0] : -1;
     r->v_letoff = ev->n_letoff > 0 ? ev->v_letoff[0] : 0;
     r->t_strike_s = ev->n_strike > 0 ? ev->t_strike[0] : -1;
     r->v_strike = ev->n_strike > 0 ? ev->v_strike[0] : 0;
-done:
-    free(fw);
-    free(act);
+}
+
+/* The closed loop at the simulation step h: coil, key, sensors and updates, record. */
+static vc_status run_device(hctx *c, vc_error *err)
+{
+    dev *s = malloc(sizeof *s);
+    if (!s)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = dev_start(c, s, err);
+    if (st == VC_OK) {
+        long nstep = (long)ceil(c->t_end / c->h - 1e-9);
+        for (long k = 0; k < nstep; k++) {
+            double t0 = k * c->h, t1 = (k + 1) * c->h;
+            dev_coil(c, s, t0);
+            dev_key(c, s, t0, t1);
+            dev_update(c, s, k, t1);
+            dev_record(c, s, t1);
+        }
+        dev_finish(c, s);
+    }
+    free(s->fw);
+    free(s->act);
+    free(s);
     return st;
 }
 
@@ -872,19 +942,11 @@ static vc_status energy_at(const vc_design *d, const vc_app_haptic_opts *base, d
     return vc_app_haptic(d, &o, r, err);
 }
 
-vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_opts *o,
-                                      const double *speeds, int n, const char *plot,
-                                      vc_app_haptic_passivity *r, vc_error *err)
+/* Dips and releases at each speed: the device's and the acoustic action's net work. */
+static vc_status passivity_dips(const vc_design *d, const vc_app_haptic_opts *o,
+                                const double *speeds, int n, vc_app_haptic_passivity *r,
+                                vc_error *err)
 {
-    static const double def[] = {0.01, 0.05, 0.1, 0.2, 0.4, 0.6};
-    memset(r, 0, sizeof *r);
-    if (!speeds) {
-        speeds = def;
-        n = (int)(sizeof def / sizeof def[0]);
-    }
-    if (n < 1 || n > VC_HAPTIC_MAX_SPEEDS)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d speeds (1..%d)", n, VC_HAPTIC_MAX_SPEEDS);
-    r->passive = 1;
     for (int k = 0; k < n; k++) {
         vc_app_haptic_result hr;
         vc_status st = energy_at(d, o, speeds[k], 0.0, &hr, err);
@@ -899,6 +961,14 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
         vc_app_haptic_free(&hr);
         r->n = k + 1;
     }
+    return VC_OK;
+}
+
+/* Finger presses of 1-20 N: the net work and the hammer's let-off speed against the
+ * acoustic action's. */
+static vc_status passivity_fingers(const vc_design *d, const vc_app_haptic_opts *o,
+                                   vc_app_haptic_passivity *r, vc_error *err)
+{
     static const double forces[] = {1.0, 2.0, 5.0, 10.0, 20.0};
     for (int k = 0; k < (int)(sizeof forces / sizeof forces[0]); k++) {
         vc_app_haptic_opts fo = *o;
@@ -919,9 +989,15 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
         vc_app_haptic_free(&hr);
         r->n_finger = k + 1;
     }
-    /* Z-width: the stiffest virtual wall at the front (5 mm in, 5 mm of penetration)
-     * that a dip and release at 0.1 m/s leaves passive; bisection in log K over
-     * 10..1e5 N/m (capped); a wall that saturates the drive counts as too stiff */
+    return VC_OK;
+}
+
+/* Z-width: the stiffest virtual wall at the front (5 mm in, 5 mm of penetration)
+ * that a dip and release at 0.1 m/s leaves passive; bisection in log K over
+ * 10..1e5 N/m (capped); a wall that saturates the drive counts as too stiff */
+static vc_status passivity_zwidth(const vc_design *d, const vc_app_haptic_opts *o,
+                                  vc_app_haptic_passivity *r, vc_error *err)
+{
     double lo = 10, hi = 1e5, v = 0.1;
     r->zwidth_speed_m_per_s = v;
     for (int it = 0; it < 14 && hi / lo > 1.05; it++) {
@@ -953,34 +1029,54 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
             hi = mid;
     }
     r->zwidth_N_per_m = lo;
-    if (plot) {
-        double ew[VC_HAPTIC_MAX_SPEEDS], er[VC_HAPTIC_MAX_SPEEDS];
-        for (int k = 0; k < r->n; k++) {
-            ew[k] = 1e3 * r->W_dev_J[k];
-            er[k] = 1e3 * r->W_ref_J[k];
-        }
-        double fw[VC_HAPTIC_MAX_SPEEDS], fr[VC_HAPTIC_MAX_SPEEDS], fx[VC_HAPTIC_MAX_SPEEDS];
-        for (int k = 0; k < r->n_finger; k++) {
-            fw[k] = 1e3 * r->W_fdev_J[k];
-            fr[k] = 1e3 * r->W_fref_J[k];
-            /* the panels share one x axis: a press of F newtons sits at F / 33.3
-             * (1-20 N onto 0.03-0.6), as the axis label says */
-            fx[k] = r->finger_N[k] / 33.3;
-        }
-        vc_series s[2] = {{"device (> 0: active)", r->speed_m_per_s, ew, r->n,
-                           VC_LINE_SOLID, 2},
-                          {"acoustic action", r->speed_m_per_s, er, r->n, VC_LINE_DASHED, 1}};
-        vc_series sf[2] = {{"device, finger press", fx, fw, r->n_finger, VC_LINE_SOLID, 2},
-                           {"acoustic, finger press", fx, fr, r->n_finger, VC_LINE_DASHED, 1}};
-        vc_panel pn[2] = {{"dips: W (mJ)", s, 2, 0},
-                          {"finger: W (mJ)", sf, 2, 0}};
-        vc_figure f = {"Passivity of the rendered action (device work on the key > 0: active)",
-                       "key-tip speed (m/s); finger presses 1-20 N at F / 33.3", 0, 0, 0};
-        vc_status st = vc_plot_panels(plot, &f, pn, r->n_finger > 0 ? 2 : 1, err);
-        if (st != VC_OK)
-            return st;
-    }
     return VC_OK;
+}
+
+static vc_status passivity_plot(const char *plot, const vc_app_haptic_passivity *r,
+                                vc_error *err)
+{
+    double ew[VC_HAPTIC_MAX_SPEEDS], er[VC_HAPTIC_MAX_SPEEDS];
+    for (int k = 0; k < r->n; k++) {
+        ew[k] = 1e3 * r->W_dev_J[k];
+        er[k] = 1e3 * r->W_ref_J[k];
+    }
+    double fw[VC_HAPTIC_MAX_SPEEDS], fr[VC_HAPTIC_MAX_SPEEDS], fx[VC_HAPTIC_MAX_SPEEDS];
+    for (int k = 0; k < r->n_finger; k++) {
+        fw[k] = 1e3 * r->W_fdev_J[k];
+        fr[k] = 1e3 * r->W_fref_J[k];
+        /* the panels share one x axis: a press of F newtons sits at F / 33.3
+         * (1-20 N onto 0.03-0.6), as the axis label says */
+        fx[k] = r->finger_N[k] / 33.3;
+    }
+    vc_series s[2] = {{"device (> 0: active)", r->speed_m_per_s, ew, r->n, VC_LINE_SOLID, 2},
+                      {"acoustic action", r->speed_m_per_s, er, r->n, VC_LINE_DASHED, 1}};
+    vc_series sf[2] = {{"device, finger press", fx, fw, r->n_finger, VC_LINE_SOLID, 2},
+                       {"acoustic, finger press", fx, fr, r->n_finger, VC_LINE_DASHED, 1}};
+    vc_panel pn[2] = {{"dips: W (mJ)", s, 2, 0}, {"finger: W (mJ)", sf, 2, 0}};
+    vc_figure f = {"Passivity of the rendered action (device work on the key > 0: active)",
+                   "key-tip speed (m/s); finger presses 1-20 N at F / 33.3", 0, 0, 0};
+    return vc_plot_panels(plot, &f, pn, r->n_finger > 0 ? 2 : 1, err);
+}
+
+vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_opts *o,
+                                      const double *speeds, int n, const char *plot,
+                                      vc_app_haptic_passivity *r, vc_error *err)
+{
+    static const double def[] = {0.01, 0.05, 0.1, 0.2, 0.4, 0.6};
+    memset(r, 0, sizeof *r);
+    if (!speeds) {
+        speeds = def;
+        n = (int)(sizeof def / sizeof def[0]);
+    }
+    if (n < 1 || n > VC_HAPTIC_MAX_SPEEDS)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d speeds (1..%d)", n, VC_HAPTIC_MAX_SPEEDS);
+    r->passive = 1;
+    vc_status st;
+    if ((st = passivity_dips(d, o, speeds, n, r, err)) != VC_OK ||
+        (st = passivity_fingers(d, o, r, err)) != VC_OK ||
+        (st = passivity_zwidth(d, o, r, err)) != VC_OK)
+        return st;
+    return plot ? passivity_plot(plot, r, err) : VC_OK;
 }
 
 void vc_app_haptic_passivity_render_text(FILE *fp, const vc_app_haptic_passivity *r)
