@@ -82,151 +82,192 @@ static void put_key_line(sbuf *b, const char *indent, size_t ni, const char *nam
     puts_(b, "\n");
 }
 
-char *vc_design_edit_ini(const char *text, int n, const char *const *keys,
-                         const char *const *values, const char *note)
+/* One line of the text: [p, p + len), q its first non-blank, next the line after it. */
+typedef struct {
+    const char *p, *q, *next;
+    size_t len;
+} ini_line;
+
+static void line_at(const char *p, ini_line *l)
 {
-    enum { MAXK = VC_INI_EDIT_MAX };
-    if (n < 0 || n > MAXK)
-        return NULL;
-    int done[MAXK] = {0};
-    /* Pass 1: for each key, the line after which a missing key is inserted (-1: no
-     * section). Lines are counted from 0. */
-    int insert_after[MAXK];
-    for (int k = 0; k < n; k++)
+    const char *e = strchr(p, '\n');
+    l->p = p;
+    l->len = e ? (size_t)(e - p) : strlen(p);
+    l->q = p;
+    while (l->q < p + l->len && isspace((unsigned char)*l->q))
+        l->q++;
+    l->next = e ? e + 1 : p + l->len;
+}
+
+enum { LINE_OTHER, LINE_SECTION, LINE_KEY };
+
+/* A [section] header (sets *sec, *nsec), a key line inside a section (not blank, not a
+ * comment), or another line. */
+static int line_kind(const ini_line *l, const char **sec, size_t *nsec)
+{
+    const char *end = l->p + l->len;
+    if (l->q < end && *l->q == '[') {
+        const char *rb = memchr(l->q, ']', (size_t)(end - l->q));
+        *sec = l->q + 1;
+        *nsec = rb ? (size_t)(rb - l->q - 1) : 0;
+        return LINE_SECTION;
+    }
+    return l->q < end && *l->q != ';' && *l->q != '#' && *sec ? LINE_KEY : LINE_OTHER;
+}
+
+/* Pass 1: for each key, the line (from 0) after which it goes when missing: the last
+ * key line of the first occurrence of its section, or the header; -1: no section. */
+static void insert_points(const char *text, int n, const char *const *keys, int *insert_after)
+{
+    int first_sec[VC_INI_EDIT_MAX]; /* 0 not seen, 1 inside, 2 its first occurrence ended */
+    for (int k = 0; k < n; k++) {
         insert_after[k] = -1;
+        first_sec[k] = 0;
+    }
     const char *sec = NULL;
     size_t nsec = 0;
-    int line = 0, first_sec[MAXK];
-    for (int k = 0; k < n; k++)
-        first_sec[k] = 0;
-    for (const char *p = text; *p; line++) {
-        const char *e = strchr(p, '\n');
-        size_t len = e ? (size_t)(e - p) : strlen(p);
-        const char *q = p;
-        while (q < p + len && isspace((unsigned char)*q))
-            q++;
-        if (q < p + len && *q == '[') {
-            const char *end = memchr(q, ']', (size_t)(p + len - q));
-            sec = q + 1;
-            nsec = end ? (size_t)(end - q - 1) : 0;
-            for (int k = 0; k < n; k++) {
-                const char *ks, *kn;
-                size_t nks, nkn;
-                split_key(keys[k], &ks, &nks, &kn, &nkn);
-                if (same_word(sec, nsec, ks, nks) && !first_sec[k]) {
-                    first_sec[k] = 1;
-                    insert_after[k] = line;
-                } else if (first_sec[k] == 1 && !same_word(sec, nsec, ks, nks)) {
-                    first_sec[k] = 2; /* the first occurrence has ended */
-                }
-            }
-        } else if (q < p + len && *q != ';' && *q != '#' && sec) {
-            for (int k = 0; k < n; k++) {
-                const char *ks, *kn;
-                size_t nks, nkn;
-                split_key(keys[k], &ks, &nks, &kn, &nkn);
-                if (first_sec[k] == 1 && same_word(sec, nsec, ks, nks))
-                    insert_after[k] = line;
-            }
-        }
-        p = e ? e + 1 : p + len;
-    }
-    /* Pass 2: copy, replacing and inserting. */
-    sbuf b = {0};
-    sec = NULL;
-    nsec = 0;
-    line = 0;
-    const char *p = text;
-    for (; *p; line++) {
-        const char *e = strchr(p, '\n');
-        size_t len = e ? (size_t)(e - p) : strlen(p);
-        const char *q = p;
-        while (q < p + len && isspace((unsigned char)*q))
-            q++;
-        int replaced = 0;
-        if (q < p + len && *q == '[') {
-            const char *end = memchr(q, ']', (size_t)(p + len - q));
-            sec = q + 1;
-            nsec = end ? (size_t)(end - q - 1) : 0;
-        } else if (q < p + len && *q != ';' && *q != '#' && sec) {
-            const char *eq = q;
-            while (eq < p + len && *eq != '=' && *eq != ':')
-                eq++;
-            const char *ke = eq;
-            while (ke > q && isspace((unsigned char)ke[-1]))
-                ke--;
-            for (int k = 0; k < n && eq < p + len; k++) {
-                const char *ks, *kn;
-                size_t nks, nkn;
-                split_key(keys[k], &ks, &nks, &kn, &nkn);
-                if (same_word(sec, nsec, ks, nks) && same_word(q, (size_t)(ke - q), kn, nkn)) {
-                    put_key_line(&b, p, (size_t)(q - p), q, (size_t)(ke - q), values[k], note);
-                    done[k] = 1;
-                    replaced = 1;
-                    break;
-                }
-            }
-        }
-        if (!replaced) {
-            put(&b, p, len);
-            puts_(&b, "\n");
-        }
+    ini_line l;
+    for (int line = 0; *text; line++, text = l.next) {
+        line_at(text, &l);
+        int kind = line_kind(&l, &sec, &nsec);
+        if (kind == LINE_OTHER)
+            continue;
         for (int k = 0; k < n; k++) {
-            if (insert_after[k] != line || done[k])
-                continue;
-            /* only if the key does not appear later in the same section */
-            int later = 0;
             const char *ks, *kn;
             size_t nks, nkn;
             split_key(keys[k], &ks, &nks, &kn, &nkn);
-            const char *r2 = e ? e + 1 : p + len;
-            while (*r2) {
-                const char *e2 = strchr(r2, '\n');
-                size_t l2 = e2 ? (size_t)(e2 - r2) : strlen(r2);
-                const char *q2 = r2;
-                while (q2 < r2 + l2 && isspace((unsigned char)*q2))
-                    q2++;
-                if (q2 < r2 + l2 && *q2 == '[')
-                    break;
-                const char *k2 = q2;
-                while (k2 < r2 + l2 && *k2 != '=' && *k2 != ':' && !isspace((unsigned char)*k2))
-                    k2++;
-                if (same_word(q2, (size_t)(k2 - q2), kn, nkn))
-                    later = 1;
-                r2 = e2 ? e2 + 1 : r2 + l2;
-            }
-            if (!later) {
-                put_key_line(&b, "", 0, kn, nkn, values[k], note);
-                done[k] = 1;
+            int here = same_word(sec, nsec, ks, nks);
+            if (kind == LINE_KEY) {
+                if (first_sec[k] == 1 && here)
+                    insert_after[k] = line;
+            } else if (here && !first_sec[k]) {
+                first_sec[k] = 1;
+                insert_after[k] = line;
+            } else if (first_sec[k] == 1 && !here) {
+                first_sec[k] = 2;
             }
         }
-        p = e ? e + 1 : p + len;
     }
-    /* Missing sections, appended in key order. */
-    for (int k = 0; k < n; k++) {
-        if (done[k])
+}
+
+/* Whether a key line named kn follows from r up to the next section header. */
+static int key_later(const char *r, const char *kn, size_t nkn)
+{
+    ini_line l;
+    for (; *r; r = l.next) {
+        line_at(r, &l);
+        if (l.q < l.p + l.len && *l.q == '[')
+            return 0;
+        const char *k2 = l.q;
+        while (k2 < l.p + l.len && *k2 != '=' && *k2 != ':' && !isspace((unsigned char)*k2))
+            k2++;
+        if (same_word(l.q, (size_t)(k2 - l.q), kn, nkn))
+            return 1;
+    }
+    return 0;
+}
+
+/* The edit's inputs and what it has written so far. */
+typedef struct {
+    int n;
+    const char *const *keys, *const *values;
+    const char *note;
+    int done[VC_INI_EDIT_MAX];
+    sbuf b;
+} ini_edit;
+
+/* A key line of section sec that names one of the keys: rewritten with the new value
+ * (its indentation and spelling kept). Returns whether it was. */
+static int replace_key(ini_edit *ed, const ini_line *l, const char *sec, size_t nsec)
+{
+    const char *q = l->q, *end = l->p + l->len;
+    const char *eq = q;
+    while (eq < end && *eq != '=' && *eq != ':')
+        eq++;
+    const char *ke = eq;
+    while (ke > q && isspace((unsigned char)ke[-1]))
+        ke--;
+    for (int k = 0; k < ed->n && eq < end; k++) {
+        const char *ks, *kn;
+        size_t nks, nkn;
+        split_key(ed->keys[k], &ks, &nks, &kn, &nkn);
+        if (same_word(sec, nsec, ks, nks) && same_word(q, (size_t)(ke - q), kn, nkn)) {
+            put_key_line(&ed->b, l->p, (size_t)(q - l->p), q, (size_t)(ke - q), ed->values[k],
+                         ed->note);
+            ed->done[k] = 1;
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* Pass 2: copy the text, replacing the keys present and inserting a missing one after
+ * its insertion line unless it appears later in the same section. */
+static void copy_edit(ini_edit *ed, const char *text, const int *insert_after)
+{
+    const char *sec = NULL;
+    size_t nsec = 0;
+    ini_line l;
+    for (int line = 0; *text; line++, text = l.next) {
+        line_at(text, &l);
+        int kind = line_kind(&l, &sec, &nsec);
+        if (kind != LINE_KEY || !replace_key(ed, &l, sec, nsec)) {
+            put(&ed->b, l.p, l.len);
+            puts_(&ed->b, "\n");
+        }
+        for (int k = 0; k < ed->n; k++) {
+            if (insert_after[k] != line || ed->done[k])
+                continue;
+            const char *ks, *kn;
+            size_t nks, nkn;
+            split_key(ed->keys[k], &ks, &nks, &kn, &nkn);
+            if (!key_later(l.next, kn, nkn)) {
+                put_key_line(&ed->b, "", 0, kn, nkn, ed->values[k], ed->note);
+                ed->done[k] = 1;
+            }
+        }
+    }
+}
+
+/* The keys still missing: their sections appended, in key order. */
+static void append_sections(ini_edit *ed)
+{
+    for (int k = 0; k < ed->n; k++) {
+        if (ed->done[k])
             continue;
         const char *ks, *kn;
         size_t nks, nkn;
-        split_key(keys[k], &ks, &nks, &kn, &nkn);
-        puts_(&b, "\n[");
-        put(&b, ks, nks);
-        puts_(&b, "]\n");
-        for (int k2 = k; k2 < n; k2++) {
+        split_key(ed->keys[k], &ks, &nks, &kn, &nkn);
+        puts_(&ed->b, "\n[");
+        put(&ed->b, ks, nks);
+        puts_(&ed->b, "]\n");
+        for (int k2 = k; k2 < ed->n; k2++) {
             const char *s2, *n2;
             size_t ns2, nn2;
-            split_key(keys[k2], &s2, &ns2, &n2, &nn2);
-            if (!done[k2] && same_word(s2, ns2, ks, nks)) {
-                put_key_line(&b, "", 0, n2, nn2, values[k2], note);
-                done[k2] = 1;
+            split_key(ed->keys[k2], &s2, &ns2, &n2, &nn2);
+            if (!ed->done[k2] && same_word(s2, ns2, ks, nks)) {
+                put_key_line(&ed->b, "", 0, n2, nn2, ed->values[k2], ed->note);
+                ed->done[k2] = 1;
             }
         }
     }
-    if (b.bad) {
-        free(b.s);
+}
+
+char *vc_design_edit_ini(const char *text, int n, const char *const *keys,
+                         const char *const *values, const char *note)
+{
+    if (n < 0 || n > VC_INI_EDIT_MAX)
+        return NULL;
+    ini_edit ed = {.n = n, .keys = keys, .values = values, .note = note};
+    int insert_after[VC_INI_EDIT_MAX];
+    insert_points(text, n, keys, insert_after);
+    copy_edit(&ed, text, insert_after);
+    append_sections(&ed);
+    if (ed.b.bad) {
+        free(ed.b.s);
         return NULL;
     }
-    if (!b.s)
+    if (!ed.b.s)
         return calloc(1, 1);
-    return b.s;
+    return ed.b.s;
 }
