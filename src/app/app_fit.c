@@ -489,6 +489,92 @@ static void key_note(const vc_fit_result *r, const char *key, const char *csv, c
         snprintf(note + n, size - (size_t)n, "; no T_degC in the record: taken at 20 degC");
 }
 
+/* The update's date: --date, else now in UTC (ISO 8601). */
+static void update_date(const vc_app_fit_opts *o, char *date, size_t size)
+{
+    if (o->date) {
+        snprintf(date, size, "%s", o->date);
+        return;
+    }
+    time_t now = time(NULL);
+    struct tm tm;
+    if (!gmtime_r(&now, &tm) || !strftime(date, size, "%Y-%m-%dT%H:%M:%SZ", &tm))
+        snprintf(date, size, "(no date)");
+}
+
+/* Sets the nk fitted keys (and plant.kfx = kfx_base when it is not NULL) in *text,
+ * each with its note, and lists in res the values they replace. */
+static vc_status edit_keys(const vc_app_fit_opts *o, const vc_fit_result *r, char **text,
+                           const char *const *keys, const double *values, int nk,
+                           const char *kfx_base, const char *date, vc_app_fit_result *res,
+                           vc_error *err)
+{
+    int total = nk + (kfx_base ? 1 : 0);
+    char old_plant[200] = "";
+    for (int k = 0; k < total; k++) {
+        const char *key = k < nk ? keys[k] : "plant.kfx";
+        char old[200] = "", old_note[300], note[600], val[1100];
+        int had = vc_fit_ini_lookup(*text, key, old, sizeof old, old_note, sizeof old_note);
+        /* control.X repeats plant.X: listed only when it held another value */
+        int again = strncmp(key, "control.", 8) == 0 && strcmp(old_plant, old) == 0;
+        if (strncmp(key, "plant.", 6) == 0)
+            snprintf(old_plant, sizeof old_plant, "%s", had ? old : "");
+        if (had && old[0] && strcmp(old, "auto") != 0 && !again &&
+            res->n_replaced < VC_FIT_MAX_DESIGN_KEYS)
+            snprintf(res->replaced[res->n_replaced++], sizeof res->replaced[0],
+                     "%.20s = %.120s%s%.240s%s",
+                     key, old, old_note[0] ? " (" : "", old_note, old_note[0] ? ")" : "");
+        key_note(r, key, o->path, date, o->fo.confidence, note, sizeof note);
+        char *next;
+        if (k < nk) {
+            next = vc_fit_update_ini(*text, 1, &key, &values[k], note);
+        } else {
+            snprintf(val, sizeof val, "%s", kfx_base);
+            const char *vp = val;
+            next = vc_design_edit_ini(*text, 1, &key, &vp, note);
+        }
+        free(*text);
+        *text = next;
+        if (!next)
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory updating %s",
+                                o->update);
+    }
+    return VC_OK;
+}
+
+/* The updated text must load as a design (named out) before it is written. */
+static vc_status check_loads(const char *text, const char *out, vc_error *err)
+{
+    vc_design_file *chk = NULL;
+    vc_status st = vc_design_new(&chk, err);
+    if (st == VC_OK)
+        st = vc_design_parse_string(chk, text, out, err);
+    if (st == VC_OK)
+        st = vc_design_check(chk, err);
+    vc_design_free(&chk);
+    if (st != VC_OK)
+        vc_error_prefix(err, "updated design does not load: ");
+    return st;
+}
+
+/* Writes text to out atomically. The original design is an input the command may not
+ * overwrite; a fitted copy (out == design, or the base merged into) is read and replaced
+ * on purpose: released from the output guard (core/guard.h); the record is not. */
+static vc_status write_fitted(const char *text, const char *out, const char *design,
+                              const char *csv, int merged, vc_error *err)
+{
+    vc_afile f;
+    const char *inputs[2] = {csv, design};
+    if (strcmp(out, design) == 0 || merged)
+        vc_guard_release(out);
+    vc_status st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, err);
+    if (st == VC_OK) {
+        fputs(text, f.fp);
+        st = vc_afile_commit(&f, err);
+    }
+    return st;
+}
+
 /* DESIGN.fitted.ini with the measured values in [plant] and [control] ([sensors]
  * for hall, a Kf(x) table named by plant.kfx for kfx), merged into the fitted copy
  * when it exists, so fits accumulate; under the folder's lock. */
@@ -509,14 +595,7 @@ static vc_status write_update(const vc_app_fit_opts *o, const vc_fit_result *r,
         res->values[k] = values[k];
     }
     char date[40];
-    if (o->date) {
-        snprintf(date, sizeof date, "%s", o->date);
-    } else {
-        time_t now = time(NULL);
-        struct tm tm;
-        if (!gmtime_r(&now, &tm) || !strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm))
-            snprintf(date, sizeof date, "(no date)");
-    }
+    update_date(o, date, sizeof date);
     char *out = res->fitted;
     vc_fit_update_path(design, out, sizeof res->fitted);
     int lfd = lock_folder(out, err);
@@ -540,62 +619,12 @@ static vc_status write_update(const vc_app_fit_opts *o, const vc_fit_result *r,
         kfx_table_path(out, res->kfx_table, sizeof res->kfx_table, &kfx_base);
         st = write_kfx_table(res->kfx_table, csv, date, r, err);
     }
-    int total = nk + (kfx_base ? 1 : 0);
-    char old_plant[200] = "";
-    for (int k = 0; st == VC_OK && k < total; k++) {
-        const char *key = k < nk ? keys[k] : "plant.kfx";
-        char old[200] = "", old_note[300], note[600], val[1100];
-        int had = vc_fit_ini_lookup(text, key, old, sizeof old, old_note, sizeof old_note);
-        /* control.X repeats plant.X: listed only when it held another value */
-        int again = strncmp(key, "control.", 8) == 0 && strcmp(old_plant, old) == 0;
-        if (strncmp(key, "plant.", 6) == 0)
-            snprintf(old_plant, sizeof old_plant, "%s", had ? old : "");
-        if (had && old[0] && strcmp(old, "auto") != 0 && !again &&
-            res->n_replaced < VC_FIT_MAX_DESIGN_KEYS)
-            snprintf(res->replaced[res->n_replaced++], sizeof res->replaced[0],
-                     "%.20s = %.120s%s%.240s%s",
-                     key, old, old_note[0] ? " (" : "", old_note, old_note[0] ? ")" : "");
-        key_note(r, key, csv, date, o->fo.confidence, note, sizeof note);
-        char *next;
-        if (k < nk) {
-            next = vc_fit_update_ini(text, 1, &key, &values[k], note);
-        } else {
-            snprintf(val, sizeof val, "%s", kfx_base);
-            const char *vp = val;
-            next = vc_design_edit_ini(text, 1, &key, &vp, note);
-        }
-        free(text);
-        text = next;
-        if (!text)
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory updating %s", design);
-    }
-    /* the result must load as a design before it is written */
-    if (st == VC_OK) {
-        vc_design_file *chk = NULL;
-        st = vc_design_new(&chk, err);
-        if (st == VC_OK)
-            st = vc_design_parse_string(chk, text, out, err);
-        if (st == VC_OK)
-            st = vc_design_check(chk, err);
-        vc_design_free(&chk);
-        if (st != VC_OK)
-            vc_error_prefix(err, "updated design does not load: ");
-    }
-    if (st == VC_OK) {
-        vc_afile f;
-        /* the original design is an input the command may not overwrite; a fitted copy
-         * (out == design) is replaced atomically */
-        const char *inputs[2] = {csv, design};
-        /* the fitted copy is read (merged into) and replaced on purpose: released from
-         * the output guard (core/guard.h); the original design and the record are not */
-        if (strcmp(out, design) == 0 || base == out)
-            vc_guard_release(out);
-        st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, err);
-        if (st == VC_OK) {
-            fputs(text, f.fp);
-            st = vc_afile_commit(&f, err);
-        }
-    }
+    if (st == VC_OK)
+        st = edit_keys(o, r, &text, keys, values, nk, kfx_base, date, res, err);
+    if (st == VC_OK)
+        st = check_loads(text, out, err);
+    if (st == VC_OK)
+        st = write_fitted(text, out, design, csv, base == out, err);
     free(text);
     close(lfd);
     return st;
