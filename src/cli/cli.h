@@ -3,11 +3,14 @@
 #ifndef VC_CLI_H
 #define VC_CLI_H
 
+#include <stdio.h>
+
 #include <cjson/cJSON.h>
 
 #include "app/app.h"
 #include "core/design.h"
 #include "core/error.h"
+#include "core/units.h"
 
 /* Exit codes (docs/architecture.md, "Command line"). */
 enum {
@@ -38,6 +41,43 @@ typedef struct {
 int vc_cli_parse(int argc, char **argv, const char *const *own, const char *const *flags,
                  vc_cli_common *c, int (*on_opt)(const char *name, const char *value, void *user),
                  void *user);
+
+/* A command's usage and option table: what vc_cli_begin parses. */
+typedef struct {
+    const char *usage;                     /* --help on stdout; a bad command line on stderr */
+    const char *const *own, *const *flags; /* as vc_cli_parse */
+    int (*on_opt)(const char *name, const char *value, void *user);
+    int min_pos, max_pos;                  /* the positional arguments it takes */
+    const char *const *required;           /* an option value that must be set (NULL: none) */
+} vc_cli_cmd;
+
+enum { VC_CLI_GO_ON = -1 };
+
+/* The start every command makes: vc_cli_parse into c (options to user); --help prints
+ * the usage on stdout (exit 0); a positional count outside [min_pos, max_pos] or the
+ * required option missing prints it on stderr (exit 1). With df, then loads the design
+ * c->pos[0] with the --set overrides. Returns VC_CLI_GO_ON, or the exit code to return. */
+int vc_cli_begin(int argc, char **argv, const vc_cli_cmd *cmd, void *user, vc_cli_common *c,
+                 vc_design_file **df);
+
+/* The usage on stderr: returns the usage exit (1). */
+int vc_cli_usage_text(const char *usage);
+/* An option's quantity in units of dim: 0, or prints "vcoil: error: NAME: why" and
+ * returns 1 (the usage exit for vc_cli_parse's on_opt). */
+int vc_cli_quantity(const char *name, const char *value, vc_dim dim, double *out);
+/* --symmetry quarter|half|full into *sym: 0, or prints the error and returns 1. */
+int vc_cli_symmetry(const char *value, int *sym);
+/* The loop options firmware and transient share (--filter, --kalman-q, --law,
+ * --no-dead-comp) into co: 0 taken, 1 a bad value (printed), -1 not one of them. */
+int vc_cli_ctl_opt(const char *name, const char *value, vc_ctl_opts *co);
+/* A command's failure on the design file `design`: the error, named after the design
+ * when it names no file itself; returns the exit code. */
+int vc_cli_fail_design(vc_error *err, const char *design);
+/* Where the text summary goes: stderr under --json (stdout holds the document). */
+FILE *vc_cli_text(const vc_cli_common *c);
+/* A command's end: st's error (exit code), else the JSON document json when not NULL
+ * (printed and freed), else 0. The caller renders json only when st is VC_OK. */
+int vc_cli_done(vc_status st, const vc_error *err, cJSON *json);
 
 /* Print `vcoil: error: FILE:LINE: message` and return the exit code for it. */
 int vc_cli_fail(const vc_error *err);

@@ -111,6 +111,96 @@ int vc_cli_parse(int argc, char **argv, const char *const *own, const char *cons
     return VC_EXIT_OK;
 }
 
+int vc_cli_begin(int argc, char **argv, const vc_cli_cmd *cmd, void *user, vc_cli_common *c,
+                 vc_design_file **df)
+{
+    int rc = vc_cli_parse(argc, argv, cmd->own, cmd->flags, c, cmd->on_opt, user);
+    if (rc)
+        return rc;
+    if (c->help) {
+        fputs(cmd->usage, stdout);
+        return VC_EXIT_OK;
+    }
+    if (c->n_pos < cmd->min_pos || c->n_pos > cmd->max_pos ||
+        (cmd->required && !*cmd->required))
+        return vc_cli_usage_text(cmd->usage);
+    if (df && (rc = vc_cli_load_design(c->pos[0], c, df)) != 0)
+        return rc;
+    return VC_CLI_GO_ON;
+}
+
+int vc_cli_usage_text(const char *usage)
+{
+    fputs(usage, stderr);
+    return VC_EXIT_USAGE;
+}
+
+int vc_cli_quantity(const char *name, const char *value, vc_dim dim, double *out)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_units_parse(value, dim, out, &err) != VC_OK) {
+        fprintf(stderr, "vcoil: error: %s: %s\n", name, err.msg);
+        return 1;
+    }
+    return 0;
+}
+
+int vc_cli_symmetry(const char *value, int *sym)
+{
+    vc_symmetry s;
+    if (vc_symmetry_parse(value, &s) != VC_OK) {
+        fprintf(stderr, "vcoil: error: --symmetry: '%s' is not quarter, half or full\n", value);
+        return 1;
+    }
+    *sym = (int)s;
+    return 0;
+}
+
+int vc_cli_ctl_opt(const char *name, const char *value, vc_ctl_opts *co)
+{
+    vc_error e;
+    vc_error_clear(&e);
+    if (strcmp(name, "--filter") == 0)
+        return vc_cli_choice(vc_ctl_filter_parse(value, co, &e), &e);
+    if (strcmp(name, "--law") == 0)
+        return vc_cli_choice(vc_ctl_law_parse(value, &co->law, &e), &e);
+    if (strcmp(name, "--no-dead-comp") == 0) {
+        co->dead_comp = 0;
+        return 0;
+    }
+    if (strcmp(name, "--kalman-q") != 0)
+        return -1;
+    char *end;
+    co->kalman_q = strtod(value, &end);
+    if (*end || !(co->kalman_q > 0)) {
+        fprintf(stderr, "vcoil: error: --kalman-q: '%s' is not a positive number\n", value);
+        return 1;
+    }
+    return 0;
+}
+
+int vc_cli_fail_design(vc_error *err, const char *design)
+{
+    if (err->file[0] == '\0')
+        snprintf(err->file, sizeof err->file, "%s", design);
+    return vc_cli_fail(err);
+}
+
+FILE *vc_cli_text(const vc_cli_common *c)
+{
+    return c->json ? stderr : stdout;
+}
+
+int vc_cli_done(vc_status st, const vc_error *err, cJSON *json)
+{
+    if (st != VC_OK) {
+        cJSON_Delete(json);
+        return vc_cli_fail(err);
+    }
+    return json ? vc_cli_print_json(json) : VC_EXIT_OK;
+}
+
 vc_status vc_cli_data_dir(char *out, size_t size, vc_error *err)
 {
     char exe[VC_PATH_MAX];

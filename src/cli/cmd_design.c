@@ -42,17 +42,13 @@ static int on_opt(const char *name, const char *value, void *user)
 int vc_cli_design(int argc, char **argv)
 {
     static const char *const flags[] = {"--markdown", NULL};
+    static const vc_cli_cmd cmd = {USAGE, NULL, flags, on_opt, 0, VC_CLI_MAX_POS, NULL};
     vc_cli_common c;
     design_opts o = {0};
-    int rc = vc_cli_parse(argc, argv, NULL, flags, &c, on_opt, &o);
-    if (rc)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, NULL);
+    if (rc != VC_CLI_GO_ON)
         return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos >= 1 && strcmp(c.pos[0], "schema") == 0 && c.n_pos == 1)
-    {
+    if (c.n_pos == 1 && strcmp(c.pos[0], "schema") == 0) {
         if (c.json)
             return vc_cli_print_json(vc_app_schema_render_json());
         vc_app_schema_render_text(stdout, o.markdown);
@@ -60,6 +56,5 @@ int vc_cli_design(int argc, char **argv)
     }
     if (c.n_pos == 2 && strcmp(c.pos[0], "show") == 0)
         return show(c.pos[1], &c);
-    fputs(USAGE, stderr);
-    return VC_EXIT_USAGE;
+    return vc_cli_usage_text(USAGE);
 }

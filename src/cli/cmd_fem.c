@@ -40,28 +40,16 @@ typedef struct {
 static int on_opt(const char *name, const char *value, void *user)
 {
     fem_opts *o = user;
-    vc_error err;
-    vc_error_clear(&err);
     if (strcmp(name, "--symmetry") == 0) {
-        vc_symmetry s;
-        if (vc_symmetry_parse(value, &s) != VC_OK) {
-            fprintf(stderr, "vcoil: error: --symmetry: '%s' is not quarter, half or full\n", value);
-            return 1;
-        }
-        o->fem.symmetry = (int)s;
+        return vc_cli_symmetry(value, &o->fem.symmetry);
     } else if (strcmp(name, "--current") == 0) {
         o->have_current = 1;
-        if (strcmp(value, "design") == 0) {
+        if (strcmp(value, "design") == 0)
             o->fem.current_design = 1;
-        } else if (vc_units_parse(value, VC_DIM_CURRENT, &o->fem.current_A, &err) != VC_OK) {
-            fprintf(stderr, "vcoil: error: --current: %s\n", err.msg);
-            return 1;
-        }
+        else
+            return vc_cli_quantity(name, value, VC_DIM_CURRENT, &o->fem.current_A);
     } else if (strcmp(name, "--position") == 0) {
-        if (vc_units_parse(value, VC_DIM_LENGTH, &o->fem.position_m, &err) != VC_OK) {
-            fprintf(stderr, "vcoil: error: --position: %s\n", err.msg);
-            return 1;
-        }
+        return vc_cli_quantity(name, value, VC_DIM_LENGTH, &o->fem.position_m);
     } else if (strcmp(name, "--vtk") == 0) {
         o->fem.vtk = value;
     } else if (strcmp(name, "--plot") == 0) {
@@ -96,11 +84,8 @@ static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *
     vc_error_clear(&err);
     vc_status st = vc_app_fem_sweep(df, &so, &r, &err);
     vc_design_free(&df);
-    vc_app_fem_sweep_render_text(c->json ? stderr : stdout, design, &so, &r);
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else if (c->json)
-        rc = vc_cli_print_json(vc_app_fem_sweep_render_json(&so, &r));
+    vc_app_fem_sweep_render_text(vc_cli_text(c), design, &so, &r);
+    rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_fem_sweep_render_json(&so, &r) : NULL);
     vc_app_fem_sweep_free(&r);
     return rc;
 }
@@ -135,13 +120,9 @@ static int round_stroke(const char *design, const vc_cli_common *c, const vc_app
     vc_error_clear(&err);
     vc_status st = r ? vc_app_round_stroke(&df->d, so, r, &err)
                      : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    int rc = VC_EXIT_OK;
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else
-        vc_app_round_stroke_render_text(c->json ? stderr : stdout, design, r);
-    if (st == VC_OK && c->json)
-        rc = vc_cli_print_json(vc_app_round_stroke_render_json(r));
+    if (st == VC_OK)
+        vc_app_round_stroke_render_text(vc_cli_text(c), design, r);
+    int rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_round_stroke_render_json(r) : NULL);
     free(r);
     return rc;
 }
@@ -176,12 +157,9 @@ static int round_current(const char *design, const vc_cli_common *c, const fem_o
     vc_status st = r ? vc_app_round_current(&df->d, &o->fem, a, b, (int)k, o->csv, r, &err)
                      : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     vc_design_free(&df);
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else
-        vc_app_round_current_render_text(c->json ? stderr : stdout, design, r);
-    if (st == VC_OK && c->json)
-        rc = vc_cli_print_json(vc_app_round_current_render_json(r));
+    if (st == VC_OK)
+        vc_app_round_current_render_text(vc_cli_text(c), design, r);
+    rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_round_current_render_json(r) : NULL);
     free(r);
     return rc;
 }
@@ -213,12 +191,9 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
     vc_status st = r ? vc_app_stroke(&df->d, &so, r, &err)
                      : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     vc_design_free(&df);
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else
-        vc_app_stroke_render_text(c->json ? stderr : stdout, design, r);
-    if (st == VC_OK && c->json)
-        rc = vc_cli_print_json(vc_app_stroke_render_json(r));
+    if (st == VC_OK)
+        vc_app_stroke_render_text(vc_cli_text(c), design, r);
+    rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_stroke_render_json(r) : NULL);
     free(r);
     return rc;
 }
@@ -228,20 +203,13 @@ int vc_cli_fem(int argc, char **argv)
     static const char *const own[] = {"--symmetry", "--current", "--position", "--vtk",
                                       "--plot", "--sweep", "--csv", "--stroke",
                                       "--current-sweep", NULL};
+    static const vc_cli_cmd cmd = {USAGE, own, NULL, on_opt, 1, 1, NULL};
     vc_cli_common c;
     fem_opts o = {.sweep = NULL};
     vc_app_fem_opts_default(&o.fem);
-    int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &o);
-    if (rc)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, NULL);
+    if (rc != VC_CLI_GO_ON)
         return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
     if (o.sweep && o.stroke)
         return vc_cli_usage("--sweep and --stroke: one at a time");
     if (o.isweep)
@@ -265,7 +233,7 @@ int vc_cli_fem(int argc, char **argv)
         vc_design_free(&df);
         if (rst != VC_OK)
             return vc_cli_fail(&err);
-        vc_app_round_fem_render_text(c.json ? stderr : stdout, c.pos[0], &rr);
+        vc_app_round_fem_render_text(vc_cli_text(&c), c.pos[0], &rr);
         return c.json ? vc_cli_print_json(vc_app_round_fem_render_json(&rr)) : VC_EXIT_OK;
     }
     vc_app_fem_result r;
@@ -273,6 +241,6 @@ int vc_cli_fem(int argc, char **argv)
     vc_design_free(&df);
     if (st != VC_OK)
         return vc_cli_fail(&err);
-    vc_app_fem_render_text(c.json ? stderr : stdout, c.pos[0], &r);
+    vc_app_fem_render_text(vc_cli_text(&c), c.pos[0], &r);
     return c.json ? vc_cli_print_json(vc_app_fem_render_json(&r)) : VC_EXIT_OK;
 }

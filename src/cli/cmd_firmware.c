@@ -31,26 +31,12 @@ typedef struct {
 static int on_opt(const char *name, const char *value, void *user)
 {
     fw_opts *o = user;
-    vc_error e;
-    vc_error_clear(&e);
-    if (strcmp(name, "-o") == 0) {
+    if (strcmp(name, "-o") == 0)
         o->out = value;
-    } else if (strcmp(name, "--kfx") == 0) {
+    else if (strcmp(name, "--kfx") == 0)
         o->kfx = value;
-    } else if (strcmp(name, "--filter") == 0) {
-        return vc_cli_choice(vc_ctl_filter_parse(value, &o->co, &e), &e);
-    } else if (strcmp(name, "--kalman-q") == 0) {
-        char *end;
-        o->co.kalman_q = strtod(value, &end);
-        if (*end || !(o->co.kalman_q > 0)) {
-            fprintf(stderr, "vcoil: error: --kalman-q: '%s' is not a positive number\n", value);
-            return 1;
-        }
-    } else if (strcmp(name, "--law") == 0) {
-        return vc_cli_choice(vc_ctl_law_parse(value, &o->co.law, &e), &e);
-    } else if (strcmp(name, "--no-dead-comp") == 0) {
-        o->co.dead_comp = 0;
-    }
+    else
+        return vc_cli_ctl_opt(name, value, &o->co) == 1;
     return 0;
 }
 
@@ -63,19 +49,10 @@ int vc_cli_firmware(int argc, char **argv)
     fw_opts o;
     memset(&o, 0, sizeof o);
     vc_ctl_opts_default(&o.co);
-    int rc = vc_cli_parse(argc, argv, own, flags, &c, on_opt, &o);
-    if (rc)
-        return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1 || !o.out) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
+    const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, &o.out};
     vc_design_file *df = NULL;
-    if ((rc = vc_cli_load_design(c.pos[0], &c, &df)) != 0)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, &df);
+    if (rc != VC_CLI_GO_ON)
         return rc;
     vc_error err;
     vc_error_clear(&err);
@@ -92,16 +69,12 @@ int vc_cli_firmware(int argc, char **argv)
         st = vc_app_firmware(&df->d, c.pos[0], &ao, &r, &err);
     free(ky);
     free(kk);
-    if (st != VC_OK) {
-        if (err.file[0] == '\0')
-            snprintf(err.file, sizeof err.file, "%s", c.pos[0]);
-        vc_design_free(&df);
-        return vc_cli_fail(&err);
-    }
-    vc_app_firmware_render_text(c.json ? stderr : stdout, c.pos[0], &ao, &r);
+    vc_design_free(&df);
+    if (st != VC_OK)
+        return vc_cli_fail_design(&err, c.pos[0]);
+    vc_app_firmware_render_text(vc_cli_text(&c), c.pos[0], &ao, &r);
     /* the target build's figures (make target), beside the header they were made from */
     const char *fig = getenv("VC_TARGET_FIGURES");
-    vc_app_firmware_render_target(c.json ? stderr : stdout, fig ? fig : "build/target/figures.txt");
-    vc_design_free(&df);
+    vc_app_firmware_render_target(vc_cli_text(&c), fig ? fig : "build/target/figures.txt");
     return c.json ? vc_cli_print_json(vc_app_firmware_render_json(&r)) : VC_EXIT_OK;
 }

@@ -121,24 +121,18 @@ static int on_opt(const char *name, const char *value, void *user)
 /* How a parameter is shown to people: scale and unit. */
 static int cmd_compare(const vc_cli_common *c, const fit_cli *o)
 {
-    if (c->n_pos != 3) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
+    if (c->n_pos != 3)
+        return vc_cli_usage_text(USAGE);
     if (o->plot || o->update)
         return vc_cli_usage("fit compare takes no --plot or --update");
     vc_app_fit_compare_opts co = {c->pos[1], c->pos[2], o->fo, o->rec};
     vc_app_fit_compare_result r;
     vc_error err;
     vc_error_clear(&err);
-    int rc = VC_EXIT_OK;
-    if (vc_app_fit_compare(&co, &r, &err) != VC_OK) {
-        rc = vc_cli_fail(&err);
-    } else {
-        vc_app_fit_compare_render_text(c->json ? stderr : stdout, &co, &r);
-        if (c->json)
-            rc = vc_cli_print_json(vc_app_fit_compare_render_json(&co, &r));
-    }
+    vc_status st = vc_app_fit_compare(&co, &r, &err);
+    if (st == VC_OK)
+        vc_app_fit_compare_render_text(vc_cli_text(c), &co, &r);
+    int rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_fit_compare_render_json(&co, &r) : NULL);
     vc_app_fit_compare_free(&r);
     return rc;
 }
@@ -151,12 +145,8 @@ static int cmd_fit(const vc_cli_common *c, const fit_cli *o, vc_fit_kind kind)
     vc_error_clear(&err);
     vc_status st = vc_app_fit(&fo, &r, &err);
     if (r.r) /* the fit ran: its summary also when the plot or the update failed */
-        vc_app_fit_render_text(c->json ? stderr : stdout, &fo, &r);
-    int rc = VC_EXIT_OK;
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else if (c->json)
-        rc = vc_cli_print_json(vc_app_fit_render_json(&fo, &r));
+        vc_app_fit_render_text(vc_cli_text(c), &fo, &r);
+    int rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_fit_render_json(&fo, &r) : NULL);
     vc_app_fit_free(&r);
     return rc;
 }
@@ -167,33 +157,26 @@ int vc_cli_fit(int argc, char **argv)
                                       "--cond-warn", "--max-order", "--limit", "--order",
                                       "--alpha", "--sep", "--columns", NULL};
     static const char *const flags[] = {"--no-robust", NULL};
+    static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 0, VC_CLI_MAX_POS, NULL};
     vc_cli_common c;
     fit_cli o;
     memset(&o, 0, sizeof o);
     vc_fit_options_default(&o.fo);
     o.fo.log = vc_cli_log;
-    int rc = vc_cli_parse(argc, argv, own, flags, &c, on_opt, &o);
-    if (rc)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, NULL);
+    if (rc != VC_CLI_GO_ON)
         return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
     if (c.n_sets > 0)
         return vc_cli_usage("fit reads no design: --set does not apply");
-    if (c.n_pos < 1) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
+    if (c.n_pos < 1)
+        return vc_cli_usage_text(USAGE);
     if (strcmp(c.pos[0], "compare") == 0)
         return cmd_compare(&c, &o);
     int kind = vc_fit_kind_parse(c.pos[0]);
     if (kind < 0)
         return vc_cli_usage("unknown fit kind '%s' (kf, r, l, dynamic, kfx, hall or compare)",
                             c.pos[0]);
-    if (c.n_pos != 2) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
+    if (c.n_pos != 2)
+        return vc_cli_usage_text(USAGE);
     return cmd_fit(&c, &o, (vc_fit_kind)kind);
 }

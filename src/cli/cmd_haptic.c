@@ -40,59 +40,36 @@ typedef struct {
     int bad;
 } hap_cli;
 
-static int num(const char *name, const char *value, vc_dim dim, double *out)
-{
-    vc_error err;
-    vc_error_clear(&err);
-    if (vc_units_parse(value, dim, out, &err) != VC_OK) {
-        fprintf(stderr, "vcoil: error: %s: %s\n", name, err.msg);
-        return 1;
-    }
-    return 0;
-}
-
 static int on_opt(const char *name, const char *value, void *user)
 {
     hap_cli *h = user;
     vc_app_haptic_opts *o = &h->o;
-    if (strcmp(name, "--drive") == 0) {
-        vc_error err;
-        vc_error_clear(&err);
-        if (vc_haptic_drive_parse(value, &o->drive, &err) != VC_OK) {
-            fprintf(stderr, "vcoil: error: %s\n", err.msg);
-            return 1;
-        }
-        return 0;
-    }
-    if (strcmp(name, "--filter") == 0) {
-        vc_error err;
-        vc_error_clear(&err);
-        if (vc_ctl_filter_parse(value, &o->co, &err) != VC_OK) {
-            fprintf(stderr, "vcoil: error: %s\n", err.msg);
-            return 1;
-        }
-        return 0;
-    }
+    vc_error err;
+    vc_error_clear(&err);
+    if (strcmp(name, "--drive") == 0)
+        return vc_cli_choice(vc_haptic_drive_parse(value, &o->drive, &err), &err);
+    if (strcmp(name, "--filter") == 0)
+        return vc_cli_choice(vc_ctl_filter_parse(value, &o->co, &err), &err);
     if (strcmp(name, "--speed") == 0)
-        return num(name, value, VC_DIM_VELOCITY, &o->speed_m_per_s);
+        return vc_cli_quantity(name, value, VC_DIM_VELOCITY, &o->speed_m_per_s);
     if (strcmp(name, "--velocity") == 0)
-        return num(name, value, VC_DIM_VELOCITY, &o->velocity_m_per_s);
+        return vc_cli_quantity(name, value, VC_DIM_VELOCITY, &o->velocity_m_per_s);
     if (strcmp(name, "--force") == 0)
-        return num(name, value, VC_DIM_FORCE, &o->force_N);
+        return vc_cli_quantity(name, value, VC_DIM_FORCE, &o->force_N);
     if (strcmp(name, "--finger-k") == 0)
-        return num(name, value, VC_DIM_STIFFNESS, &o->finger_k_N_per_m);
+        return vc_cli_quantity(name, value, VC_DIM_STIFFNESS, &o->finger_k_N_per_m);
     if (strcmp(name, "--finger-c") == 0)
-        return num(name, value, VC_DIM_DAMPING, &o->finger_c_N_s_per_m);
+        return vc_cli_quantity(name, value, VC_DIM_DAMPING, &o->finger_c_N_s_per_m);
     if (strcmp(name, "--finger-mass") == 0)
-        return num(name, value, VC_DIM_MASS, &o->finger_mass_kg);
+        return vc_cli_quantity(name, value, VC_DIM_MASS, &o->finger_mass_kg);
     if (strcmp(name, "--key-inertia") == 0)
-        return num(name, value, VC_DIM_INERTIA, &o->key_inertia_kg_m2);
+        return vc_cli_quantity(name, value, VC_DIM_INERTIA, &o->key_inertia_kg_m2);
     if (strcmp(name, "--update-rate") == 0)
-        return num(name, value, VC_DIM_FREQUENCY, &o->update_rate_Hz);
+        return vc_cli_quantity(name, value, VC_DIM_FREQUENCY, &o->update_rate_Hz);
     if (strcmp(name, "--delay") == 0)
-        return num(name, value, VC_DIM_TIME, &o->delay_s);
+        return vc_cli_quantity(name, value, VC_DIM_TIME, &o->delay_s);
     if (strcmp(name, "--felt-scale") == 0)
-        return num(name, value, VC_DIM_NONE, &o->felt_scale);
+        return vc_cli_quantity(name, value, VC_DIM_NONE, &o->felt_scale);
     if (strcmp(name, "--window") == 0) {
         char *end;
         long w = strtol(value, &end, 10);
@@ -126,23 +103,14 @@ int vc_cli_haptic(int argc, char **argv)
                                       "--felt-scale", "--window", "--csv", "--plot23",
                                       "--plot21", "--plot-passivity", NULL};
     static const char *const flags[] = {"--ideal", "--passivity", NULL};
+    static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, NULL};
     vc_cli_common c;
     hap_cli h;
     memset(&h, 0, sizeof h);
     vc_app_haptic_opts_default(&h.o);
-    int rc = vc_cli_parse(argc, argv, own, flags, &c, on_opt, &h);
-    if (rc)
-        return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
     vc_design_file *df = NULL;
-    if ((rc = vc_cli_load_design(c.pos[0], &c, &df)) != 0)
+    int rc = vc_cli_begin(argc, argv, &cmd, &h, &c, &df);
+    if (rc != VC_CLI_GO_ON)
         return rc;
     vc_error err;
     vc_error_clear(&err);
@@ -156,12 +124,10 @@ int vc_cli_haptic(int argc, char **argv)
             vc_app_haptic_free(&r);
     }
     if (st != VC_OK) {
-        if (err.file[0] == '\0')
-            snprintf(err.file, sizeof err.file, "%s", c.pos[0]);
         vc_design_free(&df);
-        return vc_cli_fail(&err);
+        return vc_cli_fail_design(&err, c.pos[0]);
     }
-    FILE *fp = c.json ? stderr : stdout;
+    FILE *fp = vc_cli_text(&c);
     vc_app_haptic_render_text(fp, c.pos[0], &h.o, &r);
     int active = r.W_dev_J > 0;
     if (h.passivity || h.plot_pass) {

@@ -21,25 +21,14 @@ typedef struct {
 static int on_opt(const char *name, const char *value, void *user)
 {
     mesh_opts *o = user;
-    vc_error err;
-    vc_error_clear(&err);
-    if (strcmp(name, "-o") == 0) {
+    if (strcmp(name, "-o") == 0)
         o->out = value;
-    } else if (strcmp(name, "--vtk") == 0) {
+    else if (strcmp(name, "--vtk") == 0)
         o->vtk = value;
-    } else if (strcmp(name, "--symmetry") == 0) {
-        vc_symmetry s;
-        if (vc_symmetry_parse(value, &s) != VC_OK) {
-            fprintf(stderr, "vcoil: error: --symmetry: '%s' is not quarter, half or full\n", value);
-            return 1;
-        }
-        o->symmetry = (int)s;
-    } else if (strcmp(name, "--position") == 0) {
-        if (vc_units_parse(value, VC_DIM_LENGTH, &o->position, &err) != VC_OK) {
-            fprintf(stderr, "vcoil: error: --position: %s\n", err.msg);
-            return 1;
-        }
-    }
+    else if (strcmp(name, "--symmetry") == 0)
+        return vc_cli_symmetry(value, &o->symmetry);
+    else if (strcmp(name, "--position") == 0)
+        return vc_cli_quantity(name, value, VC_DIM_LENGTH, &o->position);
     return 0;
 }
 
@@ -48,20 +37,10 @@ int vc_cli_mesh(int argc, char **argv)
     static const char *const own[] = {"-o", "--vtk", "--symmetry", "--position", NULL};
     vc_cli_common c;
     mesh_opts o = {NULL, NULL, -1, 0};
-    int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &o);
-    if (rc)
-        return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1 || !o.out) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
+    const vc_cli_cmd cmd = {USAGE, own, NULL, on_opt, 1, 1, &o.out};
     vc_design_file *df = NULL;
-    rc = vc_cli_load_design(c.pos[0], &c, &df);
-    if (rc)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, &df);
+    if (rc != VC_CLI_GO_ON)
         return rc;
     vc_app_mesh_opts mo = {o.out, o.vtk, o.symmetry, o.position};
     vc_app_mesh_result r;
@@ -73,7 +52,7 @@ int vc_cli_mesh(int argc, char **argv)
         vc_app_mesh_free(&r);
         return vc_cli_fail(&err);
     }
-    vc_app_mesh_render_text(c.json ? stderr : stdout, c.pos[0], &mo, &r);
+    vc_app_mesh_render_text(vc_cli_text(&c), c.pos[0], &mo, &r);
     rc = c.json ? vc_cli_print_json(vc_app_mesh_render_json(&r)) : VC_EXIT_OK;
     vc_app_mesh_free(&r);
     return rc;

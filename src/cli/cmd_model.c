@@ -24,12 +24,8 @@ static int on_opt(const char *name, const char *value, void *user)
 {
     model_opts *o = user;
     if (strcmp(name, "--current") == 0) {
-        vc_error err;
-        vc_error_clear(&err);
-        if (vc_units_parse(value, VC_DIM_CURRENT, &o->current_A, &err) != VC_OK) {
-            fprintf(stderr, "vcoil: error: --current: %s\n", err.msg);
+        if (vc_cli_quantity(name, value, VC_DIM_CURRENT, &o->current_A))
             return 1;
-        }
         o->have_current = 1;
     }
     return 0;
@@ -38,33 +34,21 @@ static int on_opt(const char *name, const char *value, void *user)
 int vc_cli_model(int argc, char **argv)
 {
     static const char *const own[] = {"--current", NULL};
+    static const vc_cli_cmd cmd = {USAGE, own, NULL, on_opt, 1, 1, NULL};
     vc_cli_common c;
     model_opts o = {0};
-    int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &o);
-    if (rc)
-        return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
     vc_design_file *df = NULL;
-    rc = vc_cli_load_design(c.pos[0], &c, &df);
-    if (rc)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, &df);
+    if (rc != VC_CLI_GO_ON)
         return rc;
     vc_app_model_opts mo = {o.have_current, o.current_A};
     vc_app_model_result r;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_model(&df->d, &mo, &r, &err) != VC_OK) {
-        snprintf(err.file, sizeof err.file, "%s", c.pos[0]);
-        vc_design_free(&df);
-        return vc_cli_fail(&err);
-    }
+    vc_status st = vc_app_model(&df->d, &mo, &r, &err);
     vc_design_free(&df);
-    vc_app_model_render_text(c.json ? stderr : stdout, c.pos[0], &r);
+    if (st != VC_OK)
+        return vc_cli_fail_design(&err, c.pos[0]);
+    vc_app_model_render_text(vc_cli_text(&c), c.pos[0], &r);
     return c.json ? vc_cli_print_json(vc_app_model_render_json(&r)) : VC_EXIT_OK;
 }

@@ -50,17 +50,6 @@ typedef struct {
     int bad;
 } prof_opts;
 
-static int parse_qty(const char *opt, const char *value, vc_dim dim, double *out)
-{
-    vc_error err;
-    vc_error_clear(&err);
-    if (vc_units_parse(value, dim, out, &err) != VC_OK) {
-        fprintf(stderr, "vcoil: error: %s: %s\n", opt, err.msg);
-        return 1;
-    }
-    return 0;
-}
-
 static int on_opt(const char *name, const char *value, void *user)
 {
     prof_opts *o = user;
@@ -78,7 +67,7 @@ static int on_opt(const char *name, const char *value, void *user)
         o->events = value;
     else if (!strcmp(name, "--mass")) {
         o->have_mass = 1;
-        return parse_qty(name, value, VC_DIM_MASS, &o->mass);
+        return vc_cli_quantity(name, value, VC_DIM_MASS, &o->mass);
     }
     else if (!strcmp(name, "--paper"))
         o->paper = 1;
@@ -94,24 +83,24 @@ static int on_opt(const char *name, const char *value, void *user)
     }
     else if (!strcmp(name, "--velocity")) {
         o->have_velocity = 1;
-        return parse_qty(name, value, VC_DIM_VELOCITY, &o->velocity);
+        return vc_cli_quantity(name, value, VC_DIM_VELOCITY, &o->velocity);
     } else if (!strcmp(name, "--dt"))
-        return parse_qty(name, value, VC_DIM_TIME, &o->dt);
+        return vc_cli_quantity(name, value, VC_DIM_TIME, &o->dt);
     else if (!strcmp(name, "--spring-k"))
-        return parse_qty(name, value, VC_DIM_STIFFNESS, &o->spring_k);
+        return vc_cli_quantity(name, value, VC_DIM_STIFFNESS, &o->spring_k);
     else if (!strcmp(name, "--escape-at"))
-        return parse_qty(name, value, VC_DIM_LENGTH, &o->escape_at);
+        return vc_cli_quantity(name, value, VC_DIM_LENGTH, &o->escape_at);
     else if (!strcmp(name, "--m-coil")) {
         o->have_m_coil = 1;
-        return parse_qty(name, value, VC_DIM_MASS, &o->m_coil);
+        return vc_cli_quantity(name, value, VC_DIM_MASS, &o->m_coil);
     } else if (!strcmp(name, "--gravity"))
-        return parse_qty(name, value, VC_DIM_ACCELERATION, &o->gravity);
+        return vc_cli_quantity(name, value, VC_DIM_ACCELERATION, &o->gravity);
     else if (!strcmp(name, "--R")) {
         o->have_R = 1;
-        return parse_qty(name, value, VC_DIM_RESISTANCE, &o->R);
+        return vc_cli_quantity(name, value, VC_DIM_RESISTANCE, &o->R);
     } else if (!strcmp(name, "--Kf")) {
         o->have_Kf = 1;
-        return parse_qty(name, value, VC_DIM_FORCE_PER_CURRENT, &o->Kf);
+        return vc_cli_quantity(name, value, VC_DIM_FORCE_PER_CURRENT, &o->Kf);
     }
     return 0;
 }
@@ -153,14 +142,10 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
     if (o->escape_at > 0.0)
         go.go.spring_escape_m = o->escape_at;
     vc_app_profile_gen_result r;
-    int rc = VC_EXIT_OK;
-    if (vc_app_profile_gen(&go, &r, &err) != VC_OK) {
-        rc = vc_cli_fail(&err);
-    } else {
-        vc_app_profile_gen_render_text(c->json ? stderr : stdout, &r);
-        if (c->json)
-            rc = vc_cli_print_json(vc_app_profile_gen_render_json(&r));
-    }
+    vc_status st = vc_app_profile_gen(&go, &r, &err);
+    if (st == VC_OK)
+        vc_app_profile_gen_render_text(vc_cli_text(c), &r);
+    int rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_profile_gen_render_json(&r) : NULL);
     vc_app_profile_gen_free(&r);
     return rc;
 }
@@ -173,12 +158,10 @@ static int cmd_regulate(const vc_cli_common *c, const prof_opts *o)
     vc_app_profile_regulate_result r;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_profile_regulate(&ro, &r, &err) != VC_OK)
-        return vc_cli_fail(&err);
-    vc_app_profile_regulate_render_text(c->json ? stderr : stdout, &r);
-    if (c->json)
-        return vc_cli_print_json(vc_app_profile_regulate_render_json(&r));
-    return VC_EXIT_OK;
+    vc_status st = vc_app_profile_regulate(&ro, &r, &err);
+    if (st == VC_OK)
+        vc_app_profile_regulate_render_text(vc_cli_text(c), &r);
+    return vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_profile_regulate_render_json(&r) : NULL);
 }
 
 /* R, Kf and the coil mass for E_j: --design (the analytic model), --paper or --R/--Kf. */
@@ -245,11 +228,8 @@ static int cmd_check(const vc_cli_common *c, const prof_opts *o)
     vc_error_clear(&err);
     vc_status st = vc_app_profile_check(&co, &r, &err);
     if (r.n == co.n) /* all loaded: the summary also when the plot failed */
-        vc_app_profile_check_render_text(c->json ? stderr : stdout, &co, &r);
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else if (c->json)
-        rc = vc_cli_print_json(vc_app_profile_check_render_json(&co, &r));
+        vc_app_profile_check_render_text(vc_cli_text(c), &co, &r);
+    rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_profile_check_render_json(&co, &r) : NULL);
     vc_app_profile_check_free(&r);
     return rc;
 }
@@ -265,16 +245,13 @@ int vc_cli_profile(int argc, char **argv)
                                       "--escape-at", "--m-coil", "--gravity", "--R",
                                       "--Kf",       "--window", "--mass",  "--events", NULL};
     static const char *const flags[] = {"--paper", NULL};
+    static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 0, VC_CLI_MAX_POS, NULL};
     prof_opts o;
     memset(&o, 0, sizeof o);
     vc_cli_common c;
-    int rc = vc_cli_parse(argc - 1, argv + 1, own, flags, &c, on_opt, &o);
-    if (rc != VC_EXIT_OK)
+    int rc = vc_cli_begin(argc - 1, argv + 1, &cmd, &o, &c, NULL);
+    if (rc != VC_CLI_GO_ON)
         return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
     if (!strcmp(argv[1], "gen"))
         return cmd_gen(&c, &o);
     if (!strcmp(argv[1], "check"))

@@ -41,19 +41,10 @@ int vc_cli_run(int argc, char **argv)
     static const char *const own[] = {"-o", NULL}, *const flags[] = {"--as-is", NULL};
     vc_cli_common c;
     run_opts o = {0};
-    int rc = vc_cli_parse(argc, argv, own, flags, &c, on_opt, &o);
-    if (rc)
-        return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1 || !o.out) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
+    const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, &o.out};
     vc_design_file *df = NULL;
-    if ((rc = vc_cli_load_design(c.pos[0], &c, &df)) != 0)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, &df);
+    if (rc != VC_CLI_GO_ON)
         return rc;
     vc_app_run_opts ro = {c.pos[0], o.out, stderr, vc_cli_log, NULL, o.as_is};
     vc_app_run_result *r = malloc(sizeof *r);

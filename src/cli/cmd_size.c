@@ -103,11 +103,8 @@ static int do_sweep(vc_design_file *df, const vc_cli_common *c, const size_opts 
     vc_error err;
     vc_error_clear(&err);
     vc_status st = vc_app_size_sweep(df, &ao, &sw, c->n_sets + 1, o->csv, &r, &err);
-    vc_app_size_sweep_render_text(c->json ? stderr : stdout, &ao, &sw, &r);
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else if (c->json)
-        rc = vc_cli_print_json(vc_app_size_sweep_render_json(&sw, &r));
+    vc_app_size_sweep_render_text(vc_cli_text(c), &ao, &sw, &r);
+    rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_size_sweep_render_json(&sw, &r) : NULL);
     vc_app_size_sweep_free(&r);
     return rc;
 }
@@ -120,12 +117,8 @@ static int do_pareto(const vc_design *d, const vc_cli_common *c, const size_opts
     vc_error err;
     vc_error_clear(&err);
     vc_status st = vc_app_size_pareto(d, r, o->pareto, o->csv, o->plot, &pr, &err);
-    vc_app_pareto_render_text(c->json ? stderr : stdout, &pr);
-    int rc = VC_EXIT_OK;
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else if (c->json)
-        rc = vc_cli_print_json(vc_app_pareto_render_json(&pr));
+    vc_app_pareto_render_text(vc_cli_text(c), &pr);
+    int rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_pareto_render_json(&pr) : NULL);
     vc_app_pareto_free(&pr);
     return rc;
 }
@@ -169,7 +162,7 @@ static int do_size(vc_design_file *df, const vc_cli_common *c, const size_opts *
     vc_status st = vc_app_size(df, &ao, r, &err);
     int rc = VC_EXIT_OK;
     if (st == VC_OK || r->n_runs > 0)
-        vc_app_size_render_text(c->json ? stderr : stdout, stderr, r);
+        vc_app_size_render_text(vc_cli_text(c), stderr, r);
     if (st != VC_OK) {
         rc = vc_cli_fail(&err);
     } else if (r->infeasible) {
@@ -191,23 +184,14 @@ int vc_cli_size(int argc, char **argv)
 {
     static const char *const own[] = {"--profile", "--optimizer", "--plot", "--history", "--sweep",
                                       "--csv", "--pareto", "--field", "--write", NULL};
+    static const vc_cli_cmd cmd = {USAGE, own, NULL, on_opt, 1, 1, NULL};
     vc_cli_common c;
     size_opts o;
     memset(&o, 0, sizeof o);
     o.optimizer = -1;
-    int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &o);
-    if (rc)
-        return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
     vc_design_file *df = NULL;
-    if ((rc = vc_cli_load_design(c.pos[0], &c, &df)) != 0)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, &df);
+    if (rc != VC_CLI_GO_ON)
         return rc;
     if (o.optimizer < 0)
         o.optimizer = df->d.optim.optimizer == 0 ? 0 : (df->d.optim.optimizer == 1 ? 1 : 2);

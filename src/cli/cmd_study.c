@@ -100,10 +100,8 @@ static int merge(int argc, char **argv)
         else if (n < 256)
             dirs[n++] = argv[i];
     }
-    if (!out || n < 1) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
+    if (!out || n < 1)
+        return vc_cli_usage_text(USAGE);
     vc_app_study_result r;
     vc_error err;
     vc_error_clear(&err);
@@ -126,17 +124,10 @@ int vc_cli_study(int argc, char **argv)
     study_cli s;
     memset(&s, 0, sizeof s);
     vc_app_study_opts_default(&s.so);
-    int rc = vc_cli_parse(argc, argv, own, NULL, &c, on_opt, &s);
-    if (rc)
+    const vc_cli_cmd cmd = {USAGE, own, NULL, on_opt, 1, 1, &s.out};
+    int rc = vc_cli_begin(argc, argv, &cmd, &s, &c, NULL);
+    if (rc != VC_CLI_GO_ON)
         return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1 || !s.out) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
     vc_error err;
     vc_error_clear(&err);
     if (s.tol && vc_app_study_read_tolerances(s.tol, s.so.var, &s.so.n_vars, VC_APP_STUDY_MAX_VARS,
@@ -157,7 +148,7 @@ int vc_cli_study(int argc, char **argv)
         vc_app_study_free(&r);
         return vc_cli_fail(&err);
     }
-    vc_app_study_render_text(c.json ? stderr : stdout, c.pos[0], &r);
+    vc_app_study_render_text(vc_cli_text(&c), c.pos[0], &r);
     rc = c.json ? vc_cli_print_json(vc_app_study_render_json(&r)) : VC_EXIT_OK;
     vc_app_study_free(&r);
     return rc;

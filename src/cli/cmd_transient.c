@@ -56,8 +56,9 @@ static vc_app_transient_opts app_opts(const tran_opts *o, const vc_profile *prof
 static int on_opt(const char *name, const char *value, void *user)
 {
     tran_opts *o = user;
-    vc_error e;
-    vc_error_clear(&e);
+    int ctl = vc_cli_ctl_opt(name, value, &o->co);
+    if (ctl >= 0)
+        return ctl;
     if (strcmp(name, "--profile") == 0)
         o->profile = value;
     else if (strcmp(name, "--sweep") == 0)
@@ -70,18 +71,7 @@ static int on_opt(const char *name, const char *value, void *user)
         o->trace = value;
     else if (strcmp(name, "--kfx") == 0)
         o->kfx = value;
-    else if (strcmp(name, "--filter") == 0) {
-        return vc_cli_choice(vc_ctl_filter_parse(value, &o->co, &e), &e);
-    } else if (strcmp(name, "--kalman-q") == 0) {
-        char *end;
-        o->co.kalman_q = strtod(value, &end);
-        if (*end || !(o->co.kalman_q > 0)) {
-            fprintf(stderr, "vcoil: error: --kalman-q: '%s' is not a positive number\n", value);
-            return 1;
-        }
-    } else if (strcmp(name, "--law") == 0) {
-        return vc_cli_choice(vc_ctl_law_parse(value, &o->co.law, &e), &e);
-    } else if (strcmp(name, "--pwm") == 0) {
+    else if (strcmp(name, "--pwm") == 0) {
         if (strcmp(value, "averaged") == 0)
             o->co.pwm = VC_TRAN_AVERAGED;
         else if (strcmp(value, "switched") == 0)
@@ -92,8 +82,6 @@ static int on_opt(const char *name, const char *value, void *user)
         }
     } else if (strcmp(name, "--kfx-comp") == 0) {
         o->kfx_comp = 1;
-    } else if (strcmp(name, "--no-dead-comp") == 0) {
-        o->co.dead_comp = 0;
     } else if (strcmp(name, "--seed") == 0) {
         char *end;
         unsigned long long s = strtoull(value, &end, 10);
@@ -121,12 +109,9 @@ static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile
     vc_error_clear(&err);
     vc_status st = vc_app_transient_sweep(df, &ao, &sw, c->n_sets + 1, &r, &err);
     vc_design_free(&df);
-    vc_app_transient_sweep_render_text(c->json ? stderr : stdout, c->pos[0], o->profile, &sw, &r,
+    vc_app_transient_sweep_render_text(vc_cli_text(c), c->pos[0], o->profile, &sw, &r,
                                        st == VC_OK);
-    if (st != VC_OK)
-        rc = vc_cli_fail(&err);
-    else if (c->json)
-        rc = vc_cli_print_json(vc_app_transient_sweep_render_json(&sw, &r));
+    rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_transient_sweep_render_json(&sw, &r) : NULL);
     vc_app_transient_sweep_free(&r);
     return rc;
 }
@@ -145,11 +130,9 @@ static int do_one(const vc_cli_common *c, const tran_opts *o, const vc_profile *
     vc_status st = vc_app_transient(&df->d, c->pos[0], &ao, &r, &err);
     vc_design_free(&df);
     if (st != VC_OK) {
-        if (err.file[0] == '\0')
-            snprintf(err.file, sizeof err.file, "%s", c->pos[0]);
-        rc = vc_cli_fail(&err);
+        rc = vc_cli_fail_design(&err, c->pos[0]);
     } else {
-        vc_app_transient_render_text(c->json ? stderr : stdout, c->pos[0], &ao, &r);
+        vc_app_transient_render_text(vc_cli_text(c), c->pos[0], &ao, &r);
         rc = r.r->pass ? VC_EXIT_OK : VC_EXIT_CHECK;
         int jr = c->json ? vc_cli_print_json(vc_app_transient_render_json(&r)) : 0;
         if (jr)
@@ -166,21 +149,14 @@ int vc_cli_transient(int argc, char **argv)
                                       "--filter", "--kalman-q", "--law", "--pwm", "--seed",
                                       "--kfx", NULL};
     static const char *const flags[] = {"--no-dead-comp", "--kfx-comp", NULL};
+    static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, NULL};
     vc_cli_common c;
     tran_opts o;
     memset(&o, 0, sizeof o);
     vc_ctl_opts_default(&o.co);
-    int rc = vc_cli_parse(argc, argv, own, flags, &c, on_opt, &o);
-    if (rc)
+    int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, NULL);
+    if (rc != VC_CLI_GO_ON)
         return rc;
-    if (c.help) {
-        fputs(USAGE, stdout);
-        return VC_EXIT_OK;
-    }
-    if (c.n_pos != 1) {
-        fputs(USAGE, stderr);
-        return VC_EXIT_USAGE;
-    }
     if (!o.profile)
         return vc_cli_usage("transient needs --profile F (a CSV profile or a built-in kind: soft, "
                             "double-blow)");
