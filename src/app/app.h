@@ -7,6 +7,7 @@
 #ifndef VC_APP_H
 #define VC_APP_H
 
+#include <stddef.h>
 #include <stdio.h>
 
 #include <cjson/cJSON.h>
@@ -23,6 +24,18 @@
 
 /* Add a number that must be finite (NaN/Inf become null). */
 void vc_app_json_num(cJSON *obj, const char *key, double v);
+/* A double (or, with is_int, int) member of a result struct under a JSON key, times
+ * scale when scale != 0. */
+typedef struct {
+    const char *key;
+    size_t offset;
+    double scale;
+    int is_int;
+} vc_app_json_field;
+/* A double member under its own name. */
+#define VC_APP_JSON_MEMBER(type, member) {#member, offsetof(type, member), 0.0, 0}
+/* Adds the n fields of the struct at base, in table order, as vc_app_json_num does. */
+void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f, size_t n);
 
 /* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
 /* VC_ERR_INPUT naming actuator.kind when d is not the flat (planar) actuator: the

@@ -21,6 +21,22 @@ void vc_app_json_num(cJSON *obj, const char *key, double v)
         cJSON_AddNullToObject(obj, key);
 }
 
+void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f, size_t n)
+{
+    for (size_t k = 0; k < n; k++) {
+        const char *p = (const char *)base + f[k].offset;
+        double v;
+        if (f[k].is_int) {
+            int iv;
+            memcpy(&iv, p, sizeof iv);
+            v = iv;
+        } else {
+            memcpy(&v, p, sizeof v);
+        }
+        vc_app_json_num(obj, f[k].key, f[k].scale != 0.0 ? v * f[k].scale : v);
+    }
+}
+
 double vc_app_sweep_value(const vc_app_sweep *sw, int i)
 {
     double v = sw->steps == 1 ? sw->from : sw->from + (sw->to - sw->from) * i / (sw->steps - 1);

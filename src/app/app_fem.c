@@ -304,9 +304,9 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
     cJSON_AddNumberToObject(j, "nodes", o->nodes);
     cJSON_AddNumberToObject(j, "triangles", o->triangles);
     cJSON_AddNumberToObject(j, "newton_iterations", o->newton_iterations);
-    vc_app_json_num(j, "residual", o->residual);
-    vc_app_json_num(j, "B_gap_mean_T", o->B_gap_mean_T);
-    vc_app_json_num(j, "B_gap_center_T", o->B_gap_center_T);
+#define F(m) VC_APP_JSON_MEMBER(vc_fem_actuator_out, m)
+    static const vc_app_json_field gap[] = {F(residual), F(B_gap_mean_T), F(B_gap_center_T)};
+    vc_app_json_fields(j, o, gap, sizeof gap / sizeof gap[0]);
     vc_app_json_num(j, "B_gap_analytic_T", r->a.B_T);
     vc_app_json_num(j, "B_iron_max_T", o->B_iron_max_T);
     add_xy(j, "B_iron_max_xy_m", o->B_iron_max_xy_m);
@@ -314,20 +314,14 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
     add_xy(j, "B_iron_far_max_xy_m", o->B_iron_far_max_xy_m);
     vc_app_json_num(j, "B_wall_mid_T", o->B_wall_mid_T);
     vc_app_json_num(j, "current_A", r->in.current_A);
-    vc_app_json_num(j, "force_N", o->force_N);
-    vc_app_json_num(j, "force_stress_N", o->force_stress_N);
-    vc_app_json_num(j, "Kf_N_per_A", o->Kf_N_per_A);
-    vc_app_json_num(j, "Kf_lorentz_N_per_A", o->Kf_lorentz_N_per_A);
-    vc_app_json_num(j, "Kf_stress_N_per_A", o->Kf_stress_N_per_A);
-    vc_app_json_num(j, "L_H", o->L_H);
-    vc_app_json_num(j, "L_energy_H", o->L_energy_H);
-    vc_app_json_num(j, "flux_linkage_Wb", o->flux_linkage_Wb);
-    vc_app_json_num(j, "L_end_H", o->L_end_H);
-    vc_app_json_num(j, "L_total_H", o->L_total_H);
-    vc_app_json_num(j, "L_incremental_H", o->L_incremental_H);
-    vc_app_json_num(j, "L_incremental_total_H", o->L_incremental_total_H);
-    vc_app_json_num(j, "flux_linkage_magnet_Wb", o->flux_linkage_magnet_Wb);
-    vc_app_json_num(j, "flux_linkage_coil_Wb", o->flux_linkage_coil_Wb);
+    static const vc_app_json_field forces[] = {
+        F(force_N),          F(force_stress_N),  F(Kf_N_per_A),
+        F(Kf_lorentz_N_per_A), F(Kf_stress_N_per_A), F(L_H),
+        F(L_energy_H),       F(flux_linkage_Wb), F(L_end_H),
+        F(L_total_H),        F(L_incremental_H), F(L_incremental_total_H),
+        F(flux_linkage_magnet_Wb), F(flux_linkage_coil_Wb)};
+#undef F
+    vc_app_json_fields(j, o, forces, sizeof forces / sizeof forces[0]);
     vc_app_json_num(j, "N_turns", r->in.turns);
     cJSON_AddNumberToObject(j, "n_keys", o->n_keys > 1 ? o->n_keys : 1);
     if (o->n_keys > 1) {

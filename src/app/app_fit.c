@@ -166,10 +166,8 @@ static void add_interval(cJSON *o, const char *key, double lo, double hi)
 {
     char k[64];
     snprintf(k, sizeof k, "%s_ci95", key);
-    cJSON *a = cJSON_CreateArray();
-    cJSON_AddItemToArray(a, cJSON_CreateNumber(isfinite(lo) ? lo : 0.0));
-    cJSON_AddItemToArray(a, cJSON_CreateNumber(isfinite(hi) ? hi : 0.0));
-    cJSON_AddItemToObject(o, k, a);
+    const double v[2] = {isfinite(lo) ? lo : 0.0, isfinite(hi) ? hi : 0.0};
+    cJSON_AddItemToObject(o, k, cJSON_CreateDoubleArray(v, 2));
 }
 
 static void add_param(cJSON *o, const vc_fit_param *p, const char *prefix)
@@ -203,10 +201,9 @@ static cJSON *result_json(const char *path, const vc_fit_result *r, double conf)
     cJSON_AddNumberToObject(o, "n_points", r->n_points);
     cJSON_AddNumberToObject(o, "n_outliers", r->n_outliers);
     cJSON_AddNumberToObject(o, "n_rows", r->n_rows);
-    cJSON *ol = cJSON_CreateArray();
-    for (int i = 0; i < r->n_outliers; i++)
-        cJSON_AddItemToArray(ol, cJSON_CreateNumber(r->outlier_line[i]));
-    cJSON_AddItemToObject(o, "outlier_lines", ol);
+    cJSON_AddItemToObject(o, "outlier_lines", r->n_outliers > 0
+                                                  ? cJSON_CreateIntArray(r->outlier_line, r->n_outliers)
+                                                  : cJSON_CreateArray());
     char key[48];
     snprintf(key, sizeof key, "residual_rms_%s", r->resid_unit);
     vc_app_json_num(o, key, r->rms);
@@ -719,10 +716,10 @@ cJSON *vc_app_fit_render_json(const vc_app_fit_opts *o, const vc_app_fit_result 
     if (r->updated) {
         cJSON_AddStringToObject(j, "fitted_design", r->fitted);
         cJSON_AddBoolToObject(j, "merged", r->merged);
-        cJSON *rep = cJSON_CreateArray();
+        const char *rep[VC_FIT_MAX_DESIGN_KEYS];
         for (int k = 0; k < r->n_replaced; k++)
-            cJSON_AddItemToArray(rep, cJSON_CreateString(r->replaced[k]));
-        cJSON_AddItemToObject(j, "replaced", rep);
+            rep[k] = r->replaced[k];
+        cJSON_AddItemToObject(j, "replaced", cJSON_CreateStringArray(rep, r->n_replaced));
         if (r->kfx_table[0])
             cJSON_AddStringToObject(j, "kfx_table", r->kfx_table);
     }

@@ -436,9 +436,9 @@ static vc_status choose_wire(const vc_design *d, vc_app_size_result *r, vc_error
     return st;
 }
 
-/* The FEM in the loop (size_fem.h) from the same profiles, after the analytic sizing. */
-static vc_status size_fem(const vc_design *d, const vc_app_size_opts *o, vc_app_size_result *r,
-                          vc_error *err)
+/* The FEM in the loop (size_fem.h) on the session's profiles into out. */
+static vc_status fem_sizing(const vc_design *d, const session *ss, const vc_app_size_opts *o,
+                            vc_size_fem_result *out, vc_error *err)
 {
     vc_size_fem_opts fo;
     vc_size_fem_opts_default(&fo);
@@ -446,18 +446,26 @@ static vc_status size_fem(const vc_design *d, const vc_app_size_opts *o, vc_app_
     fo.log_user = o->log_user;
     const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
     const char *names[VC_APP_SIZE_MAX_PROFILES];
-    for (int k = 0; k < r->ss.np; k++) {
-        prof[k] = r->ss.prof[k];
-        names[k] = r->ss.names[k];
+    for (int k = 0; k < ss->np; k++) {
+        prof[k] = ss->prof[k];
+        names[k] = ss->names[k];
     }
+    vc_size_fem *sf = NULL;
+    vc_status st = vc_size_fem_new(d, prof, names, ss->np, &fo, &sf, err);
+    if (st == VC_OK)
+        st = vc_size_fem_run(sf, out, err);
+    vc_size_fem_free(&sf);
+    return st;
+}
+
+/* The FEM in the loop from the same profiles, after the analytic sizing. */
+static vc_status size_fem(const vc_design *d, const vc_app_size_opts *o, vc_app_size_result *r,
+                          vc_error *err)
+{
     r->fem = calloc(1, sizeof *r->fem);
     if (!r->fem)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_size_fem *sf = NULL;
-    vc_status st = vc_size_fem_new(d, prof, names, r->ss.np, &fo, &sf, err);
-    if (st == VC_OK)
-        st = vc_size_fem_run(sf, r->fem, err);
-    vc_size_fem_free(&sf);
+    vc_status st = fem_sizing(d, &r->ss, o, r->fem, err);
     if (st != VC_OK) {
         free(r->fem);
         r->fem = NULL;
@@ -855,28 +863,34 @@ void vc_app_size_render_text(FILE *hum, FILE *warn, const vc_app_size_result *r)
 static void wire_json(cJSON *root, const vc_app_size_result *r)
 {
     const vc_wire_choice *wc = &r->wire;
+#define W(key, m, scale) {key, offsetof(vc_wire_choice, m), scale, 0}
+#define N_TURNS {"N_turns", offsetof(vc_wire_choice, N), 0, 1}
+    static const vc_app_json_field wire[] = {
+        W("wire_d_m", d_m, 0),
+        W("wire_d_overall_m", d_overall_m, 0),
+        N_TURNS,
+        W("R_ohm", R_ohm, 0),
+        W("Kf_N_per_A", Kf_N_per_A, 0),
+        W("L_H", L_H, 0),
+        W("V_peak_V", V_peak_V, 0),
+        W("i_peak_A", I_peak_A, 0),
+        W("j_rms_A_per_mm2", j_rms_A_per_m2, 1e-6), /* A/m2 -> A/mm2 */
+        W("P_j_mean_W", P_j_mean_W, 0),
+        W("margin", margin, 0)};
+    /* the design's own coil (coil.turns set) at the optimum geometry */
+    static const vc_app_json_field coil[] = {
+        N_TURNS, W("wire_d_m", d_m, 0), W("V_peak_V", V_peak_V, 0),
+        W("i_peak_A", I_peak_A, 0), W("margin", margin, 0)};
+#undef W
+#undef N_TURNS
     cJSON *jw = cJSON_AddObjectToObject(root, "wire");
-    vc_app_json_num(jw, "wire_d_m", wc->d_m);
-    vc_app_json_num(jw, "wire_d_overall_m", wc->d_overall_m);
-    vc_app_json_num(jw, "N_turns", wc->N);
-    vc_app_json_num(jw, "R_ohm", wc->R_ohm);
-    vc_app_json_num(jw, "Kf_N_per_A", wc->Kf_N_per_A);
-    vc_app_json_num(jw, "L_H", wc->L_H);
-    vc_app_json_num(jw, "V_peak_V", wc->V_peak_V);
-    vc_app_json_num(jw, "i_peak_A", wc->I_peak_A);
-    vc_app_json_num(jw, "j_rms_A_per_mm2", wc->j_rms_A_per_m2 * 1e-6);
-    vc_app_json_num(jw, "P_j_mean_W", wc->P_j_mean_W);
-    vc_app_json_num(jw, "margin", wc->margin);
+    vc_app_json_fields(jw, wc, wire, sizeof wire / sizeof wire[0]);
     cJSON_AddBoolToObject(jw, "feasible", wc->margin >= 0);
     if (!r->have_design_coil)
         return;
     const vc_wire_choice *pc = &r->design_coil;
     cJSON *jd = cJSON_AddObjectToObject(root, "design_coil");
-    vc_app_json_num(jd, "N_turns", pc->N);
-    vc_app_json_num(jd, "wire_d_m", pc->d_m);
-    vc_app_json_num(jd, "V_peak_V", pc->V_peak_V);
-    vc_app_json_num(jd, "i_peak_A", pc->I_peak_A);
-    vc_app_json_num(jd, "margin", pc->margin);
+    vc_app_json_fields(jd, pc, coil, sizeof coil / sizeof coil[0]);
     cJSON_AddBoolToObject(jd, "feasible", pc->margin >= 0);
 }
 
@@ -1030,29 +1044,15 @@ static vc_status size_point(const vc_design *d, const session *ss, int optimizer
 static vc_status size_point_fem(const vc_design *d, const session *ss, const vc_app_size_opts *o,
                                 double *row, vc_error *err)
 {
-    vc_size_fem_opts fo;
-    vc_size_fem_opts_default(&fo);
-    fo.log = o->log;
-    fo.log_user = o->log_user;
-    const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
-    const char *names[VC_APP_SIZE_MAX_PROFILES];
-    for (int k = 0; k < ss->np; k++) {
-        prof[k] = ss->prof[k];
-        names[k] = ss->names[k];
-    }
     vc_size_fem_result *fr = malloc(sizeof *fr);
     if (!fr)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_size_fem *sf = NULL;
-    vc_status st = vc_size_fem_new(d, prof, names, ss->np, &fo, &sf, err);
-    if (st == VC_OK)
-        st = vc_size_fem_run(sf, fr, err);
+    vc_status st = fem_sizing(d, ss, o, fr, err);
     if (st == VC_OK) {
         double q[SW_FEM] = {fr->fem.h_b_m, fr->fem.l_b_m, fr->fem.pt.E_total_J, fr->E_stroke_total_J,
                             fr->fem.kf_ratio, fr->kkt_residual, (double)fr->fem_solves, fr->converged};
         memcpy(row, q, sizeof q);
     }
-    vc_size_fem_free(&sf);
     free(fr);
     return st;
 }

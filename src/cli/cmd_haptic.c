@@ -1,6 +1,7 @@
 /* cmd_haptic.c - `vcoil haptic DESIGN --drive dip|press|finger`: the prototype in closed
  * loop against the acoustic action (src/app/app_haptic.c; docs/haptic.md). Parses,
  * calls, renders. */
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -50,26 +51,27 @@ static int on_opt(const char *name, const char *value, void *user)
         return vc_cli_choice(vc_haptic_drive_parse(value, &o->drive, &err), &err);
     if (strcmp(name, "--filter") == 0)
         return vc_cli_choice(vc_ctl_filter_parse(value, &o->co, &err), &err);
-    if (strcmp(name, "--speed") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_VELOCITY, &o->speed_m_per_s);
-    if (strcmp(name, "--velocity") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_VELOCITY, &o->velocity_m_per_s);
-    if (strcmp(name, "--force") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_FORCE, &o->force_N);
-    if (strcmp(name, "--finger-k") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_STIFFNESS, &o->finger_k_N_per_m);
-    if (strcmp(name, "--finger-c") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_DAMPING, &o->finger_c_N_s_per_m);
-    if (strcmp(name, "--finger-mass") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_MASS, &o->finger_mass_kg);
-    if (strcmp(name, "--key-inertia") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_INERTIA, &o->key_inertia_kg_m2);
-    if (strcmp(name, "--update-rate") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_FREQUENCY, &o->update_rate_Hz);
-    if (strcmp(name, "--delay") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_TIME, &o->delay_s);
-    if (strcmp(name, "--felt-scale") == 0)
-        return vc_cli_quantity(name, value, VC_DIM_NONE, &o->felt_scale);
+    /* the options that take a quantity: name, dimension, field */
+#define Q(opt, dim, field) {opt, dim, offsetof(vc_app_haptic_opts, field)}
+    static const struct {
+        const char *name;
+        vc_dim dim;
+        size_t off;
+    } qty[] = {Q("--speed", VC_DIM_VELOCITY, speed_m_per_s),
+               Q("--velocity", VC_DIM_VELOCITY, velocity_m_per_s),
+               Q("--force", VC_DIM_FORCE, force_N),
+               Q("--finger-k", VC_DIM_STIFFNESS, finger_k_N_per_m),
+               Q("--finger-c", VC_DIM_DAMPING, finger_c_N_s_per_m),
+               Q("--finger-mass", VC_DIM_MASS, finger_mass_kg),
+               Q("--key-inertia", VC_DIM_INERTIA, key_inertia_kg_m2),
+               Q("--update-rate", VC_DIM_FREQUENCY, update_rate_Hz),
+               Q("--delay", VC_DIM_TIME, delay_s),
+               Q("--felt-scale", VC_DIM_NONE, felt_scale)};
+#undef Q
+    for (size_t k = 0; k < sizeof qty / sizeof qty[0]; k++)
+        if (strcmp(name, qty[k].name) == 0)
+            return vc_cli_quantity(name, value, qty[k].dim,
+                                   (double *)(void *)((char *)o + qty[k].off));
     if (strcmp(name, "--window") == 0) {
         char *end;
         long w = strtol(value, &end, 10);
