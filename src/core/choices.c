@@ -28,67 +28,32 @@ vc_status vc_choice_parse(const char *what, const char *const *names, int n, con
     return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s: '%s' is not %s", what, word, all);
 }
 
-#define N_OF(a) ((int)(sizeof a / sizeof a[0]))
-/* name of value v, "?" out of range (a corrupted value, never a user's word) */
-#define NAME_OF(names, v) ((int)(v) >= 0 && (int)(v) < N_OF(names) ? names[(int)(v)] : "?")
-
-static const char *const B_FORMULA[] = {VC_B_FORMULA_LIST(VC_CHOICE_STR)};
-static const char *const FEM_OUTER[] = {VC_FEM_OUTER_LIST(VC_CHOICE_STR)};
-static const char *const OPTIMIZER[] = {VC_OPTIMIZER_LIST(VC_CHOICE_STR)};
-static const char *const FIELD[] = {VC_FIELD_LIST(VC_CHOICE_STR)};
-
-const char *vc_b_formula_str(vc_b_formula f)
+const char *vc_choice_str(const char *const *names, int n, int v)
 {
-    return NAME_OF(B_FORMULA, f);
+    /* "?" out of range: a corrupted value, never a user's word */
+    return v >= 0 && v < n ? names[v] : "?";
 }
 
-vc_status vc_b_formula_parse(const char *s, vc_b_formula *out, vc_error *err)
-{
-    int i = 0;
-    vc_status st = vc_choice_parse("magnet.b_formula", B_FORMULA, N_OF(B_FORMULA), s, &i, err);
-    if (st == VC_OK)
-        *out = (vc_b_formula)i;
-    return st;
-}
+/* The _str and _parse of one choice from its X-macro list: the names in value order,
+ * the generic lookup and parser above, the enum type at the edge. what names the key
+ * or option in the parser's message. */
+#define DEFINE_CHOICE(type, fn, what, LIST)                                                 \
+    static const char *const fn##_names[] = {LIST(VC_CHOICE_STR)};                         \
+    enum { fn##_n = (int)(sizeof fn##_names / sizeof fn##_names[0]) };                      \
+    const char *fn##_str(type v)                                                            \
+    {                                                                                       \
+        return vc_choice_str(fn##_names, fn##_n, (int)v);                                   \
+    }                                                                                       \
+    vc_status fn##_parse(const char *s, type *out, vc_error *err)                           \
+    {                                                                                       \
+        int i = 0;                                                                          \
+        vc_status st = vc_choice_parse(what, fn##_names, fn##_n, s, &i, err);               \
+        if (st == VC_OK)                                                                    \
+            *out = (type)i;                                                                 \
+        return st;                                                                          \
+    }
 
-const char *vc_fem_outer_str(vc_fem_outer o)
-{
-    return NAME_OF(FEM_OUTER, o);
-}
-
-vc_status vc_fem_outer_parse(const char *s, vc_fem_outer *out, vc_error *err)
-{
-    int i = 0;
-    vc_status st = vc_choice_parse("fem.outer", FEM_OUTER, N_OF(FEM_OUTER), s, &i, err);
-    if (st == VC_OK)
-        *out = (vc_fem_outer)i;
-    return st;
-}
-
-const char *vc_optimizer_str(vc_optimizer o)
-{
-    return NAME_OF(OPTIMIZER, o);
-}
-
-vc_status vc_optimizer_parse(const char *s, vc_optimizer *out, vc_error *err)
-{
-    int i = 0;
-    vc_status st = vc_choice_parse("--optimizer", OPTIMIZER, N_OF(OPTIMIZER), s, &i, err);
-    if (st == VC_OK)
-        *out = (vc_optimizer)i;
-    return st;
-}
-
-const char *vc_field_str(vc_field f)
-{
-    return NAME_OF(FIELD, f);
-}
-
-vc_status vc_field_parse(const char *s, vc_field *out, vc_error *err)
-{
-    int i = 0;
-    vc_status st = vc_choice_parse("--field", FIELD, N_OF(FIELD), s, &i, err);
-    if (st == VC_OK)
-        *out = (vc_field)i;
-    return st;
-}
+DEFINE_CHOICE(vc_b_formula, vc_b_formula, "magnet.b_formula", VC_B_FORMULA_LIST)
+DEFINE_CHOICE(vc_fem_outer, vc_fem_outer, "fem.outer", VC_FEM_OUTER_LIST)
+DEFINE_CHOICE(vc_optimizer, vc_optimizer, "--optimizer", VC_OPTIMIZER_LIST)
+DEFINE_CHOICE(vc_field, vc_field, "--field", VC_FIELD_LIST)

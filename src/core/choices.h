@@ -19,6 +19,8 @@ int vc_choice_find(const char *const *names, int n, const char *word);
 /* VC_ERR_INPUT "what: 'word' is not a, b or c" unless word is one of the names. */
 vc_status vc_choice_parse(const char *what, const char *const *names, int n, const char *word,
                           int *out, vc_error *err);
+/* names[v], "?" when v is outside 0..n-1. */
+const char *vc_choice_str(const char *const *names, int n, int v);
 
 /* magnet.b_formula: the analytic gap field. circuit: B = Br / (1 + mu_rec e / (2 D)),
  * two magnets in series with ideal iron; paper: B = Br / (1 + e / D), the paper's
