@@ -313,6 +313,33 @@ static vc_fem_bh *steel(void)
     return c;
 }
 
+/* The grid actuator g = {sym, 21, 8, 25} meshed at h_mm with its FEM: saturating
+ * steel iron, magnets of 1.3 T (mu_rec 1.05), coil current density J. The iron
+ * tests' common set-up; steel_act_close frees it. */
+typedef struct {
+    vc_fem_bh *bh;
+    vc_mesh *m;
+    vc_fem *f;
+} steel_act;
+
+static void steel_act_open(steel_act *a, vc_symmetry sym, double h_mm, double J)
+{
+    a->bh = steel();
+    grid_act g = {sym, 21, 8, 25};
+    a->m = act_mesh(&g, h_mm);
+    a->f = NULL;
+    vc_error err;
+    assert_int_equal(vc_fem_new(a->m, &a->f, &err), VC_OK);
+    act_props(a->f, 1.3, 1.05, 0, a->bh, J);
+}
+
+static void steel_act_close(steel_act *a)
+{
+    vc_fem_free(&a->f);
+    vc_test_mesh_free(&a->m);
+    vc_fem_bh_free(&a->bh);
+}
+
 static double gap_mean(const vc_fem *f)
 {
     double B[2];
@@ -367,27 +394,21 @@ static void test_symmetry_models_agree(void **state)
 static void test_magnet_linkage_symmetric(void **state)
 {
     (void)state;
-    vc_fem_bh *bh = steel();
-    grid_act g = {VC_SYM_HALF, 21, 8, 25};
-    vc_mesh *m = act_mesh(&g, 0.5);
-    vc_fem *f = NULL;
-    vc_error err;
-    assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
-    act_props(f, 1.3, 1.05, 0, bh, 0);
+    steel_act a;
+    steel_act_open(&a, VC_SYM_HALF, 0.5, 0);
+    vc_fem *f = a.f;
     vc_fem_solve_info info;
     solve_ok(f, VC_FEM_LIN_PCG, &info);
     double up = vc_fem_region_integral_A(f, R_COIL_UP), lo = vc_fem_region_integral_A(f, R_COIL_LO);
     printf("# magnets' linkage, symmetric half mesh: int A upper %.12g, lower %.12g Wb m\n", up, lo);
     assert_true(fabs(up) > 1e-12);
     assert_true(fabs(up - lo) < 1e-9 * fabs(up));
-    act_props(f, 0.0, 1.05, 0, bh, 1e6);
+    act_props(f, 0.0, 1.05, 0, a.bh, 1e6);
     solve_ok(f, VC_FEM_LIN_PCG, &info);
     up = vc_fem_region_integral_A(f, R_COIL_UP);
     lo = vc_fem_region_integral_A(f, R_COIL_LO);
     assert_true(fabs(up + lo) < 1e-9 * fabs(up));
-    vc_fem_free(&f);
-    vc_test_mesh_free(&m);
-    vc_fem_bh_free(&bh);
+    steel_act_close(&a);
 }
 
 /* The 1-D magnetic circuit: two magnets of thickness D in series with the gap
@@ -467,13 +488,11 @@ static void test_mesh_convergence(void **state)
 static void test_newton_quadratic_and_jacobian(void **state)
 {
     (void)state;
-    vc_fem_bh *bh = steel();
-    grid_act g = {VC_SYM_QUARTER, 21, 8, 25};
-    vc_mesh *m = act_mesh(&g, 0.5);
-    vc_fem *f = NULL;
+    steel_act a;
+    steel_act_open(&a, VC_SYM_QUARTER, 0.5, 0);
+    vc_fem *f = a.f;
+    const vc_mesh *m = a.m;
     vc_error err;
-    assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
-    act_props(f, 1.3, 1.05, 0, bh, 0);
     vc_fem_solve_info info;
     solve_ok(f, VC_FEM_LIN_REFACTOR, &info);
     double peak, xy[2];
@@ -533,9 +552,7 @@ static void test_newton_quadratic_and_jacobian(void **state)
     free(rp);
     free(rm);
     free(Jv);
-    vc_fem_free(&f);
-    vc_test_mesh_free(&m);
-    vc_fem_bh_free(&bh);
+    steel_act_close(&a);
 }
 
 /* Half model, magnets and coil current together, saturating iron: Lorentz
@@ -546,14 +563,11 @@ static void test_newton_quadratic_and_jacobian(void **state)
 static void test_lorentz_vs_stress(void **state)
 {
     (void)state;
-    vc_fem_bh *bh = steel();
-    grid_act g = {VC_SYM_HALF, 21, 8, 25};
-    vc_mesh *m = act_mesh(&g, 0.25);
-    vc_fem *f = NULL;
-    vc_error err;
-    assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
     double S = 2 * MM * 18 * MM, NI = 200 * 2.0, J = NI / S;
-    act_props(f, 1.3, 1.05, 0, bh, J);
+    steel_act a;
+    steel_act_open(&a, VC_SYM_HALF, 0.25, J);
+    vc_fem *f = a.f;
+    vc_error err;
     vc_fem_solve_info info;
     solve_ok(f, VC_FEM_LIN_PCG, &info);
     int body[R_N] = {0};
@@ -572,9 +586,7 @@ static void test_lorentz_vs_stress(void **state)
     assert_true(fabs(Fb / F[1] - 1) < 1e-9);
     /* a shell reaching the magnets is refused */
     assert_int_equal(vc_fem_force_stress(f, body, 1.5 * MM, NULL, Fs, &err), VC_ERR_INPUT);
-    vc_fem_free(&f);
-    vc_test_mesh_free(&m);
-    vc_fem_bh_free(&bh);
+    steel_act_close(&a);
 }
 
 /* Iteration cap and error paths: a capped Newton returns VC_ERR_NUMERIC with
@@ -582,13 +594,10 @@ static void test_lorentz_vs_stress(void **state)
 static void test_error_paths(void **state)
 {
     (void)state;
-    vc_fem_bh *bh = steel();
-    grid_act g = {VC_SYM_QUARTER, 21, 8, 25};
-    vc_mesh *m = act_mesh(&g, 1.0);
-    vc_fem *f = NULL;
+    steel_act a;
+    steel_act_open(&a, VC_SYM_QUARTER, 1.0, 0);
+    vc_fem *f = a.f;
     vc_error err;
-    assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
-    act_props(f, 1.3, 1.05, 0, bh, 0);
     vc_fem_solve_opts o;
     vc_fem_solve_opts_default(&o);
     o.max_newton = 2;
@@ -606,13 +615,12 @@ static void test_error_paths(void **state)
     assert_int_equal(vc_fem_solve(f, NULL, &info, NULL, NULL, &err), VC_ERR_INPUT);
     /* no sources: A = 0 */
     assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_DIRICHLET, &err), VC_OK);
-    act_props(f, 0, 1.05, 0, bh, 0);
+    act_props(f, 0, 1.05, 0, a.bh, 0);
     assert_int_equal(vc_fem_solve(f, NULL, &info, NULL, NULL, &err), VC_OK);
     assert_int_equal(info.end, VC_FEM_END_ZERO);
-    vc_fem_free(&f);
-    vc_fem_free(&f);
-    vc_test_mesh_free(&m);
-    vc_fem_bh_free(&bh);
+    vc_fem_free(&a.f);
+    vc_fem_free(&a.f); /* a second free of the cleared pointer is a no-op */
+    steel_act_close(&a);
 }
 
 int main(void)

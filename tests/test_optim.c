@@ -78,6 +78,32 @@ static vc_sizing_profile as_profile(const synth *p, const char *name, double w)
     return sp;
 }
 
+/* One synthetic profile on the 14 mm actuator under the default limits: a test
+ * adjusts p and l, then sizes with new_sizing. Static storage: the sizing borrows
+ * the profile's arrays. */
+typedef struct {
+    synth a;
+    vc_sizing_profile sp;
+    vc_actuator_params p;
+    vc_sizing_limits l;
+} one_profile;
+
+static void one_profile_init(one_profile *u, double T, double F_peak, double phase)
+{
+    make_profile(&u->a, T, F_peak, phase);
+    u->sp = as_profile(&u->a, "a", 1);
+    u->p = params(0.014);
+    u->l = limits();
+}
+
+static vc_sizing *new_sizing(const one_profile *u)
+{
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&u->p, &u->sp, 1, &u->l, &s, &err), VC_OK);
+    return s;
+}
+
 /* Central differences of the scaled objective and every constraint; step 1e-6 mm
  * in mm-scaled variables: agreement to 1e-6 relative (smooth branches; the peak
  * constraints are differentiable away from a change of arg max, which a random
@@ -256,15 +282,11 @@ static void test_solvers_agree(void **state)
 static void test_infeasible(void **state)
 {
     (void)state;
-    static synth a;
-    make_profile(&a, 0.2, 30, 0);
-    vc_sizing_profile sp = as_profile(&a, "a", 1);
-    vc_actuator_params p = params(0.014);
-    vc_sizing_limits l = limits();
-    l.j_peak_max_A_per_m2 = 0.05e6;
-    vc_sizing *s = NULL;
+    static one_profile u;
+    one_profile_init(&u, 0.2, 30, 0);
+    u.l.j_peak_max_A_per_m2 = 0.05e6;
+    vc_sizing *s = new_sizing(&u);
     vc_error err;
-    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
     for (int k = 0; k < 2; k++) {
         vc_solve_opts o;
         vc_solve_opts_default(&o);
@@ -289,14 +311,10 @@ static void test_infeasible(void **state)
 static void test_wire(void **state)
 {
     (void)state;
-    static synth a;
-    make_profile(&a, 0.5, 40, 0);
-    vc_sizing_profile sp = as_profile(&a, "a", 1);
-    vc_actuator_params p = params(0.014);
-    vc_sizing_limits l = limits();
-    vc_sizing *s = NULL;
+    static one_profile u;
+    one_profile_init(&u, 0.5, 40, 0);
+    vc_sizing *s = new_sizing(&u);
     vc_error err;
-    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
     vc_wire_choice w1, w2;
     assert_int_equal(vc_wire_eval(s, 0.0198, 0.0021, 0.33e-3, 0.368e-3, 100, 15, 2, 0, &w1, &err), VC_OK);
     assert_int_equal(vc_wire_eval(s, 0.0198, 0.0021, 0.33e-3, 0.368e-3, 200, 15, 2, 0, &w2, &err), VC_OK);
@@ -480,20 +498,16 @@ static void solve_both(vc_sizing *s, vc_solve_result r[2])
 static void test_underhung_sizing(void **state)
 {
     (void)state;
-    static synth a;
-    make_profile(&a, 0.5, 50, 0.1);
-    vc_sizing_profile sp = as_profile(&a, "a", 1);
-    vc_actuator_params p = params(0.014);
-    p.magnet_height_m = 0.020;
-    p.magnet_gap_m = 0.003;
-    p.magnet_density_kg_per_m3 = 7500;
-    vc_sizing_limits l = limits();
-    l.underhung = 1;
-    l.stroke_m = 0.005;
-    l.overhang_m = 0.001;
-    vc_sizing *s = NULL;
+    static one_profile u;
+    one_profile_init(&u, 0.5, 50, 0.1);
+    u.p.magnet_height_m = 0.020;
+    u.p.magnet_gap_m = 0.003;
+    u.p.magnet_density_kg_per_m3 = 7500;
+    u.l.underhung = 1;
+    u.l.stroke_m = 0.005;
+    u.l.overhang_m = 0.001;
+    vc_sizing *s = new_sizing(&u);
     vc_error err;
-    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
     int iu = con_index(s, "underhang");
     assert_true(iu >= 0 && con_index(s, "magnet_mass") < 0);
     vc_solve_result r[2];
@@ -513,16 +527,16 @@ static void test_underhung_sizing(void **state)
     /* without a stroke from the caller it comes from the velocities: the
      * profile's x = 3 mm (1 - cos) peaks at 6 mm, and int v dt recovers it
      * (trapezoidal error (T/n)^2 x''/12 ~ 1e-8 relative at 3001 samples) */
-    l.stroke_m = 0;
-    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    u.l.stroke_m = 0;
+    s = new_sizing(&u);
     if (vc_test_reldiff(vc_sizing_stroke(s), 6e-3) > 1e-6)
         fail_msg("stroke from the velocities %.9g mm, x peaks at 6 mm", vc_sizing_stroke(s) * 1e3);
     vc_sizing_free(&s);
-    l.stroke_m = 0.005;
+    u.l.stroke_m = 0.005;
 
-    p.magnet_height_m = 0; /* auto */
-    l.magnet_mass_max_kg = 0.3;
-    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    u.p.magnet_height_m = 0; /* auto */
+    u.l.magnet_mass_max_kg = 0.3;
+    s = new_sizing(&u);
     int im = con_index(s, "magnet_mass");
     assert_true(im >= 0 && con_index(s, "underhang") < 0);
     solve_both(s, r);
@@ -543,14 +557,9 @@ static void test_underhung_sizing(void **state)
 static void test_trust_box(void **state)
 {
     (void)state;
-    static synth a;
-    make_profile(&a, 0.5, 50, 0.1);
-    vc_sizing_profile sp = as_profile(&a, "a", 1);
-    vc_actuator_params p = params(0.014);
-    vc_sizing_limits l = limits();
-    vc_sizing *s = NULL;
-    vc_error err;
-    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    static one_profile u;
+    one_profile_init(&u, 0.5, 50, 0.1);
+    vc_sizing *s = new_sizing(&u);
     double lo0[3], hi0[3], lo[3] = {10, 2.0, 0}, hi[3] = {12, 2.5, 0}, blo[3], bhi[3];
     vc_sizing_bounds(s, lo0, hi0);
     vc_sizing_set_box(s, lo, hi);

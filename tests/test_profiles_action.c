@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "profiles/action.h"
+#include "action_testutil.h"
 #include "testutil.h"
 
 #define G VC_GRAVITY_M_PER_S2
@@ -260,18 +261,9 @@ static void test_energy_conservation(void **state)
     vc_keymotion_init(&km);
     assert_int_equal(vc_keymotion_add(&km, 0.08, 0.0, NULL), VC_OK);
     double y0[6] = {0, 0, 0, 20.0, 0, 0};
-    vc_action_sim_opts o;
-    vc_action_sim_opts_default(&o);
-    o.dt_s = 1e-5;
-    vc_action_result *r = NULL;
-    assert_int_equal(vc_action_simulate_from(&p, &km, y0, &o, &r, NULL), VC_OK);
+    vc_action_result *r = vc_test_action_run(&p, &km, y0, 1e-5);
     assert_true(r->ev.n_strike >= 1);
-    double E0 = r->energy_J[0], ke = 0.5 * p.h_inertia * 400.0, dmax = 0.0;
-    for (int i = 0; i < r->profile->n; i++) {
-        double d = fabs(r->energy_J[i] - E0);
-        if (d > dmax)
-            dmax = d;
-    }
+    double ke = 0.5 * p.h_inertia * 400.0, dmax = vc_test_action_drift(r);
     print_message("# energy drift %.3g J of %.3g J kinetic (%d strikes, peak %.1f N)\n", dmax, ke,
                   r->ev.n_strike, r->ev.F_string_peak_N);
     assert_true(dmax < 1e-5 * ke);
@@ -295,35 +287,17 @@ static void test_power_balance_driven(void **state)
     conservative(&p);
     p.bc_hold_N = 0.0;
     vc_keymotion km;
-    vc_keymotion_init(&km);
-    assert_int_equal(vc_keymotion_add(&km, 0.005, 0.0, NULL), VC_OK);
-    assert_int_equal(vc_keymotion_move_to(&km, 0.005, 0.2, 0.005, 0.004, NULL), VC_OK);
-    assert_int_equal(vc_keymotion_add(&km, 0.04, 0.0, NULL), VC_OK);
-    assert_int_equal(vc_keymotion_move_to(&km, 0.0, 0.2, 0.005, 0.005, NULL), VC_OK);
-    assert_int_equal(vc_keymotion_add(&km, 0.04, 0.0, NULL), VC_OK);
-    vc_action_sim_opts o;
-    vc_action_sim_opts_default(&o);
-    o.dt_s = 1e-5;
-    vc_action_result *r = NULL;
-    assert_int_equal(vc_action_simulate(&p, &km, &o, &r, NULL), VC_OK);
+    vc_test_press_hold_return(&km, 0.005, 0.2);
+    vc_action_result *r = vc_test_action_run(&p, &km, NULL, 1e-5);
     assert_int_equal(r->ev.n_trip, 0);
     assert_true(r->ev.t_damper > 0.0);
-    const vc_profile *pr = r->profile;
-    const double Lf = p.key_front_arm_m;
-    double W = 0.0, wmin = 0.0, wmax = 0.0, dmax = 0.0;
-    for (int i = 1; i < pr->n; i++) {
-        /* key-front speed from the coil's: v_front = v L_f / r_a */
-        double v0 = pr->v_m_per_s[i - 1] * Lf / p.key_actuator_arm_m;
-        double v1 = pr->v_m_per_s[i] * Lf / p.key_actuator_arm_m;
-        W += 0.5 * pr->dt_s * (r->F_front_action_N[i - 1] * v0 + r->F_front_action_N[i] * v1);
-        wmin = W < wmin ? W : wmin;
-        wmax = W > wmax ? W : wmax;
-        double d = fabs(r->energy_J[i] - r->energy_J[0] - W);
-        dmax = d > dmax ? d : dmax;
-    }
-    print_message("# driven key: work swing %.4g J, largest |dE - W| %.3g J\n", wmax - wmin, dmax);
-    assert_true(wmax - wmin > 1e-3);
-    assert_true(dmax < 1e-4 * (wmax - wmin));
+    /* key-front speed from the coil's: v_front = v L_f / r_a */
+    double swing, dmax;
+    vc_test_action_work(r, r->profile->v_m_per_s, p.key_front_arm_m, p.key_actuator_arm_m,
+                        &swing, &dmax);
+    print_message("# driven key: work swing %.4g J, largest |dE - W| %.3g J\n", swing, dmax);
+    assert_true(swing > 1e-3);
+    assert_true(dmax < 1e-4 * swing);
     vc_action_result_free(&r);
 }
 
@@ -572,17 +546,7 @@ static void test_shipped_profiles(void **state)
         }
         vc_action_result *r = NULL;
         assert_int_equal(vc_profile_generate(kinds[k], &p, NULL, &r, NULL), VC_OK);
-        assert_int_equal(f->n, r->profile->n);
-        for (int i = 0; i < f->n; i++)
-            assert_true(fabs(f->x_m[i] - r->profile->x_m[i]) <= 1e-12);
-        vc_profile_summary a, b;
-        vc_profile_summarize(f, 0.070, G, &a);
-        vc_profile_summarize(r->profile, 0.070, G, &b);
-        print_message("# %s: integral %.6g / %.6g N2s, peak %.4g / %.4g N\n", files[k],
-                      a.F_act_sq_integral_N2s, b.F_act_sq_integral_N2s, a.F_peak_N, b.F_peak_N);
-        assert_true(fabs(a.F_act_sq_integral_N2s / b.F_act_sq_integral_N2s - 1.0) < 0.02);
-        assert_true(fabs(a.F_rms_N / b.F_rms_N - 1.0) < 0.02);
-        assert_true(fabs(a.F_peak_N / b.F_peak_N - 1.0) < 0.03);
+        vc_test_profile_matches(files[k], f, r->profile, 1e-12);
         vc_profile_free(&f);
         vc_action_result_free(&r);
     }

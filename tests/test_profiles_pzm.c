@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "profiles/action.h"
+#include "action_testutil.h"
 #include "testutil.h"
 
 #define G VC_GRAVITY_M_PER_S2
@@ -118,17 +119,9 @@ static void test_energy_conservation(void **state)
     vc_keymotion_init(&km);
     assert_int_equal(vc_keymotion_add(&km, 0.12, 0.0, NULL), VC_OK);
     double y0[2] = {0.0, 25.0};
-    vc_action_sim_opts o;
-    vc_action_sim_opts_default(&o);
-    o.dt_s = 1e-5;
-    vc_action_result *r = NULL;
-    assert_int_equal(vc_action_simulate_from(&p, &km, y0, &o, &r, NULL), VC_OK);
+    vc_action_result *r = vc_test_action_run(&p, &km, y0, 1e-5);
     assert_true(r->ev.n_strike >= 1);
-    double E0 = r->energy_J[0], ke = 0.5 * p.h_inertia * 625.0, dmax = 0.0;
-    for (int i = 0; i < r->profile->n; i++) {
-        double d = fabs(r->energy_J[i] - E0);
-        dmax = d > dmax ? d : dmax;
-    }
+    double ke = 0.5 * p.h_inertia * 625.0, dmax = vc_test_action_drift(r);
     /* the loop took the hammer back at least once */
     int loop = 0;
     for (int k = 0; k < r->contacts.n; k++)
@@ -153,37 +146,20 @@ static void test_power_balance_driven(void **state)
     vc_action_params p;
     conservative(&p);
     vc_keymotion km;
-    vc_keymotion_init(&km);
-    assert_int_equal(vc_keymotion_add(&km, 0.005, 0.0, NULL), VC_OK);
-    assert_int_equal(vc_keymotion_move_to(&km, 0.0035, 0.03, 0.005, 0.004, NULL), VC_OK);
-    assert_int_equal(vc_keymotion_add(&km, 0.04, 0.0, NULL), VC_OK);
-    assert_int_equal(vc_keymotion_move_to(&km, 0.0, 0.03, 0.005, 0.005, NULL), VC_OK);
-    assert_int_equal(vc_keymotion_add(&km, 0.04, 0.0, NULL), VC_OK);
-    vc_action_sim_opts o;
-    vc_action_sim_opts_default(&o);
-    o.dt_s = 1e-5;
-    vc_action_result *r = NULL;
-    assert_int_equal(vc_action_simulate(&p, &km, &o, &r, NULL), VC_OK);
+    vc_test_press_hold_return(&km, 0.0035, 0.03);
+    vc_action_result *r = vc_test_action_run(&p, &km, NULL, 1e-5);
     assert_int_equal(r->ev.n_strike, 0);
     int lip = 0;
     for (int k = 0; k < r->contacts.n; k++)
         if (!strcmp(r->contacts.names[r->contacts.iv[k].contact], "beak-pawl lip"))
             lip++;
-    const vc_profile *pr = r->profile;
-    double W = 0.0, wmin = 0.0, wmax = 0.0, dmax = 0.0;
-    for (int i = 1; i < pr->n; i++) {
-        double v0 = r->v_front_m_per_s[i - 1], v1 = r->v_front_m_per_s[i];
-        W += 0.5 * pr->dt_s * (r->F_front_action_N[i - 1] * v0 + r->F_front_action_N[i] * v1);
-        wmin = W < wmin ? W : wmin;
-        wmax = W > wmax ? W : wmax;
-        double d = fabs(r->energy_J[i] - r->energy_J[0] - W);
-        dmax = d > dmax ? d : dmax;
-    }
+    double swing, dmax;
+    vc_test_action_work(r, r->v_front_m_per_s, 1.0, 1.0, &swing, &dmax);
     print_message("# PZM driven: %d lip contacts, work swing %.4g J, largest |dE - W| %.3g J\n", lip,
-                  wmax - wmin, dmax);
+                  swing, dmax);
     assert_true(lip >= 1);
-    assert_true(wmax - wmin > 1e-4);
-    assert_true(dmax < 1e-4 * (wmax - wmin));
+    assert_true(swing > 1e-4);
+    assert_true(dmax < 1e-4 * swing);
     vc_action_result_free(&r);
 }
 
@@ -518,18 +494,7 @@ static void test_shipped_profiles(void **state)
         } else {
             r = gen(&p, VC_TOUCH_MASS, 0.6);
         }
-        assert_int_equal(f->n, r->profile->n);
-        double tol = k == 0 ? 1e-12 : 1e-9;
-        for (int i = 0; i < f->n; i++)
-            assert_true(fabs(f->x_m[i] - r->profile->x_m[i]) <= tol);
-        vc_profile_summary a, b;
-        vc_profile_summarize(f, 0.070, G, &a);
-        vc_profile_summarize(r->profile, 0.070, G, &b);
-        print_message("# %s: integral %.6g / %.6g N2s, peak %.4g / %.4g N\n", files[k],
-                      a.F_act_sq_integral_N2s, b.F_act_sq_integral_N2s, a.F_peak_N, b.F_peak_N);
-        assert_true(fabs(a.F_act_sq_integral_N2s / b.F_act_sq_integral_N2s - 1.0) < 0.02);
-        assert_true(fabs(a.F_rms_N / b.F_rms_N - 1.0) < 0.02);
-        assert_true(fabs(a.F_peak_N / b.F_peak_N - 1.0) < 0.03);
+        vc_test_profile_matches(files[k], f, r->profile, k == 0 ? 1e-12 : 1e-9);
         vc_profile_free(&f);
         vc_action_result_free(&r);
     }
