@@ -488,10 +488,10 @@ static void test_mesh_convergence(void **state)
 static void test_newton_quadratic_and_jacobian(void **state)
 {
     (void)state;
-    steel_act a;
-    steel_act_open(&a, VC_SYM_QUARTER, 0.5, 0);
-    vc_fem *f = a.f;
-    const vc_mesh *m = a.m;
+    steel_act sa;
+    steel_act_open(&sa, VC_SYM_QUARTER, 0.5, 0);
+    vc_fem *f = sa.f;
+    const vc_mesh *m = sa.m;
     vc_error err;
     vc_fem_solve_info info;
     solve_ok(f, VC_FEM_LIN_REFACTOR, &info);
@@ -552,7 +552,7 @@ static void test_newton_quadratic_and_jacobian(void **state)
     free(rp);
     free(rm);
     free(Jv);
-    steel_act_close(&a);
+    steel_act_close(&sa);
 }
 
 /* Half model, magnets and coil current together, saturating iron: Lorentz
