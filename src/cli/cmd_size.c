@@ -194,7 +194,7 @@ int vc_cli_size(int argc, char **argv)
     if (rc != VC_CLI_GO_ON)
         return rc;
     if (o.optimizer < 0)
-        o.optimizer = df->d.optim.optimizer == 0 ? 0 : (df->d.optim.optimizer == 1 ? 1 : 2);
+        o.optimizer = (int)df->d.optim.optimizer; /* the same values: 0 nlopt, 1 ipopt, 2 both */
     rc = o.sweep ? do_sweep(df, &c, &o) : do_size(df, &c, &o);
     vc_design_free(&df);
     return rc;
