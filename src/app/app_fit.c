@@ -70,18 +70,9 @@ static const char *model_str(vc_fit_kind k)
     return "";
 }
 
-static void print_human(FILE *fp, const char *path, const vc_fit_result *r, double conf,
-                        int robust)
+/* The residual, the points used and the outliers rejected (with their lines). */
+static void print_points(FILE *fp, const vc_fit_result *r, int robust)
 {
-    fprintf(fp, "fit %s %s: %s\n", vc_fit_kind_str(r->kind), path, model_str(r->kind));
-    for (int i = 0; i < r->n_params; i++) {
-        const vc_fit_param *p = &r->param[i];
-        double s;
-        const char *u;
-        display(p, &s, &u);
-        fprintf(fp, "  %-12s %12.6g %-7s %.3g %% interval [%.6g, %.6g]\n", p->name,
-                p->value * s, u, conf * 100.0, p->lo * s, p->hi * s);
-    }
     double rs;
     const char *ru;
     resid_display(r->resid_unit, &rs, &ru);
@@ -102,6 +93,36 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
             fprintf(fp, ")");
     }
     fprintf(fp, "\n");
+}
+
+/* kfx: the order, the centre and where Kf falls to the limit fraction (measured only). */
+static void print_kfx(FILE *fp, const vc_fit_result *r)
+{
+    fprintf(fp, "  order %d (BIC over 0..%d)%s, current %.4g A, stroke %.4g..%.4g mm\n",
+            r->kfx.order, r->kfx.order_max,
+            r->kfx.offset_fitted ? ", offset F0 fitted" : ", offset F0 = 0 (one current)",
+            r->kfx.i_mean_A, r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
+    fprintf(fp, "  centre (maximum Kf) at x = %.4g mm\n", r->kfx.x_center * 1e3);
+    fprintf(fp, "  %.0f %% stroke limit (Kf down to %.0f %% of the centre value):",
+            r->kfx.limit * 100.0, r->kfx.limit * 100.0);
+    if (!r->kfx.limit_lo_found && !r->kfx.limit_hi_found) {
+        fprintf(fp, " not reached within the measured %.4g..%.4g mm (not extrapolated)\n",
+                r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
+        return;
+    }
+    if (r->kfx.limit_lo_found)
+        fprintf(fp, " x = %.4g mm and", r->kfx.x_limit_lo * 1e3);
+    else
+        fprintf(fp, " not reached down to %.4g mm and", r->kfx.x_min * 1e3);
+    if (r->kfx.limit_hi_found)
+        fprintf(fp, " x = %.4g mm\n", r->kfx.x_limit_hi * 1e3);
+    else
+        fprintf(fp, " not reached up to %.4g mm (not extrapolated)\n", r->kfx.x_max * 1e3);
+}
+
+/* What each kind adds to the parameters: temperature, step, conditioning, shape. */
+static void print_kind(FILE *fp, const vc_fit_result *r)
+{
     switch (r->kind) {
     case VC_FIT_R:
         if (r->r.have_temp)
@@ -128,26 +149,7 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
                 r->dyn.sigma_i_A * 1e3, r->dyn.sigma_x_m * 1e6, r->dyn.noise_ratio);
         break;
     case VC_FIT_KFX:
-        fprintf(fp, "  order %d (BIC over 0..%d)%s, current %.4g A, stroke %.4g..%.4g mm\n",
-                r->kfx.order, r->kfx.order_max,
-                r->kfx.offset_fitted ? ", offset F0 fitted" : ", offset F0 = 0 (one current)",
-                r->kfx.i_mean_A, r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
-        fprintf(fp, "  centre (maximum Kf) at x = %.4g mm\n", r->kfx.x_center * 1e3);
-        fprintf(fp, "  %.0f %% stroke limit (Kf down to %.0f %% of the centre value):",
-                r->kfx.limit * 100.0, r->kfx.limit * 100.0);
-        if (!r->kfx.limit_lo_found && !r->kfx.limit_hi_found) {
-            fprintf(fp, " not reached within the measured %.4g..%.4g mm (not extrapolated)\n",
-                    r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
-            break;
-        }
-        if (r->kfx.limit_lo_found)
-            fprintf(fp, " x = %.4g mm and", r->kfx.x_limit_lo * 1e3);
-        else
-            fprintf(fp, " not reached down to %.4g mm and", r->kfx.x_min * 1e3);
-        if (r->kfx.limit_hi_found)
-            fprintf(fp, " x = %.4g mm\n", r->kfx.x_limit_hi * 1e3);
-        else
-            fprintf(fp, " not reached up to %.4g mm (not extrapolated)\n", r->kfx.x_max * 1e3);
+        print_kfx(fp, r);
         break;
     case VC_FIT_HALL:
         fprintf(fp, "  maximum deviation from the linear map %.3g %% of the %.4g mm range\n",
@@ -160,6 +162,22 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
         break;
     default: break;
     }
+}
+
+static void print_human(FILE *fp, const char *path, const vc_fit_result *r, double conf,
+                        int robust)
+{
+    fprintf(fp, "fit %s %s: %s\n", vc_fit_kind_str(r->kind), path, model_str(r->kind));
+    for (int i = 0; i < r->n_params; i++) {
+        const vc_fit_param *p = &r->param[i];
+        double s;
+        const char *u;
+        display(p, &s, &u);
+        fprintf(fp, "  %-12s %12.6g %-7s %.3g %% interval [%.6g, %.6g]\n", p->name,
+                p->value * s, u, conf * 100.0, p->lo * s, p->hi * s);
+    }
+    print_points(fp, r, robust);
+    print_kind(fp, r);
 }
 
 static void add_interval(cJSON *o, const char *key, double lo, double hi)
@@ -295,22 +313,47 @@ static double resid_label(const vc_fit_result *r, int hall, double range, double
 /* Data, fit, outliers; residuals (hall: deviations of both maps in % of range).
  * Residuals are drawn in milli-units when they are small, so the axis carries its
  * unit in the label and not as a PLplot exponent that collides with the panel above. */
+/* The plot's axes: millimetres for positions, milliseconds for the step's time. */
+static void plot_axes(const vc_fit_result *r, double *xs, double *ys, const char **xl,
+                      const char **yl)
+{
+    *xs = 1.0;
+    *ys = 1.0;
+    *xl = r->xlabel;
+    *yl = r->ylabel;
+    if (r->kind == VC_FIT_KFX) {
+        *xs = 1e3;
+        *xl = "position x (mm)";
+    } else if (r->kind == VC_FIT_HALL) {
+        *ys = 1e3;
+        *yl = "reference position x (mm)";
+    } else if (r->kind == VC_FIT_L) {
+        *xs = 1e3;
+        *xl = "time t (ms)";
+    }
+}
+
+/* The maps of a hall record are functions of s: the fits sorted by x, to draw as lines. */
+static void sort_fits(int n, const double *x, const double *f, const double *f2, x_row *idx,
+                      double *sx, double *sf, double *sf2)
+{
+    for (int j = 0; j < n; j++)
+        idx[j] = (x_row){x[j], j};
+    qsort(idx, (size_t)n, sizeof idx[0], cmp_x_row);
+    for (int j = 0; j < n; j++) {
+        sx[j] = idx[j].x;
+        sf[j] = f[idx[j].row];
+        sf2[j] = f2 ? f2[idx[j].row] : 0.0;
+    }
+}
+
 static vc_status plot_result(const char *png, const char *path, const vc_fit_result *r,
                              vc_error *err)
 {
     int n = r->n_rows;
-    double xs = 1.0, ys = 1.0;
-    const char *xl = r->xlabel, *yl = r->ylabel;
-    if (r->kind == VC_FIT_KFX) {
-        xs = 1e3;
-        xl = "position x (mm)";
-    } else if (r->kind == VC_FIT_HALL) {
-        ys = 1e3;
-        yl = "reference position x (mm)";
-    } else if (r->kind == VC_FIT_L) {
-        xs = 1e3;
-        xl = "time t (ms)";
-    }
+    double xs, ys;
+    const char *xl, *yl;
+    plot_axes(r, &xs, &ys, &xl, &yl);
     size_t nn = (size_t)(n > 0 ? n : 1);
     double *buf = malloc(sizeof(double) * nn * 13);
     x_row *idx = malloc(sizeof(x_row) * nn);
@@ -349,17 +392,9 @@ static vc_status plot_result(const char *png, const char *path, const vc_fit_res
             nu++;
         }
     }
-    /* the maps of a hall record are functions of s: drawn as lines over sorted s */
     const double *fx = x, *fy = f, *fy2 = f2;
     if (hall) {
-        for (int j = 0; j < n; j++)
-            idx[j] = (x_row){x[j], j};
-        qsort(idx, (size_t)n, sizeof idx[0], cmp_x_row);
-        for (int j = 0; j < n; j++) {
-            sx[j] = idx[j].x;
-            sf[j] = f[idx[j].row];
-            sf2[j] = r->yfit2 ? f2[idx[j].row] : 0.0;
-        }
+        sort_fits(n, x, f, r->yfit2 ? f2 : NULL, idx, sx, sf, sf2);
         fx = sx;
         fy = sf;
         fy2 = sf2;
