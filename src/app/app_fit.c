@@ -70,18 +70,9 @@ static const char *model_str(vc_fit_kind k)
     return "";
 }
 
-static void print_human(FILE *fp, const char *path, const vc_fit_result *r, double conf,
-                        int robust)
+/* The residual, the points used and the outliers rejected (with their lines). */
+static void print_points(FILE *fp, const vc_fit_result *r, int robust)
 {
-    fprintf(fp, "fit %s %s: %s\n", vc_fit_kind_str(r->kind), path, model_str(r->kind));
-    for (int i = 0; i < r->n_params; i++) {
-        const vc_fit_param *p = &r->param[i];
-        double s;
-        const char *u;
-        display(p, &s, &u);
-        fprintf(fp, "  %-12s %12.6g %-7s %.3g %% interval [%.6g, %.6g]\n", p->name,
-                p->value * s, u, conf * 100.0, p->lo * s, p->hi * s);
-    }
     double rs;
     const char *ru;
     resid_display(r->resid_unit, &rs, &ru);
@@ -102,6 +93,36 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
             fprintf(fp, ")");
     }
     fprintf(fp, "\n");
+}
+
+/* kfx: the order, the centre and where Kf falls to the limit fraction (measured only). */
+static void print_kfx(FILE *fp, const vc_fit_result *r)
+{
+    fprintf(fp, "  order %d (BIC over 0..%d)%s, current %.4g A, stroke %.4g..%.4g mm\n",
+            r->kfx.order, r->kfx.order_max,
+            r->kfx.offset_fitted ? ", offset F0 fitted" : ", offset F0 = 0 (one current)",
+            r->kfx.i_mean_A, r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
+    fprintf(fp, "  centre (maximum Kf) at x = %.4g mm\n", r->kfx.x_center * 1e3);
+    fprintf(fp, "  %.0f %% stroke limit (Kf down to %.0f %% of the centre value):",
+            r->kfx.limit * 100.0, r->kfx.limit * 100.0);
+    if (!r->kfx.limit_lo_found && !r->kfx.limit_hi_found) {
+        fprintf(fp, " not reached within the measured %.4g..%.4g mm (not extrapolated)\n",
+                r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
+        return;
+    }
+    if (r->kfx.limit_lo_found)
+        fprintf(fp, " x = %.4g mm and", r->kfx.x_limit_lo * 1e3);
+    else
+        fprintf(fp, " not reached down to %.4g mm and", r->kfx.x_min * 1e3);
+    if (r->kfx.limit_hi_found)
+        fprintf(fp, " x = %.4g mm\n", r->kfx.x_limit_hi * 1e3);
+    else
+        fprintf(fp, " not reached up to %.4g mm (not extrapolated)\n", r->kfx.x_max * 1e3);
+}
+
+/* What each kind adds to the parameters: temperature, step, conditioning, shape. */
+static void print_kind(FILE *fp, const vc_fit_result *r)
+{
     switch (r->kind) {
     case VC_FIT_R:
         if (r->r.have_temp)
@@ -128,26 +149,7 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
                 r->dyn.sigma_i_A * 1e3, r->dyn.sigma_x_m * 1e6, r->dyn.noise_ratio);
         break;
     case VC_FIT_KFX:
-        fprintf(fp, "  order %d (BIC over 0..%d)%s, current %.4g A, stroke %.4g..%.4g mm\n",
-                r->kfx.order, r->kfx.order_max,
-                r->kfx.offset_fitted ? ", offset F0 fitted" : ", offset F0 = 0 (one current)",
-                r->kfx.i_mean_A, r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
-        fprintf(fp, "  centre (maximum Kf) at x = %.4g mm\n", r->kfx.x_center * 1e3);
-        fprintf(fp, "  %.0f %% stroke limit (Kf down to %.0f %% of the centre value):",
-                r->kfx.limit * 100.0, r->kfx.limit * 100.0);
-        if (!r->kfx.limit_lo_found && !r->kfx.limit_hi_found) {
-            fprintf(fp, " not reached within the measured %.4g..%.4g mm (not extrapolated)\n",
-                    r->kfx.x_min * 1e3, r->kfx.x_max * 1e3);
-            break;
-        }
-        if (r->kfx.limit_lo_found)
-            fprintf(fp, " x = %.4g mm and", r->kfx.x_limit_lo * 1e3);
-        else
-            fprintf(fp, " not reached down to %.4g mm and", r->kfx.x_min * 1e3);
-        if (r->kfx.limit_hi_found)
-            fprintf(fp, " x = %.4g mm\n", r->kfx.x_limit_hi * 1e3);
-        else
-            fprintf(fp, " not reached up to %.4g mm (not extrapolated)\n", r->kfx.x_max * 1e3);
+        print_kfx(fp, r);
         break;
     case VC_FIT_HALL:
         fprintf(fp, "  maximum deviation from the linear map %.3g %% of the %.4g mm range\n",
@@ -162,14 +164,28 @@ static void print_human(FILE *fp, const char *path, const vc_fit_result *r, doub
     }
 }
 
+static void print_human(FILE *fp, const char *path, const vc_fit_result *r, double conf,
+                        int robust)
+{
+    fprintf(fp, "fit %s %s: %s\n", vc_fit_kind_str(r->kind), path, model_str(r->kind));
+    for (int i = 0; i < r->n_params; i++) {
+        const vc_fit_param *p = &r->param[i];
+        double s;
+        const char *u;
+        display(p, &s, &u);
+        fprintf(fp, "  %-12s %12.6g %-7s %.3g %% interval [%.6g, %.6g]\n", p->name,
+                p->value * s, u, conf * 100.0, p->lo * s, p->hi * s);
+    }
+    print_points(fp, r, robust);
+    print_kind(fp, r);
+}
+
 static void add_interval(cJSON *o, const char *key, double lo, double hi)
 {
     char k[64];
     snprintf(k, sizeof k, "%s_ci95", key);
-    cJSON *a = cJSON_CreateArray();
-    cJSON_AddItemToArray(a, cJSON_CreateNumber(isfinite(lo) ? lo : 0.0));
-    cJSON_AddItemToArray(a, cJSON_CreateNumber(isfinite(hi) ? hi : 0.0));
-    cJSON_AddItemToObject(o, k, a);
+    const double v[2] = {isfinite(lo) ? lo : 0.0, isfinite(hi) ? hi : 0.0};
+    cJSON_AddItemToObject(o, k, cJSON_CreateDoubleArray(v, 2));
 }
 
 static void add_param(cJSON *o, const vc_fit_param *p, const char *prefix)
@@ -203,10 +219,9 @@ static cJSON *result_json(const char *path, const vc_fit_result *r, double conf)
     cJSON_AddNumberToObject(o, "n_points", r->n_points);
     cJSON_AddNumberToObject(o, "n_outliers", r->n_outliers);
     cJSON_AddNumberToObject(o, "n_rows", r->n_rows);
-    cJSON *ol = cJSON_CreateArray();
-    for (int i = 0; i < r->n_outliers; i++)
-        cJSON_AddItemToArray(ol, cJSON_CreateNumber(r->outlier_line[i]));
-    cJSON_AddItemToObject(o, "outlier_lines", ol);
+    cJSON_AddItemToObject(o, "outlier_lines", r->n_outliers > 0
+                                                  ? cJSON_CreateIntArray(r->outlier_line, r->n_outliers)
+                                                  : cJSON_CreateArray());
     char key[48];
     snprintf(key, sizeof key, "residual_rms_%s", r->resid_unit);
     vc_app_json_num(o, key, r->rms);
@@ -298,22 +313,47 @@ static double resid_label(const vc_fit_result *r, int hall, double range, double
 /* Data, fit, outliers; residuals (hall: deviations of both maps in % of range).
  * Residuals are drawn in milli-units when they are small, so the axis carries its
  * unit in the label and not as a PLplot exponent that collides with the panel above. */
+/* The plot's axes: millimetres for positions, milliseconds for the step's time. */
+static void plot_axes(const vc_fit_result *r, double *xs, double *ys, const char **xl,
+                      const char **yl)
+{
+    *xs = 1.0;
+    *ys = 1.0;
+    *xl = r->xlabel;
+    *yl = r->ylabel;
+    if (r->kind == VC_FIT_KFX) {
+        *xs = 1e3;
+        *xl = "position x (mm)";
+    } else if (r->kind == VC_FIT_HALL) {
+        *ys = 1e3;
+        *yl = "reference position x (mm)";
+    } else if (r->kind == VC_FIT_L) {
+        *xs = 1e3;
+        *xl = "time t (ms)";
+    }
+}
+
+/* The maps of a hall record are functions of s: the fits sorted by x, to draw as lines. */
+static void sort_fits(int n, const double *x, const double *f, const double *f2, x_row *idx,
+                      double *sx, double *sf, double *sf2)
+{
+    for (int j = 0; j < n; j++)
+        idx[j] = (x_row){x[j], j};
+    qsort(idx, (size_t)n, sizeof idx[0], cmp_x_row);
+    for (int j = 0; j < n; j++) {
+        sx[j] = idx[j].x;
+        sf[j] = f[idx[j].row];
+        sf2[j] = f2 ? f2[idx[j].row] : 0.0;
+    }
+}
+
 static vc_status plot_result(const char *png, const char *path, const vc_fit_result *r,
                              vc_error *err)
 {
     int n = r->n_rows;
-    double xs = 1.0, ys = 1.0;
-    const char *xl = r->xlabel, *yl = r->ylabel;
-    if (r->kind == VC_FIT_KFX) {
-        xs = 1e3;
-        xl = "position x (mm)";
-    } else if (r->kind == VC_FIT_HALL) {
-        ys = 1e3;
-        yl = "reference position x (mm)";
-    } else if (r->kind == VC_FIT_L) {
-        xs = 1e3;
-        xl = "time t (ms)";
-    }
+    double xs, ys;
+    const char *xl, *yl;
+    plot_axes(r, &xs, &ys, &xl, &yl);
     size_t nn = (size_t)(n > 0 ? n : 1);
     double *buf = malloc(sizeof(double) * nn * 13);
     x_row *idx = malloc(sizeof(x_row) * nn);
@@ -352,17 +392,9 @@ static vc_status plot_result(const char *png, const char *path, const vc_fit_res
             nu++;
         }
     }
-    /* the maps of a hall record are functions of s: drawn as lines over sorted s */
     const double *fx = x, *fy = f, *fy2 = f2;
     if (hall) {
-        for (int j = 0; j < n; j++)
-            idx[j] = (x_row){x[j], j};
-        qsort(idx, (size_t)n, sizeof idx[0], cmp_x_row);
-        for (int j = 0; j < n; j++) {
-            sx[j] = idx[j].x;
-            sf[j] = f[idx[j].row];
-            sf2[j] = r->yfit2 ? f2[idx[j].row] : 0.0;
-        }
+        sort_fits(n, x, f, r->yfit2 ? f2 : NULL, idx, sx, sf, sf2);
         fx = sx;
         fy = sf;
         fy2 = sf2;
@@ -489,6 +521,92 @@ static void key_note(const vc_fit_result *r, const char *key, const char *csv, c
         snprintf(note + n, size - (size_t)n, "; no T_degC in the record: taken at 20 degC");
 }
 
+/* The update's date: --date, else now in UTC (ISO 8601). */
+static void update_date(const vc_app_fit_opts *o, char *date, size_t size)
+{
+    if (o->date) {
+        snprintf(date, size, "%s", o->date);
+        return;
+    }
+    time_t now = time(NULL);
+    struct tm tm;
+    if (!gmtime_r(&now, &tm) || !strftime(date, size, "%Y-%m-%dT%H:%M:%SZ", &tm))
+        snprintf(date, size, "(no date)");
+}
+
+/* Sets the nk fitted keys (and plant.kfx = kfx_base when it is not NULL) in *text,
+ * each with its note, and lists in res the values they replace. */
+static vc_status edit_keys(const vc_app_fit_opts *o, const vc_fit_result *r, char **text,
+                           const char *const *keys, const double *values, int nk,
+                           const char *kfx_base, const char *date, vc_app_fit_result *res,
+                           vc_error *err)
+{
+    int total = nk + (kfx_base ? 1 : 0);
+    char old_plant[200] = "";
+    for (int k = 0; k < total; k++) {
+        const char *key = k < nk ? keys[k] : "plant.kfx";
+        char old[200] = "", old_note[300], note[600], val[1100];
+        int had = vc_fit_ini_lookup(*text, key, old, sizeof old, old_note, sizeof old_note);
+        /* control.X repeats plant.X: listed only when it held another value */
+        int again = strncmp(key, "control.", 8) == 0 && strcmp(old_plant, old) == 0;
+        if (strncmp(key, "plant.", 6) == 0)
+            snprintf(old_plant, sizeof old_plant, "%s", had ? old : "");
+        if (had && old[0] && strcmp(old, "auto") != 0 && !again &&
+            res->n_replaced < VC_FIT_MAX_DESIGN_KEYS)
+            snprintf(res->replaced[res->n_replaced++], sizeof res->replaced[0],
+                     "%.20s = %.120s%s%.240s%s",
+                     key, old, old_note[0] ? " (" : "", old_note, old_note[0] ? ")" : "");
+        key_note(r, key, o->path, date, o->fo.confidence, note, sizeof note);
+        char *next;
+        if (k < nk) {
+            next = vc_fit_update_ini(*text, 1, &key, &values[k], note);
+        } else {
+            snprintf(val, sizeof val, "%s", kfx_base);
+            const char *vp = val;
+            next = vc_design_edit_ini(*text, 1, &key, &vp, note);
+        }
+        free(*text);
+        *text = next;
+        if (!next)
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory updating %s",
+                                o->update);
+    }
+    return VC_OK;
+}
+
+/* The updated text must load as a design (named out) before it is written. */
+static vc_status check_loads(const char *text, const char *out, vc_error *err)
+{
+    vc_design_file *chk = NULL;
+    vc_status st = vc_design_new(&chk, err);
+    if (st == VC_OK)
+        st = vc_design_parse_string(chk, text, out, err);
+    if (st == VC_OK)
+        st = vc_design_check(chk, err);
+    vc_design_free(&chk);
+    if (st != VC_OK)
+        vc_error_prefix(err, "updated design does not load: ");
+    return st;
+}
+
+/* Writes text to out atomically. The original design is an input the command may not
+ * overwrite; a fitted copy (out == design, or the base merged into) is read and replaced
+ * on purpose: released from the output guard (core/guard.h); the record is not. */
+static vc_status write_fitted(const char *text, const char *out, const char *design,
+                              const char *csv, int merged, vc_error *err)
+{
+    vc_afile f;
+    const char *inputs[2] = {csv, design};
+    if (strcmp(out, design) == 0 || merged)
+        vc_guard_release(out);
+    vc_status st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, err);
+    if (st == VC_OK) {
+        fputs(text, f.fp);
+        st = vc_afile_commit(&f, err);
+    }
+    return st;
+}
+
 /* DESIGN.fitted.ini with the measured values in [plant] and [control] ([sensors]
  * for hall, a Kf(x) table named by plant.kfx for kfx), merged into the fitted copy
  * when it exists, so fits accumulate; under the folder's lock. */
@@ -509,14 +627,7 @@ static vc_status write_update(const vc_app_fit_opts *o, const vc_fit_result *r,
         res->values[k] = values[k];
     }
     char date[40];
-    if (o->date) {
-        snprintf(date, sizeof date, "%s", o->date);
-    } else {
-        time_t now = time(NULL);
-        struct tm tm;
-        if (!gmtime_r(&now, &tm) || !strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm))
-            snprintf(date, sizeof date, "(no date)");
-    }
+    update_date(o, date, sizeof date);
     char *out = res->fitted;
     vc_fit_update_path(design, out, sizeof res->fitted);
     int lfd = lock_folder(out, err);
@@ -540,62 +651,12 @@ static vc_status write_update(const vc_app_fit_opts *o, const vc_fit_result *r,
         kfx_table_path(out, res->kfx_table, sizeof res->kfx_table, &kfx_base);
         st = write_kfx_table(res->kfx_table, csv, date, r, err);
     }
-    int total = nk + (kfx_base ? 1 : 0);
-    char old_plant[200] = "";
-    for (int k = 0; st == VC_OK && k < total; k++) {
-        const char *key = k < nk ? keys[k] : "plant.kfx";
-        char old[200] = "", old_note[300], note[600], val[1100];
-        int had = vc_fit_ini_lookup(text, key, old, sizeof old, old_note, sizeof old_note);
-        /* control.X repeats plant.X: listed only when it held another value */
-        int again = strncmp(key, "control.", 8) == 0 && strcmp(old_plant, old) == 0;
-        if (strncmp(key, "plant.", 6) == 0)
-            snprintf(old_plant, sizeof old_plant, "%s", had ? old : "");
-        if (had && old[0] && strcmp(old, "auto") != 0 && !again &&
-            res->n_replaced < VC_FIT_MAX_DESIGN_KEYS)
-            snprintf(res->replaced[res->n_replaced++], sizeof res->replaced[0],
-                     "%.20s = %.120s%s%.240s%s",
-                     key, old, old_note[0] ? " (" : "", old_note, old_note[0] ? ")" : "");
-        key_note(r, key, csv, date, o->fo.confidence, note, sizeof note);
-        char *next;
-        if (k < nk) {
-            next = vc_fit_update_ini(text, 1, &key, &values[k], note);
-        } else {
-            snprintf(val, sizeof val, "%s", kfx_base);
-            const char *vp = val;
-            next = vc_design_edit_ini(text, 1, &key, &vp, note);
-        }
-        free(text);
-        text = next;
-        if (!text)
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory updating %s", design);
-    }
-    /* the result must load as a design before it is written */
-    if (st == VC_OK) {
-        vc_design_file *chk = NULL;
-        st = vc_design_new(&chk, err);
-        if (st == VC_OK)
-            st = vc_design_parse_string(chk, text, out, err);
-        if (st == VC_OK)
-            st = vc_design_check(chk, err);
-        vc_design_free(&chk);
-        if (st != VC_OK)
-            vc_error_prefix(err, "updated design does not load: ");
-    }
-    if (st == VC_OK) {
-        vc_afile f;
-        /* the original design is an input the command may not overwrite; a fitted copy
-         * (out == design) is replaced atomically */
-        const char *inputs[2] = {csv, design};
-        /* the fitted copy is read (merged into) and replaced on purpose: released from
-         * the output guard (core/guard.h); the original design and the record are not */
-        if (strcmp(out, design) == 0 || base == out)
-            vc_guard_release(out);
-        st = vc_afile_open(&f, out, inputs, strcmp(out, design) == 0 ? 1 : 2, err);
-        if (st == VC_OK) {
-            fputs(text, f.fp);
-            st = vc_afile_commit(&f, err);
-        }
-    }
+    if (st == VC_OK)
+        st = edit_keys(o, r, &text, keys, values, nk, kfx_base, date, res, err);
+    if (st == VC_OK)
+        st = check_loads(text, out, err);
+    if (st == VC_OK)
+        st = write_fitted(text, out, design, csv, base == out, err);
     free(text);
     close(lfd);
     return st;
@@ -690,10 +751,10 @@ cJSON *vc_app_fit_render_json(const vc_app_fit_opts *o, const vc_app_fit_result 
     if (r->updated) {
         cJSON_AddStringToObject(j, "fitted_design", r->fitted);
         cJSON_AddBoolToObject(j, "merged", r->merged);
-        cJSON *rep = cJSON_CreateArray();
+        const char *rep[VC_FIT_MAX_DESIGN_KEYS];
         for (int k = 0; k < r->n_replaced; k++)
-            cJSON_AddItemToArray(rep, cJSON_CreateString(r->replaced[k]));
-        cJSON_AddItemToObject(j, "replaced", rep);
+            rep[k] = r->replaced[k];
+        cJSON_AddItemToObject(j, "replaced", cJSON_CreateStringArray(rep, r->n_replaced));
         if (r->kfx_table[0])
             cJSON_AddStringToObject(j, "kfx_table", r->kfx_table);
     }
