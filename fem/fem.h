@@ -255,7 +255,21 @@ typedef struct {
     int nested;             /* 1: start Newton from a coarse mesh's solution (4x the
                                edge lengths) when the mesh exceeds 20k triangles */
     vc_fem_solve_opts solve;
+    unsigned skip;          /* VC_FEM_SKIP_* flags: post-processing steps the caller does
+                               not use (0, the default: every output); the outputs computed
+                               are the same bits as with 0, the skipped ones NaN */
 } vc_fem_actuator_in;
+/* What vc_fem_actuator_in.skip may leave out (a many-point study reads Kf and L only). */
+enum {
+    VC_FEM_SKIP_IRON = 1u,        /* B_iron_max_T, B_iron_far_max_T, B_wall_mid_T */
+    VC_FEM_SKIP_L = 2u,           /* the coil's frozen-permeability field: L_H, L_energy_H,
+                                     L_total_H (and, without current, Kf_stress_N_per_A,
+                                     which needs that field) */
+    VC_FEM_SKIP_STRESS = 4u,      /* Kf_stress_N_per_A, force_stress_N */
+    VC_FEM_SKIP_INCREMENTAL = 8u, /* L_incremental_H, L_incremental_total_H */
+    VC_FEM_SKIP_LINKAGE = 16u     /* the magnets-alone solve of a coupled run:
+                                     flux_linkage_magnet_Wb, flux_linkage_coil_Wb */
+};
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
 
 /* What vc_fem_actuator_in_from_design takes besides the design. */

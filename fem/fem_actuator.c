@@ -314,6 +314,10 @@ static vc_status iron_figures(const run_ctx *c, vc_fem_actuator_out *out, vc_err
     const vc_mesh *m = c->a->mesh;
     vc_fem *f = c->a->fem;
     vc_status st;
+    if (c->in->skip & VC_FEM_SKIP_IRON) {
+        out->B_iron_max_T = out->B_iron_far_max_T = out->B_wall_mid_T = NAN;
+        return VC_OK;
+    }
     out->B_iron_max_T = out->B_iron_far_max_T = 0.0;
     for (int r = 0; r < m->n_regions; r++) {
         if (m->region[r].kind != VC_REGION_IRON)
@@ -350,11 +354,14 @@ static vc_status main_forces(const run_ctx *c, vc_fem_actuator_out *out, double 
     double F[2], Fs[2], shell = 0.5 * a->geom.coil_clearance;
     if (c->coupled) {
         vc_fem_force_lorentz(a->fem, a->in_coil, NULL, F);
-        vc_status st = vc_fem_force_stress(a->fem, a->in_coil, shell, NULL, Fs, err);
-        if (st != VC_OK)
-            return st;
         out->Kf_lorentz_N_per_A = c->mirror * c->l * F[1] / c->I;
-        out->Kf_stress_N_per_A = c->mirror * c->l * Fs[1] / c->I;
+        out->Kf_stress_N_per_A = NAN;
+        if (!(c->in->skip & VC_FEM_SKIP_STRESS)) {
+            vc_status st = vc_fem_force_stress(a->fem, a->in_coil, shell, NULL, Fs, err);
+            if (st != VC_OK)
+                return st;
+            out->Kf_stress_N_per_A = c->mirror * c->l * Fs[1] / c->I;
+        }
     } else {
         vc_fem_force_lorentz(a->fem, a->in_coil, a->J_unit, F);
         out->Kf_lorentz_N_per_A = c->mirror * c->l * F[1];
@@ -399,6 +406,10 @@ static vc_status coil_field(const run_ctx *c, vc_fem_actuator_out *out, vc_error
 {
     vc_fem *f = c->a->fem;
     vc_status st;
+    if (c->in->skip & VC_FEM_SKIP_L) {
+        out->L_H = out->L_energy_H = NAN;
+        return VC_OK;
+    }
     if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK || (st = coil_alone(c, c->I_ref, err)) != VC_OK)
         return st;
     say(c->log, c->user, "fem: coil field (frozen permeability)");
@@ -426,6 +437,10 @@ static vc_status incremental(const run_ctx *c, const double *A_main, vc_fem_actu
 {
     vc_fem *f = c->a->fem;
     int n = c->a->mesh->n_nodes;
+    if (c->in->skip & VC_FEM_SKIP_INCREMENTAL) {
+        out->L_incremental_H = NAN;
+        return VC_OK;
+    }
     vc_status st = coil_alone(c, 1.0, err);
     double *r = st == VC_OK ? malloc((size_t)n * sizeof *r) : NULL;
     if (st == VC_OK && !r)
@@ -458,6 +473,10 @@ static vc_status magnet_linkage(const run_ctx *c, double psi_main, vc_fem_actuat
     }
     if (!c->coupled) {
         out->flux_linkage_magnet_Wb = psi_main;
+        return VC_OK;
+    }
+    if (c->in->skip & VC_FEM_SKIP_LINKAGE) {
+        out->flux_linkage_magnet_Wb = NAN;
         return VC_OK;
     }
     vc_status st = set_props(c->a, c->in, c->bh, 1, 0.0, err);
@@ -518,7 +537,9 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     memcpy(A_main, vc_fem_potential(a->fem), (size_t)a->mesh->n_nodes * sizeof *A_main);
     st = restore_main(&c, A_main, coil_field(&c, out, err), err);
-    if (st == VC_OK && !c.coupled) {
+    if (st == VC_OK && !c.coupled && (in->skip & (VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS)))
+        out->Kf_stress_N_per_A = NAN;
+    else if (st == VC_OK && !c.coupled) {
         /* the interaction of the coil's field with the magnets' */
         double Fs[2];
         st = vc_fem_force_stress(a->fem, a->in_coil, 0.5 * a->geom.coil_clearance, a->A_coil, Fs,

@@ -366,6 +366,9 @@ static vc_status model_inputs(const vc_design *d, const vc_actuator *a, int k, d
 {
     vc_app_fem_inputs(d, a, in, iron, iron_size);
     in->current_A = 0;
+    /* a row reads the gap field, Kf and (centre) L: the rest is not computed */
+    in->skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE |
+               (k ? VC_FEM_SKIP_L : 0u);
     return vc_app_mesh_geom(d, k ? stroke : 0, k ? (int)VC_SYM_HALF : -1, &in->geom, err);
 }
 
