@@ -207,6 +207,12 @@ vc_status vc_fem_sample_grid(vc_fem *f, double x0, double x1, int nx, double y0,
 void vc_fem_region_mean_B(const vc_fem *f, int region, double B_T[2], double *area_m2);
 /* Integral of A over a region (Wb). */
 double vc_fem_region_integral_A(const vc_fem *f, int region);
+/* Integral of B over the part of the rectangle rect_m = {xmin, ymin, xmax, ymax} that
+ * the mesh covers (T m^2, exact for the element-wise constant B: every triangle
+ * clipped to the rectangle), and that part's area (may be NULL). Planar meshes only
+ * (VC_ERR_INPUT for an axisymmetric one); no solution yet: zero. */
+vc_status vc_fem_rect_integral_B(const vc_fem *f, const double rect_m[4], double BdS_T_m2[2],
+                                 double *area_m2, vc_error *err);
 
 /* Peak element |B| in a region and where (element centroid). With
  * exclude_m > 0 only elements whose centroid is farther than exclude_m from
@@ -255,6 +261,9 @@ typedef struct {
     int nested;             /* 1: start Newton from a coarse mesh's solution (4x the
                                edge lengths) when the mesh exceeds 20k triangles */
     vc_fem_solve_opts solve;
+    vc_fem *start;          /* borrowed, may be NULL: Newton starts from this engine's
+                               solution interpolated at the new mesh's nodes (a nearby
+                               design's; instead of the nested coarse solve) */
     unsigned skip;          /* VC_FEM_SKIP_* flags: post-processing steps the caller does
                                not use (0, the default: every output); the outputs computed
                                are the same bits as with 0, the skipped ones NaN */

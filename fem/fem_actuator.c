@@ -599,7 +599,10 @@ vc_status vc_fem_actuator_solve(const vc_fem_actuator_in *in, vc_fem_actuator_ou
         st = alloc_parts(a, err);
     double t1 = now_s();
     vc_fem_actuator_in fine = *in;
-    if (st == VC_OK && in->nested && a->mesh->n_tri > 20000) {
+    if (st == VC_OK && in->start) {
+        st = vc_fem_interpolate_from(a->fem, in->start, err);
+        fine.solve.warm_start = 1;
+    } else if (st == VC_OK && in->nested && a->mesh->n_tri > 20000) {
         /* nested iteration: solve on a mesh with 4x the edge lengths, start the
          * fine Newton from its solution (Deuflhard, Newton Methods for Nonlinear
          * Problems, 2004, sec. 8.3: the coarse solution lies in the fine

@@ -89,6 +89,85 @@ double vc_fem_region_integral_A(const vc_fem *f, int region)
     return s;
 }
 
+/* Area of triangle t (3 x 2 coordinates) inside the rectangle r: Sutherland-Hodgman
+ * clipping against the rectangle's four half-planes (Sutherland and Hodgman, CACM 17
+ * (1974)), then the shoelace formula. A triangle has at most 7 vertices after them. */
+static double clip_area(const double *t, const double r[4])
+{
+    double a[2 * 8], b[2 * 8];
+    int n = 3;
+    memcpy(a, t, 6 * sizeof *a);
+    for (int side = 0; side < 4 && n > 0; side++) {
+        int c = side & 1;                 /* 0: x, 1: y */
+        double v = r[side];               /* xmin, ymin, xmax, ymax */
+        double sg = side < 2 ? 1.0 : -1.0; /* keep sg (p_c - v) >= 0 */
+        int m = 0;
+        for (int i = 0; i < n; i++) {
+            const double *p = a + 2 * i, *q = a + 2 * ((i + 1) % n);
+            double dp = sg * (p[c] - v), dq = sg * (q[c] - v);
+            if (dp >= 0.0) {
+                b[2 * m] = p[0];
+                b[2 * m + 1] = p[1];
+                m++;
+            }
+            if ((dp >= 0.0) != (dq >= 0.0)) { /* the edge crosses the line */
+                double u = dp / (dp - dq);
+                b[2 * m] = p[0] + u * (q[0] - p[0]);
+                b[2 * m + 1] = p[1] + u * (q[1] - p[1]);
+                b[2 * m + c] = v; /* exactly on it */
+                m++;
+            }
+        }
+        n = m;
+        memcpy(a, b, (size_t)(2 * n) * sizeof *a);
+    }
+    double s = 0.0;
+    for (int i = 0; i < n; i++) {
+        const double *p = a + 2 * i, *q = a + 2 * ((i + 1) % n);
+        s += p[0] * q[1] - q[0] * p[1];
+    }
+    return 0.5 * fabs(s);
+}
+
+vc_status vc_fem_rect_integral_B(const vc_fem *f, const double rect_m[4], double BdS_T_m2[2],
+                                 double *area_m2, vc_error *err)
+{
+    BdS_T_m2[0] = BdS_T_m2[1] = 0.0;
+    if (area_m2)
+        *area_m2 = 0.0;
+    if (f->gc)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "the integral of B over a rectangle is for planar meshes");
+    const vc_mesh *m = f->mesh;
+    const double *A = sol(f);
+    double s[2] = {0.0, 0.0}, ar = 0.0;
+    for (int e = 0; e < m->n_tri; e++) {
+        double t[6], lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 2; c++) {
+                double v = t[2 * k + c] = m->xy[2 * m->tri[3 * e + k] + c];
+                lo[c] = v < lo[c] ? v : lo[c];
+                hi[c] = v > hi[c] ? v : hi[c];
+            }
+        if (hi[0] <= rect_m[0] || lo[0] >= rect_m[2] || hi[1] <= rect_m[1] || lo[1] >= rect_m[3])
+            continue; /* outside, or touching an edge only */
+        int inside = lo[0] >= rect_m[0] && hi[0] <= rect_m[2] && lo[1] >= rect_m[1] &&
+                     hi[1] <= rect_m[3];
+        double a = inside ? f->area[e] : clip_area(t, rect_m);
+        double B[2] = {0.0, 0.0};
+        if (A)
+            vc_fem_elem_B(f, A, e, B);
+        s[0] += a * B[0];
+        s[1] += a * B[1];
+        ar += a;
+    }
+    BdS_T_m2[0] = s[0];
+    BdS_T_m2[1] = s[1];
+    if (area_m2)
+        *area_m2 = ar;
+    return VC_OK;
+}
+
 /* ---------------------------------------------------------------- peaks */
 
 typedef struct {

@@ -2,7 +2,15 @@
  * - vc_fem_actuator_in.skip: every output a skipping run computes is the same bits as
  *   the full run's (magnets only in the quarter model, as a study solves it, and the
  *   coupled half model with current), the skipped outputs are NaN, and a skipping
- *   run on the same mesh (vc_fem_actuator_resolve) is the same bits as a full one. */
+ *   run on the same mesh (vc_fem_actuator_resolve) is the same bits as a full one;
+ * - vc_fem_rect_integral_B on a field with a closed form: A = a x + b y gives
+ *   B = (b, -a) everywhere, so the integral over any rectangle is B times the part of
+ *   it the mesh covers; over a bundle's rectangle it is the region's mean times area;
+ * - Kf at the stroke end from the field at rest (vc_study_kf_displaced) against the
+ *   independent solve with the coil moved there (half model): equal within the
+ *   discretisation; at s = 0 it is the solve's own Kf;
+ * - vc_fem_actuator_in.start: Newton from a nearby design's solution reaches the same
+ *   field (within the Newton tolerance) in fewer steps. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -16,6 +24,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "app/app.h"
+#include "app/study_int.h"
 
 /* The FEM inputs of the default design on the coarse mesh (fem.size_scale=2). */
 static void inputs(vc_design_file **df, vc_fem_actuator_in *in, char *iron, size_t n, double pos,
@@ -118,12 +127,137 @@ static void test_skip_coupled(void **state)
     vc_design_free(&df);
 }
 
+/* A = a x + b y: B = curl A = (dA/dy, -dA/dx) = (b, -a), exact on P1 elements. */
+static void test_rect_integral(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_fem_actuator_in in;
+    char iron[600];
+    inputs(&df, &in, iron, sizeof iron, 0, -1);
+    vc_fem_actuator_out out;
+    vc_fem_actuator *act = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err), VC_OK);
+    vc_fem *f = vc_fem_actuator_engine(act);
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    /* over the upper bundle's region: its mean B times its area */
+    const vc_layout_piece *up = vc_mesh_layout_find(vc_fem_actuator_layout(act), VC_ROLE_COIL_UPPER, 0);
+    assert_non_null(up);
+    double Bm[2], ar, I[2], ai;
+    vc_fem_region_mean_B(f, up->region, Bm, &ar);
+    double r_up[4] = {0, up->rect_m[1], up->rect_m[2], up->rect_m[3]}; /* x >= 0 in the quarter */
+    assert_int_equal(vc_fem_rect_integral_B(f, r_up, I, &ai, &err), VC_OK);
+    assert_true(fabs(ai / ar - 1) < 1e-12);
+    assert_true(fabs(I[0] / (Bm[0] * ar) - 1) < 1e-12);
+    /* the linear potential */
+    double a = 0.3, b = -0.7; /* T */
+    double *A = malloc((size_t)m->n_nodes * sizeof *A);
+    assert_non_null(A);
+    for (int i = 0; i < m->n_nodes; i++)
+        A[i] = a * m->xy[2 * i] + b * m->xy[2 * i + 1];
+    assert_int_equal(vc_fem_set_potential(f, A, &err), VC_OK);
+    free(A);
+    /* a rectangle across many elements and region boundaries, inside the domain */
+    double r1[4] = {0.37e-3, 2.1e-3, 9.3e-3, 17.9e-3}, area1 = (9.3e-3 - 0.37e-3) * (17.9e-3 - 2.1e-3);
+    assert_int_equal(vc_fem_rect_integral_B(f, r1, I, &ai, &err), VC_OK);
+    assert_true(fabs(ai / area1 - 1) < 1e-12);
+    assert_true(fabs(I[0] / (b * area1) - 1) < 1e-12 && fabs(I[1] / (-a * area1) - 1) < 1e-12);
+    /* half of it left of x = 0 (outside the quarter model): only the covered half counts */
+    double r2[4] = {-5e-3, 2e-3, 5e-3, 4e-3};
+    assert_int_equal(vc_fem_rect_integral_B(f, r2, I, &ai, &err), VC_OK);
+    assert_true(fabs(ai / (5e-3 * 2e-3) - 1) < 1e-12);
+    assert_true(fabs(I[0] / (b * 5e-3 * 2e-3) - 1) < 1e-12);
+    vc_fem_actuator_free(&act);
+    vc_design_free(&df);
+}
+
+/* Kf 8 mm up the stroke: from the quarter model's field at rest and from the half model
+ * at rest (mirrors in x only), against the half model solved with the coil there. */
+static void test_kf_displaced(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_error_clear(&err);
+    double kf_end[2];
+    for (int k = 0; k < 2; k++) {
+        vc_design_file *df = NULL;
+        vc_fem_actuator_in in;
+        char iron[600];
+        inputs(&df, &in, iron, sizeof iron, 0, k ? (int)VC_SYM_HALF : -1);
+        in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL;
+        vc_fem_actuator_out out;
+        vc_fem_actuator *act = NULL;
+        assert_int_equal(vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err), VC_OK);
+        double k0;
+        assert_int_equal(vc_study_kf_displaced(act, &in, 0, &k0, &err), VC_OK);
+        if (k == 0) /* the quarter model's Kf is 2 N l B_gap_mean: the same integral */
+            assert_true(fabs(k0 / out.Kf_N_per_A - 1) < 1e-12);
+        else /* the upper and lower bundles of a mesh not mirrored in y */
+            assert_true(fabs(k0 / out.Kf_N_per_A - 1) < 1e-4);
+        assert_int_equal(vc_study_kf_displaced(act, &in, 8e-3, &kf_end[k], &err), VC_OK);
+        vc_fem_actuator_free(&act);
+        vc_design_free(&df);
+    }
+    vc_design_file *df = NULL;
+    vc_fem_actuator_in in;
+    char iron[600];
+    inputs(&df, &in, iron, sizeof iron, 8e-3, (int)VC_SYM_HALF);
+    vc_fem_actuator_out out;
+    assert_int_equal(vc_fem_actuator_solve(&in, &out, NULL, NULL, NULL, &err), VC_OK);
+    double want = out.key[0].Kf_N_per_A; /* about 18.5 N/A, half the centre's */
+    assert_true(want > 15 && want < 22);
+    for (int k = 0; k < 2; k++)
+        if (fabs(kf_end[k] / want - 1) > 3e-4)
+            fail_msg("Kf at 8 mm: %.9g from the field at rest (%s), %.9g solved there", kf_end[k],
+                     k ? "half" : "quarter", want);
+    vc_design_free(&df);
+}
+
+/* A design 0.1 mm off in clearance, Newton from the nominal solution. */
+static void test_start(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL, *df2 = NULL;
+    vc_fem_actuator_in in, in2;
+    char iron[600], iron2[600];
+    inputs(&df, &in, iron, sizeof iron, 0, -1);
+    vc_fem_actuator_out out, cold, warm;
+    vc_fem_actuator *act = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err), VC_OK);
+    const char *sets[] = {"fem.size_scale=2", "coil.clearance=1.1 mm"};
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, 2, &df2, &err), VC_OK);
+    vc_actuator_params p;
+    vc_actuator a;
+    double hb, lb;
+    vc_actuator_params_from_design(&df2->d, &p, &hb, &lb);
+    assert_int_equal(vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, &err), VC_OK);
+    vc_app_fem_inputs(&df2->d, &a, &in2, iron2, sizeof iron2);
+    assert_int_equal(vc_app_mesh_geom(&df2->d, 0, -1, &in2.geom, &err), VC_OK);
+    assert_int_equal(vc_fem_actuator_solve(&in2, &cold, NULL, NULL, NULL, &err), VC_OK);
+    in2.start = vc_fem_actuator_engine(act);
+    assert_int_equal(vc_fem_actuator_solve(&in2, &warm, NULL, NULL, NULL, &err), VC_OK);
+    assert_true(warm.newton_iterations < cold.newton_iterations);
+    assert_true(fabs(warm.Kf_N_per_A / cold.Kf_N_per_A - 1) < 1e-9);
+    assert_true(fabs(warm.L_H / cold.L_H - 1) < 1e-9);
+    assert_true(fabs(cold.Kf_N_per_A / out.Kf_N_per_A - 1) > 1e-3); /* a different design */
+    vc_fem_actuator_free(&act);
+    vc_design_free(&df);
+    vc_design_free(&df2);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_skip_quarter),
         cmocka_unit_test(test_skip_coupled),
+        cmocka_unit_test(test_rect_integral),
+        cmocka_unit_test(test_kf_displaced),
+        cmocka_unit_test(test_start),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

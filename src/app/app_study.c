@@ -318,7 +318,7 @@ static int same_mesh(const vc_fem_actuator_in *a, const vc_fem_actuator_in *b)
            strcmp(a->iron_path, b->iron_path) == 0;
 }
 
-/* One model (centre or stroke end) of a worker: the nominal mesh with its solution. */
+/* A worker's nominal model: the nominal mesh with its solution. */
 typedef struct {
     vc_fem_actuator_in in;
     char iron[600];
@@ -332,7 +332,7 @@ typedef struct study_ctx study_ctx;
 typedef struct {
     study_ctx *ctx;
     vc_design_file *df;
-    nominal_model nm[2]; /* 0: centre (design's symmetry), 1: stroke end (half model) */
+    nominal_model nm;    /* the design's symmetry, coil at rest, magnets only */
     vc_error err;
     int failed_point;    /* lowest failing point index, or -1 */
     int solves, reused;
@@ -352,6 +352,12 @@ struct study_ctx {
     double t0;
 };
 
+/* A point's FEM figures. */
+typedef struct {
+    double B_gap, kf, kf_end, L;
+    int reused;         /* solved on the nominal mesh */
+} point_fem;
+
 static double now_s(void)
 {
     struct timespec ts;
@@ -359,21 +365,21 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The FEM inputs of model k (0 centre, 1 at +stroke in the half model; magnets only:
- * Kf as l int J_unit Bx, which the coil's own field does not change in linear iron). */
-static vc_status model_inputs(const vc_design *d, const vc_actuator *a, int k, double stroke,
-                              vc_fem_actuator_in *in, char *iron, size_t iron_size, vc_error *err)
+/* The FEM inputs of a point: the design's symmetry, coil at rest, magnets only (Kf as
+ * l int J_unit Bx, which the coil's own field does not change in linear iron). */
+static vc_status model_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in,
+                              char *iron, size_t iron_size, vc_error *err)
 {
     vc_app_fem_inputs(d, a, in, iron, iron_size);
     in->current_A = 0;
-    /* a row reads the gap field, Kf and (centre) L: the rest is not computed */
-    in->skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE |
-               (k ? VC_FEM_SKIP_L : 0u);
-    return vc_app_mesh_geom(d, k ? stroke : 0, k ? (int)VC_SYM_HALF : -1, &in->geom, err);
+    /* a row reads the gap field, Kf, L and the field for Kf at the stroke end: the rest
+     * is not computed (the same bits, vc_fem_actuator_in.skip) */
+    in->skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE;
+    return vc_app_mesh_geom(d, 0, -1, &in->geom, err);
 }
 
-/* The nominal inputs of both models; their meshes and solutions are made when a point
- * first needs them (a study of geometry alone never does), the same whichever point. */
+/* The nominal inputs; the mesh and solution are made when a point first needs them
+ * (a study of geometry alone never does), the same whichever point. */
 static vc_status nominal_init(worker *w, vc_error *err)
 {
     const vc_design *d = &w->ctx->base->d;
@@ -382,15 +388,12 @@ static vc_status nominal_init(worker *w, vc_error *err)
     double hb, lb;
     vc_actuator_params_from_design(d, &p, &hb, &lb);
     vc_status st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err);
-    for (int k = 0; st == VC_OK && k < 2; k++)
-        st = model_inputs(d, &a, k, w->ctx->o->stroke_m, &w->nm[k].in, w->nm[k].iron,
-                          sizeof w->nm[k].iron, err);
-    return st;
+    return st == VC_OK ? model_inputs(d, &a, &w->nm.in, w->nm.iron, sizeof w->nm.iron, err) : st;
 }
 
-static vc_status nominal_solve(worker *w, int k, vc_error *err)
+static vc_status nominal_solve(worker *w, vc_error *err)
 {
-    nominal_model *m = &w->nm[k];
+    nominal_model *m = &w->nm;
     vc_fem_actuator_out out;
     w->solves++;
     vc_status st = vc_fem_actuator_solve(&m->in, &out, &m->act, NULL, NULL, err);
@@ -405,22 +408,41 @@ static vc_status nominal_solve(worker *w, int k, vc_error *err)
     return VC_OK;
 }
 
-static vc_status solve_model(worker *w, int k, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
-                             int *reused, vc_error *err)
+/* The point's solve. Only materials differ from the nominal: on the nominal mesh with
+ * its analysis, from the nominal solution. Else on a mesh of its own, Newton starting
+ * from the nominal solution interpolated at its nodes (about 4 steps instead of 8).
+ * Either way the start is the same whatever points this thread solved before. Then
+ * Kf at the stroke end from the same field. */
+static vc_status point_solve(worker *w, const vc_fem_actuator_in *in, point_fem *pf, vc_error *err)
 {
-    nominal_model *m = &w->nm[k];
-    if (same_mesh(in, &m->in)) {
-        vc_status st = m->act ? VC_OK : nominal_solve(w, k, err);
-        if (st != VC_OK)
-            return st;
-        w->solves++;
-        st = vc_fem_set_potential(vc_fem_actuator_engine(m->act), m->A0, err);
-        *reused += 1;
+    nominal_model *m = &w->nm;
+    vc_status st = m->act ? VC_OK : nominal_solve(w, err);
+    if (st != VC_OK)
+        return st;
+    vc_fem *nf = vc_fem_actuator_engine(m->act);
+    vc_fem_actuator *own = NULL, *act = m->act;
+    vc_fem_actuator_out out;
+    pf->reused = same_mesh(in, &m->in);
+    vc_fem_drop_factor(nf); /* no factorisation of an earlier point as a preconditioner */
+    st = vc_fem_set_potential(nf, m->A0, err);
+    if (st == VC_OK && pf->reused) {
+        st = vc_fem_actuator_resolve(m->act, in, &out, NULL, NULL, err);
         w->reused++;
-        return st == VC_OK ? vc_fem_actuator_resolve(m->act, in, out, NULL, NULL, err) : st;
+    } else if (st == VC_OK) {
+        vc_fem_actuator_in from = *in;
+        from.start = nf;
+        st = vc_fem_actuator_solve(&from, &out, &own, NULL, NULL, err);
+        act = own;
     }
     w->solves++;
-    return vc_fem_actuator_solve(in, out, NULL, NULL, NULL, err);
+    if (st == VC_OK) {
+        pf->B_gap = out.B_gap_mean_T;
+        pf->kf = out.Kf_N_per_A;
+        pf->L = out.L_H;
+        st = vc_study_kf_displaced(act, in, w->ctx->o->stroke_m, &pf->kf_end, err);
+    }
+    vc_fem_actuator_free(&own);
+    return st;
 }
 
 /* The worst relative margin (limit - value) / limit over the checks with a limit. */
@@ -437,6 +459,47 @@ static double worst_margin(const vc_tran_result *r, const vc_tran_limits *l, int
             *which = (int)k;
         }
     return m;
+}
+
+/* The transient check of every profile: the plant is this key (Kf(x) through the
+ * centre and the two ends, equal by the y mirror of the magnets' field), the firmware
+ * the nominal key's single Kf. out: pass (0/1), the worst margin and its check. */
+static vc_status point_transient(const study_ctx *c, const vc_design *d, const point_fem *pf,
+                                 double out[3], vc_error *err)
+{
+    vc_design dt = *d;
+    dt.plant.kf_N_per_A = pf->kf;
+    dt.control.kf_N_per_A = c->kf_nominal;
+    double s = c->o->stroke_m, ky[3] = {-s, 0, s}, kk[3] = {pf->kf_end, pf->kf, pf->kf_end};
+    int pass = 1, worst = -1;
+    double margin = HUGE_VAL;
+    vc_status st = VC_OK;
+    for (int k = 0; k < c->n_prof && st == VC_OK; k++) {
+        vc_app_transient_opts to;
+        memset(&to, 0, sizeof to);
+        vc_ctl_opts_default(&to.co);
+        to.profile = c->prof[k];
+        to.profile_name = "study";
+        to.kfx_n = 3;
+        to.kfx_y = ky;
+        to.kfx_k = kk;
+        vc_app_transient_result tr;
+        st = vc_app_transient(&dt, "study", &to, &tr, err);
+        if (st == VC_OK) {
+            pass = pass && tr.r->pass;
+            int w_k = -1;
+            double m_k = worst_margin(tr.r, &tr.lim, &w_k);
+            if (m_k < margin) {
+                margin = m_k;
+                worst = w_k;
+            }
+        }
+        vc_app_transient_free(&tr);
+    }
+    out[0] = pass;
+    out[1] = margin;
+    out[2] = worst;
+    return st;
 }
 
 /* A simulated bench record of the key (11 currents over +-the design current, force
@@ -464,9 +527,11 @@ static vc_status bench_kf(const study_ctx *c, int i, double kf, double i_max, do
     return st;
 }
 
-static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
+/* Point i's variables into the worker's design copy and the row's first columns (the
+ * values as the design holds them: integer keys rounded). */
+static vc_status point_design(worker *w, int i, double *row, vc_error *err)
 {
-    study_ctx *c = w->ctx;
+    const study_ctx *c = w->ctx;
     const vc_app_study_opts *o = c->o;
     double val[VC_APP_STUDY_MAX_VARS];
     vc_study_point_values(o, c->perm, c->np, i, val);
@@ -476,10 +541,16 @@ static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
     for (int j = 0; st == VC_OK && j < o->n_vars; j++) {
         st = vc_app_design_set_value(w->df, o->var[j].index, val[j], j + 1, err);
         const vc_key *k = vc_design_key(o->var[j].index);
-        /* the value as the design holds it (integer keys rounded) */
-        row[1 + j] = k->type == VC_KEY_INT ? (double)*(const int *)((const char *)&w->df->d + k->offset)
-                                           : *(const double *)((const char *)&w->df->d + k->offset);
+        const char *at = (const char *)&w->df->d + k->offset;
+        row[1 + j] = k->type == VC_KEY_INT ? (double)*(const int *)at : *(const double *)at;
     }
+    return st;
+}
+
+static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
+{
+    study_ctx *c = w->ctx;
+    vc_status st = point_design(w, i, row, err);
     if (st != VC_OK)
         return st;
     const vc_design *d = &w->df->d;
@@ -487,61 +558,32 @@ static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
     vc_actuator a;
     double hb, lb;
     vc_actuator_params_from_design(d, &p, &hb, &lb);
-    if ((st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err)) != VC_OK)
+    vc_fem_actuator_in in;
+    char iron[600];
+    point_fem pf;
+    double tr[3], kf_fit = NAN;
+    if ((st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err)) != VC_OK ||
+        (st = model_inputs(d, &a, &in, iron, sizeof iron, err)) != VC_OK ||
+        (st = point_solve(w, &in, &pf, err)) != VC_OK ||
+        (st = point_transient(c, d, &pf, tr, err)) != VC_OK ||
+        (st = bench_kf(c, i, pf.kf, a.i_design_A > 0 ? a.i_design_A : 1.0, &kf_fit, err)) != VC_OK)
         return st;
-    vc_fem_actuator_out out[2];
-    int reused = 0;
-    for (int k = 0; k < 2 && st == VC_OK; k++) {
-        vc_fem_actuator_in in;
-        char iron[600];
-        st = model_inputs(d, &a, k, o->stroke_m, &in, iron, sizeof iron, err);
-        if (st == VC_OK)
-            st = solve_model(w, k, &in, &out[k], &reused, err);
-    }
-    if (st != VC_OK)
-        return st;
-    double kf = out[0].Kf_N_per_A, kf_end = out[1].key[0].Kf_N_per_A;
-    /* the transient: the plant is this key (Kf(x) through the centre and the two
-     * ends, equal by the y mirror of the magnets' field), the firmware the nominal
-     * key's single Kf */
-    vc_design dt = *d;
-    dt.plant.kf_N_per_A = kf;
-    dt.control.kf_N_per_A = c->kf_nominal;
-    double ky[3] = {-o->stroke_m, 0, o->stroke_m}, kk[3] = {kf_end, kf, kf_end};
-    int pass = 1, worst = -1;
-    double margin = HUGE_VAL;
-    for (int k = 0; k < c->n_prof && st == VC_OK; k++) {
-        vc_app_transient_opts to;
-        memset(&to, 0, sizeof to);
-        vc_ctl_opts_default(&to.co);
-        to.profile = c->prof[k];
-        to.profile_name = "study";
-        to.kfx_n = 3;
-        to.kfx_y = ky;
-        to.kfx_k = kk;
-        vc_app_transient_result tr;
-        st = vc_app_transient(&dt, "study", &to, &tr, err);
-        if (st == VC_OK) {
-            pass = pass && tr.r->pass;
-            int w_k = -1;
-            double m_k = worst_margin(tr.r, &tr.lim, &w_k);
-            if (m_k < margin) {
-                margin = m_k;
-                worst = w_k;
-            }
-        }
-        vc_app_transient_free(&tr);
-    }
-    double kf_fit = NAN;
-    if (st == VC_OK)
-        st = bench_kf(c, i, kf, a.i_design_A > 0 ? a.i_design_A : 1.0, &kf_fit, err);
-    if (st != VC_OK)
-        return st;
-    double *q = row + 1 + o->n_vars;
-    double v[] = {out[0].B_gap_mean_T, kf, kf_end, out[0].L_H, a.R_ohm, a.mass_kg, pass,
-                  margin, worst, kf_fit, kf / c->kf_nominal - 1, kf / kf_fit - 1, reused == 2};
-    memcpy(q, v, sizeof v);
+    double v[] = {pf.B_gap, pf.kf, pf.kf_end, pf.L, a.R_ohm, a.mass_kg, tr[0], tr[1], tr[2],
+                  kf_fit, pf.kf / c->kf_nominal - 1, pf.kf / kf_fit - 1, pf.reused};
+    memcpy(row + 1 + c->o->n_vars, v, sizeof v);
     return VC_OK;
+}
+
+/* The next point of the shard (i = k mod n) no one has taken, or np. */
+static int take_point(study_ctx *c)
+{
+    pthread_mutex_lock(&c->lock);
+    int i = c->stop ? c->np : c->next;
+    while (i < c->np && i % c->o->shard_n != c->o->shard_k)
+        i++;
+    c->next = i + 1;
+    pthread_mutex_unlock(&c->lock);
+    return i;
 }
 
 static void *work(void *arg)
@@ -549,17 +591,7 @@ static void *work(void *arg)
     worker *w = arg;
     study_ctx *c = w->ctx;
     const vc_app_study_opts *o = c->o;
-    int n_mine = 0;
-    for (;;) {
-        pthread_mutex_lock(&c->lock);
-        int i = c->stop ? c->np : c->next;
-        /* the shard's points: i = k (mod n) */
-        while (i < c->np && i % o->shard_n != o->shard_k)
-            i++;
-        c->next = i + 1;
-        pthread_mutex_unlock(&c->lock);
-        if (i >= c->np)
-            break;
+    for (int i = take_point(c); i < c->np; i = take_point(c)) {
         vc_error e;
         vc_error_clear(&e);
         vc_status st = eval_point(w, i, c->rows + (size_t)i * (size_t)c->n_cols, &e);
@@ -570,13 +602,11 @@ static void *work(void *arg)
             c->stop = 1;
         }
         c->done++;
-        n_mine++;
         if (o->progress)
             o->progress(c->done, (c->np - o->shard_k + o->shard_n - 1) / o->shard_n, now_s() - c->t0,
                         o->progress_user);
         pthread_mutex_unlock(&c->lock);
     }
-    (void)n_mine;
     return NULL;
 }
 
@@ -587,22 +617,10 @@ static const char *const OUT_NAMES[] = {
 };
 enum { N_OUT = sizeof OUT_NAMES / sizeof OUT_NAMES[0] };
 
-static void free_workers(worker *w, int n)
-{
-    for (int t = 0; t < n; t++) {
-        for (int k = 0; k < 2; k++) {
-            vc_fem_actuator_free(&w[t].nm[k].act);
-            free(w[t].nm[k].A0);
-        }
-        vc_design_free(&w[t].df);
-    }
-    free(w);
-}
+/* ---- the run's steps ---- */
 
-vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_app_study_result *r,
-                       vc_error *err)
+static vc_status check_opts(const vc_app_study_opts *o, int *np, vc_error *err)
 {
-    memset(r, 0, sizeof *r);
     if (o->n_vars < 1 || o->n_vars > VC_APP_STUDY_MAX_VARS)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study needs 1..%d variables (--vary, --grid)",
                             VC_APP_STUDY_MAX_VARS);
@@ -610,21 +628,21 @@ vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--jobs must be 1..256");
     if (o->shard_n < 1 || o->shard_k < 0 || o->shard_k >= o->shard_n)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--shard K/N needs 0 <= K < N");
-    int np = n_points(o);
-    if (np < 1 || np > VC_APP_STUDY_MAX_POINTS)
+    *np = n_points(o);
+    if (*np < 1 || *np > VC_APP_STUDY_MAX_POINTS)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study has 1..%d points (%d asked)",
-                            VC_APP_STUDY_MAX_POINTS, np);
+                            VC_APP_STUDY_MAX_POINTS, *np);
     if (!o->out)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study needs an output folder (-o DIR)");
-    study_ctx c;
-    memset(&c, 0, sizeof c);
-    c.base = df;
-    c.o = o;
-    c.np = np;
-    c.n_cols = 1 + o->n_vars + N_OUT;
+    return VC_OK;
+}
+
+/* The result's shape: column names and the CSV's first line. */
+static void result_header(const vc_app_study_opts *o, int np, int n_cols, vc_app_study_result *r)
+{
     r->n_points = np;
     r->n_vars = o->n_vars;
-    r->n_cols = c.n_cols;
+    r->n_cols = n_cols;
     snprintf(r->names[0], sizeof r->names[0], "point");
     for (int j = 0; j < o->n_vars; j++)
         snprintf(r->names[1 + j], sizeof r->names[0], "%s", o->var[j].key);
@@ -632,92 +650,138 @@ vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_
         snprintf(r->names[1 + o->n_vars + k], sizeof r->names[0], "%s", OUT_NAMES[k]);
     snprintf(r->meta, sizeof r->meta, "vcoil study: points=%d seed=%llu%s", np, o->seed,
              o->lhs ? " lhs" : "");
-    int *perm = NULL;
+}
+
+/* The table and the profiles (read-only, shared by the workers). */
+static vc_status ctx_init(study_ctx *c, const vc_design_file *df, int **perm, vc_error *err)
+{
+    const vc_app_study_opts *o = c->o;
     vc_status st = VC_OK;
-    int lhs = o->lhs && n_points(o) == o->samples;
-    if (lhs)
-        st = lhs_perms(o, np, &perm, err);
-    c.perm = perm;
-    c.rows = st == VC_OK ? calloc((size_t)np * (size_t)c.n_cols, sizeof *c.rows) : NULL;
-    if (st == VC_OK && !c.rows)
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (%d points)", np);
-    /* the profiles (read-only, shared) */
-    char list[VC_DESIGN_STR];
-    snprintf(list, sizeof list, "%s", df->d.optim.profiles);
+    if (o->lhs && n_points(o) == o->samples)
+        st = lhs_perms(o, c->np, perm, err);
+    c->perm = *perm;
+    c->rows = st == VC_OK ? calloc((size_t)c->np * (size_t)c->n_cols, sizeof *c->rows) : NULL;
+    if (st == VC_OK && !c->rows)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (%d points)", c->np);
     char resolved[VC_APP_SIZE_MAX_PROFILES][VC_PATH_MAX];
     int n_res = st == VC_OK ? vc_design_profiles(df, resolved, VC_APP_SIZE_MAX_PROFILES, err) : 0;
     if (n_res < 0)
         st = err->status;
     for (int k = 0; st == VC_OK && k < n_res; k++)
-        if ((st = vc_app_get_profile(resolved[k], df->d.files.action, &c.prof[k], err)) == VC_OK)
-            c.n_prof = k + 1;
-    int nw = o->jobs;
-    worker *w = st == VC_OK ? calloc((size_t)nw, sizeof *w) : NULL;
-    if (st == VC_OK && !w)
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        if ((st = vc_app_get_profile(resolved[k], df->d.files.action, &c->prof[k], err)) == VC_OK)
+            c->n_prof = k + 1;
+    return st;
+}
+
+static void free_workers(worker *w, int n)
+{
+    for (int t = 0; w && t < n; t++) {
+        vc_fem_actuator_free(&w[t].nm.act);
+        free(w[t].nm.A0);
+        vc_design_free(&w[t].df);
+    }
+    free(w);
+}
+
+/* The workers, each with its design copy, and the nominal Kf (worker 0's solve). */
+static vc_status workers_new(study_ctx *c, const vc_design_file *df, worker **out, vc_error *err)
+{
+    int nw = c->o->jobs;
+    worker *w = calloc((size_t)nw, sizeof *w);
+    *out = w;
+    if (!w)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = VC_OK;
     for (int t = 0; st == VC_OK && t < nw; t++) {
-        w[t].ctx = &c;
+        w[t].ctx = c;
         w[t].failed_point = -1;
         if ((st = design_copy(df, &w[t].df, err)) == VC_OK)
             st = nominal_init(&w[t], err);
     }
-    if (st == VC_OK && (st = nominal_solve(&w[0], 0, err)) == VC_OK)
-        c.kf_nominal = w[0].nm[0].kf;
-    c.t0 = now_s();
-    if (st == VC_OK) {
-        pthread_mutex_init(&c.lock, NULL);
-        pthread_t *th = calloc((size_t)nw, sizeof *th);
-        int started = 0;
-        if (!th)
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-        for (int t = 1; th && t < nw; t++)
-            if (pthread_create(&th[t], NULL, work, &w[t]) == 0)
-                started = t;
-            else
-                break;
-        if (th)
-            work(&w[0]);
-        for (int t = 1; t <= started; t++)
-            pthread_join(th[t], NULL);
-        free(th);
-        pthread_mutex_destroy(&c.lock);
-        int worst = -1;
-        for (int t = 0; th && t < nw; t++) {
-            r->solves += w[t].solves;
-            r->reused += w[t].reused;
-            if (w[t].failed_point >= 0 && (worst < 0 || w[t].failed_point < w[worst].failed_point))
-                worst = t;
-        }
-        if (worst >= 0) {
-            *err = w[worst].err;
-            vc_error_prefix(err, "study point %d: ", w[worst].failed_point);
-            st = err->status ? err->status : VC_ERR_NUMERIC;
-        }
+    if (st == VC_OK && (st = nominal_solve(&w[0], err)) == VC_OK)
+        c->kf_nominal = w[0].nm.kf;
+    return st;
+}
+
+/* Run the points on the workers (worker 0 on this thread); the lowest failing point's
+ * error wins, so the message does not depend on the schedule. */
+static vc_status run_workers(study_ctx *c, worker *w, vc_app_study_result *r, vc_error *err)
+{
+    int nw = c->o->jobs, started = 0;
+    pthread_t *th = calloc((size_t)nw, sizeof *th);
+    if (!th)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    pthread_mutex_init(&c->lock, NULL);
+    c->t0 = now_s();
+    for (int t = 1; t < nw; t++)
+        if (pthread_create(&th[t], NULL, work, &w[t]) == 0)
+            started = t;
+        else
+            break;
+    work(&w[0]);
+    for (int t = 1; t <= started; t++)
+        pthread_join(th[t], NULL);
+    free(th);
+    pthread_mutex_destroy(&c->lock);
+    r->elapsed_s = now_s() - c->t0;
+    int worst = -1;
+    for (int t = 0; t < nw; t++) {
+        r->solves += w[t].solves;
+        r->reused += w[t].reused;
+        if (w[t].failed_point >= 0 && (worst < 0 || w[t].failed_point < w[worst].failed_point))
+            worst = t;
     }
-    r->elapsed_s = now_s() - c.t0;
-    if (w)
-        free_workers(w, nw);
-    for (int k = 0; k < c.n_prof; k++)
-        vc_profile_free(&c.prof[k]);
-    free(perm);
-    if (st != VC_OK) {
-        free(c.rows);
-        return st;
-    }
-    /* keep the shard's rows only, in point order */
+    if (worst < 0)
+        return VC_OK;
+    *err = w[worst].err;
+    vc_error_prefix(err, "study point %d: ", w[worst].failed_point);
+    return err->status ? err->status : VC_ERR_NUMERIC;
+}
+
+/* Keep the shard's rows only, in point order. */
+static void keep_shard(study_ctx *c, vc_app_study_result *r)
+{
+    const vc_app_study_opts *o = c->o;
     int nr = 0;
-    for (int i = 0; i < np; i++)
+    for (int i = 0; i < c->np; i++)
         if (i % o->shard_n == o->shard_k)
-            memmove(c.rows + (size_t)nr++ * (size_t)c.n_cols, c.rows + (size_t)i * (size_t)c.n_cols,
-                    (size_t)c.n_cols * sizeof *c.rows);
-    r->rows = c.rows;
+            memmove(c->rows + (size_t)nr++ * (size_t)c->n_cols, c->rows + (size_t)i * (size_t)c->n_cols,
+                    (size_t)c->n_cols * sizeof *c->rows);
+    r->rows = c->rows;
+    c->rows = NULL;
     r->n_rows = nr;
     r->complete = o->shard_n == 1;
     if (o->shard_n > 1) {
         size_t L = strlen(r->meta);
         snprintf(r->meta + L, sizeof r->meta - L, " shard=%d/%d", o->shard_k, o->shard_n);
     }
-    return vc_study_write(o->out, r, err);
+}
+
+vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_app_study_result *r,
+                       vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    study_ctx c;
+    memset(&c, 0, sizeof c);
+    vc_status st = check_opts(o, &c.np, err);
+    if (st != VC_OK)
+        return st;
+    c.base = df;
+    c.o = o;
+    c.n_cols = 1 + o->n_vars + N_OUT;
+    result_header(o, c.np, c.n_cols, r);
+    int *perm = NULL;
+    worker *w = NULL;
+    if ((st = ctx_init(&c, df, &perm, err)) == VC_OK && (st = workers_new(&c, df, &w, err)) == VC_OK)
+        st = run_workers(&c, w, r, err);
+    free_workers(w, o->jobs);
+    for (int k = 0; k < c.n_prof; k++)
+        vc_profile_free(&c.prof[k]);
+    free(perm);
+    if (st == VC_OK)
+        keep_shard(&c, r);
+    free(c.rows);
+    return st == VC_OK ? vc_study_write(o->out, r, err) : st;
 }
 
 void vc_app_study_free(vc_app_study_result *r)
