@@ -1,9 +1,10 @@
 /* test_study.c - vcoil study (src/app/app_study.c, docs/study.md):
  * - Br alone varying with linear iron: the magnets-only field is linear in Br, so every
- *   point's Kf is Kf_nominal Br / Br_nominal and the summary's mean and SD are the
- *   closed forms Kf0 mean(Br) / Br0 and Kf0 SD(Br) / Br0 of the drawn Br; the drawn
+ *   point's Kf is Kf_nominal Br / Br_nominal (to 1e-7) and the summary's mean and SD are
+ *   the closed forms Kf0 mean(Br) / Br0 and Kf0 SD(Br) / Br0 of the drawn Br; the drawn
  *   Br itself has the asked mean and SD within their sampling error; every point
- *   reuses the nominal mesh.
+ *   reuses the nominal mesh, and --jobs 2 writes the same bytes; with the real,
+ *   saturating iron at Br 1.4 T the same 1e-7 check would fail (test_br_saturating).
  * - the sensitivity ranking on Kf = c Br l (the planar depth l does not change the
  *   cross-section): SRC_j = (dKf/dx_j) s_j / s_Kf from the drawn inputs' SDs, and the
  *   coil temperature (R only) ranks last with SRC ~ 0;
@@ -47,6 +48,8 @@ static void write_linear_iron(void)
     fclose(fp);
 }
 
+/* linear 1: the linear iron at Br 0.8 T; 0: the design (1010 steel, Br 1.3 T); -1:
+ * 1010 steel at Br 1.4 T (saturating: Kf not proportional to Br). */
 static vc_design_file *load(int linear)
 {
     char set1[700];
@@ -54,14 +57,18 @@ static vc_design_file *load(int linear)
     /* with linear iron the magnets at Br 0.8 T (no grade): the iron's corner elements
      * stay under the 2.9 T end of the table (at 1.3 T they reach 2.92 T and saturate) */
     const char *sets[] = {"fem.size_scale=2", set1, "magnet.grade=", "magnet.br=0.8 T"};
+    const char *sat[] = {"fem.size_scale=2", "magnet.grade=", "magnet.br=1.4 T"};
     vc_design_file *df = NULL;
     vc_error err;
     vc_error_clear(&err);
-    vc_status st = vc_design_load("data/designs/grand_key.ini", sets, linear ? 4 : 1, &df, &err);
+    vc_status st = vc_design_load("data/designs/grand_key.ini", linear < 0 ? sat : sets,
+                                  linear < 0 ? 3 : linear ? 4 : 1, &df, &err);
     if (st != VC_OK)
         fail_msg("%s", err.msg);
     return df;
 }
+
+static char *slurp(const char *path);
 
 static void add_var(vc_app_study_opts *o, const char *spec, int grid)
 {
@@ -103,35 +110,83 @@ static void mean_sd(const vc_app_study_result *r, const char *name, double *m, d
     *s = sqrt(q / (r->n_rows - 1));
 }
 
-static void test_br_alone(void **state)
+/* A study of Br alone (normal(br0, br0 / 100)), its points' largest departure from
+ * Kf = Kf(br0) Br / br0 (the nominal by `vcoil fem`), with jobs threads into DIR/name. */
+static double br_study(vc_design_file *df, double br0, int n, int jobs, const char *name,
+                       vc_app_study_result *r)
 {
-    (void)state;
-    vc_design_file *df = load(1);
     vc_app_study_opts o;
     vc_app_study_opts_default(&o);
-    add_var(&o, "magnet.br=normal(0.8 T, 0.008 T)", 0);
-    o.samples = 40;
+    char spec[200];
+    snprintf(spec, sizeof spec, "magnet.br=normal(%.17g T, %.17g T)", br0, br0 / 100);
+    add_var(&o, spec, 0);
+    o.samples = n;
     o.seed = 7;
+    o.jobs = jobs;
     char out[700];
-    snprintf(out, sizeof out, "%s/br", g_tmp);
+    snprintf(out, sizeof out, "%s/%s", g_tmp, name);
     o.out = out;
-    vc_app_study_result r;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study(df, &o, &r, &err) != VC_OK)
+    if (vc_app_study(df, &o, r, &err) != VC_OK)
         fail_msg("%s", err.msg);
-    assert_int_equal(r.n_rows, 40);
-    /* the nominal: the same design at Br0 */
+    assert_int_equal(r->n_rows, n);
     vc_app_fem_opts fo;
     vc_app_fem_opts_default(&fo);
     vc_app_fem_result fr;
     assert_int_equal(vc_app_fem(&df->d, &fo, &fr, &err), VC_OK);
-    double kf0 = fr.out.Kf_N_per_A, br0 = 0.8;
-    for (int i = 0; i < r.n_rows; i++) {
-        assert_true(col(&r, i, "mesh_reused") == 1);
-        double want = kf0 * col(&r, i, "magnet.br") / br0;
-        assert_true(fabs(col(&r, i, "Kf_N_per_A") - want) < 1e-7 * want);
+    double dev = 0;
+    for (int i = 0; i < r->n_rows; i++) {
+        assert_true(col(r, i, "mesh_reused") == 1);
+        double want = fr.out.Kf_N_per_A * col(r, i, "magnet.br") / br0;
+        dev = fmax(dev, fabs(col(r, i, "Kf_N_per_A") / want - 1));
     }
+    return dev;
+}
+
+/* The 1e-7 of test_br_alone's proportionality is the strict test intended: with the
+ * linear iron the points depart from Kf0 Br / Br0 by 4e-14 (rounding; the Newton
+ * tolerance is 1e-10), while with the real 1010 curve at Br 1.4 T (saturating walls)
+ * the same study departs by 6e-4, four orders above it. A Kf that were not
+ * proportional to Br fails it; this test asserts the departure is there (> 1e-5). */
+static void test_br_saturating(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(-1);
+    vc_app_study_result r;
+    double dev = br_study(df, 1.4, 8, 1, "br_sat", &r);
+    if (!(dev > 1e-5))
+        fail_msg("saturating iron: Kf departs from Kf0 Br / Br0 by %.3g only", dev);
+    vc_app_study_free(&r);
+    vc_design_free(&df);
+}
+
+static void test_br_alone(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(1);
+    vc_app_study_result r, r2;
+    double br0 = 0.8;
+    double dev = br_study(df, br0, 40, 1, "br", &r);
+    if (!(dev < 1e-7)) /* the strict proportionality (test_br_saturating: it can fail) */
+        fail_msg("linear iron: Kf departs from Kf0 Br / Br0 by %.3g", dev);
+    /* the points on the reused mesh, on two threads: the same bytes */
+    br_study(df, br0, 40, 2, "br2", &r2);
+    vc_app_study_free(&r2);
+    char p1[800], p2[800];
+    snprintf(p1, sizeof p1, "%s/br/study.csv", g_tmp);
+    snprintf(p2, sizeof p2, "%s/br2/study.csv", g_tmp);
+    char *a = slurp(p1), *b = slurp(p2);
+    assert_string_equal(a, b);
+    free(a);
+    free(b);
+    vc_app_fem_opts fo;
+    vc_app_fem_opts_default(&fo);
+    vc_app_fem_result fr;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_app_fem(&df->d, &fo, &fr, &err), VC_OK);
+    double kf0 = fr.out.Kf_N_per_A;
     double mb, sb;
     mean_sd(&r, "magnet.br", &mb, &sb);
     double mk = jnum(r.summary, "outputs", "Kf_N_per_A", "mean");
@@ -322,6 +377,7 @@ int main(void)
         cmocka_unit_test(test_bad),
         cmocka_unit_test(test_tolerance_file),
         cmocka_unit_test(test_br_alone),
+        cmocka_unit_test(test_br_saturating),
         cmocka_unit_test(test_ranking),
         cmocka_unit_test(test_bytes),
     };

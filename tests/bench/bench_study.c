@@ -1,8 +1,10 @@
-/* bench_study.c - the study's rate on threads (docs/study.md): the same 24-point
+/* bench_study.c - the study's rate on threads (docs/study.md): the same 100-point
  * tolerance study (Br and the clearance varying, so every point re-meshes) with
- * --jobs 1 and --jobs 2, wall time each, and the speed-up (the issue asks >= 1.7x on
- * two cores); the files must be the same bytes. Then Br and mu_rec alone (material
- * changes: every point on the nominal mesh) with --jobs 1. Run from the source tree (make bench). */
+ * --jobs 1 and --jobs 2, wall and CPU time each, and the speed-up (the issue asks
+ * >= 1.7x on two cores; read it with the load average printed: on a machine whose
+ * cores are taken there is nothing to gain); the files must be the same bytes. Then Br
+ * and mu_rec alone (material changes: every point on the nominal mesh) with --jobs 1.
+ * One FEM solve per point. Run from the source tree (make bench). */
 #define _DEFAULT_SOURCE
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,6 +23,8 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+enum { NP = 100 };
+
 static double g_cpu; /* process CPU seconds of the last run */
 
 static int run(vc_design_file *df, int jobs, int reuse, const char *dir, double *wall, int *solves)
@@ -34,7 +38,7 @@ static int run(vc_design_file *df, int jobs, int reuse, const char *dir, double 
     for (int k = 0; k < 2; k++)
         if (vc_app_study_parse_var(v[k], 0, &o.var[o.n_vars++], &err) != VC_OK)
             return 1;
-    o.samples = 24;
+    o.samples = NP;
     o.jobs = jobs;
     o.out = dir;
     vc_app_study_result r;
@@ -75,16 +79,17 @@ int main(void)
         return 1;
     if (getloadavg(load, 3) < 0)
         load[0] = -1;
-    printf("study, 24 points of the default design (default mesh, every point re-meshed; "
-           "load average %.1f on %ld cores):\n", load[0], sysconf(_SC_NPROCESSORS_ONLN));
-    printf("  --jobs 1  %6.2f s wall, %6.2f s CPU  %5.1f FEM solves/s\n", w1, c1, s1 / w1);
+    printf("study, %d points of the default design (default mesh, every point re-meshed; "
+           "load average %.1f on %ld cores):\n", NP, load[0], sysconf(_SC_NPROCESSORS_ONLN));
+    printf("  --jobs 1  %6.2f s wall, %6.2f s CPU (%.3f s per point)  %5.1f FEM solves/s\n", w1, c1,
+           c1 / NP, s1 / w1);
     printf("  --jobs 2  %6.2f s wall, %6.2f s CPU  %5.1f FEM solves/s  speed-up %.2fx (wall), "
            "CPU per point %.2fx the serial's\n", w2, c2, s2 / w2, w1 / w2, c2 / c1);
     int same = system("cmp -s build/bench/study_j1/study.csv build/bench/study_j2/study.csv && "
                       "cmp -s build/bench/study_j1/study.json build/bench/study_j2/study.json") == 0;
     printf("  files identical: %s\n", same ? "yes" : "NO");
     printf("  Br and mu_rec only (the nominal mesh, analysis and solution reused), --jobs 1: %.2f s wall, "
-           "%.2f s CPU, %.1f FEM solves/s\n", w3, g_cpu, s3 / w3);
+           "%.2f s CPU (%.3f s per point), %.1f FEM solves/s\n", w3, g_cpu, g_cpu / NP, s3 / w3);
     vc_design_free(&df);
     return same ? 0 : 1;
 }
