@@ -410,7 +410,8 @@ static vc_status nominal_solve(worker *w, vc_error *err)
 
 /* The point's solve. Only materials differ from the nominal: on the nominal mesh with
  * its analysis, from the nominal solution. Else on a mesh of its own, Newton starting
- * from the nominal solution interpolated at its nodes (about 4 steps instead of 8).
+ * from the nominal solution interpolated at its nodes (3 steps instead of 8 for a
+ * clearance one SD off).
  * Either way the start is the same whatever points this thread solved before. Then
  * Kf at the stroke end from the same field. */
 static vc_status point_solve(worker *w, const vc_fem_actuator_in *in, point_fem *pf, vc_error *err)
