@@ -244,6 +244,19 @@ static void test_ranking(void **state)
     assert_true(fabs(src_l - mk / ml * sl / sk) < 0.01);
     assert_true(fabs(src_t) < 0.01);
     assert_true(src_b > 0.8 && src_l > 0.35); /* about 0.894 and 0.447 for 2 % and 1 % */
+    /* the bootstrap intervals: around each estimate, the temperature's around 0 and
+     * narrow (it has no effect), the others of some width (resampling moves the SDs) */
+    for (int q = 0; q < 3; q++) {
+        const cJSON *e = cJSON_GetArrayItem(rk, q);
+        double s = cJSON_GetObjectItem(e, "src")->valuedouble;
+        double lo = cJSON_GetObjectItem(e, "src_lo")->valuedouble;
+        double hi = cJSON_GetObjectItem(e, "src_hi")->valuedouble;
+        assert_true(lo <= s && s <= hi);
+        if (q == 2)
+            assert_true(lo < 1e-9 && hi > -1e-9 && hi - lo < 0.01);
+        else
+            assert_true(hi - lo > 1e-4 && hi - lo < 0.2);
+    }
     vc_app_study_free(&r);
     vc_design_free(&df);
 }

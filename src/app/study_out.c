@@ -160,12 +160,51 @@ static void rank_order(const double *b, int k, int *ord)
         }
 }
 
+enum { N_BOOT = 200 };
+
+/* 95 % bootstrap percentile intervals of the SRCs (Efron and Tibshirani, "An
+ * Introduction to the Bootstrap", 1993, ch. 13): the rows resampled with replacement
+ * N_BOOT times from a fixed stream of the counter generator, so the intervals are a
+ * function of the table alone (merged shards give the same bytes). Returns 0 when out
+ * of memory (no intervals then). */
+static int src_ci(const vc_app_study_result *r, int ycol, double *lo, double *hi)
+{
+    int k = r->n_vars, n = r->n_rows;
+    size_t nc = (size_t)r->n_cols;
+    vc_app_study_result b = *r;
+    b.rows = malloc((size_t)n * nc * sizeof *b.rows);
+    double *bs = malloc((size_t)N_BOOT * (size_t)k * sizeof *bs);
+    int ok = b.rows && bs && n > 1;
+    for (int t = 0; ok && t < N_BOOT; t++) {
+        for (int i = 0; i < n; i++) {
+            uint64_t at = (uint64_t)t * (uint64_t)n + (uint64_t)i;
+            int s = (int)(vc_study_u01(0x5eedULL, at, (uint64_t)ycol) * n);
+            s = s < n ? s : n - 1;
+            memcpy(b.rows + (size_t)i * nc, r->rows + (size_t)s * nc, nc * sizeof *b.rows);
+        }
+        double c[VC_APP_STUDY_MAX_VARS], r2;
+        src(&b, ycol, c, &r2);
+        for (int j = 0; j < k; j++)
+            bs[(size_t)j * N_BOOT + (size_t)t] = c[j];
+    }
+    for (int j = 0; ok && j < k; j++) {
+        double *v = bs + (size_t)j * N_BOOT;
+        qsort(v, N_BOOT, sizeof *v, cmp_dbl);
+        lo[j] = pct(v, N_BOOT, 0.025);
+        hi[j] = pct(v, N_BOOT, 0.975);
+    }
+    free(b.rows);
+    free(bs);
+    return ok;
+}
+
 static void sensitivity(const vc_app_study_result *r, const char *name, cJSON *obj)
 {
     int col = col_of(r, name), k = r->n_vars;
-    double b[VC_APP_STUDY_MAX_VARS], r2;
+    double b[VC_APP_STUDY_MAX_VARS], r2, lo[VC_APP_STUDY_MAX_VARS], hi[VC_APP_STUDY_MAX_VARS];
     int ord[VC_APP_STUDY_MAX_VARS];
     src(r, col, b, &r2);
+    int ci = src_ci(r, col, lo, hi);
     rank_order(b, k, ord);
     cJSON *j = cJSON_AddObjectToObject(obj, name);
     vc_app_json_num(j, "r2", r2);
@@ -174,6 +213,10 @@ static void sensitivity(const vc_app_study_result *r, const char *name, cJSON *o
         cJSON *e = cJSON_CreateObject();
         cJSON_AddStringToObject(e, "key", r->names[1 + ord[q]]);
         vc_app_json_num(e, "src", b[ord[q]]);
+        if (ci) {
+            vc_app_json_num(e, "src_lo", lo[ord[q]]);
+            vc_app_json_num(e, "src_hi", hi[ord[q]]);
+        }
         cJSON_AddItemToArray(a, e);
     }
 }
@@ -519,8 +562,11 @@ void vc_app_study_render_text(FILE *fp, const char *design, const vc_app_study_r
     int q = 0;
     cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(sk, "ranking"))
     {
-        fprintf(fp, "    %d. %-28s %+.3f\n", ++q, cJSON_GetObjectItemCaseSensitive(e, "key")->valuestring,
+        fprintf(fp, "    %d. %-28s %+.3f", ++q, cJSON_GetObjectItemCaseSensitive(e, "key")->valuestring,
                 num(e, "src"));
+        if (cJSON_GetObjectItemCaseSensitive(e, "src_lo"))
+            fprintf(fp, "  (95 %% bootstrap interval %+.3f..%+.3f)", num(e, "src_lo"), num(e, "src_hi"));
+        fprintf(fp, "\n");
     }
 }
 
