@@ -266,7 +266,12 @@ typedef struct {
                                design's; instead of the nested coarse solve) */
     unsigned skip;          /* VC_FEM_SKIP_* flags: post-processing steps the caller does
                                not use (0, the default: every output); the outputs computed
-                               are the same bits as with 0, the skipped ones NaN */
+                               are the same bits as with 0, the skipped ones NaN. One
+                               exception: the incremental step leaves its factorisation as
+                               the preconditioner of the solves after it on the engine
+                               (the magnets-alone solve of a coupled run, a later resolve
+                               in the half and full models), so without it those agree to
+                               the Newton tolerance, not to the bit (5e-16 seen) */
 } vc_fem_actuator_in;
 /* What vc_fem_actuator_in.skip may leave out (a many-point study reads Kf and L only). */
 enum {
