@@ -354,6 +354,28 @@ static void test_bad(void **state)
     assert_true(fabs(v.list[2] - 1.32) < 1e-15);
 }
 
+/* An output folder that cannot be made is refused before any point is solved. */
+static void test_bad_out(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(0);
+    vc_app_study_opts o;
+    vc_app_study_opts_default(&o);
+    add_var(&o, "magnet.br=normal(1.3 T, 0.013 T)", 0);
+    o.samples = 8;
+    char out[700];
+    snprintf(out, sizeof out, "%s/no/such/folder", g_tmp);
+    o.out = out;
+    vc_app_study_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_app_study(df, &o, &r, &err), VC_ERR_IO);
+    assert_non_null(strstr(err.msg, "cannot create the folder"));
+    assert_int_equal(r.solves, 0);
+    vc_app_study_free(&r);
+    vc_design_free(&df);
+}
+
 /* The shipped tolerance file parses to its five variables; a bad line is named. */
 static void test_tolerance_file(void **state)
 {
@@ -389,6 +411,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bad),
         cmocka_unit_test(test_tolerance_file),
+        cmocka_unit_test(test_bad_out),
         cmocka_unit_test(test_br_alone),
         cmocka_unit_test(test_br_saturating),
         cmocka_unit_test(test_ranking),

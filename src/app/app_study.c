@@ -767,6 +767,9 @@ vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_
     vc_status st = check_opts(o, &c.np, err);
     if (st != VC_OK)
         return st;
+    /* the folder first: a study that cannot write its files fails before it computes */
+    if (mkdir(o->out, 0777) != 0 && errno != EEXIST)
+        return vc_error_set(err, VC_ERR_IO, o->out, 0, "cannot create the folder: %s", strerror(errno));
     c.base = df;
     c.o = o;
     c.n_cols = 1 + o->n_vars + N_OUT;
