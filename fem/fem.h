@@ -207,6 +207,12 @@ vc_status vc_fem_sample_grid(vc_fem *f, double x0, double x1, int nx, double y0,
 void vc_fem_region_mean_B(const vc_fem *f, int region, double B_T[2], double *area_m2);
 /* Integral of A over a region (Wb). */
 double vc_fem_region_integral_A(const vc_fem *f, int region);
+/* Integral of B over the part of the rectangle rect_m = {xmin, ymin, xmax, ymax} that
+ * the mesh covers (T m^2, exact for the element-wise constant B: every triangle
+ * clipped to the rectangle), and that part's area (may be NULL). Planar meshes only
+ * (VC_ERR_INPUT for an axisymmetric one); no solution yet: zero. */
+vc_status vc_fem_rect_integral_B(const vc_fem *f, const double rect_m[4], double BdS_T_m2[2],
+                                 double *area_m2, vc_error *err);
 
 /* Peak element |B| in a region and where (element centroid). With
  * exclude_m > 0 only elements whose centroid is farther than exclude_m from
@@ -255,7 +261,29 @@ typedef struct {
     int nested;             /* 1: start Newton from a coarse mesh's solution (4x the
                                edge lengths) when the mesh exceeds 20k triangles */
     vc_fem_solve_opts solve;
+    vc_fem *start;          /* borrowed, may be NULL: Newton starts from this engine's
+                               solution interpolated at the new mesh's nodes (a nearby
+                               design's; instead of the nested coarse solve) */
+    unsigned skip;          /* VC_FEM_SKIP_* flags: post-processing steps the caller does
+                               not use (0, the default: every output); the outputs computed
+                               are the same bits as with 0, the skipped ones NaN. One
+                               exception: the incremental step leaves its factorisation as
+                               the preconditioner of the solves after it on the engine
+                               (the magnets-alone solve of a coupled run, a later resolve
+                               in the half and full models), so without it those agree to
+                               the Newton tolerance, not to the bit (5e-16 seen) */
 } vc_fem_actuator_in;
+/* What vc_fem_actuator_in.skip may leave out (a many-point study reads Kf and L only). */
+enum {
+    VC_FEM_SKIP_IRON = 1u,        /* B_iron_max_T, B_iron_far_max_T, B_wall_mid_T */
+    VC_FEM_SKIP_L = 2u,           /* the coil's frozen-permeability field: L_H, L_energy_H,
+                                     L_total_H (and, without current, Kf_stress_N_per_A,
+                                     which needs that field) */
+    VC_FEM_SKIP_STRESS = 4u,      /* Kf_stress_N_per_A, force_stress_N */
+    VC_FEM_SKIP_INCREMENTAL = 8u, /* L_incremental_H, L_incremental_total_H */
+    VC_FEM_SKIP_LINKAGE = 16u     /* the magnets-alone solve of a coupled run:
+                                     flux_linkage_magnet_Wb, flux_linkage_coil_Wb */
+};
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
 
 /* What vc_fem_actuator_in_from_design takes besides the design. */
