@@ -129,9 +129,27 @@ typedef struct {
 void vc_solve_opts_default(vc_solve_opts *o);
 
 enum { VC_SIZING_MAX_CONS = 48, VC_SIZING_MAX_HIST = 20000 };
+
+/* How a solve ended, whichever solver ran: each adapter maps its library's codes here
+ * (the tables are in solver_nlopt.c and solver_ipopt.c) and the app maps this to an
+ * exit: CONVERGED 0, CAP and STALLED 3 (with the KKT residual), INFEASIBLE 4 (the
+ * violated limit). A solver error is a vc_status, not an outcome. */
+typedef enum {
+    VC_SOLVE_CONVERGED,  /* the solver's own stopping test met, at a feasible point */
+    VC_SOLVE_CAP,        /* optim.max_eval (or a time cap) stopped it before its test */
+    VC_SOLVE_STALLED,    /* it could make no more progress (roundoff, step too small) and
+                            the KKT check does not confirm an optimum */
+    VC_SOLVE_INFEASIBLE  /* it ended where a constraint is violated */
+} vc_solve_outcome;
+const char *vc_solve_outcome_str(vc_solve_outcome o);
+/* A stalled solve whose point passes this KKT residual, feasible, is taken as converged
+ * (NLopt's roundoff-limited ending "typically returns a useful result"). */
+#define VC_SOLVE_KKT_ACCEPT 1e-6
+
 typedef struct {
     vc_solver_kind solver;
-    int converged;            /* 1 when the solver reported success and the point is feasible */
+    vc_solve_outcome outcome;
+    int converged;            /* outcome == VC_SOLVE_CONVERGED */
     int status_code;          /* the library's own code */
     char status_msg[128];
     double z[3];              /* scaled variables */

@@ -38,8 +38,6 @@ struct vc_sizing {
     double box_lo[3], box_hi[3]; /* trust region (mm), intersected with the bounds */
 };
 
-#endif
-
 /* A solver run's bookkeeping: the last evaluation cached (Ipopt asks for f, grad,
  * g and the Jacobian at the same point separately), the best feasible objective
  * history, and the first evaluation error. */
@@ -54,6 +52,7 @@ typedef struct {
     vc_error *err;
     double penalty;           /* > 0: NLopt's CRS2 stage minimises f + penalty * sum max(0, c)^2 */
     long eval_start, eval_cap; /* Ipopt: stop after eval_cap evaluations (as NLopt's maxeval) */
+    void *nlopt;              /* the running NLopt stage: stopped at an evaluation error */
 } sz_run;
 
 /* Evaluate at z (cached); 0 on success, -1 after an evaluation error. */
@@ -61,3 +60,9 @@ int vc_sz_run_eval(sz_run *run, const double *z);
 
 vc_status vc_sz_solve_ipopt(sz_run *run, const vc_solve_opts *o, const double *z0);
 vc_status vc_sz_solve_nlopt(sz_run *run, const vc_solve_opts *o, const double *z0);
+/* The outcome of NLopt's local stage ending with code `code` (an nlopt_result); for
+ * codes that are solver errors, VC_OK is not returned: *st gets the status. Exposed
+ * for tests. */
+vc_solve_outcome vc_sz_nlopt_outcome(int code, vc_status *st);
+
+#endif

@@ -16,6 +16,17 @@ const char *vc_solver_kind_str(vc_solver_kind k)
     return "?";
 }
 
+const char *vc_solve_outcome_str(vc_solve_outcome o)
+{
+    switch (o) {
+    case VC_SOLVE_CONVERGED: return "converged";
+    case VC_SOLVE_CAP: return "evaluation cap reached";
+    case VC_SOLVE_STALLED: return "stalled";
+    case VC_SOLVE_INFEASIBLE: return "infeasible";
+    }
+    return "?";
+}
+
 void vc_solve_opts_default(vc_solve_opts *o)
 {
     memset(o, 0, sizeof *o);
@@ -102,8 +113,14 @@ vc_status vc_sizing_solve(vc_sizing *s, vc_solver_kind k, const vc_solve_opts *o
     }
     vc_sizing_eval(s, r->z, &r->f, NULL, NULL, NULL, err);
     s->evals--;
-    /* A reported success must also be feasible. */
-    if (r->max_violation > 1e-6)
-        r->converged = 0;
+    /* A reported success must also be feasible; a stall at a point that passes the
+     * KKT check is an optimum all the same (first-order conditions, Nocedal & Wright
+     * thm 12.1); a capped run stays capped, whatever its point. */
+    int feasible = r->max_violation <= 1e-6;
+    if (r->outcome == VC_SOLVE_STALLED && feasible && r->kkt_residual <= VC_SOLVE_KKT_ACCEPT)
+        r->outcome = VC_SOLVE_CONVERGED;
+    if (!feasible && r->outcome != VC_SOLVE_CAP)
+        r->outcome = VC_SOLVE_INFEASIBLE;
+    r->converged = r->outcome == VC_SOLVE_CONVERGED;
     return VC_OK;
 }

@@ -150,7 +150,13 @@ vc_status vc_sz_solve_ipopt(sz_run *run, const vc_solve_opts *o, const double *z
     r->f = obj;
     r->status_code = status;
     snprintf(r->status_msg, sizeof r->status_msg, "Ipopt: %s (%d)", status_text(status), status);
-    r->converged = status == 0 || status == 1;
+    /* Ipopt's ApplicationReturnStatus as outcomes: 0, 1 converged; 5 (our
+     * evaluation cap, cb_iter), -1 (max_iter), -4 (CPU time) the cap; 2 infeasible;
+     * every other code stalled (vc_sizing_solve's KKT check decides) */
+    r->outcome = status == 0 || status == 1 ? VC_SOLVE_CONVERGED
+               : status == 5 || status == -1 || status == -4 ? VC_SOLVE_CAP
+               : status == 2 ? VC_SOLVE_INFEASIBLE : VC_SOLVE_STALLED;
+    r->converged = r->outcome == VC_SOLVE_CONVERGED;
     if (run->status != VC_OK)
         return run->status;
     return VC_OK;

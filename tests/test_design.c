@@ -405,6 +405,49 @@ static void test_edit_ini(void **state)
     assert_null(vc_design_edit_ini(text, VC_INI_EDIT_MAX + 1, many, many, NULL));
 }
 
+/* magnet.br and mu_rec that magnet.grade set are marked as derived from it (design
+ * show names the grade and its table, not "default"); a later grade replaces them,
+ * a cleared grade gives the defaults back, and a given br stays the user's. */
+static void test_grade_derived(void **state)
+{
+    (void)state;
+    char *text = NULL;
+    size_t len = 0;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_file_read_all("data/designs/grand_key.ini", &text, &len, &err), VC_OK);
+    char *br = strstr(text, "\nbr = "), *mu = strstr(text, "\nmu_rec = ");
+    assert_non_null(br);
+    assert_non_null(mu);
+    br[1] = ';'; /* comment out the given Br and mu_rec: the grade (N42) sets them */
+    mu[1] = ';';
+    char *path = vc_test_tmpfile(text, ".ini");
+    free(text);
+    int ig = vc_design_find("magnet", "grade"), ib = vc_design_find("magnet", "br"),
+        im = vc_design_find("magnet", "mu_rec");
+    struct { const char *sets[2]; int n; double br; vc_origin o; } t[] = {
+        {{NULL, NULL}, 0, 1.30, VC_ORIGIN_DERIVED},                     /* N42's row */
+        {{"magnet.grade=N52", NULL}, 1, 1.46, VC_ORIGIN_DERIVED},       /* N52's row */
+        {{"magnet.grade=N52", "magnet.grade="}, 2, 1.3, VC_ORIGIN_DEFAULT}, /* schema default */
+        {{"magnet.grade=N52", "magnet.br=1.45 T"}, 2, 1.45, VC_ORIGIN_SET},
+    };
+    for (size_t k = 0; k < sizeof t / sizeof t[0]; k++) {
+        vc_design_file *df = NULL;
+        if (vc_design_load(path, t[k].sets, t[k].n, &df, &err) != VC_OK)
+            fail_msg("case %zu: %s", k, err.msg);
+        if (df->origin[ib] != t[k].o || vc_test_reldiff(df->d.magnet.br_T, t[k].br) > 1e-12)
+            fail_msg("case %zu: br %g T origin %s", k, df->d.magnet.br_T, vc_origin_str(df->origin[ib]));
+        if (t[k].o == VC_ORIGIN_DERIVED) {
+            assert_int_equal(df->line[ib], ig);
+            assert_int_equal(df->origin[im], VC_ORIGIN_DERIVED);
+            assert_int_equal(df->line[im], ig);
+        }
+        vc_design_free(&df);
+    }
+    unlink(path);
+    free(path);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -418,6 +461,7 @@ int main(void)
         cmocka_unit_test(test_data_dir),
         cmocka_unit_test(test_design_files),
         cmocka_unit_test(test_choices),
+        cmocka_unit_test(test_grade_derived),
         cmocka_unit_test(test_edit_ini),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

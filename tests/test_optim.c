@@ -11,9 +11,11 @@
 
 #include <cmocka.h>
 #include <gsl/gsl_errno.h>
+#include <nlopt.h>
 
 #include "core/consts.h"
 #include "optim/optim.h"
+#include "optim/optim_int.h"
 #include "testutil.h"
 
 static vc_actuator_params params(double width)
@@ -273,6 +275,7 @@ static void test_infeasible(void **state)
         vc_solve_result r;
         vc_sizing_solve(s, (vc_solver_kind)k, &o, z0, &r, &err);
         assert_false(r.converged);
+        assert_int_equal(r.outcome, VC_SOLVE_INFEASIBLE);
         assert_true(r.max_violation > 0.1);
         int jp = -1;
         for (int i = 0; i < vc_sizing_n_cons(s); i++)
@@ -569,6 +572,64 @@ static void test_trust_box(void **state)
     vc_sizing_free(&s);
 }
 
+/* A solver stopped by optim.max_eval has not converged, whichever solver: both end
+ * with the cap as their outcome (NLopt's MAXEVAL_REACHED used to pass as success),
+ * at a feasible point with a KKT residual that says how far it is from the optimum.
+ * The default cap converges on the same problem (test_solvers_agree). */
+static void test_eval_cap(void **state)
+{
+    (void)state;
+    static synth a;
+    make_profile(&a, 0.2, 30, 0);
+    vc_sizing_profile sp = as_profile(&a, "a", 1);
+    vc_actuator_params p = params(0.014);
+    vc_sizing_limits l = limits();
+    vc_sizing *s = NULL;
+    vc_error err;
+    assert_int_equal(vc_sizing_new(&p, &sp, 1, &l, &s, &err), VC_OK);
+    for (int k = 0; k < 2; k++) {
+        vc_solve_opts o;
+        vc_solve_opts_default(&o);
+        o.max_eval = 4;
+        double z0[3];
+        vc_sizing_start(s, 0.0198, 0.0021, z0);
+        vc_solve_result r;
+        assert_int_equal(vc_sizing_solve(s, (vc_solver_kind)k, &o, z0, &r, &err), VC_OK);
+        if (r.outcome != VC_SOLVE_CAP || r.converged)
+            fail_msg("%s at 4 evaluations: %s (%s)", vc_solver_kind_str((vc_solver_kind)k),
+                     vc_solve_outcome_str(r.outcome), r.status_msg);
+        assert_true(isfinite(r.kkt_residual) && r.kkt_residual > VC_SOLVE_KKT_ACCEPT);
+        vc_solve_result_clear(&r);
+    }
+    vc_sizing_free(&s);
+}
+
+/* Every nlopt_result has its outcome or error (the table in solver_nlopt.c). */
+static void test_nlopt_codes(void **state)
+{
+    (void)state;
+    static const struct { int code; vc_solve_outcome o; vc_status st; } t[] = {
+        {NLOPT_SUCCESS, VC_SOLVE_CONVERGED, VC_OK},
+        {NLOPT_STOPVAL_REACHED, VC_SOLVE_CONVERGED, VC_OK},
+        {NLOPT_FTOL_REACHED, VC_SOLVE_CONVERGED, VC_OK},
+        {NLOPT_XTOL_REACHED, VC_SOLVE_CONVERGED, VC_OK},
+        {NLOPT_MAXEVAL_REACHED, VC_SOLVE_CAP, VC_OK},
+        {NLOPT_MAXTIME_REACHED, VC_SOLVE_CAP, VC_OK},
+        {NLOPT_ROUNDOFF_LIMITED, VC_SOLVE_STALLED, VC_OK},
+        {NLOPT_FAILURE, VC_SOLVE_STALLED, VC_OK},
+        {NLOPT_FORCED_STOP, VC_SOLVE_STALLED, VC_ERR_NUMERIC},
+        {NLOPT_OUT_OF_MEMORY, VC_SOLVE_STALLED, VC_ERR_NOMEM},
+        {NLOPT_INVALID_ARGS, VC_SOLVE_STALLED, VC_ERR_INTERNAL},
+        {42, VC_SOLVE_STALLED, VC_ERR_INTERNAL},
+    };
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+        vc_status st = VC_ERR_USAGE;
+        vc_solve_outcome o = vc_sz_nlopt_outcome(t[i].code, &st);
+        if (st != t[i].st || (st == VC_OK && o != t[i].o))
+            fail_msg("nlopt code %d: %s, status %d", t[i].code, vc_solve_outcome_str(o), (int)st);
+    }
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -577,6 +638,8 @@ int main(void)
         cmocka_unit_test(test_closed_form),
         cmocka_unit_test(test_solvers_agree),
         cmocka_unit_test(test_infeasible),
+        cmocka_unit_test(test_eval_cap),
+        cmocka_unit_test(test_nlopt_codes),
         cmocka_unit_test(test_wire),
         cmocka_unit_test(test_rate_window),
         cmocka_unit_test(test_back_emf_brakes),

@@ -35,15 +35,28 @@ static void md_escape(const char *in, char *out, size_t size)
     out[j] = '\0';
 }
 
-/* Where key i's value comes from: FILE:LINE, --set #N or default. */
+/* Where key i's value comes from: FILE:LINE, --set #N, default, or for a value
+ * another key set, that key, its table and where it was given ("magnet.grade N52 in
+ * data/materials/magnets.csv (d.ini:37)"). */
 static void origin_str(const vc_design_file *df, const char *path, int i, char *buf, size_t size)
 {
-    if (df->origin[i] == VC_ORIGIN_FILE)
+    if (df->origin[i] == VC_ORIGIN_FILE) {
         snprintf(buf, size, "%s:%d", path, df->line[i]);
-    else if (df->origin[i] == VC_ORIGIN_SET)
+    } else if (df->origin[i] == VC_ORIGIN_SET) {
         snprintf(buf, size, "--set #%d", df->line[i]);
-    else
+    } else if (df->origin[i] == VC_ORIGIN_DERIVED && df->line[i] >= 0 &&
+               df->line[i] < vc_design_n_keys() && df->origin[df->line[i]] != VC_ORIGIN_DERIVED) {
+        int from = df->line[i];
+        const vc_key *k = vc_design_key(from);
+        char val[VC_DESIGN_STR + 32], where[600];
+        vc_design_format(df, from, val, sizeof val);
+        origin_str(df, path, from, where, sizeof where);
+        /* the one derivation: magnet.grade's row of the grade table (core/design.c) */
+        snprintf(buf, size, "%s.%s %.64s in %.300s/materials/magnets.csv (%.200s)", k->section, k->name, val,
+                 df->d.files.data, where);
+    } else {
         snprintf(buf, size, "default");
+    }
 }
 
 cJSON *vc_app_schema_render_json(void)

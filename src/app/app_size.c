@@ -179,8 +179,9 @@ static void print_optimum(FILE *fp, const char *label, const vc_sizing *s, const
             vc_solver_kind_str(o->r.solver), pt->h_b_m * 1e3, pt->l_b_m * 1e3, pt->act.D_m * 1e3, E);
     if (profile >= 0)
         fprintf(fp, "  P_j %.4g W", P);
-    fprintf(fp, "  m %.4g g  %ld evals%s\n", pt->act.mass_kg * 1e3, o->r.evaluations,
-            o->r.converged ? "" : "  NOT CONVERGED");
+    fprintf(fp, "  m %.4g g  %ld evals%s%s%s\n", pt->act.mass_kg * 1e3, o->r.evaluations,
+            o->r.converged ? "" : "  NOT CONVERGED (", o->r.converged ? "" : vc_solve_outcome_str(o->r.outcome),
+            o->r.converged ? "" : ")");
     char act[512] = "";
     for (int i = 0; i < vc_sizing_n_cons(s); i++)
         if (o->r.c[i] > -1e-6) {
@@ -396,7 +397,7 @@ static vc_status solve_runs(const vc_design *d, const vc_app_size_opts *o, vc_ap
         }
         r->n_runs = k + 1;
         for (int q = 0; q < 2; q++)
-            if (run->opt[q].ok && !run->opt[q].r.converged && run->opt[q].r.max_violation > 1e-6) {
+            if (run->opt[q].ok && run->opt[q].r.outcome == VC_SOLVE_INFEASIBLE) {
                 r->infeasible = 1;
                 violated(run->s, &run->opt[q], r->why, sizeof r->why);
             }

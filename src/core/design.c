@@ -20,6 +20,7 @@ const char *vc_origin_str(vc_origin o)
     case VC_ORIGIN_DEFAULT: return "default";
     case VC_ORIGIN_FILE: return "file";
     case VC_ORIGIN_SET: return "--set";
+    case VC_ORIGIN_DERIVED: return "derived";
     }
     return "?";
 }
@@ -526,6 +527,14 @@ static const char *base_of(const vc_design_file *df, const char *section, const 
     return i >= 0 && df->origin[i] == VC_ORIGIN_SET ? "" : df->d.files.dir;
 }
 
+/* Key i took value v (text fmt) from key `from` (design show names the source). */
+static void derived(vc_design_file *df, int i, int from, const char *fmt, double v)
+{
+    df->origin[i] = VC_ORIGIN_DERIVED;
+    df->line[i] = from;
+    snprintf(df->text[i], VC_DESIGN_STR, fmt, v);
+}
+
 /* magnet.grade (N35..N52) is a row of DATA/materials/magnets.csv: it sets magnet.br
  * and magnet.mu_rec where the design leaves them at their defaults, and a value the
  * design gives must agree with it within 3 % (the grade bands of IEC 60404-8-1 are
@@ -533,10 +542,22 @@ static const char *base_of(const vc_design_file *df, const char *section, const 
 static vc_status apply_grade(vc_design_file *df, vc_error *err)
 {
     vc_design *d = &df->d;
-    if (!d->magnet.grade[0])
-        return VC_OK;
     int ig = vc_design_find("magnet", "grade"), ib = vc_design_find("magnet", "br"),
         im = vc_design_find("magnet", "mu_rec");
+    /* a value an earlier grade set is not the user's: a new grade replaces it, and
+     * a grade cleared by --set leaves the schema default */
+    for (int k = 0; k < 2; k++) {
+        int i = k ? im : ib;
+        if (df->origin[i] == VC_ORIGIN_DERIVED) {
+            vc_status st = assign(df, i, vc_design_key(i)->def, err);
+            if (st != VC_OK)
+                return st;
+            df->origin[i] = VC_ORIGIN_DEFAULT;
+            df->line[i] = 0;
+        }
+    }
+    if (!d->magnet.grade[0])
+        return VC_OK;
     const char *g = d->magnet.grade;
     if (g[0] == 'N' || g[0] == 'n')
         g++;
@@ -583,15 +604,18 @@ static vc_status apply_grade(vc_design_file *df, vc_error *err)
                                            "magnet.grade %s is not in %s (grades: %s; or leave "
                                            "grade empty and give magnet.br)",
                                            d->magnet.grade, path, known), err);
-    if (df->origin[ib] == VC_ORIGIN_DEFAULT)
+    if (df->origin[ib] == VC_ORIGIN_DEFAULT) {
         d->magnet.br_T = br;
-    else if (fabs(d->magnet.br_T - br) > 0.03 * br)
+        derived(df, ib, ig, "%.4g T", br);
+    } else if (fabs(d->magnet.br_T - br) > 0.03 * br)
         return locate(df, ib, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[ib],
                                            "magnet.br = %.4g T contradicts magnet.grade %s (Br %.4g T "
                                            "in %s): change or remove one of them",
                                            d->magnet.br_T, d->magnet.grade, br, path), err);
-    if (df->origin[im] == VC_ORIGIN_DEFAULT)
+    if (df->origin[im] == VC_ORIGIN_DEFAULT) {
         d->magnet.mu_rec = mu;
+        derived(df, im, ig, "%.4g", mu);
+    }
     return VC_OK;
 }
 

@@ -117,7 +117,9 @@ typedef struct {
 } vc_design;
 
 typedef enum { VC_KEY_QTY, VC_KEY_INT, VC_KEY_STR, VC_KEY_ENUM } vc_key_type;
-typedef enum { VC_ORIGIN_DEFAULT, VC_ORIGIN_FILE, VC_ORIGIN_SET } vc_origin;
+/* DERIVED: set from another key (magnet.br and mu_rec from magnet.grade's row of
+ * materials/magnets.csv); its `line` is then that key's schema index. */
+typedef enum { VC_ORIGIN_DEFAULT, VC_ORIGIN_FILE, VC_ORIGIN_SET, VC_ORIGIN_DERIVED } vc_origin;
 const char *vc_origin_str(vc_origin o);
 
 /* One schema row. Ranges are SI and inclusive unless min_open / max_open. */
