@@ -15,7 +15,7 @@
 
 #include "support/testutil.h"
 
-enum { MAX_LINES = 8, MAX_KEEP = 4, LINE = 1024 };
+enum { MAX_LINES = 8, MAX_KEEP = 4, MAX_EXPECT = 4, LINE = 1024 };
 
 typedef struct {
     char name[LINE];
@@ -23,7 +23,8 @@ typedef struct {
     int n_setup;
     char run[LINE];
     int exit_code;
-    char expect[LINE];
+    char expect[MAX_EXPECT][LINE]; /* every one must be in stderr */
+    int n_expect;
     char keep[MAX_KEEP][LINE];
     int n_keep;
 } bad_case;
@@ -70,10 +71,11 @@ static int run_case(const bad_case *c, const char *vcoil, const char *root)
         print_message("%s: exit %d, expected %d; stderr: %s\n", c->name, rc, c->exit_code, err);
         bad = 1;
     }
-    if (!err || !strstr(err, c->expect)) {
-        print_message("%s: stderr lacks '%s': %s\n", c->name, c->expect, err ? err : "");
-        bad = 1;
-    }
+    for (int k = 0; k < c->n_expect; k++)
+        if (!err || !strstr(err, c->expect[k])) {
+            print_message("%s: stderr lacks '%s': %s\n", c->name, c->expect[k], err ? err : "");
+            bad = 1;
+        }
     for (int k = 0; k < c->n_keep; k++) {
         char after[128];
         checksum(dir, c->keep[k], after, sizeof after);
@@ -117,7 +119,7 @@ static void test_corpus(void **state)
         }
         if (eof || strncmp(line, "case ", 5) == 0) {
             if (have) {
-                if (!c.run[0] || !c.expect[0])
+                if (!c.run[0] || c.n_expect == 0)
                     fail_msg("%s: a case needs run and expect", c.name);
                 failed += run_case(&c, vcoil, root);
                 n++;
@@ -138,8 +140,8 @@ static void test_corpus(void **state)
             snprintf(c.run, sizeof c.run, "%s", line + 4);
         else if (strncmp(line, "exit ", 5) == 0)
             c.exit_code = atoi(line + 5);
-        else if (strncmp(line, "expect ", 7) == 0)
-            snprintf(c.expect, sizeof c.expect, "%s", line + 7);
+        else if (strncmp(line, "expect ", 7) == 0 && c.n_expect < MAX_EXPECT)
+            snprintf(c.expect[c.n_expect++], LINE, "%s", line + 7);
         else if (strncmp(line, "keep ", 5) == 0 && c.n_keep < MAX_KEEP)
             snprintf(c.keep[c.n_keep++], sizeof c.keep[0], "%s", line + 5);
         else

@@ -18,6 +18,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "core/csv.h"
+#include "core/fileio.h"
 #include "testutil.h"
 
 #define DESIGN "data/designs/grand_key.ini"
@@ -283,6 +284,102 @@ static void test_transient_bad_input(void **state)
     }
 }
 
+/* i_peak_A of `vcoil transient DESIGN --profile PROF SETS --json`; *ferr the RMS force
+ * error; stderr into *text when asked. */
+static double tran_peak(const char *design, const char *prof, const char *sets, double *ferr,
+                        char **text)
+{
+    char args[2048], *out = NULL, *err = NULL;
+    snprintf(args, sizeof args, "transient '%s' --profile '%s' %s --json", design, prof, sets);
+    int rc = vc_test_vcoil_run(args, &out, &err);
+    if (rc != 0)
+        print_message("%s: exit %d: %s\n", args, rc, err);
+    assert_int_equal(rc, 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    double i = vc_test_json_num(j, "i_peak_A");
+    *ferr = vc_test_json_num(j, "force_rms_error_N");
+    cJSON_Delete(j);
+    free(out);
+    if (text)
+        *text = err;
+    else
+        free(err);
+    return i;
+}
+
+/* plant.kfx: a design naming a Kf(x) table runs its plant (and the controller's
+ * compensation, as `vcoil firmware` writes the header) on that table. A table of 0.9
+ * times the model's Kf at every point must deliver the same force with 1/0.9 the
+ * current. Hand calculation: the key held at x = 0 (v = 0: no back-EMF) under
+ * F = 20 sin^2(pi t / 0.2 s) N, no dead time and no sensor noise, so the ZOH-exact law
+ * reaches each update's i_ref = F_act / Kf (eq. 5, 8); i_peak = (20 N - m g) / Kf, and
+ * with the table (20 N - m g) / (0.9 Kf). Only the coil's heating (R rises with i^2,
+ * the controller keeps R at 20 degC) separates them: 1e-4 allowed. */
+static void test_transient_design_kfx(void **state)
+{
+    (void)state;
+    char *out = NULL, *err = NULL;
+    assert_int_equal(vc_test_vcoil_run("model " DESIGN " --json", &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    double kf = vc_test_json_num(j, "Kf_N_per_A"), m = vc_test_json_num(j, "mass_kg");
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+
+    char path[512], design[512], prof[512];
+    snprintf(path, sizeof path, "%s/k09.csv", dir);
+    FILE *fp = fopen(path, "w");
+    assert_non_null(fp);
+    fprintf(fp, "x_m,Kf_N_per_A\n");
+    for (int k = 0; k <= 16; k++)
+        fprintf(fp, "%.6g,%.17g\n", -8e-3 + 1e-3 * k, 0.9 * kf);
+    fclose(fp);
+    snprintf(prof, sizeof prof, "%s/held.csv", dir);
+    assert_non_null(fp = fopen(prof, "w"));
+    fprintf(fp, "t_s,x_m,F_N\n");
+    for (int k = 0; k <= 2000; k++) {
+        double t = 1e-4 * k, s = sin(M_PI * t / 0.2);
+        fprintf(fp, "%.6g,0,%.17g\n", t, 20 * s * s);
+    }
+    fclose(fp);
+    /* the design names the table relative to its own folder */
+    char *text = NULL;
+    size_t len = 0;
+    vc_error e;
+    assert_int_equal(vc_file_read_all(DESIGN, &text, &len, &e), VC_OK);
+    snprintf(design, sizeof design, "%s/kd.ini", dir);
+    assert_non_null(fp = fopen(design, "w"));
+    fprintf(fp, "%s\n[plant]\nkfx = k09.csv\n", text);
+    fclose(fp);
+    free(text);
+
+    const char *quiet = "--set drive.dead_time=0 --set sensors.noise=0";
+    double e0, e1;
+    char *msg = NULL;
+    double i0 = tran_peak(DESIGN, prof, quiet, &e0, NULL);
+    double i1 = tran_peak(design, prof, quiet, &e1, &msg);
+    double hand = (20 - m * 9.80665) / kf;
+    print_message("held key: i_peak %.6g A (hand %.6g A), with 0.9 Kf(x) %.6g A: ratio %.6g (1/0.9 = %.6g)\n",
+                  i0, hand, i1, i1 / i0, 1 / 0.9);
+    assert_true(vc_test_reldiff(i0, hand) < 1e-3);
+    assert_true(vc_test_reldiff(i1 / i0, 1 / 0.9) < 1e-4);
+    assert_true(vc_test_reldiff(e1, e0) < 1e-3); /* the same force delivered */
+    assert_non_null(strstr(msg, "plant.kfx = "));
+    free(msg);
+    /* an explicit --kfx outranks the design's table: with the model's own Kf again
+     * the current is the design's without a table */
+    snprintf(path, sizeof path, "%s/k10.csv", dir);
+    assert_non_null(fp = fopen(path, "w"));
+    fprintf(fp, "x_m,Kf_N_per_A\n-0.008,%.17g\n0.008,%.17g\n", kf, kf);
+    fclose(fp);
+    char sets[1024];
+    snprintf(sets, sizeof sets, "%s --kfx '%s' --kfx-comp", quiet, path);
+    double i2 = tran_peak(design, prof, sets, &e1, NULL);
+    assert_true(vc_test_reldiff(i2, i0) < 1e-9);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -291,6 +388,7 @@ int main(void)
         cmocka_unit_test(test_transient_failed_check),
         cmocka_unit_test(test_transient_sweep),
         cmocka_unit_test(test_transient_bad_input),
+        cmocka_unit_test(test_transient_design_kfx),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

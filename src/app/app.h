@@ -35,6 +35,12 @@ vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **
  * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
  * *k are malloc'd (caller frees). */
 vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
+/* The Kf(x) table a design names (plant.kfx as d->files.kfx resolved it: from the
+ * design's folder, or the working directory for a --set; fit kfx --update writes it)
+ * into from (its path) and *y, *k (owned): *n 0 and nothing
+ * allocated when the design names none. Errors say plant.kfx. */
+vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
+                            double **k, vc_error *err);
 
 /* The design -> mesh/FEM mapping, in this one place (app_common.c) so that library
  * functions doing it replace these three bodies and nothing else. */
@@ -523,6 +529,10 @@ typedef struct {
     vc_ctl_opts co;
     int have_timing;
     vc_app_fw_timing tm;
+    /* the design's plant.kfx, used when the options give no table: the plant's Kf(x)
+     * and the controller's compensation, as `vcoil firmware` puts it in the header */
+    char kfx_from[VC_PATH_MAX];
+    double *kfx_y, *kfx_k;   /* owned */
 } vc_app_transient_result;
 
 /* Status VC_OK also when a check fails (r->pass 0). */
@@ -678,7 +688,8 @@ typedef struct {
                             plant.kf / control.kf are auto */
     int have_kf_fem;
     char kf_source[256];
-    int plant_kfx, ctl_kfx; /* the FEM's Kf(x) table goes to the plant / the controller */
+    int plant_kfx, ctl_kfx; /* the FEM's Kf(x) table goes to the plant / the controller
+                               (never when the design names its measured plant.kfx) */
     char kfx_csv[1200];
     vc_app_firmware_opts fw_opts;
     vc_app_firmware_result fw;

@@ -242,3 +242,20 @@ vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_e
     vc_csv_free(&t);
     return st;
 }
+
+vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
+                            double **k, vc_error *err)
+{
+    *n = 0;
+    *y = *k = NULL;
+    from[0] = '\0';
+    if (!d->plant.kfx[0])
+        return VC_OK;
+    int w = snprintf(from, size, "%s", d->files.kfx); /* resolved at load (core/design.h) */
+    if (w < 0 || (size_t)w >= size)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "plant.kfx: path too long");
+    vc_status st = vc_app_load_kfx(from, n, y, k, err);
+    if (st != VC_OK)
+        vc_error_prefix(err, "plant.kfx: ");
+    return st;
+}

@@ -21,15 +21,9 @@ vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_f
     /* the design's measured Kf(x) (plant.kfx, written by fit kfx --update) unless the
      * caller gave a table; relative to the design's folder (docs/fit.md) */
     if (co.kfx_n == 0 && d->plant.kfx[0]) {
-        int n = d->plant.kfx[0] == '/' || d->files.dir[0] == '\0'
-                    ? snprintf(r->kfx_from, sizeof r->kfx_from, "%s", d->plant.kfx)
-                    : snprintf(r->kfx_from, sizeof r->kfx_from, "%s/%s", d->files.dir,
-                               d->plant.kfx);
-        if (n < 0 || (size_t)n >= sizeof r->kfx_from)
-            return vc_error_set(err, VC_ERR_INPUT, design, 0, "plant.kfx: path too long");
-        st = vc_app_load_kfx(r->kfx_from, &co.kfx_n, &ky, &kk, err);
-        if (st != VC_OK)
-            vc_error_prefix(err, "plant.kfx: ");
+        st = vc_app_design_kfx(d, r->kfx_from, sizeof r->kfx_from, &co.kfx_n, &ky, &kk, err);
+        if (st != VC_OK && err->file[0] == '\0')
+            snprintf(err->file, sizeof err->file, "%s", design);
         co.kfx_y_m = ky;
         co.kfx_N_per_A = kk;
     }

@@ -177,6 +177,10 @@ static vc_status st_size(const vc_design_file *df, const vc_app_run_opts *o, vc_
 static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r)
 {
     r->dt = *d;
+    /* design.sized.ini lives in DIR: its plant.kfx, written as the user wrote it, is
+     * the table the input design named, found from the input's folder */
+    if (strcmp(d->plant.kfx, r->input.plant.kfx) == 0)
+        memcpy(r->dt.files.kfx, r->input.files.kfx, sizeof r->dt.files.kfx);
     double kf_fem = r->fem.out.Kf_N_per_A;
     if (!(isfinite(kf_fem) && kf_fem > 0))
         return;
@@ -232,8 +236,10 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
         return st;
     if (o->text)
         vc_app_stroke_render_text(o->text, o->design, r->stroke);
-    r->plant_kfx = df->d.plant.kf_N_per_A == 0;
-    r->ctl_kfx = df->d.control.kf_N_per_A == 0;
+    /* a measured plant.kfx outranks the FEM's table: transient and firmware read it
+     * from the design themselves, for the plant and the controller alike */
+    r->plant_kfx = df->d.plant.kf_N_per_A == 0 && !df->d.plant.kfx[0];
+    r->ctl_kfx = df->d.control.kf_N_per_A == 0 && !df->d.plant.kfx[0];
     return VC_OK;
 }
 

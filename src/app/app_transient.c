@@ -244,7 +244,7 @@ static cJSON *result_json(const vc_tran_result *r, const vc_fw_params *fw, const
 
 static void print_human(FILE *fp, const char *design, const char *profile, const vc_tran_result *r,
                         const vc_fw_params *fw, const vc_tran_params *pl, const vc_ctl_opts *co,
-                        const vc_tran_limits *lim, const fw_timing *tm)
+                        const vc_tran_limits *lim, const fw_timing *tm, const char *kfx_from)
 {
     fprintf(fp, "transient check of %s with %s (paper 2.6, 3.2)\n", design, profile);
     fprintf(fp, "  plant       R %.4g ohm at %.4g degC, Kf %.4g N/A, L %.4g mH, m %.4g g, N %.0f\n",
@@ -256,8 +256,8 @@ static void print_human(FILE *fp, const char *design, const char *profile, const
             kmin = fmin(kmin, pl->kfx_N_per_A[j]);
             kmax = fmax(kmax, pl->kfx_N_per_A[j]);
         }
-        fprintf(fp, "              Kf(x) from the table instead: %.4g..%.4g N/A over y = %.4g..%.4g mm "
-                    "(%d points)\n",
+        fprintf(fp, "              Kf(x) from the table%s%s instead: %.4g..%.4g N/A over y = %.4g..%.4g mm "
+                    "(%d points)\n", kfx_from[0] ? " plant.kfx = " : "", kfx_from,
                 kmin, kmax, pl->kfx_y_m[0] * 1e3, pl->kfx_y_m[pl->kfx_n - 1] * 1e3, pl->kfx_n);
     }
     fprintf(fp, "  controller  R %.4g ohm, Kf %.4g N/A, L %.4g mH, m %.4g g; %s filter, %s law\n",
@@ -303,10 +303,21 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
                          vc_app_transient_result *res, vc_error *err)
 {
     vc_ctl_opts co = o->co;
-    if (o->kfx_comp) {
-        co.kfx_n = o->kfx_n;
-        co.kfx_y_m = o->kfx_y;
-        co.kfx_N_per_A = o->kfx_k;
+    int kn = o->kfx_n, comp = o->kfx_comp;
+    const double *ky = o->kfx_y, *kk = o->kfx_k;
+    if (kn == 0 && d->plant.kfx[0]) { /* the design's measured table (vc_app_transient_result) */
+        vc_status st = vc_app_design_kfx(d, res->kfx_from, sizeof res->kfx_from, &kn, &res->kfx_y,
+                                         &res->kfx_k, err);
+        if (st != VC_OK)
+            return st;
+        ky = res->kfx_y;
+        kk = res->kfx_k;
+        comp = 1;
+    }
+    if (comp) {
+        co.kfx_n = kn;
+        co.kfx_y_m = ky;
+        co.kfx_N_per_A = kk;
     }
     res->co = o->co;
     res->fw = malloc(sizeof *res->fw);
@@ -316,9 +327,9 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     if (st != VC_OK)
         return st;
     res->pl.record_trace = trace;
-    res->pl.kfx_n = o->kfx_n;
-    res->pl.kfx_y_m = o->kfx_y;
-    res->pl.kfx_N_per_A = o->kfx_k;
+    res->pl.kfx_n = kn;
+    res->pl.kfx_y_m = ky;
+    res->pl.kfx_N_per_A = kk;
     if ((st = vc_tran_run(&res->pl, res->fw, o->profile, &res->r, err)) != VC_OK)
         return st;
     vc_ctl_limits_from_design(d, &res->lim);
@@ -354,7 +365,7 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
                                   const vc_app_transient_result *res)
 {
     print_human(hp, design, o->profile_name, res->r, res->fw, &res->pl, &res->co, &res->lim,
-                res->have_timing ? &res->tm : NULL);
+                res->have_timing ? &res->tm : NULL, res->kfx_from);
     if (o->plot)
         fprintf(hp, "wrote %s_voltage.png (Fig. 12), %s_force.png (Fig. 13), %s_j.png (Fig. 14)\n",
                 o->plot, o->plot, o->plot);
@@ -374,6 +385,9 @@ void vc_app_transient_free(vc_app_transient_result *res)
     vc_tran_result_free(&res->r);
     free(res->fw);
     res->fw = NULL;
+    free(res->kfx_y);
+    free(res->kfx_k);
+    res->kfx_y = res->kfx_k = NULL;
 }
 
 /* ---- sweep ---- */

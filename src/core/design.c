@@ -634,6 +634,10 @@ vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)
     if (s == VC_OK)
         s = vc_path_data_ref(d->files.data, d->files.dir, "actions", "grand", ".ini",
                              d->files.action, sizeof d->files.action, err);
+    d->files.kfx[0] = '\0';
+    if (s == VC_OK && d->plant.kfx[0])
+        s = vc_path_join(base_of(df, "plant", "kfx"), d->plant.kfx, d->files.kfx,
+                         sizeof d->files.kfx, err);
     if (s == VC_OK)
         s = apply_grade(df, err);
     return s;

@@ -113,6 +113,7 @@ typedef struct {
         char iron[VC_PATH_MAX];    /* iron.material's B-H table */
         char wire[VC_PATH_MAX];    /* wire.table */
         char action[VC_PATH_MAX];  /* the grand action's parameters (actions/grand.ini) */
+        char kfx[VC_PATH_MAX];     /* plant.kfx's Kf(x) table ("": none) */
     } files;
 } vc_design;
 
