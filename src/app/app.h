@@ -34,6 +34,11 @@ vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **
 /* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
  * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
  * *k are malloc'd (caller frees). */
+/* A text renderer's figure: v in fmt (one double conversion, "%10.4f") when finite,
+ * else the word `none` at fmt's width. No text output prints inf or nan as a number:
+ * a result that is not finite is an error (exit 3) or, where a figure is undefined
+ * (Kf at 0 A), says so. */
+const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none);
 vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
 /* The Kf(x) table a design names (plant.kfx as d->files.kfx resolved it: from the
  * design's folder, or the working directory for a --set; fit kfx --update writes it)

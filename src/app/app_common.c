@@ -259,3 +259,14 @@ vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n,
         vc_error_prefix(err, "plant.kfx: ");
     return st;
 }
+
+const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none)
+{
+    if (isfinite(v)) {
+        snprintf(buf, size, fmt, v);
+        return buf;
+    }
+    int width = fmt[0] == '%' ? atoi(fmt + 1) : 0; /* "%10.4f" -> 10 */
+    snprintf(buf, size, "%*s", width, none);
+    return buf;
+}

@@ -439,9 +439,15 @@ void vc_app_stroke_render_text(FILE *hum, const char *design, const vc_app_strok
     fprintf(hum, "Kf over the stroke of %s (%s model, %.4g A through %.0f turns; paper Fig. 16)\n",
             design, r->symmetry, r->i_A[0], r->turns);
     fprintf(hum, "  %8s %10s %10s %10s %8s\n", "x mm", "F_N", "F_stress_N", "Kf_N/A", "Kf/max");
-    for (int i = 0; i < n; i++)
-        fprintf(hum, "  %8.3f %10.4f %10.4f %10.4f %7.2f%%\n", x[i] * 1e3, r->F_N[i], r->F_stress_N[i],
-                kf[i], 100 * kf[i] / kf[imax]);
+    char b1[32], b2[32];
+    for (int i = 0; i < n; i++) /* Kf = F / i is undefined at 0 A: "-" */
+        fprintf(hum, "  %8.3f %10.4f %10.4f %s %s\n", x[i] * 1e3, r->F_N[i], r->F_stress_N[i],
+                vc_app_fmt(b1, sizeof b1, "%10.4f", kf[i], "-"),
+                vc_app_fmt(b2, sizeof b2, "%7.2f%%", 100 * kf[i] / kf[imax], "- "));
+    if (!isfinite(kf[imax])) {
+        fprintf(hum, "  no Kf at %.4g A: F is the force without current (cogging)\n", r->i_A[0]);
+        return;
+    }
     double lo = r->x_limit_lo_m, hi = r->x_limit_hi_m;
     fprintf(hum, "  maximum Kf %.4f N/A at x = %.3f mm; loss at the ends %.2f %% (%.3g mm) and %.2f %% "
                  "(%.3g mm)\n",

@@ -525,6 +525,41 @@ static cJSON *summary_json(const char *path, const vc_profile *p, const vc_profi
     return j;
 }
 
+/* The first figure of a profile's summary (and E_j) that is not finite, named, with
+ * why: 1 and *why filled, else 0. A double overflows above 1.8e308, so squares of
+ * values above 1.3e154 (forces, or the accelerations derived from huge positions) do. */
+static int nonfinite(const vc_profile_summary *s, int have_ej, double R, double Kf, double ej,
+                     char *why, size_t size)
+{
+    const struct { const char *name; double v; } f[] = {
+        {"duration", s->duration_s}, {"stroke", s->stroke_m}, {"max x", s->x_max_m},
+        {"force peak", s->F_peak_N}, {"force rms", s->F_rms_N}, {"force mean", s->F_mean_N},
+        {"peak force rate", s->dFdt_peak_N_per_s}, {"peak v", s->v_peak_m_per_s},
+        {"peak a", s->a_peak_m_per_s2}, {"F_act peak", s->F_act_peak_N},
+        {"F_act rms", s->F_act_rms_N}, {"integral F_act^2 dt", s->F_act_sq_integral_N2s}};
+    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
+        if (!isfinite(f[k].v)) {
+            snprintf(why, size, "%s is not finite: the profile's values overflow a double when "
+                                "squared or differentiated (|F| up to %.3g N, stroke %.3g m, "
+                                "|a| up to %.3g m/s2; squares overflow above 1.3e154)",
+                     f[k].name, s->F_peak_N, s->stroke_m, s->a_peak_m_per_s2);
+            return 1;
+        }
+    if (have_ej && !isfinite(ej)) {
+        double rk = R / (Kf * Kf);
+        if (!isfinite(rk))
+            snprintf(why, size, "E_j = R/Kf^2 int F_act^2 dt is not finite: R/Kf^2 overflows a "
+                                "double (R %g ohm, Kf %g N/A, Kf^2 = %g; integral %g N^2 s)",
+                     R, Kf, Kf * Kf, s->F_act_sq_integral_N2s);
+        else
+            snprintf(why, size, "E_j = R/Kf^2 int F_act^2 dt is not finite: R/Kf^2 = %g "
+                                "ohm/(N/A)^2 times the integral %g N^2 s overflows a double (R %g "
+                                "ohm, Kf %g N/A)", rk, s->F_act_sq_integral_N2s, R, Kf);
+        return 1;
+    }
+    return 0;
+}
+
 static void summary_human(FILE *fp, const char *path, const vc_profile *p,
                           const vc_profile_summary *s, double m_coil, double g, int have_ej,
                           double R, double Kf, const char *ej_source, const paper_cmp *pc)
@@ -532,6 +567,12 @@ static void summary_human(FILE *fp, const char *path, const vc_profile *p,
     fprintf(fp, "%s: %d samples (%d rows%s%s)\n", path, p->n, p->src_n,
             p->resampled ? ", resampled" : "",
             p->derived_v || p->derived_a ? ", v/a derived by the regression filter" : "");
+    char why[512];
+    double ej_all = have_ej ? R / (Kf * Kf) * s->F_act_sq_integral_N2s : 0;
+    if (nonfinite(s, have_ej, R, Kf, ej_all, why, sizeof why)) { /* no inf or nan as a figure */
+        fprintf(fp, "  not summarised: %s\n", why);
+        return;
+    }
     fprintf(fp, "  duration              %.6g s at %.6g Hz\n", s->duration_s, s->sample_rate_Hz);
     fprintf(fp, "  stroke                %.4g mm (max x %.4g mm)\n", 1e3 * s->stroke_m,
             1e3 * s->x_max_m);
@@ -598,12 +639,12 @@ vc_status vc_app_profile_check(const vc_app_profile_check_opts *o, vc_app_profil
         paper_compare(o->files[k], r->p[k], o->g_m_per_s2, &r->pc[k]);
         if (o->have_ej)
             r->E_j_J[k] = o->R_ohm / (o->Kf_N_per_A * o->Kf_N_per_A) * r->s[k].F_act_sq_integral_N2s;
+    }
+    for (int k = 0; k < r->n; k++) { /* every file summarised first: the text shows them all */
         /* an overflow (a Kf near zero, forces near DBL_MAX) is a failure, not "inf J" */
-        if (!isfinite(r->s[k].F_act_sq_integral_N2s) || (o->have_ej && !isfinite(r->E_j_J[k])))
-            return vc_error_set(err, VC_ERR_NUMERIC, o->files[k], 0,
-                                "E_j = R/Kf^2 int F_act^2 dt is not finite (R %g ohm, Kf %g N/A, "
-                                "integral %g N^2 s)", o->R_ohm, o->Kf_N_per_A,
-                                r->s[k].F_act_sq_integral_N2s);
+        char why[512];
+        if (nonfinite(&r->s[k], o->have_ej, o->R_ohm, o->Kf_N_per_A, r->E_j_J[k], why, sizeof why))
+            return vc_error_set(err, VC_ERR_NUMERIC, o->files[k], 0, "%s", why);
     }
     if (o->plot) {
         const char *names[VC_APP_PROFILE_MAX_FILES] = {0};
