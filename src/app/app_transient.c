@@ -264,6 +264,9 @@ static void print_human(FILE *fp, const char *design, const char *profile, const
             fw->r_ohm, fw->kf_N_per_A, fw->l_H * 1e3, fw->mass_kg * 1e3,
             co->filter == VC_FW_FILTER_KALMAN ? "Kalman" : (co->lr_degree == 1 ? "line regression" : "parabola regression"),
             co->law == VC_FW_LAW_ZOH ? "ZOH-exact eq. 9" : "eq. 9 (backward difference)");
+    if (fw->kfx_n >= 2)
+        fprintf(fp, "              Kf(x) compensated on the firmware's grid: %d points from y = %.4g mm every %.4g mm\n",
+                fw->kfx_n, fw->kfx_y0_m * 1e3, fw->kfx_dy_m * 1e3);
     fprintf(fp, "  loop        %.4g kHz update, %.4g us delay, %.4g kHz sensors (%d bits, %.3g um noise), %.4g kHz %s PWM\n",
             pl->update_rate_Hz * 1e-3, pl->delay_s * 1e6, pl->sample_rate_Hz * 1e-3, pl->adc_bits,
             pl->noise_m * 1e6, pl->pwm_frequency_Hz * 1e-3, vc_tran_pwm_str(pl->pwm));

@@ -237,8 +237,9 @@ static const vc_key KEYS[] = {
        "the real moving mass (measured); auto: the model's"),
     S("plant", "kfx", "", plant.kfx,
       "the real actuator's Kf over the stroke: a CSV table x_m,Kf_N_per_A (or x_m,i_A,F_N), "
-      "relative to the design's folder (`vcoil fit kfx --update` writes one); `firmware` "
-      "compensates with it; empty: constant Kf"),
+      "relative to the design's folder (`vcoil fit kfx --update` writes one); `transient` "
+      "and `run` give the plant this Kf(x) and `firmware` (and the simulated controller) "
+      "compensates with it, unless `--kfx` gives another; empty: constant Kf"),
 
     /* round actuators (docs/round.md): the (r, z) half-plane, z = 0 the cup's outer bottom */
     E("actuator", "kind", "flat", VC_CHOICE_NAMES(VC_ACTUATOR_KIND_LIST), actuator.kind,
