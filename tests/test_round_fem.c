@@ -13,6 +13,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
 #include <gsl/gsl_sf_ellint.h>
 
 #include <math.h>
@@ -245,7 +246,8 @@ static double nagaoka_L(double a, double l, double N)
  * sees the section; measured: -1.59, -0.85, -0.48, -0.29 % at a / t = 25, 50,
  * 100, 200), so the sheet is the Richardson limit 2 L(t / 2) - L(t) of the
  * walls a / 50 and a / 100. */
-static double solenoid_L(double a, double l, double t, double N, double *L_flux, int *ntri)
+static double solenoid_L(double a, double l, double t, double N, double scale, double *L_flux,
+                         int *ntri)
 {
     const double I = 1.0;
     vc_axi_geom g;
@@ -254,7 +256,7 @@ static double solenoid_L(double a, double l, double t, double N, double *L_flux,
     box(&g, 12 * ext, fmin(a, l) / 20, ext);
     g.n_pieces = 1;
     g.piece[0] = rect("coil", VC_REGION_COIL, t / 2, a - t / 2, -l / 2, a + t / 2, l / 2);
-    vc_mesh *m = mesh_of(&g, 1.0);
+    vc_mesh *m = mesh_of(&g, scale);
     vc_fem *f = NULL;
     vc_error err;
     assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
@@ -270,36 +272,125 @@ static double solenoid_L(double a, double l, double t, double N, double *L_flux,
     return L;
 }
 
+/* The long solenoid (l = 10 a) against Nagaoka's sheet as the Richardson
+ * limit of two walls, and against Wheeler's formula. */
 static void test_solenoid_inductance(void **state)
 {
     (void)state;
-    const double a = 10 * MM, N = 100;
-    const double ls[] = {100 * MM, 10 * MM};
+    const double a = 10 * MM, N = 100, l = 100 * MM;
+    double Lf1, Lf2;
+    int n1, n2;
+    double L1 = solenoid_L(a, l, a / 50, N, 1.0, &Lf1, &n1);
+    double L2 = solenoid_L(a, l, a / 100, N, 1.0, &Lf2, &n2);
+    double L = 2 * L2 - L1, want = nagaoka_L(a, l, N);
+    printf("# solenoid a = 10 mm, l = %g mm: L %.6g H (a/t = 50), %.6g H (a/t = 100), sheet "
+           "limit %.6g H, Nagaoka %.6g H (%.4f %%), %d + %d triangles\n",
+           l / MM, L1, L2, L, want, 100 * (L / want - 1), n1, n2);
+    assert_true(fabs(L / want - 1) < 2e-3);
+    /* the energy and the flux linkage are the same number (a linear problem) */
+    assert_true(fabs(Lf1 / L1 - 1) < 1e-6 && fabs(Lf2 / L2 - 1) < 1e-6);
+    /* and the wall's effect is real: one wall alone misses by more */
+    assert_true(fabs(L1 / want - 1) > 3e-3);
+    /* Wheeler (Proc. IRE 16 (1928) 1398): L = mu0 N^2 pi a^2 / (l + 0.9 a),
+     * about 1 % for l > 0.8 diameter */
+    double wh = MU0 * N * N * VC_PI * a * a / (l + 0.9 * a);
+    printf("# Wheeler %.6g H (%.3f %%)\n", wh, 100 * (L / wh - 1));
+    assert_true(fabs(L / wh - 1) < 0.01);
+}
+
+/* The exact inductance of a wall of uniform current (radii a1..a2, length l,
+ * N turns): the self-energy of the section as Maxwell's filament formula
+ * integrated over both sections,
+ *     L = (N / S)^2 int int dr1 dr2 int int dz1 dz2 M(r1, r2, z1 - z2)
+ *       = (N / S)^2 int int dr1 dr2 2 int_0^l (l - u) M(r1, r2, u) du,
+ * by adaptive quadrature (GSL QAGS for the log singularity at u = 0 when
+ * r1 = r2, QAGP with r1 as a break point for the kink along r1 = r2). */
+typedef struct {
+    double r1, r2, l, a1, a2;
+    gsl_integration_workspace *wu, *wr;
+} wall_q;
+
+static double wall_fu(double u, void *p)
+{
+    const wall_q *q = p;
+    return (q->l - u) * maxwell_M(q->r1, 0.0, q->r2, u);
+}
+
+static double wall_fr2(double r2, void *p)
+{
+    wall_q *q = p;
+    q->r2 = r2;
+    gsl_function F = {wall_fu, q};
+    double res = 0.0, er;
+    gsl_integration_qags(&F, 0.0, q->l, 0.0, 1e-10, 1000, q->wu, &res, &er);
+    return 2.0 * res;
+}
+
+static double wall_fr1(double r1, void *p)
+{
+    wall_q *q = p;
+    q->r1 = r1;
+    gsl_function F = {wall_fr2, q};
+    double pts[3] = {q->a1, r1, q->a2}, res = 0.0, er;
+    gsl_integration_qagp(&F, pts, 3, 0.0, 1e-9, 1000, q->wr, &res, &er);
+    return res;
+}
+
+static double wall_exact_L(double a1, double a2, double l, double N)
+{
+    wall_q q = {0, 0, l, a1, a2, gsl_integration_workspace_alloc(1000),
+                gsl_integration_workspace_alloc(1000)};
+    gsl_integration_workspace *w = gsl_integration_workspace_alloc(1000);
+    assert_non_null(q.wu);
+    assert_non_null(q.wr);
+    assert_non_null(w);
+    gsl_function F = {wall_fr1, &q};
+    double res = 0.0, er;
+    assert_int_equal(gsl_integration_qag(&F, a1, a2, 0.0, 1e-8, 1000, GSL_INTEG_GAUSS15, w, &res,
+                                         &er),
+                     GSL_SUCCESS);
+    gsl_integration_workspace_free(w);
+    gsl_integration_workspace_free(q.wu);
+    gsl_integration_workspace_free(q.wr);
+    double S = (a2 - a1) * l;
+    return N * N / (S * S) * res;
+}
+
+/* The short solenoid (l = a) against the exact inductance of the same wall.
+ * Its former -0.32 % against Nagaoka's sheet (the Richardson limit of walls
+ * a/50 and a/100 at size_scale 1) was the mesh, not the physics: the FEM
+ * misses the exact walls by -0.40 % and -0.36 % there (two elements across
+ * the wall), and the two-wall limit carries 2 (-0.36) - (-0.40) = -0.32 %
+ * into the sheet. The exact walls' own limit is Nagaoka to 0.01 %, which
+ * checks the quadrature. Halving the mesh must cut the error with order > 1.5
+ * and bring it under 0.2 %. */
+static void test_short_solenoid_exact(void **state)
+{
+    (void)state;
+    const double a = 10 * MM, l = 10 * MM, N = 100, t = a / 50;
+    double W1 = wall_exact_L(a - t / 2, a + t / 2, l, N);
+    double W2 = wall_exact_L(a - t / 4, a + t / 4, l, N);
+    double sheet = 2 * W2 - W1, nag = nagaoka_L(a, l, N);
+    printf("# short solenoid a = l = 10 mm: exact walls a/t = 50: %.7g H, a/t = 100: %.7g H, "
+           "their sheet limit %.7g H vs Nagaoka %.7g H (%.4f %%)\n",
+           W1, W2, sheet, nag, 100 * (sheet / nag - 1));
+    assert_true(fabs(sheet / nag - 1) < 5e-4);
+    double e[2], Lf[2];
+    int nt[2];
+    const double scale[2] = {1.0, 0.5};
     for (int k = 0; k < 2; k++) {
-        double Lf1, Lf2;
-        int n1, n2;
-        double L1 = solenoid_L(a, ls[k], a / 50, N, &Lf1, &n1);
-        double L2 = solenoid_L(a, ls[k], a / 100, N, &Lf2, &n2);
-        double L = 2 * L2 - L1, want = nagaoka_L(a, ls[k], N);
-        printf("# solenoid a = 10 mm, l = %g mm: L %.6g H (a/t = 50), %.6g H (a/t = 100), sheet "
-               "limit %.6g H, Nagaoka %.6g H (%.4f %%), %d + %d triangles\n",
-               ls[k] / MM, L1, L2, L, want, 100 * (L / want - 1), n1, n2);
-        /* the short coil's ends leave a t ln t term the two-point limit does not
-         * remove (measured -0.32 %); the exact short-coil check is the mutual
-         * inductance in test_coil_axis_field */
-        assert_true(fabs(L / want - 1) < (k == 0 ? 2e-3 : 5e-3));
-        /* the energy and the flux linkage are the same number (a linear problem) */
-        assert_true(fabs(Lf1 / L1 - 1) < 1e-6 && fabs(Lf2 / L2 - 1) < 1e-6);
-        /* and the wall's effect is real: one wall alone misses by more */
-        assert_true(fabs(L1 / want - 1) > 3e-3);
-        if (k == 0) {
-            /* Wheeler (Proc. IRE 16 (1928) 1398): L = mu0 N^2 pi a^2 / (l + 0.9 a),
-             * about 1 % for l > 0.8 diameter */
-            double wh = MU0 * N * N * VC_PI * a * a / (ls[k] + 0.9 * a);
-            printf("# Wheeler %.6g H (%.3f %%)\n", wh, 100 * (L / wh - 1));
-            assert_true(fabs(L / wh - 1) < 0.01);
-        }
+        double L = solenoid_L(a, l, t, N, scale[k], &Lf[k], &nt[k]);
+        e[k] = L / W1 - 1;
+        printf("# short solenoid a/t = 50, size_scale %g: FEM %.7g H vs exact wall %.7g H "
+               "(%.4f %%), %d triangles\n",
+               scale[k], L, W1, 100 * e[k], nt[k]);
+        assert_true(fabs(Lf[k] / L - 1) < 1e-6);
     }
+    double order = log(fabs(e[0] / e[1])) / log(2.0);
+    printf("# short solenoid: observed order %.2f\n", order);
+    assert_true(e[0] < 0 && e[1] < 0); /* the energy converges from below (a linear problem) */
+    assert_true(order > 1.5);
+    assert_true(fabs(e[1]) < 2e-3);
 }
 
 /* A uniformly magnetised sphere (Br along z, recoil permeability 1) in air:
@@ -510,6 +601,7 @@ int main(void)
         cmocka_unit_test(test_uniform_field_exact),
         cmocka_unit_test(test_coil_axis_field),
         cmocka_unit_test(test_solenoid_inductance),
+        cmocka_unit_test(test_short_solenoid_exact),
         cmocka_unit_test(test_magnetised_sphere),
         cmocka_unit_test(test_force_on_ring),
         cmocka_unit_test(test_speed_vs_planar),
