@@ -105,9 +105,11 @@ void vc_fem_free(vc_fem **f);
  * instead of per metre (areas are volumes 2 pi r dS, forces in N, energy in J,
  * region_integral_A in Wb m^2 = the flux linkage integral int a dV), x and y
  * read r and z, and the radial force component of a whole ring is 0 by
- * symmetry (ignore F[0]). The axis (SYM_X) is always Dirichlet and the open
- * boundary is refused (VC_ERR_INPUT from vc_fem_set_bc). Returns 1 for such
- * an engine. */
+ * symmetry (ignore F[0]). The axis (SYM_X) is always Dirichlet (VC_ERR_INPUT
+ * from vc_fem_set_bc otherwise); the open boundary needs the far edges on a
+ * half-circle centred at the origin with its ends on the axis (the sphere's
+ * Dirichlet-to-Neumann map, fem_axi_open.c; vc_axi_geom.far_circle builds
+ * one). Returns 1 for such an engine. */
 int vc_fem_axisymmetric(const vc_fem *f);
 vc_status vc_fem_set_region(vc_fem *f, int region, const vc_fem_region_props *p, vc_error *err);
 void vc_fem_get_region(const vc_fem *f, int region, vc_fem_region_props *p);

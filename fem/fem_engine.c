@@ -205,9 +205,6 @@ vc_status vc_fem_set_bc(vc_fem *f, vc_boundary_tag tag, vc_fem_bc bc, vc_error *
     if (f->gc && tag == VC_BND_SYM_X && bc != VC_FEM_BC_DIRICHLET)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "axisymmetric model: the axis (x = 0) is A_phi = 0 (Dirichlet)");
-    if (f->gc && bc == VC_FEM_BC_OPEN)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "axisymmetric model: no open boundary (use a far box, A = 0)");
     if (bc != f->bc[tag])
         f->have_factor = 0;
     f->bc[tag] = bc;

@@ -84,6 +84,9 @@ static inline int vc_fem_open_sig(const vc_fem *f)
 
 /* Axisymmetric set-up of a new engine (fem_axi.c): weights and the axis. */
 vc_status vc_fem_axi_init(vc_fem *f, vc_error *err);
+/* The open boundary of an axisymmetric model (fem_axi_open.c): the far
+ * boundary a half-circle centred on the origin, ends on the axis. */
+vc_status vc_fem_axi_open_build(vc_fem *f, vc_error *err);
 
 /* Element B from the nodal A (Jin 4.2: B = curl A e_z). */
 static inline void vc_fem_elem_B(const vc_fem *f, const double *A, int e, double B[2])

@@ -243,6 +243,8 @@ static vc_status build_block(vc_fem *f, const arc *a, vc_error *err)
 
 vc_status vc_fem_open_build(vc_fem *f, vc_error *err)
 {
+    if (vc_fem_axisymmetric(f))
+        return vc_fem_axi_open_build(f, err); /* the sphere's map (fem_axi_open.c) */
     const vc_mesh *m = f->mesh;
     vc_status st = VC_OK;
     free(f->open_node);

@@ -1,8 +1,8 @@
 /* geometry_round.c - the (r, z) half-plane PSLG of an axisymmetric device.
  *
  * Pieces (rectangles, discs on the axis) become closed outlines; the box
- * [0, r_far] x [-z_far, z_far] closes the domain with the axis r = 0 as a
- * tagged boundary (docs/round.md, "Geometry"). Outlines that touch share
+ * [0, r_far] x [-z_far, z_far] (or the half-circle of radius r_far for the
+ * open boundary) closes the domain with the axis r = 0 as a tagged boundary (docs/round.md, "Geometry"). Outlines that touch share
  * points: every segment is split at the points lying on it and duplicates are
  * merged, so the mesher sees a planar graph. */
 #include <math.h>
@@ -207,9 +207,29 @@ static vc_status add_pieces(axi_builder *b, const vc_axi_geom *g, vc_error *err)
     return VC_OK;
 }
 
+/* The far circle's chords lie between R cos(pi / (2 nc)) and R; its label
+ * just inside the vertex at z = 0. */
+static double circle_inner(const vc_axi_geom *g)
+{
+    int nc = 2 * (int)ceil(0.5 * VC_PI * g->r_far / g->h_far);
+    return g->r_far * cos(0.5 * VC_PI / (nc < 8 ? 8 : nc));
+}
+
+static double circle_label(const vc_axi_geom *g)
+{
+    return g->r_far * (1.0 - 1e-3);
+}
+
 vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
 {
     *out = NULL;
+    vc_axi_geom circ;
+    if (g->far_circle) {
+        /* the pieces' range checks below then test the circle's bounding box */
+        circ = *g;
+        circ.z_far = circ.r_far;
+        g = &circ;
+    }
     if (!(g->r_far > 0.0 && g->z_far > 0.0 && g->h_air > 0.0 && g->h_far > 0.0 &&
           g->grading >= 0.0 && isfinite(g->r_far + g->z_far + g->h_air + g->h_far + g->grading)))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
@@ -227,12 +247,34 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
     snprintf(air->name, sizeof air->name, "air");
     air->kind = VC_REGION_AIR;
     air->h_max_m = g->h_far;
-    /* the box: axis, then far sides; the axis is split where pieces touch it */
-    seg(b, 0.0, -g->z_far, g->r_far, -g->z_far, VC_BND_FAR);
-    seg(b, g->r_far, -g->z_far, g->r_far, g->z_far, VC_BND_FAR);
-    seg(b, g->r_far, g->z_far, 0.0, g->z_far, VC_BND_FAR);
-    seg(b, 0.0, g->z_far, 0.0, -g->z_far, VC_BND_SYM_X);
-    vc_status st = add_pieces(b, g, err);
+    vc_status st = VC_OK;
+    if (g->far_circle) {
+        /* the half-circle: an even number of chords about h_far long, so that a
+         * vertex sits at z = 0, vertices exactly on the circle (the open
+         * boundary's modes are functions of the polar angle) */
+        const double R = g->r_far;
+        int nc = 2 * (int)ceil(0.5 * VC_PI * R / g->h_far);
+        if (nc < 8)
+            nc = 8;
+        if (nc > 2000)
+            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                              "round geometry: the far circle needs %d chords (h_far too small)",
+                              nc);
+        for (int c = 0; st == VC_OK && c < nc; c++) {
+            double t0 = VC_PI * c / nc, t1 = VC_PI * (c + 1) / nc;
+            double x0 = c == 0 ? 0.0 : R * sin(t0), x1 = c + 1 == nc ? 0.0 : R * sin(t1);
+            seg(b, x0, -R * cos(t0), x1, -R * cos(t1), VC_BND_FAR);
+        }
+        seg(b, 0.0, R, 0.0, -R, VC_BND_SYM_X);
+    } else {
+        /* the box: axis, then far sides; the axis is split where pieces touch it */
+        seg(b, 0.0, -g->z_far, g->r_far, -g->z_far, VC_BND_FAR);
+        seg(b, g->r_far, -g->z_far, g->r_far, g->z_far, VC_BND_FAR);
+        seg(b, g->r_far, g->z_far, 0.0, g->z_far, VC_BND_FAR);
+        seg(b, 0.0, g->z_far, 0.0, -g->z_far, VC_BND_SYM_X);
+    }
+    if (st == VC_OK)
+        st = add_pieces(b, g, err);
     double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
     for (int k = 0; st == VC_OK && k < g->n_pieces; k++) {
         const double *q = g->piece[k].rect_m;
@@ -244,10 +286,16 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
         lo[1] = dmin(lo[1], y0);
         hi[0] = fmax(hi[0], x1);
         hi[1] = fmax(hi[1], y1);
-        if (x1 >= g->r_far - b->eps && y1 >= g->z_far - b->eps)
+        if (!g->far_circle && x1 >= g->r_far - b->eps && y1 >= g->z_far - b->eps)
             st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                               "round geometry: piece %s covers the box corner",
                               g->piece[k].region.name);
+        /* inside the circle's chords (their inner radius, so clear of the label) */
+        if (g->far_circle && hypot(x1, fmax(fabs(y0), fabs(y1))) > circle_inner(g) - b->eps)
+            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                              "round geometry: piece %s is not inside the far circle "
+                              "(radius %g m)",
+                              g->piece[k].region.name, g->r_far);
     }
     for (int k = 0; st == VC_OK && k < g->n_pieces; k++)
         for (int j = 0; j < k && st == VC_OK; j++) {
@@ -262,9 +310,9 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
         }
     if (st == VC_OK && g->n_pieces > 0)
         grade(b, lo[0], lo[1], hi[0], hi[1], g->h_air);
-    /* the air label: just inside the box's outer corner */
-    air->label_xy[0] = g->r_far * (1.0 - 1e-3);
-    air->label_xy[1] = g->z_far * (1.0 - 1e-3);
+    /* the air label: just inside the box's outer corner (the circle's vertex at z = 0) */
+    air->label_xy[0] = g->far_circle ? circle_label(g) : g->r_far * (1.0 - 1e-3);
+    air->label_xy[1] = g->far_circle ? 0.0 : g->z_far * (1.0 - 1e-3);
     if (st == VC_OK)
         planarize(b);
     if (st == VC_OK && b->overflow)

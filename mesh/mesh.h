@@ -204,6 +204,11 @@ typedef struct {
     double h_air;        /* air next to the pieces */
     double h_far;        /* air at the box */
     double grading;      /* as vc_mesh_geom.grading (0: none) */
+    /* Added for the open boundary (fem/fem_axi_open.c): 1 closes the domain
+     * with the half-circle r^2 + z^2 = r_far^2 (chords about h_far long,
+     * vertices on the circle, tagged VC_BND_FAR) instead of the box; z_far is
+     * then unused. 0: the box. */
+    int far_circle;
 } vc_axi_geom;
 /* The round pieces of a design (round.*, docs/round.md), in this order and
  * so at regions 1.. of the PSLG: coil, magnet, pole (pole piece or core),
@@ -222,8 +227,9 @@ vc_status vc_mesh_axi_geom_from_design(const vc_design *d, double position_m, vc
                                        double *gap_z_m, double gap_r_m[2], vc_error *err);
 
 /* PSLG with axisymmetric = 1: region 0 "air", then the pieces in order.
- * VC_ERR_INPUT for a piece outside the box or with r < 0, a bad size, or a
- * piece covering the box's corner (r_far, z_far) (the air's label point), or
+ * VC_ERR_INPUT for a piece outside the box (or the far circle) or with r < 0,
+ * a bad size, or a piece covering the box's corner (r_far, z_far) (the air's
+ * label point; with far_circle a point just inside the circle at z = 0), or
  * two rectangles that overlap. */
 vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err);
 

@@ -338,6 +338,10 @@ static double wall_fr1(double r1, void *p)
 
 static double wall_exact_L(double a1, double a2, double l, double N)
 {
+    /* the last answer is kept: two tests ask for the same wall */
+    static double last[5];
+    if (last[0] == a1 && last[1] == a2 && last[2] == l && last[3] == N)
+        return last[4];
     wall_q q = {0, 0, l, a1, a2, gsl_integration_workspace_alloc(1000),
                 gsl_integration_workspace_alloc(1000)};
     gsl_integration_workspace *w = gsl_integration_workspace_alloc(1000);
@@ -353,7 +357,12 @@ static double wall_exact_L(double a1, double a2, double l, double N)
     gsl_integration_workspace_free(q.wu);
     gsl_integration_workspace_free(q.wr);
     double S = (a2 - a1) * l;
-    return N * N / (S * S) * res;
+    last[0] = a1;
+    last[1] = a2;
+    last[2] = l;
+    last[3] = N;
+    last[4] = N * N / (S * S) * res;
+    return last[4];
 }
 
 /* The short solenoid (l = a) against the exact inductance of the same wall.
@@ -502,6 +511,110 @@ static void test_force_on_ring(void **state)
     vc_mesh_free(&m);
 }
 
+/* The open boundary (fem/fem_axi_open.c) on a sphere twice the magnet's
+ * radius. Outside a uniformly magnetised sphere the field is exactly a dipole,
+ * the map's first mode, so the interior stays B = (2/3) Br (Jackson 5.104) and
+ * the exterior potential the dipole's A_phi = Br R^3 sin(theta) / (3 rho^2)
+ * (sampled at rho = 1.5 R in the mid-plane: A is the nodal unknown, second
+ * order, where a point value of B is the element's constant), with the
+ * domain's edge at 2 R; A = 0 on the same circle instead squeezes the flux and
+ * misses both by percents. */
+static double open_sphere(int open, double *Bin, double *Bax, int *ntri)
+{
+    const double R = 10 * MM, Br = 1.2;
+    vc_axi_geom g;
+    memset(&g, 0, sizeof g);
+    box(&g, 2 * R, 0.5 * MM, 1 * MM);
+    g.far_circle = 1;
+    g.n_pieces = 1;
+    g.piece[0] = disc("magnet", VC_REGION_MAGNET, 0.3 * MM, 0.0, R);
+    vc_mesh *m = mesh_of(&g, 1.0);
+    vc_fem *f = NULL;
+    vc_error err;
+    assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
+    if (open)
+        assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, &err), VC_OK);
+    vc_fem_region_props p = linear(1, 0);
+    p.material = VC_FEM_MAT_MAGNET;
+    p.Br_T[1] = Br;
+    assert_int_equal(vc_fem_set_region(f, 1, &p, &err), VC_OK);
+    solve_ok(f);
+    double B[2];
+    vc_fem_region_mean_B(f, 1, B, NULL);
+    *Bin = B[1];
+    double A[4];
+    assert_int_equal(vc_fem_sample_grid(f, 1.5 * R, 1.5 * R + 1e-6, 2, -1e-6, 1e-6, 2, NULL, A,
+                                        &err),
+                     VC_OK);
+    *Bax = -0.25 * (A[0] + A[1] + A[2] + A[3]); /* a = -A_phi */
+    *ntri = m->n_tri;
+    vc_fem_free(&f);
+    vc_mesh_free(&m);
+    return 2 * Br / 3;
+}
+
+static void test_open_sphere(void **state)
+{
+    (void)state;
+    double bi[2], ba[2];
+    int nt;
+    double want = 0.0;
+    for (int open = 0; open < 2; open++)
+        want = open_sphere(open, &bi[open], &ba[open], &nt);
+    double want_ax = 1.2 * 10 * MM / (3 * 1.5 * 1.5);
+    printf("# sphere in a circle of 2 R (%d triangles): interior B %.6g T open (%.4f %%), %.6g T "
+           "with A = 0 (%.3f %%); A_phi at rho = 1.5 R, z = 0: %.6g Wb/m open (%.3f %%), %.6g "
+           "with A = 0 (%.2f %%), dipole %.6g Wb/m\n",
+           nt, bi[1], 100 * (bi[1] / want - 1), bi[0], 100 * (bi[0] / want - 1), ba[1],
+           100 * (ba[1] / want_ax - 1), ba[0], 100 * (ba[0] / want_ax - 1), want_ax);
+    assert_true(fabs(bi[1] / want - 1) < 2e-3);
+    assert_true(fabs(ba[1] / want_ax - 1) < 2e-3);
+    /* the truncation the open boundary removes is large at this size */
+    assert_true(fabs(bi[0] / want - 1) > 1e-2);
+    assert_true(fabs(ba[0] / want_ax - 1) > 5e-2);
+}
+
+/* A short coil's L with the open boundary at 2.5 coil sizes against the exact
+ * wall (many modes: the coil is not a dipole at that distance), and against
+ * A = 0 on the same circle. */
+static void test_open_coil_inductance(void **state)
+{
+    (void)state;
+    const double a = 10 * MM, l = 10 * MM, N = 100, t = a / 50, I = 1.0;
+    double W = wall_exact_L(a - t / 2, a + t / 2, l, N), L[2];
+    int nt = 0;
+    for (int open = 0; open < 2; open++) {
+        vc_axi_geom g;
+        memset(&g, 0, sizeof g);
+        box(&g, 2.5 * hypot(a, l / 2), a / 20, 1.5 * MM);
+        g.far_circle = 1;
+        g.n_pieces = 1;
+        g.piece[0] = rect("coil", VC_REGION_COIL, t / 2, a - t / 2, -l / 2, a + t / 2, l / 2);
+        vc_mesh *m = mesh_of(&g, 0.5);
+        vc_fem *f = NULL;
+        vc_error err;
+        assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
+        if (open)
+            assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, &err), VC_OK);
+        vc_fem_region_props p = linear(1, N * I / (t * l));
+        assert_int_equal(vc_fem_set_region(f, 1, &p, &err), VC_OK);
+        solve_ok(f);
+        L[open] = 2 * vc_fem_energy(f) / (I * I);
+        double Lf = N / (t * l) * vc_fem_region_integral_A(f, 1) / I;
+        /* the energy includes the exterior's (1/2) a^T K_open a: it must still
+         * equal the flux linkage */
+        assert_true(fabs(Lf / L[open] - 1) < 1e-6);
+        nt = m->n_tri;
+        vc_fem_free(&f);
+        vc_mesh_free(&m);
+    }
+    printf("# short coil in a circle of 2.5 sizes (%d triangles): L %.7g H open (%.4f %%), "
+           "%.7g H with A = 0 (%.3f %%), exact wall %.7g H\n",
+           nt, L[1], 100 * (L[1] / W - 1), L[0], 100 * (L[0] / W - 1), W);
+    assert_true(fabs(L[1] / W - 1) < 2e-3);
+    assert_true(L[0] / W - 1 < -1e-2);
+}
+
 /* Speed: the same mesh (the long solenoid's coil plus a magnetised sphere and
  * an iron ring on a B-H curve, so Newton runs) solved planar and axisymmetric.
  * The axisymmetric engine is the planar assembly with other weights, so the
@@ -575,8 +688,16 @@ static void test_round_errors(void **state)
     vc_error err;
     assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
     assert_int_equal(vc_fem_set_bc(f, VC_BND_SYM_X, VC_FEM_BC_NEUMANN, &err), VC_ERR_INPUT);
-    assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, &err), VC_ERR_INPUT);
     assert_int_equal(vc_fem_set_bc(f, VC_BND_SYM_X, VC_FEM_BC_DIRICHLET, &err), VC_OK);
+    /* the open boundary on a box: refused at the solve (not on a circle) */
+    assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, &err), VC_OK);
+    vc_fem_region_props cp = linear(1, 1e6);
+    assert_int_equal(vc_fem_set_region(f, 1, &cp, &err), VC_OK);
+    vc_fem_solve_opts so;
+    vc_fem_solve_opts_default(&so);
+    vc_fem_solve_info si;
+    assert_int_equal(vc_fem_solve(f, &so, &si, NULL, NULL, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "circle"));
     vc_fem_free(&f);
     m->xy[0] -= 1.0; /* a node at r < 0 */
     assert_int_equal(vc_fem_new(m, &f, &err), VC_ERR_INPUT);
@@ -592,6 +713,15 @@ static void test_round_errors(void **state)
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
     g.h_air = 0;
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
+    /* the far circle: a piece reaching past it */
+    g.h_air = 2 * MM;
+    g.far_circle = 1;
+    g.piece[0] = rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, 12 * MM, 16 * MM, 14 * MM);
+    assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
+    assert_null(p);
+    g.piece[0] = rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, 10 * MM, 10 * MM, 14 * MM);
+    assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_OK);
+    vc_pslg_free(&p);
 }
 
 int main(void)
@@ -604,6 +734,8 @@ int main(void)
         cmocka_unit_test(test_short_solenoid_exact),
         cmocka_unit_test(test_magnetised_sphere),
         cmocka_unit_test(test_force_on_ring),
+        cmocka_unit_test(test_open_sphere),
+        cmocka_unit_test(test_open_coil_inductance),
         cmocka_unit_test(test_speed_vs_planar),
         cmocka_unit_test(test_round_errors),
     };
