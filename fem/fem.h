@@ -308,6 +308,25 @@ typedef struct {
  * fails. */
 vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_design_current,
                              double current_A, vc_fem_round_out *out, vc_error *err);
+
+/* The field map of a round design (fem_axi_map.c): one coupled solve with the
+ * coil at position_m carrying current_A, sampled on an nx x ny grid over the
+ * device plus a margin, [0, r1] x [z0, z1] (set here, metres, the model's z):
+ * |B| and the flux function psi = 2 pi r A_phi, the flux through the circle of
+ * radius r at height z, whose contours are the field lines (Jackson 5.9: an
+ * axisymmetric B is tangent to the surfaces r A_phi = const); NaN outside the
+ * mesh. seg: the pieces' outlines (x0 y0 x1 y1 per segment). */
+typedef struct {
+    int nx, ny;
+    double r1_m, z0_m, z1_m;
+    double *absB_T;  /* nx * ny, row-major (r fastest), malloc'd */
+    double *psi_Wb;  /* the same layout */
+    int n_seg;
+    double seg[16 * 24];
+} vc_fem_round_map;
+vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double current_A, int nx,
+                                 int ny, vc_fem_round_map *map, vc_error *err);
+void vc_fem_round_map_free(vc_fem_round_map *map);
 /* Turns of a round design: coil.turns, or floor(fill_factor * depth * height / wire area). */
 double vc_fem_round_turns(const vc_design *d);
 

@@ -336,6 +336,21 @@ void vc_app_round_current_render_text(FILE *fp, const char *design,
                                       const vc_app_round_current_result *r);
 cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
+/* `vcoil run` on a round design (app_run_round.c, docs/round.md): the FEM at
+ * rest (design current), Bl(x), Le(x) and the force over +-round.stroke at
+ * drive.current_max, F(i) at rest over +-drive.current_max, the field map with
+ * flux lines; the stages that model the flat actuator only are skipped, each
+ * with a line saying why. vc_app_run calls it for a round design. */
+enum { VC_APP_RUN_ROUND_SKIP = 8 };
+typedef struct vc_app_run_round {
+    vc_app_round_result fem;
+    vc_app_round_stroke_result stroke;
+    vc_app_round_current_result cur;
+    double map_current_A;
+    int n_skipped;
+    char skipped[VC_APP_RUN_ROUND_SKIP][200];
+} vc_app_run_round;
+
 /* ---- fem --sweep: one solve per value of a design key ---- */
 
 enum { VC_APP_FEM_SWEEP_COLS = 10 };
@@ -689,6 +704,7 @@ typedef struct {
     char sized_path[1200];
     char advice[2048];   /* each failed check: the limit, the value and what to change */
     vc_design input;     /* the design as given (the report's first column) */
+    struct vc_app_run_round *round; /* a round design's run (app_run_round.c), else NULL */
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 7 };
@@ -702,6 +718,13 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
 /* results.json: each stage's document as its command's --json prints it. */
 cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r);
 void vc_app_run_free(vc_app_run_result *r);
+/* The round branch of vc_app_run (app_run_round.c): its stages into o->out, then
+ * its report.html and the document results.json holds. */
+vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opts *o,
+                                  vc_app_run_round *rr, vc_error *err);
+vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
+                                  const vc_app_run_round *rr, vc_error *err);
+cJSON *vc_app_run_round_render_json(const vc_app_run_opts *o, const vc_app_run_round *rr);
 
 
 /* ---- study: many-point tolerance and design studies (docs/study.md) ---- */

@@ -424,7 +424,8 @@ static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/report.html", o->out);
-    vc_status st = vc_app_run_report(path, o, r, err);
+    vc_status st = r->round ? vc_app_run_round_report(path, o, r->round, err)
+                            : vc_app_run_report(path, o, r, err);
     if (st != VC_OK)
         return st;
     cJSON *root = vc_app_run_render_json(o, r);
@@ -442,8 +443,11 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
                      vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    if (vc_app_require_flat(&df->d, "run", err) != VC_OK)
+    int round = df->d.actuator.kind == VC_KIND_ROUND; /* its own branch (app_run_round.c) */
+    if (!round && vc_app_require_flat(&df->d, "run", err) != VC_OK)
         return err->status;
+    if (round && !(r->round = calloc(1, sizeof *r->round)))
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */
     vc_outdir od;
     vc_status st = vc_outdir_begin(&od, o->out, "results.json", err);
@@ -453,7 +457,11 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
     }
     r->input = df->d;
     st = write_design(df, o, err);
-    for (int k = 0; st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
+    if (round && st == VC_OK) {
+        r->failed_stage = 4;
+        st = vc_app_run_round_stages(df, o, r->round, err);
+    }
+    for (int k = 0; !round && st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
         if (STAGES[k].run == st_profiles)
             TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title, df->d.optim.profiles);
         else
@@ -465,7 +473,7 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
         if (st == VC_OK)
             r->stages_done = k + 1;
     }
-    if (st == VC_OK && df->d.study.tolerances[0])
+    if (st == VC_OK && !round && df->d.study.tolerances[0])
         st = st_study(df, o, r, err);
     if (st == VC_OK) {
         r->failed_stage = 0;
@@ -494,6 +502,8 @@ static cJSON *profiles_json(const vc_app_run_opts *o, const vc_app_run_result *r
 
 cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r)
 {
+    if (r->round)
+        return vc_app_run_round_render_json(o, r->round);
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "design", o->design);
     cJSON_AddItemToObject(root, "model", vc_app_model_render_json(&r->model));
@@ -536,6 +546,8 @@ void vc_app_run_free(vc_app_run_result *r)
     free(r->haptic);
     r->haptic = NULL;
     vc_design_free(&r->sized);
+    free(r->round);
+    r->round = NULL;
     if (r->study)
         vc_app_study_free(r->study);
     free(r->study);

@@ -1,0 +1,257 @@
+/* app_run_round.c - `vcoil run` on a round design (docs/round.md, "vcoil run"):
+ * the round FEM at rest, Bl(x), Le(x) and the force over the stroke, F(i), and
+ * the field map with flux lines (contours of psi = 2 pi r A_phi), into the
+ * run's folder with report.html and results.json. The stages of the flat
+ * pipeline whose models are planar (the analytic circuit, the profiles' E_j,
+ * the presizing, the transient plant, the firmware header, the haptic loop)
+ * are skipped, each with a line saying so: a result, not a failure. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "app/plot.h"
+#include "core/fileio.h"
+
+#define TEXT(o, ...) ((o)->text ? fprintf((o)->text, __VA_ARGS__) : 0)
+
+static void skip(const vc_app_run_opts *o, vc_app_run_round *rr, int k, const char *stage,
+                 const char *why)
+{
+    TEXT(o, "[%d/7] %s: skipped for a round design (%s)\n", k, stage, why);
+    if (rr->n_skipped < VC_APP_RUN_ROUND_SKIP)
+        snprintf(rr->skipped[rr->n_skipped++], sizeof rr->skipped[0], "%s: %s", stage, why);
+}
+
+static vc_status field_plot(const vc_design *d, const vc_app_run_opts *o, vc_app_run_round *rr,
+                            vc_error *err)
+{
+    vc_fem_round_map map;
+    rr->map_current_A = rr->fem.out.current_A;
+    vc_status st = vc_fem_round_map_solve(d, 0.0, rr->map_current_A, 160, 200, &map, err);
+    if (st != VC_OK)
+        return st;
+    char path[1200], title[160];
+    snprintf(path, sizeof path, "%s/fem_field.png", o->out);
+    snprintf(title, sizeof title, "|B| and flux lines (2 pi r A_phi), coil at rest, %.3g A",
+             rr->map_current_A);
+    vc_field_plot fp;
+    memset(&fp, 0, sizeof fp);
+    fp.nx = map.nx;
+    fp.ny = map.ny;
+    fp.x0 = 0.0;
+    fp.x1 = map.r1_m;
+    fp.y0 = map.z0_m;
+    fp.y1 = map.z1_m;
+    fp.value = map.absB_T;
+    fp.contour = map.psi_Wb;
+    fp.n_contours = 24;
+    fp.seg = map.seg;
+    fp.n_seg = map.n_seg;
+    fp.axis_scale = 1e3;
+    fp.axis_unit = "mm";
+    fp.bar_label = "|B| (T)";
+    fp.title = title;
+    fp.xlabel = "r";
+    fp.ylabel = "z";
+    fp.seg_color = 1;
+    st = vc_plot_field(path, &fp, err);
+    vc_fem_round_map_free(&map);
+    return st;
+}
+
+static vc_status stroke_plot(const vc_app_run_opts *o, const vc_app_run_round *rr, vc_error *err)
+{
+    const vc_app_round_stroke_result *s = &rr->stroke;
+    double x[VC_APP_STROKE_MAX], le[VC_APP_STROKE_MAX];
+    for (int i = 0; i < s->n; i++) {
+        x[i] = s->x_m[i] * 1e3;
+        le[i] = s->Le_H[i] * 1e3;
+    }
+    vc_series bl = {"Bl", x, s->Bl_N_per_A, s->n, VC_LINE_SOLID, 1};
+    vc_series l = {"Le", x, le, s->n, VC_LINE_SOLID, 2};
+    vc_series f[3] = {{"Lorentz", x, s->F_N, s->n, VC_LINE_SOLID, 1},
+                      {"stress", x, s->F_stress_N, s->n, VC_LINE_DASHED, 9},
+                      {"i^2 dLe/dx / 2", x, s->F_rel_N, s->n, VC_LINE_SOLID, 3}};
+    vc_panel p[3] = {{"Bl (N/A)", &bl, 1, 0}, {"Le (mH)", &l, 1, 0}, {"F (N)", f, 3, 0}};
+    char path[1200], title[120];
+    snprintf(path, sizeof path, "%s/fem_stroke.png", o->out);
+    snprintf(title, sizeof title, "Bl(x), Le(x) and the force at %.3g A (round FEM)", s->i_A[0]);
+    vc_figure fig = {title, "coil position x (mm)", 0, 0, 0};
+    return vc_plot_panels(path, &fig, p, 3, err);
+}
+
+static vc_status current_plot(const vc_app_run_opts *o, const vc_app_run_round *rr, vc_error *err)
+{
+    const vc_app_round_current_result *c = &rr->cur;
+    double bl0[VC_APP_STROKE_MAX];
+    for (int k = 0; k < c->n; k++)
+        bl0[k] = c->Bl0_N_per_A;
+    vc_series f[2] = {{"Lorentz", c->i_A, c->F_N, c->n, VC_LINE_SOLID, 1},
+                      {"stress", c->i_A, c->F_stress_N, c->n, VC_LINE_DASHED, 9}};
+    vc_series b[2] = {{"F / i", c->i_A, c->Bl_eff_N_per_A, c->n, VC_LINE_POINTS, 2},
+                      {"Bl(0 A)", c->i_A, bl0, c->n, VC_LINE_DASHED, 1}};
+    vc_panel p[2] = {{"F (N)", f, 2, 0}, {"F / i (N/A)", b, 2, 0}};
+    char path[1200];
+    snprintf(path, sizeof path, "%s/fem_current.png", o->out);
+    vc_figure fig = {"F(i) with the coil at rest (round FEM)", "current i (A)", 0, 0, 0};
+    return vc_plot_panels(path, &fig, p, 2, err);
+}
+
+vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opts *o,
+                                  vc_app_run_round *rr, vc_error *err)
+{
+    const vc_design *d = &df->d;
+    const char *later = "docs/round.md, \"Not done yet\"";
+    memset(rr, 0, sizeof *rr);
+    skip(o, rr, 1, "analytic model", "the circuit model is the flat actuator's; the round FEM "
+                                     "gives Bl, Le and the force below");
+    skip(o, rr, 2, "force profiles", "their E_j needs the flat model's R and coil mass");
+    skip(o, rr, 3, "presizing", "no round presizing model yet");
+    TEXT(o, "[4/7] FEM at the design, over the stroke and the current (round, axisymmetric)\n");
+    vc_app_fem_opts fo;
+    vc_app_fem_opts_default(&fo);
+    fo.current_design = 1;
+    vc_status st = vc_app_round_fem(d, &fo, &rr->fem, err);
+    if (st != VC_OK)
+        return st;
+    if (o->text)
+        vc_app_round_fem_render_text(o->text, o->design, &rr->fem);
+    double imax = d->drive.current_max_A > 0 ? d->drive.current_max_A : rr->fem.out.current_A;
+    char csv[1200], ccsv[1200];
+    snprintf(csv, sizeof csv, "%s/fem_stroke.csv", o->out);
+    snprintf(ccsv, sizeof ccsv, "%s/fem_current.csv", o->out);
+    vc_app_stroke_opts so;
+    memset(&so, 0, sizeof so);
+    vc_app_fem_opts_default(&so.fem);
+    so.fem.current_A = imax;
+    double xs = d->round.stroke_m > 0 ? d->round.stroke_m : 2e-3;
+    so.x_from_m = -xs;
+    so.x_to_m = xs;
+    so.steps = 11;
+    so.csv = csv;
+    if ((st = vc_app_round_stroke(d, &so, &rr->stroke, err)) != VC_OK)
+        return st;
+    if (o->text)
+        vc_app_round_stroke_render_text(o->text, o->design, &rr->stroke);
+    vc_app_fem_opts co;
+    vc_app_fem_opts_default(&co);
+    if ((st = vc_app_round_current(d, &co, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
+        return st;
+    if (o->text)
+        vc_app_round_current_render_text(o->text, o->design, &rr->cur);
+    if ((st = field_plot(d, o, rr, err)) != VC_OK || (st = stroke_plot(o, rr, err)) != VC_OK ||
+        (st = current_plot(o, rr, err)) != VC_OK)
+        return st;
+    TEXT(o, "  wrote %s, %s, fem_field.png, fem_stroke.png, fem_current.png\n", csv, ccsv);
+    skip(o, rr, 5, "transient check", "the plant's R, L and mass come from the flat model; "
+                                      "the round plant is not done yet");
+    skip(o, rr, 6, "firmware parameter header", "it follows the transient's plant");
+    skip(o, rr, 7, "haptic loop", later);
+    return VC_OK;
+}
+
+static void put_text(FILE *fp, const char *s)
+{
+    for (; *s; s++) {
+        switch (*s) {
+        case '&': fputs("&amp;", fp); break;
+        case '<': fputs("&lt;", fp); break;
+        case '>': fputs("&gt;", fp); break;
+        case '"': fputs("&quot;", fp); break;
+        case '\'': fputs("&#39;", fp); break;
+        default: fputc(*s, fp);
+        }
+    }
+}
+
+static void mm_cell(FILE *fp, double x)
+{
+    if (isnan(x))
+        fputs("<td>beyond the sweep</td>", fp);
+    else
+        fprintf(fp, "<td>%+.3f mm</td>", x * 1e3);
+}
+
+vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
+                                  const vc_app_run_round *rr, vc_error *err)
+{
+    vc_afile f;
+    const char *inputs[1] = {o->design};
+    vc_status st = vc_afile_open(&f, path, inputs, 1, err);
+    if (st != VC_OK)
+        return st;
+    FILE *fp = f.fp;
+    const vc_fem_round_out *q = &rr->fem.out;
+    const vc_app_round_stroke_result *s = &rr->stroke;
+    const vc_app_round_current_result *c = &rr->cur;
+    fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
+                "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
+                "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
+    fputs("<h1>vcoil report (round actuator)</h1>\n<p>Design: <code>", fp);
+    put_text(fp, o->design);
+    fputs("</code> (effective values in <a href=\"design.ini\">design.ini</a>, all numbers in "
+          "<a href=\"results.json\">results.json</a>)</p>\n", fp);
+    fprintf(fp, "<h2>Axisymmetric FEM at rest</h2>\n<table>\n"
+                "<tr><th>mesh</th><td>%d nodes, %d triangles</td></tr>\n"
+                "<tr><th>gap field (mean B_r over the coil)</th><td>%.4f T</td></tr>\n"
+                "<tr><th>iron peak |B| (away from corners)</th><td>%.3f T</td></tr>\n"
+                "<tr><th>Bl</th><td>%.4f N/A (%.0f turns)</td></tr>\n"
+                "<tr><th>Le (incremental, frozen permeability)</th><td>%.4g mH (energy), %.4g mH "
+                "(flux linkage)</td></tr>\n"
+                "<tr><th>force at %.4g A</th><td>%.4f N (Lorentz), %.4f N (Maxwell stress)</td></tr>\n"
+                "</table>\n",
+            q->nodes, q->triangles, q->B_gap_mean_T, q->B_iron_max_T, q->Kf_N_per_A, q->turns,
+            q->L_H * 1e3, q->L_flux_H * 1e3, q->current_A, q->force_N, q->force_stress_N);
+    fprintf(fp, "<p><img src=\"fem_field.png\" alt=\"|B| and flux lines\"></p>\n");
+    fprintf(fp, "<h2>Bl(x), Le(x) and the force over the stroke at %.4g A</h2>\n", s->i_A[0]);
+    fputs("<table>\n<tr><th>x (mm)</th><th>Bl (N/A)</th><th>Le (mH)</th><th>F (N)</th>"
+          "<th>F stress (N)</th><th>reluctance (N)</th></tr>\n", fp);
+    for (int i = 0; i < s->n; i++)
+        fprintf(fp, "<tr><td>%.3f</td><td>%.4f</td><td>%.4f</td><td>%.4f</td><td>%.4f</td>"
+                    "<td>%.5f</td></tr>\n",
+                s->x_m[i] * 1e3, s->Bl_N_per_A[i], s->Le_H[i] * 1e3, s->F_N[i], s->F_stress_N[i],
+                s->F_rel_N[i]);
+    fputs("</table>\n<table>\n<tr><th>X_Bl (Bl at 82 % of rest)</th>", fp);
+    mm_cell(fp, s->X_Bl_lo_m);
+    mm_cell(fp, s->X_Bl_hi_m);
+    fputs("</tr>\n<tr><th>X_L (Le changed by 10 %)</th>", fp);
+    mm_cell(fp, s->X_L_lo_m);
+    mm_cell(fp, s->X_L_hi_m);
+    fputs("</tr>\n</table>\n<p>CSV: <a href=\"fem_stroke.csv\">fem_stroke.csv</a> "
+          "(<code>vcoil fit kfx</code> reads it)</p>\n"
+          "<p><img src=\"fem_stroke.png\" alt=\"Bl(x), Le(x), F(x)\"></p>\n", fp);
+    fprintf(fp, "<h2>F(i) at rest</h2>\n<table>\n<tr><th>i (A)</th><th>F (N)</th>"
+                "<th>F stress (N)</th><th>F / i (N/A)</th></tr>\n");
+    for (int k = 0; k < c->n; k++)
+        fprintf(fp, "<tr><td>%.4g</td><td>%.4f</td><td>%.4f</td><td>%.4f</td></tr>\n", c->i_A[k],
+                c->F_N[k], c->F_stress_N[k], c->Bl_eff_N_per_A[k]);
+    fprintf(fp, "</table>\n<p>The magnets' Bl at rest: %.4f N/A. CSV: "
+                "<a href=\"fem_current.csv\">fem_current.csv</a></p>\n"
+                "<p><img src=\"fem_current.png\" alt=\"F(i)\"></p>\n",
+            c->Bl0_N_per_A);
+    fputs("<h2>Stages skipped for a round design</h2>\n<ul>\n", fp);
+    for (int k = 0; k < rr->n_skipped; k++) {
+        fputs("<li>", fp);
+        put_text(fp, rr->skipped[k]);
+        fputs("</li>\n", fp);
+    }
+    fputs("</ul>\n</body></html>\n", fp);
+    return vc_afile_commit(&f, err);
+}
+
+cJSON *vc_app_run_round_render_json(const vc_app_run_opts *o, const vc_app_run_round *rr)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "design", o->design);
+    cJSON_AddStringToObject(root, "kind", "round");
+    cJSON_AddItemToObject(root, "fem", vc_app_round_fem_render_json(&rr->fem));
+    cJSON_AddItemToObject(root, "fem_stroke", vc_app_round_stroke_render_json(&rr->stroke));
+    cJSON_AddItemToObject(root, "fem_current", vc_app_round_current_render_json(&rr->cur));
+    vc_app_json_num(root, "field_map_current_A", rr->map_current_A);
+    cJSON *sk = cJSON_AddArrayToObject(root, "skipped");
+    for (int k = 0; k < rr->n_skipped; k++)
+        cJSON_AddItemToArray(sk, cJSON_CreateString(rr->skipped[k]));
+    return root;
+}

@@ -1,0 +1,183 @@
+/* test_round_run.c - `vcoil run` on a round design (src/app/app_run_round.c) and
+ * the field map's flux function (fem/fem_axi_map.c).
+ *
+ * The map: psi = 2 pi r A_phi vanishes on the axis, and Bl follows from it
+ * alone, Bl = (N / S) int_{ri}^{ro} [psi(r, z0) - psi(r, z1)] dr (from
+ * dpsi/dz = -2 pi r B_r and the Lorentz integral int J B_r dV), against the
+ * solver's Lorentz integral of the element fields: the nodal potential and the
+ * element B are two routes to one number.
+ * The run: every file of the report exists, the report names the figures and
+ * the skipped stages, and its numbers hang together - the stroke's rest sample
+ * is the single solve's Bl, F(i)'s odd part over i is Bl within 0.5 % (the
+ * armature reaction is small), its even part is the stroke's reluctance force
+ * (1/2) i^2 dLe/dx within 5 % (virtual work against the coupled solves), and
+ * Lorentz and stress agree within 1 % at every position. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "app/app.h"
+#include "core/fileio.h"
+#include "fem/fem.h"
+#include "mesh/mesh.h"
+#include "testutil.h"
+#include <cjson/cJSON.h>
+
+static vc_design_file *load(void)
+{
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load("data/designs/round_vca.ini", NULL, 0, &df, &err) != VC_OK)
+        fail_msg("load: %s", err.msg);
+    return df;
+}
+
+/* psi on the grid at (r, z) by bilinear interpolation */
+static double psi_at(const vc_fem_round_map *m, double r, double z)
+{
+    double u = r / m->r1_m * (m->nx - 1), v = (z - m->z0_m) / (m->z1_m - m->z0_m) * (m->ny - 1);
+    int i = (int)floor(u), j = (int)floor(v);
+    if (i >= m->nx - 1)
+        i = m->nx - 2;
+    if (j >= m->ny - 1)
+        j = m->ny - 2;
+    double a = u - i, b = v - j;
+    const double *p = m->psi_Wb;
+    size_t nx = (size_t)m->nx;
+    return (1 - a) * (1 - b) * p[j * nx + i] + a * (1 - b) * p[j * nx + i + 1] +
+           (1 - a) * b * p[(j + 1) * nx + i] + a * b * p[(j + 1) * nx + i + 1];
+}
+
+static void test_round_map_flux(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    const vc_design *d = &df->d;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_fem_round_map m;
+    if (vc_fem_round_map_solve(d, 0.0, 0.0, 241, 241, &m, &err) != VC_OK)
+        fail_msg("map: %s", err.msg);
+    for (int j = 0; j < m.ny; j++)
+        assert_true(m.psi_Wb[(size_t)j * (size_t)m.nx] == 0.0);
+    vc_axi_geom g;
+    assert_int_equal(vc_mesh_axi_geom_from_design(d, 0.0, &g, NULL, NULL, &err), VC_OK);
+    const double *c = g.piece[VC_AXI_COIL].rect_m;
+    double S = (c[2] - c[0]) * (c[3] - c[1]), N = vc_fem_round_turns(d), bl = 0.0;
+    const int K = 64; /* midpoint rule across the winding */
+    for (int k = 0; k < K; k++) {
+        double r = c[0] + (c[2] - c[0]) * (k + 0.5) / K;
+        bl += (psi_at(&m, r, c[1]) - psi_at(&m, r, c[3])) * (c[2] - c[0]) / K;
+    }
+    bl *= N / S;
+    vc_fem_round_out o;
+    assert_int_equal(vc_fem_round_solve(d, 0.0, 0, 0.0, &o, &err), VC_OK);
+    printf("# Bl from the flux function %.5f N/A, Lorentz %.5f N/A (%.3f %%); the map's "
+           "window r < %.1f mm, z %.1f .. %.1f mm\n",
+           bl, o.Kf_N_per_A, 100 * (bl / o.Kf_N_per_A - 1), m.r1_m * 1e3, m.z0_m * 1e3,
+           m.z1_m * 1e3);
+    assert_true(fabs(bl / o.Kf_N_per_A - 1) < 5e-3);
+    vc_fem_round_map_free(&m);
+    vc_design_free(&df);
+}
+
+static int exists(const char *dir, const char *name)
+{
+    char p[700];
+    struct stat sb;
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    return stat(p, &sb) == 0 && sb.st_size > 0;
+}
+
+static void test_round_run(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    char dir[] = "/tmp/vctest_round_run_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char out[600];
+    snprintf(out, sizeof out, "%s/run", dir);
+    vc_app_run_opts o = {"data/designs/round_vca.ini", out, NULL, NULL, NULL, 0};
+    vc_app_run_result *r = calloc(1, sizeof *r);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_run(df, &o, r, &err) != VC_OK)
+        fail_msg("run: %s", err.msg);
+    assert_non_null(r->round);
+    const char *files[] = {"design.ini",      "results.json",    "report.html",
+                           "fem_field.png",   "fem_stroke.png",  "fem_current.png",
+                           "fem_stroke.csv",  "fem_current.csv"};
+    for (size_t k = 0; k < sizeof files / sizeof *files; k++)
+        if (!exists(out, files[k]))
+            fail_msg("run wrote no %s", files[k]);
+    char *html = NULL;
+    char path[700];
+    snprintf(path, sizeof path, "%s/report.html", out);
+    size_t len = 0;
+    assert_int_equal(vc_file_read_all(path, &html, &len, &err), VC_OK);
+    assert_non_null(strstr(html, "fem_field.png"));
+    assert_non_null(strstr(html, "fem_stroke.png"));
+    assert_non_null(strstr(html, "fem_current.png"));
+    assert_non_null(strstr(html, "transient check: "));
+    free(html);
+    const vc_app_run_round *rr = r->round;
+    const vc_app_round_stroke_result *s = &rr->stroke;
+    const vc_app_round_current_result *c = &rr->cur;
+    assert_int_equal(rr->n_skipped, 6);
+    assert_true(fabs(s->x_m[s->i0]) < 1e-12);
+    assert_true(s->Bl_N_per_A[s->i0] == rr->fem.out.Kf_N_per_A);
+    int n = c->n;
+    assert_int_equal(n % 2, 1);
+    double imax = c->i_A[n - 1];
+    assert_true(imax > 0 && fabs(c->i_A[0] + imax) < 1e-12 && s->i_A[s->i0] == imax);
+    double odd = 0.5 * (c->F_N[n - 1] - c->F_N[0]) / imax;
+    double even = 0.5 * (c->F_N[n - 1] + c->F_N[0]);
+    printf("# round run: Bl %.4f N/A, F(i) odd part / i %.4f N/A (%.3f %%), even part %.4f N vs "
+           "(1/2) i^2 dLe/dx %.4f N (%.2f %%) at %.3g A\n",
+           c->Bl0_N_per_A, odd, 100 * (odd / c->Bl0_N_per_A - 1), even, s->F_rel_N[s->i0],
+           100 * (even / s->F_rel_N[s->i0] - 1), imax);
+    assert_true(fabs(odd / c->Bl0_N_per_A - 1) < 5e-3);
+    assert_true(even < 0 && fabs(even / s->F_rel_N[s->i0] - 1) < 0.05);
+    double worst = 0.0;
+    for (int i = 0; i < s->n; i++)
+        worst = fmax(worst, fabs(s->F_stress_N[i] / s->F_N[i] - 1));
+    printf("# round run: Lorentz vs stress at %.3g A, worst over the stroke %.3f %%\n", imax,
+           100 * worst);
+    assert_true(worst < 0.01);
+    /* results.json: the round document with the planar key names */
+    char *js = NULL;
+    snprintf(path, sizeof path, "%s/results.json", out);
+    assert_int_equal(vc_file_read_all(path, &js, &len, &err), VC_OK);
+    cJSON *root = cJSON_Parse(js);
+    assert_non_null(root);
+    assert_string_equal(cJSON_GetObjectItem(root, "kind")->valuestring, "round");
+    const cJSON *fem = cJSON_GetObjectItem(root, "fem");
+    assert_true(fabs(vc_test_json_num(fem, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
+    assert_true(vc_test_json_num(fem, "L_H") > 0);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 6);
+    cJSON_Delete(root);
+    free(js);
+    vc_app_run_free(r);
+    free(r);
+    vc_design_free(&df);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_round_map_flux),
+        cmocka_unit_test(test_round_run),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
