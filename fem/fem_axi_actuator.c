@@ -116,6 +116,9 @@ vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_desi
         snprintf(path, sizeof path, "data/materials/%s.csv", d->iron.material);
     if ((st = vc_fem_bh_read(path, &bh, err)) != VC_OK || (st = vc_fem_new(m, &f, err)) != VC_OK)
         goto done;
+    /* fem.outer = open: the half-circle's exact exterior (fem_axi_open.c) */
+    if (g.far_circle && (st = vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, err)) != VC_OK)
+        goto done;
     out->nodes = m->n_nodes;
     out->triangles = m->n_tri;
     const int coil = 1 + VC_AXI_COIL;

@@ -99,6 +99,8 @@ vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double c
         snprintf(path, sizeof path, "data/materials/%s.csv", d->iron.material);
     if ((st = vc_fem_bh_read(path, &bh, err)) != VC_OK || (st = vc_fem_new(m, &f, err)) != VC_OK)
         goto done;
+    if (g.far_circle && (st = vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, err)) != VC_OK)
+        goto done;
     const vc_axi_piece *cp = &g.piece[VC_AXI_COIL];
     double S = (cp->rect_m[2] - cp->rect_m[0]) * (cp->rect_m[3] - cp->rect_m[1]);
     if ((st = map_materials(f, d, bh, vc_fem_round_turns(d) * current_A / S, err)) != VC_OK)

@@ -440,9 +440,21 @@ vc_status vc_mesh_axi_geom_from_design(const vc_design *d, double position_m, vc
     g->h_far = d->fem.h_far_m;
     g->grading = d->fem.grading;
     /* the device centred on z = 0 of the box: shift every piece down by the gap height */
+    double rho = 0.0; /* the pieces' farthest corner from the origin */
     for (int k = 0; k < n; k++) {
         g->piece[k].rect_m[1] -= zg;
         g->piece[k].rect_m[3] -= zg;
+        const double *q = g->piece[k].rect_m;
+        rho = fmax(rho, hypot(q[2], fmax(fabs(q[1]), fabs(q[3]))));
+    }
+    if (d->fem.outer == VC_OUTER_OPEN) {
+        /* the exact open boundary (fem/fem_axi_open.c) on a half-circle at twice
+         * the device's radius: the modes it truncates decay like (1/2)^n, and
+         * at least 48 chords resolve the first few dozen of them */
+        g->far_circle = 1;
+        g->r_far = d->fem.outer_radius_m > 0.0 ? d->fem.outer_radius_m : 2.0 * rho;
+        g->z_far = g->r_far;
+        g->h_far = fmin(g->h_far, VC_PI * g->r_far / 48.0);
     }
     if (gap_z_m)
         *gap_z_m = 0.0;

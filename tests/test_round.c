@@ -228,6 +228,38 @@ static void test_round_cli(void **state)
     vc_design_free(&df);
 }
 
+/* fem.outer = open on a round design: the half-circle at twice the device's
+ * radius (40 mm here) with the exact exterior (fem/fem_axi_open.c) against a
+ * box of 300 mm half-size (A = 0, 7.5 times farther): Bl and Le within 0.1 %
+ * (measured -0.04 % and +0.03 %, the meshes differ); A = 0 on a 40 mm box
+ * instead misses Le by more than 0.3 % (measured -0.6 %). */
+static void test_round_open_boundary(void **state)
+{
+    (void)state;
+    const char *open[] = {"fem.outer=open"};
+    const char *big[] = {"fem.outer=box", "fem.outer_radius=300 mm"};
+    const char *near[] = {"fem.outer=box", "fem.outer_radius=40 mm"};
+    const char *const *sets[3] = {open, big, near};
+    const int ns[3] = {1, 2, 2};
+    vc_fem_round_out o[3];
+    for (int k = 0; k < 3; k++) {
+        vc_design_file *df = load(sets[k], ns[k]);
+        vc_error err;
+        vc_error_clear(&err);
+        if (vc_fem_round_solve(&df->d, 0.0, 0, 0.0, &o[k], &err) != VC_OK)
+            fail_msg("solve: %s", err.msg);
+        vc_design_free(&df);
+    }
+    printf("# round_vca open (%d triangles): Bl %.5f N/A, Le %.5f mH; box 300 mm (%d): %.5f, "
+           "%.5f; box 40 mm (%d): %.5f, %.5f\n",
+           o[0].triangles, o[0].Kf_N_per_A, o[0].L_H * 1e3, o[1].triangles, o[1].Kf_N_per_A,
+           o[1].L_H * 1e3, o[2].triangles, o[2].Kf_N_per_A, o[2].L_H * 1e3);
+    assert_true(fabs(o[0].Kf_N_per_A / o[1].Kf_N_per_A - 1) < 1e-3);
+    assert_true(fabs(o[0].L_H / o[1].L_H - 1) < 1e-3);
+    assert_true(fabs(o[2].L_H / o[1].L_H - 1) > 3e-3);
+    assert_true(o[0].triangles < o[1].triangles);
+}
+
 /* The Modelica Standard Library's moving-coil actuator (data/designs/round_msl.ini,
  * rebuilt from Magnetic.FluxTubes.Examples.MovingCoilActuator.Components.
  * PermeanceActuator's parameters) against the axisymmetric FEA table the
@@ -275,6 +307,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_vca_fem),
         cmocka_unit_test(test_round_msl),
+        cmocka_unit_test(test_round_open_boundary),
         cmocka_unit_test(test_round_geometry_errors),
         cmocka_unit_test(test_round_stroke),
         cmocka_unit_test(test_round_current_sweep),
