@@ -7,7 +7,8 @@
  * solver's Lorentz integral of the element fields: the nodal potential and the
  * element B are two routes to one number.
  * The run: every file of the report exists, the report names the figures and
- * the skipped stages, and its numbers hang together - the stroke's rest sample
+ * the skipped stages, the transient check ran on each profile with the round
+ * FEM's Bl and Le in its plant, and its numbers hang together - the stroke's rest sample
  * is the single solve's Bl, F(i)'s odd part over i is Bl within 0.5 % (the
  * armature reaction is small), its even part is the stroke's reluctance force
  * (1/2) i^2 dLe/dx within 5 % (virtual work against the coupled solves), and
@@ -93,7 +94,7 @@ static void test_round_map_flux(void **state)
 
 static int exists(const char *dir, const char *name)
 {
-    char p[700];
+    char p[1100];
     struct stat sb;
     snprintf(p, sizeof p, "%s/%s", dir, name);
     return stat(p, &sb) == 0 && sb.st_size > 0;
@@ -128,12 +129,25 @@ static void test_round_run(void **state)
     assert_non_null(strstr(html, "fem_field.png"));
     assert_non_null(strstr(html, "fem_stroke.png"));
     assert_non_null(strstr(html, "fem_current.png"));
-    assert_non_null(strstr(html, "transient check: "));
+    assert_non_null(strstr(html, "firmware parameter header: "));
+    assert_non_null(strstr(html, "transient_soft_force.png"));
     free(html);
     const vc_app_run_round *rr = r->round;
     const vc_app_round_stroke_result *s = &rr->stroke;
     const vc_app_round_current_result *c = &rr->cur;
-    assert_int_equal(rr->n_skipped, 6);
+    assert_int_equal(rr->n_skipped, 4);
+    /* the transient check ran on every profile, on the round plant: the FEM's Bl and
+     * Le, the winding's R and mass (the same numbers the plant reports) */
+    assert_int_equal(rr->n_tran, 2);
+    for (int k = 0; k < rr->n_tran; k++) {
+        assert_non_null(rr->tran[k].r);
+        assert_true(rr->tran[k].pl.kf_N_per_A == rr->fem.out.Kf_N_per_A);
+        assert_true(rr->tran[k].pl.l_H == rr->fem.out.L_H);
+        assert_true(rr->tran[k].pl.turns == rr->fem.out.turns);
+        char f[400];
+        snprintf(f, sizeof f, "transient_%s_force.png", rr->tran_name[k]);
+        assert_true(exists(out, f));
+    }
     assert_true(fabs(s->x_m[s->i0]) < 1e-12);
     assert_true(s->Bl_N_per_A[s->i0] == rr->fem.out.Kf_N_per_A);
     int n = c->n;
@@ -164,7 +178,8 @@ static void test_round_run(void **state)
     const cJSON *fem = cJSON_GetObjectItem(root, "fem");
     assert_true(fabs(vc_test_json_num(fem, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
     assert_true(vc_test_json_num(fem, "L_H") > 0);
-    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 6);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 4);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "transient")), 2);
     cJSON_Delete(root);
     free(js);
     vc_app_run_free(r);

@@ -85,4 +85,31 @@ vc_status vc_actuator_eval(const vc_actuator_params *p, double h_b_m, double l_b
 void vc_actuator_current_density(const vc_actuator *a, double i_A, double *j_bundle_A_per_m2,
                                  double *j_wire_A_per_m2);
 
+/* ---- round actuators (actuator_round.c, docs/round.md, "Presizing") ----
+ * The round coil's winding: turns, mean turn, wire, R at the coil's temperature,
+ * moving mass, with exact derivatives with respect to the winding depth and
+ * height (the round sizing variables). Bl and Le are the round FEM's: the
+ * gap-field circuit of the round kind is not modelled here. */
+typedef struct {
+    double N;              /* turns: coil.turns, else fill depth height / A_wire */
+    double r_inner_m;      /* round.coil_inner_radius, else pole + former + clearance */
+    double r_mean_m;       /* r_inner + depth / 2 */
+    double l_turn_m;       /* 2 pi r_mean */
+    double wire_length_m;  /* N l_turn */
+    double A_wire_m2;      /* pi d^2 / 4 */
+    double A_bundle_m2;    /* depth height */
+    double R_ohm;          /* rho20 (1 + alpha (T - 20 degC)) N l_turn / A_wire */
+    double mass_cu_kg;     /* density N A_wire l_turn */
+    double mass_kg;        /* copper + coil.former_mass */
+} vc_actuator_round;
+
+/* At (depth_m, height_m); continuous: N = fill depth height / A_wire unrounded when
+ * coil.turns is auto (0: rounded down to whole turns as the FEM does; the
+ * derivatives are then those of the continuous N). d_depth / d_height may be NULL.
+ * VC_ERR_INPUT for non-positive sizes or no whole turn. */
+vc_status vc_actuator_round_eval(const vc_design *d, double depth_m, double height_m,
+                                 int continuous, vc_actuator_round *a,
+                                 vc_actuator_round *d_depth, vc_actuator_round *d_height,
+                                 vc_error *err);
+
 #endif

@@ -336,20 +336,6 @@ void vc_app_round_current_render_text(FILE *fp, const char *design,
                                       const vc_app_round_current_result *r);
 cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
-/* `vcoil run` on a round design (app_run_round.c, docs/round.md): the FEM at
- * rest (design current), Bl(x), Le(x) and the force over +-round.stroke at
- * drive.current_max, F(i) at rest over +-drive.current_max, the field map with
- * flux lines; the stages that model the flat actuator only are skipped, each
- * with a line saying why. vc_app_run calls it for a round design. */
-enum { VC_APP_RUN_ROUND_SKIP = 8 };
-typedef struct vc_app_run_round {
-    vc_app_round_result fem;
-    vc_app_round_stroke_result stroke;
-    vc_app_round_current_result cur;
-    double map_current_A;
-    int n_skipped;
-    char skipped[VC_APP_RUN_ROUND_SKIP][200];
-} vc_app_run_round;
 
 /* ---- fem --sweep: one solve per value of a design key ---- */
 
@@ -649,6 +635,30 @@ void vc_app_fit_compare_render_text(FILE *fp, const vc_app_fit_compare_opts *o,
 cJSON *vc_app_fit_compare_render_json(const vc_app_fit_compare_opts *o,
                                       const vc_app_fit_compare_result *r);
 void vc_app_fit_compare_free(vc_app_fit_compare_result *r);
+
+/* `vcoil run` on a round design (app_run_round.c, docs/round.md): the FEM at
+ * rest (design current), Bl(x), Le(x) and the force over +-round.stroke at
+ * drive.current_max, F(i) at rest over +-drive.current_max, the field map with
+ * flux lines; the stages that model the flat actuator only are skipped, each
+ * with a line saying why. vc_app_run calls it for a round design. */
+enum { VC_APP_RUN_ROUND_SKIP = 8, VC_APP_RUN_ROUND_PROFILES = 8 };
+typedef struct vc_app_run_round {
+    vc_app_round_result fem;
+    vc_app_round_stroke_result stroke;
+    vc_app_round_current_result cur;
+    double map_current_A;
+    int n_skipped;
+    char skipped[VC_APP_RUN_ROUND_SKIP][200];
+    /* the transient check of each profile of optim.profiles, on the round FEM's plant:
+     * Kf(x) = Bl(x) of the stroke, L = Le at rest, R and mass of the winding */
+    vc_design dt;
+    int n_tran;
+    char tran_name[VC_APP_RUN_ROUND_PROFILES][300];
+    char tran_src[VC_APP_RUN_ROUND_PROFILES][1200];
+    vc_app_transient_result tran[VC_APP_RUN_ROUND_PROFILES];
+    int checks_failed;
+    char advice[1024];   /* the failed checks, by profile */
+} vc_app_run_round;
 
 /* ---- run: the whole pipeline into a folder ---- */
 

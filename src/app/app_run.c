@@ -460,6 +460,8 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
     if (round && st == VC_OK) {
         r->failed_stage = 4;
         st = vc_app_run_round_stages(df, o, r->round, err);
+        r->checks_failed = r->round->checks_failed;
+        snprintf(r->advice, sizeof r->advice, "%s", r->round->advice);
     }
     for (int k = 0; !round && st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
         if (STAGES[k].run == st_profiles)
@@ -546,6 +548,9 @@ void vc_app_run_free(vc_app_run_result *r)
     free(r->haptic);
     r->haptic = NULL;
     vc_design_free(&r->sized);
+    if (r->round)
+        for (int k = 0; k < r->round->n_tran; k++)
+            vc_app_transient_free(&r->round->tran[k]);
     free(r->round);
     r->round = NULL;
     if (r->study)

@@ -2,9 +2,10 @@
  * the round FEM at rest, Bl(x), Le(x) and the force over the stroke, F(i), and
  * the field map with flux lines (contours of psi = 2 pi r A_phi), into the
  * run's folder with report.html and results.json. The stages of the flat
- * pipeline whose models are planar (the analytic circuit, the profiles' E_j,
- * the presizing, the transient plant, the firmware header, the haptic loop)
- * are skipped, each with a line saying so: a result, not a failure. */
+ * pipeline whose models are planar (the analytic circuit, the presizing, the
+ * firmware header, the haptic loop) are skipped, each with a line saying so: a
+ * result, not a failure. The profiles are generated and the transient check
+ * runs on the round plant (Kf(x) = Bl(x), Le, the winding's R and mass). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -99,6 +100,102 @@ static vc_status current_plot(const vc_app_run_opts *o, const vc_app_run_round *
     return vc_plot_panels(path, &fig, p, 2, err);
 }
 
+/* optim.profiles as files: a built-in kind generated into the folder, a CSV as
+ * vc_design_profiles resolved it. */
+static vc_status round_profiles(const vc_design_file *df, const vc_app_run_opts *o,
+                                vc_app_run_round *rr, vc_error *err)
+{
+    char resolved[VC_APP_RUN_ROUND_PROFILES][VC_PATH_MAX];
+    int n_res = vc_design_profiles(df, resolved, VC_APP_RUN_ROUND_PROFILES, err);
+    if (n_res < 0)
+        return err->status;
+    char list[VC_DESIGN_STR];
+    snprintf(list, sizeof list, "%s", df->d.optim.profiles);
+    int k = 0;
+    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok && k < n_res;
+         tok = strtok_r(NULL, ",", &save), k++) {
+        while (*tok == ' ')
+            tok++;
+        const char *base = strrchr(tok, '/');
+        snprintf(rr->tran_name[k], sizeof rr->tran_name[k], "%.200s", base ? base + 1 : tok);
+        char *dot = strstr(rr->tran_name[k], ".csv");
+        if (dot)
+            *dot = '\0';
+        snprintf(rr->tran_src[k], sizeof rr->tran_src[k], "%.1100s", resolved[k]);
+        if (strchr(tok, '/') || strstr(tok, ".csv"))
+            continue;
+        vc_app_profile_gen_opts go;
+        memset(&go, 0, sizeof go);
+        snprintf(rr->tran_src[k], sizeof rr->tran_src[k], "%s/profile_%.200s.csv", o->out, tok);
+        go.out = rr->tran_src[k];
+        go.data_dir = df->d.files.data;
+        vc_error e;
+        vc_error_clear(&e);
+        if (vc_profile_kind_parse(tok, &go.kind, &e) != VC_OK)
+            return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "%s", e.msg);
+        vc_gen_opts_default(&go.go);
+        vc_app_profile_gen_result g;
+        vc_status st = vc_app_profile_gen(&go, &g, err);
+        vc_app_profile_gen_free(&g);
+        if (st != VC_OK)
+            return st;
+        TEXT(o, "  wrote %s\n", rr->tran_src[k]);
+    }
+    rr->n_tran = k;
+    return VC_OK;
+}
+
+/* The transient check of each profile on the round plant: Kf(x) the stroke's Bl(x)
+ * (the controller compensates it with the same table), L the FEM's Le at rest, R and
+ * the moving mass of the winding (src/actuator/actuator_round.c). A failed check is
+ * a result, not a stop. */
+static vc_status round_transient(const vc_design_file *df, const vc_app_run_opts *o,
+                                 vc_app_run_round *rr, vc_error *err)
+{
+    rr->dt = df->d;
+    if (rr->dt.plant.kf_N_per_A == 0)
+        rr->dt.plant.kf_N_per_A = rr->fem.out.Kf_N_per_A;
+    if (rr->dt.plant.l_H == 0)
+        rr->dt.plant.l_H = rr->fem.out.L_H;
+    TEXT(o, "  the plant: Kf(x) = the stroke's Bl(x) (Bl %.4g N/A at rest), L = Le at rest "
+            "%.4g mH\n", rr->dt.plant.kf_N_per_A, rr->dt.plant.l_H * 1e3);
+    for (int k = 0; k < rr->n_tran; k++) {
+        vc_profile *prof = NULL;
+        vc_status st = vc_app_get_profile(rr->tran_src[k], df->d.files.action, &prof, err);
+        if (st != VC_OK)
+            return st;
+        char plot[1400];
+        snprintf(plot, sizeof plot, "%s/transient_%s", o->out, rr->tran_name[k]);
+        vc_app_transient_opts to;
+        memset(&to, 0, sizeof to);
+        vc_ctl_opts_default(&to.co);
+        to.profile = prof;
+        to.profile_name = rr->tran_src[k];
+        to.plot = plot;
+        to.kfx_n = rr->stroke.n;
+        to.kfx_y = rr->stroke.x_m;
+        to.kfx_k = rr->stroke.Bl_N_per_A;
+        to.kfx_comp = df->d.control.kf_N_per_A == 0;
+        st = vc_app_transient(&rr->dt, o->design, &to, &rr->tran[k], err);
+        if (st == VC_OK && o->text)
+            vc_app_transient_render_text(o->text, o->design, &to, &rr->tran[k]);
+        vc_profile_free(&prof);
+        if (st != VC_OK)
+            return st;
+        const vc_tran_result *t = rr->tran[k].r;
+        if (!t->pass) {
+            rr->checks_failed = 1;
+            size_t len = strlen(rr->advice);
+            for (int f = 0; f < t->n_failed && len + 80 < sizeof rr->advice; f++) {
+                snprintf(rr->advice + len, sizeof rr->advice - len, "%s%s: %s",
+                         len ? "; " : "", rr->tran_name[k], t->failed[f]);
+                len = strlen(rr->advice);
+            }
+        }
+    }
+    return VC_OK;
+}
+
 vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opts *o,
                                   vc_app_run_round *rr, vc_error *err)
 {
@@ -107,13 +204,17 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
     memset(rr, 0, sizeof *rr);
     skip(o, rr, 1, "analytic model", "the circuit model is the flat actuator's; the round FEM "
                                      "gives Bl, Le and the force below");
-    skip(o, rr, 2, "force profiles", "their E_j needs the flat model's R and coil mass");
-    skip(o, rr, 3, "presizing", "no round presizing model yet");
+    TEXT(o, "[2/7] force profiles (%s)\n", d->optim.profiles);
+    vc_status st = round_profiles(df, o, rr, err);
+    if (st != VC_OK)
+        return st;
+    skip(o, rr, 3, "presizing", "no round gap-field model yet; the winding's R and mass are "
+                                "modelled, Bl and Le are the FEM's");
     TEXT(o, "[4/7] FEM at the design, over the stroke and the current (round, axisymmetric)\n");
     vc_app_fem_opts fo;
     vc_app_fem_opts_default(&fo);
     fo.current_design = 1;
-    vc_status st = vc_app_round_fem(d, &fo, &rr->fem, err);
+    st = vc_app_round_fem(d, &fo, &rr->fem, err);
     if (st != VC_OK)
         return st;
     if (o->text)
@@ -145,9 +246,10 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
         (st = current_plot(o, rr, err)) != VC_OK)
         return st;
     TEXT(o, "  wrote %s, %s, fem_field.png, fem_stroke.png, fem_current.png\n", csv, ccsv);
-    skip(o, rr, 5, "transient check", "the plant's R, L and mass come from the flat model; "
-                                      "the round plant is not done yet");
-    skip(o, rr, 6, "firmware parameter header", "it follows the transient's plant");
+    TEXT(o, "[5/7] transient check (drive, coil circuit, firmware loop; the round plant)\n");
+    if ((st = round_transient(df, o, rr, err)) != VC_OK)
+        return st;
+    skip(o, rr, 6, "firmware parameter header", "not yet for a round design");
     skip(o, rr, 7, "haptic loop", later);
     return VC_OK;
 }
@@ -231,6 +333,27 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
                 "<a href=\"fem_current.csv\">fem_current.csv</a></p>\n"
                 "<p><img src=\"fem_current.png\" alt=\"F(i)\"></p>\n",
             c->Bl0_N_per_A);
+    fputs("<h2>Transient check on the round plant</h2>\n<table>\n<tr><th>profile</th>"
+          "<th>V peak (V)</th><th>i peak (A)</th><th>j RMS (A/mm2)</th><th>force error RMS (N)"
+          "</th><th>checks</th></tr>\n", fp);
+    for (int k = 0; k < rr->n_tran; k++) {
+        const vc_tran_result *t = rr->tran[k].r;
+        fputs("<tr><td>", fp);
+        put_text(fp, rr->tran_name[k]);
+        fprintf(fp, "</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>", t->V_peak_V,
+                t->i_peak_A, t->j_rms_A_per_m2 * 1e-6, t->force_rms_error_N);
+        if (t->pass)
+            fputs("pass", fp);
+        for (int m = 0; m < t->n_failed; m++)
+            fprintf(fp, "%sFAIL %s", m ? ", " : "", t->failed[m]);
+        fputs("</td></tr>\n", fp);
+    }
+    fputs("</table>\n", fp);
+    for (int k = 0; k < rr->n_tran; k++) {
+        fputs("<p><img src=\"transient_", fp);
+        put_text(fp, rr->tran_name[k]);
+        fputs("_force.png\" alt=\"force\"></p>\n", fp);
+    }
     fputs("<h2>Stages skipped for a round design</h2>\n<ul>\n", fp);
     for (int k = 0; k < rr->n_skipped; k++) {
         fputs("<li>", fp);
@@ -250,6 +373,14 @@ cJSON *vc_app_run_round_render_json(const vc_app_run_opts *o, const vc_app_run_r
     cJSON_AddItemToObject(root, "fem_stroke", vc_app_round_stroke_render_json(&rr->stroke));
     cJSON_AddItemToObject(root, "fem_current", vc_app_round_current_render_json(&rr->cur));
     vc_app_json_num(root, "field_map_current_A", rr->map_current_A);
+    cJSON *jt = cJSON_AddArrayToObject(root, "transient");
+    for (int k = 0; k < rr->n_tran; k++) {
+        cJSON *j = vc_app_transient_render_json(&rr->tran[k]);
+        cJSON_AddStringToObject(j, "name", rr->tran_name[k]);
+        cJSON_AddItemToArray(jt, j);
+    }
+    if (rr->advice[0])
+        cJSON_AddStringToObject(root, "failed_checks", rr->advice);
     cJSON *sk = cJSON_AddArrayToObject(root, "skipped");
     for (int k = 0; k < rr->n_skipped; k++)
         cJSON_AddItemToArray(sk, cJSON_CreateString(rr->skipped[k]));

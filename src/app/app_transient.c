@@ -330,7 +330,8 @@ vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_
                            vc_app_transient_result *res, vc_error *err)
 {
     memset(res, 0, sizeof *res);
-    if (vc_app_require_flat(d, "transient", err) != VC_OK)
+    /* a round design runs on its [plant] kf and l (the round FEM's, docs/round.md) */
+    if (d->actuator.kind != VC_KIND_ROUND && vc_app_require_flat(d, "transient", err) != VC_OK)
         return err->status;
     vc_status st = run_one(d, o, 1, res, err);
     if (st != VC_OK)

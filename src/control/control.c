@@ -96,14 +96,47 @@ const char *vc_ctl_law_str(vc_fw_law law)
     return (int)law >= 0 && (int)law < (int)(sizeof LAWS / sizeof LAWS[0]) ? LAWS[law] : "?";
 }
 
+/* A round design's actuator (docs/round.md, "Transient"): the winding's turns, R and
+ * mass from actuator_round.c; Kf and L have no analytic round model, so they are the
+ * design's [plant] kf and l (vcoil run puts the round FEM's Bl and Le there). */
+static vc_status round_actuator(const vc_design *d, vc_actuator *a, vc_error *err)
+{
+    memset(a, 0, sizeof *a);
+    if (!(d->plant.kf_N_per_A > 0 && d->plant.l_H > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "actuator.kind = round: plant.kf and plant.l must be given (the "
+                            "round FEM's Bl and Le: vcoil fem prints them, vcoil run sets them)");
+    vc_actuator_round w;
+    vc_status st = vc_actuator_round_eval(d, d->round.coil_depth_m, d->round.coil_height_m, 0,
+                                          &w, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    a->N = w.N;
+    a->A_bundle_m2 = w.A_bundle_m2;
+    a->A_wire_m2 = w.A_wire_m2;
+    a->l_turn_m = w.l_turn_m;
+    a->wire_length_m = w.wire_length_m;
+    a->R_ohm = w.R_ohm;
+    a->mass_cu_kg = w.mass_cu_kg;
+    a->mass_kg = w.mass_kg;
+    a->Kf_N_per_A = d->plant.kf_N_per_A;
+    a->L_H = d->plant.l_H;
+    return VC_OK;
+}
+
 vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_params *fw,
                              vc_tran_params *pl, vc_error *err)
 {
-    vc_actuator_params ap;
-    double h_b, l_b;
-    vc_actuator_params_from_design(d, &ap, &h_b, &l_b);
     vc_actuator a;
-    vc_status st = vc_actuator_eval(&ap, h_b, l_b, &a, NULL, NULL, err);
+    vc_status st;
+    if (d->actuator.kind == VC_KIND_ROUND) {
+        st = round_actuator(d, &a, err);
+    } else {
+        vc_actuator_params ap;
+        double h_b, l_b;
+        vc_actuator_params_from_design(d, &ap, &h_b, &l_b);
+        st = vc_actuator_eval(&ap, h_b, l_b, &a, NULL, NULL, err);
+    }
     if (st != VC_OK)
         return st;
 
