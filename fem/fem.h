@@ -105,9 +105,11 @@ void vc_fem_free(vc_fem **f);
  * instead of per metre (areas are volumes 2 pi r dS, forces in N, energy in J,
  * region_integral_A in Wb m^2 = the flux linkage integral int a dV), x and y
  * read r and z, and the radial force component of a whole ring is 0 by
- * symmetry (ignore F[0]). The axis (SYM_X) is always Dirichlet and the open
- * boundary is refused (VC_ERR_INPUT from vc_fem_set_bc). Returns 1 for such
- * an engine. */
+ * symmetry (ignore F[0]). The axis (SYM_X) is always Dirichlet (VC_ERR_INPUT
+ * from vc_fem_set_bc otherwise); the open boundary needs the far edges on a
+ * half-circle centred at the origin with its ends on the axis (the sphere's
+ * Dirichlet-to-Neumann map, fem_axi_open.c; vc_axi_geom.far_circle builds
+ * one). Returns 1 for such an engine. */
 int vc_fem_axisymmetric(const vc_fem *f);
 vc_status vc_fem_set_region(vc_fem *f, int region, const vc_fem_region_props *p, vc_error *err);
 void vc_fem_get_region(const vc_fem *f, int region, vc_fem_region_props *p);
@@ -334,6 +336,25 @@ typedef struct {
  * fails. */
 vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_design_current,
                              double current_A, vc_fem_round_out *out, vc_error *err);
+
+/* The field map of a round design (fem_axi_map.c): one coupled solve with the
+ * coil at position_m carrying current_A, sampled on an nx x ny grid over the
+ * device plus a margin, [0, r1] x [z0, z1] (set here, metres, the model's z):
+ * |B| and the flux function psi = 2 pi r A_phi, the flux through the circle of
+ * radius r at height z, whose contours are the field lines (Jackson 5.9: an
+ * axisymmetric B is tangent to the surfaces r A_phi = const); NaN outside the
+ * mesh. seg: the pieces' outlines (x0 y0 x1 y1 per segment). */
+typedef struct {
+    int nx, ny;
+    double r1_m, z0_m, z1_m;
+    double *absB_T;  /* nx * ny, row-major (r fastest), malloc'd */
+    double *psi_Wb;  /* the same layout */
+    int n_seg;
+    double seg[16 * 24];
+} vc_fem_round_map;
+vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double current_A, int nx,
+                                 int ny, vc_fem_round_map *map, vc_error *err);
+void vc_fem_round_map_free(vc_fem_round_map *map);
 /* Turns of a round design: coil.turns, or floor(fill_factor * depth * height / wire area). */
 double vc_fem_round_turns(const vc_design *d);
 

@@ -202,6 +202,9 @@ vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_desi
     if ((st = vc_fem_bh_read(path, &bh, err)) != VC_OK || (st = vc_fem_new(m, &f, err)) != VC_OK)
         goto done;
     c.bh = bh;
+    /* fem.outer = open: the half-circle's exact exterior (fem_axi_open.c) */
+    if (g.far_circle && (st = vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, err)) != VC_OK)
+        goto done;
     out->nodes = m->n_nodes;
     out->triangles = m->n_tri;
     c.S = (c.cp->rect_m[2] - c.cp->rect_m[0]) * (c.cp->rect_m[3] - c.cp->rect_m[1]);

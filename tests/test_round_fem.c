@@ -13,6 +13,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
 #include <gsl/gsl_sf_ellint.h>
 
 #include <math.h>
@@ -245,7 +246,8 @@ static double nagaoka_L(double a, double l, double N)
  * sees the section; measured: -1.59, -0.85, -0.48, -0.29 % at a / t = 25, 50,
  * 100, 200), so the sheet is the Richardson limit 2 L(t / 2) - L(t) of the
  * walls a / 50 and a / 100. */
-static double solenoid_L(double a, double l, double t, double N, double *L_flux, int *ntri)
+static double solenoid_L(double a, double l, double t, double N, double scale, double *L_flux,
+                         int *ntri)
 {
     const double I = 1.0;
     vc_axi_geom g;
@@ -254,7 +256,7 @@ static double solenoid_L(double a, double l, double t, double N, double *L_flux,
     box(&g, 12 * ext, fmin(a, l) / 20, ext);
     g.n_pieces = 1;
     g.piece[0] = rect("coil", VC_REGION_COIL, t / 2, a - t / 2, -l / 2, a + t / 2, l / 2);
-    vc_mesh *m = mesh_of(&g, 1.0);
+    vc_mesh *m = mesh_of(&g, scale);
     vc_fem *f = NULL;
     vc_error err;
     assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
@@ -270,36 +272,134 @@ static double solenoid_L(double a, double l, double t, double N, double *L_flux,
     return L;
 }
 
+/* The long solenoid (l = 10 a) against Nagaoka's sheet as the Richardson
+ * limit of two walls, and against Wheeler's formula. */
 static void test_solenoid_inductance(void **state)
 {
     (void)state;
-    const double a = 10 * MM, N = 100;
-    const double ls[] = {100 * MM, 10 * MM};
+    const double a = 10 * MM, N = 100, l = 100 * MM;
+    double Lf1, Lf2;
+    int n1, n2;
+    double L1 = solenoid_L(a, l, a / 50, N, 1.0, &Lf1, &n1);
+    double L2 = solenoid_L(a, l, a / 100, N, 1.0, &Lf2, &n2);
+    double L = 2 * L2 - L1, want = nagaoka_L(a, l, N);
+    printf("# solenoid a = 10 mm, l = %g mm: L %.6g H (a/t = 50), %.6g H (a/t = 100), sheet "
+           "limit %.6g H, Nagaoka %.6g H (%.4f %%), %d + %d triangles\n",
+           l / MM, L1, L2, L, want, 100 * (L / want - 1), n1, n2);
+    assert_true(fabs(L / want - 1) < 2e-3);
+    /* the energy and the flux linkage are the same number (a linear problem) */
+    assert_true(fabs(Lf1 / L1 - 1) < 1e-6 && fabs(Lf2 / L2 - 1) < 1e-6);
+    /* and the wall's effect is real: one wall alone misses by more */
+    assert_true(fabs(L1 / want - 1) > 3e-3);
+    /* Wheeler (Proc. IRE 16 (1928) 1398): L = mu0 N^2 pi a^2 / (l + 0.9 a),
+     * about 1 % for l > 0.8 diameter */
+    double wh = MU0 * N * N * VC_PI * a * a / (l + 0.9 * a);
+    printf("# Wheeler %.6g H (%.3f %%)\n", wh, 100 * (L / wh - 1));
+    assert_true(fabs(L / wh - 1) < 0.01);
+}
+
+/* The exact inductance of a wall of uniform current (radii a1..a2, length l,
+ * N turns): the self-energy of the section as Maxwell's filament formula
+ * integrated over both sections,
+ *     L = (N / S)^2 int int dr1 dr2 int int dz1 dz2 M(r1, r2, z1 - z2)
+ *       = (N / S)^2 int int dr1 dr2 2 int_0^l (l - u) M(r1, r2, u) du,
+ * by adaptive quadrature (GSL QAGS for the log singularity at u = 0 when
+ * r1 = r2, QAGP with r1 as a break point for the kink along r1 = r2). */
+typedef struct {
+    double r1, r2, l, a1, a2;
+    gsl_integration_workspace *wu, *wr;
+} wall_q;
+
+static double wall_fu(double u, void *p)
+{
+    const wall_q *q = p;
+    return (q->l - u) * maxwell_M(q->r1, 0.0, q->r2, u);
+}
+
+static double wall_fr2(double r2, void *p)
+{
+    wall_q *q = p;
+    q->r2 = r2;
+    gsl_function F = {wall_fu, q};
+    double res = 0.0, er;
+    gsl_integration_qags(&F, 0.0, q->l, 0.0, 1e-10, 1000, q->wu, &res, &er);
+    return 2.0 * res;
+}
+
+static double wall_fr1(double r1, void *p)
+{
+    wall_q *q = p;
+    q->r1 = r1;
+    gsl_function F = {wall_fr2, q};
+    double pts[3] = {q->a1, r1, q->a2}, res = 0.0, er;
+    gsl_integration_qagp(&F, pts, 3, 0.0, 1e-9, 1000, q->wr, &res, &er);
+    return res;
+}
+
+static double wall_exact_L(double a1, double a2, double l, double N)
+{
+    /* the last answer is kept: two tests ask for the same wall */
+    static double last[5];
+    if (last[0] == a1 && last[1] == a2 && last[2] == l && last[3] == N)
+        return last[4];
+    wall_q q = {0, 0, l, a1, a2, gsl_integration_workspace_alloc(1000),
+                gsl_integration_workspace_alloc(1000)};
+    gsl_integration_workspace *w = gsl_integration_workspace_alloc(1000);
+    assert_non_null(q.wu);
+    assert_non_null(q.wr);
+    assert_non_null(w);
+    gsl_function F = {wall_fr1, &q};
+    double res = 0.0, er;
+    assert_int_equal(gsl_integration_qag(&F, a1, a2, 0.0, 1e-8, 1000, GSL_INTEG_GAUSS15, w, &res,
+                                         &er),
+                     GSL_SUCCESS);
+    gsl_integration_workspace_free(w);
+    gsl_integration_workspace_free(q.wu);
+    gsl_integration_workspace_free(q.wr);
+    double S = (a2 - a1) * l;
+    last[0] = a1;
+    last[1] = a2;
+    last[2] = l;
+    last[3] = N;
+    last[4] = N * N / (S * S) * res;
+    return last[4];
+}
+
+/* The short solenoid (l = a) against the exact inductance of the same wall.
+ * Its former -0.32 % against Nagaoka's sheet (the Richardson limit of walls
+ * a/50 and a/100 at size_scale 1) was the mesh, not the physics: the FEM
+ * misses the exact walls by -0.40 % and -0.36 % there (two elements across
+ * the wall), and the two-wall limit carries 2 (-0.36) - (-0.40) = -0.32 %
+ * into the sheet. The exact walls' own limit is Nagaoka to 0.01 %, which
+ * checks the quadrature. Halving the mesh must cut the error with order > 1.5
+ * and bring it under 0.2 %. */
+static void test_short_solenoid_exact(void **state)
+{
+    (void)state;
+    const double a = 10 * MM, l = 10 * MM, N = 100, t = a / 50;
+    double W1 = wall_exact_L(a - t / 2, a + t / 2, l, N);
+    double W2 = wall_exact_L(a - t / 4, a + t / 4, l, N);
+    double sheet = 2 * W2 - W1, nag = nagaoka_L(a, l, N);
+    printf("# short solenoid a = l = 10 mm: exact walls a/t = 50: %.7g H, a/t = 100: %.7g H, "
+           "their sheet limit %.7g H vs Nagaoka %.7g H (%.4f %%)\n",
+           W1, W2, sheet, nag, 100 * (sheet / nag - 1));
+    assert_true(fabs(sheet / nag - 1) < 5e-4);
+    double e[2], Lf[2];
+    int nt[2];
+    const double scale[2] = {1.0, 0.5};
     for (int k = 0; k < 2; k++) {
-        double Lf1, Lf2;
-        int n1, n2;
-        double L1 = solenoid_L(a, ls[k], a / 50, N, &Lf1, &n1);
-        double L2 = solenoid_L(a, ls[k], a / 100, N, &Lf2, &n2);
-        double L = 2 * L2 - L1, want = nagaoka_L(a, ls[k], N);
-        printf("# solenoid a = 10 mm, l = %g mm: L %.6g H (a/t = 50), %.6g H (a/t = 100), sheet "
-               "limit %.6g H, Nagaoka %.6g H (%.4f %%), %d + %d triangles\n",
-               ls[k] / MM, L1, L2, L, want, 100 * (L / want - 1), n1, n2);
-        /* the short coil's ends leave a t ln t term the two-point limit does not
-         * remove (measured -0.32 %); the exact short-coil check is the mutual
-         * inductance in test_coil_axis_field */
-        assert_true(fabs(L / want - 1) < (k == 0 ? 2e-3 : 5e-3));
-        /* the energy and the flux linkage are the same number (a linear problem) */
-        assert_true(fabs(Lf1 / L1 - 1) < 1e-6 && fabs(Lf2 / L2 - 1) < 1e-6);
-        /* and the wall's effect is real: one wall alone misses by more */
-        assert_true(fabs(L1 / want - 1) > 3e-3);
-        if (k == 0) {
-            /* Wheeler (Proc. IRE 16 (1928) 1398): L = mu0 N^2 pi a^2 / (l + 0.9 a),
-             * about 1 % for l > 0.8 diameter */
-            double wh = MU0 * N * N * VC_PI * a * a / (ls[k] + 0.9 * a);
-            printf("# Wheeler %.6g H (%.3f %%)\n", wh, 100 * (L / wh - 1));
-            assert_true(fabs(L / wh - 1) < 0.01);
-        }
+        double L = solenoid_L(a, l, t, N, scale[k], &Lf[k], &nt[k]);
+        e[k] = L / W1 - 1;
+        printf("# short solenoid a/t = 50, size_scale %g: FEM %.7g H vs exact wall %.7g H "
+               "(%.4f %%), %d triangles\n",
+               scale[k], L, W1, 100 * e[k], nt[k]);
+        assert_true(fabs(Lf[k] / L - 1) < 1e-6);
     }
+    double order = log(fabs(e[0] / e[1])) / log(2.0);
+    printf("# short solenoid: observed order %.2f\n", order);
+    assert_true(e[0] < 0 && e[1] < 0); /* the energy converges from below (a linear problem) */
+    assert_true(order > 1.5);
+    assert_true(fabs(e[1]) < 2e-3);
 }
 
 /* A uniformly magnetised sphere (Br along z, recoil permeability 1) in air:
@@ -411,6 +511,110 @@ static void test_force_on_ring(void **state)
     vc_mesh_free(&m);
 }
 
+/* The open boundary (fem/fem_axi_open.c) on a sphere twice the magnet's
+ * radius. Outside a uniformly magnetised sphere the field is exactly a dipole,
+ * the map's first mode, so the interior stays B = (2/3) Br (Jackson 5.104) and
+ * the exterior potential the dipole's A_phi = Br R^3 sin(theta) / (3 rho^2)
+ * (sampled at rho = 1.5 R in the mid-plane: A is the nodal unknown, second
+ * order, where a point value of B is the element's constant), with the
+ * domain's edge at 2 R; A = 0 on the same circle instead squeezes the flux and
+ * misses both by percents. */
+static double open_sphere(int open, double *Bin, double *Bax, int *ntri)
+{
+    const double R = 10 * MM, Br = 1.2;
+    vc_axi_geom g;
+    memset(&g, 0, sizeof g);
+    box(&g, 2 * R, 0.5 * MM, 1 * MM);
+    g.far_circle = 1;
+    g.n_pieces = 1;
+    g.piece[0] = disc("magnet", VC_REGION_MAGNET, 0.3 * MM, 0.0, R);
+    vc_mesh *m = mesh_of(&g, 1.0);
+    vc_fem *f = NULL;
+    vc_error err;
+    assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
+    if (open)
+        assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, &err), VC_OK);
+    vc_fem_region_props p = linear(1, 0);
+    p.material = VC_FEM_MAT_MAGNET;
+    p.Br_T[1] = Br;
+    assert_int_equal(vc_fem_set_region(f, 1, &p, &err), VC_OK);
+    solve_ok(f);
+    double B[2];
+    vc_fem_region_mean_B(f, 1, B, NULL);
+    *Bin = B[1];
+    double A[4];
+    assert_int_equal(vc_fem_sample_grid(f, 1.5 * R, 1.5 * R + 1e-6, 2, -1e-6, 1e-6, 2, NULL, A,
+                                        &err),
+                     VC_OK);
+    *Bax = -0.25 * (A[0] + A[1] + A[2] + A[3]); /* a = -A_phi */
+    *ntri = m->n_tri;
+    vc_fem_free(&f);
+    vc_mesh_free(&m);
+    return 2 * Br / 3;
+}
+
+static void test_open_sphere(void **state)
+{
+    (void)state;
+    double bi[2], ba[2];
+    int nt;
+    double want = 0.0;
+    for (int open = 0; open < 2; open++)
+        want = open_sphere(open, &bi[open], &ba[open], &nt);
+    double want_ax = 1.2 * 10 * MM / (3 * 1.5 * 1.5);
+    printf("# sphere in a circle of 2 R (%d triangles): interior B %.6g T open (%.4f %%), %.6g T "
+           "with A = 0 (%.3f %%); A_phi at rho = 1.5 R, z = 0: %.6g Wb/m open (%.3f %%), %.6g "
+           "with A = 0 (%.2f %%), dipole %.6g Wb/m\n",
+           nt, bi[1], 100 * (bi[1] / want - 1), bi[0], 100 * (bi[0] / want - 1), ba[1],
+           100 * (ba[1] / want_ax - 1), ba[0], 100 * (ba[0] / want_ax - 1), want_ax);
+    assert_true(fabs(bi[1] / want - 1) < 2e-3);
+    assert_true(fabs(ba[1] / want_ax - 1) < 2e-3);
+    /* the truncation the open boundary removes is large at this size */
+    assert_true(fabs(bi[0] / want - 1) > 1e-2);
+    assert_true(fabs(ba[0] / want_ax - 1) > 5e-2);
+}
+
+/* A short coil's L with the open boundary at 2.5 coil sizes against the exact
+ * wall (many modes: the coil is not a dipole at that distance), and against
+ * A = 0 on the same circle. */
+static void test_open_coil_inductance(void **state)
+{
+    (void)state;
+    const double a = 10 * MM, l = 10 * MM, N = 100, t = a / 50, I = 1.0;
+    double W = wall_exact_L(a - t / 2, a + t / 2, l, N), L[2];
+    int nt = 0;
+    for (int open = 0; open < 2; open++) {
+        vc_axi_geom g;
+        memset(&g, 0, sizeof g);
+        box(&g, 2.5 * hypot(a, l / 2), a / 20, 1.5 * MM);
+        g.far_circle = 1;
+        g.n_pieces = 1;
+        g.piece[0] = rect("coil", VC_REGION_COIL, t / 2, a - t / 2, -l / 2, a + t / 2, l / 2);
+        vc_mesh *m = mesh_of(&g, 0.5);
+        vc_fem *f = NULL;
+        vc_error err;
+        assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
+        if (open)
+            assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, &err), VC_OK);
+        vc_fem_region_props p = linear(1, N * I / (t * l));
+        assert_int_equal(vc_fem_set_region(f, 1, &p, &err), VC_OK);
+        solve_ok(f);
+        L[open] = 2 * vc_fem_energy(f) / (I * I);
+        double Lf = N / (t * l) * vc_fem_region_integral_A(f, 1) / I;
+        /* the energy includes the exterior's (1/2) a^T K_open a: it must still
+         * equal the flux linkage */
+        assert_true(fabs(Lf / L[open] - 1) < 1e-6);
+        nt = m->n_tri;
+        vc_fem_free(&f);
+        vc_mesh_free(&m);
+    }
+    printf("# short coil in a circle of 2.5 sizes (%d triangles): L %.7g H open (%.4f %%), "
+           "%.7g H with A = 0 (%.3f %%), exact wall %.7g H\n",
+           nt, L[1], 100 * (L[1] / W - 1), L[0], 100 * (L[0] / W - 1), W);
+    assert_true(fabs(L[1] / W - 1) < 2e-3);
+    assert_true(L[0] / W - 1 < -1e-2);
+}
+
 /* Speed: the same mesh (the long solenoid's coil plus a magnetised sphere and
  * an iron ring on a B-H curve, so Newton runs) solved planar and axisymmetric.
  * The axisymmetric engine is the planar assembly with other weights, so the
@@ -484,8 +688,16 @@ static void test_round_errors(void **state)
     vc_error err;
     assert_int_equal(vc_fem_new(m, &f, &err), VC_OK);
     assert_int_equal(vc_fem_set_bc(f, VC_BND_SYM_X, VC_FEM_BC_NEUMANN, &err), VC_ERR_INPUT);
-    assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, &err), VC_ERR_INPUT);
     assert_int_equal(vc_fem_set_bc(f, VC_BND_SYM_X, VC_FEM_BC_DIRICHLET, &err), VC_OK);
+    /* the open boundary on a box: refused at the solve (not on a circle) */
+    assert_int_equal(vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, &err), VC_OK);
+    vc_fem_region_props cp = linear(1, 1e6);
+    assert_int_equal(vc_fem_set_region(f, 1, &cp, &err), VC_OK);
+    vc_fem_solve_opts so;
+    vc_fem_solve_opts_default(&so);
+    vc_fem_solve_info si;
+    assert_int_equal(vc_fem_solve(f, &so, &si, NULL, NULL, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "circle"));
     vc_fem_free(&f);
     m->xy[0] -= 1.0; /* a node at r < 0 */
     assert_int_equal(vc_fem_new(m, &f, &err), VC_ERR_INPUT);
@@ -501,6 +713,15 @@ static void test_round_errors(void **state)
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
     g.h_air = 0;
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
+    /* the far circle: a piece reaching past it */
+    g.h_air = 2 * MM;
+    g.far_circle = 1;
+    g.piece[0] = rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, 12 * MM, 16 * MM, 14 * MM);
+    assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
+    assert_null(p);
+    g.piece[0] = rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, 10 * MM, 10 * MM, 14 * MM);
+    assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_OK);
+    vc_pslg_free(&p);
 }
 
 int main(void)
@@ -510,8 +731,11 @@ int main(void)
         cmocka_unit_test(test_uniform_field_exact),
         cmocka_unit_test(test_coil_axis_field),
         cmocka_unit_test(test_solenoid_inductance),
+        cmocka_unit_test(test_short_solenoid_exact),
         cmocka_unit_test(test_magnetised_sphere),
         cmocka_unit_test(test_force_on_ring),
+        cmocka_unit_test(test_open_sphere),
+        cmocka_unit_test(test_open_coil_inductance),
         cmocka_unit_test(test_speed_vs_planar),
         cmocka_unit_test(test_round_errors),
     };
