@@ -169,7 +169,7 @@ static void test_magnet_linkage(void **state)
 /* The FEM inputs of the shipped design: the geometry is vc_mesh_geom_from_design's
  * (byte for byte), N = 218 (coil.turns), the design current j_design h_b l_b / N =
  * 5 A/mm2 x 19.8 x 2.1 mm2 / 218 (the bundle's current density), l = 100 mm, the
- * box boundary of fem.outer = box, the B-H path from iron.material; a buffer too
+ * open boundary of fem.outer = open (box when the design says so), the B-H path from iron.material; a buffer too
  * short for the path is refused, an explicit current is taken as given. */
 static void test_inputs_from_design(void **state)
 {
@@ -190,7 +190,11 @@ static void test_inputs_from_design(void **state)
     assert_memory_equal(&in.geom, &g, sizeof g);
     assert_string_equal(in.iron_path, "data/materials/1010.csv");
     assert_ptr_equal(in.iron_path, iron);
-    assert_true(in.turns == 218 && in.length_m == 0.1 && in.open_boundary == 0);
+    assert_true(in.turns == 218 && in.length_m == 0.1 && in.open_boundary == 1);
+    df->d.fem.outer = VC_OUTER_BOX;
+    assert_int_equal(vc_fem_actuator_in_from_design(&df->d, &o, &in, iron, sizeof iron, &err), VC_OK);
+    assert_int_equal(in.open_boundary, 0);
+    df->d.fem.outer = VC_OUTER_OPEN;
     assert_true(fabs(in.current_A - 5e6 * 19.8e-3 * 2.1e-3 / 218) < 1e-12);
     assert_true(fabs(in.solve.rtol - 1e-10) < 1e-22);
     o.current_design = 0;

@@ -507,7 +507,11 @@ static void test_geom_from_design(void **state)
     assert_true(fabs(g.magnet_thickness - 4.95e-3) < 1e-12);
     assert_true(fabs(g.iron_thickness - 12e-3) < 1e-15 && g.symmetry == VC_SYM_QUARTER);
     assert_true(fabs(g.outer_radius - 5 * 21.5e-3) < 1e-12);
-    assert_int_equal(g.outer_circle, 0); /* fem.outer = box */
+    assert_int_equal(g.outer_circle, 1); /* fem.outer = open */
+    df->d.fem.outer = VC_OUTER_BOX;
+    assert_int_equal(vc_mesh_geom_from_design(&df->d, 0.0, -1, &g, &err), VC_OK);
+    assert_int_equal(g.outer_circle, 0);
+    df->d.fem.outer = VC_OUTER_OPEN;
     assert_int_equal(vc_mesh_geom_from_design(&df->d, 1e-3, VC_SYM_HALF, &g, &err), VC_OK);
     assert_true(g.symmetry == VC_SYM_HALF && g.position == 1e-3);
     df->d.fem.keys = 3;

@@ -179,19 +179,65 @@ static void test_transient_failed_check(void **state)
     free(err);
 }
 
+/* The plant's L where plant.l is auto: the FEM's incremental L with the end turns, the
+ * same number `vcoil fem` reports (two commands, one solve each); --l-analytic gives
+ * the analytic model's (`vcoil model`), and a design's plant.l is taken as given. The
+ * controller keeps control.l (auto: the analytic model's) in all three. */
+static void test_transient_plant_l(void **state)
+{
+    (void)state;
+    char *out = NULL, *err = NULL;
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --current design --json", &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    double L_fem = vc_test_json_num(j, "L_incremental_total_H");
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    assert_int_equal(vc_test_vcoil_run("model " DESIGN " --json", &out, &err), 0);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    double L_model = vc_test_json_num(j, "L_H");
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    assert_true(L_fem > 3e-3 && L_fem < 6e-3 && fabs(L_fem / L_model - 1) > 0.2);
+    static const char *const args[3] = {"", " --l-analytic", " --set plant.l=10.64mH"};
+    const double want[3] = {L_fem, L_model, 10.64e-3};
+    static const char *const source[3] = {"fem", "analytic", "plant.l"};
+    for (int k = 0; k < 3; k++) {
+        char cmd[300];
+        snprintf(cmd, sizeof cmd, "transient " DESIGN " --profile soft --json%s", args[k]);
+        int rc = vc_test_vcoil_run(cmd, &out, &err);
+        assert_true(rc == 0 || rc == 4);
+        j = cJSON_Parse(out);
+        assert_non_null(j);
+        const cJSON *pl = cJSON_GetObjectItem(j, "plant"), *ct = cJSON_GetObjectItem(j, "controller");
+        assert_true(fabs(vc_test_json_num(pl, "L_H") / want[k] - 1) < 1e-12);
+        assert_string_equal(cJSON_GetObjectItem(pl, "L_source")->valuestring, source[k]);
+        assert_true(fabs(vc_test_json_num(ct, "L_H") / L_model - 1) < 1e-12);
+        cJSON_Delete(j);
+        free(out);
+        free(err);
+    }
+}
+
 /* The turns sweep: 16 rows N = 90..390; each row passes exactly when its demanded
  * voltage and peak current are within the drive's 15 V and 2 A (the design sets no
  * other limit that binds); the passing list is those rows; N i_peak stays within 5 %
  * where the current is not clamped (the same force needs the same ampere-turns, F =
  * Kf i with Kf proportional to N); V_peak is convex in N there; both limits bind at
  * the ends of the range; and the N = 250 row equals a single `--set coil.turns=250`
- * run to the last digit. */
+ * run to the last digit. With --l-analytic, so that plant and controller have the same
+ * L at every N: with the FEM's plant L (4.58 mH at 218 turns) against the controller's
+ * analytic 7.15 mH, the feed-forward's L di/dt error grows with N and N i_peak with it
+ * (+9.7 % at 390 turns). */
 static void test_transient_sweep(void **state)
 {
     (void)state;
     char *out = NULL, *err = NULL;
     assert_int_equal(vc_test_vcoil_run("transient " DESIGN " --profile data/profiles/double-blow.csv "
-                           "--sweep coil.turns=90:390:16 --json", &out, &err), 0);
+                           "--sweep coil.turns=90:390:16 --l-analytic --json", &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
     const cJSON *rows = cJSON_GetObjectItem(j, "rows"), *passing = cJSON_GetObjectItem(j, "passing");
@@ -244,7 +290,7 @@ static void test_transient_sweep(void **state)
     free(out);
     free(err);
     assert_int_equal(vc_test_vcoil_run("transient " DESIGN " --profile data/profiles/double-blow.csv "
-                           "--set coil.turns=250 --json", &out, &err), pass250 ? 0 : 4);
+                           "--set coil.turns=250 --l-analytic --json", &out, &err), pass250 ? 0 : 4);
     j = cJSON_Parse(out);
     assert_non_null(j);
     assert_true(vc_test_json_num(j, "V_peak_V") == row250[0]);
@@ -290,6 +336,7 @@ int main(void)
         cmocka_unit_test(test_transient_soft),
         cmocka_unit_test(test_transient_failed_check),
         cmocka_unit_test(test_transient_sweep),
+        cmocka_unit_test(test_transient_plant_l),
         cmocka_unit_test(test_transient_bad_input),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -171,9 +171,9 @@ static vc_status st_size(const vc_design_file *df, const vc_app_run_opts *o, vc_
 
 /* The transient check and the firmware header use the FEM's Kf where the design leaves
  * plant.kf / control.kf at auto: the FEM sees the iron's saturation and the fringing
- * that the circuit formula ignores (paper 2.5.2 verifies the presizing the same way). L
- * stays the analytic estimate: the 2-D FEM's L leaves out the end turns (paper Table 2:
- * 10.3 mH FEM 3-D, 10.6 mH measured), so it would understate L di/dt. */
+ * that the circuit formula ignores (paper 2.5.2 verifies the presizing the same way); the
+ * plant also gets its L (the 2-D incremental L plus the end turns; docs/fem.md compares
+ * it with paper Table 2's 10.6 mH). */
 static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r)
 {
     r->dt = *d;
@@ -187,7 +187,8 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
         r->dt.control.kf_N_per_A = kf_fem;
     TEXT(o, "  transient and firmware use the FEM's Kf %.4g N/A where the design says auto\n", kf_fem);
     /* L di/dt: the FEM's incremental dpsi/di with the end turns (docs/fem.md,
-     * "Inductance") where plant.l is auto; the controller keeps its own control.l */
+     * "Inductance") where plant.l is auto, as `vcoil transient` has it; the controller
+     * keeps control.l (auto: the analytic model's, which the header also writes) */
     double l_fem = r->fem.out.L_incremental_total_H;
     if (d->plant.l_H == 0 && isfinite(l_fem) && l_fem > 0) {
         r->dt.plant.l_H = l_fem;

@@ -516,6 +516,7 @@ static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
         to.kfx_n = 3;
         to.kfx_y = ky;
         to.kfx_k = kk;
+        to.l_analytic = 1; /* no extra FEM solve per point: the study's L is the model's */
         vc_app_transient_result tr;
         st = vc_app_transient(&dt, "study", &to, &tr, err);
         if (st == VC_OK) {

@@ -192,7 +192,7 @@ done:
 }
 
 static cJSON *result_json(const vc_tran_result *r, const vc_fw_params *fw, const vc_tran_params *pl,
-                          const fw_timing *tm)
+                          const fw_timing *tm, const char *l_source)
 {
     cJSON *j = cJSON_CreateObject();
     vc_app_json_num(j, "V_peak_V", r->V_peak_V);
@@ -237,19 +237,30 @@ static cJSON *result_json(const vc_tran_result *r, const vc_fw_params *fw, const
     vc_app_json_num(p, "R_ref_T_K", pl->t_ref_K);
     vc_app_json_num(p, "Kf_N_per_A", pl->kf_N_per_A);
     vc_app_json_num(p, "L_H", pl->l_H);
+    cJSON_AddStringToObject(p, "L_source", l_source ? l_source : "plant.l");
     vc_app_json_num(p, "mass_kg", pl->mass_kg);
     vc_app_json_num(p, "N_turns", pl->turns);
     return j;
 }
 
+/* The text after the plant's L saying where it came from. */
+static const char *l_note(const char *l_source)
+{
+    if (l_source && strcmp(l_source, "fem") == 0)
+        return " (FEM, incremental with the end turns)";
+    if (l_source && strcmp(l_source, "analytic") == 0)
+        return " (analytic estimate)";
+    return "";
+}
+
 static void print_human(FILE *fp, const char *design, const char *profile, const vc_tran_result *r,
                         const vc_fw_params *fw, const vc_tran_params *pl, const vc_ctl_opts *co,
-                        const vc_tran_limits *lim, const fw_timing *tm)
+                        const vc_tran_limits *lim, const fw_timing *tm, const char *l_source)
 {
     fprintf(fp, "transient check of %s with %s (paper 2.6, 3.2)\n", design, profile);
-    fprintf(fp, "  plant       R %.4g ohm at %.4g degC, Kf %.4g N/A, L %.4g mH, m %.4g g, N %.0f\n",
-            pl->r_ref_ohm, pl->t_ref_K - 273.15, pl->kf_N_per_A, pl->l_H * 1e3, pl->mass_kg * 1e3,
-            pl->turns);
+    fprintf(fp, "  plant       R %.4g ohm at %.4g degC, Kf %.4g N/A, L %.4g mH%s, m %.4g g, N %.0f\n",
+            pl->r_ref_ohm, pl->t_ref_K - 273.15, pl->kf_N_per_A, pl->l_H * 1e3,
+            l_note(l_source), pl->mass_kg * 1e3, pl->turns);
     if (pl->kfx_n >= 2) {
         double kmin = INFINITY, kmax = 0;
         for (int j = 0; j < pl->kfx_n; j++) {
@@ -312,8 +323,15 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     res->fw = malloc(sizeof *res->fw);
     if (!res->fw)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_ctl_from_design(d, &co, res->fw, &res->pl, err);
+    /* the plant's L di/dt (paper eq. 4): plant.l where the design gives it, else the
+     * FEM's incremental dpsi/di with the end turns (docs/fem.md, "Inductance"); the
+     * analytic estimate only on request. The controller keeps control.l (auto: the
+     * analytic model's, as the firmware header has it). */
+    vc_design dl;
+    vc_status st = vc_app_design_with_l(d, o->l_analytic, &dl, &res->l_source, err);
     if (st != VC_OK)
+        return st;
+    if ((st = vc_ctl_from_design(&dl, &co, res->fw, &res->pl, err)) != VC_OK)
         return st;
     res->pl.record_trace = trace;
     res->pl.kfx_n = o->kfx_n;
@@ -354,7 +372,7 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
                                   const vc_app_transient_result *res)
 {
     print_human(hp, design, o->profile_name, res->r, res->fw, &res->pl, &res->co, &res->lim,
-                res->have_timing ? &res->tm : NULL);
+                res->have_timing ? &res->tm : NULL, res->l_source);
     if (o->plot)
         fprintf(hp, "wrote %s_voltage.png (Fig. 12), %s_force.png (Fig. 13), %s_j.png (Fig. 14)\n",
                 o->plot, o->plot, o->plot);
@@ -366,7 +384,7 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
 
 cJSON *vc_app_transient_render_json(const vc_app_transient_result *res)
 {
-    return result_json(res->r, res->fw, &res->pl, res->have_timing ? &res->tm : NULL);
+    return result_json(res->r, res->fw, &res->pl, res->have_timing ? &res->tm : NULL, res->l_source);
 }
 
 void vc_app_transient_free(vc_app_transient_result *res)
@@ -458,7 +476,7 @@ cJSON *vc_app_transient_sweep_render_json(const vc_app_sweep *sw, const vc_app_t
         if (p->failed) {
             cJSON_AddStringToObject(row, "error", p->msg);
         } else {
-            cJSON_AddItemToObject(row, "result", result_json(p->res.r, p->res.fw, &p->res.pl, NULL));
+            cJSON_AddItemToObject(row, "result", result_json(p->res.r, p->res.fw, &p->res.pl, NULL, p->res.l_source));
             if (p->res.r->pass)
                 cJSON_AddItemToArray(passing, cJSON_CreateNumber(v));
         }

@@ -12,7 +12,7 @@ static const char USAGE[] =
     "usage: vcoil transient DESIGN --profile F [--sweep SECTION.KEY=FROM:TO:STEPS]\n"
     "                       [--plot PREFIX] [--csv F.csv] [--trace F.txt] [--filter lr|lr1|kalman]\n"
     "                       [--kalman-q Q] [--law zoh|eq9] [--pwm averaged|switched]\n"
-    "                       [--no-dead-comp] [--seed N] [--set S.K=V]... [--json]\n"
+    "                       [--no-dead-comp] [--l-analytic] [--seed N] [--set S.K=V]... [--json]\n"
     "Runs the firmware loop (Hall pair, regression or Kalman velocity filter, F_act = F_mod -\n"
     "m (a + g), feed-forward V = R i + L di/dt - Kf v; paper eqs. 2, 8, 9) on the coil circuit\n"
     "L di/dt = V - R(T) i + Kf v behind an H-bridge (supply, PWM, dead time), with sensors at\n"
@@ -29,6 +29,8 @@ static const char USAGE[] =
     "--law           zoh: eq. 9 discretised exactly for a held voltage (default); eq9: backward difference\n"
     "--pwm           averaged (default) or switched: each PWM edge and dead time resolved\n"
     "--no-dead-comp  do not compensate the bridge dead time in the command\n"
+    "--l-analytic    where plant.l is auto, the plant's L is the analytic estimate (default: the\n"
+    "                FEM's incremental dpsi/di at the design current with the end turns, one solve)\n"
     "--seed N        sensor noise seed (default 1)\n"
     "--kfx F.csv     the plant's Kf over the stroke: columns x_m and Kf_N_per_A, or x_m, i_A\n"
     "                and F_N (a `vcoil fem --stroke --csv` table or a bench record; x is the\n"
@@ -43,13 +45,14 @@ typedef struct {
     /* the plant's Kf(x) table of --kfx (owned); kfx_comp: the controller's too */
     int kfx_n, kfx_comp;
     double *kfx_y, *kfx_k;
+    int l_analytic; /* --l-analytic */
 } tran_opts;
 
 /* The app layer's options for this command line and profile. */
 static vc_app_transient_opts app_opts(const tran_opts *o, const vc_profile *prof)
 {
     vc_app_transient_opts a = {o->co, prof, o->profile, o->kfx_n, o->kfx_comp, o->kfx_y, o->kfx_k,
-                               1, o->plot, o->csv, o->trace};
+                               1, o->plot, o->csv, o->trace, o->l_analytic};
     return a;
 }
 
@@ -92,6 +95,8 @@ static int on_opt(const char *name, const char *value, void *user)
         }
     } else if (strcmp(name, "--kfx-comp") == 0) {
         o->kfx_comp = 1;
+    } else if (strcmp(name, "--l-analytic") == 0) {
+        o->l_analytic = 1;
     } else if (strcmp(name, "--no-dead-comp") == 0) {
         o->co.dead_comp = 0;
     } else if (strcmp(name, "--seed") == 0) {
@@ -165,7 +170,7 @@ int vc_cli_transient(int argc, char **argv)
     static const char *const own[] = {"--profile", "--sweep", "--plot", "--csv", "--trace",
                                       "--filter", "--kalman-q", "--law", "--pwm", "--seed",
                                       "--kfx", NULL};
-    static const char *const flags[] = {"--no-dead-comp", "--kfx-comp", NULL};
+    static const char *const flags[] = {"--no-dead-comp", "--kfx-comp", "--l-analytic", NULL};
     vc_cli_common c;
     tran_opts o;
     memset(&o, 0, sizeof o);

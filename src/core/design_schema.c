@@ -132,7 +132,7 @@ static const vc_key KEYS[] = {
 
     E("fem", "symmetry", "quarter", VC_CHOICE_NAMES(VC_SYMMETRY_LIST), fem.symmetry,
       "model extent: quarter (x, y >= 0), half (x >= 0) or full"),
-    E("fem", "outer", "box", VC_CHOICE_NAMES(VC_FEM_OUTER_LIST), fem.outer,
+    E("fem", "outer", "open", VC_CHOICE_NAMES(VC_FEM_OUTER_LIST), fem.outer,
       "far boundary: box (A = 0 on a large box) or open (exact open boundary on a circle)"),
     QA("fem", "outer_radius", VC_DIM_LENGTH, "auto", 0, 10.0, "auto", fem.outer_radius_m,
        "far-boundary radius or box half-size; auto: 5 times the device extent"),
