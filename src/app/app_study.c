@@ -484,6 +484,7 @@ static vc_status point_transient(const study_ctx *c, const vc_design *d, const p
         to.kfx_n = 3;
         to.kfx_y = ky;
         to.kfx_k = kk;
+        to.l_analytic = 1; /* no extra FEM solve per point: the plant's L is the model's */
         vc_app_transient_result tr;
         st = vc_app_transient(&dt, "study", &to, &tr, err);
         if (st == VC_OK) {
