@@ -158,6 +158,42 @@ static vc_design_file *load(void)
     return df;
 }
 
+/* Delay compensation: a light finger press (1 N, the marginal case for passivity) on
+ * the design with its FEM Kf. Run causally (--lead 0) the loop renders the felts 1.1 ms
+ * late, which puts energy into the key (K tau v^2) and slows the hammer; running the
+ * action model ahead by the mean delay (the default, delay + T/2 = 0.6 ms) must take
+ * more energy out of the key than the causal loop and bring the hammer's let-off speed
+ * closer to the acoustic action's. */
+static void test_lead_compensates_delay(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    df->d.plant.kf_N_per_A = df->d.control.kf_N_per_A = 35.19;
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    o.drive = VC_HAPTIC_FINGER;
+    o.force_N = 1.0;
+    vc_app_haptic_result r[2];
+    for (int k = 0; k < 2; k++) {
+        o.lead_s = k == 0 ? 0.0 : -1.0;
+        assert_int_equal(vc_app_haptic(&df->d, &o, &r[k], &err), VC_OK);
+        print_message("lead %.3g ms: W_dev %.4g mJ (acoustic %.4g), hammer at let-off %+.2f %%\n",
+                      1e3 * r[k].lead_s, 1e3 * r[k].W_dev_J, 1e3 * r[k].W_ref_J,
+                      100 * (r[k].v_letoff / r[k].v_letoff_ref - 1));
+    }
+    assert_true(r[0].lead_s == 0.0);
+    assert_true(fabs(r[1].lead_s - 0.6e-3) < 1e-12); /* 100 us + 1 ms / 2 */
+    assert_true(r[1].W_dev_J < r[0].W_dev_J);
+    assert_true(r[1].W_dev_J < 0); /* passive */
+    assert_true(fabs(r[1].v_letoff / r[1].v_letoff_ref - 1) <
+                fabs(r[0].v_letoff / r[0].v_letoff_ref - 1));
+    for (int k = 0; k < 2; k++)
+        vc_app_haptic_free(&r[k]);
+    vc_design_free(&df);
+}
+
 /* Perfect plant, ideal sensors, no delay, the sampling a multiple of the update: the
  * current the ZOH law asks for at update k is the one the coil carries at update k+1,
  * so the rendered F_act equals the calculated one a period later to round-off while the
@@ -365,6 +401,7 @@ int main(void)
         cmocka_unit_test(test_substep_limit),
         cmocka_unit_test(test_rejects_exponent),
         cmocka_unit_test(test_perfect_plant),
+        cmocka_unit_test(test_lead_compensates_delay),
         cmocka_unit_test(test_dip),
         cmocka_unit_test(test_too_stiff_is_active),
         cmocka_unit_test(test_passivity),

@@ -51,6 +51,7 @@ void vc_app_haptic_opts_default(vc_app_haptic_opts *o)
     o->finger_hold_s = 0.3;
     o->key_inertia_kg_m2 = 0.0; /* the action file's key.inertia */
     o->delay_s = -1.0;
+    o->lead_s = -1.0; /* auto: the loop's mean delay, delay + half an update */
     o->felt_scale = 1.0;
     o->wall_at_m = 0.005;
     vc_ctl_opts_default(&o->co);
@@ -397,6 +398,13 @@ static vc_status dev_start(hctx *c, dev *s, vc_error *err)
     if (vc_fw_action_init(s->act, &r->fap) != 0)
         return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
                             "real-time action model: rest not found (felts too soft?)");
+    /* delay compensation: the action runs ahead of the newest sample, along the filter's
+     * quadratic, by the loop's mean delay, the transport delay plus half an update (a
+     * zero-order hold delays by T/2 on average; Franklin, Powell & Workman, Digital
+     * Control of Dynamic Systems, 3rd ed., 1998, 6.3), so the rendered felts are not
+     * springs seen late (a delayed spring K puts K tau v^2 into the key; docs/haptic.md) */
+    r->lead_s = o->lead_s >= 0 ? o->lead_s : c->pl.delay_s + 0.5 * r->fw.update_period_s;
+    s->act->lead_s = (vc_fw_real)r->lead_s;
     vc_fw_init(s->fw, &r->fw);
     s->wl = (wall){o->wall_k_N_per_m, o->wall_at_m, c->Lf / c->ra};
     if (o->wall_k_N_per_m > 0 && o->wall_at_m < 0) {
@@ -834,9 +842,9 @@ void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic
         fprintf(fp, " with %g N", o->force_N);
     fprintf(fp, "%s\n", o->ideal ? " (perfect plant and sensors)" : "");
     fprintf(fp, "  loop: update %g ms, delay %g us (stated delay %g ms), filter window %d, "
-                "action sub-step %.3g us\n",
+                "action sub-step %.3g us, %.3g ms ahead of the sample\n",
             1e3 * r->fw.update_period_s, 1e6 * (r->latency_s - r->fw.update_period_s),
-            1e3 * r->latency_s, r->fw.window, 1e6 * r->fap.h_max_s);
+            1e3 * r->latency_s, r->fw.window, 1e6 * r->fap.h_max_s, 1e3 * r->lead_s);
     fprintf(fp, "  F_haptic vs acoustic: RMS %.4g N, peak %.4g N", r->rms_diff_N, r->peak_diff_N);
     if (r->drive == VC_HAPTIC_DIP && r->down_weight_N > 0)
         fprintf(fp, " (static down-weight %.4g N = %.1f g: RMS %.2f %%)", r->down_weight_N,
@@ -889,6 +897,7 @@ cJSON *vc_app_haptic_render_json(const vc_app_haptic_result *r)
     cJSON_AddStringToObject(j, "drive", vc_haptic_drive_str(r->drive));
     vc_app_json_num(j, "update_period_s", r->fw.update_period_s);
     vc_app_json_num(j, "stated_delay_s", r->latency_s);
+    vc_app_json_num(j, "action_lead_s", r->lead_s);
     vc_app_json_num(j, "action_substep_s", r->fap.h_max_s);
     vc_app_json_num(j, "F_haptic_rms_diff_N", r->rms_diff_N);
     vc_app_json_num(j, "F_haptic_peak_diff_N", r->peak_diff_N);

@@ -38,6 +38,9 @@ typedef struct {
     int filter_window;        /* 0: the design's */
     double delay_s;           /* < 0: the design's */
     double felt_scale;        /* rendered contacts' stiffness factor (1; < 1 softens) */
+    double lead_s;            /* the action model runs this far ahead of each sample along
+                                 the filter's quadratic; < 0 (default): delay + half an
+                                 update; 0: causal */
     double wall_k_N_per_m;    /* > 0: render a virtual wall at the front instead of the
                                  action (K (X - wall_at) for X > wall_at; Z-width tests) */
     double wall_at_m;         /* its position (key-front dip), 5 mm; < 0: where the full dip
@@ -80,6 +83,7 @@ typedef struct {
     double W_key_J;           /* the key bushings' own work on the key (< 0) */
     double W_dev_J, W_ref_J, E_in_J, E_joule_J, E_mech_J, dE_mag_J;
     double latency_s;         /* one update period + delay: the stated delay */
+    double lead_s;            /* the action model's lead over the newest sample (opts.lead_s) */
     long updates, action_substeps;
     double worst_update_s;    /* wall time of the slowest vc_fw_update (action inside) */
     int n_saturated;

@@ -15,7 +15,7 @@ static const char USAGE[] =
     "                    [--force F] [--finger-k K] [--finger-c C] [--finger-mass M]\n"
     "                    [--key-inertia I] [--update-rate F] [--window N] [--delay T]\n"
     "                    [--filter lr|lr1|kalman]\n"
-    "                    [--felt-scale S] [--ideal] [--passivity] [--csv F.csv]\n"
+    "                    [--felt-scale S] [--lead T] [--ideal] [--passivity] [--csv F.csv]\n"
     "                    [--plot23 F.png] [--plot21 F.png] [--plot-passivity F.png]\n"
     "                    [--set S.K=V]... [--json]\n"
     "The key, Hall pair (noise, ADC), filter, real-time action model (F_mod), eq. 8, drive\n"
@@ -29,6 +29,9 @@ static const char USAGE[] =
     "                file's key.inertia, 2.5e-3 kg m2 for the grand)\n"
     "--update-rate, --window, --delay, --filter  override the design's loop settings\n"
     "--felt-scale S  the rendered action's felt stiffness times S (contact softening)\n"
+    "--lead T        run the action model T ahead of the newest sample along the filter's\n"
+    "                quadratic (default: the loop's mean delay, delay + half an update; 0:\n"
+    "                causal, as before)\n"
     "--ideal         perfect plant and sensors (plant = the controller's model, no noise/ADC)\n"
     "--passivity     also the net energy over dip and release at 0.01-0.6 m/s and the\n"
     "                Z-width (stiffest passive virtual wall)\n"
@@ -66,7 +69,8 @@ static int on_opt(const char *name, const char *value, void *user)
                Q("--key-inertia", VC_DIM_INERTIA, key_inertia_kg_m2),
                Q("--update-rate", VC_DIM_FREQUENCY, update_rate_Hz),
                Q("--delay", VC_DIM_TIME, delay_s),
-               Q("--felt-scale", VC_DIM_NONE, felt_scale)};
+               Q("--felt-scale", VC_DIM_NONE, felt_scale),
+               Q("--lead", VC_DIM_TIME, lead_s)};
 #undef Q
     for (size_t k = 0; k < sizeof qty / sizeof qty[0]; k++)
         if (strcmp(name, qty[k].name) == 0)
@@ -102,7 +106,7 @@ int vc_cli_haptic(int argc, char **argv)
     static const char *const own[] = {"--drive", "--speed", "--velocity", "--force",
                                       "--finger-k", "--finger-c", "--finger-mass",
                                       "--key-inertia", "--update-rate", "--delay", "--filter",
-                                      "--felt-scale", "--window", "--csv", "--plot23",
+                                      "--felt-scale", "--lead", "--window", "--csv", "--plot23",
                                       "--plot21", "--plot-passivity", NULL};
     static const char *const flags[] = {"--ideal", "--passivity", NULL};
     static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, NULL};

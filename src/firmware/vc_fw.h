@@ -190,6 +190,8 @@ typedef struct {
     vc_fw_real F_front;          /* the action's force at the key front, last sub-step */
     long substeps;               /* sub-steps taken (cost accounting) */
     vc_fw_action_events ev;
+    vc_fw_real lead_s;           /* advance the action this far past each sample along the
+                                    filter's quadratic (delay compensation; 0: causal) */
 } vc_fw_action;
 
 /* Solve the static rest (bisection, capped) and start at t = 0 with the key at rest.

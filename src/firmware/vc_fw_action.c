@@ -296,6 +296,7 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
         return -1;
     s->jack_out = s->releasing = s->toe_on = s->bc_armed = s->bc_caught = s->in_string = 0;
     s->bc_X = 0;
+    s->lead_s = 0; /* causal unless the caller sets a lead (vc_fw.h) */
     /* far-away stops during the solve (action.c solve_rest) */
     s->th_h0 = 0;
     s->th_hs = 1;
@@ -440,12 +441,13 @@ vc_fw_real vc_fw_action_step(vc_fw_action *s, vc_fw_real h, vc_fw_real X, vc_fw_
 vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, vc_fw_real V,
                                 vc_fw_real A)
 {
+    R t_end = t_s + s->lead_s;
     if (!s->started) {
         /* the first update starts the clock: the action is at rest until then */
         s->started = 1;
-        s->t = t_s;
+        s->t = t_end;
     }
-    R span = t_s - s->t;
+    R span = t_end - s->t;
     if (!(span > 0))
         return s->F_front;
     int n = (int)(span / s->p.h_max_s);
@@ -456,10 +458,10 @@ vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, v
     R h = span / (R)n;
     R t0 = s->t;
     for (int k = 1; k <= n; k++) {
-        R dt = t0 + (R)k * h - t_s; /* <= 0: back from the sample */
+        R dt = t0 + (R)k * h - t_s; /* <= lead_s: from the sample */
         vc_fw_action_step(s, h, X + V * dt + (R)0.5 * A * dt * dt, V + A * dt);
     }
-    s->t = t_s;
+    s->t = t_end;
     return s->F_front;
 }
 
