@@ -220,6 +220,109 @@ static double circle_label(const vc_axi_geom *g)
     return g->r_far * (1.0 - 1e-3);
 }
 
+/* The far boundary: the half-circle (fem.outer = open) or the box, and the axis. */
+static vc_status outer_boundary(axi_builder *b, const vc_axi_geom *g, vc_error *err)
+{
+    if (!g->far_circle) {
+        /* the box: axis, then far sides; the axis is split where pieces touch it */
+        seg(b, 0.0, -g->z_far, g->r_far, -g->z_far, VC_BND_FAR);
+        seg(b, g->r_far, -g->z_far, g->r_far, g->z_far, VC_BND_FAR);
+        seg(b, g->r_far, g->z_far, 0.0, g->z_far, VC_BND_FAR);
+        seg(b, 0.0, g->z_far, 0.0, -g->z_far, VC_BND_SYM_X);
+        return VC_OK;
+    }
+    /* the half-circle: an even number of chords about h_far long, so that a vertex
+     * sits at z = 0, vertices exactly on the circle (the open boundary's modes are
+     * functions of the polar angle) */
+    const double R = g->r_far;
+    int nc = 2 * (int)ceil(0.5 * VC_PI * R / g->h_far);
+    if (nc < 8)
+        nc = 8;
+    if (nc > 2000)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "round geometry: the far circle needs %d chords (h_far too small)", nc);
+    for (int c = 0; c < nc; c++) {
+        double t0 = VC_PI * c / nc, t1 = VC_PI * (c + 1) / nc;
+        double x0 = c == 0 ? 0.0 : R * sin(t0), x1 = c + 1 == nc ? 0.0 : R * sin(t1);
+        seg(b, x0, -R * cos(t0), x1, -R * cos(t1), VC_BND_FAR);
+    }
+    seg(b, 0.0, R, 0.0, -R, VC_BND_SYM_X);
+    return VC_OK;
+}
+
+/* Every piece inside the far boundary (clear of the box corner or inside the circle's
+ * chords), rectangles not overlapping; lo/hi get the pieces' bounding box. */
+static vc_status check_pieces(const axi_builder *b, const vc_axi_geom *g, double lo[2],
+                              double hi[2], vc_error *err)
+{
+    for (int k = 0; k < g->n_pieces; k++) {
+        const double *q = g->piece[k].rect_m;
+        double x0 = g->piece[k].shape == VC_AXI_RECT ? q[0] : 0.0;
+        double x1 = g->piece[k].shape == VC_AXI_RECT ? q[2] : q[2];
+        double y0 = g->piece[k].shape == VC_AXI_RECT ? q[1] : q[1] - q[2];
+        double y1 = g->piece[k].shape == VC_AXI_RECT ? q[3] : q[1] + q[2];
+        lo[0] = dmin(lo[0], x0);
+        lo[1] = dmin(lo[1], y0);
+        hi[0] = fmax(hi[0], x1);
+        hi[1] = fmax(hi[1], y1);
+        if (!g->far_circle && x1 >= g->r_far - b->eps && y1 >= g->z_far - b->eps)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "round geometry: piece %s covers the box corner",
+                                g->piece[k].region.name);
+        /* inside the circle's chords (their inner radius, so clear of the label) */
+        if (g->far_circle && hypot(x1, fmax(fabs(y0), fabs(y1))) > circle_inner(g) - b->eps)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "round geometry: piece %s is not inside the far circle "
+                                "(radius %g m)",
+                                g->piece[k].region.name, g->r_far);
+    }
+    for (int k = 0; k < g->n_pieces; k++)
+        for (int j = 0; j < k; j++) {
+            const double *p = g->piece[k].rect_m, *q = g->piece[j].rect_m;
+            if (g->piece[k].shape != VC_AXI_RECT || g->piece[j].shape != VC_AXI_RECT)
+                continue;
+            double ox = fmin(p[2], q[2]) - fmax(p[0], q[0]), oy = fmin(p[3], q[3]) - fmax(p[1], q[1]);
+            if (ox > b->eps && oy > b->eps)
+                return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                    "round geometry: pieces %s and %s overlap",
+                                    g->piece[j].region.name, g->piece[k].region.name);
+        }
+    return VC_OK;
+}
+
+/* The builder's points, segments, regions and grading as a PSLG (*out). */
+static vc_status to_pslg(const axi_builder *b, const vc_axi_geom *g, vc_pslg **out, vc_error *err)
+{
+    vc_pslg *p = calloc(1, sizeof *p);
+    if (!p)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory");
+    p->xy = malloc(2 * (size_t)b->np * sizeof *p->xy);
+    p->seg = malloc(2 * (size_t)b->ns * sizeof *p->seg);
+    p->seg_tag = malloc((size_t)b->ns * sizeof *p->seg_tag);
+    p->region = malloc((size_t)b->nr * sizeof *p->region);
+    p->grade = malloc(5 * (size_t)(b->ng ? b->ng : 1) * sizeof *p->grade);
+    if (!p->xy || !p->seg || !p->seg_tag || !p->region || !p->grade) {
+        vc_pslg_free(&p);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory");
+    }
+    p->n_points = b->np;
+    memcpy(p->xy, b->xy, 2 * (size_t)b->np * sizeof *p->xy);
+    p->n_segments = b->ns;
+    for (int s = 0; s < b->ns; s++) {
+        p->seg[2 * s] = b->sa[s];
+        p->seg[2 * s + 1] = b->sb[s];
+        p->seg_tag[s] = b->st[s];
+    }
+    p->n_regions = b->nr;
+    memcpy(p->region, b->reg, (size_t)b->nr * sizeof *p->region);
+    p->grading = g->grading;
+    p->n_grade = b->ng;
+    memcpy(p->grade, b->grade, 5 * (size_t)b->ng * sizeof *p->grade);
+    p->axisymmetric = 1;
+    *out = p;
+    return VC_OK;
+}
+
 vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
 {
     *out = NULL;
@@ -247,67 +350,12 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
     snprintf(air->name, sizeof air->name, "air");
     air->kind = VC_REGION_AIR;
     air->h_max_m = g->h_far;
-    vc_status st = VC_OK;
-    if (g->far_circle) {
-        /* the half-circle: an even number of chords about h_far long, so that a
-         * vertex sits at z = 0, vertices exactly on the circle (the open
-         * boundary's modes are functions of the polar angle) */
-        const double R = g->r_far;
-        int nc = 2 * (int)ceil(0.5 * VC_PI * R / g->h_far);
-        if (nc < 8)
-            nc = 8;
-        if (nc > 2000)
-            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                              "round geometry: the far circle needs %d chords (h_far too small)",
-                              nc);
-        for (int c = 0; st == VC_OK && c < nc; c++) {
-            double t0 = VC_PI * c / nc, t1 = VC_PI * (c + 1) / nc;
-            double x0 = c == 0 ? 0.0 : R * sin(t0), x1 = c + 1 == nc ? 0.0 : R * sin(t1);
-            seg(b, x0, -R * cos(t0), x1, -R * cos(t1), VC_BND_FAR);
-        }
-        seg(b, 0.0, R, 0.0, -R, VC_BND_SYM_X);
-    } else {
-        /* the box: axis, then far sides; the axis is split where pieces touch it */
-        seg(b, 0.0, -g->z_far, g->r_far, -g->z_far, VC_BND_FAR);
-        seg(b, g->r_far, -g->z_far, g->r_far, g->z_far, VC_BND_FAR);
-        seg(b, g->r_far, g->z_far, 0.0, g->z_far, VC_BND_FAR);
-        seg(b, 0.0, g->z_far, 0.0, -g->z_far, VC_BND_SYM_X);
-    }
+    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    vc_status st = outer_boundary(b, g, err);
     if (st == VC_OK)
         st = add_pieces(b, g, err);
-    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
-    for (int k = 0; st == VC_OK && k < g->n_pieces; k++) {
-        const double *q = g->piece[k].rect_m;
-        double x0 = g->piece[k].shape == VC_AXI_RECT ? q[0] : 0.0;
-        double x1 = g->piece[k].shape == VC_AXI_RECT ? q[2] : q[2];
-        double y0 = g->piece[k].shape == VC_AXI_RECT ? q[1] : q[1] - q[2];
-        double y1 = g->piece[k].shape == VC_AXI_RECT ? q[3] : q[1] + q[2];
-        lo[0] = dmin(lo[0], x0);
-        lo[1] = dmin(lo[1], y0);
-        hi[0] = fmax(hi[0], x1);
-        hi[1] = fmax(hi[1], y1);
-        if (!g->far_circle && x1 >= g->r_far - b->eps && y1 >= g->z_far - b->eps)
-            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                              "round geometry: piece %s covers the box corner",
-                              g->piece[k].region.name);
-        /* inside the circle's chords (their inner radius, so clear of the label) */
-        if (g->far_circle && hypot(x1, fmax(fabs(y0), fabs(y1))) > circle_inner(g) - b->eps)
-            st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                              "round geometry: piece %s is not inside the far circle "
-                              "(radius %g m)",
-                              g->piece[k].region.name, g->r_far);
-    }
-    for (int k = 0; st == VC_OK && k < g->n_pieces; k++)
-        for (int j = 0; j < k && st == VC_OK; j++) {
-            const double *p = g->piece[k].rect_m, *q = g->piece[j].rect_m;
-            if (g->piece[k].shape != VC_AXI_RECT || g->piece[j].shape != VC_AXI_RECT)
-                continue;
-            double ox = fmin(p[2], q[2]) - fmax(p[0], q[0]), oy = fmin(p[3], q[3]) - fmax(p[1], q[1]);
-            if (ox > b->eps && oy > b->eps)
-                st = vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                                  "round geometry: pieces %s and %s overlap",
-                                  g->piece[j].region.name, g->piece[k].region.name);
-        }
+    if (st == VC_OK)
+        st = check_pieces(b, g, lo, hi, err);
     if (st == VC_OK && g->n_pieces > 0)
         grade(b, lo[0], lo[1], hi[0], hi[1], g->h_air);
     /* the air label: just inside the box's outer corner (the circle's vertex at z = 0) */
@@ -320,37 +368,8 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
                  ? vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory")
                  : vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "round geometry: too many points (at most %d)", AXI_MAX_PTS);
-    vc_pslg *p = NULL;
-    if (st == VC_OK && !(p = calloc(1, sizeof *p)))
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory");
-    if (st == VC_OK) {
-        p->xy = malloc(2 * (size_t)b->np * sizeof *p->xy);
-        p->seg = malloc(2 * (size_t)b->ns * sizeof *p->seg);
-        p->seg_tag = malloc((size_t)b->ns * sizeof *p->seg_tag);
-        p->region = malloc((size_t)b->nr * sizeof *p->region);
-        p->grade = malloc(5 * (size_t)(b->ng ? b->ng : 1) * sizeof *p->grade);
-        if (!p->xy || !p->seg || !p->seg_tag || !p->region || !p->grade) {
-            vc_pslg_free(&p);
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "round geometry: out of memory");
-        }
-    }
-    if (st == VC_OK) {
-        p->n_points = b->np;
-        memcpy(p->xy, b->xy, 2 * (size_t)b->np * sizeof *p->xy);
-        p->n_segments = b->ns;
-        for (int s = 0; s < b->ns; s++) {
-            p->seg[2 * s] = b->sa[s];
-            p->seg[2 * s + 1] = b->sb[s];
-            p->seg_tag[s] = b->st[s];
-        }
-        p->n_regions = b->nr;
-        memcpy(p->region, b->reg, (size_t)b->nr * sizeof *p->region);
-        p->grading = g->grading;
-        p->n_grade = b->ng;
-        memcpy(p->grade, b->grade, 5 * (size_t)b->ng * sizeof *p->grade);
-        p->axisymmetric = 1;
-        *out = p;
-    }
+    if (st == VC_OK)
+        st = to_pslg(b, g, out, err);
     free(b);
     return st;
 }
