@@ -7,9 +7,8 @@ root, and the lines up to the next "$ " line are replaced by what it printed on
 stdout. A line `<!-- tour: MODE -->` just before the fence changes that:
   keep    leave the block alone;
   stderr  show stdout and stderr together (error messages);
-  select  the block shows selected lines: keep each output line whose shape
-          (numbers replaced by #) is among the block's old lines, and "..." lines
-          at its start or end;
+  select  the block shows selected lines: each old line takes the next output
+          line of the same shape (numbers replaced by #), "..." lines stay;
   several modes may be given ("select stderr").
 Usage:
   tests/readme/tour.py [--check] [README.md]   (--check: exit 1 when a block differs)
@@ -59,6 +58,21 @@ def outputs(body):
         k += 1
     return res
 
+def select(was, got):
+    """The old lines' structure with the new values: each old line (in order) takes the
+    next new line of the same shape; "..." lines stay; old lines not found are dropped."""
+    out, pos = [], 0
+    for ol in was:
+        if ol.strip() == "...":
+            out.append(ol)
+            continue
+        for j in range(pos, len(got)):
+            if shape(got[j]) == shape(ol):
+                out.append(got[j])
+                pos = j + 1
+                break
+    return out
+
 def shape(line):
     line = line.replace("out/run/", "out/")  # the run example's folder moved
     return re.sub(r"[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "#", line)
@@ -89,19 +103,17 @@ def main():
             continue
         cmds = commands(body)
         res = run(cmds, "stderr" in mode)
-        old = set(shape(l) for l in body)
         olds = outputs(body)
         new = []
         for c, r in zip(cmds, res):
             new += ["$ " + c.split("\n")[0]] + c.split("\n")[1:]
             got = r.rstrip("\n").split("\n") if r.strip() else []
+            was = olds.get(c, [])
             if "select" in mode:
-                got = [l for l in got if shape(l) in old]
-                was = olds.get(c, [])
-                if was[:1] == ["..."]:
-                    got = ["..."] + got
-                if was[-1:] == ["..."] and len(was) > 1:
-                    got = got + ["..."]
+                got = select(was, got)
+            if was and not got:
+                sys.stderr.write("README: '%s' printed nothing; its old lines are kept\n" % c[:60])
+                got = was
             new += got
         if new != body:
             changed += 1
