@@ -12,7 +12,7 @@
  * attribute values (the five characters of the HTML5 spec, 13.1.2.6); in a link
  * it is percent-encoded first (RFC 3986 2.1), keeping only unreserved bytes and
  * '/'. Nothing the user names can open a tag or end an attribute. */
-static void put_text(FILE *fp, const char *s)
+void vc_app_html_text(FILE *fp, const char *s)
 {
     for (; *s; s++) {
         switch (*s) {
@@ -69,7 +69,7 @@ static void profiles_section(FILE *fp, const vc_app_run_opts *o, const vc_app_ru
     for (int k = 0; k < r->n_profiles; k++) {
         const vc_profile_summary *s = &r->prof[k].check.s[0];
         fputs("<tr><td>", fp);
-        put_text(fp, r->prof[k].name);
+        vc_app_html_text(fp, r->prof[k].name);
         fprintf(fp, "</td><td>%.3g</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>%.3g</td>"
                     "<td>%.4g</td><td>%.4g</td></tr>\n",
                 s->duration_s, s->F_peak_N, s->F_rms_N, s->dFdt_peak_N_per_s * 1e-3,
@@ -97,7 +97,7 @@ static void size_section(FILE *fp, const vc_app_size_result *s)
             if (!q->ok)
                 continue;
             fputs("<tr><td>", fp);
-            put_text(fp, run->name);
+            vc_app_html_text(fp, run->name);
             fprintf(fp, "</td><td>%s</td><td>%.3f</td><td>%.3f</td><td>%.4g</td><td>%.4g</td>"
                         "<td>%.4g</td><td>%.0f</td></tr>\n",
                     k ? "NLopt" : "Ipopt", q->pt.h_b_m * 1e3, q->pt.l_b_m * 1e3,
@@ -211,7 +211,7 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
     if (r->n_profiles == 0)
         return;
     fputs("<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: ", fp);
-    put_text(fp, r->have_kf_fem ? r->kf_source : "the design's");
+    vc_app_html_text(fp, r->have_kf_fem ? r->kf_source : "the design's");
     fputs(".</p>\n", fp);
     fprintf(fp, "<table>\n<tr><th>profile</th><th>V peak V</th>"
                 "<th>i peak A</th><th>j peak A/mm2</th><th>j rms A/mm2</th><th>P_j mean W</th>"
@@ -219,7 +219,7 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
     for (int k = 0; k < r->n_profiles; k++) {
         const vc_tran_result *t = r->prof[k].tran.r;
         fputs("<tr><td>", fp);
-        put_text(fp, r->prof[k].tran_name);
+        vc_app_html_text(fp, r->prof[k].tran_name);
         fprintf(fp, "</td><td>%.4g</td><td>%.4g</td><td>%.3g</td><td>%.3g</td><td>%.3g</td>"
                     "<td>%.3g / %.3g</td><td>%s</td></tr>\n",
                 t->V_peak_V, t->i_peak_A, t->j_peak_A_per_m2 * 1e-6,
@@ -281,7 +281,7 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
                 "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
                 "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
     fputs("<h1>vcoil report</h1>\n<p>Design: <code>", fp);
-    put_text(fp, o->design);
+    vc_app_html_text(fp, o->design);
     fputs("</code> (effective values in "
           "<a href=\"design.ini\">design.ini</a>, all numbers in "
           "<a href=\"results.json\">results.json</a>)</p>\n",

@@ -254,20 +254,6 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
     return VC_OK;
 }
 
-static void put_text(FILE *fp, const char *s)
-{
-    for (; *s; s++) {
-        switch (*s) {
-        case '&': fputs("&amp;", fp); break;
-        case '<': fputs("&lt;", fp); break;
-        case '>': fputs("&gt;", fp); break;
-        case '"': fputs("&quot;", fp); break;
-        case '\'': fputs("&#39;", fp); break;
-        default: fputc(*s, fp);
-        }
-    }
-}
-
 static void mm_cell(FILE *fp, double x)
 {
     if (isnan(x))
@@ -292,7 +278,7 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
                 "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
                 "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
     fputs("<h1>vcoil report (round actuator)</h1>\n<p>Design: <code>", fp);
-    put_text(fp, o->design);
+    vc_app_html_text(fp, o->design);
     fputs("</code> (effective values in <a href=\"design.ini\">design.ini</a>, all numbers in "
           "<a href=\"results.json\">results.json</a>)</p>\n", fp);
     fprintf(fp, "<h2>Axisymmetric FEM at rest</h2>\n<table>\n"
@@ -339,7 +325,7 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
     for (int k = 0; k < rr->n_tran; k++) {
         const vc_tran_result *t = rr->tran[k].r;
         fputs("<tr><td>", fp);
-        put_text(fp, rr->tran_name[k]);
+        vc_app_html_text(fp, rr->tran_name[k]);
         fprintf(fp, "</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>", t->V_peak_V,
                 t->i_peak_A, t->j_rms_A_per_m2 * 1e-6, t->force_rms_error_N);
         if (t->pass)
@@ -351,13 +337,13 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
     fputs("</table>\n", fp);
     for (int k = 0; k < rr->n_tran; k++) {
         fputs("<p><img src=\"transient_", fp);
-        put_text(fp, rr->tran_name[k]);
+        vc_app_html_text(fp, rr->tran_name[k]);
         fputs("_force.png\" alt=\"force\"></p>\n", fp);
     }
     fputs("<h2>Stages skipped for a round design</h2>\n<ul>\n", fp);
     for (int k = 0; k < rr->n_skipped; k++) {
         fputs("<li>", fp);
-        put_text(fp, rr->skipped[k]);
+        vc_app_html_text(fp, rr->skipped[k]);
         fputs("</li>\n", fp);
     }
     fputs("</ul>\n</body></html>\n", fp);
