@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "app/haptic.h"
 #include "control/control.h"
@@ -190,6 +191,52 @@ static void test_lead_compensates_delay(void **state)
     assert_true(fabs(r[1].v_letoff / r[1].v_letoff_ref - 1) <
                 fabs(r[0].v_letoff / r[0].v_letoff_ref - 1));
     for (int k = 0; k < 2; k++)
+        vc_app_haptic_free(&r[k]);
+    vc_design_free(&df);
+}
+
+/* The design's plant.kfx in the haptic plant (docs/fit.md): a uniform table at the
+ * design's own Kf changes nothing, bit for bit; a uniform 0.9 Kf table, which the
+ * controller compensates with the same table, asks 1/0.9 the current for the same
+ * force, so the Joule energy grows by 1/0.81 while the key feels the same (sensor
+ * noise off, so the two runs differ only by Kf). */
+static void test_plant_kfx(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    df->d.plant.kf_N_per_A = df->d.control.kf_N_per_A = 35.19;
+    df->d.sensors.noise_m = 0;
+    char dir[] = "/tmp/vc_hkfx_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    static const double scale[3] = {0, 1.0, 0.9};
+    vc_app_haptic_result r[3];
+    for (int k = 0; k < 3; k++) {
+        df->d.plant.kfx[0] = df->d.files.kfx[0] = '\0';
+        if (scale[k] > 0) {
+            snprintf(df->d.files.kfx, sizeof df->d.files.kfx, "%s/k%d.csv", dir, k);
+            snprintf(df->d.plant.kfx, sizeof df->d.plant.kfx, "k%d.csv", k);
+            FILE *fp = fopen(df->d.files.kfx, "w");
+            assert_non_null(fp);
+            fprintf(fp, "x_m,Kf_N_per_A\n-0.008,%.17g\n0.008,%.17g\n", 35.19 * scale[k],
+                    35.19 * scale[k]);
+            fclose(fp);
+        }
+        vc_app_haptic_opts o;
+        vc_app_haptic_opts_default(&o);
+        assert_int_equal(vc_app_haptic(&df->d, &o, &r[k], &err), VC_OK);
+        assert_int_equal(r[k].kfx_n, scale[k] > 0 ? 2 : 0);
+        unlink(df->d.files.kfx);
+    }
+    rmdir(dir);
+    print_message("plant.kfx: Joule %.6g / %.6g / %.6g mJ, W %.6g / %.6g / %.6g mJ\n",
+                  1e3 * r[0].E_joule_J, 1e3 * r[1].E_joule_J, 1e3 * r[2].E_joule_J,
+                  1e3 * r[0].W_dev_J, 1e3 * r[1].W_dev_J, 1e3 * r[2].W_dev_J);
+    assert_true(r[1].E_joule_J == r[0].E_joule_J && r[1].W_dev_J == r[0].W_dev_J);
+    assert_true(fabs(r[2].E_joule_J / r[0].E_joule_J * 0.81 - 1) < 1e-3);
+    assert_true(fabs(r[2].W_dev_J / r[0].W_dev_J - 1) < 1e-2);
+    for (int k = 0; k < 3; k++)
         vc_app_haptic_free(&r[k]);
     vc_design_free(&df);
 }
@@ -402,6 +449,7 @@ int main(void)
         cmocka_unit_test(test_rejects_exponent),
         cmocka_unit_test(test_perfect_plant),
         cmocka_unit_test(test_lead_compensates_delay),
+        cmocka_unit_test(test_plant_kfx),
         cmocka_unit_test(test_dip),
         cmocka_unit_test(test_too_stiff_is_active),
         cmocka_unit_test(test_passivity),

@@ -62,12 +62,14 @@ void vc_app_haptic_opts_default(vc_app_haptic_opts *o)
 void vc_app_haptic_free(vc_app_haptic_result *r)
 {
     double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
-                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m};
+                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m,
+                    &r->kfx_y, &r->kfx_k};
     for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) {
         free(*a[k]);
         *a[k] = NULL;
     }
     r->n = 0;
+    r->kfx_n = 0;
 }
 
 /* ---- set-up ---- */
@@ -177,8 +179,21 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
                             "key inertia %g kg m2 and felt scale %g must be > 0", I_key,
                             o->felt_scale);
     vc_ctl_opts co = o->co;
+    /* the design's measured Kf(x) (plant.kfx): the plant's, and the controller
+     * compensates with it, as the transient and the header do (docs/fit.md) */
+    if (!o->ideal && (st = vc_app_design_kfx(d, r->kfx_from, sizeof r->kfx_from, &r->kfx_n,
+                                             &r->kfx_y, &r->kfx_k, err)) != VC_OK)
+        return st;
+    if (r->kfx_n > 0) {
+        co.kfx_n = r->kfx_n;
+        co.kfx_y_m = r->kfx_y;
+        co.kfx_N_per_A = r->kfx_k;
+    }
     if ((st = vc_ctl_from_design(d, &co, &r->fw, &c->pl, err)) != VC_OK)
         return st;
+    c->pl.kfx_n = r->kfx_n;
+    c->pl.kfx_y_m = r->kfx_y;
+    c->pl.kfx_N_per_A = r->kfx_k;
     vc_fw_params *fw = &r->fw;
     if (o->update_rate_Hz > 0) {
         fw->update_period_s = 1.0 / o->update_rate_Hz;
@@ -231,7 +246,8 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     r->n = (int)floor(c->t_end / r->dt_s + 1e-9) + 1;
     size_t sz = (size_t)r->n * sizeof(double);
     double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
-                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m};
+                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m,
+                    &r->kfx_y, &r->kfx_k};
     for (size_t k = 0; k < sizeof a / sizeof a[0]; k++)
         if (!(*a[k] = calloc(1, sz)))
             return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", r->n);
@@ -448,6 +464,8 @@ static void dev_coil(hctx *c, dev *s, double t0)
         s->q_n--;
     }
     double vcoil = s->k_cf * s->V, acoil = s->k_cf * s->A;
+    if (c->pl.kfx_n >= 2) /* Kf at the coil's travel, k_cf X in the press direction */
+        s->Kf = vc_tran_plant_kf(&c->pl, s->k_cf * s->X);
     double ints[3];
     double i1 = vc_tran_rl_step(s->i, c->h, s->V_app, s->R, s->L, s->Kf, -vcoil, -acoil, ints);
     r->E_in_J += s->V_app * ints[0];
@@ -845,6 +863,9 @@ void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic
                 "action sub-step %.3g us, %.3g ms ahead of the sample\n",
             1e3 * r->fw.update_period_s, 1e6 * (r->latency_s - r->fw.update_period_s),
             1e3 * r->latency_s, r->fw.window, 1e6 * r->fap.h_max_s, 1e3 * r->lead_s);
+    if (r->kfx_n > 0)
+        fprintf(fp, "  plant Kf(x) from plant.kfx = %s (%d points), compensated by the controller\n",
+                r->kfx_from, r->kfx_n);
     fprintf(fp, "  F_haptic vs acoustic: RMS %.4g N, peak %.4g N", r->rms_diff_N, r->peak_diff_N);
     if (r->drive == VC_HAPTIC_DIP && r->down_weight_N > 0)
         fprintf(fp, " (static down-weight %.4g N = %.1f g: RMS %.2f %%)", r->down_weight_N,
@@ -898,6 +919,8 @@ cJSON *vc_app_haptic_render_json(const vc_app_haptic_result *r)
     vc_app_json_num(j, "update_period_s", r->fw.update_period_s);
     vc_app_json_num(j, "stated_delay_s", r->latency_s);
     vc_app_json_num(j, "action_lead_s", r->lead_s);
+    if (r->kfx_n > 0)
+        cJSON_AddStringToObject(j, "plant_kfx", r->kfx_from);
     vc_app_json_num(j, "action_substep_s", r->fap.h_max_s);
     vc_app_json_num(j, "F_haptic_rms_diff_N", r->rms_diff_N);
     vc_app_json_num(j, "F_haptic_peak_diff_N", r->peak_diff_N);

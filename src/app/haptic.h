@@ -62,6 +62,11 @@ typedef struct {
     vc_fw_params fw;
     vc_fw_action_params fap;
     double kf_plant, r_plant, l_plant, m_coil; /* the plant */
+    /* the design's plant.kfx (owned; kfx_n 0: none): the plant's Kf(x), compensated by
+     * the controller with the same table, as transient and firmware have it */
+    int kfx_n;
+    double *kfx_y, *kfx_k;
+    char kfx_from[VC_PATH_MAX];
     /* series on the output grid (n) */
     int n;
     double dt_s;

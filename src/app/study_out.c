@@ -557,7 +557,7 @@ void vc_app_study_render_text(FILE *fp, const char *design, const vc_app_study_r
                 "RMS %.3f %%, worst %.3f %%\n",
             100 * num(fn, "rms"), 100 * num(fn, "max_abs"), 100 * num(fc, "rms"), 100 * num(fc, "max_abs"));
     const cJSON *sk = get(r->summary, "sensitivity", "Kf_N_per_A");
-    fprintf(fp, "  sensitivity of Kf   (standardised regression coefficients, R^2 %.3f)\n",
+    fprintf(fp, "  sensitivity of Kf   (standardised regression coefficients, R^2 %.5f)\n",
             num(sk, "r2"));
     int q = 0;
     cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(sk, "ranking"))

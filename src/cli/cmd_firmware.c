@@ -20,7 +20,8 @@ static const char USAGE[] =
     "              --csv` table or a bench kfx record), put on a uniform grid of at most\n"
     "              64 points\n"
     "After `make target`, also prints the loop's Cortex-M4F figures (size, stack, instructions\n"
-    "per update and per sample against the budgets) from build/target/figures.txt\n"
+    "per update and per sample against the budgets, for the loop alone and with the real-time\n"
+    "action model) from build/target/figures.txt\n"
     "(VC_TARGET_FIGURES=FILE: another file; empty: none).\n";
 
 typedef struct {

@@ -174,7 +174,7 @@ static double resistance(const sim *S)
 }
 
 /* The plant's Kf at the profile position x (transient.h: the table is along +y = -x). */
-static double plant_kf(const vc_tran_params *p, double x)
+double vc_tran_plant_kf(const vc_tran_params *p, double x)
 {
     if (p->kfx_n < 2)
         return p->kf_N_per_A;
@@ -202,7 +202,7 @@ static void record_knot(sim *S, int k)
     const vc_profile *pr = S->prof;
     vc_tran_result *r = S->r;
     r->i_A[k] = S->i;
-    r->F_del_N[k] = plant_kf(p, pr->x_m[k]) * S->i;
+    r->F_del_N[k] = vc_tran_plant_kf(p, pr->x_m[k]) * S->i;
     r->F_mod_N[k] = pr->F_N[k];
     r->F_target_N[k] = pr->F_N[k] - p->mass_kg * (pr->a_m_per_s2[k] + p->g_m_per_s2); /* eq. 8 */
     r->j_A_per_m2[k] = p->turns * S->i / p->bundle_area_m2;
@@ -228,7 +228,7 @@ static void advance(sim *S, double t_a, double t_b, double V)
             double i0 = S->i;
             /* Kf held at the step's mid position: the steps are at most one profile
              * sample, over which Kf(x) hardly changes; the balance below stays exact */
-            double kf = plant_kf(p, prof_x(pr, t + 0.5 * h));
+            double kf = vc_tran_plant_kf(p, prof_x(pr, t + 0.5 * h));
             double i1 = vc_tran_rl_step(i0, h, V, R, p->l_H, kf, v0, s, ints);
             double ej = R * ints[1];
             r->E_in_J += V * ints[0];
@@ -490,7 +490,7 @@ static vc_status tran_start(sim *S, vc_fw *fw, tran_clock *c, vc_error *err)
     /* steady state under the first command's mean voltage; the dead time's side
      * depends on the current's sign, so settle the sign with a second pass */
     double v0 = -prof->v_m_per_s[0]; /* along the force */
-    double kf = plant_kf(p, prof->x_m[0]);
+    double kf = vc_tran_plant_kf(p, prof->x_m[0]);
     S->i = (pwm_mean(S, c->u_act) - kf * v0) / resistance(S);
     S->i = (pwm_mean(S, c->u_act) - kf * v0) / resistance(S);
     if (p->pwm == VC_TRAN_SWITCHED) {
@@ -557,7 +557,7 @@ static void tran_period(sim *S, const tran_clock *c, double t_a, double t_b)
         double eps = 1e-9 * prof->dt_s;
         int k_lo = (int)ceil((t_a - c->t0 - eps) / prof->dt_s);
         int k_hi = t_b >= c->t_end ? n - 1 : (int)ceil((t_b - c->t0 - eps) / prof->dt_s) - 1;
-        double F = plant_kf(p, prof_x(prof, 0.5 * (t_a + t_b))) * S->acc_per_i / (t_b - t_a);
+        double F = vc_tran_plant_kf(p, prof_x(prof, 0.5 * (t_a + t_b))) * S->acc_per_i / (t_b - t_a);
         for (int k = k_lo < 0 ? 0 : k_lo; k <= k_hi && k < n; k++)
             r->F_del_N[k] = F;
     }

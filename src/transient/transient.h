@@ -136,6 +136,11 @@ void vc_tran_check(vc_tran_result *r, const vc_tran_limits *lim);
  * `U t F_mod u` (hex floats, %a, so the replay is bit-exact); `#` lines are comments. */
 vc_status vc_tran_trace_write(FILE *fp, const vc_tran_result *r);
 
+/* The plant's Kf at position x (the coil's displacement in the press direction): the
+ * kfx table (along +y = -x, linear between points, held beyond its ends) when it has two
+ * or more points, else kf_N_per_A. */
+double vc_tran_plant_kf(const vc_tran_params *p, double x_m);
+
 /* One exact RL step of length h with constant V and w = v0 + s t, the velocity along
  * the force (closed form above);
  * returns i(h) and, when ints is not NULL, {int i, int i^2, int t i} over [0, h]. */
