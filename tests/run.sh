@@ -8,7 +8,7 @@ export VCOIL="$BUILD/vcoil"
 export CMOCKA_MESSAGE_OUTPUT=tap
 # ASan builds: third-party font caches are not our leaks (tests/lsan.supp)
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-VALGRIND_SKIP="test_size_fem test_study"
+VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run"
 pass=0
 fail=0
 log=$(mktemp)
@@ -21,9 +21,10 @@ count() {
 for t in "$BUILD"/tests/test_*; do
     [ -x "$t" ] || continue
     name=$(basename "$t")
-    # Under memcheck, the FEM-in-the-loop sizing and the study (tens of in-process FEM
-    # solves each, minutes under valgrind) are left to `make asan`, which runs them with
-    # ASan + LSan + UBSan: CI stays within its 25 minutes.
+    # Under memcheck, the FEM-in-the-loop sizing, the study and the round FEM oracles and
+    # run (tens of in-process FEM solves each, or refined meshes: minutes under valgrind)
+    # are left to `make asan`, which runs them with ASan + LSan + UBSan: CI stays within
+    # its 25 minutes.
     case " $VALGRIND_SKIP " in *" $name "*) [ -n "$VC_VALGRIND" ] && { echo "skip $name (under valgrind: make asan covers it)"; continue; } ;; esac
     if [ -n "$VC_VALGRIND" ]; then
         VC_TEST_LIGHT=1 valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \

@@ -168,6 +168,10 @@ static vc_design_file *load(void)
 static void test_lead_compensates_delay(void **state)
 {
     (void)state;
+    if (getenv("VC_TEST_LIGHT")) { /* two or three full runs: make asan covers them */
+        print_message("skipped under valgrind (VC_TEST_LIGHT)\n");
+        return;
+    }
     vc_design_file *df = load();
     vc_error err;
     vc_error_clear(&err);
@@ -203,6 +207,10 @@ static void test_lead_compensates_delay(void **state)
 static void test_plant_kfx(void **state)
 {
     (void)state;
+    if (getenv("VC_TEST_LIGHT")) { /* two or three full runs: make asan covers them */
+        print_message("skipped under valgrind (VC_TEST_LIGHT)\n");
+        return;
+    }
     vc_design_file *df = load();
     vc_error err;
     vc_error_clear(&err);

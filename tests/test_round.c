@@ -216,8 +216,18 @@ static void test_round_cli(void **state)
     assert_int_equal(vc_fem_round_solve(&df->d, 0.0, 0, 2.0, &o, &err), VC_OK);
     const char *keys[] = {"B_gap_mean_T", "force_N", "force_stress_N", "Kf_N_per_A", "L_H"};
     const double want[] = {o.B_gap_mean_T, o.force_N, o.force_stress_N, o.Kf_N_per_A, o.L_H};
-    for (int k = 0; k < 5; k++)
-        assert_true(vc_test_reldiff(vc_test_json_num(j, keys[k]), want[k]) < 1e-6);
+    /* the same solve, so the same digits; under valgrind (VC_TEST_LIGHT) only this
+     * process is emulated, and CGAL's interval predicates see round-to-nearest where
+     * they asked for directed rounding (valgrind does not emulate it), so the two
+     * meshes may differ by a vertex: mesh noise, not a different formula */
+    const double tol = getenv("VC_TEST_LIGHT") ? 2e-3 : 1e-6;
+    for (int k = 0; k < 5; k++) {
+        double d = vc_test_reldiff(vc_test_json_num(j, keys[k]), want[k]);
+        if (d >= tol)
+            print_message("%s: CLI %.17g, library %.17g (rel %.3g)\n", keys[k],
+                          vc_test_json_num(j, keys[k]), want[k], d);
+        assert_true(d < tol);
+    }
     cJSON_Delete(j);
     free(out);
     free(er);
