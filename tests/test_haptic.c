@@ -159,6 +159,20 @@ static vc_design_file *load(void)
     return df;
 }
 
+/* The shipped design with the FEM's Kf (35.19 N/A, as `vcoil run --as-is` verifies it)
+ * for plant and controller; NULL under valgrind (VC_TEST_LIGHT), where the two or three
+ * full runs of the tests below are left to make asan. */
+static vc_design_file *load_fem_kf(void)
+{
+    if (getenv("VC_TEST_LIGHT")) {
+        print_message("skipped under valgrind (VC_TEST_LIGHT)\n");
+        return NULL;
+    }
+    vc_design_file *df = load();
+    df->d.plant.kf_N_per_A = df->d.control.kf_N_per_A = 35.19;
+    return df;
+}
+
 /* Delay compensation: a light finger press (1 N, the marginal case for passivity) on
  * the design with its FEM Kf. Run causally (--lead 0) the loop renders the felts 1.1 ms
  * late, which puts energy into the key (K tau v^2) and slows the hammer; running the
@@ -168,14 +182,11 @@ static vc_design_file *load(void)
 static void test_lead_compensates_delay(void **state)
 {
     (void)state;
-    if (getenv("VC_TEST_LIGHT")) { /* two or three full runs: make asan covers them */
-        print_message("skipped under valgrind (VC_TEST_LIGHT)\n");
+    vc_design_file *df = load_fem_kf();
+    if (!df)
         return;
-    }
-    vc_design_file *df = load();
     vc_error err;
     vc_error_clear(&err);
-    df->d.plant.kf_N_per_A = df->d.control.kf_N_per_A = 35.19;
     vc_app_haptic_opts o;
     vc_app_haptic_opts_default(&o);
     o.drive = VC_HAPTIC_FINGER;
@@ -207,14 +218,11 @@ static void test_lead_compensates_delay(void **state)
 static void test_plant_kfx(void **state)
 {
     (void)state;
-    if (getenv("VC_TEST_LIGHT")) { /* two or three full runs: make asan covers them */
-        print_message("skipped under valgrind (VC_TEST_LIGHT)\n");
+    vc_design_file *df = load_fem_kf();
+    if (!df)
         return;
-    }
-    vc_design_file *df = load();
     vc_error err;
     vc_error_clear(&err);
-    df->d.plant.kf_N_per_A = df->d.control.kf_N_per_A = 35.19;
     df->d.sensors.noise_m = 0;
     char dir[] = "/tmp/vc_hkfx_XXXXXX";
     assert_non_null(mkdtemp(dir));

@@ -30,20 +30,8 @@ def blocks(lines):
         else:
             i += 1
 
-def commands(body):
-    cmds, k = [], 0
-    while k < len(body):
-        if body[k].startswith("$ "):
-            c = [body[k][2:]]
-            while c[-1].endswith("\\") and k + 1 < len(body):
-                k += 1
-                c.append(body[k])
-            cmds.append("\n".join(c))
-        k += 1
-    return cmds
-
 def outputs(body):
-    """Each command's old output lines, by command."""
+    """The block's commands in order, each with its old output lines."""
     res, cur, k = {}, None, 0
     while k < len(body):
         if body[k].startswith("$ "):
@@ -57,6 +45,9 @@ def outputs(body):
             res[cur].append(body[k])
         k += 1
     return res
+
+def commands(body):
+    return list(outputs(body))
 
 def select(was, got):
     """The old lines' structure with the new values: each old line (in order) takes the
