@@ -100,6 +100,71 @@ static int exists(const char *dir, const char *name)
     return stat(p, &sb) == 0 && sb.st_size > 0;
 }
 
+/* fw_host.c built against DIR/actuator_params.h: its --dump prints the header's
+ * Kf, R, L, mass and the Kf(x) table's length as the in-memory parameters say */
+static void header_compiles(const char *dir, const char *hdir, const vc_fw_params *fw)
+{
+    char cmd[3000], host[700], want[400];
+    snprintf(host, sizeof host, "%s/fw_host", dir);
+    snprintf(cmd, sizeof cmd,
+             "cc -std=c11 -O1 -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror "
+             "-I'%s' -Isrc/firmware tests/firmware/fw_host.c src/firmware/vc_fw.c -o '%s' && "
+             "'%s' --dump",
+             hdir, host, host);
+    char *out = NULL, *errs = NULL;
+    int rc = vc_test_run(cmd, &out, &errs);
+    if (rc != 0)
+        print_message("host build failed:\n%s\n", errs ? errs : "");
+    assert_int_equal(rc, 0);
+    snprintf(want, sizeof want, "kf %a\nr %a\nl %a\nmass %a\n", (double)fw->kf_N_per_A,
+             (double)fw->r_ohm, (double)fw->l_H, (double)fw->mass_kg);
+    assert_non_null(strstr(out, want));
+    snprintf(want, sizeof want, "kfx %d ", fw->kfx_n);
+    assert_non_null(strstr(out, want));
+    free(out);
+    free(errs);
+}
+
+/* vcoil firmware on a round design: plant.kf / plant.l auto take the FEM's Bl and Le
+ * at rest, given ones are kept, control.* outranks both */
+static void test_round_firmware(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    char dir[] = "/tmp/vctest_round_fw_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char hdr[600];
+    snprintf(hdr, sizeof hdr, "%s/actuator_params.h", dir);
+    vc_app_firmware_opts fo;
+    memset(&fo, 0, sizeof fo);
+    vc_ctl_opts_default(&fo.co);
+    fo.out = hdr;
+    vc_app_firmware_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_firmware(&df->d, "round_vca.ini", &fo, &r, &err) != VC_OK)
+        fail_msg("firmware: %s", err.msg);
+    vc_fem_round_out o;
+    assert_int_equal(vc_fem_round_solve(&df->d, 0.0, 1, 0.0, &o, &err), VC_OK);
+    vc_actuator_round w;
+    assert_int_equal(vc_actuator_round_eval(&df->d, df->d.round.coil_depth_m,
+                                            df->d.round.coil_height_m, 0, &w, NULL, NULL, &err),
+                     VC_OK);
+    assert_int_equal(r.round_fem, 1);
+    assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_H);
+    assert_true(r.fw.r_ohm == w.R_ohm && r.fw.mass_kg == w.mass_kg);
+    struct stat sb;
+    assert_int_equal(stat(hdr, &sb), 0);
+    df->d.plant.kf_N_per_A = 5.5;
+    df->d.plant.l_H = 2e-3;
+    df->d.control.r_ohm = 6.0;
+    assert_int_equal(vc_app_firmware(&df->d, "round_vca.ini", &fo, &r, &err), VC_OK);
+    assert_int_equal(r.round_fem, 0);
+    assert_true(r.fw.kf_N_per_A == 5.5 && r.fw.l_H == 2e-3 && r.fw.r_ohm == 6.0);
+    vc_design_free(&df);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 static void test_round_run(void **state)
 {
     (void)state;
@@ -129,13 +194,22 @@ static void test_round_run(void **state)
     assert_non_null(strstr(html, "fem_field.png"));
     assert_non_null(strstr(html, "fem_stroke.png"));
     assert_non_null(strstr(html, "fem_current.png"));
-    assert_non_null(strstr(html, "firmware parameter header: "));
+    assert_non_null(strstr(html, "actuator_params.h"));
+    assert_null(strstr(html, "firmware parameter header: "));
     assert_non_null(strstr(html, "transient_soft_force.png"));
     free(html);
     const vc_app_run_round *rr = r->round;
     const vc_app_round_stroke_result *s = &rr->stroke;
     const vc_app_round_current_result *c = &rr->cur;
-    assert_int_equal(rr->n_skipped, 4);
+    assert_int_equal(rr->n_skipped, 3);
+    /* the firmware header: the transient's plant (the FEM's Bl and Le at rest, the
+     * winding's R and mass) and the stroke's Bl(x); it compiles with the loop's sources
+     * alone (-Werror) and reads back the same doubles */
+    const vc_fw_params *fw = &rr->fw.fw;
+    assert_true(fw->kf_N_per_A == rr->fem.out.Kf_N_per_A && fw->l_H == rr->fem.out.L_H);
+    assert_true(fw->r_ohm == rr->tran[0].pl.r_ref_ohm && fw->mass_kg == rr->tran[0].pl.mass_kg);
+    assert_true(fw->kfx_n > 0);
+    header_compiles(dir, out, fw);
     /* the transient check ran on every profile, on the round plant: the FEM's Bl and
      * Le, the winding's R and mass (the same numbers the plant reports) */
     assert_int_equal(rr->n_tran, 2);
@@ -178,7 +252,9 @@ static void test_round_run(void **state)
     const cJSON *fem = cJSON_GetObjectItem(root, "fem");
     assert_true(fabs(vc_test_json_num(fem, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
     assert_true(vc_test_json_num(fem, "L_H") > 0);
-    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 4);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 3);
+    const cJSON *jf = cJSON_GetObjectItem(root, "firmware");
+    assert_true(vc_test_json_num(jf, "Kf_N_per_A") == rr->fem.out.Kf_N_per_A);
     assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "transient")), 2);
     cJSON_Delete(root);
     free(js);
@@ -192,6 +268,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_map_flux),
+        cmocka_unit_test(test_round_firmware),
         cmocka_unit_test(test_round_run),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -617,6 +617,7 @@ typedef struct {
     const char *out;
     char kfx_from[VC_PATH_MAX]; /* the design's plant.kfx table, when it was used */
     int hall_fitted;            /* the Hall map came from sensors.hall_k / hall_x0 */
+    int round_fem;              /* round design: Kf and/or L from one round FEM solve at rest */
 } vc_app_firmware_result;
 
 vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_firmware_opts *o,
@@ -703,6 +704,10 @@ typedef struct vc_app_run_round {
     vc_app_transient_result tran[VC_APP_RUN_ROUND_PROFILES];
     int checks_failed;
     char advice[1024];   /* the failed checks, by profile */
+    /* the firmware header on the same plant (dt) and the stroke's Bl(x) table */
+    vc_app_firmware_opts fw_opts;
+    vc_app_firmware_result fw;
+    char fw_path[1200];
 } vc_app_run_round;
 
 /* ---- run: the whole pipeline into a folder ---- */

@@ -3,9 +3,10 @@
  * the field map with flux lines (contours of psi = 2 pi r A_phi), into the
  * run's folder with report.html and results.json. The stages of the flat
  * pipeline whose models are planar (the analytic circuit, the presizing, the
- * firmware header, the haptic loop) are skipped, each with a line saying so: a
- * result, not a failure. The profiles are generated and the transient check
- * runs on the round plant (Kf(x) = Bl(x), Le, the winding's R and mass). */
+ * haptic loop) are skipped, each with a line saying so: a result, not a
+ * failure. The profiles are generated, the transient check runs on the round
+ * plant (Kf(x) = Bl(x), Le, the winding's R and mass) and the firmware header
+ * is written for that plant. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -196,6 +197,30 @@ static vc_status round_transient(const vc_design_file *df, const vc_app_run_opts
     return VC_OK;
 }
 
+/* The firmware header on the transient's plant (rr->dt: plant.kf / plant.l the FEM's
+ * where the design leaves them auto) with the stroke's Bl(x) as its Kf(x) table when
+ * the controller's Kf is auto, as the transient check ran. */
+static vc_status round_firmware(const vc_design_file *df, const vc_app_run_opts *o,
+                                vc_app_run_round *rr, vc_error *err)
+{
+    snprintf(rr->fw_path, sizeof rr->fw_path, "%s/actuator_params.h", o->out);
+    vc_app_firmware_opts *fo = &rr->fw_opts;
+    vc_ctl_opts_default(&fo->co);
+    fo->out = rr->fw_path;
+    fo->kfx_source = "fem_stroke.csv";
+    if (df->d.control.kf_N_per_A == 0) {
+        fo->co.kfx_n = rr->stroke.n;
+        fo->co.kfx_y_m = rr->stroke.x_m;
+        fo->co.kfx_N_per_A = rr->stroke.Bl_N_per_A;
+    }
+    vc_status st = vc_app_firmware(&rr->dt, o->design, fo, &rr->fw, err);
+    if (st != VC_OK && err->file[0] == '\0')
+        snprintf(err->file, sizeof err->file, "%s", o->design);
+    if (st == VC_OK && o->text)
+        vc_app_firmware_render_text(o->text, o->design, fo, &rr->fw);
+    return st;
+}
+
 vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opts *o,
                                   vc_app_run_round *rr, vc_error *err)
 {
@@ -249,7 +274,9 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
     TEXT(o, "[5/7] transient check (drive, coil circuit, firmware loop; the round plant)\n");
     if ((st = round_transient(df, o, rr, err)) != VC_OK)
         return st;
-    skip(o, rr, 6, "firmware parameter header", "not yet for a round design");
+    TEXT(o, "[6/7] firmware parameter header (the round plant, Kf(x) = the stroke's Bl(x))\n");
+    if ((st = round_firmware(df, o, rr, err)) != VC_OK)
+        return st;
     skip(o, rr, 7, "haptic loop", later);
     return VC_OK;
 }
@@ -354,6 +381,11 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
         put_text(fp, rr->tran_name[k]);
         fputs("_force.png\" alt=\"force\"></p>\n", fp);
     }
+    const vc_fw_params *fw = &rr->fw.fw;
+    fprintf(fp, "<h2>Firmware parameter header</h2>\n<p><a href=\"actuator_params.h\">"
+                "actuator_params.h</a>: Kf %.4f N/A, R %.4f ohm, L %.4g mH, m %.4g g; Kf(x) "
+                "compensation over %d points</p>\n",
+            fw->kf_N_per_A, fw->r_ohm, fw->l_H * 1e3, fw->mass_kg * 1e3, fw->kfx_n);
     fputs("<h2>Stages skipped for a round design</h2>\n<ul>\n", fp);
     for (int k = 0; k < rr->n_skipped; k++) {
         fputs("<li>", fp);
@@ -379,6 +411,7 @@ cJSON *vc_app_run_round_render_json(const vc_app_run_opts *o, const vc_app_run_r
         cJSON_AddStringToObject(j, "name", rr->tran_name[k]);
         cJSON_AddItemToArray(jt, j);
     }
+    cJSON_AddItemToObject(root, "firmware", vc_app_firmware_render_json(&rr->fw));
     if (rr->advice[0])
         cJSON_AddStringToObject(root, "failed_checks", rr->advice);
     cJSON *sk = cJSON_AddArrayToObject(root, "skipped");
