@@ -88,7 +88,7 @@ static void test_round_geometry_errors(void **state)
     vc_error err;
     assert_int_equal(vc_mesh_axi_geom_from_design(&df->d, 0.0, &g, NULL, NULL, &err), VC_ERR_INPUT);
     vc_design_free(&df);
-    const char *wide[] = {"round.magnet_radius=13 mm"};
+    const char *wide[] = {"round.magnet_radius=16.5 mm"};
     df = load(wide, 1);
     assert_int_equal(vc_mesh_axi_geom_from_design(&df->d, 0.0, &g, NULL, NULL, &err), VC_ERR_INPUT);
     vc_design_free(&df);
@@ -111,7 +111,7 @@ static void test_round_geometry_errors(void **state)
     vc_design_free(&df);
 }
 
-/* The stroke: 5 positions over +-2 mm at 2 A. Bl is largest near the rest
+/* The stroke: 5 positions over +-5 mm at 2 A. Bl is largest near the rest
  * position and falls both ways (the coil leaves the pole face); Le at the
  * reported X_L limits, interpolated, is 10 % off Le(rest); the reluctance force
  * is (1/2) i^2 dLe/dx by construction, checked against the solves' own
@@ -125,8 +125,8 @@ static void test_round_stroke(void **state)
     vc_app_stroke_opts so;
     memset(&so, 0, sizeof so);
     so.fem.current_A = 2.0;
-    so.x_from_m = -2e-3;
-    so.x_to_m = 2e-3;
+    so.x_from_m = -5e-3;
+    so.x_to_m = 5e-3;
     so.steps = 5;
     char csv[64];
     snprintf(csv, sizeof csv, "/tmp/vctest_round_%ld.csv", (long)getpid());
@@ -144,11 +144,9 @@ static void test_round_stroke(void **state)
     for (int side = 0; side < 2; side++) {
         double x = side ? r->X_L_hi_m : r->X_L_lo_m;
         assert_false(isnan(x));
-        int k = side ? 2 : 1; /* the interval holding it (spacing 1 mm) */
-        if (side && x > r->x_m[3])
-            k = 3;
-        if (!side && x < r->x_m[1])
-            k = 0;
+        int k = 0; /* the interval holding it */
+        while (k < 3 && x > r->x_m[k + 1])
+            k++;
         double t = (x - r->x_m[k]) / (r->x_m[k + 1] - r->x_m[k]);
         double le = r->Le_H[k] + t * (r->Le_H[k + 1] - r->Le_H[k]);
         printf("# X_L %s %+.3f mm: Le %.4g mH, rest %.4g mH (%.2f %%)\n", side ? "hi" : "lo",

@@ -6,7 +6,7 @@
  * dpsi/dz = -2 pi r B_r and the Lorentz integral int J B_r dV), against the
  * solver's Lorentz integral of the element fields: the nodal potential and the
  * element B are two routes to one number.
- * The run: every file of the report exists, the report names the figures and
+ * The run: round_vca passes the transient check of every profile, every file of the report exists, the report names the figures and
  * the skipped stages, the transient check ran on each profile with the round
  * FEM's Bl and Le in its plant, and its numbers hang together - the stroke's rest sample
  * is the single solve's Bl, F(i)'s odd part over i is Bl within 0.5 % (the
@@ -213,6 +213,10 @@ static void test_round_run(void **state)
     /* the transient check ran on every profile, on the round plant: the FEM's Bl and
      * Le, the winding's R and mass (the same numbers the plant reports) */
     assert_int_equal(rr->n_tran, 2);
+    /* round_vca is sized for the key: every profile passes every check (the run exits 0) */
+    assert_int_equal(r->checks_failed, 0);
+    for (int k = 0; k < rr->n_tran; k++)
+        assert_true(rr->tran[k].r->pass);
     for (int k = 0; k < rr->n_tran; k++) {
         assert_non_null(rr->tran[k].r);
         assert_true(rr->tran[k].pl.kf_N_per_A == rr->fem.out.Kf_N_per_A);
@@ -254,7 +258,7 @@ static void test_round_run(void **state)
     assert_true(vc_test_json_num(fem, "L_H") > 0);
     assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 3);
     const cJSON *jf = cJSON_GetObjectItem(root, "firmware");
-    assert_true(vc_test_json_num(jf, "Kf_N_per_A") == rr->fem.out.Kf_N_per_A);
+    assert_true(fabs(vc_test_json_num(jf, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
     assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "transient")), 2);
     cJSON_Delete(root);
     free(js);
