@@ -88,8 +88,7 @@ void vc_actuator_current_density(const vc_actuator *a, double i_A, double *j_bun
 /* ---- round actuators (actuator_round.c, docs/round.md, "Presizing") ----
  * The round coil's winding: turns, mean turn, wire, R at the coil's temperature,
  * moving mass, with exact derivatives with respect to the winding depth and
- * height (the round sizing variables). Bl and Le are the round FEM's: the
- * gap-field circuit of the round kind is not modelled here. */
+ * height (the round sizing variables). */
 typedef struct {
     double N;              /* turns: coil.turns, else fill depth height / A_wire */
     double r_inner_m;      /* round.coil_inner_radius, else pole + former + clearance */
@@ -111,5 +110,29 @@ vc_status vc_actuator_round_eval(const vc_design *d, double depth_m, double heig
                                  int continuous, vc_actuator_round *a,
                                  vc_actuator_round *d_depth, vc_actuator_round *d_height,
                                  vc_error *err);
+
+/* The round disc circuit's gap field and Bl (actuator_round.c, docs/round.md, "Gap-field
+ * circuit"): a permeance network with leakage (the magnet's Norton source Br A_m and
+ * internal permeance, the cylindrical gap, the side and top-fringe leakage paths) and
+ * the flux the coil of the given height links; Bl = N Phi_link / height. */
+typedef struct {
+    double mmf_A;          /* magnetic potential across the gap */
+    double P_magnet_H, P_gap_H, P_side_H, P_top_H; /* permeances */
+    double Phi_gap_Wb;     /* flux across the pole face's gap */
+    double leakage_factor; /* magnet flux / gap flux */
+    double Phi_link_Wb;    /* flux crossing the coil's mean radius over its height */
+    double B_gap_T;        /* Phi_gap / (2 pi r_mean h_gap): B_r at the coil's mean radius */
+    double Bl_N_per_A;     /* N Phi_link / height */
+} vc_actuator_round_circuit;
+
+/* At (depth_m, height_m) with the winding w of vc_actuator_round_eval at the same sizes
+ * (and its derivatives wd, wh, or NULL): only Phi_link, B_gap and Bl carry derivatives.
+ * A disc magnet without a top plate; VC_ERR_INPUT otherwise. */
+vc_status vc_actuator_round_circuit_eval(const vc_design *d, double depth_m, double height_m,
+                                         const vc_actuator_round *w, const vc_actuator_round *wd,
+                                         const vc_actuator_round *wh,
+                                         vc_actuator_round_circuit *c,
+                                         vc_actuator_round_circuit *c_depth,
+                                         vc_actuator_round_circuit *c_height, vc_error *err);
 
 #endif

@@ -66,3 +66,81 @@ vc_status vc_actuator_round_eval(const vc_design *d, double depth_m, double heig
     }
     return VC_OK;
 }
+
+/* The disc circuit (docs/round.md, "Gap-field circuit"). The magnet is a Norton source:
+ * flux Br A_m in parallel with its permeance mu0 mu_rec A_m / t_m (Furlani, Permanent
+ * Magnet and Electromechanical Devices, 2001, 4.3); the iron is ideal; the load is the
+ * gap, a cylindrical shell r_p..r_w of height h: P_gap = 2 pi mu0 h / ln(r_w / r_p),
+ * in parallel with two leakage paths (Roters, Electromagnetic Devices, 1941, ch. 5):
+ * the pole's and magnet's side facing the wall over the magnet's thickness, where the
+ * potential falls linearly to the cup's bottom, P_side = (2 pi mu0 / ln(r_w / r_p)) t_m / 2;
+ * and semicircular paths between the coplanar tops of pole and wall, per unit length
+ * (mu0 / pi) ln(1 + 2 w / g) for faces w wide a gap g apart, P_top = 2 mu0 r_g ln(1 + 2 w / g)
+ * round the mean gap radius. The coil, centred on the gap and overhanging it by e on
+ * each side, links the gap's flux, the side path's over e (below) and the top paths
+ * whose semicircle rises less than e (above). */
+vc_status vc_actuator_round_circuit_eval(const vc_design *d, double depth_m, double height_m,
+                                         const vc_actuator_round *w, const vc_actuator_round *wd,
+                                         const vc_actuator_round *wh,
+                                         vc_actuator_round_circuit *c,
+                                         vc_actuator_round_circuit *c_depth,
+                                         vc_actuator_round_circuit *c_height, vc_error *err)
+{
+    memset(c, 0, sizeof *c);
+    const double rp = d->round.pole_radius_m, rw = d->round.cup_radius_m - d->round.cup_wall_m;
+    const double h = d->round.pole_thickness_m, tm = d->round.magnet_thickness_m;
+    const double rm = d->round.magnet_radius_m, wall = d->round.cup_wall_m;
+    if (d->round.magnet != VC_ROUND_DISC || d->round.plate_thickness_m > 0.0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "round circuit: a disc magnet without a top plate only "
+                            "(round.magnet = disc, round.plate_thickness = 0)");
+    if (!(rw > rp && rp > 0 && h > 0 && tm > 0 && rm > 0 && height_m > 0 && depth_m > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "round circuit: the gap %g..%g mm, pole %g mm, magnet %g mm",
+                            rp * 1e3, rw * 1e3, h * 1e3, tm * 1e3);
+    const double lnr = log(rw / rp), g = rw - rp, rg = 0.5 * (rp + rw);
+    const double Am = VC_PI * rm * rm;
+    const double shell = 2.0 * VC_PI * VC_MU0 / lnr; /* permeance per height of the shell */
+    c->P_magnet_H = VC_MU0 * d->magnet.mu_rec * Am / tm;
+    c->P_gap_H = shell * h;
+    c->P_side_H = shell * 0.5 * tm;
+    c->P_top_H = 2.0 * VC_MU0 * rg * log(1.0 + 2.0 * wall / g);
+    double Ptot = c->P_magnet_H + c->P_gap_H + c->P_side_H + c->P_top_H;
+    c->mmf_A = d->magnet.br_T * Am / Ptot;
+    c->Phi_gap_Wb = c->P_gap_H * c->mmf_A;
+    c->leakage_factor = (c->P_gap_H + c->P_side_H + c->P_top_H) / c->P_gap_H;
+    /* the linked permeance and its derivative in the height (e = (H - h) / 2) */
+    double e = 0.5 * (height_m - h), P = 0.0, dP_dH = 0.0;
+    if (e <= 0.0) { /* underhung: the coil links the fraction H / h of the gap's flux */
+        P = c->P_gap_H * height_m / h;
+        dP_dH = c->P_gap_H / h;
+    } else {
+        double es = fmin(e, tm);
+        P = c->P_gap_H + shell * (es - es * es / (2.0 * tm));
+        dP_dH = e < tm ? 0.5 * shell * (1.0 - e / tm) : 0.0;
+        double lo = 0.5 * g, hi = 0.5 * g + wall;
+        if (e > lo) {
+            double et = fmin(e, hi);
+            P += 2.0 * VC_MU0 * rg * log(et / lo);
+            if (e < hi)
+                dP_dH += 0.5 * 2.0 * VC_MU0 * rg / e;
+        }
+    }
+    c->Phi_link_Wb = c->mmf_A * P;
+    c->B_gap_T = c->Phi_gap_Wb / (2.0 * VC_PI * w->r_mean_m * h);
+    c->Bl_N_per_A = w->N * c->Phi_link_Wb / height_m;
+    for (int k = 0; k < 2; k++) {
+        vc_actuator_round_circuit *q = k ? c_height : c_depth;
+        const vc_actuator_round *dw = k ? wh : wd;
+        if (!q)
+            continue;
+        memset(q, 0, sizeof *q);
+        double dPhi = k ? c->mmf_A * dP_dH : 0.0;
+        q->Phi_link_Wb = dPhi;
+        q->B_gap_T = -c->B_gap_T / w->r_mean_m * (dw ? dw->r_mean_m : 0.0);
+        double dN = dw ? dw->N : 0.0;
+        q->Bl_N_per_A = dN * c->Phi_link_Wb / height_m + w->N * dPhi / height_m -
+                        (k ? w->N * c->Phi_link_Wb / (height_m * height_m) : 0.0);
+    }
+    return VC_OK;
+}
