@@ -201,7 +201,11 @@ static void test_round_run(void **state)
     const vc_app_run_round *rr = r->round;
     const vc_app_round_stroke_result *s = &rr->stroke;
     const vc_app_round_current_result *c = &rr->cur;
-    assert_int_equal(rr->n_skipped, 3);
+    assert_int_equal(rr->n_skipped, 2);
+    /* the presizing stage: the disc circuit's Bl near the FEM's, the winding's turns the FEM's */
+    assert_true(rr->have_circuit);
+    assert_true(fabs(rr->circuit.Bl_N_per_A / rr->fem.out.Kf_N_per_A - 1) < 0.10);
+    assert_true(rr->winding.N == rr->fem.out.turns);
     /* the firmware header: the transient's plant (the FEM's Bl and Le at rest, the
      * winding's R and mass) and the stroke's Bl(x); it compiles with the loop's sources
      * alone (-Werror) and reads back the same doubles */
@@ -256,7 +260,9 @@ static void test_round_run(void **state)
     const cJSON *fem = cJSON_GetObjectItem(root, "fem");
     assert_true(fabs(vc_test_json_num(fem, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
     assert_true(vc_test_json_num(fem, "L_H") > 0);
-    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 3);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 2);
+    const cJSON *jp = cJSON_GetObjectItem(root, "presizing");
+    assert_true(fabs(vc_test_json_num(jp, "Kf_N_per_A") / rr->circuit.Bl_N_per_A - 1) < 1e-9);
     const cJSON *jf = cJSON_GetObjectItem(root, "firmware");
     assert_true(fabs(vc_test_json_num(jf, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
     assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "transient")), 2);

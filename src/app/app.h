@@ -708,6 +708,10 @@ typedef struct vc_app_run_round {
     vc_app_firmware_opts fw_opts;
     vc_app_firmware_result fw;
     char fw_path[1200];
+    /* the presizing models at the design's coil: the winding and the disc circuit */
+    int have_circuit;
+    vc_actuator_round winding;
+    vc_actuator_round_circuit circuit;
 } vc_app_run_round;
 
 /* ---- run: the whole pipeline into a folder ---- */

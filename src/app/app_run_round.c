@@ -2,9 +2,9 @@
  * the round FEM at rest, Bl(x), Le(x) and the force over the stroke, F(i), and
  * the field map with flux lines (contours of psi = 2 pi r A_phi), into the
  * run's folder with report.html and results.json. The stages of the flat
- * pipeline whose models are planar (the analytic circuit, the presizing, the
- * haptic loop) are skipped, each with a line saying so: a result, not a
- * failure. The profiles are generated, the transient check runs on the round
+ * pipeline whose models are planar (the analytic circuit, the haptic loop) are
+ * skipped, each with a line saying so: a result, not a failure. The presizing
+ * stage evaluates the round winding and disc circuit. The profiles are generated, the transient check runs on the round
  * plant (Kf(x) = Bl(x), Le, the winding's R and mass) and the firmware header
  * is written for that plant. */
 #include <math.h>
@@ -221,6 +221,31 @@ static vc_status round_firmware(const vc_design_file *df, const vc_app_run_opts 
     return st;
 }
 
+/* The round presizing models at the design's coil (whole turns, as the FEM counts):
+ * the winding and the disc circuit (actuator_round.c); a design they do not cover (a
+ * ring magnet, a top plate) skips the stage with the reason. */
+static void presizing(const vc_design *d, const vc_app_run_opts *o, vc_app_run_round *rr)
+{
+    vc_error e;
+    vc_error_clear(&e);
+    double dep = d->round.coil_depth_m, hei = d->round.coil_height_m;
+    if (vc_actuator_round_eval(d, dep, hei, 0, &rr->winding, NULL, NULL, &e) != VC_OK ||
+        vc_actuator_round_circuit_eval(d, dep, hei, &rr->winding, NULL, NULL, &rr->circuit,
+                                       NULL, NULL, &e) != VC_OK) {
+        skip(o, rr, 3, "presizing", e.msg);
+        return;
+    }
+    rr->have_circuit = 1;
+    const vc_actuator_round *w = &rr->winding;
+    const vc_actuator_round_circuit *c = &rr->circuit;
+    TEXT(o, "[3/7] presizing (round: the winding and the disc circuit with leakage; vcoil size "
+            "sizes flat designs only)\n");
+    TEXT(o, "  winding  %.0f turns, R %.4g ohm, moving mass %.4g g\n", w->N, w->R_ohm,
+         w->mass_kg * 1e3);
+    TEXT(o, "  circuit  leakage factor %.3f, B_gap %.4f T at the mean radius, Bl %.4f N/A\n",
+         c->leakage_factor, c->B_gap_T, c->Bl_N_per_A);
+}
+
 vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opts *o,
                                   vc_app_run_round *rr, vc_error *err)
 {
@@ -233,8 +258,7 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
     vc_status st = round_profiles(df, o, rr, err);
     if (st != VC_OK)
         return st;
-    skip(o, rr, 3, "presizing", "no round gap-field model yet; the winding's R and mass are "
-                                "modelled, Bl and Le are the FEM's");
+    presizing(d, o, rr);
     TEXT(o, "[4/7] FEM at the design, over the stroke and the current (round, axisymmetric)\n");
     vc_app_fem_opts fo;
     vc_app_fem_opts_default(&fo);
@@ -244,6 +268,9 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
         return st;
     if (o->text)
         vc_app_round_fem_render_text(o->text, o->design, &rr->fem);
+    if (rr->have_circuit)
+        TEXT(o, "  the circuit's Bl %.4f N/A against the FEM's: %+.2f %%\n",
+             rr->circuit.Bl_N_per_A, 100 * (rr->circuit.Bl_N_per_A / rr->fem.out.Kf_N_per_A - 1));
     double imax = d->drive.current_max_A > 0 ? d->drive.current_max_A : rr->fem.out.current_A;
     char csv[1200], ccsv[1200];
     snprintf(csv, sizeof csv, "%s/fem_stroke.csv", o->out);
@@ -381,6 +408,14 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
         put_text(fp, rr->tran_name[k]);
         fputs("_force.png\" alt=\"force\"></p>\n", fp);
     }
+    if (rr->have_circuit)
+        fprintf(fp, "<h2>Presizing</h2>\n<p>The disc circuit with leakage: leakage factor %.3f, "
+                    "B_gap %.4f T, Bl %.4f N/A (the FEM's %.4f N/A, %+.2f %%); the winding: %.0f "
+                    "turns, R %.4g ohm, moving mass %.4g g</p>\n",
+                rr->circuit.leakage_factor, rr->circuit.B_gap_T, rr->circuit.Bl_N_per_A,
+                rr->fem.out.Kf_N_per_A,
+                100 * (rr->circuit.Bl_N_per_A / rr->fem.out.Kf_N_per_A - 1), rr->winding.N,
+                rr->winding.R_ohm, rr->winding.mass_kg * 1e3);
     const vc_fw_params *fw = &rr->fw.fw;
     fprintf(fp, "<h2>Firmware parameter header</h2>\n<p><a href=\"actuator_params.h\">"
                 "actuator_params.h</a>: Kf %.4f N/A, R %.4f ohm, L %.4g mH, m %.4g g; Kf(x) "
@@ -412,6 +447,15 @@ cJSON *vc_app_run_round_render_json(const vc_app_run_opts *o, const vc_app_run_r
         cJSON_AddItemToArray(jt, j);
     }
     cJSON_AddItemToObject(root, "firmware", vc_app_firmware_render_json(&rr->fw));
+    if (rr->have_circuit) {
+        cJSON *p = cJSON_AddObjectToObject(root, "presizing");
+        vc_app_json_num(p, "turns", rr->winding.N);
+        vc_app_json_num(p, "R_ohm", rr->winding.R_ohm);
+        vc_app_json_num(p, "mass_kg", rr->winding.mass_kg);
+        vc_app_json_num(p, "leakage_factor", rr->circuit.leakage_factor);
+        vc_app_json_num(p, "B_gap_T", rr->circuit.B_gap_T);
+        vc_app_json_num(p, "Kf_N_per_A", rr->circuit.Bl_N_per_A);
+    }
     if (rr->advice[0])
         cJSON_AddStringToObject(root, "failed_checks", rr->advice);
     cJSON *sk = cJSON_AddArrayToObject(root, "skipped");
