@@ -232,7 +232,9 @@ static void presizing(const vc_design *d, const vc_app_run_opts *o, vc_app_run_r
     if (vc_actuator_round_eval(d, dep, hei, 0, &rr->winding, NULL, NULL, &e) != VC_OK ||
         vc_actuator_round_circuit_eval(d, dep, hei, &rr->winding, NULL, NULL, &rr->circuit,
                                        NULL, NULL, &e) != VC_OK) {
-        skip(o, rr, 3, "presizing", e.msg);
+        char why[160]; /* the message, bounded for the skipped list */
+        snprintf(why, sizeof why, "%.150s", e.msg);
+        skip(o, rr, 3, "presizing", why);
         return;
     }
     rr->have_circuit = 1;
