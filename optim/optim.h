@@ -59,6 +59,20 @@ vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *pr
                         vc_error *err);
 void vc_sizing_free(vc_sizing **s);
 
+/* The round coil's sizing (docs/round.md, "Sizing"): the same problem over the winding's
+ * height (variable 0, in place of h_b) and depth (variable 1, in place of l_b), with the
+ * winding of vc_actuator_round_eval (continuous turns from the fill) and Bl of
+ * vc_actuator_round_circuit_eval, both with exact derivatives. Constraints: radial (the
+ * winding and its clearance inside the gap to the cup's wall: the outer diameter is the
+ * cup's), height (the coil's bottom above the cup's bottom at the stroke's end), mass,
+ * and the j and I limits; no voltage row (the round model has no inductance yet, so a
+ * limits.voltage_peak_max is refused). Bounds: height 1 mm .. twice the pole face plus the
+ * magnet (and limits.coil_height_max), depth from one wire (and two turns at 1 mm) .. the gap. The design is copied. */
+vc_status vc_sizing_new_round(const vc_design *d, const vc_sizing_profile *profiles,
+                              int n_profiles, const vc_sizing_limits *lim, vc_sizing **out,
+                              vc_error *err);
+int vc_sizing_is_round(const vc_sizing *s);
+
 /* The stroke the sizing uses (m): lim->stroke_m, or from the velocities. */
 double vc_sizing_stroke(const vc_sizing *s);
 /* The actuator parameters the sizing evaluates (continuous turns, the underhung

@@ -16,7 +16,8 @@ typedef struct {
 } sz_profile;
 
 typedef enum {
-    SZ_WIDTH, SZ_MASS, SZ_JPEAK, SZ_JRMS, SZ_VPEAK, SZ_IPEAK, SZ_EPI, SZ_UNDERHANG, SZ_MAGNET_MASS
+    SZ_WIDTH, SZ_MASS, SZ_JPEAK, SZ_JRMS, SZ_VPEAK, SZ_IPEAK, SZ_EPI, SZ_UNDERHANG, SZ_MAGNET_MASS,
+    SZ_RADIAL, SZ_HEIGHT /* round: the winding in the gap, the coil above the cup's bottom */
 } sz_con_kind;
 
 struct vc_sizing {
@@ -36,6 +37,8 @@ struct vc_sizing {
     vc_kf_correction corr;
     int have_box;
     double box_lo[3], box_hi[3]; /* trust region (mm), intersected with the bounds */
+    int round;                /* 1: the round coil (vc_sizing_new_round), variables height, depth */
+    vc_design d;              /* round: the design the winding and circuit read */
 };
 
 /* A solver run's bookkeeping: the last evaluation cached (Ipopt asks for f, grad,

@@ -304,6 +304,21 @@ void vc_sizing_start(const vc_sizing *s, double h_b_m, double l_b_m, double *z)
     }
 }
 
+/* The round geometry (docs/round.md, "Geometry"): the winding's inner radius (as
+ * vc_actuator_round_eval), the gap's outer face, and the room under the coil's centre
+ * to the cup's bottom (the pole face's half height plus the magnet under it). */
+static double round_r_inner(const vc_design *d)
+{
+    return d->round.coil_inner_radius_m > 0.0
+               ? d->round.coil_inner_radius_m
+               : d->round.pole_radius_m + d->round.former_thickness_m + d->coil.clearance_m;
+}
+static double round_r_wall(const vc_design *d) { return d->round.cup_radius_m - d->round.cup_wall_m; }
+static double round_bottom_room(const vc_design *d)
+{
+    return 0.5 * d->round.pole_thickness_m + d->round.magnet_thickness_m;
+}
+
 static vc_dual field_dual(const vc_actuator *a, const vc_actuator *dh, const vc_actuator *dl,
                           size_t off)
 {
@@ -319,9 +334,14 @@ typedef struct {
     vc_dual hm, mmag;              /* magnet height and the four magnets' mass */
 } sz_state;
 
+static vc_status round_state_at(const vc_sizing *s, double H, double depth, sz_state *st,
+                                vc_actuator *act, vc_error *err);
+
 static vc_status state_at(const vc_sizing *s, double hb, double lb, sz_state *st, vc_actuator *act,
                           vc_error *err)
 {
+    if (s->round)
+        return round_state_at(s, hb, lb, st, act, err);
     vc_actuator a, dh, dl;
     vc_status r = vc_actuator_eval(&s->p, hb, lb, &a, &dh, &dl, err);
     if (r != VC_OK)
@@ -507,6 +527,13 @@ static vc_dual constraint(const vc_sizing *s, const sz_state *st, const vc_dual 
         return (vc_dual){(hb + 2 * (s->stroke_m + lim->overhang_m) - st->hm.v) / mm, 1 / mm, 0};
     case SZ_MAGNET_MASS:
         return vc_dual_sub(vc_dual_scale(st->mmag, 1 / lim->magnet_mass_max_kg), one);
+    case SZ_RADIAL: { /* r_inner + depth + clearance <= r_wall, in mm */
+        const vc_design *d = &s->d;
+        return (vc_dual){(round_r_inner(d) + lb + d->coil.clearance_m - round_r_wall(d)) / mm, 0,
+                         1 / mm};
+    }
+    case SZ_HEIGHT: /* H / 2 + stroke <= h_pole / 2 + t_magnet, in mm */
+        return (vc_dual){(0.5 * hb + s->stroke_m - round_bottom_room(&s->d)) / mm, 0.5 / mm, 0};
     }
     return vc_dual_const(0);
 }
@@ -666,5 +693,133 @@ vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_er
     }
     double rn = sqrt(res[0] * res[0] + res[1] * res[1] + res[2] * res[2]);
     r->kkt_residual = gn > 0 ? rn / gn : rn;
+    return VC_OK;
+}
+
+/* ---- the round coil (docs/round.md, "Sizing") ---- */
+
+int vc_sizing_is_round(const vc_sizing *s) { return s->round; }
+
+/* The winding and the circuit at (H, depth) as duals in (H, depth): E_j = R F_act^2 / Bl^2
+ * (paper eqs. 4-5 with Kf = Bl), the bundle density N i / (depth H) = F_act / den with
+ * den = Bl depth H / N. L is 0: no voltage row is built for the round kind. */
+static vc_status round_state_at(const vc_sizing *s, double H, double depth, sz_state *st,
+                                vc_actuator *act, vc_error *err)
+{
+    vc_actuator_round w, wd, wh;
+    vc_actuator_round_circuit c, cd, ch;
+    vc_status r = vc_actuator_round_eval(&s->d, depth, H, 1, &w, &wd, &wh, err);
+    if (r == VC_OK)
+        r = vc_actuator_round_circuit_eval(&s->d, depth, H, &w, &wd, &wh, &c, &cd, &ch, err);
+    if (r != VC_OK)
+        return r;
+    memset(st, 0, sizeof *st);
+    st->R = (vc_dual){w.R_ohm, wh.R_ohm, wd.R_ohm};
+    st->Kf = (vc_dual){c.Bl_N_per_A, ch.Bl_N_per_A, cd.Bl_N_per_A};
+    st->m = (vc_dual){w.mass_kg, wh.mass_kg, wd.mass_kg};
+    st->RK2 = vc_dual_div(st->R, vc_dual_mul(st->Kf, st->Kf));
+    vc_dual N = {w.N, wh.N, wd.N}, Ab = {w.A_bundle_m2, wh.A_bundle_m2, wd.A_bundle_m2};
+    st->den = vc_dual_div(vc_dual_mul(st->Kf, Ab), N);
+    if (act) {
+        memset(act, 0, sizeof *act);
+        act->B_T = c.B_gap_T;
+        act->N = w.N;
+        act->A_bundle_m2 = w.A_bundle_m2;
+        act->A_wire_m2 = w.A_wire_m2;
+        act->l_turn_m = w.l_turn_m;
+        act->wire_length_m = w.wire_length_m;
+        act->R_ohm = w.R_ohm;
+        act->mass_cu_kg = w.mass_cu_kg;
+        act->mass_kg = w.mass_kg;
+        act->Kf_N_per_A = c.Bl_N_per_A;
+        act->R_over_Kf2 = st->RK2.v;
+        act->i_per_N_A = 1 / c.Bl_N_per_A;
+        act->i_design_A = s->d.coil.j_design_A_per_m2 * w.A_bundle_m2 / w.N;
+    }
+    return VC_OK;
+}
+
+vc_status vc_sizing_new_round(const vc_design *d, const vc_sizing_profile *profiles,
+                              int n_profiles, const vc_sizing_limits *lim, vc_sizing **out,
+                              vc_error *err)
+{
+    *out = NULL;
+    if (n_profiles < 1 || n_profiles > VC_SIZING_MAX_PROFILES)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "sizing needs 1 to %d profiles (got %d)",
+                            VC_SIZING_MAX_PROFILES, n_profiles);
+    if (!(lim->mass_max_kg > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "limits.mass_max must be positive");
+    if (lim->V_peak_max_V > 0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "round sizing: limits.voltage_peak_max is not supported (the round "
+                            "model has no inductance for the L di/dt term yet)");
+    vc_sizing *s = calloc(1, sizeof *s);
+    if (!s)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    s->round = 1;
+    s->d = *d;
+    s->d.coil.turns = 0; /* continuous N from the fill: N is chosen after the geometry */
+    s->lim = *lim;
+    s->lim.underhung = 0;
+    s->lim.magnet_mass_max_kg = 0;
+    vc_status st = VC_OK;
+    for (int k = 0; k < n_profiles && st == VC_OK; k++) {
+        st = load_profile(s, &profiles[k], k, err);
+        s->np = k + 1;
+    }
+    s->stroke_m = lim->stroke_m > 0 ? lim->stroke_m : s->stroke_v_m;
+    s->nv = (lim->objective == VC_OBJ_MAX && n_profiles > 1) ? 3 : 2;
+    /* the domain: depth up to the wall (the radial row keeps the clearance), the
+     * coil no longer than the room from the cup's bottom to the pole face's top */
+    double room_r = round_r_wall(d) - round_r_inner(d);
+    s->lim.h_b_lo = 1e-3;
+    /* at least one wire across and two turns at the shortest height */
+    double Aw = 0.25 * VC_PI * d->coil.wire_diameter_m * d->coil.wire_diameter_m;
+    s->lim.l_b_lo = fmax(d->coil.wire_diameter_m,
+                         d->coil.fill_factor > 0 ? 2 * Aw / (d->coil.fill_factor * s->lim.h_b_lo) : 0);
+    s->lim.h_b_hi = 2 * round_bottom_room(d);
+    s->lim.l_b_hi = room_r;
+    s->h_hi_eff = lim->h_b_max_m > 0 ? fmin(s->lim.h_b_hi, lim->h_b_max_m) : s->lim.h_b_hi;
+    s->l_hi_eff = s->lim.l_b_hi;
+    if (st == VC_OK && !(room_r > s->lim.l_b_lo && s->h_hi_eff > s->lim.h_b_lo))
+        st = vc_error_set(err, VC_ERR_CHECK, NULL, 0,
+                          "no room: the gap leaves %.4g mm for the winding, the cup %.4g mm for "
+                          "its height", room_r * 1e3, s->h_hi_eff * 1e3);
+    if (st != VC_OK) {
+        vc_sizing_free(&s);
+        return st;
+    }
+    add_con(s, SZ_RADIAL, -1, "radial");
+    add_con(s, SZ_HEIGHT, -1, "height");
+    add_con(s, SZ_MASS, -1, "mass");
+    char nm[96];
+    for (int k = 0; k < s->np; k++) {
+        if (lim->j_peak_max_A_per_m2 > 0) {
+            snprintf(nm, sizeof nm, "j_peak[%s]", s->prof[k].name);
+            add_con(s, SZ_JPEAK, k, nm);
+        }
+        if (lim->j_rms_max_A_per_m2 > 0) {
+            snprintf(nm, sizeof nm, "j_rms[%s]", s->prof[k].name);
+            add_con(s, SZ_JRMS, k, nm);
+        }
+        if (lim->I_peak_max_A > 0) {
+            snprintf(nm, sizeof nm, "I_peak[%s]", s->prof[k].name);
+            add_con(s, SZ_IPEAK, k, nm);
+        }
+        if (s->nv == 3) {
+            snprintf(nm, sizeof nm, "epigraph[%s]", s->prof[k].name);
+            add_con(s, SZ_EPI, k, nm);
+        }
+    }
+    s->E_scale = 1;
+    vc_sizing_point pt;
+    st = vc_sizing_point_eval(s, 0.5 * (s->lim.h_b_lo + s->h_hi_eff),
+                              0.5 * (s->lim.l_b_lo + s->l_hi_eff), &pt, err);
+    if (st != VC_OK) {
+        vc_sizing_free(&s);
+        return st;
+    }
+    s->E_scale = pt.E_total_J > 0 ? pt.E_total_J : 1;
+    *out = s;
     return VC_OK;
 }

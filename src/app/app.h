@@ -472,6 +472,7 @@ typedef struct {
     vc_field field;             /* the sizing's Kf */
     vc_size_fem_result *fem;    /* field fem: the FEM optimum (malloc'd; NULL otherwise) */
     int fem_failed;             /* the FEM loop ended infeasible or unconverged: fem->status */
+    int round;                  /* actuator.kind = round: the round sizing (height, depth) */
     char written[1100];         /* the sized design written ("" none) */
     vc_design sized;            /* complete: the design it sized (vc_app_size_sized) */
     int have_sized;

@@ -89,6 +89,26 @@ static void solve_opts_from_design(const vc_design *d, vc_solve_opts *o)
     o->local = (vc_local_kind)d->optim.local;
 }
 
+/* The round winding at (height, depth) with whole turns from the fill, its circuit's
+ * Bl; zeros where the winding holds no whole turn. */
+static void round_whole_turns(const vc_design *d, double H, double depth, vc_actuator *a)
+{
+    memset(a, 0, sizeof *a);
+    vc_design dd = *d;
+    dd.coil.turns = 0;
+    vc_actuator_round w;
+    vc_actuator_round_circuit c;
+    if (vc_actuator_round_eval(&dd, depth, H, 0, &w, NULL, NULL, NULL) != VC_OK ||
+        vc_actuator_round_circuit_eval(&dd, depth, H, &w, NULL, NULL, &c, NULL, NULL, NULL) != VC_OK)
+        return;
+    a->N = w.N;
+    a->R_ohm = w.R_ohm;
+    a->Kf_N_per_A = c.Bl_N_per_A;
+    a->A_wire_m2 = w.A_wire_m2;
+    a->mass_kg = w.mass_kg;
+    a->B_T = c.B_gap_T;
+}
+
 static vc_status run_solver(vc_sizing *s, const vc_design *d, vc_solver_kind k, optimum *out,
                             vc_error *err)
 {
@@ -96,13 +116,49 @@ static vc_status run_solver(vc_sizing *s, const vc_design *d, vc_solver_kind k, 
     vc_solve_opts o;
     solve_opts_from_design(d, &o);
     double z0[3];
-    vc_sizing_start(s, d->coil.height_m, d->coil.thickness_m, z0);
+    if (vc_sizing_is_round(s))
+        vc_sizing_start(s, d->round.coil_height_m, d->round.coil_depth_m, z0);
+    else
+        vc_sizing_start(s, d->coil.height_m, d->coil.thickness_m, z0);
     vc_status st = vc_sizing_solve(s, k, &o, z0, &out->r, err);
     if (st != VC_OK)
         return st;
+    if (vc_sizing_is_round(s) && k == VC_SOLVER_IPOPT) {
+        /* the round E_j has a second local minimum: the linkage model's slope steps up
+         * where the top-fringe paths start to be linked (docs/round.md, "Sizing"), so
+         * Ipopt, a local solver, also starts from the box's two upper-height corners
+         * and keeps the best feasible end (NLopt's global stage finds it alone) */
+        double lo[3], hi[3];
+        vc_sizing_bounds(s, lo, hi);
+        double starts[2][2] = {{hi[0], hi[1]}, {hi[0], lo[1]}};
+        for (int q = 0; q < 2; q++) {
+            double z1[3] = {starts[q][0], starts[q][1], z0[2]};
+            vc_solve_result r1;
+            memset(&r1, 0, sizeof r1);
+            st = vc_sizing_solve(s, k, &o, z1, &r1, err);
+            if (st != VC_OK) {
+                vc_solve_result_clear(&out->r);
+                return st;
+            }
+            long ev = out->r.evaluations + r1.evaluations;
+            int better = r1.max_violation <= 1e-6 && (out->r.max_violation > 1e-6 || r1.f < out->r.f);
+            if (better) {
+                vc_solve_result_clear(&out->r);
+                out->r = r1;
+            } else {
+                vc_solve_result_clear(&r1);
+            }
+            out->r.evaluations = ev;
+        }
+    }
     st = vc_sizing_point_eval(s, out->r.z[0] * 1e-3, out->r.z[1] * 1e-3, &out->pt, err);
     if (st != VC_OK)
         return st;
+    if (vc_sizing_is_round(s)) { /* whole turns of the design's wire (as the FEM winds) */
+        round_whole_turns(d, out->pt.h_b_m, out->pt.l_b_m, &out->act_n);
+        out->ok = 1;
+        return VC_OK;
+    }
     vc_actuator_params p;
     vc_actuator_params_from_design(d, &p, NULL, NULL);
     p.turns = 0;
@@ -117,9 +173,15 @@ static cJSON *optimum_json(const vc_sizing *s, const optimum *o, int profile)
 {
     cJSON *j = cJSON_CreateObject();
     const vc_sizing_point *pt = &o->pt;
-    vc_app_json_num(j, "h_b_m", pt->h_b_m);
-    vc_app_json_num(j, "l_b_m", pt->l_b_m);
-    vc_app_json_num(j, "D_m", pt->act.D_m);
+    int round = vc_sizing_is_round(s);
+    if (round) { /* the round coil's variables */
+        vc_app_json_num(j, "height_m", pt->h_b_m);
+        vc_app_json_num(j, "depth_m", pt->l_b_m);
+    } else {
+        vc_app_json_num(j, "h_b_m", pt->h_b_m);
+        vc_app_json_num(j, "l_b_m", pt->l_b_m);
+        vc_app_json_num(j, "D_m", pt->act.D_m);
+    }
     if (profile >= 0) {
         vc_app_json_num(j, "E_j_J", pt->E_j_J[profile]);
         vc_app_json_num(j, "P_j_mean_W", pt->P_j_mean_W[profile]);
@@ -151,9 +213,15 @@ static cJSON *optimum_json(const vc_sizing *s, const optimum *o, int profile)
     vc_sizing_bounds(s, lo, hi);
     cJSON *bnd = cJSON_AddArrayToObject(j, "active_bounds");
     const char *vn[2] = {"h_b", "l_b"};
+    if (round) {
+        vn[0] = "height";
+        vn[1] = "depth";
+    }
     for (int v = 0; v < 2; v++) {
         double tol = 1e-7 * (hi[v] - lo[v]);
-        if (o->r.z[v] - lo[v] < tol)
+        if (round && o->r.z[v] - lo[v] < tol)
+            cJSON_AddItemToArray(bnd, cJSON_CreateString(v == 0 ? "height >= 1 mm" : "depth >= its minimum"));
+        else if (o->r.z[v] - lo[v] < tol)
             cJSON_AddItemToArray(bnd, cJSON_CreateString(v == 0 ? "h_b >= optim.h_b_min" : "l_b >= optim.l_b_min"));
         else if (hi[v] - o->r.z[v] < tol)
             cJSON_AddItemToArray(bnd, cJSON_CreateString(vn[v]));
@@ -175,8 +243,13 @@ static void print_optimum(FILE *fp, const char *label, const vc_sizing *s, const
     const vc_sizing_point *pt = &o->pt;
     double E = profile >= 0 ? pt->E_j_J[profile] : pt->E_total_J;
     double P = profile >= 0 ? pt->P_j_mean_W[profile] : (double)NAN;
-    fprintf(fp, "  %-22s %-6s h_b %7.3f mm  l_b %6.3f mm  D %5.3f mm  E_j %.5g J", label,
-            vc_solver_kind_str(o->r.solver), pt->h_b_m * 1e3, pt->l_b_m * 1e3, pt->act.D_m * 1e3, E);
+    if (vc_sizing_is_round(s))
+        fprintf(fp, "  %-22s %-6s height %7.3f mm  depth %6.3f mm  Bl %.4g N/A  E_j %.5g J", label,
+                vc_solver_kind_str(o->r.solver), pt->h_b_m * 1e3, pt->l_b_m * 1e3,
+                pt->act.Kf_N_per_A, E);
+    else
+        fprintf(fp, "  %-22s %-6s h_b %7.3f mm  l_b %6.3f mm  D %5.3f mm  E_j %.5g J", label,
+                vc_solver_kind_str(o->r.solver), pt->h_b_m * 1e3, pt->l_b_m * 1e3, pt->act.D_m * 1e3, E);
     if (profile >= 0)
         fprintf(fp, "  P_j %.4g W", P);
     fprintf(fp, "  m %.4g g  %ld evals%s%s%s\n", pt->act.mass_kg * 1e3, o->r.evaluations,
@@ -381,8 +454,10 @@ static vc_status solve_runs(const vc_design *d, const vc_app_size_opts *o, vc_ap
         vc_app_size_run *run = &r->run[k];
         run->combined = k == np;
         run->name = run->combined ? "all" : r->ss.names[k];
-        vc_status st = vc_sizing_new(&r->p, run->combined ? r->ss.sp : &r->ss.sp[k],
-                                     run->combined ? np : 1, &r->lim, &run->s, err);
+        vc_status st = r->round ? vc_sizing_new_round(d, run->combined ? r->ss.sp : &r->ss.sp[k],
+                                                      run->combined ? np : 1, &r->lim, &run->s, err)
+                                : vc_sizing_new(&r->p, run->combined ? r->ss.sp : &r->ss.sp[k],
+                                                run->combined ? np : 1, &r->lim, &run->s, err);
         if (st == VC_ERR_CHECK) {
             r->infeasible = 1;
             snprintf(r->why, sizeof r->why, "%s", err->msg);
@@ -596,13 +671,44 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
     return st;
 }
 
+/* The round coil's sizing (docs/round.md, "Sizing"): the analytic winding and circuit
+ * only; the FEM in the loop, the wire choice, the plots and --write are not done for
+ * the round kind and are refused rather than given flat numbers. */
+static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
+                            vc_app_size_result *r, vc_error *err)
+{
+    const vc_design *d = &df->d;
+    r->round = 1;
+    r->field = o->field_set ? o->field : d->optim.field;
+    if (r->field == VC_FIELD_FEM)
+        return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
+                            "size: the FEM in the loop is not done for actuator.kind = round "
+                            "(optim.field = analytic; docs/round.md)");
+    if (o->plot || o->history || o->write)
+        return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
+                            "size: --plot, --history and --write are not done for actuator.kind = "
+                            "round (docs/round.md)");
+    vc_status st = load_profiles(&r->ss, df, o, err);
+    if (st != VC_OK)
+        return st;
+    vc_sizing_limits_from_design(d, &r->lim);
+    r->width_m = 2 * d->round.cup_radius_m; /* the outer diameter the cup keeps */
+    if ((st = solve_runs(d, o, r, err)) != VC_OK || r->infeasible)
+        return st;
+    r->best = first_ok(r->run[r->n_runs - 1].opt);
+    r->coil_h_m = d->round.coil_height_m;
+    r->coil_l_m = d->round.coil_depth_m;
+    r->complete = 1;
+    return VC_OK;
+}
+
 vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
                       vc_error *err)
 {
     memset(r, 0, sizeof *r);
     const vc_design *d = &df->d;
-    if (vc_app_require_flat(d, "size", err) != VC_OK)
-        return err->status;
+    if (d->actuator.kind == VC_KIND_ROUND)
+        return size_round(df, o, r, err);
     vc_status st = load_profiles(&r->ss, df, o, err);
     if (st != VC_OK)
         return st;
@@ -837,8 +943,27 @@ static double solver_difference(const vc_app_size_run *run)
            fmax(run->opt[0].pt.E_total_J, 1e-300);
 }
 
+/* The design's own coil (round.coil_height, round.coil_depth) in problem s. */
+static void round_design_coil(FILE *hum, const vc_app_size_result *r, const vc_sizing *s, int profile)
+{
+    vc_sizing_point pt;
+    if (vc_sizing_point_eval(s, r->coil_h_m, r->coil_l_m, &pt, NULL) != VC_OK) {
+        fprintf(hum, "  %-22s design's coil: not a winding the model evaluates\n", "");
+        return;
+    }
+    fprintf(hum, "  %-22s design height %7.3f mm  depth %6.3f mm  Bl %.4g N/A  E_j %.5g J  m %.4g g\n",
+            "", r->coil_h_m * 1e3, r->coil_l_m * 1e3, pt.act.Kf_N_per_A,
+            profile >= 0 ? pt.E_j_J[profile] : pt.E_total_J, pt.act.mass_kg * 1e3);
+}
+
 void vc_app_size_render_text(FILE *hum, FILE *warn, const vc_app_size_result *r)
 {
+    if (r->round)
+        fprintf(hum, "round presizing (docs/round.md): minimum E_j over the winding's height and "
+                "depth; outer diameter %.4g mm (the cup's), mass <= %.4g g, stroke %.4g mm\n",
+                r->width_m * 1e3, r->lim.mass_max_kg * 1e3,
+                r->n_runs > 0 ? vc_sizing_stroke(r->run[0].s) * 1e3 : 0.0);
+    else
     fprintf(hum, "presizing (paper 2.5.1): minimum E_j over h_b, l_b; width %.4g mm, mass <= %.4g g\n",
             r->width_m * 1e3, r->lim.mass_max_kg * 1e3);
     for (int k = 0; k < r->n_runs; k++) {
@@ -852,6 +977,8 @@ void vc_app_size_render_text(FILE *hum, FILE *warn, const vc_app_size_result *r)
             fprintf(hum, "  %-22s        Ipopt and NLopt E_j differ by %.2e (relative)%s\n", "", rd,
                     rd > 1e-4 ? "  MORE THAN 1e-4" : "");
         }
+        if (r->round)
+            round_design_coil(hum, r, run->s, run->combined ? -1 : 0);
     }
     if (r->have_wire)
         render_wire(hum, warn, r);
@@ -900,6 +1027,8 @@ cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r)
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "design", design);
     cJSON_AddStringToObject(root, "objective", vc_objective_kind_str(r->lim.objective));
+    if (r->round)
+        cJSON_AddStringToObject(root, "kind", "round");
     cJSON *jprof = cJSON_AddArrayToObject(root, "profiles");
     for (int k = 0; k < r->n_runs; k++) {
         const vc_app_size_run *run = &r->run[k];

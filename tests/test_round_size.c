@@ -1,0 +1,203 @@
+/* test_round_size.c - the round coil's sizing (optim/sizing.c, vc_sizing_new_round;
+ * docs/round.md, "Sizing"): the scaled objective's and constraints' gradients against
+ * central differences in each regime of the coil's overhang, a case with a known
+ * optimum (no mass in the force, no mass limit: the winding fills the gap), and
+ * `vcoil size`'s round branch on round_vca (Ipopt and NLopt agree, first-order optimal,
+ * better than the design's coil) with its refusals. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/consts.h"
+#include "core/design.h"
+#include "optim/optim.h"
+#include "testutil.h"
+
+static vc_design_file *load(const char *const *sets, int n)
+{
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load("data/designs/round_vca.ini", sets, n, &df, &err) != VC_OK)
+        fail_msg("load: %s", err.msg);
+    return df;
+}
+
+/* A 0.2 s profile: F = 20 + 10 sin(2 pi 5 t) N, a = 30 cos(2 pi 5 t) m/s2, at rest. */
+enum { NS = 201 };
+static double T[NS], F[NS], A[NS], V[NS];
+static void profile(vc_sizing_profile *sp, int with_a)
+{
+    for (int i = 0; i < NS; i++) {
+        T[i] = 1e-3 * i;
+        F[i] = 20 + 10 * sin(2 * VC_PI * 5 * T[i]);
+        A[i] = with_a ? 30 * cos(2 * VC_PI * 5 * T[i]) : 0;
+        V[i] = 0;
+    }
+    *sp = (vc_sizing_profile){"synthetic", NS, T, F, A, V, 1};
+}
+
+static vc_sizing *problem(const vc_design *d, int with_a, double g, double mass_max, double j_rms)
+{
+    vc_sizing_limits lim;
+    vc_sizing_limits_from_design(d, &lim);
+    lim.g_m_per_s2 = g;
+    lim.stroke_m = 3e-3;
+    lim.mass_max_kg = mass_max;
+    lim.j_rms_max_A_per_m2 = j_rms; /* a j row, so its gradient is checked too */
+    vc_sizing_profile sp;
+    profile(&sp, with_a);
+    vc_sizing *s = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_sizing_new_round(d, &sp, 1, &lim, &s, &err) != VC_OK)
+        fail_msg("vc_sizing_new_round: %s", err.msg);
+    return s;
+}
+
+/* Gradient of f and of every constraint against central differences (step 1e-5 mm)
+ * at heights 5 (underhung), 8 (overhung, side paths) and 11 mm (top paths linked),
+ * depth 2 mm: relative 1e-6 of the largest component. */
+static void test_round_size_gradient(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(NULL, 0);
+    vc_sizing *s = problem(&df->d, 1, VC_G0, 0.02, 8e6);
+    int nc = vc_sizing_n_cons(s);
+    assert_int_equal(vc_sizing_n_vars(s), 2);
+    vc_error err;
+    vc_error_clear(&err);
+    const double hs[3] = {5, 8, 11};
+    for (int p = 0; p < 3; p++) {
+        double z[2] = {hs[p], 2.0}, f, g[2], c[VC_SIZING_MAX_CONS], J[VC_SIZING_MAX_CONS * 2];
+        assert_int_equal(vc_sizing_eval(s, z, &f, g, c, J, &err), VC_OK);
+        for (int k = 0; k < 2; k++) {
+            const double h = 1e-5;
+            double zp[2] = {z[0], z[1]}, zm[2] = {z[0], z[1]}, fp, fm;
+            double cp[VC_SIZING_MAX_CONS], cm[VC_SIZING_MAX_CONS];
+            zp[k] += h;
+            zm[k] -= h;
+            assert_int_equal(vc_sizing_eval(s, zp, &fp, NULL, cp, NULL, &err), VC_OK);
+            assert_int_equal(vc_sizing_eval(s, zm, &fm, NULL, cm, NULL, &err), VC_OK);
+            double fd = (fp - fm) / (2 * h), sc = fmax(fabs(g[0]), fabs(g[1]));
+            if (fabs(fd - g[k]) > 1e-6 * sc)
+                fail_msg("H %g mm: df/dz%d %.10g, central difference %.10g", hs[p], k, g[k], fd);
+            for (int i = 0; i < nc; i++) {
+                double fdc = (cp[i] - cm[i]) / (2 * h);
+                double sci = fmax(fmax(fabs(J[i * 2]), fabs(J[i * 2 + 1])), 1e-12);
+                if (fabs(fdc - J[i * 2 + k]) > 1e-6 * sci)
+                    fail_msg("H %g mm: d%s/dz%d %.10g, central difference %.10g", hs[p],
+                             vc_sizing_con_name(s, i), k, J[i * 2 + k], fdc);
+            }
+        }
+    }
+    vc_sizing_free(&s);
+    vc_design_free(&df);
+}
+
+/* With no acceleration and no gravity the mass does not enter E_j, and without a mass
+ * limit R / Bl^2 falls with the depth at every height (N and the mean turn grow with
+ * it, Bl as N): both solvers fill the gap, depth = r_wall - clearance - r_inner =
+ * 16 - 0.4 - 12.6 = 3 mm, with the radial row active and a positive multiplier. */
+static void test_round_size_fills_gap(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(NULL, 0);
+    const vc_design *d = &df->d;
+    double want = d->round.cup_radius_m - d->round.cup_wall_m - d->coil.clearance_m -
+                  (d->round.pole_radius_m + d->round.former_thickness_m + d->coil.clearance_m);
+    assert_true(fabs(want - 3e-3) < 1e-12);
+    vc_sizing *s = problem(d, 0, 0.0, 1.0, 0.0);
+    vc_error err;
+    vc_error_clear(&err);
+    double Ej[2];
+    for (int k = 0; k < 2; k++) {
+        vc_solve_opts o;
+        vc_solve_opts_default(&o);
+        o.skip_global = 1;
+        double z0[3];
+        vc_sizing_start(s, 8e-3, 1.5e-3, z0);
+        vc_solve_result r;
+        memset(&r, 0, sizeof r);
+        assert_int_equal(vc_sizing_solve(s, (vc_solver_kind)k, &o, z0, &r, &err), VC_OK);
+        if (!r.converged)
+            fail_msg("%s: %s", vc_solver_kind_str((vc_solver_kind)k), r.status_msg);
+        if (vc_test_reldiff(r.z[1] * 1e-3, want) > 1e-6)
+            fail_msg("%s: depth %.9g mm, the gap leaves %.9g mm", vc_solver_kind_str((vc_solver_kind)k),
+                     r.z[1], want * 1e3);
+        assert_string_equal(vc_sizing_con_name(s, 0), "radial");
+        assert_true(r.lambda[0] > 0);
+        assert_true(r.kkt_residual < 1e-5);
+        Ej[k] = r.f;
+        vc_solve_result_clear(&r);
+    }
+    assert_true(vc_test_reldiff(Ej[0], Ej[1]) < 1e-4);
+    vc_sizing_free(&s);
+    vc_design_free(&df);
+}
+
+/* `vcoil size` on round_vca, both solvers: every problem converged, KKT residual
+ * below 1e-5, Ipopt and NLopt E_j within 1e-4, the optimum feasible and better than
+ * the design's own coil; the FEM in the loop and a voltage limit refused. */
+static void test_round_size_app(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(NULL, 0);
+    vc_app_size_opts o;
+    memset(&o, 0, sizeof o);
+    o.optimizer = 2;
+    vc_app_size_result *r = calloc(1, sizeof *r);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_size(df, &o, r, &err) != VC_OK)
+        fail_msg("size: %s", err.msg);
+    assert_true(r->round && r->complete && !r->infeasible);
+    assert_int_equal(r->n_runs, 3);
+    for (int k = 0; k < r->n_runs; k++) {
+        const vc_app_size_run *run = &r->run[k];
+        for (int q = 0; q < 2; q++) {
+            assert_true(run->opt[q].ok && run->opt[q].r.converged);
+            assert_true(run->opt[q].r.kkt_residual < 1e-5);
+            assert_true(run->opt[q].r.max_violation <= 1e-6);
+        }
+        double a = run->opt[0].pt.E_total_J, b = run->opt[1].pt.E_total_J;
+        if (vc_test_reldiff(a, b) > 1e-4)
+            fail_msg("%s: Ipopt %.8g J, NLopt %.8g J", run->name, a, b);
+        vc_sizing_point pd;
+        assert_int_equal(vc_sizing_point_eval(run->s, df->d.round.coil_height_m,
+                                              df->d.round.coil_depth_m, &pd, &err),
+                         VC_OK);
+        assert_true(a < pd.E_total_J);
+    }
+    vc_app_size_free(r);
+    o.field_set = 1;
+    o.field = VC_FIELD_FEM;
+    assert_int_equal(vc_app_size(df, &o, r, &err), VC_ERR_INPUT);
+    vc_app_size_free(r);
+    vc_design_free(&df);
+    const char *vset[] = {"limits.voltage_peak_max=40 V"};
+    df = load(vset, 1);
+    o.field_set = 0;
+    assert_int_equal(vc_app_size(df, &o, r, &err), VC_ERR_INPUT);
+    vc_app_size_free(r);
+    free(r);
+    vc_design_free(&df);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_round_size_gradient),
+        cmocka_unit_test(test_round_size_fills_gap),
+        cmocka_unit_test(test_round_size_app),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
