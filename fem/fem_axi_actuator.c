@@ -33,9 +33,10 @@ double vc_fem_round_turns(const vc_design *d)
     return n >= 1.0 ? n : 1.0;
 }
 
-/* Materials: iron on the curve, magnets along their direction, coil current density J. */
-static vc_status set_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,
-                               double J, vc_error *err)
+/* Materials: iron on the curve, magnets along their direction, coil current density J
+ * (fem_int.h; the field map in fem_axi_map.c uses it too). */
+vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,
+                                 double J, vc_error *err)
 {
     const vc_mesh *m = vc_fem_mesh(f);
     vc_status st = VC_OK;
@@ -116,7 +117,7 @@ static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *
     const vc_mesh *m = vc_fem_mesh(f);
     const vc_axi_piece *cp = c->cp;
     vc_status st;
-    if ((st = set_materials(f, c->d, c->bh, c->d->magnet.br_T, 0.0, err)) != VC_OK ||
+    if ((st = vc_fem_round_materials(f, c->d, c->bh, c->d->magnet.br_T, 0.0, err)) != VC_OK ||
         (st = solve(f, c->d, 0, out, err)) != VC_OK)
         return st;
     double B[2], F[2];
@@ -150,13 +151,13 @@ static vc_status coil_and_coupled(vc_fem *f, const round_ctx *c, vc_fem_round_ou
     const double I1 = 1.0;
     vc_status st;
     if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK ||
-        (st = set_materials(f, d, c->bh, 0.0, c->N * I1 / c->S, err)) != VC_OK ||
+        (st = vc_fem_round_materials(f, d, c->bh, 0.0, c->N * I1 / c->S, err)) != VC_OK ||
         (st = solve(f, d, 0, out, err)) != VC_OK)
         return st;
     out->L_H = 2.0 * vc_fem_energy(f) / (I1 * I1);
     out->L_flux_H = c->N / c->S * vc_fem_region_integral_A(f, c->coil) / I1;
     if ((st = vc_fem_set_frozen(f, 0, err)) != VC_OK ||
-        (st = set_materials(f, d, c->bh, d->magnet.br_T, c->N * out->current_A / c->S, err)) !=
+        (st = vc_fem_round_materials(f, d, c->bh, d->magnet.br_T, c->N * out->current_A / c->S, err)) !=
             VC_OK ||
         (st = solve(f, d, 0, out, err)) != VC_OK)
         return st;

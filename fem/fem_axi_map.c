@@ -11,32 +11,6 @@
 
 #include "fem/fem_int.h"
 
-static vc_status map_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double J,
-                               vc_error *err)
-{
-    const vc_mesh *m = vc_fem_mesh(f);
-    vc_status st = VC_OK;
-    for (int r = 0; r < m->n_regions && st == VC_OK; r++) {
-        vc_fem_region_props p;
-        memset(&p, 0, sizeof p);
-        p.material = VC_FEM_MAT_LINEAR;
-        p.mu_r = 1.0;
-        if (m->region[r].kind == VC_REGION_IRON) {
-            p.material = VC_FEM_MAT_BH;
-            p.bh = bh;
-        } else if (m->region[r].kind == VC_REGION_MAGNET) {
-            p.material = VC_FEM_MAT_MAGNET;
-            p.mu_r = d->magnet.mu_rec;
-            p.Br_T[0] = d->magnet.br_T * m->region[r].mag_dir[0];
-            p.Br_T[1] = d->magnet.br_T * m->region[r].mag_dir[1];
-        } else if (m->region[r].kind == VC_REGION_COIL) {
-            p.J_A_per_m2 = J * m->region[r].current_sign;
-        }
-        st = vc_fem_set_region(f, r, &p, err);
-    }
-    return st;
-}
-
 void vc_fem_round_map_free(vc_fem_round_map *map)
 {
     free(map->absB_T);
@@ -103,7 +77,7 @@ vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double c
         goto done;
     const vc_axi_piece *cp = &g.piece[VC_AXI_COIL];
     double S = (cp->rect_m[2] - cp->rect_m[0]) * (cp->rect_m[3] - cp->rect_m[1]);
-    if ((st = map_materials(f, d, bh, vc_fem_round_turns(d) * current_A / S, err)) != VC_OK)
+    if ((st = vc_fem_round_materials(f, d, bh, d->magnet.br_T, vc_fem_round_turns(d) * current_A / S, err)) != VC_OK)
         goto done;
     vc_fem_solve_opts o;
     vc_fem_solve_opts_default(&o);

@@ -77,6 +77,10 @@ vc_status vc_fem_eval(vc_fem *f, const double *A, double *r, int want_J, vc_erro
 vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err);
 /* The open boundary's nodes and DtN block for the current cut conditions. */
 vc_status vc_fem_open_build(vc_fem *f, vc_error *err);
+/* A round design's materials on f's regions (fem_axi_actuator.c): iron on the curve bh,
+ * magnets of remanence br along their direction, coil current density J (A/m2). */
+vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,
+                                 double J, vc_error *err);
 static inline int vc_fem_open_sig(const vc_fem *f)
 {
     return 3 * (int)f->bc[VC_BND_SYM_X] + (int)f->bc[VC_BND_SYM_Y];
