@@ -240,8 +240,8 @@ static void presizing(const vc_design *d, const vc_app_run_opts *o, vc_app_run_r
     rr->have_circuit = 1;
     const vc_actuator_round *w = &rr->winding;
     const vc_actuator_round_circuit *c = &rr->circuit;
-    TEXT(o, "[3/7] presizing (round: the winding and the disc circuit with leakage; vcoil size "
-            "sizes flat designs only)\n");
+    TEXT(o, "[3/7] presizing (round: the winding and the disc circuit with leakage; `vcoil size` "
+            "sizes the winding: docs/round.md, \"Sizing\")\n");
     TEXT(o, "  winding  %.0f turns, R %.4g ohm, moving mass %.4g g\n", w->N, w->R_ohm,
          w->mass_kg * 1e3);
     TEXT(o, "  circuit  leakage factor %.3f, B_gap %.4f T at the mean radius, Bl %.4f N/A\n",

@@ -1191,6 +1191,10 @@ vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const
                             int set_index, const char *csv, vc_app_size_sweep_result *r, vc_error *err)
 {
     r->n = 0;
+    r->rows = NULL;
+    r->fem = NULL;
+    if (vc_app_require_flat(&df->d, "size --sweep", err) != VC_OK) /* round: not done */
+        return err->status;
     r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
     r->fem = NULL;
     if (!r->rows)
@@ -1325,6 +1329,10 @@ vc_status vc_app_size_pareto(const vc_design *d, const vc_app_size_result *r, in
                              const char *plot, vc_app_pareto_result *pr, vc_error *err)
 {
     pr->n = 0;
+    pr->pt = NULL;
+    if (r->round) /* the Pareto front re-solves the flat problem: not done for round */
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "size --pareto is not done for actuator.kind = round (docs/round.md)");
     pr->pt = calloc((size_t)(n > 0 ? n : 1), sizeof *pr->pt);
     if (!pr->pt || n < 2 || !r->best)
         return vc_error_set(err, pr->pt ? VC_ERR_USAGE : VC_ERR_NOMEM, NULL, 0,
