@@ -189,15 +189,7 @@ vc_status vc_fem_axi_open_build(vc_fem *f, vc_error *err)
     for (int n = 1; n <= nm; n++) {
         double Nn = 2.0 * n * (n + 1.0) / (2.0 * n + 1.0);
         double wn = 2.0 * M_PI * R * (double)n / (Nn * VC_FEM_MU0);
-        const double *dn = d + (size_t)(n - 1) * (size_t)np;
-        for (int p = 0; p < np; p++) {
-            if (dn[p] == 0.0)
-                continue;
-            double cp = wn * dn[p];
-            double *row = f->open_K + (size_t)p * (size_t)np;
-            for (int q = 0; q < np; q++)
-                row[q] += cp * dn[q];
-        }
+        vc_fem_open_rank1(f, np, wn, d + (size_t)(n - 1) * (size_t)np);
     }
     free(d);
     free(fn);

@@ -77,6 +77,20 @@ vc_status vc_fem_eval(vc_fem *f, const double *A, double *r, int want_J, vc_erro
 vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err);
 /* The open boundary's nodes and DtN block for the current cut conditions. */
 vc_status vc_fem_open_build(vc_fem *f, vc_error *err);
+/* open_K += w c c^T over the np open-boundary nodes: one exterior mode's rank-one
+ * part of the Dirichlet-to-Neumann block (fem_open.c, fem_axi_open.c). */
+static inline void vc_fem_open_rank1(vc_fem *f, int np, double w, const double *c)
+{
+    for (int p = 0; p < np; p++) {
+        if (c[p] == 0.0)
+            continue;
+        double cp = w * c[p];
+        double *row = f->open_K + (size_t)p * (size_t)np;
+        for (int q = 0; q < np; q++)
+            row[q] += cp * c[q];
+    }
+}
+
 /* A round design's materials on f's regions (fem_axi_actuator.c): iron on the curve bh,
  * magnets of remanence br along their direction, coil current density J (A/m2). */
 vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,

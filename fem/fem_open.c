@@ -208,15 +208,7 @@ static void add_mode(vc_fem *f, const arc *a, int mo, double *c)
             c[ib] += w * xi * ph;
         }
     }
-    double scale = kk / (VC_FEM_MU0 * norm);
-    for (int p = 0; p < no; p++) {
-        if (c[p] == 0.0)
-            continue;
-        double cp = scale * c[p];
-        double *row = f->open_K + (size_t)p * (size_t)no;
-        for (int q = 0; q < no; q++)
-            row[q] += cp * c[q];
-    }
+    vc_fem_open_rank1(f, no, kk / (VC_FEM_MU0 * norm), c);
 }
 
 /* 6. the dense block over the chain's nodes, min(edges, 120) modes. */
