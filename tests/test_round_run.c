@@ -274,12 +274,64 @@ static void test_round_run(void **state)
     assert_int_equal(vc_test_rmtree(dir), 0);
 }
 
+/* fit, then transient and firmware, on a round design unchanged (issue 16): `fit dynamic
+ * --update` writes R, L and Kf into a copy of round_vca.ini, and the transient's plant
+ * and the header take exactly the fitted values (the same commands as for a flat key). */
+static void test_round_fit_update(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vc_rfit_XXXXXX", cmd[1200], design[600], fitted[600];
+    assert_non_null(mkdtemp(dir));
+    snprintf(design, sizeof design, "%s/r.ini", dir);
+    snprintf(fitted, sizeof fitted, "%s/r.fitted.ini", dir);
+    char *out = NULL, *er = NULL;
+    snprintf(cmd, sizeof cmd, "cp data/designs/round_vca.ini '%s'", design);
+    assert_int_equal(vc_test_run(cmd, &out, &er), 0);
+    free(out);
+    free(er);
+    snprintf(cmd, sizeof cmd, "fit dynamic data/bench/dynamic.csv --update '%s' --json", design);
+    assert_int_equal(vc_test_vcoil_run(cmd, &out, &er), 0);
+    cJSON *jf = cJSON_Parse(out);
+    assert_non_null(jf);
+    free(out);
+    free(er);
+    snprintf(cmd, sizeof cmd, "transient '%s' --profile soft --json", fitted);
+    int rc = vc_test_vcoil_run(cmd, &out, &er);
+    assert_true(rc == 0 || rc == 4);
+    cJSON *jt = cJSON_Parse(out);
+    assert_non_null(jt);
+    const cJSON *pl = cJSON_GetObjectItem(jt, "plant");
+    free(out);
+    free(er);
+    snprintf(cmd, sizeof cmd, "firmware '%s' -o '%s/p.h' --json", fitted, dir);
+    assert_int_equal(vc_test_vcoil_run(cmd, &out, &er), 0);
+    cJSON *jw = cJSON_Parse(out);
+    assert_non_null(jw);
+    static const char *const tk[3] = {"R_ohm", "L_H", "Kf_N_per_A"};
+    for (int k = 0; k < 3; k++) {
+        double fit_v = vc_test_json_num(jf, tk[k]);
+        print_message("round fit %s: %.6g, transient plant %.6g, header %.6g\n", tk[k], fit_v,
+                      vc_test_json_num(pl, tk[k]), vc_test_json_num(jw, tk[k]));
+        /* the fitted file keeps 6 significant digits */
+        assert_true(fabs(vc_test_json_num(pl, tk[k]) / fit_v - 1) < 1e-5);
+        assert_true(vc_test_json_num(jw, tk[k]) == vc_test_json_num(pl, tk[k]));
+    }
+    assert_string_equal(cJSON_GetObjectItem(pl, "L_source")->valuestring, "plant.l");
+    cJSON_Delete(jf);
+    cJSON_Delete(jt);
+    cJSON_Delete(jw);
+    free(out);
+    free(er);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_map_flux),
         cmocka_unit_test(test_round_firmware),
         cmocka_unit_test(test_round_run),
+        cmocka_unit_test(test_round_fit_update),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
