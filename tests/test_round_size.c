@@ -3,7 +3,7 @@
  * central differences in each regime of the coil's overhang, a case with a known
  * optimum (no mass in the force, no mass limit: the winding fills the gap), and
  * `vcoil size`'s round branch on round_vca (Ipopt and NLopt agree, first-order optimal,
- * better than the design's coil) with its refusals. */
+ * better than the design's coil, --write reads back) with its refusals. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "app/app.h"
 #include "core/consts.h"
@@ -146,7 +147,8 @@ static void test_round_size_fills_gap(void **state)
 
 /* `vcoil size` on round_vca, both solvers: every problem converged, KKT residual
  * below 1e-5, Ipopt and NLopt E_j within 1e-4, the optimum feasible and better than
- * the design's own coil; the FEM in the loop and a voltage limit refused. */
+ * the design's own coil; --write's file holds the optimum to 1 nm; the FEM in the loop
+ * and a voltage limit refused. */
 static void test_round_size_app(void **state)
 {
     (void)state;
@@ -177,6 +179,24 @@ static void test_round_size_app(void **state)
                          VC_OK);
         assert_true(a < pd.E_total_J);
     }
+    /* --write: the file holds the optimum's height and depth (down to 1 nm) and reads back */
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/vctest_round_size_%ld.ini", (long)getpid());
+    o.write = path;
+    o.optimizer = 0; /* NLopt alone: the agreement is checked above */
+    vc_app_size_free(r);
+    if (vc_app_size(df, &o, r, &err) != VC_OK)
+        fail_msg("size --write: %s", err.msg);
+    vc_design_file *w = NULL;
+    if (vc_design_load(path, NULL, 0, &w, &err) != VC_OK)
+        fail_msg("reading back %s: %s", path, err.msg);
+    const vc_sizing_point *best = &r->best->pt;
+    assert_true(fabs(w->d.round.coil_height_m - best->h_b_m) <= 1.01e-9);
+    assert_true(fabs(w->d.round.coil_depth_m - best->l_b_m) <= 1.01e-9);
+    assert_true(w->d.round.coil_depth_m <= best->l_b_m && w->d.round.coil_height_m <= best->h_b_m);
+    vc_design_free(&w);
+    remove(path);
+    o.write = NULL;
     vc_app_size_free(r);
     o.field_set = 1;
     o.field = VC_FIELD_FEM;

@@ -607,6 +607,70 @@ static char *edit_one(char *text, const char *key, const char *value, const char
     return t;
 }
 
+/* The --set overrides edited into text (freed; NULL when out of memory), so the file is
+ * the design that was sized; orig is the file's design without them. */
+static char *edit_sets(const vc_design_file *df, const vc_design_file *orig, char *text)
+{
+    for (int i = 0; i < vc_design_n_keys() && text; i++) {
+        if (df->origin[i] != VC_ORIGIN_SET)
+            continue;
+        const vc_key *k = vc_design_key(i);
+        char key[128], origin[64], old[VC_DESIGN_STR];
+        snprintf(key, sizeof key, "%s.%s", k->section, k->name);
+        snprintf(origin, sizeof origin, "--set #%d", df->line[i]);
+        vc_design_format(orig, i, old, sizeof old);
+        text = edit_one(text, key, df->text[i], origin, old);
+    }
+    return text;
+}
+
+/* The round sizing's file: round.coil_height and round.coil_depth at the final optimum,
+ * rounded down to 1 nm (inside the radial, height and mass rows); coil.turns as written
+ * (auto: the whole turns of the fill at the new winding). */
+static vc_status size_round_write(const vc_design_file *df, vc_app_size_result *r,
+                                  const char *path, vc_error *err)
+{
+    if (!df->path[0])
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s: the design has no file to edit", path);
+    const char *inputs[1] = {df->path};
+    if (vc_file_same(path, df->path))
+        return vc_error_set(err, VC_ERR_INPUT, path, 0, "refusing to overwrite the input design");
+    char *text = NULL;
+    size_t len = 0;
+    vc_status st = vc_file_read_all(df->path, &text, &len, err);
+    if (st != VC_OK)
+        return st;
+    vc_design_file *orig = NULL;
+    st = vc_design_load_data(df->path, NULL, 0, df->d.files.data, &orig, err);
+    if (st != VC_OK) {
+        free(text);
+        return st;
+    }
+    text = edit_sets(df, orig, text);
+    const char *keys[2] = {"round.coil_height", "round.coil_depth"};
+    const double now[2] = {floor(r->best->pt.h_b_m * 1e9) * 1e-9, floor(r->best->pt.l_b_m * 1e9) * 1e-9};
+    const char *was[2] = {"coil_height", "coil_depth"};
+    for (int k = 0; k < 2 && text; k++) {
+        char v[64], old[VC_DESIGN_STR];
+        snprintf(v, sizeof v, "%.6f mm", now[k] * 1e3);
+        vc_design_format(orig, vc_design_find("round", was[k]), old, sizeof old);
+        text = edit_one(text, keys[k], v, k ? "depth, round analytic optimum" : "height, round analytic optimum", old);
+    }
+    vc_design_free(&orig);
+    if (!text)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_afile f;
+    st = vc_afile_open(&f, path, inputs, 1, err);
+    if (st == VC_OK) {
+        fputs(text, f.fp);
+        st = vc_afile_commit(&f, err);
+    }
+    free(text);
+    if (st == VC_OK)
+        snprintf(r->written, sizeof r->written, "%s", path);
+    return st;
+}
+
 vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, const char *path,
                             vc_error *err)
 {
@@ -630,17 +694,7 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
         return st;
     }
     const vc_design *sd = &r->sized;
-    /* the --set overrides first, so the file is the design that was sized */
-    for (int i = 0; i < vc_design_n_keys() && text; i++) {
-        if (df->origin[i] != VC_ORIGIN_SET)
-            continue;
-        const vc_key *k = vc_design_key(i);
-        char key[128], origin[64], old[VC_DESIGN_STR];
-        snprintf(key, sizeof key, "%s.%s", k->section, k->name);
-        snprintf(origin, sizeof origin, "--set #%d", df->line[i]);
-        vc_design_format(orig, i, old, sizeof old);
-        text = edit_one(text, key, df->text[i], origin, old);
-    }
+    text = edit_sets(df, orig, text);
     for (int k = 0; k < SIZED_KEYS && text; k++) {
         const char *dot = strchr(SIZED_KEY[k], '.');
         char sec[32];
@@ -672,8 +726,8 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
 }
 
 /* The round coil's sizing (docs/round.md, "Sizing"): the analytic winding and circuit
- * only; the FEM in the loop, the wire choice, the plots and --write are not done for
- * the round kind and are refused rather than given flat numbers. */
+ * only; the FEM in the loop and the plots are not done for the round kind and are
+ * refused rather than given flat numbers; no wire choice (the design's wire is kept). */
 static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
                             vc_app_size_result *r, vc_error *err)
 {
@@ -684,9 +738,9 @@ static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
         return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
                             "size: the FEM in the loop is not done for actuator.kind = round "
                             "(optim.field = analytic; docs/round.md)");
-    if (o->plot || o->history || o->write)
+    if (o->plot || o->history)
         return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
-                            "size: --plot, --history and --write are not done for actuator.kind = "
+                            "size: --plot and --history are not done for actuator.kind = "
                             "round (docs/round.md)");
     vc_status st = load_profiles(&r->ss, df, o, err);
     if (st != VC_OK)
@@ -699,7 +753,7 @@ static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
     r->coil_h_m = d->round.coil_height_m;
     r->coil_l_m = d->round.coil_depth_m;
     r->complete = 1;
-    return VC_OK;
+    return o->write ? size_round_write(df, r, o->write, err) : VC_OK;
 }
 
 vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
