@@ -26,6 +26,7 @@ for t in "$BUILD"/tests/test_*; do
     # are left to `make asan`, which runs them with ASan + LSan + UBSan: CI stays within
     # its 25 minutes.
     case " $VALGRIND_SKIP " in *" $name "*) [ -n "$VC_VALGRIND" ] && { echo "skip $name (under valgrind: make asan covers it)"; continue; } ;; esac
+    t0=$(date +%s)
     if [ -n "$VC_VALGRIND" ]; then
         VC_TEST_LIGHT=1 valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
             --suppressions=tests/valgrind.supp "$t" >"$log" 2>&1
@@ -33,6 +34,7 @@ for t in "$BUILD"/tests/test_*; do
         "$t" >"$log" 2>&1
     fi
     rc=$?
+    secs=$(($(date +%s) - t0))
     count
     if [ $rc -ne 0 ] || grep -q '^not ok ' "$log"; then
         echo "FAIL $name (exit $rc)"
@@ -40,7 +42,7 @@ for t in "$BUILD"/tests/test_*; do
         # a crash before TAP lines would otherwise count as nothing
         if ! grep -q '^not ok ' "$log"; then fail=$((fail + 1)); fi
     else
-        echo "ok   $name ($(grep -c '^ok ' "$log") tests)"
+        echo "ok   $name ($(grep -c '^ok ' "$log") tests, ${secs} s)"
     fi
 done
 # the include layers (docs/architecture.md) and `make install` run from /
