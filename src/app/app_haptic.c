@@ -246,8 +246,7 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     r->n = (int)floor(c->t_end / r->dt_s + 1e-9) + 1;
     size_t sz = (size_t)r->n * sizeof(double);
     double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
-                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m,
-                    &r->kfx_y, &r->kfx_k};
+                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m};
     for (size_t k = 0; k < sizeof a / sizeof a[0]; k++)
         if (!(*a[k] = calloc(1, sz)))
             return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", r->n);
