@@ -165,6 +165,51 @@ static void test_round_firmware(void **state)
     assert_int_equal(vc_test_rmtree(dir), 0);
 }
 
+/* report.html names every figure, the header and the transient's plot */
+static void check_report(const char *out)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    char *html = NULL;
+    char path[700];
+    snprintf(path, sizeof path, "%s/report.html", out);
+    size_t len = 0;
+    assert_int_equal(vc_file_read_all(path, &html, &len, &err), VC_OK);
+    assert_non_null(strstr(html, "fem_field.png"));
+    assert_non_null(strstr(html, "fem_stroke.png"));
+    assert_non_null(strstr(html, "fem_current.png"));
+    assert_non_null(strstr(html, "actuator_params.h"));
+    assert_null(strstr(html, "firmware parameter header: "));
+    assert_non_null(strstr(html, "transient_soft_force.png"));
+    free(html);
+}
+
+/* results.json: the round document with the planar key names */
+static void check_results(const char *out, const vc_app_run_round *rr)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    char path[700];
+    size_t len = 0;
+    char *js = NULL;
+    snprintf(path, sizeof path, "%s/results.json", out);
+    assert_int_equal(vc_file_read_all(path, &js, &len, &err), VC_OK);
+    cJSON *root = cJSON_Parse(js);
+    assert_non_null(root);
+    assert_string_equal(cJSON_GetObjectItem(root, "kind")->valuestring, "round");
+    const cJSON *fem = cJSON_GetObjectItem(root, "fem");
+    assert_true(fabs(vc_test_json_num(fem, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
+    assert_true(vc_test_json_num(fem, "L_H") > 0);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 2);
+    const cJSON *jp = cJSON_GetObjectItem(root, "presizing");
+    assert_true(fabs(vc_test_json_num(jp, "Kf_N_per_A") / rr->circuit.Bl_N_per_A - 1) < 1e-9);
+    const cJSON *jf = cJSON_GetObjectItem(root, "firmware");
+    assert_true(fabs(vc_test_json_num(jf, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "transient")), 2);
+    cJSON_Delete(root);
+    free(js);
+}
+
 static void test_round_run(void **state)
 {
     (void)state;
@@ -186,18 +231,7 @@ static void test_round_run(void **state)
     for (size_t k = 0; k < sizeof files / sizeof *files; k++)
         if (!exists(out, files[k]))
             fail_msg("run wrote no %s", files[k]);
-    char *html = NULL;
-    char path[700];
-    snprintf(path, sizeof path, "%s/report.html", out);
-    size_t len = 0;
-    assert_int_equal(vc_file_read_all(path, &html, &len, &err), VC_OK);
-    assert_non_null(strstr(html, "fem_field.png"));
-    assert_non_null(strstr(html, "fem_stroke.png"));
-    assert_non_null(strstr(html, "fem_current.png"));
-    assert_non_null(strstr(html, "actuator_params.h"));
-    assert_null(strstr(html, "firmware parameter header: "));
-    assert_non_null(strstr(html, "transient_soft_force.png"));
-    free(html);
+    check_report(out);
     const vc_app_run_round *rr = r->round;
     const vc_app_round_stroke_result *s = &rr->stroke;
     const vc_app_round_current_result *c = &rr->cur;
@@ -250,24 +284,7 @@ static void test_round_run(void **state)
     printf("# round run: Lorentz vs stress at %.3g A, worst over the stroke %.3f %%\n", imax,
            100 * worst);
     assert_true(worst < 0.01);
-    /* results.json: the round document with the planar key names */
-    char *js = NULL;
-    snprintf(path, sizeof path, "%s/results.json", out);
-    assert_int_equal(vc_file_read_all(path, &js, &len, &err), VC_OK);
-    cJSON *root = cJSON_Parse(js);
-    assert_non_null(root);
-    assert_string_equal(cJSON_GetObjectItem(root, "kind")->valuestring, "round");
-    const cJSON *fem = cJSON_GetObjectItem(root, "fem");
-    assert_true(fabs(vc_test_json_num(fem, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
-    assert_true(vc_test_json_num(fem, "L_H") > 0);
-    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "skipped")), 2);
-    const cJSON *jp = cJSON_GetObjectItem(root, "presizing");
-    assert_true(fabs(vc_test_json_num(jp, "Kf_N_per_A") / rr->circuit.Bl_N_per_A - 1) < 1e-9);
-    const cJSON *jf = cJSON_GetObjectItem(root, "firmware");
-    assert_true(fabs(vc_test_json_num(jf, "Kf_N_per_A") / rr->fem.out.Kf_N_per_A - 1) < 1e-9);
-    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(root, "transient")), 2);
-    cJSON_Delete(root);
-    free(js);
+    check_results(out, rr);
     vc_app_run_free(r);
     free(r);
     vc_design_free(&df);

@@ -318,25 +318,9 @@ static void mm_cell(FILE *fp, double x)
         fprintf(fp, "<td>%+.3f mm</td>", x * 1e3);
 }
 
-vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
-                                  const vc_app_run_round *rr, vc_error *err)
+/* report.html's sections (vc_app_run_round_report) */
+static void report_fem(FILE *fp, const vc_fem_round_out *q)
 {
-    vc_afile f;
-    const char *inputs[1] = {o->design};
-    vc_status st = vc_afile_open(&f, path, inputs, 1, err);
-    if (st != VC_OK)
-        return st;
-    FILE *fp = f.fp;
-    const vc_fem_round_out *q = &rr->fem.out;
-    const vc_app_round_stroke_result *s = &rr->stroke;
-    const vc_app_round_current_result *c = &rr->cur;
-    fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
-                "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
-                "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
-    fputs("<h1>vcoil report (round actuator)</h1>\n<p>Design: <code>", fp);
-    vc_app_html_text(fp, o->design);
-    fputs("</code> (effective values in <a href=\"design.ini\">design.ini</a>, all numbers in "
-          "<a href=\"results.json\">results.json</a>)</p>\n", fp);
     fprintf(fp, "<h2>Axisymmetric FEM at rest</h2>\n<table>\n"
                 "<tr><th>mesh</th><td>%d nodes, %d triangles</td></tr>\n"
                 "<tr><th>gap field (mean B_r over the coil)</th><td>%.4f T</td></tr>\n"
@@ -349,6 +333,10 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
             q->nodes, q->triangles, q->B_gap_mean_T, q->B_iron_max_T, q->Kf_N_per_A, q->turns,
             q->L_H * 1e3, q->L_flux_H * 1e3, q->current_A, q->force_N, q->force_stress_N);
     fprintf(fp, "<p><img src=\"fem_field.png\" alt=\"|B| and flux lines\"></p>\n");
+}
+
+static void report_stroke(FILE *fp, const vc_app_round_stroke_result *s)
+{
     fprintf(fp, "<h2>Bl(x), Le(x) and the force over the stroke at %.4g A</h2>\n", s->i_A[0]);
     fputs("<table>\n<tr><th>x (mm)</th><th>Bl (N/A)</th><th>Le (mH)</th><th>F (N)</th>"
           "<th>F stress (N)</th><th>reluctance (N)</th></tr>\n", fp);
@@ -366,6 +354,10 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
     fputs("</tr>\n</table>\n<p>CSV: <a href=\"fem_stroke.csv\">fem_stroke.csv</a> "
           "(<code>vcoil fit kfx</code> reads it)</p>\n"
           "<p><img src=\"fem_stroke.png\" alt=\"Bl(x), Le(x), F(x)\"></p>\n", fp);
+}
+
+static void report_current(FILE *fp, const vc_app_round_current_result *c)
+{
     fprintf(fp, "<h2>F(i) at rest</h2>\n<table>\n<tr><th>i (A)</th><th>F (N)</th>"
                 "<th>F stress (N)</th><th>F / i (N/A)</th></tr>\n");
     for (int k = 0; k < c->n; k++)
@@ -375,6 +367,10 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
                 "<a href=\"fem_current.csv\">fem_current.csv</a></p>\n"
                 "<p><img src=\"fem_current.png\" alt=\"F(i)\"></p>\n",
             c->Bl0_N_per_A);
+}
+
+static void report_transient(FILE *fp, const vc_app_run_round *rr)
+{
     fputs("<h2>Transient check on the round plant</h2>\n<table>\n<tr><th>profile</th>"
           "<th>V peak (V)</th><th>i peak (A)</th><th>j RMS (A/mm2)</th><th>force error RMS (N)"
           "</th><th>checks</th></tr>\n", fp);
@@ -396,6 +392,11 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
         vc_app_html_text(fp, rr->tran_name[k]);
         fputs("_force.png\" alt=\"force\"></p>\n", fp);
     }
+}
+
+/* the presizing circuit, the header and the stages left out */
+static void report_rest(FILE *fp, const vc_app_run_round *rr)
+{
     if (rr->have_circuit)
         fprintf(fp, "<h2>Presizing</h2>\n<p>The disc circuit with leakage: leakage factor %.3f, "
                     "B_gap %.4f T, Bl %.4f N/A (the FEM's %.4f N/A, %+.2f %%); the winding: %.0f "
@@ -415,7 +416,31 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
         vc_app_html_text(fp, rr->skipped[k]);
         fputs("</li>\n", fp);
     }
-    fputs("</ul>\n</body></html>\n", fp);
+    fputs("</ul>\n", fp);
+}
+
+vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
+                                  const vc_app_run_round *rr, vc_error *err)
+{
+    vc_afile f;
+    const char *inputs[1] = {o->design};
+    vc_status st = vc_afile_open(&f, path, inputs, 1, err);
+    if (st != VC_OK)
+        return st;
+    FILE *fp = f.fp;
+    fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
+                "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
+                "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
+    fputs("<h1>vcoil report (round actuator)</h1>\n<p>Design: <code>", fp);
+    vc_app_html_text(fp, o->design);
+    fputs("</code> (effective values in <a href=\"design.ini\">design.ini</a>, all numbers in "
+          "<a href=\"results.json\">results.json</a>)</p>\n", fp);
+    report_fem(fp, &rr->fem.out);
+    report_stroke(fp, &rr->stroke);
+    report_current(fp, &rr->cur);
+    report_transient(fp, rr);
+    report_rest(fp, rr);
+    fputs("</body></html>\n", fp);
     return vc_afile_commit(&f, err);
 }
 
