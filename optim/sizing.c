@@ -720,9 +720,23 @@ static vc_status round_state_at(const vc_sizing *s, double H, double depth, sz_s
     st->RK2 = vc_dual_div(st->R, vc_dual_mul(st->Kf, st->Kf));
     vc_dual N = {w.N, wh.N, wd.N}, Ab = {w.A_bundle_m2, wh.A_bundle_m2, wd.A_bundle_m2};
     st->den = vc_dual_div(vc_dual_mul(st->Kf, Ab), N);
+    double k_v = 1;
+    if (s->have_corr) { /* Bl times c0 + g . (x - x0): the FEM-in-the-loop surrogate */
+        const vc_kf_correction *cr = &s->corr;
+        vc_dual k = {cr->c0 + cr->dc_dh_per_m * (H - cr->h0_m) + cr->dc_dl_per_m * (depth - cr->l0_m),
+                     cr->dc_dh_per_m, cr->dc_dl_per_m};
+        if (!(k.v > 0))
+            return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                                "Bl correction %g <= 0 at height %g mm, depth %g mm", k.v, H * 1e3,
+                                depth * 1e3);
+        st->Kf = vc_dual_mul(st->Kf, k);
+        st->den = vc_dual_mul(st->den, k);
+        st->RK2 = vc_dual_div(st->R, vc_dual_mul(st->Kf, st->Kf));
+        k_v = k.v;
+    }
     if (act) {
         memset(act, 0, sizeof *act);
-        act->B_T = c.B_gap_T;
+        act->B_T = c.B_gap_T * k_v;
         act->N = w.N;
         act->A_bundle_m2 = w.A_bundle_m2;
         act->A_wire_m2 = w.A_wire_m2;
@@ -731,9 +745,9 @@ static vc_status round_state_at(const vc_sizing *s, double H, double depth, sz_s
         act->R_ohm = w.R_ohm;
         act->mass_cu_kg = w.mass_cu_kg;
         act->mass_kg = w.mass_kg;
-        act->Kf_N_per_A = c.Bl_N_per_A;
+        act->Kf_N_per_A = st->Kf.v;
         act->R_over_Kf2 = st->RK2.v;
-        act->i_per_N_A = 1 / c.Bl_N_per_A;
+        act->i_per_N_A = 1 / st->Kf.v;
         act->i_design_A = s->d.coil.j_design_A_per_m2 * w.A_bundle_m2 / w.N;
     }
     return VC_OK;

@@ -3,7 +3,8 @@
  * central differences in each regime of the coil's overhang, a case with a known
  * optimum (no mass in the force, no mass limit: the winding fills the gap), and
  * `vcoil size`'s round branch on round_vca (Ipopt and NLopt agree, first-order optimal,
- * better than the design's coil, --write reads back) with its refusals. */
+ * better than the design's coil, --write reads back) with its refusal of a voltage
+ * limit, and `size --field fem` on it (first-order optimal for the FEM's Bl). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -17,6 +18,7 @@
 #include <unistd.h>
 
 #include "app/app.h"
+#include "app/size_fem.h"
 #include "core/consts.h"
 #include "core/design.h"
 #include "optim/optim.h"
@@ -147,8 +149,8 @@ static void test_round_size_fills_gap(void **state)
 
 /* `vcoil size` on round_vca, both solvers: every problem converged, KKT residual
  * below 1e-5, Ipopt and NLopt E_j within 1e-4, the optimum feasible and better than
- * the design's own coil; --write's file holds the optimum to 1 nm; the FEM in the loop
- * and a voltage limit refused. */
+ * the design's own coil; --write's file holds the optimum to 1 nm; a voltage limit
+ * refused. */
 static void test_round_size_app(void **state)
 {
     (void)state;
@@ -198,15 +200,69 @@ static void test_round_size_app(void **state)
     remove(path);
     o.write = NULL;
     vc_app_size_free(r);
-    o.field_set = 1;
-    o.field = VC_FIELD_FEM;
-    assert_int_equal(vc_app_size(df, &o, r, &err), VC_ERR_INPUT);
-    vc_app_size_free(r);
     vc_design_free(&df);
     const char *vset[] = {"limits.voltage_peak_max=40 V"};
     df = load(vset, 1);
-    o.field_set = 0;
     assert_int_equal(vc_app_size(df, &o, r, &err), VC_ERR_INPUT);
+    vc_app_size_free(r);
+    free(r);
+    vc_design_free(&df);
+}
+
+/* `vcoil size --field fem` on round_vca (NLopt, the design's mesh: 18 solves, ~2 s):
+ * converged with the FEM-gradient KKT residual below the flat loop's tolerance, E_j
+ * no higher than the FEM's at the analytic optimum; re-solving the optimum by the FEM
+ * (a new vc_size_fem) gives the reported E_j, and the reported Bl at rest is the FEM's
+ * Bl per turn times the sizing's continuous turns. */
+static void test_round_size_fem(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(NULL, 0);
+    vc_app_size_opts o;
+    memset(&o, 0, sizeof o);
+    o.field_set = 1;
+    o.field = VC_FIELD_FEM;
+    vc_app_size_result *r = calloc(1, sizeof *r);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_size(df, &o, r, &err) != VC_OK)
+        fail_msg("size --field fem: %s", err.msg);
+    assert_true(r->round && r->complete && r->fem && r->fem->converged);
+    vc_size_fem_opts fo;
+    vc_size_fem_opts_default(&fo);
+    const vc_size_fem_result *f = r->fem;
+    assert_true(f->kkt_residual < fo.kkt_tol && f->fem.max_violation <= 1e-6);
+    assert_true(f->fem.pt.E_total_J <= f->E_fem_at_analytic_J);
+    assert_true(f->fem_solves > 3);
+    const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    const char *names[VC_APP_SIZE_MAX_PROFILES];
+    for (int k = 0; k < r->ss.np; k++) {
+        prof[k] = r->ss.prof[k];
+        names[k] = r->ss.names[k];
+    }
+    vc_size_fem *sf = NULL;
+    if (vc_size_fem_new(&df->d, prof, names, r->ss.np, &fo, &sf, &err) != VC_OK)
+        fail_msg("vc_size_fem_new: %s", err.msg);
+    vc_size_fem_point p;
+    if (vc_size_fem_eval(sf, f->fem.h_b_m, f->fem.l_b_m, &p, &err) != VC_OK)
+        fail_msg("re-solve: %s", err.msg);
+    if (vc_test_reldiff(p.pt.E_total_J, f->fem.pt.E_total_J) > 1e-12)
+        fail_msg("E_j re-solved %.12g J, reported %.12g J", p.pt.E_total_J, f->fem.pt.E_total_J);
+    vc_size_fem_free(&sf);
+    vc_design dd = df->d;
+    dd.round.coil_height_m = f->fem.h_b_m;
+    /* the room 16 - 0.4 - 12.6 mm, as the loop meets the wall (the mesh moves with 1e-16 m) */
+    const vc_design *d = &df->d;
+    double room = d->round.cup_radius_m - d->round.cup_wall_m - d->coil.clearance_m -
+                  (d->round.pole_radius_m + d->round.former_thickness_m + d->coil.clearance_m);
+    dd.round.coil_depth_m = fmin(f->fem.l_b_m, room);
+    dd.coil.turns = 0;
+    vc_fem_round_out out;
+    if (vc_fem_round_solve(&dd, 0, 0, 0, &out, &err) != VC_OK)
+        fail_msg("round FEM: %s", err.msg);
+    double bl = out.Kf_N_per_A / out.turns * f->fem.pt.act.N;
+    if (vc_test_reldiff(bl, f->fem.pt.act.Kf_N_per_A) > 1e-9)
+        fail_msg("Bl at rest %.9g N/A, the FEM's per turn x N %.9g N/A", f->fem.pt.act.Kf_N_per_A, bl);
     vc_app_size_free(r);
     free(r);
     vc_design_free(&df);
@@ -218,6 +274,7 @@ int main(void)
         cmocka_unit_test(test_round_size_gradient),
         cmocka_unit_test(test_round_size_fills_gap),
         cmocka_unit_test(test_round_size_app),
+        cmocka_unit_test(test_round_size_fem),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -514,10 +514,15 @@ static vc_status choose_wire(const vc_design *d, vc_app_size_result *r, vc_error
 
 /* The FEM in the loop (size_fem.h) on the session's profiles into out. */
 static vc_status fem_sizing(const vc_design *d, const session *ss, const vc_app_size_opts *o,
-                            vc_size_fem_result *out, vc_error *err)
+                            const vc_sizing_point *start, vc_size_fem_result *out, vc_error *err)
 {
     vc_size_fem_opts fo;
     vc_size_fem_opts_default(&fo);
+    if (start) { /* round: from the analytic optimum solve_runs found (two starts) */
+        fo.start_h_m = start->h_b_m;
+        fo.start_l_m = start->l_b_m;
+        fo.stroke_points = 0;
+    }
     fo.log = o->log;
     fo.log_user = o->log_user;
     const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
@@ -541,7 +546,7 @@ static vc_status size_fem(const vc_design *d, const vc_app_size_opts *o, vc_app_
     r->fem = calloc(1, sizeof *r->fem);
     if (!r->fem)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = fem_sizing(d, &r->ss, o, r->fem, err);
+    vc_status st = fem_sizing(d, &r->ss, o, r->round ? &r->best->pt : NULL, r->fem, err);
     if (st != VC_OK) {
         free(r->fem);
         r->fem = NULL;
@@ -648,13 +653,16 @@ static vc_status size_round_write(const vc_design_file *df, vc_app_size_result *
     }
     text = edit_sets(df, orig, text);
     const char *keys[2] = {"round.coil_height", "round.coil_depth"};
-    const double now[2] = {floor(r->best->pt.h_b_m * 1e9) * 1e-9, floor(r->best->pt.l_b_m * 1e9) * 1e-9};
+    const vc_sizing_point *opt = r->fem ? &r->fem->fem.pt : &r->best->pt;
+    const double now[2] = {floor(opt->h_b_m * 1e9) * 1e-9, floor(opt->l_b_m * 1e9) * 1e-9};
+    const char *why[2] = {r->fem ? "height, round FEM optimum" : "height, round analytic optimum",
+                          r->fem ? "depth, round FEM optimum" : "depth, round analytic optimum"};
     const char *was[2] = {"coil_height", "coil_depth"};
     for (int k = 0; k < 2 && text; k++) {
         char v[64], old[VC_DESIGN_STR];
         snprintf(v, sizeof v, "%.6f mm", now[k] * 1e3);
         vc_design_format(orig, vc_design_find("round", was[k]), old, sizeof old);
-        text = edit_one(text, keys[k], v, k ? "depth, round analytic optimum" : "height, round analytic optimum", old);
+        text = edit_one(text, keys[k], v, why[k], old);
     }
     vc_design_free(&orig);
     if (!text)
@@ -734,10 +742,6 @@ static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
     const vc_design *d = &df->d;
     r->round = 1;
     r->field = o->field_set ? o->field : d->optim.field;
-    if (r->field == VC_FIELD_FEM)
-        return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
-                            "size: the FEM in the loop is not done for actuator.kind = round "
-                            "(optim.field = analytic; docs/round.md)");
     if (o->plot || o->history)
         return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
                             "size: --plot and --history are not done for actuator.kind = "
@@ -752,6 +756,13 @@ static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
     r->best = first_ok(r->run[r->n_runs - 1].opt);
     r->coil_h_m = d->round.coil_height_m;
     r->coil_l_m = d->round.coil_depth_m;
+    if (r->field == VC_FIELD_FEM && (st = size_fem(d, o, r, err)) != VC_OK)
+        return st;
+    if (r->fem_failed && r->fem->fem.max_violation > 1e-6) {
+        r->infeasible = 1;
+        snprintf(r->why, sizeof r->why, "with the FEM's Bl: %s", r->fem->status);
+        return VC_OK;
+    }
     r->complete = 1;
     return o->write ? size_round_write(df, r, o->write, err) : VC_OK;
 }
@@ -896,10 +907,33 @@ static void render_wire(FILE *hum, FILE *warn, const vc_app_size_result *r)
 
 /* The FEM in the loop (size --field fem): the analytic and the FEM optimum, E_j with
  * the centre Kf and with Kf(x), KKT, solves, the layout, iron and wire. */
+/* Round: Bl from the axisymmetric FEM (per turn, against the disc circuit's). */
+static void render_fem_round(FILE *hum, const vc_app_size_result *r)
+{
+    const vc_size_fem_result *f = r->fem;
+    fprintf(hum, "FEM in the loop (docs/round.md, \"Sizing\"): Bl from the axisymmetric FEM instead "
+                 "of the disc circuit\n");
+    fprintf(hum, "  analytic optimum  height %.4f mm, depth %.4f mm: E_j %.5g J (circuit), %.5g J with "
+                 "the FEM's Bl (%+.2f %% Bl)\n",
+            f->analytic.h_b_m * 1e3, f->analytic.l_b_m * 1e3, f->analytic.E_total_J,
+            f->E_fem_at_analytic_J, 100 * (f->kf_ratio_analytic - 1));
+    fprintf(hum, "  FEM optimum       height %.4f mm, depth %.4f mm: E_j %.5g J with Bl at rest "
+                 "%.4g N/A (%+.2f %% against the circuit); moved %+.2f %% / %+.2f %%\n",
+            f->fem.h_b_m * 1e3, f->fem.l_b_m * 1e3, f->fem.pt.E_total_J, f->fem.pt.act.Kf_N_per_A,
+            100 * (f->fem.kf_ratio - 1), 100 * f->moved_h_b_rel, 100 * f->moved_l_b_rel);
+    fprintf(hum, "  KKT residual (FEM gradients) %.2g, %s; %d iterations (%d accepted), %ld FEM "
+                 "solves, %.2f s CPU\n",
+            f->kkt_residual, f->status, f->iterations, f->accepted, f->fem_solves, f->cpu_s);
+}
+
 static void render_fem(FILE *hum, const vc_app_size_result *r)
 {
     const vc_size_fem_result *f = r->fem;
     const vc_app_size_session *ss = &r->ss;
+    if (r->round) {
+        render_fem_round(hum, r);
+        return;
+    }
     fprintf(hum, "FEM in the loop (docs/sizing.md): Kf from the FEM instead of eq. 7\n");
     fprintf(hum, "  analytic optimum  h_b %.4g mm, l_b %.4g mm: E_j %.4g J (eq. 7), %.4g J with the "
                  "FEM's Kf (%+.1f %% Kf)\n",
@@ -946,10 +980,13 @@ static cJSON *fem_json(const vc_app_size_result *r)
     vc_app_json_num(j, "h_b_m", f->fem.h_b_m);
     vc_app_json_num(j, "l_b_m", f->fem.l_b_m);
     vc_app_json_num(j, "E_j_J", f->fem.pt.E_total_J);
-    vc_app_json_num(j, "E_j_stroke_J", f->E_stroke_total_J);
+    if (!r->round)
+        vc_app_json_num(j, "E_j_stroke_J", f->E_stroke_total_J);
     vc_app_json_num(j, "kf_ratio", f->fem.kf_ratio);
-    vc_app_json_num(j, "B_gap_mean_T", f->fem.B_gap_mean_T);
-    vc_app_json_num(j, "Kf_N_per_A", f->wire.Kf_N_per_A);
+    if (!r->round) /* round: the circuit's B_gap is not the FEM's mean B_r (docs/round.md) */
+        vc_app_json_num(j, "B_gap_mean_T", f->fem.B_gap_mean_T);
+    /* round: Bl at rest with the sizing's continuous turns (no wire choice) */
+    vc_app_json_num(j, "Kf_N_per_A", r->round ? f->fem.pt.act.Kf_N_per_A : f->wire.Kf_N_per_A);
     vc_app_json_num(j, "mass_kg", f->fem.pt.act.mass_kg);
     vc_app_json_num(j, "max_violation", f->fem.max_violation);
     cJSON *jp = cJSON_AddArrayToObject(j, "profiles");
@@ -957,8 +994,10 @@ static cJSON *fem_json(const vc_app_size_result *r)
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "name", r->ss.names[k]);
         vc_app_json_num(o, "E_j_J", f->fem.pt.E_j_J[k]);
-        vc_app_json_num(o, "E_j_stroke_J", f->E_j_stroke_J[k]);
-        vc_app_json_num(o, "E_j_wire_J", f->E_j_wire_J[k]);
+        if (!r->round) {
+            vc_app_json_num(o, "E_j_stroke_J", f->E_j_stroke_J[k]);
+            vc_app_json_num(o, "E_j_wire_J", f->E_j_wire_J[k]);
+        }
         cJSON_AddItemToArray(jp, o);
     }
     vc_app_json_num(j, "kkt_residual", f->kkt_residual);
@@ -969,6 +1008,8 @@ static cJSON *fem_json(const vc_app_size_result *r)
     vc_app_json_num(j, "cpu_s", f->cpu_s);
     vc_app_json_num(j, "moved_h_b_rel", f->moved_h_b_rel);
     vc_app_json_num(j, "moved_l_b_rel", f->moved_l_b_rel);
+    if (r->round) /* the cup is fixed: no magnet, iron, stroke or wire figures */
+        return j;
     vc_app_json_num(j, "D_m", f->D_m);
     vc_app_json_num(j, "magnet_height_m", f->magnet_height_m);
     vc_app_json_num(j, "magnet_mass_kg", f->magnet_mass_kg);
@@ -1231,7 +1272,7 @@ static vc_status size_point_fem(const vc_design *d, const session *ss, const vc_
     vc_size_fem_result *fr = malloc(sizeof *fr);
     if (!fr)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = fem_sizing(d, ss, o, fr, err);
+    vc_status st = fem_sizing(d, ss, o, NULL, fr, err);
     if (st == VC_OK) {
         double q[SW_FEM] = {fr->fem.h_b_m, fr->fem.l_b_m, fr->fem.pt.E_total_J, fr->E_stroke_total_J,
                             fr->fem.kf_ratio, fr->kkt_residual, (double)fr->fem_solves, fr->converged};

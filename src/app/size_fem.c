@@ -31,6 +31,7 @@ struct vc_size_fem {
     int use_ideal;             /* this solve with ideal iron */
     double c_scale;            /* c of ideal iron times this (1 - iron loss; else 1) */
     double iron_t;             /* the iron thickness in use */
+    int round;                 /* actuator.kind = round: Bl from vc_fem_round_solve */
     int np;
     const vc_profile *prof[MAX_PROF];
     double x_min, x_max;       /* the profiles' range of x */
@@ -124,6 +125,8 @@ static vc_status build_sizing(vc_size_fem *sf, const char *const *names, vc_erro
     vc_actuator_params_from_design(&sf->d, &par, NULL, NULL);
     vc_sizing_limits lim;
     vc_sizing_limits_from_design(&sf->d, &lim);
+    if (sf->round) /* the app's round sizing as it is (its stroke from the design) */
+        return vc_sizing_new_round(&sf->d, sp, sf->np, &lim, &sf->s, err);
     lim.stroke_m = fmax(fabs(sf->x_min), fabs(sf->x_max));
     return vc_sizing_new(&par, sp, sf->np, &lim, &sf->s, err);
 }
@@ -150,6 +153,12 @@ vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
     sf->iron_t = d->iron.thickness_m;
     sf->use_ideal = sf->o.ideal_iron;
     sf->c_scale = 1;
+    sf->round = d->actuator.kind == VC_KIND_ROUND;
+    if (sf->round && d->limits.iron_field_loss_max > 0) {
+        vc_size_fem_free(&sf);
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "FEM sizing: limits.iron_field_loss_max is not done for round designs");
+    }
     vc_status st = load_iron(sf, err);
     if (st == VC_OK)
         st = build_sizing(sf, names, err);
@@ -238,9 +247,13 @@ static vc_status solve(vc_size_fem *sf, const vc_fem_actuator_in *in, vc_fem_act
 
 /* c = Kf_fem / Kf_eq7 at (h_b, l_b): the magnets-only quarter model's mean Bx
  * over the upper bundle against the analytic gap field (Kf = 2 N l B for both). */
+static vc_status kf_ratio_round(vc_size_fem *sf, double H, double depth, double *c,
+                                double *B_fem, vc_error *err);
 static vc_status kf_ratio(vc_size_fem *sf, double hb, double lb, double *c, double *B_fem,
                           vc_error *err)
 {
+    if (sf->round)
+        return kf_ratio_round(sf, hb, lb, c, B_fem, err);
     vc_actuator a;
     vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), hb, lb, &a, NULL, NULL, err);
     if (st != VC_OK)
@@ -252,6 +265,49 @@ static vc_status kf_ratio(vc_size_fem *sf, double hb, double lb, double *c, doub
     if (st != VC_OK)
         return st;
     *c = out.B_gap_mean_T / a.B_T * (sf->use_ideal ? sf->c_scale : 1);
+    if (B_fem)
+        *B_fem = out.B_gap_mean_T;
+    return VC_OK;
+}
+
+/* Round: c = (Bl/N)_fem / (Bl/N)_circuit at (height H, depth): the FEM's Lorentz
+ * Bl of the magnets alone (vc_fem_round_solve) against the disc circuit's, per turn
+ * so that the FEM's whole turns and the sizing's continuous ones compare (Bl is
+ * proportional to N in both, paper eq. 4 with Kf = Bl). */
+static vc_status kf_ratio_round(vc_size_fem *sf, double H, double depth, double *c,
+                                double *B_fem, vc_error *err)
+{
+    vc_design dd = sf->d;
+    /* the sizing's radial row holds depth to the room within its solver's tolerance
+     * (1e-8 mm); the mesh's fit check is 1e-12 m: meet it on the boundary */
+    const vc_design *d = &sf->d;
+    double ri = d->round.coil_inner_radius_m > 0.0
+                    ? d->round.coil_inner_radius_m
+                    : d->round.pole_radius_m + d->round.former_thickness_m + d->coil.clearance_m;
+    double room = d->round.cup_radius_m - d->round.cup_wall_m - d->coil.clearance_m - ri;
+    if (depth > room && depth < room + 1e-9)
+        depth = room;
+    dd.round.coil_height_m = H;
+    dd.round.coil_depth_m = depth;
+    dd.coil.turns = 0;
+    dd.fem.size_scale *= sf->o.size_scale;
+    vc_design da = sf->d; /* the analytic model as the sizing evaluates it */
+    da.coil.turns = 0;
+    vc_actuator_round w;
+    vc_actuator_round_circuit cc;
+    vc_status st = vc_actuator_round_eval(&da, depth, H, 1, &w, NULL, NULL, err);
+    if (st == VC_OK)
+        st = vc_actuator_round_circuit_eval(&da, depth, H, &w, NULL, NULL, &cc, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    double t0 = now_s();
+    vc_fem_round_out out;
+    st = vc_fem_round_solve(&dd, 0, 0, 0, &out, err);
+    sf->fem_s += now_s() - t0;
+    sf->solves++;
+    if (st != VC_OK)
+        return st;
+    *c = (out.Kf_N_per_A / out.turns) / (cc.Bl_N_per_A / w.N);
     if (B_fem)
         *B_fem = out.B_gap_mean_T;
     return VC_OK;
@@ -308,6 +364,16 @@ static vc_status fem_gradient(vc_size_fem *sf, const double *z, double c_known, 
         xp[j] += h;
         xm[j] -= h;
         st = kf_ratio(sf, xp[0], xp[1], &cp, NULL, err);
+        if (st == VC_ERR_INPUT && sf->round) { /* past the gap's wall: one-sided, */
+            vc_error_clear(err);                /* second order (3 points backwards) */
+            double xmm[2] = {x[0], x[1]};
+            xmm[j] -= 2 * h;
+            st = kf_ratio(sf, xm[0], xm[1], &cm, NULL, err);
+            if (st == VC_OK)
+                st = kf_ratio(sf, xmm[0], xmm[1], &cp, NULL, err);
+            g[j] = (3 * *c - 4 * cm + cp) / (2 * h);
+            continue;
+        }
         if (st == VC_OK)
             st = kf_ratio(sf, xm[0], xm[1], &cm, NULL, err);
         g[j] = (cp - cm) / (2 * h);
@@ -636,6 +702,10 @@ static vc_status analytic_optimum(vc_size_fem *sf, double *z, vc_size_fem_result
     vc_sizing *s = sf->s;
     vc_sizing_set_kf_correction(s, NULL);
     double z0[3];
+    if (sf->o.start_h_m > 0) { /* the caller's analytic optimum (round: its two starts) */
+        vc_sizing_start(s, sf->o.start_h_m, sf->o.start_l_m, z);
+        return vc_sizing_point_eval(s, z[0] * 1e-3, z[1] * 1e-3, &r->analytic, err);
+    }
     vc_sizing_start(s, sf->d.coil.height_m, sf->d.coil.thickness_m, z0);
     vc_solve_opts so;
     vc_solve_opts_default(&so);
@@ -720,6 +790,11 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
     p->kf_ratio = it->c;
     p->pt = it->pt;
     p->max_violation = it->viol;
+    r->stroke_m = vc_sizing_stroke(sf->s);
+    r->moved_h_b_rel = p->h_b_m / r->analytic.h_b_m - 1;
+    r->moved_l_b_rel = p->l_b_m / r->analytic.l_b_m - 1;
+    if (sf->round) /* the cup is fixed: only the winding moved (no stroke figures); */
+        return VC_OK; /* B_gap_mean_T stays 0 (c is a ratio of Bl per turn, not of B) */
     vc_actuator a;
     vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), p->h_b_m, p->l_b_m, &a, NULL, NULL, err);
     if (st != VC_OK)
@@ -734,9 +809,6 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
                                                   : sf->d.iron.height_m;
     r->iron_mass_kg = 2 * sf->iron_t * r->iron_height_m * sf->d.coil.length_m *
                       sf->d.iron.density_kg_per_m3;
-    r->stroke_m = vc_sizing_stroke(sf->s);
-    r->moved_h_b_rel = p->h_b_m / r->analytic.h_b_m - 1;
-    r->moved_l_b_rel = p->l_b_m / r->analytic.l_b_m - 1;
     return stroke_energy(sf, r, err);
 }
 
@@ -769,7 +841,7 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
         st = settle_iron(sf, &it, r, err);
     if (st == VC_OK)
         st = finish(sf, &it, r, err);
-    if (st == VC_OK)
+    if (st == VC_OK && !sf->round) /* round keeps the design's wire */
         st = choose_wire(sf, &it, r, err);
     vc_sizing_set_kf_correction(sf->s, NULL);
     r->fem_solves = sf->solves;

@@ -44,6 +44,8 @@ typedef struct {
     int ideal_iron;          /* 1: iron linear with mu_r 1e5 (the circuit's ideal iron) */
     const char *iron_path;   /* B-H CSV; NULL: data/materials/<iron.material>.csv or the path */
     const char *wire_path;   /* wire table; NULL: data/wires/<wire.table>.csv or the path */
+    double start_h_m, start_l_m; /* > 0: the analytic optimum, already solved by the caller
+                                    (round: the app's two-start solve); 0: solved here */
     vc_log_fn log;           /* progress (may be NULL) */
     void *log_user;
 } vc_size_fem_opts;
