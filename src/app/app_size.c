@@ -733,9 +733,10 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
     return st;
 }
 
-/* The round coil's sizing (docs/round.md, "Sizing"): the analytic winding and circuit
- * only; the FEM in the loop and the plots are not done for the round kind and are
- * refused rather than given flat numbers; no wire choice (the design's wire is kept). */
+/* The round coil's sizing (docs/round.md, "Sizing"): the analytic winding and circuit,
+ * then with --field fem the FEM in the loop from that optimum (size_fem.h, Bl per turn
+ * from the round FEM); the plots are refused rather than given flat numbers; no wire
+ * choice (the design's wire is kept). */
 static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
                             vc_app_size_result *r, vc_error *err)
 {
