@@ -45,6 +45,10 @@ typedef struct {
                                  |int v dt| from each profile's first sample (profiles
                                  start at rest; callers with positions pass them) */
     double magnet_mass_max_kg; /* four magnets, 4 D h_m l density (0: none) */
+    /* round only: the coil's L for the voltage row's L di/dt, scaled with the turns as
+     * L = L0 (N / N0)^2 (the flux per ampere-turn held at the design's); 0: no L, and a
+     * V_peak_max is refused */
+    double round_L0_H, round_L0_turns;
 } vc_sizing_limits;
 
 /* From a design: bounds, limits and objective (wire/voltage limits only when set). */
@@ -65,8 +69,7 @@ void vc_sizing_free(vc_sizing **s);
  * vc_actuator_round_circuit_eval, both with exact derivatives. Constraints: radial (the
  * winding and its clearance inside the gap to the cup's wall: the outer diameter is the
  * cup's), height (the coil's bottom above the cup's bottom at the stroke's end), mass,
- * and the j and I limits; no voltage row (the round model has no inductance yet, so a
- * limits.voltage_peak_max is refused). Bounds: height 1 mm .. twice the pole face plus the
+ * and the j and I limits; the voltage row with L from lim->round_L0_H (refused without it). Bounds: height 1 mm .. twice the pole face plus the
  * magnet (and limits.coil_height_max), depth from one wire (and two turns at 1 mm) .. the gap. The design is copied. */
 vc_status vc_sizing_new_round(const vc_design *d, const vc_sizing_profile *profiles,
                               int n_profiles, const vc_sizing_limits *lim, vc_sizing **out,

@@ -702,7 +702,7 @@ int vc_sizing_is_round(const vc_sizing *s) { return s->round; }
 
 /* The winding and the circuit at (H, depth) as duals in (H, depth): E_j = R F_act^2 / Bl^2
  * (paper eqs. 4-5 with Kf = Bl), the bundle density N i / (depth H) = F_act / den with
- * den = Bl depth H / N. L is 0: no voltage row is built for the round kind. */
+ * den = Bl depth H / N. L from lim.round_L0_H scaled as N^2 (0 without it). */
 static vc_status round_state_at(const vc_sizing *s, double H, double depth, sz_state *st,
                                 vc_actuator *act, vc_error *err)
 {
@@ -715,6 +715,10 @@ static vc_status round_state_at(const vc_sizing *s, double H, double depth, sz_s
         return r;
     memset(st, 0, sizeof *st);
     st->R = (vc_dual){w.R_ohm, wh.R_ohm, wd.R_ohm};
+    if (s->lim.round_L0_H > 0) { /* L = L0 (N / N0)^2 (docs/round.md, "Sizing") */
+        vc_dual n = vc_dual_scale((vc_dual){w.N, wh.N, wd.N}, 1 / s->lim.round_L0_turns);
+        st->L = vc_dual_scale(vc_dual_mul(n, n), s->lim.round_L0_H);
+    }
     st->Kf = (vc_dual){c.Bl_N_per_A, ch.Bl_N_per_A, cd.Bl_N_per_A};
     st->m = (vc_dual){w.mass_kg, wh.mass_kg, wd.mass_kg};
     st->RK2 = vc_dual_div(st->R, vc_dual_mul(st->Kf, st->Kf));
@@ -746,6 +750,7 @@ static vc_status round_state_at(const vc_sizing *s, double H, double depth, sz_s
         act->mass_cu_kg = w.mass_cu_kg;
         act->mass_kg = w.mass_kg;
         act->Kf_N_per_A = st->Kf.v;
+        act->L_H = st->L.v;
         act->R_over_Kf2 = st->RK2.v;
         act->i_per_N_A = 1 / st->Kf.v;
         act->i_design_A = s->d.coil.j_design_A_per_m2 * w.A_bundle_m2 / w.N;
@@ -763,10 +768,10 @@ vc_status vc_sizing_new_round(const vc_design *d, const vc_sizing_profile *profi
                             VC_SIZING_MAX_PROFILES, n_profiles);
     if (!(lim->mass_max_kg > 0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "limits.mass_max must be positive");
-    if (lim->V_peak_max_V > 0)
+    if (lim->V_peak_max_V > 0 && !(lim->round_L0_H > 0 && lim->round_L0_turns > 0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "round sizing: limits.voltage_peak_max is not supported (the round "
-                            "model has no inductance for the L di/dt term yet)");
+                            "round sizing: limits.voltage_peak_max needs the coil's L "
+                            "(round_L0_H, round_L0_turns: the app takes the FEM's Le)");
     vc_sizing *s = calloc(1, sizeof *s);
     if (!s)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
@@ -815,6 +820,10 @@ vc_status vc_sizing_new_round(const vc_design *d, const vc_sizing_profile *profi
         if (lim->j_rms_max_A_per_m2 > 0) {
             snprintf(nm, sizeof nm, "j_rms[%s]", s->prof[k].name);
             add_con(s, SZ_JRMS, k, nm);
+        }
+        if (lim->V_peak_max_V > 0) {
+            snprintf(nm, sizeof nm, "V_peak[%s]", s->prof[k].name);
+            add_con(s, SZ_VPEAK, k, nm);
         }
         if (lim->I_peak_max_A > 0) {
             snprintf(nm, sizeof nm, "I_peak[%s]", s->prof[k].name);

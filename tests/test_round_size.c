@@ -56,6 +56,11 @@ static vc_sizing *problem(const vc_design *d, int with_a, double g, double mass_
     lim.stroke_m = 3e-3;
     lim.mass_max_kg = mass_max;
     lim.j_rms_max_A_per_m2 = j_rms; /* a j row, so its gradient is checked too */
+    if (j_rms > 0) { /* and a voltage row, L = L0 (N / N0)^2 */
+        lim.V_peak_max_V = 30;
+        lim.round_L0_H = 3e-3;
+        lim.round_L0_turns = 234;
+    }
     vc_sizing_profile sp;
     profile(&sp, with_a);
     vc_sizing *s = NULL;
@@ -76,6 +81,10 @@ static void test_round_size_gradient(void **state)
     vc_sizing *s = problem(&df->d, 1, VC_G0, 0.02, 8e6);
     int nc = vc_sizing_n_cons(s);
     assert_int_equal(vc_sizing_n_vars(s), 2);
+    int has_v = 0;
+    for (int i = 0; i < nc; i++)
+        has_v |= strncmp(vc_sizing_con_name(s, i), "V_peak", 6) == 0;
+    assert_true(has_v);
     vc_error err;
     vc_error_clear(&err);
     const double hs[3] = {5, 8, 11};
@@ -201,9 +210,55 @@ static void test_round_size_app(void **state)
     o.write = NULL;
     vc_app_size_free(r);
     vc_design_free(&df);
-    const char *vset[] = {"limits.voltage_peak_max=40 V"};
-    df = load(vset, 1);
-    assert_int_equal(vc_app_size(df, &o, r, &err), VC_ERR_INPUT);
+    free(r);
+}
+
+/* limits.voltage_peak_max on round_vca (30 V, below the unconstrained optimum's
+ * double-blow peak): L is the FEM's Le at the design scaled as N^2 (checked against the
+ * FEM's L0 and turns), the V_peak row is active at the optimum (zero to 1e-6, positive
+ * multiplier) and E_j is above the unconstrained optimum's; Ipopt and NLopt agree. */
+static void test_round_size_voltage(void **state)
+{
+    (void)state;
+    const char *vset[] = {"limits.voltage_peak_max=30 V"};
+    vc_design_file *df = load(vset, 1);
+    vc_app_size_opts o;
+    memset(&o, 0, sizeof o);
+    o.optimizer = 2;
+    vc_app_size_result *r = calloc(1, sizeof *r);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_size(df, &o, r, &err) != VC_OK)
+        fail_msg("size: %s", err.msg);
+    assert_true(r->complete && !r->infeasible);
+    vc_fem_round_out out;
+    assert_int_equal(vc_fem_round_solve(&df->d, 0, 0, 0, &out, &err), VC_OK);
+    assert_true(r->lim.round_L0_H == out.L_H && r->lim.round_L0_turns == out.turns);
+    const vc_app_size_run *run = &r->run[r->n_runs - 1];
+    const vc_app_size_optimum *op = &run->opt[0];
+    double n = op->pt.act.N / out.turns;
+    if (vc_test_reldiff(op->pt.act.L_H, out.L_H * n * n) > 1e-12)
+        fail_msg("L %.9g H, L0 (N/N0)^2 %.9g H", op->pt.act.L_H, out.L_H * n * n);
+    int iv = -1;
+    for (int i = 0; i < vc_sizing_n_cons(run->s); i++)
+        if (strcmp(vc_sizing_con_name(run->s, i), "V_peak[double-blow]") == 0)
+            iv = i;
+    assert_true(iv >= 0);
+    for (int q = 0; q < 2; q++) {
+        assert_true(run->opt[q].r.converged && run->opt[q].r.kkt_residual < 1e-5);
+        assert_true(fabs(run->opt[q].r.c[iv]) < 1e-6 && run->opt[q].r.lambda[iv] > 0);
+    }
+    if (vc_test_reldiff(run->opt[0].pt.E_total_J, run->opt[1].pt.E_total_J) > 1e-4)
+        fail_msg("Ipopt %.8g J, NLopt %.8g J", run->opt[0].pt.E_total_J, run->opt[1].pt.E_total_J);
+    double E_v = run->opt[0].pt.E_total_J;
+    vc_app_size_free(r);
+    vc_design_free(&df);
+    /* without the limit (NLopt alone) the optimum is better: the limit binds */
+    df = load(NULL, 0);
+    o.optimizer = 0;
+    if (vc_app_size(df, &o, r, &err) != VC_OK)
+        fail_msg("size: %s", err.msg);
+    assert_true(E_v > r->best->pt.E_total_J * 1.01);
     vc_app_size_free(r);
     free(r);
     vc_design_free(&df);
@@ -275,6 +330,7 @@ int main(void)
         cmocka_unit_test(test_round_size_fills_gap),
         cmocka_unit_test(test_round_size_app),
         cmocka_unit_test(test_round_size_fem),
+        cmocka_unit_test(test_round_size_voltage),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -733,6 +733,24 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
     return st;
 }
 
+/* The round sizing's L for the voltage row: the FEM's Le at the design (coil alone,
+ * iron frozen at the magnets' point) with its whole turns, scaled as N^2 by the sizing
+ * (docs/round.md, "Sizing"); only when limits.voltage_peak_max is set. */
+vc_status vc_app_round_inductance(const vc_design *d, vc_sizing_limits *lim, vc_error *err)
+{
+    if (!(d->limits.voltage_peak_max_V > 0))
+        return VC_OK;
+    vc_fem_round_out out;
+    vc_status st = vc_fem_round_solve(d, 0, 0, 0, &out, err);
+    if (st != VC_OK) {
+        vc_error_prefix(err, "the coil's L for limits.voltage_peak_max: ");
+        return st;
+    }
+    lim->round_L0_H = out.L_H;
+    lim->round_L0_turns = out.turns;
+    return VC_OK;
+}
+
 /* The round coil's sizing (docs/round.md, "Sizing"): the analytic winding and circuit,
  * then with --field fem the FEM in the loop from that optimum (size_fem.h, Bl per turn
  * from the round FEM); the plots are refused rather than given flat numbers; no wire
@@ -751,6 +769,8 @@ static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
     if (st != VC_OK)
         return st;
     vc_sizing_limits_from_design(d, &r->lim);
+    if ((st = vc_app_round_inductance(d, &r->lim, err)) != VC_OK)
+        return st;
     r->width_m = 2 * d->round.cup_radius_m; /* the outer diameter the cup keeps */
     if ((st = solve_runs(d, o, r, err)) != VC_OK || r->infeasible)
         return st;

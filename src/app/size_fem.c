@@ -125,8 +125,10 @@ static vc_status build_sizing(vc_size_fem *sf, const char *const *names, vc_erro
     vc_actuator_params_from_design(&sf->d, &par, NULL, NULL);
     vc_sizing_limits lim;
     vc_sizing_limits_from_design(&sf->d, &lim);
-    if (sf->round) /* the app's round sizing as it is (its stroke from the design) */
-        return vc_sizing_new_round(&sf->d, sp, sf->np, &lim, &sf->s, err);
+    if (sf->round) { /* the app's round sizing as it is (its stroke from the design) */
+        vc_status st = vc_app_round_inductance(&sf->d, &lim, err);
+        return st == VC_OK ? vc_sizing_new_round(&sf->d, sp, sf->np, &lim, &sf->s, err) : st;
+    }
     lim.stroke_m = fmax(fabs(sf->x_min), fabs(sf->x_max));
     return vc_sizing_new(&par, sp, sf->np, &lim, &sf->s, err);
 }

@@ -20,6 +20,10 @@
  * bundle (the paper's E_j uses one Kf); Kf over each profile's stroke is the
  * half model with the coil displaced, at the design current density.
  *
+ * Round designs (actuator.kind = round, docs/round.md "Sizing"): the same loop on
+ * vc_sizing_new_round with c = (Bl/N)_FEM / (Bl/N)_circuit from vc_fem_round_solve
+ * (variables: the winding's height and depth); no iron choice, stroke figures or wire.
+ *
  * Life cycle: vc_size_fem_new (design, profiles) -> vc_size_fem_run -> result;
  * vc_size_fem_eval re-solves any (h_b, l_b) by the FEM; vc_size_fem_free. */
 #ifndef VC_APP_SIZE_FEM_H
@@ -128,6 +132,10 @@ void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d);
 /* The ideal iron the iron limit compares with: linear, mu_r 1e5 up to 10 T (the
  * circuit model's iron). *out owned by the caller (vc_fem_bh_free). */
 vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err);
+
+/* Round (app_size.c): lim->round_L0_H and round_L0_turns from one FEM solve at the design
+ * (its Le and whole turns) when limits.voltage_peak_max is set; else lim is left as it is. */
+vc_status vc_app_round_inductance(const vc_design *d, vc_sizing_limits *lim, vc_error *err);
 
 /* The sizing problem it corrects (constraint names, bounds, the analytic model). */
 vc_sizing *vc_size_fem_sizing(vc_size_fem *sf);
