@@ -8,7 +8,7 @@ export VCOIL="$BUILD/vcoil"
 export CMOCKA_MESSAGE_OUTPUT=tap
 # ASan builds: third-party font caches are not our leaks (tests/lsan.supp)
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run"
+VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run test_round_size"
 pass=0
 fail=0
 log=$(mktemp)
@@ -21,8 +21,9 @@ count() {
 for t in "$BUILD"/tests/test_*; do
     [ -x "$t" ] || continue
     name=$(basename "$t")
-    # Under memcheck, the FEM-in-the-loop sizing, the study and the round FEM oracles and
-    # run (tens of in-process FEM solves each, or refined meshes: minutes under valgrind)
+    # Under memcheck, the FEM-in-the-loop sizing (flat and round), the study and the round
+    # FEM oracles and run (tens of in-process FEM solves each, or refined meshes: minutes
+    # under valgrind)
     # are left to `make asan`, which runs them with ASan + LSan + UBSan: CI stays within
     # its 25 minutes.
     case " $VALGRIND_SKIP " in *" $name "*) [ -n "$VC_VALGRIND" ] && { echo "skip $name (under valgrind: make asan covers it)"; continue; } ;; esac
