@@ -154,15 +154,10 @@ static vc_status set_bounds(vc_sizing *s, vc_error *err)
     return VC_OK;
 }
 
-static void add_constraints(vc_sizing *s)
+/* The per-profile rows: j peak and RMS, V and I peak where the limits ask, and the
+ * epigraph row of the all-profiles problem (shared by the flat and round sizings). */
+static void add_profile_cons(vc_sizing *s, const vc_sizing_limits *lim)
 {
-    const vc_sizing_limits *lim = &s->lim;
-    add_con(s, SZ_WIDTH, -1, "width");
-    add_con(s, SZ_MASS, -1, "mass");
-    if (lim->underhung && s->p.magnet_height_m > 0)
-        add_con(s, SZ_UNDERHANG, -1, "underhang");
-    if (lim->magnet_mass_max_kg > 0)
-        add_con(s, SZ_MAGNET_MASS, -1, "magnet_mass");
     char nm[96];
     for (int k = 0; k < s->np; k++) {
         if (lim->j_peak_max_A_per_m2 > 0) {
@@ -186,6 +181,18 @@ static void add_constraints(vc_sizing *s)
             add_con(s, SZ_EPI, k, nm);
         }
     }
+}
+
+static void add_constraints(vc_sizing *s)
+{
+    const vc_sizing_limits *lim = &s->lim;
+    add_con(s, SZ_WIDTH, -1, "width");
+    add_con(s, SZ_MASS, -1, "mass");
+    if (lim->underhung && s->p.magnet_height_m > 0)
+        add_con(s, SZ_UNDERHANG, -1, "underhang");
+    if (lim->magnet_mass_max_kg > 0)
+        add_con(s, SZ_MAGNET_MASS, -1, "magnet_mass");
+    add_profile_cons(s, lim);
 }
 
 vc_status vc_sizing_new(const vc_actuator_params *p, const vc_sizing_profile *profiles,
@@ -811,29 +818,7 @@ vc_status vc_sizing_new_round(const vc_design *d, const vc_sizing_profile *profi
     add_con(s, SZ_RADIAL, -1, "radial");
     add_con(s, SZ_HEIGHT, -1, "height");
     add_con(s, SZ_MASS, -1, "mass");
-    char nm[96];
-    for (int k = 0; k < s->np; k++) {
-        if (lim->j_peak_max_A_per_m2 > 0) {
-            snprintf(nm, sizeof nm, "j_peak[%s]", s->prof[k].name);
-            add_con(s, SZ_JPEAK, k, nm);
-        }
-        if (lim->j_rms_max_A_per_m2 > 0) {
-            snprintf(nm, sizeof nm, "j_rms[%s]", s->prof[k].name);
-            add_con(s, SZ_JRMS, k, nm);
-        }
-        if (lim->V_peak_max_V > 0) {
-            snprintf(nm, sizeof nm, "V_peak[%s]", s->prof[k].name);
-            add_con(s, SZ_VPEAK, k, nm);
-        }
-        if (lim->I_peak_max_A > 0) {
-            snprintf(nm, sizeof nm, "I_peak[%s]", s->prof[k].name);
-            add_con(s, SZ_IPEAK, k, nm);
-        }
-        if (s->nv == 3) {
-            snprintf(nm, sizeof nm, "epigraph[%s]", s->prof[k].name);
-            add_con(s, SZ_EPI, k, nm);
-        }
-    }
+    add_profile_cons(s, lim);
     s->E_scale = 1;
     vc_sizing_point pt;
     st = vc_sizing_point_eval(s, 0.5 * (s->lim.h_b_lo + s->h_hi_eff),
