@@ -629,29 +629,61 @@ static char *edit_sets(const vc_design_file *df, const vc_design_file *orig, cha
     return text;
 }
 
+/* --write's start: the input's text with the --set overrides written in (edit_sets),
+ * and *orig, the file as it is without them (the old values). Refuses a design with no
+ * file and an output that is the input. */
+static vc_status write_begin(const vc_design_file *df, const char *path, char **text,
+                             vc_design_file **orig, vc_error *err)
+{
+    if (!df->path[0])
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s: the design has no file to edit", path);
+    if (vc_file_same(path, df->path))
+        return vc_error_set(err, VC_ERR_INPUT, path, 0, "refusing to overwrite the input design");
+    size_t len = 0;
+    vc_status st = vc_file_read_all(df->path, text, &len, err);
+    if (st != VC_OK)
+        return st;
+    st = vc_design_load_data(df->path, NULL, 0, df->d.files.data, orig, err);
+    if (st != VC_OK) {
+        free(*text);
+        *text = NULL;
+        return st;
+    }
+    *text = edit_sets(df, *orig, *text);
+    return VC_OK;
+}
+
+/* --write's end: text (NULL: out of memory) written atomically to path, orig freed. */
+static vc_status write_end(const vc_design_file *df, vc_design_file *orig, char *text,
+                           const char *path, vc_app_size_result *r, vc_error *err)
+{
+    vc_design_free(&orig);
+    if (!text)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    const char *inputs[1] = {df->path};
+    vc_afile f;
+    vc_status st = vc_afile_open(&f, path, inputs, 1, err);
+    if (st == VC_OK) {
+        fputs(text, f.fp);
+        st = vc_afile_commit(&f, err);
+    }
+    free(text);
+    if (st == VC_OK)
+        snprintf(r->written, sizeof r->written, "%s", path);
+    return st;
+}
+
 /* The round sizing's file: round.coil_height and round.coil_depth at the final optimum,
  * rounded down to 1 nm (inside the radial, height and mass rows); coil.turns as written
  * (auto: the whole turns of the fill at the new winding). */
 static vc_status size_round_write(const vc_design_file *df, vc_app_size_result *r,
                                   const char *path, vc_error *err)
 {
-    if (!df->path[0])
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s: the design has no file to edit", path);
-    const char *inputs[1] = {df->path};
-    if (vc_file_same(path, df->path))
-        return vc_error_set(err, VC_ERR_INPUT, path, 0, "refusing to overwrite the input design");
     char *text = NULL;
-    size_t len = 0;
-    vc_status st = vc_file_read_all(df->path, &text, &len, err);
+    vc_design_file *orig = NULL;
+    vc_status st = write_begin(df, path, &text, &orig, err);
     if (st != VC_OK)
         return st;
-    vc_design_file *orig = NULL;
-    st = vc_design_load_data(df->path, NULL, 0, df->d.files.data, &orig, err);
-    if (st != VC_OK) {
-        free(text);
-        return st;
-    }
-    text = edit_sets(df, orig, text);
     const char *keys[2] = {"round.coil_height", "round.coil_depth"};
     const vc_sizing_point *opt = r->fem ? &r->fem->fem.pt : &r->best->pt;
     const double now[2] = {floor(opt->h_b_m * 1e9) * 1e-9, floor(opt->l_b_m * 1e9) * 1e-9};
@@ -664,19 +696,7 @@ static vc_status size_round_write(const vc_design_file *df, vc_app_size_result *
         vc_design_format(orig, vc_design_find("round", was[k]), old, sizeof old);
         text = edit_one(text, keys[k], v, why[k], old);
     }
-    vc_design_free(&orig);
-    if (!text)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_afile f;
-    st = vc_afile_open(&f, path, inputs, 1, err);
-    if (st == VC_OK) {
-        fputs(text, f.fp);
-        st = vc_afile_commit(&f, err);
-    }
-    free(text);
-    if (st == VC_OK)
-        snprintf(r->written, sizeof r->written, "%s", path);
-    return st;
+    return write_end(df, orig, text, path, r, err);
 }
 
 vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, const char *path,
@@ -684,25 +704,12 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
 {
     if (!r->have_sized)
         return vc_error_set(err, VC_ERR_CHECK, NULL, 0, "%s: the sizing has no complete result", path);
-    if (!df->path[0])
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%s: the design has no file to edit", path);
-    const char *inputs[1] = {df->path};
-    if (vc_file_same(path, df->path))
-        return vc_error_set(err, VC_ERR_INPUT, path, 0, "refusing to overwrite the input design");
     char *text = NULL;
-    size_t len = 0;
-    vc_status st = vc_file_read_all(df->path, &text, &len, err);
+    vc_design_file *orig = NULL;
+    vc_status st = write_begin(df, path, &text, &orig, err);
     if (st != VC_OK)
         return st;
-    /* the old values are the file's, without the overrides */
-    vc_design_file *orig = NULL;
-    st = vc_design_load_data(df->path, NULL, 0, df->d.files.data, &orig, err);
-    if (st != VC_OK) {
-        free(text);
-        return st;
-    }
     const vc_design *sd = &r->sized;
-    text = edit_sets(df, orig, text);
     for (int k = 0; k < SIZED_KEYS && text; k++) {
         const char *dot = strchr(SIZED_KEY[k], '.');
         char sec[32];
@@ -718,19 +725,7 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
             continue;
         text = edit_one(text, SIZED_KEY[k], now, sized_origin(&df->d, r, k), old);
     }
-    vc_design_free(&orig);
-    if (!text)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_afile f;
-    st = vc_afile_open(&f, path, inputs, 1, err);
-    if (st == VC_OK) {
-        fputs(text, f.fp);
-        st = vc_afile_commit(&f, err);
-    }
-    free(text);
-    if (st == VC_OK)
-        snprintf(r->written, sizeof r->written, "%s", path);
-    return st;
+    return write_end(df, orig, text, path, r, err);
 }
 
 /* The round sizing's L for the voltage row: the FEM's Le at the design (coil alone,
