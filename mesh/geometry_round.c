@@ -374,8 +374,8 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
     return st;
 }
 
-static vc_axi_piece axi_rect(const char *name, vc_region_kind kind, double h, double r0,
-                             double z0, double r1, double z1)
+vc_axi_piece vc_axi_rect(const char *name, vc_region_kind kind, double h, double r0, double z0,
+                         double r1, double z1)
 {
     vc_axi_piece p;
     memset(&p, 0, sizeof p);
@@ -424,14 +424,14 @@ vc_status vc_mesh_axi_geom_from_design(const vc_design *d, double position_m, vc
                             ri * 1e3, ro * 1e3, Rp * 1e3, face * 1e3, cl * 1e3);
     int n = 0;
     double z0 = zg - 0.5 * hc + position_m, z1 = zg + 0.5 * hc + position_m;
-    g->piece[n] = axi_rect("coil", VC_REGION_COIL, hg, ri, z0, ro, z1);
+    g->piece[n] = vc_axi_rect("coil", VC_REGION_COIL, hg, ri, z0, ro, z1);
     g->piece[n++].region.current_sign = 1;
     if (ring) {
         /* magnetised along +r: the gap field points outwards */
-        g->piece[n] = axi_rect("magnet", VC_REGION_MAGNET, hm, face, H - d->round.magnet_height_m,
+        g->piece[n] = vc_axi_rect("magnet", VC_REGION_MAGNET, hm, face, H - d->round.magnet_height_m,
                                Rc - w, H);
         g->piece[n++].region.mag_dir[0] = 1.0;
-        g->piece[n++] = axi_rect("pole", VC_REGION_IRON, hi, 0.0, tb, Rp, H);
+        g->piece[n++] = vc_axi_rect("pole", VC_REGION_IRON, hi, 0.0, tb, Rp, H);
     } else {
         double Rm = d->round.magnet_radius_m;
         if (!(Rm < Rc - w))
@@ -440,14 +440,14 @@ vc_status vc_mesh_axi_geom_from_design(const vc_design *d, double position_m, vc
                                 "inside the wall (%g mm)",
                                 Rm * 1e3, (Rc - w) * 1e3);
         /* magnetised along +z: up through the pole, out across the gap */
-        g->piece[n] = axi_rect("magnet", VC_REGION_MAGNET, hm, 0.0, tb, Rm, tb + tm);
+        g->piece[n] = vc_axi_rect("magnet", VC_REGION_MAGNET, hm, 0.0, tb, Rm, tb + tm);
         g->piece[n++].region.mag_dir[1] = 1.0;
-        g->piece[n++] = axi_rect("pole", VC_REGION_IRON, hi, 0.0, tb + tm, Rp, H);
+        g->piece[n++] = vc_axi_rect("pole", VC_REGION_IRON, hi, 0.0, tb + tm, Rp, H);
     }
-    g->piece[n++] = axi_rect("cup_bottom", VC_REGION_IRON, hi, 0.0, 0.0, Rc, tb);
-    g->piece[n++] = axi_rect("cup_wall", VC_REGION_IRON, hi, Rc - w, tb, Rc, H);
+    g->piece[n++] = vc_axi_rect("cup_bottom", VC_REGION_IRON, hi, 0.0, 0.0, Rc, tb);
+    g->piece[n++] = vc_axi_rect("cup_wall", VC_REGION_IRON, hi, Rc - w, tb, Rc, H);
     if (!ring && tpl > 0.0)
-        g->piece[n++] = axi_rect("plate", VC_REGION_IRON, hi, face, H - tpl, Rc - w, H);
+        g->piece[n++] = vc_axi_rect("plate", VC_REGION_IRON, hi, face, H - tpl, Rc - w, H);
     for (int k = 0; k < n; k++)
         g->piece[k].region.piece = k;
     g->n_pieces = n;

@@ -232,6 +232,9 @@ vc_status vc_mesh_axi_geom_from_design(const vc_design *d, double position_m, vc
  * label point; with far_circle a point just inside the circle at z = 0), or
  * two rectangles that overlap. */
 vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err);
+/* A rectangular piece [r0, r1] x [z0, z1] (m) of region name, kind and edge length h. */
+vc_axi_piece vc_axi_rect(const char *name, vc_region_kind kind, double h, double r0, double z0,
+                         double r1, double z1);
 
 typedef struct {
     double min_angle_bound_deg; /* Delaunay refinement bound (CGAL B = 0.125 ~ 20.7 deg) */

@@ -26,25 +26,9 @@
 #define MU0 VC_FEM_MU0
 #define MM 1e-3
 
-static vc_axi_piece rect(const char *name, vc_region_kind kind, double h, double r0, double z0,
-                         double r1, double z1)
-{
-    vc_axi_piece p;
-    memset(&p, 0, sizeof p);
-    p.shape = VC_AXI_RECT;
-    p.rect_m[0] = r0;
-    p.rect_m[1] = z0;
-    p.rect_m[2] = r1;
-    p.rect_m[3] = z1;
-    snprintf(p.region.name, sizeof p.region.name, "%s", name);
-    p.region.kind = kind;
-    p.region.h_max_m = h;
-    return p;
-}
-
 static vc_axi_piece disc(const char *name, vc_region_kind kind, double h, double zc, double R)
 {
-    vc_axi_piece p = rect(name, kind, h, 0, 0, 0, 0);
+    vc_axi_piece p = vc_axi_rect(name, kind, h, 0, 0, 0, 0);
     p.shape = VC_AXI_DISC;
     p.rect_m[1] = zc;
     p.rect_m[2] = R;
@@ -112,7 +96,7 @@ static void test_uniform_field_exact(void **state)
     memset(&g, 0, sizeof g);
     box(&g, 20 * MM, 1 * MM, 3 * MM);
     g.n_pieces = 1;
-    g.piece[0] = rect("iron", VC_REGION_AIR, 0.5 * MM, 0, -5 * MM, 4 * MM, 5 * MM);
+    g.piece[0] = vc_axi_rect("iron", VC_REGION_AIR, 0.5 * MM, 0, -5 * MM, 4 * MM, 5 * MM);
     vc_mesh *m = mesh_of(&g, 1.0);
     vc_fem *f = NULL;
     vc_error err;
@@ -181,9 +165,9 @@ static void test_coil_axis_field(void **state)
     memset(&g, 0, sizeof g);
     box(&g, 0.3, 1 * MM, 20 * MM);
     g.n_pieces = 3;
-    g.piece[0] = rect("coil", VC_REGION_COIL, 0.25 * MM, a1, z1, a2, z2);
-    g.piece[1] = rect("axis", VC_REGION_AIR, 0.2 * MM, 0, -12 * MM, 1 * MM, 12 * MM);
-    g.piece[2] = rect("pickup", VC_REGION_COIL, 0.25 * MM, b1, w1, b2, w2);
+    g.piece[0] = vc_axi_rect("coil", VC_REGION_COIL, 0.25 * MM, a1, z1, a2, z2);
+    g.piece[1] = vc_axi_rect("axis", VC_REGION_AIR, 0.2 * MM, 0, -12 * MM, 1 * MM, 12 * MM);
+    g.piece[2] = vc_axi_rect("pickup", VC_REGION_COIL, 0.25 * MM, b1, w1, b2, w2);
     vc_mesh *m = mesh_of(&g, 0.5);
     vc_fem *f = NULL;
     vc_error err;
@@ -255,7 +239,7 @@ static double solenoid_L(double a, double l, double t, double N, double scale, d
     double ext = fmax(l, 2 * a);
     box(&g, 12 * ext, fmin(a, l) / 20, ext);
     g.n_pieces = 1;
-    g.piece[0] = rect("coil", VC_REGION_COIL, t / 2, a - t / 2, -l / 2, a + t / 2, l / 2);
+    g.piece[0] = vc_axi_rect("coil", VC_REGION_COIL, t / 2, a - t / 2, -l / 2, a + t / 2, l / 2);
     vc_mesh *m = mesh_of(&g, scale);
     vc_fem *f = NULL;
     vc_error err;
@@ -470,7 +454,7 @@ static void test_force_on_ring(void **state)
     box(&g, 0.25, 1 * MM, 20 * MM);
     g.n_pieces = 2;
     g.piece[0] = disc("magnet", VC_REGION_MAGNET, 0.4 * MM, 0.0, R);
-    g.piece[1] = rect("coil", VC_REGION_COIL, 0.25 * MM, r0, z0, r1, z1);
+    g.piece[1] = vc_axi_rect("coil", VC_REGION_COIL, 0.25 * MM, r0, z0, r1, z1);
     vc_mesh *m = mesh_of(&g, 0.5);
     vc_fem *f = NULL;
     vc_error err;
@@ -589,7 +573,7 @@ static void test_open_coil_inductance(void **state)
         box(&g, 2.5 * hypot(a, l / 2), a / 20, 1.5 * MM);
         g.far_circle = 1;
         g.n_pieces = 1;
-        g.piece[0] = rect("coil", VC_REGION_COIL, t / 2, a - t / 2, -l / 2, a + t / 2, l / 2);
+        g.piece[0] = vc_axi_rect("coil", VC_REGION_COIL, t / 2, a - t / 2, -l / 2, a + t / 2, l / 2);
         vc_mesh *m = mesh_of(&g, 0.5);
         vc_fem *f = NULL;
         vc_error err;
@@ -654,9 +638,9 @@ static void test_speed_vs_planar(void **state)
     memset(&g, 0, sizeof g);
     box(&g, 0.2, 0.5 * MM, 10 * MM);
     g.n_pieces = 3;
-    g.piece[0] = rect("coil", VC_REGION_COIL, 0.2 * MM, 10 * MM, -5 * MM, 12 * MM, 5 * MM);
+    g.piece[0] = vc_axi_rect("coil", VC_REGION_COIL, 0.2 * MM, 10 * MM, -5 * MM, 12 * MM, 5 * MM);
     g.piece[1] = disc("magnet", VC_REGION_MAGNET, 0.3 * MM, 0.0, 6 * MM);
-    g.piece[2] = rect("iron", VC_REGION_IRON, 0.3 * MM, 14 * MM, -8 * MM, 17 * MM, 8 * MM);
+    g.piece[2] = vc_axi_rect("iron", VC_REGION_IRON, 0.3 * MM, 14 * MM, -8 * MM, 17 * MM, 8 * MM);
     vc_mesh *m = mesh_of(&g, 1.0);
     vc_fem_bh *bh = NULL;
     vc_error err;
@@ -682,7 +666,7 @@ static void test_round_errors(void **state)
     memset(&g, 0, sizeof g);
     box(&g, 20 * MM, 2 * MM, 4 * MM);
     g.n_pieces = 1;
-    g.piece[0] = rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, -2 * MM, 4 * MM, 2 * MM);
+    g.piece[0] = vc_axi_rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, -2 * MM, 4 * MM, 2 * MM);
     vc_mesh *m = mesh_of(&g, 1.0);
     vc_fem *f = NULL;
     vc_error err;
@@ -707,19 +691,19 @@ static void test_round_errors(void **state)
     g.piece[0].rect_m[2] = 30 * MM;
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
     assert_null(p);
-    g.piece[0] = rect("coil", VC_REGION_COIL, 1 * MM, -1 * MM, -2 * MM, 4 * MM, 2 * MM);
+    g.piece[0] = vc_axi_rect("coil", VC_REGION_COIL, 1 * MM, -1 * MM, -2 * MM, 4 * MM, 2 * MM);
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
-    g.piece[0] = rect("corner", VC_REGION_IRON, 1 * MM, 10 * MM, 10 * MM, 20 * MM, 20 * MM);
+    g.piece[0] = vc_axi_rect("corner", VC_REGION_IRON, 1 * MM, 10 * MM, 10 * MM, 20 * MM, 20 * MM);
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
     g.h_air = 0;
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
     /* the far circle: a piece reaching past it */
     g.h_air = 2 * MM;
     g.far_circle = 1;
-    g.piece[0] = rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, 12 * MM, 16 * MM, 14 * MM);
+    g.piece[0] = vc_axi_rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, 12 * MM, 16 * MM, 14 * MM);
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_ERR_INPUT);
     assert_null(p);
-    g.piece[0] = rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, 10 * MM, 10 * MM, 14 * MM);
+    g.piece[0] = vc_axi_rect("coil", VC_REGION_COIL, 1 * MM, 2 * MM, 10 * MM, 10 * MM, 14 * MM);
     assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_OK);
     vc_pslg_free(&p);
 }

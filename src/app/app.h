@@ -781,6 +781,8 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
 /* Text from outside (paths, names) written into HTML text or an attribute value,
  * escaped (the five characters of the HTML5 spec, 13.1.2.6; app_report.c). */
 void vc_app_html_text(FILE *fp, const char *s);
+/* report.html's head up to "Design: <code>" and the escaped design (app_report.c). */
+void vc_app_html_head(FILE *fp, const char *h1, const char *design);
 /* report.html: the stages' figures and tables (the numbers read from r). */
 vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc_app_run_result *r,
                             vc_error *err);

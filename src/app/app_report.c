@@ -268,6 +268,17 @@ static void study_section(FILE *fp, const vc_app_run_opts *o, const vc_app_run_r
                 "<img src=\"study/study_tornado.png\" alt=\"sensitivity of Kf\"></p>\n");
 }
 
+/* report.html's head: the page's style, the heading h1 and "Design: <code>design"
+ * (escaped); the caller closes the code element. */
+void vc_app_html_head(FILE *fp, const char *h1, const char *design)
+{
+    fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
+                "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
+                "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
+    fprintf(fp, "<h1>%s</h1>\n<p>Design: <code>", h1);
+    vc_app_html_text(fp, design);
+}
+
 vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc_app_run_result *r,
                             vc_error *err)
 {
@@ -277,11 +288,7 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
     if (st != VC_OK)
         return st;
     FILE *fp = f.fp;
-    fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
-                "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
-                "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
-    fputs("<h1>vcoil report</h1>\n<p>Design: <code>", fp);
-    vc_app_html_text(fp, o->design);
+    vc_app_html_head(fp, "vcoil report", o->design);
     fputs("</code> (effective values in "
           "<a href=\"design.ini\">design.ini</a>, all numbers in "
           "<a href=\"results.json\">results.json</a>)</p>\n",

@@ -428,11 +428,7 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
     if (st != VC_OK)
         return st;
     FILE *fp = f.fp;
-    fprintf(fp, "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>vcoil report</title>\n"
-                "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}"
-                "td,th{padding:2px 10px;text-align:left}img{max-width:100%%}</style></head><body>\n");
-    fputs("<h1>vcoil report (round actuator)</h1>\n<p>Design: <code>", fp);
-    vc_app_html_text(fp, o->design);
+    vc_app_html_head(fp, "vcoil report (round actuator)", o->design);
     fputs("</code> (effective values in <a href=\"design.ini\">design.ini</a>, all numbers in "
           "<a href=\"results.json\">results.json</a>)</p>\n", fp);
     report_fem(fp, &rr->fem.out);
