@@ -148,7 +148,7 @@ static void test_write_fails_cleanly(void **state)
 static void test_lenient_layouts(void **state)
 {
     (void)state;
-    vc_csv_opts lo = {1, 0};
+    vc_csv_opts lo = {.lenient = 1};
     vc_error err;
     vc_csv *c = NULL;
     const char *text = "\xEF\xBB\xBF% MATLAB comment\r\n// logger comment\r\n"
@@ -183,7 +183,7 @@ static void test_lenient_layouts(void **state)
     assert_int_equal(vc_csv_parse_opts("a\n1,5\n", "mem", &lo, &c, &err), VC_ERR_INPUT);
     assert_int_equal(err.line, 2);
     /* --sep given wins over detection */
-    vc_csv_opts semi = {1, ';'};
+    vc_csv_opts semi = {.lenient = 1, .sep = ';'};
     assert_int_equal(vc_csv_parse_opts("a,b;c\n1;2\n", "mem", &semi, &c, &err), VC_OK);
     assert_string_equal(c->names[0], "a,b");
     vc_csv_free(&c);
@@ -209,7 +209,7 @@ static void test_lenient_too_many_fields(void **state)
     for (int i = 0; i < 90; i++)
         strcat(text, i ? ";1,5" : "1,5");
     strcat(text, "\n");
-    vc_csv_opts lo = {1, 0};
+    vc_csv_opts lo = {.lenient = 1};
     vc_csv *c = NULL;
     vc_error err;
     assert_int_equal(vc_csv_parse_opts(text, "mem", &lo, &c, &err), VC_ERR_INPUT);
@@ -230,7 +230,7 @@ static void test_strict_unchanged(void **state)
         vc_error err;
         if (vc_csv_parse(bad[k], "mem", &c, &err) != VC_ERR_INPUT)
             fail_msg("strict case %d accepted", k);
-        vc_csv_opts strict = {0, 0};
+        vc_csv_opts strict = {.lenient = 0};
         assert_int_equal(vc_csv_parse_opts(bad[k], "mem", &strict, &c, &err), VC_ERR_INPUT);
     }
 }

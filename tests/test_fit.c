@@ -422,6 +422,46 @@ static void test_coverage_compare(void **state)
 
 /* ---- outliers ---- */
 
+/* A 20-point record with one glitch loses exactly the glitch, with its residual and
+ * its score above the stated limit; clean 20-point records seldom lose a point (the
+ * limit is a Bonferroni t on the prediction by the other points, 0.1 % per record,
+ * fit_core.c; the screening's trimmed scale makes it somewhat more). 400 clean
+ * records lose a point in 3 here; the bisquare's zero weights used before lost one
+ * in 9, more than the 6 allowed. */
+static void test_outliers_small_record(void **state)
+{
+    (void)state;
+    vc_fit_options o;
+    vc_fit_options_default(&o);
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(g, 2026);
+    int lost = 0, reps = 400;
+    for (int rep = 0; rep < reps; rep++) {
+        gb_record rec = {0};
+        gb_kf(g, &GB_PAPER, 20, 0.15, 0, &rec);
+        vc_fit_result *c = fit_rec(VC_FIT_KF, &rec, &o);
+        lost += c->n_outliers > 0;
+        vc_fit_result_free(&c);
+        if (rep < 50) {
+            rec.d[2 * 7 + 1] += 2.0; /* a glitch of 13 noise standard deviations on row 7 */
+            vc_fit_result *b = fit_rec(VC_FIT_KF, &rec, &o);
+            if (b->n_outliers != 1 || b->outlier_line[0] != 7 + 2)
+                fail_msg("record %d: %d outliers (first line %d), the glitch on line 9 expected",
+                         rep, b->n_outliers, b->n_outliers ? b->outlier_line[0] : 0);
+            assert_int_equal(b->n_outliers_shown, 1);
+            assert_int_equal(b->outlier_shown_line[0], 9);
+            assert_true(fabs(b->outlier_resid[0] - 2.0) < 5 * 0.15);
+            assert_true(fabs(b->outlier_score[0]) > b->outlier_crit);
+            assert_true(b->outlier_crit > 3.0 && b->outlier_crit < 6.0);
+            vc_fit_result_free(&b);
+        }
+        gb_free(&rec);
+    }
+    print_message("# clean 20-point records that lost a point: %d of %d\n", lost, reps);
+    assert_true(lost <= 6);
+    gsl_rng_free(g);
+}
+
 static void test_outliers_kf(void **state)
 {
     (void)state;
@@ -914,6 +954,7 @@ int main(void)
         cmocka_unit_test(test_coverage_hall),
         cmocka_unit_test(test_coverage_compare),
         cmocka_unit_test(test_outliers_kf),
+        cmocka_unit_test(test_outliers_small_record),
         cmocka_unit_test(test_dynamic_conditioning),
         cmocka_unit_test(test_filter_identity),
         cmocka_unit_test(test_kfx_limit_and_order),

@@ -20,7 +20,7 @@
 
 static vc_fit_result *fit_file(vc_fit_kind k, const char *path, const char *columns, char sep)
 {
-    vc_fit_record_opts ro = {sep, columns};
+    vc_fit_record_opts ro = {.sep = sep, .columns = columns};
     vc_csv *c = NULL;
     vc_error err;
     vc_error_clear(&err);
@@ -73,6 +73,8 @@ static void test_excel_semicolon_decimal_comma(void **state)
     /* the same with the unit in the key, and the name case-insensitively */
     same_fit(VC_FIT_KF, "data/bench/kf.csv", "data/bench/layouts/kf_excel.csv",
              "i_mA=current (mA), F_N=Force (N)");
+    /* and without a map: "Current" and "Force" are words for i and F */
+    same_fit(VC_FIT_KF, "data/bench/kf.csv", "data/bench/layouts/kf_excel.csv", NULL);
 }
 
 static void test_unit_suffix(void **state)
@@ -146,9 +148,20 @@ static void refused(const char *kind, const char *file, const char *extra, const
 static void test_refused_messages(void **state)
 {
     (void)state;
-    const char *const need_kf[] = {"kf_excel.csv:1", "needs the columns i_A, F_N",
-                                   "the header has: Current (mA), Force (N)", NULL};
-    refused("kf", "data/bench/layouts/kf_excel.csv", NULL, need_kf);
+    char *de = vc_test_tmpfile("Strom (mA);Kraft (N)\n100;3,5\n200;7,1\n300;10,7\n", ".csv");
+    char base[300];
+    snprintf(base, sizeof base, "%s:1", de);
+    const char *const need_kf[] = {base, "needs the columns i_A, F_N",
+                                   "the header has: Strom (mA), Kraft (N)", NULL};
+    refused("kf", de, NULL, need_kf);
+    unlink(de);
+    free(de);
+    /* a word for the quantity without any unit is not given a default unit */
+    char *nu = vc_test_tmpfile("Current,Force (N)\n0.1,3.5\n0.2,7.1\n0.3,10.7\n", ".csv");
+    const char *const nounit[] = {"column 'Current' for i_A has no unit", NULL};
+    refused("kf", nu, NULL, nounit);
+    unlink(nu);
+    free(nu);
     const char *const need_dyn[] = {"needs the columns t_s, V_V, i_A, x_m",
                                     "the header has: i_A, F_N", NULL};
     refused("dynamic", "data/bench/kf.csv", NULL, need_dyn);

@@ -667,7 +667,8 @@ void vc_app_fit_free(vc_app_fit_result *r);
 typedef struct {
     const char *force_path, *emf_path;
     vc_fit_options fo;
-    vc_fit_record_opts rec;
+    vc_fit_record_opts rec;      /* how the kf record is read */
+    vc_fit_record_opts rec_emf;  /* how the dynamic record is read (its own column map) */
 } vc_app_fit_compare_opts;
 
 typedef struct {

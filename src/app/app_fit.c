@@ -93,6 +93,18 @@ static void print_points(FILE *fp, const vc_fit_result *r, int robust)
             fprintf(fp, ")");
     }
     fprintf(fp, "\n");
+    if (r->kind == VC_FIT_L || r->kind == VC_FIT_DYNAMIC || !r->screened || r->n_outliers == 0)
+        return;
+    /* why: each one's prediction residual against the limit (fit_core.c) */
+    fprintf(fp, "  rejected:");
+    for (int i = 0; i < r->n_outliers_shown; i++)
+        fprintf(fp, "%s line %d %+.4g %s (%+.3g sd)", i ? "," : "", r->outlier_shown_line[i],
+                r->outlier_resid[i] * rs, ru, r->outlier_score[i]);
+    if (r->n_outliers > r->n_outliers_shown)
+        fprintf(fp, ", ...");
+    fprintf(fp, "; limit %.3g sd of the prediction by the other points (Bonferroni: a %g %% "
+                "chance that %d good points lose one)\n",
+            r->outlier_crit, r->outlier_alpha * 100.0, r->n_rows);
 }
 
 /* kfx: the order, the centre and where Kf falls to the limit fraction (measured only). */
@@ -225,6 +237,13 @@ static cJSON *result_json(const char *path, const vc_fit_result *r, double conf)
     char key[48];
     snprintf(key, sizeof key, "residual_rms_%s", r->resid_unit);
     vc_app_json_num(o, key, r->rms);
+    if (r->screened && r->n_outliers > 0) {
+        snprintf(key, sizeof key, "outlier_residuals_%s", r->resid_unit);
+        add_array(o, key, r->outlier_resid, r->n_outliers_shown);
+        add_array(o, "outlier_scores_sd", r->outlier_score, r->n_outliers_shown);
+        vc_app_json_num(o, "outlier_limit_sd", r->outlier_crit);
+        vc_app_json_num(o, "outlier_alpha", r->outlier_alpha);
+    }
     vc_app_json_num(o, "dof", r->dof);
     switch (r->kind) {
     case VC_FIT_R:
@@ -772,7 +791,7 @@ vc_status vc_app_fit_compare(const vc_app_fit_compare_opts *o, vc_app_fit_compar
     memset(r, 0, sizeof *r);
     vc_status st = run_one(VC_FIT_KF, o->force_path, &o->rec, &o->fo, &r->a, err);
     if (st == VC_OK)
-        st = run_one(VC_FIT_DYNAMIC, o->emf_path, &o->rec, &o->fo, &r->b, err);
+        st = run_one(VC_FIT_DYNAMIC, o->emf_path, &o->rec_emf, &o->fo, &r->b, err);
     if (st != VC_OK)
         return st;
     vc_fit_compare(vc_fit_param_get(r->a, "Kf"), vc_fit_param_get(r->b, "Kf"), o->fo.confidence, &r->cmp);

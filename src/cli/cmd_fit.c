@@ -10,7 +10,8 @@ int vc_cli_fit(int argc, char **argv);
 
 static const char USAGE[] =
     "usage: vcoil fit KIND FILE.csv [--json] [--plot F.png] [--update DESIGN] [options]\n"
-    "       vcoil fit compare KF.csv DYNAMIC.csv [--json] [options]\n"
+    "       vcoil fit compare KF.csv DYNAMIC.csv [--kf-columns MAP] [--dynamic-columns MAP]\n"
+    "                         [--json] [options]\n"
     "Bench fits of a built actuator (paper 3.1) with 95 % intervals. KIND and its columns\n"
     "(any order, extra columns allowed):\n"
     "  kf       i_A,F_N            F = Kf i + F0, outliers rejected (bisquare)\n"
@@ -35,7 +36,13 @@ static const char USAGE[] =
     "  --sep S             the record's separator: ',', ';' or 'tab' (default: detected)\n"
     "  --columns MAP       map the record's columns: i_A=Current,F_N=Force; a unit in\n"
     "                      the key (i_mA=Current) or in the name (\"Current (mA)\") scales\n"
-    "                      it. Without it, i_mA or \"i (mA)\" are also found\n"
+    "                      it. Without it, i_mA, \"i (mA)\", \"Current (mA)\" or a name\n"
+    "                      over a units row are also found\n"
+    "  --kf-columns MAP, --dynamic-columns MAP\n"
+    "                      compare: the map of the kf record and of the dynamic record\n"
+    "                      (default: --columns for both)\n"
+    "  --header-row N      the header is line N (default: the line above the first data\n"
+    "                      rows or their units row, after any metadata block)\n"
     "  --confidence P      interval level (default 0.95)\n"
     "  --no-robust         keep every point (no outlier rejection)\n"
     "  --window N          dynamic: filter window in samples (odd; default about 1 ms)\n"
@@ -44,9 +51,11 @@ static const char USAGE[] =
     "  --limit F           kfx: stroke-limit fraction of the centre Kf (default 0.82)\n"
     "  --order N           hall: order of the higher-order map (default: BIC over 2..5)\n"
     "  --alpha A           r: temperature coefficient in 1/K (default copper, 0.00393)\n"
-    "Records are read as instruments write them: a UTF-8 BOM, quoted fields, ';' with\n"
-    "decimal commas, tabs, a units row under the header, trailing separators, and #, %\n"
-    "or // comments (docs/fit.md, \"Bench files\").\n"
+    "Records are read as instruments write them: a metadata block before the header, a\n"
+    "UTF-8 BOM, quoted fields, ';' with decimal commas, tabs, a units row under the\n"
+    "header, trailing separators, #, % or // comments, timestamps (ISO 8601 date-times,\n"
+    "hh:mm:ss.s; counted from the first row), units such as kgf, lbf, mN, mA, mV, degF,\n"
+    "in (docs/fit.md, \"Bench files\").\n"
     "exit codes: 0 ok, 1 usage, 2 bad input (file:line), 3 the fit did not converge\n";
 
 typedef struct {
@@ -54,6 +63,7 @@ typedef struct {
     const char *plot;
     const char *update;
     vc_fit_record_opts rec;
+    const char *kf_columns, *dyn_columns; /* compare: a map per record */
 } fit_cli;
 
 static int parse_num(const char *name, const char *value, double lo, double hi, double *out)
@@ -79,6 +89,19 @@ static int on_opt(const char *name, const char *value, void *user)
         o->update = value;
     else if (strcmp(name, "--columns") == 0)
         o->rec.columns = value;
+    else if (strcmp(name, "--kf-columns") == 0)
+        o->kf_columns = value;
+    else if (strcmp(name, "--dynamic-columns") == 0)
+        o->dyn_columns = value;
+    else if (strcmp(name, "--header-row") == 0) {
+        if (parse_num(name, value, 1, 1e6, &v))
+            return 1;
+        if (v != floor(v)) {
+            fprintf(stderr, "vcoil: error: --header-row %s (expected a line number)\n", value);
+            return 1;
+        }
+        o->rec.header_row = (int)v;
+    }
     else if (strcmp(name, "--sep") == 0) {
         if (strcmp(value, ",") == 0 || strcmp(value, ";") == 0)
             o->rec.sep = value[0];
@@ -125,7 +148,11 @@ static int cmd_compare(const vc_cli_common *c, const fit_cli *o)
         return vc_cli_usage_text(USAGE);
     if (o->plot || o->update)
         return vc_cli_usage("fit compare takes no --plot or --update");
-    vc_app_fit_compare_opts co = {c->pos[1], c->pos[2], o->fo, o->rec};
+    vc_app_fit_compare_opts co = {c->pos[1], c->pos[2], o->fo, o->rec, o->rec};
+    if (o->kf_columns)
+        co.rec.columns = o->kf_columns;
+    if (o->dyn_columns)
+        co.rec_emf.columns = o->dyn_columns;
     vc_app_fit_compare_result r;
     vc_error err;
     vc_error_clear(&err);
@@ -155,7 +182,8 @@ int vc_cli_fit(int argc, char **argv)
 {
     static const char *const own[] = {"--plot", "--update", "--confidence", "--window",
                                       "--cond-warn", "--max-order", "--limit", "--order",
-                                      "--alpha", "--sep", "--columns", NULL};
+                                      "--alpha", "--sep", "--columns", "--kf-columns",
+                                      "--dynamic-columns", "--header-row", NULL};
     static const char *const flags[] = {"--no-robust", NULL};
     static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 0, VC_CLI_MAX_POS, NULL};
     vc_cli_common c;
@@ -178,5 +206,7 @@ int vc_cli_fit(int argc, char **argv)
                             c.pos[0]);
     if (c.n_pos != 2)
         return vc_cli_usage_text(USAGE);
+    if (o.kf_columns || o.dyn_columns)
+        return vc_cli_usage("--kf-columns and --dynamic-columns are for fit compare (use --columns)");
     return cmd_fit(&c, &o, (vc_fit_kind)kind);
 }

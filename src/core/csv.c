@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "core/fileio.h"
+#include "core/units.h"
 
 void vc_csv_free(vc_csv **c)
 {
@@ -26,6 +27,7 @@ void vc_csv_free(vc_csv **c)
             free(t->units[i]);
         free(t->units);
     }
+    free(t->is_time);
     free(t->data);
     free(t->line);
     free(t);
@@ -201,10 +203,110 @@ static vc_status csv_reserve(vc_csv *c, int *rows_cap, const char *name, int lin
     return VC_OK;
 }
 
+/* Days from 1970-01-01 to a proleptic Gregorian date (H. Hinnant, "chrono-Compatible
+ * Low-Level Date Algorithms", 2013: days_from_civil). */
+static long days_from_civil(long y, int m, int d)
+{
+    y -= m <= 2;
+    long era = (y >= 0 ? y : y - 399) / 400;
+    long yoe = y - era * 400;
+    long doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+    long doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    return era * 146097 + doe - 719468;
+}
+
+/* `h:mm:ss[.s]` as seconds, and with two parts `mm:ss[.s]` (an elapsed-time
+ * logger) or, when hm, `hh:mm` (the time of an ISO 8601 date-time). Parts after
+ * the first are below 60; only the last may have a fraction. *end: after it. */
+static int parse_clock(const char *s, int hm, double *v, const char **end)
+{
+    double part[3];
+    int n = 0;
+    const char *p = s;
+    for (;;) {
+        if (!isdigit((unsigned char)*p) || n == 3)
+            return 0;
+        char *e = NULL;
+        part[n] = strtod(p, &e);
+        if (n > 0 && !(part[n] < 60.0))
+            return 0;
+        n++;
+        p = e;
+        if (*p != ':')
+            break;
+        p++;
+    }
+    for (int i = 0; i + 1 < n; i++)
+        if (part[i] != floor(part[i]))
+            return 0;
+    if (n < 2)
+        return 0;
+    *v = n == 3 ? part[0] * 3600.0 + part[1] * 60.0 + part[2]
+                : hm ? part[0] * 3600.0 + part[1] * 60.0 : part[0] * 60.0 + part[1];
+    *end = p;
+    return 1;
+}
+
+static int digits(const char *p, int n, int *v)
+{
+    *v = 0;
+    for (int i = 0; i < n; i++) {
+        if (!isdigit((unsigned char)p[i]))
+            return 0;
+        *v = *v * 10 + (p[i] - '0');
+    }
+    return 1;
+}
+
+/* An ISO 8601 date or date-time (ISO 8601-1:2019, 5.4): `YYYY-MM-DD` (or with '/'),
+ * then optionally 'T' or ' ' and a time, then 'Z' or an offset +-hh[:mm]; as
+ * seconds since 1970-01-01 UTC (a time without an offset is taken as UTC). */
+static int parse_datetime(const char *s, double *v)
+{
+    int y, mo, d;
+    if (!digits(s, 4, &y) || (s[4] != '-' && s[4] != '/') || !digits(s + 5, 2, &mo) ||
+        s[7] != s[4] || !digits(s + 8, 2, &d) || mo < 1 || mo > 12 || d < 1 || d > 31)
+        return 0;
+    double t = 0.0;
+    const char *p = s + 10;
+    if (*p == 'T' || *p == ' ') {
+        if (!parse_clock(p + 1, 1, &t, &p) || !(t < 86400.0 + 1.0))
+            return 0;
+        int oh = 0, om = 0;
+        if (*p == 'Z')
+            p++;
+        else if (*p == '+' || *p == '-') {
+            int sign = *p == '-' ? -1 : 1;
+            if (!digits(p + 1, 2, &oh))
+                return 0;
+            p += 3;
+            if (*p == ':')
+                p++;
+            if (digits(p, 2, &om))
+                p += 2;
+            t -= sign * (oh * 3600.0 + om * 60.0);
+        }
+    }
+    if (*p != '\0')
+        return 0;
+    *v = (double)days_from_civil(y, mo, d) * 86400.0 + t;
+    return 1;
+}
+
+/* A lenient timestamp value (csv.h): a date-time, or an elapsed/clock time. */
+static int parse_timestamp(const char *s, double *v)
+{
+    const char *end = NULL;
+    if (parse_datetime(s, v))
+        return 1;
+    return parse_clock(s, 0, v, &end) && *end == '\0';
+}
+
 /* One data row of nf fields, each a finite number (underflow to a tiny value is
- * accepted), appended with its line number. */
-static vc_status csv_row(vc_csv *c, char **fields, int nf, int *rows_cap, const char *name,
-                         int lineno, vc_error *err)
+ * accepted), appended with its line number. Lenient: a timestamp is a value too
+ * (seconds), and its column is marked. */
+static vc_status csv_row(vc_csv *c, char **fields, int nf, int lenient, int *rows_cap,
+                         const char *name, int lineno, vc_error *err)
 {
     if (nf != c->n_cols)
         return vc_error_set(err, VC_ERR_INPUT, name, lineno, "%d fields, expected %d (%s...)",
@@ -222,6 +324,12 @@ static vc_status csv_row(vc_csv *c, char **fields, int nf, int *rows_cap, const 
         char *end = NULL;
         errno = 0;
         double v = strtod(fields[i], &end);
+        if ((end == fields[i] || *end != '\0') && lenient && parse_timestamp(fields[i], &v)) {
+            if (!c->is_time && !(c->is_time = calloc((size_t)c->n_cols, sizeof *c->is_time)))
+                return vc_error_set(err, VC_ERR_NOMEM, name, lineno, "out of memory");
+            c->is_time[i] = 1;
+            end = fields[i] + strlen(fields[i]);
+        }
         if (end == fields[i] || *end != '\0')
             return vc_error_set(err, VC_ERR_INPUT, name, lineno,
                                 "column '%s': '%s' is not a number", c->names[i], fields[i]);
@@ -274,12 +382,117 @@ static vc_status csv_units(vc_csv *c, char **fields, int nf, const char *name, i
     return VC_OK;
 }
 
-/* Line by line: blank and comment lines skipped, the first other line the header. */
+/* A lenient value: a number (a decimal comma when sep is not ','; NaN counts, the
+ * reader refuses it with its line) or a timestamp. Scratch copy in buf. */
+static int is_value(const char *f, char sep, char *buf, size_t size)
+{
+    size_t n = strlen(f);
+    if (n == 0 || n >= size)
+        return 0;
+    memcpy(buf, f, n + 1);
+    if (sep != ',')
+        for (char *p = buf; *p; p++)
+            if (*p == ',')
+                *p = '.';
+    char *end = NULL;
+    double v = strtod(buf, &end);
+    if (end != buf && *end == '\0')
+        return 1;
+    return parse_timestamp(buf, &v);
+}
+
+/* A units-row field: empty, in brackets, a unit symbol, or a time format (hh:mm:ss). */
+static int is_unit_field(const char *f)
+{
+    size_t n = strlen(f);
+    if (n == 0 || (n >= 2 && ((f[0] == '(' && f[n - 1] == ')') || (f[0] == '[' && f[n - 1] == ']'))))
+        return 1;
+    vc_dim d;
+    double sc, off;
+    return vc_units_lookup(f, &d, &sc, &off) || strstr(f, "hh") || strstr(f, "HH") ||
+           strstr(f, "ss") || strstr(f, "yyyy") || strstr(f, "YYYY");
+}
+
+/* One non-comment line of the pre-scan: its number, field count, separator, whether
+ * every field is a value (a data row) and whether it reads as a units row. */
+typedef struct {
+    int line, nf, data, units, text; /* text: no field is a value */
+    char sep;
+} scan_line;
+
+static scan_line scan_one(char *line, int lineno, char sep_opt)
+{
+    char *fields[MAX_COLS + 1];
+    int quoted[MAX_COLS + 1];
+    char buf[128];
+    scan_line s = {lineno, 0, 1, 1, 1, sep_opt ? sep_opt : detect_sep(line)};
+    s.nf = split_lenient(line, s.sep, fields, quoted, MAX_COLS);
+    int text = 0;
+    for (int i = 0; i < s.nf && i < MAX_COLS; i++) {
+        int value = is_value(fields[i], s.sep, buf, sizeof buf);
+        s.data &= value;
+        s.units &= !value && is_unit_field(fields[i]);
+        s.text &= !value;
+        text |= fields[i][0] != '\0';
+    }
+    s.data &= s.nf >= 2 && s.nf <= MAX_COLS;
+    s.units &= text;
+    return s;
+}
+
+/* The header line of a lenient record with a metadata block before it: the line
+ * above the first two data rows of one width, or above its units row when the line
+ * above that has the data's width; a header has no number in it. 0 when there are
+ * no two such rows or the line above them has a number (a bad row: the first
+ * non-comment line is then the header, and the reader says what is wrong). */
+static int find_header(const char *text, char sep_opt)
+{
+    char *buf = strdup(text);
+    if (!buf)
+        return 0;
+    scan_line h[4] = {{0}}; /* h[0] the current line, h[1..3] the ones before */
+    int seen = 0, lineno = 0, header = 0;
+    for (char *save = buf; save && !header;) {
+        char *line = save, *nl = strchr(line, '\n');
+        save = nl ? nl + 1 : NULL;
+        if (nl)
+            *nl = '\0';
+        lineno++;
+        if (lineno == 1 && (unsigned char)line[0] == 0xEF && (unsigned char)line[1] == 0xBB &&
+            (unsigned char)line[2] == 0xBF)
+            line += 3;
+        if (is_blank_or_comment(line, 1))
+            continue;
+        memmove(h + 1, h, 3 * sizeof h[0]);
+        h[0] = scan_one(line, lineno, sep_opt);
+        seen++;
+        if (seen < 2 || !h[0].data || !h[1].data || h[0].nf != h[1].nf || h[0].sep != h[1].sep)
+            continue;
+        if (seen < 3) {
+            header = -1; /* data from the first line: no header */
+            break;
+        }
+        header = h[2].text ? h[2].line : -1;
+        if (seen >= 4 && h[2].units && h[2].nf <= h[1].nf && h[3].text && h[3].nf == h[1].nf)
+            header = h[3].line;
+    }
+    free(buf);
+    return header > 0 ? header : 0;
+}
+
+/* Line by line: blank and comment lines skipped, the first other line the header
+ * (lenient: the metadata lines before the header found or given are skipped). */
 static vc_status csv_lines(vc_csv *c, char *buf, const vc_csv_opts *o, const char *name,
                            vc_error *err)
 {
     int lineno = 0, rows_cap = 0;
     int lenient = o && o->lenient;
+    int header_at = 0;
+    if (lenient && o->header_row < 0)
+        return vc_error_set(err, VC_ERR_INPUT, name, 0, "header row %d (expected a line number)",
+                            o->header_row);
+    if (lenient)
+        header_at = o->header_row > 0 ? o->header_row : find_header(buf, o->sep);
     char *save = buf;
     char *fields[MAX_COLS + 1];
     int quoted[MAX_COLS + 1];
@@ -297,6 +510,13 @@ static vc_status csv_lines(vc_csv *c, char *buf, const vc_csv_opts *o, const cha
             save = NULL;
         }
         lineno++;
+        if (!c->names && lineno < header_at) {
+            c->n_meta += !is_blank_or_comment(line, lenient);
+            continue;
+        }
+        if (!c->names && lineno == header_at && is_blank_or_comment(line, lenient))
+            return vc_error_set(err, VC_ERR_INPUT, name, lineno,
+                                "header row %d is blank or a comment", header_at);
         if (is_blank_or_comment(line, lenient))
             continue;
         int nf;
@@ -315,10 +535,13 @@ static vc_status csv_lines(vc_csv *c, char *buf, const vc_csv_opts *o, const cha
                  is_units_row(fields, nf))
             st = csv_units(c, fields, nf, name, lineno, err);
         else
-            st = csv_row(c, fields, nf, &rows_cap, name, lineno, err);
+            st = csv_row(c, fields, nf, lenient, &rows_cap, name, lineno, err);
         if (st != VC_OK)
             return st;
     }
+    if (!c->names && header_at > lineno)
+        return vc_error_set(err, VC_ERR_INPUT, name, 0, "header row %d: the file has %d lines",
+                            header_at, lineno);
     if (!c->names)
         return vc_error_set(err, VC_ERR_INPUT, name, 0, "empty file (no header line)");
     if (c->n_rows == 0)

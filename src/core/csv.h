@@ -13,7 +13,13 @@
  * header or given); double-quoted fields; any non-empty column name ("Current
  * (mA)"); decimal commas when the separator is not a comma; one units row under
  * the header (a row with no number in it, kept in vc_csv.units); trailing empty
- * fields. Everything else stays as strict. */
+ * fields; a metadata block before the header (instrument, serial, settings: the
+ * header is the line just above the first two data rows, or above its units row,
+ * or the line vc_csv_opts.header_row names); timestamps as values (ISO 8601
+ * date-times `2026-12-01T10:00:00.125Z`, `2026-12-01 10:00:00`, dates, and elapsed
+ * or clock times `hh:mm:ss.s`, `mm:ss.s`), read as seconds (date-times since
+ * 1970-01-01 UTC) with the column marked in vc_csv.is_time. Everything else stays
+ * as strict. */
 #ifndef VC_CORE_CSV_H
 #define VC_CORE_CSV_H
 
@@ -30,12 +36,17 @@ typedef struct {
     char **units;        /* lenient: n_cols units from the units row (NULL: none) */
     int units_line;      /* its line, 0: none */
     char sep;            /* the separator used */
+    int n_meta;          /* lenient: non-comment lines skipped before the header */
+    int *is_time;        /* lenient: n_cols flags, 1 where a value was a timestamp
+                          * (NULL: none was) */
 } vc_csv;
 
 /* How to read. Zero-initialised: the strict contract above. */
 typedef struct {
     int lenient;         /* 1: bench records as instruments write them */
     char sep;            /* lenient: ',', ';' or '\t'; 0: detected from the header */
+    int header_row;      /* lenient: the header's line (1-based); lines before it are
+                          * skipped. 0: found after any metadata block */
 } vc_csv_opts;
 
 /* Read and validate a file. *out is owned by the caller (vc_csv_free). */

@@ -29,12 +29,13 @@ int vc_fit_kind_parse(const char *name);
 /* Required column names of a kind, NULL-terminated, in vc_fit_data.col order. */
 const char *const *vc_fit_columns(vc_fit_kind k);
 
-enum { VC_FIT_MAX_PARAMS = 10, VC_FIT_MAX_ORDER = 8 };
+enum { VC_FIT_MAX_PARAMS = 10, VC_FIT_MAX_ORDER = 8, VC_FIT_MAX_OUTLIERS_SHOWN = 16 };
 
 typedef struct {
     double confidence;   /* interval level, 0.95 */
     int robust;          /* 1: bisquare detection of outliers (kf, r, kfx, hall) */
     double tune;         /* bisquare tuning constant, 4.685 (95 % Gaussian efficiency) */
+    double outlier_alpha; /* chance that a record of good Gaussian points loses one, 0.001 */
     int max_iter;        /* cap of the robust and the nonlinear iterations, 200 */
     double alpha_per_K;  /* r: temperature coefficient of the wire, copper 0.00393 */
     double t_ref_K;      /* r: reference temperature, 293.15 K */
@@ -72,6 +73,7 @@ typedef struct {
     const char *columns;   /* "i_A=Current,F_N=Force" (NULL: none); a key with another
                             * unit ("i_mA=Current") or a name with one in brackets
                             * ("Current (mA)") scales the column */
+    int header_row;        /* the header's line (1-based); 0: found after any metadata */
 } vc_fit_record_opts;
 /* Read `path` leniently (core/csv vc_csv_opts) and return a table with exactly the
  * kind's columns under their canonical names, in canonical units (optional ones,
@@ -96,6 +98,16 @@ typedef struct {
     int n_points;          /* rows used in the final fit */
     int n_outliers;        /* rows rejected as outliers */
     int *outlier_line;     /* their source lines (n_outliers) */
+    /* why (robust linear kinds): each outlier's residual from the fit of the kept
+     * rows (resid_unit) and that residual in prediction standard deviations, for
+     * the first VC_FIT_MAX_OUTLIERS_SHOWN; the limit it exceeded; the robust scale */
+    int n_outliers_shown;
+    double outlier_resid[VC_FIT_MAX_OUTLIERS_SHOWN], outlier_score[VC_FIT_MAX_OUTLIERS_SHOWN];
+    int outlier_shown_line[VC_FIT_MAX_OUTLIERS_SHOWN];
+    int screened;          /* 1: the rows were screened for outliers */
+    double outlier_crit;   /* the limit, in prediction standard deviations */
+    double outlier_alpha;  /* the family-wise chance it stands for */
+    double scale_robust;   /* 1.4826 MAD of the robust fit's residuals (resid_unit) */
     double r2;             /* coefficient of determination of the final fit */
     double rms;            /* residual RMS, in resid_unit */
     double dof;            /* residual degrees of freedom */

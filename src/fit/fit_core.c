@@ -3,9 +3,11 @@
  *
  * Method (every linear fit): a bisquare M-estimate (Tukey's biweight, tuning 4.685,
  * iteratively reweighted least squares in gsl_multifit_robust; Holland & Welsch,
- * Commun. Stat. A6 (1977) 813) finds the rows whose final weight is zero, i.e.
- * whose residual exceeds 4.685 robust standard deviations (a Gaussian point does so
- * with probability 3e-6). Those rows are outliers; ordinary least squares on the
+ * Commun. Stat. A6 (1977) 813) gives a fit the gross errors do not pull; rows far
+ * from it on the robust scale of its residuals are candidates, and a candidate is an
+ * outlier only when the fit of the other rows predicts it worse than a Bonferroni t
+ * limit (robust_mark below: a record of good points loses one with probability
+ * 0.001, whatever its length). Ordinary least squares on the
  * remaining rows (gsl_multifit_linear) then gives the estimate and its classical
  * covariance s^2 (X'X)^-1, s^2 = SSR / (n - p), and the intervals are
  * value +- t_{(1+conf)/2, n-p} se (Student t; e.g. Draper & Smith, Applied Regression
@@ -65,6 +67,7 @@ void vc_fit_options_default(vc_fit_options *o)
     o->confidence = 0.95;
     o->robust = 1;
     o->tune = 4.685;
+    o->outlier_alpha = 0.001;
     o->max_iter = 200;
     o->alpha_per_K = 0.00393; /* IEC 60028, annealed copper at 20 degC */
     o->t_ref_K = 293.15;
@@ -200,13 +203,19 @@ cleanup:
     return cond;
 }
 
-/* Bisquare detection on the candidate rows; clears used[] for zero-weight rows. */
-static vc_status robust_mark(const double *X, const double *y, int n, int p,
-                             const vc_fit_options *o, int *used, vc_error *err)
+static int cmp_dbl(const void *pa, const void *pb);
+
+/* Median of v[0..n-1] (reorders v). */
+static double median(double *v, int n)
 {
-    int m = 0;
-    for (int j = 0; j < n; j++)
-        m += used[j] != 0;
+    qsort(v, (size_t)n, sizeof *v, cmp_dbl);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* The bisquare M-estimate on the used rows into coef (GSL's IRLS). */
+static vc_status bisquare(const double *X, const double *y, int n, int p, int m,
+                          const vc_fit_options *o, const int *used, double *coef, vc_error *err)
+{
     gsl_matrix *A = gsl_matrix_alloc((size_t)m, (size_t)p);
     gsl_vector *b = gsl_vector_alloc((size_t)m), *c = gsl_vector_alloc((size_t)p);
     gsl_matrix *cov = gsl_matrix_alloc((size_t)p, (size_t)p);
@@ -229,30 +238,106 @@ static vc_status robust_mark(const double *X, const double *y, int n, int p,
     gsl_multifit_robust_maxiter((size_t)o->max_iter, w);
     int rc = gsl_multifit_robust(A, b, c, cov, w);
     /* GSL_EMAXITER: the reweighting cycles between two nearly equal solutions (a
-     * point sitting at the rejection edge); the last weights still separate gross
-     * outliers from the rest, which is all they are used for here. */
+     * point sitting at the rejection edge); the last estimate is still a fit that
+     * gross outliers do not pull, which is all it is used for here. */
     if (rc != GSL_SUCCESS && rc != GSL_EMAXITER) {
         st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0, "robust regression failed: %s",
                           gsl_strerror(rc));
         goto cleanup;
     }
-    gsl_multifit_robust_stats stats = gsl_multifit_robust_statistics(w);
-    /* A perfect fit (sigma 0) leaves every weight undefined: keep all rows. */
-    if (stats.sigma > 0.0) {
-        for (int j = 0, r = 0; j < n; j++) {
-            if (!used[j])
-                continue;
-            if (gsl_vector_get(stats.weights, (size_t)r) <= 0.0)
-                used[j] = 0;
-            r++;
-        }
-    }
+    for (int k = 0; k < p; k++)
+        coef[k] = gsl_vector_get(c, (size_t)k);
 cleanup:
     gsl_multifit_robust_free(w);
     gsl_matrix_free(cov);
     gsl_vector_free(c);
     gsl_vector_free(b);
     gsl_matrix_free(A);
+    return st;
+}
+
+static vc_status lin_solve(const double *X, const double *y, int n, int p, int m,
+                           const int *used, linfit *lf, vc_error *err);
+
+/* Outlier screening (docs/fit.md, "Outliers"). 1: the bisquare M-estimate gives a
+ * line the gross errors do not pull; 2: rows whose residual from it exceeds 2.5
+ * robust standard deviations (1.4826 MAD, Hampel 1974) are candidates; 3: least
+ * squares on the other rows predicts each candidate, and it is rejected only when
+ * its prediction residual e exceeds t_{1 - alpha/(2n), m-p} times its standard
+ * deviation s sqrt(1 + x (X'X)^-1 x') (the Bonferroni outlier test on the
+ * externally studentized residual; Cook & Weisberg, Residuals and Influence in
+ * Regression, 1982, 2.2.2): a record of n good Gaussian points loses one with
+ * probability about alpha (somewhat more: the candidates' removal trims the scale),
+ * whatever n, and a candidate the MAD's small-sample noise made (a 20-point record's
+ * MAD is uncertain by about 25 %) stays. The bisquare's own zero weights, used
+ * before, rejected good points of small records: 9 of 400 clean 20-point records
+ * lost one, 3 of 400 with this test (tests/test_fit.c). */
+static vc_status robust_mark(const double *X, const double *y, int n, int p, int m,
+                             const vc_fit_options *o, int *used, linfit *lf, vc_error *err)
+{
+    double coef[FIT_MAXP];
+    vc_status st = bisquare(X, y, n, p, m, o, used, coef, err);
+    double *r = malloc(sizeof(double) * (size_t)n * 2);
+    int *keep = malloc(sizeof(int) * (size_t)n);
+    if (st == VC_OK && (!r || !keep))
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for the robust fit");
+    if (st != VC_OK)
+        goto cleanup;
+    double *a = r + n;
+    int k = 0;
+    for (int j = 0; j < n; j++) {
+        r[j] = y[j];
+        for (int q = 0; q < p; q++)
+            r[j] -= X[(long)j * p + q] * coef[q];
+        if (used[j])
+            a[k++] = r[j];
+    }
+    double med = median(a, k);
+    for (int j = 0, i = 0; j < n; j++)
+        if (used[j])
+            a[i++] = fabs(r[j] - med);
+    double scale = 1.4826 * median(a, k);
+    lf->screened = 1;
+    lf->scale_robust = scale;
+    lf->crit = (double)NAN;
+    int kept = 0;
+    for (int j = 0; j < n; j++) {
+        keep[j] = used[j] && !(fabs(r[j]) > 2.5 * scale);
+        kept += keep[j];
+    }
+    /* no candidate, a perfect fit, or too few rows left to judge them: all stay */
+    if (kept == m || !(scale > 0.0) || kept < p + 2)
+        goto cleanup;
+    linfit clean;
+    memset(&clean, 0, sizeof clean);
+    if ((st = lin_solve(X, y, n, p, kept, keep, &clean, err)) != VC_OK)
+        goto cleanup;
+    lf->alpha = o->outlier_alpha;
+    lf->crit = gsl_cdf_tdist_Pinv(1.0 - o->outlier_alpha / (2.0 * m), clean.dof);
+    for (int j = 0; j < n; j++) {
+        if (!used[j] || keep[j])
+            continue;
+        double e = y[j], h = 0.0;
+        const double *x = X + (long)j * p;
+        for (int q = 0; q < p; q++) {
+            e -= x[q] * clean.coef[q];
+            for (int u = 0; u < p; u++)
+                h += x[q] * clean.cov[q * p + u] * x[u];
+        }
+        double t = e / sqrt(clean.s * clean.s + h);
+        if (!(fabs(t) > lf->crit))
+            continue;
+        used[j] = 0;
+        if (lf->n_out < FIT_MAX_OUT) {
+            lf->out_row[lf->n_out] = j;
+            lf->out_resid[lf->n_out] = e;
+            lf->out_score[lf->n_out] = t;
+        }
+        lf->n_out++;
+    }
+cleanup:
+    free(keep);
+    free(r);
     return st;
 }
 
@@ -267,7 +352,7 @@ static int count_used(const int *used, int n)
 /* Robust fits: dependent columns are refused first (the robust iteration would only
  * fail on them), then the outliers are marked in used. */
 static vc_status lin_robust(const double *X, const double *y, int n, int p, int m,
-                            const vc_fit_options *o, int *used, vc_error *err)
+                            const vc_fit_options *o, int *used, linfit *lf, vc_error *err)
 {
     double *Xc = malloc(sizeof(double) * (size_t)m * (size_t)p);
     if (!Xc)
@@ -281,11 +366,11 @@ static vc_status lin_robust(const double *X, const double *y, int n, int p, int 
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "the regressors are linearly dependent (condition number %.3g)",
                             cond);
-    return robust_mark(X, y, n, p, o, used, err);
+    return robust_mark(X, y, n, p, m, o, used, lf, err);
 }
 
 /* Ordinary least squares on the m used rows (GSL's SVD-based multifit), with the
- * coefficient covariance factor, R^2 and the residual scale. */
+ * coefficient covariance s^2 (X'X)^-1, R^2 and the residual scale. */
 static vc_status lin_solve(const double *X, const double *y, int n, int p, int m,
                            const int *used, linfit *lf, vc_error *err)
 {
@@ -363,7 +448,7 @@ vc_status fit_linear(const double *X, const double *y, int n, int p, int robust,
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "%d points for %d parameters (at least %d needed)", m, p, p + 2);
     vc_status st;
-    if (robust && (st = lin_robust(X, y, n, p, m, o, used, err)) != VC_OK)
+    if (robust && (st = lin_robust(X, y, n, p, m, o, used, lf, err)) != VC_OK)
         return st;
     m = count_used(used, n);
     if (m < p + 2)
@@ -432,6 +517,16 @@ vc_status fit_finish(vc_fit_result *r, const vc_fit_data *d, const linfit *lf, c
         r->used[j] = used[j] != 0;
         if (!used[j])
             r->outlier_line[r->n_outliers++] = fit_line(d, j);
+    }
+    r->screened = lf->screened;
+    r->outlier_crit = lf->crit;
+    r->outlier_alpha = lf->alpha;
+    r->scale_robust = lf->scale_robust;
+    r->n_outliers_shown = lf->n_out < FIT_MAX_OUT ? lf->n_out : FIT_MAX_OUT;
+    for (int i = 0; i < r->n_outliers_shown; i++) {
+        r->outlier_shown_line[i] = fit_line(d, lf->out_row[i]);
+        r->outlier_resid[i] = lf->out_resid[i];
+        r->outlier_score[i] = lf->out_score[i];
     }
     return VC_OK;
 }

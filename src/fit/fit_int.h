@@ -5,7 +5,7 @@
 
 #include "fit/fit.h"
 
-enum { FIT_MAXP = VC_FIT_MAX_ORDER + 2 };
+enum { FIT_MAXP = VC_FIT_MAX_ORDER + 2, FIT_MAX_OUT = VC_FIT_MAX_OUTLIERS_SHOWN };
 
 /* A linear fit y = X c on the rows marked used. cov = s^2 (X'X)^-1 (classical) unless
  * a caller replaces it (HAC). */
@@ -15,11 +15,20 @@ typedef struct {
     double cov[FIT_MAXP * FIT_MAXP];
     double ssr, sst, r2, s, dof;
     double cond;                 /* condition number of X with unit-norm columns */
+    /* the outlier screening of a robust call (kept by later plain calls on its rows) */
+    int screened;                /* 1: a robust call screened the rows */
+    double scale_robust;         /* 1.4826 MAD of the M-estimate's residuals */
+    double crit;                 /* rejection limit in prediction standard deviations */
+    double alpha;                /* the family-wise chance crit stands for */
+    int n_out;                   /* rows rejected (the first FIT_MAX_OUT kept below) */
+    int out_row[FIT_MAX_OUT];
+    double out_resid[FIT_MAX_OUT], out_score[FIT_MAX_OUT];
 } linfit;
 
 /* X is row-major n x p. used[j] on input: 1 for candidate rows; on output 1 for the
- * rows kept. robust: first a bisquare M-estimate (gsl_multifit_robust) marks the rows
- * whose final weight is zero (|r| beyond tune robust sigmas) as outliers, then
+ * rows kept. robust: the outlier screening of fit_core.c (a bisquare M-estimate,
+ * candidates beyond 2.5 robust sigmas of its residuals, each rejected only when the
+ * fit of the other rows predicts it worse than the Bonferroni t limit), then
  * ordinary least squares on the rest gives the estimate and its classical covariance.
  * VC_ERR_INPUT when fewer than p + 2 rows remain or the columns are dependent. */
 vc_status fit_linear(const double *X, const double *y, int n, int p, int robust,

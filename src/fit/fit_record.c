@@ -62,9 +62,62 @@ static int same_ci(const char *a, size_t na, const char *b, size_t nb)
     return 1;
 }
 
+/* Words instruments write for a quantity (matched without case, the unit in
+ * brackets or in the units row). */
+static const char *const *aliases(const char *q, size_t qlen)
+{
+    static const struct {
+        const char *q;
+        const char *const names[6];
+    } A[] = {
+        {"t", {"time", "timestamp", "elapsed", "elapsed time", "relative time", NULL}},
+        {"i", {"current", "coil current", NULL}},
+        {"V", {"voltage", "coil voltage", NULL}},
+        {"F", {"force", "load", NULL}},
+        {"x", {"position", "displacement", "pos", NULL}},
+        {"T", {"temperature", "temp", "coil temperature", NULL}},
+    };
+    for (size_t k = 0; k < sizeof A / sizeof A[0]; k++)
+        if (strlen(A[k].q) == qlen && strncmp(A[k].q, q, qlen) == 0)
+            return A[k].names;
+    return NULL;
+}
+
+static int is_time_col(const vc_csv *c, int i)
+{
+    return c->is_time && c->is_time[i];
+}
+
+/* A column named by one of q's words: "Current (mA)", "Force" over "kgf" in the units
+ * row, "Timestamp" holding date-times (seconds). *unit "" when it has no unit. */
+static int find_alias(const vc_csv *c, const char *q, size_t qlen, vc_dim dim, const char **unit,
+                      char *ubuf, size_t usize)
+{
+    const char *const *al = aliases(q, qlen);
+    for (int i = 0; al && i < c->n_cols; i++) {
+        const char *nm = c->names[i];
+        size_t base = strlen(nm);
+        const char *u = bracket_unit(nm, ubuf, usize, &base) ? ubuf : NULL;
+        if (!u && c->units && c->units[i] && !is_time_col(c, i))
+            u = c->units[i];
+        if (!u && is_time_col(c, i))
+            u = "s";
+        int hit = 0;
+        for (int k = 0; al[k] && !hit; k++)
+            hit = same_ci(nm, base, al[k], strlen(al[k]));
+        vc_dim ud;
+        double sc, off;
+        if (!hit || (u && vc_units_lookup(u, &ud, &sc, &off) && ud != dim))
+            continue;
+        *unit = u ? u : "";
+        return i;
+    }
+    return -1;
+}
+
 /* A source column for quantity q (dimension dim): its index and unit (NULL: the
  * canonical one). Tried in order: the canonical name, q_UNIT, "q (UNIT)", q with a
- * unit in the units row. */
+ * unit in the units row, one of q's words (aliases). */
 static int find_auto(const vc_csv *c, const char *canon, const char *q, size_t qlen, vc_dim dim,
                      const char **unit, char *ubuf, size_t usize)
 {
@@ -92,11 +145,11 @@ static int find_auto(const vc_csv *c, const char *canon, const char *q, size_t q
     }
     for (i = 0; i < c->n_cols; i++)
         if (strlen(c->names[i]) == qlen && strncmp(c->names[i], q, qlen) == 0 && c->units &&
-            c->units[i]) {
+            c->units[i] && !is_time_col(c, i)) {
             *unit = c->units[i];
             return i;
         }
-    return -1;
+    return find_alias(c, q, qlen, dim, unit, ubuf, usize);
 }
 
 /* One --columns entry: "KEY=NAME" with the name optionally in double quotes. */
@@ -220,6 +273,8 @@ static vc_status resolve(vc_fit_kind k, const vc_csv *c, const char *canon, cons
             u = ku; /* i_mA=Current: the source is in mA */
         else if (bracket_unit(c->names[*idx], ubuf, sizeof ubuf, &base))
             u = ubuf;
+        else if (is_time_col(c, *idx))
+            u = "s";
         else if (c->units && c->units[*idx])
             u = c->units[*idx];
     }
@@ -232,6 +287,16 @@ static vc_status resolve(vc_fit_kind k, const vc_csv *c, const char *canon, cons
         snprintf(msg, sizeof msg, "no column for %s", canon);
         return missing(k, c, msg, err);
     }
+    if (is_time_col(c, *idx) && dim != VC_DIM_TIME)
+        return vc_error_set(err, VC_ERR_INPUT, c->path, c->header_line,
+                            "column '%s' for %s holds timestamps, not a %s", c->names[*idx],
+                            canon, vc_dim_str(dim));
+    if (u && !*u)
+        return vc_error_set(err, VC_ERR_INPUT, c->path, c->header_line,
+                            "column '%s' for %s has no unit: give it in the header (\"%s (%s)\"), "
+                            "in a units row, or with --columns %.*s_UNIT=\"%s\"",
+                            c->names[*idx], canon, c->names[*idx], cu, (int)qlen, canon,
+                            c->names[*idx]);
     vc_dim ud;
     if (u && (!vc_units_lookup(u, &ud, &sc, &off) || ud != dim))
         return vc_error_set(err, VC_ERR_INPUT, c->path, c->units_line ? c->units_line : c->header_line,
@@ -259,7 +324,7 @@ vc_status vc_fit_record_parse(vc_fit_kind k, const char *text, const char *path,
     vc_status st = parse_map(o ? o->columns : NULL, map, &nm, err);
     if (st != VC_OK)
         return st;
-    vc_csv_opts co = {.lenient = 1, .sep = o ? o->sep : 0};
+    vc_csv_opts co = {.lenient = 1, .sep = o ? o->sep : 0, .header_row = o ? o->header_row : 0};
     vc_csv *src = NULL;
     st = text ? vc_csv_parse_opts(text, path, &co, &src, err)
               : vc_csv_read_opts(path, &co, &src, err);
@@ -299,6 +364,7 @@ vc_status vc_fit_record_parse(vc_fit_kind k, const char *text, const char *path,
     if (st == VC_OK) {
         snprintf(c->path, sizeof c->path, "%s", src->path);
         c->header_line = src->header_line;
+        c->n_meta = src->n_meta;
         c->sep = src->sep;
         c->n_rows = src->n_rows;
         c->names = calloc((size_t)nc, sizeof *c->names);
@@ -321,8 +387,10 @@ vc_status vc_fit_record_parse(vc_fit_kind k, const char *text, const char *path,
         size_t q;
         vc_units_lookup(units[i], &d, &ss, &os);
         vc_units_lookup(split_name(names[i], &q), &d, &sc, &oc);
+        /* timestamps (date-times, clock times) count from the first row */
+        double t0 = is_time_col(src, idx[i]) ? vc_csv_at(src, 0, idx[i]) : 0.0;
         for (int r = 0; r < src->n_rows; r++) {
-            double v = (vc_csv_at(src, r, idx[i]) * ss + os - oc) / sc;
+            double v = ((vc_csv_at(src, r, idx[i]) - t0) * ss + os - oc) / sc;
             if (!isfinite(v)) {
                 st = vc_error_set(err, VC_ERR_INPUT, path, src->line[r],
                                   "column '%s': %g %s overflows as %s", src->names[idx[i]],

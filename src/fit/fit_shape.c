@@ -78,18 +78,34 @@ static void design(const double *u, const double *w, int n, int ord, int offset,
     }
 }
 
-/* Choose the order by BIC on the used rows; returns the final fit in lf. */
+/* The outlier screening of src into dst (a plain fit leaves dst's empty). */
+static void keep_screening(linfit *dst, const linfit *src)
+{
+    dst->screened = src->screened;
+    dst->scale_robust = src->scale_robust;
+    dst->crit = src->crit;
+    dst->alpha = src->alpha;
+    dst->n_out = src->n_out;
+    memcpy(dst->out_row, src->out_row, sizeof src->out_row);
+    memcpy(dst->out_resid, src->out_resid, sizeof src->out_resid);
+    memcpy(dst->out_score, src->out_score, sizeof src->out_score);
+}
+
+/* Choose the order by BIC on the used rows; returns the final fit in lf, with the
+ * screening of the robust fit at the highest order. */
 static vc_status fit_poly_bic(const double *u, const double *w, const double *y, int n, int omin,
                               int omax, int offset, int robust, const vc_fit_options *o,
                               int *used, double *bic, int *order, linfit *lf, double *X,
                               vc_error *err)
 {
     vc_status st;
+    linfit screen;
+    memset(&screen, 0, sizeof screen);
     for (int j = 0; j < n; j++)
         used[j] = 1;
     if (robust) {
         design(u, w, n, omax, offset, X);
-        if ((st = fit_linear(X, y, n, omax + 1 + offset, 1, o, used, lf, err)) != VC_OK)
+        if ((st = fit_linear(X, y, n, omax + 1 + offset, 1, o, used, &screen, err)) != VC_OK)
             return st;
     }
     int m = 0;
@@ -110,7 +126,9 @@ static vc_status fit_poly_bic(const double *u, const double *w, const double *y,
         }
     }
     design(u, w, n, *order, offset, X);
-    return fit_linear(X, y, n, *order + 1 + offset, 0, o, used, lf, err);
+    st = fit_linear(X, y, n, *order + 1 + offset, 0, o, used, lf, err);
+    keep_screening(lf, &screen);
+    return st;
 }
 
 /* Working state of one Kf(x) fit. */

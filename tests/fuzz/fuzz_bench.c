@@ -33,7 +33,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     memcpy(text, data + 2, size - 2);
     text[size - 2] = '\0';
-    vc_fit_record_opts ro = {seps[data[1] % 4], NULL};
+    vc_fit_record_opts ro = {.sep = seps[data[1] % 4]};
     char *body = text;
     if (strncmp(text, "@cols ", 6) == 0) {
         char *nl = strchr(text, '\n');
