@@ -655,6 +655,7 @@ typedef struct {
     int n_replaced;        /* keys that held a value before, with it and its source */
     char replaced[VC_FIT_MAX_DESIGN_KEYS][400];
     char kfx_table[1100];  /* kfx: the Kf(x) table written, plant.kfx names it */
+    int header_line, n_meta; /* where the record's header was, metadata lines before it */
 } vc_app_fit_result;
 
 /* A failure after the fit (plot, update) leaves r->r for the text. */

@@ -714,12 +714,17 @@ static void render_update(FILE *info, const vc_app_fit_result *res)
 
 /* Read and fit one file. */
 static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_record_opts *rec,
-                         const vc_fit_options *fo, vc_fit_result **out, vc_error *err)
+                         const vc_fit_options *fo, vc_fit_result **out, int *header_meta,
+                         vc_error *err)
 {
     vc_csv *csv = NULL;
     double *tbuf = NULL;
     vc_fit_data d;
     vc_status st = vc_fit_record_read(kind, path, rec, &csv, err);
+    if (st == VC_OK && header_meta) {
+        header_meta[0] = csv->header_line;
+        header_meta[1] = csv->n_meta;
+    }
     if (st == VC_OK)
         st = vc_fit_data_from_csv(kind, csv, &d, &tbuf, err);
     if (st == VC_OK)
@@ -746,7 +751,10 @@ static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_record
 vc_status vc_app_fit(const vc_app_fit_opts *o, vc_app_fit_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    vc_status st = run_one(o->kind, o->path, &o->rec, &o->fo, &r->r, err);
+    int hm[2] = {0, 0};
+    vc_status st = run_one(o->kind, o->path, &o->rec, &o->fo, &r->r, hm, err);
+    r->header_line = hm[0];
+    r->n_meta = hm[1];
     if (st == VC_OK && o->plot && (st = plot_result(o->plot, o->path, r->r, err)) == VC_OK)
         r->plotted = 1;
     if (st == VC_OK && o->update &&
@@ -758,6 +766,10 @@ vc_status vc_app_fit(const vc_app_fit_opts *o, vc_app_fit_result *r, vc_error *e
 void vc_app_fit_render_text(FILE *fp, const vc_app_fit_opts *o, const vc_app_fit_result *r)
 {
     print_human(fp, o->path, r->r, o->fo.confidence, o->fo.robust);
+    if (r->n_meta > 0)
+        fprintf(fp, "  header on line %d, after %d line%s of metadata (--header-row N to "
+                    "choose another)\n",
+                r->header_line, r->n_meta, r->n_meta == 1 ? "" : "s");
     if (r->plotted)
         fprintf(fp, "wrote %s\n", o->plot);
     if (r->updated)
@@ -789,9 +801,9 @@ vc_status vc_app_fit_compare(const vc_app_fit_compare_opts *o, vc_app_fit_compar
                              vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    vc_status st = run_one(VC_FIT_KF, o->force_path, &o->rec, &o->fo, &r->a, err);
+    vc_status st = run_one(VC_FIT_KF, o->force_path, &o->rec, &o->fo, &r->a, NULL, err);
     if (st == VC_OK)
-        st = run_one(VC_FIT_DYNAMIC, o->emf_path, &o->rec_emf, &o->fo, &r->b, err);
+        st = run_one(VC_FIT_DYNAMIC, o->emf_path, &o->rec_emf, &o->fo, &r->b, NULL, err);
     if (st != VC_OK)
         return st;
     vc_fit_compare(vc_fit_param_get(r->a, "Kf"), vc_fit_param_get(r->b, "Kf"), o->fo.confidence, &r->cmp);

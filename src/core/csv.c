@@ -487,7 +487,7 @@ static vc_status csv_lines(vc_csv *c, char *buf, const vc_csv_opts *o, const cha
 {
     int lineno = 0, rows_cap = 0;
     int lenient = o && o->lenient;
-    int header_at = 0;
+    int header_at = 0, last_empty = 0;
     if (lenient && o->header_row < 0)
         return vc_error_set(err, VC_ERR_INPUT, name, 0, "header row %d (expected a line number)",
                             o->header_row);
@@ -510,6 +510,7 @@ static vc_status csv_lines(vc_csv *c, char *buf, const vc_csv_opts *o, const cha
             save = NULL;
         }
         lineno++;
+        last_empty = line[0] == '\0';
         if (!c->names && lineno < header_at) {
             c->n_meta += !is_blank_or_comment(line, lenient);
             continue;
@@ -539,9 +540,9 @@ static vc_status csv_lines(vc_csv *c, char *buf, const vc_csv_opts *o, const cha
         if (st != VC_OK)
             return st;
     }
-    if (!c->names && header_at > lineno)
+    if (!c->names && header_at > 0)
         return vc_error_set(err, VC_ERR_INPUT, name, 0, "header row %d: the file has %d lines",
-                            header_at, lineno);
+                            header_at, lineno - last_empty);
     if (!c->names)
         return vc_error_set(err, VC_ERR_INPUT, name, 0, "empty file (no header line)");
     if (c->n_rows == 0)

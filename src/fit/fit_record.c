@@ -100,8 +100,8 @@ static int find_alias(const vc_csv *c, const char *q, size_t qlen, vc_dim dim, c
         const char *u = bracket_unit(nm, ubuf, usize, &base) ? ubuf : NULL;
         if (!u && c->units && c->units[i] && !is_time_col(c, i))
             u = c->units[i];
-        if (!u && is_time_col(c, i))
-            u = "s";
+        if (!u && is_time_col(c, i) && dim == VC_DIM_TIME)
+            u = "s"; /* else resolve() refuses the timestamps in a column of dim */
         int hit = 0;
         for (int k = 0; al[k] && !hit; k++)
             hit = same_ci(nm, base, al[k], strlen(al[k]));
@@ -144,9 +144,9 @@ static int find_auto(const vc_csv *c, const char *canon, const char *q, size_t q
         }
     }
     for (i = 0; i < c->n_cols; i++)
-        if (strlen(c->names[i]) == qlen && strncmp(c->names[i], q, qlen) == 0 && c->units &&
-            c->units[i] && !is_time_col(c, i)) {
-            *unit = c->units[i];
+        if (strlen(c->names[i]) == qlen && strncmp(c->names[i], q, qlen) == 0 &&
+            (is_time_col(c, i) || (c->units && c->units[i]))) {
+            *unit = is_time_col(c, i) ? "s" : c->units[i];
             return i;
         }
     return find_alias(c, q, qlen, dim, unit, ubuf, usize);
