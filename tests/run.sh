@@ -1,7 +1,10 @@
 #!/bin/sh
 # Runs every unit-test binary (cmocka, TAP output), the include-layer check and the
 # installed-binary test, then
-# prints one closing line `N passed, N failed`. Exit status 1 when anything failed.
+# prints one closing line `N passed, M skipped, F failed`. A test that cannot run here
+# (no chromium for the report; a binary left out under valgrind) is skipped, never
+# counted as passed: cmocka's skip() writes `not ok N # SKIP name`, counted as skipped.
+# Exit status 1 when anything failed.
 # VC_VALGRIND=1 runs the unit tests under valgrind (leaks and errors fail the run).
 BUILD=${1:-build}
 export VCOIL="$BUILD/vcoil"
@@ -10,13 +13,25 @@ export CMOCKA_MESSAGE_OUTPUT=tap
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run test_round_size"
 pass=0
+skipped=0
 fail=0
 log=$(mktemp)
+# TAP lines of the last run: passed, skipped (`# SKIP`), failed
+n_ok() { grep '^ok ' "$log" | grep -vc '# SKIP'; }
+n_skip() { grep -c '^\(not \)\{0,1\}ok .*# SKIP' "$log"; }
+failed() { grep '^not ok ' "$log" | grep -v '# SKIP'; }
 count() {
-    p=$(grep -c '^ok ' "$log")
-    f=$(grep -c '^not ok ' "$log")
-    pass=$((pass + p))
-    fail=$((fail + f))
+    np=$(n_ok)
+    ns=$(n_skip)
+    nf=$(failed | grep -c .)
+    pass=$((pass + np))
+    skipped=$((skipped + ns))
+    fail=$((fail + nf))
+}
+# "12 tests" or "11 tests, 1 skipped"
+tally() {
+    ns=$(n_skip)
+    if [ "$ns" -gt 0 ]; then echo "$(n_ok) tests, $ns skipped"; else echo "$(n_ok) tests"; fi
 }
 for t in "$BUILD"/tests/test_*; do
     [ -x "$t" ] || continue
@@ -26,7 +41,7 @@ for t in "$BUILD"/tests/test_*; do
     # under valgrind)
     # are left to `make asan`, which runs them with ASan + LSan + UBSan: CI stays within
     # its 25 minutes.
-    case " $VALGRIND_SKIP " in *" $name "*) [ -n "$VC_VALGRIND" ] && { echo "skip $name (under valgrind: make asan covers it)"; continue; } ;; esac
+    case " $VALGRIND_SKIP " in *" $name "*) [ -n "$VC_VALGRIND" ] && { echo "skip $name (under valgrind: make asan covers it)"; skipped=$((skipped + 1)); continue; } ;; esac
     t0=$(date +%s)
     if [ -n "$VC_VALGRIND" ]; then
         VC_TEST_LIGHT=1 valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
@@ -37,13 +52,14 @@ for t in "$BUILD"/tests/test_*; do
     rc=$?
     secs=$(($(date +%s) - t0))
     count
-    if [ $rc -ne 0 ] || grep -q '^not ok ' "$log"; then
+    if [ $rc -ne 0 ] || failed | grep -q .; then
         echo "FAIL $name (exit $rc)"
         grep -v '^ok ' "$log" | head -40
         # a crash before TAP lines would otherwise count as nothing
-        if ! grep -q '^not ok ' "$log"; then fail=$((fail + 1)); fi
+        if ! failed | grep -q .; then fail=$((fail + 1)); fi
     else
-        echo "ok   $name ($(grep -c '^ok ' "$log") tests, ${secs} s)"
+        echo "ok   $name ($(tally), ${secs} s)"
+        grep '# SKIP' "$log" | sed 's/^/     /'
     fi
 done
 # the include layers (docs/architecture.md) and `make install` run from /
@@ -51,14 +67,14 @@ if [ -z "$VC_VALGRIND" ]; then
     for s in check_layers_test test_install test_study_shards; do
         sh "tests/$s.sh" "$BUILD" >"$log" 2>&1
         count
-        if grep -q '^not ok ' "$log"; then
+        if failed | grep -q .; then
             echo "FAIL $s"
             grep -v '^ok ' "$log" | head -40
         else
-            echo "ok   $s ($(grep -c '^ok ' "$log") tests)"
+            echo "ok   $s ($(tally))"
         fi
     done
 fi
 rm -f "$log"
-echo "$pass passed, $fail failed"
+echo "$pass passed, $skipped skipped, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,7 +1,8 @@
 /* test_report.c - `vcoil run`'s report.html rendered in headless Chromium: every figure
  * loads (each <img> complete with a natural width) and the page logs nothing to the
  * console. Chromium is not a build dependency (too large for `make deps`): where it is
- * absent the test is skipped with a message; `apt-get install chromium` (Debian) gets it.
+ * absent the test is skipped (counted so by tests/run.sh) with a message; `apt-get
+ * install chromium` (Debian) gets it, and .ci/run installs it so CI renders the report.
  * The page is loaded from file:// with every host name unresolvable, so nothing can come
  * from the network. A copy with one figure renamed proves the check sees a broken one.
  * Skipped under valgrind (VC_TEST_LIGHT): the work is in the child processes. */
@@ -123,12 +124,14 @@ static void test_report_in_chromium(void **state)
     }
     char *path = NULL;
     if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
-        print_message("chromium not found: report rendering skipped (Debian: apt-get install "
-                      "chromium)\n");
         free(path);
-        /* not cmocka's skip(): its TAP line `not ok # SKIP` counts as a failure in
-         * tests/run.sh */
-        return;
+        /* CI installs it and says so: there a missing chromium is a failure */
+        if (getenv("VC_REQUIRE_CHROMIUM"))
+            fail_msg("chromium not found and VC_REQUIRE_CHROMIUM is set (.ci/run installs it)");
+        print_message("chromium not found: report rendering skipped (Debian: apt-get install "
+                      "chromium; .ci/run installs it)\n");
+        /* cmocka's TAP line `not ok N # SKIP`: tests/run.sh counts it as skipped */
+        skip();
     }
     path[strcspn(path, "\n")] = '\0';
     char dir[] = "/tmp/vcoil_report_XXXXXX";
