@@ -232,6 +232,16 @@ static void test_pzm_mass_events(void **state)
     /* regulate refuses the grand */
     assert_int_equal(run(NULL, 4, "profile", "regulate", "--action", "data/actions/grand.ini"),
                      VC_EXIT_INPUT);
+    /* and an output it would not write (it only prints the study): a usage error, no file */
+    const char *const outs[][2] = {{"--plot", "/tmp/vc_regulate.png"},
+                                   {"--events", "/tmp/vc_regulate.csv"},
+                                   {"-o", "/tmp/vc_regulate.csv"}};
+    for (int k = 0; k < 3; k++) {
+        unlink(outs[k][1]);
+        assert_int_equal(run(NULL, 4, "profile", "regulate", outs[k][0], outs[k][1]),
+                         VC_EXIT_USAGE);
+        assert_int_equal(access(outs[k][1], F_OK), -1);
+    }
 }
 
 /* data/designs/viennese_key.ini, the grand key's hardware with the PZM's profiles, runs

@@ -154,6 +154,19 @@ static int cmd_regulate(const vc_cli_common *c, const prof_opts *o)
 {
     if (c->n_pos != 0)
         return vc_cli_usage("profile regulate takes no positional argument");
+    /* it prints the study and writes nothing: an output or a generator option would
+     * be silently ignored */
+    const char *unused = o->out ? "-o" : o->plot ? "--plot" : o->events ? "--events"
+                       : o->design ? "--design" : o->touch ? "--touch"
+                       : o->have_velocity ? "--velocity" : o->dt > 0.0 ? "--dt"
+                       : o->spring_k > 0.0 ? "--spring-k" : o->escape_at > 0.0 ? "--escape-at"
+                       : o->have_m_coil ? "--m-coil" : o->have_R ? "--R" : o->have_Kf ? "--Kf"
+                       : o->gravity > 0.0 ? "--gravity" : o->window ? "--window"
+                       : o->paper ? "--paper" : NULL;
+    if (unused)
+        return vc_cli_usage("profile regulate takes no %s: it prints the regulation study "
+                            "(--json for the numbers); it takes --action and --mass",
+                            unused);
     vc_app_profile_regulate_opts ro = {.action = o->action, .mass_kg = o->have_mass ? o->mass : 0.0};
     vc_app_profile_regulate_result r;
     vc_error err;
