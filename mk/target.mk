@@ -63,8 +63,25 @@ HDR_s = $(TB)/gen
 ACT_s = $(ACT_a)
 AHDR_s = $(AHDR_a)
 
-.PHONY: target
+.PHONY: target FORCE
+# Nothing to redo: the figures are shown again, with the design they were made from.
 target: $(TB)/figures.txt
+	@if [ -f $(TB)/figures.shown ]; then rm -f $(TB)/figures.shown; else \
+	  echo "make target: up to date for $$(cut -d' ' -f1 $(DSTAMP)) ($(TB)/figures.txt)"; \
+	  grep -v '^#' $(TB)/figures.txt; fi
+
+# DESIGN=F by content, not by mtime: the stamp holds the design's path and SHA-256 and
+# is rewritten (so it turns newer than everything made from it) only when either
+# changes, so another design, or an older file, always regenerates the figures.
+DSTAMP = $(TB)/design.sha256
+$(DSTAMP): FORCE
+	@mkdir -p $(dir $@)
+	@test -f "$(DESIGN)" || { echo "make target: DESIGN=$(DESIGN): no such file" >&2; exit 1; }
+	@new="$(DESIGN) $$(sha256sum < "$(DESIGN)" | cut -d' ' -f1)"; \
+	  [ -f $@ ] && [ "$$(cat $@)" = "$$new" ] || echo "$$new" > $@
+$(TB)/gen/actuator_params.h $(TB)/gen_k/actuator_params.h $(TB)/gen_a/fw_action_params.h \
+  $(patsubst %,$(TB)/%.haptic.trace,$(HTRACES)) $(patsubst %,$(TB)/%.lr.trace,$(TRACES)) \
+  $(patsubst %,$(TB)/%.kalman.trace,$(TRACES)) $(TB)/figures.txt: $(DSTAMP)
 
 $(TB)/gen/actuator_params.h: $(VCOIL) $(DESIGN)
 	@mkdir -p $(dir $@)
@@ -181,3 +198,4 @@ $(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk tests
                    $(patsubst %,$(TB)/%.haptic.trace,$(HTRACES)) \
                    $(patsubst %,$(TB)/%.lr.trace,$(TRACES)) $(patsubst %,$(TB)/%.kalman.trace,$(TRACES))
 	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN) "$(HTRACES)"
+	@touch $(TB)/figures.shown
