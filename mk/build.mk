@@ -130,13 +130,16 @@ install: $(VCOIL) $(BUILD)/vcoil.1
 
 -include $(LIB_OBJ:.o=.d) $(CLI_OBJ:.o=.d)
 
-# Regenerate the README's design-file reference from the schema table.
+# Regenerate the README's design-file reference from the schema table, and re-run the
+# command blocks of README.md and docs/tour.md (their real output put back).
 .PHONY: readme
 readme: $(VCOIL)
 	@$(VCOIL) design schema --markdown > $(BUILD)/schema.md
 	@awk -v f=$(BUILD)/schema.md '/<!-- schema:begin -->/{print; while ((getline l < f) > 0) print l; skip=1; next} /<!-- schema:end -->/{skip=0} !skip' README.md > $(BUILD)/README.md.new
 	@mv $(BUILD)/README.md.new README.md
 	@echo "README.md design reference regenerated"
+	@python3 tests/readme/tour.py README.md docs/tour.md
+	@echo "README.md and docs/tour.md tour blocks re-run (tests/readme/tour.py)"
 
 # Allocation-failure test build (tests/oom/run.sh, run by tests/test_oom.c): the same
 # objects, every malloc, calloc, realloc and strdup routed through tests/oom/oom_wrap.c.

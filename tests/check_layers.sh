@@ -1,6 +1,6 @@
 #!/bin/sh
 # check_layers.sh - every #include "dir/file.h" of the library, the app and the CLI
-# goes down the layer table (docs/architecture.md, the README's layout section):
+# goes down the layer table (docs/architecture.md, docs/layout.md):
 # a module includes its own folder and lower ranks only, never a module of its own
 # rank (sideways) or above (upward). The firmware loop is freestanding: it includes
 # nothing of the project but its own header, and no system header (no libc).

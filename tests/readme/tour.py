@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Re-run the README's tour blocks and put their real output back.
+"""Re-run the tour blocks of README.md and docs/tour.md and put their real output back.
 
 A block is a ``` fence whose first line starts with "$ ". Each "$ " line (with
 its "\\" continuation lines) is run in one sh per block, from the repository
@@ -11,11 +11,28 @@ stdout. A line `<!-- tour: MODE -->` just before the fence changes that:
           line of the same shape (numbers replaced by #), "..." lines stay;
   several modes may be given ("select stderr").
 Usage:
-  tests/readme/tour.py [--check] [README.md]   (--check: exit 1 when a block differs)
-Commands run as written: `vcoil` is build/vcoil (PATH gets build/ first)."""
-import os, re, subprocess, sys
+  tests/readme/tour.py [--check] [FILE.md...]   (default README.md docs/tour.md)
+  --check: write nothing; exit 1 when a block's output differs (wall-clock figures and
+  UTC date stamps aside: TIMING below) or a command printed nothing (it failed).
+Commands run as written: `vcoil` is build/vcoil (PATH gets build/ first), from a scratch
+folder that links every entry of the repository root except out/, so each run starts
+from an empty out/ (the tour writes its files there) whatever an earlier run left."""
+import os, re, shutil, subprocess, sys, tempfile
 
 MARK = "@@VCOIL_TOUR_%d@@"
+# What differs from run to run without the code changing: CPU and wall-clock times,
+# rates, the loop's measured time, fit --update's UTC stamps.
+TIMING = [r"[\d.]+(e[-+]?\d+)? (s|ms|us) CPU", r"mesh [\d.]+ s, solve [\d.]+ s",
+          r"[\d.]+ s \([\d.]+ triangles/s\)", r"loop time .*", r"[\d.e+]+ us with preemption",
+          r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", r"in [\d.]+ s\b", r"[\d.]+ s (wall|elapsed)"]
+
+def untimed(lines):
+    out = []
+    for line in lines:
+        for t in TIMING:
+            line = re.sub(t, "<time>", line)
+        out.append(line)
+    return out
 
 def blocks(lines):
     i = 0
@@ -68,21 +85,29 @@ def shape(line):
     line = line.replace("out/run/", "out/")  # the run example's folder moved
     return re.sub(r"[-+]?\d+(\.\d+)?(e[-+]?\d+)?", "#", line)
 
-def run(cmds, stderr):
+def run(cmds, stderr, cwd):
     script = ["exec 2>&1"] if stderr else []
     for n, c in enumerate(cmds):
         # the marker keeps $? for a following `echo $?`
         script.append("__rc=$?; echo '%s'; (exit $__rc)" % (MARK % n))
         script.append(c)
     env = dict(os.environ, PATH=os.path.abspath("build") + ":" + os.environ["PATH"])
-    p = subprocess.run(["sh", "-c", "\n".join(script)], capture_output=True, text=True, env=env)
+    p = subprocess.run(["sh", "-c", "\n".join(script)], capture_output=True, text=True, env=env,
+                       cwd=cwd)
     outs = re.split(r"@@VCOIL_TOUR_\d+@@\n", p.stdout)[1:]
     return outs
 
-def main():
-    check = "--check" in sys.argv
-    args = [a for a in sys.argv[1:] if a != "--check"]
-    path = args[0] if args else "README.md"
+def scratch():
+    """A folder with every entry of the repository root linked, and an empty out/."""
+    d = tempfile.mkdtemp(prefix="vcoil_tour_")
+    for e in os.listdir("."):
+        if e != "out":
+            os.symlink(os.path.abspath(e), os.path.join(d, e))
+    os.mkdir(os.path.join(d, "out"))
+    return d
+
+def tour(path, check, cwd):
+    """Re-run one file's blocks; the number that differ (or printed nothing)."""
     lines = open(path).read().split("\n")
     out, last, changed = [], 0, 0
     for a, b, mode in blocks(lines):
@@ -93,9 +118,9 @@ def main():
             out += body
             continue
         cmds = commands(body)
-        res = run(cmds, "stderr" in mode)
+        res = run(cmds, "stderr" in mode, cwd)
         olds = outputs(body)
-        new = []
+        new, silent = [], 0
         for c, r in zip(cmds, res):
             new += ["$ " + c.split("\n")[0]] + c.split("\n")[1:]
             got = r.rstrip("\n").split("\n") if r.strip() else []
@@ -103,16 +128,36 @@ def main():
             if "select" in mode:
                 got = select(was, got)
             if was and not got:
-                sys.stderr.write("README: '%s' printed nothing; its old lines are kept\n" % c[:60])
+                sys.stderr.write("%s: '%s' printed nothing; its old lines are kept\n" % (path, c[:60]))
                 got = was
+                silent += 1
             new += got
-        if new != body:
+        if untimed(new) == untimed(body):
+            new = body  # only wall-clock figures moved: the page keeps its text
+        if new != body or (check and silent):
             changed += 1
-            sys.stderr.write("README block at line %d changed: %s\n" % (a + 1, cmds[0][:70]))
+            sys.stderr.write("%s block at line %d changed: %s\n" % (path, a + 1, cmds[0][:70]))
+            if check:
+                for o, n in zip(untimed(body), untimed(new)):
+                    if o != n:
+                        sys.stderr.write("  was: %s\n  now: %s\n" % (o, n))
+                        break
         out += new
     out += lines[last:]
+    if not check:
+        open(path, "w").write("\n".join(out))
+    return changed
+
+def main():
+    check = "--check" in sys.argv
+    paths = [a for a in sys.argv[1:] if a != "--check"] or ["README.md", "docs/tour.md"]
+    cwd = scratch()
+    try:
+        changed = sum(tour(p, check, cwd) for p in paths)
+    finally:
+        shutil.rmtree(cwd)
     if check:
+        print("tour: %d block(s) differ" % changed)
         sys.exit(1 if changed else 0)
-    open(path, "w").write("\n".join(out))
 
 main()
