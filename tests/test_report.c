@@ -5,6 +5,8 @@
  * install chromium` (Debian) gets it, and .ci/run installs it so CI renders the report.
  * The page is loaded from file:// with every host name unresolvable, so nothing can come
  * from the network. A copy with one figure renamed proves the check sees a broken one.
+ * Before the rendering, without chromium too: the report opens with the verdict (each
+ * check's margin, given against sized, the header's constants, X_Bl).
  * Skipped under valgrind (VC_TEST_LIGHT): the work is in the child processes. */
 #define _DEFAULT_SOURCE /* mkdtemp */
 #include <stdarg.h>
@@ -12,6 +14,7 @@
 #include <setjmp.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -115,6 +118,47 @@ static char *render(const char *chromium, const char *dir, const char *page, int
     return line;
 }
 
+/* The report opens with the verdict (before the first stage's section): each check
+ * with its value, limit and margin 1 - value/limit, given against sized, the firmware
+ * header's constants (as the header file has them) and the stroke's X_Bl. */
+static void verdict_first(const char *html, const char *dir)
+{
+    const char *v = strstr(html, "<h2>Verdict: PASS"), *a = strstr(html, "<h2>Analytic actuator");
+    assert_non_null(v);
+    assert_non_null(a);
+    assert_true(v < a);
+    size_t n = (size_t)(a - v);
+    char *head = strndup(v, n);
+    const char *const want[] = {"<th>margin</th>", "voltage peak", "current peak", "as given",
+                                "as sized", "actuator_params.h", "X_Bl", NULL};
+    for (int i = 0; want[i]; i++)
+        if (!strstr(head, want[i]))
+            fail_msg("'%s' not in the verdict: %s", want[i], head);
+    /* a margin is what is left of the limit */
+    const char *row = strstr(head, "<td>voltage peak</td>");
+    double val, lim, margin;
+    assert_non_null(row);
+    assert_int_equal(sscanf(row, "<td>voltage peak</td><td>%lf V</td><td>%lf V</td><td>%lf %%", &val,
+                            &lim, &margin),
+                     3);
+    assert_true(fabs(margin - 100.0 * (1.0 - val / lim)) < 0.6);
+    /* the header's Kf, as the file the firmware builds from has it */
+    double kf_report = 0.0, kf_header = 0.0;
+    const char *fw = strstr(head, "actuator_params.h</a>: Kf ");
+    assert_non_null(fw);
+    assert_int_equal(sscanf(fw, "actuator_params.h</a>: Kf %lf", &kf_report), 1);
+    char file[600];
+    snprintf(file, sizeof file, "%s/actuator_params.h", dir);
+    char *h = slurp(file);
+    assert_non_null(h);
+    const char *k = strstr(h, "#define VC_FW_KF_N_PER_A");
+    assert_non_null(k);
+    assert_int_equal(sscanf(k, "#define VC_FW_KF_N_PER_A %lf", &kf_header), 1);
+    assert_true(fabs(kf_report - kf_header) < 1e-5 * kf_header);
+    free(h);
+    free(head);
+}
+
 static void test_report_in_chromium(void **state)
 {
     (void)state;
@@ -122,18 +166,6 @@ static void test_report_in_chromium(void **state)
         print_message("report rendering skipped under valgrind (make test runs it)\n");
         return;
     }
-    char *path = NULL;
-    if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
-        free(path);
-        /* CI installs it and says so: there a missing chromium is a failure */
-        if (getenv("VC_REQUIRE_CHROMIUM"))
-            fail_msg("chromium not found and VC_REQUIRE_CHROMIUM is set (.ci/run installs it)");
-        print_message("chromium not found: report rendering skipped (Debian: apt-get install "
-                      "chromium; .ci/run installs it)\n");
-        /* cmocka's TAP line `not ok N # SKIP`: tests/run.sh counts it as skipped */
-        skip();
-    }
-    path[strcspn(path, "\n")] = '\0';
     char dir[] = "/tmp/vcoil_report_XXXXXX";
     assert_non_null(mkdtemp(dir));
     char args[512], *err = NULL;
@@ -147,6 +179,21 @@ static void test_report_in_chromium(void **state)
     snprintf(file, sizeof file, "%s/report.html", dir);
     char *html = slurp(file);
     assert_non_null(html);
+    verdict_first(html, dir);
+    char *path = NULL;
+    if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
+        free(path);
+        free(html);
+        assert_int_equal(vc_test_rmtree(dir), 0);
+        /* CI installs it and says so: there a missing chromium is a failure */
+        if (getenv("VC_REQUIRE_CHROMIUM"))
+            fail_msg("chromium not found and VC_REQUIRE_CHROMIUM is set (.ci/run installs it)");
+        print_message("chromium not found: report rendering skipped (Debian: apt-get install "
+                      "chromium; .ci/run installs it)\n");
+        /* cmocka's TAP line `not ok N # SKIP`: tests/run.sh counts it as skipped */
+        skip();
+    }
+    path[strcspn(path, "\n")] = '\0';
     int n_img = count_of(html, "<img ");
     assert_true(n_img >= 1);
     /* the report as written: every figure there, nothing on the console */

@@ -1,5 +1,6 @@
 /* app_report.c - report.html of `vcoil run`: one section per stage, its numbers read
  * from the run's result structs, its figures from the run's folder. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -268,6 +269,120 @@ static void study_section(FILE *fp, const vc_app_run_opts *o, const vc_app_run_r
                 "<img src=\"study/study_tornado.png\" alt=\"sensitivity of Kf\"></p>\n");
 }
 
+/* One check of the verdict: the value against its limit (none: not checked) and the
+ * margin 1 - value / limit, the fraction of the limit left (negative: exceeded). */
+static int verdict_row(FILE *fp, const char *profile, const char *check, double v, double lim,
+                       double scale, const char *unit)
+{
+    if (!(lim > 0.0))
+        return 0;
+    double margin = 1.0 - fabs(v) / lim;
+    fputs("<tr><td>", fp);
+    vc_app_html_text(fp, profile);
+    fprintf(fp, "</td><td>%s</td><td>%.4g %s</td><td>%.4g %s</td><td>%+.0f %%</td><td>%s</td></tr>\n",
+            check, fabs(v) * scale, unit, lim * scale, unit, 100.0 * margin,
+            margin >= 0.0 ? "pass" : "<b>FAIL</b>");
+    return 1;
+}
+
+static void verdict_checks(FILE *fp, const vc_app_run_result *r)
+{
+    vc_tran_limits lim;
+    vc_ctl_limits_from_design(&r->dt, &lim);
+    fprintf(fp, "<table>\n<tr><th>profile</th><th>check</th><th>value</th><th>limit</th>"
+                "<th>margin</th><th></th></tr>\n");
+    for (int k = 0; k < r->n_profiles; k++) {
+        if (!r->prof[k].have_tran)
+            continue;
+        const vc_tran_result *t = r->prof[k].tran.r;
+        const char *p = r->prof[k].tran_name;
+        verdict_row(fp, p, "voltage peak", t->V_peak_V, lim.voltage_peak_V, 1.0, "V");
+        verdict_row(fp, p, "current peak", t->i_peak_A, lim.current_peak_A, 1.0, "A");
+        verdict_row(fp, p, "current density peak", t->j_peak_A_per_m2, lim.j_peak_A_per_m2, 1e-6,
+                    "A/mm2");
+        verdict_row(fp, p, "current density rms", t->j_rms_A_per_m2, lim.j_rms_A_per_m2, 1e-6,
+                    "A/mm2");
+        verdict_row(fp, p, "temperature rise", t->T_rise_K, lim.temperature_rise_K, 1.0, "K");
+        verdict_row(fp, p, "force error rms", t->force_rms_error_N, lim.force_rms_error_N, 1.0,
+                    "N");
+        verdict_row(fp, p, "force error peak", t->force_peak_error_N, lim.force_peak_error_N,
+                    1.0, "N");
+        verdict_row(fp, p, "latency", t->latency_s, lim.latency_s, 1e6, "us");
+    }
+    fprintf(fp, "</table>\n");
+}
+
+/* The design as given beside the design as sized (what the run changed). */
+static void verdict_sized(FILE *fp, const vc_app_run_result *r)
+{
+    if (!r->sized) {
+        fprintf(fp, "<p>Verified as given (<code>--as-is</code>): nothing was sized.</p>\n");
+        return;
+    }
+    const vc_design *g = &r->input, *w = &r->sized->d;
+    fprintf(fp, "<h3>What the sizing changed</h3>\n<p>The FEM, stroke, transient, firmware and "
+                "haptic stages ran on the sized design.</p>\n");
+    fprintf(fp, "<table>\n<tr><th></th><th>as given</th><th>as sized "
+                "(<a href=\"design.sized.ini\">design.sized.ini</a>)</th></tr>\n");
+    fprintf(fp, "<tr><th>coil h_b x l_b</th><td>%.3f x %.3f mm</td><td>%.3f x %.3f mm</td></tr>\n",
+            g->coil.height_m * 1e3, g->coil.thickness_m * 1e3, w->coil.height_m * 1e3,
+            w->coil.thickness_m * 1e3);
+    fprintf(fp, "<tr><th>magnet D x height</th><td>%.3f x %.3f mm</td><td>%.3f x %.3f mm</td></tr>\n",
+            r->model.a.D_m * 1e3, r->model.a.magnet_height_m * 1e3, w->magnet.thickness_m * 1e3,
+            w->magnet.height_m * 1e3);
+    fprintf(fp, "<tr><th>iron</th><td>%.2f mm</td><td>%.2f mm</td></tr>\n",
+            g->iron.thickness_m * 1e3, w->iron.thickness_m * 1e3);
+    fprintf(fp, "<tr><th>wire, turns</th><td>%.3f mm, %.0f</td><td>%.3f mm, %d</td></tr>\n",
+            g->coil.wire_diameter_m * 1e3, r->model.a.N, w->coil.wire_diameter_m * 1e3,
+            w->coil.turns);
+    fprintf(fp, "<tr><th>Kf</th><td>%.4g N/A (eq. 7)</td><td>%.4g N/A (FEM)</td></tr>\n",
+            r->model.a.Kf_N_per_A, r->fem.out.Kf_N_per_A);
+    fprintf(fp, "<tr><th>coil mass</th><td>%.4g g</td><td>%.4g g</td></tr>\n</table>\n",
+            r->model.a.mass_kg * 1e3, r->fem.a.mass_kg * 1e3);
+}
+
+/* The first screen (docs/architecture.md, run): the verdict per check with its margin,
+ * given against sized, the firmware header's constants and the stroke (X_Bl: where Kf
+ * falls to 82 % of its maximum, paper Fig. 16). The details follow. */
+static void verdict_section(FILE *fp, const vc_app_run_result *r)
+{
+    int ran = 0;
+    for (int k = 0; k < r->n_profiles; k++)
+        ran += r->prof[k].have_tran;
+    fprintf(fp, "<h2>Verdict: %s</h2>\n",
+            !ran ? "no transient check ran"
+            : r->checks_failed ? "FAIL: a check exceeds its limit" : "PASS: every check within its limit");
+    if (r->advice[0]) {
+        fputs("<p><b>What to change:</b> ", fp);
+        vc_app_html_text(fp, r->advice);
+        fputs("</p>\n", fp);
+    }
+    if (ran) {
+        fprintf(fp, "<h3>Checks (transient, per profile)</h3>\n");
+        verdict_checks(fp, r);
+    }
+    verdict_sized(fp, r);
+    const vc_fw_params *fw = &r->fw.fw;
+    fprintf(fp, "<h3>Firmware and stroke</h3>\n<p>Firmware header <a href=\"actuator_params.h\">actuator_params.h</a>: "
+                "Kf %.6g N/A, R %.6g ohm, L %.6g mH, m %.4g g.</p>\n",
+            (double)fw->kf_N_per_A, (double)fw->r_ohm, (double)fw->l_H * 1e3,
+            (double)fw->mass_kg * 1e3);
+    const vc_app_stroke_result *s = r->stroke;
+    if (s && s->n > 1) {
+        fprintf(fp, "<p>Stroke: Kf %.4g N/A at its maximum, %.3g %% less at %.4g mm and %.3g %% "
+                    "less at %+.4g mm; X_Bl (the travel over which Kf keeps 82 %% of it): ",
+                s->Kf_N_per_A[s->imax], 100.0 * s->loss_lo, s->x_m[0] * 1e3, 100.0 * s->loss_hi,
+                s->x_m[s->n - 1] * 1e3);
+        if (isfinite(s->x_limit_lo_m) || isfinite(s->x_limit_hi_m))
+            fprintf(fp, "%.4g mm to %+.4g mm.</p>\n", s->x_limit_lo_m * 1e3, s->x_limit_hi_m * 1e3);
+        else
+            fprintf(fp, "beyond the %.4g..%+.4g mm computed.</p>\n", s->x_m[0] * 1e3,
+                    s->x_m[s->n - 1] * 1e3);
+    }
+    fprintf(fp, "<p>The details follow: the analytic model, the profiles, the presizing, the FEM, "
+                "the transient check and the haptic loop.</p>\n");
+}
+
 /* report.html's head: the page's style, the heading h1 and "Design: <code>design"
  * (escaped); the caller closes the code element. */
 void vc_app_html_head(FILE *fp, const char *h1, const char *design)
@@ -293,6 +408,7 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
           "<a href=\"design.ini\">design.ini</a>, all numbers in "
           "<a href=\"results.json\">results.json</a>)</p>\n",
           fp);
+    verdict_section(fp, r);
     model_section(fp, &r->model.a);
     profiles_section(fp, o, r);
     size_section(fp, r->size);
