@@ -791,8 +791,9 @@ static vc_status plot23(const char *path, const vc_app_haptic_result *r, vc_erro
             py[np] = 0.0;
             np++;
         }
-    vc_series s[3] = {{"acoustic (reference)", xr, r->F_hap_ref_N, r->n, VC_LINE_SOLID, 1},
-                      {"prototype (closed loop)", xd, r->F_hap_N, r->n, VC_LINE_DASHED, 2},
+    /* the noisy closed loop first, the reference drawn over it (it stayed hidden under) */
+    vc_series s[3] = {{"prototype (closed loop)", xd, r->F_hap_N, r->n, VC_LINE_DASHED, 2},
+                      {"acoustic (reference)", xr, r->F_hap_ref_N, r->n, VC_LINE_SOLID, 1},
                       {"phase starts B, C, D", px, py, np, VC_LINE_POINTS, 4}};
     vc_panel pn = {"F haptic (N)", s, np > 0 ? 3 : 2, 0};
     vc_figure f = {"F haptic against key-tip position (seed 000 Fig. 23)", "key-tip dip (mm)", 0, 0,
@@ -1075,9 +1076,7 @@ static vc_status passivity_plot(const char *plot, const vc_app_haptic_passivity 
     for (int k = 0; k < r->n_finger; k++) {
         fw[k] = 1e3 * r->W_fdev_J[k];
         fr[k] = 1e3 * r->W_fref_J[k];
-        /* the panels share one x axis: a press of F newtons sits at F / 33.3
-         * (1-20 N onto 0.03-0.6), as the axis label says */
-        fx[k] = r->finger_N[k] / 33.3;
+        fx[k] = r->finger_N[k]; /* its own axis: one quantity per axis */
     }
     vc_series s[2] = {{"device (> 0: active)", r->speed_m_per_s, ew, r->n, VC_LINE_SOLID, 2},
                       {"acoustic action", r->speed_m_per_s, er, r->n, VC_LINE_DASHED, 1}};
@@ -1085,8 +1084,9 @@ static vc_status passivity_plot(const char *plot, const vc_app_haptic_passivity 
                        {"acoustic, finger press", fx, fr, r->n_finger, VC_LINE_DASHED, 1}};
     vc_panel pn[2] = {{"dips: W (mJ)", s, 2, 0}, {"finger: W (mJ)", sf, 2, 0}};
     vc_figure f = {"Passivity of the rendered action (device work on the key > 0: active)",
-                   "key-tip speed (m/s); finger presses 1-20 N at F / 33.3", 0, 0, 0};
-    return vc_plot_panels(plot, &f, pn, r->n_finger > 0 ? 2 : 1, err);
+                   NULL, 0, 0, 0};
+    static const char *const xl[2] = {"dip: key-tip speed (m/s)", "finger press: force (N)"};
+    return vc_plot_panels_own_x(plot, &f, pn, r->n_finger > 0 ? 2 : 1, xl, err);
 }
 
 vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_opts *o,

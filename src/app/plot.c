@@ -149,22 +149,95 @@ static vc_status draw_series(const vc_figure *fig, const vc_panel *pn, int k)
         plline(m, xs, ys);
     pllsty(1);
     plwidth(1.0);
-    if (sr->label) {
-        plschr(0, 0.7);
-        plmtex("rv", 1.0, 0.95 - 0.09 * k, 0.0, sr->label);
-        plschr(0, 0.8);
-    }
     free(xs);
     free(ys);
     return VC_OK;
 }
 
+/* The fraction of a panel's points (x, y in world units, every series, non-finite
+ * ones left out) that fall in one corner box of width w and height h (fractions of
+ * the window) at corner c: 0 top right, 1 top left, 2 bottom right, 3 bottom left. */
+static double corner_load(const vc_figure *fig, const vc_panel *pn, const double win[4], int c,
+                          double w, double h)
+{
+    long in = 0, all = 0;
+    for (int k = 0; k < pn->n_series; k++) {
+        const vc_series *sr = &pn->series[k];
+        for (int i = 0; i < sr->n; i++) {
+            double xv = sr->x[i], yv = sr->y[i];
+            if (fig->log_x)
+                xv = xv > 0 ? log10(xv) : (double)NAN;
+            if (pn->log_y)
+                yv = yv > 0 ? log10(yv) : (double)NAN;
+            if (!isfinite(xv) || !isfinite(yv))
+                continue;
+            double u = (xv - win[0]) / (win[1] - win[0]), v = (yv - win[2]) / (win[3] - win[2]);
+            int right = c % 2 == 0, top = c < 2;
+            all++;
+            in += (right ? u >= 1.0 - w : u <= w) && (top ? v >= 1.0 - h : v <= h);
+        }
+    }
+    return all ? (double)in / (double)all : 0.0;
+}
+
+/* The panel's legend inside its frame, on an opaque box in the corner its curves
+ * leave emptiest (labels in the right margin were clipped at the page's edge and
+ * overlapped): PLplot's pllegend, a line sample per series (a symbol for points). */
+static void draw_legend(const vc_figure *fig, const vc_panel *pn, const double win[4])
+{
+    enum { MAXL = 16 };
+    PLINT opt[MAXL], lcol[MAXL], lsty[MAXL], tcol[MAXL], scol[MAXL], snum[MAXL];
+    PLFLT lw[MAXL], ssc[MAXL];
+    const char *text[MAXL], *sym[MAXL];
+    int n = 0;
+    size_t longest = 0;
+    for (int k = 0; k < pn->n_series && n < MAXL; k++) {
+        const vc_series *sr = &pn->series[k];
+        if (!sr->label || !sr->label[0])
+            continue;
+        PLINT col = sr->color > 0 ? sr->color : 2 + k % 7;
+        opt[n] = sr->style == VC_LINE_POINTS ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE;
+        lcol[n] = tcol[n] = scol[n] = col;
+        lsty[n] = sr->style == VC_LINE_DASHED ? 2 : 1;
+        lw[n] = 2.0;
+        ssc[n] = 1.0;
+        snum[n] = 1;
+        sym[n] = "#(728)";
+        text[n] = sr->label;
+        longest = strlen(sr->label) > longest ? strlen(sr->label) : longest;
+        n++;
+    }
+    if (n == 0)
+        return;
+    /* the box's size as a fraction of the panel, estimated from the text */
+    double w = fmin(0.9, 0.08 + 0.008 * (double)longest), h = fmin(0.9, 0.06 + 0.07 * n);
+    static const PLINT pos[4] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
+                                 PL_POSITION_BOTTOM | PL_POSITION_RIGHT,
+                                 PL_POSITION_BOTTOM | PL_POSITION_LEFT};
+    int best = 0;
+    double load = 2.0;
+    for (int c = 0; c < 4; c++) {
+        double l = corner_load(fig, pn, win, c, w, h);
+        if (l < load - 1e-12) {
+            load = l;
+            best = c;
+        }
+    }
+    PLFLT lw_out, lh_out;
+    plschr(0, 0.7);
+    pllegend(&lw_out, &lh_out, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+             PL_POSITION_INSIDE | PL_POSITION_VIEWPORT | pos[best], 0.01, 0.02, 0.06, 0, 1, 1, 0, 0,
+             n, opt, 0.6, 0.6, 1.8, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lw, scol,
+             ssc, snum, sym);
+    plschr(0, 0.8);
+}
+
 /* Panel p of n: its viewport under the ones before it, its y range from its series,
  * the shared x range [xlo, xhi]; x labels on the last panel only. */
 static vc_status draw_panel(const vc_figure *fig, const vc_panel *pn, int p, int n_panels, double xlo,
-                            double xhi)
+                            double xhi, const char *own_xlabel)
 {
-    double top = 0.93, bottom = 0.12, gap = 0.03;
+    double top = 0.93, bottom = 0.12, gap = own_xlabel ? 0.11 : 0.03;
     double ph = (top - bottom - gap * (n_panels - 1)) / n_panels;
     double ylo = INFINITY, yhi = -INFINITY;
     for (int k = 0; k < pn->n_series; k++) {
@@ -179,27 +252,52 @@ static vc_status draw_panel(const vc_figure *fig, const vc_panel *pn, int p, int
     }
     double pad = 0.05 * (yhi - ylo);
     double vtop = top - p * (ph + gap);
-    plvpor(0.10, 0.80, vtop - ph, vtop);
+    plvpor(0.10, 0.95, vtop - ph, vtop);
     plwind(xlo, xhi, ylo - pad, yhi + pad);
+    const double win[4] = {xlo, xhi, ylo - pad, yhi + pad};
     plcol0(1);
     plschr(0, 0.8);
     const char *xopt = fig->log_x ? "bcgstl" : "bcgst";
     char xo[16];
-    snprintf(xo, sizeof xo, "%s%s", xopt, p == n_panels - 1 ? "n" : "");
+    snprintf(xo, sizeof xo, "%s%s", xopt, p == n_panels - 1 || own_xlabel ? "n" : "");
     plbox(xo, 0, 0, pn->log_y ? "bcgnstvl" : "bcgnstv", 0, 0);
     plmtex("l", 5.0, 0.5, 0.5, pn->ylabel ? pn->ylabel : "");
     if (p == 0 && fig->title)
         plmtex("t", 1.5, 0.5, 0.5, fig->title);
-    if (p == n_panels - 1 && fig->xlabel)
+    if (own_xlabel)
+        plmtex("b", 3.0, 0.5, 0.5, own_xlabel);
+    else if (p == n_panels - 1 && fig->xlabel)
         plmtex("b", 3.0, 0.5, 0.5, fig->xlabel);
     for (int k = 0; k < pn->n_series; k++)
         if (draw_series(fig, pn, k) != VC_OK)
             return VC_ERR_NOMEM;
+    draw_legend(fig, pn, win);
     return VC_OK;
 }
 
-vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel *panels,
-                         int n_panels, vc_error *err)
+/* The x range of panels [p0, p1) (log10 on a log axis). */
+static void x_range(const vc_figure *fig, const vc_panel *panels, int p0, int p1, double *xlo,
+                    double *xhi)
+{
+    *xlo = INFINITY;
+    *xhi = -INFINITY;
+    for (int p = p0; p < p1; p++)
+        for (int k = 0; k < panels[p].n_series; k++) {
+            double lo, hi;
+            range(panels[p].series[k].x, panels[p].series[k].n, &lo, &hi, fig->log_x);
+            *xlo = fmin(*xlo, lo);
+            *xhi = fmax(*xhi, hi);
+        }
+    if (fig->log_x) {
+        *xlo = log10(*xlo);
+        *xhi = log10(*xhi);
+    }
+}
+
+/* xlabels NULL: one x axis shared by every panel; else panel p has its own x range
+ * and xlabels[p]. */
+static vc_status plot_panels(const char *path, const vc_figure *fig, const vc_panel *panels,
+                             int n_panels, const char *const *xlabels, vc_error *err)
 {
     if (n_panels < 1)
         return vc_error_set(err, VC_ERR_INTERNAL, path, 0, "a figure needs at least one panel");
@@ -210,27 +308,33 @@ vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel 
     vc_status s = begin(path, &tmp, w, h, &old, err);
     if (s != VC_OK)
         return s;
-    double xlo = INFINITY, xhi = -INFINITY;
-    for (int p = 0; p < n_panels; p++)
-        for (int k = 0; k < panels[p].n_series; k++) {
-            double lo, hi;
-            range(panels[p].series[k].x, panels[p].series[k].n, &lo, &hi, fig->log_x);
-            xlo = fmin(xlo, lo);
-            xhi = fmax(xhi, hi);
-        }
-    if (fig->log_x) {
-        xlo = log10(xlo);
-        xhi = log10(xhi);
-    }
+    double xlo, xhi;
+    x_range(fig, panels, 0, n_panels, &xlo, &xhi);
     pladv(0);
-    for (int p = 0; p < n_panels; p++)
-        if (draw_panel(fig, &panels[p], p, n_panels, xlo, xhi) != VC_OK) {
+    for (int p = 0; p < n_panels; p++) {
+        if (xlabels)
+            x_range(fig, panels, p, p + 1, &xlo, &xhi);
+        if (draw_panel(fig, &panels[p], p, n_panels, xlo, xhi, xlabels ? xlabels[p] : NULL) !=
+            VC_OK) {
             plend1();
             plsstrm(old);
             vc_tmp_abort(&tmp); /* the old file stays */
             return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
         }
+    }
     return finish(&tmp, old, err);
+}
+
+vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel *panels,
+                         int n_panels, vc_error *err)
+{
+    return plot_panels(path, fig, panels, n_panels, NULL, err);
+}
+
+vc_status vc_plot_panels_own_x(const char *path, const vc_figure *fig, const vc_panel *panels,
+                               int n_panels, const char *const *xlabels, vc_error *err)
+{
+    return plot_panels(path, fig, panels, n_panels, xlabels, err);
 }
 
 /* The shaded values z (NaN cells set below the lowest shade) and the contour field c

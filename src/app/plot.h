@@ -35,6 +35,10 @@ typedef struct {
 /* Panels stacked vertically, sharing the x label. */
 vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel *panels,
                          int n_panels, vc_error *err);
+/* The same with one x axis per panel: its own range and xlabels[p] (two quantities
+ * never share an axis). fig->xlabel is not used. */
+vc_status vc_plot_panels_own_x(const char *path, const vc_figure *fig, const vc_panel *panels,
+                               int n_panels, const char *const *xlabels, vc_error *err);
 
 /* A field on a regular grid (row-major, value[j * nx + i] at x_i, y_j) shown as
  * filled shades with a colour bar (bar_label, e.g. "|B| (T)"); optional contour
