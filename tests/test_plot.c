@@ -46,6 +46,40 @@ static int count_tmp(const char *dir)
     return n;
 }
 
+/* The tornado's bars and panels with their own x axes: real PNGs of the size asked
+ * for; no bars is refused and leaves no file. */
+static void test_bars_and_own_x(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_plotXXXXXX";
+    assert_non_null(mkdtemp(dir));
+    const char *labels[3] = {"magnet.br", "coil.clearance", "wire"};
+    const double v[3] = {0.75, -0.89, 0.002};
+    vc_figure f = {"bars", "SRC", 700, 420, 0};
+    char path[256];
+    snprintf(path, sizeof path, "%s/b.png", dir);
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_plot_bars(path, &f, labels, v, 3, &err), VC_OK);
+    int w, h;
+    png_size(path, &w, &h);
+    assert_int_equal(w, 700);
+    assert_int_equal(h, 420);
+    snprintf(path, sizeof path, "%s/none.png", dir);
+    assert_int_equal(vc_plot_bars(path, &f, labels, v, 0, &err), VC_ERR_INTERNAL);
+    assert_int_equal(access(path, F_OK), -1);
+    double x1[3] = {0.01, 0.1, 0.6}, x2[3] = {1, 10, 20}, y[3] = {-1, -5, -9};
+    vc_series s1[1] = {{"dip", x1, y, 3, VC_LINE_SOLID, 2}}, s2[1] = {{"press", x2, y, 3, VC_LINE_SOLID, 2}};
+    vc_panel p[2] = {{"W (mJ)", s1, 1, 0}, {"W (mJ)", s2, 1, 0}};
+    const char *const xl[2] = {"speed (m/s)", "force (N)"};
+    snprintf(path, sizeof path, "%s/x.png", dir);
+    assert_int_equal(vc_plot_panels_own_x(path, &f, p, 2, xl, &err), VC_OK);
+    png_size(path, &w, &h);
+    assert_int_equal(w, 700);
+    assert_int_equal(count_tmp(dir), 0);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 static void test_panels_png(void **state)
 {
     (void)state;
@@ -112,6 +146,7 @@ int main(void)
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_panels_png),
+        cmocka_unit_test(test_bars_and_own_x),
         cmocka_unit_test(test_field_png),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -337,6 +337,53 @@ vc_status vc_plot_panels_own_x(const char *path, const vc_figure *fig, const vc_
     return plot_panels(path, fig, panels, n_panels, xlabels, err);
 }
 
+vc_status vc_plot_bars(const char *path, const vc_figure *fig, const char *const *labels,
+                       const double *values, int n, vc_error *err)
+{
+    if (n < 1)
+        return vc_error_set(err, VC_ERR_INTERNAL, path, 0, "a bar chart needs at least one bar");
+    int w = fig->width_px > 0 ? fig->width_px : 900;
+    int h = fig->height_px > 0 ? fig->height_px : (n * 60 + 160 < 400 ? 400 : n * 60 + 160);
+    vc_tmpout tmp;
+    PLINT old;
+    vc_status s = begin(path, &tmp, w, h, &old, err);
+    if (s != VC_OK)
+        return s;
+    double lo = 0.0, hi = 0.0;
+    for (int k = 0; k < n; k++)
+        if (isfinite(values[k])) {
+            lo = fmin(lo, values[k]);
+            hi = fmax(hi, values[k]);
+        }
+    if (!(hi > lo))
+        hi = lo + 1.0;
+    double pad = 0.15 * (hi - lo);
+    pladv(0);
+    plvpor(0.30, 0.95, 0.14, 0.90);
+    plwind(lo < 0.0 ? lo - pad : 0.0, hi > 0.0 ? hi + pad : 0.0, 0.5, n + 0.5);
+    plcol0(1);
+    plschr(0, 0.8);
+    plbox("bcgnst", 0, 0, "bc", 0, 0);
+    if (fig->title)
+        plmtex("t", 1.5, 0.5, 0.5, fig->title);
+    if (fig->xlabel)
+        plmtex("b", 3.0, 0.5, 0.5, fig->xlabel);
+    for (int k = 0; k < n; k++) {
+        double y = n - k, v = isfinite(values[k]) ? values[k] : 0.0;
+        PLFLT bx[4] = {0.0, v, v, 0.0}, by[4] = {y - 0.32, y - 0.32, y + 0.32, y + 0.32};
+        plcol0(3);
+        plfill(4, bx, by);
+        plcol0(1);
+        plline(4, bx, by);
+        char num[32];
+        snprintf(num, sizeof num, " %.3f ", values[k]);
+        plptex(v, y, 1.0, 0.0, v < 0.0 ? 1.0 : 0.0, num);
+        plmtex("lv", 0.8, (y - 0.5) / n, 1.0, labels[k] ? labels[k] : "");
+    }
+    plline(2, (PLFLT[]){0.0, 0.0}, (PLFLT[]){0.5, n + 0.5});
+    return finish(&tmp, old, err);
+}
+
 /* The shaded values z (NaN cells set below the lowest shade) and the contour field c
  * (may be NULL), PLplot's [i][j] layout, with the finite range of z in *lo, *hi. */
 static void field_grids(const vc_field_plot *fp, int nx, int ny, PLFLT **z, PLFLT **c, double *lo,

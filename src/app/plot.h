@@ -39,6 +39,11 @@ vc_status vc_plot_panels(const char *path, const vc_figure *fig, const vc_panel 
  * never share an axis). fig->xlabel is not used. */
 vc_status vc_plot_panels_own_x(const char *path, const vc_figure *fig, const vc_panel *panels,
                                int n_panels, const char *const *xlabels, vc_error *err);
+/* Horizontal bars (a tornado chart): bar k runs from 0 to values[k], labels[k] beside
+ * it, the first on top, its value at its end; fig->title and fig->xlabel (the values'
+ * quantity) label it. */
+vc_status vc_plot_bars(const char *path, const vc_figure *fig, const char *const *labels,
+                       const double *values, int n, vc_error *err);
 
 /* A field on a regular grid (row-major, value[j * nx + i] at x_i, y_j) shown as
  * filled shades with a colour bar (bar_label, e.g. "|B| (T)"); optional contour

@@ -358,22 +358,17 @@ static vc_status plots(const char *out, const vc_app_study_result *r, vc_error *
     int ord[VC_APP_STUDY_MAX_VARS];
     src(r, col, b, &r2);
     rank_order(b, k, ord);
-    double bx[VC_APP_STUDY_MAX_VARS][2], by[VC_APP_STUDY_MAX_VARS][2];
-    vc_series s[VC_APP_STUDY_MAX_VARS];
-    char lab[VC_APP_STUDY_MAX_VARS][160];
+    double bv[VC_APP_STUDY_MAX_VARS];
+    const char *lab[VC_APP_STUDY_MAX_VARS];
     for (int q = 0; q < k; q++) {
-        int j = ord[q];
-        bx[q][0] = 0;
-        bx[q][1] = b[j];
-        by[q][0] = by[q][1] = k - q;
-        snprintf(lab[q], sizeof lab[q], "%s (%.3f)", r->names[1 + j], b[j]);
-        s[q] = (vc_series){lab[q], bx[q], by[q], 2, VC_LINE_SOLID, 1 + q % 14};
+        bv[q] = b[ord[q]];
+        lab[q] = r->names[1 + ord[q]];
     }
     snprintf(path, sizeof path, "%s/study_tornado.png", out);
-    vc_panel pt = {"rank (top: largest)", s, k, 0};
+    /* filled bars with their values (2-pixel lines were hard to read) */
     vc_figure ft = {"Sensitivity of Kf: standardised regression coefficients",
-                    "SRC (change of Kf in SDs per SD of the input)", 900, 500, 0};
-    return vc_plot_panels(path, &ft, &pt, 1, err);
+                    "SRC (change of Kf in SDs per SD of the input)", 900, 0, 0};
+    return vc_plot_bars(path, &ft, lab, bv, k, err);
 }
 
 vc_status vc_study_write(const char *out, vc_app_study_result *r, vc_error *err)
