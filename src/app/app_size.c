@@ -316,9 +316,10 @@ static const optimum *first_ok(const optimum opt[2])
 
 /* E_j over the (h_b, l_b) box, the width and mass boundaries, both optima. */
 static vc_status plot_map(const char *path, const vc_sizing *s, const vc_actuator_params *p,
-                          const vc_sizing_limits *lim, const optimum opt[2], vc_error *err)
+                          const vc_sizing_limits *lim, const optimum opt[2],
+                          const vc_sizing_point *fem_opt, vc_error *err)
 {
-    enum { NX = 90, NY = 90 };
+    enum { NX = 240, NY = 240 }; /* fine enough that the blank region's edge follows the limit */
     double lo[3], hi[3];
     vc_sizing_bounds(s, lo, hi);
     double *val = malloc(NX * NY * sizeof *val);
@@ -328,15 +329,19 @@ static vc_status plot_map(const char *path, const vc_sizing *s, const vc_actuato
         free(seg);
         return vc_error_set(err, VC_ERR_NOMEM, path, 0, "out of memory");
     }
-    /* x: l_b (mm), y: h_b (mm); the field is log10 E_j so the valley shows */
+    /* width boundary: 2 D + l_b + 2 g = w with D at its minimum (or fixed) */
+    double D = p->magnet_thickness_m > 0 ? p->magnet_thickness_m : lim->magnet_min_m;
+    double lw = p->width_m - 2 * p->clearance_m - 2 * D;
+    /* x: l_b (mm), y: h_b (mm); the field is log10 E_j so the valley shows, drawn over
+     * the feasible region only (heavier than m_max or wider than the key: blank) */
     for (int j = 0; j < NY; j++)
         for (int i = 0; i < NX; i++) {
             double l = (lo[1] + (hi[1] - lo[1]) * i / (NX - 1)) * 1e-3;
             double h = (lo[0] + (hi[0] - lo[0]) * j / (NY - 1)) * 1e-3;
             vc_sizing_point pt;
-            val[j * NX + i] = vc_sizing_point_eval(s, h, l, &pt, NULL) == VC_OK && pt.E_total_J > 0
-                                  ? log10(pt.E_total_J)
-                                  : (double)NAN;
+            int ok = vc_sizing_point_eval(s, h, l, &pt, NULL) == VC_OK && pt.E_total_J > 0 &&
+                     !(pt.act.mass_kg > lim->mass_max_kg) && !(l > lw);
+            val[j * NX + i] = ok ? log10(pt.E_total_J) : (double)NAN;
         }
     int ns = 0;
     /* mass boundary: for each l_b, the h_b where m = m_max (bisection) */
@@ -370,9 +375,6 @@ static vc_status plot_map(const char *path, const vc_sizing *s, const vc_actuato
         prev_l = l;
         prev_h = h;
     }
-    /* width boundary: 2 D + l_b + 2 g = w with D at its minimum (or fixed) */
-    double D = p->magnet_thickness_m > 0 ? p->magnet_thickness_m : lim->magnet_min_m;
-    double lw = p->width_m - 2 * p->clearance_m - 2 * D;
     if (lw > lo[1] * 1e-3 && lw < hi[1] * 1e-3) {
         double *q = &seg[4 * ns++];
         q[0] = lw;
@@ -396,11 +398,21 @@ static vc_status plot_map(const char *path, const vc_sizing *s, const vc_actuato
             memcpy(&seg[4 * ns++], a2, sizeof a2);
         }
     }
+    /* the FEM-in-the-loop optimum (--field fem): a square */
+    if (fem_opt) {
+        double l = fem_opt->l_b_m, h = fem_opt->h_b_m, dl = 0.018 * (hi[1] - lo[1]) * 1e-3,
+               dh = 0.018 * (hi[0] - lo[0]) * 1e-3;
+        const double sq[4][4] = {{l - dl, h - dh, l + dl, h - dh}, {l + dl, h - dh, l + dl, h + dh},
+                                 {l + dl, h + dh, l - dl, h + dh}, {l - dl, h + dh, l - dl, h - dh}};
+        memcpy(&seg[4 * ns], sq, sizeof sq);
+        ns += 4;
+    }
     vc_field_plot fp = {.nx = NX, .ny = NY, .x0 = lo[1] * 1e-3, .x1 = hi[1] * 1e-3,
                         .y0 = lo[0] * 1e-3, .y1 = hi[0] * 1e-3, .value = val, .contour = val,
                         .n_contours = 16, .seg = seg, .n_seg = ns, .axis_scale = 1e3,
                         .axis_unit = "mm", .bar_label = "log10 E_j (J)",
-                        .title = "E_j: mass and width limits (red), x Ipopt, + NLopt",
+                        .title = fem_opt ? "E_j of the feasible coils (limits red): x Ipopt, + NLopt, square FEM"
+                                : "E_j of the feasible coils (limits red): x Ipopt, + NLopt",
                         .width_px = 900, .height_px = 800, .xlabel = "l_b", .ylabel = "h_b",
                         .free_aspect = 1, .seg_color = 2, .seg_width = 2.0};
     vc_status st = vc_plot_field(path, &fp, err);
@@ -815,7 +827,8 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_ap
         return st;
     r->have_sized = 1;
     if (o->plot)
-        st = plot_map(o->plot, last->s, &r->p, &r->lim, last->opt, err);
+        st = plot_map(o->plot, last->s, &r->p, &r->lim, last->opt, r->fem ? &r->fem->fem.pt : NULL,
+                      err);
     if (st == VC_OK && o->history)
         st = plot_history(o->history, last->opt, err);
     if (st == VC_OK && o->write)
