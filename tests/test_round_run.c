@@ -181,6 +181,13 @@ static void check_report(const char *out)
     assert_non_null(strstr(html, "actuator_params.h"));
     assert_null(strstr(html, "firmware parameter header: "));
     assert_non_null(strstr(html, "transient_soft_force.png"));
+    /* the verdict first: the checks with their margins, the header's constants, X_Bl */
+    const char *v = strstr(html, "<h2>Verdict: "), *fem = strstr(html, "<h2>Axisymmetric FEM");
+    assert_non_null(v);
+    assert_non_null(fem);
+    assert_true(v < fem);
+    const char *m = strstr(v, "<th>margin</th>"), *x = strstr(v, "X_Bl (Bl at 82 % of rest): ");
+    assert_true(m && m < fem && x && x < fem);
     free(html);
 }
 

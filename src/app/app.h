@@ -785,6 +785,11 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
 void vc_app_html_text(FILE *fp, const char *s);
 /* report.html's head up to "Design: <code>" and the escaped design (app_report.c). */
 void vc_app_html_head(FILE *fp, const char *h1, const char *design);
+/* report.html's verdict (its first screen, after the head): PASS or FAIL, the advice,
+ * and each transient check of each of the n profiles (names[k], t[k]) with its value,
+ * the limit dt sets and the margin 1 - value/limit. */
+void vc_app_html_verdict(FILE *fp, const vc_design *dt, int n, const char *const *names,
+                         const vc_tran_result *const *t, int checks_failed, const char *advice);
 /* report.html: the stages' figures and tables (the numbers read from r). */
 vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc_app_run_result *r,
                             vc_error *err);

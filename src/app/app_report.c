@@ -285,29 +285,38 @@ static int verdict_row(FILE *fp, const char *profile, const char *check, double 
     return 1;
 }
 
-static void verdict_checks(FILE *fp, const vc_app_run_result *r)
+void vc_app_html_verdict(FILE *fp, const vc_design *dt, int n, const char *const *names,
+                         const vc_tran_result *const *t, int checks_failed, const char *advice)
 {
+    fprintf(fp, "<h2>Verdict: %s</h2>\n",
+            n == 0 ? "no transient check ran"
+            : checks_failed ? "FAIL: a check exceeds its limit" : "PASS: every check within its limit");
+    if (advice && advice[0]) {
+        fputs("<p><b>What to change:</b> ", fp);
+        vc_app_html_text(fp, advice);
+        fputs("</p>\n", fp);
+    }
+    if (n == 0)
+        return;
     vc_tran_limits lim;
-    vc_ctl_limits_from_design(&r->dt, &lim);
-    fprintf(fp, "<table>\n<tr><th>profile</th><th>check</th><th>value</th><th>limit</th>"
-                "<th>margin</th><th></th></tr>\n");
-    for (int k = 0; k < r->n_profiles; k++) {
-        if (!r->prof[k].have_tran)
-            continue;
-        const vc_tran_result *t = r->prof[k].tran.r;
-        const char *p = r->prof[k].tran_name;
-        verdict_row(fp, p, "voltage peak", t->V_peak_V, lim.voltage_peak_V, 1.0, "V");
-        verdict_row(fp, p, "current peak", t->i_peak_A, lim.current_peak_A, 1.0, "A");
-        verdict_row(fp, p, "current density peak", t->j_peak_A_per_m2, lim.j_peak_A_per_m2, 1e-6,
+    vc_ctl_limits_from_design(dt, &lim);
+    fprintf(fp, "<h3>Checks (transient, per profile)</h3>\n<table>\n<tr><th>profile</th>"
+                "<th>check</th><th>value</th><th>limit</th><th>margin</th><th></th></tr>\n");
+    for (int k = 0; k < n; k++) {
+        const vc_tran_result *q = t[k];
+        const char *p = names[k];
+        verdict_row(fp, p, "voltage peak", q->V_peak_V, lim.voltage_peak_V, 1.0, "V");
+        verdict_row(fp, p, "current peak", q->i_peak_A, lim.current_peak_A, 1.0, "A");
+        verdict_row(fp, p, "current density peak", q->j_peak_A_per_m2, lim.j_peak_A_per_m2, 1e-6,
                     "A/mm2");
-        verdict_row(fp, p, "current density rms", t->j_rms_A_per_m2, lim.j_rms_A_per_m2, 1e-6,
+        verdict_row(fp, p, "current density rms", q->j_rms_A_per_m2, lim.j_rms_A_per_m2, 1e-6,
                     "A/mm2");
-        verdict_row(fp, p, "temperature rise", t->T_rise_K, lim.temperature_rise_K, 1.0, "K");
-        verdict_row(fp, p, "force error rms", t->force_rms_error_N, lim.force_rms_error_N, 1.0,
+        verdict_row(fp, p, "temperature rise", q->T_rise_K, lim.temperature_rise_K, 1.0, "K");
+        verdict_row(fp, p, "force error rms", q->force_rms_error_N, lim.force_rms_error_N, 1.0,
                     "N");
-        verdict_row(fp, p, "force error peak", t->force_peak_error_N, lim.force_peak_error_N,
+        verdict_row(fp, p, "force error peak", q->force_peak_error_N, lim.force_peak_error_N,
                     1.0, "N");
-        verdict_row(fp, p, "latency", t->latency_s, lim.latency_s, 1e6, "us");
+        verdict_row(fp, p, "latency", q->latency_s, lim.latency_s, 1e6, "us");
     }
     fprintf(fp, "</table>\n");
 }
@@ -346,24 +355,19 @@ static void verdict_sized(FILE *fp, const vc_app_run_result *r)
  * falls to 82 % of its maximum, paper Fig. 16). The details follow. */
 static void verdict_section(FILE *fp, const vc_app_run_result *r)
 {
-    int ran = 0;
+    const char *names[VC_APP_SIZE_MAX_PROFILES];
+    const vc_tran_result *t[VC_APP_SIZE_MAX_PROFILES];
+    int n = 0;
     for (int k = 0; k < r->n_profiles; k++)
-        ran += r->prof[k].have_tran;
-    fprintf(fp, "<h2>Verdict: %s</h2>\n",
-            !ran ? "no transient check ran"
-            : r->checks_failed ? "FAIL: a check exceeds its limit" : "PASS: every check within its limit");
-    if (r->advice[0]) {
-        fputs("<p><b>What to change:</b> ", fp);
-        vc_app_html_text(fp, r->advice);
-        fputs("</p>\n", fp);
-    }
-    if (ran) {
-        fprintf(fp, "<h3>Checks (transient, per profile)</h3>\n");
-        verdict_checks(fp, r);
-    }
+        if (r->prof[k].have_tran) {
+            names[n] = r->prof[k].tran_name;
+            t[n++] = r->prof[k].tran.r;
+        }
+    vc_app_html_verdict(fp, &r->dt, n, names, t, r->checks_failed, r->advice);
     verdict_sized(fp, r);
     const vc_fw_params *fw = &r->fw.fw;
-    fprintf(fp, "<h3>Firmware and stroke</h3>\n<p>Firmware header <a href=\"actuator_params.h\">actuator_params.h</a>: "
+    fprintf(fp, "<h3>Firmware and stroke</h3>\n<p>Firmware header "
+                "<a href=\"actuator_params.h\">actuator_params.h</a>: "
                 "Kf %.6g N/A, R %.6g ohm, L %.6g mH, m %.4g g.</p>\n",
             (double)fw->kf_N_per_A, (double)fw->r_ohm, (double)fw->l_H * 1e3,
             (double)fw->mass_kg * 1e3);

@@ -319,6 +319,35 @@ static void mm_cell(FILE *fp, double x)
 }
 
 /* report.html's sections (vc_app_run_round_report) */
+
+/* The first screen: the verdict with each check's margin (app_report.c), then the
+ * header's constants and X_Bl, where Bl keeps 82 % of its value at rest. */
+static void report_verdict(FILE *fp, const vc_app_run_round *rr)
+{
+    const char *names[VC_APP_RUN_ROUND_PROFILES];
+    const vc_tran_result *t[VC_APP_RUN_ROUND_PROFILES];
+    for (int k = 0; k < rr->n_tran; k++) {
+        names[k] = rr->tran_name[k];
+        t[k] = rr->tran[k].r;
+    }
+    vc_app_html_verdict(fp, &rr->dt, rr->n_tran, names, t, rr->checks_failed, rr->advice);
+    const vc_fw_params *fw = &rr->fw.fw;
+    fprintf(fp, "<h3>Firmware and stroke</h3>\n<p>Verified as given (run does not size a round "
+                "design). Firmware header <a href=\"actuator_params.h\">actuator_params.h</a>: Kf "
+                "%.6g N/A, R %.6g ohm, L %.6g mH, m %.4g g.</p>\n<p>X_Bl (Bl at 82 %% of rest): ",
+            (double)fw->kf_N_per_A, (double)fw->r_ohm, (double)fw->l_H * 1e3,
+            (double)fw->mass_kg * 1e3);
+    const vc_app_round_stroke_result *s = &rr->stroke;
+    if (isfinite(s->X_Bl_lo_m) && isfinite(s->X_Bl_hi_m))
+        fprintf(fp, "%.4g mm to %+.4g mm", s->X_Bl_lo_m * 1e3, s->X_Bl_hi_m * 1e3);
+    else
+        fprintf(fp, "beyond the computed stroke on at least one side");
+    if (s->n > 1)
+        fprintf(fp, "; Bl %.4g N/A at %.4g mm and %.4g N/A at %+.4g mm", s->Bl_N_per_A[0],
+                s->x_m[0] * 1e3, s->Bl_N_per_A[s->n - 1], s->x_m[s->n - 1] * 1e3);
+    fprintf(fp, ".</p>\n<p>The details follow.</p>\n");
+}
+
 static void report_fem(FILE *fp, const vc_fem_round_out *q)
 {
     fprintf(fp, "<h2>Axisymmetric FEM at rest</h2>\n<table>\n"
@@ -431,6 +460,7 @@ vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
     vc_app_html_head(fp, "vcoil report (round actuator)", o->design);
     fputs("</code> (effective values in <a href=\"design.ini\">design.ini</a>, all numbers in "
           "<a href=\"results.json\">results.json</a>)</p>\n", fp);
+    report_verdict(fp, rr);
     report_fem(fp, &rr->fem.out);
     report_stroke(fp, &rr->stroke);
     report_current(fp, &rr->cur);
