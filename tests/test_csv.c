@@ -235,6 +235,34 @@ static void test_strict_unchanged(void **state)
     }
 }
 
+/* Lenient: the header after a metadata block as wide as the data, a units row, the
+ * timestamps as seconds with their columns marked (2026-12-01T00:00:00Z is 1796083200 s
+ * after 1970-01-01: 20788 days); strict reading refuses the same text at line 1. */
+static void test_lenient_metadata_timestamps(void **state)
+{
+    (void)state;
+    const char *t = "Device,K2450\nMode,4-wire\nTime,I\n,mA\n"
+                    "2026-12-01T00:00:00Z,1\n2026-12-01T00:00:01.5+00:00,2\n00:01:02.5,3\n";
+    vc_csv_opts lo = {.lenient = 1};
+    vc_csv *c = NULL;
+    vc_error err;
+    assert_int_equal(vc_csv_parse_opts(t, "m.csv", &lo, &c, &err), VC_OK);
+    assert_int_equal(c->header_line, 3);
+    assert_int_equal(c->n_meta, 2);
+    assert_int_equal(c->units_line, 4);
+    assert_string_equal(c->units[1], "mA");
+    assert_non_null(c->is_time);
+    assert_int_equal(c->is_time[0], 1);
+    assert_int_equal(c->is_time[1], 0);
+    assert_true(vc_csv_at(c, 0, 0) == 20788.0 * 86400.0);
+    assert_true(fabs(vc_csv_at(c, 1, 0) - vc_csv_at(c, 0, 0) - 1.5) < 1e-6);
+    assert_true(vc_csv_at(c, 2, 0) == 62.5);
+    vc_csv_free(&c);
+    vc_csv_opts strict = {.lenient = 0};
+    assert_int_equal(vc_csv_parse_opts(t, "m.csv", &strict, &c, &err), VC_ERR_INPUT);
+    assert_int_equal(err.line, 2);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -246,6 +274,7 @@ int main(void)
         cmocka_unit_test(test_lenient_layouts),
         cmocka_unit_test(test_strict_unchanged),
         cmocka_unit_test(test_lenient_too_many_fields),
+        cmocka_unit_test(test_lenient_metadata_timestamps),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
