@@ -180,40 +180,50 @@ static double corner_load(const vc_figure *fig, const vc_panel *pn, const double
     return all ? (double)in / (double)all : 0.0;
 }
 
-/* The panel's legend inside its frame, on an opaque box in the corner its curves
- * leave emptiest (labels in the right margin were clipped at the page's edge and
- * overlapped): PLplot's pllegend, a line sample per series (a symbol for points). */
-static void draw_legend(const vc_figure *fig, const vc_panel *pn, const double win[4])
+/* The legend's rows: a line sample per labelled series (a symbol for points). */
+typedef struct {
+    int n;
+    size_t longest;
+    PLINT opt[16], lcol[16], lsty[16], tcol[16], scol[16], snum[16];
+    PLFLT lw[16], ssc[16];
+    const char *text[16], *sym[16];
+} legend_rows;
+
+static void legend_rows_of(const vc_panel *pn, legend_rows *L)
 {
-    enum { MAXL = 16 };
-    PLINT opt[MAXL], lcol[MAXL], lsty[MAXL], tcol[MAXL], scol[MAXL], snum[MAXL];
-    PLFLT lw[MAXL], ssc[MAXL];
-    const char *text[MAXL], *sym[MAXL];
-    int n = 0;
-    size_t longest = 0;
-    for (int k = 0; k < pn->n_series && n < MAXL; k++) {
+    memset(L, 0, sizeof *L);
+    for (int k = 0; k < pn->n_series && L->n < 16; k++) {
         const vc_series *sr = &pn->series[k];
         if (!sr->label || !sr->label[0])
             continue;
+        int n = L->n++;
         PLINT col = sr->color > 0 ? sr->color : 2 + k % 7;
-        opt[n] = sr->style == VC_LINE_POINTS ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE;
-        lcol[n] = tcol[n] = scol[n] = col;
-        lsty[n] = sr->style == VC_LINE_DASHED ? 2 : 1;
-        lw[n] = 2.0;
-        ssc[n] = 1.0;
-        snum[n] = 1;
-        sym[n] = "#(728)";
-        text[n] = sr->label;
-        longest = strlen(sr->label) > longest ? strlen(sr->label) : longest;
-        n++;
+        L->opt[n] = sr->style == VC_LINE_POINTS ? PL_LEGEND_SYMBOL : PL_LEGEND_LINE;
+        L->lcol[n] = L->tcol[n] = L->scol[n] = col;
+        L->lsty[n] = sr->style == VC_LINE_DASHED ? 2 : 1;
+        L->lw[n] = 2.0;
+        L->ssc[n] = 1.0;
+        L->snum[n] = 1;
+        L->sym[n] = "#(728)";
+        L->text[n] = sr->label;
+        L->longest = strlen(sr->label) > L->longest ? strlen(sr->label) : L->longest;
     }
-    if (n == 0)
-        return;
+}
+
+enum { LEGEND_NONE = -2, LEGEND_OUTSIDE = -1 };
+
+/* Where the panel's legend goes: inside the frame, in the corner its curves leave
+ * emptiest (0 top right, 1 top left, 2 bottom right, 3 bottom left) when that corner
+ * holds at most 2 % of the points; else outside, right of the frame (a legend over the
+ * data hides it); LEGEND_NONE without labels. */
+static int legend_place(const vc_figure *fig, const vc_panel *pn, const double win[4])
+{
+    legend_rows L;
+    legend_rows_of(pn, &L);
+    if (L.n == 0)
+        return LEGEND_NONE;
     /* the box's size as a fraction of the panel, estimated from the text */
-    double w = fmin(0.9, 0.08 + 0.008 * (double)longest), h = fmin(0.9, 0.06 + 0.07 * n);
-    static const PLINT pos[4] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
-                                 PL_POSITION_BOTTOM | PL_POSITION_RIGHT,
-                                 PL_POSITION_BOTTOM | PL_POSITION_LEFT};
+    double w = fmin(0.9, 0.08 + 0.008 * (double)L.longest), h = fmin(0.9, 0.06 + 0.07 * L.n);
     int best = 0;
     double load = 2.0;
     for (int c = 0; c < 4; c++) {
@@ -223,22 +233,34 @@ static void draw_legend(const vc_figure *fig, const vc_panel *pn, const double w
             best = c;
         }
     }
+    return load <= 0.02 ? best : LEGEND_OUTSIDE;
+}
+
+/* The legend on an opaque box (PLplot's pllegend) at place (legend_place); labels in
+ * the page's right margin were clipped at its edge and overlapped. */
+static void draw_legend(const vc_panel *pn, int place)
+{
+    if (place == LEGEND_NONE)
+        return;
+    legend_rows L;
+    legend_rows_of(pn, &L);
+    static const PLINT pos[4] = {PL_POSITION_TOP | PL_POSITION_RIGHT, PL_POSITION_TOP | PL_POSITION_LEFT,
+                                 PL_POSITION_BOTTOM | PL_POSITION_RIGHT,
+                                 PL_POSITION_BOTTOM | PL_POSITION_LEFT};
+    PLINT where = place == LEGEND_OUTSIDE ? PL_POSITION_OUTSIDE | PL_POSITION_RIGHT
+                                          : PL_POSITION_INSIDE | pos[place];
     PLFLT lw_out, lh_out;
     plschr(0, 0.7);
     pllegend(&lw_out, &lh_out, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             PL_POSITION_INSIDE | PL_POSITION_VIEWPORT | pos[best], 0.01, 0.02, 0.06, 0, 1, 1, 0, 0,
-             n, opt, 0.6, 0.6, 1.8, 0.0, tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lw, scol,
-             ssc, snum, sym);
+             PL_POSITION_VIEWPORT | where, 0.01, place == LEGEND_OUTSIDE ? 0.0 : 0.02, 0.05, 0, 1, 1,
+             0, 0, L.n, L.opt, 0.6, 0.6, 1.8, 0.0, L.tcol, L.text, NULL, NULL, NULL, NULL, L.lcol,
+             L.lsty, L.lw, L.scol, L.ssc, L.snum, L.sym);
     plschr(0, 0.8);
 }
 
-/* Panel p of n: its viewport under the ones before it, its y range from its series,
- * the shared x range [xlo, xhi]; x labels on the last panel only. */
-static vc_status draw_panel(const vc_figure *fig, const vc_panel *pn, int p, int n_panels, double xlo,
-                            double xhi, const char *own_xlabel)
+/* The world window of a panel: the shared or its own x range, its y range padded. */
+static void panel_window(const vc_panel *pn, double xlo, double xhi, double win[4])
 {
-    double top = 0.93, bottom = 0.12, gap = own_xlabel ? 0.11 : 0.03;
-    double ph = (top - bottom - gap * (n_panels - 1)) / n_panels;
     double ylo = INFINITY, yhi = -INFINITY;
     for (int k = 0; k < pn->n_series; k++) {
         double lo, hi;
@@ -251,10 +273,22 @@ static vc_status draw_panel(const vc_figure *fig, const vc_panel *pn, int p, int
         yhi = log10(yhi);
     }
     double pad = 0.05 * (yhi - ylo);
+    win[0] = xlo;
+    win[1] = xhi;
+    win[2] = ylo - pad;
+    win[3] = yhi + pad;
+}
+
+/* Panel p of n in window win: its viewport under the ones before it (right edge
+ * right), x labels on the last panel only (or on each with its own x label). */
+static vc_status draw_panel(const vc_figure *fig, const vc_panel *pn, int p, int n_panels,
+                            const double win[4], double right, int place, const char *own_xlabel)
+{
+    double top = 0.93, bottom = 0.12, gap = own_xlabel ? 0.11 : 0.03;
+    double ph = (top - bottom - gap * (n_panels - 1)) / n_panels;
     double vtop = top - p * (ph + gap);
-    plvpor(0.10, 0.95, vtop - ph, vtop);
-    plwind(xlo, xhi, ylo - pad, yhi + pad);
-    const double win[4] = {xlo, xhi, ylo - pad, yhi + pad};
+    plvpor(0.10, right, vtop - ph, vtop);
+    plwind(win[0], win[1], win[2], win[3]);
     plcol0(1);
     plschr(0, 0.8);
     const char *xopt = fig->log_x ? "bcgstl" : "bcgst";
@@ -271,7 +305,7 @@ static vc_status draw_panel(const vc_figure *fig, const vc_panel *pn, int p, int
     for (int k = 0; k < pn->n_series; k++)
         if (draw_series(fig, pn, k) != VC_OK)
             return VC_ERR_NOMEM;
-    draw_legend(fig, pn, win);
+    draw_legend(pn, place);
     return VC_OK;
 }
 
@@ -299,8 +333,10 @@ static void x_range(const vc_figure *fig, const vc_panel *panels, int p0, int p1
 static vc_status plot_panels(const char *path, const vc_figure *fig, const vc_panel *panels,
                              int n_panels, const char *const *xlabels, vc_error *err)
 {
-    if (n_panels < 1)
-        return vc_error_set(err, VC_ERR_INTERNAL, path, 0, "a figure needs at least one panel");
+    enum { MAXP = 16 };
+    if (n_panels < 1 || n_panels > MAXP)
+        return vc_error_set(err, VC_ERR_INTERNAL, path, 0, "a figure has 1 to %d panels, not %d",
+                            MAXP, n_panels);
     int w = fig->width_px > 0 ? fig->width_px : 1000;
     int h = fig->height_px > 0 ? fig->height_px : (n_panels * 300 < 600 ? 600 : n_panels * 300);
     vc_tmpout tmp;
@@ -310,12 +346,23 @@ static vc_status plot_panels(const char *path, const vc_figure *fig, const vc_pa
         return s;
     double xlo, xhi;
     x_range(fig, panels, 0, n_panels, &xlo, &xhi);
+    /* every panel's window and legend first: one legend outside the frame narrows all
+     * panels alike, so a shared x axis stays aligned */
+    double win[MAXP][4];
+    int place[MAXP], outside = 0;
+    for (int p = 0; p < n_panels; p++) {
+        double a = xlo, b = xhi;
+        if (xlabels)
+            x_range(fig, panels, p, p + 1, &a, &b);
+        panel_window(&panels[p], a, b, win[p]);
+        place[p] = legend_place(fig, &panels[p], win[p]);
+        outside |= place[p] == LEGEND_OUTSIDE;
+    }
+    double right = outside ? 0.74 : 0.95;
     pladv(0);
     for (int p = 0; p < n_panels; p++) {
-        if (xlabels)
-            x_range(fig, panels, p, p + 1, &xlo, &xhi);
-        if (draw_panel(fig, &panels[p], p, n_panels, xlo, xhi, xlabels ? xlabels[p] : NULL) !=
-            VC_OK) {
+        if (draw_panel(fig, &panels[p], p, n_panels, win[p], right, place[p],
+                       xlabels ? xlabels[p] : NULL) != VC_OK) {
             plend1();
             plsstrm(old);
             vc_tmp_abort(&tmp); /* the old file stays */
