@@ -314,6 +314,37 @@ static const optimum *first_ok(const optimum opt[2])
     return opt[0].ok ? &opt[0] : &opt[1];
 }
 
+/* The optima as segments appended to seg from ns (returns the new count): Ipopt a
+ * cross, NLopt a plus, the FEM-in-the-loop optimum (--field fem) a square. */
+static int mark_optima(double *seg, int ns, const optimum opt[2], const vc_sizing_point *fem_opt,
+                       const double lo[3], const double hi[3])
+{
+    for (int k = 0; k < 2; k++) {
+        if (!opt[k].ok)
+            continue;
+        double l = opt[k].pt.l_b_m, h = opt[k].pt.h_b_m, dl = 0.02 * (hi[1] - lo[1]) * 1e-3,
+               dh = 0.02 * (hi[0] - lo[0]) * 1e-3;
+        if (k == 1) { /* NLopt: a plus, Ipopt: a cross */
+            double a1[4] = {l - dl, h, l + dl, h}, a2[4] = {l, h - dh, l, h + dh};
+            memcpy(&seg[4 * ns++], a1, sizeof a1);
+            memcpy(&seg[4 * ns++], a2, sizeof a2);
+        } else {
+            double a1[4] = {l - dl, h - dh, l + dl, h + dh}, a2[4] = {l - dl, h + dh, l + dl, h - dh};
+            memcpy(&seg[4 * ns++], a1, sizeof a1);
+            memcpy(&seg[4 * ns++], a2, sizeof a2);
+        }
+    }
+    if (fem_opt) {
+        double l = fem_opt->l_b_m, h = fem_opt->h_b_m, dl = 0.018 * (hi[1] - lo[1]) * 1e-3,
+               dh = 0.018 * (hi[0] - lo[0]) * 1e-3;
+        const double sq[4][4] = {{l - dl, h - dh, l + dl, h - dh}, {l + dl, h - dh, l + dl, h + dh},
+                                 {l + dl, h + dh, l - dl, h + dh}, {l - dl, h + dh, l - dl, h - dh}};
+        memcpy(&seg[4 * ns], sq, sizeof sq);
+        ns += 4;
+    }
+    return ns;
+}
+
 /* E_j over the (h_b, l_b) box, the width and mass boundaries, both optima. */
 static vc_status plot_map(const char *path, const vc_sizing *s, const vc_actuator_params *p,
                           const vc_sizing_limits *lim, const optimum opt[2],
@@ -382,31 +413,7 @@ static vc_status plot_map(const char *path, const vc_sizing *s, const vc_actuato
         q[2] = lw;
         q[3] = hi[0] * 1e-3;
     }
-    /* optima: crosses */
-    for (int k = 0; k < 2; k++) {
-        if (!opt[k].ok)
-            continue;
-        double l = opt[k].pt.l_b_m, h = opt[k].pt.h_b_m, dl = 0.02 * (hi[1] - lo[1]) * 1e-3,
-               dh = 0.02 * (hi[0] - lo[0]) * 1e-3;
-        if (k == 1) { /* NLopt: a plus, Ipopt: a cross */
-            double a1[4] = {l - dl, h, l + dl, h}, a2[4] = {l, h - dh, l, h + dh};
-            memcpy(&seg[4 * ns++], a1, sizeof a1);
-            memcpy(&seg[4 * ns++], a2, sizeof a2);
-        } else {
-            double a1[4] = {l - dl, h - dh, l + dl, h + dh}, a2[4] = {l - dl, h + dh, l + dl, h - dh};
-            memcpy(&seg[4 * ns++], a1, sizeof a1);
-            memcpy(&seg[4 * ns++], a2, sizeof a2);
-        }
-    }
-    /* the FEM-in-the-loop optimum (--field fem): a square */
-    if (fem_opt) {
-        double l = fem_opt->l_b_m, h = fem_opt->h_b_m, dl = 0.018 * (hi[1] - lo[1]) * 1e-3,
-               dh = 0.018 * (hi[0] - lo[0]) * 1e-3;
-        const double sq[4][4] = {{l - dl, h - dh, l + dl, h - dh}, {l + dl, h - dh, l + dl, h + dh},
-                                 {l + dl, h + dh, l - dl, h + dh}, {l - dl, h + dh, l - dl, h - dh}};
-        memcpy(&seg[4 * ns], sq, sizeof sq);
-        ns += 4;
-    }
+    ns = mark_optima(seg, ns, opt, fem_opt, lo, hi);
     vc_field_plot fp = {.nx = NX, .ny = NY, .x0 = lo[1] * 1e-3, .x1 = hi[1] * 1e-3,
                         .y0 = lo[0] * 1e-3, .y1 = hi[0] * 1e-3, .value = val, .contour = val,
                         .n_contours = 16, .seg = seg, .n_seg = ns, .axis_scale = 1e3,
