@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "core/fileio.h"
+#include "core/ini_read.h"
 #include "core/units.h"
 
 /* One row per INI key. Dimensions without a vc_dim (felt constants K in N/m^p,
@@ -276,11 +277,18 @@ typedef struct {
     vc_error *err;
     int failed;
     int seen; /* entries read so far (action.kind must come first) */
+    int kind; /* action.kind was read */
+    vc_ini_read rd; /* lines of any length (core/ini_read.h) */
 } load_ctx;
 
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     load_ctx *c = user;
+    if (!(value = vc_ini_value(&c->rd, value))) {
+        vc_error_set(c->err, VC_ERR_NOMEM, c->path, 0, "out of memory");
+        c->failed = 1;
+        return 0;
+    }
     if (!strcmp(section, "action") && !strcmp(name, "kind")) {
         if (c->seen) {
             vc_error_set(c->err, VC_ERR_INPUT, c->path, 0, "action.kind must come first");
@@ -288,6 +296,7 @@ static int handler(void *user, const char *section, const char *name, const char
             return 0;
         }
         c->seen++;
+        c->kind = 1;
         /* another kind starts from that kind's defaults; the same kind overlays */
         if (!strcmp(value, "pzm")) {
             if (c->p->kind != VC_ACTION_PZM)
@@ -343,15 +352,21 @@ static int handler(void *user, const char *section, const char *name, const char
 
 vc_status vc_action_load(const char *path, vc_action_params *p, vc_error *err)
 {
-    load_ctx c = {p, path, err, 0, 0};
-    /* read through core/fileio: a regular file only, recorded as an input that no
-     * output of the command may replace (core/guard.h) */
+    load_ctx c = {p, path, err, 0, 0, 0, {0}};
+    /* read through core/fileio's text reader: a regular file only, recorded as an input
+     * that no output of the command may replace (core/guard.h), every byte text (a NUL
+     * would silently cut the file) */
     char *text = NULL;
-    vc_status rs = vc_file_read_all(path, &text, NULL, err);
+    vc_status rs = vc_file_read_text(path, "action file", &text, NULL, err);
     if (rs != VC_OK)
         return rs;
-    int rc = ini_parse_string(text, handler, &c);
+    vc_ini_read_init(&c.rd, text);
+    int rc = ini_parse_stream(vc_ini_read_line, &c.rd, handler, &c);
+    vc_ini_read_free(&c.rd);
     free(text);
+    if (rc == 0 && c.rd.too_long)
+        return vc_error_set(err, VC_ERR_INPUT, path, c.rd.too_long,
+                            "a section header or key name longer than %d characters", 199);
     if (rc == -1)
         return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open the action file");
     if (rc == -2)
@@ -363,7 +378,12 @@ vc_status vc_action_load(const char *path, vc_action_params *p, vc_error *err)
             err->line = rc;
         return VC_ERR_INPUT;
     }
-    return vc_action_validate(p, err);
+    vc_status vs = vc_action_validate(p, err);
+    /* an empty or kind-less file is no action: it would silently be the defaults */
+    if (vs == VC_OK && !c.kind)
+        return vc_error_set(err, VC_ERR_INPUT, path, 0,
+                            "no action.kind (grand or pzm): an action file names its kind first");
+    return vs;
 }
 
 static vc_status validate_pzm(const vc_action_params *p, vc_error *err)

@@ -1,6 +1,7 @@
 /* test_design.c - design files: defaults, units, origins, --set, every kind of
  * rejection with its line, and the effective design re-loading to itself. */
 #include <dirent.h>
+#include <limits.h>
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -9,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -112,6 +114,61 @@ static void test_bad_corpus(void **state)
     }
     closedir(dir);
     assert_true(n >= 10);
+}
+
+/* Issue 27: a line is read whatever its length, never refused and never split: a
+ * 1,000-character comment whose end looks like a key stays a comment, and a material
+ * path of over 300 characters (written on a line of its own) is the table read. */
+static void test_long_lines(void **state)
+{
+    (void)state;
+    char dir[PATH_MAX] = "/tmp/vc_longXXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char deep[PATH_MAX];
+    snprintf(deep, sizeof deep, "%s", dir);
+    for (int k = 0; k < 4; k++) { /* four folders of 70 characters */
+        size_t n = strlen(deep);
+        deep[n++] = '/';
+        memset(deep + n, 'a' + k, 70);
+        deep[n + 70] = '\0';
+        assert_int_equal(mkdir(deep, 0755), 0);
+    }
+    char table[PATH_MAX], cmd[2 * PATH_MAX];
+    snprintf(table, sizeof table, "%s/steel.csv", deep);
+    assert_true(strlen(table) > 300);
+    snprintf(cmd, sizeof cmd, "cp data/materials/1010.csv '%s'", table);
+    assert_int_equal(vc_test_run(cmd, NULL, NULL), 0);
+    FILE *fp = fopen("data/designs/grand_key.ini", "r");
+    assert_non_null(fp);
+    static char text[1 << 16], xs[1000], comment[1100];
+    size_t n = fread(text, 1, sizeof text - 1, fp);
+    fclose(fp);
+    text[n] = '\0';
+    memset(xs, 'x', sizeof xs - 1);
+    snprintf(comment, sizeof comment, "; %s turns = 5", xs);
+    char *mat = strstr(text, "\nmaterial = 1010");
+    assert_non_null(mat);
+    char *eol = strchr(mat + 1, '\n');
+    static char edited[1 << 17];
+    snprintf(edited, sizeof edited, "%.*s\n%s\nmaterial = %s ; a deep path\n%s", (int)(mat - text), text,
+             comment, table, eol + 1);
+    assert_true(strlen(comment) > 999);
+    char *path = vc_test_tmpfile(edited, ".ini");
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load(path, NULL, 0, &df, &err) != VC_OK)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    assert_string_equal(df->d.iron.material, table);
+    assert_string_equal(df->d.files.iron, table);
+    vc_design_file *ref = NULL;
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", NULL, 0, &ref, &err), VC_OK);
+    assert_int_equal(df->d.coil.turns, ref->d.coil.turns); /* the comment's tail is no key */
+    vc_design_free(&df);
+    vc_design_free(&ref);
+    unlink(path);
+    free(path);
+    vc_test_rmtree(dir);
 }
 
 /* The effective design written as INI loads back to identical values. */
@@ -455,6 +512,7 @@ int main(void)
         cmocka_unit_test(test_grand_key),
         cmocka_unit_test(test_set_overrides),
         cmocka_unit_test(test_bad_corpus),
+        cmocka_unit_test(test_long_lines),
         cmocka_unit_test(test_to_ini_round_trip),
         cmocka_unit_test(test_schema_consistent),
         cmocka_unit_test(test_paths),

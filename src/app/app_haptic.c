@@ -243,6 +243,10 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
         return st;
     c->t_end = c->positional ? vc_keymotion_end(&c->km) : FINGER_RAMP_S + o->finger_hold_s + 0.25;
     r->dt_s = o->drive == VC_HAPTIC_DIP ? 1e-3 : 1e-4;
+    if (!(c->t_end > 0 && c->t_end <= 600)) /* the record's count fits an int, bounded before use */
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "the drive lasts %g s (0..600 s): a faster speed or a shorter hold",
+                            c->t_end);
     r->n = (int)floor(c->t_end / r->dt_s + 1e-9) + 1;
     size_t sz = (size_t)r->n * sizeof(double);
     double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
@@ -365,11 +369,11 @@ static void sample(const vc_tran_params *p, vc_fw *fw, rng *g, double x)
 static double at_time(const vc_app_haptic_result *r, const double *y, double t)
 {
     double u = t / r->dt_s;
-    if (u <= 0)
+    if (!(u > 0))
         return y[0];
-    int i = (int)u;
-    if (i >= r->n - 1)
+    if (u >= r->n - 1) /* before the cast: a huge t would overflow the int */
         return y[r->n - 1];
+    int i = (int)u;
     return y[i] + (u - i) * (y[i + 1] - y[i]);
 }
 

@@ -604,7 +604,7 @@ static void sized_text(const vc_design *d, int k, char *buf, size_t size)
 static char *edit_one(char *text, const char *key, const char *value, const char *origin,
                       const char *old)
 {
-    char note[400];
+    char note[VC_DESIGN_STR + 400];
     snprintf(note, sizeof note, "vcoil size: %s (was %s)", origin, old);
     const char *keys[1] = {key}, *values[1] = {value};
     char *t = vc_design_edit_ini(text, 1, keys, values, note);

@@ -20,6 +20,7 @@
 
 #include "app/app.h"
 #include "app/study_int.h"
+#include "core/fileio.h"
 #include "core/units.h"
 #include "fit/fit.h"
 
@@ -137,6 +138,27 @@ static vc_status parse_num(const char *txt, const vc_key *k, double *v, const ch
     return st;
 }
 
+/* A spread (normal's SD) is a difference: for a key with an offset unit (a
+ * temperature in degC) the unit's zero is taken off, so 0.1 degC is 0.1 K, not
+ * 273.25 K. */
+static vc_status parse_spread(const char *txt, const vc_key *k, double *v, const char *spec,
+                              vc_error *err)
+{
+    vc_status st = parse_num(txt, k, v, spec, err);
+    if (st != VC_OK || k->type != VC_KEY_QTY || k->dim != VC_DIM_TEMPERATURE)
+        return st;
+    char *unit = NULL, zero[160];
+    (void)strtod(txt, &unit);
+    while (unit && *unit == ' ')
+        unit++;
+    double z = 0;
+    if (unit && *unit && snprintf(zero, sizeof zero, "0 %s", unit) < (int)sizeof zero &&
+        (st = parse_num(zero, k, &z, spec, err)) != VC_OK)
+        return st;
+    *v -= z;
+    return VC_OK;
+}
+
 vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v, vc_error *err)
 {
     memset(v, 0, sizeof *v);
@@ -197,7 +219,8 @@ vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v
         if (n == VC_APP_STUDY_MAX_LIST)
             return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': at most %d values", spec,
                                 VC_APP_STUDY_MAX_LIST);
-        vc_status st = parse_num(tok, k, &val[n++], spec, err);
+        vc_status st = v->dist == VC_STUDY_NORMAL && n == 1 ? parse_spread(tok, k, &val[n++], spec, err)
+                                                            : parse_num(tok, k, &val[n++], spec, err);
         if (st != VC_OK)
             return st;
     }
@@ -216,41 +239,47 @@ vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v
     return VC_OK;
 }
 
+/* One line of a tolerance file (s: the line, cut and trimmed here). */
+static vc_status tolerance_line(const char *path, int ln, char *s, vc_app_study_var *vars, int *n,
+                                int max, vc_error *err)
+{
+    char *hash = strchr(s, '#');
+    if (hash)
+        *hash = '\0';
+    while (*s == ' ' || *s == '\t')
+        s++;
+    size_t L = strlen(s);
+    while (L && (s[L - 1] == '\r' || s[L - 1] == ' ' || s[L - 1] == '\t'))
+        s[--L] = '\0';
+    if (!*s || *s == '[' || *s == ';')
+        return VC_OK;
+    if (*n == max)
+        return vc_error_set(err, VC_ERR_INPUT, path, ln, "more than %d tolerances", max);
+    if (vc_app_study_parse_var(s, 0, &vars[*n], err) != VC_OK) { /* a bad file, not a bad command line */
+        err->status = VC_ERR_INPUT;
+        snprintf(err->file, sizeof err->file, "%s", path);
+        err->line = ln;
+        return VC_ERR_INPUT;
+    }
+    (*n)++;
+    return VC_OK;
+}
+
 vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars, int *n, int max,
                                        vc_error *err)
 {
-    FILE *fp = fopen(path, "r");
-    if (!fp)
-        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
-    char line[1200];
+    /* the one text reader: a regular file (no FIFO hang), size cap, UTF-8, no NUL,
+     * recorded as an input; lines of any length, never split */
+    char *text = NULL;
+    vc_status st = vc_file_read_text(path, "tolerance file", &text, NULL, err);
     int ln = 0;
-    vc_status st = VC_OK;
-    while (st == VC_OK && fgets(line, sizeof line, fp)) {
-        ln++;
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = '\0';
-        char *s = line;
-        while (*s == ' ' || *s == '\t')
-            s++;
-        size_t L = strlen(s);
-        while (L && (s[L - 1] == '\n' || s[L - 1] == '\r' || s[L - 1] == ' ' || s[L - 1] == '\t'))
-            s[--L] = '\0';
-        if (!*s || *s == '[' || *s == ';')
-            continue;
-        if (*n == max) {
-            st = vc_error_set(err, VC_ERR_INPUT, path, ln, "more than %d tolerances", max);
-            break;
-        }
-        st = vc_app_study_parse_var(s, 0, &vars[*n], err);
-        if (st != VC_OK) { /* a bad file, not a bad command line */
-            st = err->status = VC_ERR_INPUT;
-            snprintf(err->file, sizeof err->file, "%s", path);
-            err->line = ln;
-        } else
-            (*n)++;
+    for (char *p = text, *e; st == VC_OK && p && *p; p = e ? e + 1 : NULL) {
+        e = strchr(p, '\n');
+        if (e)
+            *e = '\0';
+        st = tolerance_line(path, ++ln, p, vars, n, max, err);
     }
-    fclose(fp);
+    free(text);
     return st;
 }
 
@@ -639,8 +668,46 @@ static vc_status check_opts(const vc_app_study_opts *o, int *np, vc_error *err)
     return VC_OK;
 }
 
+/* FNV-1a, 64 bits (Fowler, Noll and Vo; IETF draft-eastlake-fnv): a fingerprint, not
+ * a defence against a forger. */
+static uint64_t fnv1a(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t k = 0; k < n; k++)
+        h = (h ^ p[k]) * 0x100000001b3ULL;
+    return h;
+}
+
+/* The study's identity (docs/study.md, "Shards"): the effective design (its INI text,
+ * overrides included), every variable with its distribution and the options that
+ * change a point's row; shards of one study carry the same, merge refuses others. */
+static uint64_t study_id(const vc_design_file *df, const vc_app_study_opts *o)
+{
+    uint64_t h = 0xcbf29ce484222325ULL;
+    char *ini = vc_design_to_ini(df);
+    if (ini)
+        h = fnv1a(h, ini, strlen(ini));
+    free(ini);
+    for (int j = 0; j < o->n_vars; j++) {
+        const vc_app_study_var *v = &o->var[j];
+        int dist = (int)v->dist;
+        h = fnv1a(h, v->key, strlen(v->key) + 1);
+        h = fnv1a(h, &dist, sizeof dist);
+        h = fnv1a(h, &v->a, sizeof v->a);
+        h = fnv1a(h, &v->b, sizeof v->b);
+        h = fnv1a(h, &v->n, sizeof v->n);
+        if (v->dist == VC_STUDY_LIST)
+            h = fnv1a(h, v->list, (size_t)v->n * sizeof v->list[0]);
+    }
+    int opt[2] = {o->samples, o->lhs};
+    h = fnv1a(h, opt, sizeof opt);
+    h = fnv1a(h, &o->seed, sizeof o->seed);
+    return fnv1a(h, &o->stroke_m, sizeof o->stroke_m);
+}
+
 /* The result's shape: column names and the CSV's first line. */
-static void result_header(const vc_app_study_opts *o, int np, int n_cols, vc_app_study_result *r)
+static void result_header(const vc_design_file *df, const vc_app_study_opts *o, int np, int n_cols,
+                          vc_app_study_result *r)
 {
     r->n_points = np;
     r->n_vars = o->n_vars;
@@ -650,8 +717,8 @@ static void result_header(const vc_app_study_opts *o, int np, int n_cols, vc_app
         snprintf(r->names[1 + j], sizeof r->names[0], "%s", o->var[j].key);
     for (int k = 0; k < N_OUT; k++)
         snprintf(r->names[1 + o->n_vars + k], sizeof r->names[0], "%s", OUT_NAMES[k]);
-    snprintf(r->meta, sizeof r->meta, "vcoil study: points=%d seed=%llu%s", np, o->seed,
-             o->lhs ? " lhs" : "");
+    snprintf(r->meta, sizeof r->meta, "vcoil study: points=%d seed=%llu%s id=%016llx", np, o->seed,
+             o->lhs ? " lhs" : "", (unsigned long long)study_id(df, o));
 }
 
 /* The table and the profiles (read-only, shared by the workers). */
@@ -774,7 +841,7 @@ vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_
     c.base = df;
     c.o = o;
     c.n_cols = 1 + o->n_vars + N_OUT;
-    result_header(o, c.np, c.n_cols, r);
+    result_header(df, o, c.np, c.n_cols, r);
     int *perm = NULL;
     worker *w = NULL;
     if ((st = ctx_init(&c, df, &perm, err)) == VC_OK && (st = workers_new(&c, df, &w, err)) == VC_OK)

@@ -12,6 +12,7 @@
 
 #include "app/plot.h"
 #include "app/study_int.h"
+#include "core/fileio.h"
 
 static const char *const OUTS[] = {
 #define X(n) #n,
@@ -258,9 +259,9 @@ static cJSON *summary(const vc_app_study_result *r)
                                         "latency"};
     int cw = col_of(r, "worst_check"), nw[8] = {0};
     for (int i = 0; i < r->n_rows; i++) {
-        int w = (int)r->rows[(size_t)i * (size_t)r->n_cols + (size_t)cw];
+        double w = r->rows[(size_t)i * (size_t)r->n_cols + (size_t)cw]; /* a merged table's */
         if (w >= 0 && w < 8)
-            nw[w]++;
+            nw[(int)w]++;
     }
     cJSON *wc = cJSON_AddObjectToObject(root, "worst_check_points");
     for (int k = 0; k < 8; k++)
@@ -279,40 +280,34 @@ static cJSON *summary(const vc_app_study_result *r)
     return root;
 }
 
+/* Both files through the one atomic writer (core/fileio.h): a unique temporary
+ * beside the target, fsync, rename; never over a file the command read. */
 static vc_status write_csv(const char *path, const vc_app_study_result *r, vc_error *err)
 {
-    char tmp[1310];
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    FILE *fp = fopen(tmp, "w");
-    if (!fp)
-        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot write: %s", strerror(errno));
-    fprintf(fp, "# %s\n", r->meta);
+    vc_afile f;
+    vc_status st = vc_afile_open(&f, path, NULL, 0, err);
+    if (st != VC_OK)
+        return st;
+    fprintf(f.fp, "# %s\n", r->meta);
     for (int k = 0; k < r->n_cols; k++)
-        fprintf(fp, "%s%s", k ? "," : "", r->names[k]);
-    fputc('\n', fp);
+        fprintf(f.fp, "%s%s", k ? "," : "", r->names[k]);
+    fputc('\n', f.fp);
     for (int i = 0; i < r->n_rows; i++)
         for (int k = 0; k < r->n_cols; k++)
-            fprintf(fp, "%.17g%c", r->rows[(size_t)i * (size_t)r->n_cols + (size_t)k],
+            fprintf(f.fp, "%.17g%c", r->rows[(size_t)i * (size_t)r->n_cols + (size_t)k],
                     k + 1 < r->n_cols ? ',' : '\n');
-    int bad = ferror(fp);
-    bad |= fclose(fp) != 0;
-    if (bad || rename(tmp, path) != 0) {
-        remove(tmp);
-        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot write: %s", strerror(errno));
-    }
-    return VC_OK;
+    return vc_afile_commit(&f, err);
 }
 
 static vc_status write_text(const char *path, const char *text, vc_error *err)
 {
-    FILE *fp = fopen(path, "w");
-    if (!fp)
-        return vc_error_set(err, VC_ERR_IO, path, 0, "cannot write: %s", strerror(errno));
-    fputs(text, fp);
-    fputc('\n', fp);
-    int bad = ferror(fp);
-    bad |= fclose(fp) != 0;
-    return bad ? vc_error_set(err, VC_ERR_IO, path, 0, "cannot write") : VC_OK;
+    vc_afile f;
+    vc_status st = vc_afile_open(&f, path, NULL, 0, err);
+    if (st != VC_OK)
+        return st;
+    fputs(text, f.fp);
+    fputc('\n', f.fp);
+    return vc_afile_commit(&f, err);
 }
 
 static vc_status plots(const char *out, const vc_app_study_result *r, vc_error *err)
@@ -322,17 +317,22 @@ static vc_status plots(const char *out, const vc_app_study_result *r, vc_error *
     double lo = HUGE_VAL, hi = -HUGE_VAL;
     for (int i = 0; i < n; i++) {
         double v = r->rows[(size_t)i * (size_t)r->n_cols + (size_t)col];
-        lo = fmin(lo, v);
-        hi = fmax(hi, v);
+        if (isfinite(v)) {
+            lo = fmin(lo, v);
+            hi = fmax(hi, v);
+        }
     }
+    if (!(lo <= hi))
+        lo = hi = 0;
     if (!(hi > lo)) {
         lo -= 0.5;
         hi += 0.5;
     }
     double cnt[NB] = {0}, hx[2 * NB + 2], hy[2 * NB + 2];
     for (int i = 0; i < n; i++) {
-        int b = (int)((r->rows[(size_t)i * (size_t)r->n_cols + (size_t)col] - lo) / (hi - lo) * NB);
-        cnt[b < 0 ? 0 : b >= NB ? NB - 1 : b]++;
+        double u = (r->rows[(size_t)i * (size_t)r->n_cols + (size_t)col] - lo) / (hi - lo) * NB;
+        if (isfinite(u)) /* bounded before the cast */
+            cnt[u < 1 ? 0 : u >= NB ? NB - 1 : (int)u]++;
     }
     /* a step outline: each bin's top from its left to its right edge */
     hx[0] = lo;
@@ -398,105 +398,172 @@ vc_status vc_study_write(const char *out, vc_app_study_result *r, vc_error *err)
 
 /* ---- merge ---- */
 
-static char *read_all(const char *path, vc_error *err)
+/* A shard's table, read through the hardened reader (core/fileio.h: a regular file,
+ * size-capped, recorded as an input so the merge never writes over it). */
+static char *read_table(const char *path, vc_error *err)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp) {
-        vc_error_set(err, VC_ERR_IO, path, 0, "cannot open: %s", strerror(errno));
+    char *s = NULL;
+    size_t n = 0;
+    if (vc_file_read_all(path, &s, &n, err) != VC_OK)
+        return NULL;
+    if (strlen(s) != n) {
+        vc_error_set(err, VC_ERR_INPUT, path, 0, "NUL byte in the table (not a vcoil study table)");
+        free(s);
         return NULL;
     }
-    fseek(fp, 0, SEEK_END);
-    long n = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    char *s = n >= 0 ? malloc((size_t)n + 1) : NULL;
-    if (s && fread(s, 1, (size_t)n, fp) != (size_t)n) {
-        free(s);
-        s = NULL;
-    }
-    fclose(fp);
-    if (!s)
-        vc_error_set(err, VC_ERR_IO, path, 0, "cannot read");
-    else
-        s[n] = '\0';
     return s;
+}
+
+/* The first shard's header fixes the study's layout: "point", 1..VC_APP_STUDY_MAX_VARS
+ * design keys, then exactly the output columns in their order; anything else is not a
+ * table this version wrote (and a wrong column count would index past the arrays). */
+static vc_status parse_layout(const char *path, const char *hdr, vc_app_study_result *r, vc_error *err)
+{
+    int nc = 0;
+    const int cap = (int)(sizeof r->names / sizeof r->names[0]);
+    for (const char *p = hdr;;) {
+        const char *e = strchr(p, ',');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        if (nc == cap || len == 0 || len >= sizeof r->names[0])
+            return vc_error_set(err, VC_ERR_INPUT, path, 2, "unexpected columns (not a vcoil study table)");
+        memcpy(r->names[nc], p, len);
+        r->names[nc++][len] = '\0';
+        if (!e)
+            break;
+        p = e + 1;
+    }
+    r->n_cols = nc;
+    r->n_vars = nc - 1 - N_OUTS;
+    if (r->n_vars < 1 || r->n_vars > VC_APP_STUDY_MAX_VARS || strcmp(r->names[0], "point") != 0)
+        return vc_error_set(err, VC_ERR_INPUT, path, 2,
+                            "unexpected columns: point, 1..%d variables and the %d outputs expected",
+                            VC_APP_STUDY_MAX_VARS, N_OUTS);
+    for (int j = 1; j <= r->n_vars; j++) {
+        char sec[128];
+        snprintf(sec, sizeof sec, "%s", r->names[j]);
+        char *dot = strchr(sec, '.');
+        if (dot)
+            *dot = '\0';
+        if (!dot || vc_design_find(sec, dot + 1) < 0)
+            return vc_error_set(err, VC_ERR_INPUT, path, 2, "column %d '%s' is not a design key", j + 1,
+                                r->names[j]);
+    }
+    for (int k = 0; k < N_OUTS; k++)
+        if (strcmp(r->names[1 + r->n_vars + k], OUTS[k]) != 0)
+            return vc_error_set(err, VC_ERR_INPUT, path, 2, "column %d is '%s', expected '%s'",
+                                2 + r->n_vars + k, r->names[1 + r->n_vars + k], OUTS[k]);
+    return VC_OK;
+}
+
+/* One row "i,v1,...": every field a number, i a point of the study. */
+static vc_status parse_row(const char *path, int ln, char *row, const vc_app_study_result *r,
+                           double *v, int *point, vc_error *err)
+{
+    char *p = row, *end = row;
+    int k = 0;
+    for (; k < r->n_cols; k++) {
+        v[k] = strtod(p, &end);
+        if (end == p)
+            break;
+        p = *end == ',' ? end + 1 : end;
+    }
+    if (k != r->n_cols || *end != '\0' || !(v[0] >= 0 && v[0] < r->n_points) || v[0] != floor(v[0]))
+        return vc_error_set(err, VC_ERR_INPUT, path, ln, "bad row (%d fields of %d, or a point not "
+                            "in 0..%d)", k, r->n_cols, r->n_points - 1);
+    *point = (int)v[0];
+    return VC_OK;
+}
+
+/* The first line "# vcoil study: points=N seed=S [lhs] id=H shard=K/N": the study's
+ * identity (the design's hash, the variables and distributions, the options:
+ * app_study.c) without the shard part; every shard must carry the same. */
+static vc_status parse_meta(const char *path, const char *line, char *meta, size_t size, int *np,
+                            vc_error *err)
+{
+    if (!line || strncmp(line, "# vcoil study: ", 15) != 0 || strlen(line + 2) >= size)
+        return vc_error_set(err, VC_ERR_INPUT, path, 1, "not a vcoil study table");
+    snprintf(meta, size, "%s", line + 2);
+    char *sh = strstr(meta, " shard=");
+    if (sh)
+        *sh = '\0';
+    const char *pp = strstr(meta, "points=");
+    char *end = NULL;
+    long n = pp ? strtol(pp + 7, &end, 10) : 0;
+    if (!pp || end == pp + 7 || *end != ' ' || n < 1 || n > VC_APP_STUDY_MAX_POINTS)
+        return vc_error_set(err, VC_ERR_INPUT, path, 1, "not a vcoil study table (points=)");
+    if (!strstr(meta, " id="))
+        return vc_error_set(err, VC_ERR_INPUT, path, 1,
+                            "a shard without the study's identity (id=; written by an older vcoil?)");
+    *np = (int)n;
+    return VC_OK;
+}
+
+/* Read shard d into r (the first one sets the layout) and mark its points in have. */
+static vc_status merge_one(const char *dir, int d, vc_app_study_result *r, char **have, int *seen,
+                           vc_error *err)
+{
+    char path[1300];
+    snprintf(path, sizeof path, "%s/study.csv", dir);
+    char *txt = read_table(path, err);
+    if (!txt)
+        return err->status;
+    char *save = NULL, *line = strtok_r(txt, "\n", &save);
+    char meta[sizeof r->meta];
+    int np = 0;
+    vc_status st = parse_meta(path, line, meta, sizeof meta, &np, err);
+    char *hdr = st == VC_OK ? strtok_r(NULL, "\n", &save) : NULL;
+    if (st == VC_OK && !hdr)
+        st = vc_error_set(err, VC_ERR_INPUT, path, 2, "no header line");
+    if (st == VC_OK && d == 0) {
+        snprintf(r->meta, sizeof r->meta, "%s", meta);
+        r->n_points = np;
+        if ((st = parse_layout(path, hdr, r, err)) == VC_OK) {
+            r->rows = calloc((size_t)np * (size_t)r->n_cols, sizeof *r->rows);
+            *have = calloc((size_t)np, 1);
+            if (!r->rows || !*have)
+                st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        }
+    } else if (st == VC_OK) {
+        vc_app_study_result shape;
+        if (strcmp(meta, r->meta) != 0)
+            st = vc_error_set(err, VC_ERR_INPUT, path, 1, "a shard of another study ('%s', not '%s')",
+                              meta, r->meta);
+        else if ((st = parse_layout(path, hdr, &shape, err)) == VC_OK) {
+            int same = shape.n_cols == r->n_cols;
+            for (int k = 0; same && k < r->n_cols; k++)
+                same = strcmp(shape.names[k], r->names[k]) == 0;
+            if (!same)
+                st = vc_error_set(err, VC_ERR_INPUT, path, 2, "a shard of another study (other columns)");
+        }
+    }
+    int ln = 2;
+    for (char *row = st == VC_OK ? strtok_r(NULL, "\n", &save) : NULL; st == VC_OK && row;
+         row = strtok_r(NULL, "\n", &save)) {
+        double v[VC_APP_STUDY_MAX_VARS + 1 + N_OUTS];
+        int i = 0;
+        if ((st = parse_row(path, ++ln, row, r, v, &i, err)) != VC_OK)
+            break;
+        if ((*have)[i]) {
+            st = vc_error_set(err, VC_ERR_INPUT, path, ln, "point %d appears twice", i);
+            break;
+        }
+        (*have)[i] = 1;
+        (*seen)++;
+        memcpy(r->rows + (size_t)i * (size_t)r->n_cols, v, (size_t)r->n_cols * sizeof *v);
+    }
+    free(txt);
+    return st;
 }
 
 vc_status vc_app_study_merge(const char *const *dirs, int n_dirs, const char *out,
                              vc_app_study_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    char *have = NULL, header[8192] = "";
+    char *have = NULL;
     vc_status st = VC_OK;
     int seen = 0;
-    for (int d = 0; st == VC_OK && d < n_dirs; d++) {
-        char path[1300];
-        snprintf(path, sizeof path, "%s/study.csv", dirs[d]);
-        char *txt = read_all(path, err);
-        if (!txt) {
-            st = err->status;
-            break;
-        }
-        char *save = NULL, *line = strtok_r(txt, "\n", &save);
-        char meta[256] = "";
-        if (line && strncmp(line, "# ", 2) == 0) {
-            snprintf(meta, sizeof meta, "%s", line + 2);
-            char *sh = strstr(meta, " shard=");
-            if (sh)
-                *sh = '\0';
-        }
-        char *hdr = line ? strtok_r(NULL, "\n", &save) : NULL;
-        int np = 0;
-        const char *pp = strstr(meta, "points=");
-        if (!hdr || !pp || sscanf(pp, "points=%d", &np) != 1 || np < 1 || np > VC_APP_STUDY_MAX_POINTS) {
-            st = vc_error_set(err, VC_ERR_INPUT, path, 1, "not a vcoil study table");
-        } else if (d == 0) {
-            snprintf(r->meta, sizeof r->meta, "%s", meta);
-            snprintf(header, sizeof header, "%s", hdr);
-            r->n_points = np;
-            r->n_cols = 0;
-            char hb[8192];
-            snprintf(hb, sizeof hb, "%s", hdr);
-            char *s2 = NULL;
-            for (char *t = strtok_r(hb, ",", &s2); t && r->n_cols < (int)(sizeof r->names / sizeof r->names[0]);
-                 t = strtok_r(NULL, ",", &s2))
-                snprintf(r->names[r->n_cols++], sizeof r->names[0], "%s", t);
-            r->n_vars = r->n_cols - 1 - N_OUTS;
-            r->rows = calloc((size_t)np * (size_t)r->n_cols, sizeof *r->rows);
-            have = calloc((size_t)np, 1);
-            if (!r->rows || !have)
-                st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-            if (st == VC_OK && r->n_vars < 1)
-                st = vc_error_set(err, VC_ERR_INPUT, path, 2, "unexpected columns");
-        } else if (strcmp(meta, r->meta) != 0 || strcmp(hdr, header) != 0) {
-            st = vc_error_set(err, VC_ERR_INPUT, path, 1, "a shard of another study ('%s', not '%s')",
-                              meta, r->meta);
-        }
-        int ln = 2;
-        for (char *row = st == VC_OK ? strtok_r(NULL, "\n", &save) : NULL; st == VC_OK && row;
-             row = strtok_r(NULL, "\n", &save)) {
-            ln++;
-            double v[VC_APP_STUDY_MAX_VARS + 16];
-            char *p = row, *end;
-            int k = 0;
-            for (; k < r->n_cols; k++) {
-                v[k] = strtod(p, &end);
-                if (end == p)
-                    break;
-                p = *end == ',' ? end + 1 : end;
-            }
-            int i = (int)v[0];
-            if (k != r->n_cols || *end != '\0' || i < 0 || i >= r->n_points || v[0] != i)
-                st = vc_error_set(err, VC_ERR_INPUT, path, ln, "bad row");
-            else if (have[i])
-                st = vc_error_set(err, VC_ERR_INPUT, path, ln, "point %d appears twice", i);
-            else {
-                have[i] = 1;
-                seen++;
-                memcpy(r->rows + (size_t)i * (size_t)r->n_cols, v, (size_t)r->n_cols * sizeof *v);
-            }
-        }
-        free(txt);
-    }
+    for (int d = 0; st == VC_OK && d < n_dirs; d++)
+        st = merge_one(dirs[d], d, r, &have, &seen, err);
     if (st == VC_OK && seen != r->n_points) {
         int miss = 0;
         while (miss < r->n_points && have[miss])

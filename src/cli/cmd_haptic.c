@@ -2,6 +2,7 @@
  * loop against the acoustic action (src/app/app_haptic.c; docs/haptic.md). Parses,
  * calls, renders. */
 #include <stddef.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -73,9 +74,17 @@ static int on_opt(const char *name, const char *value, void *user)
                Q("--lead", VC_DIM_TIME, lead_s)};
 #undef Q
     for (size_t k = 0; k < sizeof qty / sizeof qty[0]; k++)
-        if (strcmp(name, qty[k].name) == 0)
-            return vc_cli_quantity(name, value, qty[k].dim,
-                                   (double *)(void *)((char *)o + qty[k].off));
+        if (strcmp(name, qty[k].name) == 0) {
+            double *v = (double *)(void *)((char *)o + qty[k].off);
+            if (vc_cli_quantity(name, value, qty[k].dim, v))
+                return 1;
+            /* magnitudes, never negative (a negative one would silently mean "auto");
+             * a lead is a loop delay, not a time jump (issue 27) */
+            double hi = strcmp(name, "--lead") == 0 || strcmp(name, "--delay") == 0 ? 0.1 : HUGE_VAL;
+            if (!(*v >= 0) || *v > hi)
+                return vc_cli_usage("%s: '%s' is out of range (0..%g)", name, value, hi);
+            return 0;
+        }
     if (strcmp(name, "--window") == 0) {
         char *end;
         long w = strtol(value, &end, 10);

@@ -1,5 +1,8 @@
 /* cmd_study.c - `vcoil study DESIGN` and `vcoil study merge DIR... -o DIR`: parsing and
  * rendering only (src/app/app_study.c does the work; docs/study.md). */
+#include <ctype.h>
+#include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,18 +61,23 @@ static int on_opt(const char *name, const char *value, void *user)
         o->samples = (int)n;
         o->lhs = o->lhs || name[2] == 'l';
     } else if (strcmp(name, "--seed") == 0) {
+        errno = 0; /* strtoull would take "-1" as 2^64 - 1 and " 5" as 5 */
         o->seed = strtoull(value, &end, 10);
-        if (*end || !*value)
-            return vc_cli_usage("--seed: a whole number");
+        if (*end || !isdigit((unsigned char)value[0]) || errno)
+            return vc_cli_usage("--seed: '%s' is not a whole number 0..%llu", value, ULLONG_MAX);
     } else if (strcmp(name, "--jobs") == 0) {
         long n = strtol(value, &end, 10);
         if (*end || n < 1 || n > 256)
             return vc_cli_usage("--jobs: 1..256");
         o->jobs = (int)n;
     } else if (strcmp(name, "--shard") == 0) {
-        if (sscanf(value, "%d/%d", &o->shard_k, &o->shard_n) != 2 || o->shard_n < 1 ||
-            o->shard_k < 0 || o->shard_k >= o->shard_n)
-            return vc_cli_usage("--shard K/N with 0 <= K < N");
+        char *slash = NULL; /* strict: digits '/' digits, nothing after */
+        long k = isdigit((unsigned char)value[0]) ? strtol(value, &slash, 10) : -1;
+        long n = slash && *slash == '/' && isdigit((unsigned char)slash[1]) ? strtol(slash + 1, &end, 10) : 0;
+        if (!end || *end || n < 1 || n > VC_APP_STUDY_MAX_POINTS || k < 0 || k >= n)
+            return vc_cli_usage("--shard: '%s' is not K/N with 0 <= K < N", value);
+        o->shard_k = (int)k;
+        o->shard_n = (int)n;
     } else if (strcmp(name, "--stroke") == 0) {
         if (vc_units_parse(value, VC_DIM_LENGTH, &o->stroke_m, &err) != VC_OK)
             return vc_cli_fail(&err);

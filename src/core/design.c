@@ -13,6 +13,7 @@
 #include "core/consts.h"
 #include "core/csv.h"
 #include "core/fileio.h"
+#include "core/ini_read.h"
 
 const char *vc_origin_str(vc_origin o)
 {
@@ -225,11 +226,11 @@ vc_status vc_design_new(vc_design_file **out, vc_error *err)
     return VC_OK;
 }
 
-/* inih does not report line numbers to the handler in Debian's build, so the
- * reader counts the lines it hands over; the handler runs right after. */
+/* inih does not report line numbers to the handler in Debian's build and reads a
+ * line into 200 bytes: core/ini_read.h hands it the lines (any length) and counts
+ * them; the handler runs right after. */
 typedef struct {
-    const char *p;
-    int line;
+    vc_ini_read rd;
     vc_design_file *df;
     const char *name;
     vc_error *err;
@@ -237,45 +238,18 @@ typedef struct {
     unsigned char *seen;
 } parse_ctx;
 
-static char *reader(char *str, int num, void *stream)
-{
-    parse_ctx *c = stream;
-    if (!*c->p)
-        return NULL;
-    int i = 0;
-    while (i < num - 1 && c->p[0]) {
-        char ch = *c->p++;
-        str[i++] = ch;
-        if (ch == '\n')
-            break;
-    }
-    str[i] = '\0';
-    /* inih would parse the rest of a line longer than its buffer as a line of its
-     * own (a comment's tail becoming a key): refuse the line instead */
-    if (i == num - 1 && str[i - 1] != '\n' && c->p[0] && !(c->p[0] == '\n') &&
-        !(c->p[0] == '\r' && c->p[1] == '\n')) {
-        if (c->status == VC_OK) {
-            c->status = vc_error_set(c->err, VC_ERR_INPUT, c->name, c->line + 1,
-                                     "line longer than %d characters (split it or shorten the "
-                                     "comment)", num - 1);
-        }
-        return NULL;
-    }
-    if (i > 0 && str[i - 1] == '\n')
-        c->line++;
-    else if (!*c->p)
-        c->line++;
-    return str;
-}
-
 static int handler(void *user, const char *section, const char *name, const char *value)
 {
     parse_ctx *c = user;
     if (c->status != VC_OK)
         return 1; /* keep the first error */
-    int line = c->line;
+    int line = c->rd.line;
     if (!name) /* a section header alone (inih calls with name NULL when compiled so) */
         return 1;
+    if (!(value = vc_ini_value(&c->rd, value))) {
+        c->status = vc_error_set(c->err, VC_ERR_NOMEM, c->name, line, "out of memory");
+        return 1;
+    }
     if (!section_known(section)) {
         c->status = vc_error_set(c->err, VC_ERR_INPUT, c->name, line,
                                  "unknown section [%s] (see `vcoil design schema`)", section);
@@ -307,54 +281,6 @@ static int handler(void *user, const char *section, const char *name, const char
     return 1;
 }
 
-/* Every byte of a design is text: no NUL (C strings would end there and the rest
- * revert to defaults), valid UTF-8 (RFC 3629: no overlong forms, surrogates or code
- * points above U+10FFFF), no control characters but tab, CR and LF. */
-static vc_status check_bytes(const char *text, size_t len, const char *name, vc_error *err)
-{
-    const unsigned char *p = (const unsigned char *)text, *end = p + len;
-    int line = 1;
-    while (p < end) {
-        unsigned c = *p;
-        if (c == '\n') {
-            line++;
-            p++;
-            continue;
-        }
-        if (c == 0)
-            return vc_error_set(err, VC_ERR_INPUT, name, line,
-                                "NUL byte in the design (a binary or UTF-16 file?)");
-        if (c < 0x20 || c == 0x7f) {
-            if (c != '\t' && c != '\r')
-                return vc_error_set(err, VC_ERR_INPUT, name, line,
-                                    "control character 0x%02x in the design", c);
-            p++;
-            continue;
-        }
-        if (c < 0x80) {
-            p++;
-            continue;
-        }
-        int n = c >= 0xc2 && c <= 0xdf ? 1 : (c & 0xf0) == 0xe0 ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : -1;
-        int ok = n > 0 && end - p > n;
-        for (int k = 1; ok && k <= n; k++)
-            ok = (p[k] & 0xc0) == 0x80;
-        if (ok && c == 0xe0)
-            ok = p[1] >= 0xa0; /* overlong */
-        if (ok && c == 0xed)
-            ok = p[1] < 0xa0; /* UTF-16 surrogates */
-        if (ok && c == 0xf0)
-            ok = p[1] >= 0x90; /* overlong */
-        if (ok && c == 0xf4)
-            ok = p[1] < 0x90; /* above U+10FFFF */
-        if (!ok)
-            return vc_error_set(err, VC_ERR_INPUT, name, line,
-                                "invalid UTF-8 (byte 0x%02x; save the file as UTF-8)", c);
-        p += n + 1;
-    }
-    return VC_OK;
-}
-
 vc_status vc_design_parse_string(vc_design_file *df, const char *text, const char *name,
                                  vc_error *err)
 {
@@ -362,19 +288,24 @@ vc_status vc_design_parse_string(vc_design_file *df, const char *text, const cha
     if (!err)
         err = &local;
     vc_error_clear(err);
-    vc_status bs = check_bytes(text, strlen(text), name, err);
+    vc_status bs = vc_text_check(text, strlen(text), name, "design", err);
     if (bs != VC_OK)
         return bs;
-    parse_ctx c = {text, 0, df, name, err, VC_OK, NULL};
+    parse_ctx c = {{0}, df, name, err, VC_OK, NULL};
+    vc_ini_read_init(&c.rd, text);
     c.seen = calloc((size_t)vc_design_n_keys(), 1);
     if (!c.seen)
         return vc_error_set(err, VC_ERR_NOMEM, name, 0, "out of memory");
     /* Sections appear before keys: an empty unknown section is caught by a scan
      * below, since inih only reports sections through their keys. */
-    int r = ini_parse_stream(reader, &c, handler, &c);
+    int r = ini_parse_stream(vc_ini_read_line, &c.rd, handler, &c);
     free(c.seen);
+    vc_ini_read_free(&c.rd);
     if (c.status != VC_OK)
         return c.status;
+    if (c.rd.too_long)
+        return vc_error_set(err, VC_ERR_INPUT, name, c.rd.too_long,
+                            "a section header or key name longer than inih's %d characters", 199);
     if (r > 0)
         return vc_error_set(err, VC_ERR_INPUT, name, r,
                             "syntax error (expected [section], key = value, or a ; or # comment)");
@@ -712,9 +643,7 @@ vc_status vc_design_load_data(const char *path, const char *const *sets, int n_s
     snprintf(df->d.files.data, sizeof df->d.files.data, "%s", data_dir ? data_dir : "data");
     if (path) {
         size_t len = 0;
-        s = vc_file_read_all(path, &text, &len, err);
-        if (s == VC_OK)
-            s = check_bytes(text, len, path, err); /* NULs before the string ends at one */
+        s = vc_file_read_text(path, "design", &text, &len, err); /* NULs before the string ends at one */
         if (s != VC_OK)
             goto fail;
         s = vc_design_parse_string(df, text, path, err);

@@ -16,7 +16,7 @@
 #include "core/paths.h"
 #include "core/units.h"
 
-enum { VC_DESIGN_STR = 256 };
+enum { VC_DESIGN_STR = 1024 }; /* a value as written (a deep path fits) */
 /* fem.keys upper bound: mesh/mesh.h's VC_MESH_MAX_KEYS (core does not include
  * mesh/; cli_geom.c checks the two agree at compile time). */
 #define VC_MESH_MAX_KEYS_DESIGN 16

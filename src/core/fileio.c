@@ -1,5 +1,5 @@
 /* fileio.c - atomic output files (temp + fsync + rename) and whole-file helpers. */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* getrandom, O_NOFOLLOW, O_CLOEXEC */
 #include "core/fileio.h"
 #include "core/guard.h"
 
@@ -8,7 +8,9 @@
 #include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 int vc_file_same(const char *a, const char *b)
@@ -17,6 +19,31 @@ int vc_file_same(const char *a, const char *b)
     if (stat(a, &sa) != 0 || stat(b, &sb) != 0)
         return 0;
     return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+/* A temporary beside `path` that nobody can aim elsewhere: NAME.tmpPID.RANDOM[suffix]
+ * (unguessable: 48 bits from getrandom, or the clock when that fails) created with
+ * O_CREAT|O_EXCL|O_NOFOLLOW, so an existing file or a planted link makes the open fail
+ * instead of being followed; a few fresh names are tried. Returns the fd or -1. */
+static int create_tmp(const char *path, const char *suffix, char *tmp, size_t size)
+{
+    for (int tries = 0; tries < 8; tries++) {
+        unsigned long long r = 0;
+        if (getrandom(&r, sizeof r, 0) != (ssize_t)sizeof r) {
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            r = (unsigned long long)ts.tv_nsec * 0x9e3779b97f4a7c15ULL + (unsigned long long)tries;
+        }
+        if (snprintf(tmp, size, "%s.tmp%ld.%012llx%s", path, (long)getpid(), r & 0xffffffffffffULL,
+                     suffix ? suffix : "") >= (int)size) {
+            errno = ENAMETOOLONG;
+            return -1;
+        }
+        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+        if (fd >= 0 || errno != EEXIST)
+            return fd;
+    }
+    return -1;
 }
 
 vc_status vc_afile_open(vc_afile *f, const char *path, const char *const *inputs,
@@ -35,14 +62,8 @@ vc_status vc_afile_open(vc_afile *f, const char *path, const char *const *inputs
                                 "refusing to overwrite an input file (choose another output path)");
     }
     snprintf(f->path, sizeof f->path, "%s", path);
-    /* Same directory as the target so rename() stays atomic; pid keeps
-     * concurrent runs apart, O_EXCL refuses a stale collision. */
-    snprintf(f->tmp, sizeof f->tmp, "%s.tmp%ld", path, (long)getpid());
-    int fd = open(f->tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
-    if (fd < 0 && errno == EEXIST) {
-        unlink(f->tmp);
-        fd = open(f->tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
-    }
+    /* Same directory as the target so rename() stays atomic */
+    int fd = create_tmp(path, NULL, f->tmp, sizeof f->tmp);
     if (fd < 0) {
         vc_status s = vc_error_set(err, VC_ERR_IO, path, 0, "cannot create output file: %s",
                                    strerror(errno));
@@ -116,8 +137,7 @@ vc_status vc_tmp_begin(vc_tmpout *t, const char *path, const char *suffix, vc_er
     if (g != VC_OK)
         return g;
     snprintf(t->path, sizeof t->path, "%s", path);
-    snprintf(t->tmp, sizeof t->tmp, "%s.tmp%ld%s", path, (long)getpid(), suffix ? suffix : "");
-    int fd = open(t->tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int fd = create_tmp(path, suffix, t->tmp, sizeof t->tmp);
     if (fd < 0) {
         int e = errno;
         t->tmp[0] = '\0';
@@ -228,7 +248,7 @@ static vc_status read_all(const char *path, char **out, size_t *len, int guard, 
     }
     for (;;) {
         if (n + 1 >= cap) {
-            if (cap > ((size_t)1 << 40)) {
+            if (cap > ((size_t)1 << 30)) { /* 1 GiB: no input of vcoil is near */
                 free(buf);
                 fclose(fp);
                 return vc_error_set(err, VC_ERR_INPUT, path, 0, "file too large");
@@ -263,6 +283,72 @@ static vc_status read_all(const char *path, char **out, size_t *len, int guard, 
 vc_status vc_file_read_all(const char *path, char **out, size_t *len, vc_error *err)
 {
     return read_all(path, out, len, 1, err);
+}
+
+vc_status vc_text_check(const char *text, size_t len, const char *name, const char *what,
+                        vc_error *err)
+{
+    const unsigned char *p = (const unsigned char *)text, *end = p + len;
+    int line = 1;
+    while (p < end) {
+        unsigned c = *p;
+        if (c == '\n') {
+            line++;
+            p++;
+            continue;
+        }
+        if (c == 0)
+            return vc_error_set(err, VC_ERR_INPUT, name, line,
+                                "NUL byte in the %s (a binary or UTF-16 file?)", what);
+        if (c < 0x20 || c == 0x7f) {
+            if (c != '\t' && c != '\r')
+                return vc_error_set(err, VC_ERR_INPUT, name, line,
+                                    "control character 0x%02x in the %s", c, what);
+            p++;
+            continue;
+        }
+        if (c < 0x80) {
+            p++;
+            continue;
+        }
+        int n = c >= 0xc2 && c <= 0xdf ? 1 : (c & 0xf0) == 0xe0 ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : -1;
+        int ok = n > 0 && end - p > n;
+        for (int k = 1; ok && k <= n; k++)
+            ok = (p[k] & 0xc0) == 0x80;
+        if (ok && c == 0xe0)
+            ok = p[1] >= 0xa0; /* overlong */
+        if (ok && c == 0xed)
+            ok = p[1] < 0xa0; /* UTF-16 surrogates */
+        if (ok && c == 0xf0)
+            ok = p[1] >= 0x90; /* overlong */
+        if (ok && c == 0xf4)
+            ok = p[1] < 0x90; /* above U+10FFFF */
+        if (!ok)
+            return vc_error_set(err, VC_ERR_INPUT, name, line,
+                                "invalid UTF-8 (byte 0x%02x; save the file as UTF-8)", c);
+        p += n + 1;
+    }
+    return VC_OK;
+}
+
+vc_status vc_file_read_text(const char *path, const char *what, char **out, size_t *len,
+                            vc_error *err)
+{
+    size_t n = 0;
+    vc_status s = read_all(path, out, &n, 1, err);
+    if (s == VC_OK && n > VC_TEXT_MAX)
+        s = vc_error_set(err, VC_ERR_INPUT, path, 0, "the %s is larger than %d MiB", what,
+                         VC_TEXT_MAX >> 20);
+    if (s == VC_OK)
+        s = vc_text_check(*out, n, path, what, err);
+    if (s != VC_OK) {
+        free(*out);
+        *out = NULL;
+        return s;
+    }
+    if (len)
+        *len = n;
+    return VC_OK;
 }
 
 vc_status vc_mkdir_p(const char *path, vc_error *err)

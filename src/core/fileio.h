@@ -11,7 +11,7 @@
 typedef struct {
     FILE *fp;                /* write through this */
     char path[1024];         /* final name */
-    char tmp[1040];          /* temporary name in the same directory */
+    char tmp[1100];          /* temporary name in the same directory */
     int slot;                /* its entry in the guard's table (core/guard.h) */
 } vc_afile;
 
@@ -32,7 +32,7 @@ void vc_afile_abort(vc_afile *f);
  * `check(tmp)` (may be NULL) accepts the finished file, vc_tmp_abort removes it. */
 typedef struct {
     char path[1024];
-    char tmp[1060];
+    char tmp[1120];
     int slot;
 } vc_tmpout;
 vc_status vc_tmp_begin(vc_tmpout *t, const char *path, const char *suffix, vc_error *err);
@@ -49,6 +49,18 @@ vc_status vc_file_open_input(const char *path, FILE **out, vc_error *err);
  * counts the bytes, embedded NULs included). */
 vc_status vc_file_write_all(const char *path, const char *data, size_t len, vc_error *err);
 vc_status vc_file_read_all(const char *path, char **out, size_t *len, vc_error *err);
+
+/* The one text reader (issue 27): vc_file_read_all, then at most VC_TEXT_MAX bytes
+ * and every byte text (vc_text_check). `what` names the kind of file in messages
+ * ("design", "tolerance file"). Lines have no length limit. */
+enum { VC_TEXT_MAX = 64 << 20 };
+vc_status vc_file_read_text(const char *path, const char *what, char **out, size_t *len,
+                            vc_error *err);
+/* VC_ERR_INPUT naming `name` and the line unless every byte of text[0..len) is text:
+ * no NUL (C strings would end there), valid UTF-8 (RFC 3629: no overlong forms,
+ * surrogates or code points above U+10FFFF), no control characters but tab, CR, LF. */
+vc_status vc_text_check(const char *text, size_t len, const char *name, const char *what,
+                        vc_error *err);
 
 /* 1 if the two paths name the same existing file (same device and inode). */
 int vc_file_same(const char *a, const char *b);
