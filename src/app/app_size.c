@@ -1,5 +1,8 @@
 /* app_size.c - the presizing of paper 2.5.1 (Table 1) with Ipopt and NLopt, the turns
  * and wire choice of 2.6, sweeps (the design varied in memory) and the Pareto front. */
+#define _DEFAULT_SOURCE /* realpath */
+#include <limits.h>
+#include <stddef.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -629,6 +632,32 @@ static char *edit_sets(const vc_design_file *df, const vc_design_file *orig, cha
     return text;
 }
 
+/* A relative path in a written design is taken from the written file's folder, not the
+ * input's: the file keys whose value is a relative path (a '/' in it; a bare name is a
+ * shipped table) are written as the absolute path of the file they resolved to, so the
+ * copy loads and runs wherever it lands (issue 27: run's sized copy in DIR). */
+static char *edit_paths(const vc_design_file *df, const vc_design_file *orig, char *text)
+{
+    static const struct {
+        const char *section, *name;
+        size_t off; /* the resolved file in vc_design.files */
+    } FILE_KEYS[] = {{"iron", "material", offsetof(vc_design, files.iron)},
+                     {"wire", "table", offsetof(vc_design, files.wire)},
+                     {"plant", "kfx", offsetof(vc_design, files.kfx)}};
+    for (size_t k = 0; k < sizeof FILE_KEYS / sizeof FILE_KEYS[0] && text; k++) {
+        int i = vc_design_find(FILE_KEYS[k].section, FILE_KEYS[k].name);
+        const char *v = df->text[i], *resolved = (const char *)&df->d + FILE_KEYS[k].off;
+        char abs[PATH_MAX], key[128], old[VC_DESIGN_STR];
+        if (!strchr(v, '/') || v[0] == '/' || !resolved[0] || !realpath(resolved, abs) ||
+            strlen(abs) >= VC_DESIGN_STR)
+            continue;
+        snprintf(key, sizeof key, "%s.%s", FILE_KEYS[k].section, FILE_KEYS[k].name);
+        vc_design_format(orig, i, old, sizeof old);
+        text = edit_one(text, key, abs, "the relative path made absolute", old);
+    }
+    return text;
+}
+
 /* --write's start: the input's text with the --set overrides written in (edit_sets),
  * and *orig, the file as it is without them (the old values). Refuses a design with no
  * file and an output that is the input. */
@@ -649,7 +678,20 @@ static vc_status write_begin(const vc_design_file *df, const char *path, char **
         *text = NULL;
         return st;
     }
-    *text = edit_sets(df, *orig, *text);
+    *text = edit_paths(df, *orig, edit_sets(df, *orig, *text));
+    return VC_OK;
+}
+
+/* A sizing that did not converge writes no file (issue 27): its point is not an
+ * optimum, and a design "sized" there would be taken for one. */
+static vc_status write_allowed(const vc_app_size_result *r, const char *path, vc_error *err)
+{
+    if (r->best && !r->best->r.converged)
+        return vc_error_set(err, VC_ERR_NUMERIC, path, 0, "not written: the sizing did not converge (%s)",
+                            vc_solve_outcome_str(r->best->r.outcome));
+    if (r->fem && !r->fem->converged)
+        return vc_error_set(err, VC_ERR_NUMERIC, path, 0,
+                            "not written: the sizing with the FEM did not converge (%s)", r->fem->status);
     return VC_OK;
 }
 
@@ -681,7 +723,9 @@ static vc_status size_round_write(const vc_design_file *df, vc_app_size_result *
 {
     char *text = NULL;
     vc_design_file *orig = NULL;
-    vc_status st = write_begin(df, path, &text, &orig, err);
+    vc_status st = write_allowed(r, path, err);
+    if (st == VC_OK)
+        st = write_begin(df, path, &text, &orig, err);
     if (st != VC_OK)
         return st;
     const char *keys[2] = {"round.coil_height", "round.coil_depth"};
@@ -706,7 +750,9 @@ vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, con
         return vc_error_set(err, VC_ERR_CHECK, NULL, 0, "%s: the sizing has no complete result", path);
     char *text = NULL;
     vc_design_file *orig = NULL;
-    vc_status st = write_begin(df, path, &text, &orig, err);
+    vc_status st = write_allowed(r, path, err);
+    if (st == VC_OK)
+        st = write_begin(df, path, &text, &orig, err);
     if (st != VC_OK)
         return st;
     const vc_design *sd = &r->sized;

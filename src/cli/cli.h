@@ -88,6 +88,10 @@ int vc_cli_usage(const char *fmt, ...)
     __attribute__((format(printf, 1, 2)))
 #endif
     ;
+/* Exit 1 naming both options when two of a command's outputs name one path (the
+ * same string or the same existing file: the second would silently replace the
+ * first); 0 otherwise. names[k] is the option of paths[k]; NULL paths are unset. */
+int vc_cli_distinct_outputs(const char *const *names, const char *const *paths, int n);
 /* An option's word parsed by a library _parse (st, e): 0, or prints
  * "vcoil: error: <e.msg>" and returns 1 (the usage exit for vc_cli_parse's on_opt). */
 int vc_cli_choice(vc_status st, const vc_error *e);

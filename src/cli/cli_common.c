@@ -1,5 +1,6 @@
 /* cli_common.c - option parsing, error printing, design loading, JSON output. */
 #include "cli/cli.h"
+#include "core/fileio.h"
 #include "core/csv.h"
 
 #include <math.h>
@@ -133,6 +134,16 @@ int vc_cli_usage_text(const char *usage)
 {
     fputs(usage, stderr);
     return VC_EXIT_USAGE;
+}
+
+int vc_cli_distinct_outputs(const char *const *names, const char *const *paths, int n)
+{
+    for (int a = 0; a < n; a++)
+        for (int b = a + 1; b < n; b++)
+            if (paths[a] && paths[b] && (strcmp(paths[a], paths[b]) == 0 || vc_file_same(paths[a], paths[b])))
+                return vc_cli_usage("%s and %s name one file '%s' (two outputs, one path)", names[a],
+                                    names[b], paths[b]);
+    return 0;
 }
 
 int vc_cli_quantity(const char *name, const char *value, vc_dim dim, double *out)

@@ -77,6 +77,13 @@ static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *
     vc_design_file *df = NULL;
     if ((rc = vc_cli_load_design(design, c, &df)) != 0)
         return rc;
+    if (df->d.actuator.kind == VC_KIND_ROUND) { /* the sweep solves the flat model only */
+        vc_design_free(&df);
+        fprintf(stderr, "vcoil: error: %s: --sweep solves the flat model; a round design "
+                        "(actuator.kind = round) is not swept (use --stroke or --current-sweep)\n",
+                design);
+        return VC_EXIT_INPUT;
+    }
     vc_app_fem_sweep_opts so = {o->fem, &sw, c->n_sets + 1, o->csv, o->fem.plot};
     so.fem.plot = NULL;
     vc_app_fem_sweep_result r;
@@ -212,6 +219,10 @@ int vc_cli_fem(int argc, char **argv)
         return rc;
     if (o.sweep && o.stroke)
         return vc_cli_usage("--sweep and --stroke: one at a time");
+    const char *const out_names[] = {"--csv", "--vtk", "--plot"};
+    const char *const outs[] = {o.csv, o.fem.vtk, o.fem.plot};
+    if ((rc = vc_cli_distinct_outputs(out_names, outs, 3)) != 0)
+        return rc;
     if (o.isweep)
         return round_current(c.pos[0], &c, &o);
     if (o.sweep)

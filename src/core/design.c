@@ -13,6 +13,7 @@
 #include "core/consts.h"
 #include "core/csv.h"
 #include "core/fileio.h"
+#include "core/guard.h"
 #include "core/ini_read.h"
 
 const char *vc_origin_str(vc_origin o)
@@ -662,6 +663,12 @@ vc_status vc_design_load_data(const char *path, const char *const *sets, int n_s
         s = check_as_given(df, err);
     if (s != VC_OK)
         goto fail;
+    /* the files the design names are the command's inputs too, whether it reads
+     * them or not (an output never replaces a material or wire table; core/guard.h) */
+    const char *named[] = {df->d.files.iron, df->d.files.wire, df->d.files.action, df->d.files.kfx};
+    for (size_t k = 0; k < sizeof named / sizeof named[0]; k++)
+        if (named[k][0])
+            vc_guard_input(named[k]);
     free(text);
     *out = df;
     return VC_OK;
