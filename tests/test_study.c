@@ -364,13 +364,17 @@ static void test_bad_out(void **state)
     add_var(&o, "magnet.br=normal(1.3 T, 0.013 T)", 0);
     o.samples = 8;
     char out[700];
-    snprintf(out, sizeof out, "%s/no/such/folder", g_tmp);
+    snprintf(out, sizeof out, "%s/a_file", g_tmp); /* a folder under a file cannot be made */
+    FILE *fp = fopen(out, "w");
+    assert_non_null(fp);
+    fclose(fp);
+    snprintf(out, sizeof out, "%s/a_file/folder", g_tmp);
     o.out = out;
     vc_app_study_result r;
     vc_error err;
     vc_error_clear(&err);
     assert_int_equal(vc_app_study(df, &o, &r, &err), VC_ERR_IO);
-    assert_non_null(strstr(err.msg, "cannot create the folder"));
+    assert_non_null(strstr(err.msg, "cannot create"));
     assert_int_equal(r.solves, 0);
     vc_app_study_free(&r);
     vc_design_free(&df);

@@ -457,7 +457,7 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */
     vc_outdir od;
-    vc_status st = vc_outdir_begin(&od, o->out, "results.json", err);
+    vc_status st = vc_outdir_begin(&od, o->out, NULL, err); /* the marker, not a results.json */
     if (st != VC_OK) {
         vc_outdir_free(&od);
         return st;

@@ -835,9 +835,13 @@ vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_
     vc_status st = check_opts(o, &c.np, err);
     if (st != VC_OK)
         return st;
-    /* the folder first: a study that cannot write its files fails before it computes */
-    if (mkdir(o->out, 0777) != 0 && errno != EEXIST)
-        return vc_error_set(err, VC_ERR_IO, o->out, 0, "cannot create the folder: %s", strerror(errno));
+    /* the folder first: a study that cannot write its files fails before it computes;
+     * new, empty or a study's own, locked for the whole command (core/fileio.h) */
+    vc_outdir od;
+    if ((st = vc_outdir_begin(&od, o->out, NULL, err)) != VC_OK) {
+        vc_outdir_free(&od);
+        return st;
+    }
     c.base = df;
     c.o = o;
     c.n_cols = 1 + o->n_vars + N_OUT;
@@ -853,7 +857,13 @@ vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_
     if (st == VC_OK)
         keep_shard(&c, r);
     free(c.rows);
-    return st == VC_OK ? vc_study_write(o->out, r, err) : st;
+    if (st == VC_OK)
+        st = vc_study_write(o->out, r, err);
+    vc_error e2;
+    vc_error_clear(&e2);
+    vc_status se = vc_outdir_end(&od, st == VC_OK, st == VC_OK ? err : &e2);
+    vc_outdir_free(&od);
+    return st != VC_OK ? st : se;
 }
 
 void vc_app_study_free(vc_app_study_result *r)

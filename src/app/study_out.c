@@ -559,8 +559,17 @@ vc_status vc_app_study_merge(const char *const *dirs, int n_dirs, const char *ou
                              vc_app_study_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    for (int d = 0; d < n_dirs; d++)
+        if (strcmp(out, dirs[d]) == 0 || vc_file_same(out, dirs[d]))
+            return vc_error_set(err, VC_ERR_INPUT, out, 0,
+                                "the output folder is an input shard (choose another -o)");
+    vc_outdir od; /* new, empty (subfolders allowed: the shards) or a study's; locked */
+    vc_status st = vc_outdir_begin(&od, out, NULL, err);
+    if (st != VC_OK) {
+        vc_outdir_free(&od);
+        return st;
+    }
     char *have = NULL;
-    vc_status st = VC_OK;
     int seen = 0;
     for (int d = 0; st == VC_OK && d < n_dirs; d++)
         st = merge_one(dirs[d], d, r, &have, &seen, err);
@@ -572,11 +581,16 @@ vc_status vc_app_study_merge(const char *const *dirs, int n_dirs, const char *ou
                           r->n_points - seen, r->n_points, miss);
     }
     free(have);
-    if (st != VC_OK)
-        return st;
-    r->n_rows = r->n_points;
-    r->complete = 1;
-    return vc_study_write(out, r, err);
+    if (st == VC_OK) {
+        r->n_rows = r->n_points;
+        r->complete = 1;
+        st = vc_study_write(out, r, err);
+    }
+    vc_error e2;
+    vc_error_clear(&e2);
+    vc_status se = vc_outdir_end(&od, st == VC_OK, st == VC_OK ? err : &e2);
+    vc_outdir_free(&od);
+    return st != VC_OK ? st : se;
 }
 
 /* ---- rendering ---- */

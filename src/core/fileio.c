@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/random.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -390,9 +391,75 @@ static int newer(const struct stat *st, const vc_outdir *od)
            ((long long)st->st_mtim.tv_sec == od->t0_sec && (long long)st->st_mtim.tv_nsec >= od->t0_nsec);
 }
 
+/* Take DIR's lock (VC_OUTDIR_LOCK, flock LOCK_EX|LOCK_NB) and write our pid into it;
+ * held by another process: VC_ERR_INPUT naming its pid. */
+static vc_status lock_dir(vc_outdir *od, vc_error *err)
+{
+    char path[1100];
+    snprintf(path, sizeof path, "%s/%s", od->dir, VC_OUTDIR_LOCK);
+    int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0)
+        return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot create the folder's lock: %s",
+                            strerror(errno));
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        int e = errno;
+        char pid[32] = "";
+        ssize_t n = pread(fd, pid, sizeof pid - 1, 0);
+        pid[n > 0 ? n : 0] = '\0';
+        pid[strcspn(pid, "\n")] = '\0';
+        close(fd);
+        if (e == EWOULDBLOCK)
+            return vc_error_set(err, VC_ERR_INPUT, od->dir, 0,
+                                "the folder is in use by another vcoil command (pid %s): wait for it "
+                                "or choose another folder", pid[0] ? pid : "?");
+        return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot lock the folder: %s", strerror(e));
+    }
+    char pid[32];
+    int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)n, 0) != n) {
+        close(fd);
+        return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot write the folder's lock");
+    }
+    od->lock_fd = fd;
+    return VC_OK;
+}
+
+/* 1 when DIR holds a file (a subfolder or our own lock does not count); -1: unreadable. */
+static int dir_used(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return -1;
+    int used = 0;
+    for (struct dirent *e; !used && (e = readdir(d));) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..") || !strcmp(e->d_name, VC_OUTDIR_LOCK))
+            continue;
+        char p[2200];
+        struct stat st;
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        used = lstat(p, &st) != 0 || !S_ISDIR(st.st_mode);
+    }
+    closedir(d);
+    return used;
+}
+
+/* The earlier set's report.html and results.json go first: a command killed after this
+ * leaves no folder that looks complete (the marker says "# incomplete" meanwhile). */
+static void drop_complete_set(const vc_outdir *od)
+{
+    static const char *const SET[] = {"report.html", "results.json", "study.json"};
+    for (size_t k = 0; k < sizeof SET / sizeof SET[0]; k++) {
+        char p[1100];
+        snprintf(p, sizeof p, "%s/%s", od->dir, SET[k]);
+        if (listed(od->old, SET[k]) && !vc_guard_is_input(p))
+            unlink(p);
+    }
+}
+
 vc_status vc_outdir_begin(vc_outdir *od, const char *dir, const char *legacy, vc_error *err)
 {
     memset(od, 0, sizeof *od);
+    od->lock_fd = -1;
     if (snprintf(od->dir, sizeof od->dir, "%s", dir) >= (int)sizeof od->dir)
         return vc_error_set(err, VC_ERR_INPUT, dir, 0, "path too long");
     char marker[1100];
@@ -401,37 +468,46 @@ vc_status vc_outdir_begin(vc_outdir *od, const char *dir, const char *legacy, vc
     if (stat(dir, &st) == 0) {
         if (!S_ISDIR(st.st_mode))
             return vc_error_set(err, VC_ERR_INPUT, dir, 0, "not a folder");
-        if (stat(marker, &st) == 0) {
-            vc_status s = read_all(marker, &od->old, NULL, 0, err); /* ours, not an input */
-            if (s != VC_OK)
-                return s;
-        } else {
-            char lg[1100];
-            snprintf(lg, sizeof lg, "%s/%s", dir, legacy ? legacy : "");
-            /* a run from before the marker existed: kept, nothing known to clean */
-            int earlier_run = legacy && stat(lg, &st) == 0;
-            DIR *d = earlier_run ? NULL : opendir(dir);
-            if (!earlier_run && !d)
-                return vc_error_set(err, VC_ERR_IO, dir, 0, "cannot read the folder: %s",
-                                    strerror(errno));
-            int used = 0;
-            for (struct dirent *e; d && !used && (e = readdir(d));)
-                used = strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
-            if (d)
-                closedir(d);
-            if (used)
-                return vc_error_set(err, VC_ERR_INPUT, dir, 0,
-                                    "the folder holds files of something else than a vcoil run "
-                                    "(no %s): choose a new or empty folder", VC_OUTDIR_MARKER);
-        }
     } else {
         vc_status s = vc_mkdir_p(dir, err);
         if (s != VC_OK)
             return s;
     }
+    vc_status s = lock_dir(od, err); /* before anything is looked at */
+    if (s != VC_OK)
+        return s;
+    if (lstat(marker, &st) == 0) {
+        if (!S_ISREG(st.st_mode))
+            return vc_error_set(err, VC_ERR_INPUT, marker, 0, "not a regular file");
+        s = read_all(marker, &od->old, NULL, 0, err); /* ours, not an input */
+        if (s != VC_OK)
+            return s;
+    } else {
+        char lg[1100];
+        snprintf(lg, sizeof lg, "%s/%s", dir, legacy ? legacy : "");
+        /* a run from before the marker existed: kept, nothing known to clean */
+        int earlier_run = legacy && stat(lg, &st) == 0;
+        int used = earlier_run ? 0 : dir_used(dir);
+        if (used < 0)
+            return vc_error_set(err, VC_ERR_IO, dir, 0, "cannot read the folder: %s", strerror(errno));
+        if (used)
+            return vc_error_set(err, VC_ERR_INPUT, dir, 0,
+                                "the folder holds files of something else than a vcoil run "
+                                "(no %s): choose a new or empty folder", VC_OUTDIR_MARKER);
+    }
+    drop_complete_set(od);
     /* the marker's new mtime is the filesystem's clock at the start */
     const char *old = od->old ? od->old : "";
-    vc_status s = vc_file_write_all(marker, old, strlen(old), err);
+    if (strncmp(old, "# ", 2) == 0) /* the earlier state line is replaced */
+        old = strchr(old, '\n') ? strchr(old, '\n') + 1 : "";
+    size_t n = strlen(old);
+    char *txt = malloc(n + 16);
+    if (!txt)
+        return vc_error_set(err, VC_ERR_NOMEM, dir, 0, "out of memory");
+    memcpy(txt, "# incomplete\n", 13);
+    memcpy(txt + 13, old, n + 1);
+    s = vc_file_write_all(marker, txt, strlen(txt), err);
+    free(txt);
     if (s != VC_OK)
         return s;
     if (stat(marker, &st) != 0)
@@ -447,17 +523,19 @@ vc_status vc_outdir_end(vc_outdir *od, int complete, vc_error *err)
     if (!d)
         return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot read the folder: %s",
                             strerror(errno));
-    size_t cap = 1024, n = 0;
+    size_t cap = 1024, n;
     char *list = malloc(cap);
     if (!list) {
         closedir(d);
         return vc_error_set(err, VC_ERR_NOMEM, od->dir, 0, "out of memory");
     }
-    list[0] = '\0';
+    /* the state line first: a failed command's folder stays marked incomplete */
+    n = (size_t)snprintf(list, cap, "%s", complete ? "# complete\n" : "# incomplete\n");
     vc_status s = VC_OK;
     for (struct dirent *e; s == VC_OK && (e = readdir(d));) {
         const char *nm = e->d_name;
-        if (nm[0] == '.' && (!nm[1] || strcmp(nm, "..") == 0 || strcmp(nm, VC_OUTDIR_MARKER) == 0))
+        if (nm[0] == '.' && (!nm[1] || strcmp(nm, "..") == 0 || strcmp(nm, VC_OUTDIR_MARKER) == 0 ||
+                             strcmp(nm, VC_OUTDIR_LOCK) == 0))
             continue;
         char path[2200];
         snprintf(path, sizeof path, "%s/%s", od->dir, nm);
@@ -465,8 +543,8 @@ vc_status vc_outdir_end(vc_outdir *od, int complete, vc_error *err)
         if (lstat(path, &st) != 0 || !S_ISREG(st.st_mode))
             continue;
         int ours = newer(&st, od), before = listed(od->old, nm);
-        if (!ours && before && complete) {
-            unlink(path); /* the earlier run's, not rewritten: stale */
+        if (!ours && before && complete && !vc_guard_is_input(path)) {
+            unlink(path); /* the earlier run's, not rewritten: stale (never one we read) */
             continue;
         }
         if (!ours && !before)
@@ -499,4 +577,8 @@ void vc_outdir_free(vc_outdir *od)
 {
     free(od->old);
     od->old = NULL;
+    if (od->lock_fd > 0 || (od->lock_fd == 0 && od->dir[0])) {
+        close(od->lock_fd); /* releases the flock */
+        od->lock_fd = -1;
+    }
 }

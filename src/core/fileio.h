@@ -73,14 +73,24 @@ int vc_file_same(const char *a, const char *b);
  * this one did not rewrite and lists this run's files in the marker; after a failed
  * run (complete 0) the marker keeps both lists, for the next run to clean. */
 #define VC_OUTDIR_MARKER ".vcoil-run"
+/* The folder's advisory lock (flock, held from vc_outdir_begin to vc_outdir_free): a
+ * second command on the folder refuses (VC_ERR_INPUT) and names the holder's pid, which
+ * the file holds. While a command works the marker's first line is "# incomplete",
+ * and the earlier set's report.html and results.json are gone, so a killed command
+ * never leaves a folder that looks complete; vc_outdir_end(complete 1) writes
+ * "# complete". Subfolders do not make a folder used (a merge's shard folders). The
+ * clean-up never removes a file this process read (core/guard.h). */
+#define VC_OUTDIR_LOCK ".vcoil-lock"
 typedef struct {
     char dir[1024];
     long long t0_sec, t0_nsec; /* the marker's mtime at the start: newer files are ours */
     char *old;                 /* the earlier run's list, one name a line (malloc'd) */
+    int lock_fd;               /* the lock's descriptor (-1: none) */
 } vc_outdir;
 vc_status vc_outdir_begin(vc_outdir *od, const char *dir, const char *legacy, vc_error *err);
 vc_status vc_outdir_end(vc_outdir *od, int complete, vc_error *err);
-/* Frees od->old; safe after vc_outdir_end and on a zeroed struct. */
+/* Frees od->old and releases the lock; safe after vc_outdir_end and on a zeroed struct
+ * (lock_fd 0 is then taken for no lock only when old is NULL and dir is empty). */
 void vc_outdir_free(vc_outdir *od);
 
 /* Create a directory and its parents (like mkdir -p). */

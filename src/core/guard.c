@@ -61,6 +61,17 @@ void vc_guard_input(const char *path)
         add_id(&st);
 }
 
+int vc_guard_is_input(const char *path)
+{
+    struct stat st;
+    if (!path || stat(path, &st) != 0)
+        return 0;
+    for (int i = 0; i < n_inputs; i++)
+        if (same_id(&inputs[i], &st))
+            return 1;
+    return 0;
+}
+
 vc_status vc_guard_output(const char *path, vc_error *err)
 {
     struct stat st;

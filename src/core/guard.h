@@ -18,6 +18,9 @@ void vc_guard_input(const char *path);
  * replaced by the rename); VC_OK when it is not or does not exist yet. */
 vc_status vc_guard_output(const char *path, vc_error *err);
 
+/* 1 when `path` is (device, inode) a recorded input of the running command. */
+int vc_guard_is_input(const char *path);
+
 /* Forget one input: a command that updates its input in place on purpose (fit
  * --update of a .fitted.ini) says so here, right before it writes. */
 void vc_guard_release(const char *path);
