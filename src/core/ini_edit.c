@@ -115,14 +115,26 @@ static int line_kind(const ini_line *l, const char **sec, size_t *nsec)
     return l->q < end && *l->q != ';' && *l->q != '#' && *sec ? LINE_KEY : LINE_OTHER;
 }
 
+/* Whether key line l names kn (as inih reads the name: up to '=' or ':', blanks cut). */
+static int line_names(const ini_line *l, const char *kn, size_t nkn)
+{
+    const char *q = l->q, *end = l->p + l->len, *eq = q;
+    while (eq < end && *eq != '=' && *eq != ':')
+        eq++;
+    while (eq > q && isspace((unsigned char)eq[-1]))
+        eq--;
+    return same_word(q, (size_t)(eq - q), kn, nkn);
+}
+
 /* Pass 1: for each key, the line (from 0) after which it goes when missing: the last
  * key line of the first occurrence of its section, or the header; -1: no section. */
 static void insert_points(const char *text, int n, const char *const *keys, int *insert_after)
 {
     int first_sec[VC_INI_EDIT_MAX]; /* 0 not seen, 1 inside, 2 its first occurrence ended */
+    int present[VC_INI_EDIT_MAX];   /* the key is in some occurrence of its section */
     for (int k = 0; k < n; k++) {
         insert_after[k] = -1;
-        first_sec[k] = 0;
+        first_sec[k] = present[k] = 0;
     }
     const char *sec = NULL;
     size_t nsec = 0;
@@ -138,6 +150,8 @@ static void insert_points(const char *text, int n, const char *const *keys, int 
             split_key(keys[k], &ks, &nks, &kn, &nkn);
             int here = same_word(sec, nsec, ks, nks);
             if (kind == LINE_KEY) {
+                if (here && line_names(&l, kn, nkn))
+                    present[k] = 1;
                 if (first_sec[k] == 1 && here)
                     insert_after[k] = line;
             } else if (here && !first_sec[k]) {
@@ -148,6 +162,11 @@ static void insert_points(const char *text, int n, const char *const *keys, int 
             }
         }
     }
+    /* a section repeated: a key written in a later occurrence is edited where it is
+     * (issue 27), never inserted in the first as well (inih would see it twice) */
+    for (int k = 0; k < n; k++)
+        if (present[k])
+            insert_after[k] = -1;
 }
 
 /* Whether a key line named kn follows from r up to the next section header. */
