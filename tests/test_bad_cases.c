@@ -99,6 +99,33 @@ static int run_case(const bad_case *c, const char *vcoil, const char *root)
     return bad;
 }
 
+/* Per class (the case name's part before a '/', "issue12" without one): cases and
+ * how many were correct, printed as the table of issue 27 (run with VCOIL=an older
+ * binary for its "correct before" column). */
+enum { MAX_CLASSES = 32 };
+typedef struct {
+    char name[64];
+    int n, ok;
+} class_tally;
+
+static void tally(class_tally *t, int *nt, const char *case_name, int bad)
+{
+    char cls[64] = "issue12";
+    const char *sl = strchr(case_name, '/');
+    if (sl && (size_t)(sl - case_name) < sizeof cls)
+        snprintf(cls, sizeof cls, "%.*s", (int)(sl - case_name), case_name);
+    int k = 0;
+    while (k < *nt && strcmp(t[k].name, cls) != 0)
+        k++;
+    if (k == *nt) {
+        if (*nt == MAX_CLASSES)
+            return;
+        snprintf(t[(*nt)++].name, sizeof t[0].name, "%s", cls);
+    }
+    t[k].n++;
+    t[k].ok += !bad;
+}
+
 static void test_corpus(void **state)
 {
     (void)state;
@@ -108,7 +135,9 @@ static void test_corpus(void **state)
     assert_non_null(realpath(".", root));
     assert_non_null(realpath(vc_test_vcoil(), vcoil));
     bad_case c;
-    int have = 0, n = 0, failed = 0;
+    class_tally t[MAX_CLASSES];
+    int have = 0, n = 0, failed = 0, nt = 0;
+    const char *only = getenv("BAD_CASES");
     char line[LINE - 16];
     for (int eof = 0; !eof;) {
         eof = !fgets(line, sizeof line, fp);
@@ -118,10 +147,14 @@ static void test_corpus(void **state)
                 continue;
         }
         if (eof || strncmp(line, "case ", 5) == 0) {
+            if (have && only && strncmp(c.name, only, strlen(only)) != 0)
+                have = 0; /* BAD_CASES=PREFIX: only the cases whose name starts so */
             if (have) {
                 if (!c.run[0] || c.n_expect == 0)
                     fail_msg("%s: a case needs run and expect", c.name);
-                failed += run_case(&c, vcoil, root);
+                int bad = run_case(&c, vcoil, root);
+                tally(t, &nt, c.name, bad);
+                failed += bad;
                 n++;
             }
             if (eof)
@@ -148,8 +181,11 @@ static void test_corpus(void **state)
             fail_msg("cases.txt: cannot read '%s'", line);
     }
     fclose(fp);
+    print_message("# %-14s %5s %8s\n", "class", "cases", "correct");
+    for (int k = 0; k < nt; k++)
+        print_message("# %-14s %5d %8d\n", t[k].name, t[k].n, t[k].ok);
     print_message("# %d cases, %d failed\n", n, failed);
-    assert_true(n >= 20);
+    assert_true(n >= 20 || only);
     assert_int_equal(failed, 0);
 }
 
