@@ -127,6 +127,12 @@ int vc_cli_haptic(int argc, char **argv)
     int rc = vc_cli_begin(argc, argv, &cmd, &h, &c, &df);
     if (rc != VC_CLI_GO_ON)
         return rc;
+    const char *const out_names[] = {"--csv", "--plot23", "--plot21", "--plot-passivity"};
+    const char *const outs[] = {h.o.csv, h.o.plot23, h.o.plot21, h.plot_pass};
+    if ((rc = vc_cli_distinct_outputs(out_names, outs, 4)) != 0) {
+        vc_design_free(&df);
+        return rc;
+    }
     vc_error err;
     vc_error_clear(&err);
     vc_app_haptic_result r;

@@ -42,6 +42,12 @@ int vc_cli_mesh(int argc, char **argv)
     int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, &df);
     if (rc != VC_CLI_GO_ON)
         return rc;
+    const char *const out_names[] = {"-o", "--vtk"};
+    const char *const outs[] = {o.out, o.vtk};
+    if ((rc = vc_cli_distinct_outputs(out_names, outs, 2)) != 0) {
+        vc_design_free(&df);
+        return rc;
+    }
     vc_app_mesh_opts mo = {o.out, o.vtk, o.symmetry, o.position};
     vc_app_mesh_result r;
     vc_error err;
