@@ -122,7 +122,9 @@ static void cell(FILE *fp, const char *fmt, double v)
 
 static void cmp_row(FILE *fp, const char *name, const char *fmt, double a, double b, double c, double d)
 {
-    fprintf(fp, "<tr><th>%s</th>", name);
+    fputs("<tr><th>", fp); /* a row may name a profile: escaped (issue 27) */
+    vc_app_html_text(fp, name);
+    fputs("</th>", fp);
     cell(fp, fmt, a);
     cell(fp, fmt, b);
     cell(fp, fmt, c);
@@ -178,8 +180,11 @@ static void sized_section(FILE *fp, const vc_app_run_result *r)
     fprintf(fp, "</table>\n<p>KKT residual with the FEM gradients %.2g (%s), %ld FEM solves. The "
                 "analytic column's E_j is eq. 7's Kf corrected by the FEM at that point.</p>\n",
             f->kkt_residual, f->status, f->fem_solves);
-    if (r->advice[0])
-        fprintf(fp, "<p><b>Failed checks:</b> %s</p>\n", r->advice);
+    if (r->advice[0]) { /* it names profiles: escaped */
+        fputs("<p><b>Failed checks:</b> ", fp);
+        vc_app_html_text(fp, r->advice);
+        fputs("</p>\n", fp);
+    }
 }
 
 static void fem_section(FILE *fp, const vc_app_run_result *r)
