@@ -64,6 +64,11 @@ vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n,
  * functions doing it replace these three bodies and nothing else. */
 
 /* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
+/* A round design's (r, z) geometry as the FEM builds it (the pieces must fit) and a
+ * lower bound of its triangle count against the mesher's cap: VC_ERR_INPUT before any
+ * meshing or sizing when either fails (issue 27: round size accepted geometry the FEM
+ * refused; fine sizes meshed for tens of seconds). */
+vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err);
 vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
                            vc_mesh_geom *g, vc_error *err);
 

@@ -194,6 +194,41 @@ vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
     return VC_OK;
 }
 
+vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err)
+{
+    vc_axi_geom g;
+    double gap_z, gap_r[2];
+    vc_status st = vc_mesh_axi_geom_from_design(d, 0, &g, &gap_z, gap_r, err);
+    if (st != VC_OK)
+        return st;
+    /* as the planar bound (vc_app_mesh_geom): each solid piece's area over sqrt(3)/4
+     * (h * fem.size_scale)^2, a lower bound (the air is graded, so it has none) */
+    vc_mesh_opts mo;
+    vc_app_mesh_opts_from_design(d, &mo);
+    static const char *const KEY[] = {"fem.h_air", "fem.h_magnet", "fem.h_iron", "fem.h_gap"};
+    double n[4] = {0}, sc = mo.size_scale;
+    for (int k = 0; k < g.n_pieces; k++) {
+        const vc_axi_piece *p = &g.piece[k];
+        double a = p->shape == VC_AXI_DISC ? 0.5 * 3.14159265 * p->rect_m[2] * p->rect_m[2]
+                                           : (p->rect_m[2] - p->rect_m[0]) * (p->rect_m[3] - p->rect_m[1]);
+        double h = p->region.h_max_m * sc;
+        int kind = (int)p->region.kind;
+        if (kind > 0 && kind < 4 && h > 0)
+            n[kind] += a / (0.4330127 * h * h);
+    }
+    int wi = 1;
+    for (int k = 2; k < 4; k++)
+        if (n[k] > n[wi])
+            wi = k;
+    double total = n[0] + n[1] + n[2] + n[3];
+    if (!(total <= mo.max_triangles))
+        return vc_error_set(err, VC_ERR_INPUT, KEY[wi], 0,
+                            "the mesh would need at least %.3g triangles (the mesher stops at %d): "
+                            "%s is too fine for this geometry (or raise fem.size_scale)",
+                            total, mo.max_triangles, KEY[wi]);
+    return VC_OK;
+}
+
 void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo)
 {
     vc_mesh_opts_default(mo);

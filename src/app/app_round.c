@@ -16,6 +16,9 @@ vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_
 {
     memset(r, 0, sizeof *r);
     r->position_m = o->position_m;
+    vc_status st = vc_app_round_geom_check(d, err);
+    if (st != VC_OK)
+        return st;
     return vc_fem_round_solve(d, o->position_m, o->current_design, o->current_A, &r->out, err);
 }
 
@@ -103,6 +106,8 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
                               vc_app_round_stroke_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    if (vc_app_round_geom_check(d, err) != VC_OK)
+        return err->status;
     if (o->steps < 3 || o->steps > VC_APP_STROKE_MAX || !(o->x_to_m > o->x_from_m))
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "stroke: 3..%d steps from < to",
                             VC_APP_STROKE_MAX);
@@ -201,6 +206,8 @@ vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, dou
                                vc_app_round_current_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    if (vc_app_round_geom_check(d, err) != VC_OK)
+        return err->status;
     if (steps < 2 || steps > VC_APP_STROKE_MAX || !(i_to_A > i_from_A))
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "current sweep: 2..%d steps from < to",
                             VC_APP_STROKE_MAX);

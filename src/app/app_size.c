@@ -806,7 +806,9 @@ static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
         return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
                             "size: --plot and --history are not done for actuator.kind = "
                             "round (docs/round.md)");
-    vc_status st = load_profiles(&r->ss, df, o, err);
+    vc_status st = vc_app_round_geom_check(d, err); /* what the FEM would refuse, before sizing */
+    if (st == VC_OK)
+        st = load_profiles(&r->ss, df, o, err);
     if (st != VC_OK)
         return st;
     vc_sizing_limits_from_design(d, &r->lim);
