@@ -46,12 +46,13 @@ static double pct(const double *s, int n, double p)
     return s[lo] + (h - lo) * (s[lo + 1] - s[lo]);
 }
 
-static void stats(const vc_app_study_result *r, int col, cJSON *obj)
+/* Returns 0 when out of memory (the summary is then not written: never a silent gap). */
+static int stats(const vc_app_study_result *r, int col, cJSON *obj)
 {
     int n = r->n_rows;
-    double *s = malloc((size_t)n * sizeof *s);
+    double *s = malloc((size_t)(n > 0 ? n : 1) * sizeof *s);
     if (!s)
-        return;
+        return 0;
     double sum = 0;
     int m = 0;
     for (int i = 0; i < n; i++) {
@@ -77,6 +78,7 @@ static void stats(const vc_app_study_result *r, int col, cJSON *obj)
     }
     cJSON_AddNumberToObject(j, "n", m);
     free(s);
+    return 1;
 }
 
 /* Standardised regression coefficients (Saltelli et al., "Global Sensitivity
@@ -166,8 +168,8 @@ enum { N_BOOT = 200 };
 /* 95 % bootstrap percentile intervals of the SRCs (Efron and Tibshirani, "An
  * Introduction to the Bootstrap", 1993, ch. 13): the rows resampled with replacement
  * N_BOOT times from a fixed stream of the counter generator, so the intervals are a
- * function of the table alone (merged shards give the same bytes). Returns 0 when out
- * of memory (no intervals then). */
+ * function of the table alone (merged shards give the same bytes). Returns 1, 0 for
+ * one row (no intervals then), -1 when out of memory. */
 static int src_ci(const vc_app_study_result *r, int ycol, double *lo, double *hi)
 {
     int k = r->n_vars, n = r->n_rows;
@@ -175,7 +177,9 @@ static int src_ci(const vc_app_study_result *r, int ycol, double *lo, double *hi
     vc_app_study_result b = *r;
     b.rows = malloc((size_t)n * nc * sizeof *b.rows);
     double *bs = malloc((size_t)N_BOOT * (size_t)k * sizeof *bs);
-    int ok = b.rows && bs && n > 1;
+    if (n <= 1)
+        return 0;
+    int ok = b.rows && bs;
     for (int t = 0; ok && t < N_BOOT; t++) {
         for (int i = 0; i < n; i++) {
             uint64_t at = (uint64_t)t * (uint64_t)n + (uint64_t)i;
@@ -196,16 +200,19 @@ static int src_ci(const vc_app_study_result *r, int ycol, double *lo, double *hi
     }
     free(b.rows);
     free(bs);
-    return ok;
+    return ok ? 1 : -1;
 }
 
-static void sensitivity(const vc_app_study_result *r, const char *name, cJSON *obj)
+/* Returns 0 when out of memory. */
+static int sensitivity(const vc_app_study_result *r, const char *name, cJSON *obj)
 {
     int col = col_of(r, name), k = r->n_vars;
     double b[VC_APP_STUDY_MAX_VARS], r2, lo[VC_APP_STUDY_MAX_VARS], hi[VC_APP_STUDY_MAX_VARS];
     int ord[VC_APP_STUDY_MAX_VARS];
     src(r, col, b, &r2);
     int ci = src_ci(r, col, lo, hi);
+    if (ci < 0)
+        return 0;
     rank_order(b, k, ord);
     cJSON *j = cJSON_AddObjectToObject(obj, name);
     vc_app_json_num(j, "r2", r2);
@@ -220,6 +227,7 @@ static void sensitivity(const vc_app_study_result *r, const char *name, cJSON *o
         }
         cJSON_AddItemToArray(a, e);
     }
+    return 1;
 }
 
 static void force_error(const vc_app_study_result *r, const char *name, const char *label, cJSON *obj)
@@ -243,6 +251,7 @@ static void force_error(const vc_app_study_result *r, const char *name, const ch
 static cJSON *summary(const vc_app_study_result *r)
 {
     cJSON *root = cJSON_CreateObject();
+    int ok = root != NULL;
     cJSON_AddStringToObject(root, "study", r->meta);
     cJSON_AddNumberToObject(root, "points", r->n_points);
     cJSON *vars = cJSON_AddArrayToObject(root, "variables");
@@ -252,7 +261,7 @@ static cJSON *summary(const vc_app_study_result *r)
     for (int k = 1 + r->n_vars; k < r->n_cols; k++)
         if (strcmp(r->names[k], "pass") != 0 && strcmp(r->names[k], "mesh_reused") != 0 &&
             strcmp(r->names[k], "worst_check") != 0)
-            stats(r, k, outs);
+            ok &= stats(r, k, outs);
     /* how often each check is the one closest to its limit */
     static const char *const CHECK[] = {"voltage_peak", "current_peak", "j_peak", "j_rms",
                                         "temperature_rise", "force_rms_error", "force_peak_error",
@@ -275,8 +284,12 @@ static cJSON *summary(const vc_app_study_result *r)
     force_error(r, "force_err_nominal", "nominal_kf", fe);
     force_error(r, "force_err_calibrated", "per_key_fit_kf", fe);
     cJSON *se = cJSON_AddObjectToObject(root, "sensitivity");
-    sensitivity(r, "Kf_N_per_A", se);
-    sensitivity(r, "margin", se);
+    ok &= sensitivity(r, "Kf_N_per_A", se);
+    ok &= sensitivity(r, "margin", se);
+    if (!ok) {
+        cJSON_Delete(root);
+        return NULL;
+    }
     return root;
 }
 

@@ -5,6 +5,8 @@
 # allocation was optional), or 2 or 3 with a message on stderr, never on a signal;
 # the ASan build also fails on a leak or a memory error (distinct exit codes below).
 # Prints `N passed, N failed`.
+# A line "every N COMMAND" fails only allocations 1, 1 + N, 1 + 2N, ... (the long
+# commands: study, run; their K runs in full would take hours).
 # VC_OOM_ONLY=WORD restricts the sweep to the commands whose line contains WORD;
 # VC_OOM_CJSON=1 also fails cJSON's allocations (the CLI's JSON trees).
 BUILD=${1:-build}
@@ -31,7 +33,10 @@ fit dynamic data/bench/dynamic.csv --json
 fit kfx data/bench/kfx.csv --json
 fit hall data/bench/hall_slow.csv --json
 profile check data/profiles/soft.csv --json
-profile gen soft -o @/soft.csv"
+profile gen soft -o @/soft.csv
+every 8 study $D --vary magnet.br=normal(1.3T,0.013T) --samples 2 --set fem.size_scale=4 -o @/study
+study merge tests/oom/shard -o @/merged
+every 250 run $D --set fem.size_scale=4 --as-is -o @/run"
 # outputs equal but for timings (wall-clock fields and lines)
 same_output() {
     pat='"[a-z_]*(time|mesh|solve)_s"|update_time|sample_time|loop time|worst of each'
@@ -45,6 +50,8 @@ nomem=0
 echo "$cmds" | {
 while IFS= read -r line; do
     [ -n "$VC_OOM_ONLY" ] && case "$line" in *"$VC_OOM_ONLY"*) ;; *) continue ;; esac
+    step=1
+    case "$line" in "every "*) step=$(echo "$line" | cut -d' ' -f2); line=$(echo "$line" | cut -d' ' -f3-) ;; esac
     cmd=$(echo "$line" | sed "s|@|$tmp|g")
     # shellcheck disable=SC2086
     VC_OOM_COUNT="$tmp/count" "$V" $cmd >"$tmp/ref" 2>"$tmp/err"
@@ -93,13 +100,14 @@ while IFS= read -r line; do
             fi
             bad=$((bad + 1))
         fi
-        k=$((k + 1))
+        k=$((k + step))
     done
     tag="ok  "
     [ "$bad" -gt 0 ] && tag=FAIL
-    echo "$tag oom: $line: $K allocations, $((K - optional)) refused with a message, $optional optional ($changed with a changed output), $bad bad" |
-        sed 's/, 0 bad$//; s/ (0 with a changed output)//'
-    pass=$((pass + K - bad))
+    n=$(( (K + step - 1) / step ))
+    echo "$tag oom: $line: $K allocations ($n failed in turn), $((n - optional)) refused with a message, $optional optional ($changed with a changed output), $bad bad" |
+        sed 's/, 0 bad$//; s/ (0 with a changed output)//; s/ ([0-9]* failed in turn)\(.*\)$/&/'
+    pass=$((pass + n - bad))
     fail=$((fail + bad))
 done
 echo "$nomem runs said \"out of memory\""
