@@ -129,21 +129,21 @@ cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r)
  * cut at 300 characters, so a stray file cannot flood the output. */
 void vc_app_firmware_render_target(FILE *hp, const char *figures)
 {
-    FILE *fp = figures ? fopen(figures, "r") : NULL;
-    if (!fp)
+    /* the one text reader: a regular file (a FIFO would block), size cap, UTF-8, no NUL;
+     * a file it refuses is shown as nothing, as a missing one */
+    char *text = NULL;
+    vc_error e;
+    vc_error_clear(&e);
+    if (!figures || vc_file_read_text(figures, "target-figures file", &text, NULL, &e) != VC_OK)
         return;
-    char line[300];
-    int shown = 0, at_start = 1;
-    while (shown < 40 && fgets(line, sizeof line, fp)) {
-        size_t n = strlen(line);
-        int whole = n > 0 && line[n - 1] == '\n';
-        if (at_start && line[0] != '#') {
-            fputs(line, hp);
-            if (!whole)
-                fputc('\n', hp);
+    int shown = 0;
+    for (char *p = text, *nl; p && *p && shown < 40; p = nl ? nl + 1 : NULL) {
+        nl = strchr(p, '\n');
+        size_t n = nl ? (size_t)(nl - p) : strlen(p);
+        if (p[0] != '#') {
+            fprintf(hp, "%.*s\n", (int)(n < 299 ? n : 299), p);
             shown++;
         }
-        at_start = whole;
     }
-    fclose(fp);
+    free(text);
 }

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "app/app.h"
@@ -90,11 +91,9 @@ static vc_status load_action(const vc_design *d, const vc_app_haptic_opts *o, vc
     vc_action_params_default(ap);
     const char *path = o->action;
     if (!path && d->files.action[0]) {
-        FILE *fp = fopen(d->files.action, "r");
-        if (fp) {
-            fclose(fp);
+        struct stat st; /* stat, not fopen: a FIFO would block the open */
+        if (stat(d->files.action, &st) == 0)
             path = d->files.action;
-        }
     }
     return path ? vc_action_load(path, ap, err) : VC_OK;
 }

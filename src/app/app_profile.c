@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "app/app.h"
 #include "core/consts.h"
@@ -268,11 +269,9 @@ vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_ge
     char def_action[VC_PATH_MAX];
     if (!action && vc_path_join(o->data_dir ? o->data_dir : "data", DEFAULT_ACTION, def_action,
                                 sizeof def_action, err) == VC_OK) {
-        FILE *fp = fopen(def_action, "r");
-        if (fp) {
-            fclose(fp);
+        struct stat st; /* stat, not fopen: a FIFO would block the open */
+        if (stat(def_action, &st) == 0)
             action = def_action;
-        }
     }
     vc_status st = action ? vc_action_load(action, &r->ap, err) : VC_OK;
     if (st == VC_OK)
