@@ -252,6 +252,10 @@ int vc_cli_profile(int argc, char **argv)
     int rc = vc_cli_begin(argc - 1, argv + 1, &cmd, &o, &c, NULL);
     if (rc != VC_CLI_GO_ON)
         return rc;
+    const char *const out_names[] = {"-o", "--plot"};
+    const char *const outs[] = {o.out, o.plot};
+    if ((rc = vc_cli_distinct_outputs(out_names, outs, 2)) != 0)
+        return rc;
     if (!strcmp(argv[1], "gen"))
         return cmd_gen(&c, &o);
     if (!strcmp(argv[1], "check"))

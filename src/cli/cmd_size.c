@@ -69,7 +69,9 @@ static int on_opt(const char *name, const char *value, void *user)
     } else if (strcmp(name, "--csv") == 0) {
         o->csv = value;
     } else if (strcmp(name, "--pareto") == 0) {
-        o->pareto = atoi(value);
+        char *end = NULL; /* strict: "5x" is no count */
+        long n = strtol(value, &end, 10);
+        o->pareto = end != value && !*end && n >= 2 && n <= 500 ? (int)n : 0;
         if (o->pareto < 2 || o->pareto > 500) {
             fprintf(stderr, "vcoil: error: --pareto: need 2..500 points\n");
             return 1;
@@ -193,6 +195,12 @@ int vc_cli_size(int argc, char **argv)
     int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, &df);
     if (rc != VC_CLI_GO_ON)
         return rc;
+    const char *const out_names[] = {"--plot", "--history", "--write", "--csv"};
+    const char *const outs[] = {o.plot, o.history, o.write, o.csv};
+    if ((rc = vc_cli_distinct_outputs(out_names, outs, 4)) != 0) {
+        vc_design_free(&df);
+        return rc;
+    }
     if (o.optimizer < 0)
         o.optimizer = (int)df->d.optim.optimizer; /* the same values: 0 nlopt, 1 ipopt, 2 both */
     rc = o.sweep ? do_sweep(df, &c, &o) : do_size(df, &c, &o);

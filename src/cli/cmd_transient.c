@@ -162,6 +162,10 @@ int vc_cli_transient(int argc, char **argv)
     int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, NULL);
     if (rc != VC_CLI_GO_ON)
         return rc;
+    const char *const out_names[] = {"--csv", "--trace"};
+    const char *const outs[] = {o.csv, o.trace};
+    if ((rc = vc_cli_distinct_outputs(out_names, outs, 2)) != 0)
+        return rc;
     if (!o.profile)
         return vc_cli_usage("transient needs --profile F (a CSV profile or a built-in kind: soft, "
                             "double-blow)");
