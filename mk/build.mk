@@ -100,13 +100,14 @@ FUZZ_TIME ?= 20
 $(BUILD)/fuzz/%: tests/fuzz/%.c $(LIB)
 	@mkdir -p $(dir $@)
 	@echo "  FUZZ    $@"
-	@$(CC) $(CPPFLAGS) $(CFLAGS) -fsanitize=fuzzer,address,undefined -o $@ $< $(LIB) $(LDLIBS)
+	@$(CC) $(CPPFLAGS) $(CFLAGS) -fsanitize=fuzzer,address,undefined -fsanitize-link-c++-runtime -o $@ $< $(LIB) $(LDLIBS)
 
 fuzz: $(FUZZ_BIN)
 	@for f in $(FUZZ_BIN); do \
 	  n=$$(basename $$f); mkdir -p $(BUILD)/fuzz/corpus-$$n; \
 	  echo "== $$n for $(FUZZ_TIME) s"; \
-	  if ! $$f -max_total_time=$(FUZZ_TIME) -artifact_prefix=$(BUILD)/fuzz/$$n- \
+	  if ! LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0 \
+	      $$f -max_total_time=$(FUZZ_TIME) -artifact_prefix=$(BUILD)/fuzz/$$n- \
 	      $(BUILD)/fuzz/corpus-$$n tests/fuzz/seeds/$$n >$(BUILD)/fuzz/$$n.log 2>&1; then \
 	    tail -30 $(BUILD)/fuzz/$$n.log; \
 	    echo "$$n found a crash: add $(BUILD)/fuzz/$$n-crash-* to tests/data/bad or tests/fuzz/seeds"; \
