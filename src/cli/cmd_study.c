@@ -81,6 +81,8 @@ static int on_opt(const char *name, const char *value, void *user)
     } else if (strcmp(name, "--stroke") == 0) {
         if (vc_units_parse(value, VC_DIM_LENGTH, &o->stroke_m, &err) != VC_OK)
             return vc_cli_fail(&err);
+        if (!(o->stroke_m > 0 && o->stroke_m <= 0.1)) /* a coil position, bounded before use */
+            return vc_cli_usage("--stroke: '%s' is out of range (0..100 mm)", value);
     }
     return 0;
 }
