@@ -186,6 +186,23 @@ vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
             wi = k;
         }
     }
+    /* with grading, every triangle inside the device's bounding box has edges of at most
+     * h_air (the grade source, mesh/geometry.c), so the box's area bounds the count too
+     * (issue 27: fem.h_air = 0.01 mm meshed to the cap before it was refused) */
+    vc_mesh_layout *lay = g->grading > 0 ? malloc(sizeof *lay) : NULL;
+    vc_error le;
+    vc_error_clear(&le);
+    if (lay && vc_mesh_layout_build(g, lay, &le) == VC_OK) {
+        const double *e = lay->extent_m, ha = g->h_air * sc;
+        double n_box = part * (e[2] - e[0]) * (e[3] - e[1]) / (0.4330127 * ha * ha);
+        if (n_box > total) {
+            total = n_box;
+            wi = 0; /* named in the message below */
+            cls[0].key = "fem.h_air";
+            cls[0].h = g->h_air;
+        }
+    }
+    free(lay);
     if (total > mo.max_triangles)
         return vc_error_set(err, VC_ERR_INPUT, cls[wi].key, 0,
                             "the mesh would need at least %.3g triangles (the mesher stops at %d): "
@@ -202,22 +219,38 @@ vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err)
     if (st != VC_OK)
         return st;
     /* as the planar bound (vc_app_mesh_geom): each solid piece's area over sqrt(3)/4
-     * (h * fem.size_scale)^2, a lower bound (the air is graded, so it has none) */
+     * (h * fem.size_scale)^2, a lower bound; the air outside the pieces' box is graded
+     * and bounds nothing */
     vc_mesh_opts mo;
     vc_app_mesh_opts_from_design(d, &mo);
     static const char *const KEY[] = {"fem.h_air", "fem.h_magnet", "fem.h_iron", "fem.h_gap"};
-    double n[4] = {0}, sc = mo.size_scale;
+    double n[4] = {0}, sc = mo.size_scale, lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
     for (int k = 0; k < g.n_pieces; k++) {
         const vc_axi_piece *p = &g.piece[k];
-        double a = p->shape == VC_AXI_DISC ? 0.5 * 3.14159265 * p->rect_m[2] * p->rect_m[2]
-                                           : (p->rect_m[2] - p->rect_m[0]) * (p->rect_m[3] - p->rect_m[1]);
+        int disc = p->shape == VC_AXI_DISC;
+        double a = disc ? 0.5 * 3.14159265 * p->rect_m[2] * p->rect_m[2]
+                        : (p->rect_m[2] - p->rect_m[0]) * (p->rect_m[3] - p->rect_m[1]);
         double h = p->region.h_max_m * sc;
         int kind = (int)p->region.kind;
         if (kind > 0 && kind < 4 && h > 0)
             n[kind] += a / (0.4330127 * h * h);
+        double box[4] = {disc ? 0 : p->rect_m[0], disc ? p->rect_m[1] - p->rect_m[2] : p->rect_m[1],
+                         disc ? p->rect_m[2] : p->rect_m[2], disc ? p->rect_m[1] + p->rect_m[2] : p->rect_m[3]};
+        lo[0] = fmin(lo[0], box[0]);
+        lo[1] = fmin(lo[1], box[1]);
+        hi[0] = fmax(hi[0], box[2]);
+        hi[1] = fmax(hi[1], box[3]);
     }
-    int wi = 1;
-    for (int k = 2; k < 4; k++)
+    /* with grading, every triangle in the pieces' bounding box has edges of at most h_air
+     * (its grade source, mesh/geometry_round.c): that box's bound, named fem.h_air */
+    double ha = g.h_air * sc;
+    if (g.grading > 0 && g.n_pieces > 0 && ha > 0) {
+        double nb = (hi[0] - lo[0]) * (hi[1] - lo[1]) / (0.4330127 * ha * ha);
+        if (nb > n[1] + n[2] + n[3])
+            n[0] = nb - (n[1] + n[2] + n[3]); /* the total is then the box's bound */
+    }
+    int wi = 0;
+    for (int k = 1; k < 4; k++)
         if (n[k] > n[wi])
             wi = k;
     double total = n[0] + n[1] + n[2] + n[3];
