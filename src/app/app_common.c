@@ -203,6 +203,18 @@ vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
         }
     }
     free(lay);
+    /* without grading the air region is meshed at h_air throughout: the model's domain (a
+     * circle or a box of half-size outer_radius) bounds the count */
+    if (!(g->grading > 0)) {
+        double R = g->outer_radius, ha = g->h_air * sc;
+        double n_dom = part * (g->outer_circle ? 3.14159265 * R * R : 4 * R * R) / (0.4330127 * ha * ha);
+        if (n_dom > total) {
+            total = n_dom;
+            wi = 0;
+            cls[0].key = "fem.h_air";
+            cls[0].h = g->h_air;
+        }
+    }
     if (total > mo.max_triangles)
         return vc_error_set(err, VC_ERR_INPUT, cls[wi].key, 0,
                             "the mesh would need at least %.3g triangles (the mesher stops at %d): "
