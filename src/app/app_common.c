@@ -132,42 +132,12 @@ static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err
     return VC_OK;
 }
 
-vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
-                           vc_mesh_geom *g, vc_error *err)
+/* Refuse a runaway mesh before meshing (vc_app_mesh_geom). */
+static vc_status runaway_mesh(const vc_design *d, const vc_mesh_geom *g, vc_error *err)
 {
-    /* the coil moves inside the iron: a displacement beyond the iron's height (or
-     * not finite) has no model, and would reach the mesher as raw coordinates */
-    double reach = d->iron.height_m > 0 ? d->iron.height_m : 1.0;
-    if (!isfinite(position_m) || fabs(position_m) >= reach)
-        return vc_error_set(err, VC_ERR_INPUT, "--position", 0,
-                            "%g m moves the coil out of the model (|x| must be below iron.height, "
-                            "%.4g mm)", position_m, reach * 1e3);
-    vc_status st;
-    if (d->magnet.height_m > 0) {
-        st = vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
-    } else {
-        /* magnet.height = auto: the layout the sizing gives it (docs/sizing.md) - magnets
-         * h_b + 2 (stroke + overhang) with the profiles' stroke, the bundles centred on
-         * them, the iron covering both */
-        double stroke;
-        if ((st = design_stroke(d, &stroke, err)) != VC_OK)
-            return st;
-        vc_design *d2 = malloc(sizeof *d2);
-        if (!d2)
-            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-        *d2 = *d;
-        d2->magnet.height_m = d->coil.height_m + 2 * (stroke + d->magnet.overhang_m);
-        d2->coil.window_m = d->magnet.gap_m + d2->magnet.height_m - d->coil.height_m;
-        d2->iron.height_m = fmax(d->iron.height_m, 2 * d2->magnet.height_m + d->magnet.gap_m);
-        st = vc_mesh_geom_from_design(d2, position_m, symmetry, g, err);
-        free(d2);
-    }
-    if (st != VC_OK)
-        return st;
-    /* Refuse a runaway mesh before meshing: a lower bound of the triangle count
-     * from the solid regions alone, area / (sqrt(3)/4 h^2) each (equilateral
-     * triangles of the region's edge length h times fem.size_scale), against the
-     * mesher's cap; the message names the key of the largest share. */
+    /* A lower bound of the triangle count from the solid regions, area / (sqrt(3)/4 h^2)
+     * each (equilateral triangles of the region's edge length h times fem.size_scale),
+     * against the mesher's cap; the message names the key of the largest share. */
     vc_mesh_opts mo;
     vc_app_mesh_opts_from_design(d, &mo);
     double part = g->symmetry == VC_SYM_QUARTER ? 0.25 : g->symmetry == VC_SYM_HALF ? 0.5 : 1.0;
@@ -221,6 +191,39 @@ vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
                             "%s = %g mm is too fine for this geometry (or raise fem.size_scale)",
                             total, mo.max_triangles, cls[wi].key, cls[wi].h * 1e3);
     return VC_OK;
+}
+
+vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
+                           vc_mesh_geom *g, vc_error *err)
+{
+    /* the coil moves inside the iron: a displacement beyond the iron's height (or
+     * not finite) has no model, and would reach the mesher as raw coordinates */
+    double reach = d->iron.height_m > 0 ? d->iron.height_m : 1.0;
+    if (!isfinite(position_m) || fabs(position_m) >= reach)
+        return vc_error_set(err, VC_ERR_INPUT, "--position", 0,
+                            "%g m moves the coil out of the model (|x| must be below iron.height, "
+                            "%.4g mm)", position_m, reach * 1e3);
+    vc_status st;
+    if (d->magnet.height_m > 0) {
+        st = vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
+    } else {
+        /* magnet.height = auto: the layout the sizing gives it (docs/sizing.md) - magnets
+         * h_b + 2 (stroke + overhang) with the profiles' stroke, the bundles centred on
+         * them, the iron covering both */
+        double stroke;
+        if ((st = design_stroke(d, &stroke, err)) != VC_OK)
+            return st;
+        vc_design *d2 = malloc(sizeof *d2);
+        if (!d2)
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        *d2 = *d;
+        d2->magnet.height_m = d->coil.height_m + 2 * (stroke + d->magnet.overhang_m);
+        d2->coil.window_m = d->magnet.gap_m + d2->magnet.height_m - d->coil.height_m;
+        d2->iron.height_m = fmax(d->iron.height_m, 2 * d2->magnet.height_m + d->magnet.gap_m);
+        st = vc_mesh_geom_from_design(d2, position_m, symmetry, g, err);
+        free(d2);
+    }
+    return st == VC_OK ? runaway_mesh(d, g, err) : st;
 }
 
 vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err)
