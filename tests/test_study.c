@@ -349,6 +349,11 @@ static void test_bad(void **state)
     assert_int_equal(vc_app_study_parse_var("magnet.br=1:2", 1, &v, &err), VC_ERR_USAGE);
     assert_int_equal(vc_app_study_parse_var("coil.clearance=0.9 mm:1.1 mm:3", 1, &v, &err), VC_OK);
     assert_true(fabs(v.a - 0.9e-3) < 1e-15 && fabs(v.b - 1.1e-3) < 1e-15 && v.n == 3);
+    /* a spread is a difference: 0.1 degC is 0.1 K (not 273.25 K), the mean absolute */
+    assert_int_equal(vc_app_study_parse_var("coil.temperature=normal(20degC, 0.1 degC)", 0, &v, &err), VC_OK);
+    assert_true(fabs(v.a - 293.15) < 1e-9 && fabs(v.b - 0.1) < 1e-9);
+    assert_int_equal(vc_app_study_parse_var("coil.temperature=normal(300 K, 2 K)", 0, &v, &err), VC_OK);
+    assert_true(fabs(v.b - 2) < 1e-12);
     assert_int_equal(vc_app_study_parse_var("magnet.br=list(1.28 T, 1.3 T, 1.32 T)", 0, &v, &err), VC_OK);
     assert_int_equal(v.n, 3);
     assert_true(fabs(v.list[2] - 1.32) < 1e-15);
