@@ -349,6 +349,11 @@ static void test_bad(void **state)
     assert_int_equal(vc_app_study_parse_var("magnet.br=1:2", 1, &v, &err), VC_ERR_USAGE);
     assert_int_equal(vc_app_study_parse_var("coil.clearance=0.9 mm:1.1 mm:3", 1, &v, &err), VC_OK);
     assert_true(fabs(v.a - 0.9e-3) < 1e-15 && fabs(v.b - 1.1e-3) < 1e-15 && v.n == 3);
+    /* a spread is a difference: 0.1 degC is 0.1 K (not 273.25 K), the mean absolute */
+    assert_int_equal(vc_app_study_parse_var("coil.temperature=normal(20degC, 0.1 degC)", 0, &v, &err), VC_OK);
+    assert_true(fabs(v.a - 293.15) < 1e-9 && fabs(v.b - 0.1) < 1e-9);
+    assert_int_equal(vc_app_study_parse_var("coil.temperature=normal(300 K, 2 K)", 0, &v, &err), VC_OK);
+    assert_true(fabs(v.b - 2) < 1e-12);
     assert_int_equal(vc_app_study_parse_var("magnet.br=list(1.28 T, 1.3 T, 1.32 T)", 0, &v, &err), VC_OK);
     assert_int_equal(v.n, 3);
     assert_true(fabs(v.list[2] - 1.32) < 1e-15);
@@ -364,13 +369,17 @@ static void test_bad_out(void **state)
     add_var(&o, "magnet.br=normal(1.3 T, 0.013 T)", 0);
     o.samples = 8;
     char out[700];
-    snprintf(out, sizeof out, "%s/no/such/folder", g_tmp);
+    snprintf(out, sizeof out, "%s/a_file", g_tmp); /* a folder under a file cannot be made */
+    FILE *fp = fopen(out, "w");
+    assert_non_null(fp);
+    fclose(fp);
+    snprintf(out, sizeof out, "%s/a_file/folder", g_tmp);
     o.out = out;
     vc_app_study_result r;
     vc_error err;
     vc_error_clear(&err);
     assert_int_equal(vc_app_study(df, &o, &r, &err), VC_ERR_IO);
-    assert_non_null(strstr(err.msg, "cannot create the folder"));
+    assert_non_null(strstr(err.msg, "cannot create"));
     assert_int_equal(r.solves, 0);
     vc_app_study_free(&r);
     vc_design_free(&df);

@@ -132,6 +132,67 @@ static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err
     return VC_OK;
 }
 
+/* Refuse a runaway mesh before meshing (vc_app_mesh_geom). */
+static vc_status runaway_mesh(const vc_design *d, const vc_mesh_geom *g, vc_error *err)
+{
+    /* A lower bound of the triangle count from the solid regions, area / (sqrt(3)/4 h^2)
+     * each (equilateral triangles of the region's edge length h times fem.size_scale),
+     * against the mesher's cap; the message names the key of the largest share. */
+    vc_mesh_opts mo;
+    vc_app_mesh_opts_from_design(d, &mo);
+    double part = g->symmetry == VC_SYM_QUARTER ? 0.25 : g->symmetry == VC_SYM_HALF ? 0.5 : 1.0;
+    double keys = g->n_keys > 1 ? g->n_keys : 1, sc = mo.size_scale;
+    struct { const char *key; double area, h; } cls[3] = {
+        {"fem.h_gap", 2 * g->coil_height * g->coil_thickness * keys, g->h_gap},
+        {"fem.h_magnet", 4 * g->magnet_thickness * g->magnet_height * (keys + 1) / 2, g->h_magnet},
+        {"fem.h_iron", 2 * g->iron_thickness * g->iron_height, g->h_iron}};
+    double total = 0, worst = 0;
+    int wi = 0;
+    for (int k = 0; k < 3; k++) {
+        double n = part * cls[k].area / (0.4330127 * cls[k].h * sc * cls[k].h * sc);
+        total += n;
+        if (n > worst) {
+            worst = n;
+            wi = k;
+        }
+    }
+    /* with grading, every triangle inside the device's bounding box has edges of at most
+     * h_air (the grade source, mesh/geometry.c), so the box's area bounds the count too
+     * (issue 27: fem.h_air = 0.01 mm meshed to the cap before it was refused) */
+    vc_mesh_layout *lay = g->grading > 0 ? malloc(sizeof *lay) : NULL;
+    vc_error le;
+    vc_error_clear(&le);
+    if (lay && vc_mesh_layout_build(g, lay, &le) == VC_OK) {
+        const double *e = lay->extent_m, ha = g->h_air * sc;
+        double n_box = part * (e[2] - e[0]) * (e[3] - e[1]) / (0.4330127 * ha * ha);
+        if (n_box > total) {
+            total = n_box;
+            wi = 0; /* named in the message below */
+            cls[0].key = "fem.h_air";
+            cls[0].h = g->h_air;
+        }
+    }
+    free(lay);
+    /* without grading the air region is meshed at h_air throughout: the model's domain (a
+     * circle or a box of half-size outer_radius) bounds the count */
+    if (!(g->grading > 0)) {
+        double R = g->outer_radius, ha = g->h_air * sc;
+        double n_dom = part * (g->outer_circle ? 3.14159265 * R * R : 4 * R * R) / (0.4330127 * ha * ha);
+        if (n_dom > total) {
+            total = n_dom;
+            wi = 0;
+            cls[0].key = "fem.h_air";
+            cls[0].h = g->h_air;
+        }
+    }
+    if (total > mo.max_triangles)
+        return vc_error_set(err, VC_ERR_INPUT, cls[wi].key, 0,
+                            "the mesh would need at least %.3g triangles (the mesher stops at %d): "
+                            "%s = %g mm is too fine for this geometry (or raise fem.size_scale)",
+                            total, mo.max_triangles, cls[wi].key, cls[wi].h * 1e3);
+    return VC_OK;
+}
+
 vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
                            vc_mesh_geom *g, vc_error *err)
 {
@@ -162,35 +223,57 @@ vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
         st = vc_mesh_geom_from_design(d2, position_m, symmetry, g, err);
         free(d2);
     }
+    return st == VC_OK ? runaway_mesh(d, g, err) : st;
+}
+
+vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err)
+{
+    vc_axi_geom g;
+    double gap_z, gap_r[2];
+    vc_status st = vc_mesh_axi_geom_from_design(d, 0, &g, &gap_z, gap_r, err);
     if (st != VC_OK)
         return st;
-    /* Refuse a runaway mesh before meshing: a lower bound of the triangle count
-     * from the solid regions alone, area / (sqrt(3)/4 h^2) each (equilateral
-     * triangles of the region's edge length h times fem.size_scale), against the
-     * mesher's cap; the message names the key of the largest share. */
+    /* as the planar bound (vc_app_mesh_geom): each solid piece's area over sqrt(3)/4
+     * (h * fem.size_scale)^2, a lower bound; the air outside the pieces' box is graded
+     * and bounds nothing */
     vc_mesh_opts mo;
     vc_app_mesh_opts_from_design(d, &mo);
-    double part = g->symmetry == VC_SYM_QUARTER ? 0.25 : g->symmetry == VC_SYM_HALF ? 0.5 : 1.0;
-    double keys = g->n_keys > 1 ? g->n_keys : 1, sc = mo.size_scale;
-    struct { const char *key; double area, h; } cls[3] = {
-        {"fem.h_gap", 2 * g->coil_height * g->coil_thickness * keys, g->h_gap},
-        {"fem.h_magnet", 4 * g->magnet_thickness * g->magnet_height * (keys + 1) / 2, g->h_magnet},
-        {"fem.h_iron", 2 * g->iron_thickness * g->iron_height, g->h_iron}};
-    double total = 0, worst = 0;
-    int wi = 0;
-    for (int k = 0; k < 3; k++) {
-        double n = part * cls[k].area / (0.4330127 * cls[k].h * sc * cls[k].h * sc);
-        total += n;
-        if (n > worst) {
-            worst = n;
-            wi = k;
-        }
+    static const char *const KEY[] = {"fem.h_air", "fem.h_magnet", "fem.h_iron", "fem.h_gap"};
+    double n[4] = {0}, sc = mo.size_scale, lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
+    for (int k = 0; k < g.n_pieces; k++) {
+        const vc_axi_piece *p = &g.piece[k];
+        int disc = p->shape == VC_AXI_DISC;
+        double a = disc ? 0.5 * 3.14159265 * p->rect_m[2] * p->rect_m[2]
+                        : (p->rect_m[2] - p->rect_m[0]) * (p->rect_m[3] - p->rect_m[1]);
+        double h = p->region.h_max_m * sc;
+        int kind = (int)p->region.kind;
+        if (kind > 0 && kind < 4 && h > 0)
+            n[kind] += a / (0.4330127 * h * h);
+        double box[4] = {disc ? 0 : p->rect_m[0], disc ? p->rect_m[1] - p->rect_m[2] : p->rect_m[1],
+                         disc ? p->rect_m[2] : p->rect_m[2], disc ? p->rect_m[1] + p->rect_m[2] : p->rect_m[3]};
+        lo[0] = fmin(lo[0], box[0]);
+        lo[1] = fmin(lo[1], box[1]);
+        hi[0] = fmax(hi[0], box[2]);
+        hi[1] = fmax(hi[1], box[3]);
     }
-    if (total > mo.max_triangles)
-        return vc_error_set(err, VC_ERR_INPUT, cls[wi].key, 0,
+    /* with grading, every triangle in the pieces' bounding box has edges of at most h_air
+     * (its grade source, mesh/geometry_round.c): that box's bound, named fem.h_air */
+    double ha = g.h_air * sc;
+    if (g.grading > 0 && g.n_pieces > 0 && ha > 0) {
+        double nb = (hi[0] - lo[0]) * (hi[1] - lo[1]) / (0.4330127 * ha * ha);
+        if (nb > n[1] + n[2] + n[3])
+            n[0] = nb - (n[1] + n[2] + n[3]); /* the total is then the box's bound */
+    }
+    int wi = 0;
+    for (int k = 1; k < 4; k++)
+        if (n[k] > n[wi])
+            wi = k;
+    double total = n[0] + n[1] + n[2] + n[3];
+    if (!(total <= mo.max_triangles))
+        return vc_error_set(err, VC_ERR_INPUT, KEY[wi], 0,
                             "the mesh would need at least %.3g triangles (the mesher stops at %d): "
-                            "%s = %g mm is too fine for this geometry (or raise fem.size_scale)",
-                            total, mo.max_triangles, cls[wi].key, cls[wi].h * 1e3);
+                            "%s is too fine for this geometry (or raise fem.size_scale)",
+                            total, mo.max_triangles, KEY[wi]);
     return VC_OK;
 }
 

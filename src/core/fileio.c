@@ -1,5 +1,5 @@
 /* fileio.c - atomic output files (temp + fsync + rename) and whole-file helpers. */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* getrandom, O_NOFOLLOW, O_CLOEXEC */
 #include "core/fileio.h"
 #include "core/guard.h"
 
@@ -8,7 +8,10 @@
 #include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
+#include <sys/random.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 int vc_file_same(const char *a, const char *b)
@@ -17,6 +20,31 @@ int vc_file_same(const char *a, const char *b)
     if (stat(a, &sa) != 0 || stat(b, &sb) != 0)
         return 0;
     return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+/* A temporary beside `path` that nobody can aim elsewhere: NAME.tmpPID.RANDOM[suffix]
+ * (unguessable: 48 bits from getrandom, or the clock when that fails) created with
+ * O_CREAT|O_EXCL|O_NOFOLLOW, so an existing file or a planted link makes the open fail
+ * instead of being followed; a few fresh names are tried. Returns the fd or -1. */
+static int create_tmp(const char *path, const char *suffix, char *tmp, size_t size)
+{
+    for (int tries = 0; tries < 8; tries++) {
+        unsigned long long r = 0;
+        if (getrandom(&r, sizeof r, 0) != (ssize_t)sizeof r) {
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            r = (unsigned long long)ts.tv_nsec * 0x9e3779b97f4a7c15ULL + (unsigned long long)tries;
+        }
+        if (snprintf(tmp, size, "%s.tmp%ld.%012llx%s", path, (long)getpid(), r & 0xffffffffffffULL,
+                     suffix ? suffix : "") >= (int)size) {
+            errno = ENAMETOOLONG;
+            return -1;
+        }
+        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+        if (fd >= 0 || errno != EEXIST)
+            return fd;
+    }
+    return -1;
 }
 
 vc_status vc_afile_open(vc_afile *f, const char *path, const char *const *inputs,
@@ -35,14 +63,8 @@ vc_status vc_afile_open(vc_afile *f, const char *path, const char *const *inputs
                                 "refusing to overwrite an input file (choose another output path)");
     }
     snprintf(f->path, sizeof f->path, "%s", path);
-    /* Same directory as the target so rename() stays atomic; pid keeps
-     * concurrent runs apart, O_EXCL refuses a stale collision. */
-    snprintf(f->tmp, sizeof f->tmp, "%s.tmp%ld", path, (long)getpid());
-    int fd = open(f->tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
-    if (fd < 0 && errno == EEXIST) {
-        unlink(f->tmp);
-        fd = open(f->tmp, O_WRONLY | O_CREAT | O_EXCL, 0644);
-    }
+    /* Same directory as the target so rename() stays atomic */
+    int fd = create_tmp(path, NULL, f->tmp, sizeof f->tmp);
     if (fd < 0) {
         vc_status s = vc_error_set(err, VC_ERR_IO, path, 0, "cannot create output file: %s",
                                    strerror(errno));
@@ -116,8 +138,7 @@ vc_status vc_tmp_begin(vc_tmpout *t, const char *path, const char *suffix, vc_er
     if (g != VC_OK)
         return g;
     snprintf(t->path, sizeof t->path, "%s", path);
-    snprintf(t->tmp, sizeof t->tmp, "%s.tmp%ld%s", path, (long)getpid(), suffix ? suffix : "");
-    int fd = open(t->tmp, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    int fd = create_tmp(path, suffix, t->tmp, sizeof t->tmp);
     if (fd < 0) {
         int e = errno;
         t->tmp[0] = '\0';
@@ -228,7 +249,7 @@ static vc_status read_all(const char *path, char **out, size_t *len, int guard, 
     }
     for (;;) {
         if (n + 1 >= cap) {
-            if (cap > ((size_t)1 << 40)) {
+            if (cap > ((size_t)1 << 30)) { /* 1 GiB: no input of vcoil is near */
                 free(buf);
                 fclose(fp);
                 return vc_error_set(err, VC_ERR_INPUT, path, 0, "file too large");
@@ -263,6 +284,72 @@ static vc_status read_all(const char *path, char **out, size_t *len, int guard, 
 vc_status vc_file_read_all(const char *path, char **out, size_t *len, vc_error *err)
 {
     return read_all(path, out, len, 1, err);
+}
+
+vc_status vc_text_check(const char *text, size_t len, const char *name, const char *what,
+                        vc_error *err)
+{
+    const unsigned char *p = (const unsigned char *)text, *end = p + len;
+    int line = 1;
+    while (p < end) {
+        unsigned c = *p;
+        if (c == '\n') {
+            line++;
+            p++;
+            continue;
+        }
+        if (c == 0)
+            return vc_error_set(err, VC_ERR_INPUT, name, line,
+                                "NUL byte in the %s (a binary or UTF-16 file?)", what);
+        if (c < 0x20 || c == 0x7f) {
+            if (c != '\t' && c != '\r')
+                return vc_error_set(err, VC_ERR_INPUT, name, line,
+                                    "control character 0x%02x in the %s", c, what);
+            p++;
+            continue;
+        }
+        if (c < 0x80) {
+            p++;
+            continue;
+        }
+        int n = c >= 0xc2 && c <= 0xdf ? 1 : (c & 0xf0) == 0xe0 ? 2 : c >= 0xf0 && c <= 0xf4 ? 3 : -1;
+        int ok = n > 0 && end - p > n;
+        for (int k = 1; ok && k <= n; k++)
+            ok = (p[k] & 0xc0) == 0x80;
+        if (ok && c == 0xe0)
+            ok = p[1] >= 0xa0; /* overlong */
+        if (ok && c == 0xed)
+            ok = p[1] < 0xa0; /* UTF-16 surrogates */
+        if (ok && c == 0xf0)
+            ok = p[1] >= 0x90; /* overlong */
+        if (ok && c == 0xf4)
+            ok = p[1] < 0x90; /* above U+10FFFF */
+        if (!ok)
+            return vc_error_set(err, VC_ERR_INPUT, name, line,
+                                "invalid UTF-8 (byte 0x%02x; save the file as UTF-8)", c);
+        p += n + 1;
+    }
+    return VC_OK;
+}
+
+vc_status vc_file_read_text(const char *path, const char *what, char **out, size_t *len,
+                            vc_error *err)
+{
+    size_t n = 0;
+    vc_status s = read_all(path, out, &n, 1, err);
+    if (s == VC_OK && n > VC_TEXT_MAX)
+        s = vc_error_set(err, VC_ERR_INPUT, path, 0, "the %s is larger than %d MiB", what,
+                         VC_TEXT_MAX >> 20);
+    if (s == VC_OK)
+        s = vc_text_check(*out, n, path, what, err);
+    if (s != VC_OK) {
+        free(*out);
+        *out = NULL;
+        return s;
+    }
+    if (len)
+        *len = n;
+    return VC_OK;
 }
 
 vc_status vc_mkdir_p(const char *path, vc_error *err)
@@ -304,9 +391,75 @@ static int newer(const struct stat *st, const vc_outdir *od)
            ((long long)st->st_mtim.tv_sec == od->t0_sec && (long long)st->st_mtim.tv_nsec >= od->t0_nsec);
 }
 
+/* Take DIR's lock (VC_OUTDIR_LOCK, flock LOCK_EX|LOCK_NB) and write our pid into it;
+ * held by another process: VC_ERR_INPUT naming its pid. */
+static vc_status lock_dir(vc_outdir *od, vc_error *err)
+{
+    char path[1100];
+    snprintf(path, sizeof path, "%s/%s", od->dir, VC_OUTDIR_LOCK);
+    int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0)
+        return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot create the folder's lock: %s",
+                            strerror(errno));
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        int e = errno;
+        char pid[32] = "";
+        ssize_t n = pread(fd, pid, sizeof pid - 1, 0);
+        pid[n > 0 ? n : 0] = '\0';
+        pid[strcspn(pid, "\n")] = '\0';
+        close(fd);
+        if (e == EWOULDBLOCK)
+            return vc_error_set(err, VC_ERR_INPUT, od->dir, 0,
+                                "the folder is in use by another vcoil command (pid %s): wait for it "
+                                "or choose another folder", pid[0] ? pid : "?");
+        return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot lock the folder: %s", strerror(e));
+    }
+    char pid[32];
+    int n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, pid, (size_t)n, 0) != n) {
+        close(fd);
+        return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot write the folder's lock");
+    }
+    od->lock_fd = fd;
+    return VC_OK;
+}
+
+/* 1 when DIR holds a file (a subfolder or our own lock does not count); -1: unreadable. */
+static int dir_used(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return -1;
+    int used = 0;
+    for (struct dirent *e; !used && (e = readdir(d));) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..") || !strcmp(e->d_name, VC_OUTDIR_LOCK))
+            continue;
+        char p[2200];
+        struct stat st;
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        used = lstat(p, &st) != 0 || !S_ISDIR(st.st_mode);
+    }
+    closedir(d);
+    return used;
+}
+
+/* The earlier set's report.html and results.json go first: a command killed after this
+ * leaves no folder that looks complete (the marker says "# incomplete" meanwhile). */
+static void drop_complete_set(const vc_outdir *od)
+{
+    static const char *const SET[] = {"report.html", "results.json", "study.json"};
+    for (size_t k = 0; k < sizeof SET / sizeof SET[0]; k++) {
+        char p[1100];
+        snprintf(p, sizeof p, "%s/%s", od->dir, SET[k]);
+        if (listed(od->old, SET[k]) && !vc_guard_is_input(p))
+            unlink(p);
+    }
+}
+
 vc_status vc_outdir_begin(vc_outdir *od, const char *dir, const char *legacy, vc_error *err)
 {
     memset(od, 0, sizeof *od);
+    od->lock_fd = -1;
     if (snprintf(od->dir, sizeof od->dir, "%s", dir) >= (int)sizeof od->dir)
         return vc_error_set(err, VC_ERR_INPUT, dir, 0, "path too long");
     char marker[1100];
@@ -315,37 +468,46 @@ vc_status vc_outdir_begin(vc_outdir *od, const char *dir, const char *legacy, vc
     if (stat(dir, &st) == 0) {
         if (!S_ISDIR(st.st_mode))
             return vc_error_set(err, VC_ERR_INPUT, dir, 0, "not a folder");
-        if (stat(marker, &st) == 0) {
-            vc_status s = read_all(marker, &od->old, NULL, 0, err); /* ours, not an input */
-            if (s != VC_OK)
-                return s;
-        } else {
-            char lg[1100];
-            snprintf(lg, sizeof lg, "%s/%s", dir, legacy ? legacy : "");
-            /* a run from before the marker existed: kept, nothing known to clean */
-            int earlier_run = legacy && stat(lg, &st) == 0;
-            DIR *d = earlier_run ? NULL : opendir(dir);
-            if (!earlier_run && !d)
-                return vc_error_set(err, VC_ERR_IO, dir, 0, "cannot read the folder: %s",
-                                    strerror(errno));
-            int used = 0;
-            for (struct dirent *e; d && !used && (e = readdir(d));)
-                used = strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
-            if (d)
-                closedir(d);
-            if (used)
-                return vc_error_set(err, VC_ERR_INPUT, dir, 0,
-                                    "the folder holds files of something else than a vcoil run "
-                                    "(no %s): choose a new or empty folder", VC_OUTDIR_MARKER);
-        }
     } else {
         vc_status s = vc_mkdir_p(dir, err);
         if (s != VC_OK)
             return s;
     }
+    vc_status s = lock_dir(od, err); /* before anything is looked at */
+    if (s != VC_OK)
+        return s;
+    if (lstat(marker, &st) == 0) {
+        if (!S_ISREG(st.st_mode))
+            return vc_error_set(err, VC_ERR_INPUT, marker, 0, "not a regular file");
+        s = read_all(marker, &od->old, NULL, 0, err); /* ours, not an input */
+        if (s != VC_OK)
+            return s;
+    } else {
+        char lg[1100];
+        snprintf(lg, sizeof lg, "%s/%s", dir, legacy ? legacy : "");
+        /* a run from before the marker existed: kept, nothing known to clean */
+        int earlier_run = legacy && stat(lg, &st) == 0;
+        int used = earlier_run ? 0 : dir_used(dir);
+        if (used < 0)
+            return vc_error_set(err, VC_ERR_IO, dir, 0, "cannot read the folder: %s", strerror(errno));
+        if (used)
+            return vc_error_set(err, VC_ERR_INPUT, dir, 0,
+                                "the folder holds files of something else than a vcoil run "
+                                "(no %s): choose a new or empty folder", VC_OUTDIR_MARKER);
+    }
+    drop_complete_set(od);
     /* the marker's new mtime is the filesystem's clock at the start */
     const char *old = od->old ? od->old : "";
-    vc_status s = vc_file_write_all(marker, old, strlen(old), err);
+    if (strncmp(old, "# ", 2) == 0) /* the earlier state line is replaced */
+        old = strchr(old, '\n') ? strchr(old, '\n') + 1 : "";
+    size_t n = strlen(old);
+    char *txt = malloc(n + 16);
+    if (!txt)
+        return vc_error_set(err, VC_ERR_NOMEM, dir, 0, "out of memory");
+    memcpy(txt, "# incomplete\n", 13);
+    memcpy(txt + 13, old, n + 1);
+    s = vc_file_write_all(marker, txt, strlen(txt), err);
+    free(txt);
     if (s != VC_OK)
         return s;
     if (stat(marker, &st) != 0)
@@ -361,17 +523,19 @@ vc_status vc_outdir_end(vc_outdir *od, int complete, vc_error *err)
     if (!d)
         return vc_error_set(err, VC_ERR_IO, od->dir, 0, "cannot read the folder: %s",
                             strerror(errno));
-    size_t cap = 1024, n = 0;
+    size_t cap = 1024, n;
     char *list = malloc(cap);
     if (!list) {
         closedir(d);
         return vc_error_set(err, VC_ERR_NOMEM, od->dir, 0, "out of memory");
     }
-    list[0] = '\0';
+    /* the state line first: a failed command's folder stays marked incomplete */
+    n = (size_t)snprintf(list, cap, "%s", complete ? "# complete\n" : "# incomplete\n");
     vc_status s = VC_OK;
     for (struct dirent *e; s == VC_OK && (e = readdir(d));) {
         const char *nm = e->d_name;
-        if (nm[0] == '.' && (!nm[1] || strcmp(nm, "..") == 0 || strcmp(nm, VC_OUTDIR_MARKER) == 0))
+        if (nm[0] == '.' && (!nm[1] || strcmp(nm, "..") == 0 || strcmp(nm, VC_OUTDIR_MARKER) == 0 ||
+                             strcmp(nm, VC_OUTDIR_LOCK) == 0))
             continue;
         char path[2200];
         snprintf(path, sizeof path, "%s/%s", od->dir, nm);
@@ -379,8 +543,8 @@ vc_status vc_outdir_end(vc_outdir *od, int complete, vc_error *err)
         if (lstat(path, &st) != 0 || !S_ISREG(st.st_mode))
             continue;
         int ours = newer(&st, od), before = listed(od->old, nm);
-        if (!ours && before && complete) {
-            unlink(path); /* the earlier run's, not rewritten: stale */
+        if (!ours && before && complete && !vc_guard_is_input(path)) {
+            unlink(path); /* the earlier run's, not rewritten: stale (never one we read) */
             continue;
         }
         if (!ours && !before)
@@ -413,4 +577,8 @@ void vc_outdir_free(vc_outdir *od)
 {
     free(od->old);
     od->old = NULL;
+    if (od->lock_fd > 0 || (od->lock_fd == 0 && od->dir[0])) {
+        close(od->lock_fd); /* releases the flock */
+        od->lock_fd = -1;
+    }
 }

@@ -11,7 +11,7 @@
 typedef struct {
     FILE *fp;                /* write through this */
     char path[1024];         /* final name */
-    char tmp[1040];          /* temporary name in the same directory */
+    char tmp[1100];          /* temporary name in the same directory */
     int slot;                /* its entry in the guard's table (core/guard.h) */
 } vc_afile;
 
@@ -32,7 +32,7 @@ void vc_afile_abort(vc_afile *f);
  * `check(tmp)` (may be NULL) accepts the finished file, vc_tmp_abort removes it. */
 typedef struct {
     char path[1024];
-    char tmp[1060];
+    char tmp[1120];
     int slot;
 } vc_tmpout;
 vc_status vc_tmp_begin(vc_tmpout *t, const char *path, const char *suffix, vc_error *err);
@@ -50,6 +50,18 @@ vc_status vc_file_open_input(const char *path, FILE **out, vc_error *err);
 vc_status vc_file_write_all(const char *path, const char *data, size_t len, vc_error *err);
 vc_status vc_file_read_all(const char *path, char **out, size_t *len, vc_error *err);
 
+/* The one text reader (issue 27): vc_file_read_all, then at most VC_TEXT_MAX bytes
+ * and every byte text (vc_text_check). `what` names the kind of file in messages
+ * ("design", "tolerance file"). Lines have no length limit. */
+enum { VC_TEXT_MAX = 64 << 20 };
+vc_status vc_file_read_text(const char *path, const char *what, char **out, size_t *len,
+                            vc_error *err);
+/* VC_ERR_INPUT naming `name` and the line unless every byte of text[0..len) is text:
+ * no NUL (C strings would end there), valid UTF-8 (RFC 3629: no overlong forms,
+ * surrogates or code points above U+10FFFF), no control characters but tab, CR, LF. */
+vc_status vc_text_check(const char *text, size_t len, const char *name, const char *what,
+                        vc_error *err);
+
 /* 1 if the two paths name the same existing file (same device and inode). */
 int vc_file_same(const char *a, const char *b);
 
@@ -61,14 +73,24 @@ int vc_file_same(const char *a, const char *b);
  * this one did not rewrite and lists this run's files in the marker; after a failed
  * run (complete 0) the marker keeps both lists, for the next run to clean. */
 #define VC_OUTDIR_MARKER ".vcoil-run"
+/* The folder's advisory lock (flock, held from vc_outdir_begin to vc_outdir_free): a
+ * second command on the folder refuses (VC_ERR_INPUT) and names the holder's pid, which
+ * the file holds. While a command works the marker's first line is "# incomplete",
+ * and the earlier set's report.html and results.json are gone, so a killed command
+ * never leaves a folder that looks complete; vc_outdir_end(complete 1) writes
+ * "# complete". Subfolders do not make a folder used (a merge's shard folders). The
+ * clean-up never removes a file this process read (core/guard.h). */
+#define VC_OUTDIR_LOCK ".vcoil-lock"
 typedef struct {
     char dir[1024];
     long long t0_sec, t0_nsec; /* the marker's mtime at the start: newer files are ours */
     char *old;                 /* the earlier run's list, one name a line (malloc'd) */
+    int lock_fd;               /* the lock's descriptor (-1: none) */
 } vc_outdir;
 vc_status vc_outdir_begin(vc_outdir *od, const char *dir, const char *legacy, vc_error *err);
 vc_status vc_outdir_end(vc_outdir *od, int complete, vc_error *err);
-/* Frees od->old; safe after vc_outdir_end and on a zeroed struct. */
+/* Frees od->old and releases the lock; safe after vc_outdir_end and on a zeroed struct
+ * (lock_fd 0 is then taken for no lock only when old is NULL and dir is empty). */
 void vc_outdir_free(vc_outdir *od);
 
 /* Create a directory and its parents (like mkdir -p). */
