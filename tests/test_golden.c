@@ -21,6 +21,8 @@
  *   tolerance; node and triangle counts 1 % (a moved node changes a few triangles).
  * - transient: a seeded, deterministic simulation: rel 1e-9 alone; in `run` the
  *   plant and controller get the FEM's Kf, so there they inherit the FEM's 1e-3.
+ * - haptic: seeded and deterministic, but the plant is the FEM's (1e-3) and many
+ *   figures are small differences (phase shifts in um): rel 1e-3, abs 1e-6.
  * - wall-clock figures, iteration counts and solver residuals are not results: skipped.
  */
 #define _DEFAULT_SOURCE
@@ -40,6 +42,7 @@
 #include "testutil.h"
 
 #define D "data/designs/grand_key.ini"
+#define RD "data/designs/round_vca.ini"
 #define B "data/bench/"
 #define GOLDEN_DIR "tests/data/golden/"
 
@@ -79,6 +82,10 @@ typedef struct {
 #define T_SIZE {1e-6, 1e-12}
 #define T_FEM {1e-3, 1e-9}
 #define T_TRAN {1e-9, 1e-12}
+/* the haptic loop is seeded and deterministic, but its plant takes the FEM's Kf and L
+ * (docs/haptic.md), and phase shifts and energies are differences of near-equal
+ * figures: the FEM's 1e-3 relative with an absolute floor of 1 um, 1 mN, 0.1 mJ scale */
+#define T_HAPTIC {1e-3, 1e-6}
 
 static const golden_case CASES[] = {
     {"model", {"model", D, "--current", "1", "--json", NULL}, T_CLOSED},
@@ -96,6 +103,13 @@ static const golden_case CASES[] = {
     {"fit_hall", {"fit", "hall", B "hall_slow.csv", "--json", NULL}, T_FIT},
     {"fit_compare", {"fit", "compare", B "kf.csv", B "dynamic.csv", "--json", NULL}, T_FIT},
     {"run", {"run", D, "-o", "@OUT", "--json", NULL}, T_FEM},
+    /* round (axisymmetric FEM, docs/round.md) and the haptic loop (docs/haptic.md) */
+    {"round_fem", {"fem", RD, "--json", NULL}, T_FEM},
+    {"round_fem_stroke", {"fem", RD, "--stroke", "-3mm:3mm:5", "--json", NULL}, T_FEM},
+    {"round_run", {"run", RD, "-o", "@OUT", "--json", NULL}, T_FEM},
+    {"haptic_dip", {"haptic", D, "--drive", "dip", "--json", NULL}, T_HAPTIC},
+    {"haptic_press", {"haptic", D, "--drive", "press", "--json", NULL}, T_HAPTIC},
+    {"haptic_passivity", {"haptic", D, "--drive", "dip", "--passivity", "--json", NULL}, T_HAPTIC},
 };
 
 /* In `run`, each top-level section keeps the tolerance of the method behind it. */
