@@ -18,10 +18,11 @@ TABLE='0 core src/core
 2 optim optim
 2 fit src/fit
 3 fem fem
-4 transient src/transient
-5 control src/control
-6 app src/app
-7 cli src/cli'
+4 device src/device
+5 transient src/transient
+6 control src/control
+7 app src/app
+8 cli src/cli'
 
 rank_of() { echo "$TABLE" | awk -v m="$1" '$2 == m { print $1 }'; }
 module_of_dir() { echo "$TABLE" | awk -v d="$1" '$3 == d { print $2 }'; }

@@ -119,7 +119,11 @@ static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, i
     vc_fw_params *fw = malloc(sizeof *fw);
     assert_non_null(fw);
     vc_tran_params pl;
-    assert_int_equal(vc_ctl_from_design(&df->d, &o, fw, &pl, &err), VC_OK);
+    /* the header's values are the device's (the FEM's Kf and L, device.h) */
+    vc_device *dev = NULL;
+    assert_int_equal(vc_device_new(&df->d, NULL, &dev, &err), VC_OK);
+    assert_int_equal(vc_ctl_from_device(dev, &o, fw, &pl, &err), VC_OK);
+    vc_device_free(&dev);
     free(ky);
     free(kk);
     if (kfx_csv)
@@ -337,7 +341,10 @@ static void test_host_replays_cli_trace(void **state)
         long nu = 0, nm = 0;
         assert_int_equal(sscanf(out, "updates %ld mismatches %ld", &nu, &nm), 2);
         assert_int_equal(nu, n_u);
-        assert_true(nm > n_u / 10); /* one ulp moves the rounded command in about half */
+        /* one ulp of R moves the rounded command in about a third of the updates; E's term
+         * is smaller (E = exp(-T R / L) = 0.095 with the FEM's L): a few percent. Any
+         * mismatch shows the replay sees a parameter's last bit. */
+        assert_true(nm >= 5);
         free(out);
         free(errs);
     }

@@ -19,8 +19,9 @@
  *   predicates, so the last bit of a rectangle corner can move nodes), which shifts
  *   integrals over the gap by ~1e-4. 1e-3 relative (0.807 T +- 0.0008 T) is the
  *   tolerance; node and triangle counts 1 % (a moved node changes a few triangles).
- * - transient: a seeded, deterministic simulation: rel 1e-9 alone; in `run` the
- *   plant and controller get the FEM's Kf, so there they inherit the FEM's 1e-3.
+ * - transient: a seeded, deterministic simulation, but its plant and controller take
+ *   the device's Kf and L (device.h: the FEM's), standalone as in `run`, so they
+ *   inherit the FEM's 1e-3.
  * - haptic: seeded and deterministic, but the plant is the FEM's (1e-3) and many
  *   figures are small differences (phase shifts in um): rel 1e-3, abs 1e-6.
  * - wall-clock figures, iteration counts and solver residuals are not results: skipped.
@@ -81,7 +82,6 @@ typedef struct {
 #define T_FIT {1e-9, 1e-12}
 #define T_SIZE {1e-6, 1e-12}
 #define T_FEM {1e-3, 1e-9}
-#define T_TRAN {1e-9, 1e-12}
 /* the haptic loop is seeded and deterministic, but its plant takes the FEM's Kf and L
  * (docs/haptic.md), and phase shifts and energies are differences of near-equal
  * figures: the FEM's 1e-3 relative with an absolute floor of 1 um, 1 mN, 0.1 mJ scale */
@@ -93,8 +93,8 @@ static const golden_case CASES[] = {
     {"fem", {"fem", D, "--json", NULL}, T_FEM},
     {"fem_design", {"fem", D, "--current", "design", "--json", NULL}, T_FEM},
     {"fem_stroke", {"fem", D, "--stroke", "-8mm:8mm:5", "--json", NULL}, T_FEM},
-    {"transient_soft", {"transient", D, "--profile", "soft", "--json", NULL}, T_TRAN},
-    {"transient_double", {"transient", D, "--profile", "double-blow", "--json", NULL}, T_TRAN},
+    {"transient_soft", {"transient", D, "--profile", "soft", "--json", NULL}, T_FEM},
+    {"transient_double", {"transient", D, "--profile", "double-blow", "--json", NULL}, T_FEM},
     {"fit_kf", {"fit", "kf", B "kf.csv", "--json", NULL}, T_FIT},
     {"fit_r", {"fit", "r", B "r.csv", "--json", NULL}, T_FIT},
     {"fit_l", {"fit", "l", B "l_step.csv", "--json", NULL}, T_FIT},

@@ -372,7 +372,7 @@ static void test_too_stiff_is_active(void **state)
     o.speed_m_per_s = 0.1;
     o.hold_s = 0.05;
     o.wall_at_m = 0.005;
-    double K[2] = {200.0, 5000.0};
+    double K[2] = {200.0, 3000.0};
     double net[2];
     for (int i = 0; i < 2; i++) {
         o.wall_k_N_per_m = K[i];

@@ -125,8 +125,9 @@ static void header_compiles(const char *dir, const char *hdir, const vc_fw_param
     free(errs);
 }
 
-/* vcoil firmware on a round design: plant.kf / plant.l auto take the FEM's Bl and Le
- * at rest, given ones are kept, control.* outranks both */
+/* vcoil firmware on a round design: control.kf / control.l auto take the FEM's Bl and
+ * Le at rest (the device's model, device.h), as on a flat design; [plant] values are the
+ * simulated actuator's and leave the header alone; given control.* values are kept */
 static void test_round_firmware(void **state)
 {
     (void)state;
@@ -157,10 +158,15 @@ static void test_round_firmware(void **state)
     assert_int_equal(stat(hdr, &sb), 0);
     df->d.plant.kf_N_per_A = 5.5;
     df->d.plant.l_H = 2e-3;
+    assert_int_equal(vc_app_firmware(&df->d, "round_vca.ini", &fo, &r, &err), VC_OK);
+    assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_H);
+    df->d.control.kf_N_per_A = 5.5;
+    df->d.control.l_H = 2e-3;
     df->d.control.r_ohm = 6.0;
     assert_int_equal(vc_app_firmware(&df->d, "round_vca.ini", &fo, &r, &err), VC_OK);
     assert_int_equal(r.round_fem, 0);
     assert_true(r.fw.kf_N_per_A == 5.5 && r.fw.l_H == 2e-3 && r.fw.r_ohm == 6.0);
+    assert_int_equal(r.ctl.kf_N_per_A.source, VC_DEVICE_GIVEN);
     vc_design_free(&df);
     assert_int_equal(vc_test_rmtree(dir), 0);
 }

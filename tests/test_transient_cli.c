@@ -183,7 +183,8 @@ static void test_transient_failed_check(void **state)
 /* The plant's L where plant.l is auto: the FEM's incremental L with the end turns, the
  * same number `vcoil fem` reports (two commands, one solve each); --l-analytic gives
  * the analytic model's (`vcoil model`), and a design's plant.l is taken as given. The
- * controller keeps control.l (auto: the analytic model's) in all three. */
+ * controller's L (control.l auto) is the device's model: the FEM's, or with
+ * --l-analytic the analytic one - never plant.l, the simulated actuator's. */
 static void test_transient_plant_l(void **state)
 {
     (void)state;
@@ -206,6 +207,7 @@ static void test_transient_plant_l(void **state)
     static const char *const args[3] = {"", " --l-analytic", " --set plant.l=10.64mH"};
     const double want[3] = {L_fem, L_model, 10.64e-3};
     static const char *const source[3] = {"fem", "analytic", "plant.l"};
+    const double want_ctl[3] = {L_fem, L_model, L_fem};
     for (int k = 0; k < 3; k++) {
         char cmd[300];
         snprintf(cmd, sizeof cmd, "transient " DESIGN " --profile soft --json%s", args[k]);
@@ -216,7 +218,7 @@ static void test_transient_plant_l(void **state)
         const cJSON *pl = cJSON_GetObjectItem(j, "plant"), *ct = cJSON_GetObjectItem(j, "controller");
         assert_true(fabs(vc_test_json_num(pl, "L_H") / want[k] - 1) < 1e-12);
         assert_string_equal(cJSON_GetObjectItem(pl, "L_source")->valuestring, source[k]);
-        assert_true(fabs(vc_test_json_num(ct, "L_H") / L_model - 1) < 1e-12);
+        assert_true(fabs(vc_test_json_num(ct, "L_H") / want_ctl[k] - 1) < 1e-12);
         cJSON_Delete(j);
         free(out);
         free(err);
@@ -356,7 +358,8 @@ static double tran_peak(const char *design, const char *prof, const char *sets, 
 
 /* plant.kfx: a design naming a Kf(x) table runs its plant (and the controller's
  * compensation, as `vcoil firmware` writes the header) on that table. A table of 0.9
- * times the model's Kf at every point must deliver the same force with 1/0.9 the
+ * times the FEM's Kf (the device's, which the plant takes without a table) at every
+ * point must deliver the same force with 1/0.9 the
  * current. Hand calculation: the key held at x = 0 (v = 0: no back-EMF) under
  * F = 20 sin^2(pi t / 0.2 s) N, no dead time and no sensor noise, so the ZOH-exact law
  * reaches each update's i_ref = F_act / Kf (eq. 5, 8); i_peak = (20 N - m g) / Kf, and
@@ -369,7 +372,14 @@ static void test_transient_design_kfx(void **state)
     assert_int_equal(vc_test_vcoil_run("model " DESIGN " --json", &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
-    double kf = vc_test_json_num(j, "Kf_N_per_A"), m = vc_test_json_num(j, "mass_kg");
+    double m = vc_test_json_num(j, "mass_kg");
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --json", &out, &err), 0);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    double kf = vc_test_json_num(j, "Kf_N_per_A");
     cJSON_Delete(j);
     free(out);
     free(err);

@@ -16,6 +16,7 @@
 #include "control/control.h"
 #include "core/design.h"
 #include "core/error.h"
+#include "device/device.h"
 #include "fem/fem.h"
 #include "mesh/mesh.h"
 #include "profiles/profiles.h"
@@ -60,8 +61,9 @@ vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_e
 vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
                             double **k, vc_error *err);
 
-/* The design -> mesh/FEM mapping, in this one place (app_common.c) so that library
- * functions doing it replace these three bodies and nothing else. */
+/* The design -> mesh/FEM mapping: the flat device's (device/device.h
+ * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs), under the names the
+ * commands call. */
 
 /* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
 vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
@@ -546,9 +548,16 @@ typedef struct {
     const double *kfx_y, *kfx_k;
     int timing;               /* replay the loop to time it (20 replays) */
     const char *plot, *csv, *trace; /* files to write, NULL: none */
-    /* plant.l auto: 0 = the FEM's incremental L with the end turns (one solve,
-     * vc_app_fem_inductance), 1 = the analytic model's estimate */
+    /* plant.l and control.l auto: 0 = the FEM's L (the device's, device.h: the
+     * incremental L with the end turns), 1 = the analytic model's estimate */
     int l_analytic;
+    /* the device to simulate (device.h; not owned); NULL: built from the design with
+     * the FEM (a study point passes one built without it, its design giving plant.kf,
+     * plant.l, control.kf and control.l from its own solve) */
+    const vc_device *device;
+    /* the design file (NULL: none): a [plant]/[control] value fit --update wrote is
+     * reported as measured, with its record and date */
+    const char *design_file;
 } vc_app_transient_opts;
 
 typedef struct {
@@ -567,9 +576,11 @@ typedef struct {
      * and the controller's compensation, as `vcoil firmware` puts it in the header */
     char kfx_from[VC_PATH_MAX];
     double *kfx_y, *kfx_k;   /* owned */
-    /* where the plant's L came from: "design" (plant.l), "fem" (incremental with the
-     * end turns) or "analytic" (the model's estimate) */
+    /* where the plant's L came from: "plant.l" (given or measured), "fem" (incremental
+     * with the end turns) or "analytic" (the model's estimate) */
     const char *l_source;
+    /* the device's plant and controller values with their provenance (device.h) */
+    vc_device_plant plant_src, ctl_src;
 } vc_app_transient_result;
 
 /* Status VC_OK also when a check fails (r->pass 0). */
@@ -611,6 +622,10 @@ typedef struct {
     vc_ctl_opts co;          /* co.kfx_*: the table to compensate (not owned) */
     const char *out;         /* the header to write */
     const char *kfx_source;  /* where the table came from, for the text */
+    /* the device whose controller values the header writes (device.h; not owned);
+     * NULL: built from the design with the FEM */
+    const vc_device *device;
+    const char *design_file; /* the design file, for measured values' records (NULL: none) */
 } vc_app_firmware_opts;
 
 typedef struct {
@@ -619,6 +634,7 @@ typedef struct {
     char kfx_from[VC_PATH_MAX]; /* the design's plant.kfx table, when it was used */
     int hall_fitted;            /* the Hall map came from sensors.hall_k / hall_x0 */
     int round_fem;              /* round design: Kf and/or L from one round FEM solve at rest */
+    vc_device_plant ctl;        /* the values the header writes, with their provenance */
 } vc_app_firmware_result;
 
 vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_firmware_opts *o,
@@ -713,6 +729,7 @@ typedef struct vc_app_run_round {
     int have_circuit;
     vc_actuator_round winding;
     vc_actuator_round_circuit circuit;
+    vc_device *dev;      /* the device the transient and firmware stages share (device.h) */
 } vc_app_run_round;
 
 /* ---- run: the whole pipeline into a folder ---- */
@@ -771,6 +788,8 @@ typedef struct {
     char advice[2048];   /* each failed check: the limit, the value and what to change */
     vc_design input;     /* the design as given (the report's first column) */
     struct vc_app_run_round *round; /* a round design's run (app_run_round.c), else NULL */
+    vc_device *dev;      /* the device the transient, firmware and haptic stages share
+                            (device.h): the FEM's Kf and L where the design says auto */
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 7 };

@@ -9,9 +9,6 @@
 #include "app/app.h"
 #include "core/consts.h"
 #include "core/csv.h"
-#include "profiles/action.h"
-
-_Static_assert(VC_MESH_MAX_KEYS_DESIGN == VC_MESH_MAX_KEYS, "fem.keys range != mesh limit");
 
 void vc_app_json_num(cJSON *obj, const char *key, double v)
 {
@@ -75,147 +72,25 @@ vc_status vc_app_require_flat(const vc_design *d, const char *what, vc_error *er
 
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err)
 {
-    struct stat st;
-    *out = NULL;
-    if (stat(spec, &st) == 0 || strchr(spec, '/') || strstr(spec, ".csv"))
-        return vc_profile_load(spec, NULL, out, err);
-    vc_profile_kind kind;
-    vc_error e2;
-    vc_error_clear(&e2);
-    if (vc_profile_kind_parse(spec, &kind, &e2) != VC_OK)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "profile '%s' is neither a file nor a built-in kind (%s)", spec, e2.msg);
-    vc_action_params p;
-    vc_action_params_default(&p);
-    if (action && stat(action, &st) == 0) {
-        vc_status s = vc_action_load(action, &p, err);
-        if (s != VC_OK)
-            return s;
-    }
-    vc_gen_opts o;
-    vc_gen_opts_default(&o);
-    vc_action_result *r = NULL;
-    vc_status s = vc_profile_generate(kind, &p, &o, &r, err);
-    if (s != VC_OK)
-        return s;
-    *out = r->profile;
-    r->profile = NULL; /* keep the profile, drop the rest */
-    vc_action_result_free(&r);
-    return VC_OK;
+    return vc_device_get_profile(spec, action, out, err);
 }
 
-/* The largest |x| of the design's optim.profiles (the sizing's stroke, optim.h). */
-static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err)
-{
-    char list[VC_DESIGN_STR];
-    snprintf(list, sizeof list, "%s", d->optim.profiles);
-    *stroke = 0;
-    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
-        while (*tok == ' ')
-            tok++;
-        char path[VC_PATH_MAX];
-        const char *spec = tok;
-        if (strchr(tok, '/') || strstr(tok, ".csv")) {
-            vc_status st = vc_design_path(d, tok, path, sizeof path, err);
-            if (st != VC_OK)
-                return st;
-            spec = path;
-        }
-        vc_profile *p = NULL;
-        vc_status st = vc_app_get_profile(spec, d->files.action, &p, err);
-        if (st != VC_OK)
-            return st;
-        for (int i = 0; i < p->n; i++)
-            *stroke = fmax(*stroke, fabs(p->x_m[i]));
-        vc_profile_free(&p);
-    }
-    return VC_OK;
-}
-
+/* The design -> mesh/FEM mapping is the device layer's (device/device_flat.c). */
 vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
                            vc_mesh_geom *g, vc_error *err)
 {
-    /* the coil moves inside the iron: a displacement beyond the iron's height (or
-     * not finite) has no model, and would reach the mesher as raw coordinates */
-    double reach = d->iron.height_m > 0 ? d->iron.height_m : 1.0;
-    if (!isfinite(position_m) || fabs(position_m) >= reach)
-        return vc_error_set(err, VC_ERR_INPUT, "--position", 0,
-                            "%g m moves the coil out of the model (|x| must be below iron.height, "
-                            "%.4g mm)", position_m, reach * 1e3);
-    vc_status st;
-    if (d->magnet.height_m > 0) {
-        st = vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
-    } else {
-        /* magnet.height = auto: the layout the sizing gives it (docs/sizing.md) - magnets
-         * h_b + 2 (stroke + overhang) with the profiles' stroke, the bundles centred on
-         * them, the iron covering both */
-        double stroke;
-        if ((st = design_stroke(d, &stroke, err)) != VC_OK)
-            return st;
-        vc_design *d2 = malloc(sizeof *d2);
-        if (!d2)
-            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-        *d2 = *d;
-        d2->magnet.height_m = d->coil.height_m + 2 * (stroke + d->magnet.overhang_m);
-        d2->coil.window_m = d->magnet.gap_m + d2->magnet.height_m - d->coil.height_m;
-        d2->iron.height_m = fmax(d->iron.height_m, 2 * d2->magnet.height_m + d->magnet.gap_m);
-        st = vc_mesh_geom_from_design(d2, position_m, symmetry, g, err);
-        free(d2);
-    }
-    if (st != VC_OK)
-        return st;
-    /* Refuse a runaway mesh before meshing: a lower bound of the triangle count
-     * from the solid regions alone, area / (sqrt(3)/4 h^2) each (equilateral
-     * triangles of the region's edge length h times fem.size_scale), against the
-     * mesher's cap; the message names the key of the largest share. */
-    vc_mesh_opts mo;
-    vc_app_mesh_opts_from_design(d, &mo);
-    double part = g->symmetry == VC_SYM_QUARTER ? 0.25 : g->symmetry == VC_SYM_HALF ? 0.5 : 1.0;
-    double keys = g->n_keys > 1 ? g->n_keys : 1, sc = mo.size_scale;
-    struct { const char *key; double area, h; } cls[3] = {
-        {"fem.h_gap", 2 * g->coil_height * g->coil_thickness * keys, g->h_gap},
-        {"fem.h_magnet", 4 * g->magnet_thickness * g->magnet_height * (keys + 1) / 2, g->h_magnet},
-        {"fem.h_iron", 2 * g->iron_thickness * g->iron_height, g->h_iron}};
-    double total = 0, worst = 0;
-    int wi = 0;
-    for (int k = 0; k < 3; k++) {
-        double n = part * cls[k].area / (0.4330127 * cls[k].h * sc * cls[k].h * sc);
-        total += n;
-        if (n > worst) {
-            worst = n;
-            wi = k;
-        }
-    }
-    if (total > mo.max_triangles)
-        return vc_error_set(err, VC_ERR_INPUT, cls[wi].key, 0,
-                            "the mesh would need at least %.3g triangles (the mesher stops at %d): "
-                            "%s = %g mm is too fine for this geometry (or raise fem.size_scale)",
-                            total, mo.max_triangles, cls[wi].key, cls[wi].h * 1e3);
-    return VC_OK;
+    return vc_device_mesh_geom(d, position_m, symmetry, g, err);
 }
 
 void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo)
 {
-    vc_mesh_opts_default(mo);
-    mo->min_angle_bound_deg = d->fem.min_angle_rad * 180 / VC_PI;
-    mo->size_scale = d->fem.size_scale;
+    vc_device_mesh_opts(d, mo);
 }
 
 void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
                        size_t iron_size)
 {
-    vc_fem_actuator_in_default(in);
-    snprintf(iron, iron_size, "%s", d->files.iron); /* resolved at load */
-    vc_app_mesh_opts_from_design(d, &in->mesh);
-    in->iron_path = iron;
-    in->Br_T = d->magnet.br_T;
-    in->mu_rec = d->magnet.mu_rec;
-    in->turns = a->N;
-    in->length_m = d->coil.length_m;
-    in->open_boundary = d->fem.outer == 1;
-    in->corner_exclude_m = d->fem.corner_distance_m;
-    in->solve.rtol = d->fem.newton_tol;
-    in->solve.max_newton = d->fem.newton_max_iter;
+    vc_device_fem_inputs(d, a, in, iron, iron_size);
 }
 
 vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err)

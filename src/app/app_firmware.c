@@ -1,8 +1,7 @@
 /* app_firmware.c - the firmware loop's parameter header of a design (the controller's
- * Kf, R, L and mass, the Hall calibration of paper eq. 2, filter, rates, limits). A
- * round design (docs/round.md, "Firmware") takes Kf and L from plant.kf / plant.l when
- * given, else from one round FEM solve at rest (Bl and Le at the design current), and R
- * and the mass from the winding; control.* keys still outrank them. */
+ * Kf, R, L and mass, the Hall calibration of paper eq. 2, filter, rates, limits): the
+ * device's controller values (device.h) - the FEM's Kf and L (round: Bl and Le at
+ * rest) where control.* is auto, R and the mass from the winding. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,8 +28,23 @@ static vc_status firmware_write(const vc_design *d, const char *design,
         co.kfx_N_per_A = kk;
     }
     r->hall_fitted = d->sensors.hall_k_m_per_V2 > 0;
+    /* the device's controller values (device.h): the FEM's Kf and L where [control]
+     * leaves them auto, the same numbers the transient check simulates */
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.design_path = o->design_file;
+    vc_device *own = NULL;
+    if (st == VC_OK && !o->device)
+        st = vc_device_new(d, &dop, &own, err);
+    const vc_device *dev = o->device ? o->device : own;
     if (st == VC_OK)
-        st = vc_ctl_from_design(d, &co, &r->fw, &pl, err);
+        st = vc_ctl_from_device(dev, &co, &r->fw, &pl, err);
+    if (st == VC_OK) {
+        r->ctl = *vc_device_control(dev);
+        r->round_fem = d->actuator.kind == VC_KIND_ROUND &&
+                       (r->ctl.kf_N_per_A.source == VC_DEVICE_FEM || r->ctl.l_H.source == VC_DEVICE_FEM);
+    }
+    vc_device_free(&own);
     free(ky);
     free(kk);
     if (st != VC_OK)
@@ -46,44 +60,10 @@ static vc_status firmware_write(const vc_design *d, const char *design,
     return vc_afile_commit(&f, err);
 }
 
-/* The round plant: the design with plant.kf / plant.l filled from the FEM at rest
- * where it leaves them auto, then the planar path (control.c's round branch takes R
- * and the mass from the winding). */
-static vc_status round_firmware(const vc_design *d, const char *design,
-                                const vc_app_firmware_opts *o, vc_app_firmware_result *r,
-                                vc_error *err)
-{
-    vc_design *dr = malloc(sizeof *dr);
-    if (!dr)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    *dr = *d;
-    vc_status st = VC_OK;
-    if (!(d->plant.kf_N_per_A > 0 && d->plant.l_H > 0)) {
-        vc_fem_round_out fo;
-        st = vc_fem_round_solve(d, 0.0, 1, 0.0, &fo, err);
-        if (st == VC_OK) {
-            if (!(dr->plant.kf_N_per_A > 0))
-                dr->plant.kf_N_per_A = fo.Kf_N_per_A;
-            if (!(dr->plant.l_H > 0))
-                dr->plant.l_H = fo.L_H;
-        }
-    }
-    if (st == VC_OK) {
-        st = firmware_write(dr, design, o, r, err);
-        r->round_fem = !(d->plant.kf_N_per_A > 0 && d->plant.l_H > 0);
-    }
-    free(dr);
-    return st;
-}
-
 vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_firmware_opts *o,
                           vc_app_firmware_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    if (d->actuator.kind == VC_KIND_ROUND)
-        return round_firmware(d, design, o, r, err);
-    if (vc_app_require_flat(d, "firmware", err) != VC_OK)
-        return err->status;
     return firmware_write(d, design, o, r, err);
 }
 
@@ -95,9 +75,10 @@ void vc_app_firmware_render_text(FILE *hp, const char *design, const vc_app_firm
     fprintf(hp, "  Kf %.6g N/A, R %.6g ohm, L %.6g mH, m %.4g g; supply %.4g V, i max %.4g A\n",
             fw->kf_N_per_A, fw->r_ohm, fw->l_H * 1e3, fw->mass_kg * 1e3, fw->supply_V,
             fw->current_max_A);
-    if (r->round_fem)
-        fprintf(hp, "  round design: Kf and L where plant.kf / plant.l are auto from the round FEM "
-                    "at rest (Bl, Le); R and m from the winding\n");
+    const vc_device_value *v[3] = {&r->ctl.kf_N_per_A, &r->ctl.l_H, &r->ctl.r_ohm};
+    static const char *const W[3] = {"Kf", "L", "R"};
+    for (int k = 0; k < 3; k++) /* where each value comes from (device.h) */
+        fprintf(hp, "  %-2s from %s: %s\n", W[k], vc_device_source_str(v[k]->source), v[k]->note);
     fprintf(hp, "  sensors every %.4g us, update every %.4g us; %s filter over %d samples\n",
             fw->sample_period_s * 1e6, fw->update_period_s * 1e6,
             fw->filter == VC_FW_FILTER_KALMAN ? "Kalman" : "regression", fw->window);

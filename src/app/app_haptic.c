@@ -189,7 +189,14 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
         co.kfx_y_m = r->kfx_y;
         co.kfx_N_per_A = r->kfx_k;
     }
-    if ((st = vc_ctl_from_design(d, &co, &r->fw, &c->pl, err)) != VC_OK)
+    /* the device's plant and controller (device.h): the FEM's Kf and L where [plant] /
+     * [control] leave them auto, the numbers transient and the header use */
+    vc_device *own = NULL;
+    if (!o->device && (st = vc_device_new(d, NULL, &own, err)) != VC_OK)
+        return st;
+    st = vc_ctl_from_device(o->device ? o->device : own, &co, &r->fw, &c->pl, err);
+    vc_device_free(&own);
+    if (st != VC_OK)
         return st;
     c->pl.kfx_n = r->kfx_n;
     c->pl.kfx_y_m = r->kfx_y;
@@ -817,7 +824,7 @@ vc_status vc_app_haptic(const vc_design *d, const vc_app_haptic_opts *o, vc_app_
                         vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    if (vc_app_require_flat(d, "haptic", err) != VC_OK)
+    if (vc_device_supports(d->actuator.kind, "haptic", err) != VC_OK)
         return err->status;
     r->drive = o->drive;
     hctx c;
@@ -918,6 +925,14 @@ cJSON *vc_app_haptic_render_json(const vc_app_haptic_result *r)
     vc_app_json_num(j, "update_period_s", r->fw.update_period_s);
     vc_app_json_num(j, "stated_delay_s", r->latency_s);
     vc_app_json_num(j, "action_lead_s", r->lead_s);
+    /* the plant and controller the loop ran (device.h), as transient reports them */
+    cJSON *pj = cJSON_AddObjectToObject(j, "plant");
+    vc_app_json_num(pj, "Kf_N_per_A", r->kf_plant);
+    vc_app_json_num(pj, "L_H", r->l_plant);
+    vc_app_json_num(pj, "mass_kg", r->m_coil);
+    cJSON *cj = cJSON_AddObjectToObject(j, "controller");
+    vc_app_json_num(cj, "Kf_N_per_A", r->fw.kf_N_per_A);
+    vc_app_json_num(cj, "L_H", r->fw.l_H);
     if (r->kfx_n > 0)
         cJSON_AddStringToObject(j, "plant_kfx", r->kfx_from);
     vc_app_json_num(j, "action_substep_s", r->fap.h_max_s);
@@ -1102,10 +1117,20 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
     if (n < 1 || n > VC_HAPTIC_MAX_SPEEDS)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d speeds (1..%d)", n, VC_HAPTIC_MAX_SPEEDS);
     r->passive = 1;
-    vc_status st;
-    if ((st = passivity_dips(d, o, speeds, n, r, err)) != VC_OK ||
-        (st = passivity_fingers(d, o, r, err)) != VC_OK ||
-        (st = passivity_zwidth(d, o, r, err)) != VC_OK)
+    /* one device for every run (its FEM solved once) */
+    vc_app_haptic_opts od = *o;
+    vc_device *own = NULL;
+    vc_status st = o->device ? VC_OK : vc_device_new(d, NULL, &own, err);
+    if (own)
+        od.device = own;
+    if (st == VC_OK)
+        st = passivity_dips(d, &od, speeds, n, r, err);
+    if (st == VC_OK)
+        st = passivity_fingers(d, &od, r, err);
+    if (st == VC_OK)
+        st = passivity_zwidth(d, &od, r, err);
+    vc_device_free(&own);
+    if (st != VC_OK)
         return st;
     return plot ? passivity_plot(plot, r, err) : VC_OK;
 }

@@ -191,12 +191,16 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
         r->dt.control.kf_N_per_A = kf_fem;
     TEXT(o, "  transient and firmware use the FEM's Kf %.4g N/A where the design says auto\n", kf_fem);
     /* L di/dt: the FEM's incremental dpsi/di with the end turns (docs/fem.md,
-     * "Inductance") where plant.l is auto, as `vcoil transient` has it; the controller
-     * keeps control.l (auto: the analytic model's, which the header also writes) */
+     * "Inductance") where plant.l / control.l are auto, for the plant and the controller
+     * alike: the device's (device.h), as `vcoil transient` and `vcoil firmware` have it */
     double l_fem = r->fem.out.L_incremental_total_H;
-    if (d->plant.l_H == 0 && isfinite(l_fem) && l_fem > 0) {
-        r->dt.plant.l_H = l_fem;
-        TEXT(o, "  the plant's L is the FEM's incremental L with the end turns, %.4g mH\n", l_fem * 1e3);
+    if (isfinite(l_fem) && l_fem > 0) {
+        if (d->plant.l_H == 0)
+            r->dt.plant.l_H = l_fem;
+        if (d->control.l_H == 0)
+            r->dt.control.l_H = l_fem;
+        TEXT(o, "  the plant's and the controller's L is the FEM's incremental L with the end "
+                "turns, %.4g mH\n", l_fem * 1e3);
     }
     snprintf(r->kf_source, sizeof r->kf_source, "%s, %s",
              d->plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
@@ -225,6 +229,12 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
     if (o->text)
         vc_app_fem_render_text(o->text, o->design, &r->fem);
     use_fem_kf(&df->d, o, r);
+    /* the device the later stages share: its FEM is this stage's solve (the same inputs) */
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.design_path = df->path[0] ? df->path : NULL;
+    if ((st = vc_device_new(&df->d, &dop, &r->dev, err)) != VC_OK)
+        return st;
     /* Kf over the stroke (paper Fig. 16): where Kf is the FEM's, the plant gets the
      * whole Kf(x) and the firmware compensates it */
     snprintf(r->kfx_csv, sizeof r->kfx_csv, "%s/fem_stroke.csv", o->out);
@@ -316,6 +326,7 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
             to->kfx_k = r->stroke->Kf_N_per_A;
             to->kfx_comp = r->ctl_kfx;
         }
+        to->device = r->dev;
         if (st == VC_OK)
             st = vc_app_transient(&r->dt, o->design, to, &p->tran, err);
         p->have_tran = st == VC_OK;
@@ -349,6 +360,7 @@ static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o,
         fo->co.kfx_y_m = r->stroke->x_m;
         fo->co.kfx_N_per_A = r->stroke->Kf_N_per_A;
     }
+    fo->device = r->dev;
     vc_status st = vc_app_firmware(&r->dt, o->design, fo, &r->fw, err);
     if (st != VC_OK && err->file[0] == '\0')
         snprintf(err->file, sizeof err->file, "%s", o->design);
@@ -555,9 +567,12 @@ void vc_app_run_free(vc_app_run_result *r)
     free(r->haptic);
     r->haptic = NULL;
     vc_design_free(&r->sized);
-    if (r->round)
+    vc_device_free(&r->dev);
+    if (r->round) {
         for (int k = 0; k < r->round->n_tran; k++)
             vc_app_transient_free(&r->round->tran[k]);
+        vc_device_free(&r->round->dev);
+    }
     free(r->round);
     r->round = NULL;
     if (r->study)

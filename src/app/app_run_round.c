@@ -154,12 +154,20 @@ static vc_status round_transient(const vc_design_file *df, const vc_app_run_opts
                                  vc_app_run_round *rr, vc_error *err)
 {
     rr->dt = df->d;
-    if (rr->dt.plant.kf_N_per_A == 0)
-        rr->dt.plant.kf_N_per_A = rr->fem.out.Kf_N_per_A;
-    if (rr->dt.plant.l_H == 0)
-        rr->dt.plant.l_H = rr->fem.out.L_H;
-    TEXT(o, "  the plant: Kf(x) = the stroke's Bl(x) (Bl %.4g N/A at rest), L = Le at rest "
-            "%.4g mH\n", rr->dt.plant.kf_N_per_A, rr->dt.plant.l_H * 1e3);
+    /* the device the transient and firmware stages share (device.h): its FEM at rest is
+     * the FEM stage's solve (the same inputs) */
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.design_path = df->path[0] ? df->path : NULL;
+    vc_status sd = vc_device_new(&df->d, &dop, &rr->dev, err);
+    if (sd != VC_OK)
+        return sd;
+    const vc_device_plant *pp = vc_device_plant_of(rr->dev);
+    rr->dt.plant.kf_N_per_A = pp->kf_N_per_A.value;
+    rr->dt.plant.l_H = pp->l_H.value;
+    TEXT(o, "  the plant: Kf(x) = the stroke's Bl(x) (Bl %.4g N/A at rest, %s), L = Le at rest "
+            "%.4g mH (%s)\n", rr->dt.plant.kf_N_per_A, vc_device_source_str(pp->kf_N_per_A.source),
+         rr->dt.plant.l_H * 1e3, vc_device_source_str(pp->l_H.source));
     for (int k = 0; k < rr->n_tran; k++) {
         vc_profile *prof = NULL;
         vc_status st = vc_app_get_profile(rr->tran_src[k], df->d.files.action, &prof, err);
@@ -177,6 +185,7 @@ static vc_status round_transient(const vc_design_file *df, const vc_app_run_opts
         to.kfx_y = rr->stroke.x_m;
         to.kfx_k = rr->stroke.Bl_N_per_A;
         to.kfx_comp = df->d.control.kf_N_per_A == 0;
+        to.device = rr->dev;
         st = vc_app_transient(&rr->dt, o->design, &to, &rr->tran[k], err);
         if (st == VC_OK && o->text)
             vc_app_transient_render_text(o->text, o->design, &to, &rr->tran[k]);
@@ -213,6 +222,7 @@ static vc_status round_firmware(const vc_design_file *df, const vc_app_run_opts 
         fo->co.kfx_y_m = rr->stroke.x_m;
         fo->co.kfx_N_per_A = rr->stroke.Bl_N_per_A;
     }
+    fo->device = rr->dev;
     vc_status st = vc_app_firmware(&rr->dt, o->design, fo, &rr->fw, err);
     if (st != VC_OK && err->file[0] == '\0')
         snprintf(err->file, sizeof err->file, "%s", o->design);

@@ -191,8 +191,15 @@ done:
     return st;
 }
 
+/* A value's provenance word (device.h), "plant.l"-style for a given one. */
+static const char *src_word(const vc_device_value *v)
+{
+    return vc_device_source_str(v->source);
+}
+
 static cJSON *result_json(const vc_tran_result *r, const vc_fw_params *fw, const vc_tran_params *pl,
-                          const fw_timing *tm, const char *l_source)
+                          const fw_timing *tm, const char *l_source, const vc_device_plant *ps,
+                          const vc_device_plant *cs)
 {
     cJSON *j = cJSON_CreateObject();
     vc_app_json_num(j, "V_peak_V", r->V_peak_V);
@@ -232,12 +239,15 @@ static cJSON *result_json(const vc_tran_result *r, const vc_fw_params *fw, const
     vc_app_json_num(c, "Kf_N_per_A", fw->kf_N_per_A);
     vc_app_json_num(c, "L_H", fw->l_H);
     vc_app_json_num(c, "mass_kg", fw->mass_kg);
+    cJSON_AddStringToObject(c, "Kf_source", src_word(&cs->kf_N_per_A));
+    cJSON_AddStringToObject(c, "L_source", src_word(&cs->l_H));
     cJSON *p = cJSON_AddObjectToObject(j, "plant");
     vc_app_json_num(p, "R_ohm", pl->r_ref_ohm);
     vc_app_json_num(p, "R_ref_T_K", pl->t_ref_K);
     vc_app_json_num(p, "Kf_N_per_A", pl->kf_N_per_A);
     vc_app_json_num(p, "L_H", pl->l_H);
     cJSON_AddStringToObject(p, "L_source", l_source ? l_source : "plant.l");
+    cJSON_AddStringToObject(p, "Kf_source", src_word(&ps->kf_N_per_A));
     vc_app_json_num(p, "mass_kg", pl->mass_kg);
     vc_app_json_num(p, "N_turns", pl->turns);
     return j;
@@ -338,15 +348,28 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     res->fw = malloc(sizeof *res->fw);
     if (!res->fw)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    /* the plant's L di/dt (paper eq. 4): plant.l where the design gives it, else the
-     * FEM's incremental dpsi/di with the end turns (docs/fem.md, "Inductance"); the
-     * analytic estimate only on request. The controller keeps control.l (auto: the
-     * analytic model's, as the firmware header has it). */
-    vc_design dl;
-    vc_status st = vc_app_design_with_l(d, o->l_analytic, &dl, &res->l_source, err);
+    /* the device (device.h): the plant's and the controller's Kf and L are the FEM's
+     * (Kf at rest, the incremental dpsi/di with the end turns: docs/fem.md,
+     * "Inductance") where [plant] / [control] leave them auto, the analytic L only on
+     * request; the same numbers `firmware` writes and `run` checks */
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.l_analytic = o->l_analytic;
+    dop.design_path = o->design_file;
+    vc_device *own = NULL;
+    vc_status st = o->device ? VC_OK : vc_device_new(d, &dop, &own, err);
+    const vc_device *dev = o->device ? o->device : own;
+    if (st == VC_OK)
+        st = vc_ctl_from_device(dev, &co, res->fw, &res->pl, err);
+    if (st == VC_OK) {
+        res->plant_src = *vc_device_plant_of(dev);
+        res->ctl_src = *vc_device_control(dev);
+        vc_device_source ls = res->plant_src.l_H.source;
+        res->l_source = ls == VC_DEVICE_GIVEN || ls == VC_DEVICE_MEASURED ? "plant.l"
+                                                                          : vc_device_source_str(ls);
+    }
+    vc_device_free(&own);
     if (st != VC_OK)
-        return st;
-    if ((st = vc_ctl_from_design(&dl, &co, res->fw, &res->pl, err)) != VC_OK)
         return st;
     res->pl.record_trace = trace;
     res->pl.kfx_n = kn;
@@ -363,8 +386,7 @@ vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_
                            vc_app_transient_result *res, vc_error *err)
 {
     memset(res, 0, sizeof *res);
-    /* a round design runs on its [plant] kf and l (the round FEM's, docs/round.md) */
-    if (d->actuator.kind != VC_KIND_ROUND && vc_app_require_flat(d, "transient", err) != VC_OK)
+    if (o->l_analytic && vc_device_supports(d->actuator.kind, "transient --l-analytic", err) != VC_OK)
         return err->status;
     vc_status st = run_one(d, o, 1, res, err);
     if (st != VC_OK)
@@ -389,6 +411,12 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
 {
     print_human(hp, design, o->profile_name, res->r, res->fw, &res->pl, &res->co, &res->lim,
                 res->have_timing ? &res->tm : NULL, res->kfx_from, res->l_source);
+    /* where each value comes from (device.h) */
+    const vc_device_value *v[4] = {&res->plant_src.kf_N_per_A, &res->plant_src.l_H,
+                                   &res->ctl_src.kf_N_per_A, &res->ctl_src.l_H};
+    static const char *const W[4] = {"plant Kf", "plant L", "controller Kf", "controller L"};
+    for (int k = 0; k < 4; k++)
+        fprintf(hp, "  %-13s %s: %s\n", W[k], vc_device_source_str(v[k]->source), v[k]->note);
     if (o->plot)
         fprintf(hp, "wrote %s_voltage.png (Fig. 12), %s_force.png (Fig. 13), %s_j.png (Fig. 14)\n",
                 o->plot, o->plot, o->plot);
@@ -400,7 +428,8 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
 
 cJSON *vc_app_transient_render_json(const vc_app_transient_result *res)
 {
-    return result_json(res->r, res->fw, &res->pl, res->have_timing ? &res->tm : NULL, res->l_source);
+    return result_json(res->r, res->fw, &res->pl, res->have_timing ? &res->tm : NULL, res->l_source,
+                       &res->plant_src, &res->ctl_src);
 }
 
 void vc_app_transient_free(vc_app_transient_result *res)
@@ -495,7 +524,8 @@ cJSON *vc_app_transient_sweep_render_json(const vc_app_sweep *sw, const vc_app_t
         if (p->failed) {
             cJSON_AddStringToObject(row, "error", p->msg);
         } else {
-            cJSON_AddItemToObject(row, "result", result_json(p->res.r, p->res.fw, &p->res.pl, NULL, p->res.l_source));
+            cJSON_AddItemToObject(row, "result", result_json(p->res.r, p->res.fw, &p->res.pl, NULL, p->res.l_source,
+                                                                    &p->res.plant_src, &p->res.ctl_src));
             if (p->res.r->pass)
                 cJSON_AddItemToArray(passing, cJSON_CreateNumber(v));
         }

@@ -48,6 +48,9 @@ typedef struct {
     const char *action;       /* action file; NULL: the design's files.action */
     vc_ctl_opts co;
     const char *csv, *plot23, *plot21; /* files to write, NULL: none */
+    /* the device whose plant and controller values the loop runs (device.h; not owned);
+     * NULL: built from the design with the FEM (its Kf and L, as transient has them) */
+    const vc_device *device;
 } vc_app_haptic_opts;
 
 void vc_app_haptic_opts_default(vc_app_haptic_opts *o);

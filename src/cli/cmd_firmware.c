@@ -58,7 +58,7 @@ int vc_cli_firmware(int argc, char **argv)
     vc_error err;
     vc_error_clear(&err);
     double *ky = NULL, *kk = NULL;
-    vc_app_firmware_opts ao = {o.co, o.out, o.kfx};
+    vc_app_firmware_opts ao = {o.co, o.out, o.kfx, NULL, df->path[0] ? df->path : NULL};
     vc_app_firmware_result r;
     vc_status st = VC_OK;
     if (o.kfx) {

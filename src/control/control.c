@@ -4,7 +4,6 @@
 #include <math.h>
 #include <string.h>
 
-#include "actuator/actuator.h"
 #include "core/consts.h"
 #include "profiles/profiles.h"
 
@@ -96,62 +95,52 @@ const char *vc_ctl_law_str(vc_fw_law law)
     return (int)law >= 0 && (int)law < (int)(sizeof LAWS / sizeof LAWS[0]) ? LAWS[law] : "?";
 }
 
-/* A round design's actuator (docs/round.md, "Transient"): the winding's turns, R and
- * mass from actuator_round.c; Kf and L have no analytic round model, so they are the
- * design's [plant] kf and l (vcoil run puts the round FEM's Bl and Le there). */
-static vc_status round_actuator(const vc_design *d, vc_actuator *a, vc_error *err)
+/* A plant value the loop can run on: finite and positive, else the value's note says
+ * what is missing (a round design without the FEM has no L). */
+static vc_status usable(const vc_device_value *v, const char *what, const vc_device *dev,
+                        vc_error *err)
 {
-    memset(a, 0, sizeof *a);
-    if (!(d->plant.kf_N_per_A > 0 && d->plant.l_H > 0))
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "actuator.kind = round: plant.kf and plant.l must be given (the "
-                            "round FEM's Bl and Le: vcoil fem prints them, vcoil run sets them)");
-    vc_actuator_round w;
-    vc_status st = vc_actuator_round_eval(d, d->round.coil_depth_m, d->round.coil_height_m, 0,
-                                          &w, NULL, NULL, err);
-    if (st != VC_OK)
-        return st;
-    a->N = w.N;
-    a->A_bundle_m2 = w.A_bundle_m2;
-    a->A_wire_m2 = w.A_wire_m2;
-    a->l_turn_m = w.l_turn_m;
-    a->wire_length_m = w.wire_length_m;
-    a->R_ohm = w.R_ohm;
-    a->mass_cu_kg = w.mass_cu_kg;
-    a->mass_kg = w.mass_kg;
-    a->Kf_N_per_A = d->plant.kf_N_per_A;
-    a->L_H = d->plant.l_H;
-    return VC_OK;
+    if (isfinite(v->value) && v->value > 0)
+        return VC_OK;
+    return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "actuator.kind = %s: the %s is %g (%s)",
+                        vc_device_kind(dev), what, v->value, v->note);
 }
 
 vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_params *fw,
                              vc_tran_params *pl, vc_error *err)
 {
-    vc_actuator a;
-    vc_status st;
-    if (d->actuator.kind == VC_KIND_ROUND) {
-        st = round_actuator(d, &a, err);
-    } else {
-        vc_actuator_params ap;
-        double h_b, l_b;
-        vc_actuator_params_from_design(d, &ap, &h_b, &l_b);
-        st = vc_actuator_eval(&ap, h_b, l_b, &a, NULL, NULL, err);
-    }
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.fem = 0; /* the analytic model (control.h) */
+    vc_device *dev = NULL;
+    vc_status st = vc_device_new(d, &dop, &dev, err);
+    if (st == VC_OK)
+        st = vc_ctl_from_device(dev, o, fw, pl, err);
+    vc_device_free(&dev);
+    return st;
+}
+
+vc_status vc_ctl_from_device(const vc_device *dev, const vc_ctl_opts *o, vc_fw_params *fw,
+                             vc_tran_params *pl, vc_error *err)
+{
+    const vc_design *d = vc_device_design(dev);
+    const vc_device_plant *p = vc_device_plant_of(dev), *c = vc_device_control(dev);
+    vc_status st = VC_OK;
+    static const char *const WHAT[4] = {"plant's Kf", "plant's L", "controller's Kf",
+                                        "controller's L"};
+    const vc_device_value *need[4] = {&p->kf_N_per_A, &p->l_H, &c->kf_N_per_A, &c->l_H};
+    for (int k = 0; k < 4 && st == VC_OK; k++)
+        st = usable(need[k], WHAT[k], dev, err);
     if (st != VC_OK)
         return st;
 
     /* the plant: the real actuator (bench values when [plant] gives them) */
     vc_tran_params_default(pl);
-    pl->kf_N_per_A = d->plant.kf_N_per_A > 0 ? d->plant.kf_N_per_A : a.Kf_N_per_A;
-    pl->l_H = d->plant.l_H > 0 ? d->plant.l_H : a.L_H;
-    pl->mass_kg = d->plant.mass_kg > 0 ? d->plant.mass_kg : a.mass_kg;
-    if (d->plant.r_ohm > 0) { /* plant.r is at 20 degC (schema) */
-        pl->r_ref_ohm = d->plant.r_ohm;
-        pl->t_ref_K = VC_T20_K;
-    } else {
-        pl->r_ref_ohm = a.R_ohm;
-        pl->t_ref_K = d->coil.temperature_K;
-    }
+    pl->kf_N_per_A = p->kf_N_per_A.value;
+    pl->l_H = p->l_H.value;
+    pl->mass_kg = p->mass_kg.value;
+    pl->r_ref_ohm = p->r_ohm.value;
+    pl->t_ref_K = p->t_ref_K;
     pl->alpha_per_K = d->wire.temp_coeff_per_K;
     pl->g_m_per_s2 = VC_GRAVITY_M_PER_S2;
     pl->supply_V = d->drive.supply_V;
@@ -170,15 +159,16 @@ vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_par
     pl->seed = o->seed;
     pl->update_rate_Hz = d->control.update_rate_Hz;
     pl->delay_s = d->control.delay_s;
-    pl->turns = a.N;
-    pl->bundle_area_m2 = a.A_bundle_m2;
+    pl->turns = p->turns;
+    pl->bundle_area_m2 = p->bundle_area_m2;
 
-    /* the controller's beliefs (auto: the design's model, as the paper's eq. 9 used) */
+    /* the controller's beliefs (auto: the design's model, the FEM's Kf and L where it
+     * ran, as the paper's eq. 9 used the model) */
     memset(fw, 0, sizeof *fw);
-    fw->kf_N_per_A = d->control.kf_N_per_A > 0 ? d->control.kf_N_per_A : a.Kf_N_per_A;
-    fw->r_ohm = d->control.r_ohm > 0 ? d->control.r_ohm : a.R_ohm;
-    fw->l_H = d->control.l_H > 0 ? d->control.l_H : a.L_H;
-    fw->mass_kg = a.mass_kg;
+    fw->kf_N_per_A = c->kf_N_per_A.value;
+    fw->r_ohm = c->r_ohm.value;
+    fw->l_H = c->l_H.value;
+    fw->mass_kg = c->mass_kg.value;
     fw->g_m_per_s2 = VC_GRAVITY_M_PER_S2;
     fw->supply_V = d->drive.supply_V;
     fw->current_max_A = d->drive.current_max_A;

@@ -8,6 +8,7 @@
 #include "firmware/vc_fw.h"
 #include "core/design.h"
 #include "core/error.h"
+#include "device/device.h"
 #include "transient/transient.h"
 
 /* Choices no design key holds yet (command-line options). */
@@ -40,9 +41,18 @@ const char *vc_ctl_filter_str(const vc_ctl_opts *o);
 vc_status vc_ctl_law_parse(const char *s, vc_fw_law *out, vc_error *err);
 const char *vc_ctl_law_str(vc_fw_law law);
 
-/* The controller's parameters and the simulated plant from a design: the actuator
- * model (actuator.h) gives R, Kf, L, mass; [control] and [plant] override them
- * (auto = the model's), [drive], [sensors], [thermal] the rest. */
+/* The controller's parameters and the simulated plant from a device (device.h): the
+ * plant is vc_device_plant_of (the model - the FEM's Kf and L where it ran - with the
+ * design's [plant] values), the controller's Kf, R and L vc_device_control (the model
+ * with [control]), its mass the model's; [drive], [sensors], [thermal] of the device's
+ * design the rest. VC_ERR_INPUT naming the value when a Kf or L is missing (a round
+ * device without the FEM has no L). */
+vc_status vc_ctl_from_device(const vc_device *dev, const vc_ctl_opts *o, vc_fw_params *fw,
+                             vc_tran_params *plant, vc_error *err);
+/* The same on the analytic model alone (a device built without the FEM: eq. 7's Kf,
+ * the ideal-iron L; round: the disc circuit's Bl and no L, so plant.l and control.l
+ * must be given). For tests and tools that want the closed forms; the commands build
+ * the device with the FEM. */
 vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_params *fw,
                              vc_tran_params *plant, vc_error *err);
 

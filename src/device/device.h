@@ -1,0 +1,125 @@
+/* device.h - one device model from the design to the firmware (docs/architecture.md,
+ * "Device layer"): a vc_device is built once from a design for its actuator kind
+ * (flat, round) behind one interface. It owns the kind's design-to-engine mapping
+ * (mesh layout, FEM inputs), an FEM handle that solves again at another position or
+ * current, and the plant every stage uses - R(T), Kf (Bl), L, moving mass - each
+ * value with its provenance: the analytic model, the FEM, a bench measurement (the
+ * fit's record and date), or given in the design. The physics stays in the engines
+ * (src/actuator, mesh/, fem/); this layer only chooses and labels. */
+#ifndef VC_DEVICE_H
+#define VC_DEVICE_H
+
+#include "actuator/actuator.h"
+#include "core/design.h"
+#include "core/error.h"
+#include "fem/fem.h"
+#include "mesh/mesh.h"
+
+/* Where a plant value comes from. */
+typedef enum {
+    VC_DEVICE_ANALYTIC, /* the closed-form model (actuator.h): no FEM ran */
+    VC_DEVICE_FEM,      /* the design's FEM solve */
+    VC_DEVICE_MEASURED, /* a bench fit written by `vcoil fit ... --update` */
+    VC_DEVICE_GIVEN     /* a value the design gives ([plant] or [control]) */
+} vc_device_source;
+/* "analytic", "fem", "measured", "design". */
+const char *vc_device_source_str(vc_device_source s);
+
+typedef struct {
+    double value;            /* SI */
+    vc_device_source source;
+    char note[256];          /* what exactly: the FEM quantity, the key, or the fit's
+                                record and date (the key's comment in the design file) */
+} vc_device_value;
+
+/* An actuator as the coil circuit L di/dt = V - R i - Kf v (paper eq. 4) sees it. */
+typedef struct {
+    vc_device_value kf_N_per_A; /* Kf (Bl) at rest */
+    vc_device_value l_H;        /* L: the FEM's incremental dpsi/di with the end turns (flat),
+                                   the axisymmetric 2 W / I^2 (round: no end turns) */
+    vc_device_value r_ohm;      /* R at t_ref_K */
+    vc_device_value mass_kg;    /* moving mass */
+    double t_ref_K;             /* R's temperature (R(T) = R (1 + alpha (T - t_ref))) */
+    double alpha_per_K;         /* copper's temperature coefficient */
+    double turns, bundle_area_m2; /* N and the bundle section, for the current density */
+} vc_device_plant;
+
+typedef struct {
+    int fem;                 /* 1 (default): Kf and L from the FEM; 0: the analytic model
+                                (round: Bl from the disc circuit, no L: plant.l needed) */
+    int l_analytic;          /* the analytic L even when the FEM runs (--l-analytic) */
+    const char *design_path; /* the design file (NULL: none): a [plant]/[control] value
+                                whose comment names a `vcoil fit` record is measured */
+} vc_device_opts;
+void vc_device_opts_default(vc_device_opts *o);
+
+typedef struct vc_device vc_device;
+
+/* Build the device of design d (copied). VC_ERR_INPUT for a design the kind cannot
+ * model, VC_ERR_NUMERIC when its FEM does not converge. */
+vc_status vc_device_new(const vc_design *d, const vc_device_opts *o, vc_device **out,
+                        vc_error *err);
+void vc_device_free(vc_device **dev);
+
+/* "flat" or "round". */
+const char *vc_device_kind(const vc_device *dev);
+const vc_design *vc_device_design(const vc_device *dev);
+/* The design's own actuator: the FEM's Kf and L (analytic where no FEM ran), the
+ * model's R and mass. */
+const vc_device_plant *vc_device_model(const vc_device *dev);
+/* The actuator the checks simulate: the model with the design's [plant] values. */
+const vc_device_plant *vc_device_plant_of(const vc_device *dev);
+/* What the controller believes (and the firmware header writes): the model with the
+ * design's [control] values; its mass is the model's. */
+const vc_device_plant *vc_device_control(const vc_device *dev);
+/* The analytic model's Kf and L at the design (for comparison; NAN where the kind has
+ * none). */
+void vc_device_analytic(const vc_device *dev, double *kf_N_per_A, double *l_H);
+
+/* The FEM handle: Kf, L and the force with the coil at x_m carrying i_A (design
+ * current when use_design_current), without re-deriving the design (the flat kind
+ * re-uses its mesh and CHOLMOD analysis at the rest position). */
+typedef struct {
+    double x_m, i_A;
+    double kf_N_per_A, l_H, force_N;
+} vc_device_point;
+vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
+                          vc_device_point *out, vc_error *err);
+/* The reluctance force (1/2) i^2 dL/dx at (x_m, i_A) by virtual work at constant
+ * current (Woodson & Melcher, Electromechanical Dynamics, 3.1), dL/dx by central
+ * differences of two FEM solves dx_m apart. */
+vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx_m,
+                               double *F_N, vc_error *err);
+
+/* ---- what a kind supports: the one refusal table ----
+ * VC_OK when `command` (as the CLI names it: "model", "size --sweep", "haptic", ...)
+ * runs for the actuator kind, else VC_ERR_INPUT naming the kind and the reason. */
+vc_status vc_device_supports(int kind, const char *command, vc_error *err);
+
+/* ---- the flat kind's design-to-engine mapping (device_flat.c) ---- */
+
+/* The cross-section geometry of a flat design, the coil at position_m; symmetry -1:
+ * the design's fem.symmetry. magnet.height = auto takes the sizing's layout (the
+ * magnets h_b + 2 (stroke + overhang), docs/sizing.md). */
+vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetry,
+                              vc_mesh_geom *g, vc_error *err);
+/* The mesher's options of a design (fem.min_angle, fem.size_scale). */
+void vc_device_mesh_opts(const vc_design *d, vc_mesh_opts *mo);
+/* The magnetostatic solver's inputs of a design with its analytic model a (turns),
+ * everything but in->geom and in->current_A; iron receives the B-H file's path that
+ * in->iron_path points to. */
+void vc_device_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in,
+                          char *iron, size_t iron_size);
+/* The model an FEM solve uses: symmetry (-1: fem.symmetry), or the half model where
+ * the quarter cannot hold the coil at position_m or the current is above the drive's
+ * (the quarter freezes the iron's permeability at the magnets' field). */
+int vc_device_fem_symmetry(const vc_design *d, int symmetry, double position_m, double current_A);
+
+/* A profile from a CSV path or a built-in kind (soft, double-blow, ...) generated by
+ * the grand-action model with the parameters in `action` (NULL or absent: the built-in
+ * copy); the flat layout reads the profiles' stroke with it. */
+#include "profiles/profiles.h"
+vc_status vc_device_get_profile(const char *spec, const char *action, vc_profile **out,
+                                vc_error *err);
+
+#endif

@@ -1,0 +1,246 @@
+/* device_flat.c - the flat (planar) kind (paper 2.5): the analytic model (actuator.h)
+ * for N, R and the mass, the design-to-mesh mapping and one planar FEM solve at rest
+ * for Kf and the incremental L with the end turns (docs/fem.md, "Inductance"). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/consts.h"
+#include "device/device_int.h"
+
+_Static_assert(VC_MESH_MAX_KEYS_DESIGN == VC_MESH_MAX_KEYS, "fem.keys range != mesh limit");
+
+/* The largest |x| of the design's optim.profiles (the sizing's stroke, optim.h). */
+static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err)
+{
+    char list[VC_DESIGN_STR];
+    snprintf(list, sizeof list, "%s", d->optim.profiles);
+    *stroke = 0;
+    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        while (*tok == ' ')
+            tok++;
+        char path[VC_PATH_MAX];
+        const char *spec = tok;
+        if (strchr(tok, '/') || strstr(tok, ".csv")) {
+            vc_status st = vc_design_path(d, tok, path, sizeof path, err);
+            if (st != VC_OK)
+                return st;
+            spec = path;
+        }
+        vc_profile *p = NULL;
+        vc_status st = vc_device_get_profile(spec, d->files.action, &p, err);
+        if (st != VC_OK)
+            return st;
+        for (int i = 0; i < p->n; i++)
+            *stroke = fmax(*stroke, fabs(p->x_m[i]));
+        vc_profile_free(&p);
+    }
+    return VC_OK;
+}
+
+/* Refuse a runaway mesh before meshing: a lower bound of the triangle count from the
+ * solid regions alone, area / (sqrt(3)/4 h^2) each (equilateral triangles of the
+ * region's edge length h times fem.size_scale), against the mesher's cap; the message
+ * names the key of the largest share. */
+static vc_status mesh_size_check(const vc_design *d, const vc_mesh_geom *g, vc_error *err)
+{
+    vc_mesh_opts mo;
+    vc_device_mesh_opts(d, &mo);
+    double part = g->symmetry == VC_SYM_QUARTER ? 0.25 : g->symmetry == VC_SYM_HALF ? 0.5 : 1.0;
+    double keys = g->n_keys > 1 ? g->n_keys : 1, sc = mo.size_scale;
+    struct { const char *key; double area, h; } cls[3] = {
+        {"fem.h_gap", 2 * g->coil_height * g->coil_thickness * keys, g->h_gap},
+        {"fem.h_magnet", 4 * g->magnet_thickness * g->magnet_height * (keys + 1) / 2, g->h_magnet},
+        {"fem.h_iron", 2 * g->iron_thickness * g->iron_height, g->h_iron}};
+    double total = 0, worst = 0;
+    int wi = 0;
+    for (int k = 0; k < 3; k++) {
+        double n = part * cls[k].area / (0.4330127 * cls[k].h * sc * cls[k].h * sc);
+        total += n;
+        if (n > worst) {
+            worst = n;
+            wi = k;
+        }
+    }
+    if (total > mo.max_triangles)
+        return vc_error_set(err, VC_ERR_INPUT, cls[wi].key, 0,
+                            "the mesh would need at least %.3g triangles (the mesher stops at %d): "
+                            "%s = %g mm is too fine for this geometry (or raise fem.size_scale)",
+                            total, mo.max_triangles, cls[wi].key, cls[wi].h * 1e3);
+    return VC_OK;
+}
+
+vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetry,
+                              vc_mesh_geom *g, vc_error *err)
+{
+    /* the coil moves inside the iron: a displacement beyond the iron's height (or
+     * not finite) has no model, and would reach the mesher as raw coordinates */
+    double reach = d->iron.height_m > 0 ? d->iron.height_m : 1.0;
+    if (!isfinite(position_m) || fabs(position_m) >= reach)
+        return vc_error_set(err, VC_ERR_INPUT, "--position", 0,
+                            "%g m moves the coil out of the model (|x| must be below iron.height, "
+                            "%.4g mm)", position_m, reach * 1e3);
+    vc_status st;
+    if (d->magnet.height_m > 0) {
+        st = vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
+    } else {
+        /* magnet.height = auto: the layout the sizing gives it (docs/sizing.md) - magnets
+         * h_b + 2 (stroke + overhang) with the profiles' stroke, the bundles centred on
+         * them, the iron covering both */
+        double stroke;
+        if ((st = design_stroke(d, &stroke, err)) != VC_OK)
+            return st;
+        vc_design *d2 = malloc(sizeof *d2);
+        if (!d2)
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        *d2 = *d;
+        d2->magnet.height_m = d->coil.height_m + 2 * (stroke + d->magnet.overhang_m);
+        d2->coil.window_m = d->magnet.gap_m + d2->magnet.height_m - d->coil.height_m;
+        d2->iron.height_m = fmax(d->iron.height_m, 2 * d2->magnet.height_m + d->magnet.gap_m);
+        st = vc_mesh_geom_from_design(d2, position_m, symmetry, g, err);
+        free(d2);
+    }
+    return st == VC_OK ? mesh_size_check(d, g, err) : st;
+}
+
+void vc_device_mesh_opts(const vc_design *d, vc_mesh_opts *mo)
+{
+    vc_mesh_opts_default(mo);
+    mo->min_angle_bound_deg = d->fem.min_angle_rad * 180 / VC_PI;
+    mo->size_scale = d->fem.size_scale;
+}
+
+void vc_device_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in,
+                          char *iron, size_t iron_size)
+{
+    vc_fem_actuator_in_default(in);
+    snprintf(iron, iron_size, "%s", d->files.iron); /* resolved at load */
+    vc_device_mesh_opts(d, &in->mesh);
+    in->iron_path = iron;
+    in->Br_T = d->magnet.br_T;
+    in->mu_rec = d->magnet.mu_rec;
+    in->turns = a->N;
+    in->length_m = d->coil.length_m;
+    in->open_boundary = d->fem.outer == 1;
+    in->corner_exclude_m = d->fem.corner_distance_m;
+    in->solve.rtol = d->fem.newton_tol;
+    in->solve.max_newton = d->fem.newton_max_iter;
+}
+
+int vc_device_fem_symmetry(const vc_design *d, int symmetry, double position_m, double current_A)
+{
+    int s = symmetry >= 0 ? symmetry : d->fem.symmetry;
+    /* the quarter model has the coil at rest, and freezes the iron's permeability at the
+     * magnets' field for the coil's: valid near the drive's current, not far above it,
+     * where the half model solves magnets and coil together (docs/architecture.md, "FEM") */
+    double i_drive = d->drive.current_max_A;
+    if (s == (int)VC_SYM_QUARTER &&
+        (position_m != 0 || (i_drive > 0 && fabs(current_A) > i_drive)))
+        s = (int)VC_SYM_HALF;
+    return s;
+}
+
+typedef struct {
+    vc_actuator a;
+    vc_fem_actuator_in in; /* the rest position's inputs */
+    char iron[VC_PATH_MAX];
+    vc_fem_actuator *act;  /* its mesh and engines */
+} flat_state;
+
+/* One FEM solve at (x, i): on the rest mesh when the geometry is the rest one (the
+ * CHOLMOD analysis re-used), else on a new mesh. */
+static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
+                            vc_device_point *p, vc_error *err)
+{
+    flat_state *s = dev->state;
+    double i = use_design_current ? s->a.i_design_A : i_A;
+    vc_fem_actuator_in in = s->in;
+    in.iron_path = s->iron;
+    in.current_A = i;
+    vc_fem_actuator_out out;
+    vc_status st;
+    int sym = vc_device_fem_symmetry(&dev->d, -1, x_m, i);
+    if (s->act && x_m == 0 && sym == (int)s->in.geom.symmetry) {
+        st = vc_fem_actuator_resolve(s->act, &in, &out, NULL, NULL, err);
+    } else {
+        vc_fem_actuator *own = NULL;
+        st = vc_device_mesh_geom(&dev->d, x_m, sym, &in.geom, err);
+        if (st == VC_OK)
+            st = vc_fem_actuator_solve(&in, &out, &own, NULL, NULL, err);
+        vc_fem_actuator_free(&own);
+    }
+    if (st != VC_OK)
+        return st;
+    *p = (vc_device_point){x_m, i, out.Kf_N_per_A, out.L_incremental_total_H, out.force_N};
+    return VC_OK;
+}
+
+static vc_status flat_build(vc_device *dev, vc_error *err)
+{
+    const vc_design *d = &dev->d;
+    flat_state *s = calloc(1, sizeof *s);
+    if (!s)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    dev->state = s;
+    vc_actuator_params ap;
+    double hb, lb;
+    vc_actuator_params_from_design(d, &ap, &hb, &lb);
+    vc_status st = vc_actuator_eval(&ap, hb, lb, &s->a, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    const vc_actuator *a = &s->a;
+    vc_device_plant *m = &dev->model;
+    dev->kf_analytic = a->Kf_N_per_A;
+    dev->l_analytic = a->L_H;
+    dev->i_design_A = a->i_design_A;
+    vc_device_value_set(&m->r_ohm, a->R_ohm, VC_DEVICE_ANALYTIC,
+                        "the winding: rho(T) N l_turn / A_wire at coil.temperature");
+    vc_device_value_set(&m->mass_kg, a->mass_kg, VC_DEVICE_ANALYTIC,
+                        "copper + former + support (actuator.h)");
+    m->t_ref_K = d->coil.temperature_K;
+    m->alpha_per_K = d->wire.temp_coeff_per_K;
+    m->turns = a->N;
+    m->bundle_area_m2 = a->A_bundle_m2;
+    vc_device_value_set(&m->kf_N_per_A, a->Kf_N_per_A, VC_DEVICE_ANALYTIC,
+                        "eq. 7, 2 N l B (no FEM ran)");
+    vc_device_value_set(&m->l_H, a->L_H, VC_DEVICE_ANALYTIC,
+                        "ideal-iron estimate mu0 N^2 l (window + 2 h_b / 3) / g_eff%s",
+                        dev->o.fem ? " (--l-analytic)" : " (no FEM ran)");
+    vc_device_fem_inputs(d, a, &s->in, s->iron, sizeof s->iron);
+    s->in.current_A = a->i_design_A;
+    if (!dev->o.fem)
+        return VC_OK;
+    /* the FEM at rest with the design current (what `vcoil run`'s FEM stage solves) */
+    int sym = vc_device_fem_symmetry(d, -1, 0, a->i_design_A);
+    if ((st = vc_device_mesh_geom(d, 0, sym, &s->in.geom, err)) != VC_OK)
+        return st;
+    vc_fem_actuator_out out;
+    if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK)
+        return st;
+    if (!(isfinite(out.Kf_N_per_A) && out.Kf_N_per_A > 0 && isfinite(out.L_incremental_total_H) &&
+          out.L_incremental_total_H > 0))
+        return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                            "the FEM gives Kf %g N/A and L %g H (not positive numbers)",
+                            out.Kf_N_per_A, out.L_incremental_total_H);
+    vc_device_value_set(&m->kf_N_per_A, out.Kf_N_per_A, VC_DEVICE_FEM,
+                        "the %s-model FEM at rest, %.4g A (vcoil fem's Kf_N_per_A)",
+                        vc_symmetry_str(s->in.geom.symmetry), a->i_design_A);
+    if (!dev->o.l_analytic)
+        vc_device_value_set(&m->l_H, out.L_incremental_total_H, VC_DEVICE_FEM,
+                            "the FEM's incremental dpsi/di with the end turns, %.4g A "
+                            "(vcoil fem's L_incremental_total_H)",
+                            a->i_design_A);
+    return VC_OK;
+}
+
+static void flat_release(vc_device *dev)
+{
+    flat_state *s = dev->state;
+    if (s)
+        vc_fem_actuator_free(&s->act);
+    free(s);
+    dev->state = NULL;
+}
+
+const vc_device_ops vc_device_flat_ops = {"flat", flat_build, flat_solve, flat_release};

@@ -1,0 +1,287 @@
+/* test_device.c - the device layer (src/device, docs/architecture.md "Device layer"):
+ * one plant from the design to the firmware.
+ *
+ * - The model of each kind is the engines' numbers, bit for bit: the flat device's Kf
+ *   and L are the planar FEM's (vc_app_fem at the design current: Kf_N_per_A and the
+ *   incremental L with the end turns), R and the mass the analytic model's; the round
+ *   device's Bl and Le are vc_fem_round_solve's, R and the mass the winding's. Without
+ *   the FEM the flat device is eq. 7 and the ideal-iron L, and says so.
+ * - Provenance: a [plant] value is "design", and "measured" with the fit's record and
+ *   date when its comment is the one `fit --update` writes.
+ * - The FEM handle: a re-solve at rest on the kept mesh gives the model's Kf; the
+ *   reluctance force (1/2) i^2 dL/dx by virtual work agrees with the even part of the
+ *   coupled Lorentz force (F(i) + F(-i)) / 2, two independent routes (3 %, L being the
+ *   frozen one).
+ * - Every stage uses the same numbers: for grand_key and round_vca, `vcoil fem`, the
+ *   standalone `transient` (plant and controller), `firmware` (the header) and
+ *   `haptic` (plant and controller; refused for round) give the same Kf and L, to 1e-12.
+ * - The refusal table names the kind and the reason (exit 2). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+#include <gsl/gsl_errno.h>
+
+#include "app/app.h"
+#include "core/fileio.h"
+#include "device/device.h"
+#include "testutil.h"
+
+#define FLAT "data/designs/grand_key.ini"
+#define ROUND "data/designs/round_vca.ini"
+
+static vc_design_file *load(const char *path)
+{
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load(path, NULL, 0, &df, &err) != VC_OK)
+        fail_msg("%s: %s", path, err.msg);
+    return df;
+}
+
+static vc_device *device(const vc_design *d, int fem)
+{
+    vc_device_opts o;
+    vc_device_opts_default(&o);
+    o.fem = fem;
+    vc_device *dev = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_device_new(d, &o, &dev, &err) != VC_OK)
+        fail_msg("device: %s", err.msg);
+    return dev;
+}
+
+static void test_flat_model(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(FLAT);
+    vc_device *dev = device(&df->d, 1);
+    const vc_device_plant *m = vc_device_model(dev);
+    vc_app_fem_opts fo;
+    vc_app_fem_opts_default(&fo);
+    fo.current_design = 1;
+    vc_app_fem_result *fr = malloc(sizeof *fr);
+    assert_non_null(fr);
+    vc_error err;
+    assert_int_equal(vc_app_fem(&df->d, &fo, fr, &err), VC_OK);
+    assert_string_equal(vc_device_kind(dev), "flat");
+    assert_true(m->kf_N_per_A.value == fr->out.Kf_N_per_A);
+    assert_true(m->l_H.value == fr->out.L_incremental_total_H);
+    assert_true(m->r_ohm.value == fr->a.R_ohm && m->mass_kg.value == fr->a.mass_kg);
+    assert_int_equal(m->kf_N_per_A.source, VC_DEVICE_FEM);
+    assert_int_equal(m->l_H.source, VC_DEVICE_FEM);
+    assert_int_equal(m->r_ohm.source, VC_DEVICE_ANALYTIC);
+    /* the FEM handle: the rest position again, on the kept mesh */
+    vc_device_point p;
+    assert_int_equal(vc_device_solve(dev, 0, 1, 0, &p, &err), VC_OK);
+    assert_true(vc_test_reldiff(p.kf_N_per_A, m->kf_N_per_A.value) < 1e-9);
+    assert_true(vc_test_reldiff(p.l_H, m->l_H.value) < 1e-9);
+    /* without the FEM: eq. 7 and the ideal-iron L, labelled analytic */
+    vc_device *an = device(&df->d, 0);
+    const vc_device_plant *a = vc_device_model(an);
+    assert_true(a->kf_N_per_A.value == fr->a.Kf_N_per_A && a->l_H.value == fr->a.L_H);
+    assert_int_equal(a->kf_N_per_A.source, VC_DEVICE_ANALYTIC);
+    assert_non_null(strstr(a->kf_N_per_A.note, "no FEM ran"));
+    double kfa, la;
+    vc_device_analytic(dev, &kfa, &la);
+    assert_true(kfa == fr->a.Kf_N_per_A && la == fr->a.L_H);
+    print_message("# grand_key: FEM Kf %.6g N/A, L %.6g mH; analytic Kf %.6g N/A, L %.6g mH\n",
+                  m->kf_N_per_A.value, m->l_H.value * 1e3, kfa, la * 1e3);
+    vc_device_free(&an);
+    vc_device_free(&dev);
+    free(fr);
+    vc_design_free(&df);
+}
+
+static void test_round_model_and_reluctance(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(ROUND);
+    const vc_design *d = &df->d;
+    vc_device *dev = device(d, 1);
+    const vc_device_plant *m = vc_device_model(dev);
+    vc_fem_round_out o;
+    vc_error err;
+    assert_int_equal(vc_fem_round_solve(d, 0.0, 1, 0.0, &o, &err), VC_OK);
+    vc_actuator_round w;
+    assert_int_equal(vc_actuator_round_eval(d, d->round.coil_depth_m, d->round.coil_height_m, 0, &w,
+                                            NULL, NULL, &err),
+                     VC_OK);
+    assert_string_equal(vc_device_kind(dev), "round");
+    assert_true(m->kf_N_per_A.value == o.Kf_N_per_A && m->l_H.value == o.L_H);
+    assert_true(m->r_ohm.value == w.R_ohm && m->mass_kg.value == w.mass_kg);
+    /* the reluctance force two ways at 2 A, the coil at rest */
+    const double i = 2.0;
+    vc_device_point pp, pn;
+    assert_int_equal(vc_device_solve(dev, 0, 0, i, &pp, &err), VC_OK);
+    assert_int_equal(vc_device_solve(dev, 0, 0, -i, &pn, &err), VC_OK);
+    double even = 0.5 * (pp.force_N + pn.force_N), rel = 0;
+    assert_int_equal(vc_device_reluctance(dev, 0, i, 0.25e-3, &rel, &err), VC_OK);
+    print_message("# round_vca: Bl %.6g N/A, Le %.6g mH; reluctance at 2 A %.5g N (virtual work), "
+                  "%.5g N (even part of the Lorentz force)\n",
+                  m->kf_N_per_A.value, m->l_H.value * 1e3, rel, even);
+    assert_true(fabs(even) > 1e-3);
+    assert_true(fabs(rel / even - 1) < 0.03);
+    /* without the FEM the round kind has no L, and says so */
+    vc_device *an = device(d, 0);
+    assert_true(isnan(vc_device_model(an)->l_H.value));
+    vc_fw_params *fw = malloc(sizeof *fw);
+    assert_non_null(fw);
+    vc_tran_params pl;
+    vc_ctl_opts co;
+    vc_ctl_opts_default(&co);
+    assert_int_equal(vc_ctl_from_device(an, &co, fw, &pl, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "round"));
+    free(fw);
+    vc_device_free(&an);
+    vc_device_free(&dev);
+    vc_design_free(&df);
+}
+
+/* [plant] values given in a file: "design", or "measured" with the record's comment. */
+static void test_provenance(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_device_XXXXXX", path[300];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/d.ini", dir);
+    char *text = NULL;
+    vc_error err;
+    assert_int_equal(vc_file_read_all(FLAT, &text, NULL, &err), VC_OK);
+    FILE *fp = fopen(path, "w");
+    assert_non_null(fp);
+    /* the files the design names stay found: the shipped data is by bare name */
+    fprintf(fp, "%s\n[plant]\nkf = 33 N/A ; vcoil fit kf bench/kf.csv 2026-12-01T10:00:00Z: "
+                "95 %% interval [32.9, 33.1] N/A\nl = 4 mH\n",
+            text);
+    fclose(fp);
+    free(text);
+    vc_design_file *df = NULL;
+    assert_int_equal(vc_design_load(path, NULL, 0, &df, &err), VC_OK);
+    vc_device_opts o;
+    vc_device_opts_default(&o);
+    o.fem = 0;
+    o.design_path = path;
+    vc_device *dev = NULL;
+    assert_int_equal(vc_device_new(&df->d, &o, &dev, &err), VC_OK);
+    const vc_device_plant *p = vc_device_plant_of(dev), *c = vc_device_control(dev);
+    assert_true(p->kf_N_per_A.value == 33 && p->kf_N_per_A.source == VC_DEVICE_MEASURED);
+    assert_non_null(strstr(p->kf_N_per_A.note, "2026-12-01T10:00:00Z"));
+    assert_true(p->l_H.value == 4e-3 && p->l_H.source == VC_DEVICE_GIVEN);
+    /* the controller keeps the model where [control] is auto */
+    assert_int_equal(c->kf_N_per_A.source, VC_DEVICE_ANALYTIC);
+    vc_device_free(&dev);
+    vc_design_free(&df);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
+static cJSON *json_of(const char *args)
+{
+    char *out = NULL, *err = NULL;
+    int rc = vc_test_vcoil_run(args, &out, &err);
+    if (rc != 0 && rc != 4)
+        fail_msg("vcoil %s: exit %d: %s", args, rc, err ? err : "");
+    cJSON *j = cJSON_Parse(out);
+    if (!j)
+        fail_msg("vcoil %s: not JSON", args);
+    free(out);
+    free(err);
+    return j;
+}
+
+static double num(const cJSON *j, const char *obj, const char *key)
+{
+    return vc_test_json_num(obj ? cJSON_GetObjectItem(j, obj) : j, key);
+}
+
+/* fem, transient (plant and controller), firmware (the header), haptic: one Kf, one L. */
+static void same_plant(const char *design, int haptic)
+{
+    char cmd[600], hdr[300], dir[] = "/tmp/vctest_device_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    snprintf(cmd, sizeof cmd, "fem %s --json", design);
+    cJSON *f = json_of(cmd);
+    int round = cJSON_GetObjectItem(f, "kind") != NULL;
+    double kf = num(f, NULL, "Kf_N_per_A"), L = num(f, NULL, round ? "L_H" : "L_incremental_total_H");
+    cJSON_Delete(f);
+    snprintf(cmd, sizeof cmd, "transient %s --profile soft --json", design);
+    cJSON *t = json_of(cmd);
+    snprintf(hdr, sizeof hdr, "%s/p.h", dir);
+    snprintf(cmd, sizeof cmd, "firmware %s -o %s --json", design, hdr);
+    cJSON *w = json_of(cmd);
+    const double got[6] = {num(t, "plant", "Kf_N_per_A"), num(t, "controller", "Kf_N_per_A"),
+                           num(w, NULL, "Kf_N_per_A"), num(t, "plant", "L_H"),
+                           num(t, "controller", "L_H"), num(w, NULL, "L_H")};
+    print_message("# %s: fem Kf %.9g N/A L %.9g mH; transient plant %.9g / %.9g, controller "
+                  "%.9g / %.9g, header %.9g / %.9g\n",
+                  design, kf, L * 1e3, got[0], got[3] * 1e3, got[1], got[4] * 1e3, got[2],
+                  got[5] * 1e3);
+    for (int k = 0; k < 3; k++) {
+        assert_true(vc_test_reldiff(got[k], kf) < 1e-12);
+        assert_true(vc_test_reldiff(got[3 + k], L) < 1e-12);
+    }
+    assert_string_equal(cJSON_GetObjectItem(cJSON_GetObjectItem(t, "controller"), "L_source")->valuestring,
+                        "fem");
+    cJSON_Delete(t);
+    cJSON_Delete(w);
+    if (haptic) {
+        snprintf(cmd, sizeof cmd, "haptic %s --drive press --json", design);
+        cJSON *h = json_of(cmd);
+        assert_true(vc_test_reldiff(num(h, "plant", "Kf_N_per_A"), kf) < 1e-12);
+        assert_true(vc_test_reldiff(num(h, "controller", "Kf_N_per_A"), kf) < 1e-12);
+        assert_true(vc_test_reldiff(num(h, "plant", "L_H"), L) < 1e-12);
+        assert_true(vc_test_reldiff(num(h, "controller", "L_H"), L) < 1e-12);
+        cJSON_Delete(h);
+    }
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
+static void test_same_plant_flat(void **state)
+{
+    (void)state;
+    same_plant(FLAT, 1);
+}
+
+static void test_same_plant_round(void **state)
+{
+    (void)state;
+    same_plant(ROUND, 0);
+}
+
+/* One table: the kind and the reason, exit 2 from the command line. */
+static void test_refusals(void **state)
+{
+    (void)state;
+    vc_error err;
+    assert_int_equal(vc_device_supports(VC_KIND_FLAT, "haptic", &err), VC_OK);
+    assert_int_equal(vc_device_supports(VC_KIND_ROUND, "haptic", &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "actuator.kind = round: haptic is not supported: "));
+    assert_int_equal(vc_device_supports(99, "fem", &err), VC_ERR_INPUT);
+    char *out = NULL, *e = NULL;
+    assert_int_equal(vc_test_vcoil_run("haptic " ROUND, &out, &e), 2);
+    assert_non_null(strstr(e, "actuator.kind = round: haptic is not supported"));
+    free(out);
+    free(e);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_flat_model),       cmocka_unit_test(test_round_model_and_reluctance),
+        cmocka_unit_test(test_provenance),       cmocka_unit_test(test_same_plant_flat),
+        cmocka_unit_test(test_same_plant_round), cmocka_unit_test(test_refusals),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
