@@ -88,6 +88,16 @@ static vc_profile *strike_profile(void)
     return p;
 }
 
+/* The header's values are the device's (the FEM's Kf and L, device.h). */
+static void ctl_fem(const vc_design *d, const vc_ctl_opts *o, vc_fw_params *fw, vc_tran_params *pl)
+{
+    vc_error err;
+    vc_device *dev = NULL;
+    assert_int_equal(vc_device_new(d, NULL, &dev, &err), VC_OK);
+    assert_int_equal(vc_ctl_from_device(dev, o, fw, pl, &err), VC_OK);
+    vc_device_free(&dev);
+}
+
 /* One configuration: header from the CLI, trace from the library, host build. */
 static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, int with_float,
                        const char *kfx_csv)
@@ -119,11 +129,7 @@ static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, i
     vc_fw_params *fw = malloc(sizeof *fw);
     assert_non_null(fw);
     vc_tran_params pl;
-    /* the header's values are the device's (the FEM's Kf and L, device.h) */
-    vc_device *dev = NULL;
-    assert_int_equal(vc_device_new(&df->d, NULL, &dev, &err), VC_OK);
-    assert_int_equal(vc_ctl_from_device(dev, &o, fw, &pl, &err), VC_OK);
-    vc_device_free(&dev);
+    ctl_fem(&df->d, &o, fw, &pl);
     free(ky);
     free(kk);
     if (kfx_csv)
