@@ -15,6 +15,8 @@
  * - Every stage uses the same numbers: for grand_key and round_vca, `vcoil fem`, the
  *   standalone `transient` (plant and controller), `firmware` (the header) and
  *   `haptic` (plant and controller; refused for round) give the same Kf and L, to 1e-12.
+ * - `vcoil study` at the nominal point: the Bl, L, R and mass of `vcoil fem` and `vcoil
+ *   model`, with and without [plant] keys (round_vca, grand_key), to 1e-6.
  * - The refusal table names the kind and the reason (exit 2). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -259,6 +261,58 @@ static void test_same_plant_round(void **state)
     same_plant(ROUND, 0);
 }
 
+/* The study's row at the nominal point (a one-point grid at the design's own coil
+ * temperature) has the Bl, L, R and mass `vcoil fem` and `vcoil model` give, with and
+ * without [plant] keys (they are the simulated actuator's, not the key's model). */
+static void study_nominal(const char *design, const char *extra)
+{
+    char dir[] = "/tmp/vctest_device_XXXXXX", cmd[1200], csv[400];
+    assert_non_null(mkdtemp(dir));
+    const char *at = "--set coil.temperature=20degC";
+    snprintf(cmd, sizeof cmd, "fem %s %s --json", design, at);
+    cJSON *f = json_of(cmd);
+    int round = cJSON_GetObjectItem(f, "kind") != NULL;
+    double kf = num(f, NULL, "Kf_N_per_A"), L = num(f, NULL, round ? "L_H" : "L_incremental_total_H");
+    cJSON_Delete(f);
+    snprintf(cmd, sizeof cmd, "model %s %s --json", design, at);
+    cJSON *m = json_of(cmd);
+    double R = num(m, NULL, "R_ohm"), mass = num(m, NULL, "mass_kg");
+    cJSON_Delete(m);
+    snprintf(cmd, sizeof cmd, "study %s %s %s --grid coil.temperature=20degC:20degC:1 -o %s/s --json",
+             design, at, extra, dir);
+    cJSON_Delete(json_of(cmd));
+    snprintf(csv, sizeof csv, "%s/s/study.csv", dir);
+    char *text = NULL;
+    vc_error err;
+    assert_int_equal(vc_file_read_all(csv, &text, NULL, &err), VC_OK);
+    /* "# meta", the header, one row: point, coil.temperature, B_gap, Kf, Kf_end, L, R, mass */
+    char *row = strchr(strchr(text, '\n') + 1, '\n') + 1;
+    double v[8];
+    char *p = row;
+    for (int k = 0; k < 8; k++) {
+        v[k] = strtod(p, &p);
+        p++;
+    }
+    print_message("# study %s %s: Bl %.9g (fem %.9g), L %.9g (fem %.9g), R %.9g (model %.9g), "
+                  "mass %.9g (model %.9g)\n",
+                  design, extra, v[3], kf, v[5], L, v[6], R, v[7], mass);
+    assert_true(vc_test_reldiff(v[3], kf) < 1e-6);
+    assert_true(vc_test_reldiff(v[5], L) < 1e-6);
+    assert_true(vc_test_reldiff(v[6], R) < 1e-6);
+    assert_true(vc_test_reldiff(v[7], mass) < 1e-6);
+    free(text);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
+static void test_study_nominal(void **state)
+{
+    (void)state;
+    study_nominal(ROUND, "");
+    study_nominal(ROUND, "--set plant.kf=8N/A --set plant.l=3mH");
+    study_nominal(FLAT, "");
+    study_nominal(FLAT, "--set plant.kf=30N/A --set plant.l=5mH");
+}
+
 /* One table: the kind and the reason, exit 2 from the command line. */
 static void test_refusals(void **state)
 {
@@ -281,7 +335,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_flat_model),       cmocka_unit_test(test_round_model_and_reluctance),
         cmocka_unit_test(test_provenance),       cmocka_unit_test(test_same_plant_flat),
-        cmocka_unit_test(test_same_plant_round), cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_same_plant_round), cmocka_unit_test(test_study_nominal),
+        cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

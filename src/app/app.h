@@ -126,6 +126,12 @@ typedef struct {
     double h_b_m, l_b_m;
     int have_current;
     double current_A, j_bundle_A_per_m2, j_wire_A_per_m2;
+    /* a round design (docs/round.md, "Presizing"): the winding and, where it covers the
+     * magnet, the disc circuit's Bl (no analytic L for round: `vcoil fem` gives Le) */
+    int round, have_circuit;
+    vc_actuator_round w;
+    vc_actuator_round_circuit c;
+    double i_design_A;
 } vc_app_model_result;
 
 vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_model_result *r,

@@ -1,15 +1,87 @@
-/* app_model.c - the analytic actuator of paper 2.5 (eqs. 6-7) for a design. */
+/* app_model.c - the analytic actuator of paper 2.5 (eqs. 6-7) for a design; for a round
+ * design the winding and the disc circuit (actuator_round.c, docs/round.md). */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "app/app.h"
 
+/* The round winding at the design's coil (whole turns, as the FEM and the device count)
+ * and the disc circuit's Bl where it covers the magnet. */
+static vc_status model_round(const vc_design *d, const vc_app_model_opts *o, vc_app_model_result *r,
+                             vc_error *err)
+{
+    r->round = 1;
+    double dep = d->round.coil_depth_m, hei = d->round.coil_height_m;
+    vc_status st = vc_actuator_round_eval(d, dep, hei, 0, &r->w, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    vc_error e;
+    vc_error_clear(&e);
+    r->have_circuit = vc_actuator_round_circuit_eval(d, dep, hei, &r->w, NULL, NULL, &r->c, NULL,
+                                                     NULL, &e) == VC_OK;
+    r->i_design_A = d->coil.j_design_A_per_m2 * r->w.A_bundle_m2 / r->w.N;
+    if (o && o->have_current) {
+        r->have_current = 1;
+        r->current_A = o->current_A;
+        r->j_bundle_A_per_m2 = o->current_A * r->w.N / r->w.A_bundle_m2;
+        r->j_wire_A_per_m2 = o->current_A / r->w.A_wire_m2;
+    }
+    return VC_OK;
+}
+
+static cJSON *round_json(const vc_app_model_result *r)
+{
+    const vc_actuator_round *w = &r->w;
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "kind", "round");
+    vc_app_json_num(o, "N_turns", w->N);
+    vc_app_json_num(o, "r_mean_m", w->r_mean_m);
+    vc_app_json_num(o, "l_turn_m", w->l_turn_m);
+    vc_app_json_num(o, "wire_length_m", w->wire_length_m);
+    vc_app_json_num(o, "R_ohm", w->R_ohm);
+    vc_app_json_num(o, "mass_cu_kg", w->mass_cu_kg);
+    vc_app_json_num(o, "mass_kg", w->mass_kg);
+    vc_app_json_num(o, "B_gap_T", r->have_circuit ? r->c.B_gap_T : (double)NAN);
+    vc_app_json_num(o, "leakage_factor", r->have_circuit ? r->c.leakage_factor : (double)NAN);
+    vc_app_json_num(o, "Kf_N_per_A", r->have_circuit ? r->c.Bl_N_per_A : (double)NAN);
+    vc_app_json_num(o, "L_H", NAN); /* none analytic: vcoil fem's Le */
+    vc_app_json_num(o, "i_design_A", r->i_design_A);
+    if (r->have_current) {
+        vc_app_json_num(o, "current_A", r->current_A);
+        vc_app_json_num(o, "j_bundle_A_per_mm2", r->j_bundle_A_per_m2 * 1e-6);
+        vc_app_json_num(o, "j_wire_A_per_mm2", r->j_wire_A_per_m2 * 1e-6);
+    }
+    return o;
+}
+
+static void round_text(FILE *fp, const char *path, const vc_app_model_result *r)
+{
+    const vc_actuator_round *w = &r->w;
+    fprintf(fp, "round winding of %s (docs/round.md, \"Presizing\")\n", path);
+    fprintf(fp, "  turns N                  %.6g, mean radius %.4g mm, wire %.4g m\n", w->N,
+            w->r_mean_m * 1e3, w->wire_length_m);
+    fprintf(fp, "  resistance R             %.6g ohm\n", w->R_ohm);
+    fprintf(fp, "  moving mass              %.4g g copper, %.4g g total\n", w->mass_cu_kg * 1e3,
+            w->mass_kg * 1e3);
+    if (r->have_circuit)
+        fprintf(fp, "  disc circuit             B_gap %.4g T, leakage factor %.3f, Bl %.4g N/A\n",
+                r->c.B_gap_T, r->c.leakage_factor, r->c.Bl_N_per_A);
+    else
+        fprintf(fp, "  disc circuit             none for this magnet: Bl from vcoil fem\n");
+    fprintf(fp, "  inductance               no analytic model: vcoil fem gives Le\n");
+    fprintf(fp, "  at coil.j_design         i = %.4g A\n", r->i_design_A);
+    if (r->have_current)
+        fprintf(fp, "  at i = %-10.4g A        bundle %.4g A/mm2, copper %.4g A/mm2\n", r->current_A,
+                r->j_bundle_A_per_m2 * 1e-6, r->j_wire_A_per_m2 * 1e-6);
+}
+
 vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_model_result *r,
                        vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    if (vc_app_require_flat(d, "model", err) != VC_OK)
-        return err->status;
+    if (d->actuator.kind == VC_KIND_ROUND)
+        return model_round(d, o, r, err);
     vc_actuator_params_from_design(d, &r->p, &r->h_b_m, &r->l_b_m);
     vc_status st = vc_actuator_eval(&r->p, r->h_b_m, r->l_b_m, &r->a, NULL, NULL, err);
     if (st != VC_OK)
@@ -24,6 +96,8 @@ vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_mo
 
 cJSON *vc_app_model_render_json(const vc_app_model_result *r)
 {
+    if (r->round)
+        return round_json(r);
     const vc_actuator *a = &r->a;
     const vc_actuator_params *p = &r->p;
     cJSON *o = cJSON_CreateObject();
@@ -60,6 +134,10 @@ cJSON *vc_app_model_render_json(const vc_app_model_result *r)
 
 void vc_app_model_render_text(FILE *fp, const char *path, const vc_app_model_result *r)
 {
+    if (r->round) {
+        round_text(fp, path, r);
+        return;
+    }
     const vc_actuator *a = &r->a;
     const vc_actuator_params *p = &r->p;
     double h_b = r->h_b_m, l_b = r->l_b_m;

@@ -324,7 +324,7 @@ typedef struct {
     char iron[600];
     vc_fem_actuator *act;
     double *A0;
-    double kf;           /* its Kf */
+    double kf, L;        /* its Kf and L (incremental with the end turns) */
 } nominal_model;
 
 typedef struct study_ctx study_ctx;
@@ -345,6 +345,10 @@ struct study_ctx {
     const int *perm;
     double *rows;       /* np x n_cols */
     double kf_nominal;  /* the controller's single Kf: the nominal design's FEM Kf */
+    double l_nominal;   /* and its L: the nominal design's FEM L (device.h's) */
+    /* 1: each point through its device (device.h): a kind without the planar engine's
+     * shared-mesh path below (round) */
+    int device_points;
     int n_prof;
     vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
     pthread_mutex_t lock;
@@ -374,7 +378,7 @@ static vc_status model_inputs(const vc_design *d, const vc_actuator *a, vc_fem_a
     in->current_A = 0;
     /* a row reads the gap field, Kf, L and the field for Kf at the stroke end: the rest
      * is not computed (the same bits, vc_fem_actuator_in.skip) */
-    in->skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE;
+    in->skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_LINKAGE;
     return vc_app_mesh_geom(d, 0, -1, &in->geom, err);
 }
 
@@ -400,6 +404,7 @@ static vc_status nominal_solve(worker *w, vc_error *err)
     if (st != VC_OK)
         return st;
     m->kf = out.Kf_N_per_A;
+    m->L = out.L_incremental_total_H;
     const vc_mesh *mesh = vc_fem_actuator_mesh(m->act);
     m->A0 = malloc((size_t)mesh->n_nodes * sizeof *m->A0);
     if (!m->A0)
@@ -439,7 +444,7 @@ static vc_status point_solve(worker *w, const vc_fem_actuator_in *in, point_fem 
     if (st == VC_OK) {
         pf->B_gap = out.B_gap_mean_T;
         pf->kf = out.Kf_N_per_A;
-        pf->L = out.L_H;
+        pf->L = out.L_incremental_total_H; /* the device's L (device.h) */
         st = vc_study_kf_displaced(act, in, w->ctx->o->stroke_m, &pf->kf_end, err);
     }
     vc_fem_actuator_free(&own);
@@ -471,10 +476,18 @@ static vc_status point_transient(const study_ctx *c, const vc_design *d, const p
     vc_design dt = *d;
     dt.plant.kf_N_per_A = pf->kf;
     dt.control.kf_N_per_A = c->kf_nominal;
+    /* the plant's L this key's FEM L, the controller's the nominal key's: given, so the
+     * device needs no FEM of its own (the point solved it) */
+    dt.plant.l_H = pf->L;
+    dt.control.l_H = c->l_nominal;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.fem = 0;
+    vc_device *dev = NULL;
     double s = c->o->stroke_m, ky[3] = {-s, 0, s}, kk[3] = {pf->kf_end, pf->kf, pf->kf_end};
     int pass = 1, worst = -1;
     double margin = HUGE_VAL;
-    vc_status st = VC_OK;
+    vc_status st = vc_device_new(&dt, &dop, &dev, err);
     for (int k = 0; k < c->n_prof && st == VC_OK; k++) {
         vc_app_transient_opts to;
         memset(&to, 0, sizeof to);
@@ -484,7 +497,7 @@ static vc_status point_transient(const study_ctx *c, const vc_design *d, const p
         to.kfx_n = 3;
         to.kfx_y = ky;
         to.kfx_k = kk;
-        to.l_analytic = 1; /* no extra FEM solve per point: the plant's L is the model's */
+        to.device = dev;
         vc_app_transient_result tr;
         st = vc_app_transient(&dt, "study", &to, &tr, err);
         if (st == VC_OK) {
@@ -498,6 +511,7 @@ static vc_status point_transient(const study_ctx *c, const vc_design *d, const p
         }
         vc_app_transient_free(&tr);
     }
+    vc_device_free(&dev);
     out[0] = pass;
     out[1] = margin;
     out[2] = worst;
@@ -549,12 +563,43 @@ static vc_status point_design(worker *w, int i, double *row, vc_error *err)
     return st;
 }
 
+/* A point through its device (device.h): the FEM at rest for Kf and L and at the
+ * stroke end for Kf there, R and the mass of the kind's winding model. */
+static vc_status eval_point_device(worker *w, int i, double *row, vc_error *err)
+{
+    study_ctx *c = w->ctx;
+    const vc_design *d = &w->df->d;
+    vc_device *dev = NULL;
+    vc_status st = vc_device_new(d, NULL, &dev, err);
+    point_fem pf = {0};
+    vc_device_point rest, end;
+    double tr[3], kf_fit = NAN;
+    const vc_device_plant *m = st == VC_OK ? vc_device_model(dev) : NULL;
+    if (st == VC_OK && (st = vc_device_solve(dev, 0, 0, 0, &rest, err)) == VC_OK &&
+        (st = vc_device_solve(dev, c->o->stroke_m, 0, 0, &end, err)) == VC_OK) {
+        w->solves += 3;
+        pf = (point_fem){rest.B_gap_T, m->kf_N_per_A.value, end.kf_N_per_A, m->l_H.value, 0};
+        st = point_transient(c, d, &pf, tr, err);
+    }
+    if (st == VC_OK)
+        st = bench_kf(c, i, pf.kf, m->i_design_A > 0 ? m->i_design_A : 1.0, &kf_fit, err);
+    if (st == VC_OK) {
+        double v[] = {pf.B_gap, pf.kf, pf.kf_end, pf.L, m->r_ohm.value, m->mass_kg.value, tr[0],
+                      tr[1], tr[2], kf_fit, pf.kf / c->kf_nominal - 1, pf.kf / kf_fit - 1, 0};
+        memcpy(row + 1 + c->o->n_vars, v, sizeof v);
+    }
+    vc_device_free(&dev);
+    return st;
+}
+
 static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
 {
     study_ctx *c = w->ctx;
     vc_status st = point_design(w, i, row, err);
     if (st != VC_OK)
         return st;
+    if (c->device_points)
+        return eval_point_device(w, i, row, err);
     const vc_design *d = &w->df->d;
     vc_actuator_params p;
     vc_actuator a;
@@ -694,14 +739,24 @@ static vc_status workers_new(study_ctx *c, const vc_design_file *df, worker **ou
     if (!w)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     vc_status st = VC_OK;
+    c->device_points = df->d.actuator.kind != VC_KIND_FLAT;
     for (int t = 0; st == VC_OK && t < nw; t++) {
         w[t].ctx = c;
         w[t].failed_point = -1;
-        if ((st = design_copy(df, &w[t].df, err)) == VC_OK)
+        if ((st = design_copy(df, &w[t].df, err)) == VC_OK && !c->device_points)
             st = nominal_init(&w[t], err);
     }
-    if (st == VC_OK && (st = nominal_solve(&w[0], err)) == VC_OK)
+    if (st == VC_OK && c->device_points) { /* the nominal device's Kf and L */
+        vc_device *dev = NULL;
+        if ((st = vc_device_new(&df->d, NULL, &dev, err)) == VC_OK) {
+            c->kf_nominal = vc_device_model(dev)->kf_N_per_A.value;
+            c->l_nominal = vc_device_model(dev)->l_H.value;
+        }
+        vc_device_free(&dev);
+    } else if (st == VC_OK && (st = nominal_solve(&w[0], err)) == VC_OK) {
         c->kf_nominal = w[0].nm.kf;
+        c->l_nominal = w[0].nm.L;
+    }
     return st;
 }
 

@@ -42,6 +42,7 @@ typedef struct {
     double t_ref_K;             /* R's temperature (R(T) = R (1 + alpha (T - t_ref))) */
     double alpha_per_K;         /* copper's temperature coefficient */
     double turns, bundle_area_m2; /* N and the bundle section, for the current density */
+    double i_design_A;          /* the current at coil.j_design */
 } vc_device_plant;
 
 typedef struct {
@@ -82,6 +83,7 @@ void vc_device_analytic(const vc_device *dev, double *kf_N_per_A, double *l_H);
 typedef struct {
     double x_m, i_A;
     double kf_N_per_A, l_H, force_N;
+    double B_gap_T;          /* the magnets' mean gap field over the (upper) bundle */
 } vc_device_point;
 vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
                           vc_device_point *out, vc_error *err);

@@ -172,7 +172,8 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
     }
     if (st != VC_OK)
         return st;
-    *p = (vc_device_point){x_m, i, out.Kf_N_per_A, out.L_incremental_total_H, out.force_N};
+    *p = (vc_device_point){x_m, i, out.Kf_N_per_A, out.L_incremental_total_H, out.force_N,
+                           out.B_gap_mean_T};
     return VC_OK;
 }
 
@@ -202,6 +203,7 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
     m->alpha_per_K = d->wire.temp_coeff_per_K;
     m->turns = a->N;
     m->bundle_area_m2 = a->A_bundle_m2;
+    m->i_design_A = a->i_design_A;
     vc_device_value_set(&m->kf_N_per_A, a->Kf_N_per_A, VC_DEVICE_ANALYTIC,
                         "eq. 7, 2 N l B (no FEM ran)");
     vc_device_value_set(&m->l_H, a->L_H, VC_DEVICE_ANALYTIC,

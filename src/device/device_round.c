@@ -14,7 +14,8 @@ static vc_status round_solve(vc_device *dev, double x_m, int use_design_current,
     vc_status st = vc_fem_round_solve(&dev->d, x_m, use_design_current, i_A, &out, err);
     if (st != VC_OK)
         return st;
-    *p = (vc_device_point){x_m, out.current_A, out.Kf_N_per_A, out.L_H, out.force_N};
+    *p = (vc_device_point){x_m, out.current_A, out.Kf_N_per_A, out.L_H, out.force_N,
+                           out.B_gap_mean_T};
     return VC_OK;
 }
 
@@ -35,6 +36,7 @@ static vc_status round_build(vc_device *dev, vc_error *err)
     m->turns = w.N;
     m->bundle_area_m2 = w.A_bundle_m2;
     dev->i_design_A = d->coil.j_design_A_per_m2 * w.A_bundle_m2 / w.N;
+    m->i_design_A = dev->i_design_A;
     /* the disc circuit's Bl where it covers the design (no ring magnet, no top plate) */
     vc_actuator_round_circuit c;
     vc_error e;
