@@ -199,7 +199,8 @@ static void test_round_current_sweep(void **state)
 
 /* The command line: `vcoil fem --json` on the round design prints the planar
  * key names with the library's values (the same solve), and the flat-only
- * --current-sweep is refused on a flat design (exit 1). */
+ * --current-sweep is refused on a flat design from the device layer's table (exit 2,
+ * naming the kind). */
 static void test_round_cli(void **state)
 {
     (void)state;
@@ -230,7 +231,8 @@ static void test_round_cli(void **state)
     free(out);
     free(er);
     assert_int_equal(vc_test_vcoil_run("fem data/designs/grand_key.ini --current-sweep -1A:1A:3",
-                                       &out, &er), 1);
+                                       &out, &er), 2);
+    assert_non_null(strstr(er, "actuator.kind = flat: fem --current-sweep is not supported"));
     free(out);
     free(er);
     vc_design_free(&df);

@@ -38,11 +38,9 @@ typedef struct {
 /* Adds the n fields of the struct at base, in table order, as vc_app_json_num does. */
 void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f, size_t n);
 
-/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
-/* VC_ERR_INPUT naming actuator.kind when d is not the flat (planar) actuator: the
- * commands whose models are planar only (model, size, transient, firmware, haptic,
- * run) refuse a round design instead of giving it flat numbers (docs/round.md). */
-vc_status vc_app_require_flat(const vc_design *d, const char *what, vc_error *err);
+/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...):
+ * vc_device_get_profile (device.h). What a kind does not support is refused from the
+ * device layer's one table (vc_device_supports). */
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err);
 
 /* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns

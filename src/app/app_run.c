@@ -463,8 +463,6 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
 {
     memset(r, 0, sizeof *r);
     int round = df->d.actuator.kind == VC_KIND_ROUND; /* its own branch (app_run_round.c) */
-    if (!round && vc_app_require_flat(&df->d, "run", err) != VC_OK)
-        return err->status;
     if (round && !(r->round = calloc(1, sizeof *r->round)))
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */

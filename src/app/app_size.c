@@ -756,10 +756,9 @@ static vc_status size_round(const vc_design_file *df, const vc_app_size_opts *o,
     const vc_design *d = &df->d;
     r->round = 1;
     r->field = o->field_set ? o->field : d->optim.field;
-    if (o->plot || o->history)
-        return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
-                            "size: --plot and --history are not done for actuator.kind = "
-                            "round (docs/round.md)");
+    if ((o->plot && vc_device_supports(d->actuator.kind, "size --plot", err) != VC_OK) ||
+        (o->history && vc_device_supports(d->actuator.kind, "size --history", err) != VC_OK))
+        return err->status;
     vc_status st = load_profiles(&r->ss, df, o, err);
     if (st != VC_OK)
         return st;
@@ -1304,7 +1303,7 @@ vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const
     r->n = 0;
     r->rows = NULL;
     r->fem = NULL;
-    if (vc_app_require_flat(&df->d, "size --sweep", err) != VC_OK) /* round: not done */
+    if (vc_device_supports(df->d.actuator.kind, "size --sweep", err) != VC_OK)
         return err->status;
     r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
     r->fem = NULL;
@@ -1441,9 +1440,8 @@ vc_status vc_app_size_pareto(const vc_design *d, const vc_app_size_result *r, in
 {
     pr->n = 0;
     pr->pt = NULL;
-    if (r->round) /* the Pareto front re-solves the flat problem: not done for round */
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "size --pareto is not done for actuator.kind = round (docs/round.md)");
+    if (vc_device_supports(d->actuator.kind, "size --pareto", err) != VC_OK)
+        return err->status;
     pr->pt = calloc((size_t)(n > 0 ? n : 1), sizeof *pr->pt);
     if (!pr->pt || n < 2 || !r->best)
         return vc_error_set(err, pr->pt ? VC_ERR_USAGE : VC_ERR_NOMEM, NULL, 0,

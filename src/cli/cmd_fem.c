@@ -149,9 +149,9 @@ static int round_current(const char *design, const vc_cli_common *c, const fem_o
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
-    if (df->d.actuator.kind != VC_KIND_ROUND) {
+    if (vc_device_supports(df->d.actuator.kind, "fem --current-sweep", &err) != VC_OK) {
         vc_design_free(&df);
-        return vc_cli_usage("--current-sweep: for round designs (actuator.kind = round)");
+        return vc_cli_fail_design(&err, design);
     }
     vc_app_round_current_result *r = malloc(sizeof *r);
     vc_status st = r ? vc_app_round_current(&df->d, &o->fem, a, b, (int)k, o->csv, r, &err)

@@ -63,9 +63,6 @@ static const struct {
     {VC_KIND_ROUND, "size --pareto", "the Pareto front re-solves the flat problem"},
     {VC_KIND_ROUND, "size --plot", "the E_j(h_b, l_b) map is the flat problem's"},
     {VC_KIND_ROUND, "size --history", "the optimiser history plot is the flat problem's"},
-    {VC_KIND_ROUND, "study",
-     "the study engine solves the planar FEM per point (docs/study.md); a round study "
-     "would give the flat model's numbers"},
     {VC_KIND_ROUND, "transient --l-analytic", "the round kind has no analytic inductance"},
     {VC_KIND_FLAT, "fem --current-sweep", "F(i) at one position is the round FEM's sweep"},
 };
