@@ -17,6 +17,8 @@
  *   `haptic` (plant and controller; refused for round) give the same Kf and L, to 1e-12.
  * - `vcoil study` at the nominal point: the Bl, L, R and mass of `vcoil fem` and `vcoil
  *   model`, with and without [plant] keys (round_vca, grand_key), to 1e-6.
+ * - `vcoil run` on a fitted design verifies the built coil (the measured R, Kf and L in
+ *   the checks and the header); --resize drops them and says so.
  * - The refusal table names the kind and the reason (exit 2). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -313,6 +315,107 @@ static void test_study_nominal(void **state)
     study_nominal(FLAT, "--set plant.kf=30N/A --set plant.l=5mH");
 }
 
+/* The #define NAME value of a header. */
+static double header_value(const char *path, const char *name)
+{
+    char *text = NULL, def[96];
+    vc_error err;
+    assert_int_equal(vc_file_read_all(path, &text, NULL, &err), VC_OK);
+    snprintf(def, sizeof def, "#define %s ", name);
+    const char *at = strstr(text, def);
+    assert_non_null(at);
+    double v = strtod(at + strlen(def), NULL);
+    free(text);
+    return v;
+}
+
+/* Measured values belong to the built coil: a design fitted by fit kf, r and dynamic
+ * --update runs as built (218 turns, no re-sizing), the checks and the header use the
+ * measured R, Kf and L, and the report says so; with --resize they are dropped, the
+ * re-sized coil's own (FEM) values are used, and output, results.json and the report
+ * say so. fem.size_scale 2 keeps the sizing quick (the numbers compared are exact). */
+static void test_run_measured(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_device_XXXXXX", cmd[1400], design[400], path[600];
+    assert_non_null(mkdtemp(dir));
+    snprintf(cmd, sizeof cmd, "cp " FLAT " %s/g.ini", dir);
+    assert_int_equal(system(cmd), 0);
+    snprintf(design, sizeof design, "%s/g.ini", dir);
+    static const char *const fits[3][2] = {
+        {"kf", "data/bench/kf.csv"}, {"r", "data/bench/r.csv"}, {"dynamic", "data/bench/dynamic.csv"}};
+    cJSON *fd = NULL;
+    for (int k = 0; k < 3; k++) {
+        snprintf(cmd, sizeof cmd, "fit %s %s --update %s --json", fits[k][0], fits[k][1], design);
+        cJSON_Delete(fd);
+        fd = json_of(cmd);
+    }
+    /* the dynamic fit's R, L, Kf are the last written */
+    double kf_m = vc_test_json_num(fd, "Kf_N_per_A"), l_m = vc_test_json_num(fd, "L_H");
+    cJSON_Delete(fd);
+    snprintf(design, sizeof design, "%s/g.fitted.ini", dir);
+    snprintf(cmd, sizeof cmd, "run %s -o %s/built --set fem.size_scale=2 --json", design, dir);
+    char *out = NULL, *err = NULL;
+    int rc = vc_test_vcoil_run(cmd, &out, &err);
+    assert_true(rc == 0 || rc == 4);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_non_null(strstr(err, "verifying the coil as built, no re-sizing"));
+    const cJSON *m = cJSON_GetObjectItem(j, "measured");
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(m, "as_built")));
+    assert_null(cJSON_GetObjectItem(j, "sized_design"));
+    const cJSON *t = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "transient"), 0);
+    const cJSON *pl = cJSON_GetObjectItem(t, "plant"), *ct = cJSON_GetObjectItem(t, "controller");
+    assert_true(vc_test_reldiff(vc_test_json_num(pl, "Kf_N_per_A"), kf_m) < 1e-5);
+    assert_true(vc_test_reldiff(vc_test_json_num(pl, "L_H"), l_m) < 1e-5);
+    assert_true(vc_test_json_num(pl, "N_turns") == 218);
+    assert_string_equal(cJSON_GetObjectItem(pl, "Kf_source")->valuestring, "measured");
+    snprintf(path, sizeof path, "%s/built/actuator_params.h", dir);
+    double hkf = header_value(path, "VC_FW_KF_N_PER_A"), hl = header_value(path, "VC_FW_L_H");
+    double hr = header_value(path, "VC_FW_R_OHM");
+    print_message("# as built: measured Kf %.6g N/A, L %.6g mH; header %.6g N/A, %.6g mH, %.6g ohm\n",
+                  kf_m, l_m * 1e3, hkf, hl * 1e3, hr);
+    assert_true(hkf == vc_test_json_num(ct, "Kf_N_per_A") && hl == vc_test_json_num(ct, "L_H"));
+    assert_true(hr == vc_test_json_num(ct, "R_ohm") && hr == vc_test_json_num(pl, "R_ohm"));
+    assert_true(vc_test_reldiff(hkf, kf_m) < 1e-5 && vc_test_reldiff(hl, l_m) < 1e-5);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    char *rep = NULL;
+    vc_error e;
+    snprintf(path, sizeof path, "%s/built/report.html", dir);
+    assert_int_equal(vc_file_read_all(path, &rep, NULL, &e), VC_OK);
+    assert_non_null(strstr(rep, "verified as built"));
+    assert_non_null(strstr(rep, "The plant the checks used"));
+    free(rep);
+
+    snprintf(cmd, sizeof cmd, "run %s -o %s/resized --resize --set fem.size_scale=2 --json", design, dir);
+    rc = vc_test_vcoil_run(cmd, &out, &err);
+    assert_true(rc == 0 || rc == 4);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    assert_non_null(strstr(err, "--resize: the measured values"));
+    m = cJSON_GetObjectItem(j, "measured");
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(m, "dropped")));
+    t = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "transient"), 0);
+    pl = cJSON_GetObjectItem(t, "plant");
+    double kf_fem = vc_test_json_num(cJSON_GetObjectItem(j, "fem"), "Kf_N_per_A");
+    assert_string_equal(cJSON_GetObjectItem(pl, "Kf_source")->valuestring, "fem");
+    assert_true(vc_test_json_num(pl, "Kf_N_per_A") == kf_fem);
+    assert_true(vc_test_json_num(pl, "N_turns") != 218);
+    snprintf(path, sizeof path, "%s/resized/actuator_params.h", dir);
+    assert_true(header_value(path, "VC_FW_KF_N_PER_A") == kf_fem);
+    assert_true(vc_test_reldiff(header_value(path, "VC_FW_L_H"), l_m) > 0.1);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    snprintf(path, sizeof path, "%s/resized/report.html", dir);
+    assert_int_equal(vc_file_read_all(path, &rep, NULL, &e), VC_OK);
+    assert_non_null(strstr(rep, "dropped by --resize"));
+    free(rep);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 /* One table: the kind and the reason, exit 2 from the command line. */
 static void test_refusals(void **state)
 {
@@ -336,7 +439,7 @@ int main(void)
         cmocka_unit_test(test_flat_model),       cmocka_unit_test(test_round_model_and_reluctance),
         cmocka_unit_test(test_provenance),       cmocka_unit_test(test_same_plant_flat),
         cmocka_unit_test(test_same_plant_round), cmocka_unit_test(test_study_nominal),
-        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_run_measured),     cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

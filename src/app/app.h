@@ -77,6 +77,9 @@ void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo);
 void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
                        size_t iron_size);
 
+/* A copy of a loaded design with its provenance (*out owned by the caller). */
+vc_status vc_app_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err);
+
 /* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
  * would (set_index: its position among the overrides, for messages), then check the
  * design's cross-key rules. */
@@ -746,7 +749,11 @@ typedef struct {
     void *log_user;
     int as_is;           /* 1: verify the input design as it is (the sizing only reports);
                             0: size with the FEM in the loop, write DIR/design.sized.ini and
-                            run the FEM, stroke, transient and firmware stages on that file */
+                            run the FEM, stroke, transient and firmware stages on that file
+                            (a design carrying measured values is verified as built unless
+                            resize) */
+    int resize;          /* 1: size even a design carrying measured values, dropping them
+                            (they are the measured coil's) */
 } vc_app_run_opts;
 
 /* One profile of optim.profiles through the pipeline. */
@@ -794,6 +801,10 @@ typedef struct {
     struct vc_app_run_round *round; /* a round design's run (app_run_round.c), else NULL */
     vc_device *dev;      /* the device the transient, firmware and haptic stages share
                             (device.h): the FEM's Kf and L where the design says auto */
+    /* the input's measured values (vc_device_measured): verified as built (as_built: no
+       re-sizing), or with --resize dropped (dropped) */
+    int n_measured, as_built, dropped;
+    char measured[VC_DEVICE_MAX_MEASURED][16];
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 7 };

@@ -45,6 +45,21 @@ double vc_app_sweep_display(const vc_app_sweep *sw, double v_si)
     return (v_si - sw->unit_offset) / sw->unit_scale;
 }
 
+vc_status vc_app_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err)
+{
+    vc_status st = vc_design_new(out, err);
+    if (st != VC_OK)
+        return st;
+    vc_design_file *d = *out;
+    size_t n = (size_t)vc_design_n_keys();
+    d->d = src->d;
+    memcpy(d->path, src->path, sizeof d->path);
+    memcpy(d->origin, src->origin, n * sizeof *d->origin);
+    memcpy(d->line, src->line, n * sizeof *d->line);
+    memcpy(d->text, src->text, n * sizeof *d->text);
+    return VC_OK;
+}
+
 vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
                                   vc_error *err)
 {

@@ -206,6 +206,44 @@ static void fem_section(FILE *fp, const vc_app_run_result *r)
     fprintf(fp, "</table>\n<p><img src=\"fem_stroke.png\" alt=\"Kf over the stroke\"></p>\n");
 }
 
+/* The plant and controller values the transient checks ran and the header wrote, each
+ * with its provenance (device.h), and what became of the input's measured values. */
+static void plant_table(FILE *fp, const vc_app_run_result *r)
+{
+    if (r->n_measured > 0) {
+        fputs("<p><b>Measured values</b> (", fp);
+        for (int k = 0; k < r->n_measured; k++) {
+            fputs(k ? ", " : "", fp);
+            vc_app_html_text(fp, r->measured[k]);
+        }
+        fputs(r->dropped ? "): dropped by --resize (they are the measured coil's; the re-sized "
+                           "coil runs on the model's).</p>\n"
+                         : "): the coil was verified as built, without re-sizing (--resize "
+                           "re-sizes and drops them).</p>\n",
+              fp);
+    }
+    if (!r->prof[0].have_tran)
+        return;
+    const vc_device_plant *p = &r->prof[0].tran.plant_src, *c = &r->prof[0].tran.ctl_src;
+    const struct {
+        const char *name, *unit;
+        double scale;
+        const vc_device_value *v;
+    } R[] = {{"plant Kf", "N/A", 1, &p->kf_N_per_A},      {"plant L", "mH", 1e3, &p->l_H},
+             {"plant R", "ohm", 1, &p->r_ohm},            {"plant mass", "g", 1e3, &p->mass_kg},
+             {"controller Kf", "N/A", 1, &c->kf_N_per_A}, {"controller L", "mH", 1e3, &c->l_H},
+             {"controller R", "ohm", 1, &c->r_ohm}};
+    fputs("<h3>The plant the checks used</h3>\n<table>\n<tr><th></th><th>value</th><th>from</th>"
+          "<th>what</th></tr>\n", fp);
+    for (size_t k = 0; k < sizeof R / sizeof R[0]; k++) {
+        fprintf(fp, "<tr><td>%s</td><td>%.6g %s</td><td>%s</td><td>", R[k].name,
+                R[k].v->value * R[k].scale, R[k].unit, vc_device_source_str(R[k].v->source));
+        vc_app_html_text(fp, R[k].v->note);
+        fputs("</td></tr>\n", fp);
+    }
+    fputs("</table>\n", fp);
+}
+
 static void transient_section(FILE *fp, const vc_app_run_result *r)
 {
     if (r->n_profiles == 0)
@@ -213,6 +251,7 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
     fputs("<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: ", fp);
     vc_app_html_text(fp, r->have_kf_fem ? r->kf_source : "the design's");
     fputs(".</p>\n", fp);
+    plant_table(fp, r);
     fprintf(fp, "<table>\n<tr><th>profile</th><th>V peak V</th>"
                 "<th>i peak A</th><th>j peak A/mm2</th><th>j rms A/mm2</th><th>P_j mean W</th>"
                 "<th>force error rms / peak N</th><th>pass</th></tr>\n");

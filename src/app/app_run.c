@@ -458,21 +458,84 @@ static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result
     return st;
 }
 
-vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
-                     vc_error *err)
+/* Measured values belong to the coil that was measured (docs/architecture.md, "Device
+ * layer"): a design carrying them (fit --update's records) is verified as built, without
+ * re-sizing, unless --resize, which drops them from a copy (*dfc) of the design, so
+ * design.sized.ini says `auto` where they were. oo: the options the stages run with. */
+static vc_status measured_values(const vc_design_file *df, const vc_app_run_opts *o,
+                                 vc_app_run_opts *oo, vc_design_file **dfc, vc_app_run_result *r,
+                                 vc_error *err)
+{
+    *oo = *o;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.fem = 0;
+    dop.design_path = df->path[0] ? df->path : NULL;
+    vc_device *dev = NULL;
+    vc_status st = vc_device_new(&df->d, &dop, &dev, err);
+    if (st != VC_OK)
+        return st;
+    r->n_measured = vc_device_measured(dev, r->measured, VC_DEVICE_MAX_MEASURED);
+    vc_device_free(&dev);
+    char list[VC_DEVICE_MAX_MEASURED * 18] = "";
+    for (int k = 0; k < r->n_measured; k++)
+        snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "",
+                 r->measured[k]);
+    if (r->n_measured == 0 || o->as_is)
+        return VC_OK;
+    if (!o->resize) {
+        oo->as_is = r->as_built = 1;
+        TEXT(o, "the design carries measured values (%s, from vcoil fit --update): verifying the "
+                "coil as built, no re-sizing (--resize re-sizes and drops them)\n", list);
+        return VC_OK;
+    }
+    if ((st = vc_app_design_copy(df, dfc, err)) != VC_OK)
+        return st;
+    int next = 1; /* after the command line's overrides */
+    for (int i = 0; i < vc_design_n_keys(); i++)
+        if ((*dfc)->origin[i] == VC_ORIGIN_SET && (*dfc)->line[i] >= next)
+            next = (*dfc)->line[i] + 1;
+    for (int k = 0; k < r->n_measured && st == VC_OK; k++) {
+        char set[64];
+        snprintf(set, sizeof set, "%s=%s", r->measured[k],
+                 strcmp(r->measured[k], "plant.kfx") == 0 ? "" : "auto");
+        st = vc_design_set(*dfc, set, next + k, err);
+    }
+    if (st == VC_OK)
+        st = vc_design_check(*dfc, err);
+    r->dropped = st == VC_OK;
+    TEXT(o, "--resize: the measured values (%s) are the measured coil's: dropped, the re-sized "
+            "coil runs on the model's\n", list);
+    return st;
+}
+
+vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
+                     vc_app_run_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    vc_app_run_opts oo;
+    vc_design_file *dfc = NULL;
+    vc_status sm = measured_values(df_in, o_in, &oo, &dfc, r, err);
+    if (sm != VC_OK) {
+        vc_design_free(&dfc);
+        return sm;
+    }
+    const vc_design_file *df = dfc ? dfc : df_in;
+    const vc_app_run_opts *o = &oo;
     int round = df->d.actuator.kind == VC_KIND_ROUND; /* its own branch (app_run_round.c) */
-    if (round && !(r->round = calloc(1, sizeof *r->round)))
+    if (round && !(r->round = calloc(1, sizeof *r->round))) {
+        vc_design_free(&dfc);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    }
     /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */
     vc_outdir od;
     vc_status st = vc_outdir_begin(&od, o->out, "results.json", err);
     if (st != VC_OK) {
         vc_outdir_free(&od);
+        vc_design_free(&dfc);
         return st;
     }
-    r->input = df->d;
+    r->input = df_in->d;
     st = write_design(df, o, err);
     if (round && st == VC_OK) {
         r->failed_stage = 4;
@@ -502,6 +565,7 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
     vc_error_clear(&e2);
     vc_status se = vc_outdir_end(&od, st == VC_OK, st == VC_OK ? err : &e2);
     vc_outdir_free(&od);
+    vc_design_free(&dfc);
     return st != VC_OK ? st : se;
 }
 
@@ -533,6 +597,14 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
         cJSON_AddStringToObject(root, "transient_kf_source", r->kf_source);
     if (r->sized)
         cJSON_AddStringToObject(root, "sized_design", "design.sized.ini");
+    if (r->n_measured > 0) { /* the input's measured values: verified as built, or dropped */
+        cJSON *jm = cJSON_AddObjectToObject(root, "measured");
+        cJSON *jk = cJSON_AddArrayToObject(jm, "keys");
+        for (int k = 0; k < r->n_measured; k++)
+            cJSON_AddItemToArray(jk, cJSON_CreateString(r->measured[k]));
+        cJSON_AddBoolToObject(jm, "as_built", r->as_built);
+        cJSON_AddBoolToObject(jm, "dropped", r->dropped);
+    }
     if (r->advice[0])
         cJSON_AddStringToObject(root, "failed_checks", r->advice);
     cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));

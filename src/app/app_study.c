@@ -273,17 +273,7 @@ vc_status vc_app_study_tolerance_path(const vc_design *d, char *buf, size_t size
 /* A deep copy of a design file (the per-key provenance arrays too). */
 static vc_status design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err)
 {
-    vc_status st = vc_design_new(out, err);
-    if (st != VC_OK)
-        return st;
-    vc_design_file *d = *out;
-    size_t n = (size_t)vc_design_n_keys();
-    d->d = src->d;
-    memcpy(d->path, src->path, sizeof d->path);
-    memcpy(d->origin, src->origin, n * sizeof *d->origin);
-    memcpy(d->line, src->line, n * sizeof *d->line);
-    memcpy(d->text, src->text, n * sizeof *d->text);
-    return VC_OK;
+    return vc_app_design_copy(src, out, err);
 }
 
 static void design_reset(vc_design_file *d, const vc_design_file *src)

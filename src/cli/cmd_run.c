@@ -8,7 +8,7 @@
 #include "cli/cli.h"
 
 static const char USAGE[] =
-    "usage: vcoil run DESIGN -o DIR [--as-is] [--set S.K=V]... [--json]\n"
+    "usage: vcoil run DESIGN -o DIR [--as-is | --resize] [--set S.K=V]... [--json]\n"
     "Runs the pipeline on DESIGN into DIR: the effective design (design.ini), the analytic\n"
     "model, the force profiles of optim.profiles (CSV and plots), the presizing with both\n"
     "solvers (size_map.png, size_history.png), the FEM verification at the design\n"
@@ -19,11 +19,14 @@ static const char USAGE[] =
     "check fails (everything is still written), naming the limit, the value and what to change.\n"
     "By default the presizing runs with the FEM in the loop (size --field fem), writes\n"
     "DIR/design.sized.ini and the FEM, stroke, transient and firmware stages verify that\n"
-    "file; --as-is verifies DESIGN as it is (the sizing only reports).\n";
+    "file; --as-is verifies DESIGN as it is (the sizing only reports). A design carrying\n"
+    "measured values (vcoil fit kf|r|l|dynamic|kfx --update) is verified as built, as with\n"
+    "--as-is; --resize sizes it anyway and drops the measured values (the measured coil's),\n"
+    "saying so in the output and the report.\n";
 
 typedef struct {
     const char *out;
-    int as_is;
+    int as_is, resize;
 } run_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -33,12 +36,14 @@ static int on_opt(const char *name, const char *value, void *user)
         o->out = value;
     else if (strcmp(name, "--as-is") == 0)
         o->as_is = 1;
+    else if (strcmp(name, "--resize") == 0)
+        o->resize = 1;
     return 0;
 }
 
 int vc_cli_run(int argc, char **argv)
 {
-    static const char *const own[] = {"-o", NULL}, *const flags[] = {"--as-is", NULL};
+    static const char *const own[] = {"-o", NULL}, *const flags[] = {"--as-is", "--resize", NULL};
     vc_cli_common c;
     run_opts o = {0};
     const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, &o.out};
@@ -46,7 +51,11 @@ int vc_cli_run(int argc, char **argv)
     int rc = vc_cli_begin(argc, argv, &cmd, &o, &c, &df);
     if (rc != VC_CLI_GO_ON)
         return rc;
-    vc_app_run_opts ro = {c.pos[0], o.out, stderr, vc_cli_log, NULL, o.as_is};
+    if (o.as_is && o.resize) {
+        vc_design_free(&df);
+        return vc_cli_usage("--as-is and --resize exclude each other");
+    }
+    vc_app_run_opts ro = {c.pos[0], o.out, stderr, vc_cli_log, NULL, o.as_is, o.resize};
     vc_app_run_result *r = malloc(sizeof *r);
     vc_error err;
     vc_error_clear(&err);

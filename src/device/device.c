@@ -113,6 +113,10 @@ static void apply_keys(vc_device *dev, const char *text)
         given(&dev->plant.r_ohm, d->plant.r_ohm, "plant.r", text);
         dev->plant.t_ref_K = VC_T20_K;
     }
+    char val[200], note[300];
+    dev->kfx_measured = d->plant.kfx[0] && text &&
+                        vc_fit_ini_lookup(text, "plant.kfx", val, sizeof val, note, sizeof note) &&
+                        strncmp(note, "vcoil fit ", 10) == 0;
     dev->control = dev->model;
     if (d->control.kf_N_per_A > 0)
         given(&dev->control.kf_N_per_A, d->control.kf_N_per_A, "control.kf", text);
@@ -172,6 +176,24 @@ const vc_design *vc_device_design(const vc_device *dev) { return &dev->d; }
 const vc_device_plant *vc_device_model(const vc_device *dev) { return &dev->model; }
 const vc_device_plant *vc_device_plant_of(const vc_device *dev) { return &dev->plant; }
 const vc_device_plant *vc_device_control(const vc_device *dev) { return &dev->control; }
+
+int vc_device_measured(const vc_device *dev, char (*keys)[16], int max)
+{
+    const struct {
+        const char *key;
+        const vc_device_value *v;
+    } K[] = {{"plant.kf", &dev->plant.kf_N_per_A}, {"plant.r", &dev->plant.r_ohm},
+             {"plant.l", &dev->plant.l_H},         {"plant.mass", &dev->plant.mass_kg},
+             {"control.kf", &dev->control.kf_N_per_A}, {"control.r", &dev->control.r_ohm},
+             {"control.l", &dev->control.l_H}};
+    int n = 0;
+    for (size_t k = 0; k < sizeof K / sizeof K[0]; k++)
+        if (K[k].v->source == VC_DEVICE_MEASURED && n < max)
+            snprintf(keys[n++], sizeof keys[0], "%s", K[k].key);
+    if (dev->kfx_measured && n < max)
+        snprintf(keys[n++], sizeof keys[0], "plant.kfx");
+    return n;
+}
 
 void vc_device_analytic(const vc_device *dev, double *kf_N_per_A, double *l_H)
 {

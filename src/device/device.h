@@ -73,6 +73,14 @@ const vc_device_plant *vc_device_plant_of(const vc_device *dev);
 /* What the controller believes (and the firmware header writes): the model with the
  * design's [control] values; its mass is the model's. */
 const vc_device_plant *vc_device_control(const vc_device *dev);
+/* The design's keys whose values are bench measurements (the comment `fit --update`
+ * writes names the record: plant.kf, plant.r, plant.l, plant.mass, control.kf,
+ * control.r, control.l, plant.kfx), at most max into keys; returns how many. Only a
+ * device built with opts.design_path knows. Measured values belong to the coil that
+ * was measured: a re-sized coil must drop them (docs/architecture.md, "Device layer"). */
+enum { VC_DEVICE_MAX_MEASURED = 8 };
+int vc_device_measured(const vc_device *dev, char (*keys)[16], int max);
+
 /* The analytic model's Kf and L at the design (for comparison; NAN where the kind has
  * none). */
 void vc_device_analytic(const vc_device *dev, double *kf_N_per_A, double *l_H);

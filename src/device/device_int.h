@@ -21,6 +21,7 @@ struct vc_device {
     vc_device_opts o;
     vc_device_plant model, plant, control;
     double kf_analytic, l_analytic, i_design_A;
+    int kfx_measured;  /* plant.kfx's comment names a `vcoil fit kfx` record */
     void *state; /* the kind's (flat: the FEM actuator at rest) */
 };
 
