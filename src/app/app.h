@@ -277,17 +277,6 @@ typedef struct {
     double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
 } vc_app_fem_result;
 
-/* The L of the voltage equation (paper eq. 4) from the FEM: the incremental dpsi/di
- * at the design current with the end turns (docs/fem.md, "Inductance"). One solve
- * of the design's fem.symmetry model; VC_ERR_NUMERIC when it is not positive. */
-vc_status vc_app_fem_inductance(const vc_design *d, double *L_H, vc_error *err);
-/* *out = *d with plant.l filled where it is auto (0): the FEM's L
- * (vc_app_fem_inductance, one solve), or left for the analytic estimate when
- * l_analytic. control.l stays as it is (auto: the analytic model's, which the
- * firmware header also writes). *source (may be NULL): "plant.l", "fem" or
- * "analytic". */
-vc_status vc_app_design_with_l(const vc_design *d, int l_analytic, vc_design *out,
-                               const char **source, vc_error *err);
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
                      vc_error *err);
 void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);

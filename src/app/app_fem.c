@@ -176,38 +176,6 @@ static vc_status fem_solve_once(const vc_design *d, const vc_app_fem_opts *o, vc
     return st;
 }
 
-/* The coil's L for the voltage equation: the FEM's incremental dpsi/di at the design
- * current plus the end turns (docs/fem.md, "Inductance"), on the design's own model. */
-vc_status vc_app_fem_inductance(const vc_design *d, double *L_H, vc_error *err)
-{
-    vc_app_fem_opts o;
-    vc_app_fem_opts_default(&o);
-    o.current_design = 1;
-    vc_fem_actuator_in in;
-    vc_fem_actuator_out out;
-    vc_status st = fem_solve_once(d, &o, &in, &out, err);
-    if (st != VC_OK)
-        return st;
-    *L_H = out.L_incremental_total_H;
-    if (!(isfinite(*L_H) && *L_H > 0))
-        return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                            "the FEM's incremental inductance is %g H (not a positive number)", *L_H);
-    return VC_OK;
-}
-
-/* plant.l where the design leaves it auto: the FEM's L (one solve), or the analytic
- * model's estimate when l_analytic (vc_ctl_from_design's default). */
-vc_status vc_app_design_with_l(const vc_design *d, int l_analytic, vc_design *out,
-                               const char **source, vc_error *err)
-{
-    *out = *d;
-    if (source)
-        *source = d->plant.l_H > 0 ? "plant.l" : l_analytic ? "analytic" : "fem";
-    if (l_analytic || d->plant.l_H > 0)
-        return VC_OK;
-    return vc_app_fem_inductance(d, &out->plant.l_H, err);
-}
-
 static vc_status write_vtk(vc_fem_actuator *act, const char *path, vc_error *err)
 {
     const vc_mesh *m = vc_fem_actuator_mesh(act);
