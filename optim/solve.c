@@ -5,6 +5,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "core/clock.h"
 #include "optim/optim_int.h"
 
 const char *vc_solver_kind_str(vc_solver_kind k)
@@ -72,13 +73,6 @@ int vc_sz_run_eval(sz_run *run, const double *z)
     return 0;
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 vc_status vc_sizing_solve(vc_sizing *s, vc_solver_kind k, const vc_solve_opts *o,
                           const double *z0, vc_solve_result *r, vc_error *err)
 {
@@ -96,9 +90,9 @@ vc_status vc_sizing_solve(vc_sizing *s, vc_solver_kind k, const vc_solve_opts *o
     run.r = r;
     run.err = err;
     vc_sizing_reset_evaluations(s);
-    double t0 = now_s();
+    double t0 = vc_clock_s();
     vc_status st = k == VC_SOLVER_IPOPT ? vc_sz_solve_ipopt(&run, o, z0) : vc_sz_solve_nlopt(&run, o, z0);
-    r->time_s = now_s() - t0;
+    r->time_s = vc_clock_s() - t0;
     r->evaluations = vc_sizing_evaluations(s);
     if (st == VC_OK)
         st = run.status;

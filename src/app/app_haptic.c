@@ -10,6 +10,7 @@
 #include "app/app.h"
 #include "app/haptic.h"
 #include "app/plot.h"
+#include "core/clock.h"
 #include "core/csv.h"
 
 #define G VC_GRAVITY_M_PER_S2
@@ -306,13 +307,6 @@ static void finger_step(const vc_app_haptic_opts *o, double t, double h, double 
     }
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* A virtual wall instead of the action (Z-width): K (X - at) at the front, as F_mod at
  * the coil. */
 typedef struct {
@@ -512,9 +506,9 @@ static void dev_update(hctx *c, dev *s, long k, double t1)
         sample(&c->pl, s->fw, &s->g, s->k_cf * s->X);
     if (t1 < s->next_upd - 1e-12)
         return;
-    double w0 = now_s();
+    double w0 = vc_clock_s();
     double uu = vc_fw_update(s->fw, t1, s->fmod, s->fuser, &s->out);
-    double dt = now_s() - w0;
+    double dt = vc_clock_s() - w0;
     s->worst = dt > s->worst ? dt : s->worst;
     r->updates++;
     if (s->out.saturated)

@@ -20,6 +20,7 @@
 
 #include "app/app.h"
 #include "app/study_int.h"
+#include "core/clock.h"
 #include "core/units.h"
 #include "fit/fit.h"
 
@@ -352,13 +353,6 @@ typedef struct {
     int reused;         /* solved on the nominal mesh */
 } point_fem;
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* The FEM inputs of a point: the design's symmetry, coil at rest, magnets only (Kf as
  * l int J_unit Bx, which the coil's own field does not change in linear iron). */
 static vc_status model_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in,
@@ -640,7 +634,7 @@ static void *work(void *arg)
         }
         c->done++;
         if (o->progress)
-            o->progress(c->done, (c->np - o->shard_k + o->shard_n - 1) / o->shard_n, now_s() - c->t0,
+            o->progress(c->done, (c->np - o->shard_k + o->shard_n - 1) / o->shard_n, vc_clock_s() - c->t0,
                         o->progress_user);
         pthread_mutex_unlock(&c->lock);
     }
@@ -759,7 +753,7 @@ static vc_status run_workers(study_ctx *c, worker *w, vc_app_study_result *r, vc
     if (!th)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     pthread_mutex_init(&c->lock, NULL);
-    c->t0 = now_s();
+    c->t0 = vc_clock_s();
     for (int t = 1; t < nw; t++)
         if (pthread_create(&th[t], NULL, work, &w[t]) == 0)
             started = t;
@@ -770,7 +764,7 @@ static vc_status run_workers(study_ctx *c, worker *w, vc_app_study_result *r, vc
         pthread_join(th[t], NULL);
     free(th);
     pthread_mutex_destroy(&c->lock);
-    r->elapsed_s = now_s() - c->t0;
+    r->elapsed_s = vc_clock_s() - c->t0;
     int worst = -1;
     for (int t = 0; t < nw; t++) {
         r->solves += w[t].solves;

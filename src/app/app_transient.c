@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "app/app.h"
+#include "core/clock.h"
 #include "core/csv.h"
 #include "core/fileio.h"
 #include "app/plot.h"
@@ -28,13 +29,6 @@ static double replay_fmod(double t, double x, double v, double a, void *user)
     return *(const double *)user;
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static void time_loop(const vc_fw_params *fwp, const vc_tran_result *r, int reps, fw_timing *tm)
 {
     memset(tm, 0, sizeof *tm);
@@ -51,15 +45,15 @@ static void time_loop(const vc_fw_params *fwp, const vc_tran_result *r, int reps
     long ns = 0;
     for (int rep = 0; rep < reps; rep++) {
         vc_fw_init(fwm, fwp);
-        double t_s0 = now_s();
+        double t_s0 = vc_clock_s();
         int ku = 0;
         for (int e = 0; e < r->n_events; e++) {
             const vc_tran_event *ev = &r->events[e];
             if (ev->kind == 2) {
                 double F = ev->F_mod;
-                double t1 = now_s();
+                double t1 = vc_clock_s();
                 volatile double u = vc_fw_update(fwm, ev->t, replay_fmod, &F, NULL);
-                double dt = now_s() - t1;
+                double dt = vc_clock_s() - t1;
                 (void)u;
                 if (dt > raw)
                     raw = dt;
@@ -75,7 +69,7 @@ static void time_loop(const vc_fw_params *fwp, const vc_tran_result *r, int reps
                 ns++;
             }
         }
-        ssum += now_s() - t_s0;
+        ssum += vc_clock_s() - t_s0;
     }
     double worst = 0, bsum = 0;
     int nb = 0;

@@ -17,6 +17,7 @@
 #include <time.h>
 
 #include "actuator/actuator.h"
+#include "core/clock.h"
 #include "core/consts.h"
 #include "fem/fem.h"
 #include "mesh/mesh.h"
@@ -50,13 +51,6 @@ void vc_size_fem_opts_default(vc_size_fem_opts *o)
     o->noise_rel = 3e-5;
     o->delta0 = 0.1;
     o->stroke_points = 7;
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static void say(const vc_size_fem *sf, const char *fmt, ...)
@@ -240,9 +234,9 @@ static void fem_in(const vc_size_fem *sf, const vc_actuator *a, double hb, doubl
 static vc_status solve(vc_size_fem *sf, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
                        vc_error *err)
 {
-    double t0 = now_s();
+    double t0 = vc_clock_s();
     vc_status st = vc_fem_actuator_solve(in, out, NULL, NULL, NULL, err);
-    sf->fem_s += now_s() - t0;
+    sf->fem_s += vc_clock_s() - t0;
     sf->solves++;
     return st;
 }
@@ -302,10 +296,10 @@ static vc_status kf_ratio_round(vc_size_fem *sf, double H, double depth, double 
         st = vc_actuator_round_circuit_eval(&da, depth, H, &w, NULL, NULL, &cc, NULL, NULL, err);
     if (st != VC_OK)
         return st;
-    double t0 = now_s();
+    double t0 = vc_clock_s();
     vc_fem_round_out out;
     st = vc_fem_round_solve(&dd, 0, 0, 0, &out, err);
-    sf->fem_s += now_s() - t0;
+    sf->fem_s += vc_clock_s() - t0;
     sf->solves++;
     if (st != VC_OK)
         return st;
@@ -817,7 +811,7 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
 vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    double t0 = now_s();
+    double t0 = vc_clock_s();
     clock_t c0 = clock();
     sf->solves = 0;
     sf->fem_s = 0;
@@ -848,7 +842,7 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
     vc_sizing_set_kf_correction(sf->s, NULL);
     r->fem_solves = sf->solves;
     r->fem_s = sf->fem_s;
-    r->time_s = now_s() - t0;
+    r->time_s = vc_clock_s() - t0;
     r->cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;
     return st;
 }
