@@ -352,6 +352,24 @@ static void test_run_measured(void **state)
     }
     /* the dynamic fit's R, L, Kf are the last written */
     double kf_m = vc_test_json_num(fd, "Kf_N_per_A"), l_m = vc_test_json_num(fd, "L_H");
+    /* fit --update sets each measured value beside the device's model value: Kf and L
+     * the FEM's (the numbers vcoil fem gives) */
+    cJSON *ff = json_of("fem " FLAT " --json");
+    double kf_fem0 = num(ff, NULL, "Kf_N_per_A"), l_fem0 = num(ff, NULL, "L_incremental_total_H");
+    cJSON_Delete(ff);
+    const cJSON *me;
+    int seen = 0;
+    cJSON_ArrayForEach(me, cJSON_GetObjectItem(fd, "model"))
+    {
+        const char *key = cJSON_GetObjectItem(me, "key")->valuestring;
+        double mv = vc_test_json_num(me, "model");
+        if (strcmp(key, "plant.kf") == 0 || strcmp(key, "plant.l") == 0) {
+            assert_string_equal(cJSON_GetObjectItem(me, "source")->valuestring, "fem");
+            assert_true(vc_test_reldiff(mv, key[6] == 'k' ? kf_fem0 : l_fem0) < 1e-12);
+            seen++;
+        }
+    }
+    assert_int_equal(seen, 2);
     cJSON_Delete(fd);
     snprintf(design, sizeof design, "%s/g.fitted.ini", dir);
     snprintf(cmd, sizeof cmd, "run %s -o %s/built --set fem.size_scale=2 --json", design, dir);

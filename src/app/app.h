@@ -667,6 +667,12 @@ typedef struct {
     int n_replaced;        /* keys that held a value before, with it and its source */
     char replaced[VC_FIT_MAX_DESIGN_KEYS][400];
     char kfx_table[1100];  /* kfx: the Kf(x) table written, plant.kfx names it */
+    /* the design's device (device.h) beside each measured plant.kf / plant.r / plant.l:
+       the model's Kf and L (the FEM's) and R (the winding's, at 20 degC) */
+    int n_model;
+    char model_key[VC_FIT_MAX_DESIGN_KEYS][16], model_source[VC_FIT_MAX_DESIGN_KEYS][16];
+    double model_value[VC_FIT_MAX_DESIGN_KEYS], measured_value[VC_FIT_MAX_DESIGN_KEYS];
+    char model_note[300];  /* why there is no model to compare with ("" when there is) */
 } vc_app_fit_result;
 
 /* A failure after the fit (plot, update) leaves r->r for the text. */

@@ -607,6 +607,39 @@ static vc_status write_fitted(const char *text, const char *out, const char *des
     return st;
 }
 
+/* The device's model value beside each measured plant.kf / r / l (device.h): what the
+ * measurement replaces for the transient's plant and the header. plant.r is at 20 degC
+ * (schema), so the model's R(T) is taken back there (R = R20 (1 + alpha (T - 20 degC))). */
+static void model_values(const vc_design *d, vc_app_fit_result *res)
+{
+    vc_device *dev = NULL;
+    vc_error e;
+    vc_error_clear(&e);
+    if (vc_device_new(d, NULL, &dev, &e) != VC_OK) {
+        snprintf(res->model_note, sizeof res->model_note, "no model to compare with: %.250s", e.msg);
+        return;
+    }
+    const vc_device_plant *m = vc_device_model(dev);
+    for (int k = 0; k < res->n_keys && res->n_model < VC_FIT_MAX_DESIGN_KEYS; k++) {
+        const char *key = res->keys[k];
+        const vc_device_value *v = strcmp(key, "plant.kf") == 0  ? &m->kf_N_per_A
+                                   : strcmp(key, "plant.l") == 0 ? &m->l_H
+                                   : strcmp(key, "plant.r") == 0 ? &m->r_ohm
+                                                                 : NULL;
+        if (!v)
+            continue;
+        int i = res->n_model++;
+        snprintf(res->model_key[i], sizeof res->model_key[i], "%s", key);
+        snprintf(res->model_source[i], sizeof res->model_source[i], "%s",
+                 vc_device_source_str(v->source));
+        res->model_value[i] = v == &m->r_ohm
+                                  ? v->value / (1 + m->alpha_per_K * (m->t_ref_K - VC_T20_K))
+                                  : v->value;
+        res->measured_value[i] = res->values[k];
+    }
+    vc_device_free(&dev);
+}
+
 /* DESIGN.fitted.ini with the measured values in [plant] and [control] ([sensors]
  * for hall, a Kf(x) table named by plant.kfx for kfx), merged into the fitted copy
  * when it exists, so fits accumulate; under the folder's lock. */
@@ -630,6 +663,13 @@ static vc_status write_update(const vc_app_fit_opts *o, const vc_fit_result *r,
     update_date(o, date, sizeof date);
     char *out = res->fitted;
     vc_fit_update_path(design, out, sizeof res->fitted);
+    /* the model does not depend on the fitted keys: from the design, before the lock */
+    vc_design_file *dm = NULL;
+    vc_error em;
+    vc_error_clear(&em);
+    if (vc_design_load(design, NULL, 0, &dm, &em) == VC_OK)
+        model_values(&dm->d, res);
+    vc_design_free(&dm);
     int lfd = lock_folder(out, err);
     if (lfd < 0)
         return VC_ERR_IO;
@@ -691,6 +731,16 @@ static void render_update(FILE *info, const vc_app_fit_result *res)
     fprintf(info, "\n");
     for (int k = 0; k < res->n_replaced; k++)
         fprintf(info, "  replaced %s\n", res->replaced[k]);
+    for (int k = 0; k < res->n_model; k++) { /* the design's device beside the bench */
+        int l = strcmp(res->model_key[k], "plant.l") == 0, r = strcmp(res->model_key[k], "plant.r") == 0;
+        double s = l ? 1e3 : 1.0;
+        const char *u = l ? "mH" : r ? "ohm at 20 degC" : "N/A";
+        fprintf(info, "  %s measured %.6g %s, the model's (%s) %.6g %s: %+.2f %%\n",
+                res->model_key[k], res->measured_value[k] * s, u, res->model_source[k],
+                res->model_value[k] * s, u, 100 * (res->measured_value[k] / res->model_value[k] - 1));
+    }
+    if (res->model_note[0])
+        fprintf(info, "  %s\n", res->model_note);
 }
 
 /* Read and fit one file. */
@@ -755,6 +805,15 @@ cJSON *vc_app_fit_render_json(const vc_app_fit_opts *o, const vc_app_fit_result 
         for (int k = 0; k < r->n_replaced; k++)
             rep[k] = r->replaced[k];
         cJSON_AddItemToObject(j, "replaced", cJSON_CreateStringArray(rep, r->n_replaced));
+        cJSON *jm = cJSON_AddArrayToObject(j, "model"); /* the device's value beside each */
+        for (int k = 0; k < r->n_model; k++) {
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddStringToObject(e, "key", r->model_key[k]);
+            vc_app_json_num(e, "measured", r->measured_value[k]);
+            vc_app_json_num(e, "model", r->model_value[k]);
+            cJSON_AddStringToObject(e, "source", r->model_source[k]);
+            cJSON_AddItemToArray(jm, e);
+        }
         if (r->kfx_table[0])
             cJSON_AddStringToObject(j, "kfx_table", r->kfx_table);
     }
