@@ -111,6 +111,12 @@ static void test_flat_model(void **state)
 static void test_round_model_and_reluctance(void **state)
 {
     (void)state;
+    /* six in-process round solves: minutes under valgrind (VC_TEST_LIGHT, tests/run.sh);
+     * `make asan` runs them */
+    if (getenv("VC_TEST_LIGHT")) {
+        print_message("skipped under valgrind (VC_TEST_LIGHT)\n");
+        return;
+    }
     vc_design_file *df = load(ROUND);
     const vc_design *d = &df->d;
     vc_device *dev = device(d, 1);
