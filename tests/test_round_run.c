@@ -224,7 +224,7 @@ static void test_round_run(void **state)
     assert_non_null(mkdtemp(dir));
     char out[600];
     snprintf(out, sizeof out, "%s/run", dir);
-    vc_app_run_opts o = {"data/designs/round_vca.ini", out, NULL, NULL, NULL, 0};
+    vc_app_run_opts o = {"data/designs/round_vca.ini", out, NULL, NULL, NULL, 0, 0};
     vc_app_run_result *r = calloc(1, sizeof *r);
     vc_error err;
     vc_error_clear(&err);

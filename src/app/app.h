@@ -807,6 +807,9 @@ enum { VC_APP_RUN_STAGES = 7 };
 /* Runs every stage into o->out, then writes results.json and report.html. */
 vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
                      vc_error *err);
+/* report.html's table of the plant and controller a transient check ran (the same
+ * device for every profile), each value with its provenance (app_report.c). */
+void vc_app_report_plant(FILE *fp, const vc_app_transient_result *t);
 /* Text from outside (paths, names) written into HTML text or an attribute value,
  * escaped (the five characters of the HTML5 spec, 13.1.2.6; app_report.c). */
 void vc_app_html_text(FILE *fp, const char *s);

@@ -206,25 +206,26 @@ static void fem_section(FILE *fp, const vc_app_run_result *r)
     fprintf(fp, "</table>\n<p><img src=\"fem_stroke.png\" alt=\"Kf over the stroke\"></p>\n");
 }
 
-/* The plant and controller values the transient checks ran and the header wrote, each
- * with its provenance (device.h), and what became of the input's measured values. */
-static void plant_table(FILE *fp, const vc_app_run_result *r)
+/* What became of the input's measured values (vcoil run). */
+static void measured_note(FILE *fp, const vc_app_run_result *r)
 {
-    if (r->n_measured > 0) {
-        fputs("<p><b>Measured values</b> (", fp);
-        for (int k = 0; k < r->n_measured; k++) {
-            fputs(k ? ", " : "", fp);
-            vc_app_html_text(fp, r->measured[k]);
-        }
-        fputs(r->dropped ? "): dropped by --resize (they are the measured coil's; the re-sized "
-                           "coil runs on the model's).</p>\n"
-                         : "): the coil was verified as built, without re-sizing (--resize "
-                           "re-sizes and drops them).</p>\n",
-              fp);
-    }
-    if (!r->prof[0].have_tran)
+    if (r->n_measured == 0)
         return;
-    const vc_device_plant *p = &r->prof[0].tran.plant_src, *c = &r->prof[0].tran.ctl_src;
+    fputs("<p><b>Measured values</b> (", fp);
+    for (int k = 0; k < r->n_measured; k++) {
+        fputs(k ? ", " : "", fp);
+        vc_app_html_text(fp, r->measured[k]);
+    }
+    fputs(r->dropped ? "): dropped by --resize (they are the measured coil's; the re-sized "
+                       "coil runs on the model's).</p>\n"
+                     : "): the coil was verified as built, without re-sizing (--resize "
+                       "re-sizes and drops them).</p>\n",
+          fp);
+}
+
+void vc_app_report_plant(FILE *fp, const vc_app_transient_result *t)
+{
+    const vc_device_plant *p = &t->plant_src, *c = &t->ctl_src;
     const struct {
         const char *name, *unit;
         double scale;
@@ -251,7 +252,9 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
     fputs("<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: ", fp);
     vc_app_html_text(fp, r->have_kf_fem ? r->kf_source : "the design's");
     fputs(".</p>\n", fp);
-    plant_table(fp, r);
+    measured_note(fp, r);
+    if (r->prof[0].have_tran)
+        vc_app_report_plant(fp, &r->prof[0].tran);
     fprintf(fp, "<table>\n<tr><th>profile</th><th>V peak V</th>"
                 "<th>i peak A</th><th>j peak A/mm2</th><th>j rms A/mm2</th><th>P_j mean W</th>"
                 "<th>force error rms / peak N</th><th>pass</th></tr>\n");

@@ -397,6 +397,8 @@ static void report_transient(FILE *fp, const vc_app_run_round *rr)
         fputs("</td></tr>\n", fp);
     }
     fputs("</table>\n", fp);
+    if (rr->n_tran > 0)
+        vc_app_report_plant(fp, &rr->tran[0]);
     for (int k = 0; k < rr->n_tran; k++) {
         fputs("<p><img src=\"transient_", fp);
         vc_app_html_text(fp, rr->tran_name[k]);
