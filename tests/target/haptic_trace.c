@@ -38,10 +38,14 @@ static int load(const char *path, vc_design_file **df, vc_action_params *ap,
     vc_ctl_opts co;
     vc_ctl_opts_default(&co);
     vc_fw_params fw;
-    if (vc_design_load(path, NULL, 0, df, &err) != VC_OK ||
-        ((*df)->d.files.action[0] && vc_action_load((*df)->d.files.action, ap, &err) != VC_OK) ||
-        vc_ctl_from_design(&(*df)->d, &co, &fw, pl, &err) != VC_OK ||
-        vc_ctl_action_params(ap, 0.0, fap, &err) != VC_OK) {
+    vc_device *dev = NULL; /* the plant `vcoil firmware` wrote the header for (device.h) */
+    int bad = vc_design_load(path, NULL, 0, df, &err) != VC_OK ||
+              ((*df)->d.files.action[0] && vc_action_load((*df)->d.files.action, ap, &err) != VC_OK) ||
+              vc_device_new(&(*df)->d, NULL, &dev, &err) != VC_OK ||
+              vc_ctl_from_device(dev, &co, &fw, pl, &err) != VC_OK ||
+              vc_ctl_action_params(ap, 0.0, fap, &err) != VC_OK;
+    vc_device_free(&dev);
+    if (bad) {
         fprintf(stderr, "fwt_haptic: %s: %s\n", path, err.msg);
         return -1;
     }
