@@ -16,6 +16,7 @@
 #include "control/control.h"
 #include "core/design.h"
 #include "core/error.h"
+#include "device/device.h"
 #include "fem/fem.h"
 #include "mesh/mesh.h"
 #include "profiles/profiles.h"
@@ -37,11 +38,9 @@ typedef struct {
 /* Adds the n fields of the struct at base, in table order, as vc_app_json_num does. */
 void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f, size_t n);
 
-/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...). */
-/* VC_ERR_INPUT naming actuator.kind when d is not the flat (planar) actuator: the
- * commands whose models are planar only (model, size, transient, firmware, haptic,
- * run) refuse a round design instead of giving it flat numbers (docs/round.md). */
-vc_status vc_app_require_flat(const vc_design *d, const char *what, vc_error *err);
+/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...):
+ * vc_device_get_profile (device.h). What a kind does not support is refused from the
+ * device layer's one table (vc_device_supports). */
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err);
 
 /* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
@@ -60,8 +59,9 @@ vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_e
 vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
                             double **k, vc_error *err);
 
-/* The design -> mesh/FEM mapping, in this one place (app_common.c) so that library
- * functions doing it replace these three bodies and nothing else. */
+/* The design -> mesh/FEM mapping: the flat device's (device/device.h
+ * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs), under the names the
+ * commands call. */
 
 /* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
 /* A round design's (r, z) geometry as the FEM builds it (the pieces must fit) and a
@@ -81,6 +81,9 @@ void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo);
  * in->iron_path points to. */
 void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
                        size_t iron_size);
+
+/* A copy of a loaded design with its provenance (*out owned by the caller). */
+vc_status vc_app_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err);
 
 /* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
  * would (set_index: its position among the overrides, for messages), then check the
@@ -129,6 +132,12 @@ typedef struct {
     double h_b_m, l_b_m;
     int have_current;
     double current_A, j_bundle_A_per_m2, j_wire_A_per_m2;
+    /* a round design (docs/round.md, "Presizing"): the winding and, where it covers the
+     * magnet, the disc circuit's Bl (no analytic L for round: `vcoil fem` gives Le) */
+    int round, have_circuit;
+    vc_actuator_round w;
+    vc_actuator_round_circuit c;
+    double i_design_A;
 } vc_app_model_result;
 
 vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_model_result *r,
@@ -273,17 +282,6 @@ typedef struct {
     double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
 } vc_app_fem_result;
 
-/* The L of the voltage equation (paper eq. 4) from the FEM: the incremental dpsi/di
- * at the design current with the end turns (docs/fem.md, "Inductance"). One solve
- * of the design's fem.symmetry model; VC_ERR_NUMERIC when it is not positive. */
-vc_status vc_app_fem_inductance(const vc_design *d, double *L_H, vc_error *err);
-/* *out = *d with plant.l filled where it is auto (0): the FEM's L
- * (vc_app_fem_inductance, one solve), or left for the analytic estimate when
- * l_analytic. control.l stays as it is (auto: the analytic model's, which the
- * firmware header also writes). *source (may be NULL): "plant.l", "fem" or
- * "analytic". */
-vc_status vc_app_design_with_l(const vc_design *d, int l_analytic, vc_design *out,
-                               const char **source, vc_error *err);
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
                      vc_error *err);
 void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
@@ -551,9 +549,16 @@ typedef struct {
     const double *kfx_y, *kfx_k;
     int timing;               /* replay the loop to time it (20 replays) */
     const char *plot, *csv, *trace; /* files to write, NULL: none */
-    /* plant.l auto: 0 = the FEM's incremental L with the end turns (one solve,
-     * vc_app_fem_inductance), 1 = the analytic model's estimate */
+    /* plant.l and control.l auto: 0 = the FEM's L (the device's, device.h: the
+     * incremental L with the end turns), 1 = the analytic model's estimate */
     int l_analytic;
+    /* the device to simulate (device.h; not owned); NULL: built from the design with
+     * the FEM (a study point passes one built without it, its design giving plant.kf,
+     * plant.l, control.kf and control.l from its own solve) */
+    const vc_device *device;
+    /* the design file (NULL: none): a [plant]/[control] value fit --update wrote is
+     * reported as measured, with its record and date */
+    const char *design_file;
 } vc_app_transient_opts;
 
 typedef struct {
@@ -572,9 +577,11 @@ typedef struct {
      * and the controller's compensation, as `vcoil firmware` puts it in the header */
     char kfx_from[VC_PATH_MAX];
     double *kfx_y, *kfx_k;   /* owned */
-    /* where the plant's L came from: "design" (plant.l), "fem" (incremental with the
-     * end turns) or "analytic" (the model's estimate) */
+    /* where the plant's L came from: "plant.l" (given or measured), "fem" (incremental
+     * with the end turns) or "analytic" (the model's estimate) */
     const char *l_source;
+    /* the device's plant and controller values with their provenance (device.h) */
+    vc_device_plant plant_src, ctl_src;
 } vc_app_transient_result;
 
 /* Status VC_OK also when a check fails (r->pass 0). */
@@ -616,6 +623,10 @@ typedef struct {
     vc_ctl_opts co;          /* co.kfx_*: the table to compensate (not owned) */
     const char *out;         /* the header to write */
     const char *kfx_source;  /* where the table came from, for the text */
+    /* the device whose controller values the header writes (device.h; not owned);
+     * NULL: built from the design with the FEM */
+    const vc_device *device;
+    const char *design_file; /* the design file, for measured values' records (NULL: none) */
 } vc_app_firmware_opts;
 
 typedef struct {
@@ -624,6 +635,7 @@ typedef struct {
     char kfx_from[VC_PATH_MAX]; /* the design's plant.kfx table, when it was used */
     int hall_fitted;            /* the Hall map came from sensors.hall_k / hall_x0 */
     int round_fem;              /* round design: Kf and/or L from one round FEM solve at rest */
+    vc_device_plant ctl;        /* the values the header writes, with their provenance */
 } vc_app_firmware_result;
 
 vc_status vc_app_firmware(const vc_design *d, const char *design, const vc_app_firmware_opts *o,
@@ -661,6 +673,12 @@ typedef struct {
     char replaced[VC_FIT_MAX_DESIGN_KEYS][400];
     char kfx_table[1100];  /* kfx: the Kf(x) table written, plant.kfx names it */
     int header_line, n_meta; /* where the record's header was, metadata lines before it */
+    /* the design's device (device.h) beside each measured plant.kf / plant.r / plant.l:
+       the model's Kf and L (the FEM's) and R (the winding's, at 20 degC) */
+    int n_model;
+    char model_key[VC_FIT_MAX_DESIGN_KEYS][16], model_source[VC_FIT_MAX_DESIGN_KEYS][16];
+    double model_value[VC_FIT_MAX_DESIGN_KEYS], measured_value[VC_FIT_MAX_DESIGN_KEYS];
+    char model_note[300];  /* why there is no model to compare with ("" when there is) */
 } vc_app_fit_result;
 
 /* A failure after the fit (plot, update) leaves r->r for the text. */
@@ -720,6 +738,7 @@ typedef struct vc_app_run_round {
     int have_circuit;
     vc_actuator_round winding;
     vc_actuator_round_circuit circuit;
+    vc_device *dev;      /* the device the transient and firmware stages share (device.h) */
 } vc_app_run_round;
 
 /* ---- run: the whole pipeline into a folder ---- */
@@ -732,7 +751,11 @@ typedef struct {
     void *log_user;
     int as_is;           /* 1: verify the input design as it is (the sizing only reports);
                             0: size with the FEM in the loop, write DIR/design.sized.ini and
-                            run the FEM, stroke, transient and firmware stages on that file */
+                            run the FEM, stroke, transient and firmware stages on that file
+                            (a design carrying measured values is verified as built unless
+                            resize) */
+    int resize;          /* 1: size even a design carrying measured values, dropping them
+                            (they are the measured coil's) */
 } vc_app_run_opts;
 
 /* One profile of optim.profiles through the pipeline. */
@@ -778,6 +801,12 @@ typedef struct {
     char advice[2048];   /* each failed check: the limit, the value and what to change */
     vc_design input;     /* the design as given (the report's first column) */
     struct vc_app_run_round *round; /* a round design's run (app_run_round.c), else NULL */
+    vc_device *dev;      /* the device the transient, firmware and haptic stages share
+                            (device.h): the FEM's Kf and L where the design says auto */
+    /* the input's measured values (vc_device_measured): verified as built (as_built: no
+       re-sizing), or with --resize dropped (dropped) */
+    int n_measured, as_built, dropped;
+    char measured[VC_DEVICE_MAX_MEASURED][16];
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 7 };
@@ -785,6 +814,9 @@ enum { VC_APP_RUN_STAGES = 7 };
 /* Runs every stage into o->out, then writes results.json and report.html. */
 vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
                      vc_error *err);
+/* report.html's table of the plant and controller a transient check ran (the same
+ * device for every profile), each value with its provenance (app_report.c). */
+void vc_app_report_plant(FILE *fp, const vc_app_transient_result *t);
 /* Text from outside (paths, names) written into HTML text or an attribute value,
  * escaped (the five characters of the HTML5 spec, 13.1.2.6; app_report.c). */
 void vc_app_html_text(FILE *fp, const char *s);

@@ -212,6 +212,45 @@ static void fem_section(FILE *fp, const vc_app_run_result *r)
     fprintf(fp, "</table>\n<p><img src=\"fem_stroke.png\" alt=\"Kf over the stroke\"></p>\n");
 }
 
+/* What became of the input's measured values (vcoil run). */
+static void measured_note(FILE *fp, const vc_app_run_result *r)
+{
+    if (r->n_measured == 0)
+        return;
+    fputs("<p><b>Measured values</b> (", fp);
+    for (int k = 0; k < r->n_measured; k++) {
+        fputs(k ? ", " : "", fp);
+        vc_app_html_text(fp, r->measured[k]);
+    }
+    fputs(r->dropped ? "): dropped by --resize (they are the measured coil's; the re-sized "
+                       "coil runs on the model's).</p>\n"
+                     : "): the coil was verified as built, without re-sizing (--resize "
+                       "re-sizes and drops them).</p>\n",
+          fp);
+}
+
+void vc_app_report_plant(FILE *fp, const vc_app_transient_result *t)
+{
+    const vc_device_plant *p = &t->plant_src, *c = &t->ctl_src;
+    const struct {
+        const char *name, *unit;
+        double scale;
+        const vc_device_value *v;
+    } R[] = {{"plant Kf", "N/A", 1, &p->kf_N_per_A},      {"plant L", "mH", 1e3, &p->l_H},
+             {"plant R", "ohm", 1, &p->r_ohm},            {"plant mass", "g", 1e3, &p->mass_kg},
+             {"controller Kf", "N/A", 1, &c->kf_N_per_A}, {"controller L", "mH", 1e3, &c->l_H},
+             {"controller R", "ohm", 1, &c->r_ohm}};
+    fputs("<h3>The plant the checks used</h3>\n<table>\n<tr><th></th><th>value</th><th>from</th>"
+          "<th>what</th></tr>\n", fp);
+    for (size_t k = 0; k < sizeof R / sizeof R[0]; k++) {
+        fprintf(fp, "<tr><td>%s</td><td>%.6g %s</td><td>%s</td><td>", R[k].name,
+                R[k].v->value * R[k].scale, R[k].unit, vc_device_source_str(R[k].v->source));
+        vc_app_html_text(fp, R[k].v->note);
+        fputs("</td></tr>\n", fp);
+    }
+    fputs("</table>\n", fp);
+}
+
 static void transient_section(FILE *fp, const vc_app_run_result *r)
 {
     if (r->n_profiles == 0)
@@ -219,6 +258,9 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
     fputs("<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: ", fp);
     vc_app_html_text(fp, r->have_kf_fem ? r->kf_source : "the design's");
     fputs(".</p>\n", fp);
+    measured_note(fp, r);
+    if (r->prof[0].have_tran)
+        vc_app_report_plant(fp, &r->prof[0].tran);
     fprintf(fp, "<table>\n<tr><th>profile</th><th>V peak V</th>"
                 "<th>i peak A</th><th>j peak A/mm2</th><th>j rms A/mm2</th><th>P_j mean W</th>"
                 "<th>force error rms / peak N</th><th>pass</th></tr>\n");

@@ -191,12 +191,16 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
         r->dt.control.kf_N_per_A = kf_fem;
     TEXT(o, "  transient and firmware use the FEM's Kf %.4g N/A where the design says auto\n", kf_fem);
     /* L di/dt: the FEM's incremental dpsi/di with the end turns (docs/fem.md,
-     * "Inductance") where plant.l is auto, as `vcoil transient` has it; the controller
-     * keeps control.l (auto: the analytic model's, which the header also writes) */
+     * "Inductance") where plant.l / control.l are auto, for the plant and the controller
+     * alike: the device's (device.h), as `vcoil transient` and `vcoil firmware` have it */
     double l_fem = r->fem.out.L_incremental_total_H;
-    if (d->plant.l_H == 0 && isfinite(l_fem) && l_fem > 0) {
-        r->dt.plant.l_H = l_fem;
-        TEXT(o, "  the plant's L is the FEM's incremental L with the end turns, %.4g mH\n", l_fem * 1e3);
+    if (isfinite(l_fem) && l_fem > 0) {
+        if (d->plant.l_H == 0)
+            r->dt.plant.l_H = l_fem;
+        if (d->control.l_H == 0)
+            r->dt.control.l_H = l_fem;
+        TEXT(o, "  the plant's and the controller's L is the FEM's incremental L with the end "
+                "turns, %.4g mH\n", l_fem * 1e3);
     }
     snprintf(r->kf_source, sizeof r->kf_source, "%s, %s",
              d->plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
@@ -225,6 +229,12 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
     if (o->text)
         vc_app_fem_render_text(o->text, o->design, &r->fem);
     use_fem_kf(&df->d, o, r);
+    /* the device the later stages share: its FEM is this stage's solve (the same inputs) */
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.design_path = df->path[0] ? df->path : NULL;
+    if ((st = vc_device_new(&df->d, &dop, &r->dev, err)) != VC_OK)
+        return st;
     /* Kf over the stroke (paper Fig. 16): where Kf is the FEM's, the plant gets the
      * whole Kf(x) and the firmware compensates it */
     snprintf(r->kfx_csv, sizeof r->kfx_csv, "%s/fem_stroke.csv", o->out);
@@ -316,6 +326,7 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
             to->kfx_k = r->stroke->Kf_N_per_A;
             to->kfx_comp = r->ctl_kfx;
         }
+        to->device = r->dev;
         if (st == VC_OK)
             st = vc_app_transient(&r->dt, o->design, to, &p->tran, err);
         p->have_tran = st == VC_OK;
@@ -349,6 +360,7 @@ static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o,
         fo->co.kfx_y_m = r->stroke->x_m;
         fo->co.kfx_N_per_A = r->stroke->Kf_N_per_A;
     }
+    fo->device = r->dev;
     vc_status st = vc_app_firmware(&r->dt, o->design, fo, &r->fw, err);
     if (st != VC_OK && err->file[0] == '\0')
         snprintf(err->file, sizeof err->file, "%s", o->design);
@@ -446,23 +458,84 @@ static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result
     return st;
 }
 
-vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
-                     vc_error *err)
+/* Measured values belong to the coil that was measured (docs/architecture.md, "Device
+ * layer"): a design carrying them (fit --update's records) is verified as built, without
+ * re-sizing, unless --resize, which drops them from a copy (*dfc) of the design, so
+ * design.sized.ini says `auto` where they were. oo: the options the stages run with. */
+static vc_status measured_values(const vc_design_file *df, const vc_app_run_opts *o,
+                                 vc_app_run_opts *oo, vc_design_file **dfc, vc_app_run_result *r,
+                                 vc_error *err)
+{
+    *oo = *o;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.fem = 0;
+    dop.design_path = df->path[0] ? df->path : NULL;
+    vc_device *dev = NULL;
+    vc_status st = vc_device_new(&df->d, &dop, &dev, err);
+    if (st != VC_OK)
+        return st;
+    r->n_measured = vc_device_measured(dev, r->measured, VC_DEVICE_MAX_MEASURED);
+    vc_device_free(&dev);
+    char list[VC_DEVICE_MAX_MEASURED * 18] = "";
+    for (int k = 0; k < r->n_measured; k++)
+        snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "",
+                 r->measured[k]);
+    if (r->n_measured == 0 || o->as_is)
+        return VC_OK;
+    if (!o->resize) {
+        oo->as_is = r->as_built = 1;
+        TEXT(o, "the design carries measured values (%s, from vcoil fit --update): verifying the "
+                "coil as built, no re-sizing (--resize re-sizes and drops them)\n", list);
+        return VC_OK;
+    }
+    if ((st = vc_app_design_copy(df, dfc, err)) != VC_OK)
+        return st;
+    int next = 1; /* after the command line's overrides */
+    for (int i = 0; i < vc_design_n_keys(); i++)
+        if ((*dfc)->origin[i] == VC_ORIGIN_SET && (*dfc)->line[i] >= next)
+            next = (*dfc)->line[i] + 1;
+    for (int k = 0; k < r->n_measured && st == VC_OK; k++) {
+        char set[64];
+        snprintf(set, sizeof set, "%s=%s", r->measured[k],
+                 strcmp(r->measured[k], "plant.kfx") == 0 ? "" : "auto");
+        st = vc_design_set(*dfc, set, next + k, err);
+    }
+    if (st == VC_OK)
+        st = vc_design_check(*dfc, err);
+    r->dropped = st == VC_OK;
+    TEXT(o, "--resize: the measured values (%s) are the measured coil's: dropped, the re-sized "
+            "coil runs on the model's\n", list);
+    return st;
+}
+
+vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
+                     vc_app_run_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
+    vc_app_run_opts oo;
+    vc_design_file *dfc = NULL;
+    vc_status sm = measured_values(df_in, o_in, &oo, &dfc, r, err);
+    if (sm != VC_OK) {
+        vc_design_free(&dfc);
+        return sm;
+    }
+    const vc_design_file *df = dfc ? dfc : df_in;
+    const vc_app_run_opts *o = &oo;
     int round = df->d.actuator.kind == VC_KIND_ROUND; /* its own branch (app_run_round.c) */
-    if (!round && vc_app_require_flat(&df->d, "run", err) != VC_OK)
-        return err->status;
-    if (round && !(r->round = calloc(1, sizeof *r->round)))
+    if (round && !(r->round = calloc(1, sizeof *r->round))) {
+        vc_design_free(&dfc);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    }
     /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */
     vc_outdir od;
     vc_status st = vc_outdir_begin(&od, o->out, NULL, err); /* the marker, not a results.json */
     if (st != VC_OK) {
         vc_outdir_free(&od);
+        vc_design_free(&dfc);
         return st;
     }
-    r->input = df->d;
+    r->input = df_in->d;
     st = write_design(df, o, err);
     if (round && st == VC_OK) {
         r->failed_stage = 4;
@@ -492,6 +565,7 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
     vc_error_clear(&e2);
     vc_status se = vc_outdir_end(&od, st == VC_OK, st == VC_OK ? err : &e2);
     vc_outdir_free(&od);
+    vc_design_free(&dfc);
     return st != VC_OK ? st : se;
 }
 
@@ -523,6 +597,14 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
         cJSON_AddStringToObject(root, "transient_kf_source", r->kf_source);
     if (r->sized)
         cJSON_AddStringToObject(root, "sized_design", "design.sized.ini");
+    if (r->n_measured > 0) { /* the input's measured values: verified as built, or dropped */
+        cJSON *jm = cJSON_AddObjectToObject(root, "measured");
+        cJSON *jk = cJSON_AddArrayToObject(jm, "keys");
+        for (int k = 0; k < r->n_measured; k++)
+            cJSON_AddItemToArray(jk, cJSON_CreateString(r->measured[k]));
+        cJSON_AddBoolToObject(jm, "as_built", r->as_built);
+        cJSON_AddBoolToObject(jm, "dropped", r->dropped);
+    }
     if (r->advice[0])
         cJSON_AddStringToObject(root, "failed_checks", r->advice);
     cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));
@@ -555,9 +637,12 @@ void vc_app_run_free(vc_app_run_result *r)
     free(r->haptic);
     r->haptic = NULL;
     vc_design_free(&r->sized);
-    if (r->round)
+    vc_device_free(&r->dev);
+    if (r->round) {
         for (int k = 0; k < r->round->n_tran; k++)
             vc_app_transient_free(&r->round->tran[k]);
+        vc_device_free(&r->round->dev);
+    }
     free(r->round);
     r->round = NULL;
     if (r->study)

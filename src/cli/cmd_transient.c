@@ -29,8 +29,9 @@ static const char USAGE[] =
     "--law           zoh: eq. 9 discretised exactly for a held voltage (default); eq9: backward difference\n"
     "--pwm           averaged (default) or switched: each PWM edge and dead time resolved\n"
     "--no-dead-comp  do not compensate the bridge dead time in the command\n"
-    "--l-analytic    where plant.l is auto, the plant's L is the analytic estimate (default: the\n"
-    "                FEM's incremental dpsi/di at the design current with the end turns, one solve)\n"
+    "--l-analytic    where plant.l / control.l are auto, the plant's and the controller's L is\n"
+    "                the analytic estimate (default: the FEM's incremental dpsi/di at the design\n"
+    "                current with the end turns, the device's; Kf is the FEM's either way)\n"
     "--seed N        sensor noise seed (default 1)\n"
     "--kfx F.csv     the plant's Kf over the stroke: columns x_m and Kf_N_per_A, or x_m, i_A\n"
     "                and F_N (a `vcoil fem --stroke --csv` table or a bench record; x is the\n"
@@ -52,7 +53,7 @@ typedef struct {
 static vc_app_transient_opts app_opts(const tran_opts *o, const vc_profile *prof)
 {
     vc_app_transient_opts a = {o->co, prof, o->profile, o->kfx_n, o->kfx_comp, o->kfx_y, o->kfx_k,
-                               1, o->plot, o->csv, o->trace, o->l_analytic};
+                               1, o->plot, o->csv, o->trace, o->l_analytic, NULL, NULL};
     return a;
 }
 
@@ -132,6 +133,7 @@ static int do_one(const vc_cli_common *c, const tran_opts *o, const vc_profile *
     vc_app_transient_result r;
     vc_error err;
     vc_error_clear(&err);
+    ao.design_file = df->path[0] ? df->path : NULL; /* measured values' records */
     vc_status st = vc_app_transient(&df->d, c->pos[0], &ao, &r, &err);
     vc_design_free(&df);
     if (st != VC_OK) {
