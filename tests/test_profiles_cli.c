@@ -244,6 +244,46 @@ static void test_pzm_mass_events(void **state)
     }
 }
 
+/* Stein's struck soft touch: the hammer outruns the pawl and reaches the string before
+ * the beak passes the lip's corner (seed 001 4.2.3), so the model's geometric escapement
+ * comes after string contact. The summary names it so (it printed "let-off" after the
+ * strike); the grand's soft touch keeps its let-off before string contact. */
+static void test_pzm_outrun_named(void **state)
+{
+    (void)state;
+    char csv[] = "/tmp/vc_cli_outrunXXXXXX";
+    int fd = mkstemp(csv);
+    assert_true(fd >= 0);
+    close(fd);
+    char *err = NULL;
+    const char *argv[] = {"profile", "gen", "soft", "-o", csv, "--action", "data/actions/stein.ini"};
+    assert_int_equal(vc_test_vcoil_argv(7, argv, &err, NULL), VC_EXIT_OK);
+    assert_non_null(err);
+    const char *g = strstr(err, "geometric escapement at ");
+    const char *c = strstr(err, "string contact at ");
+    assert_non_null(g);
+    assert_non_null(c);
+    assert_null(strstr(err, "let-off at"));
+    double t_g = atof(g + strlen("geometric escapement at "));
+    double t_c = atof(c + strlen("string contact at "));
+    const char *l = strstr(g, "left the lip at ");
+    assert_non_null(l);
+    double t_l = atof(l + strlen("left the lip at "));
+    assert_true(t_l < t_c && t_c < t_g); /* outrun, strike, then the corner */
+    free(err);
+    const char *grand[] = {"profile", "gen", "soft", "-o", csv};
+    err = NULL;
+    assert_int_equal(vc_test_vcoil_argv(5, grand, &err, NULL), VC_EXIT_OK);
+    const char *lo = strstr(err, "let-off at ");
+    c = strstr(err, "string contact at ");
+    assert_non_null(lo);
+    assert_non_null(c);
+    assert_null(strstr(err, "geometric escapement"));
+    assert_true(atof(lo + strlen("let-off at ")) < atof(c + strlen("string contact at ")));
+    free(err);
+    unlink(csv);
+}
+
 /* data/designs/viennese_key.ini, the grand key's hardware with the PZM's profiles, runs
  * through the pipeline: both profiles sized and rendered by the firmware loop within
  * the drive's 15 V and 2 A (the transient checks pass), their E_j positive and the
@@ -303,6 +343,7 @@ int main(void)
         cmocka_unit_test(test_custom_pressed),
         cmocka_unit_test(test_check_rejects),
         cmocka_unit_test(test_pzm_mass_events),
+        cmocka_unit_test(test_pzm_outrun_named),
         cmocka_unit_test(test_viennese_run),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

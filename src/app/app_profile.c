@@ -305,6 +305,18 @@ vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_ge
     return VC_OK;
 }
 
+/* A let-off of Stein's action recorded after the first string contact: the struck hammer
+ * outran the pawl (it left the lip by its own speed, t_escape) and flew to the string
+ * without being caught again, so the beak passes the lip's corner, the geometric
+ * escapement the model records as let-off, only after the strike (seed 001 4.2.3 and its
+ * footnote 3; docs/profiles.md, the struck touch). */
+static int outrun_letoff(const vc_app_profile_gen_result *r, int i)
+{
+    const vc_action_result *a = r->r;
+    return r->ap.kind == VC_ACTION_PZM && a->ev.n_strike > 0 && a->ev.t_escape >= 0.0 &&
+           a->ev.t_escape < a->ev.t_strike[0] && a->ev.t_letoff[i] > a->ev.t_strike[0];
+}
+
 void vc_app_profile_gen_render_text(FILE *hf, const vc_app_profile_gen_result *r)
 {
     const vc_action_result *a = r->r;
@@ -312,9 +324,17 @@ void vc_app_profile_gen_render_text(FILE *hf, const vc_app_profile_gen_result *r
     fprintf(hf, "%s: %s, %d samples at %.6g Hz, %.4g s; F peak %.4g N, rms %.4g N\n", r->out,
             vc_profile_kind_str(r->kind), a->profile->n, s->sample_rate_Hz, s->duration_s, s->F_peak_N,
             s->F_rms_N);
-    for (int i = 0; i < a->ev.n_letoff && i < VC_ACTION_MAX_EVENTS; i++)
+    for (int i = 0; i < a->ev.n_letoff && i < VC_ACTION_MAX_EVENTS; i++) {
+        if (outrun_letoff(r, i)) { /* a property of the PZM, not a defect (seed 001 4.2.3) */
+            fprintf(hf, "  geometric escapement at %.4f s, after string contact: the hammer outran "
+                        "the pawl (left the lip at %.4f s, %.3g mm from the string), so the beak "
+                        "passes the lip's corner only after the strike\n",
+                    a->ev.t_letoff[i], a->ev.t_escape, 1e3 * a->ev.d_escape_m);
+            continue;
+        }
         fprintf(hf, "  let-off at %.4f s, hammer-string %.3g mm\n", a->ev.t_letoff[i],
                 1e3 * a->ev.d_letoff[i]);
+    }
     for (int i = 0; i < a->ev.n_strike && i < VC_ACTION_MAX_EVENTS; i++)
         fprintf(hf, "  string contact at %.4f s, hammer %.3g m/s\n", a->ev.t_strike[i],
                 a->ev.v_strike[i]);
