@@ -175,6 +175,17 @@ const vc_mesh *vc_fem_mesh(const vc_fem *f);
  * symbolic analysis stays): the next solve starts with a fresh one. For
  * benchmarks that time cold solves. */
 void vc_fem_drop_factor(vc_fem *f);
+/* Added for stroke sweeps (fem_stroke.c). Node pairs (2 n ints, i <= j) the sparsity
+ * pattern holds beyond the mesh's triangles: a sliding band's couplings over a whole
+ * sweep (vc_mesh_slide_pairs), so one symbolic analysis serves every position. Drops
+ * the pattern; the next solve builds and analyses it. */
+vc_status vc_fem_set_extra_pairs(vc_fem *f, const int *pairs, int n, vc_error *err);
+/* The engine's mesh moved in place (coordinates; triangles within the pattern and its
+ * extra pairs; the same nodes, regions and boundary edges, the far boundary unmoved):
+ * element geometry and scatter map again. The pattern, its analysis, the last
+ * factorisation (the next solve's preconditioner) and the solution stay.
+ * VC_ERR_INPUT for a folded triangle or a pair outside the pattern. */
+vc_status vc_fem_mesh_moved(vc_fem *f, vc_error *err);
 /* Wall time of the last CHOLMOD symbolic analysis (0 before the first solve). */
 double vc_fem_analyse_s(const vc_fem *f);
 /* Nodal A_z (Wb/m), n_nodes values, owned by the engine (NULL before a solve). */
@@ -466,5 +477,32 @@ const vc_mesh_layout *vc_fem_actuator_layout(const vc_fem_actuator *act);
 /* The engine holding the magnets' (quarter) or coupled (half, full) field. */
 vc_fem *vc_fem_actuator_engine(vc_fem_actuator *act);
 void vc_fem_actuator_free(vc_fem_actuator **act);
+
+/* ------------------------------------------------ stroke sweeps (fem_stroke.c)
+ * The actuator solved at n coil positions x_m[] (increasing; in->geom.position is
+ * ignored) on one sliding mesh (mesh/mesh.h vc_mesh_slide; docs/fem.md "Stroke
+ * sweeps"): half and full models of one key. out[i] as vc_fem_actuator_solve's at x_m[i]
+ * with in->skip honoured (a sweep that prints Kf and the forces skips the rest); the
+ * mesh is the sliding one, so the figures differ from a re-meshed position's by the
+ * discretisation error, not by a new mesh's noise. The same bits for any jobs. */
+typedef struct {
+    int jobs;   /* threads, >= 1 */
+    int chains; /* blocks of positions solved one after the other from one cold start
+                   each (the unit of parallel work; the results depend on it, not on
+                   jobs); default 2 */
+    int remesh; /* 1: the previous method, every position meshed and solved cold (also
+                   what the quarter model and a row of keys get) */
+} vc_fem_stroke_opts;
+void vc_fem_stroke_opts_default(vc_fem_stroke_opts *o);
+typedef struct {
+    int sliding;          /* 1: the sliding mesh was used, 0: re-meshed per position */
+    int chains, triangles;/* chains run; the sliding mesh's base triangles */
+    double min_angle_deg; /* smallest angle of the triangles the slide changed */
+    double mesh_s;        /* meshing (once) */
+    double wall_s;        /* the whole sweep */
+} vc_fem_stroke_info;
+vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, int n,
+                              const vc_fem_stroke_opts *o, vc_fem_actuator_out *out,
+                              vc_fem_stroke_info *info, vc_error *err);
 
 #endif

@@ -38,6 +38,7 @@ struct vc_fem_actuator {
     double *A_coil;      /* frozen-permeability coil field at I_ref */
     int *in_coil;        /* n_regions flags */
     double *J_unit;      /* n_regions: J per ampere */
+    int mesh_borrowed;   /* the mesh is the caller's (vc_fem_actuator_on_mesh) */
 };
 
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in)
@@ -667,11 +668,56 @@ void vc_fem_actuator_free(vc_fem_actuator **ap)
         return;
     vc_fem_actuator *a = *ap;
     vc_fem_free(&a->fem);
-    vc_mesh_free(&a->mesh);
+    if (!a->mesh_borrowed)
+        vc_mesh_free(&a->mesh);
     vc_fem_bh_free(&a->own_bh);
     free(a->A_coil);
     free(a->in_coil);
     free(a->J_unit);
     free(a);
     *ap = NULL;
+}
+
+/* ------------------------------------------------ for the stroke sweep (fem_stroke.c) */
+
+vc_status vc_fem_actuator_on_mesh(const vc_fem_actuator_in *in, vc_mesh *mesh,
+                                  vc_fem_actuator **act, vc_error *err)
+{
+    *act = NULL;
+    vc_status st = check_in(in, err);
+    if (st != VC_OK)
+        return st;
+    vc_fem_actuator *a = calloc(1, sizeof *a);
+    if (!a)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    a->geom = in->geom;
+    a->mesh = mesh;
+    a->mesh_borrowed = 1;
+    if ((st = vc_mesh_layout_build(&in->geom, &a->layout, err)) == VC_OK &&
+        (st = vc_mesh_layout_check(&a->layout, mesh, err)) == VC_OK)
+        st = alloc_parts(a, err);
+    if (st != VC_OK)
+        vc_fem_actuator_free(&a);
+    *act = a;
+    return st;
+}
+
+vc_status vc_fem_actuator_run_at(vc_fem_actuator *a, const vc_fem_actuator_in *in,
+                                 double position_m, vc_fem_actuator_out *out, vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    a->geom = in->geom;
+    a->geom.position = position_m;
+    vc_status st = vc_mesh_layout_build(&a->geom, &a->layout, err);
+    if (st == VC_OK)
+        st = vc_mesh_layout_check(&a->layout, a->mesh, err);
+    if (st != VC_OK)
+        return st;
+    vc_fem_actuator_in w = *in;
+    w.geom = a->geom;
+    w.solve.warm_start = vc_fem_potential(a->fem) != NULL; /* the last position's field */
+    double t0 = now_s();
+    st = run(a, &w, out, NULL, NULL, err);
+    out->solve_s = now_s() - t0;
+    return st;
 }

@@ -55,6 +55,41 @@ const char *vc_fem_end_str(vc_fem_end e)
     return "?";
 }
 
+/* Element areas and shape-function gradients from the mesh's coordinates. */
+static vc_status elem_geometry(vc_fem *f, vc_error *err)
+{
+    const vc_mesh *m = f->mesh;
+    /* P1 shape-function gradients: grad N_i = (y_j - y_k, x_k - x_j) / (2 area),
+     * (i, j, k) cyclic (Jin, sec. 4.2). */
+    for (int e = 0; e < m->n_tri; e++) {
+        const int *t = m->tri + 3 * e;
+        for (int a = 0; a < 3; a++) {
+            if (t[a] < 0 || t[a] >= m->n_nodes) {
+                return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                    "triangle %d has node index %d out of range", e, t[a]);
+            }
+        }
+        if (m->tri_region[e] < 0 || m->tri_region[e] >= m->n_regions) {
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "triangle %d has region %d", e,
+                                m->tri_region[e]);
+        }
+        const double *p0 = m->xy + 2 * t[0], *p1 = m->xy + 2 * t[1], *p2 = m->xy + 2 * t[2];
+        double twoA = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
+        if (!(twoA > 0.0)) {
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "triangle %d is degenerate or clockwise (2 area %g m^2)", e, twoA);
+        }
+        const double *P[3] = {p0, p1, p2};
+        for (int a = 0; a < 3; a++) {
+            const double *pj = P[(a + 1) % 3], *pk = P[(a + 2) % 3];
+            f->gx[3 * e + a] = (pj[1] - pk[1]) / twoA;
+            f->gy[3 * e + a] = (pk[0] - pj[0]) / twoA;
+        }
+        f->area[e] = 0.5 * twoA;
+    }
+    return VC_OK;
+}
+
 vc_status vc_fem_new(const vc_mesh *m, vc_fem **out, vc_error *err)
 {
     *out = NULL;
@@ -83,38 +118,12 @@ vc_status vc_fem_new(const vc_mesh *m, vc_fem **out, vc_error *err)
     f->bc[VC_BND_SYM_X] = VC_FEM_BC_NEUMANN;
     f->bc[VC_BND_SYM_Y] = VC_FEM_BC_NEUMANN;
     f->bc[VC_BND_FAR] = VC_FEM_BC_DIRICHLET;
-    /* P1 shape-function gradients: grad N_i = (y_j - y_k, x_k - x_j) / (2 area),
-     * (i, j, k) cyclic (Jin, sec. 4.2). */
-    for (int e = 0; e < m->n_tri; e++) {
-        const int *t = m->tri + 3 * e;
-        for (int a = 0; a < 3; a++) {
-            if (t[a] < 0 || t[a] >= m->n_nodes) {
-                vc_fem_free(&f);
-                return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                                    "triangle %d has node index %d out of range", e, t[a]);
-            }
-        }
-        if (m->tri_region[e] < 0 || m->tri_region[e] >= m->n_regions) {
-            vc_fem_free(&f);
-            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "triangle %d has region %d", e,
-                                m->tri_region[e]);
-        }
-        const double *p0 = m->xy + 2 * t[0], *p1 = m->xy + 2 * t[1], *p2 = m->xy + 2 * t[2];
-        double twoA = (p1[0] - p0[0]) * (p2[1] - p0[1]) - (p2[0] - p0[0]) * (p1[1] - p0[1]);
-        if (!(twoA > 0.0)) {
-            vc_fem_free(&f);
-            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                                "triangle %d is degenerate or clockwise (2 area %g m^2)", e, twoA);
-        }
-        const double *P[3] = {p0, p1, p2};
-        for (int a = 0; a < 3; a++) {
-            const double *pj = P[(a + 1) % 3], *pk = P[(a + 2) % 3];
-            f->gx[3 * e + a] = (pj[1] - pk[1]) / twoA;
-            f->gy[3 * e + a] = (pk[0] - pj[0]) / twoA;
-        }
-        f->area[e] = 0.5 * twoA;
+    vc_status st = elem_geometry(f, err);
+    if (st != VC_OK) {
+        vc_fem_free(&f);
+        return st;
     }
-    vc_status st = m->axisymmetric ? vc_fem_axi_init(f, err) : VC_OK;
+    st = m->axisymmetric ? vc_fem_axi_init(f, err) : VC_OK;
     if (st != VC_OK) {
         vc_fem_free(&f);
         return st;
@@ -152,6 +161,7 @@ void vc_fem_free(vc_fem **fp)
     free(f->gc);
     free(f->fixed);
     free(f->nu_frozen);
+    free(f->extra);
     free(f->A);
     free(f->f_src);
     free(f->r);
@@ -339,6 +349,63 @@ static int find_pos(const vc_fem *f, int i, int j)
 }
 
 
+/* The scatter map of every element; 0, or -1 when an element's pair is not in the
+ * pattern (a moved mesh outside the pairs it was built for). */
+static int build_scatter(vc_fem *f)
+{
+    const vc_mesh *m = f->mesh;
+    int bad = 0;
+    for (int e = 0; e < m->n_tri; e++) {
+        const int *t = m->tri + 3 * e;
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) {
+                int pos = a <= b ? find_pos(f, t[a], t[b]) : -1;
+                f->scatter[9 * e + 3 * a + b] = pos;
+                bad |= a <= b && pos < 0;
+            }
+    }
+    return bad ? -1 : 0;
+}
+
+vc_status vc_fem_set_extra_pairs(vc_fem *f, const int *pairs, int n, vc_error *err)
+{
+    for (int k = 0; k < n; k++)
+        if (pairs[2 * k] < 0 || pairs[2 * k + 1] < 0 || pairs[2 * k] >= f->mesh->n_nodes ||
+            pairs[2 * k + 1] >= f->mesh->n_nodes || pairs[2 * k] > pairs[2 * k + 1])
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "extra pair %d (%d, %d) is not i <= j "
+                                "within the %d nodes", k, pairs[2 * k], pairs[2 * k + 1],
+                                f->mesh->n_nodes);
+    int *p = malloc(2 * (size_t)(n > 0 ? n : 1) * sizeof *p);
+    if (!p)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (extra pairs)");
+    memcpy(p, pairs, 2 * (size_t)n * sizeof *p);
+    free(f->extra);
+    f->extra = p;
+    f->n_extra = n;
+    drop_pattern(f); /* the next solve builds and analyses the wider pattern */
+    return VC_OK;
+}
+
+vc_status vc_fem_mesh_moved(vc_fem *f, vc_error *err)
+{
+    vc_status st = elem_geometry(f, err);
+    if (st == VC_OK && f->gc) {
+        free(f->gc);
+        f->gc = NULL;
+        st = vc_fem_axi_init(f, err);
+    }
+    if (st != VC_OK)
+        return st;
+    vc_mesh_locator_free(&f->loc);
+    if (f->sp && build_scatter(f) != 0) {
+        drop_pattern(f);
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "fem: the moved mesh couples nodes outside the pattern (extra pairs "
+                            "missing)");
+    }
+    return VC_OK;
+}
+
 /* Pattern: for each column j the rows i <= j of every element and of the open
  * block; sorted and deduplicated through per-column buckets. */
 vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err)
@@ -351,7 +418,7 @@ vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err)
     if (want_open && (st = vc_fem_open_build(f, err)) != VC_OK)
         return st;
     size_t per = (size_t)n + 6 * (size_t)m->n_tri +
-                 (size_t)f->n_open * (size_t)(f->n_open + 1) / 2;
+                 (size_t)f->n_open * (size_t)(f->n_open + 1) / 2 + (size_t)f->n_extra;
     if (per > 0x7fffffffU)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "mesh too large for int indices");
     cnt = calloc((size_t)n + 1, sizeof *cnt);
@@ -381,7 +448,11 @@ vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err)
             int na = f->open_node[a], nb = f->open_node[b];                                \
             int i = na < nb ? na : nb, j = na < nb ? nb : na;                              \
             BODY;                                                                          \
-        }
+        }                                                                                  \
+    for (int k_ = 0; k_ < f->n_extra; k_++) {                                              \
+        int i = f->extra[2 * k_], j = f->extra[2 * k_ + 1];                                \
+        BODY;                                                                              \
+    }
     EACH_PAIR(cnt[j]++; (void)i)
     start[0] = 0;
     for (int j = 0; j < n; j++)
@@ -405,12 +476,7 @@ vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err)
         f->rowind = rows;
     }
     rows = NULL;
-    for (int e = 0; e < m->n_tri; e++) {
-        const int *t = m->tri + 3 * e;
-        for (int a = 0; a < 3; a++)
-            for (int b = 0; b < 3; b++)
-                f->scatter[9 * e + 3 * a + b] = a <= b ? find_pos(f, t[a], t[b]) : -1;
-    }
+    build_scatter(f);
     if (f->n_open) {
         size_t no = (size_t)f->n_open;
         f->open_pos = malloc(no * no * sizeof *f->open_pos);

@@ -66,6 +66,9 @@ struct vc_fem {
     double *work;               /* 6 * n_nodes scratch (Newton, CG) */
     /* point queries (fem_probe.c): mesh's locator, built on the first query */
     vc_mesh_locator *loc;
+    /* node pairs the pattern holds beyond the triangles' (vc_fem_set_extra_pairs) */
+    int n_extra;
+    int *extra;                 /* 2 * n_extra, i <= j */
 };
 
 void vc_fem_mark_fixed(vc_fem *f);
@@ -90,6 +93,16 @@ static inline void vc_fem_open_rank1(vc_fem *f, int np, double w, const double *
             row[q] += cp * c[q];
     }
 }
+
+/* For the stroke sweep (fem_stroke.c, from fem_actuator.c): an actuator on the
+ * caller's mesh (borrowed: it must outlive the actuator and keep in->geom's regions),
+ * and one run with the coil at position_m (the layout rebuilt there; Newton starts from
+ * the engine's last solution when it has one). The mesh may move between runs
+ * (vc_fem_mesh_moved on vc_fem_actuator_engine). */
+vc_status vc_fem_actuator_on_mesh(const vc_fem_actuator_in *in, vc_mesh *mesh,
+                                  vc_fem_actuator **act, vc_error *err);
+vc_status vc_fem_actuator_run_at(vc_fem_actuator *a, const vc_fem_actuator_in *in,
+                                 double position_m, vc_fem_actuator_out *out, vc_error *err);
 
 /* A round design's materials on f's regions (fem_axi_actuator.c): iron on the curve bh,
  * magnets of remanence br along their direction, coil current density J (A/m2). */

@@ -408,6 +408,17 @@ static vc_status check_inputs(const vc_mesh_geom *g, vc_error *err)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "geometry: number of keys %d out of range 0..%d", g->n_keys,
                             VC_MESH_MAX_KEYS);
+    if (!(g->gap_half_height_m >= 0.0) || !(g->cut_half_height_m >= 0.0) ||
+        !isfinite(g->gap_half_height_m) || !isfinite(g->cut_half_height_m))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: gap and cut half-heights must be >= 0 and finite");
+    if (g->cut_half_height_m > 0.0 &&
+        (g->n_keys > 1 || g->symmetry == VC_SYM_QUARTER ||
+         !(g->cut_half_height_m < g->gap_half_height_m)))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: a sliding cut needs one key, the half or full model and "
+                            "a gap strip taller than the cut (%g m against %g m)",
+                            g->gap_half_height_m, g->cut_half_height_m);
     if (g->iron_height <= g->magnet_gap)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "geometry: iron height (%g m) must exceed the magnet gap (%g m) "
@@ -459,7 +470,8 @@ static void layout_pieces(const vc_mesh_geom *g, vc_mesh_layout *l, const double
     const double ym0 = 0.5 * g->magnet_gap, ym1 = ym0 + g->magnet_height;
     const double yc0 = 0.5 * g->coil_window, yc1 = yc0 + g->coil_height;
     const double yi = 0.5 * g->iron_height;
-    const double ygt = fmax(ym1, yc1 + pos), ygb = fmin(-ym1, -yc1 + pos);
+    const double ygt = fmax(fmax(ym1, yc1 + pos), g->gap_half_height_m);
+    const double ygb = fmin(fmin(-ym1, -yc1 + pos), -g->gap_half_height_m);
     add_layout_piece(l, s, VC_ROLE_AIR, -1, -R, -R, R, R);
     for (int k = 0; k < nk; k++)
         add_layout_piece(l, s, VC_ROLE_GAP, k, l->key_x_m[k] - face, ygb, l->key_x_m[k] + face,
@@ -513,7 +525,8 @@ vc_status vc_mesh_layout_build(const vc_mesh_geom *g, vc_mesh_layout *l, vc_erro
     const double yc1 = 0.5 * g->coil_window + g->coil_height;
     const double yi = 0.5 * g->iron_height;
     /* the gap strip covers the magnets and both (displaced) bundles */
-    const double ygt = fmax(ym1, yc1 + pos), ygb = fmin(-ym1, -yc1 + pos);
+    const double ygt = fmax(fmax(ym1, yc1 + pos), g->gap_half_height_m);
+    const double ygb = fmin(fmin(-ym1, -yc1 + pos), -g->gap_half_height_m);
     const double xi1 = xm1[nk] + g->iron_thickness;
     l->extent_m[0] = -xi1;
     l->extent_m[1] = fmin(ygb, -yi);
@@ -639,8 +652,11 @@ static void add_layout_region(builder *b, const vc_mesh_geom *g, const vc_mesh_l
     case VC_ROLE_GAP: /* label between the bundle side and the magnet face */
         clip_rect(sym, &x0, &y0, &x1, &y1);
         add_rect_edges(b, x0, y0, x1, y1);
+        /* with a sliding cut at mid-clearance the label moves to three quarters */
         add_region(b, name, VC_REGION_AIR, 1 + n, g->h_gap,
-                   l->key_x_m[p->key] + 0.5 * (t + g->coil_clearance), 0.5 * (y0 + y1));
+                   l->key_x_m[p->key] + 0.5 * t +
+                       (g->cut_half_height_m > 0.0 ? 0.75 : 0.5) * g->coil_clearance,
+                   0.5 * (y0 + y1));
         if (grade)
             add_corner_grades(b, x0, y0, x1, y1, hg);
         break;
@@ -689,6 +705,18 @@ static vc_status check_fits(const vc_mesh_geom *g, const vc_mesh_layout *l, vc_e
                             xi1, ybot, ytop, g->outer_circle ? "circle" : "box",
                             g->outer_circle ? "radius" : "half-size", R);
     return VC_OK;
+}
+
+/* The sliding cut of a stroke sweep (vc_mesh_geom.cut_half_height_m): a free-standing
+ * segment inside the gap strip at mid-clearance, one per side the symmetry keeps. */
+static void add_cut(builder *b, const vc_mesh_geom *g)
+{
+    double yc = g->cut_half_height_m, xs = 0.5 * (g->coil_thickness + g->coil_clearance);
+    if (!(yc > 0.0))
+        return;
+    add_seg(b, xs, -yc, xs, yc, VC_BND_NONE);
+    if (g->symmetry == VC_SYM_FULL)
+        add_seg(b, -xs, -yc, -xs, yc, VC_BND_NONE);
 }
 
 /* The builder's lists as a caller-owned PSLG. */
@@ -755,6 +783,7 @@ vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
         clip_rect(g->symmetry, &x0, &y0, &x1, &y1);
         add_grade(b, x0, y0, x1, y1, g->h_air);
     }
+    add_cut(b, g);
     add_outer(b, g);
     if (!b->overflow)
         planarize(b);

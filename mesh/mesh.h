@@ -71,6 +71,13 @@ typedef struct {
      * magnet_lower_j, air_pocket_j (j = 0..N, the magnet columns from the
      * left), iron_right, iron_left. */
     int n_keys;
+    /* Added for stroke sweeps (vc_mesh_slide below, docs/fem.md "Stroke sweeps"); 0 for
+     * both: as above. gap_half_height_m > 0: the gap strip covers at least |y| <= it,
+     * whatever the position. cut_half_height_m > 0 (one key, half or full model): an
+     * internal segment at mid-clearance, x = +-(coil_thickness + coil_clearance) / 2,
+     * over |y| <= cut_half_height_m (less than the strip's half-height), along which
+     * vc_mesh_slide cuts the mesh; the gap's label point moves off it. */
+    double gap_half_height_m, cut_half_height_m;
 } vc_mesh_geom;
 #define VC_MESH_MAX_KEYS 16
 
@@ -294,6 +301,41 @@ vc_status vc_mesh_write_vtu(const vc_mesh *m, const char *path,
                             const char *node_field_name, const double *node_field,
                             const char *cell_field_name, const double *cell_field,
                             vc_error *err);
+
+/* ---- the sliding mesh of a stroke sweep (mesh/mesh_slide.c, docs/fem.md "Stroke
+ * sweeps"). A mesh generated with a cut (vc_mesh_geom.cut_half_height_m) at the rest
+ * position is cut open along it into an inner column |x| < x_cut and the rest, joined
+ * by a thin band of triangles. vc_mesh_slide_move displaces the column by dy (rigidly
+ * for |y| <= y_rigid, falling linearly to 0 at the cut's ends |y| = y_cut) and zips the
+ * band again: the nodes, the triangles outside the band and the regions never change
+ * (the cut's copies are numbered after the base mesh's nodes, the band's triangles
+ * after its triangles). */
+typedef struct vc_mesh_slide vc_mesh_slide;
+typedef struct {
+    double x_cut_m;  /* the cut's |x| (the geometry's mid-clearance) */
+    double y_rigid_m;/* the column moves rigidly up to this |y| (at least the coil's top) */
+    double y_cut_m;  /* the cut's half-height (vc_mesh_geom.cut_half_height_m) */
+    int n_cut;       /* 1 (half model, x >= 0) or 2 (full model, x = +-x_cut) */
+} vc_mesh_slide_opts;
+/* VC_ERR_INPUT when the mesh has no such cut or the options are bad. The base mesh
+ * is copied (it may be freed after). */
+vc_status vc_mesh_slide_new(const vc_mesh *base, const vc_mesh_slide_opts *o,
+                            vc_mesh_slide **out, vc_error *err);
+/* Coordinates and band for a column displaced by dy from rest; VC_ERR_NUMERIC when a
+ * triangle would fold (the displacement is too large for the cut's length). */
+vc_status vc_mesh_slide_move(vc_mesh_slide *s, double dy, vc_error *err);
+/* The working mesh (changed in place by every move). */
+vc_mesh *vc_mesh_slide_mesh(vc_mesh_slide *s);
+/* The smallest angle of the triangles the last move changed (the band, the column). */
+double vc_mesh_slide_min_angle(const vc_mesh_slide *s);
+/* Index of the first band triangle (the band's triangles are the last ones). */
+int vc_mesh_slide_band_first(const vc_mesh_slide *s);
+/* Every node pair (i < j, sorted, unique) joined by a band edge at any of the n
+ * displacements dy[]: what a fixed sparsity pattern for the sweep must hold beyond the
+ * base mesh's. *pairs is malloc'd (2 * *count ints); the slide is left as it was. */
+vc_status vc_mesh_slide_pairs(vc_mesh_slide *s, const double *dy, int n, int **pairs, int *count,
+                              vc_error *err);
+void vc_mesh_slide_free(vc_mesh_slide **s);
 
 /* Point location: a bucket grid built once per mesh. */
 typedef struct vc_mesh_locator vc_mesh_locator;

@@ -294,6 +294,10 @@ typedef struct {
     int steps;           /* 2..VC_APP_STROKE_MAX */
     const char *csv, *plot;
     int zero_current;    /* 1: current 0 means 0 A (the cogging force; Kf NaN) */
+    int jobs;            /* threads for the positions (0: every online core); the
+                            results are the same bits for any number */
+    int remesh;          /* 1: the previous method, every position meshed and solved cold
+                            with every figure (benchmarks; docs/fem.md "Stroke sweeps") */
 } vc_app_stroke_opts;
 
 typedef struct {

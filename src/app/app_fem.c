@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "app/app.h"
 #include "app/size_fem.h"
@@ -413,6 +414,85 @@ static vc_status stroke_csv(const char *path, const vc_app_stroke_result *r, vc_
                         names, NC, rows, r->n, err);
 }
 
+static void stroke_point(vc_app_stroke_result *r, int i, double x, const vc_fem_actuator_in *in,
+                         const vc_fem_actuator_out *out)
+{
+    r->symmetry = vc_symmetry_str(in->geom.symmetry);
+    r->turns = in->turns;
+    r->x_m[i] = x;
+    r->i_A[i] = in->current_A;
+    r->F_N[i] = out->force_N;
+    r->F_stress_N[i] = out->force_stress_N;
+    /* at zero current the force is the cogging force and Kf is undefined */
+    r->Kf_N_per_A[i] = in->current_A != 0 ? out->force_N / in->current_A : (double)NAN;
+    r->n = i + 1;
+}
+
+/* The default number of jobs: the cores online (1 when unknown). */
+static int online_cores(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n < 1 ? 1 : n > 64 ? 64 : (int)n;
+}
+
+static double stroke_x(const vc_app_stroke_opts *o, int i)
+{
+    return o->x_from_m + (o->x_to_m - o->x_from_m) * i / (o->steps - 1);
+}
+
+/* The previous method: every position meshed and solved on its own, every figure. */
+static vc_status stroke_remesh(const vc_design *d, vc_app_fem_opts *o2, const vc_app_stroke_opts *o,
+                               vc_app_stroke_result *r, vc_error *err)
+{
+    for (int i = 0; i < o->steps; i++) {
+        o2->position_m = stroke_x(o, i);
+        vc_fem_actuator_in in;
+        vc_fem_actuator_out out;
+        vc_status st = fem_solve_once(d, o2, &in, &out, err);
+        if (st != VC_OK) {
+            vc_error_prefix(err, "coil at %.4g mm: ", o2->position_m * 1e3);
+            return st;
+        }
+        stroke_point(r, i, o2->position_m, &in, &out);
+    }
+    return VC_OK;
+}
+
+/* One sliding mesh for every position (fem/fem.h vc_fem_stroke_solve), only the forces. */
+static vc_status stroke_slide(const vc_design *d, vc_app_fem_opts *o2, const vc_app_stroke_opts *o,
+                              vc_app_stroke_result *r, vc_error *err)
+{
+    vc_actuator_params p;
+    vc_actuator a;
+    vc_fem_actuator_in in;
+    char iron[600];
+    int n = o->steps;
+    double x[VC_APP_STROKE_MAX];
+    for (int i = 0; i < n; i++)
+        x[i] = stroke_x(o, i);
+    /* both ends checked as a position, then the inputs at rest */
+    o2->position_m = fabs(x[0]) > fabs(x[n - 1]) ? x[0] : x[n - 1];
+    vc_status st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
+    o2->position_m = 0;
+    if (st == VC_OK)
+        st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
+    if (st != VC_OK)
+        return st;
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE;
+    vc_fem_stroke_opts so;
+    vc_fem_stroke_opts_default(&so);
+    so.jobs = o->jobs > 0 ? o->jobs : online_cores();
+    vc_fem_stroke_info info;
+    vc_fem_actuator_out *out = malloc((size_t)n * sizeof *out);
+    if (!out)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    st = vc_fem_stroke_solve(&in, x, n, &so, out, &info, err);
+    for (int i = 0; i < n && st == VC_OK; i++)
+        stroke_point(r, i, x[i], &in, &out[i]);
+    free(out);
+    return st;
+}
+
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
                         vc_error *err)
 {
@@ -426,33 +506,18 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
     if (o2.current_A == 0 && !o->zero_current)
         o2.current_design = 1;
     int n = o->steps;
-    for (int i = 0; i < n; i++) {
-        o2.position_m = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
-        vc_fem_actuator_in in;
-        vc_fem_actuator_out out;
-        vc_status st = fem_solve_once(d, &o2, &in, &out, err);
-        if (st != VC_OK) {
-            vc_error_prefix(err, "coil at %.4g mm: ", o2.position_m * 1e3);
-            return st;
-        }
-        r->symmetry = vc_symmetry_str(in.geom.symmetry);
-        r->turns = in.turns;
-        r->x_m[i] = o2.position_m;
-        r->i_A[i] = in.current_A;
-        r->F_N[i] = out.force_N;
-        r->F_stress_N[i] = out.force_stress_N;
-        /* at zero current the force is the cogging force and Kf is undefined */
-        r->Kf_N_per_A[i] = in.current_A != 0 ? out.force_N / in.current_A : (double)NAN;
+    vc_status st = o->remesh ? stroke_remesh(d, &o2, o, r, err) : stroke_slide(d, &o2, o, r, err);
+    if (st != VC_OK)
+        return st;
+    for (int i = 0; i < n; i++)
         if (r->Kf_N_per_A[i] > r->Kf_N_per_A[r->imax])
             r->imax = i;
-        r->n = i + 1;
-    }
     const double *kf = r->Kf_N_per_A;
     r->loss_lo = 1 - kf[0] / kf[r->imax];
     r->loss_hi = 1 - kf[n - 1] / kf[r->imax];
     r->x_limit_lo_m = stroke_limit(r->x_m, kf, n, r->imax, -1, 0.82);
     r->x_limit_hi_m = stroke_limit(r->x_m, kf, n, r->imax, +1, 0.82);
-    vc_status st = o->csv ? stroke_csv(o->csv, r, err) : VC_OK;
+    st = o->csv ? stroke_csv(o->csv, r, err) : VC_OK;
     if (st == VC_OK && o->plot)
         st = stroke_plot(o->plot, r, err);
     return st;

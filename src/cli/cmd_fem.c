@@ -24,7 +24,9 @@ static const char USAGE[] =
     "--stroke A:B:N  Kf(x): N solves with the coil displaced from A to B (half model, the\n"
     "               design current unless --current): force, Kf, the loss at the ends and\n"
     "               the 82 % stroke limit (paper Fig. 16); --csv writes x_m,i_A,F_N for\n"
-    "               `vcoil fit kfx`\n"
+    "               `vcoil fit kfx`; one sliding mesh for every position (docs/fem.md\n"
+    "               \"Stroke sweeps\"), --jobs N threads (default every core, the same\n"
+    "               bytes for any N), --remesh the previous method (a mesh per position)\n"
     "--csv F.csv    the sweep or stroke table, SI\n"
     "A round design (actuator.kind = round) is solved axisymmetric in (r, z): --position\n"
     "moves the coil along z, --stroke gives Bl(x), Le(x), the reluctance force and X_Bl\n"
@@ -35,6 +37,7 @@ typedef struct {
     vc_app_fem_opts fem;
     const char *sweep, *csv, *stroke, *isweep;
     int have_current; /* --current given (0 A then means 0 A) */
+    int jobs, remesh; /* --jobs N (0: every core), --remesh (the stroke's previous method) */
 } fem_opts;
 
 static int on_opt(const char *name, const char *value, void *user)
@@ -58,6 +61,14 @@ static int on_opt(const char *name, const char *value, void *user)
         o->sweep = value;
     } else if (strcmp(name, "--csv") == 0) {
         o->csv = value;
+    } else if (strcmp(name, "--remesh") == 0) {
+        o->remesh = 1;
+    } else if (strcmp(name, "--jobs") == 0) {
+        char *end = NULL;
+        long j = value ? strtol(value, &end, 10) : 0;
+        if (!value || *end || j < 1 || j > 64)
+            return vc_cli_usage("--jobs: '%s' is not a number of threads 1..64", value ? value : "");
+        o->jobs = (int)j;
     } else if (strcmp(name, "--stroke") == 0) {
         o->stroke = value;
     } else if (strcmp(name, "--current-sweep") == 0) {
@@ -166,9 +177,11 @@ static int round_current(const char *design, const vc_cli_common *c, const fem_o
 
 static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts *o)
 {
-    vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot, 0};
+    vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot, 0, 0, 0};
     so.fem.plot = NULL;
     so.zero_current = o->have_current && !o->fem.current_design && o->fem.current_A == 0;
+    so.jobs = o->jobs;
+    so.remesh = o->remesh;
     if (parse_stroke(o->stroke, &so.x_from_m, &so.x_to_m, &so.steps) != 0)
         return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths, FROM < TO, 2..200 steps)",
                             o->stroke);
@@ -202,8 +215,9 @@ int vc_cli_fem(int argc, char **argv)
 {
     static const char *const own[] = {"--symmetry", "--current", "--position", "--vtk",
                                       "--plot", "--sweep", "--csv", "--stroke",
-                                      "--current-sweep", NULL};
-    static const vc_cli_cmd cmd = {USAGE, own, NULL, on_opt, 1, 1, NULL};
+                                      "--current-sweep", "--jobs", NULL};
+    static const char *const flags[] = {"--remesh", NULL};
+    static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, NULL};
     vc_cli_common c;
     fem_opts o = {.sweep = NULL};
     vc_app_fem_opts_default(&o.fem);
@@ -220,6 +234,8 @@ int vc_cli_fem(int argc, char **argv)
         return do_stroke(c.pos[0], &c, &o);
     if (o.csv)
         return vc_cli_usage("--csv writes the table of a --sweep or --stroke");
+    if (o.jobs || o.remesh)
+        return vc_cli_usage("--jobs and --remesh are for --stroke");
     vc_design_file *df = NULL;
     rc = vc_cli_load_design(c.pos[0], &c, &df);
     if (rc)

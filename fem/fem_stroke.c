@@ -1,0 +1,264 @@
+/* fem_stroke.c - a stroke sweep at the cost of about one solve (docs/fem.md "Stroke
+ * sweeps").
+ *
+ * Method. One mesh for the whole sweep: generated at rest with a cut at mid-clearance
+ * and a gap strip tall enough for the stroke (vc_mesh_geom.gap_half_height_m,
+ * cut_half_height_m), cut open and slid per position (mesh/mesh_slide.c: the coil's
+ * column translates, the air above and below it stretches, a thin band along the cut
+ * is zipped again). The nodes and, outside the band, the triangles never change, so
+ * per chain of positions
+ *  - one sparsity pattern (the mesh's plus every band pair of the chain's positions)
+ *    and one CHOLMOD analysis serve every position;
+ *  - Newton starts from the previous position's solution on the same nodes, and its
+ *    linear solves are conjugate gradients preconditioned by the last factorisation,
+ *    whichever position it came from: fem_newton.c refactors only when a CG misses its
+ *    forcing term within max_cg iterations or needed more than cg_refresh of them;
+ *  - the figures no caller of the sweep prints are left out (vc_fem_actuator_in.skip).
+ * Positions are split into a fixed number of chains (contiguous blocks, each started
+ * cold, or from a coarse mesh above 20k triangles, at its position nearest rest and
+ * walked outwards); the chains run on `jobs` threads. A chain's arithmetic does not
+ * depend on the thread it runs on or on the other chains, so the results are the same
+ * bits for any number of jobs. Without the sliding mesh (a row of keys, the quarter
+ * model) or with opts.remesh, every position is meshed and solved cold (the previous
+ * method). */
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fem/fem_int.h"
+
+void vc_fem_stroke_opts_default(vc_fem_stroke_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->jobs = 1;
+    o->chains = 2;
+    o->remesh = 0;
+}
+
+typedef struct {
+    const vc_fem_actuator_in *in; /* the sweep's inputs, geometry at rest with the cut */
+    const vc_mesh *base;
+    const vc_mesh_slide_opts *so;
+    const double *x;
+    int i0, i1;                   /* the block [i0, i1) */
+    vc_fem_actuator_out *out;
+    vc_status st;
+    vc_error err;
+    double min_angle_deg;
+} chain;
+
+/* The chain's first position: the engine's initial guess from a coarse mesh's solution
+ * (nested iteration, as vc_fem_actuator_solve) above 20k triangles. */
+static vc_status chain_start(chain *c, vc_fem_actuator *act, double x, vc_error *err)
+{
+    const vc_fem_actuator_in *in = c->in;
+    if (!in->nested || vc_fem_actuator_mesh(act)->n_tri <= 20000)
+        return VC_OK;
+    vc_fem_actuator_in cin = *in;
+    cin.geom.position = x;
+    cin.geom.gap_half_height_m = cin.geom.cut_half_height_m = 0.0;
+    cin.mesh.size_scale = 4.0 * (in->mesh.size_scale > 0 ? in->mesh.size_scale : 1.0);
+    cin.nested = 0;
+    cin.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL |
+               VC_FEM_SKIP_LINKAGE;
+    vc_fem_actuator_out cout;
+    vc_fem_actuator *coarse = NULL;
+    vc_status st = vc_fem_actuator_solve(&cin, &cout, &coarse, NULL, NULL, err);
+    if (st == VC_OK)
+        st = vc_fem_interpolate_from(vc_fem_actuator_engine(act), vc_fem_actuator_engine(coarse),
+                                     err);
+    vc_fem_actuator_free(&coarse);
+    return st;
+}
+
+/* One position of a chain: slide the mesh there and solve from the last field. */
+static vc_status chain_step(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, int i,
+                            vc_error *err)
+{
+    vc_status st = vc_mesh_slide_move(sl, c->x[i], err);
+    if (st == VC_OK)
+        st = vc_fem_mesh_moved(vc_fem_actuator_engine(act), err);
+    if (st == VC_OK)
+        st = vc_fem_actuator_run_at(act, c->in, c->x[i], &c->out[i], err);
+    c->min_angle_deg = fmin(c->min_angle_deg, vc_mesh_slide_min_angle(sl));
+    if (st != VC_OK)
+        vc_error_prefix(err, "coil at %.4g mm: ", c->x[i] * 1e3);
+    return st;
+}
+
+static vc_status chain_run(chain *c, vc_error *err)
+{
+    vc_mesh_slide *sl = NULL;
+    vc_fem_actuator *act = NULL;
+    int *pairs = NULL, np = 0, k0 = c->i0, n = c->i1 - c->i0;
+    double *A0 = NULL;
+    c->min_angle_deg = 180.0;
+    for (int i = c->i0; i < c->i1; i++) /* start nearest rest: the least stretched mesh */
+        if (fabs(c->x[i]) < fabs(c->x[k0]))
+            k0 = i;
+    vc_status st = vc_mesh_slide_new(c->base, c->so, &sl, err);
+    if (st == VC_OK)
+        st = vc_mesh_slide_pairs(sl, c->x + c->i0, n, &pairs, &np, err);
+    if (st == VC_OK)
+        st = vc_fem_actuator_on_mesh(c->in, vc_mesh_slide_mesh(sl), &act, err);
+    if (st == VC_OK)
+        st = vc_fem_set_extra_pairs(vc_fem_actuator_engine(act), pairs, np, err);
+    if (st == VC_OK && (st = vc_mesh_slide_move(sl, c->x[k0], err)) == VC_OK &&
+        (st = vc_fem_mesh_moved(vc_fem_actuator_engine(act), err)) == VC_OK)
+        st = chain_start(c, act, c->x[k0], err);
+    if (st == VC_OK)
+        st = chain_step(c, sl, act, k0, err);
+    size_t nn = st == VC_OK ? (size_t)vc_fem_actuator_mesh(act)->n_nodes : 0;
+    if (st == VC_OK && !(A0 = malloc(nn * sizeof *A0)))
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if (st == VC_OK)
+        memcpy(A0, vc_fem_potential(vc_fem_actuator_engine(act)), nn * sizeof *A0);
+    for (int i = k0 + 1; i < c->i1 && st == VC_OK; i++)
+        st = chain_step(c, sl, act, i, err);
+    if (st == VC_OK && k0 > c->i0) /* back to the start, then the other way */
+        st = vc_fem_set_potential(vc_fem_actuator_engine(act), A0, err);
+    for (int i = k0 - 1; i >= c->i0 && st == VC_OK; i--)
+        st = chain_step(c, sl, act, i, err);
+    free(A0);
+    free(pairs);
+    vc_fem_actuator_free(&act);
+    vc_mesh_slide_free(&sl);
+    return st;
+}
+
+typedef struct {
+    chain *c;
+    int n_chains, worker, jobs;
+} worker_arg;
+
+static void *worker(void *p)
+{
+    worker_arg *w = p;
+    for (int k = w->worker; k < w->n_chains; k += w->jobs)
+        w->c[k].st = chain_run(&w->c[k], &w->c[k].err);
+    return NULL;
+}
+
+/* Run the chains on up to jobs threads (the calling one included). */
+static void run_chains(chain *c, int n_chains, int jobs)
+{
+    if (jobs > n_chains)
+        jobs = n_chains;
+    worker_arg w[64];
+    pthread_t th[64];
+    int started[64] = {0};
+    if (jobs > 64)
+        jobs = 64;
+    for (int k = 0; k < jobs; k++)
+        w[k] = (worker_arg){c, n_chains, k, jobs};
+    for (int k = 1; k < jobs; k++)
+        started[k] = pthread_create(&th[k], NULL, worker, &w[k]) == 0;
+    /* a thread that could not start: its chains run here, after the own ones */
+    worker(&w[0]);
+    for (int k = 1; k < jobs; k++) {
+        if (started[k])
+            pthread_join(th[k], NULL);
+        else
+            worker(&w[k]);
+    }
+}
+
+/* The previous method: every position meshed and solved on its own, cold. */
+static vc_status remesh_all(const vc_fem_actuator_in *in, const double *x, int n,
+                            vc_fem_actuator_out *out, vc_error *err)
+{
+    for (int i = 0; i < n; i++) {
+        vc_fem_actuator_in p = *in;
+        p.geom.position = x[i];
+        vc_status st = vc_fem_actuator_solve(&p, &out[i], NULL, NULL, NULL, err);
+        if (st != VC_OK) {
+            vc_error_prefix(err, "coil at %.4g mm: ", x[i] * 1e3);
+            return st;
+        }
+    }
+    return VC_OK;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The sweep's geometry at rest: the strip and the cut tall enough for the stroke (the
+ * air above the coil's column stretches at most by S / (3 S), so its triangles keep
+ * their shape within a factor 1.5). */
+static void sweep_geom(const vc_fem_actuator_in *in, double S, vc_fem_actuator_in *g,
+                       vc_mesh_slide_opts *so)
+{
+    *g = *in;
+    g->geom.position = 0.0;
+    double h = g->geom.h_gap * (in->mesh.size_scale > 0 ? in->mesh.size_scale : 1.0);
+    double yc1 = 0.5 * g->geom.coil_window + g->geom.coil_height;
+    S = fmax(S, 2.0 * h);
+    so->x_cut_m = 0.5 * (g->geom.coil_thickness + g->geom.coil_clearance);
+    so->y_rigid_m = yc1;
+    so->y_cut_m = yc1 + 3.0 * S;
+    so->n_cut = g->geom.symmetry == VC_SYM_FULL ? 2 : 1;
+    g->geom.cut_half_height_m = so->y_cut_m;
+    g->geom.gap_half_height_m = so->y_cut_m + 2.0 * h;
+}
+
+vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, int n,
+                              const vc_fem_stroke_opts *o, vc_fem_actuator_out *out,
+                              vc_fem_stroke_info *info, vc_error *err)
+{
+    memset(info, 0, sizeof *info);
+    if (n < 1 || o->jobs < 1 || o->chains < 1)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stroke: %d positions, %d jobs, %d "
+                            "chains (each must be >= 1)", n, o->jobs, o->chains);
+    double S = 0.0;
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(x_m[i]) || (i > 0 && !(x_m[i] > x_m[i - 1])))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "stroke: positions must be finite and increasing");
+        S = fmax(S, fabs(x_m[i]));
+    }
+    double t0 = now_s();
+    if (o->remesh || in->geom.n_keys > 1 || in->geom.symmetry == VC_SYM_QUARTER) {
+        info->sliding = 0;
+        vc_status st = remesh_all(in, x_m, n, out, err);
+        info->wall_s = now_s() - t0;
+        return st;
+    }
+    vc_fem_actuator_in g;
+    vc_mesh_slide_opts so;
+    sweep_geom(in, S, &g, &so);
+    vc_mesh *base = NULL;
+    vc_status st = vc_mesh_build(&g.geom, &g.mesh, &base, err);
+    if (st != VC_OK)
+        return st;
+    info->sliding = 1;
+    info->mesh_s = base->mesh_s;
+    int nc = o->chains < n ? o->chains : n;
+    chain *c = calloc((size_t)nc, sizeof *c);
+    if (!c) {
+        vc_mesh_free(&base);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    }
+    for (int k = 0; k < nc; k++)
+        c[k] = (chain){&g, base, &so, x_m, (int)((long)n * k / nc), (int)((long)n * (k + 1) / nc),
+                       out, VC_OK, {0}, 180.0};
+    run_chains(c, nc, o->jobs);
+    info->min_angle_deg = 180.0;
+    for (int k = 0; k < nc && st == VC_OK; k++) { /* the first failing chain's error */
+        st = c[k].st;
+        if (st != VC_OK && err)
+            *err = c[k].err;
+        info->min_angle_deg = fmin(info->min_angle_deg, c[k].min_angle_deg);
+    }
+    info->chains = nc;
+    info->triangles = base->n_tri;
+    free(c);
+    vc_mesh_free(&base);
+    info->wall_s = now_s() - t0;
+    return st;
+}
