@@ -294,8 +294,10 @@ enum {
                                      which needs that field) */
     VC_FEM_SKIP_STRESS = 4u,      /* Kf_stress_N_per_A, force_stress_N */
     VC_FEM_SKIP_INCREMENTAL = 8u, /* L_incremental_H, L_incremental_total_H */
-    VC_FEM_SKIP_LINKAGE = 16u     /* the magnets-alone solve of a coupled run:
+    VC_FEM_SKIP_LINKAGE = 16u,    /* the magnets-alone solve of a coupled run:
                                      flux_linkage_magnet_Wb, flux_linkage_coil_Wb */
+    VC_FEM_SKIP_CENTER = 32u      /* B_gap_center_T of one key (a point location: a
+                                     search grid over a moved mesh per position) */
 };
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
 
@@ -492,6 +494,8 @@ typedef struct {
                    jobs); default 2 */
     int remesh; /* 1: the previous method, every position meshed and solved cold (also
                    what the quarter model and a row of keys get) */
+    int window; /* positions sharing one sparsity pattern and its analysis (the band's
+                   pairs over more positions fill the factor more); default 4 */
 } vc_fem_stroke_opts;
 void vc_fem_stroke_opts_default(vc_fem_stroke_opts *o);
 typedef struct {

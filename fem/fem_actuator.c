@@ -286,6 +286,10 @@ static vc_status gap_figures(const run_ctx *c, vc_fem_actuator_out *out, vc_erro
     double Bm[2], Bc[2];
     vc_fem_region_mean_B(c->a->fem, upper, Bm, NULL);
     out->B_gap_mean_T = Bm[0];
+    if (c->in->skip & VC_FEM_SKIP_CENTER) {
+        out->B_gap_center_T = NAN;
+        return VC_OK;
+    }
     vc_status st = vc_fem_B_at(c->a->fem, 1e-9, lay->bundle_y_m, Bc, err);
     out->B_gap_center_T = Bc[0];
     return st;

@@ -35,6 +35,7 @@ void vc_fem_stroke_opts_default(vc_fem_stroke_opts *o)
     o->jobs = 1;
     o->chains = 2;
     o->remesh = 0;
+    o->window = 4;
 }
 
 typedef struct {
@@ -44,16 +45,19 @@ typedef struct {
     const double *x;
     int i0, i1;                   /* the block [i0, i1) */
     vc_fem_actuator_out *out;
+    const double *seed;           /* the field at x_seed on the same nodes */
+    int window;                   /* positions per pattern (and analysis) */
+    double x_seed;
     vc_status st;
     vc_error err;
     double min_angle_deg;
 } chain;
 
-/* The chain's first position: the engine's initial guess from a coarse mesh's solution
+/* A cold first position: the engine's initial guess from a coarse mesh's solution
  * (nested iteration, as vc_fem_actuator_solve) above 20k triangles. */
-static vc_status chain_start(chain *c, vc_fem_actuator *act, double x, vc_error *err)
+static vc_status cold_start(const vc_fem_actuator_in *in, vc_fem_actuator *act, double x,
+                            vc_error *err)
 {
-    const vc_fem_actuator_in *in = c->in;
     if (!in->nested || vc_fem_actuator_mesh(act)->n_tri <= 20000)
         return VC_OK;
     vc_fem_actuator_in cin = *in;
@@ -73,13 +77,53 @@ static vc_status chain_start(chain *c, vc_fem_actuator *act, double x, vc_error 
     return st;
 }
 
-/* One position of a chain: slide the mesh there and solve from the last field. */
-static vc_status chain_step(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, int i,
-                            vc_error *err)
+/* dA/dy at the nodes (area-weighted over their elements; Bx = dA/dy, Jin 4.2) on the
+ * engine's current mesh, and the nodes' heights there. */
+static void node_dAdy(vc_fem *f, double *g, double *w, double *y0)
 {
+    const vc_mesh *m = f->mesh;
+    memset(g, 0, (size_t)m->n_nodes * sizeof *g);
+    memset(w, 0, (size_t)m->n_nodes * sizeof *w);
+    for (int e = 0; e < m->n_tri; e++) {
+        double B[2];
+        vc_fem_elem_B(f, f->A, e, B);
+        for (int a = 0; a < 3; a++) {
+            g[m->tri[3 * e + a]] += f->area[e] * B[0];
+            w[m->tri[3 * e + a]] += f->area[e];
+        }
+    }
+    for (int i = 0; i < m->n_nodes; i++) {
+        g[i] = w[i] > 0 ? g[i] / w[i] : 0.0;
+        y0[i] = m->xy[2 * i + 1];
+    }
+}
+
+/* One position of a chain: slide the mesh there and solve from a prediction of its
+ * field on the same nodes: with two solved positions before it (A1 at x1, A2 at x2)
+ * their linear extrapolation (the nodes move smoothly with the displacement and,
+ * outside the band, keep their triangles, so A at a node is a smooth function of it);
+ * with one, that field moved to the nodes' new heights to first order,
+ * A(y + dy) = A + dy dA/dy (the field stays where it is while the column's nodes
+ * move through it). buf holds 3 n_nodes scratch values. */
+static vc_status chain_step(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, int i,
+                            const double *A1, const double *A2, double x1, double x2,
+                            double *buf, vc_error *err)
+{
+    vc_fem *f = vc_fem_actuator_engine(act);
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    size_t nn = (size_t)m->n_nodes;
+    double *g = buf, *y0 = buf + nn, *pred = buf + 2 * nn;
+    if (A1 && !A2)
+        node_dAdy(f, g, pred, y0);
     vc_status st = vc_mesh_slide_move(sl, c->x[i], err);
     if (st == VC_OK)
-        st = vc_fem_mesh_moved(vc_fem_actuator_engine(act), err);
+        st = vc_fem_mesh_moved(f, err);
+    if (st == VC_OK && A1) {
+        double r = A2 ? (c->x[i] - x1) / (x1 - x2) : 0.0;
+        for (size_t k = 0; k < nn; k++)
+            pred[k] = A2 ? A1[k] + r * (A1[k] - A2[k]) : A1[k] + (m->xy[2 * k + 1] - y0[k]) * g[k];
+        st = vc_fem_set_potential(f, pred, err);
+    }
     if (st == VC_OK)
         st = vc_fem_actuator_run_at(act, c->in, c->x[i], &c->out[i], err);
     c->min_angle_deg = fmin(c->min_angle_deg, vc_mesh_slide_min_angle(sl));
@@ -88,41 +132,116 @@ static vc_status chain_step(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, i
     return st;
 }
 
+/* The pattern for the window of c->window positions from i towards i_end: the
+ * mesh's pairs and every band pair at those positions (x copied into buf). */
+static vc_status window_pairs(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, int i,
+                              int i_end, int dir, double *buf, vc_error *err)
+{
+    int m = 0, *pairs = NULL, np = 0;
+    for (int j = i; j != i_end && m < c->window; j += dir)
+        buf[m++] = c->x[j];
+    vc_status st = vc_mesh_slide_pairs(sl, buf, m, &pairs, &np, err);
+    if (st == VC_OK)
+        st = vc_fem_set_extra_pairs(vc_fem_actuator_engine(act), pairs, np, err);
+    free(pairs);
+    return st;
+}
+
+/* From the solved start k0 (its field in A0) to i_end (exclusive) in steps of dir. */
+static vc_status chain_walk(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, int k0,
+                            int i_end, int dir, const double *A0, double *A1, double *A2,
+                            double *buf, vc_error *err)
+{
+    size_t nn = (size_t)vc_fem_actuator_mesh(act)->n_nodes;
+    memcpy(A1, A0, nn * sizeof *A1);
+    vc_status st = VC_OK;
+    for (int i = k0 + dir, n = 0; i != i_end && st == VC_OK; i += dir, n++) {
+        if (n % c->window == 0) /* a new window: its positions' band pairs, one analysis */
+            st = window_pairs(c, sl, act, i, i_end, dir, buf, err);
+        if (st != VC_OK)
+            break;
+        st = chain_step(c, sl, act, i, A1, n > 0 ? A2 : NULL, c->x[i - dir],
+                        n > 0 ? c->x[i - 2 * dir] : 0.0, buf, err);
+        if (st == VC_OK) {
+            memcpy(A2, A1, nn * sizeof *A2);
+            memcpy(A1, vc_fem_potential(vc_fem_actuator_engine(act)), nn * sizeof *A1);
+        }
+    }
+    return st;
+}
+
+/* A sliding mesh of the base, an actuator on it, and the engine's pattern widened by
+ * the band's pairs at the n positions x. */
+static vc_status slide_setup(const vc_fem_actuator_in *in, const vc_mesh *base,
+                             const vc_mesh_slide_opts *so, const double *x, int n,
+                             vc_mesh_slide **sl, vc_fem_actuator **act, vc_error *err)
+{
+    int *pairs = NULL, np = 0;
+    vc_status st = vc_mesh_slide_new(base, so, sl, err);
+    if (st == VC_OK)
+        st = vc_mesh_slide_pairs(*sl, x, n, &pairs, &np, err);
+    if (st == VC_OK)
+        st = vc_fem_actuator_on_mesh(in, vc_mesh_slide_mesh(*sl), act, err);
+    if (st == VC_OK)
+        st = vc_fem_set_extra_pairs(vc_fem_actuator_engine(*act), pairs, np, err);
+    free(pairs);
+    return st;
+}
+
+/* The seed: one cold solve at x on the sliding mesh (every chain starts from it, so
+ * the sweep pays one cold start); its field into *A (malloc'd, n_nodes). */
+static vc_status seed_solve(const vc_fem_actuator_in *in, const vc_mesh *base,
+                            const vc_mesh_slide_opts *so, double x, double **A, vc_error *err)
+{
+    vc_mesh_slide *sl = NULL;
+    vc_fem_actuator *act = NULL;
+    vc_fem_actuator_out out;
+    *A = NULL;
+    vc_status st = slide_setup(in, base, so, &x, 1, &sl, &act, err);
+    if (st == VC_OK && (st = vc_mesh_slide_move(sl, x, err)) == VC_OK &&
+        (st = vc_fem_mesh_moved(vc_fem_actuator_engine(act), err)) == VC_OK &&
+        (st = cold_start(in, act, x, err)) == VC_OK)
+        st = vc_fem_actuator_run_at(act, in, x, &out, err);
+    size_t nn = st == VC_OK ? (size_t)vc_fem_actuator_mesh(act)->n_nodes : 0;
+    if (st == VC_OK && !(*A = malloc(nn * sizeof **A)))
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if (st == VC_OK)
+        memcpy(*A, vc_fem_potential(vc_fem_actuator_engine(act)), nn * sizeof **A);
+    if (st != VC_OK)
+        vc_error_prefix(err, "coil at %.4g mm (the sweep's first solve): ", x * 1e3);
+    vc_fem_actuator_free(&act);
+    vc_mesh_slide_free(&sl);
+    return st;
+}
+
+/* A chain's sliding mesh, actuator and pattern, its start, then both directions. */
 static vc_status chain_run(chain *c, vc_error *err)
 {
     vc_mesh_slide *sl = NULL;
     vc_fem_actuator *act = NULL;
-    int *pairs = NULL, np = 0, k0 = c->i0, n = c->i1 - c->i0;
-    double *A0 = NULL;
+    int k0 = c->i0, n = c->i1 - c->i0;
+    double *A = NULL;
     c->min_angle_deg = 180.0;
     for (int i = c->i0; i < c->i1; i++) /* start nearest rest: the least stretched mesh */
         if (fabs(c->x[i]) < fabs(c->x[k0]))
             k0 = i;
-    vc_status st = vc_mesh_slide_new(c->base, c->so, &sl, err);
-    if (st == VC_OK)
-        st = vc_mesh_slide_pairs(sl, c->x + c->i0, n, &pairs, &np, err);
-    if (st == VC_OK)
-        st = vc_fem_actuator_on_mesh(c->in, vc_mesh_slide_mesh(sl), &act, err);
-    if (st == VC_OK)
-        st = vc_fem_set_extra_pairs(vc_fem_actuator_engine(act), pairs, np, err);
-    if (st == VC_OK && (st = vc_mesh_slide_move(sl, c->x[k0], err)) == VC_OK &&
-        (st = vc_fem_mesh_moved(vc_fem_actuator_engine(act), err)) == VC_OK)
-        st = chain_start(c, act, c->x[k0], err);
-    if (st == VC_OK)
-        st = chain_step(c, sl, act, k0, err);
+    vc_status st = slide_setup(c->in, c->base, c->so, c->x + c->i0, n, &sl, &act, err);
     size_t nn = st == VC_OK ? (size_t)vc_fem_actuator_mesh(act)->n_nodes : 0;
-    if (st == VC_OK && !(A0 = malloc(nn * sizeof *A0)))
+    if (st == VC_OK && !(A = malloc(6 * nn * sizeof *A)))
         st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    /* the start: the seed's field, where the seed was solved, carried to k0 */
+    if (st == VC_OK && (st = vc_mesh_slide_move(sl, c->x_seed, err)) == VC_OK &&
+        (st = vc_fem_mesh_moved(vc_fem_actuator_engine(act), err)) == VC_OK)
+        st = vc_fem_set_potential(vc_fem_actuator_engine(act), c->seed, err);
     if (st == VC_OK)
-        memcpy(A0, vc_fem_potential(vc_fem_actuator_engine(act)), nn * sizeof *A0);
-    for (int i = k0 + 1; i < c->i1 && st == VC_OK; i++)
-        st = chain_step(c, sl, act, i, err);
-    if (st == VC_OK && k0 > c->i0) /* back to the start, then the other way */
-        st = vc_fem_set_potential(vc_fem_actuator_engine(act), A0, err);
-    for (int i = k0 - 1; i >= c->i0 && st == VC_OK; i--)
-        st = chain_step(c, sl, act, i, err);
-    free(A0);
-    free(pairs);
+        st = chain_step(c, sl, act, k0, c->seed, NULL, c->x_seed, 0.0, A + 3 * nn, err);
+    if (st == VC_OK)
+        memcpy(A, vc_fem_potential(vc_fem_actuator_engine(act)), nn * sizeof *A);
+    if (st == VC_OK)
+        st = chain_walk(c, sl, act, k0, c->i1, +1, A, A + nn, A + 2 * nn, A + 3 * nn, err);
+    if (st == VC_OK) /* back to the start, then the other way */
+        st = chain_walk(c, sl, act, k0, c->i0 - 1, -1, A, A + nn, A + 2 * nn, A + 3 * nn, err);
+    free(A);
     vc_fem_actuator_free(&act);
     vc_mesh_slide_free(&sl);
     return st;
@@ -196,6 +315,14 @@ static void sweep_geom(const vc_fem_actuator_in *in, double S, vc_fem_actuator_i
 {
     *g = *in;
     g->geom.position = 0.0;
+    /* the refactor criterion of a sweep: the first Newton step at a new position runs
+     * CG on the last position's factorisation; a CG that needs more than 2 iterations
+     * (or misses its forcing term in 15) has the next step factorise afresh. At 8k
+     * nodes a factorisation costs about 14 CG iterations on it, and a fresh one meets
+     * the later steps' tight forcing terms in 1-3 (measured: 1.5 s against 2.2 s for
+     * the solver's default 12 / 40 on grand_key's 41 positions) */
+    g->solve.cg_refresh = 2;
+    g->solve.max_cg = 15;
     double h = g->geom.h_gap * (in->mesh.size_scale > 0 ? in->mesh.size_scale : 1.0);
     double yc1 = 0.5 * g->geom.coil_window + g->geom.coil_height;
     S = fmax(S, 2.0 * h);
@@ -204,7 +331,9 @@ static void sweep_geom(const vc_fem_actuator_in *in, double S, vc_fem_actuator_i
     so->y_cut_m = yc1 + 3.0 * S;
     so->n_cut = g->geom.symmetry == VC_SYM_FULL ? 2 : 1;
     g->geom.cut_half_height_m = so->y_cut_m;
-    g->geom.gap_half_height_m = so->y_cut_m + 2.0 * h;
+    /* the fine strip as the re-meshed sweep's at its ends (the bundles' reach over the
+     * stroke); the cut runs on into the graded air, where the column stretches */
+    g->geom.gap_half_height_m = yc1 + S;
 }
 
 vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, int n,
@@ -212,7 +341,7 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
                               vc_fem_stroke_info *info, vc_error *err)
 {
     memset(info, 0, sizeof *info);
-    if (n < 1 || o->jobs < 1 || o->chains < 1)
+    if (n < 1 || o->jobs < 1 || o->chains < 1 || o->window < 1)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stroke: %d positions, %d jobs, %d "
                             "chains (each must be >= 1)", n, o->jobs, o->chains);
     double S = 0.0;
@@ -244,10 +373,17 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
         vc_mesh_free(&base);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     }
-    for (int k = 0; k < nc; k++)
+    int is = 0;
+    for (int i = 1; i < n; i++)
+        if (fabs(x_m[i]) < fabs(x_m[is]))
+            is = i;
+    double *seed = NULL;
+    st = seed_solve(&g, base, &so, x_m[is], &seed, err);
+    for (int k = 0; k < nc && st == VC_OK; k++)
         c[k] = (chain){&g, base, &so, x_m, (int)((long)n * k / nc), (int)((long)n * (k + 1) / nc),
-                       out, VC_OK, {0}, 180.0};
-    run_chains(c, nc, o->jobs);
+                       out, seed, o->window, x_m[is], VC_OK, {0}, 180.0};
+    if (st == VC_OK)
+        run_chains(c, nc, o->jobs);
     info->min_angle_deg = 180.0;
     for (int k = 0; k < nc && st == VC_OK; k++) { /* the first failing chain's error */
         st = c[k].st;
@@ -257,6 +393,7 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
     }
     info->chains = nc;
     info->triangles = base->n_tri;
+    free(seed);
     free(c);
     vc_mesh_free(&base);
     info->wall_s = now_s() - t0;

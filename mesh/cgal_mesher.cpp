@@ -237,9 +237,16 @@ vc_status tag_regions(CDT &cdt, const vc_pslg *p, vc_error *err)
     for (CDT::All_faces_iterator f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f)
         f->info() = -1;
     std::vector<Face_handle> stack;
-    for (int r = 0; r < p->n_regions; r++) {
+    /* the regions' labels, then the extra ones of regions in several pieces */
+    for (int q = 0; q < p->n_regions + p->n_extra_labels; q++) {
+        const double *xy = q < p->n_regions ? p->region[q].label_xy
+                                            : p->extra_label + 3 * (q - p->n_regions);
+        int r = q < p->n_regions ? q : (int)xy[2];
+        if (r < 0 || r >= p->n_regions)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "mesh: extra label %d has region %d",
+                                q - p->n_regions, r);
         const vc_region *reg = &p->region[r];
-        Point lp(reg->label_xy[0], reg->label_xy[1]);
+        Point lp(xy[0], xy[1]);
         CDT::Locate_type lt;
         int li;
         Face_handle f = cdt.locate(lp, lt, li);
@@ -252,11 +259,11 @@ vc_status tag_regions(CDT &cdt, const vc_pslg *p, vc_error *err)
         if ((lt == CDT::VERTEX && !steiner) || (lt == CDT::EDGE && f->is_constrained(li)))
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "mesh: label point (%g, %g) of region '%s' lies on a boundary",
-                                reg->label_xy[0], reg->label_xy[1], reg->name);
+                                xy[0], xy[1], reg->name);
         if (f == Face_handle() || cdt.is_infinite(f) || !f->is_in_domain())
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "mesh: label point (%g, %g) of region '%s' is outside the domain",
-                                reg->label_xy[0], reg->label_xy[1], reg->name);
+                                xy[0], xy[1], reg->name);
         if (f->info() >= 0)
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "mesh: label point of region '%s' is inside region '%s' (not "

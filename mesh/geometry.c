@@ -54,6 +54,8 @@ typedef struct {
     int ng;
     double eps;
     int overflow;
+    double xlabel[3 * 4]; /* extra label points (x, y, region) */
+    int nxl;
     /* scratch for planarize (kept off the stack) */
     int ta[MAX_SEGS], tb[MAX_SEGS], tt[MAX_SEGS];
     double tpar[MAX_PTS];
@@ -414,11 +416,11 @@ static vc_status check_inputs(const vc_mesh_geom *g, vc_error *err)
                             "geometry: gap and cut half-heights must be >= 0 and finite");
     if (g->cut_half_height_m > 0.0 &&
         (g->n_keys > 1 || g->symmetry == VC_SYM_QUARTER ||
-         !(g->cut_half_height_m < g->gap_half_height_m)))
+         !(g->cut_half_height_m < 0.5 * g->outer_radius)))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "geometry: a sliding cut needs one key, the half or full model and "
-                            "a gap strip taller than the cut (%g m against %g m)",
-                            g->gap_half_height_m, g->cut_half_height_m);
+                            "a half-height (%g m) below half the outer radius (%g m)",
+                            g->cut_half_height_m, g->outer_radius);
     if (g->iron_height <= g->magnet_gap)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "geometry: iron height (%g m) must exceed the magnet gap (%g m) "
@@ -707,16 +709,30 @@ static vc_status check_fits(const vc_mesh_geom *g, const vc_mesh_layout *l, vc_e
     return VC_OK;
 }
 
-/* The sliding cut of a stroke sweep (vc_mesh_geom.cut_half_height_m): a free-standing
- * segment inside the gap strip at mid-clearance, one per side the symmetry keeps. */
-static void add_cut(builder *b, const vc_mesh_geom *g)
+/* The sliding cut of a stroke sweep (vc_mesh_geom.cut_half_height_m): a segment at
+ * mid-clearance, one per side the symmetry keeps, split where it crosses the gap
+ * strip's top and bottom edges (planarize then splits those edges there too). */
+static void add_cut(builder *b, const vc_mesh_geom *g, const vc_mesh_layout *l)
 {
     double yc = g->cut_half_height_m, xs = 0.5 * (g->coil_thickness + g->coil_clearance);
-    if (!(yc > 0.0))
+    const vc_layout_piece *gap = vc_mesh_layout_find(l, VC_ROLE_GAP, 0);
+    if (!(yc > 0.0) || !gap)
         return;
-    add_seg(b, xs, -yc, xs, yc, VC_BND_NONE);
-    if (g->symmetry == VC_SYM_FULL)
-        add_seg(b, -xs, -yc, -xs, yc, VC_BND_NONE);
+    double y[4] = {-yc, gap->rect_m[1], gap->rect_m[3], yc};
+    for (int side = 0; side < (g->symmetry == VC_SYM_FULL ? 2 : 1); side++) {
+        double x = side ? -xs : xs;
+        if (yc > gap->rect_m[3] && b->nxl < 4) { /* the strip's inner piece: its own label */
+            b->xlabel[3 * b->nxl] = side ? -0.5 * (xs + 0.5 * g->coil_thickness)
+                                         : 0.5 * (xs + 0.5 * g->coil_thickness);
+            b->xlabel[3 * b->nxl + 1] = 0.5 * (gap->rect_m[1] + gap->rect_m[3]);
+            b->xlabel[3 * b->nxl + 2] = gap->region;
+            b->nxl++;
+        }
+        for (int k = 0; k < 3; k++)
+            if (yc > gap->rect_m[3] || k == 1) /* inside the strip: one segment */
+                add_seg(b, x, yc > gap->rect_m[3] ? y[k] : -yc, x,
+                        yc > gap->rect_m[3] ? y[k + 1] : yc, VC_BND_NONE);
+    }
 }
 
 /* The builder's lists as a caller-owned PSLG. */
@@ -730,7 +746,9 @@ static vc_status export_pslg(const builder *b, double grading, vc_pslg **out, vc
     p->seg_tag = malloc(sizeof(int) * (size_t)b->ns);
     p->region = malloc(sizeof(vc_region) * (size_t)b->nr);
     p->grade = b->ng ? malloc(sizeof(double) * 5 * (size_t)b->ng) : NULL;
-    if (!p->xy || !p->seg || !p->seg_tag || !p->region || (b->ng && !p->grade)) {
+    p->extra_label = b->nxl ? malloc(sizeof(double) * 3 * (size_t)b->nxl) : NULL;
+    if (!p->xy || !p->seg || !p->seg_tag || !p->region || (b->ng && !p->grade) ||
+        (b->nxl && !p->extra_label)) {
         vc_pslg_free(&p);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
     }
@@ -747,6 +765,9 @@ static vc_status export_pslg(const builder *b, double grading, vc_pslg **out, vc
     }
     p->n_regions = b->nr;
     memcpy(p->region, b->reg, sizeof(vc_region) * (size_t)b->nr);
+    p->n_extra_labels = b->nxl;
+    if (b->nxl)
+        memcpy(p->extra_label, b->xlabel, sizeof(double) * 3 * (size_t)b->nxl);
     p->grading = grading;
     p->n_grade = b->ng;
     if (b->ng)
@@ -783,7 +804,7 @@ vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
         clip_rect(g->symmetry, &x0, &y0, &x1, &y1);
         add_grade(b, x0, y0, x1, y1, g->h_air);
     }
-    add_cut(b, g);
+    add_cut(b, g, l);
     add_outer(b, g);
     if (!b->overflow)
         planarize(b);
@@ -813,6 +834,7 @@ void vc_pslg_free(vc_pslg **p)
     free((*p)->seg_tag);
     free((*p)->region);
     free((*p)->grade);
+    free((*p)->extra_label);
     free(*p);
     *p = NULL;
 }

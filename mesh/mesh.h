@@ -75,8 +75,9 @@ typedef struct {
      * both: as above. gap_half_height_m > 0: the gap strip covers at least |y| <= it,
      * whatever the position. cut_half_height_m > 0 (one key, half or full model): an
      * internal segment at mid-clearance, x = +-(coil_thickness + coil_clearance) / 2,
-     * over |y| <= cut_half_height_m (less than the strip's half-height), along which
-     * vc_mesh_slide cuts the mesh; the gap's label point moves off it. */
+     * over |y| <= cut_half_height_m (below half the outer radius; through the strip's
+     * ends into the air when taller than the strip), along which vc_mesh_slide cuts the
+     * mesh; the gap's label point moves off it. */
     double gap_half_height_m, cut_half_height_m;
 } vc_mesh_geom;
 #define VC_MESH_MAX_KEYS 16
@@ -171,6 +172,11 @@ typedef struct {
      * and y the axial z of an axisymmetric device (the axis x = 0 tagged
      * VC_BND_SYM_X); copied into the mesh. 0: planar. */
     int axisymmetric;
+    /* Added for the sliding cut (vc_mesh_geom.cut_half_height_m), which splits the gap
+     * strip in two: extra label points of regions in more than one piece, x, y and the
+     * region index per point (0 / NULL: none). */
+    int n_extra_labels;
+    double *extra_label;     /* 3 * n_extra_labels */
 } vc_pslg;
 
 /* Regions, in this order, those the symmetry keeps: air, gap (the air strip

@@ -478,7 +478,8 @@ static vc_status stroke_slide(const vc_design *d, vc_app_fem_opts *o2, const vc_
         st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
     if (st != VC_OK)
         return st;
-    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE;
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE |
+              VC_FEM_SKIP_CENTER;
     vc_fem_stroke_opts so;
     vc_fem_stroke_opts_default(&so);
     so.jobs = o->jobs > 0 ? o->jobs : online_cores();
