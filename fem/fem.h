@@ -186,6 +186,11 @@ vc_status vc_fem_set_extra_pairs(vc_fem *f, const int *pairs, int n, vc_error *e
  * factorisation (the next solve's preconditioner) and the solution stay.
  * VC_ERR_INPUT for a folded triangle or a pair outside the pattern. */
 vc_status vc_fem_mesh_moved(vc_fem *f, vc_error *err);
+/* What the engine's solves have cost so far, summed over vc_fem_solve calls: Newton
+ * steps, numeric factorisations, CG iterations, symbolic analyses (benchmarks). */
+enum { VC_FEM_COUNT_NEWTON, VC_FEM_COUNT_FACTOR, VC_FEM_COUNT_CG, VC_FEM_COUNT_ANALYSE,
+       VC_FEM_COUNTS };
+void vc_fem_solve_counts(const vc_fem *f, long count[VC_FEM_COUNTS]);
 /* Wall time of the last CHOLMOD symbolic analysis (0 before the first solve). */
 double vc_fem_analyse_s(const vc_fem *f);
 /* Nodal A_z (Wb/m), n_nodes values, owned by the engine (NULL before a solve). */
@@ -504,6 +509,8 @@ typedef struct {
     double min_angle_deg; /* smallest angle of the triangles the slide changed */
     double mesh_s;        /* meshing (once) */
     double wall_s;        /* the whole sweep */
+    long count[VC_FEM_COUNTS]; /* the chains' Newton steps, factorisations, CG
+                             iterations and analyses (vc_fem_solve_counts; not the seed's) */
 } vc_fem_stroke_info;
 vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, int n,
                               const vc_fem_stroke_opts *o, vc_fem_actuator_out *out,

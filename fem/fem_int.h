@@ -69,6 +69,8 @@ struct vc_fem {
     /* node pairs the pattern holds beyond the triangles' (vc_fem_set_extra_pairs) */
     int n_extra;
     int *extra;                 /* 2 * n_extra, i <= j */
+    /* the engine's solves so far (vc_fem_solve_counts) */
+    long count[VC_FEM_COUNTS];
 };
 
 void vc_fem_mark_fixed(vc_fem *f);

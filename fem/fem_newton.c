@@ -533,5 +533,14 @@ vc_status vc_fem_solve(vc_fem *f, const vc_fem_solve_opts *o, vc_fem_solve_info 
     }
     info->solve_s = now_s() - t0;
     info->solve_cpu_s = cpu_s() - c0;
+    f->count[VC_FEM_COUNT_NEWTON] += info->newton_iterations;
+    f->count[VC_FEM_COUNT_FACTOR] += info->factorizations;
+    f->count[VC_FEM_COUNT_CG] += info->cg_iterations;
+    f->count[VC_FEM_COUNT_ANALYSE] += info->analyses;
     return st;
+}
+
+void vc_fem_solve_counts(const vc_fem *f, long count[VC_FEM_COUNTS])
+{
+    memcpy(count, f->count, sizeof f->count);
 }

@@ -51,6 +51,7 @@ typedef struct {
     vc_status st;
     vc_error err;
     double min_angle_deg;
+    long count[VC_FEM_COUNTS];    /* the chain's engine's, at its end */
 } chain;
 
 /* A cold first position: the engine's initial guess from a coarse mesh's solution
@@ -242,6 +243,8 @@ static vc_status chain_run(chain *c, vc_error *err)
     if (st == VC_OK) /* back to the start, then the other way */
         st = chain_walk(c, sl, act, k0, c->i0 - 1, -1, A, A + nn, A + 2 * nn, A + 3 * nn, err);
     free(A);
+    if (act)
+        vc_fem_solve_counts(vc_fem_actuator_engine(act), c->count);
     vc_fem_actuator_free(&act);
     vc_mesh_slide_free(&sl);
     return st;
@@ -381,7 +384,7 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
     st = seed_solve(&g, base, &so, x_m[is], &seed, err);
     for (int k = 0; k < nc && st == VC_OK; k++)
         c[k] = (chain){&g, base, &so, x_m, (int)((long)n * k / nc), (int)((long)n * (k + 1) / nc),
-                       out, seed, o->window, x_m[is], VC_OK, {0}, 180.0};
+                       out, seed, o->window, x_m[is], VC_OK, {0}, 180.0, {0}};
     if (st == VC_OK)
         run_chains(c, nc, o->jobs);
     info->min_angle_deg = 180.0;
@@ -390,6 +393,8 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
         if (st != VC_OK && err)
             *err = c[k].err;
         info->min_angle_deg = fmin(info->min_angle_deg, c[k].min_angle_deg);
+        for (int q = 0; q < VC_FEM_COUNTS; q++)
+            info->count[q] += c[k].count[q];
     }
     info->chains = nc;
     info->triangles = base->n_tri;

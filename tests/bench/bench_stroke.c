@@ -1,0 +1,170 @@
+/* bench_stroke.c - `vcoil fem --stroke -5mm:5mm:41` on the default design at the default
+ * mesh and at about 72k triangles: the sliding mesh (docs/fem.md "Stroke sweeps")
+ * against the previous method (every position meshed and solved cold with every
+ * figure) in the same run: CPU (user + sys, every thread) and wall time, their ratio,
+ * the largest Kf difference and the third and fifth differences of Kf(x). Then one
+ * solve at about 72k triangles with its meshing: nested (the default), cold, and with
+ * the figures a sweep skips. Prints, never asserts; the machine is shared, so each
+ * figure is the best of REPEAT runs. Argument: a size_scale to run that size alone. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <gsl/gsl_errno.h>
+
+#include "app/app.h"
+
+enum { REPEAT = 2, STEPS = 41 };
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* The largest |k-th difference| of y over n points, relative to ref. */
+static double max_diff(const double *y, int n, int k, double ref)
+{
+    double d[VC_APP_STROKE_MAX], m = 0.0;
+    memcpy(d, y, (size_t)n * sizeof *d);
+    for (int q = 0; q < k; q++)
+        for (int i = 0; i + 1 < n - q; i++)
+            d[i] = d[i + 1] - d[i];
+    for (int i = 0; i < n - k; i++)
+        m = fmax(m, fabs(d[i]));
+    return m / ref;
+}
+
+static int sweep(const vc_design *d, int remesh, vc_app_stroke_result *r, double *cpu, double *wall)
+{
+    vc_app_stroke_opts o;
+    memset(&o, 0, sizeof o);
+    vc_app_fem_opts_default(&o.fem);
+    o.x_from_m = -5e-3;
+    o.x_to_m = 5e-3;
+    o.steps = STEPS;
+    o.jobs = 2;
+    o.remesh = remesh;
+    *cpu = *wall = HUGE_VAL;
+    for (int k = 0; k < REPEAT; k++) {
+        vc_error err;
+        vc_error_clear(&err);
+        double t0 = now_s(), c0 = cpu_now();
+        if (vc_app_stroke(d, &o, r, &err) != VC_OK) {
+            fprintf(stderr, "bench_stroke: %s\n", err.msg);
+            return 1;
+        }
+        *wall = fmin(*wall, now_s() - t0);
+        *cpu = fmin(*cpu, cpu_now() - c0);
+    }
+    return 0;
+}
+
+static int one_size(vc_design *d, double scale)
+{
+    d->fem.size_scale = scale;
+    vc_app_stroke_result *old = malloc(sizeof *old), *sl = malloc(sizeof *sl);
+    double oc, ow, sc, sw;
+    int rc = !old || !sl || sweep(d, 1, old, &oc, &ow) || sweep(d, 0, sl, &sc, &sw);
+    if (!rc) {
+        double c = old->Kf_N_per_A[STEPS / 2], dk = 0.0, df = 0.0;
+        for (int i = 0; i < STEPS; i++) {
+            dk = fmax(dk, fabs(sl->Kf_N_per_A[i] / old->Kf_N_per_A[i] - 1));
+            df = fmax(df, fabs(sl->F_N[i] / old->F_N[i] - 1));
+        }
+        printf("size_scale %.3g, %d positions -5..5 mm, half model, design current\n", scale,
+               STEPS);
+        printf("  %-34s cpu %7.3f s  wall %7.3f s\n", "re-mesh every position, cold", oc, ow);
+        printf("  %-34s cpu %7.3f s  wall %7.3f s  (2 jobs)\n", "sliding mesh", sc, sw);
+        printf("  ratio (old / sliding)             cpu %7.2f    wall %7.2f\n", oc / sc, ow / sw);
+        printf("  Kf largest difference %.4f %%, force %.4f %%\n", 100 * dk, 100 * df);
+        printf("  Kf third difference %.2e (re-meshed %.2e), fifth %.2e (%.2e) of Kf(0)\n",
+               max_diff(sl->Kf_N_per_A, STEPS, 3, c), max_diff(old->Kf_N_per_A, STEPS, 3, c),
+               max_diff(sl->Kf_N_per_A, STEPS, 5, c), max_diff(old->Kf_N_per_A, STEPS, 5, c));
+    }
+    free(old);
+    free(sl);
+    return rc;
+}
+
+/* One solve at the design current with its meshing, the half model at rest. */
+static int one_solve(const vc_design *d, double scale, int nested, unsigned skip, double *cpu,
+                     double *wall, int *tri)
+{
+    vc_fem_design_opts o;
+    vc_fem_design_opts_default(&o);
+    o.symmetry = VC_SYM_HALF;
+    o.current_design = 1;
+    vc_fem_actuator_in in;
+    char iron[600];
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_fem_actuator_in_from_design(d, &o, &in, iron, sizeof iron, &err) != VC_OK) {
+        fprintf(stderr, "bench_stroke: %s\n", err.msg);
+        return 1;
+    }
+    in.mesh.size_scale = scale;
+    in.nested = nested;
+    in.skip = skip;
+    *cpu = *wall = HUGE_VAL;
+    for (int k = 0; k < REPEAT + 1; k++) {
+        vc_fem_actuator_out out;
+        double t0 = now_s(), c0 = cpu_now();
+        if (vc_fem_actuator_solve(&in, &out, NULL, NULL, NULL, &err) != VC_OK) {
+            fprintf(stderr, "bench_stroke: %s\n", err.msg);
+            return 1;
+        }
+        *wall = fmin(*wall, now_s() - t0);
+        *cpu = fmin(*cpu, cpu_now() - c0);
+        *tri = out.triangles;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    gsl_set_error_handler_off();
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err) != VC_OK) {
+        fprintf(stderr, "bench_stroke: %s\n", err.msg);
+        return 1;
+    }
+    /* about 17k and 72k triangles in the half model */
+    double scales[2] = {1.0, 0.48};
+    int ns = 2, rc = 0;
+    if (argc > 1) {
+        scales[0] = atof(argv[1]);
+        ns = 1;
+    }
+    for (int k = 0; k < ns && !rc; k++)
+        rc = one_size(&df->d, scales[k]);
+    const unsigned sweep_skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL |
+                                VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER;
+    struct {
+        const char *what;
+        int nested;
+        unsigned skip;
+    } s[3] = {{"nested (default), every figure", 1, 0}, {"cold, every figure", 0, 0},
+              {"nested, the sweep's figures", 1, sweep_skip}};
+    for (int k = 0; k < 3 && !rc && argc <= 1; k++) {
+        double c, w;
+        int tri;
+        rc = one_solve(&df->d, 0.48, s[k].nested, s[k].skip, &c, &w, &tri);
+        if (!rc)
+            printf("one solve with meshing, %d triangles, %-31s cpu %.3f s  wall %.3f s\n", tri,
+                   s[k].what, c, w);
+    }
+    vc_design_free(&df);
+    return rc;
+}
