@@ -721,6 +721,10 @@ static void add_cut(builder *b, const vc_mesh_geom *g, const vc_mesh_layout *l)
     double y[4] = {-yc, gap->rect_m[1], gap->rect_m[3], yc};
     for (int side = 0; side < (g->symmetry == VC_SYM_FULL ? 2 : 1); side++) {
         double x = side ? -xs : xs;
+        /* the gap's edge length along the whole cut, so the band's two sides keep
+         * alike spacings wherever the column slides them past each other */
+        if (g->grading > 0.0)
+            add_grade(b, x, -yc, x, yc, g->h_gap);
         if (yc > gap->rect_m[3] && b->nxl < 4) { /* the strip's inner piece: its own label */
             b->xlabel[3 * b->nxl] = side ? -0.5 * (xs + 0.5 * g->coil_thickness)
                                          : 0.5 * (xs + 0.5 * g->coil_thickness);

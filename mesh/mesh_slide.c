@@ -28,7 +28,7 @@
 
 /* band width over the shorter neighbouring cut edge: wide enough for band triangles
  * with angles above ~20 degrees, thin enough to leave the neighbours' shape */
-#define BAND 0.3
+#define BAND 0.5
 
 typedef struct {
     int k;          /* interior nodes of this cut */
@@ -87,7 +87,18 @@ static void zip(const vc_mesh_slide *s, const cut_chain *c, int *tri)
     t0[2] = a;
     while (i < c->k || j < c->k) {
         int na = i < c->k ? c->in[i] : c->end[1], nb = j < c->k ? c->out[j] : c->end[1];
-        int take_a = j >= c->k || (i < c->k && xy[2 * na + 1] <= xy[2 * nb + 1]);
+        /* of the two candidate triangles the one with the larger smallest angle
+         * (the local Delaunay choice, Shewchuk's lecture notes on Delaunay
+         * refinement, sec. 2); ties to the inner side */
+        int take_a = j >= c->k;
+        if (i < c->k && j < c->k) {
+            int ta[3] = {a, b, na}, tb[3] = {a, b, nb};
+            double s1, s2;
+            take_a = tri_min_angle(xy, ta, &s1) >= tri_min_angle(xy, tb, &s2);
+            take_a = (s1 > 0.0 && take_a) || !(s2 > 0.0); /* never a folded one */
+        } else if (i < c->k) {
+            take_a = 1;
+        }
         int *t = tri + 3 * nt++;
         t[0] = a;
         t[1] = b;

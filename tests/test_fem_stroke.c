@@ -1,0 +1,260 @@
+/* test_fem_stroke.c - the sliding mesh of a stroke sweep (mesh/mesh_slide.c) and the
+ * sweep on it (fem/fem_stroke.c): the mesh's conservation identities at large
+ * displacements, agreement with re-meshed solves, smoothness of Kf(x), the same bits
+ * for any number of jobs, and rejected input. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/design.h"
+#include "fem/fem.h"
+
+#define STROKE 5e-3
+
+/* The default design's half model at rest, at the design current. */
+static void design_in(vc_fem_actuator_in *in, char *iron, size_t n)
+{
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err), VC_OK);
+    vc_fem_design_opts o;
+    vc_fem_design_opts_default(&o);
+    o.symmetry = VC_SYM_HALF;
+    o.current_design = 1;
+    assert_int_equal(vc_fem_actuator_in_from_design(&df->d, &o, in, iron, n, &err), VC_OK);
+    vc_design_free(&df);
+}
+
+static double tri_area(const vc_mesh *m, int e)
+{
+    const int *t = m->tri + 3 * e;
+    const double *a = m->xy + 2 * t[0], *b = m->xy + 2 * t[1], *c = m->xy + 2 * t[2];
+    return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
+}
+
+static int has_pair(const int *p, int n, int i, int j)
+{
+    if (i > j) {
+        int t = i;
+        i = j;
+        j = t;
+    }
+    for (int k = 0; k < n; k++)
+        if (p[2 * k] == i && p[2 * k + 1] == j)
+            return 1;
+    return 0;
+}
+
+/* At every displacement up to the stroke: the triangles still tile the same domain
+ * (their areas sum to the base mesh's: the band fills exactly what the column leaves),
+ * every coil node has moved by exactly dy (the bundles translate rigidly, so their
+ * area and current density are exact), nodes outside the column stay put, no angle
+ * falls below 10 degrees, and the band's edges are among the pairs for those
+ * displacements. A displacement larger than the stretch zone folds the air and is
+ * refused; a mesh without the cut is refused. */
+static void test_slide_mesh(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    char iron[600];
+    design_in(&in, iron, sizeof iron);
+    const vc_mesh_geom *g = &in.geom;
+    double yc1 = 0.5 * g->coil_window + g->coil_height;
+    vc_mesh_slide_opts so = {0.5 * (g->coil_thickness + g->coil_clearance), yc1,
+                             yc1 + 3 * STROKE, 1};
+    vc_mesh_geom gc = *g;
+    gc.cut_half_height_m = so.y_cut_m;
+    gc.gap_half_height_m = yc1 + STROKE;
+    vc_mesh *base = NULL, *plain = NULL;
+    vc_error err;
+    assert_int_equal(vc_mesh_build(&gc, &in.mesh, &base, &err), VC_OK);
+    double A0 = 0.0;
+    for (int e = 0; e < base->n_tri; e++)
+        A0 += tri_area(base, e);
+    vc_mesh_slide *sl = NULL;
+    assert_int_equal(vc_mesh_slide_new(base, &so, &sl, &err), VC_OK);
+    const vc_mesh *m = vc_mesh_slide_mesh(sl);
+    const double dys[4] = {-STROKE, -0.3e-3, 2.6e-3, STROKE};
+    int *pairs = NULL, np = 0;
+    assert_int_equal(vc_mesh_slide_pairs(sl, dys, 4, &pairs, &np, &err), VC_OK);
+    for (int k = 0; k < 4; k++) {
+        assert_int_equal(vc_mesh_slide_move(sl, dys[k], &err), VC_OK);
+        double A = 0.0, worst = 0.0;
+        for (int e = 0; e < m->n_tri; e++) {
+            A += tri_area(m, e);
+            const int *t = m->tri + 3 * e;
+            for (int a = 0; a < 3; a++) {
+                if (t[a] >= base->n_nodes)
+                    continue;
+                double dy = m->xy[2 * t[a] + 1] - base->xy[2 * t[a] + 1];
+                if (m->region[m->tri_region[e]].kind == VC_REGION_COIL)
+                    worst = fmax(worst, fabs(dy - dys[k]));
+                if (fabs(base->xy[2 * t[a]]) > so.x_cut_m * 1.0001)
+                    assert_true(dy == 0.0 && m->xy[2 * t[a]] == base->xy[2 * t[a]]);
+            }
+            if (e >= vc_mesh_slide_band_first(sl))
+                for (int a = 0; a < 3; a++)
+                    assert_true(has_pair(pairs, np, t[a], t[(a + 1) % 3]));
+        }
+        printf("# dy %+.2f mm: area %.3e of the base's off, coil nodes off by %.1e m, "
+               "min angle %.1f deg\n", dys[k] * 1e3, A / A0 - 1, worst,
+               vc_mesh_slide_min_angle(sl));
+        assert_true(fabs(A / A0 - 1) < 1e-12);
+        assert_true(worst < 1e-15);
+        assert_true(vc_mesh_slide_min_angle(sl) > 10.0);
+    }
+    assert_int_equal(vc_mesh_slide_move(sl, 1.6 * (so.y_cut_m - so.y_rigid_m), &err),
+                     VC_ERR_NUMERIC);
+    free(pairs);
+    vc_mesh_slide_free(&sl);
+    assert_int_equal(vc_mesh_build(g, &in.mesh, &plain, &err), VC_OK);
+    assert_int_equal(vc_mesh_slide_new(plain, &so, &sl, &err), VC_ERR_INPUT);
+    assert_null(sl);
+    vc_mesh_free(&plain);
+    vc_mesh_free(&base);
+}
+
+static void sweep(const vc_fem_actuator_in *in, const double *x, int n, int remesh, int jobs,
+                  int chains, vc_fem_actuator_out *out, vc_fem_stroke_info *info)
+{
+    vc_fem_stroke_opts o;
+    vc_fem_stroke_opts_default(&o);
+    o.remesh = remesh;
+    o.jobs = jobs;
+    o.chains = chains;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status st = vc_fem_stroke_solve(in, x, n, &o, out, info, &err);
+    if (st != VC_OK)
+        printf("# %s\n", err.msg);
+    assert_int_equal(st, VC_OK);
+}
+
+/* The k-th difference's largest magnitude over n values. */
+static double max_diff(const double *y, int n, int k)
+{
+    double d[64], m = 0.0;
+    memcpy(d, y, (size_t)n * sizeof *d);
+    for (int q = 0; q < k; q++)
+        for (int i = 0; i + 1 < n - q; i++)
+            d[i] = d[i + 1] - d[i];
+    for (int i = 0; i < n - k; i++)
+        m = fmax(m, fabs(d[i]));
+    return m;
+}
+
+/* 41 positions over +-5 mm on the sliding mesh against five positions meshed on their
+ * own (the previous method): Kf within 0.05 %. Kf(x) smooth: the re-meshed sweep's
+ * noise shows in the fifth difference (1.6e-4 of Kf(0)); the sliding mesh's is below
+ * 5e-5, and its third difference is the curve's own (it falls as the cube of the step:
+ * docs/fem.md "Stroke sweeps"). The skipped figures are NaN. */
+static void test_sweep_agrees_smooth(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    char iron[600];
+    design_in(&in, iron, sizeof iron);
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE |
+              VC_FEM_SKIP_CENTER;
+    enum { N = 41 };
+    double x[N], kf[N];
+    for (int i = 0; i < N; i++)
+        x[i] = -STROKE + 2 * STROKE * i / (N - 1);
+    vc_fem_actuator_out *out = calloc(N, sizeof *out), ref[5];
+    vc_fem_stroke_info info;
+    sweep(&in, x, N, 0, 2, 2, out, &info);
+    assert_int_equal(info.sliding, 1);
+    printf("# sliding mesh: %d triangles, min angle %.1f deg; %ld Newton steps, %ld "
+           "factorisations, %ld CG iterations, %ld analyses\n", info.triangles,
+           info.min_angle_deg, info.count[VC_FEM_COUNT_NEWTON], info.count[VC_FEM_COUNT_FACTOR],
+           info.count[VC_FEM_COUNT_CG], info.count[VC_FEM_COUNT_ANALYSE]);
+    assert_true(info.min_angle_deg > 10.0);
+    for (int i = 0; i < N; i++)
+        kf[i] = out[i].Kf_N_per_A;
+    const int at[5] = {0, 10, 20, 31, 40};
+    double xr[5];
+    for (int k = 0; k < 5; k++)
+        xr[k] = x[at[k]];
+    vc_fem_actuator_in rin = in;
+    rin.skip = 0;
+    sweep(&rin, xr, 5, 1, 1, 1, ref, &info);
+    assert_int_equal(info.sliding, 0);
+    for (int k = 0; k < 5; k++) {
+        double d = kf[at[k]] / ref[k].Kf_N_per_A - 1;
+        printf("# x %+.2f mm: Kf %.5f N/A sliding, %.5f re-meshed (%+.4f %%)\n", xr[k] * 1e3,
+               kf[at[k]], ref[k].Kf_N_per_A, 100 * d);
+        assert_true(fabs(d) < 5e-4);
+        assert_true(isfinite(ref[k].B_iron_max_T));
+    }
+    double c = kf[N / 2], d3 = max_diff(kf, N, 3) / c, d5 = max_diff(kf, N, 5) / c;
+    printf("# Kf(x): third difference %.2e, fifth %.2e of Kf(0)\n", d3, d5);
+    assert_true(d5 < 5e-5);
+    assert_true(isnan(out[0].B_iron_max_T) && isnan(out[0].L_H) && isnan(out[0].B_gap_center_T));
+    free(out);
+}
+
+/* The same bits for 1, 2 and 3 jobs (the chains fix the arithmetic), and a different
+ * chain count changes results only at the solver's tolerance. */
+static void test_sweep_jobs(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    char iron[600];
+    design_in(&in, iron, sizeof iron);
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE;
+    enum { N = 9 };
+    double x[N];
+    for (int i = 0; i < N; i++)
+        x[i] = -2e-3 + 4e-3 * i / (N - 1);
+    vc_fem_actuator_out o1[N], o2[N], o3[N], oc[N];
+    vc_fem_stroke_info info;
+    sweep(&in, x, N, 0, 1, 3, o1, &info);
+    sweep(&in, x, N, 0, 2, 3, o2, &info);
+    sweep(&in, x, N, 0, 3, 3, o3, &info);
+    sweep(&in, x, N, 0, 1, 1, oc, &info);
+    for (int i = 0; i < N; i++) {
+        assert_memory_equal(&o1[i].force_N, &o2[i].force_N, sizeof(double));
+        assert_memory_equal(&o1[i].force_N, &o3[i].force_N, sizeof(double));
+        assert_memory_equal(&o1[i].force_stress_N, &o3[i].force_stress_N, sizeof(double));
+        assert_memory_equal(&o1[i].B_gap_center_T, &o2[i].B_gap_center_T, sizeof(double));
+        assert_true(fabs(oc[i].force_N / o1[i].force_N - 1) < 1e-8);
+    }
+}
+
+/* Positions not increasing, none, or no jobs: VC_ERR_INPUT. */
+static void test_sweep_bad_input(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    char iron[600];
+    design_in(&in, iron, sizeof iron);
+    vc_fem_stroke_opts o;
+    vc_fem_stroke_opts_default(&o);
+    vc_fem_actuator_out out[3];
+    vc_fem_stroke_info info;
+    vc_error err;
+    const double bad[3] = {0.0, 1e-3, 1e-3}, ok[3] = {0.0, 1e-3, 2e-3};
+    assert_int_equal(vc_fem_stroke_solve(&in, bad, 3, &o, out, &info, &err), VC_ERR_INPUT);
+    assert_int_equal(vc_fem_stroke_solve(&in, ok, 0, &o, out, &info, &err), VC_ERR_INPUT);
+    o.jobs = 0;
+    assert_int_equal(vc_fem_stroke_solve(&in, ok, 3, &o, out, &info, &err), VC_ERR_INPUT);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_slide_mesh),
+        cmocka_unit_test(test_sweep_agrees_smooth),
+        cmocka_unit_test(test_sweep_jobs),
+        cmocka_unit_test(test_sweep_bad_input),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
