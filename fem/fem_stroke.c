@@ -329,7 +329,7 @@ static void sweep_geom(const vc_fem_actuator_in *in, double S, vc_fem_actuator_i
     double h = g->geom.h_gap * (in->mesh.size_scale > 0 ? in->mesh.size_scale : 1.0);
     double yc1 = 0.5 * g->geom.coil_window + g->geom.coil_height;
     S = fmax(S, 2.0 * h);
-    so->x_cut_m = 0.5 * (g->geom.coil_thickness + g->geom.coil_clearance);
+    so->x_cut_m = vc_mesh_cut_x(&g->geom);
     so->y_rigid_m = yc1;
     so->y_cut_m = yc1 + 3.0 * S;
     so->n_cut = g->geom.symmetry == VC_SYM_FULL ? 2 : 1;

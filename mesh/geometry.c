@@ -654,10 +654,11 @@ static void add_layout_region(builder *b, const vc_mesh_geom *g, const vc_mesh_l
     case VC_ROLE_GAP: /* label between the bundle side and the magnet face */
         clip_rect(sym, &x0, &y0, &x1, &y1);
         add_rect_edges(b, x0, y0, x1, y1);
-        /* with a sliding cut at mid-clearance the label moves to three quarters */
+        /* with a sliding cut the label moves between the cut and the magnet face */
         add_region(b, name, VC_REGION_AIR, 1 + n, g->h_gap,
                    l->key_x_m[p->key] + 0.5 * t +
-                       (g->cut_half_height_m > 0.0 ? 0.75 : 0.5) * g->coil_clearance,
+                       (g->cut_half_height_m > 0.0 ? 0.5 * (1.0 + VC_MESH_CUT_FRAC) : 0.5) *
+                           g->coil_clearance,
                    0.5 * (y0 + y1));
         if (grade)
             add_corner_grades(b, x0, y0, x1, y1, hg);
@@ -709,12 +710,17 @@ static vc_status check_fits(const vc_mesh_geom *g, const vc_mesh_layout *l, vc_e
     return VC_OK;
 }
 
+double vc_mesh_cut_x(const vc_mesh_geom *g)
+{
+    return 0.5 * g->coil_thickness + VC_MESH_CUT_FRAC * g->coil_clearance;
+}
+
 /* The sliding cut of a stroke sweep (vc_mesh_geom.cut_half_height_m): a segment at
  * mid-clearance, one per side the symmetry keeps, split where it crosses the gap
  * strip's top and bottom edges (planarize then splits those edges there too). */
 static void add_cut(builder *b, const vc_mesh_geom *g, const vc_mesh_layout *l)
 {
-    double yc = g->cut_half_height_m, xs = 0.5 * (g->coil_thickness + g->coil_clearance);
+    double yc = g->cut_half_height_m, xs = vc_mesh_cut_x(g);
     const vc_layout_piece *gap = vc_mesh_layout_find(l, VC_ROLE_GAP, 0);
     if (!(yc > 0.0) || !gap)
         return;

@@ -74,12 +74,17 @@ typedef struct {
     /* Added for stroke sweeps (vc_mesh_slide below, docs/fem.md "Stroke sweeps"); 0 for
      * both: as above. gap_half_height_m > 0: the gap strip covers at least |y| <= it,
      * whatever the position. cut_half_height_m > 0 (one key, half or full model): an
-     * internal segment at mid-clearance, x = +-(coil_thickness + coil_clearance) / 2,
+     * internal segment in the clearance at x = +-vc_mesh_cut_x(g),
      * over |y| <= cut_half_height_m (below half the outer radius; through the strip's
      * ends into the air when taller than the strip), along which vc_mesh_slide cuts the
      * mesh; the gap's label point moves off it. */
     double gap_half_height_m, cut_half_height_m;
 } vc_mesh_geom;
+/* The sliding cut's |x| (one key): VC_MESH_CUT_FRAC of the clearance out from the coil's
+ * face, outside the Maxwell-stress shell (half the clearance, fem_actuator.c) so that the
+ * band's re-zipped triangles stay out of the stress integral. */
+#define VC_MESH_CUT_FRAC 0.7
+double vc_mesh_cut_x(const vc_mesh_geom *g);
 #define VC_MESH_MAX_KEYS 16
 
 /* A sensible default for the paper's device: 1 mm-scale sizes, quarter model. */

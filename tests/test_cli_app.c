@@ -90,12 +90,13 @@ static void test_fem_sweep_in_memory(void **state)
     vc_design_free(&df);
 }
 
-/* The centre of a stroke is the half-model solve at rest with the design current. */
+/* The centre of a stroke re-meshed per position (--remesh) is the half-model solve at
+ * rest with the design current; on the sliding mesh it agrees within 0.05 %. */
 static void test_stroke_centre(void **state)
 {
     (void)state;
     vc_design_file *df = load(NULL);
-    vc_app_stroke_opts so = {.x_from_m = -2e-3, .x_to_m = 2e-3, .steps = 3};
+    vc_app_stroke_opts so = {.x_from_m = -2e-3, .x_to_m = 2e-3, .steps = 3, .remesh = 1};
     vc_app_fem_opts_default(&so.fem);
     vc_app_stroke_result *r = malloc(sizeof *r);
     assert_non_null(r);
@@ -112,6 +113,9 @@ static void test_stroke_centre(void **state)
     assert_true(r->F_N[1] == f.out.force_N);
     assert_true(r->Kf_N_per_A[1] == f.out.force_N / f.in.current_A);
     assert_true(fabs(r->loss_lo - (1 - r->Kf_N_per_A[0] / r->Kf_N_per_A[r->imax])) < 1e-15);
+    so.remesh = 0;
+    assert_int_equal(vc_app_stroke(&df->d, &so, r, &err), VC_OK);
+    assert_true(fabs(r->F_N[1] / f.out.force_N - 1) < 5e-4);
     /* too few steps are refused */
     so.steps = 1;
     assert_int_equal(vc_app_stroke(&df->d, &so, r, &err), VC_ERR_USAGE);

@@ -68,7 +68,7 @@ static void test_slide_mesh(void **state)
     design_in(&in, iron, sizeof iron);
     const vc_mesh_geom *g = &in.geom;
     double yc1 = 0.5 * g->coil_window + g->coil_height;
-    vc_mesh_slide_opts so = {0.5 * (g->coil_thickness + g->coil_clearance), yc1,
+    vc_mesh_slide_opts so = {vc_mesh_cut_x(g), yc1,
                              yc1 + 3 * STROKE, 1};
     vc_mesh_geom gc = *g;
     gc.cut_half_height_m = so.y_cut_m;
