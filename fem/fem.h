@@ -355,6 +355,15 @@ typedef struct {
 vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_design_current,
                              double current_A, vc_fem_round_out *out, vc_error *err);
 
+/* A round stroke sweep (fem_axi_stroke.c): vc_fem_round_solve at each of n positions
+ * x_m[], on jobs threads (0: every online core); the same bits for any jobs.
+ * VC_ERR_INPUT for n < 1 or jobs < 0; the first failing position's error (lowest
+ * index), prefixed with its position. */
+vc_status vc_fem_round_stroke(const vc_design *d, const double *x_m, int n, int use_design_current,
+                              double current_A, int jobs, vc_fem_round_out *out, vc_error *err);
+/* Threads for jobs: jobs itself (at most 64), or the online cores when jobs <= 0. */
+int vc_fem_jobs_auto(int jobs);
+
 /* The field map of a round design (fem_axi_map.c): one coupled solve with the
  * coil at position_m carrying current_A, sampled on an nx x ny grid over the
  * device plus a margin, [0, r1] x [z0, z1] (set here, metres, the model's z):
@@ -493,7 +502,7 @@ void vc_fem_actuator_free(vc_fem_actuator **act);
  * mesh is the sliding one, so the figures differ from a re-meshed position's by the
  * discretisation error, not by a new mesh's noise. The same bits for any jobs. */
 typedef struct {
-    int jobs;   /* threads, >= 1 */
+    int jobs;   /* threads (0: every online core, vc_fem_jobs_auto) */
     int chains; /* blocks of positions solved one after the other from one cold start
                    each (the unit of parallel work; the results depend on it, not on
                    jobs); default 2 */

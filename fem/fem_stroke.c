@@ -344,9 +344,9 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
                               vc_fem_stroke_info *info, vc_error *err)
 {
     memset(info, 0, sizeof *info);
-    if (n < 1 || o->jobs < 1 || o->chains < 1 || o->window < 1)
+    if (n < 1 || o->jobs < 0 || o->chains < 1 || o->window < 1)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stroke: %d positions, %d jobs, %d "
-                            "chains (each must be >= 1)", n, o->jobs, o->chains);
+                            "chains (positions and chains >= 1, jobs >= 0)", n, o->jobs, o->chains);
     double S = 0.0;
     for (int i = 0; i < n; i++) {
         if (!isfinite(x_m[i]) || (i > 0 && !(x_m[i] > x_m[i - 1])))
@@ -386,7 +386,7 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
         c[k] = (chain){&g, base, &so, x_m, (int)((long)n * k / nc), (int)((long)n * (k + 1) / nc),
                        out, seed, o->window, x_m[is], VC_OK, {0}, 180.0, {0}};
     if (st == VC_OK)
-        run_chains(c, nc, o->jobs);
+        run_chains(c, nc, vc_fem_jobs_auto(o->jobs));
     info->min_angle_deg = 180.0;
     for (int k = 0; k < nc && st == VC_OK; k++) { /* the first failing chain's error */
         st = c[k].st;

@@ -229,7 +229,31 @@ static void test_sweep_jobs(void **state)
     }
 }
 
-/* Positions not increasing, none, or no jobs: VC_ERR_INPUT. */
+/* A round design's sweep (fem_axi_stroke.c): its positions on 1 and 2 threads give the
+ * same bits, each that of the position solved alone. */
+static void test_round_jobs(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_load("data/designs/round_vca.ini", NULL, 0, &df, &err), VC_OK);
+    const double x[3] = {-2e-3, 0.0, 3e-3};
+    vc_fem_round_out a[3], b[3], one;
+    assert_int_equal(vc_fem_round_stroke(&df->d, x, 3, 1, 0.0, 1, a, &err), VC_OK);
+    assert_int_equal(vc_fem_round_stroke(&df->d, x, 3, 1, 0.0, 2, b, &err), VC_OK);
+    assert_int_equal(vc_fem_round_solve(&df->d, x[2], 1, 0.0, &one, &err), VC_OK);
+    for (int i = 0; i < 3; i++) {
+        assert_memory_equal(&a[i].Kf_N_per_A, &b[i].Kf_N_per_A, sizeof(double));
+        assert_memory_equal(&a[i].L_H, &b[i].L_H, sizeof(double));
+        assert_memory_equal(&a[i].force_stress_N, &b[i].force_stress_N, sizeof(double));
+    }
+    assert_memory_equal(&one.force_N, &b[2].force_N, sizeof(double));
+    assert_int_equal(vc_fem_round_stroke(&df->d, x, 3, 1, 0.0, -1, a, &err), VC_ERR_INPUT);
+    vc_design_free(&df);
+}
+
+/* Positions not increasing, none, or a negative number of jobs: VC_ERR_INPUT. */
 static void test_sweep_bad_input(void **state)
 {
     (void)state;
@@ -244,7 +268,7 @@ static void test_sweep_bad_input(void **state)
     const double bad[3] = {0.0, 1e-3, 1e-3}, ok[3] = {0.0, 1e-3, 2e-3};
     assert_int_equal(vc_fem_stroke_solve(&in, bad, 3, &o, out, &info, &err), VC_ERR_INPUT);
     assert_int_equal(vc_fem_stroke_solve(&in, ok, 0, &o, out, &info, &err), VC_ERR_INPUT);
-    o.jobs = 0;
+    o.jobs = -1;
     assert_int_equal(vc_fem_stroke_solve(&in, ok, 3, &o, out, &info, &err), VC_ERR_INPUT);
 }
 
@@ -255,6 +279,7 @@ int main(void)
         cmocka_unit_test(test_sweep_agrees_smooth),
         cmocka_unit_test(test_sweep_jobs),
         cmocka_unit_test(test_sweep_bad_input),
+        cmocka_unit_test(test_round_jobs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -5,7 +5,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "app/app.h"
 #include "app/size_fem.h"
@@ -428,13 +427,6 @@ static void stroke_point(vc_app_stroke_result *r, int i, double x, const vc_fem_
     r->n = i + 1;
 }
 
-/* The default number of jobs: the cores online (1 when unknown). */
-static int online_cores(void)
-{
-    long n = sysconf(_SC_NPROCESSORS_ONLN);
-    return n < 1 ? 1 : n > 64 ? 64 : (int)n;
-}
-
 static double stroke_x(const vc_app_stroke_opts *o, int i)
 {
     return o->x_from_m + (o->x_to_m - o->x_from_m) * i / (o->steps - 1);
@@ -482,7 +474,7 @@ static vc_status stroke_slide(const vc_design *d, vc_app_fem_opts *o2, const vc_
               VC_FEM_SKIP_CENTER;
     vc_fem_stroke_opts so;
     vc_fem_stroke_opts_default(&so);
-    so.jobs = o->jobs > 0 ? o->jobs : online_cores();
+    so.jobs = vc_fem_jobs_auto(o->jobs);
     vc_fem_stroke_info info;
     vc_fem_actuator_out *out = malloc((size_t)n * sizeof *out);
     if (!out)

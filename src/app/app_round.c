@@ -107,14 +107,17 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "stroke: 3..%d steps from < to",
                             VC_APP_STROKE_MAX);
     int n = o->steps, design_i = o->fem.current_A == 0.0 || o->fem.current_design;
-    for (int i = 0; i < n; i++) {
-        double x = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
-        vc_fem_round_out out;
-        vc_status st = vc_fem_round_solve(d, x, design_i, o->fem.current_A, &out, err);
-        if (st != VC_OK) {
-            vc_error_prefix(err, "coil at %.4g mm: ", x * 1e3);
-            return st;
-        }
+    double xs[VC_APP_STROKE_MAX];
+    for (int i = 0; i < n; i++)
+        xs[i] = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
+    /* the positions on o->jobs threads (fem_axi_stroke.c; the same bits for any jobs) */
+    vc_fem_round_out *outs = malloc((size_t)n * sizeof *outs);
+    vc_status st = outs ? vc_fem_round_stroke(d, xs, n, design_i, o->fem.current_A, o->jobs, outs,
+                                              err)
+                        : vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        double x = xs[i];
+        const vc_fem_round_out out = outs[i];
         r->x_m[i] = x;
         r->i_A[i] = out.current_A;
         r->F_N[i] = out.force_N;
@@ -126,6 +129,9 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
             r->i0 = i;
         r->n = i + 1;
     }
+    free(outs);
+    if (st != VC_OK)
+        return st;
     /* reluctance force by virtual work at constant current (Woodson & Melcher,
      * Electromechanical Dynamics, 3.1): (1/2) i^2 dL/dx */
     for (int i = 0; i < n; i++) {
