@@ -5,7 +5,8 @@
  * the largest Kf difference and the third and fifth differences of Kf(x). Then one
  * solve at about 72k triangles with its meshing: nested (the default), cold, and with
  * the figures a sweep skips. Prints, never asserts; the machine is shared, so each
- * figure is the best of REPEAT runs. Argument: a size_scale to run that size alone. */
+ * figure is the best of REPEAT runs. Argument: a size_scale to run that sweep alone, or
+ * "solve" for the single solves alone. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -142,10 +143,13 @@ int main(int argc, char **argv)
     }
     /* about 17k and 72k triangles in the half model */
     double scales[2] = {1.0, 0.48};
-    int ns = 2, rc = 0;
-    if (argc > 1) {
+    int ns = 2, rc = 0, solves = 1;
+    if (argc > 1 && strcmp(argv[1], "solve") == 0) {
+        ns = 0;
+    } else if (argc > 1) {
         scales[0] = atof(argv[1]);
         ns = 1;
+        solves = 0;
     }
     for (int k = 0; k < ns && !rc; k++)
         rc = one_size(&df->d, scales[k]);
@@ -157,7 +161,7 @@ int main(int argc, char **argv)
         unsigned skip;
     } s[3] = {{"nested (default), every figure", 1, 0}, {"cold, every figure", 0, 0},
               {"nested, the sweep's figures", 1, sweep_skip}};
-    for (int k = 0; k < 3 && !rc && argc <= 1; k++) {
+    for (int k = 0; k < 3 && !rc && solves; k++) {
         double c, w;
         int tri;
         rc = one_solve(&df->d, 0.48, s[k].nested, s[k].skip, &c, &w, &tri);
