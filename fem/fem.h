@@ -494,6 +494,12 @@ const vc_mesh_layout *vc_fem_actuator_layout(const vc_fem_actuator *act);
 vc_fem *vc_fem_actuator_engine(vc_fem_actuator *act);
 void vc_fem_actuator_free(vc_fem_actuator **act);
 
+/* n independent solves (in[i] -> out[i], as vc_fem_actuator_solve without the actuator)
+ * on jobs threads (0: every online core): a sweep of a design key. The same bits for any
+ * jobs. On failure *failed is the lowest failing index and err its error. */
+vc_status vc_fem_actuator_solve_many(const vc_fem_actuator_in *in, int n, int jobs,
+                                     vc_fem_actuator_out *out, int *failed, vc_error *err);
+
 /* ------------------------------------------------ stroke sweeps (fem_stroke.c)
  * The actuator solved at n coil positions x_m[] (increasing; in->geom.position is
  * ignored) on one sliding mesh (mesh/mesh.h vc_mesh_slide; docs/fem.md "Stroke

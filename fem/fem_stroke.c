@@ -404,3 +404,66 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
     info->wall_s = now_s() - t0;
     return st;
 }
+
+/* ------------------------------------------- independent solves on threads */
+
+typedef struct {
+    const vc_fem_actuator_in *in;
+    vc_fem_actuator_out *out;
+    vc_status *st;
+    vc_error *err;
+    int n, worker, jobs;
+} many_work;
+
+static void *many_worker(void *p)
+{
+    many_work *w = p;
+    for (int i = w->worker; i < w->n; i += w->jobs)
+        w->st[i] = vc_fem_actuator_solve(&w->in[i], &w->out[i], NULL, NULL, NULL, &w->err[i]);
+    return NULL;
+}
+
+vc_status vc_fem_actuator_solve_many(const vc_fem_actuator_in *in, int n, int jobs,
+                                     vc_fem_actuator_out *out, int *failed, vc_error *err)
+{
+    *failed = -1;
+    if (n < 1 || jobs < 0)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: %d solves on %d jobs", n, jobs);
+    jobs = vc_fem_jobs_auto(jobs);
+    if (jobs > n)
+        jobs = n;
+    vc_status *st = calloc((size_t)n, sizeof *st), res = VC_OK;
+    vc_error *e = calloc((size_t)n, sizeof *e);
+    many_work *w = calloc((size_t)jobs, sizeof *w);
+    pthread_t *th = calloc((size_t)jobs, sizeof *th);
+    int *started = calloc((size_t)jobs, sizeof *started);
+    if (!st || !e || !w || !th || !started) {
+        res = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        goto done;
+    }
+    for (int k = 0; k < jobs; k++)
+        w[k] = (many_work){in, out, st, e, n, k, jobs};
+    for (int k = 1; k < jobs; k++)
+        started[k] = pthread_create(&th[k], NULL, many_worker, &w[k]) == 0;
+    many_worker(&w[0]);
+    for (int k = 1; k < jobs; k++) {
+        if (started[k])
+            pthread_join(th[k], NULL);
+        else
+            many_worker(&w[k]);
+    }
+    for (int i = 0; i < n && res == VC_OK; i++)
+        if ((res = st[i]) != VC_OK) {
+            *failed = i;
+            if (err)
+                *err = e[i];
+        }
+done:
+    free(st);
+    free(e);
+    free(w);
+    free(th);
+    free(started);
+    return res;
+}
+

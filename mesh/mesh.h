@@ -81,9 +81,10 @@ typedef struct {
     double gap_half_height_m, cut_half_height_m;
 } vc_mesh_geom;
 /* The sliding cut's |x| (one key): VC_MESH_CUT_FRAC of the clearance out from the coil's
- * face, outside the Maxwell-stress shell (half the clearance, fem_actuator.c) so that the
- * band's re-zipped triangles stay out of the stress integral. */
-#define VC_MESH_CUT_FRAC 0.7
+ * face. Mid-clearance leaves the most room on both sides of the band (measured: the
+ * Maxwell-stress force within 0.13 % of the Lorentz force over the default sweep at 0.5,
+ * 0.20 % at 0.7, and 0.4 % against 0.6 % at size_scale 2). */
+#define VC_MESH_CUT_FRAC 0.5
 double vc_mesh_cut_x(const vc_mesh_geom *g);
 #define VC_MESH_MAX_KEYS 16
 

@@ -253,6 +253,35 @@ static void test_round_jobs(void **state)
     vc_design_free(&df);
 }
 
+/* Independent solves on threads (a design-key sweep): 1 and 2 jobs give the same bits,
+ * each that of the solve alone; a bad input reports its index. */
+static void test_solve_many(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in[3];
+    char iron[600];
+    design_in(&in[0], iron, sizeof iron);
+    in[0].mesh.size_scale = 2.0;
+    in[1] = in[2] = in[0];
+    in[1].geom.iron_thickness = 6e-3;
+    in[2].geom.iron_thickness = 3e-3;
+    vc_fem_actuator_out a[3], b[3], one;
+    vc_error err;
+    int failed;
+    assert_int_equal(vc_fem_actuator_solve_many(in, 3, 1, a, &failed, &err), VC_OK);
+    assert_int_equal(vc_fem_actuator_solve_many(in, 3, 2, b, &failed, &err), VC_OK);
+    assert_int_equal(vc_fem_actuator_solve(&in[2], &one, NULL, NULL, NULL, &err), VC_OK);
+    for (int i = 0; i < 3; i++) {
+        assert_memory_equal(&a[i].Kf_N_per_A, &b[i].Kf_N_per_A, sizeof(double));
+        assert_memory_equal(&a[i].L_H, &b[i].L_H, sizeof(double));
+    }
+    assert_memory_equal(&one.B_wall_mid_T, &b[2].B_wall_mid_T, sizeof(double));
+    assert_true(b[2].B_wall_mid_T > b[0].B_wall_mid_T); /* thinner wall, more loaded */
+    in[1].turns = -1.0;
+    assert_int_equal(vc_fem_actuator_solve_many(in, 3, 2, b, &failed, &err), VC_ERR_INPUT);
+    assert_int_equal(failed, 1);
+}
+
 /* Positions not increasing, none, or a negative number of jobs: VC_ERR_INPUT. */
 static void test_sweep_bad_input(void **state)
 {
@@ -280,6 +309,7 @@ int main(void)
         cmocka_unit_test(test_sweep_jobs),
         cmocka_unit_test(test_sweep_bad_input),
         cmocka_unit_test(test_round_jobs),
+        cmocka_unit_test(test_solve_many),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -385,6 +385,8 @@ typedef struct {
     const vc_app_sweep *sw;
     int set_index;          /* the override's position after the user's --set ones */
     const char *csv, *plot; /* files to write, NULL: none */
+    int jobs;               /* threads for the values (0: every online core; the same
+                               bytes for any number) */
 } vc_app_fem_sweep_opts;
 
 typedef struct {

@@ -688,25 +688,41 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
     r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
     if (!r->rows)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    for (int i = 0; i < sw->steps; i++) {
+    /* every value's inputs first (the design is changed in place), then the solves on
+     * o->jobs threads (fem/fem.h vc_fem_actuator_solve_many) */
+    int n = sw->steps, failed = -1;
+    vc_fem_actuator_in *in = calloc((size_t)n, sizeof *in);
+    vc_fem_actuator_out *out = calloc((size_t)n, sizeof *out);
+    char (*iron)[600] = calloc((size_t)n, sizeof *iron);
+    vc_status st = in && out && iron ? VC_OK
+                                     : vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        vc_actuator_params p;
+        vc_actuator a;
         double v = vc_app_sweep_value(sw, i);
-        vc_status st = vc_app_design_set_value(df, sw->index, v, o->set_index, err);
-        if (st != VC_OK)
-            return st;
-        vc_fem_actuator_in in;
-        vc_fem_actuator_out out;
-        st = fem_solve_once(&df->d, &o->fem, &in, &out, err);
-        if (st != VC_OK) {
-            vc_error_prefix(err, "%s = %.6g %s", sw->key, vc_app_sweep_display(sw, v), sw->unit);
-            return st;
-        }
-        double row[SW_NCOL] = {v, out.B_gap_mean_T, out.B_gap_center_T, out.B_wall_mid_T,
-                               out.B_iron_far_max_T, out.B_iron_max_T, out.Kf_N_per_A, out.L_H,
-                               out.newton_iterations, out.triangles};
+        if ((st = vc_app_design_set_value(df, sw->index, v, o->set_index, err)) == VC_OK &&
+            (st = fem_inputs(&df->d, &o->fem, &p, &a, &in[i], iron[i], sizeof iron[i], err)) != VC_OK)
+            failed = i;
+    }
+    if (st == VC_OK)
+        st = vc_fem_actuator_solve_many(in, n, o->jobs, out, &failed, err);
+    if (st != VC_OK && failed >= 0)
+        vc_error_prefix(err, "%s = %.6g %s", sw->key,
+                        vc_app_sweep_display(sw, vc_app_sweep_value(sw, failed)), sw->unit);
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        double row[SW_NCOL] = {vc_app_sweep_value(sw, i), out[i].B_gap_mean_T,
+                               out[i].B_gap_center_T, out[i].B_wall_mid_T, out[i].B_iron_far_max_T,
+                               out[i].B_iron_max_T, out[i].Kf_N_per_A, out[i].L_H,
+                               out[i].newton_iterations, out[i].triangles};
         memcpy(&r->rows[i * SW_NCOL], row, sizeof row);
         r->n = i + 1;
     }
-    vc_status st = strcmp(sw->key, "iron.thickness") == 0 ? ideal_ratio(df, o, r, err) : VC_OK;
+    free(in);
+    free(out);
+    free(iron);
+    if (st != VC_OK)
+        return st;
+    st = strcmp(sw->key, "iron.thickness") == 0 ? ideal_ratio(df, o, r, err) : VC_OK;
     if (st == VC_OK && o->csv)
         st = sweep_csv(o->csv, sw, r->rows, r->n, err);
     if (st == VC_OK && o->plot)

@@ -20,7 +20,8 @@ static const char USAGE[] =
     "--plot F.png   filled |B| map with flux lines over the geometry (with --sweep: the\n"
     "               gap field, iron loading and Kf against the swept key)\n"
     "--sweep K=A:B:N  one solve per value of a design key, e.g. iron.thickness=4mm:20mm:9\n"
-    "               (the mesh-independent iron figures show where the iron saturates)\n"
+    "               (the mesh-independent iron figures show where the iron saturates; the\n"
+    "               values on --jobs N threads, the same bytes for any N)\n"
     "--stroke A:B:N  Kf(x): N solves with the coil displaced from A to B (half model, the\n"
     "               design current unless --current): force, Kf, the loss at the ends and\n"
     "               the 82 % stroke limit (paper Fig. 16); --csv writes x_m,i_A,F_N for\n"
@@ -88,7 +89,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *
     vc_design_file *df = NULL;
     if ((rc = vc_cli_load_design(design, c, &df)) != 0)
         return rc;
-    vc_app_fem_sweep_opts so = {o->fem, &sw, c->n_sets + 1, o->csv, o->fem.plot};
+    vc_app_fem_sweep_opts so = {o->fem, &sw, c->n_sets + 1, o->csv, o->fem.plot, o->jobs};
     so.fem.plot = NULL;
     vc_app_fem_sweep_result r;
     vc_error err;
@@ -235,7 +236,7 @@ int vc_cli_fem(int argc, char **argv)
     if (o.csv)
         return vc_cli_usage("--csv writes the table of a --sweep or --stroke");
     if (o.jobs || o.remesh)
-        return vc_cli_usage("--jobs and --remesh are for --stroke");
+        return vc_cli_usage("--jobs is for --stroke and --sweep, --remesh for --stroke");
     vc_design_file *df = NULL;
     rc = vc_cli_load_design(c.pos[0], &c, &df);
     if (rc)
