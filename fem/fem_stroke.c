@@ -19,8 +19,8 @@
  * walked outwards); the chains run on `jobs` threads. A chain's arithmetic does not
  * depend on the thread it runs on or on the other chains, so the results are the same
  * bits for any number of jobs. Without the sliding mesh (a row of keys, the quarter
- * model) or with opts.remesh, every position is meshed and solved cold (the previous
- * method). */
+ * model, a stroke whose cut would reach beyond half the outer radius) or with
+ * opts.remesh, every position is meshed and solved cold (the previous method). */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -366,6 +366,13 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
     sweep_geom(in, S, &g, &so);
     vc_mesh *base = NULL;
     vc_status st = vc_mesh_build(&g.geom, &g.mesh, &base, err);
+    if (st == VC_ERR_INPUT) {
+        /* a stroke too long for the cut (its ends beyond half the outer radius): the
+         * previous method, every position meshed on its own */
+        st = remesh_all(in, x_m, n, out, err);
+        info->wall_s = now_s() - t0;
+        return st;
+    }
     if (st != VC_OK)
         return st;
     info->sliding = 1;

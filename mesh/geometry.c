@@ -731,8 +731,12 @@ static void add_cut(builder *b, const vc_mesh_geom *g, const vc_mesh_layout *l)
          * alike spacings wherever the column slides them past each other */
         if (g->grading > 0.0)
             add_grade(b, x, -yc, x, yc, g->h_gap);
-        if (yc > gap->rect_m[3] && b->nxl < 4) { /* the strip's inner piece: its own label */
-            b->xlabel[3 * b->nxl] = side ? -0.5 * (xs + 0.5 * g->coil_thickness)
+        /* a cut through the strip's ends splits it: the inner piece (the first cut's
+         * label, between the coil and the cut) and, in the full model, the left outer
+         * piece (the second's, mirroring the region's own label) need labels */
+        if (yc > gap->rect_m[3] && b->nxl < 4) {
+            b->xlabel[3 * b->nxl] = side ? -(0.5 * g->coil_thickness +
+                                             0.5 * (1.0 + VC_MESH_CUT_FRAC) * g->coil_clearance)
                                          : 0.5 * (xs + 0.5 * g->coil_thickness);
             b->xlabel[3 * b->nxl + 1] = 0.5 * (gap->rect_m[1] + gap->rect_m[3]);
             b->xlabel[3 * b->nxl + 2] = gap->region;

@@ -34,6 +34,7 @@ typedef struct {
     int k;          /* interior nodes of this cut */
     int end[2];     /* the cut's bottom and top end nodes (shared by both chains) */
     int *in, *out;  /* k inner (original index) and outer (copy) nodes, by rest height */
+    double sx;      /* +1 for the cut at +x_cut, -1 at -x_cut (its zip runs clockwise) */
 } cut_chain;
 
 struct vc_mesh_slide {
@@ -95,6 +96,8 @@ static void zip(const vc_mesh_slide *s, const cut_chain *c, int *tri)
             int ta[3] = {a, b, na}, tb[3] = {a, b, nb};
             double s1, s2;
             take_a = tri_min_angle(xy, ta, &s1) >= tri_min_angle(xy, tb, &s2);
+            s1 *= c->sx; /* positive: oriented as the zip runs on this side */
+            s2 *= c->sx;
             take_a = (s1 > 0.0 && take_a) || !(s2 > 0.0); /* never a folded one */
         } else if (i < c->k) {
             take_a = 1;
@@ -259,6 +262,7 @@ vc_status vc_mesh_slide_new(const vc_mesh *m, const vc_mesh_slide_opts *o, vc_me
             st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
             break;
         }
+        ch->sx = c ? -1.0 : 1.0;
         st = open_cut(s, ch, first, c ? -o->x_cut_m : o->x_cut_m, err);
         first += ch->k;
     }

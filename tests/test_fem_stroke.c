@@ -18,8 +18,8 @@
 
 #define STROKE 5e-3
 
-/* The default design's half model at rest, at the design current. */
-static void design_in(vc_fem_actuator_in *in, char *iron, size_t n)
+/* The default design's half (or another) model at rest, at the design current. */
+static void design_in_sym(vc_fem_actuator_in *in, char *iron, size_t n, vc_symmetry sym)
 {
     vc_design_file *df = NULL;
     vc_error err;
@@ -27,10 +27,15 @@ static void design_in(vc_fem_actuator_in *in, char *iron, size_t n)
     assert_int_equal(vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err), VC_OK);
     vc_fem_design_opts o;
     vc_fem_design_opts_default(&o);
-    o.symmetry = VC_SYM_HALF;
+    o.symmetry = (int)sym;
     o.current_design = 1;
     assert_int_equal(vc_fem_actuator_in_from_design(&df->d, &o, in, iron, n, &err), VC_OK);
     vc_design_free(&df);
+}
+
+static void design_in(vc_fem_actuator_in *in, char *iron, size_t n)
+{
+    design_in_sym(in, iron, n, VC_SYM_HALF);
 }
 
 static double tri_area(const vc_mesh *m, int e)
@@ -60,16 +65,17 @@ static int has_pair(const int *p, int n, int i, int j)
  * falls below 10 degrees, and the band's edges are among the pairs for those
  * displacements. A displacement larger than the stretch zone folds the air and is
  * refused; a mesh without the cut is refused. */
-static void test_slide_mesh(void **state)
+static void slide_mesh(vc_symmetry sym)
 {
-    (void)state;
     vc_fem_actuator_in in;
     char iron[600];
-    design_in(&in, iron, sizeof iron);
+    design_in_sym(&in, iron, sizeof iron, sym);
+    if (sym == VC_SYM_FULL)
+        in.mesh.size_scale = 2.0; /* twice the nodes otherwise */
     const vc_mesh_geom *g = &in.geom;
     double yc1 = 0.5 * g->coil_window + g->coil_height;
-    vc_mesh_slide_opts so = {vc_mesh_cut_x(g), yc1,
-                             yc1 + 3 * STROKE, 1};
+    vc_mesh_slide_opts so = {vc_mesh_cut_x(g), yc1, yc1 + 3 * STROKE,
+                             sym == VC_SYM_FULL ? 2 : 1};
     vc_mesh_geom gc = *g;
     gc.cut_half_height_m = so.y_cut_m;
     gc.gap_half_height_m = yc1 + STROKE;
@@ -97,15 +103,15 @@ static void test_slide_mesh(void **state)
                 double dy = m->xy[2 * t[a] + 1] - base->xy[2 * t[a] + 1];
                 if (m->region[m->tri_region[e]].kind == VC_REGION_COIL)
                     worst = fmax(worst, fabs(dy - dys[k]));
-                if (fabs(base->xy[2 * t[a]]) > so.x_cut_m * 1.0001)
+                if (fabs(base->xy[2 * t[a]]) > so.x_cut_m * 1.0001 && t[a] < base->n_nodes)
                     assert_true(dy == 0.0 && m->xy[2 * t[a]] == base->xy[2 * t[a]]);
             }
             if (e >= vc_mesh_slide_band_first(sl))
                 for (int a = 0; a < 3; a++)
                     assert_true(has_pair(pairs, np, t[a], t[(a + 1) % 3]));
         }
-        printf("# dy %+.2f mm: area %.3e of the base's off, coil nodes off by %.1e m, "
-               "min angle %.1f deg\n", dys[k] * 1e3, A / A0 - 1, worst,
+        printf("# %s, dy %+.2f mm: area %.3e of the base's off, coil nodes off by %.1e m, "
+               "min angle %.1f deg\n", vc_symmetry_str(sym), dys[k] * 1e3, A / A0 - 1, worst,
                vc_mesh_slide_min_angle(sl));
         assert_true(fabs(A / A0 - 1) < 1e-12);
         assert_true(worst < 1e-15);
@@ -120,6 +126,13 @@ static void test_slide_mesh(void **state)
     assert_null(sl);
     vc_mesh_free(&plain);
     vc_mesh_free(&base);
+}
+
+static void test_slide_mesh(void **state)
+{
+    (void)state;
+    slide_mesh(VC_SYM_HALF);
+    slide_mesh(VC_SYM_FULL); /* two cuts, the left one zipped clockwise */
 }
 
 static void sweep(const vc_fem_actuator_in *in, const double *x, int n, int remesh, int jobs,
