@@ -1,5 +1,5 @@
-/* fem_stroke.c - a stroke sweep at the cost of about one solve (docs/fem.md "Stroke
- * sweeps").
+/* fem_stroke.c - a stroke sweep at the cost of a few solves (docs/fem.md "Stroke
+ * sweeps"), and independent solves on threads (vc_fem_actuator_solve_many).
  *
  * Method. One mesh for the whole sweep: generated at rest with a cut at mid-clearance
  * and a gap strip tall enough for the stroke (vc_mesh_geom.gap_half_height_m,
@@ -7,20 +7,22 @@
  * column translates, the air above and below it stretches, a thin band along the cut
  * is zipped again). The nodes and, outside the band, the triangles never change, so
  * per chain of positions
- *  - one sparsity pattern (the mesh's plus every band pair of the chain's positions)
- *    and one CHOLMOD analysis serve every position;
- *  - Newton starts from the previous position's solution on the same nodes, and its
- *    linear solves are conjugate gradients preconditioned by the last factorisation,
- *    whichever position it came from: fem_newton.c refactors only when a CG misses its
- *    forcing term within max_cg iterations or needed more than cg_refresh of them;
+ *  - one sparsity pattern (the mesh's plus every band pair of a window of positions)
+ *    and one CHOLMOD analysis serve the window;
+ *  - Newton starts from the extrapolation of the last two positions' fields on the same
+ *    nodes, and its linear solves are conjugate gradients preconditioned by the last
+ *    factorisation, whichever position it came from; the sweep's refactor criterion
+ *    (sweep_geom) makes the next step factorise when a CG needed more than 2
+ *    iterations or missed its forcing term within 15;
  *  - the figures no caller of the sweep prints are left out (vc_fem_actuator_in.skip).
- * Positions are split into a fixed number of chains (contiguous blocks, each started
- * cold, or from a coarse mesh above 20k triangles, at its position nearest rest and
- * walked outwards); the chains run on `jobs` threads. A chain's arithmetic does not
- * depend on the thread it runs on or on the other chains, so the results are the same
- * bits for any number of jobs. Without the sliding mesh (a row of keys, the quarter
- * model, a stroke whose cut would reach beyond half the outer radius) or with
- * opts.remesh, every position is meshed and solved cold (the previous method). */
+ * One cold solve (the seed, at the position nearest rest; from a coarse mesh above 20k
+ * triangles) starts every chain. Positions are split into a fixed number of chains
+ * (contiguous blocks, each walked outwards from its position nearest rest); the chains
+ * run on `jobs` threads. A chain's arithmetic does not depend on the thread it runs on
+ * or on the other chains, so the results are the same bits for any number of jobs.
+ * Without the sliding mesh (a row of keys, the quarter model, a stroke whose cut would
+ * reach beyond half the outer radius) or with opts.remesh, every position is meshed
+ * and solved cold (the previous method). */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
@@ -322,8 +324,8 @@ static void sweep_geom(const vc_fem_actuator_in *in, double S, vc_fem_actuator_i
      * CG on the last position's factorisation; a CG that needs more than 2 iterations
      * (or misses its forcing term in 15) has the next step factorise afresh. At 8k
      * nodes a factorisation costs about 14 CG iterations on it, and a fresh one meets
-     * the later steps' tight forcing terms in 1-3 (measured: 1.5 s against 2.2 s for
-     * the solver's default 12 / 40 on grand_key's 41 positions) */
+     * the later steps' tight forcing terms in 1-3 (measured: 1.5 s against 2.2 s of CPU
+     * for the solver's default 12 / 40 on grand_key's 41 positions) */
     g->solve.cg_refresh = 2;
     g->solve.max_cg = 15;
     double h = g->geom.h_gap * (in->mesh.size_scale > 0 ? in->mesh.size_scale : 1.0);
