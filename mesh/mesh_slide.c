@@ -291,6 +291,16 @@ vc_status vc_mesh_slide_new(const vc_mesh *m, const vc_mesh_slide_opts *o, vc_me
     return st;
 }
 
+/* The band's triangles for the current coordinates of the cuts' nodes. */
+static void zip_all(vc_mesh_slide *s)
+{
+    int *band = s->mesh.tri + 3 * s->band0;
+    for (int c = 0; c < s->n_cut; c++) {
+        zip(s, &s->cut[c], band);
+        band += 3 * 2 * s->cut[c].k;
+    }
+}
+
 vc_status vc_mesh_slide_move(vc_mesh_slide *s, double dy, vc_error *err)
 {
     vc_mesh *w = &s->mesh;
@@ -298,11 +308,7 @@ vc_status vc_mesh_slide_move(vc_mesh_slide *s, double dy, vc_error *err)
         w->xy[2 * i] = s->xy0[2 * i];
         w->xy[2 * i + 1] = s->xy0[2 * i + 1] + dy * s->wt[i];
     }
-    int *band = w->tri + 3 * s->band0;
-    for (int c = 0; c < s->n_cut; c++) {
-        zip(s, &s->cut[c], band);
-        band += 3 * 2 * s->cut[c].k;
-    }
+    zip_all(s);
     s->dy = dy;
     /* quality of every triangle the move changed: moved nodes, or the band */
     double qmin = 180.0;
@@ -355,10 +361,15 @@ vc_status vc_mesh_slide_pairs(vc_mesh_slide *s, const double *dy, int n, int **p
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (band pairs)");
     double keep = s->dy;
     int np = 0;
-    vc_status st = VC_OK;
-    for (int k = 0; k < n && st == VC_OK; k++) {
-        if ((st = vc_mesh_slide_move(s, dy[k], err)) != VC_OK)
-            break;
+    for (int k = 0; k < n; k++) {
+        /* only the inner chains' nodes move for the zip (the outer copies and the ends
+         * stay at rest); the whole mesh is moved back below */
+        for (int c = 0; c < s->n_cut; c++)
+            for (int q = 0; q < s->cut[c].k; q++) {
+                int i = s->cut[c].in[q];
+                s->mesh.xy[2 * i + 1] = s->xy0[2 * i + 1] + dy[k] * s->wt[i];
+            }
+        zip_all(s);
         for (int e = s->band0; e < s->mesh.n_tri; e++) {
             const int *t = s->mesh.tri + 3 * e;
             for (int a = 0; a < 3; a++) {
@@ -369,8 +380,7 @@ vc_status vc_mesh_slide_pairs(vc_mesh_slide *s, const double *dy, int n, int **p
             }
         }
     }
-    if (st == VC_OK)
-        st = vc_mesh_slide_move(s, keep, err);
+    vc_status st = vc_mesh_slide_move(s, keep, err);
     if (st != VC_OK) {
         free(p);
         return st;
