@@ -499,7 +499,9 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
     if (o2.current_A == 0 && !o->zero_current)
         o2.current_design = 1;
     int n = o->steps;
-    vc_status st = o->remesh ? stroke_remesh(d, &o2, o, r, err) : stroke_slide(d, &o2, o, r, err);
+    /* a row of keys has no sliding mesh: the previous method, as --remesh */
+    vc_status st = o->remesh || d->fem.keys > 1 ? stroke_remesh(d, &o2, o, r, err)
+                                                : stroke_slide(d, &o2, o, r, err);
     if (st != VC_OK)
         return st;
     for (int i = 0; i < n; i++)
