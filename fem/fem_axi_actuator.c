@@ -142,10 +142,29 @@ static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *
     return VC_OK;
 }
 
+static vc_status coil_frozen_then_coupled(vc_fem *f, const round_ctx *c, const double *A_mag,
+                                          vc_fem_round_out *out, vc_error *err);
+
 /* 2. coil alone, frozen permeability: the incremental L at the magnets' point;
  * 3. coupled at the current: the force by Lorentz and by the Maxwell stress. */
 static vc_status coil_and_coupled(vc_fem *f, const round_ctx *c, vc_fem_round_out *out,
                                   vc_error *err)
+{
+    vc_status st;
+    /* the magnets' field, to start the coupled Newton from (issue 25: 3 to 4 steps
+     * instead of 8 from A = 0; the coil's field at the design current is small beside it) */
+    size_t nn = (size_t)vc_fem_mesh(f)->n_nodes;
+    double *A_mag = malloc(nn * sizeof *A_mag);
+    if (!A_mag)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (round fem)");
+    memcpy(A_mag, vc_fem_potential(f), nn * sizeof *A_mag);
+    st = coil_frozen_then_coupled(f, c, A_mag, out, err);
+    free(A_mag);
+    return st;
+}
+
+static vc_status coil_frozen_then_coupled(vc_fem *f, const round_ctx *c, const double *A_mag,
+                                          vc_fem_round_out *out, vc_error *err)
 {
     const vc_design *d = c->d;
     const double I1 = 1.0;
@@ -159,7 +178,8 @@ static vc_status coil_and_coupled(vc_fem *f, const round_ctx *c, vc_fem_round_ou
     if ((st = vc_fem_set_frozen(f, 0, err)) != VC_OK ||
         (st = vc_fem_round_materials(f, d, c->bh, d->magnet.br_T, c->N * out->current_A / c->S, err)) !=
             VC_OK ||
-        (st = solve(f, d, 0, out, err)) != VC_OK)
+        (st = vc_fem_set_potential(f, A_mag, err)) != VC_OK ||
+        (st = solve(f, d, 1, out, err)) != VC_OK)
         return st;
     if (out->current_A == 0.0)
         return VC_OK;
