@@ -175,6 +175,22 @@ const vc_mesh *vc_fem_mesh(const vc_fem *f);
  * symbolic analysis stays): the next solve starts with a fresh one. For
  * benchmarks that time cold solves. */
 void vc_fem_drop_factor(vc_fem *f);
+/* Added for stroke sweeps (fem_stroke.c). Node pairs (2 n ints, i <= j) the sparsity
+ * pattern holds beyond the mesh's triangles: a sliding band's couplings over a whole
+ * sweep (vc_mesh_slide_pairs), so one symbolic analysis serves every position. Drops
+ * the pattern; the next solve builds and analyses it. */
+vc_status vc_fem_set_extra_pairs(vc_fem *f, const int *pairs, int n, vc_error *err);
+/* The engine's mesh moved in place (coordinates; triangles within the pattern and its
+ * extra pairs; the same nodes, regions and boundary edges, the far boundary unmoved):
+ * element geometry and scatter map again. The pattern, its analysis, the last
+ * factorisation (the next solve's preconditioner) and the solution stay.
+ * VC_ERR_INPUT for a folded triangle or a pair outside the pattern. */
+vc_status vc_fem_mesh_moved(vc_fem *f, vc_error *err);
+/* What the engine's solves have cost so far, summed over vc_fem_solve calls: Newton
+ * steps, numeric factorisations, CG iterations, symbolic analyses (benchmarks). */
+enum { VC_FEM_COUNT_NEWTON, VC_FEM_COUNT_FACTOR, VC_FEM_COUNT_CG, VC_FEM_COUNT_ANALYSE,
+       VC_FEM_COUNTS };
+void vc_fem_solve_counts(const vc_fem *f, long count[VC_FEM_COUNTS]);
 /* Wall time of the last CHOLMOD symbolic analysis (0 before the first solve). */
 double vc_fem_analyse_s(const vc_fem *f);
 /* Nodal A_z (Wb/m), n_nodes values, owned by the engine (NULL before a solve). */
@@ -283,8 +299,10 @@ enum {
                                      which needs that field) */
     VC_FEM_SKIP_STRESS = 4u,      /* Kf_stress_N_per_A, force_stress_N */
     VC_FEM_SKIP_INCREMENTAL = 8u, /* L_incremental_H, L_incremental_total_H */
-    VC_FEM_SKIP_LINKAGE = 16u     /* the magnets-alone solve of a coupled run:
+    VC_FEM_SKIP_LINKAGE = 16u,    /* the magnets-alone solve of a coupled run:
                                      flux_linkage_magnet_Wb, flux_linkage_coil_Wb */
+    VC_FEM_SKIP_CENTER = 32u      /* B_gap_center_T of one key (a point location: a
+                                     search grid over a moved mesh per position) */
 };
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
 
@@ -336,6 +354,15 @@ typedef struct {
  * fails. */
 vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_design_current,
                              double current_A, vc_fem_round_out *out, vc_error *err);
+
+/* A round stroke sweep (fem_axi_stroke.c): vc_fem_round_solve at each of n positions
+ * x_m[], on jobs threads (0: every online core); the same bits for any jobs.
+ * VC_ERR_INPUT for n < 1 or jobs < 0; the first failing position's error (lowest
+ * index), prefixed with its position. */
+vc_status vc_fem_round_stroke(const vc_design *d, const double *x_m, int n, int use_design_current,
+                              double current_A, int jobs, vc_fem_round_out *out, vc_error *err);
+/* Threads for jobs: jobs itself (at most 64), or the online cores when jobs <= 0. */
+int vc_fem_jobs_auto(int jobs);
 
 /* The field map of a round design (fem_axi_map.c): one coupled solve with the
  * coil at position_m carrying current_A, sampled on an nx x ny grid over the
@@ -466,5 +493,42 @@ const vc_mesh_layout *vc_fem_actuator_layout(const vc_fem_actuator *act);
 /* The engine holding the magnets' (quarter) or coupled (half, full) field. */
 vc_fem *vc_fem_actuator_engine(vc_fem_actuator *act);
 void vc_fem_actuator_free(vc_fem_actuator **act);
+
+/* n independent solves (in[i] -> out[i], as vc_fem_actuator_solve without the actuator)
+ * on jobs threads (0: every online core): a sweep of a design key. The same bits for any
+ * jobs. On failure *failed is the lowest failing index and err its error. */
+vc_status vc_fem_actuator_solve_many(const vc_fem_actuator_in *in, int n, int jobs,
+                                     vc_fem_actuator_out *out, int *failed, vc_error *err);
+
+/* ------------------------------------------------ stroke sweeps (fem_stroke.c)
+ * The actuator solved at n coil positions x_m[] (increasing; in->geom.position is
+ * ignored) on one sliding mesh (mesh/mesh.h vc_mesh_slide; docs/fem.md "Stroke
+ * sweeps"): half and full models of one key. out[i] as vc_fem_actuator_solve's at x_m[i]
+ * with in->skip honoured (a sweep that prints Kf and the forces skips the rest); the
+ * mesh is the sliding one, so the figures differ from a re-meshed position's by the
+ * discretisation error, not by a new mesh's noise. The same bits for any jobs. */
+typedef struct {
+    int jobs;   /* threads (0: every online core, vc_fem_jobs_auto) */
+    int chains; /* blocks of positions solved one after the other from one cold start
+                   each (the unit of parallel work; the results depend on it, not on
+                   jobs); default 2 */
+    int remesh; /* 1: the previous method, every position meshed and solved cold (also
+                   what the quarter model and a row of keys get) */
+    int window; /* positions sharing one sparsity pattern and its analysis (the band's
+                   pairs over more positions fill the factor more); default 4 */
+} vc_fem_stroke_opts;
+void vc_fem_stroke_opts_default(vc_fem_stroke_opts *o);
+typedef struct {
+    int sliding;          /* 1: the sliding mesh was used, 0: re-meshed per position */
+    int chains, triangles;/* chains run; the sliding mesh's base triangles */
+    double min_angle_deg; /* smallest angle of the triangles the slide changed */
+    double mesh_s;        /* meshing (once) */
+    double wall_s;        /* the whole sweep */
+    long count[VC_FEM_COUNTS]; /* the chains' Newton steps, factorisations, CG
+                             iterations and analyses (vc_fem_solve_counts; not the seed's) */
+} vc_fem_stroke_info;
+vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, int n,
+                              const vc_fem_stroke_opts *o, vc_fem_actuator_out *out,
+                              vc_fem_stroke_info *info, vc_error *err);
 
 #endif

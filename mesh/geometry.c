@@ -54,6 +54,8 @@ typedef struct {
     int ng;
     double eps;
     int overflow;
+    double xlabel[3 * 4]; /* extra label points (x, y, region) */
+    int nxl;
     /* scratch for planarize (kept off the stack) */
     int ta[MAX_SEGS], tb[MAX_SEGS], tt[MAX_SEGS];
     double tpar[MAX_PTS];
@@ -408,6 +410,17 @@ static vc_status check_inputs(const vc_mesh_geom *g, vc_error *err)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "geometry: number of keys %d out of range 0..%d", g->n_keys,
                             VC_MESH_MAX_KEYS);
+    if (!(g->gap_half_height_m >= 0.0) || !(g->cut_half_height_m >= 0.0) ||
+        !isfinite(g->gap_half_height_m) || !isfinite(g->cut_half_height_m))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: gap and cut half-heights must be >= 0 and finite");
+    if (g->cut_half_height_m > 0.0 &&
+        (g->n_keys > 1 || g->symmetry == VC_SYM_QUARTER ||
+         !(g->cut_half_height_m < 0.5 * g->outer_radius)))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "geometry: a sliding cut needs one key, the half or full model and "
+                            "a half-height (%g m) below half the outer radius (%g m)",
+                            g->cut_half_height_m, g->outer_radius);
     if (g->iron_height <= g->magnet_gap)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "geometry: iron height (%g m) must exceed the magnet gap (%g m) "
@@ -459,7 +472,8 @@ static void layout_pieces(const vc_mesh_geom *g, vc_mesh_layout *l, const double
     const double ym0 = 0.5 * g->magnet_gap, ym1 = ym0 + g->magnet_height;
     const double yc0 = 0.5 * g->coil_window, yc1 = yc0 + g->coil_height;
     const double yi = 0.5 * g->iron_height;
-    const double ygt = fmax(ym1, yc1 + pos), ygb = fmin(-ym1, -yc1 + pos);
+    const double ygt = fmax(fmax(ym1, yc1 + pos), g->gap_half_height_m);
+    const double ygb = fmin(fmin(-ym1, -yc1 + pos), -g->gap_half_height_m);
     add_layout_piece(l, s, VC_ROLE_AIR, -1, -R, -R, R, R);
     for (int k = 0; k < nk; k++)
         add_layout_piece(l, s, VC_ROLE_GAP, k, l->key_x_m[k] - face, ygb, l->key_x_m[k] + face,
@@ -513,7 +527,8 @@ vc_status vc_mesh_layout_build(const vc_mesh_geom *g, vc_mesh_layout *l, vc_erro
     const double yc1 = 0.5 * g->coil_window + g->coil_height;
     const double yi = 0.5 * g->iron_height;
     /* the gap strip covers the magnets and both (displaced) bundles */
-    const double ygt = fmax(ym1, yc1 + pos), ygb = fmin(-ym1, -yc1 + pos);
+    const double ygt = fmax(fmax(ym1, yc1 + pos), g->gap_half_height_m);
+    const double ygb = fmin(fmin(-ym1, -yc1 + pos), -g->gap_half_height_m);
     const double xi1 = xm1[nk] + g->iron_thickness;
     l->extent_m[0] = -xi1;
     l->extent_m[1] = fmin(ygb, -yi);
@@ -639,8 +654,12 @@ static void add_layout_region(builder *b, const vc_mesh_geom *g, const vc_mesh_l
     case VC_ROLE_GAP: /* label between the bundle side and the magnet face */
         clip_rect(sym, &x0, &y0, &x1, &y1);
         add_rect_edges(b, x0, y0, x1, y1);
+        /* with a sliding cut the label moves between the cut and the magnet face */
         add_region(b, name, VC_REGION_AIR, 1 + n, g->h_gap,
-                   l->key_x_m[p->key] + 0.5 * (t + g->coil_clearance), 0.5 * (y0 + y1));
+                   l->key_x_m[p->key] + 0.5 * t +
+                       (g->cut_half_height_m > 0.0 ? 0.5 * (1.0 + VC_MESH_CUT_FRAC) : 0.5) *
+                           g->coil_clearance,
+                   0.5 * (y0 + y1));
         if (grade)
             add_corner_grades(b, x0, y0, x1, y1, hg);
         break;
@@ -691,6 +710,45 @@ static vc_status check_fits(const vc_mesh_geom *g, const vc_mesh_layout *l, vc_e
     return VC_OK;
 }
 
+double vc_mesh_cut_x(const vc_mesh_geom *g)
+{
+    return 0.5 * g->coil_thickness + VC_MESH_CUT_FRAC * g->coil_clearance;
+}
+
+/* The sliding cut of a stroke sweep (vc_mesh_geom.cut_half_height_m): a segment at
+ * mid-clearance, one per side the symmetry keeps, split where it crosses the gap
+ * strip's top and bottom edges (planarize then splits those edges there too). */
+static void add_cut(builder *b, const vc_mesh_geom *g, const vc_mesh_layout *l)
+{
+    double yc = g->cut_half_height_m, xs = vc_mesh_cut_x(g);
+    const vc_layout_piece *gap = vc_mesh_layout_find(l, VC_ROLE_GAP, 0);
+    if (!(yc > 0.0) || !gap)
+        return;
+    double y[4] = {-yc, gap->rect_m[1], gap->rect_m[3], yc};
+    for (int side = 0; side < (g->symmetry == VC_SYM_FULL ? 2 : 1); side++) {
+        double x = side ? -xs : xs;
+        /* the gap's edge length along the whole cut, so the band's two sides keep
+         * alike spacings wherever the column slides them past each other */
+        if (g->grading > 0.0)
+            add_grade(b, x, -yc, x, yc, g->h_gap);
+        /* a cut through the strip's ends splits it: the inner piece (the first cut's
+         * label, between the coil and the cut) and, in the full model, the left outer
+         * piece (the second's, mirroring the region's own label) need labels */
+        if (yc > gap->rect_m[3] && b->nxl < 4) {
+            b->xlabel[3 * b->nxl] = side ? -(0.5 * g->coil_thickness +
+                                             0.5 * (1.0 + VC_MESH_CUT_FRAC) * g->coil_clearance)
+                                         : 0.5 * (xs + 0.5 * g->coil_thickness);
+            b->xlabel[3 * b->nxl + 1] = 0.5 * (gap->rect_m[1] + gap->rect_m[3]);
+            b->xlabel[3 * b->nxl + 2] = gap->region;
+            b->nxl++;
+        }
+        for (int k = 0; k < 3; k++)
+            if (yc > gap->rect_m[3] || k == 1) /* inside the strip: one segment */
+                add_seg(b, x, yc > gap->rect_m[3] ? y[k] : -yc, x,
+                        yc > gap->rect_m[3] ? y[k + 1] : yc, VC_BND_NONE);
+    }
+}
+
 /* The builder's lists as a caller-owned PSLG. */
 static vc_status export_pslg(const builder *b, double grading, vc_pslg **out, vc_error *err)
 {
@@ -702,7 +760,9 @@ static vc_status export_pslg(const builder *b, double grading, vc_pslg **out, vc
     p->seg_tag = malloc(sizeof(int) * (size_t)b->ns);
     p->region = malloc(sizeof(vc_region) * (size_t)b->nr);
     p->grade = b->ng ? malloc(sizeof(double) * 5 * (size_t)b->ng) : NULL;
-    if (!p->xy || !p->seg || !p->seg_tag || !p->region || (b->ng && !p->grade)) {
+    p->extra_label = b->nxl ? malloc(sizeof(double) * 3 * (size_t)b->nxl) : NULL;
+    if (!p->xy || !p->seg || !p->seg_tag || !p->region || (b->ng && !p->grade) ||
+        (b->nxl && !p->extra_label)) {
         vc_pslg_free(&p);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "geometry: out of memory");
     }
@@ -719,6 +779,9 @@ static vc_status export_pslg(const builder *b, double grading, vc_pslg **out, vc
     }
     p->n_regions = b->nr;
     memcpy(p->region, b->reg, sizeof(vc_region) * (size_t)b->nr);
+    p->n_extra_labels = b->nxl;
+    if (b->nxl)
+        memcpy(p->extra_label, b->xlabel, sizeof(double) * 3 * (size_t)b->nxl);
     p->grading = grading;
     p->n_grade = b->ng;
     if (b->ng)
@@ -755,6 +818,7 @@ vc_status vc_geom_build(const vc_mesh_geom *g, vc_pslg **out, vc_error *err)
         clip_rect(g->symmetry, &x0, &y0, &x1, &y1);
         add_grade(b, x0, y0, x1, y1, g->h_air);
     }
+    add_cut(b, g, l);
     add_outer(b, g);
     if (!b->overflow)
         planarize(b);
@@ -784,6 +848,7 @@ void vc_pslg_free(vc_pslg **p)
     free((*p)->seg_tag);
     free((*p)->region);
     free((*p)->grade);
+    free((*p)->extra_label);
     free(*p);
     *p = NULL;
 }

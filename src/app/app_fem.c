@@ -381,6 +381,79 @@ static vc_status stroke_csv(const char *path, const vc_app_stroke_result *r, vc_
                         names, NC, rows, r->n, err);
 }
 
+static void stroke_point(vc_app_stroke_result *r, int i, double x, const vc_fem_actuator_in *in,
+                         const vc_fem_actuator_out *out)
+{
+    r->symmetry = vc_symmetry_str(in->geom.symmetry);
+    r->turns = in->turns;
+    r->x_m[i] = x;
+    r->i_A[i] = in->current_A;
+    r->F_N[i] = out->force_N;
+    r->F_stress_N[i] = out->force_stress_N;
+    /* at zero current the force is the cogging force and Kf is undefined */
+    r->Kf_N_per_A[i] = in->current_A != 0 ? out->force_N / in->current_A : (double)NAN;
+    r->n = i + 1;
+}
+
+static double stroke_x(const vc_app_stroke_opts *o, int i)
+{
+    return o->x_from_m + (o->x_to_m - o->x_from_m) * i / (o->steps - 1);
+}
+
+/* The previous method: every position meshed and solved on its own, every figure. */
+static vc_status stroke_remesh(const vc_design *d, vc_app_fem_opts *o2, const vc_app_stroke_opts *o,
+                               vc_app_stroke_result *r, vc_error *err)
+{
+    for (int i = 0; i < o->steps; i++) {
+        o2->position_m = stroke_x(o, i);
+        vc_fem_actuator_in in;
+        vc_fem_actuator_out out;
+        vc_status st = fem_solve_once(d, o2, &in, &out, err);
+        if (st != VC_OK) {
+            vc_error_prefix(err, "coil at %.4g mm: ", o2->position_m * 1e3);
+            return st;
+        }
+        stroke_point(r, i, o2->position_m, &in, &out);
+    }
+    return VC_OK;
+}
+
+/* One sliding mesh for every position (fem/fem.h vc_fem_stroke_solve), only the forces. */
+static vc_status stroke_slide(const vc_design *d, vc_app_fem_opts *o2, const vc_app_stroke_opts *o,
+                              vc_app_stroke_result *r, vc_error *err)
+{
+    vc_actuator_params p;
+    vc_actuator a;
+    vc_fem_actuator_in in;
+    char iron[600];
+    int n = o->steps;
+    double x[VC_APP_STROKE_MAX];
+    for (int i = 0; i < n; i++)
+        x[i] = stroke_x(o, i);
+    /* both ends checked as a position, then the inputs at rest */
+    o2->position_m = fabs(x[0]) > fabs(x[n - 1]) ? x[0] : x[n - 1];
+    vc_status st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
+    o2->position_m = 0;
+    if (st == VC_OK)
+        st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
+    if (st != VC_OK)
+        return st;
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE |
+              VC_FEM_SKIP_CENTER;
+    vc_fem_stroke_opts so;
+    vc_fem_stroke_opts_default(&so);
+    so.jobs = vc_fem_jobs_auto(o->jobs);
+    vc_fem_stroke_info info;
+    vc_fem_actuator_out *out = malloc((size_t)n * sizeof *out);
+    if (!out)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    st = vc_fem_stroke_solve(&in, x, n, &so, out, &info, err);
+    for (int i = 0; i < n && st == VC_OK; i++)
+        stroke_point(r, i, x[i], &in, &out[i]);
+    free(out);
+    return st;
+}
+
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
                         vc_error *err)
 {
@@ -394,33 +467,20 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
     if (o2.current_A == 0 && !o->zero_current)
         o2.current_design = 1;
     int n = o->steps;
-    for (int i = 0; i < n; i++) {
-        o2.position_m = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
-        vc_fem_actuator_in in;
-        vc_fem_actuator_out out;
-        vc_status st = fem_solve_once(d, &o2, &in, &out, err);
-        if (st != VC_OK) {
-            vc_error_prefix(err, "coil at %.4g mm: ", o2.position_m * 1e3);
-            return st;
-        }
-        r->symmetry = vc_symmetry_str(in.geom.symmetry);
-        r->turns = in.turns;
-        r->x_m[i] = o2.position_m;
-        r->i_A[i] = in.current_A;
-        r->F_N[i] = out.force_N;
-        r->F_stress_N[i] = out.force_stress_N;
-        /* at zero current the force is the cogging force and Kf is undefined */
-        r->Kf_N_per_A[i] = in.current_A != 0 ? out.force_N / in.current_A : (double)NAN;
+    /* a row of keys has no sliding mesh: the previous method, as --remesh */
+    vc_status st = o->remesh || d->fem.keys > 1 ? stroke_remesh(d, &o2, o, r, err)
+                                                : stroke_slide(d, &o2, o, r, err);
+    if (st != VC_OK)
+        return st;
+    for (int i = 0; i < n; i++)
         if (r->Kf_N_per_A[i] > r->Kf_N_per_A[r->imax])
             r->imax = i;
-        r->n = i + 1;
-    }
     const double *kf = r->Kf_N_per_A;
     r->loss_lo = 1 - kf[0] / kf[r->imax];
     r->loss_hi = 1 - kf[n - 1] / kf[r->imax];
     r->x_limit_lo_m = stroke_limit(r->x_m, kf, n, r->imax, -1, 0.82);
     r->x_limit_hi_m = stroke_limit(r->x_m, kf, n, r->imax, +1, 0.82);
-    vc_status st = o->csv ? stroke_csv(o->csv, r, err) : VC_OK;
+    st = o->csv ? stroke_csv(o->csv, r, err) : VC_OK;
     if (st == VC_OK && o->plot)
         st = stroke_plot(o->plot, r, err);
     return st;
@@ -598,25 +658,41 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
     r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
     if (!r->rows)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    for (int i = 0; i < sw->steps; i++) {
+    /* every value's inputs first (the design is changed in place), then the solves on
+     * o->jobs threads (fem/fem.h vc_fem_actuator_solve_many) */
+    int n = sw->steps, failed = -1;
+    vc_fem_actuator_in *in = calloc((size_t)n, sizeof *in);
+    vc_fem_actuator_out *out = calloc((size_t)n, sizeof *out);
+    char (*iron)[600] = calloc((size_t)n, sizeof *iron);
+    vc_status st = in && out && iron ? VC_OK
+                                     : vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        vc_actuator_params p;
+        vc_actuator a;
         double v = vc_app_sweep_value(sw, i);
-        vc_status st = vc_app_design_set_value(df, sw->index, v, o->set_index, err);
-        if (st != VC_OK)
-            return st;
-        vc_fem_actuator_in in;
-        vc_fem_actuator_out out;
-        st = fem_solve_once(&df->d, &o->fem, &in, &out, err);
-        if (st != VC_OK) {
-            vc_error_prefix(err, "%s = %.6g %s", sw->key, vc_app_sweep_display(sw, v), sw->unit);
-            return st;
-        }
-        double row[SW_NCOL] = {v, out.B_gap_mean_T, out.B_gap_center_T, out.B_wall_mid_T,
-                               out.B_iron_far_max_T, out.B_iron_max_T, out.Kf_N_per_A, out.L_H,
-                               out.newton_iterations, out.triangles};
+        if ((st = vc_app_design_set_value(df, sw->index, v, o->set_index, err)) == VC_OK &&
+            (st = fem_inputs(&df->d, &o->fem, &p, &a, &in[i], iron[i], sizeof iron[i], err)) != VC_OK)
+            failed = i;
+    }
+    if (st == VC_OK)
+        st = vc_fem_actuator_solve_many(in, n, o->jobs, out, &failed, err);
+    if (st != VC_OK && failed >= 0)
+        vc_error_prefix(err, "%s = %.6g %s", sw->key,
+                        vc_app_sweep_display(sw, vc_app_sweep_value(sw, failed)), sw->unit);
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        double row[SW_NCOL] = {vc_app_sweep_value(sw, i), out[i].B_gap_mean_T,
+                               out[i].B_gap_center_T, out[i].B_wall_mid_T, out[i].B_iron_far_max_T,
+                               out[i].B_iron_max_T, out[i].Kf_N_per_A, out[i].L_H,
+                               out[i].newton_iterations, out[i].triangles};
         memcpy(&r->rows[i * SW_NCOL], row, sizeof row);
         r->n = i + 1;
     }
-    vc_status st = strcmp(sw->key, "iron.thickness") == 0 ? ideal_ratio(df, o, r, err) : VC_OK;
+    free(in);
+    free(out);
+    free(iron);
+    if (st != VC_OK)
+        return st;
+    st = strcmp(sw->key, "iron.thickness") == 0 ? ideal_ratio(df, o, r, err) : VC_OK;
     if (st == VC_OK && o->csv)
         st = sweep_csv(o->csv, sw, r->rows, r->n, err);
     if (st == VC_OK && o->plot)

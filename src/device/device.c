@@ -64,6 +64,8 @@ static const struct {
     {VC_KIND_ROUND, "size --plot", "the E_j(h_b, l_b) map is the flat problem's"},
     {VC_KIND_ROUND, "size --history", "the optimiser history plot is the flat problem's"},
     {VC_KIND_ROUND, "transient --l-analytic", "the round kind has no analytic inductance"},
+    {VC_KIND_ROUND, "fem --sweep",
+     "--sweep solves the flat model at each value (use --stroke or --current-sweep)"},
     {VC_KIND_FLAT, "fem --current-sweep", "F(i) at one position is the round FEM's sweep"},
 };
 
