@@ -31,7 +31,7 @@ typedef struct {
     double F0_ad, F0_fw;
 } cmp;
 
-static void compare(vc_profile_kind kind, double h_max, double T, cmp *c)
+static void compare(vc_profile_kind kind, double h_max, int implicit, double T, cmp *c)
 {
     vc_action_params ap;
     vc_action_params_default(&ap);
@@ -39,6 +39,7 @@ static void compare(vc_profile_kind kind, double h_max, double T, cmp *c)
     vc_error_clear(&err);
     vc_fw_action_params fp;
     assert_int_equal(vc_ctl_action_params(&ap, h_max, &fp, &err), VC_OK);
+    fp.implicit = implicit;
     vc_gen_opts go;
     vc_gen_opts_default(&go);
     vc_keymotion km;
@@ -81,53 +82,76 @@ static void compare(vc_profile_kind kind, double h_max, double T, cmp *c)
     vc_action_result_free(&r);
 }
 
-/* The shipped profiles at 1 kHz: the static dip to 1e-3 N RMS, the struck touches
- * within 5 % of their RMS (the key motion is only known at the updates), the same
- * let-offs and string contacts within 0.1 ms and the hammer speed within 1 %. The
- * static weight at rest (no step yet) is the adaptive model's rest to 1e-9. */
+/* The issue's accuracy bounds on the struck touches (docs/haptic.md): F RMS difference
+ * <= 0.10 N, the hammer's speed at string contact within 1 %, let-off and string
+ * contact within 0.2 ms, the same counts of both. Returns 1 when all hold. */
+static int within_bounds(const cmp *c)
+{
+    if (c->n_letoff_fw != c->n_letoff_ad || c->n_strike_fw != c->n_strike_ad || c->n_letoff_ad < 1)
+        return 0;
+    if (!(c->rms <= 0.10) || !(fabs(c->t_letoff_fw - c->t_letoff_ad) <= 2e-4))
+        return 0;
+    if (c->n_strike_ad > 0 && !(fabs(c->t_strike_fw - c->t_strike_ad) <= 2e-4 &&
+                                fabs(c->v_strike_fw / c->v_strike_ad - 1.0) <= 0.01))
+        return 0;
+    return 1;
+}
+
+static void print_cmp(const char *what, const cmp *c)
+{
+    print_message("%s: F RMS diff %.4g N of %.4g N (max %.3g); let-off %.5f/%.5f s; strike "
+                  "%.5f/%.5f s at %.4f/%.4f m/s\n",
+                  what, c->rms, c->F_rms, c->max, c->t_letoff_ad, c->t_letoff_fw, c->t_strike_ad,
+                  c->t_strike_fw, c->v_strike_ad, c->v_strike_fw);
+}
+
+/* The shipped stepper (linearly implicit, 40 steps of 25 us per 1 kHz update, fed the
+ * exact key motion at the updates): the static dip to 1e-3 N RMS, the struck touches
+ * within the issue's bounds. The static weight at rest (no step yet) is the adaptive
+ * model's rest to 1e-9. */
 static void test_stepper_vs_adaptive(void **state)
 {
     (void)state;
     const vc_profile_kind kinds[3] = {VC_PROFILE_STATIC_DIP, VC_PROFILE_SOFT, VC_PROFILE_DOUBLE_BLOW};
     for (int k = 0; k < 3; k++) {
         cmp c;
-        compare(kinds[k], 0.0, 1e-3, &c);
-        print_message("%s: F RMS diff %.4g N of %.4g N (max %.3g); let-off %.5f/%.5f s; strike "
-                      "%.5f/%.5f s at %.4f/%.4f m/s\n",
-                      vc_profile_kind_str(kinds[k]), c.rms, c.F_rms, c.max, c.t_letoff_ad,
-                      c.t_letoff_fw, c.t_strike_ad, c.t_strike_fw, c.v_strike_ad, c.v_strike_fw);
+        compare(kinds[k], 0.0, 1, 1e-3, &c);
+        print_cmp(vc_profile_kind_str(kinds[k]), &c);
         assert_true(fabs(c.F0_fw - c.F0_ad) < 1e-9 * fabs(c.F0_ad));
-        if (kinds[k] == VC_PROFILE_STATIC_DIP)
+        if (kinds[k] == VC_PROFILE_STATIC_DIP) {
             assert_true(c.rms < 1e-3);
-        else
-            assert_true(c.rms < 0.05 * c.F_rms);
-        assert_int_equal(c.n_letoff_fw, c.n_letoff_ad);
-        assert_int_equal(c.n_strike_fw, c.n_strike_ad);
-        assert_true(c.n_letoff_ad >= 1);
-        assert_true(fabs(c.t_letoff_fw - c.t_letoff_ad) < 1e-4);
-        if (c.n_strike_ad > 0) {
-            assert_true(fabs(c.t_strike_fw - c.t_strike_ad) < 1e-4);
-            assert_true(fabs(c.v_strike_fw / c.v_strike_ad - 1.0) < 0.01);
+            assert_true(c.n_letoff_ad >= 1 && c.n_letoff_fw == c.n_letoff_ad);
+            assert_true(fabs(c.t_letoff_fw - c.t_letoff_ad) < 2e-4);
+        } else {
+            assert_true(within_bounds(&c));
         }
     }
 }
 
-/* The documented stability limit: at the bound the double blow agrees; at four times
- * the bound the explicit step loses it (contacts ring and re-strike). */
-static void test_substep_limit(void **state)
+/* The bounds can fail: the same touches with the stepper made worse - the step twice
+ * as long (50 us), or the implicit term removed (semi-implicit Euler at 25 us, four
+ * times its stability bound) - break them; the semi-implicit Euler of before, at its
+ * bound (5.73 us, 175 steps per update), meets them. */
+static void test_stepper_made_worse(void **state)
 {
     (void)state;
     vc_action_params ap;
     vc_action_params_default(&ap);
     double hb = vc_ctl_action_substep(&ap, VC_CTL_ACTION_F_MAX_N);
-    print_message("sub-step bound %.4g us\n", 1e6 * hb);
-    assert_true(hb > 1e-6 && hb < 2e-5);
-    cmp ok, bad;
-    compare(VC_PROFILE_DOUBLE_BLOW, hb, 1e-3, &ok);
-    compare(VC_PROFILE_DOUBLE_BLOW, 4.0 * hb, 1e-3, &bad);
-    print_message("double blow at h %.3g us: %.4g N; at 4 h: %.4g N\n", 1e6 * hb, ok.rms, bad.rms);
-    assert_true(ok.rms < 0.05 * ok.F_rms);
-    assert_true(bad.rms > 5.0 * ok.rms);
+    print_message("semi-implicit bound %.4g us, implicit step %.4g us\n", 1e6 * hb,
+                  1e6 * VC_CTL_ACTION_STEP_S);
+    assert_true(hb > 1e-6 && hb < 2e-5 && VC_CTL_ACTION_STEP_S > 4.0 * hb);
+    cmp twice, explicit_big, explicit_ok;
+    compare(VC_PROFILE_DOUBLE_BLOW, 2.0 * VC_CTL_ACTION_STEP_S, 1, 1e-3, &twice);
+    compare(VC_PROFILE_DOUBLE_BLOW, VC_CTL_ACTION_STEP_S, 0, 1e-3, &explicit_big);
+    compare(VC_PROFILE_DOUBLE_BLOW, hb, 0, 1e-3, &explicit_ok);
+    print_cmp("double blow, step x2", &twice);
+    print_cmp("double blow, no implicit term", &explicit_big);
+    print_cmp("double blow, semi-implicit at its bound", &explicit_ok);
+    assert_false(within_bounds(&twice));
+    assert_false(within_bounds(&explicit_big));
+    assert_true(explicit_big.rms > 10.0 * explicit_ok.rms);
+    assert_true(within_bounds(&explicit_ok));
 }
 
 /* Felt exponents the firmware cannot raise to (no pow), and the PZM, are refused. */
@@ -461,7 +485,7 @@ int main(void)
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stepper_vs_adaptive),
-        cmocka_unit_test(test_substep_limit),
+        cmocka_unit_test(test_stepper_made_worse),
         cmocka_unit_test(test_rejects_exponent),
         cmocka_unit_test(test_perfect_plant),
         cmocka_unit_test(test_lead_compensates_delay),

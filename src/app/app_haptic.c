@@ -235,7 +235,10 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     c->ra = ap->key_actuator_arm_m;
     c->m_key = I_key / (c->Lf * c->Lf);
     c->m_c = r->m_coil;
-    c->nsub = (int)ceil(fw->sample_period_s / r->fap.h_max_s - 1e-9);
+    /* the simulation step: the semi-implicit bound, so the acoustic reference (and the
+     * key, the coil) stay resolved whatever step the firmware stepper takes */
+    c->nsub = (int)ceil(fw->sample_period_s / vc_ctl_action_substep(ap, VC_CTL_ACTION_F_MAX_N) -
+                        1e-9);
     if (c->nsub < 1)
         c->nsub = 1;
     c->h = fw->sample_period_s / c->nsub;

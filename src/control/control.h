@@ -60,7 +60,8 @@ vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_pa
 #include "profiles/action.h"
 
 /* The firmware action model's parameters from profiles' action (control_action.c):
- * h_max_s 0 picks the sub-step from the stability bound (vc_ctl_action_substep).
+ * h_max_s 0 picks the default step VC_CTL_ACTION_STEP_S; the stepper is linearly implicit
+ * (implicit = 1; 0 is the semi-implicit Euler of before, stable below vc_ctl_action_substep).
  * VC_ERR_INPUT when a felt exponent is not a multiple of 1/2 (the firmware has no pow). */
 vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
                                vc_fw_action_params *out, vc_error *err);
@@ -72,5 +73,8 @@ double vc_ctl_action_substep(const vc_action_params *ap, double F_N);
 /* The contact force the default sub-step is stable for (N): above the string and
  * capstan peaks of the shipped fast profiles (double-blow: 60 N at the string). */
 #define VC_CTL_ACTION_F_MAX_N 100.0
+/* The linearly implicit stepper's default step (s): chosen by accuracy against the
+ * adaptive model, not by stability (docs/haptic.md, "Step and stability"). */
+#define VC_CTL_ACTION_STEP_S 25e-6
 
 #endif

@@ -113,7 +113,8 @@ vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
     o->d_engage = ap->d_engage_m;
     o->omega_eps = ap->omega_eps;
     o->g = VC_GRAVITY_M_PER_S2;
-    o->h_max_s = h_max_s > 0.0 ? h_max_s : vc_ctl_action_substep(ap, VC_CTL_ACTION_F_MAX_N);
+    o->h_max_s = h_max_s > 0.0 ? h_max_s : VC_CTL_ACTION_STEP_S;
+    o->implicit = 1;
     if (!(o->h_max_s > 0.0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "action sub-step %g s", o->h_max_s);
     return VC_OK;

@@ -127,15 +127,18 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
  *
  * The reduced grand action of profiles/action.c (wippen, hammer, damper; felt contacts
  * F = K d^p (1 + 1.5 alpha d'), escapement, repetition lever, backcheck), advanced by
- * fixed sub-steps of semi-implicit (symplectic) Euler: v += h acc(x, v), x += h v
- * (Hairer, Lubich & Wanner, Geometric Numerical Integration, 2006, I.1.2). Key motion
- * over an update interval: the quadratic through the newest filtered sample,
- * X(t) = X_k + V_k (t - t_k) + A_k (t - t_k)^2 / 2, so the state ends where the sensor
- * says the key is (causal: nothing is extrapolated past t_k).
- * Stability (docs/haptic.md): a contact of stiffness k and damping c on an inertia m
- * needs h < 2 / (c/m + sqrt(k/m)) roughly; the host picks substeps so that
- * h is below that for the stiffest felt at its largest expected force, and the
- * regularised flange friction's slope T / omega_eps / I also counts.
+ * fixed steps of a linearly implicit scheme: the stiff forces (the contacts' elastic and
+ * damping parts, the regularised flange friction) linearised about the step's start
+ * with their analytic Jacobian, the elastic part by the trapezoidal rule and the damping
+ * backward, so each step is one 2x2 solve and one scalar division, with no iteration
+ * (Baraff & Witkin, SIGGRAPH 1998; a W-method, Hairer & Wanner, Solving ODEs II, IV.7).
+ * On the linear contact m x'' + c x' + k x = 0 it is passive for every h > 0: the
+ * modified energy m v^2/2 + k x^2/2 + c h v^2/4 falls by c h ((v0 + v1)/2)^2 per step
+ * (docs/haptic.md, "Stepper"). Key motion over an update interval: the quadratic through
+ * the newest filtered sample, X(t) = X_k + V_k (t - t_k) + A_k (t - t_k)^2 / 2, taken at
+ * each step's middle for the forces and at its end for the output. The default step is
+ * 25 us (40 per 1 ms update, chosen by accuracy: vc_ctl_action_params); implicit = 0
+ * gives the semi-implicit Euler of before, stable only below ~5.7 us.
  * Freestanding: no libm. Felt exponents must be multiples of 1/2 (d^p = d^n sqrt(d),
  * sqrt by Newton iteration); tanh through a scaled Taylor exp; cos/sin of the hammer
  * angle by Taylor series (|phi| < 1 rad). Fixed-size state, no allocation. */
@@ -164,6 +167,9 @@ typedef struct {
     int cp2[6];
     vc_fw_real omega_eps, g;
     vc_fw_real h_max_s;          /* largest sub-step */
+    int implicit;                /* 1: linearly implicit Euler (the contacts' and the
+                                    friction's Jacobian in the step); 0: semi-implicit
+                                    Euler (stable only below the explicit bound) */
 } vc_fw_action_params;
 
 enum { VC_FW_C_CAP = 0, VC_FW_C_JACK, VC_FW_C_RAIL, VC_FW_C_STRING, VC_FW_C_BC, VC_FW_C_DAMPER };
@@ -184,6 +190,7 @@ typedef struct {
     vc_fw_real th_w0, th_h0, z_d0, th_hs, y_lo, y_ds; /* rest and stop geometry */
     int jack_out, releasing, toe_on, bc_armed, bc_caught, in_string;
     vc_fw_real bc_X;
+    vc_fw_real wh_prev;          /* hammer rate at the previous step (the catch) */
     vc_fw_real t;                /* time of the state */
     int started;
     vc_fw_real X, V;             /* key-front dip and speed of the last sub-step */

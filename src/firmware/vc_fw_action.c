@@ -105,13 +105,27 @@ static void fw_cossin(R x, R *c, R *s)
     *s = ss;
 }
 
-/* Hunt-Crossley contact K d^p (1 + 1.5 alpha d'), clipped at >= 0 (action.c). */
-static R hc(const vc_fw_action_params *p, int c, R d, R dd)
+/* Hunt-Crossley contact K d^p (1 + 1.5 alpha d'), clipped at >= 0 (action.c), with its
+ * partial derivatives: *k = dF/dd = p K d^(p-1) (1 + 1.5 alpha d'),
+ * *c = dF/dd' = 1.5 alpha K d^p (both 0 where the law is clipped); one square root. */
+static R hc_d(const vc_fw_action_params *p, int c, R d, R dd, R *k, R *cd)
 {
+    *k = *cd = 0;
     if (d <= 0)
         return 0;
-    R f = p->cK[c] * fw_powh(d, p->cp2[c]) * (1 + (R)1.5 * p->calpha[c] * dd);
-    return f > 0 ? f : 0;
+    int p2 = p->cp2[c];
+    R pw1 = 1; /* d^(p-1) */
+    for (int i = 1; i < p2 / 2; i++)
+        pw1 *= d;
+    if (p2 & 1)
+        pw1 *= fw_sqrt(d);
+    R pw = pw1 * d, damp = 1 + (R)1.5 * p->calpha[c] * dd;
+    R f = p->cK[c] * pw * damp;
+    if (!(f > 0))
+        return 0;
+    *k = (R)0.5 * (R)p2 * p->cK[c] * pw1 * damp;
+    *cd = (R)1.5 * p->calpha[c] * p->cK[c] * pw;
+    return f;
 }
 
 static R hc_elastic(const vc_fw_action_params *p, int c, R d)
@@ -128,12 +142,142 @@ static R smoothstep(R u)
     return u * u * (3 - 2 * u);
 }
 
-/* ---- forces: profiles/action.c eval_forces, term for term ---- */
+/* ---- forces: profiles/action.c eval_forces, term for term, with their Jacobian ----
+ *
+ * Q = (Q_w, Q_h) are the torques on wippen and hammer, Q_d the force on the damper. A
+ * contact whose penetration is d = g . (theta_w, theta_h) + key terms and whose force F
+ * acts on the bodies as F n contributes n (dF/dd) g^T to dQ/dtheta and n (dF/dd') g^T
+ * to dQ/domega (jac_add); the flange friction -T tanh(omega / eps) adds -T (1 - tanh^2)
+ * / eps on the diagonal of dQ/domega. Only what is stiff is kept (contacts, friction);
+ * the slow terms (gravity's cos, the escapement ramps' own slopes) are left out, which
+ * the linearly implicit step allows (a W-method: docs/haptic.md). */
 
 typedef struct {
     R Fc, Fj, Fesc, Fr, Fscrew, Fs, Fb, Fd, Fdr, Frail, Tfw, Tfh;
     R dj, ds, db, u, D, front;
+    R Jq[2][2], Jv[2][2]; /* dQ/dtheta, dQ/domega (wippen, hammer) */
+    R jd_q, jd_v;         /* dQ_d/dz, dQ_d/dv of the damper */
+    R kc, cc, kb, cb, kd, cd; /* dF/dd, dF/dd' of capstan, backcheck, damper lift */
 } forces;
+
+static void jac_add(forces *f, R n0, R n1, R g0, R g1, R k, R c)
+{
+    f->Jq[0][0] += n0 * k * g0;
+    f->Jq[0][1] += n0 * k * g1;
+    f->Jq[1][0] += n1 * k * g0;
+    f->Jq[1][1] += n1 * k * g1;
+    f->Jv[0][0] += n0 * c * g0;
+    f->Jv[0][1] += n0 * c * g1;
+    f->Jv[1][0] += n1 * c * g0;
+    f->Jv[1][1] += n1 * c * g1;
+}
+
+/* Capstan, jack with the escapement, repetition lever and drop screw. */
+static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forces *f)
+{
+    const vc_fw_action_params *p = &s->p;
+    R thw = y[0], ww = y[1], thh = y[2], wh = y[3], k, c;
+    R Lf = p->Lf, rj = p->w_rj, rr = p->h_rr;
+
+    R dc = p->r_cap * X / Lf - p->w_rc * thw;
+    R dcd = p->r_cap * V / Lf - p->w_rc * ww;
+    f->Fc = hc_d(p, VC_FW_C_CAP, dc, dcd, &f->kc, &f->cc);
+    jac_add(f, p->w_rc, 0, -p->w_rc, 0, f->kc, f->cc);
+
+    R yj = rj * thw, yr = rr * thh;
+    f->dj = yj - yr;
+    R djd = rj * ww - rr * wh;
+    f->u = (yj - s->y_lo + p->trip) / p->trip;
+    R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) / (1 - U_RELEASE));
+    f->Fj = e * hc_d(p, VC_FW_C_JACK, f->dj, djd, &k, &c);
+    R b = smoothstep(4 * f->u);
+    R esc = (f->u > 0 && f->u < 1 && !s->jack_out) ? p->esc_friction * b : 0;
+    f->Fesc = esc * f->Fj;
+    jac_add(f, -(1 + esc) * rj, rr, rj, -rr, e * k, e * c);
+
+    R yfree = yj + p->rep_free;
+    int below = yfree < s->y_ds;
+    R ylim = below ? yfree : s->y_ds;
+    R pen = ylim - yr;
+    f->Fr = 0;
+    f->Fscrew = 0;
+    R comp_r = yfree - yr, kr = 0, cr = 0, g0r = below ? rj : 0;
+    if (pen > 0) {
+        R pend = (below ? rj * ww : 0) - rr * wh;
+        R spring = comp_r > 0 ? p->rep_preload + p->rep_k * comp_r : 0;
+        R elastic = hc_elastic(p, VC_FW_C_JACK, pen);
+        R felt = elastic < spring ? hc_d(p, VC_FW_C_JACK, pen, pend, &kr, &cr) : spring;
+        if (felt < spring) {
+            f->Fr = felt;
+        } else {
+            f->Fr = spring; /* the lever follows the roller: its spring, on comp_r */
+            kr = p->rep_k;
+            cr = 0;
+            g0r = rj;
+        }
+    }
+    R ks = 0, sc = 0;
+    if (!below) {
+        R cs = yfree - s->y_ds;
+        R felt = hc_elastic(p, VC_FW_C_JACK, cs);
+        R spring = p->rep_preload + p->rep_k * cs;
+        if (felt < spring) {
+            R c2;
+            sc = hc_d(p, VC_FW_C_JACK, cs, 0, &ks, &c2);
+        } else {
+            sc = spring;
+            ks = p->rep_k;
+        }
+        f->Fscrew = sc > f->Fr ? sc - f->Fr : 0;
+    }
+    if (f->Fscrew > 0) {
+        /* the lever on the drop screw: the wippen carries sc (on its own rise), the
+         * hammer the felt on the roller */
+        jac_add(f, 0, rr, 0, -rr, kr, cr);
+        jac_add(f, -rj, 0, rj, 0, ks, 0);
+    } else {
+        jac_add(f, -rj, rr, g0r, -rr, kr, cr);
+    }
+}
+
+/* String, rest rail, backcheck (and its friction hold on a caught tail). */
+static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forces *f)
+{
+    const vc_fw_action_params *p = &s->p;
+    R thh = y[2], wh = y[3], k, c;
+    R Ls = p->h_Ls;
+    f->ds = Ls * (thh - s->th_hs);
+    f->Fs = hc_d(p, VC_FW_C_STRING, f->ds, Ls * wh, &k, &c);
+    jac_add(f, 0, -Ls, 0, Ls, k, c);
+    f->D = p->h_blow - Ls * (thh - s->th_h0);
+    R drail = f->D - p->h_blow - p->rail_gap;
+    f->Frail = hc_d(p, VC_FW_C_RAIL, drail, -Ls * wh, &k, &c);
+    jac_add(f, 0, Ls, 0, -Ls, k, c);
+
+    R Dc = p->bc_check + p->bc_gain * (p->dip - X);
+    R rt = p->h_rt / Ls;
+    f->db = rt * (f->D - Dc);
+    R dbd = rt * (-Ls * wh + p->bc_gain * V);
+    f->Fb = 0;
+    k = c = 0;
+    if (s->bc_armed)
+        f->Fb = hc_d(p, VC_FW_C_BC, f->db, dbd, &k, &c);
+    if (s->bc_caught && f->db < 0) {
+        R ten = -BC_HOLD_K * f->db - BC_HOLD_C * dbd;
+        k = BC_HOLD_K;
+        c = BC_HOLD_C;
+        if (ten < 0)
+            ten = k = c = 0;
+        if (ten > p->bc_hold) {
+            ten = p->bc_hold;
+            k = c = 0;
+        }
+        f->Fb = -ten;
+    }
+    jac_add(f, 0, p->h_rt, 0, -p->h_rt, k, c);
+    f->kb = k;
+    f->cb = c;
+}
 
 static void eval_forces(const vc_fw_action *s, const R y[6], R X, R V, int no_key, forces *f)
 {
@@ -142,90 +286,51 @@ static void eval_forces(const vc_fw_action *s, const R y[6], R X, R V, int no_ke
         X = 0;
         V = 0;
     }
-    R thw = y[0], ww = y[1], thh = y[2], wh = y[3], zd = y[4], vd = y[5];
-    R Lf = p->Lf, Ls = p->h_Ls;
+    for (int i = 0; i < 2; i++)
+        f->Jq[i][0] = f->Jq[i][1] = f->Jv[i][0] = f->Jv[i][1] = 0;
+    eval_wippen_side(s, y, X, V, f);
+    eval_hammer_side(s, y, X, V, f);
 
-    R dc = p->r_cap * X / Lf - p->w_rc * thw;
-    R dcd = p->r_cap * V / Lf - p->w_rc * ww;
-    f->Fc = hc(p, VC_FW_C_CAP, dc, dcd);
-
-    R yj = p->w_rj * thw, yr = p->h_rr * thh;
-    f->dj = yj - yr;
-    R djd = p->w_rj * ww - p->h_rr * wh;
-    f->u = (yj - s->y_lo + p->trip) / p->trip;
-    R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) / (1 - U_RELEASE));
-    f->Fj = e * hc(p, VC_FW_C_JACK, f->dj, djd);
-    R b = smoothstep(4 * f->u);
-    f->Fesc = (f->u > 0 && f->u < 1 && !s->jack_out) ? p->esc_friction * b * f->Fj : 0;
-
-    R yfree = yj + p->rep_free;
-    R ylim = yfree < s->y_ds ? yfree : s->y_ds;
-    R pen = ylim - yr;
-    f->Fr = 0;
-    f->Fscrew = 0;
-    R comp_r = yfree - yr;
-    if (pen > 0) {
-        R pend = (yfree < s->y_ds ? p->w_rj * ww : 0) - p->h_rr * wh;
-        R spring = comp_r > 0 ? p->rep_preload + p->rep_k * comp_r : 0;
-        R elastic = hc_elastic(p, VC_FW_C_JACK, pen);
-        if (elastic < spring) {
-            R felt = hc(p, VC_FW_C_JACK, pen, pend);
-            f->Fr = felt < spring ? felt : spring;
-        } else {
-            f->Fr = spring;
-        }
-    }
-    if (yfree > s->y_ds) {
-        R c = yfree - s->y_ds;
-        R felt = hc_elastic(p, VC_FW_C_JACK, c);
-        R spring = p->rep_preload + p->rep_k * c;
-        R sc = felt < spring ? felt : spring;
-        f->Fscrew = sc > f->Fr ? sc - f->Fr : 0;
-    }
-
-    f->ds = Ls * (thh - s->th_hs);
-    f->Fs = hc(p, VC_FW_C_STRING, f->ds, Ls * wh);
-    f->D = p->h_blow - Ls * (thh - s->th_h0);
-    R drail = f->D - p->h_blow - p->rail_gap;
-    f->Frail = hc(p, VC_FW_C_RAIL, drail, -Ls * wh);
-
-    R Dc = p->bc_check + p->bc_gain * (p->dip - X);
-    R rt = p->h_rt / Ls;
-    f->db = rt * (f->D - Dc);
-    R dbd = rt * (-Ls * wh + p->bc_gain * V);
-    f->Fb = s->bc_armed ? hc(p, VC_FW_C_BC, f->db, dbd) : 0;
-    if (s->bc_caught && f->db < 0) {
-        R ten = -BC_HOLD_K * f->db - BC_HOLD_C * dbd;
-        if (ten < 0)
-            ten = 0;
-        if (ten > p->bc_hold)
-            ten = p->bc_hold;
-        f->Fb = -ten;
-    }
-
-    R rd = p->d_arm / Lf;
+    R zd = y[4], vd = y[5], k, c, k2, c2;
+    R rd = p->d_arm / p->Lf;
     R dd = rd * (X - p->d_engage) - zd;
-    f->Fd = hc(p, VC_FW_C_DAMPER, dd, rd * V - vd);
-    f->Fdr = hc(p, VC_FW_C_DAMPER, -zd, -vd);
+    f->Fd = hc_d(p, VC_FW_C_DAMPER, dd, rd * V - vd, &k, &c);
+    f->Fdr = hc_d(p, VC_FW_C_DAMPER, -zd, -vd, &k2, &c2);
+    f->kd = k;
+    f->cd = c;
+    f->jd_q = -(k + k2);
+    f->jd_v = -(c + c2);
 
-    f->Tfw = -p->w_Tf * fw_tanh(ww / p->omega_eps);
-    f->Tfh = -p->h_Tf * fw_tanh(wh / p->omega_eps);
+    R iw = 1 / p->omega_eps;
+    R tw = fw_tanh(y[1] * iw), th = fw_tanh(y[3] * iw);
+    f->Tfw = -p->w_Tf * tw;
+    f->Tfh = -p->h_Tf * th;
+    f->Jv[0][0] -= p->w_Tf * (1 - tw * tw) * iw;
+    f->Jv[1][1] -= p->h_Tf * (1 - th * th) * iw;
 
-    f->front = f->Fc * p->r_cap / Lf + f->Fb * p->bc_gain * rt + f->Fd * rd;
+    f->front = f->Fc * p->r_cap / p->Lf + f->Fb * p->bc_gain * p->h_rt / p->h_Ls + f->Fd * rd;
 }
 
-static void accelerations(const vc_fw_action *s, const R y[6], const forces *f, R acc[3])
+/* Torques on wippen and hammer, force on the damper (the right-hand sides of the
+ * equations of motion in action.c's header, before the division by the inertias). */
+static void torques(const vc_fw_action *s, const R y[6], const forces *f, R Q[3])
 {
     const vc_fw_action_params *p = &s->p;
     R c, sn;
     fw_cossin(-p->h_blow / p->h_Ls + (y[2] - s->th_h0), &c, &sn);
-    acc[0] = (f->Fc * p->w_rc - (f->Fj + f->Fesc + f->Fr + f->Fscrew) * p->w_rj - p->w_md * p->g +
-              f->Tfw) /
-             p->w_I;
-    acc[1] = ((f->Fj + f->Fr) * p->h_rr - f->Fs * p->h_Ls + (f->Fb * p->h_rt + f->Frail * p->h_Ls) -
-              p->h_m * p->g * p->h_rcom * c + f->Tfh) /
-             p->h_I;
-    acc[2] = (f->Fd + f->Fdr - p->d_m * p->g) / p->d_m;
+    Q[0] = f->Fc * p->w_rc - (f->Fj + f->Fesc + f->Fr + f->Fscrew) * p->w_rj - p->w_md * p->g +
+           f->Tfw;
+    Q[1] = (f->Fj + f->Fr) * p->h_rr - f->Fs * p->h_Ls + (f->Fb * p->h_rt + f->Frail * p->h_Ls) -
+           p->h_m * p->g * p->h_rcom * c + f->Tfh;
+    Q[2] = f->Fd + f->Fdr - p->d_m * p->g;
+}
+
+static void accelerations(const vc_fw_action *s, const R y[6], const forces *f, R acc[3])
+{
+    torques(s, y, f, acc);
+    acc[0] /= s->p.w_I;
+    acc[1] /= s->p.h_I;
+    acc[2] /= s->p.d_m;
 }
 
 /* ---- static rest: action.c's nested bisection ---- */
@@ -296,6 +401,7 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
         return -1;
     s->jack_out = s->releasing = s->toe_on = s->bc_armed = s->bc_caught = s->in_string = 0;
     s->bc_X = 0;
+    s->wh_prev = 0;
     s->lead_s = 0; /* causal unless the caller sets a lead (vc_fw.h) */
     /* far-away stops during the solve (action.c solve_rest) */
     s->th_h0 = 0;
@@ -345,23 +451,35 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
 
 /* Discrete modes after a sub-step (action.c update_modes and the strike/damper events);
  * returns 1 when a mode changed (the forces are then evaluated again). */
-static int update_modes(vc_fw_action *s, const forces *f, R X)
+/* When a quantity at value x, moving at rate r, crossed its threshold 0 before the
+ * state's time t0: linear interpolation, within the last step h (the stepper's steps
+ * are longer than the events' resolution asked of it, docs/haptic.md). */
+static R crossed_at(R t0, R h, R x, R r)
+{
+    if (!(r * x > 0))
+        return t0;
+    R back = x / r;
+    return back < h ? t0 - back : t0 - h;
+}
+
+static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
 {
     const vc_fw_action_params *p = &s->p;
     vc_fw_action_events *ev = &s->ev;
     int changed = 0;
-    R t = s->t;
+    R t = s->t - h; /* the state's time (s->t is already the step's end) */
+    R du = p->w_rj * s->y[1] / p->trip; /* rate of the trip fraction u */
     if (!s->jack_out && !s->toe_on && f->u > 0) {
         s->toe_on = 1;
         if (ev->n_trip < VC_FW_ACT_MAX_EVENTS)
-            ev->t_trip[ev->n_trip++] = t;
+            ev->t_trip[ev->n_trip++] = crossed_at(t, h, f->u, du);
     } else if (s->toe_on && (f->u <= 0 || s->jack_out)) {
         s->toe_on = 0;
     }
     if (!s->jack_out && !s->releasing && f->u >= U_RELEASE) {
         s->releasing = 1;
         if (ev->n_letoff < VC_FW_ACT_MAX_EVENTS) {
-            ev->t_letoff[ev->n_letoff] = t;
+            ev->t_letoff[ev->n_letoff] = crossed_at(t, h, f->u - U_RELEASE, du);
             ev->d_letoff[ev->n_letoff] = f->D;
             ev->v_letoff[ev->n_letoff] = p->h_Ls * s->y[3];
             ev->n_letoff++;
@@ -386,7 +504,13 @@ static int update_modes(vc_fw_action *s, const forces *f, R X)
         changed = 1;
     }
     R rt = p->h_rt / p->h_Ls;
-    if (s->bc_armed && !s->bc_caught && f->db > 0 && fw_abs(rt * p->h_Ls * s->y[3]) < (R)1e-3) {
+    /* caught when the tail comes to rest on the leather: its speed below 1 mm/s (as
+     * action.c, whose steps resolve the bounce) or, with steps longer than the bounce,
+     * its rate changing sign in contact (it stopped within the last step) */
+    R wh = s->y[3];
+    int stopped = fw_abs(rt * p->h_Ls * wh) < (R)1e-3 || (wh > 0) != (s->wh_prev > 0);
+    s->wh_prev = wh;
+    if (s->bc_armed && !s->bc_caught && f->db > 0 && stopped) {
         s->bc_caught = 1;
         s->bc_X = X;
         changed = 1;
@@ -401,7 +525,7 @@ static int update_modes(vc_fw_action *s, const forces *f, R X)
     if (!s->in_string && f->ds > 0) {
         s->in_string = 1;
         if (ev->n_strike < VC_FW_ACT_MAX_EVENTS) {
-            ev->t_strike[ev->n_strike] = t;
+            ev->t_strike[ev->n_strike] = crossed_at(t, h, f->ds, p->h_Ls * s->y[3]);
             ev->v_strike[ev->n_strike] = p->h_Ls * s->y[3];
             ev->n_strike++;
         }
@@ -413,29 +537,72 @@ static int update_modes(vc_fw_action *s, const forces *f, R X)
     return changed;
 }
 
+/* The key-front force at the end of a step, from the one at its middle by the same
+ * linearisation as the step: F + k (g.dq + g_X dX) + c (g.dv + g_X dV) per contact
+ * (dX, dV: the key from the middle to the end), clipped as its law. */
+static R front_after(const vc_fw_action *s, const forces *f, const R dq[3], const R dv[3],
+                     R dX, R dV)
+{
+    const vc_fw_action_params *p = &s->p;
+    R rt = p->h_rt / p->h_Ls, rd = p->d_arm / p->Lf, rc = p->r_cap / p->Lf;
+    R rb = rt * p->bc_gain;
+    R Fc = f->Fc + f->kc * (rc * dX - p->w_rc * dq[0]) + f->cc * (rc * dV - p->w_rc * dv[0]);
+    R Fb = f->Fb + f->kb * (rb * dX - p->h_rt * dq[1]) + f->cb * (rb * dV - p->h_rt * dv[1]);
+    R Fd = f->Fd + f->kd * (rd * dX - dq[2]) + f->cd * (rd * dV - dv[2]);
+    if (f->Fc > 0 && Fc < 0)
+        Fc = 0;
+    if (f->Fb > 0 && Fb < 0)
+        Fb = 0;
+    if (f->Fd > 0 && Fd < 0)
+        Fd = 0;
+    return Fc * rc + Fb * rb + Fd * rd;
+}
+
 vc_fw_real vc_fw_action_step(vc_fw_action *s, vc_fw_real h, vc_fw_real X, vc_fw_real V)
 {
+    const vc_fw_action_params *p = &s->p;
     forces f;
-    R acc[3];
+    R Q[3];
     R *y = s->y;
     s->t += h;
-    /* modes from the state at the start with the key where it is now, then the
-     * semi-implicit update: velocities first, positions with the new velocities */
-    eval_forces(s, y, X, V, 0, &f);
-    if (update_modes(s, &f, X))
-        eval_forces(s, y, X, V, 0, &f);
-    accelerations(s, y, &f, acc);
-    y[1] += h * acc[0];
-    y[3] += h * acc[1];
-    y[5] += h * acc[2];
-    y[0] += h * y[1];
-    y[2] += h * y[3];
-    y[4] += h * y[5];
+    /* the forces at the start of the step with the key at its middle (the trapezoidal
+     * rule's mean of the key's drive; the implicit = 0 stepper: the key at the end) */
+    int imp = p->implicit != 0;
+    R Xm = imp ? (R)0.5 * (s->X + X) : X, Vm = imp ? (R)0.5 * (s->V + V) : V;
+    eval_forces(s, y, Xm, Vm, 0, &f);
+    if (update_modes(s, &f, Xm, h))
+        eval_forces(s, y, Xm, Vm, 0, &f);
+    torques(s, y, &f, Q);
+    /* linearly implicit: the stiff forces at the end of the step linearised about its
+     * start, Q1 ~ Q + Jq (theta1 - theta) + Jv (omega1 - omega), the elastic part by the
+     * trapezoidal rule and the damping part backward (docs/haptic.md, "Stepper"):
+     *   M domega = h (Q + Jq (theta1 - theta) / 2 + Jv domega),
+     *   theta1 = theta + h (omega + domega / 2),
+     * so (M - h Jv - h^2 Jq / 4) domega = h (Q + h Jq omega / 2): one 2x2 solve (the
+     * damper apart). implicit = 0 drops the Jacobian and takes theta1 = theta + h
+     * omega1: the semi-implicit Euler of before. */
+    R hv = imp ? h : 0, hq = imp ? (R)0.5 * h : 0, hq2 = hq * hq, th = imp ? (R)0.5 : 1;
+    R a00 = p->w_I - hv * f.Jv[0][0] - hq2 * f.Jq[0][0];
+    R a01 = -hv * f.Jv[0][1] - hq2 * f.Jq[0][1];
+    R a10 = -hv * f.Jv[1][0] - hq2 * f.Jq[1][0];
+    R a11 = p->h_I - hv * f.Jv[1][1] - hq2 * f.Jq[1][1];
+    R r0 = h * (Q[0] + hq * (f.Jq[0][0] * y[1] + f.Jq[0][1] * y[3]));
+    R r1 = h * (Q[1] + hq * (f.Jq[1][0] * y[1] + f.Jq[1][1] * y[3]));
+    R idet = 1 / (a00 * a11 - a01 * a10);
+    R dv[3], dq[3];
+    dv[0] = (a11 * r0 - a01 * r1) * idet;
+    dv[1] = (a00 * r1 - a10 * r0) * idet;
+    dv[2] = h * (Q[2] + hq * f.jd_q * y[5]) / (p->d_m - hv * f.jd_v - hq2 * f.jd_q);
+    for (int i = 0; i < 3; i++) {
+        dq[i] = h * (y[2 * i + 1] + th * dv[i]);
+        y[2 * i + 1] += dv[i];
+        y[2 * i] += dq[i];
+    }
     s->X = X;
     s->V = V;
-    s->F_front = f.front;
+    s->F_front = front_after(s, &f, dq, dv, X - Xm, V - Vm);
     s->substeps++;
-    return f.front;
+    return s->F_front;
 }
 
 vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, vc_fw_real V,
