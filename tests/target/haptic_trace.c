@@ -101,9 +101,12 @@ static int write_header(const char *out, const char *design, const vc_fw_action_
         snprintf(nm, sizeof nm, "CP2_%s", cname[c]);
         fprintf(fp, "#define VC_FWA_%-16s %d /* 2 p */\n", nm, a->cp2[c]);
     }
+    fprintf(fp, "#define VC_FWA_%-16s %d /* 1: linearly implicit stepper */\n", "IMPLICIT",
+            a->implicit);
     fprintf(fp, "\n#define VC_FW_ACTION_PARAMS_INIT { \\\n");
     for (size_t k = 0; k < n; k++)
         fprintf(fp, "    .%s = (vc_fw_real)VC_FWA_%s, \\\n", d[k].field, d[k].name);
+    fprintf(fp, "    .implicit = VC_FWA_IMPLICIT, \\\n");
     const char *arr[3] = {"cK", "calpha", "cp2"}, *pre[3] = {"CK", "CALPHA", "CP2"};
     for (int j = 0; j < 3; j++) {
         fprintf(fp, "    .%s = {", arr[j]);

@@ -77,8 +77,8 @@ done
 
 # with the real-time action model: F_mod is the stepper's (vc_fw_action_fmod) in both
 # builds; each output line holds the command's and F_mod's bits. Float against the double
-# simulation is reported, not held to TOL: the stepper's 175 sub-steps per update in
-# float do not reproduce double to 1e-3 (docs/firmware.md)
+# simulation is reported, not held to TOL: the stepper's 40 steps per update in float
+# do not reproduce double to 1e-3 (docs/firmware.md)
 for tr in $HTRACES; do
     T=$TB/$tr.haptic.trace
     rc=0
@@ -337,15 +337,15 @@ BEGIN {
         ca, cb, apsz, assz, ca + cf, eta
     printf "  stack            update %d B (call graph); whole harness %d B bound, %d B measured; double build: update %d B, whole %d B bound, %d B measured\n",
         sua, saa, sta, sub_, sab, stb
-    printf "  sub-steps        %.1f per update (largest update %d) of h <= %.3f us (the stability bound, docs/haptic.md)\n",
+    printf "  steps            %.1f per update (largest update %d) of h <= %.3f us (linearly implicit; the semi-implicit bound was 5.73 us, docs/haptic.md)\n",
         sb[1], sb[2], 1e6 * hmax
     t2 = us(uaw, c2); t1 = us(uaw, c1)
-    printf "  update (float)   %6.0f insn mean (SysTick), <= %6.0f worst, %.0f per sub-step; CPI %.2f-%.2f (mix of %s to string contact, %d updates): %4.0f-%4.0f us; budget %g us, %s\n",
+    printf "  update (float)   %6.0f insn mean (SysTick), <= %6.0f worst, %.0f per step; CPI %.2f-%.2f (mix of %s to string contact, %d updates): %4.0f-%4.0f us; budget %g us, %s\n",
         ua, uaw, uaw / sb[2], c1, c2, hshort, hmix, t1, t2, bu, verdict(t2, bu)
     # what fits: the clock for the worst update at the upper CPI; or the sub-steps at this clock
     loopc = ufw * cl; per = (uaw * c2 - loopc) / sb[2]
     nfit = int((bu * clk - loopc) / per)
-    printf "  fits 1 ms        at >= %.0f MHz (worst update, upper CPI; %.0f MHz at the lower), or at %d MHz with <= %d sub-steps per update (h >= %.1f us: %.1fx the stability bound)\n",
+    printf "  fits 1 ms        at >= %.0f MHz (worst update, upper CPI; %.0f MHz at the lower), or at %d MHz with <= %d steps per update (h >= %.1f us: %.1fx the default step)\n",
         uaw * c2 / bu, uaw * c1 / bu, clk, nfit, 1e3 * bu / 1e3 / (nfit > 0 ? nfit : 1), (bu / (nfit > 0 ? nfit : 1)) / (1e6 * hmax)
     printf "  CPU load         %.0f%% at %d MHz (one update and %.0f samples per ms, mean, upper CPI)\n",
         100 * (ua * c2 + bu / bs * sf * cs) / clk / bu, clk, bu / bs
