@@ -188,6 +188,8 @@ typedef struct {
     vc_fw_action_params p;
     vc_fw_real y[6];             /* theta_w, omega_w, theta_h, omega_h, z_d, v_d */
     vc_fw_real th_w0, th_h0, z_d0, th_hs, y_lo, y_ds; /* rest and stop geometry */
+    vc_fw_real rc, rd, rt, itrip, ieps, phi0; /* r_cap/Lf, d_arm/Lf, h_rt/Ls, 1/trip,
+                                                 1/omega_eps, -blow/Ls */
     int jack_out, releasing, toe_on, bc_armed, bc_caught, in_string;
     vc_fw_real bc_X;
     vc_fw_real wh_prev;          /* hammer rate at the previous step (the catch) */

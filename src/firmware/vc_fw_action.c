@@ -56,6 +56,13 @@ static R fw_powh(R d, int p2)
     return r;
 }
 
+/* Series lengths: the double build's to 1e-16, the float build's to below half a float
+ * ulp (y <= 1/2: y^9/9! = 5e-9 relative; |x| < 1/2: x^10/10! = 3e-10), so float runs no
+ * term it cannot see. */
+#define FW_FLOAT (sizeof(R) < sizeof(double))
+#define FW_EXP_TERMS (FW_FLOAT ? 9 : 14)
+#define FW_TRIG_TERMS (FW_FLOAT ? 4 : 6)
+
 /* exp(y) for 0 <= y <= 40: halve until y <= 1/2, Taylor to y^14 (term 1e-17), square
  * back (Muller, Elementary Functions, 2006, 11.2: argument reduction by halving). */
 static R fw_exp_pos(R y)
@@ -70,7 +77,7 @@ static R fw_exp_pos(R y)
                                 1.0 / 5, 1.0 / 6,  1.0 / 7,  1.0 / 8,  1.0 / 9,
                                 1.0 / 10, 1.0 / 11, 1.0 / 12, 1.0 / 13, 1.0 / 14};
     R term = 1, sum = 1;
-    for (int n = 1; n <= 14; n++) {
+    for (int n = 1; n <= FW_EXP_TERMS; n++) {
         term *= y * inv_n[n];
         sum += term;
     }
@@ -95,7 +102,7 @@ static void fw_cossin(R x, R *c, R *s)
     static const R rc[6] = {-1.0 / 2, -1.0 / 12, -1.0 / 30, -1.0 / 56, -1.0 / 90, -1.0 / 132};
     static const R rs[6] = {-1.0 / 6, -1.0 / 20, -1.0 / 42, -1.0 / 72, -1.0 / 110, -1.0 / 156};
     R x2 = x * x, tc = 1, ts = x, sc = 1, ss = x;
-    for (int n = 0; n < 6; n++) {
+    for (int n = 0; n < FW_TRIG_TERMS; n++) {
         tc *= x2 * rc[n];
         ts *= x2 * rs[n];
         sc += tc;
@@ -160,8 +167,10 @@ typedef struct {
     R kc, cc, kb, cb, kd, cd; /* dF/dd, dF/dd' of capstan, backcheck, damper lift */
 } forces;
 
-static void jac_add(forces *f, R n0, R n1, R g0, R g1, R k, R c)
+static inline void jac_add(forces *f, R n0, R n1, R g0, R g1, R k, R c)
 {
+    if (k == 0 && c == 0)
+        return; /* a contact that is open (most of them, most of the time) */
     f->Jq[0][0] += n0 * k * g0;
     f->Jq[0][1] += n0 * k * g1;
     f->Jq[1][0] += n1 * k * g0;
@@ -177,17 +186,17 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
 {
     const vc_fw_action_params *p = &s->p;
     R thw = y[0], ww = y[1], thh = y[2], wh = y[3], k, c;
-    R Lf = p->Lf, rj = p->w_rj, rr = p->h_rr;
+    R rj = p->w_rj, rr = p->h_rr;
 
-    R dc = p->r_cap * X / Lf - p->w_rc * thw;
-    R dcd = p->r_cap * V / Lf - p->w_rc * ww;
+    R dc = s->rc * X - p->w_rc * thw;
+    R dcd = s->rc * V - p->w_rc * ww;
     f->Fc = hc_d(p, VC_FW_C_CAP, dc, dcd, &f->kc, &f->cc);
     jac_add(f, p->w_rc, 0, -p->w_rc, 0, f->kc, f->cc);
 
     R yj = rj * thw, yr = rr * thh;
     f->dj = yj - yr;
     R djd = rj * ww - rr * wh;
-    f->u = (yj - s->y_lo + p->trip) / p->trip;
+    f->u = (yj - s->y_lo + p->trip) * s->itrip;
     R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) / (1 - U_RELEASE));
     f->Fj = e * hc_d(p, VC_FW_C_JACK, f->dj, djd, &k, &c);
     R b = smoothstep(4 * f->u);
@@ -255,7 +264,7 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     jac_add(f, 0, Ls, 0, -Ls, k, c);
 
     R Dc = p->bc_check + p->bc_gain * (p->dip - X);
-    R rt = p->h_rt / Ls;
+    R rt = s->rt;
     f->db = rt * (f->D - Dc);
     R dbd = rt * (-Ls * wh + p->bc_gain * V);
     f->Fb = 0;
@@ -292,7 +301,7 @@ static void eval_forces(const vc_fw_action *s, const R y[6], R X, R V, int no_ke
     eval_hammer_side(s, y, X, V, f);
 
     R zd = y[4], vd = y[5], k, c, k2, c2;
-    R rd = p->d_arm / p->Lf;
+    R rd = s->rd;
     R dd = rd * (X - p->d_engage) - zd;
     f->Fd = hc_d(p, VC_FW_C_DAMPER, dd, rd * V - vd, &k, &c);
     f->Fdr = hc_d(p, VC_FW_C_DAMPER, -zd, -vd, &k2, &c2);
@@ -301,14 +310,14 @@ static void eval_forces(const vc_fw_action *s, const R y[6], R X, R V, int no_ke
     f->jd_q = -(k + k2);
     f->jd_v = -(c + c2);
 
-    R iw = 1 / p->omega_eps;
+    R iw = s->ieps;
     R tw = fw_tanh(y[1] * iw), th = fw_tanh(y[3] * iw);
     f->Tfw = -p->w_Tf * tw;
     f->Tfh = -p->h_Tf * th;
     f->Jv[0][0] -= p->w_Tf * (1 - tw * tw) * iw;
     f->Jv[1][1] -= p->h_Tf * (1 - th * th) * iw;
 
-    f->front = f->Fc * p->r_cap / p->Lf + f->Fb * p->bc_gain * p->h_rt / p->h_Ls + f->Fd * rd;
+    f->front = f->Fc * s->rc + f->Fb * p->bc_gain * s->rt + f->Fd * rd;
 }
 
 /* Torques on wippen and hammer, force on the damper (the right-hand sides of the
@@ -317,7 +326,7 @@ static void torques(const vc_fw_action *s, const R y[6], const forces *f, R Q[3]
 {
     const vc_fw_action_params *p = &s->p;
     R c, sn;
-    fw_cossin(-p->h_blow / p->h_Ls + (y[2] - s->th_h0), &c, &sn);
+    fw_cossin(s->phi0 + (y[2] - s->th_h0), &c, &sn);
     Q[0] = f->Fc * p->w_rc - (f->Fj + f->Fesc + f->Fr + f->Fscrew) * p->w_rj - p->w_md * p->g +
            f->Tfw;
     Q[1] = (f->Fj + f->Fr) * p->h_rr - f->Fs * p->h_Ls + (f->Fb * p->h_rt + f->Frail * p->h_Ls) -
@@ -399,6 +408,13 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
     if (!(p->w_I > 0) || !(p->h_I > 0) || !(p->d_m > 0) || !(p->h_max_s > 0) ||
         !(p->omega_eps > 0) || !(p->trip > 0) || !(p->Lf > 0) || !(p->r_act > 0))
         return -1;
+    /* ratios and reciprocals the step uses (no division there but the solve's) */
+    s->rc = p->r_cap / p->Lf;
+    s->rd = p->d_arm / p->Lf;
+    s->rt = p->h_rt / p->h_Ls;
+    s->itrip = 1 / p->trip;
+    s->ieps = 1 / p->omega_eps;
+    s->phi0 = -p->h_blow / p->h_Ls;
     s->jack_out = s->releasing = s->toe_on = s->bc_armed = s->bc_caught = s->in_string = 0;
     s->bc_X = 0;
     s->wh_prev = 0;
@@ -468,7 +484,7 @@ static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
     vc_fw_action_events *ev = &s->ev;
     int changed = 0;
     R t = s->t - h; /* the state's time (s->t is already the step's end) */
-    R du = p->w_rj * s->y[1] / p->trip; /* rate of the trip fraction u */
+    R du = p->w_rj * s->y[1] * s->itrip; /* rate of the trip fraction u */
     if (!s->jack_out && !s->toe_on && f->u > 0) {
         s->toe_on = 1;
         if (ev->n_trip < VC_FW_ACT_MAX_EVENTS)
@@ -503,7 +519,7 @@ static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
         s->bc_armed = 0;
         changed = 1;
     }
-    R rt = p->h_rt / p->h_Ls;
+    R rt = s->rt;
     /* caught when the tail comes to rest on the leather: its speed below 1 mm/s (as
      * action.c, whose steps resolve the bounce) or, with steps longer than the bounce,
      * its rate changing sign in contact (it stopped within the last step) */
@@ -544,7 +560,7 @@ static R front_after(const vc_fw_action *s, const forces *f, const R dq[3], cons
                      R dX, R dV)
 {
     const vc_fw_action_params *p = &s->p;
-    R rt = p->h_rt / p->h_Ls, rd = p->d_arm / p->Lf, rc = p->r_cap / p->Lf;
+    R rt = s->rt, rd = s->rd, rc = s->rc;
     R rb = rt * p->bc_gain;
     R Fc = f->Fc + f->kc * (rc * dX - p->w_rc * dq[0]) + f->cc * (rc * dV - p->w_rc * dv[0]);
     R Fb = f->Fb + f->kb * (rb * dX - p->h_rt * dq[1]) + f->cb * (rb * dV - p->h_rt * dv[1]);
