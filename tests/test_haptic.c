@@ -31,10 +31,10 @@ typedef struct {
     double F0_ad, F0_fw;
 } cmp;
 
-static void compare(vc_profile_kind kind, double h_max, int implicit, double T, cmp *c)
+static void compare_ap(const vc_action_params *app, vc_profile_kind kind, double h_max,
+                       int implicit, double T, cmp *c)
 {
-    vc_action_params ap;
-    vc_action_params_default(&ap);
+    vc_action_params ap = *app;
     vc_error err;
     vc_error_clear(&err);
     vc_fw_action_params fp;
@@ -80,6 +80,14 @@ static void compare(vc_profile_kind kind, double h_max, int implicit, double T, 
     c->v_strike_fw = s->ev.n_strike ? s->ev.v_strike[0] : 0;
     free(s);
     vc_action_result_free(&r);
+}
+
+/* The grand (data/actions/grand.ini's values). */
+static void compare(vc_profile_kind kind, double h_max, int implicit, double T, cmp *c)
+{
+    vc_action_params ap;
+    vc_action_params_default(&ap);
+    compare_ap(&ap, kind, h_max, implicit, T, c);
 }
 
 /* The issue's accuracy bounds on the struck touches (docs/haptic.md): F RMS difference
@@ -154,7 +162,38 @@ static void test_stepper_made_worse(void **state)
     assert_true(within_bounds(&explicit_ok));
 }
 
-/* Felt exponents the firmware cannot raise to (no pow), and the PZM, are refused. */
+/* Stein's Prellzungenmechanik in the same stepper against its own adaptive model
+ * (profiles/action_pzm.c): the same bounds on the struck touches (its let-off is the
+ * beak passing the lip's corner, as the adaptive model records it), the static dip to
+ * 1e-3 N, the rest to 1e-9; ten times the step (250 us) breaks the bounds. */
+static void test_stepper_vs_adaptive_stein(void **state)
+{
+    (void)state;
+    vc_action_params ap;
+    vc_action_params_default_pzm(&ap);
+    print_message("Stein: semi-implicit bound %.4g us\n",
+                  1e6 * vc_ctl_action_substep(&ap, VC_CTL_ACTION_F_MAX_N));
+    const vc_profile_kind kinds[3] = {VC_PROFILE_STATIC_DIP, VC_PROFILE_SOFT, VC_PROFILE_DOUBLE_BLOW};
+    for (int k = 0; k < 3; k++) {
+        cmp c;
+        compare_ap(&ap, kinds[k], 0.0, 1, 1e-3, &c);
+        print_cmp(vc_profile_kind_str(kinds[k]), &c);
+        assert_true(fabs(c.F0_fw - c.F0_ad) < 1e-9 * fabs(c.F0_ad));
+        if (kinds[k] == VC_PROFILE_STATIC_DIP) {
+            assert_true(c.rms < 1e-3);
+            assert_int_equal(c.n_letoff_fw, c.n_letoff_ad);
+        } else {
+            assert_true(within_bounds(&c));
+        }
+    }
+    cmp big;
+    compare_ap(&ap, VC_PROFILE_SOFT, 10.0 * VC_CTL_ACTION_STEP_S, 1, 1e-3, &big);
+    print_cmp("soft, step x10", &big);
+    assert_false(within_bounds(&big));
+}
+
+/* Felt exponents the firmware cannot raise to (no pow) are refused, the grand's and
+ * the PZM's. */
 static void test_rejects_exponent(void **state)
 {
     (void)state;
@@ -166,12 +205,15 @@ static void test_rejects_exponent(void **state)
     vc_error_clear(&err);
     assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "wippen.cushion_p"));
-    /* Stein's action is not in the firmware */
-    vc_action_params_default(&ap);
-    ap.kind = VC_ACTION_PZM;
+    /* Stein's action: its loop felt too */
+    vc_action_params_default_pzm(&ap);
+    ap.pzm.loop_p = 1.7;
     vc_error_clear(&err);
     assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_ERR_INPUT);
-    assert_non_null(strstr(err.msg, "pzm"));
+    assert_non_null(strstr(err.msg, "loop.p"));
+    vc_action_params_default_pzm(&ap);
+    assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_OK);
+    assert_int_equal(fp.kind, VC_FW_ACTION_PZM);
 }
 
 static vc_design_file *load(void)
@@ -456,7 +498,8 @@ static void test_passivity(void **state)
     vc_design_free(&df);
 }
 
-/* The command: JSON of the finger press, a bad drive word. */
+/* The command: JSON of the finger press, Stein's action by --action, a missing action
+ * file, a bad drive word. */
 static void test_cli(void **state)
 {
     (void)state;
@@ -473,6 +516,29 @@ static void test_cli(void **state)
     cJSON_Delete(j);
     free(out);
     free(er);
+    /* --action: Stein's PZM rendered in the loop, against its own adaptive model */
+    rc = vc_test_vcoil_run("haptic data/designs/grand_key.ini --action data/actions/stein.ini "
+                           "--drive press --json",
+                           &out, &er);
+    assert_int_equal(rc, 0);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    double ts = vc_test_json_num(j, "t_strike_s"), tsr = vc_test_json_num(j, "t_strike_ref_s");
+    v = vc_test_json_num(j, "v_strike_m_per_s");
+    vr = vc_test_json_num(j, "v_strike_ref_m_per_s");
+    print_message("Stein press: string contact %.4f s at %.4g m/s, acoustic %.4f s at %.4g m/s\n",
+                  ts, v, tsr, vr);
+    assert_true(ts > 0 && tsr > 0 && fabs(ts - tsr) < 5e-4);
+    assert_true(vr > 1.0 && fabs(v / vr - 1.0) < 0.05);
+    cJSON_Delete(j);
+    free(out);
+    free(er);
+    rc = vc_test_vcoil_run("haptic data/designs/grand_key.ini --action out/no_such_action.ini", &out,
+                           &er);
+    assert_int_equal(rc, 2);
+    assert_non_null(strstr(er, "no_such_action.ini"));
+    free(out);
+    free(er);
     rc = vc_test_vcoil_run("haptic data/designs/grand_key.ini --drive slap", &out, &er);
     assert_int_equal(rc, 1);
     assert_non_null(strstr(er, "not dip, press or finger"));
@@ -486,6 +552,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stepper_vs_adaptive),
         cmocka_unit_test(test_stepper_made_worse),
+        cmocka_unit_test(test_stepper_vs_adaptive_stein),
         cmocka_unit_test(test_rejects_exponent),
         cmocka_unit_test(test_perfect_plant),
         cmocka_unit_test(test_lead_compensates_delay),

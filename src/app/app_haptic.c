@@ -168,11 +168,7 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     vc_status st = load_action(d, o, &r->ap, err);
     if (st != VC_OK)
         return st;
-    const vc_action_params *ap = &r->ap;
-    if (ap->kind != VC_ACTION_GRAND)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "the real-time action model is the grand's (action.kind = %s)",
-                            vc_action_kind_str(ap->kind));
+    const vc_action_params *ap = &r->ap; /* the grand or Stein's PZM (vc_fw_action) */
     double I_key = o->key_inertia_kg_m2 > 0 ? o->key_inertia_kg_m2 : ap->key_inertia;
     if (!(I_key > 0) || !(o->felt_scale > 0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,

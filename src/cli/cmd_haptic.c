@@ -17,7 +17,7 @@ static const char USAGE[] =
     "                    [--filter lr|lr1|kalman]\n"
     "                    [--felt-scale S] [--lead T] [--ideal] [--passivity] [--csv F.csv]\n"
     "                    [--plot23 F.png] [--plot21 F.png] [--plot-passivity F.png]\n"
-    "                    [--set S.K=V]... [--json]\n"
+    "                    [--action F.ini] [--set S.K=V]... [--json]\n"
     "The key, Hall pair (noise, ADC), filter, real-time action model (F_mod), eq. 8, drive\n"
     "and coil (RL, back-EMF) in closed loop, against the acoustic action driven alike\n"
     "(seed 000 3.3-3.4, Figs. 21 and 23).\n"
@@ -29,6 +29,7 @@ static const char USAGE[] =
     "                file's key.inertia, 2.5e-3 kg m2 for the grand)\n"
     "--update-rate, --window, --delay, --filter  override the design's loop settings\n"
     "--felt-scale S  the rendered action's felt stiffness times S (contact softening)\n"
+    "--action F.ini  the action (grand or Stein's pzm) instead of the design's files.action\n"
     "--lead T        run the action model T ahead of the newest sample along the filter's\n"
     "                quadratic (default: the loop's mean delay, delay + half an update; 0:\n"
     "                causal, as before)\n"
@@ -98,6 +99,8 @@ static int on_opt(const char *name, const char *value, void *user)
         o->plot21 = value;
     else if (strcmp(name, "--plot-passivity") == 0)
         h->plot_pass = value;
+    else if (strcmp(name, "--action") == 0)
+        o->action = value;
     return 0;
 }
 
@@ -107,7 +110,7 @@ int vc_cli_haptic(int argc, char **argv)
                                       "--finger-k", "--finger-c", "--finger-mass",
                                       "--key-inertia", "--update-rate", "--delay", "--filter",
                                       "--felt-scale", "--lead", "--window", "--csv", "--plot23",
-                                      "--plot21", "--plot-passivity", NULL};
+                                      "--plot21", "--plot-passivity", "--action", NULL};
     static const char *const flags[] = {"--ideal", "--passivity", NULL};
     static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, NULL};
     vc_cli_common c;

@@ -1,6 +1,7 @@
 /* control_action.c - the firmware action model's parameters from profiles' action
  * (the host side of firmware/vc_fw.h vc_fw_action; method in docs/haptic.md). */
 #include <math.h>
+#include <string.h>
 
 #include "control/control.h"
 
@@ -24,8 +25,23 @@ static double contact_bound(double K, double p, double alpha, double m, double F
     return 2.0 / (c / m + sqrt(k / m));
 }
 
+/* The PZM's: its lip, loop and string on the hammer about the Kapsel, and the
+ * Kapsel's friction (the same bounds as the grand's). */
+static double pzm_substep(const vc_action_params *ap, double F_N)
+{
+    const vc_pzm_params *q = &ap->pzm;
+    double I = ap->h_inertia;
+    double h = contact_bound(q->lip_k, q->lip_p, q->lip_alpha, I / (q->beak_arm_m * q->beak_arm_m), F_N);
+    h = fmin(h, contact_bound(q->loop_k, q->loop_p, q->loop_alpha, I / (q->loop_arm_m * q->loop_arm_m), F_N));
+    h = fmin(h, contact_bound(ap->str_k, ap->str_p, ap->str_alpha,
+                              I / (ap->h_strike_arm_m * ap->h_strike_arm_m), F_N));
+    return fmin(h, 2.0 * I * ap->omega_eps / ap->h_friction_Nm);
+}
+
 double vc_ctl_action_substep(const vc_action_params *ap, double F_N)
 {
+    if (ap->kind == VC_ACTION_PZM)
+        return pzm_substep(ap, F_N);
     double m_wc = ap->w_inertia / (ap->w_capstan_arm_m * ap->w_capstan_arm_m);
     double m_wj = ap->w_inertia / (ap->w_jack_arm_m * ap->w_jack_arm_m);
     double m_hr = ap->h_inertia / (ap->h_roller_arm_m * ap->h_roller_arm_m);
@@ -45,17 +61,82 @@ double vc_ctl_action_substep(const vc_action_params *ap, double F_N)
     return h;
 }
 
+/* The shared tail: gravity, the step, the scheme. */
+static vc_status finish(const vc_action_params *ap, double h_max_s, vc_fw_action_params *o,
+                        vc_error *err)
+{
+    (void)ap;
+    o->g = VC_GRAVITY_M_PER_S2;
+    o->h_max_s = h_max_s > 0.0 ? h_max_s : VC_CTL_ACTION_STEP_S;
+    o->implicit = 1;
+    if (!(o->h_max_s > 0.0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "action sub-step %g s", o->h_max_s);
+    return VC_OK;
+}
+
+/* Stein's PZM (action_pzm.c): its contacts in the lip, loop and string slots, the rest
+ * of the contact table unused (a soft placeholder the stepper never evaluates). */
+static vc_status pzm_params(const vc_action_params *ap, double h_max_s, vc_fw_action_params *o,
+                            vc_error *err)
+{
+    const vc_pzm_params *q = &ap->pzm;
+    memset(o, 0, sizeof *o);
+    o->kind = VC_FW_ACTION_PZM;
+    for (int i = 0; i < 6; i++) {
+        o->cK[i] = 1.0;
+        o->cp2[i] = 2;
+        o->calpha[i] = 0.0;
+    }
+    struct {
+        int slot;
+        double K, p, alpha;
+        const char *name;
+    } c[3] = {{VC_FW_P_LIP, q->lip_k, q->lip_p, q->lip_alpha, "pawl.lip_p"},
+              {VC_FW_P_LOOP, q->loop_k, q->loop_p, q->loop_alpha, "loop.p"},
+              {VC_FW_C_STRING, ap->str_k, ap->str_p, ap->str_alpha, "string.p"}};
+    for (int i = 0; i < 3; i++) {
+        int p2 = half_exponent(c[i].p);
+        if (p2 < 0)
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "%s = %g: the real-time action model takes felt exponents "
+                                "that are multiples of 1/2 in [1, 4] (no pow on the target)",
+                                c[i].name, c[i].p);
+        o->cK[c[i].slot] = c[i].K;
+        o->cp2[c[i].slot] = p2;
+        o->calpha[c[i].slot] = c[i].alpha;
+    }
+    o->Lf = ap->key_front_arm_m;
+    o->r_act = ap->key_actuator_arm_m;
+    o->dip = ap->key_dip_m;
+    o->h_m = ap->h_mass_kg;
+    o->h_I = ap->h_inertia;
+    o->h_rcom = ap->h_com_arm_m;
+    o->h_Ls = ap->h_strike_arm_m;
+    o->h_blow = ap->h_blow_m;
+    o->h_Tf = ap->h_friction_Nm;
+    o->omega_eps = ap->omega_eps;
+    o->pz_rk = q->kapsel_arm_m;
+    o->pz_rb = q->beak_arm_m;
+    o->pz_rl = q->loop_arm_m;
+    o->pz_gap = q->gap_m;
+    o->pz_overhang = q->overlap_m + q->stop_shift_m;
+    o->pz_ce = q->escape_arm_m;
+    o->pz_edge = q->edge_m;
+    o->pz_mu = q->lip_mu;
+    o->pz_preload = q->spring_preload_N;
+    o->pz_k = q->spring_k;
+    return finish(ap, h_max_s, o, err);
+}
+
 vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
                                vc_fw_action_params *o, vc_error *err)
 {
     vc_status st = vc_action_validate(ap, err);
     if (st != VC_OK)
         return st;
-    if (ap->kind != VC_ACTION_GRAND)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "the real-time action model is the grand double escapement; "
-                            "action.kind = %s is not implemented in the firmware",
-                            vc_action_kind_str(ap->kind));
+    if (ap->kind == VC_ACTION_PZM)
+        return pzm_params(ap, h_max_s, o, err);
+    memset(o, 0, sizeof *o);
     struct {
         double K, p, alpha;
         const char *name;
@@ -112,10 +193,6 @@ vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
     o->d_arm = ap->d_arm_m;
     o->d_engage = ap->d_engage_m;
     o->omega_eps = ap->omega_eps;
-    o->g = VC_GRAVITY_M_PER_S2;
-    o->h_max_s = h_max_s > 0.0 ? h_max_s : VC_CTL_ACTION_STEP_S;
-    o->implicit = 1;
-    if (!(o->h_max_s > 0.0))
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "action sub-step %g s", o->h_max_s);
-    return VC_OK;
+    o->kind = VC_FW_ACTION_GRAND;
+    return finish(ap, h_max_s, o, err);
 }

@@ -170,9 +170,21 @@ typedef struct {
     int implicit;                /* 1: linearly implicit Euler (the contacts' and the
                                     friction's Jacobian in the step); 0: semi-implicit
                                     Euler (stable only below the explicit bound) */
+    int kind;                    /* VC_FW_ACTION_GRAND (0) or VC_FW_ACTION_PZM */
+    /* Stein's Prellzungenmechanik (kind PZM; profiles/action_pzm.c's model): the Kapsel's
+     * arm behind the balance pivot, the beak's and the felt loop's arms about the Kapsel,
+     * the pawl's gap, overhang (overlap + stop shift), the beak's travel along the lip per
+     * radian, the lip's corner, beak-pawl friction, the pawl spring's preload and
+     * stiffness. Its contacts use cK/calpha/cp2 at VC_FW_P_LIP, VC_FW_P_LOOP and
+     * VC_FW_C_STRING; of the grand's fields it uses Lf, r_act, dip, h_m, h_I, h_rcom,
+     * h_Ls, h_blow, h_Tf (the Kapsel's friction), omega_eps, g, h_max_s, implicit. */
+    vc_fw_real pz_rk, pz_rb, pz_rl, pz_gap, pz_overhang, pz_ce, pz_edge, pz_mu;
+    vc_fw_real pz_preload, pz_k;
 } vc_fw_action_params;
 
 enum { VC_FW_C_CAP = 0, VC_FW_C_JACK, VC_FW_C_RAIL, VC_FW_C_STRING, VC_FW_C_BC, VC_FW_C_DAMPER };
+enum { VC_FW_ACTION_GRAND = 0, VC_FW_ACTION_PZM = 1 };
+enum { VC_FW_P_LIP = 0, VC_FW_P_LOOP = 1 }; /* the PZM's contacts in cK/calpha/cp2 */
 
 /* Events of the rendered action (times in s; distances hammer-string in m). */
 typedef struct {
@@ -193,6 +205,9 @@ typedef struct {
     int jack_out, releasing, toe_on, bc_armed, bc_caught, in_string;
     vc_fw_real bc_X;
     vc_fw_real wh_prev;          /* hammer rate at the previous step (the catch) */
+    vc_fw_real pz_c0;            /* PZM: the felt loop's compression at rest */
+    int pz_front, pz_lip_on;     /* PZM: beak past the lip's corner (on the pawl's face);
+                                    the beak pressed the lip at the last step */
     vc_fw_real t;                /* time of the state */
     int started;
     vc_fw_real X, V;             /* key-front dip and speed of the last sub-step */

@@ -399,9 +399,207 @@ static R felt_compression(const vc_fw_action_params *p, int c, R F)
     return (R)0.5 * (lo + hi);
 }
 
+/* When a quantity at value x, moving at rate r, crossed its threshold 0 before the
+ * state's time t0: linear interpolation, within the last step h (the stepper's steps
+ * are longer than the events' resolution asked of it, docs/haptic.md). */
+static R crossed_at(R t0, R h, R x, R r)
+{
+    if (!(r * x > 0))
+        return t0;
+    R back = x / r;
+    return back < h ? t0 - back : t0 - h;
+}
+
+/* ---- Stein's Prellzungenmechanik: profiles/action_pzm.c's model, term for term ----
+ *
+ * One state, the hammer's rotation theta about the Kapsel (from rest, head rising) and
+ * its rate omega (y[0], y[1]); the Kapsel rides on the key, z_k = (r_k / L_f) X. The
+ * torque Q about the Kapsel and its derivatives dQ/dtheta, dQ/domega are assembled as
+ * the grand's (jac_add's rule, here 1x1): each contact n k g with g = n = the contact's
+ * arm, the three regularised frictions (Kapsel, lip, pawl face) on dQ/domega. */
+
+typedef struct {
+    R zk, vk, ak, s, dp, D, c_phi, s_phi;
+    R Fp, Fv, Ffv, Fl, Fs, Tf;
+    R Q, Jq, Jv;
+} pforces;
+
+static void pzm_pawl(const vc_fw_action *s, R th, R w, pforces *f)
+{
+    const vc_fw_action_params *p = &s->p;
+    R rb = p->pz_rb, ce = p->pz_ce, iv = s->ieps / p->h_Ls, k, c;
+    f->s = p->pz_overhang - ce * th;
+    f->dp = f->zk - rb * th - p->pz_gap;
+    R sd = -ce * w, dpd = f->vk - rb * w;
+    f->Fp = f->Fv = f->Ffv = 0;
+    if (!s->pz_front) {
+        /* the beak under the lip: the rounded corner's factor, friction along the lip */
+        R e = smoothstep(f->s / p->pz_edge);
+        f->Fp = e * hc_d(p, VC_FW_P_LIP, f->dp, dpd, &k, &c);
+        f->Jq -= rb * rb * e * k;
+        f->Jv -= rb * rb * e * c;
+        R t = fw_tanh(ce * w * iv);
+        f->Q -= p->pz_mu * f->Fp * ce * t;
+        f->Jv -= p->pz_mu * f->Fp * ce * ce * iv * (1 - t * t);
+        f->Q += f->Fp * rb;
+    } else if (f->s > 0) {
+        /* past the corner: the pawl's face, yielding on its spring */
+        R e = smoothstep(f->dp / p->pz_edge);
+        R hcv = hc_d(p, VC_FW_P_LIP, f->s, sd, &k, &c);
+        R spring = p->pz_preload + p->pz_k * f->s;
+        if (!(hcv < spring)) {
+            hcv = spring;
+            k = p->pz_k;
+            c = 0;
+        }
+        f->Fv = e * hcv;
+        f->Jq -= ce * ce * e * k;
+        f->Jv -= ce * ce * e * c;
+        R t = fw_tanh(dpd * iv);
+        f->Ffv = -p->pz_mu * f->Fv * t;
+        f->Jv -= p->pz_mu * f->Fv * rb * rb * iv * (1 - t * t);
+        f->Q += f->Fv * ce - f->Ffv * rb;
+    }
+}
+
+static void pzm_forces(const vc_fw_action *s, R th, R w, R X, R V, R A, pforces *f)
+{
+    const vc_fw_action_params *p = &s->p;
+    R Ls = p->h_Ls, rl = p->pz_rl, k, c;
+    f->zk = s->rc * X;
+    f->vk = s->rc * V;
+    f->ak = s->rc * A;
+    f->Q = f->Jq = f->Jv = 0;
+    pzm_pawl(s, th, w, f);
+    R dl = s->pz_c0 - f->zk - rl * th;
+    f->Fl = hc_d(p, VC_FW_P_LOOP, dl, -f->vk - rl * w, &k, &c);
+    f->Jq -= rl * rl * k;
+    f->Jv -= rl * rl * c;
+    f->D = p->h_blow - f->zk - Ls * th;
+    f->Fs = hc_d(p, VC_FW_C_STRING, -f->D, f->vk + Ls * w, &k, &c);
+    f->Jq -= Ls * Ls * k;
+    f->Jv -= Ls * Ls * c;
+    /* the Kapsel's friction, on the rotation relative to the key (which turns by -X/L_f) */
+    R t = fw_tanh((w + V * s->rd) * s->ieps);
+    f->Tf = -p->h_Tf * t;
+    f->Jv -= p->h_Tf * (1 - t * t) * s->ieps;
+    fw_cossin(s->phi0 + th, &f->c_phi, &f->s_phi);
+    f->Q += f->Fl * rl - f->Fs * Ls - p->h_m * p->h_rcom * (p->g + f->ak) * f->c_phi + f->Tf;
+}
+
+/* The action's force at the key front (action_pzm.c front_force): the Kapsel's vertical
+ * force on the hammer by virtual work, with the hammer's acceleration wd. */
+static R pzm_front(const vc_fw_action *s, R w, const pforces *f, R wd)
+{
+    const vc_fw_action_params *p = &s->p;
+    R d = p->h_rcom;
+    R P = p->h_m * (f->ak + d * (f->c_phi * wd - f->s_phi * w * w)) + p->h_m * p->g - f->Fl +
+          f->Fs + f->Fp - f->Ffv;
+    return P * s->rc - f->Tf * s->rd;
+}
+
+/* The beak's side of the lip and the events (action_pzm.c pzm_after_step); 1 when the
+ * side changed. */
+static int pzm_modes(vc_fw_action *s, const pforces *f, R w, R h)
+{
+    vc_fw_action_events *ev = &s->ev;
+    R t = s->t - h, v_head = f->vk + s->p.h_Ls * w;
+    int changed = 0;
+    if (!s->pz_front && f->s <= 0 && f->dp > 0) {
+        s->pz_front = 1;
+        changed = 1;
+        if (ev->n_letoff < VC_FW_ACT_MAX_EVENTS) {
+            ev->t_letoff[ev->n_letoff] = crossed_at(t, h, -f->s, s->p.pz_ce * w);
+            ev->d_letoff[ev->n_letoff] = f->D;
+            ev->v_letoff[ev->n_letoff] = v_head;
+            ev->n_letoff++;
+        }
+    } else if (s->pz_front && f->s > 0 && f->dp <= 0) {
+        s->pz_front = 0;
+        changed = 1;
+    }
+    int in = f->D < 0;
+    if (!s->in_string && in && ev->n_strike < VC_FW_ACT_MAX_EVENTS) {
+        ev->t_strike[ev->n_strike] = crossed_at(t, h, -f->D, v_head);
+        ev->v_strike[ev->n_strike] = v_head;
+        ev->n_strike++;
+    }
+    s->in_string = in;
+    return changed;
+}
+
+/* One step of the PZM: the grand's scheme with one degree of freedom; the key's
+ * acceleration from its speed over the step (the quadratic's A, exactly, in advance). */
+static R pzm_step(vc_fw_action *s, R h, R X, R V)
+{
+    const vc_fw_action_params *p = &s->p;
+    R *y = s->y;
+    int imp = p->implicit != 0;
+    R A = (V - s->V) / h;
+    R Xm = imp ? (R)0.5 * (s->X + X) : X, Vm = imp ? (R)0.5 * (s->V + V) : V;
+    pforces f;
+    pzm_forces(s, y[0], y[1], Xm, Vm, A, &f);
+    if (pzm_modes(s, &f, y[1], h))
+        pzm_forces(s, y[0], y[1], Xm, Vm, A, &f);
+    R hv = imp ? h : 0, hq = imp ? (R)0.5 * h : 0, th = imp ? (R)0.5 : 1;
+    R dw = h * (f.Q + hq * f.Jq * y[1]) / (p->h_I - hv * f.Jv - hq * hq * f.Jq);
+    y[0] += h * (y[1] + th * dw);
+    y[1] += dw;
+    pzm_forces(s, y[0], y[1], X, V, A, &f);
+    return pzm_front(s, y[1], &f, f.Q / p->h_I);
+}
+
+static int pzm_init(vc_fw_action *s, const vc_fw_action_params *p)
+{
+    const int used[3] = {VC_FW_P_LIP, VC_FW_P_LOOP, VC_FW_C_STRING};
+    for (int i = 0; i < 3; i++)
+        if (p->cp2[used[i]] < 2 || p->cp2[used[i]] > 8 || !(p->cK[used[i]] > 0))
+            return -1;
+    if (!(p->pz_rl > 0) || !(p->pz_edge > 0) || !(p->pz_rk > 0))
+        return -1;
+    s->rc = p->pz_rk / p->Lf; /* the Kapsel's rise per front dip */
+    s->rd = 1 / p->Lf;
+    /* rest: the loop carries the hammer's weight moment (key up, beak clear of the lip) */
+    R c, sn;
+    fw_cossin(s->phi0, &c, &sn);
+    s->pz_c0 = felt_compression(p, VC_FW_P_LOOP, p->h_m * p->g * p->h_rcom * c / p->pz_rl);
+    s->pz_front = p->pz_overhang > 0 ? 0 : 1;
+    s->pz_lip_on = 0;
+    for (int i = 0; i < 6; i++)
+        s->y[i] = 0;
+    pforces f;
+    pzm_forces(s, 0, 0, 0, 0, 0, &f);
+    s->F_front = pzm_front(s, 0, &f, f.Q / p->h_I);
+    return 0;
+}
+
+static void events_clear(vc_fw_action *s)
+{
+    vc_fw_action_events *ev = &s->ev;
+    ev->n_trip = ev->n_letoff = ev->n_strike = ev->n_catch = 0;
+    ev->t_damper = -1;
+}
+
 int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
 {
     s->p = *p;
+    if (p->kind == VC_FW_ACTION_PZM) {
+        if (!(p->h_I > 0) || !(p->h_max_s > 0) || !(p->omega_eps > 0) || !(p->Lf > 0) ||
+            !(p->r_act > 0) || !(p->h_Ls > 0))
+            return -1;
+        s->jack_out = s->releasing = s->toe_on = s->bc_armed = s->bc_caught = s->in_string = 0;
+        s->ieps = 1 / p->omega_eps;
+        s->phi0 = -p->h_blow / p->h_Ls;
+        s->lead_s = 0;
+        s->t = 0;
+        s->started = 0;
+        s->X = s->V = 0;
+        s->substeps = 0;
+        events_clear(s);
+        return pzm_init(s, p);
+    }
+    if (p->kind != VC_FW_ACTION_GRAND)
+        return -1;
     for (int c = 0; c < 6; c++)
         if (p->cp2[c] < 2 || p->cp2[c] > 8 || !(p->cK[c] > 0))
             return -1;
@@ -459,25 +657,12 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
     eval_forces(s, s->y, 0, 0, 0, &f);
     s->F_front = f.front; /* the action's static weight on the key at rest */
     s->substeps = 0;
-    vc_fw_action_events *ev = &s->ev;
-    ev->n_trip = ev->n_letoff = ev->n_strike = ev->n_catch = 0;
-    ev->t_damper = -1;
+    events_clear(s);
     return 0;
 }
 
 /* Discrete modes after a sub-step (action.c update_modes and the strike/damper events);
  * returns 1 when a mode changed (the forces are then evaluated again). */
-/* When a quantity at value x, moving at rate r, crossed its threshold 0 before the
- * state's time t0: linear interpolation, within the last step h (the stepper's steps
- * are longer than the events' resolution asked of it, docs/haptic.md). */
-static R crossed_at(R t0, R h, R x, R r)
-{
-    if (!(r * x > 0))
-        return t0;
-    R back = x / r;
-    return back < h ? t0 - back : t0 - h;
-}
-
 static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
 {
     const vc_fw_action_params *p = &s->p;
@@ -577,10 +762,17 @@ static R front_after(const vc_fw_action *s, const forces *f, const R dq[3], cons
 vc_fw_real vc_fw_action_step(vc_fw_action *s, vc_fw_real h, vc_fw_real X, vc_fw_real V)
 {
     const vc_fw_action_params *p = &s->p;
+    s->t += h;
+    if (p->kind == VC_FW_ACTION_PZM) {
+        s->F_front = pzm_step(s, h, X, V);
+        s->X = X;
+        s->V = V;
+        s->substeps++;
+        return s->F_front;
+    }
     forces f;
     R Q[3];
     R *y = s->y;
-    s->t += h;
     /* the forces at the start of the step with the key at its middle (the trapezoidal
      * rule's mean of the key's drive; the implicit = 0 stepper: the key at the end) */
     int imp = p->implicit != 0;
@@ -659,5 +851,7 @@ vc_fw_real vc_fw_action_fmod(vc_fw_real t_s, vc_fw_real x_m, vc_fw_real v_m_per_
 
 vc_fw_real vc_fw_action_hammer_distance(const vc_fw_action *s)
 {
+    if (s->p.kind == VC_FW_ACTION_PZM)
+        return s->p.h_blow - s->rc * s->X - s->p.h_Ls * s->y[0];
     return s->p.h_blow - s->p.h_Ls * (s->y[2] - s->th_h0);
 }
