@@ -8,6 +8,9 @@ DESIGN ?= data/designs/grand_key.ini
 TRACES = soft double-blow
 # the loop with the real-time action model: vcoil haptic's position drives
 HTRACES = dip press
+# the same drives with Stein's Prellzungenmechanik in the action model
+PACTION = data/actions/stein.ini
+PTRACES = stein_dip stein_press
 
 ARMCC = arm-none-eabi-gcc
 ARCH = -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
@@ -62,6 +65,12 @@ WARN_s = $(TWARN)
 HDR_s = $(TB)/gen
 ACT_s = $(ACT_a)
 AHDR_s = $(AHDR_a)
+# p: as a, with Stein's PZM (the header of PACTION)
+REAL_p = -DVC_FW_REAL=float
+WARN_p = $(TWARN)
+HDR_p = $(TB)/gen
+ACT_p = -DFWT_ACTION -I$(CURDIR)/$(TB)/gen_p
+AHDR_p = $(TB)/gen_p/fw_action_params.h
 
 .PHONY: target
 target: $(TB)/figures.txt
@@ -93,6 +102,15 @@ $(TB)/gen_a/fw_action_params.h: $(TB)/fwt_haptic $(DESIGN)
 	@mkdir -p $(dir $@)
 	@echo "  GEN     $@"
 	@$(TB)/fwt_haptic header $(DESIGN) $@
+
+$(TB)/gen_p/fw_action_params.h: $(TB)/fwt_haptic $(DESIGN) $(PACTION)
+	@mkdir -p $(dir $@)
+	@echo "  GEN     $@"
+	@$(TB)/fwt_haptic header $(DESIGN) $@ $(PACTION)
+
+$(TB)/stein_%.haptic.trace: $(TB)/fwt_haptic $(DESIGN) $(PACTION)
+	@echo "  TRACE   $@"
+	@$(TB)/fwt_haptic trace $(DESIGN) $* $@ $(PACTION) > /dev/null
 
 $(TB)/gen_n/fw_action_params.h: $(TB)/gen_a/fw_action_params.h $(TB)/fwt_bump
 	@mkdir -p $(dir $@)
@@ -148,7 +166,7 @@ $(TB)/fw_$(1).elf: $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) tests/target/mp
 	@$(ARMCC) $(TLDFLAGS) $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) -lc -lgcc \
 	  -Wl,-Map=$(TB)/fw_$(1).map -o $$@
 endef
-$(foreach v,f d m k a b n s,$(eval $(call variant,$(v))))
+$(foreach v,f d m k a b n s p,$(eval $(call variant,$(v))))
 
 # the host twin: the same replay and loop, host compiler, float, no fused multiply-add
 $(TB)/host_f: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
@@ -175,9 +193,15 @@ $(TB)/host_s: tests/target/host_main.c tests/target/replay.c tests/target/replay
 	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float $(SQRT) -DFWT_ACTION -I$(TB)/gen -I$(TB)/gen_a -Isrc/firmware \
 	  -Itests/target tests/target/host_main.c tests/target/replay.c $(wildcard src/firmware/*.c) -o $@
 
+$(TB)/host_p: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
+              $(wildcard src/firmware/*.[ch]) $(TB)/gen/actuator_params.h $(TB)/gen_p/fw_action_params.h
+	@echo "  CC      $@ (host float, action model: Stein's PZM)"
+	@$(HOSTCC) $(HCFLAGS) -DVC_FW_REAL=float -DFWT_ACTION -I$(TB)/gen -I$(TB)/gen_p -Isrc/firmware \
+	  -Itests/target tests/target/host_main.c tests/target/replay.c $(wildcard src/firmware/*.c) -o $@
+
 $(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk tests/target/mix.awk \
                    tests/target/asmgraph.awk $(TB)/header_check.ok \
-                   $(patsubst %,$(TB)/fw_%.elf,f d m k a b n s) $(TB)/host_f $(TB)/host_k $(TB)/host_a $(TB)/host_s \
-                   $(patsubst %,$(TB)/%.haptic.trace,$(HTRACES)) \
+                   $(patsubst %,$(TB)/fw_%.elf,f d m k a b n s p) $(TB)/host_f $(TB)/host_k $(TB)/host_a $(TB)/host_s \
+                   $(TB)/host_p $(patsubst %,$(TB)/%.haptic.trace,$(HTRACES) $(PTRACES)) \
                    $(patsubst %,$(TB)/%.lr.trace,$(TRACES)) $(patsubst %,$(TB)/%.kalman.trace,$(TRACES))
-	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN) "$(HTRACES)"
+	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN) "$(HTRACES)" "$(PTRACES)"

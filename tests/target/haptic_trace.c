@@ -1,11 +1,11 @@
 /* haptic_trace.c - host tool of `make target` (docs/firmware.md, "With the action model"):
  * the inputs of the firmware loop WITH the real-time action model, and the double
  * simulation's outputs, for the Cortex-M4F replay.
- *   fwt_haptic header DESIGN OUT.h
+ *   fwt_haptic header DESIGN OUT.h [ACTION]
  *       the action model's parameters (vc_ctl_action_params of the design's action
- *       file, firmware/vc_fw.h vc_fw_action_params) as one #define each and
+ *       file, or of ACTION: the grand or Stein's PZM, firmware/vc_fw.h vc_fw_action_params) as one #define each and
  *       VC_FW_ACTION_PARAMS_INIT, in the style of `vcoil firmware`'s actuator_params.h
- *   fwt_haptic trace DESIGN dip|press OUT.trace
+ *   fwt_haptic trace DESIGN dip|press OUT.trace [ACTION]
  *       the key motion of `vcoil haptic --drive dip` (0.01 m/s, hold 0.2 s) or
  *       `--drive press` (0.3 m/s at the key bed) at the key front, as the Hall pair's
  *       ADC counts at the sensor rate with the design's noise (the transient's sensor
@@ -29,7 +29,7 @@
 
 static const vc_fw_params P = VC_FW_PARAMS_INIT;
 
-static int load(const char *path, vc_design_file **df, vc_action_params *ap,
+static int load(const char *path, const char *action, vc_design_file **df, vc_action_params *ap,
                 vc_fw_action_params *fap, vc_tran_params *pl)
 {
     vc_error err;
@@ -38,8 +38,11 @@ static int load(const char *path, vc_design_file **df, vc_action_params *ap,
     vc_ctl_opts co;
     vc_ctl_opts_default(&co);
     vc_fw_params fw;
-    if (vc_design_load(path, NULL, 0, df, &err) != VC_OK ||
-        ((*df)->d.files.action[0] && vc_action_load((*df)->d.files.action, ap, &err) != VC_OK) ||
+    if (vc_design_load(path, NULL, 0, df, &err) != VC_OK)
+        action = NULL;
+    else if (!action && (*df)->d.files.action[0])
+        action = (*df)->d.files.action;
+    if (!*df || (action && vc_action_load(action, ap, &err) != VC_OK) ||
         vc_ctl_from_design(&(*df)->d, &co, &fw, pl, &err) != VC_OK ||
         vc_ctl_action_params(ap, 0.0, fap, &err) != VC_OK) {
         fprintf(stderr, "fwt_haptic: %s: %s\n", path, err.msg);
@@ -78,6 +81,11 @@ static int write_header(const char *out, const char *design, const vc_fw_action_
         {"D_M", "d_m", "kg", a->d_m}, {"D_ARM", "d_arm", "m", a->d_arm},
         {"D_ENGAGE", "d_engage", "m", a->d_engage}, {"OMEGA_EPS", "omega_eps", "rad/s", a->omega_eps},
         {"G", "g", "m/s2", a->g}, {"H_MAX", "h_max_s", "s", a->h_max_s},
+        {"PZ_RK", "pz_rk", "m", a->pz_rk}, {"PZ_RB", "pz_rb", "m", a->pz_rb},
+        {"PZ_RL", "pz_rl", "m", a->pz_rl}, {"PZ_GAP", "pz_gap", "m", a->pz_gap},
+        {"PZ_OVERHANG", "pz_overhang", "m", a->pz_overhang}, {"PZ_CE", "pz_ce", "m", a->pz_ce},
+        {"PZ_EDGE", "pz_edge", "m", a->pz_edge}, {"PZ_MU", "pz_mu", "1", a->pz_mu},
+        {"PZ_PRELOAD", "pz_preload", "N", a->pz_preload}, {"PZ_K", "pz_k", "N/m", a->pz_k},
     };
     FILE *fp = fopen(out, "w");
     if (!fp) {
@@ -103,10 +111,11 @@ static int write_header(const char *out, const char *design, const vc_fw_action_
     }
     fprintf(fp, "#define VC_FWA_%-16s %d /* 1: linearly implicit stepper */\n", "IMPLICIT",
             a->implicit);
+    fprintf(fp, "#define VC_FWA_%-16s %d /* 0 grand, 1 Stein's PZM */\n", "KIND", a->kind);
     fprintf(fp, "\n#define VC_FW_ACTION_PARAMS_INIT { \\\n");
     for (size_t k = 0; k < n; k++)
         fprintf(fp, "    .%s = (vc_fw_real)VC_FWA_%s, \\\n", d[k].field, d[k].name);
-    fprintf(fp, "    .implicit = VC_FWA_IMPLICIT, \\\n");
+    fprintf(fp, "    .implicit = VC_FWA_IMPLICIT, \\\n    .kind = VC_FWA_KIND, \\\n");
     const char *arr[3] = {"cK", "calpha", "cp2"}, *pre[3] = {"CK", "CALPHA", "CP2"};
     for (int j = 0; j < 3; j++) {
         fprintf(fp, "    .%s = {", arr[j]);
@@ -261,17 +270,19 @@ done:
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
-    int hdr = argc == 4 && strcmp(argv[1], "header") == 0;
-    int trc = argc == 5 && strcmp(argv[1], "trace") == 0;
+    int hdr = (argc == 4 || argc == 5) && strcmp(argv[1], "header") == 0;
+    int trc = (argc == 5 || argc == 6) && strcmp(argv[1], "trace") == 0;
     if (!hdr && !trc) {
-        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h | trace DESIGN dip|press OUT\n");
+        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h [ACTION] | trace DESIGN dip|press OUT "
+                        "[ACTION]\n");
         return 2;
     }
+    const char *action = argc == (hdr ? 5 : 6) ? argv[argc - 1] : NULL;
     vc_design_file *df = NULL;
     vc_action_params ap;
     vc_fw_action_params fap;
     vc_tran_params pl;
-    int rc = load(argv[2], &df, &ap, &fap, &pl);
+    int rc = load(argv[2], action, &df, &ap, &fap, &pl);
     if (rc == 0)
         rc = hdr ? write_header(argv[3], argv[2], &fap) : write_trace(argv[4], &ap, &fap, &pl, argv[3]);
     vc_design_free(&df);

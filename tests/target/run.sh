@@ -1,5 +1,5 @@
 #!/bin/sh
-# run.sh TB "TRACES" DESIGN "HTRACES" - the QEMU replays and the figures of `make target`
+# run.sh TB "TRACES" DESIGN "HTRACES" ["PTRACES"] - the QEMU replays and the figures of `make target`
 # (mk/target.mk, docs/firmware.md). For each trace: the host float build, the Cortex-M4F
 # float build (every command bit for bit with the host's), the double build on the target
 # (bit for bit with the double simulation that wrote the trace), and the float build with
@@ -12,6 +12,7 @@ TB=$1
 TRACES=$2
 DESIGN=$3
 HTRACES=$4
+PTRACES=${5:-}             # the haptic traces with Stein's PZM in the action model (fw_p, host_p)
 HSHORT=$(echo $HTRACES | awk '{ print $NF }') # the double build, the ulp and the mix
 HMIX=65                   # updates of HSHORT in the action's mix: through let-off and
                           # string contact (57 and 58 ms on the press)
@@ -94,6 +95,22 @@ for tr in $HTRACES; do
     [ "$n" -gt 0 ] && [ "$(wc -l < "$TB/$tr.a.u")" -eq "$n" ] || fail "$tr: no commands compared (action model)"
     [ "$(field "$A" substeps)" -gt 0 ] || fail "$tr: the action model took no sub-step"
     echo "$tr (action model): $n commands and F_mod, target float = host float bit for bit" >> "$LOG"
+done
+# Stein's PZM in the same stepper: target float = host float, bit for bit
+for tr in $PTRACES; do
+    T=$TB/$tr.haptic.trace
+    rc=0
+    H=$("$TB/host_p" "$T" "$TB/$tr.host_p.u" $TOL) || rc=$?
+    [ $rc -le 1 ] || fail "$tr: host float (Stein's action) failed: $H"
+    A=$(qemu "$TB/fw_p.elf" "$T" "$TB/$tr.p.u" 0x1p+0) || fail "$tr: target float run (Stein's action) failed: $A"
+    printf '%s host_p  %s\n%s fw_p    %s\n' "$tr" "$H" "$tr" "$A" >> "$LOG"
+    hs=$(echo "$H" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    as=$(echo "$A" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    [ "$hs" = "$as" ] || fail "$tr: target and host float (Stein's action) differ: $as / $hs"
+    cmp -s "$TB/$tr.host_p.u" "$TB/$tr.p.u" || fail "$tr: target commands or F_mod (Stein's action) differ from the host float build"
+    n=$(field "$H" updates)
+    [ "$n" -gt 0 ] && [ "$(wc -l < "$TB/$tr.p.u")" -eq "$n" ] || fail "$tr: no commands compared (Stein's action)"
+    echo "$tr (Stein's action): $n commands and F_mod, target float = host float bit for bit" >> "$LOG"
 done
 T=$TB/$HSHORT.haptic.trace
 B=$(qemu "$TB/fw_b.elf" "$T" "$TB/$HSHORT.b.u" 0x0p+0) || fail "$HSHORT: target double build (action model) differs from the double simulation: $B"
@@ -192,6 +209,7 @@ set -- $(pool fw_k); UK=$2 UKW=$3 SK=$4 SKW=$5 STK=$6
 set -- $(pool fw_a); UA=$2 UAW=$3 SA_=$4 SAW=$5 STA=$6
 set -- $(pool fw_b); UB=$2 UBW=$3 STB=$6
 set -- $(pool fw_s); US=$2 USW=$3
+[ -z "$PTRACES" ] || { set -- $(pool fw_p); UP=$2 UPW=$3 STP=$6; }
 # the action's sub-steps per update (all the haptic traces) and in the largest update
 SUBS=$(grep ' fw_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) { if ($i == "updates") nu += $(i + 1)
     if ($i == "substeps") { n += $(i + 1); if ($(i + 2) > mx) mx = $(i + 2) } } } END { printf "%.1f %d\n", n / nu, mx }')
@@ -358,5 +376,20 @@ BEGIN {
         ub, ubw, lo, hi, us(ubw, hi), bu, verdict(us(ubw, hi), bu)
     printf "  double / float   x%.1f per update with the action model (soft-float)\n", ub / ua
 }' >> "$TB/figures.txt.tmp"
+# Stein's PZM: SysTick counts; its CPI taken as the grand action's mix (not logged apart)
+if [ -n "$PTRACES" ]; then
+    NUP=$(grep ' host_p ' "$LOG" | awk '{ for (i = 1; i < NF; i++) if ($i == "updates") { printf "%s%s", c, $(i + 1); c = " and " } }')
+    SUBP=$(grep ' fw_p ' "$LOG" | awk '{ for (i = 1; i < NF; i++) { if ($i == "updates") nu += $(i + 1)
+        if ($i == "substeps") { n += $(i + 1); if ($(i + 2) > mx) mx = $(i + 2) } } } END { printf "%.1f %d\n", n / nu, mx }')
+    awk -v clk=$CLOCK_MHZ -v bu=$UPDATE_US -v pt="$PTRACES" -v nup="$NUP" -v up=$UP -v upw=$UPW -v stp=$STP \
+        -v subp="$SUBP" -v xua="$XUA $XUA_LO $XUA_HI" '
+    BEGIN { split(xua, x, " "); c1 = x[2] / x[1]; c2 = x[3] / x[1]; split(subp, sb, " ")
+        t1 = upw * c1 / clk; t2 = upw * c2 / clk
+        printf "With Stein'"'"'s Prellzungenmechanik in the action model (data/actions/stein.ini; the same drives):\n"
+        printf "  replays          %s: %s commands with their F_mod, 0 differ from the host float build (bit for bit)\n", pt, nup
+        printf "  update (float)   %6.0f insn mean (SysTick), <= %6.0f worst, %.1f steps per update (largest %d); at the grand'"'"'s CPI %.2f-%.2f: %4.0f-%4.0f us; budget %g us, %s; stack %d B measured\n",
+            up, upw, sb[1], sb[2], c1, c2, t1, t2, bu, (t2 <= bu ? sprintf("margin x%.1f", bu / t2) : sprintf("OVER budget x%.2f", t2 / bu)), stp
+    }' >> "$TB/figures.txt.tmp"
+fi
 mv "$TB/figures.txt.tmp" "$TB/figures.txt"
 grep -v '^#' "$TB/figures.txt"
