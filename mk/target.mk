@@ -168,6 +168,24 @@ $(TB)/fw_$(1).elf: $(patsubst %,$(TB)/$(1)/%.o,$(HARNESS) $(FW)) tests/target/mp
 endef
 $(foreach v,f d m k a b n s p,$(eval $(call variant,$(v))))
 
+# 7: the action model's float build (as a) for a Cortex-M7 (QEMU mps2-an500, AN500: M7
+# with FPU; the same memory map as AN386, so the same linker script): the whole keyboard
+ARCH7 = -mcpu=cortex-m7 -mthumb -mfpu=fpv5-sp-d16 -mfloat-abi=hard
+$(TB)/7/%.o: tests/target/%.c tests/target/replay.h $(TB)/gen/actuator_params.h src/firmware/vc_fw.h $(AHDR_a)
+	@mkdir -p $(dir $@)
+	@echo "  ARMCC   $< (7, Cortex-M7)"
+	@cd $(TB)/7 && $(ARMCC) $(subst $(ARCH),$(ARCH7),$(TCFLAGS)) $(TWARN) $(REAL_a) $(ACT_a) \
+	  -I$(CURDIR)/$(TB)/gen -I$(CURDIR)/src/firmware -I$(CURDIR)/tests/target -c $(CURDIR)/$< -o $(CURDIR)/$@
+$(TB)/7/%.o: src/firmware/%.c $(wildcard src/firmware/*.h)
+	@mkdir -p $(dir $@)
+	@echo "  ARMCC   $< (7, Cortex-M7)"
+	@cd $(TB)/7 && $(ARMCC) $(subst $(ARCH),$(ARCH7),$(TCFLAGS)) $(TWARN) $(REAL_a) -I$(CURDIR)/src/firmware \
+	  -c $(CURDIR)/$< -o $(CURDIR)/$@
+$(TB)/fw_7.elf: $(patsubst %,$(TB)/7/%.o,$(HARNESS) $(FW)) tests/target/mps2_an386.ld
+	@echo "  LINK    $@"
+	@$(ARMCC) $(subst $(ARCH),$(ARCH7),$(TLDFLAGS)) $(patsubst %,$(TB)/7/%.o,$(HARNESS) $(FW)) -lc -lgcc \
+	  -Wl,-Map=$(TB)/fw_7.map -o $@
+
 # the host twin: the same replay and loop, host compiler, float, no fused multiply-add
 $(TB)/host_f: tests/target/host_main.c tests/target/replay.c tests/target/replay.h \
               $(wildcard src/firmware/*.[ch]) $(TB)/gen/actuator_params.h
@@ -201,7 +219,7 @@ $(TB)/host_p: tests/target/host_main.c tests/target/replay.c tests/target/replay
 
 $(TB)/figures.txt: mk/target.mk tests/target/run.sh tests/target/stack.awk tests/target/mix.awk \
                    tests/target/asmgraph.awk $(TB)/header_check.ok \
-                   $(patsubst %,$(TB)/fw_%.elf,f d m k a b n s p) $(TB)/host_f $(TB)/host_k $(TB)/host_a $(TB)/host_s \
+                   $(patsubst %,$(TB)/fw_%.elf,f d m k a b n s p 7) $(TB)/host_f $(TB)/host_k $(TB)/host_a $(TB)/host_s \
                    $(TB)/host_p $(patsubst %,$(TB)/%.haptic.trace,$(HTRACES) $(PTRACES)) \
                    $(patsubst %,$(TB)/%.lr.trace,$(TRACES)) $(patsubst %,$(TB)/%.kalman.trace,$(TRACES))
 	@sh tests/target/run.sh $(TB) "$(TRACES)" $(DESIGN) "$(HTRACES)" "$(PTRACES)"

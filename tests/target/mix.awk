@@ -16,6 +16,11 @@
 # pipelined behind another), taken branches 2-4 (refill P = 1..3), push/pop/ldm/stm 1+N,
 # VLDR/VSTR 1-2, VLDM/VSTM 1+N, multiply-accumulate 2 (FPU 3), VDIV/VSQRT 14, integer
 # divide 2-12, everything else 1; zero-wait-state memory (no flash wait states).
+# -v core=m7: a Cortex-M7 (dual-issue, branch prediction): the least count halves every
+# single-cycle instruction (two issued per cycle), a taken branch 1 (predicted), a
+# multiple load/store 1 + N/2 (64-bit path), divide and square root as the M4; the most
+# count keeps the M4's (single issue with the M4's costs: an assumption, the M7's manual
+# gives no cycle table; mispredicted branches beyond the M4's refill are not modelled).
 # Prints "mix GROUP insns cyc_lo cyc_hi" per group (functions in no group: "other").
 BEGIN {
     ng = split(groups, g, " ")
@@ -73,7 +78,14 @@ function build(pc,    i, a, nx, page, n, l, h) {
 function strtoaddr(h,    i, v) { v = 0; h = tolower(h)
     for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1
     return v }
-function classify(addr,    m, ops, base, cond, n) { # sets lo, hi, isbr (may be taken)
+function classify(addr) { # sets lo, hi, isbr (may be taken), for the core
+    classify_m4(addr)
+    if (core != "m7") return
+    if (isbr) lo = 1
+    else if (mn[addr] ~ /^(v?push|v?pop|v?ldm|v?stm)/) lo = 1 + (lo - 1) / 2
+    else if (lo == 1) lo = 0.5
+}
+function classify_m4(addr,    m, ops, base, cond, n) {
     m = mn[addr]; ops = op[addr]; isbr = 0
     sub(/\.(n|w)$/, "", m); sub(/\.(f32|f64|s32|u32|f32\.s32|s32\.f32)+$/, "", m)
     base = m
@@ -112,13 +124,13 @@ function account(pc, sym, next_pc,    gname_, a, l, h) {
     if (!(pc in bn)) build(pc)
     a = blast[pc]; l = blo[pc]; h = bhi[pc]
     # a branch not taken when the next executed block follows it (sizes from the listing)
-    if (bbr[pc] && next_pc > a && next_pc <= a + 4) { l += 1 - bblo[pc]; h += 1 - bbhi[pc] }
+    if (bbr[pc] && next_pc > a && next_pc <= a + 4) { l += (core == "m7" ? 0.5 : 1) - bblo[pc]; h += 1 - bbhi[pc] }
     gname_ = (sym in grp) ? grp[sym] : "other"
     ins[gname_] += bn[pc]; clo[gname_] += l; chi[gname_] += h
 }
 END {
     if (have_prev) account(ppc, psym, -1)
-    for (k = 1; k <= ng; k++) printf "mix %s %d %d %d\n", gname[k], ins[gname[k]], clo[gname[k]], chi[gname[k]]
-    printf "mix other %d %d %d\n", ins["other"], clo["other"], chi["other"]
+    for (k = 1; k <= ng; k++) printf "mix %s %d %.0f %.0f\n", gname[k], ins[gname[k]], clo[gname[k]], chi[gname[k]]
+    printf "mix other %d %.0f %.0f\n", ins["other"], clo["other"], chi["other"]
     if (unknown) printf "unknown %d\n", unknown
 }

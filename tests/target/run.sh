@@ -27,7 +27,7 @@ fail() { echo "make target: $*" >&2; exit 1; }
 qemu() { # ELF TRACE OUT TOL -> statistics on stdout; QEMU exits 1 when the harness fails
     rm -f "$3.log"
     rc=0
-    timeout 300 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
+    timeout 300 qemu-system-arm -M "${QEMU_M:-mps2-an386}" -nographic -monitor none -serial none \
         -icount shift=0 -chardev file,id=semi,path="$3.log" \
         -semihosting-config enable=on,target=native,chardev=semi,arg="$1",arg="$2",arg="$3",arg="$4" \
         -kernel "$1" || rc=$?
@@ -112,6 +112,14 @@ for tr in $PTRACES; do
     [ "$n" -gt 0 ] && [ "$(wc -l < "$TB/$tr.p.u")" -eq "$n" ] || fail "$tr: no commands compared (Stein's action)"
     echo "$tr (Stein's action): $n commands and F_mod, target float = host float bit for bit" >> "$LOG"
 done
+# the Cortex-M7 build (mps2-an500) of the action model: bit for bit with the host float
+for tr in $HTRACES; do
+    T=$TB/$tr.haptic.trace
+    S7=$(QEMU_M=mps2-an500 qemu "$TB/fw_7.elf" "$T" "$TB/$tr.7.u" 0x1p+0) || fail "$tr: Cortex-M7 run (action model) failed: $S7"
+    printf '%s fw_7    %s\n' "$tr" "$S7" >> "$LOG"
+    cmp -s "$TB/$tr.host_a.u" "$TB/$tr.7.u" || fail "$tr: Cortex-M7 commands or F_mod differ from the host float build"
+    echo "$tr (action model, Cortex-M7): target float = host float bit for bit" >> "$LOG"
+done
 T=$TB/$HSHORT.haptic.trace
 B=$(qemu "$TB/fw_b.elf" "$T" "$TB/$HSHORT.b.u" 0x0p+0) || fail "$HSHORT: target double build (action model) differs from the double simulation: $B"
 N=$(qemu "$TB/fw_n.elf" "$T" "$TB/$HSHORT.n.u" 0x1p+0) || fail "$HSHORT: target run (capstan felt + 1 ulp) failed: $N"
@@ -146,7 +154,7 @@ cmp -s "$TB/$HSHORT.mixq.s.u" "$TB/$HSHORT.mix.s.u" || fail "$HSHORT prefix: oth
 # from the disassembly and applies the M4's cycle timings -> "insns cyc_lo cyc_hi" per group
 UPD_FN="vc_fw_update vc_fw_kinematics replay_fmod __aeabi_d2f __truncdfsf2" # (two names of one routine)
 SMP_FN="vc_fw_sample vc_fw_hall_position vc_fw_sample_position"
-mix() { # VARIANT TRACE REF_U [START] -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
+mix() { # VARIANT TRACE REF_U [START [MACHINE CORE]] -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
     elf=$TB/fw_$1.elf
     ranges=$(arm-none-eabi-nm -S "$elf" | awk -v fns="$UPD_FN $SMP_FN" '
         BEGIN { n = split(fns, f, " "); for (i = 1; i <= n; i++) want[f[i]] = 1 }
@@ -154,10 +162,10 @@ mix() { # VARIANT TRACE REF_U [START] -> "upd_insn upd_lo upd_hi smp_insn smp_lo
     arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$TB/fw_$1.dis"
     fifo=$TB/exec_$1.fifo
     rm -f "$fifo"; mkfifo "$fifo"
-    awk -v groups="update:$(echo $UPD_FN | tr ' ' ,) sample:$(echo $SMP_FN | tr ' ' ,)" -v start="${4:-}" \
+    awk -v groups="update:$(echo $UPD_FN | tr ' ' ,) sample:$(echo $SMP_FN | tr ' ' ,)" -v start="${4:-}" -v core="${6:-m4}" \
         -f tests/target/mix.awk "$TB/fw_$1.dis" "$fifo" > "$TB/mix_$1.txt" &
     mpid=$!
-    timeout 600 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
+    timeout 600 qemu-system-arm -M "${5:-mps2-an386}" -nographic -monitor none -serial none \
         -d exec,nochain -dfilter "$ranges" -D "$fifo" -chardev file,id=semi,path="$TB/mix_$1.log" \
         -semihosting-config enable=on,target=native,chardev=semi,arg="$elf",arg="$2",arg="$TB/mix_$1.u",arg=0x1p+0 \
         -kernel "$elf" || fail "instruction-mix run of fw_$1 failed"
@@ -184,6 +192,10 @@ UPD_FN="vc_fw_update vc_fw_kinematics __aeabi_d2f __truncdfsf2 $(arm-none-eabi-n
 set -- $(mix a "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.a.u" vc_fw_update); XUA=$1 XUA_LO=$2 XUA_HI=$3
 agree "update (action)" $XUA $HMIX "$(field "$AP" upd_ticks)"
 set -- $(mix s "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.s.u" vc_fw_update); XUS=$1 XUS_LO=$2 XUS_HI=$3
+UPD_FN_A=$UPD_FN
+UPD_FN="vc_fw_update vc_fw_kinematics $(arm-none-eabi-nm "$TB/7/vc_fw_action.o" | awk '$2 ~ /^[tT]$/ { printf "%s ", $3 }')"
+set -- $(mix 7 "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.a.u" vc_fw_update mps2-an500 m7); XU7=$1 XU7_LO=$2 XU7_HI=$3
+UPD_FN=$UPD_FN_A
 agree "update (action, vsqrt)" $XUS $HMIX "$(field "$APS" upd_ticks)"
 agree "update (float)" $XUF $NU "$(field "$(grep '^soft fw_f ' "$LOG")" upd_ticks)"
 agree "sample (float)" $XSF $NS "$(field "$(grep '^soft fw_f ' "$LOG")" smp_ticks)"
@@ -210,6 +222,7 @@ set -- $(pool fw_a); UA=$2 UAW=$3 SA_=$4 SAW=$5 STA=$6
 set -- $(pool fw_b); UB=$2 UBW=$3 STB=$6
 set -- $(pool fw_s); US=$2 USW=$3
 [ -z "$PTRACES" ] || { set -- $(pool fw_p); UP=$2 UPW=$3 STP=$6; }
+set -- $(pool fw_7); U7=$2 U7W=$3 ST7=$6
 # the action's sub-steps per update (all the haptic traces) and in the largest update
 SUBS=$(grep ' fw_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) { if ($i == "updates") nu += $(i + 1)
     if ($i == "substeps") { n += $(i + 1); if ($(i + 2) > mx) mx = $(i + 2) } } } END { printf "%.1f %d\n", n / nu, mx }')
@@ -375,6 +388,19 @@ BEGIN {
     printf "  update (double)  %6.0f insn mean (SysTick), <= %6.0f worst; CPI %.0f-%.0f (assumed): <= %6.0f us; budget %g us, %s\n",
         ub, ubw, lo, hi, us(ubw, hi), bu, verdict(us(ubw, hi), bu)
     printf "  double / float   x%.1f per update with the action model (soft-float)\n", ub / ua
+}' >> "$TB/figures.txt.tmp"
+# the whole keyboard on one Cortex-M7: cycles per key update (worst update, the mix's CPI
+# range with the M7 timings of mix.awk) and keys per 1 ms at 600 MHz with 25 % headroom
+awk -v u7=$U7 -v u7w=$U7W -v st7=$ST7 -v x7="$XU7 $XU7_LO $XU7_HI" -v hshort=$HSHORT -v nua="$NUA" '
+BEGIN { split(x7, x, " "); c1 = x[2] / x[1]; c2 = x[3] / x[1]; clk = 600; head = 0.25; goal = 88
+    k1 = u7w * c1; k2 = u7w * c2
+    printf "Cortex-M7 (make target: the action model'"'"'s float build, QEMU mps2-an500, %d MHz assumed):\n", clk
+    printf "  replays          %s commands with their F_mod, 0 differ from the host float build (bit for bit)\n", nua
+    printf "  key update       %6.0f insn mean (SysTick), <= %6.0f worst; CPI %.2f-%.2f (mix of %s, M7 timings of mix.awk): %.0f-%.0f cycles, %.0f-%.0f us at %d MHz; stack %d B measured\n",
+        u7, u7w, c1, c2, hshort, k1, k2, k1 / clk, k2 / clk, clk, st7
+    n1 = int((1 - head) * clk * 1000 / k2); n2 = int((1 - head) * clk * 1000 / k1)
+    printf "  keys per 1 ms    %d-%d at %d MHz with %.0f %% headroom (goal %d: %s; %.0f cycles per key would fit %d)\n",
+        n1, n2, clk, 100 * head, goal, (n1 >= goal ? "met" : "not met"), (1 - head) * clk * 1000 / goal, goal
 }' >> "$TB/figures.txt.tmp"
 # Stein's PZM: SysTick counts; its CPI taken as the grand action's mix (not logged apart)
 if [ -n "$PTRACES" ]; then
