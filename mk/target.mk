@@ -7,10 +7,10 @@ VCOIL ?= build/vcoil
 DESIGN ?= data/designs/grand_key.ini
 TRACES = soft double-blow
 # the loop with the real-time action model: vcoil haptic's position drives
-HTRACES = dip press
+HTRACES = dip finger press
 # the same drives with Stein's Prellzungenmechanik in the action model
 PACTION = data/actions/stein.ini
-PTRACES = stein_dip stein_press
+PTRACES = stein_dip stein_finger stein_press
 
 ARMCC = arm-none-eabi-gcc
 ARCH = -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard

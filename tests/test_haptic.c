@@ -498,6 +498,58 @@ static void test_passivity(void **state)
     vc_design_free(&df);
 }
 
+/* The loop's record for the target's replay (make target, docs/firmware.md): the lead
+ * first, one U line per update with the command the loop sent, one S line per sample;
+ * a file that cannot be written is an error and leaves nothing behind. */
+static void test_trace(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    o.drive = VC_HAPTIC_FINGER;
+    o.trace = "build/tests/test_haptic_finger.trace";
+    vc_app_haptic_result r;
+    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    FILE *fp = fopen(o.trace, "r");
+    assert_non_null(fp);
+    char line[256];
+    long nu = 0, ns = 0, nl = 0, first_data = 0;
+    double lead = -1, t_last = -1;
+    while (fgets(line, sizeof line, fp)) {
+        if (line[0] == 'L') {
+            nl++;
+            lead = strtod(line + 1, NULL);
+            assert_true(nu == 0 && ns == 0);
+        } else if (line[0] == 'U') {
+            char *e;
+            double t = strtod(line + 1, &e);
+            assert_true(t > t_last);
+            t_last = t;
+            nu++;
+        } else if (line[0] == 'S') {
+            ns++;
+            first_data = 1;
+        }
+    }
+    fclose(fp);
+    print_message("trace: lead %g s, %ld updates, %ld samples (loop: %ld updates)\n", lead, nu, ns,
+                  r.updates);
+    assert_int_equal(nl, 1);
+    assert_true(first_data);
+    assert_true(fabs(lead - r.lead_s) < 1e-15);
+    assert_int_equal(nu, r.updates);
+    /* 23 kHz samples at 1 kHz updates, plus the filled window at the start */
+    assert_true(labs(ns - (nu - 1) * 23 - (r.fw.window + 1)) <= nu);
+    vc_app_haptic_free(&r);
+    o.trace = "build/tests/no_such_dir/x.trace";
+    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_ERR_IO);
+    assert_null(fopen("build/tests/no_such_dir/x.trace.tmp", "r"));
+    vc_design_free(&df);
+}
+
 /* The command: JSON of the finger press, Stein's action by --action, a missing action
  * file, a bad drive word. */
 static void test_cli(void **state)
@@ -560,6 +612,7 @@ int main(void)
         cmocka_unit_test(test_dip),
         cmocka_unit_test(test_too_stiff_is_active),
         cmocka_unit_test(test_passivity),
+        cmocka_unit_test(test_trace),
         cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -343,7 +343,7 @@ static double rng_normal(rng *g)
     return sqrt(-2.0 * log(u1)) * cos(2.0 * VC_PI * u2);
 }
 
-static void sample(const vc_tran_params *p, vc_fw *fw, rng *g, double x)
+static void sample(const vc_tran_params *p, vc_fw *fw, rng *g, double x, FILE *trace)
 {
     double sd = sqrt(2.0) * p->noise_m;
     double nf = sd > 0 ? sd * rng_normal(g) : 0, nr = sd > 0 ? sd * rng_normal(g) : 0;
@@ -355,8 +355,12 @@ static void sample(const vc_tran_params *p, vc_fw *fw, rng *g, double x)
         double cf = fmin(fmax(floor(uf / lsb), 0.0), adc_max);
         double cr = fmin(fmax(floor(ur / lsb), 0.0), adc_max);
         vc_fw_sample(fw, (int)cf, (int)cr);
+        if (trace)
+            fprintf(trace, "S %d %d\n", (int)cf, (int)cr);
     } else {
         vc_fw_sample_position(fw, x + 0.5 * (nf + nr));
+        if (trace)
+            fprintf(trace, "P %a\n", x + 0.5 * (nf + nr));
     }
 }
 
@@ -393,6 +397,8 @@ typedef struct {
     double X, V, A, z, zv;             /* key front, finger */
     double last_Fmod, last_Fact, F_dev, F_contact;
     int rec;                           /* next sample of the record */
+    FILE *trace;                       /* the record for the target's replay, or NULL */
+    char trace_tmp[4096];              /* written here, renamed to o->trace at the end */
     double worst;                      /* the slowest update's wall time */
 } dev;
 
@@ -419,6 +425,16 @@ static vc_status dev_start(hctx *c, dev *s, vc_error *err)
      * springs seen late (a delayed spring K puts K tau v^2 into the key; docs/haptic.md) */
     r->lead_s = o->lead_s >= 0 ? o->lead_s : c->pl.delay_s + 0.5 * r->fw.update_period_s;
     s->act->lead_s = (vc_fw_real)r->lead_s;
+    if (o->trace) {
+        /* the record for make target (docs/firmware.md): the lead, then every sample and
+         * update as the target's replay reads them; written whole or not at all */
+        if (snprintf(s->trace_tmp, sizeof s->trace_tmp, "%s.tmp", o->trace) >=
+                (int)sizeof s->trace_tmp ||
+            !(s->trace = fopen(s->trace_tmp, "w")))
+            return vc_error_set(err, VC_ERR_IO, o->trace, 0, "cannot write the trace");
+        fprintf(s->trace, "# vcoil haptic --trace: L lead | S front rear | U t F_mod u\nL %a\n",
+                r->lead_s);
+    }
     vc_fw_init(s->fw, &r->fw);
     s->wl = (wall){o->wall_k_N_per_m, o->wall_at_m, c->Lf / c->ra};
     if (o->wall_k_N_per_m > 0 && o->wall_at_m < 0) {
@@ -437,8 +453,10 @@ static vc_status dev_start(hctx *c, dev *s, vc_error *err)
     s->Kf = r->kf_plant;
     s->Vs = pl->supply_V;
     for (int k = 0; k < r->fw.window + 1; k++)
-        sample(pl, s->fw, &s->g, 0.0);
+        sample(pl, s->fw, &s->g, 0.0, s->trace);
     double u = vc_fw_update(s->fw, 0.0, s->fmod, s->fuser, &s->out);
+    if (s->trace)
+        fprintf(s->trace, "U %a %a %a\n", 0.0, (double)s->out.F_mod_N, (double)u);
     r->updates = 1;
     s->V_app = u * s->Vs;
     s->i = s->V_app / s->R;
@@ -501,12 +519,14 @@ static void dev_update(hctx *c, dev *s, long k, double t1)
 {
     vc_app_haptic_result *r = c->r;
     if ((k + 1) % c->nsub == 0)
-        sample(&c->pl, s->fw, &s->g, s->k_cf * s->X);
+        sample(&c->pl, s->fw, &s->g, s->k_cf * s->X, s->trace);
     if (t1 < s->next_upd - 1e-12)
         return;
     double w0 = now_s();
     double uu = vc_fw_update(s->fw, t1, s->fmod, s->fuser, &s->out);
     double dt = now_s() - w0;
+    if (s->trace)
+        fprintf(s->trace, "U %a %a %a\n", t1, (double)s->out.F_mod_N, uu);
     s->worst = dt > s->worst ? dt : s->worst;
     r->updates++;
     if (s->out.saturated)
@@ -592,6 +612,13 @@ static vc_status run_device(hctx *c, vc_error *err)
             dev_record(c, s, t1);
         }
         dev_finish(c, s);
+    }
+    if (s->trace) {
+        int bad = fclose(s->trace) != 0;
+        if (st == VC_OK && (bad || rename(s->trace_tmp, c->o->trace) != 0))
+            st = vc_error_set(err, VC_ERR_IO, c->o->trace, 0, "cannot write the trace");
+        if (st != VC_OK)
+            remove(s->trace_tmp);
     }
     free(s->fw);
     free(s->act);

@@ -48,6 +48,9 @@ typedef struct {
     const char *action;       /* action file; NULL: the design's files.action */
     vc_ctl_opts co;
     const char *csv, *plot23, *plot21; /* files to write, NULL: none */
+    const char *trace;        /* the loop's own record for make target's replay (docs/firmware.md):
+                                 L lead, then S front rear per sample (ADC counts), U t F_mod u
+                                 per update (hex floats); NULL: none */
 } vc_app_haptic_opts;
 
 void vc_app_haptic_opts_default(vc_app_haptic_opts *o);

@@ -5,7 +5,7 @@
  *       the action model's parameters (vc_ctl_action_params of the design's action
  *       file, or of ACTION: the grand or Stein's PZM, firmware/vc_fw.h vc_fw_action_params) as one #define each and
  *       VC_FW_ACTION_PARAMS_INIT, in the style of `vcoil firmware`'s actuator_params.h
- *   fwt_haptic trace DESIGN dip|press OUT.trace [ACTION]
+ *   fwt_haptic trace DESIGN dip|press|finger OUT.trace [ACTION]
  *       the key motion of `vcoil haptic --drive dip` (0.01 m/s, hold 0.2 s) or
  *       `--drive press` (0.3 m/s at the key bed) at the key front, as the Hall pair's
  *       ADC counts at the sensor rate with the design's noise (the transient's sensor
@@ -23,6 +23,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "actuator_params.h"
+#include "app/haptic.h"
 #include "control/control.h"
 #include "core/design.h"
 #include "profiles/action.h"
@@ -267,13 +268,39 @@ done:
     return rc;
 }
 
+/* The finger drive (5 N, vcoil haptic --drive finger): the key moves under the finger and
+ * the rendered force, so the trace is the closed loop's own record (vc_app_haptic's
+ * trace: the lead, every sample's counts, every update's F_mod and command), replayed
+ * open loop: the target's float build must reproduce the host float build's bits on it.
+ * Its commands come from vcoil haptic's loop (averaged bridge, no dead-time
+ * compensation), not from the header's, so the distance to them is only reported. */
+static int write_finger(const char *out, const vc_design_file *df, const char *action)
+{
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    o.drive = VC_HAPTIC_FINGER;
+    o.action = action;
+    o.trace = out;
+    vc_app_haptic_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status st = vc_app_haptic(&df->d, &o, &r, &err);
+    if (st != VC_OK) {
+        fprintf(stderr, "fwt_haptic: finger: %s\n", err.msg);
+        return -1;
+    }
+    printf("%s: %ld updates, %ld sub-steps\n", out, r.updates, r.action_substeps);
+    vc_app_haptic_free(&r);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
     int hdr = (argc == 4 || argc == 5) && strcmp(argv[1], "header") == 0;
     int trc = (argc == 5 || argc == 6) && strcmp(argv[1], "trace") == 0;
     if (!hdr && !trc) {
-        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h [ACTION] | trace DESIGN dip|press OUT "
+        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h [ACTION] | trace DESIGN dip|press|finger OUT "
                         "[ACTION]\n");
         return 2;
     }
@@ -284,7 +311,9 @@ int main(int argc, char **argv)
     vc_tran_params pl;
     int rc = load(argv[2], action, &df, &ap, &fap, &pl);
     if (rc == 0)
-        rc = hdr ? write_header(argv[3], argv[2], &fap) : write_trace(argv[4], &ap, &fap, &pl, argv[3]);
+        rc = hdr ? write_header(argv[3], argv[2], &fap)
+             : strcmp(argv[3], "finger") == 0 ? write_finger(argv[4], df, action)
+                                               : write_trace(argv[4], &ap, &fap, &pl, argv[3]);
     vc_design_free(&df);
     return rc == 0 ? 0 : 1;
 }

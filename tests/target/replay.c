@@ -129,6 +129,25 @@ static size_t put_hex(char *out, size_t pos, size_t cap, uint64_t bits, int nibb
     return pos;
 }
 
+/* An "S front rear" line: the sample, timed. */
+static int replay_sample(vc_fw *s, const char *l, fwt_now_fn now, uint32_t mask, fwt_stats *st)
+{
+    int a, b;
+    const char *q;
+    if (!(q = dec_int(l + 1, &a)) || !(q = dec_int(q, &b)))
+        return -1;
+    st->input_hash = fnv(fnv(st->input_hash, &a, sizeof a), &b, sizeof b);
+    uint32_t t0 = now ? now() : 0;
+    vc_fw_sample(s, a, b);
+    if (now) {
+        uint32_t d = (now() - t0) & mask;
+        st->smp_sum += d;
+        st->smp_max = d > st->smp_max ? d : st->smp_max;
+    }
+    st->samples++;
+    return 0;
+}
+
 long fwt_replay(const char *text, size_t len, double tol, fwt_now_fn now, uint32_t mask,
                 char *out, size_t out_cap, fwt_stats *st)
 {
@@ -153,18 +172,17 @@ long fwt_replay(const char *text, size_t len, double tol, fwt_now_fn now, uint32
         i = j + 1;
         line++;
         if (*l == 'S') {
-            int a, b;
-            if (!(q = dec_int(l + 1, &a)) || !(q = dec_int(q, &b)))
+            if (replay_sample(&s, l, now, mask, st) != 0)
                 goto bad;
-            st->input_hash = fnv(fnv(st->input_hash, &a, sizeof a), &b, sizeof b);
-            uint32_t t0 = now ? now() : 0;
-            vc_fw_sample(&s, a, b);
-            if (now) {
-                uint32_t d = (now() - t0) & mask;
-                st->smp_sum += d;
-                st->smp_max = d > st->smp_max ? d : st->smp_max;
-            }
-            st->samples++;
+        } else if (*l == 'L') {
+            /* the action model's lead (vcoil haptic's record of the finger drive) */
+            double lead;
+            if (!(q = fwt_hex_double(skip(l + 1), &lead)))
+                goto bad;
+            st->input_hash = fnv(st->input_hash, &lead, sizeof lead);
+#ifdef FWT_ACTION
+            act.lead_s = (vc_fw_real)lead;
+#endif
         } else if (*l == 'P') {
             double x;
             if (!(q = fwt_hex_double(skip(l + 1), &x)))

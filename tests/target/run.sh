@@ -276,7 +276,9 @@ maxdiff() { grep " $1 " "$LOG" | awk '
 MD=$(maxdiff fw_f)
 MDK=$(maxdiff fw_k)
 # the same for any KEY of the statistics line: largest, or the sum over the lines
-hexstat() { grep " $1 " "$LOG" | awk -v key="$2" -v op="$3" '
+# the finger's record comes from vcoil haptic's own loop (averaged bridge, no dead-time
+# compensation), not from the header's double simulation: left out of float-vs-double
+hexstat() { grep " $1 " "$LOG" | grep -v '^finger ' | awk -v key="$2" -v op="$3" '
     function hexv(h,    i, v) { v = 0; for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1; return v }
     { for (i = 1; i < NF; i++) if ($i == key) {
         b = $(i + 1); e = hexv(substr(b, 1, 3)) % 2048; m = hexv(substr(b, 4))
@@ -285,7 +287,8 @@ hexstat() { grep " $1 " "$LOG" | awk -v key="$2" -v op="$3" '
 MDA=$(hexstat host_a max_diff_bits max)
 MFA=$(hexstat host_a max_fdiff_bits max)
 SFA=$(hexstat host_a sum_fdiff2_bits sum)
-NBA=$(grep ' host_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) if ($i == "mismatches") n += $(i + 1) } END { print n + 0 }')
+NBA=$(grep ' host_a ' "$LOG" | grep -v '^finger ' | awk '{ for (i = 1; i < NF; i++) if ($i == "mismatches") n += $(i + 1) } END { print n + 0 }')
+NUD=$(grep ' host_a ' "$LOG" | grep -v '^finger ' | awk '{ for (i = 1; i < NF; i++) if ($i == "updates") { printf "%s%s", c, $(i + 1); c = " and " } }')
 NUA=$(grep ' host_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) if ($i == "updates") { printf "%s%s", c, $(i + 1); c = " and " } }')
 HMAX=$(awk '$2 == "VC_FWA_H_MAX" { print $3 }' "$TB/gen_a/fw_action_params.h")
 
@@ -341,7 +344,7 @@ BEGIN {
 
 # with the real-time action model
 awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE_US \
-    -v htraces="$HTRACES" -v hshort=$HSHORT -v nua="$NUA" -v mda=$MDA -v mfa=$MFA -v sfa=$SFA -v nba=$NBA \
+    -v htraces="$HTRACES" -v hshort=$HSHORT -v nua="$NUA" -v nud="$NUD" -v mda=$MDA -v mfa=$MFA -v sfa=$SFA -v nba=$NBA \
     -v nma=$NMA -v nshort="$(field "$B" updates)" -v hmix=$HMIX -v ca=$CODE_A -v cb=$CODE_B -v cf=$CODE_F \
     -v apsz=${APSZ:-0} -v assz=${ASSZ:-0} -v eta=$ELF_TEXT_A -v sua=$SUA -v saa=$SAA -v sta=$STA \
     -v sub_=$SUB -v sab=$SAB -v stb=$STB -v subs="$SUBS" -v hmax=$HMAX \
@@ -358,10 +361,10 @@ BEGIN {
     split(xsf, y, " "); cs = y[3] / y[1]
     split(xuf, z, " "); cl = z[3] / z[1]
     split(subs, sb, " "); na = ua + 0
-    nu_all = 0; n = split(nua, q, " and "); for (i = 1; i <= n; i++) nu_all += q[i]
-    printf "With the real-time action model (F_mod from vc_fw_action_fmod; vcoil haptic'"'"'s dip at 0.01 m/s and press at 0.3 m/s):\n"
+    nu_all = 0; n = split(nud, q, " and "); for (i = 1; i <= n; i++) nu_all += q[i]
+    printf "With the real-time action model (F_mod from vc_fw_action_fmod; vcoil haptic'"'"'s dip at 0.01 m/s, finger 5 N, press at 0.3 m/s):\n"
     printf "  replays          %s: %s commands with their F_mod, 0 differ from the host float build (bit for bit)\n", htraces, nua
-    printf "                   float against the double simulation: u within %.2e (%d of %d beyond 1e-03), F_mod within %.3g N (RMS %.2g N); double build bit for bit with it (%s)\n",
+    printf "                   float against the double simulation (not the finger: its record is the loop of vcoil haptic): u within %.2e (%d of %d beyond 1e-03), F_mod within %.3g N (RMS %.2g N); double build bit for bit with it (%s)\n",
         mda, nba, nu_all, mfa, sqrt(sfa / nu_all), hshort
     printf "                   capstan felt stiffness + 1 float ulp changes %d of %d commands or F_mod (%s)\n", nma, nshort, hshort
     printf "  size             action model %d B code (double build %d B), parameters %d B const, state %d B RAM; loop + action %d B; harness image %d B\n",
