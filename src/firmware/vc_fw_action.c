@@ -1,6 +1,8 @@
 /* vc_fw_action.c - the real-time action model: profiles/action.c's reduced grand action
  * (same state, force laws, discrete modes and rest) in fixed sub-steps, freestanding.
  * Method, step and stability limit: vc_fw.h and docs/haptic.md. */
+#include <stdint.h>
+
 #include "vc_fw.h"
 
 typedef vc_fw_real R;
@@ -13,6 +15,13 @@ typedef vc_fw_real R;
 
 static R fw_abs(R x) { return x < 0 ? -x : x; }
 
+/* Series lengths: the double build's to 1e-16, the float build's to below half a float
+ * ulp (y <= 1/2: y^9/9! = 5e-9 relative; |x| < 1/2: x^10/10! = 3e-10), so float runs no
+ * term it cannot see. */
+#define FW_FLOAT (sizeof(R) < sizeof(double))
+#define FW_EXP_TERMS (FW_FLOAT ? 9 : 14)
+#define FW_TRIG_TERMS (FW_FLOAT ? 4 : 6)
+
 /* VC_FW_SQRT (not the default, so every existing build is unchanged): a correctly
  * rounded square root of the target instead of the Newton iteration below, e.g.
  * -DVC_FW_SQRT=__builtin_sqrtf -fno-math-errno, the M4F's vsqrt.f32 (14 cycles for what
@@ -23,12 +32,43 @@ static R fw_sqrt(R x)
     return x > 0 ? VC_FW_SQRT(x) : 0;
 }
 #else
+/* Float: x = m 2^e from the bits (m in [1/2, 1)), sqrt(m) from the linear first guess
+ * 0.41731 + 0.59016 m (relative error < 8e-3 on [1/2, 1]) and two Newton steps
+ * (8e-3 -> 3e-5 -> 5e-10, below float's 6e-8), times 2^(e/2), or sqrt(2) 2^((e-1)/2) for
+ * an odd e: two divisions instead of six and no scaling loop (Hart et al., Computer
+ * Approximations, 1968, 6.1; Newton: Press et al., Numerical Recipes 9.4). */
+static R fw_sqrt_float(R x)
+{
+    uint32_t b;
+    float f = (float)x;
+    __builtin_memcpy(&b, &f, sizeof b);
+    int e = (int)((b >> 23) & 0xffu) - 126; /* x = m 2^e */
+    if (e <= -125)
+        return 0; /* subnormal: a penetration below 1e-38 m */
+    uint32_t mb = (b & 0x007fffffu) | (126u << 23);
+    float m, sc;
+    __builtin_memcpy(&m, &mb, sizeof m);
+    float g = 0.41731f + 0.59016f * m;
+    g = 0.5f * (g + m / g);
+    g = 0.5f * (g + m / g);
+    if (e & 1) {
+        g *= 1.41421356f;
+        e--;
+    }
+    uint32_t sb = (uint32_t)(e / 2 + 127) << 23;
+    __builtin_memcpy(&sc, &sb, sizeof sc);
+    return (R)(g * sc);
+}
+
 /* sqrt by scaling into [1/4, 4] and six Newton steps (quadratic convergence from
- * (1 + x)/2: relative error 0.25 -> 1e-16; Press et al., Numerical Recipes 9.4). */
+ * (1 + x)/2: relative error 0.25 -> 1e-16; Press et al., Numerical Recipes 9.4); in
+ * float, fw_sqrt_float. */
 static R fw_sqrt(R x)
 {
     if (!(x > 0))
         return 0;
+    if (FW_FLOAT)
+        return fw_sqrt_float(x);
     R s = 1;
     for (int i = 0; i < 600 && x > 4; i++) {
         x *= (R)0.25;
@@ -56,12 +96,6 @@ static R fw_powh(R d, int p2)
     return r;
 }
 
-/* Series lengths: the double build's to 1e-16, the float build's to below half a float
- * ulp (y <= 1/2: y^9/9! = 5e-9 relative; |x| < 1/2: x^10/10! = 3e-10), so float runs no
- * term it cannot see. */
-#define FW_FLOAT (sizeof(R) < sizeof(double))
-#define FW_EXP_TERMS (FW_FLOAT ? 9 : 14)
-#define FW_TRIG_TERMS (FW_FLOAT ? 4 : 6)
 
 /* exp(y) for 0 <= y <= 40: halve until y <= 1/2, Taylor to y^14 (term 1e-17), square
  * back (Muller, Elementary Functions, 2006, 11.2: argument reduction by halving). */
@@ -86,11 +120,12 @@ static R fw_exp_pos(R y)
     return sum;
 }
 
-/* tanh(x) = sign(x) (1 - 2 / (exp(2|x|) + 1)); |x| >= 19: tanh = +-1 to 1e-16. */
+/* tanh(x) = sign(x) (1 - 2 / (exp(2|x|) + 1)); |x| >= 19: tanh = +-1 to 1e-16, and in
+ * float from 9.5 (1 - tanh = 2 e^-19 = 1.1e-8, below half an ulp of 1). */
 static R fw_tanh(R x)
 {
     R a = fw_abs(x);
-    R t = a >= 19 ? 1 : 1 - 2 / (fw_exp_pos(2 * a) + 1);
+    R t = a >= (FW_FLOAT ? (R)9.5 : 19) ? 1 : 1 - 2 / (fw_exp_pos(2 * a) + 1);
     return x < 0 ? -t : t;
 }
 
