@@ -173,7 +173,8 @@ static void test_stepper_vs_adaptive_stein(void **state)
     vc_action_params_default_pzm(&ap);
     print_message("Stein: semi-implicit bound %.4g us\n",
                   1e6 * vc_ctl_action_substep(&ap, VC_CTL_ACTION_F_MAX_N));
-    const vc_profile_kind kinds[3] = {VC_PROFILE_STATIC_DIP, VC_PROFILE_SOFT, VC_PROFILE_DOUBLE_BLOW};
+    const vc_profile_kind kinds[3] = {VC_PROFILE_STATIC_DIP, VC_PROFILE_SOFT,
+                                      VC_PROFILE_DOUBLE_BLOW};
     for (int k = 0; k < 3; k++) {
         cmp c;
         compare_ap(&ap, kinds[k], 0.0, 1, 1e-3, &c);

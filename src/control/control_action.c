@@ -31,8 +31,9 @@ static double pzm_substep(const vc_action_params *ap, double F_N)
 {
     const vc_pzm_params *q = &ap->pzm;
     double I = ap->h_inertia;
-    double h = contact_bound(q->lip_k, q->lip_p, q->lip_alpha, I / (q->beak_arm_m * q->beak_arm_m), F_N);
-    h = fmin(h, contact_bound(q->loop_k, q->loop_p, q->loop_alpha, I / (q->loop_arm_m * q->loop_arm_m), F_N));
+    double m_b = I / (q->beak_arm_m * q->beak_arm_m), m_l = I / (q->loop_arm_m * q->loop_arm_m);
+    double h = contact_bound(q->lip_k, q->lip_p, q->lip_alpha, m_b, F_N);
+    h = fmin(h, contact_bound(q->loop_k, q->loop_p, q->loop_alpha, m_l, F_N));
     h = fmin(h, contact_bound(ap->str_k, ap->str_p, ap->str_alpha,
                               I / (ap->h_strike_arm_m * ap->h_strike_arm_m), F_N));
     return fmin(h, 2.0 * I * ap->omega_eps / ap->h_friction_Nm);

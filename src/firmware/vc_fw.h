@@ -140,8 +140,9 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
  * 25 us (40 per 1 ms update, chosen by accuracy: vc_ctl_action_params); implicit = 0
  * gives the semi-implicit Euler of before, stable only below ~5.7 us.
  * Freestanding: no libm. Felt exponents must be multiples of 1/2 (d^p = d^n sqrt(d),
- * sqrt by Newton iteration; in float from the exponent bits and two Newton steps); tanh through a scaled Taylor exp; cos/sin of the hammer
- * angle by Taylor series (|phi| < 1 rad). Fixed-size state, no allocation. */
+ * sqrt by Newton iteration; in float from the exponent bits and two Newton steps);
+ * tanh through a scaled Taylor exp; cos/sin of the hammer angle by Taylor series
+ * (|phi| < 1 rad). Fixed-size state, no allocation. */
 
 #define VC_FW_ACT_MAX_SUB 1024
 #define VC_FW_ACT_MAX_EVENTS 8

@@ -3,7 +3,8 @@
  * simulation's outputs, for the Cortex-M4F replay.
  *   fwt_haptic header DESIGN OUT.h [ACTION]
  *       the action model's parameters (vc_ctl_action_params of the design's action
- *       file, or of ACTION: the grand or Stein's PZM, firmware/vc_fw.h vc_fw_action_params) as one #define each and
+ *       file, or of ACTION: the grand or Stein's PZM; firmware/vc_fw.h
+ *       vc_fw_action_params) as one #define each and
  *       VC_FW_ACTION_PARAMS_INIT, in the style of `vcoil firmware`'s actuator_params.h
  *   fwt_haptic trace DESIGN dip|press|finger OUT.trace [ACTION]
  *       the key motion of `vcoil haptic --drive dip` (0.01 m/s, hold 0.2 s) or
@@ -300,8 +301,8 @@ int main(int argc, char **argv)
     int hdr = (argc == 4 || argc == 5) && strcmp(argv[1], "header") == 0;
     int trc = (argc == 5 || argc == 6) && strcmp(argv[1], "trace") == 0;
     if (!hdr && !trc) {
-        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h [ACTION] | trace DESIGN dip|press|finger OUT "
-                        "[ACTION]\n");
+        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h [ACTION] | "
+                        "trace DESIGN dip|press|finger OUT [ACTION]\n");
         return 2;
     }
     const char *action = argc == (hdr ? 5 : 6) ? argv[argc - 1] : NULL;
