@@ -1,8 +1,6 @@
 /* vc_fw_action.c - the real-time action model: profiles/action.c's reduced grand action
  * (same state, force laws, discrete modes and rest) in fixed sub-steps, freestanding.
  * Method, step and stability limit: vc_fw.h and docs/haptic.md. */
-#include <stdint.h>
-
 #include "vc_fw.h"
 
 typedef vc_fw_real R;
@@ -37,15 +35,18 @@ static R fw_sqrt(R x)
  * (8e-3 -> 3e-5 -> 5e-10, below float's 6e-8), times 2^(e/2), or sqrt(2) 2^((e-1)/2) for
  * an odd e: two divisions instead of six and no scaling loop (Hart et al., Computer
  * Approximations, 1968, 6.1; Newton: Press et al., Numerical Recipes 9.4). */
+/* no system header in the firmware (not even stdint.h): a float's bits in an unsigned */
+typedef char fw_unsigned_is_32_bits[sizeof(unsigned) == 4 && sizeof(float) == 4 ? 1 : -1];
+
 static R fw_sqrt_float(R x)
 {
-    uint32_t b;
+    unsigned b;
     float f = (float)x;
     __builtin_memcpy(&b, &f, sizeof b);
     int e = (int)((b >> 23) & 0xffu) - 126; /* x = m 2^e */
     if (e <= -125)
         return 0; /* subnormal: a penetration below 1e-38 m */
-    uint32_t mb = (b & 0x007fffffu) | (126u << 23);
+    unsigned mb = (b & 0x007fffffu) | (126u << 23);
     float m, sc;
     __builtin_memcpy(&m, &mb, sizeof m);
     float g = 0.41731f + 0.59016f * m;
@@ -55,7 +56,7 @@ static R fw_sqrt_float(R x)
         g *= 1.41421356f;
         e--;
     }
-    uint32_t sb = (uint32_t)(e / 2 + 127) << 23;
+    unsigned sb = (unsigned)(e / 2 + 127) << 23;
     __builtin_memcpy(&sc, &sb, sizeof sc);
     return (R)(g * sc);
 }
