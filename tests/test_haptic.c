@@ -165,7 +165,8 @@ static void test_stepper_made_worse(void **state)
 /* Stein's Prellzungenmechanik in the same stepper against its own adaptive model
  * (profiles/action_pzm.c): the same bounds on the struck touches (its let-off is the
  * beak passing the lip's corner, as the adaptive model records it), the static dip to
- * 1e-3 N, the rest to 1e-9; ten times the step (250 us) breaks the bounds. */
+ * 1e-3 N, the rest to 1e-9, at its default step (83 us, 12 per update); twice that step
+ * breaks the bounds on both touches. */
 static void test_stepper_vs_adaptive_stein(void **state)
 {
     (void)state;
@@ -187,10 +188,13 @@ static void test_stepper_vs_adaptive_stein(void **state)
             assert_true(within_bounds(&c));
         }
     }
-    cmp big;
-    compare_ap(&ap, VC_PROFILE_SOFT, 10.0 * VC_CTL_ACTION_STEP_S, 1, 1e-3, &big);
-    print_cmp("soft, step x10", &big);
-    assert_false(within_bounds(&big));
+    assert_true(VC_CTL_ACTION_STEP_PZM_S > 3.0 * VC_CTL_ACTION_STEP_S);
+    for (int k = 1; k < 3; k++) {
+        cmp big;
+        compare_ap(&ap, kinds[k], 2.0 * VC_CTL_ACTION_STEP_PZM_S, 1, 1e-3, &big);
+        print_cmp("step x2", &big);
+        assert_false(within_bounds(&big));
+    }
 }
 
 /* Felt exponents the firmware cannot raise to (no pow) are refused, the grand's and

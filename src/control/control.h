@@ -60,7 +60,8 @@ vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_pa
 #include "profiles/action.h"
 
 /* The firmware action model's parameters from profiles' action (control_action.c):
- * h_max_s 0 picks the default step VC_CTL_ACTION_STEP_S; the stepper is linearly implicit
+ * h_max_s 0 picks the default step VC_CTL_ACTION_STEP_S (Stein's: VC_CTL_ACTION_STEP_PZM_S);
+ * the stepper is linearly implicit
  * (implicit = 1; 0 is the semi-implicit Euler of before, stable below vc_ctl_action_substep).
  * VC_ERR_INPUT when a felt exponent is not a multiple of 1/2 (the firmware has no pow). */
 vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
@@ -76,5 +77,9 @@ double vc_ctl_action_substep(const vc_action_params *ap, double F_N);
 /* The linearly implicit stepper's default step (s): chosen by accuracy against the
  * adaptive model, not by stability (docs/haptic.md, "Step and stability"). */
 #define VC_CTL_ACTION_STEP_S 25e-6
+/* Stein's PZM (one degree of freedom, softer contacts): 12 steps per 1 ms update, 1 ms / 12
+ * and 0.1 % more, so that the float span of an update never asks for a 13th (its accuracy
+ * against its adaptive model: docs/haptic.md). */
+#define VC_CTL_ACTION_STEP_PZM_S 83.42e-6
 
 #endif

@@ -66,9 +66,9 @@ double vc_ctl_action_substep(const vc_action_params *ap, double F_N)
 static vc_status finish(const vc_action_params *ap, double h_max_s, vc_fw_action_params *o,
                         vc_error *err)
 {
-    (void)ap;
     o->g = VC_GRAVITY_M_PER_S2;
-    o->h_max_s = h_max_s > 0.0 ? h_max_s : VC_CTL_ACTION_STEP_S;
+    o->h_max_s = h_max_s > 0.0 ? h_max_s
+                 : ap->kind == VC_ACTION_PZM ? VC_CTL_ACTION_STEP_PZM_S : VC_CTL_ACTION_STEP_S;
     o->implicit = 1;
     if (!(o->h_max_s > 0.0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "action sub-step %g s", o->h_max_s);

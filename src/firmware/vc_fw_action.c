@@ -565,8 +565,10 @@ static int pzm_modes(vc_fw_action *s, const pforces *f, R w, R h)
 }
 
 /* One step of the PZM: the grand's scheme with one degree of freedom; the key's
- * acceleration from its speed over the step (the quadratic's A, exactly, in advance). */
-static R pzm_step(vc_fw_action *s, R h, R X, R V)
+ * acceleration from its speed over the step (the quadratic's A, exactly, in advance).
+ * The force at the end (a third evaluation of the forces) only when `front` asks: the
+ * state does not depend on it, and an update needs it after its last step only. */
+static void pzm_step(vc_fw_action *s, R h, R X, R V, int front)
 {
     const vc_fw_action_params *p = &s->p;
     R *y = s->y;
@@ -581,8 +583,10 @@ static R pzm_step(vc_fw_action *s, R h, R X, R V)
     R dw = h * (f.Q + hq * f.Jq * y[1]) / (p->h_I - hv * f.Jv - hq * hq * f.Jq);
     y[0] += h * (y[1] + th * dw);
     y[1] += dw;
-    pzm_forces(s, y[0], y[1], X, V, A, &f);
-    return pzm_front(s, y[1], &f, f.Q / p->h_I);
+    if (front) {
+        pzm_forces(s, y[0], y[1], X, V, A, &f);
+        s->F_front = pzm_front(s, y[1], &f, f.Q / p->h_I);
+    }
 }
 
 static int pzm_init(vc_fw_action *s, const vc_fw_action_params *p)
@@ -795,16 +799,18 @@ static R front_after(const vc_fw_action *s, const forces *f, const R dq[3], cons
     return Fc * rc + Fb * rb + Fd * rd;
 }
 
-vc_fw_real vc_fw_action_step(vc_fw_action *s, vc_fw_real h, vc_fw_real X, vc_fw_real V)
+/* One step; the force at the key front (s->F_front) only when `front` (the last step
+ * of an update; vc_fw_action_step always). */
+static void action_step(vc_fw_action *s, R h, R X, R V, int front)
 {
     const vc_fw_action_params *p = &s->p;
     s->t += h;
     if (p->kind == VC_FW_ACTION_PZM) {
-        s->F_front = pzm_step(s, h, X, V);
+        pzm_step(s, h, X, V, front);
         s->X = X;
         s->V = V;
         s->substeps++;
-        return s->F_front;
+        return;
     }
     forces f;
     R Q[3];
@@ -844,8 +850,14 @@ vc_fw_real vc_fw_action_step(vc_fw_action *s, vc_fw_real h, vc_fw_real X, vc_fw_
     }
     s->X = X;
     s->V = V;
-    s->F_front = front_after(s, &f, dq, dv, X - Xm, V - Vm);
+    if (front)
+        s->F_front = front_after(s, &f, dq, dv, X - Xm, V - Vm);
     s->substeps++;
+}
+
+vc_fw_real vc_fw_action_step(vc_fw_action *s, vc_fw_real h, vc_fw_real X, vc_fw_real V)
+{
+    action_step(s, h, X, V, 1);
     return s->F_front;
 }
 
@@ -870,7 +882,7 @@ vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, v
     R t0 = s->t;
     for (int k = 1; k <= n; k++) {
         R dt = t0 + (R)k * h - t_s; /* <= lead_s: from the sample */
-        vc_fw_action_step(s, h, X + V * dt + (R)0.5 * A * dt * dt, V + A * dt);
+        action_step(s, h, X + V * dt + (R)0.5 * A * dt * dt, V + A * dt, k == n);
     }
     s->t = t_end;
     return s->F_front;
