@@ -205,6 +205,7 @@ typedef struct {
                                                  1/omega_eps, -blow/Ls */
     int jack_out, releasing, toe_on, bc_armed, bc_caught, in_string;
     vc_fw_real bc_X;
+    vc_fw_real c_a15[6], c_pk[6], c_a15k[6]; /* per contact: 1.5 alpha, p K, 1.5 alpha K */
     vc_fw_real wh_prev;          /* hammer rate at the previous step (the catch) */
     vc_fw_real pz_c0;            /* PZM: the felt loop's compression at rest */
     int pz_front, pz_lip_on;     /* PZM: beak past the lip's corner (on the pawl's face);

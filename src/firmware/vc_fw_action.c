@@ -150,25 +150,37 @@ static void fw_cossin(R x, R *c, R *s)
 
 /* Hunt-Crossley contact K d^p (1 + 1.5 alpha d'), clipped at >= 0 (action.c), with its
  * partial derivatives: *k = dF/dd = p K d^(p-1) (1 + 1.5 alpha d'),
- * *c = dF/dd' = 1.5 alpha K d^p (both 0 where the law is clipped); one square root. */
-static R hc_d(const vc_fw_action_params *p, int c, R d, R dd, R *k, R *cd)
+ * *c = dF/dd' = 1.5 alpha K d^p (both 0 where the law is clipped); one square root. The
+ * products of constants (1.5 alpha, p K, 1.5 alpha K) from vc_fw_action_init, in the
+ * order the expressions would form them, so the result is the same to the bit. */
+static R hc_d(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd)
 {
     *k = *cd = 0;
     if (d <= 0)
         return 0;
-    int p2 = p->cp2[c];
+    int p2 = s->p.cp2[c];
     R pw1 = 1; /* d^(p-1) */
     for (int i = 1; i < p2 / 2; i++)
         pw1 *= d;
     if (p2 & 1)
         pw1 *= fw_sqrt(d);
-    R pw = pw1 * d, damp = 1 + (R)1.5 * p->calpha[c] * dd;
-    R f = p->cK[c] * pw * damp;
+    R pw = pw1 * d, damp = 1 + s->c_a15[c] * dd;
+    R f = s->p.cK[c] * pw * damp;
     if (!(f > 0))
         return 0;
-    *k = (R)0.5 * (R)p2 * p->cK[c] * pw1 * damp;
-    *cd = (R)1.5 * p->calpha[c] * p->cK[c] * pw;
+    *k = s->c_pk[c] * pw1 * damp;
+    *cd = s->c_a15k[c] * pw;
     return f;
+}
+
+/* hc_d's constants (1.5 alpha, p K = (p2 / 2) K, 1.5 alpha K) per contact. */
+static void hc_constants(vc_fw_action *s)
+{
+    for (int c = 0; c < 6; c++) {
+        s->c_a15[c] = (R)1.5 * s->p.calpha[c];
+        s->c_pk[c] = (R)0.5 * (R)s->p.cp2[c] * s->p.cK[c];
+        s->c_a15k[c] = (R)1.5 * s->p.calpha[c] * s->p.cK[c];
+    }
 }
 
 static R hc_elastic(const vc_fw_action_params *p, int c, R d)
@@ -226,7 +238,7 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
 
     R dc = s->rc * X - p->w_rc * thw;
     R dcd = s->rc * V - p->w_rc * ww;
-    f->Fc = hc_d(p, VC_FW_C_CAP, dc, dcd, &f->kc, &f->cc);
+    f->Fc = hc_d(s, VC_FW_C_CAP, dc, dcd, &f->kc, &f->cc);
     jac_add(f, p->w_rc, 0, -p->w_rc, 0, f->kc, f->cc);
 
     R yj = rj * thw, yr = rr * thh;
@@ -234,7 +246,7 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     R djd = rj * ww - rr * wh;
     f->u = (yj - s->y_lo + p->trip) * s->itrip;
     R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) / (1 - U_RELEASE));
-    f->Fj = e * hc_d(p, VC_FW_C_JACK, f->dj, djd, &k, &c);
+    f->Fj = e * hc_d(s, VC_FW_C_JACK, f->dj, djd, &k, &c);
     R b = smoothstep(4 * f->u);
     R esc = (f->u > 0 && f->u < 1 && !s->jack_out) ? p->esc_friction * b : 0;
     f->Fesc = esc * f->Fj;
@@ -251,7 +263,7 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
         R pend = (below ? rj * ww : 0) - rr * wh;
         R spring = comp_r > 0 ? p->rep_preload + p->rep_k * comp_r : 0;
         R elastic = hc_elastic(p, VC_FW_C_JACK, pen);
-        R felt = elastic < spring ? hc_d(p, VC_FW_C_JACK, pen, pend, &kr, &cr) : spring;
+        R felt = elastic < spring ? hc_d(s, VC_FW_C_JACK, pen, pend, &kr, &cr) : spring;
         if (felt < spring) {
             f->Fr = felt;
         } else {
@@ -268,7 +280,7 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
         R spring = p->rep_preload + p->rep_k * cs;
         if (felt < spring) {
             R c2;
-            sc = hc_d(p, VC_FW_C_JACK, cs, 0, &ks, &c2);
+            sc = hc_d(s, VC_FW_C_JACK, cs, 0, &ks, &c2);
         } else {
             sc = spring;
             ks = p->rep_k;
@@ -292,11 +304,11 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     R thh = y[2], wh = y[3], k, c;
     R Ls = p->h_Ls;
     f->ds = Ls * (thh - s->th_hs);
-    f->Fs = hc_d(p, VC_FW_C_STRING, f->ds, Ls * wh, &k, &c);
+    f->Fs = hc_d(s, VC_FW_C_STRING, f->ds, Ls * wh, &k, &c);
     jac_add(f, 0, -Ls, 0, Ls, k, c);
     f->D = p->h_blow - Ls * (thh - s->th_h0);
     R drail = f->D - p->h_blow - p->rail_gap;
-    f->Frail = hc_d(p, VC_FW_C_RAIL, drail, -Ls * wh, &k, &c);
+    f->Frail = hc_d(s, VC_FW_C_RAIL, drail, -Ls * wh, &k, &c);
     jac_add(f, 0, Ls, 0, -Ls, k, c);
 
     R Dc = p->bc_check + p->bc_gain * (p->dip - X);
@@ -306,7 +318,7 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     f->Fb = 0;
     k = c = 0;
     if (s->bc_armed)
-        f->Fb = hc_d(p, VC_FW_C_BC, f->db, dbd, &k, &c);
+        f->Fb = hc_d(s, VC_FW_C_BC, f->db, dbd, &k, &c);
     if (s->bc_caught && f->db < 0) {
         R ten = -BC_HOLD_K * f->db - BC_HOLD_C * dbd;
         k = BC_HOLD_K;
@@ -339,8 +351,8 @@ static void eval_forces(const vc_fw_action *s, const R y[6], R X, R V, int no_ke
     R zd = y[4], vd = y[5], k, c, k2, c2;
     R rd = s->rd;
     R dd = rd * (X - p->d_engage) - zd;
-    f->Fd = hc_d(p, VC_FW_C_DAMPER, dd, rd * V - vd, &k, &c);
-    f->Fdr = hc_d(p, VC_FW_C_DAMPER, -zd, -vd, &k2, &c2);
+    f->Fd = hc_d(s, VC_FW_C_DAMPER, dd, rd * V - vd, &k, &c);
+    f->Fdr = hc_d(s, VC_FW_C_DAMPER, -zd, -vd, &k2, &c2);
     f->kd = k;
     f->cd = c;
     f->jd_q = -(k + k2);
@@ -471,7 +483,7 @@ static void pzm_pawl(const vc_fw_action *s, R th, R w, pforces *f)
     if (!s->pz_front) {
         /* the beak under the lip: the rounded corner's factor, friction along the lip */
         R e = smoothstep(f->s / p->pz_edge);
-        f->Fp = e * hc_d(p, VC_FW_P_LIP, f->dp, dpd, &k, &c);
+        f->Fp = e * hc_d(s, VC_FW_P_LIP, f->dp, dpd, &k, &c);
         f->Jq -= rb * rb * e * k;
         f->Jv -= rb * rb * e * c;
         R t = fw_tanh(ce * w * iv);
@@ -481,7 +493,7 @@ static void pzm_pawl(const vc_fw_action *s, R th, R w, pforces *f)
     } else if (f->s > 0) {
         /* past the corner: the pawl's face, yielding on its spring */
         R e = smoothstep(f->dp / p->pz_edge);
-        R hcv = hc_d(p, VC_FW_P_LIP, f->s, sd, &k, &c);
+        R hcv = hc_d(s, VC_FW_P_LIP, f->s, sd, &k, &c);
         R spring = p->pz_preload + p->pz_k * f->s;
         if (!(hcv < spring)) {
             hcv = spring;
@@ -508,11 +520,11 @@ static void pzm_forces(const vc_fw_action *s, R th, R w, R X, R V, R A, pforces 
     f->Q = f->Jq = f->Jv = 0;
     pzm_pawl(s, th, w, f);
     R dl = s->pz_c0 - f->zk - rl * th;
-    f->Fl = hc_d(p, VC_FW_P_LOOP, dl, -f->vk - rl * w, &k, &c);
+    f->Fl = hc_d(s, VC_FW_P_LOOP, dl, -f->vk - rl * w, &k, &c);
     f->Jq -= rl * rl * k;
     f->Jv -= rl * rl * c;
     f->D = p->h_blow - f->zk - Ls * th;
-    f->Fs = hc_d(p, VC_FW_C_STRING, -f->D, f->vk + Ls * w, &k, &c);
+    f->Fs = hc_d(s, VC_FW_C_STRING, -f->D, f->vk + Ls * w, &k, &c);
     f->Jq -= Ls * Ls * k;
     f->Jv -= Ls * Ls * c;
     /* the Kapsel's friction, on the rotation relative to the key (which turns by -X/L_f) */
@@ -623,6 +635,7 @@ static void events_clear(vc_fw_action *s)
 int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
 {
     s->p = *p;
+    hc_constants(s);
     if (p->kind == VC_FW_ACTION_PZM) {
         if (!(p->h_I > 0) || !(p->h_max_s > 0) || !(p->omega_eps > 0) || !(p->Lf > 0) ||
             !(p->r_act > 0) || !(p->h_Ls > 0))
