@@ -153,9 +153,9 @@ static void fw_cossin(R x, R *c, R *s)
  * *c = dF/dd' = 1.5 alpha K d^p (both 0 where the law is clipped); one square root. The
  * products of constants (1.5 alpha, p K, 1.5 alpha K) from vc_fw_action_init, in the
  * order the expressions would form them, so the result is the same to the bit. */
-static R hc_d(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd)
+static inline R hc_d_el(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd, R *el)
 {
-    *k = *cd = 0;
+    *k = *cd = *el = 0;
     if (d <= 0)
         return 0;
     int p2 = s->p.cp2[c];
@@ -165,12 +165,19 @@ static R hc_d(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd)
     if (p2 & 1)
         pw1 *= fw_sqrt(d);
     R pw = pw1 * d, damp = 1 + s->c_a15[c] * dd;
-    R f = s->p.cK[c] * pw * damp;
+    *el = s->p.cK[c] * pw; /* the elastic part K d^p, unclipped */
+    R f = *el * damp;
     if (!(f > 0))
         return 0;
     *k = s->c_pk[c] * pw1 * damp;
     *cd = s->c_a15k[c] * pw;
     return f;
+}
+
+static R hc_d(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd)
+{
+    R el;
+    return hc_d_el(s, c, d, dd, k, cd, &el);
 }
 
 /* hc_d's constants (1.5 alpha, p K = (p2 / 2) K, 1.5 alpha K) per contact. */
@@ -262,8 +269,9 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     if (pen > 0) {
         R pend = (below ? rj * ww : 0) - rr * wh;
         R spring = comp_r > 0 ? p->rep_preload + p->rep_k * comp_r : 0;
-        R elastic = hc_elastic(p, VC_FW_C_JACK, pen);
-        R felt = elastic < spring ? hc_d(s, VC_FW_C_JACK, pen, pend, &kr, &cr) : spring;
+        /* the felt's elastic part from the same evaluation (one square root, not two) */
+        R elastic, fd = hc_d_el(s, VC_FW_C_JACK, pen, pend, &kr, &cr, &elastic);
+        R felt = elastic < spring ? fd : spring;
         if (felt < spring) {
             f->Fr = felt;
         } else {
@@ -276,11 +284,10 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     R ks = 0, sc = 0;
     if (!below) {
         R cs = yfree - s->y_ds;
-        R felt = hc_elastic(p, VC_FW_C_JACK, cs);
+        R felt, c2, sfelt = hc_d_el(s, VC_FW_C_JACK, cs, 0, &ks, &c2, &felt);
         R spring = p->rep_preload + p->rep_k * cs;
         if (felt < spring) {
-            R c2;
-            sc = hc_d(s, VC_FW_C_JACK, cs, 0, &ks, &c2);
+            sc = sfelt; /* d' = 0: the law is its elastic part */
         } else {
             sc = spring;
             ks = p->rep_k;
