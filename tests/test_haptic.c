@@ -31,14 +31,15 @@ typedef struct {
     double F0_ad, F0_fw;
 } cmp;
 
-static void compare(vc_profile_kind kind, double h_max, double T, cmp *c)
+static void compare_ap(const vc_action_params *app, vc_profile_kind kind, double h_max,
+                       int implicit, double T, cmp *c)
 {
-    vc_action_params ap;
-    vc_action_params_default(&ap);
+    vc_action_params ap = *app;
     vc_error err;
     vc_error_clear(&err);
     vc_fw_action_params fp;
     assert_int_equal(vc_ctl_action_params(&ap, h_max, &fp, &err), VC_OK);
+    fp.implicit = implicit;
     vc_gen_opts go;
     vc_gen_opts_default(&go);
     vc_keymotion km;
@@ -81,56 +82,123 @@ static void compare(vc_profile_kind kind, double h_max, double T, cmp *c)
     vc_action_result_free(&r);
 }
 
-/* The shipped profiles at 1 kHz: the static dip to 1e-3 N RMS, the struck touches
- * within 5 % of their RMS (the key motion is only known at the updates), the same
- * let-offs and string contacts within 0.1 ms and the hammer speed within 1 %. The
- * static weight at rest (no step yet) is the adaptive model's rest to 1e-9. */
+/* The grand (data/actions/grand.ini's values). */
+static void compare(vc_profile_kind kind, double h_max, int implicit, double T, cmp *c)
+{
+    vc_action_params ap;
+    vc_action_params_default(&ap);
+    compare_ap(&ap, kind, h_max, implicit, T, c);
+}
+
+/* The issue's accuracy bounds on the struck touches (docs/haptic.md): F RMS difference
+ * <= 0.10 N, the hammer's speed at string contact within 1 %, let-off and string
+ * contact within 0.2 ms, the same counts of both. Returns 1 when all hold. */
+static int within_bounds(const cmp *c)
+{
+    if (c->n_letoff_fw != c->n_letoff_ad || c->n_strike_fw != c->n_strike_ad || c->n_letoff_ad < 1)
+        return 0;
+    if (!(c->rms <= 0.10) || !(fabs(c->t_letoff_fw - c->t_letoff_ad) <= 2e-4))
+        return 0;
+    if (c->n_strike_ad > 0 && !(fabs(c->t_strike_fw - c->t_strike_ad) <= 2e-4 &&
+                                fabs(c->v_strike_fw / c->v_strike_ad - 1.0) <= 0.01))
+        return 0;
+    return 1;
+}
+
+static void print_cmp(const char *what, const cmp *c)
+{
+    print_message("%s: F RMS diff %.4g N of %.4g N (max %.3g); let-off %.5f/%.5f s; strike "
+                  "%.5f/%.5f s at %.4f/%.4f m/s\n",
+                  what, c->rms, c->F_rms, c->max, c->t_letoff_ad, c->t_letoff_fw, c->t_strike_ad,
+                  c->t_strike_fw, c->v_strike_ad, c->v_strike_fw);
+}
+
+/* The shipped stepper (linearly implicit, 40 steps of 25 us per 1 kHz update, fed the
+ * exact key motion at the updates): the static dip to 1e-3 N RMS, the struck touches
+ * within the issue's bounds. The static weight at rest (no step yet) is the adaptive
+ * model's rest to 1e-9. */
 static void test_stepper_vs_adaptive(void **state)
 {
     (void)state;
     const vc_profile_kind kinds[3] = {VC_PROFILE_STATIC_DIP, VC_PROFILE_SOFT, VC_PROFILE_DOUBLE_BLOW};
     for (int k = 0; k < 3; k++) {
         cmp c;
-        compare(kinds[k], 0.0, 1e-3, &c);
-        print_message("%s: F RMS diff %.4g N of %.4g N (max %.3g); let-off %.5f/%.5f s; strike "
-                      "%.5f/%.5f s at %.4f/%.4f m/s\n",
-                      vc_profile_kind_str(kinds[k]), c.rms, c.F_rms, c.max, c.t_letoff_ad,
-                      c.t_letoff_fw, c.t_strike_ad, c.t_strike_fw, c.v_strike_ad, c.v_strike_fw);
+        compare(kinds[k], 0.0, 1, 1e-3, &c);
+        print_cmp(vc_profile_kind_str(kinds[k]), &c);
         assert_true(fabs(c.F0_fw - c.F0_ad) < 1e-9 * fabs(c.F0_ad));
-        if (kinds[k] == VC_PROFILE_STATIC_DIP)
+        if (kinds[k] == VC_PROFILE_STATIC_DIP) {
             assert_true(c.rms < 1e-3);
-        else
-            assert_true(c.rms < 0.05 * c.F_rms);
-        assert_int_equal(c.n_letoff_fw, c.n_letoff_ad);
-        assert_int_equal(c.n_strike_fw, c.n_strike_ad);
-        assert_true(c.n_letoff_ad >= 1);
-        assert_true(fabs(c.t_letoff_fw - c.t_letoff_ad) < 1e-4);
-        if (c.n_strike_ad > 0) {
-            assert_true(fabs(c.t_strike_fw - c.t_strike_ad) < 1e-4);
-            assert_true(fabs(c.v_strike_fw / c.v_strike_ad - 1.0) < 0.01);
+            assert_true(c.n_letoff_ad >= 1 && c.n_letoff_fw == c.n_letoff_ad);
+            assert_true(fabs(c.t_letoff_fw - c.t_letoff_ad) < 2e-4);
+        } else {
+            assert_true(within_bounds(&c));
         }
     }
 }
 
-/* The documented stability limit: at the bound the double blow agrees; at four times
- * the bound the explicit step loses it (contacts ring and re-strike). */
-static void test_substep_limit(void **state)
+/* The bounds can fail: the same touches with the stepper made worse - the step twice
+ * as long (50 us), or the implicit term removed (semi-implicit Euler at 25 us, four
+ * times its stability bound) - break them; the semi-implicit Euler of before, at its
+ * bound (5.73 us, 175 steps per update), meets them. */
+static void test_stepper_made_worse(void **state)
 {
     (void)state;
     vc_action_params ap;
     vc_action_params_default(&ap);
     double hb = vc_ctl_action_substep(&ap, VC_CTL_ACTION_F_MAX_N);
-    print_message("sub-step bound %.4g us\n", 1e6 * hb);
-    assert_true(hb > 1e-6 && hb < 2e-5);
-    cmp ok, bad;
-    compare(VC_PROFILE_DOUBLE_BLOW, hb, 1e-3, &ok);
-    compare(VC_PROFILE_DOUBLE_BLOW, 4.0 * hb, 1e-3, &bad);
-    print_message("double blow at h %.3g us: %.4g N; at 4 h: %.4g N\n", 1e6 * hb, ok.rms, bad.rms);
-    assert_true(ok.rms < 0.05 * ok.F_rms);
-    assert_true(bad.rms > 5.0 * ok.rms);
+    print_message("semi-implicit bound %.4g us, implicit step %.4g us\n", 1e6 * hb,
+                  1e6 * VC_CTL_ACTION_STEP_S);
+    assert_true(hb > 1e-6 && hb < 2e-5 && VC_CTL_ACTION_STEP_S > 4.0 * hb);
+    cmp twice, explicit_big, explicit_ok;
+    compare(VC_PROFILE_DOUBLE_BLOW, 2.0 * VC_CTL_ACTION_STEP_S, 1, 1e-3, &twice);
+    compare(VC_PROFILE_DOUBLE_BLOW, VC_CTL_ACTION_STEP_S, 0, 1e-3, &explicit_big);
+    compare(VC_PROFILE_DOUBLE_BLOW, hb, 0, 1e-3, &explicit_ok);
+    print_cmp("double blow, step x2", &twice);
+    print_cmp("double blow, no implicit term", &explicit_big);
+    print_cmp("double blow, semi-implicit at its bound", &explicit_ok);
+    assert_false(within_bounds(&twice));
+    assert_false(within_bounds(&explicit_big));
+    assert_true(explicit_big.rms > 10.0 * explicit_ok.rms);
+    assert_true(within_bounds(&explicit_ok));
 }
 
-/* Felt exponents the firmware cannot raise to (no pow), and the PZM, are refused. */
+/* Stein's Prellzungenmechanik in the same stepper against its own adaptive model
+ * (profiles/action_pzm.c): the same bounds on the struck touches (its let-off is the
+ * beak passing the lip's corner, as the adaptive model records it), the static dip to
+ * 1e-3 N, the rest to 1e-9, at its default step (83 us, 12 per update); twice that step
+ * breaks the bounds on both touches. */
+static void test_stepper_vs_adaptive_stein(void **state)
+{
+    (void)state;
+    vc_action_params ap;
+    vc_action_params_default_pzm(&ap);
+    print_message("Stein: semi-implicit bound %.4g us\n",
+                  1e6 * vc_ctl_action_substep(&ap, VC_CTL_ACTION_F_MAX_N));
+    const vc_profile_kind kinds[3] = {VC_PROFILE_STATIC_DIP, VC_PROFILE_SOFT,
+                                      VC_PROFILE_DOUBLE_BLOW};
+    for (int k = 0; k < 3; k++) {
+        cmp c;
+        compare_ap(&ap, kinds[k], 0.0, 1, 1e-3, &c);
+        print_cmp(vc_profile_kind_str(kinds[k]), &c);
+        assert_true(fabs(c.F0_fw - c.F0_ad) < 1e-9 * fabs(c.F0_ad));
+        if (kinds[k] == VC_PROFILE_STATIC_DIP) {
+            assert_true(c.rms < 1e-3);
+            assert_int_equal(c.n_letoff_fw, c.n_letoff_ad);
+        } else {
+            assert_true(within_bounds(&c));
+        }
+    }
+    assert_true(VC_CTL_ACTION_STEP_PZM_S > 3.0 * VC_CTL_ACTION_STEP_S);
+    for (int k = 1; k < 3; k++) {
+        cmp big;
+        compare_ap(&ap, kinds[k], 2.0 * VC_CTL_ACTION_STEP_PZM_S, 1, 1e-3, &big);
+        print_cmp("step x2", &big);
+        assert_false(within_bounds(&big));
+    }
+}
+
+/* Felt exponents the firmware cannot raise to (no pow) are refused, the grand's and
+ * the PZM's. */
 static void test_rejects_exponent(void **state)
 {
     (void)state;
@@ -142,12 +210,15 @@ static void test_rejects_exponent(void **state)
     vc_error_clear(&err);
     assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "wippen.cushion_p"));
-    /* Stein's action is not in the firmware */
-    vc_action_params_default(&ap);
-    ap.kind = VC_ACTION_PZM;
+    /* Stein's action: its loop felt too */
+    vc_action_params_default_pzm(&ap);
+    ap.pzm.loop_p = 1.7;
     vc_error_clear(&err);
     assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_ERR_INPUT);
-    assert_non_null(strstr(err.msg, "pzm"));
+    assert_non_null(strstr(err.msg, "loop.p"));
+    vc_action_params_default_pzm(&ap);
+    assert_int_equal(vc_ctl_action_params(&ap, 0.0, &fp, &err), VC_OK);
+    assert_int_equal(fp.kind, VC_FW_ACTION_PZM);
 }
 
 static vc_design_file *load(void)
@@ -432,7 +503,60 @@ static void test_passivity(void **state)
     vc_design_free(&df);
 }
 
-/* The command: JSON of the finger press, a bad drive word. */
+/* The loop's record for the target's replay (make target, docs/firmware.md): the lead
+ * first, one U line per update with the command the loop sent, one S line per sample;
+ * a file that cannot be written is an error and leaves nothing behind. */
+static void test_trace(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    o.drive = VC_HAPTIC_FINGER;
+    o.trace = "build/tests/test_haptic_finger.trace";
+    vc_app_haptic_result r;
+    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    FILE *fp = fopen(o.trace, "r");
+    assert_non_null(fp);
+    char line[256];
+    long nu = 0, ns = 0, nl = 0, first_data = 0;
+    double lead = -1, t_last = -1;
+    while (fgets(line, sizeof line, fp)) {
+        if (line[0] == 'L') {
+            nl++;
+            lead = strtod(line + 1, NULL);
+            assert_true(nu == 0 && ns == 0);
+        } else if (line[0] == 'U') {
+            char *e;
+            double t = strtod(line + 1, &e);
+            assert_true(t > t_last);
+            t_last = t;
+            nu++;
+        } else if (line[0] == 'S') {
+            ns++;
+            first_data = 1;
+        }
+    }
+    fclose(fp);
+    print_message("trace: lead %g s, %ld updates, %ld samples (loop: %ld updates)\n", lead, nu, ns,
+                  r.updates);
+    assert_int_equal(nl, 1);
+    assert_true(first_data);
+    assert_true(fabs(lead - r.lead_s) < 1e-15);
+    assert_int_equal(nu, r.updates);
+    /* 23 kHz samples at 1 kHz updates, plus the filled window at the start */
+    assert_true(labs(ns - (nu - 1) * 23 - (r.fw.window + 1)) <= nu);
+    vc_app_haptic_free(&r);
+    o.trace = "build/tests/no_such_dir/x.trace";
+    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_ERR_IO);
+    assert_null(fopen("build/tests/no_such_dir/x.trace.tmp", "r"));
+    vc_design_free(&df);
+}
+
+/* The command: JSON of the finger press, Stein's action by --action, a missing action
+ * file, a bad drive word. */
 static void test_cli(void **state)
 {
     (void)state;
@@ -449,6 +573,29 @@ static void test_cli(void **state)
     cJSON_Delete(j);
     free(out);
     free(er);
+    /* --action: Stein's PZM rendered in the loop, against its own adaptive model */
+    rc = vc_test_vcoil_run("haptic data/designs/grand_key.ini --action data/actions/stein.ini "
+                           "--drive press --json",
+                           &out, &er);
+    assert_int_equal(rc, 0);
+    j = cJSON_Parse(out);
+    assert_non_null(j);
+    double ts = vc_test_json_num(j, "t_strike_s"), tsr = vc_test_json_num(j, "t_strike_ref_s");
+    v = vc_test_json_num(j, "v_strike_m_per_s");
+    vr = vc_test_json_num(j, "v_strike_ref_m_per_s");
+    print_message("Stein press: string contact %.4f s at %.4g m/s, acoustic %.4f s at %.4g m/s\n",
+                  ts, v, tsr, vr);
+    assert_true(ts > 0 && tsr > 0 && fabs(ts - tsr) < 5e-4);
+    assert_true(vr > 1.0 && fabs(v / vr - 1.0) < 0.05);
+    cJSON_Delete(j);
+    free(out);
+    free(er);
+    rc = vc_test_vcoil_run("haptic data/designs/grand_key.ini --action out/no_such_action.ini", &out,
+                           &er);
+    assert_int_equal(rc, 2);
+    assert_non_null(strstr(er, "no_such_action.ini"));
+    free(out);
+    free(er);
     rc = vc_test_vcoil_run("haptic data/designs/grand_key.ini --drive slap", &out, &er);
     assert_int_equal(rc, 1);
     assert_non_null(strstr(er, "not dip, press or finger"));
@@ -461,7 +608,8 @@ int main(void)
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stepper_vs_adaptive),
-        cmocka_unit_test(test_substep_limit),
+        cmocka_unit_test(test_stepper_made_worse),
+        cmocka_unit_test(test_stepper_vs_adaptive_stein),
         cmocka_unit_test(test_rejects_exponent),
         cmocka_unit_test(test_perfect_plant),
         cmocka_unit_test(test_lead_compensates_delay),
@@ -469,6 +617,7 @@ int main(void)
         cmocka_unit_test(test_dip),
         cmocka_unit_test(test_too_stiff_is_active),
         cmocka_unit_test(test_passivity),
+        cmocka_unit_test(test_trace),
         cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -51,6 +51,9 @@ typedef struct {
     /* the device whose plant and controller values the loop runs (device.h; not owned);
      * NULL: built from the design with the FEM (its Kf and L, as transient has them) */
     const vc_device *device;
+    const char *trace;        /* the loop's own record for make target's replay (docs/firmware.md):
+                                 L lead, then S front rear per sample (ADC counts), U t F_mod u
+                                 per update (hex floats); NULL: none */
 } vc_app_haptic_opts;
 
 void vc_app_haptic_opts_default(vc_app_haptic_opts *o);

@@ -127,18 +127,22 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
  *
  * The reduced grand action of profiles/action.c (wippen, hammer, damper; felt contacts
  * F = K d^p (1 + 1.5 alpha d'), escapement, repetition lever, backcheck), advanced by
- * fixed sub-steps of semi-implicit (symplectic) Euler: v += h acc(x, v), x += h v
- * (Hairer, Lubich & Wanner, Geometric Numerical Integration, 2006, I.1.2). Key motion
- * over an update interval: the quadratic through the newest filtered sample,
- * X(t) = X_k + V_k (t - t_k) + A_k (t - t_k)^2 / 2, so the state ends where the sensor
- * says the key is (causal: nothing is extrapolated past t_k).
- * Stability (docs/haptic.md): a contact of stiffness k and damping c on an inertia m
- * needs h < 2 / (c/m + sqrt(k/m)) roughly; the host picks substeps so that
- * h is below that for the stiffest felt at its largest expected force, and the
- * regularised flange friction's slope T / omega_eps / I also counts.
+ * fixed steps of a linearly implicit scheme: the stiff forces (the contacts' elastic and
+ * damping parts, the regularised flange friction) linearised about the step's start
+ * with their analytic Jacobian, the elastic part by the trapezoidal rule and the damping
+ * backward, so each step is one 2x2 solve and one scalar division, with no iteration
+ * (Baraff & Witkin, SIGGRAPH 1998; a W-method, Hairer & Wanner, Solving ODEs II, IV.7).
+ * On the linear contact m x'' + c x' + k x = 0 it is passive for every h > 0: the
+ * modified energy m v^2/2 + k x^2/2 + c h v^2/4 falls by c h ((v0 + v1)/2)^2 per step
+ * (docs/haptic.md, "Stepper"). Key motion over an update interval: the quadratic through
+ * the newest filtered sample, X(t) = X_k + V_k (t - t_k) + A_k (t - t_k)^2 / 2, taken at
+ * each step's middle for the forces and at its end for the output. The default step is
+ * 25 us (40 per 1 ms update, chosen by accuracy: vc_ctl_action_params); implicit = 0
+ * gives the semi-implicit Euler of before, stable only below ~5.7 us.
  * Freestanding: no libm. Felt exponents must be multiples of 1/2 (d^p = d^n sqrt(d),
- * sqrt by Newton iteration); tanh through a scaled Taylor exp; cos/sin of the hammer
- * angle by Taylor series (|phi| < 1 rad). Fixed-size state, no allocation. */
+ * sqrt by Newton iteration; in float from the exponent bits and two Newton steps);
+ * tanh through a scaled Taylor exp; cos/sin of the hammer angle by Taylor series
+ * (|phi| < 1 rad). Fixed-size state, no allocation. */
 
 #define VC_FW_ACT_MAX_SUB 1024
 #define VC_FW_ACT_MAX_EVENTS 8
@@ -164,9 +168,24 @@ typedef struct {
     int cp2[6];
     vc_fw_real omega_eps, g;
     vc_fw_real h_max_s;          /* largest sub-step */
+    int implicit;                /* 1: linearly implicit Euler (the contacts' and the
+                                    friction's Jacobian in the step); 0: semi-implicit
+                                    Euler (stable only below the explicit bound) */
+    int kind;                    /* VC_FW_ACTION_GRAND (0) or VC_FW_ACTION_PZM */
+    /* Stein's Prellzungenmechanik (kind PZM; profiles/action_pzm.c's model): the Kapsel's
+     * arm behind the balance pivot, the beak's and the felt loop's arms about the Kapsel,
+     * the pawl's gap, overhang (overlap + stop shift), the beak's travel along the lip per
+     * radian, the lip's corner, beak-pawl friction, the pawl spring's preload and
+     * stiffness. Its contacts use cK/calpha/cp2 at VC_FW_P_LIP, VC_FW_P_LOOP and
+     * VC_FW_C_STRING; of the grand's fields it uses Lf, r_act, dip, h_m, h_I, h_rcom,
+     * h_Ls, h_blow, h_Tf (the Kapsel's friction), omega_eps, g, h_max_s, implicit. */
+    vc_fw_real pz_rk, pz_rb, pz_rl, pz_gap, pz_overhang, pz_ce, pz_edge, pz_mu;
+    vc_fw_real pz_preload, pz_k;
 } vc_fw_action_params;
 
 enum { VC_FW_C_CAP = 0, VC_FW_C_JACK, VC_FW_C_RAIL, VC_FW_C_STRING, VC_FW_C_BC, VC_FW_C_DAMPER };
+enum { VC_FW_ACTION_GRAND = 0, VC_FW_ACTION_PZM = 1 };
+enum { VC_FW_P_LIP = 0, VC_FW_P_LOOP = 1 }; /* the PZM's contacts in cK/calpha/cp2 */
 
 /* Events of the rendered action (times in s; distances hammer-string in m). */
 typedef struct {
@@ -182,8 +201,15 @@ typedef struct {
     vc_fw_action_params p;
     vc_fw_real y[6];             /* theta_w, omega_w, theta_h, omega_h, z_d, v_d */
     vc_fw_real th_w0, th_h0, z_d0, th_hs, y_lo, y_ds; /* rest and stop geometry */
+    vc_fw_real rc, rd, rt, itrip, ieps, phi0; /* r_cap/Lf, d_arm/Lf, h_rt/Ls, 1/trip,
+                                                 1/omega_eps, -blow/Ls */
     int jack_out, releasing, toe_on, bc_armed, bc_caught, in_string;
     vc_fw_real bc_X;
+    vc_fw_real c_a15[6], c_pk[6], c_a15k[6]; /* per contact: 1.5 alpha, p K, 1.5 alpha K */
+    vc_fw_real wh_prev;          /* hammer rate at the previous step (the catch) */
+    vc_fw_real pz_c0;            /* PZM: the felt loop's compression at rest */
+    int pz_front, pz_lip_on;     /* PZM: beak past the lip's corner (on the pawl's face);
+                                    the beak pressed the lip at the last step */
     vc_fw_real t;                /* time of the state */
     int started;
     vc_fw_real X, V;             /* key-front dip and speed of the last sub-step */

@@ -1,11 +1,12 @@
 /* haptic_trace.c - host tool of `make target` (docs/firmware.md, "With the action model"):
  * the inputs of the firmware loop WITH the real-time action model, and the double
  * simulation's outputs, for the Cortex-M4F replay.
- *   fwt_haptic header DESIGN OUT.h
+ *   fwt_haptic header DESIGN OUT.h [ACTION]
  *       the action model's parameters (vc_ctl_action_params of the design's action
- *       file, firmware/vc_fw.h vc_fw_action_params) as one #define each and
+ *       file, or of ACTION: the grand or Stein's PZM; firmware/vc_fw.h
+ *       vc_fw_action_params) as one #define each and
  *       VC_FW_ACTION_PARAMS_INIT, in the style of `vcoil firmware`'s actuator_params.h
- *   fwt_haptic trace DESIGN dip|press OUT.trace
+ *   fwt_haptic trace DESIGN dip|press|finger OUT.trace [ACTION]
  *       the key motion of `vcoil haptic --drive dip` (0.01 m/s, hold 0.2 s) or
  *       `--drive press` (0.3 m/s at the key bed) at the key front, as the Hall pair's
  *       ADC counts at the sensor rate with the design's noise (the transient's sensor
@@ -23,13 +24,14 @@
 #include <gsl/gsl_errno.h>
 
 #include "actuator_params.h"
+#include "app/haptic.h"
 #include "control/control.h"
 #include "core/design.h"
 #include "profiles/action.h"
 
 static const vc_fw_params P = VC_FW_PARAMS_INIT;
 
-static int load(const char *path, vc_design_file **df, vc_action_params *ap,
+static int load(const char *path, const char *action, vc_design_file **df, vc_action_params *ap,
                 vc_fw_action_params *fap, vc_tran_params *pl)
 {
     vc_error err;
@@ -39,11 +41,13 @@ static int load(const char *path, vc_design_file **df, vc_action_params *ap,
     vc_ctl_opts_default(&co);
     vc_fw_params fw;
     vc_device *dev = NULL; /* the plant `vcoil firmware` wrote the header for (device.h) */
-    int bad = vc_design_load(path, NULL, 0, df, &err) != VC_OK ||
-              ((*df)->d.files.action[0] && vc_action_load((*df)->d.files.action, ap, &err) != VC_OK) ||
-              vc_device_new(&(*df)->d, NULL, &dev, &err) != VC_OK ||
-              vc_ctl_from_device(dev, &co, &fw, pl, &err) != VC_OK ||
-              vc_ctl_action_params(ap, 0.0, fap, &err) != VC_OK;
+    int bad = vc_design_load(path, NULL, 0, df, &err) != VC_OK;
+    if (!bad && !action && (*df)->d.files.action[0])
+        action = (*df)->d.files.action;
+    bad = bad || (action && vc_action_load(action, ap, &err) != VC_OK) ||
+          vc_device_new(&(*df)->d, NULL, &dev, &err) != VC_OK ||
+          vc_ctl_from_device(dev, &co, &fw, pl, &err) != VC_OK ||
+          vc_ctl_action_params(ap, 0.0, fap, &err) != VC_OK;
     vc_device_free(&dev);
     if (bad) {
         fprintf(stderr, "fwt_haptic: %s: %s\n", path, err.msg);
@@ -82,6 +86,11 @@ static int write_header(const char *out, const char *design, const vc_fw_action_
         {"D_M", "d_m", "kg", a->d_m}, {"D_ARM", "d_arm", "m", a->d_arm},
         {"D_ENGAGE", "d_engage", "m", a->d_engage}, {"OMEGA_EPS", "omega_eps", "rad/s", a->omega_eps},
         {"G", "g", "m/s2", a->g}, {"H_MAX", "h_max_s", "s", a->h_max_s},
+        {"PZ_RK", "pz_rk", "m", a->pz_rk}, {"PZ_RB", "pz_rb", "m", a->pz_rb},
+        {"PZ_RL", "pz_rl", "m", a->pz_rl}, {"PZ_GAP", "pz_gap", "m", a->pz_gap},
+        {"PZ_OVERHANG", "pz_overhang", "m", a->pz_overhang}, {"PZ_CE", "pz_ce", "m", a->pz_ce},
+        {"PZ_EDGE", "pz_edge", "m", a->pz_edge}, {"PZ_MU", "pz_mu", "1", a->pz_mu},
+        {"PZ_PRELOAD", "pz_preload", "N", a->pz_preload}, {"PZ_K", "pz_k", "N/m", a->pz_k},
     };
     FILE *fp = fopen(out, "w");
     if (!fp) {
@@ -105,9 +114,13 @@ static int write_header(const char *out, const char *design, const vc_fw_action_
         snprintf(nm, sizeof nm, "CP2_%s", cname[c]);
         fprintf(fp, "#define VC_FWA_%-16s %d /* 2 p */\n", nm, a->cp2[c]);
     }
+    fprintf(fp, "#define VC_FWA_%-16s %d /* 1: linearly implicit stepper */\n", "IMPLICIT",
+            a->implicit);
+    fprintf(fp, "#define VC_FWA_%-16s %d /* 0 grand, 1 Stein's PZM */\n", "KIND", a->kind);
     fprintf(fp, "\n#define VC_FW_ACTION_PARAMS_INIT { \\\n");
     for (size_t k = 0; k < n; k++)
         fprintf(fp, "    .%s = (vc_fw_real)VC_FWA_%s, \\\n", d[k].field, d[k].name);
+    fprintf(fp, "    .implicit = VC_FWA_IMPLICIT, \\\n    .kind = VC_FWA_KIND, \\\n");
     const char *arr[3] = {"cK", "calpha", "cp2"}, *pre[3] = {"CK", "CALPHA", "CP2"};
     for (int j = 0; j < 3; j++) {
         fprintf(fp, "    .%s = {", arr[j]);
@@ -259,22 +272,52 @@ done:
     return rc;
 }
 
+/* The finger drive (5 N, vcoil haptic --drive finger): the key moves under the finger and
+ * the rendered force, so the trace is the closed loop's own record (vc_app_haptic's
+ * trace: the lead, every sample's counts, every update's F_mod and command), replayed
+ * open loop: the target's float build must reproduce the host float build's bits on it.
+ * Its commands come from vcoil haptic's loop (averaged bridge, no dead-time
+ * compensation), not from the header's, so the distance to them is only reported. */
+static int write_finger(const char *out, const vc_design_file *df, const char *action)
+{
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    o.drive = VC_HAPTIC_FINGER;
+    o.action = action;
+    o.trace = out;
+    vc_app_haptic_result r;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status st = vc_app_haptic(&df->d, &o, &r, &err);
+    if (st != VC_OK) {
+        fprintf(stderr, "fwt_haptic: finger: %s\n", err.msg);
+        return -1;
+    }
+    printf("%s: %ld updates, %ld sub-steps\n", out, r.updates, r.action_substeps);
+    vc_app_haptic_free(&r);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
-    int hdr = argc == 4 && strcmp(argv[1], "header") == 0;
-    int trc = argc == 5 && strcmp(argv[1], "trace") == 0;
+    int hdr = (argc == 4 || argc == 5) && strcmp(argv[1], "header") == 0;
+    int trc = (argc == 5 || argc == 6) && strcmp(argv[1], "trace") == 0;
     if (!hdr && !trc) {
-        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h | trace DESIGN dip|press OUT\n");
+        fprintf(stderr, "usage: fwt_haptic header DESIGN OUT.h [ACTION] | "
+                        "trace DESIGN dip|press|finger OUT [ACTION]\n");
         return 2;
     }
+    const char *action = argc == (hdr ? 5 : 6) ? argv[argc - 1] : NULL;
     vc_design_file *df = NULL;
     vc_action_params ap;
     vc_fw_action_params fap;
     vc_tran_params pl;
-    int rc = load(argv[2], &df, &ap, &fap, &pl);
+    int rc = load(argv[2], action, &df, &ap, &fap, &pl);
     if (rc == 0)
-        rc = hdr ? write_header(argv[3], argv[2], &fap) : write_trace(argv[4], &ap, &fap, &pl, argv[3]);
+        rc = hdr ? write_header(argv[3], argv[2], &fap)
+             : strcmp(argv[3], "finger") == 0 ? write_finger(argv[4], df, action)
+                                               : write_trace(argv[4], &ap, &fap, &pl, argv[3]);
     vc_design_free(&df);
     return rc == 0 ? 0 : 1;
 }

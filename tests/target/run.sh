@@ -1,5 +1,5 @@
 #!/bin/sh
-# run.sh TB "TRACES" DESIGN "HTRACES" - the QEMU replays and the figures of `make target`
+# run.sh TB "TRACES" DESIGN "HTRACES" ["PTRACES"] - the QEMU replays and the figures of `make target`
 # (mk/target.mk, docs/firmware.md). For each trace: the host float build, the Cortex-M4F
 # float build (every command bit for bit with the host's), the double build on the target
 # (bit for bit with the double simulation that wrote the trace), and the float build with
@@ -12,6 +12,7 @@ TB=$1
 TRACES=$2
 DESIGN=$3
 HTRACES=$4
+PTRACES=${5:-}             # the haptic traces with Stein's PZM in the action model (fw_p, host_p)
 HSHORT=$(echo $HTRACES | awk '{ print $NF }') # the double build, the ulp and the mix
 HMIX=65                   # updates of HSHORT in the action's mix: through let-off and
                           # string contact (57 and 58 ms on the press)
@@ -26,7 +27,7 @@ fail() { echo "make target: $*" >&2; exit 1; }
 qemu() { # ELF TRACE OUT TOL -> statistics on stdout; QEMU exits 1 when the harness fails
     rm -f "$3.log"
     rc=0
-    timeout 300 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
+    timeout 300 qemu-system-arm -M "${QEMU_M:-mps2-an386}" -nographic -monitor none -serial none \
         -icount shift=0 -chardev file,id=semi,path="$3.log" \
         -semihosting-config enable=on,target=native,chardev=semi,arg="$1",arg="$2",arg="$3",arg="$4" \
         -kernel "$1" || rc=$?
@@ -77,8 +78,8 @@ done
 
 # with the real-time action model: F_mod is the stepper's (vc_fw_action_fmod) in both
 # builds; each output line holds the command's and F_mod's bits. Float against the double
-# simulation is reported, not held to TOL: the stepper's 175 sub-steps per update in
-# float do not reproduce double to 1e-3 (docs/firmware.md)
+# simulation is reported, not held to TOL: the stepper's 40 steps per update in float
+# do not reproduce double to 1e-3 (docs/firmware.md)
 for tr in $HTRACES; do
     T=$TB/$tr.haptic.trace
     rc=0
@@ -94,6 +95,30 @@ for tr in $HTRACES; do
     [ "$n" -gt 0 ] && [ "$(wc -l < "$TB/$tr.a.u")" -eq "$n" ] || fail "$tr: no commands compared (action model)"
     [ "$(field "$A" substeps)" -gt 0 ] || fail "$tr: the action model took no sub-step"
     echo "$tr (action model): $n commands and F_mod, target float = host float bit for bit" >> "$LOG"
+done
+# Stein's PZM in the same stepper: target float = host float, bit for bit
+for tr in $PTRACES; do
+    T=$TB/$tr.haptic.trace
+    rc=0
+    H=$("$TB/host_p" "$T" "$TB/$tr.host_p.u" $TOL) || rc=$?
+    [ $rc -le 1 ] || fail "$tr: host float (Stein's action) failed: $H"
+    A=$(qemu "$TB/fw_p.elf" "$T" "$TB/$tr.p.u" 0x1p+0) || fail "$tr: target float run (Stein's action) failed: $A"
+    printf '%s host_p  %s\n%s fw_p    %s\n' "$tr" "$H" "$tr" "$A" >> "$LOG"
+    hs=$(echo "$H" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    as=$(echo "$A" | awk '{ for (i = 1; i <= 14; i++) if (i != 7 && i != 8) printf "%s ", $i }')
+    [ "$hs" = "$as" ] || fail "$tr: target and host float (Stein's action) differ: $as / $hs"
+    cmp -s "$TB/$tr.host_p.u" "$TB/$tr.p.u" || fail "$tr: target commands or F_mod (Stein's action) differ from the host float build"
+    n=$(field "$H" updates)
+    [ "$n" -gt 0 ] && [ "$(wc -l < "$TB/$tr.p.u")" -eq "$n" ] || fail "$tr: no commands compared (Stein's action)"
+    echo "$tr (Stein's action): $n commands and F_mod, target float = host float bit for bit" >> "$LOG"
+done
+# the Cortex-M7 build (mps2-an500) of the action model: bit for bit with the host float
+for tr in $HTRACES; do
+    T=$TB/$tr.haptic.trace
+    S7=$(QEMU_M=mps2-an500 qemu "$TB/fw_7.elf" "$T" "$TB/$tr.7.u" 0x1p+0) || fail "$tr: Cortex-M7 run (action model) failed: $S7"
+    printf '%s fw_7    %s\n' "$tr" "$S7" >> "$LOG"
+    cmp -s "$TB/$tr.host_a.u" "$TB/$tr.7.u" || fail "$tr: Cortex-M7 commands or F_mod differ from the host float build"
+    echo "$tr (action model, Cortex-M7): target float = host float bit for bit" >> "$LOG"
 done
 T=$TB/$HSHORT.haptic.trace
 B=$(qemu "$TB/fw_b.elf" "$T" "$TB/$HSHORT.b.u" 0x0p+0) || fail "$HSHORT: target double build (action model) differs from the double simulation: $B"
@@ -129,7 +154,7 @@ cmp -s "$TB/$HSHORT.mixq.s.u" "$TB/$HSHORT.mix.s.u" || fail "$HSHORT prefix: oth
 # from the disassembly and applies the M4's cycle timings -> "insns cyc_lo cyc_hi" per group
 UPD_FN="vc_fw_update vc_fw_kinematics replay_fmod __aeabi_d2f __truncdfsf2" # (two names of one routine)
 SMP_FN="vc_fw_sample vc_fw_hall_position vc_fw_sample_position"
-mix() { # VARIANT TRACE REF_U [START] -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
+mix() { # VARIANT TRACE REF_U [START [MACHINE CORE]] -> "upd_insn upd_lo upd_hi smp_insn smp_lo smp_hi"
     elf=$TB/fw_$1.elf
     ranges=$(arm-none-eabi-nm -S "$elf" | awk -v fns="$UPD_FN $SMP_FN" '
         BEGIN { n = split(fns, f, " "); for (i = 1; i <= n; i++) want[f[i]] = 1 }
@@ -137,10 +162,10 @@ mix() { # VARIANT TRACE REF_U [START] -> "upd_insn upd_lo upd_hi smp_insn smp_lo
     arm-none-eabi-objdump -d --no-show-raw-insn "$elf" > "$TB/fw_$1.dis"
     fifo=$TB/exec_$1.fifo
     rm -f "$fifo"; mkfifo "$fifo"
-    awk -v groups="update:$(echo $UPD_FN | tr ' ' ,) sample:$(echo $SMP_FN | tr ' ' ,)" -v start="${4:-}" \
+    awk -v groups="update:$(echo $UPD_FN | tr ' ' ,) sample:$(echo $SMP_FN | tr ' ' ,)" -v start="${4:-}" -v core="${6:-m4}" \
         -f tests/target/mix.awk "$TB/fw_$1.dis" "$fifo" > "$TB/mix_$1.txt" &
     mpid=$!
-    timeout 600 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none \
+    timeout 600 qemu-system-arm -M "${5:-mps2-an386}" -nographic -monitor none -serial none \
         -d exec,nochain -dfilter "$ranges" -D "$fifo" -chardev file,id=semi,path="$TB/mix_$1.log" \
         -semihosting-config enable=on,target=native,chardev=semi,arg="$elf",arg="$2",arg="$TB/mix_$1.u",arg=0x1p+0 \
         -kernel "$elf" || fail "instruction-mix run of fw_$1 failed"
@@ -167,6 +192,10 @@ UPD_FN="vc_fw_update vc_fw_kinematics __aeabi_d2f __truncdfsf2 $(arm-none-eabi-n
 set -- $(mix a "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.a.u" vc_fw_update); XUA=$1 XUA_LO=$2 XUA_HI=$3
 agree "update (action)" $XUA $HMIX "$(field "$AP" upd_ticks)"
 set -- $(mix s "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.s.u" vc_fw_update); XUS=$1 XUS_LO=$2 XUS_HI=$3
+UPD_FN_A=$UPD_FN
+UPD_FN="vc_fw_update vc_fw_kinematics $(arm-none-eabi-nm "$TB/7/vc_fw_action.o" | awk '$2 ~ /^[tT]$/ { printf "%s ", $3 }')"
+set -- $(mix 7 "$TB/$HSHORT.mix.trace" "$TB/$HSHORT.mix.a.u" vc_fw_update mps2-an500 m7); XU7=$1 XU7_LO=$2 XU7_HI=$3
+UPD_FN=$UPD_FN_A
 agree "update (action, vsqrt)" $XUS $HMIX "$(field "$APS" upd_ticks)"
 agree "update (float)" $XUF $NU "$(field "$(grep '^soft fw_f ' "$LOG")" upd_ticks)"
 agree "sample (float)" $XSF $NS "$(field "$(grep '^soft fw_f ' "$LOG")" smp_ticks)"
@@ -192,6 +221,8 @@ set -- $(pool fw_k); UK=$2 UKW=$3 SK=$4 SKW=$5 STK=$6
 set -- $(pool fw_a); UA=$2 UAW=$3 SA_=$4 SAW=$5 STA=$6
 set -- $(pool fw_b); UB=$2 UBW=$3 STB=$6
 set -- $(pool fw_s); US=$2 USW=$3
+[ -z "$PTRACES" ] || { set -- $(pool fw_p); UP=$2 UPW=$3 STP=$6; }
+set -- $(pool fw_7); U7=$2 U7W=$3 ST7=$6
 # the action's sub-steps per update (all the haptic traces) and in the largest update
 SUBS=$(grep ' fw_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) { if ($i == "updates") nu += $(i + 1)
     if ($i == "substeps") { n += $(i + 1); if ($(i + 2) > mx) mx = $(i + 2) } } } END { printf "%.1f %d\n", n / nu, mx }')
@@ -245,7 +276,9 @@ maxdiff() { grep " $1 " "$LOG" | awk '
 MD=$(maxdiff fw_f)
 MDK=$(maxdiff fw_k)
 # the same for any KEY of the statistics line: largest, or the sum over the lines
-hexstat() { grep " $1 " "$LOG" | awk -v key="$2" -v op="$3" '
+# the finger's record comes from vcoil haptic's own loop (averaged bridge, no dead-time
+# compensation), not from the header's double simulation: left out of float-vs-double
+hexstat() { grep " $1 " "$LOG" | grep -v '^finger ' | awk -v key="$2" -v op="$3" '
     function hexv(h,    i, v) { v = 0; for (i = 1; i <= length(h); i++) v = v * 16 + index("0123456789abcdef", substr(h, i, 1)) - 1; return v }
     { for (i = 1; i < NF; i++) if ($i == key) {
         b = $(i + 1); e = hexv(substr(b, 1, 3)) % 2048; m = hexv(substr(b, 4))
@@ -254,7 +287,8 @@ hexstat() { grep " $1 " "$LOG" | awk -v key="$2" -v op="$3" '
 MDA=$(hexstat host_a max_diff_bits max)
 MFA=$(hexstat host_a max_fdiff_bits max)
 SFA=$(hexstat host_a sum_fdiff2_bits sum)
-NBA=$(grep ' host_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) if ($i == "mismatches") n += $(i + 1) } END { print n + 0 }')
+NBA=$(grep ' host_a ' "$LOG" | grep -v '^finger ' | awk '{ for (i = 1; i < NF; i++) if ($i == "mismatches") n += $(i + 1) } END { print n + 0 }')
+NUD=$(grep ' host_a ' "$LOG" | grep -v '^finger ' | awk '{ for (i = 1; i < NF; i++) if ($i == "updates") { printf "%s%s", c, $(i + 1); c = " and " } }')
 NUA=$(grep ' host_a ' "$LOG" | awk '{ for (i = 1; i < NF; i++) if ($i == "updates") { printf "%s%s", c, $(i + 1); c = " and " } }')
 HMAX=$(awk '$2 == "VC_FWA_H_MAX" { print $3 }' "$TB/gen_a/fw_action_params.h")
 
@@ -310,7 +344,7 @@ BEGIN {
 
 # with the real-time action model
 awk -v clk=$CLOCK_MHZ -v lo=$CPI_LO -v hi=$CPI_HI -v bu=$UPDATE_US -v bs=$SAMPLE_US \
-    -v htraces="$HTRACES" -v hshort=$HSHORT -v nua="$NUA" -v mda=$MDA -v mfa=$MFA -v sfa=$SFA -v nba=$NBA \
+    -v htraces="$HTRACES" -v hshort=$HSHORT -v nua="$NUA" -v nud="$NUD" -v mda=$MDA -v mfa=$MFA -v sfa=$SFA -v nba=$NBA \
     -v nma=$NMA -v nshort="$(field "$B" updates)" -v hmix=$HMIX -v ca=$CODE_A -v cb=$CODE_B -v cf=$CODE_F \
     -v apsz=${APSZ:-0} -v assz=${ASSZ:-0} -v eta=$ELF_TEXT_A -v sua=$SUA -v saa=$SAA -v sta=$STA \
     -v sub_=$SUB -v sab=$SAB -v stb=$STB -v subs="$SUBS" -v hmax=$HMAX \
@@ -327,25 +361,25 @@ BEGIN {
     split(xsf, y, " "); cs = y[3] / y[1]
     split(xuf, z, " "); cl = z[3] / z[1]
     split(subs, sb, " "); na = ua + 0
-    nu_all = 0; n = split(nua, q, " and "); for (i = 1; i <= n; i++) nu_all += q[i]
-    printf "With the real-time action model (F_mod from vc_fw_action_fmod; vcoil haptic'"'"'s dip at 0.01 m/s and press at 0.3 m/s):\n"
+    nu_all = 0; n = split(nud, q, " and "); for (i = 1; i <= n; i++) nu_all += q[i]
+    printf "With the real-time action model (F_mod from vc_fw_action_fmod; vcoil haptic'"'"'s dip at 0.01 m/s, finger 5 N, press at 0.3 m/s):\n"
     printf "  replays          %s: %s commands with their F_mod, 0 differ from the host float build (bit for bit)\n", htraces, nua
-    printf "                   float against the double simulation: u within %.2e (%d of %d beyond 1e-03), F_mod within %.3g N (RMS %.2g N); double build bit for bit with it (%s)\n",
+    printf "                   float against the double simulation (not the finger: its record is the loop of vcoil haptic): u within %.2e (%d of %d beyond 1e-03), F_mod within %.3g N (RMS %.2g N); double build bit for bit with it (%s)\n",
         mda, nba, nu_all, mfa, sqrt(sfa / nu_all), hshort
     printf "                   capstan felt stiffness + 1 float ulp changes %d of %d commands or F_mod (%s)\n", nma, nshort, hshort
     printf "  size             action model %d B code (double build %d B), parameters %d B const, state %d B RAM; loop + action %d B; harness image %d B\n",
         ca, cb, apsz, assz, ca + cf, eta
     printf "  stack            update %d B (call graph); whole harness %d B bound, %d B measured; double build: update %d B, whole %d B bound, %d B measured\n",
         sua, saa, sta, sub_, sab, stb
-    printf "  sub-steps        %.1f per update (largest update %d) of h <= %.3f us (the stability bound, docs/haptic.md)\n",
+    printf "  steps            %.1f per update (largest update %d) of h <= %.3f us (linearly implicit; the semi-implicit bound was 5.73 us, docs/haptic.md)\n",
         sb[1], sb[2], 1e6 * hmax
     t2 = us(uaw, c2); t1 = us(uaw, c1)
-    printf "  update (float)   %6.0f insn mean (SysTick), <= %6.0f worst, %.0f per sub-step; CPI %.2f-%.2f (mix of %s to string contact, %d updates): %4.0f-%4.0f us; budget %g us, %s\n",
+    printf "  update (float)   %6.0f insn mean (SysTick), <= %6.0f worst, %.0f per step; CPI %.2f-%.2f (mix of %s to string contact, %d updates): %4.0f-%4.0f us; budget %g us, %s\n",
         ua, uaw, uaw / sb[2], c1, c2, hshort, hmix, t1, t2, bu, verdict(t2, bu)
     # what fits: the clock for the worst update at the upper CPI; or the sub-steps at this clock
     loopc = ufw * cl; per = (uaw * c2 - loopc) / sb[2]
     nfit = int((bu * clk - loopc) / per)
-    printf "  fits 1 ms        at >= %.0f MHz (worst update, upper CPI; %.0f MHz at the lower), or at %d MHz with <= %d sub-steps per update (h >= %.1f us: %.1fx the stability bound)\n",
+    printf "  fits 1 ms        at >= %.0f MHz (worst update, upper CPI; %.0f MHz at the lower), or at %d MHz with <= %d steps per update (h >= %.1f us: %.1fx the default step)\n",
         uaw * c2 / bu, uaw * c1 / bu, clk, nfit, 1e3 * bu / 1e3 / (nfit > 0 ? nfit : 1), (bu / (nfit > 0 ? nfit : 1)) / (1e6 * hmax)
     printf "  CPU load         %.0f%% at %d MHz (one update and %.0f samples per ms, mean, upper CPI)\n",
         100 * (ua * c2 + bu / bs * sf * cs) / clk / bu, clk, bu / bs
@@ -358,5 +392,33 @@ BEGIN {
         ub, ubw, lo, hi, us(ubw, hi), bu, verdict(us(ubw, hi), bu)
     printf "  double / float   x%.1f per update with the action model (soft-float)\n", ub / ua
 }' >> "$TB/figures.txt.tmp"
+# the whole keyboard on one Cortex-M7: cycles per key update (worst update, the mix's CPI
+# range with the M7 timings of mix.awk) and keys per 1 ms at 600 MHz with 25 % headroom
+awk -v u7=$U7 -v u7w=$U7W -v st7=$ST7 -v x7="$XU7 $XU7_LO $XU7_HI" -v hshort=$HSHORT -v nua="$NUA" '
+BEGIN { split(x7, x, " "); c1 = x[2] / x[1]; c2 = x[3] / x[1]; clk = 600; head = 0.25; goal = 88
+    k1 = u7w * c1; k2 = u7w * c2
+    printf "Cortex-M7 (make target: the action model'"'"'s float build, QEMU mps2-an500, %d MHz assumed):\n", clk
+    printf "  replays          %s commands with their F_mod, 0 differ from the host float build (bit for bit)\n", nua
+    printf "  key update       %6.0f insn mean (SysTick), <= %6.0f worst; CPI %.2f-%.2f (mix of %s, M7 timings of mix.awk): %.0f-%.0f cycles, %.0f-%.0f us at %d MHz; stack %d B measured\n",
+        u7, u7w, c1, c2, hshort, k1, k2, k1 / clk, k2 / clk, clk, st7
+    n1 = int((1 - head) * clk * 1000 / k2); n2 = int((1 - head) * clk * 1000 / k1)
+    printf "  keys per 1 ms    %d-%d at %d MHz with %.0f %% headroom (goal %d: %s; %.0f cycles per key would fit %d)\n",
+        n1, n2, clk, 100 * head, goal, (n1 >= goal ? "met" : "not met"), (1 - head) * clk * 1000 / goal, goal
+}' >> "$TB/figures.txt.tmp"
+# Stein's PZM: SysTick counts; its CPI taken as the grand action's mix (not logged apart)
+if [ -n "$PTRACES" ]; then
+    NUP=$(grep ' host_p ' "$LOG" | awk '{ for (i = 1; i < NF; i++) if ($i == "updates") { printf "%s%s", c, $(i + 1); c = " and " } }')
+    SUBP=$(grep ' fw_p ' "$LOG" | awk '{ for (i = 1; i < NF; i++) { if ($i == "updates") nu += $(i + 1)
+        if ($i == "substeps") { n += $(i + 1); if ($(i + 2) > mx) mx = $(i + 2) } } } END { printf "%.1f %d\n", n / nu, mx }')
+    awk -v clk=$CLOCK_MHZ -v bu=$UPDATE_US -v pt="$PTRACES" -v nup="$NUP" -v up=$UP -v upw=$UPW -v stp=$STP \
+        -v subp="$SUBP" -v xua="$XUA $XUA_LO $XUA_HI" '
+    BEGIN { split(xua, x, " "); c1 = x[2] / x[1]; c2 = x[3] / x[1]; split(subp, sb, " ")
+        t1 = upw * c1 / clk; t2 = upw * c2 / clk
+        printf "With Stein'"'"'s Prellzungenmechanik in the action model (data/actions/stein.ini; the same drives):\n"
+        printf "  replays          %s: %s commands with their F_mod, 0 differ from the host float build (bit for bit)\n", pt, nup
+        printf "  update (float)   %6.0f insn mean (SysTick), <= %6.0f worst, %.1f steps per update (largest %d); at the grand'"'"'s CPI %.2f-%.2f: %4.0f-%4.0f us; budget %g us, %s; stack %d B measured\n",
+            up, upw, sb[1], sb[2], c1, c2, t1, t2, bu, (t2 <= bu ? sprintf("margin x%.1f", bu / t2) : sprintf("OVER budget x%.2f", t2 / bu)), stp
+    }' >> "$TB/figures.txt.tmp"
+fi
 mv "$TB/figures.txt.tmp" "$TB/figures.txt"
 grep -v '^#' "$TB/figures.txt"
