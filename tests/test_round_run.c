@@ -1,4 +1,4 @@
-/* test_round_run.c - `vcoil run` on a round design (src/app/app_run_round.c) and
+/* test_round_run.c - `vcoil run` on a round design (the one stage table, src/app/app_run.c, with the round stages of src/app/app_run_round.c) and
  * the field map's flux function (fem/fem_axi_map.c).
  *
  * The map: psi = 2 pi r A_phi vanishes on the axis, and Bl follows from it
@@ -241,7 +241,13 @@ static void test_round_run(void **state)
     const vc_app_run_round *rr = r->round;
     const vc_app_round_stroke_result *s = &rr->stroke;
     const vc_app_round_current_result *c = &rr->cur;
-    assert_int_equal(rr->n_skipped, 2);
+    /* the one stage table skipped what the device layer's table refuses for round:
+     * the analytic model and the haptic loop, each with the table's reason */
+    assert_int_equal(r->n_skipped, 2);
+    assert_non_null(strstr(r->skipped[0], "analytic model: "));
+    assert_non_null(strstr(r->skipped[1], "haptic loop"));
+    assert_non_null(r->dev);
+    assert_string_equal(vc_device_kind(r->dev), "round");
     /* the presizing stage: the disc circuit's Bl near the FEM's, the winding's turns the FEM's */
     assert_true(rr->have_circuit);
     assert_true(fabs(rr->circuit.Bl_N_per_A / rr->fem.out.Kf_N_per_A - 1) < 0.10);
@@ -249,25 +255,25 @@ static void test_round_run(void **state)
     /* the firmware header: the transient's plant (the FEM's Bl and Le at rest, the
      * winding's R and mass) and the stroke's Bl(x); it compiles with the loop's sources
      * alone (-Werror) and reads back the same doubles */
-    const vc_fw_params *fw = &rr->fw.fw;
+    const vc_fw_params *fw = &r->fw.fw;
     assert_true(fw->kf_N_per_A == rr->fem.out.Kf_N_per_A && fw->l_H == rr->fem.out.L_H);
-    assert_true(fw->r_ohm == rr->tran[0].pl.r_ref_ohm && fw->mass_kg == rr->tran[0].pl.mass_kg);
+    assert_true(fw->r_ohm == r->prof[0].tran.pl.r_ref_ohm && fw->mass_kg == r->prof[0].tran.pl.mass_kg);
     assert_true(fw->kfx_n > 0);
     header_compiles(dir, out, fw);
     /* the transient check ran on every profile, on the round plant: the FEM's Bl and
      * Le, the winding's R and mass (the same numbers the plant reports) */
-    assert_int_equal(rr->n_tran, 2);
+    assert_int_equal(r->n_profiles, 2);
     /* round_vca is sized for the key: every profile passes every check (the run exits 0) */
     assert_int_equal(r->checks_failed, 0);
-    for (int k = 0; k < rr->n_tran; k++)
-        assert_true(rr->tran[k].r->pass);
-    for (int k = 0; k < rr->n_tran; k++) {
-        assert_non_null(rr->tran[k].r);
-        assert_true(rr->tran[k].pl.kf_N_per_A == rr->fem.out.Kf_N_per_A);
-        assert_true(rr->tran[k].pl.l_H == rr->fem.out.L_H);
-        assert_true(rr->tran[k].pl.turns == rr->fem.out.turns);
+    for (int k = 0; k < r->n_profiles; k++)
+        assert_true(r->prof[k].tran.r->pass);
+    for (int k = 0; k < r->n_profiles; k++) {
+        assert_non_null(r->prof[k].tran.r);
+        assert_true(r->prof[k].tran.pl.kf_N_per_A == rr->fem.out.Kf_N_per_A);
+        assert_true(r->prof[k].tran.pl.l_H == rr->fem.out.L_H);
+        assert_true(r->prof[k].tran.pl.turns == rr->fem.out.turns);
         char f[400];
-        snprintf(f, sizeof f, "transient_%s_force.png", rr->tran_name[k]);
+        snprintf(f, sizeof f, "transient_%s_force.png", r->prof[k].tran_name);
         assert_true(exists(out, f));
     }
     assert_true(fabs(s->x_m[s->i0]) < 1e-12);

@@ -57,6 +57,7 @@ static void test_hostile_names(void **state)
     snprintf(r->prof[0].tran_name, sizeof r->prof[0].tran_name, "%s", evil);
     r->prof[0].tran.r = tr;
     r->have_kf_fem = 1;
+    r->have_model = r->have_fem = 1; /* the stages whose sections render the names */
     snprintf(r->kf_source, sizeof r->kf_source, "%s", evil);
 
     vc_error err;

@@ -701,40 +701,24 @@ cJSON *vc_app_fit_compare_render_json(const vc_app_fit_compare_opts *o,
                                       const vc_app_fit_compare_result *r);
 void vc_app_fit_compare_free(vc_app_fit_compare_result *r);
 
-/* `vcoil run` on a round design (app_run_round.c, docs/round.md): the FEM at
+/* The round FEM stage of `vcoil run` (app_run_round.c, docs/round.md): the FEM at
  * rest (design current), Bl(x), Le(x) and the force over +-round.stroke at
  * drive.current_max, F(i) at rest over +-drive.current_max, the field map with
- * flux lines; the stages that model the flat actuator only are skipped, each
- * with a line saying why. vc_app_run calls it for a round design. */
-enum { VC_APP_RUN_ROUND_SKIP = 8, VC_APP_RUN_ROUND_PROFILES = 8 };
+ * flux lines; and the round presizing models at the design's coil. */
 typedef struct vc_app_run_round {
     vc_app_round_result fem;
     vc_app_round_stroke_result stroke;
     vc_app_round_current_result cur;
     double map_current_A;
-    int n_skipped;
-    char skipped[VC_APP_RUN_ROUND_SKIP][200];
-    /* the transient check of each profile of optim.profiles, on the round FEM's plant:
-     * Kf(x) = Bl(x) of the stroke, L = Le at rest, R and mass of the winding */
-    vc_design dt;
-    int n_tran;
-    char tran_name[VC_APP_RUN_ROUND_PROFILES][300];
-    char tran_src[VC_APP_RUN_ROUND_PROFILES][1200];
-    vc_app_transient_result tran[VC_APP_RUN_ROUND_PROFILES];
-    int checks_failed;
-    char advice[1024];   /* the failed checks, by profile */
-    /* the firmware header on the same plant (dt) and the stroke's Bl(x) table */
-    vc_app_firmware_opts fw_opts;
-    vc_app_firmware_result fw;
-    char fw_path[1200];
     /* the presizing models at the design's coil: the winding and the disc circuit */
     int have_circuit;
     vc_actuator_round winding;
     vc_actuator_round_circuit circuit;
-    vc_device *dev;      /* the device the transient and firmware stages share (device.h) */
 } vc_app_run_round;
 
 /* ---- run: the whole pipeline into a folder ---- */
+
+enum { VC_APP_RUN_STAGES = 7 };
 
 typedef struct {
     const char *design;  /* the design's path, for messages, the report and results.json */
@@ -770,6 +754,10 @@ typedef struct {
     int stages_done;     /* of VC_APP_RUN_STAGES */
     int failed_stage;    /* 1-based: the stage whose failure stopped the run; 0: none, or
                             the failure was outside a stage (folder, report) */
+    /* the stages the device's kind does not run (vc_device_supports), each "stage: why" */
+    int n_skipped;
+    char skipped[VC_APP_RUN_STAGES][300];
+    int have_model;      /* the analytic model stage ran (model; the profiles' E_j check) */
     vc_app_model_result model;
     int n_profiles;
     vc_app_run_profile prof[VC_APP_SIZE_MAX_PROFILES];
@@ -783,6 +771,9 @@ typedef struct {
     char kf_source[256];
     int plant_kfx, ctl_kfx; /* the FEM's Kf(x) table goes to the plant / the controller
                                (never when the design names its measured plant.kfx) */
+    int kfx_n;           /* that table (the FEM stage's stroke: Kf(x), round Bl(x)) */
+    const double *kfx_x_m, *kfx_N_per_A;
+    int have_fem;        /* the planar FEM stage ran (fem, stroke) */
     char kfx_csv[1200];
     vc_app_firmware_opts fw_opts;
     vc_app_firmware_result fw;
@@ -793,7 +784,7 @@ typedef struct {
     char sized_path[1200];
     char advice[2048];   /* each failed check: the limit, the value and what to change */
     vc_design input;     /* the design as given (the report's first column) */
-    struct vc_app_run_round *round; /* a round design's run (app_run_round.c), else NULL */
+    struct vc_app_run_round *round; /* the round FEM stage's results (app_run_round.c), or NULL */
     vc_device *dev;      /* the device the transient, firmware and haptic stages share
                             (device.h): the FEM's Kf and L where the design says auto */
     /* the input's measured values (vc_device_measured): verified as built (as_built: no
@@ -801,8 +792,6 @@ typedef struct {
     int n_measured, as_built, dropped;
     char measured[VC_DEVICE_MAX_MEASURED][16];
 } vc_app_run_result;
-
-enum { VC_APP_RUN_STAGES = 7 };
 
 /* Runs every stage into o->out, then writes results.json and report.html. */
 vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
@@ -821,13 +810,16 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
 /* results.json: each stage's document as its command's --json prints it. */
 cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r);
 void vc_app_run_free(vc_app_run_result *r);
-/* The round branch of vc_app_run (app_run_round.c): its stages into o->out, then
- * its report.html and the document results.json holds. */
-vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opts *o,
-                                  vc_app_run_round *rr, vc_error *err);
-vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
-                                  const vc_app_run_round *rr, vc_error *err);
-cJSON *vc_app_run_round_render_json(const vc_app_run_opts *o, const vc_app_run_round *rr);
+/* The round kind's variants of the presizing and FEM stages of vc_app_run
+ * (app_run_round.c): r->round's models and solves into o->out; the FEM stage sets the
+ * device, the transient's design and the Kf(x) table the later stages share. */
+vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_opts *o,
+                                     vc_app_run_result *r, vc_error *err);
+vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *o,
+                               vc_app_run_result *r, vc_error *err);
+/* Their rendering: report.html's sections, results.json's keys. */
+void vc_app_run_round_report(FILE *fp, const vc_app_run_round *rr);
+void vc_app_run_round_render_json(cJSON *root, const vc_app_run_round *rr);
 
 
 /* ---- study: many-point tolerance and design studies (docs/study.md) ---- */

@@ -330,21 +330,39 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
     if (st != VC_OK)
         return st;
     FILE *fp = f.fp;
-    vc_app_html_head(fp, "vcoil report", o->design);
+    char h1[80];
+    snprintf(h1, sizeof h1, "vcoil report (%s actuator)", r->dev ? vc_device_kind(r->dev) : "?");
+    vc_app_html_head(fp, h1, o->design);
     fputs("</code> (effective values in "
           "<a href=\"design.ini\">design.ini</a>, all numbers in "
           "<a href=\"results.json\">results.json</a>)</p>\n",
           fp);
-    model_section(fp, &r->model.a);
-    profiles_section(fp, o, r);
-    size_section(fp, r->size);
-    sized_section(fp, r);
-    fem_section(fp, r);
+    if (r->have_model) {
+        model_section(fp, &r->model.a);
+        profiles_section(fp, o, r);
+    }
+    if (r->size) {
+        size_section(fp, r->size);
+        sized_section(fp, r);
+    }
+    if (r->have_fem)
+        fem_section(fp, r);
+    if (r->round)
+        vc_app_run_round_report(fp, r->round);
     transient_section(fp, r);
     if (r->haptic)
         vc_app_run_haptic_report(fp, r->haptic);
     if (r->study && r->study->summary)
         study_section(fp, o, r);
+    if (r->n_skipped > 0) {
+        fputs("<h2>Stages skipped for this kind</h2>\n<ul>\n", fp);
+        for (int k = 0; k < r->n_skipped; k++) {
+            fputs("<li>", fp);
+            vc_app_html_text(fp, r->skipped[k]);
+            fputs("</li>\n", fp);
+        }
+        fputs("</ul>\n", fp);
+    }
     fprintf(fp, "</body></html>\n");
     return vc_afile_commit(&f, err);
 }

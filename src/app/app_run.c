@@ -1,8 +1,12 @@
-/* app_run.c - `vcoil run`: the whole pipeline as a table of app calls into a folder:
- * the effective design, the analytic model, the force profiles, the presizing, the FEM
- * at the design and over the stroke, the transient check of every profile and the
- * firmware header; then results.json (each stage's document) and report.html. Each
- * stage reads the results of the ones before it as structs. */
+/* app_run.c - `vcoil run`: the whole pipeline as one table of app calls into a folder,
+ * for every actuator kind: the effective design, the analytic model, the force
+ * profiles, the presizing, the FEM at the design and over the stroke, the transient
+ * check of every profile, the firmware header and the haptic loop; then results.json
+ * (each stage's document) and report.html. Each stage reads the results of the ones
+ * before it as structs. A stage has one or more variants, each named by the command
+ * the device layer's table (vc_device_supports) answers for the design's kind: the
+ * first the kind supports runs; a stage none of whose variants it supports is skipped
+ * with the table's reason (docs/architecture.md, "Device layer"). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,6 +31,7 @@ static vc_status st_model(const vc_design_file *df, const vc_app_run_opts *o, vc
     }
     if (o->text)
         vc_app_model_render_text(o->text, o->design, &r->model);
+    r->have_model = 1;
     return VC_OK;
 }
 
@@ -86,6 +91,8 @@ static vc_status run_profile(const vc_design *d, const vc_app_run_opts *o, const
         if (st != VC_OK)
             return st;
     }
+    if (!r->have_model) /* the E_j check needs the analytic model's R, Kf and mass */
+        return VC_OK;
     const char *base = strrchr(tok, '/');
     snprintf(p->plot, sizeof p->plot, "%s/profile_%.200s.png", o->out, base ? base + 1 : tok);
     unique_name(p->plot, sizeof p->plot, r, (int)(p - r->prof), 0);
@@ -251,6 +258,10 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
      * from the design themselves, for the plant and the controller alike */
     r->plant_kfx = df->d.plant.kf_N_per_A == 0 && !df->d.plant.kfx[0];
     r->ctl_kfx = df->d.control.kf_N_per_A == 0 && !df->d.plant.kfx[0];
+    r->kfx_n = r->stroke->n;
+    r->kfx_x_m = r->stroke->x_m;
+    r->kfx_N_per_A = r->stroke->Kf_N_per_A;
+    r->have_fem = 1;
     return VC_OK;
 }
 
@@ -321,9 +332,9 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         to->timing = 1;
         to->plot = p->tran_prefix;
         if (r->plant_kfx) { /* the stroke's own table, the same numbers fem_stroke.csv holds */
-            to->kfx_n = r->stroke->n;
-            to->kfx_y = r->stroke->x_m;
-            to->kfx_k = r->stroke->Kf_N_per_A;
+            to->kfx_n = r->kfx_n;
+            to->kfx_y = r->kfx_x_m;
+            to->kfx_k = r->kfx_N_per_A;
             to->kfx_comp = r->ctl_kfx;
         }
         to->device = r->dev;
@@ -356,9 +367,9 @@ static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o,
     fo->out = r->fw_path;
     fo->kfx_source = r->kfx_csv;
     if (r->ctl_kfx) {
-        fo->co.kfx_n = r->stroke->n;
-        fo->co.kfx_y_m = r->stroke->x_m;
-        fo->co.kfx_N_per_A = r->stroke->Kf_N_per_A;
+        fo->co.kfx_n = r->kfx_n;
+        fo->co.kfx_y_m = r->kfx_x_m;
+        fo->co.kfx_N_per_A = r->kfx_N_per_A;
     }
     fo->device = r->dev;
     vc_status st = vc_app_firmware(&r->dt, o->design, fo, &r->fw, err);
@@ -383,18 +394,51 @@ static vc_status st_haptic(const vc_design_file *df, const vc_app_run_opts *o, v
     return st;
 }
 
+/* One variant of a stage: the command the device layer's table knows it by. */
+typedef struct {
+    const char *command;
+    stage_fn run;
+} stage_variant;
+
 static const struct {
     const char *title;
-    stage_fn run;
+    stage_variant v[2]; /* the first the kind supports runs */
 } STAGES[VC_APP_RUN_STAGES] = {
-    {"analytic model", st_model},
-    {"force profiles", st_profiles},
-    {"presizing (Ipopt and NLopt)", st_size},
-    {"FEM verification at the design (magnets and coil current)", st_fem},
-    {"transient check (drive, coil circuit, firmware loop)", st_transient},
-    {"firmware parameter header", st_firmware},
-    {"haptic loop (dip at 0.01 m/s, finger press, passivity)", st_haptic},
+    {"analytic model", {{"run: analytic model", st_model}}},
+    {"force profiles", {{"run: force profiles", st_profiles}}},
+    {"presizing",
+     {{"run: presizing (Ipopt and NLopt, the FEM in the loop)", st_size},
+      {"run: presizing (the winding and the disc circuit)", vc_app_run_round_presizing}}},
+    {"FEM verification at the design",
+     {{"run: FEM (planar, at the design and over the stroke)", st_fem},
+      {"run: FEM (axisymmetric, at rest, over the stroke and the current)", vc_app_run_round_fem}}},
+    {"transient check (drive, coil circuit, firmware loop)", {{"run: transient check", st_transient}}},
+    {"firmware parameter header", {{"run: firmware header", st_firmware}}},
+    {"haptic loop (dip at 0.01 m/s, finger press, passivity)", {{"haptic", st_haptic}}},
 };
+
+/* Stage k's variant the design's kind supports, or NULL with the first variant's
+ * refusal recorded in r->skipped (a result, not a failure). */
+static const stage_variant *stage_of(int k, const vc_design *d, const vc_app_run_opts *o,
+                                     vc_app_run_result *r)
+{
+    vc_error e, first;
+    vc_error_clear(&first);
+    for (int v = 0; v < 2 && STAGES[k].v[v].run; v++) {
+        vc_error_clear(&e);
+        if (vc_device_supports(d->actuator.kind, STAGES[k].v[v].command, &e) == VC_OK)
+            return &STAGES[k].v[v];
+        if (v == 0)
+            first = e;
+    }
+    /* the table's message: "actuator.kind = K: COMMAND is not supported: WHY" */
+    const char *why = strstr(first.msg, "supported: ");
+    why = why ? why + 11 : first.msg;
+    TEXT(o, "[%d/%d] %s: skipped for a %s design (%s)\n", k + 1, VC_APP_RUN_STAGES,
+         STAGES[k].title, vc_device_kind_name(d->actuator.kind), why);
+    snprintf(r->skipped[r->n_skipped++], sizeof r->skipped[0], "%s: %.250s", STAGES[k].title, why);
+    return NULL;
+}
 
 /* The tolerance study a design names (study.tolerances; docs/study.md): not a
  * numbered stage, so a run of a design without one is unchanged. Its points into
@@ -443,8 +487,7 @@ static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result
 {
     char path[1200];
     snprintf(path, sizeof path, "%s/report.html", o->out);
-    vc_status st = r->round ? vc_app_run_round_report(path, o, r->round, err)
-                            : vc_app_run_report(path, o, r, err);
+    vc_status st = vc_app_run_report(path, o, r, err);
     if (st != VC_OK)
         return st;
     cJSON *root = vc_app_run_render_json(o, r);
@@ -522,11 +565,6 @@ vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
     }
     const vc_design_file *df = dfc ? dfc : df_in;
     const vc_app_run_opts *o = &oo;
-    int round = df->d.actuator.kind == VC_KIND_ROUND; /* its own branch (app_run_round.c) */
-    if (round && !(r->round = calloc(1, sizeof *r->round))) {
-        vc_design_free(&dfc);
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    }
     /* DIR is new, empty or an earlier run's (core/fileio.h vc_outdir) */
     vc_outdir od;
     vc_status st = vc_outdir_begin(&od, o->out, "results.json", err);
@@ -537,25 +575,26 @@ vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
     }
     r->input = df_in->d;
     st = write_design(df, o, err);
-    if (round && st == VC_OK) {
-        r->failed_stage = 4;
-        st = vc_app_run_round_stages(df, o, r->round, err);
-        r->checks_failed = r->round->checks_failed;
-        snprintf(r->advice, sizeof r->advice, "%s", r->round->advice);
-    }
-    for (int k = 0; !round && st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
-        if (STAGES[k].run == st_profiles)
+    for (int k = 0; st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
+        const stage_variant *v = stage_of(k, &df->d, o, r);
+        if (!v) {
+            r->stages_done = k + 1;
+            continue;
+        }
+        if (v->run == st_profiles)
             TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title, df->d.optim.profiles);
+        else if (STAGES[k].v[1].run) /* the variant: its command after "run: " */
+            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, v->command + 5);
         else
             TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title);
         r->failed_stage = k + 1;
         /* after the sizing, the stages verify the design it wrote (unless --as-is) */
-        const vc_design_file *use = STAGES[k].run != st_size && r->stages_done >= 3 && r->sized ? r->sized : df;
-        st = STAGES[k].run(use, o, r, err);
+        const vc_design_file *use = v->run != st_size && r->stages_done >= 3 && r->sized ? r->sized : df;
+        st = v->run(use, o, r, err);
         if (st == VC_OK)
             r->stages_done = k + 1;
     }
-    if (st == VC_OK && !round && df->d.study.tolerances[0])
+    if (st == VC_OK && df->d.study.tolerances[0])
         st = st_study(df, o, r, err);
     if (st == VC_OK) {
         r->failed_stage = 0;
@@ -585,14 +624,22 @@ static cJSON *profiles_json(const vc_app_run_opts *o, const vc_app_run_result *r
 
 cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r)
 {
-    if (r->round)
-        return vc_app_run_round_render_json(o, r->round);
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "design", o->design);
-    cJSON_AddItemToObject(root, "model", vc_app_model_render_json(&r->model));
-    cJSON_AddItemToObject(root, "profiles", profiles_json(o, r));
-    cJSON_AddItemToObject(root, "size", vc_app_size_render_json(o->design, r->size));
-    cJSON_AddItemToObject(root, "fem", vc_app_fem_render_json(&r->fem));
+    if (r->dev)
+        cJSON_AddStringToObject(root, "kind", vc_device_kind(r->dev));
+    if (r->have_model) {
+        cJSON_AddItemToObject(root, "model", vc_app_model_render_json(&r->model));
+        cJSON_AddItemToObject(root, "profiles", profiles_json(o, r));
+    }
+    if (r->size)
+        cJSON_AddItemToObject(root, "size", vc_app_size_render_json(o->design, r->size));
+    if (r->have_fem) {
+        cJSON_AddItemToObject(root, "fem", vc_app_fem_render_json(&r->fem));
+        cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));
+    }
+    if (r->round)
+        vc_app_run_round_render_json(root, r->round);
     if (r->have_kf_fem)
         cJSON_AddStringToObject(root, "transient_kf_source", r->kf_source);
     if (r->sized)
@@ -607,7 +654,6 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
     }
     if (r->advice[0])
         cJSON_AddStringToObject(root, "failed_checks", r->advice);
-    cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));
     cJSON *jt = cJSON_AddArrayToObject(root, "transient");
     for (int k = 0; k < r->n_profiles; k++) {
         cJSON *j = vc_app_transient_render_json(&r->prof[k].tran);
@@ -619,6 +665,11 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
         cJSON_AddItemToObject(root, "haptic", vc_app_run_haptic_render_json(r->haptic));
     if (r->study && r->study->summary)
         cJSON_AddItemToObject(root, "study", cJSON_Duplicate(r->study->summary, 1));
+    if (r->n_skipped > 0) {
+        cJSON *sk = cJSON_AddArrayToObject(root, "skipped");
+        for (int k = 0; k < r->n_skipped; k++)
+            cJSON_AddItemToArray(sk, cJSON_CreateString(r->skipped[k]));
+    }
     return root;
 }
 
@@ -638,11 +689,6 @@ void vc_app_run_free(vc_app_run_result *r)
     r->haptic = NULL;
     vc_design_free(&r->sized);
     vc_device_free(&r->dev);
-    if (r->round) {
-        for (int k = 0; k < r->round->n_tran; k++)
-            vc_app_transient_free(&r->round->tran[k]);
-        vc_device_free(&r->round->dev);
-    }
     free(r->round);
     r->round = NULL;
     if (r->study)

@@ -1,12 +1,8 @@
-/* app_run_round.c - `vcoil run` on a round design (docs/round.md, "vcoil run"):
- * the round FEM at rest, Bl(x), Le(x) and the force over the stroke, F(i), and
- * the field map with flux lines (contours of psi = 2 pi r A_phi), into the
- * run's folder with report.html and results.json. The stages of the flat
- * pipeline whose models are planar (the analytic circuit, the haptic loop) are
- * skipped, each with a line saying so: a result, not a failure. The presizing
- * stage evaluates the round winding and disc circuit. The profiles are generated, the transient check runs on the round
- * plant (Kf(x) = Bl(x), Le, the winding's R and mass) and the firmware header
- * is written for that plant. */
+/* app_run_round.c - the round kind's presizing and FEM stages of `vcoil run`
+ * (docs/round.md, "vcoil run"; the one stage table is app_run.c's): the winding and
+ * the disc circuit at the design's coil, the round FEM at rest, Bl(x), Le(x) and the
+ * force over the stroke, F(i), and the field map with flux lines (contours of
+ * psi = 2 pi r A_phi); and their sections of report.html and results.json. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,14 +13,6 @@
 #include "core/fileio.h"
 
 #define TEXT(o, ...) ((o)->text ? fprintf((o)->text, __VA_ARGS__) : 0)
-
-static void skip(const vc_app_run_opts *o, vc_app_run_round *rr, int k, const char *stage,
-                 const char *why)
-{
-    TEXT(o, "[%d/7] %s: skipped for a round design (%s)\n", k, stage, why);
-    if (rr->n_skipped < VC_APP_RUN_ROUND_SKIP)
-        snprintf(rr->skipped[rr->n_skipped++], sizeof rr->skipped[0], "%s: %s", stage, why);
-}
 
 static vc_status field_plot(const vc_design *d, const vc_app_run_opts *o, vc_app_run_round *rr,
                             vc_error *err)
@@ -101,181 +89,76 @@ static vc_status current_plot(const vc_app_run_opts *o, const vc_app_run_round *
     return vc_plot_panels(path, &fig, p, 2, err);
 }
 
-/* optim.profiles as files: a built-in kind generated into the folder, a CSV as
- * vc_design_profiles resolved it. */
-static vc_status round_profiles(const vc_design_file *df, const vc_app_run_opts *o,
-                                vc_app_run_round *rr, vc_error *err)
-{
-    char resolved[VC_APP_RUN_ROUND_PROFILES][VC_PATH_MAX];
-    int n_res = vc_design_profiles(df, resolved, VC_APP_RUN_ROUND_PROFILES, err);
-    if (n_res < 0)
-        return err->status;
-    char list[VC_DESIGN_STR];
-    snprintf(list, sizeof list, "%s", df->d.optim.profiles);
-    int k = 0;
-    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok && k < n_res;
-         tok = strtok_r(NULL, ",", &save), k++) {
-        while (*tok == ' ')
-            tok++;
-        const char *base = strrchr(tok, '/');
-        snprintf(rr->tran_name[k], sizeof rr->tran_name[k], "%.200s", base ? base + 1 : tok);
-        char *dot = strstr(rr->tran_name[k], ".csv");
-        if (dot)
-            *dot = '\0';
-        snprintf(rr->tran_src[k], sizeof rr->tran_src[k], "%.1100s", resolved[k]);
-        if (strchr(tok, '/') || strstr(tok, ".csv"))
-            continue;
-        vc_app_profile_gen_opts go;
-        memset(&go, 0, sizeof go);
-        snprintf(rr->tran_src[k], sizeof rr->tran_src[k], "%s/profile_%.200s.csv", o->out, tok);
-        go.out = rr->tran_src[k];
-        go.data_dir = df->d.files.data;
-        vc_error e;
-        vc_error_clear(&e);
-        if (vc_profile_kind_parse(tok, &go.kind, &e) != VC_OK)
-            return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "%s", e.msg);
-        vc_gen_opts_default(&go.go);
-        vc_app_profile_gen_result g;
-        vc_status st = vc_app_profile_gen(&go, &g, err);
-        vc_app_profile_gen_free(&g);
-        if (st != VC_OK)
-            return st;
-        TEXT(o, "  wrote %s\n", rr->tran_src[k]);
-    }
-    rr->n_tran = k;
-    return VC_OK;
-}
-
-/* The transient check of each profile on the round plant: Kf(x) the stroke's Bl(x)
- * (the controller compensates it with the same table), L the FEM's Le at rest, R and
- * the moving mass of the winding (src/actuator/actuator_round.c). A failed check is
- * a result, not a stop. */
-static vc_status round_transient(const vc_design_file *df, const vc_app_run_opts *o,
-                                 vc_app_run_round *rr, vc_error *err)
-{
-    rr->dt = df->d;
-    /* the device the transient and firmware stages share (device.h): its FEM at rest is
-     * the FEM stage's solve (the same inputs) */
-    vc_device_opts dop;
-    vc_device_opts_default(&dop);
-    dop.design_path = df->path[0] ? df->path : NULL;
-    vc_status sd = vc_device_new(&df->d, &dop, &rr->dev, err);
-    if (sd != VC_OK)
-        return sd;
-    const vc_device_plant *pp = vc_device_plant_of(rr->dev);
-    rr->dt.plant.kf_N_per_A = pp->kf_N_per_A.value;
-    rr->dt.plant.l_H = pp->l_H.value;
-    TEXT(o, "  the plant: Kf(x) = the stroke's Bl(x) (Bl %.4g N/A at rest, %s), L = Le at rest "
-            "%.4g mH (%s)\n", rr->dt.plant.kf_N_per_A, vc_device_source_str(pp->kf_N_per_A.source),
-         rr->dt.plant.l_H * 1e3, vc_device_source_str(pp->l_H.source));
-    for (int k = 0; k < rr->n_tran; k++) {
-        vc_profile *prof = NULL;
-        vc_status st = vc_app_get_profile(rr->tran_src[k], df->d.files.action, &prof, err);
-        if (st != VC_OK)
-            return st;
-        char plot[1400];
-        snprintf(plot, sizeof plot, "%s/transient_%s", o->out, rr->tran_name[k]);
-        vc_app_transient_opts to;
-        memset(&to, 0, sizeof to);
-        vc_ctl_opts_default(&to.co);
-        to.profile = prof;
-        to.profile_name = rr->tran_src[k];
-        to.plot = plot;
-        to.kfx_n = rr->stroke.n;
-        to.kfx_y = rr->stroke.x_m;
-        to.kfx_k = rr->stroke.Bl_N_per_A;
-        to.kfx_comp = df->d.control.kf_N_per_A == 0;
-        to.device = rr->dev;
-        st = vc_app_transient(&rr->dt, o->design, &to, &rr->tran[k], err);
-        if (st == VC_OK && o->text)
-            vc_app_transient_render_text(o->text, o->design, &to, &rr->tran[k]);
-        vc_profile_free(&prof);
-        if (st != VC_OK)
-            return st;
-        const vc_tran_result *t = rr->tran[k].r;
-        if (!t->pass) {
-            rr->checks_failed = 1;
-            size_t len = strlen(rr->advice);
-            for (int f = 0; f < t->n_failed && len + 80 < sizeof rr->advice; f++) {
-                snprintf(rr->advice + len, sizeof rr->advice - len, "%s%s: %s",
-                         len ? "; " : "", rr->tran_name[k], t->failed[f]);
-                len = strlen(rr->advice);
-            }
-        }
-    }
-    return VC_OK;
-}
-
-/* The firmware header on the transient's plant (rr->dt: plant.kf / plant.l the FEM's
- * where the design leaves them auto) with the stroke's Bl(x) as its Kf(x) table when
- * the controller's Kf is auto, as the transient check ran. */
-static vc_status round_firmware(const vc_design_file *df, const vc_app_run_opts *o,
-                                vc_app_run_round *rr, vc_error *err)
-{
-    snprintf(rr->fw_path, sizeof rr->fw_path, "%s/actuator_params.h", o->out);
-    vc_app_firmware_opts *fo = &rr->fw_opts;
-    vc_ctl_opts_default(&fo->co);
-    fo->out = rr->fw_path;
-    fo->kfx_source = "fem_stroke.csv";
-    if (df->d.control.kf_N_per_A == 0) {
-        fo->co.kfx_n = rr->stroke.n;
-        fo->co.kfx_y_m = rr->stroke.x_m;
-        fo->co.kfx_N_per_A = rr->stroke.Bl_N_per_A;
-    }
-    fo->device = rr->dev;
-    vc_status st = vc_app_firmware(&rr->dt, o->design, fo, &rr->fw, err);
-    if (st != VC_OK && err->file[0] == '\0')
-        snprintf(err->file, sizeof err->file, "%s", o->design);
-    if (st == VC_OK && o->text)
-        vc_app_firmware_render_text(o->text, o->design, fo, &rr->fw);
-    return st;
-}
-
 /* The round presizing models at the design's coil (whole turns, as the FEM counts):
  * the winding and the disc circuit (actuator_round.c); a design they do not cover (a
- * ring magnet, a top plate) skips the stage with the reason. */
-static void presizing(const vc_design *d, const vc_app_run_opts *o, vc_app_run_round *rr)
+ * ring magnet, a top plate) says why and the stage goes on without them. */
+vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_opts *o,
+                                     vc_app_run_result *r, vc_error *err)
 {
+    const vc_design *d = &df->d;
+    if (!r->round && !(r->round = calloc(1, sizeof *r->round)))
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_app_run_round *rr = r->round;
     vc_error e;
     vc_error_clear(&e);
     double dep = d->round.coil_depth_m, hei = d->round.coil_height_m;
     if (vc_actuator_round_eval(d, dep, hei, 0, &rr->winding, NULL, NULL, &e) != VC_OK ||
         vc_actuator_round_circuit_eval(d, dep, hei, &rr->winding, NULL, NULL, &rr->circuit,
                                        NULL, NULL, &e) != VC_OK) {
-        char why[160]; /* the message, bounded for the skipped list */
-        snprintf(why, sizeof why, "%.150s", e.msg);
-        skip(o, rr, 3, "presizing", why);
-        return;
+        TEXT(o, "  the round presizing models do not cover this design: %.150s\n", e.msg);
+        return VC_OK;
     }
     rr->have_circuit = 1;
     const vc_actuator_round *w = &rr->winding;
     const vc_actuator_round_circuit *c = &rr->circuit;
-    TEXT(o, "[3/7] presizing (round: the winding and the disc circuit with leakage; `vcoil size` "
-            "sizes the winding: docs/round.md, \"Sizing\")\n");
+    TEXT(o, "  round: the winding and the disc circuit with leakage (`vcoil size` sizes the "
+            "winding: docs/round.md, \"Sizing\")\n");
     TEXT(o, "  winding  %.0f turns, R %.4g ohm, moving mass %.4g g\n", w->N, w->R_ohm,
          w->mass_kg * 1e3);
     TEXT(o, "  circuit  leakage factor %.3f, B_gap %.4f T at the mean radius, Bl %.4f N/A\n",
          c->leakage_factor, c->B_gap_T, c->Bl_N_per_A);
+    return VC_OK;
 }
 
-vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opts *o,
-                                  vc_app_run_round *rr, vc_error *err)
+/* The device the transient and firmware stages share (device.h): its FEM at rest is
+ * this stage's solve (the same inputs); the plant Kf(x) = the stroke's Bl(x) (the
+ * controller compensates it with the same table), L = Le at rest, R and the moving
+ * mass of the winding (src/actuator/actuator_round.c). */
+static vc_status round_plant(const vc_design_file *df, const vc_app_run_opts *o,
+                             vc_app_run_result *r, vc_error *err)
 {
-    const vc_design *d = &df->d;
-    const char *later = "docs/round.md, \"Not done yet\"";
-    memset(rr, 0, sizeof *rr);
-    skip(o, rr, 1, "analytic model", "the circuit model is the flat actuator's; the round FEM "
-                                     "gives Bl, Le and the force below");
-    TEXT(o, "[2/7] force profiles (%s)\n", d->optim.profiles);
-    vc_status st = round_profiles(df, o, rr, err);
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.design_path = df->path[0] ? df->path : NULL;
+    vc_status st = vc_device_new(&df->d, &dop, &r->dev, err);
     if (st != VC_OK)
         return st;
-    presizing(d, o, rr);
-    TEXT(o, "[4/7] FEM at the design, over the stroke and the current (round, axisymmetric)\n");
+    const vc_device_plant *pp = vc_device_plant_of(r->dev);
+    r->dt = df->d;
+    r->dt.plant.kf_N_per_A = pp->kf_N_per_A.value;
+    r->dt.plant.l_H = pp->l_H.value;
+    r->kfx_n = r->round->stroke.n;
+    r->kfx_x_m = r->round->stroke.x_m;
+    r->kfx_N_per_A = r->round->stroke.Bl_N_per_A;
+    r->plant_kfx = !df->d.plant.kfx[0];
+    r->ctl_kfx = df->d.control.kf_N_per_A == 0 && !df->d.plant.kfx[0];
+    TEXT(o, "  the plant: Kf(x) = the stroke's Bl(x) (Bl %.4g N/A at rest, %s), L = Le at rest "
+            "%.4g mH (%s)\n", r->dt.plant.kf_N_per_A, vc_device_source_str(pp->kf_N_per_A.source),
+         r->dt.plant.l_H * 1e3, vc_device_source_str(pp->l_H.source));
+    return VC_OK;
+}
+
+vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *o,
+                               vc_app_run_result *r, vc_error *err)
+{
+    const vc_design *d = &df->d;
+    if (!r->round && !(r->round = calloc(1, sizeof *r->round)))
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_app_run_round *rr = r->round;
     vc_app_fem_opts fo;
     vc_app_fem_opts_default(&fo);
     fo.current_design = 1;
-    st = vc_app_round_fem(d, &fo, &rr->fem, err);
+    vc_status st = vc_app_round_fem(d, &fo, &rr->fem, err);
     if (st != VC_OK)
         return st;
     if (o->text)
@@ -284,8 +167,8 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
         TEXT(o, "  the circuit's Bl %.4f N/A against the FEM's: %+.2f %%\n",
              rr->circuit.Bl_N_per_A, 100 * (rr->circuit.Bl_N_per_A / rr->fem.out.Kf_N_per_A - 1));
     double imax = d->drive.current_max_A > 0 ? d->drive.current_max_A : rr->fem.out.current_A;
-    char csv[1200], ccsv[1200];
-    snprintf(csv, sizeof csv, "%s/fem_stroke.csv", o->out);
+    char ccsv[1200];
+    snprintf(r->kfx_csv, sizeof r->kfx_csv, "%s/fem_stroke.csv", o->out);
     snprintf(ccsv, sizeof ccsv, "%s/fem_current.csv", o->out);
     vc_app_stroke_opts so;
     memset(&so, 0, sizeof so);
@@ -295,7 +178,7 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
     so.x_from_m = -xs;
     so.x_to_m = xs;
     so.steps = 11;
-    so.csv = csv;
+    so.csv = r->kfx_csv;
     if ((st = vc_app_round_stroke(d, &so, &rr->stroke, err)) != VC_OK)
         return st;
     if (o->text)
@@ -309,15 +192,8 @@ vc_status vc_app_run_round_stages(const vc_design_file *df, const vc_app_run_opt
     if ((st = field_plot(d, o, rr, err)) != VC_OK || (st = stroke_plot(o, rr, err)) != VC_OK ||
         (st = current_plot(o, rr, err)) != VC_OK)
         return st;
-    TEXT(o, "  wrote %s, %s, fem_field.png, fem_stroke.png, fem_current.png\n", csv, ccsv);
-    TEXT(o, "[5/7] transient check (drive, coil circuit, firmware loop; the round plant)\n");
-    if ((st = round_transient(df, o, rr, err)) != VC_OK)
-        return st;
-    TEXT(o, "[6/7] firmware parameter header (the round plant, Kf(x) = the stroke's Bl(x))\n");
-    if ((st = round_firmware(df, o, rr, err)) != VC_OK)
-        return st;
-    skip(o, rr, 7, "haptic loop", later);
-    return VC_OK;
+    TEXT(o, "  wrote %s, %s, fem_field.png, fem_stroke.png, fem_current.png\n", r->kfx_csv, ccsv);
+    return round_plant(df, o, r, err);
 }
 
 static void mm_cell(FILE *fp, double x)
@@ -379,36 +255,12 @@ static void report_current(FILE *fp, const vc_app_round_current_result *c)
             c->Bl0_N_per_A);
 }
 
-static void report_transient(FILE *fp, const vc_app_run_round *rr)
+/* report.html's round sections: the FEM, the stroke, F(i) and the presizing circuit */
+void vc_app_run_round_report(FILE *fp, const vc_app_run_round *rr)
 {
-    fputs("<h2>Transient check on the round plant</h2>\n<table>\n<tr><th>profile</th>"
-          "<th>V peak (V)</th><th>i peak (A)</th><th>j RMS (A/mm2)</th><th>force error RMS (N)"
-          "</th><th>checks</th></tr>\n", fp);
-    for (int k = 0; k < rr->n_tran; k++) {
-        const vc_tran_result *t = rr->tran[k].r;
-        fputs("<tr><td>", fp);
-        vc_app_html_text(fp, rr->tran_name[k]);
-        fprintf(fp, "</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>%.4g</td><td>", t->V_peak_V,
-                t->i_peak_A, t->j_rms_A_per_m2 * 1e-6, t->force_rms_error_N);
-        if (t->pass)
-            fputs("pass", fp);
-        for (int m = 0; m < t->n_failed; m++)
-            fprintf(fp, "%sFAIL %s", m ? ", " : "", t->failed[m]);
-        fputs("</td></tr>\n", fp);
-    }
-    fputs("</table>\n", fp);
-    if (rr->n_tran > 0)
-        vc_app_report_plant(fp, &rr->tran[0]);
-    for (int k = 0; k < rr->n_tran; k++) {
-        fputs("<p><img src=\"transient_", fp);
-        vc_app_html_text(fp, rr->tran_name[k]);
-        fputs("_force.png\" alt=\"force\"></p>\n", fp);
-    }
-}
-
-/* the presizing circuit, the header and the stages left out */
-static void report_rest(FILE *fp, const vc_app_run_round *rr)
-{
+    report_fem(fp, &rr->fem.out);
+    report_stroke(fp, &rr->stroke);
+    report_current(fp, &rr->cur);
     if (rr->have_circuit)
         fprintf(fp, "<h2>Presizing</h2>\n<p>The disc circuit with leakage: leakage factor %.3f, "
                     "B_gap %.4f T, Bl %.4f N/A (the FEM's %.4f N/A, %+.2f %%); the winding: %.0f "
@@ -417,57 +269,14 @@ static void report_rest(FILE *fp, const vc_app_run_round *rr)
                 rr->fem.out.Kf_N_per_A,
                 100 * (rr->circuit.Bl_N_per_A / rr->fem.out.Kf_N_per_A - 1), rr->winding.N,
                 rr->winding.R_ohm, rr->winding.mass_kg * 1e3);
-    const vc_fw_params *fw = &rr->fw.fw;
-    fprintf(fp, "<h2>Firmware parameter header</h2>\n<p><a href=\"actuator_params.h\">"
-                "actuator_params.h</a>: Kf %.4f N/A, R %.4f ohm, L %.4g mH, m %.4g g; Kf(x) "
-                "compensation over %d points</p>\n",
-            fw->kf_N_per_A, fw->r_ohm, fw->l_H * 1e3, fw->mass_kg * 1e3, fw->kfx_n);
-    fputs("<h2>Stages skipped for a round design</h2>\n<ul>\n", fp);
-    for (int k = 0; k < rr->n_skipped; k++) {
-        fputs("<li>", fp);
-        vc_app_html_text(fp, rr->skipped[k]);
-        fputs("</li>\n", fp);
-    }
-    fputs("</ul>\n", fp);
 }
 
-vc_status vc_app_run_round_report(const char *path, const vc_app_run_opts *o,
-                                  const vc_app_run_round *rr, vc_error *err)
+void vc_app_run_round_render_json(cJSON *root, const vc_app_run_round *rr)
 {
-    vc_afile f;
-    const char *inputs[1] = {o->design};
-    vc_status st = vc_afile_open(&f, path, inputs, 1, err);
-    if (st != VC_OK)
-        return st;
-    FILE *fp = f.fp;
-    vc_app_html_head(fp, "vcoil report (round actuator)", o->design);
-    fputs("</code> (effective values in <a href=\"design.ini\">design.ini</a>, all numbers in "
-          "<a href=\"results.json\">results.json</a>)</p>\n", fp);
-    report_fem(fp, &rr->fem.out);
-    report_stroke(fp, &rr->stroke);
-    report_current(fp, &rr->cur);
-    report_transient(fp, rr);
-    report_rest(fp, rr);
-    fputs("</body></html>\n", fp);
-    return vc_afile_commit(&f, err);
-}
-
-cJSON *vc_app_run_round_render_json(const vc_app_run_opts *o, const vc_app_run_round *rr)
-{
-    cJSON *root = cJSON_CreateObject();
-    cJSON_AddStringToObject(root, "design", o->design);
-    cJSON_AddStringToObject(root, "kind", "round");
     cJSON_AddItemToObject(root, "fem", vc_app_round_fem_render_json(&rr->fem));
     cJSON_AddItemToObject(root, "fem_stroke", vc_app_round_stroke_render_json(&rr->stroke));
     cJSON_AddItemToObject(root, "fem_current", vc_app_round_current_render_json(&rr->cur));
     vc_app_json_num(root, "field_map_current_A", rr->map_current_A);
-    cJSON *jt = cJSON_AddArrayToObject(root, "transient");
-    for (int k = 0; k < rr->n_tran; k++) {
-        cJSON *j = vc_app_transient_render_json(&rr->tran[k]);
-        cJSON_AddStringToObject(j, "name", rr->tran_name[k]);
-        cJSON_AddItemToArray(jt, j);
-    }
-    cJSON_AddItemToObject(root, "firmware", vc_app_firmware_render_json(&rr->fw));
     if (rr->have_circuit) {
         cJSON *p = cJSON_AddObjectToObject(root, "presizing");
         vc_app_json_num(p, "turns", rr->winding.N);
@@ -477,10 +286,4 @@ cJSON *vc_app_run_round_render_json(const vc_app_run_opts *o, const vc_app_run_r
         vc_app_json_num(p, "B_gap_T", rr->circuit.B_gap_T);
         vc_app_json_num(p, "Kf_N_per_A", rr->circuit.Bl_N_per_A);
     }
-    if (rr->advice[0])
-        cJSON_AddStringToObject(root, "failed_checks", rr->advice);
-    cJSON *sk = cJSON_AddArrayToObject(root, "skipped");
-    for (int k = 0; k < rr->n_skipped; k++)
-        cJSON_AddItemToArray(sk, cJSON_CreateString(rr->skipped[k]));
-    return root;
 }

@@ -65,6 +65,8 @@ void vc_device_free(vc_device **dev);
 
 /* "flat" or "round". */
 const char *vc_device_kind(const vc_device *dev);
+/* The name of actuator.kind `kind` ("flat", "round"; NULL for no kind vcoil models). */
+const char *vc_device_kind_name(int kind);
 const vc_design *vc_device_design(const vc_device *dev);
 /* The design's own actuator: the FEM's Kf and L (analytic where no FEM ran), the
  * model's R and mass. */
