@@ -151,7 +151,8 @@ static void test_round_firmware(void **state)
     assert_int_equal(vc_actuator_round_eval(&df->d, df->d.round.coil_depth_m,
                                             df->d.round.coil_height_m, 0, &w, NULL, NULL, &err),
                      VC_OK);
-    assert_int_equal(r.round_fem, 1);
+    assert_int_equal(r.ctl.kf_N_per_A.source, VC_DEVICE_FEM);
+    assert_int_equal(r.ctl.l_H.source, VC_DEVICE_FEM);
     assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_H);
     assert_true(r.fw.r_ohm == w.R_ohm && r.fw.mass_kg == w.mass_kg);
     struct stat sb;
@@ -164,7 +165,7 @@ static void test_round_firmware(void **state)
     df->d.control.l_H = 2e-3;
     df->d.control.r_ohm = 6.0;
     assert_int_equal(vc_app_firmware(&df->d, "round_vca.ini", &fo, &r, &err), VC_OK);
-    assert_int_equal(r.round_fem, 0);
+    assert_int_equal(r.ctl.l_H.source, VC_DEVICE_GIVEN);
     assert_true(r.fw.kf_N_per_A == 5.5 && r.fw.l_H == 2e-3 && r.fw.r_ohm == 6.0);
     assert_int_equal(r.ctl.kf_N_per_A.source, VC_DEVICE_GIVEN);
     vc_design_free(&df);

@@ -629,7 +629,6 @@ typedef struct {
     const char *out;
     char kfx_from[VC_PATH_MAX]; /* the design's plant.kfx table, when it was used */
     int hall_fitted;            /* the Hall map came from sensors.hall_k / hall_x0 */
-    int round_fem;              /* round design: Kf and/or L from one round FEM solve at rest */
     vc_device_plant ctl;        /* the values the header writes, with their provenance */
 } vc_app_firmware_result;
 

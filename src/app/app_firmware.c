@@ -39,11 +39,8 @@ static vc_status firmware_write(const vc_design *d, const char *design,
     const vc_device *dev = o->device ? o->device : own;
     if (st == VC_OK)
         st = vc_ctl_from_device(dev, &co, &r->fw, &pl, err);
-    if (st == VC_OK) {
+    if (st == VC_OK)
         r->ctl = *vc_device_control(dev);
-        r->round_fem = d->actuator.kind == VC_KIND_ROUND &&
-                       (r->ctl.kf_N_per_A.source == VC_DEVICE_FEM || r->ctl.l_H.source == VC_DEVICE_FEM);
-    }
     vc_device_free(&own);
     free(ky);
     free(kk);

@@ -80,7 +80,8 @@ vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_mo
                        vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    if (d->actuator.kind == VC_KIND_ROUND)
+    vc_error ek; /* the winding and the disc circuit where the kind has them (device.h) */
+    if (vc_device_supports(d->actuator.kind, "round presizing", &ek) == VC_OK)
         return model_round(d, o, r, err);
     vc_actuator_params_from_design(d, &r->p, &r->h_b_m, &r->l_b_m);
     vc_status st = vc_actuator_eval(&r->p, r->h_b_m, r->l_b_m, &r->a, NULL, NULL, err);

@@ -3,10 +3,10 @@
  * profiles, the presizing, the FEM at the design and over the stroke, the transient
  * check of every profile, the firmware header and the haptic loop; then results.json
  * (each stage's document) and report.html. Each stage reads the results of the ones
- * before it as structs. A stage has one or more variants, each named by the command
- * the device layer's table (vc_device_supports) answers for the design's kind: the
- * first the kind supports runs; a stage none of whose variants it supports is skipped
- * with the table's reason (docs/architecture.md, "Device layer"). */
+ * before it as structs. A stage has one or more variants, each naming the feature of
+ * the device layer's table (vc_device_supports) it needs: the first the design's kind
+ * supports runs; a stage none of whose variants it supports is skipped with the
+ * table's reason (docs/architecture.md, "Device layer"). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -394,27 +394,25 @@ static vc_status st_haptic(const vc_design_file *df, const vc_app_run_opts *o, v
     return st;
 }
 
-/* One variant of a stage: the command the device layer's table knows it by. */
+/* One variant of a stage: the feature of the device layer's table (vc_device_supports)
+ * it needs, its title, its function. */
 typedef struct {
-    const char *command;
+    const char *feature, *title;
     stage_fn run;
 } stage_variant;
 
-static const struct {
-    const char *title;
-    stage_variant v[2]; /* the first the kind supports runs */
-} STAGES[VC_APP_RUN_STAGES] = {
-    {"analytic model", {{"run: analytic model", st_model}}},
-    {"force profiles", {{"run: force profiles", st_profiles}}},
-    {"presizing",
-     {{"run: presizing (Ipopt and NLopt, the FEM in the loop)", st_size},
-      {"run: presizing (the winding and the disc circuit)", vc_app_run_round_presizing}}},
-    {"FEM verification at the design",
-     {{"run: FEM (planar, at the design and over the stroke)", st_fem},
-      {"run: FEM (axisymmetric, at rest, over the stroke and the current)", vc_app_run_round_fem}}},
-    {"transient check (drive, coil circuit, firmware loop)", {{"run: transient check", st_transient}}},
-    {"firmware parameter header", {{"run: firmware header", st_firmware}}},
-    {"haptic loop (dip at 0.01 m/s, finger press, passivity)", {{"haptic", st_haptic}}},
+/* Each stage's variants, the first the kind supports runs. */
+static const stage_variant STAGES[VC_APP_RUN_STAGES][2] = {
+    {{"analytic model", "analytic model", st_model}},
+    {{"force profiles", "force profiles", st_profiles}},
+    {{"flat presizing", "presizing (Ipopt and NLopt)", st_size},
+     {"round presizing", "presizing (the winding and the disc circuit)", vc_app_run_round_presizing}},
+    {{"planar FEM", "FEM verification at the design (magnets and coil current)", st_fem},
+     {"axisymmetric FEM", "FEM at the design, over the stroke and the current (axisymmetric)",
+      vc_app_run_round_fem}},
+    {{"transient", "transient check (drive, coil circuit, firmware loop)", st_transient}},
+    {{"firmware", "firmware parameter header", st_firmware}},
+    {{"haptic", "haptic loop (dip at 0.01 m/s, finger press, passivity)", st_haptic}},
 };
 
 /* Stage k's variant the design's kind supports, or NULL with the first variant's
@@ -424,19 +422,20 @@ static const stage_variant *stage_of(int k, const vc_design *d, const vc_app_run
 {
     vc_error e, first;
     vc_error_clear(&first);
-    for (int v = 0; v < 2 && STAGES[k].v[v].run; v++) {
+    for (int v = 0; v < 2 && STAGES[k][v].run; v++) {
         vc_error_clear(&e);
-        if (vc_device_supports(d->actuator.kind, STAGES[k].v[v].command, &e) == VC_OK)
-            return &STAGES[k].v[v];
+        if (vc_device_supports(d->actuator.kind, STAGES[k][v].feature, &e) == VC_OK)
+            return &STAGES[k][v];
         if (v == 0)
             first = e;
     }
-    /* the table's message: "actuator.kind = K: COMMAND is not supported: WHY" */
+    /* the table's message: "actuator.kind = K: FEATURE is not supported: WHY" */
     const char *why = strstr(first.msg, "supported: ");
     why = why ? why + 11 : first.msg;
     TEXT(o, "[%d/%d] %s: skipped for a %s design (%s)\n", k + 1, VC_APP_RUN_STAGES,
-         STAGES[k].title, vc_device_kind_name(d->actuator.kind), why);
-    snprintf(r->skipped[r->n_skipped++], sizeof r->skipped[0], "%s: %.250s", STAGES[k].title, why);
+         STAGES[k][0].title, vc_device_kind_name(d->actuator.kind), why);
+    snprintf(r->skipped[r->n_skipped++], sizeof r->skipped[0], "%s: %.250s", STAGES[k][0].title,
+             why);
     return NULL;
 }
 
@@ -582,11 +581,9 @@ vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
             continue;
         }
         if (v->run == st_profiles)
-            TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title, df->d.optim.profiles);
-        else if (STAGES[k].v[1].run) /* the variant: its command after "run: " */
-            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, v->command + 5);
+            TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, v->title, df->d.optim.profiles);
         else
-            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, STAGES[k].title);
+            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, v->title);
         r->failed_stage = k + 1;
         /* after the sizing, the stages verify the design it wrote (unless --as-is) */
         const vc_design_file *use = v->run != st_size && r->stages_done >= 3 && r->sized ? r->sized : df;

@@ -787,7 +787,8 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_ap
 {
     memset(r, 0, sizeof *r);
     const vc_design *d = &df->d;
-    if (d->actuator.kind == VC_KIND_ROUND)
+    vc_error ek; /* the flat presizing problem, else the round winding (device.h) */
+    if (vc_device_supports(d->actuator.kind, "flat presizing", &ek) != VC_OK)
         return size_round(df, o, r, err);
     vc_status st = load_profiles(&r->ss, df, o, err);
     if (st != VC_OK)

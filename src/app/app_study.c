@@ -723,7 +723,10 @@ static vc_status workers_new(study_ctx *c, const vc_design_file *df, worker **ou
     if (!w)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     vc_status st = VC_OK;
-    c->device_points = df->d.actuator.kind != VC_KIND_FLAT;
+    /* the shared planar mesh where the kind has the planar FEM, else each point
+     * through its device (device.h) */
+    vc_error ek;
+    c->device_points = vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK;
     for (int t = 0; st == VC_OK && t < nw; t++) {
         w[t].ctx = c;
         w[t].failed_point = -1;

@@ -19,6 +19,7 @@
 #include "actuator/actuator.h"
 #include "core/clock.h"
 #include "core/consts.h"
+#include "device/device.h"
 #include "fem/fem.h"
 #include "mesh/mesh.h"
 
@@ -149,7 +150,8 @@ vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
     sf->iron_t = d->iron.thickness_m;
     sf->use_ideal = sf->o.ideal_iron;
     sf->c_scale = 1;
-    sf->round = d->actuator.kind == VC_KIND_ROUND;
+    vc_error ek; /* the round winding's sizing where the kind has it (device.h) */
+    sf->round = vc_device_supports(d->actuator.kind, "round presizing", &ek) == VC_OK;
     if (sf->round && d->limits.iron_field_loss_max > 0) {
         vc_size_fem_free(&sf);
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,

@@ -180,7 +180,8 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
-    if (df->d.actuator.kind == VC_KIND_ROUND) {
+    vc_error ek; /* the kind's FEM: the planar one, else the axisymmetric (device.h) */
+    if (vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK) {
         rc = round_stroke(design, c, &so, df);
         vc_design_free(&df);
         return rc;
@@ -227,7 +228,8 @@ int vc_cli_fem(int argc, char **argv)
     vc_error err;
     vc_error_clear(&err);
     o.fem.log = vc_cli_log;
-    if (df->d.actuator.kind == VC_KIND_ROUND) {
+    if (vc_device_supports(df->d.actuator.kind, "planar FEM", &err) != VC_OK) {
+        vc_error_clear(&err); /* the axisymmetric FEM's kind (device.h) */
         vc_app_round_result rr;
         vc_status rst = vc_app_round_fem(&df->d, &o.fem, &rr, &err);
         vc_design_free(&df);

@@ -65,17 +65,14 @@ static const struct {
     {VC_KIND_ROUND, "size --history", "the optimiser history plot is the flat problem's"},
     {VC_KIND_ROUND, "transient --l-analytic", "the round kind has no analytic inductance"},
     {VC_KIND_FLAT, "fem --current-sweep", "F(i) at one position is the round FEM's sweep"},
-    /* vcoil run's stage variants (app_run.c): the first a kind supports runs */
-    {VC_KIND_ROUND, "run: analytic model",
+    /* the features a command picks its kind's path by (vcoil run's stage variants,
+     * vcoil fem, size and study): what a kind has, by what it lacks */
+    {VC_KIND_ROUND, "analytic model",
      "the circuit model is the flat actuator's; the round FEM gives Bl, Le and the force"},
-    {VC_KIND_ROUND, "run: presizing (Ipopt and NLopt, the FEM in the loop)",
-     "the presizing problem (paper 2.5.1) is the flat actuator's"},
-    {VC_KIND_ROUND, "run: FEM (planar, at the design and over the stroke)",
-     "the planar cross-section is the flat actuator's"},
-    {VC_KIND_FLAT, "run: presizing (the winding and the disc circuit)",
-     "the winding and the disc circuit are the round actuator's"},
-    {VC_KIND_FLAT, "run: FEM (axisymmetric, at rest, over the stroke and the current)",
-     "the axisymmetric model is the round actuator's"},
+    {VC_KIND_ROUND, "flat presizing", "the presizing problem (paper 2.5.1) is the flat actuator's"},
+    {VC_KIND_ROUND, "planar FEM", "the planar cross-section is the flat actuator's"},
+    {VC_KIND_FLAT, "round presizing", "the winding and the disc circuit are the round actuator's"},
+    {VC_KIND_FLAT, "axisymmetric FEM", "the axisymmetric model is the round actuator's"},
 };
 
 vc_status vc_device_supports(int kind, const char *command, vc_error *err)

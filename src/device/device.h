@@ -105,8 +105,11 @@ vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx
                                double *F_N, vc_error *err);
 
 /* ---- what a kind supports: the one refusal table ----
- * VC_OK when `command` (as the CLI names it: "model", "size --sweep", "haptic", ...)
- * runs for the actuator kind, else VC_ERR_INPUT naming the kind and the reason. */
+ * VC_OK when `command` (as the CLI names it: "size --sweep", "haptic", ...) or the
+ * feature a command picks its path by ("analytic model", "planar FEM", "axisymmetric
+ * FEM", "flat presizing", "round presizing") runs for the actuator kind, else
+ * VC_ERR_INPUT naming the kind and the reason. So a command asks for a feature, never
+ * for a kind, and a new kind adds its rows here. */
 vc_status vc_device_supports(int kind, const char *command, vc_error *err);
 
 /* ---- the flat kind's design-to-engine mapping (device_flat.c) ---- */
