@@ -266,7 +266,7 @@ vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_ge
     vc_action_params_default(&r->ap);
     const char *action = o->action;
     char def_action[VC_PATH_MAX];
-    if (!action && vc_path_join(o->data_dir ? o->data_dir : "data", DEFAULT_ACTION, def_action,
+    if (!action && vc_path_join(o->data_dir ? o->data_dir : VC_PATH_DATA_DEFAULT, DEFAULT_ACTION, def_action,
                                 sizeof def_action, err) == VC_OK) {
         FILE *fp = fopen(def_action, "r");
         if (fp) {

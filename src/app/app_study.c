@@ -257,16 +257,8 @@ vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars,
 
 vc_status vc_app_study_tolerance_path(const vc_design *d, char *buf, size_t size, vc_error *err)
 {
-    const char *t = d->study.tolerances;
-    int n;
-    if (strchr(t, '/'))
-        n = t[0] == '/' || !d->files.dir[0] ? snprintf(buf, size, "%s", t)
-                                            : snprintf(buf, size, "%s/%s", d->files.dir, t);
-    else
-        n = snprintf(buf, size, "%s/studies/%s.ini", d->files.data[0] ? d->files.data : "data", t);
-    if (n < 0 || (size_t)n >= size)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "study.tolerances: the path is too long");
-    return VC_OK;
+    /* a name under the data directory's studies/, a path against the design's folder */
+    return vc_design_data_file(d, "studies", d->study.tolerances, ".ini", buf, size, err);
 }
 
 /* ---- evaluating points ---- */

@@ -81,15 +81,16 @@ vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err)
 static vc_status load_iron(vc_size_fem *sf, vc_error *err)
 {
     char path[VC_PATH_MAX + 32];
+    vc_status st = VC_OK;
     if (sf->o.iron_path)
         snprintf(path, sizeof path, "%s", sf->o.iron_path);
     else if (sf->d.files.iron[0]) /* resolved at load (docs/architecture.md, "Data files") */
         snprintf(path, sizeof path, "%s", sf->d.files.iron);
-    else if (strchr(sf->d.iron.material, '/'))
-        snprintf(path, sizeof path, "%s", sf->d.iron.material);
-    else
-        snprintf(path, sizeof path, "data/materials/%s.csv", sf->d.iron.material);
-    vc_status st = vc_size_fem_ideal_iron(&sf->ideal, err);
+    else /* a design built in memory: as the load resolves it */
+        st = vc_design_data_file(&sf->d, "materials", sf->d.iron.material, ".csv", path,
+                                 sizeof path, err);
+    if (st == VC_OK)
+        st = vc_size_fem_ideal_iron(&sf->ideal, err);
     if (st == VC_OK && !sf->o.ideal_iron)
         st = vc_fem_bh_read(path, &sf->iron, err);
     return st;
@@ -732,10 +733,8 @@ static vc_status choose_wire(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_
         snprintf(path, sizeof path, "%s", sf->o.wire_path);
     else if (d->files.wire[0])
         snprintf(path, sizeof path, "%s", d->files.wire);
-    else if (strchr(d->wire.table, '/'))
-        snprintf(path, sizeof path, "%s", d->wire.table);
-    else
-        snprintf(path, sizeof path, "data/wires/%s.csv", d->wire.table);
+    else if (vc_design_data_file(d, "wires", d->wire.table, ".csv", path, sizeof path, err) != VC_OK)
+        return err->status; /* a design built in memory: as the load resolves it */
     double V = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V : d->drive.supply_V;
     double I = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
     vc_wire_table t;

@@ -624,7 +624,7 @@ vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)
     vc_design *d = &df->d;
     vc_path_dir(df->path, d->files.dir, sizeof d->files.dir);
     if (!d->files.data[0])
-        snprintf(d->files.data, sizeof d->files.data, "%s", "data");
+        snprintf(d->files.data, sizeof d->files.data, "%s", VC_PATH_DATA_DEFAULT);
     vc_status s = vc_path_data_ref(d->files.data, base_of(df, "iron", "material"), "materials",
                                    d->iron.material, ".csv", d->files.iron, sizeof d->files.iron,
                                    err);
@@ -641,6 +641,13 @@ vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)
     if (s == VC_OK)
         s = apply_grade(df, err);
     return s;
+}
+
+vc_status vc_design_data_file(const vc_design *d, const char *kind, const char *name,
+                              const char *ext, char *out, size_t size, vc_error *err)
+{
+    return vc_path_data_ref(d->files.data[0] ? d->files.data : VC_PATH_DATA_DEFAULT, d->files.dir,
+                            kind, name, ext, out, size, err);
 }
 
 vc_status vc_design_path(const vc_design *d, const char *rel, char *out, size_t size,
@@ -709,7 +716,7 @@ vc_status vc_design_load_data(const char *path, const char *const *sets, int n_s
     if (s != VC_OK)
         return s;
     snprintf(df->path, sizeof df->path, "%s", path ? path : "");
-    snprintf(df->d.files.data, sizeof df->d.files.data, "%s", data_dir ? data_dir : "data");
+    snprintf(df->d.files.data, sizeof df->d.files.data, "%s", data_dir ? data_dir : VC_PATH_DATA_DEFAULT);
     if (path) {
         size_t len = 0;
         s = vc_file_read_all(path, &text, &len, err);

@@ -164,6 +164,13 @@ vc_status vc_design_load_data(const char *path, const char *const *sets, int n_s
 /* Fill d.files from df->path, d.files.data and the keys naming files (after an edit
  * in memory; load and vc_design_set call it). */
 vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err);
+/* A design's reference to a shipped file, resolved as at load (vc_path_data_ref): a
+ * name without '/' under the design's data directory (d->files.data, else
+ * VC_PATH_DATA_DEFAULT) as DATA/kind/name.ext, a path against the design's folder
+ * (d->files.dir). For the callers whose design's d->files entry is empty (a design
+ * built in memory): never the working directory unless the design has no folder. */
+vc_status vc_design_data_file(const vc_design *d, const char *kind, const char *name,
+                              const char *ext, char *out, size_t size, vc_error *err);
 /* A path a design names (a profile CSV): against the design's folder. */
 vc_status vc_design_path(const vc_design *d, const char *rel, char *out, size_t size,
                          vc_error *err);

@@ -53,8 +53,8 @@ vc_status vc_path_data_dir(const char *override, const char *exe, char *out, siz
                                 "VCOIL_DATA: not a directory");
         return vc_path_join("", override, out, size, err);
     }
-    if (holds_data("data")) /* run from the source tree */
-        return vc_path_join("", "data", out, size, err);
+    if (holds_data(VC_PATH_DATA_DEFAULT)) /* run from the source tree */
+        return vc_path_join("", VC_PATH_DATA_DEFAULT, out, size, err);
     if (exe && strchr(exe, '/')) {
         char bin[VC_PATH_MAX], cand[VC_PATH_MAX];
         vc_path_dir(exe, bin, sizeof bin);
@@ -64,7 +64,7 @@ vc_status vc_path_data_dir(const char *override, const char *exe, char *out, siz
                 return vc_path_join("", cand, out, size, err);
         }
     }
-    return vc_path_join("", "data", out, size, err);
+    return vc_path_join("", VC_PATH_DATA_DEFAULT, out, size, err);
 }
 
 vc_status vc_path_data_ref(const char *data_dir, const char *base, const char *kind,

@@ -12,6 +12,11 @@
 
 enum { VC_PATH_MAX = 1024 };
 
+/* The data directory of a library caller that names none: the source tree's, with the
+ * source tree as the working directory (vc_path_data_dir's last rule). The one place
+ * this is spelled. */
+#define VC_PATH_DATA_DEFAULT "data"
+
 /* The folder part of `path` ("" when it has none, "/" for a file in the root). */
 void vc_path_dir(const char *path, char *out, size_t size);
 /* `rel` against the folder `base`: rel itself when absolute or base is "".
