@@ -531,7 +531,8 @@ static vc_dual constraint(const vc_sizing *s, const sz_state *st, const vc_dual 
         *gt = -1;
         return vc_dual_sub(vc_dual_scale(E[s->con_prof[i]], 1 / s->E_scale), vc_dual_const(z[2]));
     case SZ_UNDERHANG: /* h_b + 2 stroke + 2 overhang <= h_m (fixed), in mm */
-        return (vc_dual){(hb + 2 * (s->stroke_m + lim->overhang_m) - st->hm.v) / mm, 1 / mm, 0};
+        return (vc_dual){(vc_actuator_layout_magnet_height(hb, s->stroke_m, lim->overhang_m) - st->hm.v) / mm,
+                         1 / mm, 0};
     case SZ_MAGNET_MASS:
         return vc_dual_sub(vc_dual_scale(st->mmag, 1 / lim->magnet_mass_max_kg), one);
     case SZ_RADIAL: { /* r_inner + depth + clearance <= r_wall, in mm */

@@ -196,7 +196,8 @@ static void test_derivatives(void **state)
 /* The underhung layout and the masses by hand, at h_b = 20 mm, l_b = 3 mm,
  * w = 14 mm, stroke 5 mm, overhang 1 mm, gap 3 mm, centred:
  *   h_m = 20 + 2 * 5 + 2 * 1 = 32 mm; window = 3 + 32 - 20 = 15 mm (the bundle
- *   clears each magnet end by (32 - 20) / 2 = 6 mm = stroke + overhang)
+ *   clears each magnet end by (32 - 20) / 2 = 6 mm = stroke + overhang); the iron
+ *   covering both magnets 2 * 32 + 3 = 67 mm
  *   l_turn = 2 (100 + 15 + 20) = 270 mm
  *   support = 600 kg/m3 * 20 * 3 mm2 * 270 mm = 600 * 6e-5 * 0.27 = 9.72 g
  *   D = (14 - 5) / 2 = 4.5 mm; magnets = 4 * 4.5 * 32 * 100 mm3 * 7500 kg/m3
@@ -224,6 +225,13 @@ static void test_underhung_layout(void **state)
     CLOSE(a.magnet_mass_kg, 0.432, 1e-12);
     CLOSE(a.mass_kg, a.mass_cu_kg + 9.72e-3 + 0.005, 1e-12);
     assert_true(fabs(a.underhang_m) < 1e-15);
+    /* the layout functions (the one copy of the formulas) by the same hand figures,
+     * and the evaluation's layout is theirs */
+    CLOSE(vc_actuator_layout_magnet_height(0.020, 0.005, 0.001), 0.032, 1e-12);
+    CLOSE(vc_actuator_layout_window(0.003, 0.032, 0.020), 0.015, 1e-12);
+    CLOSE(vc_actuator_layout_iron_height(0.003, 0.032), 0.067, 1e-12);
+    assert_true(a.magnet_height_m == vc_actuator_layout_magnet_height(0.020, 0.005, 0.001));
+    assert_true(a.window_m == vc_actuator_layout_window(0.003, a.magnet_height_m, 0.020));
     p.magnet_height_m = 0.030;
     assert_int_equal(vc_actuator_eval(&p, 0.020, 0.003, &a, NULL, NULL, &err), VC_OK);
     CLOSE(a.window_m, 0.013, 1e-12);

@@ -140,12 +140,29 @@ static vc_status step_turns(const vc_actuator_params *p, double Aw, act_state *s
  * its magnet over the stroke: h_m = h_b + 2 stroke + 2 overhang when auto. A
  * centred coil has each bundle's middle at its magnet's middle, window/2 + h_b/2
  * = gap/2 + h_m/2, so the bundle clears each magnet end by (h_m - h_b) / 2. */
+double vc_actuator_layout_magnet_height(double h_b_m, double stroke_m, double overhang_m)
+{
+    return h_b_m + 2 * (stroke_m + overhang_m);
+}
+
+double vc_actuator_layout_window(double magnet_gap_m, double magnet_height_m, double h_b_m)
+{
+    return magnet_gap_m + magnet_height_m - h_b_m;
+}
+
+double vc_actuator_layout_iron_height(double magnet_gap_m, double magnet_height_m)
+{
+    return 2 * magnet_height_m + magnet_gap_m;
+}
+
 static vc_status step_layout(const vc_actuator_params *p, act_state *s, vc_error *err)
 {
+    /* the layout's formulas on dual numbers: h_m and the window are affine in h_b
+     * with slope +1 and -1, so each is its value at h_b = 0 plus or minus h_b */
     s->hm = p->magnet_height_m > 0
                 ? dconst(p->magnet_height_m)
-                : dadd(s->hb, dconst(2 * (p->stroke_m + p->overhang_m)));
-    s->window = p->centred ? dsub(dadd(dconst(p->magnet_gap_m), s->hm), s->hb)
+                : dadd(s->hb, dconst(vc_actuator_layout_magnet_height(0, p->stroke_m, p->overhang_m)));
+    s->window = p->centred ? dsub(dadd(dconst(p->magnet_gap_m), s->hm), s->hb) /* _layout_window */
                            : dconst(p->window_m);
     if (!(s->window.v >= 0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
@@ -210,7 +227,8 @@ static void store(const vc_actuator_params *p, double Aw, const act_state *s, vc
     PUT(magnet_height_m, s->hm);
     /* zero by construction with an auto magnet height (rounding aside) */
     PUT(underhang_m, p->magnet_height_m > 0
-                         ? dsub(dsub(s->hm, s->hb), dconst(2 * (p->stroke_m + p->overhang_m)))
+                         ? dsub(dsub(s->hm, s->hb),
+                                dconst(vc_actuator_layout_magnet_height(0, p->stroke_m, p->overhang_m)))
                          : dconst(0));
     PUT(support_mass_kg, s->msup);
     PUT(magnet_mass_kg,

@@ -70,6 +70,17 @@ typedef struct {
     double magnet_mass_kg;     /* four magnets: 4 D h_m l density */
 } vc_actuator;
 
+/* ---- the flat magnet layout (docs/sizing.md; paper Fig. 5): the one place its
+ * formulas are; the evaluation, the sizing's constraint, the FEM geometry of an auto
+ * magnet height and the written design all use them ---- */
+/* The magnet height that keeps a bundle of height h_b inside its magnet over the
+ * stroke, with overhang beyond its end at the stroke's ends: h_b + 2 (stroke + overhang). */
+double vc_actuator_layout_magnet_height(double h_b_m, double stroke_m, double overhang_m);
+/* The window of a centred coil, each bundle's middle at its magnet's: gap + h_m - h_b. */
+double vc_actuator_layout_window(double magnet_gap_m, double magnet_height_m, double h_b_m);
+/* The iron height that covers both magnets and the gap between them: 2 h_m + gap. */
+double vc_actuator_layout_iron_height(double magnet_gap_m, double magnet_height_m);
+
 enum { VC_ACTUATOR_NFIELDS = (int)(sizeof(vc_actuator) / sizeof(double)) };
 /* Field k's name ("R_ohm"), in struct order. */
 const char *vc_actuator_field_name(int k);

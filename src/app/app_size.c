@@ -842,6 +842,7 @@ static void round_sized(const vc_design *d, vc_design *out)
     /* the stroke to 1 um: the mesher needs the magnet's and the displaced coil's ends
      * either coincident or well apart (1 nm apart at a 6 mm stroke sample it refines
      * without end) */
+    /* vc_actuator_layout_magnet_height solved for the stroke */
     double stroke = round(((out->magnet.height_m - out->coil.height_m) / 2 - d->magnet.overhang_m) * 1e6) * 1e-6;
     out->coil.height_m = nm_down(out->coil.height_m);
     out->coil.thickness_m = nm_down(out->coil.thickness_m);
@@ -849,9 +850,11 @@ static void round_sized(const vc_design *d, vc_design *out)
     out->magnet.thickness_m =
         nm_down((d->key.width_m - out->coil.thickness_m - 2 * d->coil.clearance_m) / 2);
     if (d->magnet.height_m == 0 && d->magnet.overhang_m > 0) {
-        out->magnet.height_m = nm_up(out->coil.height_m + 2 * (stroke + d->magnet.overhang_m));
-        out->iron.height_m = nm_up(2 * out->magnet.height_m + d->magnet.gap_m);
-        out->coil.window_m = d->magnet.gap_m + out->magnet.height_m - out->coil.height_m;
+        out->magnet.height_m = nm_up(
+            vc_actuator_layout_magnet_height(out->coil.height_m, stroke, d->magnet.overhang_m));
+        out->iron.height_m = nm_up(vc_actuator_layout_iron_height(d->magnet.gap_m, out->magnet.height_m));
+        out->coil.window_m =
+            vc_actuator_layout_window(d->magnet.gap_m, out->magnet.height_m, out->coil.height_m);
     } else {
         out->magnet.height_m = nm_up(out->magnet.height_m);
         out->iron.height_m = nm_up(out->iron.height_m);
@@ -881,7 +884,7 @@ vc_status vc_app_size_sized(const vc_design *d, const vc_app_size_result *r, vc_
     out->magnet.thickness_m = a.D_m;
     if (d->magnet.height_m == 0) { /* underhung: magnets and iron follow the coil */
         out->magnet.height_m = a.magnet_height_m;
-        out->iron.height_m = 2 * a.magnet_height_m + d->magnet.gap_m;
+        out->iron.height_m = vc_actuator_layout_iron_height(d->magnet.gap_m, a.magnet_height_m);
     }
     out->coil.window_m = a.window_m;
     round_sized(d, out);

@@ -202,8 +202,9 @@ static void fem_in(const vc_size_fem *sf, const vc_actuator *a, double hb, doubl
     g->iron_thickness = sf->iron_t;
     /* magnets that grow with the coil take the iron with them (the design's
      * 43 mm = 2 x 20 mm + 3 mm covers both magnets the same way) */
-    g->iron_height = d->magnet.height_m == 0 ? 2 * a->magnet_height_m + d->magnet.gap_m
-                                             : d->iron.height_m;
+    g->iron_height = d->magnet.height_m == 0
+                         ? vc_actuator_layout_iron_height(d->magnet.gap_m, a->magnet_height_m)
+                         : d->iron.height_m;
     g->position = position_m;
     g->symmetry = sym;
     g->outer_circle = d->fem.outer == 1;
@@ -802,8 +803,9 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
     r->window_m = a.window_m;
     r->magnet_mass_kg = a.magnet_mass_kg;
     r->iron_thickness_m = sf->iron_t;
-    r->iron_height_m = sf->d.magnet.height_m == 0 ? 2 * a.magnet_height_m + sf->d.magnet.gap_m
-                                                  : sf->d.iron.height_m;
+    r->iron_height_m = sf->d.magnet.height_m == 0
+                           ? vc_actuator_layout_iron_height(sf->d.magnet.gap_m, a.magnet_height_m)
+                           : sf->d.iron.height_m;
     r->iron_mass_kg = 2 * sf->iron_t * r->iron_height_m * sf->d.coil.length_m *
                       sf->d.iron.density_kg_per_m3;
     return stroke_energy(sf, r, err);

@@ -95,9 +95,12 @@ vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetr
         if (!d2)
             return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
         *d2 = *d;
-        d2->magnet.height_m = d->coil.height_m + 2 * (stroke + d->magnet.overhang_m);
-        d2->coil.window_m = d->magnet.gap_m + d2->magnet.height_m - d->coil.height_m;
-        d2->iron.height_m = fmax(d->iron.height_m, 2 * d2->magnet.height_m + d->magnet.gap_m);
+        d2->magnet.height_m =
+            vc_actuator_layout_magnet_height(d->coil.height_m, stroke, d->magnet.overhang_m);
+        d2->coil.window_m =
+            vc_actuator_layout_window(d->magnet.gap_m, d2->magnet.height_m, d->coil.height_m);
+        d2->iron.height_m = fmax(d->iron.height_m, vc_actuator_layout_iron_height(
+                                                       d->magnet.gap_m, d2->magnet.height_m));
         st = vc_mesh_geom_from_design(d2, position_m, symmetry, g, err);
         free(d2);
     }
