@@ -280,7 +280,10 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
         }
         fputs("</p>\n", fp);
     }
-    fprintf(fp, "<p>Firmware parameters: <a href=\"actuator_params.h\">actuator_params.h</a></p>\n");
+    const vc_fw_params *fw = &r->fw.fw;
+    fprintf(fp, "<p>Firmware parameters: <a href=\"actuator_params.h\">actuator_params.h</a>: Kf "
+                "%.4f N/A, R %.4f ohm, L %.4g mH, m %.4g g; Kf(x) compensation over %d points</p>\n",
+            fw->kf_N_per_A, fw->r_ohm, fw->l_H * 1e3, fw->mass_kg * 1e3, fw->kfx_n);
 }
 
 /* The tolerance study (docs/study.md): the summary as vcoil study prints it, the plots. */

@@ -176,6 +176,18 @@ static vc_status st_size(const vc_design_file *df, const vc_app_run_opts *o, vc_
     return st;
 }
 
+/* Where the transient's and the firmware's Kf come from, for the report and results.json. */
+static void kf_source(const vc_design *d, vc_app_run_result *r)
+{
+    r->have_kf_fem = 1;
+    snprintf(r->kf_source, sizeof r->kf_source, "%s, %s",
+             d->plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
+                                      : "plant: the design's plant.kf",
+             d->control.kf_N_per_A == 0
+                 ? "controller: the FEM's Kf at rest, compensating Kf(x) with the same table"
+                 : "controller: the design's control.kf");
+}
+
 /* The transient check and the firmware header use the FEM's Kf where the design leaves
  * plant.kf / control.kf at auto: the FEM sees the iron's saturation and the fringing
  * that the circuit formula ignores (paper 2.5.2 verifies the presizing the same way); the
@@ -209,12 +221,7 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
         TEXT(o, "  the plant's and the controller's L is the FEM's incremental L with the end "
                 "turns, %.4g mH\n", l_fem * 1e3);
     }
-    snprintf(r->kf_source, sizeof r->kf_source, "%s, %s",
-             d->plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
-                                      : "plant: the design's plant.kf",
-             d->control.kf_N_per_A == 0
-                 ? "controller: the FEM's Kf at rest, compensating Kf(x) with the same table"
-                 : "controller: the design's control.kf");
+    kf_source(d, r);
 }
 
 static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
@@ -307,7 +314,9 @@ static void advise(const char *profile, const vc_tran_result *t, const vc_tran_l
 static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
                               vc_error *err)
 {
-    (void)df;
+    /* a FEM stage that left the Kf's source unsaid: the device's plant says it */
+    if (!r->have_kf_fem && r->dev && vc_device_plant_of(r->dev)->kf_N_per_A.source == VC_DEVICE_FEM)
+        kf_source(&df->d, r);
     for (int k = 0; k < r->n_profiles; k++) {
         vc_app_run_profile *p = &r->prof[k];
         const char *base = strrchr(p->src, '/');
