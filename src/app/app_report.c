@@ -286,7 +286,10 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
         }
         fputs("</p>\n", fp);
     }
-    fprintf(fp, "<p>Firmware parameters: <a href=\"actuator_params.h\">actuator_params.h</a></p>\n");
+    const vc_fw_params *fw = &r->fw.fw;
+    fprintf(fp, "<p>Firmware parameters: <a href=\"actuator_params.h\">actuator_params.h</a>: Kf "
+                "%.4f N/A, R %.4f ohm, L %.4g mH, m %.4g g; Kf(x) compensation over %d points</p>\n",
+            fw->kf_N_per_A, fw->r_ohm, fw->l_H * 1e3, fw->mass_kg * 1e3, fw->kfx_n);
 }
 
 /* The tolerance study (docs/study.md): the summary as vcoil study prints it, the plots. */
@@ -372,7 +375,11 @@ void vc_app_html_verdict(FILE *fp, const vc_design *dt, int n, const char *const
 static void verdict_sized(FILE *fp, const vc_app_run_result *r)
 {
     if (!r->sized) {
-        fprintf(fp, "<p>Verified as given (<code>--as-is</code>): nothing was sized.</p>\n");
+        fprintf(fp, "<p>Verified as %s: nothing was sized.</p>\n",
+                r->round ? "given (run does not size a round design)"
+                : r->as_built ? "built (the design carries measured values; <code>--resize</code> "
+                                "re-sizes)"
+                              : "given (<code>--as-is</code>)");
         return;
     }
     const vc_design *g = &r->input, *w = &r->sized->d;
@@ -430,8 +437,12 @@ static void verdict_section(FILE *fp, const vc_app_run_result *r)
             fprintf(fp, "beyond the %.4g..%+.4g mm computed.</p>\n", s->x_m[0] * 1e3,
                     s->x_m[s->n - 1] * 1e3);
     }
-    fprintf(fp, "<p>The details follow: the analytic model, the profiles, the presizing, the FEM, "
-                "the transient check and the haptic loop.</p>\n");
+    if (r->round)
+        vc_app_run_round_verdict(fp, r->round);
+    fprintf(fp, "<p>The details follow: %s.</p>\n",
+            r->round ? "the presizing, the axisymmetric FEM and the transient check"
+                     : "the analytic model, the profiles, the presizing, the FEM, the transient "
+                       "check and the haptic loop");
 }
 
 /* report.html's head: the page's style, the heading h1 and "Design: <code>design"
@@ -454,22 +465,40 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
     if (st != VC_OK)
         return st;
     FILE *fp = f.fp;
-    vc_app_html_head(fp, "vcoil report", o->design);
+    char h1[80];
+    snprintf(h1, sizeof h1, "vcoil report (%s actuator)", r->dev ? vc_device_kind(r->dev) : "?");
+    vc_app_html_head(fp, h1, o->design);
     fputs("</code> (effective values in "
           "<a href=\"design.ini\">design.ini</a>, all numbers in "
           "<a href=\"results.json\">results.json</a>)</p>\n",
           fp);
     verdict_section(fp, r);
-    model_section(fp, &r->model.a);
-    profiles_section(fp, o, r);
-    size_section(fp, r->size);
-    sized_section(fp, r);
-    fem_section(fp, r);
+    if (r->have_model) {
+        model_section(fp, &r->model.a);
+        profiles_section(fp, o, r);
+    }
+    if (r->size) {
+        size_section(fp, r->size);
+        sized_section(fp, r);
+    }
+    if (r->have_fem)
+        fem_section(fp, r);
+    if (r->round)
+        vc_app_run_round_report(fp, r->round);
     transient_section(fp, r);
     if (r->haptic)
         vc_app_run_haptic_report(fp, r->haptic);
     if (r->study && r->study->summary)
         study_section(fp, o, r);
+    if (r->n_skipped > 0) {
+        fputs("<h2>Stages skipped for this kind</h2>\n<ul>\n", fp);
+        for (int k = 0; k < r->n_skipped; k++) {
+            fputs("<li>", fp);
+            vc_app_html_text(fp, r->skipped[k]);
+            fputs("</li>\n", fp);
+        }
+        fputs("</ul>\n", fp);
+    }
     fprintf(fp, "</body></html>\n");
     return vc_afile_commit(&f, err);
 }

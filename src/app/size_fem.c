@@ -19,6 +19,7 @@
 #include "actuator/actuator.h"
 #include "core/clock.h"
 #include "core/consts.h"
+#include "device/device.h"
 #include "fem/fem.h"
 #include "mesh/mesh.h"
 
@@ -80,15 +81,16 @@ vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err)
 static vc_status load_iron(vc_size_fem *sf, vc_error *err)
 {
     char path[VC_PATH_MAX + 32];
+    vc_status st = VC_OK;
     if (sf->o.iron_path)
         snprintf(path, sizeof path, "%s", sf->o.iron_path);
     else if (sf->d.files.iron[0]) /* resolved at load (docs/architecture.md, "Data files") */
         snprintf(path, sizeof path, "%s", sf->d.files.iron);
-    else if (strchr(sf->d.iron.material, '/'))
-        snprintf(path, sizeof path, "%s", sf->d.iron.material);
-    else
-        snprintf(path, sizeof path, "data/materials/%s.csv", sf->d.iron.material);
-    vc_status st = vc_size_fem_ideal_iron(&sf->ideal, err);
+    else /* a design built in memory: as the load resolves it */
+        st = vc_design_data_file(&sf->d, "materials", sf->d.iron.material, ".csv", path,
+                                 sizeof path, err);
+    if (st == VC_OK)
+        st = vc_size_fem_ideal_iron(&sf->ideal, err);
     if (st == VC_OK && !sf->o.ideal_iron)
         st = vc_fem_bh_read(path, &sf->iron, err);
     return st;
@@ -149,7 +151,8 @@ vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
     sf->iron_t = d->iron.thickness_m;
     sf->use_ideal = sf->o.ideal_iron;
     sf->c_scale = 1;
-    sf->round = d->actuator.kind == VC_KIND_ROUND;
+    vc_error ek; /* the round winding's sizing where the kind has it (device.h) */
+    sf->round = vc_device_supports(d->actuator.kind, "round presizing", &ek) == VC_OK;
     if (sf->round && d->limits.iron_field_loss_max > 0) {
         vc_size_fem_free(&sf);
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
@@ -199,8 +202,9 @@ static void fem_in(const vc_size_fem *sf, const vc_actuator *a, double hb, doubl
     g->iron_thickness = sf->iron_t;
     /* magnets that grow with the coil take the iron with them (the design's
      * 43 mm = 2 x 20 mm + 3 mm covers both magnets the same way) */
-    g->iron_height = d->magnet.height_m == 0 ? 2 * a->magnet_height_m + d->magnet.gap_m
-                                             : d->iron.height_m;
+    g->iron_height = d->magnet.height_m == 0
+                         ? vc_actuator_layout_iron_height(d->magnet.gap_m, a->magnet_height_m)
+                         : d->iron.height_m;
     g->position = position_m;
     g->symmetry = sym;
     g->outer_circle = d->fem.outer == 1;
@@ -730,10 +734,8 @@ static vc_status choose_wire(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_
         snprintf(path, sizeof path, "%s", sf->o.wire_path);
     else if (d->files.wire[0])
         snprintf(path, sizeof path, "%s", d->files.wire);
-    else if (strchr(d->wire.table, '/'))
-        snprintf(path, sizeof path, "%s", d->wire.table);
-    else
-        snprintf(path, sizeof path, "data/wires/%s.csv", d->wire.table);
+    else if (vc_design_data_file(d, "wires", d->wire.table, ".csv", path, sizeof path, err) != VC_OK)
+        return err->status; /* a design built in memory: as the load resolves it */
     double V = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V : d->drive.supply_V;
     double I = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
     vc_wire_table t;
@@ -801,8 +803,9 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
     r->window_m = a.window_m;
     r->magnet_mass_kg = a.magnet_mass_kg;
     r->iron_thickness_m = sf->iron_t;
-    r->iron_height_m = sf->d.magnet.height_m == 0 ? 2 * a.magnet_height_m + sf->d.magnet.gap_m
-                                                  : sf->d.iron.height_m;
+    r->iron_height_m = sf->d.magnet.height_m == 0
+                           ? vc_actuator_layout_iron_height(sf->d.magnet.gap_m, a.magnet_height_m)
+                           : sf->d.iron.height_m;
     r->iron_mass_kg = 2 * sf->iron_t * r->iron_height_m * sf->d.coil.length_m *
                       sf->d.iron.density_kg_per_m3;
     return stroke_energy(sf, r, err);

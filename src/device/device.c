@@ -67,6 +67,14 @@ static const struct {
     {VC_KIND_ROUND, "fem --sweep",
      "--sweep solves the flat model at each value (use --stroke or --current-sweep)"},
     {VC_KIND_FLAT, "fem --current-sweep", "F(i) at one position is the round FEM's sweep"},
+    /* the features a command picks its kind's path by (vcoil run's stage variants,
+     * vcoil fem, size and study): what a kind has, by what it lacks */
+    {VC_KIND_ROUND, "analytic model",
+     "the circuit model is the flat actuator's; the round FEM gives Bl, Le and the force"},
+    {VC_KIND_ROUND, "flat presizing", "the presizing problem (paper 2.5.1) is the flat actuator's"},
+    {VC_KIND_ROUND, "planar FEM", "the planar cross-section is the flat actuator's"},
+    {VC_KIND_FLAT, "round presizing", "the winding and the disc circuit are the round actuator's"},
+    {VC_KIND_FLAT, "axisymmetric FEM", "the axisymmetric model is the round actuator's"},
 };
 
 vc_status vc_device_supports(int kind, const char *command, vc_error *err)
@@ -174,6 +182,11 @@ void vc_device_free(vc_device **dev)
 }
 
 const char *vc_device_kind(const vc_device *dev) { return dev->ops->name; }
+const char *vc_device_kind_name(int kind)
+{
+    const vc_device_ops *ops = ops_of(kind);
+    return ops ? ops->name : NULL;
+}
 const vc_design *vc_device_design(const vc_device *dev) { return &dev->d; }
 const vc_device_plant *vc_device_model(const vc_device *dev) { return &dev->model; }
 const vc_device_plant *vc_device_plant_of(const vc_device *dev) { return &dev->plant; }
