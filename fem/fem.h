@@ -246,6 +246,13 @@ vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_
  * w = int H dB for curves, nu B^2 / 2 for linear materials, nu |B - Br|^2 / 2
  * for magnets, plus the exterior's (1/2) A.K_open A with the open boundary. */
 double vc_fem_energy(const vc_fem *f);
+/* The incremental problem (fem_incremental.c): dA (n_nodes, caller's) solving
+ * J(A_op) dA = f with the exact Newton Jacobian at A_op (tangent reluctivity with
+ * its dnu/dB^2 term; curves, never the frozen secant) and the engine's current
+ * sources as f. With a coil's unit current as the only source, dA is dA/di at
+ * the operating point A_op and its linkage dpsi/di, the incremental inductance.
+ * Leaves the factorisation as the next solve's preconditioner. */
+vc_status vc_fem_incremental_solve(vc_fem *f, const double *A_op, double *dA, vc_error *err);
 
 /* ---------------------------------------------------- the actuator (fem_actuator.c) */
 
@@ -254,6 +261,7 @@ typedef struct {
     vc_mesh_opts mesh;      /* mesher options */
     const vc_fem_bh *iron;  /* iron curve (borrowed), or NULL to read iron_path */
     const char *iron_path;  /* B-H CSV, used when iron == NULL */
+    double iron_mu_r;       /* > 0: linear iron of this mu_r instead of the curve (iron.mu_r) */
     double Br_T, mu_rec;    /* magnets */
     double turns;           /* N */
     double current_A;       /* I through the N turns; 0: magnets only */
@@ -325,6 +333,13 @@ typedef struct {
     double L_H;               /* coil alone, permeability frozen at the magnets' operating
                                  point: 2 W / I^2 */
     double L_flux_H;          /* the same from the flux linkage */
+    double L_incremental_H;   /* dpsi/di at the coupled operating point (magnets and
+                                 current_A, 0 included): the coil's step solved with the
+                                 exact Newton Jacobian (vc_fem_incremental_solve) */
+    double psi_Wb;            /* the N turns' flux linkage in the coupled field at current_A */
+    double L_incremental_0_H; /* dpsi/di at zero current (the magnets' operating point):
+                                 the small-signal Le(x); the reluctance force's
+                                 (1/2) i^2 dLe/dx to second order in i */
     double force_N;           /* coupled (magnets + current_A): Lorentz F_z on the coil */
     double force_stress_N;    /* the same by the weighted Maxwell stress (0 at zero current) */
     double mesh_s, solve_s;

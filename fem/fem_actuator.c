@@ -95,8 +95,12 @@ static vc_status set_props(vc_fem_actuator *a, const vc_fem_actuator_in *in, con
             }
             break;
         case VC_REGION_IRON:
-            p.material = VC_FEM_MAT_BH;
-            p.bh = bh;
+            if (in->iron_mu_r > 0.0) {
+                p.mu_r = in->iron_mu_r; /* linear iron (iron.mu_r) */
+            } else {
+                p.material = VC_FEM_MAT_BH;
+                p.bh = bh;
+            }
             break;
         case VC_REGION_COIL:
             a->in_coil[r] = 1;
@@ -225,7 +229,7 @@ static vc_status setup(run_ctx *c, vc_fem_actuator *a, const vc_fem_actuator_in 
     c->a = a;
     c->in = in;
     c->bh = in->iron;
-    if (!c->bh) {
+    if (!c->bh && !(in->iron_mu_r > 0.0)) {
         if (!a->own_bh) {
             if (!in->iron_path)
                 return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: no iron B-H curve given");

@@ -3,10 +3,11 @@
  * Three solves on one mesh (docs/round.md, "FEM"): the magnets alone (B in the
  * gap, the iron's loading, Bl as the Lorentz force of 1 A on that field and the
  * magnets' linkage); the coil alone with the permeability frozen at the
- * magnets' operating point (L from the energy 2 W / I^2 and from the linkage,
- * the incremental inductance a loudspeaker engineer calls Le); and the coupled
- * problem at the requested current (the force by Lorentz and by the weighted
- * Maxwell stress, which includes the reluctance force the iron exerts). The
+ * magnets' operating point (the secant L, from the energy 2 W / I^2 and from
+ * the linkage); and the coupled problem at the requested current (the force by
+ * Lorentz and by the weighted Maxwell stress, which includes the reluctance
+ * force the iron exerts), with the incremental inductance dpsi/di there (the
+ * Le a loudspeaker engineer means: the Newton Jacobian's step for 1 A more). The
  * solver is the axisymmetric engine of fem_axi.c; signs follow its convention
  * (a region's current along +z is along -phi, so F_z = int J B_r dV). */
 #include <math.h>
@@ -47,8 +48,12 @@ vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh 
         p.mu_r = 1.0;
         switch (m->region[r].kind) {
         case VC_REGION_IRON:
-            p.material = VC_FEM_MAT_BH;
-            p.bh = bh;
+            if (d->iron.mu_r > 0.0) {
+                p.mu_r = d->iron.mu_r; /* linear iron (iron.mu_r) */
+            } else {
+                p.material = VC_FEM_MAT_BH;
+                p.bh = bh;
+            }
             break;
         case VC_REGION_MAGNET:
             p.material = VC_FEM_MAT_MAGNET;
@@ -109,8 +114,35 @@ typedef struct {
     double *Jr;
 } round_ctx;
 
+/* The incremental inductance dpsi/di at the engine's solution, whose sources are
+ * the magnets (remanence br) and the coil's current density J: the coil's unit
+ * current alone as the source of the Newton Jacobian's step there
+ * (vc_fem_incremental_solve); the solution and its sources are restored. */
+static vc_status incremental(vc_fem *f, const round_ctx *c, double br, double J, double *L_H,
+                             vc_error *err)
+{
+    const vc_mesh *m = vc_fem_mesh(f);
+    size_t bytes = (size_t)m->n_nodes * sizeof(double);
+    double *A0 = malloc(bytes), *dA = malloc(bytes);
+    vc_status st = VC_OK;
+    if (!A0 || !dA)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (round fem)");
+    if (st == VC_OK) {
+        memcpy(A0, vc_fem_potential(f), bytes);
+        st = vc_fem_round_materials(f, c->d, c->bh, 0.0, c->N / c->S, err);
+    }
+    if (st == VC_OK && (st = vc_fem_incremental_solve(f, A0, dA, err)) == VC_OK &&
+        (st = vc_fem_set_potential(f, dA, err)) == VC_OK)
+        *L_H = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
+    if (st == VC_OK && (st = vc_fem_round_materials(f, c->d, c->bh, br, J, err)) == VC_OK)
+        st = vc_fem_set_potential(f, A0, err);
+    free(A0);
+    free(dA);
+    return st;
+}
+
 /* 1. magnets alone: the gap field, the iron's peak, Bl from the Lorentz force of 1 A
- * on that field, and the magnets' linkage with the coil. */
+ * on that field, the magnets' linkage with the coil and the incremental L there. */
 static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *out,
                                vc_error *err)
 {
@@ -139,11 +171,12 @@ static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *
     vc_fem_force_lorentz(f, c->body, c->Jr, F);
     out->Kf_N_per_A = F[1];
     out->psi_magnet_Wb = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
-    return VC_OK;
+    return incremental(f, c, c->d->magnet.br_T, 0.0, &out->L_incremental_0_H, err);
 }
 
-/* 2. coil alone, frozen permeability: the incremental L at the magnets' point;
- * 3. coupled at the current: the force by Lorentz and by the Maxwell stress. */
+/* 2. coil alone, frozen permeability: the secant L at the magnets' point;
+ * 3. coupled at the current: the incremental L there, the force by Lorentz and
+ * by the Maxwell stress. */
 static vc_status coil_and_coupled(vc_fem *f, const round_ctx *c, vc_fem_round_out *out,
                                   vc_error *err)
 {
@@ -161,8 +194,14 @@ static vc_status coil_and_coupled(vc_fem *f, const round_ctx *c, vc_fem_round_ou
             VC_OK ||
         (st = solve(f, d, 0, out, err)) != VC_OK)
         return st;
-    if (out->current_A == 0.0)
+    out->psi_Wb = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
+    if (out->current_A == 0.0) {
+        out->L_incremental_H = out->L_incremental_0_H; /* the same operating point */
         return VC_OK;
+    }
+    if ((st = incremental(f, c, d->magnet.br_T, c->N * out->current_A / c->S,
+                          &out->L_incremental_H, err)) != VC_OK)
+        return st;
     double F[2];
     vc_fem_force_lorentz(f, c->body, NULL, F);
     out->force_N = F[1];
@@ -200,7 +239,8 @@ vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_desi
     else
         snprintf(path, sizeof path, "data/materials/%s.csv", d->iron.material);
     round_ctx c = {.d = d, .cp = &g.piece[VC_AXI_COIL], .coil = 1 + VC_AXI_COIL};
-    if ((st = vc_fem_bh_read(path, &bh, err)) != VC_OK || (st = vc_fem_new(m, &f, err)) != VC_OK)
+    if ((!(d->iron.mu_r > 0.0) && (st = vc_fem_bh_read(path, &bh, err)) != VC_OK) ||
+        (st = vc_fem_new(m, &f, err)) != VC_OK)
         goto done;
     c.bh = bh;
     /* fem.outer = open: the half-circle's exact exterior (fem_axi_open.c) */

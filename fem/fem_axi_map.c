@@ -71,7 +71,8 @@ vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double c
         snprintf(path, sizeof path, "%s", d->iron.material);
     else
         snprintf(path, sizeof path, "data/materials/%s.csv", d->iron.material);
-    if ((st = vc_fem_bh_read(path, &bh, err)) != VC_OK || (st = vc_fem_new(m, &f, err)) != VC_OK)
+    if ((!(d->iron.mu_r > 0.0) && (st = vc_fem_bh_read(path, &bh, err)) != VC_OK) ||
+        (st = vc_fem_new(m, &f, err)) != VC_OK)
         goto done;
     if (g.far_circle && (st = vc_fem_set_bc(f, VC_BND_FAR, VC_FEM_BC_OPEN, err)) != VC_OK)
         goto done;

@@ -34,6 +34,7 @@ vc_status vc_fem_actuator_in_from_design(const vc_design *d, const vc_fem_design
     in->mesh.min_angle_bound_deg = d->fem.min_angle_rad * 180 / M_PI;
     in->mesh.size_scale = d->fem.size_scale;
     in->iron_path = iron_path;
+    in->iron_mu_r = d->iron.mu_r;
     in->Br_T = d->magnet.br_T;
     in->mu_rec = d->magnet.mu_rec;
     in->turns = a.N;

@@ -208,6 +208,7 @@ void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator
     snprintf(iron, iron_size, "%s", d->files.iron); /* resolved at load */
     vc_app_mesh_opts_from_design(d, &in->mesh);
     in->iron_path = iron;
+    in->iron_mu_r = d->iron.mu_r;
     in->Br_T = d->magnet.br_T;
     in->mu_rec = d->magnet.mu_rec;
     in->turns = a->N;

@@ -234,9 +234,10 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
     vc_status st = fem_inputs(d, o, &r->p, &r->a, &r->in, iron, sizeof iron, err);
     if (st == VC_OK) {
         if (o->log) {
-            char msg[VC_DESIGN_STR + 100];
+            char msg[VC_DESIGN_STR + 100], lin[40];
+            snprintf(lin, sizeof lin, "linear mu_r %g", d->iron.mu_r);
             snprintf(msg, sizeof msg, "fem: meshing and solving the %s model (%s iron, %s boundary)...",
-                     vc_symmetry_str(r->in.geom.symmetry), d->iron.material,
+                     vc_symmetry_str(r->in.geom.symmetry), d->iron.mu_r > 0 ? lin : d->iron.material,
                      r->in.open_boundary ? "open" : "box");
             o->log(0, msg, o->log_user);
         }
@@ -587,6 +588,7 @@ static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o,
         st = fem_inputs(&df->d, &o->fem, &p, &a, &in, iron, sizeof iron, err);
     if (st == VC_OK) {
         in.iron = ideal;
+        in.iron_mu_r = 0.0; /* the ideal curve, not iron.mu_r */
         in.iron_path = NULL;
         st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, err);
     }

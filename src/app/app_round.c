@@ -32,7 +32,9 @@ void vc_app_round_fem_render_text(FILE *hum, const char *design, const vc_app_ro
     fprintf(hum, "  iron                     peak |B| away from corners %.3f T\n", o->B_iron_max_T);
     fprintf(hum, "  Bl (Kf)                  %.4f N/A with %.0f turns, coil at %.3g mm\n",
             o->Kf_N_per_A, o->turns, r->position_m * 1e3);
-    fprintf(hum, "  inductance Le            %.4g mH (energy), %.4g mH (flux linkage)\n",
+    fprintf(hum, "  inductance Le            incremental dpsi/di %.4g mH at %.4g A (%.4g mH at 0 A)\n",
+            o->L_incremental_H * 1e3, o->current_A, o->L_incremental_0_H * 1e3);
+    fprintf(hum, "                           frozen secant %.4g mH (energy), %.4g mH (flux linkage)\n",
             o->L_H * 1e3, o->L_flux_H * 1e3);
     if (o->current_A != 0.0)
         fprintf(hum, "  force at %-8.4g A       %.4f N (Lorentz), %.4f N (Maxwell stress, %+.2f %%)\n",
@@ -60,6 +62,9 @@ cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r)
     vc_app_json_num(j, "Kf_N_per_A", o->Kf_N_per_A);
     vc_app_json_num(j, "L_H", o->L_H);
     vc_app_json_num(j, "L_flux_H", o->L_flux_H);
+    vc_app_json_num(j, "L_incremental_H", o->L_incremental_H);
+    vc_app_json_num(j, "L_incremental_0_H", o->L_incremental_0_H);
+    vc_app_json_num(j, "psi_Wb", o->psi_Wb);
     vc_app_json_num(j, "psi_magnet_Wb", o->psi_magnet_Wb);
     vc_app_json_num(j, "mesh_s", o->mesh_s);
     vc_app_json_num(j, "solve_s", o->solve_s);

@@ -47,6 +47,7 @@ typedef struct {
         double thickness_m, height_m;
         char material[VC_DESIGN_STR];
         double density_kg_per_m3;
+        double mu_r;                   /* 0 (none): iron.material's B-H curve; else linear */
     } iron;
     struct { double supply_V, current_max_A, pwm_frequency_Hz, dead_time_s; } drive;
     struct {

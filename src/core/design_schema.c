@@ -93,6 +93,9 @@ static const vc_key KEYS[] = {
       "B-H table: a file name under the data directory's materials/ (without .csv), or a path (relative to the design file)"),
     Q("iron", "density", VC_DIM_DENSITY, "7870 kg/m3", 100, 30000, 1, iron.density_kg_per_m3,
       "iron density for the iron mass per key (low-carbon steel)"),
+    QA("iron", "mu_r", VC_DIM_NONE, "none", 1, 1e8, "none", iron.mu_r,
+       "linear iron of this constant relative permeability (the FEM; B = mu_r mu0 H at every "
+       "field, no saturation); none: the B-H curve of iron.material"),
 
     Q("drive", "supply_voltage", VC_DIM_VOLTAGE, "15 V", 0.1, 1000, 1, drive.supply_V,
       "H-bridge supply voltage (the largest |V| it can apply)"),
