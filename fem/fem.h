@@ -253,6 +253,25 @@ double vc_fem_energy(const vc_fem *f);
  * the operating point A_op and its linkage dpsi/di, the incremental inductance.
  * Leaves the factorisation as the next solve's preconditioner. */
 vc_status vc_fem_incremental_solve(vc_fem *f, const double *A_op, double *dA, vc_error *err);
+/* The worst reverse field in the magnets of the current solution (fem_demag.c):
+ * per magnet element H = (B - Br) / (mu0 mu_rec) and its component against the
+ * magnetisation, -H . Br/|Br|, the largest over every element of every magnet
+ * region with a remanence (> 0: opposing it), where (the element's centroid; r, z
+ * when axisymmetric) and in which region; and the same over the elements farther
+ * than exclude_m from the singular points of the magnet's outline (its corners and
+ * junctions, as vc_fem_region_peak_B: the corner field is singular, so the element
+ * peak grows with refinement while this one converges; NaN when no element
+ * qualifies). VC_ERR_INPUT without a solution or without a magnet carrying
+ * remanence. */
+typedef struct {
+    double H_reverse_A_per_m;     /* every element (mesh-dependent at corners) */
+    double xy_m[2];
+    int region;
+    double H_far_reverse_A_per_m; /* farther than exclude_m from corners (converges) */
+    double far_xy_m[2];
+} vc_fem_magnet_field;
+vc_status vc_fem_magnet_reverse_H(const vc_fem *f, double exclude_m, vc_fem_magnet_field *out,
+                                  vc_error *err);
 
 /* ---------------------------------------------------- the actuator (fem_actuator.c) */
 
@@ -337,6 +356,13 @@ typedef struct {
                                  current_A, 0 included): the coil's step solved with the
                                  exact Newton Jacobian (vc_fem_incremental_solve) */
     double psi_Wb;            /* the N turns' flux linkage in the coupled field at current_A */
+    double H_magnet_reverse_A_per_m; /* the magnets' worst reverse field, magnets alone or
+                                 coupled at current_A (vc_fem_magnet_reverse_H), and where
+                                 (r, z); every element, and farther than fem.corner_distance
+                                 from the magnet's corners (converges: the check's) */
+    double H_magnet_reverse_xy_m[2];
+    double H_magnet_far_reverse_A_per_m;
+    double H_magnet_far_reverse_xy_m[2];
     double L_incremental_0_H; /* dpsi/di at zero current (the magnets' operating point):
                                  the small-signal Le(x); the reluctance force's
                                  (1/2) i^2 dLe/dx to second order in i */
@@ -433,6 +459,15 @@ typedef struct {
     double mesh_s, solve_s; /* wall times; solve_s includes the coarse mesh and solve of
                                the nested start */
     int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */
+    /* The magnets' worst reverse field (vc_fem_magnet_reverse_H) in the field at the
+     * current: the coupled field (half, full), or in the quarter model the magnets'
+     * field plus and minus the frozen coil field at current_A (the two signs are the
+     * upper and the lower magnets); NaN with VC_FEM_SKIP_L in the quarter model. */
+    double H_magnet_reverse_A_per_m;     /* every element (grows at corners) */
+    double H_magnet_reverse_xy_m[2];
+    double H_magnet_far_reverse_A_per_m; /* farther than corner_exclude_m from the
+                                            magnets' corners (converges): the check's */
+    double H_magnet_far_reverse_xy_m[2];
     /* A row of keys (geom.n_keys > 1; fem.keys): each key's figures, keys numbered
      * from the left (x < 0) as in the mesh. n_keys is 1 for one actuator, and
      * key[0] then repeats B_gap_mean_T, B_gap_center_T and Kf_lorentz_N_per_A.

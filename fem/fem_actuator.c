@@ -465,6 +465,42 @@ static vc_status incremental(const run_ctx *c, const double *A_main, vc_fem_actu
     return st;
 }
 
+/* 5b. the magnets' worst reverse field at the current: the main field when coupled
+ * (or without current), else the magnets' field -+ the frozen coil field at I. */
+static vc_status magnet_field(const run_ctx *c, const double *A_main, vc_fem_actuator_out *out,
+                              vc_error *err)
+{
+    vc_fem *f = c->a->fem;
+    int n = c->a->mesh->n_nodes, sup = c->quarter && c->I != 0.0;
+    out->H_magnet_reverse_A_per_m = out->H_magnet_far_reverse_A_per_m = NAN;
+    if (sup && (c->in->skip & VC_FEM_SKIP_L))
+        return VC_OK;
+    double *A = malloc((size_t)n * sizeof *A);
+    if (!A)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = VC_OK;
+    for (int s = -1; s <= 1 && st == VC_OK; s += 2) {
+        if (!sup && s < 0)
+            continue;
+        for (int i = 0; i < n; i++)
+            A[i] = A_main[i] + (sup ? s * c->I / c->I_ref * c->a->A_coil[i] : 0.0);
+        vc_fem_magnet_field mf;
+        if ((st = vc_fem_set_potential(f, A, err)) == VC_OK &&
+            (st = vc_fem_magnet_reverse_H(f, c->in->corner_exclude_m, &mf, err)) == VC_OK) {
+            if (!(mf.H_reverse_A_per_m <= out->H_magnet_reverse_A_per_m)) {
+                out->H_magnet_reverse_A_per_m = mf.H_reverse_A_per_m;
+                memcpy(out->H_magnet_reverse_xy_m, mf.xy_m, sizeof mf.xy_m);
+            }
+            if (!(mf.H_far_reverse_A_per_m <= out->H_magnet_far_reverse_A_per_m)) {
+                out->H_magnet_far_reverse_A_per_m = mf.H_far_reverse_A_per_m;
+                memcpy(out->H_magnet_far_reverse_xy_m, mf.far_xy_m, sizeof mf.far_xy_m);
+            }
+        }
+    }
+    free(A);
+    return st;
+}
+
 /* 6. the magnets' own linkage with the coil (half and full models with current:
  * a magnets-only solve from the main field; without current the main field is
  * the magnets' own). */
@@ -552,6 +588,8 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
     }
     if (st == VC_OK)
         st = restore_main(&c, A_main, incremental(&c, A_main, out, err), err);
+    if (st == VC_OK && in->Br_T > 0.0)
+        st = restore_main(&c, A_main, magnet_field(&c, A_main, out, err), err);
     if (st == VC_OK)
         st = restore_main(&c, A_main, magnet_linkage(&c, psi_main, out, err), err);
     free(A_main);

@@ -141,6 +141,26 @@ static vc_status incremental(vc_fem *f, const round_ctx *c, double br, double J,
     return st;
 }
 
+/* The magnets' worst reverse fields in the engine's solution, kept when worse
+ * (the first call, on the magnets alone, starts them). */
+static vc_status reverse_field(const vc_fem *f, const vc_design *d, int first,
+                               vc_fem_round_out *out, vc_error *err)
+{
+    vc_fem_magnet_field mf;
+    vc_status st = vc_fem_magnet_reverse_H(f, d->fem.corner_distance_m, &mf, err);
+    if (st != VC_OK)
+        return st;
+    if (first || mf.H_reverse_A_per_m > out->H_magnet_reverse_A_per_m) {
+        out->H_magnet_reverse_A_per_m = mf.H_reverse_A_per_m;
+        memcpy(out->H_magnet_reverse_xy_m, mf.xy_m, sizeof mf.xy_m);
+    }
+    if (first || mf.H_far_reverse_A_per_m > out->H_magnet_far_reverse_A_per_m) {
+        out->H_magnet_far_reverse_A_per_m = mf.H_far_reverse_A_per_m;
+        memcpy(out->H_magnet_far_reverse_xy_m, mf.far_xy_m, sizeof mf.far_xy_m);
+    }
+    return VC_OK;
+}
+
 /* 1. magnets alone: the gap field, the iron's peak, Bl from the Lorentz force of 1 A
  * on that field, the magnets' linkage with the coil and the incremental L there. */
 static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *out,
@@ -149,7 +169,7 @@ static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *
     const vc_mesh *m = vc_fem_mesh(f);
     const vc_axi_piece *cp = c->cp;
     vc_status st;
-    if ((st = vc_fem_round_materials(f, c->d, c->bh, c->d->magnet.br_T, 0.0, err)) != VC_OK ||
+    if ((st = vc_fem_round_materials(f, c->d, c->bh, vc_design_magnet_br(c->d), 0.0, err)) != VC_OK ||
         (st = solve(f, c->d, 0, out, err)) != VC_OK)
         return st;
     double B[2], F[2];
@@ -171,7 +191,9 @@ static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *
     vc_fem_force_lorentz(f, c->body, c->Jr, F);
     out->Kf_N_per_A = F[1];
     out->psi_magnet_Wb = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
-    return incremental(f, c, c->d->magnet.br_T, 0.0, &out->L_incremental_0_H, err);
+    if ((st = reverse_field(f, c->d, 1, out, err)) != VC_OK)
+        return st;
+    return incremental(f, c, vc_design_magnet_br(c->d), 0.0, &out->L_incremental_0_H, err);
 }
 
 /* 2. coil alone, frozen permeability: the secant L at the magnets' point;
@@ -190,16 +212,18 @@ static vc_status coil_and_coupled(vc_fem *f, const round_ctx *c, vc_fem_round_ou
     out->L_H = 2.0 * vc_fem_energy(f) / (I1 * I1);
     out->L_flux_H = c->N / c->S * vc_fem_region_integral_A(f, c->coil) / I1;
     if ((st = vc_fem_set_frozen(f, 0, err)) != VC_OK ||
-        (st = vc_fem_round_materials(f, d, c->bh, d->magnet.br_T, c->N * out->current_A / c->S, err)) !=
+        (st = vc_fem_round_materials(f, d, c->bh, vc_design_magnet_br(d), c->N * out->current_A / c->S, err)) !=
             VC_OK ||
         (st = solve(f, d, 0, out, err)) != VC_OK)
         return st;
     out->psi_Wb = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
+    if ((st = reverse_field(f, d, 0, out, err)) != VC_OK)
+        return st;
     if (out->current_A == 0.0) {
         out->L_incremental_H = out->L_incremental_0_H; /* the same operating point */
         return VC_OK;
     }
-    if ((st = incremental(f, c, d->magnet.br_T, c->N * out->current_A / c->S,
+    if ((st = incremental(f, c, vc_design_magnet_br(d), c->N * out->current_A / c->S,
                           &out->L_incremental_H, err)) != VC_OK)
         return st;
     double F[2];

@@ -78,7 +78,7 @@ vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double c
         goto done;
     const vc_axi_piece *cp = &g.piece[VC_AXI_COIL];
     double S = (cp->rect_m[2] - cp->rect_m[0]) * (cp->rect_m[3] - cp->rect_m[1]);
-    if ((st = vc_fem_round_materials(f, d, bh, d->magnet.br_T, vc_fem_round_turns(d) * current_A / S, err)) != VC_OK)
+    if ((st = vc_fem_round_materials(f, d, bh, vc_design_magnet_br(d), vc_fem_round_turns(d) * current_A / S, err)) != VC_OK)
         goto done;
     vc_fem_solve_opts o;
     vc_fem_solve_opts_default(&o);

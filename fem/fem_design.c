@@ -35,7 +35,7 @@ vc_status vc_fem_actuator_in_from_design(const vc_design *d, const vc_fem_design
     in->mesh.size_scale = d->fem.size_scale;
     in->iron_path = iron_path;
     in->iron_mu_r = d->iron.mu_r;
-    in->Br_T = d->magnet.br_T;
+    in->Br_T = vc_design_magnet_br(d); /* at magnet.temperature */
     in->mu_rec = d->magnet.mu_rec;
     in->turns = a.N;
     in->current_A = o->current_design ? a.i_design_A : o->current_A;

@@ -117,6 +117,10 @@ static inline void vc_fem_elem_B(const vc_fem *f, const double *A, int e, double
     B[1] = -ax;
 }
 
+/* The singular points of a region's outline (fem_post.c; vc_fem_region_peak_B):
+ * *xy_out (2 * *n_out, malloc'd, caller frees). 0 when out of memory. */
+int vc_fem_region_corners(const vc_mesh *m, int region, double **xy_out, int *n_out);
+
 /* Reluctivity of element e at |B|^2 = b (frozen, linear, magnet or curve) and
  * d nu / d b (0 for linear). */
 double vc_fem_elem_nu(const vc_fem *f, int e, double b, double *dnu_db);

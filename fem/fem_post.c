@@ -199,7 +199,7 @@ static int is_sym_edge(const vc_mesh *m, int a, int b)
  * the outline turns by more than 5 degrees or branches, and junctions where two
  * other regions meet on it (a magnet's corner against an iron face: a
  * material corner, singular like a geometric one). */
-static int region_corners(const vc_mesh *m, int region, double **xy_out, int *n_out)
+int vc_fem_region_corners(const vc_mesh *m, int region, double **xy_out, int *n_out)
 {
     int nh = 0;
     for (int e = 0; e < m->n_tri; e++)
@@ -286,7 +286,7 @@ vc_status vc_fem_region_peak_B(const vc_fem *f, int region, double exclude_m, do
     const vc_mesh *m = f->mesh;
     double *cxy = NULL;
     int nc = 0;
-    if (exclude_m > 0.0 && !region_corners(m, region, &cxy, &nc)) {
+    if (exclude_m > 0.0 && !vc_fem_region_corners(m, region, &cxy, &nc)) {
         free(cxy);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (corners)");
     }

@@ -39,7 +39,7 @@ void vc_actuator_params_from_design(const vc_design *d, vc_actuator_params *p, d
     p->turns = d->coil.turns;
     p->turns_floor = 1;
     p->magnet_thickness_m = d->magnet.thickness_m;
-    p->br_T = d->magnet.br_T;
+    p->br_T = vc_design_magnet_br(d); /* at magnet.temperature */
     p->mu_rec = d->magnet.mu_rec;
     p->flux_factor = d->magnet.flux_factor;
     p->b_formula = d->magnet.b_formula;

@@ -106,7 +106,7 @@ vc_status vc_actuator_round_circuit_eval(const vc_design *d, double depth_m, dou
     c->P_side_H = shell * 0.5 * tm;
     c->P_top_H = 2.0 * VC_MU0 * rg * log(1.0 + 2.0 * wall / g);
     double Ptot = c->P_magnet_H + c->P_gap_H + c->P_side_H + c->P_top_H;
-    c->mmf_A = d->magnet.br_T * Am / Ptot;
+    c->mmf_A = vc_design_magnet_br(d) * Am / Ptot;
     c->Phi_gap_Wb = c->P_gap_H * c->mmf_A;
     c->leakage_factor = (c->P_gap_H + c->P_side_H + c->P_top_H) / c->P_gap_H;
     /* the linked permeance and its derivative in the height (e = (H - h) / 2) */

@@ -266,6 +266,8 @@ typedef struct {
     vc_fem_actuator_in in;      /* the solver's inputs (in.iron_path NULL afterwards) */
     vc_fem_actuator_out out;
     double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
+    double magnet_T_K;          /* magnet.temperature (Br and the knee taken there) */
+    double hcj_A_per_m;         /* the knee HcJ at magnet_T_K; 0: magnet.hcj none */
 } vc_app_fem_result;
 
 /* The L of the voltage equation (paper eq. 4) from the FEM: the incremental dpsi/di
@@ -312,12 +314,47 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
 void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
 cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
 
+/* ---- the magnets' demagnetisation check (app_demag.c, docs/fem.md "Magnets") ----
+ * The worst reverse field in the magnet elements (vc_fem_magnet_reverse_H) farther than
+ * fem.corner_distance from the magnets' corners, with the coil at rest carrying +i and
+ * -i, for each profile's peak current, against the knee HcJ at magnet.temperature
+ * (vc_design_magnet_hcj); margin = 1 - H_reverse / HcJ, the check fails below 0. The
+ * element peak (a corner's, mesh-dependent) is reported beside it. Both kinds (the
+ * flat one in the half model, coupled). */
+enum { VC_APP_DEMAG_MAX = 16 };
+typedef struct {
+    char name[64];
+    double i_A, H_reverse_A_per_m, xy_m[2], margin; /* away from the corners */
+    double H_element_A_per_m;      /* the element peak (at a corner, mesh-dependent) */
+} vc_app_demag_row;
+typedef struct {
+    int skipped;                 /* 1: magnet.hcj none (reason says so) */
+    char reason[160];
+    double magnet_T_K, hcj_A_per_m, br_T; /* at magnet.temperature */
+    int n, worst, pass;
+    vc_app_demag_row row[VC_APP_DEMAG_MAX];
+} vc_app_demag;
+vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
+                             const char *const *names, vc_app_demag *r, vc_error *err);
+void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r);
+cJSON *vc_app_demag_render_json(const vc_app_demag *r);
+/* The `fem` lines: the worst reverse fields of one solve (every element, and away from
+ * the magnets' corners: the one checked) against the knee (hcj 0: none). */
+typedef struct {
+    double H_A_per_m, xy_m[2];         /* every element */
+    double H_far_A_per_m, far_xy_m[2]; /* farther than fem.corner_distance from corners */
+    double hcj_A_per_m, T_K;
+} vc_app_demag_fields;
+void vc_app_demag_line(FILE *fp, const vc_app_demag_fields *m);
+void vc_app_demag_json(cJSON *j, const vc_app_demag_fields *m);
+
 /* ---- round actuators (app_round.c, docs/round.md): `vcoil fem` and
  * `vcoil fem --stroke` on a design with actuator.kind = round ---- */
 
 typedef struct {
     vc_fem_round_out out;
     double position_m;
+    double magnet_T_K, hcj_A_per_m; /* as in vc_app_fem_result */
 } vc_app_round_result;
 
 /* One axisymmetric solve (o->position_m along +z; o->current_A, or the design
@@ -771,6 +808,8 @@ typedef struct {
     char advice[2048];   /* each failed check: the limit, the value and what to change */
     vc_design input;     /* the design as given (the report's first column) */
     struct vc_app_run_round *round; /* a round design's run (app_run_round.c), else NULL */
+    int have_demag;
+    vc_app_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
 } vc_app_run_result;
 
 enum { VC_APP_RUN_STAGES = 7 };

@@ -209,7 +209,7 @@ void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator
     vc_app_mesh_opts_from_design(d, &in->mesh);
     in->iron_path = iron;
     in->iron_mu_r = d->iron.mu_r;
-    in->Br_T = d->magnet.br_T;
+    in->Br_T = vc_design_magnet_br(d); /* at magnet.temperature */
     in->mu_rec = d->magnet.mu_rec;
     in->turns = a->N;
     in->length_m = d->coil.length_m;

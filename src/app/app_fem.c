@@ -255,7 +255,9 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
     }
     /* an endless row, one magnet of thickness D per gap e: zero net H around a period
      * and flux continuity give B = Br / (1 + mu_rec e / D) (tests/test_fem_multikey.c) */
-    r->B_row_T = d->magnet.br_T / (1 + d->magnet.mu_rec * r->a.e_m / r->a.D_m);
+    r->B_row_T = vc_design_magnet_br(d) / (1 + d->magnet.mu_rec * r->a.e_m / r->a.D_m);
+    r->magnet_T_K = d->magnet.temperature_K;
+    r->hcj_A_per_m = vc_design_magnet_hcj(d);
     r->in.iron_path = NULL;
     vc_fem_actuator_free(&act);
     return st;
@@ -318,6 +320,10 @@ void vc_app_fem_render_text(FILE *hum, const char *design, const vc_app_fem_resu
             o->L_incremental_H * 1e3);
     fprintf(hum, "                           flux linkage: coil %.5g Wb, magnets' part %.3g Wb (removed)\n",
             o->flux_linkage_coil_Wb, o->flux_linkage_magnet_Wb);
+    vc_app_demag_fields mf = {o->H_magnet_reverse_A_per_m, {o->H_magnet_reverse_xy_m[0], o->H_magnet_reverse_xy_m[1]},
+                              o->H_magnet_far_reverse_A_per_m, {o->H_magnet_far_reverse_xy_m[0], o->H_magnet_far_reverse_xy_m[1]},
+                              r->hcj_A_per_m, r->magnet_T_K};
+    vc_app_demag_line(hum, &mf);
     if (row)
         render_row(hum, r);
 }
@@ -356,6 +362,10 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
 #undef F
     vc_app_json_fields(j, o, forces, sizeof forces / sizeof forces[0]);
     vc_app_json_num(j, "N_turns", r->in.turns);
+    vc_app_demag_fields mf = {o->H_magnet_reverse_A_per_m, {o->H_magnet_reverse_xy_m[0], o->H_magnet_reverse_xy_m[1]},
+                              o->H_magnet_far_reverse_A_per_m, {o->H_magnet_far_reverse_xy_m[0], o->H_magnet_far_reverse_xy_m[1]},
+                              r->hcj_A_per_m, r->magnet_T_K};
+    vc_app_demag_json(j, &mf);
     cJSON_AddNumberToObject(j, "n_keys", o->n_keys > 1 ? o->n_keys : 1);
     if (o->n_keys > 1) {
         cJSON *ks = cJSON_AddArrayToObject(j, "keys");

@@ -16,6 +16,8 @@ vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_
 {
     memset(r, 0, sizeof *r);
     r->position_m = o->position_m;
+    r->magnet_T_K = d->magnet.temperature_K;
+    r->hcj_A_per_m = vc_design_magnet_hcj(d);
     return vc_fem_round_solve(d, o->position_m, o->current_design, o->current_A, &r->out, err);
 }
 
@@ -40,6 +42,10 @@ void vc_app_round_fem_render_text(FILE *hum, const char *design, const vc_app_ro
         fprintf(hum, "  force at %-8.4g A       %.4f N (Lorentz), %.4f N (Maxwell stress, %+.2f %%)\n",
                 o->current_A, o->force_N, o->force_stress_N,
                 100 * (o->force_stress_N / o->force_N - 1));
+    vc_app_demag_fields mf = {o->H_magnet_reverse_A_per_m, {o->H_magnet_reverse_xy_m[0], o->H_magnet_reverse_xy_m[1]},
+                              o->H_magnet_far_reverse_A_per_m, {o->H_magnet_far_reverse_xy_m[0], o->H_magnet_far_reverse_xy_m[1]},
+                              r->hcj_A_per_m, r->magnet_T_K};
+    vc_app_demag_line(hum, &mf);
 }
 
 cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r)
@@ -66,6 +72,10 @@ cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r)
     vc_app_json_num(j, "L_incremental_0_H", o->L_incremental_0_H);
     vc_app_json_num(j, "psi_Wb", o->psi_Wb);
     vc_app_json_num(j, "psi_magnet_Wb", o->psi_magnet_Wb);
+    vc_app_demag_fields mf = {o->H_magnet_reverse_A_per_m, {o->H_magnet_reverse_xy_m[0], o->H_magnet_reverse_xy_m[1]},
+                              o->H_magnet_far_reverse_A_per_m, {o->H_magnet_far_reverse_xy_m[0], o->H_magnet_far_reverse_xy_m[1]},
+                              r->hcj_A_per_m, r->magnet_T_K};
+    vc_app_demag_json(j, &mf);
     vc_app_json_num(j, "mesh_s", o->mesh_s);
     vc_app_json_num(j, "solve_s", o->solve_s);
     return j;

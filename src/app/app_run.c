@@ -446,6 +446,43 @@ static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result
     return st;
 }
 
+/* The magnets' demagnetisation check at each profile's transient peak current
+ * (app_demag.c): a failure is a result (exit 4), as a transient check's. */
+static vc_status st_demag(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r,
+                          vc_error *err)
+{
+    double ip[VC_APP_DEMAG_MAX];
+    const char *nm[VC_APP_DEMAG_MAX];
+    int n = 0;
+    for (int k = 0; r->round && k < r->round->n_tran && n < VC_APP_DEMAG_MAX; k++, n++) {
+        ip[n] = r->round->tran[k].r->i_peak_A;
+        nm[n] = r->round->tran_name[k];
+    }
+    for (int k = 0; !r->round && k < r->n_profiles && n < VC_APP_DEMAG_MAX; k++)
+        if (r->prof[k].have_tran) {
+            ip[n] = r->prof[k].tran.r->i_peak_A;
+            nm[n++] = r->prof[k].tran_name;
+        }
+    vc_status st = vc_app_demag_check(d, n, ip, nm, &r->demag, err);
+    r->have_demag = st == VC_OK;
+    if (st == VC_OK && o->text)
+        vc_app_demag_render_text(o->text, &r->demag);
+    if (st != VC_OK || r->demag.pass)
+        return st;
+    const vc_app_demag_row *w = &r->demag.row[r->demag.worst];
+    char line[400];
+    snprintf(line, sizeof line, "demagnetisation: %s at %.4g A, reverse field %.1f kA/m at (%.2f, "
+             "%.2f) mm against HcJ %.1f kA/m at %.0f degC (margin %+.1f %%): a higher-HcJ grade "
+             "(H, SH), a cooler magnet or less current", w->name, w->i_A,
+             w->H_reverse_A_per_m * 1e-3, w->xy_m[0] * 1e3, w->xy_m[1] * 1e3,
+             r->demag.hcj_A_per_m * 1e-3, r->demag.magnet_T_K - 273.15, 100 * w->margin);
+    char *adv = r->round ? r->round->advice : r->advice;
+    size_t sz = r->round ? sizeof r->round->advice : sizeof r->advice, len = strlen(adv);
+    snprintf(adv + len, sz - len, "%s%s", len ? "; " : "", line);
+    r->checks_failed = 1;
+    return VC_OK;
+}
+
 vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
                      vc_error *err)
 {
@@ -484,6 +521,10 @@ vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_
     }
     if (st == VC_OK && !round && df->d.study.tolerances[0])
         st = st_study(df, o, r, err);
+    if (st == VC_OK)
+        st = st_demag(!round && r->sized ? &r->sized->d : &df->d, o, r, err);
+    if (round && r->round)
+        snprintf(r->advice, sizeof r->advice, "%s", r->round->advice);
     if (st == VC_OK) {
         r->failed_stage = 0;
         st = write_results(o, r, err);
@@ -509,10 +550,18 @@ static cJSON *profiles_json(const vc_app_run_opts *o, const vc_app_run_result *r
     return jp;
 }
 
+static cJSON *run_json(const vc_app_run_opts *o, const vc_app_run_result *r);
+
 cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r)
 {
-    if (r->round)
-        return vc_app_run_round_render_json(o, r->round);
+    cJSON *root = r->round ? vc_app_run_round_render_json(o, r->round) : run_json(o, r);
+    if (root && r->have_demag)
+        cJSON_AddItemToObject(root, "demag", vc_app_demag_render_json(&r->demag));
+    return root;
+}
+
+static cJSON *run_json(const vc_app_run_opts *o, const vc_app_run_result *r)
+{
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "design", o->design);
     cJSON_AddItemToObject(root, "model", vc_app_model_render_json(&r->model));

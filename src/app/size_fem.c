@@ -227,7 +227,7 @@ static void fem_in(const vc_size_fem *sf, const vc_actuator *a, double hb, doubl
     in->mesh.size_scale = d->fem.size_scale * sf->o.size_scale;
     in->iron = sf->use_ideal ? sf->ideal : sf->iron;
     in->iron_mu_r = sf->use_ideal ? 0.0 : d->iron.mu_r; /* iron.mu_r: linear iron */
-    in->Br_T = d->magnet.br_T;
+    in->Br_T = vc_design_magnet_br(d); /* at magnet.temperature */
     in->mu_rec = d->magnet.mu_rec;
     in->turns = a->N;
     in->current_A = current_A;

@@ -535,6 +535,28 @@ static void derived(vc_design_file *df, int i, int from, const char *fmt, double
     snprintf(df->text[i], VC_DESIGN_STR, fmt, v);
 }
 
+/* The grade table's optional columns and the keys they set where the design leaves
+ * them at their defaults (a given value is the user's: a measured batch). */
+static const struct {
+    const char *col, *key, *fmt;
+} GRADE_EXTRA[] = {{"HcJ_A_per_m", "hcj", "%.6g A/m"},
+                   {"alpha_Br_per_K", "temp_coeff_br", "%.6g 1/K"},
+                   {"beta_HcJ_per_K", "temp_coeff_hcj", "%.6g 1/K"}};
+enum { N_GRADE_EXTRA = (int)(sizeof GRADE_EXTRA / sizeof GRADE_EXTRA[0]) };
+
+static void grade_extras(vc_design_file *df, const vc_csv *t, int row, int ig)
+{
+    for (int k = 0; k < N_GRADE_EXTRA; k++) {
+        int c = vc_csv_col(t, GRADE_EXTRA[k].col), i = vc_design_find("magnet", GRADE_EXTRA[k].key);
+        if (c < 0 || i < 0 || df->origin[i] != VC_ORIGIN_DEFAULT)
+            continue;
+        double v = vc_csv_at(t, row, c);
+        double *field = (double *)((char *)&df->d + vc_design_key(i)->offset);
+        *field = v;
+        derived(df, i, ig, GRADE_EXTRA[k].fmt, v);
+    }
+}
+
 /* magnet.grade (N35..N52) is a row of DATA/materials/magnets.csv: it sets magnet.br
  * and magnet.mu_rec where the design leaves them at their defaults, and a value the
  * design gives must agree with it within 3 % (the grade bands of IEC 60404-8-1 are
@@ -546,8 +568,8 @@ static vc_status apply_grade(vc_design_file *df, vc_error *err)
         im = vc_design_find("magnet", "mu_rec");
     /* a value an earlier grade set is not the user's: a new grade replaces it, and
      * a grade cleared by --set leaves the schema default */
-    for (int k = 0; k < 2; k++) {
-        int i = k ? im : ib;
+    for (int k = 0; k < 2 + N_GRADE_EXTRA; k++) {
+        int i = k == 0 ? ib : k == 1 ? im : vc_design_find("magnet", GRADE_EXTRA[k - 2].key);
         if (df->origin[i] == VC_ORIGIN_DERIVED) {
             vc_status st = assign(df, i, vc_design_key(i)->def, err);
             if (st != VC_OK)
@@ -598,6 +620,8 @@ static vc_status apply_grade(vc_design_file *df, vc_error *err)
             row = r;
     }
     double br = row >= 0 ? vc_csv_at(t, row, idx[1]) : 0, mu = row >= 0 ? vc_csv_at(t, row, idx[2]) : 0;
+    if (row >= 0)
+        grade_extras(df, t, row, ig);
     vc_csv_free(&t);
     if (row < 0)
         return locate(df, ig, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[ig],
@@ -617,6 +641,17 @@ static vc_status apply_grade(vc_design_file *df, vc_error *err)
         derived(df, im, ig, "%.4g", mu);
     }
     return VC_OK;
+}
+
+double vc_design_magnet_br(const vc_design *d)
+{
+    return d->magnet.br_T * (1.0 + d->magnet.temp_coeff_br_per_K * (d->magnet.temperature_K - 293.15));
+}
+
+double vc_design_magnet_hcj(const vc_design *d)
+{
+    double f = 1.0 + d->magnet.temp_coeff_hcj_per_K * (d->magnet.temperature_K - 293.15);
+    return d->magnet.hcj_A_per_m * (f > 0.0 ? f : 0.0);
 }
 
 vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)

@@ -42,6 +42,10 @@ typedef struct {
         char grade[VC_DESIGN_STR];
         double overhang_m;             /* 0 (none): the sizing ignores the magnet height */
         double density_kg_per_m3;
+        double temperature_K;          /* the magnets' (hottest) temperature: Br and HcJ there */
+        double temp_coeff_br_per_K;    /* dBr/dT / Br at 20 degC (negative for NdFeB) */
+        double hcj_A_per_m;            /* intrinsic coercivity at 20 degC; 0 (none): unknown */
+        double temp_coeff_hcj_per_K;   /* dHcJ/dT / HcJ at 20 degC */
     } magnet;
     struct {
         double thickness_m, height_m;
@@ -165,6 +169,11 @@ vc_status vc_design_load_data(const char *path, const char *const *sets, int n_s
 /* Fill d.files from df->path, d.files.data and the keys naming files (after an edit
  * in memory; load and vc_design_set call it). */
 vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err);
+/* The magnets' remanence and intrinsic coercivity at magnet.temperature, linear in the
+ * temperature coefficients about 20 degC (docs/fem.md, "Magnets"): Br (1 + a (T - 20 degC)),
+ * HcJ (1 + b (T - 20 degC)); HcJ 0 when magnet.hcj is none. */
+double vc_design_magnet_br(const vc_design *d);
+double vc_design_magnet_hcj(const vc_design *d);
 /* A path a design names (a profile CSV): against the design's folder. */
 vc_status vc_design_path(const vc_design *d, const char *rel, char *out, size_t size,
                          vc_error *err);

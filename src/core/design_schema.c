@@ -84,6 +84,21 @@ static const vc_key KEYS[] = {
        "(paper 2.5.1)"),
     Q("magnet", "density", VC_DIM_DENSITY, "7500 kg/m3", 100, 30000, 1, magnet.density_kg_per_m3,
       "magnet density for the magnet mass (sintered NdFeB 7.4-7.6 g/cm3)"),
+    Q("magnet", "temperature", VC_DIM_TEMPERATURE, "20 degC", KEL - 60, KEL + 250, 0,
+      magnet.temperature_K,
+      "the magnets' hottest temperature: the FEM's Br and the demagnetisation check's HcJ are "
+      "taken there (magnet.br and magnet.hcj are at 20 degC)"),
+    Q("magnet", "temp_coeff_br", VC_DIM_PER_KELVIN, "-0.0012 1/K", -0.01, 0.01, 0,
+      magnet.temp_coeff_br_per_K,
+      "reversible temperature coefficient of Br, relative to 20 degC (sintered NdFeB -0.12 %/K; "
+      "set by magnet.grade where its table gives it)"),
+    QA("magnet", "hcj", VC_DIM_FIELD_STRENGTH, "none", 0, 1e7, "none", magnet.hcj_A_per_m,
+       "intrinsic coercivity HcJ at 20 degC, the knee of the demagnetisation check (set by "
+       "magnet.grade); none: the check is skipped, saying so"),
+    Q("magnet", "temp_coeff_hcj", VC_DIM_PER_KELVIN, "-0.006 1/K", -0.05, 0.01, 0,
+      magnet.temp_coeff_hcj_per_K,
+      "temperature coefficient of HcJ, relative to 20 degC (sintered NdFeB about -0.6 %/K; set "
+      "by magnet.grade where its table gives it)"),
 
     Q("iron", "thickness", VC_DIM_LENGTH, "12 mm", 0.1 * MM, 500 * MM, 1, iron.thickness_m,
       "thickness of the wall behind each magnet"),

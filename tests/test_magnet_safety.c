@@ -1,0 +1,194 @@
+/* test_magnet_safety.c - the magnets' temperature (Br and HcJ by their coefficients)
+ * and the demagnetisation check of `fem` and `run` (docs/fem.md, "Magnets"). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <gsl/gsl_errno.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "core/fileio.h"
+#include "fem/fem.h"
+#include "testutil.h"
+#include <cjson/cJSON.h>
+
+static vc_design_file *load(const char *path, const char *const *sets, int n)
+{
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load(path, sets, n, &df, &err) != VC_OK)
+        fail_msg("load %s: %s", path, err.msg);
+    return df;
+}
+
+/* magnet.grade sets HcJ and both coefficients from the table; Br and HcJ at
+ * magnet.temperature follow them linearly; with linear iron (iron.mu_r) the whole
+ * field is linear in Br, so the gap field at 120 degC is (1 - 0.12 %/K x 100 K) =
+ * 0.88 of the 20 degC one to the solver's tolerance, on both kinds. */
+static void test_temperature(void **state)
+{
+    (void)state;
+    const char *hot[] = {"magnet.temperature=120degC", "iron.mu_r=1000"};
+    const char *cold[] = {"iron.mu_r=1000"};
+    const char *designs[2] = {"data/designs/grand_key.ini", "data/designs/round_vca.ini"};
+    for (int k = 0; k < 2; k++) {
+        vc_design_file *h = load(designs[k], hot, 2), *c = load(designs[k], cold, 1);
+        assert_true(fabs(c->d.magnet.hcj_A_per_m - 955e3) < 1e-6);
+        assert_true(fabs(c->d.magnet.temp_coeff_br_per_K + 0.0012) < 1e-12);
+        assert_true(fabs(vc_design_magnet_br(&h->d) / vc_design_magnet_br(&c->d) - 0.88) < 1e-12);
+        assert_true(fabs(vc_design_magnet_hcj(&h->d) / vc_design_magnet_hcj(&c->d) - 0.4) < 1e-12);
+        vc_app_fem_opts o;
+        vc_app_fem_opts_default(&o);
+        vc_error err;
+        vc_error_clear(&err);
+        double B[2];
+        for (int j = 0; j < 2; j++) {
+            const vc_design *d = j ? &h->d : &c->d;
+            if (k == 0) {
+                vc_app_fem_result r;
+                if (vc_app_fem(d, &o, &r, &err) != VC_OK)
+                    fail_msg("fem: %s", err.msg);
+                B[j] = r.out.B_gap_mean_T;
+            } else {
+                vc_app_round_result r;
+                if (vc_app_round_fem(d, &o, &r, &err) != VC_OK)
+                    fail_msg("round fem: %s", err.msg);
+                B[j] = r.out.B_gap_mean_T;
+            }
+        }
+        printf("# %s, mu_r 1000: gap field %.6f T at 20 degC, %.6f T at 120 degC (ratio %.8f)\n",
+               designs[k], B[0], B[1], B[1] / B[0]);
+        assert_true(fabs(B[1] / B[0] - 0.88) < 1e-7);
+        vc_design_free(&h);
+        vc_design_free(&c);
+    }
+}
+
+/* The check itself: grand_key as shipped (N42 at 20 degC) passes at its drive's
+ * largest current with a margin above 30 %, the worst element inside a magnet
+ * (2.05 .. 7 mm from the centre, above the magnet gap's 1.5 mm); round_vca with
+ * an N35 disc at 120 degC (HcJ 955 -> 382 kA/m) passes without current and fails
+ * with a 3x pulse of its soft profile's peak (3 x 3.54 A), the worst element on
+ * the disc's rim side, below the pole (z < 0). A weaker knee must fail where a
+ * stronger passes: the margin is 1 - H / HcJ, tested against the figures. The
+ * reverse field away from corners converges under refinement (at 6 A: 481.8,
+ * 512.9, 508.4, 508.5 kA/m at size_scale 1, 0.6, 0.4, 0.3; the default mesh is 5 %
+ * low) where the element peak at the rim's corner grows (1018 to 1556 kA/m):
+ * 0.6 against 0.4 within 2 %, the peak growing. */
+static void test_demag_check(void **state)
+{
+    (void)state;
+    vc_design_file *gk = load("data/designs/grand_key.ini", NULL, 0);
+    vc_app_demag r;
+    vc_error err;
+    vc_error_clear(&err);
+    double i2 = gk->d.drive.current_max_A;
+    const char *nm[1] = {"drive.current_max"};
+    if (vc_app_demag_check(&gk->d, 1, &i2, nm, &r, &err) != VC_OK)
+        fail_msg("check: %s", err.msg);
+    vc_app_demag_render_text(stdout, &r);
+    assert_true(r.pass && r.row[0].margin > 0.3 && r.row[0].margin < 0.9);
+    assert_true(fabs(r.row[0].margin - (1 - r.row[0].H_reverse_A_per_m / 955e3)) < 1e-12);
+    assert_true(fabs(r.row[0].xy_m[0]) > 2.05e-3 && fabs(r.row[0].xy_m[0]) < 7e-3);
+    assert_true(fabs(r.row[0].xy_m[1]) > 1.5e-3);
+    vc_design_free(&gk);
+
+    const char *n35[] = {"magnet.grade=", "magnet.br=1.19T", "magnet.grade=N35",
+                         "magnet.temperature=120degC"};
+    vc_design_file *rv = load("data/designs/round_vca.ini", n35, 4);
+    double ip[2] = {0.0, 3 * 3.542};
+    const char *names[2] = {"no current", "3x soft peak"};
+    if (vc_app_demag_check(&rv->d, 2, ip, names, &r, &err) != VC_OK)
+        fail_msg("check: %s", err.msg);
+    vc_app_demag_render_text(stdout, &r);
+    assert_true(fabs(r.hcj_A_per_m - 382e3) < 1e-6);
+    assert_true(r.row[0].margin > 0.0 && r.row[1].margin < -0.1 && !r.pass && r.worst == 1);
+    assert_true(r.row[1].xy_m[1] < 0.0);
+    cJSON *j = vc_app_demag_render_json(&r);
+    assert_false(cJSON_IsTrue(cJSON_GetObjectItem(j, "pass")));
+    assert_true(fabs(vc_test_json_num(j, "margin") - r.row[1].margin) < 1e-12);
+    cJSON_Delete(j);
+
+    /* mesh convergence of the figure the check uses */
+    vc_fem_round_out a, b;
+    const char *mid[] = {"magnet.grade=", "magnet.br=1.19T", "magnet.grade=N35",
+                         "magnet.temperature=120degC", "fem.size_scale=0.6"};
+    vc_design_file *rm = load("data/designs/round_vca.ini", mid, 5);
+    const char *fine[] = {"magnet.grade=", "magnet.br=1.19T", "magnet.grade=N35",
+                          "magnet.temperature=120degC", "fem.size_scale=0.4"};
+    vc_design_file *rf = load("data/designs/round_vca.ini", fine, 5);
+    if (vc_fem_round_solve(&rm->d, 0.0, 0, 6.0, &a, &err) != VC_OK ||
+        vc_fem_round_solve(&rf->d, 0.0, 0, 6.0, &b, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    printf("# reverse field away from corners %.1f / %.1f kA/m (%d / %d triangles), element peak "
+           "%.1f / %.1f kA/m\n",
+           a.H_magnet_far_reverse_A_per_m * 1e-3, b.H_magnet_far_reverse_A_per_m * 1e-3,
+           a.triangles, b.triangles, a.H_magnet_reverse_A_per_m * 1e-3,
+           b.H_magnet_reverse_A_per_m * 1e-3);
+    assert_true(fabs(b.H_magnet_far_reverse_A_per_m / a.H_magnet_far_reverse_A_per_m - 1) < 0.02);
+    assert_true(b.H_magnet_reverse_A_per_m > a.H_magnet_reverse_A_per_m);
+    vc_design_free(&rv);
+    vc_design_free(&rm);
+    vc_design_free(&rf);
+}
+
+/* `vcoil run` exits 4 on a magnet that would demagnetise (round_vca with an N35
+ * disc at 120 degC, its double-blow peak of 6 A), naming the position and the
+ * margin in failed_checks; `vcoil fem --json` gives the margin. */
+static void test_run_exit(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_demagXXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char args[800], *out = NULL, *err = NULL;
+    snprintf(args, sizeof args,
+             "run data/designs/round_vca.ini --set magnet.grade= --set magnet.br=1.19T "
+             "--set magnet.grade=N35 "
+             "--set magnet.temperature=120degC -o %s/out",
+             dir);
+    int rc = vc_test_vcoil_run(args, &out, &err);
+    char *line = err ? strstr(err, "demagnetisation check") : NULL;
+    printf("# run: exit %d; %.400s\n", rc, line ? line : "(no check line)");
+    assert_int_equal(rc, 4);
+    assert_non_null(line);
+    assert_non_null(strstr(line, "FAIL (the magnet would demagnetise)"));
+    free(out);
+    free(err);
+    snprintf(args, sizeof args, "%s/out/results.json", dir);
+    char *text = NULL;
+    vc_error e;
+    assert_int_equal(vc_file_read_all(args, &text, NULL, &e), VC_OK);
+    cJSON *root = cJSON_Parse(text);
+    const cJSON *fc = cJSON_GetObjectItem(root, "failed_checks");
+    assert_true(cJSON_IsString(fc) && strstr(fc->valuestring, "demagnetisation: double-blow"));
+    assert_true(vc_test_json_num(cJSON_GetObjectItem(root, "demag"), "margin") < 0);
+    cJSON_Delete(root);
+    free(text);
+    vc_test_rmtree(dir);
+    assert_int_equal(vc_test_vcoil_run("fem data/designs/grand_key.ini --json", &out, &err), 0);
+    root = cJSON_Parse(out);
+    double m = vc_test_json_num(root, "demag_margin");
+    printf("# grand_key fem --json: demag_margin %.4f\n", m);
+    assert_true(m > 0.3 && m < 0.9);
+    cJSON_Delete(root);
+    free(out);
+    free(err);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_temperature),
+        cmocka_unit_test(test_demag_check),
+        cmocka_unit_test(test_run_exit),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
