@@ -395,6 +395,11 @@ typedef struct {
 } vc_fem_round_map;
 vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double current_A, int nx,
                                  int ny, vc_fem_round_map *map, vc_error *err);
+/* The same, and (vtu_path not NULL) the solution's mesh with |B| per node and per
+ * element as VTK (vc_mesh_write_vtu; ParaView), the planar `fem --vtk`'s fields. */
+vc_status vc_fem_round_map_solve_vtu(const vc_design *d, double position_m, double current_A,
+                                     int nx, int ny, vc_fem_round_map *map, const char *vtu_path,
+                                     vc_error *err);
 void vc_fem_round_map_free(vc_fem_round_map *map);
 /* Turns of a round design: coil.turns, or floor(fill_factor * depth * height / wire area). */
 double vc_fem_round_turns(const vc_design *d);

@@ -21,6 +21,31 @@ void vc_fem_round_map_free(vc_fem_round_map *map)
 vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double current_A, int nx,
                                  int ny, vc_fem_round_map *map, vc_error *err)
 {
+    return vc_fem_round_map_solve_vtu(d, position_m, current_A, nx, ny, map, NULL, err);
+}
+
+/* |B| per node and per element of the solution into a VTK file (ParaView). */
+static vc_status write_vtu(const vc_fem *f, const char *path, vc_error *err)
+{
+    const vc_mesh *m = vc_fem_mesh(f);
+    double *nb = malloc((size_t)m->n_nodes * sizeof *nb), *cb = malloc((size_t)m->n_tri * sizeof *cb);
+    vc_status st;
+    if (!nb || !cb) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (VTK)");
+    } else {
+        vc_fem_node_absB(f, nb);
+        vc_fem_element_absB(f, cb);
+        st = vc_mesh_write_vtu(m, path, "absB_T", nb, "absB_T", cb, err);
+    }
+    free(nb);
+    free(cb);
+    return st;
+}
+
+vc_status vc_fem_round_map_solve_vtu(const vc_design *d, double position_m, double current_A,
+                                     int nx, int ny, vc_fem_round_map *map, const char *vtu_path,
+                                     vc_error *err)
+{
     memset(map, 0, sizeof *map);
     if (nx < 2 || ny < 2 || nx > 2000 || ny > 2000)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "field map: %d x %d samples", nx, ny);
@@ -85,7 +110,8 @@ vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double c
     o.rtol = d->fem.newton_tol;
     o.max_newton = d->fem.newton_max_iter;
     vc_fem_solve_info info;
-    if ((st = vc_fem_solve(f, &o, &info, NULL, NULL, err)) != VC_OK)
+    if ((st = vc_fem_solve(f, &o, &info, NULL, NULL, err)) != VC_OK ||
+        (vtu_path && (st = write_vtu(f, vtu_path, err)) != VC_OK))
         goto done;
     size_t n = (size_t)nx * (size_t)ny;
     map->absB_T = malloc(n * sizeof *map->absB_T);

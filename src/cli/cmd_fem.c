@@ -27,9 +27,9 @@ static const char USAGE[] =
     "               `vcoil fit kfx`\n"
     "--csv F.csv    the sweep or stroke table, SI\n"
     "A round design (actuator.kind = round) is solved axisymmetric in (r, z): --position\n"
-    "moves the coil along z, --stroke gives Bl(x), Le(x), the reluctance force and X_Bl\n"
-    "(82 %), X_L (10 %), --current-sweep A:B:N the force F(i) at --position\n"
-    "(docs/round.md).\n";
+    "moves the coil along z, --vtk and --plot write the (r, z) field map, --stroke gives\n"
+    "Bl(x), Le(x), the reluctance force and X_Bl (82 %), X_L (10 %), --current-sweep A:B:N\n"
+    "the force F(i) at --position (docs/round.md).\n";
 
 typedef struct {
     vc_app_fem_opts fem;
@@ -138,6 +138,8 @@ static int round_current(const char *design, const vc_cli_common *c, const fem_o
     vc_error_clear(&err);
     if (!c1 || !c2)
         return vc_cli_usage("--current-sweep: '%s' is not FROM:TO:STEPS", o->isweep);
+    if (o->fem.vtk || o->fem.plot)
+        return vc_cli_usage("--vtk and --plot write one solve's field: not with --current-sweep");
     *c1 = *c2 = '\0';
     long k = strtol(c2 + 1, &end, 10);
     if (vc_units_parse(buf, VC_DIM_CURRENT, &a, &err) != VC_OK ||
