@@ -229,8 +229,10 @@ static void test_round_cli(void **state)
     cJSON_Delete(j);
     free(out);
     free(er);
+    /* the flat kind has its own F(i) (the half model, app_current.c) */
     assert_int_equal(vc_test_vcoil_run("fem data/designs/grand_key.ini --current-sweep -1A:1A:3",
-                                       &out, &er), 1);
+                                       &out, &er), 0);
+    assert_non_null(strstr(out, "flat, half model"));
     free(out);
     free(er);
     vc_design_free(&df);

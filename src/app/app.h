@@ -286,6 +286,18 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
 void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
 cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
 
+/* ---- Klippel's displacement limits (app_klippel.c): X_Bl (Bl down to 82 % of its
+ * value at sample i0), X_L (Le changed by 10 % from it; le may be NULL: NAN), the
+ * symmetry point of Bl(x) at the sweep's largest excursion; NAN: not reached ---- */
+typedef struct {
+    double X_Bl_lo_m, X_Bl_hi_m, X_L_lo_m, X_L_hi_m, x_sym_m;
+} vc_app_klippel;
+void vc_app_klippel_limits(const double *x, const double *bl, const double *le, int n, int i0,
+                           vc_app_klippel *k);
+/* (1/2) i^2 dL/dx at every sample (centred differences, one-sided at the ends). */
+void vc_app_reluctance_force(const double *x, const double *L, const double *i_A, int n,
+                             double *F);
+
 /* ---- fem --stroke: Kf over the stroke (paper Fig. 16) ---- */
 
 enum { VC_APP_STROKE_MAX = 200 };
@@ -307,6 +319,12 @@ typedef struct {
     int imax;              /* index of the largest Kf */
     double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
     double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
+    /* the large-signal figures (vc_app_klippel, referred to the sample nearest x = 0):
+     * Le(x) the incremental dpsi/di at the stroke's current (active length), the frozen
+     * secant beside it, the reluctance force (1/2) i^2 dLe/dx, X_Bl, X_L, x_sym */
+    double Le_H[VC_APP_STROKE_MAX], L_secant_H[VC_APP_STROKE_MAX], F_rel_N[VC_APP_STROKE_MAX];
+    int i0;
+    vc_app_klippel klippel;
 } vc_app_stroke_result;
 
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
@@ -375,12 +393,16 @@ typedef struct {
     double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
     double F_stress_N[VC_APP_STROKE_MAX];
     double Bl_N_per_A[VC_APP_STROKE_MAX]; /* the magnets' Bl(x) (Lorentz of 1 A) */
-    double Le_H[VC_APP_STROKE_MAX];       /* frozen incremental L(x) */
+    double Le_H[VC_APP_STROKE_MAX];       /* small-signal Le(x): dpsi/di at 0 A */
     double F_rel_N[VC_APP_STROKE_MAX];    /* (1/2) i^2 dLe/dx (centred differences) */
     double turns;
     int i0;                               /* the sample nearest the rest position */
     double X_Bl_lo_m, X_Bl_hi_m;          /* Bl down to 82 % of Bl(rest); NAN: not reached */
     double X_L_lo_m, X_L_hi_m;            /* Le changed by 10 % from Le(rest); NAN: not reached */
+    double Le_i_H[VC_APP_STROKE_MAX];     /* Le(x, i): dpsi/di at the stroke's current */
+    double L_secant_H[VC_APP_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
+    double x_sym_m;                       /* Bl's symmetry point (vc_app_klippel) */
+    double Bl_i_N_per_A[VC_APP_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
 } vc_app_round_stroke_result;
 
 /* Bl(x), Le(x), the force at the current (design current when 0) and the
@@ -399,6 +421,8 @@ typedef struct {
     double i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX], F_stress_N[VC_APP_STROKE_MAX];
     double Bl_eff_N_per_A[VC_APP_STROKE_MAX]; /* F(i) / i (NAN at i = 0) */
     double Bl0_N_per_A;                       /* the magnets' Bl at this position */
+    double Le_H[VC_APP_STROKE_MAX];           /* Le(i): dpsi/di at each current */
+    int flat;                                 /* 1: a flat design's (vc_app_flat_current) */
 } vc_app_round_current_result;
 
 /* F(i) at one position (o->fem.position_m) for steps currents from i_from to
@@ -410,6 +434,12 @@ vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, dou
                                vc_app_round_current_result *r, vc_error *err);
 void vc_app_round_current_render_text(FILE *fp, const char *design,
                                       const vc_app_round_current_result *r);
+/* The same for a flat design (app_current.c): the half model (magnets and coil solved
+ * together) at o->position_m; Bl0 the magnets' Kf there (a solve at 0 A), Le(i) the
+ * active length's incremental L (L_incremental_H, no end turns). */
+vc_status vc_app_flat_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
+                              double i_to_A, int steps, const char *csv,
+                              vc_app_round_current_result *r, vc_error *err);
 cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
 

@@ -396,6 +396,17 @@ static double stroke_limit(const double *x, const double *kf, int n, int imax, i
     return NAN;
 }
 
+/* Le(x), the reluctance force and Klippel's limits from the stroke's samples. */
+static void stroke_large_signal(vc_app_stroke_result *r)
+{
+    r->i0 = 0;
+    for (int i = 1; i < r->n; i++)
+        if (fabs(r->x_m[i]) < fabs(r->x_m[r->i0]))
+            r->i0 = i;
+    vc_app_reluctance_force(r->x_m, r->Le_H, r->i_A, r->n, r->F_rel_N);
+    vc_app_klippel_limits(r->x_m, r->Kf_N_per_A, r->Le_H, r->n, r->i0, &r->klippel);
+}
+
 static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc_error *err)
 {
     int n = r->n;
@@ -404,22 +415,32 @@ static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc
         xm[i] = r->x_m[i] * 1e3;
         lim[i] = 0.82 * r->Kf_N_per_A[r->imax];
     }
+    double le[VC_APP_STROKE_MAX], ls[VC_APP_STROKE_MAX];
+    for (int i = 0; i < n; i++) {
+        le[i] = r->Le_H[i] * 1e3;
+        ls[i] = r->L_secant_H[i] * 1e3;
+    }
     vc_series sk[2] = {{"Kf (Lorentz)", xm, r->Kf_N_per_A, n, VC_LINE_SOLID, 3},
                        {"82 % of the maximum", xm, lim, n, VC_LINE_DASHED, 7}};
-    vc_panel pn[1] = {{"Kf (N/A)", sk, 2, 0}};
-    vc_figure f = {"Kf over the stroke (FEM; paper Fig. 16)", "coil position x (mm)", 900, 500, 0};
-    return vc_plot_panels(path, &f, pn, 1, err);
+    vc_series sl[2] = {{"Le = dpsi/di (incremental)", xm, le, n, VC_LINE_SOLID, 4},
+                       {"frozen secant", xm, ls, n, VC_LINE_DASHED, 2}};
+    vc_panel pn[2] = {{"Kf (N/A)", sk, 2, 0}, {"Le, active length (mH)", sl, 2, 0}};
+    vc_figure f = {"Kf(x) and Le(x) over the stroke (FEM; paper Fig. 16)", "coil position x (mm)",
+                   900, 800, 0};
+    return vc_plot_panels(path, &f, pn, 2, err);
 }
 
 static vc_status stroke_csv(const char *path, const vc_app_stroke_result *r, vc_error *err)
 {
-    enum { NC = 5 };
+    enum { NC = 8 };
     double rows[VC_APP_STROKE_MAX * NC];
     for (int i = 0; i < r->n; i++) {
-        double v[NC] = {r->x_m[i], r->i_A[i], r->F_N[i], r->F_stress_N[i], r->Kf_N_per_A[i]};
+        double v[NC] = {r->x_m[i],        r->i_A[i], r->F_N[i],        r->F_stress_N[i],
+                        r->Kf_N_per_A[i], r->Le_H[i], r->L_secant_H[i], r->F_rel_N[i]};
         memcpy(&rows[i * NC], v, sizeof v);
     }
-    const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A"};
+    const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A", "Le_H", "L_secant_H",
+                             "F_reluctance_N"};
     return vc_csv_write(path, "vcoil fem --stroke: FEM force over the stroke (fit with vcoil fit kfx)",
                         names, NC, rows, r->n, err);
 }
@@ -456,8 +477,11 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
         r->Kf_N_per_A[i] = in.current_A != 0 ? out.force_N / in.current_A : (double)NAN;
         if (r->Kf_N_per_A[i] > r->Kf_N_per_A[r->imax])
             r->imax = i;
+        r->Le_H[i] = out.L_incremental_H;
+        r->L_secant_H[i] = out.L_H;
         r->n = i + 1;
     }
+    stroke_large_signal(r);
     const double *kf = r->Kf_N_per_A;
     r->loss_lo = 1 - kf[0] / kf[r->imax];
     r->loss_hi = 1 - kf[n - 1] / kf[r->imax];
@@ -469,18 +493,47 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
     return st;
 }
 
+static void mm_or(char *buf, size_t size, double x)
+{
+    if (isnan(x))
+        snprintf(buf, size, "beyond the sweep");
+    else
+        snprintf(buf, size, "%+.3f mm", x * 1e3);
+}
+
+/* Klippel's limits referred to the rest position (vc_app_klippel). */
+static void stroke_limits_text(FILE *hum, const vc_app_stroke_result *r)
+{
+    const vc_app_klippel *k = &r->klippel;
+    char a[32], b[32];
+    mm_or(a, sizeof a, k->X_Bl_lo_m);
+    mm_or(b, sizeof b, k->X_Bl_hi_m);
+    fprintf(hum, "  X_Bl (Kf at 82 %% of %.4f N/A at %.3g mm)   %s and %s\n", r->Kf_N_per_A[r->i0],
+            r->x_m[r->i0] * 1e3, a, b);
+    mm_or(a, sizeof a, k->X_L_lo_m);
+    mm_or(b, sizeof b, k->X_L_hi_m);
+    fprintf(hum, "  X_L  (Le changed by 10 %%)                   %s and %s\n", a, b);
+    mm_or(a, sizeof a, k->x_sym_m);
+    fprintf(hum, "  symmetry point of Kf(x)                     %s\n", a);
+}
+
 void vc_app_stroke_render_text(FILE *hum, const char *design, const vc_app_stroke_result *r)
 {
     int n = r->n, imax = r->imax;
     const double *x = r->x_m, *kf = r->Kf_N_per_A;
     fprintf(hum, "Kf over the stroke of %s (%s model, %.4g A through %.0f turns; paper Fig. 16)\n",
             design, r->symmetry, r->i_A[0], r->turns);
-    fprintf(hum, "  %8s %10s %10s %10s %8s\n", "x mm", "F_N", "F_stress_N", "Kf_N/A", "Kf/max");
+    fprintf(hum, "  %8s %10s %10s %10s %8s %10s %10s %11s\n", "x mm", "F_N", "F_stress_N", "Kf_N/A",
+            "Kf/max", "Le mH", "secant mH", "F_rel N");
     char b1[32], b2[32];
     for (int i = 0; i < n; i++) /* Kf = F / i is undefined at 0 A: "-" */
-        fprintf(hum, "  %8.3f %10.4f %10.4f %s %s\n", x[i] * 1e3, r->F_N[i], r->F_stress_N[i],
-                vc_app_fmt(b1, sizeof b1, "%10.4f", kf[i], "-"),
-                vc_app_fmt(b2, sizeof b2, "%7.2f%%", 100 * kf[i] / kf[imax], "- "));
+        fprintf(hum, "  %8.3f %10.4f %10.4f %s %s %10.4f %10.4f %11.5f\n", x[i] * 1e3, r->F_N[i],
+                r->F_stress_N[i], vc_app_fmt(b1, sizeof b1, "%10.4f", kf[i], "-"),
+                vc_app_fmt(b2, sizeof b2, "%7.2f%%", 100 * kf[i] / kf[imax], "- "),
+                r->Le_H[i] * 1e3, r->L_secant_H[i] * 1e3, r->F_rel_N[i]);
+    fprintf(hum, "  Le: dpsi/di at the stroke's current (active length; + the end turns for the "
+                 "whole coil), secant: the frozen-permeability L\n");
+    stroke_limits_text(hum, r);
     if (!isfinite(kf[imax])) {
         fprintf(hum, "  no Kf at %.4g A: F is the force without current (cogging)\n", r->i_A[0]);
         return;
@@ -509,6 +562,9 @@ cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
         vc_app_json_num(j, "F_N", r->F_N[i]);
         vc_app_json_num(j, "F_stress_N", r->F_stress_N[i]);
         vc_app_json_num(j, "Kf_N_per_A", r->Kf_N_per_A[i]);
+        vc_app_json_num(j, "L_incremental_H", r->Le_H[i]);
+        vc_app_json_num(j, "L_secant_H", r->L_secant_H[i]);
+        vc_app_json_num(j, "F_reluctance_N", r->F_rel_N[i]);
         cJSON_AddItemToArray(arr, j);
     }
     vc_app_json_num(root, "Kf_max_N_per_A", r->Kf_N_per_A[r->imax]);
@@ -517,6 +573,11 @@ cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
     vc_app_json_num(root, "loss_x_max", r->loss_hi);
     vc_app_json_num(root, "x_limit_lo_m", r->x_limit_lo_m); /* null when not reached */
     vc_app_json_num(root, "x_limit_hi_m", r->x_limit_hi_m);
+    vc_app_json_num(root, "X_Bl_lo_m", r->klippel.X_Bl_lo_m);
+    vc_app_json_num(root, "X_Bl_hi_m", r->klippel.X_Bl_hi_m);
+    vc_app_json_num(root, "X_L_lo_m", r->klippel.X_L_lo_m);
+    vc_app_json_num(root, "X_L_hi_m", r->klippel.X_L_hi_m);
+    vc_app_json_num(root, "x_sym_m", r->klippel.x_sym_m);
     return root;
 }
 

@@ -123,31 +123,20 @@ cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r)
     return j;
 }
 
-/* Where y crosses `target` walking from i0 in direction dir (linear
- * interpolation), NAN when it does not within the samples. */
-static double crossing(const double *x, const double *y, int n, int i0, int dir, double target)
-{
-    for (int i = i0; i + dir >= 0 && i + dir < n; i += dir) {
-        int j = i + dir;
-        if ((y[i] - target) * (y[j] - target) <= 0.0 && y[i] != y[j])
-            return x[i] + (x[j] - x[i]) * (target - y[i]) / (y[j] - y[i]);
-    }
-    return NAN;
-}
-
 static vc_status round_csv(const char *path, const vc_app_round_stroke_result *r, vc_error *err)
 {
-    enum { NC = 7 };
+    enum { NC = 9 };
     double *rows = malloc((size_t)r->n * NC * sizeof *rows);
     if (!rows)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     for (int i = 0; i < r->n; i++) {
         double v[NC] = {r->x_m[i],        r->i_A[i], r->F_N[i],    r->F_stress_N[i],
-                        r->Bl_N_per_A[i], r->Le_H[i], r->F_rel_N[i]};
+                        r->Bl_N_per_A[i], r->Le_H[i], r->F_rel_N[i], r->Le_i_H[i],
+                        r->L_secant_H[i]};
         memcpy(&rows[i * NC], v, sizeof v);
     }
     const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A", "Le_H",
-                             "F_reluctance_N"};
+                             "F_reluctance_N", "Le_i_H", "L_secant_H"};
     vc_status st = vc_csv_write(path,
                                 "vcoil fem --stroke (round): Bl(x) = Kf_N_per_A, Le(x), force "
                                 "and reluctance force (fit with vcoil fit kfx)",
@@ -163,7 +152,8 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
     if (o->steps < 3 || o->steps > VC_APP_STROKE_MAX || !(o->x_to_m > o->x_from_m))
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "stroke: 3..%d steps from < to",
                             VC_APP_STROKE_MAX);
-    int n = o->steps, design_i = o->fem.current_A == 0.0 || o->fem.current_design;
+    int n = o->steps;
+    int design_i = (o->fem.current_A == 0.0 && !o->zero_current) || o->fem.current_design;
     for (int i = 0; i < n; i++) {
         double x = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
         vc_fem_round_out out;
@@ -177,28 +167,25 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
         r->F_N[i] = out.force_N;
         r->F_stress_N[i] = out.force_stress_N;
         r->Bl_N_per_A[i] = out.Kf_N_per_A;
-        r->Le_H[i] = out.L_H;
+        r->Le_H[i] = out.L_incremental_0_H;
+        r->Le_i_H[i] = out.L_incremental_H;
+        r->Bl_i_N_per_A[i] = out.current_A != 0.0 ? out.force_N / out.current_A : (double)NAN;
+        r->L_secant_H[i] = out.L_H;
         r->turns = out.turns;
         if (fabs(x) < fabs(r->x_m[r->i0]))
             r->i0 = i;
         r->n = i + 1;
     }
-    /* reluctance force by virtual work at constant current (Woodson & Melcher,
-     * Electromechanical Dynamics, 3.1): (1/2) i^2 dL/dx */
-    for (int i = 0; i < n; i++) {
-        int a = i > 0 ? i - 1 : i, b = i < n - 1 ? i + 1 : i;
-        double dLdx = (r->Le_H[b] - r->Le_H[a]) / (r->x_m[b] - r->x_m[a]);
-        r->F_rel_N[i] = 0.5 * r->i_A[i] * r->i_A[i] * dLdx;
-    }
-    double bl0 = r->Bl_N_per_A[r->i0], le0 = r->Le_H[r->i0];
-    r->X_Bl_lo_m = crossing(r->x_m, r->Bl_N_per_A, n, r->i0, -1, 0.82 * bl0);
-    r->X_Bl_hi_m = crossing(r->x_m, r->Bl_N_per_A, n, r->i0, +1, 0.82 * bl0);
-    /* X_L: the first side change of 10 % either way */
-    double rel[VC_APP_STROKE_MAX];
-    for (int i = 0; i < n; i++)
-        rel[i] = fabs(r->Le_H[i] / le0 - 1);
-    r->X_L_lo_m = crossing(r->x_m, rel, n, r->i0, -1, 0.10);
-    r->X_L_hi_m = crossing(r->x_m, rel, n, r->i0, +1, 0.10);
+    /* the reluctance force to second order in i: the coenergy's i^2 term is
+     * (1/2) Le(x, 0) i^2, so F_even = (1/2) i^2 dLe(x, 0)/dx (the small-signal Le) */
+    vc_app_reluctance_force(r->x_m, r->Le_H, r->i_A, n, r->F_rel_N);
+    vc_app_klippel k;
+    vc_app_klippel_limits(r->x_m, r->Bl_N_per_A, r->Le_H, n, r->i0, &k);
+    r->X_Bl_lo_m = k.X_Bl_lo_m;
+    r->X_Bl_hi_m = k.X_Bl_hi_m;
+    r->X_L_lo_m = k.X_L_lo_m;
+    r->X_L_hi_m = k.X_L_hi_m;
+    r->x_sym_m = k.x_sym_m;
     return o->csv ? round_csv(o->csv, r, err) : VC_OK;
 }
 
@@ -214,12 +201,17 @@ void vc_app_round_stroke_render_text(FILE *hum, const char *design,
                                      const vc_app_round_stroke_result *r)
 {
     fprintf(hum, "Bl(x), Le(x) of %s (round, %.0f turns, %d positions)\n", design, r->turns, r->n);
-    fprintf(hum, "  %9s %9s %10s %10s %10s %10s %12s\n", "x (mm)", "i (A)", "F (N)", "F_st (N)",
-            "Bl (N/A)", "Le (mH)", "F_rel (N)");
+    fprintf(hum, "  %9s %9s %10s %10s %10s %10s %10s %10s %10s %12s\n", "x (mm)", "i (A)",
+            "F (N)", "F_st (N)", "Bl (N/A)", "F/i (N/A)", "Le (mH)", "Le(i) mH", "secant mH",
+            "F_rel (N)");
     for (int i = 0; i < r->n; i++)
-        fprintf(hum, "  %9.3f %9.4f %10.4f %10.4f %10.4f %10.4f %12.5f\n", r->x_m[i] * 1e3,
-                r->i_A[i], r->F_N[i], r->F_stress_N[i], r->Bl_N_per_A[i], r->Le_H[i] * 1e3,
+        fprintf(hum, "  %9.3f %9.4f %10.4f %10.4f %10.4f %10.4f %10.4f %10.4f %10.4f %12.5f\n",
+                r->x_m[i] * 1e3, r->i_A[i], r->F_N[i], r->F_stress_N[i], r->Bl_N_per_A[i],
+                r->Bl_i_N_per_A[i], r->Le_H[i] * 1e3, r->Le_i_H[i] * 1e3, r->L_secant_H[i] * 1e3,
                 r->F_rel_N[i]);
+    fprintf(hum, "  Bl: the magnets' (small signal), F/i: Bl(x, i) at the stroke's current; Le: "
+                 "dpsi/di at 0 A, Le(i) at the current; secant: the coil alone with the iron "
+                 "frozen at the magnets' point\n");
     char a[32], b[32], c[32], e[32];
     mm_or_none(a, sizeof a, r->X_Bl_lo_m);
     mm_or_none(b, sizeof b, r->X_Bl_hi_m);
@@ -227,6 +219,8 @@ void vc_app_round_stroke_render_text(FILE *hum, const char *design,
     mm_or_none(e, sizeof e, r->X_L_hi_m);
     fprintf(hum, "  X_Bl (Bl at 82 %% of %.4f N/A)   %s and %s\n", r->Bl_N_per_A[r->i0], a, b);
     fprintf(hum, "  X_L  (Le changed by 10 %%)        %s and %s\n", c, e);
+    mm_or_none(a, sizeof a, r->x_sym_m);
+    fprintf(hum, "  symmetry point of Bl(x)          %s\n", a);
 }
 
 cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r)
@@ -238,6 +232,7 @@ cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r)
     vc_app_json_num(j, "X_Bl_hi_m", r->X_Bl_hi_m);
     vc_app_json_num(j, "X_L_lo_m", r->X_L_lo_m);
     vc_app_json_num(j, "X_L_hi_m", r->X_L_hi_m);
+    vc_app_json_num(j, "x_sym_m", r->x_sym_m);
     cJSON *pts = cJSON_AddArrayToObject(j, "points");
     for (int i = 0; i < r->n; i++) {
         cJSON *p = cJSON_CreateObject();
@@ -247,6 +242,9 @@ cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r)
         vc_app_json_num(p, "force_stress_N", r->F_stress_N[i]);
         vc_app_json_num(p, "Kf_N_per_A", r->Bl_N_per_A[i]);
         vc_app_json_num(p, "L_H", r->Le_H[i]);
+        vc_app_json_num(p, "L_incremental_H", r->Le_i_H[i]);
+        vc_app_json_num(p, "Bl_i_N_per_A", r->Bl_i_N_per_A[i]);
+        vc_app_json_num(p, "L_secant_H", r->L_secant_H[i]);
         vc_app_json_num(p, "F_reluctance_N", r->F_rel_N[i]);
         cJSON_AddItemToArray(pts, p);
     }
@@ -274,18 +272,19 @@ vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, dou
         r->F_N[k] = out.force_N;
         r->F_stress_N[k] = out.force_stress_N;
         r->Bl_eff_N_per_A[k] = i != 0.0 ? out.force_N / i : (double)NAN;
+        r->Le_H[k] = out.L_incremental_H;
         r->Bl0_N_per_A = out.Kf_N_per_A;
         r->n = k + 1;
     }
     if (!csv)
         return VC_OK;
-    enum { NC = 4 };
+    enum { NC = 5 };
     double rows[VC_APP_STROKE_MAX * NC];
     for (int k = 0; k < r->n; k++) {
-        double v[NC] = {r->i_A[k], r->F_N[k], r->F_stress_N[k], r->Bl_eff_N_per_A[k]};
+        double v[NC] = {r->i_A[k], r->F_N[k], r->F_stress_N[k], r->Bl_eff_N_per_A[k], r->Le_H[k]};
         memcpy(&rows[k * NC], v, sizeof v);
     }
-    const char *names[NC] = {"i_A", "F_N", "F_stress_N", "Bl_eff_N_per_A"};
+    const char *names[NC] = {"i_A", "F_N", "F_stress_N", "Bl_eff_N_per_A", "Le_H"};
     return vc_csv_write(csv, "vcoil fem --current-sweep (round): F(i) at one position", names,
                         NC, rows, r->n, err);
 }
@@ -293,18 +292,19 @@ vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, dou
 void vc_app_round_current_render_text(FILE *hum, const char *design,
                                       const vc_app_round_current_result *r)
 {
-    fprintf(hum, "F(i) of %s (round, coil at %.3g mm; magnets' Bl %.4f N/A)\n", design,
-            r->position_m * 1e3, r->Bl0_N_per_A);
-    fprintf(hum, "  %9s %10s %10s %12s\n", "i (A)", "F (N)", "F_st (N)", "F/i (N/A)");
+    fprintf(hum, "F(i) of %s (%s, coil at %.3g mm; magnets' Bl %.4f N/A)\n", design,
+            r->flat ? "flat, half model" : "round", r->position_m * 1e3, r->Bl0_N_per_A);
+    fprintf(hum, "  %9s %10s %10s %12s %12s\n", "i (A)", "F (N)", "F_st (N)", "F/i (N/A)",
+            "Le(i) (mH)");
     for (int k = 0; k < r->n; k++)
-        fprintf(hum, "  %9.4f %10.4f %10.4f %12.4f\n", r->i_A[k], r->F_N[k], r->F_stress_N[k],
-                r->Bl_eff_N_per_A[k]);
+        fprintf(hum, "  %9.4f %10.4f %10.4f %12.4f %12.4f\n", r->i_A[k], r->F_N[k],
+                r->F_stress_N[k], r->Bl_eff_N_per_A[k], r->Le_H[k] * 1e3);
 }
 
 cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r)
 {
     cJSON *j = cJSON_CreateObject();
-    cJSON_AddStringToObject(j, "kind", "round");
+    cJSON_AddStringToObject(j, "kind", r->flat ? "flat" : "round");
     vc_app_json_num(j, "position_m", r->position_m);
     vc_app_json_num(j, "Kf_N_per_A", r->Bl0_N_per_A);
     cJSON *pts = cJSON_AddArrayToObject(j, "points");
@@ -314,6 +314,7 @@ cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r)
         vc_app_json_num(p, "force_N", r->F_N[k]);
         vc_app_json_num(p, "force_stress_N", r->F_stress_N[k]);
         vc_app_json_num(p, "Bl_eff_N_per_A", r->Bl_eff_N_per_A[k]);
+        vc_app_json_num(p, "L_incremental_H", r->Le_H[k]);
         cJSON_AddItemToArray(pts, p);
     }
     return j;

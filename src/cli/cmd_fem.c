@@ -127,37 +127,45 @@ static int round_stroke(const char *design, const vc_cli_common *c, const vc_app
     return rc;
 }
 
-/* --current-sweep A:B:N on a round design: F(i) at one position. */
-static int round_current(const char *design, const vc_cli_common *c, const fem_opts *o)
+static int parse_currents(const char *spec, double *a, double *b, int *n)
 {
     char buf[200];
-    snprintf(buf, sizeof buf, "%s", o->isweep);
+    snprintf(buf, sizeof buf, "%s", spec);
     char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL, *end;
-    double a, b;
     vc_error err;
-    vc_error_clear(&err);
     if (!c1 || !c2)
-        return vc_cli_usage("--current-sweep: '%s' is not FROM:TO:STEPS", o->isweep);
-    if (o->fem.vtk || o->fem.plot)
-        return vc_cli_usage("--vtk and --plot write one solve's field: not with --current-sweep");
+        return -1;
     *c1 = *c2 = '\0';
     long k = strtol(c2 + 1, &end, 10);
-    if (vc_units_parse(buf, VC_DIM_CURRENT, &a, &err) != VC_OK ||
-        vc_units_parse(c1 + 1, VC_DIM_CURRENT, &b, &err) != VC_OK || *end || k < 2 || k > 200 ||
-        !(b > a))
+    if (vc_units_parse(buf, VC_DIM_CURRENT, a, &err) != VC_OK ||
+        vc_units_parse(c1 + 1, VC_DIM_CURRENT, b, &err) != VC_OK || *end || k < 2 || k > 200 ||
+        !(*b > *a))
+        return -1;
+    *n = (int)k;
+    return 0;
+}
+
+/* --current-sweep A:B:N: F(i), F/i and Le(i) at one position (both kinds). */
+static int do_current(const char *design, const vc_cli_common *c, const fem_opts *o)
+{
+    double a, b;
+    int k;
+    vc_error err;
+    vc_error_clear(&err);
+    if (o->fem.vtk || o->fem.plot)
+        return vc_cli_usage("--vtk and --plot write one solve's field: not with --current-sweep");
+    if (parse_currents(o->isweep, &a, &b, &k) != 0)
         return vc_cli_usage("--current-sweep: '%s' is not FROM:TO:STEPS (currents, FROM < TO, "
                             "2..200 steps)", o->isweep);
     vc_design_file *df = NULL;
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
-    if (df->d.actuator.kind != VC_KIND_ROUND) {
-        vc_design_free(&df);
-        return vc_cli_usage("--current-sweep: for round designs (actuator.kind = round)");
-    }
+    int round = df->d.actuator.kind == VC_KIND_ROUND;
     vc_app_round_current_result *r = malloc(sizeof *r);
-    vc_status st = r ? vc_app_round_current(&df->d, &o->fem, a, b, (int)k, o->csv, r, &err)
-                     : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = !r ? vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory")
+                   : round ? vc_app_round_current(&df->d, &o->fem, a, b, k, o->csv, r, &err)
+                           : vc_app_flat_current(&df->d, &o->fem, a, b, k, o->csv, r, &err);
     vc_design_free(&df);
     if (st == VC_OK)
         vc_app_round_current_render_text(vc_cli_text(c), design, r);
@@ -200,6 +208,56 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
     return rc;
 }
 
+/* --stroke with --current-sweep: Bl(x, i) and Le(x, i), one stroke per current, each
+ * with its X_Bl, X_L and symmetry point (both kinds). */
+static int stroke_map(const char *design, const vc_cli_common *c, const fem_opts *o)
+{
+    double a, b;
+    int k;
+    if (parse_currents(o->isweep, &a, &b, &k) != 0 || k > 20)
+        return vc_cli_usage("--current-sweep: '%s' is not FROM:TO:STEPS (currents, FROM < TO, "
+                            "2..20 steps with --stroke)", o->isweep);
+    if (o->fem.vtk || o->fem.plot || o->csv)
+        return vc_cli_usage("--stroke with --current-sweep prints the map: no --vtk, --plot, --csv");
+    vc_app_stroke_opts so = {o->fem, 0, 0, 0, NULL, NULL, 0};
+    if (parse_stroke(o->stroke, &so.x_from_m, &so.x_to_m, &so.steps) != 0)
+        return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths, FROM < TO, 2..200 steps)",
+                            o->stroke);
+    vc_design_file *df = NULL;
+    int rc = vc_cli_load_design(design, c, &df);
+    if (rc)
+        return rc;
+    int round = df->d.actuator.kind == VC_KIND_ROUND;
+    vc_app_stroke_result *fr = malloc(sizeof *fr);
+    vc_app_round_stroke_result *rr = malloc(sizeof *rr);
+    vc_error err;
+    vc_error_clear(&err);
+    vc_status st = fr && rr ? VC_OK : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    cJSON *j = cJSON_CreateObject(), *arr = cJSON_AddArrayToObject(j, "currents");
+    for (int q = 0; q < k && st == VC_OK; q++) {
+        so.fem.current_design = 0;
+        so.fem.current_A = a + (b - a) * q / (k - 1);
+        so.zero_current = so.fem.current_A == 0.0;
+        st = round ? vc_app_round_stroke(&df->d, &so, rr, &err) : vc_app_stroke(&df->d, &so, fr, &err);
+        if (st != VC_OK)
+            break;
+        FILE *t = vc_cli_text(c);
+        if (round)
+            vc_app_round_stroke_render_text(t, design, rr);
+        else
+            vc_app_stroke_render_text(t, design, fr);
+        cJSON *p = round ? vc_app_round_stroke_render_json(rr) : vc_app_stroke_render_json(fr);
+        vc_app_json_num(p, "current_A", so.fem.current_A);
+        cJSON_AddItemToArray(arr, p);
+    }
+    vc_design_free(&df);
+    free(fr);
+    free(rr);
+    if (st != VC_OK || !c->json)
+        cJSON_Delete(j);
+    return vc_cli_done(st, &err, st == VC_OK && c->json ? j : NULL);
+}
+
 int vc_cli_fem(int argc, char **argv)
 {
     static const char *const own[] = {"--symmetry", "--current", "--position", "--vtk",
@@ -214,8 +272,10 @@ int vc_cli_fem(int argc, char **argv)
         return rc;
     if (o.sweep && o.stroke)
         return vc_cli_usage("--sweep and --stroke: one at a time");
+    if (o.isweep && o.stroke)
+        return stroke_map(c.pos[0], &c, &o);
     if (o.isweep)
-        return round_current(c.pos[0], &c, &o);
+        return do_current(c.pos[0], &c, &o);
     if (o.sweep)
         return do_sweep(c.pos[0], &c, &o);
     if (o.stroke)
