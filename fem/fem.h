@@ -281,6 +281,10 @@ typedef struct {
     const vc_fem_bh *iron;  /* iron curve (borrowed), or NULL to read iron_path */
     const char *iron_path;  /* B-H CSV, used when iron == NULL */
     double iron_mu_r;       /* > 0: linear iron of this mu_r instead of the curve (iron.mu_r) */
+    double magnet_length_m; /* the magnets' length along the key, for Kf_end_N_per_A;
+                               0: the active length */
+    double iron_length_m;   /* the iron's; 0: the magnets' (another: VC_ERR_INPUT, the end
+                               model has the iron ending with the magnets) */
     double Br_T, mu_rec;    /* magnets */
     double turns;           /* N */
     double current_A;       /* I through the N turns; 0: magnets only */
@@ -421,6 +425,25 @@ double vc_fem_end_turn_L_n(double turns, double length_m, double window_m, doubl
 /* The same with ny = 32. */
 double vc_fem_end_turn_L(double turns, double length_m, double window_m, double h_m, double t_m);
 
+/* ------------------------------------------ Kf along the key (fem_endeffect.c)
+ * The planar Kf corrected for the turns' straight parts (nested, l - h_b + 2u long)
+ * against magnets of length magnet_length_m along the key, with the fringe beyond
+ * their ends taken from the planar field's own end at the magnets' top (where the
+ * magnets and the iron end together; docs/fem.md, "Kf along the key"). On the
+ * engine's (magnets') solution; the upper bundle spans bundle_x_m across the gap and
+ * bundle_y_m in height, the magnets end at magnet_top_y_m. */
+typedef struct {
+    double bundle_x_m[2], bundle_y_m[2];
+    double magnet_top_y_m, magnet_height_m, gap_m; /* gap: magnet face to face */
+    double active_length_m, magnet_length_m;
+} vc_fem_end_in;
+typedef struct {
+    double factor;   /* Kf / Kf_planar */
+    double b_end;    /* b(z) at the magnets' end (1/2 by the model's symmetry) */
+} vc_fem_end_out;
+vc_status vc_fem_end_effect(vc_fem *f, const vc_fem_end_in *in, vc_fem_end_out *out,
+                            vc_error *err);
+
 typedef struct vc_fem_actuator vc_fem_actuator; /* mesh + engines, for plots, VTK, sweeps */
 
 typedef struct {
@@ -464,6 +487,9 @@ typedef struct {
     double mesh_s, solve_s; /* wall times; solve_s includes the coarse mesh and solve of
                                the nested start */
     int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */
+    /* Kf along the key (vc_fem_end_effect on the main field): Kf_N_per_A times the
+     * factor; NaN for a row of keys (fem.keys > 1: not modelled) */
+    double Kf_end_N_per_A, Kf_end_factor, end_b_end;
     /* The magnets' worst reverse field (vc_fem_magnet_reverse_H) in the field at the
      * current: the coupled field (half, full), or in the quarter model the magnets'
      * field plus and minus the frozen coil field at current_A (the two signs are the

@@ -212,6 +212,12 @@ static vc_status check_in(const vc_fem_actuator_in *in, vc_error *err)
     if (!(in->Br_T >= 0.0 && in->Br_T < 3.0) || !(in->mu_rec >= 1.0 && in->mu_rec < 10.0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "fem: Br %g T or mu_rec %g out of range", in->Br_T, in->mu_rec);
+    double lm = in->magnet_length_m > 0 ? in->magnet_length_m : in->length_m;
+    if (in->iron_length_m > 0 && fabs(in->iron_length_m - lm) > 1e-9)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "fem: iron.length %g mm differs from the magnets' %g mm: the end "
+                            "model along the key has the iron ending with the magnets",
+                            in->iron_length_m * 1e3, lm * 1e3);
     if (in->open_boundary && !in->geom.outer_circle)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "fem: the open boundary needs a circular outer boundary");
@@ -501,6 +507,29 @@ static vc_status magnet_field(const run_ctx *c, const double *A_main, vc_fem_act
     return st;
 }
 
+/* 5c. Kf along the key: the turns' overlap with the magnets and their ends' fringe
+ * (fem_endeffect.c), from the main field's profile at the magnets' top end. */
+static vc_status end_effect(const run_ctx *c, vc_fem_actuator_out *out, vc_error *err)
+{
+    const vc_mesh_geom *g = &c->a->geom;
+    out->Kf_end_N_per_A = out->Kf_end_factor = out->end_b_end = NAN;
+    if (c->nk > 1)
+        return VC_OK;
+    double yb = c->a->layout.bundle_y_m;
+    vc_fem_end_in ei = {{1e-9, 0.5 * g->coil_thickness - 1e-9},
+                        {yb - 0.5 * g->coil_height, yb + 0.5 * g->coil_height},
+                        0.5 * g->magnet_gap + g->magnet_height, g->magnet_height,
+                        g->coil_thickness + 2 * g->coil_clearance, c->l,
+                        c->in->magnet_length_m > 0 ? c->in->magnet_length_m : c->l};
+    vc_fem_end_out eo;
+    vc_status st = vc_fem_end_effect(c->a->fem, &ei, &eo, err);
+    if (st != VC_OK)
+        return st;
+    out->Kf_end_factor = eo.factor;
+    out->end_b_end = eo.b_end;
+    return VC_OK;
+}
+
 /* 6. the magnets' own linkage with the coil (half and full models with current:
  * a magnets-only solve from the main field; without current the main field is
  * the magnets' own). */
@@ -556,6 +585,7 @@ static void finish(const run_ctx *c, double psi_main, vc_fem_actuator_out *out)
                                              g->coil_thickness);
     out->L_total_H = out->L_H + out->L_end_H;
     out->L_incremental_total_H = out->L_incremental_H + out->L_end_H;
+    out->Kf_end_N_per_A = out->Kf_N_per_A * out->Kf_end_factor;
 }
 
 static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
@@ -569,6 +599,7 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
     c.log = log;
     c.user = user;
     if ((st = main_field(&c, out, err)) != VC_OK || (st = gap_figures(&c, out, err)) != VC_OK ||
+        (st = end_effect(&c, out, err)) != VC_OK ||
         (st = iron_figures(&c, out, err)) != VC_OK ||
         (st = main_forces(&c, out, &psi_main, err)) != VC_OK)
         return st;

@@ -35,6 +35,8 @@ vc_status vc_fem_actuator_in_from_design(const vc_design *d, const vc_fem_design
     in->mesh.size_scale = d->fem.size_scale;
     in->iron_path = iron_path;
     in->iron_mu_r = d->iron.mu_r;
+    in->magnet_length_m = d->magnet.length_m;
+    in->iron_length_m = d->iron.length_m;
     in->Br_T = vc_design_magnet_br(d); /* at magnet.temperature */
     in->mu_rec = d->magnet.mu_rec;
     in->turns = a.N;

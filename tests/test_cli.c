@@ -203,7 +203,11 @@ static void test_run_writes_outputs(void **state)
     /* Kf over the stroke peaks at rest with the value of the separate FEM solve, and the
      * header carries its table for the compensation */
     const cJSON *fs = cJSON_GetObjectItem(j, "fem_stroke");
-    assert_true(vc_test_reldiff(vc_test_json_num(fs, "Kf_max_N_per_A"), kf_fem) < 1e-3);
+    double kf_planar = vc_test_json_num(cJSON_GetObjectItem(j, "fem"), "Kf_planar_N_per_A");
+    assert_true(vc_test_reldiff(vc_test_json_num(fs, "Kf_max_N_per_A"), kf_planar) < 1e-3);
+    /* the plant's table is the stroke's Kf with the end effect along the key */
+    const cJSON *p0 = cJSON_GetArrayItem(cJSON_GetObjectItem(fs, "points"), 8);
+    assert_true(vc_test_reldiff(vc_test_json_num(p0, "Kf_end_N_per_A"), kf_fem) < 1e-3);
     assert_true(fabs(vc_test_json_num(fs, "x_max_m")) < 1e-9);
     char *hdr = NULL;
     snprintf(path, sizeof path, "%s/out/actuator_params.h", dir);

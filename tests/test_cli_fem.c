@@ -85,9 +85,13 @@ static void test_fem_command(void **state)
     double Bm = vc_test_json_num(q, "B_gap_mean_T"), Ba = vc_test_json_num(q, "B_gap_analytic_T");
     assert_true(Bm > 0.5 * Ba && Bm < Ba);
     assert_true(vc_test_reldiff(vc_test_json_num(q, "force_N"), vc_test_json_num(q, "force_stress_N")) < 0.01);
-    assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_N_per_A"), vc_test_json_num(q, "force_N") / 1.0) < 1e-12);
+    assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_planar_N_per_A"), vc_test_json_num(q, "force_N") / 1.0) < 1e-12);
     /* with N turns in the mean field the force is near 2 N l B_mean (fringing aside) */
-    assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_N_per_A"), 2 * 218 * 0.1 * Bm) < 0.05);
+    assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_planar_N_per_A"), 2 * 218 * 0.1 * Bm) < 0.05);
+    /* Kf_N_per_A has the end effect along the key (the planar one times the factor) */
+    assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_N_per_A"),
+                                vc_test_json_num(q, "Kf_planar_N_per_A") *
+                                    vc_test_json_num(q, "Kf_end_factor")) < 1e-12);
     assert_true(vc_test_json_num(q, "B_wall_mid_T") > 1.0 && vc_test_json_num(q, "B_iron_far_max_T") >= vc_test_json_num(q, "B_wall_mid_T"));
     assert_true(vc_test_json_num(q, "L_H") > 0 && vc_test_reldiff(vc_test_json_num(q, "L_H"), vc_test_json_num(q, "L_energy_H")) < 0.02);
     assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --current 1A --symmetry half --json", &out, &err), 0);
@@ -140,7 +144,7 @@ static void test_fem_sweep(void **state)
         assert_true(vc_test_reldiff(vc_test_json_num(s1, "B_gap_mean_T"), gap) < 1e-12);
         assert_true(vc_test_reldiff(vc_test_json_num(s1, "B_iron_far_max_T"),
                                     vc_test_json_num(pt, "B_iron_far_max_T")) < 1e-12);
-        assert_true(vc_test_reldiff(vc_test_json_num(s1, "Kf_N_per_A"), vc_test_json_num(pt, "Kf_N_per_A")) < 1e-12);
+        assert_true(vc_test_reldiff(vc_test_json_num(s1, "Kf_planar_N_per_A"), vc_test_json_num(pt, "Kf_N_per_A")) < 1e-12);
         cJSON_Delete(s1);
         free(o1);
         free(e1);
@@ -205,7 +209,7 @@ static void test_fem_stroke(void **state)
     assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --set fem.size_scale=2 --json", &out, &err), 0);
     cJSON *q = cJSON_Parse(out);
     assert_non_null(q);
-    assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_N_per_A"), kf[4]) < 1e-3);
+    assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_planar_N_per_A"), kf[4]) < 1e-3);
     cJSON_Delete(q);
     free(out);
     free(err);

@@ -83,7 +83,7 @@ static void run_design(const char *design)
     assert_true(vc_test_json_num(fem, "N_turns") == df->d.coil.turns);
     /* the FEM of the written design at its design current against the sizing's
      * magnets-only Kf: the coil's own field shifts it by under 0.2 % (measured 1e-4) */
-    double kf_w = vc_test_json_num(fem, "Kf_N_per_A"), kf_s = vc_test_json_num(fs, "Kf_N_per_A");
+    double kf_w = vc_test_json_num(fem, "Kf_planar_N_per_A"), kf_s = vc_test_json_num(fs, "Kf_N_per_A");
     printf("#   Kf: sizing %.5g N/A, the written design's FEM %.5g N/A\n", kf_s, kf_w);
     assert_true(vc_test_reldiff(kf_w, kf_s) < 2e-3);
     /* the transient's plant L is the FEM's incremental L with the end turns */

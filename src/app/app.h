@@ -284,6 +284,9 @@ vc_status vc_app_design_with_l(const vc_design *d, int l_analytic, vc_design *ou
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
                      vc_error *err);
 void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
+/* The plant's force constant of a solve: with the end effect along the key
+ * (Kf_end_N_per_A), the planar Kf_N_per_A where that is not modelled (a row). */
+double vc_app_fem_kf(const vc_fem_actuator_out *o);
 cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
 
 /* ---- Klippel's displacement limits (app_klippel.c): X_Bl (Bl down to 82 % of its
@@ -325,6 +328,8 @@ typedef struct {
     double Le_H[VC_APP_STROKE_MAX], L_secant_H[VC_APP_STROKE_MAX], F_rel_N[VC_APP_STROKE_MAX];
     int i0;
     vc_app_klippel klippel;
+    double Kf_end_N_per_A[VC_APP_STROKE_MAX]; /* Kf with the end effect along the key (the
+                                                 plant's; Kf_N_per_A times Kf_end_factor) */
 } vc_app_stroke_result;
 
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,

@@ -209,6 +209,8 @@ void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator
     vc_app_mesh_opts_from_design(d, &in->mesh);
     in->iron_path = iron;
     in->iron_mu_r = d->iron.mu_r;
+    in->magnet_length_m = d->magnet.length_m;
+    in->iron_length_m = d->iron.length_m;
     in->Br_T = vc_design_magnet_br(d); /* at magnet.temperature */
     in->mu_rec = d->magnet.mu_rec;
     in->turns = a->N;

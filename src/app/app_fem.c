@@ -176,6 +176,11 @@ static vc_status fem_solve_once(const vc_design *d, const vc_app_fem_opts *o, vc
     return st;
 }
 
+double vc_app_fem_kf(const vc_fem_actuator_out *o)
+{
+    return isfinite(o->Kf_end_N_per_A) ? o->Kf_end_N_per_A : o->Kf_N_per_A;
+}
+
 /* The coil's L for the voltage equation: the FEM's incremental dpsi/di at the design
  * current plus the end turns (docs/fem.md, "Inductance"), on the design's own model. */
 vc_status vc_app_fem_inductance(const vc_design *d, double *L_H, vc_error *err)
@@ -303,6 +308,10 @@ void vc_app_fem_render_text(FILE *hum, const char *design, const vc_app_fem_resu
             o->B_iron_max_T, o->B_iron_max_xy_m[0] * 1e3, o->B_iron_max_xy_m[1] * 1e3);
     fprintf(hum, "  force constant Kf        %.4f N/A (%sN = %.0f, l = %.4g mm)\n", o->Kf_N_per_A,
             row ? "middle key's coil; " : "", in->turns, in->length_m * 1e3);
+    if (isfinite(o->Kf_end_N_per_A))
+        fprintf(hum, "                           along the key %.4f N/A (x %.4f: the nested turns' "
+                     "straight parts against the magnets' length, and the ends' fringe)\n",
+                o->Kf_end_N_per_A, o->Kf_end_factor);
     fprintf(hum, "                           %sLorentz %.4f N/A, Maxwell stress %.4f N/A\n",
             row ? "whole row, coils in series: " : "", o->Kf_lorentz_N_per_A, o->Kf_stress_N_per_A);
     if (in->current_A != 0) {
@@ -354,7 +363,7 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
     vc_app_json_num(j, "B_wall_mid_T", o->B_wall_mid_T);
     vc_app_json_num(j, "current_A", r->in.current_A);
     static const vc_app_json_field forces[] = {
-        F(force_N),          F(force_stress_N),  F(Kf_N_per_A),
+        F(force_N),          F(force_stress_N),
         F(Kf_lorentz_N_per_A), F(Kf_stress_N_per_A), F(L_H),
         F(L_energy_H),       F(flux_linkage_Wb), F(L_end_H),
         F(L_total_H),        F(L_incremental_H), F(L_incremental_total_H),
@@ -362,6 +371,11 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
 #undef F
     vc_app_json_fields(j, o, forces, sizeof forces / sizeof forces[0]);
     vc_app_json_num(j, "N_turns", r->in.turns);
+    /* SPEC "Third wave": Kf_N_per_A is the force constant with the end effect along the
+     * key (the plant's), Kf_planar_N_per_A the planar one (a row of keys: planar) */
+    vc_app_json_num(j, "Kf_N_per_A", vc_app_fem_kf(&r->out));
+    vc_app_json_num(j, "Kf_planar_N_per_A", o->Kf_N_per_A);
+    vc_app_json_num(j, "Kf_end_factor", o->Kf_end_factor);
     vc_app_demag_fields mf = {o->H_magnet_reverse_A_per_m, {o->H_magnet_reverse_xy_m[0], o->H_magnet_reverse_xy_m[1]},
                               o->H_magnet_far_reverse_A_per_m, {o->H_magnet_far_reverse_xy_m[0], o->H_magnet_far_reverse_xy_m[1]},
                               r->hcj_A_per_m, r->magnet_T_K};
@@ -432,15 +446,16 @@ static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc
 
 static vc_status stroke_csv(const char *path, const vc_app_stroke_result *r, vc_error *err)
 {
-    enum { NC = 8 };
+    enum { NC = 9 };
     double rows[VC_APP_STROKE_MAX * NC];
     for (int i = 0; i < r->n; i++) {
         double v[NC] = {r->x_m[i],        r->i_A[i], r->F_N[i],        r->F_stress_N[i],
-                        r->Kf_N_per_A[i], r->Le_H[i], r->L_secant_H[i], r->F_rel_N[i]};
+                        r->Kf_N_per_A[i], r->Le_H[i], r->L_secant_H[i], r->F_rel_N[i],
+                        r->Kf_end_N_per_A[i]};
         memcpy(&rows[i * NC], v, sizeof v);
     }
     const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A", "Le_H", "L_secant_H",
-                             "F_reluctance_N"};
+                             "F_reluctance_N", "Kf_end_N_per_A"};
     return vc_csv_write(path, "vcoil fem --stroke: FEM force over the stroke (fit with vcoil fit kfx)",
                         names, NC, rows, r->n, err);
 }
@@ -479,6 +494,7 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
             r->imax = i;
         r->Le_H[i] = out.L_incremental_H;
         r->L_secant_H[i] = out.L_H;
+        r->Kf_end_N_per_A[i] = r->Kf_N_per_A[i] * out.Kf_end_factor;
         r->n = i + 1;
     }
     stroke_large_signal(r);
@@ -565,6 +581,7 @@ cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
         vc_app_json_num(j, "L_incremental_H", r->Le_H[i]);
         vc_app_json_num(j, "L_secant_H", r->L_secant_H[i]);
         vc_app_json_num(j, "F_reluctance_N", r->F_rel_N[i]);
+        vc_app_json_num(j, "Kf_end_N_per_A", r->Kf_end_N_per_A[i]);
         cJSON_AddItemToArray(arr, j);
     }
     vc_app_json_num(root, "Kf_max_N_per_A", r->Kf_N_per_A[r->imax]);

@@ -181,7 +181,7 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
      * the table the input design named, found from the input's folder */
     if (strcmp(d->plant.kfx, r->input.plant.kfx) == 0)
         memcpy(r->dt.files.kfx, r->input.files.kfx, sizeof r->dt.files.kfx);
-    double kf_fem = r->fem.out.Kf_N_per_A;
+    double kf_fem = vc_app_fem_kf(&r->fem.out); /* with the end effect along the key */
     if (!(isfinite(kf_fem) && kf_fem > 0))
         return;
     r->have_kf_fem = 1;
@@ -313,7 +313,7 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         if (r->plant_kfx) { /* the stroke's own table, the same numbers fem_stroke.csv holds */
             to->kfx_n = r->stroke->n;
             to->kfx_y = r->stroke->x_m;
-            to->kfx_k = r->stroke->Kf_N_per_A;
+            to->kfx_k = r->stroke->Kf_end_N_per_A;
             to->kfx_comp = r->ctl_kfx;
         }
         if (st == VC_OK)
@@ -347,7 +347,7 @@ static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o,
     if (r->ctl_kfx) {
         fo->co.kfx_n = r->stroke->n;
         fo->co.kfx_y_m = r->stroke->x_m;
-        fo->co.kfx_N_per_A = r->stroke->Kf_N_per_A;
+        fo->co.kfx_N_per_A = r->stroke->Kf_end_N_per_A;
     }
     vc_status st = vc_app_firmware(&r->dt, o->design, fo, &r->fw, err);
     if (st != VC_OK && err->file[0] == '\0')

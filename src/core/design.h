@@ -46,12 +46,14 @@ typedef struct {
         double temp_coeff_br_per_K;    /* dBr/dT / Br at 20 degC (negative for NdFeB) */
         double hcj_A_per_m;            /* intrinsic coercivity at 20 degC; 0 (none): unknown */
         double temp_coeff_hcj_per_K;   /* dHcJ/dT / HcJ at 20 degC */
+        double length_m;               /* along the key; 0 (auto): coil.length */
     } magnet;
     struct {
         double thickness_m, height_m;
         char material[VC_DESIGN_STR];
         double density_kg_per_m3;
         double mu_r;                   /* 0 (none): iron.material's B-H curve; else linear */
+        double length_m;               /* along the key; 0 (auto): magnet.length */
     } iron;
     struct { double supply_V, current_max_A, pwm_frequency_Hz, dead_time_s; } drive;
     struct {

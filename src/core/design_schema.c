@@ -84,6 +84,9 @@ static const vc_key KEYS[] = {
        "(paper 2.5.1)"),
     Q("magnet", "density", VC_DIM_DENSITY, "7500 kg/m3", 100, 30000, 1, magnet.density_kg_per_m3,
       "magnet density for the magnet mass (sintered NdFeB 7.4-7.6 g/cm3)"),
+    QA("magnet", "length", VC_DIM_LENGTH, "auto", 0, 2.0, "auto", magnet.length_m,
+       "the magnets' length along the key, for the FEM's Kf with the end effect (the nested "
+       "turns' straight parts against it, docs/fem.md); auto: coil.length"),
     Q("magnet", "temperature", VC_DIM_TEMPERATURE, "20 degC", KEL - 60, KEL + 250, 0,
       magnet.temperature_K,
       "the magnets' hottest temperature: the FEM's Br and the demagnetisation check's HcJ are "
@@ -108,6 +111,9 @@ static const vc_key KEYS[] = {
       "B-H table: a file name under the data directory's materials/ (without .csv), or a path (relative to the design file)"),
     Q("iron", "density", VC_DIM_DENSITY, "7870 kg/m3", 100, 30000, 1, iron.density_kg_per_m3,
       "iron density for the iron mass per key (low-carbon steel)"),
+    QA("iron", "length", VC_DIM_LENGTH, "auto", 0, 2.0, "auto", iron.length_m,
+       "the iron walls' length along the key; the end model needs them to end with the magnets "
+       "(another length is refused); auto: magnet.length"),
     QA("iron", "mu_r", VC_DIM_NONE, "none", 1, 1e8, "none", iron.mu_r,
        "linear iron of this constant relative permeability (the FEM; B = mu_r mu0 H at every "
        "field, no saturation); none: the B-H curve of iron.material"),

@@ -1,0 +1,144 @@
+/* test_fem_endeffect.c - Kf along the key (fem/fem_endeffect.c, docs/fem.md "Kf along
+ * the key"): against a 3-D field computed in closed form, and against the independent
+ * 3-D model of grand_key (issue 24). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <gsl/gsl_errno.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fem/fem.h"
+
+static const double PI = 3.14159265358979323846;
+
+static void solve(const char *const *sets, int n, vc_fem_actuator_out *o)
+{
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_fem_design_opts fo;
+    vc_fem_design_opts_default(&fo);
+    vc_fem_actuator_in in;
+    char iron[512];
+    if (vc_design_load("data/designs/grand_key.ini", sets, n, &df, &err) != VC_OK ||
+        vc_fem_actuator_in_from_design(&df->d, &fo, &in, iron, sizeof iron, &err) != VC_OK ||
+        vc_fem_actuator_solve(&in, o, NULL, NULL, NULL, &err) != VC_OK)
+        fail_msg("grand_key: %s", err.msg);
+    vc_design_free(&df);
+}
+
+/* Bx at p of a rectangle of magnetic charge in the plane x = x0 over y in [y0, y1], z in
+ * [z0, z1], surface density s (tesla: s = Br on a face the magnetisation leaves):
+ * B = (s / 4 pi) int r / r^3 dA, whose normal component is s / 4 pi times the solid
+ * angle, sum (-1)^(i+j) atan(Y Z / (X R)) over the corners (Furlani, "Permanent Magnet
+ * and Electromechanical Devices", 2001, 4.4; the field of a uniformly magnetised
+ * block with mu_rec = 1 is that of its face charges, exactly). */
+static double rect_Bx(double s, double x0, double y0, double y1, double z0, double z1,
+                      const double p[3])
+{
+    double X = p[0] - x0, Ys[2] = {y0 - p[1], y1 - p[1]}, Zs[2] = {z0 - p[2], z1 - p[2]}, w = 0;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++) {
+            double R = sqrt(X * X + Ys[i] * Ys[i] + Zs[j] * Zs[j]);
+            w += ((i + j) % 2 ? -1 : 1) * atan(Ys[i] * Zs[j] / (X * R));
+        }
+    return s / (4 * PI) * w;
+}
+
+/* The four magnets of grand_key without iron (mu_rec = 1): blocks D wide from
+ * x = -+(e/2) outwards, y from g/2 to g/2 + h_m (upper, along +x) and mirrored below
+ * (along -x), z over -+L/2; L = 1e3 m for the 2-D limit. */
+static double magnets_Bx(const double p[3], double L)
+{
+    const double Br = 1.3, e = 4.1e-3, D = 4.95e-3, g = 3e-3, hm = 20e-3;
+    double b = 0;
+    for (int up = 0; up < 2; up++) {
+        double sgn = up ? 1 : -1, ya = up ? g / 2 : -g / 2 - hm, yb = ya + hm;
+        for (int side = -1; side <= 1; side += 2) {
+            /* the block spans [e/2, e/2 + D] (side +1) or [-e/2 - D, -e/2]: magnetised
+             * along sgn x, +s on its +x face */
+            double xl = side > 0 ? e / 2 : -e / 2 - D, xr = xl + D;
+            b += rect_Bx(sgn * Br, xr, ya, yb, -L / 2, L / 2, p) -
+                 rect_Bx(sgn * Br, xl, ya, yb, -L / 2, L / 2, p);
+        }
+    }
+    return b;
+}
+
+/* The separable end model against the exact 3-D field: grand_key's four magnets with
+ * no iron and mu_rec = 1 (iron.mu_r = 1.000001, magnet.mu_rec = 1), where the face
+ * charges give the 3-D field in closed form. 3-D: sum over the nested turns (straight
+ * parts l - h_b + 2u) of int Bx dz across the bundle, over the same with infinitely
+ * long magnets times l. Model: vc_fem_end_effect's factor from the planar FEM. They
+ * agree within 2 % (measured +1.4 %: the separable B2D(y) b(z) misses the corner where
+ * the magnets' top and their end along the key meet), where the planar value (factor
+ * 1) misses by more than 2.5 %. */
+static void test_against_3d_charges(void **state)
+{
+    (void)state;
+    const char *sets[] = {"iron.mu_r=1.000001", "magnet.grade=", "magnet.mu_rec=1"};
+    vc_fem_actuator_out o;
+    solve(sets, 3, &o);
+    const double t = 2.1e-3, w = 3e-3, hb = 19.8e-3, l = 0.1;
+    enum { NU = 24, NXS = 5, NZ = 240 };
+    double num = 0, den = 0;
+    for (int k = 0; k < NU; k++) {
+        double u = (k + 0.5) * hb / NU, y = w / 2 + u, s = l - hb + 2 * u;
+        for (int q = 0; q < NXS; q++) {
+            double x = (q + 0.5) * (t / 2) / NXS, p[3] = {x, y, 0};
+            double b2 = magnets_Bx(p, 1e3);
+            den += b2 * l;
+            double acc = 0;
+            for (int m = 0; m < NZ; m++) { /* midpoint rule over the half straight part */
+                p[2] = (m + 0.5) * (s / 2) / NZ;
+                acc += magnets_Bx(p, l);
+            }
+            num += 2 * acc * (s / 2) / NZ;
+        }
+    }
+    double exact = num / den;
+    printf("# no iron, mu_rec 1: 3-D factor %.5f, model %.5f (%+.2f %%), Kf planar %.4f, "
+           "end %.4f N/A\n",
+           exact, o.Kf_end_factor, 100 * (o.Kf_end_factor / exact - 1), o.Kf_N_per_A,
+           o.Kf_end_N_per_A);
+    assert_true(fabs(o.Kf_end_factor / exact - 1) < 0.02);
+    assert_true(1 - exact > 0.025);
+}
+
+/* grand_key as shipped: the independent 3-D model (magnets and iron 100 mm long, the
+ * straight parts 80.2 to 119.8 mm, end turns in air) gives Kf 33.6-33.7 N/A; the
+ * corrected Kf is within 1.5 % of 33.65 N/A, the planar 35.19 N/A is not (a test the
+ * removed correction fails). With magnets longer than the winding (140 mm) every
+ * straight part lies inside, and the factor is the turns' mean length weighted by
+ * their field over l: just above 1, since the longer outer turns sit higher in the
+ * bundle where Bx is higher (0.52 against 0.38 T at the lower end). */
+static void test_grand_key(void **state)
+{
+    (void)state;
+    vc_fem_actuator_out o, longm;
+    solve(NULL, 0, &o);
+    const char *sets[] = {"magnet.length=140mm"};
+    solve(sets, 1, &longm);
+    printf("# grand_key: Kf planar %.4f N/A, along the key %.4f N/A (factor %.5f, %+.2f %% of "
+           "33.65; b at the magnets' end %.3f); 140 mm magnets: factor %.6f\n",
+           o.Kf_N_per_A, o.Kf_end_N_per_A, o.Kf_end_factor, 100 * (o.Kf_end_N_per_A / 33.65 - 1),
+           o.end_b_end, longm.Kf_end_factor);
+    assert_true(fabs(o.Kf_end_N_per_A / 33.65 - 1) < 0.015);
+    assert_true(fabs(o.Kf_N_per_A / 33.65 - 1) > 0.03);
+    assert_true(longm.Kf_end_factor > 1.0 && longm.Kf_end_factor < 1.01);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_against_3d_charges),
+        cmocka_unit_test(test_grand_key),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
