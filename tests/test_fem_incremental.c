@@ -35,7 +35,8 @@ static void round_at(const vc_design *d, double x, double I, vc_fem_round_out *o
         fail_msg("round solve at %g mm, %g A: %s", x * 1e3, I, err.msg);
 }
 
-/* The saturated round design (round_msl.ini: the core runs at 1.7-1.8 T): at three
+/* A saturated round design: round_msl.ini with the former 4 mm back plate of 1010 (its
+ * bottom runs at 1.7-1.8 T; the issue's figures are for it): at three
  * positions and at I0 = 0 and 3 A, L_incremental_H (one Jacobian step at the
  * coupled operating point) equals (psi(I0 + dI) - psi(I0 - dI)) / 2 dI of two
  * nonlinear solves within 0.5 % (the difference's truncation is O(dI^2)); the
@@ -46,7 +47,8 @@ static void round_at(const vc_design *d, double x, double I, vc_fem_round_out *o
 static void test_round_saturated(void **state)
 {
     (void)state;
-    vc_design_file *df = load("data/designs/round_msl.ini", NULL, 0);
+    const char *sat[] = {"round.cup_bottom=4mm", "iron.material=1010"};
+    vc_design_file *df = load("data/designs/round_msl.ini", sat, 2);
     const double xs[3] = {-4e-3, 0.0, 4e-3}, I0s[2] = {0.0, 3.0}, dI = 0.1;
     for (int k = 0; k < 3; k++) {
         for (int j = 0; j < 2; j++) {

@@ -69,7 +69,9 @@ static void test_klippel_synthetic(void **state)
     assert_true(isnan(kl.X_L_lo_m));
 }
 
-/* round_msl (its iron saturates): the reluctance force of the stroke at x = 0,
+/* round_msl with the former 4 mm back plate of 1010 (its bottom saturates; the shipped
+ * 7 mm plate of 9SMnPb28 does not: there the secant is only 1.4 % off and the
+ * incremental 0.4 %): the reluctance force of the stroke at x = 0,
  * (1/2) i^2 dLe/dx with the small-signal Le = dpsi/di at 0 A, against the even part
  * of the coupled force, (F(i) + F(-i)) / 2 at -+3 A from the current sweep: within 5 %
  * (the coenergy's i^2 term; higher orders are left), where the frozen secant L
@@ -78,7 +80,8 @@ static void test_klippel_synthetic(void **state)
 static void test_round_reluctance(void **state)
 {
     (void)state;
-    vc_design_file *df = load("data/designs/round_msl.ini", NULL, 0);
+    const char *sat[] = {"round.cup_bottom=4mm", "iron.material=1010"};
+    vc_design_file *df = load("data/designs/round_msl.ini", sat, 2);
     vc_app_stroke_opts so;
     memset(&so, 0, sizeof so);
     vc_app_fem_opts_default(&so.fem);

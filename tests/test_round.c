@@ -272,43 +272,49 @@ static void test_round_open_boundary(void **state)
 
 /* The Modelica Standard Library's moving-coil actuator (data/designs/round_msl.ini,
  * rebuilt from Magnetic.FluxTubes.Examples.MovingCoilActuator.Components.
- * PermeanceActuator's parameters) against the axisymmetric FEA table the
- * library ships in ForceStrokeBehaviour (3 A; force with the non-linear stator
- * iron, inductance with mu_r = 1000). The library's x points into the stator,
- * down here: its x is our -x, and its force sign is its current's. Numbers
- * from the table (published facts): x = -4, 0, +4 mm: F 8.87294, 9.48639,
- * 8.91839 N, L 3.32, 4.86, 6.38 mH. The coil's height and radial build, the
- * clearances and the stator's axial layout are not in its parameters (assumed
- * in the design): the force must agree within 1 % and L within 3.5 %
- * (measured +0.29..+0.59 % and -1.2..-2.8 %), and both must have the table's
- * shape: F largest at mid-stroke, L rising into the stator. */
+ * PermeanceActuator's parameters with the record's steel 9SMnPb28 (1.0718, the MSL's
+ * mu_r(B) approximation, data/materials/9SMnPb28.csv) and the 7 mm back plate the
+ * geometry implies) against the axisymmetric FEA table the library ships in
+ * ForceStrokeBehaviour (3 A; force with the non-linear stator iron, inductance with
+ * mu_r = 1000). The library's x points into the stator, down here: its x is our -x,
+ * and its force sign is its current's. Numbers from the table (published facts):
+ * x = -4, 0, +4 mm: F 8.87294, 9.48639, 8.91839 N, L 3.32, 4.86, 6.38 mH. L is
+ * compared as the table has it, with iron.mu_r = 1000: within 1 % (measured -0.08 ..
+ * +0.56 % over the 9 rows of docs/round.md); the force with the record's curve within
+ * 2.5 % (measured -1.47 .. -2.10 %: the table's FEA steel is not the MSL's own mu_r
+ * approximation above 1.5 T, where the core runs; docs/round.md). Both must have the
+ * table's shape: F largest at mid-stroke, L rising into the stator. */
 static void test_round_msl(void **state)
 {
     (void)state;
-    vc_design_file *df = NULL;
+    vc_design_file *df = NULL, *lin = NULL;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_design_load("data/designs/round_msl.ini", NULL, 0, &df, &err) != VC_OK)
+    const char *mu[] = {"iron.mu_r=1000"};
+    if (vc_design_load("data/designs/round_msl.ini", NULL, 0, &df, &err) != VC_OK ||
+        vc_design_load("data/designs/round_msl.ini", mu, 1, &lin, &err) != VC_OK)
         fail_msg("load: %s", err.msg);
     const double x_msl[3] = {-4e-3, 0.0, 4e-3};
     const double F_msl[3] = {8.8729, 9.48639, 8.91839}, L_msl[3] = {3.32e-3, 4.86e-3, 6.38e-3};
     double F[3], L[3];
     for (int k = 0; k < 3; k++) {
-        vc_fem_round_out o;
-        if (vc_fem_round_solve(&df->d, -x_msl[k], 0, 3.0, &o, &err) != VC_OK)
+        vc_fem_round_out o, ol;
+        if (vc_fem_round_solve(&df->d, -x_msl[k], 0, 3.0, &o, &err) != VC_OK ||
+            vc_fem_round_solve(&lin->d, -x_msl[k], 0, 0.0, &ol, &err) != VC_OK)
             fail_msg("solve: %s", err.msg);
         F[k] = o.force_N;
-        L[k] = o.L_H;
-        printf("# MSL x = %+.0f mm: F %.4f N (table %.4f, %+.2f %%), Le %.4f mH (table %.2f, "
-               "%+.2f %%)\n",
+        L[k] = ol.L_incremental_H;
+        printf("# MSL x = %+.0f mm: F %.4f N (table %.4f, %+.2f %%), L (mu_r 1000) %.4f mH (table "
+               "%.2f, %+.2f %%), Le with 9SMnPb28 %.4f mH\n",
                x_msl[k] * 1e3, F[k], F_msl[k], 100 * (F[k] / F_msl[k] - 1), L[k] * 1e3,
-               L_msl[k] * 1e3, 100 * (L[k] / L_msl[k] - 1));
-        assert_true(fabs(F[k] / F_msl[k] - 1) < 0.01);
-        assert_true(fabs(L[k] / L_msl[k] - 1) < 0.035);
+               L_msl[k] * 1e3, 100 * (L[k] / L_msl[k] - 1), o.L_incremental_0_H * 1e3);
+        assert_true(fabs(F[k] / F_msl[k] - 1) < 0.025);
+        assert_true(fabs(L[k] / L_msl[k] - 1) < 0.01);
     }
     assert_true(F[1] > F[0] && F[1] > F[2]);
     assert_true(L[0] < L[1] && L[1] < L[2]);
     vc_design_free(&df);
+    vc_design_free(&lin);
 }
 
 int main(void)
