@@ -151,7 +151,7 @@ static void test_round_firmware(void **state)
                                             df->d.round.coil_height_m, 0, &w, NULL, NULL, &err),
                      VC_OK);
     assert_int_equal(r.round_fem, 1);
-    assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_H);
+    assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_incremental_H);
     assert_true(r.fw.r_ohm == w.R_ohm && r.fw.mass_kg == w.mass_kg);
     struct stat sb;
     assert_int_equal(stat(hdr, &sb), 0);
@@ -244,7 +244,7 @@ static void test_round_run(void **state)
      * winding's R and mass) and the stroke's Bl(x); it compiles with the loop's sources
      * alone (-Werror) and reads back the same doubles */
     const vc_fw_params *fw = &rr->fw.fw;
-    assert_true(fw->kf_N_per_A == rr->fem.out.Kf_N_per_A && fw->l_H == rr->fem.out.L_H);
+    assert_true(fw->kf_N_per_A == rr->fem.out.Kf_N_per_A && fw->l_H == rr->fem.out.L_incremental_H);
     assert_true(fw->r_ohm == rr->tran[0].pl.r_ref_ohm && fw->mass_kg == rr->tran[0].pl.mass_kg);
     assert_true(fw->kfx_n > 0);
     header_compiles(dir, out, fw);
@@ -258,7 +258,7 @@ static void test_round_run(void **state)
     for (int k = 0; k < rr->n_tran; k++) {
         assert_non_null(rr->tran[k].r);
         assert_true(rr->tran[k].pl.kf_N_per_A == rr->fem.out.Kf_N_per_A);
-        assert_true(rr->tran[k].pl.l_H == rr->fem.out.L_H);
+        assert_true(rr->tran[k].pl.l_H == rr->fem.out.L_incremental_H);
         assert_true(rr->tran[k].pl.turns == rr->fem.out.turns);
         char f[400];
         snprintf(f, sizeof f, "transient_%s_force.png", rr->tran_name[k]);

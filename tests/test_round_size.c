@@ -233,12 +233,12 @@ static void test_round_size_voltage(void **state)
     assert_true(r->complete && !r->infeasible);
     vc_fem_round_out out;
     assert_int_equal(vc_fem_round_solve(&df->d, 0, 0, 0, &out, &err), VC_OK);
-    assert_true(r->lim.round_L0_H == out.L_H && r->lim.round_L0_turns == out.turns);
+    assert_true(r->lim.round_L0_H == out.L_incremental_H && r->lim.round_L0_turns == out.turns);
     const vc_app_size_run *run = &r->run[r->n_runs - 1];
     const vc_app_size_optimum *op = &run->opt[0];
     double n = op->pt.act.N / out.turns;
-    if (vc_test_reldiff(op->pt.act.L_H, out.L_H * n * n) > 1e-12)
-        fail_msg("L %.9g H, L0 (N/N0)^2 %.9g H", op->pt.act.L_H, out.L_H * n * n);
+    if (vc_test_reldiff(op->pt.act.L_H, out.L_incremental_H * n * n) > 1e-12)
+        fail_msg("L %.9g H, L0 (N/N0)^2 %.9g H", op->pt.act.L_H, out.L_incremental_H * n * n);
     int iv = -1;
     for (int i = 0; i < vc_sizing_n_cons(run->s); i++)
         if (strcmp(vc_sizing_con_name(run->s, i), "V_peak[double-blow]") == 0)

@@ -65,7 +65,7 @@ static vc_status round_firmware(const vc_design *d, const char *design,
             if (!(dr->plant.kf_N_per_A > 0))
                 dr->plant.kf_N_per_A = fo.Kf_N_per_A;
             if (!(dr->plant.l_H > 0))
-                dr->plant.l_H = fo.L_H;
+                dr->plant.l_H = fo.L_incremental_H; /* dpsi/di (docs/round.md) */
         }
     }
     if (st == VC_OK) {

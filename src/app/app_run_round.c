@@ -137,7 +137,7 @@ static vc_status round_transient(const vc_design_file *df, const vc_app_run_opts
     if (rr->dt.plant.kf_N_per_A == 0)
         rr->dt.plant.kf_N_per_A = rr->fem.out.Kf_N_per_A;
     if (rr->dt.plant.l_H == 0)
-        rr->dt.plant.l_H = rr->fem.out.L_H;
+        rr->dt.plant.l_H = rr->fem.out.L_incremental_H; /* dpsi/di at the design current */
     TEXT(o, "  the plant: Kf(x) = the stroke's Bl(x) (Bl %.4g N/A at rest), L = Le at rest "
             "%.4g mH\n", rr->dt.plant.kf_N_per_A, rr->dt.plant.l_H * 1e3);
     for (int k = 0; k < rr->n_tran; k++) {

@@ -741,7 +741,7 @@ vc_status vc_app_round_inductance(const vc_design *d, vc_sizing_limits *lim, vc_
         vc_error_prefix(err, "the coil's L for limits.voltage_peak_max: ");
         return st;
     }
-    lim->round_L0_H = out.L_H;
+    lim->round_L0_H = out.L_incremental_H; /* dpsi/di at rest, 0 A */
     lim->round_L0_turns = out.turns;
     return VC_OK;
 }
