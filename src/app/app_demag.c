@@ -6,6 +6,7 @@
  * field along its magnetisation stays above -HcJ; HcJ falls by about 0.6 %/K). */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "app/app.h"
@@ -23,20 +24,20 @@ static vc_status solve_at(const vc_design *d, double i, double *H, double xy[2],
         *He = o.H_magnet_reverse_A_per_m;
         return st;
     }
-    vc_fem_design_opts fo;
-    vc_fem_design_opts_default(&fo);
-    fo.symmetry = VC_SYM_HALF; /* the coil's current with the magnets: coupled */
+    /* the app's inputs (the design's resolved iron file), the half model: the coil's
+     * current solved with the magnets */
+    vc_app_fem_opts fo;
+    vc_app_fem_opts_default(&fo);
+    fo.symmetry = (int)VC_SYM_HALF;
     fo.current_A = i;
-    vc_fem_actuator_in in;
-    vc_fem_actuator_out o;
-    char iron[VC_PATH_MAX + 64];
-    vc_status st = vc_fem_actuator_in_from_design(d, &fo, &in, iron, sizeof iron, err);
-    in.skip = VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE;
-    if (st == VC_OK)
-        st = vc_fem_actuator_solve(&in, &o, NULL, NULL, NULL, err);
-    *H = o.H_magnet_far_reverse_A_per_m;
-    memcpy(xy, o.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
-    *He = o.H_magnet_reverse_A_per_m;
+    vc_app_fem_result *fr = malloc(sizeof *fr);
+    if (!fr)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = vc_app_fem(d, &fo, fr, err);
+    *H = fr->out.H_magnet_far_reverse_A_per_m;
+    memcpy(xy, fr->out.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
+    *He = fr->out.H_magnet_reverse_A_per_m;
+    free(fr);
     return st;
 }
 
@@ -60,7 +61,7 @@ vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
         snprintf(r->row[k].name, sizeof r->row[k].name, "%s", names[k]);
         r->row[k].i_A = fabs(i_peak_A[k]);
         for (int s = -1; s <= 1; s += 2) {
-            double H, xy[2], He;
+            double H = NAN, xy[2] = {0.0, 0.0}, He = NAN;
             vc_status st = solve_at(d, s * r->row[k].i_A, &H, xy, &He, err);
             if (st != VC_OK) {
                 vc_error_prefix(err, "demagnetisation check, %s at %+.4g A: ", names[k],

@@ -549,7 +549,8 @@ void vc_app_stroke_render_text(FILE *hum, const char *design, const vc_app_strok
                 r->Le_H[i] * 1e3, r->L_secant_H[i] * 1e3, r->F_rel_N[i]);
     fprintf(hum, "  Le: dpsi/di at the stroke's current (active length; + the end turns for the "
                  "whole coil), secant: the frozen-permeability L\n");
-    stroke_limits_text(hum, r);
+    if (isfinite(kf[r->i0]))
+        stroke_limits_text(hum, r);
     if (!isfinite(kf[imax])) {
         fprintf(hum, "  no Kf at %.4g A: F is the force without current (cogging)\n", r->i_A[0]);
         return;
