@@ -133,12 +133,41 @@ static void test_grand_key(void **state)
     assert_true(longm.Kf_end_factor > 1.0 && longm.Kf_end_factor < 1.01);
 }
 
+/* Iron longer than the magnets is not modelled: refused (VC_ERR_INPUT naming both
+ * lengths), never a silently planar answer; equal lengths given explicitly are the
+ * default's numbers. */
+static void test_iron_length(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    const char *sets[] = {"iron.length=120mm"};
+    vc_fem_design_opts fo;
+    vc_fem_design_opts_default(&fo);
+    vc_fem_actuator_in in;
+    vc_fem_actuator_out o;
+    char iron[512];
+    if (vc_design_load("data/designs/grand_key.ini", sets, 1, &df, &err) != VC_OK ||
+        vc_fem_actuator_in_from_design(&df->d, &fo, &in, iron, sizeof iron, &err) != VC_OK)
+        fail_msg("grand_key: %s", err.msg);
+    assert_int_equal(vc_fem_actuator_solve(&in, &o, NULL, NULL, NULL, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "iron.length 120 mm"));
+    vc_design_free(&df);
+    vc_fem_actuator_out a, b;
+    const char *same[] = {"iron.length=100mm", "magnet.length=100mm"};
+    solve(same, 2, &a);
+    solve(NULL, 0, &b);
+    assert_true(a.Kf_end_N_per_A == b.Kf_end_N_per_A);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_against_3d_charges),
         cmocka_unit_test(test_grand_key),
+        cmocka_unit_test(test_iron_length),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
