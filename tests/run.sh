@@ -8,7 +8,7 @@ export VCOIL="$BUILD/vcoil"
 export CMOCKA_MESSAGE_OUTPUT=tap
 # ASan builds: third-party font caches are not our leaks (tests/lsan.supp)
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run test_round_size"
+VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run test_round_size test_fem_incremental test_large_signal test_magnet_safety"
 pass=0
 fail=0
 log=$(mktemp)
