@@ -436,6 +436,10 @@ typedef struct {
     double bundle_x_m[2], bundle_y_m[2];
     double magnet_top_y_m, magnet_height_m, gap_m; /* gap: magnet face to face */
     double active_length_m, magnet_length_m;
+    double lower_y_m[2];  /* the lower bundle (its return conductors): a turn at height u
+                             above the upper bundle's inner edge runs at lower_y_m[1] - u */
+    int lower_mirrored;   /* 1: the mesh has no y < 0 (quarter model): the lower bundle's
+                             Bx(x, y) is -Bx(x, -y), the magnets' field being odd in y */
 } vc_fem_end_in;
 typedef struct {
     double factor;   /* Kf / Kf_planar */

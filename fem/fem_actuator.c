@@ -515,12 +515,13 @@ static vc_status end_effect(const run_ctx *c, vc_fem_actuator_out *out, vc_error
     out->Kf_end_N_per_A = out->Kf_end_factor = out->end_b_end = NAN;
     if (c->nk > 1)
         return VC_OK;
-    double yb = c->a->layout.bundle_y_m;
+    double yb = c->a->layout.bundle_y_m, yl = yb - g->coil_window - g->coil_height;
     vc_fem_end_in ei = {{1e-9, 0.5 * g->coil_thickness - 1e-9},
                         {yb - 0.5 * g->coil_height, yb + 0.5 * g->coil_height},
                         0.5 * g->magnet_gap + g->magnet_height, g->magnet_height,
                         g->coil_thickness + 2 * g->coil_clearance, c->l,
-                        c->in->magnet_length_m > 0 ? c->in->magnet_length_m : c->l};
+                        c->in->magnet_length_m > 0 ? c->in->magnet_length_m : c->l,
+                        {yl - 0.5 * g->coil_height, yl + 0.5 * g->coil_height}, c->quarter};
     vc_fem_end_out eo;
     vc_status st = vc_fem_end_effect(c->a->fem, &ei, &eo, err);
     if (st != VC_OK)

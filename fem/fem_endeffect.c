@@ -13,9 +13,13 @@
  * planar solution itself, the bundle-wide mean Bx about the magnets' top end over
  * -+h_m/2 with a local plateau (below), and 1 nearer the middle. Each turn's force
  * is I B2D(y_u) int b(z)
- * dz over its straight part, so
+ * dz over its straight parts, the upper one at y_u and the lower one (opposite current)
+ * at y'_u, so with w_u = B2D(y_u) - B2D(y'_u)
  *
- *     Kf / Kf_planar = sum_u B2D(y_u) int_{-s_u/2}^{s_u/2} b dz / (l sum_u B2D(y_u)).
+ *     Kf / Kf_planar = sum_u w_u int_{-s_u/2}^{s_u/2} b dz / (l sum_u w_u).
+ *
+ * A displaced coil moves its two bundles differently against the magnets; both are
+ * summed, so Kf(x) along the key stays even in x for a design even in y.
  *
  * The end turns (across the window at z = -+s/2) carry opposite currents at the two
  * ends in the same field: their forces cancel. */
@@ -85,9 +89,11 @@ vc_status vc_fem_end_effect(vc_fem *f, const vc_fem_end_in *in, vc_fem_end_out *
         return st;
     double z_a = 0.5 * (Lm - hm), num = 0.0, den = 0.0;
     for (int k = 0; k < NU; k++) { /* midpoint rule over the turns' heights */
-        double u = (k + 0.5) * hb / NU, w, s = l - hb + 2 * u;
-        if ((st = bundle_Bx(f, in, in->bundle_y_m[0] + u, &w, err)) != VC_OK)
+        double u = (k + 0.5) * hb / NU, wu, wl, s = l - hb + 2 * u, yl = in->lower_y_m[1] - u;
+        if ((st = bundle_Bx(f, in, in->bundle_y_m[0] + u, &wu, err)) != VC_OK ||
+            (st = bundle_Bx(f, in, in->lower_mirrored ? -yl : yl, &wl, err)) != VC_OK)
             return st;
+        double w = wu - (in->lower_mirrored ? -wl : wl);
         num += w * 2 * half_integral(0.5 * s, z_a, dd, fb);
         den += w * l;
     }

@@ -161,6 +161,44 @@ static void test_iron_length(void **state)
     assert_true(a.Kf_end_N_per_A == b.Kf_end_N_per_A);
 }
 
+/* A displaced coil: both bundles' turns are summed (the lower one sits in the lower
+ * magnets' field), so Kf along the key stays even in x as the planar one does (the
+ * design is even in y): within 0.2 % at -+6 mm, half model; and it is the quarter
+ * model's factor at rest within 0.1 % (another mesh, the lower bundle mirrored). */
+static void test_displaced_even(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err) != VC_OK)
+        fail_msg("grand_key: %s", err.msg);
+    double kf[3], fac[3];
+    const double xs[3] = {-6e-3, 6e-3, 0.0};
+    for (int k = 0; k < 3; k++) {
+        vc_fem_design_opts fo;
+        vc_fem_design_opts_default(&fo);
+        fo.symmetry = VC_SYM_HALF;
+        fo.position_m = xs[k];
+        fo.current_A = 1.0;
+        vc_fem_actuator_in in;
+        vc_fem_actuator_out o;
+        char iron[512];
+        if (vc_fem_actuator_in_from_design(&df->d, &fo, &in, iron, sizeof iron, &err) != VC_OK ||
+            vc_fem_actuator_solve(&in, &o, NULL, NULL, NULL, &err) != VC_OK)
+            fail_msg("solve: %s", err.msg);
+        kf[k] = o.Kf_end_N_per_A;
+        fac[k] = o.Kf_end_factor;
+    }
+    vc_fem_actuator_out q;
+    solve(NULL, 0, &q);
+    printf("# Kf along the key at -6 / +6 mm: %.4f / %.4f N/A (factors %.5f / %.5f); at rest "
+           "half %.5f, quarter %.5f\n", kf[0], kf[1], fac[0], fac[1], fac[2], q.Kf_end_factor);
+    assert_true(fabs(kf[0] / kf[1] - 1) < 2e-3);
+    assert_true(fabs(fac[2] / q.Kf_end_factor - 1) < 1e-3);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -168,6 +206,7 @@ int main(void)
         cmocka_unit_test(test_against_3d_charges),
         cmocka_unit_test(test_grand_key),
         cmocka_unit_test(test_iron_length),
+        cmocka_unit_test(test_displaced_even),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -434,11 +434,12 @@ static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc
         le[i] = r->Le_H[i] * 1e3;
         ls[i] = r->L_secant_H[i] * 1e3;
     }
-    vc_series sk[2] = {{"Kf (Lorentz)", xm, r->Kf_N_per_A, n, VC_LINE_SOLID, 3},
-                       {"82 % of the maximum", xm, lim, n, VC_LINE_DASHED, 7}};
-    vc_series sl[2] = {{"Le = dpsi/di (incremental)", xm, le, n, VC_LINE_SOLID, 4},
-                       {"frozen secant", xm, ls, n, VC_LINE_DASHED, 2}};
-    vc_panel pn[2] = {{"Kf (N/A)", sk, 2, 0}, {"Le, active length (mH)", sl, 2, 0}};
+    vc_series sk[3] = {{"Kf planar", xm, r->Kf_N_per_A, n, VC_LINE_SOLID, 3},
+                       {"Kf, key ends", xm, r->Kf_end_N_per_A, n, VC_LINE_SOLID, 9},
+                       {"82 % of max", xm, lim, n, VC_LINE_DASHED, 7}};
+    vc_series sl[2] = {{"dpsi/di", xm, le, n, VC_LINE_SOLID, 4},
+                       {"secant", xm, ls, n, VC_LINE_DASHED, 2}};
+    vc_panel pn[2] = {{"Kf (N/A)", sk, 3, 0}, {"Le, active length (mH)", sl, 2, 0}};
     vc_figure f = {"Kf(x) and Le(x) over the stroke (FEM; paper Fig. 16)", "coil position x (mm)",
                    900, 800, 0};
     return vc_plot_panels(path, &f, pn, 2, err);
