@@ -189,7 +189,8 @@ static void fem_section(FILE *fp, const vc_app_run_result *r)
     row(fp, "mean gap field over the upper bundle", "%.4f T", f->B_gap_mean_T);
     row(fp, "analytic gap field", "%.4f T", r->fem.a.B_T);
     row(fp, "iron |B| across the wall at y = 0", "%.3f T", f->B_wall_mid_T);
-    row(fp, "force constant Kf (FEM)", "%.4f N/A", f->Kf_N_per_A);
+    row(fp, "force constant Kf (FEM, planar)", "%.4f N/A", f->Kf_N_per_A);
+    row(fp, "Kf with the end effect along the key (the plant's)", "%.4f N/A", f->Kf_end_N_per_A);
     row(fp, "force at the design current (Lorentz)", "%.4f N", f->force_N);
     row(fp, "same by Maxwell stress", "%.4f N", f->force_stress_N);
     row(fp, "inductance L (FEM, active length)", "%.4f mH", f->L_H * 1e3);
@@ -197,6 +198,13 @@ static void fem_section(FILE *fp, const vc_app_run_result *r)
     row(fp, "L with the end turns, secant", "%.4f mH", f->L_total_H * 1e3);
     row(fp, "L with the end turns, incremental dpsi/di (Table 2: 10.64 mH)", "%.4f mH",
         f->L_incremental_total_H * 1e3);
+    if (r->have_demag && !r->demag.skipped && r->demag.n > 0) {
+        const vc_app_demag_row *w = &r->demag.row[r->demag.worst];
+        row(fp, "magnets: worst reverse field at a profile's peak current", "%.1f kA/m",
+            w->H_reverse_A_per_m * 1e-3);
+        row(fp, "knee HcJ at magnet.temperature", "%.1f kA/m", r->demag.hcj_A_per_m * 1e-3);
+        row(fp, "demagnetisation margin (below 0: fails)", "%+.1f %%", 100 * w->margin);
+    }
     fprintf(fp, "</table>\n<p><img src=\"fem_field.png\" alt=\"field map\"></p>\n");
     const vc_app_stroke_result *s = r->stroke;
     fprintf(fp, "<h3>Kf over the stroke (paper Fig. 16)</h3>\n<table>\n");
