@@ -443,7 +443,7 @@ typedef struct {
 } vc_fem_end_in;
 typedef struct {
     double factor;   /* Kf / Kf_planar */
-    double b_end;    /* b(z) at the magnets' end (1/2 by the model's symmetry) */
+    double b_end;    /* b(z) half a sample (h_m / 800) past the magnets' end (near 1/2) */
 } vc_fem_end_out;
 vc_status vc_fem_end_effect(vc_fem *f, const vc_fem_end_in *in, vc_fem_end_out *out,
                             vc_error *err);

@@ -75,7 +75,7 @@ vc_status vc_fem_end_effect(vc_fem *f, const vc_fem_end_in *in, vc_fem_end_out *
      * cross-section's field along y that is not the end's), b(-d) = 1 - b(d) */
     double dd = hm / (ND - 1), fb[ND];
     vc_status st = VC_OK;
-    for (int k = 0; k < ND / 2 + 1 && st == VC_OK; k++) {
+    for (int k = 0; k < ND / 2 && st == VC_OK; k++) {
         double d = (ND - 1 - 2 * k) * dd / 2, bo, bi; /* the outer sample at +d, inner -d */
         if ((st = bundle_Bx(f, in, in->magnet_top_y_m + d, &bo, err)) != VC_OK ||
             (st = bundle_Bx(f, in, in->magnet_top_y_m - d, &bi, err)) != VC_OK)
