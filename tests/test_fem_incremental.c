@@ -14,6 +14,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "app/app.h"
 #include "fem/fem.h"
 #include "testutil.h"
 
@@ -198,6 +199,43 @@ static void test_mu_r_is_a_linear_table(void **state)
     free(path);
 }
 
+/* `vcoil fem` in the quarter model at a current: the quarter superposes the coil on the
+ * magnets' field, so dpsi/di at the current comes from the half model's coupled solve
+ * (SPEC: L_incremental_H at the solve's --current): it equals the half model's at the
+ * same current, and differs from the quarter's at 0 A (2 mm iron, 0.954 A: the
+ * current's own field moves the operating point by 1.6e-4 of L). */
+static void test_quarter_at_current(void **state)
+{
+    (void)state;
+    const char *sets[] = {"iron.thickness=2mm"};
+    vc_design_file *df = load("data/designs/grand_key.ini", sets, 1);
+    vc_app_fem_opts o;
+    vc_app_fem_opts_default(&o);
+    vc_app_fem_result *q = malloc(sizeof *q), *h = malloc(sizeof *h), *z = malloc(sizeof *z);
+    vc_error err;
+    vc_error_clear(&err);
+    o.current_A = 0.954;
+    if (vc_app_fem(&df->d, &o, q, &err) != VC_OK)
+        fail_msg("quarter: %s", err.msg);
+    o.symmetry = (int)VC_SYM_HALF;
+    if (vc_app_fem(&df->d, &o, h, &err) != VC_OK)
+        fail_msg("half: %s", err.msg);
+    o.symmetry = -1;
+    o.current_A = 0.0;
+    if (vc_app_fem(&df->d, &o, z, &err) != VC_OK)
+        fail_msg("quarter at 0 A: %s", err.msg);
+    printf("# quarter at 0.954 A: L_incremental %.6f mH, half %.6f mH, quarter at 0 A %.6f mH\n",
+           q->out.L_incremental_H * 1e3, h->out.L_incremental_H * 1e3, z->out.L_incremental_H * 1e3);
+    assert_int_equal((int)q->in.geom.symmetry, (int)VC_SYM_QUARTER);
+    assert_true(fabs(q->out.L_incremental_H / h->out.L_incremental_H - 1) < 1e-12);
+    assert_true(fabs(q->out.L_incremental_H / z->out.L_incremental_H - 1) > 5e-5);
+    assert_true(fabs(q->out.L_incremental_total_H - q->out.L_incremental_H - q->out.L_end_H) < 1e-15);
+    free(q);
+    free(h);
+    free(z);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -206,6 +244,7 @@ int main(void)
         cmocka_unit_test(test_planar_saturated),
         cmocka_unit_test(test_linear_all_agree),
         cmocka_unit_test(test_mu_r_is_a_linear_table),
+        cmocka_unit_test(test_quarter_at_current),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -230,6 +230,29 @@ static vc_status write_vtk(vc_fem_actuator *act, const char *path, vc_error *err
     return st;
 }
 
+/* The quarter model superposes the coil on the magnets' field, so its Jacobian step is
+ * dpsi/di at 0 A; at a current the incremental L is taken from the half model's coupled
+ * solve there (SPEC "Third wave": L_incremental_H at the solve's --current). */
+static vc_status quarter_incremental(const vc_design *d, vc_app_fem_result *r, vc_error *err)
+{
+    if (r->in.geom.symmetry != VC_SYM_QUARTER || r->in.current_A == 0.0)
+        return VC_OK;
+    vc_fem_actuator_in h = r->in;
+    vc_status st = vc_app_mesh_geom(d, 0.0, (int)VC_SYM_HALF, &h.geom, err);
+    h.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_LINKAGE;
+    vc_fem_actuator_out *o = malloc(sizeof *o);
+    if (st == VC_OK && !o)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if (st == VC_OK && (st = vc_fem_actuator_solve(&h, o, NULL, NULL, NULL, err)) == VC_OK) {
+        r->out.L_incremental_H = o->L_incremental_H;
+        r->out.L_incremental_total_H = o->L_incremental_H + r->out.L_end_H;
+    }
+    free(o);
+    if (st != VC_OK)
+        vc_error_prefix(err, "fem, the incremental L at %.4g A (half model): ", r->in.current_A);
+    return st;
+}
+
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
                      vc_error *err)
 {
@@ -263,6 +286,8 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
     r->B_row_T = vc_design_magnet_br(d) / (1 + d->magnet.mu_rec * r->a.e_m / r->a.D_m);
     r->magnet_T_K = d->magnet.temperature_K;
     r->hcj_A_per_m = vc_design_magnet_hcj(d);
+    if (st == VC_OK)
+        st = quarter_incremental(d, r, err);
     r->in.iron_path = NULL;
     vc_fem_actuator_free(&act);
     return st;
