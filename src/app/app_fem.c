@@ -188,12 +188,16 @@ vc_status vc_app_fem_inductance(const vc_design *d, double *L_H, vc_error *err)
     vc_app_fem_opts o;
     vc_app_fem_opts_default(&o);
     o.current_design = 1;
-    vc_fem_actuator_in in;
-    vc_fem_actuator_out out;
-    vc_status st = fem_solve_once(d, &o, &in, &out, err);
+    /* vc_app_fem: dpsi/di at the design current in the quarter model too (as `vcoil fem
+     * --current design` prints it) */
+    vc_app_fem_result *r = malloc(sizeof *r);
+    if (!r)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = vc_app_fem(d, &o, r, err);
+    *L_H = r->out.L_incremental_total_H;
+    free(r);
     if (st != VC_OK)
         return st;
-    *L_H = out.L_incremental_total_H;
     if (!(isfinite(*L_H) && *L_H > 0))
         return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
                             "the FEM's incremental inductance is %g H (not a positive number)", *L_H);
