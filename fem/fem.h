@@ -262,6 +262,32 @@ vc_status vc_fem_force_stress(const vc_fem *f, const int *in_body, double shell_
  * w = int H dB for curves, nu B^2 / 2 for linear materials, nu |B - Br|^2 / 2
  * for magnets, plus the exterior's (1/2) A.K_open A with the open boundary. */
 double vc_fem_energy(const vc_fem *f);
+/* The incremental problem (fem_incremental.c): dA (n_nodes, caller's) solving
+ * J(A_op) dA = f with the exact Newton Jacobian at A_op (tangent reluctivity with
+ * its dnu/dB^2 term; curves, never the frozen secant) and the engine's current
+ * sources as f. With a coil's unit current as the only source, dA is dA/di at
+ * the operating point A_op and its linkage dpsi/di, the incremental inductance.
+ * Leaves the factorisation as the next solve's preconditioner. */
+vc_status vc_fem_incremental_solve(vc_fem *f, const double *A_op, double *dA, vc_error *err);
+/* The worst reverse field in the magnets of the current solution (fem_demag.c):
+ * per magnet element H = (B - Br) / (mu0 mu_rec) and its component against the
+ * magnetisation, -H . Br/|Br|, the largest over every element of every magnet
+ * region with a remanence (> 0: opposing it), where (the element's centroid; r, z
+ * when axisymmetric) and in which region; and the same over the elements farther
+ * than exclude_m from the singular points of the magnet's outline (its corners and
+ * junctions, as vc_fem_region_peak_B: the corner field is singular, so the element
+ * peak grows with refinement while this one converges; NaN when no element
+ * qualifies). VC_ERR_INPUT without a solution or without a magnet carrying
+ * remanence. */
+typedef struct {
+    double H_reverse_A_per_m;     /* every element (mesh-dependent at corners) */
+    double xy_m[2];
+    int region;
+    double H_far_reverse_A_per_m; /* farther than exclude_m from corners (converges) */
+    double far_xy_m[2];
+} vc_fem_magnet_field;
+vc_status vc_fem_magnet_reverse_H(const vc_fem *f, double exclude_m, vc_fem_magnet_field *out,
+                                  vc_error *err);
 
 /* ---------------------------------------------------- the actuator (fem_actuator.c) */
 
@@ -270,6 +296,11 @@ typedef struct {
     vc_mesh_opts mesh;      /* mesher options */
     const vc_fem_bh *iron;  /* iron curve (borrowed), or NULL to read iron_path */
     const char *iron_path;  /* B-H CSV, used when iron == NULL */
+    double iron_mu_r;       /* > 0: linear iron of this mu_r instead of the curve (iron.mu_r) */
+    double magnet_length_m; /* the magnets' length along the key, for Kf_end_N_per_A;
+                               0: the active length */
+    double iron_length_m;   /* the iron's; 0: the magnets' (another: VC_ERR_INPUT, the end
+                               model has the iron ending with the magnets) */
     double Br_T, mu_rec;    /* magnets */
     double turns;           /* N */
     double current_A;       /* I through the N turns; 0: magnets only */
@@ -343,6 +374,20 @@ typedef struct {
     double L_H;               /* coil alone, permeability frozen at the magnets' operating
                                  point: 2 W / I^2 */
     double L_flux_H;          /* the same from the flux linkage */
+    double L_incremental_H;   /* dpsi/di at the coupled operating point (magnets and
+                                 current_A, 0 included): the coil's step solved with the
+                                 exact Newton Jacobian (vc_fem_incremental_solve) */
+    double psi_Wb;            /* the N turns' flux linkage in the coupled field at current_A */
+    double H_magnet_reverse_A_per_m; /* the magnets' worst reverse field, magnets alone or
+                                 coupled at current_A (vc_fem_magnet_reverse_H), and where
+                                 (r, z); every element, and farther than fem.corner_distance
+                                 from the magnet's corners (converges: the check's) */
+    double H_magnet_reverse_xy_m[2];
+    double H_magnet_far_reverse_A_per_m;
+    double H_magnet_far_reverse_xy_m[2];
+    double L_incremental_0_H; /* dpsi/di at zero current (the magnets' operating point):
+                                 the small-signal Le(x); the reluctance force's
+                                 (1/2) i^2 dLe/dx to second order in i */
     double force_N;           /* coupled (magnets + current_A): Lorentz F_z on the coil */
     double force_stress_N;    /* the same by the weighted Maxwell stress (0 at zero current) */
     double mesh_s, solve_s;
@@ -381,6 +426,11 @@ typedef struct {
 } vc_fem_round_map;
 vc_status vc_fem_round_map_solve(const vc_design *d, double position_m, double current_A, int nx,
                                  int ny, vc_fem_round_map *map, vc_error *err);
+/* The same, and (vtu_path not NULL) the solution's mesh with |B| per node and per
+ * element as VTK (vc_mesh_write_vtu; ParaView), the planar `fem --vtk`'s fields. */
+vc_status vc_fem_round_map_solve_vtu(const vc_design *d, double position_m, double current_A,
+                                     int nx, int ny, vc_fem_round_map *map, const char *vtu_path,
+                                     vc_error *err);
 void vc_fem_round_map_free(vc_fem_round_map *map);
 /* Turns of a round design: coil.turns, or floor(fill_factor * depth * height / wire area). */
 double vc_fem_round_turns(const vc_design *d);
@@ -401,6 +451,29 @@ double vc_fem_end_turn_L_n(double turns, double length_m, double window_m, doubl
                            double t_m, int ny);
 /* The same with ny = 32. */
 double vc_fem_end_turn_L(double turns, double length_m, double window_m, double h_m, double t_m);
+
+/* ------------------------------------------ Kf along the key (fem_endeffect.c)
+ * The planar Kf corrected for the turns' straight parts (nested, l - h_b + 2u long)
+ * against magnets of length magnet_length_m along the key, with the fringe beyond
+ * their ends taken from the planar field's own end at the magnets' top (where the
+ * magnets and the iron end together; docs/fem.md, "Kf along the key"). On the
+ * engine's (magnets') solution; the upper bundle spans bundle_x_m across the gap and
+ * bundle_y_m in height, the magnets end at magnet_top_y_m. */
+typedef struct {
+    double bundle_x_m[2], bundle_y_m[2];
+    double magnet_top_y_m, magnet_height_m, gap_m; /* gap: magnet face to face */
+    double active_length_m, magnet_length_m;
+    double lower_y_m[2];  /* the lower bundle (its return conductors): a turn at height u
+                             above the upper bundle's inner edge runs at lower_y_m[1] - u */
+    int lower_mirrored;   /* 1: the mesh has no y < 0 (quarter model): the lower bundle's
+                             Bx(x, y) is -Bx(x, -y), the magnets' field being odd in y */
+} vc_fem_end_in;
+typedef struct {
+    double factor;   /* Kf / Kf_planar */
+    double b_end;    /* b(z) half a sample (h_m / 800) past the magnets' end (near 1/2) */
+} vc_fem_end_out;
+vc_status vc_fem_end_effect(vc_fem *f, const vc_fem_end_in *in, vc_fem_end_out *out,
+                            vc_error *err);
 
 typedef struct vc_fem_actuator vc_fem_actuator; /* mesh + engines, for plots, VTK, sweeps */
 
@@ -445,6 +518,18 @@ typedef struct {
     double mesh_s, solve_s; /* wall times; solve_s includes the coarse mesh and solve of
                                the nested start */
     int mirror;             /* 4 quarter, 2 half, 1 full: the factor applied */
+    /* Kf along the key (vc_fem_end_effect on the main field): Kf_N_per_A times the
+     * factor; NaN for a row of keys (fem.keys > 1: not modelled) */
+    double Kf_end_N_per_A, Kf_end_factor, end_b_end;
+    /* The magnets' worst reverse field (vc_fem_magnet_reverse_H) in the field at the
+     * current: the coupled field (half, full), or in the quarter model the magnets'
+     * field plus and minus the frozen coil field at current_A (the two signs are the
+     * upper and the lower magnets); NaN with VC_FEM_SKIP_L in the quarter model. */
+    double H_magnet_reverse_A_per_m;     /* every element (grows at corners) */
+    double H_magnet_reverse_xy_m[2];
+    double H_magnet_far_reverse_A_per_m; /* farther than corner_exclude_m from the
+                                            magnets' corners (converges): the check's */
+    double H_magnet_far_reverse_xy_m[2];
     /* A row of keys (geom.n_keys > 1; fem.keys): each key's figures, keys numbered
      * from the left (x < 0) as in the mesh. n_keys is 1 for one actuator, and
      * key[0] then repeats B_gap_mean_T, B_gap_center_T and Kf_lorentz_N_per_A.

@@ -96,8 +96,12 @@ static vc_status set_props(vc_fem_actuator *a, const vc_fem_actuator_in *in, con
             }
             break;
         case VC_REGION_IRON:
-            p.material = VC_FEM_MAT_BH;
-            p.bh = bh;
+            if (in->iron_mu_r > 0.0) {
+                p.mu_r = in->iron_mu_r; /* linear iron (iron.mu_r) */
+            } else {
+                p.material = VC_FEM_MAT_BH;
+                p.bh = bh;
+            }
             break;
         case VC_REGION_COIL:
             a->in_coil[r] = 1;
@@ -209,6 +213,12 @@ static vc_status check_in(const vc_fem_actuator_in *in, vc_error *err)
     if (!(in->Br_T >= 0.0 && in->Br_T < 3.0) || !(in->mu_rec >= 1.0 && in->mu_rec < 10.0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "fem: Br %g T or mu_rec %g out of range", in->Br_T, in->mu_rec);
+    double lm = in->magnet_length_m > 0 ? in->magnet_length_m : in->length_m;
+    if (in->iron_length_m > 0 && fabs(in->iron_length_m - lm) > 1e-9)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "fem: iron.length %g mm differs from the magnets' %g mm: the end "
+                            "model along the key has the iron ending with the magnets",
+                            in->iron_length_m * 1e3, lm * 1e3);
     if (in->open_boundary && !in->geom.outer_circle)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "fem: the open boundary needs a circular outer boundary");
@@ -226,7 +236,7 @@ static vc_status setup(run_ctx *c, vc_fem_actuator *a, const vc_fem_actuator_in 
     c->a = a;
     c->in = in;
     c->bh = in->iron;
-    if (!c->bh) {
+    if (!c->bh && !(in->iron_mu_r > 0.0)) {
         if (!a->own_bh) {
             if (!in->iron_path)
                 return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "fem: no iron B-H curve given");
@@ -466,6 +476,66 @@ static vc_status incremental(const run_ctx *c, const double *A_main, vc_fem_actu
     return st;
 }
 
+/* 5b. the magnets' worst reverse field at the current: the main field when coupled
+ * (or without current), else the magnets' field -+ the frozen coil field at I. */
+static vc_status magnet_field(const run_ctx *c, const double *A_main, vc_fem_actuator_out *out,
+                              vc_error *err)
+{
+    vc_fem *f = c->a->fem;
+    int n = c->a->mesh->n_nodes, sup = c->quarter && c->I != 0.0;
+    out->H_magnet_reverse_A_per_m = out->H_magnet_far_reverse_A_per_m = NAN;
+    if (sup && (c->in->skip & VC_FEM_SKIP_L))
+        return VC_OK;
+    double *A = malloc((size_t)n * sizeof *A);
+    if (!A)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = VC_OK;
+    for (int s = -1; s <= 1 && st == VC_OK; s += 2) {
+        if (!sup && s < 0)
+            continue;
+        for (int i = 0; i < n; i++)
+            A[i] = A_main[i] + (sup ? s * c->I / c->I_ref * c->a->A_coil[i] : 0.0);
+        vc_fem_magnet_field mf;
+        if ((st = vc_fem_set_potential(f, A, err)) == VC_OK &&
+            (st = vc_fem_magnet_reverse_H(f, c->in->corner_exclude_m, &mf, err)) == VC_OK) {
+            if (!(mf.H_reverse_A_per_m <= out->H_magnet_reverse_A_per_m)) {
+                out->H_magnet_reverse_A_per_m = mf.H_reverse_A_per_m;
+                memcpy(out->H_magnet_reverse_xy_m, mf.xy_m, sizeof mf.xy_m);
+            }
+            if (!(mf.H_far_reverse_A_per_m <= out->H_magnet_far_reverse_A_per_m)) {
+                out->H_magnet_far_reverse_A_per_m = mf.H_far_reverse_A_per_m;
+                memcpy(out->H_magnet_far_reverse_xy_m, mf.far_xy_m, sizeof mf.far_xy_m);
+            }
+        }
+    }
+    free(A);
+    return st;
+}
+
+/* 5c. Kf along the key: the turns' overlap with the magnets and their ends' fringe
+ * (fem_endeffect.c), from the main field's profile at the magnets' top end. */
+static vc_status end_effect(const run_ctx *c, vc_fem_actuator_out *out, vc_error *err)
+{
+    const vc_mesh_geom *g = &c->a->geom;
+    out->Kf_end_N_per_A = out->Kf_end_factor = out->end_b_end = NAN;
+    if (c->nk > 1)
+        return VC_OK;
+    double yb = c->a->layout.bundle_y_m, yl = yb - g->coil_window - g->coil_height;
+    vc_fem_end_in ei = {{1e-9, 0.5 * g->coil_thickness - 1e-9},
+                        {yb - 0.5 * g->coil_height, yb + 0.5 * g->coil_height},
+                        0.5 * g->magnet_gap + g->magnet_height, g->magnet_height,
+                        g->coil_thickness + 2 * g->coil_clearance, c->l,
+                        c->in->magnet_length_m > 0 ? c->in->magnet_length_m : c->l,
+                        {yl - 0.5 * g->coil_height, yl + 0.5 * g->coil_height}, c->quarter};
+    vc_fem_end_out eo;
+    vc_status st = vc_fem_end_effect(c->a->fem, &ei, &eo, err);
+    if (st != VC_OK)
+        return st;
+    out->Kf_end_factor = eo.factor;
+    out->end_b_end = eo.b_end;
+    return VC_OK;
+}
+
 /* 6. the magnets' own linkage with the coil (half and full models with current:
  * a magnets-only solve from the main field; without current the main field is
  * the magnets' own). */
@@ -521,6 +591,7 @@ static void finish(const run_ctx *c, double psi_main, vc_fem_actuator_out *out)
                                              g->coil_thickness);
     out->L_total_H = out->L_H + out->L_end_H;
     out->L_incremental_total_H = out->L_incremental_H + out->L_end_H;
+    out->Kf_end_N_per_A = out->Kf_N_per_A * out->Kf_end_factor;
 }
 
 static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_actuator_out *out,
@@ -534,6 +605,7 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
     c.log = log;
     c.user = user;
     if ((st = main_field(&c, out, err)) != VC_OK || (st = gap_figures(&c, out, err)) != VC_OK ||
+        (st = end_effect(&c, out, err)) != VC_OK ||
         (st = iron_figures(&c, out, err)) != VC_OK ||
         (st = main_forces(&c, out, &psi_main, err)) != VC_OK)
         return st;
@@ -553,6 +625,8 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
     }
     if (st == VC_OK)
         st = restore_main(&c, A_main, incremental(&c, A_main, out, err), err);
+    if (st == VC_OK && in->Br_T > 0.0)
+        st = restore_main(&c, A_main, magnet_field(&c, A_main, out, err), err);
     if (st == VC_OK)
         st = restore_main(&c, A_main, magnet_linkage(&c, psi_main, out, err), err);
     free(A_main);

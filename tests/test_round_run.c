@@ -153,7 +153,7 @@ static void test_round_firmware(void **state)
                      VC_OK);
     assert_int_equal(r.ctl.kf_N_per_A.source, VC_DEVICE_FEM);
     assert_int_equal(r.ctl.l_H.source, VC_DEVICE_FEM);
-    assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_H);
+    assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_incremental_H);
     assert_true(r.fw.r_ohm == w.R_ohm && r.fw.mass_kg == w.mass_kg);
     struct stat sb;
     assert_int_equal(stat(hdr, &sb), 0);
@@ -264,7 +264,7 @@ static void test_round_run(void **state)
      * winding's R and mass) and the stroke's Bl(x); it compiles with the loop's sources
      * alone (-Werror) and reads back the same doubles */
     const vc_fw_params *fw = &r->fw.fw;
-    assert_true(fw->kf_N_per_A == rr->fem.out.Kf_N_per_A && fw->l_H == rr->fem.out.L_H);
+    assert_true(fw->kf_N_per_A == rr->fem.out.Kf_N_per_A && fw->l_H == rr->fem.out.L_incremental_H);
     assert_true(fw->r_ohm == r->prof[0].tran.pl.r_ref_ohm && fw->mass_kg == r->prof[0].tran.pl.mass_kg);
     assert_true(fw->kfx_n > 0);
     header_compiles(dir, out, fw);
@@ -278,7 +278,7 @@ static void test_round_run(void **state)
     for (int k = 0; k < r->n_profiles; k++) {
         assert_non_null(r->prof[k].tran.r);
         assert_true(r->prof[k].tran.pl.kf_N_per_A == rr->fem.out.Kf_N_per_A);
-        assert_true(r->prof[k].tran.pl.l_H == rr->fem.out.L_H);
+        assert_true(r->prof[k].tran.pl.l_H == rr->fem.out.L_incremental_H);
         assert_true(r->prof[k].tran.pl.turns == rr->fem.out.turns);
         char f[400];
         snprintf(f, sizeof f, "transient_%s_force.png", r->prof[k].tran_name);

@@ -280,12 +280,29 @@ typedef struct {
     vc_fem_actuator_in in;      /* the solver's inputs (in.iron_path NULL afterwards) */
     vc_fem_actuator_out out;
     double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
+    double magnet_T_K;          /* magnet.temperature (Br and the knee taken there) */
+    double hcj_A_per_m;         /* the knee HcJ at magnet_T_K; 0: magnet.hcj none */
 } vc_app_fem_result;
 
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
                      vc_error *err);
 void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
+/* The plant's force constant of a solve: with the end effect along the key
+ * (Kf_end_N_per_A), the planar Kf_N_per_A where that is not modelled (a row). */
+double vc_app_fem_kf(const vc_fem_actuator_out *o);
 cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
+
+/* ---- Klippel's displacement limits (app_klippel.c): X_Bl (Bl down to 82 % of its
+ * value at sample i0), X_L (Le changed by 10 % from it; le may be NULL: NAN), the
+ * symmetry point of Bl(x) at the sweep's largest excursion; NAN: not reached ---- */
+typedef struct {
+    double X_Bl_lo_m, X_Bl_hi_m, X_L_lo_m, X_L_hi_m, x_sym_m;
+} vc_app_klippel;
+void vc_app_klippel_limits(const double *x, const double *bl, const double *le, int n, int i0,
+                           vc_app_klippel *k);
+/* (1/2) i^2 dL/dx at every sample (centred differences, one-sided at the ends). */
+void vc_app_reluctance_force(const double *x, const double *L, const double *i_A, int n,
+                             double *F);
 
 /* ---- fem --stroke: Kf over the stroke (paper Fig. 16) ---- */
 
@@ -312,6 +329,14 @@ typedef struct {
     int imax;              /* index of the largest Kf */
     double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
     double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
+    /* the large-signal figures (vc_app_klippel, referred to the sample nearest x = 0):
+     * Le(x) the incremental dpsi/di at the stroke's current (active length), the frozen
+     * secant beside it, the reluctance force (1/2) i^2 dLe/dx, X_Bl, X_L, x_sym */
+    double Le_H[VC_APP_STROKE_MAX], L_secant_H[VC_APP_STROKE_MAX], F_rel_N[VC_APP_STROKE_MAX];
+    int i0;
+    vc_app_klippel klippel;
+    double Kf_end_N_per_A[VC_APP_STROKE_MAX]; /* Kf with the end effect along the key (the
+                                                 plant's; Kf_N_per_A times Kf_end_factor) */
 } vc_app_stroke_result;
 
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
@@ -319,12 +344,47 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
 void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
 cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
 
+/* ---- the magnets' demagnetisation check (app_demag.c, docs/fem.md "Magnets") ----
+ * The worst reverse field in the magnet elements (vc_fem_magnet_reverse_H) farther than
+ * fem.corner_distance from the magnets' corners, with the coil at rest carrying +i and
+ * -i, for each profile's peak current, against the knee HcJ at magnet.temperature
+ * (vc_design_magnet_hcj); margin = 1 - H_reverse / HcJ, the check fails below 0. The
+ * element peak (a corner's, mesh-dependent) is reported beside it. Both kinds (the
+ * flat one in the half model, coupled). */
+enum { VC_APP_DEMAG_MAX = 16 };
+typedef struct {
+    char name[64];
+    double i_A, H_reverse_A_per_m, xy_m[2], margin; /* away from the corners */
+    double H_element_A_per_m;      /* the element peak (at a corner, mesh-dependent) */
+} vc_app_demag_row;
+typedef struct {
+    int skipped;                 /* 1: magnet.hcj none (reason says so) */
+    char reason[160];
+    double magnet_T_K, hcj_A_per_m, br_T; /* at magnet.temperature */
+    int n, worst, pass;
+    vc_app_demag_row row[VC_APP_DEMAG_MAX];
+} vc_app_demag;
+vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
+                             const char *const *names, vc_app_demag *r, vc_error *err);
+void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r);
+cJSON *vc_app_demag_render_json(const vc_app_demag *r);
+/* The `fem` lines: the worst reverse fields of one solve (every element, and away from
+ * the magnets' corners: the one checked) against the knee (hcj 0: none). */
+typedef struct {
+    double H_A_per_m, xy_m[2];         /* every element */
+    double H_far_A_per_m, far_xy_m[2]; /* farther than fem.corner_distance from corners */
+    double hcj_A_per_m, T_K;
+} vc_app_demag_fields;
+void vc_app_demag_line(FILE *fp, const vc_app_demag_fields *m);
+void vc_app_demag_json(cJSON *j, const vc_app_demag_fields *m);
+
 /* ---- round actuators (app_round.c, docs/round.md): `vcoil fem` and
  * `vcoil fem --stroke` on a design with actuator.kind = round ---- */
 
 typedef struct {
     vc_fem_round_out out;
     double position_m;
+    double magnet_T_K, hcj_A_per_m; /* as in vc_app_fem_result */
 } vc_app_round_result;
 
 /* One axisymmetric solve (o->position_m along +z; o->current_A, or the design
@@ -335,18 +395,26 @@ void vc_app_round_fem_render_text(FILE *fp, const char *design, const vc_app_rou
 /* The planar keys where their meaning carries over (B_gap_mean_T, force_N,
  * force_stress_N, Kf_N_per_A, L_H), plus kind "round", L_flux_H, psi_magnet_Wb. */
 cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r);
+/* The field map as a PNG: |B| in shades, flux lines (contours of 2 pi r A_phi), the
+ * pieces' outlines (the run's fem_field.png, `fem --plot`). */
+vc_status vc_app_round_plot_map(const vc_fem_round_map *map, const char *path, const char *title,
+                                vc_error *err);
 
 typedef struct {
     int n;
     double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
     double F_stress_N[VC_APP_STROKE_MAX];
     double Bl_N_per_A[VC_APP_STROKE_MAX]; /* the magnets' Bl(x) (Lorentz of 1 A) */
-    double Le_H[VC_APP_STROKE_MAX];       /* frozen incremental L(x) */
+    double Le_H[VC_APP_STROKE_MAX];       /* small-signal Le(x): dpsi/di at 0 A */
     double F_rel_N[VC_APP_STROKE_MAX];    /* (1/2) i^2 dLe/dx (centred differences) */
     double turns;
     int i0;                               /* the sample nearest the rest position */
     double X_Bl_lo_m, X_Bl_hi_m;          /* Bl down to 82 % of Bl(rest); NAN: not reached */
     double X_L_lo_m, X_L_hi_m;            /* Le changed by 10 % from Le(rest); NAN: not reached */
+    double Le_i_H[VC_APP_STROKE_MAX];     /* Le(x, i): dpsi/di at the stroke's current */
+    double L_secant_H[VC_APP_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
+    double x_sym_m;                       /* Bl's symmetry point (vc_app_klippel) */
+    double Bl_i_N_per_A[VC_APP_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
 } vc_app_round_stroke_result;
 
 /* Bl(x), Le(x), the force at the current (design current when 0) and the
@@ -365,6 +433,8 @@ typedef struct {
     double i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX], F_stress_N[VC_APP_STROKE_MAX];
     double Bl_eff_N_per_A[VC_APP_STROKE_MAX]; /* F(i) / i (NAN at i = 0) */
     double Bl0_N_per_A;                       /* the magnets' Bl at this position */
+    double Le_H[VC_APP_STROKE_MAX];           /* Le(i): dpsi/di at each current */
+    int flat;                                 /* 1: a flat design's (vc_app_flat_current) */
 } vc_app_round_current_result;
 
 /* F(i) at one position (o->fem.position_m) for steps currents from i_from to
@@ -376,6 +446,12 @@ vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, dou
                                vc_app_round_current_result *r, vc_error *err);
 void vc_app_round_current_render_text(FILE *fp, const char *design,
                                       const vc_app_round_current_result *r);
+/* The same for a flat design (app_current.c): the half model (magnets and coil solved
+ * together) at o->position_m; Bl0 the magnets' Kf there (a solve at 0 A), Le(i) the
+ * active length's incremental L (L_incremental_H, no end turns). */
+vc_status vc_app_flat_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
+                              double i_to_A, int steps, const char *csv,
+                              vc_app_round_current_result *r, vc_error *err);
 cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
 
@@ -803,6 +879,8 @@ typedef struct {
        re-sizing), or with --resize dropped (dropped) */
     int n_measured, as_built, dropped;
     char measured[VC_DEVICE_MAX_MEASURED][16];
+    int have_demag;
+    vc_app_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
 } vc_app_run_result;
 
 /* Runs every stage into o->out, then writes results.json and report.html. */

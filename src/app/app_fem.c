@@ -176,6 +176,11 @@ static vc_status fem_solve_once(const vc_design *d, const vc_app_fem_opts *o, vc
     return st;
 }
 
+double vc_app_fem_kf(const vc_fem_actuator_out *o)
+{
+    return isfinite(o->Kf_end_N_per_A) ? o->Kf_end_N_per_A : o->Kf_N_per_A;
+}
+
 static vc_status write_vtk(vc_fem_actuator *act, const char *path, vc_error *err)
 {
     const vc_mesh *m = vc_fem_actuator_mesh(act);
@@ -193,6 +198,29 @@ static vc_status write_vtk(vc_fem_actuator *act, const char *path, vc_error *err
     return st;
 }
 
+/* The quarter model superposes the coil on the magnets' field, so its Jacobian step is
+ * dpsi/di at 0 A; at a current the incremental L is taken from the half model's coupled
+ * solve there (SPEC "Third wave": L_incremental_H at the solve's --current). */
+static vc_status quarter_incremental(const vc_design *d, vc_app_fem_result *r, vc_error *err)
+{
+    if (r->in.geom.symmetry != VC_SYM_QUARTER || r->in.current_A == 0.0)
+        return VC_OK;
+    vc_fem_actuator_in h = r->in;
+    vc_status st = vc_app_mesh_geom(d, 0.0, (int)VC_SYM_HALF, &h.geom, err);
+    h.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_LINKAGE;
+    vc_fem_actuator_out *o = malloc(sizeof *o);
+    if (st == VC_OK && !o)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if (st == VC_OK && (st = vc_fem_actuator_solve(&h, o, NULL, NULL, NULL, err)) == VC_OK) {
+        r->out.L_incremental_H = o->L_incremental_H;
+        r->out.L_incremental_total_H = o->L_incremental_H + r->out.L_end_H;
+    }
+    free(o);
+    if (st != VC_OK)
+        vc_error_prefix(err, "fem, the incremental L at %.4g A (half model): ", r->in.current_A);
+    return st;
+}
+
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
                      vc_error *err)
 {
@@ -202,9 +230,10 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
     vc_status st = fem_inputs(d, o, &r->p, &r->a, &r->in, iron, sizeof iron, err);
     if (st == VC_OK) {
         if (o->log) {
-            char msg[VC_DESIGN_STR + 100];
+            char msg[VC_DESIGN_STR + 100], lin[40];
+            snprintf(lin, sizeof lin, "linear mu_r %g", d->iron.mu_r);
             snprintf(msg, sizeof msg, "fem: meshing and solving the %s model (%s iron, %s boundary)...",
-                     vc_symmetry_str(r->in.geom.symmetry), d->iron.material,
+                     vc_symmetry_str(r->in.geom.symmetry), d->iron.mu_r > 0 ? lin : d->iron.material,
                      r->in.open_boundary ? "open" : "box");
             o->log(0, msg, o->log_user);
         }
@@ -222,7 +251,11 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
     }
     /* an endless row, one magnet of thickness D per gap e: zero net H around a period
      * and flux continuity give B = Br / (1 + mu_rec e / D) (tests/test_fem_multikey.c) */
-    r->B_row_T = d->magnet.br_T / (1 + d->magnet.mu_rec * r->a.e_m / r->a.D_m);
+    r->B_row_T = vc_design_magnet_br(d) / (1 + d->magnet.mu_rec * r->a.e_m / r->a.D_m);
+    r->magnet_T_K = d->magnet.temperature_K;
+    r->hcj_A_per_m = vc_design_magnet_hcj(d);
+    if (st == VC_OK)
+        st = quarter_incremental(d, r, err);
     r->in.iron_path = NULL;
     vc_fem_actuator_free(&act);
     return st;
@@ -268,6 +301,10 @@ void vc_app_fem_render_text(FILE *hum, const char *design, const vc_app_fem_resu
             o->B_iron_max_T, o->B_iron_max_xy_m[0] * 1e3, o->B_iron_max_xy_m[1] * 1e3);
     fprintf(hum, "  force constant Kf        %.4f N/A (%sN = %.0f, l = %.4g mm)\n", o->Kf_N_per_A,
             row ? "middle key's coil; " : "", in->turns, in->length_m * 1e3);
+    if (isfinite(o->Kf_end_N_per_A))
+        fprintf(hum, "                           along the key %.4f N/A (x %.4f: the nested turns' "
+                     "straight parts against the magnets' length, and the ends' fringe)\n",
+                o->Kf_end_N_per_A, o->Kf_end_factor);
     fprintf(hum, "                           %sLorentz %.4f N/A, Maxwell stress %.4f N/A\n",
             row ? "whole row, coils in series: " : "", o->Kf_lorentz_N_per_A, o->Kf_stress_N_per_A);
     if (in->current_A != 0) {
@@ -285,6 +322,10 @@ void vc_app_fem_render_text(FILE *hum, const char *design, const vc_app_fem_resu
             o->L_incremental_H * 1e3);
     fprintf(hum, "                           flux linkage: coil %.5g Wb, magnets' part %.3g Wb (removed)\n",
             o->flux_linkage_coil_Wb, o->flux_linkage_magnet_Wb);
+    vc_app_demag_fields mf = {o->H_magnet_reverse_A_per_m, {o->H_magnet_reverse_xy_m[0], o->H_magnet_reverse_xy_m[1]},
+                              o->H_magnet_far_reverse_A_per_m, {o->H_magnet_far_reverse_xy_m[0], o->H_magnet_far_reverse_xy_m[1]},
+                              r->hcj_A_per_m, r->magnet_T_K};
+    vc_app_demag_line(hum, &mf);
     if (row)
         render_row(hum, r);
 }
@@ -315,7 +356,7 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
     vc_app_json_num(j, "B_wall_mid_T", o->B_wall_mid_T);
     vc_app_json_num(j, "current_A", r->in.current_A);
     static const vc_app_json_field forces[] = {
-        F(force_N),          F(force_stress_N),  F(Kf_N_per_A),
+        F(force_N),          F(force_stress_N),
         F(Kf_lorentz_N_per_A), F(Kf_stress_N_per_A), F(L_H),
         F(L_energy_H),       F(flux_linkage_Wb), F(L_end_H),
         F(L_total_H),        F(L_incremental_H), F(L_incremental_total_H),
@@ -323,6 +364,15 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
 #undef F
     vc_app_json_fields(j, o, forces, sizeof forces / sizeof forces[0]);
     vc_app_json_num(j, "N_turns", r->in.turns);
+    /* SPEC "Third wave": Kf_N_per_A is the force constant with the end effect along the
+     * key (the plant's), Kf_planar_N_per_A the planar one (a row of keys: planar) */
+    vc_app_json_num(j, "Kf_N_per_A", vc_app_fem_kf(&r->out));
+    vc_app_json_num(j, "Kf_planar_N_per_A", o->Kf_N_per_A);
+    vc_app_json_num(j, "Kf_end_factor", o->Kf_end_factor);
+    vc_app_demag_fields mf = {o->H_magnet_reverse_A_per_m, {o->H_magnet_reverse_xy_m[0], o->H_magnet_reverse_xy_m[1]},
+                              o->H_magnet_far_reverse_A_per_m, {o->H_magnet_far_reverse_xy_m[0], o->H_magnet_far_reverse_xy_m[1]},
+                              r->hcj_A_per_m, r->magnet_T_K};
+    vc_app_demag_json(j, &mf);
     cJSON_AddNumberToObject(j, "n_keys", o->n_keys > 1 ? o->n_keys : 1);
     if (o->n_keys > 1) {
         cJSON *ks = cJSON_AddArrayToObject(j, "keys");
@@ -353,6 +403,17 @@ static double stroke_limit(const double *x, const double *kf, int n, int imax, i
     return NAN;
 }
 
+/* Le(x), the reluctance force and Klippel's limits from the stroke's samples. */
+static void stroke_large_signal(vc_app_stroke_result *r)
+{
+    r->i0 = 0;
+    for (int i = 1; i < r->n; i++)
+        if (fabs(r->x_m[i]) < fabs(r->x_m[r->i0]))
+            r->i0 = i;
+    vc_app_reluctance_force(r->x_m, r->Le_H, r->i_A, r->n, r->F_rel_N);
+    vc_app_klippel_limits(r->x_m, r->Kf_N_per_A, r->Le_H, r->n, r->i0, &r->klippel);
+}
+
 static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc_error *err)
 {
     int n = r->n;
@@ -361,22 +422,34 @@ static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc
         xm[i] = r->x_m[i] * 1e3;
         lim[i] = 0.82 * r->Kf_N_per_A[r->imax];
     }
-    vc_series sk[2] = {{"Kf (Lorentz)", xm, r->Kf_N_per_A, n, VC_LINE_SOLID, 3},
-                       {"82 % of the maximum", xm, lim, n, VC_LINE_DASHED, 7}};
-    vc_panel pn[1] = {{"Kf (N/A)", sk, 2, 0}};
-    vc_figure f = {"Kf over the stroke (FEM; paper Fig. 16)", "coil position x (mm)", 900, 500, 0};
-    return vc_plot_panels(path, &f, pn, 1, err);
+    double le[VC_APP_STROKE_MAX], ls[VC_APP_STROKE_MAX];
+    for (int i = 0; i < n; i++) {
+        le[i] = r->Le_H[i] * 1e3;
+        ls[i] = r->L_secant_H[i] * 1e3;
+    }
+    vc_series sk[3] = {{"Kf planar", xm, r->Kf_N_per_A, n, VC_LINE_SOLID, 3},
+                       {"Kf, key ends", xm, r->Kf_end_N_per_A, n, VC_LINE_SOLID, 9},
+                       {"82 % of max", xm, lim, n, VC_LINE_DASHED, 7}};
+    vc_series sl[2] = {{"dpsi/di", xm, le, n, VC_LINE_SOLID, 4},
+                       {"secant", xm, ls, n, VC_LINE_DASHED, 2}};
+    vc_panel pn[2] = {{"Kf (N/A)", sk, 3, 0}, {"Le, active length (mH)", sl, 2, 0}};
+    vc_figure f = {"Kf(x) and Le(x) over the stroke (FEM; paper Fig. 16)", "coil position x (mm)",
+                   900, 800, 0};
+    return vc_plot_panels(path, &f, pn, 2, err);
 }
 
 static vc_status stroke_csv(const char *path, const vc_app_stroke_result *r, vc_error *err)
 {
-    enum { NC = 5 };
+    enum { NC = 9 };
     double rows[VC_APP_STROKE_MAX * NC];
     for (int i = 0; i < r->n; i++) {
-        double v[NC] = {r->x_m[i], r->i_A[i], r->F_N[i], r->F_stress_N[i], r->Kf_N_per_A[i]};
+        double v[NC] = {r->x_m[i],        r->i_A[i], r->F_N[i],        r->F_stress_N[i],
+                        r->Kf_N_per_A[i], r->Le_H[i], r->L_secant_H[i], r->F_rel_N[i],
+                        r->Kf_end_N_per_A[i]};
         memcpy(&rows[i * NC], v, sizeof v);
     }
-    const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A"};
+    const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A", "Le_H", "L_secant_H",
+                             "F_reluctance_N", "Kf_end_N_per_A"};
     return vc_csv_write(path, "vcoil fem --stroke: FEM force over the stroke (fit with vcoil fit kfx)",
                         names, NC, rows, r->n, err);
 }
@@ -392,6 +465,9 @@ static void stroke_point(vc_app_stroke_result *r, int i, double x, const vc_fem_
     r->F_stress_N[i] = out->force_stress_N;
     /* at zero current the force is the cogging force and Kf is undefined */
     r->Kf_N_per_A[i] = in->current_A != 0 ? out->force_N / in->current_A : (double)NAN;
+    r->Le_H[i] = out->L_incremental_H; /* dpsi/di at the position's operating point */
+    r->L_secant_H[i] = out->L_H;
+    r->Kf_end_N_per_A[i] = r->Kf_N_per_A[i] * out->Kf_end_factor;
     r->n = i + 1;
 }
 
@@ -438,8 +514,10 @@ static vc_status stroke_slide(const vc_design *d, vc_app_fem_opts *o2, const vc_
         st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
     if (st != VC_OK)
         return st;
-    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE |
-              VC_FEM_SKIP_CENTER;
+    /* the stroke prints Kf(x), the incremental Le(x) (the reluctance force, X_L) and the
+     * secant L beside it: the iron peaks, the magnets' linkage and the centre field are
+     * not computed */
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER;
     vc_fem_stroke_opts so;
     vc_fem_stroke_opts_default(&so);
     so.jobs = vc_fem_jobs_auto(o->jobs);
@@ -475,6 +553,7 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
     for (int i = 0; i < n; i++)
         if (r->Kf_N_per_A[i] > r->Kf_N_per_A[r->imax])
             r->imax = i;
+    stroke_large_signal(r);
     const double *kf = r->Kf_N_per_A;
     r->loss_lo = 1 - kf[0] / kf[r->imax];
     r->loss_hi = 1 - kf[n - 1] / kf[r->imax];
@@ -486,18 +565,48 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
     return st;
 }
 
+static void mm_or(char *buf, size_t size, double x)
+{
+    if (isnan(x))
+        snprintf(buf, size, "beyond the sweep");
+    else
+        snprintf(buf, size, "%+.3f mm", x * 1e3);
+}
+
+/* Klippel's limits referred to the rest position (vc_app_klippel). */
+static void stroke_limits_text(FILE *hum, const vc_app_stroke_result *r)
+{
+    const vc_app_klippel *k = &r->klippel;
+    char a[32], b[32];
+    mm_or(a, sizeof a, k->X_Bl_lo_m);
+    mm_or(b, sizeof b, k->X_Bl_hi_m);
+    fprintf(hum, "  X_Bl (Kf at 82 %% of %.4f N/A at %.3g mm)   %s and %s\n", r->Kf_N_per_A[r->i0],
+            r->x_m[r->i0] * 1e3, a, b);
+    mm_or(a, sizeof a, k->X_L_lo_m);
+    mm_or(b, sizeof b, k->X_L_hi_m);
+    fprintf(hum, "  X_L  (Le changed by 10 %%)                   %s and %s\n", a, b);
+    mm_or(a, sizeof a, k->x_sym_m);
+    fprintf(hum, "  symmetry point of Kf(x)                     %s\n", a);
+}
+
 void vc_app_stroke_render_text(FILE *hum, const char *design, const vc_app_stroke_result *r)
 {
     int n = r->n, imax = r->imax;
     const double *x = r->x_m, *kf = r->Kf_N_per_A;
     fprintf(hum, "Kf over the stroke of %s (%s model, %.4g A through %.0f turns; paper Fig. 16)\n",
             design, r->symmetry, r->i_A[0], r->turns);
-    fprintf(hum, "  %8s %10s %10s %10s %8s\n", "x mm", "F_N", "F_stress_N", "Kf_N/A", "Kf/max");
+    fprintf(hum, "  %8s %10s %10s %10s %8s %10s %10s %11s\n", "x mm", "F_N", "F_stress_N", "Kf_N/A",
+            "Kf/max", "Le mH", "secant mH", "F_rel N");
     char b1[32], b2[32];
     for (int i = 0; i < n; i++) /* Kf = F / i is undefined at 0 A: "-" */
-        fprintf(hum, "  %8.3f %10.4f %10.4f %s %s\n", x[i] * 1e3, r->F_N[i], r->F_stress_N[i],
-                vc_app_fmt(b1, sizeof b1, "%10.4f", kf[i], "-"),
-                vc_app_fmt(b2, sizeof b2, "%7.2f%%", 100 * kf[i] / kf[imax], "- "));
+        fprintf(hum, "  %8.3f %10.4f %10.4f %s %s %10.4f %10.4f %11.5f\n", x[i] * 1e3, r->F_N[i],
+                r->F_stress_N[i], vc_app_fmt(b1, sizeof b1, "%10.4f", kf[i], "-"),
+                vc_app_fmt(b2, sizeof b2, "%7.2f%%", 100 * kf[i] / kf[imax], "- "),
+                r->Le_H[i] * 1e3, r->L_secant_H[i] * 1e3, r->F_rel_N[i]);
+    fprintf(hum, "  Le: dpsi/di at the stroke's current (active length; + the end turns for the "
+                 "whole coil), secant: the frozen-permeability L\n");
+    if (isfinite(kf[r->i0]))
+        stroke_limits_text(hum, r);
     if (!isfinite(kf[imax])) {
         fprintf(hum, "  no Kf at %.4g A: F is the force without current (cogging)\n", r->i_A[0]);
         return;
@@ -526,6 +635,10 @@ cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
         vc_app_json_num(j, "F_N", r->F_N[i]);
         vc_app_json_num(j, "F_stress_N", r->F_stress_N[i]);
         vc_app_json_num(j, "Kf_N_per_A", r->Kf_N_per_A[i]);
+        vc_app_json_num(j, "L_incremental_H", r->Le_H[i]);
+        vc_app_json_num(j, "L_secant_H", r->L_secant_H[i]);
+        vc_app_json_num(j, "F_reluctance_N", r->F_rel_N[i]);
+        vc_app_json_num(j, "Kf_end_N_per_A", r->Kf_end_N_per_A[i]);
         cJSON_AddItemToArray(arr, j);
     }
     vc_app_json_num(root, "Kf_max_N_per_A", r->Kf_N_per_A[r->imax]);
@@ -534,6 +647,11 @@ cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
     vc_app_json_num(root, "loss_x_max", r->loss_hi);
     vc_app_json_num(root, "x_limit_lo_m", r->x_limit_lo_m); /* null when not reached */
     vc_app_json_num(root, "x_limit_hi_m", r->x_limit_hi_m);
+    vc_app_json_num(root, "X_Bl_lo_m", r->klippel.X_Bl_lo_m);
+    vc_app_json_num(root, "X_Bl_hi_m", r->klippel.X_Bl_hi_m);
+    vc_app_json_num(root, "X_L_lo_m", r->klippel.X_L_lo_m);
+    vc_app_json_num(root, "X_L_hi_m", r->klippel.X_L_hi_m);
+    vc_app_json_num(root, "x_sym_m", r->klippel.x_sym_m);
     return root;
 }
 
@@ -615,6 +733,7 @@ static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o,
         st = fem_inputs(&df->d, &o->fem, &p, &a, &in, iron, sizeof iron, err);
     if (st == VC_OK) {
         in.iron = ideal;
+        in.iron_mu_r = 0.0; /* the ideal curve, not iron.mu_r */
         in.iron_path = NULL;
         st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, err);
     }

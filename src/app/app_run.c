@@ -200,7 +200,7 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
      * the table the input design named, found from the input's folder */
     if (strcmp(d->plant.kfx, r->input.plant.kfx) == 0)
         memcpy(r->dt.files.kfx, r->input.files.kfx, sizeof r->dt.files.kfx);
-    double kf_fem = r->fem.out.Kf_N_per_A;
+    double kf_fem = vc_app_fem_kf(&r->fem.out); /* with the end effect along the key */
     if (!(isfinite(kf_fem) && kf_fem > 0))
         return;
     r->have_kf_fem = 1;
@@ -267,7 +267,9 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
     r->ctl_kfx = df->d.control.kf_N_per_A == 0 && !df->d.plant.kfx[0];
     r->kfx_n = r->stroke->n;
     r->kfx_x_m = r->stroke->x_m;
-    r->kfx_N_per_A = r->stroke->Kf_N_per_A;
+    /* Kf along the key (the end effect, docs/fem.md) where it is modelled: the plant's */
+    r->kfx_N_per_A = isfinite(r->stroke->Kf_end_N_per_A[0]) ? r->stroke->Kf_end_N_per_A
+                                                             : r->stroke->Kf_N_per_A;
     r->have_fem = 1;
     return VC_OK;
 }
@@ -509,6 +511,38 @@ static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result
     return st;
 }
 
+/* The magnets' demagnetisation check at each profile's transient peak current
+ * (app_demag.c): a failure is a result (exit 4), as a transient check's. */
+static vc_status st_demag(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r,
+                          vc_error *err)
+{
+    double ip[VC_APP_DEMAG_MAX];
+    const char *nm[VC_APP_DEMAG_MAX];
+    int n = 0;
+    for (int k = 0; k < r->n_profiles && n < VC_APP_DEMAG_MAX; k++)
+        if (r->prof[k].have_tran) {
+            ip[n] = r->prof[k].tran.r->i_peak_A;
+            nm[n++] = r->prof[k].tran_name;
+        }
+    vc_status st = vc_app_demag_check(d, n, ip, nm, &r->demag, err);
+    r->have_demag = st == VC_OK;
+    if (st == VC_OK && o->text)
+        vc_app_demag_render_text(o->text, &r->demag);
+    if (st != VC_OK || r->demag.pass)
+        return st;
+    const vc_app_demag_row *w = &r->demag.row[r->demag.worst];
+    char line[400];
+    snprintf(line, sizeof line, "demagnetisation: %s at %.4g A, reverse field %.1f kA/m at (%.2f, "
+             "%.2f) mm against HcJ %.1f kA/m at %.0f degC (margin %+.1f %%): a higher-HcJ grade "
+             "(H, SH), a cooler magnet or less current", w->name, w->i_A,
+             w->H_reverse_A_per_m * 1e-3, w->xy_m[0] * 1e3, w->xy_m[1] * 1e3,
+             r->demag.hcj_A_per_m * 1e-3, r->demag.magnet_T_K - 273.15, 100 * w->margin);
+    size_t len = strlen(r->advice);
+    snprintf(r->advice + len, sizeof r->advice - len, "%s%s", len ? "; " : "", line);
+    r->checks_failed = 1;
+    return VC_OK;
+}
+
 /* Measured values belong to the coil that was measured (docs/architecture.md, "Device
  * layer"): a design carrying them (fit --update's records) is verified as built, without
  * re-sizing, unless --resize, which drops them from a copy (*dfc) of the design, so
@@ -602,6 +636,8 @@ vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
     }
     if (st == VC_OK && df->d.study.tolerances[0])
         st = st_study(df, o, r, err);
+    if (st == VC_OK)
+        st = st_demag(r->sized ? &r->sized->d : &df->d, o, r, err);
     if (st == VC_OK) {
         r->failed_stage = 0;
         st = write_results(o, r, err);
@@ -676,6 +712,8 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
         for (int k = 0; k < r->n_skipped; k++)
             cJSON_AddItemToArray(sk, cJSON_CreateString(r->skipped[k]));
     }
+    if (r->have_demag)
+        cJSON_AddItemToObject(root, "demag", vc_app_demag_render_json(&r->demag));
     return root;
 }
 

@@ -84,6 +84,24 @@ static const vc_key KEYS[] = {
        "(paper 2.5.1)"),
     Q("magnet", "density", VC_DIM_DENSITY, "7500 kg/m3", 100, 30000, 1, magnet.density_kg_per_m3,
       "magnet density for the magnet mass (sintered NdFeB 7.4-7.6 g/cm3)"),
+    QA("magnet", "length", VC_DIM_LENGTH, "auto", 0, 2.0, "auto", magnet.length_m,
+       "the magnets' length along the key, for the FEM's Kf with the end effect (the nested "
+       "turns' straight parts against it, docs/fem.md); auto: coil.length"),
+    Q("magnet", "temperature", VC_DIM_TEMPERATURE, "20 degC", KEL - 60, KEL + 250, 0,
+      magnet.temperature_K,
+      "the magnets' hottest temperature: the FEM's Br and the demagnetisation check's HcJ are "
+      "taken there (magnet.br and magnet.hcj are at 20 degC)"),
+    Q("magnet", "temp_coeff_br", VC_DIM_PER_KELVIN, "-0.0012 1/K", -0.01, 0.01, 0,
+      magnet.temp_coeff_br_per_K,
+      "reversible temperature coefficient of Br, relative to 20 degC (sintered NdFeB -0.12 %/K; "
+      "set by magnet.grade where its table gives it)"),
+    QA("magnet", "hcj", VC_DIM_FIELD_STRENGTH, "none", 0, 1e7, "none", magnet.hcj_A_per_m,
+       "intrinsic coercivity HcJ at 20 degC, the knee of the demagnetisation check (set by "
+       "magnet.grade); none: the check is skipped, saying so"),
+    Q("magnet", "temp_coeff_hcj", VC_DIM_PER_KELVIN, "-0.006 1/K", -0.05, 0.01, 0,
+      magnet.temp_coeff_hcj_per_K,
+      "temperature coefficient of HcJ, relative to 20 degC (sintered NdFeB about -0.6 %/K; set "
+      "by magnet.grade where its table gives it)"),
 
     Q("iron", "thickness", VC_DIM_LENGTH, "12 mm", 0.1 * MM, 500 * MM, 1, iron.thickness_m,
       "thickness of the wall behind each magnet"),
@@ -93,6 +111,12 @@ static const vc_key KEYS[] = {
       "B-H table: a file name under the data directory's materials/ (without .csv), or a path (relative to the design file)"),
     Q("iron", "density", VC_DIM_DENSITY, "7870 kg/m3", 100, 30000, 1, iron.density_kg_per_m3,
       "iron density for the iron mass per key (low-carbon steel)"),
+    QA("iron", "length", VC_DIM_LENGTH, "auto", 0, 2.0, "auto", iron.length_m,
+       "the iron walls' length along the key; the end model needs them to end with the magnets "
+       "(another length is refused); auto: magnet.length"),
+    QA("iron", "mu_r", VC_DIM_NONE, "none", 1, 1e8, "none", iron.mu_r,
+       "linear iron of this constant relative permeability (the FEM; B = mu_r mu0 H at every "
+       "field, no saturation); none: the B-H curve of iron.material"),
 
     Q("drive", "supply_voltage", VC_DIM_VOLTAGE, "15 V", 0.1, 1000, 1, drive.supply_V,
       "H-bridge supply voltage (the largest |V| it can apply)"),

@@ -66,7 +66,6 @@ static const struct {
     {VC_KIND_ROUND, "transient --l-analytic", "the round kind has no analytic inductance"},
     {VC_KIND_ROUND, "fem --sweep",
      "--sweep solves the flat model at each value (use --stroke or --current-sweep)"},
-    {VC_KIND_FLAT, "fem --current-sweep", "F(i) at one position is the round FEM's sweep"},
     /* the features a command picks its kind's path by (vcoil run's stage variants,
      * vcoil fem, size and study): what a kind has, by what it lacks */
     {VC_KIND_ROUND, "analytic model",

@@ -150,7 +150,10 @@ void vc_device_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actua
     snprintf(iron, iron_size, "%s", d->files.iron); /* resolved at load */
     vc_device_mesh_opts(d, &in->mesh);
     in->iron_path = iron;
-    in->Br_T = d->magnet.br_T;
+    in->iron_mu_r = d->iron.mu_r;
+    in->magnet_length_m = d->magnet.length_m;
+    in->iron_length_m = d->iron.length_m;
+    in->Br_T = vc_design_magnet_br(d); /* at magnet.temperature */
     in->mu_rec = d->magnet.mu_rec;
     in->turns = a->N;
     in->length_m = d->coil.length_m;

@@ -14,7 +14,7 @@ static vc_status round_solve(vc_device *dev, double x_m, int use_design_current,
     vc_status st = vc_fem_round_solve(&dev->d, x_m, use_design_current, i_A, &out, err);
     if (st != VC_OK)
         return st;
-    *p = (vc_device_point){x_m, out.current_A, out.Kf_N_per_A, out.L_H, out.force_N,
+    *p = (vc_device_point){x_m, out.current_A, out.Kf_N_per_A, out.L_incremental_H, out.force_N,
                            out.B_gap_mean_T};
     return VC_OK;
 }
@@ -57,9 +57,9 @@ static vc_status round_build(vc_device *dev, vc_error *err)
     vc_device_value_set(&m->kf_N_per_A, out.Kf_N_per_A, VC_DEVICE_FEM,
                         "the axisymmetric FEM at rest (vcoil fem's Kf_N_per_A, Bl)");
     if (!dev->o.l_analytic)
-        vc_device_value_set(&m->l_H, out.L_H, VC_DEVICE_FEM,
-                            "the axisymmetric FEM's Le, 2 W / I^2 at the magnets' operating point "
-                            "(vcoil fem's L_H; no end turns in (r, z))");
+        vc_device_value_set(&m->l_H, out.L_incremental_H, VC_DEVICE_FEM,
+                            "the axisymmetric FEM's incremental Le, dpsi/di at the design current "
+                            "(vcoil fem's L_incremental_H; no end turns in (r, z))");
     return VC_OK;
 }
 
