@@ -9,6 +9,7 @@
 
 #include "app/haptic.h"
 #include "cli/cli.h"
+#include "core/design.h"
 #include "core/units.h"
 
 static const char USAGE[] =
@@ -80,9 +81,19 @@ static int on_opt(const char *name, const char *value, void *user)
                 return 1;
             /* magnitudes, never negative (a negative one would silently mean "auto");
              * a lead is a loop delay, not a time jump (issue 27) */
-            double hi = strcmp(name, "--lead") == 0 || strcmp(name, "--delay") == 0 ? 0.1 : HUGE_VAL;
-            if (!(*v >= 0) || *v > hi)
-                return vc_cli_usage("%s: '%s' is out of range (0..%g)", name, value, hi);
+            double lo = 0, hi = strcmp(name, "--lead") == 0 || strcmp(name, "--delay") == 0 ? 0.1 : HUGE_VAL;
+            /* a key tip moves at a few m/s at most (docs/haptic.md: 0.01-0.6 m/s sweeps, the
+             * hammer at 2.4 m/s); the loop rate as control.update_rate (issue 27: 1e-3 Hz
+             * and 1e9 m/s ran with exit 0) */
+            if (strcmp(name, "--velocity") == 0 || strcmp(name, "--speed") == 0)
+                hi = 10.0;
+            if (strcmp(name, "--update-rate") == 0) {
+                const vc_key *key = vc_design_key(vc_design_find("control", "update_rate"));
+                lo = key->min;
+                hi = key->max;
+            }
+            if (!(*v >= lo) || *v > hi)
+                return vc_cli_usage("%s: '%s' is out of range (%g..%g)", name, value, lo, hi);
             return 0;
         }
     if (strcmp(name, "--window") == 0) {
