@@ -204,11 +204,9 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
         fw->window = o->filter_window;
         if (vc_fw_lr_weights(fw->window, co.lr_degree, fw->sample_period_s, fw->lr_wx, fw->lr_wv,
                              fw->lr_wa) != 0)
-            return vc_error_set(err, VC_ERR_USAGE, "--window", 0,
-                                "%d samples are too few for the degree-%d regression "
-                                "(expected %d..%d; --filter lr1 fits a line from 3)",
-                                o->filter_window, co.lr_degree, co.lr_degree + 2,
-                                VC_FW_MAX_WINDOW);
+            return vc_error_set(err, VC_ERR_USAGE, "--window", 0, "%d samples are too few for the "
+                                "degree-%d regression (expected %d..%d; --filter lr1 from 3)",
+                                o->filter_window, co.lr_degree, co.lr_degree + 2, VC_FW_MAX_WINDOW);
     }
     if (c->pl.delay_s * c->pl.update_rate_Hz > QCAP - 2)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "delay %g s spans too many updates",
