@@ -81,7 +81,9 @@ static int on_opt(const char *name, const char *value, void *user)
                 return 1;
             /* magnitudes, never negative (a negative one would silently mean "auto");
              * a lead is a loop delay, not a time jump (issue 27) */
-            double lo = 0, hi = strcmp(name, "--lead") == 0 || strcmp(name, "--delay") == 0 ? 0.1 : HUGE_VAL;
+            double lo = 0, hi = HUGE_VAL;
+            if (strcmp(name, "--lead") == 0 || strcmp(name, "--delay") == 0)
+                hi = 0.1;
             /* a key tip moves at a few m/s at most (docs/haptic.md: 0.01-0.6 m/s sweeps, the
              * hammer at 2.4 m/s); the loop rate as control.update_rate (issue 27: 1e-3 Hz
              * and 1e9 m/s ran with exit 0) */
