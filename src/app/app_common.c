@@ -162,7 +162,12 @@ static vc_status runaway_mesh(const vc_design *d, const vc_mesh_geom *g, vc_erro
     vc_mesh_layout *lay = g->grading > 0 ? malloc(sizeof *lay) : NULL;
     vc_error le;
     vc_error_clear(&le);
-    if (lay && vc_mesh_layout_build(g, lay, &le) == VC_OK) {
+    vc_status ls = lay ? vc_mesh_layout_build(g, lay, &le) : VC_ERR_NOMEM;
+    if (g->grading > 0 && ls == VC_ERR_NOMEM) { /* never a check skipped for want of memory */
+        free(lay);
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    }
+    if (lay && ls == VC_OK) {
         const double *e = lay->extent_m, ha = g->h_air * sc;
         double n_box = part * (e[2] - e[0]) * (e[3] - e[1]) / (0.4330127 * ha * ha);
         if (n_box > total) {
