@@ -48,6 +48,13 @@ int vc_cli_mesh(int argc, char **argv)
         vc_design_free(&df);
         return rc;
     }
+    if (df->d.actuator.kind == VC_KIND_ROUND) { /* vc_app_mesh builds the flat geometry only */
+        vc_design_free(&df);
+        fprintf(stderr, "vcoil: error: %s: mesh writes the flat cross-section; a round design "
+                        "(actuator.kind = round) is meshed by fem, not written\n",
+                c.pos[0]);
+        return VC_EXIT_INPUT;
+    }
     vc_app_mesh_opts mo = {o.out, o.vtk, o.symmetry, o.position};
     vc_app_mesh_result r;
     vc_error err;
