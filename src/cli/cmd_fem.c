@@ -239,7 +239,8 @@ static int stroke_map(const char *design, const vc_cli_common *c, const fem_opts
                             "2..20 steps with --stroke)", o->isweep);
     if (o->fem.vtk || o->fem.plot || o->csv)
         return vc_cli_usage("--stroke with --current-sweep prints the map: no --vtk, --plot, --csv");
-    vc_app_stroke_opts so = {o->fem, 0, 0, 0, NULL, NULL, 0};
+    vc_app_stroke_opts so = {o->fem, 0, 0, 0, NULL, NULL, 0, 0, 0};
+    so.jobs = o->jobs;
     if (parse_stroke(o->stroke, &so.x_from_m, &so.x_to_m, &so.steps) != 0)
         return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths, FROM < TO, 2..200 steps)",
                             o->stroke);
@@ -247,7 +248,8 @@ static int stroke_map(const char *design, const vc_cli_common *c, const fem_opts
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
-    int round = df->d.actuator.kind == VC_KIND_ROUND;
+    vc_error ek; /* the kind's FEM: the planar one, else the axisymmetric (device.h) */
+    int round = vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK;
     vc_app_stroke_result *fr = malloc(sizeof *fr);
     vc_app_round_stroke_result *rr = malloc(sizeof *rr);
     vc_error err;

@@ -48,6 +48,13 @@ int vc_cli_mesh(int argc, char **argv)
         vc_design_free(&df);
         return rc;
     }
+    vc_error ek; /* the flat cross-section only: the device layer's table */
+    vc_error_clear(&ek);
+    if (vc_device_supports(df->d.actuator.kind, "mesh", &ek) != VC_OK) {
+        rc = vc_cli_fail_design(&ek, c.pos[0]);
+        vc_design_free(&df);
+        return rc;
+    }
     vc_app_mesh_opts mo = {o.out, o.vtk, o.symmetry, o.position};
     vc_app_mesh_result r;
     vc_error err;

@@ -64,6 +64,9 @@ static const struct {
     {VC_KIND_ROUND, "size --plot", "the E_j(h_b, l_b) map is the flat problem's"},
     {VC_KIND_ROUND, "size --history", "the optimiser history plot is the flat problem's"},
     {VC_KIND_ROUND, "transient --l-analytic", "the round kind has no analytic inductance"},
+    {VC_KIND_ROUND, "mesh",
+     "mesh writes the flat cross-section; a round design's (r, z) mesh is built by fem, not "
+     "written"},
     {VC_KIND_ROUND, "fem --sweep",
      "--sweep solves the flat model at each value (use --stroke or --current-sweep)"},
     /* the features a command picks its kind's path by (vcoil run's stage variants,
