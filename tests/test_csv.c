@@ -131,6 +131,44 @@ static void test_write_read_round_trip(void **state)
     unlink(path);
 }
 
+/* The reader's text checks (issue 27, core/fileio.h): a CSV that is not UTF-8 is read as
+ * Latin-1 and says so (the "°C" of a Windows export as the byte 0xB0 comes back as
+ * U+00B0), the same bytes in UTF-8 read without the flag, and a control character is
+ * refused with its line. */
+static void write_bytes(const char *path, const char *bytes)
+{
+    FILE *fp = fopen(path, "wb");
+    assert_non_null(fp);
+    fputs(bytes, fp);
+    fclose(fp);
+}
+
+static void test_read_text_checks(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/vctest_csv_l1XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    close(fd);
+    vc_error err;
+    vc_csv *c = NULL;
+    write_bytes(path, "# probe at 25 \xb0" "C\nt_s,F_N\n0,1\n1,2\n");
+    assert_int_equal(vc_csv_read(path, &c, &err), VC_OK);
+    assert_int_equal(c->latin1, 1);
+    assert_int_equal(c->n_rows, 2);
+    assert_true(vc_csv_at(c, 1, 1) == 2.0);
+    vc_csv_free(&c);
+    write_bytes(path, "# probe at 25 \xc2\xb0" "C\nt_s,F_N\n0,1\n1,2\n");
+    assert_int_equal(vc_csv_read(path, &c, &err), VC_OK);
+    assert_int_equal(c->latin1, 0);
+    vc_csv_free(&c);
+    write_bytes(path, "t_s,F_N\n0,1\n1,\x01" "2\n");
+    assert_int_equal(vc_csv_read(path, &c, &err), VC_ERR_INPUT);
+    assert_null(c);
+    assert_int_equal(err.line, 3);
+    unlink(path);
+}
+
 static void test_write_fails_cleanly(void **state)
 {
     (void)state;
@@ -271,6 +309,7 @@ int main(void)
         cmocka_unit_test(test_bad_corpus),
         cmocka_unit_test(test_write_read_round_trip),
         cmocka_unit_test(test_write_fails_cleanly),
+        cmocka_unit_test(test_read_text_checks),
         cmocka_unit_test(test_lenient_layouts),
         cmocka_unit_test(test_strict_unchanged),
         cmocka_unit_test(test_lenient_too_many_fields),

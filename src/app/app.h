@@ -754,6 +754,7 @@ typedef struct {
     char replaced[VC_FIT_MAX_DESIGN_KEYS][400];
     char kfx_table[1100];  /* kfx: the Kf(x) table written, plant.kfx names it */
     int header_line, n_meta; /* where the record's header was, metadata lines before it */
+    int latin1;             /* the record was not UTF-8: read as Latin-1 (core/csv.h) */
     /* the design's device (device.h) beside each measured plant.kf / plant.r / plant.l:
        the model's Kf and L (the FEM's) and R (the winding's, at 20 degC) */
     int n_model;

@@ -774,6 +774,7 @@ static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_record
     if (st == VC_OK && header_meta) {
         header_meta[0] = csv->header_line;
         header_meta[1] = csv->n_meta;
+        header_meta[2] = csv->latin1;
     }
     if (st == VC_OK)
         st = vc_fit_data_from_csv(kind, csv, &d, &tbuf, err);
@@ -801,10 +802,11 @@ static vc_status run_one(vc_fit_kind kind, const char *path, const vc_fit_record
 vc_status vc_app_fit(const vc_app_fit_opts *o, vc_app_fit_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    int hm[2] = {0, 0};
+    int hm[3] = {0, 0, 0};
     vc_status st = run_one(o->kind, o->path, &o->rec, &o->fo, &r->r, hm, err);
     r->header_line = hm[0];
     r->n_meta = hm[1];
+    r->latin1 = hm[2];
     if (st == VC_OK && o->plot && (st = plot_result(o->plot, o->path, r->r, err)) == VC_OK)
         r->plotted = 1;
     if (st == VC_OK && o->update &&
@@ -820,6 +822,8 @@ void vc_app_fit_render_text(FILE *fp, const vc_app_fit_opts *o, const vc_app_fit
         fprintf(fp, "  header on line %d, after %d line%s of metadata (--header-row N to "
                     "choose another)\n",
                 r->header_line, r->n_meta, r->n_meta == 1 ? "" : "s");
+    if (r->latin1)
+        fprintf(fp, "  the record is not UTF-8: read as Latin-1 (ISO 8859-1)\n");
     if (r->plotted)
         fprintf(fp, "wrote %s\n", o->plot);
     if (r->updated)

@@ -583,20 +583,79 @@ vc_status vc_csv_read(const char *path, vc_csv **out, vc_error *err)
     return vc_csv_read_opts(path, NULL, out, err);
 }
 
+/* Latin-1 (ISO 8859-1) to UTF-8: each byte >= 0x80 is the code point of the same value,
+ * two bytes in UTF-8 (RFC 3629); NULL when out of memory. */
+static char *latin1_to_utf8(const char *s, size_t len, size_t *out_len)
+{
+    char *u = malloc(2 * len + 1);
+    if (!u)
+        return NULL;
+    size_t k = 0;
+    for (size_t i = 0; i < len; i++) {
+        unsigned char c = (unsigned char)s[i];
+        if (c < 0x80) {
+            u[k++] = (char)c;
+        } else {
+            u[k++] = (char)(0xc0 | (c >> 6));
+            u[k++] = (char)(0x80 | (c & 0x3f));
+        }
+    }
+    u[k] = '\0';
+    *out_len = k;
+    return u;
+}
+
+/* The one text reader's checks (core/fileio.h vc_file_read_text: a regular file, at most
+ * VC_TEXT_MAX bytes, no NUL, valid UTF-8, no control characters), with one allowance for
+ * bench exports: a file that is not UTF-8 is read as Latin-1 (*latin1 = 1) and then
+ * checked as text like any other. */
+static vc_status read_csv_text(const char *path, char **text, size_t *len, int *latin1,
+                               vc_error *err)
+{
+    *latin1 = 0;
+    vc_status st = vc_file_read_all(path, text, len, err);
+    if (st != VC_OK)
+        return st;
+    if (strlen(*text) != *len)
+        st = vc_error_set(err, VC_ERR_INPUT, path, 0, "binary data (NUL byte) in a CSV file");
+    else if (*len > VC_TEXT_MAX)
+        st = vc_error_set(err, VC_ERR_INPUT, path, 0, "the CSV file is larger than %d MiB",
+                          VC_TEXT_MAX >> 20);
+    vc_error e1;
+    vc_error_clear(&e1);
+    if (st == VC_OK && vc_text_check(*text, *len, path, "CSV file", &e1) != VC_OK) {
+        size_t n = 0;
+        char *u = latin1_to_utf8(*text, *len, &n);
+        if (!u) {
+            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        } else {
+            free(*text);
+            *text = u;
+            *len = n;
+            *latin1 = 1;
+            st = vc_text_check(u, n, path, "CSV file", err); /* control characters */
+        }
+    }
+    if (st != VC_OK) {
+        free(*text);
+        *text = NULL;
+    }
+    return st;
+}
+
 vc_status vc_csv_read_opts(const char *path, const vc_csv_opts *o, vc_csv **out, vc_error *err)
 {
     char *text = NULL;
     size_t len = 0;
+    int latin1 = 0;
     *out = NULL;
-    vc_status st = vc_file_read_all(path, &text, &len, err);
+    vc_status st = read_csv_text(path, &text, &len, &latin1, err);
     if (st != VC_OK)
         return st;
-    if (strlen(text) != len) {
-        free(text);
-        return vc_error_set(err, VC_ERR_INPUT, path, 0, "binary data (NUL byte) in a CSV file");
-    }
     st = vc_csv_parse_opts(text, path, o, out, err);
     free(text);
+    if (st == VC_OK)
+        (*out)->latin1 = latin1;
     return st;
 }
 

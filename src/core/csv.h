@@ -39,6 +39,9 @@ typedef struct {
     int n_meta;          /* lenient: non-comment lines skipped before the header */
     int *is_time;        /* lenient: n_cols flags, 1 where a value was a timestamp
                           * (NULL: none was) */
+    int latin1;          /* 1: the file was not UTF-8 and was read as Latin-1 (ISO 8859-1,
+                          * what instrument software on Windows often writes: "°C" as the
+                          * one byte 0xB0); vc_csv_read says so in no message, the caller does */
 } vc_csv;
 
 /* How to read. Zero-initialised: the strict contract above. */
