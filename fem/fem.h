@@ -530,5 +530,16 @@ typedef struct {
 vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, int n,
                               const vc_fem_stroke_opts *o, vc_fem_actuator_out *out,
                               vc_fem_stroke_info *info, vc_error *err);
+/* Added for issue 25. The round stroke sweep on sliding meshes (fem_axi_stroke.c,
+ * docs/fem.md "Stroke sweeps"): x_m increasing; groups of positions share a mesh (cut
+ * at mid-clearance, the coil's column slid axially, re-meshed when the air under or
+ * over the coil would change its height by more than a third), a pattern's analysis
+ * per o->window positions and warm starts; o->jobs threads over the groups (the same
+ * bits for any jobs); o->remesh (or no room for the cuts): vc_fem_round_stroke.
+ * info->chains is the number of meshes; out[i].mesh_s is 0. */
+vc_status vc_fem_round_stroke_solve(const vc_design *d, const double *x_m, int n,
+                                    int use_design_current, double current_A,
+                                    const vc_fem_stroke_opts *o, vc_fem_round_out *out,
+                                    vc_fem_stroke_info *info, vc_error *err);
 
 #endif

@@ -107,6 +107,7 @@ typedef struct {
     double N, S;
     int *body;
     double *Jr;
+    int warm; /* 1: the magnets-alone Newton starts from the engine's potential */
 } round_ctx;
 
 /* 1. magnets alone: the gap field, the iron's peak, Bl from the Lorentz force of 1 A
@@ -118,7 +119,7 @@ static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *
     const vc_axi_piece *cp = c->cp;
     vc_status st;
     if ((st = vc_fem_round_materials(f, c->d, c->bh, c->d->magnet.br_T, 0.0, err)) != VC_OK ||
-        (st = solve(f, c->d, 0, out, err)) != VC_OK)
+        (st = solve(f, c->d, c->warm, out, err)) != VC_OK)
         return st;
     double B[2], F[2];
     vc_fem_region_mean_B(f, c->coil, B, NULL);
@@ -249,5 +250,57 @@ done:
     vc_fem_free(&f);
     vc_fem_bh_free(&bh);
     vc_mesh_free(&m);
+    return st;
+}
+
+/* ---- a stroke sweep's position on a slid mesh (fem_axi_stroke.c, docs/fem.md "Stroke
+ * sweeps") */
+
+vc_status vc_fem_round_bh_read(const vc_design *d, vc_fem_bh **bh, vc_error *err)
+{
+    char path[VC_PATH_MAX + 64];
+    if (d->files.iron[0])
+        snprintf(path, sizeof path, "%s", d->files.iron);
+    else if (strchr(d->iron.material, '/'))
+        snprintf(path, sizeof path, "%s", d->iron.material);
+    else
+        snprintf(path, sizeof path, "data/materials/%s.csv", d->iron.material);
+    return vc_fem_bh_read(path, bh, err);
+}
+
+vc_status vc_fem_round_run_on(vc_fem *f, const vc_design *d, const vc_fem_bh *bh,
+                              const vc_axi_piece *coil, int use_design_current, double current_A,
+                              double *A_mag, int warm, vc_fem_round_out *out, vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    const vc_mesh *m = vc_fem_mesh(f);
+    double t0 = wall_s();
+    round_ctx c = {.d = d, .bh = bh, .cp = coil, .coil = 1 + VC_AXI_COIL,
+                   .warm = A_mag && warm};
+    out->nodes = m->n_nodes;
+    out->triangles = m->n_tri;
+    c.S = (coil->rect_m[2] - coil->rect_m[0]) * (coil->rect_m[3] - coil->rect_m[1]);
+    c.N = vc_fem_round_turns(d);
+    out->turns = c.N;
+    out->current_A = use_design_current ? d->coil.j_design_A_per_m2 * c.S / c.N : current_A;
+    c.body = calloc((size_t)m->n_regions, sizeof *c.body);
+    c.Jr = calloc((size_t)m->n_regions, sizeof *c.Jr);
+    vc_status st = VC_OK;
+    if (!c.body || !c.Jr)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (round fem)");
+    if (st == VC_OK) {
+        c.body[c.coil] = 1;
+        c.Jr[c.coil] = c.N / c.S; /* N I1 / S with I1 = 1 A */
+    }
+    if (st == VC_OK && c.warm)
+        st = vc_fem_set_potential(f, A_mag, err);
+    if (st == VC_OK && (st = magnets_alone(f, &c, out, err)) == VC_OK) {
+        if (A_mag)
+            memcpy(A_mag, vc_fem_potential(f), (size_t)m->n_nodes * sizeof *A_mag);
+        st = coil_and_coupled(f, &c, out, err);
+    }
+    free(c.body);
+    free(c.Jr);
+    out->solve_s = wall_s() - t0;
     return st;
 }

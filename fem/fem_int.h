@@ -110,6 +110,16 @@ vc_status vc_fem_actuator_run_at(vc_fem_actuator *a, const vc_fem_actuator_in *i
  * magnets of remanence br along their direction, coil current density J (A/m2). */
 vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,
                                  double J, vc_error *err);
+/* Added for round stroke sweeps (fem_axi_stroke.c). The design's B-H curve (files.iron,
+ * a path, or data/materials/<iron.material>.csv). */
+vc_status vc_fem_round_bh_read(const vc_design *d, vc_fem_bh **bh, vc_error *err);
+/* vc_fem_round_solve's three solves on f (its mesh the round geometry with coil piece
+ * `coil` there, materials and boundaries set by this call and the caller) without
+ * meshing. A_mag (n_nodes, may be NULL) receives the magnets-alone field; with warm that
+ * Newton starts from A_mag's values (else from A = 0). out->mesh_s is 0. */
+vc_status vc_fem_round_run_on(vc_fem *f, const vc_design *d, const vc_fem_bh *bh,
+                              const vc_axi_piece *coil, int use_design_current, double current_A,
+                              double *A_mag, int warm, vc_fem_round_out *out, vc_error *err);
 static inline int vc_fem_open_sig(const vc_fem *f)
 {
     return 3 * (int)f->bc[VC_BND_SYM_X] + (int)f->bc[VC_BND_SYM_Y];

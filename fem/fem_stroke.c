@@ -331,6 +331,7 @@ static void sweep_geom(const vc_fem_actuator_in *in, double S, vc_fem_actuator_i
     double h = g->geom.h_gap * (in->mesh.size_scale > 0 ? in->mesh.size_scale : 1.0);
     double yc1 = 0.5 * g->geom.coil_window + g->geom.coil_height;
     S = fmax(S, 2.0 * h);
+    memset(so, 0, sizeof *so); /* span 0: the cut symmetric about y = 0 */
     so->x_cut_m = vc_mesh_cut_x(&g->geom);
     so->y_rigid_m = yc1;
     so->y_cut_m = yc1 + 3.0 * S;

@@ -291,6 +291,26 @@ static vc_status check_pieces(const axi_builder *b, const vc_axi_geom *g, double
 }
 
 /* The builder's points, segments, regions and grading as a PSLG (*out). */
+/* The sliding cuts (vc_axi_geom.n_cuts): plain segments, the coil's edge length along
+ * them so the band's two sides keep alike spacings as the column slides (docs/fem.md
+ * "Stroke sweeps"). */
+static vc_status add_cuts(axi_builder *b, const vc_axi_geom *g, vc_error *err)
+{
+    if (g->n_cuts < 0 || g->n_cuts > 2 ||
+        (g->n_cuts > 0 && !(g->cut_z_m[1] > g->cut_z_m[0] && g->cut_h_m > 0.0)))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "round geometry: %d sliding cuts, z %g .. %g m, h %g m", g->n_cuts,
+                            g->cut_z_m[0], g->cut_z_m[1], g->cut_h_m);
+    for (int k = 0; k < g->n_cuts; k++) {
+        if (!(g->cut_r_m[k] > 0.0 && g->cut_r_m[k] < g->r_far))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "round geometry: sliding cut at r = %g m", g->cut_r_m[k]);
+        seg(b, g->cut_r_m[k], g->cut_z_m[0], g->cut_r_m[k], g->cut_z_m[1], VC_BND_NONE);
+        grade(b, g->cut_r_m[k], g->cut_z_m[0], g->cut_r_m[k], g->cut_z_m[1], g->cut_h_m);
+    }
+    return VC_OK;
+}
+
 static vc_status to_pslg(const axi_builder *b, const vc_axi_geom *g, vc_pslg **out, vc_error *err)
 {
     vc_pslg *p = calloc(1, sizeof *p);
@@ -358,6 +378,8 @@ vc_status vc_geom_axi_build(const vc_axi_geom *g, vc_pslg **out, vc_error *err)
         st = check_pieces(b, g, lo, hi, err);
     if (st == VC_OK && g->n_pieces > 0)
         grade(b, lo[0], lo[1], hi[0], hi[1], g->h_air);
+    if (st == VC_OK)
+        st = add_cuts(b, g, err);
     /* the air label: just inside the box's outer corner (the circle's vertex at z = 0) */
     air->label_xy[0] = g->far_circle ? circle_label(g) : g->r_far * (1.0 - 1e-3);
     air->label_xy[1] = g->far_circle ? 0.0 : g->z_far * (1.0 - 1e-3);

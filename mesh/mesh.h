@@ -228,6 +228,11 @@ typedef struct {
      * vertices on the circle, tagged VC_BND_FAR) instead of the box; z_far is
      * then unused. 0: the box. */
     int far_circle;
+    /* Added for stroke sweeps (fem/fem_axi_stroke.c; 0: none): n_cuts (0..2) internal
+     * segments r = cut_r_m[k], cut_z_m[0] <= z <= cut_z_m[1], in air, along which
+     * vc_mesh_slide cuts the mesh; the edge length along them is cut_h_m. */
+    int n_cuts;
+    double cut_r_m[2], cut_z_m[2], cut_h_m;
 } vc_axi_geom;
 /* The round pieces of a design (round.*, docs/round.md), in this order and
  * so at regions 1.. of the PSLG: coil, magnet, pole (pole piece or core),
@@ -328,6 +333,12 @@ typedef struct {
     double y_rigid_m;/* the column moves rigidly up to this |y| (at least the coil's top) */
     double y_cut_m;  /* the cut's half-height (vc_mesh_geom.cut_half_height_m) */
     int n_cut;       /* 1 (half model, x >= 0) or 2 (full model, x = +-x_cut) */
+    /* Added for the round model (fem/fem_axi_stroke.c); 0 for all: as above.
+     * span = 1: the cut runs from y_cut_lo_m up to y_cut_m, the column moves rigidly
+     * for y_rigid_lo_m <= y <= y_rigid_m, and with n_cut 2 the second cut is at
+     * x = x_cut2_m (0 < x_cut2_m < x_cut_m; the column between the two cuts). */
+    int span;
+    double y_cut_lo_m, y_rigid_lo_m, x_cut2_m;
 } vc_mesh_slide_opts;
 /* VC_ERR_INPUT when the mesh has no such cut or the options are bad. The base mesh
  * is copied (it may be freed after). */

@@ -129,11 +129,12 @@ static void zip(const vc_mesh_slide *s, const cut_chain *c, int *tri)
     }
 }
 
-/* The interior nodes and end nodes of the cut at x = xs (sorted by height). */
-static vc_status find_cut(const vc_mesh *m, double xs, double yc,
+/* The interior nodes and end nodes of the cut at x = xs from y = ylo to yhi (sorted by
+ * height). */
+static vc_status find_cut(const vc_mesh *m, double xs, double ylo, double yhi,
                           cut_chain *c, vc_error *err)
 {
-    const double tol = 1e-9 * fabs(xs);
+    const double tol = 1e-9 * fabs(xs), ytol = 1e-9 * fmax(fabs(ylo), fabs(yhi));
     c->end[0] = c->end[1] = -1;
     c->k = 0;
     c->in = malloc((size_t)m->n_nodes * sizeof *c->in);
@@ -143,9 +144,11 @@ static vc_status find_cut(const vc_mesh *m, double xs, double yc,
         double x = m->xy[2 * i], y = m->xy[2 * i + 1];
         if (fabs(x - xs) > tol)
             continue;
-        if (fabs(fabs(y) - yc) <= 1e-9 * yc)
-            c->end[y > 0] = i;
-        else if (fabs(y) < yc)
+        if (fabs(y - ylo) <= ytol)
+            c->end[0] = i;
+        else if (fabs(y - yhi) <= ytol)
+            c->end[1] = i;
+        else if (y > ylo && y < yhi)
             c->in[c->k++] = i;
     }
     if (c->end[0] < 0 || c->end[1] < 0 || c->k < 2)
@@ -206,7 +209,7 @@ static vc_status open_cut(vc_mesh_slide *s, cut_chain *c, int first_copy, double
         c->out[q] = first_copy + q;
         map[c->in[q]] = first_copy + q + 1;
     }
-    const double sx = xs > 0 ? 1.0 : -1.0;
+    const double sx = c->sx;
     for (int e = 0; e < s->band0; e++) {
         int *t = w->tri + 3 * e;
         if (!map[t[0]] && !map[t[1]] && !map[t[2]])
@@ -236,10 +239,16 @@ vc_status vc_mesh_slide_new(const vc_mesh *m, const vc_mesh_slide_opts *o, vc_me
                             vc_error *err)
 {
     *out = NULL;
-    if (!(o->x_cut_m > 0.0) || !(o->y_rigid_m > 0.0) || !(o->y_cut_m > o->y_rigid_m) ||
-        o->n_cut < 1 || o->n_cut > 2)
+    /* the cut's span and the rigid part (symmetric about y = 0 unless o->span) */
+    const double ylo = o->span ? o->y_cut_lo_m : -o->y_cut_m;
+    const double rlo = o->span ? o->y_rigid_lo_m : -o->y_rigid_m;
+    const double x2 = o->span && o->n_cut == 2 ? o->x_cut2_m : -o->x_cut_m;
+    if (!(o->x_cut_m > 0.0) || !(o->y_rigid_m > rlo) || !(o->y_cut_m > o->y_rigid_m) ||
+        !(rlo > ylo) || o->n_cut < 1 || o->n_cut > 2 || !(x2 < o->x_cut_m) ||
+        (o->span && !(x2 > 0.0)))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "mesh: sliding cut needs x_cut > 0, 0 < y_rigid < y_cut, 1 or 2 cuts");
+                            "mesh: sliding cut needs x_cut > 0, y_cut_lo < y_rigid_lo < y_rigid "
+                            "< y_cut, 1 or 2 cuts (the second inside the first)");
     vc_mesh_slide *s = calloc(1, sizeof *s);
     if (!s)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
@@ -247,7 +256,7 @@ vc_status vc_mesh_slide_new(const vc_mesh *m, const vc_mesh_slide_opts *o, vc_me
     vc_status st = VC_OK;
     int n_new = 0;
     for (int c = 0; c < s->n_cut && st == VC_OK; c++) {
-        st = find_cut(m, c ? -o->x_cut_m : o->x_cut_m, o->y_cut_m, &s->cut[c], err);
+        st = find_cut(m, c ? x2 : o->x_cut_m, ylo, o->y_cut_m, &s->cut[c], err);
         if (st == VC_OK)
             n_new += s->cut[c].k;
     }
@@ -263,7 +272,7 @@ vc_status vc_mesh_slide_new(const vc_mesh *m, const vc_mesh_slide_opts *o, vc_me
             break;
         }
         ch->sx = c ? -1.0 : 1.0;
-        st = open_cut(s, ch, first, c ? -o->x_cut_m : o->x_cut_m, err);
+        st = open_cut(s, ch, first, c ? x2 : o->x_cut_m, err);
         first += ch->k;
     }
     if (st == VC_OK) {
@@ -276,12 +285,18 @@ vc_status vc_mesh_slide_new(const vc_mesh *m, const vc_mesh_slide_opts *o, vc_me
         for (int e = s->band0; e < s->mesh.n_tri; e++)
             s->mesh.tri_region[e] = gap;
         memcpy(s->xy0, s->mesh.xy, 2 * (size_t)s->mesh.n_nodes * sizeof *s->xy0);
-        /* the inner column: |x| < x_cut (the cut's inner copies included) below the ends */
+        /* the inner column: between the cuts (their inner copies included; |x| < x_cut
+         * of the planar model) and strictly between the ends */
+        const double xlo = o->n_cut == 2 ? x2 : -HUGE_VAL;
         for (int i = 0; i < s->mesh.n_nodes; i++) {
-            double x = fabs(s->xy0[2 * i]), y = fabs(s->xy0[2 * i + 1]);
-            if (x >= o->x_cut_m || y >= o->y_cut_m)
+            double x = s->xy0[2 * i], y = s->xy0[2 * i + 1];
+            if (!o->span)
+                x = fabs(x);
+            if (x >= o->x_cut_m || (o->span && x <= xlo) || y >= o->y_cut_m || y <= ylo)
                 continue;
-            s->wt[i] = y <= o->y_rigid_m ? 1.0 : (o->y_cut_m - y) / (o->y_cut_m - o->y_rigid_m);
+            s->wt[i] = y > o->y_rigid_m  ? (o->y_cut_m - y) / (o->y_cut_m - o->y_rigid_m)
+                       : y < rlo         ? (y - ylo) / (rlo - ylo)
+                                         : 1.0;
         }
         st = vc_mesh_slide_move(s, 0.0, err);
     }

@@ -75,7 +75,7 @@ static void slide_mesh(vc_symmetry sym)
     const vc_mesh_geom *g = &in.geom;
     double yc1 = 0.5 * g->coil_window + g->coil_height;
     vc_mesh_slide_opts so = {vc_mesh_cut_x(g), yc1, yc1 + 3 * STROKE,
-                             sym == VC_SYM_FULL ? 2 : 1};
+                             sym == VC_SYM_FULL ? 2 : 1, 0, 0.0, 0.0, 0.0};
     vc_mesh_geom gc = *g;
     gc.cut_half_height_m = so.y_cut_m;
     gc.gap_half_height_m = yc1 + STROKE;
@@ -242,6 +242,137 @@ static void test_sweep_jobs(void **state)
     }
 }
 
+/* The round model's sliding mesh (two cuts at mid-clearance, the column between them
+ * slid axially, the air under the coil ending at the cup bottom): the triangles tile
+ * the same domain at every displacement, the coil's nodes move by exactly dy, nodes
+ * outside the column stay put, angles stay above 10 degrees at a third of the zone
+ * under the coil, and a displacement through the cup bottom is refused. */
+static void test_round_slide_mesh(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_load("data/designs/round_vca.ini", NULL, 0, &df, &err), VC_OK);
+    vc_axi_geom g;
+    double gz, gr[2];
+    assert_int_equal(vc_mesh_axi_geom_from_design(&df->d, 0.0, &g, &gz, gr, &err), VC_OK);
+    const double *c = g.piece[VC_AXI_COIL].rect_m;
+    double floor_z = g.piece[VC_AXI_CUP_BOTTOM].rect_m[3], below = c[1] - floor_z;
+    vc_mesh_slide_opts so = {0.5 * (c[2] + gr[1]), c[3], c[3] + 3 * STROKE, 2, 1, floor_z, c[1],
+                             0.5 * (gr[0] + c[0])};
+    g.n_cuts = 2;
+    g.cut_r_m[0] = so.x_cut_m;
+    g.cut_r_m[1] = so.x_cut2_m;
+    g.cut_z_m[0] = floor_z;
+    g.cut_z_m[1] = so.y_cut_m;
+    g.cut_h_m = df->d.fem.h_gap_m;
+    vc_pslg *p = NULL;
+    vc_mesh *base = NULL;
+    vc_mesh_opts mo;
+    vc_mesh_opts_default(&mo);
+    assert_int_equal(vc_geom_axi_build(&g, &p, &err), VC_OK);
+    assert_int_equal(vc_mesh_generate(p, &mo, &base, &err), VC_OK);
+    vc_pslg_free(&p);
+    double A0 = 0.0;
+    for (int e = 0; e < base->n_tri; e++)
+        A0 += tri_area(base, e);
+    vc_mesh_slide *sl = NULL;
+    assert_int_equal(vc_mesh_slide_new(base, &so, &sl, &err), VC_OK);
+    const vc_mesh *m = vc_mesh_slide_mesh(sl);
+    const double dys[4] = {-below / 3, -0.4e-3, 0.9e-3, below / 3};
+    int *pairs = NULL, np = 0;
+    assert_int_equal(vc_mesh_slide_pairs(sl, dys, 4, &pairs, &np, &err), VC_OK);
+    for (int k = 0; k < 4; k++) {
+        assert_int_equal(vc_mesh_slide_move(sl, dys[k], &err), VC_OK);
+        double A = 0.0, worst = 0.0;
+        for (int e = 0; e < m->n_tri; e++) {
+            A += tri_area(m, e);
+            const int *t = m->tri + 3 * e;
+            for (int a = 0; a < 3 && e < base->n_tri; a++) {
+                if (t[a] >= base->n_nodes)
+                    continue;
+                double dy = m->xy[2 * t[a] + 1] - base->xy[2 * t[a] + 1], r = base->xy[2 * t[a]];
+                if (m->region[m->tri_region[e]].kind == VC_REGION_COIL)
+                    worst = fmax(worst, fabs(dy - dys[k]));
+                if (r > so.x_cut_m * 1.0001 || r < so.x_cut2_m * 0.9999)
+                    assert_true(dy == 0.0 && m->xy[2 * t[a]] == r);
+            }
+            if (e >= vc_mesh_slide_band_first(sl))
+                for (int a = 0; a < 3; a++)
+                    assert_true(has_pair(pairs, np, t[a], t[(a + 1) % 3]));
+        }
+        printf("# round, dy %+.2f mm: area %.3e of the base's off, coil nodes off by %.1e m, "
+               "min angle %.1f deg\n", dys[k] * 1e3, A / A0 - 1, worst,
+               vc_mesh_slide_min_angle(sl));
+        assert_true(fabs(A / A0 - 1) < 1e-12);
+        assert_true(worst < 1e-15);
+        assert_true(vc_mesh_slide_min_angle(sl) > 10.0);
+    }
+    assert_int_equal(vc_mesh_slide_move(sl, -1.01 * below, &err), VC_ERR_NUMERIC);
+    free(pairs);
+    vc_mesh_slide_free(&sl);
+    vc_mesh_free(&base);
+    vc_design_free(&df);
+}
+
+/* The round sliding sweep (vc_fem_round_stroke_solve): 21 positions over +-5 mm on 1 and
+ * 2 threads give the same bits; they take several meshes (the air under the coil ends at
+ * the cup bottom); Bl, Le and the Lorentz force agree with every position meshed on its
+ * own within the default round mesh's own discretisation difference (0.25 %: Bl at
+ * -3.75 mm is 6.3941, 6.3849 and 6.3804 N/A at fem.size_scale 1, 0.7 and 0.5, docs/fem.md
+ * "Stroke sweeps"), and with remesh set it is the previous method bit for bit. */
+static void test_round_sliding(void **state)
+{
+    (void)state;
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_design_load("data/designs/round_vca.ini", NULL, 0, &df, &err), VC_OK);
+    enum { N = 21 };
+    double x[N];
+    for (int i = 0; i < N; i++)
+        x[i] = -STROKE + 2 * STROKE * i / (N - 1);
+    vc_fem_round_out *a = calloc(3 * N, sizeof *a), *b = a + N, *ref = a + 2 * N;
+    vc_fem_stroke_opts o;
+    vc_fem_stroke_opts_default(&o);
+    vc_fem_stroke_info info;
+    o.jobs = 1;
+    assert_int_equal(vc_fem_round_stroke_solve(&df->d, x, N, 1, 0.0, &o, a, &info, &err), VC_OK);
+    assert_int_equal(info.sliding, 1);
+    printf("# round sliding: %d meshes, min angle %.1f deg; %ld Newton steps, %ld "
+           "factorisations, %ld CG iterations, %ld analyses\n", info.chains, info.min_angle_deg,
+           info.count[VC_FEM_COUNT_NEWTON], info.count[VC_FEM_COUNT_FACTOR],
+           info.count[VC_FEM_COUNT_CG], info.count[VC_FEM_COUNT_ANALYSE]);
+    assert_true(info.chains > 1 && info.chains < N / 2);
+    assert_true(info.min_angle_deg > 10.0);
+    o.jobs = 2;
+    assert_int_equal(vc_fem_round_stroke_solve(&df->d, x, N, 1, 0.0, &o, b, &info, &err), VC_OK);
+    assert_int_equal(vc_fem_round_stroke(&df->d, x, N, 1, 0.0, 2, ref, &err), VC_OK);
+    double wb = 0.0, wl = 0.0, wf = 0.0;
+    for (int i = 0; i < N; i++) {
+        assert_memory_equal(&a[i].Kf_N_per_A, &b[i].Kf_N_per_A, sizeof(double));
+        assert_memory_equal(&a[i].L_H, &b[i].L_H, sizeof(double));
+        assert_memory_equal(&a[i].force_N, &b[i].force_N, sizeof(double));
+        assert_memory_equal(&a[i].force_stress_N, &b[i].force_stress_N, sizeof(double));
+        wb = fmax(wb, fabs(a[i].Kf_N_per_A / ref[i].Kf_N_per_A - 1));
+        wl = fmax(wl, fabs(a[i].L_H / ref[i].L_H - 1));
+        wf = fmax(wf, fabs(a[i].force_N / ref[i].force_N - 1));
+    }
+    printf("# round sliding against re-meshed: Bl %.3f %%, Le %.3f %%, force %.3f %% at worst\n",
+           100 * wb, 100 * wl, 100 * wf);
+    assert_true(wb < 2.5e-3 && wf < 2.5e-3 && wl < 5e-3);
+    o.remesh = 1;
+    assert_int_equal(vc_fem_round_stroke_solve(&df->d, x, 3, 1, 0.0, &o, b, &info, &err), VC_OK);
+    assert_int_equal(info.sliding, 0);
+    assert_memory_equal(&b[2].Kf_N_per_A, &ref[2].Kf_N_per_A, sizeof(double));
+    const double bad[2] = {1e-3, 0.0};
+    assert_int_equal(vc_fem_round_stroke_solve(&df->d, bad, 2, 1, 0.0, &o, b, &info, &err),
+                     VC_ERR_INPUT);
+    free(a);
+    vc_design_free(&df);
+}
+
 /* A round design's sweep (fem_axi_stroke.c): its positions on 1 and 2 threads give the
  * same bits, each that of the position solved alone. */
 static void test_round_jobs(void **state)
@@ -322,6 +453,8 @@ int main(void)
         cmocka_unit_test(test_sweep_jobs),
         cmocka_unit_test(test_sweep_bad_input),
         cmocka_unit_test(test_round_jobs),
+        cmocka_unit_test(test_round_slide_mesh),
+        cmocka_unit_test(test_round_sliding),
         cmocka_unit_test(test_solve_many),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
