@@ -533,7 +533,7 @@ vc_status vc_fem_stroke_solve(const vc_fem_actuator_in *in, const double *x_m, i
 /* Added for issue 25. The round stroke sweep on sliding meshes (fem_axi_stroke.c,
  * docs/fem.md "Stroke sweeps"): x_m increasing; groups of positions share a mesh (cut
  * at mid-clearance, the coil's column slid axially, re-meshed when the air under or
- * over the coil would change its height by more than a third), a pattern's analysis
+ * over the coil would change its height by more than 0.6 of it), a pattern's analysis
  * per o->window positions and warm starts; o->jobs threads over the groups (the same
  * bits for any jobs); o->remesh (or no room for the cuts): vc_fem_round_stroke.
  * info->chains is the number of meshes; out[i].mesh_s is 0. */

@@ -96,15 +96,19 @@ done:
  * the cuts the column (the coil, its former's air) translates axially by x - xm, the air
  * below and above it stretches linearly, and the bands along the cuts are zipped again
  * (mesh/mesh_slide.c with span = 1). The quality bound: neither stretched zone changes
- * its height by more than ROUND_STRETCH of its height at xm (the planar sweep's bound:
- * the triangles keep their shape within a factor 1.5); a position beyond it starts a new
- * group, i.e. a new mesh. The zone under the coil ends at the cup bottom, so groups are
- * short where the coil nears it. Within a group the nodes never change: windows of
+ * its height by more than ROUND_STRETCH of its height at xm; a position beyond it starts
+ * a new group, i.e. a new mesh. The zone under the coil ends at the cup bottom, so groups
+ * are short where the coil nears it. Within a group the nodes never change: windows of
  * positions share a pattern and its analysis, the magnets-alone Newton starts from the
  * extrapolation of the last two positions' fields, and the coupled Newton from the
  * magnets' field (vc_fem_round_run_on). The groups run on `jobs` threads, each on its
  * own; the results are the same bits for any jobs. */
-#define ROUND_STRETCH (1.0 / 3.0)
+/* 0.6: round_vca's -5..+5 mm in 2 meshes, the smallest angle of a slid triangle 12 deg
+ * (the mesher's bound is 20.7); the planar sweep's 1/3 takes 4 meshes, and each change
+ * of mesh is a step in Bl(x) of the mesh's discretisation error (0.1-0.2 % at the default
+ * round mesh): fifth difference of Bl(x) 8.1e-3 of Bl(0) at 1/3, 6.7e-4 at 0.6 (4.0e-3
+ * re-meshed); at 0.9 the Newton iteration fails at -4.25 mm (flattened air) */
+#define ROUND_STRETCH 0.6
 
 typedef struct {
     const vc_design *d;

@@ -5,8 +5,9 @@
  * the largest Kf difference and the third and fifth differences of Kf(x). Then one
  * solve at about 72k triangles with its meshing: nested (the default), cold, and with
  * the figures a sweep skips. Prints, never asserts; the machine is shared, so each
- * figure is the best of REPEAT runs. Argument: a size_scale to run that sweep alone, or
- * "solve" for the single solves alone. */
+ * figure is the best of REPEAT runs. Then the round design's sweep the same way. Argument:
+ * a size_scale to run that sweep alone, "round" for the round sweep alone, or "solve" for
+ * the single solves alone. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -97,6 +98,77 @@ static int one_size(vc_design *d, double scale)
     return rc;
 }
 
+/* The round design's sweep (data/designs/round_vca.ini, -5..5 mm, STEPS positions, the
+ * design current, 2 jobs): sliding meshes (vc_fem_round_stroke_solve) against every
+ * position meshed and solved on its own (vc_fem_round_stroke, what --remesh runs). */
+static int round_sweep(const vc_design *d, int remesh, const double *x, vc_fem_round_out *out,
+                       double *cpu, double *wall, int *meshes)
+{
+    vc_fem_stroke_opts o;
+    vc_fem_stroke_opts_default(&o);
+    o.jobs = 2;
+    o.remesh = remesh;
+    *cpu = *wall = HUGE_VAL;
+    for (int k = 0; k < REPEAT; k++) {
+        vc_error err;
+        vc_error_clear(&err);
+        vc_fem_stroke_info info;
+        double t0 = now_s(), c0 = cpu_now();
+        if (vc_fem_round_stroke_solve(d, x, STEPS, 1, 0.0, &o, out, &info, &err) != VC_OK) {
+            fprintf(stderr, "bench_stroke: round: %s\n", err.msg);
+            return 1;
+        }
+        *wall = fmin(*wall, now_s() - t0);
+        *cpu = fmin(*cpu, cpu_now() - c0);
+        *meshes = info.sliding ? info.chains : STEPS;
+    }
+    return 0;
+}
+
+static int round_size(void)
+{
+    vc_design_file *df = NULL;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_design_load("data/designs/round_vca.ini", NULL, 0, &df, &err) != VC_OK) {
+        fprintf(stderr, "bench_stroke: %s\n", err.msg);
+        return 1;
+    }
+    double x[STEPS], oc, ow, sc, sw, bo[STEPS], bs[STEPS];
+    for (int i = 0; i < STEPS; i++)
+        x[i] = -5e-3 + 10e-3 * i / (STEPS - 1);
+    vc_fem_round_out *old = malloc(2 * STEPS * sizeof *old), *sl = old ? old + STEPS : NULL;
+    int mo = 0, ms = 0;
+    int rc = !old || round_sweep(&df->d, 1, x, old, &oc, &ow, &mo) ||
+             round_sweep(&df->d, 0, x, sl, &sc, &sw, &ms);
+    if (!rc) {
+        double db = 0.0, dl = 0.0, dfo = 0.0;
+        for (int i = 0; i < STEPS; i++) {
+            db = fmax(db, fabs(sl[i].Kf_N_per_A / old[i].Kf_N_per_A - 1));
+            dl = fmax(dl, fabs(sl[i].L_H / old[i].L_H - 1));
+            dfo = fmax(dfo, fabs(sl[i].force_N / old[i].force_N - 1));
+            bo[i] = old[i].Kf_N_per_A;
+            bs[i] = sl[i].Kf_N_per_A;
+        }
+        double c = bo[STEPS / 2];
+        printf("round_vca, %d positions -5..5 mm, axisymmetric, design current, %d triangles\n",
+               STEPS, old[STEPS / 2].triangles);
+        printf("  %-34s cpu %7.3f s  wall %7.3f s  (2 jobs)\n", "re-mesh every position, cold",
+               oc, ow);
+        printf("  %-34s cpu %7.3f s  wall %7.3f s  (2 jobs, %d meshes)\n", "sliding meshes", sc,
+               sw, ms);
+        printf("  ratio (old / sliding)             cpu %7.2f    wall %7.2f\n", oc / sc, ow / sw);
+        printf("  Bl largest difference %.4f %%, Le %.4f %%, force %.4f %%\n", 100 * db, 100 * dl,
+               100 * dfo);
+        printf("  Bl third difference %.2e (re-meshed %.2e), fifth %.2e (%.2e) of Bl(0)\n",
+               max_diff(bs, STEPS, 3, c), max_diff(bo, STEPS, 3, c), max_diff(bs, STEPS, 5, c),
+               max_diff(bo, STEPS, 5, c));
+    }
+    free(old);
+    vc_design_free(&df);
+    return rc;
+}
+
 /* One solve at the design current with its meshing, the half model at rest. */
 static int one_solve(const vc_design *d, double scale, int nested, unsigned skip, double *cpu,
                      double *wall, int *tri)
@@ -144,6 +216,10 @@ int main(int argc, char **argv)
     /* about 17k and 72k triangles in the half model */
     double scales[2] = {1.0, 0.48};
     int ns = 2, rc = 0, solves = 1;
+    if (argc > 1 && strcmp(argv[1], "round") == 0) {
+        vc_design_free(&df);
+        return round_size();
+    }
     if (argc > 1 && strcmp(argv[1], "solve") == 0) {
         ns = 0;
     } else if (argc > 1) {
@@ -153,6 +229,8 @@ int main(int argc, char **argv)
     }
     for (int k = 0; k < ns && !rc; k++)
         rc = one_size(&df->d, scales[k]);
+    if (!rc && ns == 2)
+        rc = round_size();
     const unsigned sweep_skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL |
                                 VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER;
     struct {
