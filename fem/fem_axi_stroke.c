@@ -101,8 +101,9 @@ done:
  * are short where the coil nears it. Within a group the nodes never change: windows of
  * positions share a pattern and its analysis, the magnets-alone Newton starts from the
  * extrapolation of the last two positions' fields, and the coupled Newton from the
- * magnets' field (vc_fem_round_run_on). The groups run on `jobs` threads, each on its
- * own; the results are the same bits for any jobs. */
+ * magnets' field (vc_fem_round_run_on). A group of two windows or more runs as two
+ * chains on its mesh; the chains run on `jobs` threads, each on its own, so the results
+ * are the same bits for any jobs. */
 /* 0.6: round_vca's -5..+5 mm in 2 meshes, the smallest angle of a slid triangle 12 deg
  * (the mesher's bound is 20.7); the planar sweep's 1/3 takes 4 meshes, and each change
  * of mesh is a step in Bl(x) of the mesh's discretisation error (0.1-0.2 % at the default
@@ -113,8 +114,8 @@ done:
 typedef struct {
     const vc_design *d;
     const double *x;
-    int i0, i1, design_i, window;
-    double current_A, xm;
+    int i0, i1, design_i, window; /* the chain [i0, i1) */
+    double current_A, xm, reach;  /* its mesh's centre and half-span (the group's) */
     vc_fem_round_out *out;
     vc_status st;
     vc_error err;
@@ -274,8 +275,7 @@ static vc_status group_run(round_group *c, vc_error *err)
     vc_fem_bh *bh = NULL;
     double *A = NULL;
     c->min_angle_deg = 180.0;
-    c->xm = 0.5 * (c->x[c->i0] + c->x[c->i1 - 1]);
-    if (!group_geom(c->d, c->xm, 0.5 * (c->x[c->i1 - 1] - c->x[c->i0]), &g, &so, err))
+    if (!group_geom(c->d, c->xm, c->reach, &g, &so, err))
         return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0, "round stroke: no room for the cut");
     int k0 = c->i0;
     for (int i = c->i0; i < c->i1; i++)
@@ -330,8 +330,10 @@ static double round_now_s(void)
 }
 
 /* The groups: greedily the longest run of positions from the first ungrouped one that
- * fits one mesh (group_fits); *ng of them into g (n entries). */
-static int make_groups(const vc_design *d, const double *x, int n, round_group *g)
+ * fits one mesh (group_fits); a group of 2 windows or more runs as two chains on that
+ * mesh (each meshes it: the same mesh), so two threads share the work. The chains into
+ * g (n entries); their number, -1 when a position fits no mesh. */
+static int make_groups(const vc_design *d, const double *x, int n, int window, round_group *g)
 {
     int ng = 0;
     for (int i = 0; i < n;) {
@@ -340,8 +342,13 @@ static int make_groups(const vc_design *d, const double *x, int n, round_group *
             j++;
         if (!group_fits(d, x, i, j))
             return -1;
-        g[ng].i0 = i;
-        g[ng++].i1 = j + 1;
+        int m = j + 1 - i, parts = m >= 2 * window ? 2 : 1;
+        for (int q = 0; q < parts; q++) {
+            g[ng].xm = 0.5 * (x[i] + x[j]);
+            g[ng].reach = 0.5 * (x[j] - x[i]);
+            g[ng].i0 = i + m * q / parts;
+            g[ng++].i1 = i + m * (q + 1) / parts;
+        }
         i = j + 1;
     }
     return ng;
@@ -363,7 +370,7 @@ vc_status vc_fem_round_stroke_solve(const vc_design *d, const double *x_m, int n
                                 "round stroke: positions must be finite and increasing");
     double t0 = round_now_s();
     round_group *g = o->remesh ? NULL : calloc((size_t)n, sizeof *g);
-    int ng = g ? make_groups(d, x_m, n, g) : -1;
+    int ng = g ? make_groups(d, x_m, n, o->window, g) : -1;
     if (ng < 1) {
         /* --remesh, or no room for the cuts: every position meshed on its own */
         free(g);

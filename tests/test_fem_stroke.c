@@ -340,7 +340,7 @@ static void test_round_sliding(void **state)
     o.jobs = 1;
     assert_int_equal(vc_fem_round_stroke_solve(&df->d, x, N, 1, 0.0, &o, a, &info, &err), VC_OK);
     assert_int_equal(info.sliding, 1);
-    printf("# round sliding: %d meshes, min angle %.1f deg; %ld Newton steps, %ld "
+    printf("# round sliding: %d chains, min angle %.1f deg; %ld Newton steps, %ld "
            "factorisations, %ld CG iterations, %ld analyses\n", info.chains, info.min_angle_deg,
            info.count[VC_FEM_COUNT_NEWTON], info.count[VC_FEM_COUNT_FACTOR],
            info.count[VC_FEM_COUNT_CG], info.count[VC_FEM_COUNT_ANALYSE]);

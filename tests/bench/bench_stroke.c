@@ -155,7 +155,7 @@ static int round_size(void)
                STEPS, old[STEPS / 2].triangles);
         printf("  %-34s cpu %7.3f s  wall %7.3f s  (2 jobs)\n", "re-mesh every position, cold",
                oc, ow);
-        printf("  %-34s cpu %7.3f s  wall %7.3f s  (2 jobs, %d meshes)\n", "sliding meshes", sc,
+        printf("  %-34s cpu %7.3f s  wall %7.3f s  (2 jobs, %d chains)\n", "sliding meshes", sc,
                sw, ms);
         printf("  ratio (old / sliding)             cpu %7.2f    wall %7.2f\n", oc / sc, ow / sw);
         printf("  Bl largest difference %.4f %%, Le %.4f %%, force %.4f %%\n", 100 * db, 100 * dl,
