@@ -317,8 +317,8 @@ static void test_round_slide_mesh(void **state)
 }
 
 /* The round sliding sweep (vc_fem_round_stroke_solve): 21 positions over +-5 mm on 1 and
- * 2 threads give the same bits; they take several meshes (the air under the coil ends at
- * the cup bottom); Bl, Le and the Lorentz force agree with every position meshed on its
+ * 2 threads give the same bits; they run as several chains on more than one mesh (the air
+ * under the coil ends at the cup bottom); Bl, Le and the Lorentz force agree with every position meshed on its
  * own within the default round mesh's own discretisation difference (0.25 %: Bl at
  * -3.75 mm is 6.3941, 6.3849 and 6.3804 N/A at fem.size_scale 1, 0.7 and 0.5, docs/fem.md
  * "Stroke sweeps"), and with remesh set it is the previous method bit for bit. */
