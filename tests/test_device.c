@@ -80,7 +80,7 @@ static void test_flat_model(void **state)
     vc_error err;
     assert_int_equal(vc_app_fem(&df->d, &fo, fr, &err), VC_OK);
     assert_string_equal(vc_device_kind(dev), "flat");
-    assert_true(m->kf_N_per_A.value == fr->out.Kf_N_per_A);
+    assert_true(m->kf_N_per_A.value == vc_app_fem_kf(&fr->out)); /* with the end effect */
     assert_true(m->l_H.value == fr->out.L_incremental_total_H);
     assert_true(m->r_ohm.value == fr->a.R_ohm && m->mass_kg.value == fr->a.mass_kg);
     assert_int_equal(m->kf_N_per_A.source, VC_DEVICE_FEM);
@@ -129,7 +129,7 @@ static void test_round_model_and_reluctance(void **state)
                                             NULL, NULL, &err),
                      VC_OK);
     assert_string_equal(vc_device_kind(dev), "round");
-    assert_true(m->kf_N_per_A.value == o.Kf_N_per_A && m->l_H.value == o.L_H);
+    assert_true(m->kf_N_per_A.value == o.Kf_N_per_A && m->l_H.value == o.L_incremental_H);
     assert_true(m->r_ohm.value == w.R_ohm && m->mass_kg.value == w.mass_kg);
     /* the reluctance force two ways at 2 A, the coil at rest */
     const double i = 2.0;
@@ -220,10 +220,10 @@ static void same_plant(const char *design, int haptic)
 {
     char cmd[600], hdr[300], dir[] = "/tmp/vctest_device_XXXXXX";
     assert_non_null(mkdtemp(dir));
-    snprintf(cmd, sizeof cmd, "fem %s --json", design);
+    snprintf(cmd, sizeof cmd, "fem %s --current design --json", design); /* the plant's point */
     cJSON *f = json_of(cmd);
     int round = cJSON_GetObjectItem(f, "kind") != NULL;
-    double kf = num(f, NULL, "Kf_N_per_A"), L = num(f, NULL, round ? "L_H" : "L_incremental_total_H");
+    double kf = num(f, NULL, "Kf_N_per_A"), L = num(f, NULL, round ? "L_incremental_H" : "L_incremental_total_H");
     cJSON_Delete(f);
     snprintf(cmd, sizeof cmd, "transient %s --profile soft --json", design);
     cJSON *t = json_of(cmd);
@@ -277,10 +277,10 @@ static void study_nominal(const char *design, const char *extra)
     char dir[] = "/tmp/vctest_device_XXXXXX", cmd[1200], csv[400];
     assert_non_null(mkdtemp(dir));
     const char *at = "--set coil.temperature=20degC";
-    snprintf(cmd, sizeof cmd, "fem %s %s --json", design, at);
+    snprintf(cmd, sizeof cmd, "fem %s %s --current design --json", design, at);
     cJSON *f = json_of(cmd);
     int round = cJSON_GetObjectItem(f, "kind") != NULL;
-    double kf = num(f, NULL, "Kf_N_per_A"), L = num(f, NULL, round ? "L_H" : "L_incremental_total_H");
+    double kf = num(f, NULL, "Kf_N_per_A"), L = num(f, NULL, round ? "L_incremental_H" : "L_incremental_total_H");
     cJSON_Delete(f);
     snprintf(cmd, sizeof cmd, "model %s %s --json", design, at);
     cJSON *m = json_of(cmd);
@@ -360,7 +360,7 @@ static void test_run_measured(void **state)
     double kf_m = vc_test_json_num(fd, "Kf_N_per_A"), l_m = vc_test_json_num(fd, "L_H");
     /* fit --update sets each measured value beside the device's model value: Kf and L
      * the FEM's (the numbers vcoil fem gives) */
-    cJSON *ff = json_of("fem " FLAT " --json");
+    cJSON *ff = json_of("fem " FLAT " --current design --json");
     double kf_fem0 = num(ff, NULL, "Kf_N_per_A"), l_fem0 = num(ff, NULL, "L_incremental_total_H");
     cJSON_Delete(ff);
     const cJSON *me;
@@ -428,7 +428,9 @@ static void test_run_measured(void **state)
     assert_true(vc_test_json_num(pl, "Kf_N_per_A") == kf_fem);
     assert_true(vc_test_json_num(pl, "N_turns") != 218);
     snprintf(path, sizeof path, "%s/resized/actuator_params.h", dir);
-    assert_true(header_value(path, "VC_FW_KF_N_PER_A") == kf_fem);
+    /* the header's Kf is the run's device's, the FEM stage's own solve of the same inputs:
+     * the same number to rounding (the end effect's factor, issue 24, is summed anew) */
+    assert_true(vc_test_reldiff(header_value(path, "VC_FW_KF_N_PER_A"), kf_fem) < 1e-12);
     assert_true(vc_test_reldiff(header_value(path, "VC_FW_L_H"), l_m) > 0.1);
     cJSON_Delete(j);
     free(out);

@@ -157,6 +157,9 @@ static void verdict_first(const char *html, const char *dir)
     assert_true(fabs(kf_report - kf_header) < 1e-5 * kf_header);
     free(h);
     free(head);
+    /* the verifying stages ran on the sized copy, and their headings say so */
+    assert_non_null(strstr(html, "<h2>FEM verification (paper 2.5.2) of design.sized.ini</h2>"));
+    assert_non_null(strstr(html, "<h2>Transient check (paper 2.6, 3.2) of design.sized.ini</h2>"));
 }
 
 static void test_report_in_chromium(void **state)

@@ -160,7 +160,7 @@ static void test_round_firmware(void **state)
     df->d.plant.kf_N_per_A = 5.5;
     df->d.plant.l_H = 2e-3;
     assert_int_equal(vc_app_firmware(&df->d, "round_vca.ini", &fo, &r, &err), VC_OK);
-    assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_H);
+    assert_true(r.fw.kf_N_per_A == o.Kf_N_per_A && r.fw.l_H == o.L_incremental_H);
     df->d.control.kf_N_per_A = 5.5;
     df->d.control.l_H = 2e-3;
     df->d.control.r_ohm = 6.0;

@@ -259,9 +259,9 @@ static void test_transient_sweep(void **state)
             assert_true(cJSON_GetArrayItem(passing, np)->valuedouble == N);
             np++;
         }
-        if (k == 1)
+        if (ni0 == 0 && i < 2.0) /* the first row the drive's 2 A does not hold */
             ni0 = N * i;
-        if (k >= 1 && i < 2.0) /* not held at the drive's 2 A */
+        if (ni0 > 0 && i < 2.0)
             assert_true(fabs(N * i - ni0) < 0.05 * ni0);
         Vs[k] = V;
         Is[k] = i;

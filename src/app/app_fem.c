@@ -198,27 +198,10 @@ static vc_status write_vtk(vc_fem_actuator *act, const char *path, vc_error *err
     return st;
 }
 
-/* The quarter model superposes the coil on the magnets' field, so its Jacobian step is
- * dpsi/di at 0 A; at a current the incremental L is taken from the half model's coupled
- * solve there (SPEC "Third wave": L_incremental_H at the solve's --current). */
+/* dpsi/di at the solve's current in the quarter model too: the device's (device.h). */
 static vc_status quarter_incremental(const vc_design *d, vc_app_fem_result *r, vc_error *err)
 {
-    if (r->in.geom.symmetry != VC_SYM_QUARTER || r->in.current_A == 0.0)
-        return VC_OK;
-    vc_fem_actuator_in h = r->in;
-    vc_status st = vc_app_mesh_geom(d, 0.0, (int)VC_SYM_HALF, &h.geom, err);
-    h.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_LINKAGE;
-    vc_fem_actuator_out *o = malloc(sizeof *o);
-    if (st == VC_OK && !o)
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    if (st == VC_OK && (st = vc_fem_actuator_solve(&h, o, NULL, NULL, NULL, err)) == VC_OK) {
-        r->out.L_incremental_H = o->L_incremental_H;
-        r->out.L_incremental_total_H = o->L_incremental_H + r->out.L_end_H;
-    }
-    free(o);
-    if (st != VC_OK)
-        vc_error_prefix(err, "fem, the incremental L at %.4g A (half model): ", r->in.current_A);
-    return st;
+    return vc_device_quarter_incremental(d, &r->in, &r->out, err);
 }
 
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,

@@ -188,10 +188,17 @@ static void sized_section(FILE *fp, const vc_app_run_result *r)
     }
 }
 
+/* The design the verifying stages ran on, named in their headings: the sized copy once
+ * the run has sized the coil (issue 26: the headings named the input). */
+static const char *ran_on(const vc_app_run_result *r)
+{
+    return r->sized ? "design.sized.ini" : "the design as given";
+}
+
 static void fem_section(FILE *fp, const vc_app_run_result *r)
 {
     const vc_fem_actuator_out *f = &r->fem.out;
-    fprintf(fp, "<h2>FEM verification (paper 2.5.2)</h2>\n<table>\n");
+    fprintf(fp, "<h2>FEM verification (paper 2.5.2) of %s</h2>\n<table>\n", ran_on(r));
     row(fp, "mean gap field over the upper bundle", "%.4f T", f->B_gap_mean_T);
     row(fp, "analytic gap field", "%.4f T", r->fem.a.B_T);
     row(fp, "iron |B| across the wall at y = 0", "%.3f T", f->B_wall_mid_T);
@@ -263,7 +270,8 @@ static void transient_section(FILE *fp, const vc_app_run_result *r)
 {
     if (r->n_profiles == 0)
         return;
-    fputs("<h2>Transient check (paper 2.6, 3.2)</h2>\n<p>Kf of the plant and the controller: ", fp);
+    fprintf(fp, "<h2>Transient check (paper 2.6, 3.2) of %s</h2>\n<p>Kf of the plant and the "
+                "controller: ", ran_on(r));
     vc_app_html_text(fp, r->have_kf_fem ? r->kf_source : "the design's");
     fputs(".</p>\n", fp);
     measured_note(fp, r);

@@ -21,6 +21,13 @@
 typedef vc_status (*stage_fn)(const vc_design_file *df, const vc_app_run_opts *o,
                               vc_app_run_result *r, vc_error *err);
 
+/* The design a stage ran on, for its heading and messages: after the sizing the later
+ * stages verify DIR/design.sized.ini, not the input (issue 26). */
+static const char *ran_on(const vc_design_file *df, const vc_app_run_opts *o)
+{
+    return df->path[0] ? df->path : o->design;
+}
+
 static vc_status st_model(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
                           vc_error *err)
 {
@@ -241,7 +248,7 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
     if (st != VC_OK)
         return st;
     if (o->text)
-        vc_app_fem_render_text(o->text, o->design, &r->fem);
+        vc_app_fem_render_text(o->text, ran_on(df, o), &r->fem);
     use_fem_kf(&df->d, o, r);
     /* the device the later stages share: its FEM is this stage's solve (the same inputs) */
     vc_device_opts dop;
@@ -260,7 +267,7 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
     if ((st = vc_app_stroke(&df->d, &so, r->stroke, err)) != VC_OK)
         return st;
     if (o->text)
-        vc_app_stroke_render_text(o->text, o->design, r->stroke);
+        vc_app_stroke_render_text(o->text, ran_on(df, o), r->stroke);
     /* a measured plant.kfx outranks the FEM's table: transient and firmware read it
      * from the design themselves, for the plant and the controller alike */
     r->plant_kfx = df->d.plant.kf_N_per_A == 0 && !df->d.plant.kfx[0];
@@ -350,12 +357,12 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         }
         to->device = r->dev;
         if (st == VC_OK)
-            st = vc_app_transient(&r->dt, o->design, to, &p->tran, err);
+            st = vc_app_transient(&r->dt, ran_on(df, o), to, &p->tran, err);
         p->have_tran = st == VC_OK;
         if (st != VC_OK && err->file[0] == '\0')
-            snprintf(err->file, sizeof err->file, "%s", o->design);
+            snprintf(err->file, sizeof err->file, "%.255s", ran_on(df, o));
         if (st == VC_OK && o->text)
-            vc_app_transient_render_text(o->text, o->design, to, &p->tran);
+            vc_app_transient_render_text(o->text, ran_on(df, o), to, &p->tran);
         vc_profile_free(&prof);
         to->profile = NULL;
         if (st != VC_OK)
@@ -383,11 +390,11 @@ static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o,
         fo->co.kfx_N_per_A = r->kfx_N_per_A;
     }
     fo->device = r->dev;
-    vc_status st = vc_app_firmware(&r->dt, o->design, fo, &r->fw, err);
+    vc_status st = vc_app_firmware(&r->dt, ran_on(df, o), fo, &r->fw, err);
     if (st != VC_OK && err->file[0] == '\0')
-        snprintf(err->file, sizeof err->file, "%s", o->design);
+        snprintf(err->file, sizeof err->file, "%.255s", ran_on(df, o));
     if (st == VC_OK && o->text)
-        vc_app_firmware_render_text(o->text, o->design, fo, &r->fw);
+        vc_app_firmware_render_text(o->text, ran_on(df, o), fo, &r->fw);
     return st;
 }
 
@@ -399,9 +406,9 @@ static vc_status st_haptic(const vc_design_file *df, const vc_app_run_opts *o, v
     (void)df;
     if (!(r->haptic = calloc(1, sizeof *r->haptic)))
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_app_run_haptic_stage(&r->dt, o->design, o->out, o->text, r->haptic, err);
+    vc_status st = vc_app_run_haptic_stage(&r->dt, ran_on(df, o), o->out, o->text, r->haptic, err);
     if (st != VC_OK && err->file[0] == '\0')
-        snprintf(err->file, sizeof err->file, "%s", o->design);
+        snprintf(err->file, sizeof err->file, "%.255s", ran_on(df, o));
     return st;
 }
 

@@ -408,7 +408,7 @@ static vc_status nominal_solve(worker *w, vc_error *err)
     vc_status st = vc_fem_actuator_solve(&m->in, &out, &m->act, NULL, NULL, err);
     if (st != VC_OK)
         return st;
-    m->kf = out.Kf_N_per_A;
+    m->kf = isfinite(out.Kf_end_N_per_A) ? out.Kf_end_N_per_A : out.Kf_N_per_A; /* along the key */
     m->L = out.L_incremental_total_H;
     const vc_mesh *mesh = vc_fem_actuator_mesh(m->act);
     m->A0 = malloc((size_t)mesh->n_nodes * sizeof *m->A0);
@@ -424,7 +424,8 @@ static vc_status nominal_solve(worker *w, vc_error *err)
  * clearance one SD off).
  * Either way the start is the same whatever points this thread solved before. Then
  * Kf at the stroke end from the same field. */
-static vc_status point_solve(worker *w, const vc_fem_actuator_in *in, point_fem *pf, vc_error *err)
+static vc_status point_solve(worker *w, const vc_design *d, double i_design_A,
+                             const vc_fem_actuator_in *in, point_fem *pf, vc_error *err)
 {
     nominal_model *m = &w->nm;
     vc_status st = m->act ? VC_OK : nominal_solve(w, err);
@@ -448,9 +449,17 @@ static vc_status point_solve(worker *w, const vc_fem_actuator_in *in, point_fem 
     w->solves++;
     if (st == VC_OK) {
         pf->B_gap = out.B_gap_mean_T;
-        pf->kf = out.Kf_N_per_A;
-        pf->L = out.L_incremental_total_H; /* the device's L (device.h) */
-        st = vc_study_kf_displaced(act, in, w->ctx->o->stroke_m, &pf->kf_end, err);
+        /* the device's Kf and L (device.h): Kf along the key (the end effect, docs/fem.md),
+         * dpsi/di with the end turns at the design current */
+        pf->kf = isfinite(out.Kf_end_N_per_A) ? out.Kf_end_N_per_A : out.Kf_N_per_A;
+        vc_fem_actuator_in h = *in;
+        h.current_A = i_design_A;
+        st = vc_device_quarter_incremental(d, &h, &out, err);
+        pf->L = out.L_incremental_total_H;
+        if (st == VC_OK)
+            st = vc_study_kf_displaced(act, in, w->ctx->o->stroke_m, &pf->kf_end, err);
+        if (st == VC_OK && isfinite(out.Kf_end_factor))
+            pf->kf_end *= out.Kf_end_factor; /* the rest position's factor */
     }
     vc_fem_actuator_free(&own);
     return st;
@@ -616,7 +625,7 @@ static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
     double tr[3], kf_fit = NAN;
     if ((st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err)) != VC_OK ||
         (st = model_inputs(d, &a, &in, iron, sizeof iron, err)) != VC_OK ||
-        (st = point_solve(w, &in, &pf, err)) != VC_OK ||
+        (st = point_solve(w, d, a.i_design_A, &in, &pf, err)) != VC_OK ||
         (st = point_transient(c, d, &pf, tr, err)) != VC_OK ||
         (st = bench_kf(c, i, pf.kf, a.i_design_A > 0 ? a.i_design_A : 1.0, &kf_fit, err)) != VC_OK)
         return st;

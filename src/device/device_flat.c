@@ -168,6 +168,27 @@ void vc_device_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actua
     in->solve.max_newton = d->fem.newton_max_iter;
 }
 
+vc_status vc_device_quarter_incremental(const vc_design *d, const vc_fem_actuator_in *in,
+                                        vc_fem_actuator_out *out, vc_error *err)
+{
+    if (in->geom.symmetry != VC_SYM_QUARTER || in->current_A == 0.0)
+        return VC_OK;
+    vc_fem_actuator_in h = *in;
+    vc_status st = vc_device_mesh_geom(d, 0.0, (int)VC_SYM_HALF, &h.geom, err);
+    h.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_LINKAGE;
+    vc_fem_actuator_out *o = malloc(sizeof *o);
+    if (st == VC_OK && !o)
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    if (st == VC_OK && (st = vc_fem_actuator_solve(&h, o, NULL, NULL, NULL, err)) == VC_OK) {
+        out->L_incremental_H = o->L_incremental_H;
+        out->L_incremental_total_H = o->L_incremental_H + out->L_end_H;
+    }
+    free(o);
+    if (st != VC_OK)
+        vc_error_prefix(err, "fem, the incremental L at %.4g A (half model): ", in->current_A);
+    return st;
+}
+
 int vc_device_fem_symmetry(const vc_design *d, int symmetry, double position_m, double current_A)
 {
     int s = symmetry >= 0 ? symmetry : d->fem.symmetry;
@@ -218,6 +239,8 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
             st = vc_fem_actuator_solve(&in, &out, &own, NULL, NULL, err);
         vc_fem_actuator_free(&own);
     }
+    if (st == VC_OK)
+        st = vc_device_quarter_incremental(&dev->d, &in, &out, err);
     if (st != VC_OK)
         return st;
     *p = (vc_device_point){x_m, i, kf_along_key(&out), out.L_incremental_total_H, out.force_N,
@@ -266,7 +289,8 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
     if ((st = vc_device_mesh_geom(d, 0, sym, &s->in.geom, err)) != VC_OK)
         return st;
     vc_fem_actuator_out out;
-    if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK)
+    if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK ||
+        (st = vc_device_quarter_incremental(d, &s->in, &out, err)) != VC_OK)
         return st;
     if (!(isfinite(out.Kf_N_per_A) && out.Kf_N_per_A > 0 && isfinite(out.L_incremental_total_H) &&
           out.L_incremental_total_H > 0))
