@@ -138,7 +138,7 @@ static double br_study(vc_design_file *df, double br0, int n, int jobs, const ch
     double dev = 0;
     for (int i = 0; i < r->n_rows; i++) {
         assert_true(col(r, i, "mesh_reused") == 1);
-        double want = fr.out.Kf_N_per_A * col(r, i, "magnet.br") / br0;
+        double want = vc_app_fem_kf(&fr.out) * col(r, i, "magnet.br") / br0; /* along the key */
         dev = fmax(dev, fabs(col(r, i, "Kf_N_per_A") / want - 1));
     }
     return dev;
@@ -186,7 +186,7 @@ static void test_br_alone(void **state)
     vc_error err;
     vc_error_clear(&err);
     assert_int_equal(vc_app_fem(&df->d, &fo, &fr, &err), VC_OK);
-    double kf0 = fr.out.Kf_N_per_A;
+    double kf0 = vc_app_fem_kf(&fr.out); /* along the key, as the study reports */
     double mb, sb;
     mean_sd(&r, "magnet.br", &mb, &sb);
     double mk = jnum(r.summary, "outputs", "Kf_N_per_A", "mean");
@@ -232,7 +232,29 @@ static void test_ranking(void **state)
     assert_string_equal(cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 1), "key")->valuestring, "coil.length");
     assert_string_equal(cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 2), "key")->valuestring,
                         "coil.temperature");
-    /* Kf = c Br l: SRC_j = (Kf / x_j) s_j / s_Kf at the means, to first order */
+    /* Kf = c Br l f(l), f the end effect along the key (docs/fem.md): SRC_j = e_j (Kf / x_j)
+     * s_j / s_Kf at the means, to first order, with the elasticity e_j = d ln Kf / d ln x_j:
+     * 1 for Br, and for l one plus f's own, from two solves 1 % apart */
+    double e_l;
+    {
+        vc_design *d2 = malloc(sizeof *d2);
+        assert_non_null(d2);
+        vc_app_fem_opts fo;
+        vc_app_fem_opts_default(&fo);
+        vc_app_fem_result *fr = malloc(sizeof *fr);
+        assert_non_null(fr);
+        double kf[2];
+        for (int k = 0; k < 2; k++) {
+            *d2 = df->d;
+            d2->coil.length_m = df->d.coil.length_m * (k ? 1.01 : 0.99);
+            assert_int_equal(vc_app_fem(d2, &fo, fr, &err), VC_OK);
+            kf[k] = vc_app_fem_kf(&fr->out);
+        }
+        e_l = log(kf[1] / kf[0]) / log(1.01 / 0.99);
+        free(fr);
+        free(d2);
+    }
+    assert_true(e_l > 1.0 && e_l < 1.2); /* the ends matter less on a longer coil */
     double mb, sb, ml, sl, mk, sk;
     mean_sd(&r, "magnet.br", &mb, &sb);
     mean_sd(&r, "coil.length", &ml, &sl);
@@ -241,7 +263,7 @@ static void test_ranking(void **state)
     double src_l = cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 1), "src")->valuedouble;
     double src_t = cJSON_GetObjectItem(cJSON_GetArrayItem(rk, 2), "src")->valuedouble;
     assert_true(fabs(src_b - mk / mb * sb / sk) < 0.01);
-    assert_true(fabs(src_l - mk / ml * sl / sk) < 0.01);
+    assert_true(fabs(src_l - e_l * mk / ml * sl / sk) < 0.01);
     assert_true(fabs(src_t) < 0.01);
     assert_true(src_b > 0.8 && src_l > 0.35); /* about 0.894 and 0.447 for 2 % and 1 % */
     /* the bootstrap intervals: around each estimate, the temperature's around 0 and
