@@ -222,10 +222,75 @@ static void test_report_in_chromium(void **state)
     assert_int_equal(vc_test_rmtree(dir), 0);
 }
 
+/* The round kind's report is the same report (one report for both kinds): its first
+ * screen states the verdict with the margins, what was sized (nothing: run verifies a
+ * round design as given), the header's constants and X_Bl, before the first stage; in
+ * Chromium every figure loads. A coarse mesh keeps the run short. */
+static void test_round_report_in_chromium(void **state)
+{
+    (void)state;
+    if (getenv("VC_TEST_LIGHT")) {
+        print_message("report rendering skipped under valgrind (make test runs it)\n");
+        return;
+    }
+    char dir[] = "/tmp/vcoil_report_round_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char args[512], *err = NULL;
+    snprintf(args, sizeof args, "run data/designs/round_vca.ini -o %s --set fem.size_scale=2", dir);
+    int rc = vc_test_vcoil_run(args, NULL, &err);
+    if (rc != 0)
+        print_message("vcoil run: %s\n", err);
+    assert_int_equal(rc, 0);
+    free(err);
+    char file[600];
+    snprintf(file, sizeof file, "%s/report.html", dir);
+    char *html = slurp(file);
+    assert_non_null(html);
+    const char *v = strstr(html, "<h2>Verdict: PASS"), *f = strstr(html, "<h2>Axisymmetric FEM");
+    assert_non_null(v);
+    assert_non_null(f);
+    assert_true(v < f);
+    char *head = strndup(v, (size_t)(f - v));
+    const char *const want[] = {"<th>margin</th>", "voltage peak", "current peak",
+                                "Verified as given (run does not size a round design)",
+                                "actuator_params.h</a>: Kf ", "X_Bl (Bl at 82 % of rest): ",
+                                NULL};
+    for (int i = 0; want[i]; i++)
+        if (!strstr(head, want[i]))
+            fail_msg("'%s' not in the round verdict: %s", want[i], head);
+    free(head);
+    char *path = NULL;
+    if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
+        free(path);
+        free(html);
+        assert_int_equal(vc_test_rmtree(dir), 0);
+        if (getenv("VC_REQUIRE_CHROMIUM"))
+            fail_msg("chromium not found and VC_REQUIRE_CHROMIUM is set (.ci/run installs it)");
+        skip();
+    }
+    path[strcspn(path, "\n")] = '\0';
+    int n_img = count_of(html, "<img ");
+    assert_true(n_img >= 3); /* the field map, Bl(x)/Le(x), F(i), the transients */
+    snprintf(file, sizeof file, "%s/check.html", dir);
+    write_checked(html, NULL, NULL, file);
+    int console = 0;
+    char *line = render(path, dir, "check.html", &console);
+    print_message("round report.html: %s (%d <img> in the file)\n", line, n_img);
+    char wantl[64];
+    snprintf(wantl, sizeof wantl, "images=%d broken=0 ", n_img);
+    assert_string_equal(line, wantl);
+    assert_false(console);
+    free(line);
+    free(html);
+    free(path);
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_report_in_chromium),
+        cmocka_unit_test(test_round_report_in_chromium),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
