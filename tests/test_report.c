@@ -162,6 +162,44 @@ static void verdict_first(const char *html, const char *dir)
     assert_non_null(strstr(html, "<h2>Transient check (paper 2.6, 3.2) of design.sized.ini</h2>"));
 }
 
+/* The Chromium binary (malloc'd), or NULL after removing dir and skipping the test (a
+ * failure where CI says it installed it). */
+static char *chromium_or_skip(char *html, const char *dir)
+{
+    char *path = NULL;
+    if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
+        free(path);
+        free(html);
+        assert_int_equal(vc_test_rmtree(dir), 0);
+        /* CI installs it and says so: there a missing chromium is a failure */
+        if (getenv("VC_REQUIRE_CHROMIUM"))
+            fail_msg("chromium not found and VC_REQUIRE_CHROMIUM is set (.ci/run installs it)");
+        print_message("chromium not found: report rendering skipped (Debian: apt-get install "
+                      "chromium; .ci/run installs it)\n");
+        /* cmocka's TAP line `not ok N # SKIP`: tests/run.sh counts it as skipped */
+        skip();
+    }
+    path[strcspn(path, "\n")] = '\0';
+    return path;
+}
+
+/* The report as written in Chromium: every one of its n_img figures loads, nothing on the
+ * console. */
+static void all_figures_load(const char *chromium, const char *html, const char *dir, int n_img)
+{
+    char file[600];
+    snprintf(file, sizeof file, "%s/check.html", dir);
+    write_checked(html, NULL, NULL, file);
+    int console = 0;
+    char *line = render(chromium, dir, "check.html", &console);
+    print_message("%s/report.html: %s (%d <img> in the file)\n", dir, line, n_img);
+    char want[64];
+    snprintf(want, sizeof want, "images=%d broken=0 ", n_img);
+    assert_string_equal(line, want);
+    assert_false(console);
+    free(line);
+}
+
 static void test_report_in_chromium(void **state)
 {
     (void)state;
@@ -183,33 +221,12 @@ static void test_report_in_chromium(void **state)
     char *html = slurp(file);
     assert_non_null(html);
     verdict_first(html, dir);
-    char *path = NULL;
-    if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
-        free(path);
-        free(html);
-        assert_int_equal(vc_test_rmtree(dir), 0);
-        /* CI installs it and says so: there a missing chromium is a failure */
-        if (getenv("VC_REQUIRE_CHROMIUM"))
-            fail_msg("chromium not found and VC_REQUIRE_CHROMIUM is set (.ci/run installs it)");
-        print_message("chromium not found: report rendering skipped (Debian: apt-get install "
-                      "chromium; .ci/run installs it)\n");
-        /* cmocka's TAP line `not ok N # SKIP`: tests/run.sh counts it as skipped */
-        skip();
-    }
-    path[strcspn(path, "\n")] = '\0';
+    char *path = chromium_or_skip(html, dir);
     int n_img = count_of(html, "<img ");
     assert_true(n_img >= 1);
-    /* the report as written: every figure there, nothing on the console */
-    snprintf(file, sizeof file, "%s/check.html", dir);
-    write_checked(html, NULL, NULL, file);
+    all_figures_load(path, html, dir, n_img); /* the report as written */
     int console = 0;
-    char *line = render(path, dir, "check.html", &console);
-    print_message("report.html: %s (%d <img> in the file)\n", line, n_img);
-    char want[64];
-    snprintf(want, sizeof want, "images=%d broken=0 ", n_img);
-    assert_string_equal(line, want);
-    assert_false(console);
-    free(line);
+    char want[64], *line;
     /* the check itself: one figure pointing at a missing file is reported broken */
     snprintf(file, sizeof file, "%s/broken.html", dir);
     write_checked(html, "src=\"size_map.png\"", "src=\"no_such_figure.png\"", file);
@@ -259,28 +276,10 @@ static void test_round_report_in_chromium(void **state)
         if (!strstr(head, want[i]))
             fail_msg("'%s' not in the round verdict: %s", want[i], head);
     free(head);
-    char *path = NULL;
-    if (vc_test_run("{ command -v chromium || command -v chromium-browser; }", &path, NULL) != 0) {
-        free(path);
-        free(html);
-        assert_int_equal(vc_test_rmtree(dir), 0);
-        if (getenv("VC_REQUIRE_CHROMIUM"))
-            fail_msg("chromium not found and VC_REQUIRE_CHROMIUM is set (.ci/run installs it)");
-        skip();
-    }
-    path[strcspn(path, "\n")] = '\0';
+    char *path = chromium_or_skip(html, dir);
     int n_img = count_of(html, "<img ");
     assert_true(n_img >= 3); /* the field map, Bl(x)/Le(x), F(i), the transients */
-    snprintf(file, sizeof file, "%s/check.html", dir);
-    write_checked(html, NULL, NULL, file);
-    int console = 0;
-    char *line = render(path, dir, "check.html", &console);
-    print_message("round report.html: %s (%d <img> in the file)\n", line, n_img);
-    char wantl[64];
-    snprintf(wantl, sizeof wantl, "images=%d broken=0 ", n_img);
-    assert_string_equal(line, wantl);
-    assert_false(console);
-    free(line);
+    all_figures_load(path, html, dir, n_img);
     free(html);
     free(path);
     assert_int_equal(vc_test_rmtree(dir), 0);
