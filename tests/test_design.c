@@ -133,7 +133,7 @@ static void test_long_lines(void **state)
         deep[n + 70] = '\0';
         assert_int_equal(mkdir(deep, 0755), 0);
     }
-    char table[PATH_MAX], cmd[2 * PATH_MAX];
+    char table[PATH_MAX + 32], cmd[2 * PATH_MAX + 96];
     snprintf(table, sizeof table, "%s/steel.csv", deep);
     assert_true(strlen(table) > 300);
     snprintf(cmd, sizeof cmd, "cp data/materials/1010.csv '%s'", table);
