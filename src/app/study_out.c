@@ -174,11 +174,11 @@ static int src_ci(const vc_app_study_result *r, int ycol, double *lo, double *hi
 {
     int k = r->n_vars, n = r->n_rows;
     size_t nc = (size_t)r->n_cols;
+    if (n <= 1)
+        return 0;
     vc_app_study_result b = *r;
     b.rows = malloc((size_t)n * nc * sizeof *b.rows);
     double *bs = malloc((size_t)N_BOOT * (size_t)k * sizeof *bs);
-    if (n <= 1)
-        return 0;
     int ok = b.rows && bs;
     for (int t = 0; ok && t < N_BOOT; t++) {
         for (int i = 0; i < n; i++) {
