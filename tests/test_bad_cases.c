@@ -120,7 +120,9 @@ static void tally(class_tally *t, int *nt, const char *case_name, int bad)
     if (k == *nt) {
         if (*nt == MAX_CLASSES)
             return;
-        snprintf(t[(*nt)++].name, sizeof t[0].name, "%s", cls);
+        snprintf(t[*nt].name, sizeof t[0].name, "%s", cls);
+        t[*nt].n = t[*nt].ok = 0; /* a new class starts at zero (valgrind: uninitialised) */
+        (*nt)++;
     }
     t[k].n++;
     t[k].ok += !bad;
