@@ -11,7 +11,11 @@ export VCOIL="$BUILD/vcoil"
 export CMOCKA_MESSAGE_OUTPUT=tap
 # ASan builds: third-party font caches are not our leaks (tests/lsan.supp)
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run test_round_size test_fem_stroke test_fem_incremental test_large_signal test_magnet_safety"
+VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run test_round_size test_fem_stroke test_fem_incremental test_large_signal test_magnet_safety test_haptic test_round"
+# The ASan pass of CI (`make asan`, BUILD=build-asan) leaves the allocation-failure sweep to
+# `make oom-asan` (the same sweep under ASan, 401 s there since it covers study and run);
+# `make test` runs the sweep itself. CI keeps to its 35 minutes.
+ASAN_SKIP="test_oom"
 pass=0
 skipped=0
 fail=0
@@ -42,6 +46,7 @@ for t in "$BUILD"/tests/test_*; do
     # are left to `make asan`, which runs them with ASan + LSan + UBSan: CI stays within
     # its 25 minutes.
     case " $VALGRIND_SKIP " in *" $name "*) [ -n "$VC_VALGRIND" ] && { echo "skip $name (under valgrind: make asan covers it)"; skipped=$((skipped + 1)); continue; } ;; esac
+    case "$BUILD" in *asan*) case " $ASAN_SKIP " in *" $name "*) echo "skip $name (under ASan: make oom-asan runs it)"; skipped=$((skipped + 1)); continue ;; esac ;; esac
     t0=$(date +%s)
     if [ -n "$VC_VALGRIND" ]; then
         VC_TEST_LIGHT=1 valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
