@@ -20,7 +20,9 @@ static char *render(const char *path, size_t *len)
     char *buf = NULL;
     FILE *mem = open_memstream(&buf, len);
     assert_non_null(mem);
-    vc_app_firmware_render_target(mem, path);
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_app_firmware_render_target(mem, path, &err), VC_OK);
     assert_int_equal(fclose(mem), 0);
     return buf;
 }

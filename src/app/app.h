@@ -725,8 +725,10 @@ void vc_app_firmware_render_text(FILE *fp, const char *design, const vc_app_firm
                                  const vc_app_firmware_result *r);
 cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r);
 /* The Cortex-M4F figures `make target` wrote to `figures` (docs/firmware.md), if it
- * exists: its text lines as they are (nothing when the target build has not run). */
-void vc_app_firmware_render_target(FILE *fp, const char *figures);
+ * exists: its text lines as they are (nothing when the target build has not run, or the
+ * file is not text). VC_ERR_NOMEM when it could not be read for want of memory: never a
+ * section silently dropped. */
+vc_status vc_app_firmware_render_target(FILE *fp, const char *figures, vc_error *err);
 
 /* ---- fit: bench fits of a built actuator (paper 3.1) ---- */
 

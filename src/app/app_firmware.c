@@ -105,15 +105,19 @@ cJSON *vc_app_firmware_render_json(const vc_app_firmware_result *r)
 
 /* Lines starting with '#' are the file's own comments; at most 40 lines are shown, each
  * cut at 300 characters, so a stray file cannot flood the output. */
-void vc_app_firmware_render_target(FILE *hp, const char *figures)
+vc_status vc_app_firmware_render_target(FILE *hp, const char *figures, vc_error *err)
 {
     /* the one text reader: a regular file (a FIFO would block), size cap, UTF-8, no NUL;
      * a file it refuses is shown as nothing, as a missing one */
     char *text = NULL;
     vc_error e;
     vc_error_clear(&e);
-    if (!figures || vc_file_read_text(figures, "target-figures file", &text, NULL, &e) != VC_OK)
-        return;
+    vc_status st = figures ? vc_file_read_text(figures, "target-figures file", &text, NULL, &e)
+                           : VC_ERR_INPUT;
+    if (st == VC_ERR_NOMEM)
+        return vc_error_set(err, VC_ERR_NOMEM, figures, 0, "out of memory reading the target figures");
+    if (st != VC_OK)
+        return VC_OK;
     int shown = 0;
     for (char *p = text, *nl; p && *p && shown < 40; p = nl ? nl + 1 : NULL) {
         nl = strchr(p, '\n');
@@ -124,4 +128,5 @@ void vc_app_firmware_render_target(FILE *hp, const char *figures)
         }
     }
     free(text);
+    return VC_OK;
 }

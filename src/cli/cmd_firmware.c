@@ -76,6 +76,8 @@ int vc_cli_firmware(int argc, char **argv)
     vc_app_firmware_render_text(vc_cli_text(&c), c.pos[0], &ao, &r);
     /* the target build's figures (make target), beside the header they were made from */
     const char *fig = getenv("VC_TARGET_FIGURES");
-    vc_app_firmware_render_target(vc_cli_text(&c), fig ? fig : "build/target/figures.txt");
+    if (vc_app_firmware_render_target(vc_cli_text(&c), fig ? fig : "build/target/figures.txt",
+                                      &err) != VC_OK)
+        return vc_cli_fail_design(&err, c.pos[0]);
     return c.json ? vc_cli_print_json(vc_app_firmware_render_json(&r)) : VC_EXIT_OK;
 }
