@@ -278,43 +278,59 @@ static void test_round_open_boundary(void **state)
  * ForceStrokeBehaviour (3 A; force with the non-linear stator iron, inductance with
  * mu_r = 1000). The library's x points into the stator, down here: its x is our -x,
  * and its force sign is its current's. Numbers from the table (published facts):
- * x = -4, 0, +4 mm: F 8.87294, 9.48639, 8.91839 N, L 3.32, 4.86, 6.38 mH. L is
- * compared as the table has it, with iron.mu_r = 1000: within 1 % (measured -0.08 ..
- * +0.56 % over the 9 rows of docs/round.md); the force with the record's curve within
- * 2.5 % (measured -1.47 .. -2.10 %: the table's FEA steel is not the MSL's own mu_r
- * approximation above 1.5 T, where the core runs; docs/round.md). Both must have the
- * table's shape: F largest at mid-stroke, L rising into the stator. */
+ * x = -4, 0, +4 mm: F 8.87294, 9.48639, 8.91839 N (non-linear iron), 9.07503, 9.65616,
+ * 9.05337 N (mu_r = 1000), L 3.32, 4.86, 6.38 mH (mu_r = 1000). With the table's own
+ * mu_r = 1000 both F and L must agree: F within 0.5 % (measured -0.14 .. -0.44 % over
+ * the 9 rows), L within 0.6 % (-0.08 .. +0.56 %), which pins the geometry and the magnet.
+ * The force with the record's curve is 1.47 .. 2.10 % low (held within 2.2 %), and the
+ * cause is the curve's flat low-field part, not its saturation: the record's mu_r(B)
+ * is 400 (mu_i, with c_a / c_b = 400) up to 1.3 T, and the curve's force equals the one
+ * of a constant mu_r = 400 within 0.2 % (measured -0.03 .. -0.07 %); the table's
+ * non-linear column is reproduced within 0.35 % by a constant mu_r of about 550, so its
+ * FEA steel was more permeable than the MSL's approximation below saturation
+ * (docs/round.md, "The MSL comparison"). Both must have the table's shape: F largest
+ * at mid-stroke, L rising into the stator. */
 static void test_round_msl(void **state)
 {
     (void)state;
-    vc_design_file *df = NULL, *lin = NULL;
+    vc_design_file *df = NULL, *lin = NULL, *flat = NULL;
     vc_error err;
     vc_error_clear(&err);
-    const char *mu[] = {"iron.mu_r=1000"};
+    const char *mu[] = {"iron.mu_r=1000"}, *mu400[] = {"iron.mu_r=400"};
     if (vc_design_load("data/designs/round_msl.ini", NULL, 0, &df, &err) != VC_OK ||
-        vc_design_load("data/designs/round_msl.ini", mu, 1, &lin, &err) != VC_OK)
+        vc_design_load("data/designs/round_msl.ini", mu, 1, &lin, &err) != VC_OK ||
+        vc_design_load("data/designs/round_msl.ini", mu400, 1, &flat, &err) != VC_OK)
         fail_msg("load: %s", err.msg);
     const double x_msl[3] = {-4e-3, 0.0, 4e-3};
     const double F_msl[3] = {8.8729, 9.48639, 8.91839}, L_msl[3] = {3.32e-3, 4.86e-3, 6.38e-3};
+    const double F_msl_lin[3] = {9.07503, 9.65616, 9.05337};
     double F[3], L[3];
     for (int k = 0; k < 3; k++) {
-        vc_fem_round_out o, ol;
+        vc_fem_round_out o, ol, oli, of;
         if (vc_fem_round_solve(&df->d, -x_msl[k], 0, 3.0, &o, &err) != VC_OK ||
-            vc_fem_round_solve(&lin->d, -x_msl[k], 0, 0.0, &ol, &err) != VC_OK)
+            vc_fem_round_solve(&lin->d, -x_msl[k], 0, 0.0, &ol, &err) != VC_OK ||
+            vc_fem_round_solve(&lin->d, -x_msl[k], 0, 3.0, &oli, &err) != VC_OK ||
+            vc_fem_round_solve(&flat->d, -x_msl[k], 0, 3.0, &of, &err) != VC_OK)
             fail_msg("solve: %s", err.msg);
         F[k] = o.force_N;
         L[k] = ol.L_incremental_H;
-        printf("# MSL x = %+.0f mm: F %.4f N (table %.4f, %+.2f %%), L (mu_r 1000) %.4f mH (table "
+        printf("# MSL x = %+.0f mm: F %.4f N (table %.4f, %+.2f %%; mu_r 400 %.4f, %+.3f %%), "
+               "F (mu_r 1000) %.4f N (table %.4f, %+.2f %%), L (mu_r 1000) %.4f mH (table "
                "%.2f, %+.2f %%), Le with 9SMnPb28 %.4f mH\n",
-               x_msl[k] * 1e3, F[k], F_msl[k], 100 * (F[k] / F_msl[k] - 1), L[k] * 1e3,
-               L_msl[k] * 1e3, 100 * (L[k] / L_msl[k] - 1), o.L_incremental_0_H * 1e3);
-        assert_true(fabs(F[k] / F_msl[k] - 1) < 0.025);
-        assert_true(fabs(L[k] / L_msl[k] - 1) < 0.01);
+               x_msl[k] * 1e3, F[k], F_msl[k], 100 * (F[k] / F_msl[k] - 1), of.force_N,
+               100 * (F[k] / of.force_N - 1), oli.force_N, F_msl_lin[k],
+               100 * (oli.force_N / F_msl_lin[k] - 1), L[k] * 1e3, L_msl[k] * 1e3,
+               100 * (L[k] / L_msl[k] - 1), o.L_incremental_0_H * 1e3);
+        assert_true(fabs(F[k] / F_msl[k] - 1) < 0.022);
+        assert_true(fabs(oli.force_N / F_msl_lin[k] - 1) < 0.005);
+        assert_true(fabs(L[k] / L_msl[k] - 1) < 0.006);
+        assert_true(fabs(F[k] / of.force_N - 1) < 0.002);
     }
     assert_true(F[1] > F[0] && F[1] > F[2]);
     assert_true(L[0] < L[1] && L[1] < L[2]);
     vc_design_free(&df);
     vc_design_free(&lin);
+    vc_design_free(&flat);
 }
 
 int main(void)
