@@ -470,6 +470,134 @@ static void test_kf_table(void **state)
     vc_profile_free(&prof);
 }
 
+static double F_ramp(double t)
+{
+    return 5.0 + 350.0 * t; /* 5 N to 40 N over 0.1 s */
+}
+
+/* The field energy of the table's flux-linkage path at fixed x, W(i) = int_0^i s L(s) ds
+ * for L piecewise linear in i between (ic[m], Lc[m]) (n points, held beyond: used only
+ * inside), by the trapezoid-exact formula on each piece (s L(s) is quadratic there:
+ * Simpson's rule is exact). */
+static double w_path(const double *ic, const double *Lc, int n, double i)
+{
+    double W = 0, a = 0;
+    double sgn = i < 0 ? -1 : 1;
+    for (int step = 0; step < 4 * n; step++) {
+        /* from a towards i, stopping at the table's points */
+        double b = i;
+        for (int m = 0; m < n; m++)
+            if (sgn * (ic[m] - a) > 0 && sgn * (i - ic[m]) > 0) {
+                b = ic[m];
+                break;
+            }
+        double La, Lb, Lm, mid = 0.5 * (a + b);
+        double pts[3] = {a, mid, b}, Ls[3];
+        for (int q = 0; q < 3; q++) {
+            double v = pts[q];
+            int m = 0;
+            while (m < n - 2 && v > ic[m + 1])
+                m++;
+            Ls[q] = Lc[m] + (Lc[m + 1] - Lc[m]) * (v - ic[m]) / (ic[m + 1] - ic[m]);
+        }
+        La = Ls[0];
+        Lm = Ls[1];
+        Lb = Ls[2];
+        W += (b - a) / 6.0 * (a * La + 4 * mid * Lm + b * Lb);
+        a = b;
+        if (a == i)
+            break;
+    }
+    return W;
+}
+
+/* The plant's L(x, i) table (transient.h). (1) A flat table (every entry the constant
+ * L) gives the constant-L run bit for bit, moving through the table. (2) A table with
+ * the incremental L of a saturated design: round_msl with the 4 mm 1010 back plate at
+ * x = 0 (docs/fem.md, "Incremental inductance": 4.3144 mH at 0 A, 4.6840 mH at 3 A, so
+ * L_inc(3 A) / L_inc(0) = 1.0857), scaled to this plant's 10 mH, with the coil held and
+ * the force ramped from 5 to 40 N: the field energy the run books equals the table's
+ * path integral int i L_inc(i) di between its first and last current within 1e-4 of it,
+ * and differs from the constant-L (1/2) L i^2 by the table's amount (here +2.2 %,
+ * asserted above 1 %); the energy balance closes. (3) Bad tables are refused. */
+static void test_l_table(void **state)
+{
+    (void)state;
+    vc_error err;
+    static const double ys[3] = {-6e-3, 0.0, 6e-3}, is[3] = {-3.0, 0.0, 3.0};
+    double flat[9];
+    for (int k = 0; k < 9; k++)
+        flat[k] = 10e-3;
+    vc_profile *prof = cycle_profile();
+    vc_tran_result *r[2] = {NULL, NULL};
+    for (int table = 0; table < 2; table++) {
+        vc_tran_params p;
+        vc_fw_params fw;
+        perfect(&p, &fw);
+        if (table) {
+            p.lxi_nx = 3;
+            p.lxi_ni = 3;
+            p.lxi_y_m = ys;
+            p.lxi_i_A = is;
+            p.lxi_H = flat;
+        }
+        assert_int_equal(vc_tran_run(&p, &fw, prof, &r[table], &err), VC_OK);
+    }
+    double dmax = 0;
+    for (int k = 0; k < r[0]->n; k++)
+        dmax = fmax(dmax, fabs(r[1]->i_A[k] - r[0]->i_A[k]));
+    print_message("flat L(x, i) table against constant L: largest current difference %.3g A\n",
+                  dmax);
+    assert_true(dmax == 0.0);
+    assert_true(r[1]->dE_mag_J == r[0]->dE_mag_J);
+    vc_tran_result_free(&r[0]);
+    vc_tran_result_free(&r[1]);
+    vc_profile_free(&prof);
+
+    const double sat = 4.6840 / 4.3144, Lsat[3] = {10e-3 * sat, 10e-3, 10e-3 * sat};
+    double tab[6];
+    for (int j = 0; j < 2; j++)
+        for (int m = 0; m < 3; m++)
+            tab[j * 3 + m] = Lsat[m];
+    static const double ys2[2] = {-6e-3, 6e-3};
+    prof = linear_profile(0.1, 1e-4, 1e-3, 0.0, F_ramp);
+    vc_tran_params p;
+    vc_fw_params fw;
+    perfect(&p, &fw);
+    p.lxi_nx = 2;
+    p.lxi_ni = 3;
+    p.lxi_y_m = ys2;
+    p.lxi_i_A = is;
+    p.lxi_H = tab;
+    vc_tran_result *t = NULL;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &t, &err), VC_OK);
+    double i0 = t->i_A[0], i1 = t->i_A[t->n - 1];
+    double W = w_path(is, Lsat, 3, i1) - w_path(is, Lsat, 3, i0);
+    double Wc = 0.5 * 10e-3 * (i1 * i1 - i0 * i0);
+    double scale = t->E_in_J + t->E_joule_J + fabs(t->E_mech_J);
+    double res = t->E_in_J - t->E_joule_J - t->E_mech_J - t->dE_mag_J;
+    print_message("saturated L(i): %.4f -> %.4f A, dE_mag %.6g J, int i L di %.6g J (%+.2g), "
+                  "constant L %.6g J (table %+.2f %%)\n",
+                  i0, i1, t->dE_mag_J, W, t->dE_mag_J / W - 1, Wc, 100 * (W / Wc - 1));
+    assert_true(i1 > 1.0 && i0 < 0.2);
+    assert_true(fabs(t->dE_mag_J / W - 1) < 1e-4);
+    assert_true(W / Wc - 1 > 0.01);
+    assert_true(fabs(res) < 1e-12 * scale);
+    assert_true(fabs(vc_tran_plant_l(&p, 0.0, 3.0) - Lsat[2]) < 1e-15);
+    assert_true(fabs(vc_tran_plant_l(&p, 0.0, 1.5) - 0.5 * (Lsat[1] + Lsat[2])) < 1e-15);
+    vc_tran_result_free(&t);
+
+    static const double bad_i[3] = {0.0, -3.0, 3.0};
+    p.lxi_i_A = bad_i;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &t, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "L(x, i) table current 2"));
+    p.lxi_i_A = is;
+    tab[4] = 0.0;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &t, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "L(x, i) table entry 5"));
+    vc_profile_free(&prof);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -482,6 +610,7 @@ int main(void)
         cmocka_unit_test(test_checks),
         cmocka_unit_test(test_switched_vs_averaged),
         cmocka_unit_test(test_kf_table),
+        cmocka_unit_test(test_l_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

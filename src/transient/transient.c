@@ -196,6 +196,43 @@ double vc_tran_plant_kf(const vc_tran_params *p, double x)
     return k[lo] + (k[hi] - k[lo]) * (y - ys[lo]) / (ys[hi] - ys[lo]);
 }
 
+/* The interval [*lo, *lo + 1] of the increasing table t (n >= 1) holding v and the
+ * weight of its upper end, 0 or 1 beyond the ends (held). */
+static double table_bracket(const double *t, int n, double v, int *lo)
+{
+    *lo = 0;
+    if (n < 2 || v <= t[0])
+        return 0.0;
+    if (v >= t[n - 1]) {
+        *lo = n - 2;
+        return 1.0;
+    }
+    int a = 0, b = n - 1;
+    while (b - a > 1) {
+        int mid = (a + b) / 2;
+        if (t[mid] <= v)
+            a = mid;
+        else
+            b = mid;
+    }
+    *lo = a;
+    return (v - t[a]) / (t[a + 1] - t[a]);
+}
+
+double vc_tran_plant_l(const vc_tran_params *p, double x, double i)
+{
+    if (p->lxi_nx < 1 || p->lxi_ni < 1)
+        return p->l_H;
+    int jx, mi, ni = p->lxi_ni;
+    double wx = table_bracket(p->lxi_y_m, p->lxi_nx, -x, &jx);
+    double wi = table_bracket(p->lxi_i_A, ni, i, &mi);
+    int jx1 = p->lxi_nx > 1 ? jx + 1 : jx, mi1 = ni > 1 ? mi + 1 : mi;
+    const double *L = p->lxi_H;
+    double a = L[jx * ni + mi] + wi * (L[jx * ni + mi1] - L[jx * ni + mi]);
+    double b = L[jx1 * ni + mi] + wi * (L[jx1 * ni + mi1] - L[jx1 * ni + mi]);
+    return a + wx * (b - a);
+}
+
 static void record_knot(sim *S, int k)
 {
     const vc_tran_params *p = S->p;
@@ -228,14 +265,17 @@ static void advance(sim *S, double t_a, double t_b, double V)
             double i0 = S->i;
             /* Kf held at the step's mid position: the steps are at most one profile
              * sample, over which Kf(x) hardly changes; the balance below stays exact */
-            double kf = vc_tran_plant_kf(p, prof_x(pr, t + 0.5 * h));
-            double i1 = vc_tran_rl_step(i0, h, V, R, p->l_H, kf, v0, s, ints);
+            double xm = prof_x(pr, t + 0.5 * h);
+            double kf = vc_tran_plant_kf(p, xm);
+            /* L_inc(x, i) at the step's start current (transient.h) */
+            double L = vc_tran_plant_l(p, xm, i0);
+            double i1 = vc_tran_rl_step(i0, h, V, R, L, kf, v0, s, ints);
             double ej = R * ints[1];
             r->E_in_J += V * ints[0];
             r->E_joule_J += ej;
             S->int_i2 += ints[1];
             r->E_mech_J += kf * (v0 * ints[0] + s * ints[2]);
-            r->dE_mag_J += 0.5 * p->l_H * (i1 * i1 - i0 * i0);
+            r->dE_mag_J += 0.5 * L * (i1 * i1 - i0 * i0);
             S->acc_V += V * h;
             S->acc_per_i += ints[0];
             S->acc_Ri += R * ints[0];
@@ -386,6 +426,31 @@ static vc_status do_update(sim *S, vc_fw *fw, double t, double *u_out, vc_error 
     return VC_OK;
 }
 
+/* The L(x, i) table (transient.h): positions and currents increasing, L > 0. */
+static vc_status check_lxi(const vc_tran_params *p, vc_error *err)
+{
+    if (p->lxi_nx < 0 || p->lxi_ni < 0 || (p->lxi_nx > 0 && p->lxi_ni < 1))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "plant L(x, i) table of %d positions and %d currents", p->lxi_nx,
+                            p->lxi_ni);
+    for (int j = 0; j < p->lxi_nx; j++)
+        if (!isfinite(p->lxi_y_m[j]) || (j > 0 && !(p->lxi_y_m[j] > p->lxi_y_m[j - 1])))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "plant L(x, i) table position %d: y %g m (positions must increase)",
+                                j + 1, p->lxi_y_m[j]);
+    for (int m = 0; m < (p->lxi_nx > 0 ? p->lxi_ni : 0); m++)
+        if (!isfinite(p->lxi_i_A[m]) || (m > 0 && !(p->lxi_i_A[m] > p->lxi_i_A[m - 1])))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "plant L(x, i) table current %d: %g A (currents must increase)",
+                                m + 1, p->lxi_i_A[m]);
+    for (int k = 0; k < p->lxi_nx * p->lxi_ni; k++)
+        if (!(p->lxi_H[k] > 0) || !isfinite(p->lxi_H[k]))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "plant L(x, i) table entry %d: %g H (expected > 0)", k + 1,
+                                p->lxi_H[k]);
+    return VC_OK;
+}
+
 static vc_status check_params(const vc_tran_params *p, const vc_fw_params *fw,
                               const vc_profile *prof, vc_error *err)
 {
@@ -400,6 +465,9 @@ static vc_status check_params(const vc_tran_params *p, const vc_fw_params *fw,
                                 "plant Kf(x) table point %d: y %g m, Kf %g N/A (positions must "
                                 "increase, Kf be > 0)",
                                 j + 1, p->kfx_y_m[j], p->kfx_N_per_A[j]);
+    vc_status st = check_lxi(p, err);
+    if (st != VC_OK)
+        return st;
     if (!(p->pwm_frequency_Hz > 0) || !(p->sample_rate_Hz > 0) || !(p->update_rate_Hz > 0) ||
         !(p->supply_V > 0) || !(p->delay_s >= 0) || !(p->dead_time_s >= 0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
@@ -496,7 +564,7 @@ static vc_status tran_start(sim *S, vc_fw *fw, tran_clock *c, vc_error *err)
     if (p->pwm == VC_TRAN_SWITCHED) {
         /* the periodic steady state's value at the period start (the ripple's
          * trough): one period maps i to E i + b, so i* = b / (1 - E) */
-        double on, off, R = resistance(S), L = p->l_H;
+        double on, off, R = resistance(S), L = vc_tran_plant_l(p, prof->x_m[0], S->i);
         pwm_pulse(S, c->u_act, &on, &off);
         double b = vc_tran_rl_step(0.0, on, -p->supply_V, R, L, kf, v0, 0, NULL);
         b = vc_tran_rl_step(b, off - on, p->supply_V, R, L, kf, v0, 0, NULL);

@@ -71,6 +71,17 @@ typedef struct {
      * interpolated linearly and held beyond the ends. The caller owns the arrays. */
     int kfx_n;
     const double *kfx_y_m, *kfx_N_per_A;
+    /* The plant's incremental inductance L_inc(x, i) = dpsi/di (0 positions: l_H
+     * throughout), so that V = R i + dpsi/dt = R i + L_inc(x, i) di/dt + Kf(x) w:
+     * lxi_H[j * lxi_ni + m] at the displacement lxi_y_m[j] along +y (as the kfx table)
+     * and the current lxi_i_A[m], both strictly increasing, bilinear between points and
+     * held beyond the ends (lxi_ni = 1: L(x) only). Each step holds L at its mid
+     * position and its start current (a step is at most a PWM period or a profile
+     * sample), so the energy balance stays exact with dE_mag the sum of the steps'
+     * L (i1^2 - i0^2) / 2, which for a table tends to int i L_inc(x, i) di, the field
+     * energy of the flux linkage's path. The caller owns the arrays. */
+    int lxi_nx, lxi_ni;
+    const double *lxi_y_m, *lxi_i_A, *lxi_H;
 } vc_tran_params;
 
 /* 20 kHz averaged PWM, 23 kHz 12-bit ideal-noise-free sensors... : every field set to a
@@ -140,6 +151,11 @@ vc_status vc_tran_trace_write(FILE *fp, const vc_tran_result *r);
  * kfx table (along +y = -x, linear between points, held beyond its ends) when it has two
  * or more points, else kf_N_per_A. */
 double vc_tran_plant_kf(const vc_tran_params *p, double x_m);
+
+/* The plant's incremental L at position x (press direction, as vc_tran_plant_kf) and
+ * current i: the lxi table (bilinear, held beyond its ends) when it has a position, else
+ * l_H. */
+double vc_tran_plant_l(const vc_tran_params *p, double x_m, double i_A);
 
 /* One exact RL step of length h with constant V and w = v0 + s t, the velocity along
  * the force (closed form above);
