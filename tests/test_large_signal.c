@@ -14,6 +14,8 @@
 #include <string.h>
 
 #include "app/app.h"
+#include "device/device.h"
+#include "transient/transient.h"
 #include "testutil.h"
 
 static vc_design_file *load(const char *path, const char *const *sets, int n)
@@ -179,12 +181,59 @@ static void test_cli_map(void **state)
     free(err);
 }
 
+/* The plant's L(x, i) from the device (vc_device_l_table) on the saturated round_msl
+ * (4 mm 1010 back plate): (1) each entry is dpsi/di: at x = -4 mm and 3 A it equals a
+ * central difference of the flux linkage of two nonlinear solves (-+0.1 A) within
+ * 0.5 %, and the table shows the saturation the plant must see: L_inc at 3 A is more
+ * than 10 % above the one at 0 A there (docs/fem.md: 6.19 against 5.49 mH), and below
+ * it at -3 A (the coil's field then adds to the saturation). (2) The transient's use of
+ * such a table is test_transient.c (test_l_table); a grid that does not increase is
+ * refused here. */
+static void test_round_plant_l_table(void **state)
+{
+    (void)state;
+    const char *sat[] = {"round.cup_bottom=4mm", "iron.material=1010"};
+    vc_design_file *df = load("data/designs/round_msl.ini", sat, 2);
+    vc_device *dev = NULL;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
+        fail_msg("device: %s", err.msg);
+    const double ys[2] = {-4e-3, 4e-3}, is[3] = {-3.0, 0.0, 3.0};
+    vc_device_lxi t;
+    if (vc_device_l_table(dev, ys, 2, is, 3, &t, &err) != VC_OK)
+        fail_msg("table: %s", err.msg);
+    vc_fem_round_out lo, hi;
+    if (vc_fem_round_solve(&df->d, ys[0], 0, 2.9, &lo, &err) != VC_OK ||
+        vc_fem_round_solve(&df->d, ys[0], 0, 3.1, &hi, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    double fd = (hi.psi_Wb - lo.psi_Wb) / 0.2;
+    printf("# plant L(x, i), %s: at -4 mm %.4f / %.4f / %.4f mH at -3 / 0 / 3 A (central "
+           "difference at 3 A %.4f mH, %+.3f %%); at +4 mm %.4f / %.4f / %.4f mH\n",
+           t.note, t.L_H[0] * 1e3, t.L_H[1] * 1e3, t.L_H[2] * 1e3, fd * 1e3,
+           100 * (t.L_H[2] / fd - 1), t.L_H[3] * 1e3, t.L_H[4] * 1e3, t.L_H[5] * 1e3);
+    assert_true(fabs(t.L_H[2] / fd - 1) < 5e-3);
+    assert_true(t.L_H[2] / t.L_H[1] - 1 > 0.10);
+    assert_true(t.L_H[0] < t.L_H[1]);
+    assert_int_equal(t.source, VC_DEVICE_FEM);
+    assert_non_null(strstr(t.note, "round FEM's incremental L"));
+    vc_device_lxi_free(&t);
+    const double bad[2] = {4e-3, -4e-3};
+    assert_int_equal(vc_device_l_table(dev, bad, 2, is, 3, &t, &err), VC_ERR_USAGE);
+    assert_non_null(strstr(err.msg, "position 2"));
+    vc_device_free(&dev);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_klippel_synthetic),
         cmocka_unit_test(test_round_reluctance),
+        cmocka_unit_test(test_round_plant_l_table),
         cmocka_unit_test(test_flat),
         cmocka_unit_test(test_cli_map),
     };

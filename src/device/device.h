@@ -104,6 +104,23 @@ vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, do
 vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx_m,
                                double *F_N, vc_error *err);
 
+/* ---- plant tables (device_table.c) ----
+ * The incremental inductance L_inc(x, i) = dpsi/di over a grid, one FEM solve a point:
+ * L_H[j * ni + m] at the position y_m[j] (as the plant gives it: the coil's displacement
+ * along +y, vc_device_solve's x) and the current i_A[m], both strictly increasing (at
+ * most VC_DEVICE_LXI_MAX each), for vc_tran_params.lxi_*. VC_ERR_INPUT for a device built
+ * without the FEM, VC_ERR_USAGE for a bad grid. */
+enum { VC_DEVICE_LXI_MAX = 64 };
+typedef struct {
+    int ny, ni;
+    double *y_m, *i_A, *L_H;
+    vc_device_source source;   /* VC_DEVICE_FEM */
+    char note[256];            /* what exactly (the kind's FEM, the grid) */
+} vc_device_lxi;
+vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const double *i_A, int ni,
+                            vc_device_lxi *out, vc_error *err);
+void vc_device_lxi_free(vc_device_lxi *t);
+
 /* ---- what a kind supports: the one refusal table ----
  * VC_OK when `command` (as the CLI names it: "size --sweep", "haptic", ...) or the
  * feature a command picks its path by ("analytic model", "planar FEM", "axisymmetric
