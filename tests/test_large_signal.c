@@ -219,6 +219,54 @@ static void test_round_plant_l_table(void **state)
     assert_true(t.L_H[0] < t.L_H[1]);
     assert_int_equal(t.source, VC_DEVICE_FEM);
     assert_non_null(strstr(t.note, "round FEM's incremental L"));
+    /* the transient app with the table (vc_app_transient_opts.lxi): a flat table at the
+     * plant's L is the constant-L run bit for bit; the FEM's table changes the run, the
+     * energy balance still closes, and the JSON names the table */
+    vc_profile *prof = NULL;
+    if (vc_app_get_profile("soft", df->d.files.action, &prof, &err) != VC_OK)
+        fail_msg("profile: %s", err.msg);
+    double Lp = vc_device_plant_of(dev)->l_H.value, flat[6];
+    for (int k = 0; k < 6; k++)
+        flat[k] = Lp;
+    vc_device_lxi tf = t;
+    tf.L_H = flat;
+    const vc_device_lxi *tabs[3] = {NULL, &tf, &t};
+    vc_app_transient_result res[3];
+    for (int k = 0; k < 3; k++) {
+        vc_app_transient_opts to;
+        memset(&to, 0, sizeof to);
+        vc_ctl_opts_default(&to.co);
+        to.profile = prof;
+        to.profile_name = "soft";
+        to.device = dev;
+        to.lxi = tabs[k];
+        memset(&res[k], 0, sizeof res[k]);
+        if (vc_app_transient(&df->d, "round_msl", &to, &res[k], &err) != VC_OK)
+            fail_msg("transient: %s", err.msg);
+    }
+    const vc_tran_result *r0 = res[0].r, *r1 = res[1].r, *r2 = res[2].r;
+    double dflat = 0, dtab = 0;
+    for (int k = 0; k < r0->n; k++) {
+        dflat = fmax(dflat, fabs(r1->i_A[k] - r0->i_A[k]));
+        dtab = fmax(dtab, fabs(r2->i_A[k] - r0->i_A[k]));
+    }
+    double res2 = r2->E_in_J - r2->E_joule_J - r2->E_mech_J - r2->dE_mag_J;
+    printf("# transient (soft) with the plant's L(x, i): i peak %.4f A (constant L %.4f A), "
+           "largest current difference %.3g A (flat table %.3g A), energy residual %.2g J\n",
+           r2->i_peak_A, r0->i_peak_A, dtab, dflat, res2);
+    assert_true(dflat == 0.0);
+    assert_true(dtab > 0.0);
+    assert_true(fabs(res2) < 1e-9 * (r2->E_in_J + r2->E_joule_J + fabs(r2->E_mech_J)));
+    cJSON *j = vc_app_transient_render_json(&res[2]);
+    cJSON *pl = cJSON_GetObjectItem(j, "plant");
+    assert_non_null(cJSON_GetObjectItem(pl, "L_table_source"));
+    cJSON_Delete(j);
+    j = vc_app_transient_render_json(&res[0]);
+    assert_null(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "plant"), "L_table_source"));
+    cJSON_Delete(j);
+    for (int k = 0; k < 3; k++)
+        vc_app_transient_free(&res[k]);
+    vc_profile_free(&prof);
     vc_device_lxi_free(&t);
     const double bad[2] = {4e-3, -4e-3};
     assert_int_equal(vc_device_l_table(dev, bad, 2, is, 3, &t, &err), VC_ERR_USAGE);

@@ -641,6 +641,10 @@ typedef struct {
     /* the design file (NULL: none): a [plant]/[control] value fit --update wrote is
      * reported as measured, with its record and date */
     const char *design_file;
+    /* the plant's L_inc(x, i) table (device.h, vc_device_l_table; not owned; NULL: the
+     * constant L): used where the plant's L is the FEM's (a given or measured plant.l
+     * outranks it), in V = R i + L_inc(x, i) di/dt + Kf(x) w (transient.h) */
+    const vc_device_lxi *lxi;
 } vc_app_transient_opts;
 
 typedef struct {
@@ -664,6 +668,8 @@ typedef struct {
     const char *l_source;
     /* the device's plant and controller values with their provenance (device.h) */
     vc_device_plant plant_src, ctl_src;
+    /* the plant's L_inc(x, i) table's provenance when the run used one, else "" */
+    char l_table[256];
 } vc_app_transient_result;
 
 /* Status VC_OK also when a check fails (r->pass 0). */

@@ -369,6 +369,15 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     res->pl.kfx_n = kn;
     res->pl.kfx_y_m = ky;
     res->pl.kfx_N_per_A = kk;
+    res->l_table[0] = '\0';
+    if (o->lxi && o->lxi->ny > 0 && res->plant_src.l_H.source == VC_DEVICE_FEM) {
+        res->pl.lxi_nx = o->lxi->ny;
+        res->pl.lxi_ni = o->lxi->ni;
+        res->pl.lxi_y_m = o->lxi->y_m;
+        res->pl.lxi_i_A = o->lxi->i_A;
+        res->pl.lxi_H = o->lxi->L_H;
+        snprintf(res->l_table, sizeof res->l_table, "%s", o->lxi->note);
+    }
     if ((st = vc_tran_run(&res->pl, res->fw, o->profile, &res->r, err)) != VC_OK)
         return st;
     vc_ctl_limits_from_design(d, &res->lim);
@@ -411,6 +420,8 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
     static const char *const W[4] = {"plant Kf", "plant L", "controller Kf", "controller L"};
     for (int k = 0; k < 4; k++)
         fprintf(hp, "  %-13s %s: %s\n", W[k], vc_device_source_str(v[k]->source), v[k]->note);
+    if (res->l_table[0])
+        fprintf(hp, "  %-13s fem: L_inc(x, i) from %s\n", "plant L(x, i)", res->l_table);
     if (o->plot)
         fprintf(hp, "wrote %s_voltage.png (Fig. 12), %s_force.png (Fig. 13), %s_j.png (Fig. 14)\n",
                 o->plot, o->plot, o->plot);
@@ -422,8 +433,12 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
 
 cJSON *vc_app_transient_render_json(const vc_app_transient_result *res)
 {
-    return result_json(res->r, res->fw, &res->pl, res->have_timing ? &res->tm : NULL, res->l_source,
-                       &res->plant_src, &res->ctl_src);
+    cJSON *j = result_json(res->r, res->fw, &res->pl, res->have_timing ? &res->tm : NULL,
+                           res->l_source, &res->plant_src, &res->ctl_src);
+    cJSON *p = j ? cJSON_GetObjectItem(j, "plant") : NULL;
+    if (p && res->l_table[0]) /* only when a table ran: the constant-L output is unchanged */
+        cJSON_AddStringToObject(p, "L_table_source", res->l_table);
+    return j;
 }
 
 void vc_app_transient_free(vc_app_transient_result *res)
