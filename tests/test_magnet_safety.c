@@ -139,6 +139,53 @@ static void test_demag_check(void **state)
     vc_design_free(&rf);
 }
 
+/* The check along the stroke (vc_app_demag_check_stroke): round_vca with an N35 disc at
+ * 120 degC at its soft profile's peak (3.542 A), the coil at -s, 0, +s (round.stroke):
+ * the row's field is the largest of the six solves (each position, both signs), taken
+ * independently here to 1e-9, at the position it names; its margin is at most the
+ * at-rest one (the rest is among the positions), and the JSON gives the position. */
+static void test_demag_stroke(void **state)
+{
+    (void)state;
+    const char *n35[] = {"magnet.grade=", "magnet.br=1.19T", "magnet.grade=N35",
+                         "magnet.temperature=120degC"};
+    vc_design_file *rv = load("data/designs/round_vca.ini", n35, 4);
+    double s = rv->d.round.stroke_m, pos[3] = {-s, 0.0, s}, ip = 3.542;
+    const char *names[1] = {"soft peak"};
+    vc_app_demag r, r0;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_demag_check_stroke(&rv->d, 1, &ip, names, 3, pos, &r, &err) != VC_OK ||
+        vc_app_demag_check(&rv->d, 1, &ip, names, &r0, &err) != VC_OK)
+        fail_msg("check: %s", err.msg);
+    vc_app_demag_render_text(stdout, &r);
+    double worst = -INFINITY, xw = NAN;
+    for (int q = 0; q < 3; q++)
+        for (int sg = -1; sg <= 1; sg += 2) {
+            vc_fem_round_out o;
+            if (vc_fem_round_solve(&rv->d, pos[q], 0, sg * ip, &o, &err) != VC_OK)
+                fail_msg("solve: %s", err.msg);
+            if (o.H_magnet_far_reverse_A_per_m > worst) {
+                worst = o.H_magnet_far_reverse_A_per_m;
+                xw = pos[q];
+            }
+        }
+    printf("# along the stroke (%g mm): worst %.1f kA/m with the coil at %+.2f mm, margin %+.1f %% "
+           "(at rest %+.1f %%)\n",
+           s * 1e3, worst * 1e-3, xw * 1e3, 100 * r.row[0].margin, 100 * r0.row[0].margin);
+    assert_true(fabs(r.row[0].H_reverse_A_per_m / worst - 1) < 1e-9);
+    assert_true(r.row[0].x_m == xw);
+    assert_true(r.row[0].margin <= r0.row[0].margin);
+    assert_int_equal(r.n_pos, 3);
+    cJSON *j = vc_app_demag_render_json(&r);
+    cJSON *p0 = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "profiles"), 0);
+    assert_true(fabs(vc_test_json_num(p0, "position_m") - xw) < 1e-15);
+    cJSON_Delete(j);
+    assert_int_equal(vc_app_demag_check_stroke(&rv->d, 1, &ip, names, 0, pos, &r, &err),
+                     VC_ERR_USAGE);
+    vc_design_free(&rv);
+}
+
 /* `vcoil run` exits 4 on a magnet that would demagnetise (round_vca with an N35
  * disc at 120 degC, its double-blow peak of 6 A), naming the position and the
  * margin in failed_checks; `vcoil fem --json` gives the margin. */
@@ -188,6 +235,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_temperature),
         cmocka_unit_test(test_demag_check),
+        cmocka_unit_test(test_demag_stroke),
         cmocka_unit_test(test_run_exit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -356,16 +356,27 @@ typedef struct {
     char name[64];
     double i_A, H_reverse_A_per_m, xy_m[2], margin; /* away from the corners */
     double H_element_A_per_m;      /* the element peak (at a corner, mesh-dependent) */
+    double x_m;                    /* the coil position of the worst field (0: at rest) */
 } vc_app_demag_row;
 typedef struct {
     int skipped;                 /* 1: magnet.hcj none (reason says so) */
     char reason[160];
     double magnet_T_K, hcj_A_per_m, br_T; /* at magnet.temperature */
     int n, worst, pass;
+    int n_pos;                   /* coil positions checked (1: at rest) */
+    double pos_lo_m, pos_hi_m;   /* their range */
     vc_app_demag_row row[VC_APP_DEMAG_MAX];
 } vc_app_demag;
+/* The coil at rest. */
 vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
                              const char *const *names, vc_app_demag *r, vc_error *err);
+/* Along the stroke: each profile's peak, both signs, with the coil at each of the n_pos
+ * positions pos_m (its displacement along +y / +z, as the FEM takes it; at most
+ * VC_APP_DEMAG_POS_MAX), the worst position and its margin per profile. */
+enum { VC_APP_DEMAG_POS_MAX = 33 };
+vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_peak_A,
+                                    const char *const *names, int n_pos, const double *pos_m,
+                                    vc_app_demag *r, vc_error *err);
 void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r);
 cJSON *vc_app_demag_render_json(const vc_app_demag *r);
 /* The `fem` lines: the worst reverse fields of one solve (every element, and away from

@@ -13,12 +13,12 @@
 
 /* The worst reverse fields of one coupled solve at current i (both kinds): away from
  * the corners (H, xy) and the element peak (He). */
-static vc_status solve_at(const vc_design *d, double i, double *H, double xy[2], double *He,
-                          vc_error *err)
+static vc_status solve_at(const vc_design *d, double x, double i, double *H, double xy[2],
+                          double *He, vc_error *err)
 {
     if (d->actuator.kind == VC_KIND_ROUND) {
         vc_fem_round_out o;
-        vc_status st = vc_fem_round_solve(d, 0.0, 0, i, &o, err);
+        vc_status st = vc_fem_round_solve(d, x, 0, i, &o, err);
         *H = o.H_magnet_far_reverse_A_per_m;
         memcpy(xy, o.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
         *He = o.H_magnet_reverse_A_per_m;
@@ -30,6 +30,7 @@ static vc_status solve_at(const vc_design *d, double i, double *H, double xy[2],
     vc_app_fem_opts_default(&fo);
     fo.symmetry = (int)VC_SYM_HALF;
     fo.current_A = i;
+    fo.position_m = x;
     vc_app_fem_result *fr = malloc(sizeof *fr);
     if (!fr)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
@@ -44,7 +45,52 @@ static vc_status solve_at(const vc_design *d, double i, double *H, double xy[2],
 vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
                              const char *const *names, vc_app_demag *r, vc_error *err)
 {
+    const double rest = 0.0;
+    return vc_app_demag_check_stroke(d, n, i_peak_A, names, 1, &rest, r, err);
+}
+
+/* One profile's row: the worst reverse field over the positions and both signs. */
+static vc_status demag_row(const vc_design *d, const char *name, int n_pos, const double *pos_m,
+                           vc_app_demag_row *row, vc_error *err)
+{
+    for (int q = 0; q < n_pos; q++)
+        for (int s = -1; s <= 1; s += 2) {
+            double H = NAN, xy[2] = {0.0, 0.0}, He = NAN;
+            vc_status st = solve_at(d, pos_m[q], s * row->i_A, &H, xy, &He, err);
+            if (st != VC_OK) {
+                vc_error_prefix(err, "demagnetisation check, %s at %+.4g A, coil at %+.4g mm: ",
+                                name, s * row->i_A, pos_m[q] * 1e3);
+                return st;
+            }
+            row->H_element_A_per_m = fmax(row->H_element_A_per_m, He);
+            if (H > row->H_reverse_A_per_m) {
+                row->H_reverse_A_per_m = H;
+                row->xy_m[0] = xy[0];
+                row->xy_m[1] = xy[1];
+                row->x_m = pos_m[q];
+            }
+        }
+    return VC_OK;
+}
+
+vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_peak_A,
+                                    const char *const *names, int n_pos, const double *pos_m,
+                                    vc_app_demag *r, vc_error *err)
+{
     memset(r, 0, sizeof *r);
+    if (n_pos < 1 || n_pos > VC_APP_DEMAG_POS_MAX)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0,
+                            "demagnetisation check over %d coil positions (1..%d)", n_pos,
+                            VC_APP_DEMAG_POS_MAX);
+    r->n_pos = n_pos;
+    r->pos_lo_m = r->pos_hi_m = pos_m[0];
+    for (int q = 0; q < n_pos; q++) {
+        if (!isfinite(pos_m[q]))
+            return vc_error_set(err, VC_ERR_USAGE, NULL, 0,
+                                "demagnetisation check: coil position %d is not finite", q + 1);
+        r->pos_lo_m = fmin(r->pos_lo_m, pos_m[q]);
+        r->pos_hi_m = fmax(r->pos_hi_m, pos_m[q]);
+    }
     r->pass = 1;
     r->magnet_T_K = d->magnet.temperature_K;
     r->hcj_A_per_m = vc_design_magnet_hcj(d);
@@ -60,21 +106,9 @@ vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
         r->row[k].H_reverse_A_per_m = r->row[k].H_element_A_per_m = -INFINITY;
         snprintf(r->row[k].name, sizeof r->row[k].name, "%s", names[k]);
         r->row[k].i_A = fabs(i_peak_A[k]);
-        for (int s = -1; s <= 1; s += 2) {
-            double H = NAN, xy[2] = {0.0, 0.0}, He = NAN;
-            vc_status st = solve_at(d, s * r->row[k].i_A, &H, xy, &He, err);
-            if (st != VC_OK) {
-                vc_error_prefix(err, "demagnetisation check, %s at %+.4g A: ", names[k],
-                                s * r->row[k].i_A);
-                return st;
-            }
-            r->row[k].H_element_A_per_m = fmax(r->row[k].H_element_A_per_m, He);
-            if (H > r->row[k].H_reverse_A_per_m) {
-                r->row[k].H_reverse_A_per_m = H;
-                r->row[k].xy_m[0] = xy[0];
-                r->row[k].xy_m[1] = xy[1];
-            }
-        }
+        vc_status st = demag_row(d, names[k], n_pos, pos_m, &r->row[k], err);
+        if (st != VC_OK)
+            return st;
         r->row[k].margin = 1.0 - r->row[k].H_reverse_A_per_m / r->hcj_A_per_m;
         if (r->row[k].margin < r->row[r->worst].margin)
             r->worst = k;
@@ -90,16 +124,24 @@ void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r)
         fprintf(fp, "  demagnetisation check skipped: %s\n", r->reason);
         return;
     }
-    fprintf(fp, "  demagnetisation check at %.1f degC (Br %.4g T, knee HcJ %.1f kA/m), coil at rest, "
+    char where[96] = "coil at rest";
+    if (r->n_pos > 1)
+        snprintf(where, sizeof where, "coil at %d positions over %+.3g .. %+.3g mm", r->n_pos,
+                 r->pos_lo_m * 1e3, r->pos_hi_m * 1e3);
+    fprintf(fp, "  demagnetisation check at %.1f degC (Br %.4g T, knee HcJ %.1f kA/m), %s, "
                 "-+ each profile's peak current:\n",
-            r->magnet_T_K - 273.15, r->br_T, r->hcj_A_per_m * 1e-3);
-    for (int k = 0; k < r->n; k++)
-        fprintf(fp, "    %-16s i %7.4g A: worst reverse field %7.1f kA/m at (%.2f, %.2f) mm "
+            r->magnet_T_K - 273.15, r->br_T, r->hcj_A_per_m * 1e-3, where);
+    for (int k = 0; k < r->n; k++) {
+        char at[48] = "";
+        if (r->n_pos > 1)
+            snprintf(at, sizeof at, ", coil at %+.3g mm", r->row[k].x_m * 1e3);
+        fprintf(fp, "    %-16s i %7.4g A: worst reverse field %7.1f kA/m at (%.2f, %.2f) mm%s "
                     "(element peak %.1f kA/m), margin %+.1f %% %s\n",
                 r->row[k].name, r->row[k].i_A, r->row[k].H_reverse_A_per_m * 1e-3,
-                r->row[k].xy_m[0] * 1e3, r->row[k].xy_m[1] * 1e3,
+                r->row[k].xy_m[0] * 1e3, r->row[k].xy_m[1] * 1e3, at,
                 r->row[k].H_element_A_per_m * 1e-3, 100 * r->row[k].margin,
                 r->row[k].margin >= 0 ? "pass" : "FAIL (the magnet would demagnetise)");
+    }
 }
 
 cJSON *vc_app_demag_render_json(const vc_app_demag *r)
@@ -124,6 +166,8 @@ cJSON *vc_app_demag_render_json(const vc_app_demag *r)
         cJSON *xy = cJSON_AddArrayToObject(p, "xy_m");
         cJSON_AddItemToArray(xy, cJSON_CreateNumber(r->row[k].xy_m[0]));
         cJSON_AddItemToArray(xy, cJSON_CreateNumber(r->row[k].xy_m[1]));
+        if (r->n_pos > 1) /* along the stroke: the worst position (at rest: 0, unsaid) */
+            vc_app_json_num(p, "position_m", r->row[k].x_m);
         vc_app_json_num(p, "margin", r->row[k].margin);
         cJSON_AddItemToArray(a, p);
     }
