@@ -53,7 +53,7 @@ typedef struct {
 static vc_app_transient_opts app_opts(const tran_opts *o, const vc_profile *prof)
 {
     vc_app_transient_opts a = {o->co, prof, o->profile, o->kfx_n, o->kfx_comp, o->kfx_y, o->kfx_k,
-                               1, o->plot, o->csv, o->trace, o->l_analytic, NULL, NULL};
+                               1, o->plot, o->csv, o->trace, o->l_analytic, NULL, NULL, NULL};
     return a;
 }
 
