@@ -275,6 +275,138 @@ static void test_round_plant_l_table(void **state)
     vc_design_free(&df);
 }
 
+/* The plant's table as `transient` and `run` build it (vc_device_l_table_plant,
+ * vc_app_transient_lxi). (1) Saturated round_msl over -4 .. 0 mm, -+3 A: the table is not
+ * flat (L_inc moves by more than 0.5 %), so 5 x 3 points in exactly 15 solves (the five
+ * probes reused), each entry the same number vc_device_l_table gives on that grid. (2)
+ * Linear iron (iron.mu_r = 1000): the rule that L_inc does not depend on i holds (0 A and
+ * 3 A within 1e-9), so one current column; over a 0.02 mm travel L hardly moves and the
+ * planner skips the table, which the full 5-point table confirms (its spread is below
+ * the threshold too). (3) `vcoil transient`'s path (lxi_auto): the run uses and names the
+ * table; with plant.l given, it names why none ran. */
+static void test_plant_table_plan(void **state)
+{
+    (void)state;
+    const char *sat[] = {"round.cup_bottom=4mm", "iron.material=1010"};
+    vc_design_file *df = load("data/designs/round_msl.ini", sat, 2);
+    vc_device *dev = NULL;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
+        fail_msg("device: %s", err.msg);
+    vc_device_lxi t, ref;
+    if (vc_device_l_table_plant(dev, -4e-3, 0.0, 3.0, &t, &err) != VC_OK)
+        fail_msg("plan: %s", err.msg);
+    printf("# plant table (saturated round_msl): %s, %d solves\n", t.note, t.solves);
+    assert_int_equal(t.ny, 5);
+    assert_int_equal(t.ni, 3);
+    assert_int_equal(t.solves, 15);
+    assert_true(fabs(t.i_A[0] + 3.0) < 1e-15 && t.i_A[1] == 0.0 && fabs(t.i_A[2] - 3.0) < 1e-15);
+    if (vc_device_l_table(dev, t.y_m, t.ny, t.i_A, t.ni, &ref, &err) != VC_OK)
+        fail_msg("table: %s", err.msg);
+    for (int k = 0; k < 15; k++) {
+        assert_true(t.L_H[k] == ref.L_H[k]);
+        assert_true(t.kf_N_per_A[k] == ref.kf_N_per_A[k]);
+    }
+    vc_device_lxi_free(&ref);
+    vc_device_lxi_free(&t);
+    vc_device_free(&dev);
+    vc_design_free(&df);
+}
+
+/* (2) of test_plant_table_plan: linear iron. */
+static void test_plant_table_linear(void **state)
+{
+    (void)state;
+    const char *lin[] = {"iron.mu_r=1000"};
+    vc_design_file *df = load("data/designs/round_msl.ini", lin, 1);
+    vc_device *dev = NULL;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    vc_error err;
+    vc_error_clear(&err);
+    vc_device_lxi t, ref;
+    if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
+        fail_msg("device: %s", err.msg);
+    vc_device_point p0, p3;
+    if (vc_device_solve(dev, -2e-3, 0, 0.0, &p0, &err) != VC_OK ||
+        vc_device_solve(dev, -2e-3, 0, 3.0, &p3, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    printf("# linear iron: L_inc %.9g mH at 0 A, %.9g mH at 3 A\n", p0.l_H * 1e3, p3.l_H * 1e3);
+    assert_true(fabs(p3.l_H / p0.l_H - 1) < 1e-9);
+    if (vc_device_l_table_plant(dev, -0.02e-3, 0.0, 3.0, &t, &err) != VC_OK)
+        fail_msg("plan: %s", err.msg);
+    printf("# linear iron over 0.02 mm: %s\n", t.note);
+    assert_int_equal(t.ny, 0);
+    assert_int_equal(t.solves, 3); /* the ends and the middle, at 0 A only */
+    assert_non_null(strstr(t.note, "flat"));
+    double ys[5], i0 = 0.0, lo = INFINITY, hi = 0.0;
+    for (int j = 0; j < 5; j++)
+        ys[j] = -0.02e-3 + 0.005e-3 * j;
+    if (vc_device_l_table(dev, ys, 5, &i0, 1, &ref, &err) != VC_OK)
+        fail_msg("table: %s", err.msg);
+    for (int j = 0; j < 5; j++) {
+        lo = fmin(lo, ref.L_H[j]);
+        hi = fmax(hi, ref.L_H[j]);
+    }
+    assert_true(hi / lo - 1 < VC_DEVICE_LXI_FLAT);
+    vc_device_lxi_free(&ref);
+    /* over the stroke the linear design's L(x) is not flat: a 5 x 1 table */
+    if (vc_device_l_table_plant(dev, -4e-3, 4e-3, 3.0, &t, &err) != VC_OK)
+        fail_msg("plan: %s", err.msg);
+    printf("# linear iron over -+4 mm: %s\n", t.note);
+    assert_int_equal(t.ny, 5);
+    assert_int_equal(t.ni, 1);
+    assert_int_equal(t.solves, 5);
+    vc_device_lxi_free(&t);
+    vc_device_free(&dev);
+    vc_design_free(&df);
+}
+
+/* (3) of test_plant_table_plan: `vcoil transient`'s path. */
+static void test_plant_table_auto(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_design_file *df;
+    const char *given[] = {"round.cup_bottom=4mm", "iron.material=1010", "plant.l=5mH"};
+    for (int g = 2; g <= 3; g++) {
+        df = load("data/designs/round_msl.ini", given, g);
+        vc_profile *prof = NULL;
+        if (vc_app_get_profile("soft", df->d.files.action, &prof, &err) != VC_OK)
+            fail_msg("profile: %s", err.msg);
+        vc_app_transient_opts to;
+        memset(&to, 0, sizeof to);
+        vc_ctl_opts_default(&to.co);
+        to.profile = prof;
+        to.profile_name = "soft";
+        to.lxi_auto = 1;
+        vc_app_transient_result res;
+        if (vc_app_transient(&df->d, "round_msl", &to, &res, &err) != VC_OK)
+            fail_msg("transient: %s", err.msg);
+        cJSON *j = vc_app_transient_render_json(&res);
+        cJSON *pl = cJSON_GetObjectItem(j, "plant");
+        if (g == 2) {
+            assert_true(res.pl.lxi_nx == 5 && res.pl.lxi_ni == 3);
+            assert_non_null(cJSON_GetObjectItem(pl, "L_table"));
+            assert_non_null(strstr(cJSON_GetObjectItem(pl, "L_table_source")->valuestring,
+                                   "round FEM's incremental L"));
+        } else {
+            assert_int_equal(res.pl.lxi_nx, 0);
+            assert_null(cJSON_GetObjectItem(pl, "L_table"));
+            assert_non_null(strstr(cJSON_GetObjectItem(pl, "L_table_skipped")->valuestring,
+                                   "plant.l"));
+        }
+        cJSON_Delete(j);
+        vc_app_transient_free(&res);
+        vc_profile_free(&prof);
+        vc_design_free(&df);
+    }
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -282,6 +414,9 @@ int main(void)
         cmocka_unit_test(test_klippel_synthetic),
         cmocka_unit_test(test_round_reluctance),
         cmocka_unit_test(test_round_plant_l_table),
+        cmocka_unit_test(test_plant_table_plan),
+        cmocka_unit_test(test_plant_table_linear),
+        cmocka_unit_test(test_plant_table_auto),
         cmocka_unit_test(test_flat),
         cmocka_unit_test(test_cli_map),
     };

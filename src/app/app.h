@@ -656,6 +656,9 @@ typedef struct {
      * constant L): used where the plant's L is the FEM's (a given or measured plant.l
      * outranks it), in V = R i + L_inc(x, i) di/dt + Kf(x) w (transient.h) */
     const vc_device_lxi *lxi;
+    /* 1: with lxi NULL, build the table for this run (vc_app_transient_lxi, on a device of
+     * its own; with `device` given, the caller builds it) */
+    int lxi_auto;
 } vc_app_transient_opts;
 
 typedef struct {
@@ -681,7 +684,19 @@ typedef struct {
     vc_device_plant plant_src, ctl_src;
     /* the plant's L_inc(x, i) table's provenance when the run used one, else "" */
     char l_table[256];
+    /* why a table was looked for and not used (flat, plant.l given...), else "" */
+    char l_table_skip[256];
+    vc_device_lxi lxi; /* the table lxi_auto built (owned) */
+    const vc_device_lxi *lxi_ran; /* the table the plant ran (not owned), else NULL */
 } vc_app_transient_result;
+
+/* The plant's L_inc(x, i) table for runs of the device dev against the n profiles
+ * (vc_device_l_table_plant): over the profiles' travel (the plant's positions y = -x) and
+ * the drive's currents, -+drive.current_max (limits.current_peak_max where the drive gives
+ * none). None (out->ny 0, out->note saying why) where the plant's L is not the FEM's (a
+ * given or measured plant.l, --l-analytic) or where the table would be flat. */
+vc_status vc_app_transient_lxi(vc_device *dev, const vc_profile *const *prof, int n,
+                               vc_device_lxi *out, vc_error *err);
 
 /* Status VC_OK also when a check fails (r->pass 0). */
 vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o,
@@ -881,6 +896,7 @@ typedef struct {
                                (never when the design names its measured plant.kfx) */
     int kfx_n;           /* that table (the FEM stage's stroke: Kf(x), round Bl(x)) */
     const double *kfx_x_m, *kfx_N_per_A;
+    vc_device_lxi lxi;   /* the plant's L_inc(x, i) the transients run (ny 0: none, note why) */
     int have_fem;        /* the planar FEM stage ran (fem, stroke) */
     char kfx_csv[1200];
     vc_app_firmware_opts fw_opts;

@@ -319,6 +319,22 @@ static void advise(const char *profile, const vc_tran_result *t, const vc_tran_l
     }
 }
 
+/* The plant's L_inc(x, i) for every profile's run (vc_app_transient_lxi): one table over
+ * the profiles' travel together, built on the shared device (docs/transient.md). */
+static vc_status run_lxi(const vc_design_file *df, vc_app_run_result *r, vc_error *err)
+{
+    vc_profile *prof[VC_APP_SIZE_MAX_PROFILES] = {NULL};
+    vc_status st = VC_OK;
+    for (int k = 0; st == VC_OK && k < r->n_profiles; k++)
+        st = vc_app_get_profile(r->prof[k].src, df->d.files.action, &prof[k], err);
+    if (st == VC_OK)
+        st = vc_app_transient_lxi(r->dev, (const vc_profile *const *)prof, r->n_profiles, &r->lxi,
+                                  err);
+    for (int k = 0; k < r->n_profiles; k++)
+        vc_profile_free(&prof[k]);
+    return st;
+}
+
 /* A failed check is a result, not a stop. */
 static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
                               vc_error *err)
@@ -326,6 +342,9 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
     /* a FEM stage that left the Kf's source unsaid: the device's plant says it */
     if (!r->have_kf_fem && r->dev && vc_device_plant_of(r->dev)->kf_N_per_A.source == VC_DEVICE_FEM)
         kf_source(&df->d, r);
+    vc_status sl = r->dev ? run_lxi(df, r, err) : VC_OK;
+    if (sl != VC_OK)
+        return sl;
     for (int k = 0; k < r->n_profiles; k++) {
         vc_app_run_profile *p = &r->prof[k];
         const char *base = strrchr(p->src, '/');
@@ -356,8 +375,11 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
             to->kfx_comp = r->ctl_kfx;
         }
         to->device = r->dev;
+        to->lxi = r->lxi.ny > 0 ? &r->lxi : NULL;
         if (st == VC_OK)
             st = vc_app_transient(&r->dt, ran_on(df, o), to, &p->tran, err);
+        if (st == VC_OK && !to->lxi && r->dev) /* why no table ran (flat, plant.l given) */
+            snprintf(p->tran.l_table_skip, sizeof p->tran.l_table_skip, "%s", r->lxi.note);
         p->have_tran = st == VC_OK;
         if (st != VC_OK && err->file[0] == '\0')
             snprintf(err->file, sizeof err->file, "%.255s", ran_on(df, o));
@@ -739,6 +761,7 @@ void vc_app_run_free(vc_app_run_result *r)
     free(r->haptic);
     r->haptic = NULL;
     vc_design_free(&r->sized);
+    vc_device_lxi_free(&r->lxi);
     vc_device_free(&r->dev);
     free(r->round);
     r->round = NULL;

@@ -370,6 +370,10 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     res->pl.kfx_y_m = ky;
     res->pl.kfx_N_per_A = kk;
     res->l_table[0] = '\0';
+    if (o->lxi && o->lxi->ny > 0 && res->plant_src.l_H.source != VC_DEVICE_FEM)
+        snprintf(res->l_table_skip, sizeof res->l_table_skip,
+                 "the plant's L is %s's, not the FEM's: the constant L",
+                 res->plant_src.l_H.source == VC_DEVICE_ANALYTIC ? "the analytic model" : "plant.l");
     if (o->lxi && o->lxi->ny > 0 && res->plant_src.l_H.source == VC_DEVICE_FEM) {
         res->pl.lxi_nx = o->lxi->ny;
         res->pl.lxi_ni = o->lxi->ni;
@@ -377,6 +381,7 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
         res->pl.lxi_i_A = o->lxi->i_A;
         res->pl.lxi_H = o->lxi->L_H;
         snprintf(res->l_table, sizeof res->l_table, "%s", o->lxi->note);
+        res->lxi_ran = o->lxi;
     }
     if ((st = vc_tran_run(&res->pl, res->fw, o->profile, &res->r, err)) != VC_OK)
         return st;
@@ -385,13 +390,70 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     return VC_OK;
 }
 
-vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o,
+vc_status vc_app_transient_lxi(vc_device *dev, const vc_profile *const *prof, int n,
+                               vc_device_lxi *out, vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    const vc_device_value *l = &vc_device_plant_of(dev)->l_H;
+    if (l->source != VC_DEVICE_FEM) {
+        snprintf(out->note, sizeof out->note, "the plant's L is %s's, not the FEM's: the constant L",
+                 l->source == VC_DEVICE_ANALYTIC ? "the analytic model" : "plant.l");
+        return VC_OK;
+    }
+    /* the travel: the plant's positions are y = -x (transient.h, the Kf(x) table's) */
+    double y_lo = INFINITY, y_hi = -INFINITY;
+    for (int k = 0; k < n; k++)
+        for (int s = 0; s < prof[k]->n; s++) {
+            y_lo = fmin(y_lo, -prof[k]->x_m[s]);
+            y_hi = fmax(y_hi, -prof[k]->x_m[s]);
+        }
+    if (!(y_hi >= y_lo))
+        y_lo = y_hi = 0.0;
+    const vc_design *d = vc_device_design(dev);
+    vc_tran_limits lim;
+    vc_ctl_limits_from_design(d, &lim);
+    double i_max = d->drive.current_max_A > 0 ? d->drive.current_max_A : lim.current_peak_A;
+    return vc_device_l_table_plant(dev, y_lo, y_hi, isfinite(i_max) ? i_max : 0.0, out, err);
+}
+
+/* lxi_auto without a device: the device and its table for this run (res owns the table). */
+static vc_status auto_lxi(const vc_design *d, const vc_app_transient_opts *o, vc_device **own,
+                          vc_app_transient_opts *oo, vc_app_transient_result *res, vc_error *err)
+{
+    *oo = *o;
+    if (!o->lxi_auto || o->lxi || o->device)
+        return VC_OK;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.l_analytic = o->l_analytic;
+    dop.design_path = o->design_file;
+    vc_status st = vc_device_new(d, &dop, own, err);
+    if (st == VC_OK)
+        st = vc_app_transient_lxi(*own, &o->profile, 1, &res->lxi, err);
+    if (st != VC_OK)
+        return st;
+    oo->device = *own;
+    if (res->lxi.ny > 0)
+        oo->lxi = &res->lxi;
+    else
+        snprintf(res->l_table_skip, sizeof res->l_table_skip, "%s", res->lxi.note);
+    return VC_OK;
+}
+
+vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o_in,
                            vc_app_transient_result *res, vc_error *err)
 {
     memset(res, 0, sizeof *res);
-    if (o->l_analytic && vc_device_supports(d->actuator.kind, "transient --l-analytic", err) != VC_OK)
+    if (o_in->l_analytic &&
+        vc_device_supports(d->actuator.kind, "transient --l-analytic", err) != VC_OK)
         return err->status;
-    vc_status st = run_one(d, o, 1, res, err);
+    vc_app_transient_opts oa;
+    vc_device *own = NULL;
+    vc_status st = auto_lxi(d, o_in, &own, &oa, res, err);
+    const vc_app_transient_opts *o = &oa;
+    if (st == VC_OK)
+        st = run_one(d, o, 1, res, err);
+    vc_device_free(&own);
     if (st != VC_OK)
         return st;
     if (o->timing) {
@@ -420,8 +482,30 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
     static const char *const W[4] = {"plant Kf", "plant L", "controller Kf", "controller L"};
     for (int k = 0; k < 4; k++)
         fprintf(hp, "  %-13s %s: %s\n", W[k], vc_device_source_str(v[k]->source), v[k]->note);
-    if (res->l_table[0])
-        fprintf(hp, "  %-13s fem: L_inc(x, i) from %s\n", "plant L(x, i)", res->l_table);
+    if (res->l_table[0]) {
+        const vc_tran_params *pl = &res->pl;
+        double lo = INFINITY, hi = 0.0;
+        for (int k = 0; k < pl->lxi_nx * pl->lxi_ni; k++) {
+            lo = fmin(lo, pl->lxi_H[k]);
+            hi = fmax(hi, pl->lxi_H[k]);
+        }
+        fprintf(hp, "  %-13s fem: L_inc(x, i) %.4g .. %.4g mH from %s\n", "plant L(x, i)",
+                lo * 1e3, hi * 1e3, res->l_table);
+        const vc_device_lxi *t = res->lxi_ran;
+        if (t && t->kf_N_per_A) { /* the same solves' Kf: shown, not used */
+            lo = INFINITY;
+            hi = 0.0;
+            for (int k = 0; k < t->ny * t->ni; k++) {
+                lo = fmin(lo, t->kf_N_per_A[k]);
+                hi = fmax(hi, t->kf_N_per_A[k]);
+            }
+            fprintf(hp, "  %-13s fem: %.4g .. %.4g N/A on the same grid (shown; the plant's Kf is "
+                        "Kf(x) at the design current, docs/transient.md)\n",
+                    "plant Kf(x, i)", lo, hi);
+        }
+    }
+    else if (res->l_table_skip[0])
+        fprintf(hp, "  %-13s none: %s\n", "plant L(x, i)", res->l_table_skip);
     if (o->plot)
         fprintf(hp, "wrote %s_voltage.png (Fig. 12), %s_force.png (Fig. 13), %s_j.png (Fig. 14)\n",
                 o->plot, o->plot, o->plot);
@@ -431,13 +515,35 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
         fprintf(hp, "wrote %s (%d loop events)\n", o->trace, res->r->n_events);
 }
 
+/* The plant's L(x, i) table as it ran (and the same solves' Kf(x, i) when this run built it):
+ * rows by position. */
+static cJSON *lxi_json(const vc_tran_params *pl, const vc_device_lxi *own)
+{
+    cJSON *t = cJSON_CreateObject();
+    cJSON_AddItemToObject(t, "y_m", cJSON_CreateDoubleArray(pl->lxi_y_m, pl->lxi_nx));
+    cJSON_AddItemToObject(t, "i_A", cJSON_CreateDoubleArray(pl->lxi_i_A, pl->lxi_ni));
+    cJSON *l = cJSON_AddArrayToObject(t, "L_H");
+    for (int j = 0; j < pl->lxi_nx; j++)
+        cJSON_AddItemToArray(l, cJSON_CreateDoubleArray(pl->lxi_H + j * pl->lxi_ni, pl->lxi_ni));
+    if (own && own->ny == pl->lxi_nx && own->kf_N_per_A) {
+        cJSON *k = cJSON_AddArrayToObject(t, "Kf_N_per_A");
+        for (int j = 0; j < own->ny; j++)
+            cJSON_AddItemToArray(k, cJSON_CreateDoubleArray(own->kf_N_per_A + j * own->ni, own->ni));
+    }
+    return t;
+}
+
 cJSON *vc_app_transient_render_json(const vc_app_transient_result *res)
 {
     cJSON *j = result_json(res->r, res->fw, &res->pl, res->have_timing ? &res->tm : NULL,
                            res->l_source, &res->plant_src, &res->ctl_src);
     cJSON *p = j ? cJSON_GetObjectItem(j, "plant") : NULL;
-    if (p && res->l_table[0]) /* only when a table ran: the constant-L output is unchanged */
+    if (p && res->l_table[0]) { /* only when a table ran: the constant-L output is unchanged */
         cJSON_AddStringToObject(p, "L_table_source", res->l_table);
+        cJSON_AddItemToObject(p, "L_table", lxi_json(&res->pl, res->lxi_ran));
+    }
+    else if (p && res->l_table_skip[0]) /* a table was looked for: why none ran */
+        cJSON_AddStringToObject(p, "L_table_skipped", res->l_table_skip);
     return j;
 }
 
@@ -449,6 +555,7 @@ void vc_app_transient_free(vc_app_transient_result *res)
     free(res->kfx_y);
     free(res->kfx_k);
     res->kfx_y = res->kfx_k = NULL;
+    vc_device_lxi_free(&res->lxi);
 }
 
 /* ---- sweep ---- */

@@ -53,7 +53,7 @@ typedef struct {
 static vc_app_transient_opts app_opts(const tran_opts *o, const vc_profile *prof)
 {
     vc_app_transient_opts a = {o->co, prof, o->profile, o->kfx_n, o->kfx_comp, o->kfx_y, o->kfx_k,
-                               1, o->plot, o->csv, o->trace, o->l_analytic, NULL, NULL, NULL};
+                               1, o->plot, o->csv, o->trace, o->l_analytic, NULL, NULL, NULL, 0};
     return a;
 }
 
@@ -134,6 +134,7 @@ static int do_one(const vc_cli_common *c, const tran_opts *o, const vc_profile *
     vc_error err;
     vc_error_clear(&err);
     ao.design_file = df->path[0] ? df->path : NULL; /* measured values' records */
+    ao.lxi_auto = 1; /* the plant's L_inc(x, i) (docs/transient.md; not for sweeps: a table a point) */
     vc_status st = vc_app_transient(&df->d, c->pos[0], &ao, &r, &err);
     vc_design_free(&df);
     if (st != VC_OK) {

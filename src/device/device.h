@@ -114,11 +114,25 @@ enum { VC_DEVICE_LXI_MAX = 64 };
 typedef struct {
     int ny, ni;
     double *y_m, *i_A, *L_H;
+    double *kf_N_per_A;        /* Kf(x, i) from the same solves (the plant's Kf: along the
+                                  key for the flat kind, Bl for the round one) */
+    int solves;                /* the FEM solves it took */
     vc_device_source source;   /* VC_DEVICE_FEM */
     char note[256];            /* what exactly (the kind's FEM, the grid) */
 } vc_device_lxi;
 vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const double *i_A, int ni,
                             vc_device_lxi *out, vc_error *err);
+/* The plant's table for a simulation over the travel [y_lo_m, y_hi_m] (plant positions, as
+ * above) with currents up to i_max_A (the drive's): VC_DEVICE_LXI_PLANT_NY positions x the
+ * currents -i_max, 0, +i_max (0 A only for linear iron, iron.mu_r: dpsi/di does not depend on
+ * i there). Five probes first (the travel's ends and middle at 0 A, the middle at -+i_max):
+ * when their L spread (max / min - 1) is below VC_DEVICE_LXI_FLAT the table would be flat,
+ * so none is built (out->ny 0, out->note says so and by how much); else the other points
+ * are solved, the probes reused. */
+enum { VC_DEVICE_LXI_PLANT_NY = 5 };
+#define VC_DEVICE_LXI_FLAT 0.005
+vc_status vc_device_l_table_plant(vc_device *dev, double y_lo_m, double y_hi_m, double i_max_A,
+                                  vc_device_lxi *out, vc_error *err);
 void vc_device_lxi_free(vc_device_lxi *t);
 
 /* ---- what a kind supports: the one refusal table ----

@@ -19,6 +19,7 @@ void vc_device_lxi_free(vc_device_lxi *t)
     free(t->y_m);
     free(t->i_A);
     free(t->L_H);
+    free(t->kf_N_per_A);
     memset(t, 0, sizeof *t);
 }
 
@@ -46,17 +47,15 @@ static vc_status lxi_check(const vc_device *dev, const double *y, int ny, const 
     return VC_OK;
 }
 
-vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const double *i_A, int ni,
-                            vc_device_lxi *out, vc_error *err)
+/* Room for a table of ny x ni with its grid copied; nothing solved yet. */
+static vc_status lxi_alloc(const double *y_m, int ny, const double *i_A, int ni,
+                           vc_device_lxi *out, vc_error *err)
 {
-    memset(out, 0, sizeof *out);
-    vc_status st = lxi_check(dev, y_m, ny, i_A, ni, err);
-    if (st != VC_OK)
-        return st;
     out->y_m = malloc((size_t)ny * sizeof *out->y_m);
     out->i_A = malloc((size_t)ni * sizeof *out->i_A);
     out->L_H = malloc((size_t)ny * (size_t)ni * sizeof *out->L_H);
-    if (!out->y_m || !out->i_A || !out->L_H) {
+    out->kf_N_per_A = malloc((size_t)ny * (size_t)ni * sizeof *out->kf_N_per_A);
+    if (!out->y_m || !out->i_A || !out->L_H || !out->kf_N_per_A) {
         vc_device_lxi_free(out);
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (plant L(x, i) table)");
     }
@@ -64,27 +63,128 @@ vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const dou
     memcpy(out->i_A, i_A, (size_t)ni * sizeof *i_A);
     out->ny = ny;
     out->ni = ni;
-    for (int j = 0; j < ny; j++)
-        for (int m = 0; m < ni; m++) {
-            vc_device_point p;
-            if ((st = vc_device_solve(dev, y_m[j], 0, i_A[m], &p, err)) != VC_OK) {
-                vc_device_lxi_free(out);
-                return st;
-            }
-            if (!(isfinite(p.l_H) && p.l_H > 0)) {
-                vc_device_lxi_free(out);
-                return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
-                                    "plant L(x, i) table: the FEM's incremental L at %g mm, %g A "
-                                    "is %g H",
-                                    y_m[j] * 1e3, i_A[m], p.l_H);
-            }
-            out->L_H[j * ni + m] = p.l_H;
-        }
-    out->source = VC_DEVICE_FEM;
-    snprintf(out->note, sizeof out->note,
+    for (int k = 0; k < ny * ni; k++)
+        out->L_H[k] = out->kf_N_per_A[k] = NAN; /* NAN: not solved yet */
+    return VC_OK;
+}
+
+/* Entry (j, m) by one FEM solve, unless solved already (the planner's probes). */
+static vc_status lxi_point(vc_device *dev, vc_device_lxi *t, int j, int m, vc_error *err)
+{
+    int k = j * t->ni + m;
+    if (!isnan(t->L_H[k]))
+        return VC_OK;
+    vc_device_point p;
+    vc_status st = vc_device_solve(dev, t->y_m[j], 0, t->i_A[m], &p, err);
+    if (st != VC_OK)
+        return st;
+    if (!(isfinite(p.l_H) && p.l_H > 0))
+        return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                            "plant L(x, i) table: the FEM's incremental L at %g mm, %g A is %g H",
+                            t->y_m[j] * 1e3, t->i_A[m], p.l_H);
+    t->L_H[k] = p.l_H;
+    t->kf_N_per_A[k] = p.kf_N_per_A;
+    t->solves++;
+    return VC_OK;
+}
+
+static void lxi_note(const vc_device *dev, vc_device_lxi *t)
+{
+    snprintf(t->note, sizeof t->note,
              "the %s FEM's incremental L dpsi/di at %d positions (%.4g .. %.4g mm) x %d currents "
              "(%.4g .. %.4g A)%s",
-             dev->ops->name, ny, y_m[0] * 1e3, y_m[ny - 1] * 1e3, ni, i_A[0], i_A[ni - 1],
-             strcmp(dev->ops->name, "flat") == 0 ? ", with the end turns" : "");
+             dev->ops->name, t->ny, t->y_m[0] * 1e3, t->y_m[t->ny - 1] * 1e3, t->ni, t->i_A[0],
+             t->i_A[t->ni - 1], strcmp(dev->ops->name, "flat") == 0 ? ", with the end turns" : "");
+}
+
+vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const double *i_A, int ni,
+                            vc_device_lxi *out, vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    vc_status st = lxi_check(dev, y_m, ny, i_A, ni, err);
+    if (st == VC_OK)
+        st = lxi_alloc(y_m, ny, i_A, ni, out, err);
+    for (int k = 0; st == VC_OK && k < ny * ni; k++)
+        st = lxi_point(dev, out, k / ni, k % ni, err);
+    if (st != VC_OK) {
+        vc_device_lxi_free(out);
+        return st;
+    }
+    out->source = VC_DEVICE_FEM;
+    lxi_note(dev, out);
+    return VC_OK;
+}
+
+/* The spread (max / min - 1) of the solved entries. */
+static double lxi_spread(const vc_device_lxi *t)
+{
+    double lo = INFINITY, hi = 0.0;
+    for (int k = 0; k < t->ny * t->ni; k++)
+        if (!isnan(t->L_H[k])) {
+            lo = fmin(lo, t->L_H[k]);
+            hi = fmax(hi, t->L_H[k]);
+        }
+    return hi / lo - 1.0;
+}
+
+/* The plant's grid: positions over the travel, currents over the drive's range (one, 0 A,
+ * for linear iron). */
+static void plant_grid(const vc_device *dev, double y_lo, double y_hi, double i_max, double *y,
+                       int *ny, double *i, int *ni)
+{
+    *ny = y_hi > y_lo ? VC_DEVICE_LXI_PLANT_NY : 1;
+    for (int j = 0; j < *ny; j++)
+        y[j] = *ny > 1 ? y_lo + (y_hi - y_lo) * j / (*ny - 1) : y_lo;
+    /* linear iron (iron.mu_r): the field is linear in i, so dpsi/di does not depend on it */
+    int linear = dev->d.iron.mu_r > 0.0;
+    *ni = linear || !(i_max > 0) ? 1 : 3;
+    i[0] = *ni > 1 ? -i_max : 0.0;
+    if (*ni > 1) {
+        i[1] = 0.0;
+        i[2] = i_max;
+    }
+}
+
+vc_status vc_device_l_table_plant(vc_device *dev, double y_lo_m, double y_hi_m, double i_max_A,
+                                  vc_device_lxi *out, vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!(isfinite(y_lo_m) && isfinite(y_hi_m) && y_hi_m >= y_lo_m && isfinite(i_max_A) &&
+          i_max_A >= 0))
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0,
+                            "plant L(x, i) table over %g .. %g mm and +-%g A", y_lo_m * 1e3,
+                            y_hi_m * 1e3, i_max_A);
+    double y[VC_DEVICE_LXI_PLANT_NY], i[3];
+    int ny, ni;
+    plant_grid(dev, y_lo_m, y_hi_m, i_max_A, y, &ny, i, &ni);
+    vc_status st = lxi_check(dev, y, ny, i, ni, err);
+    if (st == VC_OK)
+        st = lxi_alloc(y, ny, i, ni, out, err);
+    /* the probes: the travel's ends and middle at 0 A, the middle at -+i_max */
+    int jm = ny / 2, m0 = ni / 2;
+    const int probe[5][2] = {{jm, m0}, {0, m0}, {ny - 1, m0}, {jm, 0}, {jm, ni - 1}};
+    for (int q = 0; st == VC_OK && q < 5; q++)
+        st = lxi_point(dev, out, probe[q][0], probe[q][1], err);
+    double spread = st == VC_OK ? lxi_spread(out) : (double)NAN;
+    if (st == VC_OK && spread < VC_DEVICE_LXI_FLAT) { /* flat: the constant L is as good */
+        int solves = out->solves;
+        vc_device_lxi_free(out);
+        out->solves = solves;
+        out->source = VC_DEVICE_FEM;
+        snprintf(out->note, sizeof out->note,
+                 "flat: the %s FEM's incremental L varies by %.3g %% (< %.3g %%) over %.4g .. %.4g "
+                 "mm and %.4g .. %.4g A (%d solves): the constant L",
+                 dev->ops->name, 100 * spread, 100 * VC_DEVICE_LXI_FLAT, y_lo_m * 1e3,
+                 y_hi_m * 1e3, i[0], i[ni - 1], solves);
+        return VC_OK;
+    }
+    for (int k = 0; st == VC_OK && k < ny * ni; k++)
+        st = lxi_point(dev, out, k / ni, k % ni, err);
+    if (st != VC_OK) {
+        vc_device_lxi_free(out);
+        return st;
+    }
+    out->source = VC_DEVICE_FEM;
+    lxi_note(dev, out);
     return VC_OK;
 }
