@@ -188,7 +188,9 @@ static void test_demag_stroke(void **state)
 
 /* `vcoil run` exits 4 on a magnet that would demagnetise (round_vca with an N35
  * disc at 120 degC, its double-blow peak of 6 A), naming the position and the
- * margin in failed_checks; `vcoil fem --json` gives the margin. */
+ * margin in failed_checks; with thermal.magnet_coupling the magnets are hotter by the
+ * coupling times the transients' worst steady coil rise; `vcoil fem --json` gives the
+ * margin. */
 static void test_run_exit(void **state)
 {
     (void)state;
@@ -198,7 +200,7 @@ static void test_run_exit(void **state)
     snprintf(args, sizeof args,
              "run data/designs/round_vca.ini --set magnet.grade= --set magnet.br=1.19T "
              "--set magnet.grade=N35 "
-             "--set magnet.temperature=120degC -o %s/out",
+             "--set magnet.temperature=120degC --set thermal.magnet_coupling=0.5 -o %s/out",
              dir);
     int rc = vc_test_vcoil_run(args, &out, &err);
     char *line = err ? strstr(err, "demagnetisation check") : NULL;
@@ -215,7 +217,20 @@ static void test_run_exit(void **state)
     cJSON *root = cJSON_Parse(text);
     const cJSON *fc = cJSON_GetObjectItem(root, "failed_checks");
     assert_true(cJSON_IsString(fc) && strstr(fc->valuestring, "demagnetisation: double-blow"));
-    assert_true(vc_test_json_num(cJSON_GetObjectItem(root, "demag"), "margin") < 0);
+    const cJSON *dm = cJSON_GetObjectItem(root, "demag");
+    assert_true(vc_test_json_num(dm, "margin") < 0);
+    /* the magnets at 120 degC + 0.5 x the worst steady coil rise of the run's transients,
+     * checked along the profiles' travel (its ends and rest) */
+    double rise = 0.0;
+    const cJSON *tj;
+    cJSON_ArrayForEach(tj, cJSON_GetObjectItem(root, "transient"))
+        rise = fmax(rise, vc_test_json_num(tj, "T_rise_steady_K"));
+    printf("# run with thermal.magnet_coupling 0.5: coil rise %.3f K, magnets at %.3f degC\n",
+           rise, vc_test_json_num(dm, "magnet_temperature_K") - 273.15);
+    assert_true(rise > 1.0);
+    assert_true(fabs(vc_test_json_num(dm, "magnet_temperature_K") - (393.15 + 0.5 * rise)) < 1e-9);
+    assert_true(fabs(vc_test_json_num(dm, "coil_rise_K") - rise) < 1e-12);
+    assert_int_equal((int)vc_test_json_num(dm, "positions"), 3);
     cJSON_Delete(root);
     free(text);
     vc_test_rmtree(dir);
@@ -229,6 +244,73 @@ static void test_run_exit(void **state)
     free(err);
 }
 
+/* thermal.magnet_coupling: the magnets take the fraction k of the coil's steady rise
+ * (the thermal model's P R_th over the soft profile, with a warm thermal.r_th of 150 K/W
+ * so the rise is tens of kelvin). With linear iron the field is linear in Br, so the
+ * hotter magnet's Kf (at the profile's peak, at rest) falls by the grade's temperature
+ * coefficient times the magnets' rise, (1 + a_Br k dT), and HcJ by
+ * (1 + a_HcJ k dT), both read from the loaded grade; the margin falls with HcJ, and the
+ * rendered JSON gives the coupling and the rise. */
+static void test_magnet_coupling(void **state)
+{
+    (void)state;
+    const char *sets[] = {"iron.mu_r=1000", "thermal.r_th=150K/W", "thermal.magnet_coupling=0.6"};
+    vc_design_file *df = load("data/designs/grand_key.ini", sets, 3);
+    const vc_design *d = &df->d;
+    vc_error err;
+    vc_error_clear(&err);
+    vc_profile *prof = NULL;
+    if (vc_app_get_profile("soft", d->files.action, &prof, &err) != VC_OK)
+        fail_msg("profile: %s", err.msg);
+    vc_app_transient_opts to;
+    memset(&to, 0, sizeof to);
+    vc_ctl_opts_default(&to.co);
+    to.profile = prof;
+    to.profile_name = "soft";
+    vc_app_transient_result tr;
+    if (vc_app_transient(d, "grand_key", &to, &tr, &err) != VC_OK)
+        fail_msg("transient: %s", err.msg);
+    double rise = tr.r->T_rise_steady_K, ip = tr.r->i_peak_A;
+    vc_app_transient_free(&tr);
+    vc_profile_free(&prof);
+    double T0 = d->magnet.temperature_K, Th = vc_design_magnet_temperature(d, rise);
+    vc_design dh = *d;
+    dh.magnet.temperature_K = Th;
+    const char *nm[1] = {"soft"};
+    vc_app_demag c, h;
+    if (vc_app_demag_check(d, 1, &ip, nm, &c, &err) != VC_OK ||
+        vc_app_demag_check(&dh, 1, &ip, nm, &h, &err) != VC_OK)
+        fail_msg("demag: %s", err.msg);
+    double dT = Th - T0, a = d->magnet.temp_coeff_br_per_K, b = d->magnet.temp_coeff_hcj_per_K;
+    double kc = c.row[0].kf_N_per_A, kh = h.row[0].kf_N_per_A;
+    printf("# coupling 0.6, coil rise %.3f K: magnets %.2f -> %.2f degC; Br %.5f -> %.5f T, "
+           "Kf %.5f -> %.5f N/A (ratio %.8f, want %.8f), HcJ %.1f -> %.1f kA/m, margin %+.2f -> "
+           "%+.2f %%\n",
+           rise, T0 - 273.15, Th - 273.15, c.br_T, h.br_T, kc, kh, kh / kc, 1 + a * dT,
+           c.hcj_A_per_m * 1e-3, h.hcj_A_per_m * 1e-3, 100 * c.row[0].margin,
+           100 * h.row[0].margin);
+    assert_true(rise > 10.0);
+    assert_true(fabs(dT - 0.6 * rise) < 1e-9);
+    assert_true(fabs(h.br_T / c.br_T - (1 + a * dT)) < 1e-12);
+    /* 2e-5: the coil's own field does not scale with Br, and its self-force on a mesh that
+     * is not exactly symmetric is 5e-6 of Kf; the effect tested is 1.7e-2 */
+    assert_true(fabs(kh / kc - (1 + a * dT)) < 2e-5);
+    assert_true(fabs(h.hcj_A_per_m / c.hcj_A_per_m - (1 + b * dT)) < 1e-12);
+    assert_true(fabs(h.row[0].margin - (1 - h.row[0].H_reverse_A_per_m / h.hcj_A_per_m)) < 1e-12);
+    assert_true(h.row[0].margin < c.row[0].margin - 0.01);
+    h.magnet_T_given_K = T0;
+    h.coupling = 0.6;
+    h.coil_rise_K = rise;
+    cJSON *j = vc_app_demag_render_json(&h);
+    assert_true(fabs(vc_test_json_num(j, "coil_rise_K") - rise) < 1e-12);
+    assert_true(fabs(vc_test_json_num(j, "magnet_temperature_K") - Th) < 1e-12);
+    cJSON_Delete(j);
+    /* none (the default) keeps magnet.temperature whatever the rise */
+    df->d.thermal.magnet_coupling = 0.0;
+    assert_true(vc_design_magnet_temperature(&df->d, rise) == T0);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -237,6 +319,7 @@ int main(void)
         cmocka_unit_test(test_demag_check),
         cmocka_unit_test(test_demag_stroke),
         cmocka_unit_test(test_run_exit),
+        cmocka_unit_test(test_magnet_coupling),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

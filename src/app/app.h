@@ -357,6 +357,8 @@ typedef struct {
     double i_A, H_reverse_A_per_m, xy_m[2], margin; /* away from the corners */
     double H_element_A_per_m;      /* the element peak (at a corner, mesh-dependent) */
     double x_m;                    /* the coil position of the worst field (0: at rest) */
+    double kf_N_per_A;             /* the plant's Kf at the peak current, the position
+                                      nearest rest (at this magnet temperature) */
 } vc_app_demag_row;
 typedef struct {
     int skipped;                 /* 1: magnet.hcj none (reason says so) */
@@ -365,6 +367,9 @@ typedef struct {
     int n, worst, pass;
     int n_pos;                   /* coil positions checked (1: at rest) */
     double pos_lo_m, pos_hi_m;   /* their range */
+    /* the magnets' temperature from the coil's (thermal.magnet_coupling, set by the
+     * caller after the check; coupling 0: magnet.temperature as given) */
+    double magnet_T_given_K, coupling, coil_rise_K;
     vc_app_demag_row row[VC_APP_DEMAG_MAX];
 } vc_app_demag;
 /* The coil at rest. */
@@ -697,6 +702,9 @@ typedef struct {
  * given or measured plant.l, --l-analytic) or where the table would be flat. */
 vc_status vc_app_transient_lxi(vc_device *dev, const vc_profile *const *prof, int n,
                                vc_device_lxi *out, vc_error *err);
+/* The n profiles' travel as the plant and the FEM take it: y = -x, lowest to highest
+ * sample (0, 0 for no samples). */
+void vc_app_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m);
 
 /* Status VC_OK also when a check fails (r->pass 0). */
 vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o,
@@ -897,6 +905,7 @@ typedef struct {
     int kfx_n;           /* that table (the FEM stage's stroke: Kf(x), round Bl(x)) */
     const double *kfx_x_m, *kfx_N_per_A;
     vc_device_lxi lxi;   /* the plant's L_inc(x, i) the transients run (ny 0: none, note why) */
+    double travel_m[2];  /* the profiles' travel, y = -x (vc_app_profiles_travel) */
     int have_fem;        /* the planar FEM stage ran (fem, stroke) */
     char kfx_csv[1200];
     vc_app_firmware_opts fw_opts;

@@ -14,7 +14,7 @@
 /* The worst reverse fields of one coupled solve at current i (both kinds): away from
  * the corners (H, xy) and the element peak (He). */
 static vc_status solve_at(const vc_design *d, double x, double i, double *H, double xy[2],
-                          double *He, vc_error *err)
+                          double *He, double *kf, vc_error *err)
 {
     if (d->actuator.kind == VC_KIND_ROUND) {
         vc_fem_round_out o;
@@ -22,6 +22,7 @@ static vc_status solve_at(const vc_design *d, double x, double i, double *H, dou
         *H = o.H_magnet_far_reverse_A_per_m;
         memcpy(xy, o.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
         *He = o.H_magnet_reverse_A_per_m;
+        *kf = o.Kf_N_per_A;
         return st;
     }
     /* the app's inputs (the design's resolved iron file), the half model: the coil's
@@ -38,6 +39,7 @@ static vc_status solve_at(const vc_design *d, double x, double i, double *H, dou
     *H = fr->out.H_magnet_far_reverse_A_per_m;
     memcpy(xy, fr->out.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
     *He = fr->out.H_magnet_reverse_A_per_m;
+    *kf = vc_app_fem_kf(&fr->out);
     free(fr);
     return st;
 }
@@ -53,14 +55,19 @@ vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
 static vc_status demag_row(const vc_design *d, const char *name, int n_pos, const double *pos_m,
                            vc_app_demag_row *row, vc_error *err)
 {
+    double x_kf = INFINITY;
     for (int q = 0; q < n_pos; q++)
         for (int s = -1; s <= 1; s += 2) {
-            double H = NAN, xy[2] = {0.0, 0.0}, He = NAN;
-            vc_status st = solve_at(d, pos_m[q], s * row->i_A, &H, xy, &He, err);
+            double H = NAN, xy[2] = {0.0, 0.0}, He = NAN, kf = NAN;
+            vc_status st = solve_at(d, pos_m[q], s * row->i_A, &H, xy, &He, &kf, err);
             if (st != VC_OK) {
                 vc_error_prefix(err, "demagnetisation check, %s at %+.4g A, coil at %+.4g mm: ",
                                 name, s * row->i_A, pos_m[q] * 1e3);
                 return st;
+            }
+            if (s > 0 && fabs(pos_m[q]) < fabs(x_kf)) { /* Kf nearest rest, at the peak */
+                x_kf = pos_m[q];
+                row->kf_N_per_A = kf;
             }
             row->H_element_A_per_m = fmax(row->H_element_A_per_m, He);
             if (H > row->H_reverse_A_per_m) {
@@ -92,7 +99,7 @@ vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_p
         r->pos_hi_m = fmax(r->pos_hi_m, pos_m[q]);
     }
     r->pass = 1;
-    r->magnet_T_K = d->magnet.temperature_K;
+    r->magnet_T_K = r->magnet_T_given_K = d->magnet.temperature_K;
     r->hcj_A_per_m = vc_design_magnet_hcj(d);
     r->br_T = vc_design_magnet_br(d);
     if (!(d->magnet.hcj_A_per_m > 0.0)) {
@@ -131,16 +138,21 @@ void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r)
     fprintf(fp, "  demagnetisation check at %.1f degC (Br %.4g T, knee HcJ %.1f kA/m), %s, "
                 "-+ each profile's peak current:\n",
             r->magnet_T_K - 273.15, r->br_T, r->hcj_A_per_m * 1e-3, where);
+    if (r->coupling > 0)
+        fprintf(fp, "    the magnets at magnet.temperature %.1f degC + thermal.magnet_coupling %.3g x "
+                    "the coil's worst steady rise %.3g K\n",
+                r->magnet_T_given_K - 273.15, r->coupling, r->coil_rise_K);
     for (int k = 0; k < r->n; k++) {
         char at[48] = "";
         if (r->n_pos > 1)
             snprintf(at, sizeof at, ", coil at %+.3g mm", r->row[k].x_m * 1e3);
         fprintf(fp, "    %-16s i %7.4g A: worst reverse field %7.1f kA/m at (%.2f, %.2f) mm%s "
-                    "(element peak %.1f kA/m), margin %+.1f %% %s\n",
+                    "(element peak %.1f kA/m), margin %+.1f %% %s; Kf %.4g N/A\n",
                 r->row[k].name, r->row[k].i_A, r->row[k].H_reverse_A_per_m * 1e-3,
                 r->row[k].xy_m[0] * 1e3, r->row[k].xy_m[1] * 1e3, at,
                 r->row[k].H_element_A_per_m * 1e-3, 100 * r->row[k].margin,
-                r->row[k].margin >= 0 ? "pass" : "FAIL (the magnet would demagnetise)");
+                r->row[k].margin >= 0 ? "pass" : "FAIL (the magnet would demagnetise)",
+                r->row[k].kf_N_per_A);
     }
 }
 
@@ -154,6 +166,15 @@ cJSON *vc_app_demag_render_json(const vc_app_demag *r)
     vc_app_json_num(j, "magnet_temperature_K", r->magnet_T_K);
     vc_app_json_num(j, "HcJ_A_per_m", r->hcj_A_per_m);
     vc_app_json_num(j, "Br_T", r->br_T);
+    if (r->coupling > 0) { /* thermal.magnet_coupling: the coil's heat in the magnets */
+        vc_app_json_num(j, "magnet_coupling", r->coupling);
+        vc_app_json_num(j, "coil_rise_K", r->coil_rise_K);
+    }
+    if (r->n_pos > 1) {
+        vc_app_json_num(j, "position_lo_m", r->pos_lo_m);
+        vc_app_json_num(j, "position_hi_m", r->pos_hi_m);
+        cJSON_AddNumberToObject(j, "positions", r->n_pos);
+    }
     cJSON_AddBoolToObject(j, "pass", r->pass);
     vc_app_json_num(j, "margin", r->n ? r->row[r->worst].margin : (double)NAN);
     cJSON *a = cJSON_AddArrayToObject(j, "profiles");
@@ -169,6 +190,7 @@ cJSON *vc_app_demag_render_json(const vc_app_demag *r)
         if (r->n_pos > 1) /* along the stroke: the worst position (at rest: 0, unsaid) */
             vc_app_json_num(p, "position_m", r->row[k].x_m);
         vc_app_json_num(p, "margin", r->row[k].margin);
+        vc_app_json_num(p, "Kf_N_per_A", r->row[k].kf_N_per_A);
         cJSON_AddItemToArray(a, p);
     }
     return j;

@@ -327,9 +327,12 @@ static vc_status run_lxi(const vc_design_file *df, vc_app_run_result *r, vc_erro
     vc_status st = VC_OK;
     for (int k = 0; st == VC_OK && k < r->n_profiles; k++)
         st = vc_app_get_profile(r->prof[k].src, df->d.files.action, &prof[k], err);
-    if (st == VC_OK)
+    if (st == VC_OK) {
+        vc_app_profiles_travel((const vc_profile *const *)prof, r->n_profiles, &r->travel_m[0],
+                               &r->travel_m[1]);
         st = vc_app_transient_lxi(r->dev, (const vc_profile *const *)prof, r->n_profiles, &r->lxi,
                                   err);
+    }
     for (int k = 0; k < r->n_profiles; k++)
         vc_profile_free(&prof[k]);
     return st;
@@ -548,24 +551,42 @@ static vc_status st_demag(const vc_design *d, const vc_app_run_opts *o, vc_app_r
     double ip[VC_APP_DEMAG_MAX];
     const char *nm[VC_APP_DEMAG_MAX];
     int n = 0;
+    double rise = 0.0; /* the coil's worst steady rise over the profiles (P R_th) */
     for (int k = 0; k < r->n_profiles && n < VC_APP_DEMAG_MAX; k++)
         if (r->prof[k].have_tran) {
             ip[n] = r->prof[k].tran.r->i_peak_A;
             nm[n++] = r->prof[k].tran_name;
+            rise = fmax(rise, r->prof[k].tran.r->T_rise_steady_K);
         }
-    vc_status st = vc_app_demag_check(d, n, ip, nm, &r->demag, err);
+    /* the magnets at the coil's heat (thermal.magnet_coupling), their Br and HcJ there */
+    vc_design dh = *d;
+    dh.magnet.temperature_K = vc_design_magnet_temperature(d, rise);
+    /* along the profiles' travel: its ends and the rest position (else the middle) */
+    double lo = r->travel_m[0], hi = r->travel_m[1];
+    double pos[3] = {lo, lo <= 0.0 && 0.0 <= hi ? 0.0 : 0.5 * (lo + hi), hi};
+    int np = hi > lo ? 3 : 1;
+    if (np == 3 && (pos[1] == lo || pos[1] == hi)) { /* rest at an end: the middle too */
+        pos[1] = 0.5 * (lo + hi);
+    }
+    vc_status st = vc_app_demag_check_stroke(&dh, n, ip, nm, np, pos, &r->demag, err);
     r->have_demag = st == VC_OK;
+    if (st == VC_OK && d->thermal.magnet_coupling > 0) {
+        r->demag.magnet_T_given_K = d->magnet.temperature_K;
+        r->demag.coupling = d->thermal.magnet_coupling;
+        r->demag.coil_rise_K = rise;
+    }
     if (st == VC_OK && o->text)
         vc_app_demag_render_text(o->text, &r->demag);
     if (st != VC_OK || r->demag.pass)
         return st;
     const vc_app_demag_row *w = &r->demag.row[r->demag.worst];
     char line[400];
-    snprintf(line, sizeof line, "demagnetisation: %s at %.4g A, reverse field %.1f kA/m at (%.2f, "
-             "%.2f) mm against HcJ %.1f kA/m at %.0f degC (margin %+.1f %%): a higher-HcJ grade "
-             "(H, SH), a cooler magnet or less current", w->name, w->i_A,
-             w->H_reverse_A_per_m * 1e-3, w->xy_m[0] * 1e3, w->xy_m[1] * 1e3,
-             r->demag.hcj_A_per_m * 1e-3, r->demag.magnet_T_K - 273.15, 100 * w->margin);
+    snprintf(line, sizeof line, "demagnetisation: %s at %.4g A, the coil at %+.3g mm, reverse "
+             "field %.1f kA/m at (%.2f, %.2f) mm against HcJ %.1f kA/m at %.0f degC (margin "
+             "%+.1f %%): a higher-HcJ grade (H, SH), a cooler magnet or less current", w->name,
+             w->i_A, w->x_m * 1e3, w->H_reverse_A_per_m * 1e-3, w->xy_m[0] * 1e3,
+             w->xy_m[1] * 1e3, r->demag.hcj_A_per_m * 1e-3, r->demag.magnet_T_K - 273.15,
+             100 * w->margin);
     size_t len = strlen(r->advice);
     snprintf(r->advice + len, sizeof r->advice - len, "%s%s", len ? "; " : "", line);
     r->checks_failed = 1;

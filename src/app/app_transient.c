@@ -390,6 +390,21 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     return VC_OK;
 }
 
+void vc_app_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m)
+{
+    /* the plant's positions are y = -x (transient.h, the Kf(x) table's) */
+    double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < n; k++)
+        for (int s = 0; s < prof[k]->n; s++) {
+            lo = fmin(lo, -prof[k]->x_m[s]);
+            hi = fmax(hi, -prof[k]->x_m[s]);
+        }
+    if (!(hi >= lo))
+        lo = hi = 0.0;
+    *y_lo_m = lo + 0.0; /* -0 (the rest sample negated) reads 0 */
+    *y_hi_m = hi + 0.0;
+}
+
 vc_status vc_app_transient_lxi(vc_device *dev, const vc_profile *const *prof, int n,
                                vc_device_lxi *out, vc_error *err)
 {
@@ -400,15 +415,8 @@ vc_status vc_app_transient_lxi(vc_device *dev, const vc_profile *const *prof, in
                  l->source == VC_DEVICE_ANALYTIC ? "the analytic model" : "plant.l");
         return VC_OK;
     }
-    /* the travel: the plant's positions are y = -x (transient.h, the Kf(x) table's) */
-    double y_lo = INFINITY, y_hi = -INFINITY;
-    for (int k = 0; k < n; k++)
-        for (int s = 0; s < prof[k]->n; s++) {
-            y_lo = fmin(y_lo, -prof[k]->x_m[s]);
-            y_hi = fmax(y_hi, -prof[k]->x_m[s]);
-        }
-    if (!(y_hi >= y_lo))
-        y_lo = y_hi = 0.0;
+    double y_lo, y_hi;
+    vc_app_profiles_travel(prof, n, &y_lo, &y_hi);
     const vc_design *d = vc_device_design(dev);
     vc_tran_limits lim;
     vc_ctl_limits_from_design(d, &lim);

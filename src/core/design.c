@@ -586,6 +586,14 @@ double vc_design_magnet_hcj(const vc_design *d)
     return d->magnet.hcj_A_per_m * (f > 0.0 ? f : 0.0);
 }
 
+double vc_design_magnet_temperature(const vc_design *d, double coil_rise_K)
+{
+    /* a lumped coupling: the magnets see the fraction k of the coil's rise (their mount and
+     * the air between them and the coil form a divider of the coil's heat path) */
+    double k = d->thermal.magnet_coupling;
+    return d->magnet.temperature_K + (k > 0.0 && coil_rise_K > 0.0 ? k * coil_rise_K : 0.0);
+}
+
 vc_status vc_design_resolve_files(vc_design_file *df, vc_error *err)
 {
     vc_design *d = &df->d;

@@ -81,7 +81,10 @@ typedef struct {
         int seed, max_eval;
         char profiles[VC_DESIGN_STR], weights[VC_DESIGN_STR];
     } optim;
-    struct { double r_th_K_per_W, c_th_J_per_K, ambient_K; } thermal;
+    struct {
+        double r_th_K_per_W, c_th_J_per_K, ambient_K;
+        double magnet_coupling;        /* 0 (none): the coil's heat does not reach the magnets */
+    } thermal;
     struct {
         double sample_rate_Hz, noise_m, range_m;
         int adc_bits;
@@ -183,6 +186,11 @@ vc_status vc_design_data_file(const vc_design *d, const char *kind, const char *
  * HcJ (1 + b (T - 20 degC)); HcJ 0 when magnet.hcj is none. */
 double vc_design_magnet_br(const vc_design *d);
 double vc_design_magnet_hcj(const vc_design *d);
+/* The magnets' temperature with the coil's rise coil_rise_K above thermal.ambient (the
+ * thermal model's, e.g. the profiles' steady rise): magnet.temperature plus
+ * thermal.magnet_coupling times that rise (magnet.temperature alone when the coupling is
+ * none or the rise is not positive). */
+double vc_design_magnet_temperature(const vc_design *d, double coil_rise_K);
 /* A path a design names (a profile CSV): against the design's folder. */
 vc_status vc_design_path(const vc_design *d, const char *rel, char *out, size_t size,
                          vc_error *err);

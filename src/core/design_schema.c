@@ -223,6 +223,11 @@ static const vc_key KEYS[] = {
       "coil heat capacity (lumped model)"),
     Q("thermal", "ambient", VC_DIM_TEMPERATURE, "20 degC", KEL - 60, KEL + 200, 0, thermal.ambient_K,
       "ambient temperature"),
+    QA("thermal", "magnet_coupling", VC_DIM_NONE, "none", 0, 1, "none", thermal.magnet_coupling,
+       "the fraction of the coil's temperature rise above thermal.ambient that reaches the "
+       "magnets: `run` adds it (times the profiles' worst steady rise) to magnet.temperature "
+       "for the demagnetisation check's Br and HcJ; none: the magnets stay at "
+       "magnet.temperature"),
 
     Q("sensors", "sample_rate", VC_DIM_FREQUENCY, "23 kHz", 1, 10e6, 1, sensors.sample_rate_Hz,
       "position sensor sampling rate"),
