@@ -33,6 +33,11 @@
  * A&A 239 (1990) 443), so dH/dB > 0 and the energy density w(B) = int H dB is
  * convex; above the last point dB/dH decays smoothly to mu0 (never below).
  * Opaque; vc_fem_bh_free(NULL) is fine. */
+/* How closely the iron's overhang past the magnets' ends along the key must match its
+ * overhang past their top in the cross-section (vc_fem_actuator_in.iron_length_m): 0.1 mm,
+ * where 5 mm of overhang moves the end factor by 0.1 % (docs/fem.md, "Kf along the key"). */
+#define VC_FEM_END_OVERHANG_TOL_M 1e-4
+
 typedef struct vc_fem_bh vc_fem_bh;
 
 /* From arrays (copied): n >= 3 points, (H[0], B[0]) = (0, 0), H and B strictly
@@ -299,8 +304,11 @@ typedef struct {
     double iron_mu_r;       /* > 0: linear iron of this mu_r instead of the curve (iron.mu_r) */
     double magnet_length_m; /* the magnets' length along the key, for Kf_end_N_per_A;
                                0: the active length */
-    double iron_length_m;   /* the iron's; 0: the magnets' (another: VC_ERR_INPUT, the end
-                               model has the iron ending with the magnets) */
+    double iron_length_m;   /* the iron's; 0: the magnets'. Another length must run past
+                               the magnets' ends as far as the cross-section's iron runs
+                               past their top (geom.iron_height / 2 - magnet_gap / 2 -
+                               magnet_height, within VC_FEM_END_OVERHANG_TOL_M), else
+                               VC_ERR_INPUT: the end model takes its end from there */
     double Br_T, mu_rec;    /* magnets */
     double turns;           /* N */
     double current_A;       /* I through the N turns; 0: magnets only */

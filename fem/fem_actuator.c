@@ -213,12 +213,24 @@ static vc_status check_in(const vc_fem_actuator_in *in, vc_error *err)
     if (!(in->Br_T >= 0.0 && in->Br_T < 3.0) || !(in->mu_rec >= 1.0 && in->mu_rec < 10.0))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "fem: Br %g T or mu_rec %g out of range", in->Br_T, in->mu_rec);
+    /* the end model along the key takes its end from the cross-section's own at the
+     * magnets' top (fem_endeffect.c), so the iron must run past the magnets' ends along
+     * the key as far as it runs past their top in the cross-section (docs/fem.md, "Kf
+     * along the key") */
     double lm = in->magnet_length_m > 0 ? in->magnet_length_m : in->length_m;
-    if (in->iron_length_m > 0 && fabs(in->iron_length_m - lm) > 1e-9)
+    const vc_mesh_geom *g = &in->geom;
+    double over_key = 0.5 * (in->iron_length_m - lm);
+    double over_cs = 0.5 * g->iron_height - (0.5 * g->magnet_gap + g->magnet_height);
+    if (in->iron_length_m > 0 && fabs(in->iron_length_m - lm) > 1e-9 &&
+        fabs(over_key - over_cs) > VC_FEM_END_OVERHANG_TOL_M)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "fem: iron.length %g mm differs from the magnets' %g mm: the end "
-                            "model along the key has the iron ending with the magnets",
-                            in->iron_length_m * 1e3, lm * 1e3);
+                            "fem: iron.length %g mm against the magnets' %g mm runs %g mm past "
+                            "their ends, the cross-section's iron %g mm past their top: the end "
+                            "model along the key needs the same (iron.height %g mm, or "
+                            "iron.length %g mm)",
+                            in->iron_length_m * 1e3, lm * 1e3, over_key * 1e3, over_cs * 1e3,
+                            (g->iron_height + 2 * (over_key - over_cs)) * 1e3,
+                            (lm + 2 * over_cs) * 1e3);
     if (in->open_boundary && !in->geom.outer_circle)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                             "fem: the open boundary needs a circular outer boundary");

@@ -110,6 +110,79 @@ static void test_against_3d_charges(void **state)
     assert_true(1 - exact > 0.025);
 }
 
+/* Bx at p of grand_key's four magnets' gap faces between two iron half-spaces of infinite
+ * permeability at |x| >= w = e/2 + D (the magnets' backs), infinite along y and z: the
+ * iron's surface is an equipotential of the magnetic scalar potential, so each charge has
+ * images of alternating sign at (-1)^k x0 + 2 k w (Jackson, Classical Electrodynamics,
+ * 2.1, the grounded-plane images, repeated between two planes); the charges on the
+ * magnets' backs, on the iron, cancel with their own images. The series alternates: its
+ * sum is the mean of the partial sums to K and K - 1 (the tail of an alternating series). */
+static double magnets_iron_Bx(const double p[3], double L, int K)
+{
+    const double Br = 1.3, e = 4.1e-3, D = 4.95e-3, g = 3e-3, hm = 20e-3, w = e / 2 + D;
+    double S = 0.0, prev = 0.0;
+    for (int k = 0; k <= K; k++) {
+        prev = S;
+        for (int sk = (k ? -1 : 1); sk <= 1; sk += 2) {
+            int kk = sk * k, par = kk % 2 ? -1 : 1;
+            for (int up = 0; up < 2; up++) {
+                double sgn = up ? 1 : -1, ya = up ? g / 2 : -g / 2 - hm, yb = ya + hm;
+                /* the gap faces: -sgn Br at x = +e/2, +sgn Br at x = -e/2 */
+                for (int side = -1; side <= 1; side += 2) {
+                    double x0 = side * e / 2, xk = par * x0 + 2 * kk * w;
+                    S += par * rect_Bx(-side * sgn * Br, xk, ya, yb, -L / 2, L / 2, p);
+                }
+            }
+        }
+    }
+    return 0.5 * (S + prev);
+}
+
+/* Iron running past the magnets (iron.length > magnet.length): the model takes the key's
+ * end from the cross-section's top, where the iron must run past the magnets as far
+ * (iron.height 123 mm: 40 mm past the magnets' top; iron.length 180 mm: 40 mm past their
+ * ends). Reference: the same magnets (mu_rec = 1) between iron half-spaces of infinite
+ * permeability, infinite along y and z, in closed form by images; the FEM's iron is linear,
+ * mu_r 1e5 (12 mm thick: it carries the flux at a negligible H). 3-D: the nested turns' int
+ * Bx dz over the straight parts, over the same with infinitely long magnets times l, as in
+ * test_against_3d_charges. The model is within 2 % of the images' factor; the planar value
+ * (factor 1) misses by more than 2.5 %. The images' sum is converged (K 150 against 300
+ * within 1e-5). */
+static void test_iron_beyond_images(void **state)
+{
+    (void)state;
+    const char *sets[] = {"iron.mu_r=1e5", "magnet.grade=", "magnet.mu_rec=1",
+                          "iron.height=123mm", "iron.length=180mm"};
+    vc_fem_actuator_out o;
+    solve(sets, 5, &o);
+    const double t = 2.1e-3, w = 3e-3, hb = 19.8e-3, l = 0.1;
+    enum { NU = 24, NXS = 5, NZ = 240, K = 150 };
+    double num = 0, den = 0;
+    for (int k = 0; k < NU; k++) {
+        double u = (k + 0.5) * hb / NU, y = w / 2 + u, s = l - hb + 2 * u;
+        for (int q = 0; q < NXS; q++) {
+            double x = (q + 0.5) * (t / 2) / NXS, p[3] = {x, y, 0};
+            den += magnets_iron_Bx(p, 1e3, K) * l;
+            double acc = 0;
+            for (int m = 0; m < NZ; m++) {
+                p[2] = (m + 0.5) * (s / 2) / NZ;
+                acc += magnets_iron_Bx(p, l, K);
+            }
+            num += 2 * acc * (s / 2) / NZ;
+        }
+    }
+    double exact = num / den;
+    double pc[3] = {0.5e-3, 12e-3, 45e-3};
+    double b1 = magnets_iron_Bx(pc, l, K), b2 = magnets_iron_Bx(pc, l, 2 * K);
+    printf("# iron past the magnets (images): 3-D factor %.5f, model %.5f (%+.2f %%); images "
+           "K %d / %d at z 45 mm: %.6f / %.6f T; Kf planar %.4f, end %.4f N/A\n",
+           exact, o.Kf_end_factor, 100 * (o.Kf_end_factor / exact - 1), K, 2 * K, b1, b2,
+           o.Kf_N_per_A, o.Kf_end_N_per_A);
+    assert_true(fabs(b1 / b2 - 1) < 1e-5);
+    assert_true(fabs(o.Kf_end_factor / exact - 1) < 0.02);
+    assert_true(1 - exact > 0.025);
+}
+
 /* grand_key as shipped: the independent 3-D model (magnets and iron 100 mm long, the
  * straight parts 80.2 to 119.8 mm, end turns in air) gives Kf 33.6-33.7 N/A; the
  * corrected Kf is within 1.5 % of 33.65 N/A, the planar 35.19 N/A is not (a test the
@@ -133,9 +206,12 @@ static void test_grand_key(void **state)
     assert_true(longm.Kf_end_factor > 1.0 && longm.Kf_end_factor < 1.01);
 }
 
-/* Iron longer than the magnets is not modelled: refused (VC_ERR_INPUT naming both
- * lengths), never a silently planar answer; equal lengths given explicitly are the
- * default's numbers. */
+/* Iron running past the magnets' ends further than the cross-section's runs past their
+ * top is not modelled: refused (VC_ERR_INPUT naming the lengths and the iron.height that
+ * would match), never a silently planar answer; a matching one (iron.height 53 mm: 5 mm
+ * past the top, iron.length 110 mm: 5 mm past the ends) runs, with the cross-section's
+ * end, so its numbers are those of the same cross-section with iron.length auto; equal
+ * lengths given explicitly are the default's numbers. */
 static void test_iron_length(void **state)
 {
     (void)state;
@@ -153,7 +229,13 @@ static void test_iron_length(void **state)
         fail_msg("grand_key: %s", err.msg);
     assert_int_equal(vc_fem_actuator_solve(&in, &o, NULL, NULL, NULL, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "iron.length 120 mm"));
+    assert_non_null(strstr(err.msg, "iron.height 63 mm"));
     vc_design_free(&df);
+    vc_fem_actuator_out m, h;
+    const char *match[] = {"iron.height=53mm", "iron.length=110mm"};
+    solve(match, 2, &m);
+    solve(match, 1, &h);
+    assert_true(m.Kf_end_N_per_A == h.Kf_end_N_per_A);
     vc_fem_actuator_out a, b;
     const char *same[] = {"iron.length=100mm", "magnet.length=100mm"};
     solve(same, 2, &a);
@@ -205,6 +287,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_against_3d_charges),
         cmocka_unit_test(test_grand_key),
+        cmocka_unit_test(test_iron_beyond_images),
         cmocka_unit_test(test_iron_length),
         cmocka_unit_test(test_displaced_even),
     };

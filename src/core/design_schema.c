@@ -112,8 +112,9 @@ static const vc_key KEYS[] = {
     Q("iron", "density", VC_DIM_DENSITY, "7870 kg/m3", 100, 30000, 1, iron.density_kg_per_m3,
       "iron density for the iron mass per key (low-carbon steel)"),
     QA("iron", "length", VC_DIM_LENGTH, "auto", 0, 2.0, "auto", iron.length_m,
-       "the iron walls' length along the key; the end model needs them to end with the magnets "
-       "(another length is refused); auto: magnet.length"),
+       "the iron walls' length along the key; the end model needs them to run past the "
+       "magnets' ends as far as iron.height runs past the magnets' top (another length is "
+       "refused, docs/fem.md); auto: magnet.length"),
     QA("iron", "mu_r", VC_DIM_NONE, "none", 1, 1e8, "none", iron.mu_r,
        "linear iron of this constant relative permeability (the FEM; B = mu_r mu0 H at every "
        "field, no saturation); none: the B-H curve of iron.material"),
