@@ -316,11 +316,13 @@ typedef struct {
     unsigned skip;          /* VC_FEM_SKIP_* flags: post-processing steps the caller does
                                not use (0, the default: every output); the outputs computed
                                are the same bits as with 0, the skipped ones NaN. One
-                               exception: the incremental step leaves its factorisation as
-                               the preconditioner of the solves after it on the engine
-                               (the magnets-alone solve of a coupled run, a later resolve
-                               in the half and full models), so without it those agree to
-                               the Newton tolerance, not to the bit (5e-16 seen) */
+                               exception: the secant and incremental steps run CG on the
+                               main Newton's factorisation and factorise only when that
+                               fails, which leaves their factorisation as the
+                               preconditioner of the solves after them on the engine (the
+                               magnets-alone solve of a coupled run, a later resolve), so
+                               without them those agree to the Newton tolerance, not
+                               always to the bit */
 } vc_fem_actuator_in;
 /* What vc_fem_actuator_in.skip may leave out (a many-point study reads Kf and L only). */
 enum {
@@ -332,8 +334,10 @@ enum {
     VC_FEM_SKIP_INCREMENTAL = 8u, /* L_incremental_H, L_incremental_total_H */
     VC_FEM_SKIP_LINKAGE = 16u,    /* the magnets-alone solve of a coupled run:
                                      flux_linkage_magnet_Wb, flux_linkage_coil_Wb */
-    VC_FEM_SKIP_CENTER = 32u      /* B_gap_center_T of one key (a point location: a
+    VC_FEM_SKIP_CENTER = 32u,     /* B_gap_center_T of one key (a point location: a
                                      search grid over a moved mesh per position) */
+    VC_FEM_SKIP_MAGNET = 64u      /* H_magnet_reverse_A_per_m, H_magnet_far_reverse_A_per_m
+                                     (the outlines' corners searched per solve) */
 };
 void vc_fem_actuator_in_default(vc_fem_actuator_in *in);
 

@@ -36,6 +36,8 @@ struct vc_fem_actuator {
     vc_fem *fem;         /* the main field (magnets, or magnets + coil) */
     vc_fem_bh *own_bh;   /* read from iron_path */
     double *A_coil;      /* frozen-permeability coil field at I_ref */
+    int have_coil;       /* A_coil holds a field on this mesh's nodes (the next coil field's
+                            start: a stroke's last position) */
     int *in_coil;        /* n_regions flags */
     double *J_unit;      /* n_regions: J per ampere */
     int mesh_borrowed;   /* the mesh is the caller's (vc_fem_actuator_on_mesh) */
@@ -415,6 +417,17 @@ static vc_status coil_alone(const run_ctx *c, double I, vc_error *err)
     return st;
 }
 
+/* The relative residual of the linear solves whose fields give only a linkage or an
+ * energy (the secant and the incremental L): CG's error e is K-orthogonal to its
+ * iterate, so f.x and x.K x are off by e.K e, the square of the error (Saad, Iterative
+ * Methods for Sparse Linear Systems, 2nd ed., 2003, sec. 6.11.3). A tenth of the
+ * square root of Newton's tolerance, 1e-6 by default, leaves L within 1e-9 (measured:
+ * 7e-10 of the secant L on grand_key's stroke against 1e-10). */
+static double linkage_rtol(const vc_fem_actuator_in *in)
+{
+    return 0.1 * sqrt(in->solve.rtol);
+}
+
 /* 4. the coil's own field with the permeability frozen at the main field, at I_ref:
  * the secant inductance from its linkage and from its energy. */
 static vc_status coil_field(const run_ctx *c, vc_fem_actuator_out *out, vc_error *err)
@@ -428,14 +441,15 @@ static vc_status coil_field(const run_ctx *c, vc_fem_actuator_out *out, vc_error
     if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK || (st = coil_alone(c, c->I_ref, err)) != VC_OK)
         return st;
     say(c->log, c->user, "fem: coil field (frozen permeability)");
-    vc_fem_solve_info ci;
-    vc_fem_solve_opts co = c->in->solve;
-    co.warm_start = 0;
-    if ((st = vc_fem_solve(f, &co, &ci, c->log, c->user, err)) != VC_OK) {
+    /* a linear problem: one solve of the secant matrix, by CG on the main Newton's
+     * factorisation when that converges (the next solve keeps it as its preconditioner) */
+    if ((st = vc_fem_jacobian_solve(f, vc_fem_potential(f), c->a->A_coil, c->a->have_coil, linkage_rtol(c->in),
+                                    c->in->solve.max_cg, err)) != VC_OK ||
+        (st = vc_fem_set_potential(f, c->a->A_coil, err)) != VC_OK) {
         vc_error_prefix(err, "fem, coil field: ");
         return st;
     }
-    memcpy(c->a->A_coil, vc_fem_potential(f), (size_t)c->a->mesh->n_nodes * sizeof *c->a->A_coil);
+    c->a->have_coil = 1;
     out->L_H = coil_linkage(c) / c->I_ref;
     out->L_energy_H = 2.0 * c->mirror * c->l * vc_fem_energy(f) / (c->I_ref * c->I_ref);
     return VC_OK;
@@ -460,12 +474,10 @@ static vc_status incremental(const run_ctx *c, const double *A_main, vc_fem_actu
     double *r = st == VC_OK ? malloc((size_t)n * sizeof *r) : NULL;
     if (st == VC_OK && !r)
         st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    /* on the main Newton's last factorisation: a few CG iterations, no factorisation */
     if (st == VC_OK)
-        st = vc_fem_eval(f, A_main, r, 1, err);
-    if (st == VC_OK && (st = vc_fem_sparse_factorize(f->sp, err)) == VC_OK)
-        f->have_factor = 1; /* an SPD matrix of this pattern: a valid preconditioner */
-    if (st == VC_OK)
-        st = vc_fem_sparse_solve(f->sp, f->f_src, r, err);
+        st = vc_fem_jacobian_solve(f, A_main, r, 0, linkage_rtol(c->in), c->in->solve.max_cg,
+                                   err);
     if (st == VC_OK)
         st = vc_fem_set_potential(f, r, err);
     if (st == VC_OK)
@@ -484,7 +496,7 @@ static vc_status magnet_field(const run_ctx *c, const double *A_main, vc_fem_act
     vc_fem *f = c->a->fem;
     int n = c->a->mesh->n_nodes, sup = c->quarter && c->I != 0.0;
     out->H_magnet_reverse_A_per_m = out->H_magnet_far_reverse_A_per_m = NAN;
-    if (sup && (c->in->skip & VC_FEM_SKIP_L))
+    if ((sup && (c->in->skip & VC_FEM_SKIP_L)) || (c->in->skip & VC_FEM_SKIP_MAGNET))
         return VC_OK;
     double *A = malloc((size_t)n * sizeof *A);
     if (!A)
@@ -613,7 +625,10 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
     if (!A_main)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     memcpy(A_main, vc_fem_potential(a->fem), (size_t)a->mesh->n_nodes * sizeof *A_main);
-    st = restore_main(&c, A_main, coil_field(&c, out, err), err);
+    /* the incremental step first, while the kept factorisation is the main Newton's */
+    st = restore_main(&c, A_main, incremental(&c, A_main, out, err), err);
+    if (st == VC_OK)
+        st = restore_main(&c, A_main, coil_field(&c, out, err), err);
     if (st == VC_OK && !c.coupled && (in->skip & (VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS)))
         out->Kf_stress_N_per_A = NAN;
     else if (st == VC_OK && !c.coupled) {
@@ -623,8 +638,6 @@ static vc_status run(vc_fem_actuator *a, const vc_fem_actuator_in *in, vc_fem_ac
                                  err);
         out->Kf_stress_N_per_A = c.mirror * c.l * Fs[1] / c.I_ref;
     }
-    if (st == VC_OK)
-        st = restore_main(&c, A_main, incremental(&c, A_main, out, err), err);
     if (st == VC_OK && in->Br_T > 0.0)
         st = restore_main(&c, A_main, magnet_field(&c, A_main, out, err), err);
     if (st == VC_OK)
@@ -689,6 +702,10 @@ vc_status vc_fem_actuator_solve(const vc_fem_actuator_in *in, vc_fem_actuator_ou
         vc_fem_actuator_in cin = *in;
         cin.mesh.size_scale = 4.0 * (in->mesh.size_scale > 0 ? in->mesh.size_scale : 1.0);
         cin.nested = 0;
+        /* only its field is used: none of the coarse mesh's figures */
+        cin.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS |
+                   VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER |
+                   VC_FEM_SKIP_MAGNET;
         vc_fem_actuator_out cout;
         vc_fem_actuator *c = NULL;
         say(log, user, "fem: coarse solve for the starting point");

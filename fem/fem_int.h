@@ -80,6 +80,15 @@ vc_status vc_fem_prepare(vc_fem *f, int *analyses, vc_error *err);
  * (for tests: compare with finite differences through vc_fem_sparse_matvec). */
 vc_status vc_fem_eval(vc_fem *f, const double *A, double *r, int want_J, vc_error *err);
 vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err);
+/* Added for issue 25. x (n_nodes, caller's) solving J(A_op) x = f with the Jacobian at
+ * A_op (the frozen secant matrix when frozen) and the engine's current sources as f:
+ * conjugate gradients preconditioned by the kept factorisation to |f - J x| <= rtol |f|
+ * within max_cg iterations (from x's values with warm, else from 0), else (or with no
+ * factorisation kept) a fresh factorisation,
+ * kept for the solves after it. After a converged Newton solve at A_op this is its
+ * incremental step at the cost of a few CG iterations (fem_newton.c). */
+vc_status vc_fem_jacobian_solve(vc_fem *f, const double *A_op, double *x, int warm, double rtol,
+                                int max_cg, vc_error *err);
 /* The open boundary's nodes and DtN block for the current cut conditions. */
 vc_status vc_fem_open_build(vc_fem *f, vc_error *err);
 /* open_K += w c c^T over the np open-boundary nodes: one exterior mode's rank-one

@@ -544,3 +544,44 @@ void vc_fem_solve_counts(const vc_fem *f, long count[VC_FEM_COUNTS])
 {
     memcpy(count, f->count, sizeof f->count);
 }
+
+vc_status vc_fem_jacobian_solve(vc_fem *f, const double *A_op, double *x, int warm, double rtol,
+                                int max_cg, vc_error *err)
+{
+    int n = f->mesh->n_nodes;
+    double *r = malloc(2 * (size_t)n * sizeof *r), *dx = r ? r + n : NULL;
+    if (!r)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (linear step)");
+    vc_status st = vc_fem_eval(f, A_op, r, 1, err);
+    int iters = 0, done = 0;
+    if (st == VC_OK && f->have_factor) {
+        /* the kept factorisation (the converged Newton's, at most one step from A_op) as
+         * CG's preconditioner: a few iterations instead of a factorisation; from x when
+         * warm, on the residual f - J x of that guess */
+        double fn = norm2(f->f_src, n);
+        if (warm) {
+            for (int i = 0; i < n; i++)
+                x[i] = f->fixed[i] ? 0.0 : x[i];
+            vc_fem_sparse_matvec(f->sp, x, r);
+            for (int i = 0; i < n; i++)
+                r[i] = f->f_src[i] - r[i];
+        } else {
+            memcpy(r, f->f_src, (size_t)n * sizeof *r);
+            memset(x, 0, (size_t)n * sizeof *x);
+        }
+        double rn = norm2(r, n);
+        done = rn <= rtol * fn || pcg(f, r, dx, rtol * fn / rn, max_cg, &iters, err);
+        if (done && rn > rtol * fn)
+            for (int i = 0; i < n; i++)
+                x[i] += dx[i];
+    }
+    free(r);
+    f->count[VC_FEM_COUNT_CG] += iters;
+    if (st != VC_OK || done)
+        return st;
+    if ((st = vc_fem_sparse_factorize(f->sp, err)) != VC_OK)
+        return st;
+    f->have_factor = 1;
+    f->count[VC_FEM_COUNT_FACTOR]++;
+    return vc_fem_sparse_solve(f->sp, f->f_src, x, err);
+}

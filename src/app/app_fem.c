@@ -498,9 +498,9 @@ static vc_status stroke_slide(const vc_design *d, vc_app_fem_opts *o2, const vc_
     if (st != VC_OK)
         return st;
     /* the stroke prints Kf(x), the incremental Le(x) (the reluctance force, X_L) and the
-     * secant L beside it: the iron peaks, the magnets' linkage and the centre field are
-     * not computed */
-    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER;
+     * secant L beside it: the iron peaks, the magnets' linkage and reverse field and the
+     * centre field are not computed */
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER | VC_FEM_SKIP_MAGNET;
     vc_fem_stroke_opts so;
     vc_fem_stroke_opts_default(&so);
     so.jobs = vc_fem_jobs_auto(o->jobs);
