@@ -38,6 +38,8 @@ struct vc_fem_actuator {
     double *A_coil;      /* frozen-permeability coil field at I_ref */
     int have_coil;       /* A_coil holds a field on this mesh's nodes (the next coil field's
                             start: a stroke's last position) */
+    double end_in[5], end_L_H; /* the end turns' L for these inputs (N, l, window, height,
+                                  thickness; the same at every stroke position) */
     int *in_coil;        /* n_regions flags */
     double *J_unit;      /* n_regions: J per ampere */
     int mesh_borrowed;   /* the mesh is the caller's (vc_fem_actuator_on_mesh) */
@@ -599,8 +601,13 @@ static void finish(const run_ctx *c, double psi_main, vc_fem_actuator_out *out)
     out->flux_linkage_coil_Wb = out->flux_linkage_Wb - out->flux_linkage_magnet_Wb;
     /* every key's coil has its own end turns; in series they add (their mutual
      * coupling through the air at the ends is left out) */
-    out->L_end_H = c->nk * vc_fem_end_turn_L(c->N, c->l, g->coil_window, g->coil_height,
-                                             g->coil_thickness);
+    const double key[5] = {c->N, c->l, g->coil_window, g->coil_height, g->coil_thickness};
+    if (memcmp(key, c->a->end_in, sizeof key) != 0) {
+        c->a->end_L_H = vc_fem_end_turn_L(c->N, c->l, g->coil_window, g->coil_height,
+                                          g->coil_thickness);
+        memcpy(c->a->end_in, key, sizeof key);
+    }
+    out->L_end_H = c->nk * c->a->end_L_H;
     out->L_total_H = out->L_H + out->L_end_H;
     out->L_incremental_total_H = out->L_incremental_H + out->L_end_H;
     out->Kf_end_N_per_A = out->Kf_N_per_A * out->Kf_end_factor;

@@ -72,7 +72,12 @@ vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh 
     return st;
 }
 
-static vc_status solve(vc_fem *f, const vc_design *d, int warm, vc_fem_round_out *out,
+/* A stroke's refactor criterion (as the planar sweep's, fem_stroke.c sweep_geom): from
+ * a nearby position's field, a CG that needs more than 2 iterations, or misses its
+ * forcing term in 15, has the next step factorise afresh. */
+enum { SWEEP_CG_REFRESH = 2, SWEEP_MAX_CG = 15 };
+
+static vc_status solve(vc_fem *f, const vc_design *d, int warm, int sweep, vc_fem_round_out *out,
                        vc_error *err)
 {
     vc_fem_solve_opts o;
@@ -80,6 +85,10 @@ static vc_status solve(vc_fem *f, const vc_design *d, int warm, vc_fem_round_out
     o.rtol = d->fem.newton_tol;
     o.max_newton = d->fem.newton_max_iter;
     o.warm_start = warm;
+    if (sweep) {
+        o.cg_refresh = SWEEP_CG_REFRESH;
+        o.max_cg = SWEEP_MAX_CG;
+    }
     vc_fem_solve_info info;
     vc_status st = vc_fem_solve(f, &o, &info, NULL, NULL, err);
     out->newton_iterations += info.newton_iterations;
@@ -113,12 +122,14 @@ typedef struct {
     int *body;
     double *Jr;
     int warm; /* 1: the magnets-alone Newton starts from the engine's potential */
+    int sweep; /* 1: a stroke position (vc_fem_round_run_on): the sweep's refactor criterion */
 } round_ctx;
 
 /* The incremental inductance dpsi/di at the engine's solution, whose sources are
  * the magnets (remanence br) and the coil's current density J: the coil's unit
- * current alone as the source of the Newton Jacobian's step there
- * (vc_fem_incremental_solve); the solution and its sources are restored. */
+ * current alone as the source of the Newton Jacobian's step there (the problem of
+ * vc_fem_incremental_solve, solved on the kept factorisation); the solution and its
+ * sources are restored. */
 static vc_status incremental(vc_fem *f, const round_ctx *c, double br, double J, double *L_H,
                              vc_error *err)
 {
@@ -132,7 +143,11 @@ static vc_status incremental(vc_fem *f, const round_ctx *c, double br, double J,
         memcpy(A0, vc_fem_potential(f), bytes);
         st = vc_fem_round_materials(f, c->d, c->bh, 0.0, c->N / c->S, err);
     }
-    if (st == VC_OK && (st = vc_fem_incremental_solve(f, A0, dA, err)) == VC_OK &&
+    /* the Newton Jacobian's step by CG on the converged Newton's factorisation (a
+     * linkage: its error is the square of the solve's, fem_actuator.c linkage_rtol) */
+    if (st == VC_OK &&
+        (st = vc_fem_jacobian_solve(f, A0, dA, 0, 0.1 * sqrt(c->d->fem.newton_tol), 40, err)) ==
+            VC_OK &&
         (st = vc_fem_set_potential(f, dA, err)) == VC_OK)
         *L_H = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
     if (st == VC_OK && (st = vc_fem_round_materials(f, c->d, c->bh, br, J, err)) == VC_OK)
@@ -171,16 +186,19 @@ static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *
     const vc_axi_piece *cp = c->cp;
     vc_status st;
     if ((st = vc_fem_round_materials(f, c->d, c->bh, vc_design_magnet_br(c->d), 0.0, err)) != VC_OK ||
-        (st = solve(f, c->d, c->warm, out, err)) != VC_OK)
+        (st = solve(f, c->d, c->warm, c->sweep, out, err)) != VC_OK)
         return st;
     double B[2], F[2];
     vc_fem_region_mean_B(f, c->coil, B, NULL);
     out->B_gap_mean_T = B[0];
-    if ((st = vc_fem_B_at(f, 0.5 * (cp->rect_m[0] + cp->rect_m[2]),
+    if (c->sweep) /* a stroke prints none of the point figures below (NaN) */
+        out->B_gap_center_T = out->B_iron_max_T = NAN;
+    if (!c->sweep && (st = vc_fem_B_at(f, 0.5 * (cp->rect_m[0] + cp->rect_m[2]),
                           0.5 * (cp->rect_m[1] + cp->rect_m[3]), B, err)) != VC_OK)
         return st;
-    out->B_gap_center_T = B[0];
-    for (int r = 0; r < m->n_regions; r++) {
+    if (!c->sweep)
+        out->B_gap_center_T = B[0];
+    for (int r = 0; r < m->n_regions && !c->sweep; r++) {
         if (m->region[r].kind != VC_REGION_IRON)
             continue;
         double b, xy[2];
@@ -192,7 +210,9 @@ static vc_status magnets_alone(vc_fem *f, const round_ctx *c, vc_fem_round_out *
     vc_fem_force_lorentz(f, c->body, c->Jr, F);
     out->Kf_N_per_A = F[1];
     out->psi_magnet_Wb = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
-    if ((st = reverse_field(f, c->d, 1, out, err)) != VC_OK)
+    if (c->sweep)
+        out->H_magnet_reverse_A_per_m = out->H_magnet_far_reverse_A_per_m = NAN;
+    if (!c->sweep && (st = reverse_field(f, c->d, 1, out, err)) != VC_OK)
         return st;
     return incremental(f, c, vc_design_magnet_br(c->d), 0.0, &out->L_incremental_0_H, err);
 }
@@ -225,9 +245,18 @@ static vc_status coil_frozen_then_coupled(vc_fem *f, const round_ctx *c, const d
     const vc_design *d = c->d;
     const double I1 = 1.0;
     vc_status st;
-    if ((st = vc_fem_set_frozen(f, 1, err)) != VC_OK ||
-        (st = vc_fem_round_materials(f, d, c->bh, 0.0, c->N * I1 / c->S, err)) != VC_OK ||
-        (st = solve(f, d, 0, out, err)) != VC_OK)
+    /* a linear problem: one solve of the secant matrix, by CG on the magnets' Newton
+     * factorisation when that converges (kept for the coupled Newton after it) */
+    double *Ac = malloc((size_t)vc_fem_mesh(f)->n_nodes * sizeof *Ac);
+    if (!Ac)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (round fem)");
+    if ((st = vc_fem_set_frozen(f, 1, err)) == VC_OK &&
+        (st = vc_fem_round_materials(f, d, c->bh, 0.0, c->N * I1 / c->S, err)) == VC_OK &&
+        (st = vc_fem_jacobian_solve(f, A_mag, Ac, 0, 0.1 * sqrt(d->fem.newton_tol), 40, err)) ==
+            VC_OK)
+        st = vc_fem_set_potential(f, Ac, err);
+    free(Ac);
+    if (st != VC_OK)
         return st;
     out->L_H = 2.0 * vc_fem_energy(f) / (I1 * I1);
     out->L_flux_H = c->N / c->S * vc_fem_region_integral_A(f, c->coil) / I1;
@@ -235,10 +264,10 @@ static vc_status coil_frozen_then_coupled(vc_fem *f, const round_ctx *c, const d
         (st = vc_fem_round_materials(f, d, c->bh, vc_design_magnet_br(d), c->N * out->current_A / c->S, err)) !=
             VC_OK ||
         (st = vc_fem_set_potential(f, A_mag, err)) != VC_OK ||
-        (st = solve(f, d, 1, out, err)) != VC_OK)
+        (st = solve(f, d, 1, c->sweep, out, err)) != VC_OK)
         return st;
     out->psi_Wb = c->N / c->S * vc_fem_region_integral_A(f, c->coil);
-    if ((st = reverse_field(f, d, 0, out, err)) != VC_OK)
+    if (!c->sweep && (st = reverse_field(f, d, 0, out, err)) != VC_OK)
         return st;
     if (out->current_A == 0.0) {
         out->L_incremental_H = out->L_incremental_0_H; /* the same operating point */
@@ -276,16 +305,8 @@ vc_status vc_fem_round_solve(const vc_design *d, double position_m, int use_desi
         return st;
     out->mesh_s = wall_s() - t0;
     t0 = wall_s();
-    char path[VC_PATH_MAX + 64];
-    if (d->files.iron[0])
-        snprintf(path, sizeof path, "%s", d->files.iron);
-    else if (strchr(d->iron.material, '/'))
-        snprintf(path, sizeof path, "%s", d->iron.material);
-    else
-        snprintf(path, sizeof path, "data/materials/%s.csv", d->iron.material);
     round_ctx c = {.d = d, .cp = &g.piece[VC_AXI_COIL], .coil = 1 + VC_AXI_COIL};
-    if ((!(d->iron.mu_r > 0.0) && (st = vc_fem_bh_read(path, &bh, err)) != VC_OK) ||
-        (st = vc_fem_new(m, &f, err)) != VC_OK)
+    if ((st = vc_fem_round_bh_read(d, &bh, err)) != VC_OK || (st = vc_fem_new(m, &f, err)) != VC_OK)
         goto done;
     c.bh = bh;
     /* fem.outer = open: the half-circle's exact exterior (fem_axi_open.c) */
@@ -322,6 +343,9 @@ done:
 
 vc_status vc_fem_round_bh_read(const vc_design *d, vc_fem_bh **bh, vc_error *err)
 {
+    *bh = NULL;
+    if (d->iron.mu_r > 0.0)
+        return VC_OK; /* linear iron (iron.mu_r): no curve */
     char path[VC_PATH_MAX + 64];
     if (d->files.iron[0])
         snprintf(path, sizeof path, "%s", d->files.iron);
@@ -340,7 +364,7 @@ vc_status vc_fem_round_run_on(vc_fem *f, const vc_design *d, const vc_fem_bh *bh
     const vc_mesh *m = vc_fem_mesh(f);
     double t0 = wall_s();
     round_ctx c = {.d = d, .bh = bh, .cp = coil, .coil = 1 + VC_AXI_COIL,
-                   .warm = A_mag && warm};
+                   .warm = A_mag && warm, .sweep = 1};
     out->nodes = m->n_nodes;
     out->triangles = m->n_tri;
     c.S = (coil->rect_m[2] - coil->rect_m[0]) * (coil->rect_m[3] - coil->rect_m[1]);

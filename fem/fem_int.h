@@ -120,12 +120,15 @@ vc_status vc_fem_actuator_run_at(vc_fem_actuator *a, const vc_fem_actuator_in *i
 vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,
                                  double J, vc_error *err);
 /* Added for round stroke sweeps (fem_axi_stroke.c). The design's B-H curve (files.iron,
- * a path, or data/materials/<iron.material>.csv). */
+ * a path, or data/materials/<iron.material>.csv); NULL with linear iron (iron.mu_r > 0).
+ * vc_fem_round_solve reads it here too. */
 vc_status vc_fem_round_bh_read(const vc_design *d, vc_fem_bh **bh, vc_error *err);
 /* vc_fem_round_solve's three solves on f (its mesh the round geometry with coil piece
  * `coil` there, materials and boundaries set by this call and the caller) without
  * meshing. A_mag (n_nodes, may be NULL) receives the magnets-alone field; with warm that
- * Newton starts from A_mag's values (else from A = 0). out->mesh_s is 0. */
+ * Newton starts from A_mag's values (else from A = 0). out->mesh_s is 0. A stroke's
+ * position: the sweep's refactor criterion, and the figures no stroke prints left out
+ * (NaN: B_gap_center_T, B_iron_max_T, the magnets' reverse fields). */
 vc_status vc_fem_round_run_on(vc_fem *f, const vc_design *d, const vc_fem_bh *bh,
                               const vc_axi_piece *coil, int use_design_current, double current_A,
                               double *A_mag, int warm, vc_fem_round_out *out, vc_error *err);

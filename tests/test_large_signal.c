@@ -89,6 +89,7 @@ static void test_round_reluctance(void **state)
     so.x_from_m = -1e-3;
     so.x_to_m = 1e-3;
     so.steps = 3;
+    so.remesh = 1; /* each position meshed alone: at x = 0 the current sweep's mesh */
     vc_app_round_stroke_result *s = malloc(sizeof *s);
     vc_app_round_current_result *c = malloc(sizeof *c);
     vc_error err;

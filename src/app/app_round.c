@@ -161,10 +161,16 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
     double xs[VC_APP_STROKE_MAX];
     for (int i = 0; i < n; i++)
         xs[i] = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
-    /* the positions on o->jobs threads (fem_axi_stroke.c; the same bits for any jobs) */
+    /* sliding meshes (fem_axi_stroke.c, docs/fem.md "Stroke sweeps"), chains on o->jobs
+     * threads, the same bits for any jobs; --remesh: every position meshed on its own */
+    vc_fem_stroke_opts so;
+    vc_fem_stroke_opts_default(&so);
+    so.jobs = o->jobs;
+    so.remesh = o->remesh;
+    vc_fem_stroke_info info;
     vc_fem_round_out *outs = malloc((size_t)n * sizeof *outs);
-    vc_status st = outs ? vc_fem_round_stroke(d, xs, n, design_i, o->fem.current_A, o->jobs, outs,
-                                              err)
+    vc_status st = outs ? vc_fem_round_stroke_solve(d, xs, n, design_i, o->fem.current_A, &so,
+                                                    outs, &info, err)
                         : vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     for (int i = 0; i < n && st == VC_OK; i++) {
         double x = xs[i];
