@@ -224,43 +224,26 @@ static vc_status group_step(round_group *c, vc_mesh_slide *sl, vc_fem *f, const 
     return st;
 }
 
-/* The band pairs of the window from i towards i_end into the engine's pattern. */
-static vc_status group_window(round_group *c, vc_mesh_slide *sl, vc_fem *f, int i, int i_end,
-                              int dir, vc_error *err)
-{
-    double dy[64];
-    int m = 0, *pairs = NULL, np = 0;
-    for (int j = i; j != i_end && m < c->window && m < 64; j += dir)
-        dy[m++] = c->x[j] - c->xm;
-    vc_status st = vc_mesh_slide_pairs(sl, dy, m, &pairs, &np, err);
-    if (st == VC_OK)
-        st = vc_fem_set_extra_pairs(f, pairs, np, err);
-    free(pairs);
-    return st;
-}
+/* The round kind's step (vc_fem_walk.step): the magnets' Newton from the last two
+ * positions' fields extrapolated to x[i] (the nodes move smoothly with the
+ * displacement), or the last one; their field carried on. */
+typedef struct {
+    round_group *c;
+    vc_mesh_slide *sl;
+    vc_fem *f;
+    const vc_fem_bh *bh;
+} round_kind;
 
-/* From the solved k0 (magnets' field A0) to i_end (exclusive) in steps of dir; A1, A2
- * the last two positions' fields, A the next start. */
-static vc_status group_walk(round_group *c, vc_mesh_slide *sl, vc_fem *f, const vc_fem_bh *bh,
-                            int k0, int i_end, int dir, const double *A0, double *A, vc_error *err)
+static vc_status round_step(void *kind, int i, int dir, const double *A1, const double *A2,
+                            double *next, vc_error *err)
 {
-    size_t nn = (size_t)vc_fem_mesh(f)->n_nodes;
-    double *A1 = A + nn, *A2 = A + 2 * nn;
-    memcpy(A1, A0, nn * sizeof *A1);
-    vc_status st = VC_OK;
-    for (int i = k0 + dir, n = 0; i != i_end && st == VC_OK; i += dir, n++) {
-        if (n % c->window == 0 && (st = group_window(c, sl, f, i, i_end, dir, err)) != VC_OK)
-            break;
-        /* the start: the last two fields extrapolated to x[i] (the nodes move smoothly
-         * with the displacement), or the last one */
-        double r = n > 0 ? (c->x[i] - c->x[i - dir]) / (c->x[i - dir] - c->x[i - 2 * dir]) : 0.0;
-        for (size_t k = 0; k < nn; k++)
-            A[k] = n > 0 ? A1[k] + r * (A1[k] - A2[k]) : A1[k];
-        st = group_step(c, sl, f, bh, i, A, 1, err);
-        memcpy(A2, A1, nn * sizeof *A2);
-        memcpy(A1, A, nn * sizeof *A1);
-    }
-    return st;
+    round_kind *k = kind;
+    const double *x = k->c->x;
+    size_t nn = (size_t)vc_fem_mesh(k->f)->n_nodes;
+    double r = A2 ? (x[i] - x[i - dir]) / (x[i - dir] - x[i - 2 * dir]) : 0.0;
+    for (size_t q = 0; q < nn; q++)
+        next[q] = A2 ? A1[q] + r * (A1[q] - A2[q]) : A1[q];
+    return group_step(k->c, k->sl, k->f, k->bh, i, next, 1, err);
 }
 
 /* A group's mesh, sliding mesh and engine; its position nearest xm solved from A = 0,
@@ -293,12 +276,14 @@ static vc_status group_run(round_group *c, vc_error *err)
     size_t nn = st == VC_OK ? (size_t)vc_mesh_slide_mesh(sl)->n_nodes : 0;
     if (st == VC_OK && !(A = calloc(4 * nn, sizeof *A)))
         st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    if (st == VC_OK && (st = group_window(c, sl, f, k0, c->i1, +1, err)) == VC_OK)
+    round_kind rk = {c, sl, f, bh};
+    vc_fem_walk w = {c->x, c->xm, c->window, sl, f, round_step, &rk};
+    if (st == VC_OK && (st = vc_fem_walk_window(&w, k0, c->i1, +1, err)) == VC_OK)
         st = group_step(c, sl, f, bh, k0, A + 3 * nn, 0, err); /* cold */
     if (st == VC_OK)
-        st = group_walk(c, sl, f, bh, k0, c->i1, +1, A + 3 * nn, A, err);
+        st = vc_fem_walk_chain(&w, k0, c->i1, +1, A + 3 * nn, A, err);
     if (st == VC_OK)
-        st = group_walk(c, sl, f, bh, k0, c->i0 - 1, -1, A + 3 * nn, A, err);
+        st = vc_fem_walk_chain(&w, k0, c->i0 - 1, -1, A + 3 * nn, A, err);
     if (f)
         vc_fem_solve_counts(f, c->count);
     free(A);

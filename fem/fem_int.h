@@ -115,6 +115,29 @@ vc_status vc_fem_actuator_on_mesh(const vc_fem_actuator_in *in, vc_mesh *mesh,
 vc_status vc_fem_actuator_run_at(vc_fem_actuator *a, const vc_fem_actuator_in *in,
                                  double position_m, vc_fem_actuator_out *out, vc_error *err);
 
+/* Added for issue 25: the chain walker both stroke sweeps share (fem_stroke.c). A chain
+ * on the sliding mesh sl of engine f walks from its solved position k0 to i_end
+ * (exclusive) in steps of dir: every `window` positions a new window, whose positions'
+ * band pairs (at displacements x - x_ref, at most 64) widen f's pattern (one analysis
+ * per window); at each position the kind's step, given the last two positions' carried
+ * fields A1 (at x[i - dir]) and A2 (at x[i - 2 dir]; NULL at the first step), moves the
+ * mesh, solves and leaves the field to carry on in next (n_nodes each). */
+typedef struct {
+    const double *x;
+    double x_ref;
+    int window;
+    vc_mesh_slide *sl;
+    vc_fem *f;
+    vc_status (*step)(void *kind, int i, int dir, const double *A1, const double *A2,
+                      double *next, vc_error *err);
+    void *kind;
+} vc_fem_walk;
+/* The window from i towards i_end (its band pairs into f's pattern). */
+vc_status vc_fem_walk_window(const vc_fem_walk *w, int i, int i_end, int dir, vc_error *err);
+/* The walk from k0 (its carried field A0) to i_end; buf holds 3 n_nodes scratch values. */
+vc_status vc_fem_walk_chain(const vc_fem_walk *w, int k0, int i_end, int dir, const double *A0,
+                            double *buf, vc_error *err);
+
 /* A round design's materials on f's regions (fem_axi_actuator.c): iron on the curve bh,
  * magnets of remanence br along their direction, coil current density J (A/m2). */
 vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,

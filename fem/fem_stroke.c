@@ -135,41 +135,58 @@ static vc_status chain_step(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, i
     return st;
 }
 
-/* The pattern for the window of c->window positions from i towards i_end: the
- * mesh's pairs and every band pair at those positions (x copied into buf). */
-static vc_status window_pairs(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, int i,
-                              int i_end, int dir, double *buf, vc_error *err)
+vc_status vc_fem_walk_window(const vc_fem_walk *w, int i, int i_end, int dir, vc_error *err)
 {
+    double dy[64];
     int m = 0, *pairs = NULL, np = 0;
-    for (int j = i; j != i_end && m < c->window; j += dir)
-        buf[m++] = c->x[j];
-    vc_status st = vc_mesh_slide_pairs(sl, buf, m, &pairs, &np, err);
+    for (int j = i; j != i_end && m < w->window && m < 64; j += dir)
+        dy[m++] = w->x[j] - w->x_ref;
+    vc_status st = vc_mesh_slide_pairs(w->sl, dy, m, &pairs, &np, err);
     if (st == VC_OK)
-        st = vc_fem_set_extra_pairs(vc_fem_actuator_engine(act), pairs, np, err);
+        st = vc_fem_set_extra_pairs(w->f, pairs, np, err);
     free(pairs);
     return st;
 }
 
-/* From the solved start k0 (its field in A0) to i_end (exclusive) in steps of dir. */
-static vc_status chain_walk(chain *c, vc_mesh_slide *sl, vc_fem_actuator *act, int k0,
-                            int i_end, int dir, const double *A0, double *A1, double *A2,
+vc_status vc_fem_walk_chain(const vc_fem_walk *w, int k0, int i_end, int dir, const double *A0,
                             double *buf, vc_error *err)
 {
-    size_t nn = (size_t)vc_fem_actuator_mesh(act)->n_nodes;
+    size_t nn = (size_t)vc_fem_mesh(w->f)->n_nodes;
+    double *A1 = buf, *A2 = buf + nn, *next = buf + 2 * nn;
     memcpy(A1, A0, nn * sizeof *A1);
     vc_status st = VC_OK;
     for (int i = k0 + dir, n = 0; i != i_end && st == VC_OK; i += dir, n++) {
-        if (n % c->window == 0) /* a new window: its positions' band pairs, one analysis */
-            st = window_pairs(c, sl, act, i, i_end, dir, buf, err);
-        if (st != VC_OK)
-            break;
-        st = chain_step(c, sl, act, i, A1, n > 0 ? A2 : NULL, c->x[i - dir],
-                        n > 0 ? c->x[i - 2 * dir] : 0.0, buf, err);
+        if (n % w->window == 0) /* a new window: its positions' band pairs, one analysis */
+            st = vc_fem_walk_window(w, i, i_end, dir, err);
+        if (st == VC_OK)
+            st = w->step(w->kind, i, dir, A1, n > 0 ? A2 : NULL, next, err);
         if (st == VC_OK) {
             memcpy(A2, A1, nn * sizeof *A2);
-            memcpy(A1, vc_fem_potential(vc_fem_actuator_engine(act)), nn * sizeof *A1);
+            memcpy(A1, next, nn * sizeof *A1);
         }
     }
+    return st;
+}
+
+/* The planar kind's step (vc_fem_walk.step): chain_step from the last two positions,
+ * the coupled field carried on. */
+typedef struct {
+    chain *c;
+    vc_mesh_slide *sl;
+    vc_fem_actuator *act;
+    double *buf; /* 3 n_nodes scratch for chain_step */
+} planar_kind;
+
+static vc_status planar_step(void *kind, int i, int dir, const double *A1, const double *A2,
+                             double *next, vc_error *err)
+{
+    planar_kind *p = kind;
+    chain *c = p->c;
+    vc_status st = chain_step(c, p->sl, p->act, i, A1, A2, c->x[i - dir],
+                              A2 ? c->x[i - 2 * dir] : 0.0, p->buf, err);
+    if (st == VC_OK)
+        memcpy(next, vc_fem_potential(vc_fem_actuator_engine(p->act)),
+               (size_t)vc_fem_actuator_mesh(p->act)->n_nodes * sizeof *next);
     return st;
 }
 
@@ -230,20 +247,24 @@ static vc_status chain_run(chain *c, vc_error *err)
             k0 = i;
     vc_status st = slide_setup(c->in, c->base, c->so, c->x + c->i0, n, &sl, &act, err);
     size_t nn = st == VC_OK ? (size_t)vc_fem_actuator_mesh(act)->n_nodes : 0;
-    if (st == VC_OK && !(A = malloc(6 * nn * sizeof *A)))
+    if (st == VC_OK && !(A = malloc(7 * nn * sizeof *A)))
         st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     /* the start: the seed's field, where the seed was solved, carried to k0 */
     if (st == VC_OK && (st = vc_mesh_slide_move(sl, c->x_seed, err)) == VC_OK &&
         (st = vc_fem_mesh_moved(vc_fem_actuator_engine(act), err)) == VC_OK)
         st = vc_fem_set_potential(vc_fem_actuator_engine(act), c->seed, err);
+    /* A: k0's field, the walk's 3 n_nodes, chain_step's 3 */
+    planar_kind pk = {c, sl, act, A ? A + 4 * nn : NULL};
+    vc_fem_walk w = {c->x, 0.0, c->window, sl, act ? vc_fem_actuator_engine(act) : NULL,
+                     planar_step, &pk};
     if (st == VC_OK)
-        st = chain_step(c, sl, act, k0, c->seed, NULL, c->x_seed, 0.0, A + 3 * nn, err);
+        st = chain_step(c, sl, act, k0, c->seed, NULL, c->x_seed, 0.0, pk.buf, err);
     if (st == VC_OK)
         memcpy(A, vc_fem_potential(vc_fem_actuator_engine(act)), nn * sizeof *A);
     if (st == VC_OK)
-        st = chain_walk(c, sl, act, k0, c->i1, +1, A, A + nn, A + 2 * nn, A + 3 * nn, err);
+        st = vc_fem_walk_chain(&w, k0, c->i1, +1, A, A + nn, err);
     if (st == VC_OK) /* back to the start, then the other way */
-        st = chain_walk(c, sl, act, k0, c->i0 - 1, -1, A, A + nn, A + 2 * nn, A + 3 * nn, err);
+        st = vc_fem_walk_chain(&w, k0, c->i0 - 1, -1, A, A + nn, err);
     free(A);
     if (act)
         vc_fem_solve_counts(vc_fem_actuator_engine(act), c->count);
