@@ -154,7 +154,7 @@ static void sweep(const vc_fem_actuator_in *in, const double *x, int n, int reme
 /* The k-th difference's largest magnitude over n values. */
 static double max_diff(const double *y, int n, int k)
 {
-    double d[64], m = 0.0;
+    double d[128], m = 0.0;
     memcpy(d, y, (size_t)n * sizeof *d);
     for (int q = 0; q < k; q++)
         for (int i = 0; i + 1 < n - q; i++)
@@ -211,6 +211,41 @@ static void test_sweep_agrees_smooth(void **state)
     printf("# Kf(x): third difference %.2e, fifth %.2e of Kf(0)\n", d3, d5);
     assert_true(d5 < 5e-5);
     assert_true(isnan(out[0].B_iron_max_T) && isnan(out[0].L_H) && isnan(out[0].B_gap_center_T));
+    free(out);
+}
+
+/* Kf(x)'s third difference over 41 positions is the curve's own, h^3 d3Kf/dx3: halving
+ * the step (81 positions over +-5 mm) divides it by 5.2 (1.37e-4 -> 2.65e-5 of Kf(0);
+ * 8 for h^3 alone, the rest the band's re-zipping, about 2e-6 of Kf: docs/fem.md "Stroke
+ * sweeps"), where re-meshing noise (1.6e-4 at any step) would leave it near 1; the fifth
+ * difference stays below 5e-5 at 41 positions and 1e-4 at 81 (re-meshed: 1.6e-4 at 41). */
+static void test_sweep_third_difference_scaling(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    char iron[600];
+    design_in(&in, iron, sizeof iron);
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE |
+              VC_FEM_SKIP_CENTER | VC_FEM_SKIP_MAGNET;
+    enum { N1 = 41, N2 = 81 };
+    double x[N2], kf[N2], d3[2], d5[2];
+    vc_fem_actuator_out *out = calloc(N2, sizeof *out);
+    vc_fem_stroke_info info;
+    for (int k = 0; k < 2; k++) {
+        int n = k ? N2 : N1;
+        for (int i = 0; i < n; i++)
+            x[i] = -STROKE + 2 * STROKE * i / (n - 1);
+        sweep(&in, x, n, 0, 2, 2, out, &info);
+        for (int i = 0; i < n; i++)
+            kf[i] = out[i].Kf_N_per_A;
+        d3[k] = max_diff(kf, n, 3) / kf[n / 2];
+        d5[k] = max_diff(kf, n, 5) / kf[n / 2];
+        printf("# %d positions: Kf third difference %.3e, fifth %.3e of Kf(0)\n", n, d3[k], d5[k]);
+    }
+    printf("# third difference ratio 41 / 81 positions: %.2f (h^3: 8)\n", d3[0] / d3[1]);
+    assert_true(d3[0] / d3[1] > 4.0 && d3[0] / d3[1] < 12.0);
+    assert_true(d3[1] < 4e-5);
+    assert_true(d5[0] < 5e-5 && d5[1] < 1e-4);
     free(out);
 }
 
@@ -316,12 +351,15 @@ static void test_round_slide_mesh(void **state)
     vc_design_free(&df);
 }
 
-/* The round sliding sweep (vc_fem_round_stroke_solve): 21 positions over +-5 mm on 1 and
+/* The round sliding sweep (vc_fem_round_stroke_solve): 41 positions over +-5 mm on 1 and
  * 2 threads give the same bits; they run as several chains on more than one mesh (the air
- * under the coil ends at the cup bottom); Bl, Le and the Lorentz force agree with every position meshed on its
- * own within the default round mesh's own discretisation difference (0.25 %: Bl at
- * -3.75 mm is 6.3941, 6.3849 and 6.3804 N/A at fem.size_scale 1, 0.7 and 0.5, docs/fem.md
- * "Stroke sweeps"), and with remesh set it is the previous method bit for bit. */
+ * under the coil ends at the cup bottom). Bl, Le and the Lorentz force agree with every
+ * position meshed on its own within 0.25 %, which is the re-meshed default's own error:
+ * against a fine mesh (fem.size_scale 0.5, 45k triangles) the sliding Bl is within 0.1 %
+ * at -3.5, 0 and +3.5 mm and closer than the re-meshed one (the sweep's cuts refine the
+ * clearances; docs/fem.md "Stroke sweeps"). Bl(x) is smoother: its fifth difference is
+ * below half the re-meshed sweep's. With remesh set it is the previous method bit for
+ * bit. */
 static void test_round_sliding(void **state)
 {
     (void)state;
@@ -329,7 +367,7 @@ static void test_round_sliding(void **state)
     vc_error err;
     vc_error_clear(&err);
     assert_int_equal(vc_design_load("data/designs/round_vca.ini", NULL, 0, &df, &err), VC_OK);
-    enum { N = 21 };
+    enum { N = 41 };
     double x[N];
     for (int i = 0; i < N; i++)
         x[i] = -STROKE + 2 * STROKE * i / (N - 1);
@@ -362,6 +400,28 @@ static void test_round_sliding(void **state)
     printf("# round sliding against re-meshed: Bl %.3f %%, Le %.3f %%, force %.3f %% at worst\n",
            100 * wb, 100 * wl, 100 * wf);
     assert_true(wb < 2.5e-3 && wf < 2.5e-3 && wl < 5e-3);
+    vc_design fine = df->d;
+    fine.fem.size_scale = 0.5;
+    const int at[3] = {6, 20, 34};
+    double xf[3], es = 0.0, er = 0.0, bs[N], br[N];
+    vc_fem_round_out fo[3];
+    for (int k = 0; k < 3; k++)
+        xf[k] = x[at[k]];
+    assert_int_equal(vc_fem_round_stroke(&fine, xf, 3, 1, 0.0, 2, fo, &err), VC_OK);
+    for (int k = 0; k < 3; k++) {
+        es = fmax(es, fabs(a[at[k]].Kf_N_per_A / fo[k].Kf_N_per_A - 1));
+        er = fmax(er, fabs(ref[at[k]].Kf_N_per_A / fo[k].Kf_N_per_A - 1));
+    }
+    for (int i = 0; i < N; i++) {
+        bs[i] = a[i].Kf_N_per_A;
+        br[i] = ref[i].Kf_N_per_A;
+    }
+    double d5s = max_diff(bs, N, 5) / br[N / 2], d5r = max_diff(br, N, 5) / br[N / 2];
+    printf("# round against a fine mesh (%d triangles): sliding Bl %.3f %%, re-meshed %.3f %% at "
+           "worst; Bl fifth difference %.2e sliding, %.2e re-meshed of Bl(0)\n",
+           fo[1].triangles, 100 * es, 100 * er, d5s, d5r);
+    assert_true(es < 1e-3 && es < er);
+    assert_true(d5s < 0.5 * d5r);
     o.remesh = 1;
     assert_int_equal(vc_fem_round_stroke_solve(&df->d, x, 3, 1, 0.0, &o, b, &info, &err), VC_OK);
     assert_int_equal(info.sliding, 0);
@@ -450,6 +510,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_slide_mesh),
         cmocka_unit_test(test_sweep_agrees_smooth),
+        cmocka_unit_test(test_sweep_third_difference_scaling),
         cmocka_unit_test(test_sweep_jobs),
         cmocka_unit_test(test_sweep_bad_input),
         cmocka_unit_test(test_round_jobs),
