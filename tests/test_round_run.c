@@ -9,7 +9,7 @@
  * The run: round_vca passes the transient check of every profile, every file of the report exists, the report names the figures and
  * the skipped stages, the transient check ran on each profile with the round
  * FEM's Bl and Le in its plant, and its numbers hang together - the stroke's rest sample
- * is the single solve's Bl, F(i)'s odd part over i is Bl within 0.5 % (the
+ * is the single solve's Bl within the two meshes' difference, F(i)'s odd part over i is Bl within 0.5 % (the
  * armature reaction is small), its even part is the stroke's reluctance force
  * (1/2) i^2 dLe/dx within 5 % (virtual work against the coupled solves), and
  * Lorentz and stress agree within 1 % at every position. */
@@ -285,7 +285,9 @@ static void test_round_run(void **state)
         assert_true(exists(out, f));
     }
     assert_true(fabs(s->x_m[s->i0]) < 1e-12);
-    assert_true(s->Bl_N_per_A[s->i0] == rr->fem.out.Kf_N_per_A);
+    /* the stroke's sliding mesh (its cuts refine the clearances) against the single
+     * solve's: their discretisations differ by up to 0.25 % (docs/fem.md "Stroke sweeps") */
+    assert_true(fabs(s->Bl_N_per_A[s->i0] / rr->fem.out.Kf_N_per_A - 1) < 2.5e-3);
     int n = c->n;
     assert_int_equal(n % 2, 1);
     double imax = c->i_A[n - 1];
