@@ -36,8 +36,10 @@ struct vc_fem_actuator {
     vc_fem *fem;         /* the main field (magnets, or magnets + coil) */
     vc_fem_bh *own_bh;   /* read from iron_path */
     double *A_coil;      /* frozen-permeability coil field at I_ref */
-    int have_coil;       /* A_coil holds a field on this mesh's nodes (the next coil field's
-                            start: a stroke's last position) */
+    double *A_coil_prev; /* the coil field before A_coil (a stroke's position before) */
+    double coil_x[2];    /* the positions of A_coil and A_coil_prev */
+    int have_coil;       /* how many of the two hold fields on this mesh's nodes (the next
+                            coil field's start) */
     double end_in[5], end_L_H; /* the end turns' L for these inputs (N, l, window, height,
                                   thickness; the same at every stroke position) */
     int *in_coil;        /* n_regions flags */
@@ -430,6 +432,31 @@ static double linkage_rtol(const vc_fem_actuator_in *in)
     return 0.1 * sqrt(in->solve.rtol);
 }
 
+/* The coil field's start for the position a->geom.position from the last two (a
+ * stroke: the nodes move smoothly with the coil, so the field at a node does too): their
+ * linear extrapolation when the new position is a neighbour (within 1.5 of their step),
+ * the last one when there is one, else none (0: CG from zero). A_coil holds the start and
+ * A_coil_prev the last field on return. */
+static int coil_start(vc_fem_actuator *a)
+{
+    size_t n = (size_t)a->mesh->n_nodes;
+    double x = a->geom.position, x1 = a->coil_x[0], x2 = a->coil_x[1], h = fabs(x1 - x2);
+    if (a->have_coil >= 2 && fabs(x - x1) > 1.5 * h)
+        a->have_coil = 1; /* a jump (a chain turning back): the last field alone */
+    if (a->have_coil == 0)
+        return 0;
+    double r = a->have_coil >= 2 && h > 0.0 ? (x - x1) / (x1 - x2) : 0.0;
+    double *A1 = a->A_coil, *A2 = a->A_coil_prev;
+    for (size_t i = 0; i < n; i++) { /* A2 <- the start, then swap: A_coil the start */
+        double s = A1[i] + r * (A1[i] - A2[i]);
+        A2[i] = s;
+    }
+    a->A_coil = A2;
+    a->A_coil_prev = A1;
+    a->coil_x[1] = x1;
+    return 1;
+}
+
 /* 4. the coil's own field with the permeability frozen at the main field, at I_ref:
  * the secant inductance from its linkage and from its energy. */
 static vc_status coil_field(const run_ctx *c, vc_fem_actuator_out *out, vc_error *err)
@@ -444,14 +471,21 @@ static vc_status coil_field(const run_ctx *c, vc_fem_actuator_out *out, vc_error
         return st;
     say(c->log, c->user, "fem: coil field (frozen permeability)");
     /* a linear problem: one solve of the secant matrix, by CG on the main Newton's
-     * factorisation when that converges (the next solve keeps it as its preconditioner) */
-    if ((st = vc_fem_jacobian_solve(f, vc_fem_potential(f), c->a->A_coil, c->a->have_coil, linkage_rtol(c->in),
+     * factorisation when that converges (the next solve keeps it as its preconditioner),
+     * from the last positions' coil fields; only the linkage and energy are used when
+     * coupled (linkage_rtol), the field itself too otherwise (the stress force, the
+     * magnets' reverse field) */
+    int warm = coil_start(c->a);
+    double rtol = c->coupled ? linkage_rtol(c->in) : c->in->solve.rtol;
+    if ((st = vc_fem_jacobian_solve(f, vc_fem_potential(f), c->a->A_coil, warm, rtol,
                                     c->in->solve.max_cg, err)) != VC_OK ||
         (st = vc_fem_set_potential(f, c->a->A_coil, err)) != VC_OK) {
         vc_error_prefix(err, "fem, coil field: ");
+        c->a->have_coil = 0;
         return st;
     }
-    c->a->have_coil = 1;
+    c->a->have_coil = c->a->have_coil < 2 ? c->a->have_coil + 1 : 2;
+    c->a->coil_x[0] = c->a->geom.position;
     out->L_H = coil_linkage(c) / c->I_ref;
     out->L_energy_H = 2.0 * c->mirror * c->l * vc_fem_energy(f) / (c->I_ref * c->I_ref);
     return VC_OK;
@@ -663,9 +697,10 @@ static vc_status alloc_parts(vc_fem_actuator *a, vc_error *err)
     if (st != VC_OK)
         return st;
     a->A_coil = calloc((size_t)a->mesh->n_nodes, sizeof *a->A_coil);
+    a->A_coil_prev = calloc((size_t)a->mesh->n_nodes, sizeof *a->A_coil_prev);
     a->in_coil = calloc((size_t)a->mesh->n_regions, sizeof *a->in_coil);
     a->J_unit = calloc((size_t)a->mesh->n_regions, sizeof *a->J_unit);
-    if (!a->A_coil || !a->in_coil || !a->J_unit)
+    if (!a->A_coil || !a->A_coil_prev || !a->in_coil || !a->J_unit)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     return VC_OK;
 }
@@ -774,6 +809,7 @@ void vc_fem_actuator_free(vc_fem_actuator **ap)
         vc_mesh_free(&a->mesh);
     vc_fem_bh_free(&a->own_bh);
     free(a->A_coil);
+    free(a->A_coil_prev);
     free(a->in_coil);
     free(a->J_unit);
     free(a);
