@@ -249,15 +249,17 @@ static void test_sweep_third_difference_scaling(void **state)
     free(out);
 }
 
-/* The same bits for 1, 2 and 3 jobs (the chains fix the arithmetic), and a different
- * chain count changes results only at the solver's tolerance. */
+/* The same bits for 1, 2 and 3 jobs (the chains fix the arithmetic; the secant L's CG
+ * starts from its chain's last positions), and a different chain count changes results
+ * only at the solver's tolerance. */
 static void test_sweep_jobs(void **state)
 {
     (void)state;
     vc_fem_actuator_in in;
     char iron[600];
     design_in(&in, iron, sizeof iron);
-    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL | VC_FEM_SKIP_LINKAGE;
+    in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_MAGNET; /* Le and the secant
+                                                    L from each chain's last positions */
     enum { N = 9 };
     double x[N];
     for (int i = 0; i < N; i++)
@@ -273,6 +275,8 @@ static void test_sweep_jobs(void **state)
         assert_memory_equal(&o1[i].force_N, &o3[i].force_N, sizeof(double));
         assert_memory_equal(&o1[i].force_stress_N, &o3[i].force_stress_N, sizeof(double));
         assert_memory_equal(&o1[i].B_gap_center_T, &o2[i].B_gap_center_T, sizeof(double));
+        assert_memory_equal(&o1[i].L_H, &o3[i].L_H, sizeof(double));
+        assert_memory_equal(&o1[i].L_incremental_H, &o2[i].L_incremental_H, sizeof(double));
         assert_true(fabs(oc[i].force_N / o1[i].force_N - 1) < 1e-8);
     }
 }
