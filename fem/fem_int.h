@@ -80,6 +80,15 @@ vc_status vc_fem_prepare(vc_fem *f, int *analyses, vc_error *err);
  * (for tests: compare with finite differences through vc_fem_sparse_matvec). */
 vc_status vc_fem_eval(vc_fem *f, const double *A, double *r, int want_J, vc_error *err);
 vc_status vc_fem_pattern_build(vc_fem *f, vc_error *err);
+/* Added for issue 25. x (n_nodes, caller's) solving J(A_op) x = f with the Jacobian at
+ * A_op (the frozen secant matrix when frozen) and the engine's current sources as f:
+ * conjugate gradients preconditioned by the kept factorisation to |f - J x| <= rtol |f|
+ * within max_cg iterations (from x's values with warm, else from 0), else (or with no
+ * factorisation kept) a fresh factorisation,
+ * kept for the solves after it. After a converged Newton solve at A_op this is its
+ * incremental step at the cost of a few CG iterations (fem_newton.c). */
+vc_status vc_fem_jacobian_solve(vc_fem *f, const double *A_op, double *x, int warm, double rtol,
+                                int max_cg, vc_error *err);
 /* The open boundary's nodes and DtN block for the current cut conditions. */
 vc_status vc_fem_open_build(vc_fem *f, vc_error *err);
 /* open_K += w c c^T over the np open-boundary nodes: one exterior mode's rank-one
@@ -106,17 +115,43 @@ vc_status vc_fem_actuator_on_mesh(const vc_fem_actuator_in *in, vc_mesh *mesh,
 vc_status vc_fem_actuator_run_at(vc_fem_actuator *a, const vc_fem_actuator_in *in,
                                  double position_m, vc_fem_actuator_out *out, vc_error *err);
 
+/* Added for issue 25: the chain walker both stroke sweeps share (fem_stroke.c). A chain
+ * on the sliding mesh sl of engine f walks from its solved position k0 to i_end
+ * (exclusive) in steps of dir: every `window` positions a new window, whose positions'
+ * band pairs (at displacements x - x_ref, at most 64) widen f's pattern (one analysis
+ * per window); at each position the kind's step, given the last two positions' carried
+ * fields A1 (at x[i - dir]) and A2 (at x[i - 2 dir]; NULL at the first step), moves the
+ * mesh, solves and leaves the field to carry on in next (n_nodes each). */
+typedef struct {
+    const double *x;
+    double x_ref;
+    int window;
+    vc_mesh_slide *sl;
+    vc_fem *f;
+    vc_status (*step)(void *kind, int i, int dir, const double *A1, const double *A2,
+                      double *next, vc_error *err);
+    void *kind;
+} vc_fem_walk;
+/* The window from i towards i_end (its band pairs into f's pattern). */
+vc_status vc_fem_walk_window(const vc_fem_walk *w, int i, int i_end, int dir, vc_error *err);
+/* The walk from k0 (its carried field A0) to i_end; buf holds 3 n_nodes scratch values. */
+vc_status vc_fem_walk_chain(const vc_fem_walk *w, int k0, int i_end, int dir, const double *A0,
+                            double *buf, vc_error *err);
+
 /* A round design's materials on f's regions (fem_axi_actuator.c): iron on the curve bh,
  * magnets of remanence br along their direction, coil current density J (A/m2). */
 vc_status vc_fem_round_materials(vc_fem *f, const vc_design *d, const vc_fem_bh *bh, double br,
                                  double J, vc_error *err);
 /* Added for round stroke sweeps (fem_axi_stroke.c). The design's B-H curve (files.iron,
- * a path, or data/materials/<iron.material>.csv). */
+ * a path, or data/materials/<iron.material>.csv); NULL with linear iron (iron.mu_r > 0).
+ * vc_fem_round_solve reads it here too. */
 vc_status vc_fem_round_bh_read(const vc_design *d, vc_fem_bh **bh, vc_error *err);
 /* vc_fem_round_solve's three solves on f (its mesh the round geometry with coil piece
  * `coil` there, materials and boundaries set by this call and the caller) without
  * meshing. A_mag (n_nodes, may be NULL) receives the magnets-alone field; with warm that
- * Newton starts from A_mag's values (else from A = 0). out->mesh_s is 0. */
+ * Newton starts from A_mag's values (else from A = 0). out->mesh_s is 0. A stroke's
+ * position: the sweep's refactor criterion, and the figures no stroke prints left out
+ * (NaN: B_gap_center_T, B_iron_max_T, the magnets' reverse fields). */
 vc_status vc_fem_round_run_on(vc_fem *f, const vc_design *d, const vc_fem_bh *bh,
                               const vc_axi_piece *coil, int use_design_current, double current_A,
                               double *A_mag, int warm, vc_fem_round_out *out, vc_error *err);
