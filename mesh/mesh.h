@@ -49,7 +49,8 @@ typedef struct {
 } vc_region;
 
 /* What the geometry builder needs (all metres). Filled from a design by the
- * caller. position: coil displacement along +y from rest. */
+ * caller. position: the coil's displacement along +y from the field's centre (the
+ * magnets' mid-plane; the device adds coil.rest_offset to a position from rest). */
 typedef struct {
     double coil_thickness, coil_height, coil_window, coil_clearance;
     double magnet_thickness, magnet_height, magnet_gap;
@@ -94,7 +95,8 @@ void vc_mesh_geom_default(vc_mesh_geom *g);
 /* The geometry of a design (core/design.h): the bundle from the design's coil
  * (h_b, l_b as src/actuator sizes them), the magnet thickness D that fills the
  * key width, iron, fem.* mesh sizes and keys. position_m: coil displacement
- * along +y; symmetry: a vc_symmetry, or -1 for the design's fem.symmetry. The
+ * along +y from the field's centre (not from rest: src/device/device.h
+ * vc_device_mesh_geom adds coil.rest_offset); symmetry: a vc_symmetry, or -1 for the design's fem.symmetry. The
  * outer radius, when fem.outer_radius is auto, is 5 times the larger half-extent
  * of the device's layout (vc_mesh_layout_build). VC_ERR_INPUT when the design's
  * coil cannot be evaluated. */

@@ -243,7 +243,8 @@ void vc_app_profile_check_free(vc_app_profile_check_result *r);
 typedef struct {
     const char *out, *vtk; /* Gmsh file to write; VTK too (NULL: none) */
     int symmetry;          /* vc_symmetry, -1: fem.symmetry */
-    double position_m;     /* coil displacement along +y */
+    double position_m;     /* coil displacement from rest along +y (the mesh's position is
+                              it + coil.rest_offset, from the field's centre) */
 } vc_app_mesh_opts;
 
 typedef struct {
@@ -266,7 +267,9 @@ typedef struct {
     int symmetry;       /* vc_symmetry, -1: fem.symmetry */
     double current_A;   /* through the coil's turns */
     int current_design; /* 1: the current at coil.j_design instead */
-    double position_m;  /* coil displacement along +y (half and full models) */
+    double position_m;  /* the coil's displacement from rest, positive as the key goes down
+                           (the profiles' x_m); it sits at position_m + coil.rest_offset from
+                           the field's centre (device.h vc_device_rest_offset) */
     const char *vtk, *plot; /* files to write, NULL: none */
     vc_log_fn log;      /* progress (may be NULL) */
     void *log_user;
@@ -282,6 +285,9 @@ typedef struct {
     double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
     double magnet_T_K;          /* magnet.temperature (Br and the knee taken there) */
     double hcj_A_per_m;         /* the knee HcJ at magnet_T_K; 0: magnet.hcj none */
+    double position_m;          /* the solve's coil position from rest (opts.position_m) */
+    double rest_offset_m;       /* the rest position from the field's centre: the coil is at
+                                   position_m + rest_offset_m from it (in.geom.position) */
 } vc_app_fem_result;
 
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
@@ -337,6 +343,9 @@ typedef struct {
     vc_app_klippel klippel;
     double Kf_end_N_per_A[VC_APP_STROKE_MAX]; /* Kf with the end effect along the key (the
                                                  plant's; Kf_N_per_A times Kf_end_factor) */
+    /* x_m is the displacement from rest (the profiles' convention, the plant's Kf(x));
+     * the coil is at x_centre_m = x_m + rest_offset_m from the field's centre */
+    double x_centre_m[VC_APP_STROKE_MAX], rest_offset_m;
 } vc_app_stroke_result;
 
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,

@@ -128,11 +128,17 @@ static vc_status fem_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_act
     vc_actuator_params_from_design(d, p, &hb, &lb);
     vc_status st = vc_actuator_eval(p, hb, lb, a, NULL, NULL, err);
     vc_app_fem_inputs(d, a, in, iron, iron_size);
+    /* the position from rest; the device adds coil.rest_offset and refuses an explicit
+     * quarter model off the field's centre */
     if (st == VC_OK)
         st = vc_app_mesh_geom(d, o->position_m, o->symmetry, &in->geom, err);
-    if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position_m != 0)
-        st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
-                          "--position needs --symmetry half or full (the quarter model has the coil at rest)");
+    if (st == VC_OK && o->log && o->symmetry < 0 && d->fem.symmetry == (int)VC_SYM_QUARTER &&
+        in->geom.symmetry != VC_SYM_QUARTER) {
+        char msg[240];
+        snprintf(msg, sizeof msg, "fem: the coil is %+.4g mm from the field's centre (coil.rest_offset "
+                 "and --position): the half model, not the design's quarter", in->geom.position * 1e3);
+        o->log(0, msg, o->log_user);
+    }
     in->current_A = o->current_design ? a->i_design_A : o->current_A;
     /* the quarter model solves the magnets nonlinearly and adds the coil with the
      * permeability frozen (docs/architecture.md): valid near the drive's current,
@@ -210,7 +216,10 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
     memset(r, 0, sizeof *r);
     vc_fem_actuator *act = NULL;
     char iron[600];
-    vc_status st = fem_inputs(d, o, &r->p, &r->a, &r->in, iron, sizeof iron, err);
+    r->position_m = o->position_m;
+    vc_status st = vc_device_rest_offset(d, &r->rest_offset_m, err);
+    if (st == VC_OK)
+        st = fem_inputs(d, o, &r->p, &r->a, &r->in, iron, sizeof iron, err);
     if (st == VC_OK) {
         if (o->log) {
             char msg[VC_DESIGN_STR + 100], lin[40];
@@ -265,6 +274,9 @@ void vc_app_fem_render_text(FILE *hum, const char *design, const vc_app_fem_resu
         snprintf(row_txt, sizeof row_txt, ", a row of %d keys sharing their magnets", o->n_keys);
     fprintf(hum, "FEM of %s (%s model%s, %d nodes, %d triangles; mesh %.3f s, solve %.3f s)\n", design,
             vc_symmetry_str(in->geom.symmetry), row_txt, o->nodes, o->triangles, o->mesh_s, o->solve_s);
+    fprintf(hum, "  coil position            %+.3f mm from rest, %+.3f mm from the field's centre "
+                 "(coil.rest_offset %+.3f mm)\n",
+            r->position_m * 1e3, in->geom.position * 1e3, r->rest_offset_m * 1e3);
     fprintf(hum, "  Newton                   %d iterations, relative residual %.2e\n", o->newton_iterations,
             o->residual);
     fprintf(hum, "  gap field                %smean Bx over the upper bundle %.4f T, at its centre %.4f T\n",
@@ -325,6 +337,10 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
     const vc_fem_actuator_out *o = &r->out;
     cJSON *j = cJSON_CreateObject();
     cJSON_AddStringToObject(j, "symmetry", vc_symmetry_str(r->in.geom.symmetry));
+    /* the position from rest (the profiles' convention) and from the field's centre */
+    vc_app_json_num(j, "position_m", r->position_m);
+    vc_app_json_num(j, "position_centre_m", r->in.geom.position);
+    vc_app_json_num(j, "rest_offset_m", r->rest_offset_m);
     cJSON_AddNumberToObject(j, "nodes", o->nodes);
     cJSON_AddNumberToObject(j, "triangles", o->triangles);
     cJSON_AddNumberToObject(j, "newton_iterations", o->newton_iterations);
@@ -423,17 +439,18 @@ static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc
 
 static vc_status stroke_csv(const char *path, const vc_app_stroke_result *r, vc_error *err)
 {
-    enum { NC = 9 };
+    enum { NC = 10 };
     double rows[VC_APP_STROKE_MAX * NC];
     for (int i = 0; i < r->n; i++) {
         double v[NC] = {r->x_m[i],        r->i_A[i], r->F_N[i],        r->F_stress_N[i],
                         r->Kf_N_per_A[i], r->Le_H[i], r->L_secant_H[i], r->F_rel_N[i],
-                        r->Kf_end_N_per_A[i]};
+                        r->Kf_end_N_per_A[i], r->x_centre_m[i]};
         memcpy(&rows[i * NC], v, sizeof v);
     }
     const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A", "Le_H", "L_secant_H",
-                             "F_reluctance_N", "Kf_end_N_per_A"};
-    return vc_csv_write(path, "vcoil fem --stroke: FEM force over the stroke (fit with vcoil fit kfx)",
+                             "F_reluctance_N", "Kf_end_N_per_A", "x_centre_m"};
+    return vc_csv_write(path, "vcoil fem --stroke: FEM force over the stroke (fit with vcoil fit kfx); "
+                        "x_m from rest, x_centre_m from the field's centre",
                         names, NC, rows, r->n, err);
 }
 
@@ -443,6 +460,7 @@ static void stroke_point(vc_app_stroke_result *r, int i, double x, const vc_fem_
     r->symmetry = vc_symmetry_str(in->geom.symmetry);
     r->turns = in->turns;
     r->x_m[i] = x;
+    r->x_centre_m[i] = x + r->rest_offset_m;
     r->i_A[i] = in->current_A;
     r->F_N[i] = out->force_N;
     r->F_stress_N[i] = out->force_stress_N;
@@ -490,13 +508,20 @@ static vc_status stroke_slide(const vc_design *d, vc_app_fem_opts *o2, const vc_
     for (int i = 0; i < n; i++)
         x[i] = stroke_x(o, i);
     /* both ends checked as a position, then the inputs at rest */
-    o2->position_m = fabs(x[0]) > fabs(x[n - 1]) ? x[0] : x[n - 1];
+    o2->position_m = x[0];
     vc_status st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
+    o2->position_m = x[n - 1];
+    if (st == VC_OK)
+        st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
     o2->position_m = 0;
     if (st == VC_OK)
         st = fem_inputs(d, o2, &p, &a, &in, iron, sizeof iron, err);
     if (st != VC_OK)
         return st;
+    /* the engine takes the positions from the field's centre (fem.h) */
+    double xc[VC_APP_STROKE_MAX];
+    for (int i = 0; i < n; i++)
+        xc[i] = x[i] + r->rest_offset_m;
     /* the stroke prints Kf(x), the incremental Le(x) (the reluctance force, X_L) and the
      * secant L beside it: the iron peaks, the magnets' linkage and the centre field are
      * not computed */
@@ -508,7 +533,7 @@ static vc_status stroke_slide(const vc_design *d, vc_app_fem_opts *o2, const vc_
     vc_fem_actuator_out *out = malloc((size_t)n * sizeof *out);
     if (!out)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    st = vc_fem_stroke_solve(&in, x, n, &so, out, &info, err);
+    st = vc_fem_stroke_solve(&in, xc, n, &so, out, &info, err);
     for (int i = 0; i < n && st == VC_OK; i++)
         stroke_point(r, i, x[i], &in, &out[i]);
     free(out);
@@ -528,8 +553,11 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_
     if (o2.current_A == 0 && !o->zero_current)
         o2.current_design = 1;
     int n = o->steps;
+    vc_status st = vc_device_rest_offset(d, &r->rest_offset_m, err);
+    if (st != VC_OK)
+        return st;
     /* a row of keys has no sliding mesh: the previous method, as --remesh */
-    vc_status st = o->remesh || d->fem.keys > 1 ? stroke_remesh(d, &o2, o, r, err)
+    st = o->remesh || d->fem.keys > 1 ? stroke_remesh(d, &o2, o, r, err)
                                                 : stroke_slide(d, &o2, o, r, err);
     if (st != VC_OK)
         return st;
@@ -578,11 +606,14 @@ void vc_app_stroke_render_text(FILE *hum, const char *design, const vc_app_strok
     const double *x = r->x_m, *kf = r->Kf_N_per_A;
     fprintf(hum, "Kf over the stroke of %s (%s model, %.4g A through %.0f turns; paper Fig. 16)\n",
             design, r->symmetry, r->i_A[0], r->turns);
-    fprintf(hum, "  %8s %10s %10s %10s %8s %10s %10s %11s\n", "x mm", "F_N", "F_stress_N", "Kf_N/A",
-            "Kf/max", "Le mH", "secant mH", "F_rel N");
+    fprintf(hum, "  x: from rest, + as the key goes down; x_c: from the field's centre "
+                 "(x + coil.rest_offset, %+.3f mm)\n", r->rest_offset_m * 1e3);
+    fprintf(hum, "  %8s %8s %10s %10s %10s %8s %10s %10s %11s\n", "x mm", "x_c mm", "F_N",
+            "F_stress_N", "Kf_N/A", "Kf/max", "Le mH", "secant mH", "F_rel N");
     char b1[32], b2[32];
     for (int i = 0; i < n; i++) /* Kf = F / i is undefined at 0 A: "-" */
-        fprintf(hum, "  %8.3f %10.4f %10.4f %s %s %10.4f %10.4f %11.5f\n", x[i] * 1e3, r->F_N[i],
+        fprintf(hum, "  %8.3f %8.3f %10.4f %10.4f %s %s %10.4f %10.4f %11.5f\n", x[i] * 1e3,
+                r->x_centre_m[i] * 1e3, r->F_N[i],
                 r->F_stress_N[i], vc_app_fmt(b1, sizeof b1, "%10.4f", kf[i], "-"),
                 vc_app_fmt(b2, sizeof b2, "%7.2f%%", 100 * kf[i] / kf[imax], "- "),
                 r->Le_H[i] * 1e3, r->L_secant_H[i] * 1e3, r->F_rel_N[i]);
@@ -614,6 +645,7 @@ cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
     for (int i = 0; i < r->n; i++) {
         cJSON *j = cJSON_CreateObject();
         vc_app_json_num(j, "x_m", r->x_m[i]);
+        vc_app_json_num(j, "x_centre_m", r->x_centre_m[i]);
         vc_app_json_num(j, "i_A", r->i_A[i]);
         vc_app_json_num(j, "F_N", r->F_N[i]);
         vc_app_json_num(j, "F_stress_N", r->F_stress_N[i]);
@@ -624,6 +656,7 @@ cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
         vc_app_json_num(j, "Kf_end_N_per_A", r->Kf_end_N_per_A[i]);
         cJSON_AddItemToArray(arr, j);
     }
+    vc_app_json_num(root, "rest_offset_m", r->rest_offset_m);
     vc_app_json_num(root, "Kf_max_N_per_A", r->Kf_N_per_A[r->imax]);
     vc_app_json_num(root, "x_max_m", r->x_m[r->imax]);
     vc_app_json_num(root, "loss_x_min", r->loss_lo);

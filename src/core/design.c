@@ -122,7 +122,7 @@ static vc_status assign(vc_design_file *df, int i, const char *value, vc_error *
         if (k->type == VC_KEY_INT)
             *(int *)field(&df->d, k) = 0;
         else
-            *(double *)field(&df->d, k) = 0.0;
+            *(double *)field(&df->d, k) = k->auto_nan ? (double)NAN : 0.0;
         snprintf(df->text[i], VC_DESIGN_STR, "%s", v);
         return VC_OK;
     }
@@ -427,6 +427,15 @@ vc_status vc_design_check(const vc_design_file *df, vc_error *err)
                             d->optim.h_b_min_m * 1e3, d->optim.h_b_max_m * 1e3,
                             d->optim.l_b_min_m * 1e3, d->optim.l_b_max_m * 1e3), err);
     }
+    /* the round kind keeps its coil centred in the gap at rest (docs/round.md): a rest
+     * offset would be ignored there, so a given one is refused, not dropped */
+    double off = d->coil.rest_offset_m;
+    if (d->actuator.kind == (int)VC_KIND_ROUND && !isnan(off) && off != 0.0) {
+        int i = vc_design_find("coil", "rest_offset");
+        return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
+                            "coil.rest_offset = %.6g mm: the round kind models its coil centred "
+                            "at rest (set it to auto or 0)", off * 1e3), err);
+    }
     /* Weights of objective = weighted: finite, non-negative, not all zero (the
      * objective would vanish and any point be optimal). */
     if (d->optim.weights[0]) {
@@ -727,7 +736,7 @@ const char *vc_design_format(const vc_design_file *df, int i, char *buf, int siz
     switch (k->type) {
     case VC_KEY_QTY: {
         double v = *(const double *)f;
-        if (k->auto_word && v == 0.0)
+        if (k->auto_word && (k->auto_nan ? isnan(v) : v == 0.0))
             snprintf(buf, (size_t)size, "%s", k->auto_word);
         else if (k->dim == VC_DIM_NONE)
             snprintf(buf, (size_t)size, "%.6g", v);

@@ -31,6 +31,9 @@ typedef struct {
         int turns;                     /* 0: from fill factor, bundle area and wire */
         double former_mass_kg, temperature_K, j_design_A_per_m2;
         double support_density_kg_per_m3; /* support mass per winding volume (h_b l_b l_turn) */
+        double rest_offset_m;          /* the coil's rest position from the field's centre, +
+                                          as the key goes down; NAN (auto): the middle of the
+                                          profiles' travel at the centre (vc_device_rest_offset) */
     } coil;
     struct {
         double resistivity_ohm_m, temp_coeff_per_K, density_kg_per_m3;
@@ -142,6 +145,7 @@ typedef struct {
     const char *auto_word;      /* "auto" / "none" when 0-as-unset is allowed, else NULL */
     size_t offset;              /* into vc_design */
     const char *meaning;
+    int auto_nan;               /* 1: auto_word is held as NAN (0 is a value of the key) */
 } vc_key;
 
 int vc_design_n_keys(void);

@@ -8,15 +8,18 @@
 
 #define OFF(field) offsetof(vc_design, field)
 #define Q(sec, nm, dim, def, lo, hi, lo_open, field, meaning) \
-    {sec, nm, VC_KEY_QTY, dim, def, lo, hi, lo_open, 0, NULL, NULL, OFF(field), meaning}
+    {sec, nm, VC_KEY_QTY, dim, def, lo, hi, lo_open, 0, NULL, NULL, OFF(field), meaning, 0}
 #define QA(sec, nm, dim, def, lo, hi, word, field, meaning) \
-    {sec, nm, VC_KEY_QTY, dim, def, lo, hi, 1, 0, NULL, word, OFF(field), meaning}
+    {sec, nm, VC_KEY_QTY, dim, def, lo, hi, 1, 0, NULL, word, OFF(field), meaning, 0}
+/* a quantity whose auto is held as NAN: 0 is one of its values */
+#define QN(sec, nm, dim, def, lo, hi, word, field, meaning) \
+    {sec, nm, VC_KEY_QTY, dim, def, lo, hi, 0, 0, NULL, word, OFF(field), meaning, 1}
 #define I(sec, nm, def, lo, hi, word, field, meaning) \
-    {sec, nm, VC_KEY_INT, VC_DIM_NONE, def, lo, hi, 0, 0, NULL, word, OFF(field), meaning}
+    {sec, nm, VC_KEY_INT, VC_DIM_NONE, def, lo, hi, 0, 0, NULL, word, OFF(field), meaning, 0}
 #define S(sec, nm, def, field, meaning) \
-    {sec, nm, VC_KEY_STR, VC_DIM_NONE, def, 0, 0, 0, 0, NULL, NULL, OFF(field), meaning}
+    {sec, nm, VC_KEY_STR, VC_DIM_NONE, def, 0, 0, 0, 0, NULL, NULL, OFF(field), meaning, 0}
 #define E(sec, nm, def, choices, field, meaning) \
-    {sec, nm, VC_KEY_ENUM, VC_DIM_NONE, def, 0, 0, 0, 0, choices, NULL, OFF(field), meaning}
+    {sec, nm, VC_KEY_ENUM, VC_DIM_NONE, def, 0, 0, 0, 0, choices, NULL, OFF(field), meaning, 0}
 
 #define MM 1e-3
 #define KEL 273.15
@@ -35,6 +38,11 @@ static const vc_key KEYS[] = {
       "active length l along the key (the planar depth of the 2D model)"),
     Q("coil", "clearance", VC_DIM_LENGTH, "1 mm", 0, 20 * MM, 0, coil.clearance_m,
       "air between coil and magnet face, per side (g)"),
+    QN("coil", "rest_offset", VC_DIM_LENGTH, "auto", -100 * MM, 100 * MM, "auto", coil.rest_offset_m,
+       "the coil's rest position relative to the field's centre (the magnets' mid-plane), positive "
+       "as the key goes down (the profiles' x_m); every position the FEM, the plant and the "
+       "firmware take is a displacement from rest (docs/fem.md, \"Rest position\"); auto: the "
+       "middle of the profiles' travel sits at the centre, -(min x_m + max x_m)/2"),
     Q("coil", "fill_factor", VC_DIM_NONE, "0.5", 0, 0.95, 1, coil.fill_factor,
       "copper area / bundle area, used for the turns when coil.turns = auto"),
     Q("coil", "wire_diameter", VC_DIM_LENGTH, "0.33 mm", 0.01 * MM, 5 * MM, 1, coil.wire_diameter_m,

@@ -35,7 +35,7 @@ typedef struct {
 
 /* An actuator as the coil circuit L di/dt = V - R i - Kf v (paper eq. 4) sees it. */
 typedef struct {
-    vc_device_value kf_N_per_A; /* Kf (Bl) at rest */
+    vc_device_value kf_N_per_A; /* Kf (Bl) at rest (coil.rest_offset from the field's centre) */
     vc_device_value l_H;        /* L: the FEM's incremental dpsi/di with the end turns (flat),
                                    the axisymmetric 2 W / I^2 (round: no end turns) */
     vc_device_value r_ohm;      /* R at t_ref_K */
@@ -88,9 +88,19 @@ int vc_device_measured(const vc_device *dev, char (*keys)[16], int max);
  * none). */
 void vc_device_analytic(const vc_device *dev, double *kf_N_per_A, double *l_H);
 
-/* The FEM handle: Kf, L and the force with the coil at x_m carrying i_A (design
- * current when use_design_current), without re-deriving the design (the flat kind
- * re-uses its mesh and CHOLMOD analysis at the rest position). */
+/* The plant's position convention (docs/fem.md, "Rest position"): every x_m the device
+ * takes or gives (vc_device_solve, vc_device_mesh_geom, the Kf(x) tables of the run's
+ * stroke, the transient and the firmware) is the coil's displacement from rest, positive
+ * as the key goes down (the profiles' x_m); the coil then sits at x_m + offset from the
+ * field's centre (the magnets' mid-plane), the offset being the design's
+ * coil.rest_offset, or for auto -(min x_m + max x_m)/2 over optim.profiles (the travel
+ * centred in the field; round kind: 0). The one resolver of the offset, for the sizing
+ * too; VC_ERR_INPUT when a profile cannot be read. */
+vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *err);
+
+/* The FEM handle: Kf, L and the force with the coil at x_m from rest carrying i_A
+ * (design current when use_design_current), without re-deriving the design (the flat
+ * kind re-uses its mesh and CHOLMOD analysis at the rest position). */
 typedef struct {
     double x_m, i_A;
     double kf_N_per_A, l_H, force_N;
@@ -114,9 +124,12 @@ vc_status vc_device_supports(int kind, const char *command, vc_error *err);
 
 /* ---- the flat kind's design-to-engine mapping (device_flat.c) ---- */
 
-/* The cross-section geometry of a flat design, the coil at position_m; symmetry -1:
- * the design's fem.symmetry. magnet.height = auto takes the sizing's layout (the
- * magnets h_b + 2 (stroke + overhang), docs/sizing.md). */
+/* The cross-section geometry of a flat design, the coil at position_m from rest (the
+ * mesh gets position_m + the rest offset, from the field's centre); symmetry -1: the
+ * design's fem.symmetry, the half model where the quarter cannot hold the coil off the
+ * centre (an explicit quarter there: VC_ERR_USAGE). magnet.height = auto takes the
+ * sizing's layout (the magnets h_b + 2 (stroke + overhang), the stroke the coil's
+ * largest distance from the field's centre over the profiles, docs/sizing.md). */
 vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetry,
                               vc_mesh_geom *g, vc_error *err);
 /* The mesher's options of a design (fem.min_angle, fem.size_scale). */
@@ -127,8 +140,9 @@ void vc_device_mesh_opts(const vc_design *d, vc_mesh_opts *mo);
 void vc_device_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in,
                           char *iron, size_t iron_size);
 /* The model an FEM solve uses: symmetry (-1: fem.symmetry), or the half model where
- * the quarter cannot hold the coil at position_m or the current is above the drive's
- * (the quarter freezes the iron's permeability at the magnets' field). */
+ * the quarter cannot hold the coil at position_m (from the field's centre) or the
+ * current is above the drive's (the quarter freezes the iron's permeability at the
+ * magnets' field). */
 int vc_device_fem_symmetry(const vc_design *d, int symmetry, double position_m, double current_A);
 /* The quarter model superposes the coil on the magnets' field, so its Jacobian step is
  * dpsi/di at 0 A; at a current (in->current_A != 0) out->L_incremental_H and

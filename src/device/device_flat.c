@@ -11,12 +11,14 @@
 
 _Static_assert(VC_MESH_MAX_KEYS_DESIGN == VC_MESH_MAX_KEYS, "fem.keys range != mesh limit");
 
-/* The largest |x| of the design's optim.profiles (the sizing's stroke, optim.h). */
-static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err)
+/* The profiles' travel: the least and the largest x_m over optim.profiles (the
+ * displacement from rest, positive as the key goes down; profiles.h). */
+static vc_status design_travel(const vc_design *d, double *lo, double *hi, vc_error *err)
 {
     char list[VC_DESIGN_STR];
     snprintf(list, sizeof list, "%s", d->optim.profiles);
-    *stroke = 0;
+    *lo = INFINITY;
+    *hi = -INFINITY;
     for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         while (*tok == ' ')
             tok++;
@@ -32,11 +34,46 @@ static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err
         vc_status st = vc_device_get_profile(spec, d->files.action, &p, err);
         if (st != VC_OK)
             return st;
-        for (int i = 0; i < p->n; i++)
-            *stroke = fmax(*stroke, fabs(p->x_m[i]));
+        for (int i = 0; i < p->n; i++) {
+            *lo = fmin(*lo, p->x_m[i]);
+            *hi = fmax(*hi, p->x_m[i]);
+        }
         vc_profile_free(&p);
     }
+    if (!(*hi >= *lo)) /* no profile, or none with a sample: the coil stays at rest */
+        *lo = *hi = 0;
     return VC_OK;
+}
+
+vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *err)
+{
+    *offset_m = 0;
+    if (!isnan(d->coil.rest_offset_m)) {
+        *offset_m = d->coil.rest_offset_m;
+        return VC_OK;
+    }
+    if (d->actuator.kind == (int)VC_KIND_ROUND) /* centred at rest (vc_design_check) */
+        return VC_OK;
+    /* auto: the travel's middle at the field's centre, so both ends lose alike
+     * (paper Fig. 16: "about 6 %" at the maximal and the minimal key positions) */
+    double lo, hi;
+    vc_status st = design_travel(d, &lo, &hi, err);
+    if (st == VC_OK)
+        *offset_m = -(lo + hi) / 2;
+    return st;
+}
+
+/* The sizing's stroke for magnet.height = auto: the coil's largest distance from the
+ * field's centre over the profiles' travel, the rest offset added (optim.h). */
+static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err)
+{
+    double lo, hi, off;
+    vc_status st = design_travel(d, &lo, &hi, err);
+    if (st == VC_OK)
+        st = vc_device_rest_offset(d, &off, err);
+    if (st == VC_OK)
+        *stroke = fmax(fabs(lo + off), fabs(hi + off));
+    return st;
 }
 
 /* Refuse a runaway mesh before meshing: a lower bound of the triangle count from the
@@ -105,8 +142,10 @@ static vc_status mesh_size_check(const vc_design *d, const vc_mesh_geom *g, vc_e
     return VC_OK;
 }
 
-vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetry,
-                              vc_mesh_geom *g, vc_error *err)
+/* The cross-section with the coil at position_m from the field's centre (the mesh's
+ * convention, mesh.h); the quarter model only there. */
+static vc_status mesh_geom_centre(const vc_design *d, double position_m, int symmetry,
+                                  vc_mesh_geom *g, vc_error *err)
 {
     /* the coil moves inside the iron: a displacement beyond the iron's height (or
      * not finite) has no model, and would reach the mesher as raw coordinates */
@@ -115,6 +154,13 @@ vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetr
         return vc_error_set(err, VC_ERR_INPUT, "--position", 0,
                             "%g m moves the coil out of the model (|x| must be below iron.height, "
                             "%.4g mm)", position_m, reach * 1e3);
+    if (symmetry < 0) /* the design's model, the half one where the quarter cannot hold the coil */
+        symmetry = vc_device_fem_symmetry(d, -1, position_m, 0);
+    else if (symmetry == (int)VC_SYM_QUARTER && position_m != 0)
+        return vc_error_set(err, VC_ERR_USAGE, "--symmetry", 0,
+                            "the quarter model has the coil at the field's centre, and it is "
+                            "%+.4g mm from it (coil.rest_offset and --position): --symmetry half "
+                            "or full", position_m * 1e3);
     vc_status st;
     if (d->magnet.height_m > 0) {
         st = vc_mesh_geom_from_design(d, position_m, symmetry, g, err); /* mesh/mesh_design.c */
@@ -139,6 +185,16 @@ vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetr
         free(d2);
     }
     return st == VC_OK ? mesh_size_check(d, g, err) : st;
+}
+
+vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetry,
+                              vc_mesh_geom *g, vc_error *err)
+{
+    /* the one place the rest offset is added: position_m is from rest (docs/fem.md,
+     * "Rest position") */
+    double off;
+    vc_status st = vc_device_rest_offset(d, &off, err);
+    return st == VC_OK ? mesh_geom_centre(d, position_m + off, symmetry, g, err) : st;
 }
 
 void vc_device_mesh_opts(const vc_design *d, vc_mesh_opts *mo)
@@ -174,7 +230,8 @@ vc_status vc_device_quarter_incremental(const vc_design *d, const vc_fem_actuato
     if (in->geom.symmetry != VC_SYM_QUARTER || in->current_A == 0.0)
         return VC_OK;
     vc_fem_actuator_in h = *in;
-    vc_status st = vc_device_mesh_geom(d, 0.0, (int)VC_SYM_HALF, &h.geom, err);
+    /* the quarter model is at the field's centre: the half model there */
+    vc_status st = mesh_geom_centre(d, 0.0, (int)VC_SYM_HALF, &h.geom, err);
     h.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_LINKAGE;
     vc_fem_actuator_out *o = malloc(sizeof *o);
     if (st == VC_OK && !o)
@@ -207,6 +264,7 @@ typedef struct {
     vc_fem_actuator_in in; /* the rest position's inputs */
     char iron[VC_PATH_MAX];
     vc_fem_actuator *act;  /* its mesh and engines */
+    double rest_offset_m;  /* the rest position from the field's centre (vc_device_rest_offset) */
 } flat_state;
 
 /* One FEM solve at (x, i): on the rest mesh when the geometry is the rest one (the
@@ -229,12 +287,12 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
     in.current_A = i;
     vc_fem_actuator_out out;
     vc_status st;
-    int sym = vc_device_fem_symmetry(&dev->d, -1, x_m, i);
+    int sym = vc_device_fem_symmetry(&dev->d, -1, x_m + s->rest_offset_m, i);
     if (s->act && x_m == 0 && sym == (int)s->in.geom.symmetry) {
         st = vc_fem_actuator_resolve(s->act, &in, &out, NULL, NULL, err);
     } else {
         vc_fem_actuator *own = NULL;
-        st = vc_device_mesh_geom(&dev->d, x_m, sym, &in.geom, err);
+        st = mesh_geom_centre(&dev->d, x_m + s->rest_offset_m, sym, &in.geom, err);
         if (st == VC_OK)
             st = vc_fem_actuator_solve(&in, &out, &own, NULL, NULL, err);
         vc_fem_actuator_free(&own);
@@ -282,11 +340,11 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
                         dev->o.fem ? " (--l-analytic)" : " (no FEM ran)");
     vc_device_fem_inputs(d, a, &s->in, s->iron, sizeof s->iron);
     s->in.current_A = a->i_design_A;
-    if (!dev->o.fem)
-        return VC_OK;
+    if ((st = vc_device_rest_offset(d, &s->rest_offset_m, err)) != VC_OK || !dev->o.fem)
+        return st;
     /* the FEM at rest with the design current (what `vcoil run`'s FEM stage solves) */
-    int sym = vc_device_fem_symmetry(d, -1, 0, a->i_design_A);
-    if ((st = vc_device_mesh_geom(d, 0, sym, &s->in.geom, err)) != VC_OK)
+    int sym = vc_device_fem_symmetry(d, -1, s->rest_offset_m, a->i_design_A);
+    if ((st = mesh_geom_centre(d, s->rest_offset_m, sym, &s->in.geom, err)) != VC_OK)
         return st;
     vc_fem_actuator_out out;
     if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK ||
@@ -298,9 +356,11 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
                             "the FEM gives Kf %g N/A and L %g H (not positive numbers)",
                             out.Kf_N_per_A, out.L_incremental_total_H);
     vc_device_value_set(&m->kf_N_per_A, kf_along_key(&out), VC_DEVICE_FEM,
-                        "the %s-model FEM at rest, %.4g A, with the end effect along the key "
-                        "(vcoil fem's Kf_N_per_A; the planar one is Kf_planar_N_per_A)",
-                        vc_symmetry_str(s->in.geom.symmetry), a->i_design_A);
+                        "the %s-model FEM at rest (%+.4g mm from the field's centre), %.4g A, "
+                        "with the end effect along the key (vcoil fem's Kf_N_per_A; the planar "
+                        "one is Kf_planar_N_per_A)",
+                        vc_symmetry_str(s->in.geom.symmetry), s->rest_offset_m * 1e3,
+                        a->i_design_A);
     if (!dev->o.l_analytic)
         vc_device_value_set(&m->l_H, out.L_incremental_total_H, VC_DEVICE_FEM,
                             "the FEM's incremental dpsi/di with the end turns, %.4g A "
