@@ -466,7 +466,12 @@ cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
 /* ---- fem --sweep: one solve per value of a design key ---- */
 
-enum { VC_APP_FEM_SWEEP_COLS = 10 };
+enum { VC_APP_FEM_SWEEP_COLS = 11 };
+/* The iron-thickness root search (docs/fem.md, "Iron thickness"): converged when the
+ * bracket is below 0.01 mm (above the mesh's noise in the ratio, ~1e-4 of the field
+ * over a slope of ~0.02 per mm near 95 %), at most 40 iterations. */
+#define VC_APP_IRON_XTOL_M 1e-5
+enum { VC_APP_IRON_MAX_ITER = 40 };
 
 typedef struct {
     vc_app_fem_opts fem;
@@ -481,16 +486,21 @@ typedef struct {
     int n;        /* points solved (all of them on success) */
     double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
                      B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
-                     newton_iterations, triangles */
+                     newton_iterations, triangles, iron_mass_kg (the two walls per key) */
     /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
-     * ideal iron at the thickest wall: ideal iron's field hardly depends on it) */
+     * ideal iron at the design's own wall t_ideal_m: ideal iron's field hardly depends
+     * on it, and not on the grid) */
     int have_ideal;
-    double B_ideal_T;
-    double t_ratio_m[3];  /* the thinnest wall reaching 90 / 95 / 98 % of it (linear
-                             between the points; NAN: not within the sweep) */
+    double B_ideal_T, t_ideal_m;
+    double t_ratio_m[3];  /* the wall reaching 90 / 95 / 98 % of it: a root search on the
+                             FEM bracketed by the sweep's thinnest crossing (NAN: the sweep
+                             does not bracket it, ratio_ending says which way) */
+    double mass_ratio_kg[3]; /* the iron per key at that wall */
+    int ratio_solves[3];     /* FEM solves of each search */
+    char ratio_ending[3][120]; /* how each search ended */
 } vc_app_fem_sweep_result;
 
-/* df is varied in memory (the swept key is left at its last value). */
+/* df is varied in memory (the swept key is left changed). */
 vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
                            vc_app_fem_sweep_result *r, vc_error *err);
 /* The table's header and the r->n rows solved (also after a failure). */

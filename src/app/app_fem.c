@@ -13,6 +13,9 @@
 #include "app/plot.h"
 #include "core/units.h"
 
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
+
 void vc_app_fem_opts_default(vc_app_fem_opts *o)
 {
     memset(o, 0, sizeof *o);
@@ -674,7 +677,8 @@ cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r)
 
 /* One solve per value of a design key: the gap field, the iron's mesh-independent
  * loading and Kf against it (the iron-thickness study of paper 2.5.2). */
-enum { SW_KEY, SW_BMEAN, SW_BCENTER, SW_WALL, SW_FAR, SW_PEAK, SW_KF, SW_L, SW_NEWTON, SW_TRI, SW_NCOL };
+enum { SW_KEY, SW_BMEAN, SW_BCENTER, SW_WALL, SW_FAR, SW_PEAK, SW_KF, SW_L, SW_NEWTON, SW_TRI, SW_MASS,
+       SW_NCOL };
 _Static_assert((int)SW_NCOL == (int)VC_APP_FEM_SWEEP_COLS, "fem sweep columns");
 
 static vc_status sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows, vc_error *err)
@@ -719,23 +723,138 @@ static vc_status sweep_csv(const char *path, const vc_app_sweep *sw, const doubl
             *q = '_';
     const char *names[SW_NCOL] = {key_col, "B_gap_mean_T", "B_gap_center_T", "B_wall_mid_T",
                                   "B_iron_far_max_T", "B_iron_max_T", "Kf_N_per_A", "L_H",
-                                  "newton_iterations", "triangles"};
+                                  "newton_iterations", "triangles", "iron_mass_kg"};
     return vc_csv_write(path, "vcoil fem --sweep", names, SW_NCOL, rows, n, err);
 }
 
 static const double RATIO_TARGET[3] = {0.90, 0.95, 0.98};
 
+/* The iron mass per key at wall thickness t: the two walls, t x the iron's height x its
+ * length along the key (iron.length, else magnet.length, else coil.length). */
+static double iron_mass(const vc_design *d, const vc_mesh_geom *g, double t)
+{
+    double len = d->iron.length_m > 0 ? d->iron.length_m
+                 : d->magnet.length_m > 0 ? d->magnet.length_m : d->coil.length_m;
+    return 2 * t * g->iron_height * len * d->iron.density_kg_per_m3;
+}
+
+/* The FEM's gap field over ideal iron's, minus the target, at wall thickness t (the
+ * design varied in memory); a failed solve stops the search (NAN, st kept). */
+typedef struct {
+    vc_design_file *df;
+    const vc_app_fem_sweep_opts *o;
+    double B_ideal_T, target, mass_kg;
+    int solves;
+    vc_status st;
+    vc_error *err;
+} ratio_ctx;
+
+static double ratio_minus_target(double t, void *user)
+{
+    ratio_ctx *c = user;
+    if (c->st != VC_OK)
+        return (double)NAN;
+    vc_actuator_params p;
+    vc_actuator a;
+    vc_fem_actuator_in in;
+    vc_fem_actuator_out out;
+    char iron[600];
+    vc_fem_actuator *act = NULL;
+    c->st = vc_app_design_set_value(c->df, c->o->sw->index, t, c->o->set_index, c->err);
+    if (c->st == VC_OK)
+        c->st = fem_inputs(&c->df->d, &c->o->fem, &p, &a, &in, iron, sizeof iron, c->err);
+    if (c->st == VC_OK) {
+        /* the gap field only: the rest of the post-processing is not needed */
+        in.skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL |
+                  VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER;
+        c->st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, c->err);
+        c->mass_kg = iron_mass(&c->df->d, &in.geom, t);
+    }
+    vc_fem_actuator_free(&act);
+    c->solves++;
+    return c->st == VC_OK ? out.B_gap_mean_T / c->B_ideal_T - c->target : (double)NAN;
+}
+
+/* The wall for target q by Brent's method (GSL; Brent, Algorithms for Minimization
+ * without Derivatives, 1973, ch. 4) on the FEM's ratio, bracketed by the sweep's
+ * thinnest pair of points around the target, so the answer does not depend on the grid:
+ * converged when the bracket is narrower than VC_APP_IRON_XTOL_M, at most
+ * VC_APP_IRON_MAX_ITER iterations; r->ratio_ending[q] says how it ended. */
+static vc_status ratio_root(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+                            vc_app_fem_sweep_result *r, int q, vc_error *err)
+{
+    int n = r->n, up = r->rows[(n - 1) * SW_NCOL] >= r->rows[0];
+    double want = RATIO_TARGET[q] * r->B_ideal_T;
+    const double *thin = &r->rows[(up ? 0 : n - 1) * SW_NCOL];
+    r->t_ratio_m[q] = r->mass_ratio_kg[q] = NAN;
+    r->ratio_solves[q] = 0;
+    if (thin[SW_BMEAN] >= want) {
+        snprintf(r->ratio_ending[q], sizeof r->ratio_ending[q],
+                 "not bracketed: already %.4f at the thinnest wall (sweep thinner walls)",
+                 thin[SW_BMEAN] / r->B_ideal_T);
+        return VC_OK;
+    }
+    const double *q0 = NULL, *q1 = NULL; /* the thinnest crossing, walking thin to thick */
+    for (int j = 1; j < n && !q1; j++) {
+        const double *a = &r->rows[(up ? j - 1 : n - j) * SW_NCOL], *b = &r->rows[(up ? j : n - 1 - j) * SW_NCOL];
+        if (a[SW_BMEAN] < want && b[SW_BMEAN] >= want) {
+            q0 = a;
+            q1 = b;
+        }
+    }
+    if (!q1) {
+        const double *thick = &r->rows[(up ? n - 1 : 0) * SW_NCOL];
+        snprintf(r->ratio_ending[q], sizeof r->ratio_ending[q],
+                 "not bracketed: %.4f at the thickest wall (sweep thicker walls)",
+                 thick[SW_BMEAN] / r->B_ideal_T);
+        return VC_OK;
+    }
+    ratio_ctx c = {df, o, r->B_ideal_T, RATIO_TARGET[q], NAN, 0, VC_OK, err};
+    gsl_function F = {ratio_minus_target, &c};
+    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    if (!s)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    int gs = gsl_root_fsolver_set(s, &F, q0[SW_KEY], q1[SW_KEY]), it = 0, done = 0;
+    while (gs == GSL_SUCCESS && c.st == VC_OK && !done && it < VC_APP_IRON_MAX_ITER) {
+        it++;
+        gs = gsl_root_fsolver_iterate(s);
+        done = gs == GSL_SUCCESS &&
+               gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s),
+                                      VC_APP_IRON_XTOL_M, 0) == GSL_SUCCESS;
+    }
+    double t = gsl_root_fsolver_root(s);
+    gsl_root_fsolver_free(s);
+    r->ratio_solves[q] = c.solves;
+    if (c.st != VC_OK) {
+        vc_error_prefix(err, "iron for %.0f %% of ideal iron, at %.4g mm: ", 100 * RATIO_TARGET[q], t * 1e3);
+        return c.st;
+    }
+    if (gs != GSL_SUCCESS)
+        return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0, "iron for %.0f %% of ideal iron: the root "
+                            "search failed (GSL: %s)", 100 * RATIO_TARGET[q], gsl_strerror(gs));
+    /* the mass at the root itself (the last solve may have been at another point) */
+    r->t_ratio_m[q] = t;
+    vc_mesh_geom g;
+    vc_status st = vc_app_design_set_value(df, o->sw->index, t, o->set_index, err);
+    if (st == VC_OK)
+        st = vc_app_mesh_geom(&df->d, o->fem.position_m, o->fem.symmetry, &g, err);
+    if (st != VC_OK)
+        return st;
+    r->mass_ratio_kg[q] = iron_mass(&df->d, &g, t);
+    snprintf(r->ratio_ending[q], sizeof r->ratio_ending[q],
+             done ? "converged: bracket below %.3g mm after %d iterations"
+                  : "iteration cap: bracket still above %.3g mm after %d iterations",
+             VC_APP_IRON_XTOL_M * 1e3, it);
+    return VC_OK;
+}
+
 /* The iron study as a decision (issue 11): the field against ideal iron's at the
- * same geometry, and the thinnest wall for each target (docs/sizing.md). The design
- * is at the sweep's last value. */
-static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+ * design's own wall (ideal iron's field depends on the wall only through leakage), and
+ * for each target the wall where the FEM's field reaches it (ratio_root). */
+static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o, double t_design,
                              vc_app_fem_sweep_result *r, vc_error *err)
 {
-    int n = r->n, thick = 0;
-    for (int i = 1; i < n; i++)
-        if (r->rows[i * SW_NCOL] > r->rows[thick * SW_NCOL])
-            thick = i;
-    vc_status st = vc_app_design_set_value(df, o->sw->index, r->rows[thick * SW_NCOL], o->set_index, err);
+    vc_status st = vc_app_design_set_value(df, o->sw->index, t_design, o->set_index, err);
     vc_fem_bh *ideal = NULL;
     if (st == VC_OK)
         st = vc_size_fem_ideal_iron(&ideal, err);
@@ -761,27 +880,10 @@ static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o,
     }
     r->have_ideal = 1;
     r->B_ideal_T = out.B_gap_mean_T;
-    for (int q = 0; q < 3; q++) {
-        double want = RATIO_TARGET[q] * r->B_ideal_T;
-        r->t_ratio_m[q] = NAN;
-        /* thinnest crossing: the sweep's points are monotone, walk them thin to thick */
-        double best = INFINITY;
-        int up = r->rows[(n - 1) * SW_NCOL] >= r->rows[0];
-        for (int j = 0; j < n && !isfinite(best); j++) {
-            const double *q1 = &r->rows[(up ? j : n - 1 - j) * SW_NCOL];
-            if (q1[SW_BMEAN] < want)
-                continue;
-            best = q1[SW_KEY];
-            if (j > 0) { /* linear between this point and the thinner one */
-                const double *q0 = &r->rows[(up ? j - 1 : n - j) * SW_NCOL];
-                best = q0[SW_KEY] + (want - q0[SW_BMEAN]) / (q1[SW_BMEAN] - q0[SW_BMEAN]) *
-                                        (q1[SW_KEY] - q0[SW_KEY]);
-            }
-        }
-        if (isfinite(best))
-            r->t_ratio_m[q] = best;
-    }
-    return VC_OK;
+    r->t_ideal_m = t_design;
+    for (int q = 0; q < 3 && st == VC_OK; q++)
+        st = ratio_root(df, o, r, q, err);
+    return st;
 }
 
 vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
@@ -790,6 +892,7 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
     const vc_app_sweep *sw = o->sw;
     r->n = 0;
     r->have_ideal = 0;
+    double t_design = df->d.iron.thickness_m; /* ideal iron's wall (ideal_ratio) */
     r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
     if (!r->rows)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
@@ -818,7 +921,8 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
         double row[SW_NCOL] = {vc_app_sweep_value(sw, i), out[i].B_gap_mean_T,
                                out[i].B_gap_center_T, out[i].B_wall_mid_T, out[i].B_iron_far_max_T,
                                out[i].B_iron_max_T, out[i].Kf_N_per_A, out[i].L_H,
-                               out[i].newton_iterations, out[i].triangles};
+                               out[i].newton_iterations, out[i].triangles,
+                               iron_mass(&df->d, &in[i].geom, in[i].geom.iron_thickness)};
         memcpy(&r->rows[i * SW_NCOL], row, sizeof row);
         r->n = i + 1;
     }
@@ -827,7 +931,7 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
     free(iron);
     if (st != VC_OK)
         return st;
-    st = strcmp(sw->key, "iron.thickness") == 0 ? ideal_ratio(df, o, r, err) : VC_OK;
+    st = strcmp(sw->key, "iron.thickness") == 0 ? ideal_ratio(df, o, t_design, r, err) : VC_OK;
     if (st == VC_OK && o->csv)
         st = sweep_csv(o->csv, sw, r->rows, r->n, err);
     if (st == VC_OK && o->plot)
@@ -844,26 +948,30 @@ void vc_app_fem_sweep_render_text(FILE *hum, const char *design, const vc_app_fe
             sw->unit[0] ? " " : "", sw->unit, sw->steps);
     char label[64];
     snprintf(label, sizeof label, "%s %s", sw->name, sw->unit);
-    fprintf(hum, "  %14s %9s %9s %9s %9s %9s %9s %8s %6s %8s\n", label, "Bgap_T", "Bctr_T", "wall_T",
-            "far_T", "elem_T", "Kf_N/A", "L_mH", "Newton", "tri");
+    fprintf(hum, "  %14s %9s %9s %9s %9s %9s %9s %8s %6s %8s %8s\n", label, "Bgap_T", "Bctr_T",
+            "wall_T", "far_T", "elem_T", "Kf_N/A", "L_mH", "Newton", "tri", "iron_g");
     for (int i = 0; i < r->n; i++) {
         const double *q = &r->rows[i * SW_NCOL];
-        fprintf(hum, "  %14.6g %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.4f %6d %8d\n",
+        fprintf(hum, "  %14.6g %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.4f %6d %8d %8.1f\n",
                 vc_app_sweep_display(sw, q[SW_KEY]), q[SW_BMEAN], q[SW_BCENTER], q[SW_WALL], q[SW_FAR],
-                q[SW_PEAK], q[SW_KF], q[SW_L] * 1e3, (int)q[SW_NEWTON], (int)q[SW_TRI]);
+                q[SW_PEAK], q[SW_KF], q[SW_L] * 1e3, (int)q[SW_NEWTON], (int)q[SW_TRI],
+                q[SW_MASS] * 1e3);
     }
+    fprintf(hum, "  iron_g: the two walls' mass per key (iron.density)\n");
     if (!r->have_ideal)
         return;
-    fprintf(hum, "  against ideal iron (Bgap %.4f T, solved at the thickest wall): ratio", r->B_ideal_T);
+    fprintf(hum, "  against ideal iron (Bgap %.4f T, solved at the design's %.4g mm wall): ratio",
+            r->B_ideal_T, r->t_ideal_m * 1e3);
     for (int i = 0; i < r->n; i++)
         fprintf(hum, " %.4f", r->rows[i * SW_NCOL + SW_BMEAN] / r->B_ideal_T);
-    fprintf(hum, "\n  thinnest wall for 90 / 95 / 98 %% of it:");
+    fprintf(hum, "\n  wall for 90 / 95 / 98 %% of it (Brent on the FEM's ratio, bracketed by the sweep):\n");
     for (int q = 0; q < 3; q++) {
         if (isfinite(r->t_ratio_m[q]))
-            fprintf(hum, " %.3g mm", r->t_ratio_m[q] * 1e3);
+            fprintf(hum, "    %2.0f %%  %.3f mm, iron %.1f g per key (%d solves; %s)\n",
+                    100 * RATIO_TARGET[q], r->t_ratio_m[q] * 1e3, r->mass_ratio_kg[q] * 1e3,
+                    r->ratio_solves[q], r->ratio_ending[q]);
         else
-            fprintf(hum, " (not in the sweep)");
-        fprintf(hum, q < 2 ? " /" : "\n");
+            fprintf(hum, "    %2.0f %%  none: %s\n", 100 * RATIO_TARGET[q], r->ratio_ending[q]);
     }
 }
 
@@ -874,7 +982,8 @@ cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app
     cJSON *arr = cJSON_AddArrayToObject(root, "points");
     static const char *const keys[SW_NCOL] = {"value_si", "B_gap_mean_T", "B_gap_center_T",
                                               "B_wall_mid_T", "B_iron_far_max_T", "B_iron_max_T",
-                                              "Kf_N_per_A", "L_H", "newton_iterations", "triangles"};
+                                              "Kf_N_per_A", "L_H", "newton_iterations", "triangles",
+                                              "iron_mass_kg"};
     for (int i = 0; i < r->n; i++) {
         cJSON *j = cJSON_CreateObject();
         for (int k = 0; k < SW_NCOL; k++)
@@ -888,6 +997,18 @@ cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app
         vc_app_json_num(root, "thickness_90_m", r->t_ratio_m[0]);
         vc_app_json_num(root, "thickness_95_m", r->t_ratio_m[1]);
         vc_app_json_num(root, "thickness_98_m", r->t_ratio_m[2]);
+        vc_app_json_num(root, "ideal_wall_m", r->t_ideal_m);
+        vc_app_json_num(root, "root_xtol_m", VC_APP_IRON_XTOL_M);
+        cJSON *ts = cJSON_AddArrayToObject(root, "thickness_targets");
+        for (int q = 0; q < 3; q++) {
+            cJSON *t = cJSON_CreateObject();
+            vc_app_json_num(t, "ratio", RATIO_TARGET[q]);
+            vc_app_json_num(t, "thickness_m", r->t_ratio_m[q]);
+            vc_app_json_num(t, "iron_mass_kg", r->mass_ratio_kg[q]);
+            cJSON_AddNumberToObject(t, "solves", r->ratio_solves[q]);
+            cJSON_AddStringToObject(t, "ending", r->ratio_ending[q]);
+            cJSON_AddItemToArray(ts, t);
+        }
     }
     return root;
 }
