@@ -40,7 +40,8 @@ static cJSON *vcoil_json(const char *args)
 static void test_fem_inductance_keys(void **state)
 {
     (void)state;
-    cJSON *j = vcoil_json("fem " DESIGN " --set fem.size_scale=2 --json");
+    /* the coil at the field's centre, the design's quarter model */
+    cJSON *j = vcoil_json("fem " DESIGN " --set fem.size_scale=2 --set coil.rest_offset=0 --json");
     double L = vc_test_json_num(j, "L_H"), Le = vc_test_json_num(j, "L_end_H");
     double Lt = vc_test_json_num(j, "L_total_H"), Li = vc_test_json_num(j, "L_incremental_H");
     double Lit = vc_test_json_num(j, "L_incremental_total_H");
@@ -92,6 +93,62 @@ static void test_fem_sweep_iron_ratio(void **state)
     cJSON_Delete(j);
 }
 
+/* The walls for 90/95/98 % of ideal iron do not depend on the sweep's grid: two grids
+ * (10 and 4 points, so different brackets) give the same root to the search's tolerance
+ * (root_xtol_m, each root within it of a sign change), and the FEM solved at the root
+ * (vcoil fem --set iron.thickness=t) gives the target ratio to within the ratio's slope
+ * (the bracket's secant, doubled for the curvature) times that tolerance. The iron mass
+ * is the two walls' 2 t h_iron l_iron density. */
+static void test_fem_sweep_iron_root_grid(void **state)
+{
+    (void)state;
+    const char *grid[2] = {"2mm:20mm:10", "2mm:20mm:4"};
+    const double target[3] = {0.90, 0.95, 0.98};
+    double t[2][3], Bi = 0, xtol = 0, slope[3] = {0};
+    for (int g = 0; g < 2; g++) {
+        char args[300];
+        snprintf(args, sizeof args, "fem " DESIGN " --sweep iron.thickness=%s --set fem.size_scale=2 --json",
+                 grid[g]);
+        cJSON *j = vcoil_json(args);
+        Bi = vc_test_json_num(j, "B_gap_mean_ideal_T");
+        xtol = vc_test_json_num(j, "root_xtol_m");
+        cJSON *ts = cJSON_GetObjectItem(j, "thickness_targets"), *pts = cJSON_GetObjectItem(j, "points");
+        assert_int_equal(cJSON_GetArraySize(ts), 3);
+        for (int k = 0; k < 3; k++) {
+            cJSON *q = cJSON_GetArrayItem(ts, k);
+            t[g][k] = vc_test_json_num(q, "thickness_m");
+            assert_true(fabs(vc_test_json_num(q, "ratio") - target[k]) < 1e-15);
+            assert_non_null(strstr(cJSON_GetObjectItem(q, "ending")->valuestring, "converged"));
+            /* 2 walls x t x 47 mm x 100 mm x 7870 kg/m3 (grand_key.ini) */
+            assert_true(fabs(vc_test_json_num(q, "iron_mass_kg") - 2 * t[g][k] * 47e-3 * 0.1 * 7870) <
+                        1e-9);
+            double w = vc_test_json_num(j, k == 0 ? "thickness_90_m" : k == 1 ? "thickness_95_m" : "thickness_98_m");
+            assert_true(w == t[g][k]);
+            if (g == 1) /* the coarse grid's bracket: its secant slope */
+                for (int i = 0; i + 1 < cJSON_GetArraySize(pts); i++) {
+                    cJSON *a = cJSON_GetArrayItem(pts, i), *b = cJSON_GetArrayItem(pts, i + 1);
+                    double ta = vc_test_json_num(a, "value_si"), tb = vc_test_json_num(b, "value_si");
+                    double qa = vc_test_json_num(a, "ratio_to_ideal"), qb = vc_test_json_num(b, "ratio_to_ideal");
+                    if (qa < target[k] && qb >= target[k])
+                        slope[k] = (qb - qa) / (tb - ta);
+                }
+        }
+        cJSON_Delete(j);
+    }
+    assert_true(xtol > 0 && xtol <= 1e-4);
+    for (int k = 0; k < 3; k++) {
+        assert_true(fabs(t[0][k] - t[1][k]) <= 2 * xtol);
+        assert_true(slope[k] > 0);
+        char args[300];
+        snprintf(args, sizeof args, "fem " DESIGN " --set fem.size_scale=2 --set iron.thickness=%.17g --json",
+                 t[0][k]);
+        cJSON *j = vcoil_json(args);
+        double ratio = vc_test_json_num(j, "B_gap_mean_T") / Bi;
+        assert_true(fabs(ratio - target[k]) <= 2 * slope[k] * xtol);
+        cJSON_Delete(j);
+    }
+}
+
 /* Two key widths with the FEM in the loop: every point converged with its KKT
  * residual, the FEM's E_j above the analytic one (the FEM's Kf is lower), and the
  * wider key (thicker magnets) cheaper under the FEM too. */
@@ -126,6 +183,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fem_inductance_keys),
         cmocka_unit_test(test_fem_sweep_iron_ratio),
+        cmocka_unit_test(test_fem_sweep_iron_root_grid),
         cmocka_unit_test(test_size_sweep_field_fem),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
