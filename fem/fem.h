@@ -490,7 +490,7 @@ typedef struct {
     double B_wall_mid_T;    /* mean |B| across the wall's section at y = 0 (converges) */
     double force_N;         /* vertical force on the whole coil, full device, Lorentz */
     double force_stress_N;  /* the same by Maxwell stress (cross-check) */
-    double Kf_N_per_A;      /* force / current, or 2 N l B_gap_mean_T when current is 0 */
+    double Kf_N_per_A;      /* force / current; at 0 A the magnets' force per ampere (Lorentz) */
     double Kf_lorentz_N_per_A; /* per ampere: Lorentz on the magnets' (quarter) or total field */
     double Kf_stress_N_per_A;  /* per ampere: Maxwell stress (interaction of magnet and coil fields) */
     double L_H;             /* full device, active length only (frozen permeability, flux linkage) */

@@ -574,7 +574,12 @@ static void finish(const run_ctx *c, double psi_main, vc_fem_actuator_out *out)
     const vc_mesh_geom *g = &c->a->geom;
     out->force_N = c->I != 0.0 ? out->Kf_lorentz_N_per_A * c->I : 0.0;
     out->force_stress_N = c->I != 0.0 ? out->Kf_stress_N_per_A * c->I : 0.0;
-    out->Kf_N_per_A = c->I != 0.0 ? out->Kf_lorentz_N_per_A : 2.0 * c->N * c->l * out->B_gap_mean_T;
+    /* at 0 A the magnets' force per ampere on both bundles (Lorentz with J per ampere):
+     * 2 N l B_gap_mean_T over the upper bundle alone is the same only with the coil at the
+     * field's centre (coil.rest_offset moves it off, docs/fem.md "Rest position") */
+    out->Kf_N_per_A = c->I != 0.0 || isfinite(out->Kf_lorentz_N_per_A)
+                          ? out->Kf_lorentz_N_per_A
+                          : 2.0 * c->N * c->l * out->B_gap_mean_T;
     if (c->nk == 1) {
         out->key[0].x_center_m = 0.0;
         out->key[0].B_gap_mean_T = out->B_gap_mean_T;

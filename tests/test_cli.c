@@ -200,15 +200,19 @@ static void test_run_writes_outputs(void **state)
     assert_true(fabs(kf_fw - kf_fem) < 1e-9 * kf_fem);
     assert_true(fabs(kf_model - kf_fem) > 0.02 * kf_model);
     assert_true(cJSON_GetArraySize(cJSON_GetObjectItem(j, "transient")) >= 1);
-    /* Kf over the stroke peaks at rest with the value of the separate FEM solve, and the
-     * header carries its table for the compensation */
+    /* Kf over the stroke (x from rest, -8..8 mm) has at rest the value of the separate
+     * FEM solve and peaks at the field's centre, coil.rest_offset away; the header
+     * carries its table for the compensation */
     const cJSON *fs = cJSON_GetObjectItem(j, "fem_stroke");
     double kf_planar = vc_test_json_num(cJSON_GetObjectItem(j, "fem"), "Kf_planar_N_per_A");
-    assert_true(vc_test_reldiff(vc_test_json_num(fs, "Kf_max_N_per_A"), kf_planar) < 1e-3);
-    /* the plant's table is the stroke's Kf with the end effect along the key */
     const cJSON *p0 = cJSON_GetArrayItem(cJSON_GetObjectItem(fs, "points"), 8);
+    assert_true(fabs(vc_test_json_num(p0, "x_m")) < 1e-12);
+    assert_true(vc_test_reldiff(vc_test_json_num(p0, "Kf_N_per_A"), kf_planar) < 1e-3);
+    assert_true(vc_test_json_num(fs, "Kf_max_N_per_A") >= vc_test_json_num(p0, "Kf_N_per_A"));
+    /* the plant's table is the stroke's Kf with the end effect along the key */
     assert_true(vc_test_reldiff(vc_test_json_num(p0, "Kf_end_N_per_A"), kf_fem) < 1e-3);
-    assert_true(fabs(vc_test_json_num(fs, "x_max_m")) < 1e-9);
+    double off = vc_test_json_num(fs, "rest_offset_m");
+    assert_true(fabs(vc_test_json_num(fs, "x_max_m") + off) <= 0.5e-3 + 1e-9); /* 1 mm steps */
     char *hdr = NULL;
     snprintf(path, sizeof path, "%s/out/actuator_params.h", dir);
     assert_int_equal(vc_file_read_all(path, &hdr, NULL, &e), VC_OK);

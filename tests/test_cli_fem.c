@@ -20,6 +20,8 @@
 #include "testutil.h"
 
 #define DESIGN "data/designs/grand_key.ini"
+/* the coil at the field's centre at rest, where the quarter model holds it */
+#define CENTRED DESIGN " --set coil.rest_offset=0"
 
 static void test_mesh_command(void **state)
 {
@@ -75,7 +77,7 @@ static void test_fem_command(void **state)
 {
     (void)state;
     char *out, *err;
-    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --current 1A --json", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("fem " CENTRED " --current 1A --json", &out, &err), 0);
     cJSON *q = cJSON_Parse(out);
     assert_non_null(q);
     free(out);
@@ -94,7 +96,7 @@ static void test_fem_command(void **state)
                                     vc_test_json_num(q, "Kf_end_factor")) < 1e-12);
     assert_true(vc_test_json_num(q, "B_wall_mid_T") > 1.0 && vc_test_json_num(q, "B_iron_far_max_T") >= vc_test_json_num(q, "B_wall_mid_T"));
     assert_true(vc_test_json_num(q, "L_H") > 0 && vc_test_reldiff(vc_test_json_num(q, "L_H"), vc_test_json_num(q, "L_energy_H")) < 0.02);
-    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --current 1A --symmetry half --json", &out, &err), 0);
+    assert_int_equal(vc_test_vcoil_run("fem " CENTRED " --current 1A --symmetry half --json", &out, &err), 0);
     cJSON *h = cJSON_Parse(out);
     free(out);
     free(err);
@@ -102,8 +104,20 @@ static void test_fem_command(void **state)
     assert_true(vc_test_reldiff(vc_test_json_num(h, "B_gap_mean_T"), vc_test_json_num(q, "B_gap_mean_T")) < 0.01);
     cJSON_Delete(q);
     cJSON_Delete(h);
-    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --position 2mm", &out, &err), 1);
+    /* off the centre the quarter model asked for is refused; the design's quarter gives way
+     * to the half model, the coil at --position + coil.rest_offset from the centre */
+    assert_int_equal(vc_test_vcoil_run("fem " CENTRED " --position 2mm --symmetry quarter", &out, &err), 1);
     assert_non_null(strstr(err, "--symmetry half"));
+    free(out);
+    free(err);
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --set fem.size_scale=2 --position 2mm --json", &out,
+                                       &err), 0);
+    q = cJSON_Parse(out);
+    assert_string_equal(cJSON_GetObjectItem(q, "symmetry")->valuestring, "half");
+    assert_true(fabs(vc_test_json_num(q, "position_m") - 2e-3) < 1e-15);
+    assert_true(fabs(vc_test_json_num(q, "position_centre_m") -
+                     (2e-3 + vc_test_json_num(q, "rest_offset_m"))) < 1e-15);
+    cJSON_Delete(q);
     free(out);
     free(err);
     assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --set iron.material=nonexistent", &out, &err), 2);
@@ -186,19 +200,31 @@ static void test_fem_stroke(void **state)
     (void)state;
     char csv[128], args[512], *out, *err;
     snprintf(csv, sizeof csv, "/tmp/vctest_stroke_%ld.csv", (long)getpid());
+    /* x is from rest: -6..6 mm about the field's centre is -6..6 mm minus the offset (the
+     * shipped mesh: at fem.size_scale 2 the stress and Lorentz forces part by 0.7 % at one
+     * position of the 22 mm magnets) */
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --set fem.size_scale=2 --json", &out, &err), 0);
+    cJSON *q = cJSON_Parse(out);
+    double off = vc_test_json_num(q, "rest_offset_m");
+    cJSON_Delete(q);
+    free(out);
+    free(err);
     snprintf(args, sizeof args,
-             "fem " DESIGN " --set fem.size_scale=2 --stroke -6mm:6mm:9 --csv %s --json", csv);
+             "fem " DESIGN " --stroke %.17gmm:%.17gmm:9 --csv %s --json",
+             (-6e-3 - off) * 1e3, (6e-3 - off) * 1e3, csv);
     assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
     cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
     free(out);
     free(err);
+    assert_true(vc_test_json_num(j, "rest_offset_m") == off);
     const cJSON *pts = cJSON_GetObjectItem(j, "points");
     assert_int_equal(cJSON_GetArraySize(pts), 9);
     double kf[9];
     for (int i = 0; i < 9; i++) {
         const cJSON *pt = cJSON_GetArrayItem(pts, i);
-        assert_true(fabs(vc_test_json_num(pt, "x_m") - (-6e-3 + 1.5e-3 * i)) < 1e-12);
+        assert_true(fabs(vc_test_json_num(pt, "x_m") - (-6e-3 - off + 1.5e-3 * i)) < 1e-12);
+        assert_true(fabs(vc_test_json_num(pt, "x_centre_m") - (-6e-3 + 1.5e-3 * i)) < 1e-12);
         kf[i] = vc_test_json_num(pt, "Kf_N_per_A");
         assert_true(vc_test_reldiff(vc_test_json_num(pt, "F_N"), vc_test_json_num(pt, "F_stress_N")) < 5e-3);
     }
@@ -206,9 +232,12 @@ static void test_fem_stroke(void **state)
         assert_true(vc_test_reldiff(kf[i], kf[8 - i]) < 2e-3);
         assert_true(kf[i] < kf[i + 1]);
     }
-    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --set fem.size_scale=2 --json", &out, &err), 0);
-    cJSON *q = cJSON_Parse(out);
+    /* the centre (x = -offset from rest) in the design's quarter model */
+    snprintf(args, sizeof args, "fem " DESIGN " --position %.17gmm --json", -off * 1e3);
+    assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
+    q = cJSON_Parse(out);
     assert_non_null(q);
+    assert_string_equal(cJSON_GetObjectItem(q, "symmetry")->valuestring, "quarter");
     assert_true(vc_test_reldiff(vc_test_json_num(q, "Kf_planar_N_per_A"), kf[4]) < 1e-3);
     cJSON_Delete(q);
     free(out);

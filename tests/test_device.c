@@ -276,7 +276,12 @@ static void study_nominal(const char *design, const char *extra)
 {
     char dir[] = "/tmp/vctest_device_XXXXXX", cmd[1200], csv[400];
     assert_non_null(mkdtemp(dir));
-    const char *at = "--set coil.temperature=20degC";
+    /* the flat coil at the field's centre: the study's Bl is the magnets' at 0 A, the
+     * plant's the design current's, the same only where the quarter model superposes the
+     * coil (off the centre the half model's coupled solve differs by ~4e-4: docs/fem.md,
+     * "Rest position") */
+    const char *at = strcmp(design, FLAT) == 0 ? "--set coil.temperature=20degC --set coil.rest_offset=0"
+                                               : "--set coil.temperature=20degC";
     snprintf(cmd, sizeof cmd, "fem %s %s --current design --json", design, at);
     cJSON *f = json_of(cmd);
     int round = cJSON_GetObjectItem(f, "kind") != NULL;

@@ -187,6 +187,15 @@ static vc_status mesh_geom_centre(const vc_design *d, double position_m, int sym
     return st == VC_OK ? mesh_size_check(d, g, err) : st;
 }
 
+/* A position from rest as the mesh takes it, from the field's centre; within a
+ * picometre of the centre it is the centre (a position given as -offset in mm text
+ * lands there only to rounding), where the quarter model holds the coil. */
+static double from_centre(double position_m, double offset_m)
+{
+    double x = position_m + offset_m;
+    return fabs(x) < 1e-12 ? 0.0 : x;
+}
+
 vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetry,
                               vc_mesh_geom *g, vc_error *err)
 {
@@ -194,7 +203,7 @@ vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetr
      * "Rest position") */
     double off;
     vc_status st = vc_device_rest_offset(d, &off, err);
-    return st == VC_OK ? mesh_geom_centre(d, position_m + off, symmetry, g, err) : st;
+    return st == VC_OK ? mesh_geom_centre(d, from_centre(position_m, off), symmetry, g, err) : st;
 }
 
 void vc_device_mesh_opts(const vc_design *d, vc_mesh_opts *mo)
@@ -287,12 +296,13 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
     in.current_A = i;
     vc_fem_actuator_out out;
     vc_status st;
-    int sym = vc_device_fem_symmetry(&dev->d, -1, x_m + s->rest_offset_m, i);
+    double xc = from_centre(x_m, s->rest_offset_m);
+    int sym = vc_device_fem_symmetry(&dev->d, -1, xc, i);
     if (s->act && x_m == 0 && sym == (int)s->in.geom.symmetry) {
         st = vc_fem_actuator_resolve(s->act, &in, &out, NULL, NULL, err);
     } else {
         vc_fem_actuator *own = NULL;
-        st = mesh_geom_centre(&dev->d, x_m + s->rest_offset_m, sym, &in.geom, err);
+        st = mesh_geom_centre(&dev->d, xc, sym, &in.geom, err);
         if (st == VC_OK)
             st = vc_fem_actuator_solve(&in, &out, &own, NULL, NULL, err);
         vc_fem_actuator_free(&own);
