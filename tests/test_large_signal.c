@@ -114,14 +114,16 @@ static void test_round_reluctance(void **state)
     vc_design_free(&df);
 }
 
-/* The flat kind (grand_key, mirror-symmetric in y): Kf(x) and Le(x) over -+5 mm are
+/* The flat kind (grand_key, mirror-symmetric in y, the coil at the field's centre at
+ * rest: coil.rest_offset = 0): Kf(x) and Le(x) over -+5 mm are
  * even, so the symmetry point is within 0.02 mm of 0 and X_Bl -+ alike; Le(x) is
  * the incremental, below the secant; the current sweep's odd part F(i)/i is the
  * magnets' Kf within 0.5 % (armature reaction) and its Le(i) equal at -+i. */
 static void test_flat(void **state)
 {
     (void)state;
-    vc_design_file *df = load("data/designs/grand_key.ini", NULL, 0);
+    const char *centred[] = {"coil.rest_offset=0"};
+    vc_design_file *df = load("data/designs/grand_key.ini", centred, 1);
     vc_app_stroke_opts so;
     memset(&so, 0, sizeof so);
     vc_app_fem_opts_default(&so.fem);

@@ -491,8 +491,8 @@ static void test_layout(void **state)
 
 /* The geometry of the shipped design: the bundle, window and clearance as the
  * file gives them, D = (14 - 2.1 - 2) / 2 = 4.95 mm from the key width, and the
- * auto outer radius 5 times the larger half-extent (21.5 mm: the iron's half
- * height beats the 19 mm half-width); with fem.keys = 3 the half-width,
+ * auto outer radius 5 times the larger half-extent (iron.height / 2, 23.5 mm: the
+ * iron's half height beats the 19 mm half-width); with fem.keys = 3 the half-width,
  * 19 + 9.05 mm, wins. An explicit radius is kept; a key too narrow for the
  * coil is refused. */
 static void test_geom_from_design(void **state)
@@ -506,7 +506,8 @@ static void test_geom_from_design(void **state)
     assert_true(fabs(g.coil_height - 19.8e-3) < 1e-15 && fabs(g.coil_thickness - 2.1e-3) < 1e-15);
     assert_true(fabs(g.magnet_thickness - 4.95e-3) < 1e-12);
     assert_true(fabs(g.iron_thickness - 12e-3) < 1e-15 && g.symmetry == VC_SYM_QUARTER);
-    assert_true(fabs(g.outer_radius - 5 * 21.5e-3) < 1e-12);
+    assert_true(df->d.iron.height_m / 2 > 19e-3);
+    assert_true(fabs(g.outer_radius - 5 * df->d.iron.height_m / 2) < 1e-12);
     assert_int_equal(g.outer_circle, 1); /* fem.outer = open */
     df->d.fem.outer = VC_OUTER_BOX;
     assert_int_equal(vc_mesh_geom_from_design(&df->d, 0.0, -1, &g, &err), VC_OK);

@@ -376,7 +376,9 @@ static void test_transient_design_kfx(void **state)
     cJSON_Delete(j);
     free(out);
     free(err);
-    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --json", &out, &err), 0);
+    /* the device's Kf: the FEM at rest with the design current (at 0 A the half model's
+     * Kf, off the field's centre, differs by ~4e-4: the coil's own field in the iron) */
+    assert_int_equal(vc_test_vcoil_run("fem " DESIGN " --current design --json", &out, &err), 0);
     j = cJSON_Parse(out);
     assert_non_null(j);
     double kf = vc_test_json_num(j, "Kf_N_per_A");

@@ -178,6 +178,10 @@ static vc_status st_size(const vc_design_file *df, const vc_app_run_opts *o, vc_
         return st;
     /* the later stages read the file back, as any other tool would */
     st = vc_design_load_data(r->sized_path, NULL, 0, df->d.files.data, &r->sized, err);
+    /* coil.rest_offset = auto reads optim.profiles, which name files from the input's
+     * folder (or the working directory for --set), not from DIR: the input's offset */
+    if (st == VC_OK && isnan(r->sized->d.coil.rest_offset_m))
+        st = vc_device_rest_offset(&df->d, &r->sized->d.coil.rest_offset_m, err);
     if (st == VC_OK)
         TEXT(o, "  the FEM, stroke, transient and firmware stages run on %s\n", r->sized_path);
     return st;
