@@ -96,8 +96,8 @@ void vc_mesh_geom_default(vc_mesh_geom *g);
  * (h_b, l_b as src/actuator sizes them), the magnet thickness D that fills the
  * key width, iron, fem.* mesh sizes and keys. position_m: coil displacement
  * along +y from the field's centre (not from rest: src/device/device.h
- * vc_device_mesh_geom adds coil.rest_offset); symmetry: a vc_symmetry, or -1 for the design's fem.symmetry. The
- * outer radius, when fem.outer_radius is auto, is 5 times the larger half-extent
+ * vc_device_mesh_geom adds coil.rest_offset); symmetry: a vc_symmetry, or -1 for
+ * the design's fem.symmetry. The outer radius, when fem.outer_radius is auto, is 5 times the larger half-extent
  * of the device's layout (vc_mesh_layout_build). VC_ERR_INPUT when the design's
  * coil cannot be evaluated. */
 vc_status vc_mesh_geom_from_design(const vc_design *d, double position_m, int symmetry,

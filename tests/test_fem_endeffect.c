@@ -16,6 +16,11 @@
 
 static const double PI = 3.14159265358979323846;
 
+/* grand_key with the 20 mm magnets (and 43 mm iron) the references were made for: the
+ * closed form below and issue 24's 3-D model (grand_key.ini has 22 mm since issue 22,
+ * docs/fem.md "Rest position"), then the test's own settings. */
+static const char *const REF[2] = {"magnet.height=20mm", "iron.height=43mm"};
+
 static void solve(const char *const *sets, int n, vc_fem_actuator_out *o)
 {
     vc_design_file *df = NULL;
@@ -25,7 +30,11 @@ static void solve(const char *const *sets, int n, vc_fem_actuator_out *o)
     vc_fem_design_opts_default(&fo);
     vc_fem_actuator_in in;
     char iron[512];
-    if (vc_design_load("data/designs/grand_key.ini", sets, n, &df, &err) != VC_OK ||
+    const char *all[8] = {REF[0], REF[1]};
+    assert_true(n <= 6);
+    for (int k = 0; k < n; k++)
+        all[2 + k] = sets[k];
+    if (vc_design_load("data/designs/grand_key.ini", all, n + 2, &df, &err) != VC_OK ||
         vc_fem_actuator_in_from_design(&df->d, &fo, &in, iron, sizeof iron, &err) != VC_OK ||
         vc_fem_actuator_solve(&in, o, NULL, NULL, NULL, &err) != VC_OK)
         fail_msg("grand_key: %s", err.msg);
@@ -171,7 +180,7 @@ static void test_displaced_even(void **state)
     vc_design_file *df = NULL;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err) != VC_OK)
+    if (vc_design_load("data/designs/grand_key.ini", REF, 2, &df, &err) != VC_OK)
         fail_msg("grand_key: %s", err.msg);
     double kf[3], fac[3];
     const double xs[3] = {-6e-3, 6e-3, 0.0};

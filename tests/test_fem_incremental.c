@@ -203,12 +203,14 @@ static void test_mu_r_is_a_linear_table(void **state)
  * magnets' field, so dpsi/di at the current comes from the half model's coupled solve
  * (SPEC: L_incremental_H at the solve's --current): it equals the half model's at the
  * same current, and differs from the quarter's at 0 A (2 mm iron, 0.954 A: the
- * current's own field moves the operating point by 1.6e-4 of L). */
+ * current's own field moves the operating point by 3.7e-5 of L with the 22 mm magnets,
+ * 1.6e-4 with 20 mm; the same mesh, so not noise). */
 static void test_quarter_at_current(void **state)
 {
     (void)state;
-    const char *sets[] = {"iron.thickness=2mm"};
-    vc_design_file *df = load("data/designs/grand_key.ini", sets, 1);
+    /* the coil at the field's centre, where the quarter model holds it */
+    const char *sets[] = {"iron.thickness=2mm", "coil.rest_offset=0"};
+    vc_design_file *df = load("data/designs/grand_key.ini", sets, 2);
     vc_app_fem_opts o;
     vc_app_fem_opts_default(&o);
     vc_app_fem_result *q = malloc(sizeof *q), *h = malloc(sizeof *h), *z = malloc(sizeof *z);
@@ -228,7 +230,7 @@ static void test_quarter_at_current(void **state)
            q->out.L_incremental_H * 1e3, h->out.L_incremental_H * 1e3, z->out.L_incremental_H * 1e3);
     assert_int_equal((int)q->in.geom.symmetry, (int)VC_SYM_QUARTER);
     assert_true(fabs(q->out.L_incremental_H / h->out.L_incremental_H - 1) < 1e-12);
-    assert_true(fabs(q->out.L_incremental_H / z->out.L_incremental_H - 1) > 5e-5);
+    assert_true(fabs(q->out.L_incremental_H / z->out.L_incremental_H - 1) > 1e-5);
     assert_true(fabs(q->out.L_incremental_total_H - q->out.L_incremental_H - q->out.L_end_H) < 1e-15);
     free(q);
     free(h);

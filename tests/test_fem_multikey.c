@@ -231,8 +231,9 @@ static double mesh_half_size(const char *set)
 {
     char *path = vc_test_tmpfile("", ".msh");
     char cmd[1024], *out = NULL, *errs = NULL;
-    snprintf(cmd, sizeof cmd, "mesh data/designs/grand_key.ini --set fem.size_scale=3 %s -o %s",
-             set, path);
+    /* the coil at the field's centre: at its rest offset it reaches above the iron */
+    snprintf(cmd, sizeof cmd, "mesh data/designs/grand_key.ini --set fem.size_scale=3 "
+             "--set coil.rest_offset=0 %s -o %s", set, path);
     if (vc_test_vcoil_run(cmd, &out, &errs) != 0)
         fail_msg("vcoil %s: %s", cmd, errs);
     int want = strstr(set, "=9") != NULL;
@@ -271,13 +272,15 @@ static void test_design_key(void **state)
     const char *set9 = "fem.keys=9";
     assert_int_equal(vc_design_load("data/designs/grand_key.ini", NULL, 0, &df, &err), VC_OK);
     assert_int_equal(df->d.fem.keys, 1);
+    double half_h = df->d.iron.height_m / 2;
     vc_design_free(&df);
     assert_int_equal(vc_design_load("data/designs/grand_key.ini", &set9, 1, &df, &err), VC_OK);
     assert_int_equal(df->d.fem.keys, 9);
     vc_design_free(&df);
     double r1 = mesh_half_size("--set fem.keys=1"), r9 = mesh_half_size("--set fem.keys=9");
     printf("# far box half-size %.6g m at 1 key, %.6g m at 9\n", r1, r9);
-    assert_true(fabs(r1 - 5 * 21.5e-3) < 1e-9); /* one key: the height (43 mm / 2) dominates */
+    assert_true(half_h > 19e-3);
+    assert_true(fabs(r1 - 5 * half_h) < 1e-9); /* one key: the height (iron.height / 2) dominates */
     assert_true(fabs(r9 - 5 * (19e-3 + 4 * 9.05e-3)) < 1e-9);
 }
 

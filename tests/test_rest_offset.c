@@ -13,11 +13,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cjson/cJSON.h>
 #include <cmocka.h>
 #include <gsl/gsl_errno.h>
 
 #include "app/app.h"
 #include "device/device.h"
+#include "testutil.h"
 
 #define D "data/designs/grand_key.ini"
 
@@ -194,6 +196,35 @@ static void test_fig16(void **state)
     vc_design_free(&df);
 }
 
+/* `vcoil fem D --stroke travel:3` sweeps the profiles' own travel (from rest): its ends
+ * are the travel's, read here independently, and both lose 4-8 % (the reconstruction);
+ * a bad step count is a usage error. */
+static void test_cli_travel(void **state)
+{
+    (void)state;
+    vc_design_file *df = load(D, NULL, 0);
+    double lo, hi;
+    travel(df, &lo, &hi);
+    vc_design_free(&df);
+    char *out = NULL, *err = NULL;
+    assert_int_equal(vc_test_vcoil_run("fem " D " --stroke travel:3 --current 0.5 --json", &out, &err), 0);
+    cJSON *j = cJSON_Parse(out);
+    assert_non_null(j);
+    cJSON *pts = cJSON_GetObjectItem(j, "points");
+    assert_int_equal(cJSON_GetArraySize(pts), 3);
+    assert_true(fabs(vc_test_json_num(cJSON_GetArrayItem(pts, 0), "x_m") - lo) < 1e-15);
+    assert_true(fabs(vc_test_json_num(cJSON_GetArrayItem(pts, 2), "x_m") - hi) < 1e-15);
+    double l0 = vc_test_json_num(j, "loss_x_min"), l1 = vc_test_json_num(j, "loss_x_max");
+    assert_true(l0 >= 0.04 && l0 <= 0.08 && l1 >= 0.04 && l1 <= 0.08);
+    cJSON_Delete(j);
+    free(out);
+    free(err);
+    assert_int_equal(vc_test_vcoil_run("fem " D " --stroke travel:1", &out, &err), 1);
+    assert_non_null(strstr(err, "travel[:STEPS]"));
+    free(out);
+    free(err);
+}
+
 /* A quarter model asked for explicitly where the coil is off the field's centre is a
  * usage error naming --symmetry; the design's quarter (symmetry -1) becomes the half. */
 static void test_quarter(void **state)
@@ -226,7 +257,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_key),      cmocka_unit_test(test_auto),
         cmocka_unit_test(test_one_place), cmocka_unit_test(test_fig16),
-        cmocka_unit_test(test_quarter),
+        cmocka_unit_test(test_quarter), cmocka_unit_test(test_cli_travel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

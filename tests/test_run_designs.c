@@ -81,11 +81,26 @@ static void run_design(const char *design)
     assert_true(vc_test_json_num(wire, "N_turns") == df->d.coil.turns);
     cJSON *fem = cJSON_GetObjectItem(j, "fem");
     assert_true(vc_test_json_num(fem, "N_turns") == df->d.coil.turns);
-    /* the FEM of the written design at its design current against the sizing's
-     * magnets-only Kf: the coil's own field shifts it by under 0.2 % (measured 1e-4) */
-    double kf_w = vc_test_json_num(fem, "Kf_planar_N_per_A"), kf_s = vc_test_json_num(fs, "Kf_N_per_A");
-    printf("#   Kf: sizing %.5g N/A, the written design's FEM %.5g N/A\n", kf_s, kf_w);
+    /* the FEM of the written design at its design current, with the coil at the field's
+     * centre (the run's FEM stage solves at rest, coil.rest_offset from it; the half
+     * model as there), against the
+     * sizing's magnets-only Kf there: the coil's own field shifts it by under 0.2 %
+     * (measured 1e-4) */
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "fem %s/design.sized.ini --set fem.size_scale=2 --current design "
+             "--symmetry half --set coil.rest_offset=0 --json", dir);
+    char *fout = NULL, *ferr = NULL;
+    assert_int_equal(vc_test_vcoil_run(cmd, &fout, &ferr), 0);
+    cJSON *fc = cJSON_Parse(fout);
+    assert_non_null(fc);
+    assert_true(vc_test_json_num(fc, "position_centre_m") == 0.0);
+    double kf_w = vc_test_json_num(fc, "Kf_planar_N_per_A"), kf_s = vc_test_json_num(fs, "Kf_N_per_A");
+    printf("#   Kf: sizing %.5g N/A, the written design's FEM at the centre %.5g N/A (at rest %.5g)\n",
+           kf_s, kf_w, vc_test_json_num(fem, "Kf_planar_N_per_A"));
     assert_true(vc_test_reldiff(kf_w, kf_s) < 2e-3);
+    cJSON_Delete(fc);
+    free(fout);
+    free(ferr);
     /* the transient's plant L is the FEM's incremental L with the end turns */
     assert_true(vc_test_json_num(fem, "L_incremental_total_H") > vc_test_json_num(fem, "L_incremental_H"));
     cJSON_Delete(j);

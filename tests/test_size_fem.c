@@ -253,7 +253,7 @@ static void test_ideal_tends_to_analytic(void **state)
     done(&fx);
 }
 
-/* The iron choice on the shipped design (12 mm iron, 20 mm magnets): the
+/* The iron choice on the shipped design (12 mm iron, 22 mm magnets): the
  * thinnest wall within 2 % of ideal iron's gap field at the same geometry.
  * Checked independently: a fresh engine with ideal iron and one with the
  * chosen wall 3 % thinner re-solve the optimum; the thinner wall falls below
@@ -271,7 +271,8 @@ static void test_iron_choice(void **state)
     assert_true(r->iron_field_ratio >= 0.98 - 1e-9);
     assert_true(r->iron_thickness_m < 12e-3); /* 12 mm is more than 2 % needs */
     /* mass: two walls of t x iron.height x l at 7870 kg/m3 */
-    assert_true(vc_test_reldiff(r->iron_mass_kg, 2 * r->iron_thickness_m * 0.043 * 0.1 * 7870) < 1e-12);
+    assert_true(vc_test_reldiff(r->iron_mass_kg, 2 * r->iron_thickness_m * fx.df->d.iron.height_m * 0.1 *
+                                                     7870) < 1e-12);
     double h = r->fem.h_b_m, l = r->fem.l_b_m, c[3];
     for (int k = 0; k < 3; k++) {
         char t[64];

@@ -30,10 +30,11 @@
 static void inputs(vc_design_file **df, vc_fem_actuator_in *in, char *iron, size_t n, double pos,
                    int sym)
 {
-    const char *sets[] = {"fem.size_scale=2"};
+    /* the coil at the field's centre at rest (the quarter model's, the study's mirrors) */
+    const char *sets[] = {"fem.size_scale=2", "coil.rest_offset=0"};
     vc_error err;
     vc_error_clear(&err);
-    if (vc_design_load("data/designs/grand_key.ini", sets, 1, df, &err) != VC_OK)
+    if (vc_design_load("data/designs/grand_key.ini", sets, 2, df, &err) != VC_OK)
         fail_msg("%s", err.msg);
     const vc_design *d = &(*df)->d;
     vc_actuator_params p;
@@ -228,8 +229,8 @@ static void test_start(void **state)
     vc_error err;
     vc_error_clear(&err);
     assert_int_equal(vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err), VC_OK);
-    const char *sets[] = {"fem.size_scale=2", "coil.clearance=1.1 mm"};
-    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, 2, &df2, &err), VC_OK);
+    const char *sets[] = {"fem.size_scale=2", "coil.clearance=1.1 mm", "coil.rest_offset=0"};
+    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, 3, &df2, &err), VC_OK);
     vc_actuator_params p;
     vc_actuator a;
     double hb, lb;

@@ -10,7 +10,7 @@
 
 static const char USAGE[] =
     "usage: vcoil fem DESIGN [--symmetry quarter|half|full] [--current A|design] [--position X]\n"
-    "                 [--vtk F.vtu] [--plot F.png] [--sweep S.K=A:B:N | --stroke A:B:N]\n"
+    "                 [--vtk F.vtu] [--plot F.png] [--sweep S.K=A:B:N | --stroke A:B:N|travel[:N]]\n"
     "                 [--csv F.csv]\n"
     "                 [--set S.K=V]... [--json]\n"
     "One nonlinear magnetostatic solve (A_z, first-order triangles, Newton with CHOLMOD):\n"
@@ -24,7 +24,8 @@ static const char USAGE[] =
     "--sweep K=A:B:N  one solve per value of a design key, e.g. iron.thickness=4mm:20mm:9\n"
     "               (the mesh-independent iron figures show where the iron saturates; the\n"
     "               values on --jobs N threads, the same bytes for any N)\n"
-    "--stroke A:B:N  Kf(x): N solves with the coil from A to B from rest (half model, the\n"
+    "--stroke A:B:N  Kf(x): N solves with the coil from A to B from rest (travel[:N]: over\n"
+    "               the profiles' travel, optim.profiles' least to largest x_m; half model, the\n"
     "               design current unless --current): force, Kf, the loss at the ends and\n"
     "               the 82 % stroke limit (paper Fig. 16), x_c the position from the field's\n"
     "               centre; --csv writes x_m,i_A,F_N (x_m from rest) for\n"
@@ -194,6 +195,23 @@ static int do_current(const char *design, const vc_cli_common *c, const fem_opts
     return rc;
 }
 
+/* --stroke travel[:N]: N steps (11 without) over the profiles' travel, read once the
+ * design is loaded; 1 when spec is not of that form, -1 when N is bad. */
+static int parse_travel(const char *spec, int *n)
+{
+    if (strncmp(spec, "travel", 6) != 0 || (spec[6] && spec[6] != ':'))
+        return 1;
+    *n = 11;
+    if (!spec[6])
+        return 0;
+    char *end;
+    long k = strtol(spec + 7, &end, 10);
+    if (*end || end == spec + 7 || k < 2 || k > 200)
+        return -1;
+    *n = (int)k;
+    return 0;
+}
+
 static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts *o)
 {
     vc_app_stroke_opts so = {o->fem, 0, 0, 0, o->csv, o->fem.plot, 0, 0, 0};
@@ -201,9 +219,10 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
     so.zero_current = o->have_current && !o->fem.current_design && o->fem.current_A == 0;
     so.jobs = o->jobs;
     so.remesh = o->remesh;
-    if (parse_stroke(o->stroke, &so.x_from_m, &so.x_to_m, &so.steps) != 0)
-        return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths, FROM < TO, 2..200 steps)",
-                            o->stroke);
+    int travel = parse_travel(o->stroke, &so.steps);
+    if (travel < 0 || (travel && parse_stroke(o->stroke, &so.x_from_m, &so.x_to_m, &so.steps) != 0))
+        return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths from rest, FROM < TO, "
+                            "2..200 steps) nor travel[:STEPS]", o->stroke);
     if (o->fem.vtk)
         return vc_cli_usage("--vtk writes one solve's field: not with --stroke");
     if (o->fem.symmetry == (int)VC_SYM_QUARTER)
@@ -212,6 +231,18 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
+    if (travel == 0) { /* the profiles' own travel, from rest */
+        vc_error et;
+        vc_error_clear(&et);
+        vc_status ts = vc_device_travel(&df->d, &so.x_from_m, &so.x_to_m, &et);
+        if (ts == VC_OK && !(so.x_to_m > so.x_from_m))
+            ts = vc_error_set(&et, VC_ERR_INPUT, NULL, 0, "--stroke travel: optim.profiles do not move "
+                              "the coil (%.4g..%.4g mm)", so.x_from_m * 1e3, so.x_to_m * 1e3);
+        if (ts != VC_OK) {
+            vc_design_free(&df);
+            return vc_cli_fail_design(&et, design);
+        }
+    }
     vc_error ek; /* the kind's FEM: the planar one, else the axisymmetric (device.h) */
     if (vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK) {
         rc = round_stroke(design, c, &so, df);

@@ -97,6 +97,9 @@ void vc_device_analytic(const vc_device *dev, double *kf_N_per_A, double *l_H);
  * centred in the field; round kind: 0). The one resolver of the offset, for the sizing
  * too; VC_ERR_INPUT when a profile cannot be read. */
 vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *err);
+/* The profiles' travel: the least and the largest x_m over optim.profiles (from rest;
+ * both 0 without a profile). VC_ERR_INPUT when a profile cannot be read. */
+vc_status vc_device_travel(const vc_design *d, double *lo_m, double *hi_m, vc_error *err);
 
 /* The FEM handle: Kf, L and the force with the coil at x_m from rest carrying i_A
  * (design current when use_design_current), without re-deriving the design (the flat

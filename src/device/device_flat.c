@@ -11,9 +11,7 @@
 
 _Static_assert(VC_MESH_MAX_KEYS_DESIGN == VC_MESH_MAX_KEYS, "fem.keys range != mesh limit");
 
-/* The profiles' travel: the least and the largest x_m over optim.profiles (the
- * displacement from rest, positive as the key goes down; profiles.h). */
-static vc_status design_travel(const vc_design *d, double *lo, double *hi, vc_error *err)
+vc_status vc_device_travel(const vc_design *d, double *lo, double *hi, vc_error *err)
 {
     char list[VC_DESIGN_STR];
     snprintf(list, sizeof list, "%s", d->optim.profiles);
@@ -57,9 +55,12 @@ vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *
     /* auto: the travel's middle at the field's centre, so both ends lose alike
      * (paper Fig. 16: "about 6 %" at the maximal and the minimal key positions) */
     double lo, hi;
-    vc_status st = design_travel(d, &lo, &hi, err);
+    vc_status st = vc_device_travel(d, &lo, &hi, err);
     if (st == VC_OK)
         *offset_m = -(lo + hi) / 2;
+    else /* say why a profile is read where none is asked for */
+        vc_error_prefix(err, "coil.rest_offset = auto (the middle of optim.profiles' travel; "
+                        "give it to do without): ");
     return st;
 }
 
@@ -68,7 +69,7 @@ vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *
 static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err)
 {
     double lo, hi, off;
-    vc_status st = design_travel(d, &lo, &hi, err);
+    vc_status st = vc_device_travel(d, &lo, &hi, err);
     if (st == VC_OK)
         st = vc_device_rest_offset(d, &off, err);
     if (st == VC_OK)
@@ -274,6 +275,8 @@ typedef struct {
     char iron[VC_PATH_MAX];
     vc_fem_actuator *act;  /* its mesh and engines */
     double rest_offset_m;  /* the rest position from the field's centre (vc_device_rest_offset) */
+    int have_offset;       /* rest_offset_m resolved (at build with the FEM, else at the
+                              first solve: a device without the FEM reads no profile) */
 } flat_state;
 
 /* One FEM solve at (x, i): on the rest mesh when the geometry is the rest one (the
@@ -295,7 +298,10 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
     in.iron_path = s->iron;
     in.current_A = i;
     vc_fem_actuator_out out;
-    vc_status st;
+    vc_status st = VC_OK;
+    if (!s->have_offset && (st = vc_device_rest_offset(&dev->d, &s->rest_offset_m, err)) != VC_OK)
+        return st;
+    s->have_offset = 1;
     double xc = from_centre(x_m, s->rest_offset_m);
     int sym = vc_device_fem_symmetry(&dev->d, -1, xc, i);
     if (s->act && x_m == 0 && sym == (int)s->in.geom.symmetry) {
@@ -350,11 +356,15 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
                         dev->o.fem ? " (--l-analytic)" : " (no FEM ran)");
     vc_device_fem_inputs(d, a, &s->in, s->iron, sizeof s->iron);
     s->in.current_A = a->i_design_A;
-    if ((st = vc_device_rest_offset(d, &s->rest_offset_m, err)) != VC_OK || !dev->o.fem)
+    if (!dev->o.fem)
+        return VC_OK;
+    if ((st = vc_device_rest_offset(d, &s->rest_offset_m, err)) != VC_OK)
         return st;
+    s->have_offset = 1;
     /* the FEM at rest with the design current (what `vcoil run`'s FEM stage solves) */
-    int sym = vc_device_fem_symmetry(d, -1, s->rest_offset_m, a->i_design_A);
-    if ((st = mesh_geom_centre(d, s->rest_offset_m, sym, &s->in.geom, err)) != VC_OK)
+    double x0 = from_centre(0, s->rest_offset_m);
+    int sym = vc_device_fem_symmetry(d, -1, x0, a->i_design_A);
+    if ((st = mesh_geom_centre(d, x0, sym, &s->in.geom, err)) != VC_OK)
         return st;
     vc_fem_actuator_out out;
     if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK ||
