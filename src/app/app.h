@@ -243,7 +243,8 @@ void vc_app_profile_check_free(vc_app_profile_check_result *r);
 typedef struct {
     const char *out, *vtk; /* Gmsh file to write; VTK too (NULL: none) */
     int symmetry;          /* vc_symmetry, -1: fem.symmetry */
-    double position_m;     /* coil displacement along +y */
+    double position_m;     /* coil displacement from rest along +y (the mesh's position is
+                              it + coil.rest_offset, from the field's centre) */
 } vc_app_mesh_opts;
 
 typedef struct {
@@ -266,7 +267,9 @@ typedef struct {
     int symmetry;       /* vc_symmetry, -1: fem.symmetry */
     double current_A;   /* through the coil's turns */
     int current_design; /* 1: the current at coil.j_design instead */
-    double position_m;  /* coil displacement along +y (half and full models) */
+    double position_m;  /* the coil's displacement from rest, positive as the key goes down
+                           (the profiles' x_m); it sits at position_m + coil.rest_offset from
+                           the field's centre (device.h vc_device_rest_offset) */
     const char *vtk, *plot; /* files to write, NULL: none */
     vc_log_fn log;      /* progress (may be NULL) */
     void *log_user;
@@ -282,6 +285,9 @@ typedef struct {
     double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
     double magnet_T_K;          /* magnet.temperature (Br and the knee taken there) */
     double hcj_A_per_m;         /* the knee HcJ at magnet_T_K; 0: magnet.hcj none */
+    double position_m;          /* the solve's coil position from rest (opts.position_m) */
+    double rest_offset_m;       /* the rest position from the field's centre: the coil is at
+                                   position_m + rest_offset_m from it (in.geom.position) */
 } vc_app_fem_result;
 
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
@@ -337,6 +343,9 @@ typedef struct {
     vc_app_klippel klippel;
     double Kf_end_N_per_A[VC_APP_STROKE_MAX]; /* Kf with the end effect along the key (the
                                                  plant's; Kf_N_per_A times Kf_end_factor) */
+    /* x_m is the displacement from rest (the profiles' convention, the plant's Kf(x));
+     * the coil is at x_centre_m = x_m + rest_offset_m from the field's centre */
+    double x_centre_m[VC_APP_STROKE_MAX], rest_offset_m;
 } vc_app_stroke_result;
 
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
@@ -473,7 +482,12 @@ cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
 /* ---- fem --sweep: one solve per value of a design key ---- */
 
-enum { VC_APP_FEM_SWEEP_COLS = 10 };
+enum { VC_APP_FEM_SWEEP_COLS = 11 };
+/* The iron-thickness root search (docs/fem.md, "Iron thickness"): converged when the
+ * bracket is below 0.01 mm (above the mesh's noise in the ratio, ~1e-4 of the field
+ * over a slope of ~0.02 per mm near 95 %), at most 40 iterations. */
+#define VC_APP_IRON_XTOL_M 1e-5
+enum { VC_APP_IRON_MAX_ITER = 40 };
 
 typedef struct {
     vc_app_fem_opts fem;
@@ -488,16 +502,21 @@ typedef struct {
     int n;        /* points solved (all of them on success) */
     double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
                      B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
-                     newton_iterations, triangles */
+                     newton_iterations, triangles, iron_mass_kg (the two walls per key) */
     /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
-     * ideal iron at the thickest wall: ideal iron's field hardly depends on it) */
+     * ideal iron at the design's own wall t_ideal_m: ideal iron's field hardly depends
+     * on it, and not on the grid) */
     int have_ideal;
-    double B_ideal_T;
-    double t_ratio_m[3];  /* the thinnest wall reaching 90 / 95 / 98 % of it (linear
-                             between the points; NAN: not within the sweep) */
+    double B_ideal_T, t_ideal_m;
+    double t_ratio_m[3];  /* the wall reaching 90 / 95 / 98 % of it: a root search on the
+                             FEM bracketed by the sweep's thinnest crossing (NAN: the sweep
+                             does not bracket it, ratio_ending says which way) */
+    double mass_ratio_kg[3]; /* the iron per key at that wall */
+    int ratio_solves[3];     /* FEM solves of each search */
+    char ratio_ending[3][120]; /* how each search ended */
 } vc_app_fem_sweep_result;
 
-/* df is varied in memory (the swept key is left at its last value). */
+/* df is varied in memory (the swept key is left changed). */
 vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
                            vc_app_fem_sweep_result *r, vc_error *err);
 /* The table's header and the r->n rows solved (also after a failure). */
