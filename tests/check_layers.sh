@@ -12,6 +12,7 @@ cd "$ROOT" || exit 2
 # rank module folder
 TABLE='0 core src/core
 0 firmware src/firmware
+1 plot src/plot
 1 actuator src/actuator
 1 profiles profiles
 2 mesh mesh

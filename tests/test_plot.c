@@ -16,7 +16,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "core/fileio.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 #include "testutil.h"
 
 /* Width and height from the PNG IHDR chunk (big-endian at bytes 16..23). */

@@ -10,7 +10,7 @@
 #include "app/size_fem.h"
 #include "core/consts.h"
 #include "core/csv.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 #include "core/units.h"
 
 void vc_app_fem_opts_default(vc_app_fem_opts *o)

@@ -16,7 +16,7 @@
 #include "core/guard.h"
 #include "core/csv.h"
 #include "core/fileio.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 
 static void display(const vc_fit_param *p, double *scale, const char **unit)
 {

@@ -10,7 +10,7 @@
 
 #include "app/app.h"
 #include "app/haptic.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 #include "core/clock.h"
 #include "core/csv.h"
 

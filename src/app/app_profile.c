@@ -9,7 +9,7 @@
 
 #include "app/app.h"
 #include "core/consts.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 
 #define PAPER_R_OHM 10.78
 #define PAPER_KF_N_PER_A 32.7

@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "app/app.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 #include "core/csv.h"
 
 vc_status vc_app_round_plot_map(const vc_fem_round_map *map, const char *path, const char *title,

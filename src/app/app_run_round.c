@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "app/app.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 #include "core/fileio.h"
 
 #define TEXT(o, ...) ((o)->text ? fprintf((o)->text, __VA_ARGS__) : 0)

@@ -12,7 +12,7 @@
 #include "core/consts.h"
 #include "core/csv.h"
 #include "core/fileio.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 #include "core/units.h"
 
 /* Everything loaded for one sizing session. */

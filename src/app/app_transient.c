@@ -11,7 +11,7 @@
 #include "core/clock.h"
 #include "core/csv.h"
 #include "core/fileio.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 
 /* Wall time of vc_fw_update on this machine: the recorded trace replayed `reps` times
  * through a fresh loop (CLOCK_MONOTONIC around each update). The worst case is the

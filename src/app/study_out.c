@@ -10,7 +10,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "app/plot.h"
+#include "plot/plot.h"
 #include "app/study_int.h"
 #include "core/fileio.h"
 

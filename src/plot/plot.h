@@ -1,8 +1,8 @@
 /* plot.h - figures through PLplot's cairo driver (the only file that calls PLplot):
  * stacked line panels and a filled field map with contour lines and a colour bar.
  * The format follows the extension: .png, .svg or .pdf. Files appear atomically. */
-#ifndef VC_APP_PLOT_H
-#define VC_APP_PLOT_H
+#ifndef VC_PLOT_H
+#define VC_PLOT_H
 
 #include "core/error.h"
 

@@ -1,6 +1,6 @@
 /* plot.c - the PLplot adapter: one private stream per figure, cairo drivers,
  * written to a temporary name and renamed when PLplot has closed the file. */
-#include "app/plot.h"
+#include "plot/plot.h"
 
 #include <math.h>
 #include <stdio.h>
