@@ -16,7 +16,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "app/haptic.h"
+#include "haptic/haptic.h"
 #include "control/control.h"
 #include "core/design.h"
 #include "profiles/action.h"

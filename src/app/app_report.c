@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "app/app.h"
-#include "app/haptic.h"
+#include "haptic/haptic.h"
 #include "core/fileio.h"
 
 /* Text that came from outside (paths, profile names) is escaped for HTML text and

@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "app/app.h"
-#include "app/haptic.h"
+#include "haptic/haptic.h"
 #include "core/fileio.h"
 
 #define TEXT(o, ...) ((o)->text ? fprintf((o)->text, __VA_ARGS__) : 0)

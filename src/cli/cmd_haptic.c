@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "app/haptic.h"
+#include "haptic/haptic.h"
 #include "cli/cli.h"
 #include "core/design.h"
 #include "core/units.h"

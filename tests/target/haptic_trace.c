@@ -24,7 +24,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "actuator_params.h"
-#include "app/haptic.h"
+#include "haptic/haptic.h"
 #include "control/control.h"
 #include "core/design.h"
 #include "profiles/action.h"

@@ -9,7 +9,7 @@
 #include <time.h>
 
 #include "app/app.h"
-#include "app/haptic.h"
+#include "haptic/haptic.h"
 #include "plot/plot.h"
 #include "core/clock.h"
 #include "core/csv.h"
