@@ -24,7 +24,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "app/app.h"
-#include "app/study_int.h"
+#include "study/study_int.h"
 
 /* The FEM inputs of the default design on the coarse mesh (fem.size_scale=2). */
 static void inputs(vc_design_file **df, vc_fem_actuator_in *in, char *iron, size_t n, double pos,

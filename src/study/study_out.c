@@ -11,7 +11,7 @@
 #include <sys/stat.h>
 
 #include "plot/plot.h"
-#include "app/study_int.h"
+#include "study/study_int.h"
 #include "core/fileio.h"
 
 static const char *const OUTS[] = {

@@ -12,7 +12,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "app/study_int.h"
+#include "study/study_int.h"
 
 /* int Bx dS over the full-device rectangle r, from the model's part of the plane. */
 static vc_status full_bx(vc_fem *f, vc_symmetry sym, const double r[4], double *out, vc_error *err)

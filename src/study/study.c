@@ -19,7 +19,7 @@
 #include <gsl/gsl_cdf.h>
 
 #include "app/app.h"
-#include "app/study_int.h"
+#include "study/study_int.h"
 #include "core/fileio.h"
 #include "core/clock.h"
 #include "core/units.h"
