@@ -22,8 +22,9 @@ TABLE='0 core src/core
 4 device src/device
 5 transient src/transient
 6 control src/control
-7 app src/app
-8 cli src/cli'
+7 haptic src/haptic
+8 app src/app
+9 cli src/cli'
 
 rank_of() { echo "$TABLE" | awk -v m="$1" '$2 == m { print $1 }'; }
 module_of_dir() { echo "$TABLE" | awk -v d="$1" '$3 == d { print $2 }'; }

@@ -122,7 +122,7 @@ static void round_trip(const char *extra_opt, vc_fw_filter filter, int degree, i
     o.lr_degree = degree;
     double *ky = NULL, *kk = NULL;
     if (kfx_csv) {
-        assert_int_equal(vc_app_load_kfx(kfx_csv, &o.kfx_n, &ky, &kk, &err), VC_OK);
+        assert_int_equal(vc_ctl_load_kfx(kfx_csv, &o.kfx_n, &ky, &kk, &err), VC_OK);
         o.kfx_y_m = ky;
         o.kfx_N_per_A = kk;
     }

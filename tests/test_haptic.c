@@ -258,14 +258,14 @@ static void test_lead_compensates_delay(void **state)
         return;
     vc_error err;
     vc_error_clear(&err);
-    vc_app_haptic_opts o;
-    vc_app_haptic_opts_default(&o);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
     o.drive = VC_HAPTIC_FINGER;
     o.force_N = 1.0;
-    vc_app_haptic_result r[2];
+    vc_haptic_result r[2];
     for (int k = 0; k < 2; k++) {
         o.lead_s = k == 0 ? 0.0 : -1.0;
-        assert_int_equal(vc_app_haptic(&df->d, &o, &r[k], &err), VC_OK);
+        assert_int_equal(vc_haptic_run(&df->d, &o, &r[k], &err), VC_OK);
         print_message("lead %.3g ms: W_dev %.4g mJ (acoustic %.4g), hammer at let-off %+.2f %%\n",
                       1e3 * r[k].lead_s, 1e3 * r[k].W_dev_J, 1e3 * r[k].W_ref_J,
                       100 * (r[k].v_letoff / r[k].v_letoff_ref - 1));
@@ -277,7 +277,7 @@ static void test_lead_compensates_delay(void **state)
     assert_true(fabs(r[1].v_letoff / r[1].v_letoff_ref - 1) <
                 fabs(r[0].v_letoff / r[0].v_letoff_ref - 1));
     for (int k = 0; k < 2; k++)
-        vc_app_haptic_free(&r[k]);
+        vc_haptic_free(&r[k]);
     vc_design_free(&df);
 }
 
@@ -298,7 +298,7 @@ static void test_plant_kfx(void **state)
     char dir[] = "/tmp/vc_hkfx_XXXXXX";
     assert_non_null(mkdtemp(dir));
     static const double scale[3] = {0, 1.0, 0.9};
-    vc_app_haptic_result r[3];
+    vc_haptic_result r[3];
     for (int k = 0; k < 3; k++) {
         df->d.plant.kfx[0] = df->d.files.kfx[0] = '\0';
         if (scale[k] > 0) {
@@ -310,9 +310,9 @@ static void test_plant_kfx(void **state)
                     35.19 * scale[k]);
             fclose(fp);
         }
-        vc_app_haptic_opts o;
-        vc_app_haptic_opts_default(&o);
-        assert_int_equal(vc_app_haptic(&df->d, &o, &r[k], &err), VC_OK);
+        vc_haptic_opts o;
+        vc_haptic_opts_default(&o);
+        assert_int_equal(vc_haptic_run(&df->d, &o, &r[k], &err), VC_OK);
         assert_int_equal(r[k].kfx_n, scale[k] > 0 ? 2 : 0);
         unlink(df->d.files.kfx);
     }
@@ -324,7 +324,7 @@ static void test_plant_kfx(void **state)
     assert_true(fabs(r[2].E_joule_J / r[0].E_joule_J * 0.81 - 1) < 1e-3);
     assert_true(fabs(r[2].W_dev_J / r[0].W_dev_J - 1) < 1e-2);
     for (int k = 0; k < 3; k++)
-        vc_app_haptic_free(&r[k]);
+        vc_haptic_free(&r[k]);
     vc_design_free(&df);
 }
 
@@ -340,13 +340,13 @@ static void test_perfect_plant(void **state)
     vc_error err;
     vc_error_clear(&err);
     df->d.sensors.sample_rate_Hz = 20e3;
-    vc_app_haptic_opts o;
-    vc_app_haptic_opts_default(&o);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
     o.ideal = 1;
     o.delay_s = 0.0;
     o.speed_m_per_s = 0.05;
-    vc_app_haptic_result r;
-    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    vc_haptic_result r;
+    assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
     double worst = 0, scale = 0;
     int n = 0;
     for (int k = 1; k < r.n; k++) {
@@ -374,7 +374,7 @@ static void test_perfect_plant(void **state)
     assert_true(lag0 > 1e3 * worst);
     double res = r.E_in_J - r.E_joule_J - r.E_mech_J - r.dE_mag_J;
     assert_true(fabs(res) < 1e-12 * r.E_joule_J);
-    vc_app_haptic_free(&r);
+    vc_haptic_free(&r);
     vc_design_free(&df);
 }
 
@@ -389,10 +389,10 @@ static void test_dip(void **state)
     vc_design_file *df = load();
     vc_error err;
     vc_error_clear(&err);
-    vc_app_haptic_opts o;
-    vc_app_haptic_opts_default(&o);
-    vc_app_haptic_result r;
-    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
+    vc_haptic_result r;
+    assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
     print_message("dip: RMS %.4g N of down-weight %.4g N; phases %.3f/%.3f %.3f/%.3f %.3f/%.3f mm; "
                   "W %.4g / %.4g mJ\n",
                   r.rms_diff_N, r.down_weight_N, 1e3 * r.ph_ref_m[0], 1e3 * r.ph_dev_m[0],
@@ -409,11 +409,11 @@ static void test_dip(void **state)
     assert_true(fabs(r.down_weight_N / VC_GRAVITY_M_PER_S2 - 0.050) < 0.005);
     assert_true(fabs(r.t_letoff_s - r.t_letoff_ref_s) < 1e-3);
     assert_true(r.W_dev_J < 0 && r.W_ref_J < 0);
-    vc_app_haptic_free(&r);
+    vc_haptic_free(&r);
 
     o.drive = VC_HAPTIC_PRESS;
     o.velocity_m_per_s = 0.3;
-    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
     /* the device's work from the recorded rendered force (Kf i) and the coil's speed
      * (the key motion is smooth between the 0.1 ms samples) */
     vc_action_params *ap = &r.ap;
@@ -425,7 +425,7 @@ static void test_dip(void **state)
     assert_true(fabs(W - r.E_mech_J) < 0.02 * fabs(r.E_mech_J));
     assert_true(r.W_dev_J < 0);
     assert_true(fabs(r.t_strike_s - r.t_strike_ref_s) < 1e-3);
-    vc_app_haptic_free(&r);
+    vc_haptic_free(&r);
     vc_design_free(&df);
 }
 
@@ -438,8 +438,8 @@ static void test_too_stiff_is_active(void **state)
     vc_design_file *df = load();
     vc_error err;
     vc_error_clear(&err);
-    vc_app_haptic_opts o;
-    vc_app_haptic_opts_default(&o);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
     o.speed_m_per_s = 0.1;
     o.hold_s = 0.05;
     o.wall_at_m = 0.005;
@@ -447,13 +447,13 @@ static void test_too_stiff_is_active(void **state)
     double net[2];
     for (int i = 0; i < 2; i++) {
         o.wall_k_N_per_m = K[i];
-        vc_app_haptic_result r;
-        assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+        vc_haptic_result r;
+        assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
         assert_int_equal(r.n_saturated, 0);
         net[i] = r.W_dev_J + r.W_key_J;
         print_message("wall %g N/m: device %.4g mJ, bushings %.4g mJ\n", K[i], 1e3 * r.W_dev_J,
                       1e3 * r.W_key_J);
-        vc_app_haptic_free(&r);
+        vc_haptic_free(&r);
     }
     assert_true(net[0] <= 0);
     assert_true(net[1] > 0);
@@ -471,10 +471,10 @@ static void test_passivity(void **state)
     vc_design_file *df = load();
     vc_error err;
     vc_error_clear(&err);
-    vc_app_haptic_opts o;
-    vc_app_haptic_opts_default(&o);
-    vc_app_haptic_passivity p;
-    assert_int_equal(vc_app_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
+    vc_haptic_passivity p;
+    assert_int_equal(vc_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
     assert_int_equal(p.n, 6);
     assert_int_equal(p.n_finger, 5);
     for (int k = 0; k < p.n; k++) {
@@ -495,7 +495,7 @@ static void test_passivity(void **state)
         return;
     }
     o.felt_scale = 0.1;
-    assert_int_equal(vc_app_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
+    assert_int_equal(vc_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
     for (int k = 0; k < p.n_finger; k++)
         print_message("softened felts, finger %g N: device %.4g mJ, acoustic %.4g mJ\n",
                       p.finger_N[k], 1e3 * p.W_fdev_J[k], 1e3 * p.W_fref_J[k]);
@@ -512,12 +512,12 @@ static void test_trace(void **state)
     vc_design_file *df = load();
     vc_error err;
     vc_error_clear(&err);
-    vc_app_haptic_opts o;
-    vc_app_haptic_opts_default(&o);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
     o.drive = VC_HAPTIC_FINGER;
     o.trace = "build/tests/test_haptic_finger.trace";
-    vc_app_haptic_result r;
-    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+    vc_haptic_result r;
+    assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
     FILE *fp = fopen(o.trace, "r");
     assert_non_null(fp);
     char line[256];
@@ -548,9 +548,9 @@ static void test_trace(void **state)
     assert_int_equal(nu, r.updates);
     /* 23 kHz samples at 1 kHz updates, plus the filled window at the start */
     assert_true(labs(ns - (nu - 1) * 23 - (r.fw.window + 1)) <= nu);
-    vc_app_haptic_free(&r);
+    vc_haptic_free(&r);
     o.trace = "build/tests/no_such_dir/x.trace";
-    assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_ERR_IO);
+    assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_ERR_IO);
     assert_null(fopen("build/tests/no_such_dir/x.trace.tmp", "r"));
     vc_design_free(&df);
 }

@@ -155,7 +155,7 @@ static void test_round_stroke(void **state)
     }
     int n = 0;
     double *y = NULL, *k = NULL;
-    assert_int_equal(vc_app_load_kfx(so.csv, &n, &y, &k, &err), VC_OK);
+    assert_int_equal(vc_ctl_load_kfx(so.csv, &n, &y, &k, &err), VC_OK);
     assert_int_equal(n, 5);
     for (int i = 0; i < 5; i++) {
         assert_true(fabs(y[i] - r->x_m[i]) < 1e-12);

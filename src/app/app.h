@@ -43,21 +43,11 @@ void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f
  * device layer's one table (vc_device_supports). */
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err);
 
-/* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
- * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
- * *k are malloc'd (caller frees). */
 /* A text renderer's figure: v in fmt (one double conversion, "%10.4f") when finite,
  * else the word `none` at fmt's width. No text output prints inf or nan as a number:
  * a result that is not finite is an error (exit 3) or, where a figure is undefined
  * (Kf at 0 A), says so. */
 const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none);
-vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
-/* The Kf(x) table a design names (plant.kfx as d->files.kfx resolved it: from the
- * design's folder, or the working directory for a --set; fit kfx --update writes it)
- * into from (its path) and *y, *k (owned): *n 0 and nothing
- * allocated when the design names none. Errors say plant.kfx. */
-vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
-                            double **k, vc_error *err);
 
 /* The design -> mesh/FEM mapping: the flat device's (device/device.h
  * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs), under the names the
@@ -1000,5 +990,33 @@ vc_status vc_app_study_merge(const char *const *dirs, int n_dirs, const char *ou
 void vc_app_study_render_text(FILE *fp, const char *design, const vc_app_study_result *r);
 cJSON *vc_app_study_render_json(const vc_app_study_result *r);
 void vc_app_study_free(vc_app_study_result *r);
+
+/* ---- haptic: the rendering of the simulator's results (haptic/haptic.h) ---- */
+#include "haptic/haptic.h"
+
+void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_haptic_opts *o,
+                               const vc_haptic_result *r);
+cJSON *vc_app_haptic_render_json(const vc_haptic_result *r);
+void vc_app_haptic_passivity_render_text(FILE *fp, const vc_haptic_passivity *r);
+cJSON *vc_app_haptic_passivity_render_json(const vc_haptic_passivity *r);
+
+/* `vcoil run`'s haptic stage (after the firmware header): the dip at 0.01 m/s, one
+ * finger press, the passivity sweep; figures haptic_fig23.png, haptic_fig21.png,
+ * haptic_passivity.png and haptic_dip.csv in the run's folder. */
+struct vc_app_run_haptic {
+    vc_haptic_opts dip_o, finger_o;
+    vc_haptic_result dip, finger;
+    vc_haptic_passivity pass;
+    char fig23[1200], fig21[1200], figpass[1200], csv[1200], fig23f[1200];
+};
+typedef struct vc_app_run_haptic vc_app_run_haptic;
+
+/* Runs the three into dir (plots and CSV there); text: the summaries (may be NULL). */
+vc_status vc_app_run_haptic_stage(const vc_design *d, const char *design, const char *dir,
+                                  FILE *text, vc_app_run_haptic *h, vc_error *err);
+cJSON *vc_app_run_haptic_render_json(const vc_app_run_haptic *h);
+/* The report's section (the figures by their names in the folder). */
+void vc_app_run_haptic_report(FILE *fp, const vc_app_run_haptic *h);
+void vc_app_run_haptic_free(vc_app_run_haptic *h);
 
 #endif

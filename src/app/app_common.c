@@ -153,64 +153,6 @@ void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator
     vc_device_fem_inputs(d, a, in, iron, iron_size);
 }
 
-vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err)
-{
-    *n = 0;
-    *y = *k = NULL;
-    vc_csv *t = NULL;
-    vc_status st = vc_csv_read(path, &t, err);
-    if (st != VC_OK)
-        return st;
-    int cx = vc_csv_col(t, "x_m"), ck = vc_csv_col(t, "Kf_N_per_A");
-    int ci = vc_csv_col(t, "i_A"), cf = vc_csv_col(t, "F_N");
-    if (cx < 0 || (ck < 0 && (ci < 0 || cf < 0)))
-        st = vc_error_set(err, VC_ERR_INPUT, path, t->header_line,
-                          "a Kf(x) table needs x_m and Kf_N_per_A, or x_m, i_A and F_N");
-    if (st == VC_OK)
-        st = vc_csv_check_rows(t, 2, err);
-    if (st == VC_OK)
-        st = vc_csv_check_increasing(t, cx, err);
-    if (st == VC_OK) {
-        *y = malloc((size_t)t->n_rows * sizeof(double));
-        *k = malloc((size_t)t->n_rows * sizeof(double));
-        if (!*y || !*k)
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    }
-    for (int j = 0; st == VC_OK && j < t->n_rows; j++) {
-        (*y)[j] = vc_csv_at(t, j, cx);
-        (*k)[j] = ck >= 0 ? vc_csv_at(t, j, ck) : vc_csv_at(t, j, cf) / vc_csv_at(t, j, ci);
-        if (!((*k)[j] > 0) || !isfinite((*k)[j]))
-            st = vc_error_set(err, VC_ERR_INPUT, path, t->line[j],
-                              "Kf %g N/A is not positive (a row with zero current?)", (*k)[j]);
-    }
-    if (st == VC_OK)
-        *n = t->n_rows;
-    else {
-        free(*y);
-        free(*k);
-        *y = *k = NULL;
-    }
-    vc_csv_free(&t);
-    return st;
-}
-
-vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
-                            double **k, vc_error *err)
-{
-    *n = 0;
-    *y = *k = NULL;
-    from[0] = '\0';
-    if (!d->plant.kfx[0])
-        return VC_OK;
-    int w = snprintf(from, size, "%s", d->files.kfx); /* resolved at load (core/design.h) */
-    if (w < 0 || (size_t)w >= size)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "plant.kfx: path too long");
-    vc_status st = vc_app_load_kfx(from, n, y, k, err);
-    if (st != VC_OK)
-        vc_error_prefix(err, "plant.kfx: ");
-    return st;
-}
-
 const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none)
 {
     if (isfinite(v)) {

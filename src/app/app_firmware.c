@@ -21,7 +21,7 @@ static vc_status firmware_write(const vc_design *d, const char *design,
     /* the design's measured Kf(x) (plant.kfx, written by fit kfx --update) unless the
      * caller gave a table; relative to the design's folder (docs/fit.md) */
     if (co.kfx_n == 0 && d->plant.kfx[0]) {
-        st = vc_app_design_kfx(d, r->kfx_from, sizeof r->kfx_from, &co.kfx_n, &ky, &kk, err);
+        st = vc_ctl_design_kfx(d, r->kfx_from, sizeof r->kfx_from, &co.kfx_n, &ky, &kk, err);
         if (st != VC_OK && err->file[0] == '\0')
             snprintf(err->file, sizeof err->file, "%s", design);
         co.kfx_y_m = ky;

@@ -325,7 +325,7 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     int kn = o->kfx_n, comp = o->kfx_comp;
     const double *ky = o->kfx_y, *kk = o->kfx_k;
     if (kn == 0 && d->plant.kfx[0]) { /* the design's measured table (vc_app_transient_result) */
-        vc_status st = vc_app_design_kfx(d, res->kfx_from, sizeof res->kfx_from, &kn, &res->kfx_y,
+        vc_status st = vc_ctl_design_kfx(d, res->kfx_from, sizeof res->kfx_from, &kn, &res->kfx_y,
                                          &res->kfx_k, err);
         if (st != VC_OK)
             return st;

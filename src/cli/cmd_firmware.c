@@ -62,7 +62,7 @@ int vc_cli_firmware(int argc, char **argv)
     vc_app_firmware_result r;
     vc_status st = VC_OK;
     if (o.kfx) {
-        st = vc_app_load_kfx(o.kfx, &ao.co.kfx_n, &ky, &kk, &err);
+        st = vc_ctl_load_kfx(o.kfx, &ao.co.kfx_n, &ky, &kk, &err);
         ao.co.kfx_y_m = ky;
         ao.co.kfx_N_per_A = kk;
     }

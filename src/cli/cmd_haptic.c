@@ -41,7 +41,7 @@ static const char USAGE[] =
     "Exit 4 when the loop puts energy into the key (active).\n";
 
 typedef struct {
-    vc_app_haptic_opts o;
+    vc_haptic_opts o;
     int passivity;
     const char *plot_pass;
     int bad;
@@ -50,7 +50,7 @@ typedef struct {
 static int on_opt(const char *name, const char *value, void *user)
 {
     hap_cli *h = user;
-    vc_app_haptic_opts *o = &h->o;
+    vc_haptic_opts *o = &h->o;
     vc_error err;
     vc_error_clear(&err);
     if (strcmp(name, "--drive") == 0)
@@ -58,7 +58,7 @@ static int on_opt(const char *name, const char *value, void *user)
     if (strcmp(name, "--filter") == 0)
         return vc_cli_choice(vc_ctl_filter_parse(value, &o->co, &err), &err);
     /* the options that take a quantity: name, dimension, field */
-#define Q(opt, dim, field) {opt, dim, offsetof(vc_app_haptic_opts, field)}
+#define Q(opt, dim, field) {opt, dim, offsetof(vc_haptic_opts, field)}
     static const struct {
         const char *name;
         vc_dim dim;
@@ -138,7 +138,7 @@ int vc_cli_haptic(int argc, char **argv)
     vc_cli_common c;
     hap_cli h;
     memset(&h, 0, sizeof h);
-    vc_app_haptic_opts_default(&h.o);
+    vc_haptic_opts_default(&h.o);
     vc_design_file *df = NULL;
     int rc = vc_cli_begin(argc, argv, &cmd, &h, &c, &df);
     if (rc != VC_CLI_GO_ON)
@@ -151,14 +151,14 @@ int vc_cli_haptic(int argc, char **argv)
     }
     vc_error err;
     vc_error_clear(&err);
-    vc_app_haptic_result r;
-    vc_app_haptic_passivity pr;
+    vc_haptic_result r;
+    vc_haptic_passivity pr;
     memset(&pr, 0, sizeof pr);
-    vc_status st = vc_app_haptic(&df->d, &h.o, &r, &err);
+    vc_status st = vc_haptic_run(&df->d, &h.o, &r, &err);
     if (st == VC_OK && (h.passivity || h.plot_pass)) {
-        st = vc_app_haptic_passivity_run(&df->d, &h.o, NULL, 0, h.plot_pass, &pr, &err);
+        st = vc_haptic_passivity_run(&df->d, &h.o, NULL, 0, h.plot_pass, &pr, &err);
         if (st != VC_OK)
-            vc_app_haptic_free(&r);
+            vc_haptic_free(&r);
     }
     if (st != VC_OK) {
         vc_design_free(&df);
@@ -182,7 +182,7 @@ int vc_cli_haptic(int argc, char **argv)
         if (jc)
             code = jc;
     }
-    vc_app_haptic_free(&r);
+    vc_haptic_free(&r);
     vc_design_free(&df);
     return code;
 }

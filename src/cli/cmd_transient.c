@@ -179,7 +179,7 @@ int vc_cli_transient(int argc, char **argv)
         return vc_cli_fail(&err);
     if (o.kfx_comp && !o.kfx)
         return vc_cli_usage("--kfx-comp needs --kfx F.csv");
-    if (o.kfx && vc_app_load_kfx(o.kfx, &o.kfx_n, &o.kfx_y, &o.kfx_k, &err) != VC_OK)
+    if (o.kfx && vc_ctl_load_kfx(o.kfx, &o.kfx_n, &o.kfx_y, &o.kfx_k, &err) != VC_OK)
         rc = vc_cli_fail(&err);
     else
         rc = o.sweep ? do_sweep(&c, &o, prof) : do_one(&c, &o, prof);

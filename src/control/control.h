@@ -92,4 +92,15 @@ double vc_ctl_action_substep(const vc_action_params *ap, double F_N);
  * against its adaptive model: docs/haptic.md). */
 #define VC_CTL_ACTION_STEP_PZM_S 83.42e-6
 
+/* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
+ * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
+ * *k are malloc'd (caller frees). */
+vc_status vc_ctl_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
+/* The Kf(x) table a design names (plant.kfx as d->files.kfx resolved it: from the
+ * design's folder, or the working directory for a --set; fit kfx --update writes it)
+ * into from (its path) and *y, *k (owned): *n 0 and nothing
+ * allocated when the design names none. Errors say plant.kfx. */
+vc_status vc_ctl_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
+                            double **k, vc_error *err);
+
 #endif

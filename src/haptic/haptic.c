@@ -1,4 +1,4 @@
-/* app_haptic.c - `vcoil haptic`: the key, Hall pair, filter, real-time action model,
+/* haptic.c - the haptic simulator behind `vcoil haptic`: the key, Hall pair, filter, real-time action model,
  * eq. 8, drive and coil in closed loop against the acoustic action (seed 000, 3.3-3.4,
  * Figs. 19-23), and the loop's passivity. Model, conventions and figures:
  * docs/haptic.md. */
@@ -8,11 +8,13 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#include "app/app.h"
 #include "haptic/haptic.h"
-#include "plot/plot.h"
 #include "core/clock.h"
+#include "core/consts.h"
 #include "core/csv.h"
+#include "device/device.h"
+#include "plot/plot.h"
+#include "transient/transient.h"
 
 #define G VC_GRAVITY_M_PER_S2
 #define FINGER_RAMP_S 0.005  /* finger force rise */
@@ -37,7 +39,7 @@ const char *vc_haptic_drive_str(vc_haptic_drive d)
     return (int)d >= 0 && (int)d < 3 ? drive_names[d] : "unknown";
 }
 
-void vc_app_haptic_opts_default(vc_app_haptic_opts *o)
+void vc_haptic_opts_default(vc_haptic_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->drive = VC_HAPTIC_DIP;
@@ -61,7 +63,7 @@ void vc_app_haptic_opts_default(vc_app_haptic_opts *o)
     o->co.dead_comp = 0;
 }
 
-void vc_app_haptic_free(vc_app_haptic_result *r)
+void vc_haptic_free(vc_haptic_result *r)
 {
     double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
                     &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m,
@@ -77,8 +79,8 @@ void vc_app_haptic_free(vc_app_haptic_result *r)
 /* ---- set-up ---- */
 
 typedef struct {
-    const vc_app_haptic_opts *o;
-    vc_app_haptic_result *r;
+    const vc_haptic_opts *o;
+    vc_haptic_result *r;
     vc_tran_params pl;
     vc_keymotion km;
     int positional;          /* dip / press: key motion imposed */
@@ -86,7 +88,7 @@ typedef struct {
     int nsub;                /* simulation steps per sensor sample */
 } hctx;
 
-static vc_status load_action(const vc_design *d, const vc_app_haptic_opts *o, vc_action_params *ap,
+static vc_status load_action(const vc_design *d, const vc_haptic_opts *o, vc_action_params *ap,
                              vc_error *err)
 {
     vc_action_params_default(ap);
@@ -137,7 +139,7 @@ static vc_status press_motion(const vc_action_params *ap, double v, vc_keymotion
 }
 
 /* The drive: the imposed key motion (dip, press) or the finger's checked parameters. */
-static vc_status drive_motion(const vc_app_haptic_opts *o, const vc_action_params *ap, hctx *c,
+static vc_status drive_motion(const vc_haptic_opts *o, const vc_action_params *ap, hctx *c,
                               vc_error *err)
 {
     c->positional = o->drive != VC_HAPTIC_FINGER;
@@ -162,9 +164,9 @@ static vc_status drive_motion(const vc_app_haptic_opts *o, const vc_action_param
     return VC_OK;
 }
 
-static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c, vc_error *err)
+static vc_status setup(const vc_design *d, const vc_haptic_opts *o, hctx *c, vc_error *err)
 {
-    vc_app_haptic_result *r = c->r;
+    vc_haptic_result *r = c->r;
     vc_status st = load_action(d, o, &r->ap, err);
     if (st != VC_OK)
         return st;
@@ -177,7 +179,7 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     vc_ctl_opts co = o->co;
     /* the design's measured Kf(x) (plant.kfx): the plant's, and the controller
      * compensates with it, as the transient and the header do (docs/fit.md) */
-    if (!o->ideal && (st = vc_app_design_kfx(d, r->kfx_from, sizeof r->kfx_from, &r->kfx_n,
+    if (!o->ideal && (st = vc_ctl_design_kfx(d, r->kfx_from, sizeof r->kfx_from, &r->kfx_n,
                                              &r->kfx_y, &r->kfx_k, err)) != VC_OK)
         return st;
     if (r->kfx_n > 0) {
@@ -283,7 +285,7 @@ static double key_force(const vc_action_params *ap, double X, double V, double a
     return kb + rest + kf - ap->key_balance_kg * G;
 }
 
-static double finger_source(const vc_app_haptic_opts *o, double t)
+static double finger_source(const vc_haptic_opts *o, double t)
 {
     if (t < FINGER_RAMP_S)
         return o->force_N * t / FINGER_RAMP_S;
@@ -293,13 +295,13 @@ static double finger_source(const vc_app_haptic_opts *o, double t)
 }
 
 /* Finger contact force (compressive only) and one semi-implicit step of the finger. */
-static double finger_contact(const vc_app_haptic_opts *o, double z, double zv, double X, double V)
+static double finger_contact(const vc_haptic_opts *o, double z, double zv, double X, double V)
 {
     double f = o->finger_k_N_per_m * (z - X) + o->finger_c_N_s_per_m * (zv - V);
     return z > X && f > 0 ? f : 0.0;
 }
 
-static void finger_step(const vc_app_haptic_opts *o, double t, double h, double Fc, double *z,
+static void finger_step(const vc_haptic_opts *o, double t, double h, double Fc, double *z,
                         double *zv)
 {
     *zv += h * (finger_source(o, t) - Fc) / o->finger_mass_kg;
@@ -370,7 +372,7 @@ static void sample(const vc_tran_params *p, vc_fw *fw, rng *g, double x, FILE *t
 }
 
 /* Linear interpolation of a recorded series at t. */
-static double at_time(const vc_app_haptic_result *r, const double *y, double t)
+static double at_time(const vc_haptic_result *r, const double *y, double t)
 {
     double u = t / r->dt_s;
     if (!(u > 0))
@@ -412,8 +414,8 @@ typedef struct {
  * at its steady state. */
 static vc_status dev_start(hctx *c, dev *s, vc_error *err)
 {
-    const vc_app_haptic_opts *o = c->o;
-    vc_app_haptic_result *r = c->r;
+    const vc_haptic_opts *o = c->o;
+    vc_haptic_result *r = c->r;
     const vc_tran_params *pl = &c->pl;
     memset(s, 0, sizeof *s);
     s->fw = malloc(sizeof *s->fw);
@@ -478,7 +480,7 @@ static vc_status dev_start(hctx *c, dev *s, vc_error *err)
  * w = -v_coil (the force resists the press) and the energies it moves. */
 static void dev_coil(hctx *c, dev *s, double t0)
 {
-    vc_app_haptic_result *r = c->r;
+    vc_haptic_result *r = c->r;
     while (s->q_n > 0 && s->q_t[s->q_head] <= t0 + 1e-12) {
         s->V_app = s->q_u[s->q_head] * s->Vs;
         s->q_head = (s->q_head + 1) % QCAP;
@@ -500,8 +502,8 @@ static void dev_coil(hctx *c, dev *s, double t0)
  * forces (semi-implicit Euler); then the key bushings' work (their dissipation, < 0). */
 static void dev_key(hctx *c, dev *s, double t0, double t1)
 {
-    const vc_app_haptic_opts *o = c->o;
-    vc_app_haptic_result *r = c->r;
+    const vc_haptic_opts *o = c->o;
+    vc_haptic_result *r = c->r;
     const vc_action_params *ap = &r->ap;
     if (c->positional) {
         vc_keymotion_eval(&c->km, t1, &s->X, &s->V, &s->A);
@@ -522,7 +524,7 @@ static void dev_key(hctx *c, dev *s, double t0, double t1)
  * command queued for t1 + delay. */
 static void dev_update(hctx *c, dev *s, long k, double t1)
 {
-    vc_app_haptic_result *r = c->r;
+    vc_haptic_result *r = c->r;
     if ((k + 1) % c->nsub == 0)
         sample(&c->pl, s->fw, &s->g, s->k_cf * s->X, s->trace);
     if (t1 < s->next_upd - 1e-12)
@@ -550,7 +552,7 @@ static void dev_update(hctx *c, dev *s, long k, double t1)
 /* Record sample s->rec from the state (all but F_haptic). */
 static void dev_row(hctx *c, dev *s)
 {
-    vc_app_haptic_result *r = c->r;
+    vc_haptic_result *r = c->r;
     int k = s->rec;
     r->X_m[k] = s->X;
     r->F_mod_N[k] = s->last_Fmod;
@@ -564,7 +566,7 @@ static void dev_row(hctx *c, dev *s)
  * contact, or for an imposed motion the key's inertia, own forces and the coil's. */
 static void dev_record(hctx *c, dev *s, double t1)
 {
-    vc_app_haptic_result *r = c->r;
+    vc_haptic_result *r = c->r;
     for (; s->rec < r->n && r->t_s[s->rec] <= t1 + 1e-12; s->rec++) {
         dev_row(c, s);
         if (c->positional)
@@ -579,7 +581,7 @@ static void dev_record(hctx *c, dev *s, double t1)
  * events. */
 static void dev_finish(hctx *c, dev *s)
 {
-    vc_app_haptic_result *r = c->r;
+    vc_haptic_result *r = c->r;
     /* the coil mass's work on the key over the run: -(kinetic + potential change) */
     double xc0 = 0, vc0 = 0, xc1 = s->k_cf * s->X, vc1 = s->k_cf * s->V;
     double W_mass = -(0.5 * c->m_c * (vc1 * vc1 - vc0 * vc0) + c->m_c * G * (xc1 - xc0));
@@ -636,7 +638,7 @@ static vc_status run_device(hctx *c, vc_error *err)
 /* Dip and press: the adaptive model under the same key motion. */
 static vc_status run_reference_adaptive(hctx *c, vc_error *err)
 {
-    vc_app_haptic_result *r = c->r;
+    vc_haptic_result *r = c->r;
     vc_action_sim_opts so;
     vc_action_sim_opts_default(&so);
     so.dt_s = r->dt_s;
@@ -681,8 +683,8 @@ static vc_status run_reference_adaptive(hctx *c, vc_error *err)
  * design's felts) coupled to the key at the simulation step, no device. */
 static vc_status run_reference_finger(hctx *c, vc_error *err)
 {
-    const vc_app_haptic_opts *o = c->o;
-    vc_app_haptic_result *r = c->r;
+    const vc_haptic_opts *o = c->o;
+    vc_haptic_result *r = c->r;
     vc_fw_action_params fap;
     vc_status st = vc_ctl_action_params(&r->ap, 0.0, &fap, err);
     if (st != VC_OK)
@@ -736,7 +738,7 @@ static vc_status run_reference_finger(hctx *c, vc_error *err)
 
 /* ---- figures ---- */
 
-static double first_time_beyond(const vc_app_haptic_result *r, const double *X, double x)
+static double first_time_beyond(const vc_haptic_result *r, const double *X, double x)
 {
     for (int k = 0; k < r->n; k++)
         if (X[k] > x)
@@ -746,7 +748,7 @@ static double first_time_beyond(const vc_app_haptic_result *r, const double *X, 
 
 static void figures(hctx *c)
 {
-    vc_app_haptic_result *r = c->r;
+    vc_haptic_result *r = c->r;
     const vc_action_params *ap = &r->ap;
     double se = 0, pk = 0, sx = 0;
     for (int k = 0; k < r->n; k++) {
@@ -775,7 +777,7 @@ static void figures(hctx *c)
     r->down_weight_N = ns && r->drive == VC_HAPTIC_DIP ? s / ns : 0;
 }
 
-static vc_status write_csv(const char *path, const vc_app_haptic_result *r, vc_error *err)
+static vc_status write_csv(const char *path, const vc_haptic_result *r, vc_error *err)
 {
     enum { NC = 11 };
     const char *names[NC] = {"t_s",      "X_m",        "X_ref_m",  "F_haptic_N",
@@ -801,7 +803,7 @@ static vc_status write_csv(const char *path, const vc_app_haptic_result *r, vc_e
     return st;
 }
 
-static vc_status plot23(const char *path, const vc_app_haptic_result *r, vc_error *err)
+static vc_status plot23(const char *path, const vc_haptic_result *r, vc_error *err)
 {
     double *xd = malloc((size_t)r->n * sizeof(double) * 2);
     if (!xd)
@@ -834,7 +836,7 @@ static vc_status plot23(const char *path, const vc_app_haptic_result *r, vc_erro
     return st;
 }
 
-static vc_status plot21(const char *path, const vc_app_haptic_result *r, vc_error *err)
+static vc_status plot21(const char *path, const vc_haptic_result *r, vc_error *err)
 {
     vc_series s1[2] = {{"F act calculated (eq. 8)", r->t_s, r->F_act_calc_N, r->n, VC_LINE_SOLID, 1},
                        {"F act rendered (Kf i)", r->t_s, r->F_act_N, r->n, VC_LINE_DASHED, 2}};
@@ -845,7 +847,7 @@ static vc_status plot21(const char *path, const vc_app_haptic_result *r, vc_erro
     return vc_plot_panels(path, &f, pn, 2, err);
 }
 
-vc_status vc_app_haptic(const vc_design *d, const vc_app_haptic_opts *o, vc_app_haptic_result *r,
+vc_status vc_haptic_run(const vc_design *d, const vc_haptic_opts *o, vc_haptic_result *r,
                         vc_error *err)
 {
     memset(r, 0, sizeof *r);
@@ -870,156 +872,32 @@ vc_status vc_app_haptic(const vc_design *d, const vc_app_haptic_opts *o, vc_app_
     if (st == VC_OK && o->plot21)
         st = plot21(o->plot21, r, err);
     if (st != VC_OK)
-        vc_app_haptic_free(r);
+        vc_haptic_free(r);
     return st;
-}
-
-/* ---- rendering ---- */
-
-static const char *const ph_names[VC_HAPTIC_NPH] = {"B damper", "C harsh point", "D key bed"};
-static const char *const ph_keys[VC_HAPTIC_NPH] = {"B_damper", "C_harsh_point", "D_key_bed"};
-
-void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic_opts *o,
-                               const vc_app_haptic_result *r)
-{
-    fprintf(fp, "haptic loop of %s: drive %s", design, vc_haptic_drive_str(r->drive));
-    if (r->drive == VC_HAPTIC_DIP)
-        fprintf(fp, " at %g m/s", o->speed_m_per_s);
-    else if (r->drive == VC_HAPTIC_PRESS)
-        fprintf(fp, " to %g m/s", o->velocity_m_per_s);
-    else
-        fprintf(fp, " with %g N", o->force_N);
-    fprintf(fp, "%s\n", o->ideal ? " (perfect plant and sensors)" : "");
-    fprintf(fp, "  loop: update %g ms, delay %g us (stated delay %g ms), filter window %d, "
-                "action sub-step %.3g us, %.3g ms ahead of the sample\n",
-            1e3 * r->fw.update_period_s, 1e6 * (r->latency_s - r->fw.update_period_s),
-            1e3 * r->latency_s, r->fw.window, 1e6 * r->fap.h_max_s, 1e3 * r->lead_s);
-    if (r->kfx_n > 0)
-        fprintf(fp, "  plant Kf(x) from plant.kfx = %s (%d points), compensated by the controller\n",
-                r->kfx_from, r->kfx_n);
-    fprintf(fp, "  F_haptic vs acoustic: RMS %.4g N, peak %.4g N", r->rms_diff_N, r->peak_diff_N);
-    if (r->drive == VC_HAPTIC_DIP && r->down_weight_N > 0)
-        fprintf(fp, " (static down-weight %.4g N = %.1f g: RMS %.2f %%)", r->down_weight_N,
-                1e3 * r->down_weight_N / G, 100.0 * r->rms_diff_N / r->down_weight_N);
-    fprintf(fp, "\n  phase starts (key-tip dip, mm): acoustic / prototype / shift\n");
-    for (int p = 0; p < VC_HAPTIC_NPH; p++) {
-        if (r->ph_ref_m[p] < 0 || r->ph_dev_m[p] < 0) {
-            fprintf(fp, "    %-14s not reached (%g / %g)\n", ph_names[p], 1e3 * r->ph_ref_m[p],
-                    1e3 * r->ph_dev_m[p]);
-            continue;
-        }
-        fprintf(fp, "    %-14s %.3f / %.3f / %+.3f\n", ph_names[p], 1e3 * r->ph_ref_m[p],
-                1e3 * r->ph_dev_m[p], 1e3 * (r->ph_dev_m[p] - r->ph_ref_m[p]));
-    }
-    if (r->t_letoff_s >= 0 || r->t_letoff_ref_s >= 0)
-        fprintf(fp, "  let-off at %.4f s (acoustic %.4f s)\n", r->t_letoff_s, r->t_letoff_ref_s);
-    if (r->t_strike_s >= 0 || r->t_strike_ref_s >= 0)
-        fprintf(fp, "  string contact at %.4f s, hammer %.4g m/s (acoustic %.4f s, %.4g m/s)\n",
-                r->t_strike_s, r->v_strike, r->t_strike_ref_s, r->v_strike_ref);
-    if (r->drive == VC_HAPTIC_FINGER) {
-        fprintf(fp, "  key-tip trajectory difference RMS %.4g mm; key bed at %.4f s (acoustic %.4f s)\n",
-                1e3 * r->traj_rms_m, r->t_bed_s, r->t_bed_ref_s);
-        if (r->v_letoff_ref != 0)
-            fprintf(fp, "  hammer at let-off %.4g m/s (acoustic %.4g m/s: %+.2f %%)\n", r->v_letoff,
-                    r->v_letoff_ref, 100.0 * (r->v_letoff / r->v_letoff_ref - 1.0));
-    }
-    fprintf(fp, "  energy: device into the key %.4g mJ (%s), acoustic action %.4g mJ\n",
-            1e3 * r->W_dev_J, r->W_dev_J <= 0 ? "passive" : "ACTIVE", 1e3 * r->W_ref_J);
-    fprintf(fp, "  coil balance: in %.6g mJ = Joule %.6g + mechanical %.6g + magnetic %.6g "
-                "(residual %.2g mJ)\n",
-            1e3 * r->E_in_J, 1e3 * r->E_joule_J, 1e3 * r->E_mech_J, 1e3 * r->dE_mag_J,
-            1e3 * (r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J));
-    /* the wall clock of one update is left to tests/bench/bench_haptic (fastest of
-     * replays): inside a simulation it mostly measures the host's preemption */
-    fprintf(fp, "  %ld updates (%d saturated), %ld action sub-steps (%.0f per update of %.3g ms)\n",
-            r->updates, r->n_saturated, r->action_substeps,
-            r->updates > 1 ? (double)r->action_substeps / (double)(r->updates - 1) : 0.0,
-            1e3 * r->fw.update_period_s);
-    if (o->csv)
-        fprintf(fp, "  wrote %s\n", o->csv);
-    if (o->plot23)
-        fprintf(fp, "  wrote %s\n", o->plot23);
-    if (o->plot21)
-        fprintf(fp, "  wrote %s\n", o->plot21);
-}
-
-cJSON *vc_app_haptic_render_json(const vc_app_haptic_result *r)
-{
-    cJSON *j = cJSON_CreateObject();
-    cJSON_AddStringToObject(j, "drive", vc_haptic_drive_str(r->drive));
-    vc_app_json_num(j, "update_period_s", r->fw.update_period_s);
-    vc_app_json_num(j, "stated_delay_s", r->latency_s);
-    vc_app_json_num(j, "action_lead_s", r->lead_s);
-    /* the plant and controller the loop ran (device.h), as transient reports them */
-    cJSON *pj = cJSON_AddObjectToObject(j, "plant");
-    vc_app_json_num(pj, "Kf_N_per_A", r->kf_plant);
-    vc_app_json_num(pj, "L_H", r->l_plant);
-    vc_app_json_num(pj, "mass_kg", r->m_coil);
-    cJSON *cj = cJSON_AddObjectToObject(j, "controller");
-    vc_app_json_num(cj, "Kf_N_per_A", r->fw.kf_N_per_A);
-    vc_app_json_num(cj, "L_H", r->fw.l_H);
-    if (r->kfx_n > 0)
-        cJSON_AddStringToObject(j, "plant_kfx", r->kfx_from);
-    vc_app_json_num(j, "action_substep_s", r->fap.h_max_s);
-    vc_app_json_num(j, "F_haptic_rms_diff_N", r->rms_diff_N);
-    vc_app_json_num(j, "F_haptic_peak_diff_N", r->peak_diff_N);
-    vc_app_json_num(j, "down_weight_N", r->down_weight_N);
-    cJSON *ph = cJSON_AddObjectToObject(j, "phase_start_m");
-    for (int p = 0; p < VC_HAPTIC_NPH; p++) {
-        cJSON *e = cJSON_AddObjectToObject(ph, ph_keys[p]);
-        vc_app_json_num(e, "acoustic_m", r->ph_ref_m[p]);
-        vc_app_json_num(e, "prototype_m", r->ph_dev_m[p]);
-        vc_app_json_num(e, "shift_m", r->ph_ref_m[p] >= 0 && r->ph_dev_m[p] >= 0
-                                           ? r->ph_dev_m[p] - r->ph_ref_m[p]
-                                           : (double)NAN);
-    }
-    vc_app_json_num(j, "t_letoff_s", r->t_letoff_s);
-    vc_app_json_num(j, "t_letoff_ref_s", r->t_letoff_ref_s);
-    vc_app_json_num(j, "t_strike_s", r->t_strike_s);
-    vc_app_json_num(j, "t_strike_ref_s", r->t_strike_ref_s);
-    vc_app_json_num(j, "v_strike_m_per_s", r->v_strike);
-    vc_app_json_num(j, "v_strike_ref_m_per_s", r->v_strike_ref);
-    vc_app_json_num(j, "v_letoff_m_per_s", r->v_letoff);
-    vc_app_json_num(j, "v_letoff_ref_m_per_s", r->v_letoff_ref);
-    vc_app_json_num(j, "trajectory_rms_diff_m", r->traj_rms_m);
-    vc_app_json_num(j, "t_key_bed_s", r->t_bed_s);
-    vc_app_json_num(j, "t_key_bed_ref_s", r->t_bed_ref_s);
-    vc_app_json_num(j, "W_device_J", r->W_dev_J);
-    vc_app_json_num(j, "W_acoustic_J", r->W_ref_J);
-    cJSON_AddBoolToObject(j, "passive", r->W_dev_J <= 0);
-    vc_app_json_num(j, "E_in_J", r->E_in_J);
-    vc_app_json_num(j, "E_joule_J", r->E_joule_J);
-    vc_app_json_num(j, "E_mech_J", r->E_mech_J);
-    vc_app_json_num(j, "dE_mag_J", r->dE_mag_J);
-    cJSON_AddNumberToObject(j, "updates", (double)r->updates);
-    cJSON_AddNumberToObject(j, "saturated", r->n_saturated);
-    cJSON_AddNumberToObject(j, "action_substeps", (double)r->action_substeps);
-    vc_app_json_num(j, "update_time_worst_raw_s", r->worst_update_s); /* wall clock, preemption included */
-    return j;
 }
 
 /* ---- passivity ---- */
 
-static vc_status energy_at(const vc_design *d, const vc_app_haptic_opts *base, double v, double wall_k,
-                           vc_app_haptic_result *r, vc_error *err)
+static vc_status energy_at(const vc_design *d, const vc_haptic_opts *base, double v, double wall_k,
+                           vc_haptic_result *r, vc_error *err)
 {
-    vc_app_haptic_opts o = *base;
+    vc_haptic_opts o = *base;
     o.drive = VC_HAPTIC_DIP;
     o.speed_m_per_s = v;
     o.hold_s = 0.05;
     o.wall_k_N_per_m = wall_k;
     o.wall_at_m = 0.005;
     o.csv = o.plot21 = o.plot23 = NULL;
-    return vc_app_haptic(d, &o, r, err);
+    return vc_haptic_run(d, &o, r, err);
 }
 
 /* Dips and releases at each speed: the device's and the acoustic action's net work. */
-static vc_status passivity_dips(const vc_design *d, const vc_app_haptic_opts *o,
-                                const double *speeds, int n, vc_app_haptic_passivity *r,
+static vc_status passivity_dips(const vc_design *d, const vc_haptic_opts *o,
+                                const double *speeds, int n, vc_haptic_passivity *r,
                                 vc_error *err)
 {
     for (int k = 0; k < n; k++) {
-        vc_app_haptic_result hr;
+        vc_haptic_result hr;
         vc_status st = energy_at(d, o, speeds[k], 0.0, &hr, err);
         if (st != VC_OK)
             return st;
@@ -1029,7 +907,7 @@ static vc_status passivity_dips(const vc_design *d, const vc_app_haptic_opts *o,
         r->rms_diff_N[k] = hr.rms_diff_N;
         if (hr.W_dev_J > 0)
             r->passive = 0;
-        vc_app_haptic_free(&hr);
+        vc_haptic_free(&hr);
         r->n = k + 1;
     }
     return VC_OK;
@@ -1037,18 +915,18 @@ static vc_status passivity_dips(const vc_design *d, const vc_app_haptic_opts *o,
 
 /* Finger presses of 1-20 N: the net work and the hammer's let-off speed against the
  * acoustic action's. */
-static vc_status passivity_fingers(const vc_design *d, const vc_app_haptic_opts *o,
-                                   vc_app_haptic_passivity *r, vc_error *err)
+static vc_status passivity_fingers(const vc_design *d, const vc_haptic_opts *o,
+                                   vc_haptic_passivity *r, vc_error *err)
 {
     static const double forces[] = {1.0, 2.0, 5.0, 10.0, 20.0};
     for (int k = 0; k < (int)(sizeof forces / sizeof forces[0]); k++) {
-        vc_app_haptic_opts fo = *o;
+        vc_haptic_opts fo = *o;
         fo.drive = VC_HAPTIC_FINGER;
         fo.force_N = forces[k];
         fo.csv = fo.plot21 = fo.plot23 = NULL;
         fo.wall_k_N_per_m = 0;
-        vc_app_haptic_result hr;
-        vc_status st = vc_app_haptic(d, &fo, &hr, err);
+        vc_haptic_result hr;
+        vc_status st = vc_haptic_run(d, &fo, &hr, err);
         if (st != VC_OK)
             return st;
         r->finger_N[k] = forces[k];
@@ -1057,7 +935,7 @@ static vc_status passivity_fingers(const vc_design *d, const vc_app_haptic_opts 
         r->v_letoff_rel[k] = hr.v_letoff_ref > 0 ? hr.v_letoff / hr.v_letoff_ref - 1.0 : (double)NAN;
         if (hr.W_dev_J > 0)
             r->passive = 0;
-        vc_app_haptic_free(&hr);
+        vc_haptic_free(&hr);
         r->n_finger = k + 1;
     }
     return VC_OK;
@@ -1066,14 +944,14 @@ static vc_status passivity_fingers(const vc_design *d, const vc_app_haptic_opts 
 /* Z-width: the stiffest virtual wall at the front (5 mm in, 5 mm of penetration)
  * that a dip and release at 0.1 m/s leaves passive; bisection in log K over
  * 10..1e5 N/m (capped); a wall that saturates the drive counts as too stiff */
-static vc_status passivity_zwidth(const vc_design *d, const vc_app_haptic_opts *o,
-                                  vc_app_haptic_passivity *r, vc_error *err)
+static vc_status passivity_zwidth(const vc_design *d, const vc_haptic_opts *o,
+                                  vc_haptic_passivity *r, vc_error *err)
 {
     double lo = 10, hi = 1e5, v = 0.1;
     r->zwidth_speed_m_per_s = v;
     for (int it = 0; it < 14 && hi / lo > 1.05; it++) {
         double mid = sqrt(lo * hi);
-        vc_app_haptic_result hr;
+        vc_haptic_result hr;
         vc_status st = energy_at(d, o, v, mid, &hr, err);
         if (st != VC_OK)
             return st;
@@ -1085,7 +963,7 @@ static vc_status passivity_zwidth(const vc_design *d, const vc_app_haptic_opts *
                 hr.ap.key_friction_N * hr.ap.key_dip_m / (hr.latency_s * v * dx);
         }
         if (hr.n_saturated > 0) {
-            vc_app_haptic_free(&hr);
+            vc_haptic_free(&hr);
             hi = mid;
             continue;
         }
@@ -1093,7 +971,7 @@ static vc_status passivity_zwidth(const vc_design *d, const vc_app_haptic_opts *
          * J. Robotic Syst. 14 (1997) 37): what the key's own bushings dissipate is
          * the physical damping it may spend */
         int passive = hr.W_dev_J + hr.W_key_J <= 0;
-        vc_app_haptic_free(&hr);
+        vc_haptic_free(&hr);
         if (passive)
             lo = mid;
         else
@@ -1103,7 +981,7 @@ static vc_status passivity_zwidth(const vc_design *d, const vc_app_haptic_opts *
     return VC_OK;
 }
 
-static vc_status passivity_plot(const char *plot, const vc_app_haptic_passivity *r,
+static vc_status passivity_plot(const char *plot, const vc_haptic_passivity *r,
                                 vc_error *err)
 {
     double ew[VC_HAPTIC_MAX_SPEEDS], er[VC_HAPTIC_MAX_SPEEDS];
@@ -1128,9 +1006,9 @@ static vc_status passivity_plot(const char *plot, const vc_app_haptic_passivity 
     return vc_plot_panels_own_x(plot, &f, pn, r->n_finger > 0 ? 2 : 1, xl, err);
 }
 
-vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_opts *o,
-                                      const double *speeds, int n, const char *plot,
-                                      vc_app_haptic_passivity *r, vc_error *err)
+vc_status vc_haptic_passivity_run(const vc_design *d, const vc_haptic_opts *o,
+                                  const double *speeds, int n, const char *plot,
+                                  vc_haptic_passivity *r, vc_error *err)
 {
     static const double def[] = {0.01, 0.05, 0.1, 0.2, 0.4, 0.6};
     memset(r, 0, sizeof *r);
@@ -1142,7 +1020,7 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "%d speeds (1..%d)", n, VC_HAPTIC_MAX_SPEEDS);
     r->passive = 1;
     /* one device for every run (its FEM solved once) */
-    vc_app_haptic_opts od = *o;
+    vc_haptic_opts od = *o;
     vc_device *own = NULL;
     vc_status st = o->device ? VC_OK : vc_device_new(d, NULL, &own, err);
     if (own)
@@ -1157,140 +1035,4 @@ vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_op
     if (st != VC_OK)
         return st;
     return plot ? passivity_plot(plot, r, err) : VC_OK;
-}
-
-void vc_app_haptic_passivity_render_text(FILE *fp, const vc_app_haptic_passivity *r)
-{
-    fprintf(fp, "passivity over dip and release (device's net work on the key; <= 0 passive):\n");
-    for (int k = 0; k < r->n; k++)
-        fprintf(fp, "  %5.3f m/s: device %+.4g mJ (%s), acoustic %+.4g mJ, F_haptic RMS diff %.4g N\n",
-                r->speed_m_per_s[k], 1e3 * r->W_dev_J[k], r->W_dev_J[k] <= 0 ? "passive" : "ACTIVE",
-                1e3 * r->W_ref_J[k], r->rms_diff_N[k]);
-    for (int k = 0; k < r->n_finger; k++)
-        fprintf(fp, "  finger %4.3g N: device %+.4g mJ (%s), acoustic %+.4g mJ, hammer at let-off %+.2f %%\n",
-                r->finger_N[k], 1e3 * r->W_fdev_J[k], r->W_fdev_J[k] <= 0 ? "passive" : "ACTIVE",
-                1e3 * r->W_fref_J[k], 100.0 * r->v_letoff_rel[k]);
-    fprintf(fp, "  %s at every speed and press; Z-width: a virtual wall up to %.3g N/m at the key tip is "
-                "passive (dip at %g m/s; delay estimate %.3g N/m)\n",
-            r->passive ? "passive" : "NOT passive", r->zwidth_N_per_m, r->zwidth_speed_m_per_s,
-            r->zwidth_estimate_N_per_m);
-}
-
-cJSON *vc_app_haptic_passivity_render_json(const vc_app_haptic_passivity *r)
-{
-    cJSON *j = cJSON_CreateObject();
-    cJSON *a = cJSON_AddArrayToObject(j, "speeds");
-    for (int k = 0; k < r->n; k++) {
-        cJSON *e = cJSON_CreateObject();
-        vc_app_json_num(e, "speed_m_per_s", r->speed_m_per_s[k]);
-        vc_app_json_num(e, "W_device_J", r->W_dev_J[k]);
-        vc_app_json_num(e, "W_acoustic_J", r->W_ref_J[k]);
-        vc_app_json_num(e, "F_haptic_rms_diff_N", r->rms_diff_N[k]);
-        cJSON_AddBoolToObject(e, "passive", r->W_dev_J[k] <= 0);
-        cJSON_AddItemToArray(a, e);
-    }
-    cJSON *fa = cJSON_AddArrayToObject(j, "finger");
-    for (int k = 0; k < r->n_finger; k++) {
-        cJSON *e = cJSON_CreateObject();
-        vc_app_json_num(e, "force_N", r->finger_N[k]);
-        vc_app_json_num(e, "W_device_J", r->W_fdev_J[k]);
-        vc_app_json_num(e, "W_acoustic_J", r->W_fref_J[k]);
-        vc_app_json_num(e, "v_letoff_rel", r->v_letoff_rel[k]);
-        cJSON_AddBoolToObject(e, "passive", r->W_fdev_J[k] <= 0);
-        cJSON_AddItemToArray(fa, e);
-    }
-    cJSON_AddBoolToObject(j, "passive", r->passive);
-    vc_app_json_num(j, "zwidth_N_per_m", r->zwidth_N_per_m);
-    vc_app_json_num(j, "zwidth_speed_m_per_s", r->zwidth_speed_m_per_s);
-    vc_app_json_num(j, "zwidth_estimate_N_per_m", r->zwidth_estimate_N_per_m);
-    return j;
-}
-
-/* ---- vcoil run's haptic stage ---- */
-
-vc_status vc_app_run_haptic_stage(const vc_design *d, const char *design, const char *dir,
-                                  FILE *text, vc_app_run_haptic *h, vc_error *err)
-{
-    snprintf(h->fig23, sizeof h->fig23, "%s/haptic_fig23.png", dir);
-    snprintf(h->fig21, sizeof h->fig21, "%s/haptic_fig21.png", dir);
-    snprintf(h->fig23f, sizeof h->fig23f, "%s/haptic_finger_fig23.png", dir);
-    snprintf(h->figpass, sizeof h->figpass, "%s/haptic_passivity.png", dir);
-    snprintf(h->csv, sizeof h->csv, "%s/haptic_dip.csv", dir);
-    vc_app_haptic_opts_default(&h->dip_o);
-    h->dip_o.plot23 = h->fig23;
-    h->dip_o.plot21 = h->fig21;
-    h->dip_o.csv = h->csv;
-    vc_status st = vc_app_haptic(d, &h->dip_o, &h->dip, err);
-    if (st != VC_OK)
-        return st;
-    if (text)
-        vc_app_haptic_render_text(text, design, &h->dip_o, &h->dip);
-    vc_app_haptic_opts_default(&h->finger_o);
-    h->finger_o.drive = VC_HAPTIC_FINGER;
-    h->finger_o.plot23 = h->fig23f;
-    if ((st = vc_app_haptic(d, &h->finger_o, &h->finger, err)) != VC_OK)
-        return st;
-    if (text)
-        vc_app_haptic_render_text(text, design, &h->finger_o, &h->finger);
-    vc_app_haptic_opts po;
-    vc_app_haptic_opts_default(&po);
-    if ((st = vc_app_haptic_passivity_run(d, &po, NULL, 0, h->figpass, &h->pass, err)) != VC_OK)
-        return st;
-    if (text)
-        vc_app_haptic_passivity_render_text(text, &h->pass);
-    return VC_OK;
-}
-
-cJSON *vc_app_run_haptic_render_json(const vc_app_run_haptic *h)
-{
-    cJSON *j = cJSON_CreateObject();
-    cJSON_AddItemToObject(j, "dip", vc_app_haptic_render_json(&h->dip));
-    cJSON_AddItemToObject(j, "finger", vc_app_haptic_render_json(&h->finger));
-    cJSON_AddItemToObject(j, "passivity", vc_app_haptic_passivity_render_json(&h->pass));
-    return j;
-}
-
-static const char *base_name(const char *p)
-{
-    const char *s = strrchr(p, '/');
-    return s ? s + 1 : p;
-}
-
-void vc_app_run_haptic_report(FILE *fp, const vc_app_run_haptic *h)
-{
-    const vc_app_haptic_result *r = &h->dip;
-    fprintf(fp, "<h2>Haptic loop (paper 3.3-3.4, Figs. 21-23)</h2>\n<table>\n");
-    fprintf(fp, "<tr><th>dip at 0.01 m/s: F_haptic RMS / peak difference</th><td>%.3g / %.3g N "
-                "(%.1f %% of the %.1f g down-weight)</td></tr>\n",
-            r->rms_diff_N, r->peak_diff_N,
-            r->down_weight_N > 0 ? 100.0 * r->rms_diff_N / r->down_weight_N : 0.0,
-            1e3 * r->down_weight_N / G);
-    for (int p = 0; p < VC_HAPTIC_NPH; p++)
-        fprintf(fp, "<tr><th>phase %s starts (acoustic / prototype)</th><td>%.3f / %.3f mm</td></tr>\n",
-                ph_names[p], 1e3 * r->ph_ref_m[p], 1e3 * r->ph_dev_m[p]);
-    const vc_app_haptic_result *f = &h->finger;
-    fprintf(fp, "<tr><th>finger %.3g N: hammer at let-off (prototype / acoustic)</th><td>%.4g / %.4g "
-                "m/s</td></tr>\n",
-            h->finger_o.force_N, f->v_letoff, f->v_letoff_ref);
-    fprintf(fp, "<tr><th>finger: key bed reached (prototype / acoustic)</th><td>%.4f / %.4f s</td></tr>\n",
-            f->t_bed_s, f->t_bed_ref_s);
-    fprintf(fp, "<tr><th>energy into the key over the dip (device / acoustic action)</th><td>%.3g / "
-                "%.3g mJ</td></tr>\n",
-            1e3 * r->W_dev_J, 1e3 * r->W_ref_J);
-    fprintf(fp, "<tr><th>passive over 0.01-0.6 m/s</th><td>%s</td></tr>\n",
-            h->pass.passive ? "yes" : "NO");
-    fprintf(fp, "<tr><th>Z-width: stiffest passive virtual wall</th><td>%.3g N/m (estimate %.3g)"
-                "</td></tr>\n</table>\n",
-            h->pass.zwidth_N_per_m, h->pass.zwidth_estimate_N_per_m);
-    fprintf(fp, "<p><img src=\"%s\" alt=\"Fig. 23\"> <img src=\"%s\" alt=\"Fig. 21\"></p>\n"
-                "<p><img src=\"%s\" alt=\"finger\"> <img src=\"%s\" alt=\"passivity\"></p>\n"
-                "<p>Time series: <a href=\"%s\">%s</a></p>\n",
-            base_name(h->fig23), base_name(h->fig21), base_name(h->fig23f), base_name(h->figpass),
-            base_name(h->csv), base_name(h->csv));
-}
-
-void vc_app_run_haptic_free(vc_app_run_haptic *h)
-{
-    vc_app_haptic_free(&h->dip);
-    vc_app_haptic_free(&h->finger);
 }

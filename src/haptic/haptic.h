@@ -1,4 +1,4 @@
-/* haptic.h - `vcoil haptic`: the prototype in closed loop (seed 000, 3.3-3.4, Figs.
+/* haptic.h - the haptic simulator behind `vcoil haptic`: the prototype in closed loop (seed 000, 3.3-3.4, Figs.
  * 19-23). The key (with the coil) is driven at its front; Hall pair, noise and ADC feed
  * the firmware loop (firmware/vc_fw.h), whose F_mod is the real-time action model
  * (vc_fw_action); its PWM command drives the coil (RL with back-EMF, exact steps,
@@ -6,12 +6,8 @@
  * reference is the acoustic action: the adaptive model of profiles/action.h under the
  * same key motion (dip, press), or, for the finger, the same action equations coupled
  * to the key without the device. Method and figures: docs/haptic.md. */
-#ifndef VC_APP_HAPTIC_H
-#define VC_APP_HAPTIC_H
-
-#include <stdio.h>
-
-#include <cjson/cJSON.h>
+#ifndef VC_HAPTIC_H
+#define VC_HAPTIC_H
 
 #include "control/control.h"
 #include "core/design.h"
@@ -54,9 +50,9 @@ typedef struct {
     const char *trace;        /* the loop's own record for make target's replay (docs/firmware.md):
                                  L lead, then S front rear per sample (ADC counts), U t F_mod u
                                  per update (hex floats); NULL: none */
-} vc_app_haptic_opts;
+} vc_haptic_opts;
 
-void vc_app_haptic_opts_default(vc_app_haptic_opts *o);
+void vc_haptic_opts_default(vc_haptic_opts *o);
 
 /* Phases of F_haptic(x) (Fig. 23): B damper, C harsh point (jack toe on the let-off
  * button), D key bed; start dips in m, -1 when not reached. */
@@ -98,14 +94,11 @@ typedef struct {
     long updates, action_substeps;
     double worst_update_s;    /* wall time of the slowest vc_fw_update (action inside) */
     int n_saturated;
-} vc_app_haptic_result;
+} vc_haptic_result;
 
-vc_status vc_app_haptic(const vc_design *d, const vc_app_haptic_opts *o, vc_app_haptic_result *r,
+vc_status vc_haptic_run(const vc_design *d, const vc_haptic_opts *o, vc_haptic_result *r,
                         vc_error *err);
-void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic_opts *o,
-                               const vc_app_haptic_result *r);
-cJSON *vc_app_haptic_render_json(const vc_app_haptic_result *r);
-void vc_app_haptic_free(vc_app_haptic_result *r);
+void vc_haptic_free(vc_haptic_result *r);
 
 /* Stability (issue 13, 3): net energy into the key over a dip and release at each
  * speed, and the Z-width bound: the stiffest virtual wall rendered passively. */
@@ -125,34 +118,13 @@ typedef struct {
     double zwidth_N_per_m;    /* largest passive wall stiffness at the front */
     double zwidth_speed_m_per_s;
     double zwidth_estimate_N_per_m; /* F_f dip / (tau v dx): delay tau against the bushings */
-} vc_app_haptic_passivity;
+} vc_haptic_passivity;
 
 /* o: the settings (drive ignored: dip and release at each speed, then finger presses
  * of 1, 2, 5, 10, 20 N); speeds NULL: the default 0.01, 0.05, 0.1, 0.2, 0.4, 0.6 m/s.
  * plot: the passivity figure (NULL none). */
-vc_status vc_app_haptic_passivity_run(const vc_design *d, const vc_app_haptic_opts *o,
-                                      const double *speeds, int n, const char *plot,
-                                      vc_app_haptic_passivity *r, vc_error *err);
-void vc_app_haptic_passivity_render_text(FILE *fp, const vc_app_haptic_passivity *r);
-cJSON *vc_app_haptic_passivity_render_json(const vc_app_haptic_passivity *r);
-
-/* `vcoil run`'s haptic stage (after the firmware header): the dip at 0.01 m/s, one
- * finger press, the passivity sweep; figures haptic_fig23.png, haptic_fig21.png,
- * haptic_passivity.png and haptic_dip.csv in the run's folder. */
-struct vc_app_run_haptic {
-    vc_app_haptic_opts dip_o, finger_o;
-    vc_app_haptic_result dip, finger;
-    vc_app_haptic_passivity pass;
-    char fig23[1200], fig21[1200], figpass[1200], csv[1200], fig23f[1200];
-};
-typedef struct vc_app_run_haptic vc_app_run_haptic;
-
-/* Runs the three into dir (plots and CSV there); text: the summaries (may be NULL). */
-vc_status vc_app_run_haptic_stage(const vc_design *d, const char *design, const char *dir,
-                                  FILE *text, vc_app_run_haptic *h, vc_error *err);
-cJSON *vc_app_run_haptic_render_json(const vc_app_run_haptic *h);
-/* The report's section (the figures by their names in the folder). */
-void vc_app_run_haptic_report(FILE *fp, const vc_app_run_haptic *h);
-void vc_app_run_haptic_free(vc_app_run_haptic *h);
+vc_status vc_haptic_passivity_run(const vc_design *d, const vc_haptic_opts *o,
+                                  const double *speeds, int n, const char *plot,
+                                  vc_haptic_passivity *r, vc_error *err);
 
 #endif

@@ -280,21 +280,21 @@ done:
  * compensation), not from the header's, so the distance to them is only reported. */
 static int write_finger(const char *out, const vc_design_file *df, const char *action)
 {
-    vc_app_haptic_opts o;
-    vc_app_haptic_opts_default(&o);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
     o.drive = VC_HAPTIC_FINGER;
     o.action = action;
     o.trace = out;
-    vc_app_haptic_result r;
+    vc_haptic_result r;
     vc_error err;
     vc_error_clear(&err);
-    vc_status st = vc_app_haptic(&df->d, &o, &r, &err);
+    vc_status st = vc_haptic_run(&df->d, &o, &r, &err);
     if (st != VC_OK) {
         fprintf(stderr, "fwt_haptic: finger: %s\n", err.msg);
         return -1;
     }
     printf("%s: %ld updates, %ld sub-steps\n", out, r.updates, r.action_substeps);
-    vc_app_haptic_free(&r);
+    vc_haptic_free(&r);
     return 0;
 }
 
