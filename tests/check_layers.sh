@@ -23,6 +23,7 @@ TABLE='0 core src/core
 5 transient src/transient
 6 control src/control
 7 haptic src/haptic
+7 study src/study
 8 app src/app
 9 cli src/cli'
 

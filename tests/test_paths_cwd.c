@@ -46,11 +46,11 @@ static void test_in_memory(void **state)
     vc_status s2 = vc_design_data_file(d, "wires", "bh/my.csv", ".csv", b, sizeof b, &err);
     int ok2 = s2 == VC_OK && strcmp(b, "/designs/key/bh/my.csv") == 0;
     snprintf(d->study.tolerances, sizeof d->study.tolerances, "keyboard_tolerances");
-    vc_status s3 = vc_app_study_tolerance_path(d, b, sizeof b, &err);
+    vc_status s3 = vc_study_tolerance_path(d, b, sizeof b, &err);
     snprintf(want, sizeof want, "%s/data/studies/keyboard_tolerances.ini", cwd);
     int ok3 = s3 == VC_OK && strcmp(b, want) == 0;
     snprintf(d->study.tolerances, sizeof d->study.tolerances, "tol/mine.ini");
-    vc_status s4 = vc_app_study_tolerance_path(d, b, sizeof b, &err);
+    vc_status s4 = vc_study_tolerance_path(d, b, sizeof b, &err);
     int ok4 = s4 == VC_OK && strcmp(b, "/designs/key/tol/mine.ini") == 0;
     /* no data directory: the library's default (core/paths.h), spelled in one place */
     d->files.data[0] = '\0';

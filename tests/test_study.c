@@ -70,16 +70,16 @@ static vc_design_file *load(int linear)
 
 static char *slurp(const char *path);
 
-static void add_var(vc_app_study_opts *o, const char *spec, int grid)
+static void add_var(vc_study_opts *o, const char *spec, int grid)
 {
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study_parse_var(spec, grid, &o->var[o->n_vars], &err) != VC_OK)
+    if (vc_study_parse_var(spec, grid, &o->var[o->n_vars], &err) != VC_OK)
         fail_msg("%s", err.msg);
     o->n_vars++;
 }
 
-static double col(const vc_app_study_result *r, int i, const char *name)
+static double col(const vc_study_result *r, int i, const char *name)
 {
     for (int k = 0; k < r->n_cols; k++)
         if (strcmp(r->names[k], name) == 0)
@@ -99,7 +99,7 @@ static double jnum(const cJSON *j, const char *a, const char *b, const char *c)
     return x->valuedouble;
 }
 
-static void mean_sd(const vc_app_study_result *r, const char *name, double *m, double *s)
+static void mean_sd(const vc_study_result *r, const char *name, double *m, double *s)
 {
     double a = 0, q = 0;
     for (int i = 0; i < r->n_rows; i++)
@@ -113,10 +113,10 @@ static void mean_sd(const vc_app_study_result *r, const char *name, double *m, d
 /* A study of Br alone (normal(br0, br0 / 100)), its points' largest departure from
  * Kf = Kf(br0) Br / br0 (the nominal by `vcoil fem`), with jobs threads into DIR/name. */
 static double br_study(vc_design_file *df, double br0, int n, int jobs, const char *name,
-                       vc_app_study_result *r)
+                       vc_study_result *r)
 {
-    vc_app_study_opts o;
-    vc_app_study_opts_default(&o);
+    vc_study_opts o;
+    vc_study_opts_default(&o);
     char spec[200];
     snprintf(spec, sizeof spec, "magnet.br=normal(%.17g T, %.17g T)", br0, br0 / 100);
     add_var(&o, spec, 0);
@@ -128,7 +128,7 @@ static double br_study(vc_design_file *df, double br0, int n, int jobs, const ch
     o.out = out;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study(df, &o, r, &err) != VC_OK)
+    if (vc_study_run(df, &o, r, &err) != VC_OK)
         fail_msg("%s", err.msg);
     assert_int_equal(r->n_rows, n);
     vc_app_fem_opts fo;
@@ -153,11 +153,11 @@ static void test_br_saturating(void **state)
 {
     (void)state;
     vc_design_file *df = load(-1);
-    vc_app_study_result r;
+    vc_study_result r;
     double dev = br_study(df, 1.4, 8, 1, "br_sat", &r);
     if (!(dev > 1e-5))
         fail_msg("saturating iron: Kf departs from Kf0 Br / Br0 by %.3g only", dev);
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     vc_design_free(&df);
 }
 
@@ -165,14 +165,14 @@ static void test_br_alone(void **state)
 {
     (void)state;
     vc_design_file *df = load(1);
-    vc_app_study_result r, r2;
+    vc_study_result r, r2;
     double br0 = 0.8;
     double dev = br_study(df, br0, 40, 1, "br", &r);
     if (!(dev < 1e-7)) /* the strict proportionality (test_br_saturating: it can fail) */
         fail_msg("linear iron: Kf departs from Kf0 Br / Br0 by %.3g", dev);
     /* the points on the reused mesh, on two threads: the same bytes */
     br_study(df, br0, 40, 2, "br2", &r2);
-    vc_app_study_free(&r2);
+    vc_study_free(&r2);
     char p1[800], p2[800];
     snprintf(p1, sizeof p1, "%s/br/study.csv", g_tmp);
     snprintf(p2, sizeof p2, "%s/br2/study.csv", g_tmp);
@@ -201,7 +201,7 @@ static void test_br_alone(void **state)
     assert_true(fabs(jnum(r.summary, "sensitivity", "Kf_N_per_A", "r2") - 1) < 1e-9);
     for (int i = 0; i < r.n_rows; i++)
         assert_true(fabs(col(&r, i, "force_err_nominal") - (col(&r, i, "magnet.br") / br0 - 1)) < 1e-7);
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     vc_design_free(&df);
 }
 
@@ -209,8 +209,8 @@ static void test_ranking(void **state)
 {
     (void)state;
     vc_design_file *df = load(1);
-    vc_app_study_opts o;
-    vc_app_study_opts_default(&o);
+    vc_study_opts o;
+    vc_study_opts_default(&o);
     add_var(&o, "coil.temperature=normal(20 degC, 5 K)", 0);
     add_var(&o, "coil.length=normal(100 mm, 1 mm)", 0);
     add_var(&o, "magnet.br=normal(0.8 T, 0.016 T)", 0);
@@ -219,10 +219,10 @@ static void test_ranking(void **state)
     char out[700];
     snprintf(out, sizeof out, "%s/rank", g_tmp);
     o.out = out;
-    vc_app_study_result r;
+    vc_study_result r;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study(df, &o, &r, &err) != VC_OK)
+    if (vc_study_run(df, &o, &r, &err) != VC_OK)
         fail_msg("%s", err.msg);
     const cJSON *rk = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(r.summary, "sensitivity"),
                                                               "Kf_N_per_A"),
@@ -279,7 +279,7 @@ static void test_ranking(void **state)
         else
             assert_true(hi - lo > 1e-4 && hi - lo < 0.2);
     }
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     vc_design_free(&df);
 }
 
@@ -298,8 +298,8 @@ static char *slurp(const char *path)
 
 static void run_into(vc_design_file *df, int jobs, int k, int n, const char *dir)
 {
-    vc_app_study_opts o;
-    vc_app_study_opts_default(&o);
+    vc_study_opts o;
+    vc_study_opts_default(&o);
     add_var(&o, "magnet.br=normal(1.3 T, 0.013 T)", 0);
     add_var(&o, "coil.clearance=uniform(0.95 mm, 1.05 mm)", 0);
     o.samples = 8;
@@ -308,13 +308,13 @@ static void run_into(vc_design_file *df, int jobs, int k, int n, const char *dir
     o.shard_k = k;
     o.shard_n = n;
     o.out = dir;
-    vc_app_study_result r;
+    vc_study_result r;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study(df, &o, &r, &err) != VC_OK)
+    if (vc_study_run(df, &o, &r, &err) != VC_OK)
         fail_msg("%s", err.msg);
     assert_int_equal(r.n_rows, (8 - k + n - 1) / n);
-    vc_app_study_free(&r);
+    vc_study_free(&r);
 }
 
 static void test_bytes(void **state)
@@ -333,16 +333,16 @@ static void test_bytes(void **state)
         run_into(df, 1, k, 4, sh[k]);
         dirs[k] = sh[k];
     }
-    vc_app_study_result r;
+    vc_study_result r;
     vc_error err;
     vc_error_clear(&err);
     /* three shards are not the study */
-    assert_int_equal(vc_app_study_merge(dirs, 3, m, &r, &err), VC_ERR_INPUT);
+    assert_int_equal(vc_study_merge(dirs, 3, m, &r, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "missing"));
-    vc_app_study_free(&r);
-    if (vc_app_study_merge(dirs, 4, m, &r, &err) != VC_OK)
+    vc_study_free(&r);
+    if (vc_study_merge(dirs, 4, m, &r, &err) != VC_OK)
         fail_msg("%s", err.msg);
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     const char *files[] = {"study.csv", "study.json"};
     for (int f = 0; f < 2; f++) {
         char p1[800], p2[800], p3[800];
@@ -362,21 +362,21 @@ static void test_bytes(void **state)
 static void test_bad(void **state)
 {
     (void)state;
-    vc_app_study_var v;
+    vc_study_var v;
     vc_error err;
     vc_error_clear(&err);
-    assert_int_equal(vc_app_study_parse_var("magnet.br=normal(1.3 T)", 0, &v, &err), VC_ERR_USAGE);
-    assert_int_equal(vc_app_study_parse_var("magnet.nope=normal(1,2)", 0, &v, &err), VC_ERR_USAGE);
-    assert_int_equal(vc_app_study_parse_var("magnet.br=normal(1.3 T, -1 T)", 0, &v, &err), VC_ERR_USAGE);
-    assert_int_equal(vc_app_study_parse_var("magnet.br=1:2", 1, &v, &err), VC_ERR_USAGE);
-    assert_int_equal(vc_app_study_parse_var("coil.clearance=0.9 mm:1.1 mm:3", 1, &v, &err), VC_OK);
+    assert_int_equal(vc_study_parse_var("magnet.br=normal(1.3 T)", 0, &v, &err), VC_ERR_USAGE);
+    assert_int_equal(vc_study_parse_var("magnet.nope=normal(1,2)", 0, &v, &err), VC_ERR_USAGE);
+    assert_int_equal(vc_study_parse_var("magnet.br=normal(1.3 T, -1 T)", 0, &v, &err), VC_ERR_USAGE);
+    assert_int_equal(vc_study_parse_var("magnet.br=1:2", 1, &v, &err), VC_ERR_USAGE);
+    assert_int_equal(vc_study_parse_var("coil.clearance=0.9 mm:1.1 mm:3", 1, &v, &err), VC_OK);
     assert_true(fabs(v.a - 0.9e-3) < 1e-15 && fabs(v.b - 1.1e-3) < 1e-15 && v.n == 3);
     /* a spread is a difference: 0.1 degC is 0.1 K (not 273.25 K), the mean absolute */
-    assert_int_equal(vc_app_study_parse_var("coil.temperature=normal(20degC, 0.1 degC)", 0, &v, &err), VC_OK);
+    assert_int_equal(vc_study_parse_var("coil.temperature=normal(20degC, 0.1 degC)", 0, &v, &err), VC_OK);
     assert_true(fabs(v.a - 293.15) < 1e-9 && fabs(v.b - 0.1) < 1e-9);
-    assert_int_equal(vc_app_study_parse_var("coil.temperature=normal(300 K, 2 K)", 0, &v, &err), VC_OK);
+    assert_int_equal(vc_study_parse_var("coil.temperature=normal(300 K, 2 K)", 0, &v, &err), VC_OK);
     assert_true(fabs(v.b - 2) < 1e-12);
-    assert_int_equal(vc_app_study_parse_var("magnet.br=list(1.28 T, 1.3 T, 1.32 T)", 0, &v, &err), VC_OK);
+    assert_int_equal(vc_study_parse_var("magnet.br=list(1.28 T, 1.3 T, 1.32 T)", 0, &v, &err), VC_OK);
     assert_int_equal(v.n, 3);
     assert_true(fabs(v.list[2] - 1.32) < 1e-15);
 }
@@ -386,8 +386,8 @@ static void test_bad_out(void **state)
 {
     (void)state;
     vc_design_file *df = load(0);
-    vc_app_study_opts o;
-    vc_app_study_opts_default(&o);
+    vc_study_opts o;
+    vc_study_opts_default(&o);
     add_var(&o, "magnet.br=normal(1.3 T, 0.013 T)", 0);
     o.samples = 8;
     char out[700];
@@ -397,13 +397,13 @@ static void test_bad_out(void **state)
     fclose(fp);
     snprintf(out, sizeof out, "%s/a_file/folder", g_tmp);
     o.out = out;
-    vc_app_study_result r;
+    vc_study_result r;
     vc_error err;
     vc_error_clear(&err);
-    assert_int_equal(vc_app_study(df, &o, &r, &err), VC_ERR_IO);
+    assert_int_equal(vc_study_run(df, &o, &r, &err), VC_ERR_IO);
     assert_non_null(strstr(err.msg, "cannot create"));
     assert_int_equal(r.solves, 0);
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     vc_design_free(&df);
 }
 
@@ -411,11 +411,11 @@ static void test_bad_out(void **state)
 static void test_tolerance_file(void **state)
 {
     (void)state;
-    vc_app_study_var v[VC_APP_STUDY_MAX_VARS];
+    vc_study_var v[VC_STUDY_MAX_VARS];
     int n = 0;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study_read_tolerances("data/studies/keyboard_tolerances.ini", v, &n, VC_APP_STUDY_MAX_VARS,
+    if (vc_study_read_tolerances("data/studies/keyboard_tolerances.ini", v, &n, VC_STUDY_MAX_VARS,
                                      &err) != VC_OK)
         fail_msg("%s", err.msg);
     assert_int_equal(n, 5);
@@ -430,7 +430,7 @@ static void test_tolerance_file(void **state)
     fprintf(fp, "# ok\nmagnet.br = normal(1.3 T, 0.01 T)\nmagnet.br = gauss(1, 2)\n");
     fclose(fp);
     n = 0;
-    assert_int_equal(vc_app_study_read_tolerances(bad, v, &n, VC_APP_STUDY_MAX_VARS, &err), VC_ERR_INPUT);
+    assert_int_equal(vc_study_read_tolerances(bad, v, &n, VC_STUDY_MAX_VARS, &err), VC_ERR_INPUT);
     assert_int_equal(err.line, 3);
     assert_int_equal(n, 1);
 }

@@ -9,13 +9,11 @@
 #include "app/app.h"
 #include "core/consts.h"
 #include "core/csv.h"
+#include "core/json.h"
 
 void vc_app_json_num(cJSON *obj, const char *key, double v)
 {
-    if (isfinite(v))
-        cJSON_AddNumberToObject(obj, key, v);
-    else
-        cJSON_AddNullToObject(obj, key);
+    vc_json_num(obj, key, v);
 }
 
 void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f, size_t n)
@@ -45,30 +43,16 @@ double vc_app_sweep_display(const vc_app_sweep *sw, double v_si)
     return (v_si - sw->unit_offset) / sw->unit_scale;
 }
 
+/* The in-memory design helpers are core's (core/design.h); the commands' names. */
 vc_status vc_app_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err)
 {
-    vc_status st = vc_design_new(out, err);
-    if (st != VC_OK)
-        return st;
-    vc_design_file *d = *out;
-    size_t n = (size_t)vc_design_n_keys();
-    d->d = src->d;
-    memcpy(d->path, src->path, sizeof d->path);
-    memcpy(d->origin, src->origin, n * sizeof *d->origin);
-    memcpy(d->line, src->line, n * sizeof *d->line);
-    memcpy(d->text, src->text, n * sizeof *d->text);
-    return VC_OK;
+    return vc_design_copy(src, out, err);
 }
 
 vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
                                   vc_error *err)
 {
-    const vc_key *k = vc_design_key(index);
-    char buf[256];
-    /* SI without a unit: a bare number is read in SI (units.h) */
-    snprintf(buf, sizeof buf, "%s.%s=%.17g", k->section, k->name, v_si);
-    vc_status st = vc_design_set(df, buf, set_index, err);
-    return st == VC_OK ? vc_design_check(df, err) : st;
+    return vc_design_set_value(df, index, v_si, set_index, err);
 }
 
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err)

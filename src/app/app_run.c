@@ -464,13 +464,13 @@ static vc_status st_study(const vc_design_file *df, const vc_app_run_opts *o, vc
                           vc_error *err)
 {
     char tol[VC_PATH_MAX + 64], dir[1200];
-    vc_status st = vc_app_study_tolerance_path(&df->d, tol, sizeof tol, err);
+    vc_status st = vc_study_tolerance_path(&df->d, tol, sizeof tol, err);
     if (st != VC_OK)
         return st;
     TEXT(o, "[+] tolerance study (%s, %d points)\n", tol, df->d.study.samples);
-    vc_app_study_opts so;
-    vc_app_study_opts_default(&so);
-    if ((st = vc_app_study_read_tolerances(tol, so.var, &so.n_vars, VC_APP_STUDY_MAX_VARS, err)) != VC_OK)
+    vc_study_opts so;
+    vc_study_opts_default(&so);
+    if ((st = vc_study_read_tolerances(tol, so.var, &so.n_vars, VC_STUDY_MAX_VARS, err)) != VC_OK)
         return st;
     so.samples = df->d.study.samples;
     so.jobs = 2; /* the files do not depend on it */
@@ -478,7 +478,7 @@ static vc_status st_study(const vc_design_file *df, const vc_app_run_opts *o, vc
     so.out = dir;
     if (!(r->study = calloc(1, sizeof *r->study)))
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    st = vc_app_study(df, &so, r->study, err);
+    st = vc_study_run(df, &so, r->study, err);
     if (st == VC_OK && o->text)
         vc_app_study_render_text(o->text, o->design, r->study);
     return st;
@@ -743,7 +743,7 @@ void vc_app_run_free(vc_app_run_result *r)
     free(r->round);
     r->round = NULL;
     if (r->study)
-        vc_app_study_free(r->study);
+        vc_study_free(r->study);
     free(r->study);
     r->study = NULL;
     r->size = NULL;

@@ -32,7 +32,7 @@ static const char USAGE[] =
     "--stroke MM         Kf at this coil position too (8 mm)\n";
 
 typedef struct {
-    vc_app_study_opts so;
+    vc_study_opts so;
     const char *out, *tol;
     int bad;
 } study_cli;
@@ -40,7 +40,7 @@ typedef struct {
 static int on_opt(const char *name, const char *value, void *user)
 {
     study_cli *s = user;
-    vc_app_study_opts *o = &s->so;
+    vc_study_opts *o = &s->so;
     vc_error err;
     vc_error_clear(&err);
     char *end = NULL;
@@ -49,15 +49,15 @@ static int on_opt(const char *name, const char *value, void *user)
     else if (strcmp(name, "--tolerances") == 0)
         s->tol = value;
     else if (strcmp(name, "--vary") == 0 || strcmp(name, "--grid") == 0) {
-        if (o->n_vars == VC_APP_STUDY_MAX_VARS)
-            return vc_cli_usage("at most %d variables", VC_APP_STUDY_MAX_VARS);
-        if (vc_app_study_parse_var(value, name[2] == 'g', &o->var[o->n_vars], &err) != VC_OK)
+        if (o->n_vars == VC_STUDY_MAX_VARS)
+            return vc_cli_usage("at most %d variables", VC_STUDY_MAX_VARS);
+        if (vc_study_parse_var(value, name[2] == 'g', &o->var[o->n_vars], &err) != VC_OK)
             return vc_cli_fail(&err);
         o->n_vars++;
     } else if (strcmp(name, "--lhs") == 0 || strcmp(name, "--samples") == 0) {
         long n = strtol(value, &end, 10);
-        if (*end || n < 1 || n > VC_APP_STUDY_MAX_POINTS)
-            return vc_cli_usage("%s: 1..%d points", name, VC_APP_STUDY_MAX_POINTS);
+        if (*end || n < 1 || n > VC_STUDY_MAX_POINTS)
+            return vc_cli_usage("%s: 1..%d points", name, VC_STUDY_MAX_POINTS);
         o->samples = (int)n;
         o->lhs = o->lhs || name[2] == 'l';
     } else if (strcmp(name, "--seed") == 0) {
@@ -74,7 +74,7 @@ static int on_opt(const char *name, const char *value, void *user)
         char *slash = NULL; /* strict: digits '/' digits, nothing after */
         long k = isdigit((unsigned char)value[0]) ? strtol(value, &slash, 10) : -1;
         long n = slash && *slash == '/' && isdigit((unsigned char)slash[1]) ? strtol(slash + 1, &end, 10) : 0;
-        if (!end || *end || n < 1 || n > VC_APP_STUDY_MAX_POINTS || k < 0 || k >= n)
+        if (!end || *end || n < 1 || n > VC_STUDY_MAX_POINTS || k < 0 || k >= n)
             return vc_cli_usage("--shard: '%s' is not K/N with 0 <= K < N", value);
         o->shard_k = (int)k;
         o->shard_n = (int)n;
@@ -112,15 +112,15 @@ static int merge(int argc, char **argv)
     }
     if (!out || n < 1)
         return vc_cli_usage_text(USAGE);
-    vc_app_study_result r;
+    vc_study_result r;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study_merge(dirs, n, out, &r, &err) != VC_OK) {
-        vc_app_study_free(&r);
+    if (vc_study_merge(dirs, n, out, &r, &err) != VC_OK) {
+        vc_study_free(&r);
         return vc_cli_fail(&err);
     }
     vc_app_study_render_text(stdout, NULL, &r);
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     return VC_EXIT_OK;
 }
 
@@ -133,14 +133,14 @@ int vc_cli_study(int argc, char **argv)
     vc_cli_common c;
     study_cli s;
     memset(&s, 0, sizeof s);
-    vc_app_study_opts_default(&s.so);
+    vc_study_opts_default(&s.so);
     const vc_cli_cmd cmd = {USAGE, own, NULL, on_opt, 1, 1, &s.out};
     int rc = vc_cli_begin(argc, argv, &cmd, &s, &c, NULL);
     if (rc != VC_CLI_GO_ON)
         return rc;
     vc_error err;
     vc_error_clear(&err);
-    if (s.tol && vc_app_study_read_tolerances(s.tol, s.so.var, &s.so.n_vars, VC_APP_STUDY_MAX_VARS,
+    if (s.tol && vc_study_read_tolerances(s.tol, s.so.var, &s.so.n_vars, VC_STUDY_MAX_VARS,
                                               &err) != VC_OK)
         return vc_cli_fail(&err);
     vc_design_file *df = NULL;
@@ -151,15 +151,15 @@ int vc_cli_study(int argc, char **argv)
     s.so.out = s.out;
     s.so.progress = progress;
     s.so.progress_user = &last;
-    vc_app_study_result r;
-    vc_status st = vc_app_study(df, &s.so, &r, &err);
+    vc_study_result r;
+    vc_status st = vc_study_run(df, &s.so, &r, &err);
     vc_design_free(&df);
     if (st != VC_OK) {
-        vc_app_study_free(&r);
+        vc_study_free(&r);
         return vc_cli_fail(&err);
     }
     vc_app_study_render_text(vc_cli_text(&c), c.pos[0], &r);
     rc = c.json ? vc_cli_print_json(vc_app_study_render_json(&r)) : VC_EXIT_OK;
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     return rc;
 }

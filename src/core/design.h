@@ -200,6 +200,12 @@ vc_status vc_design_set(vc_design_file *df, const char *assignment, int index, v
 /* Required keys present and cross-key rules (e.g. the coil fits the width). */
 vc_status vc_design_check(const vc_design_file *df, vc_error *err);
 void vc_design_free(vc_design_file **df);
+/* A whole copy of src into a new *out (keys, origins, lines, texts; vc_design_free). */
+vc_status vc_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err);
+/* Key index set to v_si (SI, through vc_design_set as override set_index), then the
+ * design's cross-key checks. */
+vc_status vc_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
+                              vc_error *err);
 
 /* Format key i's effective value in its display unit ("14 mm", "auto", "quarter"). */
 const char *vc_design_format(const vc_design_file *df, int i, char *buf, int size);

@@ -1,4 +1,4 @@
-/* app_study.c - many-point studies of a design (docs/study.md): Monte-Carlo tolerance
+/* study.c - the study engine: many-point studies of a design (docs/study.md): Monte-Carlo tolerance
  * studies, full-factorial grids and Latin hypercubes, on threads and in shards.
  *
  * Determinism: point i's values depend only on (seed, i) (a counter-based generator,
@@ -18,14 +18,16 @@
 
 #include <gsl/gsl_cdf.h>
 
-#include "app/app.h"
 #include "study/study_int.h"
-#include "core/fileio.h"
+#include "control/control.h"
 #include "core/clock.h"
+#include "core/fileio.h"
 #include "core/units.h"
+#include "device/device.h"
 #include "fit/fit.h"
+#include "transient/transient.h"
 
-void vc_app_study_opts_default(vc_app_study_opts *o)
+void vc_study_opts_default(vc_study_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->samples = 100;
@@ -54,7 +56,7 @@ double vc_study_u01(uint64_t seed, uint64_t point, uint64_t stream)
     return ((double)(h >> 11) + 0.5) * (1.0 / 9007199254740992.0);
 }
 
-static double quantile(const vc_app_study_var *v, double u)
+static double quantile(const vc_study_var *v, double u)
 {
     switch (v->dist) {
     case VC_STUDY_NORMAL:
@@ -72,7 +74,7 @@ static double quantile(const vc_app_study_var *v, double u)
 
 /* The Latin hypercube's stratum of point i for variable j: a permutation of 0..n-1
  * drawn from (seed, j) alone (Fisher-Yates with the counter generator). */
-static vc_status lhs_perms(const vc_app_study_opts *o, int n, int **perm, vc_error *err)
+static vc_status lhs_perms(const vc_study_opts *o, int n, int **perm, vc_error *err)
 {
     *perm = malloc((size_t)n * (size_t)o->n_vars * sizeof **perm);
     if (!*perm)
@@ -94,7 +96,7 @@ static vc_status lhs_perms(const vc_app_study_opts *o, int n, int **perm, vc_err
 }
 
 /* Number of points: the grid's product, else samples. */
-static int n_points(const vc_app_study_opts *o)
+static int n_points(const vc_study_opts *o)
 {
     long long n = 1;
     int grid = 0;
@@ -102,17 +104,17 @@ static int n_points(const vc_app_study_opts *o)
         if (o->var[j].dist == VC_STUDY_GRID) {
             n *= o->var[j].n;
             grid = 1;
-            if (n > VC_APP_STUDY_MAX_POINTS)
+            if (n > VC_STUDY_MAX_POINTS)
                 return -1;
         }
     return grid ? (int)n : o->samples;
 }
 
-void vc_study_point_values(const vc_app_study_opts *o, const int *perm, int np, int i, double *v)
+void vc_study_point_values(const vc_study_opts *o, const int *perm, int np, int i, double *v)
 {
     int rest = i;
     for (int j = 0; j < o->n_vars; j++) {
-        const vc_app_study_var *x = &o->var[j];
+        const vc_study_var *x = &o->var[j];
         if (x->dist == VC_STUDY_GRID) { /* mixed radix, the first grid variable fastest */
             int k = rest % x->n;
             rest /= x->n;
@@ -160,7 +162,7 @@ static vc_status parse_spread(const char *txt, const vc_key *k, double *v, const
     return VC_OK;
 }
 
-vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v, vc_error *err)
+vc_status vc_study_parse_var(const char *spec, int grid, vc_study_var *v, vc_error *err)
 {
     memset(v, 0, sizeof *v);
     const char *eq = strchr(spec, '=');
@@ -214,12 +216,12 @@ vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v
         v->dist = VC_STUDY_LIST;
     else
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': unknown distribution '%s'", spec, buf);
-    double val[VC_APP_STUDY_MAX_LIST];
+    double val[VC_STUDY_MAX_LIST];
     int n = 0;
     for (char *tok = strtok(open + 1, ","); tok; tok = strtok(NULL, ",")) {
-        if (n == VC_APP_STUDY_MAX_LIST)
+        if (n == VC_STUDY_MAX_LIST)
             return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "'%s': at most %d values", spec,
-                                VC_APP_STUDY_MAX_LIST);
+                                VC_STUDY_MAX_LIST);
         vc_status st = v->dist == VC_STUDY_NORMAL && n == 1 ? parse_spread(tok, k, &val[n++], spec, err)
                                                             : parse_num(tok, k, &val[n++], spec, err);
         if (st != VC_OK)
@@ -241,7 +243,7 @@ vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v
 }
 
 /* One line of a tolerance file (s: the line, cut and trimmed here). */
-static vc_status tolerance_line(const char *path, int ln, char *s, vc_app_study_var *vars, int *n,
+static vc_status tolerance_line(const char *path, int ln, char *s, vc_study_var *vars, int *n,
                                 int max, vc_error *err)
 {
     char *hash = strchr(s, '#');
@@ -256,7 +258,7 @@ static vc_status tolerance_line(const char *path, int ln, char *s, vc_app_study_
         return VC_OK;
     if (*n == max)
         return vc_error_set(err, VC_ERR_INPUT, path, ln, "more than %d tolerances", max);
-    if (vc_app_study_parse_var(s, 0, &vars[*n], err) != VC_OK) { /* a bad file, not a bad command line */
+    if (vc_study_parse_var(s, 0, &vars[*n], err) != VC_OK) { /* a bad file, not a bad command line */
         err->status = VC_ERR_INPUT;
         snprintf(err->file, sizeof err->file, "%s", path);
         err->line = ln;
@@ -266,7 +268,7 @@ static vc_status tolerance_line(const char *path, int ln, char *s, vc_app_study_
     return VC_OK;
 }
 
-vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars, int *n, int max,
+vc_status vc_study_read_tolerances(const char *path, vc_study_var *vars, int *n, int max,
                                        vc_error *err)
 {
     /* the one text reader: a regular file (no FIFO hang), size cap, UTF-8, no NUL,
@@ -284,7 +286,7 @@ vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars,
     return st;
 }
 
-vc_status vc_app_study_tolerance_path(const vc_design *d, char *buf, size_t size, vc_error *err)
+vc_status vc_study_tolerance_path(const vc_design *d, char *buf, size_t size, vc_error *err)
 {
     /* a name under the data directory's studies/, a path against the design's folder */
     return vc_design_data_file(d, "studies", d->study.tolerances, ".ini", buf, size, err);
@@ -295,7 +297,7 @@ vc_status vc_app_study_tolerance_path(const vc_design *d, char *buf, size_t size
 /* A deep copy of a design file (the per-key provenance arrays too). */
 static vc_status design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err)
 {
-    return vc_app_design_copy(src, out, err);
+    return vc_design_copy(src, out, err);
 }
 
 static void design_reset(vc_design_file *d, const vc_design_file *src)
@@ -352,7 +354,7 @@ typedef struct {
 
 struct study_ctx {
     const vc_design_file *base;
-    const vc_app_study_opts *o;
+    const vc_study_opts *o;
     int np, n_cols;
     const int *perm;
     double *rows;       /* np x n_cols */
@@ -362,7 +364,7 @@ struct study_ctx {
      * shared-mesh path below (round) */
     int device_points;
     int n_prof;
-    vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
+    vc_profile *prof[VC_STUDY_MAX_PROFILES];
     pthread_mutex_t lock;
     int next, done, stop;
     double t0;
@@ -379,12 +381,12 @@ typedef struct {
 static vc_status model_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in,
                               char *iron, size_t iron_size, vc_error *err)
 {
-    vc_app_fem_inputs(d, a, in, iron, iron_size);
+    vc_device_fem_inputs(d, a, in, iron, iron_size);
     in->current_A = 0;
     /* a row reads the gap field, Kf, L and the field for Kf at the stroke end: the rest
      * is not computed (the same bits, vc_fem_actuator_in.skip) */
     in->skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_LINKAGE;
-    return vc_app_mesh_geom(d, 0, -1, &in->geom, err);
+    return vc_device_mesh_geom(d, 0, -1, &in->geom, err);
 }
 
 /* The nominal inputs; the mesh and solution are made when a point first needs them
@@ -481,6 +483,40 @@ static double worst_margin(const vc_tran_result *r, const vc_tran_limits *l, int
     return m;
 }
 
+/* One profile's transient check on dev, as `vcoil transient` runs it (its plant and
+ * controller from the device, control/control.h), the plant's Kf(x) the three points
+ * ky, kk: pass (0/1), the worst margin and its check. */
+static vc_status check_profile(const vc_device *dev, const vc_design *d, const vc_profile *prof,
+                               const double ky[3], const double kk[3], int *pass, double *margin,
+                               int *which, vc_error *err)
+{
+    vc_ctl_opts co;
+    vc_ctl_opts_default(&co);
+    vc_fw_params *fw = malloc(sizeof *fw);
+    if (!fw)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_tran_params pl;
+    vc_tran_result *r = NULL;
+    vc_status st = vc_ctl_from_device(dev, &co, fw, &pl, err);
+    if (st == VC_OK) {
+        pl.record_trace = 0;
+        pl.kfx_n = 3;
+        pl.kfx_y_m = ky;
+        pl.kfx_N_per_A = kk;
+        st = vc_tran_run(&pl, fw, prof, &r, err);
+    }
+    if (st == VC_OK) {
+        vc_tran_limits lim;
+        vc_ctl_limits_from_design(d, &lim);
+        vc_tran_check(r, &lim);
+        *pass = r->pass;
+        *margin = worst_margin(r, &lim, which);
+    }
+    vc_tran_result_free(&r);
+    free(fw);
+    return st;
+}
+
 /* The transient check of every profile: the plant is this key (Kf(x) through the
  * centre and the two ends, equal by the y mirror of the magnets' field), the firmware
  * the nominal key's single Kf. out: pass (0/1), the worst margin and its check. */
@@ -503,27 +539,16 @@ static vc_status point_transient(const study_ctx *c, const vc_design *d, const p
     double margin = HUGE_VAL;
     vc_status st = vc_device_new(&dt, &dop, &dev, err);
     for (int k = 0; k < c->n_prof && st == VC_OK; k++) {
-        vc_app_transient_opts to;
-        memset(&to, 0, sizeof to);
-        vc_ctl_opts_default(&to.co);
-        to.profile = c->prof[k];
-        to.profile_name = "study";
-        to.kfx_n = 3;
-        to.kfx_y = ky;
-        to.kfx_k = kk;
-        to.device = dev;
-        vc_app_transient_result tr;
-        st = vc_app_transient(&dt, "study", &to, &tr, err);
+        int p_k = 0, w_k = -1;
+        double m_k = HUGE_VAL;
+        st = check_profile(dev, &dt, c->prof[k], ky, kk, &p_k, &m_k, &w_k, err);
         if (st == VC_OK) {
-            pass = pass && tr.r->pass;
-            int w_k = -1;
-            double m_k = worst_margin(tr.r, &tr.lim, &w_k);
+            pass = pass && p_k;
             if (m_k < margin) {
                 margin = m_k;
                 worst = w_k;
             }
         }
-        vc_app_transient_free(&tr);
     }
     vc_device_free(&dev);
     out[0] = pass;
@@ -562,14 +587,14 @@ static vc_status bench_kf(const study_ctx *c, int i, double kf, double i_max, do
 static vc_status point_design(worker *w, int i, double *row, vc_error *err)
 {
     const study_ctx *c = w->ctx;
-    const vc_app_study_opts *o = c->o;
-    double val[VC_APP_STUDY_MAX_VARS];
+    const vc_study_opts *o = c->o;
+    double val[VC_STUDY_MAX_VARS];
     vc_study_point_values(o, c->perm, c->np, i, val);
     design_reset(w->df, c->base);
     row[0] = i;
     vc_status st = VC_OK;
     for (int j = 0; st == VC_OK && j < o->n_vars; j++) {
-        st = vc_app_design_set_value(w->df, o->var[j].index, val[j], j + 1, err);
+        st = vc_design_set_value(w->df, o->var[j].index, val[j], j + 1, err);
         const vc_key *k = vc_design_key(o->var[j].index);
         const char *at = (const char *)&w->df->d + k->offset;
         row[1 + j] = k->type == VC_KEY_INT ? (double)*(const int *)at : *(const double *)at;
@@ -651,7 +676,7 @@ static void *work(void *arg)
 {
     worker *w = arg;
     study_ctx *c = w->ctx;
-    const vc_app_study_opts *o = c->o;
+    const vc_study_opts *o = c->o;
     for (int i = take_point(c); i < c->np; i = take_point(c)) {
         vc_error e;
         vc_error_clear(&e);
@@ -673,26 +698,26 @@ static void *work(void *arg)
 
 static const char *const OUT_NAMES[] = {
 #define X(n) #n,
-    VC_APP_STUDY_OUTPUTS(X)
+    VC_STUDY_OUTPUTS(X)
 #undef X
 };
 enum { N_OUT = sizeof OUT_NAMES / sizeof OUT_NAMES[0] };
 
 /* ---- the run's steps ---- */
 
-static vc_status check_opts(const vc_app_study_opts *o, int *np, vc_error *err)
+static vc_status check_opts(const vc_study_opts *o, int *np, vc_error *err)
 {
-    if (o->n_vars < 1 || o->n_vars > VC_APP_STUDY_MAX_VARS)
+    if (o->n_vars < 1 || o->n_vars > VC_STUDY_MAX_VARS)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study needs 1..%d variables (--vary, --grid)",
-                            VC_APP_STUDY_MAX_VARS);
+                            VC_STUDY_MAX_VARS);
     if (o->jobs < 1 || o->jobs > 256)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--jobs must be 1..256");
     if (o->shard_n < 1 || o->shard_k < 0 || o->shard_k >= o->shard_n)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "--shard K/N needs 0 <= K < N");
     *np = n_points(o);
-    if (*np < 1 || *np > VC_APP_STUDY_MAX_POINTS)
+    if (*np < 1 || *np > VC_STUDY_MAX_POINTS)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study has 1..%d points (%d asked)",
-                            VC_APP_STUDY_MAX_POINTS, *np);
+                            VC_STUDY_MAX_POINTS, *np);
     if (!o->out)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "a study needs an output folder (-o DIR)");
     return VC_OK;
@@ -711,7 +736,7 @@ static uint64_t fnv1a(uint64_t h, const void *data, size_t n)
 /* The study's identity (docs/study.md, "Shards"): the effective design (its INI text,
  * overrides included), every variable with its distribution and the options that
  * change a point's row; shards of one study carry the same, merge refuses others. */
-static uint64_t study_id(const vc_design_file *df, const vc_app_study_opts *o)
+static uint64_t study_id(const vc_design_file *df, const vc_study_opts *o)
 {
     uint64_t h = 0xcbf29ce484222325ULL;
     char *ini = vc_design_to_ini(df);
@@ -719,7 +744,7 @@ static uint64_t study_id(const vc_design_file *df, const vc_app_study_opts *o)
         h = fnv1a(h, ini, strlen(ini));
     free(ini);
     for (int j = 0; j < o->n_vars; j++) {
-        const vc_app_study_var *v = &o->var[j];
+        const vc_study_var *v = &o->var[j];
         int dist = (int)v->dist;
         h = fnv1a(h, v->key, strlen(v->key) + 1);
         h = fnv1a(h, &dist, sizeof dist);
@@ -736,8 +761,8 @@ static uint64_t study_id(const vc_design_file *df, const vc_app_study_opts *o)
 }
 
 /* The result's shape: column names and the CSV's first line. */
-static void result_header(const vc_design_file *df, const vc_app_study_opts *o, int np, int n_cols,
-                          vc_app_study_result *r)
+static void result_header(const vc_design_file *df, const vc_study_opts *o, int np, int n_cols,
+                          vc_study_result *r)
 {
     r->n_points = np;
     r->n_vars = o->n_vars;
@@ -754,7 +779,7 @@ static void result_header(const vc_design_file *df, const vc_app_study_opts *o, 
 /* The table and the profiles (read-only, shared by the workers). */
 static vc_status ctx_init(study_ctx *c, const vc_design_file *df, int **perm, vc_error *err)
 {
-    const vc_app_study_opts *o = c->o;
+    const vc_study_opts *o = c->o;
     vc_status st = VC_OK;
     if (o->lhs && n_points(o) == o->samples)
         st = lhs_perms(o, c->np, perm, err);
@@ -762,12 +787,12 @@ static vc_status ctx_init(study_ctx *c, const vc_design_file *df, int **perm, vc
     c->rows = st == VC_OK ? calloc((size_t)c->np * (size_t)c->n_cols, sizeof *c->rows) : NULL;
     if (st == VC_OK && !c->rows)
         st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (%d points)", c->np);
-    char resolved[VC_APP_SIZE_MAX_PROFILES][VC_PATH_MAX];
-    int n_res = st == VC_OK ? vc_design_profiles(df, resolved, VC_APP_SIZE_MAX_PROFILES, err) : 0;
+    char resolved[VC_STUDY_MAX_PROFILES][VC_PATH_MAX];
+    int n_res = st == VC_OK ? vc_design_profiles(df, resolved, VC_STUDY_MAX_PROFILES, err) : 0;
     if (n_res < 0)
         st = err->status;
     for (int k = 0; st == VC_OK && k < n_res; k++)
-        if ((st = vc_app_get_profile(resolved[k], df->d.files.action, &c->prof[k], err)) == VC_OK)
+        if ((st = vc_device_get_profile(resolved[k], df->d.files.action, &c->prof[k], err)) == VC_OK)
             c->n_prof = k + 1;
     return st;
 }
@@ -817,7 +842,7 @@ static vc_status workers_new(study_ctx *c, const vc_design_file *df, worker **ou
 
 /* Run the points on the workers (worker 0 on this thread); the lowest failing point's
  * error wins, so the message does not depend on the schedule. */
-static vc_status run_workers(study_ctx *c, worker *w, vc_app_study_result *r, vc_error *err)
+static vc_status run_workers(study_ctx *c, worker *w, vc_study_result *r, vc_error *err)
 {
     int nw = c->o->jobs, started = 0;
     pthread_t *th = calloc((size_t)nw, sizeof *th);
@@ -851,9 +876,9 @@ static vc_status run_workers(study_ctx *c, worker *w, vc_app_study_result *r, vc
 }
 
 /* Keep the shard's rows only, in point order. */
-static void keep_shard(study_ctx *c, vc_app_study_result *r)
+static void keep_shard(study_ctx *c, vc_study_result *r)
 {
-    const vc_app_study_opts *o = c->o;
+    const vc_study_opts *o = c->o;
     int nr = 0;
     for (int i = 0; i < c->np; i++)
         if (i % o->shard_n == o->shard_k)
@@ -869,7 +894,7 @@ static void keep_shard(study_ctx *c, vc_app_study_result *r)
     }
 }
 
-vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_app_study_result *r,
+vc_status vc_study_run(const vc_design_file *df, const vc_study_opts *o, vc_study_result *r,
                        vc_error *err)
 {
     memset(r, 0, sizeof *r);
@@ -909,7 +934,7 @@ vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_
     return st != VC_OK ? st : se;
 }
 
-void vc_app_study_free(vc_app_study_result *r)
+void vc_study_free(vc_study_result *r)
 {
     free(r->rows);
     cJSON_Delete(r->summary);

@@ -13,15 +13,16 @@
 #include "plot/plot.h"
 #include "study/study_int.h"
 #include "core/fileio.h"
+#include "core/json.h"
 
 static const char *const OUTS[] = {
 #define X(n) #n,
-    VC_APP_STUDY_OUTPUTS(X)
+    VC_STUDY_OUTPUTS(X)
 #undef X
 };
 enum { N_OUTS = sizeof OUTS / sizeof OUTS[0] };
 
-static int col_of(const vc_app_study_result *r, const char *name)
+static int col_of(const vc_study_result *r, const char *name)
 {
     for (int k = 0; k < r->n_cols; k++)
         if (strcmp(r->names[k], name) == 0)
@@ -47,7 +48,7 @@ static double pct(const double *s, int n, double p)
 }
 
 /* Returns 0 when out of memory (the summary is then not written: never a silent gap). */
-static int stats(const vc_app_study_result *r, int col, cJSON *obj)
+static int stats(const vc_study_result *r, int col, cJSON *obj)
 {
     int n = r->n_rows;
     double *s = malloc((size_t)(n > 0 ? n : 1) * sizeof *s);
@@ -68,13 +69,13 @@ static int stats(const vc_app_study_result *r, int col, cJSON *obj)
         for (int i = 0; i < m; i++)
             ss += (s[i] - mean) * (s[i] - mean);
         qsort(s, (size_t)m, sizeof *s, cmp_dbl);
-        vc_app_json_num(j, "mean", mean);
-        vc_app_json_num(j, "sd", m > 1 ? sqrt(ss / (m - 1)) : 0);
-        vc_app_json_num(j, "min", s[0]);
-        vc_app_json_num(j, "p05", pct(s, m, 0.05));
-        vc_app_json_num(j, "p50", pct(s, m, 0.50));
-        vc_app_json_num(j, "p95", pct(s, m, 0.95));
-        vc_app_json_num(j, "max", s[m - 1]);
+        vc_json_num(j, "mean", mean);
+        vc_json_num(j, "sd", m > 1 ? sqrt(ss / (m - 1)) : 0);
+        vc_json_num(j, "min", s[0]);
+        vc_json_num(j, "p05", pct(s, m, 0.05));
+        vc_json_num(j, "p50", pct(s, m, 0.50));
+        vc_json_num(j, "p95", pct(s, m, 0.95));
+        vc_json_num(j, "max", s[m - 1]);
     }
     cJSON_AddNumberToObject(j, "n", m);
     free(s);
@@ -87,11 +88,11 @@ static int stats(const vc_app_study_result *r, int col, cJSON *obj)
  * (R^2 near 1) SRC_j^2 is the share of the output's variance due to input j. The
  * normal equations (the inputs' correlation matrix, at most 16 x 16) by Gaussian
  * elimination with partial pivoting; an input that does not vary gets 0. */
-static void src(const vc_app_study_result *r, int ycol, double *b, double *r2)
+static void src(const vc_study_result *r, int ycol, double *b, double *r2)
 {
     int k = r->n_vars, n = r->n_rows, nc = r->n_cols;
-    double mu[VC_APP_STUDY_MAX_VARS + 1], sd[VC_APP_STUDY_MAX_VARS + 1];
-    int cols[VC_APP_STUDY_MAX_VARS + 1];
+    double mu[VC_STUDY_MAX_VARS + 1], sd[VC_STUDY_MAX_VARS + 1];
+    int cols[VC_STUDY_MAX_VARS + 1];
     for (int j = 0; j < k; j++)
         cols[j] = 1 + j;
     cols[k] = ycol;
@@ -106,7 +107,7 @@ static void src(const vc_app_study_result *r, int ycol, double *b, double *r2)
         }
         sd[j] = n > 1 ? sqrt(ss / (n - 1)) : 0;
     }
-    double M[VC_APP_STUDY_MAX_VARS][VC_APP_STUDY_MAX_VARS + 1], ry[VC_APP_STUDY_MAX_VARS];
+    double M[VC_STUDY_MAX_VARS][VC_STUDY_MAX_VARS + 1], ry[VC_STUDY_MAX_VARS];
     for (int a = 0; a < k; a++) {
         for (int c = 0; c <= k; c++) {
             double s = 0;
@@ -170,13 +171,13 @@ enum { N_BOOT = 200 };
  * N_BOOT times from a fixed stream of the counter generator, so the intervals are a
  * function of the table alone (merged shards give the same bytes). Returns 1, 0 for
  * one row (no intervals then), -1 when out of memory. */
-static int src_ci(const vc_app_study_result *r, int ycol, double *lo, double *hi)
+static int src_ci(const vc_study_result *r, int ycol, double *lo, double *hi)
 {
     int k = r->n_vars, n = r->n_rows;
     size_t nc = (size_t)r->n_cols;
     if (n <= 1)
         return 0;
-    vc_app_study_result b = *r;
+    vc_study_result b = *r;
     b.rows = malloc((size_t)n * nc * sizeof *b.rows);
     double *bs = malloc((size_t)N_BOOT * (size_t)k * sizeof *bs);
     int ok = b.rows && bs;
@@ -187,7 +188,7 @@ static int src_ci(const vc_app_study_result *r, int ycol, double *lo, double *hi
             s = s < n ? s : n - 1;
             memcpy(b.rows + (size_t)i * nc, r->rows + (size_t)s * nc, nc * sizeof *b.rows);
         }
-        double c[VC_APP_STUDY_MAX_VARS], r2;
+        double c[VC_STUDY_MAX_VARS], r2;
         src(&b, ycol, c, &r2);
         for (int j = 0; j < k; j++)
             bs[(size_t)j * N_BOOT + (size_t)t] = c[j];
@@ -204,33 +205,33 @@ static int src_ci(const vc_app_study_result *r, int ycol, double *lo, double *hi
 }
 
 /* Returns 0 when out of memory. */
-static int sensitivity(const vc_app_study_result *r, const char *name, cJSON *obj)
+static int sensitivity(const vc_study_result *r, const char *name, cJSON *obj)
 {
     int col = col_of(r, name), k = r->n_vars;
-    double b[VC_APP_STUDY_MAX_VARS], r2, lo[VC_APP_STUDY_MAX_VARS], hi[VC_APP_STUDY_MAX_VARS];
-    int ord[VC_APP_STUDY_MAX_VARS];
+    double b[VC_STUDY_MAX_VARS], r2, lo[VC_STUDY_MAX_VARS], hi[VC_STUDY_MAX_VARS];
+    int ord[VC_STUDY_MAX_VARS];
     src(r, col, b, &r2);
     int ci = src_ci(r, col, lo, hi);
     if (ci < 0)
         return 0;
     rank_order(b, k, ord);
     cJSON *j = cJSON_AddObjectToObject(obj, name);
-    vc_app_json_num(j, "r2", r2);
+    vc_json_num(j, "r2", r2);
     cJSON *a = cJSON_AddArrayToObject(j, "ranking");
     for (int q = 0; q < k; q++) {
         cJSON *e = cJSON_CreateObject();
         cJSON_AddStringToObject(e, "key", r->names[1 + ord[q]]);
-        vc_app_json_num(e, "src", b[ord[q]]);
+        vc_json_num(e, "src", b[ord[q]]);
         if (ci) {
-            vc_app_json_num(e, "src_lo", lo[ord[q]]);
-            vc_app_json_num(e, "src_hi", hi[ord[q]]);
+            vc_json_num(e, "src_lo", lo[ord[q]]);
+            vc_json_num(e, "src_hi", hi[ord[q]]);
         }
         cJSON_AddItemToArray(a, e);
     }
     return 1;
 }
 
-static void force_error(const vc_app_study_result *r, const char *name, const char *label, cJSON *obj)
+static void force_error(const vc_study_result *r, const char *name, const char *label, cJSON *obj)
 {
     int col = col_of(r, name);
     double ss = 0, mx = 0;
@@ -244,11 +245,11 @@ static void force_error(const vc_app_study_result *r, const char *name, const ch
         }
     }
     cJSON *j = cJSON_AddObjectToObject(obj, label);
-    vc_app_json_num(j, "rms", m ? sqrt(ss / m) : (double)NAN);
-    vc_app_json_num(j, "max_abs", mx);
+    vc_json_num(j, "rms", m ? sqrt(ss / m) : (double)NAN);
+    vc_json_num(j, "max_abs", mx);
 }
 
-static cJSON *summary(const vc_app_study_result *r)
+static cJSON *summary(const vc_study_result *r)
 {
     cJSON *root = cJSON_CreateObject();
     int ok = root != NULL;
@@ -279,7 +280,7 @@ static cJSON *summary(const vc_app_study_result *r)
     int cp = col_of(r, "pass"), npass = 0;
     for (int i = 0; i < r->n_rows; i++)
         npass += r->rows[(size_t)i * (size_t)r->n_cols + (size_t)cp] != 0;
-    vc_app_json_num(root, "pass_fraction", r->n_rows ? (double)npass / r->n_rows : (double)NAN);
+    vc_json_num(root, "pass_fraction", r->n_rows ? (double)npass / r->n_rows : (double)NAN);
     cJSON *fe = cJSON_AddObjectToObject(root, "force_error");
     force_error(r, "force_err_nominal", "nominal_kf", fe);
     force_error(r, "force_err_calibrated", "per_key_fit_kf", fe);
@@ -295,7 +296,7 @@ static cJSON *summary(const vc_app_study_result *r)
 
 /* Both files through the one atomic writer (core/fileio.h): a unique temporary
  * beside the target, fsync, rename; never over a file the command read. */
-static vc_status write_csv(const char *path, const vc_app_study_result *r, vc_error *err)
+static vc_status write_csv(const char *path, const vc_study_result *r, vc_error *err)
 {
     vc_afile f;
     vc_status st = vc_afile_open(&f, path, NULL, 0, err);
@@ -323,7 +324,7 @@ static vc_status write_text(const char *path, const char *text, vc_error *err)
     return vc_afile_commit(&f, err);
 }
 
-static vc_status plots(const char *out, const vc_app_study_result *r, vc_error *err)
+static vc_status plots(const char *out, const vc_study_result *r, vc_error *err)
 {
     enum { NB = 20 };
     int col = col_of(r, "Kf_N_per_A"), n = r->n_rows;
@@ -367,12 +368,12 @@ static vc_status plots(const char *out, const vc_app_study_result *r, vc_error *
         return st;
     /* tornado: one bar per input, |SRC| of Kf, the largest on top */
     int k = r->n_vars;
-    double b[VC_APP_STUDY_MAX_VARS], r2;
-    int ord[VC_APP_STUDY_MAX_VARS];
+    double b[VC_STUDY_MAX_VARS], r2;
+    int ord[VC_STUDY_MAX_VARS];
     src(r, col, b, &r2);
     rank_order(b, k, ord);
-    double bv[VC_APP_STUDY_MAX_VARS];
-    const char *lab[VC_APP_STUDY_MAX_VARS];
+    double bv[VC_STUDY_MAX_VARS];
+    const char *lab[VC_STUDY_MAX_VARS];
     for (int q = 0; q < k; q++) {
         bv[q] = b[ord[q]];
         lab[q] = r->names[1 + ord[q]];
@@ -384,7 +385,7 @@ static vc_status plots(const char *out, const vc_app_study_result *r, vc_error *
     return vc_plot_bars(path, &ft, lab, bv, k, err);
 }
 
-vc_status vc_study_write(const char *out, vc_app_study_result *r, vc_error *err)
+vc_status vc_study_write(const char *out, vc_study_result *r, vc_error *err)
 {
     if (mkdir(out, 0777) != 0 && errno != EEXIST)
         return vc_error_set(err, VC_ERR_IO, out, 0, "cannot create the folder: %s", strerror(errno));
@@ -422,10 +423,10 @@ static char *read_table(const char *path, vc_error *err)
     return s;
 }
 
-/* The first shard's header fixes the study's layout: "point", 1..VC_APP_STUDY_MAX_VARS
+/* The first shard's header fixes the study's layout: "point", 1..VC_STUDY_MAX_VARS
  * design keys, then exactly the output columns in their order; anything else is not a
  * table this version wrote (and a wrong column count would index past the arrays). */
-static vc_status parse_layout(const char *path, const char *hdr, vc_app_study_result *r, vc_error *err)
+static vc_status parse_layout(const char *path, const char *hdr, vc_study_result *r, vc_error *err)
 {
     int nc = 0;
     const int cap = (int)(sizeof r->names / sizeof r->names[0]);
@@ -442,10 +443,10 @@ static vc_status parse_layout(const char *path, const char *hdr, vc_app_study_re
     }
     r->n_cols = nc;
     r->n_vars = nc - 1 - N_OUTS;
-    if (r->n_vars < 1 || r->n_vars > VC_APP_STUDY_MAX_VARS || strcmp(r->names[0], "point") != 0)
+    if (r->n_vars < 1 || r->n_vars > VC_STUDY_MAX_VARS || strcmp(r->names[0], "point") != 0)
         return vc_error_set(err, VC_ERR_INPUT, path, 2,
                             "unexpected columns: point, 1..%d variables and the %d outputs expected",
-                            VC_APP_STUDY_MAX_VARS, N_OUTS);
+                            VC_STUDY_MAX_VARS, N_OUTS);
     for (int j = 1; j <= r->n_vars; j++) {
         char sec[128];
         snprintf(sec, sizeof sec, "%s", r->names[j]);
@@ -464,7 +465,7 @@ static vc_status parse_layout(const char *path, const char *hdr, vc_app_study_re
 }
 
 /* One row "i,v1,...": every field a number, i a point of the study. */
-static vc_status parse_row(const char *path, int ln, char *row, const vc_app_study_result *r,
+static vc_status parse_row(const char *path, int ln, char *row, const vc_study_result *r,
                            double *v, int *point, vc_error *err)
 {
     char *p = row, *end = row;
@@ -497,7 +498,7 @@ static vc_status parse_meta(const char *path, const char *line, char *meta, size
     const char *pp = strstr(meta, "points=");
     char *end = NULL;
     long n = pp ? strtol(pp + 7, &end, 10) : 0;
-    if (!pp || end == pp + 7 || *end != ' ' || n < 1 || n > VC_APP_STUDY_MAX_POINTS)
+    if (!pp || end == pp + 7 || *end != ' ' || n < 1 || n > VC_STUDY_MAX_POINTS)
         return vc_error_set(err, VC_ERR_INPUT, path, 1, "not a vcoil study table (points=)");
     if (!strstr(meta, " id="))
         return vc_error_set(err, VC_ERR_INPUT, path, 1,
@@ -507,7 +508,7 @@ static vc_status parse_meta(const char *path, const char *line, char *meta, size
 }
 
 /* Read shard d into r (the first one sets the layout) and mark its points in have. */
-static vc_status merge_one(const char *dir, int d, vc_app_study_result *r, char **have, int *seen,
+static vc_status merge_one(const char *dir, int d, vc_study_result *r, char **have, int *seen,
                            vc_error *err)
 {
     char path[1300];
@@ -532,7 +533,7 @@ static vc_status merge_one(const char *dir, int d, vc_app_study_result *r, char 
                 st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
         }
     } else if (st == VC_OK) {
-        vc_app_study_result shape;
+        vc_study_result shape;
         if (strcmp(meta, r->meta) != 0)
             st = vc_error_set(err, VC_ERR_INPUT, path, 1, "a shard of another study ('%s', not '%s')",
                               meta, r->meta);
@@ -547,7 +548,7 @@ static vc_status merge_one(const char *dir, int d, vc_app_study_result *r, char 
     int ln = 2;
     for (char *row = st == VC_OK ? strtok_r(NULL, "\n", &save) : NULL; st == VC_OK && row;
          row = strtok_r(NULL, "\n", &save)) {
-        double v[VC_APP_STUDY_MAX_VARS + 1 + N_OUTS];
+        double v[VC_STUDY_MAX_VARS + 1 + N_OUTS];
         int i = 0;
         if ((st = parse_row(path, ++ln, row, r, v, &i, err)) != VC_OK)
             break;
@@ -563,8 +564,8 @@ static vc_status merge_one(const char *dir, int d, vc_app_study_result *r, char 
     return st;
 }
 
-vc_status vc_app_study_merge(const char *const *dirs, int n_dirs, const char *out,
-                             vc_app_study_result *r, vc_error *err)
+vc_status vc_study_merge(const char *const *dirs, int n_dirs, const char *out,
+                             vc_study_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
     for (int d = 0; d < n_dirs; d++)
@@ -599,72 +600,4 @@ vc_status vc_app_study_merge(const char *const *dirs, int n_dirs, const char *ou
     vc_status se = vc_outdir_end(&od, st == VC_OK, st == VC_OK ? err : &e2);
     vc_outdir_free(&od);
     return st != VC_OK ? st : se;
-}
-
-/* ---- rendering ---- */
-
-static const cJSON *get(const cJSON *j, const char *a, const char *b)
-{
-    const cJSON *x = cJSON_GetObjectItemCaseSensitive(j, a);
-    return b ? cJSON_GetObjectItemCaseSensitive(x, b) : x;
-}
-
-static double num(const cJSON *j, const char *k)
-{
-    const cJSON *x = cJSON_GetObjectItemCaseSensitive(j, k);
-    return cJSON_IsNumber(x) ? x->valuedouble : (double)NAN;
-}
-
-void vc_app_study_render_text(FILE *fp, const char *design, const vc_app_study_result *r)
-{
-    fprintf(fp, "study of %s: %d of %d points (%s)\n", design ? design : "(merged shards)", r->n_rows,
-            r->n_points, r->meta);
-    if (r->solves)
-        fprintf(fp, "  FEM solves          %d (%d on the nominal mesh, reused), %.1f s: %.1f solves/s\n",
-                r->solves, r->reused, r->elapsed_s, r->solves / fmax(r->elapsed_s, 1e-9));
-    if (!r->summary)
-        return;
-    const cJSON *kf = get(r->summary, "outputs", "Kf_N_per_A");
-    double m = num(kf, "mean"), sd = num(kf, "sd");
-    fprintf(fp, "  Kf                  mean %.4f N/A, SD %.4f N/A (%.2f %%), 5..95 %% %.4f..%.4f, "
-                "range %.4f..%.4f\n",
-            m, sd, 100 * sd / m, num(kf, "p05"), num(kf, "p95"), num(kf, "min"), num(kf, "max"));
-    const cJSON *ke = get(r->summary, "outputs", "Kf_end_N_per_A");
-    fprintf(fp, "  Kf at the stroke end mean %.4f N/A, SD %.4f N/A\n", num(ke, "mean"), num(ke, "sd"));
-    const cJSON *mg = get(r->summary, "outputs", "margin");
-    fprintf(fp, "  transient check     %.1f %% pass; worst margin mean %.3f, 5 %% %.3f (closest to its limit:",
-            100 * num(r->summary, "pass_fraction"), num(mg, "mean"), num(mg, "p05"));
-    const cJSON *e;
-    cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(r->summary, "worst_check_points"))
-    {
-        fprintf(fp, " %s %d", e->string, e->valueint);
-    }
-    fprintf(fp, ")\n");
-    const cJSON *fn = get(r->summary, "force_error", "nominal_kf");
-    const cJSON *fc = get(r->summary, "force_error", "per_key_fit_kf");
-    fprintf(fp, "  force error         one nominal Kf: RMS %.2f %%, worst %.2f %%; per-key fit kf: "
-                "RMS %.3f %%, worst %.3f %%\n",
-            100 * num(fn, "rms"), 100 * num(fn, "max_abs"), 100 * num(fc, "rms"), 100 * num(fc, "max_abs"));
-    const cJSON *sk = get(r->summary, "sensitivity", "Kf_N_per_A");
-    fprintf(fp, "  sensitivity of Kf   (standardised regression coefficients, R^2 %.5f)\n",
-            num(sk, "r2"));
-    int q = 0;
-    cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(sk, "ranking"))
-    {
-        fprintf(fp, "    %d. %-28s %+.3f", ++q, cJSON_GetObjectItemCaseSensitive(e, "key")->valuestring,
-                num(e, "src"));
-        if (cJSON_GetObjectItemCaseSensitive(e, "src_lo"))
-            fprintf(fp, "  (95 %% bootstrap interval %+.3f..%+.3f)", num(e, "src_lo"), num(e, "src_hi"));
-        fprintf(fp, "\n");
-    }
-}
-
-cJSON *vc_app_study_render_json(const vc_app_study_result *r)
-{
-    cJSON *j = r->summary ? cJSON_Duplicate(r->summary, 1) : cJSON_CreateObject();
-    cJSON_AddNumberToObject(j, "rows", r->n_rows);
-    cJSON_AddNumberToObject(j, "fem_solves", r->solves);
-    cJSON_AddNumberToObject(j, "fem_solves_mesh_reused", r->reused);
-    vc_app_json_num(j, "elapsed_s", r->elapsed_s);
-    return j;
 }

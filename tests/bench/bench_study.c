@@ -29,26 +29,26 @@ static double g_cpu; /* process CPU seconds of the last run */
 
 static int run(vc_design_file *df, int jobs, int reuse, const char *dir, double *wall, int *solves)
 {
-    vc_app_study_opts o;
-    vc_app_study_opts_default(&o);
+    vc_study_opts o;
+    vc_study_opts_default(&o);
     vc_error err;
     vc_error_clear(&err);
     const char *v[] = {"magnet.br=normal(1.3 T, 0.0065 T)",
                        reuse ? "magnet.mu_rec=normal(1.05, 0.0067)" : "coil.clearance=normal(1 mm, 0.033 mm)"};
     for (int k = 0; k < 2; k++)
-        if (vc_app_study_parse_var(v[k], 0, &o.var[o.n_vars++], &err) != VC_OK)
+        if (vc_study_parse_var(v[k], 0, &o.var[o.n_vars++], &err) != VC_OK)
             return 1;
     o.samples = NP;
     o.jobs = jobs;
     o.out = dir;
-    vc_app_study_result r;
+    vc_study_result r;
     double t0 = now_s();
     clock_t c0 = clock();
-    vc_status st = vc_app_study(df, &o, &r, &err);
+    vc_status st = vc_study_run(df, &o, &r, &err);
     *wall = now_s() - t0;
     g_cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
     *solves = r.solves;
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     if (st != VC_OK)
         fprintf(stderr, "bench_study: %s\n", err.msg);
     return st != VC_OK;

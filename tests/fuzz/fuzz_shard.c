@@ -26,13 +26,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (vc_fuzz_write(path, data, size) != 0)
         return 0;
     const char *dirs[1] = {shard};
-    vc_app_study_result r;
+    vc_study_result r;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study_merge(dirs, 1, out, &r, &err) == VC_OK &&
-        (r.n_rows != r.n_points || r.n_vars < 1 || r.n_vars > VC_APP_STUDY_MAX_VARS))
+    if (vc_study_merge(dirs, 1, out, &r, &err) == VC_OK &&
+        (r.n_rows != r.n_points || r.n_vars < 1 || r.n_vars > VC_STUDY_MAX_VARS))
         abort();
-    vc_app_study_free(&r);
+    vc_study_free(&r);
     vc_guard_reset_inputs();
     return 0;
 }

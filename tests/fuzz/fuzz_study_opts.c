@@ -1,5 +1,5 @@
 /* fuzz_study_opts.c - libFuzzer harness: the study's variable options (--vary and
- * --grid specs, app_study.c vc_app_study_parse_var); the first byte picks --grid. An
+ * --grid specs, app_study.c vc_study_parse_var); the first byte picks --grid. An
  * accepted spec is a known key with a distribution its point values can be drawn
  * from (finite, in order). */
 #include <math.h>
@@ -20,13 +20,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     memcpy(spec, data + 1, size - 1);
     spec[size - 1] = '\0';
-    vc_app_study_var v;
+    vc_study_var v;
     vc_error err;
     vc_error_clear(&err);
     int grid = data[0] & 1;
-    if (vc_app_study_parse_var(spec, grid, &v, &err) == VC_OK) {
+    if (vc_study_parse_var(spec, grid, &v, &err) == VC_OK) {
         if (v.index < 0 || (grid && (v.n < 1 || v.n > 1000)) ||
-            (v.dist == VC_STUDY_LIST && (v.n < 1 || v.n > VC_APP_STUDY_MAX_LIST)) ||
+            (v.dist == VC_STUDY_LIST && (v.n < 1 || v.n > VC_STUDY_MAX_LIST)) ||
             (v.dist == VC_STUDY_NORMAL && !(v.b >= 0)))
             abort();
     }

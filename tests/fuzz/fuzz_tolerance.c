@@ -18,12 +18,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         abort();
     if (vc_fuzz_write(path, data, size) != 0)
         return 0;
-    vc_app_study_var v[VC_APP_STUDY_MAX_VARS];
+    vc_study_var v[VC_STUDY_MAX_VARS];
     int n = 0;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_study_read_tolerances(path, v, &n, VC_APP_STUDY_MAX_VARS, &err) == VC_OK) {
-        if (n < 0 || n > VC_APP_STUDY_MAX_VARS)
+    if (vc_study_read_tolerances(path, v, &n, VC_STUDY_MAX_VARS, &err) == VC_OK) {
+        if (n < 0 || n > VC_STUDY_MAX_VARS)
             abort();
         for (int k = 0; k < n; k++)
             if (v[k].index < 0 || (v[k].dist == VC_STUDY_NORMAL && !(v[k].b >= 0)) ||
