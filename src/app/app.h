@@ -737,14 +737,7 @@ typedef struct {
 typedef struct {
     vc_fit_result *r;
     int plotted, updated;
-    char fitted[1100];     /* the .fitted.ini written */
-    int merged;            /* 1: merged into an existing .fitted.ini */
-    int n_keys;            /* the design keys it set */
-    const char *keys[VC_FIT_MAX_DESIGN_KEYS];
-    double values[VC_FIT_MAX_DESIGN_KEYS];
-    int n_replaced;        /* keys that held a value before, with it and its source */
-    char replaced[VC_FIT_MAX_DESIGN_KEYS][400];
-    char kfx_table[1100];  /* kfx: the Kf(x) table written, plant.kfx names it */
+    vc_fit_writeback wb;   /* --update: what it wrote (fit/fit.h) */
     int header_line, n_meta; /* where the record's header was, metadata lines before it */
     int latin1;             /* the record was not UTF-8: read as Latin-1 (core/csv.h) */
     /* the design's device (device.h) beside each measured plant.kf / plant.r / plant.l:

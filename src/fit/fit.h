@@ -187,4 +187,29 @@ int vc_fit_ini_lookup(const char *text, const char *key, char *value, int vsize,
  * itself (it is updated in place, so kf, r and l records combine into one copy). */
 void vc_fit_update_path(const char *design, char *buf, int size);
 
+/* What `fit --update` wrote (fit_writeback.c). */
+typedef struct {
+    char fitted[1100];     /* the .fitted.ini written */
+    int merged;            /* 1: merged into an existing .fitted.ini */
+    int n_keys;            /* the design keys it set */
+    const char *keys[VC_FIT_MAX_DESIGN_KEYS];
+    double values[VC_FIT_MAX_DESIGN_KEYS];
+    int n_replaced;        /* keys that held a value before, with it and its source */
+    char replaced[VC_FIT_MAX_DESIGN_KEYS][400];
+    char kfx_table[1100];  /* kfx: the Kf(x) table written, plant.kfx names it */
+} vc_fit_writeback;
+/* Write r's design keys into design's fitted copy (vc_fit_update_path; merged into it
+ * when it exists), under an exclusive flock on its folder (the file is replaced by
+ * rename, so a lock on it would go with the old inode); csv: the record, named in each
+ * key's comment with date_stamp (NULL: now, UTC, ISO 8601) and the confidence
+ * interval; kfx: the fitted Kf(x) on 33 points over the measured stroke beside it,
+ * named by plant.kfx. The updated text must load as a design before it is written
+ * (atomically; the design itself is an input and is never replaced). */
+vc_status vc_fit_write_update(const char *design, const char *csv, const char *date_stamp,
+                              double confidence, const vc_fit_result *r, vc_fit_writeback *wb,
+                              vc_error *err);
+/* A parameter in the unit a bench user reads (N/A, mH, mm, us, mm/V^2, % for a ratio):
+ * value * scale in unit. */
+void vc_fit_param_display(const vc_fit_param *p, double *scale, const char **unit);
+
 #endif
