@@ -578,6 +578,11 @@ const vc_mesh_layout *vc_fem_actuator_layout(const vc_fem_actuator *act);
 /* The engine holding the magnets' (quarter) or coupled (half, full) field. */
 vc_fem *vc_fem_actuator_engine(vc_fem_actuator *act);
 void vc_fem_actuator_free(vc_fem_actuator **act);
+/* The plant's Kf of a solve: Kf along the key (Kf_end_N_per_A: the planar Kf
+ * corrected for the turns' overlap with the magnets and the fringe beyond their ends,
+ * docs/fem.md "Kf along the key") where it is modelled, else (a row of keys) the
+ * planar Kf_N_per_A. The one rule `vcoil fem`, the device and the study report. */
+double vc_fem_kf_along_key(const vc_fem_actuator_out *out);
 
 /* n independent solves (in[i] -> out[i], as vc_fem_actuator_solve without the actuator)
  * on jobs threads (0: every online core): a sweep of a design key. The same bits for any

@@ -799,3 +799,8 @@ vc_status vc_fem_actuator_run_at(vc_fem_actuator *a, const vc_fem_actuator_in *i
     out->solve_s = now_s() - t0;
     return st;
 }
+
+double vc_fem_kf_along_key(const vc_fem_actuator_out *out)
+{
+    return isfinite(out->Kf_end_N_per_A) ? out->Kf_end_N_per_A : out->Kf_N_per_A;
+}

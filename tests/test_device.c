@@ -80,7 +80,7 @@ static void test_flat_model(void **state)
     vc_error err;
     assert_int_equal(vc_app_fem(&df->d, &fo, fr, &err), VC_OK);
     assert_string_equal(vc_device_kind(dev), "flat");
-    assert_true(m->kf_N_per_A.value == vc_app_fem_kf(&fr->out)); /* with the end effect */
+    assert_true(m->kf_N_per_A.value == vc_fem_kf_along_key(&fr->out)); /* with the end effect */
     assert_true(m->l_H.value == fr->out.L_incremental_total_H);
     assert_true(m->r_ohm.value == fr->a.R_ohm && m->mass_kg.value == fr->a.mass_kg);
     assert_int_equal(m->kf_N_per_A.source, VC_DEVICE_FEM);

@@ -138,7 +138,7 @@ static double br_study(vc_design_file *df, double br0, int n, int jobs, const ch
     double dev = 0;
     for (int i = 0; i < r->n_rows; i++) {
         assert_true(col(r, i, "mesh_reused") == 1);
-        double want = vc_app_fem_kf(&fr.out) * col(r, i, "magnet.br") / br0; /* along the key */
+        double want = vc_fem_kf_along_key(&fr.out) * col(r, i, "magnet.br") / br0; /* along the key */
         dev = fmax(dev, fabs(col(r, i, "Kf_N_per_A") / want - 1));
     }
     return dev;
@@ -186,7 +186,7 @@ static void test_br_alone(void **state)
     vc_error err;
     vc_error_clear(&err);
     assert_int_equal(vc_app_fem(&df->d, &fo, &fr, &err), VC_OK);
-    double kf0 = vc_app_fem_kf(&fr.out); /* along the key, as the study reports */
+    double kf0 = vc_fem_kf_along_key(&fr.out); /* along the key, as the study reports */
     double mb, sb;
     mean_sd(&r, "magnet.br", &mb, &sb);
     double mk = jnum(r.summary, "outputs", "Kf_N_per_A", "mean");
@@ -248,7 +248,7 @@ static void test_ranking(void **state)
             *d2 = df->d;
             d2->coil.length_m = df->d.coil.length_m * (k ? 1.01 : 0.99);
             assert_int_equal(vc_app_fem(d2, &fo, fr, &err), VC_OK);
-            kf[k] = vc_app_fem_kf(&fr->out);
+            kf[k] = vc_fem_kf_along_key(&fr->out);
         }
         e_l = log(kf[1] / kf[0]) / log(1.01 / 0.99);
         free(fr);

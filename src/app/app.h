@@ -277,9 +277,6 @@ typedef struct {
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
                      vc_error *err);
 void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
-/* The plant's force constant of a solve: with the end effect along the key
- * (Kf_end_N_per_A), the planar Kf_N_per_A where that is not modelled (a row). */
-double vc_app_fem_kf(const vc_fem_actuator_out *o);
 cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
 
 /* ---- Klippel's displacement limits (app_klippel.c): X_Bl (Bl down to 82 % of its

@@ -176,11 +176,6 @@ static vc_status fem_solve_once(const vc_design *d, const vc_app_fem_opts *o, vc
     return st;
 }
 
-double vc_app_fem_kf(const vc_fem_actuator_out *o)
-{
-    return isfinite(o->Kf_end_N_per_A) ? o->Kf_end_N_per_A : o->Kf_N_per_A;
-}
-
 static vc_status write_vtk(vc_fem_actuator *act, const char *path, vc_error *err)
 {
     const vc_mesh *m = vc_fem_actuator_mesh(act);
@@ -349,7 +344,7 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
     vc_app_json_num(j, "N_turns", r->in.turns);
     /* SPEC "Third wave": Kf_N_per_A is the force constant with the end effect along the
      * key (the plant's), Kf_planar_N_per_A the planar one (a row of keys: planar) */
-    vc_app_json_num(j, "Kf_N_per_A", vc_app_fem_kf(&r->out));
+    vc_app_json_num(j, "Kf_N_per_A", vc_fem_kf_along_key(&r->out));
     vc_app_json_num(j, "Kf_planar_N_per_A", o->Kf_N_per_A);
     vc_app_json_num(j, "Kf_end_factor", o->Kf_end_factor);
     vc_app_demag_fields mf = {o->H_magnet_reverse_A_per_m, {o->H_magnet_reverse_xy_m[0], o->H_magnet_reverse_xy_m[1]},

@@ -207,7 +207,7 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
      * the table the input design named, found from the input's folder */
     if (strcmp(d->plant.kfx, r->input.plant.kfx) == 0)
         memcpy(r->dt.files.kfx, r->input.files.kfx, sizeof r->dt.files.kfx);
-    double kf_fem = vc_app_fem_kf(&r->fem.out); /* with the end effect along the key */
+    double kf_fem = vc_fem_kf_along_key(&r->fem.out); /* with the end effect along the key */
     if (!(isfinite(kf_fem) && kf_fem > 0))
         return;
     r->have_kf_fem = 1;

@@ -211,14 +211,6 @@ typedef struct {
 
 /* One FEM solve at (x, i): on the rest mesh when the geometry is the rest one (the
  * CHOLMOD analysis re-used), else on a new mesh. */
-/* The plant's Kf: the planar Kf corrected for the turns' overlap with the magnets and
- * the fringe beyond their ends (docs/fem.md, "Kf along the key"), where it is modelled
- * (not for a row of keys: the planar one). */
-static double kf_along_key(const vc_fem_actuator_out *o)
-{
-    return isfinite(o->Kf_end_N_per_A) ? o->Kf_end_N_per_A : o->Kf_N_per_A;
-}
-
 static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
                             vc_device_point *p, vc_error *err)
 {
@@ -243,8 +235,8 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
         st = vc_device_quarter_incremental(&dev->d, &in, &out, err);
     if (st != VC_OK)
         return st;
-    *p = (vc_device_point){x_m, i, kf_along_key(&out), out.L_incremental_total_H, out.force_N,
-                           out.B_gap_mean_T};
+    *p = (vc_device_point){x_m, i, vc_fem_kf_along_key(&out), out.L_incremental_total_H,
+                           out.force_N, out.B_gap_mean_T};
     return VC_OK;
 }
 
@@ -297,7 +289,7 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
         return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
                             "the FEM gives Kf %g N/A and L %g H (not positive numbers)",
                             out.Kf_N_per_A, out.L_incremental_total_H);
-    vc_device_value_set(&m->kf_N_per_A, kf_along_key(&out), VC_DEVICE_FEM,
+    vc_device_value_set(&m->kf_N_per_A, vc_fem_kf_along_key(&out), VC_DEVICE_FEM,
                         "the %s-model FEM at rest, %.4g A, with the end effect along the key "
                         "(vcoil fem's Kf_N_per_A; the planar one is Kf_planar_N_per_A)",
                         vc_symmetry_str(s->in.geom.symmetry), a->i_design_A);

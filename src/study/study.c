@@ -410,7 +410,7 @@ static vc_status nominal_solve(worker *w, vc_error *err)
     vc_status st = vc_fem_actuator_solve(&m->in, &out, &m->act, NULL, NULL, err);
     if (st != VC_OK)
         return st;
-    m->kf = isfinite(out.Kf_end_N_per_A) ? out.Kf_end_N_per_A : out.Kf_N_per_A; /* along the key */
+    m->kf = vc_fem_kf_along_key(&out);
     m->L = out.L_incremental_total_H;
     const vc_mesh *mesh = vc_fem_actuator_mesh(m->act);
     m->A0 = malloc((size_t)mesh->n_nodes * sizeof *m->A0);
@@ -453,7 +453,7 @@ static vc_status point_solve(worker *w, const vc_design *d, double i_design_A,
         pf->B_gap = out.B_gap_mean_T;
         /* the device's Kf and L (device.h): Kf along the key (the end effect, docs/fem.md),
          * dpsi/di with the end turns at the design current */
-        pf->kf = isfinite(out.Kf_end_N_per_A) ? out.Kf_end_N_per_A : out.Kf_N_per_A;
+        pf->kf = vc_fem_kf_along_key(&out);
         vc_fem_actuator_in h = *in;
         h.current_A = i_design_A;
         st = vc_device_quarter_incremental(d, &h, &out, err);
