@@ -8,6 +8,8 @@
  *   the FEM the flat device is eq. 7 and the ideal-iron L, and says so.
  * - Provenance: a [plant] value is "design", and "measured" with the fit's record and
  *   date when its comment is the one `fit --update` writes.
+ * - A caller's FEM solve of the device's inputs (`vcoil run`'s FEM stage) is taken over,
+ *   not solved again (a doctored copy of it comes back as the model).
  * - The FEM handle: a re-solve at rest on the kept mesh gives the model's Kf; the
  *   reluctance force (1/2) i^2 dL/dx by virtual work agrees with the even part of the
  *   coupled Lorentz force (F(i) + F(-i)) / 2, two independent routes (3 %, L being the
@@ -26,6 +28,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -104,6 +107,30 @@ static void test_flat_model(void **state)
                   m->kf_N_per_A.value, m->l_H.value * 1e3, kfa, la * 1e3);
     vc_device_free(&an);
     vc_device_free(&dev);
+    /* a caller's solve of the same inputs (vcoil run's FEM stage) is taken, not solved
+     * again: a doctored copy of its result comes back as the model, and the actuator
+     * taken over re-solves the rest position to the true values */
+    fo.keep_act = 1;
+    assert_int_equal(vc_app_fem(&df->d, &fo, fr, &err), VC_OK);
+    assert_non_null(fr->act);
+    vc_fem_actuator_out doctored = fr->out;
+    doctored.Kf_end_N_per_A *= 1.01;
+    doctored.Kf_N_per_A *= 1.01;
+    doctored.L_incremental_total_H *= 1.01;
+    vc_device_opts o;
+    vc_device_opts_default(&o);
+    o.fem_out = &doctored;
+    o.fem_act = &fr->act;
+    vc_device *took = NULL;
+    assert_int_equal(vc_device_new(&df->d, &o, &took, &err), VC_OK);
+    assert_null(fr->act);
+    const vc_device_plant *t = vc_device_model(took);
+    assert_true(t->kf_N_per_A.value == vc_fem_kf_along_key(&doctored));
+    assert_true(t->l_H.value == doctored.L_incremental_total_H);
+    assert_int_equal(vc_device_solve(took, 0, 1, 0, &p, &err), VC_OK);
+    assert_true(vc_test_reldiff(p.kf_N_per_A, vc_fem_kf_along_key(&fr->out)) < 1e-9);
+    assert_true(vc_test_reldiff(p.l_H, fr->out.L_incremental_total_H) < 1e-9);
+    vc_device_free(&took);
     free(fr);
     vc_design_free(&df);
 }
@@ -428,9 +455,11 @@ static void test_run_measured(void **state)
     assert_true(vc_test_json_num(pl, "Kf_N_per_A") == kf_fem);
     assert_true(vc_test_json_num(pl, "N_turns") != 218);
     snprintf(path, sizeof path, "%s/resized/actuator_params.h", dir);
-    /* the header's Kf is the run's device's, the FEM stage's own solve of the same inputs:
-     * the same number to rounding (the end effect's factor, issue 24, is summed anew) */
-    assert_true(vc_test_reldiff(header_value(path, "VC_FW_KF_N_PER_A"), kf_fem) < 1e-12);
+    /* the header's Kf is the run's device's, which took the FEM stage's solve
+     * (vc_device_opts.fem_out; test_flat_model proves it is taken): the same double,
+     * written with %.17g; the JSON's copy is cJSON's, which prints 15 digits whenever
+     * they read back within DBL_EPSILON relative, so this is as exact as the JSON */
+    assert_true(vc_test_reldiff(header_value(path, "VC_FW_KF_N_PER_A"), kf_fem) <= DBL_EPSILON);
     assert_true(vc_test_reldiff(header_value(path, "VC_FW_L_H"), l_m) > 0.1);
     cJSON_Delete(j);
     free(out);

@@ -260,6 +260,7 @@ typedef struct {
     const char *vtk, *plot; /* files to write, NULL: none */
     vc_log_fn log;      /* progress (may be NULL) */
     void *log_user;
+    int keep_act;       /* 1: the result keeps the solve's actuator (r->act, the caller's) */
 } vc_app_fem_opts;
 
 void vc_app_fem_opts_default(vc_app_fem_opts *o);
@@ -272,6 +273,8 @@ typedef struct {
     double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
     double magnet_T_K;          /* magnet.temperature (Br and the knee taken there) */
     double hcj_A_per_m;         /* the knee HcJ at magnet_T_K; 0: magnet.hcj none */
+    vc_fem_actuator *act;       /* opts.keep_act: the solve's mesh and engines (the caller
+                                   frees it, or a device takes it: vc_device_opts) */
 } vc_app_fem_result;
 
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,

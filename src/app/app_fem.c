@@ -235,7 +235,10 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
     if (st == VC_OK)
         st = quarter_incremental(d, r, err);
     r->in.iron_path = NULL;
-    vc_fem_actuator_free(&act);
+    if (st == VC_OK && o->keep_act)
+        r->act = act;
+    else
+        vc_fem_actuator_free(&act);
     return st;
 }
 

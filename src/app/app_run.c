@@ -244,17 +244,23 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
     fo.vtk = vtk;
     fo.log = o->log;
     fo.log_user = o->log_user;
+    fo.keep_act = 1;
     vc_status st = vc_app_fem(&df->d, &fo, &r->fem, err);
     if (st != VC_OK)
         return st;
     if (o->text)
         vc_app_fem_render_text(o->text, ran_on(df, o), &r->fem);
     use_fem_kf(&df->d, o, r);
-    /* the device the later stages share: its FEM is this stage's solve (the same inputs) */
+    /* the device the later stages share: its FEM is this stage's solve (the same inputs,
+     * taken over rather than solved again) */
     vc_device_opts dop;
     vc_device_opts_default(&dop);
     dop.design_path = df->path[0] ? df->path : NULL;
-    if ((st = vc_device_new(&df->d, &dop, &r->dev, err)) != VC_OK)
+    dop.fem_out = &r->fem.out;
+    dop.fem_act = &r->fem.act;
+    st = vc_device_new(&df->d, &dop, &r->dev, err);
+    vc_fem_actuator_free(&r->fem.act); /* NULL when the device took it */
+    if (st != VC_OK)
         return st;
     /* Kf over the stroke (paper Fig. 16): where Kf is the FEM's, the plant gets the
      * whole Kf(x) and the firmware compensates it */

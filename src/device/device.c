@@ -157,6 +157,8 @@ vc_status vc_device_new(const vc_design *d, const vc_device_opts *o, vc_device *
         vc_device_opts_default(&dev->o);
     dev->kf_analytic = dev->l_analytic = NAN;
     vc_status st = ops->build(dev, err);
+    dev->o.fem_out = NULL; /* the caller's solve: taken over or not needed, not kept */
+    dev->o.fem_act = NULL;
     char *text = NULL;
     if (st == VC_OK && dev->o.design_path && dev->o.design_path[0])
         st = vc_file_read_all(dev->o.design_path, &text, NULL, err);

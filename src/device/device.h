@@ -52,6 +52,14 @@ typedef struct {
     int l_analytic;          /* the analytic L even when the FEM runs (--l-analytic) */
     const char *design_path; /* the design file (NULL: none): a [plant]/[control] value
                                 whose comment names a `vcoil fit` record is measured */
+    /* The flat kind's FEM at rest with the design current, already solved by the caller
+     * on the device's own inputs (vc_device_fem_inputs, vc_device_mesh_geom at rest
+     * with vc_device_fem_symmetry, then vc_device_quarter_incremental: what `vcoil run`'s
+     * FEM stage solves): its result and its actuator (mesh and engines), which the
+     * device takes over (*fem_act is NULL afterwards), so the device does not solve the
+     * same inputs again and its Kf and L are that solve's. NULL: the device solves. */
+    const vc_fem_actuator_out *fem_out;
+    vc_fem_actuator **fem_act;
 } vc_device_opts;
 void vc_device_opts_default(vc_device_opts *o);
 

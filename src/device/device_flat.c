@@ -281,9 +281,15 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
     if ((st = vc_device_mesh_geom(d, 0, sym, &s->in.geom, err)) != VC_OK)
         return st;
     vc_fem_actuator_out out;
-    if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK ||
-        (st = vc_device_quarter_incremental(d, &s->in, &out, err)) != VC_OK)
+    if (dev->o.fem_out && dev->o.fem_act && *dev->o.fem_act) {
+        /* the caller's solve of these inputs (vc_device_opts) */
+        out = *dev->o.fem_out;
+        s->act = *dev->o.fem_act;
+        *dev->o.fem_act = NULL;
+    } else if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK ||
+               (st = vc_device_quarter_incremental(d, &s->in, &out, err)) != VC_OK) {
         return st;
+    }
     if (!(isfinite(out.Kf_N_per_A) && out.Kf_N_per_A > 0 && isfinite(out.L_incremental_total_H) &&
           out.L_incremental_total_H > 0))
         return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
