@@ -332,7 +332,8 @@ static void study_nominal(const char *design, const char *extra)
                   "mass %.9g (model %.9g)\n",
                   design, extra, v[3], kf, v[5], L, v[6], R, v[7], mass);
     assert_true(vc_test_reldiff(v[3], kf) < 1e-6);
-    assert_true(vc_test_reldiff(v[5], L) < 1e-6);
+    /* L: the device's at the design current, the nominal point's own (the JSON's 15 digits) */
+    assert_true(vc_test_reldiff(v[5], L) <= DBL_EPSILON);
     assert_true(vc_test_reldiff(v[6], R) < 1e-6);
     assert_true(vc_test_reldiff(v[7], mass) < 1e-6);
     free(text);

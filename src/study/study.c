@@ -338,7 +338,14 @@ typedef struct {
     char iron[600];
     vc_fem_actuator *act;
     double *A0;
-    double kf, L;        /* its Kf and L (incremental with the end turns) */
+    double kf;           /* its Kf along the key */
+    double i_design_A;   /* the nominal design current */
+    /* L (incremental, with the end turns) at the design current, as the device has it
+     * (vc_device_quarter_incremental: the half model at the design current in the quarter
+     * model), and the ratio of that incremental 2-D L to the 0 A one of this solve, by
+     * which each point's 0 A L is scaled (the saturation at the design current, 4e-5 on
+     * grand_key, varies between points to second order only) */
+    double L, l_ratio;
 } nominal_model;
 
 typedef struct study_ctx study_ctx;
@@ -399,6 +406,7 @@ static vc_status nominal_init(worker *w, vc_error *err)
     double hb, lb;
     vc_actuator_params_from_design(d, &p, &hb, &lb);
     vc_status st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err);
+    w->nm.i_design_A = a.i_design_A;
     return st == VC_OK ? model_inputs(d, &a, &w->nm.in, w->nm.iron, sizeof w->nm.iron, err) : st;
 }
 
@@ -411,7 +419,14 @@ static vc_status nominal_solve(worker *w, vc_error *err)
     if (st != VC_OK)
         return st;
     m->kf = vc_fem_kf_along_key(&out);
-    m->L = out.L_incremental_total_H;
+    /* L at the design current, once for the study: the device's rule */
+    vc_fem_actuator_out li = out;
+    vc_fem_actuator_in h = m->in;
+    h.current_A = m->i_design_A;
+    if ((st = vc_device_quarter_incremental(&w->ctx->base->d, &h, &li, err)) != VC_OK)
+        return st;
+    m->L = li.L_incremental_total_H;
+    m->l_ratio = out.L_incremental_H != 0 ? li.L_incremental_H / out.L_incremental_H : 1.0;
     const vc_mesh *mesh = vc_fem_actuator_mesh(m->act);
     m->A0 = malloc((size_t)mesh->n_nodes * sizeof *m->A0);
     if (!m->A0)
@@ -426,8 +441,7 @@ static vc_status nominal_solve(worker *w, vc_error *err)
  * clearance one SD off).
  * Either way the start is the same whatever points this thread solved before. Then
  * Kf at the stroke end from the same field. */
-static vc_status point_solve(worker *w, const vc_design *d, double i_design_A,
-                             const vc_fem_actuator_in *in, point_fem *pf, vc_error *err)
+static vc_status point_solve(worker *w, const vc_fem_actuator_in *in, point_fem *pf, vc_error *err)
 {
     nominal_model *m = &w->nm;
     vc_status st = m->act ? VC_OK : nominal_solve(w, err);
@@ -452,14 +466,11 @@ static vc_status point_solve(worker *w, const vc_design *d, double i_design_A,
     if (st == VC_OK) {
         pf->B_gap = out.B_gap_mean_T;
         /* the device's Kf and L (device.h): Kf along the key (the end effect, docs/fem.md),
-         * dpsi/di with the end turns at the design current */
+         * dpsi/di with the end turns at the design current: this point's 0 A L scaled by
+         * the nominal ratio (nominal_model), its own end turns */
         pf->kf = vc_fem_kf_along_key(&out);
-        vc_fem_actuator_in h = *in;
-        h.current_A = i_design_A;
-        st = vc_device_quarter_incremental(d, &h, &out, err);
-        pf->L = out.L_incremental_total_H;
-        if (st == VC_OK)
-            st = vc_study_kf_displaced(act, in, w->ctx->o->stroke_m, &pf->kf_end, err);
+        pf->L = out.L_incremental_H * m->l_ratio + out.L_end_H;
+        st = vc_study_kf_displaced(act, in, w->ctx->o->stroke_m, &pf->kf_end, err);
         if (st == VC_OK && isfinite(out.Kf_end_factor))
             pf->kf_end *= out.Kf_end_factor; /* the rest position's factor */
     }
@@ -650,7 +661,7 @@ static vc_status eval_point(worker *w, int i, double *row, vc_error *err)
     double tr[3], kf_fit = NAN;
     if ((st = vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, err)) != VC_OK ||
         (st = model_inputs(d, &a, &in, iron, sizeof iron, err)) != VC_OK ||
-        (st = point_solve(w, d, a.i_design_A, &in, &pf, err)) != VC_OK ||
+        (st = point_solve(w, &in, &pf, err)) != VC_OK ||
         (st = point_transient(c, d, &pf, tr, err)) != VC_OK ||
         (st = bench_kf(c, i, pf.kf, a.i_design_A > 0 ? a.i_design_A : 1.0, &kf_fit, err)) != VC_OK)
         return st;
