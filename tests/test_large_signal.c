@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "app/app.h"
+#include "core/csv.h"
 #include "testutil.h"
 
 static vc_design_file *load(const char *path, const char *const *sets, int n)
@@ -179,11 +180,53 @@ static void test_cli_map(void **state)
     free(err);
 }
 
+/* The F(i) table of both kinds comes from one writer: the kind's word for F / i, every
+ * value read back bit for bit (%.17g). */
+static void test_current_csv(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_fi_XXXXXX", path[200];
+    assert_non_null(mkdtemp(dir));
+    for (int flat = 0; flat < 2; flat++) {
+        snprintf(path, sizeof path, "%s/fi%d.csv", dir, flat); /* a file read is an input */
+        vc_app_round_current_result r;
+        memset(&r, 0, sizeof r);
+        r.flat = flat;
+        r.n = 3;
+        for (int k = 0; k < r.n; k++) {
+            r.i_A[k] = 0.5 + k / 3.0;
+            r.F_N[k] = 7.1 * r.i_A[k] + 1e-3 * k * k;
+            r.F_stress_N[k] = 1.01 * r.F_N[k];
+            r.Bl_eff_N_per_A[k] = r.F_N[k] / r.i_A[k];
+            r.Le_H[k] = 3e-3 - 1e-5 * k;
+        }
+        vc_error err;
+        vc_error_clear(&err);
+        if (vc_app_current_csv(path, &r, &err) != VC_OK)
+            fail_msg("%s", err.msg);
+        vc_csv *t = NULL;
+        assert_int_equal(vc_csv_read(path, &t, &err), VC_OK);
+        int c4 = vc_csv_col(t, flat ? "Kf_eff_N_per_A" : "Bl_eff_N_per_A");
+        assert_true(c4 >= 0 && vc_csv_col(t, flat ? "Bl_eff_N_per_A" : "Kf_eff_N_per_A") < 0);
+        assert_int_equal(t->n_rows, 3);
+        for (int k = 0; k < r.n; k++) {
+            assert_true(vc_csv_at(t, k, vc_csv_col(t, "i_A")) == r.i_A[k]);
+            assert_true(vc_csv_at(t, k, vc_csv_col(t, "F_N")) == r.F_N[k]);
+            assert_true(vc_csv_at(t, k, vc_csv_col(t, "F_stress_N")) == r.F_stress_N[k]);
+            assert_true(vc_csv_at(t, k, c4) == r.Bl_eff_N_per_A[k]);
+            assert_true(vc_csv_at(t, k, vc_csv_col(t, "Le_H")) == r.Le_H[k]);
+        }
+        vc_csv_free(&t);
+    }
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_klippel_synthetic),
+        cmocka_unit_test(test_current_csv),
         cmocka_unit_test(test_round_reluctance),
         cmocka_unit_test(test_flat),
         cmocka_unit_test(test_cli_map),

@@ -127,6 +127,7 @@ typedef struct {
     int round, have_circuit;
     vc_actuator_round w;
     vc_actuator_round_circuit c;
+    char circuit_note[200];   /* !have_circuit: why the disc circuit does not cover it */
     double i_design_A;
 } vc_app_model_result;
 
@@ -442,6 +443,9 @@ void vc_app_round_current_render_text(FILE *fp, const char *design,
 vc_status vc_app_flat_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
                               double i_to_A, int steps, const char *csv,
                               vc_app_round_current_result *r, vc_error *err);
+/* The F(i) table of either kind (i_A, F_N, F_stress_N, Kf_eff_N_per_A (flat) or
+ * Bl_eff_N_per_A (round), Le_H): the one writer both sweeps use. */
+vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err);
 cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
 

@@ -1,7 +1,8 @@
 /* app_current.c - `vcoil fem --current-sweep` on a flat design: F(i), Kf(i) = F/i and
  * the incremental Le(i) at one position, the half model solving the magnets and the
  * coil together (docs/fem.md, "Large-signal parameters"). The round kind's is
- * vc_app_round_current (app_round.c); both fill the same result. */
+ * vc_app_round_current (app_round.c); both fill the same result, which one writer
+ * puts into the CSV (vc_app_current_csv). */
 #include <math.h>
 #include <string.h>
 
@@ -49,15 +50,22 @@ vc_status vc_app_flat_current(const vc_design *d, const vc_app_fem_opts *o, doub
         r->Le_H[k] = fr.out.L_incremental_H;
         r->n = k + 1;
     }
-    if (!csv)
-        return VC_OK;
+    return csv ? vc_app_current_csv(csv, r, err) : VC_OK;
+}
+
+vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err)
+{
     enum { NC = 5 };
     double rows[VC_APP_STROKE_MAX * NC];
     for (int k = 0; k < r->n; k++) {
         double v[NC] = {r->i_A[k], r->F_N[k], r->F_stress_N[k], r->Bl_eff_N_per_A[k], r->Le_H[k]};
         memcpy(&rows[k * NC], v, sizeof v);
     }
-    const char *names[NC] = {"i_A", "F_N", "F_stress_N", "Kf_eff_N_per_A", "Le_H"};
-    return vc_csv_write(csv, "vcoil fem --current-sweep (flat, half model): F(i) at one position",
+    /* the kinds' words for F / i (the rendering differs, the table does not) */
+    const char *names[NC] = {"i_A", "F_N", "F_stress_N",
+                             r->flat ? "Kf_eff_N_per_A" : "Bl_eff_N_per_A", "Le_H"};
+    return vc_csv_write(path,
+                        r->flat ? "vcoil fem --current-sweep (flat, half model): F(i) at one position"
+                                : "vcoil fem --current-sweep (round): F(i) at one position",
                         names, NC, rows, r->n, err);
 }

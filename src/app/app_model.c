@@ -7,7 +7,8 @@
 #include "app/app.h"
 
 /* The round winding at the design's coil (whole turns, as the FEM and the device count)
- * and the disc circuit's Bl where it covers the magnet. */
+ * and the disc circuit's Bl where it covers the magnet: `vcoil model` and `vcoil run`'s
+ * round presizing (app_run_round.c) alike. */
 static vc_status model_round(const vc_design *d, const vc_app_model_opts *o, vc_app_model_result *r,
                              vc_error *err)
 {
@@ -20,6 +21,8 @@ static vc_status model_round(const vc_design *d, const vc_app_model_opts *o, vc_
     vc_error_clear(&e);
     r->have_circuit = vc_actuator_round_circuit_eval(d, dep, hei, &r->w, NULL, NULL, &r->c, NULL,
                                                      NULL, &e) == VC_OK;
+    if (!r->have_circuit)
+        snprintf(r->circuit_note, sizeof r->circuit_note, "%.190s", e.msg);
     r->i_design_A = d->coil.j_design_A_per_m2 * r->w.A_bundle_m2 / r->w.N;
     if (o && o->have_current) {
         r->have_current = 1;

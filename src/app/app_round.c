@@ -288,17 +288,7 @@ vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, dou
         r->Bl0_N_per_A = out.Kf_N_per_A;
         r->n = k + 1;
     }
-    if (!csv)
-        return VC_OK;
-    enum { NC = 5 };
-    double rows[VC_APP_STROKE_MAX * NC];
-    for (int k = 0; k < r->n; k++) {
-        double v[NC] = {r->i_A[k], r->F_N[k], r->F_stress_N[k], r->Bl_eff_N_per_A[k], r->Le_H[k]};
-        memcpy(&rows[k * NC], v, sizeof v);
-    }
-    const char *names[NC] = {"i_A", "F_N", "F_stress_N", "Bl_eff_N_per_A", "Le_H"};
-    return vc_csv_write(csv, "vcoil fem --current-sweep (round): F(i) at one position", names,
-                        NC, rows, r->n, err);
+    return csv ? vc_app_current_csv(csv, r, err) : VC_OK;
 }
 
 void vc_app_round_current_render_text(FILE *hum, const char *design,

@@ -101,13 +101,15 @@ vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_
     vc_app_run_round *rr = r->round;
     vc_error e;
     vc_error_clear(&e);
-    double dep = d->round.coil_depth_m, hei = d->round.coil_height_m;
-    if (vc_actuator_round_eval(d, dep, hei, 0, &rr->winding, NULL, NULL, &e) != VC_OK ||
-        vc_actuator_round_circuit_eval(d, dep, hei, &rr->winding, NULL, NULL, &rr->circuit,
-                                       NULL, NULL, &e) != VC_OK) {
-        TEXT(o, "  the round presizing models do not cover this design: %.150s\n", e.msg);
+    vc_app_model_result mr; /* the winding and the circuit as `vcoil model` has them */
+    int ok = vc_app_model(d, NULL, &mr, &e) == VC_OK;
+    if (!ok || !mr.have_circuit) {
+        TEXT(o, "  the round presizing models do not cover this design: %.150s\n",
+             ok ? mr.circuit_note : e.msg);
         return VC_OK;
     }
+    rr->winding = mr.w;
+    rr->circuit = mr.c;
     rr->have_circuit = 1;
     const vc_actuator_round *w = &rr->winding;
     const vc_actuator_round_circuit *c = &rr->circuit;
