@@ -265,6 +265,12 @@ typedef struct {
 } vc_app_fem_opts;
 
 void vc_app_fem_opts_default(vc_app_fem_opts *o);
+/* The solver's inputs `vcoil fem` solves for d with o (the analytic model p, a at the
+ * design, the geometry through the device's mapping, the current; iron holds the B-H
+ * path in points to): for the sweep's ideal-iron solve (app_fem_sweep.c). */
+vc_status vc_app_fem_solver_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_actuator_params *p,
+                                   vc_actuator *a, vc_fem_actuator_in *in, char *iron, size_t iron_size,
+                                   vc_error *err);
 
 typedef struct {
     vc_actuator_params p;

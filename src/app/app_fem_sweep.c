@@ -1,0 +1,240 @@
+/* app_fem_sweep.c - `vcoil fem --sweep KEY=FROM:TO:N`: one solve per value of a design
+ * key, the gap field, the iron's loading and Kf against it (the iron-thickness study of
+ * paper 2.5.2; docs/fem.md), with its table, plot and rendering. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app/app.h"
+#include "app/size_fem.h"
+#include "core/csv.h"
+#include "plot/plot.h"
+
+/* One solve per value of a design key: the gap field, the iron's mesh-independent
+ * loading and Kf against it (the iron-thickness study of paper 2.5.2). */
+enum { SW_KEY, SW_BMEAN, SW_BCENTER, SW_WALL, SW_FAR, SW_PEAK, SW_KF, SW_L, SW_NEWTON, SW_TRI, SW_NCOL };
+_Static_assert((int)SW_NCOL == (int)VC_APP_FEM_SWEEP_COLS, "fem sweep columns");
+
+static vc_status sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows, vc_error *err)
+{
+    int n = sw->steps;
+    double *col[SW_NCOL];
+    for (int k = 0; k < SW_NCOL; k++) {
+        col[k] = malloc((size_t)n * sizeof(double));
+        if (!col[k]) {
+            for (int q = 0; q < k; q++)
+                free(col[q]);
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+        }
+        for (int i = 0; i < n; i++)
+            col[k][i] = k == SW_KEY ? vc_app_sweep_display(sw, rows[i * SW_NCOL]) : rows[i * SW_NCOL + k];
+    }
+    double *x = col[SW_KEY];
+    vc_series gap[2] = {{"bundle mean", x, col[SW_BMEAN], n, VC_LINE_SOLID, 3},
+                        {"centre", x, col[SW_BCENTER], n, VC_LINE_DASHED, 3}};
+    vc_series fe[3] = {{"wall, y = 0", x, col[SW_WALL], n, VC_LINE_SOLID, 2},
+                       {"far peak", x, col[SW_FAR], n, VC_LINE_DASHED, 2},
+                       {"corner", x, col[SW_PEAK], n, VC_LINE_POINTS, 7}};
+    vc_series kf[1] = {{"Kf", x, col[SW_KF], n, VC_LINE_SOLID, 4}};
+    vc_panel pn[3] = {{"gap Bx (T)", gap, 2, 0}, {"iron |B| (T)", fe, 3, 0}, {"Kf (N/A)", kf, 1, 0}};
+    char xl[200], title[200];
+    snprintf(xl, sizeof xl, "%s (%s)", sw->key, sw->unit[0] ? sw->unit : "-");
+    snprintf(title, sizeof title, "FEM against %s (corner: element peak, mesh-dependent)", sw->key);
+    vc_figure f = {title, xl, 900, 900, 0};
+    vc_status st = vc_plot_panels(path, &f, pn, 3, err);
+    for (int k = 0; k < SW_NCOL; k++)
+        free(col[k]);
+    return st;
+}
+
+static vc_status sweep_csv(const char *path, const vc_app_sweep *sw, const double *rows, int n,
+                           vc_error *err)
+{
+    char key_col[200];
+    snprintf(key_col, sizeof key_col, "%s_%s", sw->key, vc_dim_si_unit(vc_design_key(sw->index)->dim));
+    for (char *q = key_col; *q; q++)
+        if (*q == '.' || *q == '/' || *q == ' ')
+            *q = '_';
+    const char *names[SW_NCOL] = {key_col, "B_gap_mean_T", "B_gap_center_T", "B_wall_mid_T",
+                                  "B_iron_far_max_T", "B_iron_max_T", "Kf_N_per_A", "L_H",
+                                  "newton_iterations", "triangles"};
+    return vc_csv_write(path, "vcoil fem --sweep", names, SW_NCOL, rows, n, err);
+}
+
+static const double RATIO_TARGET[3] = {0.90, 0.95, 0.98};
+
+/* The iron study as a decision (issue 11): the field against ideal iron's at the
+ * same geometry, and the thinnest wall for each target (docs/sizing.md). The design
+ * is at the sweep's last value. */
+static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+                             vc_app_fem_sweep_result *r, vc_error *err)
+{
+    int n = r->n, thick = 0;
+    for (int i = 1; i < n; i++)
+        if (r->rows[i * SW_NCOL] > r->rows[thick * SW_NCOL])
+            thick = i;
+    vc_status st = vc_app_design_set_value(df, o->sw->index, r->rows[thick * SW_NCOL], o->set_index, err);
+    vc_fem_bh *ideal = NULL;
+    if (st == VC_OK)
+        st = vc_size_fem_ideal_iron(&ideal, err);
+    vc_fem_actuator_in in;
+    vc_fem_actuator_out out;
+    vc_actuator_params p;
+    vc_actuator a;
+    char iron[600];
+    vc_fem_actuator *act = NULL;
+    if (st == VC_OK)
+        st = vc_app_fem_solver_inputs(&df->d, &o->fem, &p, &a, &in, iron, sizeof iron, err);
+    if (st == VC_OK) {
+        in.iron = ideal;
+        in.iron_mu_r = 0.0; /* the ideal curve, not iron.mu_r */
+        in.iron_path = NULL;
+        st = vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, err);
+    }
+    vc_fem_actuator_free(&act);
+    vc_fem_bh_free(&ideal);
+    if (st != VC_OK) {
+        vc_error_prefix(err, "ideal iron: ");
+        return st;
+    }
+    r->have_ideal = 1;
+    r->B_ideal_T = out.B_gap_mean_T;
+    for (int q = 0; q < 3; q++) {
+        double want = RATIO_TARGET[q] * r->B_ideal_T;
+        r->t_ratio_m[q] = NAN;
+        /* thinnest crossing: the sweep's points are monotone, walk them thin to thick */
+        double best = INFINITY;
+        int up = r->rows[(n - 1) * SW_NCOL] >= r->rows[0];
+        for (int j = 0; j < n && !isfinite(best); j++) {
+            const double *q1 = &r->rows[(up ? j : n - 1 - j) * SW_NCOL];
+            if (q1[SW_BMEAN] < want)
+                continue;
+            best = q1[SW_KEY];
+            if (j > 0) { /* linear between this point and the thinner one */
+                const double *q0 = &r->rows[(up ? j - 1 : n - j) * SW_NCOL];
+                best = q0[SW_KEY] + (want - q0[SW_BMEAN]) / (q1[SW_BMEAN] - q0[SW_BMEAN]) *
+                                        (q1[SW_KEY] - q0[SW_KEY]);
+            }
+        }
+        if (isfinite(best))
+            r->t_ratio_m[q] = best;
+    }
+    return VC_OK;
+}
+
+vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+                           vc_app_fem_sweep_result *r, vc_error *err)
+{
+    const vc_app_sweep *sw = o->sw;
+    r->n = 0;
+    r->have_ideal = 0;
+    r->rows = calloc((size_t)sw->steps * SW_NCOL, sizeof *r->rows);
+    if (!r->rows)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    /* every value's inputs first (the design is changed in place), then the solves on
+     * o->jobs threads (fem/fem.h vc_fem_actuator_solve_many) */
+    int n = sw->steps, failed = -1;
+    vc_fem_actuator_in *in = calloc((size_t)n, sizeof *in);
+    vc_fem_actuator_out *out = calloc((size_t)n, sizeof *out);
+    char (*iron)[600] = calloc((size_t)n, sizeof *iron);
+    vc_status st = in && out && iron ? VC_OK
+                                     : vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        vc_actuator_params p;
+        vc_actuator a;
+        double v = vc_app_sweep_value(sw, i);
+        if ((st = vc_app_design_set_value(df, sw->index, v, o->set_index, err)) == VC_OK &&
+            (st = vc_app_fem_solver_inputs(&df->d, &o->fem, &p, &a, &in[i], iron[i], sizeof iron[i],
+                                            err)) != VC_OK)
+            failed = i;
+    }
+    if (st == VC_OK)
+        st = vc_fem_actuator_solve_many(in, n, o->jobs, out, &failed, err);
+    if (st != VC_OK && failed >= 0)
+        vc_error_prefix(err, "%s = %.6g %s", sw->key,
+                        vc_app_sweep_display(sw, vc_app_sweep_value(sw, failed)), sw->unit);
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        double row[SW_NCOL] = {vc_app_sweep_value(sw, i), out[i].B_gap_mean_T,
+                               out[i].B_gap_center_T, out[i].B_wall_mid_T, out[i].B_iron_far_max_T,
+                               out[i].B_iron_max_T, out[i].Kf_N_per_A, out[i].L_H,
+                               out[i].newton_iterations, out[i].triangles};
+        memcpy(&r->rows[i * SW_NCOL], row, sizeof row);
+        r->n = i + 1;
+    }
+    free(in);
+    free(out);
+    free(iron);
+    if (st != VC_OK)
+        return st;
+    st = strcmp(sw->key, "iron.thickness") == 0 ? ideal_ratio(df, o, r, err) : VC_OK;
+    if (st == VC_OK && o->csv)
+        st = sweep_csv(o->csv, sw, r->rows, r->n, err);
+    if (st == VC_OK && o->plot)
+        st = sweep_plot(o->plot, sw, r->rows, err);
+    return st;
+}
+
+void vc_app_fem_sweep_render_text(FILE *hum, const char *design, const vc_app_fem_sweep_opts *o,
+                                  const vc_app_fem_sweep_result *r)
+{
+    const vc_app_sweep *sw = o->sw;
+    fprintf(hum, "FEM sweep of %s over %s from %.6g to %.6g%s%s in %d steps\n", design, sw->key,
+            vc_app_sweep_display(sw, sw->from), vc_app_sweep_display(sw, sw->to),
+            sw->unit[0] ? " " : "", sw->unit, sw->steps);
+    char label[64];
+    snprintf(label, sizeof label, "%s %s", sw->name, sw->unit);
+    fprintf(hum, "  %14s %9s %9s %9s %9s %9s %9s %8s %6s %8s\n", label, "Bgap_T", "Bctr_T", "wall_T",
+            "far_T", "elem_T", "Kf_N/A", "L_mH", "Newton", "tri");
+    for (int i = 0; i < r->n; i++) {
+        const double *q = &r->rows[i * SW_NCOL];
+        fprintf(hum, "  %14.6g %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.4f %6d %8d\n",
+                vc_app_sweep_display(sw, q[SW_KEY]), q[SW_BMEAN], q[SW_BCENTER], q[SW_WALL], q[SW_FAR],
+                q[SW_PEAK], q[SW_KF], q[SW_L] * 1e3, (int)q[SW_NEWTON], (int)q[SW_TRI]);
+    }
+    if (!r->have_ideal)
+        return;
+    fprintf(hum, "  against ideal iron (Bgap %.4f T, solved at the thickest wall): ratio", r->B_ideal_T);
+    for (int i = 0; i < r->n; i++)
+        fprintf(hum, " %.4f", r->rows[i * SW_NCOL + SW_BMEAN] / r->B_ideal_T);
+    fprintf(hum, "\n  thinnest wall for 90 / 95 / 98 %% of it:");
+    for (int q = 0; q < 3; q++) {
+        if (isfinite(r->t_ratio_m[q]))
+            fprintf(hum, " %.3g mm", r->t_ratio_m[q] * 1e3);
+        else
+            fprintf(hum, " (not in the sweep)");
+        fprintf(hum, q < 2 ? " /" : "\n");
+    }
+}
+
+cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r)
+{
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "sweep", o->sw->key);
+    cJSON *arr = cJSON_AddArrayToObject(root, "points");
+    static const char *const keys[SW_NCOL] = {"value_si", "B_gap_mean_T", "B_gap_center_T",
+                                              "B_wall_mid_T", "B_iron_far_max_T", "B_iron_max_T",
+                                              "Kf_N_per_A", "L_H", "newton_iterations", "triangles"};
+    for (int i = 0; i < r->n; i++) {
+        cJSON *j = cJSON_CreateObject();
+        for (int k = 0; k < SW_NCOL; k++)
+            vc_app_json_num(j, keys[k], r->rows[i * SW_NCOL + k]);
+        if (r->have_ideal)
+            vc_app_json_num(j, "ratio_to_ideal", r->rows[i * SW_NCOL + SW_BMEAN] / r->B_ideal_T);
+        cJSON_AddItemToArray(arr, j);
+    }
+    if (r->have_ideal) { /* new keys only */
+        vc_app_json_num(root, "B_gap_mean_ideal_T", r->B_ideal_T);
+        vc_app_json_num(root, "thickness_90_m", r->t_ratio_m[0]);
+        vc_app_json_num(root, "thickness_95_m", r->t_ratio_m[1]);
+        vc_app_json_num(root, "thickness_98_m", r->t_ratio_m[2]);
+    }
+    return root;
+}
+
+void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r)
+{
+    free(r->rows);
+    r->rows = NULL;
+    r->n = 0;
+}
