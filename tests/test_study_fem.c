@@ -41,8 +41,8 @@ static void inputs(vc_design_file **df, vc_fem_actuator_in *in, char *iron, size
     double hb, lb;
     vc_actuator_params_from_design(d, &p, &hb, &lb);
     assert_int_equal(vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, &err), VC_OK);
-    vc_app_fem_inputs(d, &a, in, iron, n);
-    if (vc_app_mesh_geom(d, pos, sym, &in->geom, &err) != VC_OK)
+    vc_device_fem_inputs(d, &a, in, iron, n);
+    if (vc_device_mesh_geom(d, pos, sym, &in->geom, &err) != VC_OK)
         fail_msg("%s", err.msg);
 }
 
@@ -235,8 +235,8 @@ static void test_start(void **state)
     double hb, lb;
     vc_actuator_params_from_design(&df2->d, &p, &hb, &lb);
     assert_int_equal(vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, &err), VC_OK);
-    vc_app_fem_inputs(&df2->d, &a, &in2, iron2, sizeof iron2);
-    assert_int_equal(vc_app_mesh_geom(&df2->d, 0, -1, &in2.geom, &err), VC_OK);
+    vc_device_fem_inputs(&df2->d, &a, &in2, iron2, sizeof iron2);
+    assert_int_equal(vc_device_mesh_geom(&df2->d, 0, -1, &in2.geom, &err), VC_OK);
     assert_int_equal(vc_fem_actuator_solve(&in2, &cold, NULL, NULL, NULL, &err), VC_OK);
     in2.start = vc_fem_actuator_engine(act);
     assert_int_equal(vc_fem_actuator_solve(&in2, &warm, NULL, NULL, NULL, &err), VC_OK);

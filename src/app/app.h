@@ -49,31 +49,14 @@ vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **
  * (Kf at 0 A), says so. */
 const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none);
 
-/* The design -> mesh/FEM mapping: the flat device's (device/device.h
- * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs), under the names the
- * commands call. */
+/* The design -> mesh/FEM mapping is the flat device's (device/device.h
+ * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs): the commands call it. */
 
-/* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
 /* A round design's (r, z) geometry as the FEM builds it (the pieces must fit) and a
  * lower bound of its triangle count against the mesher's cap: VC_ERR_INPUT before any
  * meshing or sizing when either fails (issue 27: round size accepted geometry the FEM
  * refused; fine sizes meshed for tens of seconds). */
 vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err);
-vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
-                           vc_mesh_geom *g, vc_error *err);
-
-/* The mesher's options of a design (fem.min_angle, fem.size_scale): with
- * vc_app_mesh_geom the one place the design reaches the mesh. */
-void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo);
-
-/* The magnetostatic solver's inputs of a design with its analytic model a (turns),
- * everything but in->geom and in->current_A; iron receives the B-H file's path that
- * in->iron_path points to. */
-void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
-                       size_t iron_size);
-
-/* A copy of a loaded design with its provenance (*out owned by the caller). */
-vc_status vc_app_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err);
 
 /* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
  * would (set_index: its position among the overrides, for messages), then check the

@@ -44,11 +44,6 @@ double vc_app_sweep_display(const vc_app_sweep *sw, double v_si)
 }
 
 /* The in-memory design helpers are core's (core/design.h); the commands' names. */
-vc_status vc_app_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err)
-{
-    return vc_design_copy(src, out, err);
-}
-
 vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
                                   vc_error *err)
 {
@@ -60,13 +55,6 @@ vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **
     return vc_device_get_profile(spec, action, out, err);
 }
 
-/* The design -> mesh/FEM mapping is the device layer's (device/device_flat.c). */
-vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
-                           vc_mesh_geom *g, vc_error *err)
-{
-    return vc_device_mesh_geom(d, position_m, symmetry, g, err);
-}
-
 vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err)
 {
     vc_axi_geom g;
@@ -74,13 +62,13 @@ vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err)
     vc_status st = vc_mesh_axi_geom_from_design(d, 0, &g, &gap_z, gap_r, err);
     if (st != VC_OK)
         return st;
-    /* as the planar bound (vc_app_mesh_geom): no triangle is larger than the equilateral
+    /* as the planar bound (vc_device_mesh_geom): no triangle is larger than the equilateral
      * sqrt(3)/4 h^2 of its region's edge bound h (times fem.size_scale), so each piece's
      * area over that bounds its count from below; with grading every edge in the pieces'
      * bounding box is also at most h_air (its grade source, mesh/geometry_round.c), which
      * bounds the box's air (named fem.h_air) and caps the pieces' h */
     vc_mesh_opts mo;
-    vc_app_mesh_opts_from_design(d, &mo);
+    vc_device_mesh_opts(d, &mo);
     static const char *const KEY[] = {"fem.h_air", "fem.h_magnet", "fem.h_iron", "fem.h_gap"};
     double n[4] = {0}, sc = mo.size_scale, lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
     double ha = g.h_air * sc, a_pieces = 0;
@@ -124,17 +112,6 @@ vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err)
                             "(or raise fem.size_scale)",
                             total, about, mo.max_triangles, KEY[wi]);
     return VC_OK;
-}
-
-void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo)
-{
-    vc_device_mesh_opts(d, mo);
-}
-
-void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
-                       size_t iron_size)
-{
-    vc_device_fem_inputs(d, a, in, iron, iron_size);
 }
 
 const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none)

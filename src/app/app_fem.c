@@ -126,9 +126,9 @@ static vc_status fem_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_act
     double hb, lb;
     vc_actuator_params_from_design(d, p, &hb, &lb);
     vc_status st = vc_actuator_eval(p, hb, lb, a, NULL, NULL, err);
-    vc_app_fem_inputs(d, a, in, iron, iron_size);
+    vc_device_fem_inputs(d, a, in, iron, iron_size);
     if (st == VC_OK)
-        st = vc_app_mesh_geom(d, o->position_m, o->symmetry, &in->geom, err);
+        st = vc_device_mesh_geom(d, o->position_m, o->symmetry, &in->geom, err);
     if (st == VC_OK && in->geom.symmetry == VC_SYM_QUARTER && o->position_m != 0)
         st = vc_error_set(err, VC_ERR_USAGE, NULL, 0,
                           "--position needs --symmetry half or full (the quarter model has the coil at rest)");
@@ -141,7 +141,7 @@ static vc_status fem_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_act
         fabs(in->current_A) > i_drive) {
         char msg[300];
         if (o->symmetry < 0) {
-            st = vc_app_mesh_geom(d, o->position_m, (int)VC_SYM_HALF, &in->geom, err);
+            st = vc_device_mesh_geom(d, o->position_m, (int)VC_SYM_HALF, &in->geom, err);
             snprintf(msg, sizeof msg, "fem: %.4g A is above the drive's %.4g A (drive.current_max): "
                      "the half model, solved with the coil current (not the quarter model's "
                      "frozen permeability)", in->current_A, i_drive);

@@ -11,11 +11,11 @@ vc_status vc_app_mesh(const vc_design *d, const char *design, const vc_app_mesh_
                       vc_app_mesh_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    vc_status st = vc_app_mesh_geom(d, o->position_m, o->symmetry, &r->g, err);
+    vc_status st = vc_device_mesh_geom(d, o->position_m, o->symmetry, &r->g, err);
     if (st == VC_OK)
         st = vc_geom_build(&r->g, &r->pslg, err);
     vc_mesh_opts mo;
-    vc_app_mesh_opts_from_design(d, &mo);
+    vc_device_mesh_opts(d, &mo);
     if (st == VC_OK)
         st = vc_mesh_generate(r->pslg, &mo, &r->m, err);
     if (st == VC_OK && vc_file_same(o->out, design))

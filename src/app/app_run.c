@@ -587,7 +587,7 @@ static vc_status measured_values(const vc_design_file *df, const vc_app_run_opts
                 "coil as built, no re-sizing (--resize re-sizes and drops them)\n", list);
         return VC_OK;
     }
-    if ((st = vc_app_design_copy(df, dfc, err)) != VC_OK)
+    if ((st = vc_design_copy(df, dfc, err)) != VC_OK)
         return st;
     int next = 1; /* after the command line's overrides */
     for (int i = 0; i < vc_design_n_keys(); i++)
