@@ -105,6 +105,21 @@ static void test_flat_model(void **state)
     assert_true(kfa == fr->a.Kf_N_per_A && la == fr->a.L_H);
     print_message("# grand_key: FEM Kf %.6g N/A, L %.6g mH; analytic Kf %.6g N/A, L %.6g mH\n",
                   m->kf_N_per_A.value, m->l_H.value * 1e3, kfa, la * 1e3);
+    /* the magnets' reverse field through the device (the demagnetisation check) is the
+     * half model's at that current, as `vcoil fem --symmetry half --current 1` solves it,
+     * from a device built without the FEM */
+    vc_device_magnets mg;
+    assert_int_equal(vc_device_magnet_reverse(an, 1.0, &mg, &err), VC_OK);
+    vc_app_fem_opts fh;
+    vc_app_fem_opts_default(&fh);
+    fh.symmetry = (int)VC_SYM_HALF;
+    fh.current_A = 1.0;
+    assert_int_equal(vc_app_fem(&df->d, &fh, fr, &err), VC_OK);
+    assert_true(mg.H_far_reverse_A_per_m == fr->out.H_magnet_far_reverse_A_per_m);
+    assert_true(mg.H_reverse_A_per_m == fr->out.H_magnet_reverse_A_per_m);
+    assert_true(mg.xy_m[0] == fr->out.H_magnet_far_reverse_xy_m[0] &&
+                mg.xy_m[1] == fr->out.H_magnet_far_reverse_xy_m[1]);
+    assert_true(mg.H_far_reverse_A_per_m > 0 && mg.H_reverse_A_per_m >= mg.H_far_reverse_A_per_m);
     vc_device_free(&an);
     vc_device_free(&dev);
     /* a caller's solve of the same inputs (vcoil run's FEM stage) is taken, not solved

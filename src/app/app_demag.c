@@ -6,40 +6,9 @@
  * field along its magnetisation stays above -HcJ; HcJ falls by about 0.6 %/K). */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "app/app.h"
-
-/* The worst reverse fields of one coupled solve at current i (both kinds): away from
- * the corners (H, xy) and the element peak (He). */
-static vc_status solve_at(const vc_design *d, double i, double *H, double xy[2], double *He,
-                          vc_error *err)
-{
-    if (d->actuator.kind == VC_KIND_ROUND) {
-        vc_fem_round_out o;
-        vc_status st = vc_fem_round_solve(d, 0.0, 0, i, &o, err);
-        *H = o.H_magnet_far_reverse_A_per_m;
-        memcpy(xy, o.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
-        *He = o.H_magnet_reverse_A_per_m;
-        return st;
-    }
-    /* the app's inputs (the design's resolved iron file), the half model: the coil's
-     * current solved with the magnets */
-    vc_app_fem_opts fo;
-    vc_app_fem_opts_default(&fo);
-    fo.symmetry = (int)VC_SYM_HALF;
-    fo.current_A = i;
-    vc_app_fem_result *fr = malloc(sizeof *fr);
-    if (!fr)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_app_fem(d, &fo, fr, err);
-    *H = fr->out.H_magnet_far_reverse_A_per_m;
-    memcpy(xy, fr->out.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
-    *He = fr->out.H_magnet_reverse_A_per_m;
-    free(fr);
-    return st;
-}
 
 vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
                              const char *const *names, vc_app_demag *r, vc_error *err)
@@ -56,23 +25,28 @@ vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
         return VC_OK;
     }
     r->n = n < VC_APP_DEMAG_MAX ? n : VC_APP_DEMAG_MAX;
-    for (int k = 0; k < r->n; k++) {
+    /* the kind's coupled solve at rest (device.h); the device needs no FEM of its own */
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.fem = 0;
+    vc_device *dev = NULL;
+    vc_status st = vc_device_new(d, &dop, &dev, err);
+    for (int k = 0; k < r->n && st == VC_OK; k++) {
         r->row[k].H_reverse_A_per_m = r->row[k].H_element_A_per_m = -INFINITY;
         snprintf(r->row[k].name, sizeof r->row[k].name, "%s", names[k]);
         r->row[k].i_A = fabs(i_peak_A[k]);
         for (int s = -1; s <= 1; s += 2) {
-            double H = NAN, xy[2] = {0.0, 0.0}, He = NAN;
-            vc_status st = solve_at(d, s * r->row[k].i_A, &H, xy, &He, err);
-            if (st != VC_OK) {
+            vc_device_magnets mg;
+            if ((st = vc_device_magnet_reverse(dev, s * r->row[k].i_A, &mg, err)) != VC_OK) {
                 vc_error_prefix(err, "demagnetisation check, %s at %+.4g A: ", names[k],
                                 s * r->row[k].i_A);
-                return st;
+                break;
             }
-            r->row[k].H_element_A_per_m = fmax(r->row[k].H_element_A_per_m, He);
-            if (H > r->row[k].H_reverse_A_per_m) {
-                r->row[k].H_reverse_A_per_m = H;
-                r->row[k].xy_m[0] = xy[0];
-                r->row[k].xy_m[1] = xy[1];
+            r->row[k].H_element_A_per_m = fmax(r->row[k].H_element_A_per_m, mg.H_reverse_A_per_m);
+            if (mg.H_far_reverse_A_per_m > r->row[k].H_reverse_A_per_m) {
+                r->row[k].H_reverse_A_per_m = mg.H_far_reverse_A_per_m;
+                r->row[k].xy_m[0] = mg.xy_m[0];
+                r->row[k].xy_m[1] = mg.xy_m[1];
             }
         }
         r->row[k].margin = 1.0 - r->row[k].H_reverse_A_per_m / r->hcj_A_per_m;
@@ -81,7 +55,8 @@ vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
         if (!(r->row[k].margin >= 0.0))
             r->pass = 0;
     }
-    return VC_OK;
+    vc_device_free(&dev);
+    return st;
 }
 
 void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r)

@@ -229,6 +229,13 @@ vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, do
     return dev->ops->solve(dev, x_m, use_design_current, i_A, out, err);
 }
 
+vc_status vc_device_magnet_reverse(vc_device *dev, double i_A, vc_device_magnets *out,
+                                   vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    return dev->ops->magnets(dev, i_A, out, err);
+}
+
 vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx_m, double *F_N,
                                vc_error *err)
 {

@@ -106,6 +106,17 @@ typedef struct {
 } vc_device_point;
 vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
                           vc_device_point *out, vc_error *err);
+/* The magnets' worst reverse field (the demagnetisation check, docs/fem.md "Magnets")
+ * with the coil at rest carrying i_A, the coil's current solved with the magnets (the
+ * flat kind's half model, the round kind's axisymmetric solve): away from the magnets'
+ * corners (the check's) with its place, and the element peak (vc_fem_actuator_out's
+ * H_magnet_far_reverse and H_magnet_reverse). */
+typedef struct {
+    double H_far_reverse_A_per_m, xy_m[2];
+    double H_reverse_A_per_m;
+} vc_device_magnets;
+vc_status vc_device_magnet_reverse(vc_device *dev, double i_A, vc_device_magnets *out,
+                                   vc_error *err);
 /* The reluctance force (1/2) i^2 dL/dx at (x_m, i_A) by virtual work at constant
  * current (Woodson & Melcher, Electromechanical Dynamics, 3.1), dL/dx by central
  * differences of two FEM solves dx_m apart. */

@@ -19,6 +19,18 @@ static vc_status round_solve(vc_device *dev, double x_m, int use_design_current,
     return VC_OK;
 }
 
+static vc_status round_magnets(vc_device *dev, double i_A, vc_device_magnets *m, vc_error *err)
+{
+    vc_fem_round_out out;
+    vc_status st = vc_fem_round_solve(&dev->d, 0.0, 0, i_A, &out, err);
+    if (st != VC_OK)
+        return st;
+    *m = (vc_device_magnets){out.H_magnet_far_reverse_A_per_m,
+                             {out.H_magnet_far_reverse_xy_m[0], out.H_magnet_far_reverse_xy_m[1]},
+                             out.H_magnet_reverse_A_per_m};
+    return VC_OK;
+}
+
 static vc_status round_build(vc_device *dev, vc_error *err)
 {
     const vc_design *d = &dev->d;
@@ -63,4 +75,4 @@ static vc_status round_build(vc_device *dev, vc_error *err)
     return VC_OK;
 }
 
-const vc_device_ops vc_device_round_ops = {"round", round_build, round_solve, NULL};
+const vc_device_ops vc_device_round_ops = {"round", round_build, round_solve, round_magnets, NULL};
