@@ -123,15 +123,16 @@ vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_
 }
 
 /* The device the transient and firmware stages share (device.h): its FEM at rest is
- * this stage's solve (the same inputs); the plant Kf(x) = the stroke's Bl(x) (the
- * controller compensates it with the same table), L = Le at rest, R and the moving
- * mass of the winding (src/actuator/actuator_round.c). */
+ * this stage's solve (the same inputs, handed over: vc_device_opts.fem_round_out); the
+ * plant Kf(x) = the stroke's Bl(x) (the controller compensates it with the same table),
+ * L = Le at rest, R and the moving mass of the winding (src/actuator/actuator_round.c). */
 static vc_status round_plant(const vc_design_file *df, const vc_app_run_opts *o,
                              vc_app_run_result *r, vc_error *err)
 {
     vc_device_opts dop;
     vc_device_opts_default(&dop);
     dop.design_path = df->path[0] ? df->path : NULL;
+    dop.fem_round_out = &r->round->fem.out; /* taken, not solved again */
     vc_status st = vc_device_new(&df->d, &dop, &r->dev, err);
     if (st != VC_OK)
         return st;

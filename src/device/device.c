@@ -159,6 +159,7 @@ vc_status vc_device_new(const vc_design *d, const vc_device_opts *o, vc_device *
     vc_status st = ops->build(dev, err);
     dev->o.fem_out = NULL; /* the caller's solve: taken over or not needed, not kept */
     dev->o.fem_act = NULL;
+    dev->o.fem_round_out = NULL;
     char *text = NULL;
     if (st == VC_OK && dev->o.design_path && dev->o.design_path[0])
         st = vc_file_read_all(dev->o.design_path, &text, NULL, err);

@@ -60,6 +60,9 @@ typedef struct {
      * same inputs again and its Kf and L are that solve's. NULL: the device solves. */
     const vc_fem_actuator_out *fem_out;
     vc_fem_actuator **fem_act;
+    /* The round kind's: vc_fem_round_solve at rest with the design current, already
+     * solved by the caller (`vcoil run`'s round FEM stage). NULL: the device solves. */
+    const vc_fem_round_out *fem_round_out;
 } vc_device_opts;
 void vc_device_opts_default(vc_device_opts *o);
 

@@ -64,7 +64,9 @@ static vc_status round_build(vc_device *dev, vc_error *err)
     if (!dev->o.fem)
         return VC_OK;
     vc_fem_round_out out;
-    if ((st = vc_fem_round_solve(d, 0.0, 1, 0.0, &out, err)) != VC_OK)
+    if (dev->o.fem_round_out) /* the caller's solve of the same inputs (vc_device_opts) */
+        out = *dev->o.fem_round_out;
+    else if ((st = vc_fem_round_solve(d, 0.0, 1, 0.0, &out, err)) != VC_OK)
         return st;
     vc_device_value_set(&m->kf_N_per_A, out.Kf_N_per_A, VC_DEVICE_FEM,
                         "the axisymmetric FEM at rest (vcoil fem's Kf_N_per_A, Bl)");
