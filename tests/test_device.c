@@ -471,10 +471,8 @@ static void test_run_measured(void **state)
     assert_true(vc_test_json_num(pl, "Kf_N_per_A") == kf_fem);
     assert_true(vc_test_json_num(pl, "N_turns") != 218);
     snprintf(path, sizeof path, "%s/resized/actuator_params.h", dir);
-    /* the header's Kf is the run's device's, which took the FEM stage's solve
-     * (vc_device_opts.fem_out; test_flat_model proves it is taken): the same double,
-     * written with %.17g; the JSON's copy is cJSON's, which prints 15 digits whenever
-     * they read back within DBL_EPSILON relative, so this is as exact as the JSON */
+    /* the header's Kf (%.17g) is the FEM stage's solve, taken by the device (test_flat_model);
+     * the JSON is cJSON's 15 digits when they read back within DBL_EPSILON */
     assert_true(vc_test_reldiff(header_value(path, "VC_FW_KF_N_PER_A"), kf_fem) <= DBL_EPSILON);
     assert_true(vc_test_reldiff(header_value(path, "VC_FW_L_H"), l_m) > 0.1);
     cJSON_Delete(j);

@@ -20,6 +20,7 @@
 #include "core/design.h"
 #include "control/control.h"
 #include "core/fileio.h"
+#include "core/guard.h"
 #include "fit/fit.h"
 #include "profiles/lrfilter.h"
 #include "testutil.h"
@@ -677,6 +678,63 @@ static void test_update_ini(void **state)
 }
 
 /* `fit dynamic --update` writes a loadable copy with all three plant keys. */
+/* The write-back as a library call (fit_writeback.c): a kf fit into a temporary copy of
+ * the design, the fitted copy loading with plant.kf and control.kf the fitted value (6
+ * significant digits) and the record and date in the key's comment; a second update
+ * merges into that copy and lists the value it replaces; the design itself unchanged. */
+static void test_write_update_lib(void **state)
+{
+    (void)state;
+    char *text = NULL;
+    vc_error err;
+    assert_int_equal(vc_file_read_all("data/designs/grand_key.ini", &text, NULL, &err), VC_OK);
+    char *design = vc_test_tmpfile(text, ".ini");
+    vc_csv *csv = NULL;
+    vc_fit_data d;
+    double *tbuf = NULL;
+    vc_fit_result *r = NULL;
+    vc_fit_options fo;
+    vc_fit_options_default(&fo);
+    assert_int_equal(vc_fit_record_read(VC_FIT_KF, "data/bench/kf.csv", NULL, &csv, &err), VC_OK);
+    assert_int_equal(vc_fit_data_from_csv(VC_FIT_KF, csv, &d, &tbuf, &err), VC_OK);
+    assert_int_equal(vc_fit_run(VC_FIT_KF, &d, &fo, &r, &err), VC_OK);
+    double kf = vc_fit_param_get(r, "Kf")->value;
+    vc_fit_writeback wb;
+    for (int pass = 0; pass < 2; pass++) {
+        if (vc_fit_write_update(design, "data/bench/kf.csv", "2026-01-02T03:04:05Z", 0.95, r, &wb,
+                                &err) != VC_OK)
+            fail_msg("write-back: %s", err.msg);
+        assert_int_equal(wb.merged, pass);
+        assert_int_equal(wb.n_keys, 2); /* plant.kf and control.kf */
+        assert_int_equal(wb.n_replaced, pass ? 1 : 0); /* the first update's plant.kf */
+        char fitted[300];
+        vc_fit_update_path(design, fitted, sizeof fitted);
+        assert_string_equal(wb.fitted, fitted);
+        vc_design_file *df = NULL;
+        if (vc_design_load(fitted, NULL, 0, &df, &err) != VC_OK)
+            fail_msg("%s does not load: %s", fitted, err.msg);
+        assert_true(vc_test_reldiff(df->d.plant.kf_N_per_A, kf) < 1e-5);
+        assert_true(vc_test_reldiff(df->d.control.kf_N_per_A, kf) < 1e-5);
+        vc_design_free(&df);
+        char *ft = NULL;
+        assert_int_equal(vc_file_read_all(fitted, &ft, NULL, &err), VC_OK);
+        assert_non_null(strstr(ft, "vcoil fit kf data/bench/kf.csv 2026-01-02T03:04:05Z"));
+        free(ft);
+        vc_guard_reset_inputs(); /* the next update reads the fitted copy again */
+    }
+    char *after = NULL;
+    assert_int_equal(vc_file_read_all(design, &after, NULL, &err), VC_OK);
+    assert_string_equal(after, text); /* the original is an input, never replaced */
+    free(after);
+    free(text);
+    vc_fit_result_free(&r);
+    free(tbuf);
+    vc_csv_free(&csv);
+    unlink(wb.fitted);
+    unlink(design);
+    free(design);
+}
+
 static void test_cli_update(void **state)
 {
     (void)state;
@@ -961,6 +1019,7 @@ int main(void)
         cmocka_unit_test(test_hall),
         cmocka_unit_test(test_update_ini),
         cmocka_unit_test(test_cli_update),
+        cmocka_unit_test(test_write_update_lib),
         cmocka_unit_test(test_cli_json_and_plot),
         cmocka_unit_test(test_cli_compare),
         cmocka_unit_test(test_cli_bad_inputs),
