@@ -353,27 +353,17 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     vc_device *own = NULL;
     vc_status st = o->device ? VC_OK : vc_device_new(d, &dop, &own, err);
     const vc_device *dev = o->device ? o->device : own;
-    if (st == VC_OK)
-        st = vc_ctl_from_device(dev, &co, res->fw, &res->pl, err);
     if (st == VC_OK) {
         res->plant_src = *vc_device_plant_of(dev);
         res->ctl_src = *vc_device_control(dev);
         vc_device_source ls = res->plant_src.l_H.source;
         res->l_source = ls == VC_DEVICE_GIVEN || ls == VC_DEVICE_MEASURED ? "plant.l"
                                                                           : vc_device_source_str(ls);
+        st = vc_ctl_check_profile(dev, d, &co, kn, ky, kk, trace, o->profile, res->fw, &res->pl,
+                                  &res->lim, &res->r, err);
     }
     vc_device_free(&own);
-    if (st != VC_OK)
-        return st;
-    res->pl.record_trace = trace;
-    res->pl.kfx_n = kn;
-    res->pl.kfx_y_m = ky;
-    res->pl.kfx_N_per_A = kk;
-    if ((st = vc_tran_run(&res->pl, res->fw, o->profile, &res->r, err)) != VC_OK)
-        return st;
-    vc_ctl_limits_from_design(d, &res->lim);
-    vc_tran_check(res->r, &res->lim);
-    return VC_OK;
+    return st;
 }
 
 vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o,

@@ -60,6 +60,18 @@ vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_par
  * latency -> one update period, the paper's "act within 1 ms" at 1 kHz, 2.1.1). */
 void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim);
 
+/* One transient check of a profile on a device, as `vcoil transient` runs it: the plant
+ * and the controller from the device (vc_ctl_from_device with o; the controller's Kf(x)
+ * compensation is o's kfx), the plant's Kf(x) the table kfx_n, kfx_y_m, kfx_N_per_A
+ * (0 points: constant Kf; not owned), the loop run (vc_tran_run; trace: keep its
+ * record) and checked against d's [limits] (vc_ctl_limits_from_design). fw, plant and
+ * lim are the caller's; *r too (vc_tran_result_free), also after an error. */
+vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const vc_ctl_opts *o,
+                               int kfx_n, const double *kfx_y_m, const double *kfx_N_per_A,
+                               int trace, const vc_profile *prof, vc_fw_params *fw,
+                               vc_tran_params *plant, vc_tran_limits *lim, vc_tran_result **r,
+                               vc_error *err);
+
 /* Write the parameters as a C header (every value %.17g, its unit in a comment).
  * source names the design in the header's first lines. */
 vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_params *plant,

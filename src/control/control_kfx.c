@@ -1,5 +1,6 @@
 /* control_kfx.c - the plant's Kf(x) table from a file (a `vcoil fem --stroke` or
- * `fit kfx` CSV) and the one a design names in plant.kfx (docs/transient.md). */
+ * `fit kfx` CSV) and the one a design names in plant.kfx (docs/transient.md); one
+ * transient check of a profile on a device with such a table (vc_ctl_check_profile). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -63,4 +64,24 @@ vc_status vc_ctl_design_kfx(const vc_design *d, char *from, size_t size, int *n,
     if (st != VC_OK)
         vc_error_prefix(err, "plant.kfx: ");
     return st;
+}
+
+vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const vc_ctl_opts *o,
+                               int kfx_n, const double *kfx_y_m, const double *kfx_N_per_A,
+                               int trace, const vc_profile *prof, vc_fw_params *fw,
+                               vc_tran_params *plant, vc_tran_limits *lim, vc_tran_result **r,
+                               vc_error *err)
+{
+    vc_status st = vc_ctl_from_device(dev, o, fw, plant, err);
+    if (st != VC_OK)
+        return st;
+    plant->record_trace = trace;
+    plant->kfx_n = kfx_n;
+    plant->kfx_y_m = kfx_y_m;
+    plant->kfx_N_per_A = kfx_N_per_A;
+    if ((st = vc_tran_run(plant, fw, prof, r, err)) != VC_OK)
+        return st;
+    vc_ctl_limits_from_design(d, lim);
+    vc_tran_check(*r, lim);
+    return VC_OK;
 }

@@ -494,9 +494,9 @@ static double worst_margin(const vc_tran_result *r, const vc_tran_limits *l, int
     return m;
 }
 
-/* One profile's transient check on dev, as `vcoil transient` runs it (its plant and
- * controller from the device, control/control.h), the plant's Kf(x) the three points
- * ky, kk: pass (0/1), the worst margin and its check. */
+/* One profile's transient check on dev, as `vcoil transient` runs it
+ * (vc_ctl_check_profile), the plant's Kf(x) the three points ky, kk: pass (0/1), the
+ * worst margin and its check. */
 static vc_status check_profile(const vc_device *dev, const vc_design *d, const vc_profile *prof,
                                const double ky[3], const double kk[3], int *pass, double *margin,
                                int *which, vc_error *err)
@@ -507,19 +507,10 @@ static vc_status check_profile(const vc_device *dev, const vc_design *d, const v
     if (!fw)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     vc_tran_params pl;
+    vc_tran_limits lim;
     vc_tran_result *r = NULL;
-    vc_status st = vc_ctl_from_device(dev, &co, fw, &pl, err);
+    vc_status st = vc_ctl_check_profile(dev, d, &co, 3, ky, kk, 0, prof, fw, &pl, &lim, &r, err);
     if (st == VC_OK) {
-        pl.record_trace = 0;
-        pl.kfx_n = 3;
-        pl.kfx_y_m = ky;
-        pl.kfx_N_per_A = kk;
-        st = vc_tran_run(&pl, fw, prof, &r, err);
-    }
-    if (st == VC_OK) {
-        vc_tran_limits lim;
-        vc_ctl_limits_from_design(d, &lim);
-        vc_tran_check(r, &lim);
         *pass = r->pass;
         *margin = worst_margin(r, &lim, which);
     }
