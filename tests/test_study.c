@@ -1,4 +1,4 @@
-/* test_study.c - vcoil study (src/app/app_study.c, docs/study.md):
+/* test_study.c - vcoil study (src/study/study.c, docs/study.md):
  * - Br alone varying with linear iron: the magnets-only field is linear in Br, so every
  *   point's Kf is Kf_nominal Br / Br_nominal (to 1e-7) and the summary's mean and SD are
  *   the closed forms Kf0 mean(Br) / Br0 and Kf0 SD(Br) / Br0 of the drawn Br; the drawn

@@ -1,5 +1,6 @@
-/* app_common.c - what the commands share: finite JSON numbers, profiles from a path or
- * a built-in kind, Kf(x) tables, the design's mesh geometry, in-memory overrides. */
+/* app_common.c - what the commands share: finite JSON numbers (core/json.h) and struct
+ * fields, sweep values, in-memory overrides (core/design.h), profiles from a path or a
+ * built-in kind (the device's), the round geometry's triangle bound, text figures. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,5 +1,5 @@
 /* cmd_haptic.c - `vcoil haptic DESIGN --drive dip|press|finger`: the prototype in closed
- * loop against the acoustic action (src/app/app_haptic.c; docs/haptic.md). Parses,
+ * loop against the acoustic action (src/haptic/haptic.c; docs/haptic.md). Parses,
  * calls, renders. */
 #include <stddef.h>
 #include <math.h>

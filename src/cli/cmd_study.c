@@ -1,5 +1,5 @@
 /* cmd_study.c - `vcoil study DESIGN` and `vcoil study merge DIR... -o DIR`: parsing and
- * rendering only (src/app/app_study.c does the work; docs/study.md). */
+ * rendering only (src/study/study.c does the work; docs/study.md). */
 #include <ctype.h>
 #include <errno.h>
 #include <limits.h>

@@ -485,7 +485,7 @@ static vc_status parse_row(const char *path, int ln, char *row, const vc_study_r
 
 /* The first line "# vcoil study: points=N seed=S [lhs] id=H shard=K/N": the study's
  * identity (the design's hash, the variables and distributions, the options:
- * app_study.c) without the shard part; every shard must carry the same. */
+ * study.c) without the shard part; every shard must carry the same. */
 static vc_status parse_meta(const char *path, const char *line, char *meta, size_t size, int *np,
                             vc_error *err)
 {

@@ -1,5 +1,5 @@
 /* fuzz_study_opts.c - libFuzzer harness: the study's variable options (--vary and
- * --grid specs, app_study.c vc_study_parse_var); the first byte picks --grid. An
+ * --grid specs, study.c vc_study_parse_var); the first byte picks --grid. An
  * accepted spec is a known key with a distribution its point values can be drawn
  * from (finite, in order). */
 #include <math.h>

@@ -1,4 +1,4 @@
-/* fuzz_tolerance.c - libFuzzer harness: a study's tolerance file (app_study.c through
+/* fuzz_tolerance.c - libFuzzer harness: a study's tolerance file (study.c through
  * core/fileio's text reader): any bytes give VC_OK with at most the maximum count of
  * variables, each a known design key with a valid distribution, or an error. */
 #include <math.h>

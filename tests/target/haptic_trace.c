@@ -168,7 +168,7 @@ static void counts(const vc_tran_params *pl, unsigned long long *s, double x, in
     *cr = (int)fmin(fmax(floor(ur / lsb), 0.0), top);
 }
 
-/* vcoil haptic's position drives (src/app/app_haptic.c, docs/haptic.md): the full dip
+/* vcoil haptic's position drives (src/haptic/haptic.c, docs/haptic.md): the full dip
  * at v and back with 0.2 s ramps at 0.01 m/s and a 0.2 s hold; the pressed touch
  * accelerating over 1.4 dip / v to v at the key bed, held 0.15 s, released at 0.2 m/s. */
 static int motion(const vc_action_params *ap, const char *drive, vc_keymotion *km)
