@@ -98,7 +98,7 @@ static void test_round_reluctance(void **state)
         fail_msg("stroke: %s", err.msg);
     vc_app_fem_opts o;
     vc_app_fem_opts_default(&o);
-    if (vc_app_round_current(&df->d, &o, -3.0, 3.0, 3, NULL, c, &err) != VC_OK)
+    if (vc_app_current_sweep(&df->d, &o, -3.0, 3.0, 3, NULL, c, &err) != VC_OK)
         fail_msg("current sweep: %s", err.msg);
     double even = 0.5 * (c->F_N[0] + c->F_N[2]);
     double sec = 0.5 * 9 * (s->L_secant_H[2] - s->L_secant_H[0]) / 2e-3;
@@ -145,7 +145,7 @@ static void test_flat(void **state)
     assert_true(fabs(s->Le_H[0] / s->Le_H[10] - 1) < 5e-3 && s->Le_H[5] < s->L_secant_H[5]);
     vc_app_fem_opts o;
     vc_app_fem_opts_default(&o);
-    if (vc_app_flat_current(&df->d, &o, -2.0, 2.0, 3, NULL, c, &err) != VC_OK)
+    if (vc_app_current_sweep(&df->d, &o, -2.0, 2.0, 3, NULL, c, &err) != VC_OK)
         fail_msg("current sweep: %s", err.msg);
     double odd = 0.5 * (c->F_N[2] - c->F_N[0]) / 2.0;
     printf("# grand_key F(i): odd part / i %.4f N/A, magnets' Kf %.4f N/A, Le(-+2 A) %.5f / "

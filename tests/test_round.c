@@ -181,7 +181,7 @@ static void test_round_current_sweep(void **state)
     o.position_m = 1e-3;
     vc_app_round_current_result *r = calloc(1, sizeof *r);
     vc_error err;
-    if (vc_app_round_current(&df->d, &o, -4.0, 4.0, 5, NULL, r, &err) != VC_OK)
+    if (vc_app_current_sweep(&df->d, &o, -4.0, 4.0, 5, NULL, r, &err) != VC_OK)
         fail_msg("current sweep: %s", err.msg);
     assert_int_equal(r->n, 5);
     assert_true(r->F_N[2] == 0.0);

@@ -52,10 +52,8 @@ const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const 
 /* The design -> mesh/FEM mapping is the flat device's (device/device.h
  * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs): the commands call it. */
 
-/* A round design's (r, z) geometry as the FEM builds it (the pieces must fit) and a
- * lower bound of its triangle count against the mesher's cap: VC_ERR_INPUT before any
- * meshing or sizing when either fails (issue 27: round size accepted geometry the FEM
- * refused; fine sizes meshed for tens of seconds). */
+/* The round kind's geometry guard, the device's (vc_device_round_geom_check), under the
+ * name the round sizing and the round stroke call. */
 vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err);
 
 /* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
@@ -414,27 +412,23 @@ typedef struct {
     double Bl_eff_N_per_A[VC_APP_STROKE_MAX]; /* F(i) / i (NAN at i = 0) */
     double Bl0_N_per_A;                       /* the magnets' Bl at this position */
     double Le_H[VC_APP_STROKE_MAX];           /* Le(i): dpsi/di at each current */
-    int flat;                                 /* 1: a flat design's (vc_app_flat_current) */
+    int flat;                                 /* 1: the planar FEM's (the rendering's words) */
 } vc_app_round_current_result;
 
-/* F(i) at one position (o->fem.position_m) for steps currents from i_from to
- * i_to: the coupled force by Lorentz and stress and F / i against the magnets'
- * Bl, which shows the armature reaction and the reluctance force. o->csv
- * (may be NULL): i_A, F_N, F_stress_N, Bl_eff_N_per_A. */
-vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
+/* F(i) at one position (o->position_m) for steps currents from i_from to i_to, the
+ * coil's current solved with the magnets (vc_device_solve_coupled: the flat half
+ * model, the round axisymmetric solve): the force by Lorentz and stress and F / i
+ * against the magnets' Bl (Bl0, a solve at 0 A where no step gives it), which shows the
+ * armature reaction and the reluctance force; Le(i) the active part's incremental L
+ * (no end turns). csv (may be NULL): vc_app_current_csv. */
+vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
                                double i_to_A, int steps, const char *csv,
                                vc_app_round_current_result *r, vc_error *err);
+/* The F(i) table of either kind (i_A, F_N, F_stress_N, Kf_eff_N_per_A (flat) or
+ * Bl_eff_N_per_A (round), Le_H): the one writer. */
+vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err);
 void vc_app_round_current_render_text(FILE *fp, const char *design,
                                       const vc_app_round_current_result *r);
-/* The same for a flat design (app_current.c): the half model (magnets and coil solved
- * together) at o->position_m; Bl0 the magnets' Kf there (a solve at 0 A), Le(i) the
- * active length's incremental L (L_incremental_H, no end turns). */
-vc_status vc_app_flat_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
-                              double i_to_A, int steps, const char *csv,
-                              vc_app_round_current_result *r, vc_error *err);
-/* The F(i) table of either kind (i_A, F_N, F_stress_N, Kf_eff_N_per_A (flat) or
- * Bl_eff_N_per_A (round), Le_H): the one writer both sweeps use. */
-vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err);
 cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
 

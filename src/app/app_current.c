@@ -1,55 +1,55 @@
-/* app_current.c - `vcoil fem --current-sweep` on a flat design: F(i), Kf(i) = F/i and
- * the incremental Le(i) at one position, the half model solving the magnets and the
- * coil together (docs/fem.md, "Large-signal parameters"). The round kind's is
- * vc_app_round_current (app_round.c); both fill the same result, which one writer
- * puts into the CSV (vc_app_current_csv). */
+/* app_current.c - `vcoil fem --current-sweep`: F(i), Kf(i) = F/i and the incremental
+ * Le(i) at one position, the coil's current solved with the magnets (the device's
+ * coupled solve: the flat half model, the round axisymmetric solve; docs/fem.md,
+ * "Large-signal parameters"), for every kind; one writer puts it into the CSV
+ * (vc_app_current_csv). */
 #include <math.h>
 #include <string.h>
 
 #include "app/app.h"
 #include "core/csv.h"
 
-static vc_status solve_at(const vc_design *d, const vc_app_fem_opts *o, double i,
-                          vc_app_fem_result *fr, vc_error *err)
-{
-    vc_app_fem_opts q = *o;
-    q.symmetry = (int)VC_SYM_HALF;
-    q.current_design = 0;
-    q.current_A = i;
-    q.vtk = q.plot = NULL;
-    q.log = NULL;
-    vc_status st = vc_app_fem(d, &q, fr, err);
-    if (st != VC_OK)
-        vc_error_prefix(err, "at %.4g A: ", i);
-    return st;
-}
-
-vc_status vc_app_flat_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
-                              double i_to_A, int steps, const char *csv,
-                              vc_app_round_current_result *r, vc_error *err)
+vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
+                               double i_to_A, int steps, const char *csv,
+                               vc_app_round_current_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    r->flat = 1;
     if (steps < 2 || steps > VC_APP_STROKE_MAX || !(i_to_A > i_from_A))
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "current sweep: 2..%d steps from < to",
                             VC_APP_STROKE_MAX);
+    vc_error ek; /* the rendering's words: the planar FEM's half model, else round */
+    r->flat = vc_device_supports(d->actuator.kind, "planar FEM", &ek) == VC_OK;
     r->position_m = o->position_m;
-    vc_app_fem_result fr;
-    vc_status st = solve_at(d, o, 0.0, &fr, err);
-    if (st != VC_OK)
-        return st;
-    r->Bl0_N_per_A = fr.out.Kf_N_per_A; /* magnets only: 2 N l <Bx> */
-    for (int k = 0; k < steps; k++) {
-        double i = i_from_A + (i_to_A - i_from_A) * k / (steps - 1);
-        if ((st = solve_at(d, o, i, &fr, err)) != VC_OK)
-            return st;
+    r->Bl0_N_per_A = NAN;
+    vc_device_opts dop; /* the coupled solves need no FEM at rest */
+    vc_device_opts_default(&dop);
+    dop.fem = 0;
+    vc_device *dev = NULL;
+    vc_status st = vc_device_new(d, &dop, &dev, err);
+    for (int k = 0; k <= steps && st == VC_OK; k++) {
+        /* the steps, then the magnets alone at 0 A when no point gave their Kf */
+        if (k == steps && isfinite(r->Bl0_N_per_A))
+            break;
+        double i = k < steps ? i_from_A + (i_to_A - i_from_A) * k / (steps - 1) : 0.0;
+        vc_device_coupled c;
+        if ((st = vc_device_solve_coupled(dev, o->position_m, i, &c, err)) != VC_OK) {
+            vc_error_prefix(err, "at %.4g A: ", i);
+            break;
+        }
+        if (isfinite(c.kf_magnets_N_per_A))
+            r->Bl0_N_per_A = c.kf_magnets_N_per_A;
+        if (k == steps)
+            break;
         r->i_A[k] = i;
-        r->F_N[k] = fr.out.force_N;
-        r->F_stress_N[k] = fr.out.force_stress_N;
-        r->Bl_eff_N_per_A[k] = i != 0.0 ? fr.out.force_N / i : (double)NAN;
-        r->Le_H[k] = fr.out.L_incremental_H;
+        r->F_N[k] = c.force_N;
+        r->F_stress_N[k] = c.force_stress_N;
+        r->Bl_eff_N_per_A[k] = i != 0.0 ? c.force_N / i : (double)NAN;
+        r->Le_H[k] = c.l_incremental_H;
         r->n = k + 1;
     }
+    vc_device_free(&dev);
+    if (st != VC_OK)
+        return st;
     return csv ? vc_app_current_csv(csv, r, err) : VC_OK;
 }
 

@@ -261,36 +261,6 @@ cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r)
     return j;
 }
 
-vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
-                               double i_to_A, int steps, const char *csv,
-                               vc_app_round_current_result *r, vc_error *err)
-{
-    memset(r, 0, sizeof *r);
-    if (vc_app_round_geom_check(d, err) != VC_OK)
-        return err->status;
-    if (steps < 2 || steps > VC_APP_STROKE_MAX || !(i_to_A > i_from_A))
-        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "current sweep: 2..%d steps from < to",
-                            VC_APP_STROKE_MAX);
-    r->position_m = o->position_m;
-    for (int k = 0; k < steps; k++) {
-        double i = i_from_A + (i_to_A - i_from_A) * k / (steps - 1);
-        vc_fem_round_out out;
-        vc_status st = vc_fem_round_solve(d, o->position_m, 0, i, &out, err);
-        if (st != VC_OK) {
-            vc_error_prefix(err, "at %.4g A: ", i);
-            return st;
-        }
-        r->i_A[k] = i;
-        r->F_N[k] = out.force_N;
-        r->F_stress_N[k] = out.force_stress_N;
-        r->Bl_eff_N_per_A[k] = i != 0.0 ? out.force_N / i : (double)NAN;
-        r->Le_H[k] = out.L_incremental_H;
-        r->Bl0_N_per_A = out.Kf_N_per_A;
-        r->n = k + 1;
-    }
-    return csv ? vc_app_current_csv(csv, r, err) : VC_OK;
-}
-
 void vc_app_round_current_render_text(FILE *hum, const char *design,
                                       const vc_app_round_current_result *r)
 {

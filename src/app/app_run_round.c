@@ -188,7 +188,7 @@ vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *
         vc_app_round_stroke_render_text(o->text, o->design, &rr->stroke);
     vc_app_fem_opts co;
     vc_app_fem_opts_default(&co);
-    if ((st = vc_app_round_current(d, &co, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
+    if ((st = vc_app_current_sweep(d, &co, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
         return st;
     if (o->text)
         vc_app_round_current_render_text(o->text, o->design, &rr->cur);

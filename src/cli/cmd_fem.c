@@ -177,12 +177,9 @@ static int do_current(const char *design, const vc_cli_common *c, const fem_opts
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
-    vc_error ek; /* the kind's FEM: the planar one, else the axisymmetric (device.h) */
-    int round = vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK;
-    vc_app_round_current_result *r = malloc(sizeof *r);
+    vc_app_round_current_result *r = malloc(sizeof *r); /* either kind (device.h) */
     vc_status st = !r ? vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory")
-                   : round ? vc_app_round_current(&df->d, &o->fem, a, b, k, o->csv, r, &err)
-                           : vc_app_flat_current(&df->d, &o->fem, a, b, k, o->csv, r, &err);
+                   : vc_app_current_sweep(&df->d, &o->fem, a, b, k, o->csv, r, &err);
     vc_design_free(&df);
     if (st == VC_OK)
         vc_app_round_current_render_text(vc_cli_text(c), design, r);

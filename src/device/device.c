@@ -230,11 +230,20 @@ vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, do
     return dev->ops->solve(dev, x_m, use_design_current, i_A, out, err);
 }
 
+vc_status vc_device_solve_coupled(vc_device *dev, double x_m, double i_A, vc_device_coupled *out,
+                                  vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    return dev->ops->coupled(dev, x_m, i_A, out, err);
+}
+
 vc_status vc_device_magnet_reverse(vc_device *dev, double i_A, vc_device_magnets *out,
                                    vc_error *err)
 {
-    memset(out, 0, sizeof *out);
-    return dev->ops->magnets(dev, i_A, out, err);
+    vc_device_coupled c;
+    vc_status st = vc_device_solve_coupled(dev, 0.0, i_A, &c, err);
+    *out = c.magnets;
+    return st;
 }
 
 vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx_m, double *F_N,

@@ -109,15 +109,25 @@ typedef struct {
 } vc_device_point;
 vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
                           vc_device_point *out, vc_error *err);
-/* The magnets' worst reverse field (the demagnetisation check, docs/fem.md "Magnets")
- * with the coil at rest carrying i_A, the coil's current solved with the magnets (the
- * flat kind's half model, the round kind's axisymmetric solve): away from the magnets'
- * corners (the check's) with its place, and the element peak (vc_fem_actuator_out's
- * H_magnet_far_reverse and H_magnet_reverse). */
+/* A coupled solve: the coil at x_m carrying i_A, its current solved with the magnets
+ * (the flat kind's half model on a mesh of its own, as `vcoil fem --symmetry half`
+ * solves it; the round kind's axisymmetric solve, after vc_device_round_geom_check):
+ * the force by Lorentz and by Maxwell stress, dpsi/di of the active part (no end
+ * turns), the magnets' own Kf (Bl) at x_m where the solve gives it (round: always;
+ * flat: at 0 A, else NAN), and the magnets' worst reverse field (the demagnetisation
+ * check, docs/fem.md "Magnets"): away from their corners (the check's) with its place,
+ * and the element peak. */
 typedef struct {
     double H_far_reverse_A_per_m, xy_m[2];
     double H_reverse_A_per_m;
 } vc_device_magnets;
+typedef struct {
+    double force_N, force_stress_N, l_incremental_H, kf_magnets_N_per_A;
+    vc_device_magnets magnets;
+} vc_device_coupled;
+vc_status vc_device_solve_coupled(vc_device *dev, double x_m, double i_A, vc_device_coupled *out,
+                                  vc_error *err);
+/* The same at rest, the magnets' fields alone. */
 vc_status vc_device_magnet_reverse(vc_device *dev, double i_A, vc_device_magnets *out,
                                    vc_error *err);
 /* The reluctance force (1/2) i^2 dL/dx at (x_m, i_A) by virtual work at constant
@@ -133,6 +143,13 @@ vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx
  * VC_ERR_INPUT naming the kind and the reason. So a command asks for a feature, never
  * for a kind, and a new kind adds its rows here. */
 vc_status vc_device_supports(int kind, const char *command, vc_error *err);
+
+/* ---- the round kind's design-to-engine guard (device_round.c) ----
+ * A round design's (r, z) geometry as the FEM builds it (the pieces must fit) and a
+ * lower bound of its triangle count against the mesher's cap: VC_ERR_INPUT before any
+ * meshing or sizing when either fails (issue 27: round size accepted geometry the FEM
+ * refused; fine sizes meshed for tens of seconds). */
+vc_status vc_device_round_geom_check(const vc_design *d, vc_error *err);
 
 /* ---- the flat kind's design-to-engine mapping (device_flat.c) ---- */
 

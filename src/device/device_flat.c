@@ -240,9 +240,10 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
     return VC_OK;
 }
 
-/* The half model (the coil's current solved with the magnets) at rest, on a mesh of its
- * own: the inputs `vcoil fem --symmetry half --current I` solves. */
-static vc_status flat_magnets(vc_device *dev, double i_A, vc_device_magnets *m, vc_error *err)
+/* The half model (the coil's current solved with the magnets) on a mesh of its own: the
+ * inputs `vcoil fem --symmetry half --current I --position X` solves. */
+static vc_status flat_coupled(vc_device *dev, double x_m, double i_A, vc_device_coupled *c,
+                              vc_error *err)
 {
     flat_state *s = dev->state;
     vc_fem_actuator_in in = s->in;
@@ -251,13 +252,16 @@ static vc_status flat_magnets(vc_device *dev, double i_A, vc_device_magnets *m, 
     vc_fem_actuator_out *out = malloc(sizeof *out);
     if (!out)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_device_mesh_geom(&dev->d, 0.0, (int)VC_SYM_HALF, &in.geom, err);
+    vc_status st = vc_device_mesh_geom(&dev->d, x_m, (int)VC_SYM_HALF, &in.geom, err);
     if (st == VC_OK)
         st = vc_fem_actuator_solve(&in, out, NULL, NULL, NULL, err);
     if (st == VC_OK)
-        *m = (vc_device_magnets){out->H_magnet_far_reverse_A_per_m,
-                                 {out->H_magnet_far_reverse_xy_m[0], out->H_magnet_far_reverse_xy_m[1]},
-                                 out->H_magnet_reverse_A_per_m};
+        *c = (vc_device_coupled){
+            out->force_N, out->force_stress_N, out->L_incremental_H,
+            i_A == 0.0 ? out->Kf_N_per_A : (double)NAN, /* 2 N l <Bx> of the magnets alone */
+            {out->H_magnet_far_reverse_A_per_m,
+             {out->H_magnet_far_reverse_xy_m[0], out->H_magnet_far_reverse_xy_m[1]},
+             out->H_magnet_reverse_A_per_m}};
     free(out);
     return st;
 }
@@ -338,5 +342,5 @@ static void flat_release(vc_device *dev)
     dev->state = NULL;
 }
 
-const vc_device_ops vc_device_flat_ops = {"flat", flat_build, flat_solve, flat_magnets,
+const vc_device_ops vc_device_flat_ops = {"flat", flat_build, flat_solve, flat_coupled,
                                            flat_release};

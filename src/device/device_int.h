@@ -12,8 +12,9 @@ typedef struct {
     /* the FEM at (x, i) */
     vc_status (*solve)(vc_device *dev, double x_m, int use_design_current, double i_A,
                        vc_device_point *out, vc_error *err);
-    /* the magnets' reverse field, coupled, the coil at rest carrying i_A */
-    vc_status (*magnets)(vc_device *dev, double i_A, vc_device_magnets *out, vc_error *err);
+    /* the coupled solve at (x, i) */
+    vc_status (*coupled)(vc_device *dev, double x_m, double i_A, vc_device_coupled *out,
+                         vc_error *err);
     void (*release)(vc_device *dev); /* the kind's state */
 } vc_device_ops;
 
