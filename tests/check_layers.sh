@@ -12,6 +12,7 @@ cd "$ROOT" || exit 2
 # rank module folder
 TABLE='0 core src/core
 0 firmware src/firmware
+1 plot src/plot
 1 actuator src/actuator
 1 profiles profiles
 2 mesh mesh
@@ -21,8 +22,10 @@ TABLE='0 core src/core
 4 device src/device
 5 transient src/transient
 6 control src/control
-7 app src/app
-8 cli src/cli'
+7 haptic src/haptic
+7 study src/study
+8 app src/app
+9 cli src/cli'
 
 rank_of() { echo "$TABLE" | awk -v m="$1" '$2 == m { print $1 }'; }
 module_of_dir() { echo "$TABLE" | awk -v d="$1" '$3 == d { print $2 }'; }

@@ -16,6 +16,7 @@
 #include "app/app.h"
 #include "device/device.h"
 #include "transient/transient.h"
+#include "core/csv.h"
 #include "testutil.h"
 
 static vc_design_file *load(const char *path, const char *const *sets, int n)
@@ -100,7 +101,7 @@ static void test_round_reluctance(void **state)
         fail_msg("stroke: %s", err.msg);
     vc_app_fem_opts o;
     vc_app_fem_opts_default(&o);
-    if (vc_app_round_current(&df->d, &o, -3.0, 3.0, 3, NULL, c, &err) != VC_OK)
+    if (vc_app_current_sweep(&df->d, &o, -3.0, 3.0, 3, NULL, c, &err) != VC_OK)
         fail_msg("current sweep: %s", err.msg);
     double even = 0.5 * (c->F_N[0] + c->F_N[2]);
     double sec = 0.5 * 9 * (s->L_secant_H[2] - s->L_secant_H[0]) / 2e-3;
@@ -149,7 +150,7 @@ static void test_flat(void **state)
     assert_true(fabs(s->Le_H[0] / s->Le_H[10] - 1) < 5e-3 && s->Le_H[5] < s->L_secant_H[5]);
     vc_app_fem_opts o;
     vc_app_fem_opts_default(&o);
-    if (vc_app_flat_current(&df->d, &o, -2.0, 2.0, 3, NULL, c, &err) != VC_OK)
+    if (vc_app_current_sweep(&df->d, &o, -2.0, 2.0, 3, NULL, c, &err) != VC_OK)
         fail_msg("current sweep: %s", err.msg);
     double odd = 0.5 * (c->F_N[2] - c->F_N[0]) / 2.0;
     printf("# grand_key F(i): odd part / i %.4f N/A, magnets' Kf %.4f N/A, Le(-+2 A) %.5f / "
@@ -410,11 +411,53 @@ static void test_plant_table_auto(void **state)
     }
 }
 
+/* The F(i) table of both kinds comes from one writer: the kind's word for F / i, every
+ * value read back bit for bit (%.17g). */
+static void test_current_csv(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_fi_XXXXXX", path[200];
+    assert_non_null(mkdtemp(dir));
+    for (int flat = 0; flat < 2; flat++) {
+        snprintf(path, sizeof path, "%s/fi%d.csv", dir, flat); /* a file read is an input */
+        vc_app_round_current_result r;
+        memset(&r, 0, sizeof r);
+        r.flat = flat;
+        r.n = 3;
+        for (int k = 0; k < r.n; k++) {
+            r.i_A[k] = 0.5 + k / 3.0;
+            r.F_N[k] = 7.1 * r.i_A[k] + 1e-3 * k * k;
+            r.F_stress_N[k] = 1.01 * r.F_N[k];
+            r.Bl_eff_N_per_A[k] = r.F_N[k] / r.i_A[k];
+            r.Le_H[k] = 3e-3 - 1e-5 * k;
+        }
+        vc_error err;
+        vc_error_clear(&err);
+        if (vc_app_current_csv(path, &r, &err) != VC_OK)
+            fail_msg("%s", err.msg);
+        vc_csv *t = NULL;
+        assert_int_equal(vc_csv_read(path, &t, &err), VC_OK);
+        int c4 = vc_csv_col(t, flat ? "Kf_eff_N_per_A" : "Bl_eff_N_per_A");
+        assert_true(c4 >= 0 && vc_csv_col(t, flat ? "Bl_eff_N_per_A" : "Kf_eff_N_per_A") < 0);
+        assert_int_equal(t->n_rows, 3);
+        for (int k = 0; k < r.n; k++) {
+            assert_true(vc_csv_at(t, k, vc_csv_col(t, "i_A")) == r.i_A[k]);
+            assert_true(vc_csv_at(t, k, vc_csv_col(t, "F_N")) == r.F_N[k]);
+            assert_true(vc_csv_at(t, k, vc_csv_col(t, "F_stress_N")) == r.F_stress_N[k]);
+            assert_true(vc_csv_at(t, k, c4) == r.Bl_eff_N_per_A[k]);
+            assert_true(vc_csv_at(t, k, vc_csv_col(t, "Le_H")) == r.Le_H[k]);
+        }
+        vc_csv_free(&t);
+    }
+    assert_int_equal(vc_test_rmtree(dir), 0);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_klippel_synthetic),
+        cmocka_unit_test(test_current_csv),
         cmocka_unit_test(test_round_reluctance),
         cmocka_unit_test(test_round_plant_l_table),
         cmocka_unit_test(test_plant_table_plan),

@@ -43,47 +43,18 @@ void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f
  * device layer's one table (vc_device_supports). */
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err);
 
-/* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
- * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
- * *k are malloc'd (caller frees). */
 /* A text renderer's figure: v in fmt (one double conversion, "%10.4f") when finite,
  * else the word `none` at fmt's width. No text output prints inf or nan as a number:
  * a result that is not finite is an error (exit 3) or, where a figure is undefined
  * (Kf at 0 A), says so. */
 const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none);
-vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
-/* The Kf(x) table a design names (plant.kfx as d->files.kfx resolved it: from the
- * design's folder, or the working directory for a --set; fit kfx --update writes it)
- * into from (its path) and *y, *k (owned): *n 0 and nothing
- * allocated when the design names none. Errors say plant.kfx. */
-vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
-                            double **k, vc_error *err);
 
-/* The design -> mesh/FEM mapping: the flat device's (device/device.h
- * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs), under the names the
- * commands call. */
+/* The design -> mesh/FEM mapping is the flat device's (device/device.h
+ * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs): the commands call it. */
 
-/* The cross-section geometry of a design; symmetry -1: the design's fem.symmetry. */
-/* A round design's (r, z) geometry as the FEM builds it (the pieces must fit) and a
- * lower bound of its triangle count against the mesher's cap: VC_ERR_INPUT before any
- * meshing or sizing when either fails (issue 27: round size accepted geometry the FEM
- * refused; fine sizes meshed for tens of seconds). */
+/* The round kind's geometry guard, the device's (vc_device_round_geom_check), under the
+ * name the round sizing and the round stroke call. */
 vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err);
-vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
-                           vc_mesh_geom *g, vc_error *err);
-
-/* The mesher's options of a design (fem.min_angle, fem.size_scale): with
- * vc_app_mesh_geom the one place the design reaches the mesh. */
-void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo);
-
-/* The magnetostatic solver's inputs of a design with its analytic model a (turns),
- * everything but in->geom and in->current_A; iron receives the B-H file's path that
- * in->iron_path points to. */
-void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
-                       size_t iron_size);
-
-/* A copy of a loaded design with its provenance (*out owned by the caller). */
-vc_status vc_app_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err);
 
 /* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
  * would (set_index: its position among the overrides, for messages), then check the
@@ -137,6 +108,7 @@ typedef struct {
     int round, have_circuit;
     vc_actuator_round w;
     vc_actuator_round_circuit c;
+    char circuit_note[200];   /* !have_circuit: why the disc circuit does not cover it */
     double i_design_A;
 } vc_app_model_result;
 
@@ -273,9 +245,16 @@ typedef struct {
     const char *vtk, *plot; /* files to write, NULL: none */
     vc_log_fn log;      /* progress (may be NULL) */
     void *log_user;
+    int keep_act;       /* 1: the result keeps the solve's actuator (r->act, the caller's) */
 } vc_app_fem_opts;
 
 void vc_app_fem_opts_default(vc_app_fem_opts *o);
+/* The solver's inputs `vcoil fem` solves for d with o (the analytic model p, a at the
+ * design, the geometry through the device's mapping, the current; iron holds the B-H
+ * path in points to): for the sweep's ideal-iron solve (app_fem_sweep.c). */
+vc_status vc_app_fem_solver_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_actuator_params *p,
+                                   vc_actuator *a, vc_fem_actuator_in *in, char *iron, size_t iron_size,
+                                   vc_error *err);
 
 typedef struct {
     vc_actuator_params p;
@@ -288,14 +267,13 @@ typedef struct {
     double position_m;          /* the solve's coil position from rest (opts.position_m) */
     double rest_offset_m;       /* the rest position from the field's centre: the coil is at
                                    position_m + rest_offset_m from it (in.geom.position) */
+    vc_fem_actuator *act;       /* opts.keep_act: the solve's mesh and engines (the caller
+                                   frees it, or a device takes it: vc_device_opts) */
 } vc_app_fem_result;
 
 vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
                      vc_error *err);
 void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
-/* The plant's force constant of a solve: with the end effect along the key
- * (Kf_end_N_per_A), the planar Kf_N_per_A where that is not modelled (a row). */
-double vc_app_fem_kf(const vc_fem_actuator_out *o);
 cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
 
 /* ---- Klippel's displacement limits (app_klippel.c): X_Bl (Bl down to 82 % of its
@@ -459,24 +437,23 @@ typedef struct {
     double Bl_eff_N_per_A[VC_APP_STROKE_MAX]; /* F(i) / i (NAN at i = 0) */
     double Bl0_N_per_A;                       /* the magnets' Bl at this position */
     double Le_H[VC_APP_STROKE_MAX];           /* Le(i): dpsi/di at each current */
-    int flat;                                 /* 1: a flat design's (vc_app_flat_current) */
+    int flat;                                 /* 1: the planar FEM's (the rendering's words) */
 } vc_app_round_current_result;
 
-/* F(i) at one position (o->fem.position_m) for steps currents from i_from to
- * i_to: the coupled force by Lorentz and stress and F / i against the magnets'
- * Bl, which shows the armature reaction and the reluctance force. o->csv
- * (may be NULL): i_A, F_N, F_stress_N, Bl_eff_N_per_A. */
-vc_status vc_app_round_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
+/* F(i) at one position (o->position_m) for steps currents from i_from to i_to, the
+ * coil's current solved with the magnets (vc_device_solve_coupled: the flat half
+ * model, the round axisymmetric solve): the force by Lorentz and stress and F / i
+ * against the magnets' Bl (Bl0, a solve at 0 A where no step gives it), which shows the
+ * armature reaction and the reluctance force; Le(i) the active part's incremental L
+ * (no end turns). csv (may be NULL): vc_app_current_csv. */
+vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
                                double i_to_A, int steps, const char *csv,
                                vc_app_round_current_result *r, vc_error *err);
+/* The F(i) table of either kind (i_A, F_N, F_stress_N, Kf_eff_N_per_A (flat) or
+ * Bl_eff_N_per_A (round), Le_H): the one writer. */
+vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err);
 void vc_app_round_current_render_text(FILE *fp, const char *design,
                                       const vc_app_round_current_result *r);
-/* The same for a flat design (app_current.c): the half model (magnets and coil solved
- * together) at o->position_m; Bl0 the magnets' Kf there (a solve at 0 A), Le(i) the
- * active length's incremental L (L_incremental_H, no end turns). */
-vc_status vc_app_flat_current(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
-                              double i_to_A, int steps, const char *csv,
-                              vc_app_round_current_result *r, vc_error *err);
 cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
 
 
@@ -806,14 +783,7 @@ typedef struct {
 typedef struct {
     vc_fit_result *r;
     int plotted, updated;
-    char fitted[1100];     /* the .fitted.ini written */
-    int merged;            /* 1: merged into an existing .fitted.ini */
-    int n_keys;            /* the design keys it set */
-    const char *keys[VC_FIT_MAX_DESIGN_KEYS];
-    double values[VC_FIT_MAX_DESIGN_KEYS];
-    int n_replaced;        /* keys that held a value before, with it and its source */
-    char replaced[VC_FIT_MAX_DESIGN_KEYS][400];
-    char kfx_table[1100];  /* kfx: the Kf(x) table written, plant.kfx names it */
+    vc_fit_writeback wb;   /* --update: what it wrote (fit/fit.h) */
     int header_line, n_meta; /* where the record's header was, metadata lines before it */
     int latin1;             /* the record was not UTF-8: read as Latin-1 (core/csv.h) */
     /* the design's device (device.h) beside each measured plant.kf / plant.r / plant.l:
@@ -914,7 +884,7 @@ typedef struct {
     vc_app_size_result *size;
     vc_app_fem_result fem;
     vc_app_stroke_result *stroke;
-    struct vc_app_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
+    struct vc_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
     vc_design dt;        /* the design the transient and firmware use: the FEM's Kf where
                             plant.kf / control.kf are auto */
     int have_kf_fem;
@@ -983,83 +953,38 @@ void vc_app_run_round_verdict(FILE *fp, const vc_app_run_round *rr);
 void vc_app_run_round_render_json(cJSON *root, const vc_app_run_round *rr);
 
 
-/* ---- study: many-point tolerance and design studies (docs/study.md) ---- */
+/* ---- study: the rendering of a study's result (study/study.h) ---- */
+#include "study/study.h"
 
-enum { VC_APP_STUDY_MAX_VARS = 16, VC_APP_STUDY_MAX_LIST = 32, VC_APP_STUDY_MAX_POINTS = 1000000 };
+void vc_app_study_render_text(FILE *fp, const char *design, const vc_study_result *r);
+cJSON *vc_app_study_render_json(const vc_study_result *r);
 
-typedef enum {
-    VC_STUDY_NORMAL = 0,  /* normal(MEAN, SD) */
-    VC_STUDY_UNIFORM = 1, /* uniform(A, B) */
-    VC_STUDY_LIST = 2,    /* list(V1, V2, ...): each value equally likely */
-    VC_STUDY_GRID = 3     /* A:B:N, N equally spaced values (full factorial) */
-} vc_app_study_dist;
+/* ---- haptic: the rendering of the simulator's results (haptic/haptic.h) ---- */
+#include "haptic/haptic.h"
 
-typedef struct {
-    char key[128];          /* "section.name" */
-    int index;              /* schema index */
-    vc_app_study_dist dist;
-    double a, b;            /* normal: mean, SD; uniform and grid: from, to (SI) */
-    int n;                  /* list: values; grid: steps */
-    double list[VC_APP_STUDY_MAX_LIST];
-} vc_app_study_var;
+void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_haptic_opts *o,
+                               const vc_haptic_result *r);
+cJSON *vc_app_haptic_render_json(const vc_haptic_result *r);
+void vc_app_haptic_passivity_render_text(FILE *fp, const vc_haptic_passivity *r);
+cJSON *vc_app_haptic_passivity_render_json(const vc_haptic_passivity *r);
 
-/* "KEY=normal(1.3 T, 0.013 T)" / "KEY=uniform(A,B)" / "KEY=list(a,b,..)" (grid 0) or
- * "KEY=A:B:N" (grid 1); values with the key's units. */
-vc_status vc_app_study_parse_var(const char *spec, int grid, vc_app_study_var *v, vc_error *err);
-/* A tolerance file: `KEY = normal(...)` lines ('#' comments, [sections] ignored);
- * appends to vars (*n in/out, at most max). */
-vc_status vc_app_study_read_tolerances(const char *path, vc_app_study_var *vars, int *n, int max,
-                                       vc_error *err);
+/* `vcoil run`'s haptic stage (after the firmware header): the dip at 0.01 m/s, one
+ * finger press, the passivity sweep; figures haptic_fig23.png, haptic_fig21.png,
+ * haptic_passivity.png and haptic_dip.csv in the run's folder. */
+struct vc_app_run_haptic {
+    vc_haptic_opts dip_o, finger_o;
+    vc_haptic_result dip, finger;
+    vc_haptic_passivity pass;
+    char fig23[1200], fig21[1200], figpass[1200], csv[1200], fig23f[1200];
+};
+typedef struct vc_app_run_haptic vc_app_run_haptic;
 
-/* The file a design's study.tolerances names: a path with a '/' (relative: to the
- * design's folder), else DATA/studies/NAME.ini. */
-vc_status vc_app_study_tolerance_path(const vc_design *d, char *buf, size_t size, vc_error *err);
-
-typedef void (*vc_app_study_progress_fn)(int done, int total, double elapsed_s, void *user);
-
-typedef struct {
-    int n_vars;
-    vc_app_study_var var[VC_APP_STUDY_MAX_VARS];
-    int samples;        /* Monte-Carlo points (no grid variable) */
-    int lhs;            /* 1: Latin hypercube of `samples` points over the random variables */
-    unsigned long long seed;
-    int jobs;           /* threads, >= 1 */
-    int shard_k, shard_n; /* compute only points i = k (mod n); n 1: all */
-    double stroke_m;    /* Kf at +-stroke (8 mm, as run's stroke) */
-    const char *out;    /* the folder (created) */
-    vc_app_study_progress_fn progress; /* may be NULL; called from worker threads, serialised */
-    void *progress_user;
-} vc_app_study_opts;
-void vc_app_study_opts_default(vc_app_study_opts *o);
-
-/* The per-point columns after the index and the variables (worst_check: the check
- * with the worst margin, 0..7 in vc_tran_check's order: voltage_peak, current_peak,
- * j_peak, j_rms, temperature_rise, force_rms_error, force_peak_error, latency). */
-#define VC_APP_STUDY_OUTPUTS(X)                                                            \
-    X(B_gap_mean_T) X(Kf_N_per_A) X(Kf_end_N_per_A) X(L_H) X(R_ohm) X(mass_kg) X(pass)    \
-    X(margin) X(worst_check) X(Kf_fit_N_per_A) X(force_err_nominal) X(force_err_calibrated) X(mesh_reused)
-
-typedef struct vc_app_study_result_s {
-    int n_points, n_cols, n_vars;
-    char names[VC_APP_STUDY_MAX_VARS + 16][128]; /* column names */
-    double *rows;       /* n_points x n_cols, point order (a shard: its points only) */
-    int n_rows;
-    int complete;       /* every point (not a shard) */
-    double elapsed_s;
-    int solves, reused; /* FEM solves, of which on a reused mesh */
-    cJSON *summary;     /* complete runs: the statistics (what study.json holds) */
-    char meta[256];     /* the CSV's first line */
-} vc_app_study_result;
-
-/* Run (or a shard of) a study of df's design, in memory; writes out/study.csv and,
- * complete, out/study.json, out/study_hist.png and out/study_tornado.png. */
-vc_status vc_app_study(const vc_design_file *df, const vc_app_study_opts *o, vc_app_study_result *r,
-                       vc_error *err);
-/* Join shard folders into out: the files a single run writes, byte for byte. */
-vc_status vc_app_study_merge(const char *const *dirs, int n_dirs, const char *out,
-                             vc_app_study_result *r, vc_error *err);
-void vc_app_study_render_text(FILE *fp, const char *design, const vc_app_study_result *r);
-cJSON *vc_app_study_render_json(const vc_app_study_result *r);
-void vc_app_study_free(vc_app_study_result *r);
+/* Runs the three into dir (plots and CSV there); text: the summaries (may be NULL). */
+vc_status vc_app_run_haptic_stage(const vc_design *d, const char *design, const char *dir,
+                                  FILE *text, vc_app_run_haptic *h, vc_error *err);
+cJSON *vc_app_run_haptic_render_json(const vc_app_run_haptic *h);
+/* The report's section (the figures by their names in the folder). */
+void vc_app_run_haptic_report(FILE *fp, const vc_app_run_haptic *h);
+void vc_app_run_haptic_free(vc_app_run_haptic *h);
 
 #endif

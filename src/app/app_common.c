@@ -1,5 +1,6 @@
-/* app_common.c - what the commands share: finite JSON numbers, profiles from a path or
- * a built-in kind, Kf(x) tables, the design's mesh geometry, in-memory overrides. */
+/* app_common.c - what the commands share: finite JSON numbers (core/json.h) and struct
+ * fields, sweep values, in-memory overrides (core/design.h), profiles from a path or a
+ * built-in kind (the device's), the round geometry's triangle bound, text figures. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,13 +10,11 @@
 #include "app/app.h"
 #include "core/consts.h"
 #include "core/csv.h"
+#include "core/json.h"
 
 void vc_app_json_num(cJSON *obj, const char *key, double v)
 {
-    if (isfinite(v))
-        cJSON_AddNumberToObject(obj, key, v);
-    else
-        cJSON_AddNullToObject(obj, key);
+    vc_json_num(obj, key, v);
 }
 
 void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f, size_t n)
@@ -45,30 +44,11 @@ double vc_app_sweep_display(const vc_app_sweep *sw, double v_si)
     return (v_si - sw->unit_offset) / sw->unit_scale;
 }
 
-vc_status vc_app_design_copy(const vc_design_file *src, vc_design_file **out, vc_error *err)
-{
-    vc_status st = vc_design_new(out, err);
-    if (st != VC_OK)
-        return st;
-    vc_design_file *d = *out;
-    size_t n = (size_t)vc_design_n_keys();
-    d->d = src->d;
-    memcpy(d->path, src->path, sizeof d->path);
-    memcpy(d->origin, src->origin, n * sizeof *d->origin);
-    memcpy(d->line, src->line, n * sizeof *d->line);
-    memcpy(d->text, src->text, n * sizeof *d->text);
-    return VC_OK;
-}
-
+/* The in-memory design helpers are core's (core/design.h); the commands' names. */
 vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
                                   vc_error *err)
 {
-    const vc_key *k = vc_design_key(index);
-    char buf[256];
-    /* SI without a unit: a bare number is read in SI (units.h) */
-    snprintf(buf, sizeof buf, "%s.%s=%.17g", k->section, k->name, v_si);
-    vc_status st = vc_design_set(df, buf, set_index, err);
-    return st == VC_OK ? vc_design_check(df, err) : st;
+    return vc_design_set_value(df, index, v_si, set_index, err);
 }
 
 vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err)
@@ -76,139 +56,9 @@ vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **
     return vc_device_get_profile(spec, action, out, err);
 }
 
-/* The design -> mesh/FEM mapping is the device layer's (device/device_flat.c). */
-vc_status vc_app_mesh_geom(const vc_design *d, double position_m, int symmetry,
-                           vc_mesh_geom *g, vc_error *err)
-{
-    return vc_device_mesh_geom(d, position_m, symmetry, g, err);
-}
-
 vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err)
 {
-    vc_axi_geom g;
-    double gap_z, gap_r[2];
-    vc_status st = vc_mesh_axi_geom_from_design(d, 0, &g, &gap_z, gap_r, err);
-    if (st != VC_OK)
-        return st;
-    /* as the planar bound (vc_app_mesh_geom): no triangle is larger than the equilateral
-     * sqrt(3)/4 h^2 of its region's edge bound h (times fem.size_scale), so each piece's
-     * area over that bounds its count from below; with grading every edge in the pieces'
-     * bounding box is also at most h_air (its grade source, mesh/geometry_round.c), which
-     * bounds the box's air (named fem.h_air) and caps the pieces' h */
-    vc_mesh_opts mo;
-    vc_app_mesh_opts_from_design(d, &mo);
-    static const char *const KEY[] = {"fem.h_air", "fem.h_magnet", "fem.h_iron", "fem.h_gap"};
-    double n[4] = {0}, sc = mo.size_scale, lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL};
-    double ha = g.h_air * sc, a_pieces = 0;
-    int graded = g.grading > 0 && ha > 0;
-    for (int k = 0; k < g.n_pieces; k++) {
-        const vc_axi_piece *p = &g.piece[k];
-        int disc = p->shape == VC_AXI_DISC;
-        double a = disc ? 0.5 * 3.14159265 * p->rect_m[2] * p->rect_m[2]
-                        : (p->rect_m[2] - p->rect_m[0]) * (p->rect_m[3] - p->rect_m[1]);
-        double h = p->region.h_max_m * sc;
-        int kind = (int)p->region.kind;
-        if (kind > 0 && kind < 4 && h > 0) {
-            int capped = graded && ha < h; /* then fem.h_air sets it */
-            h = capped ? ha : h;
-            n[capped ? 0 : kind] += a / (0.4330127 * h * h);
-            a_pieces += a;
-        }
-        double box[4] = {disc ? 0 : p->rect_m[0], disc ? p->rect_m[1] - p->rect_m[2] : p->rect_m[1],
-                         disc ? p->rect_m[2] : p->rect_m[2], disc ? p->rect_m[1] + p->rect_m[2] : p->rect_m[3]};
-        lo[0] = fmin(lo[0], box[0]);
-        lo[1] = fmin(lo[1], box[1]);
-        hi[0] = fmax(hi[0], box[2]);
-        hi[1] = fmax(hi[1], box[3]);
-    }
-    if (graded && g.n_pieces > 0)
-        n[0] += fmax(0, (hi[0] - lo[0]) * (hi[1] - lo[1]) - a_pieces) / (0.4330127 * ha * ha);
-    int wi = 0;
-    for (int k = 1; k < 4; k++)
-        if (n[k] > n[wi])
-            wi = k;
-    /* no mesh reaches that bound: Delaunay refinement to a longest-edge bound leaves
-     * triangles of 1/2.4-1/3.1 of the equilateral's area (measured on round_vca and
-     * round_msl, size_scale 0.3-1, uniform or graded h: count / bound 2.42-3.10), so twice
-     * the bound is still below every measured count; the bound alone let size_scale = 0.05
-     * (1.5e6 against 4.6e6 meshed) mesh for a minute to the cap (issue 27) */
-    double total = n[0] + n[1] + n[2] + n[3], about = 2 * total;
-    if (!(about <= mo.max_triangles))
-        return vc_error_set(err, VC_ERR_INPUT, KEY[wi], 0,
-                            "the mesh would need at least %.3g triangles by area, about %.3g at the "
-                            "mesher's density (it stops at %d): %s is too fine for this geometry "
-                            "(or raise fem.size_scale)",
-                            total, about, mo.max_triangles, KEY[wi]);
-    return VC_OK;
-}
-
-void vc_app_mesh_opts_from_design(const vc_design *d, vc_mesh_opts *mo)
-{
-    vc_device_mesh_opts(d, mo);
-}
-
-void vc_app_fem_inputs(const vc_design *d, const vc_actuator *a, vc_fem_actuator_in *in, char *iron,
-                       size_t iron_size)
-{
-    vc_device_fem_inputs(d, a, in, iron, iron_size);
-}
-
-vc_status vc_app_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err)
-{
-    *n = 0;
-    *y = *k = NULL;
-    vc_csv *t = NULL;
-    vc_status st = vc_csv_read(path, &t, err);
-    if (st != VC_OK)
-        return st;
-    int cx = vc_csv_col(t, "x_m"), ck = vc_csv_col(t, "Kf_N_per_A");
-    int ci = vc_csv_col(t, "i_A"), cf = vc_csv_col(t, "F_N");
-    if (cx < 0 || (ck < 0 && (ci < 0 || cf < 0)))
-        st = vc_error_set(err, VC_ERR_INPUT, path, t->header_line,
-                          "a Kf(x) table needs x_m and Kf_N_per_A, or x_m, i_A and F_N");
-    if (st == VC_OK)
-        st = vc_csv_check_rows(t, 2, err);
-    if (st == VC_OK)
-        st = vc_csv_check_increasing(t, cx, err);
-    if (st == VC_OK) {
-        *y = malloc((size_t)t->n_rows * sizeof(double));
-        *k = malloc((size_t)t->n_rows * sizeof(double));
-        if (!*y || !*k)
-            st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    }
-    for (int j = 0; st == VC_OK && j < t->n_rows; j++) {
-        (*y)[j] = vc_csv_at(t, j, cx);
-        (*k)[j] = ck >= 0 ? vc_csv_at(t, j, ck) : vc_csv_at(t, j, cf) / vc_csv_at(t, j, ci);
-        if (!((*k)[j] > 0) || !isfinite((*k)[j]))
-            st = vc_error_set(err, VC_ERR_INPUT, path, t->line[j],
-                              "Kf %g N/A is not positive (a row with zero current?)", (*k)[j]);
-    }
-    if (st == VC_OK)
-        *n = t->n_rows;
-    else {
-        free(*y);
-        free(*k);
-        *y = *k = NULL;
-    }
-    vc_csv_free(&t);
-    return st;
-}
-
-vc_status vc_app_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
-                            double **k, vc_error *err)
-{
-    *n = 0;
-    *y = *k = NULL;
-    from[0] = '\0';
-    if (!d->plant.kfx[0])
-        return VC_OK;
-    int w = snprintf(from, size, "%s", d->files.kfx); /* resolved at load (core/design.h) */
-    if (w < 0 || (size_t)w >= size)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "plant.kfx: path too long");
-    vc_status st = vc_app_load_kfx(from, n, y, k, err);
-    if (st != VC_OK)
-        vc_error_prefix(err, "plant.kfx: ");
-    return st;
+    return vc_device_round_geom_check(d, err);
 }
 
 const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none)

@@ -39,7 +39,7 @@ static vc_status solve_at(const vc_design *d, double x, double i, double *H, dou
     *H = fr->out.H_magnet_far_reverse_A_per_m;
     memcpy(xy, fr->out.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
     *He = fr->out.H_magnet_reverse_A_per_m;
-    *kf = vc_app_fem_kf(&fr->out);
+    *kf = vc_fem_kf_along_key(&fr->out);
     free(fr);
     return st;
 }
@@ -109,12 +109,12 @@ vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_p
         return VC_OK;
     }
     r->n = n < VC_APP_DEMAG_MAX ? n : VC_APP_DEMAG_MAX;
-    for (int k = 0; k < r->n; k++) {
+    vc_status st = VC_OK;
+    for (int k = 0; k < r->n && st == VC_OK; k++) {
         r->row[k].H_reverse_A_per_m = r->row[k].H_element_A_per_m = -INFINITY;
         snprintf(r->row[k].name, sizeof r->row[k].name, "%s", names[k]);
         r->row[k].i_A = fabs(i_peak_A[k]);
-        vc_status st = demag_row(d, names[k], n_pos, pos_m, &r->row[k], err);
-        if (st != VC_OK)
+        if ((st = demag_row(d, names[k], n_pos, pos_m, &r->row[k], err)) != VC_OK)
             return st;
         r->row[k].margin = 1.0 - r->row[k].H_reverse_A_per_m / r->hcj_A_per_m;
         if (r->row[k].margin < r->row[r->worst].margin)
@@ -122,7 +122,7 @@ vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_p
         if (!(r->row[k].margin >= 0.0))
             r->pass = 0;
     }
-    return VC_OK;
+    return st;
 }
 
 void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r)

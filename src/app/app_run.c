@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "app/app.h"
-#include "app/haptic.h"
+#include "haptic/haptic.h"
 #include "core/fileio.h"
 
 #define TEXT(o, ...) ((o)->text ? fprintf((o)->text, __VA_ARGS__) : 0)
@@ -211,7 +211,7 @@ static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_
      * the table the input design named, found from the input's folder */
     if (strcmp(d->plant.kfx, r->input.plant.kfx) == 0)
         memcpy(r->dt.files.kfx, r->input.files.kfx, sizeof r->dt.files.kfx);
-    double kf_fem = vc_app_fem_kf(&r->fem.out); /* with the end effect along the key */
+    double kf_fem = vc_fem_kf_along_key(&r->fem.out); /* with the end effect along the key */
     if (!(isfinite(kf_fem) && kf_fem > 0))
         return;
     r->have_kf_fem = 1;
@@ -248,17 +248,23 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
     fo.vtk = vtk;
     fo.log = o->log;
     fo.log_user = o->log_user;
+    fo.keep_act = 1;
     vc_status st = vc_app_fem(&df->d, &fo, &r->fem, err);
     if (st != VC_OK)
         return st;
     if (o->text)
         vc_app_fem_render_text(o->text, ran_on(df, o), &r->fem);
     use_fem_kf(&df->d, o, r);
-    /* the device the later stages share: its FEM is this stage's solve (the same inputs) */
+    /* the device the later stages share: its FEM is this stage's solve (the same inputs,
+     * taken over rather than solved again) */
     vc_device_opts dop;
     vc_device_opts_default(&dop);
     dop.design_path = df->path[0] ? df->path : NULL;
-    if ((st = vc_device_new(&df->d, &dop, &r->dev, err)) != VC_OK)
+    dop.fem_out = &r->fem.out;
+    dop.fem_act = &r->fem.act;
+    st = vc_device_new(&df->d, &dop, &r->dev, err);
+    vc_fem_actuator_free(&r->fem.act); /* NULL when the device took it */
+    if (st != VC_OK)
         return st;
     /* Kf over the stroke (paper Fig. 16): where Kf is the FEM's, the plant gets the
      * whole Kf(x) and the firmware compensates it */
@@ -493,13 +499,13 @@ static vc_status st_study(const vc_design_file *df, const vc_app_run_opts *o, vc
                           vc_error *err)
 {
     char tol[VC_PATH_MAX + 64], dir[1200];
-    vc_status st = vc_app_study_tolerance_path(&df->d, tol, sizeof tol, err);
+    vc_status st = vc_study_tolerance_path(&df->d, tol, sizeof tol, err);
     if (st != VC_OK)
         return st;
     TEXT(o, "[+] tolerance study (%s, %d points)\n", tol, df->d.study.samples);
-    vc_app_study_opts so;
-    vc_app_study_opts_default(&so);
-    if ((st = vc_app_study_read_tolerances(tol, so.var, &so.n_vars, VC_APP_STUDY_MAX_VARS, err)) != VC_OK)
+    vc_study_opts so;
+    vc_study_opts_default(&so);
+    if ((st = vc_study_read_tolerances(tol, so.var, &so.n_vars, VC_STUDY_MAX_VARS, err)) != VC_OK)
         return st;
     so.samples = df->d.study.samples;
     so.jobs = 2; /* the files do not depend on it */
@@ -507,7 +513,7 @@ static vc_status st_study(const vc_design_file *df, const vc_app_run_opts *o, vc
     so.out = dir;
     if (!(r->study = calloc(1, sizeof *r->study)))
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    st = vc_app_study(df, &so, r->study, err);
+    st = vc_study_run(df, &so, r->study, err);
     if (st == VC_OK && o->text)
         vc_app_study_render_text(o->text, o->design, r->study);
     return st;
@@ -628,7 +634,7 @@ static vc_status measured_values(const vc_design_file *df, const vc_app_run_opts
                 "coil as built, no re-sizing (--resize re-sizes and drops them)\n", list);
         return VC_OK;
     }
-    if ((st = vc_app_design_copy(df, dfc, err)) != VC_OK)
+    if ((st = vc_design_copy(df, dfc, err)) != VC_OK)
         return st;
     int next = 1; /* after the command line's overrides */
     for (int i = 0; i < vc_design_n_keys(); i++)
@@ -791,7 +797,7 @@ void vc_app_run_free(vc_app_run_result *r)
     free(r->round);
     r->round = NULL;
     if (r->study)
-        vc_app_study_free(r->study);
+        vc_study_free(r->study);
     free(r->study);
     r->study = NULL;
     r->size = NULL;

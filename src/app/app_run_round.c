@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "app/app.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 #include "core/fileio.h"
 
 #define TEXT(o, ...) ((o)->text ? fprintf((o)->text, __VA_ARGS__) : 0)
@@ -101,13 +101,15 @@ vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_
     vc_app_run_round *rr = r->round;
     vc_error e;
     vc_error_clear(&e);
-    double dep = d->round.coil_depth_m, hei = d->round.coil_height_m;
-    if (vc_actuator_round_eval(d, dep, hei, 0, &rr->winding, NULL, NULL, &e) != VC_OK ||
-        vc_actuator_round_circuit_eval(d, dep, hei, &rr->winding, NULL, NULL, &rr->circuit,
-                                       NULL, NULL, &e) != VC_OK) {
-        TEXT(o, "  the round presizing models do not cover this design: %.150s\n", e.msg);
+    vc_app_model_result mr; /* the winding and the circuit as `vcoil model` has them */
+    int ok = vc_app_model(d, NULL, &mr, &e) == VC_OK;
+    if (!ok || !mr.have_circuit) {
+        TEXT(o, "  the round presizing models do not cover this design: %.150s\n",
+             ok ? mr.circuit_note : e.msg);
         return VC_OK;
     }
+    rr->winding = mr.w;
+    rr->circuit = mr.c;
     rr->have_circuit = 1;
     const vc_actuator_round *w = &rr->winding;
     const vc_actuator_round_circuit *c = &rr->circuit;
@@ -121,15 +123,16 @@ vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_
 }
 
 /* The device the transient and firmware stages share (device.h): its FEM at rest is
- * this stage's solve (the same inputs); the plant Kf(x) = the stroke's Bl(x) (the
- * controller compensates it with the same table), L = Le at rest, R and the moving
- * mass of the winding (src/actuator/actuator_round.c). */
+ * this stage's solve (the same inputs, handed over: vc_device_opts.fem_round_out); the
+ * plant Kf(x) = the stroke's Bl(x) (the controller compensates it with the same table),
+ * L = Le at rest, R and the moving mass of the winding (src/actuator/actuator_round.c). */
 static vc_status round_plant(const vc_design_file *df, const vc_app_run_opts *o,
                              vc_app_run_result *r, vc_error *err)
 {
     vc_device_opts dop;
     vc_device_opts_default(&dop);
     dop.design_path = df->path[0] ? df->path : NULL;
+    dop.fem_round_out = &r->round->fem.out; /* taken, not solved again */
     vc_status st = vc_device_new(&df->d, &dop, &r->dev, err);
     if (st != VC_OK)
         return st;
@@ -185,7 +188,7 @@ vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *
         vc_app_round_stroke_render_text(o->text, o->design, &rr->stroke);
     vc_app_fem_opts co;
     vc_app_fem_opts_default(&co);
-    if ((st = vc_app_round_current(d, &co, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
+    if ((st = vc_app_current_sweep(d, &co, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
         return st;
     if (o->text)
         vc_app_round_current_render_text(o->text, o->design, &rr->cur);

@@ -11,7 +11,7 @@
 #include "core/clock.h"
 #include "core/csv.h"
 #include "core/fileio.h"
-#include "app/plot.h"
+#include "plot/plot.h"
 
 /* Wall time of vc_fw_update on this machine: the recorded trace replayed `reps` times
  * through a fresh loop (CLOCK_MONOTONIC around each update). The worst case is the
@@ -325,7 +325,7 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     int kn = o->kfx_n, comp = o->kfx_comp;
     const double *ky = o->kfx_y, *kk = o->kfx_k;
     if (kn == 0 && d->plant.kfx[0]) { /* the design's measured table (vc_app_transient_result) */
-        vc_status st = vc_app_design_kfx(d, res->kfx_from, sizeof res->kfx_from, &kn, &res->kfx_y,
+        vc_status st = vc_ctl_design_kfx(d, res->kfx_from, sizeof res->kfx_from, &kn, &res->kfx_y,
                                          &res->kfx_k, err);
         if (st != VC_OK)
             return st;
@@ -353,41 +353,33 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
     vc_device *own = NULL;
     vc_status st = o->device ? VC_OK : vc_device_new(d, &dop, &own, err);
     const vc_device *dev = o->device ? o->device : own;
-    if (st == VC_OK)
-        st = vc_ctl_from_device(dev, &co, res->fw, &res->pl, err);
     if (st == VC_OK) {
         res->plant_src = *vc_device_plant_of(dev);
         res->ctl_src = *vc_device_control(dev);
         vc_device_source ls = res->plant_src.l_H.source;
         res->l_source = ls == VC_DEVICE_GIVEN || ls == VC_DEVICE_MEASURED ? "plant.l"
                                                                           : vc_device_source_str(ls);
+        /* the plant's L_inc(x, i) table where its L is the FEM's (docs/transient.md) */
+        res->l_table[0] = '\0';
+        if (o->lxi && o->lxi->ny > 0 && ls != VC_DEVICE_FEM)
+            snprintf(res->l_table_skip, sizeof res->l_table_skip,
+                     "the plant's L is %s's, not the FEM's: the constant L",
+                     ls == VC_DEVICE_ANALYTIC ? "the analytic model" : "plant.l");
+        vc_tran_params lxi = {0};
+        if (o->lxi && o->lxi->ny > 0 && ls == VC_DEVICE_FEM) {
+            lxi.lxi_nx = o->lxi->ny;
+            lxi.lxi_ni = o->lxi->ni;
+            lxi.lxi_y_m = o->lxi->y_m;
+            lxi.lxi_i_A = o->lxi->i_A;
+            lxi.lxi_H = o->lxi->L_H;
+            snprintf(res->l_table, sizeof res->l_table, "%s", o->lxi->note);
+            res->lxi_ran = o->lxi;
+        }
+        st = vc_ctl_check_profile(dev, d, &co, kn, ky, kk, lxi.lxi_nx ? &lxi : NULL, trace,
+                                  o->profile, res->fw, &res->pl, &res->lim, &res->r, err);
     }
     vc_device_free(&own);
-    if (st != VC_OK)
-        return st;
-    res->pl.record_trace = trace;
-    res->pl.kfx_n = kn;
-    res->pl.kfx_y_m = ky;
-    res->pl.kfx_N_per_A = kk;
-    res->l_table[0] = '\0';
-    if (o->lxi && o->lxi->ny > 0 && res->plant_src.l_H.source != VC_DEVICE_FEM)
-        snprintf(res->l_table_skip, sizeof res->l_table_skip,
-                 "the plant's L is %s's, not the FEM's: the constant L",
-                 res->plant_src.l_H.source == VC_DEVICE_ANALYTIC ? "the analytic model" : "plant.l");
-    if (o->lxi && o->lxi->ny > 0 && res->plant_src.l_H.source == VC_DEVICE_FEM) {
-        res->pl.lxi_nx = o->lxi->ny;
-        res->pl.lxi_ni = o->lxi->ni;
-        res->pl.lxi_y_m = o->lxi->y_m;
-        res->pl.lxi_i_A = o->lxi->i_A;
-        res->pl.lxi_H = o->lxi->L_H;
-        snprintf(res->l_table, sizeof res->l_table, "%s", o->lxi->note);
-        res->lxi_ran = o->lxi;
-    }
-    if ((st = vc_tran_run(&res->pl, res->fw, o->profile, &res->r, err)) != VC_OK)
-        return st;
-    vc_ctl_limits_from_design(d, &res->lim);
-    vc_tran_check(res->r, &res->lim);
-    return VC_OK;
+    return st;
 }
 
 void vc_app_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m)

@@ -60,6 +60,19 @@ vc_status vc_ctl_from_design(const vc_design *d, const vc_ctl_opts *o, vc_fw_par
  * latency -> one update period, the paper's "act within 1 ms" at 1 kHz, 2.1.1). */
 void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim);
 
+/* One transient check of a profile on a device, as `vcoil transient` runs it: the plant
+ * and the controller from the device (vc_ctl_from_device with o; the controller's Kf(x)
+ * compensation is o's kfx), the plant's Kf(x) the table kfx_n, kfx_y_m, kfx_N_per_A
+ * (0 points: constant Kf; not owned), the plant's L_inc(x, i) table lxi's lxi_* fields
+ * (NULL: the constant L; not owned), the loop run (vc_tran_run; trace: keep its
+ * record) and checked against d's [limits] (vc_ctl_limits_from_design). fw, plant and
+ * lim are the caller's; *r too (vc_tran_result_free), also after an error. */
+vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const vc_ctl_opts *o,
+                               int kfx_n, const double *kfx_y_m, const double *kfx_N_per_A,
+                               const vc_tran_params *lxi, int trace, const vc_profile *prof, vc_fw_params *fw,
+                               vc_tran_params *plant, vc_tran_limits *lim, vc_tran_result **r,
+                               vc_error *err);
+
 /* Write the parameters as a C header (every value %.17g, its unit in a comment).
  * source names the design in the header's first lines. */
 vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_params *plant,
@@ -91,5 +104,16 @@ double vc_ctl_action_substep(const vc_action_params *ap, double F_N);
  * and 0.1 % more, so that the float span of an update never asks for a 13th (its accuracy
  * against its adaptive model: docs/haptic.md). */
 #define VC_CTL_ACTION_STEP_PZM_S 83.42e-6
+
+/* A Kf over the stroke table (`vcoil fem --stroke --csv`, or a bench record): columns
+ * x_m and Kf_N_per_A, or x_m, i_A and F_N (Kf = F / i); x strictly increasing. *y and
+ * *k are malloc'd (caller frees). */
+vc_status vc_ctl_load_kfx(const char *path, int *n, double **y, double **k, vc_error *err);
+/* The Kf(x) table a design names (plant.kfx as d->files.kfx resolved it: from the
+ * design's folder, or the working directory for a --set; fit kfx --update writes it)
+ * into from (its path) and *y, *k (owned): *n 0 and nothing
+ * allocated when the design names none. Errors say plant.kfx. */
+vc_status vc_ctl_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
+                            double **k, vc_error *err);
 
 #endif

@@ -157,6 +157,9 @@ vc_status vc_device_new(const vc_design *d, const vc_device_opts *o, vc_device *
         vc_device_opts_default(&dev->o);
     dev->kf_analytic = dev->l_analytic = NAN;
     vc_status st = ops->build(dev, err);
+    dev->o.fem_out = NULL; /* the caller's solve: taken over or not needed, not kept */
+    dev->o.fem_act = NULL;
+    dev->o.fem_round_out = NULL;
     char *text = NULL;
     if (st == VC_OK && dev->o.design_path && dev->o.design_path[0])
         st = vc_file_read_all(dev->o.design_path, &text, NULL, err);
@@ -225,6 +228,22 @@ vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, do
 {
     memset(out, 0, sizeof *out);
     return dev->ops->solve(dev, x_m, use_design_current, i_A, out, err);
+}
+
+vc_status vc_device_solve_coupled(vc_device *dev, double x_m, double i_A, vc_device_coupled *out,
+                                  vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    return dev->ops->coupled(dev, x_m, i_A, out, err);
+}
+
+vc_status vc_device_magnet_reverse(vc_device *dev, double i_A, vc_device_magnets *out,
+                                   vc_error *err)
+{
+    vc_device_coupled c;
+    vc_status st = vc_device_solve_coupled(dev, 0.0, i_A, &c, err);
+    *out = c.magnets;
+    return st;
 }
 
 vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx_m, double *F_N,

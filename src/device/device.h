@@ -52,6 +52,17 @@ typedef struct {
     int l_analytic;          /* the analytic L even when the FEM runs (--l-analytic) */
     const char *design_path; /* the design file (NULL: none): a [plant]/[control] value
                                 whose comment names a `vcoil fit` record is measured */
+    /* The flat kind's FEM at rest with the design current, already solved by the caller
+     * on the device's own inputs (vc_device_fem_inputs, vc_device_mesh_geom at rest
+     * with vc_device_fem_symmetry, then vc_device_quarter_incremental: what `vcoil run`'s
+     * FEM stage solves): its result and its actuator (mesh and engines), which the
+     * device takes over (*fem_act is NULL afterwards), so the device does not solve the
+     * same inputs again and its Kf and L are that solve's. NULL: the device solves. */
+    const vc_fem_actuator_out *fem_out;
+    vc_fem_actuator **fem_act;
+    /* The round kind's: vc_fem_round_solve at rest with the design current, already
+     * solved by the caller (`vcoil run`'s round FEM stage). NULL: the device solves. */
+    const vc_fem_round_out *fem_round_out;
 } vc_device_opts;
 void vc_device_opts_default(vc_device_opts *o);
 
@@ -111,6 +122,27 @@ typedef struct {
 } vc_device_point;
 vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
                           vc_device_point *out, vc_error *err);
+/* A coupled solve: the coil at x_m carrying i_A, its current solved with the magnets
+ * (the flat kind's half model on a mesh of its own, as `vcoil fem --symmetry half`
+ * solves it; the round kind's axisymmetric solve, after vc_device_round_geom_check):
+ * the force by Lorentz and by Maxwell stress, dpsi/di of the active part (no end
+ * turns), the magnets' own Kf (Bl) at x_m where the solve gives it (round: always;
+ * flat: at 0 A, else NAN), and the magnets' worst reverse field (the demagnetisation
+ * check, docs/fem.md "Magnets"): away from their corners (the check's) with its place,
+ * and the element peak. */
+typedef struct {
+    double H_far_reverse_A_per_m, xy_m[2];
+    double H_reverse_A_per_m;
+} vc_device_magnets;
+typedef struct {
+    double force_N, force_stress_N, l_incremental_H, kf_magnets_N_per_A;
+    vc_device_magnets magnets;
+} vc_device_coupled;
+vc_status vc_device_solve_coupled(vc_device *dev, double x_m, double i_A, vc_device_coupled *out,
+                                  vc_error *err);
+/* The same at rest, the magnets' fields alone. */
+vc_status vc_device_magnet_reverse(vc_device *dev, double i_A, vc_device_magnets *out,
+                                   vc_error *err);
 /* The reluctance force (1/2) i^2 dL/dx at (x_m, i_A) by virtual work at constant
  * current (Woodson & Melcher, Electromechanical Dynamics, 3.1), dL/dx by central
  * differences of two FEM solves dx_m apart. */
@@ -155,6 +187,13 @@ void vc_device_lxi_free(vc_device_lxi *t);
  * VC_ERR_INPUT naming the kind and the reason. So a command asks for a feature, never
  * for a kind, and a new kind adds its rows here. */
 vc_status vc_device_supports(int kind, const char *command, vc_error *err);
+
+/* ---- the round kind's design-to-engine guard (device_round.c) ----
+ * A round design's (r, z) geometry as the FEM builds it (the pieces must fit) and a
+ * lower bound of its triangle count against the mesher's cap: VC_ERR_INPUT before any
+ * meshing or sizing when either fails (issue 27: round size accepted geometry the FEM
+ * refused; fine sizes meshed for tens of seconds). */
+vc_status vc_device_round_geom_check(const vc_design *d, vc_error *err);
 
 /* ---- the flat kind's design-to-engine mapping (device_flat.c) ---- */
 

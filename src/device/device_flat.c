@@ -281,14 +281,6 @@ typedef struct {
 
 /* One FEM solve at (x, i): on the rest mesh when the geometry is the rest one (the
  * CHOLMOD analysis re-used), else on a new mesh. */
-/* The plant's Kf: the planar Kf corrected for the turns' overlap with the magnets and
- * the fringe beyond their ends (docs/fem.md, "Kf along the key"), where it is modelled
- * (not for a row of keys: the planar one). */
-static double kf_along_key(const vc_fem_actuator_out *o)
-{
-    return isfinite(o->Kf_end_N_per_A) ? o->Kf_end_N_per_A : o->Kf_N_per_A;
-}
-
 static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
                             vc_device_point *p, vc_error *err)
 {
@@ -317,9 +309,35 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
         st = vc_device_quarter_incremental(&dev->d, &in, &out, err);
     if (st != VC_OK)
         return st;
-    *p = (vc_device_point){x_m, i, kf_along_key(&out), out.L_incremental_total_H, out.force_N,
-                           out.B_gap_mean_T};
+    *p = (vc_device_point){x_m, i, vc_fem_kf_along_key(&out), out.L_incremental_total_H,
+                           out.force_N, out.B_gap_mean_T};
     return VC_OK;
+}
+
+/* The half model (the coil's current solved with the magnets) on a mesh of its own: the
+ * inputs `vcoil fem --symmetry half --current I --position X` solves. */
+static vc_status flat_coupled(vc_device *dev, double x_m, double i_A, vc_device_coupled *c,
+                              vc_error *err)
+{
+    flat_state *s = dev->state;
+    vc_fem_actuator_in in = s->in;
+    in.iron_path = s->iron;
+    in.current_A = i_A;
+    vc_fem_actuator_out *out = malloc(sizeof *out);
+    if (!out)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    vc_status st = vc_device_mesh_geom(&dev->d, x_m, (int)VC_SYM_HALF, &in.geom, err);
+    if (st == VC_OK)
+        st = vc_fem_actuator_solve(&in, out, NULL, NULL, NULL, err);
+    if (st == VC_OK)
+        *c = (vc_device_coupled){
+            out->force_N, out->force_stress_N, out->L_incremental_H,
+            i_A == 0.0 ? out->Kf_N_per_A : (double)NAN, /* 2 N l <Bx> of the magnets alone */
+            {out->H_magnet_far_reverse_A_per_m,
+             {out->H_magnet_far_reverse_xy_m[0], out->H_magnet_far_reverse_xy_m[1]},
+             out->H_magnet_reverse_A_per_m}};
+    free(out);
+    return st;
 }
 
 static vc_status flat_build(vc_device *dev, vc_error *err)
@@ -367,15 +385,21 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
     if ((st = mesh_geom_centre(d, x0, sym, &s->in.geom, err)) != VC_OK)
         return st;
     vc_fem_actuator_out out;
-    if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK ||
-        (st = vc_device_quarter_incremental(d, &s->in, &out, err)) != VC_OK)
+    if (dev->o.fem_out && dev->o.fem_act && *dev->o.fem_act) {
+        /* the caller's solve of these inputs (vc_device_opts) */
+        out = *dev->o.fem_out;
+        s->act = *dev->o.fem_act;
+        *dev->o.fem_act = NULL;
+    } else if ((st = vc_fem_actuator_solve(&s->in, &out, &s->act, NULL, NULL, err)) != VC_OK ||
+               (st = vc_device_quarter_incremental(d, &s->in, &out, err)) != VC_OK) {
         return st;
+    }
     if (!(isfinite(out.Kf_N_per_A) && out.Kf_N_per_A > 0 && isfinite(out.L_incremental_total_H) &&
           out.L_incremental_total_H > 0))
         return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
                             "the FEM gives Kf %g N/A and L %g H (not positive numbers)",
                             out.Kf_N_per_A, out.L_incremental_total_H);
-    vc_device_value_set(&m->kf_N_per_A, kf_along_key(&out), VC_DEVICE_FEM,
+    vc_device_value_set(&m->kf_N_per_A, vc_fem_kf_along_key(&out), VC_DEVICE_FEM,
                         "the %s-model FEM at rest (%+.4g mm from the field's centre), %.4g A, "
                         "with the end effect along the key (vcoil fem's Kf_N_per_A; the planar "
                         "one is Kf_planar_N_per_A)",
@@ -398,4 +422,5 @@ static void flat_release(vc_device *dev)
     dev->state = NULL;
 }
 
-const vc_device_ops vc_device_flat_ops = {"flat", flat_build, flat_solve, flat_release};
+const vc_device_ops vc_device_flat_ops = {"flat", flat_build, flat_solve, flat_coupled,
+                                           flat_release};

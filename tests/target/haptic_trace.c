@@ -24,7 +24,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "actuator_params.h"
-#include "app/haptic.h"
+#include "haptic/haptic.h"
 #include "control/control.h"
 #include "core/design.h"
 #include "profiles/action.h"
@@ -168,7 +168,7 @@ static void counts(const vc_tran_params *pl, unsigned long long *s, double x, in
     *cr = (int)fmin(fmax(floor(ur / lsb), 0.0), top);
 }
 
-/* vcoil haptic's position drives (src/app/app_haptic.c, docs/haptic.md): the full dip
+/* vcoil haptic's position drives (src/haptic/haptic.c, docs/haptic.md): the full dip
  * at v and back with 0.2 s ramps at 0.01 m/s and a 0.2 s hold; the pressed touch
  * accelerating over 1.4 dip / v to v at the key bed, held 0.15 s, released at 0.2 m/s. */
 static int motion(const vc_action_params *ap, const char *drive, vc_keymotion *km)
@@ -280,21 +280,21 @@ done:
  * compensation), not from the header's, so the distance to them is only reported. */
 static int write_finger(const char *out, const vc_design_file *df, const char *action)
 {
-    vc_app_haptic_opts o;
-    vc_app_haptic_opts_default(&o);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
     o.drive = VC_HAPTIC_FINGER;
     o.action = action;
     o.trace = out;
-    vc_app_haptic_result r;
+    vc_haptic_result r;
     vc_error err;
     vc_error_clear(&err);
-    vc_status st = vc_app_haptic(&df->d, &o, &r, &err);
+    vc_status st = vc_haptic_run(&df->d, &o, &r, &err);
     if (st != VC_OK) {
         fprintf(stderr, "fwt_haptic: finger: %s\n", err.msg);
         return -1;
     }
     printf("%s: %ld updates, %ld sub-steps\n", out, r.updates, r.action_substeps);
-    vc_app_haptic_free(&r);
+    vc_haptic_free(&r);
     return 0;
 }
 
