@@ -76,7 +76,10 @@
 enum { JACK_IN = 0, JACK_OUT = 1 };
 #define U_RELEASE 0.85 /* trip fraction where the jack top starts leaving the roller */
 #define BC_HOLD_K 2e4  /* N/m at the tail: stiffness of the backcheck's friction hold */
-#define BC_HOLD_C 5.0  /* N s/m: its damping */
+/* Its damping is critical, 2 sqrt(K I) / r_tail on the hammer's inertia seen at the tail
+ * (31 N s/m for the grand; 5 N s/m, zeta 0.16, before issue 23's third pass): friction
+ * on leather holds without ringing, and an underdamped hold made the held hammer leave
+ * and re-take it in a slow cycle (docs/haptic.md, "The hold's damping"). */
 
 typedef struct {
     const vc_action_params *p;
@@ -90,6 +93,7 @@ typedef struct {
     int bc_armed;
     int bc_caught;               /* tail held by the backcheck's friction */
     double bc_X;                 /* key-front dip when it was caught */
+    double bc_hold_c;            /* N s/m: the hold's critical damping (BC_HOLD_K above) */
     int in_string;               /* hammer in contact with the string */
     act_peak impact;             /* peak head deceleration in the first string contact */
 } model;
@@ -177,7 +181,7 @@ static void eval_forces(const model *m, double X, double V, double A, const doub
     if (m->bc_caught && f->db < 0.0) {
         /* held tail: friction resists it leaving, up to the hold force (stiff spring
          * and damper on the separation, clipped at hold) */
-        double ten = -BC_HOLD_K * f->db - BC_HOLD_C * dbd;
+        double ten = -BC_HOLD_K * f->db - m->bc_hold_c * dbd;
         if (ten < 0.0)
             ten = 0.0;
         if (ten > p->bc_hold_N)
@@ -326,6 +330,7 @@ static vc_status solve_rest(model *m, vc_error *err)
     m->th_h0 = bisect_hammer(m, m->th_w0);
     double Ls = p->h_strike_arm_m;
     m->th_hs = m->th_h0 + p->h_blow_m / Ls;
+    m->bc_hold_c = 2.0 * sqrt(BC_HOLD_K * p->h_inertia) / p->h_tail_arm_m;
     /* jack felt compression with the whole hammer on it, near horizontal */
     double w_roller = p->h_mass_kg * G * p->h_com_arm_m / p->h_roller_arm_m;
     double comp = pow(w_roller / p->jack_k, 1.0 / p->jack_p);

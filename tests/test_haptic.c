@@ -113,7 +113,7 @@ static void print_cmp(const char *what, const cmp *c)
                   c->t_strike_fw, c->v_strike_ad, c->v_strike_fw);
 }
 
-/* The shipped stepper (linearly implicit, 40 steps of 25 us per 1 kHz update, fed the
+/* The shipped stepper (linearly implicit, 24 steps of 41.7 us per 1 kHz update, fed the
  * exact key motion at the updates): the static dip to 1e-3 N RMS, the struck touches
  * within the issue's bounds. The static weight at rest (no step yet) is the adaptive
  * model's rest to 1e-9. */
@@ -137,9 +137,10 @@ static void test_stepper_vs_adaptive(void **state)
 }
 
 /* The bounds can fail: the same touches with the stepper made worse - the step twice
- * as long (50 us), or the implicit term removed (semi-implicit Euler at 25 us, four
- * times its stability bound) - break them; the semi-implicit Euler of before, at its
- * bound (5.73 us, 175 steps per update), meets them. */
+ * as long (83 us: the soft touch), or the implicit term removed (semi-implicit Euler at
+ * 41.7 us, seven times its stability bound: the double blow) - break them; the
+ * semi-implicit Euler of before, at its bound (5.73 us, 175 steps per update), meets
+ * them. */
 static void test_stepper_made_worse(void **state)
 {
     (void)state;
@@ -150,10 +151,10 @@ static void test_stepper_made_worse(void **state)
                   1e6 * VC_CTL_ACTION_STEP_S);
     assert_true(hb > 1e-6 && hb < 2e-5 && VC_CTL_ACTION_STEP_S > 4.0 * hb);
     cmp twice, explicit_big, explicit_ok;
-    compare(VC_PROFILE_DOUBLE_BLOW, 2.0 * VC_CTL_ACTION_STEP_S, 1, 1e-3, &twice);
+    compare(VC_PROFILE_SOFT, 2.0 * VC_CTL_ACTION_STEP_S, 1, 1e-3, &twice);
     compare(VC_PROFILE_DOUBLE_BLOW, VC_CTL_ACTION_STEP_S, 0, 1e-3, &explicit_big);
     compare(VC_PROFILE_DOUBLE_BLOW, hb, 0, 1e-3, &explicit_ok);
-    print_cmp("double blow, step x2", &twice);
+    print_cmp("soft, step x2", &twice);
     print_cmp("double blow, no implicit term", &explicit_big);
     print_cmp("double blow, semi-implicit at its bound", &explicit_ok);
     assert_false(within_bounds(&twice));
@@ -188,7 +189,7 @@ static void test_stepper_vs_adaptive_stein(void **state)
             assert_true(within_bounds(&c));
         }
     }
-    assert_true(VC_CTL_ACTION_STEP_PZM_S > 3.0 * VC_CTL_ACTION_STEP_S);
+    assert_true(VC_CTL_ACTION_STEP_PZM_S > 1.9 * VC_CTL_ACTION_STEP_S);
     for (int k = 1; k < 3; k++) {
         cmp big;
         compare_ap(&ap, kinds[k], 2.0 * VC_CTL_ACTION_STEP_PZM_S, 1, 1e-3, &big);

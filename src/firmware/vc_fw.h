@@ -204,7 +204,7 @@ typedef struct {
     vc_fw_real rc, rd, rt, itrip, ieps, phi0; /* r_cap/Lf, d_arm/Lf, h_rt/Ls, 1/trip,
                                                  1/omega_eps, -blow/Ls */
     int jack_out, releasing, toe_on, bc_armed, bc_caught, in_string;
-    vc_fw_real bc_X;
+    vc_fw_real bc_X, bc_hold_c;  /* dip where the tail was caught; the hold's damping */
     vc_fw_real c_a15[6], c_pk[6], c_a15k[6]; /* per contact: 1.5 alpha, p K, 1.5 alpha K */
     vc_fw_real wh_prev;          /* hammer rate at the previous step (the catch) */
     vc_fw_real pz_c0;            /* PZM: the felt loop's compression at rest */

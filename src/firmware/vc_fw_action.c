@@ -6,8 +6,8 @@
 typedef vc_fw_real R;
 
 #define U_RELEASE ((R)0.85) /* trip fraction where the jack top leaves the roller */
-#define BC_HOLD_K ((R)2e4)  /* N/m: the caught tail's friction hold (as action.c) */
-#define BC_HOLD_C ((R)5.0)  /* N s/m: its damping */
+#define BC_HOLD_K ((R)2e4)  /* N/m: the caught tail's friction hold (as action.c; its
+                              damping critical, s->bc_hold_c, as action.c's) */
 
 /* ---- small maths without libm ---- */
 
@@ -327,9 +327,9 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     if (s->bc_armed)
         f->Fb = hc_d(s, VC_FW_C_BC, f->db, dbd, &k, &c);
     if (s->bc_caught && f->db < 0) {
-        R ten = -BC_HOLD_K * f->db - BC_HOLD_C * dbd;
+        R ten = -BC_HOLD_K * f->db - s->bc_hold_c * dbd;
         k = BC_HOLD_K;
-        c = BC_HOLD_C;
+        c = s->bc_hold_c;
         if (ten < 0)
             ten = k = c = 0;
         if (ten > p->bc_hold) {
@@ -699,6 +699,8 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
     s->th_h0 = bisect_hammer(s, s->th_w0);
     R Ls = p->h_Ls;
     s->th_hs = s->th_h0 + p->h_blow / Ls;
+    /* the hold critically damped on the hammer's inertia at the tail (action.c) */
+    s->bc_hold_c = 2 * fw_sqrt(BC_HOLD_K * p->h_I) / p->h_rt;
     R w_roller = p->h_m * p->g * p->h_rcom / p->h_rr;
     R comp = felt_compression(p, VC_FW_C_JACK, w_roller);
     s->y_lo = p->h_rr * (s->th_h0 + (p->h_blow - p->letoff) / Ls) + comp +
