@@ -85,10 +85,10 @@ double vc_ctl_action_substep(const vc_action_params *ap, double F_N);
  * capstan peaks of the shipped fast profiles (double-blow: 60 N at the string). */
 #define VC_CTL_ACTION_F_MAX_N 100.0
 /* The linearly implicit stepper's default step (s): chosen by accuracy against the
- * adaptive model, not by stability (docs/haptic.md, "Step and stability"): 24 steps per
- * 1 ms update, 1 ms / 24 and 0.1 % more (as Stein's below), since the backcheck's hold
+ * adaptive model, not by stability (docs/haptic.md, "Step and stability"): 21 steps per
+ * 1 ms update, 1 ms / 21 and 0.1 % more (as Stein's below), since the backcheck's hold
  * is critically damped (25 us, 40 steps, before). */
-#define VC_CTL_ACTION_STEP_S 41.71e-6
+#define VC_CTL_ACTION_STEP_S 47.67e-6
 /* Stein's PZM (one degree of freedom, softer contacts): 12 steps per 1 ms update, 1 ms / 12
  * and 0.1 % more, so that the float span of an update never asks for a 13th (its accuracy
  * against its adaptive model: docs/haptic.md). */

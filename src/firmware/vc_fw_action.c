@@ -236,6 +236,26 @@ static inline void jac_add(forces *f, R n0, R n1, R g0, R g1, R k, R c)
     f->Jv[1][1] += n1 * c * g1;
 }
 
+/* jac_add for a contact on the wippen alone (n = (n0, 0), g = (g0, 0)) and on the hammer
+ * alone (n = (0, n1), g = (0, g1)): the other three entries would only add +-0, so the
+ * sums are the same to the bit at a third of the cost (the stepper's worst update on the
+ * M4F, docs/firmware.md). */
+static inline void jac_add_w(forces *f, R n0, R g0, R k, R c)
+{
+    if (k == 0 && c == 0)
+        return;
+    f->Jq[0][0] += n0 * k * g0;
+    f->Jv[0][0] += n0 * c * g0;
+}
+
+static inline void jac_add_h(forces *f, R n1, R g1, R k, R c)
+{
+    if (k == 0 && c == 0)
+        return;
+    f->Jq[1][1] += n1 * k * g1;
+    f->Jv[1][1] += n1 * c * g1;
+}
+
 /* Capstan, jack with the escapement, repetition lever and drop screw. */
 static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forces *f)
 {
@@ -246,7 +266,7 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     R dc = s->rc * X - p->w_rc * thw;
     R dcd = s->rc * V - p->w_rc * ww;
     f->Fc = hc_d(s, VC_FW_C_CAP, dc, dcd, &f->kc, &f->cc);
-    jac_add(f, p->w_rc, 0, -p->w_rc, 0, f->kc, f->cc);
+    jac_add_w(f, p->w_rc, -p->w_rc, f->kc, f->cc);
 
     R yj = rj * thw, yr = rr * thh;
     f->dj = yj - yr;
@@ -297,8 +317,8 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     if (f->Fscrew > 0) {
         /* the lever on the drop screw: the wippen carries sc (on its own rise), the
          * hammer the felt on the roller */
-        jac_add(f, 0, rr, 0, -rr, kr, cr);
-        jac_add(f, -rj, 0, rj, 0, ks, 0);
+        jac_add_h(f, rr, -rr, kr, cr);
+        jac_add_w(f, -rj, rj, ks, 0);
     } else {
         jac_add(f, -rj, rr, g0r, -rr, kr, cr);
     }
@@ -312,11 +332,11 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     R Ls = p->h_Ls;
     f->ds = Ls * (thh - s->th_hs);
     f->Fs = hc_d(s, VC_FW_C_STRING, f->ds, Ls * wh, &k, &c);
-    jac_add(f, 0, -Ls, 0, Ls, k, c);
+    jac_add_h(f, -Ls, Ls, k, c);
     f->D = p->h_blow - Ls * (thh - s->th_h0);
     R drail = f->D - p->h_blow - p->rail_gap;
     f->Frail = hc_d(s, VC_FW_C_RAIL, drail, -Ls * wh, &k, &c);
-    jac_add(f, 0, Ls, 0, -Ls, k, c);
+    jac_add_h(f, Ls, -Ls, k, c);
 
     R Dc = p->bc_check + p->bc_gain * (p->dip - X);
     R rt = s->rt;
@@ -338,7 +358,7 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
         }
         f->Fb = -ten;
     }
-    jac_add(f, 0, p->h_rt, 0, -p->h_rt, k, c);
+    jac_add_h(f, p->h_rt, -p->h_rt, k, c);
     f->kb = k;
     f->cb = c;
 }
