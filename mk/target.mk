@@ -16,7 +16,10 @@ ARMCC = arm-none-eabi-gcc
 ARCH = -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
 # -ffp-contract=off on both sides: no fused multiply-add, so float + - * / round alike
 TWARN = -Wall -Wextra -Wpedantic -Wshadow -Wdouble-promotion -Werror
-TCFLAGS = -std=c11 -O2 -g $(ARCH) -ffp-contract=off -ffunction-sections -fdata-sections \
+# -O3 (since issue 23's third pass): the stepper's worst update 25 440 -> 22 520 instructions
+# (inlining and scheduling; IEEE operations unchanged, so still bit for bit with the host
+# -O2 float build), for 3.7 kB more code; -funroll-loops gains nothing more (docs/firmware.md)
+TCFLAGS = -std=c11 -O3 -g $(ARCH) -ffp-contract=off -ffunction-sections -fdata-sections \
           -fstack-usage -fcallgraph-info=su
 TLDFLAGS = $(ARCH) -nostartfiles -T tests/target/mps2_an386.ld -Wl,--gc-sections
 HOSTCC = gcc

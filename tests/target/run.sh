@@ -318,7 +318,7 @@ function load(xu, xs,    a, b) { # one update and bu/bs samples per update perio
 }
 BEGIN {
     print "# vcoil target figures (make target): printed by `vcoil firmware`"
-    printf "Cortex-M4F target (make target on %s: gcc -O2, QEMU mps2-an386, %d MHz assumed):\n", design, clk
+    printf "Cortex-M4F target (make target on %s: gcc -O3, QEMU mps2-an386, %d MHz assumed):\n", design, clk
     printf "  replays          %s: %d and %d commands, 0 differ from the host float build (bit for bit)\n",
         traces, ns, nd
     printf "                   float within %s of the double simulation (tolerance %.0e); double build bit for bit with it; R + 1 float ulp changes %d and %d\n",
