@@ -273,7 +273,10 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     R djd = rj * ww - rr * wh;
     f->u = (yj - s->y_lo + p->trip) * s->itrip;
     R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) / (1 - U_RELEASE));
-    f->Fj = e * hc_d(s, VC_FW_C_JACK, f->dj, djd, &k, &c);
+    /* the jack out (e = 0): no law to evaluate, and 0 times it was +0 (the law >= 0) */
+    f->Fj = k = c = 0;
+    if (e != 0)
+        f->Fj = e * hc_d(s, VC_FW_C_JACK, f->dj, djd, &k, &c);
     R b = smoothstep(4 * f->u);
     R esc = (f->u > 0 && f->u < 1 && !s->jack_out) ? p->esc_friction * b : 0;
     f->Fesc = esc * f->Fj;
