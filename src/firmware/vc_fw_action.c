@@ -158,11 +158,11 @@ static inline R hc_d_el(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd, R 
     *k = *cd = *el = 0;
     if (d <= 0)
         return 0;
-    int p2 = s->p.cp2[c];
-    R pw1 = 1; /* d^(p-1) */
-    for (int i = 1; i < p2 / 2; i++)
+    int n = s->c_n[c]; /* d^(p-1) = d^n (sqrt d if p2 is odd); 1 d = d exactly */
+    R pw1 = n > 0 ? d : 1;
+    for (int i = 1; i < n; i++)
         pw1 *= d;
-    if (p2 & 1)
+    if (s->p.cp2[c] & 1)
         pw1 *= fw_sqrt(d);
     R pw = pw1 * d, damp = 1 + s->c_a15[c] * dd;
     *el = s->p.cK[c] * pw; /* the elastic part K d^p, unclipped */
@@ -187,6 +187,7 @@ static void hc_constants(vc_fw_action *s)
         s->c_a15[c] = (R)1.5 * s->p.calpha[c];
         s->c_pk[c] = (R)0.5 * (R)s->p.cp2[c] * s->p.cK[c];
         s->c_a15k[c] = (R)1.5 * s->p.calpha[c] * s->p.cK[c];
+        s->c_n[c] = s->p.cp2[c] / 2 - 1;
     }
 }
 
@@ -216,7 +217,7 @@ static R smoothstep(R u)
 
 typedef struct {
     R Fc, Fj, Fesc, Fr, Fscrew, Fs, Fb, Fd, Fdr, Frail, Tfw, Tfh;
-    R dj, ds, db, u, D, front;
+    R dj, ds, db, u, D;
     R Jq[2][2], Jv[2][2]; /* dQ/dtheta, dQ/domega (wippen, hammer) */
     R jd_q, jd_v;         /* dQ_d/dz, dQ_d/dv of the damper */
     R kc, cc, kb, cb, kd, cd; /* dF/dd, dF/dd' of capstan, backcheck, damper lift */
@@ -394,8 +395,13 @@ static void eval_forces(const vc_fw_action *s, const R y[6], R X, R V, int no_ke
     f->Tfh = -p->h_Tf * th;
     f->Jv[0][0] -= p->w_Tf * (1 - tw * tw) * iw;
     f->Jv[1][1] -= p->h_Tf * (1 - th * th) * iw;
+}
 
-    f->front = f->Fc * s->rc + f->Fb * p->bc_gain * s->rt + f->Fd * rd;
+/* The action's force at the key front by virtual work (action.c); the steps take it from
+ * front_after instead. */
+static R front_force(const vc_fw_action *s, const forces *f)
+{
+    return f->Fc * s->rc + f->Fb * s->p.bc_gain * s->rt + f->Fd * s->rd;
 }
 
 /* Torques on wippen and hammer, force on the damper (the right-hand sides of the
@@ -740,7 +746,7 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
     s->X = s->V = 0;
     forces f;
     eval_forces(s, s->y, 0, 0, 0, &f);
-    s->F_front = f.front; /* the action's static weight on the key at rest */
+    s->F_front = front_force(s, &f); /* the action's static weight on the key at rest */
     s->substeps = 0;
     events_clear(s);
     return 0;
@@ -794,9 +800,10 @@ static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
      * action.c, whose steps resolve the bounce) or, with steps longer than the bounce,
      * its rate changing sign in contact (it stopped within the last step) */
     R wh = s->y[3];
-    int stopped = fw_abs(rt * p->h_Ls * wh) < (R)1e-3 || (wh > 0) != (s->wh_prev > 0);
+    int flipped = (wh > 0) != (s->wh_prev > 0);
     s->wh_prev = wh;
-    if (s->bc_armed && !s->bc_caught && f->db > 0 && stopped) {
+    if (s->bc_armed && !s->bc_caught && f->db > 0 &&
+        (flipped || fw_abs(rt * p->h_Ls * wh) < (R)1e-3)) {
         s->bc_caught = 1;
         s->bc_X = X;
         changed = 1;
