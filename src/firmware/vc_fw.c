@@ -176,13 +176,18 @@ void vc_fw_kinematics(const vc_fw *s, vc_fw_real *x, vc_fw_real *v, vc_fw_real *
     /* data relative to the newest sample: the weights of x sum to 1, those of v and
      * a to 0, so this is exact and keeps single precision accurate */
     vc_fw_real sx = R(0), sv = R(0), sa = R(0), ref = s->x_last;
-    int w = p->window, k = s->head; /* head is the oldest sample in a full ring */
-    for (int j = 0; j < w; j++) {
-        vc_fw_real y = s->buf[k] - ref;
-        sx += p->lr_wx[j] * y;
-        sv += p->lr_wv[j] * y;
-        sa += p->lr_wa[j] * y;
-        k = k + 1 == w ? 0 : k + 1;
+    int w = p->window, h = s->head; /* head is the oldest sample in a full ring */
+    /* oldest to newest, in the same order as one loop with a wrapping index (the sums
+     * alike to the bit), without the wrap test per sample */
+    const vc_fw_real *wx = p->lr_wx, *wv = p->lr_wv, *wa = p->lr_wa;
+    for (int part = 0; part < 2; part++) {
+        int k0 = part ? 0 : h, k1 = part ? h : w;
+        for (int k = k0; k < k1; k++) {
+            vc_fw_real y = s->buf[k] - ref;
+            sx += *wx++ * y;
+            sv += *wv++ * y;
+            sa += *wa++ * y;
+        }
     }
     *x = ref + sx;
     *v = sv;

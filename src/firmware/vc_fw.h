@@ -207,6 +207,7 @@ typedef struct {
     vc_fw_real bc_X, bc_hold_c;  /* dip where the tail was caught; the hold's damping */
     vc_fw_real c_a15[6], c_pk[6], c_a15k[6]; /* per contact: 1.5 alpha, p K, 1.5 alpha K */
     int c_n[6];                  /* per contact: the integer power of d^(p-1), p2 / 2 - 1 */
+    vc_fw_real g_w, g_h, g_d, g_dlift; /* w_md g, h_m g h_rcom, d_m g, 0.05 d_m g */
     vc_fw_real wh_prev;          /* hammer rate at the previous step (the catch) */
     vc_fw_real pz_c0;            /* PZM: the felt loop's compression at rest */
     int pz_front, pz_lip_on;     /* PZM: beak past the lip's corner (on the pawl's face);

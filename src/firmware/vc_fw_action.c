@@ -180,7 +180,8 @@ static R hc_d(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd)
     return hc_d_el(s, c, d, dd, k, cd, &el);
 }
 
-/* hc_d's constants (1.5 alpha, p K = (p2 / 2) K, 1.5 alpha K) per contact. */
+/* hc_d's constants (1.5 alpha, p K = (p2 / 2) K, 1.5 alpha K) per contact, and the
+ * weights' torques. */
 static void hc_constants(vc_fw_action *s)
 {
     for (int c = 0; c < 6; c++) {
@@ -189,6 +190,12 @@ static void hc_constants(vc_fw_action *s)
         s->c_a15k[c] = (R)1.5 * s->p.calpha[c] * s->p.cK[c];
         s->c_n[c] = s->p.cp2[c] / 2 - 1;
     }
+    /* the weights in the torques, formed as their expressions formed them (to the bit) */
+    const vc_fw_action_params *p = &s->p;
+    s->g_w = p->w_md * p->g;
+    s->g_h = p->h_m * p->g * p->h_rcom;
+    s->g_d = p->d_m * p->g;
+    s->g_dlift = (R)0.05 * p->d_m * p->g;
 }
 
 static R hc_elastic(const vc_fw_action_params *p, int c, R d)
@@ -411,11 +418,10 @@ static void torques(const vc_fw_action *s, const R y[6], const forces *f, R Q[3]
     const vc_fw_action_params *p = &s->p;
     R c, sn;
     fw_cossin(s->phi0 + (y[2] - s->th_h0), &c, &sn);
-    Q[0] = f->Fc * p->w_rc - (f->Fj + f->Fesc + f->Fr + f->Fscrew) * p->w_rj - p->w_md * p->g +
-           f->Tfw;
+    Q[0] = f->Fc * p->w_rc - (f->Fj + f->Fesc + f->Fr + f->Fscrew) * p->w_rj - s->g_w + f->Tfw;
     Q[1] = (f->Fj + f->Fr) * p->h_rr - f->Fs * p->h_Ls + (f->Fb * p->h_rt + f->Frail * p->h_Ls) -
-           p->h_m * p->g * p->h_rcom * c + f->Tfh;
-    Q[2] = f->Fd + f->Fdr - p->d_m * p->g;
+           s->g_h * c + f->Tfh;
+    Q[2] = f->Fd + f->Fdr - s->g_d;
 }
 
 static void accelerations(const vc_fw_action *s, const R y[6], const forces *f, R acc[3])
@@ -825,7 +831,7 @@ static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
     } else if (s->in_string && f->ds <= 0) {
         s->in_string = 0;
     }
-    if (ev->t_damper < 0 && f->Fd > (R)0.05 * p->d_m * p->g)
+    if (ev->t_damper < 0 && f->Fd > s->g_dlift)
         ev->t_damper = t;
     return changed;
 }
