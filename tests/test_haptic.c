@@ -444,28 +444,71 @@ static void test_too_stiff_is_active(void **state)
     o.speed_m_per_s = 0.1;
     o.hold_s = 0.05;
     o.wall_at_m = 0.005;
-    double K[2] = {200.0, 3000.0};
-    double net[2];
-    for (int i = 0; i < 2; i++) {
+    /* the loop without the passivity controller, then with it (the default) */
+    double K[3] = {200.0, 3000.0, 3000.0}, po[3] = {0.0, 0.0, -1.0};
+    double net[3];
+    for (int i = 0; i < 3; i++) {
         o.wall_k_N_per_m = K[i];
+        o.po_damping_N_s_per_m = po[i];
         vc_app_haptic_result r;
         assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
         assert_int_equal(r.n_saturated, 0);
         net[i] = r.W_dev_J + r.W_key_J;
-        print_message("wall %g N/m: device %.4g mJ, bushings %.4g mJ\n", K[i], 1e3 * r.W_dev_J,
-                      1e3 * r.W_key_J);
+        print_message("wall %g N/m, passivity controller %s: device %.4g mJ, bushings %.4g mJ\n",
+                      K[i], po[i] == 0 ? "off" : "on", 1e3 * r.W_dev_J, 1e3 * r.W_key_J);
         vc_app_haptic_free(&r);
     }
     assert_true(net[0] <= 0);
     assert_true(net[1] > 0);
+    assert_true(net[2] <= 0); /* the controller takes back what the delay generated */
     vc_design_free(&df);
 }
 
-/* The shipped settings are passive on every dip over 0.01-0.6 m/s (the acoustic action
- * too) and the Z-width lies within a factor 1.5 of the delay estimate F_f dip / (tau v
- * dx); with the rendered felts softened ten times, every dip and every finger press
- * (1-20 N) is passive (docs/haptic.md: the shipped loop is not on the 1 N press); that
- * second sweep is left out under valgrind (VC_TEST_LIGHT). */
+/* Stein's light key under the finger (docs/haptic.md, section 3): the passivity
+ * controller makes the 1, 2 and 5 N presses passive at the shipped 1 kHz loop; without it
+ * the 1 N press puts energy into the key, and so it does with a cap three times the
+ * key's and the coil's mass over an update (a damper that reverses the speed it brakes
+ * within the update, rendered one update late, is active itself). */
+static void test_passivity_controller_stein(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    vc_app_haptic_opts o;
+    vc_app_haptic_opts_default(&o);
+    o.drive = VC_HAPTIC_FINGER;
+    o.action = "data/actions/stein.ini";
+    const double F[3] = {1.0, 2.0, 5.0};
+    double cap = 0;
+    for (int k = 0; k < 3; k++) {
+        o.force_N = F[k];
+        vc_app_haptic_result r;
+        assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+        cap = r.fw.po_damping_max_N_s_per_m;
+        print_message("Stein finger %g N: W_dev %.4g mJ (acoustic %.4g), cap %.4g N s/m\n", F[k],
+                      1e3 * r.W_dev_J, 1e3 * r.W_ref_J, cap);
+        assert_true(r.W_dev_J < 0);
+        vc_app_haptic_free(&r);
+    }
+    o.force_N = 1.0;
+    const double bad[2] = {0.0, 3.0 * cap};
+    for (int k = 0; k < 2; k++) {
+        o.po_damping_N_s_per_m = bad[k];
+        vc_app_haptic_result r;
+        assert_int_equal(vc_app_haptic(&df->d, &o, &r, &err), VC_OK);
+        print_message("Stein finger 1 N, cap %.4g N s/m: W_dev %+.4g mJ\n", bad[k], 1e3 * r.W_dev_J);
+        assert_true(r.W_dev_J > 0);
+        vc_app_haptic_free(&r);
+    }
+    vc_design_free(&df);
+}
+
+/* The shipped settings (the passivity controller on) are passive at every dip and finger
+ * press of the sweep; without the controller every dip over 0.01-0.6 m/s still is (the
+ * acoustic action too) and the Z-width lies within a factor 1.5 of the delay estimate
+ * F_f dip / (tau v dx); with the rendered felts softened ten times, every dip and every
+ * finger press (1-20 N) is; that third sweep is left out under valgrind (VC_TEST_LIGHT). */
 static void test_passivity(void **state)
 {
     (void)state;
@@ -475,6 +518,12 @@ static void test_passivity(void **state)
     vc_app_haptic_opts o;
     vc_app_haptic_opts_default(&o);
     vc_app_haptic_passivity p;
+    /* the shipped loop (the passivity controller on): passive at every speed and press */
+    assert_int_equal(vc_app_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
+    print_message("shipped loop: Z-width %.4g N/m\n", p.zwidth_N_per_m);
+    assert_true(p.passive);
+    /* the loop itself (controller off) against the delay estimate */
+    o.po_damping_N_s_per_m = 0;
     assert_int_equal(vc_app_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
     assert_int_equal(p.n, 6);
     assert_int_equal(p.n_finger, 5);
@@ -617,6 +666,7 @@ int main(void)
         cmocka_unit_test(test_plant_kfx),
         cmocka_unit_test(test_dip),
         cmocka_unit_test(test_too_stiff_is_active),
+        cmocka_unit_test(test_passivity_controller_stein),
         cmocka_unit_test(test_passivity),
         cmocka_unit_test(test_trace),
         cmocka_unit_test(test_cli),

@@ -55,6 +55,7 @@ void vc_app_haptic_opts_default(vc_app_haptic_opts *o)
     o->delay_s = -1.0;
     o->lead_s = -1.0; /* auto: the loop's mean delay, delay + half an update */
     o->felt_scale = 1.0;
+    o->po_damping_N_s_per_m = -1.0; /* auto: (m_key + m_coil) / T at the coil */
     o->wall_at_m = 0.005;
     vc_ctl_opts_default(&o->co);
     /* the simulated bridge is averaged without dead time: no compensation */
@@ -239,6 +240,11 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     c->ra = ap->key_actuator_arm_m;
     c->m_key = I_key / (c->Lf * c->Lf);
     c->m_c = r->m_coil;
+    /* the passivity controller's cap: the damper that stops the key and the coil within
+     * one update (alpha T = m); a larger one would reverse the speed it brakes */
+    fw->po_damping_max_N_s_per_m = o->po_damping_N_s_per_m >= 0
+        ? o->po_damping_N_s_per_m
+        : (I_key / (c->ra * c->ra) + r->m_coil) / fw->update_period_s;
     /* the simulation step: the semi-implicit bound, so the acoustic reference (and the
      * key, the coil) stay resolved whatever step the firmware stepper takes */
     c->nsub = (int)ceil(fw->sample_period_s / vc_ctl_action_substep(ap, VC_CTL_ACTION_F_MAX_N) -

@@ -73,7 +73,8 @@ static int on_opt(const char *name, const char *value, void *user)
                Q("--update-rate", VC_DIM_FREQUENCY, update_rate_Hz),
                Q("--delay", VC_DIM_TIME, delay_s),
                Q("--felt-scale", VC_DIM_NONE, felt_scale),
-               Q("--lead", VC_DIM_TIME, lead_s)};
+               Q("--lead", VC_DIM_TIME, lead_s),
+               Q("--po-damping", VC_DIM_DAMPING, po_damping_N_s_per_m)};
 #undef Q
     for (size_t k = 0; k < sizeof qty / sizeof qty[0]; k++)
         if (strcmp(name, qty[k].name) == 0) {
@@ -131,7 +132,7 @@ int vc_cli_haptic(int argc, char **argv)
     static const char *const own[] = {"--drive", "--speed", "--velocity", "--force",
                                       "--finger-k", "--finger-c", "--finger-mass",
                                       "--key-inertia", "--update-rate", "--delay", "--filter",
-                                      "--felt-scale", "--lead", "--window", "--csv", "--plot23",
+                                      "--felt-scale", "--lead", "--po-damping", "--window", "--csv", "--plot23",
                                       "--plot21", "--plot-passivity", "--action", NULL};
     static const char *const flags[] = {"--ideal", "--passivity", NULL};
     static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, NULL};

@@ -75,6 +75,11 @@ void vc_fw_init(vc_fw *s, const vc_fw_params *p)
     s->have_prev = 0;
     vc_fw_out z = {R(0), R(0), R(0), R(0), R(0), R(0), R(0), R(0), R(0), 0};
     s->last = z;
+    s->po_E_J = R(0);
+    s->po_x = R(0);
+    s->po_F = R(0);
+    s->po_F0 = R(0);
+    s->po_have = 0;
 }
 
 vc_fw_real vc_fw_hall_position(const vc_fw_params *p, int count_front, int count_rear)
@@ -209,6 +214,29 @@ static vc_fw_real kf_at(const vc_fw_params *p, vc_fw_real x)
     return p->kfx_N_per_A[j] + f * (p->kfx_N_per_A[j + 1] - p->kfx_N_per_A[j]);
 }
 
+/* Time-domain passivity observer and controller (Hannaford & Ryu 2002, eqs. 8-10 in
+ * its impedance form): the key's work on the device over the previous hold, the force
+ * held times the filtered displacement (F resists the press, x grows with it), summed
+ * since the start; while the sum is negative the device has given more energy than it
+ * took, and a damper alpha v is added that dissipates the deficit over the coming
+ * update at the present speed, alpha = -E / (v^2 T), capped at the largest damping. */
+static vc_fw_real po_force(vc_fw *s, const vc_fw_out *o)
+{
+    const vc_fw_params *p = &s->p;
+    if (s->po_have)
+        s->po_E_J += R(0.5) * (s->po_F0 + s->po_F) * (o->x_m - s->po_x);
+    s->po_F0 = s->po_have ? s->po_F : R(0);
+    s->po_x = o->x_m;
+    s->po_have = 1;
+    if (s->po_E_J >= R(0))
+        return R(0);
+    vc_fw_real v2T = o->v_m_per_s * o->v_m_per_s * p->update_period_s;
+    vc_fw_real alpha = p->po_damping_max_N_s_per_m;
+    if (-s->po_E_J < alpha * v2T)
+        alpha = -s->po_E_J / v2T;
+    return alpha * o->v_m_per_s;
+}
+
 vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user, vc_fw_out *out)
 {
     const vc_fw_params *p = &s->p;
@@ -218,7 +246,11 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
     o.F_mod_N = fmod(t_s, o.x_m, o.v_m_per_s, o.a_m_per_s2, user);
     o.F_act_N = o.F_mod_N - p->mass_kg * (o.a_m_per_s2 + p->g_m_per_s2);  /* eq. 8 */
     vc_fw_real kf = kf_at(p, o.x_m);
+    if (p->po_damping_max_N_s_per_m > R(0))
+        o.F_act_N += po_force(s, &o);
     o.i_ref_A = clamp(o.F_act_N / kf, -p->current_max_A, p->current_max_A); /* eq. 5 */
+    if (p->po_damping_max_N_s_per_m > R(0))
+        s->po_F = o.i_ref_A * kf;
     vc_fw_real i0 = s->have_prev ? s->i_prev : o.i_ref_A;
     /* back-EMF of eq. 4 along the force: x grows with the press and F_act opposes it
      * (profiles.h), so the coil's velocity along its force is -v */

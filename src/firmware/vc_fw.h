@@ -74,6 +74,10 @@ typedef struct {
     int kfx_n;
     vc_fw_real kfx_y0_m, kfx_dy_m;
     vc_fw_real kfx_N_per_A[VC_FW_MAX_KFX];
+    /* time-domain passivity observer and controller on the rendered port (Hannaford &
+     * Ryu, IEEE Trans. Robot. Autom. 18 (2002) 1): the largest damping the controller
+     * adds, N s/m at the coil; 0: off (the loop as without it, bit for bit) */
+    vc_fw_real po_damping_max_N_s_per_m;
 } vc_fw_params;
 
 /* What one update computed (for logs and tests). */
@@ -96,6 +100,10 @@ typedef struct {
     vc_fw_real i_prev;           /* model current: the previous i_ref */
     int have_prev;
     vc_fw_out last;
+    vc_fw_real po_E_J;           /* passivity observer: the work the key did on the device */
+    vc_fw_real po_x, po_F, po_F0; /* the previous update's position and rendered force, and
+                                    the force of the update before */
+    int po_have;
 } vc_fw;
 
 /* F_mod from the key kinematics (filtered); user last. */
