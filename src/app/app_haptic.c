@@ -163,6 +163,14 @@ static vc_status drive_motion(const vc_app_haptic_opts *o, const vc_action_param
     return VC_OK;
 }
 
+/* The passivity controller's cap (vc_fw_params): by default the damper that stops the
+ * key and the coil (mass m at the coil) within one update, alpha T = m; a larger one
+ * would reverse the speed it brakes (docs/haptic.md, section 3). */
+static double po_cap(const vc_app_haptic_opts *o, double m_kg, const vc_fw_params *fw)
+{
+    return o->po_damping_N_s_per_m >= 0 ? o->po_damping_N_s_per_m : m_kg / fw->update_period_s;
+}
+
 static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c, vc_error *err)
 {
     vc_app_haptic_result *r = c->r;
@@ -240,11 +248,6 @@ static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c,
     c->ra = ap->key_actuator_arm_m;
     c->m_key = I_key / (c->Lf * c->Lf);
     c->m_c = r->m_coil;
-    /* the passivity controller's cap: the damper that stops the key and the coil within
-     * one update (alpha T = m); a larger one would reverse the speed it brakes */
-    fw->po_damping_max_N_s_per_m = o->po_damping_N_s_per_m >= 0
-        ? o->po_damping_N_s_per_m
-        : (I_key / (c->ra * c->ra) + r->m_coil) / fw->update_period_s;
     /* the simulation step: the semi-implicit bound, so the acoustic reference (and the
      * key, the coil) stay resolved whatever step the firmware stepper takes */
     c->nsub = (int)ceil(fw->sample_period_s / vc_ctl_action_substep(ap, VC_CTL_ACTION_F_MAX_N) -
@@ -436,6 +439,8 @@ static vc_status dev_start(hctx *c, dev *s, vc_error *err)
      * springs seen late (a delayed spring K puts K tau v^2 into the key; docs/haptic.md) */
     r->lead_s = o->lead_s >= 0 ? o->lead_s : c->pl.delay_s + 0.5 * r->fw.update_period_s;
     s->act->lead_s = (vc_fw_real)r->lead_s;
+    r->fw.po_damping_max_N_s_per_m =
+        po_cap(o, c->m_key * c->Lf * c->Lf / (c->ra * c->ra) + c->m_c, &r->fw);
     if (o->trace) {
         /* the record for make target (docs/firmware.md): the lead, then every sample and
          * update as the target's replay reads them; written whole or not at all */
