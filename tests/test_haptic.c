@@ -467,8 +467,8 @@ static void test_too_stiff_is_active(void **state)
 /* Stein's light key under the finger (docs/haptic.md, section 3): the passivity
  * controller makes the 1, 2 and 5 N presses passive at the shipped 1 kHz loop; without it
  * the 1 N press puts energy into the key, and so it does with a cap three times the
- * key's and the coil's mass over an update (a damper that reverses the speed it brakes
- * within the update, rendered one update late, is active itself). */
+ * delayed damper's stability limit, the key's and the coil's mass over an update (six
+ * times the default: a controller that is unstable itself). */
 static void test_passivity_controller_stein(void **state)
 {
     (void)state;
@@ -492,7 +492,7 @@ static void test_passivity_controller_stein(void **state)
         vc_app_haptic_free(&r);
     }
     o.force_N = 1.0;
-    const double bad[2] = {0.0, 3.0 * cap};
+    const double bad[2] = {0.0, 6.0 * cap};
     for (int k = 0; k < 2; k++) {
         o.po_damping_N_s_per_m = bad[k];
         vc_app_haptic_result r;

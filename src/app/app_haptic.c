@@ -55,7 +55,7 @@ void vc_app_haptic_opts_default(vc_app_haptic_opts *o)
     o->delay_s = -1.0;
     o->lead_s = -1.0; /* auto: the loop's mean delay, delay + half an update */
     o->felt_scale = 1.0;
-    o->po_damping_N_s_per_m = -1.0; /* auto: (m_key + m_coil) / T at the coil */
+    o->po_damping_N_s_per_m = -1.0; /* auto: (m_key + m_coil) / (2 T) at the coil */
     o->wall_at_m = 0.005;
     vc_ctl_opts_default(&o->co);
     /* the simulated bridge is averaged without dead time: no compensation */
@@ -163,12 +163,14 @@ static vc_status drive_motion(const vc_app_haptic_opts *o, const vc_action_param
     return VC_OK;
 }
 
-/* The passivity controller's cap (vc_fw_params): by default the damper that stops the
- * key and the coil (mass m at the coil) within one update, alpha T = m; a larger one
- * would reverse the speed it brakes (docs/haptic.md, section 3). */
+/* The passivity controller's cap (vc_fw_params): the controller's damper b acts on the
+ * key and the coil (mass m at the coil) one update late, v_k+1 = v_k - (b T / m) v_k-1,
+ * whose roots z^2 - z + b T / m = 0 leave the unit circle at b = m / T; the default takes
+ * half of it, a gain margin of 2 (|z| = 0.71 per update; docs/haptic.md, section 3). */
 static double po_cap(const vc_app_haptic_opts *o, double m_kg, const vc_fw_params *fw)
 {
-    return o->po_damping_N_s_per_m >= 0 ? o->po_damping_N_s_per_m : m_kg / fw->update_period_s;
+    return o->po_damping_N_s_per_m >= 0 ? o->po_damping_N_s_per_m
+                                        : 0.5 * m_kg / fw->update_period_s;
 }
 
 static vc_status setup(const vc_design *d, const vc_app_haptic_opts *o, hctx *c, vc_error *err)

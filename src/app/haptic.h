@@ -43,7 +43,7 @@ typedef struct {
                                  update; 0: causal */
     double po_damping_N_s_per_m; /* the passivity controller's largest damping at the coil
                                  (vc_fw_params); < 0 (default): the key's and the coil's
-                                 mass over an update; 0: off */
+                                 mass over two updates; 0: off */
     double wall_k_N_per_m;    /* > 0: render a virtual wall at the front instead of the
                                  action (K (X - wall_at) for X > wall_at; Z-width tests) */
     double wall_at_m;         /* its position (key-front dip), 5 mm; < 0: where the full dip
