@@ -907,6 +907,11 @@ void vc_app_haptic_render_text(FILE *fp, const char *design, const vc_app_haptic
                 "action sub-step %.3g us, %.3g ms ahead of the sample\n",
             1e3 * r->fw.update_period_s, 1e6 * (r->latency_s - r->fw.update_period_s),
             1e3 * r->latency_s, r->fw.window, 1e6 * r->fap.h_max_s, 1e3 * r->lead_s);
+    if (r->fw.po_damping_max_N_s_per_m > 0)
+        fprintf(fp, "  passivity controller: damping up to %.4g N s/m at the coil\n",
+                r->fw.po_damping_max_N_s_per_m);
+    else
+        fprintf(fp, "  passivity controller: off\n");
     if (r->kfx_n > 0)
         fprintf(fp, "  plant Kf(x) from plant.kfx = %s (%d points), compensated by the controller\n",
                 r->kfx_from, r->kfx_n);
@@ -963,6 +968,7 @@ cJSON *vc_app_haptic_render_json(const vc_app_haptic_result *r)
     vc_app_json_num(j, "update_period_s", r->fw.update_period_s);
     vc_app_json_num(j, "stated_delay_s", r->latency_s);
     vc_app_json_num(j, "action_lead_s", r->lead_s);
+    vc_app_json_num(j, "po_damping_max_N_s_per_m", r->fw.po_damping_max_N_s_per_m);
     /* the plant and controller the loop ran (device.h), as transient reports them */
     cJSON *pj = cJSON_AddObjectToObject(j, "plant");
     vc_app_json_num(pj, "Kf_N_per_A", r->kf_plant);
