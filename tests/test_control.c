@@ -225,6 +225,83 @@ static void test_zoh_limit(void **state)
     }
 }
 
+/* F_mod of the passivity observer test: a constant force (user: the force, N). */
+static vc_fw_real const_fmod(vc_fw_real t, vc_fw_real x, vc_fw_real v, vc_fw_real a, void *user)
+{
+    (void)t;
+    (void)x;
+    (void)v;
+    (void)a;
+    return (vc_fw_real)*(const double *)user;
+}
+
+/* Runs 50 updates of a key moving at a constant 0.05 m/s (exact samples, the parabola
+ * filter is exact on a ramp) against a constant F_mod, no coil mass; returns the key's
+ * work on the device summed from the outputs, the mean force of each update's hold (the
+ * half-sum of two commands) times the displacement, and the last update's F_act. */
+static double po_run(double F_mod, double cap, double *F_last, double *F_min, double *F_max)
+{
+    vc_fw_params p;
+    base_params(&p, VC_FW_FILTER_LR, 2, 23);
+    p.mass_kg = 0;
+    p.current_max_A = 100;
+    p.po_damping_max_N_s_per_m = cap;
+    vc_fw fw;
+    vc_fw_init(&fw, &p);
+    const double v = 0.05, h = p.sample_period_s;
+    double W = 0, F_prev = 0, x_prev = 0;
+    *F_min = HUGE_VAL;
+    *F_max = -HUGE_VAL;
+    for (int k = 0, n = 0; k < 50; k++) {
+        for (; n < 23 * (k + 1); n++)
+            vc_fw_sample_position(&fw, 1e-3 + v * h * n);
+        vc_fw_out o;
+        vc_fw_update(&fw, h * (n - 1), const_fmod, &F_mod, &o);
+        double F = o.i_ref_A * p.kf_N_per_A;
+        if (k > 0)
+            W += 0.5 * (F_prev + F) * (o.x_m - x_prev);
+        F_prev = F;
+        x_prev = o.x_m;
+        *F_last = o.F_act_N;
+        if (k > 0) {
+            *F_min = fmin(*F_min, o.F_act_N);
+            *F_max = fmax(*F_max, o.F_act_N);
+        }
+    }
+    return W;
+}
+
+/* The passivity observer and controller (Hannaford & Ryu 2002; docs/haptic.md, section
+ * 3): a constant force pushing the key along its motion (-1 N: the device gives the key
+ * c v T per update) is active without the controller, W = -49 c v T over 50 updates;
+ * with an unbounded cap the controller pays each update's deficit back in the next, so
+ * the run is passive to round-off; with a small cap b the command
+ * is exactly F_mod + b v once the debt exists; a force resisting the motion (+1 N,
+ * passive) is never touched, bit for bit the loop without the controller. */
+static void test_passivity_observer(void **state)
+{
+    (void)state;
+    const double c = 1.0, vT = 0.05 * 1e-3;
+    double Fl, Fmin, Fmax;
+    double W0 = po_run(-c, 0, &Fl, &Fmin, &Fmax);
+    print_message("controller off: W %.6g c v T\n", W0 / (c * vT));
+    assert_true(fabs(W0 / (-49 * c * vT) - 1) < 1e-6);
+    double Wu = po_run(-c, 1e9, &Fl, &Fmin, &Fmax);
+    print_message("unbounded cap: W %.6g c v T, F_act %.4g..%.4g N\n", Wu / (c * vT), Fmin, Fmax);
+    assert_true(Wu > -1e-6 * c * vT); /* passive to round-off */
+    double b = 4.0; /* N s/m: 0.2 N at 0.05 m/s, less than the 1 N it has to pay back */
+    double Wb = po_run(-c, b, &Fl, &Fmin, &Fmax);
+    print_message("cap %g N s/m: W %.6g c v T, F_act %.9g..%.9g N\n", b, Wb / (c * vT), Fmin, Fmax);
+    assert_true(fabs(Fmin - (-c + b * 0.05)) < 1e-9 && fabs(Fmax - (-c + b * 0.05)) < 1e-9);
+    /* the first hold ramps from -c to -c + b v, the 48 after it carry -c + b v */
+    double Fb = -c + b * 0.05;
+    assert_true(fabs(Wb / ((0.5 * (-c + Fb) + 48 * Fb) * vT) - 1) < 1e-6);
+    double Fon, Foff;
+    po_run(c, 1e9, &Fon, &Fmin, &Fmax);
+    po_run(c, 0, &Foff, &Fmin, &Fmax);
+    assert_true(Fon == Foff && Fon == c);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
@@ -233,6 +310,7 @@ int main(void)
         cmocka_unit_test(test_hall_chain),
         cmocka_unit_test(test_law),
         cmocka_unit_test(test_zoh_limit),
+        cmocka_unit_test(test_passivity_observer),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -215,8 +215,10 @@ static vc_fw_real kf_at(const vc_fw_params *p, vc_fw_real x)
 }
 
 /* Time-domain passivity observer and controller (Hannaford & Ryu 2002, eqs. 8-10 in
- * its impedance form): the key's work on the device over the previous hold, the force
- * held times the filtered displacement (F resists the press, x grows with it), summed
+ * its impedance form): the key's work on the device over the previous update, the mean
+ * force the coil carried (the ZOH law takes the model coil from the previous update's
+ * force to the last one's over the period: about their half-sum) times the filtered
+ * displacement (F resists the press, x grows with it), summed
  * since the start; while the sum is negative the device has given more energy than it
  * took, and a damper alpha v is added that dissipates the deficit over the coming
  * update at the present speed, alpha = -E / (v^2 T), capped at the largest damping. */
@@ -225,9 +227,8 @@ static vc_fw_real po_force(vc_fw *s, const vc_fw_out *o)
     const vc_fw_params *p = &s->p;
     if (s->po_have)
         s->po_E_J += R(0.5) * (s->po_F0 + s->po_F) * (o->x_m - s->po_x);
-    s->po_F0 = s->po_have ? s->po_F : R(0);
+    s->po_F0 = s->po_F;
     s->po_x = o->x_m;
-    s->po_have = 1;
     if (s->po_E_J >= R(0))
         return R(0);
     vc_fw_real v2T = o->v_m_per_s * o->v_m_per_s * p->update_period_s;
@@ -249,8 +250,6 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
     if (p->po_damping_max_N_s_per_m > R(0))
         o.F_act_N += po_force(s, &o);
     o.i_ref_A = clamp(o.F_act_N / kf, -p->current_max_A, p->current_max_A); /* eq. 5 */
-    if (p->po_damping_max_N_s_per_m > R(0))
-        s->po_F = o.i_ref_A * kf;
     vc_fw_real i0 = s->have_prev ? s->i_prev : o.i_ref_A;
     /* back-EMF of eq. 4 along the force: x grows with the press and F_act opposes it
      * (profiles.h), so the coil's velocity along its force is -v */
@@ -274,6 +273,14 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
         s->i_prev = p->zoh_E * i0 + (R(1) - p->zoh_E) * (v_app - emf) / p->r_ohm;
     }
     s->have_prev = 1;
+    if (p->po_damping_max_N_s_per_m > R(0)) {
+        /* the force the model coil reaches at the update's end (i_ref, or where the
+         * saturated voltage takes it) */
+        s->po_F = s->i_prev * kf;
+        if (!s->po_have)
+            s->po_F0 = s->po_F; /* the first command is held from the start (i0 above) */
+        s->po_have = 1;
+    }
     s->last = o;
     if (out)
         *out = o;
