@@ -113,7 +113,7 @@ static void print_cmp(const char *what, const cmp *c)
                   c->t_strike_fw, c->v_strike_ad, c->v_strike_fw);
 }
 
-/* The shipped stepper (linearly implicit, 40 steps of 25 us per 1 kHz update, fed the
+/* The shipped stepper (linearly implicit, 21 steps of 47.7 us per 1 kHz update, fed the
  * exact key motion at the updates): the static dip to 1e-3 N RMS, the struck touches
  * within the issue's bounds. The static weight at rest (no step yet) is the adaptive
  * model's rest to 1e-9. */
@@ -137,9 +137,10 @@ static void test_stepper_vs_adaptive(void **state)
 }
 
 /* The bounds can fail: the same touches with the stepper made worse - the step twice
- * as long (50 us), or the implicit term removed (semi-implicit Euler at 25 us, four
- * times its stability bound) - break them; the semi-implicit Euler of before, at its
- * bound (5.73 us, 175 steps per update), meets them. */
+ * as long (95 us: the soft touch), or the implicit term removed (semi-implicit Euler at
+ * 47.7 us, eight times its stability bound: the double blow) - break them; the
+ * semi-implicit Euler of before, at its bound (5.73 us, 175 steps per update), meets
+ * them. */
 static void test_stepper_made_worse(void **state)
 {
     (void)state;
@@ -150,10 +151,10 @@ static void test_stepper_made_worse(void **state)
                   1e6 * VC_CTL_ACTION_STEP_S);
     assert_true(hb > 1e-6 && hb < 2e-5 && VC_CTL_ACTION_STEP_S > 4.0 * hb);
     cmp twice, explicit_big, explicit_ok;
-    compare(VC_PROFILE_DOUBLE_BLOW, 2.0 * VC_CTL_ACTION_STEP_S, 1, 1e-3, &twice);
+    compare(VC_PROFILE_SOFT, 2.0 * VC_CTL_ACTION_STEP_S, 1, 1e-3, &twice);
     compare(VC_PROFILE_DOUBLE_BLOW, VC_CTL_ACTION_STEP_S, 0, 1e-3, &explicit_big);
     compare(VC_PROFILE_DOUBLE_BLOW, hb, 0, 1e-3, &explicit_ok);
-    print_cmp("double blow, step x2", &twice);
+    print_cmp("soft, step x2", &twice);
     print_cmp("double blow, no implicit term", &explicit_big);
     print_cmp("double blow, semi-implicit at its bound", &explicit_ok);
     assert_false(within_bounds(&twice));
@@ -188,7 +189,7 @@ static void test_stepper_vs_adaptive_stein(void **state)
             assert_true(within_bounds(&c));
         }
     }
-    assert_true(VC_CTL_ACTION_STEP_PZM_S > 3.0 * VC_CTL_ACTION_STEP_S);
+    assert_true(VC_CTL_ACTION_STEP_PZM_S > 1.5 * VC_CTL_ACTION_STEP_S);
     for (int k = 1; k < 3; k++) {
         cmp big;
         compare_ap(&ap, kinds[k], 2.0 * VC_CTL_ACTION_STEP_PZM_S, 1, 1e-3, &big);
@@ -443,28 +444,71 @@ static void test_too_stiff_is_active(void **state)
     o.speed_m_per_s = 0.1;
     o.hold_s = 0.05;
     o.wall_at_m = 0.005;
-    double K[2] = {200.0, 3000.0};
-    double net[2];
-    for (int i = 0; i < 2; i++) {
+    /* the loop without the passivity controller, then with it (the default) */
+    double K[3] = {200.0, 3000.0, 3000.0}, po[3] = {0.0, 0.0, -1.0};
+    double net[3];
+    for (int i = 0; i < 3; i++) {
         o.wall_k_N_per_m = K[i];
+        o.po_damping_N_s_per_m = po[i];
         vc_haptic_result r;
         assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
         assert_int_equal(r.n_saturated, 0);
         net[i] = r.W_dev_J + r.W_key_J;
-        print_message("wall %g N/m: device %.4g mJ, bushings %.4g mJ\n", K[i], 1e3 * r.W_dev_J,
-                      1e3 * r.W_key_J);
+        print_message("wall %g N/m, passivity controller %s: device %.4g mJ, bushings %.4g mJ\n",
+                      K[i], po[i] == 0 ? "off" : "on", 1e3 * r.W_dev_J, 1e3 * r.W_key_J);
         vc_haptic_free(&r);
     }
     assert_true(net[0] <= 0);
     assert_true(net[1] > 0);
+    assert_true(net[2] <= 0); /* the controller takes back what the delay generated */
     vc_design_free(&df);
 }
 
-/* The shipped settings are passive on every dip over 0.01-0.6 m/s (the acoustic action
- * too) and the Z-width lies within a factor 1.5 of the delay estimate F_f dip / (tau v
- * dx); with the rendered felts softened ten times, every dip and every finger press
- * (1-20 N) is passive (docs/haptic.md: the shipped loop is not on the 1 N press); that
- * second sweep is left out under valgrind (VC_TEST_LIGHT). */
+/* Stein's light key under the finger (docs/haptic.md, section 3): the passivity
+ * controller makes the 1, 2 and 5 N presses passive at the shipped 1 kHz loop; without it
+ * the 1 N press puts energy into the key, and so it does with a cap three times the
+ * delayed damper's stability limit, the key's and the coil's mass over an update (six
+ * times the default: a controller that is unstable itself). */
+static void test_passivity_controller_stein(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
+    o.drive = VC_HAPTIC_FINGER;
+    o.action = "data/actions/stein.ini";
+    const double F[3] = {1.0, 2.0, 5.0};
+    double cap = 0;
+    for (int k = 0; k < 3; k++) {
+        o.force_N = F[k];
+        vc_haptic_result r;
+        assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
+        cap = r.fw.po_damping_max_N_s_per_m;
+        print_message("Stein finger %g N: W_dev %.4g mJ (acoustic %.4g), cap %.4g N s/m\n", F[k],
+                      1e3 * r.W_dev_J, 1e3 * r.W_ref_J, cap);
+        assert_true(r.W_dev_J < 0);
+        vc_haptic_free(&r);
+    }
+    o.force_N = 1.0;
+    const double bad[2] = {0.0, 6.0 * cap};
+    for (int k = 0; k < 2; k++) {
+        o.po_damping_N_s_per_m = bad[k];
+        vc_haptic_result r;
+        assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
+        print_message("Stein finger 1 N, cap %.4g N s/m: W_dev %+.4g mJ\n", bad[k], 1e3 * r.W_dev_J);
+        assert_true(r.W_dev_J > 0);
+        vc_haptic_free(&r);
+    }
+    vc_design_free(&df);
+}
+
+/* The shipped settings (the passivity controller on) are passive at every dip and finger
+ * press of the sweep; without the controller every dip over 0.01-0.6 m/s still is (the
+ * acoustic action too) and the Z-width lies within a factor 1.5 of the delay estimate
+ * F_f dip / (tau v dx); with the rendered felts softened ten times, every dip and every
+ * finger press (1-20 N) is; that third sweep is left out under valgrind (VC_TEST_LIGHT). */
 static void test_passivity(void **state)
 {
     (void)state;
@@ -474,6 +518,12 @@ static void test_passivity(void **state)
     vc_haptic_opts o;
     vc_haptic_opts_default(&o);
     vc_haptic_passivity p;
+    /* the shipped loop (the passivity controller on): passive at every speed and press */
+    assert_int_equal(vc_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
+    print_message("shipped loop: Z-width %.4g N/m\n", p.zwidth_N_per_m);
+    assert_true(p.passive);
+    /* the loop itself (controller off) against the delay estimate */
+    o.po_damping_N_s_per_m = 0;
     assert_int_equal(vc_haptic_passivity_run(&df->d, &o, NULL, 0, NULL, &p, &err), VC_OK);
     assert_int_equal(p.n, 6);
     assert_int_equal(p.n_finger, 5);
@@ -616,6 +666,7 @@ int main(void)
         cmocka_unit_test(test_plant_kfx),
         cmocka_unit_test(test_dip),
         cmocka_unit_test(test_too_stiff_is_active),
+        cmocka_unit_test(test_passivity_controller_stein),
         cmocka_unit_test(test_passivity),
         cmocka_unit_test(test_trace),
         cmocka_unit_test(test_cli),

@@ -17,8 +17,8 @@ static const char USAGE[] =
     "                    [--force F] [--finger-k K] [--finger-c C] [--finger-mass M]\n"
     "                    [--key-inertia I] [--update-rate F] [--window N] [--delay T]\n"
     "                    [--filter lr|lr1|kalman]\n"
-    "                    [--felt-scale S] [--lead T] [--ideal] [--passivity] [--csv F.csv]\n"
-    "                    [--plot23 F.png] [--plot21 F.png] [--plot-passivity F.png]\n"
+    "                    [--felt-scale S] [--lead T] [--po-damping B] [--ideal] [--passivity]\n"
+    "                    [--csv F.csv] [--plot23 F.png] [--plot21 F.png] [--plot-passivity F.png]\n"
     "                    [--action F.ini] [--set S.K=V]... [--json]\n"
     "The key, Hall pair (noise, ADC), filter, real-time action model (F_mod), eq. 8, drive\n"
     "and coil (RL, back-EMF) in closed loop, against the acoustic action driven alike\n"
@@ -35,6 +35,8 @@ static const char USAGE[] =
     "--lead T        run the action model T ahead of the newest sample along the filter's\n"
     "                quadratic (default: the loop's mean delay, delay + half an update; 0:\n"
     "                causal, as before)\n"
+    "--po-damping B  the passivity controller's largest damping at the coil (default: the\n"
+    "                key's and the coil's mass over two updates; 0: off)\n"
     "--ideal         perfect plant and sensors (plant = the controller's model, no noise/ADC)\n"
     "--passivity     also the net energy over dip and release at 0.01-0.6 m/s and the\n"
     "                Z-width (stiffest passive virtual wall)\n"
@@ -73,7 +75,8 @@ static int on_opt(const char *name, const char *value, void *user)
                Q("--update-rate", VC_DIM_FREQUENCY, update_rate_Hz),
                Q("--delay", VC_DIM_TIME, delay_s),
                Q("--felt-scale", VC_DIM_NONE, felt_scale),
-               Q("--lead", VC_DIM_TIME, lead_s)};
+               Q("--lead", VC_DIM_TIME, lead_s),
+               Q("--po-damping", VC_DIM_DAMPING, po_damping_N_s_per_m)};
 #undef Q
     for (size_t k = 0; k < sizeof qty / sizeof qty[0]; k++)
         if (strcmp(name, qty[k].name) == 0) {
@@ -131,7 +134,7 @@ int vc_cli_haptic(int argc, char **argv)
     static const char *const own[] = {"--drive", "--speed", "--velocity", "--force",
                                       "--finger-k", "--finger-c", "--finger-mass",
                                       "--key-inertia", "--update-rate", "--delay", "--filter",
-                                      "--felt-scale", "--lead", "--window", "--csv", "--plot23",
+                                      "--felt-scale", "--lead", "--po-damping", "--window", "--csv", "--plot23",
                                       "--plot21", "--plot-passivity", "--action", NULL};
     static const char *const flags[] = {"--ideal", "--passivity", NULL};
     static const vc_cli_cmd cmd = {USAGE, own, flags, on_opt, 1, 1, NULL};

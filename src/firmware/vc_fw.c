@@ -75,6 +75,11 @@ void vc_fw_init(vc_fw *s, const vc_fw_params *p)
     s->have_prev = 0;
     vc_fw_out z = {R(0), R(0), R(0), R(0), R(0), R(0), R(0), R(0), R(0), 0};
     s->last = z;
+    s->po_E_J = R(0);
+    s->po_x = R(0);
+    s->po_F = R(0);
+    s->po_F0 = R(0);
+    s->po_have = 0;
 }
 
 vc_fw_real vc_fw_hall_position(const vc_fw_params *p, int count_front, int count_rear)
@@ -176,13 +181,18 @@ void vc_fw_kinematics(const vc_fw *s, vc_fw_real *x, vc_fw_real *v, vc_fw_real *
     /* data relative to the newest sample: the weights of x sum to 1, those of v and
      * a to 0, so this is exact and keeps single precision accurate */
     vc_fw_real sx = R(0), sv = R(0), sa = R(0), ref = s->x_last;
-    int w = p->window, k = s->head; /* head is the oldest sample in a full ring */
-    for (int j = 0; j < w; j++) {
-        vc_fw_real y = s->buf[k] - ref;
-        sx += p->lr_wx[j] * y;
-        sv += p->lr_wv[j] * y;
-        sa += p->lr_wa[j] * y;
-        k = k + 1 == w ? 0 : k + 1;
+    int w = p->window, h = s->head; /* head is the oldest sample in a full ring */
+    /* oldest to newest, in the same order as one loop with a wrapping index (the sums
+     * alike to the bit), without the wrap test per sample */
+    const vc_fw_real *wx = p->lr_wx, *wv = p->lr_wv, *wa = p->lr_wa;
+    for (int part = 0; part < 2; part++) {
+        int k0 = part ? 0 : h, k1 = part ? h : w;
+        for (int k = k0; k < k1; k++) {
+            vc_fw_real y = s->buf[k] - ref;
+            sx += *wx++ * y;
+            sv += *wv++ * y;
+            sa += *wa++ * y;
+        }
     }
     *x = ref + sx;
     *v = sv;
@@ -204,6 +214,30 @@ static vc_fw_real kf_at(const vc_fw_params *p, vc_fw_real x)
     return p->kfx_N_per_A[j] + f * (p->kfx_N_per_A[j + 1] - p->kfx_N_per_A[j]);
 }
 
+/* Time-domain passivity observer and controller (Hannaford & Ryu 2002, eqs. 8-10 in
+ * its impedance form): the key's work on the device over the previous update, the mean
+ * force the coil carried (the ZOH law takes the model coil from the previous update's
+ * force to the last one's over the period: about their half-sum) times the filtered
+ * displacement (F resists the press, x grows with it), summed
+ * since the start; while the sum is negative the device has given more energy than it
+ * took, and a damper alpha v is added that dissipates the deficit over the coming
+ * update at the present speed, alpha = -E / (v^2 T), capped at the largest damping. */
+static vc_fw_real po_force(vc_fw *s, const vc_fw_out *o)
+{
+    const vc_fw_params *p = &s->p;
+    if (s->po_have)
+        s->po_E_J += R(0.5) * (s->po_F0 + s->po_F) * (o->x_m - s->po_x);
+    s->po_F0 = s->po_F;
+    s->po_x = o->x_m;
+    if (s->po_E_J >= R(0))
+        return R(0);
+    vc_fw_real v2T = o->v_m_per_s * o->v_m_per_s * p->update_period_s;
+    vc_fw_real alpha = p->po_damping_max_N_s_per_m;
+    if (-s->po_E_J < alpha * v2T)
+        alpha = -s->po_E_J / v2T;
+    return alpha * o->v_m_per_s;
+}
+
 vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user, vc_fw_out *out)
 {
     const vc_fw_params *p = &s->p;
@@ -213,6 +247,8 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
     o.F_mod_N = fmod(t_s, o.x_m, o.v_m_per_s, o.a_m_per_s2, user);
     o.F_act_N = o.F_mod_N - p->mass_kg * (o.a_m_per_s2 + p->g_m_per_s2);  /* eq. 8 */
     vc_fw_real kf = kf_at(p, o.x_m);
+    if (p->po_damping_max_N_s_per_m > R(0))
+        o.F_act_N += po_force(s, &o);
     o.i_ref_A = clamp(o.F_act_N / kf, -p->current_max_A, p->current_max_A); /* eq. 5 */
     vc_fw_real i0 = s->have_prev ? s->i_prev : o.i_ref_A;
     /* back-EMF of eq. 4 along the force: x grows with the press and F_act opposes it
@@ -237,6 +273,14 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
         s->i_prev = p->zoh_E * i0 + (R(1) - p->zoh_E) * (v_app - emf) / p->r_ohm;
     }
     s->have_prev = 1;
+    if (p->po_damping_max_N_s_per_m > R(0)) {
+        /* the force the model coil reaches at the update's end (i_ref, or where the
+         * saturated voltage takes it) */
+        s->po_F = s->i_prev * kf;
+        if (!s->po_have)
+            s->po_F0 = s->po_F; /* the first command is held from the start (i0 above) */
+        s->po_have = 1;
+    }
     s->last = o;
     if (out)
         *out = o;

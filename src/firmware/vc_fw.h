@@ -74,6 +74,10 @@ typedef struct {
     int kfx_n;
     vc_fw_real kfx_y0_m, kfx_dy_m;
     vc_fw_real kfx_N_per_A[VC_FW_MAX_KFX];
+    /* time-domain passivity observer and controller on the rendered port (Hannaford &
+     * Ryu, IEEE Trans. Robot. Autom. 18 (2002) 1): the largest damping the controller
+     * adds, N s/m at the coil; 0: off (the loop as without it, bit for bit) */
+    vc_fw_real po_damping_max_N_s_per_m;
 } vc_fw_params;
 
 /* What one update computed (for logs and tests). */
@@ -96,6 +100,10 @@ typedef struct {
     vc_fw_real i_prev;           /* model current: the previous i_ref */
     int have_prev;
     vc_fw_out last;
+    vc_fw_real po_E_J;           /* passivity observer: the work the key did on the device */
+    vc_fw_real po_x, po_F, po_F0; /* the previous update's position and rendered force, and
+                                    the force of the update before */
+    int po_have;
 } vc_fw;
 
 /* F_mod from the key kinematics (filtered); user last. */
@@ -204,8 +212,10 @@ typedef struct {
     vc_fw_real rc, rd, rt, itrip, ieps, phi0; /* r_cap/Lf, d_arm/Lf, h_rt/Ls, 1/trip,
                                                  1/omega_eps, -blow/Ls */
     int jack_out, releasing, toe_on, bc_armed, bc_caught, in_string;
-    vc_fw_real bc_X;
+    vc_fw_real bc_X, bc_hold_c;  /* dip where the tail was caught; the hold's damping */
     vc_fw_real c_a15[6], c_pk[6], c_a15k[6]; /* per contact: 1.5 alpha, p K, 1.5 alpha K */
+    int c_n[6];                  /* per contact: the integer power of d^(p-1), p2 / 2 - 1 */
+    vc_fw_real g_w, g_h, g_d, g_dlift; /* w_md g, h_m g h_rcom, d_m g, 0.05 d_m g */
     vc_fw_real wh_prev;          /* hammer rate at the previous step (the catch) */
     vc_fw_real pz_c0;            /* PZM: the felt loop's compression at rest */
     int pz_front, pz_lip_on;     /* PZM: beak past the lip's corner (on the pawl's face);

@@ -6,8 +6,8 @@
 typedef vc_fw_real R;
 
 #define U_RELEASE ((R)0.85) /* trip fraction where the jack top leaves the roller */
-#define BC_HOLD_K ((R)2e4)  /* N/m: the caught tail's friction hold (as action.c) */
-#define BC_HOLD_C ((R)5.0)  /* N s/m: its damping */
+#define BC_HOLD_K ((R)2e4)  /* N/m: the caught tail's friction hold (as action.c; its
+                              damping critical, s->bc_hold_c, as action.c's) */
 
 /* ---- small maths without libm ---- */
 
@@ -158,11 +158,11 @@ static inline R hc_d_el(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd, R 
     *k = *cd = *el = 0;
     if (d <= 0)
         return 0;
-    int p2 = s->p.cp2[c];
-    R pw1 = 1; /* d^(p-1) */
-    for (int i = 1; i < p2 / 2; i++)
+    int n = s->c_n[c]; /* d^(p-1) = d^n (sqrt d if p2 is odd); 1 d = d exactly */
+    R pw1 = n > 0 ? d : 1;
+    for (int i = 1; i < n; i++)
         pw1 *= d;
-    if (p2 & 1)
+    if (s->p.cp2[c] & 1)
         pw1 *= fw_sqrt(d);
     R pw = pw1 * d, damp = 1 + s->c_a15[c] * dd;
     *el = s->p.cK[c] * pw; /* the elastic part K d^p, unclipped */
@@ -180,14 +180,22 @@ static R hc_d(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd)
     return hc_d_el(s, c, d, dd, k, cd, &el);
 }
 
-/* hc_d's constants (1.5 alpha, p K = (p2 / 2) K, 1.5 alpha K) per contact. */
+/* hc_d's constants (1.5 alpha, p K = (p2 / 2) K, 1.5 alpha K) per contact, and the
+ * weights' torques. */
 static void hc_constants(vc_fw_action *s)
 {
     for (int c = 0; c < 6; c++) {
         s->c_a15[c] = (R)1.5 * s->p.calpha[c];
         s->c_pk[c] = (R)0.5 * (R)s->p.cp2[c] * s->p.cK[c];
         s->c_a15k[c] = (R)1.5 * s->p.calpha[c] * s->p.cK[c];
+        s->c_n[c] = s->p.cp2[c] / 2 - 1;
     }
+    /* the weights in the torques, formed as their expressions formed them (to the bit) */
+    const vc_fw_action_params *p = &s->p;
+    s->g_w = p->w_md * p->g;
+    s->g_h = p->h_m * p->g * p->h_rcom;
+    s->g_d = p->d_m * p->g;
+    s->g_dlift = (R)0.05 * p->d_m * p->g;
 }
 
 static R hc_elastic(const vc_fw_action_params *p, int c, R d)
@@ -216,7 +224,7 @@ static R smoothstep(R u)
 
 typedef struct {
     R Fc, Fj, Fesc, Fr, Fscrew, Fs, Fb, Fd, Fdr, Frail, Tfw, Tfh;
-    R dj, ds, db, u, D, front;
+    R dj, ds, db, u, D;
     R Jq[2][2], Jv[2][2]; /* dQ/dtheta, dQ/domega (wippen, hammer) */
     R jd_q, jd_v;         /* dQ_d/dz, dQ_d/dv of the damper */
     R kc, cc, kb, cb, kd, cd; /* dF/dd, dF/dd' of capstan, backcheck, damper lift */
@@ -236,6 +244,26 @@ static inline void jac_add(forces *f, R n0, R n1, R g0, R g1, R k, R c)
     f->Jv[1][1] += n1 * c * g1;
 }
 
+/* jac_add for a contact on the wippen alone (n = (n0, 0), g = (g0, 0)) and on the hammer
+ * alone (n = (0, n1), g = (0, g1)): the other three entries would only add +-0, so the
+ * sums are the same to the bit at a third of the cost (the stepper's worst update on the
+ * M4F, docs/firmware.md). */
+static inline void jac_add_w(forces *f, R n0, R g0, R k, R c)
+{
+    if (k == 0 && c == 0)
+        return;
+    f->Jq[0][0] += n0 * k * g0;
+    f->Jv[0][0] += n0 * c * g0;
+}
+
+static inline void jac_add_h(forces *f, R n1, R g1, R k, R c)
+{
+    if (k == 0 && c == 0)
+        return;
+    f->Jq[1][1] += n1 * k * g1;
+    f->Jv[1][1] += n1 * c * g1;
+}
+
 /* Capstan, jack with the escapement, repetition lever and drop screw. */
 static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forces *f)
 {
@@ -246,14 +274,17 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     R dc = s->rc * X - p->w_rc * thw;
     R dcd = s->rc * V - p->w_rc * ww;
     f->Fc = hc_d(s, VC_FW_C_CAP, dc, dcd, &f->kc, &f->cc);
-    jac_add(f, p->w_rc, 0, -p->w_rc, 0, f->kc, f->cc);
+    jac_add_w(f, p->w_rc, -p->w_rc, f->kc, f->cc);
 
     R yj = rj * thw, yr = rr * thh;
     f->dj = yj - yr;
     R djd = rj * ww - rr * wh;
     f->u = (yj - s->y_lo + p->trip) * s->itrip;
     R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) / (1 - U_RELEASE));
-    f->Fj = e * hc_d(s, VC_FW_C_JACK, f->dj, djd, &k, &c);
+    /* the jack out (e = 0): no law to evaluate, and 0 times it was +0 (the law >= 0) */
+    f->Fj = k = c = 0;
+    if (e != 0)
+        f->Fj = e * hc_d(s, VC_FW_C_JACK, f->dj, djd, &k, &c);
     R b = smoothstep(4 * f->u);
     R esc = (f->u > 0 && f->u < 1 && !s->jack_out) ? p->esc_friction * b : 0;
     f->Fesc = esc * f->Fj;
@@ -297,8 +328,8 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     if (f->Fscrew > 0) {
         /* the lever on the drop screw: the wippen carries sc (on its own rise), the
          * hammer the felt on the roller */
-        jac_add(f, 0, rr, 0, -rr, kr, cr);
-        jac_add(f, -rj, 0, rj, 0, ks, 0);
+        jac_add_h(f, rr, -rr, kr, cr);
+        jac_add_w(f, -rj, rj, ks, 0);
     } else {
         jac_add(f, -rj, rr, g0r, -rr, kr, cr);
     }
@@ -312,11 +343,11 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     R Ls = p->h_Ls;
     f->ds = Ls * (thh - s->th_hs);
     f->Fs = hc_d(s, VC_FW_C_STRING, f->ds, Ls * wh, &k, &c);
-    jac_add(f, 0, -Ls, 0, Ls, k, c);
+    jac_add_h(f, -Ls, Ls, k, c);
     f->D = p->h_blow - Ls * (thh - s->th_h0);
     R drail = f->D - p->h_blow - p->rail_gap;
     f->Frail = hc_d(s, VC_FW_C_RAIL, drail, -Ls * wh, &k, &c);
-    jac_add(f, 0, Ls, 0, -Ls, k, c);
+    jac_add_h(f, Ls, -Ls, k, c);
 
     R Dc = p->bc_check + p->bc_gain * (p->dip - X);
     R rt = s->rt;
@@ -327,9 +358,9 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     if (s->bc_armed)
         f->Fb = hc_d(s, VC_FW_C_BC, f->db, dbd, &k, &c);
     if (s->bc_caught && f->db < 0) {
-        R ten = -BC_HOLD_K * f->db - BC_HOLD_C * dbd;
+        R ten = -BC_HOLD_K * f->db - s->bc_hold_c * dbd;
         k = BC_HOLD_K;
-        c = BC_HOLD_C;
+        c = s->bc_hold_c;
         if (ten < 0)
             ten = k = c = 0;
         if (ten > p->bc_hold) {
@@ -338,7 +369,7 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
         }
         f->Fb = -ten;
     }
-    jac_add(f, 0, p->h_rt, 0, -p->h_rt, k, c);
+    jac_add_h(f, p->h_rt, -p->h_rt, k, c);
     f->kb = k;
     f->cb = c;
 }
@@ -371,8 +402,13 @@ static void eval_forces(const vc_fw_action *s, const R y[6], R X, R V, int no_ke
     f->Tfh = -p->h_Tf * th;
     f->Jv[0][0] -= p->w_Tf * (1 - tw * tw) * iw;
     f->Jv[1][1] -= p->h_Tf * (1 - th * th) * iw;
+}
 
-    f->front = f->Fc * s->rc + f->Fb * p->bc_gain * s->rt + f->Fd * rd;
+/* The action's force at the key front by virtual work (action.c); the steps take it from
+ * front_after instead. */
+static R front_force(const vc_fw_action *s, const forces *f)
+{
+    return f->Fc * s->rc + f->Fb * s->p.bc_gain * s->rt + f->Fd * s->rd;
 }
 
 /* Torques on wippen and hammer, force on the damper (the right-hand sides of the
@@ -382,11 +418,10 @@ static void torques(const vc_fw_action *s, const R y[6], const forces *f, R Q[3]
     const vc_fw_action_params *p = &s->p;
     R c, sn;
     fw_cossin(s->phi0 + (y[2] - s->th_h0), &c, &sn);
-    Q[0] = f->Fc * p->w_rc - (f->Fj + f->Fesc + f->Fr + f->Fscrew) * p->w_rj - p->w_md * p->g +
-           f->Tfw;
+    Q[0] = f->Fc * p->w_rc - (f->Fj + f->Fesc + f->Fr + f->Fscrew) * p->w_rj - s->g_w + f->Tfw;
     Q[1] = (f->Fj + f->Fr) * p->h_rr - f->Fs * p->h_Ls + (f->Fb * p->h_rt + f->Frail * p->h_Ls) -
-           p->h_m * p->g * p->h_rcom * c + f->Tfh;
-    Q[2] = f->Fd + f->Fdr - p->d_m * p->g;
+           s->g_h * c + f->Tfh;
+    Q[2] = f->Fd + f->Fdr - s->g_d;
 }
 
 static void accelerations(const vc_fw_action *s, const R y[6], const forces *f, R acc[3])
@@ -699,6 +734,8 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
     s->th_h0 = bisect_hammer(s, s->th_w0);
     R Ls = p->h_Ls;
     s->th_hs = s->th_h0 + p->h_blow / Ls;
+    /* the hold critically damped on the hammer's inertia at the tail (action.c) */
+    s->bc_hold_c = 2 * fw_sqrt(BC_HOLD_K * p->h_I) / p->h_rt;
     R w_roller = p->h_m * p->g * p->h_rcom / p->h_rr;
     R comp = felt_compression(p, VC_FW_C_JACK, w_roller);
     s->y_lo = p->h_rr * (s->th_h0 + (p->h_blow - p->letoff) / Ls) + comp +
@@ -715,7 +752,7 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
     s->X = s->V = 0;
     forces f;
     eval_forces(s, s->y, 0, 0, 0, &f);
-    s->F_front = f.front; /* the action's static weight on the key at rest */
+    s->F_front = front_force(s, &f); /* the action's static weight on the key at rest */
     s->substeps = 0;
     events_clear(s);
     return 0;
@@ -769,9 +806,10 @@ static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
      * action.c, whose steps resolve the bounce) or, with steps longer than the bounce,
      * its rate changing sign in contact (it stopped within the last step) */
     R wh = s->y[3];
-    int stopped = fw_abs(rt * p->h_Ls * wh) < (R)1e-3 || (wh > 0) != (s->wh_prev > 0);
+    int flipped = (wh > 0) != (s->wh_prev > 0);
     s->wh_prev = wh;
-    if (s->bc_armed && !s->bc_caught && f->db > 0 && stopped) {
+    if (s->bc_armed && !s->bc_caught && f->db > 0 &&
+        (flipped || fw_abs(rt * p->h_Ls * wh) < (R)1e-3)) {
         s->bc_caught = 1;
         s->bc_X = X;
         changed = 1;
@@ -793,7 +831,7 @@ static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
     } else if (s->in_string && f->ds <= 0) {
         s->in_string = 0;
     }
-    if (ev->t_damper < 0 && f->Fd > (R)0.05 * p->d_m * p->g)
+    if (ev->t_damper < 0 && f->Fd > s->g_dlift)
         ev->t_damper = t;
     return changed;
 }

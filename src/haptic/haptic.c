@@ -57,6 +57,7 @@ void vc_haptic_opts_default(vc_haptic_opts *o)
     o->delay_s = -1.0;
     o->lead_s = -1.0; /* auto: the loop's mean delay, delay + half an update */
     o->felt_scale = 1.0;
+    o->po_damping_N_s_per_m = -1.0; /* auto: (m_key + m_coil) / (2 T) at the coil */
     o->wall_at_m = 0.005;
     vc_ctl_opts_default(&o->co);
     /* the simulated bridge is averaged without dead time: no compensation */
@@ -162,6 +163,16 @@ static vc_status drive_motion(const vc_haptic_opts *o, const vc_action_params *a
                             o->force_N, o->finger_k_N_per_m, o->finger_c_N_s_per_m,
                             o->finger_mass_kg, o->finger_hold_s);
     return VC_OK;
+}
+
+/* The passivity controller's cap (vc_fw_params): the controller's damper b acts on the
+ * key and the coil (mass m at the coil) one update late, v_k+1 = v_k - (b T / m) v_k-1,
+ * whose roots z^2 - z + b T / m = 0 leave the unit circle at b = m / T; the default takes
+ * half of it, a gain margin of 2 (|z| = 0.71 per update; docs/haptic.md, section 3). */
+static double po_cap(const vc_haptic_opts *o, double m_kg, const vc_fw_params *fw)
+{
+    return o->po_damping_N_s_per_m >= 0 ? o->po_damping_N_s_per_m
+                                        : 0.5 * m_kg / fw->update_period_s;
 }
 
 static vc_status setup(const vc_design *d, const vc_haptic_opts *o, hctx *c, vc_error *err)
@@ -432,6 +443,8 @@ static vc_status dev_start(hctx *c, dev *s, vc_error *err)
      * springs seen late (a delayed spring K puts K tau v^2 into the key; docs/haptic.md) */
     r->lead_s = o->lead_s >= 0 ? o->lead_s : c->pl.delay_s + 0.5 * r->fw.update_period_s;
     s->act->lead_s = (vc_fw_real)r->lead_s;
+    r->fw.po_damping_max_N_s_per_m =
+        po_cap(o, c->m_key * c->Lf * c->Lf / (c->ra * c->ra) + c->m_c, &r->fw);
     if (o->trace) {
         /* the record for make target (docs/firmware.md): the lead, then every sample and
          * update as the target's replay reads them; written whole or not at all */
