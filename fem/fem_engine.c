@@ -396,7 +396,9 @@ vc_status vc_fem_mesh_moved(vc_fem *f, vc_error *err)
     }
     if (st != VC_OK)
         return st;
-    vc_mesh_locator_free(&f->loc);
+    vc_error ignored; /* a locator that cannot follow (another triangle count) is rebuilt */
+    if (f->loc && vc_mesh_locator_update(f->loc, f->mesh, &ignored) != VC_OK)
+        vc_mesh_locator_free(&f->loc);
     if (f->sp && build_scatter(f) != 0) {
         drop_pattern(f);
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,

@@ -66,6 +66,8 @@ struct vc_fem {
     double *work;               /* 6 * n_nodes scratch (Newton, CG) */
     /* point queries (fem_probe.c): mesh's locator, built on the first query */
     vc_mesh_locator *loc;
+    int loc_hint, loc_line_hint; /* the last query's element, the last line's first:
+                                  * a moved locator walks from them */
     /* node pairs the pattern holds beyond the triangles' (vc_fem_set_extra_pairs) */
     int n_extra;
     int *extra;                 /* 2 * n_extra, i <= j */

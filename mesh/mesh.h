@@ -368,6 +368,17 @@ vc_status vc_mesh_locator_new(const vc_mesh *m, vc_mesh_locator **out, vc_error 
  * (points within 1e-12 in barycentric terms of a triangle count as inside;
  * bary may be NULL). */
 int vc_mesh_locate(const vc_mesh_locator *loc, double x, double y, double bary[3]);
+/* The mesh's nodes moved (its triangle count kept; a sliding band may re-connect):
+ * the corners are recopied and the grid kept; a query then walks from its stale
+ * cell to the same triangle and coordinates, bit for bit, a rebuilt locator would
+ * give, or returns -2 when the walk cannot tell (it left the mesh or ran past its
+ * cap): rebuild then. */
+vc_status vc_mesh_locator_update(vc_mesh_locator *loc, const vc_mesh *m, vc_error *err);
+/* vc_mesh_locate, the same answer, with the walk of a moved locator started from
+ * triangle hint (e.g. the last query's answer: successive queries nearby walk a step
+ * or none); a locator not moved, or hint < 0, uses its grid. */
+int vc_mesh_locate_near(const vc_mesh_locator *loc, int hint, double x, double y,
+                        double bary[3]);
 void vc_mesh_locator_free(vc_mesh_locator **loc);
 
 #endif

@@ -128,6 +128,91 @@ static void slide_mesh(vc_symmetry sym)
     vc_mesh_free(&base);
 }
 
+/* The next of a fixed-seed sequence in [0, 1) (no global state). */
+static double rnd01(uint64_t *s)
+{
+    *s = *s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*s >> 11) / 9007199254740992.0;
+}
+
+/* A locator built at rest and updated after each move of the sliding mesh (the band
+ * re-connected, the column moved) gives the same triangle and the same barycentric
+ * bits as one rebuilt on the moved mesh: at 4000 random points over the domain and at
+ * every node and edge midpoint (the ties a walk could break otherwise), walking from
+ * the stale grid and from the last answer. Inside the domain the walk never gives up
+ * (-2: rebuild); outside it says -1 or gives up, never a triangle. */
+static void test_slide_locator(void **state)
+{
+    (void)state;
+    vc_fem_actuator_in in;
+    char iron[600];
+    design_in_sym(&in, iron, sizeof iron, VC_SYM_HALF);
+    const vc_mesh_geom *g = &in.geom;
+    double yc1 = 0.5 * g->coil_window + g->coil_height;
+    vc_mesh_slide_opts so = {vc_mesh_cut_x(g), yc1, yc1 + 3 * STROKE, 1, 0, 0.0, 0.0, 0.0};
+    vc_mesh_geom gc = *g;
+    gc.cut_half_height_m = so.y_cut_m;
+    gc.gap_half_height_m = yc1 + STROKE;
+    vc_mesh *base = NULL;
+    vc_mesh_slide *sl = NULL;
+    vc_mesh_locator *moved = NULL, *fresh = NULL;
+    vc_error err;
+    assert_int_equal(vc_mesh_build(&gc, &in.mesh, &base, &err), VC_OK);
+    assert_int_equal(vc_mesh_slide_new(base, &so, &sl, &err), VC_OK);
+    const vc_mesh *m = vc_mesh_slide_mesh(sl);
+    assert_int_equal(vc_mesh_slide_move(sl, 0.0, &err), VC_OK);
+    assert_int_equal(vc_mesh_locator_new(m, &moved, &err), VC_OK);
+    double xa = HUGE_VAL, xb = -HUGE_VAL, ya = HUGE_VAL, yb = -HUGE_VAL;
+    for (int i = 0; i < m->n_nodes; i++) {
+        xa = fmin(xa, m->xy[2 * i]), xb = fmax(xb, m->xy[2 * i]);
+        ya = fmin(ya, m->xy[2 * i + 1]), yb = fmax(yb, m->xy[2 * i + 1]);
+    }
+    const double dys[4] = {0.25e-3, 1.7e-3, -STROKE, STROKE};
+    uint64_t seed = 2026;
+    long n_same = 0;
+    for (int k = 0; k < 4; k++) {
+        assert_int_equal(vc_mesh_slide_move(sl, dys[k], &err), VC_OK);
+        assert_int_equal(vc_mesh_locator_update(moved, m, &err), VC_OK);
+        assert_int_equal(vc_mesh_locator_new(m, &fresh, &err), VC_OK);
+        int hint = 0;
+        for (int q = 0; q < 4000 + m->n_tri; q++) {
+            double x, y;
+            if (q < 4000) {
+                x = xa + (xb - xa) * rnd01(&seed);
+                y = ya + (yb - ya) * rnd01(&seed);
+            } else { /* a corner, then an edge midpoint */
+                int t = q - 4000, j = t % 3;
+                const double *a = m->xy + 2 * m->tri[3 * t + j],
+                             *b = m->xy + 2 * m->tri[3 * t + (j + 1) % 3];
+                double w = (t % 2) ? 0.5 : 0.0;
+                x = a[0] + w * (b[0] - a[0]);
+                y = a[1] + w * (b[1] - a[1]);
+            }
+            double b0[3], b1[3], b2[3];
+            int t0 = vc_mesh_locate(fresh, x, y, b0);
+            int t1 = vc_mesh_locate(moved, x, y, b1);
+            int t2 = vc_mesh_locate_near(moved, hint, x, y, b2);
+            /* outside the mesh (-1, the domain is not convex) a walk may give up */
+            if (t0 >= 0 ? t1 != t0 || t2 != t0 : t1 >= 0 || t2 >= 0)
+                fail_msg("dy %g mm, point (%.9g, %.9g): rebuilt %d, from the grid %d, walked %d",
+                         dys[k] * 1e3, x, y, t0, t1, t2);
+            if (t0 >= 0) {
+                assert_memory_equal(b0, b1, sizeof b0);
+                assert_memory_equal(b0, b2, sizeof b0);
+                hint = t0;
+                n_same++;
+            }
+        }
+        vc_mesh_locator_free(&fresh);
+    }
+    printf("# %ld located points: the updated locator's answers are the rebuilt one's\n",
+           n_same);
+    assert_true(n_same > 4 * (long)m->n_tri);
+    vc_mesh_locator_free(&moved);
+    vc_mesh_slide_free(&sl);
+    vc_mesh_free(&base);
+}
+
 static void test_slide_mesh(void **state)
 {
     (void)state;
@@ -513,6 +598,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_slide_mesh),
+        cmocka_unit_test(test_slide_locator),
         cmocka_unit_test(test_sweep_agrees_smooth),
         cmocka_unit_test(test_sweep_third_difference_scaling),
         cmocka_unit_test(test_sweep_jobs),
