@@ -37,9 +37,10 @@ struct vc_fem_actuator {
     vc_fem_bh *own_bh;   /* read from iron_path */
     double *A_coil;      /* frozen-permeability coil field at I_ref */
     double *A_coil_prev; /* the coil field before A_coil (a stroke's position before) */
-    double coil_x[2];    /* the positions of A_coil and A_coil_prev */
-    int have_coil;       /* how many of the two hold fields on this mesh's nodes (the next
-                            coil field's start) */
+    double *A_coil_prev2;/* and the one before that */
+    double coil_x[3];    /* the positions of A_coil, A_coil_prev and A_coil_prev2 */
+    int have_coil;       /* how many of the three hold fields on this mesh's nodes (the
+                            next coil field's start) */
     double end_in[5], end_L_H; /* the end turns' L for these inputs (N, l, window, height,
                                   thickness; the same at every stroke position) */
     int *in_coil;        /* n_regions flags */
@@ -432,27 +433,39 @@ static double linkage_rtol(const vc_fem_actuator_in *in)
     return 0.1 * sqrt(in->solve.rtol);
 }
 
-/* The coil field's start for the position a->geom.position from the last two (a
- * stroke: the nodes move smoothly with the coil, so the field at a node does too): their
- * linear extrapolation when the new position is a neighbour (within 1.5 of their step),
- * the last one when there is one, else none (0: CG from zero). A_coil holds the start and
- * A_coil_prev the last field on return. */
+/* The coil field's start for the position a->geom.position from the last three (a
+ * stroke: the nodes move smoothly with the coil, so the field at a node does too): the
+ * Lagrange polynomial through them (quadratic with three, linear with two: its error
+ * O(h^3) against O(h^2), fewer CG iterations) when the new position is a neighbour
+ * (within 1.5 of their step), the last one alone after a jump, else none (0: CG from
+ * zero). A_coil holds the start, A_coil_prev and A_coil_prev2 the last two fields on
+ * return. */
 static int coil_start(vc_fem_actuator *a)
 {
     size_t n = (size_t)a->mesh->n_nodes;
-    double x = a->geom.position, x1 = a->coil_x[0], x2 = a->coil_x[1], h = fabs(x1 - x2);
-    if (a->have_coil >= 2 && fabs(x - x1) > 1.5 * h)
+    double x = a->geom.position, x1 = a->coil_x[0], x2 = a->coil_x[1], x3 = a->coil_x[2];
+    if (a->have_coil >= 2 && fabs(x - x1) > 1.5 * fabs(x1 - x2))
         a->have_coil = 1; /* a jump (a chain turning back): the last field alone */
+    if (a->have_coil == 3 && fabs(x1 - x2) > 1.5 * fabs(x2 - x3))
+        a->have_coil = 2;
     if (a->have_coil == 0)
         return 0;
-    double r = a->have_coil >= 2 && h > 0.0 ? (x - x1) / (x1 - x2) : 0.0;
-    double *A1 = a->A_coil, *A2 = a->A_coil_prev;
-    for (size_t i = 0; i < n; i++) { /* A2 <- the start, then swap: A_coil the start */
-        double s = A1[i] + r * (A1[i] - A2[i]);
-        A2[i] = s;
+    double w1 = 1.0, w2 = 0.0, w3 = 0.0; /* Lagrange weights at x */
+    if (a->have_coil == 2) {
+        w2 = (x - x1) / (x2 - x1);
+        w1 = 1.0 - w2;
+    } else if (a->have_coil == 3) {
+        w1 = (x - x2) * (x - x3) / ((x1 - x2) * (x1 - x3));
+        w2 = (x - x1) * (x - x3) / ((x2 - x1) * (x2 - x3));
+        w3 = (x - x1) * (x - x2) / ((x3 - x1) * (x3 - x2));
     }
-    a->A_coil = A2;
+    double *A1 = a->A_coil, *A2 = a->A_coil_prev, *A3 = a->A_coil_prev2;
+    for (size_t i = 0; i < n; i++) /* A3 <- the start, then rotate: A_coil the start */
+        A3[i] = w1 * A1[i] + w2 * A2[i] + w3 * A3[i];
+    a->A_coil = A3;
     a->A_coil_prev = A1;
+    a->A_coil_prev2 = A2;
+    a->coil_x[2] = x2;
     a->coil_x[1] = x1;
     return 1;
 }
@@ -484,7 +497,7 @@ static vc_status coil_field(const run_ctx *c, vc_fem_actuator_out *out, vc_error
         c->a->have_coil = 0;
         return st;
     }
-    c->a->have_coil = c->a->have_coil < 2 ? c->a->have_coil + 1 : 2;
+    c->a->have_coil = c->a->have_coil < 3 ? c->a->have_coil + 1 : 3;
     c->a->coil_x[0] = c->a->geom.position;
     out->L_H = coil_linkage(c) / c->I_ref;
     out->L_energy_H = 2.0 * c->mirror * c->l * vc_fem_energy(f) / (c->I_ref * c->I_ref);
@@ -698,9 +711,10 @@ static vc_status alloc_parts(vc_fem_actuator *a, vc_error *err)
         return st;
     a->A_coil = calloc((size_t)a->mesh->n_nodes, sizeof *a->A_coil);
     a->A_coil_prev = calloc((size_t)a->mesh->n_nodes, sizeof *a->A_coil_prev);
+    a->A_coil_prev2 = calloc((size_t)a->mesh->n_nodes, sizeof *a->A_coil_prev2);
     a->in_coil = calloc((size_t)a->mesh->n_regions, sizeof *a->in_coil);
     a->J_unit = calloc((size_t)a->mesh->n_regions, sizeof *a->J_unit);
-    if (!a->A_coil || !a->A_coil_prev || !a->in_coil || !a->J_unit)
+    if (!a->A_coil || !a->A_coil_prev || !a->A_coil_prev2 || !a->in_coil || !a->J_unit)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     return VC_OK;
 }
@@ -810,6 +824,7 @@ void vc_fem_actuator_free(vc_fem_actuator **ap)
     vc_fem_bh_free(&a->own_bh);
     free(a->A_coil);
     free(a->A_coil_prev);
+    free(a->A_coil_prev2);
     free(a->in_coil);
     free(a->J_unit);
     free(a);
