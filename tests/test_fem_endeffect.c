@@ -227,13 +227,13 @@ static void test_iron_length(void **state)
     vc_design_file *df = NULL;
     vc_error err;
     vc_error_clear(&err);
-    const char *sets[] = {"iron.length=120mm"};
+    const char *sets[] = {REF[0], REF[1], "iron.length=120mm"};
     vc_fem_design_opts fo;
     vc_fem_design_opts_default(&fo);
     vc_fem_actuator_in in;
     vc_fem_actuator_out o;
     char iron[512];
-    if (vc_design_load("data/designs/grand_key.ini", sets, 1, &df, &err) != VC_OK ||
+    if (vc_design_load("data/designs/grand_key.ini", sets, 3, &df, &err) != VC_OK ||
         vc_fem_actuator_in_from_design(&df->d, &fo, &in, iron, sizeof iron, &err) != VC_OK)
         fail_msg("grand_key: %s", err.msg);
     assert_int_equal(vc_fem_actuator_solve(&in, &o, NULL, NULL, NULL, &err), VC_ERR_INPUT);
