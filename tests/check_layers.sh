@@ -19,6 +19,7 @@ TABLE='0 core src/core
 2 fit src/fit
 3 fem fem
 4 device src/device
+5 size src/size
 5 transient src/transient
 6 control src/control
 7 app src/app

@@ -130,14 +130,14 @@ static void test_size_design(void **state)
     (void)state;
     vc_design_file *df = load(NULL);
     vc_app_size_opts so = {.profiles = {"soft"}, .n_profiles = 1, .optimizer = 1};
-    vc_app_size_result *r = malloc(sizeof *r);
+    vc_size_result *r = malloc(sizeof *r);
     assert_non_null(r);
     vc_error err;
     assert_int_equal(vc_app_size(df, &so, r, &err), VC_OK);
     assert_true(r->complete && !r->infeasible);
     assert_int_equal(r->n_runs, 1);
     vc_design sized;
-    assert_int_equal(vc_app_size_design(&df->d, r, &sized, &err), VC_OK);
+    assert_int_equal(vc_size_design(&df->d, r, &sized, &err), VC_OK);
     assert_true(sized.coil.height_m == r->best->pt.h_b_m);
     assert_int_equal(sized.coil.turns, r->wire.N);
     vc_app_model_result m;
@@ -147,8 +147,8 @@ static void test_size_design(void **state)
     assert_true(vc_test_reldiff(m.a.Kf_N_per_A, r->wire.Kf_N_per_A) < 1e-9);
     /* an incomplete sizing has no design */
     r->complete = 0;
-    assert_int_equal(vc_app_size_design(&df->d, r, &sized, &err), VC_ERR_CHECK);
-    vc_app_size_free(r);
+    assert_int_equal(vc_size_design(&df->d, r, &sized, &err), VC_ERR_CHECK);
+    vc_size_free(r);
     free(r);
     vc_design_free(&df);
 }

@@ -18,7 +18,7 @@
 #include <unistd.h>
 
 #include "app/app.h"
-#include "app/size_fem.h"
+#include "size/size.h"
 #include "core/consts.h"
 #include "core/design.h"
 #include "optim/optim.h"
@@ -167,7 +167,7 @@ static void test_round_size_app(void **state)
     vc_app_size_opts o;
     memset(&o, 0, sizeof o);
     o.optimizer = 2;
-    vc_app_size_result *r = calloc(1, sizeof *r);
+    vc_size_result *r = calloc(1, sizeof *r);
     vc_error err;
     vc_error_clear(&err);
     if (vc_app_size(df, &o, r, &err) != VC_OK)
@@ -175,7 +175,7 @@ static void test_round_size_app(void **state)
     assert_true(r->round && r->complete && !r->infeasible);
     assert_int_equal(r->n_runs, 3);
     for (int k = 0; k < r->n_runs; k++) {
-        const vc_app_size_run *run = &r->run[k];
+        const vc_size_run *run = &r->run[k];
         for (int q = 0; q < 2; q++) {
             assert_true(run->opt[q].ok && run->opt[q].r.converged);
             assert_true(run->opt[q].r.kkt_residual < 1e-5);
@@ -195,7 +195,7 @@ static void test_round_size_app(void **state)
     snprintf(path, sizeof path, "/tmp/vctest_round_size_%ld.ini", (long)getpid());
     o.write = path;
     o.optimizer = 0; /* NLopt alone: the agreement is checked above */
-    vc_app_size_free(r);
+    vc_size_free(r);
     if (vc_app_size(df, &o, r, &err) != VC_OK)
         fail_msg("size --write: %s", err.msg);
     vc_design_file *w = NULL;
@@ -208,7 +208,7 @@ static void test_round_size_app(void **state)
     vc_design_free(&w);
     remove(path);
     o.write = NULL;
-    vc_app_size_free(r);
+    vc_size_free(r);
     vc_design_free(&df);
     free(r);
 }
@@ -225,7 +225,7 @@ static void test_round_size_voltage(void **state)
     vc_app_size_opts o;
     memset(&o, 0, sizeof o);
     o.optimizer = 2;
-    vc_app_size_result *r = calloc(1, sizeof *r);
+    vc_size_result *r = calloc(1, sizeof *r);
     vc_error err;
     vc_error_clear(&err);
     if (vc_app_size(df, &o, r, &err) != VC_OK)
@@ -234,8 +234,8 @@ static void test_round_size_voltage(void **state)
     vc_fem_round_out out;
     assert_int_equal(vc_fem_round_solve(&df->d, 0, 0, 0, &out, &err), VC_OK);
     assert_true(r->lim.round_L0_H == out.L_incremental_H && r->lim.round_L0_turns == out.turns);
-    const vc_app_size_run *run = &r->run[r->n_runs - 1];
-    const vc_app_size_optimum *op = &run->opt[0];
+    const vc_size_run *run = &r->run[r->n_runs - 1];
+    const vc_size_optimum *op = &run->opt[0];
     double n = op->pt.act.N / out.turns;
     if (vc_test_reldiff(op->pt.act.L_H, out.L_incremental_H * n * n) > 1e-12)
         fail_msg("L %.9g H, L0 (N/N0)^2 %.9g H", op->pt.act.L_H, out.L_incremental_H * n * n);
@@ -251,7 +251,7 @@ static void test_round_size_voltage(void **state)
     if (vc_test_reldiff(run->opt[0].pt.E_total_J, run->opt[1].pt.E_total_J) > 1e-4)
         fail_msg("Ipopt %.8g J, NLopt %.8g J", run->opt[0].pt.E_total_J, run->opt[1].pt.E_total_J);
     double E_v = run->opt[0].pt.E_total_J;
-    vc_app_size_free(r);
+    vc_size_free(r);
     vc_design_free(&df);
     /* without the limit (NLopt alone) the optimum is better: the limit binds */
     df = load(NULL, 0);
@@ -259,7 +259,7 @@ static void test_round_size_voltage(void **state)
     if (vc_app_size(df, &o, r, &err) != VC_OK)
         fail_msg("size: %s", err.msg);
     assert_true(E_v > r->best->pt.E_total_J * 1.01);
-    vc_app_size_free(r);
+    vc_size_free(r);
     free(r);
     vc_design_free(&df);
 }
@@ -277,7 +277,7 @@ static void test_round_size_fem(void **state)
     memset(&o, 0, sizeof o);
     o.field_set = 1;
     o.field = VC_FIELD_FEM;
-    vc_app_size_result *r = calloc(1, sizeof *r);
+    vc_size_result *r = calloc(1, sizeof *r);
     vc_error err;
     vc_error_clear(&err);
     if (vc_app_size(df, &o, r, &err) != VC_OK)
@@ -289,8 +289,8 @@ static void test_round_size_fem(void **state)
     assert_true(f->kkt_residual < fo.kkt_tol && f->fem.max_violation <= 1e-6);
     assert_true(f->fem.pt.E_total_J <= f->E_fem_at_analytic_J);
     assert_true(f->fem_solves > 3);
-    const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
-    const char *names[VC_APP_SIZE_MAX_PROFILES];
+    const vc_profile *prof[VC_SIZE_MAX_PROFILES];
+    const char *names[VC_SIZE_MAX_PROFILES];
     for (int k = 0; k < r->ss.np; k++) {
         prof[k] = r->ss.prof[k];
         names[k] = r->ss.names[k];
@@ -318,7 +318,7 @@ static void test_round_size_fem(void **state)
     double bl = out.Kf_N_per_A / out.turns * f->fem.pt.act.N;
     if (vc_test_reldiff(bl, f->fem.pt.act.Kf_N_per_A) > 1e-9)
         fail_msg("Bl at rest %.9g N/A, the FEM's per turn x N %.9g N/A", f->fem.pt.act.Kf_N_per_A, bl);
-    vc_app_size_free(r);
+    vc_size_free(r);
     free(r);
     vc_design_free(&df);
 }

@@ -1,4 +1,4 @@
-/* test_size_fem.c - sizing with the FEM in the loop (src/app/size_fem.h) on the
+/* test_size_fem.c - sizing with the FEM in the loop (src/size/size.h) on the
  * shipped design's geometry and profiles, with a reduced mesh (size_scale 2:
  * about 2.5k triangles, 30 ms a solve):
  *  - an underhung coil keeps Kf within the stated loss over the stroke (FEM);
@@ -18,7 +18,7 @@
 #include <cmocka.h>
 
 #include "actuator/actuator.h"
-#include "app/size_fem.h"
+#include "size/size.h"
 #include "testutil.h"
 
 typedef struct {

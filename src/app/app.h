@@ -492,99 +492,38 @@ void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
 
 /* ---- size: the presizing of paper 2.5.1 (Table 1), turns and wire of 2.6 ---- */
 
-#include "optim/optim.h"
+/* The sizing itself (the problems, the FEM in the loop, the wire, the written design) is
+ * the library's src/size (size/size.h); this is the command around it: the profiles, the
+ * plots and the text. */
+#include "size/size.h"
 
-enum { VC_APP_SIZE_MAX_PROFILES = 8, VC_APP_SIZE_MAX_RUNS = VC_APP_SIZE_MAX_PROFILES + 1 };
-
-#include "app/size_fem.h"
+enum { VC_APP_SIZE_MAX_PROFILES = VC_SIZE_MAX_PROFILES };
 
 typedef struct {
-    const char *profiles[VC_APP_SIZE_MAX_PROFILES]; /* paths or kinds; none: optim.profiles */
+    const char *profiles[VC_SIZE_MAX_PROFILES]; /* paths or kinds; none: optim.profiles */
     int n_profiles;
     int optimizer;              /* 0 nlopt, 1 ipopt, 2 both */
     const char *plot, *history; /* the E_j map and the convergence plot (NULL: none) */
     int field_set;              /* 1: field below; 0: the design's optim.field */
     vc_field field;             /* fem: the FEM in the loop after the analytic sizing */
-    const char *write;          /* the sized design to write (NULL: none; vc_app_size_write) */
+    const char *write;          /* the sized design to write (NULL: none; vc_size_write) */
     vc_log_fn log;              /* the FEM loop's progress (may be NULL) */
     void *log_user;
 } vc_app_size_opts;
 
-/* The profiles of one sizing. */
-typedef struct {
-    vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
-    char names[VC_APP_SIZE_MAX_PROFILES][128];
-    int np;
-    vc_sizing_profile sp[VC_APP_SIZE_MAX_PROFILES];
-} vc_app_size_session;
+/* The profiles of o (else the design's optim.profiles) and their weights into ss. */
+vc_status vc_app_size_profiles(vc_size_session *ss, const vc_design_file *df,
+                               const vc_app_size_opts *o, vc_error *err);
+/* The library's options of o. */
+vc_size_opts vc_app_size_lib_opts(const vc_app_size_opts *o);
 
-/* One optimum: the solver's result, the point, and the actuator with the design's wire
- * and whole turns. */
-typedef struct {
-    vc_solve_result r;
-    vc_sizing_point pt;
-    vc_actuator act_n;
-    int ok; /* this solver ran */
-} vc_app_size_optimum;
-
-/* One problem: a profile alone, or all of them together (combined). */
-typedef struct {
-    vc_sizing *s;
-    int combined;
-    const char *name;           /* the profile's name, or "all" */
-    vc_app_size_optimum opt[2]; /* [0] Ipopt, [1] NLopt */
-} vc_app_size_run;
-
-typedef struct {
-    vc_app_size_session ss;
-    vc_actuator_params p;
-    vc_sizing_limits lim;
-    double width_m;
-    int n_runs;                 /* problems solved */
-    vc_app_size_run run[VC_APP_SIZE_MAX_RUNS];
-    int infeasible;             /* the limits cannot all be met: why */
-    char why[1024];
-    int complete;               /* every problem solved and the wire chosen */
-    const vc_app_size_optimum *best; /* the final problem's optimum (Ipopt's if it ran) */
-    double V_max_V, I_max_A;    /* the drive limits the wire choice keeps */
-    int have_wire;
-    vc_wire_choice wire;        /* turns and wire at the optimum */
-    char wire_warning[800];     /* no wire keeps the limits: the closest ("" if fine) */
-    int have_design_coil;       /* coil.turns set: the design's own coil checked */
-    vc_wire_choice design_coil;
-    double coil_h_m, coil_l_m, coil_wire_d_m;
-    int coil_turns;
-    vc_field field;             /* the sizing's Kf */
-    vc_size_fem_result *fem;    /* field fem: the FEM optimum (malloc'd; NULL otherwise) */
-    int fem_failed;             /* the FEM loop ended infeasible or unconverged: fem->status */
-    int round;                  /* actuator.kind = round: the round sizing (height, depth) */
-    char written[1100];         /* the sized design written ("" none) */
-    vc_design sized;            /* complete: the design it sized (vc_app_size_sized) */
-    int have_sized;
-} vc_app_size_result;
-
-/* VC_OK also when infeasible (r->infeasible); a failure leaves the problems solved
- * so far in r for the text. */
-vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_app_size_result *r,
+/* The profiles, vc_size, then the plots and --write. VC_OK also when infeasible
+ * (r->infeasible); a failure leaves the problems solved so far in r for the text. */
+vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_size_result *r,
                       vc_error *err);
-/* The design it sized: d with coil.height and coil.thickness at the final optimum and
- * coil.turns and coil.wire_diameter of the wire choice (r complete, else VC_ERR_CHECK). */
-vc_status vc_app_size_design(const vc_design *d, const vc_app_size_result *r, vc_design *out,
-                             vc_error *err);
-/* The design a sizing produced with every sized value explicit: the FEM optimum's
- * (vc_size_fem_apply) when field fem ran, else the analytic one's h_b, l_b, wire,
- * turns, magnet thickness, magnet height, window and iron height. */
-vc_status vc_app_size_sized(const vc_design *d, const vc_app_size_result *r, vc_design *out,
-                            vc_error *err);
-/* Write `path`: df's file with each sized key (and each --set override) edited in
- * place by vc_design_edit_ini, a comment on every changed line naming its origin and
- * the old value; atomic, and never df's own file (VC_ERR_INPUT). */
-vc_status vc_app_size_write(const vc_design_file *df, vc_app_size_result *r, const char *path,
-                            vc_error *err);
 /* warn: where the wire warning goes (the CLI's stderr). */
-void vc_app_size_render_text(FILE *fp, FILE *warn, const vc_app_size_result *r);
-cJSON *vc_app_size_render_json(const char *design, const vc_app_size_result *r);
-void vc_app_size_free(vc_app_size_result *r);
+void vc_app_size_render_text(FILE *fp, FILE *warn, const vc_size_result *r);
+cJSON *vc_app_size_render_json(const char *design, const vc_size_result *r);
 
 /* The epsilon-constraint front of E_j against coil mass (Ipopt) after a sizing r. */
 typedef struct {
@@ -598,7 +537,7 @@ typedef struct {
     vc_app_pareto_point *pt;
 } vc_app_pareto_result;
 
-vc_status vc_app_size_pareto(const vc_design *d, const vc_app_size_result *r, int n, const char *csv,
+vc_status vc_app_size_pareto(const vc_design *d, const vc_size_result *r, int n, const char *csv,
                              const char *plot, vc_app_pareto_result *pr, vc_error *err);
 void vc_app_pareto_render_text(FILE *fp, const vc_app_pareto_result *pr);
 cJSON *vc_app_pareto_render_json(const vc_app_pareto_result *pr);
@@ -851,8 +790,8 @@ typedef struct {
     int have_model;      /* the analytic model stage ran (model; the profiles' E_j check) */
     vc_app_model_result model;
     int n_profiles;
-    vc_app_run_profile prof[VC_APP_SIZE_MAX_PROFILES];
-    vc_app_size_result *size;
+    vc_app_run_profile prof[VC_SIZE_MAX_PROFILES];
+    vc_size_result *size;
     vc_app_fem_result fem;
     vc_app_stroke_result *stroke;
     struct vc_app_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */

@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "app/app.h"
-#include "app/size_fem.h"
+#include "size/size.h"
 #include "core/consts.h"
 #include "core/csv.h"
 #include "app/plot.h"

@@ -84,17 +84,17 @@ static void profiles_section(FILE *fp, const vc_app_run_opts *o, const vc_app_ru
     }
 }
 
-static void size_section(FILE *fp, const vc_app_size_result *s)
+static void size_section(FILE *fp, const vc_size_result *s)
 {
     fprintf(fp, "<h2>Presizing (paper 2.5.1, Table 1)</h2>\n<table>\n<tr><th>profile</th><th>solver</th>"
                 "<th>h_b mm</th><th>l_b mm</th><th>E_j J</th><th>P_j W</th><th>mass g</th>"
                 "<th>evaluations</th></tr>\n");
     for (int i = 0; i < s->n_runs; i++) {
-        const vc_app_size_run *run = &s->run[i];
+        const vc_size_run *run = &s->run[i];
         if (run->combined)
             continue;
         for (int k = 0; k < 2; k++) {
-            const vc_app_size_optimum *q = &run->opt[k == 0 ? 0 : 1];
+            const vc_size_optimum *q = &run->opt[k == 0 ? 0 : 1];
             if (!q->ok)
                 continue;
             fputs("<tr><td>", fp);
@@ -135,7 +135,7 @@ static void cmp_row(FILE *fp, const char *name, const char *fmt, double a, doubl
 
 static void sized_section(FILE *fp, const vc_app_run_result *r)
 {
-    const vc_app_size_result *s = r->size;
+    const vc_size_result *s = r->size;
     if (!s || !s->fem || !r->sized)
         return;
     const vc_size_fem_result *f = s->fem;
@@ -425,8 +425,8 @@ static void verdict_sized(FILE *fp, const vc_app_run_result *r)
  * falls to 82 % of its maximum, paper Fig. 16). The details follow. */
 static void verdict_section(FILE *fp, const vc_app_run_result *r)
 {
-    const char *names[VC_APP_SIZE_MAX_PROFILES];
-    const vc_tran_result *t[VC_APP_SIZE_MAX_PROFILES];
+    const char *names[VC_SIZE_MAX_PROFILES];
+    const vc_tran_result *t[VC_SIZE_MAX_PROFILES];
     int n = 0;
     for (int k = 0; k < r->n_profiles; k++)
         if (r->prof[k].have_tran) {

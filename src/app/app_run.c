@@ -125,8 +125,8 @@ static vc_status st_profiles(const vc_design_file *df, const vc_app_run_opts *o,
 {
     char list[VC_DESIGN_STR];
     snprintf(list, sizeof list, "%s", df->d.optim.profiles);
-    char resolved[VC_APP_SIZE_MAX_PROFILES][VC_PATH_MAX]; /* CSV entries against the design's folder */
-    int n_res = vc_design_profiles(df, resolved, VC_APP_SIZE_MAX_PROFILES, err);
+    char resolved[VC_SIZE_MAX_PROFILES][VC_PATH_MAX]; /* CSV entries against the design's folder */
+    int n_res = vc_design_profiles(df, resolved, VC_SIZE_MAX_PROFILES, err);
     if (n_res < 0) {
         r->failed_stage = 0;
         return err->status;
@@ -134,7 +134,7 @@ static vc_status st_profiles(const vc_design_file *df, const vc_app_run_opts *o,
     for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
         while (*tok == ' ')
             tok++;
-        if (r->n_profiles == VC_APP_SIZE_MAX_PROFILES) {
+        if (r->n_profiles == VC_SIZE_MAX_PROFILES) {
             r->failed_stage = 0; /* a design error, not a stage's */
             return vc_error_set(err, VC_ERR_INPUT, o->design, 0, "optim.profiles: too many or too long names");
         }
@@ -731,7 +731,7 @@ void vc_app_run_free(vc_app_run_result *r)
         vc_app_transient_free(&r->prof[k].tran);
     }
     if (r->size)
-        vc_app_size_free(r->size);
+        vc_size_free(r->size);
     free(r->size);
     free(r->stroke);
     if (r->haptic)

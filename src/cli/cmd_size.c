@@ -26,7 +26,7 @@ static const char USAGE[] =
     "--write F     the input design with the sized geometry, magnets, iron, wire and turns,\n"
     "              each changed line commented with its origin and old value (never the input)\n";
 
-enum { MAX_PROF = VC_APP_SIZE_MAX_PROFILES };
+enum { MAX_PROF = VC_SIZE_MAX_PROFILES };
 
 typedef struct {
     const char *profiles[MAX_PROF];
@@ -113,7 +113,7 @@ static int do_sweep(vc_design_file *df, const vc_cli_common *c, const size_opts 
 
 /* Epsilon-constraint Pareto front of E_j against coil mass, after the sizing r. */
 static int do_pareto(const vc_design *d, const vc_cli_common *c, const size_opts *o,
-                     const vc_app_size_result *r)
+                     const vc_size_result *r)
 {
     vc_app_pareto_result pr;
     vc_error err;
@@ -128,11 +128,11 @@ static int do_pareto(const vc_design *d, const vc_cli_common *c, const size_opts
 /* A sizing that printed a result may still have failed: a solver that stopped before
  * converging is a numerical failure (exit 3, with its residual), a wire choice that
  * breaks the drive's limits a failed check (exit 4, naming the limit). */
-static int size_verdict(const char *design, const vc_app_size_result *r)
+static int size_verdict(const char *design, const vc_size_result *r)
 {
     for (int i = 0; i < r->n_runs; i++)
         for (int q = 0; q < 2; q++) {
-            const vc_app_size_optimum *p = &r->run[i].opt[q];
+            const vc_size_optimum *p = &r->run[i].opt[q];
             if (p->ok && !p->r.converged) {
                 fprintf(stderr,
                         "vcoil: error: %s: the sizing did not converge (%s: %s; KKT residual "
@@ -158,7 +158,7 @@ static int do_size(vc_design_file *df, const vc_cli_common *c, const size_opts *
     vc_app_size_opts ao = app_opts(o);
     vc_error err;
     vc_error_clear(&err);
-    vc_app_size_result *r = malloc(sizeof *r);
+    vc_size_result *r = malloc(sizeof *r);
     if (!r)
         return vc_cli_fail(&(vc_error){.status = VC_ERR_NOMEM, .msg = "out of memory"});
     vc_status st = vc_app_size(df, &ao, r, &err);
@@ -177,7 +177,7 @@ static int do_size(vc_design_file *df, const vc_cli_common *c, const size_opts *
     }
     if (rc == VC_EXIT_OK && st == VC_OK && !r->infeasible)
         rc = size_verdict(c->pos[0], r);
-    vc_app_size_free(r);
+    vc_size_free(r);
     free(r);
     return rc;
 }

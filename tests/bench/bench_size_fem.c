@@ -1,4 +1,4 @@
-/* bench_size_fem.c - the FEM-in-the-loop sizing (src/app/size_fem.h) on a design,
+/* bench_size_fem.c - the FEM-in-the-loop sizing (src/size/size.h) on a design,
  * default mesh: the analytic and the FEM optimum, E_j with the centre Kf and with
  * Kf(x), the KKT residual, FEM solves and times, the iron and wire choice. The
  * figures of docs/sizing.md come from it. Prints, never asserts.
@@ -6,7 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "app/size_fem.h"
+#include "size/size.h"
 
 enum { MAXP = 8 };
 

@@ -71,8 +71,8 @@ static int verify(double width_mm)
         fails += fabs(d) > 5e-3;
     }
     /* 2. +-2 % of h_b and l_b, each re-solved by the FEM */
-    const vc_profile *prof[VC_APP_SIZE_MAX_PROFILES];
-    const char *names[VC_APP_SIZE_MAX_PROFILES];
+    const vc_profile *prof[VC_SIZE_MAX_PROFILES];
+    const char *names[VC_SIZE_MAX_PROFILES];
     for (int k = 0; k < r->size->ss.np; k++) {
         prof[k] = r->size->ss.prof[k];
         names[k] = r->size->ss.names[k];

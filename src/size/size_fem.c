@@ -7,7 +7,7 @@
  * height and window of the underhung layout), so c = Kf_fem / Kf_eq7 compares
  * the two models on one device; the trust region's box never enters the KKT
  * check (that is done on the problem's own bounds). */
-#include "app/size_fem.h"
+#include "size/size.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -122,7 +122,7 @@ static vc_status build_sizing(vc_size_fem *sf, const char *const *names, vc_erro
     vc_sizing_limits lim;
     vc_sizing_limits_from_design(&sf->d, &lim);
     if (sf->round) { /* the app's round sizing as it is (its stroke from the design) */
-        vc_status st = vc_app_round_inductance(&sf->d, &lim, err);
+        vc_status st = vc_size_round_inductance(&sf->d, &lim, err);
         return st == VC_OK ? vc_sizing_new_round(&sf->d, sp, sf->np, &lim, &sf->s, err) : st;
     }
     lim.stroke_m = fmax(fabs(sf->x_min), fabs(sf->x_max));

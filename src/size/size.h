@@ -1,4 +1,7 @@
-/* size_fem.h - presizing with the FEM in the loop (issue 11): E_j minimised over
+/* size.h - the sizing (docs/sizing.md): the presizing of paper 2.5.1 with the turns and
+ * wire of 2.6 (vc_size, below; size.c, size_write.c), and the FEM in the loop (size_fem.c).
+ *
+ * Presizing with the FEM in the loop (issue 11): E_j minimised over
  * (h_b, l_b) with Kf from the FEM instead of eq. 6-7, the iron thickness chosen
  * against a field-loss limit, and the figures that show the optimum holds.
  *
@@ -26,8 +29,8 @@
  *
  * Life cycle: vc_size_fem_new (design, profiles) -> vc_size_fem_run -> result;
  * vc_size_fem_eval re-solves any (h_b, l_b) by the FEM; vc_size_fem_free. */
-#ifndef VC_APP_SIZE_FEM_H
-#define VC_APP_SIZE_FEM_H
+#ifndef VC_SIZE_H
+#define VC_SIZE_H
 
 #include "core/design.h"
 #include "core/error.h"
@@ -133,12 +136,110 @@ void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d);
  * circuit model's iron). *out owned by the caller (vc_fem_bh_free). */
 vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err);
 
-/* Round (app_size.c): lim->round_L0_H and round_L0_turns from one FEM solve at the design
+/* Round (size.c): lim->round_L0_H and round_L0_turns from one FEM solve at the design
  * (its Le and whole turns) when limits.voltage_peak_max is set; else lim is left as it is. */
-vc_status vc_app_round_inductance(const vc_design *d, vc_sizing_limits *lim, vc_error *err);
+vc_status vc_size_round_inductance(const vc_design *d, vc_sizing_limits *lim, vc_error *err);
 
 /* The sizing problem it corrects (constraint names, bounds, the analytic model). */
 vc_sizing *vc_size_fem_sizing(vc_size_fem *sf);
 long vc_size_fem_solves(const vc_size_fem *sf);
+
+/* ---- the presizing of paper 2.5.1 (Table 1), turns and wire of 2.6 (size.c, size_write.c) ---- */
+
+enum { VC_SIZE_MAX_PROFILES = 8, VC_SIZE_MAX_RUNS = VC_SIZE_MAX_PROFILES + 1 };
+
+typedef struct {
+    int optimizer;              /* 0 nlopt, 1 ipopt, 2 both */
+    int field_set;              /* 1: field below; 0: the design's optim.field */
+    vc_field field;             /* fem: the FEM in the loop after the analytic sizing */
+    vc_log_fn log;              /* the FEM loop's progress (may be NULL) */
+    void *log_user;
+} vc_size_opts;
+
+/* The profiles of one sizing. */
+typedef struct {
+    vc_profile *prof[VC_SIZE_MAX_PROFILES];
+    char names[VC_SIZE_MAX_PROFILES][128];
+    int np;
+    vc_sizing_profile sp[VC_SIZE_MAX_PROFILES];
+} vc_size_session;
+
+/* One optimum: the solver's result, the point, and the actuator with the design's wire
+ * and whole turns. */
+typedef struct {
+    vc_solve_result r;
+    vc_sizing_point pt;
+    vc_actuator act_n;
+    int ok; /* this solver ran */
+} vc_size_optimum;
+
+/* One problem: a profile alone, or all of them together (combined). */
+typedef struct {
+    vc_sizing *s;
+    int combined;
+    const char *name;           /* the profile's name, or "all" */
+    vc_size_optimum opt[2]; /* [0] Ipopt, [1] NLopt */
+} vc_size_run;
+
+typedef struct {
+    vc_size_session ss;
+    vc_actuator_params p;
+    vc_sizing_limits lim;
+    double width_m;
+    int n_runs;                 /* problems solved */
+    vc_size_run run[VC_SIZE_MAX_RUNS];
+    int infeasible;             /* the limits cannot all be met: why */
+    char why[1024];
+    int complete;               /* every problem solved and the wire chosen */
+    const vc_size_optimum *best; /* the final problem's optimum (Ipopt's if it ran) */
+    double V_max_V, I_max_A;    /* the drive limits the wire choice keeps */
+    int have_wire;
+    vc_wire_choice wire;        /* turns and wire at the optimum */
+    char wire_warning[800];     /* no wire keeps the limits: the closest ("" if fine) */
+    int have_design_coil;       /* coil.turns set: the design's own coil checked */
+    vc_wire_choice design_coil;
+    double coil_h_m, coil_l_m, coil_wire_d_m;
+    int coil_turns;
+    vc_field field;             /* the sizing's Kf */
+    vc_size_fem_result *fem;    /* field fem: the FEM optimum (malloc'd; NULL otherwise) */
+    int fem_failed;             /* the FEM loop ended infeasible or unconverged: fem->status */
+    int round;                  /* actuator.kind = round: the round sizing (height, depth) */
+    char written[1100];         /* the sized design written ("" none) */
+    vc_design sized;            /* complete: the design it sized (vc_size_sized) */
+    int have_sized;
+} vc_size_result;
+
+/* The sizing of df against r->ss, the profiles the caller loaded into a zeroed r (the
+ * session is r's from then on: vc_size_free frees it). VC_OK also when infeasible
+ * (r->infeasible); a failure leaves the problems solved so far in r for the text. */
+vc_status vc_size(const vc_design_file *df, const vc_size_opts *o, vc_size_result *r, vc_error *err);
+/* The design it sized: d with coil.height and coil.thickness at the final optimum and
+ * coil.turns and coil.wire_diameter of the wire choice (r complete, else VC_ERR_CHECK). */
+vc_status vc_size_design(const vc_design *d, const vc_size_result *r, vc_design *out,
+                         vc_error *err);
+/* The design a sizing produced with every sized value explicit: the FEM optimum's
+ * (vc_size_fem_apply) when field fem ran, else the analytic one's h_b, l_b, wire,
+ * turns, magnet thickness, magnet height, window and iron height. */
+vc_status vc_size_sized(const vc_design *d, const vc_size_result *r, vc_design *out,
+                        vc_error *err);
+/* Write `path`: df's file with each sized key (and each --set override) edited in
+ * place by vc_design_edit_ini, a comment on every changed line naming its origin and
+ * the old value; atomic, and never df's own file (VC_ERR_INPUT). */
+vc_status vc_size_write(const vc_design_file *df, vc_size_result *r, const char *path,
+                        vc_error *err);
+void vc_size_free(vc_size_result *r);
+void vc_size_session_free(vc_size_session *ss);
+
+/* The pieces the sweep and the Pareto front reuse. */
+/* One problem with the chosen solvers (0 nlopt, 1 ipopt, 2 both): opt[0] Ipopt, opt[1] NLopt. */
+vc_status vc_size_solve(vc_sizing *s, const vc_design *d, int which, vc_size_optimum opt[2],
+                        vc_error *err);
+void vc_size_optimum_clear(vc_size_optimum opt[2]);
+/* Ipopt's optimum if it ran, else NLopt's. */
+const vc_size_optimum *vc_size_first_ok(const vc_size_optimum opt[2]);
+/* The FEM in the loop on ss's profiles into out (start: the analytic optimum already
+ * solved, round; NULL: solved there). */
+vc_status vc_size_fem_session(const vc_design *d, const vc_size_session *ss, const vc_size_opts *o,
+                              const vc_sizing_point *start, vc_size_fem_result *out, vc_error *err);
 
 #endif
