@@ -45,6 +45,9 @@ typedef struct {
                                  |int v dt| from each profile's first sample (profiles
                                  start at rest; callers with positions pass them) */
     double magnet_mass_max_kg; /* four magnets, 4 D h_m l density (0: none) */
+    double kf_stroke_min;     /* min Kf(x) / max Kf(x) over the profiles' travel at least this
+                                 (0: none); the ratio is the Kf correction's model (below),
+                                 1 without one (eq. 6: the field is uniform) */
     /* round only: the coil's L for the voltage row's L di/dt, scaled with the turns as
      * L = L0 (N / N0)^2 (the flux per ampere-turn held at the design's); 0: no L, and a
      * V_peak_max is refused */
@@ -90,9 +93,17 @@ const vc_actuator_params *vc_sizing_params(const vc_sizing *s);
  * (Alexandrov, Dennis, Lewis, Torczon, Struct. Optim. 15 (1998) 16-23). */
 typedef struct {
     double c0, dc_dh_per_m, dc_dl_per_m, h0_m, l0_m;
+    /* the stroke row's model: min Kf(x) / max Kf(x) over the travel, r0 + dr . (x - x0)
+       (r0 <= 0: none, the ratio is 1) */
+    double r0, dr_dh_per_m, dr_dl_per_m;
 } vc_kf_correction;
 /* Set (copied) or clear (NULL) the correction. */
 void vc_sizing_set_kf_correction(vc_sizing *s, const vc_kf_correction *c);
+/* Kf along each sample of profile k: E_j, the currents and the voltage take
+ * Kf(x(t)) = Kf / sw[i] (sw[i] = Kf_ref / Kf(x(t_i)), e.g. the FEM's centre Kf over its
+ * Kf at the sample's position), so E_j = R / Kf^2 int sw^2 F_act^2 dt (eq. 8 with the
+ * position's Kf) keeps its three integrals and exact gradients for a fixed sw; NULL: 1. */
+vc_status vc_sizing_set_kf_along(vc_sizing *s, int k, const double *sw, vc_error *err);
 /* Restrict the variables (scaled units: mm) to [lo, hi] intersected with the
  * bounds, e.g. a trust region; NULL lo clears it. */
 void vc_sizing_set_box(vc_sizing *s, const double *lo, const double *hi);

@@ -9,15 +9,17 @@ enum { VC_SIZING_MAX_PROFILES = 8 };
 typedef struct {
     char name[64];
     int n;
-    double *buf;              /* owns t, F, G, v, dF, dG */
+    double *buf;              /* owns t, F, G, v, dF, dG, sw */
     double *t, *F, *G, *v, *dF, *dG; /* G = a + g */
-    double IFF, IFG, IGG, T;  /* integrals of F^2, F G, G^2; duration */
+    double *sw;               /* Kf_ref / Kf(x(t)) per sample (1: Kf constant; vc_sizing_set_kf_along) */
+    double IFF, IFG, IGG, T;  /* integrals of sw^2 F^2, sw^2 F G, sw^2 G^2; duration */
     double weight;
 } sz_profile;
 
 typedef enum {
     SZ_WIDTH, SZ_MASS, SZ_JPEAK, SZ_JRMS, SZ_VPEAK, SZ_IPEAK, SZ_EPI, SZ_UNDERHANG, SZ_MAGNET_MASS,
-    SZ_RADIAL, SZ_HEIGHT /* round: the winding in the gap, the coil above the cup's bottom */
+    SZ_RADIAL, SZ_HEIGHT, /* round: the winding in the gap, the coil above the cup's bottom */
+    SZ_KF_STROKE          /* min Kf(x) / max Kf(x) over the travel >= lim.kf_stroke_min */
 } sz_con_kind;
 
 struct vc_sizing {

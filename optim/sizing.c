@@ -41,6 +41,7 @@ void vc_sizing_limits_from_design(const vc_design *d, vc_sizing_limits *lim)
     lim->underhung = d->magnet.overhang_m > 0 || d->magnet.height_m == 0;
     lim->overhang_m = d->magnet.overhang_m;
     lim->magnet_mass_max_kg = d->limits.magnet_mass_max_kg;
+    lim->kf_stroke_min = d->limits.kf_stroke_min;
 }
 
 void vc_sizing_free(vc_sizing **s)
@@ -84,6 +85,19 @@ static void add_con(vc_sizing *s, int kind, int prof, const char *name)
     s->nc++;
 }
 
+/* The three integrals of E_j with Kf along the samples (trapezoidal rule). */
+static void integrals(sz_profile *q)
+{
+    q->IFF = q->IFG = q->IGG = 0;
+    for (int i = 0; i + 1 < q->n; i++) {
+        double h = q->t[i + 1] - q->t[i], a = q->sw[i] * q->sw[i], b = q->sw[i + 1] * q->sw[i + 1];
+        q->IFF += 0.5 * h * (a * q->F[i] * q->F[i] + b * q->F[i + 1] * q->F[i + 1]);
+        q->IFG += 0.5 * h * (a * q->F[i] * q->G[i] + b * q->F[i + 1] * q->G[i + 1]);
+        q->IGG += 0.5 * h * (a * q->G[i] * q->G[i] + b * q->G[i + 1] * q->G[i + 1]);
+    }
+    q->T = q->t[q->n - 1] - q->t[0];
+}
+
 /* Copy profile k, derive F and G = a + g rates over the control window, and
  * reduce it to the three integrals of E_j (trapezoidal rule). */
 static vc_status load_profile(vc_sizing *s, const vc_sizing_profile *sp, int k, vc_error *err)
@@ -96,7 +110,7 @@ static vc_status load_profile(vc_sizing *s, const vc_sizing_profile *sp, int k, 
     snprintf(q->name, sizeof q->name, "%s", sp->name ? sp->name : "profile");
     q->weight = sp->weight;
     q->n = n;
-    q->buf = malloc((size_t)n * 6 * sizeof(double));
+    q->buf = malloc((size_t)n * 7 * sizeof(double));
     if (!q->buf)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     q->t = q->buf;
@@ -105,7 +119,9 @@ static vc_status load_profile(vc_sizing *s, const vc_sizing_profile *sp, int k, 
     q->v = q->buf + 3 * n;
     q->dF = q->buf + 4 * n;
     q->dG = q->buf + 5 * n;
+    q->sw = q->buf + 6 * n;
     for (int i = 0; i < n; i++) {
+        q->sw[i] = 1;
         q->t[i] = sp->t_s[i];
         q->F[i] = sp->F_N[i];
         q->G[i] = (sp->a_m_per_s2 ? sp->a_m_per_s2[i] : 0) + lim->g_m_per_s2;
@@ -120,13 +136,22 @@ static vc_status load_profile(vc_sizing *s, const vc_sizing_profile *sp, int k, 
     }
     derivative(q->t, q->F, n, lim->rate_window_s, q->dF);
     derivative(q->t, q->G, n, lim->rate_window_s, q->dG);
-    for (int i = 0; i + 1 < n; i++) {
-        double h = q->t[i + 1] - q->t[i];
-        q->IFF += 0.5 * h * (q->F[i] * q->F[i] + q->F[i + 1] * q->F[i + 1]);
-        q->IFG += 0.5 * h * (q->F[i] * q->G[i] + q->F[i + 1] * q->G[i + 1]);
-        q->IGG += 0.5 * h * (q->G[i] * q->G[i] + q->G[i + 1] * q->G[i + 1]);
+    integrals(q);
+    return VC_OK;
+}
+
+vc_status vc_sizing_set_kf_along(vc_sizing *s, int k, const double *sw, vc_error *err)
+{
+    if (k < 0 || k >= s->np)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "no profile %d in the sizing", k);
+    sz_profile *q = &s->prof[k];
+    for (int i = 0; i < q->n; i++) {
+        if (sw && !(sw[i] > 0))
+            return vc_error_set(err, VC_ERR_NUMERIC, q->name, 0,
+                                "Kf along the travel is not positive at sample %d", i);
+        q->sw[i] = sw ? sw[i] : 1;
     }
-    q->T = q->t[n - 1] - q->t[0];
+    integrals(q);
     return VC_OK;
 }
 
@@ -192,6 +217,8 @@ static void add_constraints(vc_sizing *s)
         add_con(s, SZ_UNDERHANG, -1, "underhang");
     if (lim->magnet_mass_max_kg > 0)
         add_con(s, SZ_MAGNET_MASS, -1, "magnet_mass");
+    if (lim->kf_stroke_min > 0)
+        add_con(s, SZ_KF_STROKE, -1, "kf_stroke");
     add_profile_cons(s, lim);
 }
 
@@ -391,9 +418,10 @@ static vc_dual energy(const sz_state *st, const sz_profile *q)
     return vc_dual_mul(st->RK2, Q);
 }
 
+/* F_act at sample i times sw[i]: over Kf, the current there with Kf(x(t)). */
 static vc_dual f_act(const sz_state *st, const sz_profile *q, int i)
 {
-    return vc_dual_sub(vc_dual_const(q->F[i]), vc_dual_scale(st->m, q->G[i]));
+    return vc_dual_scale(vc_dual_sub(vc_dual_const(q->F[i]), vc_dual_scale(st->m, q->G[i])), q->sw[i]);
 }
 
 /* Largest |F_act| over the samples, as a dual at the arg max (a generalised gradient). */
@@ -402,7 +430,7 @@ static vc_dual fact_peak(const sz_state *st, const sz_profile *q)
     int best = 0;
     double bv = -1;
     for (int i = 0; i < q->n; i++) {
-        double v = fabs(q->F[i] - st->m.v * q->G[i]);
+        double v = fabs(q->F[i] - st->m.v * q->G[i]) * q->sw[i];
         if (v > bv) {
             bv = v;
             best = i;
@@ -417,11 +445,15 @@ static vc_dual fact_peak(const sz_state *st, const sz_profile *q)
  * (the paper's 3.2 "braking mode", V and i of opposite sign). */
 static vc_dual voltage(const sz_state *st, const sz_profile *q, int i)
 {
+    /* with Kf(x) = Kf / sw: i = sw F_act / Kf, the back-EMF Kf v / sw; L di/dt takes the
+     * force's rate at the sample's Kf (the rate of Kf(x(t)) itself is left out: Kf
+     * changes over the travel's millimetres, the force over the control period) */
     vc_dual fa = f_act(st, q, i);
-    vc_dual dfa = vc_dual_sub(vc_dual_const(q->dF[i]), vc_dual_scale(st->m, q->dG[i]));
+    vc_dual dfa = vc_dual_scale(vc_dual_sub(vc_dual_const(q->dF[i]), vc_dual_scale(st->m, q->dG[i])),
+                                q->sw[i]);
     vc_dual Ri = vc_dual_div(vc_dual_mul(st->R, fa), st->Kf);
     vc_dual Ldi = vc_dual_div(vc_dual_mul(st->L, dfa), st->Kf);
-    return vc_dual_sub(vc_dual_add(Ri, Ldi), vc_dual_scale(st->Kf, q->v[i]));
+    return vc_dual_sub(vc_dual_add(Ri, Ldi), vc_dual_scale(st->Kf, q->v[i] / q->sw[i]));
 }
 
 static vc_dual voltage_peak(const sz_state *st, const sz_profile *q)
@@ -430,7 +462,8 @@ static vc_dual voltage_peak(const sz_state *st, const sz_profile *q)
     double bv = -1;
     double rk = st->R.v / st->Kf.v, lk = st->L.v / st->Kf.v, m = st->m.v;
     for (int i = 0; i < q->n; i++) {
-        double V = rk * (q->F[i] - m * q->G[i]) + lk * (q->dF[i] - m * q->dG[i]) - st->Kf.v * q->v[i];
+        double V = q->sw[i] * (rk * (q->F[i] - m * q->G[i]) + lk * (q->dF[i] - m * q->dG[i])) -
+                   st->Kf.v * q->v[i] / q->sw[i];
         if (fabs(V) > bv) {
             bv = fabs(V);
             best = i;
@@ -542,6 +575,14 @@ static vc_dual constraint(const vc_sizing *s, const sz_state *st, const vc_dual 
     }
     case SZ_HEIGHT: /* H / 2 + stroke <= h_pole / 2 + t_magnet, in mm */
         return (vc_dual){(0.5 * hb + s->stroke_m - round_bottom_room(&s->d)) / mm, 0.5 / mm, 0};
+    case SZ_KF_STROKE: { /* 1 - r / r_min <= 0, r the correction's linear model (1: none) */
+        const vc_kf_correction *k = &s->corr;
+        if (!s->have_corr || !(k->r0 > 0))
+            return vc_dual_const(1 - 1 / lim->kf_stroke_min);
+        vc_dual r = {k->r0 + k->dr_dh_per_m * (hb - k->h0_m) + k->dr_dl_per_m * (lb - k->l0_m),
+                     k->dr_dh_per_m, k->dr_dl_per_m};
+        return vc_dual_sub(one, vc_dual_scale(r, 1 / lim->kf_stroke_min));
+    }
     }
     return vc_dual_const(0);
 }

@@ -78,10 +78,11 @@ vc_status vc_wire_eval(const vc_sizing *s, double h_b_m, double l_b_m, double d_
         const sz_profile *q = &s->prof[k];
         double Q = q->IFF - 2 * m * q->IFG + m * m * q->IGG; /* integral of F_act^2 */
         for (int i = 0; i < q->n; i++) {
-            double fa = q->F[i] - m * q->G[i], dfa = q->dF[i] - m * q->dG[i];
+            /* Kf(x(t)) = Kf / sw (vc_sizing_set_kf_along) */
+            double fa = q->sw[i] * (q->F[i] - m * q->G[i]), dfa = q->sw[i] * (q->dF[i] - m * q->dG[i]);
             /* eq. (4) with i = F_act / Kf (eq. 5); back-EMF -Kf v because v is along
              * the press and the force against it (see voltage() in sizing.c) */
-            double V = R * fa / Kf + L * dfa / Kf - Kf * q->v[i];
+            double V = R * fa / Kf + L * dfa / Kf - Kf * q->v[i] / q->sw[i];
             Vp = fmax(Vp, fabs(V));
             Ip = fmax(Ip, fabs(fa) / Kf);
             jpk = fmax(jpk, fabs(fa) / den);

@@ -254,8 +254,10 @@ static void test_size_write(void **state)
 }
 
 /* size --field fem (reduced mesh): the FEM optimum with its KKT residual and solves,
- * written and sized again by the FEM lands on itself (first-order optimal for the
- * FEM model: the loop stops at once). */
+ * written (whole turns of the chosen wire next to it) and sized again by the FEM writes
+ * the same bundle, wire and turns: the written design is a fixed point (along the mass
+ * limit E_j is flat, 0.07 % between the continuous optimum and the written bundle, within
+ * the loop's KKT tolerance, so the loop started from the file stops there). */
 static void test_size_field_fem(void **state)
 {
     (void)state;
@@ -268,9 +270,12 @@ static void test_size_field_fem(void **state)
     assert_string_equal(cJSON_GetObjectItem(j, "field")->valuestring, "fem");
     cJSON *f = cJSON_GetObjectItem(j, "fem_sizing");
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(f, "converged")));
-    assert_true(vc_test_json_num(f, "kkt_residual") < 2e-3);
+    /* below 5e-3: the loop may end at the FEM's resolution (test_cli_fem_sizing.c) */
+    assert_true(vc_test_json_num(f, "kkt_residual") < 5e-3);
     assert_true(vc_test_json_num(f, "fem_solves") > 4);
-    double h0 = vc_test_json_num(f, "h_b_m"), l0 = vc_test_json_num(f, "l_b_m");
+    cJSON *w0 = cJSON_GetObjectItem(f, "written");
+    double h0 = vc_test_json_num(w0, "h_b_m"), l0 = vc_test_json_num(w0, "l_b_m");
+    double n0 = vc_test_json_num(cJSON_GetObjectItem(f, "wire"), "N_turns");
     /* the FEM's Kf is below eq. 7's (saturation, fringing): so is E_j's optimum worse */
     assert_true(vc_test_json_num(f, "kf_ratio") < 1);
     cJSON *comb = cJSON_GetObjectItem(cJSON_GetObjectItem(j, "combined"), "ipopt");
@@ -284,10 +289,13 @@ static void test_size_field_fem(void **state)
     assert_int_equal(vc_test_vcoil_run(args, &out, &err), 0);
     j = cJSON_Parse(out);
     f = cJSON_GetObjectItem(j, "fem_sizing");
-    double h1 = vc_test_json_num(f, "h_b_m"), l1 = vc_test_json_num(f, "l_b_m");
-    printf("# FEM optimum %.5f x %.5f mm, sized again from the file %.5f x %.5f mm (%g solves)\n",
-           h0 * 1e3, l0 * 1e3, h1 * 1e3, l1 * 1e3, vc_test_json_num(f, "fem_solves"));
-    assert_true(vc_test_reldiff(h0, h1) < 1e-3 && vc_test_reldiff(l0, l1) < 1e-3);
+    cJSON *w1 = cJSON_GetObjectItem(f, "written");
+    double h1 = vc_test_json_num(w1, "h_b_m"), l1 = vc_test_json_num(w1, "l_b_m");
+    double n1 = vc_test_json_num(cJSON_GetObjectItem(f, "wire"), "N_turns");
+    printf("# written %.5f x %.5f mm, %g turns; sized again from the file %.5f x %.5f mm, %g turns "
+           "(%g solves)\n",
+           h0 * 1e3, l0 * 1e3, n0, h1 * 1e3, l1 * 1e3, n1, vc_test_json_num(f, "fem_solves"));
+    assert_true(vc_test_reldiff(h0, h1) < 1e-3 && vc_test_reldiff(l0, l1) < 1e-3 && n0 == n1);
     cJSON_Delete(j);
     free(out);
     free(err);

@@ -441,14 +441,14 @@ static void test_kf_correction(void **state)
     assert_true(vc_sizing_stroke(s) == 0.005);
     vc_sizing_point p0, p1;
     assert_int_equal(vc_sizing_point_eval(s, 0.015, 0.003, &p0, &err), VC_OK);
-    vc_kf_correction k = {0.8, 0, 0, 0.015, 0.003};
+    vc_kf_correction k = {0.8, 0, 0, 0.015, 0.003, 0, 0, 0};
     vc_sizing_set_kf_correction(s, &k);
     assert_int_equal(vc_sizing_point_eval(s, 0.015, 0.003, &p1, &err), VC_OK);
     for (int q = 0; q < 2; q++)
         assert_true(vc_test_reldiff(p1.E_j_J[q], p0.E_j_J[q] / 0.64) < 1e-13);
     assert_true(vc_test_reldiff(p1.act.Kf_N_per_A, 0.8 * p0.act.Kf_N_per_A) < 1e-14);
     assert_true(vc_test_reldiff(p1.j_peak_A_per_m2[1], p0.j_peak_A_per_m2[1] / 0.8) < 1e-12);
-    k = (vc_kf_correction){0.9, -4.0, 25.0, 0.016, 0.0025};
+    k = (vc_kf_correction){0.9, -4.0, 25.0, 0.016, 0.0025, 0, 0, 0};
     vc_sizing_set_kf_correction(s, &k);
     double z[3] = {14.0, 3.1, 0};
     check_gradients(s, z);

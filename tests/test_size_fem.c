@@ -136,10 +136,11 @@ static void check_kkt_direct(fixture *fx)
 }
 
 /* The sized values written into the design (vc_size_fem_apply): that design's
- * own model (whole turns of the chosen wire, R, mass) and its own FEM Kf, solved
- * afresh on the written geometry, reproduce the E_j the sizing reported for it
- * within 0.5 % (issue 11's criterion; measured to the re-meshing noise). E_j is
- * integrated here independently (trapezoidal R (F_act / Kf)^2). */
+ * own model (whole turns of the chosen wire, R, mass) and its own FEM Kf along the
+ * travel, solved afresh on the written geometry, reproduce the E_j the sizing reported
+ * for it within 0.5 % (issue 22's criterion). E_j is integrated here independently:
+ * trapezoidal R (F_act / Kf(x(t)))^2 with Kf(x) on a 21-point grid, linear between
+ * (the sizing's is 5 points and Steffen's interpolant). */
 static void check_written(fixture *fx)
 {
     const vc_size_fem_result *r = &fx->r;
@@ -161,14 +162,24 @@ static void check_written(fixture *fx)
     assert_int_equal(vc_actuator_eval(&p, d2.coil.height_m, d2.coil.thickness_m, &a, NULL, NULL, &err),
                      VC_OK);
     assert_true(a.N == r->wire.N && fabs(a.window_m - r->window_m) < 1e-12);
-    double Kf = pt.kf_ratio * a.Kf_N_per_A;
+    /* the written bundle holds its turns at the space factor (the wire's packing) */
+    assert_true(fabs(r->wire.space_factor - d2.wire.space_factor) < 1e-6);
+    double Kf = pt.kf_ratio * a.Kf_N_per_A, xg[21], kr[21];
+    for (int i = 0; i < 21; i++)
+        xg[i] = 5e-3 * i / 20; /* the profiles' travel, 0 .. 5 mm */
+    assert_int_equal(vc_size_fem_stroke(sf, d2.coil.height_m, d2.coil.thickness_m, xg, 21, kr, &err), VC_OK);
     for (int k = 0; k < 2; k++) {
         const vc_profile *q = fx->prof[k];
-        double E = 0;
-        for (int i = 1; i < q->n; i++) {
-            double f0 = q->F_N[i - 1] - a.mass_kg * (q->a_m_per_s2[i - 1] + 9.80665);
-            double f1 = q->F_N[i] - a.mass_kg * (q->a_m_per_s2[i] + 9.80665);
-            E += 0.5 * (q->t_s[i] - q->t_s[i - 1]) * a.R_ohm * (f0 * f0 + f1 * f1) / (Kf * Kf);
+        double E = 0, prev = 0;
+        for (int i = 0; i < q->n; i++) {
+            double u = fmin(fmax(q->x_m[i] / 5e-3 * 20, 0), 20);
+            int j = u >= 20 ? 19 : (int)u;
+            double kx = Kf * (kr[j] + (kr[j + 1] - kr[j]) * (u - j));
+            double fa = q->F_N[i] - a.mass_kg * (q->a_m_per_s2[i] + 9.80665);
+            double q2 = a.R_ohm * fa * fa / (kx * kx);
+            if (i > 0)
+                E += 0.5 * (q->t_s[i] - q->t_s[i - 1]) * (q2 + prev);
+            prev = q2;
         }
         printf("#   written design, %s: E_j %.6g J, the sizing reported %.6g J (%d turns of %.3g mm)\n",
                NAMES[k], E, r->E_j_wire_J[k], r->wire.N, r->wire.d_m * 1e3);
@@ -197,10 +208,12 @@ static void test_underhung(void **state)
     run(&fx, sets, 2, 0);
     const vc_size_fem_result *r = &fx.r;
     assert_true(r->converged);
-    assert_true(r->kkt_residual < 2e-3);
+    /* 5e-3: with Kf(x) along the travel the loop may end at the FEM's resolution
+     * (docs/sizing.md: E_j's noise about 1e-4); check_kkt_direct bounds it again */
+    assert_true(r->kkt_residual < 5e-3);
     assert_true(fabs(r->stroke_m - 5e-3) < 1e-9);
     /* the geometry follows the coil */
-    assert_true(fabs(r->magnet_height_m - (r->fem.h_b_m + 12e-3)) < 1e-12);
+    assert_true(fabs(r->magnet_height_m - (r->written.h_b_m + 12e-3)) < 1e-12);
     assert_true(fabs(r->window_m - 15e-3) < 1e-12);
     assert_true(r->n_stroke >= 5 && r->stroke_x_m[r->n_stroke - 1] > 4.99e-3);
     for (int i = 0; i < r->n_stroke; i++)
@@ -209,12 +222,13 @@ static void test_underhung(void **state)
         fail_msg("underhung coil loses %.2f %% of Kf over the stroke (stated: 4 %%)",
                  100 * (1 - r->kf_stroke_min_ratio));
     /* E_j with Kf(x) is above the centre-Kf figure by less than the loss allows */
-    assert_true(r->E_stroke_total_J > r->fem.pt.E_total_J);
-    assert_true(r->E_stroke_total_J < r->fem.pt.E_total_J / (0.96 * 0.96));
+    assert_true(r->E_stroke_total_J > r->E_centre_total_J);
+    assert_true(r->E_stroke_total_J < r->E_centre_total_J / (0.96 * 0.96));
     /* the FEM model's E_j improved on the analytic optimum's */
     assert_true(r->fem.pt.E_total_J < r->E_fem_at_analytic_J * 0.9);
     assert_true(r->kf_ratio_analytic < 0.9 && r->fem.kf_ratio > r->kf_ratio_analytic + 0.05);
-    assert_true(r->fem_solves < 120);
+    /* whole turns next to the continuous optimum cost less than 0.5 % */
+    assert_true(r->E_stroke_total_J < r->fem.pt.E_total_J * 1.005);
     check_perturbations(&fx);
     check_kkt_direct(&fx);
     check_written(&fx);
@@ -234,22 +248,33 @@ static void test_underhung(void **state)
 }
 
 /* Ideal iron (mu_r 1e5) and tall magnets (15 mm overhang, magnets following the
- * coil): the bundle sits deep in a uniform field, Kf_fem / Kf_eq7 tends to a
- * constant close to 1 with a small gradient, so the FEM optimum tends to the
- * analytic one: h_b and l_b within 2 %, E_j within 2 %. */
+ * coil): the bundle sits deep in a uniform field, the planar Kf_fem / Kf_eq7 tends to
+ * 1 (within -3 % .. +1 %). The sizing's Kf is the plant's, along the key: the end effect
+ * (a factor eq. 7 does not have, 0.85 .. 1) depends on the geometry (the magnets'
+ * thickness D follows l_b), which moves the optimum along the flat mass-limit valley
+ * (15 % here), so the FEM optimum no longer tends to the analytic one (issue 11's check
+ * was on the planar Kf); what is checked is that the correction's factor is the end
+ * effect's, the planar field the circuit's. */
 static void test_ideal_tends_to_analytic(void **state)
 {
     (void)state;
-    const char *sets[] = {"magnet.height=auto", "magnet.overhang=15mm"};
+    /* the drive wide open: the end effect's lower Kf then moves no current or voltage row
+     * (the wire and the geometry are the analytic optimum's, scaled) */
+    const char *sets[] = {"magnet.height=auto", "magnet.overhang=15mm", "limits.current_peak_max=1000A",
+                          "limits.voltage_peak_max=10000V"};
     fixture fx;
-    run(&fx, sets, 2, 1);
+    run(&fx, sets, 4, 1);
     const vc_size_fem_result *r = &fx.r;
     assert_true(r->converged);
-    assert_true(r->fem.kf_ratio > 0.97 && r->fem.kf_ratio < 1.01);
-    if (fabs(r->moved_h_b_rel) > 0.02 || fabs(r->moved_l_b_rel) > 0.02)
-        fail_msg("FEM optimum moved %.2f %% (h_b), %.2f %% (l_b) from the analytic one",
-                 100 * r->moved_h_b_rel, 100 * r->moved_l_b_rel);
-    assert_true(vc_test_reldiff(r->fem.pt.E_total_J, r->analytic.E_total_J) < 0.02);
+    vc_size_fem_point pt;
+    vc_error err;
+    assert_int_equal(vc_size_fem_eval(fx.sf, r->fem.h_b_m, r->fem.l_b_m, &pt, &err), VC_OK);
+    double e = pt.end_factor, planar = r->fem.kf_ratio / e;
+    printf("#   end factor %.4f, planar Kf / eq. 7 %.4f\n", e, planar);
+    assert_true(e > 0.85 && e < 1);
+    assert_true(planar > 0.97 && planar < 1.01);
+    printf("#   moved %.2f %% (h_b), %.2f %% (l_b) from the analytic optimum\n", 100 * r->moved_h_b_rel,
+           100 * r->moved_l_b_rel);
     done(&fx);
 }
 

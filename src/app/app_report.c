@@ -147,9 +147,10 @@ static void sized_section(FILE *fp, const vc_app_run_result *r)
                 "transient check and the firmware header below are of that file.</p>\n");
     fprintf(fp, "<table>\n<tr><th></th><th>input design</th><th>analytic optimum</th>"
                 "<th>FEM optimum</th><th>written, FEM and transient</th></tr>\n");
-    cmp_row(fp, "h_b mm", "%.3f", r->model.h_b_m * 1e3, f->analytic.h_b_m * 1e3, f->fem.h_b_m * 1e3,
+    /* the FEM optimum's column: its whole turns of the chosen wire (the design written) */
+    cmp_row(fp, "h_b mm", "%.3f", r->model.h_b_m * 1e3, f->analytic.h_b_m * 1e3, f->written.h_b_m * 1e3,
             w->coil.height_m * 1e3);
-    cmp_row(fp, "l_b mm", "%.3f", r->model.l_b_m * 1e3, f->analytic.l_b_m * 1e3, f->fem.l_b_m * 1e3,
+    cmp_row(fp, "l_b mm", "%.3f", r->model.l_b_m * 1e3, f->analytic.l_b_m * 1e3, f->written.l_b_m * 1e3,
             w->coil.thickness_m * 1e3);
     cmp_row(fp, "magnet D mm", "%.3f", in->D_m * 1e3, f->analytic.act.D_m * 1e3, f->D_m * 1e3,
             w->magnet.thickness_m * 1e3);
@@ -166,13 +167,16 @@ static void sized_section(FILE *fp, const vc_app_run_result *r)
     cmp_row(fp, "Kf / eq. 7", "%.3f", nan, f->kf_ratio_analytic, f->fem.kf_ratio,
             r->fem.out.Kf_N_per_A / r->fem.a.Kf_N_per_A);
     cmp_row(fp, "coil mass g", "%.4g", in->mass_kg * 1e3, f->analytic.act.mass_kg * 1e3,
-            f->fem.pt.act.mass_kg * 1e3, r->fem.a.mass_kg * 1e3);
-    cmp_row(fp, "E_j all profiles J (FEM centre Kf)", "%.4g", nan, f->E_fem_at_analytic_J,
-            f->fem.pt.E_total_J, nan);
-    cmp_row(fp, "E_j with Kf(x) over the stroke J", "%.4g", nan, nan, f->E_stroke_total_J, nan);
+            f->wire.mass_kg * 1e3, r->fem.a.mass_kg * 1e3);
+    cmp_row(fp, "E_j all profiles J with Kf(x) (the objective)", "%.4g", nan, f->E_fem_at_analytic_J,
+            f->E_stroke_total_J, nan);
+    cmp_row(fp, "E_j all profiles J, centre Kf alone", "%.4g", nan, nan, f->E_centre_total_J, nan);
+    cmp_row(fp, "Kf(x) min / max over the travel", "%.3f", nan, nan, f->kf_stroke_rel_min, nan);
+    cmp_row(fp, "X_Bl mm (Kf 82 % of its largest; blank: beyond the travel)", "%.3g", nan, nan,
+            f->x_bl_m * 1e3, nan);
     for (int k = 0; k < r->n_profiles && k < s->ss.np; k++) {
         char name[200];
-        snprintf(name, sizeof name, "E_j %s J (wire's turns; transient)", s->ss.names[k]);
+        snprintf(name, sizeof name, "E_j %s J (Kf(x); transient)", s->ss.names[k]);
         cmp_row(fp, name, "%.4g", nan, f->analytic.E_j_J[k], f->E_j_wire_J[k],
                 r->prof[k].have_tran ? r->prof[k].tran.r->E_j_J : nan);
     }

@@ -404,33 +404,43 @@ static void render_fem(FILE *hum, const vc_size_result *r)
         render_fem_round(hum, r);
         return;
     }
-    fprintf(hum, "FEM in the loop (docs/sizing.md): Kf from the FEM instead of eq. 7\n");
+    fprintf(hum, "FEM in the loop (docs/sizing.md): Kf from the FEM instead of eq. 7, E_j with Kf(x) "
+                 "along each profile's x(t), the wire and whole turns decisions\n");
     fprintf(hum, "  analytic optimum  h_b %.4g mm, l_b %.4g mm: E_j %.4g J (eq. 7), %.4g J with the "
                  "FEM's Kf (%+.1f %% Kf)\n",
             f->analytic.h_b_m * 1e3, f->analytic.l_b_m * 1e3, f->analytic.E_total_J,
             f->E_fem_at_analytic_J, 100 * (f->kf_ratio_analytic - 1));
-    fprintf(hum, "  FEM optimum       h_b %.4g mm, l_b %.4g mm: E_j %.4g J (%+.1f %% Kf against eq. 7); "
-                 "moved %+.1f %% / %+.1f %% from the analytic optimum\n",
+    fprintf(hum, "  FEM optimum       h_b %.4g mm, l_b %.4g mm (continuous turns): E_j %.4g J (%+.1f %% Kf "
+                 "against eq. 7); moved %+.1f %% / %+.1f %% from the analytic optimum\n",
             f->fem.h_b_m * 1e3, f->fem.l_b_m * 1e3, f->fem.pt.E_total_J, 100 * (f->fem.kf_ratio - 1),
             100 * f->moved_h_b_rel, 100 * f->moved_l_b_rel);
+    fprintf(hum, "  written design    h_b %.4g mm, l_b %.4g mm, %.3g mm x %d turns (space factor %.3g, of "
+                 "%d wires): E_j %.4g J with Kf(x); %.4g J with the centre Kf alone\n",
+            f->written.h_b_m * 1e3, f->written.l_b_m * 1e3, f->wire.d_m * 1e3, f->wire.N,
+            f->wire.space_factor, f->wires_tried, f->E_stroke_total_J, f->E_centre_total_J);
     for (int k = 0; k < ss->np; k++)
-        fprintf(hum, "    %-20s E_j %.4g J centre Kf, %.4g J Kf(x) over the stroke, %.4g J with the "
-                     "wire's turns\n",
-                ss->names[k], f->fem.pt.E_j_J[k], f->E_j_stroke_J[k], f->E_j_wire_J[k]);
+        fprintf(hum, "    %-20s E_j %.4g J with Kf(x), %.4g J centre Kf\n", ss->names[k],
+                f->E_j_stroke_J[k], f->E_centre_J[k]);
     fprintf(hum, "  KKT residual (FEM gradients) %.2g, %s; %d iterations (%d accepted), %ld FEM "
                  "solves, %.2f s CPU\n",
             f->kkt_residual, f->status, f->iterations, f->accepted, f->fem_solves, f->cpu_s);
     fprintf(hum, "  coil mass %.4g g; magnets D %.4g mm x %.4g mm (%.4g g); window %.4g mm; iron %.4g x "
                  "%.4g mm (%.4g g per key%s)\n",
-            f->fem.pt.act.mass_kg * 1e3, f->D_m * 1e3, f->magnet_height_m * 1e3,
+            f->wire.mass_kg * 1e3, f->D_m * 1e3, f->magnet_height_m * 1e3,
             f->magnet_mass_kg * 1e3, f->window_m * 1e3, f->iron_thickness_m * 1e3,
             f->iron_height_m * 1e3, f->iron_mass_kg * 1e3, f->iron_chosen ? ", chosen" : "");
     if (f->iron_chosen)
         fprintf(hum, "  iron field %.2f %% of ideal iron's at the same geometry\n",
                 100 * f->iron_field_ratio);
-    if (f->n_stroke > 0)
-        fprintf(hum, "  stroke +/-%.3g mm: Kf(x)/Kf(0) >= %.4f\n", f->stroke_m * 1e3,
-                f->kf_stroke_min_ratio);
+    if (f->n_stroke > 0) {
+        fprintf(hum, "  travel %.3g .. %.3g mm: Kf(x)/Kf(0) >= %.4f, min/max %.4f; ", f->stroke_x_m[0] * 1e3,
+                f->stroke_x_m[f->n_stroke - 1] * 1e3, f->kf_stroke_min_ratio, f->kf_stroke_rel_min);
+        if (isnan(f->x_bl_m))
+            fprintf(hum, "X_Bl (Kf at 82 %% of its largest) beyond the travel\n");
+        else
+            fprintf(hum, "X_Bl (Kf at 82 %% of its largest) %.3g mm from rest, inside the travel\n",
+                    f->x_bl_m * 1e3);
+    }
     fprintf(hum, "  wire %.3g mm x %d turns%s: R %.4g ohm, Kf %.4g N/A (FEM), V_peak %.4g V, "
                  "I_peak %.4g A\n",
             f->wire.d_m * 1e3, f->wire.N, f->wire_ok ? "" : " (outside the drive)", f->wire.R_ohm,
@@ -449,7 +459,8 @@ static cJSON *fem_json(const vc_size_result *r)
     vc_app_json_num(ja, "kf_ratio", f->kf_ratio_analytic);
     vc_app_json_num(j, "h_b_m", f->fem.h_b_m);
     vc_app_json_num(j, "l_b_m", f->fem.l_b_m);
-    vc_app_json_num(j, "E_j_J", f->fem.pt.E_total_J);
+    /* flat: the written design's, with the centre Kf (E_j_J) and with Kf(x) (the objective) */
+    vc_app_json_num(j, "E_j_J", r->round ? f->fem.pt.E_total_J : f->E_centre_total_J);
     if (!r->round)
         vc_app_json_num(j, "E_j_stroke_J", f->E_stroke_total_J);
     vc_app_json_num(j, "kf_ratio", f->fem.kf_ratio);
@@ -463,7 +474,7 @@ static cJSON *fem_json(const vc_size_result *r)
     for (int k = 0; k < r->ss.np; k++) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "name", r->ss.names[k]);
-        vc_app_json_num(o, "E_j_J", f->fem.pt.E_j_J[k]);
+        vc_app_json_num(o, "E_j_J", r->round ? f->fem.pt.E_j_J[k] : f->E_centre_J[k]);
         if (!r->round) {
             vc_app_json_num(o, "E_j_stroke_J", f->E_j_stroke_J[k]);
             vc_app_json_num(o, "E_j_wire_J", f->E_j_wire_J[k]);
@@ -492,12 +503,27 @@ static cJSON *fem_json(const vc_size_result *r)
         vc_app_json_num(j, "iron_field_ratio", f->iron_field_ratio);
     vc_app_json_num(j, "stroke_m", f->stroke_m);
     vc_app_json_num(j, "kf_stroke_min_ratio", f->kf_stroke_min_ratio);
+    vc_app_json_num(j, "kf_stroke_rel_min", f->kf_stroke_rel_min);
+    if (!isnan(f->x_bl_m))
+        vc_app_json_num(j, "x_bl_m", f->x_bl_m);
+    cJSON_AddBoolToObject(j, "x_bl_beyond_travel", isnan(f->x_bl_m));
+    cJSON *jd = cJSON_AddObjectToObject(j, "written");
+    vc_app_json_num(jd, "h_b_m", f->written.h_b_m);
+    vc_app_json_num(jd, "l_b_m", f->written.l_b_m);
+    vc_app_json_num(jd, "E_j_stroke_J", f->E_stroke_total_J);
+    vc_app_json_num(jd, "E_j_centre_J", f->E_centre_total_J);
+    vc_app_json_num(jd, "mass_kg", f->wire.mass_kg);
+    vc_app_json_num(jd, "max_violation", f->written.max_violation);
+    vc_app_json_num(jd, "wires_tried", f->wires_tried);
     cJSON *jw = cJSON_AddObjectToObject(j, "wire");
     vc_app_json_num(jw, "wire_d_m", f->wire.d_m);
     vc_app_json_num(jw, "N_turns", f->wire.N);
     vc_app_json_num(jw, "R_ohm", f->wire.R_ohm);
     vc_app_json_num(jw, "V_peak_V", f->wire.V_peak_V);
     vc_app_json_num(jw, "i_peak_A", f->wire.I_peak_A);
+    vc_app_json_num(jw, "wire_d_overall_m", f->wire.d_overall_m);
+    vc_app_json_num(jw, "space_factor", f->wire.space_factor);
+    vc_app_json_num(jw, "margin", f->wire.margin);
     cJSON_AddBoolToObject(jw, "feasible", f->wire_ok);
     return j;
 }

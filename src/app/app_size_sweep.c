@@ -124,7 +124,7 @@ static vc_status size_point_fem(const vc_design *d, const session *ss, const vc_
     vc_size_opts so = vc_app_size_lib_opts(o);
     vc_status st = vc_size_fem_session(d, ss, &so, NULL, fr, err);
     if (st == VC_OK) {
-        double q[SW_FEM] = {fr->fem.h_b_m, fr->fem.l_b_m, fr->fem.pt.E_total_J, fr->E_stroke_total_J,
+        double q[SW_FEM] = {fr->fem.h_b_m, fr->fem.l_b_m, fr->E_centre_total_J, fr->E_stroke_total_J,
                             fr->fem.kf_ratio, fr->kkt_residual, (double)fr->fem_solves, fr->converged};
         memcpy(row, q, sizeof q);
     }

@@ -35,6 +35,7 @@ typedef struct {
     struct {
         double resistivity_ohm_m, temp_coeff_per_K, density_kg_per_m3;
         char table[VC_DESIGN_STR];
+        double space_factor;           /* N d_overall^2 / (h_b l_b) the winding achieves */
     } wire;
     struct {
         double br_T, mu_rec, thickness_m, height_m, gap_m, flux_factor;
@@ -62,6 +63,7 @@ typedef struct {
         double temperature_rise_max_K, force_rms_error_max_N, force_peak_error_max_N;
         double magnet_mass_max_kg;     /* 0 (none): no limit on the four magnets' mass */
         double iron_field_loss_max;    /* 0 (none): iron.thickness as given */
+        double kf_stroke_min;          /* 0 (none): Kf(x) over the travel not limited */
     } limits;
     struct {
         int symmetry;                  /* vc_symmetry (mesh/mesh.h; VC_SYMMETRY_LIST) */

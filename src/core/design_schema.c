@@ -59,6 +59,10 @@ static const vc_key KEYS[] = {
       "conductor density for the coil mass (copper, IEC 60028)"),
     S("wire", "table", "iec60317_grade1", wire.table,
       "enamelled-wire table for the wire choice: a name under the data directory's wires/, or a path (relative to the design file)"),
+    Q("wire", "space_factor", VC_DIM_NONE, "0.8", 0.05, 1.16, 0, wire.space_factor,
+      "FEM sizing: N d_overall^2 / (h_b l_b) the winding achieves with the table's overall "
+      "diameter, so each wire fills pi/4 (d / d_overall)^2 of it with copper (at most 1 for a "
+      "layer winding, 2/sqrt(3) orthocyclic; 0.8 is the paper's fill 0.5 with its 0.33 mm wire)"),
 
     Q("magnet", "br", VC_DIM_FLUX_DENSITY, "1.3 T", 0.01, 2.0, 1, magnet.br_T,
       "remanence Br"),
@@ -153,6 +157,9 @@ static const vc_key KEYS[] = {
     QA("limits", "iron_field_loss_max", VC_DIM_NONE, "none", 0, 0.9, "none", limits.iron_field_loss_max,
        "FEM sizing: the thinnest iron.thickness whose gap field is at most this fraction below "
        "ideal iron's at the same geometry (e.g. 0.02); none: iron.thickness as given"),
+    QA("limits", "kf_stroke_min", VC_DIM_NONE, "none", 0, 1, "none", limits.kf_stroke_min,
+       "FEM sizing: Kf(x) at least this fraction of its largest value over the profiles' travel "
+       "(e.g. 0.9; the loudspeaker's X_Bl is where it falls to 0.82); none: not limited"),
 
     E("fem", "symmetry", "quarter", VC_CHOICE_NAMES(VC_SYMMETRY_LIST), fem.symmetry,
       "model extent: quarter (x, y >= 0), half (x >= 0) or full"),

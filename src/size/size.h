@@ -20,8 +20,20 @@
  * constant correction factor.
  *
  * Kf at the centre is the magnets-only quarter model, 2 N l <Bx> over the upper
- * bundle (the paper's E_j uses one Kf); Kf over each profile's stroke is the
- * half model with the coil displaced, at the design current density.
+ * bundle; Kf over the profiles' travel is the half model with the coil displaced, at
+ * the design current density, on a grid of fem opts' stroke_points with Steffen's
+ * interpolant. The objective is the energy of the real motion, E_j = sum over the
+ * profiles of int R (F - m (a + g))^2 / Kf(x(t))^2 dt (eq. 8 with Kf at each sample's
+ * position); the grid's change with (h_b, l_b) enters the correction c through the
+ * ratio of E_j on the iterate's grid to E_j on the point's own (c_effective), so the
+ * surrogate stays first-order consistent. limits.kf_stroke_min is a row on the grid's
+ * min / max with its FEM gradient.
+ *
+ * Wire and turns are decisions (docs/sizing.md, "Wire and turns"): each wire of the
+ * table fills pi/4 (d / d_overall)^2 wire.space_factor of the bundle with copper; the
+ * analytic optimum of every wire picks the loop's first, the surrogate at the FEM
+ * optimum re-checks every wire (a better one re-runs the loop), then whole turns: the
+ * two integers next to the continuous N, each in its best bundle, solved by the FEM.
  *
  * Round designs (actuator.kind = round, docs/round.md "Sizing"): the same loop on
  * vc_sizing_new_round with c = (Bl/N)_FEM / (Bl/N)_circuit from vc_fem_round_solve
@@ -63,7 +75,8 @@ enum { VC_SIZE_FEM_MAX_STROKE = 33 };
 /* One point re-solved by the FEM. */
 typedef struct {
     double h_b_m, l_b_m;
-    double kf_ratio;           /* c = Kf_fem / Kf_eq7 at the centre */
+    double kf_ratio;           /* c = Kf_fem / Kf_eq7 at the centre, Kf_fem along the key */
+    double end_factor;         /* of it, the end effect along the key (Kf / Kf_planar) */
     double B_gap_mean_T;       /* FEM, mean Bx over the upper bundle */
     vc_sizing_point pt;        /* figures with the FEM's centre Kf (pt.act.Kf_N_per_A) */
     double max_violation;      /* largest scaled constraint (> 0: infeasible) */
@@ -89,21 +102,28 @@ typedef struct {
     /* geometry that follows the variables */
     double D_m, magnet_height_m, window_m, iron_thickness_m, iron_height_m;
     double stroke_m;           /* the profiles' largest |x| */
-    /* E_j with Kf(x) over each profile's stroke */
+    /* the written design: the wire in use with whole turns, h_b l_b = N d_overall^2 /
+       wire.space_factor next to the continuous optimum; pt with Kf along the travel */
+    vc_size_fem_point written;
+    /* its E_j with Kf(x) along each profile's x(t): the objective, the figure reported */
     double E_j_stroke_J[8], E_stroke_total_J;
-    int n_stroke;
+    double E_centre_J[8], E_centre_total_J; /* the same design with the centre Kf alone */
+    int n_stroke;              /* the grid of Kf(x) over the profiles' travel */
     double stroke_x_m[VC_SIZE_FEM_MAX_STROKE], stroke_kf_ratio[VC_SIZE_FEM_MAX_STROKE];
     double kf_stroke_min_ratio;/* smallest Kf(x) / Kf(0) over the profiles' range */
+    double kf_stroke_rel_min;  /* smallest Kf(x) / largest Kf(x) over it (limits.kf_stroke_min) */
+    double x_bl_m;             /* X_Bl: from rest to where Kf is 0.82 of its largest (NAN: beyond
+                                  the travel) */
+    int wires_tried, wire_rounds; /* wire problems solved; loops re-run for a better wire */
     /* iron as a decision (limits.iron_field_loss_max) */
     int iron_chosen;
     double iron_field_ratio;   /* B_gap_mean / ideal iron's at the same geometry */
     double iron_mass_kg;       /* the two walls of one actuator */
     double magnet_mass_kg;
-    /* turns and wire at the FEM optimum with the FEM's Kf (paper 2.6; optim.h) */
-    int wire_ok;               /* 1: a wire and N within the drive; 0: best found (see margin) */
+    /* the written design's wire and turns (a decision: optim.h figures with Kf(x)) */
+    int wire_ok;               /* 1: within the drive and every limit; 0: best found */
     vc_wire_choice wire;
-    double E_j_wire_J[8];      /* per profile with that wire and N (whole turns) and the FEM's
-                                  centre Kf: what the written design gives */
+    double E_j_wire_J[8];      /* = E_j_stroke_J: what the written design gives */
 } vc_size_fem_result;
 
 typedef struct vc_size_fem vc_size_fem;

@@ -16,6 +16,8 @@
 #include <string.h>
 #include <time.h>
 
+#include <gsl/gsl_interp.h>
+
 #include "actuator/actuator.h"
 #include "core/clock.h"
 #include "core/consts.h"
@@ -24,6 +26,12 @@
 #include "mesh/mesh.h"
 
 enum { MAX_PROF = 8 };
+
+/* The FEM's figures the sizing reads: Kf and the gap field (the L, stress, iron and
+ * linkage post-processing left out: the same bits for what is computed, fem.h). */
+#define SIZE_SKIP (VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL | \
+                   VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER)
+
 
 struct vc_size_fem {
     vc_design d;
@@ -36,7 +44,21 @@ struct vc_size_fem {
     int round;                 /* actuator.kind = round: Bl from vc_fem_round_solve */
     int np;
     const vc_profile *prof[MAX_PROF];
+    char names[MAX_PROF][64];
+    vc_sizing_profile sp[MAX_PROF];
+    double *sw;                /* Kf(centre) / Kf(x(t)) per sample of each profile (np x n_max) */
+    int n_max;
     double x_min, x_max;       /* the profiles' range of x */
+    /* Kf along the travel: the positions (profile convention) the FEM solves at */
+    int ns;
+    double xs[VC_SIZE_FEM_MAX_STROKE];
+    /* the wire: table row in use (-1: the design's wire and coil.fill_factor) */
+    vc_wire_table wt;
+    int wire_k;
+    int design_wire_k;         /* the design's wire in the table (-1: not there) */
+    int wires_tried;           /* wire problems solved (the walks along the table) */
+    double end_factor;         /* the last centre solve's Kf / Kf_planar */
+    double V_max, I_max;       /* the drive's limits: constraints of every wire's problem */
     long solves;
     double fem_s;
 };
@@ -51,7 +73,7 @@ void vc_size_fem_opts_default(vc_size_fem_opts *o)
     o->fd_step = 1e-2;
     o->noise_rel = 3e-5;
     o->delta0 = 0.1;
-    o->stroke_points = 7;
+    o->stroke_points = 5;
 }
 
 static void say(const vc_size_fem *sf, const char *fmt, ...)
@@ -96,37 +118,94 @@ static vc_status load_iron(vc_size_fem *sf, vc_error *err)
     return st;
 }
 
-/* The sizing problem from the design, with the profiles' stroke. */
-static vc_status build_sizing(vc_size_fem *sf, const char *const *names, vc_error *err)
+/* The profiles as the sizing takes them, their range of x and the stroke grid. */
+static vc_status read_profiles(vc_size_fem *sf, const char *const *names, vc_error *err)
 {
-    vc_sizing_profile sp[MAX_PROF];
-    double w[MAX_PROF];
     const char *wt = sf->d.optim.weights;
     for (int k = 0; k < sf->np; k++) {
         char *end = NULL;
-        w[k] = 1;
+        double w = 1;
         if (sf->d.optim.objective == VC_OBJ_WEIGHTED && *wt) {
-            w[k] = strtod(wt, &end);
+            w = strtod(wt, &end);
             wt = (end && *end == ',') ? end + 1 : end ? end : wt;
         }
         const vc_profile *p = sf->prof[k];
-        sp[k] = (vc_sizing_profile){names ? names[k] : "profile", p->n, p->t_s, p->F_N,
-                                    p->a_m_per_s2, p->v_m_per_s, w[k]};
+        snprintf(sf->names[k], sizeof sf->names[k], "%s", names ? names[k] : "profile");
+        sf->sp[k] = (vc_sizing_profile){sf->names[k], p->n, p->t_s, p->F_N, p->a_m_per_s2,
+                                        p->v_m_per_s, w};
+        sf->n_max = p->n > sf->n_max ? p->n : sf->n_max;
         for (int i = 0; i < p->n; i++) {
             sf->x_min = fmin(sf->x_min, p->x_m[i]);
             sf->x_max = fmax(sf->x_max, p->x_m[i]);
         }
     }
+    sf->sw = malloc((size_t)sf->np * (size_t)sf->n_max * sizeof *sf->sw);
+    if (!sf->sw)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    int n = sf->o.stroke_points < VC_SIZE_FEM_MAX_STROKE ? sf->o.stroke_points : VC_SIZE_FEM_MAX_STROKE;
+    if (sf->round || n < 2 || !(sf->x_max > sf->x_min))
+        n = 0; /* Kf constant over the travel (round: the centre Kf alone) */
+    sf->ns = n;
+    for (int i = 0; i < n; i++)
+        sf->xs[i] = sf->x_min + (sf->x_max - sf->x_min) * i / (n - 1);
+    return VC_OK;
+}
+
+/* Copper fill of table wire k wound at wire.space_factor: N d_overall^2 = S h_b l_b
+ * turns of copper area pi d^2 / 4 each. */
+static double wire_fill(const vc_size_fem *sf, int k)
+{
+    double q = sf->wt.w[k].d_m / sf->wt.w[k].d_overall_m;
+    return sf->d.wire.space_factor * VC_PI / 4 * q * q;
+}
+
+/* The sizing problem for table wire k (-1: the design's wire and coil.fill_factor), the
+ * drive's voltage and current its constraints (the turns follow the wire), with the
+ * profiles' stroke. */
+static vc_status make_sizing(vc_size_fem *sf, int k, vc_error *err)
+{
+    vc_sizing_free(&sf->s);
     vc_actuator_params par;
     vc_actuator_params_from_design(&sf->d, &par, NULL, NULL);
     vc_sizing_limits lim;
     vc_sizing_limits_from_design(&sf->d, &lim);
     if (sf->round) { /* the app's round sizing as it is (its stroke from the design) */
         vc_status st = vc_size_round_inductance(&sf->d, &lim, err);
-        return st == VC_OK ? vc_sizing_new_round(&sf->d, sp, sf->np, &lim, &sf->s, err) : st;
+        return st == VC_OK ? vc_sizing_new_round(&sf->d, sf->sp, sf->np, &lim, &sf->s, err) : st;
+    }
+    sf->wire_k = k;
+    if (k >= 0) {
+        par.wire_d_m = sf->wt.w[k].d_m;
+        par.fill_factor = wire_fill(sf, k);
+        lim.V_peak_max_V = sf->V_max;
+        lim.I_peak_max_A = sf->I_max;
     }
     lim.stroke_m = fmax(fabs(sf->x_min), fabs(sf->x_max));
-    return vc_sizing_new(&par, sp, sf->np, &lim, &sf->s, err);
+    return vc_sizing_new(&par, sf->sp, sf->np, &lim, &sf->s, err);
+}
+
+/* The wire table (flat: the wire is a decision) and the design's wire in it. */
+static vc_status load_wires(vc_size_fem *sf, vc_error *err)
+{
+    const vc_design *d = &sf->d;
+    sf->wire_k = -1;
+    sf->V_max = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V : d->drive.supply_V;
+    sf->I_max = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
+    if (sf->round)
+        return VC_OK;
+    char path[VC_PATH_MAX + 32];
+    if (sf->o.wire_path)
+        snprintf(path, sizeof path, "%s", sf->o.wire_path);
+    else if (d->files.wire[0])
+        snprintf(path, sizeof path, "%s", d->files.wire);
+    else if (vc_design_data_file(d, "wires", d->wire.table, ".csv", path, sizeof path, err) != VC_OK)
+        return err->status; /* a design built in memory: as the load resolves it */
+    vc_status st = vc_wire_table_load(path, &sf->wt, err);
+    sf->design_wire_k = -1;
+    for (int k = 0; st == VC_OK && k < sf->wt.n; k++)
+        if (fabs(sf->wt.w[k].d_m - d->coil.wire_diameter_m) < 1e-9)
+            sf->design_wire_k = k;
+    return st;
 }
 
 vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
@@ -160,7 +239,11 @@ vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
     }
     vc_status st = load_iron(sf, err);
     if (st == VC_OK)
-        st = build_sizing(sf, names, err);
+        st = read_profiles(sf, names, err);
+    if (st == VC_OK)
+        st = load_wires(sf, err);
+    if (st == VC_OK) /* the design as it is (coil.fill_factor) until vc_size_fem_run */
+        st = make_sizing(sf, -1, err);
     if (st != VC_OK) {
         vc_size_fem_free(&sf);
         return st;
@@ -174,6 +257,8 @@ void vc_size_fem_free(vc_size_fem **sf)
     if (!sf || !*sf)
         return;
     vc_sizing_free(&(*sf)->s);
+    vc_wire_table_clear(&(*sf)->wt);
+    free((*sf)->sw);
     vc_fem_bh_free(&(*sf)->iron);
     vc_fem_bh_free(&(*sf)->ideal);
     free(*sf);
@@ -230,6 +315,8 @@ static void fem_in(const vc_size_fem *sf, const vc_actuator *a, double hb, doubl
     in->turns = a->N;
     in->current_A = current_A;
     in->length_m = d->coil.length_m;
+    in->magnet_length_m = d->magnet.length_m; /* Kf along the key (the plant's, device.h) */
+    in->iron_length_m = d->iron.length_m;
     in->open_boundary = d->fem.outer == 1;
     in->corner_exclude_m = d->fem.corner_distance_m;
     in->solve.rtol = d->fem.newton_tol;
@@ -261,11 +348,16 @@ static vc_status kf_ratio(vc_size_fem *sf, double hb, double lb, double *c, doub
         return st;
     vc_fem_actuator_in in;
     fem_in(sf, &a, hb, lb, VC_SYM_QUARTER, 0, 0, &in);
+    in.skip = SIZE_SKIP;
     vc_fem_actuator_out out;
     st = solve(sf, &in, &out, err);
     if (st != VC_OK)
         return st;
-    *c = out.B_gap_mean_T / a.B_T * (sf->use_ideal ? sf->c_scale : 1);
+    /* with the end effect along the key: the plant's Kf (device.h), the one the transient
+     * and the written design's FEM give (a row of keys has none modelled: NaN) */
+    double end = isfinite(out.Kf_end_factor) ? out.Kf_end_factor : 1;
+    *c = end * out.B_gap_mean_T / a.B_T * (sf->use_ideal ? sf->c_scale : 1);
+    sf->end_factor = end;
     if (B_fem)
         *B_fem = out.B_gap_mean_T;
     return VC_OK;
@@ -314,14 +406,110 @@ static vc_status kf_ratio_round(vc_size_fem *sf, double H, double depth, double 
     return VC_OK;
 }
 
-/* The FEM model's objective (J) and largest scaled constraint at z with the
- * FEM's c there (a constant correction: the value, not the surrogate). */
-static vc_status fem_objective(vc_size_fem *sf, const double *z, double c, vc_sizing_point *pt,
+/* ---- Kf along the travel ---- */
+
+/* The coil's position relative to the field's centre at the profiles' position x (down
+ * positive): the rest position plus x. The coil rests at the field's centre (offset 0);
+ * a rest offset (issue 22's coil.rest_offset) is the one number added here. */
+static double field_position(const vc_size_fem *sf, double x_m)
+{
+    (void)sf;
+    return 0.0 + x_m;
+}
+
+/* One point solved by the FEM: the centre Kf's ratio to eq. 7 and Kf along the travel. */
+typedef struct {
+    double c, B;               /* centre Kf / Kf_eq7; mean Bx over the upper bundle */
+    double ratio[VC_SIZE_FEM_MAX_STROKE]; /* Kf(x) / centre Kf at sf->xs (sf->ns of them) */
+    double r;                  /* min / max of Kf(x) over the travel (1 with no grid) */
+} fem_pt;
+
+/* Kf along the travel alone (fp->c, fp->B left as they are). */
+static vc_status grid_point(vc_size_fem *sf, double hb, double lb, fem_pt *fp, vc_error *err)
+{
+    fp->r = 1;
+    if (sf->ns < 2)
+        return VC_OK;
+    vc_status st = vc_size_fem_stroke(sf, hb, lb, sf->xs, sf->ns, fp->ratio, err);
+    double lo = INFINITY, hi = 0;
+    for (int i = 0; st == VC_OK && i < sf->ns; i++) {
+        lo = fmin(lo, fp->ratio[i]);
+        hi = fmax(hi, fp->ratio[i]);
+    }
+    if (st == VC_OK)
+        fp->r = lo / hi;
+    return st;
+}
+
+static vc_status fem_point(vc_size_fem *sf, double hb, double lb, fem_pt *fp, vc_error *err)
+{
+    memset(fp, 0, sizeof *fp);
+    vc_status st = kf_ratio(sf, hb, lb, &fp->c, &fp->B, err);
+    return st == VC_OK ? grid_point(sf, hb, lb, fp, err) : st;
+}
+
+/* Kf(x) / centre Kf at profile position x from the grid: Steffen's monotone cubic
+ * (Steffen, Astron. Astrophys. 239 (1990) 443), no overshoot between the FEM points;
+ * held at the ends. */
+static double kf_along_on(const vc_size_fem *sf, const gsl_interp *ip, gsl_interp_accel *acc,
+                          const double *ratio, double x)
+{
+    if (x <= sf->xs[0])
+        return ratio[0];
+    if (x >= sf->xs[sf->ns - 1])
+        return ratio[sf->ns - 1];
+    return ip ? gsl_interp_eval(ip, sf->xs, ratio, x, acc) : (double)NAN;
+}
+
+/* The interpolant over ratio (NULL: out of memory or a grid GSL refuses). */
+static gsl_interp *kf_interp(const vc_size_fem *sf, const double *ratio)
+{
+    const gsl_interp_type *type = sf->ns >= 3 ? gsl_interp_steffen : gsl_interp_linear;
+    gsl_interp *ip = gsl_interp_alloc(type, (size_t)sf->ns);
+    if (ip && gsl_interp_init(ip, sf->xs, ratio, (size_t)sf->ns) != 0)
+        gsl_interp_free(ip), ip = NULL;
+    return ip;
+}
+
+static double kf_along(const vc_size_fem *sf, const double *ratio, double x)
+{
+    gsl_interp *ip = kf_interp(sf, ratio);
+    double v = kf_along_on(sf, ip, NULL, ratio, x);
+    gsl_interp_free(ip);
+    return v;
+}
+
+/* The sizing problem's Kf along each profile from fp's grid (NULL: the centre Kf). */
+static vc_status set_along(vc_size_fem *sf, const fem_pt *fp, vc_error *err)
+{
+    vc_status st = VC_OK;
+    int on = fp && sf->ns >= 2;
+    gsl_interp *ip = on ? kf_interp(sf, fp->ratio) : NULL;
+    gsl_interp_accel *acc = on ? gsl_interp_accel_alloc() : NULL;
+    if (on && (!ip || !acc))
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory (Kf along the travel)");
+    for (int k = 0; k < sf->np && st == VC_OK; k++) {
+        double *sw = sf->sw + (size_t)k * (size_t)sf->n_max;
+        const vc_profile *p = sf->prof[k];
+        for (int i = 0; on && i < p->n; i++)
+            sw[i] = 1 / kf_along_on(sf, ip, acc, fp->ratio, p->x_m[i]);
+        st = vc_sizing_set_kf_along(sf->s, k, on ? sw : NULL, err);
+    }
+    gsl_interp_accel_free(acc);
+    gsl_interp_free(ip);
+    return st;
+}
+
+/* The FEM model's objective (J) and largest scaled constraint at z with the FEM's
+ * point fp there (a constant correction: the value, not the surrogate). */
+static vc_status fem_objective(vc_size_fem *sf, const double *z, const fem_pt *fp, vc_sizing_point *pt,
                                double *viol, vc_error *err)
 {
-    vc_kf_correction k = {c, 0, 0, z[0] * 1e-3, z[1] * 1e-3};
+    vc_kf_correction k = {fp->c, 0, 0, z[0] * 1e-3, z[1] * 1e-3, fp->r, 0, 0};
     vc_sizing_set_kf_correction(sf->s, &k);
-    vc_status st = vc_sizing_point_eval(sf->s, z[0] * 1e-3, z[1] * 1e-3, pt, err);
+    vc_status st = set_along(sf, fp, err);
+    if (st == VC_OK)
+        st = vc_sizing_point_eval(sf->s, z[0] * 1e-3, z[1] * 1e-3, pt, err);
     double cons[VC_SIZING_MAX_CONS], zz[3];
     vc_sizing_start(sf->s, z[0] * 1e-3, z[1] * 1e-3, zz);
     if (st == VC_OK)
@@ -338,27 +526,62 @@ vc_status vc_size_fem_eval(vc_size_fem *sf, double h_b_m, double l_b_m, vc_size_
     memset(pt, 0, sizeof *pt);
     pt->h_b_m = h_b_m;
     pt->l_b_m = l_b_m;
-    vc_status st = kf_ratio(sf, h_b_m, l_b_m, &pt->kf_ratio, &pt->B_gap_mean_T, err);
+    fem_pt fp;
+    vc_status st = fem_point(sf, h_b_m, l_b_m, &fp, err);
+    pt->kf_ratio = fp.c;
+    pt->end_factor = sf->round ? 1 : sf->end_factor;
+    pt->B_gap_mean_T = fp.B;
     double z[2] = {h_b_m * 1e3, l_b_m * 1e3};
     if (st == VC_OK)
-        st = fem_objective(sf, z, pt->kf_ratio, &pt->pt, &pt->max_violation, err);
+        st = fem_objective(sf, z, &fp, &pt->pt, &pt->max_violation, err);
     return st;
 }
 
-/* c and its gradient (per metre) at z by central differences, each point
- * re-meshed: the re-meshing noise measured on the default design is about 1e-5
- * of B between nearby geometries, so a 1 % step keeps the gradient error near
- * 1e-3 (the O(h^2) truncation is smaller). c_known >= 0: c at z already solved. */
-static vc_status fem_gradient(vc_size_fem *sf, const double *z, double c_known, double *c,
-                              double g[2], vc_error *err)
+/* The correction that makes E_j with the reference grid ref equal E_j with fp's own
+ * Kf(x) at z: c sqrt(E(ref) / E(own)) at c = 1 (E_j is R/Kf^2 times the weighted
+ * integral, so one factor on Kf carries the grid's change). With it the surrogate,
+ * which keeps the iterate's grid, has the FEM model's E_j and gradient at the iterate
+ * (first-order consistency, Alexandrov et al. 1998) for the sum and weighted objectives. */
+static vc_status c_effective(vc_size_fem *sf, const double *z, const fem_pt *fp, const fem_pt *ref,
+                             double *ce, vc_error *err)
 {
-    double hb = z[0] * 1e-3, lb = z[1] * 1e-3;
+    *ce = fp->c;
+    if (sf->ns < 2)
+        return VC_OK;
+    vc_sizing_set_kf_correction(sf->s, NULL);
+    vc_sizing_point p1, p2;
+    vc_status st = set_along(sf, fp, err);
+    if (st == VC_OK)
+        st = vc_sizing_point_eval(sf->s, z[0] * 1e-3, z[1] * 1e-3, &p1, err);
+    if (st == VC_OK)
+        st = set_along(sf, ref, err);
+    if (st == VC_OK)
+        st = vc_sizing_point_eval(sf->s, z[0] * 1e-3, z[1] * 1e-3, &p2, err);
+    if (st == VC_OK)
+        *ce = fp->c * sqrt(p2.E_total_J / p1.E_total_J);
+    return st;
+}
+
+/* The iterate's state: the point, the FEM's c and gradient, the FEM objective. */
+typedef struct {
+    double z[3], c, g[2], E;
+    fem_pt fp;                 /* the FEM's point at z: the grid the surrogate keeps */
+    double gr[2];              /* gradient of fp.r, the stroke row's model */
+    vc_sizing_point pt;
+    double viol;
+} tr_iterate;
+
+/* The gradient (per metre) of the effective c and of the stroke ratio at the iterate
+ * by central differences, each point re-meshed. c_eff = c q with q = sqrt(E(ref grid) /
+ * E(own grid)) at c = 1 (c_effective), q = 1 at the iterate: g = grad c + c grad q. c's
+ * part at fd_step (the centre field's re-meshing noise is about 1e-5 of B between
+ * nearby geometries, so a 1 % step keeps its error near 1e-3), the grid's at 3 fd_step:
+ * each of its positions is meshed and solved anew, 5e-5 of Kf(x) apart between nearby
+ * geometries, and q varies slowly (the O(h^2) term of a 3 % step is below 1e-4). */
+static vc_status fem_gradient(vc_size_fem *sf, tr_iterate *it, vc_error *err)
+{
+    double x[2] = {it->z[0] * 1e-3, it->z[1] * 1e-3};
     vc_status st = VC_OK;
-    if (c_known >= 0)
-        *c = c_known;
-    else
-        st = kf_ratio(sf, hb, lb, c, NULL, err);
-    double x[2] = {hb, lb};
     for (int j = 0; j < 2 && st == VC_OK; j++) {
         double h = sf->o.fd_step * x[j], cp = 0, cm = 0;
         double xp[2] = {x[0], x[1]}, xm[2] = {x[0], x[1]};
@@ -372,27 +595,41 @@ static vc_status fem_gradient(vc_size_fem *sf, const double *z, double c_known, 
             st = kf_ratio(sf, xm[0], xm[1], &cm, NULL, err);
             if (st == VC_OK)
                 st = kf_ratio(sf, xmm[0], xmm[1], &cp, NULL, err);
-            g[j] = (3 * *c - 4 * cm + cp) / (2 * h);
+            it->g[j] = (3 * it->c - 4 * cm + cp) / (2 * h);
+            it->gr[j] = 0;
             continue;
         }
         if (st == VC_OK)
             st = kf_ratio(sf, xm[0], xm[1], &cm, NULL, err);
-        g[j] = (cp - cm) / (2 * h);
+        it->g[j] = (cp - cm) / (2 * h);
+        it->gr[j] = 0;
+        if (st != VC_OK || sf->ns < 2)
+            continue;
+        double hs = 3 * h, qp = 1, qm = 1;
+        double yp[2] = {x[0], x[1]}, ym[2] = {x[0], x[1]};
+        yp[j] += hs;
+        ym[j] -= hs;
+        fem_pt fpp = {.c = 1}, fpm = {.c = 1};
+        double zp[2] = {yp[0] * 1e3, yp[1] * 1e3}, zm[2] = {ym[0] * 1e3, ym[1] * 1e3};
+        st = grid_point(sf, yp[0], yp[1], &fpp, err);
+        if (st == VC_OK)
+            st = grid_point(sf, ym[0], ym[1], &fpm, err);
+        if (st == VC_OK)
+            st = c_effective(sf, zp, &fpp, &it->fp, &qp, err);
+        if (st == VC_OK)
+            st = c_effective(sf, zm, &fpm, &it->fp, &qm, err);
+        it->g[j] += it->c * (qp - qm) / (2 * hs);
+        it->gr[j] = (fpp.r - fpm.r) / (2 * hs);
     }
     return st;
 }
 
-/* The iterate's state: the point, the FEM's c and gradient, the FEM objective. */
-typedef struct {
-    double z[3], c, g[2], E;
-    vc_sizing_point pt;
-    double viol;
-} tr_iterate;
-
-static void set_surrogate(vc_size_fem *sf, const tr_iterate *it)
+static vc_status set_surrogate(vc_size_fem *sf, const tr_iterate *it, vc_error *err)
 {
-    vc_kf_correction k = {it->c, it->g[0], it->g[1], it->z[0] * 1e-3, it->z[1] * 1e-3};
+    vc_kf_correction k = {it->c,       it->g[0],     it->g[1],     it->z[0] * 1e-3, it->z[1] * 1e-3,
+                          it->fp.r, it->gr[0], it->gr[1]};
     vc_sizing_set_kf_correction(sf->s, &k);
+    return set_along(sf, &it->fp, err);
 }
 
 /* The step's merit: E_j over its scale plus an exact penalty on the largest
@@ -406,26 +643,29 @@ static double merit(const vc_size_fem *sf, double E, double viol)
     return E / vc_sizing_E_scale(sf->s) + MU * fmax(viol, 0);
 }
 
-/* Minimise the surrogate at `it` inside the box z +- delta z (relative radius);
- * *m_pred: the surrogate's merit there. */
+/* Minimise the surrogate at `it` inside the box z +- delta z (relative radius; 0: the
+ * problem's own bounds); *m_pred: the surrogate's merit there. */
 static vc_status surrogate_step(vc_size_fem *sf, const tr_iterate *it, double delta, double *z_new,
                                 double *m_pred, vc_error *err)
 {
     vc_sizing *s = sf->s;
-    set_surrogate(sf, it);
+    vc_status st = set_surrogate(sf, it, err);
+    if (st != VC_OK)
+        return st;
     double lo[3] = {0}, hi[3] = {0}, z0[3];
     for (int j = 0; j < 2; j++) {
         lo[j] = it->z[j] * (1 - delta);
         hi[j] = it->z[j] * (1 + delta);
     }
-    vc_sizing_set_box(s, lo, hi);
+    if (delta > 0)
+        vc_sizing_set_box(s, lo, hi);
     vc_sizing_start(s, it->z[0] * 1e-3, it->z[1] * 1e-3, z0);
     vc_solve_opts so;
     vc_solve_opts_default(&so);
     so.xtol_rel = sf->d.optim.xtol;
     so.skip_global = 1; /* NLopt: its local stage from the iterate */
     vc_solve_result r;
-    vc_status st = vc_sizing_solve(s, sf->o.solver, &so, z0, &r, err);
+    st = vc_sizing_solve(s, sf->o.solver, &so, z0, &r, err);
     vc_sizing_set_box(s, NULL, NULL);
     if (st == VC_OK) {
         memcpy(z_new, r.z, sizeof r.z);
@@ -445,24 +685,33 @@ static vc_status surrogate_step(vc_size_fem *sf, const tr_iterate *it, double de
  * c and g from the FEM the surrogate's gradients there are the FEM model's. */
 static vc_status fem_kkt(vc_size_fem *sf, const tr_iterate *it, vc_solve_result *r, vc_error *err)
 {
-    set_surrogate(sf, it);
+    memset(r, 0, sizeof *r);
+    vc_status st = set_surrogate(sf, it, err);
     double z[3];
     vc_sizing_start(sf->s, it->z[0] * 1e-3, it->z[1] * 1e-3, z);
-    memset(r, 0, sizeof *r);
-    return vc_sizing_kkt(sf->s, z, r, err);
+    return st == VC_OK ? vc_sizing_kkt(sf->s, z, r, err) : st;
 }
 
-/* The iterate at z (c_known >= 0: its c, already solved). */
-static vc_status new_iterate(vc_size_fem *sf, const double *z, double c_known, tr_iterate *it,
+/* The iterate at z (known: its FEM point, already solved; NULL: solved here). */
+static vc_status new_iterate(vc_size_fem *sf, const double *z, const fem_pt *known, tr_iterate *it,
                              vc_error *err)
 {
     double z0 = z[0], z1 = z[1]; /* z may point into *it */
+    fem_pt fp;
+    vc_status st = VC_OK;
+    if (known)
+        fp = *known;
+    else
+        st = fem_point(sf, z0 * 1e-3, z1 * 1e-3, &fp, err);
     memset(it, 0, sizeof *it);
     it->z[0] = z0;
     it->z[1] = z1;
-    vc_status st = fem_gradient(sf, it->z, c_known, &it->c, it->g, err);
+    it->fp = fp;
+    it->c = fp.c;
     if (st == VC_OK)
-        st = fem_objective(sf, it->z, it->c, &it->pt, &it->viol, err);
+        st = fem_gradient(sf, it, err);
+    if (st == VC_OK)
+        st = fem_objective(sf, it->z, &it->fp, &it->pt, &it->viol, err);
     it->E = it->pt.E_total_J;
     return st;
 }
@@ -480,11 +729,12 @@ static vc_status tr_step(vc_size_fem *sf, tr_iterate *it, double *delta, int *ac
     double m0 = merit(sf, it->E, it->viol);
     double pred = m0 - m_pred;
     *pred_out = pred;
-    double c_new, viol;
+    double viol;
     vc_sizing_point pt;
-    st = kf_ratio(sf, zn[0] * 1e-3, zn[1] * 1e-3, &c_new, NULL, err);
+    fem_pt fp;
+    st = fem_point(sf, zn[0] * 1e-3, zn[1] * 1e-3, &fp, err);
     if (st == VC_OK)
-        st = fem_objective(sf, zn, c_new, &pt, &viol, err);
+        st = fem_objective(sf, zn, &fp, &pt, &viol, err);
     if (st != VC_OK)
         return st;
     double actual = m0 - merit(sf, pt.E_total_J, viol);
@@ -496,7 +746,7 @@ static vc_status tr_step(vc_size_fem *sf, tr_iterate *it, double *delta, int *ac
         zn[0], zn[1], pt.E_total_J, viol, pred, actual, rho);
     if (rho >= 0.1) {
         *accepted = 1;
-        st = new_iterate(sf, zn, c_new, it, err);
+        st = new_iterate(sf, zn, &fp, it, err);
         if (rho > 0.75 && at_edge)
             *delta = fmin(2 * *delta, 0.5);
         else if (rho < 0.25)
@@ -515,6 +765,7 @@ static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
     int resolved = 0;
     vc_solve_result kr;
     memset(&kr, 0, sizeof kr);
+    r->converged = 0;
     snprintf(r->status, sizeof r->status, "iteration cap %d reached", sf->o.max_iter);
     for (int k = 0; st == VC_OK && k < sf->o.max_iter; k++) {
         st = fem_kkt(sf, it, &kr, err);
@@ -565,77 +816,93 @@ static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
 vc_status vc_size_fem_stroke(vc_size_fem *sf, double h_b_m, double l_b_m, const double *x_m, int n,
                              double *ratio, vc_error *err)
 {
+    if (n < 1 || n >= VC_SIZE_FEM_MAX_STROKE)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stroke: 1 to %d positions (got %d)",
+                            VC_SIZE_FEM_MAX_STROKE - 1, n);
     vc_actuator a;
     vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), h_b_m, l_b_m, &a, NULL, NULL, err);
-    double kf0 = 0;
-    for (int i = -1; i < n && st == VC_OK; i++) {
-        if (i >= 0 && x_m[i] == 0) {
-            ratio[i] = 1;
-            continue;
+    if (st != VC_OK)
+        return st;
+    /* the mesh's positions, increasing: the field's centre and each x's (a press moves
+     * the coil down: y = -x, transient.h), one sliding mesh for all (fem.h) */
+    double y[VC_SIZE_FEM_MAX_STROKE];
+    int idx[VC_SIZE_FEM_MAX_STROKE], m = 0;
+    y[m++] = 0;
+    for (int i = 0; i < n; i++) {
+        double yi = -field_position(sf, x_m[i]);
+        int j = 0;
+        while (j < m && y[j] < yi)
+            j++;
+        if (j == m || y[j] != yi) { /* insert, keeping the order */
+            memmove(&y[j + 1], &y[j], (size_t)(m - j) * sizeof *y);
+            y[j] = yi;
+            m++;
         }
-        vc_fem_actuator_in in;
-        /* a press moves the coil down: y = -x (transient.h) */
-        fem_in(sf, &a, h_b_m, l_b_m, VC_SYM_HALF, i < 0 ? 0 : -x_m[i], a.i_design_A, &in);
-        vc_fem_actuator_out out;
-        st = solve(sf, &in, &out, err);
-        if (st != VC_OK)
-            break;
-        if (i < 0)
-            kf0 = out.Kf_N_per_A;
-        else
-            ratio[i] = out.Kf_N_per_A / kf0;
     }
+    for (int i = 0; i < n; i++)
+        for (idx[i] = 0; y[idx[i]] != -field_position(sf, x_m[i]); idx[i]++)
+            ;
+    int i0 = 0;
+    while (y[i0] != 0)
+        i0++;
+    vc_fem_actuator_in in;
+    fem_in(sf, &a, h_b_m, l_b_m, VC_SYM_HALF, 0, a.i_design_A, &in);
+    in.skip = SIZE_SKIP;
+    vc_fem_stroke_opts so;
+    vc_fem_stroke_opts_default(&so);
+    /* each position meshed: the sliding mesh's Kf(x) jumps between nearby geometries
+     * (grand_key, auto magnets, 1 mm overhang, l_b 2.2531 mm, size_scale 2: at x = 3.75 mm
+     * Kf / Kf(0) 0.98691 at h_b 16.7735 mm, 0.96776 at 16.8070 mm, where re-meshing gives
+     * 0.98699 and 0.98702), which the loop's finite differences cannot take */
+    so.remesh = 1;
+    so.jobs = 1; /* the same bits for any jobs: the caller's threads are the parallelism */
+    vc_fem_stroke_info info;
+    vc_fem_actuator_out *out = malloc((size_t)m * sizeof *out);
+    if (!out)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    double t0 = vc_clock_s();
+    st = vc_fem_stroke_solve(&in, y, m, &so, out, &info, err);
+    sf->fem_s += vc_clock_s() - t0;
+    sf->solves += m;
+    for (int i = 0; st == VC_OK && i < n; i++)
+        ratio[i] = out[idx[i]].Kf_N_per_A / out[i0].Kf_N_per_A;
+    free(out);
     return st;
 }
 
-/* Linear interpolation in an increasing table, held at the ends. */
-static double interp(const double *x, const double *y, int n, double v)
+/* The written design's Kf along the travel: the grid, its smallest value against the
+ * centre's and against its largest, and X_Bl, the displacement from rest where Kf falls
+ * to 82 % of its largest value over the travel (the loudspeaker convention, Klippel,
+ * J. Audio Eng. Soc. 54 (2006) 907; NAN: not within the travel). */
+static void stroke_figures(const vc_size_fem *sf, const fem_pt *fp, vc_size_fem_result *r)
 {
-    if (v <= x[0])
-        return y[0];
-    for (int i = 1; i < n; i++)
-        if (v <= x[i])
-            return y[i - 1] + (y[i] - y[i - 1]) * (v - x[i - 1]) / (x[i] - x[i - 1]);
-    return y[n - 1];
-}
-
-/* E_j = int R (F_act / Kf(x(t)))^2 dt per profile (trapezoidal, as the sizing's
- * integrals), Kf(x) = the centre Kf times the stroke table's ratio. */
-static vc_status stroke_energy(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
-{
-    int n = sf->o.stroke_points;
-    if (n < 2 || sf->x_max - sf->x_min <= 0)
-        return VC_OK;
-    if (n > VC_SIZE_FEM_MAX_STROKE)
-        n = VC_SIZE_FEM_MAX_STROKE;
-    for (int i = 0; i < n; i++)
-        r->stroke_x_m[i] = sf->x_min + (sf->x_max - sf->x_min) * i / (n - 1);
-    vc_status st = vc_size_fem_stroke(sf, r->fem.h_b_m, r->fem.l_b_m, r->stroke_x_m, n,
-                                      r->stroke_kf_ratio, err);
-    if (st != VC_OK)
-        return st;
-    r->n_stroke = n;
+    r->n_stroke = sf->ns;
     r->kf_stroke_min_ratio = 1;
-    for (int i = 0; i < n; i++)
-        r->kf_stroke_min_ratio = fmin(r->kf_stroke_min_ratio, r->stroke_kf_ratio[i]);
-    const vc_actuator *a = &r->fem.pt.act;
-    double g0 = VC_G0;
-    r->E_stroke_total_J = 0;
-    for (int k = 0; k < sf->np; k++) {
-        const vc_profile *p = sf->prof[k];
-        double E = 0, prev = 0;
-        for (int i = 0; i < p->n; i++) {
-            double fa = p->F_N[i] - a->mass_kg * (p->a_m_per_s2[i] + g0);
-            double kf = a->Kf_N_per_A * interp(r->stroke_x_m, r->stroke_kf_ratio, n, p->x_m[i]);
-            double q = a->R_ohm * (fa / kf) * (fa / kf);
-            if (i > 0)
-                E += 0.5 * (p->t_s[i] - p->t_s[i - 1]) * (q + prev);
-            prev = q;
-        }
-        r->E_j_stroke_J[k] = E;
-        r->E_stroke_total_J += E;
+    r->kf_stroke_rel_min = 1;
+    r->x_bl_m = NAN;
+    if (sf->ns < 2)
+        return;
+    double hi = 0;
+    for (int i = 0; i < sf->ns; i++) {
+        r->stroke_x_m[i] = sf->xs[i];
+        r->stroke_kf_ratio[i] = fp->ratio[i];
+        r->kf_stroke_min_ratio = fmin(r->kf_stroke_min_ratio, fp->ratio[i]);
+        hi = fmax(hi, fp->ratio[i]);
     }
-    return VC_OK;
+    r->kf_stroke_rel_min = fp->r;
+    /* from rest (x = 0, or the travel's end nearest it) along the travel, 1/200 of it a step */
+    double x0 = fmin(fmax(0.0, sf->x_min), sf->x_max);
+    double far = fabs(sf->x_max - x0) >= fabs(sf->x_min - x0) ? sf->x_max : sf->x_min;
+    double prev = kf_along(sf, fp->ratio, x0) / hi;
+    for (int i = 1; i <= 200; i++) {
+        double x = x0 + (far - x0) * i / 200, v = kf_along(sf, fp->ratio, x) / hi;
+        if (v < 0.82) { /* linear between the two steps */
+            double xp = x0 + (far - x0) * (i - 1) / 200;
+            r->x_bl_m = fabs(xp + (x - xp) * (prev - 0.82) / (prev - v) - x0);
+            break;
+        }
+        prev = v;
+    }
 }
 
 /* The thinnest iron whose gap field is within limits.iron_field_loss_max of
@@ -691,8 +958,11 @@ static vc_status settle_iron(vc_size_fem *sf, tr_iterate *it, vc_size_fem_result
     vc_status st = choose_iron(sf, it, r, &c, err);
     if (st != VC_OK)
         return st;
-    it->c = c;
-    st = fem_objective(sf, it->z, it->c, &it->pt, &it->viol, err);
+    /* Kf along the travel with that iron (the loop's was ideal iron's) */
+    if ((st = fem_point(sf, it->z[0] * 1e-3, it->z[1] * 1e-3, &it->fp, err)) != VC_OK)
+        return st;
+    it->c = it->fp.c;
+    st = fem_objective(sf, it->z, &it->fp, &it->pt, &it->viol, err);
     it->E = it->pt.E_total_J;
     return st;
 }
@@ -702,6 +972,9 @@ static vc_status analytic_optimum(vc_size_fem *sf, double *z, vc_size_fem_result
 {
     vc_sizing *s = sf->s;
     vc_sizing_set_kf_correction(s, NULL);
+    vc_status st = set_along(sf, NULL, err);
+    if (st != VC_OK)
+        return st;
     double z0[3];
     if (sf->o.start_h_m > 0) { /* the caller's analytic optimum (round: its two starts) */
         vc_sizing_start(s, sf->o.start_h_m, sf->o.start_l_m, z);
@@ -713,8 +986,8 @@ static vc_status analytic_optimum(vc_size_fem *sf, double *z, vc_size_fem_result
     so.xtol_rel = sf->d.optim.xtol;
     so.seed = (unsigned)sf->d.optim.seed;
     vc_solve_result sr;
-    vc_status st = vc_sizing_solve(s, sf->o.solver, &so, z0, &sr, err);
-    if (st == VC_OK && !sr.converged)
+    st = vc_sizing_solve(s, sf->o.solver, &so, z0, &sr, err);
+    if (st == VC_OK && (!sr.converged || sr.max_violation > 1e-6))
         st = vc_error_set(err, VC_ERR_NUMERIC, NULL, 0, "the analytic sizing did not converge: %s",
                           sr.status_msg);
     if (st == VC_OK) {
@@ -725,52 +998,310 @@ static vc_status analytic_optimum(vc_size_fem *sf, double *z, vc_size_fem_result
     return st;
 }
 
-/* Turns and wire at the optimum for the drive, with the FEM's centre Kf. */
-static vc_status choose_wire(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r,
-                             vc_error *err)
+/* A wire the model cannot wind in the box (less than a turn: VC_ERR_INPUT) or whose
+ * problem has no feasible optimum: not a candidate, not an error. */
+static int wire_unfit(vc_status st)
 {
-    const vc_design *d = &sf->d;
-    char path[VC_PATH_MAX + 32];
-    if (sf->o.wire_path)
-        snprintf(path, sizeof path, "%s", sf->o.wire_path);
-    else if (d->files.wire[0])
-        snprintf(path, sizeof path, "%s", d->files.wire);
-    else if (vc_design_data_file(d, "wires", d->wire.table, ".csv", path, sizeof path, err) != VC_OK)
-        return err->status; /* a design built in memory: as the load resolves it */
-    double V = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V : d->drive.supply_V;
-    double I = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
-    vc_wire_table t;
-    vc_status st = vc_wire_table_load(path, &t, err);
-    if (st != VC_OK)
-        return st;
-    vc_kf_correction k = {it->c, 0, 0, it->z[0] * 1e-3, it->z[1] * 1e-3};
-    vc_sizing_set_kf_correction(sf->s, &k);
-    st = vc_wire_choose(sf->s, it->z[0] * 1e-3, it->z[1] * 1e-3, &t, V, I, d->optim.wire_fill_min,
-                        &r->wire, err);
-    vc_wire_table_clear(&t);
-    r->wire_ok = st == VC_OK;
-    if (st == VC_ERR_CHECK)
-        st = VC_OK; /* none within the drive: reported, not an error */
-    /* E_j = R/Kf^2 int F_act^2 dt with that wire's R, Kf (FEM-corrected) and mass */
-    const vc_wire_choice *w = &r->wire;
-    for (int j = 0; st == VC_OK && j < sf->np; j++) {
-        const vc_profile *p = sf->prof[j];
-        double Q = 0, prev = 0;
-        for (int i = 0; i < p->n; i++) {
-            double fa = p->F_N[i] - w->mass_kg * (p->a_m_per_s2[i] + VC_G0), q = fa * fa;
-            if (i > 0)
-                Q += 0.5 * (p->t_s[i] - p->t_s[i - 1]) * (q + prev);
-            prev = q;
-        }
-        r->E_j_wire_J[j] = w->R_ohm / (w->Kf_N_per_A * w->Kf_N_per_A) * Q;
+    return st == VC_ERR_INPUT || st == VC_ERR_CHECK || st == VC_ERR_NUMERIC;
+}
+
+/* One wire's candidate: its problem's optimum E (J; INFINITY: none feasible) and point. */
+typedef vc_status (*wire_fn)(vc_size_fem *sf, int k, const void *ctx, double *E, double *z,
+                             vc_error *err);
+
+/* The wire of least E by a walk along the table from k0: each step to the better
+ * neighbour while E falls. The copper fill pi/4 (d / d_overall)^2 grows along the
+ * table and the turns fall, so E over the wires falls until the current limit (or the
+ * voltage's, from the thin end) binds and rises after: one minimum, which the walk
+ * finds with a few solves instead of the table's 22 (every wire when k0 has none). */
+static vc_status wire_walk(vc_size_fem *sf, int k0, wire_fn f, const void *ctx, int *k_best,
+                           double *z_best, vc_error *err)
+{
+    double E[64], z[64][3];
+    int n = sf->wt.n < 64 ? sf->wt.n : 64, done[64] = {0};
+    vc_status st = VC_OK;
+#define EVAL(k)                                                                          \
+    do {                                                                                 \
+        if ((k) >= 0 && (k) < n && !done[k] && st == VC_OK) {                            \
+            st = f(sf, (k), ctx, &E[k], z[k], err);                                      \
+            done[k] = 1;                                                                 \
+        }                                                                                \
+    } while (0)
+    k0 = k0 >= 0 && k0 < n ? k0 : n / 2;
+    EVAL(k0);
+    int k = k0;
+    if (st == VC_OK && !isfinite(E[k0])) { /* no optimum there: every wire */
+        for (int j = 0; j < n; j++)
+            EVAL(j);
+        for (int j = 0; j < n && st == VC_OK; j++)
+            if (isfinite(E[j]) && (!isfinite(E[k]) || E[j] < E[k]))
+                k = j;
     }
+    for (int step = 0; step < n && st == VC_OK && isfinite(E[k]); step++) {
+        EVAL(k - 1);
+        EVAL(k + 1);
+        int next = k;
+        if (k > 0 && st == VC_OK && E[k - 1] < E[next])
+            next = k - 1;
+        if (k + 1 < n && st == VC_OK && E[k + 1] < E[next])
+            next = k + 1;
+        if (next == k)
+            break;
+        k = next;
+    }
+#undef EVAL
+    *k_best = k;
+    if (st == VC_OK && isfinite(E[k]))
+        memcpy(z_best, z[k], 3 * sizeof *z_best);
+    for (int j = 0; j < n; j++)
+        sf->wires_tried += done[j];
+    return st;
+}
+
+/* Wire k's analytic optimum (eq. 7 Kf). */
+static vc_status analytic_wire(vc_size_fem *sf, int k, const void *ctx, double *E, double *z,
+                               vc_error *err)
+{
+    (void)ctx;
+    vc_size_fem_result r;
+    *E = INFINITY;
+    vc_status st = make_sizing(sf, k, err);
+    if (st == VC_OK)
+        st = analytic_optimum(sf, z, &r, err);
+    if (wire_unfit(st)) {
+        vc_error_clear(err);
+        return VC_OK;
+    }
+    if (st == VC_OK)
+        *E = r.analytic.E_total_J;
+    return st;
+}
+
+/* The analytic optimum of the best wire of the table (each its own fill and turns, the
+ * drive's limits as constraints) and its problem set up; the design's wire when none is
+ * feasible (the loop then says which limit breaks). */
+static vc_status analytic_wires(vc_size_fem *sf, double *z, vc_size_fem_result *r, vc_error *err)
+{
+    if (sf->round || sf->wt.n == 0)
+        return analytic_optimum(sf, z, r, err);
+    int k0 = sf->design_wire_k, k = k0;
+    double zk[3] = {0};
+    vc_status st = wire_walk(sf, k0, analytic_wire, NULL, &k, zk, err);
+    if (st == VC_OK)
+        st = make_sizing(sf, k, err);
+    return st == VC_OK ? analytic_optimum(sf, z, r, err) : st;
+}
+
+/* Wire k's optimum of the surrogate of the iterate ctx on the problem's own bounds (its
+ * c, gradient and grid: the FEM's field does not depend on the wire, the grid's current
+ * density is coil.j_design). */
+static vc_status surrogate_wire(vc_size_fem *sf, int k, const void *ctx, double *E, double *z,
+                                vc_error *err)
+{
+    const tr_iterate *it = ctx;
+    double m;
+    *E = INFINITY;
+    vc_status st = make_sizing(sf, k, err);
+    if (st == VC_OK)
+        st = surrogate_step(sf, it, 0, z, &m, err);
+    if (wire_unfit(st)) {
+        vc_error_clear(err);
+        return VC_OK;
+    }
+    vc_sizing_point pt;
+    double c[VC_SIZING_MAX_CONS], viol = 0;
+    if (st == VC_OK)
+        st = vc_sizing_point_eval(sf->s, z[0] * 1e-3, z[1] * 1e-3, &pt, err);
+    if (st == VC_OK)
+        st = vc_sizing_eval(sf->s, z, NULL, NULL, c, NULL, err);
+    for (int i = 0; st == VC_OK && i < vc_sizing_n_cons(sf->s); i++)
+        if (strncmp(vc_sizing_con_name(sf->s, i), "epigraph", 8) != 0)
+            viol = fmax(viol, c[i]);
+    if (st == VC_OK && viol <= 1e-6)
+        *E = pt.E_total_J;
+    return st;
+}
+
+/* The wire of the lowest feasible surrogate E_j at the iterate in *k_best, its point in
+ * z_best (mm); the wire in use wins unless another is better by more than the FEM's
+ * resolution. The problem is left on the wire in use. */
+static vc_status best_wire(vc_size_fem *sf, const tr_iterate *it, int *k_best, double *z_best,
+                           vc_error *err)
+{
+    int k0 = sf->wire_k;
+    double E0 = INFINITY, z0[3];
+    vc_status st = wire_walk(sf, k0, surrogate_wire, it, k_best, z_best, err);
+    if (st == VC_OK && *k_best != k0)
+        st = surrogate_wire(sf, k0, it, &E0, z0, err);
+    if (st == VC_OK && *k_best != k0 && isfinite(E0)) {
+        double Eb, zb[3];
+        st = surrogate_wire(sf, *k_best, it, &Eb, zb, err);
+        if (st == VC_OK && !(Eb < E0 * (1 - sf->o.noise_rel)))
+            *k_best = k0;
+    }
+    vc_status s2 = make_sizing(sf, k0, err);
+    return st == VC_OK ? s2 : st;
+}
+
+/* The loop's first wire: the FEM's point at the analytic optimum z taken as a constant
+ * correction (no gradient yet), every wire's optimum of that model, the best one's
+ * problem set up and its point in z. Eq. 7's Kf is above the FEM's, so the analytic
+ * choice is a wire too thick for the current limit; one FEM point corrects it. */
+static vc_status first_wire(vc_size_fem *sf, double *z, tr_iterate *it, vc_size_fem_result *r,
+                            vc_error *err)
+{
+    if (sf->round || sf->wt.n == 0)
+        return VC_OK;
+    memset(it, 0, sizeof *it);
+    it->z[0] = z[0];
+    it->z[1] = z[1];
+    vc_status st = fem_point(sf, z[0] * 1e-3, z[1] * 1e-3, &it->fp, err);
+    it->c = it->fp.c;
+    if (st == VC_OK) /* the FEM's E_j at the analytic optimum */
+        st = fem_objective(sf, it->z, &it->fp, &it->pt, &it->viol, err);
+    r->E_fem_at_analytic_J = it->pt.E_total_J;
+    r->kf_ratio_analytic = it->c;
+    int k = sf->wire_k;
+    double zb[3] = {z[0], z[1], z[2]};
+    if (st == VC_OK)
+        st = best_wire(sf, it, &k, zb, err);
+    if (st != VC_OK || k == sf->wire_k)
+        return st;
+    say(sf, "first wire %.3g mm (the analytic optimum's %.3g mm, with the FEM's Kf there)",
+        sf->wt.w[k].d_m * 1e3, sf->wt.w[sf->wire_k].d_m * 1e3);
+    z[0] = zb[0];
+    z[1] = zb[1];
+    return make_sizing(sf, k, err);
+}
+
+/* The surrogate's merit at (h_b, l_b) (m). */
+static vc_status surrogate_merit(vc_size_fem *sf, double hb, double lb, double *m, vc_error *err)
+{
+    vc_sizing_point pt;
+    double z[3], c[VC_SIZING_MAX_CONS], viol = 0;
+    vc_sizing_start(sf->s, hb, lb, z);
+    vc_status st = vc_sizing_point_eval(sf->s, hb, lb, &pt, err);
+    if (st == VC_OK)
+        st = vc_sizing_eval(sf->s, z, NULL, NULL, c, NULL, err);
+    for (int i = 0; st == VC_OK && i < vc_sizing_n_cons(sf->s); i++)
+        if (strncmp(vc_sizing_con_name(sf->s, i), "epigraph", 8) != 0)
+            viol = fmax(viol, c[i]);
+    *m = merit(sf, pt.E_total_J, viol);
+    return st;
+}
+
+/* The bundle holding N whole turns of the wire in use (h_b l_b = N d_overall^2 / S)
+ * with the least surrogate merit: golden-section search over log h_b within
+ * [0.8, 1.25] of the continuous optimum's (the merit along the hyperbola is unimodal
+ * near the optimum: convex E_j plus the exact penalty), 40 steps (1e-9 relative). */
+static vc_status turns_bundle(vc_size_fem *sf, const tr_iterate *it, int N, double *hb, double *lb,
+                              vc_error *err)
+{
+    const vc_wire *w = &sf->wt.w[sf->wire_k];
+    double A = N * w->d_overall_m * w->d_overall_m / sf->d.wire.space_factor;
+    double a = log(0.8 * it->z[0] * 1e-3), b = log(1.25 * it->z[0] * 1e-3), g = (sqrt(5.0) - 1) / 2;
+    double u1 = b - g * (b - a), u2 = a + g * (b - a), m1, m2;
+    vc_status st = set_surrogate(sf, it, err);
+    if (st == VC_OK)
+        st = surrogate_merit(sf, exp(u1), A / exp(u1), &m1, err);
+    if (st == VC_OK)
+        st = surrogate_merit(sf, exp(u2), A / exp(u2), &m2, err);
+    for (int k = 0; k < 40 && st == VC_OK; k++) {
+        if (m1 <= m2) {
+            b = u2;
+            u2 = u1;
+            m2 = m1;
+            u1 = b - g * (b - a);
+            st = surrogate_merit(sf, exp(u1), A / exp(u1), &m1, err);
+        } else {
+            a = u1;
+            u1 = u2;
+            m1 = m2;
+            u2 = a + g * (b - a);
+            st = surrogate_merit(sf, exp(u2), A / exp(u2), &m2, err);
+        }
+    }
+    *hb = exp(0.5 * (a + b));
+    *lb = A / *hb;
+    return st;
+}
+
+/* The written design: whole turns of the wire in use next to the continuous optimum
+ * (N below and above S h_b l_b / d_overall^2), each in its best bundle, each solved
+ * by the FEM with Kf along the travel; the feasible one of lower E_j (else the less
+ * violated). Its E_j is the one reported: the design written is the design sized. */
+static vc_status written_design(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r,
+                                fem_pt *fp_out, vc_error *err)
+{
+    const vc_wire *w = &sf->wt.w[sf->wire_k];
+    double Nc = sf->d.wire.space_factor * it->z[0] * it->z[1] * 1e-6 / (w->d_overall_m * w->d_overall_m);
+    int N0 = (int)floor(Nc), have = 0;
+    vc_status st = VC_OK;
+    for (int N = N0 > 1 ? N0 : 1; N <= N0 + 1 && st == VC_OK; N++) {
+        double hb, lb;
+        fem_pt fp;
+        vc_size_fem_point p = {0};
+        st = turns_bundle(sf, it, N, &hb, &lb, err);
+        if (st == VC_OK)
+            st = fem_point(sf, hb, lb, &fp, err);
+        double z[2] = {hb * 1e3, lb * 1e3};
+        if (st == VC_OK)
+            st = fem_objective(sf, z, &fp, &p.pt, &p.max_violation, err);
+        if (st != VC_OK)
+            break;
+        p.h_b_m = hb;
+        p.l_b_m = lb;
+        p.kf_ratio = fp.c;
+        p.B_gap_mean_T = fp.B;
+        const vc_size_fem_point *q = &r->written;
+        int better = !have || (p.max_violation <= 1e-6 && (q->max_violation > 1e-6 ||
+                                                           p.pt.E_total_J < q->pt.E_total_J)) ||
+                     (q->max_violation > 1e-6 && p.max_violation < q->max_violation);
+        say(sf, "turns %d: h_b %.4f l_b %.4f mm, E_j %.6g J, violation %.3g", N, hb * 1e3, lb * 1e3,
+            p.pt.E_total_J, p.max_violation);
+        if (better) {
+            r->written = p;
+            r->wire.N = N;
+            *fp_out = fp;
+            have = 1;
+        }
+    }
+    return st;
+}
+
+/* The written design's wire figures (R, Kf, mass, drive peaks with Kf along the travel),
+ * E_j per profile with Kf(x) and, beside it, with the centre Kf alone. */
+static vc_status written_figures(vc_size_fem *sf, const fem_pt *fp, vc_size_fem_result *r,
+                                 vc_error *err)
+{
+    const vc_size_fem_point *p = &r->written;
+    const vc_wire *w = &sf->wt.w[sf->wire_k];
+    double z[2] = {p->h_b_m * 1e3, p->l_b_m * 1e3}, viol;
+    vc_sizing_point pt;
+    int N = r->wire.N;
+    vc_status st = fem_objective(sf, z, fp, &pt, &viol, err);
+    if (st == VC_OK)
+        st = vc_wire_eval(sf->s, p->h_b_m, p->l_b_m, w->d_m, w->d_overall_m, N, sf->V_max, sf->I_max, 0,
+                          &r->wire, err);
+    r->wire_ok = st == VC_OK && r->wire.margin >= 0 && p->max_violation <= 1e-6;
+    r->E_stroke_total_J = pt.E_total_J;
+    for (int k = 0; k < sf->np; k++)
+        r->E_j_wire_J[k] = r->E_j_stroke_J[k] = pt.E_j_J[k];
+    if (st == VC_OK)
+        st = set_along(sf, NULL, err); /* the centre Kf alone, the paper's E_j */
+    if (st == VC_OK)
+        st = vc_sizing_point_eval(sf->s, p->h_b_m, p->l_b_m, &pt, err);
+    r->E_centre_total_J = pt.E_total_J;
+    for (int k = 0; k < sf->np; k++)
+        r->E_centre_J[k] = pt.E_j_J[k];
+    stroke_figures(sf, fp, r);
     return st;
 }
 
 void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d)
 {
-    d->coil.height_m = r->fem.h_b_m;
-    d->coil.thickness_m = r->fem.l_b_m;
+    d->coil.height_m = r->written.h_b_m;
+    d->coil.thickness_m = r->written.l_b_m;
     d->coil.window_m = r->window_m;
     d->coil.wire_diameter_m = r->wire.d_m;
     d->coil.turns = r->wire.N;
@@ -780,7 +1311,8 @@ void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d)
     d->iron.height_m = r->iron_height_m;
 }
 
-/* The figures of the final iterate. */
+/* The figures of the final iterate (the continuous optimum) and the layout of the
+ * written design. */
 static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r, vc_error *err)
 {
     vc_size_fem_point *p = &r->fem;
@@ -792,10 +1324,25 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
     r->stroke_m = vc_sizing_stroke(sf->s);
     r->moved_h_b_rel = p->h_b_m / r->analytic.h_b_m - 1;
     r->moved_l_b_rel = p->l_b_m / r->analytic.l_b_m - 1;
-    if (sf->round) /* the cup is fixed: only the winding moved (no stroke figures); */
-        return VC_OK; /* B_gap_mean_T stays 0 (c is a ratio of Bl per turn, not of B) */
+    vc_status st = VC_OK;
+    fem_pt fp = it->fp;
+    if (sf->round) { /* the cup is fixed: only the winding moved (no stroke figures); */
+        r->written = *p; /* B_gap_mean_T stays 0 (c is a ratio of Bl per turn, not of B) */
+        return VC_OK;
+    }
+    if (sf->wt.n > 0 && sf->wire_k >= 0) {
+        st = written_design(sf, it, r, &fp, err);
+        if (st == VC_OK)
+            st = written_figures(sf, &fp, r, err);
+    } else {
+        r->written = *p;
+        stroke_figures(sf, &fp, r);
+    }
+    if (st != VC_OK)
+        return st;
+    const vc_size_fem_point *w = &r->written;
     vc_actuator a;
-    vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), p->h_b_m, p->l_b_m, &a, NULL, NULL, err);
+    st = vc_actuator_eval(vc_sizing_params(sf->s), w->h_b_m, w->l_b_m, &a, NULL, NULL, err);
     if (st != VC_OK)
         return st;
     p->B_gap_mean_T = it->c * a.B_T;
@@ -809,7 +1356,27 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
                            : sf->d.iron.height_m;
     r->iron_mass_kg = 2 * sf->iron_t * r->iron_height_m * sf->d.coil.length_m *
                       sf->d.iron.density_kg_per_m3;
-    return stroke_energy(sf, r, err);
+    return VC_OK;
+}
+
+/* The loop for each wire the surrogate prefers, from its surrogate optimum, until the
+ * wire in use is the best (at most 3 changes). */
+static vc_status wire_rounds(vc_size_fem *sf, tr_iterate *it, vc_size_fem_result *r, vc_error *err)
+{
+    vc_status st = VC_OK;
+    for (int q = 0; q < 3 && st == VC_OK && !sf->round && sf->wt.n > 0; q++) {
+        int k;
+        double z[3] = {0};
+        st = best_wire(sf, it, &k, z, err);
+        if (st != VC_OK || k == sf->wire_k)
+            break;
+        say(sf, "wire %.3g mm better than %.3g mm by the surrogate: the loop again",
+            sf->wt.w[k].d_m * 1e3, sf->wt.w[sf->wire_k].d_m * 1e3);
+        r->wire_rounds = q + 1;
+        if ((st = make_sizing(sf, k, err)) == VC_OK && (st = new_iterate(sf, z, NULL, it, err)) == VC_OK)
+            st = trust_region(sf, it, sf->o.delta0, r, err);
+    }
+    return st;
 }
 
 vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
@@ -819,9 +1386,11 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
     clock_t c0 = clock();
     sf->solves = 0;
     sf->fem_s = 0;
+    sf->wires_tried = 0;
     double z[3];
     tr_iterate it;
-    vc_status st = analytic_optimum(sf, z, r, err);
+    memset(&it, 0, sizeof it);
+    vc_status st = analytic_wires(sf, z, r, err);
     /* With an iron limit the iron is the thinnest within (1 - loss) of ideal
      * iron's field at each geometry, so the FEM model's Kf is (1 - loss) times
      * ideal iron's (to the bisection's 0.02 mm): optimise that, then choose the
@@ -832,19 +1401,24 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
         sf->c_scale = 1 - sf->d.limits.iron_field_loss_max;
     }
     if (st == VC_OK)
-        st = new_iterate(sf, z, -1, &it, err);
-    r->E_fem_at_analytic_J = it.E;
-    r->kf_ratio_analytic = it.c;
+        st = first_wire(sf, z, &it, r, err);
+    if (st == VC_OK)
+        st = new_iterate(sf, z, NULL, &it, err);
+    if (sf->round || sf->wt.n == 0) { /* no wire choice: the loop starts at the analytic optimum */
+        r->E_fem_at_analytic_J = it.E;
+        r->kf_ratio_analytic = it.c;
+    }
     if (st == VC_OK)
         st = trust_region(sf, &it, sf->o.delta0, r, err);
+    if (st == VC_OK)
+        st = wire_rounds(sf, &it, r, err);
     if (st == VC_OK && iron_limit)
         st = settle_iron(sf, &it, r, err);
     if (st == VC_OK)
         st = finish(sf, &it, r, err);
-    if (st == VC_OK && !sf->round) /* round keeps the design's wire */
-        st = choose_wire(sf, &it, r, err);
     vc_sizing_set_kf_correction(sf->s, NULL);
     r->fem_solves = sf->solves;
+    r->wires_tried = sf->wires_tried;
     r->fem_s = sf->fem_s;
     r->time_s = vc_clock_s() - t0;
     r->cpu_s = (double)(clock() - c0) / CLOCKS_PER_SEC;

@@ -38,12 +38,17 @@ static void report(const vc_size_fem_result *r, char names[][64], int n)
     printf("analytic optimum  h_b %.4f mm  l_b %.4f mm  E_j %.6g J; the FEM's E_j there %.6g J (Kf %.1f %% off eq. 7)\n",
            r->analytic.h_b_m * 1e3, r->analytic.l_b_m * 1e3, r->analytic.E_total_J,
            r->E_fem_at_analytic_J, 100 * (r->kf_ratio_analytic - 1));
-    printf("FEM optimum       h_b %.4f mm  l_b %.4f mm  E_j %.6g J (Kf %.1f %% off eq. 7); moved %+.1f %% / %+.1f %%\n",
+    printf("FEM optimum       h_b %.4f mm  l_b %.4f mm  E_j %.6g J with Kf(x), continuous turns (Kf %.1f %% off "
+           "eq. 7); moved %+.1f %% / %+.1f %%\n",
            r->fem.h_b_m * 1e3, r->fem.l_b_m * 1e3, r->fem.pt.E_total_J, 100 * (r->fem.kf_ratio - 1),
            100 * r->moved_h_b_rel, 100 * r->moved_l_b_rel);
+    printf("written design    h_b %.4f mm  l_b %.4f mm  %.3f mm x %d turns: E_j %.6g J with Kf(x), %.6g J "
+           "centre Kf\n",
+           r->written.h_b_m * 1e3, r->written.l_b_m * 1e3, r->wire.d_m * 1e3, r->wire.N,
+           r->E_stroke_total_J, r->E_centre_total_J);
     for (int k = 0; k < n; k++)
-        printf("  %-20s E_j %.6g J centre Kf, %.6g J Kf(x); %.6g J with the wire's turns\n", names[k],
-               r->fem.pt.E_j_J[k], r->E_j_stroke_J[k], r->E_j_wire_J[k]);
+        printf("  %-20s E_j %.6g J Kf(x), %.6g J centre Kf\n", names[k], r->E_j_stroke_J[k],
+               r->E_centre_J[k]);
     printf("  KKT residual (FEM gradients) %.2g, %s; %d iterations (%d accepted)\n", r->kkt_residual,
            r->status, r->iterations, r->accepted);
     printf("  %ld FEM solves, FEM %.2f s wall, run %.2f s wall, %.2f s CPU\n", r->fem_solves, r->fem_s,
@@ -54,7 +59,8 @@ static void report(const vc_size_fem_result *r, char names[][64], int n)
            r->iron_chosen ? ", chosen" : "");
     if (r->iron_chosen)
         printf("  iron field %.3f %% of ideal iron's\n", 100 * r->iron_field_ratio);
-    printf("  stroke %.2f mm: Kf(x)/Kf(0) down to %.4f\n", r->stroke_m * 1e3, r->kf_stroke_min_ratio);
+    printf("  stroke %.2f mm: Kf(x)/Kf(0) down to %.4f, min/max %.4f, X_Bl %.3g mm (nan: beyond the travel)\n",
+           r->stroke_m * 1e3, r->kf_stroke_min_ratio, r->kf_stroke_rel_min, r->x_bl_m * 1e3);
     printf("  wire %.3f mm x %d turns%s: R %.4g ohm, Kf %.4g N/A, V_peak %.4g V, I_peak %.4g A\n",
            r->wire.d_m * 1e3, r->wire.N, r->wire_ok ? "" : " (outside the drive)", r->wire.R_ohm,
            r->wire.Kf_N_per_A, r->wire.V_peak_V, r->wire.I_peak_A);
