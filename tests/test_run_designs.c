@@ -74,16 +74,19 @@ static void run_design(const char *design)
     printf("#   FEM sizing: %s\n", status);
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(fs, "converged")) ||
                 (strstr(status, "resolution") && vc_test_json_num(fs, "kkt_residual") < 2e-2));
-    /* the later stages ran on the written file: its coil is the FEM optimum's */
-    assert_true(fabs(df->d.coil.height_m - vc_test_json_num(fs, "h_b_m")) < 1e-8);
-    assert_true(fabs(df->d.coil.thickness_m - vc_test_json_num(fs, "l_b_m")) < 1e-8);
+    /* the later stages ran on the written file: its coil is the written design's (the
+     * FEM optimum's wire with whole turns) */
+    cJSON *wr = cJSON_GetObjectItem(fs, "written");
+    assert_true(fabs(df->d.coil.height_m - vc_test_json_num(wr, "h_b_m")) < 1e-8);
+    assert_true(fabs(df->d.coil.thickness_m - vc_test_json_num(wr, "l_b_m")) < 1e-8);
     cJSON *wire = cJSON_GetObjectItem(fs, "wire");
     assert_true(vc_test_json_num(wire, "N_turns") == df->d.coil.turns);
     cJSON *fem = cJSON_GetObjectItem(j, "fem");
     assert_true(vc_test_json_num(fem, "N_turns") == df->d.coil.turns);
     /* the FEM of the written design at its design current against the sizing's
-     * magnets-only Kf: the coil's own field shifts it by under 0.2 % (measured 1e-4) */
-    double kf_w = vc_test_json_num(fem, "Kf_planar_N_per_A"), kf_s = vc_test_json_num(fs, "Kf_N_per_A");
+     * magnets-only Kf, both along the key (the end effect): the coil's own field shifts
+     * it by under 0.2 % (measured 1e-4) */
+    double kf_w = vc_test_json_num(fem, "Kf_N_per_A"), kf_s = vc_test_json_num(fs, "Kf_N_per_A");
     printf("#   Kf: sizing %.5g N/A, the written design's FEM %.5g N/A\n", kf_s, kf_w);
     assert_true(vc_test_reldiff(kf_w, kf_s) < 2e-3);
     /* the transient's plant L is the FEM's incremental L with the end turns */

@@ -414,8 +414,8 @@ static void render_fem(FILE *hum, const vc_size_result *r)
                  "against eq. 7); moved %+.1f %% / %+.1f %% from the analytic optimum\n",
             f->fem.h_b_m * 1e3, f->fem.l_b_m * 1e3, f->fem.pt.E_total_J, 100 * (f->fem.kf_ratio - 1),
             100 * f->moved_h_b_rel, 100 * f->moved_l_b_rel);
-    fprintf(hum, "  written design    h_b %.4g mm, l_b %.4g mm, %.3g mm x %d turns (space factor %.3g, of "
-                 "%d wires): E_j %.4g J with Kf(x); %.4g J with the centre Kf alone\n",
+    fprintf(hum, "  written design    h_b %.4g mm, l_b %.4g mm, %.3g mm x %d turns (space factor %.3g; "
+                 "%d wire problems solved): E_j %.4g J with Kf(x); %.4g J with the centre Kf alone\n",
             f->written.h_b_m * 1e3, f->written.l_b_m * 1e3, f->wire.d_m * 1e3, f->wire.N,
             f->wire.space_factor, f->wires_tried, f->E_stroke_total_J, f->E_centre_total_J);
     for (int k = 0; k < ss->np; k++)

@@ -160,6 +160,14 @@ vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err);
  * (its Le and whole turns) when limits.voltage_peak_max is set; else lim is left as it is. */
 vc_status vc_size_round_inductance(const vc_design *d, vc_sizing_limits *lim, vc_error *err);
 
+/* Evaluate (vc_size_fem_eval) with wire d_m of the design's table wound at
+ * wire.space_factor, the drive's limits as constraints: the problem vc_size_fem_run
+ * solves for that wire (VC_ERR_INPUT: not in the table). *index: its row (may be NULL);
+ * *n_wires: the table's length (may be NULL). */
+vc_status vc_size_fem_use_wire(vc_size_fem *sf, double d_m, int *index, int *n_wires, vc_error *err);
+/* The table's row k (0 <= k < n_wires): bare and overall diameter. */
+void vc_size_fem_wire(const vc_size_fem *sf, int k, double *d_m, double *d_overall_m);
+
 /* The sizing problem it corrects (constraint names, bounds, the analytic model). */
 vc_sizing *vc_size_fem_sizing(vc_size_fem *sf);
 long vc_size_fem_solves(const vc_size_fem *sf);

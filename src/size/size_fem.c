@@ -266,6 +266,27 @@ void vc_size_fem_free(vc_size_fem **sf)
 }
 
 vc_sizing *vc_size_fem_sizing(vc_size_fem *sf) { return sf->s; }
+
+static vc_status make_sizing(vc_size_fem *sf, int k, vc_error *err);
+
+vc_status vc_size_fem_use_wire(vc_size_fem *sf, double d_m, int *index, int *n_wires, vc_error *err)
+{
+    if (n_wires)
+        *n_wires = sf->wt.n;
+    for (int k = 0; k < sf->wt.n; k++)
+        if (fabs(sf->wt.w[k].d_m - d_m) < 1e-9) {
+            if (index)
+                *index = k;
+            return make_sizing(sf, k, err);
+        }
+    return vc_error_set(err, VC_ERR_INPUT, sf->wt.source, 0, "no %.4g mm wire in the table", d_m * 1e3);
+}
+
+void vc_size_fem_wire(const vc_size_fem *sf, int k, double *d_m, double *d_overall_m)
+{
+    *d_m = sf->wt.w[k].d_m;
+    *d_overall_m = sf->wt.w[k].d_overall_m;
+}
 long vc_size_fem_solves(const vc_size_fem *sf) { return sf->solves; }
 
 /* The FEM inputs for the device the sizing model describes at (h_b, l_b). The
