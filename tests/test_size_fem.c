@@ -203,9 +203,10 @@ static void check_written(fixture *fx)
 static void test_underhung(void **state)
 {
     (void)state;
-    const char *sets[] = {"magnet.height=auto", "magnet.overhang=1mm"};
+    /* the coil at the field's centre at rest, so the 0..5 mm travel is all one way */
+    const char *sets[] = {"magnet.height=auto", "magnet.overhang=1mm", "coil.rest_offset=0"};
     fixture fx;
-    run(&fx, sets, 2, 0);
+    run(&fx, sets, 3, 0);
     const vc_size_fem_result *r = &fx.r;
     assert_true(r->converged);
     /* 5e-3: with Kf(x) along the travel the loop may end at the FEM's resolution
@@ -235,7 +236,7 @@ static void test_underhung(void **state)
     /* NLopt (SLSQP) on the same surrogates lands on the same FEM optimum, to
      * the loop's resolution (KKT 2e-3 on a flat valley along the mass limit) */
     fixture fn;
-    run_with(&fn, sets, 2, 0, VC_SOLVER_NLOPT);
+    run_with(&fn, sets, 3, 0, VC_SOLVER_NLOPT);
     assert_true(fn.r.converged);
     printf("#   NLopt: h_b %+.3f %%, l_b %+.3f %%, E_j %+.2e relative to Ipopt's\n",
            100 * (fn.r.fem.h_b_m / r->fem.h_b_m - 1), 100 * (fn.r.fem.l_b_m / r->fem.l_b_m - 1),
@@ -387,6 +388,46 @@ static void test_shipped_designs(void **state)
     }
 }
 
+/* coil.rest_offset = auto centres the profiles' travel in the field: the sizing's stroke
+ * (the coil's largest distance from the field's centre, for magnet.height = auto) is half
+ * the travel, and an explicit offset moves it by the offset (docs/fem.md "Rest
+ * position"). */
+static void test_rest_offset_stroke(void **state)
+{
+    (void)state;
+    vc_profile *prof[2] = {NULL, NULL};
+    const char *names[2] = {"soft", "double-blow"};
+    vc_error err;
+    double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < 2; k++) {
+        char path[300];
+        snprintf(path, sizeof path, "data/profiles/%s.csv", names[k]);
+        assert_int_equal(vc_profile_load(path, NULL, &prof[k], &err), VC_OK);
+        for (int i = 0; i < prof[k]->n; i++) {
+            lo = fmin(lo, prof[k]->x_m[i]);
+            hi = fmax(hi, prof[k]->x_m[i]);
+        }
+    }
+    const char *offs[2] = {"coil.rest_offset=auto", "coil.rest_offset=-1mm"};
+    const double want[2] = {(hi - lo) / 2, fmax(fabs(lo - 1e-3), fabs(hi - 1e-3))};
+    for (int c = 0; c < 2; c++) {
+        const char *sets[2] = {"magnet.height=auto", offs[c]};
+        vc_design_file *df = NULL;
+        assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, 2, &df, &err), VC_OK);
+        vc_size_fem *sf = NULL;
+        assert_int_equal(vc_size_fem_new(&df->d, (const vc_profile *const *)prof, names, 2, NULL,
+                                         &sf, &err),
+                         VC_OK);
+        double st = vc_sizing_stroke(vc_size_fem_sizing(sf));
+        printf("# %s: the sizing's stroke %.4f mm (want %.4f)\n", offs[c], st * 1e3, want[c] * 1e3);
+        assert_true(fabs(st - want[c]) < 1e-12);
+        vc_size_fem_free(&sf);
+        vc_design_free(&df);
+    }
+    for (int k = 0; k < 2; k++)
+        vc_profile_free(&prof[k]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -394,6 +435,7 @@ int main(void)
         cmocka_unit_test(test_ideal_tends_to_analytic),
         cmocka_unit_test(test_iron_choice),
         cmocka_unit_test(test_shipped_designs),
+        cmocka_unit_test(test_rest_offset_stroke),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -11,37 +11,20 @@
 
 #include "app/app.h"
 
-/* The worst reverse fields of one coupled solve at current i (both kinds): away from
- * the corners (H, xy) and the element peak (He). */
-static vc_status solve_at(const vc_design *d, double x, double i, double *H, double xy[2],
+/* The worst reverse fields of the device's coupled solve at (x, i): away from the corners
+ * (H, xy) and the element peak (He), and the plant's Kf there. */
+static vc_status solve_at(vc_device *dev, double x, double i, double *H, double xy[2],
                           double *He, double *kf, vc_error *err)
 {
-    if (d->actuator.kind == VC_KIND_ROUND) {
-        vc_fem_round_out o;
-        vc_status st = vc_fem_round_solve(d, x, 0, i, &o, err);
-        *H = o.H_magnet_far_reverse_A_per_m;
-        memcpy(xy, o.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
-        *He = o.H_magnet_reverse_A_per_m;
-        *kf = o.Kf_N_per_A;
+    vc_device_coupled c;
+    vc_status st = vc_device_solve_coupled(dev, x, i, &c, err);
+    if (st != VC_OK)
         return st;
-    }
-    /* the app's inputs (the design's resolved iron file), the half model: the coil's
-     * current solved with the magnets */
-    vc_app_fem_opts fo;
-    vc_app_fem_opts_default(&fo);
-    fo.symmetry = (int)VC_SYM_HALF;
-    fo.current_A = i;
-    fo.position_m = x;
-    vc_app_fem_result *fr = malloc(sizeof *fr);
-    if (!fr)
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_app_fem(d, &fo, fr, err);
-    *H = fr->out.H_magnet_far_reverse_A_per_m;
-    memcpy(xy, fr->out.H_magnet_far_reverse_xy_m, 2 * sizeof *xy);
-    *He = fr->out.H_magnet_reverse_A_per_m;
-    *kf = vc_fem_kf_along_key(&fr->out);
-    free(fr);
-    return st;
+    *H = c.magnets.H_far_reverse_A_per_m;
+    memcpy(xy, c.magnets.xy_m, 2 * sizeof *xy);
+    *He = c.magnets.H_reverse_A_per_m;
+    *kf = c.kf_N_per_A;
+    return VC_OK;
 }
 
 vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
@@ -52,14 +35,14 @@ vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
 }
 
 /* One profile's row: the worst reverse field over the positions and both signs. */
-static vc_status demag_row(const vc_design *d, const char *name, int n_pos, const double *pos_m,
+static vc_status demag_row(vc_device *dev, const char *name, int n_pos, const double *pos_m,
                            vc_app_demag_row *row, vc_error *err)
 {
     double x_kf = INFINITY;
     for (int q = 0; q < n_pos; q++)
         for (int s = -1; s <= 1; s += 2) {
             double H = NAN, xy[2] = {0.0, 0.0}, He = NAN, kf = NAN;
-            vc_status st = solve_at(d, pos_m[q], s * row->i_A, &H, xy, &He, &kf, err);
+            vc_status st = solve_at(dev, pos_m[q], s * row->i_A, &H, xy, &He, &kf, err);
             if (st != VC_OK) {
                 vc_error_prefix(err, "demagnetisation check, %s at %+.4g A, coil at %+.4g mm: ",
                                 name, s * row->i_A, pos_m[q] * 1e3);
@@ -109,19 +92,25 @@ vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_p
         return VC_OK;
     }
     r->n = n < VC_APP_DEMAG_MAX ? n : VC_APP_DEMAG_MAX;
-    vc_status st = VC_OK;
+    /* the kind's coupled solve (device.h); the device needs no FEM of its own */
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    dop.fem = 0;
+    vc_device *dev = NULL;
+    vc_status st = vc_device_new(d, &dop, &dev, err);
     for (int k = 0; k < r->n && st == VC_OK; k++) {
         r->row[k].H_reverse_A_per_m = r->row[k].H_element_A_per_m = -INFINITY;
         snprintf(r->row[k].name, sizeof r->row[k].name, "%s", names[k]);
         r->row[k].i_A = fabs(i_peak_A[k]);
-        if ((st = demag_row(d, names[k], n_pos, pos_m, &r->row[k], err)) != VC_OK)
-            return st;
+        if ((st = demag_row(dev, names[k], n_pos, pos_m, &r->row[k], err)) != VC_OK)
+            break;
         r->row[k].margin = 1.0 - r->row[k].H_reverse_A_per_m / r->hcj_A_per_m;
         if (r->row[k].margin < r->row[r->worst].margin)
             r->worst = k;
         if (!(r->row[k].margin >= 0.0))
             r->pass = 0;
     }
+    vc_device_free(&dev);
     return st;
 }
 

@@ -137,6 +137,8 @@ typedef struct {
 typedef struct {
     double force_N, force_stress_N, l_incremental_H, kf_magnets_N_per_A;
     vc_device_magnets magnets;
+    double kf_N_per_A; /* the solve's Kf as the plant takes it (flat: along the key,
+                          vc_fem_kf_along_key; round: Bl) */
 } vc_device_coupled;
 vc_status vc_device_solve_coupled(vc_device *dev, double x_m, double i_A, vc_device_coupled *out,
                                   vc_error *err);

@@ -335,7 +335,8 @@ static vc_status flat_coupled(vc_device *dev, double x_m, double i_A, vc_device_
             i_A == 0.0 ? out->Kf_N_per_A : (double)NAN, /* 2 N l <Bx> of the magnets alone */
             {out->H_magnet_far_reverse_A_per_m,
              {out->H_magnet_far_reverse_xy_m[0], out->H_magnet_far_reverse_xy_m[1]},
-             out->H_magnet_reverse_A_per_m}};
+             out->H_magnet_reverse_A_per_m},
+            vc_fem_kf_along_key(out)};
     free(out);
     return st;
 }

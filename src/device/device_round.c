@@ -90,7 +90,8 @@ static vc_status round_coupled(vc_device *dev, double x_m, double i_A, vc_device
     *c = (vc_device_coupled){out.force_N, out.force_stress_N, out.L_incremental_H, out.Kf_N_per_A,
                              {out.H_magnet_far_reverse_A_per_m,
                               {out.H_magnet_far_reverse_xy_m[0], out.H_magnet_far_reverse_xy_m[1]},
-                              out.H_magnet_reverse_A_per_m}};
+                              out.H_magnet_reverse_A_per_m},
+                             out.Kf_N_per_A};
     return VC_OK;
 }
 
