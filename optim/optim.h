@@ -201,6 +201,13 @@ void vc_solve_result_clear(vc_solve_result *r);
 /* Active-set multipliers and KKT residual at z (fills r->c, lambda, kkt_residual,
  * max_violation). Exposed for tests. */
 vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_error *err);
+/* Round: the voltage row's L, L0_H with turns0 whole turns, scaled as N^2 (as
+ * lim->round_L0_H and round_L0_turns; the FEM loop's L at each iterate). */
+void vc_sizing_set_round_L(vc_sizing *s, double L0_H, double turns0);
+/* The same with the rows within act_tol (scaled) of their bound counted active
+ * (vc_sizing_kkt: 1e-6); the FEM loop's check, whose rows carry the FEM's noise. */
+vc_status vc_sizing_kkt_tol(vc_sizing *s, const double *z, double act_tol, vc_solve_result *r,
+                            vc_error *err);
 
 /* ---- wires and turns (paper 2.6) ---- */
 typedef struct {

@@ -288,6 +288,14 @@ void vc_sizing_set_kf_correction(vc_sizing *s, const vc_kf_correction *c)
         s->corr = *c;
 }
 
+void vc_sizing_set_round_L(vc_sizing *s, double L0_H, double turns0)
+{
+    if (L0_H > 0 && turns0 > 0) {
+        s->lim.round_L0_H = L0_H;
+        s->lim.round_L0_turns = turns0;
+    }
+}
+
 void vc_sizing_set_box(vc_sizing *s, const double *lo, const double *hi)
 {
     s->have_box = lo != NULL && hi != NULL;
@@ -627,7 +635,7 @@ typedef struct {
 } kkt_rows;
 
 static void active_rows(const vc_sizing *s, const double *z, const double *c, const double *J,
-                        vc_solve_result *r, kkt_rows *A)
+                        double act_tol, vc_solve_result *r, kkt_rows *A)
 {
     int nv = s->nv, nc = s->nc;
     double lo[3], hi[3];
@@ -640,7 +648,7 @@ static void active_rows(const vc_sizing *s, const double *z, const double *c, co
         r->lambda[i] = 0;
         if (c[i] > r->max_violation)
             r->max_violation = c[i];
-        if (c[i] > -1e-6) {
+        if (c[i] > -act_tol) {
             for (int j = 0; j < nv; j++)
                 A->rows[A->nr][j] = J[i * nv + j];
             A->idx[A->nr++] = i;
@@ -704,10 +712,17 @@ done:
     return st;
 }
 
-/* Least-squares multipliers on the active set: minimise |grad f + A^T lambda| where
- * A holds the active constraint gradients and active bound normals; drop negative
- * multipliers and repeat (at most as many rounds as rows). */
 vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_error *err)
+{
+    return vc_sizing_kkt_tol(s, z, 1e-6, r, err);
+}
+
+/* Least-squares multipliers on the active set: minimise |grad f + A^T lambda| where
+ * A holds the active constraint gradients (rows within act_tol of their bound) and
+ * active bound normals; drop negative multipliers and repeat (at most as many rounds
+ * as rows). */
+vc_status vc_sizing_kkt_tol(vc_sizing *s, const double *z, double act_tol, vc_solve_result *r,
+                            vc_error *err)
 {
     int nv = s->nv, nc = s->nc;
     double g[3], c[VC_SIZING_MAX_CONS], J[VC_SIZING_MAX_CONS * 3];
@@ -716,7 +731,7 @@ vc_status vc_sizing_kkt(vc_sizing *s, const double *z, vc_solve_result *r, vc_er
         return st;
     s->evals--; /* bookkeeping, not a solver evaluation */
     kkt_rows A;
-    active_rows(s, z, c, J, r, &A);
+    active_rows(s, z, c, J, act_tol, r, &A);
     double gn = sqrt(g[0] * g[0] + g[1] * g[1] + (nv == 3 ? g[2] * g[2] : 0));
     for (int round = 0; round <= A.nr; round++) {
         st = lsq_multipliers(g, &A, err);

@@ -323,6 +323,72 @@ static void test_round_size_fem(void **state)
     vc_design_free(&df);
 }
 
+/* `vcoil size --field fem --set limits.voltage_peak_max=30V --write` on round_vca: the
+ * loop converges (the V_peak row active within the round FEM's noise, KKT residual
+ * below the tolerance; it stopped at 0.083 when the check took only rows within 1e-6),
+ * the V_peak row holds a positive multiplier, and the written file, re-solved by the
+ * FEM at its own winding, is within the voltage limit. */
+static void test_round_size_fem_voltage(void **state)
+{
+    (void)state;
+    const char *vset[] = {"limits.voltage_peak_max=30 V"};
+    vc_design_file *df = load(vset, 1);
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/vctest_round_fem_v_%ld.ini", (long)getpid());
+    vc_app_size_opts o;
+    memset(&o, 0, sizeof o);
+    o.field_set = 1;
+    o.field = VC_FIELD_FEM;
+    o.write = path;
+    vc_size_result *r = calloc(1, sizeof *r);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_size(df, &o, r, &err) != VC_OK)
+        fail_msg("size --field fem at 30 V: %s", err.msg);
+    vc_size_fem_opts fo;
+    vc_size_fem_opts_default(&fo);
+    const vc_size_fem_result *f = r->fem;
+    assert_true(r->round && f && f->converged);
+    if (!(f->kkt_residual < fo.kkt_tol))
+        fail_msg("KKT residual %.3g (%s)", f->kkt_residual, f->status);
+    vc_design_file *w = NULL;
+    if (vc_design_load(path, NULL, 0, &w, &err) != VC_OK)
+        fail_msg("reading back %s: %s", path, err.msg);
+    assert_true(fabs(w->d.round.coil_height_m - f->written.h_b_m) <= 1.01e-9);
+    assert_true(fabs(w->d.round.coil_depth_m - f->written.l_b_m) <= 1.01e-9);
+    assert_true(w->d.limits.voltage_peak_max_V == 30);
+    const vc_profile *prof[VC_SIZE_MAX_PROFILES];
+    const char *names[VC_SIZE_MAX_PROFILES];
+    for (int k = 0; k < r->ss.np; k++) {
+        prof[k] = r->ss.prof[k];
+        names[k] = r->ss.names[k];
+    }
+    vc_size_fem *sf = NULL;
+    if (vc_size_fem_new(&w->d, prof, names, r->ss.np, &fo, &sf, &err) != VC_OK)
+        fail_msg("vc_size_fem_new on the written design: %s", err.msg);
+    vc_size_fem_point p;
+    if (vc_size_fem_eval(sf, w->d.round.coil_height_m, w->d.round.coil_depth_m, &p, &err) != VC_OK)
+        fail_msg("re-solve: %s", err.msg);
+    const vc_sizing *s = vc_size_fem_sizing(sf);
+    int iv = -1;
+    for (int i = 0; i < vc_sizing_n_cons(s); i++)
+        if (strcmp(vc_sizing_con_name(s, i), "V_peak[double-blow]") == 0)
+            iv = i;
+    assert_true(iv >= 0 && f->lambda[iv] > 0);
+    if (!(p.max_violation <= 1e-6))
+        fail_msg("the written design violates a limit by %.3g (scaled)", p.max_violation);
+    printf("# round 30 V: height %.4f mm depth %.4f mm, E_j %.5g J, KKT %.2g, %d iterations, %ld "
+           "solves; the written design's largest row %.3g\n",
+           f->written.h_b_m * 1e3, f->written.l_b_m * 1e3, f->written.pt.E_total_J, f->kkt_residual,
+           f->iterations, f->fem_solves, p.max_violation);
+    vc_size_fem_free(&sf);
+    vc_design_free(&w);
+    remove(path);
+    vc_size_free(r);
+    free(r);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -331,6 +397,7 @@ int main(void)
         cmocka_unit_test(test_round_size_app),
         cmocka_unit_test(test_round_size_fem),
         cmocka_unit_test(test_round_size_voltage),
+        cmocka_unit_test(test_round_size_fem_voltage),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -27,6 +27,13 @@
 
 enum { MAX_PROF = 8 };
 
+/* The round model's re-meshing noise of E_j, relative: round_vca at 30 V, the winding's
+ * height stepped by 1e-4 of itself nine times about 9.262 mm, Bl/N against the circuit
+ * 1.048425 to 1.048516 and E_j 1.32120 to 1.32145 J (1.9e-4 peak to peak; the flat
+ * quarter model's is 3e-5, opts.noise_rel). The axisymmetric mesh re-places its nodes
+ * as the winding's height moves where the flat one slides them. */
+#define ROUND_NOISE 1e-4
+
 /* The FEM's figures the sizing reads: Kf and the gap field (the L, stress, iron and
  * linkage post-processing left out: the same bits for what is computed, fem.h). */
 #define SIZE_SKIP (VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_STRESS | VC_FEM_SKIP_INCREMENTAL | \
@@ -62,6 +69,9 @@ struct vc_size_fem {
     int wires_tried;           /* wire problems solved (the walks along the table) */
     double end_factor;         /* the last centre solve's Kf / Kf_planar */
     double V_max, I_max;       /* the drive's limits: constraints of every wire's problem */
+    double L0_H, L0_turns;     /* round: the last solve's L and whole turns (its voltage row) */
+    double noise;              /* E_j's re-meshing noise, relative (o.noise_rel; round: at
+                                  least ROUND_NOISE) */
     long solves;
     double fem_s;
 };
@@ -249,6 +259,7 @@ vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
     sf->c_scale = 1;
     vc_error ek; /* the round winding's sizing where the kind has it (device.h) */
     sf->round = vc_device_supports(d->actuator.kind, "round presizing", &ek) == VC_OK;
+    sf->noise = sf->round ? fmax(sf->o.noise_rel, ROUND_NOISE) : sf->o.noise_rel;
     if (sf->round && d->limits.iron_field_loss_max > 0) {
         vc_size_fem_free(&sf);
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
@@ -439,6 +450,8 @@ static vc_status kf_ratio_round(vc_size_fem *sf, double H, double depth, double 
     if (st != VC_OK)
         return st;
     *c = (out.Kf_N_per_A / out.turns) / (cc.Bl_N_per_A / w.N);
+    sf->L0_H = out.L_incremental_H; /* the same solve's dpsi/di at rest, 0 A */
+    sf->L0_turns = out.turns;
     if (B_fem)
         *B_fem = out.B_gap_mean_T;
     return VC_OK;
@@ -451,7 +464,18 @@ typedef struct {
     double c, B;               /* centre Kf / Kf_eq7; mean Bx over the upper bundle */
     double ratio[VC_SIZE_FEM_MAX_STROKE]; /* Kf(x) / centre Kf at sf->xs (sf->ns of them) */
     double r;                  /* min / max of Kf(x) over the travel (1 with no grid) */
+    double L0_H, L0_turns;     /* round: the FEM's L with its whole turns here (0: none) */
 } fem_pt;
+
+/* Round with a voltage limit: the voltage row's L is the FEM's at the point (scaled as
+ * N^2 about its whole turns) rather than the design's L0 scaled: the cup's field path
+ * changes with the winding's height, so L is not N^2 times one constant (round_vca at
+ * 30 V: the design's L0 scaled left the written winding 0.17 % above the limit). */
+static void set_round_L(vc_size_fem *sf, const fem_pt *fp)
+{
+    if (sf->round && sf->d.limits.voltage_peak_max_V > 0)
+        vc_sizing_set_round_L(sf->s, fp->L0_H, fp->L0_turns);
+}
 
 /* Kf along the travel alone (fp->c, fp->B left as they are). */
 static vc_status grid_point(vc_size_fem *sf, double hb, double lb, fem_pt *fp, vc_error *err)
@@ -474,6 +498,10 @@ static vc_status fem_point(vc_size_fem *sf, double hb, double lb, fem_pt *fp, vc
 {
     memset(fp, 0, sizeof *fp);
     vc_status st = kf_ratio(sf, hb, lb, &fp->c, &fp->B, err);
+    if (sf->round) {
+        fp->L0_H = sf->L0_H;
+        fp->L0_turns = sf->L0_turns;
+    }
     return st == VC_OK ? grid_point(sf, hb, lb, fp, err) : st;
 }
 
@@ -536,6 +564,7 @@ static vc_status fem_objective(vc_size_fem *sf, const double *z, const fem_pt *f
 {
     vc_kf_correction k = {fp->c, 0, 0, z[0] * 1e-3, z[1] * 1e-3, fp->r, 0, 0};
     vc_sizing_set_kf_correction(sf->s, &k);
+    set_round_L(sf, fp);
     vc_status st = set_along(sf, fp, err);
     if (st == VC_OK)
         st = vc_sizing_point_eval(sf->s, z[0] * 1e-3, z[1] * 1e-3, pt, err);
@@ -658,6 +687,7 @@ static vc_status set_surrogate(vc_size_fem *sf, const tr_iterate *it, vc_error *
     vc_kf_correction k = {it->c,       it->g[0],     it->g[1],     it->z[0] * 1e-3, it->z[1] * 1e-3,
                           it->fp.r, it->gr[0], it->gr[1]};
     vc_sizing_set_kf_correction(sf->s, &k);
+    set_round_L(sf, &it->fp);
     return set_along(sf, &it->fp, err);
 }
 
@@ -711,14 +741,18 @@ static vc_status surrogate_step(vc_size_fem *sf, const tr_iterate *it, double de
 }
 
 /* KKT residual of the surrogate at the iterate on the problem's own bounds: with
- * c and g from the FEM the surrogate's gradients there are the FEM model's. */
+ * c and g from the FEM the surrogate's gradients there are the FEM model's. A row
+ * within the FEM's noise of its bound counts active: Kf's noise is half E_j's, and a
+ * scaled row (V, I, J over its limit) moves at most as Kf or 1/Kf, so the FEM cannot
+ * place the iterate closer to the bound than that (round_vca at 30 V: the V row at
+ * -5.7e-5, where a step onto it is rejected by the noise, left the KKT at 0.083). */
 static vc_status fem_kkt(vc_size_fem *sf, const tr_iterate *it, vc_solve_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
     vc_status st = set_surrogate(sf, it, err);
     double z[3];
     vc_sizing_start(sf->s, it->z[0] * 1e-3, it->z[1] * 1e-3, z);
-    return st == VC_OK ? vc_sizing_kkt(sf->s, z, r, err) : st;
+    return st == VC_OK ? vc_sizing_kkt_tol(sf->s, z, sf->noise, r, err) : st;
 }
 
 /* The iterate at z (known: its FEM point, already solved; NULL: solved here). */
@@ -822,7 +856,7 @@ static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
         st = tr_step(sf, it, &delta, &acc, &pred, err);
         /* a rejected step whose predicted gain is within the mesh noise of E_j
          * cannot be told from the noise: the iterate is optimal to that resolution */
-        resolved = !acc && pred < sf->o.noise_rel * it->E / vc_sizing_E_scale(sf->s);
+        resolved = !acc && pred < sf->noise * it->E / vc_sizing_E_scale(sf->s);
         r->iterations = k + 1;
         r->accepted += acc;
     }
@@ -1165,7 +1199,7 @@ static vc_status best_wire(vc_size_fem *sf, const tr_iterate *it, int *k_best, d
     if (st == VC_OK && *k_best != k0 && isfinite(E0)) {
         double Eb, zb[3];
         st = surrogate_wire(sf, *k_best, it, &Eb, zb, err);
-        if (st == VC_OK && !(Eb < E0 * (1 - sf->o.noise_rel)))
+        if (st == VC_OK && !(Eb < E0 * (1 - sf->noise)))
             *k_best = k0;
     }
     vc_status s2 = make_sizing(sf, k0, err);
