@@ -18,6 +18,7 @@
 #include <cmocka.h>
 
 #include "actuator/actuator.h"
+#include "device/device.h"
 #include "size/size.h"
 #include "testutil.h"
 
@@ -211,10 +212,12 @@ static void test_underhung(void **state)
     /* 5e-3: with Kf(x) along the travel the loop may end at the FEM's resolution
      * (docs/sizing.md: E_j's noise about 1e-4); check_kkt_direct bounds it again */
     assert_true(r->kkt_residual < 5e-3);
-    assert_true(fabs(r->stroke_m - 5e-3) < 1e-9);
-    /* the geometry follows the coil */
-    assert_true(fabs(r->magnet_height_m - (r->written.h_b_m + 12e-3)) < 1e-12);
-    assert_true(fabs(r->window_m - 15e-3) < 1e-12);
+    /* the 0 .. 5 mm travel centred in the field (coil.rest_offset = auto): 2.5 mm */
+    assert_true(fabs(r->stroke_m - 2.5e-3) < 1e-9);
+    /* the geometry follows the coil: h_m = h_b + 2 (stroke + overhang), the window the
+     * gap plus what the magnets leave above the bundle */
+    assert_true(fabs(r->magnet_height_m - (r->written.h_b_m + 7e-3)) < 1e-12);
+    assert_true(fabs(r->window_m - (fx.df->d.magnet.gap_m + 7e-3)) < 1e-12);
     assert_true(r->n_stroke >= 5 && r->stroke_x_m[r->n_stroke - 1] > 4.99e-3);
     for (int i = 0; i < r->n_stroke; i++)
         printf("#   x %.3f mm: Kf/Kf(0) %.5f\n", r->stroke_x_m[i] * 1e3, r->stroke_kf_ratio[i]);
@@ -224,8 +227,10 @@ static void test_underhung(void **state)
     /* E_j with Kf(x) is above the centre-Kf figure by less than the loss allows */
     assert_true(r->E_stroke_total_J > r->E_centre_total_J);
     assert_true(r->E_stroke_total_J < r->E_centre_total_J / (0.96 * 0.96));
-    /* the FEM model's E_j improved on the analytic optimum's */
-    assert_true(r->fem.pt.E_total_J < r->E_fem_at_analytic_J * 0.9);
+    /* the FEM model's E_j improved on the analytic optimum's (by 9.8 % with the travel
+     * centred, coil.rest_offset = auto: 0.10768 against 0.11934 J; the magnets cover
+     * 2.5 mm of stroke, not 5, and the analytic bundle fringes less) */
+    assert_true(r->fem.pt.E_total_J < r->E_fem_at_analytic_J * 0.95);
     assert_true(r->kf_ratio_analytic < 0.9 && r->fem.kf_ratio > r->kf_ratio_analytic + 0.05);
     /* whole turns next to the continuous optimum cost less than 0.5 % */
     assert_true(r->E_stroke_total_J < r->fem.pt.E_total_J * 1.005);
@@ -367,7 +372,12 @@ static void test_shipped_designs(void **state)
         assert_int_equal(vc_size_fem_new(d, (const vc_profile *const *)prof, names, n, NULL, &sf, &err),
                          VC_OK);
         vc_sizing *s = vc_size_fem_sizing(sf);
-        assert_true(fabs(vc_sizing_stroke(s) - 5e-3) < 1e-9);
+        /* the coil's largest distance from the field's centre over the travel, the
+         * device's rest offset added (the one resolver, device.h) */
+        double off = 0, lo = 0, hi = 0;
+        assert_int_equal(vc_device_rest_offset(d, &off, &err), VC_OK);
+        assert_int_equal(vc_device_travel(d, &lo, &hi, &err), VC_OK);
+        assert_true(fabs(vc_sizing_stroke(s) - fmax(fabs(off + lo), fabs(off + hi))) < 1e-9);
         double z0[3];
         vc_sizing_start(s, 0.0198, 0.0021, z0);
         vc_solve_opts o;
