@@ -377,10 +377,38 @@ static void test_round_size_fem_voltage(void **state)
     assert_true(iv >= 0 && f->lambda[iv] > 0);
     if (!(p.max_violation <= 1e-6))
         fail_msg("the written design violates a limit by %.3g (scaled)", p.max_violation);
-    printf("# round 30 V: height %.4f mm depth %.4f mm, E_j %.5g J, KKT %.2g, %d iterations, %ld "
-           "solves; the written design's largest row %.3g\n",
-           f->written.h_b_m * 1e3, f->written.l_b_m * 1e3, f->written.pt.E_total_J, f->kkt_residual,
-           f->iterations, f->fem_solves, p.max_violation);
+    /* the written file's own E_j: its whole turns (written, and the FEM's), R and mass of
+     * the winding it describes, Bl from a fresh FEM solve of it, F_act = F - m (a + g)
+     * integrated by the trapezoidal rule (paper eqs. 4-5 with Kf = Bl) */
+    assert_true(w->d.coil.turns > 0);
+    vc_fem_round_out fo_w;
+    if (vc_fem_round_solve(&w->d, 0, 0, 0, &fo_w, &err) != VC_OK)
+        fail_msg("round FEM of the written design: %s", err.msg);
+    assert_true(fo_w.turns == w->d.coil.turns);
+    vc_actuator_round aw;
+    assert_int_equal(vc_actuator_round_eval(&w->d, w->d.round.coil_depth_m, w->d.round.coil_height_m,
+                                            0, &aw, NULL, NULL, &err),
+                     VC_OK);
+    vc_sizing_limits lim;
+    vc_sizing_limits_from_design(&w->d, &lim);
+    double E = 0;
+    for (int k = 0; k < r->ss.np; k++) {
+        const vc_profile *q = prof[k];
+        double I = 0;
+        for (int i = 0; i + 1 < q->n; i++) {
+            double f0 = q->F_N[i] - aw.mass_kg * (q->a_m_per_s2[i] + lim.g_m_per_s2);
+            double f1 = q->F_N[i + 1] - aw.mass_kg * (q->a_m_per_s2[i + 1] + lim.g_m_per_s2);
+            I += 0.5 * (q->t_s[i + 1] - q->t_s[i]) * (f0 * f0 + f1 * f1);
+        }
+        E += aw.R_ohm / (fo_w.Kf_N_per_A * fo_w.Kf_N_per_A) * I;
+    }
+    if (vc_test_reldiff(E, f->written.pt.E_total_J) > 5e-3)
+        fail_msg("the written design's E_j %.6g J, reported %.6g J", E, f->written.pt.E_total_J);
+    printf("# round 30 V: height %.4f mm depth %.4f mm, E_j %.5g J (the written file's own, %d "
+           "turns: %.5g J), KKT %.2g, %d iterations, %ld solves; the written design's largest "
+           "row %.3g\n",
+           f->written.h_b_m * 1e3, f->written.l_b_m * 1e3, f->written.pt.E_total_J,
+           w->d.coil.turns, E, f->kkt_residual, f->iterations, f->fem_solves, p.max_violation);
     vc_size_fem_free(&sf);
     vc_design_free(&w);
     remove(path);

@@ -170,8 +170,9 @@ static vc_status write_end(const vc_design_file *df, vc_design_file *orig, char 
 }
 
 /* The round sizing's file: round.coil_height and round.coil_depth at the final optimum,
- * rounded down to 1 nm (inside the radial, height and mass rows); coil.turns as written
- * (auto: the whole turns of the fill at the new winding). */
+ * rounded down to 1 nm (inside the radial, height and mass rows); coil.turns the whole
+ * turns the design's wire fills the written winding with (as turns = auto would give
+ * them, and the FEM solves them; an explicit coil.turns stays as written). */
 static vc_status size_round_write(const vc_design_file *df, vc_size_result *r,
                                   const char *path, vc_error *err)
 {
@@ -193,6 +194,17 @@ static vc_status size_round_write(const vc_design_file *df, vc_size_result *r,
         snprintf(v, sizeof v, "%.6f mm", now[k] * 1e3);
         vc_design_format(orig, vc_design_find("round", was[k]), old, sizeof old);
         text = edit_one(text, keys[k], v, why[k], old);
+    }
+    vc_design w = df->d;
+    w.round.coil_height_m = now[0];
+    w.round.coil_depth_m = now[1];
+    vc_actuator_round ar;
+    if (text && df->d.coil.turns == 0 &&
+        vc_actuator_round_eval(&w, now[1], now[0], 0, &ar, NULL, NULL, NULL) == VC_OK) {
+        char v[32], old[VC_DESIGN_STR];
+        snprintf(v, sizeof v, "%.0f", ar.N);
+        vc_design_format(orig, vc_design_find("coil", "turns"), old, sizeof old);
+        text = edit_one(text, "coil.turns", v, "whole turns of coil.wire_diameter at coil.fill_factor", old);
     }
     return write_end(df, orig, text, path, r, err);
 }
