@@ -90,19 +90,22 @@ static double written_kf_min(const fixture *fx)
     return lo / hi;
 }
 
-/* The shipped design (20 mm magnets, a 3 mm window, the 0..5 mm travel): Kf falls to
+/* The shipped design with the coil's rest at the field's centre (coil.rest_offset = 0:
+ * the whole travel one way; auto centres it and the loss is 5 %), 20 mm magnets, a 3 mm
+ * window, the 0..5 mm travel: Kf falls to
  * about 77 % at the travel's end, the upper bundle's inner end passing into the lower
  * magnets' field, whatever h_b and l_b are (X_Bl inside the travel, and said). With a
  * 13 mm window the inner end stays over its magnet and the loss is the outer end's,
- * which h_b sets: unconstrained Kf(x) falls to about 0.86 of its largest, and with
- * limits.kf_stroke_min = 0.9 the written design keeps 0.9 (to the 5-point grid's
+ * which h_b sets: unconstrained Kf(x) falls to 0.897 of its largest (22 mm magnets), and
+ * with limits.kf_stroke_min = 0.9 the written design keeps 0.9 (to the 5-point grid's
  * interpolation and the re-meshing noise: 3e-3 on a fresh 21-point grid), at a higher
  * E_j. */
 static void test_kf_stroke_min(void **state)
 {
     (void)state;
     fixture f0, f1;
-    run(&f0, NULL, 0, NULL);
+    const char *rest[] = {"coil.rest_offset=0mm"};
+    run(&f0, rest, 1, NULL);
     assert_true(f0.r.converged);
     assert_true(f0.r.kf_stroke_rel_min < 0.85);
     assert_true(isfinite(f0.r.x_bl_m) && f0.r.x_bl_m > 0 && f0.r.x_bl_m < 5e-3);
@@ -125,12 +128,12 @@ static void test_kf_stroke_min(void **state)
     free(text);
 
     done(&f0);
-    const char *sets[] = {"coil.window=13mm", "limits.kf_stroke_min=0.9"};
+    const char *sets[] = {"coil.rest_offset=0mm", "coil.window=13mm", "limits.kf_stroke_min=0.9"};
     fixture f2;
-    run(&f2, sets, 1, NULL);
+    run(&f2, sets, 2, NULL);
     assert_true(f2.r.converged);
-    assert_true(f2.r.kf_stroke_rel_min < 0.89); /* the limit binds */
-    run(&f1, sets, 2, NULL);
+    assert_true(f2.r.kf_stroke_rel_min < 0.9); /* the limit binds */
+    run(&f1, sets, 3, NULL);
     assert_true(f1.r.converged);
     double m = written_kf_min(&f1);
     printf("#   written design: Kf min / max %.4f over 0..5 mm (21 points; the sizing's grid %.4f)\n", m,

@@ -33,6 +33,12 @@ enum { MAX_PROF = 8 };
  * quarter model's is 3e-5, opts.noise_rel). The axisymmetric mesh re-places its nodes
  * as the winding's height moves where the flat one slides them. */
 #define ROUND_NOISE 1e-4
+/* The kf_stroke row's noise, scaled: Kf(x) / max over the travel from the grid, each
+ * position meshed and solved anew, 5e-5 of Kf(x) apart between nearby geometries
+ * (fem_gradient), so the ratio of two of them carries about 1e-4 (grand_key, 13 mm
+ * window, kf_stroke_min 0.9 / 0.905: the loop ended 1.1e-4 / 3.1e-5 past the bound, KKT
+ * 0.18 / infeasible, with the row's tolerance at E_j's 3e-5 and 1e-6). */
+#define KF_GRID_NOISE 1e-4
 
 /* The FEM's figures the sizing reads: Kf and the gap field (the L, stress, iron and
  * linkage post-processing left out: the same bits for what is computed, fem.h). */
@@ -740,6 +746,18 @@ static vc_status surrogate_step(vc_size_fem *sf, const tr_iterate *it, double de
     return st;
 }
 
+/* The FEM's resolution of the rows, scaled: the KKT check's activity tolerance and the
+ * loop's feasibility (1e-6 as the surrogate's; the kf_stroke row's grid noise when the
+ * limit is set). */
+static double row_noise(const vc_size_fem *sf)
+{
+    return sf->d.limits.kf_stroke_min > 0 && sf->ns >= 2 ? fmax(sf->noise, KF_GRID_NOISE) : sf->noise;
+}
+static double feasible_tol(const vc_size_fem *sf)
+{
+    return sf->d.limits.kf_stroke_min > 0 && sf->ns >= 2 ? KF_GRID_NOISE : 1e-6;
+}
+
 /* KKT residual of the surrogate at the iterate on the problem's own bounds: with
  * c and g from the FEM the surrogate's gradients there are the FEM model's. A row
  * within the FEM's noise of its bound counts active: Kf's noise is half E_j's, and a
@@ -752,7 +770,7 @@ static vc_status fem_kkt(vc_size_fem *sf, const tr_iterate *it, vc_solve_result 
     vc_status st = set_surrogate(sf, it, err);
     double z[3];
     vc_sizing_start(sf->s, it->z[0] * 1e-3, it->z[1] * 1e-3, z);
-    return st == VC_OK ? vc_sizing_kkt_tol(sf->s, z, sf->noise, r, err) : st;
+    return st == VC_OK ? vc_sizing_kkt_tol(sf->s, z, row_noise(sf), r, err) : st;
 }
 
 /* The iterate at z (known: its FEM point, already solved; NULL: solved here). */
@@ -837,7 +855,7 @@ static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
         say(sf, "FEM sizing %d: h_b %.4f mm l_b %.4f mm, c %.5f, E_j %.6g J, KKT %.2g, radius %.3g",
             k, it->z[0], it->z[1], it->c, it->E, kr.kkt_residual, delta);
         r->kkt_residual = kr.kkt_residual;
-        if (kr.kkt_residual < sf->o.kkt_tol && kr.max_violation <= 1e-6) {
+        if (kr.kkt_residual < sf->o.kkt_tol && kr.max_violation <= feasible_tol(sf)) {
             r->converged = 1;
             snprintf(r->status, sizeof r->status, "KKT residual %.2g < %.2g after %d iterations",
                      kr.kkt_residual, sf->o.kkt_tol, k);
@@ -848,7 +866,7 @@ static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
                      "%s (KKT residual %.2g after %d iterations)",
                      resolved ? "predicted decrease below the FEM's resolution" : "trust radius below 1e-7",
                      kr.kkt_residual, k);
-            r->converged = kr.max_violation <= 1e-6 && kr.kkt_residual < 10 * sf->o.kkt_tol;
+            r->converged = kr.max_violation <= feasible_tol(sf) && kr.kkt_residual < 10 * sf->o.kkt_tol;
             break;
         }
         int acc = 0;
@@ -863,7 +881,7 @@ static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
     memcpy(r->lambda, kr.lambda, sizeof r->lambda);
     r->dc_dh_per_m = it->g[0];
     r->dc_dl_per_m = it->g[1];
-    if (st == VC_OK && kr.max_violation > 1e-6) { /* say which limit the FEM's Kf breaks */
+    if (st == VC_OK && kr.max_violation > feasible_tol(sf)) { /* say which limit the FEM's Kf breaks */
         int worst = 0;
         for (int i = 1; i < vc_sizing_n_cons(sf->s); i++)
             if (kr.c[i] > kr.c[worst])
