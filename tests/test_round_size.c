@@ -323,6 +323,100 @@ static void test_round_size_fem(void **state)
     vc_design_free(&df);
 }
 
+/* `vcoil size --field fem --set limits.voltage_peak_max=30V --write` on round_vca: the
+ * loop converges (the V_peak row active within the round FEM's noise, KKT residual
+ * below the tolerance; it stopped at 0.083 when the check took only rows within 1e-6),
+ * the V_peak row holds a positive multiplier, and the written file, re-solved by the
+ * FEM at its own winding, is within the voltage limit. */
+static void test_round_size_fem_voltage(void **state)
+{
+    (void)state;
+    const char *vset[] = {"limits.voltage_peak_max=30 V"};
+    vc_design_file *df = load(vset, 1);
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/vctest_round_fem_v_%ld.ini", (long)getpid());
+    vc_app_size_opts o;
+    memset(&o, 0, sizeof o);
+    o.field_set = 1;
+    o.field = VC_FIELD_FEM;
+    o.write = path;
+    vc_size_result *r = calloc(1, sizeof *r);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_app_size(df, &o, r, &err) != VC_OK)
+        fail_msg("size --field fem at 30 V: %s", err.msg);
+    vc_size_fem_opts fo;
+    vc_size_fem_opts_default(&fo);
+    const vc_size_fem_result *f = r->fem;
+    assert_true(r->round && f && f->converged);
+    if (!(f->kkt_residual < fo.kkt_tol))
+        fail_msg("KKT residual %.3g (%s)", f->kkt_residual, f->status);
+    vc_design_file *w = NULL;
+    if (vc_design_load(path, NULL, 0, &w, &err) != VC_OK)
+        fail_msg("reading back %s: %s", path, err.msg);
+    assert_true(fabs(w->d.round.coil_height_m - f->written.h_b_m) <= 1.01e-9);
+    assert_true(fabs(w->d.round.coil_depth_m - f->written.l_b_m) <= 1.01e-9);
+    assert_true(w->d.limits.voltage_peak_max_V == 30);
+    const vc_profile *prof[VC_SIZE_MAX_PROFILES];
+    const char *names[VC_SIZE_MAX_PROFILES];
+    for (int k = 0; k < r->ss.np; k++) {
+        prof[k] = r->ss.prof[k];
+        names[k] = r->ss.names[k];
+    }
+    vc_size_fem *sf = NULL;
+    if (vc_size_fem_new(&w->d, prof, names, r->ss.np, &fo, &sf, &err) != VC_OK)
+        fail_msg("vc_size_fem_new on the written design: %s", err.msg);
+    vc_size_fem_point p;
+    if (vc_size_fem_eval(sf, w->d.round.coil_height_m, w->d.round.coil_depth_m, &p, &err) != VC_OK)
+        fail_msg("re-solve: %s", err.msg);
+    const vc_sizing *s = vc_size_fem_sizing(sf);
+    int iv = -1;
+    for (int i = 0; i < vc_sizing_n_cons(s); i++)
+        if (strcmp(vc_sizing_con_name(s, i), "V_peak[double-blow]") == 0)
+            iv = i;
+    assert_true(iv >= 0 && f->lambda[iv] > 0);
+    if (!(p.max_violation <= 1e-6))
+        fail_msg("the written design violates a limit by %.3g (scaled)", p.max_violation);
+    /* the written file's own E_j: its whole turns (written, and the FEM's), R and mass of
+     * the winding it describes, Bl from a fresh FEM solve of it, F_act = F - m (a + g)
+     * integrated by the trapezoidal rule (paper eqs. 4-5 with Kf = Bl) */
+    assert_true(w->d.coil.turns > 0);
+    vc_fem_round_out fo_w;
+    if (vc_fem_round_solve(&w->d, 0, 0, 0, &fo_w, &err) != VC_OK)
+        fail_msg("round FEM of the written design: %s", err.msg);
+    assert_true(fo_w.turns == w->d.coil.turns);
+    vc_actuator_round aw;
+    assert_int_equal(vc_actuator_round_eval(&w->d, w->d.round.coil_depth_m, w->d.round.coil_height_m,
+                                            0, &aw, NULL, NULL, &err),
+                     VC_OK);
+    vc_sizing_limits lim;
+    vc_sizing_limits_from_design(&w->d, &lim);
+    double E = 0;
+    for (int k = 0; k < r->ss.np; k++) {
+        const vc_profile *q = prof[k];
+        double I = 0;
+        for (int i = 0; i + 1 < q->n; i++) {
+            double f0 = q->F_N[i] - aw.mass_kg * (q->a_m_per_s2[i] + lim.g_m_per_s2);
+            double f1 = q->F_N[i + 1] - aw.mass_kg * (q->a_m_per_s2[i + 1] + lim.g_m_per_s2);
+            I += 0.5 * (q->t_s[i + 1] - q->t_s[i]) * (f0 * f0 + f1 * f1);
+        }
+        E += aw.R_ohm / (fo_w.Kf_N_per_A * fo_w.Kf_N_per_A) * I;
+    }
+    if (vc_test_reldiff(E, f->written.pt.E_total_J) > 5e-3)
+        fail_msg("the written design's E_j %.6g J, reported %.6g J", E, f->written.pt.E_total_J);
+    printf("# round 30 V: height %.4f mm depth %.4f mm, E_j %.5g J (the written file's own, %d "
+           "turns: %.5g J), KKT %.2g, %d iterations, %ld solves; the written design's largest "
+           "row %.3g\n",
+           f->written.h_b_m * 1e3, f->written.l_b_m * 1e3, f->written.pt.E_total_J,
+           w->d.coil.turns, E, f->kkt_residual, f->iterations, f->fem_solves, p.max_violation);
+    vc_size_fem_free(&sf);
+    vc_design_free(&w);
+    remove(path);
+    vc_size_free(r);
+    free(r);
+    vc_design_free(&df);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -331,6 +425,7 @@ int main(void)
         cmocka_unit_test(test_round_size_app),
         cmocka_unit_test(test_round_size_fem),
         cmocka_unit_test(test_round_size_voltage),
+        cmocka_unit_test(test_round_size_fem_voltage),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

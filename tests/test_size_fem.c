@@ -18,6 +18,7 @@
 #include <cmocka.h>
 
 #include "actuator/actuator.h"
+#include "device/device.h"
 #include "size/size.h"
 #include "testutil.h"
 
@@ -368,7 +369,12 @@ static void test_shipped_designs(void **state)
         assert_int_equal(vc_size_fem_new(d, (const vc_profile *const *)prof, names, n, NULL, &sf, &err),
                          VC_OK);
         vc_sizing *s = vc_size_fem_sizing(sf);
-        assert_true(fabs(vc_sizing_stroke(s) - 5e-3) < 1e-9);
+        /* the coil's largest distance from the field's centre over the travel, the
+         * device's rest offset added (the one resolver, device.h) */
+        double off = 0, lo = 0, hi = 0;
+        assert_int_equal(vc_device_rest_offset(d, &off, &err), VC_OK);
+        assert_int_equal(vc_device_travel(d, &lo, &hi, &err), VC_OK);
+        assert_true(fabs(vc_sizing_stroke(s) - fmax(fabs(off + lo), fabs(off + hi))) < 1e-9);
         double z0[3];
         vc_sizing_start(s, 0.0198, 0.0021, z0);
         vc_solve_opts o;
