@@ -1,0 +1,277 @@
+/* app_fem.h - `vcoil fem` and its variants: one solve, the stroke, Klippel's limits,
+ * the magnets' demagnetisation check, the round actuator, the sweep over a design key.
+ * Part of the application layer's API: app/app.h includes it at this point (after the
+ * shared, model, profile and mesh parts it uses); include app/app.h. */
+#ifndef VC_APP_FEM_H
+#define VC_APP_FEM_H
+
+/* ---- fem: one magnetostatic solve (paper 2.5.2) ---- */
+
+typedef struct {
+    int symmetry;       /* vc_symmetry, -1: fem.symmetry */
+    double current_A;   /* through the coil's turns */
+    int current_design; /* 1: the current at coil.j_design instead */
+    double position_m;  /* the coil's displacement from rest, positive as the key goes down
+                           (the profiles' x_m); it sits at position_m + coil.rest_offset from
+                           the field's centre (device.h vc_device_rest_offset) */
+    const char *vtk, *plot; /* files to write, NULL: none */
+    vc_log_fn log;      /* progress (may be NULL) */
+    void *log_user;
+    int keep_act;       /* 1: the result keeps the solve's actuator (r->act, the caller's) */
+} vc_app_fem_opts;
+
+void vc_app_fem_opts_default(vc_app_fem_opts *o);
+/* The solver's inputs `vcoil fem` solves for d with o (the analytic model p, a at the
+ * design, the geometry through the device's mapping, the current; iron holds the B-H
+ * path in points to): for the sweep's ideal-iron solve (app_fem_sweep.c). */
+vc_status vc_app_fem_solver_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_actuator_params *p,
+                                   vc_actuator *a, vc_fem_actuator_in *in, char *iron, size_t iron_size,
+                                   vc_error *err);
+
+typedef struct {
+    vc_actuator_params p;
+    vc_actuator a;              /* the analytic model at the design */
+    vc_fem_actuator_in in;      /* the solver's inputs (in.iron_path NULL afterwards) */
+    vc_fem_actuator_out out;
+    double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
+    double magnet_T_K;          /* magnet.temperature (Br and the knee taken there) */
+    double hcj_A_per_m;         /* the knee HcJ at magnet_T_K; 0: magnet.hcj none */
+    double position_m;          /* the solve's coil position from rest (opts.position_m) */
+    double rest_offset_m;       /* the rest position from the field's centre: the coil is at
+                                   position_m + rest_offset_m from it (in.geom.position) */
+    vc_fem_actuator *act;       /* opts.keep_act: the solve's mesh and engines (the caller
+                                   frees it, or a device takes it: vc_device_opts) */
+} vc_app_fem_result;
+
+vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
+                     vc_error *err);
+void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
+cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
+
+/* ---- Klippel's displacement limits (app_klippel.c): X_Bl (Bl down to 82 % of its
+ * value at sample i0), X_L (Le changed by 10 % from it; le may be NULL: NAN), the
+ * symmetry point of Bl(x) at the sweep's largest excursion; NAN: not reached ---- */
+typedef struct {
+    double X_Bl_lo_m, X_Bl_hi_m, X_L_lo_m, X_L_hi_m, x_sym_m;
+} vc_app_klippel;
+void vc_app_klippel_limits(const double *x, const double *bl, const double *le, int n, int i0,
+                           vc_app_klippel *k);
+/* (1/2) i^2 dL/dx at every sample (centred differences, one-sided at the ends). */
+void vc_app_reluctance_force(const double *x, const double *L, const double *i_A, int n,
+                             double *F);
+
+/* ---- fem --stroke: Kf over the stroke (paper Fig. 16) ---- */
+
+enum { VC_APP_STROKE_MAX = 200 };
+
+typedef struct {
+    vc_app_fem_opts fem; /* symmetry -1: half; current 0: the design current */
+    double x_from_m, x_to_m;
+    int steps;           /* 2..VC_APP_STROKE_MAX */
+    const char *csv, *plot;
+    int zero_current;    /* 1: current 0 means 0 A (the cogging force; Kf NaN) */
+    int jobs;            /* threads for the positions (0: every online core); the
+                            results are the same bits for any number */
+    int remesh;          /* 1: the previous method, every position meshed and solved cold
+                            with every figure (benchmarks; docs/fem.md "Stroke sweeps") */
+} vc_app_stroke_opts;
+
+typedef struct {
+    int n;
+    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
+    double F_stress_N[VC_APP_STROKE_MAX], Kf_N_per_A[VC_APP_STROKE_MAX];
+    const char *symmetry;  /* of the solves */
+    double turns;
+    int imax;              /* index of the largest Kf */
+    double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
+    double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
+    /* the large-signal figures (vc_app_klippel, referred to the sample nearest x = 0):
+     * Le(x) the incremental dpsi/di at the stroke's current (active length), the frozen
+     * secant beside it, the reluctance force (1/2) i^2 dLe/dx, X_Bl, X_L, x_sym */
+    double Le_H[VC_APP_STROKE_MAX], L_secant_H[VC_APP_STROKE_MAX], F_rel_N[VC_APP_STROKE_MAX];
+    int i0;
+    vc_app_klippel klippel;
+    double Kf_end_N_per_A[VC_APP_STROKE_MAX]; /* Kf with the end effect along the key (the
+                                                 plant's; Kf_N_per_A times Kf_end_factor) */
+    /* x_m is the displacement from rest (the profiles' convention, the plant's Kf(x));
+     * the coil is at x_centre_m = x_m + rest_offset_m from the field's centre */
+    double x_centre_m[VC_APP_STROKE_MAX], rest_offset_m;
+} vc_app_stroke_result;
+
+vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
+                        vc_error *err);
+void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
+cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
+
+/* ---- the magnets' demagnetisation check (app_demag.c, docs/fem.md "Magnets") ----
+ * The worst reverse field in the magnet elements (vc_fem_magnet_reverse_H) farther than
+ * fem.corner_distance from the magnets' corners, with the coil at rest carrying +i and
+ * -i, for each profile's peak current, against the knee HcJ at magnet.temperature
+ * (vc_design_magnet_hcj); margin = 1 - H_reverse / HcJ, the check fails below 0. The
+ * element peak (a corner's, mesh-dependent) is reported beside it. Both kinds (the
+ * flat one in the half model, coupled). */
+enum { VC_APP_DEMAG_MAX = 16 };
+typedef struct {
+    char name[64];
+    double i_A, H_reverse_A_per_m, xy_m[2], margin; /* away from the corners */
+    double H_element_A_per_m;      /* the element peak (at a corner, mesh-dependent) */
+    double x_m;                    /* the coil position of the worst field (0: at rest) */
+    double kf_N_per_A;             /* the plant's Kf at the peak current, the position
+                                      nearest rest (at this magnet temperature) */
+} vc_app_demag_row;
+typedef struct {
+    int skipped;                 /* 1: magnet.hcj none (reason says so) */
+    char reason[160];
+    double magnet_T_K, hcj_A_per_m, br_T; /* at magnet.temperature */
+    int n, worst, pass;
+    int n_pos;                   /* coil positions checked (1: at rest) */
+    double pos_lo_m, pos_hi_m;   /* their range */
+    /* the magnets' temperature from the coil's (thermal.magnet_coupling, set by the
+     * caller after the check; coupling 0: magnet.temperature as given) */
+    double magnet_T_given_K, coupling, coil_rise_K;
+    vc_app_demag_row row[VC_APP_DEMAG_MAX];
+} vc_app_demag;
+/* The coil at rest. */
+vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
+                             const char *const *names, vc_app_demag *r, vc_error *err);
+/* Along the stroke: each profile's peak, both signs, with the coil at each of the n_pos
+ * positions pos_m (its displacement along +y / +z, as the FEM takes it; at most
+ * VC_APP_DEMAG_POS_MAX), the worst position and its margin per profile. */
+enum { VC_APP_DEMAG_POS_MAX = 33 };
+vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_peak_A,
+                                    const char *const *names, int n_pos, const double *pos_m,
+                                    vc_app_demag *r, vc_error *err);
+void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r);
+cJSON *vc_app_demag_render_json(const vc_app_demag *r);
+/* The `fem` lines: the worst reverse fields of one solve (every element, and away from
+ * the magnets' corners: the one checked) against the knee (hcj 0: none). */
+typedef struct {
+    double H_A_per_m, xy_m[2];         /* every element */
+    double H_far_A_per_m, far_xy_m[2]; /* farther than fem.corner_distance from corners */
+    double hcj_A_per_m, T_K;
+} vc_app_demag_fields;
+void vc_app_demag_line(FILE *fp, const vc_app_demag_fields *m);
+void vc_app_demag_json(cJSON *j, const vc_app_demag_fields *m);
+
+/* ---- round actuators (app_round.c, docs/round.md): `vcoil fem` and
+ * `vcoil fem --stroke` on a design with actuator.kind = round ---- */
+
+typedef struct {
+    vc_fem_round_out out;
+    double position_m;
+    double magnet_T_K, hcj_A_per_m; /* as in vc_app_fem_result */
+} vc_app_round_result;
+
+/* One axisymmetric solve (o->position_m along +z; o->current_A, or the design
+ * current with o->current_design; symmetry, vtk and plot are not used). */
+vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_round_result *r,
+                           vc_error *err);
+void vc_app_round_fem_render_text(FILE *fp, const char *design, const vc_app_round_result *r);
+/* The planar keys where their meaning carries over (B_gap_mean_T, force_N,
+ * force_stress_N, Kf_N_per_A, L_H), plus kind "round", L_flux_H, psi_magnet_Wb. */
+cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r);
+/* The field map as a PNG: |B| in shades, flux lines (contours of 2 pi r A_phi), the
+ * pieces' outlines (the run's fem_field.png, `fem --plot`). */
+vc_status vc_app_round_plot_map(const vc_fem_round_map *map, const char *path, const char *title,
+                                vc_error *err);
+
+typedef struct {
+    int n;
+    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
+    double F_stress_N[VC_APP_STROKE_MAX];
+    double Bl_N_per_A[VC_APP_STROKE_MAX]; /* the magnets' Bl(x) (Lorentz of 1 A) */
+    double Le_H[VC_APP_STROKE_MAX];       /* small-signal Le(x): dpsi/di at 0 A */
+    double F_rel_N[VC_APP_STROKE_MAX];    /* (1/2) i^2 dLe/dx (centred differences) */
+    double turns;
+    int i0;                               /* the sample nearest the rest position */
+    double X_Bl_lo_m, X_Bl_hi_m;          /* Bl down to 82 % of Bl(rest); NAN: not reached */
+    double X_L_lo_m, X_L_hi_m;            /* Le changed by 10 % from Le(rest); NAN: not reached */
+    double Le_i_H[VC_APP_STROKE_MAX];     /* Le(x, i): dpsi/di at the stroke's current */
+    double L_secant_H[VC_APP_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
+    double x_sym_m;                       /* Bl's symmetry point (vc_app_klippel) */
+    double Bl_i_N_per_A[VC_APP_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
+} vc_app_round_stroke_result;
+
+/* Bl(x), Le(x), the force at the current (design current when 0) and the
+ * reluctance force over o->x_from_m .. o->x_to_m; Klippel's X_Bl (82 %) and
+ * X_L (10 %) displacement limits. The CSV (x_m, i_A, F_N, F_stress_N,
+ * Kf_N_per_A = Bl, Le_H, F_reluctance_N) is one `vcoil fit kfx` reads. */
+vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
+                              vc_app_round_stroke_result *r, vc_error *err);
+void vc_app_round_stroke_render_text(FILE *fp, const char *design,
+                                     const vc_app_round_stroke_result *r);
+cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r);
+
+typedef struct {
+    int n;
+    double position_m;
+    double i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX], F_stress_N[VC_APP_STROKE_MAX];
+    double Bl_eff_N_per_A[VC_APP_STROKE_MAX]; /* F(i) / i (NAN at i = 0) */
+    double Bl0_N_per_A;                       /* the magnets' Bl at this position */
+    double Le_H[VC_APP_STROKE_MAX];           /* Le(i): dpsi/di at each current */
+    int flat;                                 /* 1: the planar FEM's (the rendering's words) */
+} vc_app_round_current_result;
+
+/* F(i) at one position (o->position_m) for steps currents from i_from to i_to, the
+ * coil's current solved with the magnets (vc_device_solve_coupled: the flat half
+ * model, the round axisymmetric solve): the force by Lorentz and stress and F / i
+ * against the magnets' Bl (Bl0, a solve at 0 A where no step gives it), which shows the
+ * armature reaction and the reluctance force; Le(i) the active part's incremental L
+ * (no end turns). csv (may be NULL): vc_app_current_csv. */
+vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
+                               double i_to_A, int steps, const char *csv,
+                               vc_app_round_current_result *r, vc_error *err);
+/* The F(i) table of either kind (i_A, F_N, F_stress_N, Kf_eff_N_per_A (flat) or
+ * Bl_eff_N_per_A (round), Le_H): the one writer. */
+vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err);
+void vc_app_round_current_render_text(FILE *fp, const char *design,
+                                      const vc_app_round_current_result *r);
+cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
+
+
+/* ---- fem --sweep: one solve per value of a design key ---- */
+
+enum { VC_APP_FEM_SWEEP_COLS = 11 };
+/* The iron-thickness root search (docs/fem.md, "Iron thickness"): converged when the
+ * bracket is below 0.01 mm (above the mesh's noise in the ratio, ~1e-4 of the field
+ * over a slope of ~0.02 per mm near 95 %), at most 40 iterations. */
+#define VC_APP_IRON_XTOL_M 1e-5
+enum { VC_APP_IRON_MAX_ITER = 40 };
+
+typedef struct {
+    vc_app_fem_opts fem;
+    const vc_app_sweep *sw;
+    int set_index;          /* the override's position after the user's --set ones */
+    const char *csv, *plot; /* files to write, NULL: none */
+    int jobs;               /* threads for the values (0: every online core; the same
+                               bytes for any number) */
+} vc_app_fem_sweep_opts;
+
+typedef struct {
+    int n;        /* points solved (all of them on success) */
+    double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
+                     B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
+                     newton_iterations, triangles, iron_mass_kg (the two walls per key) */
+    /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
+     * ideal iron at the design's own wall t_ideal_m: ideal iron's field hardly depends
+     * on it, and not on the grid) */
+    int have_ideal;
+    double B_ideal_T, t_ideal_m;
+    double t_ratio_m[3];  /* the wall reaching 90 / 95 / 98 % of it: a root search on the
+                             FEM bracketed by the sweep's thinnest crossing (NAN: the sweep
+                             does not bracket it, ratio_ending says which way) */
+    double mass_ratio_kg[3]; /* the iron per key at that wall */
+    int ratio_solves[3];     /* FEM solves of each search */
+    char ratio_ending[3][120]; /* how each search ended */
+} vc_app_fem_sweep_result;
+
+/* df is varied in memory (the swept key is left changed). */
+vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
+                           vc_app_fem_sweep_result *r, vc_error *err);
+/* The table's header and the r->n rows solved (also after a failure). */
+void vc_app_fem_sweep_render_text(FILE *fp, const char *design, const vc_app_fem_sweep_opts *o,
+                                  const vc_app_fem_sweep_result *r);
+cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r);
+void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
+
+#endif
