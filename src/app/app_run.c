@@ -553,56 +553,6 @@ static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result
     return st;
 }
 
-/* The magnets' demagnetisation check at each profile's transient peak current
- * (app_demag.c): a failure is a result (exit 4), as a transient check's. */
-static vc_status st_demag(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r,
-                          vc_error *err)
-{
-    double ip[VC_APP_DEMAG_MAX];
-    const char *nm[VC_APP_DEMAG_MAX];
-    int n = 0;
-    double rise = 0.0; /* the coil's worst steady rise over the profiles (P R_th) */
-    for (int k = 0; k < r->n_profiles && n < VC_APP_DEMAG_MAX; k++)
-        if (r->prof[k].have_tran) {
-            ip[n] = r->prof[k].tran.r->i_peak_A;
-            nm[n++] = r->prof[k].tran_name;
-            rise = fmax(rise, r->prof[k].tran.r->T_rise_steady_K);
-        }
-    /* the magnets at the coil's heat (thermal.magnet_coupling), their Br and HcJ there */
-    vc_design dh = *d;
-    dh.magnet.temperature_K = vc_design_magnet_temperature(d, rise);
-    /* along the profiles' travel: its ends and the rest position (else the middle) */
-    double lo = r->travel_m[0], hi = r->travel_m[1];
-    double pos[3] = {lo, lo <= 0.0 && 0.0 <= hi ? 0.0 : 0.5 * (lo + hi), hi};
-    int np = hi > lo ? 3 : 1;
-    if (np == 3 && (pos[1] == lo || pos[1] == hi)) { /* rest at an end: the middle too */
-        pos[1] = 0.5 * (lo + hi);
-    }
-    vc_status st = vc_app_demag_check_stroke(&dh, n, ip, nm, np, pos, &r->demag, err);
-    r->have_demag = st == VC_OK;
-    if (st == VC_OK && d->thermal.magnet_coupling > 0) {
-        r->demag.magnet_T_given_K = d->magnet.temperature_K;
-        r->demag.coupling = d->thermal.magnet_coupling;
-        r->demag.coil_rise_K = rise;
-    }
-    if (st == VC_OK && o->text)
-        vc_app_demag_render_text(o->text, &r->demag);
-    if (st != VC_OK || r->demag.pass)
-        return st;
-    const vc_app_demag_row *w = &r->demag.row[r->demag.worst];
-    char line[400];
-    snprintf(line, sizeof line, "demagnetisation: %s at %.4g A, the coil at %+.3g mm, reverse "
-             "field %.1f kA/m at (%.2f, %.2f) mm against HcJ %.1f kA/m at %.0f degC (margin "
-             "%+.1f %%): a higher-HcJ grade (H, SH), a cooler magnet or less current", w->name,
-             w->i_A, w->x_m * 1e3, w->H_reverse_A_per_m * 1e-3, w->xy_m[0] * 1e3,
-             w->xy_m[1] * 1e3, r->demag.hcj_A_per_m * 1e-3, r->demag.magnet_T_K - 273.15,
-             100 * w->margin);
-    size_t len = strlen(r->advice);
-    snprintf(r->advice + len, sizeof r->advice - len, "%s%s", len ? "; " : "", line);
-    r->checks_failed = 1;
-    return VC_OK;
-}
-
 /* Measured values belong to the coil that was measured (docs/architecture.md, "Device
  * layer"): a design carrying them (fit --update's records) is verified as built, without
  * re-sizing, unless --resize, which drops them from a copy (*dfc) of the design, so
@@ -697,7 +647,7 @@ vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
     if (st == VC_OK && df->d.study.tolerances[0])
         st = st_study(df, o, r, err);
     if (st == VC_OK)
-        st = st_demag(r->sized ? &r->sized->d : &df->d, o, r, err);
+        st = vc_app_run_demag(r->sized ? &r->sized->d : &df->d, o, r, err);
     if (st == VC_OK) {
         r->failed_stage = 0;
         st = write_results(o, r, err);

@@ -116,6 +116,13 @@ vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_
 vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *o,
                                vc_app_run_result *r, vc_error *err);
 /* Their rendering: report.html's sections, results.json's keys. */
+/* The run's demagnetisation stage (app_demag.c): the magnets' check at each profile's
+ * transient peak current, along the profiles' travel, the magnets at the coil's heat
+ * (thermal.magnet_coupling); a failure is a result (r->checks_failed, the advice; exit
+ * 4), as a transient check's. o->text: the check's text. */
+vc_status vc_app_run_demag(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r,
+                           vc_error *err);
+
 void vc_app_run_round_report(FILE *fp, const vc_app_run_round *rr);
 /* The round part of the report's first screen (X_Bl, Bl at the stroke's ends). */
 void vc_app_run_round_verdict(FILE *fp, const vc_app_run_round *rr);
