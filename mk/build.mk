@@ -33,7 +33,7 @@ CXXFLAGS = -std=c++17 $(OPT) -Wall -Wextra $(WERROR) -frounding-math -MMD -MP
 LDLIBS = $(PKG_LIBS) -lcholmod -lsuitesparseconfig -lm -lstdc++
 LDFLAGS = $(filter -fsanitize=%,$(OPT))
 
-LIB_DIRS = src/core src/plot src/actuator src/firmware src/device src/transient src/control src/fit mesh fem optim profiles src/haptic src/study src/app
+LIB_DIRS = src/core src/plot src/actuator src/firmware src/device src/transient src/control src/fit mesh fem optim profiles src/haptic src/study src/proftool src/app
 LIB_C = $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.c))
 LIB_CXX = $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.cpp))
 LIB_OBJ = $(patsubst %.c,$(BUILD)/obj/%.o,$(LIB_C)) $(patsubst %.cpp,$(BUILD)/obj/%.o,$(LIB_CXX))
