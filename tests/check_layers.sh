@@ -18,6 +18,7 @@ TABLE='0 core src/core
 2 mesh mesh
 2 optim optim
 2 fit src/fit
+2 proftool src/proftool
 3 fem fem
 4 device src/device
 5 transient src/transient

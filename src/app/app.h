@@ -117,98 +117,19 @@ vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_mo
 void vc_app_model_render_text(FILE *fp, const char *design, const vc_app_model_result *r);
 cJSON *vc_app_model_render_json(const vc_app_model_result *r);
 
-/* ---- profile gen / check ---- */
+/* ---- profile gen / check / regulate: the rendering (the engines: proftool/proftool.h) ---- */
 
-#include "profiles/action.h"
+#include "proftool/proftool.h"
 
-typedef struct {
-    vc_profile_kind kind;
-    vc_gen_opts go;
-    const char *action;     /* action model file; NULL: DATA/actions/grand.ini if present,
-                               else the built-in copy of it */
-    const char *data_dir;   /* the shipped data directory DATA (NULL: "data") */
-    const char *out, *plot; /* the CSV to write; the plot (NULL: none) */
-    const char *events;     /* the contact intervals' CSV (NULL: none); with plot, the
-                               plot is the time-event diagram */
-} vc_app_profile_gen_opts;
-
-typedef struct {
-    vc_profile_kind kind;
-    vc_touch touch;         /* custom: the touch */
-    const char *out;
-    vc_action_params ap;
-    vc_action_result *r;    /* r->profile: the profile written */
-    vc_profile_summary s;   /* with the paper's 70 g coil */
-    int have_weights;       /* static-dip: the key-front down- and up-weights */
-    double down_kg, up_kg;
-} vc_app_profile_gen_result;
-
-vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_gen_result *r,
-                             vc_error *err);
-void vc_app_profile_gen_render_text(FILE *fp, const vc_app_profile_gen_result *r);
-cJSON *vc_app_profile_gen_render_json(const vc_app_profile_gen_result *r);
-void vc_app_profile_gen_free(vc_app_profile_gen_result *r);
-
-/* profile regulate: the PZM's pawl-stop sweep (seed 001 4.2.1) under a falling mass. */
-enum { VC_APP_REGULATE_N = 34 };
-typedef struct {
-    const char *action;     /* a pzm action file; NULL: the built-in PZM */
-    double mass_kg;         /* 0: 0.4 */
-} vc_app_profile_regulate_opts;
-typedef struct {
-    double mass_kg;
-    vc_pzm_regulation_row rows[VC_APP_REGULATE_N]; /* stops -1.40 to +0.25 mm, 0.05 mm apart */
-    int n_works;
-    double lo_m, hi_m;      /* the working range */
-    double slope;           /* escapement height per stop shift over it (least squares) */
-} vc_app_profile_regulate_result;
-vc_status vc_app_profile_regulate(const vc_app_profile_regulate_opts *o,
-                                  vc_app_profile_regulate_result *r, vc_error *err);
-void vc_app_profile_regulate_render_text(FILE *fp, const vc_app_profile_regulate_result *r);
-cJSON *vc_app_profile_regulate_render_json(const vc_app_profile_regulate_result *r);
-
-enum { VC_APP_PROFILE_MAX_FILES = 8 };
-
-/* The paper's actuator (Tables 1-2) against a profile, and its Table 1 column. */
-typedef struct {
-    const char *name;      /* Table 1 column, NULL when the file is neither */
-    double E_j_J, P_j_W;   /* Table 1 */
-    double sq_N2s;         /* integral F_act^2 dt with the paper's 70 g coil */
-    double ej_J;           /* E_j of this profile with the paper's actuator */
-} vc_app_paper_cmp;
-
-typedef struct {
-    const char *files[VC_APP_PROFILE_MAX_FILES];
-    int n;
-    double m_coil_kg, g_m_per_s2; /* of eq. 8 */
-    int have_ej;                  /* E_j = R/Kf^2 int F_act^2 dt with these: */
-    double R_ohm, Kf_N_per_A;
-    const char *ej_source;        /* where R and Kf come from, for the text */
-    int window;                   /* derivative window in samples (0: default) */
-    const char *plot;             /* NULL: none */
-} vc_app_profile_check_opts;
-
-/* m_coil the paper's 70 g, g 9.80665, no E_j. */
-void vc_app_profile_check_opts_default(vc_app_profile_check_opts *o);
-/* The paper's actuator (Tables 1-2: R 10.78 ohm, Kf 32.7 N/A). */
-void vc_app_paper_actuator(double *R_ohm, double *Kf_N_per_A);
-
-typedef struct {
-    int n;
-    vc_profile *p[VC_APP_PROFILE_MAX_FILES];
-    vc_profile_summary s[VC_APP_PROFILE_MAX_FILES];
-    vc_app_paper_cmp pc[VC_APP_PROFILE_MAX_FILES];
-    double E_j_J[VC_APP_PROFILE_MAX_FILES]; /* have_ej: at R and Kf */
-} vc_app_profile_check_result;
-
-vc_status vc_app_profile_check(const vc_app_profile_check_opts *o, vc_app_profile_check_result *r,
-                               vc_error *err);
-void vc_app_profile_check_render_text(FILE *fp, const vc_app_profile_check_opts *o,
-                                      const vc_app_profile_check_result *r);
+void vc_app_profile_gen_render_text(FILE *fp, const vc_proftool_gen_result *r);
+cJSON *vc_app_profile_gen_render_json(const vc_proftool_gen_result *r);
+void vc_app_profile_regulate_render_text(FILE *fp, const vc_proftool_regulate_result *r);
+cJSON *vc_app_profile_regulate_render_json(const vc_proftool_regulate_result *r);
+void vc_app_profile_check_render_text(FILE *fp, const vc_proftool_check_opts *o,
+                                      const vc_proftool_check_result *r);
 /* One object, or an array for several files. */
-cJSON *vc_app_profile_check_render_json(const vc_app_profile_check_opts *o,
-                                        const vc_app_profile_check_result *r);
-void vc_app_profile_check_free(vc_app_profile_check_result *r);
+cJSON *vc_app_profile_check_render_json(const vc_proftool_check_opts *o,
+                                        const vc_proftool_check_result *r);
 
 /* ---- mesh: the cross-section mesh ---- */
 

@@ -69,7 +69,7 @@ static void unique_name(char *name, size_t size, const vc_app_run_result *r, int
 static vc_status gen_profile(const vc_design *d, const vc_app_run_opts *o, vc_app_run_profile *p,
                              vc_error *err)
 {
-    vc_app_profile_gen_opts go = {.out = p->src, .data_dir = d->files.data};
+    vc_proftool_gen_opts go = {.out = p->src, .data_dir = d->files.data};
     char name[sizeof p->name];
     memcpy(name, p->name, sizeof name);
     snprintf(p->src, sizeof p->src, "%s/profile_%s.csv", o->out, name);
@@ -78,11 +78,11 @@ static vc_status gen_profile(const vc_design *d, const vc_app_run_opts *o, vc_ap
     if (vc_profile_kind_parse(name, &go.kind, &e) != VC_OK)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "%s", e.msg);
     vc_gen_opts_default(&go.go);
-    vc_app_profile_gen_result g;
-    vc_status st = vc_app_profile_gen(&go, &g, err);
+    vc_proftool_gen_result g;
+    vc_status st = vc_proftool_gen(&go, &g, err);
     if (st == VC_OK && o->text)
         vc_app_profile_gen_render_text(o->text, &g);
-    vc_app_profile_gen_free(&g);
+    vc_proftool_gen_free(&g);
     return st;
 }
 
@@ -104,8 +104,8 @@ static vc_status run_profile(const vc_design *d, const vc_app_run_opts *o, const
     snprintf(p->plot, sizeof p->plot, "%s/profile_%.200s.png", o->out, base ? base + 1 : tok);
     unique_name(p->plot, sizeof p->plot, r, (int)(p - r->prof), 0);
     /* E_j with the analytic model's R, Kf and coil mass, as `profile check --design` */
-    vc_app_profile_check_opts *co = &p->check_opts;
-    vc_app_profile_check_opts_default(co);
+    vc_proftool_check_opts *co = &p->check_opts;
+    vc_proftool_check_opts_default(co);
     co->files[0] = p->src;
     co->n = 1;
     co->R_ohm = r->model.a.R_ohm;
@@ -114,7 +114,7 @@ static vc_status run_profile(const vc_design *d, const vc_app_run_opts *o, const
     co->have_ej = 1;
     co->ej_source = o->design;
     co->plot = p->plot;
-    vc_status st = vc_app_profile_check(co, &p->check, err);
+    vc_status st = vc_proftool_check(co, &p->check, err);
     if (st == VC_OK && o->text)
         vc_app_profile_check_render_text(o->text, co, &p->check);
     return st;
@@ -730,7 +730,7 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
 void vc_app_run_free(vc_app_run_result *r)
 {
     for (int k = 0; k < r->n_profiles; k++) {
-        vc_app_profile_check_free(&r->prof[k].check);
+        vc_proftool_check_free(&r->prof[k].check);
         vc_app_transient_free(&r->prof[k].tran);
     }
     if (r->size)

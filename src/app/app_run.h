@@ -30,8 +30,8 @@ typedef struct {
     char src[1200];      /* the CSV the later stages read (generated into the folder
                             for a built-in kind) */
     char plot[1200];
-    vc_app_profile_check_opts check_opts;
-    vc_app_profile_check_result check;
+    vc_proftool_check_opts check_opts;
+    vc_proftool_check_result check;
     char tran_name[300]; /* the file's base name: transient_NAME_*.png */
     char tran_prefix[1200];
     vc_app_transient_opts tran_opts;

@@ -116,7 +116,7 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
     vc_error err;
     vc_error_clear(&err);
     char data[VC_PATH_MAX];
-    vc_app_profile_gen_opts go = {
+    vc_proftool_gen_opts go = {
         .action = o->action, .out = o->out, .plot = o->plot, .events = o->events};
     if (vc_cli_data_dir(data, sizeof data, &err) == VC_OK)
         go.data_dir = data;
@@ -141,12 +141,12 @@ static int cmd_gen(const vc_cli_common *c, const prof_opts *o)
         go.go.spring_k_N_per_m = o->spring_k;
     if (o->escape_at > 0.0)
         go.go.spring_escape_m = o->escape_at;
-    vc_app_profile_gen_result r;
-    vc_status st = vc_app_profile_gen(&go, &r, &err);
+    vc_proftool_gen_result r;
+    vc_status st = vc_proftool_gen(&go, &r, &err);
     if (st == VC_OK)
         vc_app_profile_gen_render_text(vc_cli_text(c), &r);
     int rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_profile_gen_render_json(&r) : NULL);
-    vc_app_profile_gen_free(&r);
+    vc_proftool_gen_free(&r);
     return rc;
 }
 
@@ -167,18 +167,18 @@ static int cmd_regulate(const vc_cli_common *c, const prof_opts *o)
         return vc_cli_usage("profile regulate takes no %s: it prints the regulation study "
                             "(--json for the numbers); it takes --action and --mass",
                             unused);
-    vc_app_profile_regulate_opts ro = {.action = o->action, .mass_kg = o->have_mass ? o->mass : 0.0};
-    vc_app_profile_regulate_result r;
+    vc_proftool_regulate_opts ro = {.action = o->action, .mass_kg = o->have_mass ? o->mass : 0.0};
+    vc_proftool_regulate_result r;
     vc_error err;
     vc_error_clear(&err);
-    vc_status st = vc_app_profile_regulate(&ro, &r, &err);
+    vc_status st = vc_proftool_regulate(&ro, &r, &err);
     if (st == VC_OK)
         vc_app_profile_regulate_render_text(vc_cli_text(c), &r);
     return vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_profile_regulate_render_json(&r) : NULL);
 }
 
 /* R, Kf and the coil mass for E_j: --design (the analytic model), --paper or --R/--Kf. */
-static int check_ej(const vc_cli_common *c, const prof_opts *o, vc_app_profile_check_opts *co)
+static int check_ej(const vc_cli_common *c, const prof_opts *o, vc_proftool_check_opts *co)
 {
     if (o->design) {
         vc_design_file *df = NULL;
@@ -199,7 +199,7 @@ static int check_ej(const vc_cli_common *c, const prof_opts *o, vc_app_profile_c
         co->have_ej = 1;
         co->ej_source = o->design;
     } else if (o->paper) {
-        vc_app_paper_actuator(&co->R_ohm, &co->Kf_N_per_A);
+        vc_proftool_paper_actuator(&co->R_ohm, &co->Kf_N_per_A);
         co->have_ej = 1;
         co->ej_source = "paper Tables 1-2";
     }
@@ -218,12 +218,12 @@ static int cmd_check(const vc_cli_common *c, const prof_opts *o)
 {
     if (c->n_pos < 1)
         return vc_cli_usage("profile check needs FILE.csv");
-    if (c->n_pos > VC_APP_PROFILE_MAX_FILES)
-        return vc_cli_usage("profile check takes at most %d files", VC_APP_PROFILE_MAX_FILES);
+    if (c->n_pos > VC_PROFTOOL_MAX_FILES)
+        return vc_cli_usage("profile check takes at most %d files", VC_PROFTOOL_MAX_FILES);
     if (o->have_R != o->have_Kf)
         return vc_cli_usage("--R and --Kf go together");
-    vc_app_profile_check_opts co;
-    vc_app_profile_check_opts_default(&co);
+    vc_proftool_check_opts co;
+    vc_proftool_check_opts_default(&co);
     if (o->have_m_coil)
         co.m_coil_kg = o->m_coil;
     if (o->gravity != 0.0)
@@ -236,14 +236,14 @@ static int cmd_check(const vc_cli_common *c, const prof_opts *o)
         co.files[k] = c->pos[k];
     co.window = o->window;
     co.plot = o->plot;
-    vc_app_profile_check_result r;
+    vc_proftool_check_result r;
     vc_error err;
     vc_error_clear(&err);
-    vc_status st = vc_app_profile_check(&co, &r, &err);
+    vc_status st = vc_proftool_check(&co, &r, &err);
     if (r.n == co.n) /* all loaded: the summary also when the plot failed */
         vc_app_profile_check_render_text(vc_cli_text(c), &co, &r);
     rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_profile_check_render_json(&co, &r) : NULL);
-    vc_app_profile_check_free(&r);
+    vc_proftool_check_free(&r);
     return rc;
 }
 
