@@ -280,7 +280,7 @@ static void test_round_plant_l_table(void **state)
 }
 
 /* The plant's table as `transient` and `run` build it (vc_device_l_table_plant,
- * vc_app_transient_lxi). (1) Saturated round_msl over -4 .. 0 mm, -+3 A: the table is not
+ * vc_ctl_lxi_for_profiles). (1) Saturated round_msl over -4 .. 0 mm, -+3 A: the table is not
  * flat (L_inc moves by more than 0.5 %), so 5 x 3 points in exactly 15 solves (the five
  * probes reused), each entry the same number vc_device_l_table gives on that grid. (2)
  * Linear iron (iron.mu_r = 1000): the rule that L_inc does not depend on i holds (0 A and

@@ -311,14 +311,10 @@ typedef struct {
      * constant L): used where the plant's L is the FEM's (a given or measured plant.l
      * outranks it), in V = R i + L_inc(x, i) di/dt + Kf(x) w (transient.h) */
     const vc_device_lxi *lxi;
-    /* 1: with lxi NULL, build the table for this run (vc_app_transient_lxi, on a device of
+    /* 1: with lxi NULL, build the table for this run (vc_ctl_lxi_for_profiles, on a device of
      * its own; with `device` given, the caller builds it) */
     int lxi_auto;
 } vc_app_transient_opts;
-
-typedef struct {
-    double worst_s, worst_raw_s, mean_s, sample_mean_s;
-} vc_app_fw_timing;
 
 typedef struct {
     vc_fw_params *fw;
@@ -327,7 +323,7 @@ typedef struct {
     vc_tran_result *r;
     vc_ctl_opts co;
     int have_timing;
-    vc_app_fw_timing tm;
+    vc_tran_timing tm;
     /* the design's plant.kfx, used when the options give no table: the plant's Kf(x)
      * and the controller's compensation, as `vcoil firmware` puts it in the header */
     char kfx_from[VC_PATH_MAX];
@@ -344,17 +340,6 @@ typedef struct {
     vc_device_lxi lxi; /* the table lxi_auto built (owned) */
     const vc_device_lxi *lxi_ran; /* the table the plant ran (not owned), else NULL */
 } vc_app_transient_result;
-
-/* The plant's L_inc(x, i) table for runs of the device dev against the n profiles
- * (vc_device_l_table_plant): over the profiles' travel (the plant's positions y = -x) and
- * the drive's currents, -+drive.current_max (limits.current_peak_max where the drive gives
- * none). None (out->ny 0, out->note saying why) where the plant's L is not the FEM's (a
- * given or measured plant.l, --l-analytic) or where the table would be flat. */
-vc_status vc_app_transient_lxi(vc_device *dev, const vc_profile *const *prof, int n,
-                               vc_device_lxi *out, vc_error *err);
-/* The n profiles' travel as the plant and the FEM take it: y = -x, lowest to highest
- * sample (0, 0 for no samples). */
-void vc_app_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m);
 
 /* Status VC_OK also when a check fails (r->pass 0). */
 vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o,

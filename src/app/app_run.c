@@ -329,7 +329,7 @@ static void advise(const char *profile, const vc_tran_result *t, const vc_tran_l
     }
 }
 
-/* The plant's L_inc(x, i) for every profile's run (vc_app_transient_lxi): one table over
+/* The plant's L_inc(x, i) for every profile's run (vc_ctl_lxi_for_profiles): one table over
  * the profiles' travel together, built on the shared device (docs/transient.md). */
 static vc_status run_lxi(const vc_design_file *df, vc_app_run_result *r, vc_error *err)
 {
@@ -338,9 +338,9 @@ static vc_status run_lxi(const vc_design_file *df, vc_app_run_result *r, vc_erro
     for (int k = 0; st == VC_OK && k < r->n_profiles; k++)
         st = vc_app_get_profile(r->prof[k].src, df->d.files.action, &prof[k], err);
     if (st == VC_OK) {
-        vc_app_profiles_travel((const vc_profile *const *)prof, r->n_profiles, &r->travel_m[0],
+        vc_ctl_profiles_travel((const vc_profile *const *)prof, r->n_profiles, &r->travel_m[0],
                                &r->travel_m[1]);
-        st = vc_app_transient_lxi(r->dev, (const vc_profile *const *)prof, r->n_profiles, &r->lxi,
+        st = vc_ctl_lxi_for_profiles(r->dev, (const vc_profile *const *)prof, r->n_profiles, &r->lxi,
                                   err);
     }
     for (int k = 0; k < r->n_profiles; k++)

@@ -63,7 +63,7 @@ typedef struct {
     int kfx_n;           /* that table (the FEM stage's stroke: Kf(x), round Bl(x)) */
     const double *kfx_x_m, *kfx_N_per_A;
     vc_device_lxi lxi;   /* the plant's L_inc(x, i) the transients run (ny 0: none, note why) */
-    double travel_m[2];  /* the profiles' travel, y = -x (vc_app_profiles_travel) */
+    double travel_m[2];  /* the profiles' travel, y = -x (vc_ctl_profiles_travel) */
     int have_fem;        /* the planar FEM stage ran (fem, stroke) */
     char kfx_csv[1200];
     vc_app_firmware_opts fw_opts;

@@ -118,4 +118,15 @@ vc_status vc_ctl_load_kfx(const char *path, int *n, double **y, double **k, vc_e
 vc_status vc_ctl_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
                             double **k, vc_error *err);
 
+/* The plant's L_inc(x, i) table for runs of the device dev against the n profiles
+ * (vc_device_l_table_plant): over the profiles' travel (the plant's positions y = -x) and
+ * the drive's currents, -+drive.current_max (limits.current_peak_max where the drive gives
+ * none). None (out->ny 0, out->note saying why) where the plant's L is not the FEM's (a
+ * given or measured plant.l, --l-analytic) or where the table would be flat. */
+vc_status vc_ctl_lxi_for_profiles(vc_device *dev, const vc_profile *const *prof, int n,
+                                  vc_device_lxi *out, vc_error *err);
+/* The n profiles' travel as the plant and the FEM take it: y = -x, lowest to highest
+ * sample (0, 0 for no samples). */
+void vc_ctl_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m);
+
 #endif

@@ -163,4 +163,24 @@ double vc_tran_plant_l(const vc_tran_params *p, double x_m, double i_A);
 double vc_tran_rl_step(double i0, double h, double V, double R, double L, double kf,
                        double v0, double s, double ints[3]);
 
+/* The trace (vc_tran_trace_write) into path as an atomic file, design its input. */
+vc_status vc_tran_trace_file(const char *path, const vc_tran_result *r, const char *design,
+                             vc_error *err);
+/* Every step as CSV: t, i, the voltage terms (means over [t_k, t_k+1]), the forces and
+ * their error, j and T. */
+vc_status vc_tran_write_csv(const char *path, const vc_tran_result *r, vc_error *err);
+/* PREFIX_voltage.png, PREFIX_force.png, PREFIX_j.png (paper Figs. 12-14), title first. */
+vc_status vc_tran_write_plots(const char *prefix, const vc_tran_result *r, const char *title,
+                              vc_error *err);
+
+/* Wall time of vc_fw_update on this machine: the recorded trace (r's events) replayed
+ * `reps` times through a fresh loop. worst_s: the largest over updates of each update's
+ * fastest replay (a preemption of the host process, which a microcontroller does not
+ * have, does not count as computation); worst_raw_s the raw worst; mean_s over the same
+ * fastest replays; sample_mean_s a sample's mean. All 0 when out of memory. */
+typedef struct {
+    double worst_s, worst_raw_s, mean_s, sample_mean_s;
+} vc_tran_timing;
+void vc_tran_time_loop(const vc_fw_params *fwp, const vc_tran_result *r, int reps, vc_tran_timing *tm);
+
 #endif
