@@ -644,4 +644,10 @@ vc_status vc_fem_round_stroke_solve(const vc_design *d, const double *x_m, int n
                                     const vc_fem_stroke_opts *o, vc_fem_round_out *out,
                                     vc_fem_stroke_info *info, vc_error *err);
 
+/* The field map of a solved actuator into path (PLplot): |B| and the flux lines over the
+ * layout's extent and a margin of air within the modelled part (g->symmetry), with the
+ * region interfaces and the modelled boundary as an outline; title above. */
+vc_status vc_fem_plot_field(const char *path, vc_fem_actuator *act, const vc_mesh_geom *g,
+                            const char *title, vc_error *err);
+
 #endif

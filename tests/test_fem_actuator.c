@@ -1,6 +1,7 @@
 /* test_fem_actuator.c - materials files and the actuator entry point on CGAL
  * meshes of the default design (coarse meshes: size_scale 2, a few thousand
  * triangles, so the whole file runs in about a second). */
+#define _DEFAULT_SOURCE /* mkstemps */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -14,6 +15,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "core/fileio.h"
 #include "fem/fem.h"
 #include "tests/support/testutil.h"
 
@@ -128,6 +130,26 @@ static void test_default_quarter(void **state)
     assert_int_equal(vc_fem_actuator_resolve(act, &in, &o2, NULL, NULL, &err), VC_OK);
     assert_true(fabs(o2.force_N - 2.0 * out.Kf_N_per_A) < 1e-9 * o2.force_N);
     assert_true(fabs(o2.flux_linkage_Wb - 2.0 * o2.L_H) < 1e-12);
+    /* the field map (vc_fem_plot_field): a PNG whose height follows the quarter frame
+     * (500 to 1600 px), refused into a missing folder with no file left there */
+    char png[] = "/tmp/vc_fem_plotXXXXXX.png";
+    int fd = mkstemps(png, 4);
+    assert_true(fd >= 0);
+    close(fd);
+    assert_int_equal(vc_fem_plot_field(png, act, &in.geom, "test", &err), VC_OK);
+    char *data = NULL;
+    size_t len = 0;
+    assert_int_equal(vc_file_read_all(png, &data, &len, &err), VC_OK);
+    assert_true(len > 1000 && memcmp(data, "\x89PNG", 4) == 0);
+    const unsigned char *u = (const unsigned char *)data;
+    int w = (u[16] << 24) | (u[17] << 16) | (u[18] << 8) | u[19];
+    int h = (u[20] << 24) | (u[21] << 16) | (u[22] << 8) | u[23];
+    assert_int_equal(w, 900);
+    assert_true(h >= 500 && h <= 1600);
+    free(data);
+    unlink(png);
+    assert_true(vc_fem_plot_field("/nonexistent/dir/f.png", act, &in.geom, "t", &err) != VC_OK);
+    assert_int_equal(access("/nonexistent/dir/f.png", F_OK), -1);
     vc_fem_actuator_free(&act);
     assert_null(act);
     vc_fem_actuator_free(&act);

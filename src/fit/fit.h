@@ -212,4 +212,9 @@ vc_status vc_fit_write_update(const char *design, const char *csv, const char *d
  * value * scale in unit. */
 void vc_fit_param_display(const vc_fit_param *p, double *scale, const char **unit);
 
+/* The fit's figure into png (PLplot): the record, the fit and the outliers above, the
+ * residuals of the points used below (hall: both maps' deviations in % of range;
+ * milli-units when small, so the unit is in the label), titled with the kind and path. */
+vc_status vc_fit_plot(const char *png, const char *path, const vc_fit_result *r, vc_error *err);
+
 #endif
