@@ -650,4 +650,17 @@ vc_status vc_fem_round_stroke_solve(const vc_design *d, const double *x_m, int n
 vc_status vc_fem_plot_field(const char *path, vc_fem_actuator *act, const vc_mesh_geom *g,
                             const char *title, vc_error *err);
 
+/* Klippel's displacement limits (fem_klippel.c; W. Klippel, JAES 51 (2003) 307): X_Bl (Bl down to 82 % of its
+ * value at sample i0), X_L (Le changed by 10 % from it; le may be NULL: NAN), the
+ * symmetry point of Bl(x) at the sweep's largest excursion; NAN: not reached. n at most VC_FEM_KLIPPEL_MAX. */
+enum { VC_FEM_KLIPPEL_MAX = 200 };
+typedef struct {
+    double X_Bl_lo_m, X_Bl_hi_m, X_L_lo_m, X_L_hi_m, x_sym_m;
+} vc_fem_klippel;
+void vc_fem_klippel_limits(const double *x, const double *bl, const double *le, int n, int i0,
+                           vc_fem_klippel *k);
+/* (1/2) i^2 dL/dx at every sample (centred differences, one-sided at the ends). */
+void vc_fem_reluctance_force(const double *x, const double *L, const double *i_A, int n,
+                             double *F);
+
 #endif

@@ -1,4 +1,4 @@
-/* app_klippel.c - a loudspeaker engineer's large-signal figures from Bl(x) and Le(x)
+/* fem_klippel.c - a loudspeaker engineer's large-signal figures from Bl(x) and Le(x)
  * sampled over a stroke (W. Klippel, "Assessment of voice-coil peak displacement
  * X_max", J. Audio Eng. Soc. 51 (2003) 307; "Loudspeaker nonlinearities - causes,
  * parameters, symptoms", JAES 54 (2006) 907): X_Bl where Bl falls to 82 % of its rest
@@ -6,7 +6,7 @@
  * symmetry point of Bl(x); the reluctance force by virtual work. */
 #include <math.h>
 
-#include "app/app.h"
+#include "fem/fem.h"
 
 /* Where y crosses `target` walking from i0 in direction dir (linear interpolation),
  * NAN when it does not within the samples. */
@@ -20,13 +20,13 @@ static double crossing(const double *x, const double *y, int n, int i0, int dir,
     return NAN;
 }
 
-void vc_app_klippel_limits(const double *x, const double *bl, const double *le, int n, int i0,
-                           vc_app_klippel *k)
+void vc_fem_klippel_limits(const double *x, const double *bl, const double *le, int n, int i0,
+                           vc_fem_klippel *k)
 {
     k->X_Bl_lo_m = crossing(x, bl, n, i0, -1, 0.82 * bl[i0]);
     k->X_Bl_hi_m = crossing(x, bl, n, i0, +1, 0.82 * bl[i0]);
-    double rel[VC_APP_STROKE_MAX];
-    for (int i = 0; i < n && i < VC_APP_STROKE_MAX; i++)
+    double rel[VC_FEM_KLIPPEL_MAX];
+    for (int i = 0; i < n && i < VC_FEM_KLIPPEL_MAX; i++)
         rel[i] = le ? fabs(le[i] / le[i0] - 1) : 0.0;
     k->X_L_lo_m = le ? crossing(x, rel, n, i0, -1, 0.10) : (double)NAN;
     k->X_L_hi_m = le ? crossing(x, rel, n, i0, +1, 0.10) : (double)NAN;
@@ -42,7 +42,7 @@ void vc_app_klippel_limits(const double *x, const double *bl, const double *le, 
     k->x_sym_m = isnan(xc) ? (double)NAN : 0.5 * (x[hi_end] + xc);
 }
 
-void vc_app_reluctance_force(const double *x, const double *L, const double *i_A, int n,
+void vc_fem_reluctance_force(const double *x, const double *L, const double *i_A, int n,
                              double *F)
 {
     /* virtual work at constant current (Woodson & Melcher, Electromechanical Dynamics,

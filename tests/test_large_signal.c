@@ -47,8 +47,8 @@ static void test_klippel_synthetic(void **state)
         i2[k] = 2.0;
     }
     int i0 = 100;
-    vc_app_klippel kl;
-    vc_app_klippel_limits(x, bl, le, N, i0, &kl);
+    vc_fem_klippel kl;
+    vc_fem_klippel_limits(x, bl, le, N, i0, &kl);
     double b0 = bl[i0], h = sqrt((1 - 0.82 * b0) * 16e-6);
     printf("# X_Bl %g / %g mm (want %g / %g: beyond), X_L %g / %g mm, x_sym %.6f mm\n",
            kl.X_Bl_lo_m * 1e3, kl.X_Bl_hi_m * 1e3, (0.3e-3 - h) * 1e3, (0.3e-3 + h) * 1e3,
@@ -56,7 +56,7 @@ static void test_klippel_synthetic(void **state)
     assert_true(isnan(kl.X_Bl_lo_m) && isnan(kl.X_Bl_hi_m)); /* 0.3 -+ 1.7 mm: outside */
     assert_true(fabs(kl.X_L_lo_m + 1e-3) < 1e-7 && fabs(kl.X_L_hi_m - 1e-3) < 1e-7);
     assert_true(fabs(kl.x_sym_m - 0.3e-3) < 1e-7);
-    vc_app_reluctance_force(x, le, i2, N, F);
+    vc_fem_reluctance_force(x, le, i2, N, F);
     for (int k = 0; k < N; k++)
         assert_true(fabs(F[k] - 0.5 * 4 * 1e-3 / 10e-3) < 1e-9);
     /* a wider sweep reaches X_Bl */
@@ -65,7 +65,7 @@ static void test_klippel_synthetic(void **state)
         double u = (x[k] - 0.3e-3) / 4e-3;
         bl[k] = 1 - u * u;
     }
-    vc_app_klippel_limits(x, bl, NULL, N, i0, &kl);
+    vc_fem_klippel_limits(x, bl, NULL, N, i0, &kl);
     b0 = bl[i0];
     h = sqrt((1 - 0.82 * b0) * 16e-6);
     assert_true(fabs(kl.X_Bl_lo_m - (0.3e-3 - h)) < 1e-6 && fabs(kl.X_Bl_hi_m - (0.3e-3 + h)) < 1e-6);
@@ -94,14 +94,12 @@ static void test_round_reluctance(void **state)
     so.steps = 3;
     so.remesh = 1; /* each position meshed alone: at x = 0 the current sweep's mesh */
     vc_app_round_stroke_result *s = malloc(sizeof *s);
-    vc_app_round_current_result *c = malloc(sizeof *c);
+    vc_device_current_result *c = malloc(sizeof *c);
     vc_error err;
     vc_error_clear(&err);
     if (vc_app_round_stroke(&df->d, &so, s, &err) != VC_OK)
         fail_msg("stroke: %s", err.msg);
-    vc_app_fem_opts o;
-    vc_app_fem_opts_default(&o);
-    if (vc_app_current_sweep(&df->d, &o, -3.0, 3.0, 3, NULL, c, &err) != VC_OK)
+    if (vc_device_current_sweep(&df->d, 0.0, -3.0, 3.0, 3, NULL, c, &err) != VC_OK)
         fail_msg("current sweep: %s", err.msg);
     double even = 0.5 * (c->F_N[0] + c->F_N[2]);
     double sec = 0.5 * 9 * (s->L_secant_H[2] - s->L_secant_H[0]) / 2e-3;
@@ -135,12 +133,12 @@ static void test_flat(void **state)
     so.x_to_m = 5e-3;
     so.steps = 11;
     vc_app_stroke_result *s = malloc(sizeof *s);
-    vc_app_round_current_result *c = malloc(sizeof *c);
+    vc_device_current_result *c = malloc(sizeof *c);
     vc_error err;
     vc_error_clear(&err);
     if (vc_app_stroke(&df->d, &so, s, &err) != VC_OK)
         fail_msg("stroke: %s", err.msg);
-    const vc_app_klippel *k = &s->klippel;
+    const vc_fem_klippel *k = &s->klippel;
     printf("# grand_key: X_Bl %.3f / %.3f mm, x_sym %.4f mm, Le(0) %.4f mH (secant %.4f), "
            "Le(-+5 mm) %.4f / %.4f mH\n",
            k->X_Bl_lo_m * 1e3, k->X_Bl_hi_m * 1e3, k->x_sym_m * 1e3, s->Le_H[5] * 1e3,
@@ -148,9 +146,7 @@ static void test_flat(void **state)
     assert_true(fabs(k->x_sym_m) < 2e-5 && fabs(k->X_Bl_lo_m + k->X_Bl_hi_m) < 2e-5);
     assert_true(k->X_Bl_hi_m > 3e-3 && k->X_Bl_hi_m < 5e-3);
     assert_true(fabs(s->Le_H[0] / s->Le_H[10] - 1) < 5e-3 && s->Le_H[5] < s->L_secant_H[5]);
-    vc_app_fem_opts o;
-    vc_app_fem_opts_default(&o);
-    if (vc_app_current_sweep(&df->d, &o, -2.0, 2.0, 3, NULL, c, &err) != VC_OK)
+    if (vc_device_current_sweep(&df->d, 0.0, -2.0, 2.0, 3, NULL, c, &err) != VC_OK)
         fail_msg("current sweep: %s", err.msg);
     double odd = 0.5 * (c->F_N[2] - c->F_N[0]) / 2.0;
     printf("# grand_key F(i): odd part / i %.4f N/A, magnets' Kf %.4f N/A, Le(-+2 A) %.5f / "
@@ -420,7 +416,7 @@ static void test_current_csv(void **state)
     assert_non_null(mkdtemp(dir));
     for (int flat = 0; flat < 2; flat++) {
         snprintf(path, sizeof path, "%s/fi%d.csv", dir, flat); /* a file read is an input */
-        vc_app_round_current_result r;
+        vc_device_current_result r;
         memset(&r, 0, sizeof r);
         r.flat = flat;
         r.n = 3;
@@ -433,7 +429,7 @@ static void test_current_csv(void **state)
         }
         vc_error err;
         vc_error_clear(&err);
-        if (vc_app_current_csv(path, &r, &err) != VC_OK)
+        if (vc_device_current_csv(path, &r, &err) != VC_OK)
             fail_msg("%s", err.msg);
         vc_csv *t = NULL;
         assert_int_equal(vc_csv_read(path, &t, &err), VC_OK);

@@ -176,12 +176,10 @@ static void test_round_current_sweep(void **state)
 {
     (void)state;
     vc_design_file *df = load(NULL, 0);
-    vc_app_fem_opts o;
-    vc_app_fem_opts_default(&o);
-    o.position_m = 1e-3;
-    vc_app_round_current_result *r = calloc(1, sizeof *r);
+    const double position_m = 1e-3;
+    vc_device_current_result *r = calloc(1, sizeof *r);
     vc_error err;
-    if (vc_app_current_sweep(&df->d, &o, -4.0, 4.0, 5, NULL, r, &err) != VC_OK)
+    if (vc_device_current_sweep(&df->d, position_m, -4.0, 4.0, 5, NULL, r, &err) != VC_OK)
         fail_msg("current sweep: %s", err.msg);
     assert_int_equal(r->n, 5);
     assert_true(r->F_N[2] == 0.0);
@@ -229,7 +227,7 @@ static void test_round_cli(void **state)
     cJSON_Delete(j);
     free(out);
     free(er);
-    /* the flat kind has its own F(i) (the half model, app_current.c) */
+    /* the flat kind has its own F(i) (the half model, device_current.c) */
     assert_int_equal(vc_test_vcoil_run("fem data/designs/grand_key.ini --current-sweep -1A:1A:3",
                                        &out, &er), 0);
     assert_non_null(strstr(out, "flat, half model"));

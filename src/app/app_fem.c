@@ -315,8 +315,8 @@ static void stroke_large_signal(vc_app_stroke_result *r)
     for (int i = 1; i < r->n; i++)
         if (fabs(r->x_m[i]) < fabs(r->x_m[r->i0]))
             r->i0 = i;
-    vc_app_reluctance_force(r->x_m, r->Le_H, r->i_A, r->n, r->F_rel_N);
-    vc_app_klippel_limits(r->x_m, r->Kf_N_per_A, r->Le_H, r->n, r->i0, &r->klippel);
+    vc_fem_reluctance_force(r->x_m, r->Le_H, r->i_A, r->n, r->F_rel_N);
+    vc_fem_klippel_limits(r->x_m, r->Kf_N_per_A, r->Le_H, r->n, r->i0, &r->klippel);
 }
 
 static vc_status stroke_plot(const char *path, const vc_app_stroke_result *r, vc_error *err)
@@ -490,10 +490,10 @@ static void mm_or(char *buf, size_t size, double x)
         snprintf(buf, size, "%+.3f mm", x * 1e3);
 }
 
-/* Klippel's limits referred to the rest position (vc_app_klippel). */
+/* Klippel's limits referred to the rest position (vc_fem_klippel). */
 static void stroke_limits_text(FILE *hum, const vc_app_stroke_result *r)
 {
-    const vc_app_klippel *k = &r->klippel;
+    const vc_fem_klippel *k = &r->klippel;
     char a[32], b[32];
     mm_or(a, sizeof a, k->X_Bl_lo_m);
     mm_or(b, sizeof b, k->X_Bl_hi_m);

@@ -48,18 +48,6 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
 void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
 cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
 
-/* ---- Klippel's displacement limits (app_klippel.c): X_Bl (Bl down to 82 % of its
- * value at sample i0), X_L (Le changed by 10 % from it; le may be NULL: NAN), the
- * symmetry point of Bl(x) at the sweep's largest excursion; NAN: not reached ---- */
-typedef struct {
-    double X_Bl_lo_m, X_Bl_hi_m, X_L_lo_m, X_L_hi_m, x_sym_m;
-} vc_app_klippel;
-void vc_app_klippel_limits(const double *x, const double *bl, const double *le, int n, int i0,
-                           vc_app_klippel *k);
-/* (1/2) i^2 dL/dx at every sample (centred differences, one-sided at the ends). */
-void vc_app_reluctance_force(const double *x, const double *L, const double *i_A, int n,
-                             double *F);
-
 /* ---- fem --stroke: Kf over the stroke (paper Fig. 16) ---- */
 
 enum { VC_APP_STROKE_MAX = 200 };
@@ -85,12 +73,12 @@ typedef struct {
     int imax;              /* index of the largest Kf */
     double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
     double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
-    /* the large-signal figures (vc_app_klippel, referred to the sample nearest x = 0):
+    /* the large-signal figures (vc_fem_klippel, referred to the sample nearest x = 0):
      * Le(x) the incremental dpsi/di at the stroke's current (active length), the frozen
      * secant beside it, the reluctance force (1/2) i^2 dLe/dx, X_Bl, X_L, x_sym */
     double Le_H[VC_APP_STROKE_MAX], L_secant_H[VC_APP_STROKE_MAX], F_rel_N[VC_APP_STROKE_MAX];
     int i0;
-    vc_app_klippel klippel;
+    vc_fem_klippel klippel;
     double Kf_end_N_per_A[VC_APP_STROKE_MAX]; /* Kf with the end effect along the key (the
                                                  plant's; Kf_N_per_A times Kf_end_factor) */
     /* x_m is the displacement from rest (the profiles' convention, the plant's Kf(x));
@@ -188,7 +176,7 @@ typedef struct {
     double X_L_lo_m, X_L_hi_m;            /* Le changed by 10 % from Le(rest); NAN: not reached */
     double Le_i_H[VC_APP_STROKE_MAX];     /* Le(x, i): dpsi/di at the stroke's current */
     double L_secant_H[VC_APP_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
-    double x_sym_m;                       /* Bl's symmetry point (vc_app_klippel) */
+    double x_sym_m;                       /* Bl's symmetry point (vc_fem_klippel) */
     double Bl_i_N_per_A[VC_APP_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
 } vc_app_round_stroke_result;
 
@@ -202,31 +190,9 @@ void vc_app_round_stroke_render_text(FILE *fp, const char *design,
                                      const vc_app_round_stroke_result *r);
 cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r);
 
-typedef struct {
-    int n;
-    double position_m;
-    double i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX], F_stress_N[VC_APP_STROKE_MAX];
-    double Bl_eff_N_per_A[VC_APP_STROKE_MAX]; /* F(i) / i (NAN at i = 0) */
-    double Bl0_N_per_A;                       /* the magnets' Bl at this position */
-    double Le_H[VC_APP_STROKE_MAX];           /* Le(i): dpsi/di at each current */
-    int flat;                                 /* 1: the planar FEM's (the rendering's words) */
-} vc_app_round_current_result;
-
-/* F(i) at one position (o->position_m) for steps currents from i_from to i_to, the
- * coil's current solved with the magnets (vc_device_solve_coupled: the flat half
- * model, the round axisymmetric solve): the force by Lorentz and stress and F / i
- * against the magnets' Bl (Bl0, a solve at 0 A where no step gives it), which shows the
- * armature reaction and the reluctance force; Le(i) the active part's incremental L
- * (no end turns). csv (may be NULL): vc_app_current_csv. */
-vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
-                               double i_to_A, int steps, const char *csv,
-                               vc_app_round_current_result *r, vc_error *err);
-/* The F(i) table of either kind (i_A, F_N, F_stress_N, Kf_eff_N_per_A (flat) or
- * Bl_eff_N_per_A (round), Le_H): the one writer. */
-vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err);
 void vc_app_round_current_render_text(FILE *fp, const char *design,
-                                      const vc_app_round_current_result *r);
-cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
+                                      const vc_device_current_result *r);
+cJSON *vc_app_round_current_render_json(const vc_device_current_result *r);
 
 
 /* ---- fem --sweep: one solve per value of a design key ---- */

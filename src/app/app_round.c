@@ -194,9 +194,9 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
         return st;
     /* the reluctance force to second order in i: the coenergy's i^2 term is
      * (1/2) Le(x, 0) i^2, so F_even = (1/2) i^2 dLe(x, 0)/dx (the small-signal Le) */
-    vc_app_reluctance_force(r->x_m, r->Le_H, r->i_A, n, r->F_rel_N);
-    vc_app_klippel k;
-    vc_app_klippel_limits(r->x_m, r->Bl_N_per_A, r->Le_H, n, r->i0, &k);
+    vc_fem_reluctance_force(r->x_m, r->Le_H, r->i_A, n, r->F_rel_N);
+    vc_fem_klippel k;
+    vc_fem_klippel_limits(r->x_m, r->Bl_N_per_A, r->Le_H, n, r->i0, &k);
     r->X_Bl_lo_m = k.X_Bl_lo_m;
     r->X_Bl_hi_m = k.X_Bl_hi_m;
     r->X_L_lo_m = k.X_L_lo_m;
@@ -268,7 +268,7 @@ cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r)
 }
 
 void vc_app_round_current_render_text(FILE *hum, const char *design,
-                                      const vc_app_round_current_result *r)
+                                      const vc_device_current_result *r)
 {
     fprintf(hum, "F(i) of %s (%s, coil at %.3g mm; magnets' Bl %.4f N/A)\n", design,
             r->flat ? "flat, half model" : "round", r->position_m * 1e3, r->Bl0_N_per_A);
@@ -279,7 +279,7 @@ void vc_app_round_current_render_text(FILE *hum, const char *design,
                 r->F_stress_N[k], r->Bl_eff_N_per_A[k], r->Le_H[k] * 1e3);
 }
 
-cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r)
+cJSON *vc_app_round_current_render_json(const vc_device_current_result *r)
 {
     cJSON *j = cJSON_CreateObject();
     cJSON_AddStringToObject(j, "kind", r->flat ? "flat" : "round");

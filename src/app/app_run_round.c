@@ -74,8 +74,8 @@ static vc_status stroke_plot(const vc_app_run_opts *o, const vc_app_run_round *r
 
 static vc_status current_plot(const vc_app_run_opts *o, const vc_app_run_round *rr, vc_error *err)
 {
-    const vc_app_round_current_result *c = &rr->cur;
-    double bl0[VC_APP_STROKE_MAX];
+    const vc_device_current_result *c = &rr->cur;
+    double bl0[VC_DEVICE_CURRENT_MAX];
     for (int k = 0; k < c->n; k++)
         bl0[k] = c->Bl0_N_per_A;
     vc_series f[2] = {{"Lorentz", c->i_A, c->F_N, c->n, VC_LINE_SOLID, 1},
@@ -186,9 +186,7 @@ vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *
         return st;
     if (o->text)
         vc_app_round_stroke_render_text(o->text, o->design, &rr->stroke);
-    vc_app_fem_opts co;
-    vc_app_fem_opts_default(&co);
-    if ((st = vc_app_current_sweep(d, &co, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
+    if ((st = vc_device_current_sweep(d, 0.0, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
         return st;
     if (o->text)
         vc_app_round_current_render_text(o->text, o->design, &rr->cur);
@@ -264,7 +262,7 @@ static void report_stroke(FILE *fp, const vc_app_round_stroke_result *s)
           "<p><img src=\"fem_stroke.png\" alt=\"Bl(x), Le(x), F(x)\"></p>\n", fp);
 }
 
-static void report_current(FILE *fp, const vc_app_round_current_result *c)
+static void report_current(FILE *fp, const vc_device_current_result *c)
 {
     fprintf(fp, "<h2>F(i) at rest</h2>\n<table>\n<tr><th>i (A)</th><th>F (N)</th>"
                 "<th>F stress (N)</th><th>F / i (N/A)</th></tr>\n");

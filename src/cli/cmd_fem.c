@@ -181,9 +181,9 @@ static int do_current(const char *design, const vc_cli_common *c, const fem_opts
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
-    vc_app_round_current_result *r = malloc(sizeof *r); /* either kind (device.h) */
+    vc_device_current_result *r = malloc(sizeof *r); /* either kind (device.h) */
     vc_status st = !r ? vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory")
-                   : vc_app_current_sweep(&df->d, &o->fem, a, b, k, o->csv, r, &err);
+                   : vc_device_current_sweep(&df->d, o->fem.position_m, a, b, k, o->csv, r, &err);
     vc_design_free(&df);
     if (st == VC_OK)
         vc_app_round_current_render_text(vc_cli_text(c), design, r);

@@ -230,4 +230,30 @@ vc_status vc_device_quarter_incremental(const vc_design *d, const vc_fem_actuato
 vc_status vc_device_get_profile(const char *spec, const char *action, vc_profile **out,
                                 vc_error *err);
 
+/* `vcoil fem --current-sweep` for every kind (device_current.c, docs/fem.md "Large-signal
+ * parameters"): 2..VC_DEVICE_CURRENT_MAX currents. */
+enum { VC_DEVICE_CURRENT_MAX = 200 };
+typedef struct {
+    int n;
+    double position_m;
+    double i_A[VC_DEVICE_CURRENT_MAX], F_N[VC_DEVICE_CURRENT_MAX], F_stress_N[VC_DEVICE_CURRENT_MAX];
+    double Bl_eff_N_per_A[VC_DEVICE_CURRENT_MAX]; /* F(i) / i (NAN at i = 0) */
+    double Bl0_N_per_A;                           /* the magnets' Bl at this position */
+    double Le_H[VC_DEVICE_CURRENT_MAX];           /* Le(i): dpsi/di at each current */
+    int flat;                                     /* 1: the planar FEM's (the rendering's words) */
+} vc_device_current_result;
+
+/* F(i) at one position (position_m, from rest) for steps currents from i_from to i_to, the
+ * coil's current solved with the magnets (vc_device_solve_coupled: the flat half
+ * model, the round axisymmetric solve): the force by Lorentz and stress and F / i
+ * against the magnets' Bl (Bl0, a solve at 0 A where no step gives it), which shows the
+ * armature reaction and the reluctance force; Le(i) the active part's incremental L
+ * (no end turns). csv (may be NULL): vc_device_current_csv. */
+vc_status vc_device_current_sweep(const vc_design *d, double position_m, double i_from_A,
+                                  double i_to_A, int steps, const char *csv,
+                                  vc_device_current_result *r, vc_error *err);
+/* The F(i) table of either kind (i_A, F_N, F_stress_N, Kf_eff_N_per_A (flat) or
+ * Bl_eff_N_per_A (round), Le_H): the one writer. */
+vc_status vc_device_current_csv(const char *path, const vc_device_current_result *r, vc_error *err);
+
 #endif

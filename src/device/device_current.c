@@ -1,25 +1,25 @@
-/* app_current.c - `vcoil fem --current-sweep`: F(i), Kf(i) = F/i and the incremental
+/* device_current.c - `vcoil fem --current-sweep`: F(i), Kf(i) = F/i and the incremental
  * Le(i) at one position, the coil's current solved with the magnets (the device's
  * coupled solve: the flat half model, the round axisymmetric solve; docs/fem.md,
  * "Large-signal parameters"), for every kind; one writer puts it into the CSV
- * (vc_app_current_csv). */
+ * (vc_device_current_csv). */
 #include <math.h>
 #include <string.h>
 
-#include "app/app.h"
+#include "device/device.h"
 #include "core/csv.h"
 
-vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
-                               double i_to_A, int steps, const char *csv,
-                               vc_app_round_current_result *r, vc_error *err)
+vc_status vc_device_current_sweep(const vc_design *d, double position_m, double i_from_A,
+                                  double i_to_A, int steps, const char *csv,
+                                  vc_device_current_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    if (steps < 2 || steps > VC_APP_STROKE_MAX || !(i_to_A > i_from_A))
+    if (steps < 2 || steps > VC_DEVICE_CURRENT_MAX || !(i_to_A > i_from_A))
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "current sweep: 2..%d steps from < to",
-                            VC_APP_STROKE_MAX);
+                            VC_DEVICE_CURRENT_MAX);
     vc_error ek; /* the rendering's words: the planar FEM's half model, else round */
     r->flat = vc_device_supports(d->actuator.kind, "planar FEM", &ek) == VC_OK;
-    r->position_m = o->position_m;
+    r->position_m = position_m;
     r->Bl0_N_per_A = NAN;
     vc_device_opts dop; /* the coupled solves need no FEM at rest */
     vc_device_opts_default(&dop);
@@ -32,7 +32,7 @@ vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, dou
             break;
         double i = k < steps ? i_from_A + (i_to_A - i_from_A) * k / (steps - 1) : 0.0;
         vc_device_coupled c;
-        if ((st = vc_device_solve_coupled(dev, o->position_m, i, &c, err)) != VC_OK) {
+        if ((st = vc_device_solve_coupled(dev, position_m, i, &c, err)) != VC_OK) {
             vc_error_prefix(err, "at %.4g A: ", i);
             break;
         }
@@ -50,13 +50,13 @@ vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, dou
     vc_device_free(&dev);
     if (st != VC_OK)
         return st;
-    return csv ? vc_app_current_csv(csv, r, err) : VC_OK;
+    return csv ? vc_device_current_csv(csv, r, err) : VC_OK;
 }
 
-vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err)
+vc_status vc_device_current_csv(const char *path, const vc_device_current_result *r, vc_error *err)
 {
     enum { NC = 5 };
-    double rows[VC_APP_STROKE_MAX * NC];
+    double rows[VC_DEVICE_CURRENT_MAX * NC];
     for (int k = 0; k < r->n; k++) {
         double v[NC] = {r->i_A[k], r->F_N[k], r->F_stress_N[k], r->Bl_eff_N_per_A[k], r->Le_H[k]};
         memcpy(&rows[k * NC], v, sizeof v);
