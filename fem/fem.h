@@ -663,4 +663,14 @@ void vc_fem_klippel_limits(const double *x, const double *bl, const double *le, 
 void vc_fem_reluctance_force(const double *x, const double *L, const double *i_A, int n,
                              double *F);
 
+/* The round field map (vc_fem_round_map_solve) as a PNG: |B| in shades, flux lines
+ * (contours of 2 pi r A_phi), the pieces' outlines (`vcoil fem --plot`, the run's
+ * fem_field.png). */
+vc_status vc_fem_round_plot_map(const vc_fem_round_map *map, const char *path, const char *title,
+                                vc_error *err);
+
+/* The solved planar field as a VTU file (vc_mesh_write_vtu): |B| at the nodes and per
+ * element, both named absB_T. */
+vc_status vc_fem_write_vtu(vc_fem_actuator *act, const char *path, vc_error *err);
+
 #endif

@@ -1,6 +1,8 @@
-/* fem_plot.c - the field map of a solved actuator (fem.h, vc_fem_plot_field): |B| and
- * the flux lines over the device and a margin of air, with the region interfaces and the
- * modelled boundary drawn (docs/fem.md). */
+/* fem_plot.c - the field maps of a solved actuator (fem.h): the planar one
+ * (vc_fem_plot_field: |B| and the flux lines over the device and a margin of air, with
+ * the region interfaces and the modelled boundary drawn) and the round one
+ * (vc_fem_round_plot_map: |B|, contours of psi = 2 pi r A_phi, the pieces' outlines;
+ * docs/fem.md, docs/round.md), and the planar field as a VTU file (vc_fem_write_vtu). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -104,5 +106,48 @@ vc_status vc_fem_plot_field(const char *path, vc_fem_actuator *act, const vc_mes
     free(B);
     free(A);
     free(seg);
+    return st;
+}
+
+vc_status vc_fem_round_plot_map(const vc_fem_round_map *map, const char *path, const char *title,
+                                vc_error *err)
+{
+    vc_field_plot fp;
+    memset(&fp, 0, sizeof fp);
+    fp.nx = map->nx;
+    fp.ny = map->ny;
+    fp.x0 = 0.0;
+    fp.x1 = map->r1_m;
+    fp.y0 = map->z0_m;
+    fp.y1 = map->z1_m;
+    fp.value = map->absB_T;
+    fp.contour = map->psi_Wb;
+    fp.n_contours = 24;
+    fp.seg = map->seg;
+    fp.n_seg = map->n_seg;
+    fp.axis_scale = 1e3;
+    fp.axis_unit = "mm";
+    fp.bar_label = "|B| (T)";
+    fp.title = title;
+    fp.xlabel = "r";
+    fp.ylabel = "z";
+    fp.seg_color = 1;
+    return vc_plot_field(path, &fp, err);
+}
+
+vc_status vc_fem_write_vtu(vc_fem_actuator *act, const char *path, vc_error *err)
+{
+    const vc_mesh *m = vc_fem_actuator_mesh(act);
+    double *nb = malloc((size_t)m->n_nodes * sizeof *nb), *cb = malloc((size_t)m->n_tri * sizeof *cb);
+    vc_status st;
+    if (!nb || !cb) {
+        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    } else {
+        vc_fem_node_absB(vc_fem_actuator_engine(act), nb);
+        vc_fem_element_absB(vc_fem_actuator_engine(act), cb);
+        st = vc_mesh_write_vtu(m, path, "absB_T", nb, "absB_T", cb, err);
+    }
+    free(nb);
+    free(cb);
     return st;
 }

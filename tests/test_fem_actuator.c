@@ -150,6 +150,19 @@ static void test_default_quarter(void **state)
     unlink(png);
     assert_true(vc_fem_plot_field("/nonexistent/dir/f.png", act, &in.geom, "t", &err) != VC_OK);
     assert_int_equal(access("/nonexistent/dir/f.png", F_OK), -1);
+    /* the field file (vc_fem_write_vtu): the mesh's nodes and |B| */
+    char vtu[] = "/tmp/vc_fem_vtuXXXXXX.vtu";
+    fd = mkstemps(vtu, 4);
+    assert_true(fd >= 0);
+    close(fd);
+    assert_int_equal(vc_fem_write_vtu(act, vtu, &err), VC_OK);
+    assert_int_equal(vc_file_read_all(vtu, &data, &len, &err), VC_OK);
+    char np[64];
+    snprintf(np, sizeof np, "NumberOfPoints=\"%d\"", m->n_nodes);
+    assert_non_null(strstr(data, np));
+    assert_non_null(strstr(data, "absB_T"));
+    free(data);
+    unlink(vtu);
     vc_fem_actuator_free(&act);
     assert_null(act);
     vc_fem_actuator_free(&act);

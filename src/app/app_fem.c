@@ -90,23 +90,6 @@ static vc_status fem_solve_once(const vc_design *d, const vc_app_fem_opts *o, vc
     return st;
 }
 
-static vc_status write_vtk(vc_fem_actuator *act, const char *path, vc_error *err)
-{
-    const vc_mesh *m = vc_fem_actuator_mesh(act);
-    double *nb = malloc((size_t)m->n_nodes * sizeof *nb), *cb = malloc((size_t)m->n_tri * sizeof *cb);
-    vc_status st;
-    if (!nb || !cb) {
-        st = vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    } else {
-        vc_fem_node_absB(vc_fem_actuator_engine(act), nb);
-        vc_fem_element_absB(vc_fem_actuator_engine(act), cb);
-        st = vc_mesh_write_vtu(m, path, "absB_T", nb, "absB_T", cb, err);
-    }
-    free(nb);
-    free(cb);
-    return st;
-}
-
 /* dpsi/di at the solve's current in the quarter model too: the device's (device.h). */
 static vc_status quarter_incremental(const vc_design *d, vc_app_fem_result *r, vc_error *err)
 {
@@ -135,7 +118,7 @@ vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_re
         st = vc_fem_actuator_solve(&r->in, &r->out, &act, o->log, o->log_user, err);
     }
     if (st == VC_OK && o->vtk)
-        st = write_vtk(act, o->vtk, err);
+        st = vc_fem_write_vtu(act, o->vtk, err);
     if (st == VC_OK && o->plot) {
         char title[200];
         snprintf(title, sizeof title, "|B| and flux lines, %s model, %.4g mm iron%s",

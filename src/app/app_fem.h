@@ -158,10 +158,6 @@ void vc_app_round_fem_render_text(FILE *fp, const char *design, const vc_app_rou
 /* The planar keys where their meaning carries over (B_gap_mean_T, force_N,
  * force_stress_N, Kf_N_per_A, L_H), plus kind "round", L_flux_H, psi_magnet_Wb. */
 cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r);
-/* The field map as a PNG: |B| in shades, flux lines (contours of 2 pi r A_phi), the
- * pieces' outlines (the run's fem_field.png, `fem --plot`). */
-vc_status vc_app_round_plot_map(const vc_fem_round_map *map, const char *path, const char *title,
-                                vc_error *err);
 
 typedef struct {
     int n;

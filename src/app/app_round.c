@@ -9,34 +9,7 @@
 #include <string.h>
 
 #include "app/app.h"
-#include "plot/plot.h"
 #include "core/csv.h"
-
-vc_status vc_app_round_plot_map(const vc_fem_round_map *map, const char *path, const char *title,
-                                vc_error *err)
-{
-    vc_field_plot fp;
-    memset(&fp, 0, sizeof fp);
-    fp.nx = map->nx;
-    fp.ny = map->ny;
-    fp.x0 = 0.0;
-    fp.x1 = map->r1_m;
-    fp.y0 = map->z0_m;
-    fp.y1 = map->z1_m;
-    fp.value = map->absB_T;
-    fp.contour = map->psi_Wb;
-    fp.n_contours = 24;
-    fp.seg = map->seg;
-    fp.n_seg = map->n_seg;
-    fp.axis_scale = 1e3;
-    fp.axis_unit = "mm";
-    fp.bar_label = "|B| (T)";
-    fp.title = title;
-    fp.xlabel = "r";
-    fp.ylabel = "z";
-    fp.seg_color = 1;
-    return vc_plot_field(path, &fp, err);
-}
 
 vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_round_result *r,
                            vc_error *err)
@@ -59,7 +32,7 @@ vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_
         char title[160];
         snprintf(title, sizeof title, "|B| and flux lines (2 pi r A_phi), coil at %.3g mm, %.3g A",
                  o->position_m * 1e3, r->out.current_A);
-        st = vc_app_round_plot_map(&map, o->plot, title, err);
+        st = vc_fem_round_plot_map(&map, o->plot, title, err);
     }
     vc_fem_round_map_free(&map);
     return st;

@@ -26,27 +26,7 @@ static vc_status field_plot(const vc_design *d, const vc_app_run_opts *o, vc_app
     snprintf(path, sizeof path, "%s/fem_field.png", o->out);
     snprintf(title, sizeof title, "|B| and flux lines (2 pi r A_phi), coil at rest, %.3g A",
              rr->map_current_A);
-    vc_field_plot fp;
-    memset(&fp, 0, sizeof fp);
-    fp.nx = map.nx;
-    fp.ny = map.ny;
-    fp.x0 = 0.0;
-    fp.x1 = map.r1_m;
-    fp.y0 = map.z0_m;
-    fp.y1 = map.z1_m;
-    fp.value = map.absB_T;
-    fp.contour = map.psi_Wb;
-    fp.n_contours = 24;
-    fp.seg = map.seg;
-    fp.n_seg = map.n_seg;
-    fp.axis_scale = 1e3;
-    fp.axis_unit = "mm";
-    fp.bar_label = "|B| (T)";
-    fp.title = title;
-    fp.xlabel = "r";
-    fp.ylabel = "z";
-    fp.seg_color = 1;
-    st = vc_plot_field(path, &fp, err);
+    st = vc_fem_round_plot_map(&map, path, title, err);
     vc_fem_round_map_free(&map);
     return st;
 }
