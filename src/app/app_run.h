@@ -49,8 +49,8 @@ typedef struct {
     int have_model;      /* the analytic model stage ran (model; the profiles' E_j check) */
     vc_app_model_result model;
     int n_profiles;
-    vc_app_run_profile prof[VC_APP_SIZE_MAX_PROFILES];
-    vc_app_size_result *size;
+    vc_app_run_profile prof[VC_SIZE_MAX_PROFILES];
+    vc_size_result *size;
     vc_app_fem_result fem;
     vc_app_stroke_result *stroke;
     struct vc_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
