@@ -117,98 +117,19 @@ vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_mo
 void vc_app_model_render_text(FILE *fp, const char *design, const vc_app_model_result *r);
 cJSON *vc_app_model_render_json(const vc_app_model_result *r);
 
-/* ---- profile gen / check ---- */
+/* ---- profile gen / check / regulate: the rendering (the engines: proftool/proftool.h) ---- */
 
-#include "profiles/action.h"
+#include "proftool/proftool.h"
 
-typedef struct {
-    vc_profile_kind kind;
-    vc_gen_opts go;
-    const char *action;     /* action model file; NULL: DATA/actions/grand.ini if present,
-                               else the built-in copy of it */
-    const char *data_dir;   /* the shipped data directory DATA (NULL: "data") */
-    const char *out, *plot; /* the CSV to write; the plot (NULL: none) */
-    const char *events;     /* the contact intervals' CSV (NULL: none); with plot, the
-                               plot is the time-event diagram */
-} vc_app_profile_gen_opts;
-
-typedef struct {
-    vc_profile_kind kind;
-    vc_touch touch;         /* custom: the touch */
-    const char *out;
-    vc_action_params ap;
-    vc_action_result *r;    /* r->profile: the profile written */
-    vc_profile_summary s;   /* with the paper's 70 g coil */
-    int have_weights;       /* static-dip: the key-front down- and up-weights */
-    double down_kg, up_kg;
-} vc_app_profile_gen_result;
-
-vc_status vc_app_profile_gen(const vc_app_profile_gen_opts *o, vc_app_profile_gen_result *r,
-                             vc_error *err);
-void vc_app_profile_gen_render_text(FILE *fp, const vc_app_profile_gen_result *r);
-cJSON *vc_app_profile_gen_render_json(const vc_app_profile_gen_result *r);
-void vc_app_profile_gen_free(vc_app_profile_gen_result *r);
-
-/* profile regulate: the PZM's pawl-stop sweep (seed 001 4.2.1) under a falling mass. */
-enum { VC_APP_REGULATE_N = 34 };
-typedef struct {
-    const char *action;     /* a pzm action file; NULL: the built-in PZM */
-    double mass_kg;         /* 0: 0.4 */
-} vc_app_profile_regulate_opts;
-typedef struct {
-    double mass_kg;
-    vc_pzm_regulation_row rows[VC_APP_REGULATE_N]; /* stops -1.40 to +0.25 mm, 0.05 mm apart */
-    int n_works;
-    double lo_m, hi_m;      /* the working range */
-    double slope;           /* escapement height per stop shift over it (least squares) */
-} vc_app_profile_regulate_result;
-vc_status vc_app_profile_regulate(const vc_app_profile_regulate_opts *o,
-                                  vc_app_profile_regulate_result *r, vc_error *err);
-void vc_app_profile_regulate_render_text(FILE *fp, const vc_app_profile_regulate_result *r);
-cJSON *vc_app_profile_regulate_render_json(const vc_app_profile_regulate_result *r);
-
-enum { VC_APP_PROFILE_MAX_FILES = 8 };
-
-/* The paper's actuator (Tables 1-2) against a profile, and its Table 1 column. */
-typedef struct {
-    const char *name;      /* Table 1 column, NULL when the file is neither */
-    double E_j_J, P_j_W;   /* Table 1 */
-    double sq_N2s;         /* integral F_act^2 dt with the paper's 70 g coil */
-    double ej_J;           /* E_j of this profile with the paper's actuator */
-} vc_app_paper_cmp;
-
-typedef struct {
-    const char *files[VC_APP_PROFILE_MAX_FILES];
-    int n;
-    double m_coil_kg, g_m_per_s2; /* of eq. 8 */
-    int have_ej;                  /* E_j = R/Kf^2 int F_act^2 dt with these: */
-    double R_ohm, Kf_N_per_A;
-    const char *ej_source;        /* where R and Kf come from, for the text */
-    int window;                   /* derivative window in samples (0: default) */
-    const char *plot;             /* NULL: none */
-} vc_app_profile_check_opts;
-
-/* m_coil the paper's 70 g, g 9.80665, no E_j. */
-void vc_app_profile_check_opts_default(vc_app_profile_check_opts *o);
-/* The paper's actuator (Tables 1-2: R 10.78 ohm, Kf 32.7 N/A). */
-void vc_app_paper_actuator(double *R_ohm, double *Kf_N_per_A);
-
-typedef struct {
-    int n;
-    vc_profile *p[VC_APP_PROFILE_MAX_FILES];
-    vc_profile_summary s[VC_APP_PROFILE_MAX_FILES];
-    vc_app_paper_cmp pc[VC_APP_PROFILE_MAX_FILES];
-    double E_j_J[VC_APP_PROFILE_MAX_FILES]; /* have_ej: at R and Kf */
-} vc_app_profile_check_result;
-
-vc_status vc_app_profile_check(const vc_app_profile_check_opts *o, vc_app_profile_check_result *r,
-                               vc_error *err);
-void vc_app_profile_check_render_text(FILE *fp, const vc_app_profile_check_opts *o,
-                                      const vc_app_profile_check_result *r);
+void vc_app_profile_gen_render_text(FILE *fp, const vc_proftool_gen_result *r);
+cJSON *vc_app_profile_gen_render_json(const vc_proftool_gen_result *r);
+void vc_app_profile_regulate_render_text(FILE *fp, const vc_proftool_regulate_result *r);
+cJSON *vc_app_profile_regulate_render_json(const vc_proftool_regulate_result *r);
+void vc_app_profile_check_render_text(FILE *fp, const vc_proftool_check_opts *o,
+                                      const vc_proftool_check_result *r);
 /* One object, or an array for several files. */
-cJSON *vc_app_profile_check_render_json(const vc_app_profile_check_opts *o,
-                                        const vc_app_profile_check_result *r);
-void vc_app_profile_check_free(vc_app_profile_check_result *r);
+cJSON *vc_app_profile_check_render_json(const vc_proftool_check_opts *o,
+                                        const vc_proftool_check_result *r);
 
 /* ---- mesh: the cross-section mesh ---- */
 
@@ -233,274 +154,7 @@ void vc_app_mesh_render_text(FILE *fp, const char *design, const vc_app_mesh_opt
 cJSON *vc_app_mesh_render_json(const vc_app_mesh_result *r);
 void vc_app_mesh_free(vc_app_mesh_result *r);
 
-/* ---- fem: one magnetostatic solve (paper 2.5.2) ---- */
-
-typedef struct {
-    int symmetry;       /* vc_symmetry, -1: fem.symmetry */
-    double current_A;   /* through the coil's turns */
-    int current_design; /* 1: the current at coil.j_design instead */
-    double position_m;  /* the coil's displacement from rest, positive as the key goes down
-                           (the profiles' x_m); it sits at position_m + coil.rest_offset from
-                           the field's centre (device.h vc_device_rest_offset) */
-    const char *vtk, *plot; /* files to write, NULL: none */
-    vc_log_fn log;      /* progress (may be NULL) */
-    void *log_user;
-    int keep_act;       /* 1: the result keeps the solve's actuator (r->act, the caller's) */
-} vc_app_fem_opts;
-
-void vc_app_fem_opts_default(vc_app_fem_opts *o);
-/* The solver's inputs `vcoil fem` solves for d with o (the analytic model p, a at the
- * design, the geometry through the device's mapping, the current; iron holds the B-H
- * path in points to): for the sweep's ideal-iron solve (app_fem_sweep.c). */
-vc_status vc_app_fem_solver_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_actuator_params *p,
-                                   vc_actuator *a, vc_fem_actuator_in *in, char *iron, size_t iron_size,
-                                   vc_error *err);
-
-typedef struct {
-    vc_actuator_params p;
-    vc_actuator a;              /* the analytic model at the design */
-    vc_fem_actuator_in in;      /* the solver's inputs (in.iron_path NULL afterwards) */
-    vc_fem_actuator_out out;
-    double B_row_T;             /* n_keys > 1: the endless-row circuit's gap field */
-    double magnet_T_K;          /* magnet.temperature (Br and the knee taken there) */
-    double hcj_A_per_m;         /* the knee HcJ at magnet_T_K; 0: magnet.hcj none */
-    double position_m;          /* the solve's coil position from rest (opts.position_m) */
-    double rest_offset_m;       /* the rest position from the field's centre: the coil is at
-                                   position_m + rest_offset_m from it (in.geom.position) */
-    vc_fem_actuator *act;       /* opts.keep_act: the solve's mesh and engines (the caller
-                                   frees it, or a device takes it: vc_device_opts) */
-} vc_app_fem_result;
-
-vc_status vc_app_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_fem_result *r,
-                     vc_error *err);
-void vc_app_fem_render_text(FILE *fp, const char *design, const vc_app_fem_result *r);
-cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
-
-/* ---- Klippel's displacement limits (app_klippel.c): X_Bl (Bl down to 82 % of its
- * value at sample i0), X_L (Le changed by 10 % from it; le may be NULL: NAN), the
- * symmetry point of Bl(x) at the sweep's largest excursion; NAN: not reached ---- */
-typedef struct {
-    double X_Bl_lo_m, X_Bl_hi_m, X_L_lo_m, X_L_hi_m, x_sym_m;
-} vc_app_klippel;
-void vc_app_klippel_limits(const double *x, const double *bl, const double *le, int n, int i0,
-                           vc_app_klippel *k);
-/* (1/2) i^2 dL/dx at every sample (centred differences, one-sided at the ends). */
-void vc_app_reluctance_force(const double *x, const double *L, const double *i_A, int n,
-                             double *F);
-
-/* ---- fem --stroke: Kf over the stroke (paper Fig. 16) ---- */
-
-enum { VC_APP_STROKE_MAX = 200 };
-
-typedef struct {
-    vc_app_fem_opts fem; /* symmetry -1: half; current 0: the design current */
-    double x_from_m, x_to_m;
-    int steps;           /* 2..VC_APP_STROKE_MAX */
-    const char *csv, *plot;
-    int zero_current;    /* 1: current 0 means 0 A (the cogging force; Kf NaN) */
-    int jobs;            /* threads for the positions (0: every online core); the
-                            results are the same bits for any number */
-    int remesh;          /* 1: the previous method, every position meshed and solved cold
-                            with every figure (benchmarks; docs/fem.md "Stroke sweeps") */
-} vc_app_stroke_opts;
-
-typedef struct {
-    int n;
-    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
-    double F_stress_N[VC_APP_STROKE_MAX], Kf_N_per_A[VC_APP_STROKE_MAX];
-    const char *symmetry;  /* of the solves */
-    double turns;
-    int imax;              /* index of the largest Kf */
-    double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
-    double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
-    /* the large-signal figures (vc_app_klippel, referred to the sample nearest x = 0):
-     * Le(x) the incremental dpsi/di at the stroke's current (active length), the frozen
-     * secant beside it, the reluctance force (1/2) i^2 dLe/dx, X_Bl, X_L, x_sym */
-    double Le_H[VC_APP_STROKE_MAX], L_secant_H[VC_APP_STROKE_MAX], F_rel_N[VC_APP_STROKE_MAX];
-    int i0;
-    vc_app_klippel klippel;
-    double Kf_end_N_per_A[VC_APP_STROKE_MAX]; /* Kf with the end effect along the key (the
-                                                 plant's; Kf_N_per_A times Kf_end_factor) */
-    /* x_m is the displacement from rest (the profiles' convention, the plant's Kf(x));
-     * the coil is at x_centre_m = x_m + rest_offset_m from the field's centre */
-    double x_centre_m[VC_APP_STROKE_MAX], rest_offset_m;
-} vc_app_stroke_result;
-
-vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
-                        vc_error *err);
-void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
-cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
-
-/* ---- the magnets' demagnetisation check (app_demag.c, docs/fem.md "Magnets") ----
- * The worst reverse field in the magnet elements (vc_fem_magnet_reverse_H) farther than
- * fem.corner_distance from the magnets' corners, with the coil at rest carrying +i and
- * -i, for each profile's peak current, against the knee HcJ at magnet.temperature
- * (vc_design_magnet_hcj); margin = 1 - H_reverse / HcJ, the check fails below 0. The
- * element peak (a corner's, mesh-dependent) is reported beside it. Both kinds (the
- * flat one in the half model, coupled). */
-enum { VC_APP_DEMAG_MAX = 16 };
-typedef struct {
-    char name[64];
-    double i_A, H_reverse_A_per_m, xy_m[2], margin; /* away from the corners */
-    double H_element_A_per_m;      /* the element peak (at a corner, mesh-dependent) */
-    double x_m;                    /* the coil position of the worst field (0: at rest) */
-    double kf_N_per_A;             /* the plant's Kf at the peak current, the position
-                                      nearest rest (at this magnet temperature) */
-} vc_app_demag_row;
-typedef struct {
-    int skipped;                 /* 1: magnet.hcj none (reason says so) */
-    char reason[160];
-    double magnet_T_K, hcj_A_per_m, br_T; /* at magnet.temperature */
-    int n, worst, pass;
-    int n_pos;                   /* coil positions checked (1: at rest) */
-    double pos_lo_m, pos_hi_m;   /* their range */
-    /* the magnets' temperature from the coil's (thermal.magnet_coupling, set by the
-     * caller after the check; coupling 0: magnet.temperature as given) */
-    double magnet_T_given_K, coupling, coil_rise_K;
-    vc_app_demag_row row[VC_APP_DEMAG_MAX];
-} vc_app_demag;
-/* The coil at rest. */
-vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
-                             const char *const *names, vc_app_demag *r, vc_error *err);
-/* Along the stroke: each profile's peak, both signs, with the coil at each of the n_pos
- * positions pos_m (its displacement along +y / +z, as the FEM takes it; at most
- * VC_APP_DEMAG_POS_MAX), the worst position and its margin per profile. */
-enum { VC_APP_DEMAG_POS_MAX = 33 };
-vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_peak_A,
-                                    const char *const *names, int n_pos, const double *pos_m,
-                                    vc_app_demag *r, vc_error *err);
-void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r);
-cJSON *vc_app_demag_render_json(const vc_app_demag *r);
-/* The `fem` lines: the worst reverse fields of one solve (every element, and away from
- * the magnets' corners: the one checked) against the knee (hcj 0: none). */
-typedef struct {
-    double H_A_per_m, xy_m[2];         /* every element */
-    double H_far_A_per_m, far_xy_m[2]; /* farther than fem.corner_distance from corners */
-    double hcj_A_per_m, T_K;
-} vc_app_demag_fields;
-void vc_app_demag_line(FILE *fp, const vc_app_demag_fields *m);
-void vc_app_demag_json(cJSON *j, const vc_app_demag_fields *m);
-
-/* ---- round actuators (app_round.c, docs/round.md): `vcoil fem` and
- * `vcoil fem --stroke` on a design with actuator.kind = round ---- */
-
-typedef struct {
-    vc_fem_round_out out;
-    double position_m;
-    double magnet_T_K, hcj_A_per_m; /* as in vc_app_fem_result */
-} vc_app_round_result;
-
-/* One axisymmetric solve (o->position_m along +z; o->current_A, or the design
- * current with o->current_design; symmetry, vtk and plot are not used). */
-vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_round_result *r,
-                           vc_error *err);
-void vc_app_round_fem_render_text(FILE *fp, const char *design, const vc_app_round_result *r);
-/* The planar keys where their meaning carries over (B_gap_mean_T, force_N,
- * force_stress_N, Kf_N_per_A, L_H), plus kind "round", L_flux_H, psi_magnet_Wb. */
-cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r);
-/* The field map as a PNG: |B| in shades, flux lines (contours of 2 pi r A_phi), the
- * pieces' outlines (the run's fem_field.png, `fem --plot`). */
-vc_status vc_app_round_plot_map(const vc_fem_round_map *map, const char *path, const char *title,
-                                vc_error *err);
-
-typedef struct {
-    int n;
-    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
-    double F_stress_N[VC_APP_STROKE_MAX];
-    double Bl_N_per_A[VC_APP_STROKE_MAX]; /* the magnets' Bl(x) (Lorentz of 1 A) */
-    double Le_H[VC_APP_STROKE_MAX];       /* small-signal Le(x): dpsi/di at 0 A */
-    double F_rel_N[VC_APP_STROKE_MAX];    /* (1/2) i^2 dLe/dx (centred differences) */
-    double turns;
-    int i0;                               /* the sample nearest the rest position */
-    double X_Bl_lo_m, X_Bl_hi_m;          /* Bl down to 82 % of Bl(rest); NAN: not reached */
-    double X_L_lo_m, X_L_hi_m;            /* Le changed by 10 % from Le(rest); NAN: not reached */
-    double Le_i_H[VC_APP_STROKE_MAX];     /* Le(x, i): dpsi/di at the stroke's current */
-    double L_secant_H[VC_APP_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
-    double x_sym_m;                       /* Bl's symmetry point (vc_app_klippel) */
-    double Bl_i_N_per_A[VC_APP_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
-} vc_app_round_stroke_result;
-
-/* Bl(x), Le(x), the force at the current (design current when 0) and the
- * reluctance force over o->x_from_m .. o->x_to_m; Klippel's X_Bl (82 %) and
- * X_L (10 %) displacement limits. The CSV (x_m, i_A, F_N, F_stress_N,
- * Kf_N_per_A = Bl, Le_H, F_reluctance_N) is one `vcoil fit kfx` reads. */
-vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
-                              vc_app_round_stroke_result *r, vc_error *err);
-void vc_app_round_stroke_render_text(FILE *fp, const char *design,
-                                     const vc_app_round_stroke_result *r);
-cJSON *vc_app_round_stroke_render_json(const vc_app_round_stroke_result *r);
-
-typedef struct {
-    int n;
-    double position_m;
-    double i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX], F_stress_N[VC_APP_STROKE_MAX];
-    double Bl_eff_N_per_A[VC_APP_STROKE_MAX]; /* F(i) / i (NAN at i = 0) */
-    double Bl0_N_per_A;                       /* the magnets' Bl at this position */
-    double Le_H[VC_APP_STROKE_MAX];           /* Le(i): dpsi/di at each current */
-    int flat;                                 /* 1: the planar FEM's (the rendering's words) */
-} vc_app_round_current_result;
-
-/* F(i) at one position (o->position_m) for steps currents from i_from to i_to, the
- * coil's current solved with the magnets (vc_device_solve_coupled: the flat half
- * model, the round axisymmetric solve): the force by Lorentz and stress and F / i
- * against the magnets' Bl (Bl0, a solve at 0 A where no step gives it), which shows the
- * armature reaction and the reluctance force; Le(i) the active part's incremental L
- * (no end turns). csv (may be NULL): vc_app_current_csv. */
-vc_status vc_app_current_sweep(const vc_design *d, const vc_app_fem_opts *o, double i_from_A,
-                               double i_to_A, int steps, const char *csv,
-                               vc_app_round_current_result *r, vc_error *err);
-/* The F(i) table of either kind (i_A, F_N, F_stress_N, Kf_eff_N_per_A (flat) or
- * Bl_eff_N_per_A (round), Le_H): the one writer. */
-vc_status vc_app_current_csv(const char *path, const vc_app_round_current_result *r, vc_error *err);
-void vc_app_round_current_render_text(FILE *fp, const char *design,
-                                      const vc_app_round_current_result *r);
-cJSON *vc_app_round_current_render_json(const vc_app_round_current_result *r);
-
-
-/* ---- fem --sweep: one solve per value of a design key ---- */
-
-enum { VC_APP_FEM_SWEEP_COLS = 11 };
-/* The iron-thickness root search (docs/fem.md, "Iron thickness"): converged when the
- * bracket is below 0.01 mm (above the mesh's noise in the ratio, ~1e-4 of the field
- * over a slope of ~0.02 per mm near 95 %), at most 40 iterations. */
-#define VC_APP_IRON_XTOL_M 1e-5
-enum { VC_APP_IRON_MAX_ITER = 40 };
-
-typedef struct {
-    vc_app_fem_opts fem;
-    const vc_app_sweep *sw;
-    int set_index;          /* the override's position after the user's --set ones */
-    const char *csv, *plot; /* files to write, NULL: none */
-    int jobs;               /* threads for the values (0: every online core; the same
-                               bytes for any number) */
-} vc_app_fem_sweep_opts;
-
-typedef struct {
-    int n;        /* points solved (all of them on success) */
-    double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
-                     B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
-                     newton_iterations, triangles, iron_mass_kg (the two walls per key) */
-    /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
-     * ideal iron at the design's own wall t_ideal_m: ideal iron's field hardly depends
-     * on it, and not on the grid) */
-    int have_ideal;
-    double B_ideal_T, t_ideal_m;
-    double t_ratio_m[3];  /* the wall reaching 90 / 95 / 98 % of it: a root search on the
-                             FEM bracketed by the sweep's thinnest crossing (NAN: the sweep
-                             does not bracket it, ratio_ending says which way) */
-    double mass_ratio_kg[3]; /* the iron per key at that wall */
-    int ratio_solves[3];     /* FEM solves of each search */
-    char ratio_ending[3][120]; /* how each search ended */
-} vc_app_fem_sweep_result;
-
-/* df is varied in memory (the swept key is left changed). */
-vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
-                           vc_app_fem_sweep_result *r, vc_error *err);
-/* The table's header and the r->n rows solved (also after a failure). */
-void vc_app_fem_sweep_render_text(FILE *fp, const char *design, const vc_app_fem_sweep_opts *o,
-                                  const vc_app_fem_sweep_result *r);
-cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r);
-void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
+#include "app/app_fem.h"
 
 /* ---- size: the presizing of paper 2.5.1 (Table 1), turns and wire of 2.6 ---- */
 
@@ -596,14 +250,10 @@ typedef struct {
      * constant L): used where the plant's L is the FEM's (a given or measured plant.l
      * outranks it), in V = R i + L_inc(x, i) di/dt + Kf(x) w (transient.h) */
     const vc_device_lxi *lxi;
-    /* 1: with lxi NULL, build the table for this run (vc_app_transient_lxi, on a device of
+    /* 1: with lxi NULL, build the table for this run (vc_ctl_lxi_for_profiles, on a device of
      * its own; with `device` given, the caller builds it) */
     int lxi_auto;
 } vc_app_transient_opts;
-
-typedef struct {
-    double worst_s, worst_raw_s, mean_s, sample_mean_s;
-} vc_app_fw_timing;
 
 typedef struct {
     vc_fw_params *fw;
@@ -612,7 +262,7 @@ typedef struct {
     vc_tran_result *r;
     vc_ctl_opts co;
     int have_timing;
-    vc_app_fw_timing tm;
+    vc_tran_timing tm;
     /* the design's plant.kfx, used when the options give no table: the plant's Kf(x)
      * and the controller's compensation, as `vcoil firmware` puts it in the header */
     char kfx_from[VC_PATH_MAX];
@@ -629,17 +279,6 @@ typedef struct {
     vc_device_lxi lxi; /* the table lxi_auto built (owned) */
     const vc_device_lxi *lxi_ran; /* the table the plant ran (not owned), else NULL */
 } vc_app_transient_result;
-
-/* The plant's L_inc(x, i) table for runs of the device dev against the n profiles
- * (vc_device_l_table_plant): over the profiles' travel (the plant's positions y = -x) and
- * the drive's currents, -+drive.current_max (limits.current_peak_max where the drive gives
- * none). None (out->ny 0, out->note saying why) where the plant's L is not the FEM's (a
- * given or measured plant.l, --l-analytic) or where the table would be flat. */
-vc_status vc_app_transient_lxi(vc_device *dev, const vc_profile *const *prof, int n,
-                               vc_device_lxi *out, vc_error *err);
-/* The n profiles' travel as the plant and the FEM take it: y = -x, lowest to highest
- * sample (0, 0 for no samples). */
-void vc_app_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m);
 
 /* Status VC_OK also when a check fails (r->pass 0). */
 vc_status vc_app_transient(const vc_design *d, const char *design, const vc_app_transient_opts *o,
@@ -767,7 +406,7 @@ void vc_app_fit_compare_free(vc_app_fit_compare_result *r);
 typedef struct vc_app_run_round {
     vc_app_round_result fem;
     vc_app_round_stroke_result stroke;
-    vc_app_round_current_result cur;
+    vc_device_current_result cur;
     double map_current_A;
     /* the presizing models at the design's coil: the winding and the disc circuit */
     int have_circuit;
@@ -775,121 +414,7 @@ typedef struct vc_app_run_round {
     vc_actuator_round_circuit circuit;
 } vc_app_run_round;
 
-/* ---- run: the whole pipeline into a folder ---- */
-
-enum { VC_APP_RUN_STAGES = 7 };
-
-typedef struct {
-    const char *design;  /* the design's path, for messages, the report and results.json */
-    const char *out;     /* the folder to write */
-    FILE *text;          /* progress and each stage's summary (NULL: none) */
-    vc_log_fn log;       /* the solvers' progress (may be NULL) */
-    void *log_user;
-    int as_is;           /* 1: verify the input design as it is (the sizing only reports);
-                            0: size with the FEM in the loop, write DIR/design.sized.ini and
-                            run the FEM, stroke, transient and firmware stages on that file
-                            (a design carrying measured values is verified as built unless
-                            resize) */
-    int resize;          /* 1: size even a design carrying measured values, dropping them
-                            (they are the measured coil's) */
-} vc_app_run_opts;
-
-/* One profile of optim.profiles through the pipeline. */
-typedef struct {
-    char name[300];      /* as optim.profiles names it */
-    char src[1200];      /* the CSV the later stages read (generated into the folder
-                            for a built-in kind) */
-    char plot[1200];
-    vc_app_profile_check_opts check_opts;
-    vc_app_profile_check_result check;
-    char tran_name[300]; /* the file's base name: transient_NAME_*.png */
-    char tran_prefix[1200];
-    vc_app_transient_opts tran_opts;
-    vc_app_transient_result tran;
-    int have_tran;
-} vc_app_run_profile;
-
-typedef struct {
-    int stages_done;     /* of VC_APP_RUN_STAGES */
-    int failed_stage;    /* 1-based: the stage whose failure stopped the run; 0: none, or
-                            the failure was outside a stage (folder, report) */
-    /* the stages the device's kind does not run (vc_device_supports), each "stage: why" */
-    int n_skipped;
-    char skipped[VC_APP_RUN_STAGES][300];
-    int have_model;      /* the analytic model stage ran (model; the profiles' E_j check) */
-    vc_app_model_result model;
-    int n_profiles;
-    vc_app_run_profile prof[VC_SIZE_MAX_PROFILES];
-    vc_size_result *size;
-    vc_app_fem_result fem;
-    vc_app_stroke_result *stroke;
-    struct vc_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
-    vc_design dt;        /* the design the transient and firmware use: the FEM's Kf where
-                            plant.kf / control.kf are auto */
-    int have_kf_fem;
-    char kf_source[256];
-    int plant_kfx, ctl_kfx; /* the FEM's Kf(x) table goes to the plant / the controller
-                               (never when the design names its measured plant.kfx) */
-    int kfx_n;           /* that table (the FEM stage's stroke: Kf(x), round Bl(x)) */
-    const double *kfx_x_m, *kfx_N_per_A;
-    vc_device_lxi lxi;   /* the plant's L_inc(x, i) the transients run (ny 0: none, note why) */
-    double travel_m[2];  /* the profiles' travel, y = -x (vc_app_profiles_travel) */
-    int have_fem;        /* the planar FEM stage ran (fem, stroke) */
-    char kfx_csv[1200];
-    vc_app_firmware_opts fw_opts;
-    vc_app_firmware_result fw;
-    char fw_path[1200];
-    int checks_failed;   /* a transient check failed: a result, not a stop */
-    struct vc_app_run_haptic *haptic; /* the haptic loop (app/haptic.h) */
-    vc_design_file *sized; /* !as_is: DIR/design.sized.ini as read back (the later stages' design) */
-    char sized_path[1200];
-    char advice[2048];   /* each failed check: the limit, the value and what to change */
-    vc_design input;     /* the design as given (the report's first column) */
-    struct vc_app_run_round *round; /* the round FEM stage's results (app_run_round.c), or NULL */
-    vc_device *dev;      /* the device the transient, firmware and haptic stages share
-                            (device.h): the FEM's Kf and L where the design says auto */
-    /* the input's measured values (vc_device_measured): verified as built (as_built: no
-       re-sizing), or with --resize dropped (dropped) */
-    int n_measured, as_built, dropped;
-    char measured[VC_DEVICE_MAX_MEASURED][16];
-    int have_demag;
-    vc_app_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
-} vc_app_run_result;
-
-/* Runs every stage into o->out, then writes results.json and report.html. */
-vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
-                     vc_error *err);
-/* report.html's table of the plant and controller a transient check ran (the same
- * device for every profile), each value with its provenance (app_report.c). */
-void vc_app_report_plant(FILE *fp, const vc_app_transient_result *t);
-/* Text from outside (paths, names) written into HTML text or an attribute value,
- * escaped (the five characters of the HTML5 spec, 13.1.2.6; app_report.c). */
-void vc_app_html_text(FILE *fp, const char *s);
-/* report.html's head up to "Design: <code>" and the escaped design (app_report.c). */
-void vc_app_html_head(FILE *fp, const char *h1, const char *design);
-/* report.html's verdict (its first screen, after the head): PASS or FAIL, the advice,
- * and each transient check of each of the n profiles (names[k], t[k]) with its value,
- * the limit dt sets and the margin 1 - value/limit. */
-void vc_app_html_verdict(FILE *fp, const vc_design *dt, int n, const char *const *names,
-                         const vc_tran_result *const *t, int checks_failed, const char *advice);
-/* report.html: the stages' figures and tables (the numbers read from r). */
-vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc_app_run_result *r,
-                            vc_error *err);
-/* results.json: each stage's document as its command's --json prints it. */
-cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r);
-void vc_app_run_free(vc_app_run_result *r);
-/* The round kind's variants of the presizing and FEM stages of vc_app_run
- * (app_run_round.c): r->round's models and solves into o->out; the FEM stage sets the
- * device, the transient's design and the Kf(x) table the later stages share. */
-vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_opts *o,
-                                     vc_app_run_result *r, vc_error *err);
-vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *o,
-                               vc_app_run_result *r, vc_error *err);
-/* Their rendering: report.html's sections, results.json's keys. */
-void vc_app_run_round_report(FILE *fp, const vc_app_run_round *rr);
-/* The round part of the report's first screen (X_Bl, Bl at the stroke's ends). */
-void vc_app_run_round_verdict(FILE *fp, const vc_app_run_round *rr);
-void vc_app_run_round_render_json(cJSON *root, const vc_app_run_round *rr);
+#include "app/app_run.h"
 
 
 /* ---- study: the rendering of a study's result (study/study.h) ---- */

@@ -69,7 +69,7 @@ static void unique_name(char *name, size_t size, const vc_app_run_result *r, int
 static vc_status gen_profile(const vc_design *d, const vc_app_run_opts *o, vc_app_run_profile *p,
                              vc_error *err)
 {
-    vc_app_profile_gen_opts go = {.out = p->src, .data_dir = d->files.data};
+    vc_proftool_gen_opts go = {.out = p->src, .data_dir = d->files.data};
     char name[sizeof p->name];
     memcpy(name, p->name, sizeof name);
     snprintf(p->src, sizeof p->src, "%s/profile_%s.csv", o->out, name);
@@ -78,11 +78,11 @@ static vc_status gen_profile(const vc_design *d, const vc_app_run_opts *o, vc_ap
     if (vc_profile_kind_parse(name, &go.kind, &e) != VC_OK)
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "%s", e.msg);
     vc_gen_opts_default(&go.go);
-    vc_app_profile_gen_result g;
-    vc_status st = vc_app_profile_gen(&go, &g, err);
+    vc_proftool_gen_result g;
+    vc_status st = vc_proftool_gen(&go, &g, err);
     if (st == VC_OK && o->text)
         vc_app_profile_gen_render_text(o->text, &g);
-    vc_app_profile_gen_free(&g);
+    vc_proftool_gen_free(&g);
     return st;
 }
 
@@ -104,8 +104,8 @@ static vc_status run_profile(const vc_design *d, const vc_app_run_opts *o, const
     snprintf(p->plot, sizeof p->plot, "%s/profile_%.200s.png", o->out, base ? base + 1 : tok);
     unique_name(p->plot, sizeof p->plot, r, (int)(p - r->prof), 0);
     /* E_j with the analytic model's R, Kf and coil mass, as `profile check --design` */
-    vc_app_profile_check_opts *co = &p->check_opts;
-    vc_app_profile_check_opts_default(co);
+    vc_proftool_check_opts *co = &p->check_opts;
+    vc_proftool_check_opts_default(co);
     co->files[0] = p->src;
     co->n = 1;
     co->R_ohm = r->model.a.R_ohm;
@@ -114,7 +114,7 @@ static vc_status run_profile(const vc_design *d, const vc_app_run_opts *o, const
     co->have_ej = 1;
     co->ej_source = o->design;
     co->plot = p->plot;
-    vc_status st = vc_app_profile_check(co, &p->check, err);
+    vc_status st = vc_proftool_check(co, &p->check, err);
     if (st == VC_OK && o->text)
         vc_app_profile_check_render_text(o->text, co, &p->check);
     return st;
@@ -329,7 +329,7 @@ static void advise(const char *profile, const vc_tran_result *t, const vc_tran_l
     }
 }
 
-/* The plant's L_inc(x, i) for every profile's run (vc_app_transient_lxi): one table over
+/* The plant's L_inc(x, i) for every profile's run (vc_ctl_lxi_for_profiles): one table over
  * the profiles' travel together, built on the shared device (docs/transient.md). */
 static vc_status run_lxi(const vc_design_file *df, vc_app_run_result *r, vc_error *err)
 {
@@ -338,9 +338,9 @@ static vc_status run_lxi(const vc_design_file *df, vc_app_run_result *r, vc_erro
     for (int k = 0; st == VC_OK && k < r->n_profiles; k++)
         st = vc_app_get_profile(r->prof[k].src, df->d.files.action, &prof[k], err);
     if (st == VC_OK) {
-        vc_app_profiles_travel((const vc_profile *const *)prof, r->n_profiles, &r->travel_m[0],
+        vc_ctl_profiles_travel((const vc_profile *const *)prof, r->n_profiles, &r->travel_m[0],
                                &r->travel_m[1]);
-        st = vc_app_transient_lxi(r->dev, (const vc_profile *const *)prof, r->n_profiles, &r->lxi,
+        st = vc_ctl_lxi_for_profiles(r->dev, (const vc_profile *const *)prof, r->n_profiles, &r->lxi,
                                   err);
     }
     for (int k = 0; k < r->n_profiles; k++)
@@ -553,56 +553,6 @@ static vc_status write_results(const vc_app_run_opts *o, const vc_app_run_result
     return st;
 }
 
-/* The magnets' demagnetisation check at each profile's transient peak current
- * (app_demag.c): a failure is a result (exit 4), as a transient check's. */
-static vc_status st_demag(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r,
-                          vc_error *err)
-{
-    double ip[VC_APP_DEMAG_MAX];
-    const char *nm[VC_APP_DEMAG_MAX];
-    int n = 0;
-    double rise = 0.0; /* the coil's worst steady rise over the profiles (P R_th) */
-    for (int k = 0; k < r->n_profiles && n < VC_APP_DEMAG_MAX; k++)
-        if (r->prof[k].have_tran) {
-            ip[n] = r->prof[k].tran.r->i_peak_A;
-            nm[n++] = r->prof[k].tran_name;
-            rise = fmax(rise, r->prof[k].tran.r->T_rise_steady_K);
-        }
-    /* the magnets at the coil's heat (thermal.magnet_coupling), their Br and HcJ there */
-    vc_design dh = *d;
-    dh.magnet.temperature_K = vc_design_magnet_temperature(d, rise);
-    /* along the profiles' travel: its ends and the rest position (else the middle) */
-    double lo = r->travel_m[0], hi = r->travel_m[1];
-    double pos[3] = {lo, lo <= 0.0 && 0.0 <= hi ? 0.0 : 0.5 * (lo + hi), hi};
-    int np = hi > lo ? 3 : 1;
-    if (np == 3 && (pos[1] == lo || pos[1] == hi)) { /* rest at an end: the middle too */
-        pos[1] = 0.5 * (lo + hi);
-    }
-    vc_status st = vc_app_demag_check_stroke(&dh, n, ip, nm, np, pos, &r->demag, err);
-    r->have_demag = st == VC_OK;
-    if (st == VC_OK && d->thermal.magnet_coupling > 0) {
-        r->demag.magnet_T_given_K = d->magnet.temperature_K;
-        r->demag.coupling = d->thermal.magnet_coupling;
-        r->demag.coil_rise_K = rise;
-    }
-    if (st == VC_OK && o->text)
-        vc_app_demag_render_text(o->text, &r->demag);
-    if (st != VC_OK || r->demag.pass)
-        return st;
-    const vc_app_demag_row *w = &r->demag.row[r->demag.worst];
-    char line[400];
-    snprintf(line, sizeof line, "demagnetisation: %s at %.4g A, the coil at %+.3g mm, reverse "
-             "field %.1f kA/m at (%.2f, %.2f) mm against HcJ %.1f kA/m at %.0f degC (margin "
-             "%+.1f %%): a higher-HcJ grade (H, SH), a cooler magnet or less current", w->name,
-             w->i_A, w->x_m * 1e3, w->H_reverse_A_per_m * 1e-3, w->xy_m[0] * 1e3,
-             w->xy_m[1] * 1e3, r->demag.hcj_A_per_m * 1e-3, r->demag.magnet_T_K - 273.15,
-             100 * w->margin);
-    size_t len = strlen(r->advice);
-    snprintf(r->advice + len, sizeof r->advice - len, "%s%s", len ? "; " : "", line);
-    r->checks_failed = 1;
-    return VC_OK;
-}
-
 /* Measured values belong to the coil that was measured (docs/architecture.md, "Device
  * layer"): a design carrying them (fit --update's records) is verified as built, without
  * re-sizing, unless --resize, which drops them from a copy (*dfc) of the design, so
@@ -697,7 +647,7 @@ vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
     if (st == VC_OK && df->d.study.tolerances[0])
         st = st_study(df, o, r, err);
     if (st == VC_OK)
-        st = st_demag(r->sized ? &r->sized->d : &df->d, o, r, err);
+        st = vc_app_run_demag(r->sized ? &r->sized->d : &df->d, o, r, err);
     if (st == VC_OK) {
         r->failed_stage = 0;
         st = write_results(o, r, err);
@@ -780,7 +730,7 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
 void vc_app_run_free(vc_app_run_result *r)
 {
     for (int k = 0; k < r->n_profiles; k++) {
-        vc_app_profile_check_free(&r->prof[k].check);
+        vc_proftool_check_free(&r->prof[k].check);
         vc_app_transient_free(&r->prof[k].tran);
     }
     if (r->size)

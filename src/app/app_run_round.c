@@ -26,27 +26,7 @@ static vc_status field_plot(const vc_design *d, const vc_app_run_opts *o, vc_app
     snprintf(path, sizeof path, "%s/fem_field.png", o->out);
     snprintf(title, sizeof title, "|B| and flux lines (2 pi r A_phi), coil at rest, %.3g A",
              rr->map_current_A);
-    vc_field_plot fp;
-    memset(&fp, 0, sizeof fp);
-    fp.nx = map.nx;
-    fp.ny = map.ny;
-    fp.x0 = 0.0;
-    fp.x1 = map.r1_m;
-    fp.y0 = map.z0_m;
-    fp.y1 = map.z1_m;
-    fp.value = map.absB_T;
-    fp.contour = map.psi_Wb;
-    fp.n_contours = 24;
-    fp.seg = map.seg;
-    fp.n_seg = map.n_seg;
-    fp.axis_scale = 1e3;
-    fp.axis_unit = "mm";
-    fp.bar_label = "|B| (T)";
-    fp.title = title;
-    fp.xlabel = "r";
-    fp.ylabel = "z";
-    fp.seg_color = 1;
-    st = vc_plot_field(path, &fp, err);
+    st = vc_fem_round_plot_map(&map, path, title, err);
     vc_fem_round_map_free(&map);
     return st;
 }
@@ -74,8 +54,8 @@ static vc_status stroke_plot(const vc_app_run_opts *o, const vc_app_run_round *r
 
 static vc_status current_plot(const vc_app_run_opts *o, const vc_app_run_round *rr, vc_error *err)
 {
-    const vc_app_round_current_result *c = &rr->cur;
-    double bl0[VC_APP_STROKE_MAX];
+    const vc_device_current_result *c = &rr->cur;
+    double bl0[VC_DEVICE_CURRENT_MAX];
     for (int k = 0; k < c->n; k++)
         bl0[k] = c->Bl0_N_per_A;
     vc_series f[2] = {{"Lorentz", c->i_A, c->F_N, c->n, VC_LINE_SOLID, 1},
@@ -186,9 +166,7 @@ vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *
         return st;
     if (o->text)
         vc_app_round_stroke_render_text(o->text, o->design, &rr->stroke);
-    vc_app_fem_opts co;
-    vc_app_fem_opts_default(&co);
-    if ((st = vc_app_current_sweep(d, &co, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
+    if ((st = vc_device_current_sweep(d, 0.0, -imax, imax, 5, ccsv, &rr->cur, err)) != VC_OK)
         return st;
     if (o->text)
         vc_app_round_current_render_text(o->text, o->design, &rr->cur);
@@ -264,7 +242,7 @@ static void report_stroke(FILE *fp, const vc_app_round_stroke_result *s)
           "<p><img src=\"fem_stroke.png\" alt=\"Bl(x), Le(x), F(x)\"></p>\n", fp);
 }
 
-static void report_current(FILE *fp, const vc_app_round_current_result *c)
+static void report_current(FILE *fp, const vc_device_current_result *c)
 {
     fprintf(fp, "<h2>F(i) at rest</h2>\n<table>\n<tr><th>i (A)</th><th>F (N)</th>"
                 "<th>F stress (N)</th><th>F / i (N/A)</th></tr>\n");
