@@ -282,12 +282,28 @@ static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_a
      * from the design themselves, for the plant and the controller alike */
     r->plant_kfx = df->d.plant.kf_N_per_A == 0 && !df->d.plant.kfx[0];
     r->ctl_kfx = df->d.control.kf_N_per_A == 0 && !df->d.plant.kfx[0];
-    r->kfx_n = r->stroke->n;
-    r->kfx_x_m = r->stroke->x_m;
     /* Kf along the key (the end effect, docs/fem.md) where it is modelled: the plant's */
-    r->kfx_N_per_A = isfinite(r->stroke->Kf_end_N_per_A[0]) ? r->stroke->Kf_end_N_per_A
-                                                             : r->stroke->Kf_N_per_A;
-    r->have_fem = 1;
+    st = vc_app_run_set_kfx(r, r->stroke->n, r->stroke->x_m,
+                            isfinite(r->stroke->Kf_end_N_per_A[0]) ? r->stroke->Kf_end_N_per_A
+                                                                   : r->stroke->Kf_N_per_A,
+                            err);
+    r->have_fem = st == VC_OK;
+    return st;
+}
+
+vc_status vc_app_run_set_kfx(vc_app_run_result *r, int n, const double *x_m, const double *kf_N_per_A,
+                             vc_error *err)
+{
+    if (n > VC_APP_RUN_KFX_MAX)
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "the stroke table has %d points (at most %d)",
+                            n, (int)VC_APP_RUN_KFX_MAX);
+    r->kfx_n = n;
+    r->kfx_x_m = x_m;
+    r->kfx_N_per_A = kf_N_per_A;
+    for (int j = 0; j < n; j++) {
+        r->kfx_y_m[j] = -x_m[n - 1 - j] + 0.0; /* + 0.0: -0 reads 0 */
+        r->kfx_y_N_per_A[j] = kf_N_per_A[n - 1 - j];
+    }
     return VC_OK;
 }
 
@@ -383,8 +399,8 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         to->plot = p->tran_prefix;
         if (r->plant_kfx) { /* the stroke's own table, the same numbers fem_stroke.csv holds */
             to->kfx_n = r->kfx_n;
-            to->kfx_y = r->kfx_x_m;
-            to->kfx_k = r->kfx_N_per_A;
+            to->kfx_y = r->kfx_y_m;
+            to->kfx_k = r->kfx_y_N_per_A;
             to->kfx_comp = r->ctl_kfx;
         }
         to->device = r->dev;
@@ -421,8 +437,8 @@ static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o,
     fo->kfx_source = r->kfx_csv;
     if (r->ctl_kfx) {
         fo->co.kfx_n = r->kfx_n;
-        fo->co.kfx_y_m = r->kfx_x_m;
-        fo->co.kfx_N_per_A = r->kfx_N_per_A;
+        fo->co.kfx_y_m = r->kfx_y_m;
+        fo->co.kfx_N_per_A = r->kfx_y_N_per_A;
     }
     fo->device = r->dev;
     vc_status st = vc_app_firmware(&r->dt, ran_on(df, o), fo, &r->fw, err);

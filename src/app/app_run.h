@@ -9,6 +9,8 @@
 
 enum { VC_APP_RUN_STAGES = 7 };
 
+enum { VC_APP_RUN_KFX_MAX = 64 }; /* points of the FEM stage's Kf(x) table */
+
 typedef struct {
     const char *design;  /* the design's path, for messages, the report and results.json */
     const char *out;     /* the folder to write */
@@ -62,6 +64,9 @@ typedef struct {
                                (never when the design names its measured plant.kfx) */
     int kfx_n;           /* that table (the FEM stage's stroke: Kf(x), round Bl(x)) */
     const double *kfx_x_m, *kfx_N_per_A;
+    /* the same table as the plant and the controller take it: along y = -x, increasing
+     * (transient.h; vc_app_run_set_kfx) */
+    double kfx_y_m[VC_APP_RUN_KFX_MAX], kfx_y_N_per_A[VC_APP_RUN_KFX_MAX];
     vc_device_lxi lxi;   /* the plant's L_inc(x, i) the transients run (ny 0: none, note why) */
     double travel_m[2];  /* the profiles' travel, y = -x (vc_ctl_profiles_travel) */
     int have_fem;        /* the planar FEM stage ran (fem, stroke) */
@@ -85,6 +90,12 @@ typedef struct {
     int have_demag;
     vc_app_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
 } vc_app_run_result;
+
+/* The FEM stage's stroke table (x from rest, + as the key goes down, increasing) set as
+ * r's Kf(x) table, and its mirror along y = -x for the plant and the controller (the
+ * table is not even in x once the coil rests off the field's centre, coil.rest_offset). */
+vc_status vc_app_run_set_kfx(vc_app_run_result *r, int n, const double *x_m, const double *kf_N_per_A,
+                             vc_error *err);
 
 /* Runs every stage into o->out, then writes results.json and report.html. */
 vc_status vc_app_run(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,

@@ -120,9 +120,10 @@ static vc_status round_plant(const vc_design_file *df, const vc_app_run_opts *o,
     r->dt = df->d;
     r->dt.plant.kf_N_per_A = pp->kf_N_per_A.value;
     r->dt.plant.l_H = pp->l_H.value;
-    r->kfx_n = r->round->stroke.n;
-    r->kfx_x_m = r->round->stroke.x_m;
-    r->kfx_N_per_A = r->round->stroke.Bl_N_per_A;
+    vc_status st2 = vc_app_run_set_kfx(r, r->round->stroke.n, r->round->stroke.x_m,
+                                       r->round->stroke.Bl_N_per_A, err);
+    if (st2 != VC_OK)
+        return st2;
     r->plant_kfx = !df->d.plant.kfx[0];
     r->ctl_kfx = df->d.control.kf_N_per_A == 0 && !df->d.plant.kfx[0];
     TEXT(o, "  the plant: Kf(x) = the stroke's Bl(x) (Bl %.4g N/A at rest, %s), L = Le at rest "

@@ -226,8 +226,8 @@ static vc_status load_wires(vc_size_fem *sf, vc_error *err)
     sf->I_max = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
     /* the transient's peak is the sizing's F_act / Kf(x) plus the loop's catch-up on the
      * profiles' steep edges (a 1 ms hold behind a 100 us delay: +6.6 % on Table 2's design,
-     * +11.7 % on the 17 mm key's 0.5 mm x 108, +28 % on 0.45 mm x 133, L/R 1.3 ms, on
-     * double-blow; docs/sizing.md), so the sizing keeps
+     * +6.7 % on the 12 mm key's 0.355 mm x 160, double-blow; docs/sizing.md), so the sizing
+     * keeps
      * limits.current_headroom of the limit for it */
     sf->I_max *= 1.0 - d->limits.current_headroom;
     if (sf->round)
