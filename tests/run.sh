@@ -11,7 +11,7 @@ export VCOIL="$BUILD/vcoil"
 export CMOCKA_MESSAGE_OUTPUT=tap
 # ASan builds: third-party font caches are not our leaks (tests/lsan.supp)
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-VALGRIND_SKIP="test_size_fem test_study test_study_fem test_round_fem test_round_run test_round_size test_fem_stroke test_fem_incremental test_large_signal test_magnet_safety test_haptic test_round"
+VALGRIND_SKIP="test_size_fem test_size_wire test_study test_study_fem test_round_fem test_round_run test_round_size test_fem_stroke test_fem_incremental test_large_signal test_magnet_safety test_haptic test_round"
 # The ASan pass of CI (`make asan`, BUILD=build-asan) leaves the allocation-failure sweep to
 # `make oom-asan` (the same sweep under ASan, 401 s there since it covers study and run);
 # `make test` runs the sweep itself. CI keeps to its 35 minutes.
