@@ -235,7 +235,9 @@ static void test_underhung(void **state)
     check_kkt_direct(&fx);
     check_written(&fx);
     /* NLopt (SLSQP) on the same surrogates lands on the same FEM optimum, to
-     * the loop's resolution (KKT 2e-3 on a flat valley along the mass limit) */
+     * the loop's resolution (KKT 2e-3 on a flat valley along the mass limit; E_j to twice
+     * its re-meshing noise of about 1e-4, docs/sizing.md: measured 1.1e-4 with the
+     * current row at limits.current_headroom) */
     fixture fn;
     run_with(&fn, sets, 3, 0, VC_SOLVER_NLOPT);
     assert_true(fn.r.converged);
@@ -244,7 +246,7 @@ static void test_underhung(void **state)
            fn.r.fem.pt.E_total_J / r->fem.pt.E_total_J - 1);
     assert_true(vc_test_reldiff(fn.r.fem.h_b_m, r->fem.h_b_m) < 0.01);
     assert_true(vc_test_reldiff(fn.r.fem.l_b_m, r->fem.l_b_m) < 0.01);
-    assert_true(vc_test_reldiff(fn.r.fem.pt.E_total_J, r->fem.pt.E_total_J) < 1e-4);
+    assert_true(vc_test_reldiff(fn.r.fem.pt.E_total_J, r->fem.pt.E_total_J) < 2e-4);
     done(&fn);
     done(&fx);
 }
