@@ -216,6 +216,53 @@ static void test_kf_displaced(void **state)
     vc_design_free(&df);
 }
 
+/* With the coil resting off the field's centre (grand_key: coil.rest_offset = auto, 2.5 mm)
+ * Kf is not even about rest: the study integrates both ends, and each matches the half
+ * model solved with the coil there (the key down, +4 mm, ends 1.5 mm past the centre; up,
+ * -4 mm, 6.5 mm from it). */
+static void test_kf_displaced_off_centre(void **state)
+{
+    (void)state;
+    vc_error err;
+    vc_error_clear(&err);
+    const char *sets[] = {"fem.size_scale=2"};
+    vc_design_file *df = NULL;
+    if (vc_design_load("data/designs/grand_key.ini", sets, 1, &df, &err) != VC_OK)
+        fail_msg("%s", err.msg);
+    const vc_design *d = &df->d;
+    vc_actuator_params p;
+    vc_actuator a;
+    double hb, lb;
+    vc_actuator_params_from_design(d, &p, &hb, &lb);
+    assert_int_equal(vc_actuator_eval(&p, hb, lb, &a, NULL, NULL, &err), VC_OK);
+    const double s[2] = {4e-3, -4e-3};
+    double kf_int[2], kf_fem[2];
+    for (int k = -1; k < 2; k++) {
+        vc_fem_actuator_in in;
+        char iron[600];
+        vc_device_fem_inputs(d, &a, &in, iron, sizeof iron);
+        in.current_A = 0;
+        if (vc_device_mesh_geom(d, k < 0 ? 0.0 : s[k], (int)VC_SYM_HALF, &in.geom, &err) != VC_OK)
+            fail_msg("%s", err.msg);
+        vc_fem_actuator_out out;
+        vc_fem_actuator *act = NULL;
+        assert_int_equal(vc_fem_actuator_solve(&in, &out, &act, NULL, NULL, &err), VC_OK);
+        if (k < 0)
+            for (int q = 0; q < 2; q++)
+                assert_int_equal(vc_study_kf_displaced(act, &in, s[q], &kf_int[q], &err), VC_OK);
+        else
+            kf_fem[k] = out.key[0].Kf_N_per_A;
+        vc_fem_actuator_free(&act);
+    }
+    printf("# off the centre: Kf at +4 / -4 mm from rest %.6g / %.6g N/A from the field at rest, "
+           "%.6g / %.6g solved there\n", kf_int[0], kf_int[1], kf_fem[0], kf_fem[1]);
+    /* two meshes (measured 1.2e-4 / 4.1e-4), against ends 44 % apart */
+    for (int q = 0; q < 2; q++)
+        assert_true(fabs(kf_int[q] / kf_fem[q] - 1) < 1e-3);
+    assert_true(kf_int[0] / kf_int[1] > 1.05); /* the key-down end is nearer the centre */
+    vc_design_free(&df);
+}
+
 /* A design 0.1 mm off in clearance, Newton from the nominal solution. */
 static void test_start(void **state)
 {
@@ -258,6 +305,7 @@ int main(void)
         cmocka_unit_test(test_skip_coupled),
         cmocka_unit_test(test_rect_integral),
         cmocka_unit_test(test_kf_displaced),
+        cmocka_unit_test(test_kf_displaced_off_centre),
         cmocka_unit_test(test_start),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

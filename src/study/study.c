@@ -380,6 +380,7 @@ struct study_ctx {
 /* A point's FEM figures. */
 typedef struct {
     double B_gap, kf, kf_end, L;
+    double kf_up;       /* Kf with the coil at -stroke (kf_end: at +stroke, the key down) */
     int reused;         /* solved on the nominal mesh */
 } point_fem;
 
@@ -470,9 +471,15 @@ static vc_status point_solve(worker *w, const vc_fem_actuator_in *in, point_fem 
          * the nominal ratio (nominal_model), its own end turns */
         pf->kf = vc_fem_kf_along_key(&out);
         pf->L = out.L_incremental_H * m->l_ratio + out.L_end_H;
+        /* both ends: with the coil resting off the field's centre (coil.rest_offset) Kf is
+         * not even about rest */
         st = vc_study_kf_displaced(act, in, w->ctx->o->stroke_m, &pf->kf_end, err);
-        if (st == VC_OK && isfinite(out.Kf_end_factor))
-            pf->kf_end *= out.Kf_end_factor; /* the rest position's factor */
+        if (st == VC_OK)
+            st = vc_study_kf_displaced(act, in, -w->ctx->o->stroke_m, &pf->kf_up, err);
+        if (st == VC_OK && isfinite(out.Kf_end_factor)) { /* the rest position's factor */
+            pf->kf_end *= out.Kf_end_factor;
+            pf->kf_up *= out.Kf_end_factor;
+        }
     }
     vc_fem_actuator_free(&own);
     return st;
@@ -536,7 +543,8 @@ static vc_status point_transient(const study_ctx *c, const vc_design *d, const p
     vc_device_opts_default(&dop);
     dop.fem = 0;
     vc_device *dev = NULL;
-    double s = c->o->stroke_m, ky[3] = {-s, 0, s}, kk[3] = {pf->kf_end, pf->kf, pf->kf_end};
+    /* the plant's table is along y = -x (transient.h): the key down (+stroke) at y = -s */
+    double s = c->o->stroke_m, ky[3] = {-s, 0, s}, kk[3] = {pf->kf_end, pf->kf, pf->kf_up};
     int pass = 1, worst = -1;
     double margin = HUGE_VAL;
     vc_status st = vc_device_new(&dt, &dop, &dev, err);
@@ -619,7 +627,10 @@ static vc_status eval_point_device(worker *w, int i, double *row, vc_error *err)
     if (st == VC_OK && (st = vc_device_solve(dev, 0, 0, 0, &rest, err)) == VC_OK &&
         (st = vc_device_solve(dev, c->o->stroke_m, 0, 0, &end, err)) == VC_OK) {
         w->solves += 3;
-        pf = (point_fem){rest.B_gap_T, m->kf_N_per_A.value, end.kf_N_per_A, m->l_H.value, 0};
+        /* above rest the table holds the rest value: the round coil cannot go --stroke up
+         * (it meets the cup's bottom), and the profiles' travel is 0 .. +x, down */
+        pf = (point_fem){rest.B_gap_T, m->kf_N_per_A.value, end.kf_N_per_A, m->l_H.value,
+                         m->kf_N_per_A.value, 0};
         st = point_transient(c, d, &pf, tr, err);
     }
     if (st == VC_OK)
