@@ -182,7 +182,8 @@ static void test_cli_map(void **state)
 }
 
 /* The plant's L(x, i) from the device (vc_device_l_table) on the saturated round_msl
- * (4 mm 1010 back plate): (1) each entry is dpsi/di: at x = -4 mm and 3 A it equals a
+ * (4 mm 1010 back plate): (1) each entry is dpsi/di: at x = -4 mm (the coil 4 mm up, into
+ * the cup: the table's y = +4 mm, the plant's y = -x) and 3 A it equals a
  * central difference of the flux linkage of two nonlinear solves (-+0.1 A) within
  * 0.5 %, and the table shows the saturation the plant must see: L_inc at 3 A is more
  * than 10 % above the one at 0 A there (docs/fem.md: 6.19 against 5.49 mH), and below
@@ -206,17 +207,18 @@ static void test_round_plant_l_table(void **state)
     if (vc_device_l_table(dev, ys, 2, is, 3, &t, &err) != VC_OK)
         fail_msg("table: %s", err.msg);
     vc_fem_round_out lo, hi;
-    if (vc_fem_round_solve(&df->d, ys[0], 0, 2.9, &lo, &err) != VC_OK ||
-        vc_fem_round_solve(&df->d, ys[0], 0, 3.1, &hi, &err) != VC_OK)
+    /* the table's y = +4 mm is the coil 4 mm up from rest, x = -4 mm */
+    if (vc_fem_round_solve(&df->d, -ys[1], 0, 2.9, &lo, &err) != VC_OK ||
+        vc_fem_round_solve(&df->d, -ys[1], 0, 3.1, &hi, &err) != VC_OK)
         fail_msg("solve: %s", err.msg);
     double fd = (hi.psi_Wb - lo.psi_Wb) / 0.2;
-    printf("# plant L(x, i), %s: at -4 mm %.4f / %.4f / %.4f mH at -3 / 0 / 3 A (central "
-           "difference at 3 A %.4f mH, %+.3f %%); at +4 mm %.4f / %.4f / %.4f mH\n",
-           t.note, t.L_H[0] * 1e3, t.L_H[1] * 1e3, t.L_H[2] * 1e3, fd * 1e3,
-           100 * (t.L_H[2] / fd - 1), t.L_H[3] * 1e3, t.L_H[4] * 1e3, t.L_H[5] * 1e3);
-    assert_true(fabs(t.L_H[2] / fd - 1) < 5e-3);
-    assert_true(t.L_H[2] / t.L_H[1] - 1 > 0.10);
-    assert_true(t.L_H[0] < t.L_H[1]);
+    printf("# plant L(x, i), %s: at y +4 mm (x -4 mm) %.4f / %.4f / %.4f mH at -3 / 0 / 3 A "
+           "(central difference at 3 A %.4f mH, %+.3f %%); at y -4 mm %.4f / %.4f / %.4f mH\n",
+           t.note, t.L_H[3] * 1e3, t.L_H[4] * 1e3, t.L_H[5] * 1e3, fd * 1e3,
+           100 * (t.L_H[5] / fd - 1), t.L_H[0] * 1e3, t.L_H[1] * 1e3, t.L_H[2] * 1e3);
+    assert_true(fabs(t.L_H[5] / fd - 1) < 5e-3);
+    assert_true(t.L_H[5] / t.L_H[4] - 1 > 0.10);
+    assert_true(t.L_H[3] < t.L_H[4]);
     assert_int_equal(t.source, VC_DEVICE_FEM);
     assert_non_null(strstr(t.note, "round FEM's incremental L"));
     /* the transient app with the table (vc_app_transient_opts.lxi): a flat table at the

@@ -237,8 +237,10 @@ vc_status vc_app_run_demag(const vc_design *d, const vc_app_run_opts *o, vc_app_
     /* the magnets at the coil's heat (thermal.magnet_coupling), their Br and HcJ there */
     vc_design dh = *d;
     dh.magnet.temperature_K = vc_design_magnet_temperature(d, rise);
-    /* along the profiles' travel: its ends and the rest position (else the middle) */
-    double lo = r->travel_m[0], hi = r->travel_m[1];
+    /* along the profiles' travel: its ends and the rest position (else the middle), as
+     * the device takes positions: x from rest, + as the key goes down (travel_m is the
+     * plant's y = -x) */
+    double lo = -r->travel_m[1] + 0.0, hi = -r->travel_m[0] + 0.0;
     double pos[3] = {lo, lo <= 0.0 && 0.0 <= hi ? 0.0 : 0.5 * (lo + hi), hi};
     int np = hi > lo ? 3 : 1;
     if (np == 3 && (pos[1] == lo || pos[1] == hi)) { /* rest at an end: the middle too */

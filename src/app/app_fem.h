@@ -123,7 +123,7 @@ typedef struct {
 vc_status vc_app_demag_check(const vc_design *d, int n, const double *i_peak_A,
                              const char *const *names, vc_app_demag *r, vc_error *err);
 /* Along the stroke: each profile's peak, both signs, with the coil at each of the n_pos
- * positions pos_m (its displacement along +y / +z, as the FEM takes it; at most
+ * positions pos_m (from rest, + as the key goes down, as the device takes them; at most
  * VC_APP_DEMAG_POS_MAX), the worst position and its margin per profile. */
 enum { VC_APP_DEMAG_POS_MAX = 33 };
 vc_status vc_app_demag_check_stroke(const vc_design *d, int n, const double *i_peak_A,

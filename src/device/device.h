@@ -153,8 +153,8 @@ vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx
 
 /* ---- plant tables (device_table.c) ----
  * The incremental inductance L_inc(x, i) = dpsi/di over a grid, one FEM solve a point:
- * L_H[j * ni + m] at the position y_m[j] (as the plant gives it: the coil's displacement
- * along +y, vc_device_solve's x) and the current i_A[m], both strictly increasing (at
+ * L_H[j * ni + m] at the position y_m[j] (as the plant gives it, y = -x: the coil at
+ * vc_device_solve's x = -y from rest) and the current i_A[m], both strictly increasing (at
  * most VC_DEVICE_LXI_MAX each), for vc_tran_params.lxi_*. VC_ERR_INPUT for a device built
  * without the FEM, VC_ERR_USAGE for a bad grid. */
 enum { VC_DEVICE_LXI_MAX = 64 };

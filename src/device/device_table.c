@@ -75,7 +75,8 @@ static vc_status lxi_point(vc_device *dev, vc_device_lxi *t, int j, int m, vc_er
     if (!isnan(t->L_H[k]))
         return VC_OK;
     vc_device_point p;
-    vc_status st = vc_device_solve(dev, t->y_m[j], 0, t->i_A[m], &p, err);
+    /* the table is along the plant's y = -x (transient.h); the device takes x from rest */
+    vc_status st = vc_device_solve(dev, -t->y_m[j] + 0.0, 0, t->i_A[m], &p, err);
     if (st != VC_OK)
         return st;
     if (!(isfinite(p.l_H) && p.l_H > 0))
@@ -97,15 +98,12 @@ static void lxi_note(const vc_device *dev, vc_device_lxi *t)
              t->i_A[t->ni - 1], strcmp(dev->ops->name, "flat") == 0 ? ", with the end turns" : "");
 }
 
-vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const double *i_A, int ni,
-                            vc_device_lxi *out, vc_error *err)
+/* The entries not solved yet (lxi_point keeps those it has), then the source and note;
+ * st: the caller's status so far (not VC_OK: the table is freed). */
+static vc_status lxi_fill(vc_device *dev, vc_device_lxi *out, vc_status st, vc_error *err)
 {
-    memset(out, 0, sizeof *out);
-    vc_status st = lxi_check(dev, y_m, ny, i_A, ni, err);
-    if (st == VC_OK)
-        st = lxi_alloc(y_m, ny, i_A, ni, out, err);
-    for (int k = 0; st == VC_OK && k < ny * ni; k++)
-        st = lxi_point(dev, out, k / ni, k % ni, err);
+    for (int k = 0; st == VC_OK && k < out->ny * out->ni; k++)
+        st = lxi_point(dev, out, k / out->ni, k % out->ni, err);
     if (st != VC_OK) {
         vc_device_lxi_free(out);
         return st;
@@ -113,6 +111,16 @@ vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const dou
     out->source = VC_DEVICE_FEM;
     lxi_note(dev, out);
     return VC_OK;
+}
+
+vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const double *i_A, int ni,
+                            vc_device_lxi *out, vc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    vc_status st = lxi_check(dev, y_m, ny, i_A, ni, err);
+    if (st == VC_OK)
+        st = lxi_alloc(y_m, ny, i_A, ni, out, err);
+    return lxi_fill(dev, out, st, err);
 }
 
 /* The spread (max / min - 1) of the solved entries. */
@@ -178,13 +186,5 @@ vc_status vc_device_l_table_plant(vc_device *dev, double y_lo_m, double y_hi_m, 
                  y_hi_m * 1e3, i[0], i[ni - 1], solves);
         return VC_OK;
     }
-    for (int k = 0; st == VC_OK && k < ny * ni; k++)
-        st = lxi_point(dev, out, k / ni, k % ni, err);
-    if (st != VC_OK) {
-        vc_device_lxi_free(out);
-        return st;
-    }
-    out->source = VC_DEVICE_FEM;
-    lxi_note(dev, out);
-    return VC_OK;
+    return lxi_fill(dev, out, st, err);
 }
