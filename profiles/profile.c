@@ -277,3 +277,17 @@ void vc_profile_summarize(const vc_profile *p, double m_coil_kg, double g_m_per_
         s->F_act_rms_N = sqrt(fa2 / s->duration_s);
     }
 }
+
+void vc_profile_travel(const vc_profile *const *p, int n, double *lo_m, double *hi_m)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < n; k++)
+        for (int i = 0; i < p[k]->n; i++) {
+            lo = fmin(lo, p[k]->x_m[i]);
+            hi = fmax(hi, p[k]->x_m[i]);
+        }
+    if (!(hi >= lo)) /* no profile, or none with a sample: the coil stays at rest */
+        lo = hi = 0.0;
+    *lo_m = lo;
+    *hi_m = hi;
+}

@@ -96,4 +96,10 @@ typedef struct {
 void vc_profile_summarize(const vc_profile *p, double m_coil_kg, double g_m_per_s2,
                           vc_profile_summary *s);
 
+/* The travel of n profiles: the least and the largest x_m over all their samples (the
+ * coil's displacement from rest, positive as the key goes down; both 0 without a
+ * sample). The one computation of it: the device's rest offset and magnet layout, the
+ * sizing's stroke grid and the plant's L(x, i) table (as y = -x) all take it. */
+void vc_profile_travel(const vc_profile *const *p, int n, double *lo_m, double *hi_m);
+
 #endif

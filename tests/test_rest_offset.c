@@ -12,12 +12,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
 #include <gsl/gsl_errno.h>
 
 #include "app/app.h"
+#include "control/control.h"
 #include "device/device.h"
 #include "testutil.h"
 
@@ -251,6 +253,92 @@ static void test_quarter(void **state)
     vc_design_free(&df);
 }
 
+/* The one travel (vc_profile_travel over loaded profiles; the plant's y = -x view of
+ * it) and the one offset rule (vc_device_rest_offset_of), which the device's resolver
+ * and the sizing both apply. */
+static void test_rule(void **state)
+{
+    (void)state;
+    vc_profile *p[2] = {NULL, NULL};
+    vc_error err;
+    vc_error_clear(&err);
+    assert_int_equal(vc_profile_new(8, 0, 1e-3, &p[0], &err), VC_OK);
+    assert_int_equal(vc_profile_new(8, 0, 1e-3, &p[1], &err), VC_OK);
+    for (int i = 0; i < 8; i++) {
+        p[0]->x_m[i] = 1e-3 * i;        /* 0 .. 7 mm */
+        p[1]->x_m[i] = -0.5e-3 * i;     /* 0 .. -3.5 mm */
+    }
+    const vc_profile *const *pp = (const vc_profile *const *)p;
+    double lo, hi, ylo, yhi;
+    vc_profile_travel(pp, 2, &lo, &hi);
+    assert_true(lo == -3.5e-3 && hi == 7e-3);
+    vc_ctl_profiles_travel(pp, 2, &ylo, &yhi);
+    assert_true(ylo == -7e-3 && yhi == 3.5e-3);
+    vc_profile_travel(pp, 0, &lo, &hi);
+    assert_true(lo == 0 && hi == 0);
+    vc_profile_free(&p[0]);
+    vc_profile_free(&p[1]);
+
+    vc_design_file *df = load(D, NULL, 0);
+    assert_true(vc_device_rest_offset_of(&df->d, -3.5e-3, 7e-3) == -1.75e-3);
+    double off, lo2, hi2;
+    assert_int_equal(vc_device_rest_offset(&df->d, &off, &err), VC_OK);
+    assert_int_equal(vc_device_travel(&df->d, &lo2, &hi2, &err), VC_OK);
+    assert_true(off == vc_device_rest_offset_of(&df->d, lo2, hi2));
+    df->d.coil.rest_offset_m = 1e-3; /* a given offset whatever the travel */
+    assert_true(vc_device_rest_offset_of(&df->d, -3.5e-3, 7e-3) == 1e-3);
+    vc_design_free(&df);
+    vc_design_file *rd = load("data/designs/round_vca.ini", NULL, 0);
+    assert_true(isnan(rd->d.coil.rest_offset_m));
+    assert_true(vc_device_rest_offset_of(&rd->d, -3.5e-3, 7e-3) == 0.0); /* centred */
+    vc_design_free(&rd);
+}
+
+/* Resolved once: vc_device_resolve_rest_offset writes auto's value into the design (and
+ * leaves the design alone when a profile cannot be read); a device reads the profiles
+ * at its build only, so its later meshes (a coupled solve off rest) work with the
+ * profile gone, where reading them again would fail. */
+static void test_read_once(void **state)
+{
+    (void)state;
+    char *text = NULL;
+    assert_int_equal(vc_test_run("cat data/profiles/soft.csv", &text, NULL), 0);
+    char *csv = vc_test_tmpfile(text, ".csv");
+    free(text);
+    char set[VC_PATH_MAX + 32];
+    snprintf(set, sizeof set, "optim.profiles=%s", csv);
+    const char *sets[] = {"fem.size_scale=2", set};
+    vc_design_file *df = load(D, sets, 2);
+    vc_error err;
+    vc_error_clear(&err);
+    double off, lo, hi;
+    assert_int_equal(vc_device_rest_offset(&df->d, &off, &err), VC_OK);
+    assert_int_equal(vc_device_travel(&df->d, &lo, &hi, &err), VC_OK);
+    assert_true(off == -(lo + hi) / 2 && hi > lo);
+    vc_device *dev = NULL;
+    assert_int_equal(vc_device_new(&df->d, NULL, &dev, &err), VC_OK);
+    vc_design d2 = df->d;
+    assert_int_equal(vc_device_resolve_rest_offset(&d2, &err), VC_OK);
+    assert_true(d2.coil.rest_offset_m == off);
+    unlink(csv);
+    /* the design file's auto cannot be resolved now, and stays auto */
+    vc_design d3 = df->d;
+    assert_int_equal(vc_device_resolve_rest_offset(&d3, &err), VC_ERR_IO);
+    assert_non_null(strstr(err.msg, "coil.rest_offset = auto"));
+    assert_true(isnan(d3.coil.rest_offset_m));
+    vc_error_clear(&err);
+    /* the device at 1 mm from rest is the resolved design's mesh there */
+    vc_device_coupled c;
+    assert_int_equal(vc_device_solve_coupled(dev, 1e-3, 0.0, &c, &err), VC_OK);
+    vc_mesh_geom g;
+    assert_int_equal(vc_device_mesh_geom(&d2, 1e-3, (int)VC_SYM_HALF, &g, &err), VC_OK);
+    assert_true(fabs(g.position - (1e-3 + off)) < 1e-15);
+    assert_true(c.kf_magnets_N_per_A > 0);
+    vc_device_free(&dev);
+    vc_design_free(&df);
+    free(csv);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -258,6 +346,7 @@ int main(void)
         cmocka_unit_test(test_key),      cmocka_unit_test(test_auto),
         cmocka_unit_test(test_one_place), cmocka_unit_test(test_fig16),
         cmocka_unit_test(test_quarter), cmocka_unit_test(test_cli_travel),
+        cmocka_unit_test(test_rule),    cmocka_unit_test(test_read_once),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

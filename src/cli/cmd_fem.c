@@ -82,6 +82,23 @@ static int on_opt(const char *name, const char *value, void *user)
     return 0;
 }
 
+/* The design with coil.rest_offset = auto resolved once (device.h): the command meshes
+ * it at several positions (a stroke, a sweep), each of which would read the profiles
+ * again. */
+static int load_fem_design(const char *design, const vc_cli_common *c, vc_design_file **df)
+{
+    int rc = vc_cli_load_design(design, c, df);
+    if (rc)
+        return rc;
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_device_resolve_rest_offset(&(*df)->d, &err) != VC_OK) {
+        vc_design_free(df);
+        return vc_cli_fail_design(&err, design);
+    }
+    return 0;
+}
+
 static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *o)
 {
     vc_app_sweep sw;
@@ -91,7 +108,7 @@ static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *
     if (o->fem.vtk)
         return vc_cli_usage("--vtk writes one solve's field: not with --sweep");
     vc_design_file *df = NULL;
-    if ((rc = vc_cli_load_design(design, c, &df)) != 0)
+    if ((rc = load_fem_design(design, c, &df)) != 0)
         return rc;
     vc_error err;
     vc_error_clear(&err);
@@ -225,13 +242,15 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
     if (o->fem.symmetry == (int)VC_SYM_QUARTER)
         return vc_cli_usage("--stroke moves the coil: it needs --symmetry half or full");
     vc_design_file *df = NULL;
-    int rc = vc_cli_load_design(design, c, &df);
+    int rc = travel == 0 ? vc_cli_load_design(design, c, &df) : load_fem_design(design, c, &df);
     if (rc)
         return rc;
-    if (travel == 0) { /* the profiles' own travel, from rest */
+    if (travel == 0) { /* the profiles' own travel, from rest, and the offset from it */
         vc_error et;
         vc_error_clear(&et);
         vc_status ts = vc_device_travel(&df->d, &so.x_from_m, &so.x_to_m, &et);
+        if (ts == VC_OK)
+            df->d.coil.rest_offset_m = vc_device_rest_offset_of(&df->d, so.x_from_m, so.x_to_m);
         if (ts == VC_OK && !(so.x_to_m > so.x_from_m))
             ts = vc_error_set(&et, VC_ERR_INPUT, NULL, 0, "--stroke travel: optim.profiles do not move "
                               "the coil (%.4g..%.4g mm)", so.x_from_m * 1e3, so.x_to_m * 1e3);
@@ -276,7 +295,7 @@ static int stroke_map(const char *design, const vc_cli_common *c, const fem_opts
         return vc_cli_usage("--stroke: '%s' is not FROM:TO:STEPS (lengths, FROM < TO, 2..200 steps)",
                             o->stroke);
     vc_design_file *df = NULL;
-    int rc = vc_cli_load_design(design, c, &df);
+    int rc = load_fem_design(design, c, &df);
     if (rc)
         return rc;
     vc_error ek; /* the kind's FEM: the planar one, else the axisymmetric (device.h) */
@@ -343,7 +362,7 @@ int vc_cli_fem(int argc, char **argv)
     if (o.jobs || o.remesh)
         return vc_cli_usage("--jobs is for --stroke and --sweep, --remesh for --stroke");
     vc_design_file *df = NULL;
-    rc = vc_cli_load_design(c.pos[0], &c, &df);
+    rc = load_fem_design(c.pos[0], &c, &df);
     if (rc)
         return rc;
     vc_error err;

@@ -125,8 +125,8 @@ vc_status vc_ctl_design_kfx(const vc_design *d, char *from, size_t size, int *n,
  * given or measured plant.l, --l-analytic) or where the table would be flat. */
 vc_status vc_ctl_lxi_for_profiles(vc_device *dev, const vc_profile *const *prof, int n,
                                   vc_device_lxi *out, vc_error *err);
-/* The n profiles' travel as the plant and the FEM take it: y = -x, lowest to highest
- * sample (0, 0 for no samples). */
+/* The n profiles' travel as the plant and the FEM take it: vc_profile_travel's in
+ * y = -x, lowest to highest (0, 0 for no samples). */
 void vc_ctl_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m);
 
 #endif

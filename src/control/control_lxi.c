@@ -10,16 +10,10 @@
 void vc_ctl_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m)
 {
     /* the plant's positions are y = -x (transient.h, the Kf(x) table's) */
-    double lo = INFINITY, hi = -INFINITY;
-    for (int k = 0; k < n; k++)
-        for (int s = 0; s < prof[k]->n; s++) {
-            lo = fmin(lo, -prof[k]->x_m[s]);
-            hi = fmax(hi, -prof[k]->x_m[s]);
-        }
-    if (!(hi >= lo))
-        lo = hi = 0.0;
-    *y_lo_m = lo + 0.0; /* -0 (the rest sample negated) reads 0 */
-    *y_hi_m = hi + 0.0;
+    double lo, hi;
+    vc_profile_travel(prof, n, &lo, &hi);
+    *y_lo_m = -hi + 0.0; /* -0 (the rest sample negated) reads 0 */
+    *y_hi_m = -lo + 0.0;
 }
 
 vc_status vc_ctl_lxi_for_profiles(vc_device *dev, const vc_profile *const *prof, int n,

@@ -103,13 +103,21 @@ void vc_device_analytic(const vc_device *dev, double *kf_N_per_A, double *l_H);
  * takes or gives (vc_device_solve, vc_device_mesh_geom, the Kf(x) tables of the run's
  * stroke, the transient and the firmware) is the coil's displacement from rest, positive
  * as the key goes down (the profiles' x_m); the coil then sits at x_m + offset from the
- * field's centre (the magnets' mid-plane), the offset being the design's
- * coil.rest_offset, or for auto -(min x_m + max x_m)/2 over optim.profiles (the travel
- * centred in the field; round kind: 0). The one resolver of the offset, for the sizing
- * too; VC_ERR_INPUT when a profile cannot be read. */
+ * field's centre (the magnets' mid-plane). The one rule of the offset, for the sizing too
+ * (its own profiles' travel [lo_m, hi_m], vc_profile_travel): the design's
+ * coil.rest_offset, or for auto -(lo_m + hi_m)/2 (the travel centred in the field; round
+ * kind: 0). */
+double vc_device_rest_offset_of(const vc_design *d, double lo_m, double hi_m);
+/* The offset of the design's own optim.profiles (vc_device_travel, read only for auto on
+ * the flat kind); VC_ERR_IO or VC_ERR_INPUT when a profile cannot be read or parsed. */
 vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *err);
-/* The profiles' travel: the least and the largest x_m over optim.profiles (from rest;
- * both 0 without a profile). VC_ERR_INPUT when a profile cannot be read. */
+/* coil.rest_offset = auto replaced by its value (vc_device_rest_offset), so a caller that
+ * builds many meshes from one design (a stroke, a sweep, a study) reads the profiles
+ * once, not at every vc_device_mesh_geom; d unchanged on an error. Not for a design that
+ * is sized again (the sizing centres its own profiles' travel). */
+vc_status vc_device_resolve_rest_offset(vc_design *d, vc_error *err);
+/* The profiles' travel: vc_profile_travel over optim.profiles (from rest; both 0 without
+ * a profile). VC_ERR_IO or VC_ERR_INPUT when a profile cannot be read or parsed. */
 vc_status vc_device_travel(const vc_design *d, double *lo_m, double *hi_m, vc_error *err);
 
 /* The FEM handle: Kf, L and the force with the coil at x_m from rest carrying i_A

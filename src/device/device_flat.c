@@ -15,65 +15,84 @@ vc_status vc_device_travel(const vc_design *d, double *lo, double *hi, vc_error 
 {
     char list[VC_DESIGN_STR];
     snprintf(list, sizeof list, "%s", d->optim.profiles);
-    *lo = INFINITY;
-    *hi = -INFINITY;
-    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+    size_t max = 1;
+    for (const char *c = list; *c; c++)
+        max += *c == ',';
+    vc_profile **p = calloc(max, sizeof *p);
+    if (!p)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    int n = 0;
+    vc_status st = VC_OK;
+    for (char *save = NULL, *tok = strtok_r(list, ",", &save); tok && st == VC_OK;
+         tok = strtok_r(NULL, ",", &save)) {
         while (*tok == ' ')
             tok++;
         char path[VC_PATH_MAX];
         const char *spec = tok;
         if (strchr(tok, '/') || strstr(tok, ".csv")) {
-            vc_status st = vc_design_path(d, tok, path, sizeof path, err);
-            if (st != VC_OK)
-                return st;
+            if ((st = vc_design_path(d, tok, path, sizeof path, err)) != VC_OK)
+                break;
             spec = path;
         }
-        vc_profile *p = NULL;
-        vc_status st = vc_device_get_profile(spec, d->files.action, &p, err);
-        if (st != VC_OK)
-            return st;
-        for (int i = 0; i < p->n; i++) {
-            *lo = fmin(*lo, p->x_m[i]);
-            *hi = fmax(*hi, p->x_m[i]);
-        }
-        vc_profile_free(&p);
+        if ((st = vc_device_get_profile(spec, d->files.action, &p[n], err)) == VC_OK)
+            n++;
     }
-    if (!(*hi >= *lo)) /* no profile, or none with a sample: the coil stays at rest */
-        *lo = *hi = 0;
-    return VC_OK;
+    if (st == VC_OK)
+        vc_profile_travel((const vc_profile *const *)p, n, lo, hi);
+    for (int k = 0; k < n; k++)
+        vc_profile_free(&p[k]);
+    free(p);
+    return st;
+}
+
+double vc_device_rest_offset_of(const vc_design *d, double lo_m, double hi_m)
+{
+    if (!isnan(d->coil.rest_offset_m))
+        return d->coil.rest_offset_m;
+    if (d->actuator.kind == (int)VC_KIND_ROUND) /* centred at rest (vc_design_check) */
+        return 0.0;
+    /* auto: the travel's middle at the field's centre, so both ends lose alike
+     * (paper Fig. 16: "about 6 %" at the maximal and the minimal key positions) */
+    return -(lo_m + hi_m) / 2;
+}
+
+/* Whether the offset needs the profiles' travel (auto on a kind that moves off centre). */
+static int offset_reads_travel(const vc_design *d)
+{
+    return isnan(d->coil.rest_offset_m) && d->actuator.kind != (int)VC_KIND_ROUND;
 }
 
 vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *err)
 {
-    *offset_m = 0;
-    if (!isnan(d->coil.rest_offset_m)) {
-        *offset_m = d->coil.rest_offset_m;
-        return VC_OK;
-    }
-    if (d->actuator.kind == (int)VC_KIND_ROUND) /* centred at rest (vc_design_check) */
-        return VC_OK;
-    /* auto: the travel's middle at the field's centre, so both ends lose alike
-     * (paper Fig. 16: "about 6 %" at the maximal and the minimal key positions) */
-    double lo, hi;
-    vc_status st = vc_device_travel(d, &lo, &hi, err);
-    if (st == VC_OK)
-        *offset_m = -(lo + hi) / 2;
-    else /* say why a profile is read where none is asked for */
+    double lo = 0, hi = 0;
+    vc_status st = offset_reads_travel(d) ? vc_device_travel(d, &lo, &hi, err) : VC_OK;
+    *offset_m = st == VC_OK ? vc_device_rest_offset_of(d, lo, hi) : 0.0;
+    if (st != VC_OK) /* say why a profile is read where none is asked for */
         vc_error_prefix(err, "coil.rest_offset = auto (the middle of optim.profiles' travel; "
                         "give it to do without): ");
     return st;
 }
 
+vc_status vc_device_resolve_rest_offset(vc_design *d, vc_error *err)
+{
+    double off;
+    vc_status st = vc_device_rest_offset(d, &off, err);
+    if (st == VC_OK)
+        d->coil.rest_offset_m = off;
+    return st;
+}
+
 /* The sizing's stroke for magnet.height = auto: the coil's largest distance from the
- * field's centre over the profiles' travel, the rest offset added (optim.h). */
+ * field's centre over the profiles' travel, the rest offset added (optim.h); one read of
+ * the profiles for both. */
 static vc_status design_stroke(const vc_design *d, double *stroke, vc_error *err)
 {
-    double lo, hi, off;
+    double lo, hi;
     vc_status st = vc_device_travel(d, &lo, &hi, err);
-    if (st == VC_OK)
-        st = vc_device_rest_offset(d, &off, err);
-    if (st == VC_OK)
+    if (st == VC_OK) {
+        double off = vc_device_rest_offset_of(d, lo, hi);
         *stroke = fmax(fabs(lo + off), fabs(hi + off));
+    }
     return st;
 }
 
@@ -279,6 +298,18 @@ typedef struct {
                               first solve: a device without the FEM reads no profile) */
 } flat_state;
 
+/* The rest offset, read from the profiles once per device (issue 21: it was read again
+ * for every mesh). */
+static vc_status flat_offset(vc_device *dev, double *offset_m, vc_error *err)
+{
+    flat_state *s = dev->state;
+    vc_status st = VC_OK;
+    if (!s->have_offset && (st = vc_device_rest_offset(&dev->d, &s->rest_offset_m, err)) == VC_OK)
+        s->have_offset = 1;
+    *offset_m = s->rest_offset_m;
+    return st;
+}
+
 /* One FEM solve at (x, i): on the rest mesh when the geometry is the rest one (the
  * CHOLMOD analysis re-used), else on a new mesh. */
 static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
@@ -290,11 +321,11 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
     in.iron_path = s->iron;
     in.current_A = i;
     vc_fem_actuator_out out;
-    vc_status st = VC_OK;
-    if (!s->have_offset && (st = vc_device_rest_offset(&dev->d, &s->rest_offset_m, err)) != VC_OK)
+    double off;
+    vc_status st = flat_offset(dev, &off, err);
+    if (st != VC_OK)
         return st;
-    s->have_offset = 1;
-    double xc = from_centre(x_m, s->rest_offset_m);
+    double xc = from_centre(x_m, off);
     int sym = vc_device_fem_symmetry(&dev->d, -1, xc, i);
     if (s->act && x_m == 0 && sym == (int)s->in.geom.symmetry) {
         st = vc_fem_actuator_resolve(s->act, &in, &out, NULL, NULL, err);
@@ -326,7 +357,10 @@ static vc_status flat_coupled(vc_device *dev, double x_m, double i_A, vc_device_
     vc_fem_actuator_out *out = malloc(sizeof *out);
     if (!out)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_device_mesh_geom(&dev->d, x_m, (int)VC_SYM_HALF, &in.geom, err);
+    double off;
+    vc_status st = flat_offset(dev, &off, err);
+    if (st == VC_OK) /* vc_device_mesh_geom with the device's offset */
+        st = mesh_geom_centre(&dev->d, from_centre(x_m, off), (int)VC_SYM_HALF, &in.geom, err);
     if (st == VC_OK)
         st = vc_fem_actuator_solve(&in, out, NULL, NULL, NULL, err);
     if (st == VC_OK)
@@ -377,11 +411,11 @@ static vc_status flat_build(vc_device *dev, vc_error *err)
     s->in.current_A = a->i_design_A;
     if (!dev->o.fem)
         return VC_OK;
-    if ((st = vc_device_rest_offset(d, &s->rest_offset_m, err)) != VC_OK)
+    double off;
+    if ((st = flat_offset(dev, &off, err)) != VC_OK)
         return st;
-    s->have_offset = 1;
     /* the FEM at rest with the design current (what `vcoil run`'s FEM stage solves) */
-    double x0 = from_centre(0, s->rest_offset_m);
+    double x0 = from_centre(0, off);
     int sym = vc_device_fem_symmetry(d, -1, x0, a->i_design_A);
     if ((st = mesh_geom_centre(d, x0, sym, &s->in.geom, err)) != VC_OK)
         return st;

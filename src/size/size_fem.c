@@ -61,10 +61,10 @@ struct vc_size_fem {
     vc_sizing_profile sp[MAX_PROF];
     double *sw;                /* Kf(centre) / Kf(x(t)) per sample of each profile (np x n_max) */
     int n_max;
-    double x_min, x_max;       /* the profiles' range of x */
-    double rest_off;           /* the coil's rest position from the field's centre
-                                  (coil.rest_offset; auto: the sized profiles' travel
-                                  centred, as vc_device_rest_offset does for the design's) */
+    double x_min, x_max;       /* the profiles' travel (vc_profile_travel) */
+    double rest_off;           /* the coil's rest position from the field's centre: the
+                                  device's rule on the sized profiles' travel
+                                  (vc_device_rest_offset_of) */
     /* Kf along the travel: the positions (profile convention) the FEM solves at */
     int ns;
     double xs[VC_SIZE_FEM_MAX_STROKE];
@@ -161,16 +161,9 @@ static vc_status read_profiles(vc_size_fem *sf, const char *const *names, vc_err
         sf->sp[k] = (vc_sizing_profile){sf->names[k], p->n, p->t_s, p->F_N, p->a_m_per_s2,
                                         p->v_m_per_s, w};
         sf->n_max = p->n > sf->n_max ? p->n : sf->n_max;
-        for (int i = 0; i < p->n; i++) {
-            sf->x_min = fmin(sf->x_min, p->x_m[i]);
-            sf->x_max = fmax(sf->x_max, p->x_m[i]);
-        }
     }
-    sf->rest_off = 0.0;
-    if (!sf->round)
-        sf->rest_off = !isnan(sf->d.coil.rest_offset_m) ? sf->d.coil.rest_offset_m
-                       : sf->x_max >= sf->x_min          ? -(sf->x_min + sf->x_max) / 2
-                                                         : 0.0;
+    vc_profile_travel(sf->prof, sf->np, &sf->x_min, &sf->x_max);
+    sf->rest_off = vc_device_rest_offset_of(&sf->d, sf->x_min, sf->x_max);
     sf->sw = malloc((size_t)sf->np * (size_t)sf->n_max * sizeof *sf->sw);
     if (!sf->sw)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");

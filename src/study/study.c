@@ -929,9 +929,17 @@ vc_status vc_study_run(const vc_design_file *df, const vc_study_opts *o, vc_stud
     result_header(df, o, c.np, c.n_cols, r);
     int *perm = NULL;
     worker *w = NULL;
-    if ((st = ctx_init(&c, df, &perm, err)) == VC_OK && (st = workers_new(&c, df, &w, err)) == VC_OK)
-        st = run_workers(&c, w, r, err);
+    /* the points' base: the design with coil.rest_offset = auto resolved, so the profiles
+     * are read once, not at every point's mesh (device.h) */
+    vc_design_file *base = NULL;
+    if ((st = ctx_init(&c, df, &perm, err)) == VC_OK && (st = design_copy(df, &base, err)) == VC_OK &&
+        (st = vc_device_resolve_rest_offset(&base->d, err)) == VC_OK) {
+        c.base = base;
+        if ((st = workers_new(&c, base, &w, err)) == VC_OK)
+            st = run_workers(&c, w, r, err);
+    }
     free_workers(w, o->jobs);
+    vc_design_free(&base);
     for (int k = 0; k < c.n_prof; k++)
         vc_profile_free(&c.prof[k]);
     free(perm);
