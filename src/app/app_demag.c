@@ -136,7 +136,7 @@ void vc_app_demag_render_text(FILE *fp, const vc_app_demag *r)
         if (r->n_pos > 1)
             snprintf(at, sizeof at, ", coil at %+.3g mm", r->row[k].x_m * 1e3);
         fprintf(fp, "    %-16s i %7.4g A: worst reverse field %7.1f kA/m at (%.2f, %.2f) mm%s "
-                    "(element peak %.1f kA/m), margin %+.1f %% %s; Kf %.4g N/A\n",
+                    "(element peak %.1f kA/m), margin %+.1f %% %s; Kf %.4g N/A at i_peak\n",
                 r->row[k].name, r->row[k].i_A, r->row[k].H_reverse_A_per_m * 1e-3,
                 r->row[k].xy_m[0] * 1e3, r->row[k].xy_m[1] * 1e3, at,
                 r->row[k].H_element_A_per_m * 1e-3, 100 * r->row[k].margin,
