@@ -238,7 +238,16 @@ static void test_iron_length(void **state)
         fail_msg("grand_key: %s", err.msg);
     assert_int_equal(vc_fem_actuator_solve(&in, &o, NULL, NULL, NULL, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "iron.length 120 mm"));
-    assert_non_null(strstr(err.msg, "iron.height 63 mm"));
+    /* the iron.height that matches: the cross-section's iron past the magnets' top
+     * (iron.height - gap - 2 magnet.height) / 2 equal to the key's past their ends
+     * (iron.length - magnet length) / 2 (43 mm + 2 x 10 mm here) */
+    const vc_design *d = &df->d;
+    double lm = d->magnet.length_m > 0 ? d->magnet.length_m : d->coil.length_m;
+    double h_match = d->magnet.gap_m + 2 * d->magnet.height_m + (d->iron.length_m - lm);
+    char want[64];
+    snprintf(want, sizeof want, "iron.height %g mm", h_match * 1e3);
+    assert_true(h_match > d->iron.height_m + 1e-3); /* the refusal asks for more iron */
+    assert_non_null(strstr(err.msg, want));
     vc_design_free(&df);
     vc_fem_actuator_out m, h;
     const char *match[] = {"iron.height=53mm", "iron.length=110mm"};
