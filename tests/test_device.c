@@ -383,19 +383,12 @@ static double header_value(const char *path, const char *name)
     return v;
 }
 
-/* Measured values belong to the built coil: a design fitted by fit kf, r and dynamic
- * --update runs as built (218 turns, no re-sizing), the checks and the header use the
- * measured R, Kf and L, and the report says so; with --resize they are dropped, the
- * re-sized coil's own (FEM) values are used, and output, results.json and the report
- * say so. fem.size_scale 2 keeps the sizing quick (the numbers compared are exact). */
-static void test_run_measured(void **state)
+/* fit kf, r and dynamic --update on design (written beside it as *.fitted.ini): the
+ * dynamic fit's Kf and L (the last written), and each measured value's model beside it is
+ * the device's (the FEM's Kf and L, the numbers vcoil fem gives). */
+static void fit_measured(const char *design, double *kf_m, double *l_m)
 {
-    (void)state;
-    char dir[] = "/tmp/vctest_device_XXXXXX", cmd[1400], design[400], path[600];
-    assert_non_null(mkdtemp(dir));
-    snprintf(cmd, sizeof cmd, "cp " FLAT " %s/g.ini", dir);
-    assert_int_equal(system(cmd), 0);
-    snprintf(design, sizeof design, "%s/g.ini", dir);
+    char cmd[1400];
     static const char *const fits[3][2] = {
         {"kf", "data/bench/kf.csv"}, {"r", "data/bench/r.csv"}, {"dynamic", "data/bench/dynamic.csv"}};
     cJSON *fd = NULL;
@@ -405,7 +398,8 @@ static void test_run_measured(void **state)
         fd = json_of(cmd);
     }
     /* the dynamic fit's R, L, Kf are the last written */
-    double kf_m = vc_test_json_num(fd, "Kf_N_per_A"), l_m = vc_test_json_num(fd, "L_H");
+    *kf_m = vc_test_json_num(fd, "Kf_N_per_A");
+    *l_m = vc_test_json_num(fd, "L_H");
     /* fit --update sets each measured value beside the device's model value: Kf and L
      * the FEM's (the numbers vcoil fem gives) */
     cJSON *ff = json_of("fem " FLAT " --current design --json");
@@ -425,7 +419,12 @@ static void test_run_measured(void **state)
     }
     assert_int_equal(seen, 2);
     cJSON_Delete(fd);
-    snprintf(design, sizeof design, "%s/g.fitted.ini", dir);
+}
+
+/* run as built: no re-sizing, the plant's and the header's Kf and L the measured ones. */
+static void check_as_built(const char *design, const char *dir, double kf_m, double l_m)
+{
+    char cmd[1400], path[600];
     snprintf(cmd, sizeof cmd, "run %s -o %s/built --set fem.size_scale=2 --json", design, dir);
     char *out = NULL, *err = NULL;
     int rc = vc_test_vcoil_run(cmd, &out, &err);
@@ -460,17 +459,23 @@ static void test_run_measured(void **state)
     assert_non_null(strstr(rep, "verified as built"));
     assert_non_null(strstr(rep, "The plant the checks used"));
     free(rep);
+}
 
+/* run --resize: the measured values dropped, the re-sized coil's FEM Kf in the header. */
+static void check_resized(const char *design, const char *dir, double l_m)
+{
+    char cmd[1400], path[600], *out = NULL, *err = NULL, *rep = NULL;
+    vc_error e;
     snprintf(cmd, sizeof cmd, "run %s -o %s/resized --resize --set fem.size_scale=2 --json", design, dir);
-    rc = vc_test_vcoil_run(cmd, &out, &err);
+    int rc = vc_test_vcoil_run(cmd, &out, &err);
     assert_true(rc == 0 || rc == 4);
-    j = cJSON_Parse(out);
+    cJSON *j = cJSON_Parse(out);
     assert_non_null(j);
     assert_non_null(strstr(err, "--resize: the measured values"));
-    m = cJSON_GetObjectItem(j, "measured");
+    const cJSON *m = cJSON_GetObjectItem(j, "measured");
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(m, "dropped")));
-    t = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "transient"), 0);
-    pl = cJSON_GetObjectItem(t, "plant");
+    const cJSON *t = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "transient"), 0);
+    const cJSON *pl = cJSON_GetObjectItem(t, "plant");
     double kf_fem = vc_test_json_num(cJSON_GetObjectItem(j, "fem"), "Kf_N_per_A");
     assert_string_equal(cJSON_GetObjectItem(pl, "Kf_source")->valuestring, "fem");
     assert_true(vc_test_json_num(pl, "Kf_N_per_A") == kf_fem);
@@ -487,6 +492,26 @@ static void test_run_measured(void **state)
     assert_int_equal(vc_file_read_all(path, &rep, NULL, &e), VC_OK);
     assert_non_null(strstr(rep, "dropped by --resize"));
     free(rep);
+}
+
+/* Measured values belong to the built coil: a design fitted by fit kf, r and dynamic
+ * --update runs as built (218 turns, no re-sizing), the checks and the header use the
+ * measured R, Kf and L, and the report says so; with --resize they are dropped, the
+ * re-sized coil's own (FEM) values are used, and output, results.json and the report
+ * say so. fem.size_scale 2 keeps the sizing quick (the numbers compared are exact). */
+static void test_run_measured(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/vctest_device_XXXXXX", cmd[1400], design[400];
+    assert_non_null(mkdtemp(dir));
+    snprintf(cmd, sizeof cmd, "cp " FLAT " %s/g.ini", dir);
+    assert_int_equal(system(cmd), 0);
+    snprintf(design, sizeof design, "%s/g.ini", dir);
+    double kf_m, l_m;
+    fit_measured(design, &kf_m, &l_m);
+    snprintf(design, sizeof design, "%s/g.fitted.ini", dir);
+    check_as_built(design, dir, kf_m, l_m);
+    check_resized(design, dir, l_m);
     assert_int_equal(vc_test_rmtree(dir), 0);
 }
 

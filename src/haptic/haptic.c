@@ -175,18 +175,12 @@ static double po_cap(const vc_haptic_opts *o, double m_kg, const vc_fw_params *f
                                         : 0.5 * m_kg / fw->update_period_s;
 }
 
-static vc_status setup(const vc_design *d, const vc_haptic_opts *o, hctx *c, vc_error *err)
+/* The plant and the firmware's parameters (vc_fw_params): the device's, the design's
+ * measured Kf(x), the options' rate, delay, filter window, and --ideal's perfect plant. */
+static vc_status setup_plant(const vc_design *d, const vc_haptic_opts *o, hctx *c, vc_error *err)
 {
     vc_haptic_result *r = c->r;
-    vc_status st = load_action(d, o, &r->ap, err);
-    if (st != VC_OK)
-        return st;
-    const vc_action_params *ap = &r->ap; /* the grand or Stein's PZM (vc_fw_action) */
-    double I_key = o->key_inertia_kg_m2 > 0 ? o->key_inertia_kg_m2 : ap->key_inertia;
-    if (!(I_key > 0) || !(o->felt_scale > 0))
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "key inertia %g kg m2 and felt scale %g must be > 0", I_key,
-                            o->felt_scale);
+    vc_status st = VC_OK;
     vc_ctl_opts co = o->co;
     /* the design's measured Kf(x) (plant.kfx): the plant's, and the controller
      * compensates with it, as the transient and the header do (docs/fit.md) */
@@ -240,6 +234,46 @@ static vc_status setup(const vc_design *d, const vc_haptic_opts *o, hctx *c, vc_
         fw->kfx_n = 0;
     }
     fw->zoh_E = exp(-fw->update_period_s * fw->r_ohm / fw->l_H);
+    return VC_OK;
+}
+
+/* The record over [0, c->t_end] at its step, every series allocated (the count bounded
+ * first). */
+static vc_status setup_record(const vc_haptic_opts *o, hctx *c, vc_error *err)
+{
+    vc_haptic_result *r = c->r;
+    r->dt_s = o->drive == VC_HAPTIC_DIP ? 1e-3 : 1e-4;
+    if (!(c->t_end > 0 && c->t_end <= 600)) /* the record's count fits an int, bounded before use */
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "the drive lasts %g s (0..600 s): a faster speed or a shorter hold",
+                            c->t_end);
+    r->n = (int)floor(c->t_end / r->dt_s + 1e-9) + 1;
+    size_t sz = (size_t)r->n * sizeof(double);
+    double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
+                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m};
+    for (size_t k = 0; k < sizeof a / sizeof a[0]; k++)
+        if (!(*a[k] = calloc(1, sz)))
+            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", r->n);
+    for (int i = 0; i < r->n; i++)
+        r->t_s[i] = i * r->dt_s;
+    return VC_OK;
+}
+
+static vc_status setup(const vc_design *d, const vc_haptic_opts *o, hctx *c, vc_error *err)
+{
+    vc_haptic_result *r = c->r;
+    vc_status st = load_action(d, o, &r->ap, err);
+    if (st != VC_OK)
+        return st;
+    const vc_action_params *ap = &r->ap; /* the grand or Stein's PZM (vc_fw_action) */
+    double I_key = o->key_inertia_kg_m2 > 0 ? o->key_inertia_kg_m2 : ap->key_inertia;
+    if (!(I_key > 0) || !(o->felt_scale > 0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "key inertia %g kg m2 and felt scale %g must be > 0", I_key,
+                            o->felt_scale);
+    if ((st = setup_plant(d, o, c, err)) != VC_OK)
+        return st;
+    vc_fw_params *fw = &r->fw;
     if ((st = vc_ctl_action_params(ap, 0.0, &r->fap, err)) != VC_OK)
         return st;
     for (int k = 0; k < 6; k++)
@@ -262,20 +296,8 @@ static vc_status setup(const vc_design *d, const vc_haptic_opts *o, hctx *c, vc_
     if ((st = drive_motion(o, ap, c, err)) != VC_OK)
         return st;
     c->t_end = c->positional ? vc_keymotion_end(&c->km) : FINGER_RAMP_S + o->finger_hold_s + 0.25;
-    r->dt_s = o->drive == VC_HAPTIC_DIP ? 1e-3 : 1e-4;
-    if (!(c->t_end > 0 && c->t_end <= 600)) /* the record's count fits an int, bounded before use */
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "the drive lasts %g s (0..600 s): a faster speed or a shorter hold",
-                            c->t_end);
-    r->n = (int)floor(c->t_end / r->dt_s + 1e-9) + 1;
-    size_t sz = (size_t)r->n * sizeof(double);
-    double **a[] = {&r->t_s, &r->X_m, &r->X_ref_m, &r->F_hap_N, &r->F_hap_ref_N, &r->F_mod_N,
-                    &r->F_act_calc_N, &r->F_act_N, &r->i_A, &r->D_m, &r->D_ref_m};
-    for (size_t k = 0; k < sizeof a / sizeof a[0]; k++)
-        if (!(*a[k] = calloc(1, sz)))
-            return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory for %d samples", r->n);
-    for (int i = 0; i < r->n; i++)
-        r->t_s[i] = i * r->dt_s;
+    if ((st = setup_record(o, c, err)) != VC_OK)
+        return st;
     r->latency_s = fw->update_period_s + c->pl.delay_s;
     return VC_OK;
 }
