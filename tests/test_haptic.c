@@ -20,6 +20,7 @@
 #include "control/control.h"
 #include "core/design.h"
 #include "profiles/action.h"
+#include "haptic_testutil.h"
 #include "testutil.h"
 
 /* The stepper fed the exact key motion at update period T against the adaptive BDF
@@ -437,8 +438,6 @@ static void test_too_stiff_is_active(void **state)
 {
     (void)state;
     vc_design_file *df = load();
-    vc_error err;
-    vc_error_clear(&err);
     vc_haptic_opts o;
     vc_haptic_opts_default(&o);
     o.speed_m_per_s = 0.1;
@@ -450,13 +449,11 @@ static void test_too_stiff_is_active(void **state)
     for (int i = 0; i < 3; i++) {
         o.wall_k_N_per_m = K[i];
         o.po_damping_N_s_per_m = po[i];
-        vc_haptic_result r;
-        assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
-        assert_int_equal(r.n_saturated, 0);
-        net[i] = r.W_dev_J + r.W_key_J;
+        vc_test_haptic_work w = vc_test_haptic_run_work(&df->d, &o);
+        assert_int_equal(w.n_saturated, 0);
+        net[i] = w.W_dev_J + w.W_key_J;
         print_message("wall %g N/m, passivity controller %s: device %.4g mJ, bushings %.4g mJ\n",
-                      K[i], po[i] == 0 ? "off" : "on", 1e3 * r.W_dev_J, 1e3 * r.W_key_J);
-        vc_haptic_free(&r);
+                      K[i], po[i] == 0 ? "off" : "on", 1e3 * w.W_dev_J, 1e3 * w.W_key_J);
     }
     assert_true(net[0] <= 0);
     assert_true(net[1] > 0);
@@ -473,8 +470,6 @@ static void test_passivity_controller_stein(void **state)
 {
     (void)state;
     vc_design_file *df = load();
-    vc_error err;
-    vc_error_clear(&err);
     vc_haptic_opts o;
     vc_haptic_opts_default(&o);
     o.drive = VC_HAPTIC_FINGER;
@@ -483,23 +478,19 @@ static void test_passivity_controller_stein(void **state)
     double cap = 0;
     for (int k = 0; k < 3; k++) {
         o.force_N = F[k];
-        vc_haptic_result r;
-        assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
-        cap = r.fw.po_damping_max_N_s_per_m;
+        vc_test_haptic_work w = vc_test_haptic_run_work(&df->d, &o);
+        cap = w.po_cap_N_s_per_m;
         print_message("Stein finger %g N: W_dev %.4g mJ (acoustic %.4g), cap %.4g N s/m\n", F[k],
-                      1e3 * r.W_dev_J, 1e3 * r.W_ref_J, cap);
-        assert_true(r.W_dev_J < 0);
-        vc_haptic_free(&r);
+                      1e3 * w.W_dev_J, 1e3 * w.W_ref_J, cap);
+        assert_true(w.W_dev_J < 0);
     }
     o.force_N = 1.0;
     const double bad[2] = {0.0, 6.0 * cap};
     for (int k = 0; k < 2; k++) {
         o.po_damping_N_s_per_m = bad[k];
-        vc_haptic_result r;
-        assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
-        print_message("Stein finger 1 N, cap %.4g N s/m: W_dev %+.4g mJ\n", bad[k], 1e3 * r.W_dev_J);
-        assert_true(r.W_dev_J > 0);
-        vc_haptic_free(&r);
+        vc_test_haptic_work w = vc_test_haptic_run_work(&df->d, &o);
+        print_message("Stein finger 1 N, cap %.4g N s/m: W_dev %+.4g mJ\n", bad[k], 1e3 * w.W_dev_J);
+        assert_true(w.W_dev_J > 0);
     }
     vc_design_free(&df);
 }

@@ -17,6 +17,7 @@
 #include "device/device.h"
 #include "transient/transient.h"
 #include "core/csv.h"
+#include "device_testutil.h"
 #include "testutil.h"
 
 static vc_design_file *load(const char *path, const char *const *sets, int n)
@@ -27,6 +28,14 @@ static vc_design_file *load(const char *path, const char *const *sets, int n)
     if (vc_design_load(path, sets, n, &df, &err) != VC_OK)
         fail_msg("load %s: %s", path, err.msg);
     return df;
+}
+
+/* round_msl with the former 4 mm back plate of 1010: its bottom saturates (the shipped
+ * 7 mm plate of 9SMnPb28 does not). */
+static vc_design_file *load_saturated(void)
+{
+    const char *sat[] = {"round.cup_bottom=4mm", "iron.material=1010"};
+    return load("data/designs/round_msl.ini", sat, 2);
 }
 
 /* Synthetic samples with known answers (-+1.2 mm): Bl = 1 - (x - 0.3 mm)^2 / (4 mm)^2,
@@ -83,8 +92,7 @@ static void test_klippel_synthetic(void **state)
 static void test_round_reluctance(void **state)
 {
     (void)state;
-    const char *sat[] = {"round.cup_bottom=4mm", "iron.material=1010"};
-    vc_design_file *df = load("data/designs/round_msl.ini", sat, 2);
+    vc_design_file *df = load_saturated();
     vc_app_stroke_opts so;
     memset(&so, 0, sizeof so);
     vc_app_fem_opts_default(&so.fem);
@@ -193,15 +201,10 @@ static void test_cli_map(void **state)
 static void test_round_plant_l_table(void **state)
 {
     (void)state;
-    const char *sat[] = {"round.cup_bottom=4mm", "iron.material=1010"};
-    vc_design_file *df = load("data/designs/round_msl.ini", sat, 2);
-    vc_device *dev = NULL;
-    vc_device_opts dop;
-    vc_device_opts_default(&dop);
+    vc_design_file *df = load_saturated();
+    vc_device *dev = vc_test_device(&df->d);
     vc_error err;
     vc_error_clear(&err);
-    if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
-        fail_msg("device: %s", err.msg);
     const double ys[2] = {-4e-3, 4e-3}, is[3] = {-3.0, 0.0, 3.0};
     vc_device_lxi t;
     if (vc_device_l_table(dev, ys, 2, is, 3, &t, &err) != VC_OK)
@@ -289,15 +292,10 @@ static void test_round_plant_l_table(void **state)
 static void test_plant_table_plan(void **state)
 {
     (void)state;
-    const char *sat[] = {"round.cup_bottom=4mm", "iron.material=1010"};
-    vc_design_file *df = load("data/designs/round_msl.ini", sat, 2);
-    vc_device *dev = NULL;
-    vc_device_opts dop;
-    vc_device_opts_default(&dop);
+    vc_design_file *df = load_saturated();
+    vc_device *dev = vc_test_device(&df->d);
     vc_error err;
     vc_error_clear(&err);
-    if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
-        fail_msg("device: %s", err.msg);
     vc_device_lxi t, ref;
     if (vc_device_l_table_plant(dev, -4e-3, 0.0, 3.0, &t, &err) != VC_OK)
         fail_msg("plan: %s", err.msg);
@@ -324,14 +322,10 @@ static void test_plant_table_linear(void **state)
     (void)state;
     const char *lin[] = {"iron.mu_r=1000"};
     vc_design_file *df = load("data/designs/round_msl.ini", lin, 1);
-    vc_device *dev = NULL;
-    vc_device_opts dop;
-    vc_device_opts_default(&dop);
+    vc_device *dev = vc_test_device(&df->d);
     vc_error err;
     vc_error_clear(&err);
     vc_device_lxi t, ref;
-    if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
-        fail_msg("device: %s", err.msg);
     vc_device_point p0, p3;
     if (vc_device_solve(dev, -2e-3, 0, 0.0, &p0, &err) != VC_OK ||
         vc_device_solve(dev, -2e-3, 0, 3.0, &p3, &err) != VC_OK)

@@ -20,35 +20,22 @@
 #include "actuator/actuator.h"
 #include "device/device.h"
 #include "size/size.h"
+#include "size_testutil.h"
 #include "testutil.h"
 
-typedef struct {
-    vc_design_file *df;
-    vc_profile *prof[2];
-    vc_size_fem *sf;
-    vc_size_fem_result r;
-} fixture;
+typedef vc_test_size_fixture fixture;
 
-static const char *const NAMES[2] = {"soft", "double-blow"};
+static const char *const *const NAMES = vc_test_size_names;
 
-/* Size grand_key.ini with the overrides, reduced mesh. */
+/* Size grand_key.ini with the overrides, reduced mesh (size_testutil.h). */
 static void run_with(fixture *fx, const char *const *sets, int n_sets, int ideal, vc_solver_kind solver)
 {
-    vc_error err;
-    memset(fx, 0, sizeof *fx);
-    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, n_sets, &fx->df, &err), VC_OK);
-    assert_int_equal(vc_profile_load("data/profiles/soft.csv", NULL, &fx->prof[0], &err), VC_OK);
-    assert_int_equal(vc_profile_load("data/profiles/double-blow.csv", NULL, &fx->prof[1], &err), VC_OK);
     vc_size_fem_opts o;
     vc_size_fem_opts_default(&o);
     o.size_scale = 2;
     o.ideal_iron = ideal;
     o.solver = solver;
-    assert_int_equal(vc_size_fem_new(&fx->df->d, (const vc_profile *const *)fx->prof, NAMES, 2, &o,
-                                     &fx->sf, &err),
-                     VC_OK);
-    if (vc_size_fem_run(fx->sf, &fx->r, &err) != VC_OK)
-        fail_msg("FEM sizing: %s", err.msg);
+    vc_test_size_run(fx, sets, n_sets, &o);
     const vc_size_fem_result *r = &fx->r;
     printf("# analytic h_b %.4f l_b %.4f mm E_j %.6g J (FEM there %.6g J, c %.4f); FEM h_b %.4f "
            "l_b %.4f mm E_j %.6g J c %.4f, KKT %.2g, %d iterations, %ld solves in %.2f s: %s\n",
@@ -65,10 +52,7 @@ static void run(fixture *fx, const char *const *sets, int n_sets, int ideal)
 
 static void done(fixture *fx)
 {
-    vc_size_fem_free(&fx->sf);
-    vc_profile_free(&fx->prof[0]);
-    vc_profile_free(&fx->prof[1]);
-    vc_design_free(&fx->df);
+    vc_test_size_done(fx);
 }
 
 /* +-2 % of h_b and of l_b, each re-solved by the FEM: a feasible one must not
@@ -148,13 +132,8 @@ static void check_written(fixture *fx)
     vc_design d2 = fx->df->d;
     vc_size_fem_apply(r, &d2);
     assert_true(d2.coil.turns == r->wire.N && d2.magnet.height_m == r->magnet_height_m);
-    vc_size_fem_opts o;
-    vc_size_fem_opts_default(&o);
-    o.size_scale = 2;
-    vc_size_fem *sf = NULL;
+    vc_size_fem *sf = vc_test_size_engine(fx, &d2);
     vc_error err;
-    assert_int_equal(vc_size_fem_new(&d2, (const vc_profile *const *)fx->prof, NAMES, 2, &o, &sf, &err),
-                     VC_OK);
     vc_size_fem_point pt;
     assert_int_equal(vc_size_fem_eval(sf, d2.coil.height_m, d2.coil.thickness_m, &pt, &err), VC_OK);
     vc_actuator_params p;

@@ -22,33 +22,20 @@
 
 #include "app/app.h"
 #include "size/size.h"
+#include "size_testutil.h"
 #include "testutil.h"
 
-static const char *const NAMES[2] = {"soft", "double-blow"};
+typedef vc_test_size_fixture fixture;
 
-typedef struct {
-    vc_design_file *df;
-    vc_profile *prof[2];
-    vc_size_fem *sf;
-    vc_size_fem_result r;
-} fixture;
-
+/* Size grand_key.ini with the overrides, reduced mesh, the wire table wire_path
+ * (size_testutil.h). */
 static void run(fixture *fx, const char *const *sets, int n_sets, const char *wire_path)
 {
-    vc_error err;
-    memset(fx, 0, sizeof *fx);
-    assert_int_equal(vc_design_load("data/designs/grand_key.ini", sets, n_sets, &fx->df, &err), VC_OK);
-    assert_int_equal(vc_profile_load("data/profiles/soft.csv", NULL, &fx->prof[0], &err), VC_OK);
-    assert_int_equal(vc_profile_load("data/profiles/double-blow.csv", NULL, &fx->prof[1], &err), VC_OK);
     vc_size_fem_opts o;
     vc_size_fem_opts_default(&o);
     o.size_scale = 2;
     o.wire_path = wire_path;
-    assert_int_equal(vc_size_fem_new(&fx->df->d, (const vc_profile *const *)fx->prof, NAMES, 2, &o,
-                                     &fx->sf, &err),
-                     VC_OK);
-    if (vc_size_fem_run(fx->sf, &fx->r, &err) != VC_OK)
-        fail_msg("FEM sizing: %s", err.msg);
+    vc_test_size_run(fx, sets, n_sets, &o);
     const vc_size_fem_result *r = &fx->r;
     printf("# FEM optimum h_b %.4f l_b %.4f mm, E_j %.6g J; written %.4f x %.4f mm, %.3g mm x %d: E_j "
            "%.6g J (centre Kf %.6g J); Kf min/max %.4f, X_Bl %.3g mm; KKT %.2g, %ld solves: %s\n",
@@ -59,10 +46,7 @@ static void run(fixture *fx, const char *const *sets, int n_sets, const char *wi
 
 static void done(fixture *fx)
 {
-    vc_size_fem_free(&fx->sf);
-    vc_profile_free(&fx->prof[0]);
-    vc_profile_free(&fx->prof[1]);
-    vc_design_free(&fx->df);
+    vc_test_size_done(fx);
 }
 
 /* Kf(x) / max over the travel 0..5 mm on a 21-point grid, solved by a fresh sizing
@@ -71,13 +55,8 @@ static double written_kf_min(const fixture *fx)
 {
     vc_design d2 = fx->df->d;
     vc_size_fem_apply(&fx->r, &d2);
-    vc_size_fem_opts o;
-    vc_size_fem_opts_default(&o);
-    o.size_scale = 2;
-    vc_size_fem *sf = NULL;
+    vc_size_fem *sf = vc_test_size_engine(fx, &d2);
     vc_error err;
-    assert_int_equal(vc_size_fem_new(&d2, (const vc_profile *const *)fx->prof, NAMES, 2, &o, &sf, &err),
-                     VC_OK);
     double x[21], k[21], lo = INFINITY, hi = 0;
     for (int i = 0; i < 21; i++)
         x[i] = 5e-3 * i / 20;
