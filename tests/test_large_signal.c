@@ -232,6 +232,7 @@ static void test_round_plant_l_table(void **state)
         flat[k] = Lp;
     vc_device_lxi tf = t;
     tf.L_H = flat;
+    tf.kf_N_per_A = NULL; /* L alone (the Kf(x, i) table: test_round_plant_kf_table) */
     const vc_device_lxi *tabs[3] = {NULL, &tf, &t};
     vc_app_transient_result res[3];
     for (int k = 0; k < 3; k++) {
@@ -299,7 +300,7 @@ static void test_plant_table_plan(void **state)
     if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
         fail_msg("device: %s", err.msg);
     vc_device_lxi t, ref;
-    if (vc_device_l_table_plant(dev, -4e-3, 0.0, 3.0, &t, &err) != VC_OK)
+    if (vc_device_l_table_plant(dev, -4e-3, 0.0, 3.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t, &err) != VC_OK)
         fail_msg("plan: %s", err.msg);
     printf("# plant table (saturated round_msl): %s, %d solves\n", t.note, t.solves);
     assert_int_equal(t.ny, 5);
@@ -310,7 +311,7 @@ static void test_plant_table_plan(void **state)
         fail_msg("table: %s", err.msg);
     for (int k = 0; k < 15; k++) {
         assert_true(t.L_H[k] == ref.L_H[k]);
-        assert_true(t.kf_N_per_A[k] == ref.kf_N_per_A[k]);
+        assert_true(!t.kf_N_per_A || t.kf_N_per_A[k] == ref.kf_N_per_A[k]);
     }
     vc_device_lxi_free(&ref);
     vc_device_lxi_free(&t);
@@ -338,7 +339,7 @@ static void test_plant_table_linear(void **state)
         fail_msg("solve: %s", err.msg);
     printf("# linear iron: L_inc %.9g mH at 0 A, %.9g mH at 3 A\n", p0.l_H * 1e3, p3.l_H * 1e3);
     assert_true(fabs(p3.l_H / p0.l_H - 1) < 1e-9);
-    if (vc_device_l_table_plant(dev, -0.02e-3, 0.0, 3.0, &t, &err) != VC_OK)
+    if (vc_device_l_table_plant(dev, -0.02e-3, 0.0, 3.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t, &err) != VC_OK)
         fail_msg("plan: %s", err.msg);
     printf("# linear iron over 0.02 mm: %s\n", t.note);
     assert_int_equal(t.ny, 0);
@@ -356,7 +357,7 @@ static void test_plant_table_linear(void **state)
     assert_true(hi / lo - 1 < VC_DEVICE_LXI_FLAT);
     vc_device_lxi_free(&ref);
     /* over the stroke the linear design's L(x) is not flat: a 5 x 1 table */
-    if (vc_device_l_table_plant(dev, -4e-3, 4e-3, 3.0, &t, &err) != VC_OK)
+    if (vc_device_l_table_plant(dev, -4e-3, 4e-3, 3.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t, &err) != VC_OK)
         fail_msg("plan: %s", err.msg);
     printf("# linear iron over -+4 mm: %s\n", t.note);
     assert_int_equal(t.ny, 5);
@@ -392,12 +393,12 @@ static void test_plant_table_auto(void **state)
         cJSON *j = vc_app_transient_render_json(&res);
         cJSON *pl = cJSON_GetObjectItem(j, "plant");
         if (g == 2) {
-            assert_true(res.pl.lxi_nx == 5 && res.pl.lxi_ni == 3);
+            assert_true(res.pl.lxi.nx == 5 && res.pl.lxi.ni == 3);
             assert_non_null(cJSON_GetObjectItem(pl, "L_table"));
             assert_non_null(strstr(cJSON_GetObjectItem(pl, "L_table_source")->valuestring,
                                    "round FEM's incremental L"));
         } else {
-            assert_int_equal(res.pl.lxi_nx, 0);
+            assert_null(res.pl.lxi.L_H);
             assert_null(cJSON_GetObjectItem(pl, "L_table"));
             assert_non_null(strstr(cJSON_GetObjectItem(pl, "L_table_skipped")->valuestring,
                                    "plant.l"));

@@ -535,11 +535,7 @@ static void test_l_table(void **state)
         vc_fw_params fw;
         perfect(&p, &fw);
         if (table) {
-            p.lxi_nx = 3;
-            p.lxi_ni = 3;
-            p.lxi_y_m = ys;
-            p.lxi_i_A = is;
-            p.lxi_H = flat;
+            p.lxi = (vc_tran_lxi){3, 3, ys, is, flat, NULL};
         }
         assert_int_equal(vc_tran_run(&p, &fw, prof, &r[table], &err), VC_OK);
     }
@@ -564,11 +560,7 @@ static void test_l_table(void **state)
     vc_tran_params p;
     vc_fw_params fw;
     perfect(&p, &fw);
-    p.lxi_nx = 2;
-    p.lxi_ni = 3;
-    p.lxi_y_m = ys2;
-    p.lxi_i_A = is;
-    p.lxi_H = tab;
+    p.lxi = (vc_tran_lxi){2, 3, ys2, is, tab, NULL};
     vc_tran_result *t = NULL;
     assert_int_equal(vc_tran_run(&p, &fw, prof, &t, &err), VC_OK);
     double i0 = t->i_A[0], i1 = t->i_A[t->n - 1];
@@ -588,10 +580,10 @@ static void test_l_table(void **state)
     vc_tran_result_free(&t);
 
     static const double bad_i[3] = {0.0, -3.0, 3.0};
-    p.lxi_i_A = bad_i;
+    p.lxi.i_A = bad_i;
     assert_int_equal(vc_tran_run(&p, &fw, prof, &t, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "L(x, i) table current 2"));
-    p.lxi_i_A = is;
+    p.lxi.i_A = is;
     tab[4] = 0.0;
     assert_int_equal(vc_tran_run(&p, &fw, prof, &t, &err), VC_ERR_INPUT);
     assert_non_null(strstr(err.msg, "L(x, i) table entry 5"));

@@ -246,9 +246,11 @@ typedef struct {
     /* the design file (NULL: none): a [plant]/[control] value fit --update wrote is
      * reported as measured, with its record and date */
     const char *design_file;
-    /* the plant's L_inc(x, i) table (device.h, vc_device_l_table; not owned; NULL: the
-     * constant L): used where the plant's L is the FEM's (a given or measured plant.l
-     * outranks it), in V = R i + L_inc(x, i) di/dt + Kf(x) w (transient.h) */
+    /* the plant's L_inc(x, i) and Kf(x, i) tables (device.h, vc_device_l_table; not owned;
+     * NULL: the constant L and Kf(x)): L used where the plant's L is the FEM's (a given or
+     * measured plant.l outranks it), Kf where the plant's Kf is the FEM's (a given plant.kf,
+     * a measured plant.kfx or a --kfx table outranks it), in V = R i + L_inc(x, i) di/dt +
+     * Kf(x, i) w, F = Kf(x, i) i (transient.h) */
     const vc_device_lxi *lxi;
     /* 1: with lxi NULL, build the table for this run (vc_ctl_lxi_for_profiles, on a device of
      * its own; with `device` given, the caller builds it) */
@@ -276,6 +278,8 @@ typedef struct {
     char l_table[256];
     /* why a table was looked for and not used (flat, plant.l given...), else "" */
     char l_table_skip[256];
+    /* the same for the plant's Kf(x, i) table (docs/transient.md) */
+    char kf_table[256], kf_table_skip[256];
     vc_device_lxi lxi; /* the table lxi_auto built (owned) */
     const vc_device_lxi *lxi_ran; /* the table the plant ran (not owned), else NULL */
 } vc_app_transient_result;

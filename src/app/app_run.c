@@ -407,8 +407,10 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         to->lxi = r->lxi.ny > 0 ? &r->lxi : NULL;
         if (st == VC_OK)
             st = vc_app_transient(&r->dt, ran_on(df, o), to, &p->tran, err);
-        if (st == VC_OK && !to->lxi && r->dev) /* why no table ran (flat, plant.l given) */
+        if (st == VC_OK && !to->lxi && r->dev) { /* why no table ran (flat, plant.l given) */
             snprintf(p->tran.l_table_skip, sizeof p->tran.l_table_skip, "%s", r->lxi.note);
+            snprintf(p->tran.kf_table_skip, sizeof p->tran.kf_table_skip, "%s", r->lxi.kf_note);
+        }
         p->have_tran = st == VC_OK;
         if (st != VC_OK && err->file[0] == '\0')
             snprintf(err->file, sizeof err->file, "%.255s", ran_on(df, o));

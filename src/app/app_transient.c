@@ -140,6 +140,42 @@ static void print_human(FILE *fp, const char *design, const char *profile, const
     }
 }
 
+/* The plant's L_inc(x, i) table where its L is the FEM's, its Kf(x, i) where its Kf is
+ * (docs/transient.md), into lxi and res's notes. */
+static void plant_tables(const vc_design *d, const vc_app_transient_opts *o,
+                         vc_app_transient_result *res, vc_tran_lxi *lxi)
+{
+    vc_device_source ls = res->plant_src.l_H.source;
+    res->l_table[0] = res->kf_table[0] = '\0';
+    vc_ctl_lxi_tran(o->lxi, lxi);
+    if (lxi->nx > 0 && ls != VC_DEVICE_FEM) {
+        snprintf(res->l_table_skip, sizeof res->l_table_skip,
+                 "the plant's L is %s's, not the FEM's: the constant L",
+                 ls == VC_DEVICE_ANALYTIC ? "the analytic model" : "plant.l");
+        lxi->L_H = NULL;
+    }
+    if (lxi->kf_N_per_A &&
+        (res->plant_src.kf_N_per_A.source != VC_DEVICE_FEM || d->plant.kfx[0])) {
+        snprintf(res->kf_table_skip, sizeof res->kf_table_skip,
+                 "the plant's Kf is not the FEM's: %s",
+                 d->plant.kfx[0] ? "plant.kfx's Kf(x)" : "the constant Kf");
+        lxi->kf_N_per_A = NULL;
+    }
+    if (o->lxi && o->lxi->ny > 0) {
+        if (lxi->L_H)
+            snprintf(res->l_table, sizeof res->l_table, "%s", o->lxi->note);
+        else if (!res->l_table_skip[0])
+            snprintf(res->l_table_skip, sizeof res->l_table_skip, "%s", o->lxi->note);
+        if (lxi->kf_N_per_A)
+            snprintf(res->kf_table, sizeof res->kf_table, "%s", o->lxi->kf_note);
+        else if (!res->kf_table_skip[0])
+            snprintf(res->kf_table_skip, sizeof res->kf_table_skip, "%s", o->lxi->kf_note);
+    }
+    if (!lxi->L_H && !lxi->kf_N_per_A)
+        lxi->nx = 0;
+    res->lxi_ran = lxi->nx > 0 ? o->lxi : NULL;
+}
+
 /* One run of the design against the profile; trace: record the loop's events. */
 static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int trace,
                          vc_app_transient_result *res, vc_error *err)
@@ -182,23 +218,9 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
         vc_device_source ls = res->plant_src.l_H.source;
         res->l_source = ls == VC_DEVICE_GIVEN || ls == VC_DEVICE_MEASURED ? "plant.l"
                                                                           : vc_device_source_str(ls);
-        /* the plant's L_inc(x, i) table where its L is the FEM's (docs/transient.md) */
-        res->l_table[0] = '\0';
-        if (o->lxi && o->lxi->ny > 0 && ls != VC_DEVICE_FEM)
-            snprintf(res->l_table_skip, sizeof res->l_table_skip,
-                     "the plant's L is %s's, not the FEM's: the constant L",
-                     ls == VC_DEVICE_ANALYTIC ? "the analytic model" : "plant.l");
-        vc_tran_params lxi = {0};
-        if (o->lxi && o->lxi->ny > 0 && ls == VC_DEVICE_FEM) {
-            lxi.lxi_nx = o->lxi->ny;
-            lxi.lxi_ni = o->lxi->ni;
-            lxi.lxi_y_m = o->lxi->y_m;
-            lxi.lxi_i_A = o->lxi->i_A;
-            lxi.lxi_H = o->lxi->L_H;
-            snprintf(res->l_table, sizeof res->l_table, "%s", o->lxi->note);
-            res->lxi_ran = o->lxi;
-        }
-        st = vc_ctl_check_profile(dev, d, &co, kn, ky, kk, lxi.lxi_nx ? &lxi : NULL, trace,
+        vc_tran_lxi lxi;
+        plant_tables(d, o, res, &lxi);
+        st = vc_ctl_check_profile(dev, d, &co, kn, ky, kk, lxi.nx ? &lxi : NULL, trace,
                                   o->profile, res->fw, &res->pl, &res->lim, &res->r, err);
     }
     vc_device_free(&own);
@@ -222,10 +244,17 @@ static vc_status auto_lxi(const vc_design *d, const vc_app_transient_opts *o, vc
     if (st != VC_OK)
         return st;
     oo->device = *own;
-    if (res->lxi.ny > 0)
+    if (o->kfx_n > 0 && res->lxi.kf_N_per_A) { /* the options' Kf(x) table outranks it */
+        free(res->lxi.kf_N_per_A);
+        res->lxi.kf_N_per_A = NULL;
+        snprintf(res->lxi.kf_note, sizeof res->lxi.kf_note, "the --kfx table outranks it");
+    }
+    if (res->lxi.ny > 0) {
         oo->lxi = &res->lxi;
-    else
+    } else {
         snprintf(res->l_table_skip, sizeof res->l_table_skip, "%s", res->lxi.note);
+        snprintf(res->kf_table_skip, sizeof res->kf_table_skip, "%s", res->lxi.kf_note);
+    }
     return VC_OK;
 }
 
@@ -271,30 +300,29 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
     static const char *const W[4] = {"plant Kf", "plant L", "controller Kf", "controller L"};
     for (int k = 0; k < 4; k++)
         fprintf(hp, "  %-13s %s: %s\n", W[k], vc_device_source_str(v[k]->source), v[k]->note);
+    const vc_tran_lxi *t = &res->pl.lxi;
     if (res->l_table[0]) {
-        const vc_tran_params *pl = &res->pl;
         double lo = INFINITY, hi = 0.0;
-        for (int k = 0; k < pl->lxi_nx * pl->lxi_ni; k++) {
-            lo = fmin(lo, pl->lxi_H[k]);
-            hi = fmax(hi, pl->lxi_H[k]);
+        for (int k = 0; k < t->nx * t->ni; k++) {
+            lo = fmin(lo, t->L_H[k]);
+            hi = fmax(hi, t->L_H[k]);
         }
         fprintf(hp, "  %-13s fem: L_inc(x, i) %.4g .. %.4g mH from %s\n", "plant L(x, i)",
                 lo * 1e3, hi * 1e3, res->l_table);
-        const vc_device_lxi *t = res->lxi_ran;
-        if (t && t->kf_N_per_A) { /* the same solves' Kf: shown, not used */
-            lo = INFINITY;
-            hi = 0.0;
-            for (int k = 0; k < t->ny * t->ni; k++) {
-                lo = fmin(lo, t->kf_N_per_A[k]);
-                hi = fmax(hi, t->kf_N_per_A[k]);
-            }
-            fprintf(hp, "  %-13s fem: %.4g .. %.4g N/A on the same grid (shown; the plant's Kf is "
-                        "Kf(x) at the design current, docs/transient.md)\n",
-                    "plant Kf(x, i)", lo, hi);
-        }
     }
     else if (res->l_table_skip[0])
         fprintf(hp, "  %-13s none: %s\n", "plant L(x, i)", res->l_table_skip);
+    if (res->kf_table[0]) {
+        double lo = INFINITY, hi = 0.0;
+        for (int k = 0; k < t->nx * t->ni; k++) {
+            lo = fmin(lo, t->kf_N_per_A[k]);
+            hi = fmax(hi, t->kf_N_per_A[k]);
+        }
+        fprintf(hp, "  %-13s fem: Kf(x, i) %.4g .. %.4g N/A from %s (instead of Kf(x))\n",
+                "plant Kf(x, i)", lo, hi, res->kf_table);
+    }
+    else if (res->kf_table_skip[0])
+        fprintf(hp, "  %-13s none: %s\n", "plant Kf(x, i)", res->kf_table_skip);
     if (o->plot)
         fprintf(hp, "wrote %s_voltage.png (Fig. 12), %s_force.png (Fig. 13), %s_j.png (Fig. 14)\n",
                 o->plot, o->plot, o->plot);
@@ -304,21 +332,16 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
         fprintf(hp, "wrote %s (%d loop events)\n", o->trace, res->r->n_events);
 }
 
-/* The plant's L(x, i) table as it ran (and the same solves' Kf(x, i) when this run built it):
- * rows by position. */
-static cJSON *lxi_json(const vc_tran_params *pl, const vc_device_lxi *own)
+/* The plant's table as it ran, rows by position: its L (L_H) or its Kf (Kf_N_per_A). */
+static cJSON *lxi_json(const vc_tran_lxi *lt, int kf)
 {
     cJSON *t = cJSON_CreateObject();
-    cJSON_AddItemToObject(t, "y_m", cJSON_CreateDoubleArray(pl->lxi_y_m, pl->lxi_nx));
-    cJSON_AddItemToObject(t, "i_A", cJSON_CreateDoubleArray(pl->lxi_i_A, pl->lxi_ni));
-    cJSON *l = cJSON_AddArrayToObject(t, "L_H");
-    for (int j = 0; j < pl->lxi_nx; j++)
-        cJSON_AddItemToArray(l, cJSON_CreateDoubleArray(pl->lxi_H + j * pl->lxi_ni, pl->lxi_ni));
-    if (own && own->ny == pl->lxi_nx && own->kf_N_per_A) {
-        cJSON *k = cJSON_AddArrayToObject(t, "Kf_N_per_A");
-        for (int j = 0; j < own->ny; j++)
-            cJSON_AddItemToArray(k, cJSON_CreateDoubleArray(own->kf_N_per_A + j * own->ni, own->ni));
-    }
+    cJSON_AddItemToObject(t, "y_m", cJSON_CreateDoubleArray(lt->y_m, lt->nx));
+    cJSON_AddItemToObject(t, "i_A", cJSON_CreateDoubleArray(lt->i_A, lt->ni));
+    cJSON *l = cJSON_AddArrayToObject(t, kf ? "Kf_N_per_A" : "L_H");
+    const double *v = kf ? lt->kf_N_per_A : lt->L_H;
+    for (int j = 0; j < lt->nx; j++)
+        cJSON_AddItemToArray(l, cJSON_CreateDoubleArray(v + j * lt->ni, lt->ni));
     return t;
 }
 
@@ -329,10 +352,16 @@ cJSON *vc_app_transient_render_json(const vc_app_transient_result *res)
     cJSON *p = j ? cJSON_GetObjectItem(j, "plant") : NULL;
     if (p && res->l_table[0]) { /* only when a table ran: the constant-L output is unchanged */
         cJSON_AddStringToObject(p, "L_table_source", res->l_table);
-        cJSON_AddItemToObject(p, "L_table", lxi_json(&res->pl, res->lxi_ran));
+        cJSON_AddItemToObject(p, "L_table", lxi_json(&res->pl.lxi, 0));
     }
     else if (p && res->l_table_skip[0]) /* a table was looked for: why none ran */
         cJSON_AddStringToObject(p, "L_table_skipped", res->l_table_skip);
+    if (p && res->kf_table[0]) {
+        cJSON_AddStringToObject(p, "Kf_table_source", res->kf_table);
+        cJSON_AddItemToObject(p, "Kf_table", lxi_json(&res->pl.lxi, 1));
+    }
+    else if (p && res->kf_table_skip[0])
+        cJSON_AddStringToObject(p, "Kf_table_skipped", res->kf_table_skip);
     return j;
 }
 

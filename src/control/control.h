@@ -63,13 +63,13 @@ void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim);
 /* One transient check of a profile on a device, as `vcoil transient` runs it: the plant
  * and the controller from the device (vc_ctl_from_device with o; the controller's Kf(x)
  * compensation is o's kfx), the plant's Kf(x) the table kfx_n, kfx_y_m, kfx_N_per_A
- * (0 points: constant Kf; not owned), the plant's L_inc(x, i) table lxi's lxi_* fields
- * (NULL: the constant L; not owned), the loop run (vc_tran_run; trace: keep its
+ * (0 points: constant Kf; not owned), the plant's L_inc(x, i) and Kf(x, i) tables lxi
+ * (transient.h; NULL: the constant L and the Kf(x) table; not owned), the loop run (vc_tran_run; trace: keep its
  * record) and checked against d's [limits] (vc_ctl_limits_from_design). fw, plant and
  * lim are the caller's; *r too (vc_tran_result_free), also after an error. */
 vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const vc_ctl_opts *o,
                                int kfx_n, const double *kfx_y_m, const double *kfx_N_per_A,
-                               const vc_tran_params *lxi, int trace, const vc_profile *prof, vc_fw_params *fw,
+                               const vc_tran_lxi *lxi, int trace, const vc_profile *prof, vc_fw_params *fw,
                                vc_tran_params *plant, vc_tran_limits *lim, vc_tran_result **r,
                                vc_error *err);
 
@@ -118,13 +118,19 @@ vc_status vc_ctl_load_kfx(const char *path, int *n, double **y, double **k, vc_e
 vc_status vc_ctl_design_kfx(const vc_design *d, char *from, size_t size, int *n, double **y,
                             double **k, vc_error *err);
 
-/* The plant's L_inc(x, i) table for runs of the device dev against the n profiles
- * (vc_device_l_table_plant): over the profiles' travel (the plant's positions y = -x) and
- * the drive's currents, -+drive.current_max (limits.current_peak_max where the drive gives
- * none). None (out->ny 0, out->note saying why) where the plant's L is not the FEM's (a
- * given or measured plant.l, --l-analytic) or where the table would be flat. */
+/* The plant's L_inc(x, i) and Kf(x, i) tables for runs of the device dev against the n
+ * profiles (vc_device_l_table_plant): over the profiles' travel (the plant's positions
+ * y = -x) and the drive's currents, -+drive.current_max (limits.current_peak_max where the
+ * drive gives none). No L (out->L_H NULL, out->note saying why) where the plant's L is not
+ * the FEM's (a given or measured plant.l, --l-analytic) or where it would be flat; no Kf
+ * (out->kf_N_per_A NULL, out->kf_note saying why) where the plant's Kf is not the FEM's (a
+ * given plant.kf, a measured plant.kfx table) or where it does not depend on the current;
+ * out->ny 0 when neither is built. */
 vc_status vc_ctl_lxi_for_profiles(vc_device *dev, const vc_profile *const *prof, int n,
                                   vc_device_lxi *out, vc_error *err);
+/* The device's tables t as the transient's plant takes them (vc_tran_params.lxi, pointing
+ * into t; a table t leaves out is NULL there; nx 0 when t has neither). */
+void vc_ctl_lxi_tran(const vc_device_lxi *t, vc_tran_lxi *out);
 /* The n profiles' travel as the plant and the FEM take it: y = -x, lowest to highest
  * sample (0, 0 for no samples). */
 void vc_ctl_profiles_travel(const vc_profile *const *prof, int n, double *y_lo_m, double *y_hi_m);

@@ -68,7 +68,7 @@ vc_status vc_ctl_design_kfx(const vc_design *d, char *from, size_t size, int *n,
 
 vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const vc_ctl_opts *o,
                                int kfx_n, const double *kfx_y_m, const double *kfx_N_per_A,
-                               const vc_tran_params *lxi, int trace, const vc_profile *prof, vc_fw_params *fw,
+                               const vc_tran_lxi *lxi, int trace, const vc_profile *prof, vc_fw_params *fw,
                                vc_tran_params *plant, vc_tran_limits *lim, vc_tran_result **r,
                                vc_error *err)
 {
@@ -79,13 +79,8 @@ vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const v
     plant->kfx_n = kfx_n;
     plant->kfx_y_m = kfx_y_m;
     plant->kfx_N_per_A = kfx_N_per_A;
-    if (lxi) {
-        plant->lxi_nx = lxi->lxi_nx;
-        plant->lxi_ni = lxi->lxi_ni;
-        plant->lxi_y_m = lxi->lxi_y_m;
-        plant->lxi_i_A = lxi->lxi_i_A;
-        plant->lxi_H = lxi->lxi_H;
-    }
+    if (lxi)
+        plant->lxi = *lxi;
     if ((st = vc_tran_run(plant, fw, prof, r, err)) != VC_OK)
         return st;
     vc_ctl_limits_from_design(d, lim);

@@ -119,6 +119,9 @@ typedef struct {
     double x_m, i_A;
     double kf_N_per_A, l_H, force_N;
     double B_gap_T;          /* the magnets' mean gap field over the (upper) bundle */
+    /* Kf(x, i) = F / i as the plant takes it (flat: along the key, the same as kf_N_per_A;
+     * round: the coupled Lorentz F_z / i), the magnets' Kf at 0 A (its limit) */
+    double kf_force_N_per_A;
 } vc_device_point;
 vc_status vc_device_solve(vc_device *dev, double x_m, int use_design_current, double i_A,
                           vc_device_point *out, vc_error *err);
@@ -152,34 +155,45 @@ vc_status vc_device_reluctance(vc_device *dev, double x_m, double i_A, double dx
                                double *F_N, vc_error *err);
 
 /* ---- plant tables (device_table.c) ----
- * The incremental inductance L_inc(x, i) = dpsi/di over a grid, one FEM solve a point:
- * L_H[j * ni + m] at the position y_m[j] (as the plant gives it, y = -x: the coil at
- * vc_device_solve's x = -y from rest) and the current i_A[m], both strictly increasing (at
- * most VC_DEVICE_LXI_MAX each), for vc_tran_params.lxi_*. VC_ERR_INPUT for a device built
- * without the FEM, VC_ERR_USAGE for a bad grid. */
+ * The incremental inductance L_inc(x, i) = dpsi/di and the force constant Kf(x, i) = F / i
+ * (vc_device_point.kf_force_N_per_A) over a grid, one FEM solve a point giving both:
+ * L_H[j * ni + m] and kf_N_per_A[j * ni + m] at the position y_m[j] (as the plant gives it,
+ * y = -x: the coil at vc_device_solve's x = -y from rest) and the current i_A[m], both
+ * strictly increasing (at most VC_DEVICE_LXI_MAX each), for vc_tran_params.lxi
+ * (vc_ctl_lxi_tran). VC_ERR_INPUT for a device built without the FEM, VC_ERR_USAGE for
+ * a bad grid. */
 enum { VC_DEVICE_LXI_MAX = 64 };
 typedef struct {
-    int ny, ni;
-    double *y_m, *i_A, *L_H;
+    int ny, ni;                /* 0 positions: neither table */
+    double *y_m, *i_A;
+    double *L_H;               /* NULL: no L table (note says why) */
     double *kf_N_per_A;        /* Kf(x, i) from the same solves (the plant's Kf: along the
-                                  key for the flat kind, Bl for the round one) */
+                                  key for the flat kind, F_z / i for the round one); NULL: no
+                                  Kf table (kf_note says why) */
     int solves;                /* the FEM solves it took */
     vc_device_source source;   /* VC_DEVICE_FEM */
-    char note[256];            /* what exactly (the kind's FEM, the grid) */
+    char note[256];            /* L's: what exactly (the kind's FEM, the grid), or why none */
+    char kf_note[256];         /* Kf's, the same */
 } vc_device_lxi;
 vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const double *i_A, int ni,
                             vc_device_lxi *out, vc_error *err);
-/* The plant's table for a simulation over the travel [y_lo_m, y_hi_m] (plant positions, as
+/* The plant's tables for a simulation over the travel [y_lo_m, y_hi_m] (plant positions, as
  * above) with currents up to i_max_A (the drive's): VC_DEVICE_LXI_PLANT_NY positions x the
  * currents -i_max, 0, +i_max (0 A only for linear iron, iron.mu_r: dpsi/di does not depend on
- * i there). Five probes first (the travel's ends and middle at 0 A, the middle at -+i_max):
- * when their L spread (max / min - 1) is below VC_DEVICE_LXI_FLAT the table would be flat,
- * so none is built (out->ny 0, out->note says so and by how much); else the other points
- * are solved, the probes reused. */
+ * i there, and a Kf(x) of one current is the stroke's), `what` the tables wanted
+ * (VC_DEVICE_LXI_L, VC_DEVICE_LXI_KF; a table not wanted is not built, its note saying so).
+ * Five probes first (the travel's ends and middle at 0 A, the middle at -+i_max): when the
+ * L spread (max / min - 1) of the probes and the Kf spread over the middle's currents are
+ * both below VC_DEVICE_LXI_FLAT the tables would be flat, so none is built (out->ny 0, the
+ * notes say so and by how much); else the other points are solved (the probes reused), and
+ * L is kept when its probes' spread reaches VC_DEVICE_LXI_FLAT, Kf when its spread over the
+ * currents at some position does (the saturation and the reluctance force that move Kf with
+ * i show in L too, so the probes see both). */
 enum { VC_DEVICE_LXI_PLANT_NY = 5 };
+enum { VC_DEVICE_LXI_L = 1, VC_DEVICE_LXI_KF = 2 };
 #define VC_DEVICE_LXI_FLAT 0.005
 vc_status vc_device_l_table_plant(vc_device *dev, double y_lo_m, double y_hi_m, double i_max_A,
-                                  vc_device_lxi *out, vc_error *err);
+                                  int what, vc_device_lxi *out, vc_error *err);
 void vc_device_lxi_free(vc_device_lxi *t);
 
 /* ---- what a kind supports: the one refusal table ----

@@ -309,8 +309,10 @@ static vc_status flat_solve(vc_device *dev, double x_m, int use_design_current, 
         st = vc_device_quarter_incremental(&dev->d, &in, &out, err);
     if (st != VC_OK)
         return st;
+    /* Kf_N_per_A is F / i at a current, the magnets' per ampere at 0 A (fem.h): along the
+     * key it is the plant's Kf(x, i) as it is */
     *p = (vc_device_point){x_m, i, vc_fem_kf_along_key(&out), out.L_incremental_total_H,
-                           out.force_N, out.B_gap_mean_T};
+                           out.force_N, out.B_gap_mean_T, vc_fem_kf_along_key(&out)};
     return VC_OK;
 }
 
@@ -424,4 +426,4 @@ static void flat_release(vc_device *dev)
 }
 
 const vc_device_ops vc_device_flat_ops = {"flat", flat_build, flat_solve, flat_coupled,
-                                           flat_release};
+                                           flat_release, 1};

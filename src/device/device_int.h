@@ -16,6 +16,9 @@ typedef struct {
     vc_status (*coupled)(vc_device *dev, double x_m, double i_A, vc_device_coupled *out,
                          vc_error *err);
     void (*release)(vc_device *dev); /* the kind's state */
+    int l_end_turns; /* 1: its solve's L has the end turns and its Kf the end effect along
+                        the key (the flat kind's planar section over a length); 0: the
+                        section is the whole device (round, axisymmetric) */
 } vc_device_ops;
 
 struct vc_device {

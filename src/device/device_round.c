@@ -14,8 +14,11 @@ static vc_status round_solve(vc_device *dev, double x_m, int use_design_current,
     vc_status st = vc_fem_round_solve(&dev->d, x_m, use_design_current, i_A, &out, err);
     if (st != VC_OK)
         return st;
+    /* Kf_N_per_A is the magnets' Bl alone; the plant's Kf(x, i) is the coupled F / i, which
+     * carries the reluctance force and the armature reaction (Bl at 0 A, their limit) */
+    double kf_i = out.current_A != 0.0 ? out.force_N / out.current_A : out.Kf_N_per_A;
     *p = (vc_device_point){x_m, out.current_A, out.Kf_N_per_A, out.L_incremental_H, out.force_N,
-                           out.B_gap_mean_T};
+                           out.B_gap_mean_T, kf_i};
     return VC_OK;
 }
 
@@ -141,4 +144,5 @@ static vc_status round_build(vc_device *dev, vc_error *err)
     return VC_OK;
 }
 
-const vc_device_ops vc_device_round_ops = {"round", round_build, round_solve, round_coupled, NULL};
+const vc_device_ops vc_device_round_ops = {"round", round_build, round_solve, round_coupled, NULL,
+                                            0};

@@ -1,8 +1,9 @@
 /* device_table.c - the plant's tables from the FEM (device.h, "Plant tables"): the
- * incremental inductance L_inc(x, i) = dpsi/di over a grid of positions and currents,
- * each point one solve of the device's FEM handle (the kind's solve: the flat kind's
- * dpsi/di with the end turns, the round kind's axisymmetric one; docs/fem.md,
- * "Incremental inductance, both kinds"). Positions are as the plant gives them (the
+ * incremental inductance L_inc(x, i) = dpsi/di and the force constant Kf(x, i) = F / i over
+ * a grid of positions and currents, each point one solve of the device's FEM handle giving
+ * both (the kind's solve: the flat kind's dpsi/di with the end turns and Kf along the key,
+ * the round kind's axisymmetric ones; docs/fem.md, "Incremental inductance, both kinds",
+ * docs/transient.md, "L over position and current"). Positions are as the plant gives them (the
  * coil's displacement along +y, the handle's x), so a caller that shifts the plant's
  * positions shifts this table's with them. */
 #include <math.h>
@@ -83,8 +84,12 @@ static vc_status lxi_point(vc_device *dev, vc_device_lxi *t, int j, int m, vc_er
         return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
                             "plant L(x, i) table: the FEM's incremental L at %g mm, %g A is %g H",
                             t->y_m[j] * 1e3, t->i_A[m], p.l_H);
+    if (!(isfinite(p.kf_force_N_per_A) && p.kf_force_N_per_A > 0))
+        return vc_error_set(err, VC_ERR_NUMERIC, NULL, 0,
+                            "plant Kf(x, i) table: the FEM's F / i at %g mm, %g A is %g N/A",
+                            t->y_m[j] * 1e3, t->i_A[m], p.kf_force_N_per_A);
     t->L_H[k] = p.l_H;
-    t->kf_N_per_A[k] = p.kf_N_per_A;
+    t->kf_N_per_A[k] = p.kf_force_N_per_A;
     t->solves++;
     return VC_OK;
 }
@@ -95,7 +100,12 @@ static void lxi_note(const vc_device *dev, vc_device_lxi *t)
              "the %s FEM's incremental L dpsi/di at %d positions (%.4g .. %.4g mm) x %d currents "
              "(%.4g .. %.4g A)%s",
              dev->ops->name, t->ny, t->y_m[0] * 1e3, t->y_m[t->ny - 1] * 1e3, t->ni, t->i_A[0],
-             t->i_A[t->ni - 1], strcmp(dev->ops->name, "flat") == 0 ? ", with the end turns" : "");
+             t->i_A[t->ni - 1], dev->ops->l_end_turns ? ", with the end turns" : "");
+    snprintf(t->kf_note, sizeof t->kf_note,
+             "the %s FEM's Kf = F / i (the magnets' at 0 A)%s at %d positions (%.4g .. %.4g mm) x "
+             "%d currents (%.4g .. %.4g A)",
+             dev->ops->name, dev->ops->l_end_turns ? " along the key" : "", t->ny,
+             t->y_m[0] * 1e3, t->y_m[t->ny - 1] * 1e3, t->ni, t->i_A[0], t->i_A[t->ni - 1]);
 }
 
 /* The entries not solved yet (lxi_point keeps those it has), then the source and note;
@@ -123,16 +133,36 @@ vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const dou
     return lxi_fill(dev, out, st, err);
 }
 
-/* The spread (max / min - 1) of the solved entries. */
-static double lxi_spread(const vc_device_lxi *t)
+/* The spread (max / min - 1) of the solved entries of v. */
+static double lxi_spread(const vc_device_lxi *t, const double *v)
 {
     double lo = INFINITY, hi = 0.0;
     for (int k = 0; k < t->ny * t->ni; k++)
-        if (!isnan(t->L_H[k])) {
-            lo = fmin(lo, t->L_H[k]);
-            hi = fmax(hi, t->L_H[k]);
+        if (!isnan(v[k])) {
+            lo = fmin(lo, v[k]);
+            hi = fmax(hi, v[k]);
         }
     return hi / lo - 1.0;
+}
+
+/* Kf's largest spread over the currents at one position (max / min - 1 over the solved
+ * entries of a row): Kf moves much more with x than with i, so only the rows tell i's part. */
+static double kf_current_spread(const vc_device_lxi *t)
+{
+    double worst = 0.0;
+    for (int j = 0; j < t->ny; j++) {
+        double lo = INFINITY, hi = 0.0;
+        for (int m = 0; m < t->ni; m++) {
+            double k = t->kf_N_per_A[j * t->ni + m];
+            if (!isnan(k)) {
+                lo = fmin(lo, k);
+                hi = fmax(hi, k);
+            }
+        }
+        if (hi > 0)
+            worst = fmax(worst, hi / lo - 1.0);
+    }
+    return worst;
 }
 
 /* The plant's grid: positions over the travel, currents over the drive's range (one, 0 A,
@@ -153,8 +183,35 @@ static void plant_grid(const vc_device *dev, double y_lo, double y_hi, double i_
     }
 }
 
+/* The arrays of t freed, its counts, notes and source kept (a table found flat). */
+static void lxi_drop_arrays(vc_device_lxi *t)
+{
+    free(t->y_m);
+    free(t->i_A);
+    free(t->L_H);
+    free(t->kf_N_per_A);
+    t->y_m = t->i_A = t->L_H = t->kf_N_per_A = NULL;
+    t->ny = t->ni = 0;
+}
+
+/* Why the plant's Kf(x, i) is not built (want: asked for; ks: its spread over the currents). */
+static void kf_flat_note(const vc_device *dev, vc_device_lxi *t, int want, int ni, double ks,
+                         const double *i)
+{
+    if (!want)
+        t->kf_note[0] = '\0'; /* not asked for: the caller says why */
+    else if (ni < 2)
+        snprintf(t->kf_note, sizeof t->kf_note,
+                 "one current (linear iron or no drive current): the stroke's Kf(x)");
+    else
+        snprintf(t->kf_note, sizeof t->kf_note,
+                 "flat in i: the %s FEM's Kf = F / i varies by %.3g %% (< %.3g %%) over %.4g .. "
+                 "%.4g A at a position (%d solves): Kf(x)",
+                 dev->ops->name, 100 * ks, 100 * VC_DEVICE_LXI_FLAT, i[0], i[ni - 1], t->solves);
+}
+
 vc_status vc_device_l_table_plant(vc_device *dev, double y_lo_m, double y_hi_m, double i_max_A,
-                                  vc_device_lxi *out, vc_error *err)
+                                  int what, vc_device_lxi *out, vc_error *err)
 {
     memset(out, 0, sizeof *out);
     if (!(isfinite(y_lo_m) && isfinite(y_hi_m) && y_hi_m >= y_lo_m && isfinite(i_max_A) &&
@@ -173,18 +230,43 @@ vc_status vc_device_l_table_plant(vc_device *dev, double y_lo_m, double y_hi_m, 
     const int probe[5][2] = {{jm, m0}, {0, m0}, {ny - 1, m0}, {jm, 0}, {jm, ni - 1}};
     for (int q = 0; st == VC_OK && q < 5; q++)
         st = lxi_point(dev, out, probe[q][0], probe[q][1], err);
-    double spread = st == VC_OK ? lxi_spread(out) : (double)NAN;
-    if (st == VC_OK && spread < VC_DEVICE_LXI_FLAT) { /* flat: the constant L is as good */
-        int solves = out->solves;
-        vc_device_lxi_free(out);
-        out->solves = solves;
-        out->source = VC_DEVICE_FEM;
+    if (st != VC_OK)
+        return lxi_fill(dev, out, st, err); /* frees it */
+    double spread = lxi_spread(out, out->L_H), ks = kf_current_spread(out);
+    int want_l = (what & VC_DEVICE_LXI_L) != 0, want_kf = (what & VC_DEVICE_LXI_KF) != 0;
+    int keep_l = want_l && !(spread < VC_DEVICE_LXI_FLAT);
+    out->source = VC_DEVICE_FEM;
+    if (!keep_l && !(want_kf && ni > 1 && !(ks < VC_DEVICE_LXI_FLAT))) {
+        /* flat: the constant L and the Kf(x) are as good */
+        lxi_drop_arrays(out);
         snprintf(out->note, sizeof out->note,
                  "flat: the %s FEM's incremental L varies by %.3g %% (< %.3g %%) over %.4g .. %.4g "
                  "mm and %.4g .. %.4g A (%d solves): the constant L",
                  dev->ops->name, 100 * spread, 100 * VC_DEVICE_LXI_FLAT, y_lo_m * 1e3,
-                 y_hi_m * 1e3, i[0], i[ni - 1], solves);
+                 y_hi_m * 1e3, i[0], i[ni - 1], out->solves);
+        if (!want_l)
+            out->note[0] = '\0';
+        kf_flat_note(dev, out, want_kf, ni, ks, i);
         return VC_OK;
     }
-    return lxi_fill(dev, out, st, err);
+    if ((st = lxi_fill(dev, out, st, err)) != VC_OK)
+        return st;
+    if (!keep_l) {
+        snprintf(out->note, sizeof out->note,
+                 "flat: the %s FEM's incremental L varies by %.3g %% (< %.3g %%) at the probes "
+                 "over %.4g .. %.4g mm and %.4g .. %.4g A: the constant L",
+                 dev->ops->name, 100 * spread, 100 * VC_DEVICE_LXI_FLAT, y_lo_m * 1e3,
+                 y_hi_m * 1e3, i[0], i[ni - 1]);
+        if (!want_l)
+            out->note[0] = '\0';
+        free(out->L_H);
+        out->L_H = NULL;
+    }
+    ks = kf_current_spread(out); /* over every position now */
+    if (!want_kf || ni < 2 || ks < VC_DEVICE_LXI_FLAT) {
+        kf_flat_note(dev, out, want_kf, ni, ks, i);
+        free(out->kf_N_per_A);
+        out->kf_N_per_A = NULL;
+    }
+    return VC_OK;
 }

@@ -221,16 +221,46 @@ static double table_bracket(const double *t, int n, double v, int *lo)
 
 double vc_tran_plant_l(const vc_tran_params *p, double x, double i)
 {
-    if (p->lxi_nx < 1 || p->lxi_ni < 1)
+    const vc_tran_lxi *t = &p->lxi;
+    if (t->nx < 1 || t->ni < 1 || !t->L_H)
         return p->l_H;
-    int jx, mi, ni = p->lxi_ni;
-    double wx = table_bracket(p->lxi_y_m, p->lxi_nx, -x, &jx);
-    double wi = table_bracket(p->lxi_i_A, ni, i, &mi);
-    int jx1 = p->lxi_nx > 1 ? jx + 1 : jx, mi1 = ni > 1 ? mi + 1 : mi;
-    const double *L = p->lxi_H;
+    int jx, mi, ni = t->ni;
+    double wx = table_bracket(t->y_m, t->nx, -x, &jx);
+    double wi = table_bracket(t->i_A, ni, i, &mi);
+    int jx1 = t->nx > 1 ? jx + 1 : jx, mi1 = ni > 1 ? mi + 1 : mi;
+    const double *L = t->L_H;
     double a = L[jx * ni + mi] + wi * (L[jx * ni + mi1] - L[jx * ni + mi]);
     double b = L[jx1 * ni + mi] + wi * (L[jx1 * ni + mi1] - L[jx1 * ni + mi]);
     return a + wx * (b - a);
+}
+
+/* Row j of the Kf(x, i) table at current i (linear, held beyond the ends): a row whose
+ * entries are equal gives that entry exactly (K + w 0). */
+static double kf_row(const vc_tran_lxi *t, int j, double i)
+{
+    int m;
+    double w = table_bracket(t->i_A, t->ni, i, &m);
+    const double *K = t->kf_N_per_A + j * t->ni;
+    return t->ni > 1 ? K[m] + w * (K[m + 1] - K[m]) : K[0];
+}
+
+double vc_tran_plant_kf_i(const vc_tran_params *p, double x, double i)
+{
+    const vc_tran_lxi *t = &p->lxi;
+    if (t->nx < 1 || t->ni < 1 || !t->kf_N_per_A)
+        return vc_tran_plant_kf(p, x);
+    /* along y as vc_tran_plant_kf, the same expression: a table whose rows do not depend
+     * on i gives the kfx table's Kf(x) bit for bit */
+    double y = -x;
+    int n = t->nx;
+    if (y <= t->y_m[0])
+        return kf_row(t, 0, i);
+    if (y >= t->y_m[n - 1])
+        return kf_row(t, n - 1, i);
+    int lo;
+    (void)table_bracket(t->y_m, n, y, &lo);
+    double ka = kf_row(t, lo, i), kb = kf_row(t, lo + 1, i);
+    return ka + (kb - ka) * (y - t->y_m[lo]) / (t->y_m[lo + 1] - t->y_m[lo]);
 }
 
 static void record_knot(sim *S, int k)
@@ -239,7 +269,7 @@ static void record_knot(sim *S, int k)
     const vc_profile *pr = S->prof;
     vc_tran_result *r = S->r;
     r->i_A[k] = S->i;
-    r->F_del_N[k] = vc_tran_plant_kf(p, pr->x_m[k]) * S->i;
+    r->F_del_N[k] = vc_tran_plant_kf_i(p, pr->x_m[k], S->i) * S->i;
     r->F_mod_N[k] = pr->F_N[k];
     r->F_target_N[k] = pr->F_N[k] - p->mass_kg * (pr->a_m_per_s2[k] + p->g_m_per_s2); /* eq. 8 */
     r->j_A_per_m2[k] = p->turns * S->i / p->bundle_area_m2;
@@ -263,10 +293,11 @@ static void advance(sim *S, double t_a, double t_b, double V)
             double v0 = -pr->v_m_per_s[S->k] + s * (t - prof_t(pr, S->k));
             double R = resistance(S), ints[3];
             double i0 = S->i;
-            /* Kf held at the step's mid position: the steps are at most one profile
-             * sample, over which Kf(x) hardly changes; the balance below stays exact */
+            /* Kf held at the step's mid position (and start current, as L): the steps are
+             * at most one profile sample, over which Kf(x, i) hardly changes; the balance
+             * below stays exact */
             double xm = prof_x(pr, t + 0.5 * h);
-            double kf = vc_tran_plant_kf(p, xm);
+            double kf = vc_tran_plant_kf_i(p, xm, i0);
             /* L_inc(x, i) at the step's start current (transient.h) */
             double L = vc_tran_plant_l(p, xm, i0);
             double i1 = vc_tran_rl_step(i0, h, V, R, L, kf, v0, s, ints);
@@ -426,28 +457,34 @@ static vc_status do_update(sim *S, vc_fw *fw, double t, double *u_out, vc_error 
     return VC_OK;
 }
 
-/* The L(x, i) table (transient.h): positions and currents increasing, L > 0. */
+/* The L(x, i) and Kf(x, i) tables (transient.h): positions and currents increasing, L and
+ * Kf > 0. */
 static vc_status check_lxi(const vc_tran_params *p, vc_error *err)
 {
-    if (p->lxi_nx < 0 || p->lxi_ni < 0 || (p->lxi_nx > 0 && p->lxi_ni < 1))
+    const vc_tran_lxi *t = &p->lxi;
+    if (t->nx < 0 || t->ni < 0 || (t->nx > 0 && t->ni < 1))
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "plant L(x, i) table of %d positions and %d currents", p->lxi_nx,
-                            p->lxi_ni);
-    for (int j = 0; j < p->lxi_nx; j++)
-        if (!isfinite(p->lxi_y_m[j]) || (j > 0 && !(p->lxi_y_m[j] > p->lxi_y_m[j - 1])))
+                            "plant L(x, i) table of %d positions and %d currents", t->nx, t->ni);
+    for (int j = 0; j < t->nx; j++)
+        if (!isfinite(t->y_m[j]) || (j > 0 && !(t->y_m[j] > t->y_m[j - 1])))
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "plant L(x, i) table position %d: y %g m (positions must increase)",
-                                j + 1, p->lxi_y_m[j]);
-    for (int m = 0; m < (p->lxi_nx > 0 ? p->lxi_ni : 0); m++)
-        if (!isfinite(p->lxi_i_A[m]) || (m > 0 && !(p->lxi_i_A[m] > p->lxi_i_A[m - 1])))
+                                j + 1, t->y_m[j]);
+    for (int m = 0; m < (t->nx > 0 ? t->ni : 0); m++)
+        if (!isfinite(t->i_A[m]) || (m > 0 && !(t->i_A[m] > t->i_A[m - 1])))
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "plant L(x, i) table current %d: %g A (currents must increase)",
-                                m + 1, p->lxi_i_A[m]);
-    for (int k = 0; k < p->lxi_nx * p->lxi_ni; k++)
-        if (!(p->lxi_H[k] > 0) || !isfinite(p->lxi_H[k]))
+                                m + 1, t->i_A[m]);
+    for (int k = 0; t->L_H && k < t->nx * t->ni; k++)
+        if (!(t->L_H[k] > 0) || !isfinite(t->L_H[k]))
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "plant L(x, i) table entry %d: %g H (expected > 0)", k + 1,
-                                p->lxi_H[k]);
+                                t->L_H[k]);
+    for (int k = 0; t->kf_N_per_A && k < t->nx * t->ni; k++)
+        if (!(t->kf_N_per_A[k] > 0) || !isfinite(t->kf_N_per_A[k]))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "plant Kf(x, i) table entry %d: %g N/A (expected > 0)", k + 1,
+                                t->kf_N_per_A[k]);
     return VC_OK;
 }
 
@@ -558,8 +595,9 @@ static vc_status tran_start(sim *S, vc_fw *fw, tran_clock *c, vc_error *err)
     /* steady state under the first command's mean voltage; the dead time's side
      * depends on the current's sign, so settle the sign with a second pass */
     double v0 = -prof->v_m_per_s[0]; /* along the force */
-    double kf = vc_tran_plant_kf(p, prof->x_m[0]);
+    double kf = vc_tran_plant_kf_i(p, prof->x_m[0], 0.0);
     S->i = (pwm_mean(S, c->u_act) - kf * v0) / resistance(S);
+    kf = vc_tran_plant_kf_i(p, prof->x_m[0], S->i); /* Kf(x, i) at that current */
     S->i = (pwm_mean(S, c->u_act) - kf * v0) / resistance(S);
     if (p->pwm == VC_TRAN_SWITCHED) {
         /* the periodic steady state's value at the period start (the ripple's
@@ -625,7 +663,9 @@ static void tran_period(sim *S, const tran_clock *c, double t_a, double t_b)
         double eps = 1e-9 * prof->dt_s;
         int k_lo = (int)ceil((t_a - c->t0 - eps) / prof->dt_s);
         int k_hi = t_b >= c->t_end ? n - 1 : (int)ceil((t_b - c->t0 - eps) / prof->dt_s) - 1;
-        double F = vc_tran_plant_kf(p, prof_x(prof, 0.5 * (t_a + t_b))) * S->acc_per_i / (t_b - t_a);
+        double i_mean = S->acc_per_i / (t_b - t_a);
+        double F = vc_tran_plant_kf_i(p, prof_x(prof, 0.5 * (t_a + t_b)), i_mean) * S->acc_per_i /
+                   (t_b - t_a);
         for (int k = k_lo < 0 ? 0 : k_lo; k <= k_hi && k < n; k++)
             r->F_del_N[k] = F;
     }

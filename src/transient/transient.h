@@ -51,6 +51,27 @@
 typedef enum { VC_TRAN_AVERAGED = 0, VC_TRAN_SWITCHED = 1 } vc_tran_pwm;
 const char *vc_tran_pwm_str(vc_tran_pwm m);
 
+/* The plant's large-signal tables over position and current (docs/transient.md, "L over
+ * position and current"), on one grid: the displacements y_m[j] along +y (as the kfx table
+ * below: a press moves the coil to y = -x) and the currents i_A[m], both strictly
+ * increasing, entry [j * ni + m], bilinear between points and held beyond the ends (ni = 1:
+ * over x only). The caller owns the arrays.
+ * - L_H: the incremental inductance L_inc(x, i) = dpsi/di (NULL: l_H throughout), so that
+ *   V = R i + L_inc(x, i) di/dt + Kf w. Each step holds L at its mid position and its start
+ *   current (a step is at most a PWM period or a profile sample), so the energy balance
+ *   stays exact with dE_mag the sum of the steps' L (i1^2 - i0^2) / 2, which for a table
+ *   tends to int i L_inc(x, i) di, the field energy of the flux linkage's path.
+ * - kf_N_per_A: Kf(x, i) = F(x, i) / i, the magnets' Kf at i = 0 (NULL: the kfx table or
+ *   kf_N_per_A; given, it outranks both). Held like L over a step, for the force and the
+ *   back-EMF alike, so int V i = int R i^2 + int Kf w i + dE_mag still holds to round-off.
+ *   With the current's columns all equal it gives the kfx table's Kf(x) bit for bit. */
+typedef struct {
+    int nx, ni;
+    const double *y_m, *i_A;
+    const double *L_H;
+    const double *kf_N_per_A;
+} vc_tran_lxi;
+
 /* The real actuator, drive, sensors and timing (the controller's beliefs are the
  * vc_fw_params). SI. */
 typedef struct {
@@ -71,17 +92,8 @@ typedef struct {
      * interpolated linearly and held beyond the ends. The caller owns the arrays. */
     int kfx_n;
     const double *kfx_y_m, *kfx_N_per_A;
-    /* The plant's incremental inductance L_inc(x, i) = dpsi/di (0 positions: l_H
-     * throughout), so that V = R i + dpsi/dt = R i + L_inc(x, i) di/dt + Kf(x) w:
-     * lxi_H[j * lxi_ni + m] at the displacement lxi_y_m[j] along +y (as the kfx table)
-     * and the current lxi_i_A[m], both strictly increasing, bilinear between points and
-     * held beyond the ends (lxi_ni = 1: L(x) only). Each step holds L at its mid
-     * position and its start current (a step is at most a PWM period or a profile
-     * sample), so the energy balance stays exact with dE_mag the sum of the steps'
-     * L (i1^2 - i0^2) / 2, which for a table tends to int i L_inc(x, i) di, the field
-     * energy of the flux linkage's path. The caller owns the arrays. */
-    int lxi_nx, lxi_ni;
-    const double *lxi_y_m, *lxi_i_A, *lxi_H;
+    /* The plant's tables over position and current (lxi.nx 0: none; vc_tran_lxi). */
+    vc_tran_lxi lxi;
 } vc_tran_params;
 
 /* 20 kHz averaged PWM, 23 kHz 12-bit ideal-noise-free sensors... : every field set to a
@@ -152,8 +164,12 @@ vc_status vc_tran_trace_write(FILE *fp, const vc_tran_result *r);
  * or more points, else kf_N_per_A. */
 double vc_tran_plant_kf(const vc_tran_params *p, double x_m);
 
+/* The plant's Kf at position x and current i: the lxi table's Kf(x, i) (bilinear, held
+ * beyond its ends) when it has one, else vc_tran_plant_kf. */
+double vc_tran_plant_kf_i(const vc_tran_params *p, double x_m, double i_A);
+
 /* The plant's incremental L at position x (press direction, as vc_tran_plant_kf) and
- * current i: the lxi table (bilinear, held beyond its ends) when it has a position, else
+ * current i: the lxi table's L (bilinear, held beyond its ends) when it has one, else
  * l_H. */
 double vc_tran_plant_l(const vc_tran_params *p, double x_m, double i_A);
 
