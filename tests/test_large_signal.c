@@ -319,6 +319,65 @@ static void test_plant_table_plan(void **state)
     vc_design_free(&df);
 }
 
+/* The plant's Kf(x, i) on a saturated design (round_vca: its plate and pole saturate as the
+ * coil leaves the gap; docs/transient.md, "L over position and current") as `transient` and
+ * `run` build it (vc_ctl_lxi_for_profiles' planner over the travel -5 .. 0 mm, -+8 A): kept,
+ * as its spread over the currents is far above 0.5 %; each grid entry is the coupled solve's
+ * F_z / i there (a direct vc_fem_round_solve, to round-off; the magnets' Bl at 0 A), and at
+ * an interior point (y -1.875 mm, 4 A: between the grid's rows and columns) the plant's
+ * bilinear Kf(x, i) is within 1 % of a direct solve's F / i, where the 0 A column alone (a
+ * Kf(x) that ignores the current) is off by more than twice as much. */
+static void test_round_plant_kf_table(void **state)
+{
+    (void)state;
+    vc_design_file *df = load("data/designs/round_vca.ini", NULL, 0);
+    vc_device *dev = NULL;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
+        fail_msg("device: %s", err.msg);
+    vc_device_lxi t;
+    if (vc_device_l_table_plant(dev, -5e-3, 0.0, 8.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t,
+                                &err) != VC_OK)
+        fail_msg("plan: %s", err.msg);
+    printf("# round_vca Kf(x, i): %s, %d solves\n", t.kf_note, t.solves);
+    assert_int_equal(t.ny, 5);
+    assert_int_equal(t.ni, 3);
+    assert_non_null(t.kf_N_per_A);
+    assert_non_null(strstr(t.kf_note, "F / i"));
+    /* a grid entry: y -1.25 mm (x +1.25 mm), +8 A (at the grid's own y: a position an ulp
+     * away meshes differently, 6e-5 of Kf here) */
+    vc_fem_round_out o;
+    if (vc_fem_round_solve(&df->d, -t.y_m[3], 0, 8.0, &o, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    printf("# entry y -1.25 mm, 8 A: %.6f N/A, direct F / i %.6f N/A (Bl at 0 A %.6f)\n",
+           t.kf_N_per_A[3 * 3 + 2], o.force_N / 8.0, t.kf_N_per_A[3 * 3 + 1]);
+    assert_true(fabs(t.kf_N_per_A[3 * 3 + 2] / (o.force_N / 8.0) - 1) < 1e-12);
+    if (vc_fem_round_solve(&df->d, -t.y_m[3], 0, 0.0, &o, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    assert_true(fabs(t.kf_N_per_A[3 * 3 + 1] / o.Kf_N_per_A - 1) < 1e-12);
+    /* an interior point */
+    vc_tran_params p;
+    vc_tran_params_default(&p);
+    p.kf_N_per_A = 1.0;
+    p.lxi = (vc_tran_lxi){t.ny, t.ni, t.y_m, t.i_A, t.L_H, t.kf_N_per_A};
+    const double y = -1.875e-3, i = 4.0;
+    double k_tab = vc_tran_plant_kf_i(&p, -y, i), k_x = vc_tran_plant_kf_i(&p, -y, 0.0);
+    if (vc_fem_round_solve(&df->d, -y, 0, i, &o, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    double k_fem = o.force_N / i;
+    printf("# interior y %.4g mm, %.3g A: direct F / i %.5f N/A; plant Kf(x, i) %.5f (%+.3f %%), "
+           "Kf(x) of the 0 A column %.5f (%+.3f %%)\n",
+           y * 1e3, i, k_fem, k_tab, 100 * (k_tab / k_fem - 1), k_x, 100 * (k_x / k_fem - 1));
+    assert_true(fabs(k_tab / k_fem - 1) < 0.01);
+    assert_true(fabs(k_x / k_fem - 1) > 2 * fabs(k_tab / k_fem - 1));
+    vc_device_lxi_free(&t);
+    vc_device_free(&dev);
+    vc_design_free(&df);
+}
+
 /* (2) of test_plant_table_plan: linear iron. */
 static void test_plant_table_linear(void **state)
 {
@@ -460,6 +519,7 @@ int main(void)
         cmocka_unit_test(test_round_reluctance),
         cmocka_unit_test(test_round_plant_l_table),
         cmocka_unit_test(test_plant_table_plan),
+        cmocka_unit_test(test_round_plant_kf_table),
         cmocka_unit_test(test_plant_table_linear),
         cmocka_unit_test(test_plant_table_auto),
         cmocka_unit_test(test_flat),

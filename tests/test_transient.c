@@ -470,6 +470,94 @@ static void test_kf_table(void **state)
     vc_profile_free(&prof);
 }
 
+/* The plant's Kf(x, i) table (vc_tran_lxi.kf_N_per_A). (1) A table whose rows do not
+ * depend on i (each row the Kf(x) table's value at its position) gives the Kf(x) table's
+ * run bit for bit, averaged and switch-resolved, moving through the table. (2) With
+ * Kf(y, i) = Kf(y) (1 + c i / 3 A), linear in i and so bilinear-exact: held at 3 mm the
+ * delivered force is 31.5 (1 + c i) i at the current the run reaches (to round-off), the
+ * energy balance closes to round-off on the moving cycle with that table (the force and
+ * the back-EMF hold the same Kf), and its mechanical work differs from the Kf(x) run's by
+ * the table's amount. (3) A non-positive entry is refused. */
+static void test_kf_xi_table(void **state)
+{
+    (void)state;
+    vc_error err;
+    static const double ys[3] = {-6e-3, 0.0, 6e-3}, ks[3] = {28.0, 35.0, 28.0};
+    static const double is[3] = {-3.0, 0.0, 3.0};
+    const double c = 0.05;
+    double flat[9], dep[9];
+    for (int j = 0; j < 3; j++)
+        for (int m = 0; m < 3; m++) {
+            flat[j * 3 + m] = ks[j];
+            dep[j * 3 + m] = ks[j] * (1.0 + c * is[m] / 3.0);
+        }
+    vc_profile *prof = cycle_profile();
+    for (int pwm = 0; pwm < 2; pwm++) {
+        vc_tran_result *r[2] = {NULL, NULL};
+        for (int table = 0; table < 2; table++) {
+            vc_tran_params p;
+            vc_fw_params fw;
+            perfect(&p, &fw);
+            p.pwm = pwm ? VC_TRAN_SWITCHED : VC_TRAN_AVERAGED;
+            p.kfx_n = 3;
+            p.kfx_y_m = ys;
+            p.kfx_N_per_A = ks;
+            if (table)
+                p.lxi = (vc_tran_lxi){3, 3, ys, is, NULL, flat};
+            assert_int_equal(vc_tran_run(&p, &fw, prof, &r[table], &err), VC_OK);
+        }
+        int same = r[0]->E_in_J == r[1]->E_in_J && r[0]->E_mech_J == r[1]->E_mech_J;
+        for (int k = 0; k < r[0]->n; k++)
+            same = same && r[0]->i_A[k] == r[1]->i_A[k] && r[0]->F_del_N[k] == r[1]->F_del_N[k];
+        print_message("flat Kf(x, i) table against the Kf(x) table (%s): %s\n",
+                      pwm ? "switched" : "averaged", same ? "bit for bit" : "DIFFERENT");
+        assert_true(same);
+        vc_tran_result_free(&r[0]);
+        vc_tran_result_free(&r[1]);
+    }
+    double mech[2];
+    for (int table = 0; table < 2; table++) {
+        vc_tran_params p;
+        vc_fw_params fw;
+        perfect(&p, &fw);
+        p.kfx_n = 3;
+        p.kfx_y_m = ys;
+        p.kfx_N_per_A = ks;
+        if (table)
+            p.lxi = (vc_tran_lxi){3, 3, ys, is, NULL, dep};
+        vc_tran_result *r = NULL;
+        assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+        double scale = r->E_in_J + r->E_joule_J + fabs(r->E_mech_J);
+        double res = r->E_in_J - r->E_joule_J - r->E_mech_J - r->dE_mag_J;
+        print_message("Kf(x%s) on the cycle: E_in %.9g J, Joule %.9g, mech %.9g, mag %.3g, "
+                      "residual %.2g J\n", table ? ", i" : "", r->E_in_J, r->E_joule_J,
+                      r->E_mech_J, r->dE_mag_J, res);
+        assert_true(fabs(res) < 1e-12 * scale);
+        mech[table] = r->E_mech_J;
+        vc_tran_result_free(&r);
+    }
+    assert_true(fabs(mech[1] - mech[0]) > 1e-3 * fabs(mech[0]));
+    vc_profile_free(&prof);
+    /* held at 3 mm: Kf(3 mm, i) = 31.5 (1 + c i / 3) exactly (linear in y and in i) */
+    prof = linear_profile(0.05, 1e-4, 3e-3, 0.0, F_const);
+    vc_tran_params p;
+    vc_fw_params fw;
+    perfect(&p, &fw);
+    p.lxi = (vc_tran_lxi){3, 3, ys, is, NULL, dep};
+    vc_tran_result *r = NULL;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_OK);
+    double i = r->i_A[r->n - 1], want = 31.5 * (1.0 + c * i / 3.0) * i;
+    print_message("Kf(x, i) held at 3 mm: i %.6f A, F %.9g N, 31.5 (1 + c i / 3) i %.9g N\n", i,
+                  r->F_del_N[r->n - 1], want);
+    assert_true(fabs(r->F_del_N[r->n - 1] - want) < 1e-12 * want);
+    assert_true(fabs(vc_tran_plant_kf_i(&p, -3e-3, 1.5) - 31.5 * (1 + c * 0.5)) < 1e-12);
+    vc_tran_result_free(&r);
+    dep[4] = -1.0;
+    assert_int_equal(vc_tran_run(&p, &fw, prof, &r, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "Kf(x, i) table entry 5"));
+    vc_profile_free(&prof);
+}
+
 static double F_ramp(double t)
 {
     return 5.0 + 350.0 * t; /* 5 N to 40 N over 0.1 s */
@@ -603,6 +691,7 @@ int main(void)
         cmocka_unit_test(test_switched_vs_averaged),
         cmocka_unit_test(test_kf_table),
         cmocka_unit_test(test_l_table),
+        cmocka_unit_test(test_kf_xi_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
