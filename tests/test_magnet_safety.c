@@ -311,6 +311,73 @@ static void test_magnet_coupling(void **state)
     vc_design_free(&df);
 }
 
+/* thermal.magnet_coupling feeds the plant (vc_ctl_magnet_kf_factor, docs/transient.md):
+ * grand_key with linear iron (mu_r 1000: the field scales with Br), r_th 150 K/W, k 0.6.
+ * The transient runs once at magnet.temperature, then with the magnets at T_m =
+ * magnet.temperature + k x that run's steady coil rise: every Kf of the plant times the
+ * FEM's Kf(T_m) / Kf at rest, which equals the grade's Br coefficient 1 + a_Br (T_m - T0)
+ * within 2e-5 (test_magnet_coupling's bound: the coil's own field does not scale with Br);
+ * the force the plant delivers falls by that factor against the run without coupling at
+ * the same current (the controller keeps its Kf, so the current hardly moves), and the
+ * JSON names the temperature and the factor. */
+static void test_magnet_coupling_plant(void **state)
+{
+    (void)state;
+    const char *sets[] = {"iron.mu_r=1000", "thermal.r_th=150K/W", "thermal.magnet_coupling=0.6"};
+    vc_app_transient_result tr[2];
+    vc_design_file *df[2];
+    vc_error err;
+    vc_error_clear(&err);
+    vc_profile *prof = NULL;
+    for (int k = 0; k < 2; k++) {
+        df[k] = load("data/designs/grand_key.ini", sets, k ? 3 : 2);
+        if (!prof && vc_app_get_profile("soft", df[k]->d.files.action, &prof, &err) != VC_OK)
+            fail_msg("profile: %s", err.msg);
+        vc_app_transient_opts to;
+        memset(&to, 0, sizeof to);
+        vc_ctl_opts_default(&to.co);
+        to.profile = prof;
+        to.profile_name = "soft";
+        if (vc_app_transient(&df[k]->d, "grand_key", &to, &tr[k], &err) != VC_OK)
+            fail_msg("transient: %s", err.msg);
+    }
+    const vc_design *d = &df[1]->d;
+    double T0 = d->magnet.temperature_K, dT = tr[1].magnet_T_K - T0;
+    double f = tr[1].kf_magnet_factor, want = 1 + d->magnet.temp_coeff_br_per_K * dT;
+    double kc = vc_tran_plant_kf(&tr[0].pl, 0.0), kh = vc_tran_plant_kf(&tr[1].pl, 0.0);
+    int n = tr[0].r->n - 1, km = 0;
+    for (int k = 0; k <= n; k++) /* the sample of the largest force */
+        if (fabs(tr[1].r->F_del_N[k]) > fabs(tr[1].r->F_del_N[km]))
+            km = k;
+    double Fc = tr[0].r->F_del_N[km] / tr[0].r->i_A[km], Fh = tr[1].r->F_del_N[km] / tr[1].r->i_A[km];
+    printf("# plant with thermal.magnet_coupling 0.6: first run's coil rise %.3f K, magnets %.2f degC; "
+           "Kf %.5f -> %.5f N/A, factor %.8f (coefficient %.8f); F / i at the peak %.5f -> %.5f "
+           "N/A; first run's rise %.3f K, the hot run's %.3f K\n",
+           tr[1].magnet_rise_K, tr[1].magnet_T_K - 273.15, kc, kh, f, want, Fc, Fh,
+           tr[1].magnet_rise_K, tr[1].r->T_rise_steady_K);
+    assert_true(tr[0].kf_magnet_factor == 1.0);
+    assert_true(tr[1].magnet_rise_K > 10.0);
+    assert_true(fabs(dT - 0.6 * tr[1].magnet_rise_K) < 1e-9);
+    assert_true(fabs(f - want) < 2e-5);
+    assert_true(f < 0.99);
+    assert_true(fabs(kh / kc - f) < 1e-12);
+    assert_true(fabs(Fh / Fc - f) < 1e-12);
+    cJSON *j = vc_app_transient_render_json(&tr[1]);
+    cJSON *pl = cJSON_GetObjectItem(j, "plant");
+    assert_true(fabs(cJSON_GetObjectItem(pl, "Kf_magnet_factor")->valuedouble - f) < 1e-15);
+    assert_true(fabs(cJSON_GetObjectItem(pl, "magnet_temperature_K")->valuedouble -
+                     tr[1].magnet_T_K) < 1e-12);
+    cJSON_Delete(j);
+    j = vc_app_transient_render_json(&tr[0]);
+    assert_null(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "plant"), "Kf_magnet_factor"));
+    cJSON_Delete(j);
+    for (int k = 0; k < 2; k++) {
+        vc_app_transient_free(&tr[k]);
+        vc_design_free(&df[k]);
+    }
+    vc_profile_free(&prof);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -320,6 +387,7 @@ int main(void)
         cmocka_unit_test(test_demag_stroke),
         cmocka_unit_test(test_run_exit),
         cmocka_unit_test(test_magnet_coupling),
+        cmocka_unit_test(test_magnet_coupling_plant),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -280,6 +280,9 @@ typedef struct {
     char l_table_skip[256];
     /* the same for the plant's Kf(x, i) table (docs/transient.md) */
     char kf_table[256], kf_table_skip[256];
+    /* thermal.magnet_coupling: the plant's every Kf times kf_magnet_factor (1: none), the
+     * magnets at magnet_T_K from the first run's steady coil rise magnet_rise_K */
+    double kf_magnet_factor, magnet_coupling, magnet_T_K, magnet_rise_K;
     vc_device_lxi lxi; /* the table lxi_auto built (owned) */
     const vc_device_lxi *lxi_ran; /* the table the plant ran (not owned), else NULL */
 } vc_app_transient_result;

@@ -220,8 +220,22 @@ static vc_status run_one(const vc_design *d, const vc_app_transient_opts *o, int
                                                                           : vc_device_source_str(ls);
         vc_tran_lxi lxi;
         plant_tables(d, o, res, &lxi);
-        st = vc_ctl_check_profile(dev, d, &co, kn, ky, kk, lxi.nx ? &lxi : NULL, trace,
+        st = vc_ctl_check_profile(dev, d, &co, kn, ky, kk, lxi.nx ? &lxi : NULL, 1.0, trace,
                                   o->profile, res->fw, &res->pl, &res->lim, &res->r, err);
+        /* thermal.magnet_coupling: once more with the plant's magnets at the heat this run's
+         * steady rise brings them (one pass; docs/transient.md) */
+        res->kf_magnet_factor = 1.0;
+        res->magnet_coupling = d->thermal.magnet_coupling;
+        res->magnet_rise_K = st == VC_OK ? res->r->T_rise_steady_K : 0.0;
+        if (st == VC_OK)
+            st = vc_ctl_magnet_kf_factor(dev, res->magnet_rise_K, &res->kf_magnet_factor,
+                                         &res->magnet_T_K, err);
+        if (st == VC_OK && res->kf_magnet_factor != 1.0) {
+            vc_tran_result_free(&res->r);
+            st = vc_ctl_check_profile(dev, d, &co, kn, ky, kk, lxi.nx ? &lxi : NULL,
+                                      res->kf_magnet_factor, trace, o->profile, res->fw, &res->pl,
+                                      &res->lim, &res->r, err);
+        }
     }
     vc_device_free(&own);
     return st;
@@ -300,6 +314,12 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
     static const char *const W[4] = {"plant Kf", "plant L", "controller Kf", "controller L"};
     for (int k = 0; k < 4; k++)
         fprintf(hp, "  %-13s %s: %s\n", W[k], vc_device_source_str(v[k]->source), v[k]->note);
+    if (res->kf_magnet_factor != 1.0 && res->kf_magnet_factor > 0)
+        fprintf(hp, "  %-13s the magnets at %.4g degC (magnet.temperature + thermal.magnet_coupling "
+                    "%.3g x the coil's steady rise %.3g K of a first run): every Kf x %.6f (the "
+                    "FEM at rest there)\n",
+                "plant magnets", res->magnet_T_K - 273.15, res->magnet_coupling,
+                res->magnet_rise_K, res->kf_magnet_factor);
     const vc_tran_lxi *t = &res->pl.lxi;
     if (res->l_table[0]) {
         double lo = INFINITY, hi = 0.0;
@@ -356,6 +376,11 @@ cJSON *vc_app_transient_render_json(const vc_app_transient_result *res)
     }
     else if (p && res->l_table_skip[0]) /* a table was looked for: why none ran */
         cJSON_AddStringToObject(p, "L_table_skipped", res->l_table_skip);
+    if (p && res->kf_magnet_factor != 1.0 && res->kf_magnet_factor > 0) {
+        vc_app_json_num(p, "magnet_temperature_K", res->magnet_T_K);
+        vc_app_json_num(p, "magnet_coil_rise_K", res->magnet_rise_K);
+        vc_app_json_num(p, "Kf_magnet_factor", res->kf_magnet_factor);
+    }
     if (p && res->kf_table[0]) {
         cJSON_AddStringToObject(p, "Kf_table_source", res->kf_table);
         cJSON_AddItemToObject(p, "Kf_table", lxi_json(&res->pl.lxi, 1));

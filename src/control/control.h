@@ -64,14 +64,26 @@ void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim);
  * and the controller from the device (vc_ctl_from_device with o; the controller's Kf(x)
  * compensation is o's kfx), the plant's Kf(x) the table kfx_n, kfx_y_m, kfx_N_per_A
  * (0 points: constant Kf; not owned), the plant's L_inc(x, i) and Kf(x, i) tables lxi
- * (transient.h; NULL: the constant L and the Kf(x) table; not owned), the loop run (vc_tran_run; trace: keep its
+ * (transient.h; NULL: the constant L and the Kf(x) table; not owned), the plant's every Kf
+ * times kf_magnet_factor (vc_ctl_magnet_kf_factor; 1: none), the loop run (vc_tran_run; trace: keep its
  * record) and checked against d's [limits] (vc_ctl_limits_from_design). fw, plant and
  * lim are the caller's; *r too (vc_tran_result_free), also after an error. */
 vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const vc_ctl_opts *o,
                                int kfx_n, const double *kfx_y_m, const double *kfx_N_per_A,
-                               const vc_tran_lxi *lxi, int trace, const vc_profile *prof, vc_fw_params *fw,
+                               const vc_tran_lxi *lxi, double kf_magnet_factor, int trace,
+                               const vc_profile *prof, vc_fw_params *fw,
                                vc_tran_params *plant, vc_tran_limits *lim, vc_tran_result **r,
                                vc_error *err);
+
+/* thermal.magnet_coupling = k: the plant's magnets at T_m = magnet.temperature + k
+ * coil_rise_K (vc_design_magnet_temperature; the coil's steady rise), their Br and so the
+ * field by the grade's temperature coefficient (docs/fem.md, "The coil's heat in the
+ * magnets"): *factor = Kf(T_m) / Kf, both the FEM's at rest and the design current (the
+ * device's model, and a device of the design with the magnets at T_m: one more solve),
+ * *T_m_K. *factor 1 (no solve) where k is 0 or the plant's Kf is not the FEM's (a given
+ * plant.kf, a measured plant.kfx: they were measured as the magnets were). */
+vc_status vc_ctl_magnet_kf_factor(const vc_device *dev, double coil_rise_K, double *factor,
+                                  double *T_m_K, vc_error *err);
 
 /* Write the parameters as a C header (every value %.17g, its unit in a comment).
  * source names the design in the header's first lines. */

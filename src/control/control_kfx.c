@@ -68,7 +68,8 @@ vc_status vc_ctl_design_kfx(const vc_design *d, char *from, size_t size, int *n,
 
 vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const vc_ctl_opts *o,
                                int kfx_n, const double *kfx_y_m, const double *kfx_N_per_A,
-                               const vc_tran_lxi *lxi, int trace, const vc_profile *prof, vc_fw_params *fw,
+                               const vc_tran_lxi *lxi, double kf_magnet_factor, int trace,
+                               const vc_profile *prof, vc_fw_params *fw,
                                vc_tran_params *plant, vc_tran_limits *lim, vc_tran_result **r,
                                vc_error *err)
 {
@@ -81,9 +82,36 @@ vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const v
     plant->kfx_N_per_A = kfx_N_per_A;
     if (lxi)
         plant->lxi = *lxi;
+    plant->kf_magnet_factor = kf_magnet_factor;
     if ((st = vc_tran_run(plant, fw, prof, r, err)) != VC_OK)
         return st;
     vc_ctl_limits_from_design(d, lim);
     vc_tran_check(*r, lim);
     return VC_OK;
+}
+
+vc_status vc_ctl_magnet_kf_factor(const vc_device *dev, double coil_rise_K, double *factor,
+                                  double *T_m_K, vc_error *err)
+{
+    const vc_design *d = vc_device_design(dev);
+    *factor = 1.0;
+    *T_m_K = d->magnet.temperature_K;
+    const vc_device_value *kf = &vc_device_plant_of(dev)->kf_N_per_A;
+    if (!(d->thermal.magnet_coupling > 0) || kf->source != VC_DEVICE_FEM || d->plant.kfx[0])
+        return VC_OK;
+    vc_design hot = *d;
+    hot.magnet.temperature_K = vc_design_magnet_temperature(d, coil_rise_K);
+    vc_device_opts o;
+    vc_device_opts_default(&o);
+    vc_device *h = NULL;
+    vc_status st = vc_device_new(&hot, &o, &h, err);
+    if (st == VC_OK) {
+        *factor = vc_device_model(h)->kf_N_per_A.value / vc_device_model(dev)->kf_N_per_A.value;
+        *T_m_K = hot.magnet.temperature_K;
+    } else {
+        vc_error_prefix(err, "the magnets at %.4g degC (thermal.magnet_coupling): ",
+                        hot.magnet.temperature_K - 273.15);
+    }
+    vc_device_free(&h);
+    return st;
 }

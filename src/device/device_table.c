@@ -202,7 +202,7 @@ static void kf_flat_note(const vc_device *dev, vc_device_lxi *t, int want, int n
         t->kf_note[0] = '\0'; /* not asked for: the caller says why */
     else if (ni < 2)
         snprintf(t->kf_note, sizeof t->kf_note,
-                 "one current (linear iron or no drive current): the stroke's Kf(x)");
+                 "one current (linear iron or no drive current): Kf(x)");
     else
         snprintf(t->kf_note, sizeof t->kf_note,
                  "flat in i: the %s FEM's Kf = F / i varies by %.3g %% (< %.3g %%) over %.4g .. "

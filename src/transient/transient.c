@@ -174,7 +174,14 @@ static double resistance(const sim *S)
 }
 
 /* The plant's Kf at the profile position x (transient.h: the table is along +y = -x). */
-double vc_tran_plant_kf(const vc_tran_params *p, double x)
+/* The magnets' temperature factor (transient.h): 0 reads 1. */
+static double magnet_factor(const vc_tran_params *p)
+{
+    return p->kf_magnet_factor > 0 ? p->kf_magnet_factor : 1.0;
+}
+
+/* Kf(x) of the kfx table, or kf_N_per_A, at the magnets' design temperature. */
+static double plant_kf_x(const vc_tran_params *p, double x)
 {
     if (p->kfx_n < 2)
         return p->kf_N_per_A;
@@ -194,6 +201,11 @@ double vc_tran_plant_kf(const vc_tran_params *p, double x)
             hi = mid;
     }
     return k[lo] + (k[hi] - k[lo]) * (y - ys[lo]) / (ys[hi] - ys[lo]);
+}
+
+double vc_tran_plant_kf(const vc_tran_params *p, double x)
+{
+    return plant_kf_x(p, x) * magnet_factor(p);
 }
 
 /* The interval [*lo, *lo + 1] of the increasing table t (n >= 1) holding v and the
@@ -254,13 +266,13 @@ double vc_tran_plant_kf_i(const vc_tran_params *p, double x, double i)
     double y = -x;
     int n = t->nx;
     if (y <= t->y_m[0])
-        return kf_row(t, 0, i);
+        return kf_row(t, 0, i) * magnet_factor(p);
     if (y >= t->y_m[n - 1])
-        return kf_row(t, n - 1, i);
+        return kf_row(t, n - 1, i) * magnet_factor(p);
     int lo;
     (void)table_bracket(t->y_m, n, y, &lo);
     double ka = kf_row(t, lo, i), kb = kf_row(t, lo + 1, i);
-    return ka + (kb - ka) * (y - t->y_m[lo]) / (t->y_m[lo + 1] - t->y_m[lo]);
+    return (ka + (kb - ka) * (y - t->y_m[lo]) / (t->y_m[lo + 1] - t->y_m[lo])) * magnet_factor(p);
 }
 
 static void record_knot(sim *S, int k)
@@ -502,6 +514,10 @@ static vc_status check_params(const vc_tran_params *p, const vc_fw_params *fw,
                                 "plant Kf(x) table point %d: y %g m, Kf %g N/A (positions must "
                                 "increase, Kf be > 0)",
                                 j + 1, p->kfx_y_m[j], p->kfx_N_per_A[j]);
+    if (!(p->kf_magnet_factor >= 0) || !isfinite(p->kf_magnet_factor))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "plant Kf magnet temperature factor %g (expected > 0, or 0: none)",
+                            p->kf_magnet_factor);
     vc_status st = check_lxi(p, err);
     if (st != VC_OK)
         return st;

@@ -94,6 +94,10 @@ typedef struct {
     const double *kfx_y_m, *kfx_N_per_A;
     /* The plant's tables over position and current (lxi.nx 0: none; vc_tran_lxi). */
     vc_tran_lxi lxi;
+    /* The magnets' temperature on every Kf of the plant (kf_N_per_A, the kfx and lxi
+     * tables): the factor Kf(T_m) / Kf at the temperature they were made at (0 or 1: none;
+     * thermal.magnet_coupling, vc_ctl_magnet_kf_factor, docs/transient.md). */
+    double kf_magnet_factor;
 } vc_tran_params;
 
 /* 20 kHz averaged PWM, 23 kHz 12-bit ideal-noise-free sensors... : every field set to a
@@ -161,7 +165,7 @@ vc_status vc_tran_trace_write(FILE *fp, const vc_tran_result *r);
 
 /* The plant's Kf at position x (the coil's displacement in the press direction): the
  * kfx table (along +y = -x, linear between points, held beyond its ends) when it has two
- * or more points, else kf_N_per_A. */
+ * or more points, else kf_N_per_A; times kf_magnet_factor. */
 double vc_tran_plant_kf(const vc_tran_params *p, double x_m);
 
 /* The plant's Kf at position x and current i: the lxi table's Kf(x, i) (bilinear, held
