@@ -378,6 +378,53 @@ static void test_round_plant_kf_table(void **state)
     vc_design_free(&df);
 }
 
+/* The planner's Kf(x, i) decision on the flat kind (vc_device_l_table_plant over grand_key's
+ * travel -5 .. 0 mm, -+2 A): as shipped L and Kf are both flat (Kf's largest spread over the
+ * currents below 0.5 %: the plant keeps Kf(x)), in 9 solves (the five probes and the
+ * travel's ends at -+2 A); with 2 mm iron L moves by 1.2 % (the full grid, 15 solves) and
+ * Kf with i by more than 0.5 % at the travel's ends while at its middle (the field's centre,
+ * the quarter model) F / i does not move at all: a decision on the middle alone would drop
+ * it; kept. */
+static void test_flat_plant_kf_plan(void **state)
+{
+    (void)state;
+    const char *thin[] = {"iron.thickness=2mm"};
+    for (int k = 0; k < 2; k++) {
+        vc_design_file *df = load("data/designs/grand_key.ini", thin, k);
+        vc_device *dev = NULL;
+        vc_device_opts dop;
+        vc_device_opts_default(&dop);
+        vc_error err;
+        vc_error_clear(&err);
+        if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
+            fail_msg("device: %s", err.msg);
+        vc_device_lxi t;
+        if (vc_device_l_table_plant(dev, -5e-3, 0.0, 2.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t,
+                                    &err) != VC_OK)
+            fail_msg("plan: %s", err.msg);
+        printf("# grand_key%s: L: %s; Kf: %s; %d solves\n", k ? " with 2 mm iron" : "", t.note,
+               t.kf_note, t.solves);
+        if (k == 0) {
+            assert_int_equal(t.ny, 0);
+            assert_int_equal(t.solves, 9);
+            assert_non_null(strstr(t.kf_note, "flat in i"));
+        } else {
+            assert_non_null(t.kf_N_per_A);
+            assert_int_equal(t.solves, 15);
+            const double *K = t.kf_N_per_A;
+            double mid = fmax(fabs(K[6] / K[7] - 1), fabs(K[8] / K[7] - 1));
+            double end = fmax(K[2] / K[0], K[14] / K[12]) - 1;
+            printf("# 2 mm iron: Kf spread over -+2 A %.3g %% at the travel's middle, %.3g %% at "
+                   "its ends\n", 100 * mid, 100 * end);
+            assert_true(mid < 1e-12);
+            assert_true(end >= VC_DEVICE_LXI_FLAT);
+        }
+        vc_device_lxi_free(&t);
+        vc_device_free(&dev);
+        vc_design_free(&df);
+    }
+}
+
 /* (2) of test_plant_table_plan: linear iron. */
 static void test_plant_table_linear(void **state)
 {
@@ -520,6 +567,7 @@ int main(void)
         cmocka_unit_test(test_round_plant_l_table),
         cmocka_unit_test(test_plant_table_plan),
         cmocka_unit_test(test_round_plant_kf_table),
+        cmocka_unit_test(test_flat_plant_kf_plan),
         cmocka_unit_test(test_plant_table_linear),
         cmocka_unit_test(test_plant_table_auto),
         cmocka_unit_test(test_flat),

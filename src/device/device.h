@@ -182,13 +182,13 @@ vc_status vc_device_l_table(vc_device *dev, const double *y_m, int ny, const dou
  * currents -i_max, 0, +i_max (0 A only for linear iron, iron.mu_r: dpsi/di does not depend on
  * i there, and a Kf(x) of one current is the stroke's), `what` the tables wanted
  * (VC_DEVICE_LXI_L, VC_DEVICE_LXI_KF; a table not wanted is not built, its note saying so).
- * Five probes first (the travel's ends and middle at 0 A, the middle at -+i_max): when the
- * L spread (max / min - 1) of the probes and the Kf spread over the middle's currents are
- * both below VC_DEVICE_LXI_FLAT the tables would be flat, so none is built (out->ny 0, the
- * notes say so and by how much); else the other points are solved (the probes reused), and
- * L is kept when its probes' spread reaches VC_DEVICE_LXI_FLAT, Kf when its spread over the
- * currents at some position does (the saturation and the reluctance force that move Kf with
- * i show in L too, so the probes see both). */
+ * Five probes first (the travel's ends and middle at 0 A, the middle at -+i_max), and where
+ * their L spread (max / min - 1) is below VC_DEVICE_LXI_FLAT and Kf is wanted, the ends at
+ * -+i_max too: when the L spread and Kf's largest spread over the currents at a position
+ * are both below VC_DEVICE_LXI_FLAT the tables would be flat, so none is built (out->ny 0,
+ * the notes say so and by how much); else the other points are solved (the probes reused),
+ * L kept when its probes' spread reaches VC_DEVICE_LXI_FLAT, Kf when its spread over the
+ * currents at some position of the full grid does. */
 enum { VC_DEVICE_LXI_PLANT_NY = 5 };
 enum { VC_DEVICE_LXI_L = 1, VC_DEVICE_LXI_KF = 2 };
 #define VC_DEVICE_LXI_FLAT 0.005

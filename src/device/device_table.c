@@ -232,9 +232,17 @@ vc_status vc_device_l_table_plant(vc_device *dev, double y_lo_m, double y_hi_m, 
         st = lxi_point(dev, out, probe[q][0], probe[q][1], err);
     if (st != VC_OK)
         return lxi_fill(dev, out, st, err); /* frees it */
-    double spread = lxi_spread(out, out->L_H), ks = kf_current_spread(out);
+    double spread = lxi_spread(out, out->L_H);
     int want_l = (what & VC_DEVICE_LXI_L) != 0, want_kf = (what & VC_DEVICE_LXI_KF) != 0;
     int keep_l = want_l && !(spread < VC_DEVICE_LXI_FLAT);
+    /* Kf's current dependence where L does not tell it: the travel's ends at -+i_max too (at
+     * the field's centre the reluctance force's dL/dx is 0, and the quarter model's F / i
+     * does not move with i at all) */
+    for (int q = 0; st == VC_OK && !keep_l && want_kf && ni > 1 && q < 4; q++)
+        st = lxi_point(dev, out, q < 2 ? 0 : ny - 1, q % 2 ? ni - 1 : 0, err);
+    if (st != VC_OK)
+        return lxi_fill(dev, out, st, err);
+    double ks = kf_current_spread(out);
     out->source = VC_DEVICE_FEM;
     if (!keep_l && !(want_kf && ni > 1 && !(ks < VC_DEVICE_LXI_FLAT))) {
         /* flat: the constant L and the Kf(x) are as good */
