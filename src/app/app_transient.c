@@ -315,9 +315,9 @@ void vc_app_transient_render_text(FILE *hp, const char *design, const vc_app_tra
     for (int k = 0; k < 4; k++)
         fprintf(hp, "  %-13s %s: %s\n", W[k], vc_device_source_str(v[k]->source), v[k]->note);
     if (res->kf_magnet_factor != 1.0 && res->kf_magnet_factor > 0)
-        fprintf(hp, "  %-13s the magnets at %.4g degC (magnet.temperature + thermal.magnet_coupling "
-                    "%.3g x the coil's steady rise %.3g K of a first run): every Kf x %.6f (the "
-                    "FEM at rest there)\n",
+        fprintf(hp, "  %-13s the magnets at %.4g degC (magnet.temperature + "
+                    "thermal.magnet_coupling %.3g x the coil's steady rise %.3g K of a first "
+                    "run): every Kf x %.6f (the FEM at rest there)\n",
                 "plant magnets", res->magnet_T_K - 273.15, res->magnet_coupling,
                 res->magnet_rise_K, res->kf_magnet_factor);
     const vc_tran_lxi *t = &res->pl.lxi;

@@ -65,9 +65,9 @@ void vc_ctl_limits_from_design(const vc_design *d, vc_tran_limits *lim);
  * compensation is o's kfx), the plant's Kf(x) the table kfx_n, kfx_y_m, kfx_N_per_A
  * (0 points: constant Kf; not owned), the plant's L_inc(x, i) and Kf(x, i) tables lxi
  * (transient.h; NULL: the constant L and the Kf(x) table; not owned), the plant's every Kf
- * times kf_magnet_factor (vc_ctl_magnet_kf_factor; 1: none), the loop run (vc_tran_run; trace: keep its
- * record) and checked against d's [limits] (vc_ctl_limits_from_design). fw, plant and
- * lim are the caller's; *r too (vc_tran_result_free), also after an error. */
+ * times kf_magnet_factor (vc_ctl_magnet_kf_factor; 1: none), the loop run (vc_tran_run;
+ * trace: keep its record) and checked against d's [limits] (vc_ctl_limits_from_design).
+ * fw, plant and lim are the caller's; *r too (vc_tran_result_free), also after an error. */
 vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const vc_ctl_opts *o,
                                int kfx_n, const double *kfx_y_m, const double *kfx_N_per_A,
                                const vc_tran_lxi *lxi, double kf_magnet_factor, int trace,

@@ -516,7 +516,8 @@ static vc_status check_profile(const vc_device *dev, const vc_design *d, const v
     vc_tran_params pl;
     vc_tran_limits lim;
     vc_tran_result *r = NULL;
-    vc_status st = vc_ctl_check_profile(dev, d, &co, 3, ky, kk, NULL, 1.0, 0, prof, fw, &pl, &lim, &r, err);
+    vc_status st =
+        vc_ctl_check_profile(dev, d, &co, 3, ky, kk, NULL, 1.0, 0, prof, fw, &pl, &lim, &r, err);
     if (st == VC_OK) {
         *pass = r->pass;
         *margin = worst_margin(r, &lim, which);
