@@ -235,6 +235,7 @@ static void test_round_plant_l_table(void **state)
         flat[k] = Lp;
     vc_device_lxi tf = t;
     tf.L_H = flat;
+    tf.kf_N_per_A = NULL; /* L alone (the Kf(x, i) table: test_round_plant_kf_table) */
     const vc_device_lxi *tabs[3] = {NULL, &tf, &t};
     vc_app_transient_result res[3];
     for (int k = 0; k < 3; k++) {
@@ -297,7 +298,7 @@ static void test_plant_table_plan(void **state)
     vc_error err;
     vc_error_clear(&err);
     vc_device_lxi t, ref;
-    if (vc_device_l_table_plant(dev, -4e-3, 0.0, 3.0, &t, &err) != VC_OK)
+    if (vc_device_l_table_plant(dev, -4e-3, 0.0, 3.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t, &err) != VC_OK)
         fail_msg("plan: %s", err.msg);
     printf("# plant table (saturated round_msl): %s, %d solves\n", t.note, t.solves);
     assert_int_equal(t.ny, 5);
@@ -308,12 +309,118 @@ static void test_plant_table_plan(void **state)
         fail_msg("table: %s", err.msg);
     for (int k = 0; k < 15; k++) {
         assert_true(t.L_H[k] == ref.L_H[k]);
-        assert_true(t.kf_N_per_A[k] == ref.kf_N_per_A[k]);
+        assert_true(!t.kf_N_per_A || t.kf_N_per_A[k] == ref.kf_N_per_A[k]);
     }
     vc_device_lxi_free(&ref);
     vc_device_lxi_free(&t);
     vc_device_free(&dev);
     vc_design_free(&df);
+}
+
+/* The plant's Kf(x, i) on a saturated design (round_vca: its plate and pole saturate as the
+ * coil leaves the gap; docs/transient.md, "L over position and current") as `transient` and
+ * `run` build it (vc_ctl_lxi_for_profiles' planner over the travel -5 .. 0 mm, -+8 A): kept,
+ * as its spread over the currents is far above 0.5 %; each grid entry is the coupled solve's
+ * F_z / i there (a direct vc_fem_round_solve, to round-off; the magnets' Bl at 0 A), and at
+ * an interior point (y -1.875 mm, 4 A: between the grid's rows and columns) the plant's
+ * bilinear Kf(x, i) is within 1 % of a direct solve's F / i, where the 0 A column alone (a
+ * Kf(x) that ignores the current) is off by more than twice as much. */
+static void test_round_plant_kf_table(void **state)
+{
+    (void)state;
+    vc_design_file *df = load("data/designs/round_vca.ini", NULL, 0);
+    vc_device *dev = NULL;
+    vc_device_opts dop;
+    vc_device_opts_default(&dop);
+    vc_error err;
+    vc_error_clear(&err);
+    if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
+        fail_msg("device: %s", err.msg);
+    vc_device_lxi t;
+    if (vc_device_l_table_plant(dev, -5e-3, 0.0, 8.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t,
+                                &err) != VC_OK)
+        fail_msg("plan: %s", err.msg);
+    printf("# round_vca Kf(x, i): %s, %d solves\n", t.kf_note, t.solves);
+    assert_int_equal(t.ny, 5);
+    assert_int_equal(t.ni, 3);
+    assert_non_null(t.kf_N_per_A);
+    assert_non_null(strstr(t.kf_note, "F / i"));
+    /* a grid entry: y -1.25 mm (x +1.25 mm), +8 A (at the grid's own y: a position an ulp
+     * away meshes differently, 6e-5 of Kf here) */
+    vc_fem_round_out o;
+    if (vc_fem_round_solve(&df->d, -t.y_m[3], 0, 8.0, &o, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    printf("# entry y -1.25 mm, 8 A: %.6f N/A, direct F / i %.6f N/A (Bl at 0 A %.6f)\n",
+           t.kf_N_per_A[3 * 3 + 2], o.force_N / 8.0, t.kf_N_per_A[3 * 3 + 1]);
+    assert_true(fabs(t.kf_N_per_A[3 * 3 + 2] / (o.force_N / 8.0) - 1) < 1e-12);
+    if (vc_fem_round_solve(&df->d, -t.y_m[3], 0, 0.0, &o, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    assert_true(fabs(t.kf_N_per_A[3 * 3 + 1] / o.Kf_N_per_A - 1) < 1e-12);
+    /* an interior point */
+    vc_tran_params p;
+    vc_tran_params_default(&p);
+    p.kf_N_per_A = 1.0;
+    p.lxi = (vc_tran_lxi){t.ny, t.ni, t.y_m, t.i_A, t.L_H, t.kf_N_per_A};
+    const double y = -1.875e-3, i = 4.0;
+    double k_tab = vc_tran_plant_kf_i(&p, -y, i), k_x = vc_tran_plant_kf_i(&p, -y, 0.0);
+    if (vc_fem_round_solve(&df->d, -y, 0, i, &o, &err) != VC_OK)
+        fail_msg("solve: %s", err.msg);
+    double k_fem = o.force_N / i;
+    printf("# interior y %.4g mm, %.3g A: direct F / i %.5f N/A; plant Kf(x, i) %.5f (%+.3f %%), "
+           "Kf(x) of the 0 A column %.5f (%+.3f %%)\n",
+           y * 1e3, i, k_fem, k_tab, 100 * (k_tab / k_fem - 1), k_x, 100 * (k_x / k_fem - 1));
+    assert_true(fabs(k_tab / k_fem - 1) < 0.01);
+    assert_true(fabs(k_x / k_fem - 1) > 2 * fabs(k_tab / k_fem - 1));
+    vc_device_lxi_free(&t);
+    vc_device_free(&dev);
+    vc_design_free(&df);
+}
+
+/* The planner's Kf(x, i) decision on the flat kind (vc_device_l_table_plant over grand_key's
+ * travel -5 .. 0 mm, -+2 A): as shipped L and Kf are both flat (Kf's largest spread over the
+ * currents below 0.5 %: the plant keeps Kf(x)), in 9 solves (the five probes and the
+ * travel's ends at -+2 A); with 2 mm iron L moves by 1.2 % (the full grid, 15 solves) and
+ * Kf with i by more than 0.5 % at the travel's ends while at its middle (the field's centre,
+ * the quarter model) F / i does not move at all: a decision on the middle alone would drop
+ * it; kept. */
+static void test_flat_plant_kf_plan(void **state)
+{
+    (void)state;
+    const char *thin[] = {"iron.thickness=2mm"};
+    for (int k = 0; k < 2; k++) {
+        vc_design_file *df = load("data/designs/grand_key.ini", thin, k);
+        vc_device *dev = NULL;
+        vc_device_opts dop;
+        vc_device_opts_default(&dop);
+        vc_error err;
+        vc_error_clear(&err);
+        if (vc_device_new(&df->d, &dop, &dev, &err) != VC_OK)
+            fail_msg("device: %s", err.msg);
+        vc_device_lxi t;
+        if (vc_device_l_table_plant(dev, -5e-3, 0.0, 2.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t,
+                                    &err) != VC_OK)
+            fail_msg("plan: %s", err.msg);
+        printf("# grand_key%s: L: %s; Kf: %s; %d solves\n", k ? " with 2 mm iron" : "", t.note,
+               t.kf_note, t.solves);
+        if (k == 0) {
+            assert_int_equal(t.ny, 0);
+            assert_int_equal(t.solves, 9);
+            assert_non_null(strstr(t.kf_note, "flat in i"));
+        } else {
+            assert_non_null(t.kf_N_per_A);
+            assert_int_equal(t.solves, 15);
+            const double *K = t.kf_N_per_A;
+            double mid = fmax(fabs(K[6] / K[7] - 1), fabs(K[8] / K[7] - 1));
+            double end = fmax(K[2] / K[0], K[14] / K[12]) - 1;
+            printf("# 2 mm iron: Kf spread over -+2 A %.3g %% at the travel's middle, %.3g %% at "
+                   "its ends\n", 100 * mid, 100 * end);
+            assert_true(mid < 1e-12);
+            assert_true(end >= VC_DEVICE_LXI_FLAT);
+        }
+        vc_device_lxi_free(&t);
+        vc_device_free(&dev);
+        vc_design_free(&df);
+    }
 }
 
 /* (2) of test_plant_table_plan: linear iron. */
@@ -332,7 +439,7 @@ static void test_plant_table_linear(void **state)
         fail_msg("solve: %s", err.msg);
     printf("# linear iron: L_inc %.9g mH at 0 A, %.9g mH at 3 A\n", p0.l_H * 1e3, p3.l_H * 1e3);
     assert_true(fabs(p3.l_H / p0.l_H - 1) < 1e-9);
-    if (vc_device_l_table_plant(dev, -0.02e-3, 0.0, 3.0, &t, &err) != VC_OK)
+    if (vc_device_l_table_plant(dev, -0.02e-3, 0.0, 3.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t, &err) != VC_OK)
         fail_msg("plan: %s", err.msg);
     printf("# linear iron over 0.02 mm: %s\n", t.note);
     assert_int_equal(t.ny, 0);
@@ -350,7 +457,7 @@ static void test_plant_table_linear(void **state)
     assert_true(hi / lo - 1 < VC_DEVICE_LXI_FLAT);
     vc_device_lxi_free(&ref);
     /* over the stroke the linear design's L(x) is not flat: a 5 x 1 table */
-    if (vc_device_l_table_plant(dev, -4e-3, 4e-3, 3.0, &t, &err) != VC_OK)
+    if (vc_device_l_table_plant(dev, -4e-3, 4e-3, 3.0, VC_DEVICE_LXI_L | VC_DEVICE_LXI_KF, &t, &err) != VC_OK)
         fail_msg("plan: %s", err.msg);
     printf("# linear iron over -+4 mm: %s\n", t.note);
     assert_int_equal(t.ny, 5);
@@ -386,12 +493,12 @@ static void test_plant_table_auto(void **state)
         cJSON *j = vc_app_transient_render_json(&res);
         cJSON *pl = cJSON_GetObjectItem(j, "plant");
         if (g == 2) {
-            assert_true(res.pl.lxi_nx == 5 && res.pl.lxi_ni == 3);
+            assert_true(res.pl.lxi.nx == 5 && res.pl.lxi.ni == 3);
             assert_non_null(cJSON_GetObjectItem(pl, "L_table"));
             assert_non_null(strstr(cJSON_GetObjectItem(pl, "L_table_source")->valuestring,
                                    "round FEM's incremental L"));
         } else {
-            assert_int_equal(res.pl.lxi_nx, 0);
+            assert_null(res.pl.lxi.L_H);
             assert_null(cJSON_GetObjectItem(pl, "L_table"));
             assert_non_null(strstr(cJSON_GetObjectItem(pl, "L_table_skipped")->valuestring,
                                    "plant.l"));
@@ -453,6 +560,8 @@ int main(void)
         cmocka_unit_test(test_round_reluctance),
         cmocka_unit_test(test_round_plant_l_table),
         cmocka_unit_test(test_plant_table_plan),
+        cmocka_unit_test(test_round_plant_kf_table),
+        cmocka_unit_test(test_flat_plant_kf_plan),
         cmocka_unit_test(test_plant_table_linear),
         cmocka_unit_test(test_plant_table_auto),
         cmocka_unit_test(test_flat),
