@@ -320,7 +320,8 @@ static vc_status plot_history(const char *path, const optimum opt[2], vc_error *
 vc_size_opts vc_app_size_lib_opts(const vc_app_size_opts *o)
 {
     return (vc_size_opts){.optimizer = o->optimizer, .field_set = o->field_set, .field = o->field,
-                          .log = o->log, .log_user = o->log_user};
+                          .log = o->log, .log_user = o->log_user,
+                          .loop = vc_ctl_size_loop}; /* the current row with the loop's response */
 }
 
 vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_size_result *r,

@@ -73,6 +73,14 @@ vc_status vc_ctl_check_profile(const vc_device *dev, const vc_design *d, const v
                                vc_tran_params *plant, vc_tran_limits *lim, vc_tran_result **r,
                                vc_error *err);
 
+/* The sizing's loop response (size.h vc_size_loop_fn, control_size.c): the closed loop's
+ * peak current on each profile for design d, as `vcoil run`'s transient check runs it
+ * (a device with the FEM's Kf at rest and L; the plant's and the controller's Kf(x) the
+ * sizing's kf_rel times Kf at rest, unless [plant] / [control] give Kf; no L(x, i)
+ * table). user is unused. */
+vc_status vc_ctl_size_loop(const vc_design *d, const double *x_m, const double *kf_rel, int nk,
+                           const vc_profile *const *prof, int n, double *i_peak_A, void *user, vc_error *err);
+
 /* Write the parameters as a C header (every value %.17g, its unit in a comment).
  * source names the design in the header's first lines. */
 vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_params *plant,

@@ -67,7 +67,7 @@ typedef struct {
         double magnet_mass_max_kg;     /* 0 (none): no limit on the four magnets' mass */
         double iron_field_loss_max;    /* 0 (none): iron.thickness as given */
         double kf_stroke_min;          /* 0 (none): Kf(x) over the travel not limited */
-        double current_headroom;       /* FEM sizing: the current row at (1 - this) of the limit */
+        double current_headroom;       /* FEM sizing: a margin beyond the loop's response: the row at (1 - this) of the limit */
     } limits;
     struct {
         int symmetry;                  /* vc_symmetry (mesh/mesh.h; VC_SYMMETRY_LIST) */

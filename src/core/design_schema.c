@@ -169,11 +169,10 @@ static const vc_key KEYS[] = {
     QA("limits", "kf_stroke_min", VC_DIM_NONE, "none", 0, 1, "none", limits.kf_stroke_min,
        "FEM sizing: Kf(x) at least this fraction of its largest value over the profiles' travel "
        "(e.g. 0.9; the loudspeaker's X_Bl is where it falls to 0.82); none: not limited"),
-    Q("limits", "current_headroom", VC_DIM_NONE, "0.1", 0, 0.5, 0, limits.current_headroom,
-      "FEM sizing: the fraction of the current limit left to the 1 kHz loop, which overshoots "
-      "the profile's current on its steep edges as it catches up its lag (measured +6.6 "
-      "to +8.9 % on double-blow, docs/sizing.md); the sizing's current row is the limit "
-      "times 1 - this"),
+    Q("limits", "current_headroom", VC_DIM_NONE, "0", 0, 0.5, 0, limits.current_headroom,
+      "FEM sizing: a margin kept below the current limit beyond the loop's own response (the "
+      "current row holds the closed loop's peak, the transient check's loop run on the "
+      "design, docs/sizing.md); the row's limit is the limit times 1 - this"),
 
     E("fem", "symmetry", "quarter", VC_CHOICE_NAMES(VC_SYMMETRY_LIST), fem.symmetry,
       "model extent: quarter (x, y >= 0), half (x >= 0) or full"),

@@ -244,6 +244,8 @@ vc_status vc_size_fem_session(const vc_design *d, const session *ss, const vc_si
     }
     fo.log = o->log;
     fo.log_user = o->log_user;
+    fo.loop = o->loop;
+    fo.loop_user = o->loop_user;
     const vc_profile *prof[VC_SIZE_MAX_PROFILES];
     const char *names[VC_SIZE_MAX_PROFILES];
     for (int k = 0; k < ss->np; k++) {

@@ -50,6 +50,15 @@
 #include "optim/optim.h"
 #include "profiles/profiles.h"
 
+/* The closed loop's peak current (A) of design d (every sized value explicit, as
+ * vc_size_fem_apply writes it) on each of the n profiles, with its plant's Kf(x) at the
+ * nk positions x_m (the profiles' convention, from rest, down positive) given relative
+ * to Kf at rest (kf_rel, 1 at x = 0): the transient check's loop, which sits beside the
+ * sizing (src/control, vc_ctl_size_loop) and so is handed in. */
+typedef vc_status (*vc_size_loop_fn)(const vc_design *d, const double *x_m, const double *kf_rel, int nk,
+                                     const vc_profile *const *prof, int n, double *i_peak_A, void *user,
+                                     vc_error *err);
+
 typedef struct {
     vc_solver_kind solver;   /* the surrogate's solver (Ipopt by default; NLopt's local stage) */
     double size_scale;       /* multiplies the design's fem.size_scale (tests: 2, a reduced mesh) */
@@ -67,6 +76,9 @@ typedef struct {
                                     (round: the app's two-start solve); 0: solved here */
     vc_log_fn log;           /* progress (may be NULL) */
     void *log_user;
+    vc_size_loop_fn loop;    /* the loop's response for the current row (NULL: the open
+                                loop's F_act / Kf(x) alone; docs/sizing.md "The loop's current") */
+    void *loop_user;
 } vc_size_fem_opts;
 void vc_size_fem_opts_default(vc_size_fem_opts *o);
 
@@ -124,6 +136,14 @@ typedef struct {
     int wire_ok;               /* 1: within the drive and every limit; 0: best found */
     vc_wire_choice wire;
     double E_j_wire_J[8];      /* = E_j_stroke_J: what the written design gives */
+    /* the current row with the loop's response (opts.loop): the row holds loop_factor x
+       the open loop's largest F_act / Kf(x) within the limit, loop_factor the closed loop's
+       largest peak over the open loop's at the last design the loop ran on */
+    int loop_rounds;           /* closed-loop runs (0: no loop given; loop_factor 1) */
+    double loop_factor;
+    double i_peak_open_A;      /* the written design's largest F_act / Kf(x) (= wire.I_peak_A) */
+    double i_peak_loop_A;      /* the sizing's prediction: loop_factor x i_peak_open_A */
+    double i_peak_closed_A;    /* the closed loop's largest peak on the written design */
 } vc_size_fem_result;
 
 typedef struct vc_size_fem vc_size_fem;
@@ -143,8 +163,9 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
  * (leaves the sizing problem corrected by that point's constant c). */
 vc_status vc_size_fem_eval(vc_size_fem *sf, double h_b_m, double l_b_m, vc_size_fem_point *pt,
                            vc_error *err);
-/* Kf(x) / Kf(0) at coil displacements x_m[0..n) (profile convention, down
- * positive; half model, design current density). */
+/* Kf(x) / Kf at the field's centre, both along the key (the plant's,
+ * vc_fem_kf_along_key), at coil displacements x_m[0..n) from rest (profile convention,
+ * down positive; half model, design current density, each position meshed). */
 vc_status vc_size_fem_stroke(vc_size_fem *sf, double h_b_m, double l_b_m, const double *x_m, int n,
                              double *ratio, vc_error *err);
 /* Write the sized values into d (in memory, every one explicit): coil.height,
@@ -182,6 +203,8 @@ typedef struct {
     vc_field field;             /* fem: the FEM in the loop after the analytic sizing */
     vc_log_fn log;              /* the FEM loop's progress (may be NULL) */
     void *log_user;
+    vc_size_loop_fn loop;       /* the FEM sizing's current row: the loop's response (may be NULL) */
+    void *loop_user;
 } vc_size_opts;
 
 /* The profiles of one sizing. */

@@ -75,6 +75,9 @@ struct vc_size_fem {
     int wires_tried;           /* wire problems solved (the walks along the table) */
     double end_factor;         /* the last centre solve's Kf / Kf_planar */
     double V_max, I_max;       /* the drive's limits: constraints of every wire's problem */
+    double loop_factor;        /* the closed loop's peak current over the open loop's (the
+                                  current row holds loop_factor F_act / Kf(x) to I_max; 1:
+                                  no loop given) */
     double L0_H, L0_turns;     /* round: the last solve's L and whole turns (its voltage row) */
     double noise;              /* E_j's re-meshing noise, relative (o.noise_rel; round: at
                                   least ROUND_NOISE) */
@@ -210,7 +213,7 @@ static vc_status make_sizing(vc_size_fem *sf, int k, vc_error *err)
         par.wire_d_m = sf->wt.w[k].d_m;
         par.fill_factor = wire_fill(sf, k);
         lim.V_peak_max_V = sf->V_max;
-        lim.I_peak_max_A = sf->I_max;
+        lim.I_peak_max_A = sf->I_max / sf->loop_factor;
     }
     /* the coil's largest distance from the field's centre (magnet.height = auto) */
     lim.stroke_m = fmax(fabs(field_position(sf, sf->x_min)), fabs(field_position(sf, sf->x_max)));
@@ -224,12 +227,11 @@ static vc_status load_wires(vc_size_fem *sf, vc_error *err)
     sf->wire_k = -1;
     sf->V_max = d->limits.voltage_peak_max_V > 0 ? d->limits.voltage_peak_max_V : d->drive.supply_V;
     sf->I_max = d->limits.current_peak_max_A > 0 ? d->limits.current_peak_max_A : d->drive.current_max_A;
-    /* the transient's peak is the sizing's F_act / Kf(x) plus the loop's catch-up on the
-     * profiles' steep edges (a 1 ms hold behind a 100 us delay: +6.6 % on Table 2's design,
-     * +6.7 % on the 12 mm key's 0.355 mm x 160, double-blow; docs/sizing.md), so the sizing
-     * keeps
-     * limits.current_headroom of the limit for it */
+    /* the transient's peak is F_act / Kf(x) plus the loop's catch-up on the profiles'
+     * steep edges, which the current row takes from the loop itself (loop_factor, opts.loop;
+     * docs/sizing.md "The loop's current"); limits.current_headroom is a margin beyond it */
     sf->I_max *= 1.0 - d->limits.current_headroom;
+    sf->loop_factor = 1;
     if (sf->round)
         return VC_OK;
     char path[VC_PATH_MAX + 32];
@@ -951,8 +953,12 @@ vc_status vc_size_fem_stroke(vc_size_fem *sf, double h_b_m, double l_b_m, const 
     st = vc_fem_stroke_solve(&in, y, m, &so, out, &info, err);
     sf->fem_s += vc_clock_s() - t0;
     sf->solves += m;
+    /* Kf along the key at each position, the plant's (vc_fem_kf_along_key, as run's stroke
+     * table): the end factor moves with the position (grand_key's 12 mm key, 0.45 mm x 133:
+     * 0.9541 at the field's centre, 0.9580 at rest 2.5 mm off it), so a planar ratio left
+     * E_j 1.0 % above the written file's own */
     for (int i = 0; st == VC_OK && i < n; i++)
-        ratio[i] = out[idx[i]].Kf_N_per_A / out[i0].Kf_N_per_A;
+        ratio[i] = vc_fem_kf_along_key(&out[idx[i]]) / vc_fem_kf_along_key(&out[i0]);
     free(out);
     return st;
 }
@@ -1368,8 +1374,8 @@ static vc_status written_figures(vc_size_fem *sf, const fem_pt *fp, vc_size_fem_
     int N = r->wire.N;
     vc_status st = fem_objective(sf, z, fp, &pt, &viol, err);
     if (st == VC_OK)
-        st = vc_wire_eval(sf->s, p->h_b_m, p->l_b_m, w->d_m, w->d_overall_m, N, sf->V_max, sf->I_max, 0,
-                          &r->wire, err);
+        st = vc_wire_eval(sf->s, p->h_b_m, p->l_b_m, w->d_m, w->d_overall_m, N, sf->V_max,
+                          sf->I_max / sf->loop_factor, 0, &r->wire, err);
     r->wire_ok = st == VC_OK && r->wire.margin >= 0 && p->max_violation <= 1e-6;
     r->E_stroke_total_J = pt.E_total_J;
     for (int k = 0; k < sf->np; k++)
@@ -1400,7 +1406,8 @@ void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d)
 
 /* The figures of the final iterate (the continuous optimum) and the layout of the
  * written design. */
-static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r, vc_error *err)
+static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r, fem_pt *fp_out,
+                        vc_error *err)
 {
     vc_size_fem_point *p = &r->fem;
     p->h_b_m = it->z[0] * 1e-3;
@@ -1427,6 +1434,7 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
     }
     if (st != VC_OK)
         return st;
+    *fp_out = fp;
     const vc_size_fem_point *w = &r->written;
     vc_actuator a;
     st = vc_actuator_eval(vc_sizing_params(sf->s), w->h_b_m, w->l_b_m, &a, NULL, NULL, err);
@@ -1466,6 +1474,127 @@ static vc_status wire_rounds(vc_size_fem *sf, tr_iterate *it, vc_size_fem_result
     return st;
 }
 
+/* ---- the loop's current (docs/sizing.md, "The loop's current") ---- */
+
+/* The design the sizing writes at (h_b, l_b) with N turns of the wire in use: every
+ * sized value explicit, as vc_size_fem_apply writes the result's. */
+static vc_status design_at(const vc_size_fem *sf, double hb, double lb, int N, vc_design *out, vc_error *err)
+{
+    vc_actuator a;
+    vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), hb, lb, &a, NULL, NULL, err);
+    if (st != VC_OK)
+        return st;
+    vc_size_fem_result r;
+    memset(&r, 0, sizeof r);
+    r.written.h_b_m = hb;
+    r.written.l_b_m = lb;
+    r.window_m = a.window_m;
+    r.wire.d_m = sf->wt.w[sf->wire_k].d_m;
+    r.wire.N = N;
+    r.D_m = a.D_m;
+    r.magnet_height_m = a.magnet_height_m;
+    r.iron_thickness_m = sf->iron_t;
+    r.iron_height_m = sf->d.magnet.height_m == 0
+                          ? vc_actuator_layout_iron_height(sf->d.magnet.gap_m, a.magnet_height_m)
+                          : sf->d.iron.height_m;
+    *out = sf->d;
+    vc_size_fem_apply(&r, out);
+    return VC_OK;
+}
+
+/* The open loop's largest F_act / Kf(x) (*open, the current row's figure) and the closed
+ * loop's largest peak (*closed, opts.loop) of N turns at (h_b, l_b), fp the FEM's point
+ * there: the loop's plant takes the sizing's Kf(x) relative to rest. */
+static vc_status loop_peaks(vc_size_fem *sf, double hb, double lb, int N, const fem_pt *fp, double *open,
+                            double *closed, vc_error *err)
+{
+    const vc_wire *w = &sf->wt.w[sf->wire_k];
+    double z[2] = {hb * 1e3, lb * 1e3}, viol, rel[VC_SIZE_FEM_MAX_STROKE], peaks[MAX_PROF];
+    vc_sizing_point pt;
+    vc_wire_choice wc;
+    vc_design d;
+    vc_status st = fem_objective(sf, z, fp, &pt, &viol, err);
+    if (st == VC_OK)
+        st = vc_wire_eval(sf->s, hb, lb, w->d_m, w->d_overall_m, N, sf->V_max, sf->I_max, 0, &wc, err);
+    if (st == VC_OK)
+        st = design_at(sf, hb, lb, N, &d, err);
+    double k0 = sf->ns >= 2 ? kf_along(sf, fp->ratio, 0.0) : 1;
+    for (int i = 0; i < sf->ns; i++)
+        rel[i] = fp->ratio[i] / k0;
+    if (st == VC_OK)
+        st = sf->o.loop(&d, sf->xs, rel, sf->ns >= 2 ? sf->ns : 0, sf->prof, sf->np, peaks, sf->o.loop_user, err);
+    if (st != VC_OK)
+        return st;
+    *open = wc.I_peak_A;
+    *closed = 0;
+    for (int k = 0; k < sf->np; k++)
+        *closed = fmax(*closed, peaks[k]);
+    return VC_OK;
+}
+
+/* The loop's factor at the loop's first point z (mm; its continuous turns rounded), so
+ * that the trust region starts on the current row it ends on. */
+static vc_status loop_start(vc_size_fem *sf, const double *z, vc_size_fem_result *r, vc_error *err)
+{
+    if (!sf->o.loop || sf->round || sf->wt.n == 0 || sf->wire_k < 0)
+        return VC_OK;
+    const vc_wire *w = &sf->wt.w[sf->wire_k];
+    double hb = z[0] * 1e-3, lb = z[1] * 1e-3, open = 0, closed = 0;
+    int N = (int)lround(sf->d.wire.space_factor * hb * lb / (w->d_overall_m * w->d_overall_m));
+    fem_pt fp;
+    vc_status st = fem_point(sf, hb, lb, &fp, err);
+    if (st == VC_OK)
+        st = loop_peaks(sf, hb, lb, N > 1 ? N : 1, &fp, &open, &closed, err);
+    if (st != VC_OK)
+        return st;
+    r->loop_rounds = 1;
+    sf->loop_factor = closed / open;
+    say(sf, "the loop's current at the start: %.4g A closed, %.4g A open (x %.4f)", closed, open,
+        sf->loop_factor);
+    return make_sizing(sf, sf->wire_k, err);
+}
+
+/* The loop at the written design (fp its FEM point): the factor the sizing used against
+ * the one there; while they differ where the current row binds (or the row breaks with
+ * the new one), the loop again from the optimum with the new factor (at most 3 times).
+ * The factor is a zero-order correction of the row, as c is of Kf before its gradient:
+ * it moves with L / R and the profiles' edges, slowly with the geometry. */
+static vc_status loop_settle(vc_size_fem *sf, tr_iterate *it, fem_pt *fp, vc_size_fem_result *r,
+                             vc_error *err)
+{
+    r->loop_factor = sf->loop_factor;
+    r->i_peak_open_A = r->wire.I_peak_A;
+    r->i_peak_loop_A = sf->loop_factor * r->i_peak_open_A;
+    if (!sf->o.loop || sf->round || sf->wt.n == 0 || sf->wire_k < 0)
+        return VC_OK;
+    vc_status st = VC_OK;
+    int rounds = r->loop_rounds;
+    for (int q = 0; q < 4 && st == VC_OK; q++) {
+        double open = 0, closed = 0;
+        st = loop_peaks(sf, r->written.h_b_m, r->written.l_b_m, r->wire.N, fp, &open, &closed, err);
+        if (st != VC_OK)
+            break;
+        rounds++;
+        double f = closed / open, used = sf->loop_factor;
+        r->loop_factor = used;
+        r->i_peak_open_A = open;
+        r->i_peak_loop_A = used * open;
+        r->i_peak_closed_A = closed;
+        say(sf, "the loop's current at the written design: %.4g A closed, %.4g A predicted (x %.4f, now x %.4f)",
+            closed, used * open, used, f);
+        int breaks = closed > sf->I_max * (1 + 1e-3);
+        int binds = used * open > (1 - 2e-2) * sf->I_max && fabs(f / used - 1) > 3e-3;
+        if (!(breaks || binds) || q == 3)
+            break;
+        sf->loop_factor = f;
+        if ((st = make_sizing(sf, sf->wire_k, err)) == VC_OK && (st = new_iterate(sf, it->z, NULL, it, err)) == VC_OK &&
+            (st = trust_region(sf, it, sf->o.delta0, r, err)) == VC_OK && (st = wire_rounds(sf, it, r, err)) == VC_OK)
+            st = finish(sf, it, r, fp, err);
+    }
+    r->loop_rounds = rounds;
+    return st;
+}
+
 vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
@@ -1490,6 +1619,8 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
     if (st == VC_OK)
         st = first_wire(sf, z, &it, r, err);
     if (st == VC_OK)
+        st = loop_start(sf, z, r, err);
+    if (st == VC_OK)
         st = new_iterate(sf, z, NULL, &it, err);
     if (sf->round || sf->wt.n == 0) { /* no wire choice: the loop starts at the analytic optimum */
         r->E_fem_at_analytic_J = it.E;
@@ -1501,8 +1632,11 @@ vc_status vc_size_fem_run(vc_size_fem *sf, vc_size_fem_result *r, vc_error *err)
         st = wire_rounds(sf, &it, r, err);
     if (st == VC_OK && iron_limit)
         st = settle_iron(sf, &it, r, err);
+    fem_pt fw;
     if (st == VC_OK)
-        st = finish(sf, &it, r, err);
+        st = finish(sf, &it, r, &fw, err);
+    if (st == VC_OK)
+        st = loop_settle(sf, &it, &fw, r, err);
     vc_sizing_set_kf_correction(sf->s, NULL);
     r->fem_solves = sf->solves;
     r->wires_tried = sf->wires_tried;
