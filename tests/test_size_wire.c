@@ -2,7 +2,8 @@
  * shipped design's geometry and profiles with a reduced mesh (size_scale 2):
  *  - limits.kf_stroke_min = 0.9: the written design keeps Kf(x) >= 0.9 of its largest
  *    over the profiles' travel, re-solved afresh on a finer grid; without it the design
- *    loses more (X_Bl inside the travel, named in the text);
+ *    loses more (X_Bl inside the travel, named in the text); on the shipped geometry as
+ *    it is (the travel centred) the text names X_Bl too;
  *  - the wire is a decision: a table of one wire gives the continuous optimum for that
  *    wire (its FEM loop's, first-order optimal), and a second, better-filling wire
  *    (thinner enamel) lowers E_j and is the one chosen. */
@@ -90,6 +91,54 @@ static double written_kf_min(const fixture *fx)
     return lo / hi;
 }
 
+/* The size command's text of the fixture's result (malloc'd). */
+static char *render(fixture *fx)
+{
+    vc_size_result sr;
+    memset(&sr, 0, sizeof sr);
+    sr.fem = &fx->r;
+    sr.ss.np = 2;
+    snprintf(sr.ss.names[0], sizeof sr.ss.names[0], "soft");
+    snprintf(sr.ss.names[1], sizeof sr.ss.names[1], "double-blow");
+    sr.field = VC_FIELD_FEM;
+    char *text = NULL;
+    size_t len = 0;
+    FILE *fp = open_memstream(&text, &len);
+    assert_non_null(fp);
+    vc_app_size_render_text(fp, fp, &sr);
+    fclose(fp);
+    return text;
+}
+
+/* The shipped geometry as it is (coil.rest_offset auto: the travel centred in the
+ * field), no kf_stroke_min: the output names X_Bl all the same. Kf(x) keeps more than
+ * 82 % of its largest over the travel here, so X_Bl is beyond it, and the text says
+ * so; the two figures must agree (X_Bl beyond the travel exactly when min/max >= 0.82),
+ * and a fresh 21-point grid on the written design finds the same (within the 5-point
+ * grid's interpolation and the re-meshing noise, 3e-3). */
+static void test_x_bl_shipped(void **state)
+{
+    (void)state;
+    fixture f;
+    run(&f, NULL, 0, NULL);
+    assert_true(f.r.converged);
+    char *text = render(&f);
+    assert_non_null(strstr(text, "X_Bl"));
+    double m = written_kf_min(&f);
+    printf("#   shipped geometry: Kf min / max %.4f (sizing's grid), %.4f (21 points on the written design)\n",
+           f.r.kf_stroke_rel_min, m);
+    assert_true(fabs(m - f.r.kf_stroke_rel_min) < 3e-3);
+    if (f.r.kf_stroke_rel_min >= 0.82) {
+        assert_true(isnan(f.r.x_bl_m));
+        assert_non_null(strstr(text, "beyond the travel"));
+    } else {
+        assert_true(f.r.x_bl_m > 0 && f.r.x_bl_m <= 5e-3);
+        assert_non_null(strstr(text, "inside the travel"));
+    }
+    free(text);
+    done(&f);
+}
+
 /* The shipped design with the coil's rest at the field's centre (coil.rest_offset = 0:
  * the whole travel one way; auto centres it and the loss is 5 %), 20 mm magnets, a 3 mm
  * window, the 0..5 mm travel: Kf falls to
@@ -110,19 +159,7 @@ static void test_kf_stroke_min(void **state)
     assert_true(f0.r.kf_stroke_rel_min < 0.85);
     assert_true(isfinite(f0.r.x_bl_m) && f0.r.x_bl_m > 0 && f0.r.x_bl_m < 5e-3);
     /* the text names X_Bl */
-    vc_size_result sr;
-    memset(&sr, 0, sizeof sr);
-    sr.fem = &f0.r;
-    sr.ss.np = 2;
-    snprintf(sr.ss.names[0], sizeof sr.ss.names[0], "soft");
-    snprintf(sr.ss.names[1], sizeof sr.ss.names[1], "double-blow");
-    sr.field = VC_FIELD_FEM;
-    char *text = NULL;
-    size_t len = 0;
-    FILE *fp = open_memstream(&text, &len);
-    assert_non_null(fp);
-    vc_app_size_render_text(fp, fp, &sr);
-    fclose(fp);
+    char *text = render(&f0);
     assert_non_null(strstr(text, "X_Bl"));
     assert_non_null(strstr(text, "inside the travel"));
     free(text);
@@ -196,6 +233,7 @@ int main(void)
     gsl_set_error_handler_off(); /* the library's precondition (docs/architecture.md) */
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kf_stroke_min),
+        cmocka_unit_test(test_x_bl_shipped),
         cmocka_unit_test(test_wire_decision),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

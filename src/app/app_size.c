@@ -446,6 +446,10 @@ static void render_fem(FILE *hum, const vc_size_result *r)
                  "I_peak %.4g A\n",
             f->wire.d_m * 1e3, f->wire.N, f->wire_ok ? "" : " (outside the drive)", f->wire.R_ohm,
             f->wire.Kf_N_per_A, f->wire.V_peak_V, f->wire.I_peak_A);
+    if (f->loop_rounds > 0) /* the current row with the loop's response (docs/sizing.md) */
+        fprintf(hum, "  with the 1 kHz loop: I_peak %.4g A (x %.4f the open loop's; the transient's loop on the "
+                     "written design %.4g A, %d runs)\n",
+                f->i_peak_loop_A, f->loop_factor, f->i_peak_closed_A, f->loop_rounds);
 }
 
 static cJSON *fem_json(const vc_size_result *r)
@@ -522,6 +526,11 @@ static cJSON *fem_json(const vc_size_result *r)
     vc_app_json_num(jw, "R_ohm", f->wire.R_ohm);
     vc_app_json_num(jw, "V_peak_V", f->wire.V_peak_V);
     vc_app_json_num(jw, "i_peak_A", f->wire.I_peak_A);
+    if (f->loop_rounds > 0) { /* the current row with the loop's response */
+        vc_app_json_num(jw, "loop_factor", f->loop_factor);
+        vc_app_json_num(jw, "i_peak_loop_A", f->i_peak_loop_A);
+        vc_app_json_num(jw, "i_peak_closed_A", f->i_peak_closed_A);
+    }
     vc_app_json_num(jw, "wire_d_overall_m", f->wire.d_overall_m);
     vc_app_json_num(jw, "space_factor", f->wire.space_factor);
     vc_app_json_num(jw, "margin", f->wire.margin);
