@@ -237,7 +237,7 @@ static void test_underhung(void **state)
     /* NLopt (SLSQP) on the same surrogates lands on the same FEM optimum, to
      * the loop's resolution (KKT 2e-3 on a flat valley along the mass limit; E_j to twice
      * its re-meshing noise of about 1e-4, docs/sizing.md: measured 1.1e-4 with the
-     * current row at limits.current_headroom) */
+     * current row at limits.current_headroom 0.1, its default then) */
     fixture fn;
     run_with(&fn, sets, 3, 0, VC_SOLVER_NLOPT);
     assert_true(fn.r.converged);
