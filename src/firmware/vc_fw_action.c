@@ -14,10 +14,9 @@ typedef vc_fw_real R;
 static R fw_abs(R x) { return x < 0 ? -x : x; }
 
 /* Series lengths: the double build's to 1e-16, the float build's to below half a float
- * ulp (y <= 1/2: y^9/9! = 5e-9 relative; |x| < 1/2: x^10/10! = 3e-10), so float runs no
- * term it cannot see. */
+ * ulp (exp, FW_EXP_DEG below; |x| < 1/2: x^10/10! = 3e-10), so float runs no term it
+ * cannot see. */
 #define FW_FLOAT (sizeof(R) < sizeof(double))
-#define FW_EXP_TERMS (FW_FLOAT ? 9 : 14)
 #define FW_TRIG_TERMS (FW_FLOAT ? 4 : 6)
 
 /* VC_FW_SQRT (not the default, so every existing build is unchanged): a correctly
@@ -98,27 +97,58 @@ static R fw_powh(R d, int p2)
 }
 
 
-/* exp(y) for 0 <= y <= 40: halve until y <= 1/2, Taylor to y^14 (term 1e-17), square
- * back (Muller, Elementary Functions, 2006, 11.2: argument reduction by halving). */
+/* 2^k for 0 <= k <= 60, from the bits (float: 8-bit exponent, bias 127; double: 11-bit,
+ * bias 1023; IEEE 754-2008, 3.4). */
+typedef char fw_ull_is_64_bits[sizeof(unsigned long long) == 8 && sizeof(double) == 8 ? 1 : -1];
+
+static R fw_pow2i(int k)
+{
+    if (FW_FLOAT) {
+        unsigned b = (unsigned)(k + 127) << 23;
+        float f;
+        __builtin_memcpy(&f, &b, sizeof f);
+        return (R)f;
+    }
+    unsigned long long b = (unsigned long long)(k + 1023) << 52;
+    double d;
+    __builtin_memcpy(&d, &b, sizeof d);
+    return (R)d;
+}
+
+/* exp(y) for 0 <= y <= 40: y = k ln2 + r with |r| <= ln2/2 (ln2 in two parts, the first
+ * exact in k ln2_hi for the k here: Cody & Waite, Software Manual for the Elementary
+ * Functions, 1980, 6; Muller, Elementary Functions, 2006, 11.2), exp(r) by its Taylor
+ * polynomial in Horner form to r^7 in float (r^8/8! = 5e-9 relative, below half a float
+ * ulp) and r^13 in double (r^14/14! = 4e-18), times 2^k from the bits: no loop that
+ * depends on y (the halving and squaring it replaces took up to 6 + 6 steps; the
+ * stepper's worst update on the M4F, docs/firmware.md). */
+#define FW_EXP_DEG (FW_FLOAT ? 7 : 13)
+
 static R fw_exp_pos(R y)
 {
-    int k = 0;
-    while (y > (R)0.5 && k < 8) {
-        y *= (R)0.5;
-        k++;
-    }
-    /* 1/n! as products of the reciprocals 1/n (no division on the target) */
-    static const R inv_n[15] = {0,     1,          1.0 / 2,  1.0 / 3,  1.0 / 4,
-                                1.0 / 5, 1.0 / 6,  1.0 / 7,  1.0 / 8,  1.0 / 9,
-                                1.0 / 10, 1.0 / 11, 1.0 / 12, 1.0 / 13, 1.0 / 14};
-    R term = 1, sum = 1;
-    for (int n = 1; n <= FW_EXP_TERMS; n++) {
-        term *= y * inv_n[n];
-        sum += term;
-    }
-    for (int i = 0; i < k; i++)
-        sum *= sum;
-    return sum;
+    static const R inv_fact[14] = {1.0,
+                                   1.0,
+                                   1.0 / 2,
+                                   1.0 / 6,
+                                   1.0 / 24,
+                                   1.0 / 120,
+                                   1.0 / 720,
+                                   1.0 / 5040,
+                                   1.0 / 40320,
+                                   1.0 / 362880,
+                                   1.0 / 3628800,
+                                   1.0 / 39916800,
+                                   1.0 / 479001600,
+                                   1.0 / 6227020800.0};
+    /* ln2 = ln2_hi + ln2_lo: float's hi has 16 significant bits, double's 32 */
+    const R ln2_hi = FW_FLOAT ? (R)0.693145751953125 : (R)6.93147180369123816490e-01;
+    const R ln2_lo = FW_FLOAT ? (R)1.428606820309417e-06 : (R)1.90821492927058770002e-10;
+    int k = (int)(y * (R)1.4426950408889634 + (R)0.5);
+    R r = (y - (R)k * ln2_hi) - (R)k * ln2_lo;
+    R p = inv_fact[FW_EXP_DEG];
+    for (int n = FW_EXP_DEG - 1; n >= 0; n--)
+        p = p * r + inv_fact[n];
+    return p * fw_pow2i(k);
 }
 
 /* tanh(x) = sign(x) (1 - 2 / (exp(2|x|) + 1)); |x| >= 19: tanh = +-1 to 1e-16, and in
@@ -131,21 +161,21 @@ static R fw_tanh(R x)
 }
 
 /* cos and sin by Taylor series to x^13 (|x| < 1 rad: error < 1e-11; the hammer angle
- * stays within 0.5 rad, error < 1e-16). */
+ * stays within 0.5 rad, error < 1e-16), in Horner form in x^2 (Knuth, TAOCP 2, 4.6.4):
+ * the coefficients (-1)^n / (2n)! and (-1)^n / (2n + 1)! precomputed (no division). */
 static void fw_cossin(R x, R *c, R *s)
 {
-    /* term ratios -1/((2n-1) 2n) and -1/(2n (2n+1)), precomputed (no division) */
-    static const R rc[6] = {-1.0 / 2, -1.0 / 12, -1.0 / 30, -1.0 / 56, -1.0 / 90, -1.0 / 132};
-    static const R rs[6] = {-1.0 / 6, -1.0 / 20, -1.0 / 42, -1.0 / 72, -1.0 / 110, -1.0 / 156};
-    R x2 = x * x, tc = 1, ts = x, sc = 1, ss = x;
-    for (int n = 0; n < FW_TRIG_TERMS; n++) {
-        tc *= x2 * rc[n];
-        ts *= x2 * rs[n];
-        sc += tc;
-        ss += ts;
+    static const R cc[7] = {1.0,         -1.0 / 2,      1.0 / 24,         -1.0 / 720,
+                            1.0 / 40320, -1.0 / 3628800, 1.0 / 479001600};
+    static const R cs[7] = {1.0,          -1.0 / 6,        1.0 / 120,          -1.0 / 5040,
+                            1.0 / 362880, -1.0 / 39916800, 1.0 / 6227020800.0};
+    R x2 = x * x, pc = cc[FW_TRIG_TERMS], ps = cs[FW_TRIG_TERMS];
+    for (int n = FW_TRIG_TERMS - 1; n >= 0; n--) {
+        pc = pc * x2 + cc[n];
+        ps = ps * x2 + cs[n];
     }
-    *c = sc;
-    *s = ss;
+    *c = pc;
+    *s = ps * x;
 }
 
 /* Hunt-Crossley contact K d^p (1 + 1.5 alpha d'), clipped at >= 0 (action.c), with its
