@@ -113,7 +113,7 @@ static void print_cmp(const char *what, const cmp *c)
                   c->t_strike_fw, c->v_strike_ad, c->v_strike_fw);
 }
 
-/* The shipped stepper (linearly implicit, 21 steps of 47.7 us per 1 kHz update, fed the
+/* The shipped stepper (linearly implicit, 20 steps of 50.05 us per 1 kHz update, fed the
  * exact key motion at the updates): the static dip to 1e-3 N RMS, the struck touches
  * within the issue's bounds. The static weight at rest (no step yet) is the adaptive
  * model's rest to 1e-9. */
@@ -137,8 +137,8 @@ static void test_stepper_vs_adaptive(void **state)
 }
 
 /* The bounds can fail: the same touches with the stepper made worse - the step twice
- * as long (95 us: the soft touch), or the implicit term removed (semi-implicit Euler at
- * 47.7 us, eight times its stability bound: the double blow) - break them; the
+ * as long (100 us: the soft touch), or the implicit term removed (semi-implicit Euler at
+ * 50 us, nearly nine times its stability bound: the double blow) - break them; the
  * semi-implicit Euler of before, at its bound (5.73 us, 175 steps per update), meets
  * them. */
 static void test_stepper_made_worse(void **state)

@@ -98,10 +98,11 @@ double vc_ctl_action_substep(const vc_action_params *ap, double F_N);
  * capstan peaks of the shipped fast profiles (double-blow: 60 N at the string). */
 #define VC_CTL_ACTION_F_MAX_N 100.0
 /* The linearly implicit stepper's default step (s): chosen by accuracy against the
- * adaptive model, not by stability (docs/haptic.md, "Step and stability"): 21 steps per
- * 1 ms update, 1 ms / 21 and 0.1 % more (as Stein's below), since the backcheck's hold
- * is critically damped (25 us, 40 steps, before). */
-#define VC_CTL_ACTION_STEP_S 47.67e-6
+ * adaptive model, not by stability (docs/haptic.md, "Step and stability"): 20 steps per
+ * 1 ms update, 1 ms / 20 and 0.1 % more (as Stein's below), so that the grand's worst
+ * update fits 250 us on a 120 MHz M4F (docs/firmware.md; 21 steps of 47.67 us before,
+ * 40 of 25 us before the backcheck's hold was critically damped). */
+#define VC_CTL_ACTION_STEP_S 50.05e-6
 /* Stein's PZM (one degree of freedom, softer contacts): 12 steps per 1 ms update, 1 ms / 12
  * and 0.1 % more, so that the float span of an update never asks for a 13th (its accuracy
  * against its adaptive model: docs/haptic.md). */

@@ -6,18 +6,26 @@
 typedef vc_fw_real R;
 
 #define U_RELEASE ((R)0.85) /* trip fraction where the jack top leaves the roller */
+#define I_RELEASE ((R)(1 / (1 - 0.85))) /* 1 / (1 - U_RELEASE): a product, not a vdiv */
 #define BC_HOLD_K ((R)2e4)  /* N/m: the caught tail's friction hold (as action.c; its
                               damping critical, s->bc_hold_c, as action.c's) */
 
 /* ---- small maths without libm ---- */
 
-static R fw_abs(R x) { return x < 0 ? -x : x; }
 
 /* Series lengths: the double build's to 1e-16, the float build's to below half a float
  * ulp (exp, FW_EXP_DEG below; |x| < 1/2: x^10/10! = 3e-10), so float runs no term it
  * cannot see. */
 #define FW_FLOAT (sizeof(R) < sizeof(double))
 #define FW_TRIG_TERMS (FW_FLOAT ? 4 : 6)
+
+/* |x| as the FPU's absolute value (vabs.f32 on the M4F, no branch; the compiler's
+ * builtin, not libm): x < 0 ? -x : x differs only at -0, where every use here gives the
+ * same result. */
+static R fw_abs(R x)
+{
+    return FW_FLOAT ? (R)__builtin_fabsf((float)x) : (R)__builtin_fabs((double)x);
+}
 
 /* VC_FW_SQRT (not the default, so every existing build is unchanged): a correctly
  * rounded square root of the target instead of the Newton iteration below, e.g.
@@ -185,9 +193,10 @@ static void fw_cossin(R x, R *c, R *s)
  * order the expressions would form them, so the result is the same to the bit. */
 static inline R hc_d_el(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd, R *el)
 {
-    *k = *cd = *el = 0;
-    if (d <= 0)
+    if (d <= 0) {
+        *k = *cd = *el = 0;
         return 0;
+    }
     int n = s->c_n[c]; /* d^(p-1) = d^n (sqrt d if p2 is odd); 1 d = d exactly */
     R pw1 = n > 0 ? d : 1;
     for (int i = 1; i < n; i++)
@@ -195,10 +204,13 @@ static inline R hc_d_el(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd, R 
     if (s->p.cp2[c] & 1)
         pw1 *= fw_sqrt(d);
     R pw = pw1 * d, damp = 1 + s->c_a15[c] * dd;
-    *el = s->p.cK[c] * pw; /* the elastic part K d^p, unclipped */
-    R f = *el * damp;
-    if (!(f > 0))
+    R e = s->p.cK[c] * pw; /* the elastic part K d^p, unclipped */
+    R f = e * damp;
+    *el = e;
+    if (!(f > 0)) {
+        *k = *cd = 0;
         return 0;
+    }
     *k = s->c_pk[c] * pw1 * damp;
     *cd = s->c_a15k[c] * pw;
     return f;
@@ -310,7 +322,7 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     f->dj = yj - yr;
     R djd = rj * ww - rr * wh;
     f->u = (yj - s->y_lo + p->trip) * s->itrip;
-    R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) / (1 - U_RELEASE));
+    R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) * I_RELEASE);
     /* the jack out (e = 0): no law to evaluate, and 0 times it was +0 (the law >= 0) */
     f->Fj = k = c = 0;
     if (e != 0)
@@ -926,11 +938,14 @@ static void action_step(vc_fw_action *s, R h, R X, R V, int front)
     R a11 = p->h_I - hv * f.Jv[1][1] - hq2 * f.Jq[1][1];
     R r0 = h * (Q[0] + hq * (f.Jq[0][0] * y[1] + f.Jq[0][1] * y[3]));
     R r1 = h * (Q[1] + hq * (f.Jq[1][0] * y[1] + f.Jq[1][1] * y[3]));
-    R idet = 1 / (a00 * a11 - a01 * a10);
+    /* one division for both solves: 1/det and 1/a_d from 1/(det a_d) (the 14-cycle
+     * vdiv.f32 is a tenth of the step's cycles on the M4F, docs/firmware.md) */
+    R det = a00 * a11 - a01 * a10, ad = p->d_m - hv * f.jd_v - hq2 * f.jd_q;
+    R inv = 1 / (det * ad), idet = ad * inv;
     R dv[3], dq[3];
     dv[0] = (a11 * r0 - a01 * r1) * idet;
     dv[1] = (a00 * r1 - a10 * r0) * idet;
-    dv[2] = h * (Q[2] + hq * f.jd_q * y[5]) / (p->d_m - hv * f.jd_v - hq2 * f.jd_q);
+    dv[2] = h * (Q[2] + hq * f.jd_q * y[5]) * (det * inv);
     for (int i = 0; i < 3; i++) {
         dq[i] = h * (y[2 * i + 1] + th * dv[i]);
         y[2 * i + 1] += dv[i];
