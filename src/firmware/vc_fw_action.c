@@ -6,19 +6,26 @@
 typedef vc_fw_real R;
 
 #define U_RELEASE ((R)0.85) /* trip fraction where the jack top leaves the roller */
+#define I_RELEASE ((R)(1 / (1 - 0.85))) /* 1 / (1 - U_RELEASE): a product, not a vdiv */
 #define BC_HOLD_K ((R)2e4)  /* N/m: the caught tail's friction hold (as action.c; its
                               damping critical, s->bc_hold_c, as action.c's) */
 
 /* ---- small maths without libm ---- */
 
-static R fw_abs(R x) { return x < 0 ? -x : x; }
 
 /* Series lengths: the double build's to 1e-16, the float build's to below half a float
- * ulp (y <= 1/2: y^9/9! = 5e-9 relative; |x| < 1/2: x^10/10! = 3e-10), so float runs no
- * term it cannot see. */
+ * ulp (exp, FW_EXP_DEG below; |x| < 1/2: x^10/10! = 3e-10), so float runs no term it
+ * cannot see. */
 #define FW_FLOAT (sizeof(R) < sizeof(double))
-#define FW_EXP_TERMS (FW_FLOAT ? 9 : 14)
 #define FW_TRIG_TERMS (FW_FLOAT ? 4 : 6)
+
+/* |x| as the FPU's absolute value (vabs.f32 on the M4F, no branch; the compiler's
+ * builtin, not libm): x < 0 ? -x : x differs only at -0, where every use here gives the
+ * same result. */
+static R fw_abs(R x)
+{
+    return FW_FLOAT ? (R)__builtin_fabsf((float)x) : (R)__builtin_fabs((double)x);
+}
 
 /* VC_FW_SQRT (not the default, so every existing build is unchanged): a correctly
  * rounded square root of the target instead of the Newton iteration below, e.g.
@@ -98,27 +105,58 @@ static R fw_powh(R d, int p2)
 }
 
 
-/* exp(y) for 0 <= y <= 40: halve until y <= 1/2, Taylor to y^14 (term 1e-17), square
- * back (Muller, Elementary Functions, 2006, 11.2: argument reduction by halving). */
+/* 2^k for 0 <= k <= 60, from the bits (float: 8-bit exponent, bias 127; double: 11-bit,
+ * bias 1023; IEEE 754-2008, 3.4). */
+typedef char fw_ull_is_64_bits[sizeof(unsigned long long) == 8 && sizeof(double) == 8 ? 1 : -1];
+
+static R fw_pow2i(int k)
+{
+    if (FW_FLOAT) {
+        unsigned b = (unsigned)(k + 127) << 23;
+        float f;
+        __builtin_memcpy(&f, &b, sizeof f);
+        return (R)f;
+    }
+    unsigned long long b = (unsigned long long)(k + 1023) << 52;
+    double d;
+    __builtin_memcpy(&d, &b, sizeof d);
+    return (R)d;
+}
+
+/* exp(y) for 0 <= y <= 40: y = k ln2 + r with |r| <= ln2/2 (ln2 in two parts, the first
+ * exact in k ln2_hi for the k here: Cody & Waite, Software Manual for the Elementary
+ * Functions, 1980, 6; Muller, Elementary Functions, 2006, 11.2), exp(r) by its Taylor
+ * polynomial in Horner form to r^7 in float (r^8/8! = 5e-9 relative, below half a float
+ * ulp) and r^13 in double (r^14/14! = 4e-18), times 2^k from the bits: no loop that
+ * depends on y (the halving and squaring it replaces took up to 6 + 6 steps; the
+ * stepper's worst update on the M4F, docs/firmware.md). */
+#define FW_EXP_DEG (FW_FLOAT ? 7 : 13)
+
 static R fw_exp_pos(R y)
 {
-    int k = 0;
-    while (y > (R)0.5 && k < 8) {
-        y *= (R)0.5;
-        k++;
-    }
-    /* 1/n! as products of the reciprocals 1/n (no division on the target) */
-    static const R inv_n[15] = {0,     1,          1.0 / 2,  1.0 / 3,  1.0 / 4,
-                                1.0 / 5, 1.0 / 6,  1.0 / 7,  1.0 / 8,  1.0 / 9,
-                                1.0 / 10, 1.0 / 11, 1.0 / 12, 1.0 / 13, 1.0 / 14};
-    R term = 1, sum = 1;
-    for (int n = 1; n <= FW_EXP_TERMS; n++) {
-        term *= y * inv_n[n];
-        sum += term;
-    }
-    for (int i = 0; i < k; i++)
-        sum *= sum;
-    return sum;
+    static const R inv_fact[14] = {1.0,
+                                   1.0,
+                                   1.0 / 2,
+                                   1.0 / 6,
+                                   1.0 / 24,
+                                   1.0 / 120,
+                                   1.0 / 720,
+                                   1.0 / 5040,
+                                   1.0 / 40320,
+                                   1.0 / 362880,
+                                   1.0 / 3628800,
+                                   1.0 / 39916800,
+                                   1.0 / 479001600,
+                                   1.0 / 6227020800.0};
+    /* ln2 = ln2_hi + ln2_lo: float's hi has 16 significant bits, double's 32 */
+    const R ln2_hi = FW_FLOAT ? (R)0.693145751953125 : (R)6.93147180369123816490e-01;
+    const R ln2_lo = FW_FLOAT ? (R)1.428606820309417e-06 : (R)1.90821492927058770002e-10;
+    int k = (int)(y * (R)1.4426950408889634 + (R)0.5);
+    R r = (y - (R)k * ln2_hi) - (R)k * ln2_lo;
+    R p = inv_fact[FW_EXP_DEG];
+    for (int n = FW_EXP_DEG - 1; n >= 0; n--)
+        p = p * r + inv_fact[n];
+    return p * fw_pow2i(k);
 }
 
 /* tanh(x) = sign(x) (1 - 2 / (exp(2|x|) + 1)); |x| >= 19: tanh = +-1 to 1e-16, and in
@@ -131,21 +169,21 @@ static R fw_tanh(R x)
 }
 
 /* cos and sin by Taylor series to x^13 (|x| < 1 rad: error < 1e-11; the hammer angle
- * stays within 0.5 rad, error < 1e-16). */
+ * stays within 0.5 rad, error < 1e-16), in Horner form in x^2 (Knuth, TAOCP 2, 4.6.4):
+ * the coefficients (-1)^n / (2n)! and (-1)^n / (2n + 1)! precomputed (no division). */
 static void fw_cossin(R x, R *c, R *s)
 {
-    /* term ratios -1/((2n-1) 2n) and -1/(2n (2n+1)), precomputed (no division) */
-    static const R rc[6] = {-1.0 / 2, -1.0 / 12, -1.0 / 30, -1.0 / 56, -1.0 / 90, -1.0 / 132};
-    static const R rs[6] = {-1.0 / 6, -1.0 / 20, -1.0 / 42, -1.0 / 72, -1.0 / 110, -1.0 / 156};
-    R x2 = x * x, tc = 1, ts = x, sc = 1, ss = x;
-    for (int n = 0; n < FW_TRIG_TERMS; n++) {
-        tc *= x2 * rc[n];
-        ts *= x2 * rs[n];
-        sc += tc;
-        ss += ts;
+    static const R cc[7] = {1.0,         -1.0 / 2,      1.0 / 24,         -1.0 / 720,
+                            1.0 / 40320, -1.0 / 3628800, 1.0 / 479001600};
+    static const R cs[7] = {1.0,          -1.0 / 6,        1.0 / 120,          -1.0 / 5040,
+                            1.0 / 362880, -1.0 / 39916800, 1.0 / 6227020800.0};
+    R x2 = x * x, pc = cc[FW_TRIG_TERMS], ps = cs[FW_TRIG_TERMS];
+    for (int n = FW_TRIG_TERMS - 1; n >= 0; n--) {
+        pc = pc * x2 + cc[n];
+        ps = ps * x2 + cs[n];
     }
-    *c = sc;
-    *s = ss;
+    *c = pc;
+    *s = ps * x;
 }
 
 /* Hunt-Crossley contact K d^p (1 + 1.5 alpha d'), clipped at >= 0 (action.c), with its
@@ -155,9 +193,10 @@ static void fw_cossin(R x, R *c, R *s)
  * order the expressions would form them, so the result is the same to the bit. */
 static inline R hc_d_el(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd, R *el)
 {
-    *k = *cd = *el = 0;
-    if (d <= 0)
+    if (d <= 0) {
+        *k = *cd = *el = 0;
         return 0;
+    }
     int n = s->c_n[c]; /* d^(p-1) = d^n (sqrt d if p2 is odd); 1 d = d exactly */
     R pw1 = n > 0 ? d : 1;
     for (int i = 1; i < n; i++)
@@ -165,10 +204,13 @@ static inline R hc_d_el(const vc_fw_action *s, int c, R d, R dd, R *k, R *cd, R 
     if (s->p.cp2[c] & 1)
         pw1 *= fw_sqrt(d);
     R pw = pw1 * d, damp = 1 + s->c_a15[c] * dd;
-    *el = s->p.cK[c] * pw; /* the elastic part K d^p, unclipped */
-    R f = *el * damp;
-    if (!(f > 0))
+    R e = s->p.cK[c] * pw; /* the elastic part K d^p, unclipped */
+    R f = e * damp;
+    *el = e;
+    if (!(f > 0)) {
+        *k = *cd = 0;
         return 0;
+    }
     *k = s->c_pk[c] * pw1 * damp;
     *cd = s->c_a15k[c] * pw;
     return f;
@@ -280,7 +322,7 @@ static void eval_wippen_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     f->dj = yj - yr;
     R djd = rj * ww - rr * wh;
     f->u = (yj - s->y_lo + p->trip) * s->itrip;
-    R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) / (1 - U_RELEASE));
+    R e = s->jack_out ? 0 : 1 - smoothstep((f->u - U_RELEASE) * I_RELEASE);
     /* the jack out (e = 0): no law to evaluate, and 0 times it was +0 (the law >= 0) */
     f->Fj = k = c = 0;
     if (e != 0)
@@ -896,11 +938,14 @@ static void action_step(vc_fw_action *s, R h, R X, R V, int front)
     R a11 = p->h_I - hv * f.Jv[1][1] - hq2 * f.Jq[1][1];
     R r0 = h * (Q[0] + hq * (f.Jq[0][0] * y[1] + f.Jq[0][1] * y[3]));
     R r1 = h * (Q[1] + hq * (f.Jq[1][0] * y[1] + f.Jq[1][1] * y[3]));
-    R idet = 1 / (a00 * a11 - a01 * a10);
+    /* one division for both solves: 1/det and 1/a_d from 1/(det a_d) (the 14-cycle
+     * vdiv.f32 is a tenth of the step's cycles on the M4F, docs/firmware.md) */
+    R det = a00 * a11 - a01 * a10, ad = p->d_m - hv * f.jd_v - hq2 * f.jd_q;
+    R inv = 1 / (det * ad), idet = ad * inv;
     R dv[3], dq[3];
     dv[0] = (a11 * r0 - a01 * r1) * idet;
     dv[1] = (a00 * r1 - a10 * r0) * idet;
-    dv[2] = h * (Q[2] + hq * f.jd_q * y[5]) / (p->d_m - hv * f.jd_v - hq2 * f.jd_q);
+    dv[2] = h * (Q[2] + hq * f.jd_q * y[5]) * (det * inv);
     for (int i = 0; i < 3; i++) {
         dq[i] = h * (y[2 * i + 1] + th * dv[i]);
         y[2 * i + 1] += dv[i];
