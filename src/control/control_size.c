@@ -37,8 +37,8 @@ vc_status vc_ctl_size_loop(const vc_design *d, const double *x_m, const double *
 {
     (void)user;
     if (nk > VC_SIZE_FEM_MAX_STROKE)
-        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "the loop's current: %d Kf(x) points (at most %d)", nk,
-                            (int)VC_SIZE_FEM_MAX_STROKE);
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "the loop's current: %d Kf(x) points (at most %d)",
+                            nk, (int)VC_SIZE_FEM_MAX_STROKE);
     vc_device_opts dop; /* the FEM's Kf at rest and L, as run's device has them */
     vc_device_opts_default(&dop);
     vc_device *dev = NULL;
