@@ -35,7 +35,7 @@ static void test_set_value_is_set(void **state)
     vc_error err;
     int idx = vc_design_find("coil", "turns");
     assert_true(idx >= 0);
-    assert_int_equal(vc_app_design_set_value(a, idx, 150, 1, &err), VC_OK);
+    assert_int_equal(vc_design_set_value(a, idx, 150, 1, &err), VC_OK);
     vc_app_model_result ma, mb;
     assert_int_equal(vc_app_model(&a->d, NULL, &ma, &err), VC_OK);
     assert_int_equal(vc_app_model(&b->d, NULL, &mb, &err), VC_OK);
@@ -49,7 +49,7 @@ static void test_set_value_is_set(void **state)
     assert_true(fabs(mc.a.Kf_N_per_A / ma.a.Kf_N_per_A - 218.0 / 150.0) < 1e-12);
     /* a value outside the schema's range is refused, naming the override */
     int w = vc_design_find("key", "width");
-    assert_int_not_equal(vc_app_design_set_value(a, w, -1.0, 3, &err), VC_OK);
+    assert_int_not_equal(vc_design_set_value(a, w, -1.0, 3, &err), VC_OK);
     assert_string_equal(err.file, "--set");
     assert_int_equal(err.line, 3);
     vc_design_free(&a);
@@ -62,7 +62,7 @@ static void test_fem_sweep_in_memory(void **state)
 {
     (void)state;
     vc_design_file *df = load(NULL);
-    vc_app_sweep sw = {.key = "iron.thickness", .index = vc_design_find("iron", "thickness"),
+    vc_sweep sw = {.key = "iron.thickness", .index = vc_design_find("iron", "thickness"),
                        .from = 4e-3, .to = 8e-3, .steps = 2, .unit = "mm", .unit_scale = 1e-3};
     sw.name = sw.key + 5;
     vc_app_fem_sweep_opts so = {.sw = &sw, .set_index = 1};

@@ -225,7 +225,7 @@ static void test_round_plant_l_table(void **state)
      * plant's L is the constant-L run bit for bit; the FEM's table changes the run, the
      * energy balance still closes, and the JSON names the table */
     vc_profile *prof = NULL;
-    if (vc_app_get_profile("soft", df->d.files.action, &prof, &err) != VC_OK)
+    if (vc_device_get_profile("soft", df->d.files.action, &prof, &err) != VC_OK)
         fail_msg("profile: %s", err.msg);
     double Lp = vc_device_plant_of(dev)->l_H.value, flat[6];
     for (int k = 0; k < 6; k++)
@@ -378,7 +378,7 @@ static void test_plant_table_auto(void **state)
     for (int g = 2; g <= 3; g++) {
         df = load("data/designs/round_msl.ini", given, g);
         vc_profile *prof = NULL;
-        if (vc_app_get_profile("soft", df->d.files.action, &prof, &err) != VC_OK)
+        if (vc_device_get_profile("soft", df->d.files.action, &prof, &err) != VC_OK)
             fail_msg("profile: %s", err.msg);
         vc_app_transient_opts to;
         memset(&to, 0, sizeof to);

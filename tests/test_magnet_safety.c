@@ -260,7 +260,7 @@ static void test_magnet_coupling(void **state)
     vc_error err;
     vc_error_clear(&err);
     vc_profile *prof = NULL;
-    if (vc_app_get_profile("soft", d->files.action, &prof, &err) != VC_OK)
+    if (vc_device_get_profile("soft", d->files.action, &prof, &err) != VC_OK)
         fail_msg("profile: %s", err.msg);
     vc_app_transient_opts to;
     memset(&to, 0, sizeof to);

@@ -16,6 +16,7 @@
 #include "control/control.h"
 #include "core/design.h"
 #include "core/error.h"
+#include "core/sweep.h"
 #include "device/device.h"
 #include "fem/fem.h"
 #include "mesh/mesh.h"
@@ -38,47 +39,14 @@ typedef struct {
 /* Adds the n fields of the struct at base, in table order, as vc_app_json_num does. */
 void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f, size_t n);
 
-/* A profile from a CSV path or a built-in kind name (soft, double-blow, ...):
- * vc_device_get_profile (device.h). What a kind does not support is refused from the
- * device layer's one table (vc_device_supports). */
-vc_status vc_app_get_profile(const char *spec, const char *action, vc_profile **out, vc_error *err);
-
 /* A text renderer's figure: v in fmt (one double conversion, "%10.4f") when finite,
  * else the word `none` at fmt's width. No text output prints inf or nan as a number:
  * a result that is not finite is an error (exit 3) or, where a figure is undefined
  * (Kf at 0 A), says so. */
 const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none);
 
-/* The design -> mesh/FEM mapping is the flat device's (device/device.h
- * vc_device_mesh_geom, vc_device_mesh_opts, vc_device_fem_inputs): the commands call it. */
-
-/* The round kind's geometry guard, the device's (vc_device_round_geom_check), under the
- * name the round sizing and the round stroke call. */
-vc_status vc_app_round_geom_check(const vc_design *d, vc_error *err);
-
-/* Set numeric design key `index` (schema index) to v_si in memory, as `--set KEY=v`
- * would (set_index: its position among the overrides, for messages), then check the
- * design's cross-key rules. */
-vc_status vc_app_design_set_value(vc_design_file *df, int index, double v_si, int set_index,
-                                  vc_error *err);
-
-/* A sweep of a numeric design key: `steps` values equally spaced from..to (SI;
- * integer keys rounded). */
-typedef struct {
-    char key[128];       /* "section.name" */
-    const char *name;    /* the part after the dot, inside key */
-    int index;           /* schema index */
-    int is_int;
-    double from, to;     /* SI */
-    int steps;           /* 1..1000 */
-    const char *unit;    /* display unit of the key ("" for pure numbers) */
-    double unit_scale, unit_offset;
-} vc_app_sweep;
-
-/* The i-th value, SI. */
-double vc_app_sweep_value(const vc_app_sweep *sw, int i);
-/* An SI value in the key's display unit. */
-double vc_app_sweep_display(const vc_app_sweep *sw, double v_si);
+/* Profiles from a path or a built-in kind, the design -> mesh/FEM mapping and the round
+ * geometry's guard are the device's (device/device.h): the commands call them. */
 
 /* ---- design show / schema ---- */
 
@@ -177,9 +145,6 @@ typedef struct {
     void *log_user;
 } vc_app_size_opts;
 
-/* The profiles of o (else the design's optim.profiles) and their weights into ss. */
-vc_status vc_app_size_profiles(vc_size_session *ss, const vc_design_file *df,
-                               const vc_app_size_opts *o, vc_error *err);
 /* The library's options of o. */
 vc_size_opts vc_app_size_lib_opts(const vc_app_size_opts *o);
 
@@ -191,39 +156,12 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_si
 void vc_app_size_render_text(FILE *fp, FILE *warn, const vc_size_result *r);
 cJSON *vc_app_size_render_json(const char *design, const vc_size_result *r);
 
-/* The epsilon-constraint front of E_j against coil mass (Ipopt) after a sizing r. */
-typedef struct {
-    double mass_max_kg, mass_kg, h_b_m, l_b_m, E_j_J;
-    int ok;              /* 0: infeasible, status says why */
-    char status[128];
-} vc_app_pareto_point;
-
-typedef struct {
-    int n;               /* points tried */
-    vc_app_pareto_point *pt;
-} vc_app_pareto_result;
-
-vc_status vc_app_size_pareto(const vc_design *d, const vc_size_result *r, int n, const char *csv,
-                             const char *plot, vc_app_pareto_result *pr, vc_error *err);
-void vc_app_pareto_render_text(FILE *fp, const vc_app_pareto_result *pr);
-cJSON *vc_app_pareto_render_json(const vc_app_pareto_result *pr);
-void vc_app_pareto_free(vc_app_pareto_result *pr);
-
-/* Re-size for each value of a design key (df varied in memory). */
-typedef struct {
-    int n;        /* points sized */
-    double *rows; /* n x 8: value_si, h_b_m, l_b_m, D_m, E_j_J, mass_kg,
-                     solver_relative_difference, converged */
-    double *fem;  /* field fem (else NULL): n x 8: h_b_m, l_b_m, E_j_J (centre Kf),
-                     E_j_stroke_J (Kf(x)), kf_ratio, kkt_residual, fem_solves, converged */
-} vc_app_size_sweep_result;
-
-vc_status vc_app_size_sweep(vc_design_file *df, const vc_app_size_opts *o, const vc_app_sweep *sw,
-                            int set_index, const char *csv, vc_app_size_sweep_result *r, vc_error *err);
-void vc_app_size_sweep_render_text(FILE *fp, const vc_app_size_opts *o, const vc_app_sweep *sw,
-                                   const vc_app_size_sweep_result *r);
-cJSON *vc_app_size_sweep_render_json(const vc_app_sweep *sw, const vc_app_size_sweep_result *r);
-void vc_app_size_sweep_free(vc_app_size_sweep_result *r);
+/* The text and JSON of vc_size_pareto and vc_size_sweep (size/size.h). */
+void vc_app_pareto_render_text(FILE *fp, const vc_size_pareto_result *pr);
+cJSON *vc_app_pareto_render_json(const vc_size_pareto_result *pr);
+void vc_app_size_sweep_render_text(FILE *fp, const vc_app_size_opts *o, const vc_sweep *sw,
+                                   const vc_size_sweep_result *r);
+cJSON *vc_app_size_sweep_render_json(const vc_sweep *sw, const vc_size_sweep_result *r);
 
 /* ---- transient (paper 2.6, 3.2) ---- */
 
@@ -304,13 +242,13 @@ typedef struct {
 
 /* df is varied in memory; fails only when the design rejects a value. */
 vc_status vc_app_transient_sweep(vc_design_file *df, const vc_app_transient_opts *o,
-                                 const vc_app_sweep *sw, int set_index,
+                                 const vc_sweep *sw, int set_index,
                                  vc_app_transient_sweep_result *r, vc_error *err);
 /* complete 0: the sweep stopped, the summary line is left out. */
 void vc_app_transient_sweep_render_text(FILE *fp, const char *design, const char *profile,
-                                        const vc_app_sweep *sw, const vc_app_transient_sweep_result *r,
+                                        const vc_sweep *sw, const vc_app_transient_sweep_result *r,
                                         int complete);
-cJSON *vc_app_transient_sweep_render_json(const vc_app_sweep *sw, const vc_app_transient_sweep_result *r);
+cJSON *vc_app_transient_sweep_render_json(const vc_sweep *sw, const vc_app_transient_sweep_result *r);
 void vc_app_transient_sweep_free(vc_app_transient_sweep_result *r);
 
 /* ---- firmware header ---- */

@@ -202,7 +202,7 @@ enum { VC_APP_IRON_MAX_ITER = 40 };
 
 typedef struct {
     vc_app_fem_opts fem;
-    const vc_app_sweep *sw;
+    const vc_sweep *sw;
     int set_index;          /* the override's position after the user's --set ones */
     const char *csv, *plot; /* files to write, NULL: none */
     int jobs;               /* threads for the values (0: every online core; the same

@@ -20,7 +20,7 @@ enum { SW_KEY, SW_BMEAN, SW_BCENTER, SW_WALL, SW_FAR, SW_PEAK, SW_KF, SW_L, SW_N
        SW_NCOL };
 _Static_assert((int)SW_NCOL == (int)VC_APP_FEM_SWEEP_COLS, "fem sweep columns");
 
-static vc_status sweep_plot(const char *path, const vc_app_sweep *sw, const double *rows, vc_error *err)
+static vc_status sweep_plot(const char *path, const vc_sweep *sw, const double *rows, vc_error *err)
 {
     int n = sw->steps;
     double *col[SW_NCOL];
@@ -32,7 +32,7 @@ static vc_status sweep_plot(const char *path, const vc_app_sweep *sw, const doub
             return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
         }
         for (int i = 0; i < n; i++)
-            col[k][i] = k == SW_KEY ? vc_app_sweep_display(sw, rows[i * SW_NCOL]) : rows[i * SW_NCOL + k];
+            col[k][i] = k == SW_KEY ? vc_sweep_display(sw, rows[i * SW_NCOL]) : rows[i * SW_NCOL + k];
     }
     double *x = col[SW_KEY];
     vc_series gap[2] = {{"bundle mean", x, col[SW_BMEAN], n, VC_LINE_SOLID, 3},
@@ -52,7 +52,7 @@ static vc_status sweep_plot(const char *path, const vc_app_sweep *sw, const doub
     return st;
 }
 
-static vc_status sweep_csv(const char *path, const vc_app_sweep *sw, const double *rows, int n,
+static vc_status sweep_csv(const char *path, const vc_sweep *sw, const double *rows, int n,
                            vc_error *err)
 {
     char key_col[200];
@@ -99,7 +99,7 @@ static double ratio_minus_target(double t, void *user)
     vc_fem_actuator_out out;
     char iron[600];
     vc_fem_actuator *act = NULL;
-    c->st = vc_app_design_set_value(c->df, c->o->sw->index, t, c->o->set_index, c->err);
+    c->st = vc_design_set_value(c->df, c->o->sw->index, t, c->o->set_index, c->err);
     if (c->st == VC_OK)
         c->st = vc_app_fem_solver_inputs(&c->df->d, &c->o->fem, &p, &a, &in, iron, sizeof iron, c->err);
     if (c->st == VC_OK) {
@@ -174,7 +174,7 @@ static vc_status ratio_root(vc_design_file *df, const vc_app_fem_sweep_opts *o,
     /* the mass at the root itself (the last solve may have been at another point) */
     r->t_ratio_m[q] = t;
     vc_mesh_geom g;
-    vc_status st = vc_app_design_set_value(df, o->sw->index, t, o->set_index, err);
+    vc_status st = vc_design_set_value(df, o->sw->index, t, o->set_index, err);
     if (st == VC_OK)
         st = vc_device_mesh_geom(&df->d, o->fem.position_m, o->fem.symmetry, &g, err);
     if (st != VC_OK)
@@ -193,7 +193,7 @@ static vc_status ratio_root(vc_design_file *df, const vc_app_fem_sweep_opts *o,
 static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o, double t_design,
                              vc_app_fem_sweep_result *r, vc_error *err)
 {
-    vc_status st = vc_app_design_set_value(df, o->sw->index, t_design, o->set_index, err);
+    vc_status st = vc_design_set_value(df, o->sw->index, t_design, o->set_index, err);
     vc_fem_bh *ideal = NULL;
     if (st == VC_OK)
         st = vc_size_fem_ideal_iron(&ideal, err);
@@ -228,7 +228,7 @@ static vc_status ideal_ratio(vc_design_file *df, const vc_app_fem_sweep_opts *o,
 vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
                            vc_app_fem_sweep_result *r, vc_error *err)
 {
-    const vc_app_sweep *sw = o->sw;
+    const vc_sweep *sw = o->sw;
     r->n = 0;
     r->have_ideal = 0;
     double t_design = df->d.iron.thickness_m; /* ideal iron's wall (ideal_ratio) */
@@ -246,8 +246,8 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
     for (int i = 0; i < n && st == VC_OK; i++) {
         vc_actuator_params p;
         vc_actuator a;
-        double v = vc_app_sweep_value(sw, i);
-        if ((st = vc_app_design_set_value(df, sw->index, v, o->set_index, err)) == VC_OK &&
+        double v = vc_sweep_value(sw, i);
+        if ((st = vc_design_set_value(df, sw->index, v, o->set_index, err)) == VC_OK &&
             (st = vc_app_fem_solver_inputs(&df->d, &o->fem, &p, &a, &in[i], iron[i], sizeof iron[i], err)) != VC_OK)
             failed = i;
     }
@@ -255,9 +255,9 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
         st = vc_fem_actuator_solve_many(in, n, o->jobs, out, &failed, err);
     if (st != VC_OK && failed >= 0)
         vc_error_prefix(err, "%s = %.6g %s", sw->key,
-                        vc_app_sweep_display(sw, vc_app_sweep_value(sw, failed)), sw->unit);
+                        vc_sweep_display(sw, vc_sweep_value(sw, failed)), sw->unit);
     for (int i = 0; i < n && st == VC_OK; i++) {
-        double row[SW_NCOL] = {vc_app_sweep_value(sw, i), out[i].B_gap_mean_T,
+        double row[SW_NCOL] = {vc_sweep_value(sw, i), out[i].B_gap_mean_T,
                                out[i].B_gap_center_T, out[i].B_wall_mid_T, out[i].B_iron_far_max_T,
                                out[i].B_iron_max_T, out[i].Kf_N_per_A, out[i].L_H,
                                out[i].newton_iterations, out[i].triangles,
@@ -281,9 +281,9 @@ vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
 void vc_app_fem_sweep_render_text(FILE *hum, const char *design, const vc_app_fem_sweep_opts *o,
                                   const vc_app_fem_sweep_result *r)
 {
-    const vc_app_sweep *sw = o->sw;
+    const vc_sweep *sw = o->sw;
     fprintf(hum, "FEM sweep of %s over %s from %.6g to %.6g%s%s in %d steps\n", design, sw->key,
-            vc_app_sweep_display(sw, sw->from), vc_app_sweep_display(sw, sw->to),
+            vc_sweep_display(sw, sw->from), vc_sweep_display(sw, sw->to),
             sw->unit[0] ? " " : "", sw->unit, sw->steps);
     char label[64];
     snprintf(label, sizeof label, "%s %s", sw->name, sw->unit);
@@ -292,7 +292,7 @@ void vc_app_fem_sweep_render_text(FILE *hum, const char *design, const vc_app_fe
     for (int i = 0; i < r->n; i++) {
         const double *q = &r->rows[i * SW_NCOL];
         fprintf(hum, "  %14.6g %9.4f %9.4f %9.4f %9.4f %9.4f %9.4f %8.4f %6d %8d %8.1f\n",
-                vc_app_sweep_display(sw, q[SW_KEY]), q[SW_BMEAN], q[SW_BCENTER], q[SW_WALL], q[SW_FAR],
+                vc_sweep_display(sw, q[SW_KEY]), q[SW_BMEAN], q[SW_BCENTER], q[SW_WALL], q[SW_FAR],
                 q[SW_PEAK], q[SW_KF], q[SW_L] * 1e3, (int)q[SW_NEWTON], (int)q[SW_TRI],
                 q[SW_MASS] * 1e3);
     }

@@ -18,7 +18,7 @@ vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_
     r->position_m = o->position_m;
     r->magnet_T_K = d->magnet.temperature_K;
     r->hcj_A_per_m = vc_design_magnet_hcj(d);
-    vc_status st = vc_app_round_geom_check(d, err);
+    vc_status st = vc_device_round_geom_check(d, err);
     if (st == VC_OK)
         st = vc_fem_round_solve(d, o->position_m, o->current_design, o->current_A, &r->out, err);
     if (st != VC_OK || (!o->vtk && !o->plot))
@@ -124,7 +124,7 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
                               vc_app_round_stroke_result *r, vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    if (vc_app_round_geom_check(d, err) != VC_OK)
+    if (vc_device_round_geom_check(d, err) != VC_OK)
         return err->status;
     if (o->steps < 3 || o->steps > VC_APP_STROKE_MAX || !(o->x_to_m > o->x_from_m))
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "stroke: 3..%d steps from < to",

@@ -352,7 +352,7 @@ static vc_status run_lxi(const vc_design_file *df, vc_app_run_result *r, vc_erro
     vc_profile *prof[VC_APP_SIZE_MAX_PROFILES] = {NULL};
     vc_status st = VC_OK;
     for (int k = 0; st == VC_OK && k < r->n_profiles; k++)
-        st = vc_app_get_profile(r->prof[k].src, df->d.files.action, &prof[k], err);
+        st = vc_device_get_profile(r->prof[k].src, df->d.files.action, &prof[k], err);
     if (st == VC_OK) {
         vc_ctl_profiles_travel((const vc_profile *const *)prof, r->n_profiles, &r->travel_m[0],
                                &r->travel_m[1]);
@@ -389,7 +389,7 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         memcpy(name, p->tran_name, sizeof name);
         snprintf(p->tran_prefix, sizeof p->tran_prefix, "%s/transient_%s", o->out, name);
         vc_profile *prof = NULL;
-        vc_status st = vc_app_get_profile(p->src, df->d.files.action, &prof, err);
+        vc_status st = vc_device_get_profile(p->src, df->d.files.action, &prof, err);
         vc_app_transient_opts *to = &p->tran_opts;
         memset(to, 0, sizeof *to);
         vc_ctl_opts_default(&to->co);

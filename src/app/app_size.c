@@ -1,6 +1,6 @@
 /* app_size.c - the size command around the library's sizing (size/size.h): the
- * profiles, the E_j map and the convergence plot, and the text and JSON; sweeps and the
- * Pareto front are app_size_sweep.c's. */
+ * profiles (vc_size_profiles), the E_j map and the convergence plot, and the text and
+ * JSON; the text and JSON of the sweeps and the Pareto front are app_size_sweep.c's. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,60 +12,6 @@
 #include "core/units.h"
 
 typedef vc_size_session session;
-
-vc_status vc_app_size_profiles(session *ss, const vc_design_file *df, const vc_app_size_opts *o,
-                               vc_error *err)
-{
-    const char *list[VC_SIZE_MAX_PROFILES];
-    int n = 0;
-    char buf[VC_SIZE_MAX_PROFILES][VC_PATH_MAX];
-    if (o->n_profiles > 0) {
-        for (int k = 0; k < o->n_profiles; k++)
-            list[n++] = o->profiles[k];
-    } else {
-        n = vc_design_profiles(df, buf, VC_SIZE_MAX_PROFILES, err); /* against the design's folder */
-        if (n < 0)
-            return err->status;
-        for (int k = 0; k < n; k++)
-            list[k] = buf[k];
-    }
-    if (n == 0)
-        return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
-                            "no profiles: give --profile or set optim.profiles");
-    double weights[VC_SIZE_MAX_PROFILES];
-    for (int k = 0; k < VC_SIZE_MAX_PROFILES; k++)
-        weights[k] = 1;
-    if (df->d.optim.objective == VC_OBJ_WEIGHTED) {
-        char wb[VC_DESIGN_STR];
-        snprintf(wb, sizeof wb, "%s", df->d.optim.weights);
-        int k = 0;
-        for (char *tok = strtok(wb, ","); tok && k < VC_SIZE_MAX_PROFILES; tok = strtok(NULL, ","), k++) {
-            char *end;
-            weights[k] = strtod(tok, &end);
-            if (end == tok || !(weights[k] >= 0))
-                return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
-                                    "optim.weights: '%s' is not a non-negative number", tok);
-        }
-        if (k != n)
-            return vc_error_set(err, VC_ERR_INPUT, df->path, 0,
-                                "optim.weights has %d values for %d profiles", k, n);
-    }
-    for (int k = 0; k < n; k++) {
-        vc_status st = vc_app_get_profile(list[k], df->d.files.action, &ss->prof[k], err);
-        if (st != VC_OK)
-            return st;
-        ss->np = k + 1;
-        const char *base = strrchr(list[k], '/');
-        snprintf(ss->names[k], sizeof ss->names[k], "%s", base ? base + 1 : list[k]);
-        char *dot = strstr(ss->names[k], ".csv");
-        if (dot)
-            *dot = '\0';
-        vc_profile *p = ss->prof[k];
-        ss->sp[k] = (vc_sizing_profile){ss->names[k], p->n, p->t_s, p->F_N, p->a_m_per_s2,
-                                        p->v_m_per_s, weights[k]};
-    }
-    return VC_OK;
-}
 
 /* One optimum with the figures the size JSON reports. */
 typedef vc_size_optimum optimum;
@@ -335,10 +281,10 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_si
         if ((o->plot && vc_device_supports(d->actuator.kind, "size --plot", err) != VC_OK) ||
             (o->history && vc_device_supports(d->actuator.kind, "size --history", err) != VC_OK))
             return err->status;
-        st = vc_app_round_geom_check(d, err); /* what the FEM would refuse, before sizing */
+        st = vc_device_round_geom_check(d, err); /* what the FEM would refuse, before sizing */
     }
     if (st == VC_OK)
-        st = vc_app_size_profiles(&r->ss, df, o, err);
+        st = vc_size_profiles(&r->ss, df, o->profiles, o->n_profiles, err);
     vc_size_opts so = vc_app_size_lib_opts(o);
     if (st == VC_OK)
         st = vc_size(df, &so, r, err);

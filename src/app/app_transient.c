@@ -350,7 +350,7 @@ void vc_app_transient_free(vc_app_transient_result *res)
 /* ---- sweep ---- */
 
 vc_status vc_app_transient_sweep(vc_design_file *df, const vc_app_transient_opts *o,
-                                 const vc_app_sweep *sw, int set_index,
+                                 const vc_sweep *sw, int set_index,
                                  vc_app_transient_sweep_result *r, vc_error *err)
 {
     r->n = 0;
@@ -359,8 +359,8 @@ vc_status vc_app_transient_sweep(vc_design_file *df, const vc_app_transient_opts
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     for (int s = 0; s < sw->steps; s++) {
         vc_app_transient_point *p = &r->pt[s];
-        p->value_si = vc_app_sweep_value(sw, s);
-        vc_status st = vc_app_design_set_value(df, sw->index, p->value_si, set_index, err);
+        p->value_si = vc_sweep_value(sw, s);
+        vc_status st = vc_design_set_value(df, sw->index, p->value_si, set_index, err);
         if (st != VC_OK)
             return st;
         r->n = s + 1;
@@ -377,7 +377,7 @@ vc_status vc_app_transient_sweep(vc_design_file *df, const vc_app_transient_opts
 }
 
 void vc_app_transient_sweep_render_text(FILE *hp, const char *design, const char *profile,
-                                        const vc_app_sweep *sw, const vc_app_transient_sweep_result *r,
+                                        const vc_sweep *sw, const vc_app_transient_sweep_result *r,
                                         int complete)
 {
     fprintf(hp, "%s sweep of %s against %s\n", sw->key, design, profile);
@@ -389,7 +389,7 @@ void vc_app_transient_sweep_render_text(FILE *hp, const char *design, const char
     int n_pass = 0;
     for (int s = 0; s < r->n; s++) {
         const vc_app_transient_point *p = &r->pt[s];
-        double v = vc_app_sweep_display(sw, p->value_si);
+        double v = vc_sweep_display(sw, p->value_si);
         if (p->failed) {
             fprintf(hp, "%*.6g  %s\n", kw, v, p->msg);
             continue;
@@ -414,7 +414,7 @@ void vc_app_transient_sweep_render_text(FILE *hp, const char *design, const char
         fprintf(hp, "passing %s (%d of %d):%s\n", sw->name, n_pass, sw->steps, n_pass ? plist : " none");
 }
 
-cJSON *vc_app_transient_sweep_render_json(const vc_app_sweep *sw, const vc_app_transient_sweep_result *r)
+cJSON *vc_app_transient_sweep_render_json(const vc_sweep *sw, const vc_app_transient_sweep_result *r)
 {
     cJSON *root = cJSON_CreateObject();
     cJSON_AddStringToObject(root, "key", sw->key);
@@ -422,7 +422,7 @@ cJSON *vc_app_transient_sweep_render_json(const vc_app_sweep *sw, const vc_app_t
     cJSON *passing = cJSON_AddArrayToObject(root, "passing");
     for (int s = 0; s < r->n; s++) {
         const vc_app_transient_point *p = &r->pt[s];
-        double v = vc_app_sweep_display(sw, p->value_si);
+        double v = vc_sweep_display(sw, p->value_si);
         cJSON *row = cJSON_CreateObject();
         vc_app_json_num(row, "value", v);
         vc_app_json_num(row, "value_si", p->value_si);

@@ -113,7 +113,7 @@ int vc_cli_print_json(cJSON *root);
 /* --sweep SECTION.KEY=FROM:TO:STEPS over a numeric design key (values in the key's
  * units; integer keys are rounded). Shared by size, transient and fem: 0, or prints
  * the usage error and returns its exit code. */
-int vc_cli_sweep_parse(const char *spec, vc_app_sweep *sw);
+int vc_cli_sweep_parse(const char *spec, vc_sweep *sw);
 /* The sub-commands: argv[0] is the command name. Each returns an exit code. */
 int vc_cli_design(int argc, char **argv);
 int vc_cli_model(int argc, char **argv);

@@ -291,7 +291,7 @@ int vc_cli_print_json(cJSON *root)
     return VC_EXIT_OK;
 }
 
-int vc_cli_sweep_parse(const char *spec, vc_app_sweep *sw)
+int vc_cli_sweep_parse(const char *spec, vc_sweep *sw)
 {
     memset(sw, 0, sizeof *sw);
     const char *eq = strchr(spec, '=');

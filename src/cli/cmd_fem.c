@@ -84,7 +84,7 @@ static int on_opt(const char *name, const char *value, void *user)
 
 static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *o)
 {
-    vc_app_sweep sw;
+    vc_sweep sw;
     int rc = vc_cli_sweep_parse(o->sweep, &sw);
     if (rc)
         return rc;

@@ -92,7 +92,7 @@ static vc_app_size_opts app_opts(const size_opts *o)
 
 static int do_sweep(vc_design_file *df, const vc_cli_common *c, const size_opts *o)
 {
-    vc_app_sweep sw;
+    vc_sweep sw;
     int rc = vc_cli_sweep_parse(o->sweep, &sw);
     if (rc)
         return rc;
@@ -101,13 +101,15 @@ static int do_sweep(vc_design_file *df, const vc_cli_common *c, const size_opts 
     vc_app_size_opts ao = app_opts(o);
     ao.plot = o->plot;
     ao.history = NULL;
-    vc_app_size_sweep_result r;
+    vc_size_sweep_result r;
     vc_error err;
     vc_error_clear(&err);
-    vc_status st = vc_app_size_sweep(df, &ao, &sw, c->n_sets + 1, o->csv, &r, &err);
+    vc_size_opts so = vc_app_size_lib_opts(&ao);
+    vc_status st = vc_size_sweep(df, &so, ao.profiles, ao.n_profiles, &sw, c->n_sets + 1, o->csv,
+                                 ao.plot, &r, &err);
     vc_app_size_sweep_render_text(vc_cli_text(c), &ao, &sw, &r);
     rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_size_sweep_render_json(&sw, &r) : NULL);
-    vc_app_size_sweep_free(&r);
+    vc_size_sweep_free(&r);
     return rc;
 }
 
@@ -115,13 +117,13 @@ static int do_sweep(vc_design_file *df, const vc_cli_common *c, const size_opts 
 static int do_pareto(const vc_design *d, const vc_cli_common *c, const size_opts *o,
                      const vc_size_result *r)
 {
-    vc_app_pareto_result pr;
+    vc_size_pareto_result pr;
     vc_error err;
     vc_error_clear(&err);
-    vc_status st = vc_app_size_pareto(d, r, o->pareto, o->csv, o->plot, &pr, &err);
+    vc_status st = vc_size_pareto(d, r, o->pareto, o->csv, o->plot, &pr, &err);
     vc_app_pareto_render_text(vc_cli_text(c), &pr);
     int rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_pareto_render_json(&pr) : NULL);
-    vc_app_pareto_free(&pr);
+    vc_size_pareto_free(&pr);
     return rc;
 }
 

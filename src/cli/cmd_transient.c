@@ -102,7 +102,7 @@ static int on_opt(const char *name, const char *value, void *user)
 
 static int do_sweep(const vc_cli_common *c, const tran_opts *o, const vc_profile *prof)
 {
-    vc_app_sweep sw;
+    vc_sweep sw;
     int rc = vc_cli_sweep_parse(o->sweep, &sw);
     if (rc)
         return rc;
@@ -176,7 +176,7 @@ int vc_cli_transient(int argc, char **argv)
     vc_error_clear(&err);
     vc_profile *prof = NULL;
     char action[VC_PATH_MAX];
-    if (vc_app_get_profile(o.profile, vc_cli_default_action(action, sizeof action), &prof, &err) != VC_OK)
+    if (vc_device_get_profile(o.profile, vc_cli_default_action(action, sizeof action), &prof, &err) != VC_OK)
         return vc_cli_fail(&err);
     if (o.kfx_comp && !o.kfx)
         return vc_cli_usage("--kfx-comp needs --kfx F.csv");

@@ -46,6 +46,7 @@
 
 #include "core/design.h"
 #include "core/error.h"
+#include "core/sweep.h"
 #include "fem/fem.h"
 #include "optim/optim.h"
 #include "profiles/profiles.h"
@@ -269,5 +270,55 @@ const vc_size_optimum *vc_size_first_ok(const vc_size_optimum opt[2]);
  * solved, round; NULL: solved there). */
 vc_status vc_size_fem_session(const vc_design *d, const vc_size_session *ss, const vc_size_opts *o,
                               const vc_sizing_point *start, vc_size_fem_result *out, vc_error *err);
+
+/* ---- size --sweep and --pareto (size_sweep.c, docs/sizing.md) ---- */
+
+enum { VC_SIZE_SWEEP_COLS = 8, VC_SIZE_SWEEP_FEM_COLS = 8 };
+
+/* Re-sized for each value of a design key. */
+typedef struct {
+    int n;        /* points sized */
+    double *rows; /* n x VC_SIZE_SWEEP_COLS: value_si, h_b_m, l_b_m, D_m, E_j_J, mass_kg,
+                     solver_relative_difference, converged */
+    double *fem;  /* field fem (else NULL): n x VC_SIZE_SWEEP_FEM_COLS: h_b_m, l_b_m, E_j_J
+                     (centre Kf), E_j_stroke_J (Kf(x)), kf_ratio, kkt_residual, fem_solves,
+                     converged */
+} vc_size_sweep_result;
+
+/* The profiles of a sizing into ss (the caller's zeroed session; vc_size_session_free):
+ * the n_specs paths or built-in kinds (vc_device_get_profile), else the design's
+ * optim.profiles against its folder; weights from optim.weights when optim.objective =
+ * weighted (else 1). */
+vc_status vc_size_profiles(vc_size_session *ss, const vc_design_file *df, const char *const *specs,
+                           int n_specs, vc_error *err);
+
+/* The combined problem's optimum for each value of sw (df varied in memory through
+ * vc_design_set_value, set_index the override's position) on the profiles of
+ * vc_size_profiles (loaded once, after the first value is set), and the FEM in the loop
+ * after it when the field is fem; the table to csv and its figure to plot (NULL: none).
+ * Refused for a kind without it (device.h). */
+vc_status vc_size_sweep(vc_design_file *df, const vc_size_opts *o, const char *const *profiles,
+                        int n_profiles, const vc_sweep *sw, int set_index, const char *csv,
+                        const char *plot, vc_size_sweep_result *r, vc_error *err);
+void vc_size_sweep_free(vc_size_sweep_result *r);
+
+/* The epsilon-constraint front of E_j against coil mass (Ipopt) after a sizing r. */
+typedef struct {
+    double mass_max_kg, mass_kg, h_b_m, l_b_m, E_j_J;
+    int ok;              /* 0: infeasible, status says why */
+    char status[128];
+} vc_size_pareto_point;
+
+typedef struct {
+    int n;               /* points tried */
+    vc_size_pareto_point *pt;
+} vc_size_pareto_result;
+
+/* n mass limits from 0.15 to 1 of the free optimum's mass, each sized on r's profiles
+ * and limits; a limit that cannot be met has no row (mass_max_kg -1). The front to csv
+ * and its figure to plot (NULL: none). */
+vc_status vc_size_pareto(const vc_design *d, const vc_size_result *r, int n, const char *csv,
+                         const char *plot, vc_size_pareto_result *pr, vc_error *err);
+void vc_size_pareto_free(vc_size_pareto_result *pr);
 
 #endif
