@@ -67,7 +67,7 @@ static void test_fem_sweep_in_memory(void **state)
     sw.name = sw.key + 5;
     vc_app_fem_sweep_opts so = {.sw = &sw, .set_index = 1};
     vc_app_fem_opts_default(&so.fem);
-    vc_app_fem_sweep_result r;
+    vc_size_fem_sweep_result r;
     vc_error err;
     assert_int_equal(vc_app_fem_sweep(df, &so, &r, &err), VC_OK);
     assert_int_equal(r.n, 2);
@@ -78,15 +78,15 @@ static void test_fem_sweep_in_memory(void **state)
         vc_app_fem_opts_default(&fo);
         vc_app_fem_result f;
         assert_int_equal(vc_app_fem(&one->d, &fo, &f, &err), VC_OK);
-        const double *row = &r.rows[i * VC_APP_FEM_SWEEP_COLS];
+        const double *row = &r.rows[i * VC_SIZE_FEM_SWEEP_COLS];
         assert_true(row[0] == sw.from + (sw.to - sw.from) * i);
         assert_true(row[1] == f.out.B_gap_mean_T);
         assert_true(row[6] == f.out.Kf_N_per_A);
         vc_design_free(&one);
     }
     /* thicker iron saturates less: a larger gap field */
-    assert_true(r.rows[VC_APP_FEM_SWEEP_COLS + 1] > r.rows[1]);
-    vc_app_fem_sweep_free(&r);
+    assert_true(r.rows[VC_SIZE_FEM_SWEEP_COLS + 1] > r.rows[1]);
+    vc_size_fem_sweep_free(&r);
     vc_design_free(&df);
 }
 
@@ -98,7 +98,7 @@ static void test_stroke_centre(void **state)
     vc_design_file *df = load(NULL);
     vc_app_stroke_opts so = {.x_from_m = -2e-3, .x_to_m = 2e-3, .steps = 3, .remesh = 1};
     vc_app_fem_opts_default(&so.fem);
-    vc_app_stroke_result *r = malloc(sizeof *r);
+    vc_device_stroke_result *r = malloc(sizeof *r);
     assert_non_null(r);
     vc_error err;
     assert_int_equal(vc_app_stroke(&df->d, &so, r, &err), VC_OK);

@@ -132,7 +132,7 @@ static void test_flat(void **state)
     so.x_from_m = -5e-3;
     so.x_to_m = 5e-3;
     so.steps = 11;
-    vc_app_stroke_result *s = malloc(sizeof *s);
+    vc_device_stroke_result *s = malloc(sizeof *s);
     vc_device_current_result *c = malloc(sizeof *c);
     vc_error err;
     vc_error_clear(&err);

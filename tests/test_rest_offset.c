@@ -144,7 +144,7 @@ static void test_one_place(void **state)
 
 /* vcoil fem --stroke lo:hi:n --current i_A (the design's model: the half one). */
 static vc_status stroke(const vc_design *d, double lo, double hi, int n, double i_A,
-                        vc_app_stroke_result *r)
+                        vc_device_stroke_result *r)
 {
     vc_app_stroke_opts so;
     memset(&so, 0, sizeof so);
@@ -175,7 +175,7 @@ static void test_fig16(void **state)
     vc_error err;
     vc_error_clear(&err);
     assert_int_equal(vc_device_rest_offset(&df->d, &off, &err), VC_OK);
-    vc_app_stroke_result *r = malloc(sizeof *r);
+    vc_device_stroke_result *r = malloc(sizeof *r);
     assert_non_null(r);
     stroke(&df->d, lo, hi, 11, 0.5, r);
     assert_int_equal(r->n, 11);

@@ -42,7 +42,7 @@ static void test_hostile_names(void **state)
     vc_app_run_opts o = {.design = design, .out = dir};
     vc_app_run_result *r = calloc(1, sizeof *r);
     vc_size_result *sz = calloc(1, sizeof *sz);
-    vc_app_stroke_result *st = calloc(1, sizeof *st);
+    vc_device_stroke_result *st = calloc(1, sizeof *st);
     vc_tran_result *tr = calloc(1, sizeof *tr);
     assert_true(r && sz && st && tr);
     r->size = sz;

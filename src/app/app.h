@@ -21,6 +21,7 @@
 #include "fem/fem.h"
 #include "mesh/mesh.h"
 #include "profiles/profiles.h"
+#include "size/size.h"
 
 /* ---- shared ---- */
 

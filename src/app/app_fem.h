@@ -21,13 +21,6 @@ typedef struct {
 } vc_app_fem_opts;
 
 void vc_app_fem_opts_default(vc_app_fem_opts *o);
-/* The solver's inputs `vcoil fem` solves for d with o (the analytic model p, a at the
- * design, the geometry through the device's mapping, the current; iron holds the B-H
- * path in points to): for the sweep's ideal-iron solve (app_fem_sweep.c). */
-vc_status vc_app_fem_solver_inputs(const vc_design *d, const vc_app_fem_opts *o, vc_actuator_params *p,
-                                   vc_actuator *a, vc_fem_actuator_in *in, char *iron, size_t iron_size,
-                                   vc_error *err);
-
 typedef struct {
     vc_actuator_params p;
     vc_actuator a;              /* the analytic model at the design */
@@ -50,12 +43,10 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r);
 
 /* ---- fem --stroke: Kf over the stroke (paper Fig. 16) ---- */
 
-enum { VC_APP_STROKE_MAX = 200 };
-
 typedef struct {
     vc_app_fem_opts fem; /* symmetry -1: half; current 0: the design current */
     double x_from_m, x_to_m;
-    int steps;           /* 2..VC_APP_STROKE_MAX */
+    int steps;           /* 2..VC_DEVICE_STROKE_MAX */
     const char *csv, *plot;
     int zero_current;    /* 1: current 0 means 0 A (the cogging force; Kf NaN) */
     int jobs;            /* threads for the positions (0: every online core); the
@@ -64,32 +55,12 @@ typedef struct {
                             with every figure (benchmarks; docs/fem.md "Stroke sweeps") */
 } vc_app_stroke_opts;
 
-typedef struct {
-    int n;
-    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
-    double F_stress_N[VC_APP_STROKE_MAX], Kf_N_per_A[VC_APP_STROKE_MAX];
-    const char *symmetry;  /* of the solves */
-    double turns;
-    int imax;              /* index of the largest Kf */
-    double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
-    double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
-    /* the large-signal figures (vc_fem_klippel, referred to the sample nearest x = 0):
-     * Le(x) the incremental dpsi/di at the stroke's current (active length), the frozen
-     * secant beside it, the reluctance force (1/2) i^2 dLe/dx, X_Bl, X_L, x_sym */
-    double Le_H[VC_APP_STROKE_MAX], L_secant_H[VC_APP_STROKE_MAX], F_rel_N[VC_APP_STROKE_MAX];
-    int i0;
-    vc_fem_klippel klippel;
-    double Kf_end_N_per_A[VC_APP_STROKE_MAX]; /* Kf with the end effect along the key (the
-                                                 plant's; Kf_N_per_A times Kf_end_factor) */
-    /* x_m is the displacement from rest (the profiles' convention, the plant's Kf(x));
-     * the coil is at x_centre_m = x_m + rest_offset_m from the field's centre */
-    double x_centre_m[VC_APP_STROKE_MAX], rest_offset_m;
-} vc_app_stroke_result;
 
-vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_app_stroke_result *r,
+/* vc_device_stroke (device.h: the engine, its table and figure) with o. */
+vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_device_stroke_result *r,
                         vc_error *err);
-void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_app_stroke_result *r);
-cJSON *vc_app_stroke_render_json(const vc_app_stroke_result *r);
+void vc_app_stroke_render_text(FILE *fp, const char *design, const vc_device_stroke_result *r);
+cJSON *vc_app_stroke_render_json(const vc_device_stroke_result *r);
 
 /* ---- the magnets' demagnetisation check (app_demag.c, docs/fem.md "Magnets") ----
  * The worst reverse field in the magnet elements (vc_fem_magnet_reverse_H) farther than
@@ -161,19 +132,19 @@ cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r);
 
 typedef struct {
     int n;
-    double x_m[VC_APP_STROKE_MAX], i_A[VC_APP_STROKE_MAX], F_N[VC_APP_STROKE_MAX];
-    double F_stress_N[VC_APP_STROKE_MAX];
-    double Bl_N_per_A[VC_APP_STROKE_MAX]; /* the magnets' Bl(x) (Lorentz of 1 A) */
-    double Le_H[VC_APP_STROKE_MAX];       /* small-signal Le(x): dpsi/di at 0 A */
-    double F_rel_N[VC_APP_STROKE_MAX];    /* (1/2) i^2 dLe/dx (centred differences) */
+    double x_m[VC_DEVICE_STROKE_MAX], i_A[VC_DEVICE_STROKE_MAX], F_N[VC_DEVICE_STROKE_MAX];
+    double F_stress_N[VC_DEVICE_STROKE_MAX];
+    double Bl_N_per_A[VC_DEVICE_STROKE_MAX]; /* the magnets' Bl(x) (Lorentz of 1 A) */
+    double Le_H[VC_DEVICE_STROKE_MAX];       /* small-signal Le(x): dpsi/di at 0 A */
+    double F_rel_N[VC_DEVICE_STROKE_MAX];    /* (1/2) i^2 dLe/dx (centred differences) */
     double turns;
     int i0;                               /* the sample nearest the rest position */
     double X_Bl_lo_m, X_Bl_hi_m;          /* Bl down to 82 % of Bl(rest); NAN: not reached */
     double X_L_lo_m, X_L_hi_m;            /* Le changed by 10 % from Le(rest); NAN: not reached */
-    double Le_i_H[VC_APP_STROKE_MAX];     /* Le(x, i): dpsi/di at the stroke's current */
-    double L_secant_H[VC_APP_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
+    double Le_i_H[VC_DEVICE_STROKE_MAX];     /* Le(x, i): dpsi/di at the stroke's current */
+    double L_secant_H[VC_DEVICE_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
     double x_sym_m;                       /* Bl's symmetry point (vc_fem_klippel) */
-    double Bl_i_N_per_A[VC_APP_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
+    double Bl_i_N_per_A[VC_DEVICE_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
 } vc_app_round_stroke_result;
 
 /* Bl(x), Le(x), the force at the current (design current when 0) and the
@@ -191,49 +162,23 @@ void vc_app_round_current_render_text(FILE *fp, const char *design,
 cJSON *vc_app_round_current_render_json(const vc_device_current_result *r);
 
 
-/* ---- fem --sweep: one solve per value of a design key ---- */
-
-enum { VC_APP_FEM_SWEEP_COLS = 11 };
-/* The iron-thickness root search (docs/fem.md, "Iron thickness"): converged when the
- * bracket is below 0.01 mm (above the mesh's noise in the ratio, ~1e-4 of the field
- * over a slope of ~0.02 per mm near 95 %), at most 40 iterations. */
-#define VC_APP_IRON_XTOL_M 1e-5
-enum { VC_APP_IRON_MAX_ITER = 40 };
+/* ---- fem --sweep: one solve per value of a design key (the engine: size/size.h,
+ * vc_size_fem_sweep) ---- */
 
 typedef struct {
     vc_app_fem_opts fem;
     const vc_sweep *sw;
     int set_index;          /* the override's position after the user's --set ones */
     const char *csv, *plot; /* files to write, NULL: none */
-    int jobs;               /* threads for the values (0: every online core; the same
-                               bytes for any number) */
+    int jobs;               /* threads for the values (0: every online core) */
 } vc_app_fem_sweep_opts;
 
-typedef struct {
-    int n;        /* points solved (all of them on success) */
-    double *rows; /* n x VC_APP_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
-                     B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
-                     newton_iterations, triangles, iron_mass_kg (the two walls per key) */
-    /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
-     * ideal iron at the design's own wall t_ideal_m: ideal iron's field hardly depends
-     * on it, and not on the grid) */
-    int have_ideal;
-    double B_ideal_T, t_ideal_m;
-    double t_ratio_m[3];  /* the wall reaching 90 / 95 / 98 % of it: a root search on the
-                             FEM bracketed by the sweep's thinnest crossing (NAN: the sweep
-                             does not bracket it, ratio_ending says which way) */
-    double mass_ratio_kg[3]; /* the iron per key at that wall */
-    int ratio_solves[3];     /* FEM solves of each search */
-    char ratio_ending[3][120]; /* how each search ended */
-} vc_app_fem_sweep_result;
-
-/* df is varied in memory (the swept key is left changed). */
+/* vc_size_fem_sweep with o. */
 vc_status vc_app_fem_sweep(vc_design_file *df, const vc_app_fem_sweep_opts *o,
-                           vc_app_fem_sweep_result *r, vc_error *err);
+                           vc_size_fem_sweep_result *r, vc_error *err);
 /* The table's header and the r->n rows solved (also after a failure). */
 void vc_app_fem_sweep_render_text(FILE *fp, const char *design, const vc_app_fem_sweep_opts *o,
-                                  const vc_app_fem_sweep_result *r);
-cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_app_fem_sweep_result *r);
-void vc_app_fem_sweep_free(vc_app_fem_sweep_result *r);
+                                  const vc_size_fem_sweep_result *r);
+cJSON *vc_app_fem_sweep_render_json(const vc_app_fem_sweep_opts *o, const vc_size_fem_sweep_result *r);
 
 #endif

@@ -223,7 +223,7 @@ static void fem_section(FILE *fp, const vc_app_run_result *r)
         row(fp, "demagnetisation margin (below 0: fails)", "%+.1f %%", 100 * w->margin);
     }
     fprintf(fp, "</table>\n<p><img src=\"fem_field.png\" alt=\"field map\"></p>\n");
-    const vc_app_stroke_result *s = r->stroke;
+    const vc_device_stroke_result *s = r->stroke;
     fprintf(fp, "<h3>Kf over the stroke (paper Fig. 16)</h3>\n<table>\n");
     row(fp, "maximum Kf", "%.4f N/A", s->Kf_N_per_A[s->imax]);
     row(fp, "loss at -8 mm / +8 mm", "%.3g %%", 100 * s->loss_lo);
@@ -445,7 +445,7 @@ static void verdict_section(FILE *fp, const vc_app_run_result *r)
                 "Kf %.6g N/A, R %.6g ohm, L %.6g mH, m %.4g g.</p>\n",
             (double)fw->kf_N_per_A, (double)fw->r_ohm, (double)fw->l_H * 1e3,
             (double)fw->mass_kg * 1e3);
-    const vc_app_stroke_result *s = r->stroke;
+    const vc_device_stroke_result *s = r->stroke;
     if (s && s->n > 1) {
         fprintf(fp, "<p>Stroke: Kf %.4g N/A at its maximum, %.3g %% less at %.4g mm and %.3g %% "
                     "less at %+.4g mm; X_Bl (the travel over which Kf keeps 82 %% of it): ",

@@ -126,12 +126,12 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
     memset(r, 0, sizeof *r);
     if (vc_device_round_geom_check(d, err) != VC_OK)
         return err->status;
-    if (o->steps < 3 || o->steps > VC_APP_STROKE_MAX || !(o->x_to_m > o->x_from_m))
+    if (o->steps < 3 || o->steps > VC_DEVICE_STROKE_MAX || !(o->x_to_m > o->x_from_m))
         return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "stroke: 3..%d steps from < to",
-                            VC_APP_STROKE_MAX);
+                            VC_DEVICE_STROKE_MAX);
     int n = o->steps;
     int design_i = (o->fem.current_A == 0.0 && !o->zero_current) || o->fem.current_design;
-    double xs[VC_APP_STROKE_MAX];
+    double xs[VC_DEVICE_STROKE_MAX];
     for (int i = 0; i < n; i++)
         xs[i] = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
     /* sliding meshes (fem_axi_stroke.c, docs/fem.md "Stroke sweeps"), chains on o->jobs

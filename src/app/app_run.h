@@ -54,7 +54,7 @@ typedef struct {
     vc_app_run_profile prof[VC_SIZE_MAX_PROFILES];
     vc_size_result *size;
     vc_app_fem_result fem;
-    vc_app_stroke_result *stroke;
+    vc_device_stroke_result *stroke;
     struct vc_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
     vc_design dt;        /* the design the transient and firmware use: the FEM's Kf where
                             plant.kf / control.kf are auto */

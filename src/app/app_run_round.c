@@ -34,7 +34,7 @@ static vc_status field_plot(const vc_design *d, const vc_app_run_opts *o, vc_app
 static vc_status stroke_plot(const vc_app_run_opts *o, const vc_app_run_round *rr, vc_error *err)
 {
     const vc_app_round_stroke_result *s = &rr->stroke;
-    double x[VC_APP_STROKE_MAX], le[VC_APP_STROKE_MAX];
+    double x[VC_DEVICE_STROKE_MAX], le[VC_DEVICE_STROKE_MAX];
     for (int i = 0; i < s->n; i++) {
         x[i] = s->x_m[i] * 1e3;
         le[i] = s->Le_H[i] * 1e3;

@@ -101,12 +101,12 @@ static int do_sweep(const char *design, const vc_cli_common *c, const fem_opts *
     }
     vc_app_fem_sweep_opts so = {o->fem, &sw, c->n_sets + 1, o->csv, o->fem.plot, o->jobs};
     so.fem.plot = NULL;
-    vc_app_fem_sweep_result r;
+    vc_size_fem_sweep_result r;
     vc_status st = vc_app_fem_sweep(df, &so, &r, &err);
     vc_design_free(&df);
     vc_app_fem_sweep_render_text(vc_cli_text(c), design, &so, &r);
     rc = vc_cli_done(st, &err, st == VC_OK && c->json ? vc_app_fem_sweep_render_json(&so, &r) : NULL);
-    vc_app_fem_sweep_free(&r);
+    vc_size_fem_sweep_free(&r);
     return rc;
 }
 
@@ -246,7 +246,7 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
         vc_design_free(&df);
         return rc;
     }
-    vc_app_stroke_result *r = malloc(sizeof *r);
+    vc_device_stroke_result *r = malloc(sizeof *r);
     vc_error err;
     vc_error_clear(&err);
     vc_status st = r ? vc_app_stroke(&df->d, &so, r, &err)
@@ -281,7 +281,7 @@ static int stroke_map(const char *design, const vc_cli_common *c, const fem_opts
         return rc;
     vc_error ek; /* the kind's FEM: the planar one, else the axisymmetric (device.h) */
     int round = vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK;
-    vc_app_stroke_result *fr = malloc(sizeof *fr);
+    vc_device_stroke_result *fr = malloc(sizeof *fr);
     vc_app_round_stroke_result *rr = malloc(sizeof *rr);
     vc_error err;
     vc_error_clear(&err);

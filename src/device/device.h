@@ -258,4 +258,66 @@ vc_status vc_device_current_sweep(const vc_design *d, double position_m, double 
  * Bl_eff_N_per_A (round), Le_H): the one writer. */
 vc_status vc_device_current_csv(const char *path, const vc_device_current_result *r, vc_error *err);
 
+/* ---- the flat kind's FEM request and Kf over the stroke (device_stroke.c, docs/fem.md) ---- */
+
+/* What one planar solve asks for. */
+typedef struct {
+    int symmetry;       /* vc_symmetry, -1: fem.symmetry (the half model off the field's
+                           centre or above the drive's current) */
+    double current_A;   /* through the coil's turns */
+    int current_design; /* 1: the current at coil.j_design instead */
+    double position_m;  /* the coil's displacement from rest (+ as the key goes down) */
+    vc_log_fn log;      /* progress and the model's changes (may be NULL) */
+    void *log_user;
+} vc_device_fem_req;
+
+/* The solver's inputs for d and q: the analytic model p, a at the design, the geometry
+ * through vc_device_mesh_geom, the current; iron holds the B-H path in points to. An
+ * explicit quarter model above drive.current_max is logged as untrustworthy, an automatic
+ * one becomes the half model. */
+vc_status vc_device_fem_request(const vc_design *d, const vc_device_fem_req *q, vc_actuator_params *p,
+                                vc_actuator *a, vc_fem_actuator_in *in, char *iron, size_t iron_size,
+                                vc_error *err);
+
+enum { VC_DEVICE_STROKE_MAX = 200 };
+
+typedef struct {
+    vc_device_fem_req fem; /* symmetry -1: half; current 0: the design current */
+    double x_from_m, x_to_m;
+    int steps;           /* 2..VC_DEVICE_STROKE_MAX */
+    const char *csv, *plot; /* the table (`vcoil fit kfx` reads it) and figure, NULL: none */
+    int zero_current;    /* 1: current 0 means 0 A (the cogging force; Kf NaN) */
+    int jobs;            /* threads for the positions (0: every online core); the
+                            results are the same bits for any number */
+    int remesh;          /* 1: every position meshed and solved cold with every figure (the
+                            previous method; a row of keys always) */
+} vc_device_stroke_opts;
+
+typedef struct {
+    int n;
+    double x_m[VC_DEVICE_STROKE_MAX], i_A[VC_DEVICE_STROKE_MAX], F_N[VC_DEVICE_STROKE_MAX];
+    double F_stress_N[VC_DEVICE_STROKE_MAX], Kf_N_per_A[VC_DEVICE_STROKE_MAX];
+    const char *symmetry;  /* of the solves */
+    double turns;
+    int imax;              /* index of the largest Kf */
+    double loss_lo, loss_hi; /* 1 - Kf/Kf_max at the two ends */
+    double x_limit_lo_m, x_limit_hi_m; /* where Kf falls to 82 % of it; NAN: not reached */
+    /* the large-signal figures (vc_fem_klippel, referred to the sample nearest x = 0):
+     * Le(x) the incremental dpsi/di at the stroke's current (active length), the frozen
+     * secant beside it, the reluctance force (1/2) i^2 dLe/dx, X_Bl, X_L, x_sym */
+    double Le_H[VC_DEVICE_STROKE_MAX], L_secant_H[VC_DEVICE_STROKE_MAX], F_rel_N[VC_DEVICE_STROKE_MAX];
+    int i0;
+    vc_fem_klippel klippel;
+    double Kf_end_N_per_A[VC_DEVICE_STROKE_MAX]; /* Kf with the end effect along the key (the
+                                                 plant's; Kf_N_per_A times Kf_end_factor) */
+    /* x_m is the displacement from rest (the profiles' convention, the plant's Kf(x));
+     * the coil is at x_centre_m = x_m + rest_offset_m from the field's centre */
+    double x_centre_m[VC_DEVICE_STROKE_MAX], rest_offset_m;
+} vc_device_stroke_result;
+
+/* Kf, the force, Le and the secant L at steps positions from x_from_m to x_to_m (from
+ * rest), Kf's 82 % limits and Klippel's figures (vc_fem_klippel_limits). */
+vc_status vc_device_stroke(const vc_design *d, const vc_device_stroke_opts *o, vc_device_stroke_result *r,
+                          vc_error *err);
+
 #endif

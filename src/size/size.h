@@ -47,6 +47,7 @@
 #include "core/design.h"
 #include "core/error.h"
 #include "core/sweep.h"
+#include "device/device.h"
 #include "fem/fem.h"
 #include "optim/optim.h"
 #include "profiles/profiles.h"
@@ -320,5 +321,48 @@ typedef struct {
 vc_status vc_size_pareto(const vc_design *d, const vc_size_result *r, int n, const char *csv,
                          const char *plot, vc_size_pareto_result *pr, vc_error *err);
 void vc_size_pareto_free(vc_size_pareto_result *pr);
+
+/* ---- fem --sweep: one planar solve per value of a design key (size_fem_sweep.c) ---- */
+
+enum { VC_SIZE_FEM_SWEEP_COLS = 11 };
+/* The iron-thickness root search (docs/fem.md, "Iron thickness"): converged when the
+ * bracket is below 0.01 mm (above the mesh's noise in the ratio, ~1e-4 of the field
+ * over a slope of ~0.02 per mm near 95 %), at most 40 iterations. */
+#define VC_SIZE_IRON_XTOL_M 1e-5
+enum { VC_SIZE_IRON_MAX_ITER = 40 };
+
+typedef struct {
+    vc_device_fem_req fem;  /* each solve's request (device.h) */
+    const vc_sweep *sw;
+    int set_index;          /* the override's position after the user's --set ones */
+    const char *csv, *plot; /* files to write, NULL: none */
+    int jobs;               /* threads for the values (0: every online core; the same
+                               bytes for any number) */
+} vc_size_fem_sweep_opts;
+
+typedef struct {
+    int n;        /* points solved (all of them on success) */
+    double *rows; /* n x VC_SIZE_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
+                     B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
+                     newton_iterations, triangles, iron_mass_kg (the two walls per key) */
+    /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
+     * ideal iron at the design's own wall t_ideal_m: ideal iron's field hardly depends
+     * on it, and not on the grid) */
+    int have_ideal;
+    double ratio_target[3];  /* 0.90, 0.95, 0.98 */
+    double B_ideal_T, t_ideal_m;
+    double t_ratio_m[3];  /* the wall reaching 90 / 95 / 98 % of it: a root search on the
+                             FEM bracketed by the sweep's thinnest crossing (NAN: the sweep
+                             does not bracket it, ratio_ending says which way) */
+    double mass_ratio_kg[3]; /* the iron per key at that wall */
+    int ratio_solves[3];     /* FEM solves of each search */
+    char ratio_ending[3][120]; /* how each search ended */
+} vc_size_fem_sweep_result;
+
+/* df is varied in memory (the swept key is left changed); a sweep of iron.thickness
+ * adds the ideal-iron solve and the three walls. */
+vc_status vc_size_fem_sweep(vc_design_file *df, const vc_size_fem_sweep_opts *o,
+                            vc_size_fem_sweep_result *r, vc_error *err);
+void vc_size_fem_sweep_free(vc_size_fem_sweep_result *r);
 
 #endif

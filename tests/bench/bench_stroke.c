@@ -36,7 +36,7 @@ static double cpu_now(void)
 /* The largest |k-th difference| of y over n points, relative to ref. */
 static double max_diff(const double *y, int n, int k, double ref)
 {
-    double d[VC_APP_STROKE_MAX], m = 0.0;
+    double d[VC_DEVICE_STROKE_MAX], m = 0.0;
     memcpy(d, y, (size_t)n * sizeof *d);
     for (int q = 0; q < k; q++)
         for (int i = 0; i + 1 < n - q; i++)
@@ -46,7 +46,7 @@ static double max_diff(const double *y, int n, int k, double ref)
     return m / ref;
 }
 
-static int sweep(const vc_design *d, int remesh, vc_app_stroke_result *r, double *cpu, double *wall)
+static int sweep(const vc_design *d, int remesh, vc_device_stroke_result *r, double *cpu, double *wall)
 {
     vc_app_stroke_opts o;
     memset(&o, 0, sizeof o);
@@ -74,7 +74,7 @@ static int sweep(const vc_design *d, int remesh, vc_app_stroke_result *r, double
 static int one_size(vc_design *d, double scale)
 {
     d->fem.size_scale = scale;
-    vc_app_stroke_result *old = malloc(sizeof *old), *sl = malloc(sizeof *sl);
+    vc_device_stroke_result *old = malloc(sizeof *old), *sl = malloc(sizeof *sl);
     double oc, ow, sc, sw;
     int rc = !old || !sl || sweep(d, 1, old, &oc, &ow) || sweep(d, 0, sl, &sc, &sw);
     if (!rc) {
