@@ -1,5 +1,6 @@
-/* test_device_stroke.c - the flat device's FEM request and stroke (device.h,
- * device_stroke.c): the request picks the half model where the quarter model's frozen
+/* test_device_stroke.c - the kinds' engines (vc_device_engines_of, and the features vcoil
+ * run's stages pick by, which follow from them), the flat device's FEM request and stroke
+ * (device.h, device_stroke.c): the request picks the half model where the quarter model's frozen
  * permeability is not valid, a stroke point re-meshed cold is the request solved alone at
  * that position (the same bits) and the sliding mesh agrees with it, the 82 % limits are
  * where the interpolated Kf is 0.82 of its largest, and the table reads back. */
@@ -146,10 +147,40 @@ static void test_stroke(void **state)
     vc_design_free(&df);
 }
 
+/* Each kind's engines, and the run's features answer by them: a feature is supported
+ * exactly where the kind has its engine. */
+static void test_engines(void **state)
+{
+    (void)state;
+    vc_device_engines e;
+    vc_error err;
+    assert_int_equal(vc_device_engines_of(VC_KIND_FLAT, &e, &err), VC_OK);
+    assert_int_equal(e.fem, VC_DEVICE_FEM_PLANAR);
+    assert_int_equal(e.circuit, VC_DEVICE_CIRCUIT_FLAT);
+    assert_int_equal(vc_device_engines_of(VC_KIND_ROUND, &e, &err), VC_OK);
+    assert_int_equal(e.fem, VC_DEVICE_FEM_AXISYMMETRIC);
+    assert_int_equal(e.circuit, VC_DEVICE_CIRCUIT_DISC);
+    assert_int_equal(vc_device_engines_of(99, &e, &err), VC_ERR_INPUT);
+    const int kinds[2] = {VC_KIND_FLAT, VC_KIND_ROUND};
+    for (int k = 0; k < 2; k++) {
+        assert_int_equal(vc_device_engines_of(kinds[k], &e, &err), VC_OK);
+        int planar = e.fem == VC_DEVICE_FEM_PLANAR, flat = e.circuit == VC_DEVICE_CIRCUIT_FLAT;
+        assert_int_equal(vc_device_supports(kinds[k], "planar FEM", &err) == VC_OK, planar);
+        assert_int_equal(vc_device_supports(kinds[k], "axisymmetric FEM", &err) == VC_OK, !planar);
+        assert_int_equal(vc_device_supports(kinds[k], "flat presizing", &err) == VC_OK, flat);
+        assert_int_equal(vc_device_supports(kinds[k], "analytic model", &err) == VC_OK, flat);
+        assert_int_equal(vc_device_supports(kinds[k], "round presizing", &err) == VC_OK, !flat);
+    }
+    /* the refusal names the kind and the reason */
+    assert_int_equal(vc_device_supports(VC_KIND_ROUND, "planar FEM", &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "actuator.kind = round: planar FEM is not supported: "));
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_engines),
         cmocka_unit_test(test_request_model),
         cmocka_unit_test(test_stroke),
     };

@@ -93,7 +93,7 @@ static void test_round_reluctance(void **state)
     so.x_to_m = 1e-3;
     so.steps = 3;
     so.remesh = 1; /* each position meshed alone: at x = 0 the current sweep's mesh */
-    vc_app_round_stroke_result *s = malloc(sizeof *s);
+    vc_device_round_stroke_result *s = malloc(sizeof *s);
     vc_device_current_result *c = malloc(sizeof *c);
     vc_error err;
     vc_error_clear(&err);

@@ -86,12 +86,12 @@ static void test_demag_check(void **state)
 {
     (void)state;
     vc_design_file *gk = load("data/designs/grand_key.ini", NULL, 0);
-    vc_app_demag r;
+    vc_device_demag r;
     vc_error err;
     vc_error_clear(&err);
     double i2 = gk->d.drive.current_max_A;
     const char *nm[1] = {"drive.current_max"};
-    if (vc_app_demag_check(&gk->d, 1, &i2, nm, &r, &err) != VC_OK)
+    if (vc_device_demag_check(&gk->d, 1, &i2, nm, &r, &err) != VC_OK)
         fail_msg("check: %s", err.msg);
     vc_app_demag_render_text(stdout, &r);
     assert_true(r.pass && r.row[0].margin > 0.3 && r.row[0].margin < 0.9);
@@ -105,7 +105,7 @@ static void test_demag_check(void **state)
     vc_design_file *rv = load("data/designs/round_vca.ini", n35, 4);
     double ip[2] = {0.0, 3 * 3.542};
     const char *names[2] = {"no current", "3x soft peak"};
-    if (vc_app_demag_check(&rv->d, 2, ip, names, &r, &err) != VC_OK)
+    if (vc_device_demag_check(&rv->d, 2, ip, names, &r, &err) != VC_OK)
         fail_msg("check: %s", err.msg);
     vc_app_demag_render_text(stdout, &r);
     assert_true(fabs(r.hcj_A_per_m - 382e3) < 1e-6);
@@ -139,7 +139,7 @@ static void test_demag_check(void **state)
     vc_design_free(&rf);
 }
 
-/* The check along the stroke (vc_app_demag_check_stroke): round_vca with an N35 disc at
+/* The check along the stroke (vc_device_demag_check_stroke): round_vca with an N35 disc at
  * 120 degC at its soft profile's peak (3.542 A), the coil at -s, 0, +s (round.stroke):
  * the row's field is the largest of the six solves (each position, both signs), taken
  * independently here to 1e-9, at the position it names; its margin is at most the
@@ -152,11 +152,11 @@ static void test_demag_stroke(void **state)
     vc_design_file *rv = load("data/designs/round_vca.ini", n35, 4);
     double s = rv->d.round.stroke_m, pos[3] = {-s, 0.0, s}, ip = 3.542;
     const char *names[1] = {"soft peak"};
-    vc_app_demag r, r0;
+    vc_device_demag r, r0;
     vc_error err;
     vc_error_clear(&err);
-    if (vc_app_demag_check_stroke(&rv->d, 1, &ip, names, 3, pos, &r, &err) != VC_OK ||
-        vc_app_demag_check(&rv->d, 1, &ip, names, &r0, &err) != VC_OK)
+    if (vc_device_demag_check_stroke(&rv->d, 1, &ip, names, 3, pos, &r, &err) != VC_OK ||
+        vc_device_demag_check(&rv->d, 1, &ip, names, &r0, &err) != VC_OK)
         fail_msg("check: %s", err.msg);
     vc_app_demag_render_text(stdout, &r);
     double worst = -INFINITY, xw = NAN;
@@ -181,7 +181,7 @@ static void test_demag_stroke(void **state)
     cJSON *p0 = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "profiles"), 0);
     assert_true(fabs(vc_test_json_num(p0, "position_m") - xw) < 1e-15);
     cJSON_Delete(j);
-    assert_int_equal(vc_app_demag_check_stroke(&rv->d, 1, &ip, names, 0, pos, &r, &err),
+    assert_int_equal(vc_device_demag_check_stroke(&rv->d, 1, &ip, names, 0, pos, &r, &err),
                      VC_ERR_USAGE);
     vc_design_free(&rv);
 }
@@ -277,9 +277,9 @@ static void test_magnet_coupling(void **state)
     vc_design dh = *d;
     dh.magnet.temperature_K = Th;
     const char *nm[1] = {"soft"};
-    vc_app_demag c, h;
-    if (vc_app_demag_check(d, 1, &ip, nm, &c, &err) != VC_OK ||
-        vc_app_demag_check(&dh, 1, &ip, nm, &h, &err) != VC_OK)
+    vc_device_demag c, h;
+    if (vc_device_demag_check(d, 1, &ip, nm, &c, &err) != VC_OK ||
+        vc_device_demag_check(&dh, 1, &ip, nm, &h, &err) != VC_OK)
         fail_msg("demag: %s", err.msg);
     double dT = Th - T0, a = d->magnet.temp_coeff_br_per_K, b = d->magnet.temp_coeff_hcj_per_K;
     double kc = c.row[0].kf_N_per_A, kh = h.row[0].kf_N_per_A;

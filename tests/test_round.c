@@ -122,7 +122,7 @@ static void test_round_stroke(void **state)
 {
     (void)state;
     vc_design_file *df = load(NULL, 0);
-    vc_app_stroke_opts so;
+    vc_device_stroke_opts so; /* the device's stroke itself (device_stroke.c) */
     memset(&so, 0, sizeof so);
     so.fem.current_A = 2.0;
     so.x_from_m = -5e-3;
@@ -131,9 +131,9 @@ static void test_round_stroke(void **state)
     char csv[64];
     snprintf(csv, sizeof csv, "/tmp/vctest_round_%ld.csv", (long)getpid());
     so.csv = csv;
-    vc_app_round_stroke_result *r = calloc(1, sizeof *r);
+    vc_device_round_stroke_result *r = calloc(1, sizeof *r);
     vc_error err;
-    if (vc_app_round_stroke(&df->d, &so, r, &err) != VC_OK)
+    if (vc_device_round_stroke(&df->d, &so, r, &err) != VC_OK)
         fail_msg("stroke: %s", err.msg);
     assert_int_equal(r->n, 5);
     assert_int_equal(r->i0, 2);

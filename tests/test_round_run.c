@@ -247,7 +247,7 @@ static void test_round_run(void **state)
             fail_msg("run wrote no %s", files[k]);
     check_report(out);
     const vc_app_run_round *rr = r->round;
-    const vc_app_round_stroke_result *s = &rr->stroke;
+    const vc_device_round_stroke_result *s = &rr->stroke;
     const vc_device_current_result *c = &rr->cur;
     /* the one stage table skipped what the device layer's table refuses for round:
      * the analytic model and the haptic loop, each with the table's reason */

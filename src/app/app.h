@@ -344,7 +344,7 @@ void vc_app_fit_compare_free(vc_app_fit_compare_result *r);
  * flux lines; and the round presizing models at the design's coil. */
 typedef struct vc_app_run_round {
     vc_app_round_result fem;
-    vc_app_round_stroke_result stroke;
+    vc_device_round_stroke_result stroke;
     vc_device_current_result cur;
     double map_current_A;
     /* the presizing models at the design's coil: the winding and the disc circuit */

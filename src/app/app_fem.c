@@ -230,11 +230,16 @@ cJSON *vc_app_fem_render_json(const vc_app_fem_result *r)
     return j;
 }
 
+vc_device_stroke_opts vc_app_stroke_lib_opts(const vc_app_stroke_opts *o)
+{
+    return (vc_device_stroke_opts){fem_req(&o->fem), o->x_from_m, o->x_to_m, o->steps, o->csv, o->plot,
+                                   o->zero_current, o->jobs, o->remesh};
+}
+
 vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_device_stroke_result *r,
                         vc_error *err)
 {
-    vc_device_stroke_opts so = {fem_req(&o->fem), o->x_from_m, o->x_to_m, o->steps, o->csv, o->plot,
-                                o->zero_current, o->jobs, o->remesh};
+    vc_device_stroke_opts so = vc_app_stroke_lib_opts(o);
     return vc_device_stroke(d, &so, r, err);
 }
 

@@ -83,11 +83,14 @@ vc_status vc_app_model(const vc_design *d, const vc_app_model_opts *o, vc_app_mo
                        vc_error *err)
 {
     memset(r, 0, sizeof *r);
-    vc_error ek; /* the winding and the disc circuit where the kind has them (device.h) */
-    if (vc_device_supports(d->actuator.kind, "round presizing", &ek) == VC_OK)
+    vc_device_engines eng; /* the kind's circuit: the flat one or the disc (device.h) */
+    vc_status st = vc_device_engines_of(d->actuator.kind, &eng, err);
+    if (st != VC_OK)
+        return st;
+    if (eng.circuit == VC_DEVICE_CIRCUIT_DISC)
         return model_round(d, o, r, err);
     vc_actuator_params_from_design(d, &r->p, &r->h_b_m, &r->l_b_m);
-    vc_status st = vc_actuator_eval(&r->p, r->h_b_m, r->l_b_m, &r->a, NULL, NULL, err);
+    st = vc_actuator_eval(&r->p, r->h_b_m, r->l_b_m, &r->a, NULL, NULL, err);
     if (st != VC_OK)
         return st;
     if (o && o->have_current) {

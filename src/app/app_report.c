@@ -216,7 +216,7 @@ static void fem_section(FILE *fp, const vc_app_run_result *r)
     row(fp, "L with the end turns, incremental dpsi/di (Table 2: 10.64 mH)", "%.4f mH",
         f->L_incremental_total_H * 1e3);
     if (r->have_demag && !r->demag.skipped && r->demag.n > 0) {
-        const vc_app_demag_row *w = &r->demag.row[r->demag.worst];
+        const vc_device_demag_row *w = &r->demag.row[r->demag.worst];
         row(fp, "magnets: worst reverse field at a profile's peak current", "%.1f kA/m",
             w->H_reverse_A_per_m * 1e-3);
         row(fp, "knee HcJ at magnet.temperature", "%.1f kA/m", r->demag.hcj_A_per_m * 1e-3);

@@ -88,7 +88,7 @@ typedef struct {
     int n_measured, as_built, dropped;
     char measured[VC_DEVICE_MAX_MEASURED][16];
     int have_demag;
-    vc_app_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
+    vc_device_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
 } vc_app_run_result;
 
 /* The FEM stage's stroke table (x from rest, + as the key goes down, increasing) set as

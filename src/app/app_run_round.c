@@ -33,7 +33,7 @@ static vc_status field_plot(const vc_design *d, const vc_app_run_opts *o, vc_app
 
 static vc_status stroke_plot(const vc_app_run_opts *o, const vc_app_run_round *rr, vc_error *err)
 {
-    const vc_app_round_stroke_result *s = &rr->stroke;
+    const vc_device_round_stroke_result *s = &rr->stroke;
     double x[VC_DEVICE_STROKE_MAX], le[VC_DEVICE_STROKE_MAX];
     for (int i = 0; i < s->n; i++) {
         x[i] = s->x_m[i] * 1e3;
@@ -194,7 +194,7 @@ static void mm_cell(FILE *fp, double x)
  * 82 % of its rest value (the loudspeaker convention), and Bl at the stroke's ends. */
 void vc_app_run_round_verdict(FILE *fp, const vc_app_run_round *rr)
 {
-    const vc_app_round_stroke_result *s = &rr->stroke;
+    const vc_device_round_stroke_result *s = &rr->stroke;
     fprintf(fp, "<p>Stroke: X_Bl (Bl at 82 %% of rest): ");
     if (isfinite(s->X_Bl_lo_m) && isfinite(s->X_Bl_hi_m))
         fprintf(fp, "%.4g mm to %+.4g mm", s->X_Bl_lo_m * 1e3, s->X_Bl_hi_m * 1e3);
@@ -222,7 +222,7 @@ static void report_fem(FILE *fp, const vc_fem_round_out *q)
     fprintf(fp, "<p><img src=\"fem_field.png\" alt=\"|B| and flux lines\"></p>\n");
 }
 
-static void report_stroke(FILE *fp, const vc_app_round_stroke_result *s)
+static void report_stroke(FILE *fp, const vc_device_round_stroke_result *s)
 {
     fprintf(fp, "<h2>Bl(x), Le(x) and the force over the stroke at %.4g A</h2>\n", s->i_A[0]);
     fputs("<table>\n<tr><th>x (mm)</th><th>Bl (N/A)</th><th>Le (mH)</th><th>F (N)</th>"

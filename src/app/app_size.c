@@ -274,27 +274,22 @@ vc_status vc_app_size(const vc_design_file *df, const vc_app_size_opts *o, vc_si
 {
     memset(r, 0, sizeof *r);
     const vc_design *d = &df->d;
-    vc_error ek; /* the flat presizing problem, else the round winding (device.h) */
-    int round = vc_device_supports(d->actuator.kind, "flat presizing", &ek) != VC_OK;
-    vc_status st = VC_OK;
-    if (round) { /* the plots are refused rather than given flat numbers */
-        if ((o->plot && vc_device_supports(d->actuator.kind, "size --plot", err) != VC_OK) ||
-            (o->history && vc_device_supports(d->actuator.kind, "size --history", err) != VC_OK))
-            return err->status;
-        st = vc_device_round_geom_check(d, err); /* what the FEM would refuse, before sizing */
-    }
-    if (st == VC_OK)
-        st = vc_size_profiles(&r->ss, df, o->profiles, o->n_profiles, err);
+    /* the plots are the flat problem's: refused, not given flat numbers, where the kind's
+     * problem is another (the device's table) */
+    if ((o->plot && vc_device_supports(d->actuator.kind, "size --plot", err) != VC_OK) ||
+        (o->history && vc_device_supports(d->actuator.kind, "size --history", err) != VC_OK))
+        return err->status;
+    vc_status st = vc_size_profiles(&r->ss, df, o->profiles, o->n_profiles, err);
     vc_size_opts so = vc_app_size_lib_opts(o);
     if (st == VC_OK)
         st = vc_size(df, &so, r, err);
     if (st != VC_OK || !r->complete)
         return st;
     const vc_size_run *last = &r->run[r->n_runs - 1];
-    if (!round && o->plot)
+    if (o->plot)
         st = plot_map(o->plot, last->s, &r->p, &r->lim, last->opt, r->fem ? &r->fem->fem.pt : NULL,
                       err);
-    if (st == VC_OK && !round && o->history)
+    if (st == VC_OK && o->history)
         st = plot_history(o->history, last->opt, err);
     if (st == VC_OK && o->write)
         st = vc_size_write(df, r, o->write, err);

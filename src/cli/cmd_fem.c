@@ -135,7 +135,7 @@ static int parse_stroke(const char *spec, double *a, double *b, int *n)
 static int round_stroke(const char *design, const vc_cli_common *c, const vc_app_stroke_opts *so,
                         const vc_design_file *df)
 {
-    vc_app_round_stroke_result *r = malloc(sizeof *r);
+    vc_device_round_stroke_result *r = malloc(sizeof *r);
     vc_error err;
     vc_error_clear(&err);
     vc_status st = r ? vc_app_round_stroke(&df->d, so, r, &err)
@@ -240,9 +240,11 @@ static int do_stroke(const char *design, const vc_cli_common *c, const fem_opts 
             return vc_cli_fail_design(&et, design);
         }
     }
-    vc_error ek; /* the kind's FEM: the planar one, else the axisymmetric (device.h) */
-    if (vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK) {
-        rc = round_stroke(design, c, &so, df);
+    vc_device_engines eng; /* the kind's FEM (device.h): the axisymmetric one's stroke */
+    vc_error ek;
+    vc_status es = vc_device_engines_of(df->d.actuator.kind, &eng, &ek);
+    if (es != VC_OK || eng.fem == VC_DEVICE_FEM_AXISYMMETRIC) {
+        rc = es != VC_OK ? vc_cli_fail_design(&ek, design) : round_stroke(design, c, &so, df);
         vc_design_free(&df);
         return rc;
     }
@@ -279,10 +281,15 @@ static int stroke_map(const char *design, const vc_cli_common *c, const fem_opts
     int rc = vc_cli_load_design(design, c, &df);
     if (rc)
         return rc;
-    vc_error ek; /* the kind's FEM: the planar one, else the axisymmetric (device.h) */
-    int round = vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK;
+    vc_device_engines eng; /* the kind's FEM (device.h) */
+    vc_error ek;
+    if (vc_device_engines_of(df->d.actuator.kind, &eng, &ek) != VC_OK) {
+        vc_design_free(&df);
+        return vc_cli_fail_design(&ek, design);
+    }
+    int round = eng.fem == VC_DEVICE_FEM_AXISYMMETRIC;
     vc_device_stroke_result *fr = malloc(sizeof *fr);
-    vc_app_round_stroke_result *rr = malloc(sizeof *rr);
+    vc_device_round_stroke_result *rr = malloc(sizeof *rr);
     vc_error err;
     vc_error_clear(&err);
     vc_status st = fr && rr ? VC_OK : vc_error_set(&err, VC_ERR_NOMEM, NULL, 0, "out of memory");
@@ -349,8 +356,12 @@ int vc_cli_fem(int argc, char **argv)
     vc_error err;
     vc_error_clear(&err);
     o.fem.log = vc_cli_log;
-    if (vc_device_supports(df->d.actuator.kind, "planar FEM", &err) != VC_OK) {
-        vc_error_clear(&err); /* the axisymmetric FEM's kind (device.h) */
+    vc_device_engines eng; /* the kind's FEM (device.h) */
+    if (vc_device_engines_of(df->d.actuator.kind, &eng, &err) != VC_OK) {
+        vc_design_free(&df);
+        return vc_cli_fail_design(&err, c.pos[0]);
+    }
+    if (eng.fem == VC_DEVICE_FEM_AXISYMMETRIC) {
         vc_app_round_result rr;
         vc_status rst = vc_app_round_fem(&df->d, &o.fem, &rr, &err);
         vc_design_free(&df);

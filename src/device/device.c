@@ -69,14 +69,24 @@ static const struct {
      "written"},
     {VC_KIND_ROUND, "fem --sweep",
      "--sweep solves the flat model at each value (use --stroke or --current-sweep)"},
-    /* the features a command picks its kind's path by (vcoil run's stage variants,
-     * vcoil fem, size and study): what a kind has, by what it lacks */
-    {VC_KIND_ROUND, "analytic model",
+};
+
+/* The features vcoil run's stage variants pick a kind's path by: each an engine of the
+ * kind's ops (vc_device_engines), the table above's word for a kind without it. */
+static const struct {
+    const char *feature;
+    int fem, circuit; /* the engine it needs (-1: any) */
+    const char *why;
+} FEATURES[] = {
+    {"analytic model", -1, VC_DEVICE_CIRCUIT_FLAT,
      "the circuit model is the flat actuator's; the round FEM gives Bl, Le and the force"},
-    {VC_KIND_ROUND, "flat presizing", "the presizing problem (paper 2.5.1) is the flat actuator's"},
-    {VC_KIND_ROUND, "planar FEM", "the planar cross-section is the flat actuator's"},
-    {VC_KIND_FLAT, "round presizing", "the winding and the disc circuit are the round actuator's"},
-    {VC_KIND_FLAT, "axisymmetric FEM", "the axisymmetric model is the round actuator's"},
+    {"flat presizing", -1, VC_DEVICE_CIRCUIT_FLAT,
+     "the presizing problem (paper 2.5.1) is the flat actuator's"},
+    {"planar FEM", VC_DEVICE_FEM_PLANAR, -1, "the planar cross-section is the flat actuator's"},
+    {"round presizing", -1, VC_DEVICE_CIRCUIT_DISC,
+     "the winding and the disc circuit are the round actuator's"},
+    {"axisymmetric FEM", VC_DEVICE_FEM_AXISYMMETRIC, -1,
+     "the axisymmetric model is the round actuator's"},
 };
 
 vc_status vc_device_supports(int kind, const char *command, vc_error *err)
@@ -90,6 +100,24 @@ vc_status vc_device_supports(int kind, const char *command, vc_error *err)
             return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
                                 "actuator.kind = %s: %s is not supported: %s", ops->name, command,
                                 UNSUPPORTED[k].why);
+    const vc_device_engines *e = &ops->engines;
+    for (size_t k = 0; k < sizeof FEATURES / sizeof FEATURES[0]; k++)
+        if (strcmp(FEATURES[k].feature, command) == 0 &&
+            ((FEATURES[k].fem >= 0 && FEATURES[k].fem != (int)e->fem) ||
+             (FEATURES[k].circuit >= 0 && FEATURES[k].circuit != (int)e->circuit)))
+            return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                                "actuator.kind = %s: %s is not supported: %s", ops->name, command,
+                                FEATURES[k].why);
+    return VC_OK;
+}
+
+vc_status vc_device_engines_of(int kind, vc_device_engines *out, vc_error *err)
+{
+    const vc_device_ops *ops = ops_of(kind);
+    if (!ops)
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "actuator.kind: %d is no kind vcoil models",
+                            kind);
+    *out = ops->engines;
     return VC_OK;
 }
 

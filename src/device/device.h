@@ -184,11 +184,35 @@ void vc_device_lxi_free(vc_device_lxi *t);
 
 /* ---- what a kind supports: the one refusal table ----
  * VC_OK when `command` (as the CLI names it: "size --sweep", "haptic", ...) or the
- * feature a command picks its path by ("analytic model", "planar FEM", "axisymmetric
- * FEM", "flat presizing", "round presizing") runs for the actuator kind, else
- * VC_ERR_INPUT naming the kind and the reason. So a command asks for a feature, never
- * for a kind, and a new kind adds its rows here. */
+ * feature vcoil run's stage variants pick a path by ("analytic model", "planar FEM",
+ * "axisymmetric FEM", "flat presizing", "round presizing": each an engine of
+ * vc_device_engines_of, below) runs for the actuator kind, else VC_ERR_INPUT naming the
+ * kind and the reason. So a command asks for a feature or an engine, never for a kind,
+ * and a new kind adds its refusals here. */
 vc_status vc_device_supports(int kind, const char *command, vc_error *err);
+
+/* ---- the engines a kind runs on ----
+ * Each kind's ops fill them (device_int.h): a stage whose physics differs by kind (the
+ * FEM that `fem` and the study solve, the model `model` prints, the problem `size`
+ * solves) picks the engine, never the kind, so a third kind on these engines touches
+ * src/device only (docs/architecture.md, "How a kind is added"). */
+typedef enum {
+    VC_DEVICE_FEM_PLANAR,       /* the planar cross-section (fem_actuator.c; vc_device_fem_request) */
+    VC_DEVICE_FEM_AXISYMMETRIC  /* the (r, z) model (fem_axi*.c; vc_fem_round_solve) */
+} vc_device_fem_engine;
+typedef enum {
+    VC_DEVICE_CIRCUIT_FLAT,     /* the flat circuit (paper 2.5, actuator.h) and its presizing
+                                   problem in (h_b, l_b) (vc_sizing_new) */
+    VC_DEVICE_CIRCUIT_DISC      /* the round winding and the disc circuit with leakage
+                                   (actuator_round.c) and the winding's problem in (height,
+                                   depth) (vc_sizing_new_round) */
+} vc_device_circuit;
+typedef struct {
+    vc_device_fem_engine fem;
+    vc_device_circuit circuit;
+} vc_device_engines;
+/* The kind's engines; VC_ERR_INPUT for a kind vcoil does not model. */
+vc_status vc_device_engines_of(int kind, vc_device_engines *out, vc_error *err);
 
 /* ---- the round kind's design-to-engine guard (device_round.c) ----
  * A round design's (r, z) geometry as the FEM builds it (the pieces must fit) and a
@@ -319,5 +343,69 @@ typedef struct {
  * rest), Kf's 82 % limits and Klippel's figures (vc_fem_klippel_limits). */
 vc_status vc_device_stroke(const vc_design *d, const vc_device_stroke_opts *o, vc_device_stroke_result *r,
                           vc_error *err);
+
+/* The round kind's stroke (the axisymmetric FEM on sliding meshes, fem_axi_stroke.c): the
+ * magnets' Bl(x) and the small-signal Le(x), the force at the current (the design current
+ * when 0, unless zero_current) and the reluctance force over x_from_m .. x_to_m (3 or more
+ * steps); Klippel's X_Bl (82 %) and X_L (10 %) displacement limits. The CSV (x_m, i_A,
+ * F_N, F_stress_N, Kf_N_per_A = Bl, Le_H, F_reluctance_N, Le_i_H, L_secant_H) is one
+ * `vcoil fit kfx` reads; o->plot is not drawn. */
+typedef struct {
+    int n;
+    double x_m[VC_DEVICE_STROKE_MAX], i_A[VC_DEVICE_STROKE_MAX], F_N[VC_DEVICE_STROKE_MAX];
+    double F_stress_N[VC_DEVICE_STROKE_MAX];
+    double Bl_N_per_A[VC_DEVICE_STROKE_MAX]; /* the magnets' Bl(x) (Lorentz of 1 A) */
+    double Le_H[VC_DEVICE_STROKE_MAX];       /* small-signal Le(x): dpsi/di at 0 A */
+    double F_rel_N[VC_DEVICE_STROKE_MAX];    /* (1/2) i^2 dLe/dx (centred differences) */
+    double turns;
+    int i0;                               /* the sample nearest the rest position */
+    double X_Bl_lo_m, X_Bl_hi_m;          /* Bl down to 82 % of Bl(rest); NAN: not reached */
+    double X_L_lo_m, X_L_hi_m;            /* Le changed by 10 % from Le(rest); NAN: not reached */
+    double Le_i_H[VC_DEVICE_STROKE_MAX];     /* Le(x, i): dpsi/di at the stroke's current */
+    double L_secant_H[VC_DEVICE_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
+    double x_sym_m;                       /* Bl's symmetry point (vc_fem_klippel) */
+    double Bl_i_N_per_A[VC_DEVICE_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
+} vc_device_round_stroke_result;
+vc_status vc_device_round_stroke(const vc_design *d, const vc_device_stroke_opts *o,
+                                vc_device_round_stroke_result *r, vc_error *err);
+
+/* ---- the magnets' demagnetisation check (device_demag.c, docs/fem.md "Magnets") ----
+ * The worst reverse field in the magnet elements (vc_fem_magnet_reverse_H) farther than
+ * fem.corner_distance from the magnets' corners, with the coil at rest carrying +i and
+ * -i, for each profile's peak current, against the knee HcJ at magnet.temperature
+ * (vc_design_magnet_hcj); margin = 1 - H_reverse / HcJ, the check fails below 0. The
+ * element peak (a corner's, mesh-dependent) is reported beside it. Both kinds (the
+ * flat one in the half model, coupled: vc_device_solve_coupled). */
+enum { VC_DEVICE_DEMAG_MAX = 16 };
+typedef struct {
+    char name[64];
+    double i_A, H_reverse_A_per_m, xy_m[2], margin; /* away from the corners */
+    double H_element_A_per_m;      /* the element peak (at a corner, mesh-dependent) */
+    double x_m;                    /* the coil position of the worst field (0: at rest) */
+    double kf_N_per_A;             /* the plant's Kf at the peak current, the position
+                                      nearest rest (at this magnet temperature) */
+} vc_device_demag_row;
+typedef struct {
+    int skipped;                 /* 1: magnet.hcj none (reason says so) */
+    char reason[160];
+    double magnet_T_K, hcj_A_per_m, br_T; /* at magnet.temperature */
+    int n, worst, pass;
+    int n_pos;                   /* coil positions checked (1: at rest) */
+    double pos_lo_m, pos_hi_m;   /* their range */
+    /* the magnets' temperature from the coil's (thermal.magnet_coupling, set by the
+     * caller after the check; coupling 0: magnet.temperature as given) */
+    double magnet_T_given_K, coupling, coil_rise_K;
+    vc_device_demag_row row[VC_DEVICE_DEMAG_MAX];
+} vc_device_demag;
+/* The coil at rest. */
+vc_status vc_device_demag_check(const vc_design *d, int n, const double *i_peak_A,
+                             const char *const *names, vc_device_demag *r, vc_error *err);
+/* Along the stroke: each profile's peak, both signs, with the coil at each of the n_pos
+ * positions pos_m (from rest, + as the key goes down, as the device takes them; at most
+ * VC_DEVICE_DEMAG_POS_MAX), the worst position and its margin per profile. */
+enum { VC_DEVICE_DEMAG_POS_MAX = 33 };
+vc_status vc_device_demag_check_stroke(const vc_design *d, int n, const double *i_peak_A,
+                                    const char *const *names, int n_pos, const double *pos_m,
+                                    vc_device_demag *r, vc_error *err);
 
 #endif

@@ -424,4 +424,5 @@ static void flat_release(vc_device *dev)
 }
 
 const vc_device_ops vc_device_flat_ops = {"flat", flat_build, flat_solve, flat_coupled,
-                                           flat_release};
+                                           flat_release,
+                                           {VC_DEVICE_FEM_PLANAR, VC_DEVICE_CIRCUIT_FLAT}};

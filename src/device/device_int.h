@@ -16,6 +16,7 @@ typedef struct {
     vc_status (*coupled)(vc_device *dev, double x_m, double i_A, vc_device_coupled *out,
                          vc_error *err);
     void (*release)(vc_device *dev); /* the kind's state */
+    vc_device_engines engines;       /* the FEM and the analytic circuit it runs on */
 } vc_device_ops;
 
 struct vc_device {

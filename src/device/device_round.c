@@ -141,4 +141,5 @@ static vc_status round_build(vc_device *dev, vc_error *err)
     return VC_OK;
 }
 
-const vc_device_ops vc_device_round_ops = {"round", round_build, round_solve, round_coupled, NULL};
+const vc_device_ops vc_device_round_ops = {"round", round_build, round_solve, round_coupled, NULL,
+                                            {VC_DEVICE_FEM_AXISYMMETRIC, VC_DEVICE_CIRCUIT_DISC}};

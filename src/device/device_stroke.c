@@ -2,7 +2,8 @@
  * model at the design, the geometry through the device's mapping, the current, the
  * quarter model's limits) and Kf over the stroke (paper Fig. 16; vc_device_stroke: one
  * sliding mesh, or every position meshed cold), with Le(x), the reluctance force and
- * Klippel's limits, and its table and figure (docs/fem.md, "Stroke sweeps"). The text
+ * Klippel's limits, and its table and figure (docs/fem.md, "Stroke sweeps"); the round
+ * kind's Bl(x), Le(x) over the stroke (vc_device_round_stroke, docs/round.md). The text
  * and JSON are the app's. */
 #include <math.h>
 #include <stdio.h>
@@ -265,3 +266,86 @@ vc_status vc_device_stroke(const vc_design *d, const vc_device_stroke_opts *o, v
     return st;
 }
 
+/* ---- the round kind's stroke (Klippel, "Assessment of voice-coil peak displacement X_max",
+ * J. Audio Eng. Soc. 51 (2003) 307: X_Bl, Bl down to 82 % of its rest value; X_L, Le
+ * changed by 10 %) ---- */
+
+static vc_status round_csv(const char *path, const vc_device_round_stroke_result *r, vc_error *err)
+{
+    enum { NC = 9 };
+    double *rows = malloc((size_t)r->n * NC * sizeof *rows);
+    if (!rows)
+        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < r->n; i++) {
+        double v[NC] = {r->x_m[i],        r->i_A[i], r->F_N[i],    r->F_stress_N[i],
+                        r->Bl_N_per_A[i], r->Le_H[i], r->F_rel_N[i], r->Le_i_H[i],
+                        r->L_secant_H[i]};
+        memcpy(&rows[i * NC], v, sizeof v);
+    }
+    const char *names[NC] = {"x_m", "i_A", "F_N", "F_stress_N", "Kf_N_per_A", "Le_H",
+                             "F_reluctance_N", "Le_i_H", "L_secant_H"};
+    vc_status st = vc_csv_write(path,
+                                "vcoil fem --stroke (round): Bl(x) = Kf_N_per_A, Le(x), force "
+                                "and reluctance force (fit with vcoil fit kfx)",
+                                names, NC, rows, r->n, err);
+    free(rows);
+    return st;
+}
+
+vc_status vc_device_round_stroke(const vc_design *d, const vc_device_stroke_opts *o,
+                                vc_device_round_stroke_result *r, vc_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (vc_device_round_geom_check(d, err) != VC_OK)
+        return err->status;
+    if (o->steps < 3 || o->steps > VC_DEVICE_STROKE_MAX || !(o->x_to_m > o->x_from_m))
+        return vc_error_set(err, VC_ERR_USAGE, NULL, 0, "stroke: 3..%d steps from < to",
+                            VC_DEVICE_STROKE_MAX);
+    int n = o->steps;
+    int design_i = (o->fem.current_A == 0.0 && !o->zero_current) || o->fem.current_design;
+    double xs[VC_DEVICE_STROKE_MAX];
+    for (int i = 0; i < n; i++)
+        xs[i] = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
+    /* sliding meshes (fem_axi_stroke.c, docs/fem.md "Stroke sweeps"), chains on o->jobs
+     * threads, the same bits for any jobs; --remesh: every position meshed on its own */
+    vc_fem_stroke_opts so;
+    vc_fem_stroke_opts_default(&so);
+    so.jobs = o->jobs;
+    so.remesh = o->remesh;
+    vc_fem_stroke_info info;
+    vc_fem_round_out *outs = malloc((size_t)n * sizeof *outs);
+    vc_status st = outs ? vc_fem_round_stroke_solve(d, xs, n, design_i, o->fem.current_A, &so,
+                                                    outs, &info, err)
+                        : vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        double x = xs[i];
+        const vc_fem_round_out out = outs[i];
+        r->x_m[i] = x;
+        r->i_A[i] = out.current_A;
+        r->F_N[i] = out.force_N;
+        r->F_stress_N[i] = out.force_stress_N;
+        r->Bl_N_per_A[i] = out.Kf_N_per_A;
+        r->Le_H[i] = out.L_incremental_0_H;
+        r->Le_i_H[i] = out.L_incremental_H;
+        r->Bl_i_N_per_A[i] = out.current_A != 0.0 ? out.force_N / out.current_A : (double)NAN;
+        r->L_secant_H[i] = out.L_H;
+        r->turns = out.turns;
+        if (fabs(x) < fabs(r->x_m[r->i0]))
+            r->i0 = i;
+        r->n = i + 1;
+    }
+    free(outs);
+    if (st != VC_OK)
+        return st;
+    /* the reluctance force to second order in i: the coenergy's i^2 term is
+     * (1/2) Le(x, 0) i^2, so F_even = (1/2) i^2 dLe(x, 0)/dx (the small-signal Le) */
+    vc_fem_reluctance_force(r->x_m, r->Le_H, r->i_A, n, r->F_rel_N);
+    vc_fem_klippel k;
+    vc_fem_klippel_limits(r->x_m, r->Bl_N_per_A, r->Le_H, n, r->i0, &k);
+    r->X_Bl_lo_m = k.X_Bl_lo_m;
+    r->X_Bl_hi_m = k.X_Bl_hi_m;
+    r->X_L_lo_m = k.X_L_lo_m;
+    r->X_L_hi_m = k.X_L_hi_m;
+    r->x_sym_m = k.x_sym_m;
+    return o->csv ? round_csv(o->csv, r, err) : VC_OK;
+}

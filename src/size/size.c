@@ -305,7 +305,9 @@ static vc_status size_round(const vc_design_file *df, const vc_size_opts *o, vc_
     r->round = 1;
     r->field = o->field_set ? o->field : d->optim.field;
     vc_sizing_limits_from_design(d, &r->lim);
-    vc_status st = vc_size_round_inductance(d, &r->lim, err);
+    vc_status st = vc_device_round_geom_check(d, err); /* what the FEM would refuse, first */
+    if (st == VC_OK)
+        st = vc_size_round_inductance(d, &r->lim, err);
     if (st != VC_OK)
         return st;
     r->width_m = 2 * d->round.cup_radius_m; /* the outer diameter the cup keeps */
@@ -328,10 +330,12 @@ static vc_status size_round(const vc_design_file *df, const vc_size_opts *o, vc_
 vc_status vc_size(const vc_design_file *df, const vc_size_opts *o, vc_size_result *r, vc_error *err)
 {
     const vc_design *d = &df->d;
-    vc_error ek; /* the flat presizing problem, else the round winding (device.h) */
-    if (vc_device_supports(d->actuator.kind, "flat presizing", &ek) != VC_OK)
+    vc_device_engines eng; /* the kind's problem: the flat circuit's or the disc's (device.h) */
+    vc_status st = vc_device_engines_of(d->actuator.kind, &eng, err);
+    if (st != VC_OK)
+        return st;
+    if (eng.circuit == VC_DEVICE_CIRCUIT_DISC)
         return size_round(df, o, r, err);
-    vc_status st;
     vc_actuator_params_from_design(d, &r->p, NULL, NULL);
     vc_sizing_limits_from_design(d, &r->lim);
     r->width_m = d->key.width_m;

@@ -269,8 +269,10 @@ vc_status vc_size_fem_new(const vc_design *d, const vc_profile *const *profiles,
     sf->iron_t = d->iron.thickness_m;
     sf->use_ideal = sf->o.ideal_iron;
     sf->c_scale = 1;
-    vc_error ek; /* the round winding's sizing where the kind has it (device.h) */
-    sf->round = vc_device_supports(d->actuator.kind, "round presizing", &ek) == VC_OK;
+    vc_device_engines eng; /* the round winding's sizing where the kind has it (device.h) */
+    vc_error ek;
+    sf->round = vc_device_engines_of(d->actuator.kind, &eng, &ek) == VC_OK &&
+                eng.circuit == VC_DEVICE_CIRCUIT_DISC;
     sf->noise = sf->round ? fmax(sf->o.noise_rel, ROUND_NOISE) : sf->o.noise_rel;
     if (sf->round && d->limits.iron_field_loss_max > 0) {
         vc_size_fem_free(&sf);

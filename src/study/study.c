@@ -831,8 +831,10 @@ static vc_status workers_new(study_ctx *c, const vc_design_file *df, worker **ou
     vc_status st = VC_OK;
     /* the shared planar mesh where the kind has the planar FEM, else each point
      * through its device (device.h) */
-    vc_error ek;
-    c->device_points = vc_device_supports(df->d.actuator.kind, "planar FEM", &ek) != VC_OK;
+    vc_device_engines eng;
+    if ((st = vc_device_engines_of(df->d.actuator.kind, &eng, err)) != VC_OK)
+        return st;
+    c->device_points = eng.fem != VC_DEVICE_FEM_PLANAR;
     for (int t = 0; st == VC_OK && t < nw; t++) {
         w[t].ctx = c;
         w[t].failed_point = -1;
