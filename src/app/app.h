@@ -45,6 +45,9 @@ void vc_app_json_fields(cJSON *obj, const void *base, const vc_app_json_field *f
  * a result that is not finite is an error (exit 3) or, where a figure is undefined
  * (Kf at 0 A), says so. */
 const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const char *none);
+/* A displacement limit of a stroke (Klippel's X_Bl, X_L, the 82 % limits): "+1.234 mm", or
+ * "beyond the sweep" where the sampled range does not reach it (NAN). */
+const char *vc_app_limit_mm(char *buf, size_t size, double x_m);
 
 /* Profiles from a path or a built-in kind, the design -> mesh/FEM mapping and the round
  * geometry's guard are the device's (device/device.h): the commands call them. */

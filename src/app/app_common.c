@@ -1,5 +1,5 @@
 /* app_common.c - what the commands share: finite JSON numbers (core/json.h) and struct
- * fields, text figures. */
+ * fields, text figures, stroke limits. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -40,5 +40,14 @@ const char *vc_app_fmt(char *buf, size_t size, const char *fmt, double v, const 
     }
     int width = fmt[0] == '%' ? atoi(fmt + 1) : 0; /* "%10.4f" -> 10 */
     snprintf(buf, size, "%*s", width, none);
+    return buf;
+}
+
+const char *vc_app_limit_mm(char *buf, size_t size, double x_m)
+{
+    if (isnan(x_m))
+        snprintf(buf, size, "beyond the sweep");
+    else
+        snprintf(buf, size, "%+.3f mm", x_m * 1e3);
     return buf;
 }

@@ -243,27 +243,19 @@ vc_status vc_app_stroke(const vc_design *d, const vc_app_stroke_opts *o, vc_devi
     return vc_device_stroke(d, &so, r, err);
 }
 
-static void mm_or(char *buf, size_t size, double x)
-{
-    if (isnan(x))
-        snprintf(buf, size, "beyond the sweep");
-    else
-        snprintf(buf, size, "%+.3f mm", x * 1e3);
-}
-
 /* Klippel's limits referred to the rest position (vc_fem_klippel). */
 static void stroke_limits_text(FILE *hum, const vc_device_stroke_result *r)
 {
     const vc_fem_klippel *k = &r->klippel;
     char a[32], b[32];
-    mm_or(a, sizeof a, k->X_Bl_lo_m);
-    mm_or(b, sizeof b, k->X_Bl_hi_m);
+    vc_app_limit_mm(a, sizeof a, k->X_Bl_lo_m);
+    vc_app_limit_mm(b, sizeof b, k->X_Bl_hi_m);
     fprintf(hum, "  X_Bl (Kf at 82 %% of %.4f N/A at %.3g mm)   %s and %s\n", r->Kf_N_per_A[r->i0],
             r->x_m[r->i0] * 1e3, a, b);
-    mm_or(a, sizeof a, k->X_L_lo_m);
-    mm_or(b, sizeof b, k->X_L_hi_m);
+    vc_app_limit_mm(a, sizeof a, k->X_L_lo_m);
+    vc_app_limit_mm(b, sizeof b, k->X_L_hi_m);
     fprintf(hum, "  X_L  (Le changed by 10 %%)                   %s and %s\n", a, b);
-    mm_or(a, sizeof a, k->x_sym_m);
+    vc_app_limit_mm(a, sizeof a, k->x_sym_m);
     fprintf(hum, "  symmetry point of Kf(x)                     %s\n", a);
 }
 

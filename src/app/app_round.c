@@ -102,14 +102,6 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
     return vc_device_round_stroke(d, &so, r, err);
 }
 
-static void mm_or_none(char *buf, size_t size, double x)
-{
-    if (isnan(x))
-        snprintf(buf, size, "beyond the sweep");
-    else
-        snprintf(buf, size, "%+.3f mm", x * 1e3);
-}
-
 void vc_app_round_stroke_render_text(FILE *hum, const char *design,
                                      const vc_device_round_stroke_result *r)
 {
@@ -126,13 +118,13 @@ void vc_app_round_stroke_render_text(FILE *hum, const char *design,
                  "dpsi/di at 0 A, Le(i) at the current; secant: the coil alone with the iron "
                  "frozen at the magnets' point\n");
     char a[32], b[32], c[32], e[32];
-    mm_or_none(a, sizeof a, r->X_Bl_lo_m);
-    mm_or_none(b, sizeof b, r->X_Bl_hi_m);
-    mm_or_none(c, sizeof c, r->X_L_lo_m);
-    mm_or_none(e, sizeof e, r->X_L_hi_m);
+    vc_app_limit_mm(a, sizeof a, r->X_Bl_lo_m);
+    vc_app_limit_mm(b, sizeof b, r->X_Bl_hi_m);
+    vc_app_limit_mm(c, sizeof c, r->X_L_lo_m);
+    vc_app_limit_mm(e, sizeof e, r->X_L_hi_m);
     fprintf(hum, "  X_Bl (Bl at 82 %% of %.4f N/A)   %s and %s\n", r->Bl_N_per_A[r->i0], a, b);
     fprintf(hum, "  X_L  (Le changed by 10 %%)        %s and %s\n", c, e);
-    mm_or_none(a, sizeof a, r->x_sym_m);
+    vc_app_limit_mm(a, sizeof a, r->x_sym_m);
     fprintf(hum, "  symmetry point of Bl(x)          %s\n", a);
 }
 

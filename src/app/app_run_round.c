@@ -180,10 +180,8 @@ vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *
 
 static void mm_cell(FILE *fp, double x)
 {
-    if (isnan(x))
-        fputs("<td>beyond the sweep</td>", fp);
-    else
-        fprintf(fp, "<td>%+.3f mm</td>", x * 1e3);
+    char buf[48];
+    fprintf(fp, "<td>%s</td>", vc_app_limit_mm(buf, sizeof buf, x));
 }
 
 /* report.html's sections (vc_app_run_round_report) */
