@@ -54,7 +54,7 @@ typedef struct {
     vc_app_run_profile prof[VC_SIZE_MAX_PROFILES];
     vc_size_result *size;
     vc_app_fem_result fem;
-    vc_app_stroke_result *stroke;
+    vc_device_stroke_result *stroke;
     struct vc_study_result_s *study; /* the tolerance study (study.tolerances), or NULL */
     vc_design dt;        /* the design the transient and firmware use: the FEM's Kf where
                             plant.kf / control.kf are auto */
@@ -88,7 +88,7 @@ typedef struct {
     int n_measured, as_built, dropped;
     char measured[VC_DEVICE_MAX_MEASURED][16];
     int have_demag;
-    vc_app_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
+    vc_device_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
 } vc_app_run_result;
 
 /* The FEM stage's stroke table (x from rest, + as the key goes down, increasing) set as

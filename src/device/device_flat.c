@@ -460,4 +460,5 @@ static void flat_release(vc_device *dev)
 }
 
 const vc_device_ops vc_device_flat_ops = {"flat", flat_build, flat_solve, flat_coupled,
-                                           flat_release, 1};
+                                           flat_release, 1,
+                                           {VC_DEVICE_FEM_PLANAR, VC_DEVICE_CIRCUIT_FLAT}};

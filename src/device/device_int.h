@@ -19,6 +19,7 @@ typedef struct {
     int l_end_turns; /* 1: its solve's L has the end turns and its Kf the end effect along
                         the key (the flat kind's planar section over a length); 0: the
                         section is the whole device (round, axisymmetric) */
+    vc_device_engines engines; /* the FEM and the analytic circuit it runs on */
 } vc_device_ops;
 
 struct vc_device {

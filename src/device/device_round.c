@@ -145,4 +145,4 @@ static vc_status round_build(vc_device *dev, vc_error *err)
 }
 
 const vc_device_ops vc_device_round_ops = {"round", round_build, round_solve, round_coupled, NULL,
-                                            0};
+                                            0, {VC_DEVICE_FEM_AXISYMMETRIC, VC_DEVICE_CIRCUIT_DISC}};

@@ -46,6 +46,8 @@
 
 #include "core/design.h"
 #include "core/error.h"
+#include "core/sweep.h"
+#include "device/device.h"
 #include "fem/fem.h"
 #include "optim/optim.h"
 #include "profiles/profiles.h"
@@ -292,5 +294,98 @@ const vc_size_optimum *vc_size_first_ok(const vc_size_optimum opt[2]);
  * solved, round; NULL: solved there). */
 vc_status vc_size_fem_session(const vc_design *d, const vc_size_session *ss, const vc_size_opts *o,
                               const vc_sizing_point *start, vc_size_fem_result *out, vc_error *err);
+
+/* ---- size --sweep and --pareto (size_sweep.c, docs/sizing.md) ---- */
+
+enum { VC_SIZE_SWEEP_COLS = 8, VC_SIZE_SWEEP_FEM_COLS = 8 };
+
+/* Re-sized for each value of a design key. */
+typedef struct {
+    int n;        /* points sized */
+    double *rows; /* n x VC_SIZE_SWEEP_COLS: value_si, h_b_m, l_b_m, D_m, E_j_J, mass_kg,
+                     solver_relative_difference, converged */
+    double *fem;  /* field fem (else NULL): n x VC_SIZE_SWEEP_FEM_COLS: h_b_m, l_b_m, E_j_J
+                     (centre Kf), E_j_stroke_J (Kf(x)), kf_ratio, kkt_residual, fem_solves,
+                     converged */
+} vc_size_sweep_result;
+
+/* The profiles of a sizing into ss (the caller's zeroed session; vc_size_session_free):
+ * the n_specs paths or built-in kinds (vc_device_get_profile), else the design's
+ * optim.profiles against its folder; weights from optim.weights when optim.objective =
+ * weighted (else 1). */
+vc_status vc_size_profiles(vc_size_session *ss, const vc_design_file *df, const char *const *specs,
+                           int n_specs, vc_error *err);
+
+/* The combined problem's optimum for each value of sw (df varied in memory through
+ * vc_design_set_value, set_index the override's position) on the profiles of
+ * vc_size_profiles (loaded once, after the first value is set), and the FEM in the loop
+ * after it when the field is fem; the table to csv and its figure to plot (NULL: none).
+ * Refused for a kind without it (device.h). */
+vc_status vc_size_sweep(vc_design_file *df, const vc_size_opts *o, const char *const *profiles,
+                        int n_profiles, const vc_sweep *sw, int set_index, const char *csv,
+                        const char *plot, vc_size_sweep_result *r, vc_error *err);
+void vc_size_sweep_free(vc_size_sweep_result *r);
+
+/* The epsilon-constraint front of E_j against coil mass (Ipopt) after a sizing r. */
+typedef struct {
+    double mass_max_kg, mass_kg, h_b_m, l_b_m, E_j_J;
+    int ok;              /* 0: infeasible, status says why */
+    char status[128];
+} vc_size_pareto_point;
+
+typedef struct {
+    int n;               /* points tried */
+    vc_size_pareto_point *pt;
+} vc_size_pareto_result;
+
+/* n mass limits from 0.15 to 1 of the free optimum's mass, each sized on r's profiles
+ * and limits; a limit that cannot be met has no row (mass_max_kg -1). The front to csv
+ * and its figure to plot (NULL: none). */
+vc_status vc_size_pareto(const vc_design *d, const vc_size_result *r, int n, const char *csv,
+                         const char *plot, vc_size_pareto_result *pr, vc_error *err);
+void vc_size_pareto_free(vc_size_pareto_result *pr);
+
+/* ---- fem --sweep: one planar solve per value of a design key (size_fem_sweep.c) ---- */
+
+enum { VC_SIZE_FEM_SWEEP_COLS = 11 };
+/* The iron-thickness root search (docs/fem.md, "Iron thickness"): converged when the
+ * bracket is below 0.01 mm (above the mesh's noise in the ratio, ~1e-4 of the field
+ * over a slope of ~0.02 per mm near 95 %), at most 40 iterations. */
+#define VC_SIZE_IRON_XTOL_M 1e-5
+enum { VC_SIZE_IRON_MAX_ITER = 40 };
+
+typedef struct {
+    vc_device_fem_req fem;  /* each solve's request (device.h) */
+    const vc_sweep *sw;
+    int set_index;          /* the override's position after the user's --set ones */
+    const char *csv, *plot; /* files to write, NULL: none */
+    int jobs;               /* threads for the values (0: every online core; the same
+                               bytes for any number) */
+} vc_size_fem_sweep_opts;
+
+typedef struct {
+    int n;        /* points solved (all of them on success) */
+    double *rows; /* n x VC_SIZE_FEM_SWEEP_COLS: value_si, B_gap_mean_T, B_gap_center_T,
+                     B_wall_mid_T, B_iron_far_max_T, B_iron_max_T, Kf_N_per_A, L_H,
+                     newton_iterations, triangles, iron_mass_kg (the two walls per key) */
+    /* a sweep of iron.thickness: the gap field against ideal iron's (one solve with
+     * ideal iron at the design's own wall t_ideal_m: ideal iron's field hardly depends
+     * on it, and not on the grid) */
+    int have_ideal;
+    double ratio_target[3];  /* 0.90, 0.95, 0.98 */
+    double B_ideal_T, t_ideal_m;
+    double t_ratio_m[3];  /* the wall reaching 90 / 95 / 98 % of it: a root search on the
+                             FEM bracketed by the sweep's thinnest crossing (NAN: the sweep
+                             does not bracket it, ratio_ending says which way) */
+    double mass_ratio_kg[3]; /* the iron per key at that wall */
+    int ratio_solves[3];     /* FEM solves of each search */
+    char ratio_ending[3][120]; /* how each search ended */
+} vc_size_fem_sweep_result;
+
+/* df is varied in memory (the swept key is left changed); a sweep of iron.thickness
+ * adds the ideal-iron solve and the three walls. */
+vc_status vc_size_fem_sweep(vc_design_file *df, const vc_size_fem_sweep_opts *o,
+                            vc_size_fem_sweep_result *r, vc_error *err);
+void vc_size_fem_sweep_free(vc_size_fem_sweep_result *r);
 
 #endif
