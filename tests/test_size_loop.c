@@ -35,7 +35,7 @@ static double transient_peak(const vc_design *d, vc_profile *const *prof, int np
     so.x_from_m = -8e-3;
     so.x_to_m = 8e-3;
     so.steps = 17;
-    vc_app_stroke_result *sr = calloc(1, sizeof *sr);
+    vc_device_stroke_result *sr = calloc(1, sizeof *sr);
     assert_non_null(sr);
     if (vc_app_stroke(d, &so, sr, &err) != VC_OK)
         fail_msg("stroke: %s", err.msg);
