@@ -11,15 +11,19 @@ export VCOIL="$BUILD/vcoil"
 export CMOCKA_MESSAGE_OUTPUT=tap
 # ASan builds: third-party font caches are not our leaks (tests/lsan.supp)
 export LSAN_OPTIONS="suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-VALGRIND_SKIP="test_size_fem test_size_wire test_study test_study_fem test_round_fem test_round_run test_round_size test_fem_stroke test_fem_incremental test_large_signal test_magnet_safety test_haptic test_round"
-# The ASan pass of CI (`make asan`, BUILD=build-asan) leaves the allocation-failure sweep to
-# `make oom-asan` (the same sweep under ASan, 401 s there since it covers study and run);
-# `make test` runs the sweep itself. CI keeps to its 35 minutes.
-ASAN_SKIP="test_oom"
+# The binaries run side by side, VC_TEST_JOBS at once (default: one per core; each is
+# single-threaded but for the FEM's --jobs tests), the longest first: the seconds of the
+# last run in $BUILD/tests/seconds.txt (seconds_valgrind.txt) order them (a new binary counts as long), and on a
+# fresh build the list below does. Each binary's output goes to its own files
+# (tests/run_one.sh); the result lines print as the binaries end, the tally at the end.
+JOBS=${VC_TEST_JOBS:-$(nproc 2>/dev/null || echo 1)}
+LONG_FIRST="test_oom test_run_designs test_bad_cases test_golden test_size_fem test_profiles_cli test_size_wire"
 pass=0
 skipped=0
 fail=0
-log=$(mktemp)
+dir=$(mktemp -d)
+log="$dir/script.log"
+trap 'rm -rf "$dir"' EXIT
 # TAP lines of the last run: passed, skipped (`# SKIP`), failed
 n_ok() { grep '^ok ' "$log" | grep -vc '# SKIP'; }
 n_skip() { grep -c '^\(not \)\{0,1\}ok .*# SKIP' "$log"; }
@@ -37,36 +41,51 @@ tally() {
     ns=$(n_skip)
     if [ "$ns" -gt 0 ]; then echo "$(n_ok) tests, $ns skipped"; else echo "$(n_ok) tests"; fi
 }
+names=""
 for t in "$BUILD"/tests/test_*; do
-    [ -x "$t" ] || continue
-    name=$(basename "$t")
-    # Under memcheck, the FEM-in-the-loop sizing (flat and round), the study and the round
-    # FEM oracles and run (tens of in-process FEM solves each, or refined meshes: minutes
-    # under valgrind)
-    # are left to `make asan`, which runs them with ASan + LSan + UBSan: CI stays within
-    # its 25 minutes.
-    case " $VALGRIND_SKIP " in *" $name "*) [ -n "$VC_VALGRIND" ] && { echo "skip $name (under valgrind: make asan covers it)"; skipped=$((skipped + 1)); continue; } ;; esac
-    case "$BUILD" in *asan*) case " $ASAN_SKIP " in *" $name "*) echo "skip $name (under ASan: make oom-asan runs it)"; skipped=$((skipped + 1)); continue ;; esac ;; esac
-    t0=$(date +%s)
-    if [ -n "$VC_VALGRIND" ]; then
-        VC_TEST_LIGHT=1 valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite \
-            --suppressions=tests/valgrind.supp "$t" >"$log" 2>&1
-    else
-        "$t" >"$log" 2>&1
+    [ -x "$t" ] && names="$names $(basename "$t")"
+done
+secs_file="$BUILD/tests/seconds${VC_VALGRIND:+_valgrind}.txt"
+# "SECONDS NAME" a line, longest first: last run's seconds, else the list's order
+for n in $names; do
+    s=$(awk -v n="$n" '$2 == n { print $1 }' "$secs_file" 2>/dev/null)
+    if [ -z "$s" ]; then
+        i=0
+        s=100000
+        for l in $LONG_FIRST; do
+            i=$((i + 1))
+            [ "$l" = "$n" ] && s=$((200000 - i))
+        done
+        [ -f "$secs_file" ] && s=200000
     fi
-    rc=$?
-    secs=$(($(date +%s) - t0))
+    echo "$s $n"
+done | sort -k1,1nr -k2 | awk '{ print $2 }' >"$dir/order"
+echo "running $(wc -l <"$dir/order") test binaries, $JOBS at a time"
+xargs -P "$JOBS" -I{} sh tests/run_one.sh "$BUILD" {} "$dir" <"$dir/order"
+# the tally, and the failures again together at the end
+failures=""
+: >"$dir/seconds"
+for n in $names; do
+    if [ -f "$dir/$n.skip" ]; then
+        skipped=$((skipped + 1))
+        continue
+    fi
+    if [ ! -f "$dir/$n.rc" ]; then
+        echo "FAIL $n (did not run)"
+        fail=$((fail + 1))
+        continue
+    fi
+    cp "$dir/$n.log" "$log"
     count
-    if [ $rc -ne 0 ] || failed | grep -q .; then
-        echo "FAIL $name (exit $rc)"
-        grep -v '^ok ' "$log" | head -40
+    echo "$(cat "$dir/$n.secs") $n" >>"$dir/seconds"
+    if [ "$(cat "$dir/$n.rc")" -ne 0 ] || failed | grep -q .; then
+        failures="$failures $n"
         # a crash before TAP lines would otherwise count as nothing
         if ! failed | grep -q .; then fail=$((fail + 1)); fi
-    else
-        echo "ok   $name ($(tally), ${secs} s)"
-        grep '# SKIP' "$log" | sed 's/^/     /'
     fi
 done
+cp "$dir/seconds" "$secs_file" 2>/dev/null
+for n in $failures; do cat "$dir/$n.out"; done
 # the include layers (docs/architecture.md) and `make install` run from /
 if [ -z "$VC_VALGRIND" ]; then
     for s in check_layers_test test_install test_study_shards; do
@@ -80,6 +99,5 @@ if [ -z "$VC_VALGRIND" ]; then
         fi
     done
 fi
-rm -f "$log"
 echo "$pass passed, $skipped skipped, $fail failed"
 [ "$fail" -eq 0 ]

@@ -18,14 +18,17 @@ export ASAN_OPTIONS="exitcode=99:detect_leaks=1${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
 export LSAN_OPTIONS="exitcode=98:suppressions=$(pwd)/tests/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="exitcode=97:print_stacktrace=1"
 D=data/designs/grand_key.ini
-# one command a line; @ is replaced by the temporary directory
+# one command a line; @ is replaced by the temporary directory. The commands that solve
+# the FEM do it on a coarse mesh (fem.size_scale=4): the same allocations in the same
+# order, a quarter of the solve's time (the transient's 818 runs took 421 s on the default
+# mesh).
 cmds="model $D --json
 size $D --json
 mesh $D -o @/a.msh --set fem.size_scale=4
 fem $D --set fem.size_scale=4 --json
-transient $D --profile data/profiles/soft.csv --json
-firmware $D -o @/fw.h
-haptic $D --drive press --velocity 0.5 --json
+transient $D --profile data/profiles/soft.csv --set fem.size_scale=4 --json
+firmware $D -o @/fw.h --set fem.size_scale=4
+haptic $D --drive press --velocity 0.5 --set fem.size_scale=4 --json
 fit kf data/bench/kf.csv --json
 fit r data/bench/r.csv --json
 fit l data/bench/l_step.csv --json
