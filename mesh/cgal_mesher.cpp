@@ -94,7 +94,8 @@ struct Size_field {
     const CDT *cdt = nullptr;
     std::size_t max_faces = 0;
 
-    double region_h(double x, double y) const
+    /* outside: what a point in no initial triangle gets */
+    double region_h(double x, double y, double outside) const
     {
         int i = (int)((x - x0) / cw), j = (int)((y - y0) / ch);
         i = std::min(std::max(i, 0), n - 1);
@@ -102,6 +103,8 @@ struct Size_field {
         int c = j * n + i;
         if (cell_h[c] >= 0)
             return cell_h[c];
+        if (cell_h[c] == -2.0) /* no triangle touches the cell */
+            return outside;
         double h = -1;
         for (int k = cell_start[c]; k < cell_start[c + 1]; k++) {
             int t = cell_tri[k];
@@ -113,12 +116,36 @@ struct Size_field {
             if (e0 >= -eps && e1 >= -eps && e2 >= -eps && (h < 0 || th[t] < h))
                 h = th[t];
         }
-        return h < 0 ? h_min : h;
+        return h < 0 ? outside : h;
     }
 
-    double at(double x, double y) const
+    /* the bound h (unscaled) limited by the grading sources, scaled */
+    double graded(double x, double y, double h_scaled) const
     {
-        double h = region_h(x, y);
+        double h = h_scaled / scale;
+        if (grading > 0) {
+            std::size_t ng = grade.size() / 5;
+            for (std::size_t s = 0; s < ng; s++) {
+                const double *q = &grade[5 * s];
+                if (q[4] >= h)
+                    continue;
+                double dx = std::max(std::max(q[0] - x, x - q[2]), 0.0);
+                double dy = std::max(std::max(q[1] - y, y - q[3]), 0.0);
+                double d2 = dx * dx + dy * dy, room = (h - q[4]) / grading;
+                if (d2 < room * room)
+                    h = q[4] + grading * std::sqrt(d2);
+            }
+        }
+        return h * scale;
+    }
+
+    /* the bound at (x, y); outside the domain the smallest region's, or HUGE_VAL with
+     * inf_outside (the seed's quadtree: no cells outside) */
+    double at(double x, double y, bool inf_outside = false) const
+    {
+        double h = region_h(x, y, inf_outside ? HUGE_VAL : h_min);
+        if (h == HUGE_VAL)
+            return h;
         if (grading > 0) {
             std::size_t ng = grade.size() / 5;
             for (std::size_t s = 0; s < ng; s++) {
@@ -391,8 +418,6 @@ void build_size_field(const CDT &cdt, const vc_pslg *p, const vc_mesh_opts *o, S
         if (pass == 0) {
             sf.cell_start.assign(nc + 1, 0);
             for (int c = 0; c < nc; c++) {
-                if (sf.cell_h[c] == -2.0) /* outside the domain: never queried */
-                    sf.cell_h[c] = sf.h_min;
                 int k = sf.cell_h[c] == -1.0 ? count[c] : 0;
                 count[c] = k;
                 sf.cell_start[c + 1] = sf.cell_start[c] + k;
@@ -566,11 +591,221 @@ vc_status build_cdt(const vc_pslg *p, CDT &cdt, vc_error *err)
     return tag_regions(cdt, p, err);
 }
 
+/* Squared distance from (x, y) to segment s of the PSLG. */
+double seg_dist2(const vc_pslg *p, int s, double x, double y)
+{
+    const double *u = &p->xy[2 * p->seg[2 * s]], *v = &p->xy[2 * p->seg[2 * s + 1]];
+    double dx = v[0] - u[0], dy = v[1] - u[1], px = x - u[0], py = y - u[1];
+    double t = (px * dx + py * dy) / (dx * dx + dy * dy);
+    t = std::min(std::max(t, 0.0), 1.0);
+    double ex = px - t * dx, ey = py - t * dy;
+    return ex * ex + ey * ey;
+}
+
+/* The graded seed, region by region: a triangular lattice of spacing t = SEED_T h (h the
+ * edge bound), whose equilateral triangles are what Delaunay refinement tends to where the
+ * bound is uniform, in steps of 2 where the grading lowers h. A quadtree over the region's
+ * bounding box, its root side SEED_T h_r times a power of 2 (h_r the region's scaled
+ * bound), splits a cell while its side s exceeds the smallest graded bound at its centre,
+ * corners and edge midpoints; a leaf of side s emits the points of the lattice of spacing
+ * t = s (rows t sqrt(3) / 2 apart, odd rows shifted by t/2, from the box's corner) that
+ * lie in it: one per row. The lattice of spacing 2t is part of that of t, so neighbouring
+ * leaves of different sizes agree. A point is kept when it lies in the region (located in
+ * the initial CDT) and at least SEED_BETA t from every segment, so it encroaches no
+ * segment split to about its spacing (split_segment). Inserted in one go (CGAL's spatial
+ * sort), the points leave the Delaunay refinement only the bands along the segments and
+ * the level changes: its bad-face queue, most of the mesher's time from the bare PSLG,
+ * stays short (docs/fem.md "Speed"). */
+const double SEED_T = 0.7;
+struct Seeder {
+    const vc_pslg *p;
+    const Size_field *sf;
+    const CDT *cdt; /* the initial CDT: faces tagged with regions */
+    int region;
+    double h_r;     /* the region's bound, scaled */
+    double ox, oy;  /* the lattice's and the quadtree's origin */
+    Face_handle hint;
+    std::vector<Point> *pts;
+    std::vector<double> txy; /* the region's initial triangles, 6 coordinates each */
+    static constexpr double SEED_BETA = 0.75;
+    static constexpr int MAX_DEPTH = 24; /* 2^-24 of the domain: below any h */
+
+    double cell_h(double cx, double cy, double s) const
+    {
+        double h = HUGE_VAL, r = 0.5 * s;
+        for (int j = -1; j <= 1; j++)
+            for (int i = -1; i <= 1; i++)
+                h = std::min(h, sf->graded(cx + i * r, cy + j * r, h_r));
+        return h;
+    }
+
+    void point(double x, double y, double t, const std::vector<int> &segs)
+    {
+        double lim = SEED_BETA * t;
+        for (int k : segs)
+            if (seg_dist2(p, k, x, y) < lim * lim)
+                return;
+        Point q(x, y);
+        CDT::Locate_type lt;
+        int li;
+        Face_handle f = cdt->locate(q, lt, li, hint);
+        if (f == Face_handle() || lt != CDT::FACE || cdt->is_infinite(f) || !f->is_in_domain() ||
+            f->info() != region)
+            return;
+        hint = f;
+        pts->push_back(q);
+    }
+
+    /* the lattice points of spacing s in the leaf [ix, ix + 1) x [iy, iy + 1) s */
+    void leaf(double cx, double cy, double s, const std::vector<int> &segs)
+    {
+        const double dy = 0.5 * std::sqrt(3.0);
+        double ix = std::floor((cx - ox) / s), iy = std::floor((cy - oy) / s);
+        for (long j = (long)std::ceil(iy / dy); j * dy < iy + 1; j++)
+            point(ox + (ix + 0.5 * (double)(j & 1)) * s, oy + (double)j * dy * s, s, segs);
+    }
+
+    /* each call splits its cell or emits its leaf; depth is capped. tris: the region's
+     * initial triangles that overlap the cell (none: nothing to seed there) */
+    void cell(double cx, double cy, double s, const std::vector<int> &segs,
+              const std::vector<int> &tris, int depth)
+    {
+        std::vector<int> in;
+        double m = 1e-9 * s;
+        for (int t : tris)
+            if (tri_box_overlap(&txy[6 * t], cx - 0.5 * s - m, cy - 0.5 * s - m, cx + 0.5 * s + m,
+                                cy + 0.5 * s + m))
+                in.push_back(t);
+        if (in.empty())
+            return;
+        if (s <= cell_h(cx, cy, s) * (1 + 1e-9) || depth >= MAX_DEPTH) {
+            leaf(cx, cy, s, segs);
+            return;
+        }
+        double q = 0.25 * s;
+        for (int k = 0; k < 4; k++) {
+            double x = cx + (k & 1 ? q : -q), y = cy + (k & 2 ? q : -q);
+            /* the segments that can be near a point of this child */
+            double reach = (0.5 * std::sqrt(2.0) + SEED_BETA) * 0.5 * s;
+            std::vector<int> near;
+            for (int g : segs)
+                if (seg_dist2(p, g, x, y) < reach * reach)
+                    near.push_back(g);
+            cell(x, y, 0.5 * s, near, in, depth + 1);
+        }
+    }
+};
+
+/* Split segment (u, v) in halves while a piece is longer than SEED_SPLIT times the size
+ * field at its ends and middle (the seed's spacing); appends the inner points from u
+ * towards v. */
+const double SEED_SPLIT = 0.98;
+void split_segment(const Size_field &sf, double ux, double uy, double vx, double vy, int depth,
+                   std::vector<double> &xy)
+{
+    double mx = 0.5 * (ux + vx), my = 0.5 * (uy + vy);
+    double len = std::hypot(vx - ux, vy - uy);
+    double h = std::min(sf.at(mx, my), std::min(sf.at(ux, uy), sf.at(vx, vy)));
+    if (len <= SEED_SPLIT * h || depth >= Seeder::MAX_DEPTH)
+        return;
+    split_segment(sf, ux, uy, mx, my, depth + 1, xy);
+    xy.push_back(mx);
+    xy.push_back(my);
+    split_segment(sf, mx, my, vx, vy, depth + 1, xy);
+}
+
+/* The PSLG into c2 with its segments split to the size field (split_segment). */
+void insert_split_pslg(const vc_pslg *p, const Size_field &sf, CDT &c2)
+{
+    std::vector<Vertex_handle> vh(p->n_points);
+    for (int i = 0; i < p->n_points; i++)
+        vh[i] = c2.insert(Point(p->xy[2 * i], p->xy[2 * i + 1]));
+    std::vector<double> xy;
+    for (int k = 0; k < p->n_segments; k++) {
+        const double *u = &p->xy[2 * p->seg[2 * k]], *v = &p->xy[2 * p->seg[2 * k + 1]];
+        xy.clear();
+        split_segment(sf, u[0], u[1], v[0], v[1], 0, xy);
+        Vertex_handle a = vh[p->seg[2 * k]];
+        for (std::size_t j = 0; j < xy.size(); j += 2) {
+            Vertex_handle b = c2.insert(Point(xy[j], xy[j + 1]), a->face());
+            c2.insert_constraint(a, b);
+            a = b;
+        }
+        c2.insert_constraint(a, vh[p->seg[2 * k + 1]]);
+    }
+    mark_domain(c2);
+}
+
+/* The PSLG's segments split to the size field and each region's lattice (Seeder) in a
+ * new CDT, which replaces cdt (the PSLG's, regions tagged). */
+void seed(const vc_pslg *p, const Size_field &sf, CDT &cdt)
+{
+    CDT c2;
+    insert_split_pslg(p, sf, c2);
+    /* each region's bounding box, from its initial triangles */
+    int nr = p->n_regions;
+    std::vector<double> box(4 * (std::size_t)nr);
+    for (int r = 0; r < nr; r++) {
+        box[4 * r] = box[4 * r + 1] = HUGE_VAL;
+        box[4 * r + 2] = box[4 * r + 3] = -HUGE_VAL;
+    }
+    std::vector<std::vector<double>> rtri(nr);
+    for (CDT::Finite_faces_iterator f = cdt.finite_faces_begin(); f != cdt.finite_faces_end();
+         ++f) {
+        if (!f->is_in_domain() || f->info() < 0)
+            continue;
+        double *b = &box[4 * f->info()];
+        for (int k = 0; k < 3; k++) {
+            double x = f->vertex(k)->point().x(), y = f->vertex(k)->point().y();
+            rtri[f->info()].push_back(x);
+            rtri[f->info()].push_back(y);
+            b[0] = std::min(b[0], x);
+            b[1] = std::min(b[1], y);
+            b[2] = std::max(b[2], x);
+            b[3] = std::max(b[3], y);
+        }
+    }
+    std::vector<int> all(p->n_segments);
+    for (int k = 0; k < p->n_segments; k++)
+        all[k] = k;
+    std::vector<Point> pts;
+    for (int r = 0; r < nr; r++) {
+        const double *b = &box[4 * r];
+        if (!(b[2] > b[0]))
+            continue;
+        Seeder sd;
+        sd.p = p;
+        sd.sf = &sf;
+        sd.cdt = &cdt;
+        sd.region = r;
+        sd.h_r = p->region[r].h_max_m * sf.scale;
+        sd.pts = &pts;
+        sd.txy.swap(rtri[r]);
+        std::vector<int> tris(sd.txy.size() / 6);
+        for (std::size_t t = 0; t < tris.size(); t++)
+            tris[t] = (int)t;
+        double s = SEED_T * sd.h_r;
+        sd.ox = b[0];
+        sd.oy = b[1];
+        while (s < std::max(b[2] - b[0], b[3] - b[1]))
+            s *= 2.0;
+        sd.cell(b[0] + 0.5 * s, b[1] + 0.5 * s, s, all, tris, 0);
+    }
+    c2.insert(pts.begin(), pts.end());
+    mark_domain(c2); /* the new faces' in-domain flags */
+    cdt.swap(c2);
+}
+
 /* 2. Delaunay refinement to the angle bound and the size field, regions again. */
 vc_status refine(const vc_pslg *p, const vc_mesh_opts *o, CDT &cdt, vc_error *err)
 {
     Size_field sf;
     build_size_field(cdt, p, o, sf);
+    /* planar only: on round_vca the seeded mesh's Bl is further from a 178k-triangle
+     * reference than the bare refinement's (-0.053 % against -0.044 %, 11.8k and 11.5k
+     * triangles), where grand_key's half model gains in every figure (docs/fem.md "Speed") */
+    if (o->seed && !p->axisymmetric)
+        seed(p, sf, cdt);
     const double pi = VC_PI;
     double sB = std::sin(o->min_angle_bound_deg * pi / 180.0);
     Graded_criteria crit(sB * sB, &sf);

@@ -14,6 +14,7 @@ void vc_mesh_opts_default(vc_mesh_opts *o)
     o->size_scale = 1.0;
     /* a guard, not a target: 2M triangles take ~6 s and ~0.5 GB in CGAL */
     o->max_triangles = 2000000;
+    o->seed = 1;
 }
 
 void vc_mesh_free(vc_mesh **m)

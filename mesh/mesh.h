@@ -266,6 +266,10 @@ typedef struct {
     double min_angle_bound_deg; /* Delaunay refinement bound (CGAL B = 0.125 ~ 20.7 deg) */
     double size_scale;          /* multiplies every region's h_max (density knob; 1 = as given) */
     int max_triangles;          /* refuse to produce more (guards runaway refinement) */
+    int seed;                   /* 1 (the default): a planar PSLG is refined from a graded point
+                                   set (cgal_mesher.cpp, docs/fem.md "Speed"); 0, and every
+                                   axisymmetric PSLG: from the PSLG alone (the mesher before
+                                   issue 25's speed work, the bench's old path) */
 } vc_mesh_opts;
 void vc_mesh_opts_default(vc_mesh_opts *o);
 

@@ -3,8 +3,9 @@
  * against the previous method (every position meshed and solved cold with every
  * figure) in the same run: CPU (user + sys, every thread) and wall time, their ratio,
  * the largest Kf difference and the third and fifth differences of Kf(x). Then one
- * solve at about 72k triangles with its meshing: nested (the default), cold, and with
- * the figures a sweep skips. Prints, never asserts; the machine is shared, so each
+ * solve at about 71k triangles with its meshing: nested (the default), cold, and with
+ * the figures a sweep skips, each beside the old mesher's (refinement from the bare
+ * PSLG, vc_mesh_opts.seed = 0). Prints, never asserts; the machine is shared, so each
  * figure is the best of REPEAT runs. Then the round design's sweep the same way. Argument:
  * a size_scale to run that sweep alone, "round" for the round sweep alone, or "solve" for
  * the single solves alone. */
@@ -169,9 +170,10 @@ static int round_size(void)
     return rc;
 }
 
-/* One solve at the design current with its meshing, the half model at rest. */
-static int one_solve(const vc_design *d, double scale, int nested, unsigned skip, double *cpu,
-                     double *wall, int *tri)
+/* One solve at the design current with its meshing, the half model at rest; seed 0:
+ * the mesher refines from the bare PSLG (before issue 25's seeded mesher). */
+static int one_solve(const vc_design *d, double scale, int nested, unsigned skip, int seed,
+                     double *cpu, double *wall, int *tri)
 {
     vc_fem_design_opts o;
     vc_fem_design_opts_default(&o);
@@ -186,6 +188,7 @@ static int one_solve(const vc_design *d, double scale, int nested, unsigned skip
         return 1;
     }
     in.mesh.size_scale = scale;
+    in.mesh.seed = seed;
     in.nested = nested;
     in.skip = skip;
     *cpu = *wall = HUGE_VAL;
@@ -233,20 +236,27 @@ int main(int argc, char **argv)
         rc = round_size();
     const unsigned sweep_skip = VC_FEM_SKIP_IRON | VC_FEM_SKIP_L | VC_FEM_SKIP_INCREMENTAL |
                                 VC_FEM_SKIP_LINKAGE | VC_FEM_SKIP_CENTER;
+    /* size_scale 0.5: about 71k triangles (the issue's single solve) */
     struct {
         const char *what;
-        int nested;
+        int nested, seed;
         unsigned skip;
-    } s[3] = {{"nested (default), every figure", 1, 0}, {"cold, every figure", 0, 0},
-              {"nested, the sweep's figures", 1, sweep_skip}};
-    for (int k = 0; k < 3 && !rc && solves; k++) {
-        double c, w;
+    } s[5] = {{"nested (default), every figure", 1, 1, 0},
+              {"old mesher, every figure", 1, 0, 0},
+              {"cold, every figure", 0, 1, 0},
+              {"nested, the sweep's figures", 1, 1, sweep_skip},
+              {"old mesher, the sweep's figures", 1, 0, sweep_skip}};
+    double c[5], w[5];
+    for (int k = 0; k < 5 && !rc && solves; k++) {
         int tri;
-        rc = one_solve(&df->d, 0.48, s[k].nested, s[k].skip, &c, &w, &tri);
+        rc = one_solve(&df->d, 0.5, s[k].nested, s[k].skip, s[k].seed, &c[k], &w[k], &tri);
         if (!rc)
             printf("one solve with meshing, %d triangles, %-31s cpu %.3f s  wall %.3f s\n", tri,
-                   s[k].what, c, w);
+                   s[k].what, c[k], w[k]);
     }
+    if (!rc && solves)
+        printf("  ratio old mesher / seeded: every figure cpu %.2f wall %.2f, the sweep's "
+               "figures cpu %.2f wall %.2f\n", c[1] / c[0], w[1] / w[0], c[4] / c[3], w[4] / w[3]);
     vc_design_free(&df);
     return rc;
 }
