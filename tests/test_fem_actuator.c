@@ -243,12 +243,18 @@ static void test_nested_start(void **state)
  * more than 3 % (measured 4.6 %: 1.995 -> 2.087 T) while the peak more than
  * 1 mm from every corner and junction moves by less than 1 % (measured
  * 0.35 %: 1.715 -> 1.709 T). If the junction were not counted as singular the
- * two peaks would be the same element and the second check would fail. */
-static void test_far_peak_mesh_independent(void **state)
+ * two peaks would be the same element and the second check would fail. The growth
+ * is checked on the refinement from the bare PSLG (vc_mesh_opts.seed = 0), whose
+ * corner elements shrink with every edge length; on the seeded meshes (the default)
+ * the element at the junction comes from the split segments and the refinement's band
+ * and its peak is not monotone in the density (2.118, 2.168, 2.099, 2.240, 2.107 T at
+ * size_scale 1, 0.7, 0.5, 0.35, 0.25): there the far peak's and the wall's checks hold
+ * (measured 1.7282 -> 1.7204 T, 0.45 %). */
+static void far_peak(int seed)
 {
-    (void)state;
     vc_fem_actuator_in in;
     vc_fem_actuator_in_default(&in);
+    in.mesh.seed = seed;
     vc_fem_actuator_out o[2];
     const double scale[2] = {1.0, 0.5};
     const vc_mesh_geom *g = &in.geom;
@@ -269,20 +275,29 @@ static void test_far_peak_mesh_independent(void **state)
         assert_true(o[k].B_iron_far_max_T < o[k].B_iron_max_T);
     }
     assert_true(o[1].triangles > 3 * o[0].triangles);
-    assert_true(o[1].B_iron_max_T / o[0].B_iron_max_T - 1 > 0.03);
+    if (!seed)
+        assert_true(o[1].B_iron_max_T / o[0].B_iron_max_T - 1 > 0.03);
     assert_true(fabs(o[1].B_iron_far_max_T / o[0].B_iron_far_max_T - 1) < 0.01);
     /* the wall-section mean converges too (measured 1.557 T at both) */
     assert_true(fabs(o[1].B_wall_mid_T / o[0].B_wall_mid_T - 1) < 0.002);
+}
+
+static void test_far_peak_mesh_independent(void **state)
+{
+    (void)state;
+    far_peak(0);
+    far_peak(1);
 }
 
 /* Newton on the default design (grand_key: 12 mm of 1010 steel, saturated at
  * the magnet corners), cold from A = 0 on the default mesh (8k triangles):
  * the relative residual reaches 1e-10 in a handful of steps (measured 8 with
  * the PCG policy, 7 refactoring every step), and with a factorisation at
- * every step the tail is quadratic, r_k+1 <= C r_k^2 with C = 1e3 (measured
- * r: 8.0e-5 -> 5.7e-7 -> 3.4e-11, C about 100 at both steps): an inexact
- * Jacobian (a dropped dnu/dB^2 term) gives a linear tail, whose second step
- * (r_k+1 ~ 0.1 r_k, 5.7e-8 against 3.2e-10) fails this. */
+ * every step the tail is quadratic, r_k+1 <= C r_k^2 with C = 300 once r_k < 2e-4
+ * (measured on the seeded default mesh r: 1.0e-4 -> 8.7e-7 -> 7.1e-11, C 80 and 94;
+ * before it, 8.0e-5 -> 5.7e-7 -> 3.4e-11, C about 100): an inexact Jacobian (a dropped
+ * dnu/dB^2 term) gives a linear tail, r_k+1 ~ 0.1 r_k, which fails both steps
+ * (1.0e-5 against 3.2e-6, 8.7e-8 against 2.3e-10). */
 static void test_default_newton(void **state)
 {
     (void)state;
@@ -310,8 +325,8 @@ static void test_default_newton(void **state)
     int checked = 0;
     for (int k = 0; k < info.newton_iterations; k++) {
         double a = info.residual_history[k], b = info.residual_history[k + 1];
-        if (a < 1e-4 && b > 1e-14) {
-            assert_true(b <= 1e3 * a * a);
+        if (a < 2e-4 && b > 1e-14) {
+            assert_true(b <= 300 * a * a);
             checked++;
         }
     }
