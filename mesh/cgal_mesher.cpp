@@ -605,10 +605,10 @@ double seg_dist2(const vc_pslg *p, int s, double x, double y)
 /* The graded seed, region by region: a triangular lattice of spacing t = SEED_T h (h the
  * edge bound), whose equilateral triangles are what Delaunay refinement tends to where the
  * bound is uniform, in steps of 2 where the grading lowers h. A quadtree over the region's
- * bounding box, its root side SEED_T h_r times a power of 2 (h_r the region's scaled
+ * bounding box (roots aligned to the origin), its root side SEED_T h_r times a power of 2 (h_r the region's scaled
  * bound), splits a cell while its side s exceeds the smallest graded bound at its centre,
  * corners and edge midpoints; a leaf of side s emits the points of the lattice of spacing
- * t = s (rows t sqrt(3) / 2 apart, odd rows shifted by t/2, from the box's corner) that
+ * t = s (rows t sqrt(3) / 2 apart, odd rows shifted by t/2, from the origin) that
  * lie in it: one per row. The lattice of spacing 2t is part of that of t, so neighbouring
  * leaves of different sizes agree. A point is kept when it lies in the region (located in
  * the initial CDT) and at least SEED_BETA t from every segment, so it encroaches no
@@ -784,12 +784,16 @@ void seed(const vc_pslg *p, const Size_field &sf, CDT &cdt)
         std::vector<int> tris(sd.txy.size() / 6);
         for (std::size_t t = 0; t < tris.size(); t++)
             tris[t] = (int)t;
+        /* lattice and quadtree from the origin, not the region's box: a change elsewhere
+         * in the geometry (the far boundary's radius, another piece's size) leaves the
+         * region's points where they were, so nearby geometries mesh alike */
         double s = SEED_T * sd.h_r;
-        sd.ox = b[0];
-        sd.oy = b[1];
+        sd.ox = sd.oy = 0.0;
         while (s < std::max(b[2] - b[0], b[3] - b[1]))
             s *= 2.0;
-        sd.cell(b[0] + 0.5 * s, b[1] + 0.5 * s, s, all, tris, 0);
+        for (double j = std::floor(b[1] / s); j * s < b[3]; j++) /* at most 2 x 2 roots */
+            for (double i = std::floor(b[0] / s); i * s < b[2]; i++)
+                sd.cell((i + 0.5) * s, (j + 0.5) * s, s, all, tris, 0);
     }
     c2.insert(pts.begin(), pts.end());
     mark_domain(c2); /* the new faces' in-domain flags */

@@ -144,6 +144,9 @@ static void test_fem_sweep_iron_root_grid(void **state)
                  t[0][k]);
         cJSON *j = vcoil_json(args);
         double ratio = vc_test_json_num(j, "B_gap_mean_T") / Bi;
+        printf("# target %.2f: wall %.6f mm (grids %.6f / %.6f mm), ratio at it %.7f, off %.2e "
+               "(bound %.2e)\n", target[k], 1e3 * t[0][k], 1e3 * t[0][k], 1e3 * t[1][k], ratio,
+               ratio - target[k], 2 * slope[k] * xtol);
         assert_true(fabs(ratio - target[k]) <= 2 * slope[k] * xtol);
         cJSON_Delete(j);
     }

@@ -247,9 +247,9 @@ static void test_nested_start(void **state)
  * is checked on the refinement from the bare PSLG (vc_mesh_opts.seed = 0), whose
  * corner elements shrink with every edge length; on the seeded meshes (the default)
  * the element at the junction comes from the split segments and the refinement's band
- * and its peak is not monotone in the density (2.118, 2.168, 2.099, 2.240, 2.107 T at
+ * and its peak is not monotone in the density (2.068, 2.194, 2.099, 2.240, 2.107 T at
  * size_scale 1, 0.7, 0.5, 0.35, 0.25): there the far peak's and the wall's checks hold
- * (measured 1.7282 -> 1.7204 T, 0.45 %). */
+ * (measured 1.7331 -> 1.7199 T, 0.76 %). */
 static void far_peak(int seed)
 {
     vc_fem_actuator_in in;
@@ -294,10 +294,10 @@ static void test_far_peak_mesh_independent(void **state)
  * the relative residual reaches 1e-10 in a handful of steps (measured 8 with
  * the PCG policy, 7 refactoring every step), and with a factorisation at
  * every step the tail is quadratic, r_k+1 <= C r_k^2 with C = 300 once r_k < 2e-4
- * (measured on the seeded default mesh r: 1.0e-4 -> 8.7e-7 -> 7.1e-11, C 80 and 94;
+ * (measured on the seeded default mesh r: 8.1e-5 -> 5.1e-7 -> 2.8e-11, C 78 and 108;
  * before it, 8.0e-5 -> 5.7e-7 -> 3.4e-11, C about 100): an inexact Jacobian (a dropped
  * dnu/dB^2 term) gives a linear tail, r_k+1 ~ 0.1 r_k, which fails both steps
- * (1.0e-5 against 3.2e-6, 8.7e-8 against 2.3e-10). */
+ * (8.1e-6 against 2.0e-6, 5.1e-8 against 7.8e-11). */
 static void test_default_newton(void **state)
 {
     (void)state;
