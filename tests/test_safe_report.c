@@ -58,6 +58,8 @@ static void test_hostile_names(void **state)
     r->prof[0].tran.r = tr;
     r->have_kf_fem = 1;
     r->have_model = r->have_fem = 1; /* the stages whose sections render the names */
+    r->presizing = &vc_app_run_flat_presizing; /* the flat kind's engines' parts */
+    r->fem_part = &vc_app_run_planar_fem;
     snprintf(r->kf_source, sizeof r->kf_source, "%s", evil);
 
     vc_error err;

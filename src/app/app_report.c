@@ -192,6 +192,16 @@ static void sized_section(FILE *fp, const vc_app_run_result *r)
     }
 }
 
+/* The flat presizing's sections (vc_app_run_flat_presizing): the optima, then Table 1
+ * / Table 2 side by side. */
+void vc_app_run_report_size(FILE *fp, const vc_app_run_result *r)
+{
+    if (!r->size)
+        return;
+    size_section(fp, r->size);
+    sized_section(fp, r);
+}
+
 /* The design the verifying stages ran on, named in their headings: the sized copy once
  * the run has sized the coil (issue 26: the headings named the input). */
 static const char *ran_on(const vc_app_run_result *r)
@@ -199,8 +209,12 @@ static const char *ran_on(const vc_app_run_result *r)
     return r->sized ? "design.sized.ini" : "the design as given";
 }
 
-static void fem_section(FILE *fp, const vc_app_run_result *r)
+/* The planar FEM's sections (vc_app_run_planar_fem): the solve at the design, the
+ * magnets' check, Kf over the stroke. */
+void vc_app_run_report_fem(FILE *fp, const vc_app_run_result *r)
 {
+    if (!r->have_fem)
+        return;
     const vc_fem_actuator_out *f = &r->fem.out;
     fprintf(fp, "<h2>FEM verification (paper 2.5.2) of %s</h2>\n<table>\n", ran_on(r));
     row(fp, "mean gap field over the upper bundle", "%.4f T", f->B_gap_mean_T);
@@ -396,7 +410,7 @@ static void verdict_sized(FILE *fp, const vc_app_run_result *r)
 {
     if (!r->sized) {
         fprintf(fp, "<p>Verified as %s: nothing was sized.</p>\n",
-                r->round ? "given (run does not size a round design)"
+                r->presizing && r->presizing->not_sized ? r->presizing->not_sized
                 : r->as_built ? "built (the design carries measured values; <code>--resize</code> "
                                 "re-sizes)"
                               : "given (<code>--as-is</code>)");
@@ -424,9 +438,32 @@ static void verdict_sized(FILE *fp, const vc_app_run_result *r)
             r->model.a.mass_kg * 1e3, r->fem.a.mass_kg * 1e3);
 }
 
+/* "The details follow: ...": the sections below, in their order, the engines' parts in
+ * their own words. */
+static void details(FILE *fp, const vc_app_run_result *r)
+{
+    const char *w[6];
+    int n = 0;
+    if (r->have_model) {
+        w[n++] = "the analytic model";
+        w[n++] = "the profiles";
+    }
+    if (r->presizing)
+        w[n++] = r->presizing->details;
+    if (r->fem_part)
+        w[n++] = r->fem_part->details;
+    w[n++] = "the transient check";
+    if (r->haptic)
+        w[n++] = "the haptic loop";
+    fputs("<p>The details follow: ", fp);
+    for (int k = 0; k < n; k++)
+        fprintf(fp, "%s%s", k == 0 ? "" : k == n - 1 ? " and " : ", ", w[k]);
+    fputs(".</p>\n", fp);
+}
+
 /* The first screen (docs/architecture.md, run): the verdict per check with its margin,
- * given against sized, the firmware header's constants and the stroke (X_Bl: where Kf
- * falls to 82 % of its maximum, paper Fig. 16). The details follow. */
+ * given against sized, the firmware header's constants and the stroke (the FEM
+ * engine's part: X_Bl and Kf or Bl at the stroke's ends). The details follow. */
 static void verdict_section(FILE *fp, const vc_app_run_result *r)
 {
     const char *names[VC_SIZE_MAX_PROFILES];
@@ -445,6 +482,19 @@ static void verdict_section(FILE *fp, const vc_app_run_result *r)
                 "Kf %.6g N/A, R %.6g ohm, L %.6g mH, m %.4g g.</p>\n",
             (double)fw->kf_N_per_A, (double)fw->r_ohm, (double)fw->l_H * 1e3,
             (double)fw->mass_kg * 1e3);
+    for (int k = 0; k < 2; k++) { /* the presizing's and the FEM's lines, by their engines */
+        const vc_app_run_part *p = k ? r->fem_part : r->presizing;
+        if (p && p->verdict)
+            p->verdict(fp, r);
+    }
+    details(fp, r);
+}
+
+/* The planar FEM's lines of the first screen (vc_app_run_planar_fem): Kf at its maximum,
+ * its loss at the stroke's ends and X_Bl, where Kf falls to 82 % of its maximum (paper
+ * Fig. 16). */
+void vc_app_run_verdict_stroke(FILE *fp, const vc_app_run_result *r)
+{
     const vc_device_stroke_result *s = r->stroke;
     if (s && s->n > 1) {
         fprintf(fp, "<p>Stroke: Kf %.4g N/A at its maximum, %.3g %% less at %.4g mm and %.3g %% "
@@ -457,12 +507,6 @@ static void verdict_section(FILE *fp, const vc_app_run_result *r)
             fprintf(fp, "beyond the %.4g..%+.4g mm computed.</p>\n", s->x_m[0] * 1e3,
                     s->x_m[s->n - 1] * 1e3);
     }
-    if (r->round)
-        vc_app_run_round_verdict(fp, r->round);
-    fprintf(fp, "<p>The details follow: %s.</p>\n",
-            r->round ? "the presizing, the axisymmetric FEM and the transient check"
-                     : "the analytic model, the profiles, the presizing, the FEM, the transient "
-                       "check and the haptic loop");
 }
 
 /* report.html's head: the page's style, the heading h1 and "Design: <code>design"
@@ -497,14 +541,10 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
         model_section(fp, &r->model.a);
         profiles_section(fp, o, r);
     }
-    if (r->size) {
-        size_section(fp, r->size);
-        sized_section(fp, r);
-    }
-    if (r->have_fem)
-        fem_section(fp, r);
-    if (r->round)
-        vc_app_run_round_report(fp, r->round);
+    if (r->presizing)
+        r->presizing->report(fp, r);
+    if (r->fem_part)
+        r->fem_part->report(fp, r);
     transient_section(fp, r);
     if (r->haptic)
         vc_app_run_haptic_report(fp, r->haptic);

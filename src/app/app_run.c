@@ -3,10 +3,12 @@
  * profiles, the presizing, the FEM at the design and over the stroke, the transient
  * check of every profile, the firmware header and the haptic loop; then results.json
  * (each stage's document) and report.html. Each stage reads the results of the ones
- * before it as structs. A stage has one or more variants, each naming the feature of
- * the device layer's table (vc_device_supports) it needs: the first the design's kind
- * supports runs; a stage none of whose variants it supports is skipped with the
- * table's reason (docs/architecture.md, "Device layer"). */
+ * before it as structs. A stage names the feature of the device layer's table
+ * (vc_device_supports) it needs, and a kind without it skips the stage with the table's
+ * reason; the presizing and FEM stages, whose physics differs by engine, run the part
+ * (app_run.h vc_app_run_part) of the kind's circuit and FEM engines (vc_device_engines):
+ * the flat circuit's and the planar FEM's here, the disc circuit's and the axisymmetric
+ * FEM's in app_run_round.c (docs/architecture.md, "Device layer"). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -307,6 +309,39 @@ vc_status vc_app_run_set_kfx(vc_app_run_result *r, int n, const double *x_m, con
     return VC_OK;
 }
 
+/* The flat parts' results.json keys: the sizing's document; the FEM's and the stroke's. */
+static void size_json(cJSON *root, const vc_app_run_opts *o, const vc_app_run_result *r)
+{
+    if (r->size)
+        cJSON_AddItemToObject(root, "size", vc_app_size_render_json(o->design, r->size));
+}
+
+static void fem_json(cJSON *root, const vc_app_run_opts *o, const vc_app_run_result *r)
+{
+    (void)o;
+    if (!r->have_fem)
+        return;
+    cJSON_AddItemToObject(root, "fem", vc_app_fem_render_json(&r->fem));
+    cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));
+}
+
+const vc_app_run_part vc_app_run_flat_presizing = {
+    .title = "presizing (Ipopt and NLopt)",
+    .details = "the presizing",
+    .run = st_size,
+    .report = vc_app_run_report_size,
+    .json = size_json,
+};
+
+const vc_app_run_part vc_app_run_planar_fem = {
+    .title = "FEM verification at the design (magnets and coil current)",
+    .details = "the FEM",
+    .run = st_fem,
+    .report = vc_app_run_report_fem,
+    .verdict = vc_app_run_verdict_stroke,
+    .json = fem_json,
+};
+
 /* What to change for a failed transient check: the limit, the value, the remedy
  * (paper 2.6: N trades voltage against current; R/Kf^2 sets the heat). */
 static void advise(const char *profile, const vc_tran_result *t, const vc_tran_limits *lim, char *buf,
@@ -465,48 +500,78 @@ static vc_status st_haptic(const vc_design_file *df, const vc_app_run_opts *o, v
     return st;
 }
 
-/* One variant of a stage: the feature of the device layer's table (vc_device_supports)
- * it needs, its title, its function. */
+/* A stage of the table: the feature of the device layer's table (vc_device_supports) it
+ * needs (NULL: every kind has it), its title and function; or, for the stages whose
+ * physics differs by engine, which engine's part (vc_app_run_part) it runs. */
+enum { PART_NONE, PART_PRESIZING, PART_FEM };
 typedef struct {
     const char *feature, *title;
     stage_fn run;
-} stage_variant;
+    int part;
+} stage_def;
 
-/* Each stage's variants, the first the kind supports runs. */
-static const stage_variant STAGES[VC_APP_RUN_STAGES][2] = {
-    {{"analytic model", "analytic model", st_model}},
-    {{"force profiles", "force profiles", st_profiles}},
-    {{"flat presizing", "presizing (Ipopt and NLopt)", st_size},
-     {"round presizing", "presizing (the winding and the disc circuit)", vc_app_run_round_presizing}},
-    {{"planar FEM", "FEM verification at the design (magnets and coil current)", st_fem},
-     {"axisymmetric FEM", "FEM at the design, over the stroke and the current (axisymmetric)",
-      vc_app_run_round_fem}},
-    {{"transient", "transient check (drive, coil circuit, firmware loop)", st_transient}},
-    {{"firmware", "firmware parameter header", st_firmware}},
-    {{"haptic", "haptic loop (dip at 0.01 m/s, finger press, passivity)", st_haptic}},
+static const stage_def STAGES[VC_APP_RUN_STAGES] = {
+    {"analytic model", "analytic model", st_model, PART_NONE},
+    {"force profiles", "force profiles", st_profiles, PART_NONE},
+    {NULL, NULL, NULL, PART_PRESIZING},
+    {NULL, NULL, NULL, PART_FEM},
+    {"transient", "transient check (drive, coil circuit, firmware loop)", st_transient, PART_NONE},
+    {"firmware", "firmware parameter header", st_firmware, PART_NONE},
+    {"haptic", "haptic loop (dip at 0.01 m/s, finger press, passivity)", st_haptic, PART_NONE},
 };
 
-/* Stage k's variant the design's kind supports, or NULL with the first variant's
- * refusal recorded in r->skipped (a result, not a failure). */
-static const stage_variant *stage_of(int k, const vc_design *d, const vc_app_run_opts *o,
-                                     vc_app_run_result *r)
+/* The engines' parts (app_run.h), by the engine's enum (device.h): a kind on these
+ * engines adds nothing here; a new engine adds its part. */
+static const vc_app_run_part *const PRESIZING_OF[] = {
+    [VC_DEVICE_CIRCUIT_FLAT] = &vc_app_run_flat_presizing,
+    [VC_DEVICE_CIRCUIT_DISC] = &vc_app_run_disc_presizing,
+};
+static const vc_app_run_part *const FEM_OF[] = {
+    [VC_DEVICE_FEM_PLANAR] = &vc_app_run_planar_fem,
+    [VC_DEVICE_FEM_AXISYMMETRIC] = &vc_app_run_axisymmetric_fem,
+};
+
+/* The parts the kind's engines run (r->presizing, r->fem_part). */
+static vc_status engine_parts(const vc_design *d, vc_app_run_result *r, vc_error *err)
 {
-    vc_error e, first;
-    vc_error_clear(&first);
-    for (int v = 0; v < 2 && STAGES[k][v].run; v++) {
-        vc_error_clear(&e);
-        if (vc_device_supports(d->actuator.kind, STAGES[k][v].feature, &e) == VC_OK)
-            return &STAGES[k][v];
-        if (v == 0)
-            first = e;
+    vc_device_engines eng;
+    vc_status st = vc_device_engines_of(d->actuator.kind, &eng, err);
+    if (st != VC_OK)
+        return st;
+    if ((size_t)eng.circuit >= sizeof PRESIZING_OF / sizeof PRESIZING_OF[0] ||
+        (size_t)eng.fem >= sizeof FEM_OF / sizeof FEM_OF[0] || !PRESIZING_OF[eng.circuit] ||
+        !FEM_OF[eng.fem])
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "actuator.kind = %s: vcoil run has no stage for its engines",
+                            vc_device_kind_name(d->actuator.kind));
+    r->presizing = PRESIZING_OF[eng.circuit];
+    r->fem_part = FEM_OF[eng.fem];
+    return VC_OK;
+}
+
+/* Stage k as the design's kind runs it: its title and function in *title and the
+ * return value, or NULL with the table's refusal recorded in r->skipped (a result, not
+ * a failure). */
+static stage_fn stage_of(int k, const vc_design *d, const vc_app_run_opts *o,
+                         vc_app_run_result *r, const char **title)
+{
+    const stage_def *s = &STAGES[k];
+    if (s->part != PART_NONE) {
+        const vc_app_run_part *p = s->part == PART_PRESIZING ? r->presizing : r->fem_part;
+        *title = p->title;
+        return p->run;
     }
+    *title = s->title;
+    vc_error e;
+    vc_error_clear(&e);
+    if (vc_device_supports(d->actuator.kind, s->feature, &e) == VC_OK)
+        return s->run;
     /* the table's message: "actuator.kind = K: FEATURE is not supported: WHY" */
-    const char *why = strstr(first.msg, "supported: ");
-    why = why ? why + 11 : first.msg;
-    TEXT(o, "[%d/%d] %s: skipped for a %s design (%s)\n", k + 1, VC_APP_RUN_STAGES,
-         STAGES[k][0].title, vc_device_kind_name(d->actuator.kind), why);
-    snprintf(r->skipped[r->n_skipped++], sizeof r->skipped[0], "%s: %.250s", STAGES[k][0].title,
-             why);
+    const char *why = strstr(e.msg, "supported: ");
+    why = why ? why + 11 : e.msg;
+    TEXT(o, "[%d/%d] %s: skipped for a %s design (%s)\n", k + 1, VC_APP_RUN_STAGES, s->title,
+         vc_device_kind_name(d->actuator.kind), why);
+    snprintf(r->skipped[r->n_skipped++], sizeof r->skipped[0], "%s: %.250s", s->title, why);
     return NULL;
 }
 
@@ -645,20 +710,23 @@ vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
     }
     r->input = df_in->d;
     st = write_design(df, o, err);
+    if (st == VC_OK)
+        st = engine_parts(&df->d, r, err);
     for (int k = 0; st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
-        const stage_variant *v = stage_of(k, &df->d, o, r);
-        if (!v) {
+        const char *title;
+        stage_fn run = stage_of(k, &df->d, o, r, &title);
+        if (!run) {
             r->stages_done = k + 1;
             continue;
         }
-        if (v->run == st_profiles)
-            TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, v->title, df->d.optim.profiles);
+        if (run == st_profiles)
+            TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, title, df->d.optim.profiles);
         else
-            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, v->title);
+            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, title);
         r->failed_stage = k + 1;
         /* after the sizing, the stages verify the design it wrote (unless --as-is) */
-        const vc_design_file *use = v->run != st_size && r->stages_done >= 3 && r->sized ? r->sized : df;
-        st = v->run(use, o, r, err);
+        const vc_design_file *use = STAGES[k].part != PART_PRESIZING && r->sized ? r->sized : df;
+        st = run(use, o, r, err);
         if (st == VC_OK)
             r->stages_done = k + 1;
     }
@@ -702,14 +770,10 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
         cJSON_AddItemToObject(root, "model", vc_app_model_render_json(&r->model));
         cJSON_AddItemToObject(root, "profiles", profiles_json(o, r));
     }
-    if (r->size)
-        cJSON_AddItemToObject(root, "size", vc_app_size_render_json(o->design, r->size));
-    if (r->have_fem) {
-        cJSON_AddItemToObject(root, "fem", vc_app_fem_render_json(&r->fem));
-        cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));
-    }
-    if (r->round)
-        vc_app_run_round_render_json(root, r->round);
+    if (r->presizing)
+        r->presizing->json(root, o, r);
+    if (r->fem_part)
+        r->fem_part->json(root, o, r);
     if (r->have_kf_fem)
         cJSON_AddStringToObject(root, "transient_kf_source", r->kf_source);
     if (r->sized)

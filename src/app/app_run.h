@@ -1,5 +1,5 @@
 /* app_run.h - `vcoil run`: the pipeline's options, its result (every stage's), the
- * report, and the round stages' parts of them.
+ * report, and each engine's part of the presizing and FEM stages.
  * Part of the application layer's API: app/app.h includes it at this point (after the
  * shared, model, profile and mesh parts it uses); include app/app.h. */
 #ifndef VC_APP_RUN_H
@@ -41,6 +41,8 @@ typedef struct {
     int have_tran;
 } vc_app_run_profile;
 
+typedef struct vc_app_run_part vc_app_run_part;
+
 typedef struct {
     int stages_done;     /* of VC_APP_RUN_STAGES */
     int failed_stage;    /* 1-based: the stage whose failure stopped the run; 0: none, or
@@ -69,7 +71,7 @@ typedef struct {
     double kfx_y_m[VC_APP_RUN_KFX_MAX], kfx_y_N_per_A[VC_APP_RUN_KFX_MAX];
     vc_device_lxi lxi;   /* the plant's L_inc(x, i) the transients run (ny 0: none, note why) */
     double travel_m[2];  /* the profiles' travel, y = -x (vc_ctl_profiles_travel) */
-    int have_fem;        /* the planar FEM stage ran (fem, stroke) */
+    int have_fem;        /* the planar FEM's stage ran (fem, stroke) */
     char kfx_csv[1200];
     vc_app_firmware_opts fw_opts;
     vc_app_firmware_result fw;
@@ -80,7 +82,11 @@ typedef struct {
     char sized_path[1200];
     char advice[2048];   /* each failed check: the limit, the value and what to change */
     vc_design input;     /* the design as given (the report's first column) */
-    struct vc_app_run_round *round; /* the round FEM stage's results (app_run_round.c), or NULL */
+    struct vc_app_run_round *round; /* the disc circuit's and the axisymmetric FEM's
+                                       results (app_run_round.c), or NULL */
+    /* the engines' parts the presizing and FEM stages run and render by (set from the
+       kind's vc_device_engines before the stages; below) */
+    const vc_app_run_part *presizing, *fem_part;
     vc_device *dev;      /* the device the transient, firmware and haptic stages share
                             (device.h): the FEM's Kf and L where the design says auto */
     /* the input's measured values (vc_device_measured): verified as built (as_built: no
@@ -119,14 +125,6 @@ vc_status vc_app_run_report(const char *path, const vc_app_run_opts *o, const vc
 /* results.json: each stage's document as its command's --json prints it. */
 cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result *r);
 void vc_app_run_free(vc_app_run_result *r);
-/* The round kind's variants of the presizing and FEM stages of vc_app_run
- * (app_run_round.c): r->round's models and solves into o->out; the FEM stage sets the
- * device, the transient's design and the Kf(x) table the later stages share. */
-vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_opts *o,
-                                     vc_app_run_result *r, vc_error *err);
-vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *o,
-                               vc_app_run_result *r, vc_error *err);
-/* Their rendering: report.html's sections, results.json's keys. */
 /* The run's demagnetisation stage (app_demag.c): the magnets' check at each profile's
  * transient peak current, along the profiles' travel, the magnets at the coil's heat
  * (thermal.magnet_coupling); a failure is a result (r->checks_failed, the advice; exit
@@ -134,9 +132,31 @@ vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *
 vc_status vc_app_run_demag(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r,
                            vc_error *err);
 
-void vc_app_run_round_report(FILE *fp, const vc_app_run_round *rr);
-/* The round part of the report's first screen (X_Bl, Bl at the stroke's ends). */
-void vc_app_run_round_verdict(FILE *fp, const vc_app_run_round *rr);
-void vc_app_run_round_render_json(cJSON *root, const vc_app_run_round *rr);
+/* ---- the stages whose physics differs by engine ----
+ * The presizing stage runs on the kind's circuit engine (vc_device_engines.circuit), the
+ * FEM stage on its FEM engine (vc_device_engines.fem): the one stage table (app_run.c)
+ * takes each engine's part, and the one report and results.json render each stage by
+ * that part, never by the kind (docs/architecture.md, "How a kind is added"). */
+struct vc_app_run_part {
+    const char *title;   /* the stage's line: "[k/7] TITLE" */
+    const char *details; /* its words in the report's "The details follow: ..." */
+    const char *not_sized; /* presizing: why nothing was sized (NULL: the run's options say) */
+    vc_status (*run)(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
+                     vc_error *err);
+    /* its sections of report.html, its lines of the first screen (NULL: none), its keys
+     * of results.json; each renders what its stage put in r (nothing if it did not run) */
+    void (*report)(FILE *fp, const vc_app_run_result *r);
+    void (*verdict)(FILE *fp, const vc_app_run_result *r);
+    void (*json)(cJSON *root, const vc_app_run_opts *o, const vc_app_run_result *r);
+};
+/* The flat circuit's presizing (paper 2.5.1: Ipopt and NLopt, the FEM in the loop) and
+ * the planar FEM's stage (app_run.c); the disc circuit's presizing models and the
+ * axisymmetric FEM's stage (app_run_round.c). */
+extern const vc_app_run_part vc_app_run_flat_presizing, vc_app_run_planar_fem;
+extern const vc_app_run_part vc_app_run_disc_presizing, vc_app_run_axisymmetric_fem;
+/* The flat parts' report.html sections and first-screen lines (app_report.c). */
+void vc_app_run_report_size(FILE *fp, const vc_app_run_result *r);
+void vc_app_run_report_fem(FILE *fp, const vc_app_run_result *r);
+void vc_app_run_verdict_stroke(FILE *fp, const vc_app_run_result *r);
 
 #endif

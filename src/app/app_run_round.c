@@ -1,8 +1,9 @@
-/* app_run_round.c - the round kind's presizing and FEM stages of `vcoil run`
- * (docs/round.md, "vcoil run"; the one stage table is app_run.c's): the winding and
- * the disc circuit at the design's coil, the round FEM at rest, Bl(x), Le(x) and the
- * force over the stroke, F(i), and the field map with flux lines (contours of
- * psi = 2 pi r A_phi); and their sections of report.html and results.json. */
+/* app_run_round.c - the disc circuit's and the axisymmetric FEM's parts of `vcoil run`
+ * (app_run.h vc_app_run_part; docs/round.md, "vcoil run"; the one stage table is
+ * app_run.c's): the presizing stage's winding and disc circuit at the design's coil,
+ * the FEM stage's solve at rest, Bl(x), Le(x) and the force over the stroke, F(i), and
+ * the field map with flux lines (contours of psi = 2 pi r A_phi); and their sections
+ * of report.html and results.json. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -72,8 +73,8 @@ static vc_status current_plot(const vc_app_run_opts *o, const vc_app_run_round *
 /* The round presizing models at the design's coil (whole turns, as the FEM counts):
  * the winding and the disc circuit (actuator_round.c); a design they do not cover (a
  * ring magnet, a top plate) says why and the stage goes on without them. */
-vc_status vc_app_run_round_presizing(const vc_design_file *df, const vc_app_run_opts *o,
-                                     vc_app_run_result *r, vc_error *err)
+static vc_status presizing(const vc_design_file *df, const vc_app_run_opts *o,
+                           vc_app_run_result *r, vc_error *err)
 {
     const vc_design *d = &df->d;
     if (!r->round && !(r->round = calloc(1, sizeof *r->round)))
@@ -132,8 +133,8 @@ static vc_status round_plant(const vc_design_file *df, const vc_app_run_opts *o,
     return VC_OK;
 }
 
-vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *o,
-                               vc_app_run_result *r, vc_error *err)
+static vc_status fem_stage(const vc_design_file *df, const vc_app_run_opts *o,
+                           vc_app_run_result *r, vc_error *err)
 {
     const vc_design *d = &df->d;
     if (!r->round && !(r->round = calloc(1, sizeof *r->round)))
@@ -184,15 +185,16 @@ static void mm_cell(FILE *fp, double x)
     fprintf(fp, "<td>%s</td>", vc_app_limit_mm(buf, sizeof buf, x));
 }
 
-/* report.html's sections (vc_app_run_round_report) */
+/* report.html's sections */
 
-/* The first screen: the verdict with each check's margin (app_report.c), then the
- * header's constants and X_Bl, where Bl keeps 82 % of its value at rest. */
-/* The round part of the report's first screen: X_Bl, the travel over which Bl keeps
- * 82 % of its rest value (the loudspeaker convention), and Bl at the stroke's ends. */
-void vc_app_run_round_verdict(FILE *fp, const vc_app_run_round *rr)
+/* The axisymmetric FEM's lines of the report's first screen: X_Bl, the travel over
+ * which Bl keeps 82 % of its rest value (the loudspeaker convention), and Bl at the
+ * stroke's ends. */
+static void fem_verdict(FILE *fp, const vc_app_run_result *r)
 {
-    const vc_device_round_stroke_result *s = &rr->stroke;
+    if (!r->round)
+        return;
+    const vc_device_round_stroke_result *s = &r->round->stroke;
     fprintf(fp, "<p>Stroke: X_Bl (Bl at 82 %% of rest): ");
     if (isfinite(s->X_Bl_lo_m) && isfinite(s->X_Bl_hi_m))
         fprintf(fp, "%.4g mm to %+.4g mm", s->X_Bl_lo_m * 1e3, s->X_Bl_hi_m * 1e3);
@@ -254,13 +256,22 @@ static void report_current(FILE *fp, const vc_device_current_result *c)
             c->Bl0_N_per_A);
 }
 
-/* report.html's round sections: the FEM, the stroke, F(i) and the presizing circuit */
-void vc_app_run_round_report(FILE *fp, const vc_app_run_round *rr)
+/* report.html's FEM sections: the solve at rest, the stroke, F(i) */
+static void fem_report(FILE *fp, const vc_app_run_result *r)
 {
+    const vc_app_run_round *rr = r->round;
+    if (!rr)
+        return;
     report_fem(fp, &rr->fem.out);
     report_stroke(fp, &rr->stroke);
     report_current(fp, &rr->cur);
-    if (rr->have_circuit)
+}
+
+/* report.html's presizing section: the disc circuit against the FEM's Bl */
+static void presizing_report(FILE *fp, const vc_app_run_result *r)
+{
+    const vc_app_run_round *rr = r->round;
+    if (rr && rr->have_circuit)
         fprintf(fp, "<h2>Presizing</h2>\n<p>The disc circuit with leakage: leakage factor %.3f, "
                     "B_gap %.4f T, Bl %.4f N/A (the FEM's %.4f N/A, %+.2f %%); the winding: %.0f "
                     "turns, R %.4g ohm, moving mass %.4g g</p>\n",
@@ -270,19 +281,49 @@ void vc_app_run_round_report(FILE *fp, const vc_app_run_round *rr)
                 rr->winding.R_ohm, rr->winding.mass_kg * 1e3);
 }
 
-void vc_app_run_round_render_json(cJSON *root, const vc_app_run_round *rr)
+static void fem_json(cJSON *root, const vc_app_run_opts *o, const vc_app_run_result *r)
 {
+    (void)o;
+    const vc_app_run_round *rr = r->round;
+    if (!rr)
+        return;
     cJSON_AddItemToObject(root, "fem", vc_app_round_fem_render_json(&rr->fem));
     cJSON_AddItemToObject(root, "fem_stroke", vc_app_round_stroke_render_json(&rr->stroke));
     cJSON_AddItemToObject(root, "fem_current", vc_app_round_current_render_json(&rr->cur));
     vc_app_json_num(root, "field_map_current_A", rr->map_current_A);
-    if (rr->have_circuit) {
-        cJSON *p = cJSON_AddObjectToObject(root, "presizing");
-        vc_app_json_num(p, "turns", rr->winding.N);
-        vc_app_json_num(p, "R_ohm", rr->winding.R_ohm);
-        vc_app_json_num(p, "mass_kg", rr->winding.mass_kg);
-        vc_app_json_num(p, "leakage_factor", rr->circuit.leakage_factor);
-        vc_app_json_num(p, "B_gap_T", rr->circuit.B_gap_T);
-        vc_app_json_num(p, "Kf_N_per_A", rr->circuit.Bl_N_per_A);
-    }
 }
+
+static void presizing_json(cJSON *root, const vc_app_run_opts *o, const vc_app_run_result *r)
+{
+    (void)o;
+    const vc_app_run_round *rr = r->round;
+    if (!rr || !rr->have_circuit)
+        return;
+    cJSON *p = cJSON_AddObjectToObject(root, "presizing");
+    vc_app_json_num(p, "turns", rr->winding.N);
+    vc_app_json_num(p, "R_ohm", rr->winding.R_ohm);
+    vc_app_json_num(p, "mass_kg", rr->winding.mass_kg);
+    vc_app_json_num(p, "leakage_factor", rr->circuit.leakage_factor);
+    vc_app_json_num(p, "B_gap_T", rr->circuit.B_gap_T);
+    vc_app_json_num(p, "Kf_N_per_A", rr->circuit.Bl_N_per_A);
+}
+
+/* The disc circuit does not size: the presizing models report at the design's coil
+ * (`vcoil size` sizes the winding, docs/round.md "Sizing"). */
+const vc_app_run_part vc_app_run_disc_presizing = {
+    .title = "presizing (the winding and the disc circuit)",
+    .details = "the presizing",
+    .not_sized = "given (run does not size a round design)",
+    .run = presizing,
+    .report = presizing_report,
+    .json = presizing_json,
+};
+
+const vc_app_run_part vc_app_run_axisymmetric_fem = {
+    .title = "FEM at the design, over the stroke and the current (axisymmetric)",
+    .details = "the axisymmetric FEM",
+    .run = fem_stage,
+    .report = fem_report,
+    .verdict = fem_verdict,
+    .json = fem_json,
+};
