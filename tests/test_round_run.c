@@ -195,6 +195,12 @@ static void check_report(const char *out)
     assert_true(v < fem);
     const char *m = strstr(v, "<th>margin</th>"), *x = strstr(v, "X_Bl (Bl at 82 % of rest): ");
     assert_true(m && m < fem && x && x < fem);
+    /* the sections in the stages' order, each named by its engine's part (app_run.h) */
+    const char *d = strstr(v, "The details follow: the presizing, the axisymmetric FEM and the "
+                              "transient check.");
+    const char *pre = strstr(html, "<h2>Presizing</h2>");
+    assert_true(d && d < fem && pre && d < pre && pre < fem);
+    assert_non_null(strstr(v, "Verified as given (run does not size a round design)"));
     free(html);
 }
 
@@ -239,6 +245,10 @@ static void test_round_run(void **state)
     if (vc_app_run(df, &o, r, &err) != VC_OK)
         fail_msg("run: %s", err.msg);
     assert_non_null(r->round);
+    /* the presizing and FEM stages ran the parts of round's engines (vc_device_engines):
+     * the disc circuit and the axisymmetric FEM */
+    assert_ptr_equal(r->presizing, &vc_app_run_disc_presizing);
+    assert_ptr_equal(r->fem_part, &vc_app_run_axisymmetric_fem);
     const char *files[] = {"design.ini",      "results.json",    "report.html",
                            "fem_field.png",   "fem_stroke.png",  "fem_current.png",
                            "fem_stroke.csv",  "fem_current.csv"};

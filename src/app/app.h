@@ -348,10 +348,11 @@ cJSON *vc_app_fit_compare_render_json(const vc_app_fit_compare_opts *o,
                                       const vc_app_fit_compare_result *r);
 void vc_app_fit_compare_free(vc_app_fit_compare_result *r);
 
-/* The round FEM stage of `vcoil run` (app_run_round.c, docs/round.md): the FEM at
- * rest (design current), Bl(x), Le(x) and the force over +-round.stroke at
- * drive.current_max, F(i) at rest over +-drive.current_max, the field map with
- * flux lines; and the round presizing models at the design's coil. */
+/* The results of `vcoil run`'s axisymmetric FEM and disc circuit parts (app_run_round.c,
+ * app_run.h vc_app_run_part; docs/round.md): the FEM at rest (design current), Bl(x),
+ * Le(x) and the force over +-round.stroke at drive.current_max, F(i) at rest over
+ * +-drive.current_max, the field map with flux lines; and the round presizing models
+ * at the design's coil. */
 typedef struct vc_app_run_round {
     vc_app_round_result fem;
     vc_device_round_stroke_result stroke;
