@@ -97,6 +97,12 @@ typedef struct {
     vc_device_demag demag;  /* the magnets at each profile's peak current (app_demag.c) */
 } vc_app_run_result;
 
+/* The design a stage ran on, for its heading and messages: after the sizing the later
+ * stages verify DIR/design.sized.ini, not the input (issue 26). */
+const char *vc_app_run_ran_on(const vc_design_file *df, const vc_app_run_opts *o);
+/* Where the transient's and the firmware's Kf come from (r->kf_source), for the report
+ * and results.json. */
+void vc_app_run_kf_source(const vc_design *d, vc_app_run_result *r);
 /* The FEM stage's stroke table (x from rest, + as the key goes down, increasing) set as
  * r's Kf(x) table, and its mirror along y = -x for the plant and the controller (the
  * table is not even in x once the coil rests off the field's centre, coil.rest_offset). */
@@ -150,7 +156,7 @@ struct vc_app_run_part {
     void (*json)(cJSON *root, const vc_app_run_opts *o, const vc_app_run_result *r);
 };
 /* The flat circuit's presizing (paper 2.5.1: Ipopt and NLopt, the FEM in the loop) and
- * the planar FEM's stage (app_run.c); the disc circuit's presizing models and the
+ * the planar FEM's stage (app_run_flat.c); the disc circuit's presizing models and the
  * axisymmetric FEM's stage (app_run_round.c). */
 extern const vc_app_run_part vc_app_run_flat_presizing, vc_app_run_planar_fem;
 extern const vc_app_run_part vc_app_run_disc_presizing, vc_app_run_axisymmetric_fem;
