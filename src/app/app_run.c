@@ -3,10 +3,12 @@
  * profiles, the presizing, the FEM at the design and over the stroke, the transient
  * check of every profile, the firmware header and the haptic loop; then results.json
  * (each stage's document) and report.html. Each stage reads the results of the ones
- * before it as structs. A stage has one or more variants, each naming the feature of
- * the device layer's table (vc_device_supports) it needs: the first the design's kind
- * supports runs; a stage none of whose variants it supports is skipped with the
- * table's reason (docs/architecture.md, "Device layer"). */
+ * before it as structs. A stage names the feature of the device layer's table
+ * (vc_device_supports) it needs, and a kind without it skips the stage with the table's
+ * reason; the presizing and FEM stages, whose physics differs by engine, run the part
+ * (app_run.h vc_app_run_part) of the kind's circuit and FEM engines (vc_device_engines):
+ * the flat circuit's and the planar FEM's in app_run_flat.c, the disc circuit's and the
+ * axisymmetric FEM's in app_run_round.c (docs/architecture.md, "Device layer"). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -21,9 +23,7 @@
 typedef vc_status (*stage_fn)(const vc_design_file *df, const vc_app_run_opts *o,
                               vc_app_run_result *r, vc_error *err);
 
-/* The design a stage ran on, for its heading and messages: after the sizing the later
- * stages verify DIR/design.sized.ini, not the input (issue 26). */
-static const char *ran_on(const vc_design_file *df, const vc_app_run_opts *o)
+const char *vc_app_run_ran_on(const vc_design_file *df, const vc_app_run_opts *o)
 {
     return df->path[0] ? df->path : o->design;
 }
@@ -148,149 +148,6 @@ static vc_status st_profiles(const vc_design_file *df, const vc_app_run_opts *o,
     return VC_OK;
 }
 
-/* The sizing reads the profiles just written (as optim.profiles would name them). */
-static vc_status st_size(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
-                         vc_error *err)
-{
-    char map[1200], hist[1200];
-    snprintf(map, sizeof map, "%s/size_map.png", o->out);
-    snprintf(hist, sizeof hist, "%s/size_history.png", o->out);
-    vc_app_size_opts so = {.n_profiles = r->n_profiles, .optimizer = 2, .plot = map, .history = hist};
-    for (int k = 0; k < r->n_profiles; k++)
-        so.profiles[k] = r->prof[k].src;
-    if (!o->as_is) { /* issue 11: verify what was sized, with the FEM in the loop */
-        so.field_set = 1;
-        so.field = VC_FIELD_FEM;
-        snprintf(r->sized_path, sizeof r->sized_path, "%s/design.sized.ini", o->out);
-        so.write = r->sized_path;
-        so.log = o->log;
-        so.log_user = o->log_user;
-    }
-    if (!(r->size = malloc(sizeof *r->size)))
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_app_size(df, &so, r->size, err);
-    if ((st == VC_OK || r->size->n_runs > 0) && o->text)
-        vc_app_size_render_text(o->text, o->text, r->size);
-    if (st == VC_OK && r->size->infeasible)
-        st = vc_error_set(err, VC_ERR_CHECK, o->design, 0, "the limits cannot all be met: %s",
-                          r->size->why);
-    if (st != VC_OK || o->as_is)
-        return st;
-    /* the later stages read the file back, as any other tool would */
-    st = vc_design_load_data(r->sized_path, NULL, 0, df->d.files.data, &r->sized, err);
-    /* coil.rest_offset = auto reads optim.profiles, which name files from the input's
-     * folder (or the working directory for --set), not from DIR: the input's offset */
-    if (st == VC_OK && isnan(r->sized->d.coil.rest_offset_m))
-        st = vc_device_rest_offset(&df->d, &r->sized->d.coil.rest_offset_m, err);
-    if (st == VC_OK)
-        TEXT(o, "  the FEM, stroke, transient and firmware stages run on %s\n", r->sized_path);
-    return st;
-}
-
-/* Where the transient's and the firmware's Kf come from, for the report and results.json. */
-static void kf_source(const vc_design *d, vc_app_run_result *r)
-{
-    r->have_kf_fem = 1;
-    snprintf(r->kf_source, sizeof r->kf_source, "%s, %s",
-             d->plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
-                                      : "plant: the design's plant.kf",
-             d->control.kf_N_per_A == 0
-                 ? "controller: the FEM's Kf at rest, compensating Kf(x) with the same table"
-                 : "controller: the design's control.kf");
-}
-
-/* The transient check and the firmware header use the FEM's Kf where the design leaves
- * plant.kf / control.kf at auto: the FEM sees the iron's saturation and the fringing
- * that the circuit formula ignores (paper 2.5.2 verifies the presizing the same way); the
- * plant also gets its L (the 2-D incremental L plus the end turns; docs/fem.md compares
- * it with paper Table 2's 10.6 mH). */
-static void use_fem_kf(const vc_design *d, const vc_app_run_opts *o, vc_app_run_result *r)
-{
-    r->dt = *d;
-    /* design.sized.ini lives in DIR: its plant.kfx, written as the user wrote it, is
-     * the table the input design named, found from the input's folder */
-    if (strcmp(d->plant.kfx, r->input.plant.kfx) == 0)
-        memcpy(r->dt.files.kfx, r->input.files.kfx, sizeof r->dt.files.kfx);
-    double kf_fem = vc_fem_kf_along_key(&r->fem.out); /* with the end effect along the key */
-    if (!(isfinite(kf_fem) && kf_fem > 0))
-        return;
-    r->have_kf_fem = 1;
-    if (d->plant.kf_N_per_A == 0)
-        r->dt.plant.kf_N_per_A = kf_fem;
-    if (d->control.kf_N_per_A == 0)
-        r->dt.control.kf_N_per_A = kf_fem;
-    TEXT(o, "  transient and firmware use the FEM's Kf %.4g N/A where the design says auto\n", kf_fem);
-    /* L di/dt: the FEM's incremental dpsi/di with the end turns (docs/fem.md,
-     * "Inductance") where plant.l / control.l are auto, for the plant and the controller
-     * alike: the device's (device.h), as `vcoil transient` and `vcoil firmware` have it */
-    double l_fem = r->fem.out.L_incremental_total_H;
-    if (isfinite(l_fem) && l_fem > 0) {
-        if (d->plant.l_H == 0)
-            r->dt.plant.l_H = l_fem;
-        if (d->control.l_H == 0)
-            r->dt.control.l_H = l_fem;
-        TEXT(o, "  the plant's and the controller's L is the FEM's incremental L with the end "
-                "turns, %.4g mH\n", l_fem * 1e3);
-    }
-    kf_source(d, r);
-}
-
-static vc_status st_fem(const vc_design_file *df, const vc_app_run_opts *o, vc_app_run_result *r,
-                        vc_error *err)
-{
-    char plot[1200], vtk[1200], splot[1200];
-    snprintf(plot, sizeof plot, "%s/fem_field.png", o->out);
-    snprintf(vtk, sizeof vtk, "%s/fem.vtu", o->out);
-    vc_app_fem_opts fo;
-    vc_app_fem_opts_default(&fo);
-    fo.current_design = 1;
-    fo.plot = plot;
-    fo.vtk = vtk;
-    fo.log = o->log;
-    fo.log_user = o->log_user;
-    fo.keep_act = 1;
-    vc_status st = vc_app_fem(&df->d, &fo, &r->fem, err);
-    if (st != VC_OK)
-        return st;
-    if (o->text)
-        vc_app_fem_render_text(o->text, ran_on(df, o), &r->fem);
-    use_fem_kf(&df->d, o, r);
-    /* the device the later stages share: its FEM is this stage's solve (the same inputs,
-     * taken over rather than solved again) */
-    vc_device_opts dop;
-    vc_device_opts_default(&dop);
-    dop.design_path = df->path[0] ? df->path : NULL;
-    dop.fem_out = &r->fem.out;
-    dop.fem_act = &r->fem.act;
-    st = vc_device_new(&df->d, &dop, &r->dev, err);
-    vc_fem_actuator_free(&r->fem.act); /* NULL when the device took it */
-    if (st != VC_OK)
-        return st;
-    /* Kf over the stroke (paper Fig. 16): where Kf is the FEM's, the plant gets the
-     * whole Kf(x) and the firmware compensates it */
-    snprintf(r->kfx_csv, sizeof r->kfx_csv, "%s/fem_stroke.csv", o->out);
-    snprintf(splot, sizeof splot, "%s/fem_stroke.png", o->out);
-    vc_app_stroke_opts so = {.x_from_m = -8e-3, .x_to_m = 8e-3, .steps = 17, .csv = r->kfx_csv, .plot = splot};
-    vc_app_fem_opts_default(&so.fem);
-    if (!(r->stroke = malloc(sizeof *r->stroke)))
-        return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    if ((st = vc_app_stroke(&df->d, &so, r->stroke, err)) != VC_OK)
-        return st;
-    if (o->text)
-        vc_app_stroke_render_text(o->text, ran_on(df, o), r->stroke);
-    /* a measured plant.kfx outranks the FEM's table: transient and firmware read it
-     * from the design themselves, for the plant and the controller alike */
-    r->plant_kfx = df->d.plant.kf_N_per_A == 0 && !df->d.plant.kfx[0];
-    r->ctl_kfx = df->d.control.kf_N_per_A == 0 && !df->d.plant.kfx[0];
-    /* Kf along the key (the end effect, docs/fem.md) where it is modelled: the plant's */
-    st = vc_app_run_set_kfx(r, r->stroke->n, r->stroke->x_m,
-                            isfinite(r->stroke->Kf_end_N_per_A[0]) ? r->stroke->Kf_end_N_per_A
-                                                                   : r->stroke->Kf_N_per_A,
-                            err);
-    r->have_fem = st == VC_OK;
-    return st;
-}
-
 vc_status vc_app_run_set_kfx(vc_app_run_result *r, int n, const double *x_m, const double *kf_N_per_A,
                              vc_error *err)
 {
@@ -305,6 +162,17 @@ vc_status vc_app_run_set_kfx(vc_app_run_result *r, int n, const double *x_m, con
         r->kfx_y_N_per_A[j] = kf_N_per_A[n - 1 - j];
     }
     return VC_OK;
+}
+
+void vc_app_run_kf_source(const vc_design *d, vc_app_run_result *r)
+{
+    r->have_kf_fem = 1;
+    snprintf(r->kf_source, sizeof r->kf_source, "%s, %s",
+             d->plant.kf_N_per_A == 0 ? "plant: the FEM's Kf over the stroke (fem_stroke.csv)"
+                                      : "plant: the design's plant.kf",
+             d->control.kf_N_per_A == 0
+                 ? "controller: the FEM's Kf at rest, compensating Kf(x) with the same table"
+                 : "controller: the design's control.kf");
 }
 
 /* What to change for a failed transient check: the limit, the value, the remedy
@@ -370,7 +238,7 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
 {
     /* a FEM stage that left the Kf's source unsaid: the device's plant says it */
     if (!r->have_kf_fem && r->dev && vc_device_plant_of(r->dev)->kf_N_per_A.source == VC_DEVICE_FEM)
-        kf_source(&df->d, r);
+        vc_app_run_kf_source(&df->d, r);
     vc_status sl = r->dev ? run_lxi(df, r, err) : VC_OK;
     if (sl != VC_OK)
         return sl;
@@ -406,16 +274,16 @@ static vc_status st_transient(const vc_design_file *df, const vc_app_run_opts *o
         to->device = r->dev;
         to->lxi = r->lxi.ny > 0 ? &r->lxi : NULL;
         if (st == VC_OK)
-            st = vc_app_transient(&r->dt, ran_on(df, o), to, &p->tran, err);
+            st = vc_app_transient(&r->dt, vc_app_run_ran_on(df, o), to, &p->tran, err);
         if (st == VC_OK && !to->lxi && r->dev) { /* why no table ran (flat, plant.l given) */
             snprintf(p->tran.l_table_skip, sizeof p->tran.l_table_skip, "%s", r->lxi.note);
             snprintf(p->tran.kf_table_skip, sizeof p->tran.kf_table_skip, "%s", r->lxi.kf_note);
         }
         p->have_tran = st == VC_OK;
         if (st != VC_OK && err->file[0] == '\0')
-            snprintf(err->file, sizeof err->file, "%.255s", ran_on(df, o));
+            snprintf(err->file, sizeof err->file, "%.255s", vc_app_run_ran_on(df, o));
         if (st == VC_OK && o->text)
-            vc_app_transient_render_text(o->text, ran_on(df, o), to, &p->tran);
+            vc_app_transient_render_text(o->text, vc_app_run_ran_on(df, o), to, &p->tran);
         vc_profile_free(&prof);
         to->profile = NULL;
         if (st != VC_OK)
@@ -443,11 +311,11 @@ static vc_status st_firmware(const vc_design_file *df, const vc_app_run_opts *o,
         fo->co.kfx_N_per_A = r->kfx_y_N_per_A;
     }
     fo->device = r->dev;
-    vc_status st = vc_app_firmware(&r->dt, ran_on(df, o), fo, &r->fw, err);
+    vc_status st = vc_app_firmware(&r->dt, vc_app_run_ran_on(df, o), fo, &r->fw, err);
     if (st != VC_OK && err->file[0] == '\0')
-        snprintf(err->file, sizeof err->file, "%.255s", ran_on(df, o));
+        snprintf(err->file, sizeof err->file, "%.255s", vc_app_run_ran_on(df, o));
     if (st == VC_OK && o->text)
-        vc_app_firmware_render_text(o->text, ran_on(df, o), fo, &r->fw);
+        vc_app_firmware_render_text(o->text, vc_app_run_ran_on(df, o), fo, &r->fw);
     return st;
 }
 
@@ -459,54 +327,78 @@ static vc_status st_haptic(const vc_design_file *df, const vc_app_run_opts *o, v
     (void)df;
     if (!(r->haptic = calloc(1, sizeof *r->haptic)))
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
-    vc_status st = vc_app_run_haptic_stage(&r->dt, ran_on(df, o), o->out, o->text, r->haptic, err);
+    vc_status st = vc_app_run_haptic_stage(&r->dt, vc_app_run_ran_on(df, o), o->out, o->text, r->haptic, err);
     if (st != VC_OK && err->file[0] == '\0')
-        snprintf(err->file, sizeof err->file, "%.255s", ran_on(df, o));
+        snprintf(err->file, sizeof err->file, "%.255s", vc_app_run_ran_on(df, o));
     return st;
 }
 
-/* One variant of a stage: the feature of the device layer's table (vc_device_supports)
- * it needs, its title, its function. */
+/* A stage of the table: the feature of the device layer's table (vc_device_supports) it
+ * needs (NULL: every kind has it), its title and function; or, for the stages whose
+ * physics differs by engine, which engine's part (vc_app_run_part) it runs. */
+enum { PART_NONE, PART_PRESIZING, PART_FEM };
 typedef struct {
     const char *feature, *title;
     stage_fn run;
-} stage_variant;
+    int part;
+} stage_def;
 
-/* Each stage's variants, the first the kind supports runs. */
-static const stage_variant STAGES[VC_APP_RUN_STAGES][2] = {
-    {{"analytic model", "analytic model", st_model}},
-    {{"force profiles", "force profiles", st_profiles}},
-    {{"flat presizing", "presizing (Ipopt and NLopt)", st_size},
-     {"round presizing", "presizing (the winding and the disc circuit)", vc_app_run_round_presizing}},
-    {{"planar FEM", "FEM verification at the design (magnets and coil current)", st_fem},
-     {"axisymmetric FEM", "FEM at the design, over the stroke and the current (axisymmetric)",
-      vc_app_run_round_fem}},
-    {{"transient", "transient check (drive, coil circuit, firmware loop)", st_transient}},
-    {{"firmware", "firmware parameter header", st_firmware}},
-    {{"haptic", "haptic loop (dip at 0.01 m/s, finger press, passivity)", st_haptic}},
+static const stage_def STAGES[VC_APP_RUN_STAGES] = {
+    {"analytic model", "analytic model", st_model, PART_NONE},
+    {"force profiles", "force profiles", st_profiles, PART_NONE},
+    {NULL, NULL, NULL, PART_PRESIZING},
+    {NULL, NULL, NULL, PART_FEM},
+    {"transient", "transient check (drive, coil circuit, firmware loop)", st_transient, PART_NONE},
+    {"firmware", "firmware parameter header", st_firmware, PART_NONE},
+    {"haptic", "haptic loop (dip at 0.01 m/s, finger press, passivity)", st_haptic, PART_NONE},
 };
 
-/* Stage k's variant the design's kind supports, or NULL with the first variant's
- * refusal recorded in r->skipped (a result, not a failure). */
-static const stage_variant *stage_of(int k, const vc_design *d, const vc_app_run_opts *o,
-                                     vc_app_run_result *r)
+/* The engines' parts (app_run.h), by the engine's enum (device.h; every value has its
+ * part): a kind on these engines adds nothing here; a new engine adds its part. */
+static const vc_app_run_part *const PRESIZING_OF[] = {
+    [VC_DEVICE_CIRCUIT_FLAT] = &vc_app_run_flat_presizing,
+    [VC_DEVICE_CIRCUIT_DISC] = &vc_app_run_disc_presizing,
+};
+static const vc_app_run_part *const FEM_OF[] = {
+    [VC_DEVICE_FEM_PLANAR] = &vc_app_run_planar_fem,
+    [VC_DEVICE_FEM_AXISYMMETRIC] = &vc_app_run_axisymmetric_fem,
+};
+
+/* The parts the kind's engines run (r->presizing, r->fem_part). */
+static vc_status engine_parts(const vc_design *d, vc_app_run_result *r, vc_error *err)
 {
-    vc_error e, first;
-    vc_error_clear(&first);
-    for (int v = 0; v < 2 && STAGES[k][v].run; v++) {
-        vc_error_clear(&e);
-        if (vc_device_supports(d->actuator.kind, STAGES[k][v].feature, &e) == VC_OK)
-            return &STAGES[k][v];
-        if (v == 0)
-            first = e;
+    vc_device_engines eng;
+    vc_status st = vc_device_engines_of(d->actuator.kind, &eng, err);
+    if (st != VC_OK)
+        return st;
+    r->presizing = PRESIZING_OF[eng.circuit];
+    r->fem_part = FEM_OF[eng.fem];
+    return VC_OK;
+}
+
+/* Stage k as the design's kind runs it: its title and function in *title and the
+ * return value, or NULL with the table's refusal recorded in r->skipped (a result, not
+ * a failure). */
+static stage_fn stage_of(int k, const vc_design *d, const vc_app_run_opts *o,
+                         vc_app_run_result *r, const char **title)
+{
+    const stage_def *s = &STAGES[k];
+    if (s->part != PART_NONE) {
+        const vc_app_run_part *p = s->part == PART_PRESIZING ? r->presizing : r->fem_part;
+        *title = p->title;
+        return p->run;
     }
+    *title = s->title;
+    vc_error e;
+    vc_error_clear(&e);
+    if (vc_device_supports(d->actuator.kind, s->feature, &e) == VC_OK)
+        return s->run;
     /* the table's message: "actuator.kind = K: FEATURE is not supported: WHY" */
-    const char *why = strstr(first.msg, "supported: ");
-    why = why ? why + 11 : first.msg;
-    TEXT(o, "[%d/%d] %s: skipped for a %s design (%s)\n", k + 1, VC_APP_RUN_STAGES,
-         STAGES[k][0].title, vc_device_kind_name(d->actuator.kind), why);
-    snprintf(r->skipped[r->n_skipped++], sizeof r->skipped[0], "%s: %.250s", STAGES[k][0].title,
-             why);
+    const char *why = strstr(e.msg, "supported: ");
+    why = why ? why + 11 : e.msg;
+    TEXT(o, "[%d/%d] %s: skipped for a %s design (%s)\n", k + 1, VC_APP_RUN_STAGES, s->title,
+         vc_device_kind_name(d->actuator.kind), why);
+    snprintf(r->skipped[r->n_skipped++], sizeof r->skipped[0], "%s: %.250s", s->title, why);
     return NULL;
 }
 
@@ -645,20 +537,23 @@ vc_status vc_app_run(const vc_design_file *df_in, const vc_app_run_opts *o_in,
     }
     r->input = df_in->d;
     st = write_design(df, o, err);
+    if (st == VC_OK)
+        st = engine_parts(&df->d, r, err);
     for (int k = 0; st == VC_OK && k < VC_APP_RUN_STAGES; k++) {
-        const stage_variant *v = stage_of(k, &df->d, o, r);
-        if (!v) {
+        const char *title;
+        stage_fn run = stage_of(k, &df->d, o, r, &title);
+        if (!run) {
             r->stages_done = k + 1;
             continue;
         }
-        if (v->run == st_profiles)
-            TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, v->title, df->d.optim.profiles);
+        if (run == st_profiles)
+            TEXT(o, "[%d/%d] %s (%s)\n", k + 1, VC_APP_RUN_STAGES, title, df->d.optim.profiles);
         else
-            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, v->title);
+            TEXT(o, "[%d/%d] %s\n", k + 1, VC_APP_RUN_STAGES, title);
         r->failed_stage = k + 1;
         /* after the sizing, the stages verify the design it wrote (unless --as-is) */
-        const vc_design_file *use = v->run != st_size && r->stages_done >= 3 && r->sized ? r->sized : df;
-        st = v->run(use, o, r, err);
+        const vc_design_file *use = STAGES[k].part != PART_PRESIZING && r->sized ? r->sized : df;
+        st = run(use, o, r, err);
         if (st == VC_OK)
             r->stages_done = k + 1;
     }
@@ -702,14 +597,10 @@ cJSON *vc_app_run_render_json(const vc_app_run_opts *o, const vc_app_run_result 
         cJSON_AddItemToObject(root, "model", vc_app_model_render_json(&r->model));
         cJSON_AddItemToObject(root, "profiles", profiles_json(o, r));
     }
-    if (r->size)
-        cJSON_AddItemToObject(root, "size", vc_app_size_render_json(o->design, r->size));
-    if (r->have_fem) {
-        cJSON_AddItemToObject(root, "fem", vc_app_fem_render_json(&r->fem));
-        cJSON_AddItemToObject(root, "fem_stroke", vc_app_stroke_render_json(r->stroke));
-    }
-    if (r->round)
-        vc_app_run_round_render_json(root, r->round);
+    if (r->presizing)
+        r->presizing->json(root, o, r);
+    if (r->fem_part)
+        r->fem_part->json(root, o, r);
     if (r->have_kf_fem)
         cJSON_AddStringToObject(root, "transient_kf_source", r->kf_source);
     if (r->sized)
