@@ -165,7 +165,9 @@ static void test_round_model_and_reluctance(void **state)
     const vc_device_plant *m = vc_device_model(dev);
     vc_fem_round_out o;
     vc_error err;
-    assert_int_equal(vc_fem_round_solve(d, 0.0, 1, 0.0, &o, &err), VC_OK);
+    double z; /* rest, from the field's centre (the travel centred) */
+    assert_int_equal(vc_device_field_position(d, 0.0, &z, &err), VC_OK);
+    assert_int_equal(vc_fem_round_solve(d, z, 1, 0.0, &o, &err), VC_OK);
     vc_actuator_round w;
     assert_int_equal(vc_actuator_round_eval(d, d->round.coil_depth_m, d->round.coil_height_m, 0, &w,
                                             NULL, NULL, &err),

@@ -58,8 +58,8 @@ static void travel(const vc_design_file *df, double *lo, double *hi)
 }
 
 /* auto is held apart from 0 (a value: the coil centred), both print back as written;
- * units, sign and range are checked with the key named; the round kind refuses a given
- * offset rather than ignoring it. */
+ * units, sign and range are checked with the key named; the round kind takes a given
+ * offset as the flat one. */
 static void test_key(void **state)
 {
     (void)state;
@@ -88,12 +88,13 @@ static void test_key(void **state)
     assert_non_null(strstr(err.msg, "coil.rest_offset"));
     vc_design_free(&df);
 
-    const char *bad[] = {"coil.rest_offset=1mm"};
+    /* the round kind takes a given offset as the flat one does (docs/round.md) */
+    const char *given[] = {"coil.rest_offset=1mm"};
     vc_design_file *rd = NULL;
     vc_error_clear(&err);
-    assert_int_equal(vc_design_load("data/designs/round_vca.ini", bad, 1, &rd, &err), VC_ERR_INPUT);
-    assert_non_null(strstr(err.msg, "coil.rest_offset"));
-    assert_null(rd);
+    assert_int_equal(vc_design_load("data/designs/round_vca.ini", given, 1, &rd, &err), VC_OK);
+    assert_true(vc_device_rest_offset_of(&rd->d, 0, 5e-3) == 1e-3);
+    vc_design_free(&rd);
 }
 
 /* auto: the middle of the profiles' travel at the field's centre. */
@@ -290,7 +291,7 @@ static void test_rule(void **state)
     vc_design_free(&df);
     vc_design_file *rd = load("data/designs/round_vca.ini", NULL, 0);
     assert_true(isnan(rd->d.coil.rest_offset_m));
-    assert_true(vc_device_rest_offset_of(&rd->d, -3.5e-3, 7e-3) == 0.0); /* centred */
+    assert_true(vc_device_rest_offset_of(&rd->d, -3.5e-3, 7e-3) == -1.75e-3); /* as flat */
     vc_design_free(&rd);
 }
 

@@ -121,7 +121,8 @@ static void test_round_geometry_errors(void **state)
 static void test_round_stroke(void **state)
 {
     (void)state;
-    vc_design_file *df = load(NULL, 0);
+    const char *centred[] = {"coil.rest_offset=0"}; /* -5..5 mm about the field's centre */
+    vc_design_file *df = load(centred, 1);
     vc_device_stroke_opts so; /* the device's stroke itself (device_stroke.c) */
     memset(&so, 0, sizeof so);
     so.fem.current_A = 2.0;
@@ -163,6 +164,22 @@ static void test_round_stroke(void **state)
     }
     free(y);
     free(k);
+    /* coil.rest_offset = auto: the key's 0..5 mm travel centred in the field (-2.5 mm),
+     * so x = +2.5 mm from rest is the field's centre, Bl's peak, the same Bl as above */
+    vc_design_free(&df);
+    df = load(NULL, 0);
+    double bl_centre = r->Bl_N_per_A[2];
+    so.x_from_m = -2.5e-3;
+    so.x_to_m = 7.5e-3;
+    so.steps = 3;
+    so.csv = NULL;
+    if (vc_device_round_stroke(&df->d, &so, r, &err) != VC_OK)
+        fail_msg("stroke (auto rest): %s", err.msg);
+    assert_true(fabs(r->rest_offset_m + 2.5e-3) < 1e-6);
+    print_message("# auto rest %+.4f mm: Bl %.4f / %.4f / %.4f N/A at -2.5 / 2.5 / 7.5 mm from rest\n",
+                  r->rest_offset_m * 1e3, r->Bl_N_per_A[0], r->Bl_N_per_A[1], r->Bl_N_per_A[2]);
+    assert_true(r->Bl_N_per_A[1] > r->Bl_N_per_A[0] && r->Bl_N_per_A[1] > r->Bl_N_per_A[2]);
+    assert_true(fabs(r->Bl_N_per_A[1] / bl_centre - 1) < 1e-3);
     free(r);
     remove(csv);
     vc_design_free(&df);
@@ -209,7 +226,9 @@ static void test_round_cli(void **state)
     vc_design_file *df = load(NULL, 0);
     vc_fem_round_out o;
     vc_error err;
-    assert_int_equal(vc_fem_round_solve(&df->d, 0.0, 0, 2.0, &o, &err), VC_OK);
+    double z; /* the coil at rest, from the field's centre */
+    assert_int_equal(vc_device_field_position(&df->d, 0.0, &z, &err), VC_OK);
+    assert_int_equal(vc_fem_round_solve(&df->d, z, 0, 2.0, &o, &err), VC_OK);
     const char *keys[] = {"B_gap_mean_T", "force_N", "force_stress_N", "Kf_N_per_A", "L_H"};
     const double want[] = {o.B_gap_mean_T, o.force_N, o.force_stress_N, o.Kf_N_per_A, o.L_H};
     /* the same solve, so the same digits; under valgrind (VC_TEST_LIGHT) only this

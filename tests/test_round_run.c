@@ -146,7 +146,9 @@ static void test_round_firmware(void **state)
     if (vc_app_firmware(&df->d, "round_vca.ini", &fo, &r, &err) != VC_OK)
         fail_msg("firmware: %s", err.msg);
     vc_fem_round_out o;
-    assert_int_equal(vc_fem_round_solve(&df->d, 0.0, 1, 0.0, &o, &err), VC_OK);
+    double z; /* the coil at rest, from the field's centre */
+    assert_int_equal(vc_device_field_position(&df->d, 0.0, &z, &err), VC_OK);
+    assert_int_equal(vc_fem_round_solve(&df->d, z, 1, 0.0, &o, &err), VC_OK);
     vc_actuator_round w;
     assert_int_equal(vc_actuator_round_eval(&df->d, df->d.round.coil_depth_m,
                                             df->d.round.coil_height_m, 0, &w, NULL, NULL, &err),

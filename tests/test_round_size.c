@@ -232,7 +232,9 @@ static void test_round_size_voltage(void **state)
         fail_msg("size: %s", err.msg);
     assert_true(r->complete && !r->infeasible);
     vc_fem_round_out out;
-    assert_int_equal(vc_fem_round_solve(&df->d, 0, 0, 0, &out, &err), VC_OK);
+    double z; /* the coil at rest, from the field's centre */
+    assert_int_equal(vc_device_field_position(&df->d, 0.0, &z, &err), VC_OK);
+    assert_int_equal(vc_fem_round_solve(&df->d, z, 0, 0, &out, &err), VC_OK);
     assert_true(r->lim.round_L0_H == out.L_incremental_H && r->lim.round_L0_turns == out.turns);
     const vc_size_run *run = &r->run[r->n_runs - 1];
     const vc_size_optimum *op = &run->opt[0];
@@ -264,7 +266,9 @@ static void test_round_size_voltage(void **state)
     vc_design_free(&df);
 }
 
-/* `vcoil size --field fem` on round_vca (NLopt, the design's mesh: 18 solves, ~2 s):
+/* `vcoil size --field fem` on round_vca (Ipopt, the design's mesh: 48 solves, ~4 s; the
+ * analytic start with the travel centred sits 25 % above the FEM's height, on the mass
+ * row, and the NLopt start's loop stops at the FEM's resolution with KKT 4.6e-3):
  * converged with the FEM-gradient KKT residual below the flat loop's tolerance, E_j
  * no higher than the FEM's at the analytic optimum; re-solving the optimum by the FEM
  * (a new vc_size_fem) gives the reported E_j, and the reported Bl at rest is the FEM's
@@ -275,6 +279,7 @@ static void test_round_size_fem(void **state)
     vc_design_file *df = load(NULL, 0);
     vc_app_size_opts o;
     memset(&o, 0, sizeof o);
+    o.optimizer = 1;
     o.field_set = 1;
     o.field = VC_FIELD_FEM;
     vc_size_result *r = calloc(1, sizeof *r);

@@ -83,8 +83,10 @@ void vc_app_demag_json(cJSON *j, const vc_app_demag_fields *m);
 
 typedef struct {
     vc_fem_round_out out;
-    double position_m;
+    double position_m;              /* from rest; the coil is at position_m + rest_offset_m
+                                       from the field's centre (vc_device_field_position) */
     double magnet_T_K, hcj_A_per_m; /* as in vc_app_fem_result */
+    double rest_offset_m;
 } vc_app_round_result;
 
 /* One axisymmetric solve (o->position_m along +z; o->current_A, or the design

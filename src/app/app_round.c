@@ -15,14 +15,18 @@ vc_status vc_app_round_fem(const vc_design *d, const vc_app_fem_opts *o, vc_app_
     r->position_m = o->position_m;
     r->magnet_T_K = d->magnet.temperature_K;
     r->hcj_A_per_m = vc_design_magnet_hcj(d);
+    double z; /* from the field's centre, the engine's */
     vc_status st = vc_device_round_geom_check(d, err);
     if (st == VC_OK)
-        st = vc_fem_round_solve(d, o->position_m, o->current_design, o->current_A, &r->out, err);
+        st = vc_device_field_position(d, o->position_m, &z, err);
+    r->rest_offset_m = z - o->position_m;
+    if (st == VC_OK)
+        st = vc_fem_round_solve(d, z, o->current_design, o->current_A, &r->out, err);
     if (st != VC_OK || (!o->vtk && !o->plot))
         return st;
     /* the field map of the same operating point (one more coupled solve, fem_axi_map.c) */
     vc_fem_round_map map;
-    if ((st = vc_fem_round_map_solve_vtu(d, o->position_m, r->out.current_A, 160, 200, &map,
+    if ((st = vc_fem_round_map_solve_vtu(d, z, r->out.current_A, 160, 200, &map,
                                          o->vtk, err)) != VC_OK)
         return st;
     if (o->plot) {
@@ -46,8 +50,9 @@ void vc_app_round_fem_render_text(FILE *hum, const char *design, const vc_app_ro
     fprintf(hum, "  gap field                mean B_r over the coil %.4f T, at its centre %.4f T\n",
             o->B_gap_mean_T, o->B_gap_center_T);
     fprintf(hum, "  iron                     peak |B| away from corners %.3f T\n", o->B_iron_max_T);
-    fprintf(hum, "  Bl (Kf)                  %.4f N/A with %.0f turns, coil at %.3g mm\n",
-            o->Kf_N_per_A, o->turns, r->position_m * 1e3);
+    fprintf(hum, "  Bl (Kf)                  %.4f N/A with %.0f turns, coil at %.3g mm from rest "
+                 "(%+.3f mm from the field's centre)\n",
+            o->Kf_N_per_A, o->turns, r->position_m * 1e3, (r->position_m + r->rest_offset_m) * 1e3);
     fprintf(hum, "  inductance Le            incremental dpsi/di %.4g mH at %.4g A (%.4g mH at 0 A)\n",
             o->L_incremental_H * 1e3, o->current_A, o->L_incremental_0_H * 1e3);
     fprintf(hum, "                           frozen secant %.4g mH (energy), %.4g mH (flux linkage)\n",
@@ -72,6 +77,7 @@ cJSON *vc_app_round_fem_render_json(const vc_app_round_result *r)
     vc_app_json_num(j, "newton_iterations", o->newton_iterations);
     vc_app_json_num(j, "residual", o->residual);
     vc_app_json_num(j, "position_m", r->position_m);
+    vc_app_json_num(j, "rest_offset_m", r->rest_offset_m);
     vc_app_json_num(j, "turns", o->turns);
     vc_app_json_num(j, "current_A", o->current_A);
     vc_app_json_num(j, "B_gap_mean_T", o->B_gap_mean_T);
@@ -105,7 +111,8 @@ vc_status vc_app_round_stroke(const vc_design *d, const vc_app_stroke_opts *o,
 void vc_app_round_stroke_render_text(FILE *hum, const char *design,
                                      const vc_device_round_stroke_result *r)
 {
-    fprintf(hum, "Bl(x), Le(x) of %s (round, %.0f turns, %d positions)\n", design, r->turns, r->n);
+    fprintf(hum, "Bl(x), Le(x) of %s (round, %.0f turns, %d positions; x from rest, the coil at x "
+                 "%+.3f mm from the field's centre)\n", design, r->turns, r->n, r->rest_offset_m * 1e3);
     fprintf(hum, "  %9s %9s %10s %10s %10s %10s %10s %10s %10s %12s\n", "x (mm)", "i (A)",
             "F (N)", "F_st (N)", "Bl (N/A)", "F/i (N/A)", "Le (mH)", "Le(i) mH", "secant mH",
             "F_rel (N)");
@@ -133,6 +140,7 @@ cJSON *vc_app_round_stroke_render_json(const vc_device_round_stroke_result *r)
     cJSON *j = cJSON_CreateObject();
     cJSON_AddStringToObject(j, "kind", "round");
     vc_app_json_num(j, "turns", r->turns);
+    vc_app_json_num(j, "rest_offset_m", r->rest_offset_m);
     vc_app_json_num(j, "X_Bl_lo_m", r->X_Bl_lo_m);
     vc_app_json_num(j, "X_Bl_hi_m", r->X_Bl_hi_m);
     vc_app_json_num(j, "X_L_lo_m", r->X_L_lo_m);

@@ -19,7 +19,10 @@ static vc_status field_plot(const vc_design *d, const vc_app_run_opts *o, vc_app
 {
     vc_fem_round_map map;
     rr->map_current_A = rr->fem.out.current_A;
-    vc_status st = vc_fem_round_map_solve(d, 0.0, rr->map_current_A, 160, 200, &map, err);
+    double z; /* at rest, from the field's centre */
+    vc_status st = vc_device_field_position(d, 0.0, &z, err);
+    if (st == VC_OK)
+        st = vc_fem_round_map_solve(d, z, rr->map_current_A, 160, 200, &map, err);
     if (st != VC_OK)
         return st;
     char path[1200], title[160];
@@ -158,10 +161,13 @@ vc_status vc_app_run_round_fem(const vc_design_file *df, const vc_app_run_opts *
     memset(&so, 0, sizeof so);
     vc_app_fem_opts_default(&so.fem);
     so.fem.current_A = imax;
+    /* round.stroke about the field's centre (the cup's bottom bounds it there), from rest
+     * as the plant takes it */
     double xs = d->round.stroke_m > 0 ? d->round.stroke_m : 2e-3;
-    so.x_from_m = -xs;
-    so.x_to_m = xs;
-    so.steps = 11;
+    double off = rr->fem.rest_offset_m;
+    so.x_from_m = -xs - off + 0.0;
+    so.x_to_m = xs - off + 0.0;
+    so.steps = 21; /* 0.5 mm steps over +-5 mm: rest (2.5 mm off the centre) on the grid */
     so.csv = r->kfx_csv;
     if ((st = vc_app_round_stroke(d, &so, &rr->stroke, err)) != VC_OK)
         return st;

@@ -427,15 +427,6 @@ vc_status vc_design_check(const vc_design_file *df, vc_error *err)
                             d->optim.h_b_min_m * 1e3, d->optim.h_b_max_m * 1e3,
                             d->optim.l_b_min_m * 1e3, d->optim.l_b_max_m * 1e3), err);
     }
-    /* the round kind keeps its coil centred in the gap at rest (docs/round.md): a rest
-     * offset would be ignored there, so a given one is refused, not dropped */
-    double off = d->coil.rest_offset_m;
-    if (d->actuator.kind == (int)VC_KIND_ROUND && !isnan(off) && off != 0.0) {
-        int i = vc_design_find("coil", "rest_offset");
-        return locate(df, i, vc_error_set(err, VC_ERR_INPUT, df->path, df->line[i],
-                            "coil.rest_offset = %.6g mm: the round kind models its coil centred "
-                            "at rest (set it to auto or 0)", off * 1e3), err);
-    }
     /* Weights of objective = weighted: finite, non-negative, not all zero (the
      * objective would vanish and any point be optimal). */
     if (d->optim.weights[0]) {

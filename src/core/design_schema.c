@@ -323,7 +323,7 @@ static const vc_key KEYS[] = {
     Q("round", "coil_depth", VC_DIM_LENGTH, "2 mm", 0.05 * MM, 0.1, 1, round.coil_depth_m,
       "radial winding depth"),
     Q("round", "coil_height", VC_DIM_LENGTH, "8 mm", 0.2 * MM, 0.3, 1, round.coil_height_m,
-      "axial winding height (centred on the gap's mid-height at rest)"),
+      "axial winding height (centred on the gap's mid-height at coil.rest_offset 0)"),
     Q("round", "former_thickness", VC_DIM_LENGTH, "0.2 mm", 0, 5 * MM, 0, round.former_thickness_m,
       "radial thickness of the coil former inside the winding (its mass is coil.former_mass)"),
     Q("round", "stroke", VC_DIM_LENGTH, "3 mm", 0, 0.1, 0, round.stroke_m,

@@ -105,12 +105,17 @@ void vc_device_analytic(const vc_device *dev, double *kf_N_per_A, double *l_H);
  * as the key goes down (the profiles' x_m); the coil then sits at x_m + offset from the
  * field's centre (the magnets' mid-plane). The one rule of the offset, for the sizing too
  * (its own profiles' travel [lo_m, hi_m], vc_profile_travel): the design's
- * coil.rest_offset, or for auto -(lo_m + hi_m)/2 (the travel centred in the field; round
- * kind: 0). */
+ * coil.rest_offset, or for auto -(lo_m + hi_m)/2 (the travel centred in the field, for
+ * both kinds). */
 double vc_device_rest_offset_of(const vc_design *d, double lo_m, double hi_m);
 /* The offset of the design's own optim.profiles (vc_device_travel, read only for auto on
  * the flat kind); VC_ERR_IO or VC_ERR_INPUT when a profile cannot be read or parsed. */
 vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *err);
+/* The coil's position from the field's centre (the mesh's, the engines') at the position
+ * position_m from rest: position_m + vc_device_rest_offset (the round kind's engines take
+ * it, as vc_device_mesh_geom does for the flat one). Errors as vc_device_rest_offset. */
+vc_status vc_device_field_position(const vc_design *d, double position_m, double *centre_m,
+                                   vc_error *err);
 /* coil.rest_offset = auto replaced by its value (vc_device_rest_offset), so a caller that
  * builds many meshes from one design (a stroke, a sweep, a study) reads the profiles
  * once, not at every vc_device_mesh_geom; d unchanged on an error. Not for a design that
@@ -387,6 +392,8 @@ typedef struct {
     double L_secant_H[VC_DEVICE_STROKE_MAX]; /* the frozen secant L(x) (vc_fem_round_out.L_H) */
     double x_sym_m;                       /* Bl's symmetry point (vc_fem_klippel) */
     double Bl_i_N_per_A[VC_DEVICE_STROKE_MAX]; /* Bl(x, i) = F / i at the stroke's current */
+    double rest_offset_m;                 /* x_m are from rest; the coil sits at x_m +
+                                             rest_offset_m from the field's centre */
 } vc_device_round_stroke_result;
 vc_status vc_device_round_stroke(const vc_design *d, const vc_device_stroke_opts *o,
                                 vc_device_round_stroke_result *r, vc_error *err);

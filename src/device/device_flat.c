@@ -49,17 +49,16 @@ double vc_device_rest_offset_of(const vc_design *d, double lo_m, double hi_m)
 {
     if (!isnan(d->coil.rest_offset_m))
         return d->coil.rest_offset_m;
-    if (d->actuator.kind == (int)VC_KIND_ROUND) /* centred at rest (vc_design_check) */
-        return 0.0;
     /* auto: the travel's middle at the field's centre, so both ends lose alike
-     * (paper Fig. 16: "about 6 %" at the maximal and the minimal key positions) */
+     * (paper Fig. 16: "about 6 %" at the maximal and the minimal key positions); the
+     * round kind alike, its coil's travel centred in the gap's field (docs/round.md) */
     return -(lo_m + hi_m) / 2;
 }
 
-/* Whether the offset needs the profiles' travel (auto on a kind that moves off centre). */
+/* Whether the offset needs the profiles' travel (auto). */
 static int offset_reads_travel(const vc_design *d)
 {
-    return isnan(d->coil.rest_offset_m) && d->actuator.kind != (int)VC_KIND_ROUND;
+    return isnan(d->coil.rest_offset_m);
 }
 
 vc_status vc_device_rest_offset(const vc_design *d, double *offset_m, vc_error *err)
@@ -214,6 +213,15 @@ static double from_centre(double position_m, double offset_m)
 {
     double x = position_m + offset_m;
     return fabs(x) < 1e-12 ? 0.0 : x;
+}
+
+vc_status vc_device_field_position(const vc_design *d, double position_m, double *centre_m,
+                                   vc_error *err)
+{
+    double off;
+    vc_status st = vc_device_rest_offset(d, &off, err);
+    *centre_m = st == VC_OK ? from_centre(position_m, off) : position_m;
+    return st;
 }
 
 vc_status vc_device_mesh_geom(const vc_design *d, double position_m, int symmetry,

@@ -11,7 +11,10 @@ static vc_status round_solve(vc_device *dev, double x_m, int use_design_current,
                              vc_device_point *p, vc_error *err)
 {
     vc_fem_round_out out;
-    vc_status st = vc_fem_round_solve(&dev->d, x_m, use_design_current, i_A, &out, err);
+    double z; /* the engine's position, from the field's centre (device.h) */
+    vc_status st = vc_device_field_position(&dev->d, x_m, &z, err);
+    if (st == VC_OK)
+        st = vc_fem_round_solve(&dev->d, z, use_design_current, i_A, &out, err);
     if (st != VC_OK)
         return st;
     /* Kf_N_per_A is the magnets' Bl alone; the plant's Kf(x, i) is the coupled F / i, which
@@ -85,9 +88,12 @@ static vc_status round_coupled(vc_device *dev, double x_m, double i_A, vc_device
                                vc_error *err)
 {
     vc_fem_round_out out;
+    double z;
     vc_status st = vc_device_round_geom_check(&dev->d, err);
     if (st == VC_OK)
-        st = vc_fem_round_solve(&dev->d, x_m, 0, i_A, &out, err);
+        st = vc_device_field_position(&dev->d, x_m, &z, err);
+    if (st == VC_OK)
+        st = vc_fem_round_solve(&dev->d, z, 0, i_A, &out, err);
     if (st != VC_OK)
         return st;
     *c = (vc_device_coupled){out.force_N, out.force_stress_N, out.L_incremental_H, out.Kf_N_per_A,
@@ -100,10 +106,15 @@ static vc_status round_coupled(vc_device *dev, double x_m, double i_A, vc_device
 
 static vc_status round_build(vc_device *dev, vc_error *err)
 {
+    /* the rest offset read once for the FEM (auto: the profiles' travel centred in the
+     * field), not at every solve */
+    vc_status st = dev->o.fem ? vc_device_resolve_rest_offset(&dev->d, err) : VC_OK;
+    if (st != VC_OK)
+        return st;
     const vc_design *d = &dev->d;
     double dep = d->round.coil_depth_m, hei = d->round.coil_height_m;
     vc_actuator_round w;
-    vc_status st = vc_actuator_round_eval(d, dep, hei, 0, &w, NULL, NULL, err);
+    st = vc_actuator_round_eval(d, dep, hei, 0, &w, NULL, NULL, err);
     if (st != VC_OK)
         return st;
     vc_device_plant *m = &dev->model;
@@ -131,10 +142,12 @@ static vc_status round_build(vc_device *dev, vc_error *err)
     if (!dev->o.fem)
         return VC_OK;
     vc_fem_round_out out;
+    double z0;
     if (dev->o.fem_round_out) /* the caller's solve of the same inputs (vc_device_opts) */
         out = *dev->o.fem_round_out;
-    else if ((st = vc_fem_round_solve(d, 0.0, 1, 0.0, &out, err)) != VC_OK)
-        return st;
+    else if ((st = vc_device_field_position(d, 0.0, &z0, err)) != VC_OK ||
+             (st = vc_fem_round_solve(d, z0, 1, 0.0, &out, err)) != VC_OK)
+        return st; /* at rest */
     vc_device_value_set(&m->kf_N_per_A, out.Kf_N_per_A, VC_DEVICE_FEM,
                         "the axisymmetric FEM at rest (vcoil fem's Kf_N_per_A, Bl)");
     if (!dev->o.l_analytic)

@@ -303,9 +303,14 @@ vc_status vc_device_round_stroke(const vc_design *d, const vc_device_stroke_opts
                             VC_DEVICE_STROKE_MAX);
     int n = o->steps;
     int design_i = (o->fem.current_A == 0.0 && !o->zero_current) || o->fem.current_design;
-    double xs[VC_DEVICE_STROKE_MAX];
-    for (int i = 0; i < n; i++)
+    if (vc_device_rest_offset(d, &r->rest_offset_m, err) != VC_OK)
+        return err->status;
+    /* the positions from rest (the plant's), xc from the field's centre (the engine's) */
+    double xs[VC_DEVICE_STROKE_MAX], xc[VC_DEVICE_STROKE_MAX];
+    for (int i = 0; i < n; i++) {
         xs[i] = o->x_from_m + (o->x_to_m - o->x_from_m) * i / (n - 1);
+        xc[i] = xs[i] + r->rest_offset_m;
+    }
     /* sliding meshes (fem_axi_stroke.c, docs/fem.md "Stroke sweeps"), chains on o->jobs
      * threads, the same bits for any jobs; --remesh: every position meshed on its own */
     vc_fem_stroke_opts so;
@@ -314,7 +319,7 @@ vc_status vc_device_round_stroke(const vc_design *d, const vc_device_stroke_opts
     so.remesh = o->remesh;
     vc_fem_stroke_info info;
     vc_fem_round_out *outs = malloc((size_t)n * sizeof *outs);
-    vc_status st = outs ? vc_fem_round_stroke_solve(d, xs, n, design_i, o->fem.current_A, &so,
+    vc_status st = outs ? vc_fem_round_stroke_solve(d, xc, n, design_i, o->fem.current_A, &so,
                                                     outs, &info, err)
                         : vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     for (int i = 0; i < n && st == VC_OK; i++) {

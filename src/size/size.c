@@ -281,12 +281,13 @@ static vc_status size_fem(const vc_design *d, const vc_size_opts *o, vc_size_res
 /* The round sizing's L for the voltage row: the FEM's Le at the design (coil alone,
  * iron frozen at the magnets' point) with its whole turns, scaled as N^2 by the sizing
  * (docs/round.md, "Sizing"); only when limits.voltage_peak_max is set. */
-vc_status vc_size_round_inductance(const vc_design *d, vc_sizing_limits *lim, vc_error *err)
+vc_status vc_size_round_inductance(const vc_design *d, double rest_m, vc_sizing_limits *lim,
+                                   vc_error *err)
 {
     if (!(d->limits.voltage_peak_max_V > 0))
         return VC_OK;
     vc_fem_round_out out;
-    vc_status st = vc_fem_round_solve(d, 0, 0, 0, &out, err);
+    vc_status st = vc_fem_round_solve(d, rest_m, 0, 0, &out, err);
     if (st != VC_OK) {
         vc_error_prefix(err, "the coil's L for limits.voltage_peak_max: ");
         return st;
@@ -307,9 +308,15 @@ static vc_status size_round(const vc_design_file *df, const vc_size_opts *o, vc_
     r->round = 1;
     r->field = o->field_set ? o->field : d->optim.field;
     vc_sizing_limits_from_design(d, &r->lim);
+    /* the rest position of the profiles sized for (device.h, auto: their travel centred in
+     * the field) and the coil's largest distance from the centre, the height row's stroke */
+    double lo, hi;
+    vc_profile_travel((const vc_profile *const *)r->ss.prof, r->ss.np, &lo, &hi);
+    double rest = vc_device_rest_offset_of(d, lo, hi);
+    r->lim.stroke_m = fmax(fabs(lo + rest), fabs(hi + rest));
     vc_status st = vc_device_round_geom_check(d, err); /* what the FEM would refuse, first */
     if (st == VC_OK)
-        st = vc_size_round_inductance(d, &r->lim, err);
+        st = vc_size_round_inductance(d, rest, &r->lim, err);
     if (st != VC_OK)
         return st;
     r->width_m = 2 * d->round.cup_radius_m; /* the outer diameter the cup keeps */

@@ -180,8 +180,10 @@ void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d);
 vc_status vc_size_fem_ideal_iron(vc_fem_bh **out, vc_error *err);
 
 /* Round (size.c): lim->round_L0_H and round_L0_turns from one FEM solve at the design
- * (its Le and whole turns) when limits.voltage_peak_max is set; else lim is left as it is. */
-vc_status vc_size_round_inductance(const vc_design *d, vc_sizing_limits *lim, vc_error *err);
+ * with the coil at rest, rest_m from the field's centre (its Le and whole turns) when
+ * limits.voltage_peak_max is set; else lim is left as it is. */
+vc_status vc_size_round_inductance(const vc_design *d, double rest_m, vc_sizing_limits *lim,
+                                   vc_error *err);
 
 /* Evaluate (vc_size_fem_eval) with wire d_m of the design's table wound at
  * wire.space_factor, the drive's limits as constraints: the problem vc_size_fem_run

@@ -197,8 +197,11 @@ static vc_status make_sizing(vc_size_fem *sf, int k, vc_error *err)
     vc_actuator_params_from_design(&sf->d, &par, NULL, NULL);
     vc_sizing_limits lim;
     vc_sizing_limits_from_design(&sf->d, &lim);
-    if (sf->round) { /* the app's round sizing as it is (its stroke from the design) */
-        vc_status st = vc_size_round_inductance(&sf->d, &lim, err);
+    /* the coil's largest distance from the field's centre (magnet.height = auto; round:
+     * the height row's stroke, as the analytic round sizing takes it) */
+    lim.stroke_m = fmax(fabs(field_position(sf, sf->x_min)), fabs(field_position(sf, sf->x_max)));
+    if (sf->round) { /* the app's round sizing, L at rest */
+        vc_status st = vc_size_round_inductance(&sf->d, field_position(sf, 0), &lim, err);
         return st == VC_OK ? vc_sizing_new_round(&sf->d, sf->sp, sf->np, &lim, &sf->s, err) : st;
     }
     sf->wire_k = k;
@@ -208,8 +211,6 @@ static vc_status make_sizing(vc_size_fem *sf, int k, vc_error *err)
         lim.V_peak_max_V = sf->V_max;
         lim.I_peak_max_A = sf->I_max / sf->loop_factor;
     }
-    /* the coil's largest distance from the field's centre (magnet.height = auto) */
-    lim.stroke_m = fmax(fabs(field_position(sf, sf->x_min)), fabs(field_position(sf, sf->x_max)));
     return vc_sizing_new(&par, sf->sp, sf->np, &lim, &sf->s, err);
 }
 
