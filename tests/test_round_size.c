@@ -266,6 +266,19 @@ static void test_round_size_voltage(void **state)
     vc_design_free(&df);
 }
 
+/* Bl at x from rest, linear in the stroke's table, held beyond its ends. */
+static double bl_at(const vc_device_round_stroke_result *s, double x)
+{
+    if (x <= s->x_m[0])
+        return s->Bl_N_per_A[0];
+    for (int i = 0; i + 1 < s->n; i++)
+        if (x <= s->x_m[i + 1]) {
+            double t = (x - s->x_m[i]) / (s->x_m[i + 1] - s->x_m[i]);
+            return s->Bl_N_per_A[i] + t * (s->Bl_N_per_A[i + 1] - s->Bl_N_per_A[i]);
+        }
+    return s->Bl_N_per_A[s->n - 1];
+}
+
 /* `vcoil size --field fem` on round_vca (Ipopt, the design's mesh: 48 solves, ~4 s; the
  * analytic start with the travel centred sits 25 % above the FEM's height, on the mass
  * row, and the NLopt start's loop stops at the FEM's resolution with KKT 4.6e-3):
@@ -328,6 +341,55 @@ static void test_round_size_fem(void **state)
     vc_design_free(&df);
 }
 
+/* The written design's own E_j with Bl(x) (test_round_size_fem_voltage). */
+static double written_E_j(const vc_design *d, const vc_profile *const *prof, int np)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    /* the written file's own E_j: its whole turns (written, and the FEM's), R and mass of
+     * the winding it describes, Bl(x) from a fresh FEM stroke of it (the device's, 11
+     * positions over the travel from rest, linear between them; the sizing's own grid is
+     * 5 points), F_act = F - m (a + g) integrated by the trapezoidal rule along each
+     * profile's x(t) (paper eqs. 4-5 with Kf = Bl(x)) */
+    assert_true(d->coil.turns > 0);
+    vc_fem_round_out fo_w;
+    if (vc_fem_round_solve(d, 0, 0, 0, &fo_w, &err) != VC_OK)
+        fail_msg("round FEM of the written design: %s", err.msg);
+    assert_true(fo_w.turns == d->coil.turns);
+    double lo, hi;
+    vc_profile_travel(prof, np, &lo, &hi);
+    vc_device_stroke_opts so;
+    memset(&so, 0, sizeof so);
+    so.zero_current = 1;
+    so.x_from_m = lo;
+    so.x_to_m = hi;
+    so.steps = 11;
+    vc_device_round_stroke_result *sr = calloc(1, sizeof *sr);
+    if (vc_device_round_stroke(d, &so, sr, &err) != VC_OK)
+        fail_msg("stroke of the written design: %s", err.msg);
+    vc_actuator_round aw;
+    assert_int_equal(vc_actuator_round_eval(d, d->round.coil_depth_m, d->round.coil_height_m,
+                                            0, &aw, NULL, NULL, &err),
+                     VC_OK);
+    vc_sizing_limits lim;
+    vc_sizing_limits_from_design(d, &lim);
+    double E = 0;
+    for (int k = 0; k < np; k++) {
+        const vc_profile *q = prof[k];
+        double I = 0;
+        for (int i = 0; i + 1 < q->n; i++) {
+            double f0 = (q->F_N[i] - aw.mass_kg * (q->a_m_per_s2[i] + lim.g_m_per_s2)) /
+                        bl_at(sr, q->x_m[i]);
+            double f1 = (q->F_N[i + 1] - aw.mass_kg * (q->a_m_per_s2[i + 1] + lim.g_m_per_s2)) /
+                        bl_at(sr, q->x_m[i + 1]);
+            I += 0.5 * (q->t_s[i + 1] - q->t_s[i]) * (f0 * f0 + f1 * f1);
+        }
+        E += aw.R_ohm * I;
+    }
+    free(sr);
+    return E;
+}
+
 /* `vcoil size --field fem --set limits.voltage_peak_max=30V --write` on round_vca: the
  * loop converges (the V_peak row active within the round FEM's noise, KKT residual
  * below the tolerance; it stopped at 0.083 when the check took only rows within 1e-6),
@@ -382,31 +444,7 @@ static void test_round_size_fem_voltage(void **state)
     assert_true(iv >= 0 && f->lambda[iv] > 0);
     if (!(p.max_violation <= 1e-6))
         fail_msg("the written design violates a limit by %.3g (scaled)", p.max_violation);
-    /* the written file's own E_j: its whole turns (written, and the FEM's), R and mass of
-     * the winding it describes, Bl from a fresh FEM solve of it, F_act = F - m (a + g)
-     * integrated by the trapezoidal rule (paper eqs. 4-5 with Kf = Bl) */
-    assert_true(w->d.coil.turns > 0);
-    vc_fem_round_out fo_w;
-    if (vc_fem_round_solve(&w->d, 0, 0, 0, &fo_w, &err) != VC_OK)
-        fail_msg("round FEM of the written design: %s", err.msg);
-    assert_true(fo_w.turns == w->d.coil.turns);
-    vc_actuator_round aw;
-    assert_int_equal(vc_actuator_round_eval(&w->d, w->d.round.coil_depth_m, w->d.round.coil_height_m,
-                                            0, &aw, NULL, NULL, &err),
-                     VC_OK);
-    vc_sizing_limits lim;
-    vc_sizing_limits_from_design(&w->d, &lim);
-    double E = 0;
-    for (int k = 0; k < r->ss.np; k++) {
-        const vc_profile *q = prof[k];
-        double I = 0;
-        for (int i = 0; i + 1 < q->n; i++) {
-            double f0 = q->F_N[i] - aw.mass_kg * (q->a_m_per_s2[i] + lim.g_m_per_s2);
-            double f1 = q->F_N[i + 1] - aw.mass_kg * (q->a_m_per_s2[i + 1] + lim.g_m_per_s2);
-            I += 0.5 * (q->t_s[i + 1] - q->t_s[i]) * (f0 * f0 + f1 * f1);
-        }
-        E += aw.R_ohm / (fo_w.Kf_N_per_A * fo_w.Kf_N_per_A) * I;
-    }
+    double E = written_E_j(&w->d, prof, r->ss.np);
     if (vc_test_reldiff(E, f->written.pt.E_total_J) > 5e-3)
         fail_msg("the written design's E_j %.6g J, reported %.6g J", E, f->written.pt.E_total_J);
     printf("# round 30 V: height %.4f mm depth %.4f mm, E_j %.5g J (the written file's own, %d "

@@ -329,10 +329,15 @@ static void render_fem_round(FILE *hum, const vc_size_result *r)
                  "the FEM's Bl (%+.2f %% Bl)\n",
             f->analytic.h_b_m * 1e3, f->analytic.l_b_m * 1e3, f->analytic.E_total_J,
             f->E_fem_at_analytic_J, 100 * (f->kf_ratio_analytic - 1));
-    fprintf(hum, "  FEM optimum       height %.4f mm, depth %.4f mm: E_j %.5g J with Bl at rest "
-                 "%.4g N/A (%+.2f %% against the circuit); moved %+.2f %% / %+.2f %%\n",
+    fprintf(hum, "  FEM optimum       height %.4f mm, depth %.4f mm: E_j %.5g J; Bl at the field's "
+                 "centre %.4g N/A (%+.2f %% against the circuit); moved %+.2f %% / %+.2f %%\n",
             f->fem.h_b_m * 1e3, f->fem.l_b_m * 1e3, f->fem.pt.E_total_J, f->fem.pt.act.Kf_N_per_A,
             100 * (f->fem.kf_ratio - 1), 100 * f->moved_h_b_rel, 100 * f->moved_l_b_rel);
+    if (f->n_stroke > 0) /* the objective: Bl(x) along each profile's x(t) */
+        fprintf(hum, "  E_j %.5g J with Bl(x) over the travel %.3g .. %.3g mm from rest (%.5g J with Bl at "
+                     "the field's centre); Bl(x)/Bl(centre) >= %.4f, X_Bl %s\n",
+                f->E_stroke_total_J, f->stroke_x_m[0] * 1e3, f->stroke_x_m[f->n_stroke - 1] * 1e3,
+                f->E_centre_total_J, f->kf_stroke_min_ratio, isnan(f->x_bl_m) ? "beyond the travel" : "inside it");
     fprintf(hum, "  KKT residual (FEM gradients) %.2g, %s; %d iterations (%d accepted), %ld FEM "
                  "solves, %.2f s CPU\n",
             f->kkt_residual, f->status, f->iterations, f->accepted, f->fem_solves, f->cpu_s);
@@ -405,10 +410,10 @@ static cJSON *fem_json(const vc_size_result *r)
     vc_app_json_num(ja, "kf_ratio", f->kf_ratio_analytic);
     vc_app_json_num(j, "h_b_m", f->fem.h_b_m);
     vc_app_json_num(j, "l_b_m", f->fem.l_b_m);
-    /* flat: the written design's, with the centre Kf (E_j_J) and with Kf(x) (the objective) */
-    vc_app_json_num(j, "E_j_J", r->round ? f->fem.pt.E_total_J : f->E_centre_total_J);
-    if (!r->round)
-        vc_app_json_num(j, "E_j_stroke_J", f->E_stroke_total_J);
+    /* the written design's, with the centre Kf (E_j_J; round: Bl at the field's centre)
+     * and with Kf(x) (the objective) */
+    vc_app_json_num(j, "E_j_J", f->E_centre_total_J);
+    vc_app_json_num(j, "E_j_stroke_J", f->E_stroke_total_J);
     vc_app_json_num(j, "kf_ratio", f->fem.kf_ratio);
     if (!r->round) /* round: the circuit's B_gap is not the FEM's mean B_r (docs/round.md) */
         vc_app_json_num(j, "B_gap_mean_T", f->fem.B_gap_mean_T);
@@ -420,11 +425,10 @@ static cJSON *fem_json(const vc_size_result *r)
     for (int k = 0; k < r->ss.np; k++) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "name", r->ss.names[k]);
-        vc_app_json_num(o, "E_j_J", r->round ? f->fem.pt.E_j_J[k] : f->E_centre_J[k]);
-        if (!r->round) {
-            vc_app_json_num(o, "E_j_stroke_J", f->E_j_stroke_J[k]);
+        vc_app_json_num(o, "E_j_J", f->E_centre_J[k]);
+        vc_app_json_num(o, "E_j_stroke_J", f->E_j_stroke_J[k]);
+        if (!r->round)
             vc_app_json_num(o, "E_j_wire_J", f->E_j_wire_J[k]);
-        }
         cJSON_AddItemToArray(jp, o);
     }
     vc_app_json_num(j, "kkt_residual", f->kkt_residual);
@@ -435,7 +439,12 @@ static cJSON *fem_json(const vc_size_result *r)
     vc_app_json_num(j, "cpu_s", f->cpu_s);
     vc_app_json_num(j, "moved_h_b_rel", f->moved_h_b_rel);
     vc_app_json_num(j, "moved_l_b_rel", f->moved_l_b_rel);
-    if (r->round) /* the cup is fixed: no magnet, iron, stroke or wire figures */
+    vc_app_json_num(j, "kf_stroke_min_ratio", f->kf_stroke_min_ratio);
+    vc_app_json_num(j, "kf_stroke_rel_min", f->kf_stroke_rel_min);
+    if (!isnan(f->x_bl_m))
+        vc_app_json_num(j, "x_bl_m", f->x_bl_m);
+    cJSON_AddBoolToObject(j, "x_bl_beyond_travel", isnan(f->x_bl_m));
+    if (r->round) /* the cup is fixed: no magnet, iron or wire figures */
         return j;
     vc_app_json_num(j, "D_m", f->D_m);
     vc_app_json_num(j, "magnet_height_m", f->magnet_height_m);
@@ -448,11 +457,6 @@ static cJSON *fem_json(const vc_size_result *r)
     if (f->iron_chosen)
         vc_app_json_num(j, "iron_field_ratio", f->iron_field_ratio);
     vc_app_json_num(j, "stroke_m", f->stroke_m);
-    vc_app_json_num(j, "kf_stroke_min_ratio", f->kf_stroke_min_ratio);
-    vc_app_json_num(j, "kf_stroke_rel_min", f->kf_stroke_rel_min);
-    if (!isnan(f->x_bl_m))
-        vc_app_json_num(j, "x_bl_m", f->x_bl_m);
-    cJSON_AddBoolToObject(j, "x_bl_beyond_travel", isnan(f->x_bl_m));
     cJSON *jd = cJSON_AddObjectToObject(j, "written");
     vc_app_json_num(jd, "h_b_m", f->written.h_b_m);
     vc_app_json_num(jd, "l_b_m", f->written.l_b_m);

@@ -240,7 +240,6 @@ vc_status vc_size_fem_session(const vc_design *d, const session *ss, const vc_si
     if (start) { /* round: from the analytic optimum solve_runs found (two starts) */
         fo.start_h_m = start->h_b_m;
         fo.start_l_m = start->l_b_m;
-        fo.stroke_points = 0;
     }
     fo.log = o->log;
     fo.log_user = o->log_user;

@@ -171,8 +171,8 @@ static vc_status read_profiles(vc_size_fem *sf, const char *const *names, vc_err
     if (!sf->sw)
         return vc_error_set(err, VC_ERR_NOMEM, NULL, 0, "out of memory");
     int n = sf->o.stroke_points < VC_SIZE_FEM_MAX_STROKE ? sf->o.stroke_points : VC_SIZE_FEM_MAX_STROKE;
-    if (sf->round || n < 2 || !(sf->x_max > sf->x_min))
-        n = 0; /* Kf constant over the travel (round: the centre Kf alone) */
+    if (n < 2 || !(sf->x_max > sf->x_min))
+        n = 0; /* Kf constant over the travel */
     sf->ns = n;
     for (int i = 0; i < n; i++)
         sf->xs[i] = sf->x_min + (sf->x_max - sf->x_min) * i / (n - 1);
@@ -426,10 +426,10 @@ static vc_status kf_ratio(vc_size_fem *sf, double hb, double lb, double *c, doub
  * Bl of the magnets alone (vc_fem_round_solve) against the disc circuit's, per turn
  * so that the FEM's whole turns and the sizing's continuous ones compare (Bl is
  * proportional to N in both, paper eq. 4 with Kf = Bl). */
-static vc_status kf_ratio_round(vc_size_fem *sf, double H, double depth, double *c,
-                                double *B_fem, vc_error *err)
+/* The round design the FEM solves for the winding (height H, depth), its whole turns
+ * from the fill; *depth_out: the depth it takes. */
+static void round_winding(const vc_size_fem *sf, double H, double depth, vc_design *dd, double *depth_out)
 {
-    vc_design dd = sf->d;
     /* the sizing's radial row holds depth to the room within its solver's tolerance
      * (1e-8 mm); the mesh's fit check is 1e-12 m: meet it on the boundary */
     const vc_design *d = &sf->d;
@@ -439,10 +439,19 @@ static vc_status kf_ratio_round(vc_size_fem *sf, double H, double depth, double 
     double room = d->round.cup_radius_m - d->round.cup_wall_m - d->coil.clearance_m - ri;
     if (depth > room && depth < room + 1e-9)
         depth = room;
-    dd.round.coil_height_m = H;
-    dd.round.coil_depth_m = depth;
-    dd.coil.turns = 0;
-    dd.fem.size_scale *= sf->o.size_scale;
+    *dd = sf->d;
+    dd->round.coil_height_m = H;
+    dd->round.coil_depth_m = depth;
+    dd->coil.turns = 0;
+    dd->fem.size_scale *= sf->o.size_scale;
+    *depth_out = depth;
+}
+
+static vc_status kf_ratio_round(vc_size_fem *sf, double H, double depth, double *c,
+                                double *B_fem, vc_error *err)
+{
+    vc_design dd;
+    round_winding(sf, H, depth, &dd, &depth);
     vc_design da = sf->d; /* the analytic model as the sizing evaluates it */
     da.coil.turns = 0;
     vc_actuator_round w;
@@ -646,6 +655,34 @@ typedef struct {
  * nearby geometries, so a 1 % step keeps its error near 1e-3), the grid's at 3 fd_step:
  * each of its positions is meshed and solved anew, 5e-5 of Kf(x) apart between nearby
  * geometries, and q varies slowly (the O(h^2) term of a 3 % step is below 1e-4). */
+/* The grid's part of variable j's gradient at the iterate (x in metres, h its step):
+ * c grad q and grad r by central differences; round, where the winding's depth would
+ * pass the gap's wall, one-sided backwards (q = 1 and r = fp.r at the iterate). */
+static vc_status grid_gradient(vc_size_fem *sf, tr_iterate *it, const double *x, int j, double hs, vc_error *err)
+{
+    double qp = 1, qm = 1;
+    double yp[2] = {x[0], x[1]}, ym[2] = {x[0], x[1]};
+    yp[j] += hs;
+    ym[j] -= hs;
+    fem_pt fpp = {.c = 1}, fpm = {.c = 1};
+    double zp[2] = {yp[0] * 1e3, yp[1] * 1e3}, zm[2] = {ym[0] * 1e3, ym[1] * 1e3};
+    vc_status st = grid_point(sf, yp[0], yp[1], &fpp, err);
+    int back = st == VC_ERR_INPUT && sf->round;
+    if (back) {
+        vc_error_clear(err);
+        st = VC_OK;
+    }
+    if (st == VC_OK)
+        st = grid_point(sf, ym[0], ym[1], &fpm, err);
+    if (st == VC_OK && !back)
+        st = c_effective(sf, zp, &fpp, &it->fp, &qp, err);
+    if (st == VC_OK)
+        st = c_effective(sf, zm, &fpm, &it->fp, &qm, err);
+    it->g[j] += it->c * (qp - qm) / (back ? hs : 2 * hs);
+    it->gr[j] = back ? (it->fp.r - fpm.r) / hs : (fpp.r - fpm.r) / (2 * hs);
+    return st;
+}
+
 static vc_status fem_gradient(vc_size_fem *sf, tr_iterate *it, vc_error *err)
 {
     double x[2] = {it->z[0] * 1e-3, it->z[1] * 1e-3};
@@ -656,6 +693,7 @@ static vc_status fem_gradient(vc_size_fem *sf, tr_iterate *it, vc_error *err)
         xp[j] += h;
         xm[j] -= h;
         st = kf_ratio(sf, xp[0], xp[1], &cp, NULL, err);
+        it->gr[j] = 0;
         if (st == VC_ERR_INPUT && sf->round) { /* past the gap's wall: one-sided, */
             vc_error_clear(err);                /* second order (3 points backwards) */
             double xmm[2] = {x[0], x[1]};
@@ -664,30 +702,13 @@ static vc_status fem_gradient(vc_size_fem *sf, tr_iterate *it, vc_error *err)
             if (st == VC_OK)
                 st = kf_ratio(sf, xmm[0], xmm[1], &cp, NULL, err);
             it->g[j] = (3 * it->c - 4 * cm + cp) / (2 * h);
-            it->gr[j] = 0;
-            continue;
+        } else {
+            if (st == VC_OK)
+                st = kf_ratio(sf, xm[0], xm[1], &cm, NULL, err);
+            it->g[j] = (cp - cm) / (2 * h);
         }
-        if (st == VC_OK)
-            st = kf_ratio(sf, xm[0], xm[1], &cm, NULL, err);
-        it->g[j] = (cp - cm) / (2 * h);
-        it->gr[j] = 0;
-        if (st != VC_OK || sf->ns < 2)
-            continue;
-        double hs = 3 * h, qp = 1, qm = 1;
-        double yp[2] = {x[0], x[1]}, ym[2] = {x[0], x[1]};
-        yp[j] += hs;
-        ym[j] -= hs;
-        fem_pt fpp = {.c = 1}, fpm = {.c = 1};
-        double zp[2] = {yp[0] * 1e3, yp[1] * 1e3}, zm[2] = {ym[0] * 1e3, ym[1] * 1e3};
-        st = grid_point(sf, yp[0], yp[1], &fpp, err);
-        if (st == VC_OK)
-            st = grid_point(sf, ym[0], ym[1], &fpm, err);
-        if (st == VC_OK)
-            st = c_effective(sf, zp, &fpp, &it->fp, &qp, err);
-        if (st == VC_OK)
-            st = c_effective(sf, zm, &fpm, &it->fp, &qm, err);
-        it->g[j] += it->c * (qp - qm) / (2 * hs);
-        it->gr[j] = (fpp.r - fpm.r) / (2 * hs);
+        if (st == VC_OK && sf->ns >= 2)
+            st = grid_gradient(sf, it, x, j, 3 * h, err);
     }
     return st;
 }
@@ -898,12 +919,38 @@ static vc_status trust_region(vc_size_fem *sf, tr_iterate *it, double delta,
     return st;
 }
 
+/* Round: Bl(x) / Bl at the field's centre of the winding (height H, depth) at the
+ * profiles' positions x from rest, each solved at field_position(x) (the rest offset
+ * added, as the device does: docs/round.md "Rest position"), the magnets alone; the
+ * centre's Bl is the one kf_ratio_round corrects, so the ratio scales it. */
+static vc_status round_stroke(vc_size_fem *sf, double H, double depth, const double *x_m, int n, double *ratio,
+                              vc_error *err)
+{
+    vc_design dd;
+    round_winding(sf, H, depth, &dd, &depth);
+    vc_fem_round_out out;
+    double t0 = vc_clock_s();
+    vc_status st = vc_fem_round_solve(&dd, 0.0, 0, 0.0, &out, err);
+    double bl0 = out.Kf_N_per_A;
+    sf->solves++;
+    for (int i = 0; i < n && st == VC_OK; i++) {
+        st = vc_fem_round_solve(&dd, field_position(sf, x_m[i]), 0, 0.0, &out, err);
+        sf->solves++;
+        if (st == VC_OK)
+            ratio[i] = out.Kf_N_per_A / bl0;
+    }
+    sf->fem_s += vc_clock_s() - t0;
+    return st;
+}
+
 vc_status vc_size_fem_stroke(vc_size_fem *sf, double h_b_m, double l_b_m, const double *x_m, int n,
                              double *ratio, vc_error *err)
 {
     if (n < 1 || n >= VC_SIZE_FEM_MAX_STROKE)
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "stroke: 1 to %d positions (got %d)",
                             VC_SIZE_FEM_MAX_STROKE - 1, n);
+    if (sf->round)
+        return round_stroke(sf, h_b_m, l_b_m, x_m, n, ratio, err);
     vc_actuator a;
     vc_status st = vc_actuator_eval(vc_sizing_params(sf->s), h_b_m, l_b_m, &a, NULL, NULL, err);
     if (st != VC_OK)
@@ -1387,6 +1434,28 @@ static vc_status written_figures(vc_size_fem *sf, const fem_pt *fp, vc_size_fem_
     return st;
 }
 
+/* Round: E_j at the optimum with Bl(x) along each profile (the objective) and, beside
+ * it, with Bl at rest alone, and Bl over the travel (X_Bl). The design's wire, the FEM's
+ * whole turns written (size_write.c). */
+static vc_status round_figures(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_result *r, vc_error *err)
+{
+    vc_sizing_point pt;
+    double viol;
+    vc_status st = fem_objective(sf, it->z, &it->fp, &pt, &viol, err);
+    r->E_stroke_total_J = pt.E_total_J;
+    for (int k = 0; k < sf->np; k++)
+        r->E_j_wire_J[k] = r->E_j_stroke_J[k] = pt.E_j_J[k];
+    if (st == VC_OK)
+        st = set_along(sf, NULL, err);
+    if (st == VC_OK)
+        st = vc_sizing_point_eval(sf->s, it->z[0] * 1e-3, it->z[1] * 1e-3, &pt, err);
+    r->E_centre_total_J = pt.E_total_J;
+    for (int k = 0; k < sf->np; k++)
+        r->E_centre_J[k] = pt.E_j_J[k];
+    stroke_figures(sf, &it->fp, r);
+    return st;
+}
+
 void vc_size_fem_apply(const vc_size_fem_result *r, vc_design *d)
 {
     d->coil.height_m = r->written.h_b_m;
@@ -1416,9 +1485,11 @@ static vc_status finish(vc_size_fem *sf, const tr_iterate *it, vc_size_fem_resul
     r->moved_l_b_rel = p->l_b_m / r->analytic.l_b_m - 1;
     vc_status st = VC_OK;
     fem_pt fp = it->fp;
-    if (sf->round) { /* the cup is fixed: only the winding moved (no stroke figures); */
+    if (sf->round) { /* the cup is fixed: only the winding moved; */
         r->written = *p; /* B_gap_mean_T stays 0 (c is a ratio of Bl per turn, not of B) */
-        return VC_OK;
+        st = round_figures(sf, it, r, err);
+        *fp_out = fp;
+        return st;
     }
     if (sf->wt.n > 0 && sf->wire_k >= 0) {
         st = written_design(sf, it, r, &fp, err);
