@@ -147,9 +147,11 @@ static void test_demag_check(void **state)
 static void test_demag_stroke(void **state)
 {
     (void)state;
+    /* rest at the field's centre (coil.rest_offset 0), so that the device's positions from
+     * rest are the engine's, -s .. s within the cup */
     const char *n35[] = {"magnet.grade=", "magnet.br=1.19T", "magnet.grade=N35",
-                         "magnet.temperature=120degC"};
-    vc_design_file *rv = load("data/designs/round_vca.ini", n35, 4);
+                         "magnet.temperature=120degC", "coil.rest_offset=0"};
+    vc_design_file *rv = load("data/designs/round_vca.ini", n35, 5);
     double s = rv->d.round.stroke_m, pos[3] = {-s, 0.0, s}, ip = 3.542;
     const char *names[1] = {"soft peak"};
     vc_device_demag r, r0;
