@@ -328,7 +328,10 @@ static void test_plant_table_plan(void **state)
 static void test_round_plant_kf_table(void **state)
 {
     (void)state;
-    vc_design_file *df = load("data/designs/round_vca.ini", NULL, 0);
+    /* the coil at rest at the field's centre (coil.rest_offset 0; auto centres the travel),
+     * so the travel leaves the gap and the direct solves' positions are the device's */
+    const char *centred[] = {"coil.rest_offset=0"};
+    vc_design_file *df = load("data/designs/round_vca.ini", centred, 1);
     vc_device *dev = NULL;
     vc_device_opts dop;
     vc_device_opts_default(&dop);
