@@ -232,7 +232,9 @@ static void test_round_size_voltage(void **state)
         fail_msg("size: %s", err.msg);
     assert_true(r->complete && !r->infeasible);
     vc_fem_round_out out;
-    assert_int_equal(vc_fem_round_solve(&df->d, 0, 0, 0, &out, &err), VC_OK);
+    double z; /* the coil at rest, from the field's centre */
+    assert_int_equal(vc_device_field_position(&df->d, 0.0, &z, &err), VC_OK);
+    assert_int_equal(vc_fem_round_solve(&df->d, z, 0, 0, &out, &err), VC_OK);
     assert_true(r->lim.round_L0_H == out.L_incremental_H && r->lim.round_L0_turns == out.turns);
     const vc_size_run *run = &r->run[r->n_runs - 1];
     const vc_size_optimum *op = &run->opt[0];
@@ -264,7 +266,22 @@ static void test_round_size_voltage(void **state)
     vc_design_free(&df);
 }
 
-/* `vcoil size --field fem` on round_vca (NLopt, the design's mesh: 18 solves, ~2 s):
+/* Bl at x from rest, linear in the stroke's table, held beyond its ends. */
+static double bl_at(const vc_device_round_stroke_result *s, double x)
+{
+    if (x <= s->x_m[0])
+        return s->Bl_N_per_A[0];
+    for (int i = 0; i + 1 < s->n; i++)
+        if (x <= s->x_m[i + 1]) {
+            double t = (x - s->x_m[i]) / (s->x_m[i + 1] - s->x_m[i]);
+            return s->Bl_N_per_A[i] + t * (s->Bl_N_per_A[i + 1] - s->Bl_N_per_A[i]);
+        }
+    return s->Bl_N_per_A[s->n - 1];
+}
+
+/* `vcoil size --field fem` on round_vca (Ipopt, the design's mesh: 48 solves, ~4 s; the
+ * analytic start with the travel centred sits 25 % above the FEM's height, on the mass
+ * row, and the NLopt start's loop stops at the FEM's resolution with KKT 4.6e-3):
  * converged with the FEM-gradient KKT residual below the flat loop's tolerance, E_j
  * no higher than the FEM's at the analytic optimum; re-solving the optimum by the FEM
  * (a new vc_size_fem) gives the reported E_j, and the reported Bl at rest is the FEM's
@@ -275,6 +292,7 @@ static void test_round_size_fem(void **state)
     vc_design_file *df = load(NULL, 0);
     vc_app_size_opts o;
     memset(&o, 0, sizeof o);
+    o.optimizer = 1;
     o.field_set = 1;
     o.field = VC_FIELD_FEM;
     vc_size_result *r = calloc(1, sizeof *r);
@@ -321,6 +339,55 @@ static void test_round_size_fem(void **state)
     vc_size_free(r);
     free(r);
     vc_design_free(&df);
+}
+
+/* The written design's own E_j with Bl(x) (test_round_size_fem_voltage). */
+static double written_E_j(const vc_design *d, const vc_profile *const *prof, int np)
+{
+    vc_error err;
+    vc_error_clear(&err);
+    /* the written file's own E_j: its whole turns (written, and the FEM's), R and mass of
+     * the winding it describes, Bl(x) from a fresh FEM stroke of it (the device's, 11
+     * positions over the travel from rest, linear between them; the sizing's own grid is
+     * 5 points), F_act = F - m (a + g) integrated by the trapezoidal rule along each
+     * profile's x(t) (paper eqs. 4-5 with Kf = Bl(x)) */
+    assert_true(d->coil.turns > 0);
+    vc_fem_round_out fo_w;
+    if (vc_fem_round_solve(d, 0, 0, 0, &fo_w, &err) != VC_OK)
+        fail_msg("round FEM of the written design: %s", err.msg);
+    assert_true(fo_w.turns == d->coil.turns);
+    double lo, hi;
+    vc_profile_travel(prof, np, &lo, &hi);
+    vc_device_stroke_opts so;
+    memset(&so, 0, sizeof so);
+    so.zero_current = 1;
+    so.x_from_m = lo;
+    so.x_to_m = hi;
+    so.steps = 11;
+    vc_device_round_stroke_result *sr = calloc(1, sizeof *sr);
+    if (vc_device_round_stroke(d, &so, sr, &err) != VC_OK)
+        fail_msg("stroke of the written design: %s", err.msg);
+    vc_actuator_round aw;
+    assert_int_equal(vc_actuator_round_eval(d, d->round.coil_depth_m, d->round.coil_height_m,
+                                            0, &aw, NULL, NULL, &err),
+                     VC_OK);
+    vc_sizing_limits lim;
+    vc_sizing_limits_from_design(d, &lim);
+    double E = 0;
+    for (int k = 0; k < np; k++) {
+        const vc_profile *q = prof[k];
+        double I = 0;
+        for (int i = 0; i + 1 < q->n; i++) {
+            double f0 = (q->F_N[i] - aw.mass_kg * (q->a_m_per_s2[i] + lim.g_m_per_s2)) /
+                        bl_at(sr, q->x_m[i]);
+            double f1 = (q->F_N[i + 1] - aw.mass_kg * (q->a_m_per_s2[i + 1] + lim.g_m_per_s2)) /
+                        bl_at(sr, q->x_m[i + 1]);
+            I += 0.5 * (q->t_s[i + 1] - q->t_s[i]) * (f0 * f0 + f1 * f1);
+        }
+        E += aw.R_ohm * I;
+    }
+    free(sr);
+    return E;
 }
 
 /* `vcoil size --field fem --set limits.voltage_peak_max=30V --write` on round_vca: the
@@ -377,31 +444,7 @@ static void test_round_size_fem_voltage(void **state)
     assert_true(iv >= 0 && f->lambda[iv] > 0);
     if (!(p.max_violation <= 1e-6))
         fail_msg("the written design violates a limit by %.3g (scaled)", p.max_violation);
-    /* the written file's own E_j: its whole turns (written, and the FEM's), R and mass of
-     * the winding it describes, Bl from a fresh FEM solve of it, F_act = F - m (a + g)
-     * integrated by the trapezoidal rule (paper eqs. 4-5 with Kf = Bl) */
-    assert_true(w->d.coil.turns > 0);
-    vc_fem_round_out fo_w;
-    if (vc_fem_round_solve(&w->d, 0, 0, 0, &fo_w, &err) != VC_OK)
-        fail_msg("round FEM of the written design: %s", err.msg);
-    assert_true(fo_w.turns == w->d.coil.turns);
-    vc_actuator_round aw;
-    assert_int_equal(vc_actuator_round_eval(&w->d, w->d.round.coil_depth_m, w->d.round.coil_height_m,
-                                            0, &aw, NULL, NULL, &err),
-                     VC_OK);
-    vc_sizing_limits lim;
-    vc_sizing_limits_from_design(&w->d, &lim);
-    double E = 0;
-    for (int k = 0; k < r->ss.np; k++) {
-        const vc_profile *q = prof[k];
-        double I = 0;
-        for (int i = 0; i + 1 < q->n; i++) {
-            double f0 = q->F_N[i] - aw.mass_kg * (q->a_m_per_s2[i] + lim.g_m_per_s2);
-            double f1 = q->F_N[i + 1] - aw.mass_kg * (q->a_m_per_s2[i + 1] + lim.g_m_per_s2);
-            I += 0.5 * (q->t_s[i + 1] - q->t_s[i]) * (f0 * f0 + f1 * f1);
-        }
-        E += aw.R_ohm / (fo_w.Kf_N_per_A * fo_w.Kf_N_per_A) * I;
-    }
+    double E = written_E_j(&w->d, prof, r->ss.np);
     if (vc_test_reldiff(E, f->written.pt.E_total_J) > 5e-3)
         fail_msg("the written design's E_j %.6g J, reported %.6g J", E, f->written.pt.E_total_J);
     printf("# round 30 V: height %.4f mm depth %.4f mm, E_j %.5g J (the written file's own, %d "
