@@ -297,6 +297,17 @@ const vc_size_optimum *vc_size_first_ok(const vc_size_optimum opt[2]);
 vc_status vc_size_fem_session(const vc_design *d, const vc_size_session *ss, const vc_size_opts *o,
                               const vc_sizing_point *start, vc_size_fem_result *out, vc_error *err);
 
+/* ---- the figures of `vcoil size` (size_plot.c) ---- */
+/* E_j over s's (h_b, l_b) box as a PNG at path: log10 E_j over the feasible coils (the
+ * mass limit lim->mass_max_kg and the key's width blank the rest), the limits red, the
+ * optima marked (opt[0] Ipopt a cross, opt[1] NLopt a plus, fem_opt a square; NULL: none). */
+vc_status vc_size_plot_map(const char *path, const vc_sizing *s, const vc_actuator_params *p,
+                           const vc_sizing_limits *lim, const vc_size_optimum opt[2],
+                           const vc_sizing_point *fem_opt, vc_error *err);
+/* The convergence of both solvers as a PNG at path: the best feasible E_j's relative gap
+ * to the better final optimum over the objective evaluations (nothing when neither ran). */
+vc_status vc_size_plot_history(const char *path, const vc_size_optimum opt[2], vc_error *err);
+
 /* ---- size --sweep and --pareto (size_sweep.c, docs/sizing.md) ---- */
 
 enum { VC_SIZE_SWEEP_COLS = 8, VC_SIZE_SWEEP_FEM_COLS = 8 };
