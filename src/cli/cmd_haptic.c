@@ -15,7 +15,8 @@
 static const char USAGE[] =
     "usage: vcoil haptic DESIGN [--drive dip|press|finger] [--speed V] [--velocity V]\n"
     "                    [--force F] [--finger-k K] [--finger-c C] [--finger-mass M]\n"
-    "                    [--key-inertia I] [--update-rate F] [--window N] [--delay T]\n"
+    "                    [--key-inertia I] [--model-key-mass M] [--update-rate F]\n"
+    "                    [--window N] [--delay T]\n"
     "                    [--filter lr|lr1|kalman]\n"
     "                    [--felt-scale S] [--lead T] [--po-damping B] [--ideal] [--passivity]\n"
     "                    [--csv F.csv] [--plot23 F.png] [--plot21 F.png] [--plot-passivity F.png]\n"
@@ -29,6 +30,9 @@ static const char USAGE[] =
     "                --finger-c 5 N s/m) pushed by --force (5 N) for 0.3 s\n"
     "--key-inertia   the key about its pivot without the coil (default: the action\n"
     "                file's key.inertia, 2.5e-3 kg m2 for the grand)\n"
+    "--model-key-mass M  the action model's key at the front, coupled to the measured\n"
+    "                key (default: 0.4 of the key's and coil's mass; 0: the measured key\n"
+    "                prescribed, as before; the grand only)\n"
     "--update-rate, --window, --delay, --filter  override the design's loop settings\n"
     "--felt-scale S  the rendered action's felt stiffness times S (contact softening)\n"
     "--action F.ini  the action (grand or Stein's pzm) instead of the design's files.action\n"
@@ -72,6 +76,7 @@ static int on_opt(const char *name, const char *value, void *user)
                Q("--finger-c", VC_DIM_DAMPING, finger_c_N_s_per_m),
                Q("--finger-mass", VC_DIM_MASS, finger_mass_kg),
                Q("--key-inertia", VC_DIM_INERTIA, key_inertia_kg_m2),
+               Q("--model-key-mass", VC_DIM_MASS, model_key_mass_kg),
                Q("--update-rate", VC_DIM_FREQUENCY, update_rate_Hz),
                Q("--delay", VC_DIM_TIME, delay_s),
                Q("--felt-scale", VC_DIM_NONE, felt_scale),
@@ -133,7 +138,7 @@ int vc_cli_haptic(int argc, char **argv)
 {
     static const char *const own[] = {"--drive", "--speed", "--velocity", "--force",
                                       "--finger-k", "--finger-c", "--finger-mass",
-                                      "--key-inertia", "--update-rate", "--delay", "--filter",
+                                      "--key-inertia", "--model-key-mass", "--update-rate", "--delay", "--filter",
                                       "--felt-scale", "--lead", "--po-damping", "--window", "--csv", "--plot23",
                                       "--plot21", "--plot-passivity", "--action", NULL};
     static const char *const flags[] = {"--ideal", "--passivity", NULL};

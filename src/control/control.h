@@ -110,6 +110,19 @@ vc_status vc_ctl_header_write(FILE *fp, const vc_fw_params *fw, const vc_tran_pa
 vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
                                vc_fw_action_params *out, vc_error *err);
 
+/* The model key's virtual coupling (vc_fw.h key_m, key_k, key_c; docs/haptic.md, "The
+ * key inside the step"): a model key of mass_kg at the front (< 0: VC_CTL_KEY_MASS_FRAC
+ * of m_front_kg, the real key's and coil's mass at the front; 0: none, the key the
+ * filter's quadratic) on a critically damped coupling of VC_CTL_KEY_OMEGA. Grand only
+ * (Stein's PZM keeps the prescribed key). VC_ERR_INPUT when m_front_kg is not > 0. */
+vc_status vc_ctl_action_key(vc_fw_action_params *o, double m_front_kg, double mass_kg,
+                            vc_error *err);
+/* The coupling's share of the real key's mass and its natural frequency (rad/s): chosen
+ * by the grand's finger presses (`vcoil haptic --passivity`, docs/haptic.md): a lighter
+ * or stiffer model key lets the rendered capstan rattle again, a heavier one is felt. */
+#define VC_CTL_KEY_MASS_FRAC 0.4
+#define VC_CTL_KEY_OMEGA 1225.0
+
 /* The largest stable sub-step of semi-implicit Euler for the action's stiffest
  * contact, damping and friction slope at a contact force F_N (docs/haptic.md):
  * min over contacts of 2 / (c/m + sqrt(k/m)) with k = p F / d, c = 1.5 alpha F. */

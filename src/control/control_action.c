@@ -197,3 +197,20 @@ vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
     o->kind = VC_FW_ACTION_GRAND;
     return finish(ap, h_max_s, o, err);
 }
+
+vc_status vc_ctl_action_key(vc_fw_action_params *o, double m_front_kg, double mass_kg,
+                            vc_error *err)
+{
+    if (!(m_front_kg > 0.0) || !(mass_kg < 1e3))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
+                            "model key: key mass %g kg and model key mass %g kg", m_front_kg,
+                            mass_kg);
+    double m = mass_kg < 0.0 ? VC_CTL_KEY_MASS_FRAC * m_front_kg : mass_kg;
+    if (o->kind != VC_FW_ACTION_GRAND)
+        m = 0.0;
+    /* m x'' + c x' + k x critically damped at omega: k = m omega^2, c = 2 m omega */
+    o->key_m = m;
+    o->key_k = m * VC_CTL_KEY_OMEGA * VC_CTL_KEY_OMEGA;
+    o->key_c = 2.0 * m * VC_CTL_KEY_OMEGA;
+    return VC_OK;
+}

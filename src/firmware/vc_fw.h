@@ -189,6 +189,14 @@ typedef struct {
      * h_Ls, h_blow, h_Tf (the Kapsel's friction), omega_eps, g, h_max_s, implicit. */
     vc_fw_real pz_rk, pz_rb, pz_rl, pz_gap, pz_overhang, pz_ce, pz_edge, pz_mu;
     vc_fw_real pz_preload, pz_k;
+    /* The model's key (kind GRAND): 0 (key_m = 0), the key is the filter's quadratic X(t),
+     * a prescribed motion; key_m > 0, a virtual coupling (Colgate, Stanley & Brown, 1995):
+     * a model key of mass key_m (kg, at the front) at X(t) + e, tied to X(t) by a spring
+     * key_k (N/m) and damper key_c (N s/m), its deviation e a fourth unknown of the step's
+     * implicit solve, key_m (A + e'') = -F_front - key_k e - key_c e', and the force
+     * rendered the coupling's less the model key's mass times the quadratic's A, that is
+     * F_front + key_m e'' (docs/haptic.md, "The key inside the step"). */
+    vc_fw_real key_m, key_k, key_c;
 } vc_fw_action_params;
 
 enum { VC_FW_C_CAP = 0, VC_FW_C_JACK, VC_FW_C_RAIL, VC_FW_C_STRING, VC_FW_C_BC, VC_FW_C_DAMPER };
@@ -224,6 +232,8 @@ typedef struct {
     int started;
     vc_fw_real X, V;             /* key-front dip and speed of the last sub-step */
     vc_fw_real F_front;          /* the action's force at the key front, last sub-step */
+    vc_fw_real key_e, key_ve, key_mA; /* key_m > 0: the model key's deviation from the
+                                    quadratic and its rate; key_m A over the update */
     long substeps;               /* sub-steps taken (cost accounting) */
     vc_fw_action_events ev;
     vc_fw_real lead_s;           /* advance the action this far past each sample along the

@@ -792,9 +792,11 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
     s->t = 0;
     s->started = 0;
     s->X = s->V = 0;
+    s->key_e = s->key_ve = 0;
     forces f;
     eval_forces(s, s->y, 0, 0, 0, &f);
     s->F_front = front_force(s, &f); /* the action's static weight on the key at rest */
+    s->key_mA = 0;
     s->substeps = 0;
     events_clear(s);
     return 0;
@@ -899,6 +901,77 @@ static R front_after(const vc_fw_action *s, const forces *f, const R dq[3], cons
     return Fc * rc + Fb * rb + Fd * rd;
 }
 
+/* One step with the model's key inside the solve (key_m > 0; vc_fw.h): the unknowns
+ * (omega_w, omega_h, v_d) of action_step and the key's deviation rate v_e, the model key
+ * at the quadratic's middle plus its deviation e. The key's row is the coupling and the
+ * front force's linearisation, F_front = F_c r_c + F_b r_b + F_d r_d (front_force) with
+ * each contact's dF/dd and dF/dd' and its arms (eval_forces); by jac_add's rule its
+ * off-diagonal entries are the columns' transposes (a symmetric stiffness, so the step's
+ * passivity argument of docs/haptic.md, "Stepper", holds for the extra unknown). The 4x4
+ * system is solved by the Schur complement on v_e, B the (wippen, hammer, damper) block
+ * of action_step and b its key column:
+ *   (a_ee - b^T B^-1 b) dv_e = r_e - b^T B^-1 r,  dv = B^-1 (r - b dv_e)
+ * (Golub & Van Loan, Matrix Computations, 4th ed., 2013, 3.2.10). The force rendered is
+ * the coupling's on the real key less key_m A: F_front + key_m e'' (vc_fw.h). */
+static void key_step(vc_fw_action *s, R h, R X, R V, R Xm, R Vm, int front)
+{
+    const vc_fw_action_params *p = &s->p;
+    forces f;
+    R Q[3], *y = s->y, e = s->key_e, ve = s->key_ve;
+    R Xk = Xm + e, Vk = Vm + ve;
+    eval_forces(s, y, Xk, Vk, 0, &f);
+    if (update_modes(s, &f, Xk, h))
+        eval_forces(s, y, Xk, Vk, 0, &f);
+    torques(s, y, &f, Q);
+    R rc = s->rc, rd = s->rd, rb = s->rt * p->bc_gain;
+    R hq = (R)0.5 * h, hq2 = hq * hq;
+    /* the key's Jacobian: dQ_i/dX (= dF_e/dq_i), dF_e/de */
+    R gq[3] = {p->w_rc * f.kc * rc, p->h_rt * f.kb * rb, f.kd * rd};
+    R gv[3] = {p->w_rc * f.cc * rc, p->h_rt * f.cb * rb, f.cd * rd};
+    R jee_q = -(f.kc * rc * rc + f.kb * rb * rb + f.kd * rd * rd) - p->key_k;
+    R jee_v = -(f.cc * rc * rc + f.cb * rb * rb + f.cd * rd * rd) - p->key_c;
+    R a00 = p->w_I - h * f.Jv[0][0] - hq2 * f.Jq[0][0];
+    R a01 = -h * f.Jv[0][1] - hq2 * f.Jq[0][1];
+    R a10 = -h * f.Jv[1][0] - hq2 * f.Jq[1][0];
+    R a11 = p->h_I - h * f.Jv[1][1] - hq2 * f.Jq[1][1];
+    R ad = p->d_m - h * f.jd_v - hq2 * f.jd_q;
+    R b[3], r[4];
+    for (int i = 0; i < 3; i++)
+        b[i] = -h * gv[i] - hq2 * gq[i];
+    R aee = p->key_m - h * jee_v - hq2 * jee_q;
+    R Fe = -front_force(s, &f) - s->key_mA - p->key_k * e - p->key_c * ve;
+    r[0] = h * (Q[0] + hq * (f.Jq[0][0] * y[1] + f.Jq[0][1] * y[3] + gq[0] * ve));
+    r[1] = h * (Q[1] + hq * (f.Jq[1][0] * y[1] + f.Jq[1][1] * y[3] + gq[1] * ve));
+    r[2] = h * (Q[2] + hq * (f.jd_q * y[5] + gq[2] * ve));
+    r[3] = h * (Fe + hq * (gq[0] * y[1] + gq[1] * y[3] + gq[2] * y[5] + jee_q * ve));
+    /* B^-1 r and B^-1 b (the damper's row apart, as action_step's) */
+    R det = a00 * a11 - a01 * a10, idet = 1 / det, iad = 1 / ad;
+    R ur[3], ub[3];
+    ur[0] = (a11 * r[0] - a01 * r[1]) * idet;
+    ur[1] = (a00 * r[1] - a10 * r[0]) * idet;
+    ur[2] = r[2] * iad;
+    ub[0] = (a11 * b[0] - a01 * b[1]) * idet;
+    ub[1] = (a00 * b[1] - a10 * b[0]) * idet;
+    ub[2] = b[2] * iad;
+    R S = aee - (b[0] * ub[0] + b[1] * ub[1] + b[2] * ub[2]);
+    R dve = (r[3] - (b[0] * ur[0] + b[1] * ur[1] + b[2] * ur[2])) / S;
+    R dv[3], dq[3];
+    for (int i = 0; i < 3; i++) {
+        dv[i] = ur[i] - ub[i] * dve;
+        dq[i] = h * (y[2 * i + 1] + (R)0.5 * dv[i]);
+        y[2 * i + 1] += dv[i];
+        y[2 * i] += dq[i];
+    }
+    R de = h * (ve + (R)0.5 * dve);
+    s->key_e = e + de;
+    s->key_ve = ve + dve;
+    s->X = X;
+    s->V = V;
+    if (front)
+        s->F_front = -(p->key_k * s->key_e + p->key_c * s->key_ve) - s->key_mA;
+    s->substeps++;
+}
+
 /* One step; the force at the key front (s->F_front) only when `front` (the last step
  * of an update; vc_fw_action_step always). */
 static void action_step(vc_fw_action *s, R h, R X, R V, int front)
@@ -919,6 +992,10 @@ static void action_step(vc_fw_action *s, R h, R X, R V, int front)
      * rule's mean of the key's drive; the implicit = 0 stepper: the key at the end) */
     int imp = p->implicit != 0;
     R Xm = imp ? (R)0.5 * (s->X + X) : X, Vm = imp ? (R)0.5 * (s->V + V) : V;
+    if (p->key_m > 0 && imp) {
+        key_step(s, h, X, V, Xm, Vm, front);
+        return;
+    }
     eval_forces(s, y, Xm, Vm, 0, &f);
     if (update_modes(s, &f, Xm, h))
         eval_forces(s, y, Xm, Vm, 0, &f);
@@ -983,6 +1060,14 @@ vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, v
         n = VC_FW_ACT_MAX_SUB;
     R h = span / (R)n;
     R t0 = s->t;
+    if (s->p.key_m > 0) {
+        /* the model key continuous across the new estimate: its deviation from the new
+         * quadratic at the state's time */
+        R d0 = t0 - t_s;
+        s->key_e += s->X - (X + V * d0 + (R)0.5 * A * d0 * d0);
+        s->key_ve += s->V - (V + A * d0);
+        s->key_mA = s->p.key_m * A;
+    }
     for (int k = 1; k <= n; k++) {
         R dt = t0 + (R)k * h - t_s; /* <= lead_s: from the sample */
         action_step(s, h, X + V * dt + (R)0.5 * A * dt * dt, V + A * dt, k == n);

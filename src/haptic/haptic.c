@@ -54,6 +54,7 @@ void vc_haptic_opts_default(vc_haptic_opts *o)
     o->finger_mass_kg = 0.02;
     o->finger_hold_s = 0.3;
     o->key_inertia_kg_m2 = 0.0; /* the action file's key.inertia */
+    o->model_key_mass_kg = -1.0; /* auto: vc_ctl_action_key's share of the key's mass */
     o->delay_s = -1.0;
     o->lead_s = -1.0; /* auto: the loop's mean delay, delay + half an update */
     o->felt_scale = 1.0;
@@ -286,6 +287,10 @@ static vc_status setup(const vc_design *d, const vc_haptic_opts *o, hctx *c, vc_
     c->ra = ap->key_actuator_arm_m;
     c->m_key = I_key / (c->Lf * c->Lf);
     c->m_c = r->m_coil;
+    double kc = c->ra / c->Lf;
+    if ((st = vc_ctl_action_key(&r->fap, c->m_key + c->m_c * kc * kc, o->model_key_mass_kg,
+                                err)) != VC_OK)
+        return st;
     /* the simulation step: the semi-implicit bound, so the acoustic reference (and the
      * key, the coil) stay resolved whatever step the firmware stepper takes */
     c->nsub = (int)ceil(fw->sample_period_s / vc_ctl_action_substep(ap, VC_CTL_ACTION_F_MAX_N) -
