@@ -113,7 +113,8 @@ vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
 /* The model key's virtual coupling (vc_fw.h key_m, key_k, key_c; docs/haptic.md, "The
  * key inside the step"): a model key of mass_kg at the front (< 0: VC_CTL_KEY_MASS_FRAC
  * of m_front_kg, the real key's and coil's mass at the front; 0: none, the key the
- * filter's quadratic) on a critically damped coupling of VC_CTL_KEY_OMEGA. Grand only
+ * filter's quadratic) on a critically damped coupling of VC_CTL_KEY_OMEGA, with the
+ * feed-forward VC_CTL_KEY_FF. Grand only
  * (Stein's PZM keeps the prescribed key). VC_ERR_INPUT when m_front_kg is not > 0. */
 vc_status vc_ctl_action_key(vc_fw_action_params *o, double m_front_kg, double mass_kg,
                             vc_error *err);
@@ -122,6 +123,10 @@ vc_status vc_ctl_action_key(vc_fw_action_params *o, double m_front_kg, double ma
  * or stiffer model key lets the rendered capstan rattle again, a heavier one is felt. */
 #define VC_CTL_KEY_MASS_FRAC 0.4
 #define VC_CTL_KEY_OMEGA 1225.0
+/* The feed-forward's low-pass per update (vc_fw.h key_ff): 50 updates. Without it the
+ * static deflection (1 N on 3e4 N/m: 33 um) delays the slow dip's let-off by 2.8 ms; the
+ * last update's force instead (1) brings the capstan's rattle back (10 N press -13 %). */
+#define VC_CTL_KEY_FF 0.02
 
 /* The largest stable sub-step of semi-implicit Euler for the action's stiffest
  * contact, damping and friction slope at a contact force F_N (docs/haptic.md):

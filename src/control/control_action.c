@@ -212,5 +212,6 @@ vc_status vc_ctl_action_key(vc_fw_action_params *o, double m_front_kg, double ma
     o->key_m = m;
     o->key_k = m * VC_CTL_KEY_OMEGA * VC_CTL_KEY_OMEGA;
     o->key_c = 2.0 * m * VC_CTL_KEY_OMEGA;
+    o->key_ff = m > 0.0 ? VC_CTL_KEY_FF : 0.0;
     return VC_OK;
 }

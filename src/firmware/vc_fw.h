@@ -193,10 +193,12 @@ typedef struct {
      * a prescribed motion; key_m > 0, a virtual coupling (Colgate, Stanley & Brown, 1995):
      * a model key of mass key_m (kg, at the front) at X(t) + e, tied to X(t) by a spring
      * key_k (N/m) and damper key_c (N s/m), its deviation e a fourth unknown of the step's
-     * implicit solve, key_m (A + e'') = -F_front - key_k e - key_c e', and the force
-     * rendered the coupling's less the model key's mass times the quadratic's A, that is
-     * F_front + key_m e'' (docs/haptic.md, "The key inside the step"). */
-    vc_fw_real key_m, key_k, key_c;
+     * implicit solve, key_m (A + e'') = -F_front - key_k e - key_c e' + F_ff, and the
+     * force rendered the coupling's less the model key's mass times the quadratic's A,
+     * F_ff - key_k e - key_c e' - key_m A = F_front + key_m e''. F_ff, the rendered force
+     * low-passed by key_ff per update, takes the coupling's static deflection F / key_k
+     * out (docs/haptic.md, "The key inside the step"). */
+    vc_fw_real key_m, key_k, key_c, key_ff;
 } vc_fw_action_params;
 
 enum { VC_FW_C_CAP = 0, VC_FW_C_JACK, VC_FW_C_RAIL, VC_FW_C_STRING, VC_FW_C_BC, VC_FW_C_DAMPER };
@@ -232,8 +234,9 @@ typedef struct {
     int started;
     vc_fw_real X, V;             /* key-front dip and speed of the last sub-step */
     vc_fw_real F_front;          /* the action's force at the key front, last sub-step */
-    vc_fw_real key_e, key_ve, key_mA; /* key_m > 0: the model key's deviation from the
-                                    quadratic and its rate; key_m A over the update */
+    vc_fw_real key_e, key_ve, key_mA, key_ff; /* key_m > 0: the model key's deviation from the
+                                    quadratic and its rate; key_m A - key_ff over the
+                                    update; the feed-forward force */
     long substeps;               /* sub-steps taken (cost accounting) */
     vc_fw_action_events ev;
     vc_fw_real lead_s;           /* advance the action this far past each sample along the

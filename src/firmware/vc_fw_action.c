@@ -792,7 +792,7 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
     s->t = 0;
     s->started = 0;
     s->X = s->V = 0;
-    s->key_e = s->key_ve = 0;
+    s->key_e = s->key_ve = s->key_ff = 0;
     forces f;
     eval_forces(s, s->y, 0, 0, 0, &f);
     s->F_front = front_force(s, &f); /* the action's static weight on the key at rest */
@@ -1066,7 +1066,10 @@ vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, v
         R d0 = t0 - t_s;
         s->key_e += s->X - (X + V * d0 + (R)0.5 * A * d0 * d0);
         s->key_ve += s->V - (V + A * d0);
-        s->key_mA = s->p.key_m * A;
+        /* the coupling's static deflection F / key_k taken out by the rendered force
+         * low-passed over 1 / key_ff updates (vc_fw.h) */
+        s->key_ff += s->p.key_ff * (s->F_front - s->key_ff);
+        s->key_mA = s->p.key_m * A - s->key_ff;
     }
     for (int k = 1; k <= n; k++) {
         R dt = t0 + (R)k * h - t_s; /* <= lead_s: from the sample */
