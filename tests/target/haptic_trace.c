@@ -48,6 +48,14 @@ static int load(const char *path, const char *action, vc_design_file **df, vc_ac
           vc_device_new(&(*df)->d, NULL, &dev, &err) != VC_OK ||
           vc_ctl_from_device(dev, &co, &fw, pl, &err) != VC_OK ||
           vc_ctl_action_params(ap, 0.0, fap, &err) != VC_OK;
+    /* the model key as vcoil haptic's (haptic.c setup): the key's and the coil's mass at
+     * the front */
+    if (!bad) {
+        double kc = ap->key_actuator_arm_m / ap->key_front_arm_m;
+        double m_front = ap->key_inertia / (ap->key_front_arm_m * ap->key_front_arm_m) +
+                         pl->mass_kg * kc * kc;
+        bad = vc_ctl_action_key(fap, m_front, -1.0, &err) != VC_OK;
+    }
     vc_device_free(&dev);
     if (bad) {
         fprintf(stderr, "fwt_haptic: %s: %s\n", path, err.msg);
@@ -91,6 +99,8 @@ static int write_header(const char *out, const char *design, const vc_fw_action_
         {"PZ_OVERHANG", "pz_overhang", "m", a->pz_overhang}, {"PZ_CE", "pz_ce", "m", a->pz_ce},
         {"PZ_EDGE", "pz_edge", "m", a->pz_edge}, {"PZ_MU", "pz_mu", "1", a->pz_mu},
         {"PZ_PRELOAD", "pz_preload", "N", a->pz_preload}, {"PZ_K", "pz_k", "N/m", a->pz_k},
+        {"KEY_M", "key_m", "kg", a->key_m}, {"KEY_K", "key_k", "N/m", a->key_k},
+        {"KEY_C", "key_c", "N s/m", a->key_c}, {"KEY_FF", "key_ff", "1", a->key_ff},
     };
     FILE *fp = fopen(out, "w");
     if (!fp) {

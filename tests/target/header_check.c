@@ -31,7 +31,7 @@ vc_fw_real fwt_header_check(void)
          A.bc_check + A.bc_gain + A.bc_engage_frac + A.bc_hold + A.bc_release + A.d_m + A.d_arm +
          A.d_engage + A.omega_eps + A.g + A.h_max_s + (vc_fw_real)A.implicit + (vc_fw_real)A.kind +
          A.pz_rk + A.pz_rb + A.pz_rl + A.pz_gap + A.pz_overhang + A.pz_ce + A.pz_edge + A.pz_mu +
-         A.pz_preload + A.pz_k;
+         A.pz_preload + A.pz_k + A.key_m + A.key_k + A.key_c + A.key_ff;
     for (int c = 0; c < 6; c++)
         s += A.cK[c] * A.calpha[c] + (vc_fw_real)A.cp2[c];
 #endif
