@@ -495,6 +495,47 @@ static void test_passivity_controller_stein(void **state)
     vc_design_free(&df);
 }
 
+/* The model key on its coupling (docs/haptic.md, "The key inside the step"): under the
+ * 10 N finger the prescribed key lets the rendered capstan rattle and the hammer leaves
+ * more than 5 % slow; the coupled model key (vc_ctl_action_key's share of the key's
+ * mass) brings it within 3 % of the acoustic action, passive, and the slow dip's let-off
+ * stays within 1 ms (the coupling's feed-forward). */
+static void test_model_key(void **state)
+{
+    (void)state;
+    vc_design_file *df = load();
+    vc_error err;
+    vc_error_clear(&err);
+    vc_haptic_opts o;
+    vc_haptic_opts_default(&o);
+    o.drive = VC_HAPTIC_FINGER;
+    o.force_N = 10.0;
+    const double m[2] = {0.0, -1.0};
+    double rel[2];
+    for (int k = 0; k < 2; k++) {
+        o.model_key_mass_kg = m[k];
+        vc_haptic_result r;
+        assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
+        assert_true(r.v_letoff > 0 && r.v_letoff_ref > 0);
+        rel[k] = r.v_letoff / r.v_letoff_ref - 1.0;
+        print_message("finger 10 N, model key %g kg: hammer at let-off %+.2f %%, W_dev %.4g mJ\n",
+                      m[k], 100.0 * rel[k], 1e3 * r.W_dev_J);
+        if (k == 1)
+            assert_true(r.W_dev_J < 0);
+        vc_haptic_free(&r);
+    }
+    assert_true(fabs(rel[0]) > 0.05);
+    assert_true(fabs(rel[1]) < 0.03);
+    vc_haptic_opts_default(&o);
+    o.model_key_mass_kg = -1.0;
+    vc_haptic_result r;
+    assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_OK);
+    assert_true(fabs(r.t_letoff_s - r.t_letoff_ref_s) < 1e-3);
+    assert_true(r.W_dev_J < 0);
+    vc_haptic_free(&r);
+    vc_design_free(&df);
+}
+
 /* The shipped settings (the passivity controller on) are passive at every dip and finger
  * press of the sweep; without the controller every dip over 0.01-0.6 m/s still is (the
  * acoustic action too) and the Z-width lies within a factor 1.5 of the delay estimate
@@ -658,6 +699,7 @@ int main(void)
         cmocka_unit_test(test_dip),
         cmocka_unit_test(test_too_stiff_is_active),
         cmocka_unit_test(test_passivity_controller_stein),
+        cmocka_unit_test(test_model_key),
         cmocka_unit_test(test_passivity),
         cmocka_unit_test(test_trace),
         cmocka_unit_test(test_cli),

@@ -54,7 +54,9 @@ void vc_haptic_opts_default(vc_haptic_opts *o)
     o->finger_mass_kg = 0.02;
     o->finger_hold_s = 0.3;
     o->key_inertia_kg_m2 = 0.0; /* the action file's key.inertia */
-    o->model_key_mass_kg = -1.0; /* auto: vc_ctl_action_key's share of the key's mass */
+    /* off: on the M4F the coupled step takes the grand's worst update to 297 us, over
+     * its 250 us (docs/haptic.md, "The key inside the step") */
+    o->model_key_mass_kg = 0.0;
     o->delay_s = -1.0;
     o->lead_s = -1.0; /* auto: the loop's mean delay, delay + half an update */
     o->felt_scale = 1.0;

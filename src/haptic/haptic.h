@@ -30,8 +30,8 @@ typedef struct {
     double key_inertia_kg_m2; /* the key about its balance pivot without the coil; 0: the
                                  action file's key.inertia (2.5e-3 kg m2 for the grand) */
     double model_key_mass_kg; /* the action model's key at the front, on its coupling to
-                                 the measured key (vc_ctl_action_key); < 0 (default): its
-                                 share of the key's mass; 0: the measured key prescribed */
+                                 the measured key (vc_ctl_action_key); < 0: its share of
+                                 the key's mass; 0 (default): the measured key prescribed */
     int ideal;                /* perfect plant and sensors: no noise, no ADC, plant = model */
     double update_rate_Hz;    /* 0: the design's */
     int filter_window;        /* 0: the design's */

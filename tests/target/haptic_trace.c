@@ -48,13 +48,15 @@ static int load(const char *path, const char *action, vc_design_file **df, vc_ac
           vc_device_new(&(*df)->d, NULL, &dev, &err) != VC_OK ||
           vc_ctl_from_device(dev, &co, &fw, pl, &err) != VC_OK ||
           vc_ctl_action_params(ap, 0.0, fap, &err) != VC_OK;
-    /* the model key as vcoil haptic's (haptic.c setup): the key's and the coil's mass at
-     * the front */
+    /* the model key as vcoil haptic's by default (haptic.c setup): the key's and the
+     * coil's mass at the front */
+    vc_haptic_opts ho;
+    vc_haptic_opts_default(&ho);
     if (!bad) {
         double kc = ap->key_actuator_arm_m / ap->key_front_arm_m;
         double m_front = ap->key_inertia / (ap->key_front_arm_m * ap->key_front_arm_m) +
                          pl->mass_kg * kc * kc;
-        bad = vc_ctl_action_key(fap, m_front, -1.0, &err) != VC_OK;
+        bad = vc_ctl_action_key(fap, m_front, ho.model_key_mass_kg, &err) != VC_OK;
     }
     vc_device_free(&dev);
     if (bad) {
