@@ -234,13 +234,13 @@ typedef struct {
     int started;
     vc_fw_real X, V;             /* key-front dip and speed of the last sub-step */
     vc_fw_real F_front;          /* the action's force at the key front, last sub-step */
-    vc_fw_real key_e, key_ve, key_mA, key_ff; /* key_m > 0: the model key's deviation from the
-                                    quadratic and its rate; key_m A - key_ff over the
-                                    update; the feed-forward force */
     long substeps;               /* sub-steps taken (cost accounting) */
     vc_fw_action_events ev;
     vc_fw_real lead_s;           /* advance the action this far past each sample along the
                                     filter's quadratic (delay compensation; 0: causal) */
+    vc_fw_real key_e, key_ve, key_mA, key_ff; /* key_m > 0: the model key's deviation from the
+                                    quadratic and its rate; key_m A - key_ff over the
+                                    update; the feed-forward force */
 } vc_fw_action;
 
 /* Solve the static rest (bisection, capped) and start at t = 0 with the key at rest.

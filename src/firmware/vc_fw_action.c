@@ -416,7 +416,8 @@ static void eval_hammer_side(const vc_fw_action *s, const R y[6], R X, R V, forc
     f->cb = c;
 }
 
-static void eval_forces(const vc_fw_action *s, const R y[6], R X, R V, int no_key, forces *f)
+static inline __attribute__((always_inline)) void eval_forces(const vc_fw_action *s, const R y[6],
+                                                               R X, R V, int no_key, forces *f)
 {
     const vc_fw_action_params *p = &s->p;
     if (no_key) {
@@ -455,7 +456,8 @@ static R front_force(const vc_fw_action *s, const forces *f)
 
 /* Torques on wippen and hammer, force on the damper (the right-hand sides of the
  * equations of motion in action.c's header, before the division by the inertias). */
-static void torques(const vc_fw_action *s, const R y[6], const forces *f, R Q[3])
+static inline __attribute__((always_inline)) void torques(const vc_fw_action *s, const R y[6],
+                                                           const forces *f, R Q[3])
 {
     const vc_fw_action_params *p = &s->p;
     R c, sn;
@@ -804,7 +806,10 @@ int vc_fw_action_init(vc_fw_action *s, const vc_fw_action_params *p)
 
 /* Discrete modes after a sub-step (action.c update_modes and the strike/damper events);
  * returns 1 when a mode changed (the forces are then evaluated again). */
-static int update_modes(vc_fw_action *s, const forces *f, R X, R h)
+/* always inlined: with key_step a second caller, GCC stopped inlining it into
+ * action_step (the grand's worst update on the M4F 18 040 -> 18 640 instructions) */
+static inline __attribute__((always_inline)) int update_modes(vc_fw_action *s, const forces *f,
+                                                              R X, R h)
 {
     const vc_fw_action_params *p = &s->p;
     vc_fw_action_events *ev = &s->ev;
@@ -913,9 +918,11 @@ static R front_after(const vc_fw_action *s, const forces *f, const R dq[3], cons
  *   (a_ee - b^T B^-1 b) dv_e = r_e - b^T B^-1 r,  dv = B^-1 (r - b dv_e)
  * (Golub & Van Loan, Matrix Computations, 4th ed., 2013, 3.2.10). The force rendered is
  * the coupling's on the real key less key_m A: F_front + key_m e'' (vc_fw.h). */
-static void key_step(vc_fw_action *s, R h, R X, R V, R Xm, R Vm, int front)
+static __attribute__((noinline, cold)) void key_step(vc_fw_action *s, R h, R X, R V, int front)
 {
     const vc_fw_action_params *p = &s->p;
+    s->t += h;
+    R Xm = (R)0.5 * (s->X + X), Vm = (R)0.5 * (s->V + V);
     forces f;
     R Q[3], *y = s->y, e = s->key_e, ve = s->key_ve;
     R Xk = Xm + e, Vk = Vm + ve;
@@ -992,10 +999,6 @@ static void action_step(vc_fw_action *s, R h, R X, R V, int front)
      * rule's mean of the key's drive; the implicit = 0 stepper: the key at the end) */
     int imp = p->implicit != 0;
     R Xm = imp ? (R)0.5 * (s->X + X) : X, Vm = imp ? (R)0.5 * (s->V + V) : V;
-    if (p->key_m > 0 && imp) {
-        key_step(s, h, X, V, Xm, Vm, front);
-        return;
-    }
     eval_forces(s, y, Xm, Vm, 0, &f);
     if (update_modes(s, &f, Xm, h))
         eval_forces(s, y, Xm, Vm, 0, &f);
@@ -1060,7 +1063,8 @@ vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, v
         n = VC_FW_ACT_MAX_SUB;
     R h = span / (R)n;
     R t0 = s->t;
-    if (s->p.key_m > 0) {
+    int key = s->p.key_m > 0 && s->p.kind == VC_FW_ACTION_GRAND && s->p.implicit;
+    if (key) {
         /* the model key continuous across the new estimate: its deviation from the new
          * quadratic at the state's time */
         R d0 = t0 - t_s;
@@ -1073,7 +1077,11 @@ vc_fw_real vc_fw_action_advance(vc_fw_action *s, vc_fw_real t_s, vc_fw_real X, v
     }
     for (int k = 1; k <= n; k++) {
         R dt = t0 + (R)k * h - t_s; /* <= lead_s: from the sample */
-        action_step(s, h, X + V * dt + (R)0.5 * A * dt * dt, V + A * dt, k == n);
+        R Xk = X + V * dt + (R)0.5 * A * dt * dt, Vk = V + A * dt;
+        if (key)
+            key_step(s, h, Xk, Vk, k == n); /* the model key inside the solve (vc_fw.h) */
+        else
+            action_step(s, h, Xk, Vk, k == n);
     }
     s->t = t_end;
     return s->F_front;
