@@ -201,10 +201,12 @@ vc_status vc_ctl_action_params(const vc_action_params *ap, double h_max_s,
 vc_status vc_ctl_action_key(vc_fw_action_params *o, double m_front_kg, double mass_kg,
                             vc_error *err)
 {
-    if (!(m_front_kg > 0.0) || !(mass_kg < 1e3))
+    if (!(m_front_kg > 0.0))
+        return vc_error_set(err, VC_ERR_INPUT, NULL, 0, "model key: key mass %g kg is not > 0",
+                            m_front_kg);
+    if (!(mass_kg < 1e3)) /* a key's mass is grams: 1 t is a typing error, not a key */
         return vc_error_set(err, VC_ERR_INPUT, NULL, 0,
-                            "model key: key mass %g kg and model key mass %g kg", m_front_kg,
-                            mass_kg);
+                            "model key mass %g kg: not below 1000 kg", mass_kg);
     double m = mass_kg < 0.0 ? VC_CTL_KEY_MASS_FRAC * m_front_kg : mass_kg;
     if (o->kind != VC_FW_ACTION_GRAND)
         m = 0.0;

@@ -197,7 +197,8 @@ typedef struct {
      * force rendered the coupling's less the model key's mass times the quadratic's A,
      * F_ff - key_k e - key_c e' - key_m A = F_front + key_m e''. F_ff, the rendered force
      * low-passed by key_ff per update, takes the coupling's static deflection F / key_k
-     * out (docs/haptic.md, "The key inside the step"). */
+     * out (docs/haptic.md, "The key inside the step"). vc_fw_action_advance only (one
+     * vc_fw_action_step is the prescribed key's); implicit = 1 only. */
     vc_fw_real key_m, key_k, key_c, key_ff;
 } vc_fw_action_params;
 
