@@ -533,6 +533,9 @@ static void test_model_key(void **state)
     assert_true(fabs(r.t_letoff_s - r.t_letoff_ref_s) < 1e-3);
     assert_true(r.W_dev_J < 0);
     vc_haptic_free(&r);
+    o.model_key_mass_kg = 5e3; /* rejected, not clamped */
+    assert_int_equal(vc_haptic_run(&df->d, &o, &r, &err), VC_ERR_INPUT);
+    assert_non_null(strstr(err.msg, "model key mass"));
     vc_design_free(&df);
 }
 
