@@ -189,6 +189,17 @@ typedef struct {
      * h_Ls, h_blow, h_Tf (the Kapsel's friction), omega_eps, g, h_max_s, implicit. */
     vc_fw_real pz_rk, pz_rb, pz_rl, pz_gap, pz_overhang, pz_ce, pz_edge, pz_mu;
     vc_fw_real pz_preload, pz_k;
+    /* The model's key (kind GRAND): 0 (key_m = 0), the key is the filter's quadratic X(t),
+     * a prescribed motion; key_m > 0, a virtual coupling (Colgate, Stanley & Brown, 1995):
+     * a model key of mass key_m (kg, at the front) at X(t) + e, tied to X(t) by a spring
+     * key_k (N/m) and damper key_c (N s/m), its deviation e a fourth unknown of the step's
+     * implicit solve, key_m (A + e'') = -F_front - key_k e - key_c e' + F_ff, and the
+     * force rendered the coupling's less the model key's mass times the quadratic's A,
+     * F_ff - key_k e - key_c e' - key_m A = F_front + key_m e''. F_ff, the rendered force
+     * low-passed by key_ff per update, takes the coupling's static deflection F / key_k
+     * out (docs/haptic.md, "The key inside the step"). vc_fw_action_advance only (one
+     * vc_fw_action_step is the prescribed key's); implicit = 1 only. */
+    vc_fw_real key_m, key_k, key_c, key_ff;
 } vc_fw_action_params;
 
 enum { VC_FW_C_CAP = 0, VC_FW_C_JACK, VC_FW_C_RAIL, VC_FW_C_STRING, VC_FW_C_BC, VC_FW_C_DAMPER };
@@ -228,6 +239,9 @@ typedef struct {
     vc_fw_action_events ev;
     vc_fw_real lead_s;           /* advance the action this far past each sample along the
                                     filter's quadratic (delay compensation; 0: causal) */
+    vc_fw_real key_e, key_ve, key_mA, key_ff; /* key_m > 0: the model key's deviation from the
+                                    quadratic and its rate; key_m A - key_ff over the
+                                    update; the feed-forward force */
 } vc_fw_action;
 
 /* Solve the static rest (bisection, capped) and start at t = 0 with the key at rest.
