@@ -40,9 +40,9 @@ profile gen soft -o @/soft.csv
 every 8 study $D --vary magnet.br=normal(1.3T,0.013T) --samples 2 --set fem.size_scale=4 -o @/study
 study merge tests/oom/shard -o @/merged
 every 250 run $D --set fem.size_scale=4 --as-is -o @/run"
-# outputs equal but for timings (wall-clock fields and lines)
+# outputs equal but for timings (wall-clock fields and lines, the study's solves per second)
 same_output() {
-    pat='"[a-z_]*(time|mesh|solve)_s"|update_time|sample_time|loop time|worst of each'
+    pat='"[a-z_]*(time|mesh|solve)_s"|update_time|sample_time|loop time|worst of each|solves/s'
     grep -v -E "$pat" "$1" >"$tmp/a"
     grep -v -E "$pat" "$2" >"$tmp/b"
     cmp -s "$tmp/a" "$tmp/b"
