@@ -71,8 +71,8 @@ static const struct {
      "--sweep solves the flat model at each value (use --stroke or --current-sweep)"},
 };
 
-/* The features vcoil run's stage variants pick a kind's path by: each an engine of the
- * kind's ops (vc_device_engines), the table above's word for a kind without it. */
+/* The features a stage may ask for by name: each an engine of the kind's ops
+ * (vc_device_engines), the table above's word for a kind without it. */
 static const struct {
     const char *feature;
     int fem, circuit; /* the engine it needs (-1: any) */

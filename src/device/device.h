@@ -210,11 +210,11 @@ vc_status vc_device_l_table_plant(vc_device *dev, double y_lo_m, double y_hi_m, 
 void vc_device_lxi_free(vc_device_lxi *t);
 
 /* ---- what a kind supports: the one refusal table ----
- * VC_OK when `command` (as the CLI names it: "size --sweep", "haptic", ...) or the
- * feature vcoil run's stage variants pick a path by ("analytic model", "planar FEM",
- * "axisymmetric FEM", "flat presizing", "round presizing": each an engine of
- * vc_device_engines_of, below) runs for the actuator kind, else VC_ERR_INPUT naming the
- * kind and the reason. So a command asks for a feature or an engine, never for a kind,
+ * VC_OK when `command` (as the CLI names it: "size --sweep", "haptic", ...) or a
+ * feature ("analytic model", "planar FEM", "axisymmetric FEM", "flat presizing", "round
+ * presizing": each an engine of vc_device_engines_of, below; vcoil run picks its parts by
+ * the engines themselves) runs for the actuator kind, else VC_ERR_INPUT naming the kind
+ * and the reason. So a command asks for a feature or an engine, never for a kind,
  * and a new kind adds its refusals here. */
 vc_status vc_device_supports(int kind, const char *command, vc_error *err);
 

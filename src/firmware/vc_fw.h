@@ -145,12 +145,13 @@ vc_fw_real vc_fw_update(vc_fw *s, vc_fw_real t_s, vc_fw_fmod_fn fmod, void *user
  * (docs/haptic.md, "Stepper"). Key motion over an update interval: the quadratic through
  * the newest filtered sample, X(t) = X_k + V_k (t - t_k) + A_k (t - t_k)^2 / 2, taken at
  * each step's middle for the forces and at its end for the output. The default step is
- * 25 us (40 per 1 ms update, chosen by accuracy: vc_ctl_action_params); implicit = 0
+ * 50.05 us (20 per 1 ms update, chosen by accuracy and the M4F's 250 us budget:
+ * VC_CTL_ACTION_STEP_S, docs/haptic.md "Stepper"); implicit = 0
  * gives the semi-implicit Euler of before, stable only below ~5.7 us.
  * Freestanding: no libm. Felt exponents must be multiples of 1/2 (d^p = d^n sqrt(d),
  * sqrt by Newton iteration; in float from the exponent bits and two Newton steps);
- * tanh through a scaled Taylor exp; cos/sin of the hammer angle by Taylor series
- * (|phi| < 1 rad). Fixed-size state, no allocation. */
+ * tanh through exp by Cody & Waite's reduction and a fixed polynomial; cos/sin of the
+ * hammer angle by Taylor series in Horner form (|phi| < 1 rad). Fixed-size state, no allocation. */
 
 #define VC_FW_ACT_MAX_SUB 1024
 #define VC_FW_ACT_MAX_EVENTS 8
