@@ -119,10 +119,9 @@ struct Size_field {
         return h < 0 ? outside : h;
     }
 
-    /* the bound h (unscaled) limited by the grading sources, scaled */
-    double graded(double x, double y, double h_scaled) const
+    /* the bound h (unscaled) at (x, y) limited by the grading sources, scaled */
+    double limited(double x, double y, double h) const
     {
-        double h = h_scaled / scale;
         if (grading > 0) {
             std::size_t ng = grade.size() / 5;
             for (std::size_t s = 0; s < ng; s++) {
@@ -139,6 +138,12 @@ struct Size_field {
         return h * scale;
     }
 
+    /* the scaled bound h_scaled limited by the grading sources, scaled */
+    double graded(double x, double y, double h_scaled) const
+    {
+        return limited(x, y, h_scaled / scale);
+    }
+
     /* the bound at (x, y); outside the domain the smallest region's, or HUGE_VAL with
      * inf_outside (the seed's quadtree: no cells outside) */
     double at(double x, double y, bool inf_outside = false) const
@@ -146,20 +151,7 @@ struct Size_field {
         double h = region_h(x, y, inf_outside ? HUGE_VAL : h_min);
         if (h == HUGE_VAL)
             return h;
-        if (grading > 0) {
-            std::size_t ng = grade.size() / 5;
-            for (std::size_t s = 0; s < ng; s++) {
-                const double *q = &grade[5 * s];
-                if (q[4] >= h)
-                    continue;
-                double dx = std::max(std::max(q[0] - x, x - q[2]), 0.0);
-                double dy = std::max(std::max(q[1] - y, y - q[3]), 0.0);
-                double d2 = dx * dx + dy * dy, room = (h - q[4]) / grading;
-                if (d2 < room * room)
-                    h = q[4] + grading * std::sqrt(d2);
-            }
-        }
-        return h * scale;
+        return limited(x, y, h);
     }
 };
 

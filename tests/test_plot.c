@@ -19,21 +19,6 @@
 #include "plot/plot.h"
 #include "testutil.h"
 
-/* Width and height from the PNG IHDR chunk (big-endian at bytes 16..23). */
-static void png_size(const char *path, int *w, int *h)
-{
-    char *data = NULL;
-    size_t len = 0;
-    vc_error err;
-    assert_int_equal(vc_file_read_all(path, &data, &len, &err), VC_OK);
-    assert_true(len > 1000);
-    const unsigned char *u = (const unsigned char *)data;
-    assert_memory_equal(u, "\x89PNG\r\n\x1a\n", 8);
-    *w = (u[16] << 24) | (u[17] << 16) | (u[18] << 8) | u[19];
-    *h = (u[20] << 24) | (u[21] << 16) | (u[22] << 8) | u[23];
-    free(data);
-}
-
 static int count_tmp(const char *dir)
 {
     DIR *d = opendir(dir);
@@ -62,7 +47,7 @@ static void test_bars_and_own_x(void **state)
     vc_error_clear(&err);
     assert_int_equal(vc_plot_bars(path, &f, labels, v, 3, &err), VC_OK);
     int w, h;
-    png_size(path, &w, &h);
+    vc_test_png_size(path, &w, &h);
     assert_int_equal(w, 700);
     assert_int_equal(h, 420);
     snprintf(path, sizeof path, "%s/none.png", dir);
@@ -74,7 +59,7 @@ static void test_bars_and_own_x(void **state)
     const char *const xl[2] = {"speed (m/s)", "force (N)"};
     snprintf(path, sizeof path, "%s/x.png", dir);
     assert_int_equal(vc_plot_panels_own_x(path, &f, p, 2, xl, &err), VC_OK);
-    png_size(path, &w, &h);
+    vc_test_png_size(path, &w, &h);
     assert_int_equal(w, 700);
     assert_int_equal(count_tmp(dir), 0);
     assert_int_equal(vc_test_rmtree(dir), 0);
@@ -102,7 +87,7 @@ static void test_panels_png(void **state)
     vc_error_clear(&err);
     assert_int_equal(vc_plot_panels(path, &f, p, 2, &err), VC_OK);
     int w, h;
-    png_size(path, &w, &h);
+    vc_test_png_size(path, &w, &h);
     assert_int_equal(w, 640);
     assert_int_equal(h, 480);
     assert_int_equal(count_tmp(dir), 0);
@@ -135,7 +120,7 @@ static void test_field_png(void **state)
     vc_error err;
     assert_int_equal(vc_plot_field(path, &fp, &err), VC_OK);
     int w, h;
-    png_size(path, &w, &h);
+    vc_test_png_size(path, &w, &h);
     assert_int_equal(w, 500);
     assert_int_equal(h, 400);
     assert_int_equal(vc_test_rmtree(dir), 0);

@@ -19,21 +19,6 @@
 
 #define DESIGN "data/designs/grand_key.ini"
 
-/* Width and height from the PNG IHDR chunk (big-endian at bytes 16..23). */
-static void png_size(const char *path, int *w, int *h)
-{
-    char *data = NULL;
-    size_t len = 0;
-    vc_error err;
-    assert_int_equal(vc_file_read_all(path, &data, &len, &err), VC_OK);
-    assert_true(len > 1000);
-    const unsigned char *u = (const unsigned char *)data;
-    assert_memory_equal(u, "\x89PNG\r\n\x1a\n", 8);
-    *w = (u[16] << 24) | (u[17] << 16) | (u[18] << 8) | u[19];
-    *h = (u[20] << 24) | (u[21] << 16) | (u[22] << 8) | u[23];
-    free(data);
-}
-
 /* The analytic sizing of the shipped design with both solvers on its own profiles. */
 static void size_it(vc_design_file **df, vc_size_result *r)
 {
@@ -62,10 +47,10 @@ static void test_map_and_history(void **state)
     assert_int_equal(vc_size_plot_map(map, last->s, &r.p, &r.lim, last->opt, NULL, &err), VC_OK);
     assert_int_equal(vc_size_plot_history(hist, last->opt, &err), VC_OK);
     int w = 0, h = 0;
-    png_size(map, &w, &h);
+    vc_test_png_size(map, &w, &h);
     assert_int_equal(w, 900);
     assert_int_equal(h, 800);
-    png_size(hist, &w, &h);
+    vc_test_png_size(hist, &w, &h);
     assert_int_equal(w, 1000);
     assert_int_equal(h, 500);
     unlink(map);

@@ -25,25 +25,12 @@
 #define DESIGN "data/designs/grand_key.ini"
 static char profile_path[256];
 
-/* A raised-cosine stroke with a Gaussian force peak (as test_cli_size.c). */
+/* The synthetic strike (vc_test_write_strike). */
 static int setup(void **state)
 {
     (void)state;
-    enum { N = 2001 };
-    static double rows[N * 5];
-    const double T = 0.4;
-    for (int i = 0; i < N; i++) {
-        double t = T * i / (N - 1), w = 2 * VC_PI / T, u = (t - 0.12) / 0.01;
-        rows[5 * i + 0] = t;
-        rows[5 * i + 1] = 3e-3 * (1 - cos(w * t));
-        rows[5 * i + 2] = 3e-3 * w * sin(w * t);
-        rows[5 * i + 3] = 3e-3 * w * w * cos(w * t);
-        rows[5 * i + 4] = 3 + 40 * exp(-u * u);
-    }
     snprintf(profile_path, sizeof profile_path, "/tmp/vctest_sweep_prof_%ld.csv", (long)getpid());
-    const char *names[5] = {"t_s", "x_m", "v_m_per_s", "a_m_per_s2", "F_N"};
-    vc_error err;
-    return vc_csv_write(profile_path, "synthetic strike", names, 5, rows, N, &err) == VC_OK ? 0 : -1;
+    return vc_test_write_strike(profile_path);
 }
 
 static int teardown(void **state)

@@ -16,6 +16,8 @@
 #include <cjson/cJSON.h>
 #include <cmocka.h>
 
+#include "core/consts.h"
+#include "core/csv.h"
 #include "core/fileio.h"
 
 const char *vc_test_vcoil(void)
@@ -147,4 +149,36 @@ int vc_test_rmtree(const char *dir)
     char cmd[1200];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     return system(cmd) == 0 ? 0 : -1;
+}
+
+void vc_test_png_size(const char *path, int *w, int *h)
+{
+    char *data = NULL;
+    size_t len = 0;
+    vc_error err;
+    assert_int_equal(vc_file_read_all(path, &data, &len, &err), VC_OK);
+    assert_true(len > 1000);
+    const unsigned char *u = (const unsigned char *)data;
+    assert_memory_equal(u, "\x89PNG\r\n\x1a\n", 8);
+    *w = (u[16] << 24) | (u[17] << 16) | (u[18] << 8) | u[19];
+    *h = (u[20] << 24) | (u[21] << 16) | (u[22] << 8) | u[23];
+    free(data);
+}
+
+int vc_test_write_strike(const char *path)
+{
+    enum { N = 2001 };
+    static double rows[N * 5];
+    const double T = 0.4;
+    for (int i = 0; i < N; i++) {
+        double t = T * i / (N - 1), w = 2 * VC_PI / T, u = (t - 0.12) / 0.01;
+        rows[5 * i + 0] = t;
+        rows[5 * i + 1] = 3e-3 * (1 - cos(w * t));
+        rows[5 * i + 2] = 3e-3 * w * sin(w * t);
+        rows[5 * i + 3] = 3e-3 * w * w * cos(w * t);
+        rows[5 * i + 4] = 3 + 40 * exp(-u * u);
+    }
+    const char *names[5] = {"t_s", "x_m", "v_m_per_s", "a_m_per_s2", "F_N"};
+    vc_error err;
+    return vc_csv_write(path, "synthetic strike", names, 5, rows, N, &err) == VC_OK ? 0 : -1;
 }

@@ -24,6 +24,14 @@ long vc_test_same_bytes(const char *a, const char *b);
 /* Remove a directory tree the test made (rm -rf); 0 on success. */
 int vc_test_rmtree(const char *dir);
 
+/* Width and height of the PNG at path from its IHDR chunk (big-endian at bytes 16..23);
+ * fails the test unless it is a PNG of more than 1000 bytes. */
+void vc_test_png_size(const char *path, int *w, int *h);
+/* Write the synthetic strike profile at path: a raised-cosine stroke of 3 mm amplitude over
+ * 0.4 s (2001 rows) with a Gaussian force peak of 40 N on 3 N at 0.12 s (sigma 10 ms);
+ * 0 on success. */
+int vc_test_write_strike(const char *path);
+
 struct cJSON;
 /* The number under key in a JSON object; fails the test when missing or not a number. */
 double vc_test_json_num(const struct cJSON *o, const char *key);
